@@ -1,0 +1,183 @@
+"""The campaign loop: trials k = 1..K of length T, learning carried from trial to trial.
+
+Per trial: the plant is reset to the identical initial state and the controller starts
+with the estimates the previous trial ended with (Assumption 5); :func:`ailc.trial.run_trial`
+flies it; a one-row summary is computed; the full trace is kept only for the first, the
+last and the configured trials (memory does not grow with K). After every trial the run
+folder's checkpoint (``trials.csv``, ``checkpoint.npz``, ``traces/``) is rewritten
+atomically, so a campaign killed at any moment resumes from its last completed trial and
+ends with results identical to an uninterrupted run. A trial that diverges stops the
+campaign: everything up to it is kept and the result says which trial, when and why.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .controller import AILC, TRACE_LABELS
+from .errors import AILCError
+from .fileio import read_npz, write_npz
+from .results import TRIAL_COLUMNS, CampaignResult, Trace, read_rows, trace_key
+from .scenario import Scenario, build_plant
+from .trial import STOP_STATE, STOP_U, run_trial
+
+__all__ = ["run_campaign", "summarize_trial", "CHECKPOINT"]
+
+CHECKPOINT = "checkpoint.npz"
+_COL = {name: i for i, name in enumerate(TRACE_LABELS)}
+
+
+def summarize_trial(k: int, trace: np.ndarray, dt: float, est: dict, delta: float, done: int, n_planned: int,
+                    reason: str, reset_error: float) -> dict:
+    """One row of trials.csv from trial k's trace (first ``done`` samples).
+
+    max_abs_z1, rms_z1 (rad); max_abs_u (rad); norm_u = sqrt(dt * sum u^2), the L2 norm of u
+    over the trial (rad s^0.5); w*_norm the Euclidean norms of the weight vectors at the
+    trial's end; S1..P2 the estimates at the trial's end; stop_time (s) is the time of the
+    last sample flown (T - dt for a full trial).
+    """
+    tr = trace[:done]
+    z1, u = tr[:, _COL["z1"]], tr[:, _COL["u"]]
+    with np.errstate(all="ignore"):
+        row = {
+            "trial": k,
+            "max_abs_z1": float(np.max(np.abs(z1))),
+            "rms_z1": float(np.sqrt(np.mean(z1 * z1))),
+            "max_abs_u": float(np.max(np.abs(u))),
+            "norm_u": float(np.sqrt(dt * np.sum(u * u))),
+            "w1_norm": float(np.linalg.norm(est["w1"])),
+            "w2_norm": float(np.linalg.norm(est["w2"])),
+            "w3_norm": float(np.linalg.norm(est["w3"])),
+            "S1": float(est["S"][0]), "S2": float(est["S"][1]), "S3": float(est["S"][2]),
+            "P1": float(est["P"][0]), "P2": float(est["P"][1]),
+            "delta_k": float(delta),
+            "samples": int(done),
+            "diverged": int(bool(reason)),
+            "stop_time": float(tr[-1, _COL["t"]]),
+            "reason": reason,
+            "reset_error": float(reset_error),
+        }
+    return row
+
+
+def _stop_reason(plant, code: int, trace: np.ndarray, done: int, max_abs_u: float, max_abs_x) -> str:
+    if code == 0:
+        return ""
+    last = trace[done - 1]
+    if code == STOP_U:
+        return f"|u| = {abs(last[_COL['u']]):.4g} rad exceeds the divergence bound {max_abs_u:g} rad (or is not finite)"
+    if code <= STOP_STATE:
+        i = STOP_STATE - code
+        name = ("gamma", "alpha", "q")[i]
+        return f"|{name}| left the divergence bound {max_abs_x[i]:g} (or became non-finite) after t = {last[0]:.4f} s"
+    return plant.status_message(code)
+
+
+def _load_checkpoint(run_dir: Path, scenario: Scenario, ctl: AILC):
+    path = run_dir / CHECKPOINT
+    if not path.exists():
+        raise AILCError(f"{run_dir}: no checkpoint to resume from ({CHECKPOINT} missing)")
+    ck = read_npz(path)
+    if str(ck["digest"]) != scenario.resume_digest():
+        raise AILCError(f"{run_dir}: the checkpoint was written by a different scenario; cannot resume")
+    k_done = int(ck["k_done"])
+    _, rows = read_rows(run_dir / "trials.csv")
+    rows = rows[:k_done]
+    if len(rows) != k_done:
+        raise AILCError(f"{run_dir}: trials.csv has {len(rows)} rows, the checkpoint {k_done} trials")
+    ctl.set_estimates(ck["estimates"])
+    traces = {}
+    for f in sorted((run_dir / "traces").glob("trial_*.npz")):
+        k = int(f.stem.split("_")[1])
+        if k <= k_done:
+            a = read_npz(f)
+            traces[k] = Trace(k, a["data"], a["telemetry"], tuple(str(s) for s in a["telemetry_labels"]))
+    return k_done, rows, traces, ck["x0_first"], bool(ck["stopped"])
+
+
+def run_campaign(scenario: Scenario, run_dir: str | Path, *, resume: bool = False,
+                 progress: Callable[[int, int, dict], None] | None = None, plant=None) -> CampaignResult:
+    """Run (or resume) the scenario's campaign, checkpointing into ``run_dir``.
+
+    ``progress(k, K, row)`` is called after each trial. Returns the :class:`CampaignResult`
+    (also when a trial diverged: ``result.status == "diverged"``).
+    """
+    run_dir = Path(run_dir)
+    t_start = time.perf_counter()
+    own_plant = plant is None
+    if own_plant:
+        plant = build_plant(scenario, run_dir)
+    try:
+        ctl = AILC(scenario.controller, scenario.dt)
+        K, N = scenario.trials, scenario.n_samples
+        t = np.arange(N) * scenario.dt
+        keep = {1, K, *scenario.keep}
+        trace = np.zeros((N, len(TRACE_LABELS)))
+        telem = np.zeros((N, len(plant.telemetry_labels)))
+        columns = TRIAL_COLUMNS + list(plant.trial_columns)
+
+        rows, traces, x0_first, k_done, stopped = [], {}, None, 0, False
+        if resume:
+            k_done, rows, traces, x0_first, stopped = _load_checkpoint(run_dir, scenario, ctl)
+        ref = None
+        prev = None                      # the previous trial's trace, kept if the next one diverges
+        status, message = "completed", ""
+        if stopped:
+            status, message = "diverged", rows[-1]["reason"]
+        for k in range(k_done + 1, K + 1) if not stopped else ():
+            ctl.begin_trial(k)
+            if ref is None or scenario.reference_offset_initial:
+                ref = _reference(scenario, plant, t)
+            done, code, x0 = run_trial(plant, ctl, ref, scenario.max_abs_u, scenario.max_abs_x, trace, telem)
+            if x0_first is None:
+                x0_first = x0.copy()
+            reason = _stop_reason(plant, code, trace, done, scenario.max_abs_u, scenario.max_abs_x)
+            row = summarize_trial(k, trace, scenario.dt, ctl.split(), ctl.delta(k), done, N, reason,
+                                  float(np.max(np.abs(x0 - x0_first))))
+            row.update(plant.trial_metrics(telem[:done]))
+            rows.append(row)
+            if k in keep or reason:
+                traces[k] = Trace(k, trace[:done].copy(), telem[:done].copy(), plant.telemetry_labels)
+                _save_trace(run_dir, traces[k])
+            if reason and prev is not None and prev.trial not in traces:
+                traces[prev.trial] = prev
+                _save_trace(run_dir, prev)
+            _checkpoint(run_dir, scenario, columns, rows, ctl.estimates(), k, x0_first, bool(reason))
+            if progress:
+                progress(k, K, row)
+            if reason:
+                status, message = "diverged", f"trial {k} diverged at t = {row['stop_time']:.4f} s: {reason}"
+                break
+            prev = Trace(k, trace[:done].copy(), telem[:done].copy(), plant.telemetry_labels) if k + 1 not in keep else None
+        result = CampaignResult(
+            scenario.name, plant.describe(), columns, rows, traces, ctl.estimates(), K, status, message,
+            tuple(plant.telemetry_labels), tuple(plant.telemetry_units),
+            {"wall_s": time.perf_counter() - t_start, "trials_this_run": len(rows) - k_done},
+        )
+        return result
+    finally:
+        if own_plant:
+            plant.close()
+
+
+def _reference(scenario: Scenario, plant, t: np.ndarray) -> np.ndarray:
+    ref = scenario.reference
+    if scenario.reference_offset_initial:
+        ref = ref.with_offset(float(plant.reset()[0]))
+    return np.ascontiguousarray(ref.sample(t)[:, :2])
+
+
+def _save_trace(run_dir: Path, tr: Trace) -> None:
+    write_npz(run_dir / "traces" / f"{trace_key(tr.trial)}.npz",
+              {"data": tr.data, "telemetry": tr.telemetry, "telemetry_labels": np.array(tr.telemetry_labels, dtype="U32")})
+
+
+def _checkpoint(run_dir, scenario, columns, rows, estimates, k, x0_first, stopped) -> None:
+    # trials.csv first: if killed between the two writes, resume trusts the checkpoint's k.
+    CampaignResult(scenario.name, {}, columns, rows, {}, estimates, scenario.trials).save_rows(run_dir)
+    write_npz(run_dir / CHECKPOINT, {"digest": np.array(scenario.resume_digest()), "k_done": np.array(k),
+                                     "estimates": estimates, "x0_first": x0_first, "stopped": np.array(stopped)})

@@ -1,0 +1,153 @@
+"""The ``ailc`` command: ``run``, ``validate`` (and ``python -m ailc``).
+
+Exit status: 0 every trial ran; 1 the campaign stopped on a diverged trial (results up to
+it saved and reported); 2 bad input or a usage error (one line on stderr, nothing written);
+130 interrupted (resume with ``ailc run --resume DIR``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import time
+from pathlib import Path
+
+from .errors import AILCError
+
+__all__ = ["main"]
+
+# Files and folders a run writes; a new run into an old folder replaces exactly these.
+RUN_OUTPUTS = ("trials.csv", "traces.npz", "summary.json", "report.md", "scenario.yaml", "checkpoint.npz", "traces")
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+class Progress:
+    """Trial k of K and the current max|z1| on stderr; at most a line every ``every`` s."""
+
+    def __init__(self, quiet: bool = False, every: float = 1.0):
+        self.quiet = quiet
+        self.tty = sys.stderr.isatty()
+        self.every = every if not self.tty else 0.1
+        self.t0 = time.perf_counter()
+        self.last = -1e9
+
+    def __call__(self, k: int, K: int, row: dict) -> None:
+        if self.quiet:
+            return
+        now = time.perf_counter()
+        final = k == K or row["diverged"]
+        if not final and now - self.last < self.every:
+            return
+        self.last = now
+        msg = (f"trial {k}/{K}  max|z1| = {row['max_abs_z1']:.4g} rad  rms z1 = {row['rms_z1']:.3g} rad  "
+               f"max|u| = {row['max_abs_u']:.3g} rad  ({now - self.t0:.1f} s)")
+        if row["diverged"]:
+            msg += "  DIVERGED"
+        if self.tty:
+            sys.stderr.write("\r" + msg.ljust(110) + ("\n" if final else ""))
+        else:
+            sys.stderr.write(msg + "\n")
+        sys.stderr.flush()
+
+
+def _prepare_run_dir(run_dir: Path) -> bool:
+    """Create ``run_dir`` (or clear a previous run's outputs in it). Returns True if created."""
+    created = not run_dir.exists()
+    if run_dir.exists() and not run_dir.is_dir():
+        raise AILCError(f"{run_dir}: exists and is not a folder")
+    run_dir.mkdir(parents=True, exist_ok=True)
+    for name in RUN_OUTPUTS:
+        p = run_dir / name
+        if p.is_dir():
+            shutil.rmtree(p)
+        elif p.exists():
+            p.unlink()
+    for p in run_dir.glob("fig*.png"):
+        p.unlink()
+    return created
+
+
+def cmd_run(args) -> int:
+    from .campaign import run_campaign
+    from .fileio import write_text
+    from .finalize import finalize_run
+    from .scenario import load_scenario
+
+    if args.resume:
+        if args.scenario or args.out:
+            raise AILCError("ailc run --resume DIR takes no scenario and no --out: the folder holds both")
+        run_dir = Path(args.resume)
+        if not (run_dir / "scenario.yaml").is_file():
+            raise AILCError(f"{run_dir}: not a run folder (no scenario.yaml)")
+        scenario = load_scenario(run_dir / "scenario.yaml")
+    else:
+        if not args.scenario:
+            raise AILCError("ailc run: give a SCENARIO file (or --resume DIR)")
+        scenario = load_scenario(args.scenario)
+        run_dir = Path(args.out or scenario.output)
+    if args.trials is not None:
+        if args.trials < 1:
+            raise AILCError(f"--trials: must be >= 1, got {args.trials}")
+        scenario = scenario.with_trials(args.trials)
+
+    created = False
+    if not args.resume:
+        created = _prepare_run_dir(run_dir)
+        write_text(run_dir / "scenario.yaml", Path(args.scenario).read_text())
+    try:
+        result = run_campaign(scenario, run_dir, resume=bool(args.resume), progress=Progress(args.quiet))
+    except AILCError:
+        if created:
+            shutil.rmtree(run_dir, ignore_errors=True)
+        raise
+    except KeyboardInterrupt:
+        sys.stderr.write(f"\ninterrupted; completed trials are saved. Continue with: ailc run --resume {run_dir}\n")
+        return 130
+    report = finalize_run(result, scenario, run_dir)
+    if not args.quiet:
+        print(f"{run_dir}/report.md: {report['headline']}")
+    return 0 if result.success else 1
+
+
+def cmd_validate(args) -> int:
+    from .scenario import load_scenario
+
+    s = load_scenario(args.scenario)
+    print(f"{args.scenario}: OK ({s.plant_type} plant, {s.trials} trials of {s.T:g} s at dt = {s.dt:g} s, "
+          f"{s.n_samples} samples each; output {s.output})")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="ailc", description="Adaptive iterative learning control (Zhang, Tian, Yan 2022): "
+                "run learning campaigns on the paper's reduced model or on JSBSim.")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser, required=True)
+    r = sub.add_parser("run", help="run a scenario's campaign and write a run folder")
+    r.add_argument("scenario", nargs="?", help="scenario YAML file")
+    r.add_argument("--out", help="run folder (default: the scenario's output key)")
+    r.add_argument("--trials", type=int, help="number of trials (overrides the scenario)")
+    r.add_argument("--resume", metavar="DIR", help="continue an interrupted campaign in run folder DIR")
+    r.add_argument("--quiet", action="store_true", help="no progress output")
+    r.set_defaults(func=cmd_run)
+    v = sub.add_parser("validate", help="check a scenario without running it")
+    v.add_argument("scenario")
+    v.set_defaults(func=cmd_validate)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except AILCError as err:
+        sys.stderr.write(f"{err}\n")
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,122 @@
+"""Plain-words verdicts on a campaign: does it learn, does u settle, is u physical, did it
+diverge, what did the growing robust gain 1/Delta_k do. Used by the report and saved in
+summary.json (so a regression test can read every number)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .results import CampaignResult
+
+__all__ = ["diagnose", "LEARNING_BAR", "PHYSICAL_ELEVATOR_RAD"]
+
+#: the learning bar of a working reduced-model scenario (issue 2): last max|z1| <= 5% of the
+#: first, max|u| not growing over the last 100 trials, nothing diverged
+LEARNING_BAR = {"z1_ratio": 0.05, "u_window": 100, "u_growth_tolerance": 1.01}
+#: a generous physical bound on a pitch-control deflection (real elevators: 0.3-0.6 rad)
+PHYSICAL_ELEVATOR_RAD = 0.6
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.3g}" if math.isfinite(x) else str(x)
+
+
+def diagnose(result: CampaignResult, *, model_params: dict | None = None, bounds: dict | None = None) -> dict:
+    """Return {"findings": [{"key", "ok", "text"}...], "numbers": {...}} for ``result``.
+
+    ``model_params`` (Lbar_a, M_delta...) and ``bounds`` (a1_min, a1_max, a3_min, a3_max)
+    enable the Assumption-3 check.
+    """
+    rows = [r for r in result.rows]
+    complete = [r for r in rows if not r["diverged"]]
+    z1 = np.array([r["max_abs_z1"] for r in rows])
+    umax = np.array([r["max_abs_u"] for r in rows])
+    num: dict = {"trials_run": len(rows), "trials_planned": result.trials_planned}
+    findings = []
+
+    def add(key, ok, text):
+        findings.append({"key": key, "ok": ok, "text": text})
+
+    # Divergence.
+    div = [r for r in rows if r["diverged"]]
+    num["diverged_trial"] = div[0]["trial"] if div else None
+    if div:
+        r = div[0]
+        add("stability", False, f"The campaign stopped: trial {r['trial']} diverged at t = {r['stop_time']:.4f} s "
+            f"({r['reason']}). 1/Delta_k was {1 / r['delta_k']:.4g} in that trial.")
+    else:
+        add("stability", True, f"All {len(rows)} trials ran without diverging.")
+
+    # Learning.
+    if complete:
+        first, last = complete[0], complete[-1]
+        ratio = last["max_abs_z1"] / first["max_abs_z1"] if first["max_abs_z1"] > 0 else math.nan
+        rms_ratio = last["rms_z1"] / first["rms_z1"] if first["rms_z1"] > 0 else math.nan
+        num.update(first_max_abs_z1=first["max_abs_z1"], last_max_abs_z1=last["max_abs_z1"], z1_ratio=ratio,
+                   first_rms_z1=first["rms_z1"], last_rms_z1=last["rms_z1"], rms_ratio=rms_ratio,
+                   last_complete_trial=last["trial"])
+        if len(complete) < 2:
+            add("learning", False, f"Only one complete trial: nothing to say about learning "
+                f"(max|z1| = {_fmt(first['max_abs_z1'])} rad).")
+        else:
+            verdict = ("learns: the bar (<= 5%) is met" if ratio <= LEARNING_BAR["z1_ratio"] else
+                       "learns only partly" if ratio <= 0.5 else "does not learn")
+            add("learning", ratio <= LEARNING_BAR["z1_ratio"],
+                f"max|z1| went from {_fmt(first['max_abs_z1'])} rad (trial {first['trial']}) to "
+                f"{_fmt(last['max_abs_z1'])} rad (trial {last['trial']}), {100 * ratio:.3g}% of the first; rms z1 "
+                f"from {_fmt(first['rms_z1'])} to {_fmt(last['rms_z1'])} rad ({100 * rms_ratio:.3g}%): the controller {verdict}.")
+        best = int(np.argmin(z1)) if len(z1) else 0
+        num["best_trial"], num["best_max_abs_z1"] = int(rows[best]["trial"]), float(z1[best])
+
+    # Control effort settles?
+    if len(complete) >= 2:
+        w = min(LEARNING_BAR["u_window"], len(complete))
+        window = np.array([r["max_abs_u"] for r in complete[-w:]])
+        growth = window[-1] / window[0] if window[0] > 0 else math.nan
+        num.update(u_window=w, u_growth=growth, u_window_start=float(window[0]), u_window_end=float(window[-1]))
+        ok = growth <= LEARNING_BAR["u_growth_tolerance"]
+        add("u_settles", ok, f"Over the last {w} complete trials max|u| went from {_fmt(window[0])} to "
+            f"{_fmt(window[-1])} rad (x{growth:.3g}): it {'does not grow' if ok else 'keeps growing'}.")
+
+    # Physical control.
+    if len(umax):
+        peak = float(np.nanmax(umax)) if np.any(np.isfinite(umax)) else math.inf
+        num["max_abs_u_overall"] = peak
+        num["max_abs_u_last"] = complete[-1]["max_abs_u"] if complete else math.nan
+        ok = peak <= PHYSICAL_ELEVATOR_RAD
+        add("u_physical", ok, (f"The largest control demand is {_fmt(peak)} rad ({_fmt(math.degrees(peak))} deg)"
+            + ("." if ok else f": far beyond any elevator (real ones deflect {PHYSICAL_ELEVATOR_RAD} rad at most); "
+               "the design is only meaningful here as mathematics, not as a flyable control law.")))
+
+    # Estimates bounded? (S_hat only grows: its law is z^2/Delta_k >= 0.)
+    if rows:
+        r = rows[-1]
+        num.update({f"final_{k}": r[k] for k in ("w1_norm", "w2_norm", "w3_norm", "S1", "S2", "S3", "P1", "P2")})
+        num["final_inv_delta"] = 1.0 / r["delta_k"]
+        finite = all(math.isfinite(r[k]) for k in ("w1_norm", "w2_norm", "w3_norm", "S1", "S2", "S3", "P1", "P2"))
+        add("estimates", finite, f"At the end of trial {r['trial']}: |w1| {_fmt(r['w1_norm'])}, |w2| {_fmt(r['w2_norm'])}, "
+            f"|w3| {_fmt(r['w3_norm'])}, S = ({_fmt(r['S1'])}, {_fmt(r['S2'])}, {_fmt(r['S3'])}), "
+            f"P = ({_fmt(r['P1'])}, {_fmt(r['P2'])}); robust gain 1/Delta_k = {1 / r['delta_k']:.4g}.")
+
+    # Assumption 3.
+    if model_params and bounds:
+        a1, a3 = model_params.get("Lbar_a"), model_params.get("M_delta")
+        bad = []
+        for name, val in (("a1", a1), ("a3", a3)):
+            lo, hi = bounds.get(f"{name}_min"), bounds.get(f"{name}_max")
+            if val is None:
+                continue
+            if lo is not None and val < lo:
+                bad.append(f"{name} = {val:g} < {name}_min = {lo:g}")
+            if hi is not None and val > hi:
+                bad.append(f"{name} = {val:g} > {name}_max = {hi:g}")
+        num["assumption3_violations"] = bad
+        add("assumption3", not bad, "Assumption 3 (a_im <= a_i <= a_iM) " +
+            ("holds for the plant's a1 = Lbar_a, a3 = M_delta." if not bad else "is violated: " + "; ".join(bad) + "."))
+
+    return {"findings": findings, "numbers": num,
+            "bar_met": bool(num.get("z1_ratio", math.inf) <= LEARNING_BAR["z1_ratio"]
+                            and num.get("u_growth", math.inf) <= LEARNING_BAR["u_growth_tolerance"]
+                            and not div and len(rows) == result.trials_planned)}
