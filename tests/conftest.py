@@ -1,0 +1,62 @@
+import copy
+import os
+from pathlib import Path
+
+import matplotlib
+import pytest
+
+matplotlib.use("Agg")
+
+REPO = Path(__file__).resolve().parents[1]
+
+# A small, fast reduced-model scenario (paper parameters, tuned design, short trials).
+SMALL = {
+    "name": "small",
+    "plant": {
+        "type": "reduced",
+        "params": {"Lbar_0": -0.1, "Lbar_a": 0.74, "M_alpha": 0.1, "M_q": -0.02, "M_delta": 1.36, "VT": 200.0, "g": 9.8},
+        "uncertainty": {"Delta1": [{"amp": 0.01, "sin": 2.0}], "Delta2": [{"amp": 0.1, "cos": 2.0}],
+                        "Delta3": [{"amp": 0.05, "sin": 1.0, "cos": 2.0}]},
+    },
+    "reference": {"amplitude": 1.0, "omega": 1.0, "ramp_tau": 0.3},
+    "time": {"T": 3.0, "dt": 0.001},
+    "controller": {
+        "c1": 23, "c2": 3, "c3": 40,
+        "G1": [42, 0.1, 0.1, 2, 2, 0.1, 0.1, 0.1, 0.1], "G2": 70, "G3": 0.1,
+        "G4": [37, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1], "G5": 1,
+        "G6": [40, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1], "G7": 1000, "G8": 0.1,
+        "initial": {"w1": [11.6, 0.1, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01, 0.01],
+                    "w2": [1, 0.001, 0.01, 0.01, 0.001, 0.01, 0.01, 0.01, 0.001],
+                    "w3": [30, 0.01, 0.1, 0.01, 0.01, 0.01, 0.0, 0.01, 0.009]},
+        "delta_k": {"a": 1.0, "l": 2, "floor": 0.1},
+        "derivative": {"method": "filter", "tau": 0.05},
+        "projection": {"S_max": [1.0, 1.0, 1.0]},
+    },
+    "trials": 8,
+    "traces": {"keep": [3]},
+}
+
+
+@pytest.fixture
+def small():
+    """A deep copy of the small scenario mapping, to modify freely."""
+    return copy.deepcopy(SMALL)
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    import matplotlib.pyplot as plt
+    plt.close("all")
+
+
+def write_yaml(path: Path, data) -> Path:
+    import yaml
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+@pytest.fixture
+def chdir_tmp(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    return tmp_path

@@ -1,0 +1,110 @@
+"""Campaigns: error falls over trials, bit-identical reruns, resume after a kill, clean stop on divergence."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ailc.campaign import run_campaign
+from ailc.cli import main
+from ailc.results import CampaignResult
+from ailc.scenario import parse_scenario
+from conftest import REPO, write_yaml
+
+FILES = ("trials.csv", "traces.npz", "checkpoint.npz")
+
+
+def test_tracking_error_falls(small, tmp_path):
+    s = parse_scenario(small)
+    result = run_campaign(s, tmp_path)
+    z = result.column("max_abs_z1")
+    assert result.success and result.trials_run == 8
+    assert z[-1] < 0.2 * z[0]
+    assert result.column("rms_z1")[-1] < result.column("rms_z1")[0]
+
+
+def test_kept_traces_are_first_last_and_listed(small, tmp_path):
+    result = run_campaign(parse_scenario(small), tmp_path)
+    assert sorted(result.traces) == [1, 3, 8]
+    assert result.traces[8].data.shape == (3000, 13)
+
+
+def test_same_scenario_twice_is_bit_identical(small, chdir_tmp):
+    f = write_yaml(chdir_tmp / "s.yaml", small)
+    assert main(["run", str(f), "--out", "a", "--quiet"]) == 0
+    assert main(["run", str(f), "--out", "b", "--quiet"]) == 0
+    for name in FILES:
+        assert (chdir_tmp / "a" / name).read_bytes() == (chdir_tmp / "b" / name).read_bytes(), name
+
+
+def test_resume_after_interrupt_in_process(small, tmp_path):
+    s = parse_scenario(small)
+    ref = run_campaign(s, tmp_path / "ref")
+    ref.save(tmp_path / "ref")
+
+    def boom(k, K, row):
+        if k == 4:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_campaign(s, tmp_path / "cut", progress=boom)
+    resumed = run_campaign(s, tmp_path / "cut", resume=True)
+    resumed.save(tmp_path / "cut")
+    for name in FILES:
+        assert (tmp_path / "ref" / name).read_bytes() == (tmp_path / "cut" / name).read_bytes(), name
+
+
+def test_resume_after_sigkill(small, chdir_tmp):
+    small["trials"] = 300
+    f = write_yaml(chdir_tmp / "s.yaml", small)
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    cmd = [sys.executable, "-m", "ailc", "run", str(f), "--quiet"]
+    proc = subprocess.Popen(cmd + ["--out", "cut"], env=env)
+    ck = chdir_tmp / "cut" / "trials.csv"
+    deadline = time.time() + 120
+    while time.time() < deadline and (not ck.exists() or len(ck.read_text().splitlines()) < 6):
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert not (chdir_tmp / "cut" / "summary.json").exists(), "finished before it could be killed"
+    assert subprocess.run(cmd[:3] + ["run", "--resume", "cut", "--quiet"], env=env).returncode == 0
+    assert subprocess.run(cmd + ["--out", "ref"], env=env).returncode == 0
+    for name in FILES:
+        assert (chdir_tmp / "ref" / name).read_bytes() == (chdir_tmp / "cut" / name).read_bytes(), name
+
+
+def test_resume_can_extend_a_finished_campaign(small, tmp_path):
+    s = parse_scenario(small)
+    full = run_campaign(s.with_trials(10), tmp_path / "full")
+    run_campaign(s.with_trials(6), tmp_path / "ext")
+    ext = run_campaign(s.with_trials(10), tmp_path / "ext", resume=True)
+    assert [r["max_abs_z1"] for r in ext.rows] == [r["max_abs_z1"] for r in full.rows]
+    np.testing.assert_array_equal(ext.estimates, full.estimates)
+
+
+def test_divergence_stops_cleanly_with_exit_1(small, chdir_tmp, capsys):
+    # The paper's printed P sign, no floor and no projection: unstable within a few trials.
+    small["controller"]["p_law_sign"] = "as_printed"
+    small["controller"]["delta_k"] = {"a": 1.0, "l": 2}
+    del small["controller"]["projection"]
+    small["trials"] = 50
+    f = write_yaml(chdir_tmp / "s.yaml", small)
+    assert main(["run", str(f), "--out", "d", "--quiet"]) == 1
+    res = CampaignResult.load(chdir_tmp / "d")
+    k = res.trials_run
+    assert res.status == "diverged" and 1 <= k < 50
+    assert res.rows[-1]["diverged"] == 1 and all(r["diverged"] == 0 for r in res.rows[:-1])
+    assert res.rows[-1]["reason"]
+    assert k in res.traces
+    report = (chdir_tmp / "d" / "report.md").read_text()
+    assert f"trial {k} diverged" in report and "fig02_max_abs_z1.png" in report
+
+
+def test_bad_resume_folder(chdir_tmp, capsys):
+    assert main(["run", "--resume", "nowhere"]) == 2
+    assert "not a run folder" in capsys.readouterr().err
