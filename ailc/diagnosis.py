@@ -100,6 +100,16 @@ def diagnose(result: CampaignResult, *, model_params: dict | None = None, bounds
             f"|w3| {_fmt(r['w3_norm'])}, S = ({_fmt(r['S1'])}, {_fmt(r['S2'])}, {_fmt(r['S3'])}), "
             f"P = ({_fmt(r['P1'])}, {_fmt(r['P2'])}); robust gain 1/Delta_k = {1 / r['delta_k']:.4g}.")
 
+    # What P_hat learned, against the values it estimates (P1 = 1/a1, P2 = 1/a3).
+    if model_params and rows and model_params.get("Lbar_a") and model_params.get("M_delta"):
+        r = rows[-1]
+        p1, p2 = 1.0 / model_params["Lbar_a"], 1.0 / model_params["M_delta"]
+        num.update(true_P1=p1, true_P2=p2)
+        wrong = [name for name, est, true in (("P1", r["P1"], p1), ("P2", r["P2"], p2)) if est * true <= 0]
+        add("p_estimates", not wrong, f"P_hat estimates 1/a: P1_hat = {_fmt(r['P1'])} (1/Lbar_a = {p1:.3g}), "
+            f"P2_hat = {_fmt(r['P2'])} (1/M_delta = {p2:.3g})"
+            + (f"; {' and '.join(wrong)} went to the wrong sign." if wrong else "."))
+
     # Assumption 3.
     if model_params and bounds:
         a1, a3 = model_params.get("Lbar_a"), model_params.get("M_delta")

@@ -6,7 +6,8 @@ description: >
   and uncertainties, reference y_r = sin t, x(0) = 0, 9-node RBF networks, the printed gains,
   initial estimates and P-law sign. Open choices: T = 2 pi s (one period of the reference),
   Delta_k = 1/k^2 (a = 1, the smallest admissible l = 2, no floor), a 10 kHz sampled
-  controller, a command filter (tau = 10 ms) for alpha1_dot and alpha2_dot.
+  controller, a command filter (tau = 10 ms) for alpha1_dot and alpha2_dot. As printed it
+  diverges in trial 2; scenarios/paper_tuned.yaml is the closest variant that learns.
 plant:
   type: reduced
   params: {Lbar_0: -0.1, Lbar_a: 0.74, M_alpha: 0.1, M_q: -0.02, M_delta: 1.36, VT: 200.0, g: 9.8}
