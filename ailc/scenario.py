@@ -303,7 +303,8 @@ def parse_scenario(raw: Any, source: str = "<scenario>") -> Scenario:
     try:
         return _parse(raw)
     except ScenarioError as err:
-        raise err.with_source(source) from None
+        # Errors inside another file (an aircraft profile) keep that file's name.
+        raise (err.with_source(source) if err.source in (None, "<scenario>") else err) from None
 
 
 def _parse(raw: Any) -> Scenario:

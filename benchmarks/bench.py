@@ -1,0 +1,172 @@
+"""Speed and memory figures, measured in one run (the machine is shared: compare ratios).
+
+    python benchmarks/bench.py [--quick]
+
+Prints:
+1. the reduced model's closed-loop cost per sample (controller + RK4 plant, compiled loop),
+   against a bare JSBSim ``fdm.run()`` step on the 737 measured in the same run;
+2. the wall time and peak memory (max RSS) of whole campaigns, each in a fresh process,
+   including numba's start-up: the paper preset (it stops in trial 2), paper_tuned at 100 and
+   400 trials (peak memory must not grow with the number of trials), and the paper's 10 kHz
+   sample rate over 400 trials (25 million closed-loop samples);
+3. a closed-loop JSBSim trial (bridge + controller, Python loop) against a bare ``fdm.run()``
+   loop of the same number of steps on the same aircraft.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+TARGETS = {"campaign_s": 20.0, "reduced_vs_jsbsim_step": 4.0, "jsbsim_closed_loop_ratio": 1.3}
+
+
+def best_of(fn, repeat: int) -> float:
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def reduced_step_seconds(repeat: int) -> tuple[float, int]:
+    from ailc.controller import AILC, TRACE_LABELS
+    from ailc.scenario import build_plant, load_scenario
+    from ailc.trial import run_trial
+
+    s = load_scenario(REPO / "scenarios" / "paper_tuned.yaml")
+    plant = build_plant(s, None)
+    ctl = AILC(s.controller, s.dt)
+    N = s.n_samples
+    ref = np.ascontiguousarray(s.reference.sample(np.arange(N) * s.dt)[:, :2])
+    trace, telem = np.zeros((N, len(TRACE_LABELS))), np.zeros((N, 0))
+
+    def trial():
+        ctl.begin_trial(5)
+        run_trial(plant, ctl, ref, s.max_abs_u, s.max_abs_x, trace, telem)
+
+    trial()  # compile / load the cache
+    return best_of(trial, repeat) / N, N
+
+
+def jsbsim_plant(profile: str, dt: float = 1 / 120):
+    from jsbsim_bridge.plant import JSBSimPlant
+    return JSBSimPlant.from_config({"aircraft": str(REPO / "aircraft" / profile)}, dt=dt, run_dir=None, source="bench")
+
+
+def bare_run_seconds(plant, n: int, repeat: int) -> float:
+    fdm = plant.fdm
+
+    def loop():
+        plant.reset()
+        run = fdm.run
+        for _ in range(n):
+            run()
+
+    return best_of(loop, repeat) / n
+
+
+def closed_loop_seconds(plant, scenario_file: Path, n: int, repeat: int) -> float:
+    from ailc.controller import AILC, TRACE_LABELS
+    from ailc.scenario import load_scenario
+    from ailc.trial import run_trial
+
+    s = load_scenario(scenario_file)
+    ctl = AILC(s.controller, s.dt)
+    ref = np.ascontiguousarray(s.reference.with_offset(float(plant.reset()[0])).sample(np.arange(n) * s.dt)[:, :2])
+    trace, telem = np.zeros((n, len(TRACE_LABELS))), np.zeros((n, len(plant.telemetry_labels)))
+
+    def trial():
+        ctl.begin_trial(1)
+        run_trial(plant, ctl, ref, s.max_abs_u, s.max_abs_x, trace, telem)
+
+    trial()
+    return best_of(trial, repeat) / n
+
+
+def campaign(scenario: Path, trials: int | None = None, edit: dict | None = None) -> tuple[float, float, int]:
+    """Run ``ailc run`` in a fresh process; return (wall s, peak RSS MiB, exit status)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        src = scenario
+        if edit:
+            data = yaml.safe_load(scenario.read_text())
+            for path, value in edit.items():
+                d = data
+                *head, last = path.split(".")
+                for k in head:
+                    d = d[k]
+                d[last] = value
+            src = Path(tmp) / scenario.name
+            src.write_text(yaml.safe_dump(data))
+        cmd = [sys.executable, "-m", "ailc", "run", str(src), "--quiet", "--out", str(Path(tmp) / "run")]
+        if trials:
+            cmd += ["--trials", str(trials)]
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(cmd, cwd=REPO)
+        _, status, usage = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - t0
+        return wall, usage.ru_maxrss / 1024, os.waitstatus_to_exitcode(status)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description="AILC speed and memory benchmark")
+    ap.add_argument("--quick", action="store_true", help="skip the 25-million-sample campaign")
+    args = ap.parse_args()
+
+    print("1. cost per closed-loop sample (best of 5)")
+    red, n_red = reduced_step_seconds(5)
+    p737 = jsbsim_plant("737.yaml")
+    bare = bare_run_seconds(p737, 2400, 5)
+    print(f"   reduced model, controller + RK4 (paper_tuned, {n_red} samples): {red * 1e6:8.3f} us")
+    print(f"   bare JSBSim fdm.run(), 737 at 120 Hz:                           {bare * 1e6:8.3f} us")
+    print(f"   ratio JSBSim / reduced closed loop: {bare / red:.1f}x (target >= {TARGETS['reduced_vs_jsbsim_step']:g}x)")
+
+    print("2. campaigns (fresh process each: wall time includes start-up and file output)")
+    runs = [
+        ("paper.yaml (as printed; stops in trial 2)", REPO / "scenarios" / "paper.yaml", None, None),
+        ("paper_tuned.yaml, 100 trials", REPO / "scenarios" / "paper_tuned.yaml", 100, None),
+        ("paper_tuned.yaml, 400 trials", REPO / "scenarios" / "paper_tuned.yaml", 400, None),
+    ]
+    if not args.quick:
+        runs.append(("paper_tuned at the paper's 10 kHz, 400 trials", REPO / "scenarios" / "paper_tuned.yaml", 400,
+                     {"time.dt": 0.0001}))
+    peaks = {}
+    for label, path, trials, edit in runs:
+        wall, rss, code = campaign(path, trials, edit)
+        peaks[label] = rss
+        print(f"   {label:48s} {wall:7.2f} s  peak RSS {rss:6.1f} MiB  exit {code}")
+    a, b = peaks["paper_tuned.yaml, 100 trials"], peaks["paper_tuned.yaml, 400 trials"]
+    print(f"   peak memory 400 vs 100 trials: {b / a:.3f}x (must not grow with K); target campaign < {TARGETS['campaign_s']:g} s")
+
+    print("3. JSBSim closed-loop trial vs bare fdm.run() loop, same aircraft, same steps (best of 5)")
+    for profile, scen in (("737.yaml", "jsbsim_737.yaml"), ("A320.yaml", "jsbsim_A320.yaml")):
+        f = REPO / "scenarios" / scen
+        if not f.exists():
+            print(f"   {scen}: not present, skipped")
+            continue
+        plant = p737 if profile == "737.yaml" else jsbsim_plant(profile)
+        from ailc.scenario import load_scenario
+        s = load_scenario(f)
+        n = s.n_samples
+        closed = closed_loop_seconds(plant, f, n, 5)
+        bare_n = bare_run_seconds(plant, n, 5)
+        print(f"   {profile:10s} {n} steps: closed loop {closed * 1e6:7.2f} us/step, bare {bare_n * 1e6:7.2f} us/step, "
+              f"ratio {closed / bare_n:.3f} (target <= {TARGETS['jsbsim_closed_loop_ratio']:g})")
+        if plant is not p737:
+            plant.close()
+    p737.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
