@@ -1,0 +1,209 @@
+"""Creating a JSBSim FDM quietly, without network sockets or stray files, and trimming it.
+
+Three hazards of the jsbsim 1.3.3 wheel are handled here:
+
+* Console noise: JSBSim prints a banner and model details even at debug level 0.
+  :func:`silence_jsbsim` installs a logger that drops every message (once per process,
+  before the first FDM, and keeps a reference to it).
+* Network sockets: some bundled models declare I/O elements that open sockets when the
+  FDM initialises (``run_ic``), whatever ``disable_output()`` says. The 737 has
+  ``<input port="5137"/>`` (telnet, TCP) and ``<input port="5139" type="QTJSBSIM">`` (UDP);
+  c172x and c310 have ``<output type="SOCKET">``. :func:`socket_free_model` builds a private
+  aircraft folder whose model file has every top-level ``<input>`` and ``<output>`` element
+  removed (the other files of the model folder are linked), and :func:`open_fdm` loads the
+  model from there, with the engine and systems folders of the wheel.
+* Files: models may write output files (global5000.csv); the output path is set to the
+  caller's folder before loading, and with the ``<output>`` elements gone nothing is written.
+"""
+
+from __future__ import annotations
+
+import pathlib
+import shutil
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+import jsbsim
+
+from ailc.errors import AILCError
+
+from .profile import FlightCondition
+
+__all__ = [
+    "STRIPPED_ELEMENTS",
+    "silence_jsbsim",
+    "socket_free_model",
+    "open_fdm",
+    "set_flight_condition",
+    "probe_elevator",
+    "retrim",
+    "TrimPoint",
+    "read_trim",
+]
+
+#: top-level elements of a model file that are removed: all JSBSim I/O (sockets, files)
+STRIPPED_ELEMENTS = ("input", "output")
+
+FT = 0.3048  # m per ft
+
+
+class _QuietLogger(jsbsim.FGLogger):
+    """An FGLogger that drops every message."""
+
+    def set_level(self, level):
+        pass
+
+    def file_location(self, filename, line):
+        pass
+
+    def message(self, message):
+        pass
+
+    def format(self, format):
+        pass
+
+    def flush(self):
+        pass
+
+
+_LOGGER: _QuietLogger | None = None
+
+
+def silence_jsbsim() -> None:
+    """Install the silent logger (idempotent; the module keeps the reference JSBSim needs)."""
+    global _LOGGER
+    if _LOGGER is None:
+        _LOGGER = _QuietLogger()
+        jsbsim.set_logger(_LOGGER)
+
+
+def _link_or_copy(src: pathlib.Path, dst: pathlib.Path) -> None:
+    try:
+        dst.symlink_to(src, target_is_directory=src.is_dir())
+    except OSError:
+        if src.is_dir():
+            shutil.copytree(src, dst)
+        else:
+            shutil.copy2(src, dst)
+
+
+def socket_free_model(model: str, dest: pathlib.Path) -> pathlib.Path:
+    """Write ``dest/aircraft/<model>/`` with the model file stripped of I/O; return ``dest/aircraft``.
+
+    The model file is parsed and rewritten without its top-level :data:`STRIPPED_ELEMENTS`;
+    every other file and folder of the model's folder is symlinked (copied where links are
+    not allowed), so relative references (``Systems/``, autopilot files) still resolve.
+    """
+    src_dir = pathlib.Path(jsbsim.get_default_root_dir()) / "aircraft" / model
+    dst_dir = dest / "aircraft" / model
+    dst_dir.mkdir(parents=True, exist_ok=True)
+    for entry in src_dir.iterdir():
+        if entry.name != f"{model}.xml" and not (dst_dir / entry.name).exists():
+            _link_or_copy(entry, dst_dir / entry.name)
+    tree = ET.parse(src_dir / f"{model}.xml")
+    root = tree.getroot()
+    for child in list(root):
+        if child.tag in STRIPPED_ELEMENTS:
+            root.remove(child)
+    tree.write(dst_dir / f"{model}.xml", encoding="utf-8", xml_declaration=True)
+    return dest / "aircraft"
+
+
+def open_fdm(model: str, *, dt: float, work_dir: pathlib.Path, output_dir: pathlib.Path) -> jsbsim.FGFDMExec:
+    """Load JSBSim model ``model`` socket-free (private copy in ``work_dir``), time step ``dt`` (s).
+
+    ``output_dir`` receives anything JSBSim would write (nothing, with the I/O stripped).
+    """
+    silence_jsbsim()
+    root = pathlib.Path(jsbsim.get_default_root_dir())
+    aircraft_dir = socket_free_model(model, work_dir)
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_output_path(str(output_dir))
+    if not fdm.load_model_with_paths(model, str(aircraft_dir), str(root / "engine"), str(root / "systems")):
+        raise AILCError(f"JSBSim could not load aircraft model {model!r}")
+    fdm.set_dt(dt)
+    return fdm
+
+
+def set_flight_condition(fdm: jsbsim.FGFDMExec, flight: FlightCondition) -> None:
+    """Make ``flight`` the initial condition that every reset returns to, and initialise."""
+    fdm["ic/h-sl-ft"] = flight.altitude_ft
+    fdm["ic/vt-fps"] = flight.VT_mps / FT
+    fdm["ic/gamma-deg"] = flight.gamma_deg
+    fdm.run_ic()
+
+
+def probe_elevator(fdm: jsbsim.FGFDMExec, sums: list[float]) -> list[float]:
+    """``fcs/elevator-pos-rad`` (rad) for each s = ``fcs/elevator-cmd-norm`` (pitch trim 0).
+
+    Each point evaluates the flight controls once through ``run_ic`` with the trim status
+    set, so that actuators (the f16's rate-limited kinematic) jump to their command as
+    during a trim. Leaves the commands at 0; call :func:`retrim` afterwards.
+    """
+    out = []
+    fdm.set_trim_status(True)
+    try:
+        for s in sums:
+            fdm["fcs/elevator-cmd-norm"] = s
+            fdm["fcs/pitch-trim-cmd-norm"] = 0.0
+            fdm.run_ic()
+            out.append(fdm["fcs/elevator-pos-rad"])
+    finally:
+        fdm.set_trim_status(False)
+        fdm["fcs/elevator-cmd-norm"] = 0.0
+    return out
+
+
+def retrim(fdm: jsbsim.FGFDMExec, properties: dict[str, float]) -> None:
+    """Return to the initial condition and trim there, identically every time (Assumption 5).
+
+    ``reset_to_initial_conditions`` alone loses the trim (engines stop, pitch trim and
+    throttles go to 0), and restoring saved trim values is not bit-identical; re-trimming
+    from the reset state is. Engines running, gear up, elevator command 0, ``properties``
+    set, then a longitudinal trim. Raises ``jsbsim.TrimFailureError`` when it fails.
+    """
+    fdm.reset_to_initial_conditions(0)
+    fdm["propulsion/set-running"] = -1
+    fdm["gear/gear-cmd-norm"] = 0.0
+    fdm["fcs/elevator-cmd-norm"] = 0.0
+    for name, value in properties.items():
+        fdm[name] = value
+    fdm["simulation/do_simple_trim"] = 0
+    if fdm["simulation/trim-completed"] != 1.0:
+        raise jsbsim.TrimFailureError("trim did not complete")
+
+
+@dataclass(frozen=True)
+class TrimPoint:
+    """The trimmed state as JSBSim reports it (SI units: m/s, m, rad, rad/s)."""
+
+    VT_mps: float
+    altitude_m: float
+    agl_m: float
+    gamma_rad: float
+    alpha_rad: float
+    theta_rad: float
+    q_radps: float
+    #: fcs/elevator-pos-rad (positive = nose down on the bundled jets)
+    elevator_pos_rad: float
+    #: fcs/pitch-trim-cmd-norm
+    pitch_trim_norm: float
+    #: fcs/throttle-cmd-norm[i] for every engine
+    throttles: tuple[float, ...]
+
+
+def read_trim(fdm: jsbsim.FGFDMExec) -> TrimPoint:
+    """Read the trimmed state of ``fdm`` (call right after :func:`retrim`)."""
+    n = fdm.get_propulsion().get_num_engines()
+    return TrimPoint(
+        VT_mps=fdm["velocities/vt-fps"] * FT,
+        altitude_m=fdm["position/h-sl-ft"] * FT,
+        agl_m=fdm["position/h-agl-ft"] * FT,
+        gamma_rad=fdm["flight-path/gamma-rad"],
+        alpha_rad=fdm["aero/alpha-rad"],
+        theta_rad=fdm["attitude/theta-rad"],
+        q_radps=fdm["velocities/q-rad_sec"],
+        elevator_pos_rad=fdm["fcs/elevator-pos-rad"],
+        pitch_trim_norm=fdm["fcs/pitch-trim-cmd-norm"],
+        throttles=tuple(fdm[f"fcs/throttle-cmd-norm[{i}]"] for i in range(n)),
+    )

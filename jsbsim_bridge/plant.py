@@ -1,0 +1,225 @@
+"""JSBSim as an AILC plant: a trimmed jet, flown one JSBSim time step per sample.
+
+The scenario's ``plant:`` mapping (without ``type``) is::
+
+    aircraft: aircraft/737.yaml     # an aircraft profile (see jsbsim_bridge.profile)
+    overrides:                      # optional: any profile keys, merged on top
+      flight_condition: {altitude_ft: 30000}
+
+Input ``u`` (rad) is the nose-up elevator deflection as a deviation from the trimmed
+elevator; the measured state is ``(gamma, alpha - alpha_trim, q)`` (rad, rad, rad/s).
+Every :meth:`JSBSimPlant.reset` re-trims from the same initial condition, which gives
+bit-identical trials (Assumption 5); a PI autothrottle holds the airspeed (Assumption 1).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import pathlib
+import shutil
+import tempfile
+import weakref
+
+import jsbsim
+import numpy as np
+
+from ailc.errors import AILCError, ScenarioError
+from ailc.plant import Plant
+
+from .envelope import classify_exit, exit_message
+from .fdm import open_fdm, probe_elevator, read_trim, retrim, set_flight_condition, TrimPoint
+from .kernel import TELEMETRY_LABELS, TELEMETRY_UNITS, TrialState, make_step
+from .profile import AircraftProfile, load_profile
+
+__all__ = ["JSBSimPlant"]
+
+#: values of s = elevator-cmd-norm + pitch-trim-cmd-norm at which the profile's elevator
+#: mapping is checked against the model when a plant is built
+_PROBE_SUMS = (-1.5, -1.0, -0.75, -0.5, -0.25, -0.1, 0.0, 0.1, 0.25, 0.4, 0.5, 0.75, 1.0, 1.5)
+_PLANT_KEYS = ("aircraft", "overrides")
+_MAP_KEYS = ("rad_per_norm_neg", "rad_per_norm_pos", "norm_sum_min", "norm_sum_max")
+
+
+class JSBSimPlant(Plant):
+    """A JSBSim jet trimmed at its profile's flight condition (see the module docstring).
+
+    Parameters
+    ----------
+    profile : AircraftProfile
+    dt : float
+        Sample period = JSBSim time step, s.
+    run_dir : pathlib.Path or None
+        Where JSBSim may write output (nothing is written); a temporary folder if None.
+    """
+
+    name = "jsbsim"
+    jit = False
+    telemetry_labels = TELEMETRY_LABELS
+    telemetry_units = TELEMETRY_UNITS
+
+    def __init__(self, profile: AircraftProfile, dt: float, run_dir: pathlib.Path | None = None):
+        if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
+            raise AILCError(f"the JSBSim time step dt must be a positive number of seconds, got {dt!r}")
+        self.profile = profile
+        self.dt = float(dt)
+        self._state = TrialState()
+        self._fdm = self._step = None
+        self._work = pathlib.Path(tempfile.mkdtemp(prefix="ailc-jsbsim-"))     # private model copy
+        self._remove_work = weakref.finalize(self, shutil.rmtree, self._work, True)
+        try:
+            output_dir = self._work if run_dir is None else pathlib.Path(run_dir)
+            output_dir.mkdir(parents=True, exist_ok=True)
+            self._fdm = open_fdm(profile.model, dt=self.dt, work_dir=self._work, output_dir=output_dir)
+            self._check_properties()
+            set_flight_condition(self._fdm, profile.flight)
+            for name, value in profile.properties.items():
+                self._fdm[name] = value
+            self._check_elevator_map()
+            self.reset()
+        except BaseException:
+            self.close()
+            raise
+
+    # ------------------------------------------------------------------ construction
+
+    @classmethod
+    def from_config(cls, cfg: dict, *, dt: float, run_dir: pathlib.Path | None, source: str | None,
+                    T: float | None = None) -> "JSBSimPlant":
+        """Build from a scenario's ``plant`` mapping (without ``type``); see the module docstring.
+
+        ``T`` (trial duration, s) is accepted for the common plant factory and not needed here.
+        Profile errors name the profile file; scenario errors name ``source`` (None: the
+        caller attributes them).
+        """
+        return cls(cls._profile_from_config(cfg, source), dt, run_dir)
+
+    @classmethod
+    def validate_config(cls, cfg: dict, *, source: str | None) -> None:
+        """Check a ``plant`` mapping and its profile without building an FDM; raise ScenarioError.
+
+        Not checked without the FDM: that profile ``properties`` exist, the elevator mapping
+        against the model, and the trim.
+        """
+        cls._profile_from_config(cfg, source)
+
+    @staticmethod
+    def _profile_from_config(cfg: dict, source: str | None) -> AircraftProfile:
+        if not isinstance(cfg, dict):
+            raise ScenarioError("plant", f"must be a mapping, got {cfg!r}", source)
+        for key in cfg:
+            if key not in _PLANT_KEYS:
+                raise ScenarioError(f"plant.{key}", f"unknown key (expected one of: {', '.join(_PLANT_KEYS)})", source)
+        if "aircraft" not in cfg:
+            raise ScenarioError("plant.aircraft", "missing (the path of an aircraft profile, e.g. aircraft/737.yaml)", source)
+        overrides = cfg.get("overrides")
+        if overrides is not None and not isinstance(overrides, dict):
+            raise ScenarioError("plant.overrides", f"must be a mapping of profile keys, got {overrides!r}", source)
+        return load_profile(cfg["aircraft"], overrides, source=source, key="plant.aircraft")
+
+    def _check_properties(self) -> None:
+        pm = self._fdm.get_property_manager()
+        for name in self.profile.properties:
+            if not pm.hasNode(name):
+                raise self.profile.error(f"properties.{name}", f"JSBSim model {self.profile.model!r} has no such property")
+
+    def _check_elevator_map(self) -> None:
+        """Compare the profile's elevator mapping with the model's pitch channel (rad, 1e-9)."""
+        el = self.profile.elevator
+        for s, measured in zip(_PROBE_SUMS, probe_elevator(self._fdm, list(_PROBE_SUMS))):
+            expected = el.position_rad(s)
+            if not abs(measured - expected) <= 1e-9:
+                raise self.profile.error(
+                    [f"elevator.{k}" for k in _MAP_KEYS],
+                    f"the mapping does not match JSBSim model {self.profile.model!r}: at "
+                    f"elevator-cmd-norm + pitch-trim-cmd-norm = {s:g} the model gives elevator-pos-rad "
+                    f"{measured:.6g}, the profile {expected:.6g}", fallback="elevator")
+
+    def _trim(self) -> TrimPoint:
+        """Re-trim at the profile's flight condition; a failure is an AILCError, never a flown trial."""
+        p = self.profile
+        try:
+            retrim(self._fdm, p.properties)
+        except jsbsim.TrimFailureError as err:
+            raise AILCError(f"{p.label()}: JSBSim could not trim the {p.model} at {p.flight.text()} ({err})") from None
+        return read_trim(self._fdm)
+
+    def _check_trim(self, t: TrimPoint) -> None:
+        p, env, el = self.profile, self.profile.envelope, self.profile.elevator
+        where = f"{p.label()}: the {p.model} trimmed at {p.flight.text()}"
+        values = (t.VT_mps, t.gamma_rad, t.alpha_rad, t.elevator_pos_rad, *t.throttles)
+        if not all(math.isfinite(v) for v in values):
+            raise AILCError(f"{where} has a non-finite trim state")
+        if max(t.throttles) != min(t.throttles):
+            raise AILCError(f"{where} has different trimmed throttles {t.throttles}; the autothrottle drives all alike")
+        code, value = classify_exit(env, t.gamma_rad, t.alpha_rad, t.q_radps, t.VT_mps, t.agl_m)
+        if code:
+            raise AILCError(f"{where} starts outside its envelope: {exit_message(code, value, env)}")
+        up0 = el.sign * t.elevator_pos_rad
+        if not -el.nose_down_limit_rad < up0 < el.nose_up_limit_rad:
+            raise AILCError(f"{where} needs a nose-up elevator of {up0:.4f} rad, outside the limits "
+                            f"[-{el.nose_down_limit_rad:g}, {el.nose_up_limit_rad:g}] rad")
+
+    # ------------------------------------------------------------------ Plant contract
+
+    def reset(self) -> np.ndarray:
+        """Re-trim (bit-identical every time), restart the autothrottle and limiter; return x0."""
+        self._require_open()
+        self.trim = self._trim()
+        self._check_trim(self.trim)
+        self._step = make_step(self._fdm, self.profile, self.trim, self.dt)
+        self._state.start(self.trim)
+        return np.array([self.trim.gamma_rad, 0.0, self.trim.q_radps])
+
+    def kernel(self):
+        """``(step, handle, params)``: handle is the TrialState, params None (constants live in the closure)."""
+        self._require_open()
+        return self._step, self._state, None
+
+    def status_message(self, code: int) -> str:
+        return exit_message(code, self._state.offending, self.profile.envelope)
+
+    def describe(self) -> dict:
+        """Facts for the report. SI units: VT_trim m/s; altitude_trim_m m, altitude_trim_ft ft;
+        gamma_trim, alpha_trim, theta_trim rad; elevator_trim rad (fcs/elevator-pos-rad, JSBSim
+        sign: + is nose down); throttle_trim 1; dt s; limits rad from neutral, u range rad from
+        trim, rate limit rad/s; envelope and bounds as in the profile."""
+        p, t, el = self.profile, self.trim, self.profile.elevator
+        up0 = el.sign * t.elevator_pos_rad
+        return {
+            "plant": self.name,
+            "aircraft": p.source,
+            "model": p.model,
+            "description": p.description,
+            "jsbsim_version": jsbsim.__version__,
+            "dt": self.dt,
+            "VT_trim": t.VT_mps,
+            "altitude_trim_m": t.altitude_m,
+            "altitude_trim_ft": t.altitude_m / 0.3048,
+            "gamma_trim": t.gamma_rad,
+            "alpha_trim": t.alpha_rad,
+            "theta_trim": t.theta_rad,
+            "elevator_trim": t.elevator_pos_rad,
+            "pitch_trim_norm": t.pitch_trim_norm,
+            "throttle_trim": t.throttles[0],
+            "engines": len(t.throttles),
+            "elevator": {
+                **dataclasses.asdict(el),
+                "u_max_rad": el.nose_up_limit_rad - up0,    # range of u (deviation from trim)
+                "u_min_rad": -el.nose_down_limit_rad - up0,
+                "telemetry": "applied deflection read back from fcs/elevator-pos-rad",
+            },
+            "autothrottle": dataclasses.asdict(p.autothrottle),
+            "envelope": dataclasses.asdict(p.envelope),
+            "bounds": dataclasses.asdict(p.bounds),
+            "properties": dict(p.properties),
+        }
+
+    def close(self) -> None:
+        """Release the FDM and the private model folder. Idempotent."""
+        self._fdm = self._step = None
+        self._remove_work()
+
+    def _require_open(self) -> None:
+        if self._fdm is None:
+            raise AILCError("the JSBSim plant is closed")

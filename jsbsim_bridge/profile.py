@@ -1,0 +1,425 @@
+"""Aircraft profiles: one YAML file per jet in ``aircraft/`` (see ``aircraft/737.yaml``).
+
+A profile names the JSBSim model and holds everything the bridge needs to fly it as an
+AILC plant: the trimmed flight condition, how ``fcs/elevator-cmd-norm`` maps to
+``fcs/elevator-pos-rad`` in the model's pitch channel, the elevator limits the bridge
+applies, the autothrottle gains (Assumption 1), the flight envelope (a trial that leaves it
+is stopped) and the bounds of Assumption 3 the controller may use.
+
+:func:`load_profile` reads a profile, applies a scenario's ``overrides`` and validates
+every key; a bad value raises :class:`ailc.errors.ScenarioError` naming the file the value
+came from and its key path (``aircraft/737.yaml: autothrottle.kp: must be >= 0, got -1``;
+``scenarios/x.yaml: plant.overrides.envelope.min_agl_m: ...``).
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import yaml
+
+from ailc.errors import ScenarioError
+
+__all__ = [
+    "AircraftProfile",
+    "KeyOrigin",
+    "FlightCondition",
+    "ElevatorMap",
+    "AutothrottleGains",
+    "Envelope",
+    "Bounds",
+    "REPO_ROOT",
+    "jsbsim_model_file",
+    "load_profile",
+    "resolve_profile_path",
+]
+
+#: The folder that holds ``aircraft/`` (and ``jsbsim_bridge/``).
+REPO_ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+FT = 0.3048  # m per ft
+
+
+@dataclass(frozen=True)
+class FlightCondition:
+    """Trim point: true airspeed (m/s), altitude above sea level (ft), flight-path angle (deg)."""
+
+    VT_mps: float
+    altitude_ft: float
+    gamma_deg: float
+
+    def text(self) -> str:
+        """The condition in words, for error messages."""
+        return f"VT {self.VT_mps:g} m/s, {self.altitude_ft:g} ft, gamma {self.gamma_deg:g} deg"
+
+
+@dataclass(frozen=True)
+class ElevatorMap:
+    """The model's elevator channel and the limits the bridge applies.
+
+    With s = ``fcs/elevator-cmd-norm`` + ``fcs/pitch-trim-cmd-norm`` clipped to
+    [``norm_sum_min``, ``norm_sum_max``], the model sets ``fcs/elevator-pos-rad`` =
+    ``rad_per_norm_neg`` * s for s < 0 and ``rad_per_norm_pos`` * s for s >= 0. The nose-up
+    deflection is ``sign`` * ``fcs/elevator-pos-rad`` (JSBSim's positive elevator is nose
+    down, so sign = -1). ``nose_up_limit_rad`` and ``nose_down_limit_rad`` are absolute
+    deflections from neutral (rad, both > 0), not deviations from the trimmed elevator;
+    ``rate_limit_radps`` (rad/s) is None for no rate limit.
+    """
+
+    sign: int
+    rad_per_norm_neg: float
+    rad_per_norm_pos: float
+    norm_sum_min: float
+    norm_sum_max: float
+    nose_up_limit_rad: float
+    nose_down_limit_rad: float
+    rate_limit_radps: float | None
+
+    def position_rad(self, norm_sum: float) -> float:
+        """``fcs/elevator-pos-rad`` the model produces for s = cmd + trim (rad)."""
+        s = min(max(norm_sum, self.norm_sum_min), self.norm_sum_max)
+        return s * (self.rad_per_norm_neg if s < 0.0 else self.rad_per_norm_pos)
+
+    def reach_rad(self) -> tuple[float, float]:
+        """(nose-up, nose-down) deflection the model can reach, rad from neutral."""
+        neg = self.rad_per_norm_neg * -self.norm_sum_min    # reached with s < 0
+        pos = self.rad_per_norm_pos * self.norm_sum_max     # reached with s > 0
+        return (neg, pos) if self.sign < 0 else (pos, neg)
+
+
+@dataclass(frozen=True)
+class AutothrottleGains:
+    """PI autothrottle on all engines (Assumption 1).
+
+    throttle = throttle_trim + kp (V0 - V) + ki integral(V0 - V) dt
+    + k_sin_gamma (sin gamma - sin gamma_trim), V in m/s, clipped to [0, 1].
+    Units: kp 1/(m/s), ki 1/m, k_sin_gamma 1 (throttle per unit sin gamma).
+    """
+
+    kp: float
+    ki: float
+    k_sin_gamma: float = 0.0
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """A trial is stopped when it leaves this envelope (alpha absolute, rad; m; m/s)."""
+
+    alpha_min_rad: float
+    alpha_max_rad: float
+    min_agl_m: float
+    speed_min_mps: float
+    speed_max_mps: float
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Assumption 3: a1 = Lbar_a in [a1_min, a1_max] (1/s), a3 = M_delta in [a3_min, a3_max] (1/s^2)."""
+
+    a1_min: float
+    a1_max: float
+    a3_min: float
+    a3_max: float
+
+
+@dataclass(frozen=True)
+class KeyOrigin:
+    """Where each profile value came from: the profile file, or the scenario's overrides."""
+
+    profile_source: str
+    scenario_source: str | None = "<scenario>"
+    overrides_key: str = "plant.overrides"
+    #: dotted key paths present in the overrides (every level, e.g. "elevator", "elevator.sign")
+    overridden: frozenset[str] = frozenset()
+
+    def error(self, keys: str | list[str], message: str, fallback: str | None = None) -> ScenarioError:
+        """A ScenarioError about ``keys``: the first overridden one, else ``fallback`` or the first."""
+        keys = [keys] if isinstance(keys, str) else keys
+        for k in keys:
+            if k in self.overridden:
+                return ScenarioError(f"{self.overrides_key}.{k}", message, self.scenario_source)
+        return ScenarioError(fallback or keys[0], message, self.profile_source)
+
+
+@dataclass(frozen=True)
+class AircraftProfile:
+    """A validated aircraft profile (see the module docstring); ``source`` is its file."""
+
+    source: str
+    model: str
+    description: str
+    flight: FlightCondition
+    elevator: ElevatorMap
+    autothrottle: AutothrottleGains
+    envelope: Envelope
+    bounds: Bounds
+    #: JSBSim properties set after every reset, before the trim (e.g. fcs/fbw-override)
+    properties: dict[str, float] = field(default_factory=dict)
+    origin: KeyOrigin | None = None
+
+    def error(self, keys: str | list[str], message: str, fallback: str | None = None) -> ScenarioError:
+        """A ScenarioError about profile key(s) ``keys``, blamed on the file they came from."""
+        return (self.origin or KeyOrigin(self.source)).error(keys, message, fallback)
+
+    def label(self) -> str:
+        """The profile file, and the scenario when it overrides some keys (for messages)."""
+        o = self.origin
+        if o is None or not o.overridden:
+            return self.source
+        return f"{self.source} (with {o.overrides_key} from {o.scenario_source or 'the scenario'})"
+
+
+# --------------------------------------------------------------------------- checks
+
+
+def _number(lo: float | None = None, hi: float | None = None, *, lo_open: bool = False) -> Callable:
+    """A validator for a finite real number in [lo, hi] (or (lo, hi] when lo_open)."""
+
+    def check(v: Any) -> float:
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ValueError(f"must be a finite number, got {v!r}")
+        if lo is not None and (v <= lo if lo_open else v < lo):
+            raise ValueError(f"must be {'>' if lo_open else '>='} {lo:g}, got {v!r}")
+        if hi is not None and v > hi:
+            raise ValueError(f"must be <= {hi:g}, got {v!r}")
+        return float(v)
+
+    return check
+
+
+def _optional(check: Callable) -> Callable:
+    """Allow null (None) in addition to what ``check`` accepts."""
+    return lambda v: None if v is None else check(v)
+
+
+def _sign(v: Any) -> int:
+    if v not in (-1, 1) or isinstance(v, bool):
+        raise ValueError(f"must be -1 or 1, got {v!r}")
+    return int(v)
+
+
+def _text(v: Any) -> str:
+    if not isinstance(v, str):
+        raise ValueError(f"must be a string, got {v!r}")
+    return v
+
+
+def _model_name(v: Any) -> str:
+    """A JSBSim model name: a folder name under aircraft/ (YAML reads ``737`` as a number: allowed)."""
+    if isinstance(v, int) and not isinstance(v, bool):
+        v = str(v)
+    if not isinstance(v, str) or not v or any(c in v for c in "/\\") or v.startswith("."):
+        raise ValueError(f"must be the name of a JSBSim aircraft (e.g. \"737\"), got {v!r}")
+    return v
+
+
+def _properties(v: Any) -> dict[str, float]:
+    if not isinstance(v, dict):
+        raise ValueError(f"must be a mapping of JSBSim property name to number, got {v!r}")
+    out = {}
+    for name, value in v.items():
+        if not isinstance(name, str) or not name:
+            raise ValueError(f"property names must be strings, got {name!r}")
+        out[name] = _number()(value)
+    return out
+
+
+_POSITIVE = _number(0.0, lo_open=True)
+_NON_NEGATIVE = _number(0.0)
+
+#: key -> validator, or key -> (validator, default) for optional keys, or a nested schema
+SCHEMA: dict[str, Any] = {
+    "model": _model_name,
+    "description": (_text, ""),
+    "flight_condition": {
+        "VT_mps": _POSITIVE,
+        "altitude_ft": _number(-1000.0, 100000.0),
+        "gamma_deg": _number(-30.0, 30.0),
+    },
+    "properties": (_properties, {}),
+    "elevator": {
+        "sign": _sign,
+        "rad_per_norm_neg": _POSITIVE,
+        "rad_per_norm_pos": _POSITIVE,
+        "norm_sum_min": _number(-10.0, 0.0),
+        "norm_sum_max": _number(0.0, 10.0),
+        "nose_up_limit_rad": _number(0.0, 1.5, lo_open=True),
+        "nose_down_limit_rad": _number(0.0, 1.5, lo_open=True),
+        "rate_limit_radps": _optional(_POSITIVE),
+    },
+    "autothrottle": {
+        "kp": _NON_NEGATIVE,
+        "ki": _NON_NEGATIVE,
+        "k_sin_gamma": (_number(), 0.0),
+    },
+    "envelope": {
+        "alpha_min_rad": _number(-1.5, 1.5),
+        "alpha_max_rad": _number(-1.5, 1.5),
+        "min_agl_m": _NON_NEGATIVE,
+        "speed_min_mps": _NON_NEGATIVE,
+        "speed_max_mps": _POSITIVE,
+    },
+    "bounds": {
+        "a1_min": _POSITIVE,
+        "a1_max": _POSITIVE,
+        "a3_min": _POSITIVE,
+        "a3_max": _POSITIVE,
+    },
+}
+
+Fail = Callable[[str, str], None]
+
+
+def _check_tree(data: Any, schema: dict, path: str, fail: Fail, *, partial: bool) -> dict:
+    """Validate ``data`` against ``schema``; return it normalised, defaults filled unless ``partial``."""
+    if not isinstance(data, dict):
+        fail(path.rstrip("."), f"must be a mapping, got {data!r}")
+    out: dict = {}
+    for key, value in data.items():
+        if key not in schema:
+            fail(f"{path}{key}", f"unknown key (expected one of: {', '.join(schema)})")
+        rule = schema[key]
+        if isinstance(rule, dict):
+            out[key] = _check_tree(value, rule, f"{path}{key}.", fail, partial=partial)
+            continue
+        check = rule[0] if isinstance(rule, tuple) else rule
+        try:
+            out[key] = check(value)
+        except ValueError as err:
+            fail(f"{path}{key}", str(err))
+    if not partial:
+        for key, rule in schema.items():
+            if key in out:
+                continue
+            if isinstance(rule, tuple):
+                out[key] = rule[1]
+            else:
+                fail(f"{path}{key}", "missing")
+    return out
+
+
+def _merge(base: dict, overrides: dict) -> dict:
+    """Deep-merge ``overrides`` onto ``base`` (mappings merge, everything else replaces)."""
+    out = dict(base)
+    for key, value in overrides.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def _cross_check(d: dict, fail: Callable[[list[str], str], None]) -> None:
+    """Checks that involve several keys; ``fail(keys, message)`` blames the first key given."""
+    fc, el, env, b = d["flight_condition"], d["elevator"], d["envelope"], d["bounds"]
+    if env["alpha_min_rad"] >= env["alpha_max_rad"]:
+        fail(["envelope.alpha_max_rad", "envelope.alpha_min_rad"],
+             f"must be > envelope.alpha_min_rad ({env['alpha_min_rad']:g}), got {env['alpha_max_rad']:g}")
+    if not env["speed_min_mps"] < fc["VT_mps"] < env["speed_max_mps"]:
+        fail(["flight_condition.VT_mps", "envelope.speed_min_mps", "envelope.speed_max_mps"],
+             f"{fc['VT_mps']:g} m/s is outside the envelope's speed band "
+             f"[{env['speed_min_mps']:g}, {env['speed_max_mps']:g}] m/s")
+    if fc["altitude_ft"] * FT <= env["min_agl_m"]:
+        fail(["flight_condition.altitude_ft", "envelope.min_agl_m"],
+             f"{fc['altitude_ft']:g} ft is below the envelope's minimum height {env['min_agl_m']:g} m")
+    for lo, hi in (("a1_min", "a1_max"), ("a3_min", "a3_max")):
+        if b[lo] > b[hi]:
+            fail([f"bounds.{hi}", f"bounds.{lo}"], f"must be >= bounds.{lo} ({b[lo]:g}), got {b[hi]:g}")
+    emap = ElevatorMap(**el)
+    for limit, reach in zip(("nose_up_limit_rad", "nose_down_limit_rad"), emap.reach_rad()):
+        if el[limit] > reach + 1e-12:
+            fail([f"elevator.{limit}", "elevator.rad_per_norm_neg", "elevator.rad_per_norm_pos"],
+                 f"{el[limit]:g} rad is beyond what the elevator mapping reaches ({reach:g} rad)")
+
+
+def _paths(tree: dict, prefix: str = "") -> set[str]:
+    """Dotted paths of every key in a nested mapping."""
+    out = set()
+    for key, value in tree.items():
+        out.add(prefix + key)
+        if isinstance(value, dict):
+            out |= _paths(value, f"{prefix}{key}.")
+    return out
+
+
+# --------------------------------------------------------------------------- files
+
+
+def jsbsim_model_file(model: str) -> pathlib.Path:
+    """The model file of JSBSim aircraft ``model`` in the data the jsbsim wheel ships."""
+    import jsbsim
+
+    return pathlib.Path(jsbsim.get_default_root_dir()) / "aircraft" / model / f"{model}.xml"
+
+
+def resolve_profile_path(name: str) -> pathlib.Path | None:
+    """Find a profile: as given (absolute or relative to the cwd), then relative to REPO_ROOT."""
+    path = pathlib.Path(name)
+    for candidate in (path, REPO_ROOT / path):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def _read_yaml(path: pathlib.Path, source: str) -> dict:
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as err:
+        raise ScenarioError("", f"cannot read the profile: {err}", source) from None
+    except yaml.YAMLError as err:
+        raise ScenarioError("", f"not valid YAML: {err}", source) from None
+    if not isinstance(data, dict):
+        raise ScenarioError("", f"an aircraft profile must be a mapping, got {type(data).__name__}", source)
+    return data
+
+
+def load_profile(name: str, overrides: dict | None = None, *, source: str | None = "<scenario>",
+                 key: str = "plant.aircraft") -> AircraftProfile:
+    """Load and validate the profile file ``name`` with a scenario's ``overrides`` applied.
+
+    ``source`` and ``key`` locate ``name`` in the scenario (for a missing file); errors in
+    the profile are reported against the profile file, errors in ``overrides`` against
+    ``source`` under ``plant.overrides.``. Checks that the JSBSim model exists, but does
+    not load it.
+    """
+    if not isinstance(name, str) or not name:
+        raise ScenarioError(key, f"must be the path of an aircraft profile (e.g. aircraft/737.yaml), got {name!r}", source)
+    path = resolve_profile_path(name)
+    if path is None:
+        raise ScenarioError(key, f"no such aircraft profile {name!r}", source)
+    prof_src = name
+    over_key = key.rsplit(".", 1)[0] + ".overrides"
+
+    def fail_profile(k: str, msg: str) -> None:
+        raise ScenarioError(k, msg, prof_src)
+
+    def fail_override(k: str, msg: str) -> None:
+        raise ScenarioError(f"{over_key}.{k}" if k else over_key, msg, source)
+
+    base = _check_tree(_read_yaml(path, prof_src), SCHEMA, "", fail_profile, partial=False)
+    over = {} if overrides is None else _check_tree(overrides, SCHEMA, "", fail_override, partial=True)
+    merged = _merge(base, over)
+    origin = KeyOrigin(prof_src, source, over_key, frozenset(_paths(over)))
+
+    def fail_cross(keys: list[str], msg: str) -> None:
+        raise origin.error(keys, msg)
+
+    _cross_check(merged, fail_cross)
+    model = merged["model"]
+    if not jsbsim_model_file(model).is_file():
+        raise origin.error("model", f"JSBSim has no aircraft {model!r} (no {jsbsim_model_file(model)})")
+    return AircraftProfile(
+        source=prof_src,
+        model=model,
+        description=merged["description"],
+        flight=FlightCondition(**merged["flight_condition"]),
+        elevator=ElevatorMap(**merged["elevator"]),
+        autothrottle=AutothrottleGains(**merged["autothrottle"]),
+        envelope=Envelope(**merged["envelope"]),
+        bounds=Bounds(**merged["bounds"]),
+        properties=merged["properties"],
+        origin=origin,
+    )
