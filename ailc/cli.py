@@ -123,6 +123,49 @@ def cmd_validate(args) -> int:
     return 0
 
 
+def _plant_for_identify(target: str):
+    """A plant from an aircraft profile (a YAML with ``model:``) or a scenario."""
+    import yaml
+
+    from .scenario import build_plant, load_scenario, plant_class
+
+    path = Path(target)
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise AILCError(f"{target}: no such file") from None
+    except yaml.YAMLError as err:
+        raise AILCError(f"{target}: not valid YAML: {err}") from None
+    if isinstance(raw, dict) and "model" in raw and "plant" not in raw:
+        cls = plant_class("jsbsim")
+        return cls.from_config({"aircraft": str(path)}, dt=1 / 120, T=None, run_dir=None, source=str(path))
+    return build_plant(load_scenario(path), None)
+
+
+def cmd_identify(args) -> int:
+    import yaml
+
+    from .fileio import write_text
+    from .identify import identify_plant
+
+    plant = _plant_for_identify(args.target)
+    try:
+        try:
+            result = identify_plant(plant, T=args.duration, amplitude=args.amplitude)
+        except RuntimeError as err:
+            raise AILCError(f"{args.target}: {err}") from None
+    finally:
+        plant.close()
+    header = (f"# ailc identify {args.target}\n# Reduced-model parameters (paper's convention: u = nose-up elevator, rad,\n"
+              "# x2 = alpha; on JSBSim x2 and u are deviations from trim). Paste a `params` block into a\n"
+              "# scenario's plant.params.\n")
+    text = header + yaml.safe_dump(result, sort_keys=False, default_flow_style=None, width=100)
+    if args.out:
+        write_text(args.out, text)
+    print(text, end="")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="ailc", description="Adaptive iterative learning control (Zhang, Tian, Yan 2022): "
                 "run learning campaigns on the paper's reduced model or on JSBSim.")
@@ -137,6 +180,12 @@ def build_parser() -> argparse.ArgumentParser:
     v = sub.add_parser("validate", help="check a scenario without running it")
     v.add_argument("scenario")
     v.set_defaults(func=cmd_validate)
+    i = sub.add_parser("identify", help="estimate the reduced model's parameters of an aircraft profile or scenario")
+    i.add_argument("target", help="aircraft profile (aircraft/*.yaml) or scenario")
+    i.add_argument("--out", help="also write the YAML to this file")
+    i.add_argument("--duration", type=float, default=40.0, help="excitation length, s (default 40)")
+    i.add_argument("--amplitude", type=float, default=0.01, help="excitation amplitude, rad (default 0.01)")
+    i.set_defaults(func=cmd_identify)
     return p
 
 

@@ -218,6 +218,11 @@ class ReducedPlant(Plant):
     def status_message(self, code: int) -> str:
         return "the reduced model's state became NaN or infinite" if code == 1 else super().status_message(code)
 
+    def linearise(self) -> dict:
+        """The model's own parameters (it is its own small-perturbation model in these terms)."""
+        p = self.params
+        return {k: getattr(p, k) for k in ("Lbar_a", "Lbar_0", "M_alpha", "M_q", "M_delta", "M_0", "VT", "g")}
+
     def describe(self) -> dict:
         p = self.params
         return {

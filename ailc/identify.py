@@ -1,0 +1,172 @@
+"""Identify the reduced model's parameters from flown data (any plant), by least squares.
+
+The reduced model (eq. 1/2) in the coordinates the plants measure, x = (gamma, x2, q) with
+x2 the angle of attack (a deviation from trim on JSBSim) and u the nose-up pitch-control
+deflection (a deviation from trim on JSBSim)::
+
+    gamma_dot + (g/VT) cos gamma = Lbar_a x2 + Lbar_0
+    q_dot                        = M_alpha x2 + M_q q + M_delta u + M_0
+
+Both are linear in the parameters. An excitation u (held over each sample) is flown open
+loop on the plant; the sampled states are differenced over each sample, and the regressors
+averaged over it (trapezoid), which is exact to second order for a held input. Each equation
+is fitted by least squares, with R^2 for fit quality. :func:`replay` flies the fitted model
+on another input sequence and compares it with the plant, the honest test of a fit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .reduced_model import ModelParams, ReducedPlant
+
+__all__ = ["multistep", "fly_open_loop", "fit_reduced", "replay", "Fit"]
+
+
+def multistep(dt: float, T: float, amplitude: float, *, seed: int = 0, hold: tuple[float, ...] = (3.0, 2.0, 1.0, 1.0),
+              unit: float = 1.0) -> np.ndarray:
+    """A repeated 3-2-1-1 multistep input (rad), with signs and spacing drawn from ``seed``.
+
+    Each block holds +-amplitude for hold[i]*unit seconds; blocks are separated by rests of
+    random length so that the sequence excites a band of frequencies. Deterministic per seed.
+    """
+    rng = np.random.default_rng(seed)
+    n = int(round(T / dt))
+    u = np.zeros(n)
+    t = 1.0
+    while t < T - 1.0:
+        sign = rng.choice((-1.0, 1.0))
+        for i, h in enumerate(hold):
+            a, b = int(round(t / dt)), int(round((t + h * unit) / dt))
+            u[a:min(b, n)] = sign * amplitude * (1 if i % 2 == 0 else -1)
+            t += h * unit
+        t += rng.uniform(1.0, 3.0)
+    return u
+
+
+def fly_open_loop(plant, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+    """Reset ``plant`` and fly the input sequence u (rad). Returns (x (n+1, 3), telemetry (n, k), samples flown).
+
+    x[0] is the measured initial state, x[i+1] the state after sample i. Stops early on a
+    non-zero plant status.
+    """
+    n = len(u)
+    x = np.empty((n + 1, 3))
+    x[0] = plant.reset()
+    step, handle, params = plant.kernel()
+    telem = np.zeros((n, len(plant.telemetry_labels)))
+    xi = x[0].copy()
+    for i in range(n):
+        if step(handle, params, float(u[i]), i, xi, telem) != 0:
+            return x[:i + 1], telem[:i], i
+        x[i + 1] = xi
+    return x, telem, n
+
+
+@dataclass
+class Fit:
+    """Least-squares parameters (ModelParams keys) and R^2 of each equation."""
+
+    params: dict
+    r2: dict
+    samples: int
+
+    def model_params(self) -> ModelParams:
+        return ModelParams(**self.params)
+
+
+def _lstsq(A: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, float]:
+    coef, *_ = np.linalg.lstsq(A, y, rcond=None)
+    res = y - A @ coef
+    ss = np.sum((y - y.mean()) ** 2)
+    return coef, float(1.0 - np.sum(res ** 2) / ss) if ss > 0 else float("nan")
+
+
+def fit_reduced(x: np.ndarray, u: np.ndarray, dt: float, VT: float, g: float = 9.80665, *,
+                moment_bias: bool = True) -> Fit:
+    """Fit Lbar_a, Lbar_0, M_alpha, M_q, M_delta (and M_0 unless ``moment_bias`` is False).
+
+    x : (n+1, 3) states at the sample instants; u : (n,) inputs held over each sample (rad);
+    dt (s); VT (m/s) and g (m/s^2) enter the known gravity term (g/VT) cos gamma.
+    """
+    n = len(u)
+    x = np.asarray(x, dtype=float)[: n + 1]
+    xd = np.diff(x, axis=0) / dt                      # derivative over each sample
+    xm = 0.5 * (x[1:] + x[:-1])                       # regressors at the sample's middle
+    gm = 0.5 * (np.cos(x[1:, 0]) + np.cos(x[:-1, 0]))
+    y1 = xd[:, 0] + (g / VT) * gm
+    (la, l0), r2_gamma = _lstsq(np.column_stack([xm[:, 1], np.ones(n)]), y1)
+    cols = [xm[:, 1], xm[:, 2], u] + ([np.ones(n)] if moment_bias else [])
+    coef, r2_q = _lstsq(np.column_stack(cols), xd[:, 2])
+    ma, mq, md = coef[:3]
+    m0 = coef[3] if moment_bias else 0.0
+    params = {"Lbar_a": float(la), "Lbar_0": float(l0), "M_alpha": float(ma), "M_q": float(mq),
+              "M_delta": float(md), "M_0": float(m0), "VT": float(VT), "g": float(g)}
+    return Fit(params, {"gamma_eq": r2_gamma, "q_eq": r2_q}, n)
+
+
+def replay(params: dict, x: np.ndarray, u: np.ndarray, dt: float) -> dict:
+    """Fly the fitted reduced model on u from x[0]; return the rms and max error of each state."""
+    model = ReducedPlant(ModelParams(**params), dt=dt, x0=tuple(x[0]), horizon=len(u) * dt, substeps=2)
+    xm, _, n = fly_open_loop(model, u)
+    m = min(len(xm), len(x))
+    err = xm[:m] - x[:m]
+    out = {}
+    for i, name in enumerate(("gamma", "alpha", "q")):
+        out[f"rms_{name}"] = float(np.sqrt(np.mean(err[:, i] ** 2)))
+        out[f"max_{name}"] = float(np.max(np.abs(err[:, i])))
+        out[f"rms_signal_{name}"] = float(np.sqrt(np.mean((x[:m, i] - x[0, i]) ** 2)))
+    return out
+
+
+PARAM_KEYS = ("Lbar_a", "Lbar_0", "M_alpha", "M_q", "M_delta", "M_0", "VT", "g")
+
+
+def identify_plant(plant, *, T: float = 40.0, amplitude: float = 0.01, seed: int = 1) -> dict:
+    """Both identifications of ``plant`` at its initial (trimmed) state.
+
+    ``linearisation``: the plant's own small-perturbation model (``plant.linearise()``, if it
+    has one); ``least_squares``: :func:`fit_reduced` on a multistep of ``amplitude`` rad over
+    ``T`` s (seed ``seed``), with R^2 and the replay error on a fresh multistep (seed + 1).
+    Parameters are in the plants' coordinates: x2 and u deviations from trim, u nose-up.
+    """
+    desc = plant.describe()
+    VT = desc.get("VT_trim_mps") or desc.get("params", {}).get("VT")
+    g = desc.get("params", {}).get("g", 9.80665)
+    out: dict = {"condition": {k: desc[k] for k in ("aircraft", "VT_trim_mps", "altitude_trim_ft", "gamma_trim_rad",
+                                                    "alpha_trim_rad") if k in desc}}
+    if hasattr(plant, "linearise"):
+        out["linearisation"] = {"params": {k: float(v) for k, v in plant.linearise().items()}}
+    u = multistep(plant.dt, T, amplitude, seed=seed)
+    x, telem, n = fly_open_loop(plant, u)
+    if n < len(u):
+        raise RuntimeError(f"the excitation left the plant's envelope after {n * plant.dt:.1f} s: "
+                           f"{plant.status_message(1)}")
+    fit = fit_reduced(x, u, plant.dt, VT=VT, g=g)
+    u2 = multistep(plant.dt, T, amplitude, seed=seed + 1)
+    x2, _, n2 = fly_open_loop(plant, u2)
+    ls = {"params": fit.params, "r2": fit.r2, "samples": fit.samples,
+          "excitation": {"kind": "3-2-1-1 multistep", "amplitude_rad": amplitude, "T_s": T, "seed": seed},
+          "replay": replay(fit.params, x2, u2[:n2], plant.dt)}
+    if "VT" in plant.telemetry_labels:
+        ls["max_abs_dV_mps"] = float(np.max(np.abs(telem[:, plant.telemetry_labels.index("VT")] - VT)))
+    out["least_squares"] = ls
+    bounds = desc.get("bounds") or {}
+    if bounds:
+        checks = {}
+        for method in ("linearisation", "least_squares"):
+            if method in out:
+                p = out[method]["params"]
+                checks[method] = {
+                    "a1 = Lbar_a": _within(p["Lbar_a"], bounds.get("a1_min"), bounds.get("a1_max")),
+                    "a3 = M_delta": _within(p["M_delta"], bounds.get("a3_min"), bounds.get("a3_max")),
+                }
+        out["assumption3"] = {"bounds": bounds, "checks": checks}
+    return out
+
+
+def _within(v: float, lo, hi) -> str:
+    ok = (lo is None or v >= lo) and (hi is None or v <= hi)
+    return f"{'inside' if ok else 'OUTSIDE'} [{lo}, {hi}] ({v:.4g})"
