@@ -142,6 +142,17 @@ def _plant_for_identify(target: str):
     return build_plant(load_scenario(path), None)
 
 
+def _rounded(obj, digits: int = 6):
+    """Floats to ``digits`` significant digits, for a readable YAML block."""
+    if isinstance(obj, float):
+        return float(f"{obj:.{digits}g}")
+    if isinstance(obj, dict):
+        return {k: _rounded(v, digits) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_rounded(v, digits) for v in obj]
+    return obj
+
+
 def cmd_identify(args) -> int:
     import yaml
 
@@ -159,7 +170,7 @@ def cmd_identify(args) -> int:
     header = (f"# ailc identify {args.target}\n# Reduced-model parameters (paper's convention: u = nose-up elevator, rad,\n"
               "# x2 = alpha; on JSBSim x2 and u are deviations from trim). Paste a `params` block into a\n"
               "# scenario's plant.params.\n")
-    text = header + yaml.safe_dump(result, sort_keys=False, default_flow_style=None, width=100)
+    text = header + yaml.safe_dump(_rounded(result), sort_keys=False, default_flow_style=None, width=100)
     if args.out:
         write_text(args.out, text)
     print(text, end="")

@@ -133,10 +133,10 @@ def identify_plant(plant, *, T: float = 40.0, amplitude: float = 0.01, seed: int
     Parameters are in the plants' coordinates: x2 and u deviations from trim, u nose-up.
     """
     desc = plant.describe()
-    VT = desc.get("VT_trim_mps") or desc.get("params", {}).get("VT")
+    VT = desc.get("VT_trim") or desc.get("params", {}).get("VT")
     g = desc.get("params", {}).get("g", 9.80665)
-    out: dict = {"condition": {k: desc[k] for k in ("aircraft", "VT_trim_mps", "altitude_trim_ft", "gamma_trim_rad",
-                                                    "alpha_trim_rad") if k in desc}}
+    out: dict = {"condition": {k: desc[k] for k in ("aircraft", "VT_trim", "altitude_trim_ft", "gamma_trim",
+                                                    "alpha_trim") if k in desc}}
     if hasattr(plant, "linearise"):
         out["linearisation"] = {"params": {k: float(v) for k, v in plant.linearise().items()}}
     u = multistep(plant.dt, T, amplitude, seed=seed)

@@ -55,6 +55,7 @@ class JSBSimPlant(Plant):
 
     name = "jsbsim"
     jit = False
+    trial_columns = ("max_abs_dV", "sat_steps")
     telemetry_labels = TELEMETRY_LABELS
     telemetry_units = TELEMETRY_UNITS
 
@@ -175,6 +176,24 @@ class JSBSimPlant(Plant):
         """``(step, handle, params)``: handle is the TrialState, params None (constants live in the closure)."""
         self._require_open()
         return self._step, self._state, None
+
+    @property
+    def fdm(self) -> jsbsim.FGFDMExec:
+        """The flying FDM (for benchmarks and inspection; the plant owns it)."""
+        self._require_open()
+        return self._fdm
+
+    def trial_metrics(self, telem: np.ndarray) -> dict:
+        """max_abs_dV: largest |V_T - V_T trim| (m/s, Assumption 1); sat_steps: samples with the elevator limited."""
+        if len(telem) == 0:
+            return {"max_abs_dV": float("nan"), "sat_steps": 0}
+        return {"max_abs_dV": float(np.max(np.abs(telem[:, 0] - self.trim.VT_mps))),
+                "sat_steps": int(np.count_nonzero(telem[:, 5]))}
+
+    def linearise(self) -> dict:
+        """JSBSim's linearisation at this plant's trim, in reduced-model terms (on a fresh FDM)."""
+        from .linearise import linearise_profile
+        return linearise_profile(self.profile, self.dt)
 
     def status_message(self, code: int) -> str:
         return exit_message(code, self._state.offending, self.profile.envelope)
