@@ -12,6 +12,7 @@ campaign: everything up to it is kept and the result says which trial, when and 
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from pathlib import Path
 from typing import Callable
@@ -23,7 +24,7 @@ from .errors import AILCError
 from .fileio import read_npz, write_npz
 from .results import TRIAL_COLUMNS, CampaignResult, Trace, read_rows, trace_key
 from .scenario import Scenario, build_plant
-from .trial import STOP_STATE, STOP_U, run_trial
+from .trial import STOP_U, run_trial
 
 __all__ = ["run_campaign", "summarize_trial", "CHECKPOINT"]
 
@@ -69,11 +70,11 @@ def _stop_reason(plant, code: int, trace: np.ndarray, done: int, max_abs_u: floa
         return ""
     last = trace[done - 1]
     if code == STOP_U:
+        for i, name in enumerate(("gamma", "alpha", "q")):
+            v = last[_COL[f"x{i + 1}"]]
+            if not abs(v) <= max_abs_x[i]:
+                return f"|{name}| = {abs(v):.4g} left the divergence bound {max_abs_x[i]:g} (or is not finite) at t = {last[0]:.4f} s"
         return f"|u| = {abs(last[_COL['u']]):.4g} rad exceeds the divergence bound {max_abs_u:g} rad (or is not finite)"
-    if code <= STOP_STATE:
-        i = STOP_STATE - code
-        name = ("gamma", "alpha", "q")[i]
-        return f"|{name}| left the divergence bound {max_abs_x[i]:g} (or became non-finite) after t = {last[0]:.4f} s"
     return plant.status_message(code)
 
 
@@ -112,7 +113,7 @@ def run_campaign(scenario: Scenario, run_dir: str | Path, *, resume: bool = Fals
     if own_plant:
         plant = build_plant(scenario, run_dir)
     try:
-        ctl = AILC(scenario.controller, scenario.dt)
+        ctl = AILC(_controller_config(scenario, plant), scenario.dt)
         K, N = scenario.trials, scenario.n_samples
         t = np.arange(N) * scenario.dt
         keep = {1, K, *scenario.keep}
@@ -153,8 +154,11 @@ def run_campaign(scenario: Scenario, run_dir: str | Path, *, resume: bool = Fals
                 status, message = "diverged", f"trial {k} diverged at t = {row['stop_time']:.4f} s: {reason}"
                 break
             prev = Trace(k, trace[:done].copy(), telem[:done].copy(), plant.telemetry_labels) if k + 1 not in keep else None
+        facts = plant.describe()
+        if hasattr(plant, "linearise") and "linearised" not in facts:
+            facts["linearised"] = plant.linearise()      # Assumption 3 is checked against these
         result = CampaignResult(
-            scenario.name, plant.describe(), columns, rows, traces, ctl.estimates(), K, status, message,
+            scenario.name, facts, columns, rows, traces, ctl.estimates(), K, status, message,
             tuple(plant.telemetry_labels), tuple(plant.telemetry_units),
             {"wall_s": time.perf_counter() - t_start, "trials_this_run": len(rows) - k_done},
         )
@@ -162,6 +166,19 @@ def run_campaign(scenario: Scenario, run_dir: str | Path, *, resume: bool = Fals
     finally:
         if own_plant:
             plant.close()
+
+
+def _controller_config(scenario: Scenario, plant):
+    """The scenario's controller settings, with P boxes from Assumption 3 if asked for."""
+    cfg = scenario.controller
+    if not scenario.P_from_assumption3:
+        return cfg
+    b = scenario.bounds or plant.describe().get("bounds") or {}
+    missing = [k for k in ("a1_min", "a1_max", "a3_min", "a3_max") if not b.get(k)]
+    if missing:
+        raise AILCError(f"{scenario.source}: controller.projection.P_from_assumption3: the bounds of Assumption 3 lack "
+                        f"{', '.join(missing)} (give controller.bounds, or use a plant whose profile has them)")
+    return dataclasses.replace(cfg, P1_bounds=(1 / b["a1_max"], 1 / b["a1_min"]), P2_bounds=(1 / b["a3_max"], 1 / b["a3_min"]))
 
 
 def _reference(scenario: Scenario, plant, t: np.ndarray) -> np.ndarray:

@@ -40,8 +40,8 @@ TRACE_LABELS = ("t", "x1", "x2", "x3", "yr", "z1", "z2", "z3", "u", "alpha1", "a
 # Scalar slots at the head of mem.
 (S_C1, S_C2, S_C3, S_INV_DELTA, S_DT, S_TAU, S_P_SIGN, S_DERIV,
  S_P1_LO, S_P1_HI, S_P2_LO, S_P2_HI, S_A1_PREV, S_A2_PREV, S_FIRST, S_FILTER_GAIN,
- S_S1_HI, S_S2_HI, S_S3_HI) = range(19)
-N_SCALARS = 19
+ S_S1_HI, S_S2_HI, S_S3_HI, S_X1_MAX, S_X2_MAX, S_X3_MAX) = range(22)
+N_SCALARS = 22
 DERIV_FILTER, DERIV_DIFFERENCE = 0.0, 1.0
 
 # Entries of lay: offsets into mem, then sizes.
@@ -136,6 +136,7 @@ class AILC:
             lo, hi = bounds if bounds is not None else (-np.inf, np.inf)
             mem[lo_slot], mem[lo_slot + 1] = lo, hi
         mem[S_S1_HI:S_S3_HI + 1] = cfg.S_max if cfg.S_max is not None else np.inf
+        mem[S_X1_MAX:S_X3_MAX + 1] = np.inf
         gain = self._view(L_GAIN, n_est)
         gain[:n], gain[n:2 * n], gain[2 * n:3 * n] = cfg.G1, cfg.G4, cfg.G6
         gain[3 * n:3 * n + 5] = cfg.G2, cfg.G5, cfg.G7, cfg.G3, cfg.G8
@@ -188,6 +189,10 @@ class AILC:
         self.k = k
         self.mem[S_INV_DELTA] = 1.0 / self.delta(k)
         self.mem[S_FIRST] = 1.0
+
+    def set_state_bounds(self, max_abs_x) -> None:
+        """Refuse to act (return u = NaN) on a measured state with |x_i| > max_abs_x[i] or NaN."""
+        self.mem[S_X1_MAX:S_X3_MAX + 1] = max_abs_x
 
     def kernel(self):
         """(controller_step, mem, lay) for the compiled trial loop."""
@@ -249,7 +254,15 @@ def _network(mem, lay, net, x, t):
 
 @nb.njit(cache=True)
 def controller_step(mem, lay, x, t, yr, yr_dot, trace, n):
-    """One controller sample. Returns u (rad); writes trace row n (TRACE_LABELS)."""
+    """One controller sample. Returns u (rad); writes trace row n (TRACE_LABELS).
+
+    A measured state beyond the bounds of :meth:`AILC.set_state_bounds` (or NaN) is not
+    acted on: the row records it and u = NaN is returned, estimates untouched.
+    """
+    if not (abs(x[0]) <= mem[S_X1_MAX] and abs(x[1]) <= mem[S_X2_MAX] and abs(x[2]) <= mem[S_X3_MAX]):
+        trace[n, :] = np.nan
+        trace[n, 0], trace[n, 1], trace[n, 2], trace[n, 3], trace[n, 4] = t, x[0], x[1], x[2], yr
+        return np.nan
     nodes = lay[L_NODES]
     e0 = lay[L_EST]                 # estimates: w1, w2, w3 (nodes each), S1, S2, S3, P1, P2
     g0 = lay[L_GAIN]                # gains, same layout: G1, G4, G6 diagonals, G2, G5, G7, G3, G8

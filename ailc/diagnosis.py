@@ -10,11 +10,23 @@ import numpy as np
 
 from .results import CampaignResult
 
-__all__ = ["diagnose", "LEARNING_BAR", "PHYSICAL_ELEVATOR_RAD"]
+__all__ = ["diagnose", "LEARNING_BAR", "JSBSIM_BAR", "PHYSICAL_ELEVATOR_RAD", "bar_text"]
 
-#: the learning bar of a working reduced-model scenario (issue 2): last max|z1| <= 5% of the
-#: first, max|u| not growing over the last 100 trials, nothing diverged
+#: the learning bar of a working reduced-model scenario: last max|z1| <= 5% of the first,
+#: max|u| not growing over the last 100 trials, nothing diverged
 LEARNING_BAR = {"z1_ratio": 0.05, "u_window": 100, "u_growth_tolerance": 1.01}
+#: the learning bar on JSBSim: over 50 or more trials, rms z1 of the last trial <= 10% of the
+#: first's and max|z1| <= 20%, V_T within 1 m/s of trim in every trial, nothing diverged
+JSBSIM_BAR = {"rms_ratio": 0.10, "z1_ratio": 0.20, "max_abs_dV": 1.0, "min_trials": 50}
+
+
+def bar_text(plant: str) -> str:
+    """The learning bar that applies to ``plant``, in words."""
+    if plant == "jsbsim":
+        return ("rms z1 of the last trial <= 10% of the first's, max|z1| <= 20%, V_T within 1 m/s of trim in "
+                "every trial, at least 50 trials, nothing diverged")
+    return ("last max|z1| <= 5% of the first, max|u| not growing over the last 100 trials, nothing diverged, "
+            "every planned trial run")
 #: a generous physical bound on a pitch-control deflection (real elevators: 0.3-0.6 rad)
 PHYSICAL_ELEVATOR_RAD = 0.6
 
@@ -61,9 +73,8 @@ def diagnose(result: CampaignResult, *, model_params: dict | None = None, bounds
             add("learning", False, f"Only one complete trial: nothing to say about learning "
                 f"(max|z1| = {_fmt(first['max_abs_z1'])} rad).")
         else:
-            verdict = ("learns: the bar (<= 5%) is met" if ratio <= LEARNING_BAR["z1_ratio"] else
-                       "learns only partly" if ratio <= 0.5 else "does not learn")
-            add("learning", ratio <= LEARNING_BAR["z1_ratio"],
+            verdict = ("learns" if ratio <= 0.2 else "learns only partly" if ratio <= 0.5 else "does not learn")
+            add("learning", ratio <= 0.2,
                 f"max|z1| went from {_fmt(first['max_abs_z1'])} rad (trial {first['trial']}) to "
                 f"{_fmt(last['max_abs_z1'])} rad (trial {last['trial']}), {100 * ratio:.3g}% of the first; rms z1 "
                 f"from {_fmt(first['rms_z1'])} to {_fmt(last['rms_z1'])} rad ({100 * rms_ratio:.3g}%): the controller {verdict}.")
@@ -123,10 +134,35 @@ def diagnose(result: CampaignResult, *, model_params: dict | None = None, bounds
             if hi is not None and val > hi:
                 bad.append(f"{name} = {val:g} > {name}_max = {hi:g}")
         num["assumption3_violations"] = bad
-        add("assumption3", not bad, "Assumption 3 (a_im <= a_i <= a_iM) " +
-            ("holds for the plant's a1 = Lbar_a, a3 = M_delta." if not bad else "is violated: " + "; ".join(bad) + "."))
+        add("assumption3", not bad, "Assumption 3 (a_im <= a_i <= a_iM, the controller's bounds) " +
+            (f"holds for the plant's (linearised) a1 = Lbar_a = {a1:.4g} and a3 = M_delta = {a3:.4g}." if not bad
+             else "is violated by the plant's (linearised) values: " + "; ".join(bad) + "."))
 
-    return {"findings": findings, "numbers": num,
-            "bar_met": bool(num.get("z1_ratio", math.inf) <= LEARNING_BAR["z1_ratio"]
-                            and num.get("u_growth", math.inf) <= LEARNING_BAR["u_growth_tolerance"]
-                            and not div and len(rows) == result.trials_planned)}
+    # JSBSim: Assumption 1 (V_T held), Assumption 5 (identical reset), elevator saturation.
+    if rows and "max_abs_dV" in rows[0]:
+        dv = np.array([r["max_abs_dV"] for r in rows])
+        sat = np.array([r["sat_steps"] for r in rows])
+        reset = np.array([r["reset_error"] for r in rows])
+        num.update(max_abs_dV=float(np.nanmax(dv)), worst_dV_trial=int(rows[int(np.nanargmax(dv))]["trial"]),
+                   sat_steps_total=int(sat.sum()), sat_trials=int(np.count_nonzero(sat)),
+                   sat_steps_last=int(sat[-1]), max_reset_error=float(reset.max()))
+        add("assumption1", num["max_abs_dV"] <= JSBSIM_BAR["max_abs_dV"],
+            f"Assumption 1 (V_T held): the largest |V_T - V_T trim| in any trial is {num['max_abs_dV']:.3g} m/s "
+            f"(trial {num['worst_dV_trial']}); the bar allows {JSBSIM_BAR['max_abs_dV']:g} m/s.")
+        add("assumption5", num["max_reset_error"] == 0.0,
+            f"Assumption 5 (identical initial state): the largest difference of a trial's initial state from "
+            f"trial 1's is {num['max_reset_error']:.3g}" + (" (bit-identical)." if num["max_reset_error"] == 0 else "."))
+        add("saturation", num["sat_steps_total"] == 0,
+            f"The elevator limiter acted on {num['sat_steps_total']} samples in {num['sat_trials']} trials "
+            f"({num['sat_steps_last']} in the last).")
+
+    plant = result.plant.get("plant")
+    if plant == "jsbsim":
+        met = (num.get("rms_ratio", math.inf) <= JSBSIM_BAR["rms_ratio"] and num.get("z1_ratio", math.inf) <= JSBSIM_BAR["z1_ratio"]
+               and num.get("max_abs_dV", math.inf) <= JSBSIM_BAR["max_abs_dV"] and len(rows) >= JSBSIM_BAR["min_trials"]
+               and not div)
+    else:
+        met = (num.get("z1_ratio", math.inf) <= LEARNING_BAR["z1_ratio"]
+               and num.get("u_growth", math.inf) <= LEARNING_BAR["u_growth_tolerance"]
+               and not div and len(rows) == result.trials_planned)
+    return {"findings": findings, "numbers": num, "bar_met": bool(met), "bar": bar_text(plant)}

@@ -19,8 +19,8 @@ def finalize_run(result: CampaignResult, scenario: Scenario, run_dir: Path) -> d
     Returns the diagnosis with a one-line ``headline``.
     """
     run_dir = Path(run_dir)
-    params = result.plant.get("params") or result.plant.get("reduced_params")
-    diag = diagnose(result, model_params=params, bounds=scenario.bounds)
+    params = result.plant.get("linearised") or result.plant.get("params")
+    diag = diagnose(result, model_params=params, bounds=scenario.bounds or result.plant.get("bounds"))
     n = diag["numbers"]
     if result.success:
         headline = (f"{result.trials_run} trials, max|z1| {n.get('first_max_abs_z1', float('nan')):.3g} -> "

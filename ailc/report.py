@@ -40,7 +40,7 @@ def choices_table(s: Scenario) -> list[tuple[str, str]]:
         ("reference", f"y_r = {ref.offset:g} + {ref.amplitude:g} sin({ref.omega:g} t + {ref.phase:g})"
          + (f" faded in by (1 - exp(-t/{ref.ramp_tau:g}))^2 so that y_r_dot(0) = 0" if ref.ramp_tau > 0 else "")
          + (" (offset = the trial's initial gamma)" if s.reference_offset_initial else "")),
-        ("projection", ", ".join(x for x in (
+        ("projection", ("P1, P2 on [1/a_iM, 1/a_im] from the bounds of Assumption 3; " if s.P_from_assumption3 else "") + ", ".join(x for x in (
             f"P1 in {c.P1_bounds}" if c.P1_bounds else "", f"P2 in {c.P2_bounds}" if c.P2_bounds else "",
             f"S_hat <= {c.S_max}" if c.S_max else "") if x) or "none (as in the paper)"),
         ("divergence bounds", f"|u| <= {s.max_abs_u:g} rad, |gamma|, |alpha|, |q| <= {s.max_abs_x}"),
@@ -86,8 +86,7 @@ def render_report(result: CampaignResult, scenario: Scenario, diagnosis: dict, f
         "",
     ]
     bar = diagnosis.get("bar_met")
-    lines.append(f"**Learning bar** (last max|z1| <= 5% of the first, max|u| not growing over the last 100 trials, "
-                 f"nothing diverged, every planned trial run): **{'met' if bar else 'not met'}**.")
+    lines.append(f"**Learning bar** ({diagnosis['bar']}): **{'met' if bar else 'not met'}**.")
     lines.append("")
     for f in diagnosis["findings"]:
         lines.append(f"- {'OK' if f['ok'] else '**NO**'} ({f['key']}): {f['text']}")

@@ -68,6 +68,12 @@ def text(path, v) -> str:
     return v
 
 
+def _boolean(path, v) -> bool:
+    if not isinstance(v, bool):
+        _fail(path, f"must be true or false, got {_show(v)}")
+    return v
+
+
 def choice(options):
     def check(path, v):
         if v not in options:
@@ -162,6 +168,9 @@ class Scenario:
     max_abs_x: tuple[float, float, float]
     output: str
     data: dict = field(repr=False)
+    #: project P1_hat, P2_hat on [1/a1_max, 1/a1_min] and [1/a3_max, 1/a3_min] (Assumption 3;
+    #: the bounds from controller.bounds, else from the plant, e.g. the aircraft profile)
+    P_from_assumption3: bool = False
     bounds: dict = field(default_factory=dict)   # Assumption 3: a1_min, a1_max, a3_min, a3_max
 
     @property
@@ -247,7 +256,7 @@ def _controller(path, v, nodes_default=9) -> dict:
         "derivative": lambda p, x: mapping(p, x, {"method": choice(("filter", "difference")), "tau": pos}),
         "bounds": lambda p, x: mapping(p, x, {k: pos for k in ("a1_min", "a1_max", "a3_min", "a3_max")}),
         "projection": lambda p, x: mapping(p, x, {
-            "P1": interval, "P2": interval,
+            "P1": interval, "P2": interval, "P_from_assumption3": _boolean,
             "S_max": lambda q, y: number_list(q, y, length=3, gt=0)}),
     }
     return mapping(path, v, spec, required=("c1", "c2", "c3", "G1", "G2", "G3", "G4", "G5", "G6", "G7", "G8", "delta_k"))
@@ -271,6 +280,8 @@ def _controller_config(c: dict, T: float) -> ControllerConfig:
     dk = c["delta_k"]
     der = c.get("derivative", {})
     proj = c.get("projection", {})
+    if proj.get("P_from_assumption3") and ("P1" in proj or "P2" in proj):
+        _fail("controller.projection.P_from_assumption3", "give either P1/P2 boxes or P_from_assumption3, not both")
     return ControllerConfig(
         c1=c["c1"], c2=c["c2"], c3=c["c3"],
         G1=c["G1"], G2=c["G2"], G3=c["G3"], G4=c["G4"], G5=c["G5"], G6=c["G6"], G7=c["G7"], G8=c["G8"],
@@ -363,6 +374,7 @@ def _parse(raw: Any) -> Scenario:
         trials=trials, keep=sorted(set(s.get("traces", {}).get("keep", []))),
         max_abs_u=div.get("max_abs_u", 1e6), max_abs_x=tuple(div.get("max_abs_state", [10.0, 10.0, 100.0])),
         output=s.get("output", f"runs/{s['name']}"), data=data, bounds=ctrl.get("bounds", {}),
+        P_from_assumption3=ctrl.get("projection", {}).get("P_from_assumption3", False),
     )
 
 
