@@ -134,11 +134,12 @@ def run_campaign(scenario: Scenario, run_dir: str | Path, *, resume: bool = Fals
             if ref is None or scenario.reference_offset_initial:
                 ref = _reference(scenario, plant, t)
             done, code, x0 = run_trial(plant, ctl, ref, scenario.max_abs_u, scenario.max_abs_x, trace, telem)
+            ic = _initial_condition(plant, x0)
             if x0_first is None:
-                x0_first = x0.copy()
+                x0_first = ic
             reason = _stop_reason(plant, code, trace, done, scenario.max_abs_u, scenario.max_abs_x)
             row = summarize_trial(k, trace, scenario.dt, ctl.split(), ctl.delta(k), done, N, reason,
-                                  float(np.max(np.abs(x0 - x0_first))))
+                                  float(np.max(np.abs(ic - x0_first))))
             row.update(plant.trial_metrics(telem[:done]))
             rows.append(row)
             if k in keep or reason:
@@ -166,6 +167,12 @@ def run_campaign(scenario: Scenario, run_dir: str | Path, *, resume: bool = Fals
     finally:
         if own_plant:
             plant.close()
+
+
+def _initial_condition(plant, x0: np.ndarray) -> np.ndarray:
+    """The trial's full initial state (Assumption 5), as the plant reports it after its reset."""
+    ic = plant.initial_condition()
+    return x0.copy() if ic is None else np.asarray(ic, dtype=float)
 
 
 def _controller_config(scenario: Scenario, plant):

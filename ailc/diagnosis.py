@@ -121,6 +121,23 @@ def diagnose(result: CampaignResult, *, model_params: dict | None = None, bounds
             f"P2_hat = {_fmt(r['P2'])} (1/M_delta = {p2:.3g})"
             + (f"; {' and '.join(wrong)} went to the wrong sign." if wrong else "."))
 
+    # The robust term's gain 1/Delta_k: did it destabilise the sampled loop?
+    if rows:
+        inv = np.array([1.0 / r["delta_k"] for r in rows])
+        capped = len(inv) > 1 and inv[-1] == inv[-2]
+        num["inv_delta_last"] = float(inv[-1])
+        if div:
+            k = div[0]["trial"]
+            num["robust_limit_trial"] = k - 1
+            add("robust_gain", False, f"The sampled loop lost stability in trial {k} with 1/Delta_k = {inv[k - 1]:.4g}: "
+                f"the highest trial before it is {k - 1} (1/Delta_k = {inv[k - 2] if k > 1 else float('nan'):.4g}).")
+        else:
+            num["robust_limit_trial"] = None
+            cap = int(np.argmax(inv == inv[-1])) + 1
+            add("robust_gain", True, f"1/Delta_k grew to {inv[-1]:.4g}"
+                + (f" (held there by the floor from trial {cap} on)" if capped else "")
+                + f" without destabilising the sampled loop within the {len(rows)} trials run.")
+
     # Assumption 3.
     if model_params and bounds:
         a1, a3 = model_params.get("Lbar_a"), model_params.get("M_delta")

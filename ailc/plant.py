@@ -63,6 +63,14 @@ class Plant(ABC):
         """Explain a non-zero status code returned by ``step``."""
         return f"plant status {code}"
 
+    def initial_condition(self) -> np.ndarray | None:
+        """The full initial state after the last :meth:`reset`, for the Assumption-5 check.
+
+        None (the default) means the measured initial state says it all; a plant that
+        measures deviations from a trim it recomputes at each reset returns the absolute state.
+        """
+        return None
+
     def trial_metrics(self, telem: np.ndarray) -> dict:
         """Per-trial figures from the trial's telemetry (N, n_tel), keyed by ``trial_columns``."""
         return {}

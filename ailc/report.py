@@ -69,6 +69,21 @@ def _sample_rows(n: int) -> list[int]:
     return sorted(set(list(range(5)) + mid + list(range(n - 5, n))))
 
 
+def _assumption_table(result: CampaignResult, limit_dV: float = 1.0) -> list[str]:
+    """Per trial: did Assumption 1 (V_T held within limit_dV m/s) and 5 (identical initial state) hold?"""
+    rows = [[r["trial"], r["max_abs_dV"], "yes" if r["max_abs_dV"] <= limit_dV else "**no**", r["reset_error"],
+             "yes" if r["reset_error"] == 0 else "**no**", r["sat_steps"]] for r in result.rows]
+    bad = [r for r in rows if r[2] != "yes" or r[4] != "yes"]
+    shown = rows if len(rows) <= 100 else [rows[i] for i in _sample_rows(len(rows))] + bad
+    out = ["## Assumptions 1 and 5, trial by trial", "",
+           f"Assumption 1: V_T within {limit_dV:g} m/s of trim (max |V_T - V_T trim| over the trial). Assumption 5: the "
+           "trial starts from the identical trimmed state (largest difference from trial 1's initial state). "
+           f"{len(bad)} of {len(rows)} trials violate either." + ("" if len(rows) <= 100 else " Excerpt; all trials in trials.csv."), "",
+           _table(["trial", "max_abs_dV (m/s)", "A1 held", "reset_error", "A5 held", "sat_steps"],
+                  sorted(shown, key=lambda r: r[0])), ""]
+    return out
+
+
 def render_report(result: CampaignResult, scenario: Scenario, diagnosis: dict, figures: dict[str, str],
                   extra_sections: list[str] = ()) -> str:
     """The report's Markdown text."""
@@ -95,6 +110,8 @@ def render_report(result: CampaignResult, scenario: Scenario, diagnosis: dict, f
         lines += [f"![{caption}]({name})", "", f"*{caption}*", ""]
     lines += ["## Choices made (what the paper leaves open)", "",
               _table(["setting", "value"], [list(r) for r in choices_table(scenario)]), ""]
+    if "max_abs_dV" in result.columns:
+        lines += _assumption_table(result)
     cols = ["trial", "max_abs_z1", "rms_z1", "max_abs_u", "norm_u", "S3", "P1", "P2", "delta_k", "diverged"]
     cols += [c for c in result.columns if c not in cols and c in ("max_abs_dV", "sat_steps", "reset_error")]
     lines += ["## Per-trial summary (excerpt; all trials in trials.csv)", "",

@@ -52,9 +52,12 @@ def reduced_step_seconds(repeat: int) -> tuple[float, int]:
     trace, telem = np.zeros((N, len(TRACE_LABELS))), np.zeros((N, 0))
 
     def trial():
-        ctl.begin_trial(5)
-        run_trial(plant, ctl, ref, s.max_abs_u, s.max_abs_x, trace, telem)
+        ctl.set_estimates(start)
+        ctl.begin_trial(1)
+        done, code, _ = run_trial(plant, ctl, ref, s.max_abs_u, s.max_abs_x, trace, telem)
+        assert done == N and code == 0, (done, code)
 
+    start = ctl.estimates()
     trial()  # compile / load the cache
     return best_of(trial, repeat) / N, N
 
@@ -76,22 +79,32 @@ def bare_run_seconds(plant, n: int, repeat: int) -> float:
     return best_of(loop, repeat) / n
 
 
-def closed_loop_seconds(plant, scenario_file: Path, n: int, repeat: int) -> float:
+def closed_loop_seconds(plant, scenario_file: Path, n: int, repeat: int) -> tuple[float, float]:
+    """Per-step cost of a closed-loop trial on ``plant`` (the trial loop, as run_trial flies it,
+    without the re-trim), and the re-trim's own cost (s)."""
     from ailc.controller import AILC, TRACE_LABELS
     from ailc.scenario import load_scenario
-    from ailc.trial import run_trial
+    from ailc.trial import fly_trial
 
     s = load_scenario(scenario_file)
     ctl = AILC(s.controller, s.dt)
-    ref = np.ascontiguousarray(s.reference.with_offset(float(plant.reset()[0])).sample(np.arange(n) * s.dt)[:, :2])
+    ctl.set_state_bounds(s.max_abs_x)
+    ref = s.reference.with_offset(float(plant.reset()[0])).sample(np.arange(n) * s.dt)
+    yr, yrd = ref[:, 0].tolist(), ref[:, 1].tolist()
     trace, telem = np.zeros((n, len(TRACE_LABELS))), np.zeros((n, len(plant.telemetry_labels)))
-
-    def trial():
+    start = ctl.estimates()
+    best = float("inf")
+    for _ in range(repeat + 1):
+        ctl.set_estimates(start)
         ctl.begin_trial(1)
-        run_trial(plant, ctl, ref, s.max_abs_u, s.max_abs_x, trace, telem)
-
-    trial()
-    return best_of(trial, repeat) / n
+        x = plant.reset()
+        step, handle, params = plant.kernel()
+        _, mem, lay = ctl.kernel()
+        t0 = time.perf_counter()
+        done, code = fly_trial.py_func(step, handle, params, x, mem, lay, yr, yrd, s.dt, s.max_abs_u, trace, telem)
+        best = min(best, time.perf_counter() - t0)
+        assert done == n and code == 0, (done, code)
+    return best / n, best_of(plant.reset, repeat)
 
 
 def campaign(scenario: Path, trials: int | None = None, edit: dict | None = None) -> tuple[float, float, int]:
@@ -158,10 +171,11 @@ def main() -> int:
         from ailc.scenario import load_scenario
         s = load_scenario(f)
         n = s.n_samples
-        closed = closed_loop_seconds(plant, f, n, 5)
+        closed, retrim = closed_loop_seconds(plant, f, n, 5)
         bare_n = bare_run_seconds(plant, n, 5)
         print(f"   {profile:10s} {n} steps: closed loop {closed * 1e6:7.2f} us/step, bare {bare_n * 1e6:7.2f} us/step, "
-              f"ratio {closed / bare_n:.3f} (target <= {TARGETS['jsbsim_closed_loop_ratio']:g})")
+              f"ratio {closed / bare_n:.3f} (target <= {TARGETS['jsbsim_closed_loop_ratio']:g}); "
+              f"the re-trim before each trial adds {retrim * 1e3:.2f} ms ({retrim / (n * bare_n):.3f} of the bare loop)")
         if plant is not p737:
             plant.close()
     p737.close()

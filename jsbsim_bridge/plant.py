@@ -183,6 +183,13 @@ class JSBSimPlant(Plant):
         self._require_open()
         return self._fdm
 
+    def initial_condition(self) -> np.ndarray:
+        """The trimmed state the last reset produced, absolute: VT (m/s), altitude (m), gamma,
+        alpha, theta (rad), q (rad/s), elevator position (rad), pitch trim and throttles (1)."""
+        t = self.trim
+        return np.array([t.VT_mps, t.altitude_m, t.gamma_rad, t.alpha_rad, t.theta_rad, t.q_radps,
+                         t.elevator_pos_rad, t.pitch_trim_norm, *t.throttles])
+
     def trial_metrics(self, telem: np.ndarray) -> dict:
         """max_abs_dV: largest |V_T - V_T trim| (m/s, Assumption 1); sat_steps: samples with the elevator limited."""
         if len(telem) == 0:
