@@ -117,19 +117,20 @@ def run_campaign(scenario: Scenario, run_dir: str | Path, *, resume: bool = Fals
         K, N = scenario.trials, scenario.n_samples
         t = np.arange(N) * scenario.dt
         keep = {1, K, *scenario.keep}
-        trace = np.zeros((N, len(TRACE_LABELS)))
-        telem = np.zeros((N, len(plant.telemetry_labels)))
+        # Two buffers, used in turn: when a trial diverges, the one before it is still there.
+        buffers = [(np.zeros((N, len(TRACE_LABELS))), np.zeros((N, len(plant.telemetry_labels)))) for _ in range(2)]
         columns = TRIAL_COLUMNS + list(plant.trial_columns)
 
         rows, traces, x0_first, k_done, stopped = [], {}, None, 0, False
         if resume:
             k_done, rows, traces, x0_first, stopped = _load_checkpoint(run_dir, scenario, ctl)
         ref = None
-        prev = None                      # the previous trial's trace, kept if the next one diverges
+        prev = None                      # (trial, samples) of the previous trial, in the other buffer
         status, message = "completed", ""
         if stopped:
             status, message = "diverged", rows[-1]["reason"]
         for k in range(k_done + 1, K + 1) if not stopped else ():
+            trace, telem = buffers[k % 2]
             ctl.begin_trial(k)
             if ref is None or scenario.reference_offset_initial:
                 ref = _reference(scenario, plant, t)
@@ -145,16 +146,17 @@ def run_campaign(scenario: Scenario, run_dir: str | Path, *, resume: bool = Fals
             if k in keep or reason:
                 traces[k] = Trace(k, trace[:done].copy(), telem[:done].copy(), plant.telemetry_labels)
                 _save_trace(run_dir, traces[k])
-            if reason and prev is not None and prev.trial not in traces:
-                traces[prev.trial] = prev
-                _save_trace(run_dir, prev)
+            if reason and prev is not None and prev[0] not in traces:
+                p_trace, p_telem = buffers[prev[0] % 2]
+                traces[prev[0]] = Trace(prev[0], p_trace[:prev[1]].copy(), p_telem[:prev[1]].copy(), plant.telemetry_labels)
+                _save_trace(run_dir, traces[prev[0]])
             _checkpoint(run_dir, scenario, columns, rows, ctl.estimates(), k, x0_first, bool(reason))
             if progress:
                 progress(k, K, row)
             if reason:
                 status, message = "diverged", f"trial {k} diverged at t = {row['stop_time']:.4f} s: {reason}"
                 break
-            prev = Trace(k, trace[:done].copy(), telem[:done].copy(), plant.telemetry_labels) if k + 1 not in keep else None
+            prev = (k, done)
         facts = plant.describe()
         if hasattr(plant, "linearise") and "linearised" not in facts:
             facts["linearised"] = plant.linearise()      # Assumption 3 is checked against these

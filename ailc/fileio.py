@@ -1,5 +1,11 @@
 """Atomic, deterministic file writing: a reader never sees half a file, and the same data
-always gives the same bytes (NPZ archives carry no timestamps)."""
+always gives the same bytes (NPZ archives carry no timestamps).
+
+Atomic means against a killed process (write a temporary file, then rename), which is what
+resuming needs; files are not fsync'ed (a campaign checkpoints after every trial, and an
+fsync each time would cost more than short trials do), so a power cut may lose the last
+checkpoints.
+"""
 
 from __future__ import annotations
 
@@ -26,8 +32,6 @@ def write_bytes(path: str | Path, data: bytes) -> None:
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
         try:

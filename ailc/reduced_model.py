@@ -104,6 +104,7 @@ def derivatives(x1, x2, x3, u, p, d1, d2, d3):
             p[MDELTA] * u + f3 + d3)                    # eq. 2: a3 u + W3
 
 
+@nb.njit(cache=True)
 def uncertainty_samples(unc: np.ndarray, dt: float, substeps: int, n_samples: int) -> np.ndarray:
     """Delta_i at every RK4 stage time of n_samples samples: (2*n_samples*substeps + 1, 3).
 
@@ -113,7 +114,7 @@ def uncertainty_samples(unc: np.ndarray, dt: float, substeps: int, n_samples: in
     table = np.empty((2 * n_samples * substeps + 1, 3))
     h = dt / substeps
     for r in range(table.shape[0]):
-        table[r] = uncertainty(unc, r * 0.5 * h)
+        table[r, 0], table[r, 1], table[r, 2] = uncertainty(unc, r * 0.5 * h)
     return table
 
 

@@ -21,7 +21,10 @@ STOP_NONE = 0
 STOP_U = -1          # u non-finite or beyond its bound (the controller returns NaN for a state beyond its bounds)
 
 
-@nb.njit(cache=True)
+# Not cached: numba's cache cannot hold a function that takes another compiled function as
+# an argument (a later process adding a signature fails on the stale index). Compiling it
+# costs about a second per process; everything it calls is cached.
+@nb.njit
 def fly_trial(step, handle, params, x, mem, lay, yr, yr_dot, dt, max_abs_u, trace, telem):
     """Fly one trial of ``len(yr)`` samples. Returns (samples completed, stop code).
 
