@@ -26,7 +26,7 @@ from .results import TRIAL_COLUMNS, CampaignResult, Trace, read_rows, trace_key
 from .scenario import Scenario, build_plant
 from .trial import STOP_U, run_trial
 
-__all__ = ["run_campaign", "summarize_trial", "CHECKPOINT"]
+__all__ = ["run_campaign", "summarize_trial", "assumption3_bounds", "effective_controller", "CHECKPOINT"]
 
 CHECKPOINT = "checkpoint.npz"
 _COL = {name: i for i, name in enumerate(TRACE_LABELS)}
@@ -113,7 +113,7 @@ def run_campaign(scenario: Scenario, run_dir: str | Path, *, resume: bool = Fals
     if own_plant:
         plant = build_plant(scenario, run_dir)
     try:
-        ctl = AILC(_controller_config(scenario, plant), scenario.dt)
+        ctl = AILC(effective_controller(scenario, assumption3_bounds(scenario, plant.describe())), scenario.dt)
         K, N = scenario.trials, scenario.n_samples
         t = np.arange(N) * scenario.dt
         keep = {1, K, *scenario.keep}
@@ -177,12 +177,19 @@ def _initial_condition(plant, x0: np.ndarray) -> np.ndarray:
     return x0.copy() if ic is None else np.asarray(ic, dtype=float)
 
 
-def _controller_config(scenario: Scenario, plant):
-    """The scenario's controller settings, with P boxes from Assumption 3 if asked for."""
+def assumption3_bounds(scenario: Scenario, plant_facts: dict) -> dict:
+    """The Assumption-3 bounds in force: the scenario's ``controller.bounds``, else the plant's
+    (``describe()["bounds"]``, e.g. the aircraft profile's)."""
+    return dict(scenario.bounds or {k: v for k, v in (plant_facts.get("bounds") or {}).items() if v is not None})
+
+
+def effective_controller(scenario: Scenario, bounds: dict):
+    """The controller settings flown: the scenario's, with the P boxes [1/a_iM, 1/a_im] from
+    ``bounds`` when ``controller.projection.P_from_assumption3`` is set."""
     cfg = scenario.controller
     if not scenario.P_from_assumption3:
         return cfg
-    b = scenario.bounds or plant.describe().get("bounds") or {}
+    b = bounds
     missing = [k for k in ("a1_min", "a1_max", "a3_min", "a3_max") if not b.get(k)]
     if missing:
         raise AILCError(f"{scenario.source}: controller.projection.P_from_assumption3: the bounds of Assumption 3 lack "

@@ -177,6 +177,32 @@ def cmd_identify(args) -> int:
     return 0
 
 
+def cmd_compare(args) -> int:
+    from .compare import check_compare_scenario, prepare_output, run_compare
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    check_compare_scenario(scenario)
+    if args.trials is not None:
+        if args.trials < 1:
+            raise AILCError(f"--trials: must be >= 1, got {args.trials}")
+        scenario = scenario.with_trials(args.trials)
+    out = Path(args.out or f"runs/compare_{scenario.name}")
+    created = prepare_output(out)
+    try:
+        summary = run_compare(scenario, out, quiet=args.quiet)
+    except AILCError:
+        if created:
+            shutil.rmtree(out, ignore_errors=True)
+        raise
+    except KeyboardInterrupt:
+        sys.stderr.write(f"\ninterrupted; nothing reported. Run the comparison again: ailc compare {args.scenario}\n")
+        return 130
+    if not args.quiet:
+        print(f"{out}/compare.md: {summary['headline']}")
+    return summary["status"]["exit_code"]
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="ailc", description="Adaptive iterative learning control (Zhang, Tian, Yan 2022): "
                 "run learning campaigns on the paper's reduced model or on JSBSim.")
@@ -197,6 +223,12 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--duration", type=float, default=40.0, help="excitation length, s (default 40)")
     i.add_argument("--amplitude", type=float, default=0.01, help="excitation amplitude, rad (default 0.01)")
     i.set_defaults(func=cmd_identify)
+    c = sub.add_parser("compare", help="fly a JSBSim scenario and its identified reduced-model twin; one report")
+    c.add_argument("scenario", help="scenario YAML file (plant.type: jsbsim)")
+    c.add_argument("--out", help="output folder (default: runs/compare_<scenario name>)")
+    c.add_argument("--trials", type=int, help="number of trials on both plants (overrides the scenario)")
+    c.add_argument("--quiet", action="store_true", help="no progress output")
+    c.set_defaults(func=cmd_compare)
     return p
 
 

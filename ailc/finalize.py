@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .campaign import assumption3_bounds
 from .diagnosis import diagnose
 from .plots import write_figures
 from .report import render_report, write_report
@@ -20,7 +21,7 @@ def finalize_run(result: CampaignResult, scenario: Scenario, run_dir: Path) -> d
     """
     run_dir = Path(run_dir)
     params = result.plant.get("linearised") or result.plant.get("params")
-    diag = diagnose(result, model_params=params, bounds=scenario.bounds or result.plant.get("bounds"))
+    diag = diagnose(result, model_params=params, bounds=assumption3_bounds(scenario, result.plant))
     n = diag["numbers"]
     if result.success:
         headline = (f"{result.trials_run} trials, max|z1| {n.get('first_max_abs_z1', float('nan')):.3g} -> "

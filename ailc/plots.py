@@ -16,7 +16,7 @@ import numpy as np  # noqa: E402
 from .fileio import write_bytes  # noqa: E402
 from .results import CampaignResult, Trace  # noqa: E402
 
-__all__ = ["write_figures", "learning_curve", "trajectory", "FIGURES"]
+__all__ = ["write_figures", "learning_curve", "trajectory", "save_figure", "FIGURES"]
 
 #: file name -> caption, in the paper's numbering
 FIGURES = {
@@ -91,7 +91,8 @@ def airdata(first: Trace, last: Trace, vt_trim: float | None):
     return fig
 
 
-def _save(fig, path: Path) -> None:
+def save_figure(fig, path: Path) -> None:
+    """Save ``fig`` as PNG at ``path`` atomically, and close it."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110, metadata={"Software": None})
     plt.close(fig)
@@ -122,14 +123,14 @@ def write_figures(result: CampaignResult, run_dir: Path) -> dict[str, str]:
         specs["fig09_last_trial.png"] = lambda: trajectory(result.traces[last_k], f"trial {last_k} (last completed)")
     for name, make in specs.items():
         if result.rows:
-            _save(make(), run_dir / name)
+            save_figure(make(), run_dir / name)
             written[name] = FIGURES[name]
     div = [k for k in kept if k not in complete]
     if div:
         name = f"fig09b_diverged_trial_{div[0]:04d}.png"
-        _save(trajectory(result.traces[div[0]], f"trial {div[0]} (diverged)"), run_dir / name)
+        save_figure(trajectory(result.traces[div[0]], f"trial {div[0]} (diverged)"), run_dir / name)
         written[name] = f"The diverged trial {div[0]}, up to the sample where it was stopped"
     if "VT" in result.telemetry_labels and first is not None and last_k is not None:
-        _save(airdata(first, result.traces[last_k], result.plant.get("VT_trim")), run_dir / AIRDATA_FIGURE[0])
+        save_figure(airdata(first, result.traces[last_k], result.plant.get("VT_trim")), run_dir / AIRDATA_FIGURE[0])
         written[AIRDATA_FIGURE[0]] = AIRDATA_FIGURE[1]
     return written

@@ -9,7 +9,7 @@ from .fileio import write_text
 from .results import CampaignResult
 from .scenario import Scenario
 
-__all__ = ["render_report", "choices_table"]
+__all__ = ["render_report", "choices_table", "markdown_table"]
 
 P_SIGN_TEXT = {
     "lyapunov": "Lyapunov-consistent: P1_hat_dot = -G3 yr_dot z1, P2_hat_dot = -G8 alpha2_dot z3. With alpha1 = ... + "
@@ -51,7 +51,8 @@ def choices_table(s: Scenario) -> list[tuple[str, str]]:
     return rows
 
 
-def _table(header: list[str], rows: list[list]) -> str:
+def markdown_table(header: list[str], rows: list[list]) -> str:
+    """A Markdown table; floats to 4 significant digits, | escaped."""
     def cell(v):
         if isinstance(v, float):
             return f"{v:.4g}" if math.isfinite(v) else str(v)
@@ -79,7 +80,7 @@ def _assumption_table(result: CampaignResult, limit_dV: float = 1.0) -> list[str
            f"Assumption 1: V_T within {limit_dV:g} m/s of trim (max |V_T - V_T trim| over the trial). Assumption 5: the "
            "trial starts from the identical trimmed state (largest difference from trial 1's initial state). "
            f"{len(bad)} of {len(rows)} trials violate either." + ("" if len(rows) <= 100 else " Excerpt; all trials in trials.csv."), "",
-           _table(["trial", "max_abs_dV (m/s)", "A1 held", "reset_error", "A5 held", "sat_steps"],
+           markdown_table(["trial", "max_abs_dV (m/s)", "A1 held", "reset_error", "A5 held", "sat_steps"],
                   sorted(shown, key=lambda r: r[0])), ""]
     return out
 
@@ -109,13 +110,13 @@ def render_report(result: CampaignResult, scenario: Scenario, diagnosis: dict, f
     for name, caption in figures.items():
         lines += [f"![{caption}]({name})", "", f"*{caption}*", ""]
     lines += ["## Choices made (what the paper leaves open)", "",
-              _table(["setting", "value"], [list(r) for r in choices_table(scenario)]), ""]
+              markdown_table(["setting", "value"], [list(r) for r in choices_table(scenario)]), ""]
     if "max_abs_dV" in result.columns:
         lines += _assumption_table(result)
     cols = ["trial", "max_abs_z1", "rms_z1", "max_abs_u", "norm_u", "S3", "P1", "P2", "delta_k", "diverged"]
     cols += [c for c in result.columns if c not in cols and c in ("max_abs_dV", "sat_steps", "reset_error")]
     lines += ["## Per-trial summary (excerpt; all trials in trials.csv)", "",
-              _table(cols, [[result.rows[i][c] for c in cols] for i in _sample_rows(len(result.rows))]), ""]
+              markdown_table(cols, [[result.rows[i][c] for c in cols] for i in _sample_rows(len(result.rows))]), ""]
     if result.message:
         lines += ["## Stop", "", result.message, ""]
     t = result.timing

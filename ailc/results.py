@@ -18,7 +18,7 @@ import numpy as np
 from .controller import TRACE_LABELS
 from .fileio import read_npz, write_csv, write_json, write_npz
 
-__all__ = ["TRIAL_COLUMNS", "Trace", "CampaignResult", "trace_key"]
+__all__ = ["TRIAL_COLUMNS", "Trace", "CampaignResult", "trace_key", "read_rows", "finite_json"]
 
 #: columns of trials.csv every plant has (plants may add their own after these)
 TRIAL_COLUMNS = [
@@ -106,7 +106,7 @@ class CampaignResult:
             "telemetry_units": list(self.telemetry_units), "timing": self.timing,
         }
         summary.update(extra_summary or {})
-        write_json(run_dir / "summary.json", _finite_json(summary))
+        write_json(run_dir / "summary.json", finite_json(summary))
 
     @classmethod
     def load(cls, run_dir: str | Path) -> "CampaignResult":
@@ -138,14 +138,14 @@ def read_rows(path: Path) -> tuple[list[str], list[dict]]:
     return columns, rows
 
 
-def _finite_json(obj):
+def finite_json(obj):
     """Replace NaN/inf by None so summary.json is strict JSON."""
     if isinstance(obj, float):
         return obj if math.isfinite(obj) else None
     if isinstance(obj, dict):
-        return {k: _finite_json(v) for k, v in obj.items()}
+        return {k: finite_json(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_finite_json(v) for v in obj]
+        return [finite_json(v) for v in obj]
     if isinstance(obj, np.generic):
-        return _finite_json(obj.item())
+        return finite_json(obj.item())
     return obj
