@@ -4,9 +4,11 @@ Per trial: the plant is reset to the identical initial state and the controller 
 with the estimates the previous trial ended with (Assumption 5); :func:`ailc.trial.run_trial`
 flies it; a one-row summary is computed; the full trace is kept only for the first, the
 last and the configured trials (memory does not grow with K). After every trial the run
-folder's checkpoint (``trials.csv``, ``checkpoint.npz``, ``traces/``) is rewritten
-atomically, so a campaign killed at any moment resumes from its last completed trial and
-ends with results identical to an uninterrupted run. A trial that diverges stops the
+folder's checkpoint is brought up to date: the trial's row is appended to ``trials.csv``,
+then ``checkpoint.npz`` (estimates, trials done, the length of trials.csv they account
+for) is replaced atomically; kept traces go to ``traces/``. A campaign killed at any moment
+resumes from its last completed trial (a row past the checkpoint is cut off) and ends with
+results identical to an uninterrupted run. The cost per trial does not grow with K. A trial that diverges stops the
 campaign: everything up to it is kept and the result says which trial, when and why.
 """
 
@@ -21,7 +23,7 @@ import numpy as np
 
 from .controller import AILC, TRACE_LABELS
 from .errors import AILCError
-from .fileio import read_npz, write_npz
+from .fileio import csv_lines, read_npz, write_npz, write_text
 from .results import TRIAL_COLUMNS, CampaignResult, Trace, read_rows, trace_key
 from .scenario import Scenario, build_plant
 from .trial import STOP_U, run_trial
@@ -86,8 +88,9 @@ def _load_checkpoint(run_dir: Path, scenario: Scenario, ctl: AILC):
     if str(ck["digest"]) != scenario.resume_digest():
         raise AILCError(f"{run_dir}: the checkpoint was written by a different scenario; cannot resume")
     k_done = int(ck["k_done"])
+    with open(run_dir / "trials.csv", "r+b") as f:       # drop what was appended after the checkpoint
+        f.truncate(int(ck["csv_bytes"]))
     _, rows = read_rows(run_dir / "trials.csv")
-    rows = rows[:k_done]
     if len(rows) != k_done:
         raise AILCError(f"{run_dir}: trials.csv has {len(rows)} rows, the checkpoint {k_done} trials")
     ctl.set_estimates(ck["estimates"])
@@ -150,7 +153,7 @@ def run_campaign(scenario: Scenario, run_dir: str | Path, *, resume: bool = Fals
                 p_trace, p_telem = buffers[prev[0] % 2]
                 traces[prev[0]] = Trace(prev[0], p_trace[:prev[1]].copy(), p_telem[:prev[1]].copy(), plant.telemetry_labels)
                 _save_trace(run_dir, traces[prev[0]])
-            _checkpoint(run_dir, scenario, columns, rows, ctl.estimates(), k, x0_first, bool(reason))
+            _checkpoint(run_dir, scenario, columns, row, ctl.estimates(), k, x0_first, bool(reason))
             if progress:
                 progress(k, K, row)
             if reason:
@@ -209,8 +212,18 @@ def _save_trace(run_dir: Path, tr: Trace) -> None:
               {"data": tr.data, "telemetry": tr.telemetry, "telemetry_labels": np.array(tr.telemetry_labels, dtype="U32")})
 
 
-def _checkpoint(run_dir, scenario, columns, rows, estimates, k, x0_first, stopped) -> None:
-    # trials.csv first: if killed between the two writes, resume trusts the checkpoint's k.
-    CampaignResult(scenario.name, {}, columns, rows, {}, estimates, scenario.trials).save_rows(run_dir)
+def _checkpoint(run_dir: Path, scenario, columns, row, estimates, k, x0_first, stopped) -> None:
+    """Append trial k's row to trials.csv, then record the checkpoint (atomically).
+
+    The row goes first: if the process dies between the two, resume trusts the checkpoint
+    and cuts trials.csv back to the length it records.
+    """
+    path = run_dir / "trials.csv"
+    if k == 1:
+        write_text(path, csv_lines([columns]))
+    with open(path, "ab") as f:
+        f.write(csv_lines([[row[c] for c in columns]]).encode())
+        size = f.tell()
     write_npz(run_dir / CHECKPOINT, {"digest": np.array(scenario.resume_digest()), "k_done": np.array(k),
-                                     "estimates": estimates, "x0_first": x0_first, "stopped": np.array(stopped)})
+                                     "csv_bytes": np.array(size), "estimates": estimates, "x0_first": x0_first,
+                                     "stopped": np.array(stopped)})

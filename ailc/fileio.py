@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["write_bytes", "write_text", "write_json", "write_npz", "read_npz", "write_csv"]
+__all__ = ["write_bytes", "write_text", "write_json", "write_npz", "read_npz", "write_csv", "csv_lines"]
 
 _EPOCH = (1980, 1, 1, 0, 0, 0)
 
@@ -78,11 +78,15 @@ def read_npz(path: str | Path) -> dict[str, np.ndarray]:
         return {k: z[k] for k in z.files}
 
 
-def write_csv(path: str | Path, columns: list[str], rows: list[list]) -> None:
-    """CSV with floats written exactly (repr), so equal numbers give equal files."""
+def csv_lines(rows: list[list]) -> str:
+    """CSV lines with floats written exactly (repr), so equal numbers give equal files."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(columns)
     for row in rows:
         w.writerow([repr(v) if isinstance(v, float) else v for v in row])
-    write_text(path, buf.getvalue())
+    return buf.getvalue()
+
+
+def write_csv(path: str | Path, columns: list[str], rows: list[list]) -> None:
+    """A CSV file (header and rows, see :func:`csv_lines`), written atomically."""
+    write_text(path, csv_lines([columns]) + csv_lines(rows))

@@ -59,6 +59,26 @@ def test_resume_after_interrupt_in_process(small, tmp_path):
         assert (tmp_path / "ref" / name).read_bytes() == (tmp_path / "cut" / name).read_bytes(), name
 
 
+def test_resume_cuts_a_row_written_after_the_checkpoint(small, tmp_path):
+    """Killed between appending a row and recording the checkpoint: the row is re-flown."""
+    s = parse_scenario(small)
+    ref = run_campaign(s, tmp_path / "ref")
+    ref.save(tmp_path / "ref")
+
+    def boom(k, K, row):
+        if k == 4:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_campaign(s, tmp_path / "cut", progress=boom)
+    with open(tmp_path / "cut" / "trials.csv", "a") as f:
+        f.write("5,0.123,half a row")
+    resumed = run_campaign(s, tmp_path / "cut", resume=True)
+    resumed.save(tmp_path / "cut")
+    for name in FILES:
+        assert (tmp_path / "ref" / name).read_bytes() == (tmp_path / "cut" / name).read_bytes(), name
+
+
 def test_resume_after_sigkill(small, chdir_tmp):
     small["trials"] = 300
     f = write_yaml(chdir_tmp / "s.yaml", small)
