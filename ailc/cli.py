@@ -55,26 +55,18 @@ class Progress:
         sys.stderr.flush()
 
 
-def _prepare_run_dir(run_dir: Path) -> bool:
-    """Create ``run_dir`` (or clear a previous run's outputs in it). Returns True if created."""
-    created = not run_dir.exists()
-    if run_dir.exists() and not run_dir.is_dir():
-        raise AILCError(f"{run_dir}: exists and is not a folder")
-    run_dir.mkdir(parents=True, exist_ok=True)
-    for name in RUN_OUTPUTS:
-        p = run_dir / name
-        if p.is_dir():
-            shutil.rmtree(p)
-        elif p.exists():
-            p.unlink()
-    for p in run_dir.glob("fig*.png"):
-        p.unlink()
-    return created
+def _with_trials(scenario, trials: int | None):
+    """The scenario with ``--trials`` applied (if given)."""
+    if trials is None:
+        return scenario
+    if trials < 1:
+        raise AILCError(f"--trials: must be >= 1, got {trials}")
+    return scenario.with_trials(trials)
 
 
 def cmd_run(args) -> int:
     from .campaign import run_campaign
-    from .fileio import write_text
+    from .fileio import prepare_folder, write_text
     from .finalize import finalize_run
     from .scenario import load_scenario
 
@@ -90,14 +82,11 @@ def cmd_run(args) -> int:
             raise AILCError("ailc run: give a SCENARIO file (or --resume DIR)")
         scenario = load_scenario(args.scenario)
         run_dir = Path(args.out or scenario.output)
-    if args.trials is not None:
-        if args.trials < 1:
-            raise AILCError(f"--trials: must be >= 1, got {args.trials}")
-        scenario = scenario.with_trials(args.trials)
+    scenario = _with_trials(scenario, args.trials)
 
     created = False
     if not args.resume:
-        created = _prepare_run_dir(run_dir)
+        created = prepare_folder(run_dir, RUN_OUTPUTS, ("fig*.png",))
         write_text(run_dir / "scenario.yaml", Path(args.scenario).read_text())
     try:
         result = run_campaign(scenario, run_dir, resume=bool(args.resume), progress=Progress(args.quiet))
@@ -183,10 +172,7 @@ def cmd_compare(args) -> int:
 
     scenario = load_scenario(args.scenario)
     check_compare_scenario(scenario)
-    if args.trials is not None:
-        if args.trials < 1:
-            raise AILCError(f"--trials: must be >= 1, got {args.trials}")
-        scenario = scenario.with_trials(args.trials)
+    scenario = _with_trials(scenario, args.trials)
     out = Path(args.out or f"runs/compare_{scenario.name}")
     created = prepare_output(out)
     try:

@@ -30,7 +30,6 @@ import json
 import math
 import multiprocessing
 import os
-import shutil
 import sys
 import time
 from concurrent.futures import Future, ProcessPoolExecutor
@@ -44,7 +43,7 @@ import yaml
 from .campaign import assumption3_bounds, effective_controller, run_campaign
 from .diagnosis import LEARNING_BAR, diagnose
 from .errors import AILCError, ScenarioError
-from .fileio import read_npz, write_json, write_npz, write_text
+from .fileio import prepare_folder, read_npz, write_json, write_npz, write_text
 from .finalize import finalize_run
 from .identify import fly_open_loop, identify_plant, multistep
 from .reduced_model import ModelParams, ReducedPlant, _reduced_step
@@ -304,20 +303,7 @@ def _executor(workers: int | None):
 
 def prepare_output(out_dir: Path) -> bool:
     """Create ``out_dir`` or clear a previous comparison's outputs in it. Returns True if created."""
-    out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise AILCError(f"{out_dir}: exists and is not a folder")
-    created = not out_dir.exists()
-    out_dir.mkdir(parents=True, exist_ok=True)
-    for name in COMPARE_OUTPUTS:
-        p = out_dir / name
-        if p.is_dir():
-            shutil.rmtree(p)
-        elif p.exists():
-            p.unlink()
-    for p in out_dir.glob("cmp_*.png"):
-        p.unlink()
-    return created
+    return prepare_folder(out_dir, COMPARE_OUTPUTS, ("cmp_*.png",))
 
 
 def applied_input(result: CampaignResult, trial: int = 1) -> np.ndarray:

@@ -13,13 +13,16 @@ import csv
 import io
 import json
 import os
+import shutil
 import tempfile
 import zipfile
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["write_bytes", "write_text", "write_json", "write_npz", "read_npz", "write_csv", "csv_lines"]
+from .errors import AILCError
+
+__all__ = ["write_bytes", "write_text", "write_json", "write_npz", "read_npz", "write_csv", "csv_lines", "prepare_folder"]
 
 _EPOCH = (1980, 1, 1, 0, 0, 0)
 
@@ -32,6 +35,26 @@ def _file_mode() -> int:
 
 
 _MODE = _file_mode()
+
+
+def prepare_folder(folder: str | Path, outputs: tuple[str, ...], patterns: tuple[str, ...] = ()) -> bool:
+    """Create ``folder``, or remove a previous run's ``outputs`` (files or folders) and the
+    files matching ``patterns`` from it (nothing else). Returns True if it was created."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise AILCError(f"{folder}: exists and is not a folder")
+    created = not folder.exists()
+    folder.mkdir(parents=True, exist_ok=True)
+    for name in outputs:
+        p = folder / name
+        if p.is_dir():
+            shutil.rmtree(p)
+        elif p.exists():
+            p.unlink()
+    for pattern in patterns:
+        for p in folder.glob(pattern):
+            p.unlink()
+    return created
 
 
 def write_bytes(path: str | Path, data: bytes) -> None:

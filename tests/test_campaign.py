@@ -42,7 +42,10 @@ def test_same_scenario_twice_is_bit_identical(small, chdir_tmp):
         assert (chdir_tmp / "a" / name).read_bytes() == (chdir_tmp / "b" / name).read_bytes(), name
 
 
-def test_resume_after_interrupt_in_process(small, tmp_path):
+@pytest.mark.parametrize("half_row", [False, True], ids=["clean-stop", "row-past-checkpoint"])
+def test_resume_after_interrupt_in_process(small, tmp_path, half_row):
+    """Interrupted after trial 4 (and, in the second case, killed while appending the next
+    row, after the checkpoint): the resumed campaign ends identical to an uninterrupted one."""
     s = parse_scenario(small)
     ref = run_campaign(s, tmp_path / "ref")
     ref.save(tmp_path / "ref")
@@ -53,26 +56,9 @@ def test_resume_after_interrupt_in_process(small, tmp_path):
 
     with pytest.raises(KeyboardInterrupt):
         run_campaign(s, tmp_path / "cut", progress=boom)
-    resumed = run_campaign(s, tmp_path / "cut", resume=True)
-    resumed.save(tmp_path / "cut")
-    for name in FILES:
-        assert (tmp_path / "ref" / name).read_bytes() == (tmp_path / "cut" / name).read_bytes(), name
-
-
-def test_resume_cuts_a_row_written_after_the_checkpoint(small, tmp_path):
-    """Killed between appending a row and recording the checkpoint: the row is re-flown."""
-    s = parse_scenario(small)
-    ref = run_campaign(s, tmp_path / "ref")
-    ref.save(tmp_path / "ref")
-
-    def boom(k, K, row):
-        if k == 4:
-            raise KeyboardInterrupt
-
-    with pytest.raises(KeyboardInterrupt):
-        run_campaign(s, tmp_path / "cut", progress=boom)
-    with open(tmp_path / "cut" / "trials.csv", "a") as f:
-        f.write("5,0.123,half a row")
+    if half_row:
+        with open(tmp_path / "cut" / "trials.csv", "a") as f:
+            f.write("5,0.123,half a row")
     resumed = run_campaign(s, tmp_path / "cut", resume=True)
     resumed.save(tmp_path / "cut")
     for name in FILES:
