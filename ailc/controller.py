@@ -46,9 +46,9 @@ DERIV_FILTER, DERIV_DIFFERENCE = 0.0, 1.0
 
 # Entries of lay: offsets into mem, then sizes.
 # Per-network entries are consecutive (L_C1 + i is network i's centres, i = 0, 1, 2).
-(L_EST, L_GAIN, L_RATE, L_C1, L_C2, L_C3, L_IW1, L_IW2, L_IW3, L_Z1, L_Z2, L_Z3, L_XI1, L_XI2, L_XI3,
- L_NODES, L_D1, L_D2, L_D3, L_TIME, L_NEST) = range(21)
-N_LAY = 21
+(L_EST, L_GAIN, L_C1, L_C2, L_C3, L_IW1, L_IW2, L_IW3, L_Z1, L_Z2, L_Z3, L_XI1, L_XI2, L_XI3,
+ L_NODES, L_D1, L_D2, L_D3, L_TIME, L_NEST) = range(20)
+N_LAY = 20
 
 
 @dataclass
@@ -115,7 +115,7 @@ class AILC:
         sizes = {
             L_EST: n_est, L_GAIN: n_est,
             L_C1: n * dims[0], L_IW1: dims[0], L_C2: n * dims[1], L_IW2: dims[1], L_C3: n * dims[2], L_IW3: dims[2],
-            L_XI1: n, L_XI2: n, L_XI3: n, L_Z1: dims[0], L_Z2: dims[1], L_Z3: dims[2], L_RATE: n_est,
+            L_XI1: n, L_XI2: n, L_XI3: n, L_Z1: dims[0], L_Z2: dims[1], L_Z3: dims[2],
         }
         lay = np.zeros(N_LAY, dtype=np.int64)
         off = N_SCALARS
@@ -266,7 +266,6 @@ def controller_step(mem, lay, x, t, yr, yr_dot, trace, n):
     nodes = lay[L_NODES]
     e0 = lay[L_EST]                 # estimates: w1, w2, w3 (nodes each), S1, S2, S3, P1, P2
     g0 = lay[L_GAIN]                # gains, same layout: G1, G4, G6 diagonals, G2, G5, G7, G3, G8
-    r0 = lay[L_RATE]                # scratch for the estimates' rates
     iS = e0 + 3 * nodes
     iP = iS + 3
     inv_d = mem[S_INV_DELTA]
@@ -281,24 +280,22 @@ def controller_step(mem, lay, x, t, yr, yr_dot, trace, n):
     u = laws.control_law_23(_network(mem, lay, 2, x, t), z2, z3, mem[iS + 2], inv_d, mem[S_C3], mem[iP + 1], alpha2_dot)
     mem[S_FIRST] = 0.0
 
-    # Adaptive laws (24)-(26): rates first (all from this sample's values), then one
-    # forward-Euler step over the sample.
+    # Adaptive laws (24)-(26), one forward-Euler step over the sample. No rate depends on
+    # the estimate it moves, so each estimate is advanced in place.
+    dt = mem[S_DT]
     for net in range(3):                                                                # eq. 24, 25, 26: w_i
         z = z1 if net == 0 else (z2 if net == 1 else z3)
         xi_off = lay[L_XI1 + net]
         for j in range(nodes):
             i = net * nodes + j
-            mem[r0 + i] = laws.weight_rate(mem[g0 + i], mem[xi_off + j], z)
+            mem[e0 + i] += dt * laws.weight_rate(mem[g0 + i], mem[xi_off + j], z)
     s_off = 3 * nodes
-    mem[r0 + s_off] = laws.s_rate(mem[g0 + s_off], z1, inv_d)                           # eq. 24, S1
-    mem[r0 + s_off + 1] = laws.s_rate(mem[g0 + s_off + 1], z2, inv_d)                   # eq. 25, S2
-    mem[r0 + s_off + 2] = laws.s_rate(mem[g0 + s_off + 2], z3, inv_d)                   # eq. 26, S3
+    mem[iS] += dt * laws.s_rate(mem[g0 + s_off], z1, inv_d)                             # eq. 24, S1
+    mem[iS + 1] += dt * laws.s_rate(mem[g0 + s_off + 1], z2, inv_d)                     # eq. 25, S2
+    mem[iS + 2] += dt * laws.s_rate(mem[g0 + s_off + 2], z3, inv_d)                     # eq. 26, S3
     sign = mem[S_P_SIGN]
-    mem[r0 + s_off + 3] = laws.p_rate(mem[g0 + s_off + 3], yr_dot, z1, sign)            # eq. 24, P1
-    mem[r0 + s_off + 4] = laws.p_rate(mem[g0 + s_off + 4], alpha2_dot, z3, sign)        # eq. 26, P2
-    dt = mem[S_DT]
-    for i in range(lay[L_NEST]):
-        mem[e0 + i] += dt * mem[r0 + i]
+    mem[iP] += dt * laws.p_rate(mem[g0 + s_off + 3], yr_dot, z1, sign)                  # eq. 24, P1
+    mem[iP + 1] += dt * laws.p_rate(mem[g0 + s_off + 4], alpha2_dot, z3, sign)          # eq. 26, P2
     mem[iP] = _clip(mem[iP], mem[S_P1_LO], mem[S_P1_HI])                                # optional box projection
     mem[iP + 1] = _clip(mem[iP + 1], mem[S_P2_LO], mem[S_P2_HI])
     for i in range(3):
