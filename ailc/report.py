@@ -70,6 +70,25 @@ def _sample_rows(n: int) -> list[int]:
     return sorted(set(list(range(5)) + mid + list(range(n - 5, n))))
 
 
+def _plant_rows(p: dict) -> list[list[str]]:
+    """Rows about a JSBSim plant: trim point, elevator range, autothrottle, linearised model."""
+    if "aircraft" not in p:
+        return []
+    el, at = p.get("elevator", {}), p.get("autothrottle", {})
+    rows = [["plant", f"JSBSim {p.get('model')} ({p.get('aircraft')}), trimmed at V_T = {p.get('VT_trim', float('nan')):.5g} m/s, "
+                      f"{p.get('altitude_trim_ft', float('nan')):.6g} ft, gamma = {p.get('gamma_trim', float('nan')):.3g} rad, "
+                      f"alpha = {p.get('alpha_trim', float('nan')):.4g} rad; dt = {p.get('dt', float('nan')):.5g} s "
+                      "(one JSBSim step per sample); re-trimmed before every trial"],
+            ["states and input", "x = (gamma, alpha - alpha_trim, q); u = nose-up elevator deviation from trim, limited to "
+                                 f"[{el.get('u_min_rad', float('nan')):.4g}, {el.get('u_max_rad', float('nan')):.4g}] rad"
+                                 + (f", rate <= {el['rate_limit_radps']:g} rad/s" if el.get("rate_limit_radps") else "")],
+            ["autothrottle (Assumption 1)", f"PI on all engines, kp = {at.get('kp')}, ki = {at.get('ki')} (throttle per m/s, per m)"]]
+    lin = p.get("linearised")
+    if lin:
+        rows.append(["linearised reduced model", ", ".join(f"{k} = {lin[k]:.4g}" for k in ("Lbar_a", "Lbar_0", "M_alpha", "M_q", "M_delta"))])
+    return rows
+
+
 def _assumption_table(result: CampaignResult, limit_dV: float = 1.0) -> list[str]:
     """Per trial: did Assumption 1 (V_T held within limit_dV m/s) and 5 (identical initial state) hold?"""
     rows = [[r["trial"], r["max_abs_dV"], "yes" if r["max_abs_dV"] <= limit_dV else "**no**", r["reset_error"],
@@ -109,8 +128,9 @@ def render_report(result: CampaignResult, scenario: Scenario, diagnosis: dict, f
     lines += ["", *extra_sections, "## Figures", ""]
     for name, caption in figures.items():
         lines += [f"![{caption}]({name})", "", f"*{caption}*", ""]
+    choices = [list(r) for r in choices_table(scenario)] + _plant_rows(result.plant)
     lines += ["## Choices made (what the paper leaves open)", "",
-              markdown_table(["setting", "value"], [list(r) for r in choices_table(scenario)]), ""]
+              markdown_table(["setting", "value"], choices), ""]
     if "max_abs_dV" in result.columns:
         lines += _assumption_table(result)
     cols = ["trial", "max_abs_z1", "rms_z1", "max_abs_u", "norm_u", "S3", "P1", "P2", "delta_k", "diverged"]
