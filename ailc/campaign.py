@@ -144,7 +144,9 @@ def run_campaign(scenario: Scenario, run_dir: str | Path, *, resume: bool = Fals
             reason = _stop_reason(plant, code, trace, done, scenario.max_abs_u, scenario.max_abs_x)
             row = summarize_trial(k, trace, scenario.dt, ctl.split(), ctl.delta(k), done, N, reason,
                                   float(np.max(np.abs(ic - x0_first))))
-            row.update(plant.trial_metrics(telem[:done]))
+            if code == STOP_U:          # the last sample's u was refused: the plant did not step
+                telem[done - 1] = np.nan
+            row.update(plant.trial_metrics(telem[:done - 1] if code == STOP_U else telem[:done]))
             rows.append(row)
             if k in keep or reason:
                 traces[k] = Trace(k, trace[:done].copy(), telem[:done].copy(), plant.telemetry_labels)

@@ -117,20 +117,27 @@ def diagnose(result: CampaignResult, *, model_params: dict | None = None, bounds
         p1, p2 = 1.0 / model_params["Lbar_a"], 1.0 / model_params["M_delta"]
         num.update(true_P1=p1, true_P2=p2)
         wrong = [name for name, est, true in (("P1", r["P1"], p1), ("P2", r["P2"], p2)) if est * true <= 0]
-        add("p_estimates", not wrong, f"P_hat estimates 1/a: P1_hat = {_fmt(r['P1'])} (1/Lbar_a = {p1:.3g}), "
+        far = [name for name, est, true in (("P1", r["P1"], p1), ("P2", r["P2"], p2))
+               if name not in wrong and not 0.1 <= est / true <= 10]
+        add("p_estimates", not wrong and not far, f"P_hat estimates 1/a: P1_hat = {_fmt(r['P1'])} (1/Lbar_a = {p1:.3g}), "
             f"P2_hat = {_fmt(r['P2'])} (1/M_delta = {p2:.3g})"
-            + (f"; {' and '.join(wrong)} went to the wrong sign." if wrong else "."))
+            + (f"; {' and '.join(wrong)} went to the wrong sign" if wrong else "")
+            + (f"; {' and '.join(far)} ended more than a factor 10 from it" if far else "") + ".")
 
     # The robust term's gain 1/Delta_k: did it destabilise the sampled loop?
     if rows:
         inv = np.array([1.0 / r["delta_k"] for r in rows])
         capped = len(inv) > 1 and inv[-1] == inv[-2]
         num["inv_delta_last"] = float(inv[-1])
-        if div:
+        if div and div[0]["trial"] == 1:
+            num["robust_limit_trial"] = None
+            add("robust_gain", False, f"The loop failed in trial 1 already (1/Delta_1 = {inv[0]:.4g}): not the growth of "
+                "the robust gain, but the design itself at this sample rate.")
+        elif div:
             k = div[0]["trial"]
             num["robust_limit_trial"] = k - 1
             add("robust_gain", False, f"The sampled loop lost stability in trial {k} with 1/Delta_k = {inv[k - 1]:.4g}: "
-                f"the highest trial before it is {k - 1} (1/Delta_k = {inv[k - 2] if k > 1 else float('nan'):.4g}).")
+                f"the highest trial before it is {k - 1} (1/Delta_k = {inv[k - 2]:.4g}).")
         else:
             num["robust_limit_trial"] = None
             cap = int(np.argmax(inv == inv[-1])) + 1
@@ -160,12 +167,18 @@ def diagnose(result: CampaignResult, *, model_params: dict | None = None, bounds
         dv = np.array([r["max_abs_dV"] for r in rows])
         sat = np.array([r["sat_steps"] for r in rows])
         reset = np.array([r["reset_error"] for r in rows])
-        num.update(max_abs_dV=float(np.nanmax(dv)), worst_dV_trial=int(rows[int(np.nanargmax(dv))]["trial"]),
+        flown = np.isfinite(dv)
+        worst = int(np.argmax(np.where(flown, dv, -np.inf))) if flown.any() else None
+        num.update(max_abs_dV=float(dv[worst]) if worst is not None else math.nan,
+                   worst_dV_trial=int(rows[worst]["trial"]) if worst is not None else None,
                    sat_steps_total=int(sat.sum()), sat_trials=int(np.count_nonzero(sat)),
                    sat_steps_last=int(sat[-1]), max_reset_error=float(reset.max()))
-        add("assumption1", num["max_abs_dV"] <= JSBSIM_BAR["max_abs_dV"],
-            f"Assumption 1 (V_T held): the largest |V_T - V_T trim| in any trial is {num['max_abs_dV']:.3g} m/s "
-            f"(trial {num['worst_dV_trial']}); the bar allows {JSBSIM_BAR['max_abs_dV']:g} m/s.")
+        if worst is None:
+            add("assumption1", False, "Assumption 1 (V_T held): no sample was flown, nothing to say.")
+        else:
+            add("assumption1", num["max_abs_dV"] <= JSBSIM_BAR["max_abs_dV"],
+                f"Assumption 1 (V_T held): the largest |V_T - V_T trim| in any trial is {num['max_abs_dV']:.3g} m/s "
+                f"(trial {num['worst_dV_trial']}); the bar allows {JSBSIM_BAR['max_abs_dV']:g} m/s.")
         add("assumption5", num["max_reset_error"] == 0.0,
             f"Assumption 5 (identical initial state): the largest difference of a trial's initial state from "
             f"trial 1's is {num['max_reset_error']:.3g}" + (" (bit-identical)." if num["max_reset_error"] == 0 else "."))

@@ -38,7 +38,8 @@ def _trials_fig(result: CampaignResult, series: list[tuple[str, str]], ylabel: s
     for col, label in series:
         y = np.abs(result.column(col))
         ax.plot(k, y, marker="." if len(k) < 60 else None, label=label)
-    if log and np.all(np.isfinite([np.abs(result.column(c)) for c, _ in series])):
+    values = np.abs([result.column(c) for c, _ in series])
+    if log and np.all(np.isfinite(values)) and np.all(values > 0):
         ax.set_yscale("log")
     ax.set_xlabel("trial k")
     ax.set_ylabel(ylabel)
