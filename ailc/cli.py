@@ -64,6 +64,20 @@ def _with_trials(scenario, trials: int | None):
     return scenario.with_trials(trials)
 
 
+def _guarded(folder: Path, created: bool, on_interrupt: str, work):
+    """Run ``work()``. On bad input, remove ``folder`` if this command created it, and re-raise;
+    on Ctrl-C, say ``on_interrupt`` and return None."""
+    try:
+        return work()
+    except AILCError:
+        if created:
+            shutil.rmtree(folder, ignore_errors=True)
+        raise
+    except KeyboardInterrupt:
+        sys.stderr.write(f"\ninterrupted; {on_interrupt}\n")
+        return None
+
+
 def cmd_run(args) -> int:
     from .campaign import run_campaign
     from .fileio import prepare_folder, write_text
@@ -88,14 +102,9 @@ def cmd_run(args) -> int:
     if not args.resume:
         created = prepare_folder(run_dir, RUN_OUTPUTS, ("fig*.png",))
         write_text(run_dir / "scenario.yaml", Path(args.scenario).read_text())
-    try:
-        result = run_campaign(scenario, run_dir, resume=bool(args.resume), progress=Progress(args.quiet))
-    except AILCError:
-        if created:
-            shutil.rmtree(run_dir, ignore_errors=True)
-        raise
-    except KeyboardInterrupt:
-        sys.stderr.write(f"\ninterrupted; completed trials are saved. Continue with: ailc run --resume {run_dir}\n")
+    result = _guarded(run_dir, created, f"completed trials are saved. Continue with: ailc run --resume {run_dir}",
+                      lambda: run_campaign(scenario, run_dir, resume=bool(args.resume), progress=Progress(args.quiet)))
+    if result is None:
         return 130
     report = finalize_run(result, scenario, run_dir)
     if not args.quiet:
@@ -175,14 +184,9 @@ def cmd_compare(args) -> int:
     scenario = _with_trials(scenario, args.trials)
     out = Path(args.out or f"runs/compare_{scenario.name}")
     created = prepare_output(out)
-    try:
-        summary = run_compare(scenario, out, quiet=args.quiet)
-    except AILCError:
-        if created:
-            shutil.rmtree(out, ignore_errors=True)
-        raise
-    except KeyboardInterrupt:
-        sys.stderr.write(f"\ninterrupted; nothing reported. Run the comparison again: ailc compare {args.scenario}\n")
+    summary = _guarded(out, created, f"nothing reported. Run the comparison again: ailc compare {args.scenario}",
+                       lambda: run_compare(scenario, out, quiet=args.quiet))
+    if summary is None:
         return 130
     if not args.quiet:
         print(f"{out}/compare.md: {summary['headline']}")

@@ -50,6 +50,18 @@ def _close_figures():
     plt.close("all")
 
 
+def numbers(obj):
+    """Every number in a JSON tree (bools excluded)."""
+    if isinstance(obj, dict):
+        for v in obj.values():
+            yield from numbers(v)
+    elif isinstance(obj, list):
+        for v in obj:
+            yield from numbers(v)
+    elif isinstance(obj, (int, float)) and not isinstance(obj, bool):
+        yield obj
+
+
 def write_yaml(path: Path, data) -> Path:
     import yaml
     path.write_text(yaml.safe_dump(data, sort_keys=False))

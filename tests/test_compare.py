@@ -25,7 +25,7 @@ from ailc.identify import fly_open_loop, multistep
 from ailc.reduced_model import ModelParams, ReducedPlant
 from ailc.results import CampaignResult
 from ailc.scenario import parse_scenario
-from conftest import write_yaml
+from conftest import numbers, write_yaml
 
 G = 9.80665
 P737 = {"Lbar_a": 0.641, "Lbar_0": G / 200.0, "M_alpha": -2.635, "M_q": -1.03, "M_delta": 2.436, "VT": 200.0, "g": G}
@@ -69,18 +69,6 @@ def compared(tmp_path_factory):
     out = tmp_path_factory.mktemp("compare") / "cmp"
     summary = run_compare(standin(), out, workers=2, quiet=True)
     return out, summary
-
-
-def numbers(obj):
-    """Every number in a JSON tree (bools excluded)."""
-    if isinstance(obj, dict):
-        for v in obj.values():
-            yield from numbers(v)
-    elif isinstance(obj, list):
-        for v in obj:
-            yield from numbers(v)
-    elif isinstance(obj, (int, float)) and not isinstance(obj, bool):
-        yield obj
 
 
 # --- the whole comparison, assembled from saved results ------------------------------------------

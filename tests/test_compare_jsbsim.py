@@ -20,7 +20,7 @@ from ailc.cli import main  # noqa: E402
 from ailc.compare import CLAIMS, SIDES  # noqa: E402
 from ailc.fileio import read_npz  # noqa: E402
 from ailc.results import CampaignResult  # noqa: E402
-from conftest import REPO, write_yaml  # noqa: E402
+from conftest import REPO, numbers, write_yaml  # noqa: E402
 
 SCENARIO = REPO / "scenarios" / "jsbsim_737.yaml"
 TRIALS = 3
@@ -33,17 +33,6 @@ def compared(tmp_path_factory):
     out = tmp_path_factory.mktemp("compare_jsbsim") / "cmp"
     rc = main(["compare", str(SCENARIO), "--trials", str(TRIALS), "--out", str(out), "--quiet"])
     return out, rc, json.loads((out / "compare.json").read_text())
-
-
-def numbers(obj):
-    if isinstance(obj, dict):
-        for v in obj.values():
-            yield from numbers(v)
-    elif isinstance(obj, list):
-        for v in obj:
-            yield from numbers(v)
-    elif isinstance(obj, (int, float)) and not isinstance(obj, bool):
-        yield obj
 
 
 def test_short_compare_report_has_all_four_sections_and_its_figures(compared):
