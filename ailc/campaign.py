@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+import warnings
 from pathlib import Path
 from typing import Callable
 
@@ -34,7 +35,7 @@ CHECKPOINT = "checkpoint.npz"
 _COL = {name: i for i, name in enumerate(TRACE_LABELS)}
 
 
-def summarize_trial(k: int, trace: np.ndarray, dt: float, est: dict, delta: float, done: int, n_planned: int,
+def summarize_trial(k: int, trace: np.ndarray, dt: float, est: dict, delta: float, done: int,
                     reason: str, reset_error: float) -> dict:
     """One row of trials.csv from trial k's trace (first ``done`` samples).
 
@@ -45,13 +46,15 @@ def summarize_trial(k: int, trace: np.ndarray, dt: float, est: dict, delta: floa
     """
     tr = trace[:done]
     z1, u = tr[:, _COL["z1"]], tr[:, _COL["u"]]
-    with np.errstate(all="ignore"):
+    # A sample the controller refused (state beyond its bounds) has NaN z and u: skip it.
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
         row = {
             "trial": k,
-            "max_abs_z1": float(np.max(np.abs(z1))),
-            "rms_z1": float(np.sqrt(np.mean(z1 * z1))),
-            "max_abs_u": float(np.max(np.abs(u))),
-            "norm_u": float(np.sqrt(dt * np.sum(u * u))),
+            "max_abs_z1": float(np.nanmax(np.abs(z1))),
+            "rms_z1": float(np.sqrt(np.nanmean(z1 * z1))),
+            "max_abs_u": float(np.nanmax(np.abs(u))),
+            "norm_u": float(np.sqrt(dt * np.nansum(u * u))),
             "w1_norm": float(np.linalg.norm(est["w1"])),
             "w2_norm": float(np.linalg.norm(est["w2"])),
             "w3_norm": float(np.linalg.norm(est["w3"])),
@@ -131,7 +134,7 @@ def run_campaign(scenario: Scenario, run_dir: str | Path, *, resume: bool = Fals
         prev = None                      # (trial, samples) of the previous trial, in the other buffer
         status, message = "completed", ""
         if stopped:
-            status, message = "diverged", rows[-1]["reason"]
+            status, message = "diverged", _diverged_message(rows[-1])
         for k in range(k_done + 1, K + 1) if not stopped else ():
             trace, telem = buffers[k % 2]
             ctl.begin_trial(k)
@@ -142,7 +145,7 @@ def run_campaign(scenario: Scenario, run_dir: str | Path, *, resume: bool = Fals
             if x0_first is None:
                 x0_first = ic
             reason = _stop_reason(plant, code, trace, done, scenario.max_abs_u, scenario.max_abs_x)
-            row = summarize_trial(k, trace, scenario.dt, ctl.split(), ctl.delta(k), done, N, reason,
+            row = summarize_trial(k, trace, scenario.dt, ctl.split(), ctl.delta(k), done, reason,
                                   float(np.max(np.abs(ic - x0_first))))
             if code == STOP_U:          # the last sample's u was refused: the plant did not step
                 telem[done - 1] = np.nan
@@ -159,7 +162,7 @@ def run_campaign(scenario: Scenario, run_dir: str | Path, *, resume: bool = Fals
             if progress:
                 progress(k, K, row)
             if reason:
-                status, message = "diverged", f"trial {k} diverged at t = {row['stop_time']:.4f} s: {reason}"
+                status, message = "diverged", _diverged_message(row)
                 break
             prev = (k, done)
         facts = plant.describe()
@@ -174,6 +177,10 @@ def run_campaign(scenario: Scenario, run_dir: str | Path, *, resume: bool = Fals
     finally:
         if own_plant:
             plant.close()
+
+
+def _diverged_message(row: dict) -> str:
+    return f"trial {row['trial']} diverged at t = {row['stop_time']:.4f} s: {row['reason']}"
 
 
 def _initial_condition(plant, x0: np.ndarray) -> np.ndarray:

@@ -114,3 +114,15 @@ def test_divergence_stops_cleanly_with_exit_1(small, chdir_tmp, capsys):
 def test_bad_resume_folder(chdir_tmp, capsys):
     assert main(["run", "--resume", "nowhere"]) == 2
     assert "not a run folder" in capsys.readouterr().err
+
+
+def test_a_state_beyond_its_bound_stops_the_trial_and_names_it(small, tmp_path):
+    small["divergence"] = {"max_abs_state": [10.0, 0.05, 100.0]}     # alpha may not pass 0.05 rad
+    res = run_campaign(parse_scenario(small), tmp_path)
+    row = res.rows[-1]
+    assert res.status == "diverged" and res.trials_run == 1
+    assert row["reason"].startswith("|alpha| = ") and "0.05" in row["reason"]
+    assert np.isfinite(row["max_abs_z1"]) and row["samples"] < 3000
+    # the refused sample is recorded with its state, the controller's columns NaN
+    last = res.traces[1].data[-1]
+    assert abs(last[2]) > 0.05 and np.isnan(last[5:]).all()
