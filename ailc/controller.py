@@ -204,7 +204,7 @@ class AILC:
         return controller_step(self.mem, self.lay, np.asarray(x, dtype=float), t, yr, yr_dot, trace, 0)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _derivative(mem, slot, alpha):
     """alpha_dot estimate (filter or backward difference); updates the estimator's state."""
     dt = mem[S_DT]
@@ -221,7 +221,7 @@ def _derivative(mem, slot, alpha):
     return rate
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _clip(v, lo, hi):
     """Clip v to [lo, hi]; a NaN stays NaN (so divergence is still seen)."""
     if v < lo:
@@ -231,7 +231,7 @@ def _clip(v, lo, hi):
     return v
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _network(mem, lay, net, x, t):
     """Fill network ``net``'s input and basis in mem; return its output w_hat' xi."""
     nodes = lay[L_NODES]

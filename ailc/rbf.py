@@ -23,7 +23,7 @@ import numpy as np
 __all__ = ["rbf_layer", "gaussian_basis", "diagonal_centres"]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def rbf_layer(mem, z_off, dims, c_off, iw_off, xi_off, nodes):
     """Write xi(z) into mem[xi_off : xi_off+nodes].
 

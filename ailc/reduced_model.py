@@ -71,7 +71,7 @@ def uncertainty_table(terms: list[list[dict]]) -> np.ndarray:
     return table
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _delta(table_i, t):
     """Delta_i(t) = sum amp * sin(ws t) * cos(wc t) (absent factors are 1)."""
     s = 0.0
@@ -85,13 +85,13 @@ def _delta(table_i, t):
     return s
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def uncertainty(unc, t):
     """(Delta1, Delta2, Delta3) at time t (s)."""
     return _delta(unc[0], t), _delta(unc[1], t), _delta(unc[2], t)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def derivatives(x1, x2, x3, u, p, d1, d2, d3):
     """Right-hand side of eq. 2 (f_i of eq. 39) given Delta_i = (d1, d2, d3). Returns x_dot."""
     gv = p[G] / p[VT]
@@ -118,14 +118,14 @@ def uncertainty_samples(unc: np.ndarray, dt: float, substeps: int, n_samples: in
     return table
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _stage_delta(dtab, unc, r, t):
     if r < dtab.shape[0]:
         return dtab[r, 0], dtab[r, 1], dtab[r, 2]
     return uncertainty(unc, t)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def rk4_sample(n, x, u, dt, substeps, p, unc, dtab):
     """Integrate eq. 2 over sample n, t in [n dt, (n+1) dt], with u held; classical RK4 on
     ``substeps`` sub-steps, in place on x. ``dtab`` (see :func:`uncertainty_samples`) holds
