@@ -138,7 +138,7 @@ def run_campaign(scenario: Scenario, run_dir: str | Path, *, resume: bool = Fals
         for k in range(k_done + 1, K + 1) if not stopped else ():
             trace, telem = buffers[k % 2]
             ctl.begin_trial(k)
-            if ref is None or scenario.reference_offset_initial:
+            if ref is None:      # the same every trial: the plant restarts at the same state (Assumption 5)
                 ref = _reference(scenario, plant, t)
             done, code, x0 = run_trial(plant, ctl, ref, scenario.max_abs_u, scenario.max_abs_x, trace, telem)
             ic = _initial_condition(plant, x0)
