@@ -10,10 +10,10 @@ from __future__ import annotations
 import argparse
 import shutil
 import sys
-import time
 from pathlib import Path
 
 from .errors import AILCError
+from .progress import Progress
 
 __all__ = ["main"]
 
@@ -24,35 +24,6 @@ RUN_OUTPUTS = ("trials.csv", "traces.npz", "summary.json", "report.md", "scenari
 class _Parser(argparse.ArgumentParser):
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message}\n")
-
-
-class Progress:
-    """Trial k of K and the current max|z1| on stderr; at most a line every ``every`` s."""
-
-    def __init__(self, quiet: bool = False, every: float = 1.0):
-        self.quiet = quiet
-        self.tty = sys.stderr.isatty()
-        self.every = every if not self.tty else 0.1
-        self.t0 = time.perf_counter()
-        self.last = -1e9
-
-    def __call__(self, k: int, K: int, row: dict) -> None:
-        if self.quiet:
-            return
-        now = time.perf_counter()
-        final = k == K or row["diverged"]
-        if not final and now - self.last < self.every:
-            return
-        self.last = now
-        msg = (f"trial {k}/{K}  max|z1| = {row['max_abs_z1']:.4g} rad  rms z1 = {row['rms_z1']:.3g} rad  "
-               f"max|u| = {row['max_abs_u']:.3g} rad  ({now - self.t0:.1f} s)")
-        if row["diverged"]:
-            msg += "  DIVERGED"
-        if self.tty:
-            sys.stderr.write("\r" + msg.ljust(110) + ("\n" if final else ""))
-        else:
-            sys.stderr.write(msg + "\n")
-        sys.stderr.flush()
 
 
 def _with_trials(scenario, trials: int | None):

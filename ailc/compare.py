@@ -31,7 +31,6 @@ import math
 import multiprocessing
 import os
 import sys
-import time
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,6 +44,7 @@ from .diagnosis import LEARNING_BAR, diagnose
 from .errors import AILCError, ScenarioError
 from .fileio import prepare_folder, read_npz, write_json, write_npz, write_text
 from .finalize import finalize_run
+from .progress import Progress
 from .identify import fly_open_loop, identify_plant, multistep
 from .reduced_model import ModelParams, ReducedPlant, _reduced_step
 from .results import CampaignResult, finite_json
@@ -183,31 +183,6 @@ class MeteredReducedPlant(ReducedPlant):
 
 # --- jobs (run in worker processes; arguments and results are plain data) --------------------
 
-class SideProgress:
-    """``<side>: trial k/K ...`` on stderr, at most one line every ``every`` s (and the last).
-
-    Plain lines, never carriage returns: two processes write to the same terminal.
-    """
-
-    def __init__(self, side: str, quiet: bool = False, every: float = 2.0):
-        self.side, self.quiet, self.every = side, quiet, every
-        self.t0 = self.last = None
-
-    def __call__(self, k: int, K: int, row: dict) -> None:
-        if self.quiet:
-            return
-        now = time.perf_counter()
-        if self.t0 is None:
-            self.t0, self.last = now, -math.inf
-        if not (k == K or row["diverged"] or k == 1) and now - self.last < self.every:
-            return
-        self.last = now
-        sys.stderr.write(f"{self.side}: trial {k}/{K}  max|z1| = {row['max_abs_z1']:.4g} rad  "
-                         f"max|u| = {row['max_abs_u']:.3g} rad  ({now - self.t0:.1f} s)"
-                         + ("  DIVERGED" if row["diverged"] else "") + "\n")
-        sys.stderr.flush()
-
-
 def _identify_job(data: dict, source: str) -> dict:
     """Both identifications of the scenario's plant, its initial state and description."""
     plant = build_plant(_scenario(data, source), None)
@@ -232,7 +207,7 @@ def _campaign_job(side: str, data: dict, source: str, run_dir: str, u_range, qui
         plant = MeteredReducedPlant.from_config(cfg, dt=scenario.dt, T=scenario.T)
         plant.u_range = tuple(u_range)
     try:
-        result = run_campaign(scenario, run_dir, progress=SideProgress(side, quiet), plant=plant)
+        result = run_campaign(scenario, run_dir, progress=Progress(quiet, every=2.0, label=side), plant=plant)
     finally:
         if plant is not None:
             plant.close()
