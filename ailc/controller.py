@@ -23,7 +23,6 @@ offsets, so that one compiled call per sample is cheap also from a Python loop (
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numba as nb

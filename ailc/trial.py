@@ -7,7 +7,6 @@ plain Python (``fly_trial.py_func``) and calls the compiled controller once per 
 
 from __future__ import annotations
 
-import math
 
 import numba as nb
 import numpy as np

@@ -5,7 +5,6 @@ import math
 import numpy as np
 import pytest
 
-from ailc import laws
 from ailc.controller import AILC, TRACE_LABELS, ControllerConfig
 from ailc.rbf import diagonal_centres, gaussian_basis
 from ailc.reduced_model import ModelParams, ReducedPlant
