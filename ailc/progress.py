@@ -20,14 +20,12 @@ class Progress:
         self.quiet, self.label = quiet, label
         self.in_place = sys.stderr.isatty() and not label
         self.every = 0.1 if self.in_place else every
-        self.t0 = self.last = None
+        self.t0, self.last = time.perf_counter(), -float("inf")
 
     def __call__(self, k: int, K: int, row: dict) -> None:
         if self.quiet:
             return
         now = time.perf_counter()
-        if self.t0 is None:
-            self.t0, self.last = now, -float("inf")
         final = k == K or bool(row["diverged"])
         if not (final or k == 1) and now - self.last < self.every:
             return
