@@ -14,7 +14,6 @@ came from and its key path (``aircraft/737.yaml: autothrottle.kp: must be >= 0, 
 
 from __future__ import annotations
 
-import math
 import pathlib
 from dataclasses import dataclass, field
 from typing import Any, Callable
@@ -22,6 +21,7 @@ from typing import Any, Callable
 import yaml
 
 from ailc.errors import ScenarioError
+from ailc.scenario import number, text
 
 __all__ = [
     "AircraftProfile",
@@ -176,16 +176,14 @@ class AircraftProfile:
 
 
 def _number(lo: float | None = None, hi: float | None = None, *, lo_open: bool = False) -> Callable:
-    """A validator for a finite real number in [lo, hi] (or (lo, hi] when lo_open)."""
+    """A validator for a finite real number in [lo, hi] (or (lo, hi] when lo_open): the
+    scenario schema's :func:`ailc.scenario.number`, raising ValueError for this schema."""
 
     def check(v: Any) -> float:
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ValueError(f"must be a finite number, got {v!r}")
-        if lo is not None and (v <= lo if lo_open else v < lo):
-            raise ValueError(f"must be {'>' if lo_open else '>='} {lo:g}, got {v!r}")
-        if hi is not None and v > hi:
-            raise ValueError(f"must be <= {hi:g}, got {v!r}")
-        return float(v)
+        try:
+            return number("", v, gt=lo if lo_open else None, ge=None if lo_open else lo, le=hi)
+        except ScenarioError as err:
+            raise ValueError(err.message) from None
 
     return check
 
@@ -202,9 +200,10 @@ def _sign(v: Any) -> int:
 
 
 def _text(v: Any) -> str:
-    if not isinstance(v, str):
-        raise ValueError(f"must be a string, got {v!r}")
-    return v
+    try:
+        return text("", v)
+    except ScenarioError as err:
+        raise ValueError(err.message) from None
 
 
 def _model_name(v: Any) -> str:
