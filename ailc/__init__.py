@@ -1,19 +1,19 @@
 """Adaptive iterative learning control (Zhang, Tian, Yan 2022) and its flight validation.
 
-Modules, one concept each:
+The house (docs/DESIGN.md draws it):
 
-- :mod:`ailc.reduced_model` - the paper's strict-feedback model (eq. 2/39) as a Plant
-- :mod:`ailc.plant` - the Plant contract shared with ``jsbsim_bridge``
-- :mod:`ailc.rbf` - Gaussian radial-basis-function networks
-- :mod:`ailc.laws` - the paper's equations (4), (21)-(26) as plain functions
-- :mod:`ailc.controller` - the sampled-data AILC controller (holds the learned estimates)
-- :mod:`ailc.reference` - reference trajectories y_r(t)
-- :mod:`ailc.trial` - the one per-sample trial loop
-- :mod:`ailc.campaign` - trials k = 1..K, divergence handling, checkpoints, resume
-- :mod:`ailc.results` - the result type, saved and loaded
-- :mod:`ailc.scenario` - scenario YAML schema and validation
-- :mod:`ailc.plots`, :mod:`ailc.report` - figures and the Markdown report
-- :mod:`ailc.cli` - the ``ailc`` command
+- :mod:`ailc.plants` - the Plant contract, typed plant facts, the reduced model (eq. 2/39),
+  wrappers between controller and plant; the JSBSim plant is ``jsbsim_bridge``
+- :mod:`ailc.control` - the Controller contract and the paper's AILC (laws 21-26)
+- :mod:`ailc.laws`, :mod:`ailc.rbf` - the paper's equations and its RBF networks
+- :mod:`ailc.registry` - plants and controllers by name (entry points)
+- :mod:`ailc.schema`, :mod:`ailc.scenario` - the schema toolkit and the scenario file
+- :mod:`ailc.trial` - the one per-sample trial loop; :mod:`ailc.campaign` - the one campaign
+  loop; :mod:`ailc.store` - where it checkpoints; :mod:`ailc.results` - the result type
+- :mod:`ailc.verdicts` - the one verdict engine; :mod:`ailc.report` - the one report toolkit
+- :mod:`ailc.runner` - the one job runner (inline, process pool)
+- :mod:`ailc.identify`, :mod:`ailc.twin`, :mod:`ailc.compare` - identification and the
+  reduced-vs-JSBSim comparison; :mod:`ailc.cli` - the ``ailc`` command
 """
 
 __version__ = "0.1.0"

@@ -52,7 +52,7 @@ def _guarded(folder: Path, created: bool, on_interrupt: str, work):
 def cmd_run(args) -> int:
     from .campaign import run_campaign
     from .fileio import prepare_folder, write_text
-    from .finalize import finalize_run
+    from .report.run import finish_run
     from .scenario import load_scenario
 
     if args.resume:
@@ -77,9 +77,9 @@ def cmd_run(args) -> int:
                       lambda: run_campaign(scenario, run_dir, resume=bool(args.resume), progress=Progress(args.quiet)))
     if result is None:
         return 130
-    report = finalize_run(result, scenario, run_dir)
+    diagnosis = finish_run(result, scenario, run_dir)
     if not args.quiet:
-        print(f"{run_dir}/report.md: {report['headline']}")
+        print(f"{run_dir}/report.md: {diagnosis.headline}")
     return 0 if result.success else 1
 
 
@@ -96,7 +96,8 @@ def _plant_for_identify(target: str):
     """A plant from an aircraft profile (a YAML with ``model:``) or a scenario."""
     import yaml
 
-    from .scenario import build_plant, load_scenario, plant_class
+    from .registry import plant_class
+    from .scenario import build_plant, load_scenario
 
     path = Path(target)
     try:
@@ -131,7 +132,7 @@ def cmd_identify(args) -> int:
     plant = _plant_for_identify(args.target)
     try:
         try:
-            result = identify_plant(plant, T=args.duration, amplitude=args.amplitude)
+            result = identify_plant(plant, T=args.duration, amplitude=args.amplitude).to_json()
         except RuntimeError as err:
             raise AILCError(f"{args.target}: {err}") from None
     finally:

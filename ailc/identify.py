@@ -16,13 +16,15 @@ on another input sequence and compares it with the plant, the honest test of a f
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from .reduced_model import ModelParams, ReducedPlant
+from .plants.facts import Assumption3, ModelParams
+from .plants.reduced import ReducedPlant
 
-__all__ = ["multistep", "fly_open_loop", "fit_reduced", "replay", "Fit"]
+__all__ = ["multistep", "fly_open_loop", "fit_reduced", "replay", "Fit", "LeastSquares", "Identification",
+           "identify_plant"]
 
 
 def multistep(dt: float, T: float, amplitude: float, *, seed: int = 0, hold: tuple[float, ...] = (3.0, 2.0, 1.0, 1.0),
@@ -121,24 +123,100 @@ def replay(params: dict, x: np.ndarray, u: np.ndarray, dt: float) -> dict:
     return out
 
 
-PARAM_KEYS = ("Lbar_a", "Lbar_0", "M_alpha", "M_q", "M_delta", "M_0", "VT", "g")
+@dataclass
+class LeastSquares:
+    """The least-squares fit of a plant: parameters, R^2 per equation, samples, the
+    excitation it was fitted on, its replay error on a fresh one, and (JSBSim) how far V_T moved."""
+
+    params: ModelParams
+    r2: dict
+    samples: int
+    excitation: dict
+    replay: dict
+    max_abs_dV_mps: float | None = None
+
+    @classmethod
+    def from_json(cls, d: dict) -> "LeastSquares":
+        return cls(ModelParams.from_mapping(d["params"]), d["r2"], d["samples"], d["excitation"], d["replay"],
+                   d.get("max_abs_dV_mps"))
+
+    def to_json(self) -> dict:
+        d = {"params": self.params.as_dict(), "r2": self.r2, "samples": self.samples, "excitation": self.excitation,
+             "replay": self.replay}
+        if self.max_abs_dV_mps is not None:
+            d["max_abs_dV_mps"] = self.max_abs_dV_mps
+        return d
 
 
-def identify_plant(plant, *, T: float = 40.0, amplitude: float = 0.01, seed: int = 1) -> dict:
-    """Both identifications of ``plant`` at its initial (trimmed) state.
+@dataclass
+class Identification:
+    """Both identifications of a plant at its initial (trimmed) state.
 
-    ``linearisation``: the plant's own small-perturbation model (``plant.linearise()``, if it
-    has one); ``least_squares``: :func:`fit_reduced` on a multistep of ``amplitude`` rad over
-    ``T`` s (seed ``seed``), with R^2 and the replay error on a fresh multistep (seed + 1).
-    Parameters are in the plants' coordinates: x2 and u deviations from trim, u nose-up.
+    ``linearisation``: the plant's own small-perturbation model (None if it has none);
+    ``least_squares``: the fit on a flown multistep; ``condition``: the trim point (JSBSim);
+    ``bounds``: the plant's Assumption-3 bounds. Parameters are in the plants' coordinates
+    (x2 and u deviations from trim on JSBSim, u nose-up).
     """
-    desc = plant.describe()
-    VT = desc.get("VT_trim") or desc.get("params", {}).get("VT")
-    g = desc.get("params", {}).get("g", 9.80665)
-    out: dict = {"condition": {k: desc[k] for k in ("aircraft", "VT_trim", "altitude_trim_ft", "gamma_trim",
-                                                    "alpha_trim") if k in desc}}
-    if hasattr(plant, "linearise"):
-        out["linearisation"] = {"params": {k: float(v) for k, v in plant.linearise().items()}}
+
+    least_squares: LeastSquares
+    linearisation: ModelParams | None = None
+    condition: dict = field(default_factory=dict)
+    bounds: Assumption3 = field(default_factory=Assumption3)
+
+    #: which identification a reduced twin uses when both exist: the plant's own tangent model
+    #: at the trim point (exact for small perturbations, independent of any excitation,
+    #: trimmed at x0 by construction); the least-squares fit is reported beside it
+    TWIN_SOURCE = "linearisation"
+
+    def twin(self) -> tuple[str, ModelParams]:
+        """(source, parameters) of the reduced twin."""
+        if self.linearisation is not None:
+            return "linearisation", self.linearisation
+        return "least_squares", self.least_squares.params
+
+    def lbar0_absolute_alpha(self) -> float | None:
+        """Lbar_0 of the linearisation in absolute alpha (JSBSim: Lbar_0 - Lbar_a alpha_trim)."""
+        if self.linearisation is None or "alpha_trim" not in self.condition:
+            return None
+        return self.linearisation.Lbar_0 - self.linearisation.Lbar_a * self.condition["alpha_trim"]
+
+    @classmethod
+    def from_json(cls, d: dict) -> "Identification":
+        lin = d.get("linearisation")
+        return cls(LeastSquares.from_json(d["least_squares"]),
+                   ModelParams.from_mapping(lin["params"]) if lin else None, dict(d.get("condition") or {}),
+                   Assumption3.from_mapping((d.get("assumption3") or {}).get("bounds")))
+
+    def to_json(self) -> dict:
+        """As ``ailc identify`` prints it and identification.json holds it."""
+        out: dict = {"condition": dict(self.condition)}
+        if self.linearisation is not None:
+            lin = self.linearisation.as_dict()
+            if self.lbar0_absolute_alpha() is not None:
+                lin["Lbar_0_absolute_alpha"] = self.lbar0_absolute_alpha()
+            out["linearisation"] = {"params": lin}
+        out["least_squares"] = self.least_squares.to_json()
+        if self.bounds:
+            checks = {name: _check_text(self.bounds, p) for name, p in
+                      (("linearisation", self.linearisation), ("least_squares", self.least_squares.params))
+                      if p is not None}
+            out["assumption3"] = {"bounds": self.bounds.as_dict(), "checks": checks}
+        return out
+
+
+def identify_plant(plant, *, T: float = 40.0, amplitude: float = 0.01, seed: int = 1) -> Identification:
+    """Both identifications of ``plant`` at its initial (trimmed) state (:class:`Identification`).
+
+    The least-squares fit is :func:`fit_reduced` on a multistep of ``amplitude`` rad over
+    ``T`` s (seed ``seed``), with R^2 and the replay error on a fresh multistep (seed + 1).
+    """
+    facts = plant.facts()
+    VT = facts.trim.get("VT_trim") or (facts.model.VT if facts.model else None)
+    g = facts.model.g if facts.model is not None else 9.80665
+    condition = {"aircraft": facts.details["aircraft"]} if "aircraft" in facts.details else {}
+    condition.update({k: facts.trim[k] for k in ("VT_trim", "altitude_trim_ft", "gamma_trim", "alpha_trim")
+                      if k in facts.trim})
+    linearisation = plant.linearise()
     u = multistep(plant.dt, T, amplitude, seed=seed)
     x, telem, n = fly_open_loop(plant, u)
     if n < len(u):
@@ -147,26 +225,19 @@ def identify_plant(plant, *, T: float = 40.0, amplitude: float = 0.01, seed: int
     fit = fit_reduced(x, u, plant.dt, VT=VT, g=g)
     u2 = multistep(plant.dt, T, amplitude, seed=seed + 1)
     x2, _, n2 = fly_open_loop(plant, u2)
-    ls = {"params": fit.params, "r2": fit.r2, "samples": fit.samples,
-          "excitation": {"kind": "3-2-1-1 multistep", "amplitude_rad": amplitude, "T_s": T, "seed": seed},
-          "replay": replay(fit.params, x2, u2[:n2], plant.dt)}
-    if "VT" in plant.telemetry_labels:
-        ls["max_abs_dV_mps"] = float(np.max(np.abs(telem[:, plant.telemetry_labels.index("VT")] - VT)))
-    out["least_squares"] = ls
-    bounds = desc.get("bounds") or {}
-    if bounds:
-        checks = {}
-        for method in ("linearisation", "least_squares"):
-            if method in out:
-                p = out[method]["params"]
-                checks[method] = {
-                    "a1 = Lbar_a": _within(p["Lbar_a"], bounds.get("a1_min"), bounds.get("a1_max")),
-                    "a3 = M_delta": _within(p["M_delta"], bounds.get("a3_min"), bounds.get("a3_max")),
-                }
-        out["assumption3"] = {"bounds": bounds, "checks": checks}
-    return out
+    dv = (float(np.max(np.abs(telem[:, plant.telemetry_labels.index("VT")] - VT)))
+          if "VT" in plant.telemetry_labels else None)
+    ls = LeastSquares(fit.model_params(), fit.r2, fit.samples,
+                      {"kind": "3-2-1-1 multistep", "amplitude_rad": amplitude, "T_s": T, "seed": seed},
+                      replay(fit.params, x2, u2[:n2], plant.dt), dv)
+    return Identification(ls, linearisation, condition, facts.bounds)
 
 
-def _within(v: float, lo, hi) -> str:
-    ok = (lo is None or v >= lo) and (hi is None or v <= hi)
-    return f"{'inside' if ok else 'OUTSIDE'} [{lo}, {hi}] ({v:.4g})"
+def _check_text(bounds: Assumption3, p: ModelParams) -> dict[str, str]:
+    """Assumption 3 for ``p`` in words: "inside [lo, hi] (value)" or "OUTSIDE ..." per parameter."""
+    inside = bounds.inside(p)
+    b = bounds
+    return {"a1 = Lbar_a": f"{'OUTSIDE' if inside['a1'] is False else 'inside'} [{b.a1_min}, {b.a1_max}] "
+                           f"({p.Lbar_a:.4g})",
+            "a3 = M_delta": f"{'OUTSIDE' if inside['a3'] is False else 'inside'} [{b.a3_min}, {b.a3_max}] "
+                            f"({p.M_delta:.4g})"}

@@ -1,8 +1,12 @@
-"""The result of a campaign: per-trial summaries, kept traces, final estimates; save and load.
+"""The result of a campaign: per-trial summaries, kept traces, the final learned state; save and load.
 
 A run folder holds ``trials.csv`` (one row per trial), ``traces.npz`` (the kept traces,
 ``trial_0001`` etc., columns named in ``trace_labels``/``telemetry_labels``) and
-``summary.json`` (status, diagnosis, timings). Equal campaigns give byte-identical CSV and NPZ.
+``summary.json`` (status, plant facts, diagnosis, timings). Equal campaigns give
+byte-identical CSV and NPZ.
+
+A trial row's columns are :data:`TRIAL_HEAD`, the controller's ``trial_columns``,
+:data:`TRIAL_TAIL`, then the plant's ``trial_columns`` (:func:`trial_columns`).
 """
 
 from __future__ import annotations
@@ -15,19 +19,25 @@ from pathlib import Path
 
 import numpy as np
 
-from .controller import TRACE_LABELS
 from .fileio import read_npz, write_csv, write_json, write_npz
+from .plants.facts import PlantFacts
 
-__all__ = ["TRIAL_COLUMNS", "Trace", "CampaignResult", "trace_key", "read_rows", "finite_json"]
+__all__ = ["TRIAL_HEAD", "TRIAL_TAIL", "trial_columns", "Trace", "CampaignResult", "trace_key", "read_rows",
+           "finite_json"]
 
-#: columns of trials.csv every plant has (plants may add their own after these)
-TRIAL_COLUMNS = [
-    "trial", "max_abs_z1", "rms_z1", "max_abs_u", "norm_u",
-    "w1_norm", "w2_norm", "w3_norm", "S1", "S2", "S3", "P1", "P2",
-    "delta_k", "samples", "diverged", "stop_time", "reason", "reset_error",
-]
+#: the first columns of trials.csv, every campaign's: trial k, max and rms of z1 (rad), max|u|
+#: (rad) and the L2 norm of u over the trial (rad s^0.5)
+TRIAL_HEAD = ["trial", "max_abs_z1", "rms_z1", "max_abs_u", "norm_u"]
+#: after the controller's columns: samples flown, diverged (0/1), time of the last sample (s),
+#: why it stopped, the largest difference of the initial state from trial 1's (Assumption 5)
+TRIAL_TAIL = ["samples", "diverged", "stop_time", "reason", "reset_error"]
 _INT_COLUMNS = {"trial", "samples", "diverged", "sat_steps"}
 _TEXT_COLUMNS = {"reason"}
+
+
+def trial_columns(controller, plant) -> list[str]:
+    """The columns of trials.csv for ``controller`` flying ``plant``."""
+    return TRIAL_HEAD + list(controller.trial_columns) + TRIAL_TAIL + list(plant.trial_columns)
 
 
 def trace_key(k: int) -> str:
@@ -36,22 +46,23 @@ def trace_key(k: int) -> str:
 
 @dataclass
 class Trace:
-    """Time traces of one trial: ``data`` (N, len(TRACE_LABELS)), ``telemetry`` (N, n_tel)."""
+    """Time traces of one trial: ``data`` (N, len(labels)), ``telemetry`` (N, n_tel)."""
 
     trial: int
     data: np.ndarray
+    labels: tuple[str, ...]
     telemetry: np.ndarray
     telemetry_labels: tuple[str, ...] = ()
 
     def __post_init__(self):
-        if self.data.ndim != 2 or self.data.shape[1] != len(TRACE_LABELS):
-            raise ValueError(f"trace data must be (N, {len(TRACE_LABELS)}), got {self.data.shape}")
+        if self.data.ndim != 2 or self.data.shape[1] != len(self.labels):
+            raise ValueError(f"trace data must be (N, {len(self.labels)}), got {self.data.shape}")
         if self.telemetry.shape[0] != self.data.shape[0]:
             raise ValueError("telemetry and trace data differ in length")
 
     def __getitem__(self, name: str) -> np.ndarray:
-        if name in TRACE_LABELS:
-            return self.data[:, TRACE_LABELS.index(name)]
+        if name in self.labels:
+            return self.data[:, self.labels.index(name)]
         return self.telemetry[:, self.telemetry_labels.index(name)]
 
     def arrays(self) -> dict[str, np.ndarray]:
@@ -61,19 +72,22 @@ class Trace:
 
 @dataclass
 class CampaignResult:
-    """Everything a campaign produced. ``rows`` holds one dict per trial (``columns`` order)."""
+    """Everything a campaign produced. ``rows`` holds one dict per trial (``columns`` order);
+    ``state`` is the controller's learned state at the end (:meth:`Controller.state`)."""
 
     scenario_name: str
-    plant: dict
+    facts: PlantFacts
     columns: list[str]
     rows: list[dict]
     traces: dict[int, Trace]
-    estimates: np.ndarray
+    state: np.ndarray
     trials_planned: int
     status: str = "completed"          # "completed" or "diverged"
     message: str = ""
+    trace_labels: tuple[str, ...] = ()
     telemetry_labels: tuple[str, ...] = ()
     telemetry_units: tuple[str, ...] = ()
+    controller_kind: str = "ailc"
     timing: dict = field(default_factory=dict)
 
     @property
@@ -87,6 +101,15 @@ class CampaignResult:
     def trials_run(self) -> int:
         return len(self.rows)
 
+    def complete_trials(self) -> list[int]:
+        """The trials that ran to the end (not diverged)."""
+        return [r["trial"] for r in self.rows if not r["diverged"]]
+
+    def last_complete_trace(self) -> int | None:
+        """The last complete trial whose trace is kept."""
+        done = set(self.complete_trials())
+        return max((k for k in self.traces if k in done), default=None)
+
     # --- persistence --------------------------------------------------------------------
     def save_rows(self, run_dir: Path) -> None:
         write_csv(run_dir / "trials.csv", self.columns, [[r[c] for c in self.columns] for r in self.rows])
@@ -94,13 +117,14 @@ class CampaignResult:
     def save(self, run_dir: Path, extra_summary: dict | None = None) -> None:
         """Write trials.csv, traces.npz and summary.json into ``run_dir``."""
         self.save_rows(run_dir)
-        arrays = {"trace_labels": np.array(TRACE_LABELS), "telemetry_labels": np.array(self.telemetry_labels, dtype="U32"),
-                  "estimates": self.estimates}
+        arrays = {"trace_labels": np.array(self.trace_labels),
+                  "telemetry_labels": np.array(self.telemetry_labels, dtype="U32"), "estimates": self.state}
         for tr in self.traces.values():
             arrays.update(tr.arrays())
         write_npz(run_dir / "traces.npz", arrays)
         summary = {
-            "scenario": self.scenario_name, "plant": self.plant, "status": self.status, "message": self.message,
+            "scenario": self.scenario_name, "plant": self.facts.to_json(), "controller": self.controller_kind,
+            "status": self.status, "message": self.message,
             "trials_planned": self.trials_planned, "trials_run": self.trials_run,
             "kept_traces": sorted(self.traces), "telemetry_labels": list(self.telemetry_labels),
             "telemetry_units": list(self.telemetry_units), "timing": self.timing,
@@ -114,14 +138,16 @@ class CampaignResult:
         columns, rows = read_rows(run_dir / "trials.csv")
         summary = json.loads((run_dir / "summary.json").read_text())
         arrays = read_npz(run_dir / "traces.npz")
+        labels = tuple(str(s) for s in arrays["trace_labels"])
         tel_labels = tuple(str(s) for s in arrays["telemetry_labels"])
         traces = {}
         for k in summary["kept_traces"]:
             key = trace_key(k)
-            traces[k] = Trace(k, arrays[key], arrays[f"{key}_telemetry"], tel_labels)
-        return cls(summary["scenario"], summary["plant"], columns, rows, traces, arrays["estimates"],
-                   summary["trials_planned"], summary["status"], summary["message"], tel_labels,
-                   tuple(summary.get("telemetry_units", ())), summary.get("timing", {}))
+            traces[k] = Trace(k, arrays[key], labels, arrays[f"{key}_telemetry"], tel_labels)
+        return cls(summary["scenario"], PlantFacts.from_json(summary["plant"]), columns, rows, traces,
+                   arrays["estimates"], summary["trials_planned"], summary["status"], summary["message"], labels,
+                   tel_labels, tuple(summary.get("telemetry_units", ())), summary.get("controller", "ailc"),
+                   summary.get("timing", {}))
 
 
 def read_rows(path: Path) -> tuple[list[str], list[dict]]:

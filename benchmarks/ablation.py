@@ -11,63 +11,41 @@ gain 1/Delta_k destabilises the sampled loop. About a minute per scenario on 2 c
 from __future__ import annotations
 
 import argparse
-import copy
 import sys
-import tempfile
 from pathlib import Path
 
-import yaml
-
 from ailc.campaign import run_campaign
-from ailc.diagnosis import diagnose
-from ailc.scenario import parse_scenario
+from ailc.scenario import Scenario, load_scenario
+from ailc.verdicts import diagnose
 
 REPO = Path(__file__).resolve().parents[1]
+C = "controller"
 
 
-def _edit(base: dict, fn) -> dict:
-    d = copy.deepcopy(base)
-    fn(d)
-    return d
-
-
-def paper_variants(base: dict) -> dict[str, dict]:
-    c = "controller"
+def paper_variants(base: Scenario) -> dict[str, Scenario]:
     return {
         "paper_tuned (all five changes)": base,
-        "P-law sign as printed": _edit(base, lambda d: d[c].update(p_law_sign="as_printed")),
-        "no floor on Delta_k (1/k^2)": _edit(base, lambda d: d[c]["delta_k"].update(floor=0.0)),
-        "no S_hat bound": _edit(base, lambda d: d[c].pop("projection")),
-        "reference not faded in (sin t)": _edit(base, lambda d: d["reference"].pop("ramp_tau")),
-        "command filter tau = 10 ms": _edit(base, lambda d: d[c]["derivative"].update(tau=0.01)),
-        "sampled at 10 kHz": _edit(base, lambda d: d["time"].update(dt=0.0001)),
+        "P-law sign as printed": base.with_overrides({f"{C}.p_law_sign": "as_printed"}),
+        "no floor on Delta_k (1/k^2)": base.with_overrides({f"{C}.delta_k.floor": 0.0}),
+        "no S_hat bound": base.with_overrides({}, drop=(f"{C}.projection",)),
+        "reference not faded in (sin t)": base.with_overrides({}, drop=("reference.ramp_tau",)),
+        "command filter tau = 10 ms": base.with_overrides({f"{C}.derivative.tau": 0.01}),
+        "sampled at 10 kHz": base.with_overrides({"time.dt": 0.0001}),
     }
 
 
-def jsbsim_variants(base: dict) -> dict[str, dict]:
-    c = "controller"
-
-    def state_only(d):   # the notes' exploratory networks: state inputs only, 9 nodes
-        rbf = d[c]["rbf"]
-        rbf.pop("time")
-        rbf["nodes"] = 9
-        for name in ("gamma", "alpha", "q"):
-            rbf[name]["width"] = 0.04
-
-    def no_floor(d, trials=200, dt=None):
-        d[c]["delta_k"]["floor"] = 0.0
-        d["trials"] = trials
-        if dt:
-            d["time"]["dt"] = dt
-
+def jsbsim_variants(base: Scenario) -> dict[str, Scenario]:
+    # the notes' exploratory networks: state inputs only, 9 nodes
+    state_only = {f"{C}.rbf.nodes": 9, **{f"{C}.rbf.{name}.width": 0.04 for name in ("gamma", "alpha", "q")}}
+    no_floor = {f"{C}.delta_k.floor": 0.0, "trials": 200}
     return {
         "as shipped": base,
-        "networks of the state only": _edit(base, state_only),
-        "reference not faded in": _edit(base, lambda d: d["reference"].pop("ramp_tau")),
-        "both (the notes' naive set-up)": _edit(base, lambda d: (state_only(d), d["reference"].pop("ramp_tau"))),
-        "no P projection": _edit(base, lambda d: d[c]["projection"].pop("P_from_assumption3")),
-        "no floor on Delta_k, 120 Hz": _edit(base, no_floor),
-        "no floor on Delta_k, 480 Hz": _edit(base, lambda d: no_floor(d, dt=1 / 480)),
+        "networks of the state only": base.with_overrides(state_only, drop=(f"{C}.rbf.time",)),
+        "reference not faded in": base.with_overrides({}, drop=("reference.ramp_tau",)),
+        "both (the notes' naive set-up)": base.with_overrides(state_only, drop=(f"{C}.rbf.time", "reference.ramp_tau")),
+        "no P projection": base.with_overrides({}, drop=(f"{C}.projection.P_from_assumption3",)),
+        "no floor on Delta_k, 120 Hz": base.with_overrides(no_floor),
+        "no floor on Delta_k, 480 Hz": base.with_overrides({**no_floor, "time.dt": 1 / 480}),
     }
 
 
@@ -76,23 +54,23 @@ def main() -> int:
     ap.add_argument("scenario", nargs="?", default="paper_tuned", choices=("paper_tuned", "jsbsim_737", "jsbsim_A320"))
     ap.add_argument("--trials", type=int, help="trials per variant (default: the scenario's)")
     args = ap.parse_args()
-    base = yaml.safe_load((REPO / "scenarios" / f"{args.scenario}.yaml").read_text())
+    base = load_scenario(REPO / "scenarios" / f"{args.scenario}.yaml")
     if args.trials:
-        base["trials"] = args.trials
+        base = base.with_trials(args.trials)
     variants = paper_variants if args.scenario == "paper_tuned" else jsbsim_variants
-    print(f"{args.scenario}: {'variant':32s} {'trials':>6s} {'stopped':>8s} {'max|z1| first':>13s} {'last':>9s} {'ratio':>7s} "
-          f"{'rms ratio':>9s} {'u growth':>8s}  bar")
-    for name, data in variants(base).items():
-        s = parse_scenario(data, name)
-        with tempfile.TemporaryDirectory() as tmp:
-            res = run_campaign(s, tmp)
-        d = diagnose(res)["numbers"]
+    print(f"{args.scenario}: {'variant':32s} {'trials':>6s} {'stopped':>8s} {'max|z1| first':>13s} {'last':>9s} "
+          f"{'ratio':>7s} {'rms ratio':>9s} {'u growth':>8s}  bar")
+    for name, s in variants(base).items():
+        res = run_campaign(s)
+        diag = diagnose(res, s)
+        d = diag.numbers
         last = res.rows[-1]
         stop = f"k={last['trial']}" if last["diverged"] else "-"
         nan = float("nan")
-        print(f"{' ' * len(args.scenario)}  {name:32s} {res.trials_run:6d} {stop:>8s} {d.get('first_max_abs_z1', nan):13.4g} "
-              f"{d.get('last_max_abs_z1', nan):9.4g} {100 * d.get('z1_ratio', nan):6.2f}% {100 * d.get('rms_ratio', nan):8.2f}% "
-              f"{d.get('u_growth', nan):8.3f}  {'met' if diagnose(res)['bar_met'] else 'not met'}", flush=True)
+        print(f"{' ' * len(args.scenario)}  {name:32s} {res.trials_run:6d} {stop:>8s} "
+              f"{d.get('first_max_abs_z1', nan):13.4g} {d.get('last_max_abs_z1', nan):9.4g} "
+              f"{100 * d.get('z1_ratio', nan):6.2f}% {100 * d.get('rms_ratio', nan):8.2f}% "
+              f"{d.get('u_growth', nan):8.3f}  {'met' if diag.bar_met else 'not met'}", flush=True)
     return 0
 
 

@@ -40,24 +40,24 @@ def best_of(fn, repeat: int) -> float:
 
 
 def reduced_step_seconds(repeat: int) -> tuple[float, int]:
-    from ailc.controller import AILC, TRACE_LABELS
+    from ailc.campaign import build_controller
     from ailc.scenario import build_plant, load_scenario
     from ailc.trial import run_trial
 
     s = load_scenario(REPO / "scenarios" / "paper_tuned.yaml")
     plant = build_plant(s, None)
-    ctl = AILC(s.controller, s.dt)
+    ctl = build_controller(s, plant.facts())
     N = s.n_samples
     ref = np.ascontiguousarray(s.reference.sample(np.arange(N) * s.dt)[:, :2])
-    trace, telem = np.zeros((N, len(TRACE_LABELS))), np.zeros((N, 0))
+    trace, telem = np.zeros((N, len(ctl.trace_labels))), np.zeros((N, 0))
 
     def trial():
-        ctl.set_estimates(start)
+        ctl.load_state(start)
         ctl.begin_trial(1)
         done, code, _ = run_trial(plant, ctl, ref, s.max_abs_u, s.max_abs_x, trace, telem)
         assert done == N and code == 0, (done, code)
 
-    start = ctl.estimates()
+    start = ctl.state()
     trial()  # compile / load the cache
     return best_of(trial, repeat) / N, N
 
@@ -82,26 +82,25 @@ def bare_run_seconds(plant, n: int, repeat: int) -> float:
 def closed_loop_seconds(plant, scenario_file: Path, n: int, repeat: int) -> tuple[float, float]:
     """Per-step cost of a closed-loop trial on ``plant`` (the trial loop, as run_trial flies it,
     without the re-trim), and the re-trim's own cost (s)."""
-    from ailc.controller import AILC, TRACE_LABELS
+    from ailc.campaign import build_controller
     from ailc.scenario import load_scenario
     from ailc.trial import fly_trial
 
     s = load_scenario(scenario_file)
-    ctl = AILC(s.controller, s.dt)
+    ctl = build_controller(s, plant.facts())
     ctl.set_state_bounds(s.max_abs_x)
     ref = s.reference.with_offset(float(plant.reset()[0])).sample(np.arange(n) * s.dt)
     yr, yrd = ref[:, 0].tolist(), ref[:, 1].tolist()
-    trace, telem = np.zeros((n, len(TRACE_LABELS))), np.zeros((n, len(plant.telemetry_labels)))
-    start = ctl.estimates()
+    trace, telem = np.zeros((n, len(ctl.trace_labels))), np.zeros((n, len(plant.telemetry_labels)))
+    start = ctl.state()
     best = float("inf")
     for _ in range(repeat + 1):
-        ctl.set_estimates(start)
+        ctl.load_state(start)
         ctl.begin_trial(1)
         x = plant.reset()
-        step, handle, params = plant.kernel()
-        _, mem, lay = ctl.kernel()
+        p, c = plant.kernel(), ctl.kernel()
         t0 = time.perf_counter()
-        done, code = fly_trial.py_func(step, handle, params, x, mem, lay, yr, yrd, s.dt, s.max_abs_u, trace, telem)
+        done, code = fly_trial.py_func(*p, *c, x, yr, yrd, s.dt, s.max_abs_u, trace, telem)
         best = min(best, time.perf_counter() - t0)
         assert done == n and code == 0, (done, code)
     return best / n, best_of(plant.reset, repeat)

@@ -25,11 +25,14 @@ import jsbsim
 import numpy as np
 
 from ailc.errors import AILCError, ScenarioError
-from ailc.plant import Plant
+from ailc.plants.base import Kernel, Plant
+from ailc.plants.facts import Assumption3, ModelParams, PlantFacts
 
+from . import findings as jsbsim_findings
 from .envelope import classify_exit, exit_message
-from .fdm import open_fdm, probe_elevator, read_trim, retrim, set_flight_condition, TrimPoint
+from .fdm import TrimPoint, open_fdm, probe_elevator, read_trim, retrim, set_flight_condition
 from .kernel import TELEMETRY_LABELS, TELEMETRY_UNITS, TrialState, make_step
+from .linearise import reduced_model
 from .profile import AircraftProfile, load_profile
 
 __all__ = ["JSBSimPlant"]
@@ -53,11 +56,12 @@ class JSBSimPlant(Plant):
         Where JSBSim may write output (nothing is written); a temporary folder if None.
     """
 
-    name = "jsbsim"
+    kind = "jsbsim"
     jit = False
     trial_columns = ("max_abs_dV", "sat_steps")
     telemetry_labels = TELEMETRY_LABELS
     telemetry_units = TELEMETRY_UNITS
+    learning_bar = jsbsim_findings.JSBSIM_BAR
 
     def __init__(self, profile: AircraftProfile, dt: float, run_dir: pathlib.Path | None = None):
         if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
@@ -96,13 +100,15 @@ class JSBSimPlant(Plant):
         return cls(cls._profile_from_config(cfg, source), dt, run_dir)
 
     @classmethod
-    def validate_config(cls, cfg: dict, *, source: str | None) -> None:
+    def validate_config(cls, path: str, cfg) -> dict:
         """Check a ``plant`` mapping and its profile without building an FDM; raise ScenarioError.
 
-        Not checked without the FDM: that profile ``properties`` exist, the elevator mapping
+        Returns the mapping unchanged (the profile is read again when the plant is built). Not
+        checked without the FDM: that profile ``properties`` exist, the elevator mapping
         against the model, and the trim.
         """
-        cls._profile_from_config(cfg, source)
+        cls._profile_from_config(cfg, None)
+        return dict(cfg)
 
     @staticmethod
     def _profile_from_config(cfg: dict, source: str | None) -> AircraftProfile:
@@ -172,10 +178,10 @@ class JSBSimPlant(Plant):
         self._state.start(self.trim)
         return np.array([self.trim.gamma_rad, 0.0, self.trim.q_radps])
 
-    def kernel(self):
+    def kernel(self) -> Kernel:
         """``(step, handle, params)``: handle is the TrialState, params None (constants live in the closure)."""
         self._require_open()
-        return self._step, self._state, None
+        return Kernel(self._step, self._state, None)
 
     @property
     def fdm(self) -> jsbsim.FGFDMExec:
@@ -197,49 +203,72 @@ class JSBSimPlant(Plant):
         return {"max_abs_dV": float(np.max(np.abs(telem[:, 0] - self.trim.VT_mps))),
                 "sat_steps": int(np.count_nonzero(telem[:, 5]))}
 
-    def linearise(self) -> dict:
-        """JSBSim's linearisation at this plant's trim, in reduced-model terms (on a fresh FDM)."""
-        from .linearise import linearise_profile
-        return linearise_profile(self.profile, self.dt)
+    def linearise(self) -> ModelParams:
+        """JSBSim's linearisation at this plant's trim, in reduced-model terms (on a fresh FDM:
+        the linearisation perturbs the FDM it runs on)."""
+        fresh = JSBSimPlant(self.profile, self.dt)
+        try:
+            return reduced_model(fresh.fdm, fresh.trim, self.profile.elevator)
+        finally:
+            fresh.close()
 
     def status_message(self, code: int) -> str:
         return exit_message(code, self._state.offending, self.profile.envelope)
 
-    def describe(self) -> dict:
-        """Facts for the report. SI units: VT_trim m/s; altitude_trim_m m, altitude_trim_ft ft;
-        gamma_trim, alpha_trim, theta_trim rad; elevator_trim rad (fcs/elevator-pos-rad, JSBSim
-        sign: + is nose down); throttle_trim 1; dt s; limits rad from neutral, u range rad from
-        trim, rate limit rad/s; envelope and bounds as in the profile."""
-        p, t, el = self.profile, self.trim, self.profile.elevator
-        up0 = el.sign * t.elevator_pos_rad
-        return {
-            "plant": self.name,
-            "aircraft": p.source,
-            "model": p.model,
-            "description": p.description,
-            "jsbsim_version": jsbsim.__version__,
-            "dt": self.dt,
-            "VT_trim": t.VT_mps,
-            "altitude_trim_m": t.altitude_m,
-            "altitude_trim_ft": t.altitude_m / 0.3048,
-            "gamma_trim": t.gamma_rad,
-            "alpha_trim": t.alpha_rad,
-            "theta_trim": t.theta_rad,
-            "elevator_trim": t.elevator_pos_rad,
-            "pitch_trim_norm": t.pitch_trim_norm,
-            "throttle_trim": t.throttles[0],
-            "engines": len(t.throttles),
-            "elevator": {
-                **dataclasses.asdict(el),
-                "u_max_rad": el.nose_up_limit_rad - up0,    # range of u (deviation from trim)
-                "u_min_rad": -el.nose_down_limit_rad - up0,
-                "telemetry": "applied deflection read back from fcs/elevator-pos-rad",
-            },
-            "autothrottle": dataclasses.asdict(p.autothrottle),
-            "envelope": dataclasses.asdict(p.envelope),
-            "bounds": dataclasses.asdict(p.bounds),
+    @classmethod
+    def findings(cls, rows: list[dict]) -> list:
+        return jsbsim_findings.findings(rows)
+
+    @classmethod
+    def report_sections(cls, result) -> list[str]:
+        return jsbsim_findings.report_sections(result)
+
+    def u_range(self) -> tuple[float, float]:
+        """(u_min, u_max): the range of u (rad, nose-up deviation from the trimmed elevator)."""
+        el, up0 = self.profile.elevator, self.profile.elevator.sign * self.trim.elevator_pos_rad
+        return -el.nose_down_limit_rad - up0, el.nose_up_limit_rad - up0
+
+    def facts(self, *, linearise: bool = False) -> PlantFacts:
+        """Facts for the report. SI units: trim VT_trim m/s; altitude_trim_m m, altitude_trim_ft
+        ft; gamma_trim, alpha_trim, theta_trim rad; elevator_trim rad (fcs/elevator-pos-rad,
+        JSBSim sign: + is nose down); throttle_trim 1; limits rad from neutral, u range rad
+        from trim, rate limit rad/s; envelope and bounds as in the profile."""
+        p, t = self.profile, self.trim
+        trim = {"VT_trim": t.VT_mps, "altitude_trim_m": t.altitude_m, "altitude_trim_ft": t.altitude_m / 0.3048,
+                "gamma_trim": t.gamma_rad, "alpha_trim": t.alpha_rad, "theta_trim": t.theta_rad,
+                "elevator_trim": t.elevator_pos_rad, "pitch_trim_norm": t.pitch_trim_norm,
+                "throttle_trim": t.throttles[0]}
+        u_min, u_max = self.u_range()
+        details = {
+            "aircraft": p.source, "model": p.model, "description": p.description,
+            "jsbsim_version": jsbsim.__version__, "engines": len(t.throttles),
+            "elevator": {**dataclasses.asdict(p.elevator), "u_max_rad": u_max, "u_min_rad": u_min,
+                         "telemetry": "applied deflection read back from fcs/elevator-pos-rad"},
+            "autothrottle": dataclasses.asdict(p.autothrottle), "envelope": dataclasses.asdict(p.envelope),
             "properties": dict(p.properties),
         }
+        model = self.linearise() if linearise else None
+        return PlantFacts(kind=self.kind, label=f"JSBSim {p.model}", dt=self.dt,
+                          x0=(t.gamma_rad, 0.0, t.q_radps), u_range=(u_min, u_max),
+                          bounds=Assumption3.from_mapping(dataclasses.asdict(p.bounds)), model=model, trim=trim,
+                          rows=self._rows(model), details=details)
+
+    def _rows(self, model: ModelParams | None) -> tuple[tuple[str, str], ...]:
+        """Rows about the plant for the report: trim point, elevator range, autothrottle, model."""
+        p, t, el, at = self.profile, self.trim, self.profile.elevator, self.profile.autothrottle
+        u_min, u_max = self.u_range()
+        rows = [("plant", f"JSBSim {p.model} ({p.source}), trimmed at V_T = {t.VT_mps:.5g} m/s, "
+                          f"{t.altitude_m / 0.3048:.6g} ft, gamma = {t.gamma_rad:.3g} rad, alpha = {t.alpha_rad:.4g} "
+                          f"rad; dt = {self.dt:.5g} s (one JSBSim step per sample); re-trimmed before every trial"),
+                ("states and input", "x = (gamma, alpha - alpha_trim, q); u = nose-up elevator deviation from trim, "
+                                     f"limited to [{u_min:.4g}, {u_max:.4g}] rad"
+                                     + (f", rate <= {el.rate_limit_radps:g} rad/s" if el.rate_limit_radps else "")),
+                ("autothrottle (Assumption 1)", f"PI on all engines, kp = {at.kp}, ki = {at.ki} (throttle per m/s, "
+                                                "per m)")]
+        if model is not None:
+            rows.append(("linearised reduced model", ", ".join(f"{k} = {getattr(model, k):.4g}" for k in
+                                                               ("Lbar_a", "Lbar_0", "M_alpha", "M_q", "M_delta"))))
+        return tuple(rows)
 
     def close(self) -> None:
         """Release the FDM and the private model folder. Idempotent."""

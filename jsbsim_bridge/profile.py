@@ -16,12 +16,12 @@ from __future__ import annotations
 
 import pathlib
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Callable
 
 import yaml
 
+from ailc import schema
 from ailc.errors import ScenarioError
-from ailc.scenario import number, text
 
 __all__ = [
     "AircraftProfile",
@@ -175,71 +175,51 @@ class AircraftProfile:
 # --------------------------------------------------------------------------- checks
 
 
-def _number(lo: float | None = None, hi: float | None = None, *, lo_open: bool = False) -> Callable:
-    """A validator for a finite real number in [lo, hi] (or (lo, hi] when lo_open): the
-    scenario schema's :func:`ailc.scenario.number`, raising ValueError for this schema."""
-
-    def check(v: Any) -> float:
-        try:
-            return number("", v, gt=lo if lo_open else None, ge=None if lo_open else lo, le=hi)
-        except ScenarioError as err:
-            raise ValueError(err.message) from None
-
-    return check
+def _number(lo: float | None = None, hi: float | None = None, *, lo_open: bool = False) -> schema.Validator:
+    """A finite real number in [lo, hi] (or (lo, hi] when lo_open)."""
+    return lambda path, v: schema.number(path, v, gt=lo if lo_open else None, ge=None if lo_open else lo, le=hi)
 
 
-def _optional(check: Callable) -> Callable:
-    """Allow null (None) in addition to what ``check`` accepts."""
-    return lambda v: None if v is None else check(v)
-
-
-def _sign(v: Any) -> int:
+def _sign(path, v) -> int:
     if v not in (-1, 1) or isinstance(v, bool):
-        raise ValueError(f"must be -1 or 1, got {v!r}")
+        schema.fail(path, f"must be -1 or 1, got {v!r}")
     return int(v)
 
 
-def _text(v: Any) -> str:
-    try:
-        return text("", v)
-    except ScenarioError as err:
-        raise ValueError(err.message) from None
-
-
-def _model_name(v: Any) -> str:
+def _model_name(path, v) -> str:
     """A JSBSim model name: a folder name under aircraft/ (YAML reads ``737`` as a number: allowed)."""
     if isinstance(v, int) and not isinstance(v, bool):
         v = str(v)
     if not isinstance(v, str) or not v or any(c in v for c in "/\\") or v.startswith("."):
-        raise ValueError(f"must be the name of a JSBSim aircraft (e.g. \"737\"), got {v!r}")
+        schema.fail(path, f"must be the name of a JSBSim aircraft (e.g. \"737\"), got {v!r}")
     return v
 
 
-def _properties(v: Any) -> dict[str, float]:
+def _properties(path, v) -> dict[str, float]:
     if not isinstance(v, dict):
-        raise ValueError(f"must be a mapping of JSBSim property name to number, got {v!r}")
+        schema.fail(path, f"must be a mapping of JSBSim property name to number, got {v!r}")
     out = {}
     for name, value in v.items():
         if not isinstance(name, str) or not name:
-            raise ValueError(f"property names must be strings, got {name!r}")
-        out[name] = _number()(value)
+            schema.fail(path, f"property names must be strings, got {name!r}")
+        out[name] = schema.number(f"{path}.{name}", value)
     return out
 
 
 _POSITIVE = _number(0.0, lo_open=True)
 _NON_NEGATIVE = _number(0.0)
 
-#: key -> validator, or key -> (validator, default) for optional keys, or a nested schema
-SCHEMA: dict[str, Any] = {
+#: the profile's schema (the scenario schema's toolkit, :mod:`ailc.schema`)
+SCHEMA = schema.Section({
     "model": _model_name,
-    "description": (_text, ""),
-    "flight_condition": {
+    "description": schema.text,
+    "flight_condition": schema.Section({
         "VT_mps": _POSITIVE,
         "altitude_ft": _number(-1000.0, 100000.0),
         "gamma_deg": _number(-30.0, 30.0),
-    },
-    "properties": (_properties, {}),
-    "elevator": {
+    }),
+    "properties": _properties,
+    "elevator": schema.Section({
         "sign": _sign,
         "rad_per_norm_neg": _POSITIVE,
         "rad_per_norm_pos": _POSITIVE,
@@ -247,57 +227,27 @@ SCHEMA: dict[str, Any] = {
         "norm_sum_max": _number(0.0, 10.0),
         "nose_up_limit_rad": _number(0.0, 1.5, lo_open=True),
         "nose_down_limit_rad": _number(0.0, 1.5, lo_open=True),
-        "rate_limit_radps": _optional(_POSITIVE),
-    },
-    "autothrottle": {
+        "rate_limit_radps": schema.optional(_POSITIVE),
+    }),
+    "autothrottle": schema.Section({
         "kp": _NON_NEGATIVE,
         "ki": _NON_NEGATIVE,
-        "k_sin_gamma": (_number(), 0.0),
-    },
-    "envelope": {
+        "k_sin_gamma": _number(),
+    }, defaults={"k_sin_gamma": 0.0}),
+    "envelope": schema.Section({
         "alpha_min_rad": _number(-1.5, 1.5),
         "alpha_max_rad": _number(-1.5, 1.5),
         "min_agl_m": _NON_NEGATIVE,
         "speed_min_mps": _NON_NEGATIVE,
         "speed_max_mps": _POSITIVE,
-    },
-    "bounds": {
+    }),
+    "bounds": schema.Section({
         "a1_min": _POSITIVE,
         "a1_max": _POSITIVE,
         "a3_min": _POSITIVE,
         "a3_max": _POSITIVE,
-    },
-}
-
-Fail = Callable[[str, str], None]
-
-
-def _check_tree(data: Any, schema: dict, path: str, fail: Fail, *, partial: bool) -> dict:
-    """Validate ``data`` against ``schema``; return it normalised, defaults filled unless ``partial``."""
-    if not isinstance(data, dict):
-        fail(path.rstrip("."), f"must be a mapping, got {data!r}")
-    out: dict = {}
-    for key, value in data.items():
-        if key not in schema:
-            fail(f"{path}{key}", f"unknown key (expected one of: {', '.join(schema)})")
-        rule = schema[key]
-        if isinstance(rule, dict):
-            out[key] = _check_tree(value, rule, f"{path}{key}.", fail, partial=partial)
-            continue
-        check = rule[0] if isinstance(rule, tuple) else rule
-        try:
-            out[key] = check(value)
-        except ValueError as err:
-            fail(f"{path}{key}", str(err))
-    if not partial:
-        for key, rule in schema.items():
-            if key in out:
-                continue
-            if isinstance(rule, tuple):
-                out[key] = rule[1]
-            else:
-                fail(f"{path}{key}", "missing")
-    return out
+    }),
+}, defaults={"description": "", "properties": {}})
 
 
 def _merge(base: dict, overrides: dict) -> dict:
@@ -391,15 +341,14 @@ def load_profile(name: str, overrides: dict | None = None, *, source: str | None
         raise ScenarioError(key, f"no such aircraft profile {name!r}", source)
     prof_src = name
     over_key = key.rsplit(".", 1)[0] + ".overrides"
-
-    def fail_profile(k: str, msg: str) -> None:
-        raise ScenarioError(k, msg, prof_src)
-
-    def fail_override(k: str, msg: str) -> None:
-        raise ScenarioError(f"{over_key}.{k}" if k else over_key, msg, source)
-
-    base = _check_tree(_read_yaml(path, prof_src), SCHEMA, "", fail_profile, partial=False)
-    over = {} if overrides is None else _check_tree(overrides, SCHEMA, "", fail_override, partial=True)
+    try:
+        base = SCHEMA("", _read_yaml(path, prof_src))
+    except ScenarioError as err:
+        raise err.with_source(prof_src) from None
+    try:
+        over = {} if overrides is None else SCHEMA.partial(over_key, overrides)
+    except ScenarioError as err:
+        raise err.with_source(source) from None
     merged = _merge(base, over)
     origin = KeyOrigin(prof_src, source, over_key, frozenset(_paths(over)))
 

@@ -19,12 +19,17 @@ FILES = ("trials.csv", "traces.npz", "checkpoint.npz")
 
 
 def test_tracking_error_falls(small, tmp_path):
+    """8 trials of the small scenario: max|z1| and rms(z1) fall in every trial; at trial 8
+    max|z1| <= 0.0477 rad and rms(z1) <= 0.0256 rad (measured 0.04629 and 0.02484, +3 %;
+    trial 1: 0.471 and 0.182). The old bar, max|z1| < 20 % of trial 1's (0.094 rad), passed
+    wrong laws that this one fails: P laws removed (+5.4 % at trial 8), P1 sign flipped (+8.7 %),
+    alpha1_dot dropped from eq. 22 (+16 %), the robust term dropped from eq. 21 (+43 %)."""
     s = parse_scenario(small)
     result = run_campaign(s, tmp_path)
-    z = result.column("max_abs_z1")
+    z, rms = result.column("max_abs_z1"), result.column("rms_z1")
     assert result.success and result.trials_run == 8
-    assert z[-1] < 0.2 * z[0]
-    assert result.column("rms_z1")[-1] < result.column("rms_z1")[0]
+    assert np.all(np.diff(z) < 0) and np.all(np.diff(rms) < 0)
+    assert z[-1] <= 0.0477 and rms[-1] <= 0.0256
 
 
 def test_kept_traces_are_first_last_and_listed(small, tmp_path):
@@ -89,7 +94,7 @@ def test_resume_can_extend_a_finished_campaign(small, tmp_path):
     run_campaign(s.with_trials(6), tmp_path / "ext")
     ext = run_campaign(s.with_trials(10), tmp_path / "ext", resume=True)
     assert [r["max_abs_z1"] for r in ext.rows] == [r["max_abs_z1"] for r in full.rows]
-    np.testing.assert_array_equal(ext.estimates, full.estimates)
+    np.testing.assert_array_equal(ext.state, full.state)
 
 
 def test_divergence_stops_cleanly_with_exit_1(small, chdir_tmp, capsys):

@@ -17,14 +17,16 @@ import numpy as np
 import pytest
 
 from ailc.cli import main
-from ailc.compare import (CLAIMS, PAPER_PARAMS, SIDES, MeteredReducedPlant, assemble, claim_verdicts,
-                          model_properties, open_loop_errors, run_compare, twin_scenario)
-from ailc.diagnosis import diagnose
+from ailc.compare import CLAIMS, SIDES, assemble, run_compare
 from ailc.errors import AILCError
 from ailc.identify import fly_open_loop, multistep
-from ailc.reduced_model import ModelParams, ReducedPlant
+from ailc.plants.facts import Assumption3, ModelParams, PlantFacts
+from ailc.plants.reduced import ReducedPlant
+from ailc.plants.wrappers import InputMeter
 from ailc.results import CampaignResult
 from ailc.scenario import parse_scenario
+from ailc.twin import PAPER_PARAMS, model_properties, open_loop_errors, twin_scenario
+from ailc.verdicts import diagnose
 from conftest import numbers, write_yaml
 
 G = 9.80665
@@ -157,14 +159,14 @@ def test_a_diverged_campaign_is_reported_with_exit_code_1(tmp_path):
     summary = run_compare(s, tmp_path / "div", workers=0, quiet=True)
     assert summary["status"]["exit_code"] == 1
     v = summary["closed_loop"]["jsbsim"]["verdicts"]
-    assert v["bounded"]["verdict"] == "no" and v["bounded"]["diverged_trial"] == 1
-    assert "**does not hold**: trial 1 diverged" in (tmp_path / "div" / "compare.md").read_text()
+    assert v["stability"]["verdict"] == "no" and v["stability"]["numbers"]["diverged_trial"] == 1
+    assert "**does not hold**: The campaign stopped: trial 1 diverged" in (tmp_path / "div" / "compare.md").read_text()
 
 
 # --- the parameter table -------------------------------------------------------------------------
 
 def test_paper_parameters_are_section_4():
-    assert {k: PAPER_PARAMS[k] for k in ("Lbar_0", "Lbar_a", "M_alpha", "M_q", "M_delta")} == \
+    assert {k: getattr(PAPER_PARAMS, k) for k in ("Lbar_0", "Lbar_a", "M_alpha", "M_q", "M_delta")} == \
         {"Lbar_0": -0.1, "Lbar_a": 0.74, "M_alpha": 0.1, "M_q": -0.02, "M_delta": 1.36}
 
 
@@ -181,7 +183,7 @@ def test_paper_airframe_is_statically_unstable_with_a_real_unstable_root():
 
 
 def test_737_short_period_from_the_2x2_subsystem():
-    p = model_properties(P737, (0.0, 0.0, 0.0))
+    p = model_properties(ModelParams(**P737), (0.0, 0.0, 0.0))
     wn2 = 2.635 + 0.641 * 1.03
     assert p["omega_n_radps"] == pytest.approx(math.sqrt(wn2), rel=1e-12)
     assert p["zeta"] == pytest.approx((0.641 + 1.03) / (2 * math.sqrt(wn2)), rel=1e-12)
@@ -228,12 +230,14 @@ def fake_result(z1, umax, *, est_growth=1.0, sat=None, diverged_at=None):
             row["sat_steps"] = sat[i]
         rows.append(row)
     cols = list(rows[0])
-    return CampaignResult("fake", {}, cols, rows, {}, np.zeros(1), len(rows),
+    facts = PlantFacts("reduced", "stand-in", 0.02, u_range=(-0.3, 0.25))
+    return CampaignResult("fake", facts, cols, rows, {}, np.zeros(1), len(rows),
                           "diverged" if diverged_at else "completed")
 
 
 def verdicts(result):
-    return claim_verdicts(result, diagnose(result)["numbers"], standin(), (-0.3, 0.25))
+    """Each finding of the one verdict engine, as {key: {"verdict": ..., **numbers}}."""
+    return {f.key: {"verdict": f.verdict, **f.numbers} for f in diagnose(result, standin()).findings}
 
 
 FLAT_U = [0.1] * 10
@@ -252,7 +256,7 @@ def test_error_verdict(z1, expected):
 def test_error_verdict_is_no_when_a_trial_diverged():
     v = verdicts(fake_result([1.0, 0.01, 0.01, 0.01], [0.1] * 4, diverged_at=4))
     assert v["error_to_zero"]["verdict"] == "no"
-    assert v["bounded"] == {"verdict": "no", "diverged_trial": 4, "stop_time_s": 1.0, "reason": "boom", "trials_run": 4}
+    assert v["stability"] == {"verdict": "no", "diverged_trial": 4, "stop_time_s": 1.0, "reason": "boom", "trials_run": 4}
 
 
 @pytest.mark.parametrize("growth, expected", [(1.0, "yes"), (1.2, "yes"), (3.0, "partly")],
@@ -300,7 +304,7 @@ def test_metered_plant_flies_the_same_and_counts_samples_beyond_the_range():
     dt, params = 0.02, ModelParams(**P737)
     u = multistep(dt, 10.0, 0.02, seed=5)
     plain = ReducedPlant(params, dt=dt, horizon=10.0, substeps=2)
-    metered = MeteredReducedPlant(params, dt=dt, horizon=10.0, substeps=2, u_range=(-0.01, 0.015))
+    metered = InputMeter(ReducedPlant(params, dt=dt, horizon=10.0, substeps=2), (-0.01, 0.015))
     x_plain, _, _ = fly_open_loop(plain, u)
     x_meter, telem, n = fly_open_loop(metered, u)
     np.testing.assert_array_equal(x_plain, x_meter)        # u applied unclipped
@@ -313,17 +317,17 @@ def test_twin_copies_the_plants_assumption3_bounds_when_the_scenario_has_none():
     data = copy.deepcopy(STANDIN)
     del data["controller"]["bounds"]
     s = parse_scenario(data, "x.yaml")
-    bounds = {"a1_min": 0.4, "a1_max": 0.9, "a3_min": 1.5, "a3_max": 3.5}
-    twin = twin_scenario(s, P737 | {"M_0": 0.0}, (0.0, 0.0, 0.0), plant_bounds=bounds)
-    assert twin.bounds == bounds
-    assert twin_scenario(standin(), P737 | {"M_0": 0.0}, (0.0, 0.0, 0.0), plant_bounds=bounds).bounds == \
-        STANDIN["controller"]["bounds"]
+    bounds = Assumption3(a1_min=0.4, a1_max=0.9, a3_min=1.5, a3_max=3.5)
+    twin = twin_scenario(s, ModelParams(**P737), (0.0, 0.0, 0.0), plant_bounds=bounds)
+    assert twin.controller.bounds == bounds
+    assert twin_scenario(standin(), ModelParams(**P737), (0.0, 0.0, 0.0), plant_bounds=bounds).controller.bounds == \
+        Assumption3.from_mapping(STANDIN["controller"]["bounds"])
 
 
 def test_an_invalid_identified_twin_is_a_clear_error():
     with pytest.raises(AILCError, match=r"standin.yaml: the identified reduced twin is not a valid model "
                                         r"\(plant.params.M_delta: must be > 0"):
-        twin_scenario(standin(), P737 | {"M_0": 0.0, "M_delta": -1.0}, (0.0, 0.0, 0.0))
+        twin_scenario(standin(), ModelParams(**(P737 | {"M_delta": -1.0})), (0.0, 0.0, 0.0))
 
 
 # --- the command line ----------------------------------------------------------------------------

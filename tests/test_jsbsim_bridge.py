@@ -21,7 +21,7 @@ pytestmark = pytest.mark.jsbsim
 jsbsim = pytest.importorskip("jsbsim")
 
 from ailc.errors import AILCError, ScenarioError  # noqa: E402
-from ailc.plant import check_plant  # noqa: E402
+from ailc.plants import check_plant  # noqa: E402
 from jsbsim_bridge import JSBSimPlant  # noqa: E402
 from jsbsim_bridge.envelope import STATUS_ALPHA_LOW  # noqa: E402
 from jsbsim_bridge.fdm import STRIPPED_ELEMENTS  # noqa: E402
@@ -72,18 +72,21 @@ def b737():
 @pytest.mark.parametrize("aircraft", AIRCRAFT)
 def test_trim_each_profile_and_contract(aircraft):
     with make_plant(aircraft) as plant:
-        d = plant.describe()
-        assert d["model"] == aircraft and d["aircraft"] == f"aircraft/{aircraft}.yaml"
+        f = plant.facts()
+        assert f.details["model"] == aircraft and f.details["aircraft"] == f"aircraft/{aircraft}.yaml"
+        assert f.kind == "jsbsim" and f.label == f"JSBSim {aircraft}" and f.dt == DT
+        d = f.trim
         for key in ("VT_trim", "altitude_trim_m", "altitude_trim_ft", "gamma_trim", "alpha_trim",
-                    "theta_trim", "elevator_trim", "throttle_trim", "dt"):
+                    "theta_trim", "elevator_trim", "throttle_trim"):
             assert math.isfinite(d[key]), key
         assert d["VT_trim"] == pytest.approx(200.0, abs=1e-6)
         assert d["altitude_trim_ft"] == pytest.approx(20000.0, abs=1e-3)
         assert abs(d["gamma_trim"]) < 1e-6
         assert math.degrees(d["alpha_trim"]) == pytest.approx(ALPHA_TRIM_DEG[aircraft], abs=0.05)
         assert 0.0 < d["throttle_trim"] < 1.0
-        assert d["elevator"]["u_min_rad"] < 0.0 < d["elevator"]["u_max_rad"]
-        assert set(d["bounds"]) == {"a1_min", "a1_max", "a3_min", "a3_max"}
+        assert f.u_range[0] < 0.0 < f.u_range[1]
+        assert tuple(f.u_range) == (f.details["elevator"]["u_min_rad"], f.details["elevator"]["u_max_rad"])
+        assert set(f.bounds.as_dict()) == {"a1_min", "a1_max", "a3_min", "a3_max"}
         check_plant(plant)
 
 
@@ -154,7 +157,7 @@ def test_positive_u_pitches_nose_up(aircraft):
 def test_applied_deflection_equals_limited_u(aircraft):
     """The read-back elevator (telemetry) is u after the bridge's limiter: the limits are the real ones."""
     with make_plant(aircraft) as plant:
-        lim = plant.describe()["elevator"]
+        lim = plant.facts().details["elevator"]
         u = doublet(240, 0.02, half_period_s=0.25)
         _, _, telem = fly(plant, u)
         unsat = telem[:, 5] == 0.0
@@ -165,21 +168,20 @@ def test_applied_deflection_equals_limited_u(aircraft):
 @pytest.mark.parametrize("aircraft,u", [("737", 1.0), ("737", -1.0), ("A320", -1.0), ("f16", -1.0)])
 def test_large_u_is_clipped_at_the_profile_limit_and_flagged(aircraft, u):
     with make_plant(aircraft) as plant:
-        d = plant.describe()
-        el = d["elevator"]
+        el = plant.facts().details["elevator"]
         _, _, telem = fly(plant, np.r_[np.full(30, u), np.zeros(30)])
         limit = el["u_max_rad"] if u > 0 else el["u_min_rad"]
         held = telem[20:30]                                    # after any rate limit has settled
         assert np.allclose(held[:, 4], limit, atol=1e-12)
         assert np.all(telem[:30, 5] == 1.0)
-        surface_up = -(d["elevator_trim"]) + held[0, 4]   # absolute nose-up deflection
+        surface_up = -(plant.facts().trim["elevator_trim"]) + held[0, 4]   # absolute nose-up deflection
         absolute = el["nose_up_limit_rad"] if u > 0 else -el["nose_down_limit_rad"]
         assert surface_up == pytest.approx(absolute, abs=1e-12)
 
 
 def test_f16_rate_limit_is_applied_and_flagged():
     with make_plant("f16") as plant:
-        rate = plant.describe()["elevator"]["rate_limit_radps"]
+        rate = plant.facts().details["elevator"]["rate_limit_radps"]
         _, _, telem = fly(plant, np.full(6, 0.1))
         assert telem[0, 4] == pytest.approx(rate * DT, rel=1e-9)
         assert np.all(np.diff(telem[:4, 4]) == pytest.approx(rate * DT, rel=1e-9))
@@ -262,8 +264,10 @@ def _expect(cfg: dict, source: str, key: str, match: str, build: bool = False):
         if build:
             JSBSimPlant.from_config(cfg, dt=DT, run_dir=None, source="scenarios/s.yaml")
         else:
-            JSBSimPlant.validate_config(cfg, source="scenarios/s.yaml")
+            JSBSimPlant.validate_config("plant", cfg)
     err = info.value
+    if err.source is None:          # a scenario error: parse_scenario names the scenario's file
+        err = err.with_source("scenarios/s.yaml")
     assert (err.source, err.key) == (source, key), str(err)
     assert re.search(match, err.message), str(err)
     return err
@@ -324,6 +328,6 @@ def test_unknown_property_is_rejected(tmp_path):
 
 def test_profile_found_relative_to_repo_root(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    JSBSimPlant.validate_config({"aircraft": "aircraft/f16.yaml"}, source="s.yaml")
+    JSBSimPlant.validate_config("plant", {"aircraft": "aircraft/f16.yaml"})
     shutil.copy(REPO_ROOT / "aircraft" / "f16.yaml", tmp_path / "mine.yaml")
-    JSBSimPlant.validate_config({"aircraft": "mine.yaml"}, source="s.yaml")
+    JSBSimPlant.validate_config("plant", {"aircraft": "mine.yaml"})

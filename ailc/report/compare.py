@@ -1,4 +1,4 @@
-"""Figures and Markdown of ``ailc compare`` (see :mod:`ailc.compare`).
+"""The comparison's document: figures and Markdown of ``ailc compare`` (see :mod:`ailc.compare`).
 
 :func:`write_compare_figures` draws from the saved campaigns and open-loop arrays;
 :func:`render_compare` writes the report from the summary alone, so every number the report
@@ -7,19 +7,14 @@ shows is one that ``compare.json`` holds. Matplotlib's Agg backend; never calls 
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.ticker import MaxNLocator  # noqa: E402
-
-from .plots import save_figure  # noqa: E402
-from .report import markdown_table  # noqa: E402
-from .results import CampaignResult  # noqa: E402
+from ..results import CampaignResult
+from .figures import Figure, grid as _grid, integer_trials, legend as _legend, write_figures
+from .markdown import figure_lines as _figure, markdown_table, num as _n, pct as _pct
 
 __all__ = ["FIGURES", "write_compare_figures", "render_compare", "open_loop_figure", "open_loop_error_figure",
            "learning_figure", "trials_figure", "effort_figure"]
@@ -41,17 +36,6 @@ OL_NAMES = {"multistep": "multistep", "trial1": "trial-1 elevator"}
 
 
 # --- figures -------------------------------------------------------------------------------------
-
-def _grid(axes):
-    for ax in np.ravel(axes):
-        ax.grid(True, alpha=0.3)
-
-
-def _legend(ax, **kw) -> None:
-    """A legend if the axes has labelled artists."""
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(**kw)
-
 
 def open_loop_figure(ol: dict, summary: dict):
     """Input u and the states of both plants (deviations from x0) for each open-loop input."""
@@ -123,13 +107,8 @@ def learning_figure(results: dict[str, CampaignResult], summary: dict):
     ax.set_title(f"{summary['scenario']['name']}: learning curves", fontsize=10)
     _legend(ax, fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
-    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    integer_trials(ax)
     return fig
-
-
-def _last_complete(res: CampaignResult) -> int | None:
-    done = [r["trial"] for r in res.rows if not r["diverged"]]
-    return max((k for k in res.traces if k in done), default=None)
 
 
 def _range_lines(ax, u_range) -> None:
@@ -154,7 +133,7 @@ def trials_figure(results: dict[str, CampaignResult], summary: dict):
     for j, which in enumerate(("first", "last")):
         ref_drawn = False
         for side, res in results.items():
-            k = 1 if which == "first" else _last_complete(res)
+            k = 1 if which == "first" else res.last_complete_trace()
             if k is None or k not in res.traces:
                 continue
             tr = res.traces[k]
@@ -205,15 +184,14 @@ def effort_figure(results: dict[str, CampaignResult], summary: dict):
     for ax in (a, b):
         ax.grid(True, alpha=0.3)
         _legend(ax, fontsize=8)
-        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        integer_trials(ax)
     return fig
 
 
 def write_compare_figures(out_dir: Path, summary: dict, results: dict[str, CampaignResult],
                           open_loop: dict) -> dict[str, str]:
     """Write the cmp_*.png figures into ``out_dir``; return {file name: caption}."""
-    out_dir = Path(out_dir)
-    makers = {
+    draw = {
         "cmp_open_loop.png": lambda: open_loop_figure(open_loop, summary),
         "cmp_open_loop_error.png": lambda: open_loop_error_figure(open_loop, summary),
         "cmp_learning.png": lambda: learning_figure(results, summary),
@@ -221,13 +199,9 @@ def write_compare_figures(out_dir: Path, summary: dict, results: dict[str, Campa
         "cmp_effort.png": lambda: effort_figure(results, summary),
     }
     if not any(f"{k}_u" in open_loop for k in OL_INPUTS):
-        makers.pop("cmp_open_loop.png")
-        makers.pop("cmp_open_loop_error.png")
-    written = {}
-    for name, make in makers.items():
-        save_figure(make(), out_dir / name)
-        written[name] = FIGURES[name]
-    return written
+        draw.pop("cmp_open_loop.png")
+        draw.pop("cmp_open_loop_error.png")
+    return write_figures(out_dir, [Figure(name, FIGURES[name], f) for name, f in draw.items()])
 
 
 # --- the report ----------------------------------------------------------------------------------
@@ -236,32 +210,9 @@ def _labels(summary: dict) -> dict[str, str]:
     return {"reduced": "reduced twin", "jsbsim": summary["plants"]["jsbsim"]["label"]}
 
 
-def _n(x, digits: int = 4) -> str:
-    """A number for the report: 4 significant digits; "-" for None."""
-    if x is None:
-        return "-"
-    if isinstance(x, bool):
-        return "yes" if x else "no"
-    if isinstance(x, int):
-        return str(x)
-    if not math.isfinite(x):
-        return str(x)
-    return "0" if abs(x) < 1e-12 else f"{x:.{digits}g}"
-
-
-def _pct(r) -> str:
-    return "-" if r is None else f"{100 * r:.3g}%"
-
-
 def _eig(e: list) -> str:
     re_, im = e
     return _n(re_, 3) if abs(im) < 1e-12 else f"{_n(re_, 3)} {'+' if im > 0 else '-'} {_n(abs(im), 3)}j"
-
-
-def _figure(name: str, figures: dict) -> list[str]:
-    if name not in figures:
-        return []
-    return [f"![{figures[name]}]({name})", "", f"*{figures[name]}*", ""]
 
 
 def _intro(s: dict) -> list[str]:
@@ -380,7 +331,7 @@ def _closed_loop_section(s: dict, figures: dict) -> list[str]:
     cl = s["closed_loop"]
     tw = s["parameters"]["twin"]["properties"]
     d = {side: cl[side]["diagnosis"] for side in ("reduced", "jsbsim")}
-    v = {side: cl[side]["verdicts"] for side in ("reduced", "jsbsim")}
+    sat = {side: cl[side]["verdicts"]["u_in_range"]["numbers"] for side in ("reduced", "jsbsim")}
 
     def row(name, f):
         return [name] + [f(side) for side in ("reduced", "jsbsim")]
@@ -396,9 +347,8 @@ def _closed_loop_section(s: dict, figures: dict) -> list[str]:
         row("max|u| (rad): largest, last trial", lambda x: f"{_n(d[x].get('max_abs_u_overall'))}, "
             f"{_n(d[x].get('max_abs_u_last'))}"),
         row(f"samples beyond the elevator range (of {n_samples} per trial): trial 1, last, all trials",
-            lambda x: "-" if v[x]["u_in_range"]["sat_steps_total"] is None else
-            f"{v[x]['u_in_range']['sat_steps_first']}, {v[x]['u_in_range']['sat_steps_last']}, "
-            f"{v[x]['u_in_range']['sat_steps_total']}"),
+            lambda x: "-" if sat[x]["sat_steps_total"] is None else
+            f"{sat[x]['sat_steps_first']}, {sat[x]['sat_steps_last']}, {sat[x]['sat_steps_total']}"),
         row("max|V_T - V_T trim| over all trials (m/s)",
             lambda x: _n(max(cl[x]["per_trial"]["max_abs_dV"])) if "max_abs_dV" in cl[x]["per_trial"]
             else "0 (V_T constant by assumption)"),
@@ -550,60 +500,26 @@ def _meaning(s: dict) -> list[str]:
 VERDICT_WORD = {"yes": "**holds**", "partly": "**partly**", "no": "**does not hold**", "n/a": "n/a"}
 
 
-def _verdict_cell(key: str, v: dict) -> str:
-    w = VERDICT_WORD[v["verdict"]]
-    if key == "bounded":
-        return (f"{w}: all {v['trials_run']} trials ran" if v["verdict"] == "yes" else
-                f"{w}: trial {v['diverged_trial']} diverged at t = {_n(v['stop_time_s'])} s ({v['reason']})")
-    if key == "error_to_zero":
-        if v["first_max_abs_z1"] is None:
-            return f"{w}: no complete trial"
-        return (f"{w}: max|z1| {_n(v['first_max_abs_z1'])} -> {_n(v['last_max_abs_z1'])} rad "
-                f"({_pct(v['z1_ratio'])} of trial 1), rms {_pct(v['rms_ratio'])}; over the last 20% of trials "
-                f"max|z1| changed x{_n(v['tail_ratio'], 3)}")
-    if key == "estimates_bounded":
-        if not v["finite"]:
-            return f"{w}: an estimate became non-finite"
-        if v["norm_growth"] is None:
-            return f"{w}: too few complete trials"
-        g = {k: x for k, x in v["growth"].items() if x is not None}
-        fastest = max(g, key=g.get) if g else None
-        text = (f"{w}: all finite; norm of all estimates x{_n(v['norm_growth'], 3)} over trials "
-                f"{v['tail_trials'][0]}-{v['tail_trials'][1]}"
-                + (f" (fastest: {fastest} x{_n(g[fastest], 3)})" if fastest else ""))
-        if v["at_projection_bound"]:
-            text += f"; held by the projection: {', '.join(v['at_projection_bound'])}"
-        return text
-    if key == "u_settles":
-        if v["u_growth"] is None:
-            return f"{w}: too few complete trials"
-        return (f"{w}: max|u| x{_n(v['u_growth'], 3)} over the last {v['u_window']} trials "
-                f"({_n(v['u_window_start'])} -> {_n(v['u_window_end'])} rad), x{_n(v['tail_growth'], 3)} over the "
-                "last 20%")
-    if key == "u_in_range":
-        if v["sat_steps_total"] is None:
-            return f"{w}: no elevator range known"
-        return (f"{w}: {v['sat_steps_total']} samples beyond the range in {v['trials_with_saturation']} trials "
-                f"({v['sat_steps_last']} in the last); largest |u| {_n(v['max_abs_u'])} rad")
-    raise KeyError(key)
+def _verdict_cell(v: dict) -> str:
+    return f"{VERDICT_WORD[v['verdict']]}: {v['text']}"
 
 
 def _verdict_section(s: dict) -> list[str]:
     labels = _labels(s)
     v = {side: s["closed_loop"][side]["verdicts"] for side in ("reduced", "jsbsim")}
-    rows = [[text, *[_verdict_cell(key, v[side][key]) for side in ("reduced", "jsbsim")]]
+    rows = [[text, *[_verdict_cell(v[side][key]) for side in ("reduced", "jsbsim")]]
             for key, text in s["claims"].items()]
     r = s["rules"]
     return ["## 4. Verdicts: the paper's claims on each plant", "",
             markdown_table(["claim", labels["reduced"], labels["jsbsim"]], rows), "",
             "Rules. *Error tends to zero*: holds when the last max|z1| is at most "
-            f"{_pct(r['error_yes'])} of trial 1's (the tool's learning bar), partly up to {_pct(r['error_partly'])}, "
+            f"{_pct(r['error_to_zero'])} of trial 1's (the tool's learning bar), partly up to {_pct(r['partly'])}, "
             "and not when a trial diverged. *Estimates bounded*: every estimate finite in every trial and the "
             "Euclidean norm of (|w1|, |w2|, |w3|, S1, S2, S3, P1, P2) grows at most "
-            f"x{_n(r['estimates_growth_yes'])} over the last {_pct(r['tail_fraction'])} of the trials; partly when "
+            f"x{_n(r['estimates_growth'])} over the last {_pct(r['tail_fraction'])} of the trials; partly when "
             "finite but still growing (a finite campaign cannot show boundedness, only its absence or a levelling "
             "off). *u settles*: max|u_k| grows at most "
-            f"x{_n(r['u_growth_tolerance'])} over the last min({r['u_window']}, K) trials; partly when that holds "
+            f"x{_n(r['u_growth'])} over the last min({r['u_window']}, K) trials; partly when that holds "
             "only over the last 20%. An estimate held at a projection bound is bounded by the projection (a change "
             "to the paper), not by its adaptive law.", ""]
 

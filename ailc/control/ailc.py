@@ -1,0 +1,331 @@
+"""The paper's AILC as a :class:`~ailc.control.base.Controller`: configuration, validation,
+the controller object that holds the learned estimates, and what the report says of it.
+
+The controller runs at the plant's sample period dt. At sample n, with measured state
+x = (x1, x2, x3) and reference (yr, yr_dot), it computes z1, alpha1 (21), z2, alpha2 (22), z3
+and u (23), then advances the estimates w_hat_i, S_hat_i, P_hat_i one step of forward Euler
+along (24)-(26) (the compiled kernel, :mod:`ailc.control.ailc_kernel`). The learned
+estimates are *not* reset between trials: trial k starts with the values trial k-1 ended
+with (Assumption 5); only the derivative estimator's internal state restarts with each trial.
+
+alpha1_dot and alpha2_dot (which the paper does not say how to obtain) come from one of two
+estimators, chosen by ``derivative``:
+
+``"filter"`` (default)
+    a first-order command filter of time constant ``tau`` (s): alpha_f tracks alpha through
+    tau*alpha_f_dot = alpha - alpha_f, discretised exactly for the held sample, and
+    alpha_dot is estimated as (alpha - alpha_f)/tau. It starts at alpha_f = alpha (estimate 0).
+``"difference"``
+    the backward difference (alpha[n] - alpha[n-1]) / dt (0 at the first sample).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import laws, schema
+from ..errors import AILCError
+from ..plants.base import Kernel
+from ..plants.facts import Assumption3, ModelParams
+from ..rbf import diagonal_centres
+from . import ailc_findings
+from .ailc_kernel import (DERIV_DIFFERENCE, DERIV_FILTER, L_C1, L_EST, L_GAIN, L_IW1, L_NEST, L_NODES, L_TIME,
+                          N_LAY, N_SCALARS, S_C1, S_C2, S_C3, S_DERIV, S_DT, S_FILTER_GAIN, S_FIRST, S_INV_DELTA,
+                          S_P1_LO, S_P2_LO, S_P_SIGN, S_S1_HI, S_S3_HI, S_TAU, S_X1_MAX, S_X3_MAX, TRACE_LABELS,
+                          L_C2, L_C3, L_D1, L_D2, L_D3, L_IW2, L_IW3, L_XI1, L_XI2, L_XI3, L_Z1, L_Z2, L_Z3,
+                          controller_step)
+from .base import Controller
+
+__all__ = ["AILCConfig", "AILC", "TRACE_LABELS", "ESTIMATE_COLUMNS"]
+
+#: the estimate columns of trials.csv: weight-vector norms and the S, P estimates at a trial's end
+ESTIMATE_COLUMNS = ("w1_norm", "w2_norm", "w3_norm", "S1", "S2", "S3", "P1", "P2")
+
+
+@dataclass
+class AILCConfig:
+    """AILC settings (units: c_i 1/s; gains as in the paper; widths in the inputs' units).
+
+    ``G1``, ``G4``, ``G6`` are the diagonals of Gamma_1, Gamma_4, Gamma_6 (length ``nodes``);
+    the other G's are scalars. ``ranges``/``widths`` map each network input ("gamma", "alpha",
+    "q", and "time" when ``time_input``) to its centre range (lo, hi) and RBF width b.
+    ``bounds`` are Assumption 3's as the scenario gives them (``controller.bounds``);
+    ``P_from_assumption3`` projects P1, P2 on [1/a_iM, 1/a_im] from the bounds in force
+    (:meth:`resolved`).
+    """
+
+    c1: float = 23.0
+    c2: float = 3.0
+    c3: float = 40.0
+    G1: np.ndarray = field(default_factory=lambda: np.full(9, 0.1))
+    G2: float = 70.0
+    G3: float = 0.1
+    G4: np.ndarray = field(default_factory=lambda: np.full(9, 0.1))
+    G5: float = 1.0
+    G6: np.ndarray = field(default_factory=lambda: np.full(9, 0.1))
+    G7: float = 1000.0
+    G8: float = 0.1
+    nodes: int = 9
+    ranges: dict = field(default_factory=lambda: {"gamma": (-1.0, 1.0), "alpha": (-1.0, 1.0), "q": (-1.0, 1.0)})
+    widths: dict = field(default_factory=lambda: {"gamma": 5.3, "alpha": 5.3, "q": 5.3})
+    time_input: bool = False
+    w1_0: np.ndarray = field(default_factory=lambda: np.zeros(9))
+    w2_0: np.ndarray = field(default_factory=lambda: np.zeros(9))
+    w3_0: np.ndarray = field(default_factory=lambda: np.zeros(9))
+    S_0: tuple = (0.1, 0.1, 0.1)
+    P_0: tuple = (0.01, 0.01)
+    delta_a: float = 1.0
+    delta_l: int = 2
+    delta_floor: float = 0.0
+    p_sign: str = "lyapunov"          # or "as_printed"
+    derivative: str = "filter"        # or "difference"
+    tau: float = 0.01                 # s, command-filter time constant
+    P1_bounds: tuple | None = None    # box projection of P1_hat (lo, hi), or None
+    P2_bounds: tuple | None = None
+    S_max: tuple | None = None        # upper bounds (S1, S2, S3) of the S_hat projection, or None
+    bounds: Assumption3 = field(default_factory=Assumption3)
+    P_from_assumption3: bool = False
+
+    NETWORK_INPUTS = (("gamma",), ("gamma", "alpha"), ("alpha", "q"))
+
+    def resolved(self, bounds: Assumption3, source: str = "<scenario>") -> "AILCConfig":
+        """The settings flown: with the P boxes [1/a_iM, 1/a_im] from ``bounds`` when
+        ``P_from_assumption3`` is set (AILCError when a bound is missing)."""
+        if not self.P_from_assumption3:
+            return self
+        missing = bounds.missing()
+        if missing:
+            raise AILCError(f"{source}: controller.projection.P_from_assumption3: the bounds of Assumption 3 lack "
+                            f"{', '.join(missing)} (give controller.bounds, or use a plant whose profile has them)")
+        b = bounds
+        return dataclasses.replace(self, P1_bounds=(1 / b.a1_max, 1 / b.a1_min), P2_bounds=(1 / b.a3_max, 1 / b.a3_min))
+
+
+class AILC(Controller):
+    """The adaptive iterative learning controller, holding its learned estimates.
+
+    Parameters
+    ----------
+    config : AILCConfig (resolved: :meth:`AILCConfig.resolved`)
+    dt : float
+        Sample period, s.
+
+    Use :meth:`begin_trial` before each trial k = 1, 2, ...; then :meth:`step` per sample (or
+    the compiled :func:`~ailc.control.ailc_kernel.controller_step` on :meth:`kernel`'s
+    arrays, as :mod:`ailc.trial` does).
+    """
+
+    kind = "ailc"
+    trace_labels = TRACE_LABELS
+    trial_columns = (*ESTIMATE_COLUMNS, "delta_k")
+    summary_columns = ("S3", "P1", "P2", "delta_k")
+
+    def __init__(self, config: AILCConfig, dt: float):
+        self.config = cfg = config
+        self.dt = float(dt)
+        self.lay, size = _layout(cfg)
+        self.mem = mem = np.zeros(size)
+        mem[S_C1], mem[S_C2], mem[S_C3] = cfg.c1, cfg.c2, cfg.c3
+        mem[S_DT], mem[S_TAU] = self.dt, cfg.tau
+        mem[S_FILTER_GAIN] = -np.expm1(-self.dt / cfg.tau)   # 1 - exp(-dt/tau), exact ZOH discretisation
+        mem[S_P_SIGN] = laws.P_SIGN_LYAPUNOV if cfg.p_sign == "lyapunov" else laws.P_SIGN_AS_PRINTED
+        mem[S_DERIV] = DERIV_FILTER if cfg.derivative == "filter" else DERIV_DIFFERENCE
+        for lo_slot, bounds in ((S_P1_LO, cfg.P1_bounds), (S_P2_LO, cfg.P2_bounds)):
+            lo, hi = bounds if bounds is not None else (-np.inf, np.inf)
+            mem[lo_slot], mem[lo_slot + 1] = lo, hi
+        mem[S_S1_HI:S_S3_HI + 1] = cfg.S_max if cfg.S_max is not None else np.inf
+        mem[S_X1_MAX:S_X3_MAX + 1] = np.inf
+        n, n_est = cfg.nodes, self.n_estimates
+        gain = self._view(L_GAIN, n_est)
+        gain[:n], gain[n:2 * n], gain[2 * n:3 * n] = cfg.G1, cfg.G4, cfg.G6
+        gain[3 * n:3 * n + 5] = cfg.G2, cfg.G5, cfg.G7, cfg.G3, cfg.G8
+        for i in range(3):
+            names = list(cfg.NETWORK_INPUTS[i]) + (["time"] if cfg.time_input else [])
+            centres = diagonal_centres(n, [tuple(cfg.ranges[m]) for m in names])
+            self._view(L_C1 + i, centres.size)[:] = centres.ravel()
+            self._view(L_IW1 + i, len(names))[:] = [1.0 / cfg.widths[m] for m in names]
+        self.set_estimates(np.concatenate([cfg.w1_0, cfg.w2_0, cfg.w3_0, cfg.S_0, cfg.P_0]))
+        self.k = 0
+
+    # --- from a scenario ---------------------------------------------------------------
+    @classmethod
+    def validate_config(cls, path: str, raw) -> dict:
+        return _validate(path, raw)
+
+    @classmethod
+    def config_from(cls, validated: dict, T: float) -> AILCConfig:
+        return _config(validated, T)
+
+    @classmethod
+    def build(cls, config: AILCConfig, dt: float, bounds: Assumption3, source: str = "<scenario>") -> "AILC":
+        return cls(config.resolved(bounds, source), dt)
+
+    @classmethod
+    def choices(cls, config: AILCConfig) -> list[tuple[str, str]]:
+        return ailc_findings.choices(config)
+
+    @classmethod
+    def findings(cls, rows, config: AILCConfig, model: ModelParams | None, bounds: Assumption3) -> list:
+        return ailc_findings.findings(rows, config, model, bounds)
+
+    def _view(self, key: int, size: int) -> np.ndarray:
+        return self.mem[self.lay[key]:self.lay[key] + size]
+
+    # --- learned estimates -------------------------------------------------------------
+    @property
+    def n_estimates(self) -> int:
+        return int(self.lay[L_NEST])
+
+    def estimates(self) -> np.ndarray:
+        """Copy of the flat estimate vector [w1 (n), w2 (n), w3 (n), S1, S2, S3, P1, P2]."""
+        return self._view(L_EST, self.n_estimates).copy()
+
+    def set_estimates(self, values: np.ndarray) -> None:
+        values = np.asarray(values, dtype=float)
+        if values.shape != (self.n_estimates,):
+            raise ValueError(f"estimate vector must have shape ({self.n_estimates},), got {values.shape}")
+        self._view(L_EST, self.n_estimates)[:] = values
+
+    state, load_state = estimates, set_estimates
+
+    def split(self, est: np.ndarray | None = None) -> dict:
+        """Name the parts of an estimate vector: w1, w2, w3 (n,), S (3,), P (2,)."""
+        e = self.estimates() if est is None else est
+        n = self.config.nodes
+        return {"w1": e[:n], "w2": e[n:2 * n], "w3": e[2 * n:3 * n], "S": e[3 * n:3 * n + 3], "P": e[3 * n + 3:3 * n + 5]}
+
+    def trial_metrics(self) -> dict:
+        """w*_norm: Euclidean norms of the weight vectors; S1..P2: the estimates; delta_k of the trial."""
+        est = self.split()
+        return {"w1_norm": float(np.linalg.norm(est["w1"])), "w2_norm": float(np.linalg.norm(est["w2"])),
+                "w3_norm": float(np.linalg.norm(est["w3"])),
+                "S1": float(est["S"][0]), "S2": float(est["S"][1]), "S3": float(est["S"][2]),
+                "P1": float(est["P"][0]), "P2": float(est["P"][1]), "delta_k": float(self.delta(self.k))}
+
+    # --- trials -----------------------------------------------------------------------
+    def delta(self, k: int) -> float:
+        """Delta_k of eq. 4 for trial k (with the configured floor)."""
+        c = self.config
+        return float(laws.delta_k(k, c.delta_a, c.delta_l, c.delta_floor))
+
+    def begin_trial(self, k: int) -> None:
+        """Prepare trial k (1-based): set 1/Delta_k, restart the derivative estimator.
+
+        The learned estimates are left as the previous trial ended them (Assumption 5).
+        """
+        if k < 1:
+            raise ValueError(f"trial index k starts at 1, got {k}")
+        self.k = k
+        self.mem[S_INV_DELTA] = 1.0 / self.delta(k)
+        self.mem[S_FIRST] = 1.0
+
+    def set_state_bounds(self, max_abs_x) -> None:
+        self.mem[S_X1_MAX:S_X3_MAX + 1] = max_abs_x
+
+    def kernel(self) -> Kernel:
+        """(controller_step, mem, lay) for the trial loop."""
+        return Kernel(controller_step, self.mem, self.lay)
+
+    def step(self, x, t: float, yr: float, yr_dot: float, trace_row: np.ndarray | None = None) -> float:
+        """One sample: return u (rad) for measured x at time t (s) and update the estimates."""
+        trace = np.zeros((1, len(TRACE_LABELS))) if trace_row is None else trace_row.reshape(1, -1)
+        return controller_step(self.mem, self.lay, np.asarray(x, dtype=float), t, yr, yr_dot, trace, 0)
+
+
+def _layout(cfg: AILCConfig) -> tuple[np.ndarray, int]:
+    """The offset table ``lay`` for ``cfg`` and the size of ``mem``."""
+    n = cfg.nodes
+    dims = [len(names) + (1 if cfg.time_input else 0) for names in cfg.NETWORK_INPUTS]
+    n_est = 3 * n + 5
+    sizes = {
+        L_EST: n_est, L_GAIN: n_est,
+        L_C1: n * dims[0], L_IW1: dims[0], L_C2: n * dims[1], L_IW2: dims[1], L_C3: n * dims[2], L_IW3: dims[2],
+        L_XI1: n, L_XI2: n, L_XI3: n, L_Z1: dims[0], L_Z2: dims[1], L_Z3: dims[2],
+    }
+    lay = np.zeros(N_LAY, dtype=np.int64)
+    off = N_SCALARS
+    for key in sorted(sizes):
+        lay[key] = off
+        off += sizes[key]
+    lay[L_NODES], lay[L_D1], lay[L_D2], lay[L_D3] = n, dims[0], dims[1], dims[2]
+    lay[L_TIME], lay[L_NEST] = int(cfg.time_input), n_est
+    return lay, off
+
+
+# --- the scenario's controller section -------------------------------------------------
+
+def _validate(path, v, nodes_default=9) -> dict:
+    if not isinstance(v, dict):
+        schema.fail(path, f"must be a mapping, got {schema.show(v)}")
+    rbf_raw = v.get("rbf") or {}
+    nodes = (schema.integer(f"{path}.rbf.nodes", rbf_raw.get("nodes", nodes_default), ge=1)
+             if isinstance(rbf_raw, dict) else nodes_default)
+    pos, nonneg, interval = schema.positive, schema.non_negative, schema.interval
+    dim = lambda p, x: schema.mapping(p, x, {"range": interval, "width": pos})  # noqa: E731
+    spec = {
+        "c1": pos, "c2": pos, "c3": pos,
+        "G1": schema.gamma_diag(nodes), "G2": pos, "G3": pos, "G4": schema.gamma_diag(nodes), "G5": pos,
+        "G6": schema.gamma_diag(nodes), "G7": pos, "G8": pos,
+        "rbf": lambda p, x: schema.mapping(p, x, {
+            "nodes": lambda q, y: schema.integer(q, y, ge=1), "range": interval, "width": pos,
+            "gamma": dim, "alpha": dim, "q": dim, "time": dim}),
+        "initial": lambda p, x: schema.mapping(p, x, {
+            "w1": schema.vector(nodes), "w2": schema.vector(nodes), "w3": schema.vector(nodes),
+            "S1": nonneg, "S2": nonneg, "S3": nonneg, "P1": schema.number, "P2": schema.number}),
+        "delta_k": lambda p, x: schema.mapping(p, x, {
+            "a": pos, "l": lambda q, y: schema.integer(q, y, ge=2), "floor": nonneg}, required=("a", "l")),
+        "p_law_sign": schema.choice(("lyapunov", "as_printed")),
+        "derivative": lambda p, x: schema.mapping(p, x, {"method": schema.choice(("filter", "difference")),
+                                                         "tau": pos}),
+        "bounds": lambda p, x: schema.mapping(p, x, {k: pos for k in ("a1_min", "a1_max", "a3_min", "a3_max")}),
+        "projection": lambda p, x: schema.mapping(p, x, {
+            "P1": interval, "P2": interval, "P_from_assumption3": schema.boolean,
+            "S_max": lambda q, y: schema.number_list(q, y, length=3, gt=0)}),
+    }
+    required = ("c1", "c2", "c3", "G1", "G2", "G3", "G4", "G5", "G6", "G7", "G8", "delta_k")
+    return schema.mapping(path, v, spec, required=required)
+
+
+def _network_settings(rbf: dict, T: float) -> tuple[dict, dict, bool]:
+    """(ranges, widths, time_input) of the networks from the validated ``rbf`` section."""
+    nodes = rbf.get("nodes", 9)
+    base_range, base_width = rbf.get("range", (-1.0, 1.0)), rbf.get("width", 5.3)
+    ranges, widths = {}, {}
+    for name in ("gamma", "alpha", "q"):
+        d = rbf.get(name, {})
+        ranges[name], widths[name] = d.get("range", base_range), d.get("width", base_width)
+    time_input = "time" in rbf
+    if time_input:
+        ranges["time"] = rbf["time"].get("range", (0.0, T))
+        widths["time"] = rbf["time"].get("width", T / max(nodes - 1, 1))
+    return ranges, widths, time_input
+
+
+def _config(c: dict, T: float) -> AILCConfig:
+    rbf = c.get("rbf", {})
+    nodes = rbf.get("nodes", 9)
+    ranges, widths, time_input = _network_settings(rbf, T)
+    init = c.get("initial", {})
+    zeros = np.zeros(nodes)
+    dk, der, proj = c["delta_k"], c.get("derivative", {}), c.get("projection", {})
+    if proj.get("P_from_assumption3") and ("P1" in proj or "P2" in proj):
+        schema.fail("controller.projection.P_from_assumption3",
+                    "give either P1/P2 boxes or P_from_assumption3, not both")
+    return AILCConfig(
+        c1=c["c1"], c2=c["c2"], c3=c["c3"],
+        G1=c["G1"], G2=c["G2"], G3=c["G3"], G4=c["G4"], G5=c["G5"], G6=c["G6"], G7=c["G7"], G8=c["G8"],
+        nodes=nodes, ranges=ranges, widths=widths, time_input=time_input,
+        w1_0=init.get("w1", zeros), w2_0=init.get("w2", zeros), w3_0=init.get("w3", zeros),
+        S_0=tuple(init.get(k, 0.1) for k in ("S1", "S2", "S3")),
+        P_0=tuple(init.get(k, 0.01) for k in ("P1", "P2")),
+        delta_a=dk["a"], delta_l=dk["l"], delta_floor=dk.get("floor", 0.0),
+        p_sign=c.get("p_law_sign", "lyapunov"),
+        derivative=der.get("method", "filter"), tau=der.get("tau", 0.01),
+        P1_bounds=proj.get("P1"), P2_bounds=proj.get("P2"),
+        S_max=tuple(proj["S_max"]) if "S_max" in proj else None,
+        bounds=Assumption3.from_mapping(c.get("bounds")),
+        P_from_assumption3=proj.get("P_from_assumption3", False),
+    )

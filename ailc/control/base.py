@@ -1,0 +1,173 @@
+"""The Controller contract, beside the Plant contract (:mod:`ailc.plants.base`).
+
+A controller is flown by the one trial loop (:func:`ailc.trial.fly_trial`) and the one
+campaign loop (:func:`ailc.campaign.run_campaign`). Rules for an implementation (checked by
+:func:`check_controller`):
+
+1. :meth:`Controller.kernel` returns a :class:`~ailc.plants.base.Kernel`
+   ``(step, handle, params)`` with ``step(handle, params, x, t, yr, yr_dot, trace, n) -> u``:
+   from the measured state ``x`` (3,) (rad, rad, rad/s) at time ``t`` (s) and the reference
+   ``yr``, ``yr_dot`` (rad, rad/s) return the input ``u`` (rad) for the next sample, and
+   write trace row ``n``: the columns :data:`COMMON_TRACE` first (by calling
+   :func:`sample_head`), then the controller's own (:attr:`Controller.trace_labels`, which
+   include ``z1`` = x1 - yr and ``u``).
+2. A measured state beyond the bounds of :meth:`Controller.set_state_bounds` (or NaN) is
+   not acted on: :func:`sample_head` fills the row with NaN but for the common columns and
+   the step returns NaN, its learned state untouched (the loop then stops the trial).
+3. :meth:`Controller.begin_trial` prepares trial k (1-based); :meth:`Controller.end_trial`
+   sees the trial's trace (where a trial-to-trial update, such as an ILC's, happens).
+4. :meth:`Controller.state` / :meth:`Controller.load_state` save and restore everything
+   learned (a checkpoint); the same state and inputs give bit-identical outputs.
+5. :meth:`Controller.trial_metrics` returns the values of :attr:`Controller.trial_columns`
+   at the end of a trial (added to trials.csv).
+
+A controller class is registered under its :attr:`Controller.kind` in the entry-point group
+``ailc.controllers`` (:mod:`ailc.registry`); it validates its own scenario section
+(:meth:`Controller.validate_config`, :meth:`Controller.config_from`), builds itself from
+that config (:meth:`Controller.build`), describes it for the report
+(:meth:`Controller.choices`) and may add verdicts of its own (:meth:`Controller.findings`).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Any
+
+import numba as nb
+import numpy as np
+
+from ..plants.base import Kernel
+from ..plants.facts import Assumption3, ModelParams
+
+__all__ = ["Controller", "COMMON_TRACE", "sample_head", "check_controller"]
+
+#: the first trace columns of every controller: time (s), measured state (rad, rad, rad/s), y_r (rad)
+COMMON_TRACE = ("t", "x1", "x2", "x3", "yr")
+#: trace columns every controller must have among its own
+REQUIRED_TRACE = ("z1", "u")
+
+
+@nb.njit(cache=True, inline="always")
+def sample_head(trace, n, t, x, yr, max_x1, max_x2, max_x3):
+    """Rules 1 and 2: write (t, x, yr) into trace row n; return False (the row NaN
+    elsewhere) when |x_i| exceeds its bound or is NaN, True when the controller may act."""
+    if not (abs(x[0]) <= max_x1 and abs(x[1]) <= max_x2 and abs(x[2]) <= max_x3):
+        trace[n, :] = np.nan
+        ok = False
+    else:
+        ok = True
+    trace[n, 0], trace[n, 1], trace[n, 2], trace[n, 3], trace[n, 4] = t, x[0], x[1], x[2], yr
+    return ok
+
+
+class Controller(ABC):
+    """Abstract sampled controller; see the module docstring for the contract."""
+
+    #: registry name ("ailc", ...)
+    kind: str = "controller"
+    #: every trace column, :data:`COMMON_TRACE` first
+    trace_labels: tuple[str, ...] = COMMON_TRACE
+    #: per-trial columns :meth:`trial_metrics` returns
+    trial_columns: tuple[str, ...] = ()
+    #: those of them the report's per-trial excerpt shows
+    summary_columns: tuple[str, ...] = ()
+
+    # --- the scenario's controller section --------------------------------------------
+    @classmethod
+    @abstractmethod
+    def validate_config(cls, path: str, raw: Any) -> dict:
+        """Check the scenario's ``controller`` mapping (without ``type``); return it normalised."""
+
+    @classmethod
+    @abstractmethod
+    def config_from(cls, validated: dict, T: float) -> Any:
+        """The typed configuration from a validated section (``T``: trial length, s)."""
+
+    @classmethod
+    @abstractmethod
+    def build(cls, config: Any, dt: float, bounds: Assumption3) -> "Controller":
+        """The controller for sample period ``dt`` (s), given the Assumption-3 bounds in force."""
+
+    @classmethod
+    def choices(cls, config: Any) -> list[tuple[str, str]]:
+        """(setting, value) rows for the report's table of choices."""
+        return []
+
+    @classmethod
+    def findings(cls, rows: list[dict], config: Any, model: ModelParams | None, bounds: Assumption3) -> list:
+        """Controller-specific verdicts (:class:`ailc.verdicts.Finding`) on a campaign's rows."""
+        return []
+
+    # --- the contract -----------------------------------------------------------------
+    @abstractmethod
+    def kernel(self) -> Kernel:
+        """The per-sample :class:`Kernel` (rule 1)."""
+
+    @abstractmethod
+    def set_state_bounds(self, max_abs_x) -> None:
+        """Refuse to act on a measured state with |x_i| > max_abs_x[i] or NaN (rule 2)."""
+
+    @abstractmethod
+    def begin_trial(self, k: int) -> None:
+        """Prepare trial k = 1, 2, ... (rule 3)."""
+
+    def end_trial(self, k: int, trace: np.ndarray) -> None:
+        """After trial k: ``trace`` holds its flown rows (rule 3). Nothing by default."""
+
+    @abstractmethod
+    def state(self) -> np.ndarray:
+        """A copy of everything learned, as one float array (rule 4)."""
+
+    @abstractmethod
+    def load_state(self, state: np.ndarray) -> None:
+        """Restore what :meth:`state` returned (rule 4)."""
+
+    @abstractmethod
+    def trial_metrics(self) -> dict:
+        """Values of :attr:`trial_columns` at the end of the current trial (rule 5)."""
+
+
+def check_controller(ctl: Controller, dt: float, n_steps: int = 20) -> None:
+    """Check that ``ctl`` honours the contract; raise ``AssertionError`` naming what failed.
+
+    Flies ``n_steps`` samples on a synthetic measured state, twice from the same loaded
+    state (bit-identical), checks the common trace columns, z1 and u in the trace, the
+    refusal of a state beyond its bounds (NaN, learned state untouched) and the trial
+    columns.
+    """
+    labels = ctl.trace_labels
+    assert labels[:len(COMMON_TRACE)] == COMMON_TRACE, f"trace_labels must start with {COMMON_TRACE}, got {labels}"
+    missing = [c for c in REQUIRED_TRACE if c not in labels]
+    assert not missing, f"trace_labels lack {missing}"
+    start = ctl.state()
+
+    def fly():
+        ctl.load_state(start)
+        ctl.set_state_bounds((np.inf, np.inf, np.inf))
+        ctl.begin_trial(1)
+        step, handle, params = ctl.kernel()
+        trace = np.zeros((n_steps, len(labels)))
+        us = np.empty(n_steps)
+        for n in range(n_steps):
+            t = n * dt
+            x = np.array([0.01 * np.sin(t), 0.02 * np.cos(t), -0.01 * t])
+            us[n] = step(handle, params, x, t, 0.005 * t, 0.005, trace, n)
+            assert np.array_equal(trace[n, :5], [t, *x, 0.005 * t]), f"sample {n}: common trace columns wrong"
+            assert trace[n, labels.index("z1")] == x[0] - 0.005 * t, f"sample {n}: z1 != x1 - yr"
+            assert trace[n, labels.index("u")] == us[n], f"sample {n}: trace u != returned u"
+        ctl.end_trial(1, trace)
+        return us, ctl.state(), ctl.trial_metrics()
+
+    a, b = fly(), fly()
+    assert np.all(np.isfinite(a[0])), "non-finite u on a small, smooth state"
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]), "two flights from one state differ"
+    assert set(a[2]) == set(ctl.trial_columns), f"trial_metrics keys {sorted(a[2])} != {ctl.trial_columns}"
+    ctl.load_state(start)
+    ctl.set_state_bounds((0.1, 0.1, 0.1))
+    ctl.begin_trial(1)
+    step, handle, params = ctl.kernel()
+    trace = np.zeros((1, len(labels)))
+    u = step(handle, params, np.array([0.5, 0.0, 0.0]), 0.0, 0.0, 0.0, trace, 0)
+    assert np.isnan(u), f"a state beyond the bounds must be refused with u = NaN, got {u}"
+    assert np.array_equal(ctl.state(), start), "a refused sample changed the learned state"
+    ctl.load_state(start)

@@ -1,0 +1,186 @@
+"""The Plant contract that the reduced model and the JSBSim bridge honour.
+
+A plant is sampled. Rules for an implementation (checked by :func:`check_plant`):
+
+1. :meth:`Plant.reset` puts the plant in the trial's initial state (Assumption 5) and
+   returns the measured state ``(gamma, alpha, q)`` (rad, rad, rad/s), shape (3,), finite.
+2. :meth:`Plant.kernel` returns a :class:`Kernel` ``(step, handle, params)`` with
+   ``step(handle, params, u, n, x, telem) -> int``: advance one sample period ``dt`` with
+   ``u`` (rad, nose-up pitch-control deflection) held, write the measured state into ``x``
+   (3,) and the telemetry into row ``n`` of ``telem`` (N, len(telemetry_labels)), in
+   :attr:`Plant.telemetry_units`; return 0, or a positive status that
+   :meth:`Plant.status_message` explains (the trial is then stopped as diverged).
+3. Two roll-outs after :meth:`Plant.reset` are bit-identical.
+4. When :attr:`Plant.jit` is true, ``step`` is numba-compiled and the whole trial runs
+   compiled (:mod:`ailc.trial`); otherwise the same trial loop runs as plain Python.
+5. :meth:`Plant.facts` describes the plant (:class:`~ailc.plants.facts.PlantFacts`).
+
+Optional abilities have defaults here: :meth:`Plant.initial_condition` (the absolute
+initial state, for the Assumption-5 check), :meth:`Plant.linearise` (the plant's reduced
+model), :meth:`Plant.trial_metrics` and :attr:`Plant.trial_columns` (extra per-trial
+numbers), :meth:`Plant.findings` (plant-specific verdicts), :meth:`Plant.report_sections`
+and :attr:`Plant.learning_bar`.
+A plant class is registered under its :attr:`Plant.kind` in the entry-point group
+``ailc.plants`` (:mod:`ailc.registry`) and built from a scenario by
+:meth:`Plant.from_config` after :meth:`Plant.validate_config`.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from pathlib import Path
+from typing import Any, Callable, NamedTuple
+
+import numpy as np
+
+from ..verdicts import REDUCED_BAR, Finding, LearningBar
+from .facts import ModelParams, PlantFacts
+
+__all__ = ["Kernel", "Plant", "STATE_LABELS", "check_plant"]
+
+#: Labels of the measured state vector, in order; units rad, rad, rad/s.
+STATE_LABELS = ("gamma", "alpha", "q")
+
+
+class Kernel(NamedTuple):
+    """A per-sample function and its arguments: ``step(handle, params, ...)``.
+
+    ``handle`` is the mutable state the step advances, ``params`` its constants. Plants and
+    controllers both hand their kernel to the one trial loop (:func:`ailc.trial.fly_trial`).
+    """
+
+    step: Callable[..., Any]
+    handle: Any
+    params: Any
+
+
+class Plant(ABC):
+    """Abstract sampled plant; see the module docstring for the contract."""
+
+    #: registry name ("reduced", "jsbsim")
+    kind: str = "plant"
+    #: sample period, s
+    dt: float
+    #: True when :meth:`kernel` returns a numba-compiled step function
+    jit: bool = False
+    #: names of the telemetry columns written by ``step`` (may be empty), and their units
+    telemetry_labels: tuple[str, ...] = ()
+    telemetry_units: tuple[str, ...] = ()
+    #: extra per-trial columns that :meth:`trial_metrics` returns (added to trials.csv)
+    trial_columns: tuple[str, ...] = ()
+    #: the bar a campaign on this plant must meet to count as learning (ailc.verdicts)
+    learning_bar: LearningBar = REDUCED_BAR
+
+    # --- building -------------------------------------------------------------------
+    @classmethod
+    @abstractmethod
+    def validate_config(cls, path: str, cfg: Any) -> dict:
+        """Check a scenario's ``plant`` mapping (without ``type``); return it normalised.
+
+        Raise :class:`~ailc.errors.ScenarioError` naming the key under ``path``.
+        """
+
+    @classmethod
+    @abstractmethod
+    def from_config(cls, cfg: dict, *, dt: float, T: float | None, run_dir: Path | None,
+                    source: str) -> "Plant":
+        """Build from a validated ``plant`` mapping; ``T`` is the trial length (s)."""
+
+    # --- the contract ---------------------------------------------------------------
+    @abstractmethod
+    def reset(self) -> np.ndarray:
+        """Return the plant to the trial's initial state; return the measured state (3,)."""
+
+    @abstractmethod
+    def kernel(self) -> Kernel:
+        """The per-sample :class:`Kernel` (rule 2 of the module docstring)."""
+
+    @abstractmethod
+    def facts(self, *, linearise: bool = False) -> PlantFacts:
+        """Facts about the plant; ``linearise`` asks for ``model`` even where it is costly."""
+
+    def status_message(self, code: int) -> str:
+        """Explain a non-zero status code returned by ``step``."""
+        return f"plant status {code}"
+
+    # --- optional abilities ---------------------------------------------------------
+    def initial_condition(self) -> np.ndarray | None:
+        """The full initial state after the last :meth:`reset`, for the Assumption-5 check.
+
+        None (the default) means the measured initial state says it all; a plant that
+        measures deviations from a trim it recomputes at each reset returns the absolute state.
+        """
+        return None
+
+    def linearise(self) -> ModelParams | None:
+        """The plant's small-perturbation model in reduced-model terms, or None if it has none."""
+        return None
+
+    def trial_metrics(self, telem: np.ndarray) -> dict:
+        """Per-trial figures from the trial's telemetry (N, n_tel), keyed by ``trial_columns``."""
+        return {}
+
+    @classmethod
+    def findings(cls, rows: list[dict]) -> list[Finding]:
+        """Plant-specific verdicts on a campaign's trial rows (none by default)."""
+        return []
+
+    @classmethod
+    def report_sections(cls, result) -> list[str]:
+        """Markdown lines the run report adds for this plant (none by default)."""
+        return []
+
+    def close(self) -> None:
+        """Release resources (an FDM, files). Idempotent."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    # Convenience for tests and interactive use; the campaign loop uses kernel().
+    def step(self, u: float, n: int = 0, telem: np.ndarray | None = None) -> tuple[np.ndarray, int]:
+        """Advance one sample with ``u`` held; return (measured state, status)."""
+        step, handle, params = self.kernel()
+        x = np.empty(3)
+        if telem is None:
+            telem = np.empty((n + 1, len(self.telemetry_labels)))
+        status = step(handle, params, float(u), n, x, telem)
+        return x, int(status)
+
+
+def check_plant(plant: Plant, n_steps: int = 50, u: float = 0.01) -> None:
+    """Check that ``plant`` honours the contract (in the spirit of Gymnasium's ``check_env``).
+
+    Raises ``AssertionError`` naming what failed: reset returns a finite (3,) state; ``dt``
+    is positive; the kernel returns status 0 and finite states on a small constant input;
+    two roll-outs after reset are bit-identical (Assumption 5 in its strongest form);
+    telemetry labels and units agree; the facts name the plant and its dt.
+    """
+    assert plant.dt > 0, f"dt must be > 0, got {plant.dt}"
+    assert len(plant.telemetry_labels) == len(plant.telemetry_units), "telemetry labels/units differ in length"
+
+    def rollout():
+        x0 = np.asarray(plant.reset(), dtype=float)
+        assert x0.shape == (3,), f"reset() must return shape (3,), got {x0.shape}"
+        assert np.all(np.isfinite(x0)), f"reset() returned a non-finite state {x0}"
+        step, handle, params = plant.kernel()
+        xs = np.empty((n_steps, 3))
+        telem = np.zeros((n_steps, len(plant.telemetry_labels)))
+        x = np.empty(3)
+        for n in range(n_steps):
+            status = step(handle, params, u, n, x, telem)
+            assert status == 0, f"step {n} returned status {status}: {plant.status_message(status)}"
+            xs[n] = x
+        assert np.all(np.isfinite(xs)), "non-finite state during roll-out"
+        return x0, xs, telem
+
+    a = rollout()
+    b = rollout()
+    for name, p, q in zip(("initial state", "states", "telemetry"), a, b):
+        assert np.array_equal(p, q), f"two roll-outs after reset differ in {name}: max diff {np.max(np.abs(p - q))}"
+    facts = plant.facts()
+    assert isinstance(facts, PlantFacts), f"facts() must return PlantFacts, got {type(facts).__name__}"
+    assert facts.kind == plant.kind and facts.dt == plant.dt, "facts() must name the plant's kind and dt"

@@ -1,0 +1,245 @@
+"""The paper's reduced longitudinal model in strict-feedback form (eq. 2, with f_i of eq. 39).
+
+States x = (x1, x2, x3) = (gamma, alpha, q) in rad, rad, rad/s; input u = delta, the nose-up
+pitch-control deflection in rad::
+
+    x1_dot = a1*x2 + W1,   W1 = f1 + Delta1,  f1 = -(g/VT) cos x1 + Lbar_0
+    x2_dot = x3    + W2,   W2 = f2 + Delta2,  f2 =  (g/VT) cos x1 - Lbar_0 - Lbar_a x2
+    x3_dot = a3*u  + W3,   W3 = f3 + Delta3,  f3 =  M_alpha x2 + M_q x3 + M_0
+
+with a1 = Lbar_a (1/s) and a3 = M_delta (1/s^2). Eq. 3 prints ``M_q x2`` in f3; eq. 39 prints
+``M_q x3``, which is the physics (pitch damping), and is what is implemented. ``M_0`` is a
+constant moment (1/s^2), zero in the paper, used when parameters are identified from JSBSim.
+
+Each Delta_i(t) is a sum of terms ``amp * sin(ws t) * cos(wc t)`` where either factor may be
+absent; the paper's are Delta1 = 0.01 sin 2t, Delta2 = 0.1 cos 2t, Delta3 = 0.05 sin t cos 2t.
+
+Within a sample the input is held and the model is integrated with classical RK4 on
+``substeps`` equal sub-steps (tests bound the error against scipy's solve_ivp).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numba as nb
+import numpy as np
+
+from .. import schema
+from .base import Kernel, Plant
+from .facts import PARAM_NAMES, ModelParams, PlantFacts
+
+__all__ = ["ModelParams", "derivatives", "uncertainty", "rk4_sample", "ReducedPlant", "uncertainty_table"]
+
+# Index of each parameter in the packed parameter vector (ModelParams.packed, PARAM_NAMES order).
+LA, L0, MALPHA, MQ, MDELTA, M0, VT, G = range(8)
+
+
+def uncertainty_table(terms: list[list[dict]]) -> np.ndarray:
+    """Pack the three Delta_i term lists into an array (3, n_terms, 3) of (amp, ws, wc).
+
+    A missing factor is NaN (``sin`` or ``cos`` absent means the factor is 1). Padding
+    terms have amp 0.
+    """
+    n = max([1] + [len(t) for t in terms])
+    table = np.zeros((3, n, 3))
+    table[:, :, 1:] = np.nan
+    for i, channel in enumerate(terms):
+        for j, term in enumerate(channel):
+            table[i, j, 0] = term.get("amp", 0.0)
+            table[i, j, 1] = term.get("sin", np.nan)
+            table[i, j, 2] = term.get("cos", np.nan)
+    return table
+
+
+@nb.njit(cache=True, inline="always")
+def _delta(table_i, t):
+    """Delta_i(t) = sum amp * sin(ws t) * cos(wc t) (absent factors are 1)."""
+    s = 0.0
+    for j in range(table_i.shape[0]):
+        term = table_i[j, 0]
+        if not math.isnan(table_i[j, 1]):
+            term *= math.sin(table_i[j, 1] * t)
+        if not math.isnan(table_i[j, 2]):
+            term *= math.cos(table_i[j, 2] * t)
+        s += term
+    return s
+
+
+@nb.njit(cache=True, inline="always")
+def uncertainty(unc, t):
+    """(Delta1, Delta2, Delta3) at time t (s)."""
+    return _delta(unc[0], t), _delta(unc[1], t), _delta(unc[2], t)
+
+
+@nb.njit(cache=True, inline="always")
+def derivatives(x1, x2, x3, u, p, d1, d2, d3):
+    """Right-hand side of eq. 2 (f_i of eq. 39) given Delta_i = (d1, d2, d3). Returns x_dot."""
+    gv = p[G] / p[VT]
+    c = math.cos(x1)
+    f1 = -gv * c + p[L0]                                # eq. 39, f1
+    f2 = gv * c - p[L0] - p[LA] * x2                    # eq. 39, f2
+    f3 = p[MALPHA] * x2 + p[MQ] * x3 + p[M0]            # eq. 39, f3 (M_q multiplies x3 = q)
+    return (p[LA] * x2 + f1 + d1,                       # eq. 2: a1 x2 + W1
+            x3 + f2 + d2,                               # eq. 2: x3 + W2
+            p[MDELTA] * u + f3 + d3)                    # eq. 2: a3 u + W3
+
+
+@nb.njit(cache=True)
+def uncertainty_samples(unc: np.ndarray, dt: float, substeps: int, n_samples: int) -> np.ndarray:
+    """Delta_i at every RK4 stage time of n_samples samples: (2*n_samples*substeps + 1, 3).
+
+    Row r holds Delta at t = r * h / 2 with h = dt/substeps. The Delta_i depend on t only,
+    and every trial samples the same times, so the table is computed once per plant.
+    """
+    table = np.empty((2 * n_samples * substeps + 1, 3))
+    h = dt / substeps
+    for r in range(table.shape[0]):
+        table[r, 0], table[r, 1], table[r, 2] = uncertainty(unc, r * 0.5 * h)
+    return table
+
+
+@nb.njit(cache=True, inline="always")
+def _stage_delta(dtab, unc, r, t):
+    if r < dtab.shape[0]:
+        return dtab[r, 0], dtab[r, 1], dtab[r, 2]
+    return uncertainty(unc, t)
+
+
+@nb.njit(cache=True, inline="always")
+def rk4_sample(n, x, u, dt, substeps, p, unc, dtab):
+    """Integrate eq. 2 over sample n, t in [n dt, (n+1) dt], with u held; classical RK4 on
+    ``substeps`` sub-steps, in place on x. ``dtab`` (see :func:`uncertainty_samples`) holds
+    precomputed Delta_i (it may be empty: then they are evaluated here)."""
+    h = dt / substeps
+    x1, x2, x3 = x[0], x[1], x[2]
+    for j in range(substeps):
+        r = 2 * (n * substeps + j)
+        t = r * 0.5 * h
+        da1, da2, da3 = _stage_delta(dtab, unc, r, t)
+        db1, db2, db3 = _stage_delta(dtab, unc, r + 1, t + 0.5 * h)
+        dc1, dc2, dc3 = _stage_delta(dtab, unc, r + 2, t + h)
+        k11, k12, k13 = derivatives(x1, x2, x3, u, p, da1, da2, da3)
+        k21, k22, k23 = derivatives(x1 + 0.5 * h * k11, x2 + 0.5 * h * k12, x3 + 0.5 * h * k13, u, p, db1, db2, db3)
+        k31, k32, k33 = derivatives(x1 + 0.5 * h * k21, x2 + 0.5 * h * k22, x3 + 0.5 * h * k23, u, p, db1, db2, db3)
+        k41, k42, k43 = derivatives(x1 + h * k31, x2 + h * k32, x3 + h * k33, u, p, dc1, dc2, dc3)
+        x1 += h / 6.0 * (k11 + 2.0 * k21 + 2.0 * k31 + k41)
+        x2 += h / 6.0 * (k12 + 2.0 * k22 + 2.0 * k32 + k42)
+        x3 += h / 6.0 * (k13 + 2.0 * k23 + 2.0 * k33 + k43)
+    x[0], x[1], x[2] = x1, x2, x3
+
+
+@nb.njit(cache=True)
+def _reduced_step(handle, params, u, n, x, telem):
+    """Plant kernel (see ailc.plant): handle = state (3,), params = (p, unc, dtab, dt, substeps)."""
+    p, unc, dtab, dt, substeps = params
+    rk4_sample(n, handle, u, dt, substeps, p, unc, dtab)
+    x[0], x[1], x[2] = handle[0], handle[1], handle[2]
+    if not (math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2])):
+        return 1
+    return 0
+
+
+def _uncertainty_terms(path, v):
+    if not isinstance(v, list):
+        schema.fail(path, f"must be a list of terms like {{amp: 0.01, sin: 2.0}}, got {schema.show(v)}")
+    return [schema.mapping(f"{path}[{i}]", t, {"amp": schema.number, "sin": schema.number, "cos": schema.number},
+                           required=("amp",))
+            for i, t in enumerate(v)]
+
+
+_PARAMS_SPEC = {
+    "Lbar_a": schema.positive, "Lbar_0": schema.number, "M_alpha": schema.number, "M_q": schema.number,
+    "M_delta": schema.positive, "M_0": schema.number, "VT": schema.positive, "g": schema.positive,
+}
+_CONFIG_SPEC = {
+    "params": lambda p, x: schema.mapping(p, x, _PARAMS_SPEC, required=tuple(k for k in PARAM_NAMES if k != "M_0")),
+    "uncertainty": lambda p, x: schema.mapping(p, x, {k: _uncertainty_terms for k in ("Delta1", "Delta2", "Delta3")}),
+    "substeps": lambda p, x: schema.integer(p, x, ge=1),
+    "initial_state": lambda p, x: schema.number_list(p, x, length=3),
+}
+
+
+@dataclass
+class ReducedPlant(Plant):
+    """The reduced model (eq. 2) as a sampled plant.
+
+    Parameters
+    ----------
+    params : ModelParams
+    dt : float
+        Sample period, s.
+    uncertainty : list of three term lists (see :func:`uncertainty_table`); empty = none.
+    substeps : int
+        RK4 sub-steps per sample.
+    x0 : initial state (gamma, alpha, q), rad, rad, rad/s; the same every trial (Assumption 5).
+    horizon : float or None
+        Trial length T, s: Delta_i(t) is tabulated once for [0, T] (a speed-up only; beyond
+        it they are evaluated directly).
+    """
+
+    params: ModelParams = field(default_factory=ModelParams)
+    dt: float = 1e-3
+    uncertainty: list = field(default_factory=lambda: [[], [], []])
+    substeps: int = 1
+    x0: tuple = (0.0, 0.0, 0.0)
+    horizon: float | None = None
+
+    kind = "reduced"
+    jit = True
+
+    def __post_init__(self):
+        if self.dt <= 0 or self.substeps < 1:
+            raise ValueError(f"dt must be > 0 and substeps >= 1, got dt={self.dt}, substeps={self.substeps}")
+        self._state = np.array(self.x0, dtype=float)
+        unc = uncertainty_table(self.uncertainty)
+        n_samples = 0 if self.horizon is None else int(np.ceil(self.horizon / self.dt - 1e-9))
+        dtab = uncertainty_samples(unc, self.dt, self.substeps, n_samples)
+        self._kernel_params = (self.params.packed(), unc, dtab, float(self.dt), int(self.substeps))
+
+    @classmethod
+    def validate_config(cls, path: str, cfg) -> dict:
+        """The scenario's ``plant`` mapping: ``params`` (required), ``uncertainty``, ``substeps``,
+        ``initial_state``; defaults filled in (M_0 = 0, no uncertainty, 1 sub-step, x0 = 0)."""
+        out = schema.mapping(path, cfg, _CONFIG_SPEC, required=("params",))
+        out["params"].setdefault("M_0", 0.0)
+        unc = out.get("uncertainty", {})
+        out["uncertainty"] = {k: unc.get(k, []) for k in ("Delta1", "Delta2", "Delta3")}
+        out.setdefault("substeps", 1)
+        out.setdefault("initial_state", [0.0, 0.0, 0.0])
+        return out
+
+    @classmethod
+    def from_config(cls, cfg: dict, *, dt: float, T: float | None = None, run_dir=None,
+                    source: str = "<scenario>") -> "ReducedPlant":
+        """Build from a validated scenario ``plant`` mapping (:meth:`validate_config`)."""
+        return cls(
+            params=ModelParams(**cfg["params"]),
+            dt=dt,
+            uncertainty=[cfg["uncertainty"][k] for k in ("Delta1", "Delta2", "Delta3")],
+            substeps=cfg["substeps"],
+            x0=tuple(cfg["initial_state"]),
+            horizon=T,
+        )
+
+    def reset(self) -> np.ndarray:
+        self._state[:] = self.x0
+        return self._state.copy()
+
+    def kernel(self) -> Kernel:
+        return Kernel(_reduced_step, self._state, self._kernel_params)
+
+    def status_message(self, code: int) -> str:
+        return "the reduced model's state became NaN or infinite" if code == 1 else super().status_message(code)
+
+    def linearise(self) -> ModelParams:
+        """The model's own parameters (it is its own small-perturbation model in these terms)."""
+        return self.params
+
+    def facts(self, *, linearise: bool = False) -> PlantFacts:
+        p = self.params
+        row = ("plant", f"reduced model (eq. 2, f_i of eq. 39), RK4 with {self.substeps} sub-step(s) per sample; "
+               + ", ".join(f"{k} = {v:g}" for k, v in p.as_dict().items()))
+        return PlantFacts(kind=self.kind, label="reduced model", dt=self.dt, x0=tuple(float(v) for v in self.x0),
+                          model=p, rows=(row,), details={"substeps": self.substeps})

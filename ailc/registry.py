@@ -1,0 +1,49 @@
+"""Plants and controllers by name: the entry-point groups ``ailc.plants`` and ``ailc.controllers``.
+
+A plant or controller class is found by the name a scenario gives (``plant.type``,
+``controller.type``) and imported only then, so that ``ailc`` never imports
+``jsbsim_bridge`` (or jsbsim) unless a scenario asks for it. A third-party package adds its
+own by declaring an entry point in the same group.
+"""
+
+from __future__ import annotations
+
+import functools
+from importlib.metadata import entry_points
+
+from .errors import ScenarioError
+
+__all__ = ["PLANT_GROUP", "CONTROLLER_GROUP", "plant_class", "controller_class", "names"]
+
+PLANT_GROUP = "ailc.plants"
+CONTROLLER_GROUP = "ailc.controllers"
+
+
+@functools.lru_cache(maxsize=None)
+def _entry_points(group: str) -> dict:
+    return {ep.name: ep for ep in entry_points(group=group)}
+
+
+def names(group: str) -> list[str]:
+    """The names registered in ``group``, sorted."""
+    return sorted(_entry_points(group))
+
+
+def _load(group: str, name: str, key: str, what: str):
+    eps = _entry_points(group)
+    if name not in eps:
+        raise ScenarioError(key, f"unknown {what} {name!r} (installed: {', '.join(sorted(eps)) or 'none'})")
+    try:
+        return eps[name].load()
+    except ImportError as err:   # e.g. jsbsim missing
+        raise ScenarioError(key, f"{what} {name!r} cannot be loaded: {err}") from None
+
+
+def plant_class(name: str):
+    """The Plant class registered under ``name`` (``plant.type``)."""
+    return _load(PLANT_GROUP, name, "plant.type", "plant")
+
+
+def controller_class(name: str):
+    """The Controller class registered under ``name`` (``controller.type``)."""
+    return _load(CONTROLLER_GROUP, name, "controller.type", "controller")

@@ -1,0 +1,142 @@
+"""The run folder's report: verdicts in plain words, the paper's figures 2-9, the choices
+made. :func:`finish_run` writes everything a run folder holds besides its checkpoint."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..fileio import write_text
+from ..registry import controller_class, plant_class
+from ..results import TRIAL_HEAD, TRIAL_TAIL, CampaignResult
+from ..scenario import Scenario
+from ..verdicts import Diagnosis, diagnose
+from .figures import Figure, airdata, per_trial, trajectory, write_figures
+from .markdown import figure_lines, markdown_table, sample_rows
+
+__all__ = ["finish_run", "render_report", "choices_table", "run_figures"]
+
+_MARK = {"yes": "OK", "no": "**NO**", "partly": "**PARTLY**", "n/a": "n/a"}
+
+
+def choices_table(s: Scenario, result: CampaignResult) -> list[tuple[str, str]]:
+    """(setting, value and why) rows for the report; what the paper leaves open is marked."""
+    ref = s.reference
+    return [
+        *result.facts.rows,
+        ("trial length T (paper: not given)", f"{s.T:g} s"),
+        ("sample period dt (paper: continuous time)", f"{s.dt:g} s ({1 / s.dt:g} Hz); the controller is sampled, "
+         "u held over dt"),
+        *controller_class(s.controller_type).choices(s.controller),
+        ("reference", f"y_r = {ref.offset:g} + {ref.amplitude:g} sin({ref.omega:g} t + {ref.phase:g})"
+         + (f" faded in by (1 - exp(-t/{ref.ramp_tau:g}))^2 so that y_r_dot(0) = 0" if ref.ramp_tau > 0 else "")
+         + (" (offset = the trial's initial gamma)" if s.reference_offset_initial else "")),
+        ("divergence bounds", f"|u| <= {s.max_abs_u:g} rad, |gamma|, |alpha|, |q| <= {s.max_abs_x}"),
+    ]
+
+
+def run_figures(result: CampaignResult) -> list[Figure]:
+    """The paper's figures 2-9 (same numbering), a diverged trial, and air data if measured."""
+    if not result.rows:
+        return []
+    r = result
+
+    def series(name, cols, ylabel, title, log=False):
+        return lambda: per_trial(r, cols, ylabel, title, log)
+
+    figs = [
+        Figure("fig02_max_abs_z1.png", "Figure 2: max|z1,k| (and rms z1,k) against trial k",
+               series("z1", [("max_abs_z1", "max|z1,k|"), ("rms_z1", "rms z1,k")], "rad",
+                      f"{r.scenario_name}: tracking error per trial", log=True)),
+    ]
+    ctl_cols = set(r.columns)
+    for name, caption, cols, ylabel, title, log in _ESTIMATE_FIGURES:
+        if all(c in ctl_cols for c, _ in cols):
+            figs.append(Figure(name, caption, series(name, cols, ylabel, title, log)))
+    figs.append(Figure("fig07_u_norm.png", "Figure 7: ||u_k|| (L2 norm over [0, T]) and max|u_k|",
+                       series("u", [("norm_u", "||u_k|| (L2)"), ("max_abs_u", "max|u_k|")], "rad (L2: rad s^0.5)",
+                              "control effort", log=True)))
+    first, last_k = r.traces.get(1), r.last_complete_trace()
+    if first is not None:
+        figs.append(Figure("fig08_first_trial.png", "Figure 8: the first trial (no learning yet): reference and "
+                           "output", lambda: trajectory(first, "trial 1 (before any learning)")))
+    if last_k is not None:
+        figs.append(Figure("fig09_last_trial.png", "Figure 9: the last completed trial: reference and output",
+                           lambda: trajectory(r.traces[last_k], f"trial {last_k} (last completed)")))
+    div = [k for k in sorted(r.traces) if k not in set(r.complete_trials())]
+    if div:
+        figs.append(Figure(f"fig09b_diverged_trial_{div[0]:04d}.png",
+                           f"The diverged trial {div[0]}, up to the sample where it was stopped",
+                           lambda: trajectory(r.traces[div[0]], f"trial {div[0]} (diverged)")))
+    if "VT" in r.telemetry_labels and first is not None and last_k is not None:
+        figs.append(Figure("fig10_airdata.png", "Figure 10: V_T, elevator and throttle over time, first and last "
+                           "trials", lambda: airdata(first, r.traces[last_k], r.facts.trim.get("VT_trim"))))
+    return figs
+
+
+#: figures 3-6 of the paper: the estimates at the end of each trial (drawn when the columns exist)
+_ESTIMATE_FIGURES = (
+    ("fig03_w_norms.png", "Figure 3: ||w_hat_i,k|| at the end of each trial",
+     [("w1_norm", "||w1||"), ("w2_norm", "||w2||"), ("w3_norm", "||w3||")], "norm", "weight estimates", False),
+    ("fig04_S_norms.png", "Figure 4: ||S_hat_i,k|| at the end of each trial",
+     [("S1", "||S1||"), ("S2", "||S2||"), ("S3", "||S3||")], "value", "S estimates", True),
+    ("fig05_P1.png", "Figure 5: ||P_hat_1,k|| at the end of each trial", [("P1", "||P1||")], "value",
+     "P1 estimate (1/a1 = 1/Lbar_a)", False),
+    ("fig06_P2.png", "Figure 6: ||P_hat_2,k|| at the end of each trial", [("P2", "||P2||")], "value",
+     "P2 estimate (1/a3 = 1/M_delta)", False),
+)
+
+
+def _trial_table(result: CampaignResult, scenario: Scenario) -> list[str]:
+    """The per-trial excerpt: the common columns, the controller's summary ones, the plant's."""
+    ctl = controller_class(scenario.controller_type)
+    plant_cols = result.columns[len(TRIAL_HEAD) + len(ctl.trial_columns) + len(TRIAL_TAIL):]
+    cols = TRIAL_HEAD + list(ctl.summary_columns) + ["diverged"] + plant_cols + ["reset_error"]
+    return ["## Per-trial summary (excerpt; all trials in trials.csv)", "",
+            markdown_table(cols, [[result.rows[i][c] for c in cols] for i in sample_rows(len(result.rows))]), ""]
+
+
+def render_report(result: CampaignResult, scenario: Scenario, diagnosis: Diagnosis, figures: dict[str, str]) -> str:
+    """The report's Markdown text."""
+    status = ("completed" if result.success else "STOPPED (diverged)")
+    lines = [
+        f"# AILC campaign: {scenario.name}", "", scenario.description.strip(), "",
+        f"- plant: **{result.facts.label}**", f"- controller: **{result.controller_kind}**",
+        f"- trials: {result.trials_run} of {result.trials_planned} planned, status: **{status}**",
+        f"- scenario file: `{scenario.source}`", "", "## Verdict", "",
+        f"**Learning bar** ({diagnosis.bar}): **{'met' if diagnosis.bar_met else 'not met'}**.", "",
+    ]
+    lines += [f"- {_MARK[f.verdict]} ({f.key}): {f.text}" for f in diagnosis.findings]
+    lines += ["", "## Figures", ""]
+    for name in figures:
+        lines += figure_lines(name, figures)
+    lines += ["## Choices made (what the paper leaves open)", "",
+              markdown_table(["setting", "value"], [list(r) for r in choices_table(scenario, result)]), ""]
+    lines += plant_class(result.facts.kind).report_sections(result)
+    lines += _trial_table(result, scenario)
+    if result.message:
+        lines += ["## Stop", "", result.message, ""]
+    t = result.timing
+    if t:
+        lines += [f"Wall time {t.get('wall_s', float('nan')):.3g} s for {t.get('trials_this_run', 0)} trials in this "
+                  "run.", ""]
+    return "\n".join(lines)
+
+
+def headline(result: CampaignResult, diag: Diagnosis) -> str:
+    """One line: trials, max|z1| first -> last, the bar; or why it stopped."""
+    if not result.success:
+        return f"stopped: {result.message}"
+    n = diag.numbers
+    return (f"{result.trials_run} trials, max|z1| {n.get('first_max_abs_z1', float('nan')):.3g} -> "
+            f"{n.get('last_max_abs_z1', float('nan')):.3g} rad; learning bar {'met' if diag.bar_met else 'not met'}")
+
+
+def finish_run(result: CampaignResult, scenario: Scenario, run_dir: Path) -> Diagnosis:
+    """Write traces.npz, trials.csv, summary.json (with the diagnosis), figures and report.md."""
+    run_dir = Path(run_dir)
+    diag = diagnose(result, scenario)
+    diag.headline = headline(result, diag)
+    result.save(run_dir, {"diagnosis": diag.to_json()})
+    figures = write_figures(run_dir, run_figures(result))
+    write_text(run_dir / "report.md", render_report(result, scenario, diag, figures))
+    return diag

@@ -1,0 +1,306 @@
+"""The one verdict engine: small checks on a campaign, each returning a :class:`Finding`.
+
+The run report, ``ailc compare`` (and the coming baseline and sweep reports) all read the
+same findings, judged by one table of thresholds (:data:`THRESHOLDS`). Checks that any
+campaign has (stability, learning, control effort, Assumption 3, the actuator's range) live
+here; a controller adds its own (:meth:`ailc.control.base.Controller.findings`: the AILC's
+estimates and robust gain) and so does a plant (:meth:`ailc.plants.base.Plant.findings`:
+JSBSim's Assumptions 1 and 5). A plant also names the :class:`LearningBar` a campaign on it
+must meet. :func:`diagnose` puts them together into a :class:`Diagnosis`, saved in
+``summary.json`` so that every number a report shows can be read back.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:   # typing only: the plants and results import this module
+    from .plants.facts import Assumption3, ModelParams
+    from .results import CampaignResult
+    from .scenario import Scenario
+
+__all__ = ["Finding", "LearningBar", "Diagnosis", "THRESHOLDS", "REDUCED_BAR", "diagnose", "fmt", "complete_rows",
+           "growth", "tail", "check_stability", "check_learning", "check_error_to_zero", "check_u_settles",
+           "check_u_physical", "check_assumption3", "check_u_in_range", "check_assumption5"]
+
+#: every threshold a verdict uses, in one place
+THRESHOLDS = {
+    "learns": 0.2,                 # last max|z1| <= 20% of trial 1's: the controller learns
+    "error_to_zero": 0.05,         # <= 5%: the tracking error tends to zero (the paper's claim)
+    "partly": 0.5,                 # <= 50%: learns (or tends to zero) only partly
+    "u_window": 100,               # trials in the window over which max|u| must not grow (at most)
+    "u_growth": 1.01,              # max|u| end/start of that window
+    "tail_fraction": 0.2,          # "the last 20% of the trials"
+    "estimates_growth": 1.05,      # norm of all estimates, end/start of the tail
+    "physical_elevator_rad": 0.6,  # a generous physical bound on a pitch-control deflection
+    "estimate_factor": 10.0,       # an estimate of 1/a within this factor of it is "near"
+}
+VERDICTS = ("yes", "partly", "no", "n/a")
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One verdict: ``key`` names the check, ``verdict`` is yes / partly / no / n/a, ``text``
+    says it in plain words, ``numbers`` holds what it rests on (JSON-able)."""
+
+    key: str
+    verdict: str
+    text: str
+    numbers: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.verdict not in VERDICTS:
+            raise ValueError(f"verdict must be one of {VERDICTS}, got {self.verdict!r}")
+
+    @property
+    def ok(self) -> bool:
+        return self.verdict == "yes"
+
+    def to_json(self) -> dict:
+        return {"key": self.key, "ok": self.ok, "verdict": self.verdict, "text": self.text, "numbers": self.numbers}
+
+
+def yes_no(ok: bool) -> str:
+    return "yes" if ok else "no"
+
+
+@dataclass(frozen=True)
+class LearningBar:
+    """What a campaign on a plant must reach to count as learning; None: not asked."""
+
+    text: str
+    z1_ratio: float                 # last max|z1| / trial 1's <=
+    rms_ratio: float | None = None  # last rms z1 / trial 1's <=
+    u_growth: float | None = None   # max|u| end/start of the u window <=
+    max_abs_dV: float | None = None  # |V_T - V_T trim| in every trial <= (m/s)
+    min_trials: int | None = None   # at least this many trials
+    all_planned: bool = False       # every planned trial run
+
+    def met(self, numbers: dict, trials_run: int, trials_planned: int) -> bool:
+        def within(key, limit):
+            return limit is None or numbers.get(key, math.inf) <= limit
+        return bool(within("z1_ratio", self.z1_ratio) and within("rms_ratio", self.rms_ratio)
+                    and within("u_growth", self.u_growth) and within("max_abs_dV", self.max_abs_dV)
+                    and numbers.get("diverged_trial") is None
+                    and (self.min_trials is None or trials_run >= self.min_trials)
+                    and (not self.all_planned or trials_run == trials_planned))
+
+
+#: the learning bar of a reduced-model scenario
+REDUCED_BAR = LearningBar(
+    "last max|z1| <= 5% of the first, max|u| not growing over the last 100 trials, nothing diverged, "
+    "every planned trial run", z1_ratio=THRESHOLDS["error_to_zero"], u_growth=THRESHOLDS["u_growth"],
+    all_planned=True)
+
+
+@dataclass
+class Diagnosis:
+    """All findings on a campaign, every number they rest on, and the learning bar."""
+
+    findings: list[Finding]
+    numbers: dict
+    bar_met: bool
+    bar: str
+    headline: str = ""
+
+    def __getitem__(self, key: str) -> Finding:
+        for f in self.findings:
+            if f.key == key:
+                return f
+        raise KeyError(key)
+
+    def to_json(self) -> dict:
+        return {"findings": [f.to_json() for f in self.findings], "numbers": self.numbers, "bar_met": self.bar_met,
+                "bar": self.bar, "headline": self.headline}
+
+
+def fmt(x: float) -> str:
+    """A number in a finding's text: 3 significant digits."""
+    return f"{x:.3g}" if math.isfinite(x) else str(x)
+
+
+def complete_rows(rows: list[dict]) -> list[dict]:
+    """The trials that ran to the end (not diverged)."""
+    return [r for r in rows if not r["diverged"]]
+
+
+def tail(values: np.ndarray) -> np.ndarray:
+    """The last :data:`THRESHOLDS` ``tail_fraction`` of ``values`` (at least 2 entries if there are)."""
+    n = len(values)
+    w = min(n, max(2, math.ceil(THRESHOLDS["tail_fraction"] * n)))
+    return values[n - w:]
+
+
+def growth(values: np.ndarray) -> float | None:
+    """end/start of a series, None when undefined."""
+    if len(values) < 2 or not values[0] > 0 or not np.all(np.isfinite(values)):
+        return None
+    return float(values[-1] / values[0])
+
+
+# --- the checks every campaign has ---------------------------------------------------------
+
+def check_stability(rows: list[dict]) -> Finding:
+    """No trial diverged (the paper: all closed-loop signals stay bounded)."""
+    div = next((r for r in rows if r["diverged"]), None)
+    if div:
+        return Finding("stability", "no", f"The campaign stopped: trial {div['trial']} diverged at t = "
+                       f"{div['stop_time']:.4f} s ({div['reason']}).",
+                       {"diverged_trial": div["trial"], "stop_time_s": div["stop_time"], "reason": div["reason"],
+                        "trials_run": len(rows)})
+    return Finding("stability", "yes", f"All {len(rows)} trials ran without diverging.",
+                   {"diverged_trial": None, "trials_run": len(rows)})
+
+
+def _first_last(complete: list[dict]) -> dict:
+    first, last = complete[0], complete[-1]
+    ratio = last["max_abs_z1"] / first["max_abs_z1"] if first["max_abs_z1"] > 0 else math.nan
+    rms_ratio = last["rms_z1"] / first["rms_z1"] if first["rms_z1"] > 0 else math.nan
+    return dict(first_max_abs_z1=first["max_abs_z1"], last_max_abs_z1=last["max_abs_z1"], z1_ratio=ratio,
+                first_rms_z1=first["rms_z1"], last_rms_z1=last["rms_z1"], rms_ratio=rms_ratio,
+                last_complete_trial=last["trial"])
+
+
+def check_learning(rows: list[dict]) -> Finding:
+    """Last complete trial's max|z1| against the first's: learns (<= 20%), partly (<= 50%), not."""
+    complete = complete_rows(rows)
+    if not complete:
+        return Finding("learning", "n/a", "No complete trial: nothing to say about learning.")
+    num = _first_last(complete)
+    z1 = np.array([r["max_abs_z1"] for r in rows])
+    best = int(np.argmin(z1))
+    num.update(best_trial=int(rows[best]["trial"]), best_max_abs_z1=float(z1[best]))
+    first, last, ratio = complete[0], complete[-1], num["z1_ratio"]
+    if len(complete) < 2:
+        return Finding("learning", "n/a", f"Only one complete trial: nothing to say about learning "
+                       f"(max|z1| = {fmt(first['max_abs_z1'])} rad).", num)
+    verdict = "yes" if ratio <= THRESHOLDS["learns"] else "partly" if ratio <= THRESHOLDS["partly"] else "no"
+    words = {"yes": "learns", "partly": "learns only partly", "no": "does not learn"}[verdict]
+    return Finding("learning", verdict,
+                   f"max|z1| went from {fmt(first['max_abs_z1'])} rad (trial {first['trial']}) to "
+                   f"{fmt(last['max_abs_z1'])} rad (trial {last['trial']}), {100 * ratio:.3g}% of the first; rms z1 "
+                   f"from {fmt(first['rms_z1'])} to {fmt(last['rms_z1'])} rad ({100 * num['rms_ratio']:.3g}%): "
+                   f"the controller {words}.", num)
+
+
+def check_error_to_zero(rows: list[dict]) -> Finding:
+    """The paper's claim: the tracking error tends to zero (<= 5% of trial 1's; partly <= 50%)."""
+    complete = complete_rows(rows)
+    if len(complete) < 2:
+        return Finding("error_to_zero", "n/a", "Too few complete trials to say.")
+    num = _first_last(complete)
+    num["tail_ratio"] = growth(tail(np.array([r["max_abs_z1"] for r in complete])))
+    r = num["z1_ratio"]
+    if any(x["diverged"] for x in rows):
+        verdict = "no"
+    else:
+        verdict = "yes" if r <= THRESHOLDS["error_to_zero"] else "partly" if r <= THRESHOLDS["partly"] else "no"
+    tail_text = "-" if num["tail_ratio"] is None else f"x{num['tail_ratio']:.3g}"
+    return Finding("error_to_zero", verdict,
+                   f"max|z1| {fmt(num['first_max_abs_z1'])} -> {fmt(num['last_max_abs_z1'])} rad ({100 * r:.3g}% of "
+                   f"trial 1), rms {100 * num['rms_ratio']:.3g}%; over the last 20% of trials max|z1| changed "
+                   f"{tail_text}", num)
+
+
+def check_u_settles(rows: list[dict]) -> Finding:
+    """max|u| over the last min(100, K) complete trials grows at most x1.01 (partly: only over
+    the last 20%)."""
+    complete = complete_rows(rows)
+    if len(complete) < 2:
+        return Finding("u_settles", "n/a", "Too few complete trials to say whether u settles.")
+    umax = np.array([r["max_abs_u"] for r in complete], dtype=float)
+    w = min(THRESHOLDS["u_window"], len(complete))
+    window = umax[-w:]
+    g = window[-1] / window[0] if window[0] > 0 else math.nan
+    num = dict(u_window=w, u_growth=g, u_window_start=float(window[0]), u_window_end=float(window[-1]),
+               tail_growth=growth(tail(umax)))
+    tol = THRESHOLDS["u_growth"]
+    if not math.isfinite(g):
+        verdict = "n/a"
+    else:
+        verdict = ("yes" if g <= tol else
+                   "partly" if num["tail_growth"] is not None and num["tail_growth"] <= tol else "no")
+    return Finding("u_settles", verdict,
+                   f"Over the last {w} complete trials max|u| went from {fmt(window[0])} to {fmt(window[-1])} rad "
+                   f"(x{g:.3g}): it {'does not grow' if verdict == 'yes' else 'keeps growing'}"
+                   + (" (it settled late: over the last 20% of the trials it does not grow)."
+                      if verdict == "partly" else "."), num)
+
+
+def check_u_physical(rows: list[dict]) -> Finding:
+    """The largest |u| against what an elevator can deflect."""
+    umax = np.array([r["max_abs_u"] for r in rows])
+    peak = float(np.nanmax(umax)) if np.any(np.isfinite(umax)) else math.inf
+    complete = complete_rows(rows)
+    limit = THRESHOLDS["physical_elevator_rad"]
+    ok = peak <= limit
+    return Finding("u_physical", yes_no(ok),
+                   f"The largest control demand is {fmt(peak)} rad ({fmt(math.degrees(peak))} deg)"
+                   + ("." if ok else f": far beyond any elevator (real ones deflect {limit} rad at most); the "
+                      "design is only meaningful here as mathematics, not as a flyable control law."),
+                   {"max_abs_u_overall": peak, "max_abs_u_last": complete[-1]["max_abs_u"] if complete else math.nan})
+
+
+def check_assumption3(model: "ModelParams", bounds: "Assumption3") -> Finding:
+    """Assumption 3 (a_im <= a_i <= a_iM) for the plant's (linearised) a1 and a3."""
+    bad = bounds.check(model)
+    return Finding("assumption3", yes_no(not bad), "Assumption 3 (a_im <= a_i <= a_iM, the controller's bounds) " +
+                   (f"holds for the plant's (linearised) a1 = Lbar_a = {model.Lbar_a:.4g} and a3 = M_delta = "
+                    f"{model.M_delta:.4g}." if not bad
+                    else "is violated by the plant's (linearised) values: " + "; ".join(bad) + "."),
+                   {"assumption3_violations": bad})
+
+
+def check_u_in_range(rows: list[dict], u_range: tuple[float, float] | None) -> Finding:
+    """No sample beyond the actuator's range (trials.csv column ``sat_steps``): yes; only in
+    earlier trials: partly; in the last trial: no. Not a claim of the paper: is u an elevator?"""
+    sat = [int(r["sat_steps"]) for r in rows] if rows and "sat_steps" in rows[0] else None
+    if not sat:
+        return Finding("u_in_range", "n/a", "No actuator range is known for this plant.",
+                       {"u_range": list(u_range) if u_range else None, "sat_steps_total": None})
+    peak = max((r["max_abs_u"] for r in rows), default=math.nan)
+    num = {"u_range": list(u_range) if u_range else None, "max_abs_u": peak, "sat_steps_total": sum(sat),
+           "sat_steps_first": sat[0], "sat_steps_last": sat[-1], "sat_trials": sum(1 for x in sat if x),
+           "samples_per_trial": int(rows[0]["samples"])}
+    verdict = "yes" if num["sat_steps_total"] == 0 else "no" if sat[-1] else "partly"
+    return Finding("u_in_range", verdict,
+                   f"u was beyond the actuator's range on {num['sat_steps_total']} samples in {num['sat_trials']} "
+                   f"trials ({num['sat_steps_last']} in the last); largest |u| {fmt(peak)} rad.", num)
+
+
+# --- putting it together -------------------------------------------------------------------
+
+def diagnose(result: "CampaignResult", scenario: "Scenario") -> Diagnosis:
+    """Every finding on ``result`` (flown from ``scenario``), its numbers and the learning bar."""
+    from .registry import controller_class, plant_class
+
+    rows, facts = result.rows, result.facts
+    bounds = scenario.assumption3(facts)
+    findings = []
+    if rows:
+        findings += [check_stability(rows), check_learning(rows), check_error_to_zero(rows), check_u_settles(rows),
+                     check_u_physical(rows)]
+        findings += controller_class(scenario.controller_type).findings(rows, scenario.controller, facts.model,
+                                                                        bounds)
+        if facts.model is not None and bounds:
+            findings.append(check_assumption3(facts.model, bounds))
+        findings += [check_u_in_range(rows, facts.u_range), check_assumption5(rows)]
+        findings += plant_class(facts.kind).findings(rows)
+    numbers = {"trials_run": len(rows), "trials_planned": result.trials_planned, "diverged_trial": None}
+    for f in findings:
+        numbers.update(f.numbers)
+    bar = plant_class(facts.kind).learning_bar
+    return Diagnosis(findings, numbers, bar.met(numbers, len(rows), result.trials_planned), bar.text)
+
+
+def check_assumption5(rows: list[dict]) -> Finding:
+    """Assumption 5: every trial starts from trial 1's initial state (column ``reset_error``)."""
+    worst = float(max(r["reset_error"] for r in rows))
+    return Finding("assumption5", yes_no(worst == 0.0),
+                   f"Assumption 5 (identical initial state): the largest difference of a trial's initial state from "
+                   f"trial 1's is {worst:.3g}" + (" (bit-identical)." if worst == 0 else "."),
+                   {"max_reset_error": worst})
