@@ -65,17 +65,18 @@ def _stop_reason(plant, code: int, last: np.ndarray, labels, max_abs_u: float, m
         for i, name in enumerate(STATE_LABELS):
             v = last[labels.index(f"x{i + 1}")]
             if not abs(v) <= max_abs_x[i]:
-                return (f"|{name}| = {abs(v):.4g} left the divergence bound {max_abs_x[i]:g} (or is not finite) "
-                        f"at t = {last[0]:.4f} s")
-        return (f"|u| = {abs(last[labels.index('u')]):.4g} rad exceeds the divergence bound {max_abs_u:g} rad "
-                "(or is not finite)")
+                return (f"|{name}| = {abs(v):.4g} left the divergence bound {max_abs_x[i]:g} "
+                        f"(or is not finite) at t = {last[0]:.4f} s")
+        return (f"|u| = {abs(last[labels.index('u')]):.4g} rad exceeds the divergence bound "
+                f"{max_abs_u:g} rad (or is not finite)")
     return plant.status_message(code)
 
 
 def build_controller(scenario: Scenario, facts):
     """The scenario's controller for its plant (``facts``: the Assumption-3 bounds in force)."""
     cls = controller_class(scenario.controller_type)
-    return cls.build(scenario.controller, scenario.dt, scenario.assumption3(facts), scenario.source or "<scenario>")
+    return cls.build(scenario.controller, scenario.dt, scenario.assumption3(facts),
+                     scenario.source or "<scenario>")
 
 
 def run_campaign(scenario: Scenario, run_dir: str | Path | None = None, *, resume: bool = False,
@@ -131,7 +132,8 @@ def _fly(scenario: Scenario, plant, store, resume: bool, progress, t_start: floa
             x0_first = ic
         reason = _stop_reason(plant, code, trace[done - 1], labels, scenario.max_abs_u, scenario.max_abs_x)
         ctl.end_trial(k, trace[:done])
-        row = summarize_trial(k, trace, labels, scenario.dt, done, reason, float(np.max(np.abs(ic - x0_first))))
+        row = summarize_trial(k, trace, labels, scenario.dt, done, reason,
+                              float(np.max(np.abs(ic - x0_first))))
         row.update(ctl.trial_metrics())
         if code == STOP_U:          # the last sample's u was refused: the plant did not step
             telem[done - 1] = np.nan

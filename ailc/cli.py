@@ -18,7 +18,8 @@ from .progress import Progress
 __all__ = ["main"]
 
 # Files and folders a run writes; a new run into an old folder replaces exactly these.
-RUN_OUTPUTS = ("trials.csv", "traces.npz", "summary.json", "report.md", "scenario.yaml", "checkpoint.npz", "traces")
+RUN_OUTPUTS = ("trials.csv", "traces.npz", "summary.json", "report.md", "scenario.yaml", "checkpoint.npz",
+               "traces")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -73,8 +74,10 @@ def cmd_run(args) -> int:
     if not args.resume:
         created = prepare_folder(run_dir, RUN_OUTPUTS, ("fig*.png",))
         write_text(run_dir / "scenario.yaml", Path(args.scenario).read_text())
-    result = _guarded(run_dir, created, f"completed trials are saved. Continue with: ailc run --resume {run_dir}",
-                      lambda: run_campaign(scenario, run_dir, resume=bool(args.resume), progress=Progress(args.quiet)))
+    result = _guarded(run_dir, created,
+                      f"completed trials are saved. Continue with: ailc run --resume {run_dir}",
+                      lambda: run_campaign(scenario, run_dir, resume=bool(args.resume),
+                                           progress=Progress(args.quiet)))
     if result is None:
         return 130
     diagnosis = finish_run(result, scenario, run_dir)
@@ -137,7 +140,8 @@ def cmd_identify(args) -> int:
             raise AILCError(f"{args.target}: {err}") from None
     finally:
         plant.close()
-    header = (f"# ailc identify {args.target}\n# Reduced-model parameters (paper's convention: u = nose-up elevator, rad,\n"
+    header = (f"# ailc identify {args.target}\n"
+              "# Reduced-model parameters (paper's convention: u = nose-up elevator, rad,\n"
               "# x2 = alpha; on JSBSim x2 and u are deviations from trim). Paste a `params` block into a\n"
               "# scenario's plant.params.\n")
     text = header + yaml.safe_dump(_rounded(result), sort_keys=False, default_flow_style=None, width=100)
@@ -156,7 +160,8 @@ def cmd_compare(args) -> int:
     scenario = _with_trials(scenario, args.trials)
     out = Path(args.out or f"runs/compare_{scenario.name}")
     created = prepare_output(out)
-    summary = _guarded(out, created, f"nothing reported. Run the comparison again: ailc compare {args.scenario}",
+    summary = _guarded(out, created,
+                       f"nothing reported. Run the comparison again: ailc compare {args.scenario}",
                        lambda: run_compare(scenario, out, quiet=args.quiet))
     if summary is None:
         return 130
@@ -179,13 +184,15 @@ def build_parser() -> argparse.ArgumentParser:
     v = sub.add_parser("validate", help="check a scenario without running it")
     v.add_argument("scenario")
     v.set_defaults(func=cmd_validate)
-    i = sub.add_parser("identify", help="estimate the reduced model's parameters of an aircraft profile or scenario")
+    i = sub.add_parser("identify",
+                       help="estimate the reduced model's parameters of an aircraft profile or scenario")
     i.add_argument("target", help="aircraft profile (aircraft/*.yaml) or scenario")
     i.add_argument("--out", help="also write the YAML to this file")
     i.add_argument("--duration", type=float, default=40.0, help="excitation length, s (default 40)")
     i.add_argument("--amplitude", type=float, default=0.01, help="excitation amplitude, rad (default 0.01)")
     i.set_defaults(func=cmd_identify)
-    c = sub.add_parser("compare", help="fly a JSBSim scenario and its identified reduced-model twin; one report")
+    c = sub.add_parser("compare",
+                       help="fly a JSBSim scenario and its identified reduced-model twin; one report")
     c.add_argument("scenario", help="scenario YAML file (plant.type: jsbsim)")
     c.add_argument("--out", help="output folder (default: runs/compare_<scenario name>)")
     c.add_argument("--trials", type=int, help="number of trials on both plants (overrides the scenario)")

@@ -41,7 +41,8 @@ from .report.run import finish_run
 from .results import CampaignResult, finite_json
 from .runner import make_runner
 from .scenario import Scenario, build_plant, parse_scenario
-from .twin import PAPER_BOUNDS, PAPER_PARAMS, PAPER_X0, TWIN_SUBSTEPS, model_properties, open_loop_errors, twin_scenario
+from .twin import (PAPER_BOUNDS, PAPER_PARAMS, PAPER_X0, TWIN_SUBSTEPS, model_properties, open_loop_errors,
+                   twin_scenario)
 from .verdicts import THRESHOLDS
 
 __all__ = ["SIDES", "CLAIMS", "OPEN_LOOP", "COMPARE_OUTPUTS", "check_compare_scenario", "prepare_output",
@@ -154,7 +155,8 @@ def _say(quiet: bool, msg: str) -> None:
         sys.stderr.flush()
 
 
-def run_compare(scenario: Scenario, out_dir: str | Path, *, workers: int | None = None, quiet: bool = False) -> dict:
+def run_compare(scenario: Scenario, out_dir: str | Path, *, workers: int | None = None,
+                quiet: bool = False) -> dict:
     """Run the whole comparison of ``scenario`` into ``out_dir`` (see the module docstring).
 
     ``out_dir`` should be empty of compare outputs (:func:`prepare_output`). Returns the
@@ -173,13 +175,16 @@ def run_compare(scenario: Scenario, out_dir: str | Path, *, workers: int | None 
         twins = _twins(scenario, ident, x0, facts)
         source, p = ident.twin()
         _say(quiet, f"reduced twin from the {source}: "
-             + ", ".join(f"{k} {getattr(p, k):.4g}" for k in ("Lbar_a", "Lbar_0", "M_alpha", "M_q", "M_delta")))
+             + ", ".join(f"{k} {getattr(p, k):.4g}"
+                         for k in ("Lbar_a", "Lbar_0", "M_alpha", "M_q", "M_delta")))
         f_twin = pool.submit(_campaign_job, "reduced", twins["reduced"].data, src, str(out / "reduced"),
                              facts.u_range, quiet)
         f_full.result()
-        inputs = {"multistep": multistep(scenario.dt, scenario.T, OPEN_LOOP["amplitude"], seed=OPEN_LOOP["seed"]),
+        inputs = {"multistep": multistep(scenario.dt, scenario.T, OPEN_LOOP["amplitude"],
+                                         seed=OPEN_LOOP["seed"]),
                   "trial1": applied_input(CampaignResult.load(out / "jsbsim"))}
-        f_open = pool.submit(_open_loop_job, scenario.data, {k: t.data for k, t in twins.items()}, src, inputs)
+        f_open = pool.submit(_open_loop_job, scenario.data, {k: t.data for k, t in twins.items()}, src,
+                             inputs)
         write_npz(out / "open_loop.npz", {**f_open.result(), "dt": np.array(scenario.dt)})
         f_twin.result()
     _say(quiet, "writing the report")
@@ -204,8 +209,9 @@ def _side_numbers(result: CampaignResult, scenario: Scenario) -> dict:
     from .verdicts import diagnose
 
     diag = diagnose(result, scenario)
-    per_trial = {c: result.column(c).tolist() for c in ("trial", "max_abs_z1", "rms_z1", "max_abs_u", "norm_u",
-                                                        "P1", "P2", "sat_steps", "max_abs_dV") if c in result.columns}
+    per_trial = {c: result.column(c).tolist()
+                 for c in ("trial", "max_abs_z1", "rms_z1", "max_abs_u", "norm_u", "P1", "P2", "sat_steps",
+                           "max_abs_dV") if c in result.columns}
     return {
         "status": result.status, "message": result.message,
         "trials_run": result.trials_run, "trials_planned": result.trials_planned,
@@ -242,7 +248,8 @@ def build_summary(scenarios: dict[str, Scenario], identification: Identification
                      "trials": scenario.trials, "samples_per_trial": scenario.n_samples,
                      "description": scenario.description.strip(),
                      "gains": {k: getattr(scenario.controller, k, None) for k in ("c1", "c2", "c3")}},
-        "plants": {"jsbsim": facts, "reduced": {"label": "reduced twin", "source": source, "params": params.as_dict(),
+        "plants": {"jsbsim": facts, "reduced": {"label": "reduced twin", "source": source,
+                                                "params": params.as_dict(),
                                                 "initial_state": list(x0), "substeps": TWIN_SUBSTEPS,
                                                 "uncertainty": "none"}},
         "status": {side: results[side].status for side in SIDES} | {"exit_code": exit_code},
@@ -267,15 +274,16 @@ def _parameters(ident: Identification, x0, bounds, bounds_from_scenario: bool) -
                   "properties": model_properties(PAPER_PARAMS, PAPER_X0)},
         "twin": {"source": source, "params": params.as_dict(), "initial_state": list(x0),
                  "properties": model_properties(params, x0)},
-        "least_squares": {"params": ls.params.as_dict(), "properties": model_properties(ls.params, x0), "r2": ls.r2,
-                          "replay": ls.replay, "excitation": ls.excitation},
+        "least_squares": {"params": ls.params.as_dict(), "properties": model_properties(ls.params, x0),
+                          "r2": ls.r2, "replay": ls.replay, "excitation": ls.excitation},
     }
     if ident.linearisation is not None:
         out["linearisation"] = {"params": ident.linearisation.as_dict(),
                                 "Lbar_0_absolute_alpha": ident.lbar0_absolute_alpha()}
     out["assumption3"] = {
         "bounds": bounds.as_dict(),
-        "bounds_source": "scenario (controller.bounds)" if bounds_from_scenario else "plant (aircraft profile)",
+        "bounds_source": ("scenario (controller.bounds)" if bounds_from_scenario
+                          else "plant (aircraft profile)"),
         "checks": {m: bounds.inside(out[m]["params"]) for m in ("paper", "twin", "least_squares")}}
     out["paper_bounds"] = PAPER_BOUNDS.as_dict()
     paper = PAPER_PARAMS.as_dict()
@@ -286,12 +294,14 @@ def _parameters(ident: Identification, x0, bounds, bounds_from_scenario: bool) -
 def _open_loop_summary(open_loop: dict[str, np.ndarray], label: str) -> dict:
     """Section 1: per input, what was flown and the errors of each twin against the full plant."""
     out = {}
-    for key, text in (("multistep", f"3-2-1-1 multistep, {OPEN_LOOP['amplitude']:g} rad, seed {OPEN_LOOP['seed']}"),
+    for key, text in (("multistep",
+                       f"3-2-1-1 multistep, {OPEN_LOOP['amplitude']:g} rad, seed {OPEN_LOOP['seed']}"),
                       ("trial1", f"the elevator {label} applied in closed-loop trial 1")):
         if f"{key}_u" not in open_loop:
             continue
         u, x_full = open_loop[f"{key}_u"], open_loop[f"{key}_x_jsbsim"]
-        entry = {"input": text, "samples": int(len(u)), "max_abs_u": float(np.max(np.abs(u))) if len(u) else 0.0,
+        entry = {"input": text, "samples": int(len(u)),
+                 "max_abs_u": float(np.max(np.abs(u))) if len(u) else 0.0,
                  "flown_jsbsim": int(len(x_full) - 1),
                  "errors": {name: open_loop_errors(x_full, open_loop[f"{key}_x_{name}"])
                             for name in ("reduced", "least_squares") if f"{key}_x_{name}" in open_loop}}
@@ -349,8 +359,8 @@ def assemble(out_dir: str | Path) -> dict:
     scenarios = {side: _load_scenario(out / side / "scenario.yaml", src) for side in SIDES}
     results = {side: CampaignResult.load(out / side) for side in SIDES}
     open_loop = read_npz(out / "open_loop.npz")
-    summary = build_summary(scenarios, Identification.from_json(saved["identification"]), saved["x0"], results,
-                            open_loop)
+    summary = build_summary(scenarios, Identification.from_json(saved["identification"]), saved["x0"],
+                            results, open_loop)
     summary["figures"] = write_compare_figures(out, summary, results, open_loop)
     summary = finite_json(summary)
     write_json(out / "compare.json", summary)

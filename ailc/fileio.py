@@ -22,7 +22,8 @@ import numpy as np
 
 from .errors import AILCError
 
-__all__ = ["write_bytes", "write_text", "write_json", "write_npz", "read_npz", "write_csv", "csv_lines", "prepare_folder"]
+__all__ = ["write_bytes", "write_text", "write_json", "write_npz", "read_npz", "write_csv", "csv_lines",
+           "prepare_folder"]
 
 _EPOCH = (1980, 1, 1, 0, 0, 0)
 

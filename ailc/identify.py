@@ -27,7 +27,8 @@ __all__ = ["multistep", "fly_open_loop", "fit_reduced", "replay", "Fit", "LeastS
            "identify_plant"]
 
 
-def multistep(dt: float, T: float, amplitude: float, *, seed: int = 0, hold: tuple[float, ...] = (3.0, 2.0, 1.0, 1.0),
+def multistep(dt: float, T: float, amplitude: float, *, seed: int = 0,
+              hold: tuple[float, ...] = (3.0, 2.0, 1.0, 1.0),
               unit: float = 1.0) -> np.ndarray:
     """A repeated 3-2-1-1 multistep input (rad), with signs and spacing drawn from ``seed``.
 
@@ -49,7 +50,8 @@ def multistep(dt: float, T: float, amplitude: float, *, seed: int = 0, hold: tup
 
 
 def fly_open_loop(plant, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
-    """Reset ``plant`` and fly the input sequence u (rad). Returns (x (n+1, 3), telemetry (n, k), samples flown).
+    """Reset ``plant`` and fly the input sequence u (rad). Returns (x (n+1, 3), telemetry (n, k),
+    samples flown).
 
     x[0] is the measured initial state, x[i+1] the state after sample i. Stops early on a
     non-zero plant status.
@@ -141,8 +143,8 @@ class LeastSquares:
                    d.get("max_abs_dV_mps"))
 
     def to_json(self) -> dict:
-        d = {"params": self.params.as_dict(), "r2": self.r2, "samples": self.samples, "excitation": self.excitation,
-             "replay": self.replay}
+        d = {"params": self.params.as_dict(), "r2": self.r2, "samples": self.samples,
+             "excitation": self.excitation, "replay": self.replay}
         if self.max_abs_dV_mps is not None:
             d["max_abs_dV_mps"] = self.max_abs_dV_mps
         return d

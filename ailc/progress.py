@@ -30,8 +30,9 @@ class Progress:
         if not (final or k == 1) and now - self.last < self.every:
             return
         self.last = now
-        msg = (f"{self.label + ': ' if self.label else ''}trial {k}/{K}  max|z1| = {row['max_abs_z1']:.4g} rad  "
-               f"rms z1 = {row['rms_z1']:.3g} rad  max|u| = {row['max_abs_u']:.3g} rad  ({now - self.t0:.1f} s)"
+        msg = (f"{self.label + ': ' if self.label else ''}trial {k}/{K}  "
+               f"max|z1| = {row['max_abs_z1']:.4g} rad  rms z1 = {row['rms_z1']:.3g} rad  "
+               f"max|u| = {row['max_abs_u']:.3g} rad  ({now - self.t0:.1f} s)"
                + ("  DIVERGED" if row["diverged"] else ""))
         if self.in_place:
             sys.stderr.write("\r" + msg.ljust(110) + ("\n" if final else ""))

@@ -145,9 +145,9 @@ class CampaignResult:
             key = trace_key(k)
             traces[k] = Trace(k, arrays[key], labels, arrays[f"{key}_telemetry"], tel_labels)
         return cls(summary["scenario"], PlantFacts.from_json(summary["plant"]), columns, rows, traces,
-                   arrays["estimates"], summary["trials_planned"], summary["status"], summary["message"], labels,
-                   tel_labels, tuple(summary.get("telemetry_units", ())), summary.get("controller", "ailc"),
-                   summary.get("timing", {}))
+                   arrays["estimates"], summary["trials_planned"], summary["status"], summary["message"],
+                   labels, tel_labels, tuple(summary.get("telemetry_units", ())),
+                   summary.get("controller", "ailc"), summary.get("timing", {}))
 
 
 def read_rows(path: Path) -> tuple[list[str], list[dict]]:

@@ -143,11 +143,13 @@ _TOP = {
         "amplitude": schema.number, "omega": schema.positive, "period": schema.positive,
         "phase": schema.number, "offset": lambda q, y: y if y == "initial" else schema.number(q, y),
         "ramp_tau": schema.non_negative}),
-    "time": lambda p, v: schema.mapping(p, v, {"T": schema.positive, "dt": schema.positive}, required=("T", "dt")),
+    "time": lambda p, v: schema.mapping(p, v, {"T": schema.positive, "dt": schema.positive},
+                                        required=("T", "dt")),
     "controller": lambda p, v: v,       # checked by the controller's class
     "trials": lambda p, v: schema.integer(p, v, ge=1),
     "traces": lambda p, v: schema.mapping(p, v, {"keep": _keep}),
-    "divergence": lambda p, v: schema.mapping(p, v, {"max_abs_u": schema.positive, "max_abs_state": _max_abs_state}),
+    "divergence": lambda p, v: schema.mapping(p, v, {"max_abs_u": schema.positive,
+                                                     "max_abs_state": _max_abs_state}),
     "output": schema.text,
 }
 
@@ -221,4 +223,5 @@ def build_plant(scenario: Scenario, run_dir: Path | None):
     """Instantiate the scenario's plant (may raise AILCError, e.g. a JSBSim trim failure)."""
     cfg = {k: v for k, v in scenario.plant.items() if k != "type"}
     cls = plant_class(scenario.plant_type)
-    return cls.from_config(cfg, dt=scenario.dt, T=scenario.T, run_dir=run_dir, source=scenario.source or "<scenario>")
+    return cls.from_config(cfg, dt=scenario.dt, T=scenario.T, run_dir=run_dir,
+                           source=scenario.source or "<scenario>")

@@ -64,7 +64,8 @@ class RunStore:
             k = int(f.stem.split("_")[1])
             if k <= k_done:
                 a = read_npz(f)
-                traces[k] = Trace(k, a["data"], labels, a["telemetry"], tuple(str(s) for s in a["telemetry_labels"]))
+                traces[k] = Trace(k, a["data"], labels, a["telemetry"],
+                                  tuple(str(s) for s in a["telemetry_labels"]))
         return Resumed(k_done, rows, traces, ck["estimates"], ck["x0_first"], bool(ck["stopped"]))
 
     def keep(self, tr: Trace) -> None:
@@ -73,7 +74,8 @@ class RunStore:
                   {"data": tr.data, "telemetry": tr.telemetry,
                    "telemetry_labels": np.array(tr.telemetry_labels, dtype="U32")})
 
-    def checkpoint(self, columns: list[str], row: dict, state: np.ndarray, k: int, x0_first, stopped: bool) -> None:
+    def checkpoint(self, columns: list[str], row: dict, state: np.ndarray, k: int, x0_first,
+                   stopped: bool) -> None:
         """Append trial k's row to trials.csv, then record the checkpoint (atomically).
 
         The row goes first: if the process dies between the two, resume trusts the checkpoint

@@ -14,7 +14,8 @@ __all__ = ["fly_trial", "run_trial", "STOP_NONE", "STOP_U"]
 
 #: stop codes returned by fly_trial (a positive code is the plant's own status)
 STOP_NONE = 0
-STOP_U = -1          # u non-finite or beyond its bound (a controller returns NaN for a state beyond its bounds)
+STOP_U = -1          # u non-finite or beyond its bound (a controller returns NaN for a state beyond
+                     # its bounds)
 
 
 # Not cached: numba's cache cannot hold a function that takes other compiled functions as

@@ -44,8 +44,9 @@ def twin_scenario(scenario: Scenario, params: ModelParams, x0, name_suffix: str 
     """
     changes = {
         "name": f"{scenario.name}_{name_suffix}",
-        "description": (f"Reduced-model twin of {scenario.name}: the paper's model (eq. 2) with the parameters "
-                        f"identified from its plant, no uncertainty terms, started at the plant's trim state."),
+        "description": (f"Reduced-model twin of {scenario.name}: the paper's model (eq. 2) with the "
+                        f"parameters identified from its plant, no uncertainty terms, started at the "
+                        f"plant's trim state."),
         "plant": {"type": "reduced", "params": params.as_dict(), "substeps": TWIN_SUBSTEPS,
                   "initial_state": [float(v) for v in x0]},
     }
@@ -87,7 +88,8 @@ def model_properties(params: ModelParams, x0=(0.0, 0.0, 0.0)) -> dict:
         "stable": det > 0 and tr < 0,
         "omega_n_radps": wn,
         "zeta": zeta,
-        "damped_period_s": 2 * math.pi / (wn * math.sqrt(1 - zeta**2)) if zeta is not None and zeta < 1 else None,
+        "damped_period_s": (2 * math.pi / (wn * math.sqrt(1 - zeta**2)) if zeta is not None and zeta < 1
+                            else None),
         "unstable_root_per_s": float(unstable) if unstable > 0 else None,
         "time_to_double_s": math.log(2) / unstable if unstable > 0 else None,
         "path_lag_s": 1.0 / p.Lbar_a,

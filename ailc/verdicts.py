@@ -23,8 +23,9 @@ if TYPE_CHECKING:   # typing only: the plants and results import this module
     from .results import CampaignResult
     from .scenario import Scenario
 
-__all__ = ["Finding", "LearningBar", "Diagnosis", "THRESHOLDS", "REDUCED_BAR", "diagnose", "fmt", "complete_rows",
-           "growth", "tail", "check_stability", "check_learning", "check_error_to_zero", "check_u_settles",
+__all__ = ["Finding", "LearningBar", "Diagnosis", "THRESHOLDS", "REDUCED_BAR", "diagnose", "fmt",
+           "complete_rows", "growth", "tail",
+           "check_stability", "check_learning", "check_error_to_zero", "check_u_settles",
            "check_u_physical", "check_assumption3", "check_u_in_range", "check_assumption5"]
 
 #: every threshold a verdict uses, in one place
@@ -61,7 +62,8 @@ class Finding:
         return self.verdict == "yes"
 
     def to_json(self) -> dict:
-        return {"key": self.key, "ok": self.ok, "verdict": self.verdict, "text": self.text, "numbers": self.numbers}
+        return {"key": self.key, "ok": self.ok, "verdict": self.verdict, "text": self.text,
+                "numbers": self.numbers}
 
 
 def yes_no(ok: bool) -> str:
@@ -114,8 +116,8 @@ class Diagnosis:
         raise KeyError(key)
 
     def to_json(self) -> dict:
-        return {"findings": [f.to_json() for f in self.findings], "numbers": self.numbers, "bar_met": self.bar_met,
-                "bar": self.bar, "headline": self.headline}
+        return {"findings": [f.to_json() for f in self.findings], "numbers": self.numbers,
+                "bar_met": self.bar_met, "bar": self.bar, "headline": self.headline}
 
 
 def fmt(x: float) -> str:
@@ -150,8 +152,8 @@ def check_stability(rows: list[dict]) -> Finding:
     if div:
         return Finding("stability", "no", f"The campaign stopped: trial {div['trial']} diverged at t = "
                        f"{div['stop_time']:.4f} s ({div['reason']}).",
-                       {"diverged_trial": div["trial"], "stop_time_s": div["stop_time"], "reason": div["reason"],
-                        "trials_run": len(rows)})
+                       {"diverged_trial": div["trial"], "stop_time_s": div["stop_time"],
+                        "reason": div["reason"], "trials_run": len(rows)})
     return Finding("stability", "yes", f"All {len(rows)} trials ran without diverging.",
                    {"diverged_trial": None, "trials_run": len(rows)})
 
@@ -182,9 +184,9 @@ def check_learning(rows: list[dict]) -> Finding:
     words = {"yes": "learns", "partly": "learns only partly", "no": "does not learn"}[verdict]
     return Finding("learning", verdict,
                    f"max|z1| went from {fmt(first['max_abs_z1'])} rad (trial {first['trial']}) to "
-                   f"{fmt(last['max_abs_z1'])} rad (trial {last['trial']}), {100 * ratio:.3g}% of the first; rms z1 "
-                   f"from {fmt(first['rms_z1'])} to {fmt(last['rms_z1'])} rad ({100 * num['rms_ratio']:.3g}%): "
-                   f"the controller {words}.", num)
+                   f"{fmt(last['max_abs_z1'])} rad (trial {last['trial']}), {100 * ratio:.3g}% of the first; "
+                   f"rms z1 from {fmt(first['rms_z1'])} to {fmt(last['rms_z1'])} rad "
+                   f"({100 * num['rms_ratio']:.3g}%): the controller {words}.", num)
 
 
 def check_error_to_zero(rows: list[dict]) -> Finding:
@@ -198,12 +200,13 @@ def check_error_to_zero(rows: list[dict]) -> Finding:
     if any(x["diverged"] for x in rows):
         verdict = "no"
     else:
-        verdict = "yes" if r <= THRESHOLDS["error_to_zero"] else "partly" if r <= THRESHOLDS["partly"] else "no"
+        verdict = ("yes" if r <= THRESHOLDS["error_to_zero"] else
+                   "partly" if r <= THRESHOLDS["partly"] else "no")
     tail_text = "-" if num["tail_ratio"] is None else f"x{num['tail_ratio']:.3g}"
     return Finding("error_to_zero", verdict,
-                   f"max|z1| {fmt(num['first_max_abs_z1'])} -> {fmt(num['last_max_abs_z1'])} rad ({100 * r:.3g}% of "
-                   f"trial 1), rms {100 * num['rms_ratio']:.3g}%; over the last 20% of trials max|z1| changed "
-                   f"{tail_text}", num)
+                   f"max|z1| {fmt(num['first_max_abs_z1'])} -> {fmt(num['last_max_abs_z1'])} rad "
+                   f"({100 * r:.3g}% of trial 1), rms {100 * num['rms_ratio']:.3g}%; "
+                   f"over the last 20% of trials max|z1| changed {tail_text}", num)
 
 
 def check_u_settles(rows: list[dict]) -> Finding:
@@ -225,7 +228,8 @@ def check_u_settles(rows: list[dict]) -> Finding:
         verdict = ("yes" if g <= tol else
                    "partly" if num["tail_growth"] is not None and num["tail_growth"] <= tol else "no")
     return Finding("u_settles", verdict,
-                   f"Over the last {w} complete trials max|u| went from {fmt(window[0])} to {fmt(window[-1])} rad "
+                   f"Over the last {w} complete trials max|u| went from {fmt(window[0])} "
+                   f"to {fmt(window[-1])} rad "
                    f"(x{g:.3g}): it {'does not grow' if verdict == 'yes' else 'keeps growing'}"
                    + (" (it settled late: over the last 20% of the trials it does not grow)."
                       if verdict == "partly" else "."), num)
@@ -240,15 +244,17 @@ def check_u_physical(rows: list[dict]) -> Finding:
     ok = peak <= limit
     return Finding("u_physical", yes_no(ok),
                    f"The largest control demand is {fmt(peak)} rad ({fmt(math.degrees(peak))} deg)"
-                   + ("." if ok else f": far beyond any elevator (real ones deflect {limit} rad at most); the "
-                      "design is only meaningful here as mathematics, not as a flyable control law."),
-                   {"max_abs_u_overall": peak, "max_abs_u_last": complete[-1]["max_abs_u"] if complete else math.nan})
+                   + ("." if ok else f": far beyond any elevator (real ones deflect {limit} rad at most); "
+                      "the design is only meaningful here as mathematics, not as a flyable control law."),
+                   {"max_abs_u_overall": peak,
+                    "max_abs_u_last": complete[-1]["max_abs_u"] if complete else math.nan})
 
 
 def check_assumption3(model: "ModelParams", bounds: "Assumption3") -> Finding:
     """Assumption 3 (a_im <= a_i <= a_iM) for the plant's (linearised) a1 and a3."""
     bad = bounds.check(model)
-    return Finding("assumption3", yes_no(not bad), "Assumption 3 (a_im <= a_i <= a_iM, the controller's bounds) " +
+    return Finding("assumption3", yes_no(not bad),
+                   "Assumption 3 (a_im <= a_i <= a_iM, the controller's bounds) " +
                    (f"holds for the plant's (linearised) a1 = Lbar_a = {model.Lbar_a:.4g} and a3 = M_delta = "
                     f"{model.M_delta:.4g}." if not bad
                     else "is violated by the plant's (linearised) values: " + "; ".join(bad) + "."),
@@ -268,8 +274,9 @@ def check_u_in_range(rows: list[dict], u_range: tuple[float, float] | None) -> F
            "samples_per_trial": int(rows[0]["samples"])}
     verdict = "yes" if num["sat_steps_total"] == 0 else "no" if sat[-1] else "partly"
     return Finding("u_in_range", verdict,
-                   f"u was beyond the actuator's range on {num['sat_steps_total']} samples in {num['sat_trials']} "
-                   f"trials ({num['sat_steps_last']} in the last); largest |u| {fmt(peak)} rad.", num)
+                   f"u was beyond the actuator's range on {num['sat_steps_total']} samples "
+                   f"in {num['sat_trials']} trials ({num['sat_steps_last']} in the last); "
+                   f"largest |u| {fmt(peak)} rad.", num)
 
 
 # --- putting it together -------------------------------------------------------------------
@@ -282,10 +289,10 @@ def diagnose(result: "CampaignResult", scenario: "Scenario") -> Diagnosis:
     bounds = scenario.assumption3(facts)
     findings = []
     if rows:
-        findings += [check_stability(rows), check_learning(rows), check_error_to_zero(rows), check_u_settles(rows),
-                     check_u_physical(rows)]
-        findings += controller_class(scenario.controller_type).findings(rows, scenario.controller, facts.model,
-                                                                        bounds)
+        findings += [check_stability(rows), check_learning(rows), check_error_to_zero(rows),
+                     check_u_settles(rows), check_u_physical(rows)]
+        findings += controller_class(scenario.controller_type).findings(rows, scenario.controller,
+                                                                        facts.model, bounds)
         if facts.model is not None and bounds:
             findings.append(check_assumption3(facts.model, bounds))
         findings += [check_u_in_range(rows, facts.u_range), check_assumption5(rows)]
@@ -301,6 +308,6 @@ def check_assumption5(rows: list[dict]) -> Finding:
     """Assumption 5: every trial starts from trial 1's initial state (column ``reset_error``)."""
     worst = float(max(r["reset_error"] for r in rows))
     return Finding("assumption5", yes_no(worst == 0.0),
-                   f"Assumption 5 (identical initial state): the largest difference of a trial's initial state from "
-                   f"trial 1's is {worst:.3g}" + (" (bit-identical)." if worst == 0 else "."),
+                   f"Assumption 5 (identical initial state): the largest difference of a trial's initial "
+                   f"state from trial 1's is {worst:.3g}" + (" (bit-identical)." if worst == 0 else "."),
                    {"max_reset_error": worst})

@@ -64,7 +64,8 @@ def reduced_step_seconds(repeat: int) -> tuple[float, int]:
 
 def jsbsim_plant(profile: str, dt: float = 1 / 120):
     from jsbsim_bridge.plant import JSBSimPlant
-    return JSBSimPlant.from_config({"aircraft": str(REPO / "aircraft" / profile)}, dt=dt, run_dir=None, source="bench")
+    return JSBSimPlant.from_config({"aircraft": str(REPO / "aircraft" / profile)}, dt=dt, run_dir=None,
+                                   source="bench")
 
 
 def bare_run_seconds(plant, n: int, repeat: int) -> float:
@@ -141,7 +142,8 @@ def main() -> int:
     bare = bare_run_seconds(p737, 2400, 5)
     print(f"   reduced model, controller + RK4 (paper_tuned, {n_red} samples): {red * 1e6:8.3f} us")
     print(f"   bare JSBSim fdm.run(), 737 at 120 Hz:                           {bare * 1e6:8.3f} us")
-    print(f"   ratio JSBSim / reduced closed loop: {bare / red:.1f}x (target >= {TARGETS['reduced_vs_jsbsim_step']:g}x)")
+    print(f"   ratio JSBSim / reduced closed loop: {bare / red:.1f}x "
+          f"(target >= {TARGETS['reduced_vs_jsbsim_step']:g}x)")
 
     print("2. campaigns (fresh process each: wall time includes start-up and file output)")
     runs = [
@@ -150,15 +152,16 @@ def main() -> int:
         ("paper_tuned.yaml, 400 trials", REPO / "scenarios" / "paper_tuned.yaml", 400, None),
     ]
     if not args.quick:
-        runs.append(("paper_tuned at the paper's 10 kHz, 400 trials", REPO / "scenarios" / "paper_tuned.yaml", 400,
-                     {"time.dt": 0.0001}))
+        runs.append(("paper_tuned at the paper's 10 kHz, 400 trials", REPO / "scenarios" / "paper_tuned.yaml",
+                     400, {"time.dt": 0.0001}))
     peaks = {}
     for label, path, trials, edit in runs:
         wall, rss, code = campaign(path, trials, edit)
         peaks[label] = rss
         print(f"   {label:48s} {wall:7.2f} s  peak RSS {rss:6.1f} MiB  exit {code}")
     a, b = peaks["paper_tuned.yaml, 100 trials"], peaks["paper_tuned.yaml, 400 trials"]
-    print(f"   peak memory 400 vs 100 trials: {b / a:.3f}x (must not grow with K); target campaign < {TARGETS['campaign_s']:g} s")
+    print(f"   peak memory 400 vs 100 trials: {b / a:.3f}x (must not grow with K); "
+          f"target campaign < {TARGETS['campaign_s']:g} s")
 
     print("3. JSBSim closed-loop trial vs bare fdm.run() loop, same aircraft, same steps (best of 5)")
     for profile, scen in (("737.yaml", "jsbsim_737.yaml"), ("A320.yaml", "jsbsim_A320.yaml")):
@@ -172,9 +175,11 @@ def main() -> int:
         n = s.n_samples
         closed, retrim = closed_loop_seconds(plant, f, n, 5)
         bare_n = bare_run_seconds(plant, n, 5)
-        print(f"   {profile:10s} {n} steps: closed loop {closed * 1e6:7.2f} us/step, bare {bare_n * 1e6:7.2f} us/step, "
+        print(f"   {profile:10s} {n} steps: closed loop {closed * 1e6:7.2f} us/step, "
+              f"bare {bare_n * 1e6:7.2f} us/step, "
               f"ratio {closed / bare_n:.3f} (target <= {TARGETS['jsbsim_closed_loop_ratio']:g}); "
-              f"the re-trim before each trial adds {retrim * 1e3:.2f} ms ({retrim / (n * bare_n):.3f} of the bare loop)")
+              f"the re-trim before each trial adds {retrim * 1e3:.2f} ms "
+              f"({retrim / (n * bare_n):.3f} of the bare loop)")
         if plant is not p737:
             plant.close()
     p737.close()

@@ -31,7 +31,8 @@ STATUS_BAD_INPUT = 7       # u is NaN (the step was not flown)
 STATUS_FDM_STOPPED = 8     # fdm.run() returned False (the simulation terminated)
 
 
-def classify_exit(env: Envelope, gamma: float, alpha: float, q: float, vt: float, agl: float) -> tuple[int, float]:
+def classify_exit(env: Envelope, gamma: float, alpha: float, q: float, vt: float,
+                  agl: float) -> tuple[int, float]:
     """Return (status, offending value) for a sample (rad, rad, rad/s, m/s, m); (0, nan) if inside."""
     if not all(math.isfinite(v) for v in (gamma, alpha, q, vt, agl)):
         return STATUS_NOT_FINITE, math.nan

@@ -17,8 +17,9 @@ MAX_ABS_DV = 1.0
 #: over 50 or more trials, rms z1 of the last trial <= 10% of the first's and max|z1| <= 20%,
 #: V_T within 1 m/s of trim in every trial, nothing diverged
 JSBSIM_BAR = LearningBar(
-    "rms z1 of the last trial <= 10% of the first's, max|z1| <= 20%, V_T within 1 m/s of trim in every trial, "
-    "at least 50 trials, nothing diverged", z1_ratio=0.20, rms_ratio=0.10, max_abs_dV=MAX_ABS_DV, min_trials=50)
+    "rms z1 of the last trial <= 10% of the first's, max|z1| <= 20%, V_T within 1 m/s of trim in every "
+    "trial, at least 50 trials, nothing diverged",
+    z1_ratio=0.20, rms_ratio=0.10, max_abs_dV=MAX_ABS_DV, min_trials=50)
 
 
 def findings(rows: list[dict]) -> list[Finding]:
@@ -31,21 +32,24 @@ def findings(rows: list[dict]) -> list[Finding]:
     worst = int(np.argmax(np.where(flown, dv, -np.inf)))
     num = {"max_abs_dV": float(dv[worst]), "worst_dV_trial": int(rows[worst]["trial"])}
     return [Finding("assumption1", yes_no(num["max_abs_dV"] <= MAX_ABS_DV),
-                    f"Assumption 1 (V_T held): the largest |V_T - V_T trim| in any trial is {num['max_abs_dV']:.3g} "
-                    f"m/s (trial {num['worst_dV_trial']}); the bar allows {MAX_ABS_DV:g} m/s.", num)]
+                    "Assumption 1 (V_T held): the largest |V_T - V_T trim| in any trial is "
+                    f"{num['max_abs_dV']:.3g} m/s (trial {num['worst_dV_trial']}); "
+                    f"the bar allows {MAX_ABS_DV:g} m/s.", num)]
 
 
 def report_sections(result) -> list[str]:
     """The run report's table of Assumptions 1 and 5, trial by trial."""
     from ailc.report.markdown import markdown_table, sample_rows
 
-    rows = [[r["trial"], r["max_abs_dV"], "yes" if r["max_abs_dV"] <= MAX_ABS_DV else "**no**", r["reset_error"],
-             "yes" if r["reset_error"] == 0 else "**no**", r["sat_steps"]] for r in result.rows]
+    rows = [[r["trial"], r["max_abs_dV"], "yes" if r["max_abs_dV"] <= MAX_ABS_DV else "**no**",
+             r["reset_error"], "yes" if r["reset_error"] == 0 else "**no**", r["sat_steps"]]
+            for r in result.rows]
     bad = [r for r in rows if r[2] != "yes" or r[4] != "yes"]
     shown = rows if len(rows) <= 100 else [rows[i] for i in sample_rows(len(rows))] + bad
     return ["## Assumptions 1 and 5, trial by trial", "",
-            f"Assumption 1: V_T within {MAX_ABS_DV:g} m/s of trim (max |V_T - V_T trim| over the trial). Assumption 5: "
-            "the trial starts from the identical trimmed state (largest difference from trial 1's initial state). "
+            f"Assumption 1: V_T within {MAX_ABS_DV:g} m/s of trim (max |V_T - V_T trim| over the trial). "
+            "Assumption 5: the trial starts from the identical trimmed state "
+            "(largest difference from trial 1's initial state). "
             f"{len(bad)} of {len(rows)} trials violate either."
             + ("" if len(rows) <= 100 else " Excerpt; all trials in trials.csv."), "",
             markdown_table(["trial", "max_abs_dV (m/s)", "A1 held", "reset_error", "A5 held", "sat_steps"],

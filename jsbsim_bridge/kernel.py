@@ -47,7 +47,8 @@ FT = 0.3048  # m per ft
 def _flat(a: np.ndarray, width: int | None = None) -> memoryview:
     """A flat float64 memoryview of ``a`` (C-contiguous float64, ``width`` columns if given)."""
     if a.dtype != np.float64 or not a.flags.c_contiguous or (width is not None and a.shape[-1] != width):
-        raise TypeError(f"expected a C-contiguous float64 array{'' if width is None else f' with {width} columns'}, "
+        raise TypeError("expected a C-contiguous float64 array"
+                        f"{'' if width is None else f' with {width} columns'}, "
                         f"got dtype {a.dtype}, shape {a.shape}")
     return memoryview(a).cast("B").cast("d")
 
@@ -55,7 +56,8 @@ def _flat(a: np.ndarray, width: int | None = None) -> memoryview:
 class TrialState:
     """Per-trial state of the step (the kernel's ``handle``); :meth:`start` resets it."""
 
-    __slots__ = ("integral", "deflection", "vt", "sin_gamma", "offending", "x", "x_flat", "telem", "telem_flat")
+    __slots__ = ("integral", "deflection", "vt", "sin_gamma", "offending", "x", "x_flat", "telem",
+                 "telem_flat")
 
     def start(self, trim: TrimPoint) -> None:
         """Start a trial at ``trim``: integrator 0 (m), deflection 0 (rad), no arrays bound."""
@@ -67,7 +69,8 @@ class TrialState:
         self.x = self.x_flat = self.telem = self.telem_flat = None
 
 
-def make_step(fdm: jsbsim.FGFDMExec, profile: AircraftProfile, trim: TrimPoint, dt: float) -> Callable[..., int]:
+def make_step(fdm: jsbsim.FGFDMExec, profile: AircraftProfile, trim: TrimPoint,
+              dt: float) -> Callable[..., int]:
     """Build the step closure for ``fdm`` trimmed at ``trim`` (sample period ``dt``, s)."""
     # Long: one closure over locals, because every attribute or global lookup in the step
     # costs on each of the ~10^5 samples of a campaign (measured: ~1.3 us per step today).
@@ -80,7 +83,8 @@ def make_step(fdm: jsbsim.FGFDMExec, profile: AircraftProfile, trim: TrimPoint, 
         return pm.get_node(path).set_double_value
 
     run = fdm.run
-    gamma_of, alpha_of, q_of = getter("flight-path/gamma-rad"), getter("aero/alpha-rad"), getter("velocities/q-rad_sec")
+    gamma_of, alpha_of, q_of = (getter("flight-path/gamma-rad"), getter("aero/alpha-rad"),
+                                getter("velocities/q-rad_sec"))
     vt_fps_of, h_ft_of = getter("velocities/vt-fps"), getter("position/h-sl-ft")
     theta_of, pos_of = getter("attitude/theta-rad"), getter("fcs/elevator-pos-rad")
     set_elevator = setter("fcs/elevator-cmd-norm")

@@ -116,19 +116,23 @@ class JSBSimPlant(Plant):
             raise ScenarioError("plant", f"must be a mapping, got {cfg!r}", source)
         for key in cfg:
             if key not in _PLANT_KEYS:
-                raise ScenarioError(f"plant.{key}", f"unknown key (expected one of: {', '.join(_PLANT_KEYS)})", source)
+                raise ScenarioError(f"plant.{key}",
+                                    f"unknown key (expected one of: {', '.join(_PLANT_KEYS)})", source)
         if "aircraft" not in cfg:
-            raise ScenarioError("plant.aircraft", "missing (the path of an aircraft profile, e.g. aircraft/737.yaml)", source)
+            raise ScenarioError("plant.aircraft",
+                                "missing (the path of an aircraft profile, e.g. aircraft/737.yaml)", source)
         overrides = cfg.get("overrides")
         if overrides is not None and not isinstance(overrides, dict):
-            raise ScenarioError("plant.overrides", f"must be a mapping of profile keys, got {overrides!r}", source)
+            raise ScenarioError("plant.overrides", f"must be a mapping of profile keys, got {overrides!r}",
+                                source)
         return load_profile(cfg["aircraft"], overrides, source=source, key="plant.aircraft")
 
     def _check_properties(self) -> None:
         pm = self._fdm.get_property_manager()
         for name in self.profile.properties:
             if not pm.hasNode(name):
-                raise self.profile.error(f"properties.{name}", f"JSBSim model {self.profile.model!r} has no such property")
+                raise self.profile.error(f"properties.{name}",
+                                         f"JSBSim model {self.profile.model!r} has no such property")
 
     def _check_elevator_map(self) -> None:
         """Compare the profile's elevator mapping with the model's pitch channel (rad, 1e-9)."""
@@ -148,7 +152,8 @@ class JSBSimPlant(Plant):
         try:
             retrim(self._fdm, p.properties)
         except jsbsim.TrimFailureError as err:
-            raise AILCError(f"{p.label()}: JSBSim could not trim the {p.model} at {p.flight.text()} ({err})") from None
+            raise AILCError(f"{p.label()}: JSBSim could not trim the {p.model} at {p.flight.text()} "
+                            f"({err})") from None
         return read_trim(self._fdm)
 
     def _check_trim(self, t: TrimPoint) -> None:
@@ -158,7 +163,8 @@ class JSBSimPlant(Plant):
         if not all(math.isfinite(v) for v in values):
             raise AILCError(f"{where} has a non-finite trim state")
         if max(t.throttles) != min(t.throttles):
-            raise AILCError(f"{where} has different trimmed throttles {t.throttles}; the autothrottle drives all alike")
+            raise AILCError(f"{where} has different trimmed throttles {t.throttles}; "
+                            "the autothrottle drives all alike")
         code, value = classify_exit(env, t.gamma_rad, t.alpha_rad, t.q_radps, t.VT_mps, t.agl_m)
         if code:
             raise AILCError(f"{where} starts outside its envelope: {exit_message(code, value, env)}")
@@ -179,7 +185,8 @@ class JSBSimPlant(Plant):
         return np.array([self.trim.gamma_rad, 0.0, self.trim.q_radps])
 
     def kernel(self) -> Kernel:
-        """``(step, handle, params)``: handle is the TrialState, params None (constants live in the closure)."""
+        """``(step, handle, params)``: handle is the TrialState, params None (constants live in the
+        closure)."""
         self._require_open()
         return Kernel(self._step, self._state, None)
 
@@ -197,7 +204,8 @@ class JSBSimPlant(Plant):
                          t.elevator_pos_rad, t.pitch_trim_norm, *t.throttles])
 
     def trial_metrics(self, telem: np.ndarray) -> dict:
-        """max_abs_dV: largest |V_T - V_T trim| (m/s, Assumption 1); sat_steps: samples with the elevator limited."""
+        """max_abs_dV: largest |V_T - V_T trim| (m/s, Assumption 1); sat_steps: samples with the elevator
+        limited."""
         if len(telem) == 0:
             return {"max_abs_dV": float("nan"), "sat_steps": 0}
         return {"max_abs_dV": float(np.max(np.abs(telem[:, 0] - self.trim.VT_mps))),
@@ -234,7 +242,8 @@ class JSBSimPlant(Plant):
         JSBSim sign: + is nose down); throttle_trim 1; limits rad from neutral, u range rad
         from trim, rate limit rad/s; envelope and bounds as in the profile."""
         p, t = self.profile, self.trim
-        trim = {"VT_trim": t.VT_mps, "altitude_trim_m": t.altitude_m, "altitude_trim_ft": t.altitude_m / 0.3048,
+        trim = {"VT_trim": t.VT_mps, "altitude_trim_m": t.altitude_m,
+                "altitude_trim_ft": t.altitude_m / 0.3048,
                 "gamma_trim": t.gamma_rad, "alpha_trim": t.alpha_rad, "theta_trim": t.theta_rad,
                 "elevator_trim": t.elevator_pos_rad, "pitch_trim_norm": t.pitch_trim_norm,
                 "throttle_trim": t.throttles[0]}
@@ -250,24 +259,27 @@ class JSBSimPlant(Plant):
         model = self.linearise() if linearise else None
         return PlantFacts(kind=self.kind, label=f"JSBSim {p.model}", dt=self.dt,
                           x0=(t.gamma_rad, 0.0, t.q_radps), u_range=(u_min, u_max),
-                          bounds=Assumption3.from_mapping(dataclasses.asdict(p.bounds)), model=model, trim=trim,
-                          rows=self._rows(model), details=details)
+                          bounds=Assumption3.from_mapping(dataclasses.asdict(p.bounds)), model=model,
+                          trim=trim, rows=self._rows(model), details=details)
 
     def _rows(self, model: ModelParams | None) -> tuple[tuple[str, str], ...]:
         """Rows about the plant for the report: trim point, elevator range, autothrottle, model."""
         p, t, el, at = self.profile, self.trim, self.profile.elevator, self.profile.autothrottle
         u_min, u_max = self.u_range()
         rows = [("plant", f"JSBSim {p.model} ({p.source}), trimmed at V_T = {t.VT_mps:.5g} m/s, "
-                          f"{t.altitude_m / 0.3048:.6g} ft, gamma = {t.gamma_rad:.3g} rad, alpha = {t.alpha_rad:.4g} "
-                          f"rad; dt = {self.dt:.5g} s (one JSBSim step per sample); re-trimmed before every trial"),
-                ("states and input", "x = (gamma, alpha - alpha_trim, q); u = nose-up elevator deviation from trim, "
-                                     f"limited to [{u_min:.4g}, {u_max:.4g}] rad"
-                                     + (f", rate <= {el.rate_limit_radps:g} rad/s" if el.rate_limit_radps else "")),
-                ("autothrottle (Assumption 1)", f"PI on all engines, kp = {at.kp}, ki = {at.ki} (throttle per m/s, "
-                                                "per m)")]
+                          f"{t.altitude_m / 0.3048:.6g} ft, gamma = {t.gamma_rad:.3g} rad, "
+                          f"alpha = {t.alpha_rad:.4g} rad; dt = {self.dt:.5g} s "
+                          "(one JSBSim step per sample); re-trimmed before every trial"),
+                ("states and input", "x = (gamma, alpha - alpha_trim, q); u = nose-up elevator deviation "
+                                     f"from trim, limited to [{u_min:.4g}, {u_max:.4g}] rad"
+                                     + (f", rate <= {el.rate_limit_radps:g} rad/s"
+                                        if el.rate_limit_radps else "")),
+                ("autothrottle (Assumption 1)", f"PI on all engines, kp = {at.kp}, ki = {at.ki} "
+                                                "(throttle per m/s, per m)")]
         if model is not None:
-            rows.append(("linearised reduced model", ", ".join(f"{k} = {getattr(model, k):.4g}" for k in
-                                                               ("Lbar_a", "Lbar_0", "M_alpha", "M_q", "M_delta"))))
+            rows.append(("linearised reduced model",
+                         ", ".join(f"{k} = {getattr(model, k):.4g}"
+                                   for k in ("Lbar_a", "Lbar_0", "M_alpha", "M_q", "M_delta"))))
         return tuple(rows)
 
     def close(self) -> None:

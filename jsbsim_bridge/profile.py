@@ -177,7 +177,8 @@ class AircraftProfile:
 
 def _number(lo: float | None = None, hi: float | None = None, *, lo_open: bool = False) -> schema.Validator:
     """A finite real number in [lo, hi] (or (lo, hi] when lo_open)."""
-    return lambda path, v: schema.number(path, v, gt=lo if lo_open else None, ge=None if lo_open else lo, le=hi)
+    return lambda path, v: schema.number(path, v, gt=lo if lo_open else None, ge=None if lo_open else lo,
+                                         le=hi)
 
 
 def _sign(path, v) -> int:
@@ -335,7 +336,8 @@ def load_profile(name: str, overrides: dict | None = None, *, source: str | None
     not load it.
     """
     if not isinstance(name, str) or not name:
-        raise ScenarioError(key, f"must be the path of an aircraft profile (e.g. aircraft/737.yaml), got {name!r}", source)
+        raise ScenarioError(key, "must be the path of an aircraft profile (e.g. aircraft/737.yaml), "
+                                 f"got {name!r}", source)
     path = resolve_profile_path(name)
     if path is None:
         raise ScenarioError(key, f"no such aircraft profile {name!r}", source)

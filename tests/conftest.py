@@ -13,7 +13,8 @@ SMALL = {
     "name": "small",
     "plant": {
         "type": "reduced",
-        "params": {"Lbar_0": -0.1, "Lbar_a": 0.74, "M_alpha": 0.1, "M_q": -0.02, "M_delta": 1.36, "VT": 200.0, "g": 9.8},
+        "params": {"Lbar_0": -0.1, "Lbar_a": 0.74, "M_alpha": 0.1, "M_q": -0.02, "M_delta": 1.36, "VT": 200.0,
+                   "g": 9.8},
         "uncertainty": {"Delta1": [{"amp": 0.01, "sin": 2.0}], "Delta2": [{"amp": 0.1, "cos": 2.0}],
                         "Delta3": [{"amp": 0.05, "sin": 1.0, "cos": 2.0}]},
     },

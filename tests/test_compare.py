@@ -30,14 +30,16 @@ from ailc.verdicts import diagnose
 from conftest import numbers, write_yaml
 
 G = 9.80665
-P737 = {"Lbar_a": 0.641, "Lbar_0": G / 200.0, "M_alpha": -2.635, "M_q": -1.03, "M_delta": 2.436, "VT": 200.0, "g": G}
+P737 = {"Lbar_a": 0.641, "Lbar_0": G / 200.0, "M_alpha": -2.635, "M_q": -1.03, "M_delta": 2.436, "VT": 200.0,
+        "g": G}
 
 #: a tiny stand-in for a JSBSim scenario: 4 trials of 4 s at 50 Hz
 STANDIN = {
     "name": "standin",
     "description": "Reduced-model stand-in for a JSBSim scenario (CI).",
     "plant": {"type": "reduced", "params": P737, "substeps": 2,
-              "uncertainty": {"Delta1": [{"amp": 0.0005, "sin": 0.5}], "Delta3": [{"amp": 0.005, "sin": 1.0}]}},
+              "uncertainty": {"Delta1": [{"amp": 0.0005, "sin": 0.5}],
+                              "Delta3": [{"amp": 0.005, "sin": 1.0}]}},
     "reference": {"amplitude": 0.05, "period": 8.0, "offset": "initial", "ramp_tau": 0.5},
     "time": {"T": 4.0, "dt": 0.02},
     "controller": {
@@ -45,7 +47,8 @@ STANDIN = {
         "G7": 1.0, "G8": 0.5,
         "rbf": {"nodes": 9, "gamma": {"range": [-0.06, 0.06], "width": 1.0},
                 "alpha": {"range": [-0.05, 0.05], "width": 1.0}, "q": {"range": [-0.05, 0.05], "width": 1.0}},
-        "initial": {"w1": 0.0, "w2": 0.0, "w3": 0.0, "S1": 0.01, "S2": 0.01, "S3": 0.01, "P1": 0.01, "P2": 0.01},
+        "initial": {"w1": 0.0, "w2": 0.0, "w3": 0.0, "S1": 0.01, "S2": 0.01, "S3": 0.01,
+                    "P1": 0.01, "P2": 0.01},
         "delta_k": {"a": 1.0, "l": 2, "floor": 0.2},
         "derivative": {"method": "filter", "tau": 0.05},
         "projection": {"P1": [0.5, 3.0], "P2": [0.1, 1.0], "S_max": [1.0, 1.0, 1.0]},
@@ -54,7 +57,8 @@ STANDIN = {
     "trials": 4,
 }
 SECTIONS = ("## 1. Open loop", "## 2. Closed loop", "## 3. The paper's airframe", "## 4. Verdicts")
-FIGURES = ("cmp_open_loop.png", "cmp_open_loop_error.png", "cmp_learning.png", "cmp_trials.png", "cmp_effort.png")
+FIGURES = ("cmp_open_loop.png", "cmp_open_loop_error.png", "cmp_learning.png", "cmp_trials.png",
+           "cmp_effort.png")
 
 
 def standin(**changes):
@@ -160,7 +164,8 @@ def test_a_diverged_campaign_is_reported_with_exit_code_1(tmp_path):
     assert summary["status"]["exit_code"] == 1
     v = summary["closed_loop"]["jsbsim"]["verdicts"]
     assert v["stability"]["verdict"] == "no" and v["stability"]["numbers"]["diverged_trial"] == 1
-    assert "**does not hold**: The campaign stopped: trial 1 diverged" in (tmp_path / "div" / "compare.md").read_text()
+    assert "**does not hold**: The campaign stopped: trial 1 diverged" in \
+        (tmp_path / "div" / "compare.md").read_text()
 
 
 # --- the parameter table -------------------------------------------------------------------------
@@ -174,12 +179,13 @@ def test_paper_airframe_is_statically_unstable_with_a_real_unstable_root():
     p = model_properties(PAPER_PARAMS, (0.0, 0.0, 0.0))
     # s^2 + (La - Mq) s + (-Ma - La Mq) = s^2 + 0.76 s - 0.0852
     disc = math.sqrt(0.76**2 + 4 * 0.0852)
-    assert [e[0] for e in p["eigenvalues"]] == pytest.approx([(-0.76 - disc) / 2, (-0.76 + disc) / 2], rel=1e-12)
+    assert [e[0] for e in p["eigenvalues"]] == pytest.approx([(-0.76 - disc) / 2, (-0.76 + disc) / 2],
+                                                             rel=1e-12)
     assert all(e[1] == 0 for e in p["eigenvalues"])
     assert not p["statically_stable"] and not p["stable"]
     assert p["sqrt_minus_M_alpha_radps"] is None and p["omega_n_radps"] is None and p["zeta"] is None
     assert p["time_to_double_s"] == pytest.approx(math.log(2) / ((-0.76 + disc) / 2))
-    assert p["gamma_dot_at_x0_radps"] == pytest.approx(-0.1 - 9.8 / 200, abs=1e-15)   # not trimmed at x(0) = 0
+    assert p["gamma_dot_at_x0_radps"] == pytest.approx(-0.1 - 9.8 / 200, abs=1e-15)  # not trimmed at x(0) = 0
 
 
 def test_737_short_period_from_the_2x2_subsystem():
@@ -209,7 +215,8 @@ def test_open_loop_errors_by_hand():
     e = open_loop_errors(xf, xt)
     assert e["samples"] == 2
     assert e["alpha"]["rms"] == pytest.approx(math.sqrt(0.5)) and e["alpha"]["max"] == 1.0
-    assert e["alpha"]["rms_signal"] == pytest.approx(math.sqrt(2.0)) and e["alpha"]["relative"] == pytest.approx(0.5)
+    assert e["alpha"]["rms_signal"] == pytest.approx(math.sqrt(2.0)) and \
+        e["alpha"]["relative"] == pytest.approx(0.5)
     assert e["q"]["relative"] is None
 
 
@@ -223,7 +230,8 @@ def fake_result(z1, umax, *, est_growth=1.0, sat=None, diverged_at=None):
         scale = est_growth ** (i / max(len(z1) - 1, 1))
         row = {"trial": k, "max_abs_z1": z, "rms_z1": z / 2, "max_abs_u": u, "norm_u": u,
                "w1_norm": 0.1 * scale, "w2_norm": 0.1 * scale, "w3_norm": 0.1 * scale,
-               "S1": 0.01 * scale, "S2": 0.01 * scale, "S3": 0.01 * scale, "P1": 1.0 * scale, "P2": 0.5 * scale,
+               "S1": 0.01 * scale, "S2": 0.01 * scale, "S3": 0.01 * scale,
+               "P1": 1.0 * scale, "P2": 0.5 * scale,
                "delta_k": 0.2, "samples": 100, "diverged": int(k == diverged_at),
                "stop_time": 1.0, "reason": "boom" if k == diverged_at else "", "reset_error": 0.0}
         if sat is not None:
@@ -256,7 +264,8 @@ def test_error_verdict(z1, expected):
 def test_error_verdict_is_no_when_a_trial_diverged():
     v = verdicts(fake_result([1.0, 0.01, 0.01, 0.01], [0.1] * 4, diverged_at=4))
     assert v["error_to_zero"]["verdict"] == "no"
-    assert v["stability"] == {"verdict": "no", "diverged_trial": 4, "stop_time_s": 1.0, "reason": "boom", "trials_run": 4}
+    assert v["stability"] == {"verdict": "no", "diverged_trial": 4, "stop_time_s": 1.0, "reason": "boom",
+                              "trials_run": 4}
 
 
 @pytest.mark.parametrize("growth, expected", [(1.0, "yes"), (1.2, "yes"), (3.0, "partly")],
@@ -320,7 +329,8 @@ def test_twin_copies_the_plants_assumption3_bounds_when_the_scenario_has_none():
     bounds = Assumption3(a1_min=0.4, a1_max=0.9, a3_min=1.5, a3_max=3.5)
     twin = twin_scenario(s, ModelParams(**P737), (0.0, 0.0, 0.0), plant_bounds=bounds)
     assert twin.controller.bounds == bounds
-    assert twin_scenario(standin(), ModelParams(**P737), (0.0, 0.0, 0.0), plant_bounds=bounds).controller.bounds == \
+    assert twin_scenario(standin(), ModelParams(**P737), (0.0, 0.0, 0.0),
+                         plant_bounds=bounds).controller.bounds == \
         Assumption3.from_mapping(STANDIN["controller"]["bounds"])
 
 

@@ -25,7 +25,8 @@ from conftest import REPO, numbers, write_yaml  # noqa: E402
 SCENARIO = REPO / "scenarios" / "jsbsim_737.yaml"
 TRIALS = 3
 SECTIONS = ("## 1. Open loop", "## 2. Closed loop", "## 3. The paper's airframe", "## 4. Verdicts")
-FIGURES = ("cmp_open_loop.png", "cmp_open_loop_error.png", "cmp_learning.png", "cmp_trials.png", "cmp_effort.png")
+FIGURES = ("cmp_open_loop.png", "cmp_open_loop_error.png", "cmp_learning.png", "cmp_trials.png",
+           "cmp_effort.png")
 
 
 @pytest.fixture(scope="module")
@@ -37,8 +38,8 @@ def compared(tmp_path_factory):
 
 def test_short_compare_report_has_all_four_sections_and_its_figures(compared):
     out, rc, summary = compared
-    assert rc == summary["status"]["exit_code"] == (0 if summary["status"]["jsbsim"] == summary["status"]["reduced"]
-                                                    == "completed" else 1)
+    assert rc == summary["status"]["exit_code"] == (0 if summary["status"]["jsbsim"]
+                                                    == summary["status"]["reduced"] == "completed" else 1)
     text = (out / "compare.md").read_text()
     for heading in SECTIONS:
         assert heading in text, heading
@@ -52,7 +53,8 @@ def test_compare_json_numbers_are_finite(compared):
     assert all(math.isfinite(x) for x in numbers(s))
     for side in SIDES:
         d = s["closed_loop"][side]["diagnosis"]
-        for key in ("first_max_abs_z1", "last_max_abs_z1", "z1_ratio", "max_abs_u_overall", "final_P1", "final_P2"):
+        for key in ("first_max_abs_z1", "last_max_abs_z1", "z1_ratio", "max_abs_u_overall", "final_P1",
+                    "final_P2"):
             assert isinstance(d[key], float) and math.isfinite(d[key]), (side, key)
         assert set(s["closed_loop"][side]["verdicts"]) == set(CLAIMS)
         assert len(s["closed_loop"][side]["per_trial"]["sat_steps"]) == TRIALS
@@ -68,7 +70,8 @@ def test_compare_json_numbers_are_finite(compared):
 def test_both_run_folders_are_complete(compared):
     out, _, _ = compared
     for side in SIDES:
-        for name in ("report.md", "summary.json", "trials.csv", "traces.npz", "scenario.yaml", "fig02_max_abs_z1.png"):
+        for name in ("report.md", "summary.json", "trials.csv", "traces.npz", "scenario.yaml",
+                     "fig02_max_abs_z1.png"):
             assert (out / side / name).is_file(), (side, name)
         result = CampaignResult.load(out / side)
         assert result.trials_run == TRIALS and "sat_steps" in result.columns

@@ -30,7 +30,8 @@ P737 = ModelParams(Lbar_a=0.641, Lbar_0=9.80665 / 200.0, M_alpha=-2.635, M_q=-1.
 
 # --- contracts and registry ---------------------------------------------------------------------
 
-@pytest.mark.parametrize("name", ["paper", "paper_tuned", "jsbsim_737", "jsbsim_A320", "jsbsim_737_paper_gains"])
+@pytest.mark.parametrize("name", ["paper", "paper_tuned", "jsbsim_737", "jsbsim_A320",
+                                  "jsbsim_737_paper_gains"])
 def test_check_controller_passes_for_every_shipped_controller(name):
     s = load_scenario(REPO / "scenarios" / f"{name}.yaml")
     bounds = Assumption3(a1_min=0.4, a1_max=0.9, a3_min=1.5, a3_max=3.4)
@@ -101,7 +102,8 @@ def test_input_meter_is_compiled_on_a_compiled_plant_and_python_on_a_python_one(
 
 def test_plant_facts_round_trip_and_assumption3():
     f = PlantFacts("jsbsim", "JSBSim 737", 1 / 120, (0.0, 0.0, 0.0), (-0.2, 0.3),
-                   Assumption3(a1_min=0.4, a1_max=0.9), P737, {"VT_trim": 200.0}, (("plant", "x"),), {"a": [1, 2]})
+                   Assumption3(a1_min=0.4, a1_max=0.9), P737, {"VT_trim": 200.0}, (("plant", "x"),),
+                   {"a": [1, 2]})
     assert PlantFacts.from_json(f.to_json()) == f
     b = Assumption3(a1_min=0.4, a1_max=0.6, a3_min=1.0)
     assert b.check(P737) == ["a1 = 0.641 > a1_max = 0.6"]
@@ -128,7 +130,8 @@ def test_with_overrides_sets_drops_and_revalidates(small):
     small["controller"].update(G1=0.5, G4=0.5, G6=0.5, initial={})     # scalars: they follow the node count
     s = parse_scenario(small, "small.yaml")
     s.source = "small.yaml"
-    t = s.with_overrides({"plant.params.M_delta": 2.0, "controller.rbf.nodes": 5}, drop=("reference.ramp_tau",))
+    t = s.with_overrides({"plant.params.M_delta": 2.0, "controller.rbf.nodes": 5},
+                         drop=("reference.ramp_tau",))
     assert t.plant["params"]["M_delta"] == 2.0 and t.controller.nodes == 5 and t.reference.ramp_tau == 0.0
     assert len(t.controller.G1) == 5 and s.plant["params"]["M_delta"] == 1.36     # the original is unchanged
     with pytest.raises(ScenarioError, match=r"^small.yaml: controller.rbf.nodes: must be >= 1, got 0$"):
@@ -161,7 +164,8 @@ def test_build_controller_uses_the_bounds_in_force(small):
 
 # --- the rules the code keeps ---------------------------------------------------------------------
 
-SOURCES = sorted(p for d in ("ailc", "jsbsim_bridge", "benchmarks", "tests") for p in (REPO / d).rglob("*.py"))
+SOURCES = sorted(p for d in ("ailc", "jsbsim_bridge", "benchmarks", "tests")
+                 for p in (REPO / d).rglob("*.py"))
 
 
 def _module(path: pathlib.Path) -> str:
@@ -214,7 +218,8 @@ def test_ailc_never_imports_jsbsim_bridge_or_jsbsim():
 
 
 def test_no_line_longer_than_110_characters():
-    long = [f"{p.relative_to(REPO)}:{i}" for p in SOURCES for i, line in enumerate(p.read_text().splitlines(), 1)
+    long = [f"{p.relative_to(REPO)}:{i}" for p in SOURCES
+            for i, line in enumerate(p.read_text().splitlines(), 1)
             if len(line) > 110]
     assert not long, long
 

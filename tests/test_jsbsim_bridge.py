@@ -198,7 +198,8 @@ def test_envelope_exit_status_and_message():
             if status:
                 break
         assert status == STATUS_ALPHA_LOW
-        assert re.fullmatch(r"alpha -0\.2\d\d rad below the envelope's -0\.200 rad", plant.status_message(status))
+        assert re.fullmatch(r"alpha -0\.2\d\d rad below the envelope's -0\.200 rad",
+                            plant.status_message(status))
 
 
 # ----------------------------------------------------------------------------- sockets and files
@@ -229,7 +230,8 @@ def test_737_opens_no_network_socket(tmp_path):
     stock = pathlib.Path(jsbsim.get_default_root_dir()) / "aircraft" / "737" / "737.xml"
     assert '<input port="5137"' in stock.read_text()          # the hazard exists in the stock model
     before = _inet_socket_inodes()
-    with JSBSimPlant.from_config({"aircraft": "aircraft/737.yaml"}, dt=DT, run_dir=tmp_path, source="s.yaml") as plant:
+    with JSBSimPlant.from_config({"aircraft": "aircraft/737.yaml"}, dt=DT, run_dir=tmp_path,
+                                 source="s.yaml") as plant:
         fly(plant, doublet(240, 0.02))
         fly(plant, doublet(240, 0.02))
         assert _inet_socket_inodes() - before == set()
@@ -295,7 +297,8 @@ def test_profile_missing_key(tmp_path):
 
 
 def test_missing_profile_and_bad_plant_keys():
-    _expect({"aircraft": "aircraft/x.yaml"}, "scenarios/s.yaml", "plant.aircraft", r"no such aircraft profile 'aircraft/x.yaml'")
+    _expect({"aircraft": "aircraft/x.yaml"}, "scenarios/s.yaml", "plant.aircraft",
+            r"no such aircraft profile 'aircraft/x.yaml'")
     _expect({"aircraft": "aircraft/737.yaml", "seed": 1}, "scenarios/s.yaml", "plant.seed", r"unknown key")
     _expect({}, "scenarios/s.yaml", "plant.aircraft", r"missing")
 
@@ -304,14 +307,16 @@ def test_override_errors_name_the_scenario():
     base = {"aircraft": "aircraft/737.yaml"}
     _expect({**base, "overrides": {"envelope": {"alpha_max": 0.3}}}, "scenarios/s.yaml",
             "plant.overrides.envelope.alpha_max", r"unknown key")
-    _expect({**base, "overrides": {"model": "nope"}}, "scenarios/s.yaml", "plant.overrides.model", r"no aircraft 'nope'")
+    _expect({**base, "overrides": {"model": "nope"}}, "scenarios/s.yaml", "plant.overrides.model",
+            r"no aircraft 'nope'")
     _expect({**base, "overrides": {"envelope": {"alpha_max_rad": -0.2}}}, "scenarios/s.yaml",
             "plant.overrides.envelope.alpha_max_rad", r"must be > envelope.alpha_min_rad")
 
 
 def test_elevator_limit_beyond_the_mapping_is_rejected():
     _expect({"aircraft": "aircraft/737.yaml", "overrides": {"elevator": {"nose_up_limit_rad": 0.4}}},
-            "scenarios/s.yaml", "plant.overrides.elevator.nose_up_limit_rad", r"beyond what the elevator mapping reaches")
+            "scenarios/s.yaml", "plant.overrides.elevator.nose_up_limit_rad",
+            r"beyond what the elevator mapping reaches")
 
 
 def test_wrong_elevator_mapping_is_caught_against_the_model(tmp_path):

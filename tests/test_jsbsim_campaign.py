@@ -1,4 +1,5 @@
-"""Campaigns on JSBSim (jsbsim marker): the 737 learns, trials are reproducible, the run folder is complete."""
+"""Campaigns on JSBSim (jsbsim marker): the 737 learns, trials are reproducible, the run folder is
+complete."""
 
 import pytest
 
@@ -12,7 +13,8 @@ pytestmark = pytest.mark.jsbsim
 @pytest.fixture(scope="module")
 def run_737(tmp_path_factory):
     out = tmp_path_factory.mktemp("jsbsim") / "run"
-    assert main(["run", str(REPO / "scenarios" / "jsbsim_737.yaml"), "--trials", "6", "--out", str(out), "--quiet"]) == 0
+    assert main(["run", str(REPO / "scenarios" / "jsbsim_737.yaml"), "--trials", "6", "--out", str(out),
+                 "--quiet"]) == 0
     return out
 
 
@@ -36,6 +38,7 @@ def test_737_assumptions_1_and_5_are_recorded(run_737):
 
 def test_jsbsim_campaign_is_bit_identical(run_737, tmp_path):
     out = tmp_path / "again"
-    assert main(["run", str(REPO / "scenarios" / "jsbsim_737.yaml"), "--trials", "6", "--out", str(out), "--quiet"]) == 0
+    assert main(["run", str(REPO / "scenarios" / "jsbsim_737.yaml"), "--trials", "6", "--out", str(out),
+                 "--quiet"]) == 0
     for name in ("trials.csv", "traces.npz"):
         assert (out / name).read_bytes() == (run_737 / name).read_bytes(), name

@@ -33,8 +33,9 @@ from ..plants.facts import Assumption3, ModelParams
 from ..rbf import diagonal_centres
 from . import ailc_findings
 from .ailc_kernel import (DERIV_DIFFERENCE, DERIV_FILTER, L_C1, L_EST, L_GAIN, L_IW1, L_NEST, L_NODES, L_TIME,
-                          N_LAY, N_SCALARS, S_C1, S_C2, S_C3, S_DERIV, S_DT, S_FILTER_GAIN, S_FIRST, S_INV_DELTA,
-                          S_P1_LO, S_P2_LO, S_P_SIGN, S_S1_HI, S_S3_HI, S_TAU, S_X1_MAX, S_X3_MAX, TRACE_LABELS,
+                          N_LAY, N_SCALARS, S_C1, S_C2, S_C3, S_DERIV, S_DT, S_FILTER_GAIN, S_FIRST,
+                          S_INV_DELTA, S_P1_LO, S_P2_LO, S_P_SIGN, S_S1_HI, S_S3_HI, S_TAU, S_X1_MAX,
+                          S_X3_MAX, TRACE_LABELS,
                           L_C2, L_C3, L_D1, L_D2, L_D3, L_IW2, L_IW3, L_XI1, L_XI2, L_XI3, L_Z1, L_Z2, L_Z3,
                           controller_step)
 from .base import Controller
@@ -69,7 +70,8 @@ class AILCConfig:
     G7: float = 1000.0
     G8: float = 0.1
     nodes: int = 9
-    ranges: dict = field(default_factory=lambda: {"gamma": (-1.0, 1.0), "alpha": (-1.0, 1.0), "q": (-1.0, 1.0)})
+    ranges: dict = field(default_factory=lambda: {"gamma": (-1.0, 1.0), "alpha": (-1.0, 1.0),
+                                                  "q": (-1.0, 1.0)})
     widths: dict = field(default_factory=lambda: {"gamma": 5.3, "alpha": 5.3, "q": 5.3})
     time_input: bool = False
     w1_0: np.ndarray = field(default_factory=lambda: np.zeros(9))
@@ -98,10 +100,12 @@ class AILCConfig:
             return self
         missing = bounds.missing()
         if missing:
-            raise AILCError(f"{source}: controller.projection.P_from_assumption3: the bounds of Assumption 3 lack "
-                            f"{', '.join(missing)} (give controller.bounds, or use a plant whose profile has them)")
+            raise AILCError(f"{source}: controller.projection.P_from_assumption3: the bounds of Assumption 3 "
+                            f"lack {', '.join(missing)} (give controller.bounds, or use a plant whose "
+                            "profile has them)")
         b = bounds
-        return dataclasses.replace(self, P1_bounds=(1 / b.a1_max, 1 / b.a1_min), P2_bounds=(1 / b.a3_max, 1 / b.a3_min))
+        return dataclasses.replace(self, P1_bounds=(1 / b.a1_max, 1 / b.a1_min),
+                                   P2_bounds=(1 / b.a3_max, 1 / b.a3_min))
 
 
 class AILC(Controller):
@@ -195,7 +199,8 @@ class AILC(Controller):
         """Name the parts of an estimate vector: w1, w2, w3 (n,), S (3,), P (2,)."""
         e = self.estimates() if est is None else est
         n = self.config.nodes
-        return {"w1": e[:n], "w2": e[n:2 * n], "w3": e[2 * n:3 * n], "S": e[3 * n:3 * n + 3], "P": e[3 * n + 3:3 * n + 5]}
+        return {"w1": e[:n], "w2": e[n:2 * n], "w3": e[2 * n:3 * n], "S": e[3 * n:3 * n + 3],
+                "P": e[3 * n + 3:3 * n + 5]}
 
     def trial_metrics(self) -> dict:
         """w*_norm: Euclidean norms of the weight vectors; S1..P2: the estimates; delta_k of the trial."""
@@ -242,7 +247,8 @@ def _layout(cfg: AILCConfig) -> tuple[np.ndarray, int]:
     n_est = 3 * n + 5
     sizes = {
         L_EST: n_est, L_GAIN: n_est,
-        L_C1: n * dims[0], L_IW1: dims[0], L_C2: n * dims[1], L_IW2: dims[1], L_C3: n * dims[2], L_IW3: dims[2],
+        L_C1: n * dims[0], L_IW1: dims[0], L_C2: n * dims[1], L_IW2: dims[1],
+        L_C3: n * dims[2], L_IW3: dims[2],
         L_XI1: n, L_XI2: n, L_XI3: n, L_Z1: dims[0], L_Z2: dims[1], L_Z3: dims[2],
     }
     lay = np.zeros(N_LAY, dtype=np.int64)
@@ -280,7 +286,8 @@ def _validate(path, v, nodes_default=9) -> dict:
         "p_law_sign": schema.choice(("lyapunov", "as_printed")),
         "derivative": lambda p, x: schema.mapping(p, x, {"method": schema.choice(("filter", "difference")),
                                                          "tau": pos}),
-        "bounds": lambda p, x: schema.mapping(p, x, {k: pos for k in ("a1_min", "a1_max", "a3_min", "a3_max")}),
+        "bounds": lambda p, x: schema.mapping(p, x, {k: pos
+                                                     for k in ("a1_min", "a1_max", "a3_min", "a3_max")}),
         "projection": lambda p, x: schema.mapping(p, x, {
             "P1": interval, "P2": interval, "P_from_assumption3": schema.boolean,
             "S_max": lambda q, y: schema.number_list(q, y, length=3, gt=0)}),

@@ -19,11 +19,12 @@ __all__ = ["choices", "findings", "P_SIGN_TEXT"]
 _ESTIMATES = ("w1_norm", "w2_norm", "w3_norm", "S1", "S2", "S3", "P1", "P2")
 
 P_SIGN_TEXT = {
-    "lyapunov": "Lyapunov-consistent: P1_hat_dot = -G3 yr_dot z1, P2_hat_dot = -G8 alpha2_dot z3. With alpha1 = ... + "
-                "P1_hat yr_dot the z1 equation leaves a1 z1 yr_dot (P1_hat - P1); only the minus sign cancels it "
-                "against a1 G3^-1 P1~ P1_hat_dot in V_dot (likewise for P2 with a3 and alpha2_dot).",
-    "as_printed": "as printed in eq. 24 and 26 (P_hat_dot = +G ... z); this sign does not cancel the P-terms in V_dot "
-                  "(see docs/DESIGN.md), so the paper's stability proof does not cover it.",
+    "lyapunov": "Lyapunov-consistent: P1_hat_dot = -G3 yr_dot z1, P2_hat_dot = -G8 alpha2_dot z3. With "
+                "alpha1 = ... + P1_hat yr_dot the z1 equation leaves a1 z1 yr_dot (P1_hat - P1); only the "
+                "minus sign cancels it against a1 G3^-1 P1~ P1_hat_dot in V_dot (likewise for P2 with a3 "
+                "and alpha2_dot).",
+    "as_printed": "as printed in eq. 24 and 26 (P_hat_dot = +G ... z); this sign does not cancel the "
+                  "P-terms in V_dot (see docs/DESIGN.md), so the paper's stability proof does not cover it.",
 }
 
 
@@ -34,21 +35,26 @@ def choices(c: "AILCConfig") -> list[tuple[str, str]]:
         f"P1 in {c.P1_bounds}" if c.P1_bounds else "", f"P2 in {c.P2_bounds}" if c.P2_bounds else "",
         f"S_hat <= {c.S_max}" if c.S_max else "") if x)
     return [
-        ("Delta_k = a/k^l (paper: a, l not given)", f"a = {c.delta_a:g}, l = {c.delta_l}, floor = {c.delta_floor:g}"
+        ("Delta_k = a/k^l (paper: a, l not given)",
+         f"a = {c.delta_a:g}, l = {c.delta_l}, floor = {c.delta_floor:g}"
          + (" (no floor: the robust gain 1/Delta_k grows like k^l)" if c.delta_floor == 0 else
             f" (1/Delta_k never exceeds {1 / c.delta_floor:g})")),
         ("P-law sign (paper: eq. 24/26 print +)", P_SIGN_TEXT[c.p_sign]),
         ("alpha1_dot, alpha2_dot (paper: not said)",
-         f"first-order command filter, tau = {c.tau:g} s" if c.derivative == "filter" else "backward difference over dt"),
-        ("RBF basis (paper: not spelled out)", f"{c.nodes} Gaussian nodes, xi_j = exp(-sum (z_m - c_jm)^2 / (2 b_m^2)), "
+         f"first-order command filter, tau = {c.tau:g} s" if c.derivative == "filter"
+         else "backward difference over dt"),
+        ("RBF basis (paper: not spelled out)",
+         f"{c.nodes} Gaussian nodes, xi_j = exp(-sum (z_m - c_jm)^2 / (2 b_m^2)), "
          "centres evenly spaced per input: " + ranges + ("; time t is an extra input of every network"
                                                          if c.time_input else "")),
-        ("projection", ("P1, P2 on [1/a_iM, 1/a_im] from the bounds of Assumption 3; " if c.P_from_assumption3 else "")
+        ("projection",
+         ("P1, P2 on [1/a_iM, 1/a_im] from the bounds of Assumption 3; " if c.P_from_assumption3 else "")
          + (projection or "none (as in the paper)")),
     ]
 
 
-def findings(rows: list[dict], config: "AILCConfig", model: ModelParams | None, bounds: Assumption3) -> list[Finding]:
+def findings(rows: list[dict], config: "AILCConfig", model: ModelParams | None,
+             bounds: Assumption3) -> list[Finding]:
     """The AILC's own verdicts on a campaign's trial rows."""
     out = [_estimates(rows[-1]), _estimates_bounded(rows, config.resolved(bounds) if bounds else config)]
     if model is not None and model.Lbar_a and model.M_delta:
@@ -65,7 +71,8 @@ def _estimates(r: dict) -> Finding:
     return Finding("estimates", yes_no(finite),
                    f"At the end of trial {r['trial']}: |w1| {fmt(r['w1_norm'])}, |w2| {fmt(r['w2_norm'])}, "
                    f"|w3| {fmt(r['w3_norm'])}, S = ({fmt(r['S1'])}, {fmt(r['S2'])}, {fmt(r['S3'])}), "
-                   f"P = ({fmt(r['P1'])}, {fmt(r['P2'])}); robust gain 1/Delta_k = {1 / r['delta_k']:.4g}.", num)
+                   f"P = ({fmt(r['P1'])}, {fmt(r['P2'])}); robust gain 1/Delta_k = {1 / r['delta_k']:.4g}.",
+                   num)
 
 
 def _at_bounds(last: dict, config: "AILCConfig") -> list[str]:
@@ -103,7 +110,8 @@ def _estimates_bounded(rows: list[dict], config: "AILCConfig") -> Finding:
                                                                   if fastest else ""))
     if num["at_projection_bound"]:
         text += f"; held by the projection: {', '.join(num['at_projection_bound'])}"
-    return Finding("estimates_bounded", "yes" if num["norm_growth"] <= THRESHOLDS["estimates_growth"] else "partly",
+    return Finding("estimates_bounded",
+                   "yes" if num["norm_growth"] <= THRESHOLDS["estimates_growth"] else "partly",
                    text + ".", num)
 
 
@@ -118,7 +126,8 @@ def _p_estimates(r: dict, model: ModelParams) -> Finding:
                    f"P_hat estimates 1/a: P1_hat = {fmt(r['P1'])} (1/Lbar_a = {p1:.3g}), "
                    f"P2_hat = {fmt(r['P2'])} (1/M_delta = {p2:.3g})"
                    + (f"; {' and '.join(wrong)} went to the wrong sign" if wrong else "")
-                   + (f"; {' and '.join(far)} ended more than a factor {factor:g} from it" if far else "") + ".",
+                   + (f"; {' and '.join(far)} ended more than a factor {factor:g} from it" if far else "")
+                   + ".",
                    {"true_P1": p1, "true_P2": p2})
 
 
@@ -128,13 +137,14 @@ def _robust_gain(rows: list[dict]) -> Finding:
     div = next((r for r in rows if r["diverged"]), None)
     num = {"inv_delta_last": float(inv[-1]), "robust_limit_trial": None}
     if div and div["trial"] == 1:
-        return Finding("robust_gain", "no", f"The loop failed in trial 1 already (1/Delta_1 = {inv[0]:.4g}): not the "
-                       "growth of the robust gain, but the design itself at this sample rate.", num)
+        return Finding("robust_gain", "no", f"The loop failed in trial 1 already (1/Delta_1 = {inv[0]:.4g}): "
+                       "not the growth of the robust gain, but the design itself at this sample rate.", num)
     if div:
         k = div["trial"]
         num["robust_limit_trial"] = k - 1
         return Finding("robust_gain", "no", f"The sampled loop lost stability in trial {k} with 1/Delta_k = "
-                       f"{inv[k - 1]:.4g}: the highest trial before it is {k - 1} (1/Delta_k = {inv[k - 2]:.4g}).", num)
+                       f"{inv[k - 1]:.4g}: the highest trial before it is {k - 1} "
+                       f"(1/Delta_k = {inv[k - 2]:.4g}).", num)
     capped = len(inv) > 1 and inv[-1] == inv[-2]
     cap = int(np.argmax(inv == inv[-1])) + 1
     return Finding("robust_gain", "yes", f"1/Delta_k grew to {inv[-1]:.4g}"

@@ -18,7 +18,8 @@ from .base import sample_head
 __all__ = ["controller_step", "TRACE_LABELS"]
 
 #: columns of the per-sample trace the kernel writes (rad, rad/s, s); COMMON_TRACE first
-TRACE_LABELS = ("t", "x1", "x2", "x3", "yr", "z1", "z2", "z3", "u", "alpha1", "alpha2", "alpha1_dot", "alpha2_dot")
+TRACE_LABELS = ("t", "x1", "x2", "x3", "yr", "z1", "z2", "z3", "u", "alpha1", "alpha2", "alpha1_dot",
+                "alpha2_dot")
 
 # Scalar slots at the head of mem.
 (S_C1, S_C2, S_C3, S_INV_DELTA, S_DT, S_TAU, S_P_SIGN, S_DERIV,
@@ -102,10 +103,12 @@ def controller_step(mem, lay, x, t, yr, yr_dot, trace, n):
     alpha1 = laws.virtual_law_21(_network(mem, lay, 0, x, t), z1, mem[iS], inv_d, mem[S_C1], mem[iP], yr_dot)
     alpha1_dot = _derivative(mem, S_A1_PREV, alpha1)
     z2 = x[1] - alpha1                                                                  # eq. 7
-    alpha2 = laws.virtual_law_22(_network(mem, lay, 1, x, t), z1, z2, mem[iS + 1], inv_d, mem[S_C2], alpha1_dot)
+    alpha2 = laws.virtual_law_22(_network(mem, lay, 1, x, t), z1, z2, mem[iS + 1], inv_d, mem[S_C2],
+                                 alpha1_dot)
     alpha2_dot = _derivative(mem, S_A2_PREV, alpha2)
     z3 = x[2] - alpha2                                                                  # eq. 8
-    u = laws.control_law_23(_network(mem, lay, 2, x, t), z2, z3, mem[iS + 2], inv_d, mem[S_C3], mem[iP + 1], alpha2_dot)
+    u = laws.control_law_23(_network(mem, lay, 2, x, t), z2, z3, mem[iS + 2], inv_d, mem[S_C3], mem[iP + 1],
+                            alpha2_dot)
     mem[S_FIRST] = 0.0
 
     # Adaptive laws (24)-(26), one forward-Euler step over the sample. No rate depends on
@@ -124,7 +127,8 @@ def controller_step(mem, lay, x, t, yr, yr_dot, trace, n):
     sign = mem[S_P_SIGN]
     mem[iP] += dt * laws.p_rate(mem[g0 + s_off + 3], yr_dot, z1, sign)                  # eq. 24, P1
     mem[iP + 1] += dt * laws.p_rate(mem[g0 + s_off + 4], alpha2_dot, z3, sign)          # eq. 26, P2
-    mem[iP] = _clip(mem[iP], mem[S_P1_LO], mem[S_P1_HI])                                # optional box projection
+    # optional box projection
+    mem[iP] = _clip(mem[iP], mem[S_P1_LO], mem[S_P1_HI])
     mem[iP + 1] = _clip(mem[iP + 1], mem[S_P2_LO], mem[S_P2_HI])
     for i in range(3):
         mem[iS + i] = _clip(mem[iS + i], -np.inf, mem[S_S1_HI + i])

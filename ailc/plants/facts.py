@@ -146,7 +146,8 @@ class PlantFacts:
 
     @classmethod
     def from_json(cls, d: dict) -> "PlantFacts":
-        return cls(kind=d["kind"], label=d["label"], dt=float(d["dt"]), x0=tuple(d.get("x0", (0.0, 0.0, 0.0))),
+        return cls(kind=d["kind"], label=d["label"], dt=float(d["dt"]),
+                   x0=tuple(d.get("x0", (0.0, 0.0, 0.0))),
                    u_range=tuple(d["u_range"]) if d.get("u_range") else None,
                    bounds=Assumption3.from_mapping(d.get("bounds")),
                    model=ModelParams.from_mapping(d["model"]) if d.get("model") else None,

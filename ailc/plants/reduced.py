@@ -121,8 +121,10 @@ def rk4_sample(n, x, u, dt, substeps, p, unc, dtab):
         db1, db2, db3 = _stage_delta(dtab, unc, r + 1, t + 0.5 * h)
         dc1, dc2, dc3 = _stage_delta(dtab, unc, r + 2, t + h)
         k11, k12, k13 = derivatives(x1, x2, x3, u, p, da1, da2, da3)
-        k21, k22, k23 = derivatives(x1 + 0.5 * h * k11, x2 + 0.5 * h * k12, x3 + 0.5 * h * k13, u, p, db1, db2, db3)
-        k31, k32, k33 = derivatives(x1 + 0.5 * h * k21, x2 + 0.5 * h * k22, x3 + 0.5 * h * k23, u, p, db1, db2, db3)
+        k21, k22, k23 = derivatives(x1 + 0.5 * h * k11, x2 + 0.5 * h * k12, x3 + 0.5 * h * k13,
+                                    u, p, db1, db2, db3)
+        k31, k32, k33 = derivatives(x1 + 0.5 * h * k21, x2 + 0.5 * h * k22, x3 + 0.5 * h * k23,
+                                    u, p, db1, db2, db3)
         k41, k42, k43 = derivatives(x1 + h * k31, x2 + h * k32, x3 + h * k33, u, p, dc1, dc2, dc3)
         x1 += h / 6.0 * (k11 + 2.0 * k21 + 2.0 * k31 + k41)
         x2 += h / 6.0 * (k12 + 2.0 * k22 + 2.0 * k32 + k42)
@@ -144,7 +146,8 @@ def _reduced_step(handle, params, u, n, x, telem):
 def _uncertainty_terms(path, v):
     if not isinstance(v, list):
         schema.fail(path, f"must be a list of terms like {{amp: 0.01, sin: 2.0}}, got {schema.show(v)}")
-    return [schema.mapping(f"{path}[{i}]", t, {"amp": schema.number, "sin": schema.number, "cos": schema.number},
+    return [schema.mapping(f"{path}[{i}]", t,
+                           {"amp": schema.number, "sin": schema.number, "cos": schema.number},
                            required=("amp",))
             for i, t in enumerate(v)]
 
@@ -154,8 +157,10 @@ _PARAMS_SPEC = {
     "M_delta": schema.positive, "M_0": schema.number, "VT": schema.positive, "g": schema.positive,
 }
 _CONFIG_SPEC = {
-    "params": lambda p, x: schema.mapping(p, x, _PARAMS_SPEC, required=tuple(k for k in PARAM_NAMES if k != "M_0")),
-    "uncertainty": lambda p, x: schema.mapping(p, x, {k: _uncertainty_terms for k in ("Delta1", "Delta2", "Delta3")}),
+    "params": lambda p, x: schema.mapping(p, x, _PARAMS_SPEC,
+                                          required=tuple(k for k in PARAM_NAMES if k != "M_0")),
+    "uncertainty": lambda p, x: schema.mapping(p, x, {k: _uncertainty_terms
+                                                      for k in ("Delta1", "Delta2", "Delta3")}),
     "substeps": lambda p, x: schema.integer(p, x, ge=1),
     "initial_state": lambda p, x: schema.number_list(p, x, length=3),
 }
@@ -231,7 +236,8 @@ class ReducedPlant(Plant):
         return Kernel(_reduced_step, self._state, self._kernel_params)
 
     def status_message(self, code: int) -> str:
-        return "the reduced model's state became NaN or infinite" if code == 1 else super().status_message(code)
+        return ("the reduced model's state became NaN or infinite" if code == 1
+                else super().status_message(code))
 
     def linearise(self) -> ModelParams:
         """The model's own parameters (it is its own small-perturbation model in these terms)."""
@@ -239,7 +245,8 @@ class ReducedPlant(Plant):
 
     def facts(self, *, linearise: bool = False) -> PlantFacts:
         p = self.params
-        row = ("plant", f"reduced model (eq. 2, f_i of eq. 39), RK4 with {self.substeps} sub-step(s) per sample; "
-               + ", ".join(f"{k} = {v:g}" for k, v in p.as_dict().items()))
-        return PlantFacts(kind=self.kind, label="reduced model", dt=self.dt, x0=tuple(float(v) for v in self.x0),
+        row = ("plant", f"reduced model (eq. 2, f_i of eq. 39), RK4 with {self.substeps} sub-step(s) "
+               "per sample; " + ", ".join(f"{k} = {v:g}" for k, v in p.as_dict().items()))
+        return PlantFacts(kind=self.kind, label="reduced model", dt=self.dt,
+                          x0=tuple(float(v) for v in self.x0),
                           model=p, rows=(row,), details={"substeps": self.substeps})

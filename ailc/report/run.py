@@ -24,11 +24,12 @@ def choices_table(s: Scenario, result: CampaignResult) -> list[tuple[str, str]]:
     return [
         *result.facts.rows,
         ("trial length T (paper: not given)", f"{s.T:g} s"),
-        ("sample period dt (paper: continuous time)", f"{s.dt:g} s ({1 / s.dt:g} Hz); the controller is sampled, "
-         "u held over dt"),
+        ("sample period dt (paper: continuous time)", f"{s.dt:g} s ({1 / s.dt:g} Hz); the controller is "
+         "sampled, u held over dt"),
         *controller_class(s.controller_type).choices(s.controller),
         ("reference", f"y_r = {ref.offset:g} + {ref.amplitude:g} sin({ref.omega:g} t + {ref.phase:g})"
-         + (f" faded in by (1 - exp(-t/{ref.ramp_tau:g}))^2 so that y_r_dot(0) = 0" if ref.ramp_tau > 0 else "")
+         + (f" faded in by (1 - exp(-t/{ref.ramp_tau:g}))^2 so that y_r_dot(0) = 0" if ref.ramp_tau > 0
+            else "")
          + (" (offset = the trial's initial gamma)" if s.reference_offset_initial else "")),
         ("divergence bounds", f"|u| <= {s.max_abs_u:g} rad, |gamma|, |alpha|, |q| <= {s.max_abs_x}"),
     ]
@@ -53,12 +54,12 @@ def run_figures(result: CampaignResult) -> list[Figure]:
         if all(c in ctl_cols for c, _ in cols):
             figs.append(Figure(name, caption, series(name, cols, ylabel, title, log)))
     figs.append(Figure("fig07_u_norm.png", "Figure 7: ||u_k|| (L2 norm over [0, T]) and max|u_k|",
-                       series("u", [("norm_u", "||u_k|| (L2)"), ("max_abs_u", "max|u_k|")], "rad (L2: rad s^0.5)",
-                              "control effort", log=True)))
+                       series("u", [("norm_u", "||u_k|| (L2)"), ("max_abs_u", "max|u_k|")],
+                              "rad (L2: rad s^0.5)", "control effort", log=True)))
     first, last_k = r.traces.get(1), r.last_complete_trace()
     if first is not None:
-        figs.append(Figure("fig08_first_trial.png", "Figure 8: the first trial (no learning yet): reference and "
-                           "output", lambda: trajectory(first, "trial 1 (before any learning)")))
+        figs.append(Figure("fig08_first_trial.png", "Figure 8: the first trial (no learning yet): reference "
+                           "and output", lambda: trajectory(first, "trial 1 (before any learning)")))
     if last_k is not None:
         figs.append(Figure("fig09_last_trial.png", "Figure 9: the last completed trial: reference and output",
                            lambda: trajectory(r.traces[last_k], f"trial {last_k} (last completed)")))
@@ -68,15 +69,17 @@ def run_figures(result: CampaignResult) -> list[Figure]:
                            f"The diverged trial {div[0]}, up to the sample where it was stopped",
                            lambda: trajectory(r.traces[div[0]], f"trial {div[0]} (diverged)")))
     if "VT" in r.telemetry_labels and first is not None and last_k is not None:
-        figs.append(Figure("fig10_airdata.png", "Figure 10: V_T, elevator and throttle over time, first and last "
-                           "trials", lambda: airdata(first, r.traces[last_k], r.facts.trim.get("VT_trim"))))
+        figs.append(Figure("fig10_airdata.png", "Figure 10: V_T, elevator and throttle over time, first and "
+                           "last trials",
+                           lambda: airdata(first, r.traces[last_k], r.facts.trim.get("VT_trim"))))
     return figs
 
 
 #: figures 3-6 of the paper: the estimates at the end of each trial (drawn when the columns exist)
 _ESTIMATE_FIGURES = (
     ("fig03_w_norms.png", "Figure 3: ||w_hat_i,k|| at the end of each trial",
-     [("w1_norm", "||w1||"), ("w2_norm", "||w2||"), ("w3_norm", "||w3||")], "norm", "weight estimates", False),
+     [("w1_norm", "||w1||"), ("w2_norm", "||w2||"), ("w3_norm", "||w3||")], "norm",
+     "weight estimates", False),
     ("fig04_S_norms.png", "Figure 4: ||S_hat_i,k|| at the end of each trial",
      [("S1", "||S1||"), ("S2", "||S2||"), ("S3", "||S3||")], "value", "S estimates", True),
     ("fig05_P1.png", "Figure 5: ||P_hat_1,k|| at the end of each trial", [("P1", "||P1||")], "value",
@@ -92,10 +95,12 @@ def _trial_table(result: CampaignResult, scenario: Scenario) -> list[str]:
     plant_cols = result.columns[len(TRIAL_HEAD) + len(ctl.trial_columns) + len(TRIAL_TAIL):]
     cols = TRIAL_HEAD + list(ctl.summary_columns) + ["diverged"] + plant_cols + ["reset_error"]
     return ["## Per-trial summary (excerpt; all trials in trials.csv)", "",
-            markdown_table(cols, [[result.rows[i][c] for c in cols] for i in sample_rows(len(result.rows))]), ""]
+            markdown_table(cols, [[result.rows[i][c] for c in cols]
+                                  for i in sample_rows(len(result.rows))]), ""]
 
 
-def render_report(result: CampaignResult, scenario: Scenario, diagnosis: Diagnosis, figures: dict[str, str]) -> str:
+def render_report(result: CampaignResult, scenario: Scenario, diagnosis: Diagnosis,
+                  figures: dict[str, str]) -> str:
     """The report's Markdown text."""
     status = ("completed" if result.success else "STOPPED (diverged)")
     lines = [
@@ -117,8 +122,8 @@ def render_report(result: CampaignResult, scenario: Scenario, diagnosis: Diagnos
         lines += ["## Stop", "", result.message, ""]
     t = result.timing
     if t:
-        lines += [f"Wall time {t.get('wall_s', float('nan')):.3g} s for {t.get('trials_this_run', 0)} trials in this "
-                  "run.", ""]
+        lines += [f"Wall time {t.get('wall_s', float('nan')):.3g} s for {t.get('trials_this_run', 0)} trials "
+                  "in this run.", ""]
     return "\n".join(lines)
 
 
@@ -128,7 +133,8 @@ def headline(result: CampaignResult, diag: Diagnosis) -> str:
         return f"stopped: {result.message}"
     n = diag.numbers
     return (f"{result.trials_run} trials, max|z1| {n.get('first_max_abs_z1', float('nan')):.3g} -> "
-            f"{n.get('last_max_abs_z1', float('nan')):.3g} rad; learning bar {'met' if diag.bar_met else 'not met'}")
+            f"{n.get('last_max_abs_z1', float('nan')):.3g} rad; "
+            f"learning bar {'met' if diag.bar_met else 'not met'}")
 
 
 def finish_run(result: CampaignResult, scenario: Scenario, run_dir: Path) -> Diagnosis:
