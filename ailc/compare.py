@@ -174,9 +174,7 @@ def run_compare(scenario: Scenario, out_dir: str | Path, *, workers: int | None 
             {"scenario_source": src, "identification": ident.to_json(), "x0": x0, "facts": facts.to_json()}))
         twins = _twins(scenario, ident, x0, facts)
         source, p = ident.twin()
-        _say(quiet, f"reduced twin from the {source}: "
-             + ", ".join(f"{k} {getattr(p, k):.4g}"
-                         for k in ("Lbar_a", "Lbar_0", "M_alpha", "M_q", "M_delta")))
+        _say(quiet, f"reduced twin from the {source}: {p.summary()}")
         f_twin = pool.submit(_campaign_job, "reduced", twins["reduced"].data, src, str(out / "reduced"),
                              facts.u_range, quiet)
         f_full.result()

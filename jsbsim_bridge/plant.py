@@ -231,6 +231,11 @@ class JSBSimPlant(Plant):
     def report_sections(cls, result) -> list[str]:
         return jsbsim_findings.report_sections(result)
 
+    @classmethod
+    def figures(cls, result) -> list:
+        from .figures import figures     # matplotlib only when a report is drawn
+        return figures(result)
+
     def u_range(self) -> tuple[float, float]:
         """(u_min, u_max): the range of u (rad, nose-up deviation from the trimmed elevator)."""
         el, up0 = self.profile.elevator, self.profile.elevator.sign * self.trim.elevator_pos_rad
@@ -277,9 +282,7 @@ class JSBSimPlant(Plant):
                 ("autothrottle (Assumption 1)", f"PI on all engines, kp = {at.kp}, ki = {at.ki} "
                                                 "(throttle per m/s, per m)")]
         if model is not None:
-            rows.append(("linearised reduced model",
-                         ", ".join(f"{k} = {getattr(model, k):.4g}"
-                                   for k in ("Lbar_a", "Lbar_0", "M_alpha", "M_q", "M_delta"))))
+            rows.append(("linearised reduced model", model.summary()))
         return tuple(rows)
 
     def close(self) -> None:

@@ -18,8 +18,8 @@ A plant is sampled. Rules for an implementation (checked by :func:`check_plant`)
 Optional abilities have defaults here: :meth:`Plant.initial_condition` (the absolute
 initial state, for the Assumption-5 check), :meth:`Plant.linearise` (the plant's reduced
 model), :meth:`Plant.trial_metrics` and :attr:`Plant.trial_columns` (extra per-trial
-numbers), :meth:`Plant.findings` (plant-specific verdicts), :meth:`Plant.report_sections`
-and :attr:`Plant.learning_bar`.
+numbers), :meth:`Plant.findings` (plant-specific verdicts), :meth:`Plant.report_sections`,
+:meth:`Plant.figures` and :attr:`Plant.learning_bar`.
 A plant class is registered under its :attr:`Plant.kind` in the entry-point group
 ``ailc.plants`` (:mod:`ailc.registry`) and built from a scenario by
 :meth:`Plant.from_config` after :meth:`Plant.validate_config`.
@@ -128,6 +128,11 @@ class Plant(ABC):
     @classmethod
     def report_sections(cls, result) -> list[str]:
         """Markdown lines the run report adds for this plant (none by default)."""
+        return []
+
+    @classmethod
+    def figures(cls, result) -> list:
+        """Figures (:class:`ailc.report.figures.Figure`) the run report adds for this plant."""
         return []
 
     def close(self) -> None:

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ModelParams", "PARAM_NAMES", "Assumption3", "PlantFacts"]
+__all__ = ["ModelParams", "PARAM_NAMES", "SUMMARY_PARAMS", "Assumption3", "PlantFacts"]
 
 
 @dataclass(frozen=True)
@@ -37,6 +37,10 @@ class ModelParams:
     def as_dict(self) -> dict[str, float]:
         return {k: float(getattr(self, k)) for k in PARAM_NAMES}
 
+    def summary(self) -> str:
+        """The airframe in one line: Lbar_a, Lbar_0, M_alpha, M_q, M_delta to 4 digits."""
+        return ", ".join(f"{k} = {getattr(self, k):.4g}" for k in SUMMARY_PARAMS)
+
     @classmethod
     def from_mapping(cls, d: dict) -> "ModelParams":
         """From a mapping holding (at least) the parameter names; other keys are ignored."""
@@ -49,6 +53,8 @@ class ModelParams:
 
 #: the reduced model's parameter names, in the order of :class:`ModelParams`
 PARAM_NAMES = tuple(f.name for f in dataclasses.fields(ModelParams))
+#: the parameters that describe an airframe in a one-line summary (M_0, VT, g left out)
+SUMMARY_PARAMS = PARAM_NAMES[:5]
 
 _BOUND_NAMES = ("a1_min", "a1_max", "a3_min", "a3_max")
 

@@ -22,8 +22,7 @@ from matplotlib.ticker import MaxNLocator  # noqa: E402
 from ..fileio import write_bytes  # noqa: E402
 from ..results import CampaignResult, Trace  # noqa: E402
 
-__all__ = ["Figure", "write_figures", "save_figure", "grid", "legend", "per_trial", "trajectory", "airdata",
-           "integer_trials"]
+__all__ = ["Figure", "write_figures", "save_figure", "grid", "legend", "per_trial", "trajectory", "integer_trials"]
 
 
 @dataclass(frozen=True)
@@ -99,23 +98,4 @@ def trajectory(tr: Trace, title: str):
     axes[2].set_xlabel("t (s)")
     grid(axes)
     axes[0].set_title(title, fontsize=10)
-    return fig
-
-
-def airdata(first: Trace, last: Trace, vt_trim: float | None):
-    """V_T, the applied elevator and the throttle over the first and the last trial."""
-    fig, axes = plt.subplots(3, 1, figsize=(6.4, 6.4), sharex=True, constrained_layout=True)
-    for tr, style in ((first, "--"), (last, "-")):
-        t = tr["t"]
-        for ax, name in zip(axes, ("VT", "elevator", "throttle")):
-            ax.plot(t, tr[name], style, lw=1.0, label=f"trial {tr.trial}")
-    if vt_trim is not None:
-        axes[0].axhline(vt_trim, color="k", lw=0.8, alpha=0.6, label="V_T trim")
-    axes[0].set_ylabel("V_T (m/s)")
-    axes[1].set_ylabel("elevator u (rad, nose-up)")
-    axes[2].set_ylabel("throttle (0-1)")
-    axes[2].set_xlabel("t (s)")
-    grid(axes)
-    for ax in axes:
-        ax.legend(fontsize=8)
     return fig

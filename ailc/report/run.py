@@ -10,7 +10,7 @@ from ..registry import controller_class, plant_class
 from ..results import TRIAL_HEAD, TRIAL_TAIL, CampaignResult
 from ..scenario import Scenario
 from ..verdicts import Diagnosis, diagnose
-from .figures import Figure, airdata, per_trial, trajectory, write_figures
+from .figures import Figure, per_trial, trajectory, write_figures
 from .markdown import figure_lines, markdown_table, sample_rows
 
 __all__ = ["finish_run", "render_report", "choices_table", "run_figures"]
@@ -36,7 +36,7 @@ def choices_table(s: Scenario, result: CampaignResult) -> list[tuple[str, str]]:
 
 
 def run_figures(result: CampaignResult) -> list[Figure]:
-    """The paper's figures 2-9 (same numbering), a diverged trial, and air data if measured."""
+    """The paper's figures 2-9 (same numbering), a diverged trial, and the plant's own figures."""
     if not result.rows:
         return []
     r = result
@@ -68,11 +68,7 @@ def run_figures(result: CampaignResult) -> list[Figure]:
         figs.append(Figure(f"fig09b_diverged_trial_{div[0]:04d}.png",
                            f"The diverged trial {div[0]}, up to the sample where it was stopped",
                            lambda: trajectory(r.traces[div[0]], f"trial {div[0]} (diverged)")))
-    if "VT" in r.telemetry_labels and first is not None and last_k is not None:
-        figs.append(Figure("fig10_airdata.png", "Figure 10: V_T, elevator and throttle over time, first and "
-                           "last trials",
-                           lambda: airdata(first, r.traces[last_k], r.facts.trim.get("VT_trim"))))
-    return figs
+    return figs + plant_class(r.facts.kind).figures(r)
 
 
 #: figures 3-6 of the paper: the estimates at the end of each trial (drawn when the columns exist)
