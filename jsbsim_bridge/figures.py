@@ -15,7 +15,8 @@ def figures(result: CampaignResult) -> list[Figure]:
     first, last_k = result.traces.get(1), result.last_complete_trace()
     if first is None or last_k is None:
         return []
-    return [Figure("fig10_airdata.png", "Figure 10: V_T, elevator and throttle over time, first and last trials",
+    caption = "Figure 10: V_T, elevator and throttle over time, first and last trials"
+    return [Figure("fig10_airdata.png", caption,
                    lambda: airdata(first, result.traces[last_k], result.facts.trim.get("VT_trim")))]
 
 

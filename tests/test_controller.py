@@ -1,25 +1,30 @@
-"""The sampled controller: one sample by hand, Assumption 5, the derivative estimators, projection."""
+"""The sampled controller: one sample by hand, Assumption 5, the derivative estimators, projection.
+
+Consecutive samples within a trial, by hand, are in tests/test_laws_wiring.py."""
 
 import math
 
 import numpy as np
 import pytest
 
-from ailc.controller import AILC, TRACE_LABELS, ControllerConfig
+from ailc.control.ailc import AILC, TRACE_LABELS, AILCConfig
 from ailc.rbf import diagonal_centres, gaussian_basis
-from ailc.reduced_model import ModelParams, ReducedPlant
+from ailc.plants.facts import ModelParams
+from ailc.plants.reduced import ReducedPlant
 from ailc.trial import run_trial
 
 
 def small_config(**kw):
     n = 3
-    base = dict(c1=2.0, c2=3.0, c3=4.0, G1=np.array([1.0, 2.0, 3.0]), G2=5.0, G3=0.7, G4=np.array([0.5, 0.5, 0.5]),
-                G5=6.0, G6=np.array([4.0, 1.0, 2.0]), G7=7.0, G8=0.9, nodes=n,
-                ranges={"gamma": (-1, 1), "alpha": (-0.5, 0.5), "q": (-2, 2)}, widths={"gamma": 0.8, "alpha": 0.4, "q": 1.5},
-                w1_0=np.array([0.1, -0.2, 0.3]), w2_0=np.array([0.05, 0.0, -0.05]), w3_0=np.array([1.0, 0.5, -0.5]),
+    base = dict(c1=2.0, c2=3.0, c3=4.0, G1=np.array([1.0, 2.0, 3.0]), G2=5.0, G3=0.7,
+                G4=np.array([0.5, 0.5, 0.5]), G5=6.0, G6=np.array([4.0, 1.0, 2.0]), G7=7.0, G8=0.9, nodes=n,
+                ranges={"gamma": (-1, 1), "alpha": (-0.5, 0.5), "q": (-2, 2)},
+                widths={"gamma": 0.8, "alpha": 0.4, "q": 1.5},
+                w1_0=np.array([0.1, -0.2, 0.3]), w2_0=np.array([0.05, 0.0, -0.05]),
+                w3_0=np.array([1.0, 0.5, -0.5]),
                 S_0=(0.2, 0.3, 0.4), P_0=(0.6, 0.8), delta_a=2.0, delta_l=2, derivative="difference")
     base.update(kw)
-    return ControllerConfig(**base)
+    return AILCConfig(**base)
 
 
 def test_one_sample_by_hand():
@@ -51,7 +56,8 @@ def test_one_sample_by_hand():
     np.testing.assert_allclose(e["w1"], w1 + dt * cfg.G1 * xi1 * z1, rtol=1e-13)
     np.testing.assert_allclose(e["w2"], w2 + dt * cfg.G4 * xi2 * z2, rtol=1e-13)
     np.testing.assert_allclose(e["w3"], w3 + dt * cfg.G6 * xi3 * z3, rtol=1e-13)
-    np.testing.assert_allclose(e["S"], [S1 + dt * 5.0 * z1**2 * inv_d, S2 + dt * 6.0 * z2**2 * inv_d, S3 + dt * 7.0 * z3**2 * inv_d], rtol=1e-13)
+    S_expect = [S1 + dt * 5.0 * z1**2 * inv_d, S2 + dt * 6.0 * z2**2 * inv_d, S3 + dt * 7.0 * z3**2 * inv_d]
+    np.testing.assert_allclose(e["S"], S_expect, rtol=1e-13)
     np.testing.assert_allclose(e["P"], [P1 - dt * 0.7 * yrd * z1, P2 - dt * 0.9 * a2d * z3], rtol=1e-13)
 
 
@@ -103,15 +109,37 @@ def test_projection_holds_p_and_s_in_their_boxes():
     assert e["P"][0] == 0.61 and e["S"][2] == 0.41
 
 
-def test_time_input_changes_the_basis():
-    cfg = small_config(time_input=True, ranges={"gamma": (-1, 1), "alpha": (-0.5, 0.5), "q": (-2, 2), "time": (0, 2)},
-                       widths={"gamma": 0.8, "alpha": 0.4, "q": 1.5, "time": 0.5})
-    us = []
-    for t in (0.0, 1.0):
+def test_time_input_is_appended_to_every_networks_input():
+    """rbf.time: xi1(x1, t), xi2(x1, x2, t), xi3(x2, x3, t), Gaussian in t with the time range's
+    centres and width. First sample by hand at two times (rel 1e-13 on alpha1, alpha2, u: each
+    network checked through the law it feeds); the two times give different values."""
+    ranges = {"gamma": (-1, 1), "alpha": (-0.5, 0.5), "q": (-2, 2), "time": (0, 2)}
+    widths = {"gamma": 0.8, "alpha": 0.4, "q": 1.5, "time": 0.5}
+    cfg = small_config(time_input=True, ranges=ranges, widths=widths)
+    x, yr, yrd, inv_d = np.array([0.1, 0.05, -0.3]), 0.08, 0.9, 0.5      # trial 1: Delta_1 = 2
+    (S1, S2, S3), (P1, _) = cfg.S_0, cfg.P_0
+
+    def xi(z, names):
+        c = np.column_stack([np.linspace(*ranges[m], 3) for m in names])
+        b = np.array([widths[m] for m in names])
+        return np.exp(-0.5 * np.sum(((np.asarray(z) - c) / b) ** 2, axis=1))
+
+    outs = []
+    for t in (0.3, 1.1):
+        z1 = x[0] - yr
+        a1 = -cfg.w1_0 @ xi([x[0], t], ["gamma", "time"]) - inv_d * z1 * S1 - 2.0 * z1 + P1 * yrd
+        z2 = x[1] - a1
+        a2 = -cfg.w2_0 @ xi([x[0], x[1], t], ["gamma", "alpha", "time"]) - inv_d * z2 * S2 - 3.0 * z2 - z1
+        z3 = x[2] - a2
+        u = -cfg.w3_0 @ xi([x[1], x[2], t], ["alpha", "q", "time"]) - inv_d * z3 * S3 - 4.0 * z3 - z2
         ctl = AILC(cfg, 0.01)
         ctl.begin_trial(1)
-        us.append(ctl.step([0.1, 0.05, -0.3], t, 0.08, 0.9))
-    assert us[0] != us[1]
+        row = np.zeros(len(TRACE_LABELS))
+        assert ctl.step(x, t, yr, yrd, row) == pytest.approx(u, rel=1e-13)
+        assert row[TRACE_LABELS.index("alpha1")] == pytest.approx(a1, rel=1e-13)
+        assert row[TRACE_LABELS.index("alpha2")] == pytest.approx(a2, rel=1e-13)
+        outs.append((a1, a2, u))
+    assert all(abs(p - q) > 1e-3 * abs(p) for p, q in zip(*outs))
 
 
 def test_assumption_5_estimates_carry_over_and_plant_resets():

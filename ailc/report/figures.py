@@ -22,7 +22,8 @@ from matplotlib.ticker import MaxNLocator  # noqa: E402
 from ..fileio import write_bytes  # noqa: E402
 from ..results import CampaignResult, Trace  # noqa: E402
 
-__all__ = ["Figure", "write_figures", "save_figure", "grid", "legend", "per_trial", "trajectory", "integer_trials"]
+__all__ = ["Figure", "write_figures", "save_figure", "grid", "legend", "per_trial", "trajectory",
+           "integer_trials"]
 
 
 @dataclass(frozen=True)
