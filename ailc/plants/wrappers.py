@@ -25,7 +25,11 @@ __all__ = ["PlantWrapper", "InputMeter"]
 
 
 class PlantWrapper(Plant):
-    """A plant that forwards everything to ``inner``; subclasses override what they change."""
+    """A plant that forwards everything to ``inner``; subclasses override what they change.
+
+    The class-level hooks (``findings``, ``report_sections``, ``figures``, ``learning_bar``)
+    are looked up by the facts' ``kind``, which is the inner plant's.
+    """
 
     def __init__(self, inner: Plant):
         self.inner = inner
@@ -61,9 +65,6 @@ class PlantWrapper(Plant):
 
     def trial_metrics(self, telem: np.ndarray) -> dict:
         return self.inner.trial_metrics(telem[:, :len(self.inner.telemetry_labels)])
-
-    def findings(self, rows):
-        return self.inner.findings(rows)
 
     def close(self) -> None:
         self.inner.close()
