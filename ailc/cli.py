@@ -8,6 +8,7 @@ it saved and reported); 2 bad input or a usage error (one line on stderr, nothin
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -52,28 +53,30 @@ def _guarded(folder: Path, created: bool, on_interrupt: str, work):
 
 def cmd_run(args) -> int:
     from .campaign import run_campaign
+    from .catalog import find_scenario
     from .fileio import prepare_folder, write_text
     from .report.run import finish_run
     from .scenario import load_scenario
+    from .store import load_run_scenario, write_run_marker
 
     if args.resume:
         if args.scenario or args.out:
             raise AILCError("ailc run --resume DIR takes no scenario and no --out: the folder holds both")
         run_dir = Path(args.resume)
-        if not (run_dir / "scenario.yaml").is_file():
-            raise AILCError(f"{run_dir}: not a run folder (no scenario.yaml)")
-        scenario = load_scenario(run_dir / "scenario.yaml")
+        scenario = load_run_scenario(run_dir)
     else:
         if not args.scenario:
-            raise AILCError("ailc run: give a SCENARIO file (or --resume DIR)")
-        scenario = load_scenario(args.scenario)
+            raise AILCError("ailc run: give a SCENARIO file or the name of a shipped one (or --resume DIR)")
+        path = find_scenario(args.scenario)
+        scenario = load_scenario(path)
         run_dir = Path(args.out or scenario.output)
     scenario = _with_trials(scenario, args.trials)
 
     created = False
     if not args.resume:
         created = prepare_folder(run_dir, RUN_OUTPUTS, ("fig*.png",))
-        write_text(run_dir / "scenario.yaml", Path(args.scenario).read_text())
+        write_text(run_dir / "scenario.yaml", path.read_text())
+        write_run_marker(run_dir, scenario)
     result = _guarded(run_dir, created,
                       f"completed trials are saved. Continue with: ailc run --resume {run_dir}",
                       lambda: run_campaign(scenario, run_dir, resume=bool(args.resume),
@@ -87,22 +90,28 @@ def cmd_run(args) -> int:
 
 
 def cmd_validate(args) -> int:
+    from .catalog import find_scenario
     from .scenario import load_scenario
 
-    s = load_scenario(args.scenario)
-    print(f"{args.scenario}: OK ({s.plant_type} plant, {s.trials} trials of {s.T:g} s at dt = {s.dt:g} s, "
+    s = load_scenario(find_scenario(args.scenario))
+    print(f"{s.source}: OK ({s.plant_type} plant, {s.trials} trials of {s.T:g} s at dt = {s.dt:g} s, "
           f"{s.n_samples} samples each; output {s.output})")
     return 0
 
 
 def _plant_for_identify(target: str):
-    """A plant from an aircraft profile (a YAML with ``model:``) or a scenario."""
+    """A plant from an aircraft profile (a YAML with ``model:``, or a shipped profile's name)
+    or a scenario (a file, or a shipped scenario's name)."""
     import yaml
 
+    from .catalog import find_scenario, is_name, shipped
     from .registry import plant_class
     from .scenario import build_plant, load_scenario
 
-    path = Path(target)
+    if is_name(target) and target in shipped("aircraft"):
+        return plant_class("jsbsim").from_config({"aircraft": target}, dt=1 / 120, T=None, run_dir=None,
+                                                 source=target)
+    path = find_scenario(target) if is_name(target) else Path(target)
     try:
         raw = yaml.safe_load(path.read_text())
     except FileNotFoundError:
@@ -151,11 +160,28 @@ def cmd_identify(args) -> int:
     return 0
 
 
+def cmd_list(args) -> int:
+    """The shipped aircraft profiles and scenarios, each with its description."""
+    import yaml
+
+    from .catalog import display, shipped
+
+    for kind, title in (("aircraft", "aircraft profiles (a scenario's plant.aircraft: NAME)"),
+                        ("scenarios", "scenarios (ailc run NAME)")):
+        print(f"{title}:")
+        for name, path in shipped(kind).items():
+            text = " ".join(str((yaml.safe_load(path.read_text()) or {}).get("description", "")).split())
+            print(f"  {name:24s} {text[:90] + ('...' if len(text) > 90 else '')}")
+        print(f"  (in {display(path.parent)})" if shipped(kind) else "  (none)")
+    return 0
+
+
 def cmd_compare(args) -> int:
     from .compare import check_compare_scenario, prepare_output, run_compare
+    from .catalog import find_scenario
     from .scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(find_scenario(args.scenario))
     check_compare_scenario(scenario)
     scenario = _with_trials(scenario, args.trials)
     out = Path(args.out or f"runs/compare_{scenario.name}")
@@ -175,25 +201,28 @@ def build_parser() -> argparse.ArgumentParser:
                 "run learning campaigns on the paper's reduced model or on JSBSim.")
     sub = p.add_subparsers(dest="command", parser_class=_Parser, required=True)
     r = sub.add_parser("run", help="run a scenario's campaign and write a run folder")
-    r.add_argument("scenario", nargs="?", help="scenario YAML file")
+    r.add_argument("scenario", nargs="?",
+                   help="scenario YAML file, or the name of a shipped scenario (ailc list)")
     r.add_argument("--out", help="run folder (default: the scenario's output key)")
     r.add_argument("--trials", type=int, help="number of trials (overrides the scenario)")
     r.add_argument("--resume", metavar="DIR", help="continue an interrupted campaign in run folder DIR")
     r.add_argument("--quiet", action="store_true", help="no progress output")
     r.set_defaults(func=cmd_run)
     v = sub.add_parser("validate", help="check a scenario without running it")
-    v.add_argument("scenario")
+    v.add_argument("scenario", help="scenario YAML file, or the name of a shipped scenario")
     v.set_defaults(func=cmd_validate)
+    ls = sub.add_parser("list", help="the shipped aircraft profiles and scenarios")
+    ls.set_defaults(func=cmd_list)
     i = sub.add_parser("identify",
                        help="estimate the reduced model's parameters of an aircraft profile or scenario")
-    i.add_argument("target", help="aircraft profile (aircraft/*.yaml) or scenario")
+    i.add_argument("target", help="aircraft profile or scenario: a file, or the name of a shipped one")
     i.add_argument("--out", help="also write the YAML to this file")
     i.add_argument("--duration", type=float, default=40.0, help="excitation length, s (default 40)")
     i.add_argument("--amplitude", type=float, default=0.01, help="excitation amplitude, rad (default 0.01)")
     i.set_defaults(func=cmd_identify)
     c = sub.add_parser("compare",
                        help="fly a JSBSim scenario and its identified reduced-model twin; one report")
-    c.add_argument("scenario", help="scenario YAML file (plant.type: jsbsim)")
+    c.add_argument("scenario", help="scenario YAML file (plant.type: jsbsim), or the name of a shipped one")
     c.add_argument("--out", help="output folder (default: runs/compare_<scenario name>)")
     c.add_argument("--trials", type=int, help="number of trials on both plants (overrides the scenario)")
     c.add_argument("--quiet", action="store_true", help="no progress output")
@@ -208,6 +237,9 @@ def main(argv: list[str] | None = None) -> int:
     except AILCError as err:
         sys.stderr.write(f"{err}\n")
         return 2
+    except BrokenPipeError:          # e.g. `ailc list | head`: the reader left; say nothing more
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":

@@ -14,6 +14,7 @@ import copy
 import hashlib
 import json
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -59,6 +60,8 @@ class Scenario:
     data: dict = field(repr=False)
     #: the mapping as given (before normalisation), what :meth:`with_overrides` edits
     raw: dict = field(default_factory=dict, repr=False)
+    #: the folder relative paths in the scenario are read from (its file's; None: the current folder)
+    base_dir: Path | None = None
 
     @property
     def n_samples(self) -> int:
@@ -90,7 +93,7 @@ class Scenario:
             for p in parents:
                 node = node.get(p, {})
             node.pop(leaf, None)
-        out = parse_scenario(data, self.source or "<scenario>")
+        out = parse_scenario(data, self.source or "<scenario>", self.base_dir)
         out.source = self.source
         return out
 
@@ -115,10 +118,11 @@ def _jsonable(v: Any) -> Any:
     return v
 
 
-def parse_scenario(raw: Any, source: str = "<scenario>") -> Scenario:
-    """Validate a scenario mapping (as loaded from YAML); ``source`` names it in errors."""
+def parse_scenario(raw: Any, source: str = "<scenario>", base_dir: Path | None = None) -> Scenario:
+    """Validate a scenario mapping (as loaded from YAML); ``source`` names it in errors and
+    relative paths in it are read from ``base_dir`` (None: the current folder)."""
     try:
-        return _parse(raw)
+        return _parse(raw, base_dir)
     except ScenarioError as err:
         # Errors inside another file (an aircraft profile) keep that file's name.
         raise (err.with_source(source) if err.source in (None, "<scenario>") else err) from None
@@ -173,7 +177,7 @@ def _reference(ref: dict) -> SineReference:
                          offset=0.0 if offset == "initial" else offset, ramp_tau=ref.get("ramp_tau", 0.0))
 
 
-def _parse(raw: Any) -> Scenario:
+def _parse(raw: Any, base_dir: Path | None) -> Scenario:
     if not isinstance(raw, dict):
         schema.fail("", f"a scenario must be a mapping of keys, got {schema.show(raw)}")
     s = schema.mapping("", raw, _TOP, required=("name", "plant", "reference", "time", "controller", "trials"))
@@ -181,7 +185,7 @@ def _parse(raw: Any) -> Scenario:
     if dt > T:
         schema.fail("time.dt", f"must be <= time.T ({T:g} s), got {dt:g}")
     ptype, plant_raw = _section(s["plant"], "plant", None)
-    plant = {"type": ptype, **plant_class(ptype).validate_config("plant", plant_raw)}
+    plant = {"type": ptype, **plant_class(ptype).validate_config("plant", plant_raw, base_dir=base_dir)}
     ctype, ctrl_raw = _section(s["controller"], "controller", DEFAULT_CONTROLLER)
     ccls = controller_class(ctype)
     ctrl = ccls.validate_config("controller", ctrl_raw)
@@ -196,12 +200,13 @@ def _parse(raw: Any) -> Scenario:
         reference_offset_initial=s["reference"].get("offset", 0.0) == "initial", T=T, dt=dt,
         trials=s["trials"], keep=sorted(set(s.get("traces", {}).get("keep", []))),
         max_abs_u=div.get("max_abs_u", 1e6), max_abs_x=tuple(div.get("max_abs_state", [10.0, 10.0, 100.0])),
-        output=s.get("output", f"runs/{s['name']}"), data=data, raw=copy.deepcopy(raw),
+        output=s.get("output", f"runs/{s['name']}"), data=data, raw=copy.deepcopy(raw), base_dir=base_dir,
     )
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario YAML file. Raises AILCError / ScenarioError."""
+def load_scenario(path: str | Path, base_dir: Path | None = None) -> Scenario:
+    """Read and validate a scenario YAML file; relative paths in it are read from its folder
+    (or ``base_dir``: a run folder's copy names the original's). Raises AILCError / ScenarioError."""
     path = Path(path)
     source = str(path)
     try:
@@ -214,7 +219,7 @@ def load_scenario(path: str | Path) -> Scenario:
         mark = getattr(err, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
         raise AILCError(f"{source}: not valid YAML{where}: {getattr(err, 'problem', err)}") from None
-    scenario = parse_scenario(raw, source)
+    scenario = parse_scenario(raw, source, Path(os.path.abspath(base_dir or path.parent)))
     scenario.source = source
     return scenario
 

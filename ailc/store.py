@@ -11,18 +11,43 @@ an uninterrupted run; a checkpoint costs the same at trial 400 as at trial 1.
 
 from __future__ import annotations
 
+import json
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from .errors import AILCError
-from .fileio import csv_lines, read_npz, write_npz, write_text
+from .fileio import csv_lines, read_npz, write_json, write_npz, write_text
 from .results import Trace, read_rows, trace_key
 
-__all__ = ["Resumed", "RunStore", "MemoryStore", "CHECKPOINT"]
+__all__ = ["Resumed", "RunStore", "MemoryStore", "CHECKPOINT", "RUN_MARKER", "write_run_marker",
+           "load_run_scenario"]
 
 CHECKPOINT = "checkpoint.npz"
+#: what says a folder is a run folder of this tool, and where its scenario came from
+RUN_MARKER = "run.json"
+
+
+def write_run_marker(run_dir: Path, scenario) -> None:
+    """Mark ``run_dir`` as a run folder: the tool, the scenario's file and the folder its
+    relative paths are read from (its copy ``scenario.yaml`` is read with that folder)."""
+    write_json(Path(run_dir) / RUN_MARKER, {
+        "tool": "ailc", "kind": "run", "scenario_source": os.path.abspath(scenario.source),
+        "base_dir": str(scenario.base_dir) if scenario.base_dir else None})
+
+
+def load_run_scenario(run_dir: Path):
+    """The scenario of run folder ``run_dir`` (its ``scenario.yaml``, with the original's folder)."""
+    from .scenario import load_scenario
+
+    run_dir = Path(run_dir)
+    if not (run_dir / "scenario.yaml").is_file():
+        raise AILCError(f"{run_dir}: not a run folder (no scenario.yaml)")
+    marker = run_dir / RUN_MARKER
+    base = json.loads(marker.read_text()).get("base_dir") if marker.is_file() else None
+    return load_scenario(run_dir / "scenario.yaml", Path(base) if base else None)
 
 
 @dataclass

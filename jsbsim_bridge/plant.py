@@ -2,7 +2,7 @@
 
 The scenario's ``plant:`` mapping (without ``type``) is::
 
-    aircraft: aircraft/737.yaml     # an aircraft profile (see jsbsim_bridge.profile)
+    aircraft: "737"                 # a shipped profile, or a profile's path (jsbsim_bridge.profile)
     overrides:                      # optional: any profile keys, merged on top
       flight_condition: {altitude_ft: 30000}
 
@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import pathlib
 import shutil
 import tempfile
@@ -24,6 +25,7 @@ import weakref
 import jsbsim
 import numpy as np
 
+from ailc.catalog import is_name, resolve
 from ailc.errors import AILCError, ScenarioError
 from ailc.plants.base import Kernel, Plant
 from ailc.plants.facts import Assumption3, ModelParams, PlantFacts
@@ -90,28 +92,33 @@ class JSBSimPlant(Plant):
 
     @classmethod
     def from_config(cls, cfg: dict, *, dt: float, run_dir: pathlib.Path | None, source: str | None,
-                    T: float | None = None) -> "JSBSimPlant":
+                    T: float | None = None, base_dir: pathlib.Path | None = None) -> "JSBSimPlant":
         """Build from a scenario's ``plant`` mapping (without ``type``); see the module docstring.
 
         ``T`` (trial duration, s) is accepted for the common plant factory and not needed here.
         Profile errors name the profile file; scenario errors name ``source`` (None: the
-        caller attributes them).
+        caller attributes them). A relative profile path is read from ``base_dir``.
         """
-        return cls(cls._profile_from_config(cfg, source), dt, run_dir)
+        return cls(cls._profile_from_config(cfg, source, base_dir), dt, run_dir)
 
     @classmethod
-    def validate_config(cls, path: str, cfg) -> dict:
+    def validate_config(cls, path: str, cfg, *, base_dir: pathlib.Path | None = None) -> dict:
         """Check a ``plant`` mapping and its profile without building an FDM; raise ScenarioError.
 
-        Returns the mapping unchanged (the profile is read again when the plant is built). Not
-        checked without the FDM: that profile ``properties`` exist, the elevator mapping
-        against the model, and the trim.
+        Returns the mapping with a relative ``aircraft`` path made absolute (a shipped name
+        stays a name), so that it reads the same from any folder. Not checked without the
+        FDM: that profile ``properties`` exist, the elevator mapping against the model, and
+        the trim.
         """
-        cls._profile_from_config(cfg, None)
-        return dict(cfg)
+        cls._profile_from_config(cfg, None, base_dir)
+        out = dict(cfg)
+        name = out["aircraft"]
+        if isinstance(name, str) and not is_name(name):
+            out["aircraft"] = os.path.abspath(resolve("aircraft", name, base_dir, "plant.aircraft", None))
+        return out
 
     @staticmethod
-    def _profile_from_config(cfg: dict, source: str | None) -> AircraftProfile:
+    def _profile_from_config(cfg: dict, source: str | None, base_dir: pathlib.Path | None) -> AircraftProfile:
         if not isinstance(cfg, dict):
             raise ScenarioError("plant", f"must be a mapping, got {cfg!r}", source)
         for key in cfg:
@@ -120,12 +127,14 @@ class JSBSimPlant(Plant):
                                     f"unknown key (expected one of: {', '.join(_PLANT_KEYS)})", source)
         if "aircraft" not in cfg:
             raise ScenarioError("plant.aircraft",
-                                "missing (the path of an aircraft profile, e.g. aircraft/737.yaml)", source)
+                                "missing (a shipped aircraft such as \"737\", or the path of a profile)",
+                                source)
         overrides = cfg.get("overrides")
         if overrides is not None and not isinstance(overrides, dict):
             raise ScenarioError("plant.overrides", f"must be a mapping of profile keys, got {overrides!r}",
                                 source)
-        return load_profile(cfg["aircraft"], overrides, source=source, key="plant.aircraft")
+        return load_profile(cfg["aircraft"], overrides, source=source, key="plant.aircraft",
+                            base_dir=base_dir)
 
     def _check_properties(self) -> None:
         pm = self._fdm.get_property_manager()
@@ -265,7 +274,7 @@ class JSBSimPlant(Plant):
         return PlantFacts(kind=self.kind, label=f"JSBSim {p.model}", dt=self.dt,
                           x0=(t.gamma_rad, 0.0, t.q_radps), u_range=(u_min, u_max),
                           bounds=Assumption3.from_mapping(dataclasses.asdict(p.bounds)), model=model,
-                          trim=trim, rows=self._rows(model), details=details)
+                          trim=trim, rows=self._rows(model), details=details, source=p.source)
 
     def _rows(self, model: ModelParams | None) -> tuple[tuple[str, str], ...]:
         """Rows about the plant for the report: trim point, elevator range, autothrottle, model."""

@@ -21,6 +21,7 @@ from typing import Callable
 import yaml
 
 from ailc import schema
+from ailc.catalog import display, resolve
 from ailc.errors import ScenarioError
 
 __all__ = [
@@ -31,14 +32,9 @@ __all__ = [
     "AutothrottleGains",
     "Envelope",
     "Bounds",
-    "REPO_ROOT",
     "jsbsim_model_file",
     "load_profile",
-    "resolve_profile_path",
 ]
-
-#: The folder that holds ``aircraft/`` (and ``jsbsim_bridge/``).
-REPO_ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 FT = 0.3048  # m per ft
 
@@ -305,15 +301,6 @@ def jsbsim_model_file(model: str) -> pathlib.Path:
     return pathlib.Path(jsbsim.get_default_root_dir()) / "aircraft" / model / f"{model}.xml"
 
 
-def resolve_profile_path(name: str) -> pathlib.Path | None:
-    """Find a profile: as given (absolute or relative to the cwd), then relative to REPO_ROOT."""
-    path = pathlib.Path(name)
-    for candidate in (path, REPO_ROOT / path):
-        if candidate.is_file():
-            return candidate
-    return None
-
-
 def _read_yaml(path: pathlib.Path, source: str) -> dict:
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
@@ -327,21 +314,17 @@ def _read_yaml(path: pathlib.Path, source: str) -> dict:
 
 
 def load_profile(name: str, overrides: dict | None = None, *, source: str | None = "<scenario>",
-                 key: str = "plant.aircraft") -> AircraftProfile:
-    """Load and validate the profile file ``name`` with a scenario's ``overrides`` applied.
+                 key: str = "plant.aircraft", base_dir: pathlib.Path | None = None) -> AircraftProfile:
+    """Load and validate the profile ``name`` (a shipped name or a path, read from ``base_dir``:
+    :func:`ailc.catalog.resolve`) with a scenario's ``overrides`` applied.
 
     ``source`` and ``key`` locate ``name`` in the scenario (for a missing file); errors in
     the profile are reported against the profile file, errors in ``overrides`` against
     ``source`` under ``plant.overrides.``. Checks that the JSBSim model exists, but does
     not load it.
     """
-    if not isinstance(name, str) or not name:
-        raise ScenarioError(key, "must be the path of an aircraft profile (e.g. aircraft/737.yaml), "
-                                 f"got {name!r}", source)
-    path = resolve_profile_path(name)
-    if path is None:
-        raise ScenarioError(key, f"no such aircraft profile {name!r}", source)
-    prof_src = name
+    path = resolve("aircraft", name, base_dir, key, source)
+    prof_src = display(path)
     over_key = key.rsplit(".", 1)[0] + ".overrides"
     try:
         base = SCHEMA("", _read_yaml(path, prof_src))

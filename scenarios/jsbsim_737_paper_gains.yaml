@@ -10,7 +10,7 @@ description: >
   the 737's travel; the campaign stops when the aircraft leaves its envelope.
 plant:
   type: jsbsim
-  aircraft: aircraft/737.yaml
+  aircraft: "737"        # the shipped aircraft/737.yaml
 reference: {amplitude: 0.05236, period: 20.0, offset: initial, ramp_tau: 2.0}
 time: {T: 20.0, dt: 0.008333333333333333}
 controller:

@@ -6,7 +6,7 @@ description: >
   (Assumption 5). Reference gamma_trim + 3 deg sin(2 pi t / 20 s), faded in.
 plant:
   type: jsbsim
-  aircraft: aircraft/A320.yaml
+  aircraft: A320         # the shipped aircraft/A320.yaml (a path of your own is read from this file's folder)
 reference: {amplitude: 0.05236, period: 20.0, offset: initial, ramp_tau: 2.0}
 time: {T: 20.0, dt: 0.008333333333333333}
 controller:

@@ -357,7 +357,7 @@ def test_compare_refuses_a_reduced_scenario_and_writes_nothing(chdir_tmp, capsys
 ], ids=["bad-value", "unknown-key", "trials"])
 def test_compare_bad_input_is_one_line_and_exit_2(chdir_tmp, capsys, change, args, message):
     data = copy.deepcopy(STANDIN)
-    data["plant"] = {"type": "jsbsim", "aircraft": "aircraft/737.yaml"}
+    data["plant"] = {"type": "jsbsim", "aircraft": "737"}
     if change:
         change(data)
     f = write_yaml(chdir_tmp / "s.yaml", data)

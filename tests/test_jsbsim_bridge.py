@@ -16,6 +16,8 @@ import numpy as np
 import pytest
 import yaml
 
+from conftest import REPO
+
 pytestmark = pytest.mark.jsbsim
 
 jsbsim = pytest.importorskip("jsbsim")
@@ -25,7 +27,6 @@ from ailc.plants import check_plant  # noqa: E402
 from jsbsim_bridge import JSBSimPlant  # noqa: E402
 from jsbsim_bridge.envelope import STATUS_ALPHA_LOW  # noqa: E402
 from jsbsim_bridge.fdm import STRIPPED_ELEMENTS  # noqa: E402
-from jsbsim_bridge.profile import REPO_ROOT  # noqa: E402
 
 AIRCRAFT = ("737", "A320", "f16", "global5000")
 #: trimmed alpha (deg) at 200 m/s, 20,000 ft, level (shared notes; measured 1.867, 1.640, 2.316, 3.867)
@@ -34,7 +35,7 @@ DT = 1 / 120
 
 
 def make_plant(aircraft: str, overrides: dict | None = None, dt: float = DT) -> JSBSimPlant:
-    cfg = {"aircraft": f"aircraft/{aircraft}.yaml"}
+    cfg = {"aircraft": aircraft}
     if overrides is not None:
         cfg["overrides"] = overrides
     return JSBSimPlant.from_config(cfg, dt=dt, run_dir=None, source="scenarios/test.yaml")
@@ -73,7 +74,9 @@ def b737():
 def test_trim_each_profile_and_contract(aircraft):
     with make_plant(aircraft) as plant:
         f = plant.facts()
-        assert f.details["model"] == aircraft and f.details["aircraft"] == f"aircraft/{aircraft}.yaml"
+        assert f.details["model"] == aircraft
+        shipped_file = (REPO / "aircraft" / f"{aircraft}.yaml").resolve()
+        assert pathlib.Path(f.source).resolve() == shipped_file and f.details["aircraft"] == f.source
         assert f.kind == "jsbsim" and f.label == f"JSBSim {aircraft}" and f.dt == DT
         d = f.trim
         for key in ("VT_trim", "altitude_trim_m", "altitude_trim_ft", "gamma_trim", "alpha_trim",
@@ -230,7 +233,7 @@ def test_737_opens_no_network_socket(tmp_path):
     stock = pathlib.Path(jsbsim.get_default_root_dir()) / "aircraft" / "737" / "737.xml"
     assert '<input port="5137"' in stock.read_text()          # the hazard exists in the stock model
     before = _inet_socket_inodes()
-    with JSBSimPlant.from_config({"aircraft": "aircraft/737.yaml"}, dt=DT, run_dir=tmp_path,
+    with JSBSimPlant.from_config({"aircraft": "737"}, dt=DT, run_dir=tmp_path,
                                  source="s.yaml") as plant:
         fly(plant, doublet(240, 0.02))
         fly(plant, doublet(240, 0.02))
@@ -254,7 +257,7 @@ def test_global5000_writes_no_csv(tmp_path, monkeypatch):
 
 
 def _profile_copy(tmp_path: pathlib.Path, edit) -> str:
-    data = yaml.safe_load((REPO_ROOT / "aircraft" / "737.yaml").read_text())
+    data = yaml.safe_load((REPO / "aircraft" / "737.yaml").read_text())
     edit(data)
     path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump(data))
@@ -298,13 +301,15 @@ def test_profile_missing_key(tmp_path):
 
 def test_missing_profile_and_bad_plant_keys():
     _expect({"aircraft": "aircraft/x.yaml"}, "scenarios/s.yaml", "plant.aircraft",
-            r"no such aircraft profile 'aircraft/x.yaml'")
-    _expect({"aircraft": "aircraft/737.yaml", "seed": 1}, "scenarios/s.yaml", "plant.seed", r"unknown key")
+            r"no such aircraft profile: .*aircraft/x.yaml")
+    _expect({"aircraft": "x"}, "scenarios/s.yaml", "plant.aircraft",
+            r"no shipped aircraft profile 'x' \(shipped: 737")
+    _expect({"aircraft": "737", "seed": 1}, "scenarios/s.yaml", "plant.seed", r"unknown key")
     _expect({}, "scenarios/s.yaml", "plant.aircraft", r"missing")
 
 
 def test_override_errors_name_the_scenario():
-    base = {"aircraft": "aircraft/737.yaml"}
+    base = {"aircraft": "737"}
     _expect({**base, "overrides": {"envelope": {"alpha_max": 0.3}}}, "scenarios/s.yaml",
             "plant.overrides.envelope.alpha_max", r"unknown key")
     _expect({**base, "overrides": {"model": "nope"}}, "scenarios/s.yaml", "plant.overrides.model",
@@ -314,7 +319,7 @@ def test_override_errors_name_the_scenario():
 
 
 def test_elevator_limit_beyond_the_mapping_is_rejected():
-    _expect({"aircraft": "aircraft/737.yaml", "overrides": {"elevator": {"nose_up_limit_rad": 0.4}}},
+    _expect({"aircraft": "737", "overrides": {"elevator": {"nose_up_limit_rad": 0.4}}},
             "scenarios/s.yaml", "plant.overrides.elevator.nose_up_limit_rad",
             r"beyond what the elevator mapping reaches")
 
@@ -331,8 +336,8 @@ def test_unknown_property_is_rejected(tmp_path):
     _expect({"aircraft": path}, path, "properties.fcs/no-such-switch", r"has no such property", build=True)
 
 
-def test_profile_found_relative_to_repo_root(tmp_path, monkeypatch):
+def test_profile_by_shipped_name_or_by_path_from_any_folder(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    JSBSimPlant.validate_config("plant", {"aircraft": "aircraft/f16.yaml"})
-    shutil.copy(REPO_ROOT / "aircraft" / "f16.yaml", tmp_path / "mine.yaml")
+    JSBSimPlant.validate_config("plant", {"aircraft": "f16"})
+    shutil.copy(REPO / "aircraft" / "f16.yaml", tmp_path / "mine.yaml")
     JSBSimPlant.validate_config("plant", {"aircraft": "mine.yaml"})

@@ -74,16 +74,18 @@ class Plant(ABC):
     # --- building -------------------------------------------------------------------
     @classmethod
     @abstractmethod
-    def validate_config(cls, path: str, cfg: Any) -> dict:
+    def validate_config(cls, path: str, cfg: Any, *, base_dir: Path | None = None) -> dict:
         """Check a scenario's ``plant`` mapping (without ``type``); return it normalised.
 
-        Raise :class:`~ailc.errors.ScenarioError` naming the key under ``path``.
+        Raise :class:`~ailc.errors.ScenarioError` naming the key under ``path``. Relative paths
+        in it are read from ``base_dir`` (:mod:`ailc.catalog`); the normalised mapping names
+        files so that it reads the same from any folder.
         """
 
     @classmethod
     @abstractmethod
     def from_config(cls, cfg: dict, *, dt: float, T: float | None, run_dir: Path | None,
-                    source: str) -> "Plant":
+                    source: str, base_dir: Path | None = None) -> "Plant":
         """Build from a validated ``plant`` mapping; ``T`` is the trial length (s)."""
 
     # --- the contract ---------------------------------------------------------------

@@ -126,7 +126,8 @@ class PlantFacts:
     the plant's reduced model (its own parameters, or JSBSim's linearisation; None if not
     known); trim : the absolute trimmed values (JSBSim; SI units in the names); rows :
     (setting, value) rows for the report's table of choices; details : anything else,
-    JSON-able, kept in summary.json.
+    JSON-able, kept in summary.json; source : the file the plant was built from (an aircraft
+    profile; "" when none).
     """
 
     kind: str
@@ -139,6 +140,7 @@ class PlantFacts:
     trim: dict[str, float] = field(default_factory=dict)
     rows: tuple[tuple[str, str], ...] = ()
     details: dict[str, Any] = field(default_factory=dict)
+    source: str = ""
 
     def with_model(self, model: ModelParams | None) -> "PlantFacts":
         return dataclasses.replace(self, model=model)
@@ -158,4 +160,4 @@ class PlantFacts:
                    bounds=Assumption3.from_mapping(d.get("bounds")),
                    model=ModelParams.from_mapping(d["model"]) if d.get("model") else None,
                    trim=dict(d.get("trim") or {}), rows=tuple(tuple(r) for r in d.get("rows", ())),
-                   details=dict(d.get("details") or {}))
+                   details=dict(d.get("details") or {}), source=d.get("source", ""))

@@ -204,7 +204,7 @@ class ReducedPlant(Plant):
         self._kernel_params = (self.params.packed(), unc, dtab, float(self.dt), int(self.substeps))
 
     @classmethod
-    def validate_config(cls, path: str, cfg) -> dict:
+    def validate_config(cls, path: str, cfg, *, base_dir=None) -> dict:
         """The scenario's ``plant`` mapping: ``params`` (required), ``uncertainty``, ``substeps``,
         ``initial_state``; defaults filled in (M_0 = 0, no uncertainty, 1 sub-step, x0 = 0)."""
         out = schema.mapping(path, cfg, _CONFIG_SPEC, required=("params",))
@@ -217,7 +217,7 @@ class ReducedPlant(Plant):
 
     @classmethod
     def from_config(cls, cfg: dict, *, dt: float, T: float | None = None, run_dir=None,
-                    source: str = "<scenario>") -> "ReducedPlant":
+                    source: str = "<scenario>", base_dir=None) -> "ReducedPlant":
         """Build from a validated scenario ``plant`` mapping (:meth:`validate_config`)."""
         return cls(
             params=ModelParams(**cfg["params"]),

@@ -101,7 +101,9 @@ def render_report(result: CampaignResult, scenario: Scenario, diagnosis: Diagnos
     status = ("completed" if result.success else "STOPPED (diverged)")
     lines = [
         f"# AILC campaign: {scenario.name}", "", scenario.description.strip(), "",
-        f"- plant: **{result.facts.label}**", f"- controller: **{result.controller_kind}**",
+        f"- plant: **{result.facts.label}**"
+        + (f" (from `{result.facts.source}`)" if result.facts.source else ""),
+        f"- controller: **{result.controller_kind}**",
         f"- trials: {result.trials_run} of {result.trials_planned} planned, status: **{status}**",
         f"- scenario file: `{scenario.source}`", "", "## Verdict", "",
         f"**Learning bar** ({diagnosis.bar}): **{'met' if diagnosis.bar_met else 'not met'}**.", "",

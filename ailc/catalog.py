@@ -1,0 +1,96 @@
+"""What ships with the tool, and how a file names another one.
+
+The aircraft profiles and scenarios of the repository's ``aircraft/`` and ``scenarios/``
+folders are package data (``ailc/shipped/``: links in a checkout, copies in a wheel), so
+they can be named from anywhere: ``plant.aircraft: "737"`` in a scenario, ``ailc run
+paper_tuned`` on the command line. The rule for a name or path given in a file
+(:func:`resolve`):
+
+- an absolute path is taken as given;
+- a relative path (it has a folder part or a ``.yaml``/``.yml`` ending) is read from the
+  folder of the file that names it (the current folder when it comes from no file);
+- a bare name (``737``, ``paper_tuned``) is a shipped profile or scenario.
+
+Output folders are the exception: they are relative to the current folder, like ``--out``.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from .errors import AILCError, ScenarioError
+
+__all__ = ["SHIPPED", "shipped", "is_name", "resolve", "find_scenario", "display"]
+
+#: the folder holding the shipped ``aircraft/`` and ``scenarios/``
+SHIPPED = Path(__file__).resolve().parent / "shipped"
+_WHAT = {"aircraft": "aircraft profile", "scenarios": "scenario"}
+
+
+def shipped(kind: str) -> dict[str, Path]:
+    """The shipped files of ``kind`` ("aircraft" or "scenarios"): {name: path}, sorted by name."""
+    folder = SHIPPED / kind
+    return {p.stem: p.resolve() for p in sorted(folder.glob("*.yaml"))} if folder.is_dir() else {}
+
+
+def is_name(value: str) -> bool:
+    """True for a bare name (no folder part, no .yaml/.yml ending)."""
+    return not (os.sep in value or "/" in value or value.endswith((".yaml", ".yml")))
+
+
+def resolve(kind: str, value, base_dir: Path | None, key: str, source: str | None) -> Path:
+    """The file that ``value`` (found at ``key`` of file ``source``, whose folder is
+    ``base_dir``) names, by the module's rule; a ScenarioError naming the path tried if none."""
+    if isinstance(value, int) and not isinstance(value, bool):
+        value = str(value)              # YAML reads 737 as a number
+    what = _WHAT[kind]
+    if not isinstance(value, str) or not value:
+        raise ScenarioError(key, f"must be the name or path of an {what}, got {value!r}", source)
+    if is_name(value):
+        names = shipped(kind)
+        if value in names:
+            return names[value]
+        raise ScenarioError(key, f"no shipped {what} {value!r} (shipped: {', '.join(names) or 'none'}; "
+                            "a file of your own is named by its path, e.g. ./mine.yaml)", source)
+    path = Path(value)
+    tried = path if path.is_absolute() else (base_dir or Path.cwd()) / path
+    if tried.is_file():
+        return tried
+    hint = ""
+    if not path.is_absolute() and (Path.cwd() / path).is_file() and base_dir is not None:
+        hint = (f"; {value} exists in the current folder, but paths in a file are read from that file's "
+                f"folder ({base_dir})")
+    if Path(value).stem in shipped(kind):
+        hint += f"; the shipped {what} is named {Path(value).stem!r}"
+    raise ScenarioError(key, f"no such {what}: {tried}{hint}", source)
+
+
+def find_scenario(arg: str) -> Path:
+    """The scenario file the command line names: a path, or the name of a shipped scenario.
+
+    A bare name that is also a file in the current folder is refused as ambiguous.
+    """
+    path = Path(arg)
+    if not is_name(arg) or path.is_file() or path.is_dir():
+        if path.is_file() and is_name(arg) and arg in shipped("scenarios"):
+            raise AILCError(f"{arg}: both a file here and a shipped scenario; say ./{arg} for yours, or run "
+                            "from another folder for the shipped one")
+        return path
+    names = shipped("scenarios")
+    if arg in names:
+        if Path(f"{arg}.yaml").is_file():
+            raise AILCError(f"{arg}: both the shipped scenario and ./{arg}.yaml here; say ./{arg}.yaml for "
+                            f"yours or {names[arg]} for the shipped one")
+        return names[arg]
+    raise AILCError(f"{arg}: no such scenario file, and no shipped scenario of that name (shipped: "
+                    f"{', '.join(names)}; `ailc list` shows them)")
+
+
+def display(path: Path) -> str:
+    """A file as messages and reports name it: relative to the current folder when inside it."""
+    path = Path(os.path.abspath(path))
+    try:
+        return str(path.relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
