@@ -34,7 +34,7 @@ def _with_trials(scenario, trials: int | None):
         return scenario
     if trials < 1:
         raise AILCError(f"--trials: must be >= 1, got {trials}")
-    return scenario.with_trials(trials)
+    return scenario.with_overrides({"trials": trials})
 
 
 def _guarded(folder: Path, created: bool, on_interrupt: str, work):

@@ -97,9 +97,6 @@ class Scenario:
         out.source = self.source
         return out
 
-    def with_trials(self, trials: int) -> "Scenario":
-        return self.with_overrides({"trials": trials})
-
     def assumption3(self, facts: PlantFacts) -> Assumption3:
         """The Assumption-3 bounds in force: the controller's (``controller.bounds``), else the
         plant's (e.g. its aircraft profile's)."""

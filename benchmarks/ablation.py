@@ -58,7 +58,7 @@ def main() -> int:
     args = ap.parse_args()
     base = load_scenario(REPO / "scenarios" / f"{args.scenario}.yaml")
     if args.trials:
-        base = base.with_trials(args.trials)
+        base = base.with_overrides({"trials": args.trials})
     variants = paper_variants if args.scenario == "paper_tuned" else jsbsim_variants
     print(f"{args.scenario}: {'variant':32s} {'trials':>6s} {'stopped':>8s} {'max|z1| first':>13s} "
           f"{'last':>9s} {'ratio':>7s} {'rms ratio':>9s} {'u growth':>8s}  bar")

@@ -90,9 +90,9 @@ def test_resume_after_sigkill(small, chdir_tmp):
 
 def test_resume_can_extend_a_finished_campaign(small, tmp_path):
     s = parse_scenario(small)
-    full = run_campaign(s.with_trials(10), tmp_path / "full")
-    run_campaign(s.with_trials(6), tmp_path / "ext")
-    ext = run_campaign(s.with_trials(10), tmp_path / "ext", resume=True)
+    full = run_campaign(s.with_overrides({"trials": 10}), tmp_path / "full")
+    run_campaign(s.with_overrides({"trials": 6}), tmp_path / "ext")
+    ext = run_campaign(s.with_overrides({"trials": 10}), tmp_path / "ext", resume=True)
     assert [r["max_abs_z1"] for r in ext.rows] == [r["max_abs_z1"] for r in full.rows]
     np.testing.assert_array_equal(ext.state, full.state)
 

@@ -136,19 +136,19 @@ def test_with_overrides_sets_drops_and_revalidates(small):
     assert len(t.controller.G1) == 5 and s.plant["params"]["M_delta"] == 1.36     # the original is unchanged
     with pytest.raises(ScenarioError, match=r"^small.yaml: controller.rbf.nodes: must be >= 1, got 0$"):
         s.with_overrides({"controller.rbf.nodes": 0})
-    assert s.with_trials(3).resume_digest() == s.resume_digest()
+    assert s.with_overrides({"trials": 3}).resume_digest() == s.resume_digest()
 
 
 def test_memory_store_gives_the_run_folders_result(small, tmp_path):
-    s = parse_scenario(small).with_trials(3)
+    s = parse_scenario(small).with_overrides({"trials": 3})
     on_disk = run_campaign(s, tmp_path / "run")
     store = MemoryStore()
     in_memory = run_campaign(s, store=store)
     assert in_memory.rows == on_disk.rows and np.array_equal(in_memory.state, on_disk.state)
     assert sorted(in_memory.traces) == sorted(on_disk.traces) == [1, 3]
-    more = run_campaign(s.with_trials(5), store=store, resume=True)
+    more = run_campaign(s.with_overrides({"trials": 5}), store=store, resume=True)
     assert [r["trial"] for r in more.rows] == [1, 2, 3, 4, 5]
-    assert more.rows == run_campaign(s.with_trials(5)).rows
+    assert more.rows == run_campaign(s.with_overrides({"trials": 5})).rows
 
 
 def test_build_controller_uses_the_bounds_in_force(small):
