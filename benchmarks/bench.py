@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -68,21 +69,25 @@ def jsbsim_plant(profile: str, dt: float = 1 / 120):
                                    source="bench")
 
 
-def bare_run_seconds(plant, n: int, repeat: int) -> float:
+def bare_run_seconds(plant, n: int, repeat: int) -> list[float]:
+    """Per-step cost (s) of a bare ``fdm.run()`` loop of ``n`` steps from the trimmed state, one
+    entry per repeat. The re-trim before each loop is not timed, as in :func:`closed_loop_seconds`
+    (timing it on one side only flattered the closed-loop ratio)."""
     fdm = plant.fdm
-
-    def loop():
+    times = []
+    for _ in range(repeat):
         plant.reset()
         run = fdm.run
+        t0 = time.perf_counter()
         for _ in range(n):
             run()
+        times.append((time.perf_counter() - t0) / n)
+    return times
 
-    return best_of(loop, repeat) / n
 
-
-def closed_loop_seconds(plant, scenario_file: Path, n: int, repeat: int) -> tuple[float, float]:
-    """Per-step cost of a closed-loop trial on ``plant`` (the trial loop, as run_trial flies it,
-    without the re-trim), and the re-trim's own cost (s)."""
+def closed_loop_seconds(plant, scenario_file: Path, n: int, repeat: int) -> tuple[list[float], float]:
+    """Per-step cost (s) of a closed-loop trial on ``plant`` (the trial loop, as run_trial flies
+    it, without the re-trim), one entry per repeat, and the re-trim's own cost (s)."""
     from ailc.campaign import build_controller
     from ailc.scenario import load_scenario
     from ailc.trial import fly_trial
@@ -94,17 +99,17 @@ def closed_loop_seconds(plant, scenario_file: Path, n: int, repeat: int) -> tupl
     yr, yrd = ref[:, 0].tolist(), ref[:, 1].tolist()
     trace, telem = np.zeros((n, len(ctl.trace_labels))), np.zeros((n, len(plant.telemetry_labels)))
     start = ctl.state()
-    best = float("inf")
-    for _ in range(repeat + 1):
+    times = []
+    for _ in range(repeat + 1):       # the first flight warms the caches and is not counted
         ctl.load_state(start)
         ctl.begin_trial(1)
         x = plant.reset()
         p, c = plant.kernel(), ctl.kernel()
         t0 = time.perf_counter()
         done, code = fly_trial.py_func(*p, *c, x, yr, yrd, s.dt, s.max_abs_u, trace, telem)
-        best = min(best, time.perf_counter() - t0)
+        times.append((time.perf_counter() - t0) / n)
         assert done == n and code == 0, (done, code)
-    return best / n, best_of(plant.reset, repeat)
+    return times[1:], best_of(plant.reset, repeat)
 
 
 def campaign(scenario: Path, trials: int | None = None, edit: dict | None = None) -> tuple[float, float, int]:
@@ -139,7 +144,7 @@ def main() -> int:
     print("1. cost per closed-loop sample (best of 5)")
     red, n_red = reduced_step_seconds(5)
     p737 = jsbsim_plant("737.yaml")
-    bare = bare_run_seconds(p737, 2400, 5)
+    bare = min(bare_run_seconds(p737, 2400, 5))
     print(f"   reduced model, controller + RK4 (paper_tuned, {n_red} samples): {red * 1e6:8.3f} us")
     print(f"   bare JSBSim fdm.run(), 737 at 120 Hz:                           {bare * 1e6:8.3f} us")
     print(f"   ratio JSBSim / reduced closed loop: {bare / red:.1f}x "
@@ -163,7 +168,8 @@ def main() -> int:
     print(f"   peak memory 400 vs 100 trials: {b / a:.3f}x (must not grow with K); "
           f"target campaign < {TARGETS['campaign_s']:g} s")
 
-    print("3. JSBSim closed-loop trial vs bare fdm.run() loop, same aircraft, same steps (best of 5)")
+    print("3. JSBSim closed-loop trial vs bare fdm.run() loop, same aircraft, same steps, re-trim excluded "
+          "from both (7 runs each, interleaved)")
     for profile, scen in (("737.yaml", "jsbsim_737.yaml"), ("A320.yaml", "jsbsim_A320.yaml")):
         f = REPO / "scenarios" / scen
         if not f.exists():
@@ -173,13 +179,19 @@ def main() -> int:
         from ailc.scenario import load_scenario
         s = load_scenario(f)
         n = s.n_samples
-        closed, retrim = closed_loop_seconds(plant, f, n, 5)
-        bare_n = bare_run_seconds(plant, n, 5)
-        print(f"   {profile:10s} {n} steps: closed loop {closed * 1e6:7.2f} us/step, "
-              f"bare {bare_n * 1e6:7.2f} us/step, "
-              f"ratio {closed / bare_n:.3f} (target <= {TARGETS['jsbsim_closed_loop_ratio']:g}); "
-              f"the re-trim before each trial adds {retrim * 1e3:.2f} ms "
-              f"({retrim / (n * bare_n):.3f} of the bare loop)")
+        closed, bare_n, retrim = [], [], []
+        for _ in range(7):             # interleaved, so that a load on the machine hits both sides alike
+            c, r = closed_loop_seconds(plant, f, n, 1)
+            closed += c
+            retrim.append(r)
+            bare_n += bare_run_seconds(plant, n, 1)
+        lo, med = min(closed) / min(bare_n), statistics.median(closed) / statistics.median(bare_n)
+        print(f"   {profile:10s} {n} steps: closed loop {min(closed) * 1e6:.2f} us/step (median "
+              f"{statistics.median(closed) * 1e6:.2f}), bare {min(bare_n) * 1e6:.2f} us/step (median "
+              f"{statistics.median(bare_n) * 1e6:.2f})")
+        print(f"   {'':10s} ratio of minima {lo:.3f}, of medians {med:.3f} (target <= "
+              f"{TARGETS['jsbsim_closed_loop_ratio']:g}); the re-trim before each trial costs "
+              f"{min(retrim) * 1e3:.2f} ms more ({min(retrim) / (n * min(bare_n)):.3f} of the bare loop)")
         if plant is not p737:
             plant.close()
     p737.close()
