@@ -5,7 +5,6 @@ verdict engine's building blocks, the stores, with_overrides, and the rules the 
 from __future__ import annotations
 
 import ast
-import math
 import pathlib
 
 import numpy as np
