@@ -117,7 +117,7 @@ def _fly(scenario: Scenario, plant, store, resume: bool, progress, t_start: floa
     k_done = saved.k_done if saved else 0
     rows, traces = (list(saved.rows), dict(saved.traces)) if saved else ([], {})
     x0_first, stopped = (saved.x0_first, saved.stopped) if saved else (None, False)
-    if saved:
+    if saved and saved.state is not None:        # (an empty store has nothing to restore)
         ctl.load_state(saved.state)
     ref, prev = None, None           # prev: (trial, samples) of the previous trial, in the other buffer
     status, message = ("diverged", _diverged_message(rows[-1])) if stopped else ("completed", "")

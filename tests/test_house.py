@@ -148,6 +148,7 @@ def test_memory_store_gives_the_run_folders_result(small, tmp_path):
     more = run_campaign(s.with_overrides({"trials": 5}), store=store, resume=True)
     assert [r["trial"] for r in more.rows] == [1, 2, 3, 4, 5]
     assert more.rows == run_campaign(s.with_overrides({"trials": 5})).rows
+    assert run_campaign(s, store=MemoryStore(), resume=True).rows == on_disk.rows     # nothing to resume
 
 
 def test_build_controller_uses_the_bounds_in_force(small):
