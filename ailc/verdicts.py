@@ -206,7 +206,7 @@ def check_error_to_zero(rows: list[dict]) -> Finding:
     return Finding("error_to_zero", verdict,
                    f"max|z1| {fmt(num['first_max_abs_z1'])} -> {fmt(num['last_max_abs_z1'])} rad "
                    f"({100 * r:.3g}% of trial 1), rms {100 * num['rms_ratio']:.3g}%; "
-                   f"over the last 20% of trials max|z1| changed {tail_text}", num)
+                   f"over the last 20% of trials max|z1| changed {tail_text}.", num)
 
 
 def check_u_settles(rows: list[dict]) -> Finding:
