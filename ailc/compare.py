@@ -43,7 +43,7 @@ from .runner import make_runner
 from .scenario import Scenario, build_plant, parse_scenario
 from .twin import (PAPER_BOUNDS, PAPER_PARAMS, PAPER_X0, TWIN_SUBSTEPS, model_properties, open_loop_errors,
                    twin_scenario)
-from .verdicts import THRESHOLDS
+from .verdicts import THRESHOLDS, diagnose
 
 __all__ = ["SIDES", "CLAIMS", "OPEN_LOOP", "COMPARE_OUTPUTS", "check_compare_scenario", "prepare_output",
            "run_compare", "assemble", "build_summary", "applied_input"]
@@ -204,8 +204,6 @@ def _twins(scenario: Scenario, ident: Identification, x0, facts: PlantFacts) -> 
 def _side_numbers(result: CampaignResult, scenario: Scenario) -> dict:
     """Closed-loop numbers of one campaign: its diagnosis (the run folder's), per-trial series,
     the findings on the paper's claims."""
-    from .verdicts import diagnose
-
     diag = diagnose(result, scenario)
     per_trial = {c: result.column(c).tolist()
                  for c in ("trial", "max_abs_z1", "rms_z1", "max_abs_u", "norm_u", "P1", "P2", "sat_steps",

@@ -21,6 +21,7 @@ import numpy as np
 
 from .fileio import read_npz, write_csv, write_json, write_npz
 from .plants.facts import PlantFacts
+from .verdicts import complete_rows
 
 __all__ = ["TRIAL_HEAD", "TRIAL_TAIL", "trial_columns", "Trace", "CampaignResult", "trace_key", "read_rows",
            "finite_json"]
@@ -103,7 +104,7 @@ class CampaignResult:
 
     def complete_trials(self) -> list[int]:
         """The trials that ran to the end (not diverged)."""
-        return [r["trial"] for r in self.rows if not r["diverged"]]
+        return [r["trial"] for r in complete_rows(self.rows)]
 
     def last_complete_trace(self) -> int | None:
         """The last complete trial whose trace is kept."""

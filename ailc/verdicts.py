@@ -24,7 +24,7 @@ if TYPE_CHECKING:   # typing only: the plants and results import this module
     from .scenario import Scenario
 
 __all__ = ["Finding", "LearningBar", "Diagnosis", "THRESHOLDS", "REDUCED_BAR", "diagnose", "fmt",
-           "complete_rows", "growth", "tail",
+           "complete_rows", "first_diverged", "growth", "tail",
            "check_stability", "check_learning", "check_error_to_zero", "check_u_settles",
            "check_u_physical", "check_assumption3", "check_u_in_range", "check_assumption5"]
 
@@ -130,6 +130,11 @@ def complete_rows(rows: list[dict]) -> list[dict]:
     return [r for r in rows if not r["diverged"]]
 
 
+def first_diverged(rows: list[dict]) -> dict | None:
+    """The row of the trial that diverged (a campaign stops there), or None."""
+    return next((r for r in rows if r["diverged"]), None)
+
+
 def tail(values: np.ndarray) -> np.ndarray:
     """The last :data:`THRESHOLDS` ``tail_fraction`` of ``values`` (at least 2 entries if there are)."""
     n = len(values)
@@ -148,7 +153,7 @@ def growth(values: np.ndarray) -> float | None:
 
 def check_stability(rows: list[dict]) -> Finding:
     """No trial diverged (the paper: all closed-loop signals stay bounded)."""
-    div = next((r for r in rows if r["diverged"]), None)
+    div = first_diverged(rows)
     if div:
         return Finding("stability", "no", f"The campaign stopped: trial {div['trial']} diverged at t = "
                        f"{div['stop_time']:.4f} s ({div['reason']}).",
@@ -197,7 +202,7 @@ def check_error_to_zero(rows: list[dict]) -> Finding:
     num = _first_last(complete)
     num["tail_ratio"] = growth(tail(np.array([r["max_abs_z1"] for r in complete])))
     r = num["z1_ratio"]
-    if any(x["diverged"] for x in rows):
+    if first_diverged(rows):
         verdict = "no"
     else:
         verdict = ("yes" if r <= THRESHOLDS["error_to_zero"] else

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..plants.facts import Assumption3, ModelParams
-from ..verdicts import THRESHOLDS, Finding, complete_rows, fmt, growth, tail, yes_no
+from ..verdicts import THRESHOLDS, Finding, complete_rows, first_diverged, fmt, growth, tail, yes_no
 
 if TYPE_CHECKING:
     from .ailc import AILCConfig
@@ -134,7 +134,7 @@ def _p_estimates(r: dict, model: ModelParams) -> Finding:
 def _robust_gain(rows: list[dict]) -> Finding:
     """The robust term's gain 1/Delta_k: did it destabilise the sampled loop?"""
     inv = np.array([1.0 / r["delta_k"] for r in rows])
-    div = next((r for r in rows if r["diverged"]), None)
+    div = first_diverged(rows)
     num = {"inv_delta_last": float(inv[-1]), "robust_limit_trial": None}
     if div and div["trial"] == 1:
         return Finding("robust_gain", "no", f"The loop failed in trial 1 already (1/Delta_1 = {inv[0]:.4g}): "

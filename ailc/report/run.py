@@ -41,20 +41,20 @@ def run_figures(result: CampaignResult) -> list[Figure]:
         return []
     r = result
 
-    def series(name, cols, ylabel, title, log=False):
+    def series(cols, ylabel, title, log=False):
         return lambda: per_trial(r, cols, ylabel, title, log)
 
     figs = [
         Figure("fig02_max_abs_z1.png", "Figure 2: max|z1,k| (and rms z1,k) against trial k",
-               series("z1", [("max_abs_z1", "max|z1,k|"), ("rms_z1", "rms z1,k")], "rad",
+               series([("max_abs_z1", "max|z1,k|"), ("rms_z1", "rms z1,k")], "rad",
                       f"{r.scenario_name}: tracking error per trial", log=True)),
     ]
     ctl_cols = set(r.columns)
     for name, caption, cols, ylabel, title, log in _ESTIMATE_FIGURES:
         if all(c in ctl_cols for c, _ in cols):
-            figs.append(Figure(name, caption, series(name, cols, ylabel, title, log)))
+            figs.append(Figure(name, caption, series(cols, ylabel, title, log)))
     figs.append(Figure("fig07_u_norm.png", "Figure 7: ||u_k|| (L2 norm over [0, T]) and max|u_k|",
-                       series("u", [("norm_u", "||u_k|| (L2)"), ("max_abs_u", "max|u_k|")],
+                       series([("norm_u", "||u_k|| (L2)"), ("max_abs_u", "max|u_k|")],
                               "rad (L2: rad s^0.5)", "control effort", log=True)))
     first, last_k = r.traces.get(1), r.last_complete_trace()
     if first is not None:
@@ -63,7 +63,8 @@ def run_figures(result: CampaignResult) -> list[Figure]:
     if last_k is not None:
         figs.append(Figure("fig09_last_trial.png", "Figure 9: the last completed trial: reference and output",
                            lambda: trajectory(r.traces[last_k], f"trial {last_k} (last completed)")))
-    div = [k for k in sorted(r.traces) if k not in set(r.complete_trials())]
+    complete = set(r.complete_trials())
+    div = [k for k in sorted(r.traces) if k not in complete]
     if div:
         figs.append(Figure(f"fig09b_diverged_trial_{div[0]:04d}.png",
                            f"The diverged trial {div[0]}, up to the sample where it was stopped",
