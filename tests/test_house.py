@@ -65,7 +65,8 @@ def test_registry_names_and_one_line_errors(small, chdir_tmp, capsys):
     f = write_yaml(chdir_tmp / "s.yaml", small)
     assert main(["validate", str(f)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == [f"{f}: controller.type: unknown controller 'pid' (installed: ailc)"]
+    assert err == [f"{f}: controller.type: unknown controller 'pid' "
+                   "(installed: ailc, ailc_no_learning, lqr, pd_ilc)"]
 
 
 def test_controller_type_ailc_is_the_default(small):

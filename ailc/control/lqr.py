@@ -1,0 +1,158 @@
+"""``lqr``: a fixed-gain LQR tracking law with integral action on gamma (a baseline, no learning).
+
+    u[n] = -K (gamma - y_r, alpha - alpha_r, q - q_r, xi)[n],   xi[n+1] = xi[n] + dt (gamma - y_r)[n]
+
+(rad; xi in rad s), K the discrete LQR gain on the scenario's design model
+(:mod:`ailc.control.linear_design`: the reduced model linearised and sampled at dt, Riccati
+equation by scipy), alpha_r, q_r the model's reference feed-forward (``feedforward: model``,
+the default) or zero (``none``). The integrator restarts at 0 with every trial; nothing is
+carried from trial to trial, so every trial is flown by the same law.
+
+Scenario keys (``controller.*``): ``model`` (required: the design model's parameters,
+e.g. a reduced scenario's ``plant.params`` or ``ailc identify``'s for JSBSim),
+``weights`` {gamma, alpha, q, integral, u} (defaults: Bryson's rule, see
+:mod:`ailc.control.linear_design`), ``feedforward`` (model | none).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numba as nb
+import numpy as np
+
+from .. import schema
+from ..plants.base import Kernel
+from ..plants.facts import Assumption3, ModelParams
+from .base import COMMON_TRACE, Controller, sample_head
+from .linear_design import Design, Weights, design_lqr, model_spec, reference_states, weights_spec
+
+__all__ = ["LQRConfig", "LQR", "lqr_step", "lqr_feedback", "TRACE_LABELS", "feedback_gains"]
+
+#: the trace columns: COMMON_TRACE, z1 (rad), u (rad), alpha_r (rad), q_r (rad/s), xi (rad s)
+TRACE_LABELS = (*COMMON_TRACE, "z1", "u", "alpha_r", "q_r", "xi")
+
+# gains (constant per controller): K_gamma, K_alpha, K_q, K_int, 1/Lbar_a (0: no feed-forward), dt
+G_KG, G_KA, G_KQ, G_KI, G_INV_LA, G_DT = range(6)
+# mem (the per-trial state): xi, previous alpha_r, first-sample flag, state bounds
+M_XI, M_AR_PREV, M_FIRST, M_X1, M_X2, M_X3 = range(6)
+
+
+@nb.njit(cache=True, inline="always")
+def lqr_feedback(mem, gains, x, yr, yr_dot):
+    """The LQR law for one sample: returns (u, z1, alpha_r, q_r, xi) and advances the
+    integrator and the feed-forward's difference (rad, rad, rad, rad/s, rad s)."""
+    dt = gains[G_DT]
+    alpha_r, q_r = reference_states(yr_dot, gains[G_INV_LA], mem[M_AR_PREV], mem[M_FIRST] != 0.0, dt)
+    z1 = x[0] - yr
+    xi = mem[M_XI]
+    u = -(gains[G_KG] * z1 + gains[G_KA] * (x[1] - alpha_r) + gains[G_KQ] * (x[2] - q_r) + gains[G_KI] * xi)
+    mem[M_XI] = xi + dt * z1
+    mem[M_AR_PREV] = alpha_r
+    mem[M_FIRST] = 0.0
+    return u, z1, alpha_r, q_r, xi
+
+
+@nb.njit(cache=True)
+def lqr_step(mem, gains, x, t, yr, yr_dot, trace, n):
+    """One sample of the LQR controller (the contract's step); returns u (rad)."""
+    if not sample_head(trace, n, t, x, yr, mem[M_X1], mem[M_X2], mem[M_X3]):
+        return np.nan
+    u, z1, alpha_r, q_r, xi = lqr_feedback(mem, gains, x, yr, yr_dot)
+    trace[n, 5], trace[n, 6], trace[n, 7], trace[n, 8], trace[n, 9] = z1, u, alpha_r, q_r, xi
+    return u
+
+
+@dataclass(frozen=True)
+class LQRConfig:
+    """``lqr`` settings: the design model, the weights, the reference feed-forward."""
+
+    model: ModelParams
+    weights: Weights = field(default_factory=Weights)
+    feedforward: bool = True
+
+
+def feedback_gains(design: Design, model: ModelParams, feedforward: bool, dt: float) -> np.ndarray:
+    """The kernel's gain array (G_* slots) of a design (K_int = 0 without integral action)."""
+    k = design.K[0]
+    return np.array([k[0], k[1], k[2], k[3] if design.integral else 0.0,
+                     1.0 / model.Lbar_a if feedforward else 0.0, dt])
+
+
+def common_spec(integral: bool) -> dict:
+    """The keys every LQR-based baseline shares (model, weights, feedforward)."""
+    return {"model": model_spec, "weights": weights_spec(integral),
+            "feedforward": schema.choice(("model", "none"))}
+
+
+def design_choices(model: ModelParams, weights: Weights, feedforward: bool, integral: bool) -> list:
+    """The report's rows for an LQR design."""
+    w = f"gamma {weights.gamma:g}, alpha {weights.alpha:g}, q {weights.q:g}, u {weights.u:g}"
+    if integral:
+        w += f", integral {weights.integral:g}"
+    return [
+        ("design model (linearised reduced model at gamma = 0)", model.summary()),
+        ("LQR weights (default: Bryson's rule, 1 mrad, 1 mrad s, 1 rad)", w),
+        ("LQR design", "discrete (ZOH at dt, scipy.linalg.solve_discrete_are)"
+         + (", integral of gamma - y_r as a fourth state" if integral else ", no integrator")),
+        ("reference feed-forward", "alpha_r = y_r_dot/Lbar_a, q_r = y_r_dot + alpha_r_dot" if feedforward
+         else "none (alpha and q regulated to 0)"),
+    ]
+
+
+class LQR(Controller):
+    """The fixed-gain LQR tracking law (module docstring). ``design`` holds the gains."""
+
+    kind = "lqr"
+    trace_labels = TRACE_LABELS
+    trial_columns = ()
+    summary_columns = ()
+
+    def __init__(self, config: LQRConfig, dt: float, path: str = "controller"):
+        self.config, self.dt = config, float(dt)
+        self.design = design_lqr(config.model, self.dt, config.weights, integral=True, path=path)
+        self.gains = feedback_gains(self.design, config.model, config.feedforward, self.dt)
+        self.mem = np.zeros(6)
+        self.mem[M_X1:M_X3 + 1] = np.inf
+        self.k = 0
+
+    @classmethod
+    def validate_config(cls, path: str, raw) -> dict:
+        return schema.mapping(path, raw, common_spec(True), required=("model",))
+
+    @classmethod
+    def config_from(cls, validated: dict, T: float) -> LQRConfig:
+        return LQRConfig(model=ModelParams.from_mapping(validated["model"]),
+                         weights=Weights(**validated.get("weights", {})),
+                         feedforward=validated.get("feedforward", "model") == "model")
+
+    @classmethod
+    def build(cls, config: LQRConfig, dt: float, bounds: Assumption3, source: str = "<scenario>") -> "LQR":
+        return cls(config, dt)
+
+    @classmethod
+    def choices(cls, config: LQRConfig) -> list[tuple[str, str]]:
+        return design_choices(config.model, config.weights, config.feedforward, True)
+
+    def kernel(self) -> Kernel:
+        return Kernel(lqr_step, self.mem, self.gains)
+
+    def set_state_bounds(self, max_abs_x) -> None:
+        self.mem[M_X1:M_X3 + 1] = max_abs_x
+
+    def begin_trial(self, k: int) -> None:
+        """Trial k: the integrator and the feed-forward's difference restart."""
+        self.k = k
+        self.mem[M_XI] = self.mem[M_AR_PREV] = 0.0
+        self.mem[M_FIRST] = 1.0
+
+    def state(self) -> np.ndarray:
+        """Nothing is learned: an empty array."""
+        return np.zeros(0)
+
+    def load_state(self, state: np.ndarray) -> None:
+        if np.asarray(state).size:
+            raise ValueError(f"an lqr controller has no learned state, got {np.asarray(state).shape}")
+
+    def trial_metrics(self) -> dict:
+        return {}

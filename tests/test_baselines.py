@@ -1,0 +1,175 @@
+"""The baseline controllers: ailc_no_learning, pd_ilc, lqr (contract, design, learning, resume)."""
+
+import copy
+
+import numpy as np
+import pytest
+import scipy.linalg
+import scipy.signal
+
+from ailc.campaign import run_campaign
+from ailc.cli import main
+from ailc.control import check_controller
+from ailc.control.linear_design import state_space
+from ailc.errors import ScenarioError
+from ailc.plants.facts import Assumption3, ModelParams
+from ailc.registry import controller_class
+from ailc.scenario import parse_scenario
+from conftest import write_yaml
+
+BASELINES = ("ailc_no_learning", "pd_ilc", "lqr")
+FILES = ("trials.csv", "traces.npz", "checkpoint.npz")
+
+
+def baseline(small: dict, kind: str, **keys) -> dict:
+    """The small scenario flown by baseline ``kind`` (its section replaced; the AILC's kept
+    for ailc_no_learning), designed on the plant's own parameters."""
+    s = copy.deepcopy(small)
+    if kind == "ailc_no_learning":
+        s["controller"]["type"] = kind
+    else:
+        s["controller"] = {"type": kind, "model": dict(s["plant"]["params"]), **keys}
+    return s
+
+
+def linear(small: dict, kind: str, trials: int, **keys) -> dict:
+    """A reduced plant that is its own linear design model: no gravity term (VT huge), no
+    constant, no uncertainty; a small faded-in reference."""
+    s = copy.deepcopy(small)
+    s["plant"] = {"type": "reduced", "params": {"Lbar_0": 0.0, "Lbar_a": 0.74, "M_alpha": 0.1, "M_q": -0.02,
+                                                "M_delta": 1.36, "VT": 1e9, "g": 9.8}}
+    s["reference"] = {"amplitude": 0.05, "omega": 1.0, "ramp_tau": 0.3}
+    s["trials"] = trials
+    return baseline(s, kind, **keys)
+
+
+@pytest.mark.parametrize("kind", BASELINES)
+def test_check_controller_passes_for_every_baseline(small, kind):
+    s = parse_scenario(baseline(small, kind))
+    ctl = controller_class(kind).build(s.controller, s.dt, Assumption3(), "<test>")
+    assert ctl.kind == kind
+    check_controller(ctl, s.dt)
+
+
+@pytest.mark.parametrize("kind, key, value, expect", [
+    ("pd_ilc", "learning_gain_p", "big", "controller.learning_gain_p: must be a number"),
+    ("pd_ilc", "lead", -1, "controller.lead: must be >= 0"),
+    ("pd_ilc", "q_cutoff", 0.0, "controller.q_cutoff: must be > 0"),
+    ("pd_ilc", "learning_gain_i", 1.0, "controller.learning_gain_i: unknown key"),
+    ("lqr", "weights", {"gamma": -1.0}, "controller.weights.gamma: must be > 0"),
+    ("lqr", "weights", {"integral": 0}, "controller.weights.integral: must be > 0"),
+    ("lqr", "feedforward", "yes", "controller.feedforward: must be one of model, none"),
+    ("lqr", "model", {"Lbar_a": 0.7}, "controller.model.M_alpha: is required"),
+])
+def test_bad_controller_keys_give_the_one_line_error(small, chdir_tmp, capsys, kind, key, value, expect):
+    data = baseline(small, kind, **{key: value})
+    with pytest.raises(ScenarioError, match=expect.replace(".", r"\.")):
+        parse_scenario(data, "x.yaml")
+    f = write_yaml(chdir_tmp / "x.yaml", data)
+    assert main(["run", str(f), "--out", "r", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and expect in err and not (chdir_tmp / "r").exists()
+
+
+def test_pd_ilc_q_cutoff_beyond_nyquist_is_refused_at_build(small):
+    s = parse_scenario(baseline(small, "pd_ilc", q_cutoff=600.0), "x.yaml")
+    with pytest.raises(ScenarioError, match=r"x\.yaml: controller\.q_cutoff: must be below the Nyquist"):
+        controller_class("pd_ilc").build(s.controller, s.dt, Assumption3(), "x.yaml")
+
+
+def test_no_learning_trials_are_identical(small):
+    s = parse_scenario({**baseline(small, "ailc_no_learning"), "trials": 3, "traces": {"keep": [2]}})
+    r = run_campaign(s)
+    assert r.success and r.trials_run == 3
+    first = {k: v for k, v in r.rows[0].items() if k != "trial"}
+    for row in r.rows[1:]:
+        assert {k: v for k, v in row.items() if k != "trial"} == first
+    for k in (2, 3):
+        np.testing.assert_array_equal(r.traces[k].data, r.traces[1].data)
+    # ... and the AILC itself does learn from the same start: its trial 2 differs
+    ailc = run_campaign(parse_scenario({**small, "trials": 2}))
+    assert ailc.rows[0]["max_abs_z1"] == r.rows[0]["max_abs_z1"]
+    assert ailc.rows[1]["max_abs_z1"] < r.rows[1]["max_abs_z1"]
+
+
+def test_lqr_gains_are_scipys_and_the_closed_loop_is_stable(small):
+    s = parse_scenario(baseline(small, "lqr", weights={"gamma": 1e4, "alpha": 1.0, "q": 0.5, "integral": 1e3,
+                                                       "u": 2.0}))
+    ctl = controller_class("lqr").build(s.controller, s.dt, Assumption3())
+    m, dt = ModelParams(**small["plant"]["params"]), s.dt
+    A = np.array([[0, m.Lbar_a, 0], [0, -m.Lbar_a, 1], [0, m.M_alpha, m.M_q]])
+    B = np.array([[0], [0], [m.M_delta]])
+    np.testing.assert_array_equal(state_space(m)[0], A)
+    Ad, Bd, *_ = scipy.signal.cont2discrete((A, B, np.eye(3), np.zeros((3, 1))), dt)
+    Aa = np.vstack([np.hstack([Ad, np.zeros((3, 1))]), [[dt, 0, 0, 1]]])
+    Ba = np.vstack([Bd, [[0]]])
+    Q, R = np.diag([1e4, 1.0, 0.5, 1e3]), np.array([[2.0]])
+    X = scipy.linalg.solve_discrete_are(Aa, Ba, Q, R)
+    K = np.linalg.inv(R + Ba.T @ X @ Ba) @ Ba.T @ X @ Aa
+    np.testing.assert_allclose(ctl.design.K, K, rtol=1e-9)
+    np.testing.assert_allclose(ctl.gains[:4], K[0], rtol=1e-9)
+    assert np.max(np.abs(np.linalg.eigvals(Aa - Ba @ K))) < 1 and ctl.design.stable
+    # the open loop is unstable (M_alpha > 0): the feedback is what stabilises it
+    assert np.max(np.abs(np.linalg.eigvals(Aa))) > 1
+
+
+def test_lqr_tracks_and_every_trial_is_the_same(small):
+    r = run_campaign(parse_scenario({**baseline(small, "lqr"), "trials": 2}))
+    assert r.success
+    assert r.rows[0]["max_abs_z1"] == r.rows[1]["max_abs_z1"] < 0.05
+
+
+def test_pd_ilc_converges_monotonically_when_the_condition_holds(small):
+    s = parse_scenario(linear(small, "pd_ilc", 8))
+    ctl = controller_class("pd_ilc").build(s.controller, s.dt, Assumption3())
+    assert ctl.ilc.holds and ctl.ilc.rho <= 0.9 and ctl.ilc.lead > 0
+    r = run_campaign(s)
+    rms, mx = r.column("rms_z1"), r.column("max_abs_z1")
+    assert r.success and np.all(r.column("ilc_rho") < 1)
+    assert np.all(np.diff(rms) < 0), rms
+    assert rms[-1] < 0.2 * rms[0]
+    assert np.all(np.diff(r.column("uff_change")[1:]) < 0)    # the updates shrink: a contraction
+    assert mx[-1] < mx[0]
+
+
+def test_pd_ilc_does_not_converge_when_the_condition_is_violated(small):
+    """L_p = 2.5 / P(1): |1 - L P| = 1.5 at DC, where Q = 1, so rho > 1: the error grows (it
+    settles, measured, at 6.5 times trial 1's rms: the learning makes it worse)."""
+    probe = parse_scenario(linear(small, "pd_ilc", 1))
+    dc = controller_class("pd_ilc").build(probe.controller, probe.dt, Assumption3()).ilc.dc_gain
+    s = parse_scenario(linear(small, "pd_ilc", 8, learning_gain_p=2.5 / dc))
+    ctl = controller_class("pd_ilc").build(s.controller, s.dt, Assumption3())
+    assert not ctl.ilc.holds and ctl.ilc.rho >= 1.4
+    r = run_campaign(s)
+    rms = r.column("rms_z1")
+    assert r.column("ilc_rho")[0] >= 1.4
+    assert not np.all(np.diff(rms) < 0)
+    assert rms[-1] > 2 * rms[0] or not r.success
+
+
+@pytest.mark.parametrize("kind", BASELINES)
+def test_same_scenario_twice_is_bit_identical(small, chdir_tmp, kind):
+    f = write_yaml(chdir_tmp / "s.yaml", {**baseline(small, kind), "trials": 3})
+    assert main(["run", str(f), "--out", "a", "--quiet"]) == 0
+    assert main(["run", str(f), "--out", "b", "--quiet"]) == 0
+    for name in FILES:
+        assert (chdir_tmp / "a" / name).read_bytes() == (chdir_tmp / "b" / name).read_bytes(), name
+
+
+@pytest.mark.parametrize("kind", BASELINES)
+def test_resume_after_interrupt_is_identical(small, tmp_path, kind):
+    s = parse_scenario({**baseline(small, kind), "trials": 4})
+    ref = run_campaign(s, tmp_path / "ref")
+    ref.save(tmp_path / "ref")
+
+    def boom(k, K, row):
+        if k == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_campaign(s, tmp_path / "cut", progress=boom)
+    resumed = run_campaign(s, tmp_path / "cut", resume=True)
+    resumed.save(tmp_path / "cut")
+    for name in FILES:
+        assert (tmp_path / "ref" / name).read_bytes() == (tmp_path / "cut" / name).read_bytes(), name
+    np.testing.assert_array_equal(resumed.state, ref.state)
