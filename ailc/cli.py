@@ -1,4 +1,4 @@
-"""The ``ailc`` command: ``run``, ``validate`` (and ``python -m ailc``).
+"""The ``ailc`` command: ``run``, ``validate``, ``baselines``, ... (and ``python -m ailc``).
 
 Exit status: 0 every trial ran; 1 the campaign stopped on a diverged trial (results up to
 it saved and reported); 2 bad input or a usage error (one line on stderr, nothing written);
@@ -196,6 +196,27 @@ def cmd_compare(args) -> int:
     return summary["status"]["exit_code"]
 
 
+def cmd_baselines(args) -> int:
+    from .baselines import baseline_scenarios, controller_list, plant_facts, prepare_output, run_baselines
+    from .catalog import find_scenario
+    from .scenario import load_scenario
+
+    scenario = _with_trials(load_scenario(find_scenario(args.scenario)), args.trials)
+    if args.workers is not None and args.workers < 1:
+        raise AILCError(f"--workers: must be >= 1, got {args.workers}")
+    kinds = controller_list(args.controllers, scenario.controller_type)
+    scenarios = baseline_scenarios(scenario, kinds, plant_facts(scenario))
+    out = Path(args.out or f"runs/baselines_{scenario.name}")
+    created = prepare_output(out, kinds)
+    summary = _guarded(out, created, f"nothing reported. Run again: ailc baselines {args.scenario}",
+                       lambda: run_baselines(scenarios, out, workers=args.workers, quiet=args.quiet))
+    if summary is None:
+        return 130
+    if not args.quiet:
+        print(f"{out}/baselines.md: {summary['headline']}")
+    return summary["exit_code"]
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="ailc", description="Adaptive iterative learning control (Zhang, Tian, Yan 2022): "
                 "run learning campaigns on the paper's reduced model or on JSBSim.")
@@ -227,6 +248,16 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--trials", type=int, help="number of trials on both plants (overrides the scenario)")
     c.add_argument("--quiet", action="store_true", help="no progress output")
     c.set_defaults(func=cmd_compare)
+    b = sub.add_parser("baselines", help="fly a scenario with its own controller and the baselines "
+                       "(ailc_no_learning, pd_ilc, lqr); one report")
+    b.add_argument("scenario", help="scenario YAML file, or the name of a shipped one")
+    b.add_argument("--out", help="output folder (default: runs/baselines_<scenario name>)")
+    b.add_argument("--trials", type=int, help="number of trials (overrides the scenario)")
+    b.add_argument("--controllers", help="comma-separated baselines to fly beside the scenario's own "
+                   "(default: all)")
+    b.add_argument("--workers", type=int, help="parallel processes (default: the cores)")
+    b.add_argument("--quiet", action="store_true", help="no progress output")
+    b.set_defaults(func=cmd_baselines)
     return p
 
 

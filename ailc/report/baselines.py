@@ -1,0 +1,145 @@
+"""The ``ailc baselines`` document: learning curves overlaid, the last trials on the same
+axes, control effort, the table and the verdict, from ``baselines.json``'s summary."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ..results import CampaignResult
+from .figures import Figure, grid, integer_trials, legend, write_figures
+from .markdown import figure_lines, markdown_table, num, pct
+
+__all__ = ["write_baselines_figures", "render_baselines", "baselines_figures"]
+
+
+def _curves(summary: dict, panels: list[tuple[str, str]], title: str):
+    """Per-trial columns (one panel each) of every controller, overlaid, log y."""
+    fig, axes = plt.subplots(len(panels), 1, figsize=(6.4, 2.9 * len(panels)), sharex=True,
+                             constrained_layout=True, squeeze=False)
+    for ax, (col, ylabel) in zip(axes[:, 0], panels):
+        for kind in summary["controllers"]:
+            per = summary["numbers"][kind]["per_trial"]
+            if col in per:
+                v = np.abs(np.array(per[col], dtype=float))
+                ax.plot(per["trial"], v, marker="." if len(v) < 60 else None, label=kind)
+                if np.all(np.isfinite(v)) and np.all(v > 0):
+                    ax.set_yscale("log")
+        ax.set_ylabel(ylabel)
+        legend(ax, fontsize=8)
+        integer_trials(ax)
+    axes[-1, 0].set_xlabel("trial k")
+    axes[0, 0].set_title(title, fontsize=10)
+    grid(axes)
+    return fig
+
+
+def _last_trials(summary: dict, results: dict[str, CampaignResult]):
+    """z1(t) and u(t) of every controller's last complete trial, on the same axes."""
+    fig, axes = plt.subplots(2, 1, figsize=(6.4, 5.6), sharex=True, constrained_layout=True)
+    for kind in summary["controllers"]:
+        r = results[kind]
+        k = r.last_complete_trace()
+        if k is None:
+            continue
+        tr = r.traces[k]
+        axes[0].plot(tr["t"], tr["z1"], lw=1.0, label=f"{kind} (trial {k})")
+        axes[1].plot(tr["t"], tr["u"], lw=1.0, label=kind)
+    axes[0].set_ylabel("z1 = gamma - y_r (rad)")
+    axes[1].set_ylabel("u (rad)")
+    axes[1].set_xlabel("t (s)")
+    legend(axes[0], fontsize=8)
+    axes[0].set_title("the last completed trial of each controller", fontsize=10)
+    grid(axes)
+    return fig
+
+
+def baselines_figures(summary: dict, results: dict[str, CampaignResult]) -> list[Figure]:
+    """The document's figures."""
+    effort = [("max_abs_u", "max|u_k| (rad)"), ("norm_u", "||u_k|| L2 (rad s^0.5)")]
+    if any("sat_steps" in summary["numbers"][k]["per_trial"] for k in summary["controllers"]):
+        effort.append(("sat_steps", "saturated samples"))
+    return [
+        Figure("bl_learning_curves.png", "Learning curves: rms z1 and max|z1| per trial, every controller",
+               lambda: _curves(summary, [("rms_z1", "rms z1,k (rad)"), ("max_abs_z1", "max|z1,k| (rad)")],
+                               f"{summary['scenario']['name']}: tracking error per trial")),
+        Figure("bl_last_trial.png", "The last completed trial of each controller: z1(t) and u(t)",
+               lambda: _last_trials(summary, results)),
+        Figure("bl_effort.png", "Control effort per trial: max|u|, ||u|| (and saturated samples)",
+               lambda: _curves(summary, effort, "control effort")),
+    ]
+
+
+def write_baselines_figures(out_dir: Path, summary: dict, results: dict[str, CampaignResult]) -> dict:
+    return write_figures(Path(out_dir), baselines_figures(summary, results))
+
+
+def _table(summary: dict) -> list[str]:
+    extra = [c for c in ("sat_steps_total", "max_abs_dV")
+             if any(c in summary["numbers"][k] for k in summary["controllers"])]
+    names = {"sat_steps_total": "saturated samples", "max_abs_dV": "max|dV| (m/s)"}
+    head = ["controller", "status", "trials", "rms z1 first -> last (rad)", "ratio",
+            "max|z1| first -> last (rad)", "trials to 10% (rms / max)", "max|u| (rad)",
+            "max|u| last trial (rad)", *[names[c] for c in extra]]
+    rows = []
+    for k in summary["controllers"]:
+        n = summary["numbers"][k]
+        if "last_rms_z1" not in n:
+            rows.append([k, n["status"], n["trials_run"], "-", "-", "-", "-", "-", "-", *["-"] * len(extra)])
+            continue
+        rows.append([f"`{k}`" + (" (own)" if k == summary["own"] else ""), n["status"], n["trials_run"],
+                     f"{num(n['first_rms_z1'])} -> {num(n['last_rms_z1'])}", pct(n["rms_ratio"]),
+                     f"{num(n['first_max_abs_z1'])} -> {num(n['last_max_abs_z1'])}",
+                     f"{num(n['trials_to_10pct_rms'])} / {num(n['trials_to_10pct_max'])}",
+                     num(n["max_abs_u"]), num(n["last_max_abs_u"]), *[num(n.get(c)) for c in extra]])
+    return [markdown_table(head, rows), ""]
+
+
+def _designs(summary: dict) -> list[str]:
+    lines = []
+    lqr = summary["designs"].get("lqr")
+    if lqr:
+        rates = [round(v, 3) for v in lqr["closed_loop_decay_rates_1_s"]]
+        lines += [f"- `lqr`: K = {[round(v, 4) for v in lqr['K'][0]]} on (gamma - y_r, alpha - alpha_r, "
+                  f"q - q_r, integral); closed-loop decay rates {rates} 1/s; stable: {num(lqr['stable'])}."]
+    ilc = summary["designs"].get("pd_ilc")
+    if ilc:
+        fb = ilc["feedback"]
+        lines += [f"- `pd_ilc`: feedback K = {[round(v, 4) for v in fb['K'][0]]} (no integrator); "
+                  f"closed-loop "
+                  f"DC gain {num(ilc['dc_gain'])} rad/rad, group delay {num(ilc['group_delay_s'])} s; "
+                  f"lead {ilc['lead_samples']} samples, L_p = {num(ilc['learning_gain_p'])}, "
+                  f"L_d = {num(ilc['learning_gain_d'])}, Q cutoff {num(ilc['q_cutoff_hz'])} Hz "
+                  f"(by the rule: {', '.join(ilc['from_rule']) or 'none'}); monotonic-convergence condition "
+                  f"max|Q (1 - L P)| = {num(ilc['rho'])} at {num(ilc['rho_at_rad_s'])} rad/s: "
+                  f"**{'holds' if ilc['condition_holds'] else 'violated'}**."]
+    return lines
+
+
+def render_baselines(summary: dict) -> str:
+    """The Markdown text of baselines.md."""
+    s, own = summary["scenario"], summary["own"]
+    lines = [f"# Baselines: {s['name']}", "", s["description"], "",
+             f"- plant: **{s['plant']}**; scenario `{s['source']}`; {s['trials']} trials of {s['T']:g} s at "
+             f"dt = {s['dt']:g} s",
+             f"- controllers: {', '.join(f'`{k}`' for k in summary['controllers'])} (the scenario's own: "
+             f"`{own}`), each a run folder `{'/`, `'.join(summary['controllers'])}/` with its own report",
+             "", "## Verdict", ""]
+    lines += [f"- {v['text']}" for v in summary["verdicts"].values()]
+    lines += ["", "## Table", "", *_table(summary),
+              f"Trials to 10%: {summary['rules']['trials_to']} (- : never). "
+              f"Beats: {summary['rules']['beats']}.",
+              "", "## Figures", ""]
+    for name in summary.get("figures", {}):
+        lines += figure_lines(name, summary["figures"])
+    lines += ["## The baselines' designs", ""]
+    model = summary.get("design_model")
+    if model:
+        lines += [f"Design model (the plant's reduced model): "
+                  + ", ".join(f"{k} = {num(v)}" for k, v in model.items()) + ".", ""]
+    lines += _designs(summary)
+    lines += ["- `ailc_no_learning`: the scenario's AILC, every estimate reset to its initial value and "
+              "Delta_k held at Delta_1 at the start of every trial.", ""]
+    return "\n".join(lines)
