@@ -30,16 +30,21 @@ __all__ = ["run_campaign", "summarize_trial", "build_controller"]
 
 
 def summarize_trial(k: int, trace: np.ndarray, labels: tuple[str, ...], dt: float, done: int, reason: str,
-                    reset_error: float) -> dict:
+                    reset_error: float, truth: np.ndarray | None = None) -> dict:
     """The common part of trial k's row (:data:`ailc.results.TRIAL_HEAD` and ``TRIAL_TAIL``)
     from its trace (first ``done`` samples, columns ``labels``).
 
     max_abs_z1, rms_z1 (rad); max_abs_u (rad); norm_u = sqrt(dt * sum u^2), the L2 norm of u
     over the trial (rad s^0.5); stop_time (s) is the time of the last sample flown (T - dt for
     a full trial); reset_error the largest difference of the initial state from trial 1's.
+    ``truth`` (done, 3): the true state where a sensor model showed the controller another;
+    then z1 is the true gamma - y_r and ``rms_z1_sensed`` the rms of the z1 the controller saw.
     """
     tr = trace[:done]
     z1, u = tr[:, labels.index("z1")], tr[:, labels.index("u")]
+    sensed = None
+    if truth is not None:
+        sensed, z1 = z1, truth[:done, 0] - tr[:, labels.index("yr")]
     # A sample the controller refused (state beyond its bounds) has NaN z and u: skip it.
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
@@ -54,6 +59,7 @@ def summarize_trial(k: int, trace: np.ndarray, labels: tuple[str, ...], dt: floa
             "stop_time": float(tr[-1, labels.index("t")]),
             "reason": reason,
             "reset_error": float(reset_error),
+            **({} if sensed is None else {"rms_z1_sensed": float(np.sqrt(np.nanmean(sensed * sensed)))}),
         }
 
 
@@ -124,6 +130,7 @@ def _fly(scenario: Scenario, plant, store, resume: bool, progress, t_start: floa
     for k in range(k_done + 1, K + 1) if not stopped else ():
         trace, telem = buffers[k % 2]
         ctl.begin_trial(k)
+        plant.begin_trial(k)
         if ref is None:      # the same every trial: the plant restarts at the same state (Assumption 5)
             ref = _reference(scenario, plant, t)
         done, code, x0 = run_trial(plant, ctl, ref, scenario.max_abs_u, scenario.max_abs_x, trace, telem)
@@ -132,11 +139,11 @@ def _fly(scenario: Scenario, plant, store, resume: bool, progress, t_start: floa
             x0_first = ic
         reason = _stop_reason(plant, code, trace[done - 1], labels, scenario.max_abs_u, scenario.max_abs_x)
         ctl.end_trial(k, trace[:done])
-        row = summarize_trial(k, trace, labels, scenario.dt, done, reason,
-                              float(np.max(np.abs(ic - x0_first))))
-        row.update(ctl.trial_metrics())
         if code == STOP_U:          # the last sample's u was refused: the plant did not step
             telem[done - 1] = np.nan
+        row = summarize_trial(k, trace, labels, scenario.dt, done, reason,
+                              float(np.max(np.abs(ic - x0_first))), plant.true_state(telem[:done]))
+        row.update(ctl.trial_metrics())
         row.update(plant.trial_metrics(telem[:done - 1] if code == STOP_U else telem[:done]))
         rows.append(row)
         if k in keep or reason:

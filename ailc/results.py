@@ -32,7 +32,7 @@ TRIAL_HEAD = ["trial", "max_abs_z1", "rms_z1", "max_abs_u", "norm_u"]
 #: after the controller's columns: samples flown, diverged (0/1), time of the last sample (s),
 #: why it stopped, the largest difference of the initial state from trial 1's (Assumption 5)
 TRIAL_TAIL = ["samples", "diverged", "stop_time", "reason", "reset_error"]
-_INT_COLUMNS = {"trial", "samples", "diverged", "sat_steps"}
+_INT_COLUMNS = {"trial", "samples", "diverged", "sat_steps", "thr_limited"}
 _TEXT_COLUMNS = {"reason"}
 
 

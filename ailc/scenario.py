@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from . import disturbances as dist_mod
 from . import schema
 from .errors import AILCError, ScenarioError
 from .plants.facts import Assumption3, PlantFacts
@@ -58,6 +59,8 @@ class Scenario:
     max_abs_x: tuple[float, float, float]
     output: str
     data: dict = field(repr=False)
+    #: the departures from a perfectly repeated world that are on (:mod:`ailc.disturbances`)
+    disturbances: dist_mod.Disturbances = field(default_factory=dist_mod.Disturbances)
     #: the mapping as given (before normalisation), what :meth:`with_overrides` edits
     raw: dict = field(default_factory=dict, repr=False)
     #: the folder relative paths in the scenario are read from (its file's; None: the current folder)
@@ -152,6 +155,7 @@ _TOP = {
     "divergence": lambda p, v: schema.mapping(p, v, {"max_abs_u": schema.positive,
                                                      "max_abs_state": _max_abs_state}),
     "output": schema.text,
+    "disturbances": lambda p, v: v,     # checked against the plant's inputs (ailc.disturbances)
 }
 
 
@@ -182,7 +186,11 @@ def _parse(raw: Any, base_dir: Path | None) -> Scenario:
     if dt > T:
         schema.fail("time.dt", f"must be <= time.T ({T:g} s), got {dt:g}")
     ptype, plant_raw = _section(s["plant"], "plant", None)
-    plant = {"type": ptype, **plant_class(ptype).validate_config("plant", plant_raw, base_dir=base_dir)}
+    pcls = plant_class(ptype)
+    plant = {"type": ptype, **pcls.validate_config("plant", plant_raw, base_dir=base_dir)}
+    if "disturbances" in s:
+        s["disturbances"] = dist_mod.validate("disturbances", s["disturbances"], ptype,
+                                              pcls.disturbance_inputs)
     ctype, ctrl_raw = _section(s["controller"], "controller", DEFAULT_CONTROLLER)
     ccls = controller_class(ctype)
     ctrl = ccls.validate_config("controller", ctrl_raw)
@@ -198,6 +206,7 @@ def _parse(raw: Any, base_dir: Path | None) -> Scenario:
         trials=s["trials"], keep=sorted(set(s.get("traces", {}).get("keep", []))),
         max_abs_u=div.get("max_abs_u", 1e6), max_abs_x=tuple(div.get("max_abs_state", [10.0, 10.0, 100.0])),
         output=s.get("output", f"runs/{s['name']}"), data=data, raw=copy.deepcopy(raw), base_dir=base_dir,
+        disturbances=dist_mod.from_config(s.get("disturbances")),
     )
 
 
@@ -221,9 +230,13 @@ def load_scenario(path: str | Path, base_dir: Path | None = None) -> Scenario:
     return scenario
 
 
-def build_plant(scenario: Scenario, run_dir: Path | None):
-    """Instantiate the scenario's plant (may raise AILCError, e.g. a JSBSim trim failure)."""
+def build_plant(scenario: Scenario, run_dir: Path | None, *, disturbed: bool = True):
+    """Instantiate the scenario's plant (may raise AILCError, e.g. a JSBSim trim failure),
+    with the scenario's disturbances around it unless ``disturbed`` is False."""
+    from .plants.disturbed import wrap
+
     cfg = {k: v for k, v in scenario.plant.items() if k != "type"}
     cls = plant_class(scenario.plant_type)
-    return cls.from_config(cfg, dt=scenario.dt, T=scenario.T, run_dir=run_dir,
-                           source=scenario.source or "<scenario>")
+    plant = cls.from_config(cfg, dt=scenario.dt, T=scenario.T, run_dir=run_dir,
+                            source=scenario.source or "<scenario>")
+    return wrap(plant, scenario.disturbances, scenario.n_samples) if disturbed else plant

@@ -26,7 +26,8 @@ if TYPE_CHECKING:   # typing only: the plants and results import this module
 __all__ = ["Finding", "LearningBar", "Diagnosis", "THRESHOLDS", "REDUCED_BAR", "diagnose", "fmt",
            "complete_rows", "first_diverged", "growth", "tail",
            "check_stability", "check_learning", "check_error_to_zero", "check_u_settles",
-           "check_u_physical", "check_assumption3", "check_u_in_range", "check_assumption5"]
+           "check_u_physical", "check_assumption3", "check_u_in_range", "check_assumption5",
+           "check_repetition"]
 
 #: every threshold a verdict uses, in one place
 THRESHOLDS = {
@@ -39,6 +40,7 @@ THRESHOLDS = {
     "estimates_growth": 1.05,      # norm of all estimates, end/start of the tail
     "physical_elevator_rad": 0.6,  # a generous physical bound on a pitch-control deflection
     "estimate_factor": 10.0,       # an estimate of 1/a within this factor of it is "near"
+    "floor_settled": 0.1,          # rms z1 changed by at most 10% over the last 20% of the trials
 }
 VERDICTS = ("yes", "partly", "no", "n/a")
 
@@ -300,7 +302,9 @@ def diagnose(result: "CampaignResult", scenario: "Scenario") -> Diagnosis:
                                                                         facts.model, bounds)
         if facts.model is not None and bounds:
             findings.append(check_assumption3(facts.model, bounds))
-        findings += [check_u_in_range(rows, facts.u_range), check_assumption5(rows)]
+        findings += [check_u_in_range(rows, facts.u_range), check_assumption5(rows, facts.disturbances)]
+        if facts.disturbances:
+            findings.append(check_repetition(rows, facts))
         findings += plant_class(facts.kind).findings(rows)
     numbers = {"trials_run": len(rows), "trials_planned": result.trials_planned, "diverged_trial": None}
     for f in findings:
@@ -309,10 +313,55 @@ def diagnose(result: "CampaignResult", scenario: "Scenario") -> Diagnosis:
     return Diagnosis(findings, numbers, bar.met(numbers, len(rows), result.trials_planned), bar.text)
 
 
-def check_assumption5(rows: list[dict]) -> Finding:
-    """Assumption 5: every trial starts from trial 1's initial state (column ``reset_error``)."""
+def check_assumption5(rows: list[dict], disturbances=()) -> Finding:
+    """Assumption 5: every trial starts from trial 1's initial state (column ``reset_error``);
+    ``disturbances`` (PlantFacts.disturbances) says when it is broken on purpose."""
     worst = float(max(r["reset_error"] for r in rows))
+    on_purpose = [text for part, text in disturbances if part == "initial-state error"]
     return Finding("assumption5", yes_no(worst == 0.0),
                    f"Assumption 5 (identical initial state): the largest difference of a trial's initial "
-                   f"state from trial 1's is {worst:.3g}" + (" (bit-identical)." if worst == 0 else "."),
-                   {"max_reset_error": worst})
+                   f"state from trial 1's is {worst:.3g}"
+                   + (f", broken on purpose (initial-state error {on_purpose[0]})." if on_purpose else
+                      " (bit-identical)." if worst == 0 else "."),
+                   {"max_reset_error": worst, "initial_error_on_purpose": bool(on_purpose)})
+
+
+def check_repetition(rows: list[dict], facts) -> Finding:
+    """Does the world repeat? With disturbances drawn anew every trial, the part of the error
+    they cause cannot be learned: an rms z1 that settles (over the last 20% of the trials the
+    mean of the second half is within 10% of the first half's: the trials scatter, so not
+    end/start) is a floor set by them, not a failure to learn."""
+    parts = ", ".join(part for part, _ in facts.disturbances)
+    complete = complete_rows(rows)
+    rms = np.array([r["rms_z1"] for r in complete], dtype=float)
+    num = {"disturbances": parts, "varied_per_trial": bool(facts.varied), "rms_tail_change": None}
+    if not facts.varied:
+        return Finding("repetition", "yes", f"The disturbances on ({parts}) repeat identically every trial: "
+                       "what they cause is repetitive and a learning controller may learn it.", num)
+    if len(rms) < 5:
+        return Finding("repetition", "n/a", f"Disturbances drawn anew every trial ({parts}); too few "
+                       "complete trials to tell an error floor from a failure to learn.", num)
+    last = tail(rms)
+    h = len(last) // 2
+    change = float(np.mean(last[h:]) / np.mean(last[:h])) if np.all(np.isfinite(last)) else None
+    num["rms_tail_change"] = change
+    num["floor_rms_z1"] = float(np.median(tail(rms)))
+    num["floor_ratio"] = num["floor_rms_z1"] / rms[0] if rms[0] > 0 else math.nan
+    tol = THRESHOLDS["floor_settled"]
+    where = (f"the rms z1 is {100 * num['floor_ratio']:.3g}% of trial 1's over the last 20% of the trials, "
+             f"and changed x{change if change is not None else math.nan:.3g} across them")
+    if first_diverged(rows):
+        return Finding("repetition", "no", f"Disturbances drawn anew every trial ({parts}), and trial "
+                       f"{first_diverged(rows)['trial']} diverged: no floor was reached.", num)
+    if change is not None and num["floor_ratio"] < 1.0 and abs(change - 1.0) <= tol:
+        return Finding("repetition", "partly",
+                       f"Disturbances drawn anew every trial ({parts}): {where}. The error has settled on a "
+                       "floor set by the non-repetitive disturbance, which no learning from past trials can "
+                       "remove: not a failure to learn.", num)
+    if change is not None and num["floor_ratio"] < 1.0 and change < 1.0 - tol:
+        return Finding("repetition", "partly",
+                       f"Disturbances drawn anew every trial ({parts}): {where}. It is still falling: the "
+                       "controller is still learning and has not reached the floor the disturbance sets.",
+                       num)
+    return Finding("repetition", "no", f"Disturbances drawn anew every trial ({parts}): {where}. It is not "
+                   "falling below trial 1's: the learning does not converge under them.", num)

@@ -18,6 +18,7 @@ Three hazards of the jsbsim 1.3.3 wheel are handled here:
 
 from __future__ import annotations
 
+import math
 import pathlib
 import shutil
 import xml.etree.ElementTree as ET
@@ -37,6 +38,7 @@ __all__ = [
     "set_flight_condition",
     "probe_elevator",
     "retrim",
+    "write_reset_file",
     "TrimPoint",
     "read_trim",
 ]
@@ -131,6 +133,32 @@ def set_flight_condition(fdm: jsbsim.FGFDMExec, flight: FlightCondition) -> None
     fdm["ic/vt-fps"] = flight.VT_mps / FT
     fdm["ic/gamma-deg"] = flight.gamma_deg
     fdm.run_ic()
+
+
+def write_reset_file(fdm: jsbsim.FGFDMExec, flight: FlightCondition, path: pathlib.Path) -> pathlib.Path:
+    """Write ``flight`` as a JSBSim version-2 reset file (absolute position, attitude, velocity
+    and body rates) at ``path``.
+
+    Setting ``ic/`` properties back after a perturbation does not restore the initial
+    condition bit for bit (its setters derive from the current state: 1e-13 ft/s left in
+    u). Loading this file before a trim does, whatever the history (measured: a trim after a
+    perturbed trial equals a fresh plant's, and the plain path's, exactly).
+    """
+    lat, lon = float(fdm["ic/lat-geod-rad"]), float(fdm["ic/long-gc-rad"])
+    g = math.radians(flight.gamma_deg)
+    v = flight.VT_mps / FT
+    path.write_text(
+        '<?xml version="1.0"?>\n<initialize name="ailc" version="2.0">\n'
+        f'  <position frame="ECEF"><longitude unit="RAD">{lon!r}</longitude>'
+        f'<latitude unit="RAD" type="geodetic">{lat!r}</latitude>'
+        f'<altitudeMSL unit="FT">{float(flight.altitude_ft)!r}</altitudeMSL></position>\n'
+        f'  <orientation unit="RAD" frame="LOCAL"><roll>0.0</roll><pitch>{g!r}</pitch><yaw>0.0</yaw>'
+        '</orientation>\n'
+        f'  <velocity unit="FT/SEC" frame="LOCAL"><x>{v * math.cos(g)!r}</x><y>0.0</y>'
+        f'<z>{-v * math.sin(g)!r}</z></velocity>\n'
+        '  <attitude_rate unit="RAD/SEC" frame="BODY"><roll>0.0</roll><pitch>0.0</pitch><yaw>0.0</yaw>'
+        '</attitude_rate>\n</initialize>\n')
+    return path
 
 
 def probe_elevator(fdm: jsbsim.FGFDMExec, sums: list[float]) -> list[float]:

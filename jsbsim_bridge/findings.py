@@ -30,11 +30,16 @@ def findings(rows: list[dict]) -> list[Finding]:
         return [Finding("assumption1", "n/a", "Assumption 1 (V_T held): no sample was flown, nothing to say.",
                         {"max_abs_dV": math.nan, "worst_dV_trial": None})]
     worst = int(np.argmax(np.where(flown, dv, -np.inf)))
-    num = {"max_abs_dV": float(dv[worst]), "worst_dV_trial": int(rows[worst]["trial"])}
+    limited = [int(r.get("thr_limited", 0) or 0) for r in rows]
+    num = {"max_abs_dV": float(dv[worst]), "worst_dV_trial": int(rows[worst]["trial"]),
+           "thr_limited_total": sum(limited), "thr_limited_trials": sum(1 for x in limited if x)}
+    limit_text = ("" if not num["thr_limited_total"] else
+                  f" The throttle sat at its limit (0 or 1) on {num['thr_limited_total']} samples in "
+                  f"{num['thr_limited_trials']} trials: there the autothrottle could not hold V_T.")
     return [Finding("assumption1", yes_no(num["max_abs_dV"] <= MAX_ABS_DV),
                     "Assumption 1 (V_T held): the largest |V_T - V_T trim| in any trial is "
                     f"{num['max_abs_dV']:.3g} m/s (trial {num['worst_dV_trial']}); "
-                    f"the bar allows {MAX_ABS_DV:g} m/s.", num)]
+                    f"the bar allows {MAX_ABS_DV:g} m/s." + limit_text, num)]
 
 
 def report_sections(result) -> list[str]:

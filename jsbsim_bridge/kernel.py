@@ -45,10 +45,11 @@ FT = 0.3048  # m per ft
 
 
 def _flat(a: np.ndarray, width: int | None = None) -> memoryview:
-    """A flat float64 memoryview of ``a`` (C-contiguous float64, ``width`` columns if given)."""
-    if a.dtype != np.float64 or not a.flags.c_contiguous or (width is not None and a.shape[-1] != width):
+    """A flat float64 memoryview of ``a`` (C-contiguous float64, at least ``width`` columns if
+    given: a wrapper may add its own after the plant's)."""
+    if a.dtype != np.float64 or not a.flags.c_contiguous or (width is not None and a.shape[-1] < width):
         raise TypeError("expected a C-contiguous float64 array"
-                        f"{'' if width is None else f' with {width} columns'}, "
+                        f"{'' if width is None else f' with at least {width} columns'}, "
                         f"got dtype {a.dtype}, shape {a.shape}")
     return memoryview(a).cast("B").cast("d")
 
@@ -57,7 +58,7 @@ class TrialState:
     """Per-trial state of the step (the kernel's ``handle``); :meth:`start` resets it."""
 
     __slots__ = ("integral", "deflection", "vt", "sin_gamma", "offending", "x", "x_flat", "telem",
-                 "telem_flat")
+                 "telem_flat", "telem_width")
 
     def start(self, trim: TrimPoint) -> None:
         """Start a trial at ``trim``: integrator 0 (m), deflection 0 (rad), no arrays bound."""
@@ -70,8 +71,10 @@ class TrialState:
 
 
 def make_step(fdm: jsbsim.FGFDMExec, profile: AircraftProfile, trim: TrimPoint,
-              dt: float) -> Callable[..., int]:
-    """Build the step closure for ``fdm`` trimmed at ``trim`` (sample period ``dt``, s)."""
+              dt: float, gust_down_fps: list[float] | None = None) -> Callable[..., int]:
+    """Build the step closure for ``fdm`` trimmed at ``trim`` (sample period ``dt``, s);
+    ``gust_down_fps`` (per sample, ft/s, + down) is written to ``atmosphere/gust-down-fps``
+    before each ``fdm.run()``."""
     # Long: one closure over locals, because every attribute or global lookup in the step
     # costs on each of the ~10^5 samples of a campaign (measured: ~1.3 us per step today).
     pm = fdm.get_property_manager()
@@ -88,6 +91,8 @@ def make_step(fdm: jsbsim.FGFDMExec, profile: AircraftProfile, trim: TrimPoint,
     vt_fps_of, h_ft_of = getter("velocities/vt-fps"), getter("position/h-sl-ft")
     theta_of, pos_of = getter("attitude/theta-rad"), getter("fcs/elevator-pos-rad")
     set_elevator = setter("fcs/elevator-cmd-norm")
+    set_gust = setter("atmosphere/gust-down-fps") if gust_down_fps is not None else None
+    n_gust = 0 if gust_down_fps is None else len(gust_down_fps)
     set_throttles = tuple(setter(f"fcs/throttle-cmd-norm[{i}]") for i in range(len(trim.throttles)))
 
     # Elevator: u is the nose-up deviation from the trimmed deflection up0 (rad).
@@ -120,7 +125,7 @@ def make_step(fdm: jsbsim.FGFDMExec, profile: AircraftProfile, trim: TrimPoint,
         if x is not st.x:
             st.x, st.x_flat = x, _flat(x)
         if telem is not st.telem:
-            st.telem, st.telem_flat = telem, _flat(telem, width)
+            st.telem, st.telem_flat, st.telem_width = telem, _flat(telem, width), telem.shape[1]
 
         # 1. elevator: position limits, then rate limit, then the inverse mapping
         saturated = 0.0
@@ -159,7 +164,9 @@ def make_step(fdm: jsbsim.FGFDMExec, profile: AircraftProfile, trim: TrimPoint,
         for set_throttle in set_throttles:
             set_throttle(thr)
 
-        # 3. one JSBSim step
+        # 3. one JSBSim step (in the trial's gust, if any)
+        if set_gust is not None:
+            set_gust(gust_down_fps[n] if n < n_gust else 0.0)
         if not run():
             return STATUS_FDM_STOPPED
 
@@ -169,7 +176,7 @@ def make_step(fdm: jsbsim.FGFDMExec, profile: AircraftProfile, trim: TrimPoint,
         xf[0] = g
         xf[1] = a - alpha_trim
         xf[2] = q
-        tf, k = st.telem_flat, width * n
+        tf, k = st.telem_flat, st.telem_width * n
         tf[k] = v
         h_ft = h_ft_of()
         tf[k + 1] = h_ft * FT

@@ -25,6 +25,8 @@ import weakref
 import jsbsim
 import numpy as np
 
+FT = 0.3048  # m per ft
+
 from ailc.catalog import is_name, resolve
 from ailc.errors import AILCError, ScenarioError
 from ailc.plants.base import Kernel, Plant
@@ -32,7 +34,8 @@ from ailc.plants.facts import Assumption3, ModelParams, PlantFacts
 
 from . import findings as jsbsim_findings
 from .envelope import classify_exit, exit_message
-from .fdm import TrimPoint, open_fdm, probe_elevator, read_trim, retrim, set_flight_condition
+from .fdm import (TrimPoint, open_fdm, probe_elevator, read_trim, retrim, set_flight_condition,
+                  write_reset_file)
 from .kernel import TELEMETRY_LABELS, TELEMETRY_UNITS, TrialState, make_step
 from .linearise import reduced_model
 from .profile import AircraftProfile, load_profile
@@ -60,10 +63,11 @@ class JSBSimPlant(Plant):
 
     kind = "jsbsim"
     jit = False
-    trial_columns = ("max_abs_dV", "sat_steps")
+    trial_columns = ("max_abs_dV", "sat_steps", "thr_limited")
     telemetry_labels = TELEMETRY_LABELS
     telemetry_units = TELEMETRY_UNITS
     learning_bar = jsbsim_findings.JSBSIM_BAR
+    disturbance_inputs = frozenset({"gust", "initial_error", "turbulence", "wind"})
 
     def __init__(self, profile: AircraftProfile, dt: float, run_dir: pathlib.Path | None = None):
         if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
@@ -72,6 +76,9 @@ class JSBSimPlant(Plant):
         self.dt = float(dt)
         self._state = TrialState()
         self._fdm = self._step = None
+        self._gust = self._offset = self._turbulence = self._wind = None
+        self._k = 1
+        self._reset_file: pathlib.Path | None = None    # the canonical IC, once a start is perturbed
         self._work = pathlib.Path(tempfile.mkdtemp(prefix="ailc-jsbsim-"))     # private model copy
         self._remove_work = weakref.finalize(self, shutil.rmtree, self._work, True)
         try:
@@ -185,13 +192,71 @@ class JSBSimPlant(Plant):
     # ------------------------------------------------------------------ Plant contract
 
     def reset(self) -> np.ndarray:
-        """Re-trim (bit-identical every time), restart the autothrottle and limiter; return x0."""
+        """Re-trim (bit-identical every time), restart the autothrottle and limiter; return x0.
+
+        The trim is in still air; then the initial-state error (if any) is applied, the steady
+        wind switched on and JSBSim's turbulence seeded for the trial (:meth:`begin_trial`)."""
         self._require_open()
+        fdm = self._fdm
+        if self._turbulence is not None:
+            fdm["atmosphere/turb-type"] = 0          # JSBSim's trim fails in Tustin turbulence
+        if self._reset_file is not None:    # an earlier trial moved the IC: back to it, bit for bit
+            fdm.get_ic().load(str(self._reset_file), False)
+        if self._gust is not None or self._wind is not None:     # trim in still air
+            for name in ("gust-down-fps", "wind-north-fps", "wind-east-fps", "wind-down-fps"):
+                fdm[f"atmosphere/{name}"] = 0.0
         self.trim = self._trim()
         self._check_trim(self.trim)
-        self._step = make_step(self._fdm, self.profile, self.trim, self.dt)
+        self.start = self.trim if self._offset is None else self._perturb(self._offset)
+        if self._wind is not None:
+            w = self._wind
+            fdm["atmosphere/wind-north-fps"] = w.north_mps / FT
+            fdm["atmosphere/wind-east-fps"] = w.east_mps / FT
+            fdm["atmosphere/wind-down-fps"] = w.down_mps / FT
+        if self._turbulence is not None:
+            t = self._turbulence
+            fdm["atmosphere/turb-type"] = 4 if t.model == "tustin" else 3
+            fdm["atmosphere/turbulence/milspec/severity"] = t.severity
+            fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = t.windspeed_20ft_mps / FT
+            fdm["simulation/randomseed"] = t.seed(self._k)     # seeded after the trim: repeats exactly
+        self._step = make_step(self._fdm, self.profile, self.trim, self.dt, self._gust)
         self._state.start(self.trim)
-        return np.array([self.trim.gamma_rad, 0.0, self.trim.q_radps])
+        s = self.start
+        return np.array([s.gamma_rad, s.alpha_rad - self.trim.alpha_rad, s.q_radps])
+
+    def _perturb(self, dx: np.ndarray) -> TrimPoint:
+        """Move the trimmed state by dx = (gamma, alpha, q, V_T) through JSBSim's initial
+        condition (engines and controls stay as trimmed); the next trim starts from the
+        unperturbed condition again. Returns the perturbed state."""
+        fdm, names = self._fdm, ("ic/gamma-rad", "ic/alpha-rad", "ic/q-rad_sec", "ic/vt-fps")
+        saved = [fdm[n] for n in names]
+        t = self.trim
+        for name, value in zip(names, (t.gamma_rad + dx[0], t.alpha_rad + dx[1], t.q_radps + dx[2],
+                                       (t.VT_mps + dx[3]) / FT)):
+            fdm[name] = value
+        fdm.run_ic()
+        start = read_trim(fdm)
+        for name, value in zip(names, saved):
+            fdm[name] = value
+        return start
+
+    def begin_trial(self, k: int) -> None:
+        self._k = int(k)
+
+    def airspeed(self) -> float:
+        return self.trim.VT_mps
+
+    def set_gust(self, w_up_mps) -> None:
+        """Vertical gust (m/s, + up) per sample, written to ``atmosphere/gust-down-fps``."""
+        self._gust = None if w_up_mps is None else [-float(w) / FT for w in w_up_mps]
+
+    def set_initial_error(self, dx) -> None:
+        self._offset = None if dx is None or not np.any(dx) else np.asarray(dx, dtype=float)
+        if self._offset is not None and self._reset_file is None:
+            self._reset_file = write_reset_file(self._fdm, self.profile.flight, self._work / "ailc_reset.xml")
+
+    def set_atmosphere(self, turbulence, wind) -> None:
+        self._turbulence, self._wind = turbulence, wind
 
     def kernel(self) -> Kernel:
         """``(step, handle, params)``: handle is the TrialState, params None (constants live in the
@@ -206,19 +271,21 @@ class JSBSimPlant(Plant):
         return self._fdm
 
     def initial_condition(self) -> np.ndarray:
-        """The trimmed state the last reset produced, absolute: VT (m/s), altitude (m), gamma,
+        """The state the last reset started the trial in, absolute: VT (m/s), altitude (m), gamma,
         alpha, theta (rad), q (rad/s), elevator position (rad), pitch trim and throttles (1)."""
-        t = self.trim
+        t = self.start
         return np.array([t.VT_mps, t.altitude_m, t.gamma_rad, t.alpha_rad, t.theta_rad, t.q_radps,
                          t.elevator_pos_rad, t.pitch_trim_norm, *t.throttles])
 
     def trial_metrics(self, telem: np.ndarray) -> dict:
         """max_abs_dV: largest |V_T - V_T trim| (m/s, Assumption 1); sat_steps: samples with the elevator
-        limited."""
+        limited; thr_limited: samples with the throttle at 0 or 1 (the autothrottle cannot act)."""
         if len(telem) == 0:
-            return {"max_abs_dV": float("nan"), "sat_steps": 0}
+            return {"max_abs_dV": float("nan"), "sat_steps": 0, "thr_limited": 0}
+        thr = telem[:, 3]
         return {"max_abs_dV": float(np.max(np.abs(telem[:, 0] - self.trim.VT_mps))),
-                "sat_steps": int(np.count_nonzero(telem[:, 5]))}
+                "sat_steps": int(np.count_nonzero(telem[:, 5])),
+                "thr_limited": int(np.count_nonzero((thr <= 0.0) | (thr >= 1.0)))}
 
     def linearise(self) -> ModelParams:
         """JSBSim's linearisation at this plant's trim, in reduced-model terms (on a fresh FDM:

@@ -19,7 +19,11 @@ Optional abilities have defaults here: :meth:`Plant.initial_condition` (the abso
 initial state, for the Assumption-5 check), :meth:`Plant.linearise` (the plant's reduced
 model), :meth:`Plant.trial_metrics` and :attr:`Plant.trial_columns` (extra per-trial
 numbers), :meth:`Plant.findings` (plant-specific verdicts), :meth:`Plant.report_sections`,
-:meth:`Plant.figures` and :attr:`Plant.learning_bar`.
+:meth:`Plant.figures` and :attr:`Plant.learning_bar`. Disturbance inputs
+(:mod:`ailc.disturbances`), each declared in :attr:`Plant.disturbance_inputs`:
+:meth:`Plant.set_gust`, :meth:`Plant.set_initial_error`, :meth:`Plant.set_atmosphere`, with
+:meth:`Plant.begin_trial` (trial k's random seeds), :meth:`Plant.airspeed` and
+:meth:`Plant.true_state` (what a sensor model hid from the controller).
 A plant class is registered under its :attr:`Plant.kind` in the entry-point group
 ``ailc.plants`` (:mod:`ailc.registry`) and built from a scenario by
 :meth:`Plant.from_config` after :meth:`Plant.validate_config`.
@@ -70,6 +74,8 @@ class Plant(ABC):
     trial_columns: tuple[str, ...] = ()
     #: the bar a campaign on this plant must meet to count as learning (ailc.verdicts)
     learning_bar: LearningBar = REDUCED_BAR
+    #: disturbance inputs the plant accepts: "gust", "initial_error", "turbulence", "wind"
+    disturbance_inputs: frozenset = frozenset()
 
     # --- building -------------------------------------------------------------------
     @classmethod
@@ -116,6 +122,30 @@ class Plant(ABC):
 
     def linearise(self) -> ModelParams | None:
         """The plant's small-perturbation model in reduced-model terms, or None if it has none."""
+        return None
+
+    def begin_trial(self, k: int) -> None:
+        """Prepare trial k = 1, 2, ... before its reset (e.g. seed a simulator's own turbulence)."""
+
+    def airspeed(self) -> float:
+        """The true airspeed the trial flies at (m/s): what turns a gust into an angle of attack."""
+        raise NotImplementedError(f"the {self.kind} plant does not say its airspeed")
+
+    def set_gust(self, w_up_mps: np.ndarray | None) -> None:
+        """A vertical gust (m/s, + up) for each sample of the coming trials (None: none)."""
+        raise NotImplementedError(f"the {self.kind} plant has no gust input")
+
+    def set_initial_error(self, dx: np.ndarray | None) -> None:
+        """An offset (gamma rad, alpha rad, q rad/s, V_T m/s) of the state at the next resets."""
+        raise NotImplementedError(f"the {self.kind} plant has no initial-error input")
+
+    def set_atmosphere(self, turbulence, wind) -> None:
+        """The simulator's own turbulence and a steady wind (:mod:`ailc.disturbances` types)."""
+        raise NotImplementedError(f"the {self.kind} plant has no atmosphere of its own")
+
+    def true_state(self, telem: np.ndarray) -> np.ndarray | None:
+        """The true state (N, 3) behind the measured one, from the trial's telemetry; None (the
+        default) when the controller saw the true state."""
         return None
 
     def trial_metrics(self, telem: np.ndarray) -> dict:

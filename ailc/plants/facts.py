@@ -127,7 +127,9 @@ class PlantFacts:
     known); trim : the absolute trimmed values (JSBSim; SI units in the names); rows :
     (setting, value) rows for the report's table of choices; details : anything else,
     JSON-able, kept in summary.json; source : the file the plant was built from (an aircraft
-    profile; "" when none).
+    profile; "" when none); disturbances : (part, what it does) rows of the departures from a
+    perfectly repeated world that are on (:mod:`ailc.disturbances`); varied : True when one
+    of them draws a new realisation every trial.
     """
 
     kind: str
@@ -141,6 +143,8 @@ class PlantFacts:
     rows: tuple[tuple[str, str], ...] = ()
     details: dict[str, Any] = field(default_factory=dict)
     source: str = ""
+    disturbances: tuple[tuple[str, str], ...] = ()
+    varied: bool = False
 
     def with_model(self, model: ModelParams | None) -> "PlantFacts":
         return dataclasses.replace(self, model=model)
@@ -150,6 +154,7 @@ class PlantFacts:
         d["bounds"] = self.bounds.as_dict()
         d["model"] = self.model.as_dict() if self.model else None
         d["rows"] = [list(r) for r in self.rows]
+        d["disturbances"] = [list(r) for r in self.disturbances]
         return d
 
     @classmethod
@@ -160,4 +165,6 @@ class PlantFacts:
                    bounds=Assumption3.from_mapping(d.get("bounds")),
                    model=ModelParams.from_mapping(d["model"]) if d.get("model") else None,
                    trim=dict(d.get("trim") or {}), rows=tuple(tuple(r) for r in d.get("rows", ())),
-                   details=dict(d.get("details") or {}), source=d.get("source", ""))
+                   details=dict(d.get("details") or {}), source=d.get("source", ""),
+                   disturbances=tuple(tuple(r) for r in d.get("disturbances", ())),
+                   varied=bool(d.get("varied", False)))

@@ -108,10 +108,12 @@ def _stage_delta(dtab, unc, r, t):
 
 
 @nb.njit(cache=True, inline="always")
-def rk4_sample(n, x, u, dt, substeps, p, unc, dtab):
+def rk4_sample(n, x, u, dt, substeps, p, unc, dtab, da):
     """Integrate eq. 2 over sample n, t in [n dt, (n+1) dt], with u held; classical RK4 on
     ``substeps`` sub-steps, in place on x. ``dtab`` (see :func:`uncertainty_samples`) holds
-    precomputed Delta_i (it may be empty: then they are evaluated here)."""
+    precomputed Delta_i (it may be empty: then they are evaluated here). ``da`` (rad) is an
+    angle-of-attack perturbation held over the sample (a vertical gust w_g/V_T): the forces
+    and moments of eq. 2 see alpha + da wherever alpha enters them (0.0: none, exactly)."""
     h = dt / substeps
     x1, x2, x3 = x[0], x[1], x[2]
     for j in range(substeps):
@@ -120,12 +122,13 @@ def rk4_sample(n, x, u, dt, substeps, p, unc, dtab):
         da1, da2, da3 = _stage_delta(dtab, unc, r, t)
         db1, db2, db3 = _stage_delta(dtab, unc, r + 1, t + 0.5 * h)
         dc1, dc2, dc3 = _stage_delta(dtab, unc, r + 2, t + h)
-        k11, k12, k13 = derivatives(x1, x2, x3, u, p, da1, da2, da3)
-        k21, k22, k23 = derivatives(x1 + 0.5 * h * k11, x2 + 0.5 * h * k12, x3 + 0.5 * h * k13,
+        # x2 enters eq. 2 only through the aerodynamic terms (Lbar_a, M_alpha): alpha + da there.
+        k11, k12, k13 = derivatives(x1, x2 + da, x3, u, p, da1, da2, da3)
+        k21, k22, k23 = derivatives(x1 + 0.5 * h * k11, x2 + 0.5 * h * k12 + da, x3 + 0.5 * h * k13,
                                     u, p, db1, db2, db3)
-        k31, k32, k33 = derivatives(x1 + 0.5 * h * k21, x2 + 0.5 * h * k22, x3 + 0.5 * h * k23,
+        k31, k32, k33 = derivatives(x1 + 0.5 * h * k21, x2 + 0.5 * h * k22 + da, x3 + 0.5 * h * k23,
                                     u, p, db1, db2, db3)
-        k41, k42, k43 = derivatives(x1 + h * k31, x2 + h * k32, x3 + h * k33, u, p, dc1, dc2, dc3)
+        k41, k42, k43 = derivatives(x1 + h * k31, x2 + h * k32 + da, x3 + h * k33, u, p, dc1, dc2, dc3)
         x1 += h / 6.0 * (k11 + 2.0 * k21 + 2.0 * k31 + k41)
         x2 += h / 6.0 * (k12 + 2.0 * k22 + 2.0 * k32 + k42)
         x3 += h / 6.0 * (k13 + 2.0 * k23 + 2.0 * k33 + k43)
@@ -134,9 +137,10 @@ def rk4_sample(n, x, u, dt, substeps, p, unc, dtab):
 
 @nb.njit(cache=True)
 def _reduced_step(handle, params, u, n, x, telem):
-    """Plant kernel (see ailc.plant): handle = state (3,), params = (p, unc, dtab, dt, substeps)."""
-    p, unc, dtab, dt, substeps = params
-    rk4_sample(n, handle, u, dt, substeps, p, unc, dtab)
+    """Plant kernel (see ailc.plants.base): handle = state (3,), params = (p, unc, dtab, dt,
+    substeps, gust): ``gust`` holds w_g/V_T (rad) per sample (empty: no gust)."""
+    p, unc, dtab, dt, substeps, gust = params
+    rk4_sample(n, handle, u, dt, substeps, p, unc, dtab, gust[n] if n < gust.shape[0] else 0.0)
     x[0], x[1], x[2] = handle[0], handle[1], handle[2]
     if not (math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2])):
         return 1
@@ -193,6 +197,7 @@ class ReducedPlant(Plant):
 
     kind = "reduced"
     jit = True
+    disturbance_inputs = frozenset({"gust", "initial_error"})
 
     def __post_init__(self):
         if self.dt <= 0 or self.substeps < 1:
@@ -201,7 +206,9 @@ class ReducedPlant(Plant):
         unc = uncertainty_table(self.uncertainty)
         n_samples = 0 if self.horizon is None else int(np.ceil(self.horizon / self.dt - 1e-9))
         dtab = uncertainty_samples(unc, self.dt, self.substeps, n_samples)
-        self._kernel_params = (self.params.packed(), unc, dtab, float(self.dt), int(self.substeps))
+        self._kernel_params = (self.params.packed(), unc, dtab, float(self.dt), int(self.substeps),
+                               np.zeros(0))
+        self._offset = np.zeros(3)
 
     @classmethod
     def validate_config(cls, path: str, cfg, *, base_dir=None) -> dict:
@@ -230,7 +237,22 @@ class ReducedPlant(Plant):
 
     def reset(self) -> np.ndarray:
         self._state[:] = self.x0
+        self._state += self._offset
         return self._state.copy()
+
+    def airspeed(self) -> float:
+        return self.params.VT
+
+    def set_gust(self, w_up_mps: np.ndarray | None) -> None:
+        """Vertical gust (m/s, + up) per sample of the coming trials, entering as alpha + w_g/V_T."""
+        ga = np.zeros(0) if w_up_mps is None else np.ascontiguousarray(w_up_mps, dtype=float) / self.params.VT
+        self._kernel_params = (*self._kernel_params[:5], ga)
+
+    def set_initial_error(self, dx: np.ndarray | None) -> None:
+        """Offset (gamma, alpha, q[, V_T]) added to x0 at the next resets (V_T must be 0 here)."""
+        if dx is not None and len(dx) > 3 and dx[3] != 0.0:
+            raise ValueError("the reduced model has no airspeed state")
+        self._offset = np.zeros(3) if dx is None else np.array(dx[:3], dtype=float)
 
     def kernel(self) -> Kernel:
         return Kernel(_reduced_step, self._state, self._kernel_params)

@@ -36,6 +36,7 @@ class PlantWrapper(Plant):
         self.kind, self.dt, self.jit = inner.kind, inner.dt, inner.jit
         self.telemetry_labels, self.telemetry_units = inner.telemetry_labels, inner.telemetry_units
         self.trial_columns, self.learning_bar = inner.trial_columns, inner.learning_bar
+        self.disturbance_inputs = inner.disturbance_inputs
 
     @classmethod
     def validate_config(cls, path, cfg):
@@ -65,6 +66,24 @@ class PlantWrapper(Plant):
 
     def trial_metrics(self, telem: np.ndarray) -> dict:
         return self.inner.trial_metrics(telem[:, :len(self.inner.telemetry_labels)])
+
+    def begin_trial(self, k: int) -> None:
+        self.inner.begin_trial(k)
+
+    def airspeed(self) -> float:
+        return self.inner.airspeed()
+
+    def set_gust(self, w_up_mps) -> None:
+        self.inner.set_gust(w_up_mps)
+
+    def set_initial_error(self, dx) -> None:
+        self.inner.set_initial_error(dx)
+
+    def set_atmosphere(self, turbulence, wind) -> None:
+        self.inner.set_atmosphere(turbulence, wind)
+
+    def true_state(self, telem: np.ndarray) -> np.ndarray | None:
+        return self.inner.true_state(telem[:, :len(self.inner.telemetry_labels)])
 
     def close(self) -> None:
         self.inner.close()

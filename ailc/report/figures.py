@@ -23,7 +23,7 @@ from ..fileio import write_bytes  # noqa: E402
 from ..results import CampaignResult, Trace  # noqa: E402
 
 __all__ = ["Figure", "write_figures", "save_figure", "grid", "legend", "per_trial", "trajectory",
-           "integer_trials"]
+           "integer_trials", "disturbance_figure"]
 
 
 @dataclass(frozen=True)
@@ -99,4 +99,34 @@ def trajectory(tr: Trace, title: str):
     axes[2].set_xlabel("t (s)")
     grid(axes)
     axes[0].set_title(title, fontsize=10)
+    return fig
+
+
+def disturbance_figure(result: CampaignResult, trials: list[int]):
+    """Per kept trial: the vertical gust (m/s), the applied against the commanded u (rad) and
+    the true against the sensed gamma (rad), for those of them the run has."""
+    tr0 = result.traces[trials[0]]
+    panels = [p for p, need in (("gust", "gust"), ("u", "u_applied"), ("gamma", "gamma_true"))
+              if need in tr0.telemetry_labels]
+    fig, axes = plt.subplots(max(1, len(panels)), 1, figsize=(6.4, 2.2 * max(1, len(panels)) + 0.6),
+                             sharex=True, constrained_layout=True, squeeze=False)
+    for ax, panel in zip(axes[:, 0], panels):
+        for k in trials:
+            tr = result.traces[k]
+            t = tr["t"]
+            if panel == "gust":
+                ax.plot(t, tr["gust"], lw=0.9, label=f"trial {k}")
+                ax.set_ylabel("gust w_g (m/s, + up)")
+            elif panel == "u":
+                ax.plot(t, tr["u"], lw=0.9, label=f"trial {k}: commanded")
+                ax.plot(t, tr["u_applied"], lw=0.9, ls="--", label=f"trial {k}: applied")
+                ax.set_ylabel("u (rad)")
+            else:
+                ax.plot(t, tr["x1"], lw=0.7, label=f"trial {k}: sensed")
+                ax.plot(t, tr["gamma_true"], lw=0.9, label=f"trial {k}: true")
+                ax.set_ylabel("gamma (rad)")
+        legend(ax, fontsize=7)
+    axes[-1, 0].set_xlabel("t (s)")
+    grid(axes)
+    axes[0, 0].set_title(f"{result.scenario_name}: disturbances", fontsize=10)
     return fig

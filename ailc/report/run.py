@@ -5,12 +5,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from ..fileio import write_text
 from ..registry import controller_class, plant_class
 from ..results import TRIAL_HEAD, TRIAL_TAIL, CampaignResult
 from ..scenario import Scenario
 from ..verdicts import Diagnosis, diagnose
-from .figures import Figure, per_trial, trajectory, write_figures
+from .figures import Figure, disturbance_figure, per_trial, trajectory, write_figures
 from .markdown import figure_lines, markdown_table, sample_rows
 
 __all__ = ["finish_run", "render_report", "choices_table", "run_figures"]
@@ -69,6 +71,11 @@ def run_figures(result: CampaignResult) -> list[Figure]:
         figs.append(Figure(f"fig09b_diverged_trial_{div[0]:04d}.png",
                            f"The diverged trial {div[0]}, up to the sample where it was stopped",
                            lambda: trajectory(r.traces[div[0]], f"trial {div[0]} (diverged)")))
+    if first is not None and any(c in r.telemetry_labels for c in ("gust", "u_applied", "gamma_true")):
+        kept = [k for k in (1, last_k) if k is not None and k in r.traces]
+        figs.append(Figure("fig11_disturbances.png", "The disturbances' realisation in the first and last "
+                           "completed trials (gust; applied against commanded u; true against sensed gamma)",
+                           lambda: disturbance_figure(r, sorted(set(kept)))))
     return figs + plant_class(r.facts.kind).figures(r)
 
 
@@ -96,6 +103,32 @@ def _trial_table(result: CampaignResult, scenario: Scenario) -> list[str]:
                                   for i in sample_rows(len(result.rows))]), ""]
 
 
+def _disturbance_lines(result: CampaignResult) -> list[str]:
+    """The report's "Disturbances" section: what was on, and the size of what was drawn."""
+    facts = result.facts
+    if not facts.disturbances:
+        return []
+    lines = ["## Disturbances", "", "Departures from the perfectly repeated world of iterative learning "
+             "(scenario key `disturbances`; " + ("realisations drawn anew every trial" if facts.varied
+                                                  else "the same realisation every trial") + "):", "",
+             markdown_table(["part", "what"], [list(r) for r in facts.disturbances]), ""]
+    sizes = []
+    for col, what, unit in (("rms_gust", "rms vertical gust", "m/s"),
+                            ("init_dgamma", "initial gamma offset", "rad"),
+                            ("init_dalpha", "initial alpha offset", "rad"),
+                            ("init_dq", "initial q offset", "rad/s"),
+                            ("init_dVT", "initial V_T offset", "m/s"),
+                            ("rms_z1_sensed", "rms z1 as sensed", "rad")):
+        if col in result.columns and result.rows:
+            v = np.abs(result.column(col))
+            sizes.append([what, f"{v[0]:.4g}", f"{v[-1]:.4g}", f"{np.nanmax(v):.4g}", unit])
+    if sizes:
+        lines += ["Realised, per trial (first, last, largest |value|); `rms_z1` in trials.csv is the true "
+                  "tracking error, `rms_z1_sensed` the one the controller saw:", "",
+                  markdown_table(["quantity", "trial 1", "last trial", "largest", "unit"], sizes), ""]
+    return lines
+
+
 def render_report(result: CampaignResult, scenario: Scenario, diagnosis: Diagnosis,
                   figures: dict[str, str]) -> str:
     """The report's Markdown text."""
@@ -115,6 +148,7 @@ def render_report(result: CampaignResult, scenario: Scenario, diagnosis: Diagnos
         lines += figure_lines(name, figures)
     lines += ["## Choices made (what the paper leaves open)", "",
               markdown_table(["setting", "value"], [list(r) for r in choices_table(scenario, result)]), ""]
+    lines += _disturbance_lines(result)
     lines += plant_class(result.facts.kind).report_sections(result)
     lines += _trial_table(result, scenario)
     if result.message:

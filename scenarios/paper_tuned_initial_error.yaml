@@ -1,0 +1,56 @@
+# paper_tuned.yaml with initial error (issue: departures from Assumption 5's repeated world).
+# The closest variant of the paper's simulation in which learning works (see README,
+# "What differs from the paper"). Every change from scenarios/paper.yaml is marked CHANGED;
+# each one was found necessary by removing it (docs/DESIGN.md, "Ablation").
+name: paper_tuned_initial_error
+description: >
+  paper_tuned with Assumption 5 broken on purpose: every trial starts from an initial
+  state offset by up to 0.01 rad in gamma and alpha and 0.005 rad/s in q, drawn anew
+  for every trial from (seed, trial).
+plant:
+  type: reduced
+  params: {Lbar_0: -0.1, Lbar_a: 0.74, M_alpha: 0.1, M_q: -0.02, M_delta: 1.36, VT: 200.0, g: 9.8}
+  uncertainty:
+    Delta1: [{amp: 0.01, sin: 2.0}]              # 0.01 sin 2t
+    Delta2: [{amp: 0.1, cos: 2.0}]               # 0.1 cos 2t
+    Delta3: [{amp: 0.05, sin: 1.0, cos: 2.0}]    # 0.05 sin t cos 2t
+  substeps: 1                                    # RK4 at 1 ms: error < 1e-10 rad per trial (tests)
+  initial_state: [0.0, 0.0, 0.0]
+reference: {amplitude: 1.0, omega: 1.0, ramp_tau: 0.3}   # CHANGED: y_r = (1 - exp(-t/0.3))^2 sin t (rad)
+time:
+  T: 6.283185307179586                           # (open) one period of sin t, s
+  dt: 0.001                                      # (open) 1 kHz sampled controller, s
+controller:
+  c1: 23
+  c2: 3
+  c3: 40
+  G1: [42, 0.1, 0.1, 2, 2, 0.1, 0.1, 0.1, 0.1]
+  G2: 70
+  G3: 0.1
+  G4: [37, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1]
+  G5: 1
+  G6: [40, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1]
+  G7: 1000
+  G8: 0.1
+  rbf: {nodes: 9, range: [-1.0, 1.0], width: 5.3}
+  initial:
+    w1: [11.6, 0.1, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01, 0.01]
+    w2: [1, 0.001, 0.01, 0.01, 0.001, 0.01, 0.01, 0.01, 0.001]
+    w3: [30, 0.01, 0.1, 0.01, 0.01, 0.01, 0.00, 0.01, 0.009]
+    S1: 0.1
+    S2: 0.1
+    S3: 0.1
+    P1: 0.01
+    P2: 0.01
+  delta_k: {a: 1.0, l: 2, floor: 0.1}            # CHANGED: floor 0.1, so 1/Delta_k <= 10
+  p_law_sign: lyapunov                           # CHANGED: the sign the Lyapunov proof needs (docs/DESIGN.md)
+  derivative: {method: filter, tau: 0.05}        # CHANGED from 10 ms: (open) how alpha_i_dot is obtained
+  projection: {S_max: [1.0, 1.0, 1.0]}           # CHANGED: S_hat_i <= 1 (S_hat only ever grows)
+  bounds: {a1_max: 0.74, a3_max: 0.36}           # Assumption 3 as printed (a3M contradicts M_delta = 1.36)
+trials: 400
+traces: {keep: [10, 100]}
+divergence: {max_abs_u: 1.0e+6, max_abs_state: [10.0, 10.0, 100.0]}
+output: runs/paper_tuned_initial_error
+
+disturbances:
+  initial_error: {gamma_rad: 0.01, alpha_rad: 0.01, q_radps: 0.005, seed: 5, per_trial: vary}
