@@ -135,6 +135,8 @@ class Disturbed(PlantWrapper):
         return np.where(q > 0, q * np.floor(out / np.where(q > 0, q, 1.0) + 0.5), out)
 
     def kernel(self) -> Kernel:
+        if self._c_gust < 0 and self._c_u < 0 and self._c_x < 0:    # all inside the plant
+            return self.inner.kernel()
         step, handle, params = self.inner.kernel()
         d = self.dist
         s, a = d.sensor, d.actuator
