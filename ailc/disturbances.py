@@ -53,16 +53,19 @@ class Randomness:
     seed: int
     per_trial: str = "repeat"
 
-    def rng(self, stream: int, k: int) -> np.random.Generator:
-        """The generator of trial ``k`` (1-based) for part ``stream``; the same for every k
+    def sequence(self, stream: int, k: int) -> np.random.SeedSequence:
+        """The seed sequence of trial ``k`` (1-based) for part ``stream``; the same for every k
         under ``repeat``."""
         key = 0 if self.per_trial == "repeat" else int(k)
-        return np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(stream, key)))
+        return np.random.SeedSequence(self.seed, spawn_key=(stream, key))
+
+    def rng(self, stream: int, k: int) -> np.random.Generator:
+        """The generator of trial ``k`` for part ``stream``."""
+        return np.random.default_rng(self.sequence(stream, k))
 
     def integer_seed(self, stream: int, k: int) -> int:
         """A 31-bit seed for trial ``k`` (for a simulator's own generator, e.g. JSBSim's)."""
-        key = 0 if self.per_trial == "repeat" else int(k)
-        return int(np.random.SeedSequence(self.seed, spawn_key=(stream, key)).generate_state(1)[0] >> 1)
+        return int(self.sequence(stream, k).generate_state(1)[0] >> 1)
 
     def text(self) -> str:
         return f"seed {self.seed}, " + ("the same realisation every trial" if self.per_trial == "repeat"
