@@ -16,6 +16,7 @@ flight_condition:
   gamma_deg: 0.0             # flight-path angle, deg
 
 # JSBSim properties set after every reset, before the trim (none needed for the 737).
+# (Optional, for dispersion: aero_scale: {CLalpha: 1.1} multiplies a named aerodynamic function.)
 properties: {}
 
 # The model's pitch channel: s = fcs/elevator-cmd-norm + fcs/pitch-trim-cmd-norm is clipped

@@ -89,12 +89,17 @@ def _link_or_copy(src: pathlib.Path, dst: pathlib.Path) -> None:
             shutil.copy2(src, dst)
 
 
-def socket_free_model(model: str, dest: pathlib.Path) -> pathlib.Path:
+def socket_free_model(model: str, dest: pathlib.Path,
+                      aero_scale: dict[str, float] | None = None) -> pathlib.Path:
     """Write ``dest/aircraft/<model>/`` with the model file stripped of I/O; return ``dest/aircraft``.
 
     The model file is parsed and rewritten without its top-level :data:`STRIPPED_ELEMENTS`;
     every other file and folder of the model's folder is symlinked (copied where links are
     not allowed), so relative references (``Systems/``, autopilot files) still resolve.
+    ``aero_scale`` multiplies named ``<function>`` elements of ``<aerodynamics>`` (a name
+    matches the full property or its last part: ``CLalpha``) by a factor: the function's
+    expression becomes ``<product><value>factor</value>expression</product>``. A name the
+    model lacks raises KeyError(name).
     """
     src_dir = pathlib.Path(jsbsim.get_default_root_dir()) / "aircraft" / model
     dst_dir = dest / "aircraft" / model
@@ -107,18 +112,39 @@ def socket_free_model(model: str, dest: pathlib.Path) -> pathlib.Path:
     for child in list(root):
         if child.tag in STRIPPED_ELEMENTS:
             root.remove(child)
+    _scale_functions(root, aero_scale or {})
     tree.write(dst_dir / f"{model}.xml", encoding="utf-8", xml_declaration=True)
     return dest / "aircraft"
 
 
-def open_fdm(model: str, *, dt: float, work_dir: pathlib.Path, output_dir: pathlib.Path) -> jsbsim.FGFDMExec:
-    """Load JSBSim model ``model`` socket-free (private copy in ``work_dir``), time step ``dt`` (s).
+def _scale_functions(root: ET.Element, scales: dict[str, float]) -> None:
+    functions = {}
+    for aero in root.iter("aerodynamics"):
+        for fn in aero.iter("function"):
+            name = fn.get("name", "")
+            functions[name] = functions[name.rsplit("/", 1)[-1]] = fn
+    for name, factor in scales.items():
+        fn = functions.get(name)
+        if fn is None:
+            raise KeyError(name)
+        expression = [c for c in fn if c.tag != "description"]
+        product = ET.SubElement(fn, "product")
+        ET.SubElement(product, "value").text = repr(float(factor))
+        for c in expression:
+            fn.remove(c)
+            product.append(c)
+
+
+def open_fdm(model: str, *, dt: float, work_dir: pathlib.Path, output_dir: pathlib.Path,
+             aero_scale: dict[str, float] | None = None) -> jsbsim.FGFDMExec:
+    """Load JSBSim model ``model`` socket-free (private copy in ``work_dir``), time step ``dt`` (s),
+    with ``aero_scale`` applied (:func:`socket_free_model`).
 
     ``output_dir`` receives anything JSBSim would write (nothing, with the I/O stripped).
     """
     silence_jsbsim()
     root = pathlib.Path(jsbsim.get_default_root_dir())
-    aircraft_dir = socket_free_model(model, work_dir)
+    aircraft_dir = socket_free_model(model, work_dir, aero_scale)
     fdm = jsbsim.FGFDMExec(None)
     fdm.set_output_path(str(output_dir))
     if not fdm.load_model_with_paths(model, str(aircraft_dir), str(root / "engine"), str(root / "systems")):

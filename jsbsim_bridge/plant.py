@@ -84,7 +84,12 @@ class JSBSimPlant(Plant):
         try:
             output_dir = self._work if run_dir is None else pathlib.Path(run_dir)
             output_dir.mkdir(parents=True, exist_ok=True)
-            self._fdm = open_fdm(profile.model, dt=self.dt, work_dir=self._work, output_dir=output_dir)
+            try:
+                self._fdm = open_fdm(profile.model, dt=self.dt, work_dir=self._work, output_dir=output_dir,
+                                     aero_scale=profile.aero_scale)
+            except KeyError as err:
+                raise profile.error(f"aero_scale.{err.args[0]}", f"JSBSim model {profile.model!r} has no "
+                                    "aerodynamic function of that name") from None
             self._check_properties()
             set_flight_condition(self._fdm, profile.flight)
             for name, value in profile.properties.items():

@@ -154,6 +154,8 @@ class AircraftProfile:
     bounds: Bounds
     #: JSBSim properties set after every reset, before the trim (e.g. fcs/fbw-override)
     properties: dict[str, float] = field(default_factory=dict)
+    #: factors on named aerodynamic functions of the model (``CLalpha``: 1.1), for dispersion
+    aero_scale: dict[str, float] = field(default_factory=dict)
     origin: KeyOrigin | None = None
 
     def error(self, keys: str | list[str], message: str, fallback: str | None = None) -> ScenarioError:
@@ -206,6 +208,13 @@ def _properties(path, v) -> dict[str, float]:
 _POSITIVE = _number(0.0, lo_open=True)
 _NON_NEGATIVE = _number(0.0)
 
+
+def _aero_scale(path, v) -> dict[str, float]:
+    """Function name (``CLalpha`` or ``aero/coefficient/CLalpha``) -> factor in (0, 100]."""
+    if not isinstance(v, dict):
+        schema.fail(path, f"must be a mapping of aerodynamic function name to factor, got {v!r}")
+    return {str(name): schema.number(f"{path}.{name}", f, gt=0.0, le=100.0) for name, f in v.items()}
+
 #: the profile's schema (the scenario schema's toolkit, :mod:`ailc.schema`)
 SCHEMA = schema.Section({
     "model": _model_name,
@@ -216,6 +225,7 @@ SCHEMA = schema.Section({
         "gamma_deg": _number(-30.0, 30.0),
     }),
     "properties": _properties,
+    "aero_scale": _aero_scale,
     "elevator": schema.Section({
         "sign": _sign,
         "rad_per_norm_neg": _POSITIVE,
@@ -244,7 +254,7 @@ SCHEMA = schema.Section({
         "a3_min": _POSITIVE,
         "a3_max": _POSITIVE,
     }),
-}, defaults={"description": "", "properties": {}})
+}, defaults={"description": "", "properties": {}, "aero_scale": {}})
 
 
 def _merge(base: dict, overrides: dict) -> dict:
@@ -354,5 +364,6 @@ def load_profile(name: str, overrides: dict | None = None, *, source: str | None
         envelope=Envelope(**merged["envelope"]),
         bounds=Bounds(**merged["bounds"]),
         properties=merged["properties"],
+        aero_scale=merged["aero_scale"],
         origin=origin,
     )

@@ -102,3 +102,17 @@ def test_heavier_airframe_trims_at_higher_alpha():
     heavy = JSBSimPlant(load_profile("737", {"properties": {"propulsion/tank[0]/contents-lbs": 9000.0}}), DT)
     assert heavy.trim.alpha_rad > light.trim.alpha_rad + 1e-3
     light.close(), heavy.close()
+
+
+def test_aero_scale_of_one_changes_nothing_and_more_lift_trims_at_lower_alpha():
+    """Dispersion of the aerodynamics: a factor on a named coefficient function of the model."""
+    base = JSBSimPlant(load_profile("737"), DT)
+    same = JSBSimPlant(load_profile("737", {"aero_scale": {"CLalpha": 1.0, "Cmde": 1.0}}), DT)
+    more = JSBSimPlant(load_profile("737", {"aero_scale": {"CLalpha": 1.2}}), DT)
+    assert np.array_equal(_fly(base, 1)[1], _fly(same, 1)[1])
+    assert more.trim.alpha_rad < base.trim.alpha_rad - 1e-3
+    for p in (base, same, more):
+        p.close()
+    with pytest.raises(Exception) as err:
+        JSBSimPlant(load_profile("737", {"aero_scale": {"CLbogus": 1.1}}), DT)
+    assert "aero_scale.CLbogus" in str(err.value) and "no aerodynamic function" in str(err.value)
