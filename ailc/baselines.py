@@ -26,17 +26,15 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .campaign import run_campaign
 from .errors import AILCError
 from .fileio import prepare_folder, write_json, write_text
 from .plants.facts import Assumption3, PlantFacts
 from .progress import Progress
 from .registry import controller_class
-from .report.run import finish_run
 from .results import CampaignResult, finite_json
+from .runfolder import fly_into
 from .runner import make_runner
 from .scenario import Scenario, build_plant, parse_scenario
-from .store import write_run_marker
 
 __all__ = ["BASELINES", "OUTPUTS", "controller_list", "plant_facts", "baseline_scenarios", "run_baselines",
            "assemble",
@@ -101,12 +99,8 @@ def _campaign_job(kind: str, raw: dict, source: str, base_dir: str | None, run_d
     """Fly one controller's campaign into ``run_dir`` and finish its run folder."""
     scenario = parse_scenario(raw, source, Path(base_dir) if base_dir else None)
     scenario.source = source
-    run_dir = Path(run_dir)
-    run_dir.mkdir(parents=True, exist_ok=True)
-    write_text(run_dir / "scenario.yaml", yaml.safe_dump(raw, sort_keys=False))
-    write_run_marker(run_dir, scenario)
-    result = run_campaign(scenario, run_dir, progress=Progress(quiet, every=2.0, label=kind))
-    finish_run(result, scenario, run_dir)
+    result, _ = fly_into(scenario, Path(run_dir), Progress(quiet, every=2.0, label=kind),
+                         yaml.safe_dump(raw, sort_keys=False))
     return {"status": result.status, "message": result.message, "trials_run": result.trials_run}
 
 
