@@ -21,16 +21,18 @@ from pathlib import Path
 
 from .errors import AILCError, ScenarioError
 
-__all__ = ["SHIPPED", "shipped", "is_name", "resolve", "find_scenario", "display"]
+__all__ = ["SHIPPED", "shipped", "is_name", "resolve", "find_scenario", "find_sweep", "display"]
 
-#: the folder holding the shipped ``aircraft/`` and ``scenarios/``
+#: the folder holding the shipped ``aircraft/`` and ``scenarios/`` (with ``scenarios/sweeps/``)
 SHIPPED = Path(__file__).resolve().parent / "shipped"
-_WHAT = {"aircraft": "aircraft profile", "scenarios": "scenario"}
+_WHAT = {"aircraft": "aircraft profile", "scenarios": "scenario", "sweeps": "sweep"}
+_FOLDER = {"aircraft": "aircraft", "scenarios": "scenarios", "sweeps": "scenarios/sweeps"}
 
 
 def shipped(kind: str) -> dict[str, Path]:
-    """The shipped files of ``kind`` ("aircraft" or "scenarios"): {name: path}, sorted by name."""
-    folder = SHIPPED / kind
+    """The shipped files of ``kind`` ("aircraft", "scenarios" or "sweeps"): {name: path},
+    sorted by name."""
+    folder = SHIPPED / _FOLDER[kind]
     return {p.stem: p.resolve() for p in sorted(folder.glob("*.yaml"))} if folder.is_dir() else {}
 
 
@@ -71,19 +73,29 @@ def find_scenario(arg: str) -> Path:
 
     A bare name that is also a file in the current folder is refused as ambiguous.
     """
+    return _find("scenarios", arg)
+
+
+def find_sweep(arg: str) -> Path:
+    """The sweep file the command line names: a path, or the name of a shipped sweep."""
+    return _find("sweeps", arg)
+
+
+def _find(kind: str, arg: str) -> Path:
+    what = _WHAT[kind]
     path = Path(arg)
     if not is_name(arg) or path.is_file() or path.is_dir():
-        if path.is_file() and is_name(arg) and arg in shipped("scenarios"):
-            raise AILCError(f"{arg}: both a file here and a shipped scenario; say ./{arg} for yours, or run "
+        if path.is_file() and is_name(arg) and arg in shipped(kind):
+            raise AILCError(f"{arg}: both a file here and a shipped {what}; say ./{arg} for yours, or run "
                             "from another folder for the shipped one")
         return path
-    names = shipped("scenarios")
+    names = shipped(kind)
     if arg in names:
         if Path(f"{arg}.yaml").is_file():
-            raise AILCError(f"{arg}: both the shipped scenario and ./{arg}.yaml here; say ./{arg}.yaml for "
+            raise AILCError(f"{arg}: both the shipped {what} and ./{arg}.yaml here; say ./{arg}.yaml for "
                             f"yours or {names[arg]} for the shipped one")
         return names[arg]
-    raise AILCError(f"{arg}: no such scenario file, and no shipped scenario of that name (shipped: "
+    raise AILCError(f"{arg}: no such {what} file, and no shipped {what} of that name (shipped: "
                     f"{', '.join(names)}; `ailc list` shows them)")
 
 

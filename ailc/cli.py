@@ -167,7 +167,7 @@ def cmd_list(args) -> int:
     from .catalog import display, shipped
 
     for kind, title in (("aircraft", "aircraft profiles (a scenario's plant.aircraft: NAME)"),
-                        ("scenarios", "scenarios (ailc run NAME)")):
+                        ("scenarios", "scenarios (ailc run NAME)"), ("sweeps", "sweeps (ailc sweep NAME)")):
         print(f"{title}:")
         for name, path in shipped(kind).items():
             text = " ".join(str((yaml.safe_load(path.read_text()) or {}).get("description", "")).split())
@@ -217,6 +217,54 @@ def cmd_baselines(args) -> int:
     return summary["exit_code"]
 
 
+def cmd_sweep(args) -> int:
+    from .catalog import find_sweep
+    from .report.sweep import write_sweep_report
+    from .runner import make_runner
+    from .sweep import SweepProgress, keep_runs, load_plan, load_sweep, run_sweep, start_sweep, write_results
+    from .sweep.run import check_free
+
+    if args.workers is not None and args.workers < 1:
+        raise AILCError(f"--workers: must be >= 1, got {args.workers}")
+    if args.resume:
+        if args.sweep or args.out or args.trials is not None:
+            raise AILCError("ailc sweep --resume DIR takes no sweep file, --out or --trials: "
+                            "the folder holds them")
+        out = Path(args.resume)
+        spec, cases = load_plan(out)
+    else:
+        if not args.sweep:
+            raise AILCError("ailc sweep: give a SWEEP file (or --resume DIR)")
+        if args.trials is not None and args.trials < 1:
+            raise AILCError(f"--trials: must be >= 1, got {args.trials}")
+        path = find_sweep(args.sweep)
+        spec = load_sweep(path, args.trials)
+        out = Path(args.out or f"runs/sweep_{spec.name}")
+        check_free(out)
+        cases = spec.cases()            # every case validated before anything is written
+    try:        # outside the runner, so that leaving it on Ctrl-C cancels the cases not started
+        with make_runner(args.workers, useful=len(cases), dask=args.dask) as runner:
+            if not args.resume:
+                start_sweep(spec, out, path.read_text(), args.trials, cases)
+            result = run_sweep(spec, cases, out, runner, SweepProgress(args.quiet))
+            write_results(result, out)
+            keep_runs(result, cases, out, runner)
+    except KeyboardInterrupt:
+        if not (out / "sweep_plan.json").is_file():      # stopped while the folder was being made
+            shutil.rmtree(out, ignore_errors=True)
+            sys.stderr.write("\ninterrupted before the sweep started; nothing written\n")
+        else:
+            sys.stderr.write("\ninterrupted; finished cases are saved. Continue with: "
+                             f"ailc sweep --resume {out}\n")
+        return 130
+    s = write_sweep_report(result, out, str(out))
+    if not args.quiet:
+        print(f"{out}/sweep.md: {s['passed']} of {s['cases']} cases pass ({s['errors']} errors, "
+              f"{s['diverged']} diverged); pass rate >= {100 * s['pass_rate_lower_95']:.3g}% "
+              "at 95% confidence")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="ailc", description="Adaptive iterative learning control (Zhang, Tian, Yan 2022): "
                 "run learning campaigns on the paper's reduced model or on JSBSim.")
@@ -258,6 +306,16 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--workers", type=int, help="parallel processes (default: the cores)")
     b.add_argument("--quiet", action="store_true", help="no progress output")
     b.set_defaults(func=cmd_baselines)
+    w = sub.add_parser("sweep", help="a grid and/or Monte Carlo of whole campaigns; one report")
+    w.add_argument("sweep", nargs="?", help="sweep YAML file, or the name of a shipped one (ailc list)")
+    w.add_argument("--out", help="sweep folder (default: runs/sweep_<name>); must not exist or be empty")
+    w.add_argument("--workers", type=int, help="local worker processes (default: the cores)")
+    w.add_argument("--dask", metavar="ADDRESS", help="run on Dask: local[:N] (a LocalCluster on this "
+                   "machine) or an existing scheduler's address (tcp://host:8786); needs the dask extra")
+    w.add_argument("--trials", type=int, help="trials per case (overrides the sweep and its base scenario)")
+    w.add_argument("--resume", metavar="DIR", help="continue an interrupted sweep in DIR")
+    w.add_argument("--quiet", action="store_true", help="no progress output")
+    w.set_defaults(func=cmd_sweep)
     return p
 
 

@@ -1,0 +1,283 @@
+"""Sweep files: a base scenario, a grid, a Monte Carlo, the pass criteria; validated, expanded
+into cases.
+
+A sweep file is YAML (validated like a scenario: an unknown key, a wrong type or an
+out-of-range value is one line naming the file and the key path)::
+
+    name: paper_tuned_assumption3
+    base: ../paper_tuned.yaml          # a scenario file (read from this file's folder) or a shipped name
+    trials: 100                        # optional: the base scenario's trials replaced
+    grid:                              # axes: scenario key paths and their values; cases = product
+      plant.params.M_delta: [0.5, 1.0, 1.36, 2.0]
+    monte_carlo:                       # optional, combinable with a grid (every grid point x samples)
+      samples: 20
+      seed: 1
+      keys:
+        controller.c1: {uniform: [15, 30]}
+        plant.params.M_q: {normal: [-0.02, 0.005]}
+        reference.amplitude: {truncated_normal: [1.0, 0.2, 0.5, 1.5]}   # mean, std, low, high
+        disturbances.gust.seed: {choice: [1, 2, 3]}
+    pass: {rms_ratio: 0.1, max_ratio: 0.2, max_sat_steps: 0, max_abs_dV: 1.0}   # default: the learning bar
+    keep: {worst: 3}                   # run folders kept: none (default), {worst: N} or all
+
+Monte Carlo draws of case sample i and key K come from ``SeedSequence(seed, spawn_key=(i,
+crc32(K)))`` alone: adding samples or keys never changes the earlier draws. Every case's
+scenario is validated before anything runs, so a bad value fails at once, naming the case.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import math
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import scipy.stats
+import yaml
+
+from .. import schema
+from ..catalog import resolve
+from ..errors import AILCError, ScenarioError
+from ..scenario import Scenario, load_scenario
+
+__all__ = ["Distribution", "PassCriteria", "SweepSpec", "Case", "load_sweep", "parse_sweep", "MAX_CASES"]
+
+#: at most this many cases in one sweep (each is a whole campaign)
+MAX_CASES = 100_000
+
+
+@dataclass(frozen=True)
+class Distribution:
+    """A Monte Carlo distribution: ``uniform`` [low, high], ``normal`` [mean, std],
+    ``truncated_normal`` [mean, std, low, high], or ``choice`` [values...]."""
+
+    kind: str
+    args: tuple
+
+    def draw(self, rng: np.random.Generator):
+        a = self.args
+        if self.kind == "uniform":
+            return float(rng.uniform(a[0], a[1]))
+        if self.kind == "normal":
+            return float(rng.normal(a[0], a[1]))
+        if self.kind == "truncated_normal":
+            mean, std, lo, hi = a
+            return float(scipy.stats.truncnorm.ppf(rng.uniform(), (lo - mean) / std, (hi - mean) / std,
+                                                   loc=mean, scale=std))
+        return copy.deepcopy(a[int(rng.integers(len(a)))])
+
+    def text(self) -> str:
+        return f"{self.kind}({', '.join(map(str, self.args))})"
+
+
+@dataclass(frozen=True)
+class PassCriteria:
+    """What a case must meet; None fields are not asked. With no criteria given, the plant's
+    learning bar (``bar``) decides."""
+
+    rms_ratio: float | None = None       # last rms z1 / trial 1's <=
+    max_ratio: float | None = None       # last max|z1| / trial 1's <=
+    max_sat_steps: int | None = None     # saturated samples in the last trial <=
+    max_abs_dV: float | None = None      # largest |V_T - trim| over the campaign <= (m/s)
+    bar: bool = True
+
+    def text(self) -> str:
+        if self.bar:
+            return "the plant's learning bar (as in every run report), nothing diverged"
+        parts = ["nothing diverged"]
+        if self.rms_ratio is not None:
+            parts.append(f"last rms z1 <= {self.rms_ratio:g} x trial 1's")
+        if self.max_ratio is not None:
+            parts.append(f"last max|z1| <= {self.max_ratio:g} x trial 1's")
+        if self.max_sat_steps is not None:
+            parts.append(f"at most {self.max_sat_steps} saturated samples in the last trial")
+        if self.max_abs_dV is not None:
+            parts.append(f"|V_T - trim| <= {self.max_abs_dV:g} m/s in every trial")
+        return ", ".join(parts)
+
+
+@dataclass(frozen=True)
+class Case:
+    """One case: its id (``c0001``), the values it sets (key path -> value), its scenario."""
+
+    id: str
+    values: dict
+    scenario: Scenario = field(repr=False, compare=False)
+
+
+@dataclass
+class SweepSpec:
+    """A validated sweep file."""
+
+    name: str
+    description: str
+    source: str
+    base: Scenario
+    grid: dict[str, list]
+    samples: int
+    seed: int
+    draws: dict[str, Distribution]
+    criteria: PassCriteria
+    keep: str | int                       # "none", "all" or N (the N worst)
+    raw: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def keys(self) -> list[str]:
+        """The varied key paths, grid axes first."""
+        return list(self.grid) + [k for k in self.draws if k not in self.grid]
+
+    def cases(self) -> list[Case]:
+        """Every case, in a fixed order: grid points (last axis fastest) x Monte Carlo samples."""
+        points = list(itertools.product(*self.grid.values())) if self.grid else [()]
+        out = []
+        for gi, point in enumerate(points):
+            for s in range(max(1, self.samples)):
+                values = dict(zip(self.grid, point))
+                for key, dist in self.draws.items():
+                    rng = np.random.default_rng(np.random.SeedSequence(
+                        self.seed, spawn_key=(s, zlib.crc32(key.encode()))))
+                    values[key] = dist.draw(rng)
+                cid = f"c{len(out) + 1:04d}"
+                out.append(Case(cid, values, _case_scenario(self, cid, values)))
+        return out
+
+
+def _case_scenario(spec: SweepSpec, cid: str, values: dict) -> Scenario:
+    try:
+        return spec.base.with_overrides(values)
+    except ScenarioError as err:
+        raise ScenarioError(err.key, f"{err.message} (in case {cid}: " + ", ".join(
+            f"{k} = {schema.show(v)}" for k, v in values.items()) + ")", spec.source) from None
+
+
+def _values(path, v) -> list:
+    if not isinstance(v, list) or not v:
+        schema.fail(path, f"must be a non-empty list of values, got {schema.show(v)}")
+    return v
+
+
+def _key_path(path, key) -> str:
+    if not isinstance(key, str) or not key or any(not p for p in key.split(".")):
+        schema.fail(path, f"must be a scenario key path like plant.params.M_delta, got {schema.show(key)}")
+    if key.split(".")[0] in ("name", "output", "trials", "description"):
+        schema.fail(f"{path}.{key}", "is not a key a sweep varies (trials: use the sweep's trials key)")
+    return key
+
+
+def _grid(path, v) -> dict:
+    if not isinstance(v, dict):
+        schema.fail(path, f"must be a mapping of key path to a list of values, got {schema.show(v)}")
+    return {_key_path(path, k): _values(f"{path}.{k}", x) for k, x in v.items()}
+
+
+_DIST_ARGS = {"uniform": 2, "normal": 2, "truncated_normal": 4}
+
+
+def _distribution(path, v) -> Distribution:
+    if not isinstance(v, dict) or len(v) != 1:
+        schema.fail(path, "must be one of {uniform: [low, high]}, {normal: [mean, std]}, "
+                    "{truncated_normal: [mean, std, low, high]}, {choice: [values]}; got " + schema.show(v))
+    (kind, args), = v.items()
+    p = f"{path}.{kind}"
+    if kind == "choice":
+        return Distribution("choice", tuple(_values(p, args)))
+    if kind not in _DIST_ARGS:
+        schema.fail(p, f"unknown distribution (expected one of: {', '.join([*_DIST_ARGS, 'choice'])})")
+    a = schema.number_list(p, args, length=_DIST_ARGS[kind])
+    if kind == "uniform" and not a[0] < a[1]:
+        schema.fail(p, f"must be [low, high] with low < high, got {schema.show(a)}")
+    if kind != "uniform" and not a[1] > 0:
+        schema.fail(f"{p}[1]", f"the standard deviation must be > 0, got {a[1]:g}")
+    if kind == "truncated_normal" and not a[2] < a[3]:
+        schema.fail(p, f"needs low < high, got {schema.show(a)}")
+    return Distribution(kind, tuple(a))
+
+
+def _monte_carlo(path, v) -> dict:
+    out = schema.mapping(path, v, {"samples": lambda p, x: schema.integer(p, x, ge=1),
+                                   "seed": lambda p, x: schema.integer(p, x, ge=0),
+                                   "keys": lambda p, x: x}, required=("samples", "seed", "keys"))
+    keys = out["keys"]
+    if not isinstance(keys, dict) or not keys:
+        schema.fail(f"{path}.keys",
+                    "must be a mapping of key path to a distribution, got " + schema.show(keys))
+    out["keys"] = {_key_path(f"{path}.keys", k): _distribution(f"{path}.keys.{k}", d)
+                   for k, d in keys.items()}
+    return out
+
+
+def _keep(path, v):
+    if v in ("none", "all"):
+        return v
+    if isinstance(v, dict):
+        return schema.mapping(path, v, {"worst": lambda p, x: schema.integer(p, x, ge=1)},
+                              required=("worst",))["worst"]
+    schema.fail(path, f"must be none, all or {{worst: N}}, got {schema.show(v)}")
+
+
+_SPEC = {
+    "name": schema.text, "description": schema.text, "base": schema.text,
+    "trials": lambda p, v: schema.integer(p, v, ge=1),
+    "grid": _grid, "monte_carlo": _monte_carlo,
+    "pass": lambda p, v: schema.mapping(p, v, {
+        "rms_ratio": schema.positive, "max_ratio": schema.positive,
+        "max_sat_steps": lambda q, x: schema.integer(q, x, ge=0), "max_abs_dV": schema.positive}),
+    "keep": _keep,
+}
+
+
+def parse_sweep(raw: Any, source: str, base_dir: Path, trials: int | None = None) -> SweepSpec:
+    """Validate a sweep mapping (``source`` names it in errors; ``base`` is read from
+    ``base_dir``); ``trials`` (``--trials``) replaces the sweep's and the base's."""
+    try:
+        if not isinstance(raw, dict):
+            schema.fail("", f"a sweep must be a mapping of keys, got {schema.show(raw)}")
+        s = schema.mapping("", raw, _SPEC, required=("name", "base"))
+        if "grid" not in s and "monte_carlo" not in s:
+            schema.fail("grid", "a sweep needs a grid, a monte_carlo, or both")
+        mc = s.get("monte_carlo", {})
+        both = set(s.get("grid", {})) & set(mc.get("keys", {}))
+        if both:
+            schema.fail(f"monte_carlo.keys.{sorted(both)[0]}", "is also a grid axis")
+    except ScenarioError as err:
+        raise err.with_source(source) from None
+    base_path = _base_path(s["base"], base_dir, source)
+    base = load_scenario(base_path)
+    n = trials if trials is not None else s.get("trials")
+    if n is not None:
+        base = base.with_overrides({"trials": n})
+    crit = s.get("pass")
+    criteria = PassCriteria(**crit, bar=False) if crit else PassCriteria()
+    spec = SweepSpec(name=s["name"], description=s.get("description", ""), source=source, base=base,
+                     grid=s.get("grid", {}), samples=mc.get("samples", 0), seed=mc.get("seed", 0),
+                     draws=mc.get("keys", {}), criteria=criteria, keep=s.get("keep", "none"),
+                     raw=copy.deepcopy(raw))
+    n_cases = math.prod(len(v) for v in spec.grid.values()) * max(1, spec.samples)
+    if n_cases > MAX_CASES:
+        raise ScenarioError("grid", f"{n_cases} cases is more than the {MAX_CASES} one sweep may hold "
+                            "(each is a whole campaign); split the sweep", source)
+    return spec
+
+
+def _base_path(name: str, base_dir: Path, source: str) -> Path:
+    return Path(resolve("scenarios", name, base_dir, "base", source))
+
+
+def load_sweep(path: str | Path, trials: int | None = None) -> SweepSpec:
+    """Read and validate a sweep file (errors name it and the key)."""
+    path = Path(path)
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise AILCError(f"{path}: no such sweep file") from None
+    except IsADirectoryError:
+        raise AILCError(f"{path}: is a folder, not a sweep file") from None
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
+        raise AILCError(f"{path}: not valid YAML{where}: {getattr(err, 'problem', err)}") from None
+    return parse_sweep(raw, str(path), path.parent.resolve(), trials)

@@ -1,0 +1,45 @@
+"""ailc sweep on JSBSim: a worker's reused FDM gives a fresh one's result; the same sweep.csv
+bytes with 1 and 2 workers. Run with ``python -m pytest -m jsbsim tests/test_sweep_jsbsim.py``."""
+
+import json
+
+import pytest
+import yaml
+
+pytestmark = pytest.mark.jsbsim
+pytest.importorskip("jsbsim")
+
+from ailc.cli import main  # noqa: E402
+from ailc.sweep import case as case_mod  # noqa: E402
+from ailc.sweep import load_sweep  # noqa: E402
+from conftest import REPO  # noqa: E402
+
+
+@pytest.fixture
+def sweep(tmp_path):
+    base = yaml.safe_load((REPO / "scenarios" / "jsbsim_737.yaml").read_text())
+    base.update(trials=2, time={"T": 2.0, "dt": base["time"]["dt"]}, traces={"keep": []})
+    base["controller"]["rbf"]["time"]["range"] = [0.0, 2.0]
+    (tmp_path / "base.yaml").write_text(yaml.safe_dump(base))
+    f = tmp_path / "sweep.yaml"
+    f.write_text(yaml.safe_dump({"name": "j", "base": "base.yaml",
+                                 "grid": {"controller.c1": [1.8, 2.2], "reference.amplitude": [0.04, 0.05]},
+                                 "pass": {"rms_ratio": 2.0}}))
+    return f
+
+
+def test_reused_fdm_gives_the_fresh_result(sweep):
+    spec = load_sweep(sweep)
+    cases = spec.cases()
+    case_mod._LOCAL.plant = None
+    warm = [json.dumps(case_mod.run_case(c.scenario.data, "x", None, spec.criteria)) for c in cases]
+    for c, w in zip(cases, warm):
+        case_mod._LOCAL.plant[1].close()
+        case_mod._LOCAL.plant = None
+        assert json.dumps(case_mod.run_case(c.scenario.data, "x", None, spec.criteria)) == w
+
+
+def test_one_and_two_workers_give_the_same_bytes(sweep, tmp_path):
+    assert main(["sweep", str(sweep), "--out", str(tmp_path / "a"), "--workers", "1", "--quiet"]) == 0
+    assert main(["sweep", str(sweep), "--out", str(tmp_path / "b"), "--workers", "2", "--quiet"]) == 0
+    assert (tmp_path / "a" / "sweep.csv").read_bytes() == (tmp_path / "b" / "sweep.csv").read_bytes()
