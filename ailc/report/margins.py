@@ -1,0 +1,140 @@
+"""The margins report: a table and a figure of the margins against trial k, the yardsticks
+drawn in (6 dB of gain; the time-delay margin against the sample period and the plant's
+fastest mode), a verdict in words, and margins.json with every number."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+
+from ..fileio import write_json, write_text
+from ..margins import MarginsResult, to_db
+from ..results import finite_json
+from .figures import Figure, grid, legend, write_figures
+from .markdown import figure_lines, markdown_table
+
+__all__ = ["write_margins_report", "verdict", "GAIN_YARDSTICK_DB"]
+
+#: the classical gain-margin yardstick of linear flight control, dB (each side)
+GAIN_YARDSTICK_DB = 6.0
+
+
+def _fmt(v, spec=".3g", none="none found") -> str:
+    return none if v is None else format(v, spec)
+
+
+def _delay_text(m: MarginsResult, t) -> str:
+    b = t.delay
+    if b.fail_at is None:
+        return f">= {b.pass_at:g} samples ({1e3 * b.pass_at * m.dt:.4g} ms): no failure in the range"
+    return f"fails at {b.fail_at:g} samples ({1e3 * b.fail_at * m.dt:.4g} ms), passes at {b.pass_at:g}"
+
+
+def _gain_text(b) -> str:
+    if b.fail_at is None:
+        return f"beyond {b.pass_at:.4g} ({to_db(b.pass_at):+.3g} dB)"
+    return f"{b.fail_at:.4g} ({to_db(b.fail_at):+.3g} dB)"
+
+
+def verdict(m: MarginsResult) -> list[str]:
+    """Do the margins erode as the controller learns, and is the learned loop inside the
+    yardsticks? One sentence each."""
+    first, last = m.trials[0], m.trials[-1]
+    out = []
+
+    def delay(t):
+        return t.delay.fail_at if t.delay.fail_at is not None else math.inf
+
+    if len(m.trials) > 1:
+        d0, d1 = delay(first), delay(last)
+        if d1 < d0:
+            out.append(f"The time-delay margin erodes as it learns: from {_fmt(d0, 'g')} samples in trial "
+                       f"{first.trial} to {_fmt(d1, 'g')} in trial {last.trial}.")
+        elif d1 > d0:
+            out.append(f"The time-delay margin grows as it learns: from {_fmt(d0, 'g')} samples in trial "
+                       f"{first.trial} to {_fmt(d1, 'g')} in trial {last.trial} (trial {first.trial}'s "
+                       "start-up transient is the most fragile).")
+        else:
+            out.append(f"The time-delay margin stays at {_fmt(d1, 'g')} samples from trial {first.trial} to "
+                       f"{last.trial}.")
+        u0, u1 = first.gain_up.fail_at, last.gain_up.fail_at
+        if u0 is not None and u1 is not None:
+            out.append(f"The upper gain margin goes from {to_db(u0):+.3g} dB to {to_db(u1):+.3g} dB.")
+    up, down = last.gain_up.fail_at, last.gain_down.fail_at
+    inside_gain = (up is None or to_db(up) >= GAIN_YARDSTICK_DB) and \
+        (down is None or -to_db(down) >= GAIN_YARDSTICK_DB)
+    d_s = last.delay_margin_s(m.dt)
+    words = (f"In trial {last.trial} the gain margins are {_gain_text(last.gain_down)} and "
+             f"{_gain_text(last.gain_up)}: {'inside' if inside_gain else 'outside'} the "
+             f"{GAIN_YARDSTICK_DB:g} dB yardstick on "
+             f"{'both sides' if inside_gain else 'at least one side'}. ")
+    if d_s is None:
+        words += "No added delay up to the search limit made it fail."
+    else:
+        words += (f"It fails with {1e3 * d_s:.4g} ms of added delay, {d_s / m.dt:.3g} sample periods"
+                  + (f" and {d_s / m.fastest_mode_s:.3g} x the plant's fastest time constant "
+                     f"({m.fastest_mode_s:.3g} s)" if m.fastest_mode_s else "") + ".")
+    out.append(words)
+    return out
+
+
+def _figure(results: list[MarginsResult]):
+    fig, axes = plt.subplots(2, 1, figsize=(6.4, 6.0), sharex=True, constrained_layout=True)
+    for m in results:
+        ks = [t.trial for t in m.trials]
+        axes[0].plot(ks, [1e3 * (t.delay_margin_s(m.dt) or math.nan) for t in m.trials], marker="o",
+                     label=f"{m.controller_kind}: delay that fails")
+        axes[1].plot(ks, [to_db(t.gain_up.fail_at) or math.nan for t in m.trials], marker="^",
+                     label=f"{m.controller_kind}: upper")
+        axes[1].plot(ks, [to_db(t.gain_down.fail_at) or math.nan for t in m.trials], marker="v",
+                     label=f"{m.controller_kind}: lower")
+    m = results[0]
+    axes[0].axhline(1e3 * m.dt, color="k", ls=":", lw=1, label=f"one sample ({1e3 * m.dt:.3g} ms)")
+    if m.fastest_mode_s:
+        axes[0].axhline(1e3 * m.fastest_mode_s, color="C3", ls="--", lw=1,
+                        label=f"fastest plant mode ({m.fastest_mode_s:.3g} s)")
+    axes[0].set_yscale("log")
+    axes[0].set_ylabel("time-delay margin (ms)")
+    for y in (GAIN_YARDSTICK_DB, -GAIN_YARDSTICK_DB):
+        axes[1].axhline(y, color="k", ls=":", lw=1)
+    axes[1].set_ylabel("gain margin (dB); dotted: +-6 dB")
+    axes[1].set_xlabel("trial k")
+    for ax in axes:
+        legend(ax, fontsize=7)
+    grid(axes)
+    axes[0].set_title(f"{m.scenario_name}: margins against trial k", fontsize=10)
+    return fig
+
+
+def write_margins_report(results: list[MarginsResult], out: Path, source: str) -> list[str]:
+    """Write margins.md, margins.json and the figure into ``out``; return the verdict of the
+    scenario's own controller (the first result)."""
+    figures = write_figures(out, [Figure("margins.png", "The margins against trial k (time-delay margin "
+                                         "on top, gain margins below, the yardsticks dotted)",
+                                         lambda: _figure(results))])
+    m = results[0]
+    lines = [f"# Margins: {m.scenario_name}", "", f"- scenario: `{source}`; plant: **{m.plant_label}**; "
+             f"dt = {m.dt:g} s", f"- how: {m.settings.text()}", "", "## Verdict", ""]
+    lines += [f"- {v}" for v in verdict(m)]
+    for other in results[1:]:
+        lines += [f"- {other.controller_kind}: " + " ".join(verdict(other))]
+    lines += ["", "## Margins, trial by trial", ""]
+    rows = []
+    for r in results:
+        for t in r.trials:
+            rows.append([r.controller_kind, t.trial, _fmt(t.inv_delta, ".3g", "-"),
+                         f"{t.nominal_max_abs_z1:.4g}", _delay_text(r, t), _gain_text(t.gain_down),
+                         _gain_text(t.gain_up), t.delay.evaluations + t.gain_up.evaluations + t.gain_down.evaluations])
+    lines += [markdown_table(["controller", "trial", "1/Delta_k", "nominal max|z1| (rad)",
+                              "time-delay margin", "lower gain margin", "upper gain margin", "trials flown"],
+                             rows), ""]
+    lines += ["Each margin is bracketed by two trials actually flown: the trial fails at the value shown "
+              "and passes at the one just inside it (margins.json: pass_at, fail_at, and why it failed).", ""]
+    for name in figures:
+        lines += figure_lines(name, figures)
+    write_text(out / "margins.md", "\n".join(lines))
+    write_json(out / "margins.json", finite_json({"tool": "ailc", "kind": "margins", "source": source,
+                                                  "results": [r.to_json() for r in results]}))
+    return verdict(m)

@@ -1,0 +1,123 @@
+"""Margins: on a (nearly) linear reduced plant with a fixed-gain LQR, the measured delay and
+gain margins agree with the sampled loop's analytic ones; the brackets are honest; reruns
+are identical."""
+
+import copy
+import json
+
+import numpy as np
+import pytest
+import scipy.optimize
+
+from ailc.control.linear_design import Weights, design_lqr
+from ailc.margins import MarginSettings, default_trials, fly_perturbed, run_margins
+from ailc.plants.facts import ModelParams
+from ailc.report.margins import write_margins_report
+from ailc.runner import InlineRunner
+from ailc.scenario import build_plant, parse_scenario
+
+# The reduced model made linear: no constant terms, g/V_T negligible, no uncertainty.
+PARAMS = {"Lbar_a": 0.74, "Lbar_0": 0.0, "M_alpha": -2.0, "M_q": -0.5, "M_delta": 1.36, "VT": 1e7, "g": 9.8}
+DT = 0.01
+
+
+def _linear_scenario():
+    return parse_scenario({
+        "name": "linear", "plant": {"type": "reduced", "params": PARAMS},
+        "reference": {"amplitude": 0.01, "omega": 1.0, "ramp_tau": 0.5},
+        "time": {"T": 20.0, "dt": DT},
+        "controller": {"type": "lqr", "model": PARAMS, "weights": {"gamma": 1e4, "integral": 1e3}},
+        "trials": 1, "divergence": {"max_abs_u": 5.0, "max_abs_state": [0.5, 0.5, 5.0]},
+    })
+
+
+def _closed_loop(design, g: float, d: int) -> np.ndarray:
+    """The sampled loop with the LQR (and its integrator), a gain g on the applied u and d
+    samples of input delay (a shift register of past commands)."""
+    Aa = np.block([[design.Ad, np.zeros((3, 1))], [DT * design.C, np.ones((1, 1))]])
+    Ba = np.vstack([design.Bd, np.zeros((1, 1))])
+    K = design.K
+    if d == 0:
+        return Aa - g * Ba @ K
+    n = 4 + d
+    M = np.zeros((n, n))
+    M[:4, :4] = Aa
+    M[:4, n - 1] = g * Ba[:, 0]             # the plant gets the oldest command
+    M[4, :4] = -K[0]                        # the newest command
+    for i in range(1, d):
+        M[4 + i, 4 + i - 1] = 1.0
+    return M
+
+
+def _rho(design, g, d):
+    return float(np.max(np.abs(np.linalg.eigvals(_closed_loop(design, g, d)))))
+
+
+def test_measured_margins_agree_with_the_sampled_loops_analytic_ones():
+    s = _linear_scenario()
+    design = design_lqr(ModelParams(**{**PARAMS, "M_0": 0.0}), DT, Weights(gamma=1e4, integral=1e3), True)
+    assert _rho(design, 1.0, 0) < 1.0
+    d_crit = next(d for d in range(1, 200) if _rho(design, 1.0, d) >= 1.0)
+    g_up = scipy.optimize.brentq(lambda g: _rho(design, g, 0) - 1.0, 1.0, 100.0, xtol=1e-10)
+    settings = MarginSettings(error_ratio=1e6, max_delay_s=1.0, max_gain=100.0, gain_tol=0.002)
+    m = run_margins(s, [1], InlineRunner(), settings).trials[0]
+    # an unstable loop must blow up within the 20 s trial to count, so the measured margin may
+    # sit just beyond the analytic one, never inside it
+    assert m.delay.fail_at in (d_crit, d_crit + 1), (m.delay, d_crit)
+    assert g_up <= m.gain_up.fail_at <= 1.03 * g_up, (m.gain_up, g_up)
+    lower = [g for g in np.geomspace(0.999, 0.01, 400) if _rho(design, g, 0) >= 1.0]
+    if lower:
+        g_down = scipy.optimize.brentq(lambda g: _rho(design, g, 0) - 1.0, lower[0], 1.0, xtol=1e-10)
+        assert g_down / 1.03 <= m.gain_down.fail_at <= g_down, (m.gain_down, g_down)
+    else:
+        assert m.gain_down.fail_at is None or m.gain_down.fail_at < 0.02
+
+
+def _small_tuned(small):
+    raw = copy.deepcopy(small)
+    raw.update(trials=4, time={"T": 1.0, "dt": 0.001}, traces={"keep": []})
+    return parse_scenario(raw)
+
+
+def test_brackets_are_honest_and_reruns_identical(small, tmp_path):
+    s = _small_tuned(small)
+    settings = MarginSettings(error_ratio=2.0, max_delay_s=0.05, max_gain=20.0, gain_tol=0.05)
+    a = run_margins(s, [1, 4], InlineRunner(), settings)
+    b = run_margins(s, [1, 4], InlineRunner(), settings)
+    assert json.dumps(a.to_json()) == json.dumps(b.to_json())
+    rows = {r["trial"]: r for r in a.nominal_rows}
+    inner = build_plant(s, None, disturbed=False)
+    from ailc.margins import nominal_states
+    _, states = nominal_states(s, [1, 4])
+    for t in a.trials:
+        limit = 2.0 * rows[t.trial]["max_abs_z1"]
+
+        def fails(delay=0, gain=1.0):
+            r = fly_perturbed(s, inner, t.trial, states[t.trial], delay, gain)
+            return bool(r["diverged"]) or not r["max_abs_z1"] <= limit
+
+        assert not fails()                                     # the nominal trial passes
+        if t.delay.fail_at is not None:
+            assert fails(delay=int(t.delay.fail_at)) and not fails(delay=int(t.delay.pass_at))
+            assert t.delay.fail_at - t.delay.pass_at == 1
+        for b_ in (t.gain_up, t.gain_down):
+            if b_.fail_at is not None:
+                assert fails(gain=b_.fail_at) and not fails(gain=b_.pass_at)
+                assert abs(np.log(b_.fail_at / b_.pass_at)) <= np.log1p(0.05) + 1e-12
+    inner.close()
+    verdict = write_margins_report([a], tmp_path, "s.yaml")
+    assert (tmp_path / "margins.md").is_file() and (tmp_path / "margins.png").is_file() and verdict
+    assert json.loads((tmp_path / "margins.json").read_text())["kind"] == "margins"
+
+
+def test_default_trials_are_spread_over_the_campaign():
+    assert default_trials(400) == [1, 100, 200, 300, 400]
+    assert default_trials(3) == [1, 2, 3]
+    assert default_trials(1) == [1]
+
+
+def test_a_trial_outside_the_campaign_is_a_one_line_error(small):
+    from ailc.errors import AILCError
+
+    with pytest.raises(AILCError, match=r"--trials: \[9\] outside"):
+        run_margins(_small_tuned(small), [1, 9], InlineRunner())
