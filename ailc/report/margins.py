@@ -126,7 +126,8 @@ def write_margins_report(results: list[MarginsResult], out: Path, source: str) -
         for t in r.trials:
             rows.append([r.controller_kind, t.trial, _fmt(t.inv_delta, ".3g", "-"),
                          f"{t.nominal_max_abs_z1:.4g}", _delay_text(r, t), _gain_text(t.gain_down),
-                         _gain_text(t.gain_up), t.delay.evaluations + t.gain_up.evaluations + t.gain_down.evaluations])
+                         _gain_text(t.gain_up),
+                         t.delay.evaluations + t.gain_up.evaluations + t.gain_down.evaluations])
     lines += [markdown_table(["controller", "trial", "1/Delta_k", "nominal max|z1| (rad)",
                               "time-delay margin", "lower gain margin", "upper gain margin", "trials flown"],
                              rows), ""]
