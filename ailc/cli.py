@@ -265,6 +265,59 @@ def cmd_sweep(args) -> int:
     return 0
 
 
+def cmd_margins(args) -> int:
+    import tempfile
+
+    from .baselines import baseline_scenarios, controller_list, plant_facts
+    from .catalog import find_scenario
+    from .margins import MarginSettings, default_trials, run_margins
+    from .report.margins import write_margins_report
+    from .runner import make_runner
+    from .scenario import load_scenario
+
+    scenario = load_scenario(find_scenario(args.scenario))
+    if args.trials:
+        try:
+            trials = sorted({int(x) for x in args.trials.split(",") if x.strip()})
+        except ValueError:
+            raise AILCError(f"--trials: a comma-separated list of trial numbers, got {args.trials!r}"
+                            ) from None
+    else:
+        trials = default_trials(scenario.trials)
+    if args.error_ratio is not None and not args.error_ratio > 1.0:
+        raise AILCError(f"--error-ratio: must be > 1, got {args.error_ratio}")
+    settings = MarginSettings(**({"error_ratio": args.error_ratio} if args.error_ratio else {}))
+    out = Path(args.out or f"runs/margins_{scenario.name}")
+    marker = out / "margins.json"
+    if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not marker.is_file())):
+        raise AILCError(f"{out}: exists and is not a margins folder of this tool; choose another --out")
+    scenarios = [scenario]
+    if args.baselines:
+        kinds = controller_list(None, scenario.controller_type)
+        scenarios = list(baseline_scenarios(scenario, kinds, plant_facts(scenario)).values())
+    results = []
+    with make_runner(args.workers) as runner:
+        for s in scenarios:
+            def progress(done, total, kind=s.controller_type):
+                if not args.quiet:
+                    sys.stderr.write(f"margins ({kind}): {done}/{total} searches\n")
+            results.append(run_margins(s, trials, runner, settings, progress))
+    # Everything is computed: write a fresh folder beside the old one, then swap (never half).
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    verdict = write_margins_report(results, staging, scenario.source)
+    old = None
+    if out.exists():
+        old = out.parent / f"{staging.name}.old"
+        os.rename(out, old)
+    os.rename(staging, out)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+    if not args.quiet:
+        print(f"{out}/margins.md: {verdict[-1]}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="ailc", description="Adaptive iterative learning control (Zhang, Tian, Yan 2022): "
                 "run learning campaigns on the paper's reduced model or on JSBSim.")
@@ -316,6 +369,16 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--resume", metavar="DIR", help="continue an interrupted sweep in DIR")
     w.add_argument("--quiet", action="store_true", help="no progress output")
     w.set_defaults(func=cmd_sweep)
+    m = sub.add_parser("margins", help="time-delay and gain margins of the learning loop, trial by trial")
+    m.add_argument("scenario", help="scenario YAML file, or the name of a shipped one")
+    m.add_argument("--out", help="output folder (default: runs/margins_<scenario name>)")
+    m.add_argument("--trials", help="comma-separated trials (default: 1 and four spread up to the last)")
+    m.add_argument("--error-ratio", type=float, help="a trial fails beyond this x the nominal max|z1| "
+                   "(default 2)")
+    m.add_argument("--baselines", action="store_true", help="also the baselines' margins, side by side")
+    m.add_argument("--workers", type=int, help="parallel processes (default: the cores)")
+    m.add_argument("--quiet", action="store_true", help="no progress output")
+    m.set_defaults(func=cmd_margins)
     return p
 
 
