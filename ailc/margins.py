@@ -238,6 +238,11 @@ def _search_log(fails, g_end: float, tol: float, kind: str, flown: list) -> Brac
             hi, why = g, why_g
             break
         lo, g = g, g * step
+    if hi is None and lo != g_end:          # the doubling stepped over the end: try the end itself
+        bad, why_g = fails(g_end)
+        if not bad:
+            return Bracket(kind, g_end, None, len(flown))
+        hi, why = g_end, why_g
     if hi is None:
         return Bracket(kind, lo, None, len(flown))
     while abs(math.log(hi / lo)) > math.log1p(tol):
