@@ -270,7 +270,7 @@ def cmd_margins(args) -> int:
 
     from .baselines import baseline_scenarios, controller_list, plant_facts
     from .catalog import find_scenario
-    from .margins import MarginSettings, default_trials, run_margins
+    from .margins import MarginSettings, NoMargins, default_trials, run_margins
     from .report.margins import write_margins_report
     from .runner import make_runner
     from .scenario import load_scenario
@@ -295,17 +295,22 @@ def cmd_margins(args) -> int:
     if args.baselines:
         kinds = controller_list(None, scenario.controller_type)
         scenarios = list(baseline_scenarios(scenario, kinds, plant_facts(scenario)).values())
-    results = []
+    results, skipped = [], []
     with make_runner(args.workers) as runner:
         for s in scenarios:
             def progress(done, total, kind=s.controller_type):
                 if not args.quiet:
                     sys.stderr.write(f"margins ({kind}): {done}/{total} searches\n")
-            results.append(run_margins(s, trials, runner, settings, progress))
+            try:
+                results.append(run_margins(s, trials, runner, settings, progress))
+            except NoMargins as err:
+                if s is scenario:
+                    raise
+                skipped.append((s.controller_type, str(err)))
     # Everything is computed: write a fresh folder beside the old one, then swap (never half).
     out.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    verdict = write_margins_report(results, staging, scenario.source)
+    verdict = write_margins_report(results, staging, scenario.source, skipped)
     old = None
     if out.exists():
         old = out.parent / f"{staging.name}.old"
@@ -319,6 +324,8 @@ def cmd_margins(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    # Long: one sub-parser per command, each a few declarative lines; split, the command
+    # line would be defined in several places.
     p = _Parser(prog="ailc", description="Adaptive iterative learning control (Zhang, Tian, Yan 2022): "
                 "run learning campaigns on the paper's reduced model or on JSBSim.")
     sub = p.add_subparsers(dest="command", parser_class=_Parser, required=True)

@@ -34,8 +34,12 @@ from .plants.disturbed import wrap
 from .scenario import Scenario, build_plant, parse_scenario
 from .store import MemoryStore, Resumed
 
-__all__ = ["MarginSettings", "Bracket", "TrialMargins", "MarginsResult", "default_trials", "nominal_states",
-           "fly_perturbed", "search_job", "run_margins", "to_db", "fastest_mode_s"]
+__all__ = ["NoMargins", "MarginSettings", "Bracket", "TrialMargins", "MarginsResult", "default_trials",
+           "nominal_states", "fly_perturbed", "search_job", "run_margins", "to_db", "fastest_mode_s"]
+
+
+class NoMargins(AILCError):
+    """The nominal campaign diverged before the first selected trial: nothing to measure."""
 
 
 @dataclass(frozen=True)
@@ -266,7 +270,8 @@ def run_margins(scenario: Scenario, trials: list[int], runner, settings: MarginS
     flown = {r["trial"]: r for r in rows}
     done = [k for k in trials if k in flown and not flown[k]["diverged"] and k in states]
     if not done:
-        raise AILCError(f"{scenario.source}: the nominal campaign diverged before the first selected trial "
+        raise NoMargins(f"{scenario.source}: the nominal campaign ({scenario.controller_type}) diverged in "
+                        f"trial {rows[-1]['trial'] if rows else 1}, before the first selected trial "
                         f"({rows[-1]['reason'] if rows else 'no trial flown'}): it has no margins")
     base_dir = str(scenario.base_dir) if scenario.base_dir else None
     jobs = {}

@@ -108,9 +108,11 @@ def _figure(results: list[MarginsResult]):
     return fig
 
 
-def write_margins_report(results: list[MarginsResult], out: Path, source: str) -> list[str]:
+def write_margins_report(results: list[MarginsResult], out: Path, source: str,
+                         skipped: list[tuple[str, str]] = ()) -> list[str]:
     """Write margins.md, margins.json and the figure into ``out``; return the verdict of the
-    scenario's own controller (the first result)."""
+    scenario's own controller (the first result). ``skipped``: (controller, why) of those
+    whose nominal campaign diverged (no margins)."""
     figures = write_figures(out, [Figure("margins.png", "The margins against trial k (time-delay margin "
                                          "on top, gain margins below, the yardsticks dotted)",
                                          lambda: _figure(results))])
@@ -120,6 +122,7 @@ def write_margins_report(results: list[MarginsResult], out: Path, source: str) -
     lines += [f"- {v}" for v in verdict(m)]
     for other in results[1:]:
         lines += [f"- {other.controller_kind}: " + " ".join(verdict(other))]
+    lines += [f"- {kind}: no margins: {why}" for kind, why in skipped]
     lines += ["", "## Margins, trial by trial", ""]
     rows = []
     for r in results:
@@ -137,5 +140,7 @@ def write_margins_report(results: list[MarginsResult], out: Path, source: str) -
         lines += figure_lines(name, figures)
     write_text(out / "margins.md", "\n".join(lines))
     write_json(out / "margins.json", finite_json({"tool": "ailc", "kind": "margins", "source": source,
-                                                  "results": [r.to_json() for r in results]}))
+                                                  "results": [r.to_json() for r in results],
+                                                  "no_margins": [{"controller": k, "why": w}
+                                                                 for k, w in skipped]}))
     return verdict(m)
