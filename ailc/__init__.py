@@ -13,7 +13,19 @@ The house (docs/DESIGN.md draws it):
 - :mod:`ailc.verdicts` - the one verdict engine; :mod:`ailc.report` - the one report toolkit
 - :mod:`ailc.runner` - the one job runner (inline, process pool)
 - :mod:`ailc.identify`, :mod:`ailc.twin`, :mod:`ailc.compare` - identification and the
-  reduced-vs-JSBSim comparison; :mod:`ailc.cli` - the ``ailc`` command
+  reduced-vs-JSBSim comparison; :mod:`ailc.cli` - the ``ailc`` command;
+  :mod:`ailc.api` - the same from Python (``ailc.run("paper_tuned", trials=10)``)
 """
 
 __version__ = "0.1.0"
+
+__all__ = ["load", "run", "diagnose", "figures", "__version__"]
+
+
+def __getattr__(name):
+    """``ailc.load``, ``ailc.run``, ``ailc.diagnose``, ``ailc.figures`` (:mod:`ailc.api`), imported
+    on first use so that the command line starts without numba when it does not need it."""
+    if name in ("load", "run", "diagnose", "figures"):
+        from . import api
+        return getattr(api, name)
+    raise AttributeError(f"module 'ailc' has no attribute {name!r}")
