@@ -217,13 +217,16 @@ def check_error_to_zero(rows: list[dict]) -> Finding:
 
 
 def check_u_settles(rows: list[dict]) -> Finding:
-    """max|u| over the last min(100, K) complete trials grows at most x1.01 (partly: only over
-    the last 20%)."""
+    """max|u| over the last min(100, K - 1) complete trials grows at most x1.01 (partly: only
+    over the last 20%). Trial 1 is left out when there are 3 or more: it flies the initial
+    estimates, and its u is naturally smaller (a short campaign would be judged against it)."""
     complete = complete_rows(rows)
     if len(complete) < 2:
         return Finding("u_settles", "n/a", "Too few complete trials to say whether u settles.")
     umax = np.array([r["max_abs_u"] for r in complete], dtype=float)
-    w = min(THRESHOLDS["u_window"], len(complete))
+    if len(umax) >= 3:
+        umax = umax[1:]
+    w = min(THRESHOLDS["u_window"], len(umax))
     window = umax[-w:]
     g = window[-1] / window[0] if window[0] > 0 else math.nan
     num = dict(u_window=w, u_growth=g, u_window_start=float(window[0]), u_window_end=float(window[-1]),

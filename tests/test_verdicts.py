@@ -1,0 +1,24 @@
+"""Verdicts that depend on the campaign's length: u_settles does not judge a short campaign
+against trial 1, whose u flies the initial estimates."""
+
+from ailc.verdicts import check_u_settles
+
+
+def _rows(umax):
+    return [{"trial": k + 1, "max_abs_u": u, "max_abs_z1": 0.1, "rms_z1": 0.05, "diverged": 0, "samples": 10,
+             "reason": ""} for k, u in enumerate(umax)]
+
+
+def test_a_short_campaign_is_not_judged_against_trial_1():
+    # 15 trials: trial 1's u is 12% smaller (no learned estimates yet), then flat: it settles
+    f = check_u_settles(_rows([0.089] + [0.1] * 14))
+    assert f.verdict == "yes" and f.numbers["u_window"] == 14 and f.numbers["u_window_start"] == 0.1
+
+
+def test_growth_after_trial_1_is_still_caught():
+    f = check_u_settles(_rows([0.089] + [0.1 * 1.05 ** k for k in range(14)]))
+    assert f.verdict == "no"
+
+
+def test_two_trials_compare_the_two():
+    assert check_u_settles(_rows([0.1, 0.2])).verdict in ("no", "partly")
