@@ -25,17 +25,23 @@ def _fmt(v, spec=".3g", none="none found") -> str:
     return none if v is None else format(v, spec)
 
 
+def _cause(b) -> str:
+    """How the failing trial failed: it diverged, or only its tracking error grew past the bar."""
+    return "tracking" if b.why.startswith("max|z1|") else "diverges"
+
+
 def _delay_text(m: MarginsResult, t) -> str:
     b = t.delay
     if b.fail_at is None:
         return f">= {b.pass_at:g} samples ({1e3 * b.pass_at * m.dt:.4g} ms): no failure in the range"
-    return f"fails at {b.fail_at:g} samples ({1e3 * b.fail_at * m.dt:.4g} ms), passes at {b.pass_at:g}"
+    return (f"fails at {b.fail_at:g} samples ({1e3 * b.fail_at * m.dt:.4g} ms; {_cause(b)}), passes at "
+            f"{b.pass_at:g}")
 
 
 def _gain_text(b) -> str:
     if b.fail_at is None:
         return f"beyond {b.pass_at:.4g} ({to_db(b.pass_at):+.3g} dB)"
-    return f"{b.fail_at:.4g} ({to_db(b.fail_at):+.3g} dB)"
+    return f"{b.fail_at:.4g} ({to_db(b.fail_at):+.3g} dB; {_cause(b)})"
 
 
 def verdict(m: MarginsResult) -> list[str]:
@@ -67,7 +73,8 @@ def verdict(m: MarginsResult) -> list[str]:
         (down is None or -to_db(down) >= GAIN_YARDSTICK_DB)
     d_s = last.delay_margin_s(m.dt)
     words = (f"In trial {last.trial} the gain margins are {_gain_text(last.gain_down)} and "
-             f"{_gain_text(last.gain_up)}: {'inside' if inside_gain else 'outside'} the "
+             f"{_gain_text(last.gain_up)} ('tracking': the trial stays bounded, its error doubles; "
+             f"'diverges': it loses stability): {'inside' if inside_gain else 'outside'} the "
              f"{GAIN_YARDSTICK_DB:g} dB yardstick on "
              f"{'both sides' if inside_gain else 'at least one side'}. ")
     if d_s is None:
@@ -135,7 +142,10 @@ def write_margins_report(results: list[MarginsResult], out: Path, source: str,
                               "time-delay margin", "lower gain margin", "upper gain margin", "trials flown"],
                              rows), ""]
     lines += ["Each margin is bracketed by two trials actually flown: the trial fails at the value shown "
-              "and passes at the one just inside it (margins.json: pass_at, fail_at, and why it failed).", ""]
+              "and passes at the one just inside it (margins.json: pass_at, fail_at, and why it failed). "
+              "*diverges*: the failing trial left the divergence bounds or the envelope (a loss of "
+              "stability); *tracking*: it stayed bounded but its max|z1| passed "
+              f"{m.settings.error_ratio:g} x the nominal trial's (a loss of performance, a stricter test).", ""]
     for name in figures:
         lines += figure_lines(name, figures)
     write_text(out / "margins.md", "\n".join(lines))
