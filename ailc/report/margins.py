@@ -145,7 +145,8 @@ def write_margins_report(results: list[MarginsResult], out: Path, source: str,
               "and passes at the one just inside it (margins.json: pass_at, fail_at, and why it failed). "
               "*diverges*: the failing trial left the divergence bounds or the envelope (a loss of "
               "stability); *tracking*: it stayed bounded but its max|z1| passed "
-              f"{m.settings.error_ratio:g} x the nominal trial's (a loss of performance, a stricter test).", ""]
+              f"{m.settings.error_ratio:g} x the nominal trial's (a loss of performance, a stricter test).",
+              ""]
     for name in figures:
         lines += figure_lines(name, figures)
     write_text(out / "margins.md", "\n".join(lines))
