@@ -93,10 +93,14 @@ def _figure(results: list[MarginsResult]):
         ks = [t.trial for t in m.trials]
         axes[0].plot(ks, [1e3 * (t.delay_margin_s(m.dt) or math.nan) for t in m.trials], marker="o",
                      label=f"{m.controller_kind}: delay that fails")
-        axes[1].plot(ks, [to_db(t.gain_up.fail_at) or math.nan for t in m.trials], marker="^",
-                     label=f"{m.controller_kind}: upper")
-        axes[1].plot(ks, [to_db(t.gain_down.fail_at) or math.nan for t in m.trials], marker="v",
-                     label=f"{m.controller_kind}: lower")
+        for side, marker in (("gain_up", "^"), ("gain_down", "v")):
+            brackets = [getattr(t, side) for t in m.trials]
+            db = [to_db(b.fail_at if b.fail_at is not None else b.pass_at) for b in brackets]
+            line, = axes[1].plot(ks, db, marker=marker, label=f"{m.controller_kind}: {side.split('_')[1]}")
+            beyond = [(k, to_db(b.pass_at)) for k, b in zip(ks, brackets) if b.fail_at is None]
+            if beyond:     # no failure up to the search limit: the margin is at least this
+                axes[1].scatter(*zip(*beyond), s=80, facecolors="none", edgecolors=line.get_color(),
+                                label=f"{m.controller_kind}: no failure up to the search limit")
     m = results[0]
     axes[0].axhline(1e3 * m.dt, color="k", ls=":", lw=1, label=f"one sample ({1e3 * m.dt:.3g} ms)")
     if m.fastest_mode_s:
