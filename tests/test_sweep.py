@@ -229,3 +229,14 @@ def test_a_shipped_sweep_is_named_by_name():
     assert set(shipped("sweeps")) == {p.stem for p in (REPO / "scenarios" / "sweeps").glob("*.yaml")}
     for name in shipped("sweeps"):
         assert load_sweep(find_sweep(name)).cases()
+
+
+def test_controller_type_is_a_sweep_axis_like_any_key(base, tmp_path):
+    """The AILC against its no-learning self in one sweep (the same keys, another type)."""
+    mc = {"samples": 1, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}}
+    spec = load_sweep(_sweep(tmp_path, base, grid={"controller.type": ["ailc", "ailc_no_learning"]}, monte_carlo=mc))
+    cases = start_sweep(spec, tmp_path / "s", "", None)
+    result = run_sweep(spec, cases, tmp_path / "s", InlineRunner())
+    learn, fixed = result.rows
+    assert learn["controller.type"] == "ailc" and learn["rms_ratio"] < 1.0
+    assert fixed["controller.type"] == "ailc_no_learning" and fixed["rms_ratio"] == 1.0
