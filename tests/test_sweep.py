@@ -234,7 +234,8 @@ def test_a_shipped_sweep_is_named_by_name():
 def test_controller_type_is_a_sweep_axis_like_any_key(base, tmp_path):
     """The AILC against its no-learning self in one sweep (the same keys, another type)."""
     mc = {"samples": 1, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}}
-    spec = load_sweep(_sweep(tmp_path, base, grid={"controller.type": ["ailc", "ailc_no_learning"]}, monte_carlo=mc))
+    grid = {"controller.type": ["ailc", "ailc_no_learning"]}
+    spec = load_sweep(_sweep(tmp_path, base, grid=grid, monte_carlo=mc))
     cases = start_sweep(spec, tmp_path / "s", "", None)
     result = run_sweep(spec, cases, tmp_path / "s", InlineRunner())
     learn, fixed = result.rows
