@@ -27,7 +27,7 @@ import numpy as np
 import yaml
 
 from .errors import AILCError
-from .fileio import prepare_folder, write_json, write_text
+from .fileio import write_json, write_text
 from .plants.facts import Assumption3, PlantFacts
 from .progress import Progress
 from .registry import controller_class
@@ -102,11 +102,6 @@ def _campaign_job(kind: str, raw: dict, source: str, base_dir: str | None, run_d
     result, _ = fly_into(scenario, Path(run_dir), Progress(quiet, every=2.0, label=kind),
                          yaml.safe_dump(raw, sort_keys=False))
     return {"status": result.status, "message": result.message, "trials_run": result.trials_run}
-
-
-def prepare_output(out_dir: Path, kinds) -> bool:
-    """Create ``out_dir`` or clear a previous comparison's outputs in it. True if created."""
-    return prepare_folder(out_dir, (*OUTPUTS, *BASELINES, *kinds), ("bl_*.png",))
 
 
 def run_baselines(scenarios: dict[str, Scenario], out_dir: str | Path, *, workers: int | None = None,

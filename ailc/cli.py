@@ -1,8 +1,16 @@
 """The ``ailc`` command: ``run``, ``validate``, ``baselines``, ... (and ``python -m ailc``).
 
 Exit status: 0 every trial ran; 1 the campaign stopped on a diverged trial (results up to
-it saved and reported); 2 bad input or a usage error (one line on stderr, nothing written);
-130 interrupted (resume with ``ailc run --resume DIR``).
+it saved and reported), and nothing else; 2 bad input or a usage error (one line on stderr,
+nothing changed); 3 the system refused a file operation (disk full, permissions: one line);
+130 interrupted by Ctrl-C, 143 by SIGTERM (a run folder is then resumable with
+``ailc run --resume DIR``).
+
+A command that writes a folder (``run``, ``compare``, ``baselines``) checks everything that
+can fail before its first trial (the scenario, the output folder, the plant built and
+trimmed, the controller resolved: what ``validate`` checks) before it changes anything, holds
+the folder's lock for its whole life and replaces a previous result as a whole
+(:class:`ailc.store.OutputFolder`).
 """
 
 from __future__ import annotations
@@ -18,93 +26,230 @@ from .progress import Progress
 
 __all__ = ["main"]
 
-# Files and folders a run writes; a new run into an old folder replaces exactly these.
-RUN_OUTPUTS = ("trials.csv", "traces.npz", "summary.json", "report.md", "scenario.yaml", "checkpoint.npz",
-               "traces")
-
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        self.exit(2, f"{self.prog}: error: {_one_line(message)}\n")
+
+
+def _one_line(text: str, most: int = 600) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= most else text[:most] + "..."
+
+
+def _say(text: str) -> None:
+    sys.stderr.write(f"\n{_one_line(text)}\n")
+
+
+def _check_trials(trials: int) -> None:
+    from .schema import LIMITS
+
+    lim = LIMITS["trials"]
+    if trials < 1:
+        raise AILCError(f"--trials: must be >= 1, got {trials}")
+    if trials > lim.most:
+        raise AILCError(f"--trials: must be <= {lim.most:g}, got {trials} ({lim.why})")
 
 
 def _with_trials(scenario, trials: int | None):
     """The scenario with ``--trials`` applied (if given)."""
     if trials is None:
         return scenario
-    if trials < 1:
-        raise AILCError(f"--trials: must be >= 1, got {trials}")
+    _check_trials(trials)
     return scenario.with_overrides({"trials": trials})
 
 
-def _guarded(folder: Path, created: bool, on_interrupt: str, work):
-    """Run ``work()``. On bad input, remove ``folder`` if this command created it, and re-raise;
-    on Ctrl-C, say ``on_interrupt`` and return None."""
+def _out_arg(value: str | None, default: str) -> Path:
+    """The output folder: ``--out`` if given (not empty), else ``default``."""
+    if value is not None and not value.strip():
+        raise AILCError("--out: must not be empty")
+    return Path(value if value is not None else default)
+
+
+def _preflight(scenario):
+    """Every check ``ailc run`` makes before its first trial: the plant built (a JSBSim plant
+    loaded, its properties set and trimmed), the controller resolved on it (e.g. P boxes from
+    Assumption 3's bounds). Returns (plant, controller); the caller closes the plant."""
+    from .campaign import build_controller
+    from .scenario import build_plant
+
+    plant = build_plant(scenario, None)
     try:
-        return work()
-    except AILCError:
-        if created:
-            shutil.rmtree(folder, ignore_errors=True)
+        return plant, build_controller(scenario, plant.facts())
+    except BaseException:
+        plant.close()
         raise
-    except KeyboardInterrupt:
-        sys.stderr.write(f"\ninterrupted; {on_interrupt}\n")
-        return None
 
 
-def cmd_run(args) -> int:
-    from .campaign import run_campaign
-    from .catalog import find_scenario
-    from .fileio import prepare_folder, write_text
-    from .report.run import finish_run
+def _load(path: Path):
+    """The scenario file ``path``; a run folder's own ``scenario.yaml`` is read with the
+    original's folder, as ``--resume`` reads it."""
     from .scenario import load_scenario
-    from .store import load_run_scenario, write_run_marker
+    from .store import read_marker
 
-    if args.resume:
-        if args.scenario or args.out:
-            raise AILCError("ailc run --resume DIR takes no scenario and no --out: the folder holds both")
-        run_dir = Path(args.resume)
-        scenario = load_run_scenario(run_dir)
-    else:
-        if not args.scenario:
-            raise AILCError("ailc run: give a SCENARIO file or the name of a shipped one (or --resume DIR)")
-        path = find_scenario(args.scenario)
-        scenario = load_scenario(path)
-        run_dir = Path(args.out or scenario.output)
-    scenario = _with_trials(scenario, args.trials)
+    base = None
+    if path.name == "scenario.yaml":
+        try:
+            marker = read_marker(path.parent) or {}
+        except AILCError:
+            marker = {}
+        if marker.get("kind") == "run" and isinstance(marker.get("base_dir"), str):
+            base = Path(marker["base_dir"])
+    return load_scenario(path, base)
 
-    created = False
-    if not args.resume:
-        created = prepare_folder(run_dir, RUN_OUTPUTS, ("fig*.png",))
-        write_text(run_dir / "scenario.yaml", path.read_text())
-        write_run_marker(run_dir, scenario)
-    result = _guarded(run_dir, created,
-                      f"completed trials are saved. Continue with: ailc run --resume {run_dir}",
-                      lambda: run_campaign(scenario, run_dir, resume=bool(args.resume),
-                                           progress=Progress(args.quiet)))
-    if result is None:
-        return 130
-    diagnosis = finish_run(result, scenario, run_dir)
-    if not args.quiet:
+
+def _saved_trials(run_dir: Path) -> int:
+    """Trials the run folder's checkpoint holds (0 without one)."""
+    from .fileio import read_npz
+    from .store import CHECKPOINT
+
+    try:
+        return int(read_npz(run_dir / CHECKPOINT)["k_done"])
+    except Exception:
+        return 0
+
+
+def _fly(scenario, run_dir: Path, plant, store, resume: bool, quiet: bool) -> int:
+    """The campaign into ``run_dir`` and its report; the exit status (130/143 when interrupted)."""
+    from .campaign import run_campaign
+    from .report.run import finish_run
+
+    again = f"ailc run --resume {run_dir}"
+    try:
+        result = run_campaign(scenario, run_dir, resume=resume, progress=Progress(quiet), plant=plant,
+                              store=store)
+    except KeyboardInterrupt as err:
+        k = _saved_trials(run_dir)
+        _say(f"interrupted after trial {k} of {scenario.trials}; trials 1-{k} are saved. Continue with: "
+             f"{again}" if k else
+             f"interrupted before trial 1 ended; no trial is saved. Start it again with: {again}")
+        return getattr(err, "exit_code", 130)
+    try:
+        diagnosis = finish_run(result, scenario, run_dir)
+    except KeyboardInterrupt as err:
+        _say(f"interrupted while writing the report; all {result.trials_run} trials are saved. Write it "
+             f"with: {again}")
+        return getattr(err, "exit_code", 130)
+    if not quiet:
         print(f"{run_dir}/report.md: {diagnosis.headline}")
     return 0 if result.success else 1
 
 
+def cmd_run(args) -> int:
+    from .catalog import find_scenario
+    from .fileio import write_bytes
+    from .store import OutputFolder, RunStore, write_run_marker
+
+    if args.resume is not None:
+        return _resume(args)
+    if not args.scenario:
+        raise AILCError("ailc run: give a SCENARIO file or the name of a shipped one (or --resume DIR)")
+    path = find_scenario(args.scenario)
+    scenario = _with_trials(_load(path), args.trials)
+    text = path.read_bytes()                     # (read before anything changes: it may be in the folder)
+    run_dir = _out_arg(args.out, scenario.output)
+    folder = OutputFolder(run_dir, "run")
+    plant = None
+    try:
+        plant, _ = _preflight(scenario)
+        write_bytes(folder.staging / "scenario.yaml", text)
+        write_run_marker(folder.staging, scenario)
+        folder.install()
+    except KeyboardInterrupt as err:
+        folder.discard()
+        if plant is not None:
+            plant.close()
+        _say(f"interrupted before the first trial; nothing in {run_dir} was changed")
+        return getattr(err, "exit_code", 130)
+    except BaseException:
+        folder.discard()
+        if plant is not None:
+            plant.close()
+        raise
+    try:
+        store = RunStore(run_dir, scenario.resume_digest(), scenario.resume_parts())
+        return _fly(scenario, run_dir, plant, store, False, args.quiet)
+    finally:
+        plant.close()
+        folder.release()
+
+
+def _resume_trials(asked: int | None, planned: int, k: int, stopped: bool) -> int:
+    """The number of trials a resume runs to: the plan, or ``--trials`` (extending the plan, or
+    shortening it to no fewer than the trials done)."""
+    if asked is None or asked == planned:
+        return planned
+    if asked < k:
+        raise AILCError(f"--trials {asked}: {k} trials are done already (planned {planned}); a run folder is "
+                        f"never cut shorter: give more than {k}, or leave --trials out to continue to "
+                        f"{planned}")
+    if stopped:
+        raise AILCError(f"--trials {asked}: the campaign stopped at the diverged trial {k}; it cannot be "
+                        "continued (leave --trials out to rewrite its report)")
+    if asked == k:
+        raise AILCError(f"--trials {asked}: trials 1-{k} are done already, but trial {k} was not the last "
+                        f"planned, so its trace was not kept: give more than {k}, or leave --trials out "
+                        f"to continue to {planned}")
+    return asked
+
+
+def _resume(args) -> int:
+    from .results import trial_columns
+    from .store import RunStore, hold_folder, load_run_scenario, read_marker
+
+    if args.scenario or args.out:
+        raise AILCError("ailc run --resume DIR takes no scenario and no --out: the folder holds both")
+    if not args.resume.strip():
+        raise AILCError("--resume: must not be empty")
+    if args.trials is not None:
+        _check_trials(args.trials)
+    run_dir = Path(args.resume)
+    lock = hold_folder(run_dir, "run")
+    try:
+        scenario = load_run_scenario(run_dir)
+        planned = (read_marker(run_dir) or {}).get("trials")
+        planned = planned if isinstance(planned, int) and planned >= 1 else scenario.trials
+        plant, ctl = _preflight(scenario)
+        try:
+            store = RunStore(run_dir, scenario.resume_digest(), scenario.resume_parts())
+            saved = store.inspect(ctl.trace_labels, trial_columns(ctl, plant), ctl.state().size)
+            K = _resume_trials(args.trials, planned, saved.k_done, saved.stopped)
+            scenario = _with_trials(scenario, K)
+            if K != planned:
+                store.replan(K, {1, K, *scenario.keep})
+            return _fly(scenario, run_dir, plant, store, True, args.quiet)
+        finally:
+            plant.close()
+    except KeyboardInterrupt as err:
+        _say(f"interrupted before the campaign went on; nothing in {run_dir} was changed")
+        return getattr(err, "exit_code", 130)
+    finally:
+        lock.release()
+
+
 def cmd_validate(args) -> int:
     from .catalog import find_scenario
-    from .scenario import load_scenario
+    from .store import check_output
 
-    s = load_scenario(find_scenario(args.scenario))
+    s = _load(find_scenario(args.scenario))
+    check_output(Path(s.output), "run")
+    plant, _ = _preflight(s)
+    try:
+        facts = plant.facts()
+    finally:
+        plant.close()
+    built = (f"{facts.label} built and trimmed" if facts.trim else f"{facts.label} built")
     print(f"{s.source}: OK ({s.plant_type} plant, {s.trials} trials of {s.T:g} s at dt = {s.dt:g} s, "
-          f"{s.n_samples} samples each; output {s.output})")
+          f"{s.n_samples} samples each; output {s.output}; checked as run checks before its first trial: "
+          f"{built}, controller {s.controller_type} resolved)")
     return 0
 
 
 def _plant_for_identify(target: str):
     """A plant from an aircraft profile (a YAML with ``model:``, or a shipped profile's name)
     or a scenario (a file, or a shipped scenario's name)."""
-    import yaml
-
     from .catalog import find_scenario, is_name, shipped
+    from .fileio import read_yaml
     from .registry import plant_class
     from .scenario import build_plant, load_scenario
 
@@ -112,12 +257,7 @@ def _plant_for_identify(target: str):
         return plant_class("jsbsim").from_config({"aircraft": target}, dt=1 / 120, T=None, run_dir=None,
                                                  source=target)
     path = find_scenario(target) if is_name(target) else Path(target)
-    try:
-        raw = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise AILCError(f"{target}: no such file") from None
-    except yaml.YAMLError as err:
-        raise AILCError(f"{target}: not valid YAML: {err}") from None
+    raw = read_yaml(path, "profile or scenario")
     if isinstance(raw, dict) and "model" in raw and "plant" not in raw:
         cls = plant_class("jsbsim")
         return cls.from_config({"aircraft": str(path)}, dt=1 / 120, T=None, run_dir=None, source=str(path))
@@ -138,9 +278,14 @@ def _rounded(obj, digits: int = 6):
 def cmd_identify(args) -> int:
     import yaml
 
-    from .fileio import write_text
-    from .identify import identify_plant
+    from .fileio import check_can_write, write_text
+    from .identify import check_excitation, identify_plant
 
+    check_excitation(args.duration, args.amplitude)      # every argument before the work
+    if args.out is not None:
+        if not args.out.strip():
+            raise AILCError("--out: must not be empty")
+        check_can_write(Path(args.out))
     plant = _plant_for_identify(args.target)
     try:
         try:
@@ -162,56 +307,76 @@ def cmd_identify(args) -> int:
 
 def cmd_list(args) -> int:
     """The shipped aircraft profiles and scenarios, each with its description."""
-    import yaml
-
     from .catalog import display, shipped
+    from .fileio import read_yaml
 
     for kind, title in (("aircraft", "aircraft profiles (a scenario's plant.aircraft: NAME)"),
                         ("scenarios", "scenarios (ailc run NAME)"), ("sweeps", "sweeps (ailc sweep NAME)")):
         print(f"{title}:")
         for name, path in shipped(kind).items():
-            text = " ".join(str((yaml.safe_load(path.read_text()) or {}).get("description", "")).split())
+            text = " ".join(str((read_yaml(path) or {}).get("description", "")).split())
             print(f"  {name:24s} {text[:90] + ('...' if len(text) > 90 else '')}")
         print(f"  (in {display(path.parent)})" if shipped(kind) else "  (none)")
     return 0
 
 
-def cmd_compare(args) -> int:
-    from .compare import check_compare_scenario, prepare_output, run_compare
-    from .catalog import find_scenario
-    from .scenario import load_scenario
+def _into_folder(out: Path, kind: str, scenario, work, again: str):
+    """Run ``work(folder)`` into a fresh staging folder of ``out`` (kind ``kind``) after the
+    checks ``run`` makes, then put it in place of ``out`` as a whole; on Ctrl-C or a failure,
+    ``out`` stays as it was. Returns work's result, or the exit status when interrupted."""
+    from .store import OutputFolder, write_marker
 
-    scenario = load_scenario(find_scenario(args.scenario))
+    folder = OutputFolder(out, kind)
+    try:
+        plant, _ = _preflight(scenario)
+        plant.close()
+        write_marker(folder.staging, kind, scenario_source=os.path.abspath(scenario.source or "."))
+        result = work(folder.staging)
+        folder.install()
+        return result
+    except KeyboardInterrupt as err:
+        folder.discard()
+        _say(f"interrupted; nothing in {out} was changed. Run again: {again}")
+        return getattr(err, "exit_code", 130)
+    except BaseException:
+        folder.discard()
+        raise
+    finally:
+        folder.release()
+
+
+def cmd_compare(args) -> int:
+    from .catalog import find_scenario
+    from .compare import check_compare_scenario, run_compare
+
+    scenario = _load(find_scenario(args.scenario))
     check_compare_scenario(scenario)
     scenario = _with_trials(scenario, args.trials)
-    out = Path(args.out or f"runs/compare_{scenario.name}")
-    created = prepare_output(out)
-    summary = _guarded(out, created,
-                       f"nothing reported. Run the comparison again: ailc compare {args.scenario}",
-                       lambda: run_compare(scenario, out, quiet=args.quiet))
-    if summary is None:
-        return 130
+    out = _out_arg(args.out, f"runs/compare_{scenario.name}")
+    summary = _into_folder(out, "compare", scenario, lambda d: run_compare(scenario, d, quiet=args.quiet),
+                           f"ailc compare {args.scenario}")
+    if isinstance(summary, int):
+        return summary
     if not args.quiet:
         print(f"{out}/compare.md: {summary['headline']}")
     return summary["status"]["exit_code"]
 
 
 def cmd_baselines(args) -> int:
-    from .baselines import baseline_scenarios, controller_list, plant_facts, prepare_output, run_baselines
+    from .baselines import baseline_scenarios, controller_list, plant_facts, run_baselines
     from .catalog import find_scenario
-    from .scenario import load_scenario
 
-    scenario = _with_trials(load_scenario(find_scenario(args.scenario)), args.trials)
+    scenario = _with_trials(_load(find_scenario(args.scenario)), args.trials)
     if args.workers is not None and args.workers < 1:
         raise AILCError(f"--workers: must be >= 1, got {args.workers}")
     kinds = controller_list(args.controllers, scenario.controller_type)
     scenarios = baseline_scenarios(scenario, kinds, plant_facts(scenario))
-    out = Path(args.out or f"runs/baselines_{scenario.name}")
-    created = prepare_output(out, kinds)
-    summary = _guarded(out, created, f"nothing reported. Run again: ailc baselines {args.scenario}",
-                       lambda: run_baselines(scenarios, out, workers=args.workers, quiet=args.quiet))
-    if summary is None:
-        return 130
+    out = _out_arg(args.out, f"runs/baselines_{scenario.name}")
+    summary = _into_folder(out, "baselines", scenario,
+                           lambda d: run_baselines(scenarios, d, workers=args.workers, quiet=args.quiet),
+                           f"ailc baselines {args.scenario}")
+    if isinstance(summary, int):
+        return summary
     if not args.quiet:
         print(f"{out}/baselines.md: {summary['headline']}")
     return summary["exit_code"]
@@ -296,7 +461,7 @@ def cmd_margins(args) -> int:
         kinds = controller_list(None, scenario.controller_type)
         scenarios = list(baseline_scenarios(scenario, kinds, plant_facts(scenario)).values())
     results, skipped = [], []
-    with make_runner(args.workers) as runner:
+    with make_runner(args.workers, dask=args.dask) as runner:
         for s in scenarios:
             def progress(done, total, kind=s.controller_type):
                 if not args.quiet:
@@ -384,21 +549,37 @@ def build_parser() -> argparse.ArgumentParser:
                    "(default 2)")
     m.add_argument("--baselines", action="store_true", help="also the baselines' margins, side by side")
     m.add_argument("--workers", type=int, help="parallel processes (default: the cores)")
+    m.add_argument("--dask", metavar="ADDRESS", help="run the searches on Dask (as ailc sweep --dask)")
     m.add_argument("--quiet", action="store_true", help="no progress output")
     m.set_defaults(func=cmd_margins)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .fileio import os_message
+    from .interrupt import signals_as_exceptions
+
     args = build_parser().parse_args(argv)
     try:
-        return args.func(args)
+        with signals_as_exceptions():
+            return args.func(args)
     except AILCError as err:
-        sys.stderr.write(f"{err}\n")
+        sys.stderr.write(f"{_one_line(err)}\n")
         return 2
+    except KeyboardInterrupt as err:
+        _say("interrupted")
+        return getattr(err, "exit_code", 130)
     except BrokenPipeError:          # e.g. `ailc list | head`: the reader left; say nothing more
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
+    except OSError as err:           # disk full, permissions: not a diverged trial (1), not bad input (2)
+        where = f"{err.filename}: " if err.filename else ""
+        sys.stderr.write(f"{_one_line(where + os_message(err))} (a run folder stays resumable with "
+                         "ailc run --resume DIR)\n")
+        return 3
+    except MemoryError:
+        sys.stderr.write("out of memory (see the size limits in scenarios/README.md)\n")
+        return 3
 
 
 if __name__ == "__main__":

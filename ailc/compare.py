@@ -32,7 +32,7 @@ import yaml
 
 from .campaign import run_campaign
 from .errors import AILCError, ScenarioError
-from .fileio import prepare_folder, read_npz, write_json, write_npz, write_text
+from .fileio import read_npz, write_json, write_npz, write_text
 from .identify import Identification, fly_open_loop, identify_plant, multistep
 from .plants.facts import PARAM_NAMES, PlantFacts
 from .plants.wrappers import InputMeter
@@ -41,11 +41,12 @@ from .report.run import finish_run
 from .results import CampaignResult, finite_json
 from .runner import make_runner
 from .scenario import Scenario, build_plant, parse_scenario
+from .store import write_run_marker
 from .twin import (PAPER_BOUNDS, PAPER_PARAMS, PAPER_X0, TWIN_SUBSTEPS, model_properties, open_loop_errors,
                    twin_scenario)
 from .verdicts import THRESHOLDS, diagnose
 
-__all__ = ["SIDES", "CLAIMS", "OPEN_LOOP", "COMPARE_OUTPUTS", "check_compare_scenario", "prepare_output",
+__all__ = ["SIDES", "CLAIMS", "OPEN_LOOP", "COMPARE_OUTPUTS", "check_compare_scenario",
            "run_compare", "assemble", "build_summary", "applied_input"]
 
 #: the two sides, in the order the report shows them; also the run-folder names
@@ -53,7 +54,7 @@ SIDES = ("reduced", "jsbsim")
 #: the open-loop multistep: amplitude (rad, as in the identification) and a seed that the
 #: identification does not use (it uses 1 and 2)
 OPEN_LOOP = {"amplitude": 0.01, "seed": 3}
-#: what a compare folder holds (cleared before a new comparison)
+#: what a compare folder holds (besides its marker run.json and the cmp_*.png figures)
 COMPARE_OUTPUTS = ("compare.md", "compare.json", "open_loop.npz", "identification.json", *SIDES)
 #: the claims, in the report's order: finding key -> what is claimed
 CLAIMS = {
@@ -101,6 +102,7 @@ def _campaign_job(side: str, data: dict, source: str, run_dir: str, u_range, qui
     ``u_range``: the elevator range the reduced twin's input is metered against (None: none)."""
     scenario, run_dir = _scenario(data, source), Path(run_dir)
     write_text(run_dir / "scenario.yaml", yaml.safe_dump(data, sort_keys=False))
+    write_run_marker(run_dir, scenario)
     plant = None
     if u_range is not None:
         plant = InputMeter(build_plant(scenario, None), u_range)
@@ -137,11 +139,6 @@ def _open_loop_job(full: dict, twins: dict[str, dict], source: str, inputs: dict
 
 # --- the comparison ----------------------------------------------------------------------------
 
-def prepare_output(out_dir: Path) -> bool:
-    """Create ``out_dir`` or clear a previous comparison's outputs in it. Returns True if created."""
-    return prepare_folder(out_dir, COMPARE_OUTPUTS, ("cmp_*.png",))
-
-
 def applied_input(result: CampaignResult, trial: int = 1) -> np.ndarray:
     """The input (rad) the plant applied in ``trial``: the JSBSim telemetry ``elevator`` (after
     its limiter), or the controller's u for a plant without one."""
@@ -159,7 +156,7 @@ def run_compare(scenario: Scenario, out_dir: str | Path, *, workers: int | None 
                 quiet: bool = False) -> dict:
     """Run the whole comparison of ``scenario`` into ``out_dir`` (see the module docstring).
 
-    ``out_dir`` should be empty of compare outputs (:func:`prepare_output`). Returns the
+    ``out_dir`` should be a fresh folder (:class:`ailc.store.OutputFolder`). Returns the
     summary written to ``compare.json``; its ``status.exit_code`` is 0 when both campaigns
     completed, 1 when either diverged. Raises AILCError on bad input (e.g. a trim failure).
     """

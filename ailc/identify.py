@@ -16,10 +16,12 @@ on another input sequence and compares it with the plant, the honest test of a f
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .errors import AILCError
 from .plants.facts import Assumption3, ModelParams
 from .plants.reduced import ReducedPlant
 
@@ -206,12 +208,37 @@ class Identification:
         return out
 
 
+#: the shortest excitation, s: one 3-2-1-1 block (7 s) after the 1 s lead-in, and 1 s at the end
+MIN_DURATION_S = 10.0
+#: the largest amplitude, rad: the fit is of small perturbations (an elevator moves about 0.3 rad)
+MAX_AMPLITUDE_RAD = 0.2
+
+
+def check_excitation(T: float, amplitude: float, dt: float | None = None) -> None:
+    """The excitation's length ``T`` (s) and ``amplitude`` (rad) as ``ailc identify`` takes them
+    (``--duration``, ``--amplitude``), and, with the plant's ``dt``, its number of samples; a
+    one-line AILCError otherwise."""
+    from .schema import LIMITS
+
+    if not (math.isfinite(T) and T >= MIN_DURATION_S):
+        raise AILCError(f"--duration: must be a number of seconds >= {MIN_DURATION_S:g} (one 3-2-1-1 "
+                        f"multistep with a lead-in), got {T:g}")
+    if not (math.isfinite(amplitude) and 0 < amplitude <= MAX_AMPLITUDE_RAD):
+        raise AILCError(f"--amplitude: must be > 0 and <= {MAX_AMPLITUDE_RAD:g} rad (a small perturbation), "
+                        f"got {amplitude:g}")
+    lim = LIMITS["samples"]
+    if dt is not None and not T / dt <= lim.most:
+        raise AILCError(f"--duration: {T:g} s at dt = {dt:g} s is {T / dt:.4g} samples; at most {lim.most:g} "
+                        f"({lim.why})")
+
+
 def identify_plant(plant, *, T: float = 40.0, amplitude: float = 0.01, seed: int = 1) -> Identification:
     """Both identifications of ``plant`` at its initial (trimmed) state (:class:`Identification`).
 
     The least-squares fit is :func:`fit_reduced` on a multistep of ``amplitude`` rad over
     ``T`` s (seed ``seed``), with R^2 and the replay error on a fresh multistep (seed + 1).
     """
+    check_excitation(T, amplitude, plant.dt)
     facts = plant.facts()
     VT = facts.trim.get("VT_trim") or (facts.model.VT if facts.model else None)
     g = facts.model.g if facts.model is not None else 9.80665

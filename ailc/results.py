@@ -12,6 +12,7 @@ A trial row's columns are :data:`TRIAL_HEAD`, the controller's ``trial_columns``
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 from dataclasses import dataclass, field
@@ -151,9 +152,11 @@ class CampaignResult:
                    summary.get("controller", "ailc"), summary.get("timing", {}))
 
 
-def read_rows(path: Path) -> tuple[list[str], list[dict]]:
-    """Read trials.csv back with exact floats."""
-    with open(path, newline="") as f:
+def read_rows(path: Path, size: int | None = None) -> tuple[list[str], list[dict]]:
+    """Read trials.csv back with exact floats (only its first ``size`` bytes, if given)."""
+    with open(path, "rb") as fb:
+        text = fb.read(-1 if size is None else size).decode()
+    with io.StringIO(text, newline="") as f:
         reader = csv.reader(f)
         columns = next(reader)
         rows = []

@@ -20,11 +20,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from . import disturbances as dist_mod
 from . import schema
 from .errors import AILCError, ScenarioError
+from .fileio import read_yaml
 from .plants.facts import Assumption3, PlantFacts
 from .reference import SineReference
 from .registry import controller_class, plant_class
@@ -71,10 +71,20 @@ class Scenario:
         """Samples per trial, N = round(T/dt)."""
         return int(round(self.T / self.dt))
 
-    def resume_digest(self) -> str:
-        """Digest of everything but the number of trials: a campaign may be resumed with more."""
+    def resume_parts(self) -> dict[str, str]:
+        """Digests of what determines the result, but the number of trials (a campaign may be
+        resumed with more): the scenario, what its plant reads besides it (a JSBSim plant: the
+        resolved aircraft profile, the model files' content, JSBSim's version) and ailc's version."""
+        from . import __version__
+
         data = {k: v for k, v in self.data.items() if k not in ("trials", "output")}
-        return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+        plant = plant_class(self.plant_type).provenance({k: v for k, v in self.plant.items() if k != "type"},
+                                                        self.base_dir)
+        return {"scenario": _sha(data), "plant": _sha(plant), "version": __version__}
+
+    def resume_digest(self) -> str:
+        """One digest of :meth:`resume_parts` (what a run folder's checkpoint records)."""
+        return _sha(self.resume_parts())
 
     def with_overrides(self, overrides: dict[str, Any], drop: tuple[str, ...] = ()) -> "Scenario":
         """The scenario with dotted keys set (``{"plant.params.M_delta": 2.0}``) and ``drop``
@@ -104,6 +114,10 @@ class Scenario:
         """The Assumption-3 bounds in force: the controller's (``controller.bounds``), else the
         plant's (e.g. its aircraft profile's)."""
         return getattr(self.controller, "bounds", Assumption3()).or_else(facts.bounds)
+
+
+def _sha(obj) -> str:
+    return hashlib.sha256(json.dumps(obj, sort_keys=True).encode()).hexdigest()
 
 
 def _jsonable(v: Any) -> Any:
@@ -141,20 +155,20 @@ def _max_abs_state(path, v):
 
 
 _TOP = {
-    "name": schema.text, "description": schema.text,
+    "name": schema.line, "description": schema.text,
     "plant": lambda p, v: v,            # checked by the plant's class
     "reference": lambda p, v: schema.mapping(p, v, {
         "amplitude": schema.number, "omega": schema.positive, "period": schema.positive,
         "phase": schema.number, "offset": lambda q, y: y if y == "initial" else schema.number(q, y),
-        "ramp_tau": schema.non_negative}),
+        "ramp_tau": lambda q, y: schema.number(q, y, ge=0, le=1e6)}),      # (its square must stay finite)
     "time": lambda p, v: schema.mapping(p, v, {"T": schema.positive, "dt": schema.positive},
                                         required=("T", "dt")),
     "controller": lambda p, v: v,       # checked by the controller's class
-    "trials": lambda p, v: schema.integer(p, v, ge=1),
+    "trials": lambda p, v: schema.integer(p, v, ge=1, limit="trials"),
     "traces": lambda p, v: schema.mapping(p, v, {"keep": _keep}),
     "divergence": lambda p, v: schema.mapping(p, v, {"max_abs_u": schema.positive,
                                                      "max_abs_state": _max_abs_state}),
-    "output": schema.text,
+    "output": schema.line,
     "disturbances": lambda p, v: v,     # checked against the plant's inputs (ailc.disturbances)
 }
 
@@ -178,6 +192,15 @@ def _reference(ref: dict) -> SineReference:
                          offset=0.0 if offset == "initial" else offset, ramp_tau=ref.get("ramp_tau", 0.0))
 
 
+def _check_sizes(s: dict, plant: dict, n: int) -> None:
+    """The bounds of :data:`ailc.schema.LIMITS` that involve several keys (n samples per trial)."""
+    if isinstance(plant.get("substeps"), int):
+        schema.at_most("plant.substeps", n * plant["substeps"], "rk4_steps")
+    K = s["trials"]
+    kept = len({1, K} | {k for k in s.get("traces", {}).get("keep", []) if k <= K})
+    schema.at_most("traces.keep", kept * n, "kept_samples")
+
+
 def _parse(raw: Any, base_dir: Path | None) -> Scenario:
     if not isinstance(raw, dict):
         schema.fail("", f"a scenario must be a mapping of keys, got {schema.show(raw)}")
@@ -185,9 +208,11 @@ def _parse(raw: Any, base_dir: Path | None) -> Scenario:
     T, dt = s["time"]["T"], s["time"]["dt"]
     if dt > T:
         schema.fail("time.dt", f"must be <= time.T ({T:g} s), got {dt:g}")
+    schema.at_most("time", T / dt, "samples")
     ptype, plant_raw = _section(s["plant"], "plant", None)
     pcls = plant_class(ptype)
     plant = {"type": ptype, **pcls.validate_config("plant", plant_raw, base_dir=base_dir)}
+    _check_sizes(s, plant, int(round(T / dt)))
     if "disturbances" in s:
         s["disturbances"] = dist_mod.validate("disturbances", s["disturbances"], ptype,
                                               pcls.disturbance_inputs)
@@ -215,16 +240,7 @@ def load_scenario(path: str | Path, base_dir: Path | None = None) -> Scenario:
     (or ``base_dir``: a run folder's copy names the original's). Raises AILCError / ScenarioError."""
     path = Path(path)
     source = str(path)
-    try:
-        raw = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise AILCError(f"{source}: no such scenario file") from None
-    except IsADirectoryError:
-        raise AILCError(f"{source}: is a folder, not a scenario file") from None
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
-        raise AILCError(f"{source}: not valid YAML{where}: {getattr(err, 'problem', err)}") from None
+    raw = read_yaml(path, "scenario")
     scenario = parse_scenario(raw, source, Path(os.path.abspath(base_dir or path.parent)))
     scenario.source = source
     return scenario

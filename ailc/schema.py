@@ -21,10 +21,39 @@ from .errors import ScenarioError
 
 __all__ = [
     "Validator", "fail", "show", "number", "positive", "non_negative", "integer", "text", "boolean", "choice",
-    "optional", "number_list", "interval", "mapping", "vector", "gamma_diag", "Section",
+    "optional", "number_list", "interval", "mapping", "vector", "gamma_diag", "Section", "LIMITS", "Limit",
+    "at_most", "line",
 ]
 
 Validator = Callable[[str, Any], Any]
+
+
+@dataclass(frozen=True)
+class Limit:
+    """An upper bound on a size: ``most`` of ``what``, and ``why`` (memory or time)."""
+
+    most: float
+    what: str
+    why: str
+
+
+#: upper bounds on every size a scenario sets, from memory and time (errors state them)
+LIMITS = {
+    "samples": Limit(1_000_000, "samples per trial (time.T / time.dt)",
+                     "a trial's trace buffers take about 0.5 kB per sample: 0.5 GB at the limit"),
+    "rk4_steps": Limit(4_000_000, "RK4 sub-steps per trial (samples x plant.substeps)",
+                       "the model's uncertainty table takes 48 bytes per sub-step: 0.2 GB at the limit"),
+    "trials": Limit(100_000, "trials", "every trial's row is kept in memory and in trials.csv"),
+    "kept_samples": Limit(5_000_000, "kept trace samples (kept trials x samples per trial)",
+                          "kept traces are held in memory, about 0.2 kB per sample: 1 GB at the limit"),
+    "nodes": Limit(1000, "RBF nodes per network",
+                   "each sample evaluates 3 networks of this many Gaussians: 1000 nodes cost about 50 us"),
+    "delta_l": Limit(20, "as the exponent l of Delta_k = a/k^l",
+                     "k^l must stay a finite number for every trial k up to the trials limit"),
+}
+
+#: the longest excerpt of a value an error message quotes
+EXCERPT = 60
 
 
 def fail(path: str, msg: str):
@@ -33,15 +62,37 @@ def fail(path: str, msg: str):
 
 
 def show(v) -> str:
-    """A value as the error message quotes it."""
-    return repr(v) if isinstance(v, str) else json.dumps(v) if isinstance(v, (list, dict)) else str(v)
+    """A value as the error message quotes it (at most :data:`EXCERPT` characters of it)."""
+    if isinstance(v, str):
+        text = repr(v)
+    elif isinstance(v, (list, dict)):
+        try:
+            text = json.dumps(v, default=str)
+        except (ValueError, RecursionError):
+            text = f"a {type(v).__name__}"
+    elif isinstance(v, int) and not isinstance(v, bool) and v.bit_length() > 200:
+        text = f"an integer of about {int(v.bit_length() * 0.30103)} digits"
+    else:
+        text = str(v)
+    return text if len(text) <= EXCERPT else text[:EXCERPT] + "..."
+
+
+def at_most(path: str, value: float, limit: str) -> None:
+    """Fail at ``path`` when ``value`` exceeds ``LIMITS[limit]`` (the message says the limit and why)."""
+    lim = LIMITS[limit]
+    if not value <= lim.most:
+        shown = show(value) if isinstance(value, int) and value > 1e15 else f"{value:.4g}"
+        fail(path, f"gives {shown} {lim.what}; at most {lim.most:g} ({lim.why})")
 
 
 def number(path, v, *, gt=None, ge=None, le=None, finite=True) -> float:
     """A real number (not a bool), finite unless ``finite=False``, within the given bounds."""
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         fail(path, f"must be a number, got {show(v)}")
-    v = float(v)
+    try:
+        v = float(v)
+    except OverflowError:
+        fail(path, f"must be a number within +-1.8e308, got {show(v)}")
     if finite and not math.isfinite(v):
         fail(path, f"must be finite, got {v}")
     if gt is not None and not v > gt:
@@ -61,18 +112,32 @@ def non_negative(path, v) -> float:
     return number(path, v, ge=0)
 
 
-def integer(path, v, *, ge=None) -> int:
+def integer(path, v, *, ge=None, limit: str | None = None) -> int:
+    """An integer (an integral float too), >= ``ge``, at most ``LIMITS[limit]``."""
     if isinstance(v, bool) or not (isinstance(v, int) or (isinstance(v, float) and v.is_integer())):
         fail(path, f"must be an integer, got {show(v)}")
     v = int(v)
     if ge is not None and v < ge:
-        fail(path, f"must be >= {ge}, got {v}")
+        fail(path, f"must be >= {ge}, got {show(v)}")
+    if limit is not None and v > LIMITS[limit].most:
+        lim = LIMITS[limit]
+        fail(path, f"must be <= {lim.most:g} {lim.what}, got {show(v)} ({lim.why})")
     return v
 
 
 def text(path, v) -> str:
     if not isinstance(v, str):
         fail(path, f"must be a string, got {show(v)}")
+    return v
+
+
+def line(path, v) -> str:
+    """A non-empty string on one line, without control characters (a name, a folder)."""
+    v = text(path, v)
+    if not v.strip():
+        fail(path, "must not be empty")
+    if any(ord(c) < 32 or ord(c) == 127 for c in v):
+        fail(path, f"must be one line without control characters, got {show(v)}")
     return v
 
 

@@ -2,40 +2,76 @@
 
 :class:`RunStore` is the run folder's contract. After every trial the trial's row is
 appended to ``trials.csv``, then ``checkpoint.npz`` (learned state, trials done, the length
-of trials.csv they account for, trial 1's initial state, whether the campaign stopped) is
-replaced atomically; kept traces go to ``traces/``. A campaign killed at any moment resumes
-from its last completed trial (a row past the checkpoint is cut off) and ends identical to
-an uninterrupted run; a checkpoint costs the same at trial 400 as at trial 1.
+of trials.csv they account for, the kept traces, trial 1's initial state, whether the
+campaign stopped, the digest of what determines the result) is replaced atomically; kept
+traces go to ``traces/``. A campaign killed at any moment resumes from its last completed
+trial (a row past the checkpoint is cut off) and ends identical to an uninterrupted run; a
+checkpoint costs the same at trial 400 as at trial 1. :meth:`RunStore.inspect` checks a
+folder completely before :meth:`RunStore.resume` changes anything in it.
 :class:`MemoryStore` keeps the same in memory (for sweeps of many campaigns in one process).
+
+``run.json`` (:data:`RUN_MARKER`) says a folder is a folder of this tool and of which kind
+(``run``, ``compare``, ``baselines``); a run folder's also records the number of trials
+planned. :class:`OutputFolder` is how a command writes a whole new folder of its kind: it
+refuses a folder of anything else, holds the folder's lock for the command's life
+(:class:`~ailc.fileio.FolderLock`) and replaces a previous result as a whole.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import re
+import shutil
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from .errors import AILCError
-from .fileio import csv_lines, read_npz, write_json, write_npz, write_text
+from .fileio import LOCK, FolderLock, csv_lines, exchange_folders, os_message, read_npz, write_json, \
+    write_npz, write_text
 from .results import Trace, read_rows, trace_key
 
 __all__ = ["Resumed", "RunStore", "MemoryStore", "CHECKPOINT", "RUN_MARKER", "write_run_marker",
-           "load_run_scenario"]
+           "read_marker", "write_marker", "load_run_scenario", "check_output", "OutputFolder", "hold_folder",
+           "remove_leftovers"]
 
 CHECKPOINT = "checkpoint.npz"
-#: what says a folder is a run folder of this tool, and where its scenario came from
+#: what says a folder is a folder of this tool (and of which kind), and where its scenario came from
 RUN_MARKER = "run.json"
+_TRACE_FILE = re.compile(r"trial_(\d{4,})\.npz")
 
 
-def write_run_marker(run_dir: Path, scenario) -> None:
-    """Mark ``run_dir`` as a run folder: the tool, the scenario's file and the folder its
-    relative paths are read from (its copy ``scenario.yaml`` is read with that folder)."""
-    write_json(Path(run_dir) / RUN_MARKER, {
-        "tool": "ailc", "kind": "run", "scenario_source": os.path.abspath(scenario.source),
-        "base_dir": str(scenario.base_dir) if scenario.base_dir else None})
+def write_marker(folder: Path, kind: str, **fields) -> None:
+    """Mark ``folder`` as a folder of this tool of ``kind`` ("run", "compare", "baselines")."""
+    write_json(Path(folder) / RUN_MARKER, {"tool": "ailc", "kind": kind, **fields})
+
+
+def write_run_marker(run_dir: Path, scenario, trials: int | None = None) -> None:
+    """Mark ``run_dir`` as a run folder: the tool, the scenario's file, the folder its relative
+    paths are read from (its copy ``scenario.yaml`` is read with that folder) and the number
+    of trials planned (``trials``, else the scenario's)."""
+    source = os.path.abspath(scenario.source) if scenario.source else None
+    write_marker(run_dir, "run", scenario_source=source,
+                 base_dir=str(scenario.base_dir) if scenario.base_dir else None,
+                 trials=int(scenario.trials if trials is None else trials))
+
+
+def read_marker(folder: Path) -> dict | None:
+    """The marker of ``folder`` (None when it has none); a one-line AILCError when it is damaged."""
+    path = Path(folder) / RUN_MARKER
+    if not path.is_file():
+        return None
+    try:
+        marker = json.loads(path.read_bytes().decode())
+    except (OSError, ValueError) as err:
+        raise AILCError(f"{path}: damaged ({type(err).__name__}); it says what the folder is, and without "
+                        "it ailc leaves the folder alone") from None
+    if not isinstance(marker, dict) or marker.get("tool") != "ailc":
+        raise AILCError(f"{path}: not written by ailc; ailc leaves the folder alone")
+    return marker
 
 
 def load_run_scenario(run_dir: Path):
@@ -43,11 +79,159 @@ def load_run_scenario(run_dir: Path):
     from .scenario import load_scenario
 
     run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise AILCError(f"{run_dir}: not a run folder (no such folder)")
+    marker = read_marker(run_dir)
+    if marker is None or marker.get("kind") != "run":
+        what = f"an ailc {marker.get('kind')} folder" if marker else f"no {RUN_MARKER}"
+        raise AILCError(f"{run_dir}: not a run folder ({what})")
     if not (run_dir / "scenario.yaml").is_file():
-        raise AILCError(f"{run_dir}: not a run folder (no scenario.yaml)")
-    marker = run_dir / RUN_MARKER
-    base = json.loads(marker.read_text()).get("base_dir") if marker.is_file() else None
-    return load_scenario(run_dir / "scenario.yaml", Path(base) if base else None)
+        raise AILCError(f"{run_dir / 'scenario.yaml'}: missing; the run folder cannot be resumed without "
+                        "its scenario (run the scenario again into a new folder)")
+    base = marker.get("base_dir")
+    return load_scenario(run_dir / "scenario.yaml", Path(base) if isinstance(base, str) else None)
+
+
+def hold_folder(folder: Path, kind: str) -> FolderLock:
+    """Lock the existing ailc folder ``folder`` of ``kind`` (AILCError if it is not one, or is held)."""
+    marker = read_marker(folder)
+    if marker is None or marker.get("kind") != kind:
+        raise AILCError(f"{folder}: not a {kind} folder of ailc")
+    return FolderLock(folder)
+
+
+def remove_leftovers(folder: Path) -> None:
+    """Remove what a killed atomic write leaves (hidden ``.*.tmp`` files) in ``folder`` and ``traces/``."""
+    for d in (folder, folder / "traces"):
+        if d.is_dir():
+            for p in d.glob(".*.tmp"):
+                p.unlink(missing_ok=True)
+
+
+def check_output(out: str | Path, kind: str) -> Path:
+    """Check that a command of ``kind`` may write folder ``out``, changing nothing: no file in its
+    path, and when it exists, a folder that is empty or an ailc folder of ``kind``. Returns its
+    real path (one-line AILCError otherwise)."""
+    out = Path(out)
+    if not str(out).strip():
+        raise AILCError("the output folder must not be empty")
+    real = Path(os.path.realpath(out))
+    if not real.exists():
+        p = real.parent
+        while not p.exists() and p != p.parent:
+            p = p.parent
+        if not p.is_dir():
+            raise AILCError(f"{out}: {p} is a file, not a folder")
+        return real
+    if not real.is_dir():
+        raise AILCError(f"{out}: exists and is not a folder")
+    try:
+        entries = [e for e in os.listdir(real) if e != LOCK]
+    except OSError as err:
+        raise AILCError(f"{out}: cannot read it: {os_message(err)}") from None
+    if entries:
+        marker = read_marker(real)
+        if marker is None:
+            raise AILCError(f"{out}: not empty and not an ailc folder (no {RUN_MARKER}); nothing in it was "
+                            "changed: choose another output folder, or empty it")
+        if marker.get("kind") != kind:
+            raise AILCError(f"{out}: an ailc {marker.get('kind')} folder, not a {kind} folder; choose "
+                            "another output folder")
+    return real
+
+
+class OutputFolder:
+    """A command's new output folder ``out`` of ``kind``, written in a fresh hidden sibling
+    (:attr:`staging`) and then put in place as a whole (:meth:`install`).
+
+    Construction refuses (one-line AILCError, nothing changed) a path under a file, an
+    existing non-folder, and a non-empty folder that is not an ailc folder of ``kind``; it
+    locks an existing ``out`` and the staging folder, and removes stale siblings of killed
+    commands. :meth:`install` swaps the staging folder with ``out`` (the old content is
+    then removed); :meth:`discard` removes the staging folder and leaves ``out`` as it was.
+    """
+
+    def __init__(self, out: str | Path, kind: str):
+        self.out, self.kind = Path(out), kind
+        self.lock: FolderLock | None = None
+        self._made: list[Path] = []
+        real = check_output(self.out, kind)
+        if real.exists():
+            self.lock = FolderLock(real)
+        else:
+            self._make_parents(real.parent)
+        self.real = real
+        self._remove_stale_siblings()
+        try:
+            self.staging = Path(tempfile.mkdtemp(dir=real.parent, prefix=f".{real.name}.new-"))
+        except OSError as err:
+            self.release()
+            self._remove_parents()
+            raise AILCError(f"{self.out}: cannot write in {real.parent}: {os_message(err)}") from None
+        self.staging_lock = FolderLock(self.staging)
+
+    def _make_parents(self, parent: Path) -> None:
+        missing = []
+        p = parent
+        while not p.exists():
+            missing.append(p)
+            p = p.parent
+        for d in reversed(missing):
+            try:
+                d.mkdir()
+            except OSError as err:
+                self._remove_parents()
+                raise AILCError(f"{self.out}: cannot create {d}: {os_message(err)}") from None
+            self._made.append(d)
+
+    def _remove_parents(self) -> None:
+        for d in reversed(self._made):
+            try:
+                d.rmdir()
+            except OSError:
+                break
+        self._made = []
+
+    def _remove_stale_siblings(self) -> None:
+        """Remove the staging folders of killed commands into the same ``out`` (not held by anyone)."""
+        for p in self.real.parent.glob(f".{self.real.name}.new-*"):
+            try:
+                lock = FolderLock(p)
+            except AILCError:
+                continue            # in use, or not ours to remove
+            lock.release()
+            shutil.rmtree(p, ignore_errors=True)
+
+    def install(self) -> None:
+        """Put the staging folder in place of ``out`` (swapped as a whole), then remove the old one."""
+        if self.real.exists():
+            exchange_folders(self.staging, self.real)
+            if self.lock is not None:
+                self.lock.release(remove=False)
+            shutil.rmtree(self.staging, ignore_errors=True)
+        else:
+            try:
+                os.rename(self.staging, self.real)
+            except OSError:
+                raise AILCError(f"{self.out}: appeared while this command prepared it (another ailc "
+                                "command?); nothing in it was changed") from None
+        self.staging_lock.folder = self.real
+        self.lock, self.staging_lock, self._made = self.staging_lock, None, []
+
+    def discard(self) -> None:
+        """Remove the staging folder (and the parents this command made); ``out`` stays as it was."""
+        if self.staging_lock is not None:
+            self.staging_lock.release()
+            shutil.rmtree(self.staging, ignore_errors=True)
+            self.staging_lock = None
+        self.release()
+        self._remove_parents()
+
+    def release(self) -> None:
+        """Release the lock on ``out`` (removing its lock file)."""
+        if self.lock is not None:
+            self.lock.release()
+            self.lock = None
 
 
 @dataclass
@@ -61,43 +245,156 @@ class Resumed:
     state: np.ndarray | None = None
     x0_first: np.ndarray | None = None
     stopped: bool = False
+    #: the length of trials.csv the checkpoint accounts for (bytes)
+    csv_bytes: int = 0
 
 
 class RunStore:
-    """The run folder ``run_dir`` as a campaign's store; ``digest`` identifies the scenario."""
+    """The run folder ``run_dir`` as a campaign's store; ``digest`` identifies what determines
+    the result (:meth:`ailc.scenario.Scenario.resume_digest`), ``parts`` its parts by name."""
 
-    def __init__(self, run_dir: str | Path, digest: str):
-        self.run_dir, self.digest = Path(run_dir), digest
+    def __init__(self, run_dir: str | Path, digest: str, parts: dict[str, str] | None = None):
+        self.run_dir, self.digest, self.parts = Path(run_dir), digest, dict(parts or {})
+        self._kept: set[int] = set()
+        self._saved: Resumed | None = None
+
+    def _redo(self) -> str:
+        d = self.run_dir
+        return f"run the scenario again into the folder: ailc run {d / 'scenario.yaml'} --out {d}"
+
+    def inspect(self, labels: tuple[str, ...], columns: list[str] | None = None,
+                state_size: int | None = None) -> Resumed:
+        """Read and check everything a resume needs, changing nothing (AILCError naming the file
+        at fault and what to do). ``columns`` and ``state_size``, when given, are checked too."""
+        d = self.run_dir
+        path, csv_path = d / CHECKPOINT, d / "trials.csv"
+        if not os.path.lexists(path):
+            self._saved = self._nothing_saved(csv_path)
+            return self._saved
+        ck = self._read_checkpoint(path)
+        if str(ck["digest"]) != self.digest:
+            raise AILCError(f"{d}: {self._what_changed(ck)} changed since {CHECKPOINT} was written; the "
+                            f"trials done would not match the rest, so it cannot be resumed; {self._redo()}")
+        k_done, size = int(ck["k_done"]), int(ck["csv_bytes"])
+        rows = self._read_rows(csv_path, size, k_done, columns)
+        if state_size is not None and ck["estimates"].shape != (state_size,):
+            raise AILCError(f"{path}: holds {ck['estimates'].size} learned values, the controller has "
+                            f"{state_size}; {self._redo()}")
+        kept = [int(k) for k in ck["kept"]] if "kept" in ck else self._kept_on_disk(k_done)
+        traces = {k: self._read_trace(k, labels) for k in kept}
+        self._saved = Resumed(k_done, rows, traces, ck["estimates"], ck["x0_first"], bool(ck["stopped"]),
+                              size)
+        return self._saved
+
+    def _nothing_saved(self, csv_path: Path) -> Resumed:
+        """No checkpoint: killed before the first one (at most trial 1's row written), or damaged."""
+        d = self.run_dir
+        lines = csv_path.read_bytes().count(b"\n") if csv_path.is_file() else 0
+        if lines > 2 or (d / "summary.json").exists():
+            raise AILCError(f"{d / CHECKPOINT}: missing, yet the folder holds finished trials; it cannot be "
+                            f"resumed; {self._redo()}")
+        return Resumed()
+
+    def _read_checkpoint(self, path: Path) -> dict:
+        try:
+            ck = read_npz(path)
+        except Exception as err:          # a truncated, bit-flipped, garbage or empty file, a folder
+            raise AILCError(f"{path}: damaged ({type(err).__name__}: {' '.join(str(err).split())[:80]}); "
+                            f"{self._redo()}") from None
+        need = {"digest": "U", "k_done": "iu", "csv_bytes": "iu", "estimates": "f", "x0_first": "f",
+                "stopped": "b"}
+        for key, kinds in need.items():
+            a = ck.get(key)
+            if a is None or a.dtype.kind not in kinds or (key not in ("estimates", "x0_first") and a.ndim):
+                raise AILCError(f"{path}: damaged ({key} missing or of the wrong type); {self._redo()}")
+        if int(ck["k_done"]) < 1 or int(ck["csv_bytes"]) < 1:
+            raise AILCError(f"{path}: damaged (k_done or csv_bytes < 1); {self._redo()}")
+        return ck
+
+    def _what_changed(self, ck: dict) -> str:
+        try:
+            old = json.loads(str(ck["parts"])) if "parts" in ck else {}
+        except ValueError:
+            old = {}
+        changed = [k for k in self.parts if k in old and old[k] != self.parts[k]]
+        names = {"scenario": "the scenario", "plant": "the files the plant reads (aircraft profile, model)",
+                 "version": "the ailc version"}
+        return " and ".join(names.get(k, k) for k in changed) if changed else \
+            "the scenario, the files its plant reads or the ailc version"
+
+    def _read_rows(self, csv_path: Path, size: int, k_done: int, columns) -> list[dict]:
+        if not csv_path.is_file():
+            raise AILCError(f"{csv_path}: {'missing' if not csv_path.exists() else 'not a file'}, but "
+                            f"{CHECKPOINT} says {k_done} trials are done; {self._redo()}")
+        if csv_path.stat().st_size < size:
+            raise AILCError(f"{csv_path}: shorter ({csv_path.stat().st_size} bytes) than {CHECKPOINT} says "
+                            f"({size} bytes for {k_done} trials); {self._redo()}")
+        try:
+            cols, rows = read_rows(csv_path, size)
+        except (ValueError, UnicodeDecodeError, StopIteration, KeyError) as err:
+            raise AILCError(f"{csv_path}: damaged ({type(err).__name__}); {self._redo()}") from None
+        if columns is not None and cols != list(columns):
+            raise AILCError(f"{csv_path}: its columns are not this scenario's; {self._redo()}")
+        if [r.get("trial") for r in rows] != list(range(1, k_done + 1)) or \
+                any(len(r) != len(cols) for r in rows):
+            raise AILCError(f"{csv_path}: holds {len(rows)} rows that are not trials 1..{k_done} as "
+                            f"{CHECKPOINT} says; {self._redo()}")
+        return rows
+
+    def _kept_on_disk(self, k_done: int) -> list[int]:
+        """Kept traces of a checkpoint that does not list them (an older one): those on disk."""
+        found = []
+        for f in (self.run_dir / "traces").glob("trial_*.npz"):
+            m = _TRACE_FILE.fullmatch(f.name)
+            if m and int(m.group(1)) <= k_done:
+                found.append(int(m.group(1)))
+        return sorted(found)
+
+    def _read_trace(self, k: int, labels) -> Trace:
+        f = self.run_dir / "traces" / f"{trace_key(k)}.npz"
+        if not f.is_file():
+            raise AILCError(f"{f}: missing ({CHECKPOINT} lists trial {k}'s trace); without it the results "
+                            f"would lack that trial: {self._redo()}")
+        try:
+            a = read_npz(f)
+            return Trace(k, a["data"], tuple(labels), a["telemetry"],
+                         tuple(str(s) for s in a["telemetry_labels"]))
+        except Exception as err:
+            raise AILCError(f"{f}: damaged ({type(err).__name__}); {self._redo()}") from None
 
     def resume(self, labels: tuple[str, ...]) -> Resumed:
-        """Read the checkpoint back (cutting trials.csv to what it accounts for)."""
-        run_dir = self.run_dir
-        path = run_dir / CHECKPOINT
-        if not path.exists():
-            raise AILCError(f"{run_dir}: no checkpoint to resume from ({CHECKPOINT} missing)")
-        ck = read_npz(path)
-        if str(ck["digest"]) != self.digest:
-            raise AILCError(f"{run_dir}: the checkpoint was written by a different scenario; cannot resume")
-        k_done = int(ck["k_done"])
-        with open(run_dir / "trials.csv", "r+b") as f:       # drop what was appended after the checkpoint
-            f.truncate(int(ck["csv_bytes"]))
-        _, rows = read_rows(run_dir / "trials.csv")
-        if len(rows) != k_done:
-            raise AILCError(f"{run_dir}: trials.csv has {len(rows)} rows, the checkpoint {k_done} trials")
-        traces = {}
-        for f in sorted((run_dir / "traces").glob("trial_*.npz")):
-            k = int(f.stem.split("_")[1])
-            if k <= k_done:
-                a = read_npz(f)
-                traces[k] = Trace(k, a["data"], labels, a["telemetry"],
-                                  tuple(str(s) for s in a["telemetry_labels"]))
-        return Resumed(k_done, rows, traces, ck["estimates"], ck["x0_first"], bool(ck["stopped"]))
+        """The checkpoint back (:meth:`inspect`), then the folder repaired: trials.csv cut to what
+        the checkpoint accounts for, traces it does not list and temporary files removed."""
+        saved = self._saved if self._saved is not None else self.inspect(labels)
+        d = self.run_dir
+        if saved.k_done:
+            with open(d / "trials.csv", "r+b") as f:       # drop what was appended after the checkpoint
+                f.truncate(saved.csv_bytes)
+        else:
+            (d / "trials.csv").unlink(missing_ok=True)
+        for f in (d / "traces").glob("*.npz") if (d / "traces").is_dir() else ():
+            m = _TRACE_FILE.fullmatch(f.name)
+            if m and int(m.group(1)) not in saved.traces:
+                f.unlink()
+        remove_leftovers(d)
+        self._kept = set(saved.traces)
+        return saved
+
+    def replan(self, trials: int, keep: set[int]) -> None:
+        """Record ``trials`` as the plan (in run.json) and drop the kept traces of completed trials
+        the new plan does not keep (the old last trial's, when extending)."""
+        marker = read_marker(self.run_dir) or {}
+        write_json(self.run_dir / RUN_MARKER, {**marker, "trials": int(trials)})
+        if self._saved is not None and not self._saved.stopped:
+            for k in [k for k in self._saved.traces if k not in keep]:
+                del self._saved.traces[k]
 
     def keep(self, tr: Trace) -> None:
         """Save a kept trace (traces/trial_NNNN.npz)."""
         write_npz(self.run_dir / "traces" / f"{trace_key(tr.trial)}.npz",
                   {"data": tr.data, "telemetry": tr.telemetry,
                    "telemetry_labels": np.array(tr.telemetry_labels, dtype="U32")})
+        self._kept.add(tr.trial)
 
     def checkpoint(self, columns: list[str], row: dict, state: np.ndarray, k: int, x0_first,
                    stopped: bool) -> None:
@@ -112,9 +409,10 @@ class RunStore:
         with open(path, "ab") as f:
             f.write(csv_lines([[row[c] for c in columns]]).encode())
             size = f.tell()
-        write_npz(self.run_dir / CHECKPOINT, {"digest": np.array(self.digest), "k_done": np.array(k),
-                                              "csv_bytes": np.array(size), "estimates": state,
-                                              "x0_first": x0_first, "stopped": np.array(stopped)})
+        write_npz(self.run_dir / CHECKPOINT, {
+            "digest": np.array(self.digest), "parts": np.array(json.dumps(self.parts, sort_keys=True)),
+            "k_done": np.array(k), "csv_bytes": np.array(size), "estimates": state, "x0_first": x0_first,
+            "stopped": np.array(stopped), "kept": np.array(sorted(self._kept), dtype=np.int64)})
 
 
 class MemoryStore:

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import jsbsim
 
 from ailc.errors import AILCError
+from ailc.interrupt import from_c
 
 from .profile import FlightCondition
 
@@ -67,6 +68,8 @@ class _QuietLogger(jsbsim.FGLogger):
     def flush(self):
         pass
 
+
+from_c(_QuietLogger)        # JSBSim calls it from C++: a Ctrl-C must not be raised inside it
 
 _LOGGER: _QuietLogger | None = None
 

@@ -15,12 +15,15 @@ bit-identical trials (Assumption 5); a PI autothrottle holds the airspeed (Assum
 from __future__ import annotations
 
 import dataclasses
+import functools
+import hashlib
 import math
 import os
 import pathlib
 import shutil
 import tempfile
 import weakref
+import xml.etree.ElementTree as ET
 
 import jsbsim
 import numpy as np
@@ -47,6 +50,55 @@ __all__ = ["JSBSimPlant"]
 _PROBE_SUMS = (-1.5, -1.0, -0.75, -0.5, -0.25, -0.1, 0.0, 0.1, 0.25, 0.4, 0.5, 0.75, 1.0, 1.5)
 _PLANT_KEYS = ("aircraft", "overrides")
 _MAP_KEYS = ("rad_per_norm_neg", "rad_per_norm_pos", "norm_sum_min", "norm_sum_max")
+#: the private model folders in the system's temporary folder: ailc-jsbsim-<pid>-<random>
+_WORK_PREFIX = "ailc-jsbsim-"
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:         # another user's live process
+        return True
+    return True
+
+
+def remove_stale_work_folders(tmp: pathlib.Path | None = None) -> list[pathlib.Path]:
+    """Remove the private model folders that killed processes left in the temporary folder
+    (named with their pid; those of live processes and of other users stay). Returns them."""
+    removed = []
+    for p in pathlib.Path(tmp or tempfile.gettempdir()).glob(f"{_WORK_PREFIX}*"):
+        pid = p.name[len(_WORK_PREFIX):].split("-", 1)[0]
+        if pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid)) and p.is_dir():
+            shutil.rmtree(p, ignore_errors=True)
+            if not p.exists():
+                removed.append(p)
+    return removed
+
+
+@functools.cache
+def _first_plant_in_process() -> None:
+    remove_stale_work_folders()
+
+
+@functools.cache
+def _model_files_digest(model: str) -> str:
+    """sha256 of the content of JSBSim model ``model``'s folder and of the engine and thruster
+    files its model file names (what the plant flies besides the profile)."""
+    root = pathlib.Path(jsbsim.get_default_root_dir())
+    folder = root / "aircraft" / model
+    h = hashlib.sha256()
+    files = sorted(p for p in folder.rglob("*") if p.is_file())
+    try:
+        names = {e.get("file") for e in ET.parse(folder / f"{model}.xml").getroot().iter()
+                 if e.tag in ("engine", "thruster") and e.get("file")}
+    except (OSError, ET.ParseError):
+        names = set()
+    files += sorted(root / "engine" / f"{n}.xml" for n in names if (root / "engine" / f"{n}.xml").is_file())
+    for p in files:
+        h.update(str(p.relative_to(root)).encode() + b"\0" + p.read_bytes() + b"\0")
+    return h.hexdigest()
 
 
 class JSBSimPlant(Plant):
@@ -79,7 +131,8 @@ class JSBSimPlant(Plant):
         self._gust = self._offset = self._turbulence = self._wind = None
         self._k = 1
         self._reset_file: pathlib.Path | None = None    # the canonical IC, once a start is perturbed
-        self._work = pathlib.Path(tempfile.mkdtemp(prefix="ailc-jsbsim-"))     # private model copy
+        _first_plant_in_process()
+        self._work = pathlib.Path(tempfile.mkdtemp(prefix=f"{_WORK_PREFIX}{os.getpid()}-"))   # model copy
         self._remove_work = weakref.finalize(self, shutil.rmtree, self._work, True)
         try:
             output_dir = self._work if run_dir is None else pathlib.Path(run_dir)
@@ -112,6 +165,17 @@ class JSBSimPlant(Plant):
         caller attributes them). A relative profile path is read from ``base_dir``.
         """
         return cls(cls._profile_from_config(cfg, source, base_dir), dt, run_dir)
+
+    @classmethod
+    def provenance(cls, cfg: dict, base_dir: pathlib.Path | None = None) -> dict:
+        """The resolved aircraft profile (overrides applied), the model files' digest and JSBSim's
+        version: what, besides the scenario, determines the flight (for the resume digest)."""
+        p = cls._profile_from_config(cfg, None, base_dir)
+        profile = dataclasses.asdict(p)
+        for key in ("source", "origin"):
+            profile.pop(key)
+        return {"profile": profile, "model_files": _model_files_digest(p.model),
+                "jsbsim": jsbsim.__version__}
 
     @classmethod
     def validate_config(cls, path: str, cfg, *, base_dir: pathlib.Path | None = None) -> dict:
@@ -162,8 +226,8 @@ class JSBSimPlant(Plant):
             expected = el.position_rad(s)
             if not abs(measured - expected) <= 1e-9:
                 raise self.profile.error(
-                    [f"elevator.{k}" for k in _MAP_KEYS],
-                    f"the mapping does not match JSBSim model {self.profile.model!r}: at "
+                    [f"elevator.{k}" for k in _MAP_KEYS] + ["model"],
+                    f"the profile's elevator mapping does not match JSBSim model {self.profile.model!r}: at "
                     f"elevator-cmd-norm + pitch-trim-cmd-norm = {s:g} the model gives elevator-pos-rad "
                     f"{measured:.6g}, the profile {expected:.6g}", fallback="elevator")
 

@@ -263,11 +263,21 @@ def _layout(cfg: AILCConfig) -> tuple[np.ndarray, int]:
 
 # --- the scenario's controller section -------------------------------------------------
 
+def _bounds(path, v) -> dict:
+    """Assumption 3's bounds (1/s, 1/s^2): each > 0, and a min not above its max (a P box the
+    right way round, as in a profile)."""
+    b = schema.mapping(path, v, {k: schema.positive for k in ("a1_min", "a1_max", "a3_min", "a3_max")})
+    for lo, hi in (("a1_min", "a1_max"), ("a3_min", "a3_max")):
+        if lo in b and hi in b and b[lo] > b[hi]:
+            schema.fail(f"{path}.{hi}", f"must be >= {path}.{lo} ({b[lo]:g}), got {b[hi]:g}")
+    return b
+
+
 def _validate(path, v, nodes_default=9) -> dict:
     if not isinstance(v, dict):
         schema.fail(path, f"must be a mapping, got {schema.show(v)}")
     rbf_raw = v.get("rbf") or {}
-    nodes = (schema.integer(f"{path}.rbf.nodes", rbf_raw.get("nodes", nodes_default), ge=1)
+    nodes = (schema.integer(f"{path}.rbf.nodes", rbf_raw.get("nodes", nodes_default), ge=1, limit="nodes")
              if isinstance(rbf_raw, dict) else nodes_default)
     pos, nonneg, interval = schema.positive, schema.non_negative, schema.interval
     dim = lambda p, x: schema.mapping(p, x, {"range": interval, "width": pos})  # noqa: E731
@@ -276,18 +286,18 @@ def _validate(path, v, nodes_default=9) -> dict:
         "G1": schema.gamma_diag(nodes), "G2": pos, "G3": pos, "G4": schema.gamma_diag(nodes), "G5": pos,
         "G6": schema.gamma_diag(nodes), "G7": pos, "G8": pos,
         "rbf": lambda p, x: schema.mapping(p, x, {
-            "nodes": lambda q, y: schema.integer(q, y, ge=1), "range": interval, "width": pos,
+            "nodes": lambda q, y: schema.integer(q, y, ge=1, limit="nodes"), "range": interval, "width": pos,
             "gamma": dim, "alpha": dim, "q": dim, "time": dim}),
         "initial": lambda p, x: schema.mapping(p, x, {
             "w1": schema.vector(nodes), "w2": schema.vector(nodes), "w3": schema.vector(nodes),
             "S1": nonneg, "S2": nonneg, "S3": nonneg, "P1": schema.number, "P2": schema.number}),
         "delta_k": lambda p, x: schema.mapping(p, x, {
-            "a": pos, "l": lambda q, y: schema.integer(q, y, ge=2), "floor": nonneg}, required=("a", "l")),
+            "a": pos, "l": lambda q, y: schema.integer(q, y, ge=2, limit="delta_l"), "floor": nonneg},
+            required=("a", "l")),
         "p_law_sign": schema.choice(("lyapunov", "as_printed")),
         "derivative": lambda p, x: schema.mapping(p, x, {"method": schema.choice(("filter", "difference")),
                                                          "tau": pos}),
-        "bounds": lambda p, x: schema.mapping(p, x, {k: pos
-                                                     for k in ("a1_min", "a1_max", "a3_min", "a3_max")}),
+        "bounds": _bounds,
         "projection": lambda p, x: schema.mapping(p, x, {
             "P1": interval, "P2": interval, "P_from_assumption3": schema.boolean,
             "S_max": lambda q, y: schema.number_list(q, y, length=3, gt=0)}),

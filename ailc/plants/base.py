@@ -94,6 +94,13 @@ class Plant(ABC):
                     source: str, base_dir: Path | None = None) -> "Plant":
         """Build from a validated ``plant`` mapping; ``T`` is the trial length (s)."""
 
+    @classmethod
+    def provenance(cls, cfg: dict, base_dir: Path | None = None) -> dict:
+        """What determines the plant besides its validated ``plant`` mapping ``cfg`` (without
+        ``type``): the content of files it reads, a simulator's version, as plain JSON data for
+        the resume digest. Nothing by default."""
+        return {}
+
     # --- the contract ---------------------------------------------------------------
     @abstractmethod
     def reset(self) -> np.ndarray:

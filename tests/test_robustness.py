@@ -1,0 +1,230 @@
+"""Issue 13, the seven data-loss items: nothing in a folder is lost, half-written or mixed.
+
+Each test names its item. The campaigns are the small scenario cut to 0.5 s trials, and the
+figures are not drawn (``no_figures``), so that the whole file takes a few seconds.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+import shutil
+
+import numpy as np
+import pytest
+
+import ailc
+from ailc.cli import main
+from ailc.fileio import FolderLock, read_npz
+from conftest import SMALL, write_yaml
+
+
+@pytest.fixture
+def tiny():
+    """The small scenario with 0.5 s trials: 500 samples, a few ms per trial."""
+    s = copy.deepcopy(SMALL)
+    s["time"]["T"] = 0.5
+    s["trials"] = 6
+    s["traces"] = {"keep": [2]}
+    return s
+
+
+@pytest.fixture(autouse=True)
+def no_figures(monkeypatch):
+    """Figures cost a second a run and are not what these tests are about."""
+    monkeypatch.setattr("ailc.report.run.write_figures", lambda run_dir, figures: {})
+
+
+def snapshot(folder):
+    """Every file under ``folder`` with its bytes (and every folder), to tell "unchanged"."""
+    return {str(p.relative_to(folder)): (p.read_bytes() if p.is_file() else None)
+            for p in sorted(folder.rglob("*"))}
+
+
+def one_line_error(capsys, *expect):
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    for e in expect:
+        assert e in err, err
+    return err
+
+
+def interrupt_at(monkeypatch, trial):
+    """Ctrl-C right after trial ``trial``'s checkpoint (as a signal there would land)."""
+    from ailc.progress import Progress
+    original = Progress.__call__
+
+    def call(self, k, K, row):
+        if k == trial:
+            raise KeyboardInterrupt
+        return original(self, k, K, row)
+    monkeypatch.setattr(Progress, "__call__", call)
+
+
+RESULTS = ("trials.csv", "traces.npz", "checkpoint.npz")
+
+
+def same_results(a, b):
+    for name in ("trials.csv", "traces.npz"):
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+
+
+# --- 1 ------------------------------------------------------------------------------------------
+
+def test_1_a_run_folders_own_scenario_into_its_own_folder(tiny, chdir_tmp, capsys):
+    f = write_yaml(chdir_tmp / "s.yaml", tiny)
+    assert main(["run", str(f), "--out", "D", "--quiet"]) == 0
+    first = snapshot(chdir_tmp / "D")
+    assert main(["run", "D/scenario.yaml", "--out", "D", "--quiet"]) == 0
+    again = snapshot(chdir_tmp / "D")
+    assert again["scenario.yaml"] == f.read_bytes()
+    for name in ("trials.csv", "traces.npz", "traces/trial_0006.npz"):
+        assert again[name] == first[name], name
+    assert main(["run", "--resume", "D", "--quiet"]) == 0         # and it is still a run folder
+
+
+# --- 2 ------------------------------------------------------------------------------------------
+
+def test_2_a_run_that_fails_before_its_first_trial_leaves_the_old_results(tiny, chdir_tmp, capsys):
+    f = write_yaml(chdir_tmp / "s.yaml", tiny)
+    assert main(["run", str(f), "--out", "D", "--quiet"]) == 0
+    before = snapshot(chdir_tmp / "D")
+    bad = copy.deepcopy(tiny)
+    bad["controller"]["projection"] = {"P_from_assumption3": True}       # no bounds: only run found it
+    g = write_yaml(chdir_tmp / "bad.yaml", bad)
+    assert main(["run", str(g), "--out", "D", "--quiet"]) == 2
+    one_line_error(capsys, "controller.projection.P_from_assumption3")
+    assert snapshot(chdir_tmp / "D") == before
+    assert not [p for p in chdir_tmp.iterdir() if p.name.startswith(".D.")]     # no staging folder left
+
+
+def test_2_old_results_are_replaced_as_a_whole(tiny, chdir_tmp):
+    """A new run into an old folder: after its checks, the folder is swapped whole, and an
+    interrupted new run leaves the new (resumable) folder, never a mix of the two."""
+    f = write_yaml(chdir_tmp / "s.yaml", tiny)
+    assert main(["run", str(f), "--out", "D", "--quiet", "--trials", "2"]) == 0
+    tiny["controller"]["c1"] = 20.0
+    g = write_yaml(chdir_tmp / "t.yaml", tiny)
+    assert main(["run", str(g), "--out", "D", "--quiet", "--trials", "3"]) == 0
+    assert (chdir_tmp / "D" / "scenario.yaml").read_bytes() == g.read_bytes()
+    assert main(["run", str(g), "--out", "R", "--quiet", "--trials", "3"]) == 0
+    same_results(chdir_tmp / "D", chdir_tmp / "R")
+    assert snapshot(chdir_tmp / "D").keys() == snapshot(chdir_tmp / "R").keys()
+
+
+# --- 3 ------------------------------------------------------------------------------------------
+
+def test_3_trials_are_recorded_resume_continues_to_them_extends_and_never_shrinks(tiny, chdir_tmp, capsys,
+                                                                                monkeypatch):
+    f = write_yaml(chdir_tmp / "s.yaml", tiny)              # the scenario says 6 trials
+    for n in (4, 7):
+        assert main(["run", str(f), "--out", f"ref{n}", "--trials", str(n), "--quiet"]) == 0
+    with monkeypatch.context() as m:
+        interrupt_at(m, 2)
+        assert main(["run", str(f), "--out", "D", "--trials", "4", "--quiet"]) == 130
+    err = capsys.readouterr().err
+    assert "interrupted after trial 2 of 4; trials 1-2 are saved. Continue with: ailc run --resume D" in err
+    assert main(["run", "--resume", "D", "--quiet"]) == 0              # to the 4 planned, not 6
+    same_results(chdir_tmp / "D", chdir_tmp / "ref4")
+    assert main(["run", "--resume", "D", "--quiet"]) == 0              # a finished run stays finished
+    same_results(chdir_tmp / "D", chdir_tmp / "ref4")
+    before = snapshot(chdir_tmp / "D")
+    for n, expect in ((3, "4 trials are done already"), (4, None)):
+        code = main(["run", "--resume", "D", "--trials", str(n), "--quiet"])
+        assert code == (2 if expect else 0)
+        if expect:
+            one_line_error(capsys, f"--trials {n}: ", expect, "never cut shorter")
+            assert snapshot(chdir_tmp / "D") == before
+    assert main(["run", "--resume", "D", "--trials", "7", "--quiet"]) == 0     # explicit extension
+    same_results(chdir_tmp / "D", chdir_tmp / "ref7")
+    assert "trial_0004" not in read_npz(chdir_tmp / "D" / "traces.npz")       # no stale last trace
+    assert sorted(p.name for p in (chdir_tmp / "D" / "traces").iterdir()) == \
+        sorted(p.name for p in (chdir_tmp / "ref7" / "traces").iterdir())
+    assert main(["run", "--resume", "D", "--quiet"]) == 0                      # the plan is now 7
+    same_results(chdir_tmp / "D", chdir_tmp / "ref7")
+
+
+# --- 4 ------------------------------------------------------------------------------------------
+
+def test_4_the_digest_covers_the_package_version(tiny, chdir_tmp, capsys, monkeypatch):
+    """(The aircraft profile and model files: tests/test_robustness_jsbsim.py.)"""
+    f = write_yaml(chdir_tmp / "s.yaml", tiny)
+    with monkeypatch.context() as m:
+        interrupt_at(m, 2)
+        assert main(["run", str(f), "--out", "D", "--quiet"]) == 130
+    capsys.readouterr()
+    before = snapshot(chdir_tmp / "D")
+    monkeypatch.setattr(ailc, "__version__", "99.0")
+    assert main(["run", "--resume", "D", "--quiet"]) == 2
+    one_line_error(capsys, "D: the ailc version changed since checkpoint.npz was written",
+                   "cannot be resumed")
+    assert snapshot(chdir_tmp / "D") == before
+
+
+# --- 5 ------------------------------------------------------------------------------------------
+
+def test_5_a_folder_in_use_is_refused_naming_the_holder(tiny, chdir_tmp, capsys, monkeypatch):
+    f = write_yaml(chdir_tmp / "s.yaml", tiny)
+    with monkeypatch.context() as m:
+        interrupt_at(m, 2)
+        assert main(["run", str(f), "--out", "D", "--quiet"]) == 130
+    capsys.readouterr()
+    before = snapshot(chdir_tmp / "D")
+    holder = FolderLock(chdir_tmp / "D")            # as another ailc process holds it
+    try:
+        for argv in (["run", str(f), "--out", "D"], ["run", "--resume", "D"]):
+            assert main(argv + ["--quiet"]) == 2
+            one_line_error(capsys, "D: in use by another ailc command", f"(pid {os.getpid()})")
+        assert snapshot(chdir_tmp / "D") == {**before, ".ailc.lock": f"{os.getpid()}\n".encode()}
+    finally:
+        holder.release()
+    assert not (chdir_tmp / "D" / ".ailc.lock").exists()
+    assert main(["run", "--resume", "D", "--quiet"]) == 0
+    assert not (chdir_tmp / "D" / ".ailc.lock").exists()             # removed at the end
+
+
+# --- 6 ------------------------------------------------------------------------------------------
+
+def test_6_a_folder_that_is_not_a_run_folder_is_refused(tiny, chdir_tmp, capsys):
+    d = chdir_tmp / "mine"
+    (d / "traces").mkdir(parents=True)
+    for name in ("report.md", "summary.json", "fig01.png", "traces/x.npz"):
+        (d / name).write_text("my own work")
+    before = snapshot(d)
+    f = write_yaml(chdir_tmp / "s.yaml", tiny)
+    assert main(["run", str(f), "--out", "mine", "--quiet"]) == 2
+    one_line_error(capsys, "mine: not empty and not an ailc folder", "nothing in it was changed")
+    tiny["output"] = "mine"
+    g = write_yaml(chdir_tmp / "t.yaml", tiny)
+    for argv in (["validate", str(g)], ["run", str(g), "--quiet"]):
+        assert main(argv) == 2
+        one_line_error(capsys, "mine: not empty and not an ailc folder")
+    assert snapshot(d) == before
+    tiny["output"] = ""
+    g = write_yaml(chdir_tmp / "e.yaml", tiny)
+    for argv in (["validate", str(g)], ["run", str(g)]):
+        assert main(argv) == 2
+        one_line_error(capsys, "output: must not be empty")
+    assert main(["run", str(f), "--out", ""]) == 2
+    one_line_error(capsys, "--out: must not be empty")
+    assert sorted(p.name for p in chdir_tmp.iterdir()) == ["e.yaml", "mine", "s.yaml", "t.yaml"]
+
+
+# --- 7 ------------------------------------------------------------------------------------------
+
+def test_7_a_missing_piece_of_a_run_folder_is_an_error_naming_it(tiny, chdir_tmp, capsys, monkeypatch):
+    f = write_yaml(chdir_tmp / "s.yaml", tiny)
+    with monkeypatch.context() as m:
+        interrupt_at(m, 3)
+        assert main(["run", str(f), "--out", "D", "--quiet"]) == 130
+    capsys.readouterr()
+    shutil.rmtree(chdir_tmp / "D" / "traces")
+    before = snapshot(chdir_tmp / "D")
+    assert main(["run", "--resume", "D", "--quiet"]) == 2
+    one_line_error(capsys, "D/traces/trial_0001.npz: missing", "ailc run D/scenario.yaml --out D")
+    assert snapshot(chdir_tmp / "D") == before
+    assert main(["run", "D/scenario.yaml", "--out", "D", "--quiet"]) == 0     # what the message says
+    assert sorted(read_npz(chdir_tmp / "D" / "traces.npz")) == \
+        ["estimates", "telemetry_labels", "trace_labels", "trial_0001", "trial_0001_telemetry",
+         "trial_0002", "trial_0002_telemetry", "trial_0006", "trial_0006_telemetry"]
+    assert np.isfinite(read_npz(chdir_tmp / "D" / "traces.npz")["trial_0001"]).any()
