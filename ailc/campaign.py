@@ -19,6 +19,7 @@ from typing import Callable
 
 import numpy as np
 
+from .continuous import ContinuousTrial
 from .plants.base import STATE_LABELS
 from .registry import controller_class
 from .results import CampaignResult, Trace, trial_columns
@@ -64,7 +65,8 @@ def summarize_trial(k: int, trace: np.ndarray, labels: tuple[str, ...], dt: floa
 
 
 def _stop_reason(plant, code: int, last: np.ndarray, labels, max_abs_u: float, max_abs_x) -> str:
-    """Why the trial stopped, from its ``last`` trace row (empty when it ran to the end)."""
+    """Why the trial stopped, from its ``last`` trace row (empty when it ran to the end); ``plant``
+    (or a :class:`~ailc.continuous.ContinuousTrial`) explains its own positive codes."""
     if code == 0:
         return ""
     if code == STOP_U:
@@ -109,7 +111,7 @@ def run_campaign(scenario: Scenario, run_dir: str | Path | None = None, *, resum
 
 
 def _fly(scenario: Scenario, plant, store, resume: bool, progress, t_start: float) -> CampaignResult:
-    # One function for the loop and its bookkeeping: split, the state it shares would cross
+    # Long: one function for the loop and its bookkeeping: split, the state it shares would cross
     # function boundaries as a bag of arguments.
     ctl = build_controller(scenario, plant.facts())
     K, N, labels = scenario.trials, scenario.n_samples, ctl.trace_labels
@@ -118,6 +120,9 @@ def _fly(scenario: Scenario, plant, store, resume: bool, progress, t_start: floa
     # Two buffers, used in turn: when a trial diverges, the one before it is still there.
     buffers = [(np.zeros((N, len(labels))), np.zeros((N, len(plant.telemetry_labels)))) for _ in range(2)]
     columns = trial_columns(ctl, plant)
+    # time.mode: continuous flies each trial as one ODE (ailc.continuous); it explains its own stops
+    fly = (ContinuousTrial(scenario.reference, scenario.reference_offset_initial, scenario.solver)
+           if scenario.time_mode == "continuous" else None)
 
     saved = store.resume(labels) if resume else None
     k_done = saved.k_done if saved else 0
@@ -133,11 +138,13 @@ def _fly(scenario: Scenario, plant, store, resume: bool, progress, t_start: floa
         plant.begin_trial(k)
         if ref is None:      # the same every trial: the plant restarts at the same state (Assumption 5)
             ref = _reference(scenario, plant, t)
-        done, code, x0 = run_trial(plant, ctl, ref, scenario.max_abs_u, scenario.max_abs_x, trace, telem)
+        done, code, x0 = (fly or run_trial)(plant, ctl, ref, scenario.max_abs_u, scenario.max_abs_x, trace,
+                                            telem)
         ic = _initial_condition(plant, x0)
         if x0_first is None:
             x0_first = ic
-        reason = _stop_reason(plant, code, trace[done - 1], labels, scenario.max_abs_u, scenario.max_abs_x)
+        reason = _stop_reason(fly or plant, code, trace[done - 1], labels, scenario.max_abs_u,
+                              scenario.max_abs_x)
         ctl.end_trial(k, trace[:done])
         if code == STOP_U:          # the last sample's u was refused: the plant did not step
             telem[done - 1] = np.nan

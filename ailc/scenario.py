@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from . import continuous
 from . import disturbances as dist_mod
 from . import schema
 from .errors import AILCError, ScenarioError
@@ -65,6 +66,10 @@ class Scenario:
     raw: dict = field(default_factory=dict, repr=False)
     #: the folder relative paths in the scenario are read from (its file's; None: the current folder)
     base_dir: Path | None = None
+    #: ``time.mode``: "sampled" (the controller sampled every dt) or "continuous" (ailc.continuous)
+    time_mode: str = "sampled"
+    #: solve_ivp's method and tolerances for the continuous mode (``time.solver``)
+    solver: continuous.SolverSettings = field(default_factory=continuous.SolverSettings)
 
     @property
     def n_samples(self) -> int:
@@ -161,7 +166,9 @@ _TOP = {
         "amplitude": schema.number, "omega": schema.positive, "period": schema.positive,
         "phase": schema.number, "offset": lambda q, y: y if y == "initial" else schema.number(q, y),
         "ramp_tau": lambda q, y: schema.number(q, y, ge=0, le=1e6)}),      # (its square must stay finite)
-    "time": lambda p, v: schema.mapping(p, v, {"T": schema.positive, "dt": schema.positive},
+    "time": lambda p, v: schema.mapping(p, v, {"T": schema.positive, "dt": schema.positive,
+                                               "mode": schema.choice(continuous.MODES),
+                                               "solver": continuous.validate_solver},
                                         required=("T", "dt")),
     "controller": lambda p, v: v,       # checked by the controller's class
     "trials": lambda p, v: schema.integer(p, v, ge=1, limit="trials"),
@@ -222,6 +229,7 @@ def _parse(raw: Any, base_dir: Path | None) -> Scenario:
     config = ccls.config_from(ctrl, T)
     if "type" in s["controller"]:
         ctrl = {"type": ctype, **ctrl}
+    continuous.check_scenario(s["time"], ptype, ctype, config, dist_mod.from_config(s.get("disturbances")))
     div = s.get("divergence", {})
     data = _jsonable({**s, "plant": plant, "controller": ctrl})
     return Scenario(
@@ -232,6 +240,8 @@ def _parse(raw: Any, base_dir: Path | None) -> Scenario:
         max_abs_u=div.get("max_abs_u", 1e6), max_abs_x=tuple(div.get("max_abs_state", [10.0, 10.0, 100.0])),
         output=s.get("output", f"runs/{s['name']}"), data=data, raw=copy.deepcopy(raw), base_dir=base_dir,
         disturbances=dist_mod.from_config(s.get("disturbances")),
+        time_mode=s["time"].get("mode", "sampled"),
+        solver=continuous.SolverSettings(**s["time"].get("solver", {})),
     )
 
 

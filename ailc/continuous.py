@@ -1,0 +1,338 @@
+"""The reduced model and the AILC as one continuous-time system (``time.mode: continuous``).
+
+The paper's design and proof are continuous-time; the tool flies it sampled (zero-order hold,
+forward-Euler estimates, a discretised command filter: :mod:`ailc.control.ailc_kernel`). This
+module is the reference the sampled loop is measured against: the whole closed loop of one
+trial as one ODE, integrated by :func:`scipy.integrate.solve_ivp` (Radau by default, tight
+stated tolerances), with state
+
+    y = (x1, x2, x3,  w1_hat, w2_hat, w3_hat, S1_hat, S2_hat, S3_hat, P1_hat, P2_hat,  a1_f, a2_f)
+
+(rad, rad, rad/s; the estimates as in the paper; the command filters' states in rad, rad/s):
+
+- plant: eq. 2 with f_i of eq. 39 and the Delta_i(t) (:func:`ailc.plants.reduced.derivatives`,
+  :func:`~ailc.plants.reduced.uncertainty`), driven by u(t) itself (no hold);
+- laws (21)-(23) and the adaptive laws (24)-(26) (:mod:`ailc.laws`, the same functions the
+  sampled kernel calls; the networks through the kernel's own ``_network``);
+- alpha_i_dot: the command filter tau a_f_dot = alpha_i - a_f as two ODE states, the estimate
+  (alpha_i - a_f)/tau; a_f(0) = alpha_i(0), so the estimate is 0 at t = 0, as in the sampled
+  mode (whose filter is this one discretised exactly for the held sample);
+- projections: S_hat_i's law never lowers it (G z^2/Delta_k >= 0), so its state integrates the
+  law as printed and every use reads min(S_hat_i, S_max), which is the projection exactly and
+  keeps the right-hand side continuous (a rate switched off at the bound makes a solver chatter
+  there at tiny steps); a P box zeroes the rate that would leave it;
+- a budget of right-hand-side evaluations (:data:`MAX_EVALS_PER_SAMPLE`) turns a solver stuck
+  at tiny steps into an integrator failure instead of a hang.
+
+Only ``derivative.method: filter`` has a continuous-time form here (the backward difference's
+limit is the exact derivative, which needs the derivatives of the networks: not built).
+
+Outputs are the sampled mode's: trace row n at t = n dt (the same columns), the estimates at
+t = N dt carried to the next trial (Assumption 5), so the campaign loop, the stores, resume and
+the reports are unchanged. Divergence: the sampled rules (|u| <= max_abs_u, |x_i| <= max_abs_x
+and finite) are watched by a terminal solver event, so a trial stops at the crossing itself
+(its last trace row is at the crossing time, off the grid); a failed integration (step size
+collapse) stops the trial with the solver's own message. Cost: a reference, not a fast path
+(README, "Continuous time").
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import laws, schema
+from .control.ailc import AILC
+from .control.ailc_kernel import (L_EST, L_GAIN, L_NEST, L_NODES, L_XI1, S_C1, S_C2, S_C3, S_INV_DELTA,
+                                  S_P1_HI, S_P1_LO, S_P2_HI, S_P2_LO, S_P_SIGN, S_S1_HI, S_TAU, TRACE_LABELS,
+                                  _network)
+from .plants.base import STATE_LABELS
+from .plants.reduced import ReducedPlant, derivatives, uncertainty, uncertainty_table
+from .plants.wrappers import PlantWrapper
+from .reference import SineReference
+
+__all__ = ["MODES", "METHODS", "SolverSettings", "ContinuousTrial", "check_scenario", "CODE_BOUND",
+           "CODE_SOLVER"]
+
+#: values of ``time.mode``
+MODES = ("sampled", "continuous")
+#: stiff-capable solve_ivp methods ``time.solver.method`` may name
+METHODS = ("Radau", "BDF", "LSODA")
+#: stop codes of a continuous trial (positive: explained by :meth:`ContinuousTrial.status_message`)
+CODE_BOUND = 101       # a divergence bound crossed (u, a state, or not finite)
+CODE_SOLVER = 102      # solve_ivp failed (step size collapse)
+
+N_SIG = len(TRACE_LABELS)
+#: right-hand-side evaluations per grid sample after which a trial counts as an integrator failure
+#: (a trial of the shipped scenarios takes < 5 per sample; a collapsed step size takes millions)
+MAX_EVALS_PER_SAMPLE = 200
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """solve_ivp's method and tolerances for ``time.mode: continuous`` (``time.solver``).
+
+    rtol is relative; atol absolute, in each state's unit (rad, rad/s, the estimates' units).
+    """
+
+    method: str = "LSODA"
+    rtol: float = 1e-8
+    atol: float = 1e-10
+
+    def text(self) -> str:
+        return f"solve_ivp {self.method}, rtol {self.rtol:g}, atol {self.atol:g}"
+
+
+def validate_solver(path: str, v) -> dict:
+    """The scenario's ``time.solver`` mapping: method (Radau | BDF | LSODA), rtol, atol (> 0)."""
+    return schema.mapping(path, v, {"method": schema.choice(METHODS), "rtol": schema.positive,
+                                    "atol": schema.positive})
+
+
+def check_scenario(time_section: dict, plant_type: str, controller_type: str, controller, dist) -> None:
+    """One-line errors (ScenarioError naming the key) for what the continuous mode cannot fly."""
+    if time_section.get("mode", "sampled") != "continuous":
+        if "solver" in time_section:
+            schema.fail("time.solver", "is read only with time.mode: continuous")
+        return
+    if plant_type != "reduced":
+        schema.fail("time.mode", f"continuous needs plant.type reduced, got {plant_type} "
+                    "(JSBSim is a discrete-time simulator: fly it sampled)")
+    if controller_type not in ("ailc", "ailc_no_learning"):
+        schema.fail("time.mode", f"continuous flies the AILC (controller.type ailc or ailc_no_learning), "
+                    f"got {controller_type}")
+    if getattr(controller, "derivative", "filter") != "filter":
+        schema.fail("time.mode", "continuous needs controller.derivative.method: filter (the backward "
+                    "difference has no continuous-time form here)")
+    sampled_parts = [p for p in ("gust", "cosine_gust", "sensor", "actuator") if getattr(dist, p) is not None]
+    if sampled_parts:
+        schema.fail("time.mode", f"continuous flies no {', '.join(sampled_parts)} disturbance "
+                    "(they are defined per sample); only initial_error")
+
+
+@nb.njit(cache=True, inline="always")
+def _projected_rate(value, rate, lo, hi):
+    """Continuous-time projection on [lo, hi]: no rate that would leave the box."""
+    if (value >= hi and rate > 0.0) or (value <= lo and rate < 0.0):
+        return 0.0
+    return rate
+
+
+@nb.njit(cache=True)
+def closed_loop(t, y, yr, yr_dot, work, lay, p, unc, dy, sig):
+    """The closed loop's right-hand side at time t (s) for each column of y (n_state, m).
+
+    Writes dy (n_state, m) and, when sig has rows, sig[j] = the trace row (TRACE_LABELS) of
+    column j. ``work`` is a copy of the controller's ``mem`` (scalars, gains, centres; its
+    estimate slots are overwritten); ``p``, ``unc`` the reduced model's packed parameters and
+    Delta table; yr, yr_dot (rad, rad/s) the reference at t.
+    """
+    nodes, e0, ne, g0 = lay[L_NODES], lay[L_EST], lay[L_NEST], lay[L_GAIN]
+    iS, iP = e0 + 3 * nodes, e0 + 3 * nodes + 3
+    inv_d, tau, sign = work[S_INV_DELTA], work[S_TAU], work[S_P_SIGN]
+    d1, d2, d3 = uncertainty(unc, t)
+    ia = 3 + ne                                   # the two filter states
+    x = np.empty(3)
+    for j in range(y.shape[1]):
+        x[0], x[1], x[2] = y[0, j], y[1, j], y[2, j]
+        for i in range(ne):
+            work[e0 + i] = y[3 + i, j]
+        for i in range(3):                        # the laws see the projected estimates
+            work[iS + i] = min(work[iS + i], work[S_S1_HI + i])
+        work[iP] = min(max(work[iP], work[S_P1_LO]), work[S_P1_HI])
+        work[iP + 1] = min(max(work[iP + 1], work[S_P2_LO]), work[S_P2_HI])
+
+        z1 = x[0] - yr                                                                  # eq. 6
+        alpha1 = laws.virtual_law_21(_network(work, lay, 0, x, t), z1, work[iS], inv_d, work[S_C1], work[iP],
+                                     yr_dot)
+        alpha1_dot = (alpha1 - y[ia, j]) / tau                                          # command filter
+        z2 = x[1] - alpha1                                                              # eq. 7
+        alpha2 = laws.virtual_law_22(_network(work, lay, 1, x, t), z1, z2, work[iS + 1], inv_d, work[S_C2],
+                                     alpha1_dot)
+        alpha2_dot = (alpha2 - y[ia + 1, j]) / tau
+        z3 = x[2] - alpha2                                                              # eq. 8
+        u = laws.control_law_23(_network(work, lay, 2, x, t), z2, z3, work[iS + 2], inv_d, work[S_C3],
+                                work[iP + 1], alpha2_dot)
+
+        dy[0, j], dy[1, j], dy[2, j] = derivatives(x[0], x[1], x[2], u, p, d1, d2, d3)  # eq. 2 / 39
+        for net in range(3):                                                            # eq. 24-26: w_i
+            z = z1 if net == 0 else (z2 if net == 1 else z3)
+            xi_off = lay[L_XI1 + net]
+            for k in range(nodes):
+                i = net * nodes + k
+                dy[3 + i, j] = laws.weight_rate(work[g0 + i], work[xi_off + k], z)
+        s_off = 3 * nodes
+        for i, z in enumerate((z1, z2, z3)):                                            # eq. 24-26: S_i
+            dy[3 + s_off + i, j] = laws.s_rate(work[g0 + s_off + i], z, inv_d)
+        dy[3 + s_off + 3, j] = _projected_rate(y[3 + s_off + 3, j],                     # eq. 24: P1
+                                               laws.p_rate(work[g0 + s_off + 3], yr_dot, z1, sign),
+                                               work[S_P1_LO], work[S_P1_HI])
+        dy[3 + s_off + 4, j] = _projected_rate(y[3 + s_off + 4, j],                     # eq. 26: P2
+                                               laws.p_rate(work[g0 + s_off + 4], alpha2_dot, z3, sign),
+                                               work[S_P2_LO], work[S_P2_HI])
+        dy[ia, j], dy[ia + 1, j] = alpha1_dot, alpha2_dot                               # tau a_f_dot
+        if sig.shape[0] > 0:
+            sig[j, 0], sig[j, 1], sig[j, 2], sig[j, 3], sig[j, 4] = t, x[0], x[1], x[2], yr
+            sig[j, 5], sig[j, 6], sig[j, 7], sig[j, 8] = z1, z2, z3, u
+            sig[j, 9], sig[j, 10], sig[j, 11], sig[j, 12] = alpha1, alpha2, alpha1_dot, alpha2_dot
+
+
+@nb.njit(cache=True)
+def _rows(ts, Y, yr, yr_dot, work, lay, p, unc, trace):
+    """Trace rows 0..len(ts)-1 from the solution Y (n_state, len(ts)) at the grid times ts."""
+    dy = np.empty((Y.shape[0], 1))
+    sig = np.empty((1, N_SIG))
+    for n in range(ts.shape[0]):
+        closed_loop(ts[n], Y[:, n:n + 1], yr[n], yr_dot[n], work, lay, p, unc, dy, sig)
+        trace[n, :] = sig[0, :]
+
+
+def _bare(plant) -> ReducedPlant:
+    """The reduced model inside ``plant`` (a wrapper only passes the initial error on, by reset)."""
+    while isinstance(plant, PlantWrapper):
+        plant = plant.inner
+    if not isinstance(plant, ReducedPlant):
+        raise TypeError(f"time.mode: continuous flies the reduced model, got a {plant.kind} plant")
+    return plant
+
+
+class ContinuousTrial:
+    """One trial of the continuous closed loop, called as :func:`ailc.trial.run_trial` is.
+
+    Parameters
+    ----------
+    reference : the scenario's reference y_r(t) (rad), evaluated wherever the solver asks
+    offset_initial : add the initial gamma to it (``reference.offset: initial``), as the
+        campaign loop does for the sampled grid
+    settings : solve_ivp's method and tolerances
+
+    ``stats`` holds one dict per trial flown: solver steps, right-hand-side evaluations,
+    wall time (s).
+    """
+
+    def __init__(self, reference: SineReference, offset_initial: bool, settings: SolverSettings):
+        self.reference, self.offset_initial, self.settings = reference, offset_initial, settings
+        self.stats: list[dict] = []
+        self._message = ""
+
+    def status_message(self, code: int) -> str:
+        """Why the last trial stopped (its code: CODE_BOUND or CODE_SOLVER)."""
+        return self._message if code in (CODE_BOUND, CODE_SOLVER) else f"continuous trial status {code}"
+
+    def __call__(self, plant, controller: AILC, ref: np.ndarray, max_abs_u: float, max_abs_x,
+                 trace: np.ndarray, telem: np.ndarray) -> tuple[int, int, np.ndarray]:
+        """Reset ``plant`` and fly one trial (``controller`` prepared by begin_trial). ``ref`` (N, 2):
+        y_r, y_r_dot on the grid (the trace's yr column). Returns (rows written, stop code,
+        measured initial state); the controller ends with the estimates at the trial's end."""
+        # Long: one trial's set-up, the solver call and the three ways it can end share their state.
+        t_wall = time.perf_counter()
+        reduced = _bare(plant)
+        x0 = np.asarray(plant.reset(), dtype=float)
+        if not isinstance(controller, AILC):
+            raise TypeError(f"time.mode: continuous flies the AILC, got {controller.kind}")
+        reference = self.reference.with_offset(float(x0[0])) if self.offset_initial else self.reference
+        work, lay = controller.mem.copy(), controller.lay
+        p, unc = reduced.params.packed(), uncertainty_table(reduced.uncertainty)
+        max_x = np.asarray(max_abs_x, dtype=float)
+        N, dt = ref.shape[0], float(reduced.dt)
+        n_est = controller.n_estimates
+        cache: dict[float, tuple[float, float]] = {}
+
+        def yref(t: float) -> tuple[float, float]:
+            if t not in cache:
+                if len(cache) > 64:
+                    cache.clear()
+                r = reference.sample(np.array([t]))[0]
+                cache[t] = (float(r[0]), float(r[1]))
+            return cache[t]
+
+        no_sig = np.empty((0, N_SIG))
+        sig1 = np.empty((1, N_SIG))
+
+        # evaluations, the latest time asked for, the time the budget ran out at
+        calls, budget = [0, 0.0, np.inf], MAX_EVALS_PER_SAMPLE * N
+
+        def fun(t, y):
+            calls[0], calls[1] = calls[0] + 1, max(calls[1], t)
+            if calls[0] > budget and calls[2] == np.inf:
+                calls[2] = t
+            y2 = y.reshape(y.shape[0], -1)
+            dy = np.empty_like(y2)
+            closed_loop(t, y2, *yref(t), work, lay, p, unc, dy, no_sig)
+            return dy.reshape(y.shape)
+
+        def signals(t, y) -> np.ndarray:
+            closed_loop(t, y.reshape(-1, 1), *yref(t), work, lay, p, unc, np.empty((y.shape[0], 1)), sig1)
+            return sig1[0].copy()
+
+        def margin(t, y) -> float:
+            if t >= calls[2]:                          # a solver stuck at tiny steps: stop it there
+                return -1.0
+            s = signals(t, y)
+            m = min(max_abs_u - abs(s[8]), *(max_x - np.abs(s[1:4])))
+            return m if np.isfinite(m) else -1.0
+
+        margin.terminal, margin.direction = True, -1
+        y0 = np.concatenate([x0, controller.estimates(), [0.0, 0.0]])
+        y0[3 + n_est] = signals(0.0, y0)[9]           # a_f(0) = alpha(0): the estimates are 0 at t = 0
+        y0[4 + n_est] = signals(0.0, y0)[10]          # (alpha2 needs alpha1_dot(0) = 0 first)
+        st, grid = self.settings, np.arange(N + 1) * dt
+        sol, code, t_stop, y_stop = None, CODE_BOUND, 0.0, y0
+        if margin(0.0, y0) > 0.0:
+            sol = solve_ivp(fun, (0.0, N * dt), y0, method=st.method, rtol=st.rtol, atol=st.atol, t_eval=grid,
+                            events=margin, vectorized=st.method != "LSODA")
+            if sol.status == 0:
+                code, t_stop, y_stop = 0, N * dt, sol.y[:, -1]
+            elif sol.status == 1:
+                code = CODE_SOLVER if calls[0] > budget else CODE_BOUND
+                t_stop, y_stop = float(sol.t_events[0][0]), sol.y_events[0][0]
+            else:
+                code, t_stop, y_stop = CODE_SOLVER, calls[1], sol.y[:, -1]
+        n_ok = N if code == 0 else min(int(np.count_nonzero(sol.t < t_stop)) if sol else 0, N)
+        if n_ok:
+            _rows(sol.t[:n_ok], sol.y[:, :n_ok], np.ascontiguousarray(ref[:n_ok, 0]),
+                  np.ascontiguousarray(ref[:n_ok, 1]), work, lay, p, unc, trace)
+        # The sampled rules on the grid too (a crossing and its return inside one solver step).
+        tr = trace[:n_ok]
+        bad = ~((np.abs(tr[:, 8]) <= max_abs_u) & np.all(np.abs(tr[:, 1:4]) <= max_x, axis=1))
+        if bad.any():
+            n_ok, code = int(np.argmax(bad)), CODE_BOUND
+            t_stop, y_stop = float(sol.t[n_ok]), sol.y[:, n_ok]
+        if code:
+            trace[n_ok] = signals(t_stop, y_stop)
+            self._message = (self._bound_text(trace[n_ok], max_abs_u, max_x) if code == CODE_BOUND else
+                             f"the integrator failed near t = {t_stop:.6g} s ({st.text()}): "
+                             + (f"more than {budget} right-hand-side evaluations (the step size collapsed)"
+                                if calls[0] > budget else sol.message))
+        controller.set_estimates(self._projected(controller, y_stop[3:3 + n_est]))
+        self.stats.append({"steps": int(sol.t.size) if sol else 0, "nfev": int(sol.nfev) if sol else 0,
+                           "njev": int(sol.njev) if sol else 0, "wall_s": time.perf_counter() - t_wall})
+        return (n_ok + 1 if code else N), code, x0
+
+    @staticmethod
+    def _bound_text(row: np.ndarray, max_abs_u: float, max_x: np.ndarray) -> str:
+        """The stop reason at the crossing (the sampled mode's wording, with where it was found)."""
+        t = row[0]
+        where = f"at t = {t:.4f} s (continuous time: the crossing, located by the solver)"
+        margins = [max_abs_u - abs(row[8])] + [max_x[i] - abs(row[1 + i]) for i in range(3)]
+        finite = [m if np.isfinite(m) else -np.inf for m in margins]
+        i = int(np.argmin(finite))
+        if i == 0:
+            return (f"|u| = {abs(row[8]):.4g} rad reached the divergence bound {max_abs_u:g} rad "
+                    f"(or is not finite) {where}")
+        return (f"|{STATE_LABELS[i - 1]}| = {abs(row[i]):.4g} reached the divergence bound {max_x[i - 1]:g} "
+                f"(or is not finite) {where}")
+
+    @staticmethod
+    def _projected(controller: AILC, est: np.ndarray) -> np.ndarray:
+        """The estimates clipped to the controller's boxes (the solver may overshoot a bound)."""
+        est = np.array(est, dtype=float)
+        mem, e0 = controller.mem, 3 * controller.config.nodes
+        est[e0:e0 + 3] = np.minimum(est[e0:e0 + 3], mem[S_S1_HI:S_S1_HI + 3])
+        est[e0 + 3] = min(max(est[e0 + 3], mem[S_P1_LO]), mem[S_P1_HI])
+        est[e0 + 4] = min(max(est[e0 + 4], mem[S_P2_LO]), mem[S_P2_HI])
+        return est
