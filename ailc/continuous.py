@@ -316,16 +316,15 @@ class ContinuousTrial:
     @staticmethod
     def _bound_text(row: np.ndarray, max_abs_u: float, max_x: np.ndarray) -> str:
         """The stop reason at the crossing (the sampled mode's wording, with where it was found)."""
-        t = row[0]
-        where = f"at t = {t:.4f} s (continuous time: the crossing, located by the solver)"
+        how = "continuous time: the crossing, located by the solver"
         margins = [max_abs_u - abs(row[8])] + [max_x[i] - abs(row[1 + i]) for i in range(3)]
         finite = [m if np.isfinite(m) else -np.inf for m in margins]
         i = int(np.argmin(finite))
         if i == 0:
             return (f"|u| = {abs(row[8]):.4g} rad reached the divergence bound {max_abs_u:g} rad "
-                    f"(or is not finite) {where}")
+                    f"(or is not finite; {how})")
         return (f"|{STATE_LABELS[i - 1]}| = {abs(row[i]):.4g} reached the divergence bound {max_x[i - 1]:g} "
-                f"(or is not finite) {where}")
+                f"(or is not finite) at t = {row[0]:.4f} s ({how})")
 
     @staticmethod
     def _projected(controller: AILC, est: np.ndarray) -> np.ndarray:
