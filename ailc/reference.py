@@ -26,6 +26,7 @@ builds the typed reference.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -214,10 +215,14 @@ class TableReference(Reference):
     y: tuple[float, ...] = (0.0, 0.0)
     source: str = ""
 
-    def shape(self, t):
+    @functools.cached_property
+    def _spline(self):
         import scipy.interpolate
 
-        spline = scipy.interpolate.CubicSpline(self.t, self.y, bc_type="clamped")
+        return scipy.interpolate.CubicSpline(self.t, self.y, bc_type="clamped")
+
+    def shape(self, t):
+        spline = self._spline
         tt = np.clip(t, self.t[0], self.t[-1])
         after = t > self.t[-1]
         y, yd, ydd = spline(tt), spline(tt, 1), spline(tt, 2)

@@ -13,7 +13,6 @@ from __future__ import annotations
 import copy
 import hashlib
 import json
-import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,7 +26,7 @@ from . import schema
 from .errors import AILCError, ScenarioError
 from .fileio import read_yaml
 from .plants.facts import Assumption3, PlantFacts
-from .reference import SineReference
+from . import reference as ref_mod
 from .registry import controller_class, plant_class
 
 __all__ = ["Scenario", "load_scenario", "parse_scenario", "build_plant", "DEFAULT_CONTROLLER"]
@@ -50,7 +49,7 @@ class Scenario:
     plant: dict
     controller_type: str
     controller: Any
-    reference: SineReference
+    reference: ref_mod.Reference
     reference_offset_initial: bool
     T: float
     dt: float
@@ -162,10 +161,7 @@ def _max_abs_state(path, v):
 _TOP = {
     "name": schema.line, "description": schema.text,
     "plant": lambda p, v: v,            # checked by the plant's class
-    "reference": lambda p, v: schema.mapping(p, v, {
-        "amplitude": schema.number, "omega": schema.positive, "period": schema.positive,
-        "phase": schema.number, "offset": lambda q, y: y if y == "initial" else schema.number(q, y),
-        "ramp_tau": lambda q, y: schema.number(q, y, ge=0, le=1e6)}),      # (its square must stay finite)
+    "reference": lambda p, v: v,        # checked by ailc.reference (keys per shape)
     "time": lambda p, v: schema.mapping(p, v, {"T": schema.positive, "dt": schema.positive,
                                                "mode": schema.choice(continuous.MODES),
                                                "solver": continuous.validate_solver},
@@ -190,15 +186,6 @@ def _section(raw, key: str, default_type: str | None) -> tuple[str, dict]:
     return kind, {k: v for k, v in raw.items() if k != "type"}
 
 
-def _reference(ref: dict) -> SineReference:
-    if "omega" in ref and "period" in ref:
-        schema.fail("reference.period", "give either reference.omega or reference.period, not both")
-    omega = ref.get("omega", 2 * math.pi / ref["period"] if "period" in ref else 1.0)
-    offset = ref.get("offset", 0.0)
-    return SineReference(amplitude=ref.get("amplitude", 1.0), omega=omega, phase=ref.get("phase", 0.0),
-                         offset=0.0 if offset == "initial" else offset, ramp_tau=ref.get("ramp_tau", 0.0))
-
-
 def _check_sizes(s: dict, plant: dict, n: int) -> None:
     """The bounds of :data:`ailc.schema.LIMITS` that involve several keys (n samples per trial)."""
     if isinstance(plant.get("substeps"), int):
@@ -212,6 +199,8 @@ def _parse(raw: Any, base_dir: Path | None) -> Scenario:
     if not isinstance(raw, dict):
         schema.fail("", f"a scenario must be a mapping of keys, got {schema.show(raw)}")
     s = schema.mapping("", raw, _TOP, required=("name", "plant", "reference", "time", "controller", "trials"))
+    s["reference"] = ref_mod.validate("reference", s["reference"], base_dir)
+    reference, offset_initial = ref_mod.from_config(s["reference"])
     T, dt = s["time"]["T"], s["time"]["dt"]
     if dt > T:
         schema.fail("time.dt", f"must be <= time.T ({T:g} s), got {dt:g}")
@@ -234,8 +223,8 @@ def _parse(raw: Any, base_dir: Path | None) -> Scenario:
     data = _jsonable({**s, "plant": plant, "controller": ctrl})
     return Scenario(
         name=s["name"], description=s.get("description", ""), source="", plant_type=ptype, plant=plant,
-        controller_type=ctype, controller=config, reference=_reference(s["reference"]),
-        reference_offset_initial=s["reference"].get("offset", 0.0) == "initial", T=T, dt=dt,
+        controller_type=ctype, controller=config, reference=reference,
+        reference_offset_initial=offset_initial, T=T, dt=dt,
         trials=s["trials"], keep=sorted(set(s.get("traces", {}).get("keep", []))),
         max_abs_u=div.get("max_abs_u", 1e6), max_abs_x=tuple(div.get("max_abs_state", [10.0, 10.0, 100.0])),
         output=s.get("output", f"runs/{s['name']}"), data=data, raw=copy.deepcopy(raw), base_dir=base_dir,

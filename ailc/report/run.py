@@ -29,10 +29,8 @@ def choices_table(s: Scenario, result: CampaignResult) -> list[tuple[str, str]]:
         ("sample period dt (paper: continuous time)", f"{s.dt:g} s ({1 / s.dt:g} Hz); the controller is "
          "sampled, u held over dt"),
         *controller_class(s.controller_type).choices(s.controller),
-        ("reference", f"y_r = {ref.offset:g} + {ref.amplitude:g} sin({ref.omega:g} t + {ref.phase:g})"
-         + (f" faded in by (1 - exp(-t/{ref.ramp_tau:g}))^2 so that y_r_dot(0) = 0" if ref.ramp_tau > 0
-            else "")
-         + (" (offset = the trial's initial gamma)" if s.reference_offset_initial else "")),
+        ("reference", ref.text() + (" (offset = the trial's initial gamma)" if s.reference_offset_initial
+                                    else "")),
         ("divergence bounds", f"|u| <= {s.max_abs_u:g} rad, |gamma|, |alpha|, |q| <= {s.max_abs_x}"),
     ]
 
