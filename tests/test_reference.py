@@ -73,3 +73,19 @@ def test_bad_references_name_the_key(raw, key, tmp_path):
     with pytest.raises(ScenarioError) as err:
         R.validate("reference", raw, tmp_path)
     assert err.value.key == key, str(err.value)
+
+
+def test_a_scenario_flies_a_step(small):
+    import copy
+
+    from ailc.campaign import run_campaign
+    from ailc.scenario import parse_scenario
+
+    raw = copy.deepcopy(small)
+    raw.update(trials=2, time={"T": 2.0, "dt": 0.001}, traces={"keep": []},
+               reference={"shape": "step", "amplitude": 0.2, "rise_s": 1.0})
+    s = parse_scenario(raw)
+    r = run_campaign(s)
+    yr = r.traces[2]["yr"]
+    assert r.success and yr[0] == 0.0 and yr[-1] == pytest.approx(0.2)
+    assert "smoothed step of 0.2 rad" in s.reference.text()
