@@ -175,6 +175,10 @@ class AILC(Controller):
     def findings(cls, rows, config: AILCConfig, model: ModelParams | None, bounds: Assumption3) -> list:
         return ailc_findings.findings(rows, config, model, bounds)
 
+    @classmethod
+    def advice(cls, config: AILCConfig, T: float, yr_range: tuple[float, float]) -> list[str]:
+        return ailc_findings.advice(config, T, yr_range)
+
     def _view(self, key: int, size: int) -> np.ndarray:
         return self.mem[self.lay[key]:self.lay[key] + size]
 

@@ -150,3 +150,23 @@ def _robust_gain(rows: list[dict]) -> Finding:
     return Finding("robust_gain", "yes", f"1/Delta_k grew to {inv[-1]:.4g}"
                    + (f" (held there by the floor from trial {cap} on)" if capped else "")
                    + f" without destabilising the sampled loop within the {len(rows)} trials run.", num)
+
+
+def advice(c: "AILCConfig", T: float, yr_range: tuple[float, float]) -> list[str]:
+    """Warnings before flying: a time network that does not span the trial [0, T] (s), and a
+    gamma network whose centres the reference (``yr_range``, rad) leaves (issue 11 reports a
+    60 s reference with the time network left on [0, 20] s at 81% of trial 1's error after
+    15 trials, and nothing said so)."""
+    out = []
+    if c.time_input:
+        lo, hi = c.ranges["time"]
+        if lo > 0.0 or hi < T:
+            out.append(f"controller.rbf.time.range [{lo:g}, {hi:g}] s does not span the trial [0, {T:g}] s: "
+                       "the time network cannot tell the instants outside it apart (learning stalls there)")
+    glo, ghi = c.ranges["gamma"]
+    ylo, yhi = yr_range
+    if ylo < glo or yhi > ghi:
+        out.append(f"controller.rbf.gamma.range [{glo:g}, {ghi:g}] rad does not contain the reference's "
+                   f"[{ylo:.4g}, {yhi:.4g}] rad: gamma near the reference lies beyond the network's last "
+                   "centre")
+    return out

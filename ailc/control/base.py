@@ -98,6 +98,12 @@ class Controller(ABC):
         """Controller-specific verdicts (:class:`ailc.verdicts.Finding`) on a campaign's rows."""
         return []
 
+    @classmethod
+    def advice(cls, config: Any, T: float, yr_range: tuple[float, float]) -> list[str]:
+        """Warnings on a configuration before it flies (``ailc validate``): e.g. networks whose
+        ranges miss the trial [0, T] (s) or the reference's range ``yr_range`` (rad). None by default."""
+        return []
+
     # --- the contract -----------------------------------------------------------------
     @abstractmethod
     def kernel(self) -> Kernel:

@@ -164,6 +164,11 @@ class Plant(ABC):
         """Plant-specific verdicts on a campaign's trial rows (none by default)."""
         return []
 
+    def advice(self, reference: np.ndarray) -> list[str]:
+        """Warnings before a campaign (``ailc validate``) on what the plant can follow:
+        ``reference`` is (N, 3) of y_r, y_r_dot, y_r_ddot (rad, rad/s, rad/s^2). None by default."""
+        return []
+
     @classmethod
     def report_sections(cls, result) -> list[str]:
         """Markdown lines the run report adds for this plant (none by default)."""
