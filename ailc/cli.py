@@ -111,6 +111,15 @@ def _saved_trials(run_dir: Path) -> int:
 
 def _fly(scenario, run_dir: Path, plant, store, resume: bool, quiet: bool) -> int:
     """The campaign into ``run_dir`` and its report; the exit status (130/143 when interrupted)."""
+    from .store import remove_leftovers
+
+    try:
+        return _fly_and_report(scenario, run_dir, plant, store, resume, quiet)
+    finally:
+        remove_leftovers(run_dir)        # what a write cut short by a signal may leave
+
+
+def _fly_and_report(scenario, run_dir: Path, plant, store, resume: bool, quiet: bool) -> int:
     from .campaign import run_campaign
     from .report.run import finish_run
 
@@ -257,7 +266,7 @@ def _plant_for_identify(target: str):
         return plant_class("jsbsim").from_config({"aircraft": target}, dt=1 / 120, T=None, run_dir=None,
                                                  source=target)
     path = find_scenario(target) if is_name(target) else Path(target)
-    raw = read_yaml(path, "profile or scenario")
+    raw = read_yaml(path, "")
     if isinstance(raw, dict) and "model" in raw and "plant" not in raw:
         cls = plant_class("jsbsim")
         return cls.from_config({"aircraft": str(path)}, dt=1 / 120, T=None, run_dir=None, source=str(path))

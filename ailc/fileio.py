@@ -210,14 +210,16 @@ def read_yaml(path: str | Path, what: str = "YAML") -> Any:
     in a mapping. Every failure is a one-line AILCError naming the file."""
     path = Path(path)
     try:
-        with open(path, "rb") as f:
-            if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)      # (a FIFO would block a plain open)
+        with open(fd, "rb") as f:
+            if not stat.S_ISREG(os.fstat(fd).st_mode):
                 raise AILCError(f"{path}: not a regular file")
+            os.set_blocking(fd, True)
             data = f.read(MAX_YAML_BYTES + 1)
     except FileNotFoundError:
-        raise AILCError(f"{path}: no such {what} file") from None
+        raise AILCError(f"{path}: no such {what + ' ' if what else ''}file") from None
     except IsADirectoryError:
-        raise AILCError(f"{path}: is a folder, not a {what} file") from None
+        raise AILCError(f"{path}: is a folder, not a {what + ' ' if what else ''}file") from None
     except OSError as err:
         raise AILCError(f"{path}: cannot read it: {os_message(err)}") from None
     if len(data) > MAX_YAML_BYTES:

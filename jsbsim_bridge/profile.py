@@ -18,11 +18,10 @@ import pathlib
 from dataclasses import dataclass, field
 from typing import Callable
 
-import yaml
-
 from ailc import schema
 from ailc.catalog import display, resolve
-from ailc.errors import ScenarioError
+from ailc.errors import AILCError, ScenarioError
+from ailc.fileio import read_yaml
 
 __all__ = [
     "AircraftProfile",
@@ -313,11 +312,9 @@ def jsbsim_model_file(model: str) -> pathlib.Path:
 
 def _read_yaml(path: pathlib.Path, source: str) -> dict:
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as err:
-        raise ScenarioError("", f"cannot read the profile: {err}", source) from None
-    except yaml.YAMLError as err:
-        raise ScenarioError("", f"not valid YAML: {err}", source) from None
+        data = read_yaml(path, "aircraft profile")
+    except AILCError as err:          # it names the file already
+        raise ScenarioError("", str(err).split(": ", 1)[-1], source) from None
     if not isinstance(data, dict):
         raise ScenarioError("", f"an aircraft profile must be a mapping, got {type(data).__name__}", source)
     return data

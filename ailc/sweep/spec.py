@@ -37,11 +37,11 @@ from typing import Any
 
 import numpy as np
 import scipy.stats
-import yaml
 
 from .. import schema
 from ..catalog import resolve
 from ..errors import AILCError, ScenarioError
+from ..fileio import read_yaml
 from ..scenario import Scenario, load_scenario
 
 __all__ = ["Distribution", "PassCriteria", "SweepSpec", "Case", "load_sweep", "parse_sweep", "MAX_CASES"]
@@ -270,14 +270,5 @@ def _base_path(name: str, base_dir: Path, source: str) -> Path:
 def load_sweep(path: str | Path, trials: int | None = None) -> SweepSpec:
     """Read and validate a sweep file (errors name it and the key)."""
     path = Path(path)
-    try:
-        raw = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise AILCError(f"{path}: no such sweep file") from None
-    except IsADirectoryError:
-        raise AILCError(f"{path}: is a folder, not a sweep file") from None
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
-        raise AILCError(f"{path}: not valid YAML{where}: {getattr(err, 'problem', err)}") from None
+    raw = read_yaml(path, "sweep")
     return parse_sweep(raw, str(path), path.parent.resolve(), trials)
