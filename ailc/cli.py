@@ -242,15 +242,20 @@ def cmd_validate(args) -> int:
 
     s = _load(find_scenario(args.scenario))
     check_output(Path(s.output), "run")
+    from .advice import advice
+
     plant, _ = _preflight(s)
     try:
         facts = plant.facts()
+        warnings = advice(s, plant)
     finally:
         plant.close()
     built = (f"{facts.label} built and trimmed" if facts.trim else f"{facts.label} built")
     print(f"{s.source}: OK ({s.plant_type} plant, {s.trials} trials of {s.T:g} s at dt = {s.dt:g} s, "
           f"{s.n_samples} samples each; output {s.output}; checked as run checks before its first trial: "
           f"{built}, controller {s.controller_type} resolved)")
+    for w in warnings:          # valid, but likely not to work: said, not refused (exit 0)
+        sys.stderr.write(f"{s.source}: warning: {_one_line(w)}\n")
     return 0
 
 
@@ -396,6 +401,7 @@ def cmd_sweep(args) -> int:
     from .report.sweep import write_sweep_report
     from .runner import make_runner
     from .sweep import SweepProgress, keep_runs, load_plan, load_sweep, run_sweep, start_sweep, write_results
+    from .store import hold_folder
     from .sweep.run import check_free
 
     if args.workers is not None and args.workers < 1:
@@ -416,13 +422,16 @@ def cmd_sweep(args) -> int:
         out = Path(args.out or f"runs/sweep_{spec.name}")
         check_free(out)
         cases = spec.cases()            # every case validated before anything is written
+    lock = None
     try:        # outside the runner, so that leaving it on Ctrl-C cancels the cases not started
         with make_runner(args.workers, useful=len(cases), dask=args.dask) as runner:
             if not args.resume:
                 start_sweep(spec, out, path.read_text(), args.trials, cases)
+            lock = hold_folder(out, "sweep")        # one command per sweep folder at a time
             result = run_sweep(spec, cases, out, runner, SweepProgress(args.quiet))
             write_results(result, out)
             keep_runs(result, cases, out, runner)
+        s = write_sweep_report(result, out, str(out))
     except KeyboardInterrupt:
         if not (out / "sweep_plan.json").is_file():      # stopped while the folder was being made
             shutil.rmtree(out, ignore_errors=True)
@@ -431,7 +440,9 @@ def cmd_sweep(args) -> int:
             sys.stderr.write("\ninterrupted; finished cases are saved. Continue with: "
                              f"ailc sweep --resume {out}\n")
         return 130
-    s = write_sweep_report(result, out, str(out))
+    finally:
+        if lock is not None:
+            lock.release()
     if not args.quiet:
         print(f"{out}/sweep.md: {s['passed']} of {s['cases']} cases pass ({s['errors']} errors, "
               f"{s['diverged']} diverged); pass rate >= {100 * s['pass_rate_lower_95']:.3g}% "
@@ -440,16 +451,13 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_margins(args) -> int:
-    import tempfile
-
     from .baselines import baseline_scenarios, controller_list, plant_facts
     from .catalog import find_scenario
     from .margins import MarginSettings, NoMargins, default_trials, run_margins
     from .report.margins import write_margins_report
     from .runner import make_runner
-    from .scenario import load_scenario
 
-    scenario = load_scenario(find_scenario(args.scenario))
+    scenario = _load(find_scenario(args.scenario))
     if args.trials:
         try:
             trials = sorted({int(x) for x in args.trials.split(",") if x.strip()})
@@ -461,37 +469,30 @@ def cmd_margins(args) -> int:
     if args.error_ratio is not None and not args.error_ratio > 1.0:
         raise AILCError(f"--error-ratio: must be > 1, got {args.error_ratio}")
     settings = MarginSettings(**({"error_ratio": args.error_ratio} if args.error_ratio else {}))
-    out = Path(args.out or f"runs/margins_{scenario.name}")
-    marker = out / "margins.json"
-    if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not marker.is_file())):
-        raise AILCError(f"{out}: exists and is not a margins folder of this tool; choose another --out")
+    out = _out_arg(args.out, f"runs/margins_{scenario.name}")
     scenarios = [scenario]
     if args.baselines:
         kinds = controller_list(None, scenario.controller_type)
         scenarios = list(baseline_scenarios(scenario, kinds, plant_facts(scenario)).values())
-    results, skipped = [], []
-    with make_runner(args.workers, dask=args.dask) as runner:
-        for s in scenarios:
-            def progress(done, total, kind=s.controller_type):
-                if not args.quiet:
-                    sys.stderr.write(f"margins ({kind}): {done}/{total} searches\n")
-            try:
-                results.append(run_margins(s, trials, runner, settings, progress))
-            except NoMargins as err:
-                if s is scenario:
-                    raise
-                skipped.append((s.controller_type, str(err)))
-    # Everything is computed: write a fresh folder beside the old one, then swap (never half).
-    out.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    verdict = write_margins_report(results, staging, scenario.source, skipped)
-    old = None
-    if out.exists():
-        old = out.parent / f"{staging.name}.old"
-        os.rename(out, old)
-    os.rename(staging, out)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
+
+    def work(staging: Path) -> list[str]:
+        results, skipped = [], []
+        with make_runner(args.workers, dask=args.dask) as runner:
+            for s in scenarios:
+                def progress(done, total, kind=s.controller_type):
+                    if not args.quiet:
+                        sys.stderr.write(f"margins ({kind}): {done}/{total} searches\n")
+                try:
+                    results.append(run_margins(s, trials, runner, settings, progress))
+                except NoMargins as err:
+                    if s is scenario:
+                        raise
+                    skipped.append((s.controller_type, str(err)))
+        return write_margins_report(results, staging, scenario.source, skipped)
+
+    verdict = _into_folder(out, "margins", scenario, work, f"ailc margins {args.scenario}")
+    if isinstance(verdict, int):
+        return verdict
     if not args.quiet:
         print(f"{out}/margins.md: {verdict[-1]}")
     return 0

@@ -45,7 +45,8 @@ _TRACE_FILE = re.compile(r"trial_(\d{4,})\.npz")
 
 
 def write_marker(folder: Path, kind: str, **fields) -> None:
-    """Mark ``folder`` as a folder of this tool of ``kind`` ("run", "compare", "baselines")."""
+    """Mark ``folder`` as a folder of this tool of ``kind`` ("run", "compare", "baselines",
+    "margins", "sweep")."""
     write_json(Path(folder) / RUN_MARKER, {"tool": "ailc", "kind": kind, **fields})
 
 

@@ -41,3 +41,17 @@ def test_jsbsim_reference_beyond_the_envelope_is_named():
     w = _advice(steep)
     assert any(x.startswith("reference: its peak rate") and "more than the envelope leaves" in x
                for x in w), w
+
+
+def test_validate_prints_the_warnings_on_stderr_and_exits_0(small, tmp_path, capsys):
+    from ailc.cli import main
+    from conftest import write_yaml
+
+    raw = copy.deepcopy(small)
+    raw["controller"]["rbf"] = {"nodes": 9, "range": [-0.5, 0.5], "width": 1.0}
+    f = write_yaml(tmp_path / "s.yaml", raw)
+    assert main(["validate", str(f)]) == 0
+    out, err = capsys.readouterr()
+    assert "OK" in out and f"{f}: warning: controller.rbf.gamma.range" in err
+    assert main(["validate", str(REPO / "scenarios" / "paper_tuned.yaml")]) == 0
+    assert capsys.readouterr().err == ""

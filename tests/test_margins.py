@@ -140,5 +140,5 @@ def test_ailc_margins_writes_its_folder_whole(small, tmp_path, chdir_tmp, capsys
     (tmp_path / "mine").mkdir()
     (tmp_path / "mine" / "notes.txt").write_text("keep me")
     assert main(["margins", str(f), "--out", "mine", "--quiet"]) == 2
-    assert "not a margins folder" in capsys.readouterr().err
+    assert "not an ailc folder" in capsys.readouterr().err
     assert main(["margins", str(f), "--trials", "1,x", "--quiet"]) == 2

@@ -241,3 +241,17 @@ def test_controller_type_is_a_sweep_axis_like_any_key(base, tmp_path):
     learn, fixed = result.rows
     assert learn["controller.type"] == "ailc" and learn["rms_ratio"] < 1.0
     assert fixed["controller.type"] == "ailc_no_learning" and fixed["rms_ratio"] == 1.0
+
+
+def test_a_sweep_folder_in_use_is_refused(base, tmp_path, capsys):
+    from ailc.store import hold_folder
+
+    f = _sweep(tmp_path, base, grid={"controller.c1": [20]}, monte_carlo={
+        "samples": 1, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}})
+    assert main(["sweep", str(f), "--out", str(tmp_path / "s"), "--workers", "1", "--quiet"]) == 0
+    lock = hold_folder(tmp_path / "s", "sweep")
+    try:
+        assert main(["sweep", "--resume", str(tmp_path / "s"), "--quiet"]) == 2
+        assert "in use by another ailc command" in capsys.readouterr().err
+    finally:
+        lock.release()

@@ -26,6 +26,7 @@ import yaml
 from ..errors import AILCError
 from ..fileio import write_csv, write_json, write_text
 from ..results import finite_json
+from ..store import write_marker
 from .case import ROW_COLUMNS, run_case
 from .spec import Case, SweepSpec, parse_sweep
 
@@ -68,6 +69,7 @@ def start_sweep(spec: SweepSpec, out: Path, text: str, trials: int | None,
     out.mkdir(parents=True, exist_ok=True)
     for c in cases:
         write_text(out / CASES / f"{c.id}.yaml", yaml.safe_dump(c.scenario.data, sort_keys=False))
+    write_marker(out, "sweep", source=spec.source)
     write_json(out / PLAN, {"tool": "ailc", "kind": "sweep", "source": spec.source, "text": text,
                             "base_dir": str(Path(spec.source).resolve().parent), "trials": trials,
                             "cases": len(cases)})
