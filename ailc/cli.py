@@ -289,6 +289,17 @@ def _rounded(obj, digits: int = 6):
     return obj
 
 
+def _fit_quality(result: dict) -> str:
+    """The least-squares fit's replay on a fresh excitation, in words (a YAML comment)."""
+    from .verdicts import twin_quality
+
+    rep = (result.get("least_squares") or {}).get("replay") or {}
+    rms, sig = rep.get("rms_gamma"), rep.get("rms_signal_gamma")
+    if rms is None or not sig:
+        return ""
+    return f"# The fitted model, replayed on a fresh excitation, is {twin_quality(rms / sig)}.\n"
+
+
 def cmd_identify(args) -> int:
     import yaml
 
@@ -313,6 +324,7 @@ def cmd_identify(args) -> int:
               "# x2 = alpha; on JSBSim x2 and u are deviations from trim). Paste a `params` block into a\n"
               "# scenario's plant.params.\n")
     text = header + yaml.safe_dump(_rounded(result), sort_keys=False, default_flow_style=None, width=100)
+    text += _fit_quality(result)
     if args.out:
         write_text(args.out, text)
     print(text, end="")

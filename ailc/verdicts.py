@@ -27,7 +27,7 @@ __all__ = ["Finding", "LearningBar", "Diagnosis", "THRESHOLDS", "REDUCED_BAR", "
            "complete_rows", "first_diverged", "growth", "tail",
            "check_stability", "check_learning", "check_error_to_zero", "check_u_settles",
            "check_u_physical", "check_assumption3", "check_u_in_range", "check_assumption5",
-           "check_repetition"]
+           "check_repetition", "twin_quality"]
 
 #: every threshold a verdict uses, in one place
 THRESHOLDS = {
@@ -41,6 +41,8 @@ THRESHOLDS = {
     "physical_elevator_rad": 0.6,  # a generous physical bound on a pitch-control deflection
     "estimate_factor": 10.0,       # an estimate of 1/a within this factor of it is "near"
     "floor_settled": 0.1,          # rms z1 changed by at most 10% over the last 20% of the trials
+    "twin_good": 0.10,             # open-loop rms gamma error / signal <= 10%: a good stand-in
+    "twin_poor": 0.30,             # > 30%: not a stand-in
 }
 VERDICTS = ("yes", "partly", "no", "n/a")
 
@@ -327,6 +329,22 @@ def check_assumption5(rows: list[dict], disturbances=()) -> Finding:
                    + (f", broken on purpose (initial-state error {on_purpose[0]})." if on_purpose else
                       " (bit-identical)." if worst == 0 else "."),
                    {"max_reset_error": worst, "initial_error_on_purpose": bool(on_purpose)})
+
+
+def twin_quality(relative_gamma_error: float | None) -> str:
+    """The reduced model as a stand-in, in words, from its open-loop rms gamma error / signal:
+    <= 10% a good stand-in, > 30% not one, between a rough one."""
+    e = relative_gamma_error
+    if e is None or not math.isfinite(e):
+        return "its quality as a stand-in is unknown (no gamma signal to compare)"
+    if e <= THRESHOLDS["twin_good"]:
+        return (f"a good stand-in: its gamma is off by {100 * e:.3g}% of the signal (rms), within "
+                f"{100 * THRESHOLDS['twin_good']:g}%")
+    if e > THRESHOLDS["twin_poor"]:
+        return (f"not a stand-in: its gamma is off by {100 * e:.3g}% of the signal (rms), more than "
+                f"{100 * THRESHOLDS['twin_poor']:g}%")
+    return (f"a rough stand-in: its gamma is off by {100 * e:.3g}% of the signal (rms), between "
+            f"{100 * THRESHOLDS['twin_good']:g}% and {100 * THRESHOLDS['twin_poor']:g}%")
 
 
 def check_repetition(rows: list[dict], facts) -> Finding:

@@ -22,3 +22,12 @@ def test_growth_after_trial_1_is_still_caught():
 
 def test_two_trials_compare_the_two():
     assert check_u_settles(_rows([0.1, 0.2])).verdict in ("no", "partly")
+
+
+def test_twin_quality_words_follow_the_stated_rule():
+    from ailc.verdicts import twin_quality
+
+    assert twin_quality(0.06).startswith("a good stand-in: its gamma is off by 6%")
+    assert twin_quality(0.2).startswith("a rough stand-in")
+    assert twin_quality(0.62).startswith("not a stand-in: its gamma is off by 62%")
+    assert "unknown" in twin_quality(None)

@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..results import CampaignResult
+from ..verdicts import twin_quality
 from .figures import Figure, grid as _grid, integer_trials, legend as _legend, write_figures
 from .markdown import figure_lines as _figure, markdown_table, num as _n, pct as _pct
 
@@ -338,6 +339,11 @@ def _open_loop_section(s: dict, figures: dict) -> list[str]:
         notes.append((f"the {better} predicts gamma better on every input" if better else
                       "neither identification predicts gamma better on every input")
                      + " (" + ", ".join(f"{name}: {_pct(a)} against {_pct(b)}" for name, a, b in ls) + ")")
+    worst = max((e["errors"]["reduced"]["gamma"]["relative"] or 0.0) for e in ol.values()) if ol else None
+    quality = twin_quality(worst)
+    lines += [f"**The twin is {quality}** (the worst of the inputs above; the rule: <= 10% a good stand-in, "
+              "> 30% not one)" + ("; what it says about learning does not carry over to the aircraft"
+                                  if quality.startswith("not") else "") + ".", ""]
     lines += ["Reading: " + "; ".join(notes) + ". The reduced model has no speed state (Assumption 1 holds "
               "V_T constant), no phugoid, no engine or pitch-attitude coupling and no nonlinearity in alpha; "
               "what remains in the error figure is what those leave out at this amplitude.", ""]
