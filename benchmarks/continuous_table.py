@@ -111,7 +111,8 @@ def main() -> int:
     for r in out:
         print(f"{r['row']:34s} {r['column']:>10s} {r['survived']:4d}/{r['planned']:<4d} "
               f"{r['last_max_abs_z1']:10.4g} {r['largest_u']:10.4g} {r['wall_s']:8.1f} s "
-              f"u growth {r['u_growth']:6.3f} bar {'met' if r['bar_met'] else 'not met':7s} {r['stopped'][:90]}",
+              f"u growth {r['u_growth']:6.3f} bar {'met' if r['bar_met'] else 'not met':7s} "
+              f"{r['stopped'][:90]}",
               flush=True)
     if args.json:
         args.json.write_text(json.dumps(out, indent=1))
