@@ -26,8 +26,11 @@ def choices_table(s: Scenario, result: CampaignResult) -> list[tuple[str, str]]:
     return [
         *result.facts.rows,
         ("trial length T (paper: not given)", f"{s.T:g} s"),
-        ("sample period dt (paper: continuous time)", f"{s.dt:g} s ({1 / s.dt:g} Hz); the controller is "
-         "sampled, u held over dt"),
+        (("time (paper: continuous time)", f"continuous: the plant, the laws and the estimates integrated "
+          f"together ({s.solver.text()}), outputs on a {s.dt:g} s grid; the plant's RK4 setting is unused")
+         if s.time_mode == "continuous" else
+         ("sample period dt (paper: continuous time)", f"{s.dt:g} s ({1 / s.dt:g} Hz); the controller is "
+          "sampled, u held over dt")),
         *controller_class(s.controller_type).choices(s.controller),
         ("reference", ref.text() + (" (offset = the trial's initial gamma)" if s.reference_offset_initial
                                     else "")),
