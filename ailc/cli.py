@@ -51,6 +51,11 @@ def _check_trials(trials: int) -> None:
         raise AILCError(f"--trials: must be <= {lim.most:g}, got {trials} ({lim.why})")
 
 
+def _check_workers(workers: int | None) -> None:
+    if workers is not None and workers < 1:
+        raise AILCError(f"--workers: must be >= 1, got {workers}")
+
+
 def _with_trials(scenario, trials: int | None):
     """The scenario with ``--trials`` applied (if given)."""
     if trials is None:
@@ -393,8 +398,7 @@ def cmd_baselines(args) -> int:
     from .catalog import find_scenario
 
     scenario = _with_trials(_load(find_scenario(args.scenario)), args.trials)
-    if args.workers is not None and args.workers < 1:
-        raise AILCError(f"--workers: must be >= 1, got {args.workers}")
+    _check_workers(args.workers)
     kinds = controller_list(args.controllers, scenario.controller_type)
     scenarios = baseline_scenarios(scenario, kinds, plant_facts(scenario))
     out = _out_arg(args.out, f"runs/baselines_{scenario.name}")
@@ -416,8 +420,7 @@ def cmd_sweep(args) -> int:
     from .store import hold_folder
     from .sweep.run import check_free
 
-    if args.workers is not None and args.workers < 1:
-        raise AILCError(f"--workers: must be >= 1, got {args.workers}")
+    _check_workers(args.workers)
     if args.resume:
         if args.sweep or args.out or args.trials is not None:
             raise AILCError("ailc sweep --resume DIR takes no sweep file, --out or --trials: "
@@ -427,8 +430,8 @@ def cmd_sweep(args) -> int:
     else:
         if not args.sweep:
             raise AILCError("ailc sweep: give a SWEEP file (or --resume DIR)")
-        if args.trials is not None and args.trials < 1:
-            raise AILCError(f"--trials: must be >= 1, got {args.trials}")
+        if args.trials is not None:
+            _check_trials(args.trials)
         path = find_sweep(args.sweep)
         spec = load_sweep(path, args.trials)
         out = Path(args.out or f"runs/sweep_{spec.name}")
@@ -481,6 +484,7 @@ def cmd_margins(args) -> int:
     if args.error_ratio is not None and not args.error_ratio > 1.0:
         raise AILCError(f"--error-ratio: must be > 1, got {args.error_ratio}")
     settings = MarginSettings(**({"error_ratio": args.error_ratio} if args.error_ratio else {}))
+    _check_workers(args.workers)
     out = _out_arg(args.out, f"runs/margins_{scenario.name}")
     scenarios = [scenario]
     if args.baselines:

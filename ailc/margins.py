@@ -31,6 +31,7 @@ import numpy as np
 from .campaign import build_controller, run_campaign
 from .errors import AILCError
 from .plants.disturbed import wrap
+from .results import CampaignResult
 from .scenario import Scenario, build_plant, parse_scenario
 from .store import MemoryStore, Resumed
 
@@ -147,9 +148,10 @@ class _Recorder(MemoryStore):
             self.states[k + 1] = state.copy()
 
 
-def nominal_states(scenario: Scenario, trials: list[int]) -> tuple[list[dict], dict[int, np.ndarray]]:
-    """Fly the nominal campaign up to max(trials); return its rows and the learned state at
-    the start of each selected trial (trial 1: the initial estimates)."""
+def nominal_states(scenario: Scenario, trials: list[int]) -> tuple[CampaignResult, dict[int, np.ndarray]]:
+    """Fly the nominal campaign up to max(trials); return its result (rows, and the plant's
+    facts with its linearised model) and the learned state at the start of each selected
+    trial (trial 1: the initial estimates)."""
     s = scenario.with_overrides({"trials": max(trials)})
     plant = build_plant(s, None)
     try:
@@ -158,7 +160,7 @@ def nominal_states(scenario: Scenario, trials: list[int]) -> tuple[list[dict], d
         result = run_campaign(s, plant=plant, store=rec)
     finally:
         plant.close()
-    return result.rows, rec.states
+    return result, rec.states
 
 
 def _perturbed(scenario: Scenario, delay: int, gain: float) -> Scenario:
@@ -266,7 +268,8 @@ def run_margins(scenario: Scenario, trials: list[int], runner, settings: MarginS
     bad = [k for k in trials if not 1 <= k <= scenario.trials]
     if bad:
         raise AILCError(f"--trials: {bad} outside the scenario's trials 1..{scenario.trials}")
-    rows, states = nominal_states(scenario, trials)
+    nominal, states = nominal_states(scenario, trials)
+    rows, facts = nominal.rows, nominal.facts
     flown = {r["trial"]: r for r in rows}
     done = [k for k in trials if k in flown and not flown[k]["diverged"] and k in states]
     if not done:
@@ -285,11 +288,6 @@ def run_margins(scenario: Scenario, trials: list[int], runner, settings: MarginS
         found[jobs[f]] = f.result()
         if progress:
             progress(len(found), len(jobs))
-    plant = build_plant(scenario, None)
-    try:
-        facts = plant.facts(linearise=True)
-    finally:
-        plant.close()
     out = []
     for k in done:
         r = flown[k]
