@@ -35,9 +35,22 @@ from .wrappers import PlantWrapper
 __all__ = ["Disturbed", "wrap"]
 
 
+def _sense(v: float, bias: float, noise: float, quantum: float) -> float:
+    """One channel as the sensor reads it: v + bias + noise, rounded to ``quantum`` (0: none)."""
+    v = v + bias + noise
+    if quantum > 0.0:
+        v = quantum * math.floor(v / quantum + 0.5)
+    return v
+
+
+_sense_compiled = nb.njit(cache=True, inline="always")(_sense)
+
+
 @functools.lru_cache(maxsize=None)
 def _disturbed_step(inner_step):
     """The step of :class:`Disturbed` around ``inner_step`` (compiled if that is)."""
+    compiled = isinstance(inner_step, nb.core.dispatcher.Dispatcher)
+    sense = _sense_compiled if compiled else _sense
 
     def step(handle, params, u, n, x, telem):
         inner_handle, ring_u, lag, ring_x, truex = handle
@@ -60,13 +73,10 @@ def _disturbed_step(inner_step):
         i = (n + 1 - d_x) % m            # a slot not yet written holds the reset state
         drawn = n + 1 < noise.shape[0]
         for c in range(3):
-            v = ring_x[i, c] + bias[c] + (noise[n + 1, c] if drawn else 0.0)
-            if quantum[c] > 0.0:
-                v = quantum[c] * math.floor(v / quantum[c] + 0.5)
-            x[c] = v
+            x[c] = sense(ring_x[i, c], bias[c], noise[n + 1, c] if drawn else 0.0, quantum[c])
         return status
 
-    return nb.njit(step) if isinstance(inner_step, nb.core.dispatcher.Dispatcher) else step
+    return nb.njit(step) if compiled else step
 
 
 class Disturbed(PlantWrapper):
@@ -130,9 +140,8 @@ class Disturbed(PlantWrapper):
         if not self.dist.sensor:
             return x0
         s = self.dist.sensor
-        out = x0 + np.asarray(s.bias) + self._noise[0]
-        q = np.asarray(s.quantum)
-        return np.where(q > 0, q * np.floor(out / np.where(q > 0, q, 1.0) + 0.5), out)
+        return np.array([_sense(float(x0[c]), s.bias[c], float(self._noise[0, c]), s.quantum[c])
+                         for c in range(3)])
 
     def kernel(self) -> Kernel:
         if self._c_gust < 0 and self._c_u < 0 and self._c_x < 0:    # all inside the plant
