@@ -514,6 +514,13 @@ def cmd_margins(args) -> int:
     return 0
 
 
+def cmd_schema(args) -> int:
+    from .json_schema import text
+
+    sys.stdout.write(text(args.kind))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     # Long: one sub-parser per command, each a few declarative lines; split, the command
     # line would be defined in several places.
@@ -578,6 +585,10 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--dask", metavar="ADDRESS", help="run the searches on Dask (as ailc sweep --dask)")
     m.add_argument("--quiet", action="store_true", help="no progress output")
     m.set_defaults(func=cmd_margins)
+    js = sub.add_parser("schema", help="print the JSON Schema of a scenario, profile or sweep file "
+                        "(for an editor; schemas/ holds them)")
+    js.add_argument("kind", nargs="?", default="scenario", help="scenario (default), profile or sweep")
+    js.set_defaults(func=cmd_schema)
     return p
 
 

@@ -89,8 +89,11 @@ class SolverSettings:
 
 def validate_solver(path: str, v) -> dict:
     """The scenario's ``time.solver`` mapping: method (Radau | BDF | LSODA), rtol, atol (> 0)."""
-    return schema.mapping(path, v, {"method": schema.choice(METHODS), "rtol": schema.positive,
-                                    "atol": schema.positive})
+    return _SOLVER(path, v)
+
+
+_SOLVER = schema.fields({"method": schema.choice(METHODS), "rtol": schema.positive, "atol": schema.positive})
+validate_solver.json_schema = _SOLVER.json
 
 
 def check_scenario(time_section: dict, plant_type: str, controller_type: str, controller, dist) -> None:

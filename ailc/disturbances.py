@@ -234,6 +234,11 @@ def _triple(v) -> str:
 MAX_DELAY_SAMPLES = 100_000
 
 
+_THREE = {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3}
+
+
+@schema.with_json({"anyOf": [{"type": "number", "minimum": 0}, {**_THREE, "items": {"type": "number",
+                                                                                   "minimum": 0}}]})
 def _channels(path, v) -> list[float]:
     """A non-negative number for all three channels, or a list of three."""
     if isinstance(v, list):
@@ -241,12 +246,14 @@ def _channels(path, v) -> list[float]:
     return [schema.non_negative(path, v)] * 3
 
 
+@schema.with_json({"anyOf": [{"type": "number"}, _THREE]})
 def _signed_channels(path, v) -> list[float]:
     if isinstance(v, list):
         return schema.number_list(path, v, length=3)
     return [schema.number(path, v)] * 3
 
 
+@schema.with_json({"type": "integer", "minimum": 0, "exclusiveMaximum": 2 ** 63})
 def _seed(path, v) -> int:
     v = schema.integer(path, v, ge=0)
     if v >= 2 ** 63:
@@ -254,6 +261,7 @@ def _seed(path, v) -> int:
     return v
 
 
+@schema.with_json({"type": "integer", "minimum": 0, "maximum": MAX_DELAY_SAMPLES})
 def _delay(path, v) -> int:
     v = schema.integer(path, v, ge=0)
     if v > MAX_DELAY_SAMPLES:
@@ -261,6 +269,8 @@ def _delay(path, v) -> int:
     return v
 
 
+@schema.with_json({"anyOf": [{"type": "integer", "minimum": 1, "maximum": 7},
+                             {"enum": list(SEVERITY)}]})
 def _severity(path, v) -> int:
     if isinstance(v, str):
         if v not in SEVERITY:
@@ -274,27 +284,22 @@ def _severity(path, v) -> int:
 
 _RANDOM = {"seed": _seed, "per_trial": schema.choice(("repeat", "vary"))}
 _SPEC = {
-    "gust": lambda p, v: schema.mapping(p, v, {"sigma_mps": schema.non_negative, "length_m": schema.positive,
-                                               **_RANDOM}, required=("sigma_mps", "seed")),
-    "cosine_gust": lambda p, v: schema.mapping(p, v, {"amplitude_mps": schema.number,
-                                                      "start_s": schema.non_negative,
-                                                      "length_s": schema.positive},
-                                               required=("amplitude_mps", "start_s", "length_s")),
-    "sensor": lambda p, v: schema.mapping(p, v, {"noise": _channels, "bias": _signed_channels,
-                                                 "quantum": _channels, "delay_samples": _delay, **_RANDOM}),
-    "actuator": lambda p, v: schema.mapping(p, v, {"delay_samples": _delay, "lag_s": schema.non_negative,
-                                                   "gain": schema.positive}),
-    "initial_error": lambda p, v: schema.mapping(p, v, {"gamma_rad": schema.non_negative,
-                                                        "alpha_rad": schema.non_negative,
-                                                        "q_radps": schema.non_negative,
-                                                        "VT_mps": schema.non_negative, **_RANDOM},
-                                                 required=("seed",)),
-    "turbulence": lambda p, v: schema.mapping(p, v, {"model": schema.choice(("tustin", "dryden")),
-                                                     "severity": _severity,
-                                                     "windspeed_20ft_mps": schema.non_negative, **_RANDOM},
-                                              required=("severity", "seed")),
-    "wind": lambda p, v: schema.mapping(p, v, {"north_mps": schema.number, "east_mps": schema.number,
-                                               "down_mps": schema.number}),
+    "gust": schema.fields({"sigma_mps": schema.non_negative, "length_m": schema.positive, **_RANDOM},
+                          required=("sigma_mps", "seed")),
+    "cosine_gust": schema.fields({"amplitude_mps": schema.number, "start_s": schema.non_negative,
+                                  "length_s": schema.positive},
+                                 required=("amplitude_mps", "start_s", "length_s")),
+    "sensor": schema.fields({"noise": _channels, "bias": _signed_channels, "quantum": _channels,
+                             "delay_samples": _delay, **_RANDOM}),
+    "actuator": schema.fields({"delay_samples": _delay, "lag_s": schema.non_negative,
+                               "gain": schema.positive}),
+    "initial_error": schema.fields({"gamma_rad": schema.non_negative, "alpha_rad": schema.non_negative,
+                                    "q_radps": schema.non_negative, "VT_mps": schema.non_negative, **_RANDOM},
+                                   required=("seed",)),
+    "turbulence": schema.fields({"model": schema.choice(("tustin", "dryden")), "severity": _severity,
+                                 "windspeed_20ft_mps": schema.non_negative, **_RANDOM},
+                                required=("severity", "seed")),
+    "wind": schema.fields({"north_mps": schema.number, "east_mps": schema.number, "down_mps": schema.number}),
 }
 #: which parts need which plant input (Plant.disturbance_inputs); the others are wrappers
 NEEDS = {"gust": "gust", "cosine_gust": "gust", "initial_error": "initial_error",
@@ -395,3 +400,6 @@ def vertical_gust(dist: Disturbances, V: float, dt: float, n: int, k: int) -> np
     if dist.cosine_gust is not None:
         w += dist.cosine_gust.sample(np.arange(n) * dt)
     return w
+
+
+validate.json_schema = lambda: schema.json_schema(schema.fields(_SPEC))

@@ -243,8 +243,10 @@ def _offset(path, v):
     return v if v == "initial" else schema.number(path, v)
 
 
-_COMMON = {"shape": lambda p, v: v, "offset": _offset}
-_TAU = lambda p, v: schema.number(p, v, ge=0, le=1e6)  # noqa: E731  (its square must stay finite)
+_offset.json_schema = {"anyOf": [{"type": "number"}, {"const": "initial"}],
+                       "description": "rad, or initial: the plant's gamma at t = 0"}
+_COMMON = {"shape": schema.anything, "offset": _offset}
+_TAU = schema.bounded(ge=0, le=1e6)   # (its square must stay finite)
 
 
 def _non_empty(path, v) -> list:
@@ -254,10 +256,14 @@ def _non_empty(path, v) -> list:
     return v
 
 
-def _term(path, v):
-    return schema.mapping(path, v, {"amplitude": schema.number, "omega": schema.positive,
-                                    "period": schema.positive, "phase": schema.number},
-                          required=("amplitude",))
+_TERM = schema.fields({"amplitude": schema.number, "omega": schema.positive, "period": schema.positive,
+                       "phase": schema.number}, required=("amplitude",))
+
+
+@schema.with_json(lambda: {"type": "array", "minItems": 1, "items": schema.json_schema(_TERM)})
+def _terms(path, v) -> list:
+    """A non-empty list of sine terms."""
+    return [_TERM(f"{path}[{i}]", x) for i, x in enumerate(_non_empty(path, v))]
 
 
 SHAPES = {
@@ -268,8 +274,7 @@ SHAPES = {
                 "rise_s": schema.positive},
     "ramp_hold": {"amplitude": schema.number, "start_s": schema.non_negative, "ramp_s": schema.positive,
                   "blend_s": schema.positive},
-    "sines": {"terms": lambda p, v: [_term(f"{p}[{i}]", x) for i, x in enumerate(_non_empty(p, v))],
-              "ramp_tau": _TAU},
+    "sines": {"terms": _terms, "ramp_tau": _TAU},
     "table": {"file": schema.text},
 }
 
@@ -356,3 +361,17 @@ def from_config(ref: dict) -> tuple[Reference, bool]:
         terms = tuple((t["amplitude"], _omega("reference", t), t.get("phase", 0.0)) for t in ref["terms"])
         return SinesReference(offset, terms, ref.get("ramp_tau", 0.0)), initial
     return TableReference(offset, tuple(ref["t"]), tuple(ref["y"]), ref["file"]), initial
+
+
+def _json() -> dict:
+    """The reference section's JSON Schema: the keys of its ``shape`` (default sine)."""
+    kinds = {}
+    for shape, spec in SHAPES.items():
+        js = schema.json_schema(schema.fields({k: v for k, v in {**_COMMON, **spec}.items() if k != "shape"}))
+        if shape == "table":
+            js["required"] = ["file"]
+        kinds[shape] = js
+    return schema.by_kind("shape", kinds, default="sine")
+
+
+validate.json_schema = _json

@@ -27,7 +27,7 @@ from .errors import AILCError, ScenarioError
 from .fileio import read_yaml
 from .plants.facts import Assumption3, PlantFacts
 from . import reference as ref_mod
-from .registry import controller_class, plant_class
+from .registry import CONTROLLER_GROUP, PLANT_GROUP, controller_class, names, plant_class
 
 __all__ = ["Scenario", "load_scenario", "parse_scenario", "build_plant", "DEFAULT_CONTROLLER"]
 
@@ -158,22 +158,37 @@ def _max_abs_state(path, v):
     return [schema.positive(path, v)] * 3
 
 
+def _registered(group: str, load, default: str | None) -> dict:
+    """The JSON Schema of the plant or controller section: each registered class's own."""
+    return schema.by_kind("type", {n: schema.json_schema(load(n).config_schema()) for n in names(group)},
+                          default)
+
+
+_keep.json_schema = {"type": "array", "items": {"type": "integer", "minimum": 1}}
+_max_abs_state.json_schema = {"anyOf": [{"type": "number", "exclusiveMinimum": 0},
+                                        {"type": "array", "items": {"type": "number", "exclusiveMinimum": 0},
+                                         "minItems": 3, "maxItems": 3}]}
 _TOP = {
     "name": schema.line, "description": schema.text,
-    "plant": lambda p, v: v,            # checked by the plant's class
-    "reference": lambda p, v: v,        # checked by ailc.reference (keys per shape)
-    "time": lambda p, v: schema.mapping(p, v, {"T": schema.positive, "dt": schema.positive,
-                                               "mode": schema.choice(continuous.MODES),
-                                               "solver": continuous.validate_solver},
-                                        required=("T", "dt")),
-    "controller": lambda p, v: v,       # checked by the controller's class
-    "trials": lambda p, v: schema.integer(p, v, ge=1, limit="trials"),
-    "traces": lambda p, v: schema.mapping(p, v, {"keep": _keep}),
-    "divergence": lambda p, v: schema.mapping(p, v, {"max_abs_u": schema.positive,
-                                                     "max_abs_state": _max_abs_state}),
+    # checked by the plant's class
+    "plant": schema.Rule(schema.anything, lambda: _registered(PLANT_GROUP, plant_class, None)),
+    "reference": schema.Rule(schema.anything, ref_mod.validate.json_schema),     # (keys per shape)
+    "time": schema.fields({"T": schema.positive, "dt": schema.positive,
+                           "mode": schema.choice(continuous.MODES), "solver": continuous.validate_solver},
+                          required=("T", "dt"),
+                          doc="the trial: T and dt in s"),
+    # checked by the controller's class
+    "controller": schema.Rule(schema.anything, lambda: _registered(CONTROLLER_GROUP, controller_class,
+                                                                   DEFAULT_CONTROLLER)),
+    "trials": schema.whole(ge=1, limit="trials"),
+    "traces": schema.fields({"keep": _keep}),
+    "divergence": schema.fields({"max_abs_u": schema.positive, "max_abs_state": _max_abs_state}),
     "output": schema.line,
-    "disturbances": lambda p, v: v,     # checked against the plant's inputs (ailc.disturbances)
+    # checked against the plant's inputs (ailc.disturbances)
+    "disturbances": schema.Rule(schema.anything, dist_mod.validate.json_schema),
 }
+#: the scenario file's top level (its sections checked further by their owners in _parse)
+SCHEMA = schema.fields(_TOP, required=("name", "plant", "reference", "time", "controller", "trials"))
 
 
 def _section(raw, key: str, default_type: str | None) -> tuple[str, dict]:
@@ -198,7 +213,7 @@ def _check_sizes(s: dict, plant: dict, n: int) -> None:
 def _parse(raw: Any, base_dir: Path | None) -> Scenario:
     if not isinstance(raw, dict):
         schema.fail("", f"a scenario must be a mapping of keys, got {schema.show(raw)}")
-    s = schema.mapping("", raw, _TOP, required=("name", "plant", "reference", "time", "controller", "trials"))
+    s = SCHEMA("", raw)
     s["reference"] = ref_mod.validate("reference", s["reference"], base_dir)
     reference, offset_initial = ref_mod.from_config(s["reference"])
     T, dt = s["time"]["T"], s["time"]["dt"]

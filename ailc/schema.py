@@ -6,10 +6,19 @@ caller attributes the error to its file (:meth:`ScenarioError.with_source`). Lea
 (:func:`number`, :func:`integer`, :func:`text`, ...) are combined into mappings by
 :func:`mapping` (a spec of key -> validator) or :class:`Section` (a spec with required keys
 and defaults, which can also validate a partial mapping such as a profile's overrides).
+
+Every validator carries its JSON Schema (draft 2020-12) fragment, so that ``ailc schema``
+derives the editor's schema from these definitions instead of a second copy: the leaf
+functions have a ``json_schema`` attribute, the constructors (:func:`bounded`, :func:`whole`,
+:func:`numbers`, :func:`fields`, :func:`choice`, :func:`optional`, ...) return a :class:`Rule`
+that holds one, and :func:`json_schema` reads them (a :class:`Section` gives its keys, required
+keys and defaults). A custom validator without one maps to ``{}`` (anything), described by its
+docstring's first line; :func:`with_json` attaches one to a custom function.
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 from dataclasses import dataclass, field
@@ -22,10 +31,47 @@ from .errors import ScenarioError
 __all__ = [
     "Validator", "fail", "show", "number", "positive", "non_negative", "integer", "text", "boolean", "choice",
     "optional", "number_list", "interval", "mapping", "vector", "gamma_diag", "Section", "LIMITS", "Limit",
-    "at_most", "line",
+    "at_most", "line", "Rule", "with_json", "bounded", "whole", "numbers", "fields", "json_schema", "by_kind",
+    "anything", "partial_json",
 ]
 
 Validator = Callable[[str, Any], Any]
+
+
+class Rule:
+    """A validator ``check(path, value)`` with its JSON Schema fragment ``json`` (a dict, or a
+    callable returning one, for a schema known only later, e.g. from the registry)."""
+
+    __slots__ = ("check", "json")
+
+    def __init__(self, check: Validator, json: dict | Callable[[], dict]):
+        self.check, self.json = check, json
+
+    def __call__(self, path: str, v):
+        return self.check(path, v)
+
+    @property
+    def json_schema(self) -> dict:
+        return self.json() if callable(self.json) else self.json
+
+
+def with_json(js: dict | Callable[[], dict]):
+    """Decorator: the custom validator below carries ``js`` as its JSON Schema fragment."""
+    def attach(check):
+        check.json_schema = js
+        return check
+    return attach
+
+
+def _bounds_json(gt=None, ge=None, le=None) -> dict:
+    out = {}
+    if gt is not None:
+        out["exclusiveMinimum"] = gt
+    if ge is not None:
+        out["minimum"] = ge
+    if le is not None:
+        out["maximum"] = le
+    return out
 
 
 @dataclass(frozen=True)
@@ -152,12 +198,51 @@ def choice(options) -> Validator:
         if v not in options:
             fail(path, f"must be one of {', '.join(map(str, options))}; got {show(v)}")
         return v
-    return check
+    return Rule(check, {"enum": list(options)})
 
 
 def optional(check: Validator) -> Validator:
     """``check``, or null (None)."""
-    return lambda path, v: None if v is None else check(path, v)
+    return Rule(lambda path, v: None if v is None else check(path, v),
+                lambda: {"anyOf": [json_schema(check), {"type": "null"}]})
+
+
+def anything(path, v):
+    """Any value (checked elsewhere)."""
+    return v
+
+
+def bounded(*, gt=None, ge=None, le=None) -> Rule:
+    """:func:`number` within the given bounds, as a validator."""
+    return Rule(lambda path, v: number(path, v, gt=gt, ge=ge, le=le),
+                {"type": "number", **_bounds_json(gt, ge, le)})
+
+
+def whole(*, ge=None, limit: str | None = None) -> Rule:
+    """:func:`integer` >= ``ge``, at most ``LIMITS[limit]``, as a validator."""
+    js = {"type": "integer", **_bounds_json(ge=ge, le=None if limit is None else LIMITS[limit].most)}
+    return Rule(lambda path, v: integer(path, v, ge=ge, limit=limit), js)
+
+
+def numbers(*, length=None, **bounds) -> Rule:
+    """:func:`number_list` (``length`` numbers, each within ``bounds``), as a validator."""
+    js = {"type": "array", "items": {"type": "number", **_bounds_json(**bounds)}}
+    if length is not None:
+        js.update(minItems=length, maxItems=length)
+    return Rule(lambda path, v: number_list(path, v, length=length, **bounds), js)
+
+
+def fields(spec: dict[str, Validator], required=(), doc: str = "") -> Rule:
+    """:func:`mapping` of ``spec`` with ``required`` keys, as a validator (``doc``: its description)."""
+    def js():
+        out = {"type": "object" if required else ["object", "null"],
+               "properties": {k: json_schema(r) for k, r in spec.items()}, "additionalProperties": False}
+        if required:
+            out["required"] = list(required)
+        if doc:
+            out["description"] = doc
+        return out
+    return Rule(lambda path, v: mapping(path, v, spec, required), js)
 
 
 def number_list(path, v, *, length=None, **bounds) -> list[float]:
@@ -200,7 +285,8 @@ def vector(nodes) -> Validator:
         if isinstance(v, list):
             return np.array(number_list(path, v, length=nodes))
         return np.full(nodes, number(path, v))
-    return check
+    return Rule(check, {"anyOf": [{"type": "number"}, {"type": "array", "items": {"type": "number"}}],
+                        "description": "a number (every node) or a list of one number per node"})
 
 
 def gamma_diag(nodes) -> Validator:
@@ -220,7 +306,10 @@ def gamma_diag(nodes) -> Validator:
         if np.any(d <= 0):
             fail(path, f"must be positive definite (every diagonal entry > 0), got {show(d.tolist())}")
         return d
-    return check
+    pos = {"type": "number", "exclusiveMinimum": 0}
+    return Rule(check, {"anyOf": [pos, {"type": "array", "items": pos},
+                                  {"type": "array", "items": {"type": "array", "items": {"type": "number"}}}],
+                        "description": "a positive diagonal Gamma: a number, its diagonal, a matrix"})
 
 
 @dataclass(frozen=True)
@@ -234,6 +323,8 @@ class Section:
 
     fields: dict[str, Validator | Section]
     defaults: dict[str, Any] = field(default_factory=dict)
+    #: the section's description in its JSON Schema
+    doc: str = ""
 
     def __call__(self, path: str, v) -> dict:
         return self._check(path, v, partial=False)
@@ -260,3 +351,73 @@ class Section:
                         fail(_key(path, key), "missing")
                     out[key] = self.defaults[key]
         return out
+
+
+def json_schema(rule) -> dict:
+    """The JSON Schema fragment of a validator (a :class:`Section`, a :class:`Rule`, a function
+    with a ``json_schema`` attribute; anything else: ``{}``, described by its docstring)."""
+    if isinstance(rule, Section):
+        return _section_json(rule)
+    js = getattr(rule, "json_schema", None)
+    if js is not None:
+        return copy.deepcopy(js() if callable(js) else js)
+    doc = (rule.__doc__ or "").strip() if callable(rule) and hasattr(rule, "__code__") else ""
+    return {"description": doc.splitlines()[0]} if doc else {}
+
+
+def partial_json(sec: Section) -> dict:
+    """The JSON Schema of what :meth:`Section.partial` accepts (overrides: nothing required)."""
+    return _section_json(sec, partial=True)
+
+
+def _section_json(sec: Section, partial: bool = False) -> dict:
+    props = {}
+    for key, rule in sec.fields.items():
+        props[key] = _section_json(rule, partial) if isinstance(rule, Section) else json_schema(rule)
+        if key in sec.defaults and not partial:
+            props[key]["default"] = _plain(sec.defaults[key])
+    out = {"type": "object", "properties": props, "additionalProperties": False}
+    required = [k for k in sec.fields if k not in sec.defaults]
+    if required and not partial:
+        out["required"] = required
+    if sec.doc:
+        out["description"] = sec.doc
+    return out
+
+
+def _plain(v):
+    """A default as JSON data (tuples as lists, arrays as lists)."""
+    return json.loads(json.dumps(v, default=lambda x: x.tolist() if hasattr(x, "tolist") else list(x)))
+
+
+def by_kind(key: str, kinds: dict[str, dict], default: str | None = None) -> dict:
+    """JSON Schema of a mapping whose ``key`` (e.g. ``type``) picks the schema of the rest:
+    ``kinds`` maps each value to its object schema (without ``key``); ``default`` is the kind
+    when ``key`` is absent (None: ``key`` is required)."""
+    out = {"type": "object", "properties": {key: {"enum": list(kinds)}}, "allOf": []}
+    if default is None:
+        out["required"] = [key]
+    else:
+        out["properties"][key]["default"] = default
+    for name, js in kinds.items():
+        then = copy.deepcopy(js)
+        then.setdefault("properties", {})[key] = {"const": name}
+        cond = {"properties": {key: {"const": name}}}
+        if name != default:
+            cond["required"] = [key]
+        out["allOf"].append({"if": cond, "then": then})
+    return out
+
+
+number.json_schema = {"type": "number"}
+positive.json_schema = {"type": "number", "exclusiveMinimum": 0}
+non_negative.json_schema = {"type": "number", "minimum": 0}
+integer.json_schema = {"type": "integer"}
+text.json_schema = {"type": "string"}
+line.json_schema = {"type": "string", "minLength": 1, "pattern": "^[^\\x00-\\x1f\\x7f]*$",
+                    "description": "one line, not empty"}
+boolean.json_schema = {"type": "boolean"}
+number_list.json_schema = {"type": "array", "items": {"type": "number"}}
+interval.json_schema = {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2,
+                        "description": "[low, high] with low < high"}
+anything.json_schema = {}

@@ -30,6 +30,7 @@ import numpy as np
 
 FT = 0.3048  # m per ft
 
+from ailc import schema
 from ailc.catalog import is_name, resolve
 from ailc.errors import AILCError, ScenarioError
 from ailc.plants.base import Kernel, Plant
@@ -41,6 +42,7 @@ from .fdm import (TrimPoint, open_fdm, probe_elevator, read_trim, retrim, set_fl
                   write_reset_file)
 from .kernel import TELEMETRY_LABELS, TELEMETRY_UNITS, TrialState, make_step
 from .linearise import reduced_model
+from .profile import SCHEMA as PROFILE_SCHEMA
 from .profile import AircraftProfile, load_profile
 
 __all__ = ["JSBSimPlant"]
@@ -176,6 +178,20 @@ class JSBSimPlant(Plant):
             profile.pop(key)
         return {"profile": profile, "model_files": _model_files_digest(p.model),
                 "jsbsim": jsbsim.__version__}
+
+    @classmethod
+    def config_schema(cls):
+        """The ``plant`` section: ``aircraft`` (a shipped name or a profile's path), ``overrides``
+        (profile keys), as JSON Schema (checked by :meth:`validate_config`)."""
+        js = {"type": "object", "required": ["aircraft"], "additionalProperties": False, "properties": {
+            "aircraft": {"type": "string", "description": "a shipped aircraft (\"737\") or a profile's path"},
+            "overrides": {**schema.partial_json(PROFILE_SCHEMA), "description": "profile keys replaced"}}}
+        return schema.Rule(schema.anything, js)
+
+    @classmethod
+    def file_schemas(cls) -> dict:
+        """The aircraft profile (:data:`jsbsim_bridge.profile.SCHEMA`)."""
+        return {"profile": PROFILE_SCHEMA}
 
     @classmethod
     def validate_config(cls, path: str, cfg, *, base_dir: pathlib.Path | None = None) -> dict:

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/scenario.schema.json
 # The paper's controller (paper_tuned's: the closest variant that learns on the reduced model,
 # gains, networks and initial estimates as printed) flown on JSBSim's 737. Everything else as in
 # scenarios/jsbsim_737.yaml, but u may go anywhere: the bridge's elevator limiter clips it.

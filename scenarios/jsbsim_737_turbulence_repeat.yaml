@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/scenario.schema.json
 # jsbsim_737.yaml with turbulence repeat (issue: departures from Assumption 5's repeated world).
 # The AILC on JSBSim's Boeing 737 at 200 m/s, 20,000 ft (aircraft/737.yaml).
 name: jsbsim_737_turbulence_repeat

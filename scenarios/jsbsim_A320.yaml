@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/scenario.schema.json
 # The AILC on JSBSim's Airbus A320 at 200 m/s, 20,000 ft (aircraft/A320.yaml).
 name: jsbsim_A320
 description: >

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/scenario.schema.json
 # The paper's simulation (Zhang, Tian, Yan 2022, section 4), every printed value as printed.
 # What the paper does not give is chosen here and marked "(open)"; see docs/DESIGN.md.
 name: paper

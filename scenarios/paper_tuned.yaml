@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/scenario.schema.json
 # The closest variant of the paper's simulation in which learning works (see README,
 # "What differs from the paper"). Every change from scenarios/paper.yaml is marked CHANGED;
 # each one was found necessary by removing it (docs/DESIGN.md, "Ablation").

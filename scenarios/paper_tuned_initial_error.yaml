@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/scenario.schema.json
 # paper_tuned.yaml with initial error (issue: departures from Assumption 5's repeated world).
 # The closest variant of the paper's simulation in which learning works (see README,
 # "What differs from the paper"). Every change from scenarios/paper.yaml is marked CHANGED;

@@ -156,6 +156,10 @@ class AILC(Controller):
 
     # --- from a scenario ---------------------------------------------------------------
     @classmethod
+    def config_schema(cls):
+        return _section(9)
+
+    @classmethod
     def validate_config(cls, path: str, raw) -> dict:
         return _validate(path, raw)
 
@@ -267,14 +271,19 @@ def _layout(cfg: AILCConfig) -> tuple[np.ndarray, int]:
 
 # --- the scenario's controller section -------------------------------------------------
 
+@schema.with_json(lambda: schema.json_schema(_BOUNDS))
 def _bounds(path, v) -> dict:
     """Assumption 3's bounds (1/s, 1/s^2): each > 0, and a min not above its max (a P box the
     right way round, as in a profile)."""
-    b = schema.mapping(path, v, {k: schema.positive for k in ("a1_min", "a1_max", "a3_min", "a3_max")})
+    b = _BOUNDS(path, v)
     for lo, hi in (("a1_min", "a1_max"), ("a3_min", "a3_max")):
         if lo in b and hi in b and b[lo] > b[hi]:
             schema.fail(f"{path}.{hi}", f"must be >= {path}.{lo} ({b[lo]:g}), got {b[hi]:g}")
     return b
+
+
+_BOUNDS = schema.fields({k: schema.positive for k in ("a1_min", "a1_max", "a3_min", "a3_max")},
+                        doc="Assumption 3's bounds (1/s, 1/s^2), each min <= its max")
 
 
 def _validate(path, v, nodes_default=9) -> dict:
@@ -283,31 +292,37 @@ def _validate(path, v, nodes_default=9) -> dict:
     rbf_raw = v.get("rbf") or {}
     nodes = (schema.integer(f"{path}.rbf.nodes", rbf_raw.get("nodes", nodes_default), ge=1, limit="nodes")
              if isinstance(rbf_raw, dict) else nodes_default)
+    return _section(nodes)(path, v)
+
+
+#: the keys the controller section must give
+_REQUIRED = ("c1", "c2", "c3", "G1", "G2", "G3", "G4", "G5", "G6", "G7", "G8", "delta_k")
+
+
+def _section(nodes: int) -> schema.Rule:
+    """The validator of the controller section for networks of ``nodes`` nodes."""
     pos, nonneg, interval = schema.positive, schema.non_negative, schema.interval
-    dim = lambda p, x: schema.mapping(p, x, {"range": interval, "width": pos})  # noqa: E731
+    dim = schema.fields({"range": interval, "width": pos})
     spec = {
         "c1": pos, "c2": pos, "c3": pos,
         "G1": schema.gamma_diag(nodes), "G2": pos, "G3": pos, "G4": schema.gamma_diag(nodes), "G5": pos,
         "G6": schema.gamma_diag(nodes), "G7": pos, "G8": pos,
-        "rbf": lambda p, x: schema.mapping(p, x, {
-            "nodes": lambda q, y: schema.integer(q, y, ge=1, limit="nodes"), "range": interval, "width": pos,
+        "rbf": schema.fields({
+            "nodes": schema.whole(ge=1, limit="nodes"), "range": interval, "width": pos,
             "gamma": dim, "alpha": dim, "q": dim, "time": dim}),
-        "initial": lambda p, x: schema.mapping(p, x, {
+        "initial": schema.fields({
             "w1": schema.vector(nodes), "w2": schema.vector(nodes), "w3": schema.vector(nodes),
             "S1": nonneg, "S2": nonneg, "S3": nonneg, "P1": schema.number, "P2": schema.number}),
-        "delta_k": lambda p, x: schema.mapping(p, x, {
-            "a": pos, "l": lambda q, y: schema.integer(q, y, ge=2, limit="delta_l"), "floor": nonneg},
-            required=("a", "l")),
+        "delta_k": schema.fields({"a": pos, "l": schema.whole(ge=2, limit="delta_l"), "floor": nonneg},
+                                 required=("a", "l")),
         "p_law_sign": schema.choice(("lyapunov", "as_printed")),
-        "derivative": lambda p, x: schema.mapping(p, x, {"method": schema.choice(("filter", "difference")),
-                                                         "tau": pos}),
+        "derivative": schema.fields({"method": schema.choice(("filter", "difference")), "tau": pos}),
         "bounds": _bounds,
-        "projection": lambda p, x: schema.mapping(p, x, {
+        "projection": schema.fields({
             "P1": interval, "P2": interval, "P_from_assumption3": schema.boolean,
-            "S_max": lambda q, y: schema.number_list(q, y, length=3, gt=0)}),
+            "S_max": schema.numbers(length=3, gt=0)}),
     }
-    required = ("c1", "c2", "c3", "G1", "G2", "G3", "G4", "G5", "G6", "G7", "G8", "delta_k")
-    return schema.mapping(path, v, spec, required=required)
+    return schema.fields(spec, required=_REQUIRED)
 
 
 def _network_settings(rbf: dict, T: float) -> tuple[dict, dict, bool]:

@@ -36,6 +36,7 @@ from typing import Any
 import numba as nb
 import numpy as np
 
+from .. import schema
 from ..plants.base import Kernel
 from ..plants.facts import Assumption3, ModelParams
 
@@ -77,6 +78,12 @@ class Controller(ABC):
     @abstractmethod
     def validate_config(cls, path: str, raw: Any) -> dict:
         """Check the scenario's ``controller`` mapping (without ``type``); return it normalised."""
+
+    @classmethod
+    def config_schema(cls):
+        """The validator of the ``controller`` section (without ``type``) that carries its JSON
+        Schema (:func:`ailc.schema.json_schema`, read by ``ailc schema``); default: anything."""
+        return schema.anything
 
     @classmethod
     @abstractmethod

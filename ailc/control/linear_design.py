@@ -132,18 +132,17 @@ def model_spec(path, v) -> dict:
     """``controller.model``: the design model's parameters (names of :class:`ModelParams`;
     Lbar_a and M_delta > 0 required, M_alpha and M_q required, the others accepted). The
     validated mapping (the scenario's data); :meth:`ModelParams.from_mapping` makes it typed."""
-    spec = {k: (schema.positive if k in ("Lbar_a", "M_delta", "VT", "g") else schema.number)
-            for k in PARAM_NAMES}
-    return schema.mapping(path, v, spec, required=DESIGN_PARAMS)
+    return _MODEL(path, v)
+
+
+_MODEL = schema.fields({k: (schema.positive if k in ("Lbar_a", "M_delta", "VT", "g") else schema.number)
+                        for k in PARAM_NAMES}, required=DESIGN_PARAMS)
+model_spec.json_schema = _MODEL.json
 
 
 def weights_spec(integral: bool):
     """Validator of ``controller.weights`` (``integral`` only with integral action); the
     validated mapping, ``Weights(**mapping)`` makes it typed."""
     names = ("gamma", "alpha", "q", "integral", "u") if integral else ("gamma", "alpha", "q", "u")
-
-    def check(path, v) -> dict:
-        spec = {k: (schema.positive if k in ("gamma", "integral", "u") else schema.non_negative)
-                for k in names}
-        return schema.mapping(path, v, spec)
-    return check
+    return schema.fields({k: (schema.positive if k in ("gamma", "integral", "u") else schema.non_negative)
+                          for k in names})

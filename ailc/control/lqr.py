@@ -117,8 +117,12 @@ class LQR(Controller):
         self.k = 0
 
     @classmethod
+    def config_schema(cls):
+        return schema.fields(common_spec(True), required=("model",))
+
+    @classmethod
     def validate_config(cls, path: str, raw) -> dict:
-        return schema.mapping(path, raw, common_spec(True), required=("model",))
+        return cls.config_schema()(path, raw)
 
     @classmethod
     def config_from(cls, validated: dict, T: float) -> LQRConfig:

@@ -193,10 +193,14 @@ class PDILC(Controller):
         self.k, self._change = 0, 0.0
 
     @classmethod
-    def validate_config(cls, path: str, raw) -> dict:
+    def config_schema(cls):
         spec = {**common_spec(False), "learning_gain_p": schema.number, "learning_gain_d": schema.number,
-                "lead": lambda p, v: schema.integer(p, v, ge=0), "q_cutoff": schema.positive}
-        return schema.mapping(path, raw, spec, required=("model",))
+                "lead": schema.whole(ge=0), "q_cutoff": schema.positive}
+        return schema.fields(spec, required=("model",))
+
+    @classmethod
+    def validate_config(cls, path: str, raw) -> dict:
+        return cls.config_schema()(path, raw)
 
     @classmethod
     def config_from(cls, validated: dict, T: float) -> PDILCConfig:

@@ -13,6 +13,10 @@ A plant is sampled. Rules for an implementation (checked by :func:`check_plant`)
 3. Two roll-outs after :meth:`Plant.reset` are bit-identical.
 4. When :attr:`Plant.jit` is true, ``step`` is numba-compiled and the whole trial runs
    compiled (:mod:`ailc.trial`); otherwise the same trial loop runs as plain Python.
+   A Python plant whose arithmetic is compiled and only its simulator I/O is not (JSBSim)
+   gives a :class:`SplitStep` as ``step``: the same complete step, split into a compiled
+   ``pre`` (before the I/O), the Python ``io`` and a compiled ``post``, so that the trial
+   loop can fuse ``post``, the controller and the next ``pre`` into one compiled call.
 5. :meth:`Plant.facts` describes the plant (:class:`~ailc.plants.facts.PlantFacts`).
 
 Optional abilities have defaults here: :meth:`Plant.initial_condition` (the absolute
@@ -37,10 +41,11 @@ from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
+from .. import schema
 from ..verdicts import REDUCED_BAR, Finding, LearningBar
 from .facts import ModelParams, PlantFacts
 
-__all__ = ["Kernel", "Plant", "STATE_LABELS", "check_plant"]
+__all__ = ["Kernel", "SplitStep", "Plant", "STATE_LABELS", "check_plant"]
 
 #: Labels of the measured state vector, in order; units rad, rad, rad/s.
 STATE_LABELS = ("gamma", "alpha", "q")
@@ -56,6 +61,29 @@ class Kernel(NamedTuple):
     step: Callable[..., Any]
     handle: Any
     params: Any
+
+
+class SplitStep(NamedTuple):
+    """A plant step split around its simulator I/O (rule 4); calling it is the complete step.
+
+    ``pre(handle, params, u, n, x, telem) -> int`` (compiled) starts sample n with u held
+    (leaves what the I/O sends in ``handle``); ``io(n) -> readings`` (Python) talks to the
+    simulator and returns a tuple of floats (``readings0`` has its type);
+    ``post(handle, params, readings, n, x, telem) -> int`` (compiled) ends sample n: the
+    measured state into x, telemetry row n, the status. A non-zero status from ``pre`` skips
+    the I/O and ``post``.
+    """
+
+    pre: Callable[..., int]
+    io: Callable[[int], tuple]
+    post: Callable[..., int]
+    readings0: tuple
+
+    def __call__(self, handle, params, u, n, x, telem) -> int:
+        status = self.pre(handle, params, u, n, x, telem)
+        if status != 0:
+            return status
+        return self.post(handle, params, self.io(n), n, x, telem)
 
 
 class Plant(ABC):
@@ -87,6 +115,18 @@ class Plant(ABC):
         in it are read from ``base_dir`` (:mod:`ailc.catalog`); the normalised mapping names
         files so that it reads the same from any folder.
         """
+
+    @classmethod
+    def config_schema(cls):
+        """The validator of the ``plant`` section (without ``type``) that carries its JSON Schema
+        (:func:`ailc.schema.json_schema`, read by ``ailc schema``); default: anything."""
+        return schema.anything
+
+    @classmethod
+    def file_schemas(cls) -> dict:
+        """Validators of the other files the plant reads, by kind (e.g. ``{"profile": ...}``),
+        for ``ailc schema KIND``; default: none."""
+        return {}
 
     @classmethod
     @abstractmethod

@@ -147,6 +147,11 @@ def _reduced_step(handle, params, u, n, x, telem):
     return 0
 
 
+@schema.with_json({"type": "array", "items": {"type": "object", "required": ["amp"],
+                                               "properties": {"amp": {"type": "number"},
+                                                              "sin": {"type": "number"},
+                                                              "cos": {"type": "number"}},
+                                               "additionalProperties": False}})
 def _uncertainty_terms(path, v):
     if not isinstance(v, list):
         schema.fail(path, f"must be a list of terms like {{amp: 0.01, sin: 2.0}}, got {schema.show(v)}")
@@ -161,13 +166,14 @@ _PARAMS_SPEC = {
     "M_delta": schema.positive, "M_0": schema.number, "VT": schema.positive, "g": schema.positive,
 }
 _CONFIG_SPEC = {
-    "params": lambda p, x: schema.mapping(p, x, _PARAMS_SPEC,
-                                          required=tuple(k for k in PARAM_NAMES if k != "M_0")),
-    "uncertainty": lambda p, x: schema.mapping(p, x, {k: _uncertainty_terms
-                                                      for k in ("Delta1", "Delta2", "Delta3")}),
-    "substeps": lambda p, x: schema.integer(p, x, ge=1),
-    "initial_state": lambda p, x: schema.number_list(p, x, length=3),
+    "params": schema.fields(_PARAMS_SPEC, required=tuple(k for k in PARAM_NAMES if k != "M_0"),
+                            doc="the reduced model's parameters (eq. 2), 1/s, 1/s^2, m/s, m/s^2"),
+    "uncertainty": schema.fields({k: _uncertainty_terms for k in ("Delta1", "Delta2", "Delta3")}),
+    "substeps": schema.whole(ge=1),
+    "initial_state": schema.numbers(length=3),
 }
+#: the scenario's ``plant`` section (without ``type``)
+_CONFIG = schema.fields(_CONFIG_SPEC, required=("params",))
 
 
 @dataclass
@@ -211,10 +217,14 @@ class ReducedPlant(Plant):
         self._offset = np.zeros(3)
 
     @classmethod
+    def config_schema(cls):
+        return _CONFIG
+
+    @classmethod
     def validate_config(cls, path: str, cfg, *, base_dir=None) -> dict:
         """The scenario's ``plant`` mapping: ``params`` (required), ``uncertainty``, ``substeps``,
         ``initial_state``; defaults filled in (M_0 = 0, no uncertainty, 1 sub-step, x0 = 0)."""
-        out = schema.mapping(path, cfg, _CONFIG_SPEC, required=("params",))
+        out = _CONFIG(path, cfg)
         out["params"].setdefault("M_0", 0.0)
         unc = out.get("uncertainty", {})
         out["uncertainty"] = {k: unc.get(k, []) for k in ("Delta1", "Delta2", "Delta3")}

@@ -168,6 +168,12 @@ def _key_path(path, key) -> str:
     return key
 
 
+_KEY_PATH = {"pattern": "^[^.]+(\\.[^.]+)*$", "description": "a scenario key path like plant.params.M_delta"}
+_VALUES = {"type": "array", "minItems": 1}
+
+
+@schema.with_json({"type": "object", "propertyNames": _KEY_PATH, "additionalProperties": _VALUES,
+                   "description": "axes: scenario key paths and their values; cases = their product"})
 def _grid(path, v) -> dict:
     if not isinstance(v, dict):
         schema.fail(path, f"must be a mapping of key path to a list of values, got {schema.show(v)}")
@@ -175,6 +181,17 @@ def _grid(path, v) -> dict:
 
 
 _DIST_ARGS = {"uniform": 2, "normal": 2, "truncated_normal": 4}
+
+
+def _distribution_json() -> dict:
+    """One of {uniform: [low, high]}, {normal: [mean, std]}, {truncated_normal: [...]}, {choice: [...]}."""
+    def one(kind, n):
+        args = {"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n}
+        return {"type": "object", "required": [kind], "additionalProperties": False,
+                "properties": {kind: args}}
+    return {"oneOf": [*(one(k, n) for k, n in _DIST_ARGS.items()),
+                      {"type": "object", "required": ["choice"], "additionalProperties": False,
+                       "properties": {"choice": _VALUES}}]}
 
 
 def _distribution(path, v) -> Distribution:
@@ -197,10 +214,16 @@ def _distribution(path, v) -> Distribution:
     return Distribution(kind, tuple(a))
 
 
+_MC_KEYS = schema.Rule(schema.anything, lambda: {"type": "object", "minProperties": 1,
+                                                  "propertyNames": _KEY_PATH,
+                                                  "additionalProperties": _distribution_json()})
+_MC = schema.fields({"samples": schema.whole(ge=1), "seed": schema.whole(ge=0), "keys": _MC_KEYS},
+                    required=("samples", "seed", "keys"))
+
+
+@schema.with_json(_MC.json)
 def _monte_carlo(path, v) -> dict:
-    out = schema.mapping(path, v, {"samples": lambda p, x: schema.integer(p, x, ge=1),
-                                   "seed": lambda p, x: schema.integer(p, x, ge=0),
-                                   "keys": lambda p, x: x}, required=("samples", "seed", "keys"))
+    out = _MC(path, v)
     keys = out["keys"]
     if not isinstance(keys, dict) or not keys:
         schema.fail(f"{path}.keys",
@@ -210,24 +233,30 @@ def _monte_carlo(path, v) -> dict:
     return out
 
 
+_WORST = schema.fields({"worst": schema.whole(ge=1)}, required=("worst",))
+
+
+@schema.with_json(lambda: {"anyOf": [{"enum": ["none", "all"]}, schema.json_schema(_WORST)],
+                           "description": "run folders kept: none (default), {worst: N} or all"})
 def _keep(path, v):
     if v in ("none", "all"):
         return v
     if isinstance(v, dict):
-        return schema.mapping(path, v, {"worst": lambda p, x: schema.integer(p, x, ge=1)},
-                              required=("worst",))["worst"]
+        return _WORST(path, v)["worst"]
     schema.fail(path, f"must be none, all or {{worst: N}}, got {schema.show(v)}")
 
 
 _SPEC = {
     "name": schema.text, "description": schema.text, "base": schema.text,
-    "trials": lambda p, v: schema.integer(p, v, ge=1),
+    "trials": schema.whole(ge=1),
     "grid": _grid, "monte_carlo": _monte_carlo,
-    "pass": lambda p, v: schema.mapping(p, v, {
-        "rms_ratio": schema.positive, "max_ratio": schema.positive,
-        "max_sat_steps": lambda q, x: schema.integer(q, x, ge=0), "max_abs_dV": schema.positive}),
+    "pass": schema.fields({"rms_ratio": schema.positive, "max_ratio": schema.positive,
+                           "max_sat_steps": schema.whole(ge=0), "max_abs_dV": schema.positive},
+                          doc="what a case must meet (default: the plant's learning bar)"),
     "keep": _keep,
 }
+#: the sweep file's keys (grid or monte_carlo, or both, checked in parse_sweep)
+SCHEMA = schema.fields(_SPEC, required=("name", "base"))
 
 
 def parse_sweep(raw: Any, source: str, base_dir: Path, trials: int | None = None) -> SweepSpec:
@@ -236,7 +265,7 @@ def parse_sweep(raw: Any, source: str, base_dir: Path, trials: int | None = None
     try:
         if not isinstance(raw, dict):
             schema.fail("", f"a sweep must be a mapping of keys, got {schema.show(raw)}")
-        s = schema.mapping("", raw, _SPEC, required=("name", "base"))
+        s = SCHEMA("", raw)
         if "grid" not in s and "monte_carlo" not in s:
             schema.fail("grid", "a sweep needs a grid, a monte_carlo, or both")
         mc = s.get("monte_carlo", {})

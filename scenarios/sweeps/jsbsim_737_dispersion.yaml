@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/sweep.schema.json
 # How often does it fail over a dispersed population? A Monte Carlo over what the JSBSim
 # plant can vary: the flight condition, the aerodynamics (factors on the model's own
 # coefficient functions), a Dryden gust, the reference and a gain.

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/sweep.schema.json
 # Does one tuning learn across the envelope? jsbsim_737 unchanged but for its trim point.
 # Run: ailc sweep scenarios/sweeps/jsbsim_737_envelope.yaml
 name: jsbsim_737_envelope

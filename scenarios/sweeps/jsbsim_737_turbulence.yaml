@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/sweep.schema.json
 # The learned error floor against turbulence severity, repeated against drawn anew.
 # Run: ailc sweep scenarios/sweeps/jsbsim_737_turbulence.yaml
 name: jsbsim_737_turbulence

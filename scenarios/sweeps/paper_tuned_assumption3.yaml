@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/sweep.schema.json
 # Where does learning stop? The reduced model of paper_tuned over a grid of its control
 # effectiveness a3 = M_delta and lift slope a1 = Lbar_a that crosses the controller's
 # Assumption-3 bounds (paper_tuned keeps the paper's printed bounds a1 <= 0.74, a3 <= 0.36).
