@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/profile.schema.json
 # Aircraft profile: Boeing 737 (JSBSim model "737" from the jsbsim wheel).
 #
 # One file per aircraft. To add a jet, copy this file, set `model` to a folder name under

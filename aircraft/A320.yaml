@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/profile.schema.json
 # Aircraft profile: Airbus A320 (JSBSim model "A320"). See 737.yaml for what each key means
 # and how to add an aircraft.
 

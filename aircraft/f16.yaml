@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/profile.schema.json
 # Aircraft profile: General Dynamics F-16 (JSBSim model "f16"). See 737.yaml for what each
 # key means and how to add an aircraft.
 #

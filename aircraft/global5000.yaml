@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/profile.schema.json
 # Aircraft profile: Bombardier Global 5000 (JSBSim model "global5000"). See 737.yaml for
 # what each key means and how to add an aircraft.
 #
