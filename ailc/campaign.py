@@ -4,8 +4,9 @@ Per trial: the plant is reset to the identical initial state and the controller 
 with what the previous trial left it (Assumption 5); :func:`ailc.trial.run_trial` flies
 it; the controller's ``end_trial`` sees the trace; a one-row summary is computed; the full
 trace is kept only for the first, the last and the configured trials (memory does not grow
-with K). After every trial the store (:mod:`ailc.store`: the run folder, or memory) takes a
-checkpoint, so that a campaign killed at any moment resumes identically. A trial that
+with K). After every trial the store (:mod:`ailc.store`: the run folder, or memory) records the
+trial and checkpoints when one is due, and at the end (also when interrupted), so that a
+campaign killed at any moment resumes identically. A trial that
 diverges stops the campaign: everything up to it is kept and the result says which trial,
 when and why.
 """
@@ -106,6 +107,7 @@ def run_campaign(scenario: Scenario, run_dir: str | Path | None = None, *, resum
     try:
         return _fly(scenario, plant, store, resume, progress, t_start)
     finally:
+        store.flush()           # the last trial's checkpoint, if not written yet (also on Ctrl-C)
         if own_plant:
             plant.close()
 

@@ -1,13 +1,17 @@
 """Where a campaign keeps its rows, kept traces and checkpoint: a run folder, or memory.
 
 :class:`RunStore` is the run folder's contract. After every trial the trial's row is
-appended to ``trials.csv``, then ``checkpoint.npz`` (learned state, trials done, the length
-of trials.csv they account for, the kept traces, trial 1's initial state, whether the
-campaign stopped, the digest of what determines the result) is replaced atomically; kept
-traces go to ``traces/``. A campaign killed at any moment resumes from its last completed
-trial (a row past the checkpoint is cut off) and ends identical to an uninterrupted run; a
-checkpoint costs the same at trial 400 as at trial 1. :meth:`RunStore.inspect` checks a
-folder completely before :meth:`RunStore.resume` changes anything in it.
+appended to ``trials.csv``; ``checkpoint.npz`` (learned state, trials done, the length of
+trials.csv they account for, the kept traces, trial 1's initial state, whether the campaign
+stopped, the digest of what determines the result) is replaced atomically after trial 1, after
+a diverged trial, when :data:`CHECKPOINT_EVERY_S` have passed since the last one (or 20 times
+what the last one cost, whichever is longer: a checkpoint takes at most 5% of the time), and
+when the campaign ends or is interrupted (:meth:`RunStore.flush`); kept traces go to
+``traces/``. A campaign killed at any moment (SIGKILL: no flush) resumes from its last
+checkpoint (rows and traces past it are cut off and flown again) and ends identical to an
+uninterrupted run; a checkpoint costs the same at trial 400 as at trial 1.
+:meth:`RunStore.inspect` checks a folder completely before :meth:`RunStore.resume` changes
+anything in it.
 :class:`MemoryStore` keeps the same in memory (for sweeps of many campaigns in one process).
 
 ``run.json`` (:data:`RUN_MARKER`) says a folder is a folder of this tool and of which kind
@@ -24,6 +28,7 @@ import os
 import re
 import shutil
 import tempfile
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -34,11 +39,13 @@ from .fileio import LOCK, FolderLock, csv_lines, exchange_folders, os_message, r
     write_npz, write_text
 from .results import Trace, read_rows, trace_key
 
-__all__ = ["Resumed", "RunStore", "MemoryStore", "CHECKPOINT", "RUN_MARKER", "write_run_marker",
-           "read_marker", "write_marker", "load_run_scenario", "check_output", "OutputFolder", "hold_folder",
-           "remove_leftovers"]
+__all__ = ["Resumed", "RunStore", "MemoryStore", "CHECKPOINT", "CHECKPOINT_EVERY_S", "RUN_MARKER",
+           "write_run_marker", "read_marker", "write_marker", "load_run_scenario", "check_output",
+           "OutputFolder", "hold_folder", "remove_leftovers"]
 
 CHECKPOINT = "checkpoint.npz"
+#: the least time between two checkpoints (s): what a SIGKILL can cost, besides the trial in flight
+CHECKPOINT_EVERY_S = 1.0
 #: what says a folder is a folder of this tool (and of which kind), and where its scenario came from
 RUN_MARKER = "run.json"
 _TRACE_FILE = re.compile(r"trial_(\d{4,})\.npz")
@@ -258,6 +265,9 @@ class RunStore:
         self.run_dir, self.digest, self.parts = Path(run_dir), digest, dict(parts or {})
         self._kept: set[int] = set()
         self._saved: Resumed | None = None
+        #: the checkpoint of the last trial when it is not written yet (what :meth:`flush` writes)
+        self._pending: dict | None = None
+        self._last_write, self._write_cost = -float("inf"), 0.0
 
     def _redo(self) -> str:
         d = self.run_dir
@@ -399,10 +409,11 @@ class RunStore:
 
     def checkpoint(self, columns: list[str], row: dict, state: np.ndarray, k: int, x0_first,
                    stopped: bool) -> None:
-        """Append trial k's row to trials.csv, then record the checkpoint (atomically).
+        """Append trial k's row to trials.csv; record the checkpoint (atomically) when it is due
+        (module docstring), else keep it for :meth:`flush`.
 
-        The row goes first: if the process dies between the two, resume trusts the checkpoint
-        and cuts trials.csv back to the length it records.
+        The row goes first: if the process dies before the checkpoint, resume trusts the last
+        checkpoint and cuts trials.csv back to the length it records.
         """
         path = self.run_dir / "trials.csv"
         if k == 1:
@@ -410,10 +421,25 @@ class RunStore:
         with open(path, "ab") as f:
             f.write(csv_lines([[row[c] for c in columns]]).encode())
             size = f.tell()
-        write_npz(self.run_dir / CHECKPOINT, {
+        self._pending = {
             "digest": np.array(self.digest), "parts": np.array(json.dumps(self.parts, sort_keys=True)),
-            "k_done": np.array(k), "csv_bytes": np.array(size), "estimates": state, "x0_first": x0_first,
-            "stopped": np.array(stopped), "kept": np.array(sorted(self._kept), dtype=np.int64)})
+            "k_done": np.array(k), "csv_bytes": np.array(size), "estimates": np.array(state, copy=True),
+            "x0_first": x0_first, "stopped": np.array(stopped),
+            "kept": np.array(sorted(t for t in self._kept if t <= k), dtype=np.int64)}
+        wait = max(CHECKPOINT_EVERY_S, 20.0 * self._write_cost)
+        if k == 1 or stopped or time.monotonic() - self._last_write >= wait:
+            self.flush()
+
+    def flush(self) -> None:
+        """Write the checkpoint of the last trial if it is not written yet (the campaign loop
+        calls this when it ends, also on an interrupt or an error)."""
+        if self._pending is None:
+            return
+        t0 = time.monotonic()
+        write_npz(self.run_dir / CHECKPOINT, self._pending)
+        self._pending = None
+        self._last_write = time.monotonic()
+        self._write_cost = self._last_write - t0
 
 
 class MemoryStore:
@@ -432,3 +458,6 @@ class MemoryStore:
         s = self.saved
         s.rows.append(row)
         s.k_done, s.state, s.x0_first, s.stopped = k, state.copy(), x0_first, stopped
+
+    def flush(self) -> None:
+        """Nothing to write: every checkpoint is in memory at once."""

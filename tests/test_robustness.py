@@ -228,3 +228,49 @@ def test_7_a_missing_piece_of_a_run_folder_is_an_error_naming_it(tiny, chdir_tmp
         ["estimates", "telemetry_labels", "trace_labels", "trial_0001", "trial_0001_telemetry",
          "trial_0002", "trial_0002_telemetry", "trial_0006", "trial_0006_telemetry"]
     assert np.isfinite(read_npz(chdir_tmp / "D" / "traces.npz")["trial_0001"]).any()
+
+
+# --- checkpoints by time (issue 12) ---------------------------------------------------------------
+
+def test_a_resume_after_skipped_checkpoints_gives_the_uninterrupted_result(tiny, chdir_tmp, monkeypatch):
+    """Checkpoints are written by time, not after every trial: a SIGKILL after trial 5, when only
+    trial 1's checkpoint is written (the folder copied as the kill leaves it: no flush, rows 2-5
+    and the kept trace of trial 3 past the checkpoint), resumes from trial 2 and ends identical."""
+    import ailc.store
+    from ailc.progress import Progress
+
+    tiny["traces"] = {"keep": [3]}
+    f = write_yaml(chdir_tmp / "s.yaml", tiny)
+    assert main(["run", str(f), "--out", "ref", "--quiet"]) == 0
+    monkeypatch.setattr(ailc.store, "CHECKPOINT_EVERY_S", float("inf"))
+    original = Progress.__call__
+
+    def call(self, k, K, row):
+        if k == 5 and not (chdir_tmp / "killed").exists():
+            shutil.copytree(chdir_tmp / "D", chdir_tmp / "killed",
+                            ignore=shutil.ignore_patterns(".ailc.lock"))
+        return original(self, k, K, row)
+    monkeypatch.setattr(Progress, "__call__", call)
+    assert main(["run", str(f), "--out", "D", "--quiet"]) == 0
+    killed = chdir_tmp / "killed"
+    assert int(read_npz(killed / "checkpoint.npz")["k_done"]) == 1
+    assert len((killed / "trials.csv").read_text().splitlines()) == 1 + 5
+    assert (killed / "traces" / "trial_0003.npz").is_file()
+    same_results(chdir_tmp / "D", chdir_tmp / "ref")              # the end was flushed
+    assert main(["run", "--resume", "killed", "--quiet"]) == 0
+    same_results(killed, chdir_tmp / "ref")
+    assert sorted(p.name for p in (killed / "traces").iterdir()) == \
+        sorted(p.name for p in (chdir_tmp / "ref" / "traces").iterdir())
+
+
+def test_an_interrupt_writes_the_last_trials_checkpoint(tiny, chdir_tmp, monkeypatch, capsys):
+    """Ctrl-C between two timed checkpoints: the last completed trial's checkpoint is written
+    on the way out, so all trials done are saved."""
+    import ailc.store
+
+    monkeypatch.setattr(ailc.store, "CHECKPOINT_EVERY_S", float("inf"))
+    f = write_yaml(chdir_tmp / "s.yaml", tiny)
+    interrupt_at(monkeypatch, 4)
+    assert main(["run", str(f), "--out", "D", "--quiet"]) == 130
+    assert "trials 1-4 are saved" in capsys.readouterr().err
+    assert int(read_npz(chdir_tmp / "D" / "checkpoint.npz")["k_done"]) == 4
