@@ -11,6 +11,15 @@ width (5.3): :func:`diagonal_centres` builds that. The network output is w' xi(z
 :func:`rbf_layer` is the one implementation; it works on offsets into a flat array so that
 the controller's per-sample kernel makes no array views (each costs ~10 ns in numba).
 :func:`gaussian_basis` is its convenient array-in, array-out form.
+
+Evenly spaced centres (C[j] = C[0] + j h, as :func:`diagonal_centres` gives) need three
+exponentials per network instead of one per node: with e_m = (z_m - C[j*, m]) / b_m at the
+node j* nearest z, d_m = h_m / b_m and D = sum d_m^2, the ratio of neighbouring nodes is
+xi_{j+1} / xi_j = exp(e.d - (j - j* + 1/2) D) going up and xi_{j-1} / xi_j = exp(-e.d -
+(j* - j + 1/2) D) going down: a product recurrence from xi_{j*} (the largest node, so nothing
+underflows before its time) with the ratio itself multiplied by q = exp(-D) at each node.
+Its result differs from the direct form by rounding only (bounded by :data:`RECURRENCE_TOL`,
+checked by tests/test_fast_paths.py); :func:`even_spacing` says when centres allow it.
 """
 
 from __future__ import annotations
@@ -20,32 +29,98 @@ import math
 import numba as nb
 import numpy as np
 
-__all__ = ["rbf_layer", "gaussian_basis", "diagonal_centres"]
+__all__ = ["rbf_layer", "gaussian_basis", "diagonal_centres", "even_spacing", "RECURRENCE_TOL",
+           "ev_size"]
+
+#: bound on |xi_recurrence - xi_direct| per node (xi <= 1; tests check it up to 250 nodes)
+RECURRENCE_TOL = 1e-12
+
+
+def ev_size(dims: int) -> int:
+    """Length of the spacing block :func:`even_spacing` returns for a ``dims``-input network."""
+    return 2 + dims
 
 
 @nb.njit(cache=True, inline="always")
-def rbf_layer(mem, z_off, dims, c_off, iw_off, xi_off, nodes):
+def rbf_layer(mem, z_off, dims, c_off, iw_off, xi_off, nodes, ev_off):
     """Write xi(z) into mem[xi_off : xi_off+nodes].
 
     z = mem[z_off : z_off+dims]; centres C (nodes, dims) row-major at c_off; 1/b per
-    dimension at iw_off.
+    dimension at iw_off. ``ev_off`` < 0: each node directly; else the offset of the block
+    (q, D, d_0 .. d_{dims-1}) of :func:`even_spacing`: the recurrence of the module docstring.
     """
-    for j in range(nodes):
-        s = 0.0
-        for m in range(dims):
-            e = (mem[z_off + m] - mem[c_off + j * dims + m]) * mem[iw_off + m]
-            s += e * e
-        mem[xi_off + j] = math.exp(-0.5 * s)
+    if ev_off < 0:
+        for j in range(nodes):
+            s = 0.0
+            for m in range(dims):
+                e = (mem[z_off + m] - mem[c_off + j * dims + m]) * mem[iw_off + m]
+                s += e * e
+            mem[xi_off + j] = math.exp(-0.5 * s)
+        return
+    q, big_d = mem[ev_off], mem[ev_off + 1]
+    num = 0.0                                   # (z - C[0]) . d / D: the nearest node, fractional
+    for m in range(dims):
+        num += (mem[z_off + m] - mem[c_off + m]) * mem[iw_off + m] * mem[ev_off + 2 + m]
+    jf = num / big_d
+    if not jf > 0.5:                            # (also a NaN input: then every node is NaN)
+        top = 0
+    elif jf >= nodes - 0.5:
+        top = nodes - 1
+    else:
+        top = int(jf + 0.5)
+    s = 0.0
+    ed = 0.0
+    for m in range(dims):
+        e = (mem[z_off + m] - mem[c_off + top * dims + m]) * mem[iw_off + m]
+        s += e * e
+        ed += e * mem[ev_off + 2 + m]
+    peak = math.exp(-0.5 * s)
+    mem[xi_off + top] = peak
+    v, r = peak, math.exp(ed - 0.5 * big_d)
+    for j in range(top + 1, nodes):
+        v *= r
+        mem[xi_off + j] = v
+        r *= q
+    v, r = peak, math.exp(-ed - 0.5 * big_d)
+    for j in range(top - 1, -1, -1):
+        v *= r
+        mem[xi_off + j] = v
+        r *= q
 
 
-def gaussian_basis(z, centres, widths) -> np.ndarray:
-    """xi(z) (nodes,) for input z (d,), centres (nodes, d) and widths b (d,) or scalar."""
+def even_spacing(centres, inv_w) -> np.ndarray | None:
+    """The block (q, D, d_0 .. d_{dims-1}) that :func:`rbf_layer` needs for its recurrence, or None
+    when the centres (nodes, dims) are not evenly spaced (to 1e-12 of their span in every
+    dimension), are fewer than 3, or all coincide. ``inv_w``: 1/b per dimension."""
+    c = np.atleast_2d(np.asarray(centres, dtype=float))
+    nodes, dims = c.shape
+    if nodes < 3:
+        return None
+    h = (c[-1] - c[0]) / (nodes - 1)
+    ideal = c[0] + np.arange(nodes)[:, None] * h
+    span = np.maximum(np.abs(c[-1] - c[0]), np.maximum(np.abs(c[0]), np.abs(c[-1])))
+    if not np.all(np.abs(c - ideal) <= 1e-12 * np.maximum(span, 1e-300)):
+        return None
+    d = h * np.broadcast_to(np.asarray(inv_w, dtype=float), (dims,))
+    big_d = float(np.sum(d * d))
+    if not (big_d > 0.0 and math.isfinite(big_d)):
+        return None
+    return np.concatenate([[math.exp(-big_d), big_d], d])
+
+
+def gaussian_basis(z, centres, widths, *, recurrence: bool = True) -> np.ndarray:
+    """xi(z) (nodes,) for input z (d,), centres (nodes, d) and widths b (d,) or scalar; by the
+    recurrence where the centres are evenly spaced (unless ``recurrence`` is False)."""
     centres = np.atleast_2d(np.asarray(centres, dtype=float))
     nodes, dims = centres.shape
     inv_w = 1.0 / np.broadcast_to(np.asarray(widths, dtype=float), (dims,))
-    mem = np.concatenate([np.asarray(z, dtype=float).reshape(dims), centres.ravel(), inv_w, np.zeros(nodes)])
-    rbf_layer(mem, 0, dims, dims, dims + centres.size, dims + centres.size + dims, nodes)
-    return mem[-nodes:].copy()
+    ev = even_spacing(centres, inv_w) if recurrence else None
+    parts = [np.asarray(z, dtype=float).reshape(dims), centres.ravel(), inv_w, np.zeros(nodes)]
+    ev_off = -1 if ev is None else sum(p.size for p in parts)
+    mem = np.concatenate(parts + ([] if ev is None else [ev]))
+    xi_off = dims + centres.size + dims
+    rbf_layer(mem, 0, dims, dims, dims + centres.size, xi_off, nodes, ev_off)
+    return mem[xi_off:xi_off + nodes].copy()
 
 
 def diagonal_centres(nodes: int, ranges: list[tuple[float, float]]) -> np.ndarray:

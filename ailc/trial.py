@@ -1,16 +1,32 @@
 """The one per-sample trial loop, shared by every plant and every controller.
 
-:func:`fly_trial` is written once. For a plant whose kernel is compiled (the reduced model)
-it runs compiled end to end; for a Python plant (JSBSim) the same function runs as plain
-Python (``fly_trial.py_func``) and calls the compiled controller once per sample.
+:func:`fly_trial` is written once. A sample is one call of a *sample function* (made by
+:func:`sample_step` from the plant's and the controller's kernels): it ends the previous
+sample (the plant's ``post``), runs the controller, checks u and starts this sample (the
+plant's ``pre``, for a compiled plant its whole step); between two such calls the loop runs
+the plant's simulator I/O, if it has any (:class:`ailc.plants.base.SplitStep`).
+
+- A compiled plant (the reduced model): the loop runs compiled end to end; for the plant and
+  controller kernels the project ships, a cached specialisation is used (no compilation in
+  a new process).
+- A plant with a :class:`~ailc.plants.base.SplitStep` (JSBSim): the loop runs as plain
+  Python (``fly_trial.py_func``) and makes one compiled call per sample, through the compiled
+  function's entry point (the Python dispatcher costs ~0.3 us a call), then the I/O.
+- Any other Python step: the same loop and sample function as plain Python.
 """
 
 from __future__ import annotations
 
+import functools
+
 import numba as nb
 import numpy as np
 
-__all__ = ["fly_trial", "run_trial", "STOP_NONE", "STOP_U"]
+from .control.ailc_kernel import controller_step
+from .plants.base import SplitStep
+from .plants.reduced import _reduced_step
+
+__all__ = ["fly_trial", "run_trial", "fly", "sample_step", "sample_function", "STOP_NONE", "STOP_U"]
 
 #: stop codes returned by fly_trial (a positive code is the plant's own status)
 STOP_NONE = 0
@@ -18,30 +34,122 @@ STOP_U = -1          # u non-finite or beyond its bound (a controller returns Na
                      # its bounds)
 
 
-# Not cached: numba's cache cannot hold a function that takes other compiled functions as
-# arguments (a later process adding a signature fails on the stale index). Compiling it
-# costs about half a second per process; everything it calls is cached.
-@nb.njit
-def fly_trial(plant_step, plant_handle, plant_params, ctl_step, ctl_handle, ctl_params,
-              x, yr, yr_dot, dt, max_abs_u, trace, telem):
+@nb.njit(cache=True)
+def no_post(handle, params, readings, n, x, telem):
+    """The ``post`` of a plant whose step does it all (nothing left to do)."""
+    return 0
+
+
+@nb.njit(cache=True)
+def no_io(n):
+    """The I/O of a plant that has none (readings: one unused float)."""
+    return (0.0,)
+
+
+@nb.njit(inline="always")
+def sample_step(pre, post, ctl_step, ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem,
+                n, last):
+    """End sample n-1 (``post`` on its ``readings``; not for n = 0), then, unless ``last``, the
+    controller at sample n, the u check and ``pre`` of sample n. Returns (stop code, samples
+    completed): code 0 to go on; samples completed counts the sample whose trace row shows the stop.
+    """
+    if n > 0:
+        status = post(ph, pp, readings, n - 1, x, telem)
+        if status != 0:
+            return status, n
+    if last:
+        return 0, n
+    u = ctl_step(ch, cp, x, t, yr, yr_dot, trace, n)
+    if not abs(u) <= max_abs_u:            # also catches NaN
+        return STOP_U, n + 1
+    status = pre(ph, pp, u, n, x, telem)
+    if status != 0:
+        return status, n + 1
+    return 0, n + 1
+
+
+@nb.njit(inline="always")     # inlined into the cached specialisations below
+def fly_trial(sample, io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
     """Fly one trial of ``len(yr)`` samples. Returns (samples completed, stop code).
 
-    plant_* and ctl_* : the plant's and the controller's kernels
-    (:class:`ailc.plants.base.Kernel`); x : measured initial state (3,), updated in place;
-    yr, yr_dot : the reference at t = n dt (arrays, or lists in the Python loop);
-    max_abs_u (rad): divergence bound on u; trace : (N, len(controller.trace_labels));
-    telem : (N, n_telemetry). The sample that breaks a bound is recorded in trace, then the
-    loop stops.
+    ``sample``: the sample function (:func:`sample_function`) of the plant kernel (ph, pp)
+    and the controller kernel (ch, cp) (:class:`ailc.plants.base.Kernel`); ``io``: the plant's
+    I/O (:func:`no_io` when none) and ``readings`` the type of what it returns; x : measured
+    initial state (3,), updated in place; yr, yr_dot : the reference at t = n dt (arrays, or
+    lists in the Python loop); max_abs_u (rad): divergence bound on u; trace : (N,
+    len(controller.trace_labels)); telem : (N, n_telemetry). The sample that breaks a bound
+    is recorded in trace, then the loop stops.
     """
     n_samples = len(yr)
     for n in range(n_samples):
-        u = ctl_step(ctl_handle, ctl_params, x, n * dt, yr[n], yr_dot[n], trace, n)
-        if not abs(u) <= max_abs_u:            # also catches NaN
-            return n + 1, STOP_U
-        status = plant_step(plant_handle, plant_params, u, n, x, telem)
-        if status != 0:
-            return n + 1, status
-    return n_samples, STOP_NONE
+        code, done = sample(ph, pp, ch, cp, readings, x, n * dt, yr[n], yr_dot[n], max_abs_u, trace, telem,
+                            n, False)
+        if code != 0:
+            return done, code
+        readings = io(n)
+    code, done = sample(ph, pp, ch, cp, readings, x, n_samples * dt, 0.0, 0.0, max_abs_u, trace, telem,
+                        n_samples, True)
+    return n_samples, code
+
+
+@functools.lru_cache(maxsize=None)
+def _compiled_sample(pre, post, ctl_step):
+    @nb.njit
+    def sample(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
+        return sample_step(pre, post, ctl_step, ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace,
+                           telem, n, last)
+    return sample
+
+
+@functools.lru_cache(maxsize=None)
+def _python_sample(pre, post, ctl_step):
+    def sample(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
+        return sample_step.py_func(pre, post, ctl_step, ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u,
+                                   trace, telem, n, last)
+    return sample
+
+
+# Cached specialisations for the kernels the project ships: numba cannot cache a function that
+# takes compiled functions as arguments, so these name them as globals (one line each, the loop
+# and the sample function are the ones above). Numba does not see edits of the functions they
+# call in other files: clear __pycache__ after editing a kernel (as for every cached kernel).
+@nb.njit(cache=True)
+def _sample_reduced_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
+    return sample_step(_reduced_step, no_post, controller_step, ph, pp, ch, cp, readings, x, t, yr, yr_dot,
+                       max_abs_u, trace, telem, n, last)
+
+
+@nb.njit(cache=True)
+def _fly_reduced_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
+    return fly_trial(_sample_reduced_ailc, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u,
+                     trace, telem)
+
+
+_CACHED = {(_reduced_step, controller_step): _fly_reduced_ailc}
+
+
+def _compiled(f) -> bool:
+    return isinstance(f, nb.core.dispatcher.Dispatcher)
+
+
+def entry_point(dispatcher, *args):
+    """The compiled entry point of ``dispatcher`` for ``args`` (compiling it if need be): the
+    same machine code, called without the dispatcher's type matching."""
+    sig = tuple(nb.typeof(a) for a in args)
+    dispatcher.compile(sig)
+    return dispatcher.overloads[sig].entry_point
+
+
+def sample_function(plant_step, ctl_step):
+    """(sample, io, readings0, compiled_loop) for a plant step and a controller step (see the
+    module docstring); compiled_loop is a compiled :func:`fly_trial` or None (use its py_func)."""
+    if isinstance(plant_step, SplitStep) and _compiled(plant_step.pre) and _compiled(ctl_step):
+        return _compiled_sample(plant_step.pre, plant_step.post, ctl_step), plant_step.io, \
+            plant_step.readings0, None
+    if _compiled(plant_step) and _compiled(ctl_step):
+        return _compiled_sample(plant_step, no_post, ctl_step), no_io, (0.0,), \
+            _CACHED.get((plant_step, ctl_step), fly_trial)
+    return _python_sample(plant_step, no_post.py_func, ctl_step), no_io.py_func, (0.0,), None
 
 
 def run_trial(plant, controller, ref: np.ndarray, max_abs_u: float, max_abs_x, trace: np.ndarray,
@@ -53,14 +161,27 @@ def run_trial(plant, controller, ref: np.ndarray, max_abs_u: float, max_abs_x, t
     initial state).
     """
     x0 = np.asarray(plant.reset(), dtype=float)
-    x = x0.copy()
-    p, c = plant.kernel(), controller.kernel()
     controller.set_state_bounds(max_abs_x)
+    done, code = fly(plant.kernel(), controller.kernel(), x0.copy(), ref, plant.dt, max_abs_u, trace, telem)
+    return done, code, x0
+
+
+def fly(plant_kernel, ctl_kernel, x: np.ndarray, ref: np.ndarray, dt: float, max_abs_u: float,
+        trace: np.ndarray, telem: np.ndarray) -> tuple[int, int]:
+    """Fly one trial from the measured state ``x`` (3,) of a plant just reset, on the plant's and
+    the controller's kernels (what :func:`run_trial` does after the reset); ``dt`` (s) the
+    sample period. Returns (samples completed, stop code)."""
+    (pstep, ph, pp), (cstep, ch, cp) = plant_kernel, ctl_kernel
     yr, yr_dot = np.ascontiguousarray(ref[:, 0]), np.ascontiguousarray(ref[:, 1])
-    if plant.jit:
-        loop = fly_trial
-    else:   # the same loop as plain Python: Python floats index and dispatch faster than numpy scalars
+    sample, io, readings, loop = sample_function(pstep, cstep)
+    max_abs_u = float(max_abs_u)
+    if loop is _fly_reduced_ailc:
+        done, code = loop(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem)
+        return int(done), int(code)
+    if loop is None:    # the loop as plain Python: Python floats index and dispatch faster than numpy scalars
         loop, yr, yr_dot = fly_trial.py_func, yr.tolist(), yr_dot.tolist()
-    done, code = loop(p.step, p.handle, p.params, c.step, c.handle, c.params, x, yr, yr_dot, plant.dt,
-                      float(max_abs_u), trace, telem)
-    return int(done), int(code), x0
+        if _compiled(sample):
+            sample = entry_point(sample, ph, pp, ch, cp, readings, x, 0.0, 0.0, 0.0, max_abs_u, trace, telem,
+                                 0, False)
+    done, code = loop(sample, io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem)
+    return int(done), int(code)

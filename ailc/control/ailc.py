@@ -30,14 +30,14 @@ from .. import laws, schema
 from ..errors import AILCError
 from ..plants.base import Kernel
 from ..plants.facts import Assumption3, ModelParams
-from ..rbf import diagonal_centres
+from ..rbf import diagonal_centres, even_spacing, ev_size
 from . import ailc_findings
 from .ailc_kernel import (DERIV_DIFFERENCE, DERIV_FILTER, L_C1, L_EST, L_GAIN, L_IW1, L_NEST, L_NODES, L_TIME,
                           N_LAY, N_SCALARS, S_C1, S_C2, S_C3, S_DERIV, S_DT, S_FILTER_GAIN, S_FIRST,
                           S_INV_DELTA, S_P1_LO, S_P2_LO, S_P_SIGN, S_S1_HI, S_S3_HI, S_TAU, S_X1_MAX,
                           S_X3_MAX, TRACE_LABELS,
-                          L_C2, L_C3, L_D1, L_D2, L_D3, L_IW2, L_IW3, L_XI1, L_XI2, L_XI3, L_Z1, L_Z2, L_Z3,
-                          controller_step)
+                          L_C2, L_C3, L_D1, L_D2, L_D3, L_EV1, L_EV2, L_EV3, L_IW2, L_IW3, L_XI1, L_XI2,
+                          L_XI3, L_Z1, L_Z2, L_Z3, controller_step)
 from .base import Controller
 
 __all__ = ["AILCConfig", "AILC", "TRACE_LABELS", "ESTIMATE_COLUMNS"]
@@ -150,7 +150,13 @@ class AILC(Controller):
             names = list(cfg.NETWORK_INPUTS[i]) + (["time"] if cfg.time_input else [])
             centres = diagonal_centres(n, [tuple(cfg.ranges[m]) for m in names])
             self._view(L_C1 + i, centres.size)[:] = centres.ravel()
-            self._view(L_IW1 + i, len(names))[:] = [1.0 / cfg.widths[m] for m in names]
+            inv_w = [1.0 / cfg.widths[m] for m in names]
+            self._view(L_IW1 + i, len(names))[:] = inv_w
+            ev = even_spacing(centres, inv_w)        # Gaussians by recurrence where the centres allow
+            if ev is None:
+                self.lay[L_EV1 + i] = -1
+            else:
+                self._view(L_EV1 + i, ev.size)[:] = ev
         self.set_estimates(np.concatenate([cfg.w1_0, cfg.w2_0, cfg.w3_0, cfg.S_0, cfg.P_0]))
         self.k = 0
 
@@ -258,6 +264,7 @@ def _layout(cfg: AILCConfig) -> tuple[np.ndarray, int]:
         L_C1: n * dims[0], L_IW1: dims[0], L_C2: n * dims[1], L_IW2: dims[1],
         L_C3: n * dims[2], L_IW3: dims[2],
         L_XI1: n, L_XI2: n, L_XI3: n, L_Z1: dims[0], L_Z2: dims[1], L_Z3: dims[2],
+        L_EV1: ev_size(dims[0]), L_EV2: ev_size(dims[1]), L_EV3: ev_size(dims[2]),
     }
     lay = np.zeros(N_LAY, dtype=np.int64)
     off = N_SCALARS

@@ -29,10 +29,11 @@ N_SCALARS = 22
 DERIV_FILTER, DERIV_DIFFERENCE = 0.0, 1.0
 
 # Entries of lay: offsets into mem, then sizes.
-# Per-network entries are consecutive (L_C1 + i is network i's centres, i = 0, 1, 2).
+# Per-network entries are consecutive (L_C1 + i is network i's centres, i = 0, 1, 2). L_EV1 + i is
+# network i's spacing block for the Gaussian recurrence (ailc.rbf.even_spacing), -1: direct form.
 (L_EST, L_GAIN, L_C1, L_C2, L_C3, L_IW1, L_IW2, L_IW3, L_Z1, L_Z2, L_Z3, L_XI1, L_XI2, L_XI3,
- L_NODES, L_D1, L_D2, L_D3, L_TIME, L_NEST) = range(20)
-N_LAY = 20
+ L_NODES, L_D1, L_D2, L_D3, L_TIME, L_NEST, L_EV1, L_EV2, L_EV3) = range(23)
+N_LAY = 23
 
 
 @nb.njit(cache=True, inline="always")
@@ -75,7 +76,7 @@ def _network(mem, lay, net, x, t):
         mem[z_off + 1] = x[first + 1]
     if lay[L_TIME] != 0:
         mem[z_off + d - 1] = t
-    rbf_layer(mem, z_off, d, c_off, iw_off, xi_off, nodes)
+    rbf_layer(mem, z_off, d, c_off, iw_off, xi_off, nodes, lay[L_EV1 + net])
     w_off = lay[L_EST] + net * nodes
     out = 0.0
     for j in range(nodes):

@@ -4,7 +4,8 @@
 (seed, trial) alone) and hands the plant what enters inside it (the vertical gust, the
 initial-state offset, the seed of the simulator's own turbulence). Its kernel puts the
 actuator model on the way in and the sensor model on the way out, once for every plant:
-compiled around a compiled plant step, plain Python around a Python one. Per sample n:
+compiled around a compiled plant step (or around the compiled halves of a
+:class:`~ailc.plants.base.SplitStep`), plain Python around a Python one. Per sample n:
 
 1. actuator: u is delayed by ``d_u`` samples (zero before the trial), passed through the
    first-order lag y <- a y + (1 - a) u (a = exp(-dt/tau), the ZOH-exact pole; the value at
@@ -28,7 +29,7 @@ import numba as nb
 import numpy as np
 
 from ..disturbances import Disturbances, vertical_gust
-from .base import Kernel, Plant
+from .base import Kernel, Plant, SplitStep
 from .facts import PlantFacts
 from .wrappers import PlantWrapper
 
@@ -43,16 +44,13 @@ def _sense(v: float, bias: float, noise: float, quantum: float) -> float:
     return v
 
 
-_sense_compiled = nb.njit(cache=True, inline="always")(_sense)
-
-
 @functools.lru_cache(maxsize=None)
-def _disturbed_step(inner_step):
-    """The step of :class:`Disturbed` around ``inner_step`` (compiled if that is)."""
-    compiled = isinstance(inner_step, nb.core.dispatcher.Dispatcher)
-    sense = _sense_compiled if compiled else _sense
+def _stages(compiled: bool):
+    """(actuate, observe): stages 1 and 3 of the module docstring, compiled or plain Python."""
+    sense = nb.njit(cache=True, inline="always")(_sense) if compiled else _sense
 
-    def step(handle, params, u, n, x, telem):
+    def actuate(handle, params, u, n, telem):
+        """Stage 1 (and the telemetry of the true state before the sample); returns the applied u."""
         inner_handle, ring_u, lag, ring_x, truex = handle
         inner_params, gust, c_gust, d_u, a_lag, gain, c_u, noise, bias, quantum, d_x, c_x = params
         if c_gust >= 0:                  # (numba does not check bounds: guard every index)
@@ -63,10 +61,16 @@ def _disturbed_step(inner_step):
             lag[0] = a_lag * lag[0] + (1.0 - a_lag) * ring_u[(n - d_u) % m]
             u = gain * lag[0]
             telem[n, c_u] = u
+        if c_x >= 0:
+            telem[n, c_x], telem[n, c_x + 1], telem[n, c_x + 2] = truex[0], truex[1], truex[2]
+        return u
+
+    def observe(handle, params, n, x):
+        """Stage 3: the state the controller sees at sample n + 1 into x (when a sensor model is on)."""
+        inner_handle, ring_u, lag, ring_x, truex = handle
+        inner_params, gust, c_gust, d_u, a_lag, gain, c_u, noise, bias, quantum, d_x, c_x = params
         if c_x < 0:
-            return inner_step(inner_handle, inner_params, u, n, x, telem)
-        telem[n, c_x], telem[n, c_x + 1], telem[n, c_x + 2] = truex[0], truex[1], truex[2]
-        status = inner_step(inner_handle, inner_params, u, n, truex, telem)
+            return
         m = d_x + 1
         j = (n + 1) % m
         ring_x[j, 0], ring_x[j, 1], ring_x[j, 2] = truex[0], truex[1], truex[2]
@@ -74,9 +78,41 @@ def _disturbed_step(inner_step):
         drawn = n + 1 < noise.shape[0]
         for c in range(3):
             x[c] = sense(ring_x[i, c], bias[c], noise[n + 1, c] if drawn else 0.0, quantum[c])
+
+    if compiled:
+        return nb.njit(inline="always")(actuate), nb.njit(inline="always")(observe)
+    return actuate, observe
+
+
+@functools.lru_cache(maxsize=None)
+def _disturbed_step(inner_step):
+    """The step of :class:`Disturbed` around ``inner_step``: compiled if that is, a
+    :class:`~ailc.plants.base.SplitStep` with compiled halves around a split one's, else Python."""
+    split = isinstance(inner_step, SplitStep)
+    compiled = isinstance(inner_step.pre if split else inner_step, nb.core.dispatcher.Dispatcher)
+    actuate, observe = _stages(compiled)
+
+    def step(handle, params, u, n, x, telem):
+        u = actuate(handle, params, u, n, telem)
+        status = inner_step(handle[0], params[0], u, n, handle[4] if params[11] >= 0 else x, telem)
+        observe(handle, params, n, x)
         return status
 
-    return nb.njit(step) if compiled else step
+    if not split:
+        return nb.njit(step) if compiled else step
+    inner_pre, inner_post = inner_step.pre, inner_step.post
+
+    def pre(handle, params, u, n, x, telem):
+        u = actuate(handle, params, u, n, telem)
+        return inner_pre(handle[0], params[0], u, n, handle[4] if params[11] >= 0 else x, telem)
+
+    def post(handle, params, readings, n, x, telem):
+        status = inner_post(handle[0], params[0], readings, n, handle[4] if params[11] >= 0 else x, telem)
+        observe(handle, params, n, x)
+        return status
+
+    wrap = nb.njit if compiled else (lambda f: f)
+    return SplitStep(wrap(pre), inner_step.io, wrap(post), inner_step.readings0)
 
 
 class Disturbed(PlantWrapper):

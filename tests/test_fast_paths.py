@@ -1,0 +1,126 @@
+"""Each fast path gives the plain path's result: the Gaussian recurrence against the direct
+Gaussians (to ailc.rbf.RECURRENCE_TOL), the cached compiled trial loop against the same loop
+compiled afresh and run as plain Python (bit for bit)."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ailc.campaign import build_controller
+from ailc import trial
+from ailc.control.ailc_kernel import L_EV1
+from ailc.rbf import RECURRENCE_TOL, diagonal_centres, even_spacing, gaussian_basis
+from ailc.scenario import build_plant, load_scenario
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _both(z, centres, widths):
+    return gaussian_basis(z, centres, widths), gaussian_basis(z, centres, widths, recurrence=False)
+
+
+@pytest.mark.parametrize("nodes", [3, 9, 63, 250])
+def test_recurrence_matches_direct_gaussians_far_and_near(nodes):
+    rng = np.random.default_rng(nodes)
+    T = 6.283185307179586
+    c = diagonal_centres(nodes, [(-1.0, 1.0), (0.0, T)])
+    assert even_spacing(c, [1.0, 1.0]) is not None
+    for widths in ([5.3, T / (nodes - 1)], [0.04, T / (nodes - 1)], [0.3, 0.05 * T / (nodes - 1)]):
+        for z in [*rng.uniform([-3.0, -T], [3.0, 2 * T], size=(300, 2)), [50.0, 40 * T], [-1e3, 0.0]]:
+            fast, plain = _both(z, c, widths)
+            assert np.max(np.abs(fast - plain)) <= RECURRENCE_TOL, (z, widths)
+
+
+def test_recurrence_underflows_gracefully_far_from_every_centre():
+    # the nearest centre is 249 widths from the first: a recurrence from node 0 would start at
+    # exp(-31000) = 0 and give 0 everywhere; started at the nearest node it keeps the peak
+    c = diagonal_centres(250, [(0.0, 249.0)])
+    fast, plain = _both([249.0], c, [1.0])
+    assert fast[-1] == 1.0 and plain[-1] == 1.0
+    assert np.max(np.abs(fast - plain)) <= RECURRENCE_TOL
+    fast, plain = _both([1e6], c, [1.0])                 # beyond every centre: all underflow
+    assert np.all(fast == 0.0) and np.all(plain == 0.0)
+
+
+def test_recurrence_keeps_nan_and_one_input():
+    c = diagonal_centres(9, [(-1.0, 1.0)])
+    fast, plain = _both([float("nan")], c, [5.3])
+    assert np.all(np.isnan(fast)) and np.all(np.isnan(plain))
+    fast, plain = _both([0.3], c, [0.2])
+    assert np.max(np.abs(fast - plain)) <= RECURRENCE_TOL and math.isclose(np.sum(fast), np.sum(plain))
+
+
+def test_uneven_or_few_centres_fall_back_to_the_direct_form_bit_for_bit():
+    uneven = np.array([[-1.0], [-0.2], [0.1], [1.0]])
+    assert even_spacing(uneven, [1.0]) is None
+    assert even_spacing(diagonal_centres(2, [(-1.0, 1.0)]), [1.0]) is None
+    assert even_spacing(np.zeros((5, 1)), [1.0]) is None             # all coincide
+    skew = diagonal_centres(5, [(-1.0, 1.0)]).copy()
+    skew[2, 0] += 1e-9
+    assert even_spacing(skew, [1.0]) is None
+    for centres in (uneven, skew):
+        fast, plain = _both([0.37], centres, [0.5])
+        assert np.array_equal(fast, plain)
+
+
+def _paper_tuned(nodes_direct=False):
+    s = load_scenario(REPO / "scenarios" / "paper_tuned.yaml")
+    plant = build_plant(s, None)
+    ctl = build_controller(s, plant.facts())
+    if nodes_direct:
+        ctl.lay[L_EV1:L_EV1 + 3] = -1
+    N = s.n_samples
+    ref = np.ascontiguousarray(s.reference.sample(np.arange(N) * s.dt)[:, :2])
+    return s, plant, ctl, ref
+
+
+def _fly(s, plant, ctl, ref, how="run_trial"):
+    """One trial: as run_trial flies it, or the same loop compiled afresh, or as plain Python."""
+    N = len(ref)
+    trace, telem = np.zeros((N, len(ctl.trace_labels))), np.zeros((N, len(plant.telemetry_labels)))
+    ctl.begin_trial(1)
+    if how == "run_trial":
+        done, code, _ = trial.run_trial(plant, ctl, ref, s.max_abs_u, s.max_abs_x, trace, telem)
+    else:
+        x = np.asarray(plant.reset(), dtype=float).copy()
+        (ps, ph, pp), (cs, ch, cp) = plant.kernel(), ctl.kernel()
+        ctl.set_state_bounds(s.max_abs_x)
+        if how == "fresh":
+            sample, io, loop = trial._compiled_sample(ps, trial.no_post, cs), trial.no_io, trial.fly_trial
+            yr, yrd = ref[:, 0].copy(), ref[:, 1].copy()
+        else:
+            sample, io = trial._python_sample(ps, trial.no_post.py_func, cs), trial.no_io.py_func
+            loop, yr, yrd = trial.fly_trial.py_func, ref[:, 0].tolist(), ref[:, 1].tolist()
+        done, code = loop(sample, io, ph, pp, ch, cp, (0.0,), x, yr, yrd, s.dt, float(s.max_abs_u), trace,
+                          telem)
+    return int(done), int(code), trace, ctl.state()
+
+
+def test_cached_loop_is_the_plain_loop_bit_for_bit():
+    s, plant, ctl, ref = _paper_tuned()
+    ref = ref[:1500]
+    start = ctl.state()
+    out = {}
+    for how in ("run_trial", "fresh", "python"):
+        ctl.load_state(start)
+        out[how] = _fly(s, plant, ctl, ref, how)
+    assert trial.sample_function(plant.kernel().step, ctl.kernel().step)[3] is trial._fly_reduced_ailc
+    a = out["run_trial"]
+    assert a[:2] == (1500, 0)
+    for how in ("fresh", "python"):
+        b = out[how]
+        assert a[:2] == b[:2] and np.array_equal(a[2], b[2]) and np.array_equal(a[3], b[3]), how
+
+
+def test_controller_with_the_recurrence_flies_the_direct_trial_to_rounding():
+    s, plant, ctl, ref = _paper_tuned()
+    fast = _fly(s, plant, ctl, ref)
+    s, plant, ctl, ref = _paper_tuned(nodes_direct=True)
+    plain = _fly(s, plant, ctl, ref)
+    assert fast[:2] == plain[:2] == (len(ref), 0)
+    assert not np.array_equal(fast[2], plain[2])          # the two paths did differ
+    scale = np.maximum(1.0, np.abs(plain[2]))
+    assert np.max(np.abs(fast[2] - plain[2]) / scale) <= 1e-9
+    assert np.max(np.abs(fast[3] - plain[3]) / np.maximum(1.0, np.abs(plain[3]))) <= 1e-12
