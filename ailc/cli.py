@@ -336,6 +336,91 @@ def cmd_identify(args) -> int:
     return 0
 
 
+def _map_config(target: str) -> dict:
+    """The JSBSim ``plant`` mapping that ``ailc trim`` and ``ailc envelope`` map: of a shipped
+    profile's name, a profile file, or a scenario (file or shipped name) that flies JSBSim."""
+    from .catalog import find_scenario, is_name, shipped
+    from .fileio import read_yaml
+    from .scenario import load_scenario
+
+    if is_name(target) and target in shipped("aircraft"):
+        return {"aircraft": target}
+    path = find_scenario(target) if is_name(target) else Path(target)
+    raw = read_yaml(path, "")
+    if isinstance(raw, dict) and "model" in raw and "plant" not in raw:
+        return {"aircraft": os.path.abspath(path)}
+    s = load_scenario(path)
+    if s.plant_type != "jsbsim":
+        raise AILCError(f"{target}: a {s.plant_type} scenario; ailc trim and ailc envelope map a JSBSim "
+                        "aircraft profile (a shipped name, a profile file, or a JSBSim scenario)")
+    return {k: v for k, v in s.plant.items() if k != "type"}
+
+
+def _map_progress(kind: str, quiet: bool):
+    """``progress(done, total)`` on stderr, at most once a second (and the last point)."""
+    import time
+
+    t0, last = time.perf_counter(), [-1.0]
+
+    def progress(done: int, total: int) -> None:
+        now = time.perf_counter()
+        if not quiet and (done == total or now - last[0] >= 1.0):
+            last[0] = now
+            sys.stderr.write(f"{kind}: {done}/{total} points ({now - t0:.1f} s)\n")
+    return progress
+
+
+def _cmd_map(args, kind: str) -> int:
+    """``ailc trim`` / ``ailc envelope``: the grid, one job per point, the folder of ``kind``."""
+    from .registry import plant_class
+    from .report.trimmap import trim_table_text, write_envelope_map, write_trim_map
+    from .runner import make_runner
+    from .store import OutputFolder, write_marker
+    from .trimmap import grid_from_options, grid_options, run_grid
+
+    _check_workers(args.workers)
+    options = grid_options(args.speeds, args.altitudes)       # every argument before the work
+    cfg = _map_config(args.profile)
+    target = plant_class("jsbsim").map_target(cfg)
+    grid = grid_from_options(options, target)
+    name = Path(str(cfg["aircraft"])).stem
+    out = _out_arg(args.out, f"runs/{kind}_{name}")
+    folder = OutputFolder(out, kind)
+    try:
+        with make_runner(args.workers, useful=len(grid.points)) as runner:
+            results = run_grid("jsbsim", cfg, None, grid, runner, linearise=kind == "envelope",
+                               progress=_map_progress(kind, args.quiet))
+            engine = runner.engine
+        write_marker(folder.staging, kind, profile=target.label)
+        if kind == "trim":
+            headline = write_trim_map(folder.staging, target, grid, results, engine)
+            table = trim_table_text(grid, results)
+        else:
+            headline, _ = write_envelope_map(folder.staging, target, grid, results, engine)
+            table = trim_table_text(grid, results, "omega_n_radps", "short-period omega_n, rad/s")
+        folder.install()
+    except KeyboardInterrupt as err:
+        folder.discard()
+        _say(f"interrupted; nothing in {out} was changed. Run again: ailc {kind} {args.profile}")
+        return getattr(err, "exit_code", 130)
+    except BaseException:
+        folder.discard()
+        raise
+    finally:
+        folder.release()
+    print(table)
+    print(f"{out}/report.md: {headline}")
+    return 0
+
+
+def cmd_trim(args) -> int:
+    return _cmd_map(args, "trim")
+
+
+def cmd_envelope(args) -> int:
+    return _cmd_map(args, "envelope")
+
+
 def cmd_list(args) -> int:
     """The shipped aircraft profiles and scenarios, each with its description."""
     from .catalog import display, shipped
@@ -585,6 +670,21 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--dask", metavar="ADDRESS", help="run the searches on Dask (as ailc sweep --dask)")
     m.add_argument("--quiet", action="store_true", help="no progress output")
     m.set_defaults(func=cmd_margins)
+    for name, what in (("trim", "trim an aircraft profile over a grid of true airspeed x altitude: where it "
+                                "trims, alpha, elevator, throttle, and why a point fails"),
+                       ("envelope", "the reduced model's parameters (JSBSim's linearisation) over a grid "
+                                    "of true airspeed x altitude, and the Assumption-3 box that covers it")):
+        t = sub.add_parser(name, help=what)
+        t.add_argument("profile", help="aircraft profile: a shipped name (ailc list), a profile file, or a "
+                       "JSBSim scenario")
+        t.add_argument("--speeds", help="true airspeeds, m/s: a list 150,200,250 or a range start:stop:step "
+                       "(stop included; default: 7 around the profile's)")
+        t.add_argument("--altitudes", help="altitudes, ft: a list or a range as --speeds (default: 5 from 0 "
+                       "to twice the profile's)")
+        t.add_argument("--out", help=f"output folder (default: runs/{name}_<profile name>)")
+        t.add_argument("--workers", type=int, help="parallel processes (default: the cores)")
+        t.add_argument("--quiet", action="store_true", help="no progress output")
+        t.set_defaults(func=cmd_trim if name == "trim" else cmd_envelope)
     js = sub.add_parser("schema", help="print the JSON Schema of a scenario, profile or sweep file "
                         "(for an editor; schemas/ holds them)")
     js.add_argument("kind", nargs="?", default="scenario", help="scenario (default), profile or sweep")

@@ -3,8 +3,9 @@
 Three hazards of the jsbsim 1.3.3 wheel are handled here:
 
 * Console noise: JSBSim prints a banner and model details even at debug level 0.
-  :func:`silence_jsbsim` installs a logger that drops every message (once per process,
-  before the first FDM, and keeps a reference to it).
+  :func:`silence_jsbsim` installs a logger that prints nothing (once per process, before
+  the first FDM, and keeps a reference to it); :func:`retrim` has it record the trim's own
+  report meanwhile, so that a failed trim says why (:func:`trim_failure_reason`).
 * Network sockets: some bundled models declare I/O elements that open sockets when the
   FDM initialises (``run_ic``), whatever ``disable_output()`` says. The 737 has
   ``<input port="5137"/>`` (telnet, TCP) and ``<input port="5139" type="QTJSBSIM">`` (UDP);
@@ -18,8 +19,10 @@ Three hazards of the jsbsim 1.3.3 wheel are handled here:
 
 from __future__ import annotations
 
+import contextlib
 import math
 import pathlib
+import re
 import shutil
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -29,7 +32,7 @@ import jsbsim
 from ailc.errors import AILCError
 from ailc.interrupt import from_c
 
-from .profile import FlightCondition
+from .profile import ElevatorMap, FlightCondition
 
 __all__ = [
     "STRIPPED_ELEMENTS",
@@ -38,10 +41,15 @@ __all__ = [
     "open_fdm",
     "set_flight_condition",
     "probe_elevator",
+    "probe_elevator_steady",
     "retrim",
     "write_reset_file",
     "TrimPoint",
     "read_trim",
+    "TrimFailure",
+    "TrimAxis",
+    "parse_trim_report",
+    "trim_failure_reason",
 ]
 
 #: top-level elements of a model file that are removed: all JSBSim I/O (sockets, files)
@@ -51,7 +59,9 @@ FT = 0.3048  # m per ft
 
 
 class _QuietLogger(jsbsim.FGLogger):
-    """An FGLogger that drops every message."""
+    """An FGLogger that prints nothing; while :attr:`record` is a list, messages go into it."""
+
+    record: list[str] | None = None
 
     def set_level(self, level):
         pass
@@ -60,7 +70,8 @@ class _QuietLogger(jsbsim.FGLogger):
         pass
 
     def message(self, message):
-        pass
+        if self.record is not None:
+            self.record.append(message)
 
     def format(self, format):
         pass
@@ -82,6 +93,18 @@ def silence_jsbsim() -> None:
         jsbsim.set_logger(_LOGGER)
 
 
+@contextlib.contextmanager
+def _recording():
+    """Collect JSBSim's console messages meanwhile (a list, filled in as they come)."""
+    silence_jsbsim()
+    messages: list[str] = []
+    _LOGGER.record = messages
+    try:
+        yield messages
+    finally:
+        _LOGGER.record = None
+
+
 def _link_or_copy(src: pathlib.Path, dst: pathlib.Path) -> None:
     try:
         dst.symlink_to(src, target_is_directory=src.is_dir())
@@ -93,23 +116,27 @@ def _link_or_copy(src: pathlib.Path, dst: pathlib.Path) -> None:
 
 
 def socket_free_model(model: str, dest: pathlib.Path,
-                      aero_scale: dict[str, float] | None = None) -> pathlib.Path:
+                      aero_scale: dict[str, float] | None = None,
+                      model_dir: pathlib.Path | None = None) -> pathlib.Path:
     """Write ``dest/aircraft/<model>/`` with the model file stripped of I/O; return ``dest/aircraft``.
 
-    The model file is parsed and rewritten without its top-level :data:`STRIPPED_ELEMENTS`;
-    every other file and folder of the model's folder is symlinked (copied where links are
-    not allowed), so relative references (``Systems/``, autopilot files) still resolve.
+    The model is the jsbsim wheel's ``aircraft/<model>/``, or the user's folder ``model_dir``
+    holding ``<model>.xml``. The model file is parsed and rewritten without its top-level
+    :data:`STRIPPED_ELEMENTS`; every other file and folder of the model's folder is symlinked
+    (copied where links are not allowed), so relative references (``Systems/``, autopilot
+    files) still resolve.
     ``aero_scale`` multiplies named ``<function>`` elements of ``<aerodynamics>`` (a name
     matches the full property or its last part: ``CLalpha``) by a factor: the function's
     expression becomes ``<product><value>factor</value>expression</product>``. A name the
     model lacks raises KeyError(name).
     """
-    src_dir = pathlib.Path(jsbsim.get_default_root_dir()) / "aircraft" / model
+    src_dir = (pathlib.Path(model_dir) if model_dir is not None
+               else pathlib.Path(jsbsim.get_default_root_dir()) / "aircraft" / model)
     dst_dir = dest / "aircraft" / model
     dst_dir.mkdir(parents=True, exist_ok=True)
     for entry in src_dir.iterdir():
         if entry.name != f"{model}.xml" and not (dst_dir / entry.name).exists():
-            _link_or_copy(entry, dst_dir / entry.name)
+            _link_or_copy(entry.resolve(), dst_dir / entry.name)
     tree = ET.parse(src_dir / f"{model}.xml")
     root = tree.getroot()
     for child in list(root):
@@ -139,15 +166,17 @@ def _scale_functions(root: ET.Element, scales: dict[str, float]) -> None:
 
 
 def open_fdm(model: str, *, dt: float, work_dir: pathlib.Path, output_dir: pathlib.Path,
-             aero_scale: dict[str, float] | None = None) -> jsbsim.FGFDMExec:
-    """Load JSBSim model ``model`` socket-free (private copy in ``work_dir``), time step ``dt`` (s),
-    with ``aero_scale`` applied (:func:`socket_free_model`).
+             aero_scale: dict[str, float] | None = None,
+             model_dir: pathlib.Path | None = None) -> jsbsim.FGFDMExec:
+    """Load JSBSim model ``model`` (from the wheel, or from the user's folder ``model_dir``)
+    socket-free (private copy in ``work_dir``), time step ``dt`` (s), with ``aero_scale``
+    applied (:func:`socket_free_model`).
 
     ``output_dir`` receives anything JSBSim would write (nothing, with the I/O stripped).
     """
     silence_jsbsim()
     root = pathlib.Path(jsbsim.get_default_root_dir())
-    aircraft_dir = socket_free_model(model, work_dir, aero_scale)
+    aircraft_dir = socket_free_model(model, work_dir, aero_scale, model_dir)
     fdm = jsbsim.FGFDMExec(None)
     fdm.set_output_path(str(output_dir))
     if not fdm.load_model_with_paths(model, str(aircraft_dir), str(root / "engine"), str(root / "systems")):
@@ -211,13 +240,45 @@ def probe_elevator(fdm: jsbsim.FGFDMExec, sums: list[float]) -> list[float]:
     return out
 
 
-def retrim(fdm: jsbsim.FGFDMExec, properties: dict[str, float]) -> None:
+class TrimFailure(AILCError):
+    """JSBSim could not trim, or the trim is not one the plant may fly: ``reason`` in words;
+    ``trim`` the trimmed state when JSBSim trimmed (None when it did not)."""
+
+    def __init__(self, message: str, reason: str, trim: "TrimPoint | None" = None):
+        super().__init__(message)
+        self.reason, self.trim = reason, trim
+
+
+def probe_elevator_steady(fdm: jsbsim.FGFDMExec, sums: list[float], seconds: float = 1.0) -> list[float]:
+    """``fcs/elevator-pos-rad`` (rad) after holding each s = ``fcs/elevator-cmd-norm`` (pitch
+    trim 0) for ``seconds`` of flight from the initial condition: the actuator's steady
+    state, through its lag and hysteresis (which :func:`probe_elevator` bypasses). The
+    sums are visited in the given order (hysteresis depends on it). Leaves the commands at
+    0; call :func:`retrim` afterwards."""
+    out = []
+    steps = max(1, int(round(seconds / fdm.get_delta_t())))
+    try:
+        for s in sums:
+            fdm.run_ic()
+            fdm["fcs/elevator-cmd-norm"] = s
+            fdm["fcs/pitch-trim-cmd-norm"] = 0.0
+            for _ in range(steps):
+                fdm.run()
+            out.append(fdm["fcs/elevator-pos-rad"])
+    finally:
+        fdm["fcs/elevator-cmd-norm"] = 0.0
+    return out
+
+
+def retrim(fdm: jsbsim.FGFDMExec, properties: dict[str, float], elevator: ElevatorMap | None = None) -> None:
     """Return to the initial condition and trim there, identically every time (Assumption 5).
 
     ``reset_to_initial_conditions`` alone loses the trim (engines stop, pitch trim and
     throttles go to 0), and restoring saved trim values is not bit-identical; re-trimming
     from the reset state is. Engines running, gear up, elevator command 0, ``properties``
-    set, then a longitudinal trim. Raises ``jsbsim.TrimFailureError`` when it fails.
+    set, then a longitudinal trim. Raises :class:`TrimFailure` when it fails, with the
+    reason read from JSBSim's trim report (:func:`trim_failure_reason`, with ``elevator``,
+    the profile's elevator channel).
     """
     fdm.reset_to_initial_conditions(0)
     fdm["propulsion/set-running"] = -1
@@ -225,9 +286,89 @@ def retrim(fdm: jsbsim.FGFDMExec, properties: dict[str, float]) -> None:
     fdm["fcs/elevator-cmd-norm"] = 0.0
     for name, value in properties.items():
         fdm[name] = value
-    fdm["simulation/do_simple_trim"] = 0
-    if fdm["simulation/trim-completed"] != 1.0:
-        raise jsbsim.TrimFailureError("trim did not complete")
+    with _recording() as log:
+        try:
+            fdm["simulation/do_simple_trim"] = 0
+            failed = fdm["simulation/trim-completed"] != 1.0
+        except jsbsim.TrimFailureError:
+            failed = True
+    if failed:
+        reason = trim_failure_reason("".join(log), elevator)
+        raise TrimFailure(f"trim failed: {reason}", reason)
+
+
+@dataclass(frozen=True)
+class TrimAxis:
+    """One line of JSBSim's trim report: a control (``Throttle``) at ``value`` (its unit:
+    deg for the angle of attack, 1 for throttle and pitch trim), the acceleration it trims
+    (``udot``) left at ``residual``, its ``tolerance``, and whether it passed."""
+
+    control: str
+    value: float
+    state: str
+    residual: float
+    tolerance: float
+    passed: bool
+
+
+_AXIS_LINE = re.compile(r"^\s*(?P<control>[A-Za-z][A-Za-z ]*?)\s*:\s*(?P<value>\S+)\s+(?P<state>\w+)\s*:\s*"
+                        r"(?P<residual>\S+)\s+Tolerance:\s*(?P<tol>\S+)\s+(?P<ok>Passed|Failed)", re.M)
+_UNTRIMMABLE = re.compile(r"Sorry, (\w+) doesn't appear to be trimmable")
+
+
+def parse_trim_report(text: str) -> tuple[list[str], list[TrimAxis]]:
+    """(accelerations JSBSim called untrimmable, the report's axis lines) from the text JSBSim
+    logs during a trim."""
+    axes = []
+    for m in _AXIS_LINE.finditer(text):
+        try:
+            axes.append(TrimAxis(m["control"], float(m["value"]), m["state"], float(m["residual"]),
+                                 float(m["tol"]), m["ok"] == "Passed"))
+        except ValueError:
+            continue
+    return _UNTRIMMABLE.findall(text), axes
+
+
+#: what each trimmed acceleration balances, and its unit in JSBSim's report
+_MEANING = {"wdot": "lift cannot balance the weight", "udot": "thrust cannot balance the drag",
+            "qdot": "the pitching moment cannot be balanced"}
+_UNIT = {"wdot": "ft/s^2", "udot": "ft/s^2", "qdot": "rad/s^2"}
+
+
+def _value(a: TrimAxis) -> str:
+    return f"{a.value:g}{' deg' if a.control.startswith('Angle') else ''}"
+
+
+#: the trim's controls at the end of their range: (control, value at the limit, words)
+_LIMIT_WORDS = (("Throttle", 1.0, "throttle at full (1): not enough thrust"),
+                ("Throttle", 0.0, "throttle at idle (0): too much thrust, or too little drag"))
+
+
+def trim_failure_reason(text: str, elevator: ElevatorMap | None = None) -> str:
+    """Why a trim failed, in words, from JSBSim's trim report ``text``: the axes that did not
+    converge (the acceleration left and the control's last value) and the controls at a limit
+    (throttle at 0 or 1; pitch trim at the end of the range of s = elevator-cmd-norm +
+    pitch-trim-cmd-norm that moves the elevator: ``elevator``'s, else [-1, 1])."""
+    lo, hi = (-1.0, 1.0) if elevator is None else (elevator.norm_sum_min, elevator.norm_sum_max)
+    sign = -1 if elevator is None else elevator.sign
+    untrimmable, axes = parse_trim_report(text)
+    if not axes:
+        return "JSBSim's trim did not complete (no trim report)"
+    failed = [a for a in axes if not a.passed]
+    words = [f"{_MEANING.get(a.state, a.state)} ({a.state} not trimmable; {a.control.lower()} ended at "
+             f"{_value(a)})" for a in failed if a.state in untrimmable]
+    rest = [f"{a.state} {a.residual:.3g} {_UNIT.get(a.state, '')} ({a.control.lower()} {_value(a)})"
+            for a in failed if a.state not in untrimmable]
+    if rest:
+        words.append("not converged: " + ", ".join(rest))
+    for a in axes:
+        for control, at, text_ in _LIMIT_WORDS:
+            if a.control == control and abs(a.value - at) <= 0.005:
+                words.append(text_)
+        if a.control == "Pitch Trim" and (a.value <= lo + 0.005 or a.value >= hi - 0.005):
+            side = "nose-up" if a.value * sign > 0 else "nose-down"
+            words.append(f"pitch trim {a.value:g} at the end of its range: the elevator at its {side} limit")
+    return "; ".join(words) or "JSBSim's trim failed"
 
 
 @dataclass(frozen=True)

@@ -38,8 +38,8 @@ from ailc.plants.facts import Assumption3, ModelParams, PlantFacts
 
 from . import findings as jsbsim_findings
 from .envelope import classify_exit, exit_message
-from .fdm import (TrimPoint, open_fdm, probe_elevator, read_trim, retrim, set_flight_condition,
-                  write_reset_file)
+from .fdm import (TrimFailure, TrimPoint, open_fdm, probe_elevator, probe_elevator_steady, read_trim, retrim,
+                  set_flight_condition, write_reset_file)
 from .kernel import TELEMETRY_LABELS, TELEMETRY_UNITS, TrialState, make_step
 from .linearise import reduced_model
 from .profile import SCHEMA as PROFILE_SCHEMA
@@ -50,8 +50,11 @@ __all__ = ["JSBSimPlant"]
 #: values of s = elevator-cmd-norm + pitch-trim-cmd-norm at which the profile's elevator
 #: mapping is checked against the model when a plant is built
 _PROBE_SUMS = (-1.5, -1.0, -0.75, -0.5, -0.25, -0.1, 0.0, 0.1, 0.25, 0.4, 0.5, 0.75, 1.0, 1.5)
+#: the sums held in flight when the profile declares an actuator lag or hysteresis (in this order)
+_STEADY_SUMS = (0.0, 0.25, 0.5, -0.25, -0.5, 0.0)
 _PLANT_KEYS = ("aircraft", "overrides")
-_MAP_KEYS = ("rad_per_norm_neg", "rad_per_norm_pos", "norm_sum_min", "norm_sum_max")
+_MAP_KEYS = ("rad_per_norm_neg", "rad_per_norm_pos", "norm_sum_min", "norm_sum_max", "bias_rad", "clip_rad",
+             "hysteresis_rad")
 #: the private model folders in the system's temporary folder: ailc-jsbsim-<pid>-<random>
 _WORK_PREFIX = "ailc-jsbsim-"
 
@@ -85,11 +88,12 @@ def _first_plant_in_process() -> None:
 
 
 @functools.cache
-def _model_files_digest(model: str) -> str:
-    """sha256 of the content of JSBSim model ``model``'s folder and of the engine and thruster
-    files its model file names (what the plant flies besides the profile)."""
+def _model_files_digest(model: str, model_dir: str | None = None) -> str:
+    """sha256 of the content of JSBSim model ``model``'s folder (the wheel's, or the user's
+    ``model_dir``) and of the engine and thruster files its model file names (what the plant
+    flies besides the profile)."""
     root = pathlib.Path(jsbsim.get_default_root_dir())
-    folder = root / "aircraft" / model
+    folder = root / "aircraft" / model if model_dir is None else pathlib.Path(model_dir)
     h = hashlib.sha256()
     files = sorted(p for p in folder.rglob("*") if p.is_file())
     try:
@@ -99,7 +103,8 @@ def _model_files_digest(model: str) -> str:
         names = set()
     files += sorted(root / "engine" / f"{n}.xml" for n in names if (root / "engine" / f"{n}.xml").is_file())
     for p in files:
-        h.update(str(p.relative_to(root)).encode() + b"\0" + p.read_bytes() + b"\0")
+        name = p.relative_to(folder if p.is_relative_to(folder) else root)
+        h.update(str(name).encode() + b"\0" + p.read_bytes() + b"\0")
     return h.hexdigest()
 
 
@@ -141,7 +146,8 @@ class JSBSimPlant(Plant):
             output_dir.mkdir(parents=True, exist_ok=True)
             try:
                 self._fdm = open_fdm(profile.model, dt=self.dt, work_dir=self._work, output_dir=output_dir,
-                                     aero_scale=profile.aero_scale)
+                                     aero_scale=profile.aero_scale,
+                                     model_dir=profile.model_dir and pathlib.Path(profile.model_dir))
             except KeyError as err:
                 raise profile.error(f"aero_scale.{err.args[0]}", f"JSBSim model {profile.model!r} has no "
                                     "aerodynamic function of that name") from None
@@ -176,7 +182,7 @@ class JSBSimPlant(Plant):
         profile = dataclasses.asdict(p)
         for key in ("source", "origin"):
             profile.pop(key)
-        return {"profile": profile, "model_files": _model_files_digest(p.model),
+        return {"profile": profile, "model_files": _model_files_digest(p.model, p.model_dir),
                 "jsbsim": jsbsim.__version__}
 
     @classmethod
@@ -209,6 +215,49 @@ class JSBSimPlant(Plant):
             out["aircraft"] = os.path.abspath(resolve("aircraft", name, base_dir, "plant.aircraft", None))
         return out
 
+    @classmethod
+    def map_target(cls, cfg: dict, *, base_dir: pathlib.Path | None = None):
+        """What ``ailc trim`` and ``ailc envelope`` map for ``cfg`` (a ``plant`` mapping): an
+        :class:`ailc.trimmap.MapTarget` (the profile's condition, bounds and envelope)."""
+        from ailc.trimmap import MapTarget
+
+        p = cls._profile_from_config(cfg, None, base_dir)
+        env = p.envelope
+        band = (f"V_T + [{env.speed_band_mps[0]:g}, {env.speed_band_mps[1]:g}] m/s (follows the condition)"
+                if env.speed_band_mps else f"[{env.speed_min_mps:g}, {env.speed_max_mps:g}] m/s (absolute)")
+        text = (f"alpha in [{env.alpha_min_rad:g}, {env.alpha_max_rad:g}] rad, height above ground >= "
+                f"{env.min_agl_m:g} m, true airspeed {band}")
+        return MapTarget(p.label(), p.flight.VT_mps, p.flight.altitude_ft, p.flight.gamma_deg,
+                         Assumption3.from_mapping(dataclasses.asdict(p.bounds) if p.bounds else None), text)
+
+    @classmethod
+    def trim_condition(cls, cfg: dict, VT_mps: float, altitude_ft: float, *,
+                       base_dir: pathlib.Path | None = None, linearise: bool = False):
+        """Trim the profile of ``cfg`` (a ``plant`` mapping) at true airspeed ``VT_mps`` (m/s) and
+        altitude ``altitude_ft`` (ft), its own gamma and a relative speed band moved along
+        (:meth:`AircraftProfile.at_condition`); with ``linearise``, also JSBSim's linearisation
+        there. Returns an :class:`ailc.trimmap.TrimResult` (a failed trim is a result with its
+        reason, not an error); a bad profile raises ScenarioError."""
+        from ailc.trimmap import TrimResult
+
+        profile = cls._profile_from_config(cfg, None, base_dir).at_condition(VT_mps, altitude_ft)
+        el = profile.elevator
+        try:
+            plant = cls(profile, 1 / 120)
+        except TrimFailure as err:
+            t = err.trim
+            if t is None:
+                return TrimResult(VT_mps, altitude_ft, False, False, reason=err.reason)
+            return TrimResult(VT_mps, altitude_ft, True, False, t.alpha_rad, el.sign * t.elevator_pos_rad,
+                              t.throttles[0], t.gamma_rad, err.reason)
+        try:
+            t = plant.trim
+            model = plant.linearise() if linearise else None
+        finally:
+            plant.close()
+        return TrimResult(VT_mps, altitude_ft, True, True, t.alpha_rad, el.sign * t.elevator_pos_rad,
+                          t.throttles[0], t.gamma_rad, "", model)
+
     @staticmethod
     def _profile_from_config(cfg: dict, source: str | None, base_dir: pathlib.Path | None) -> AircraftProfile:
         if not isinstance(cfg, dict):
@@ -236,43 +285,56 @@ class JSBSimPlant(Plant):
                                          f"JSBSim model {self.profile.model!r} has no such property")
 
     def _check_elevator_map(self) -> None:
-        """Compare the profile's elevator mapping with the model's pitch channel (rad, 1e-9)."""
+        """Compare the profile's elevator mapping with the model's pitch channel: statically (as
+        during a trim: actuator lag and hysteresis bypassed, to 1e-9 rad), and, when the profile
+        declares an actuator lag or hysteresis, in flight after holding each command for
+        1 s (the steady state, to half the hysteresis width + 1e-6 rad)."""
         el = self.profile.elevator
-        for s, measured in zip(_PROBE_SUMS, probe_elevator(self._fdm, list(_PROBE_SUMS))):
-            expected = el.position_rad(s)
-            if not abs(measured - expected) <= 1e-9:
-                raise self.profile.error(
-                    [f"elevator.{k}" for k in _MAP_KEYS] + ["model"],
-                    f"the profile's elevator mapping does not match JSBSim model {self.profile.model!r}: at "
-                    f"elevator-cmd-norm + pitch-trim-cmd-norm = {s:g} the model gives elevator-pos-rad "
-                    f"{measured:.6g}, the profile {expected:.6g}", fallback="elevator")
+        checks = [("", probe_elevator(self._fdm, list(_PROBE_SUMS)), 1e-9)]
+        if el.lag_per_s is not None or el.hysteresis_rad:
+            checks.append((" held for 1 s", probe_elevator_steady(self._fdm, list(_STEADY_SUMS)),
+                           0.5 * el.hysteresis_rad + 1e-6))
+        for how, measured_all, tol in checks:
+            for s, measured in zip(_PROBE_SUMS if not how else _STEADY_SUMS, measured_all):
+                expected = el.position_rad(s)
+                if not abs(measured - expected) <= tol:
+                    raise self.profile.error(
+                        [f"elevator.{k}" for k in _MAP_KEYS] + ["model"],
+                        f"the profile's elevator mapping does not match JSBSim model {self.profile.model!r}: "
+                        f"at elevator-cmd-norm + pitch-trim-cmd-norm = {s:g}{how} the model gives "
+                        f"elevator-pos-rad {measured:.6g}, the profile {expected:.6g} "
+                        f"(tolerance {tol:.3g} rad)",
+                        fallback="elevator")
 
     def _trim(self) -> TrimPoint:
         """Re-trim at the profile's flight condition; a failure is an AILCError, never a flown trial."""
         p = self.profile
         try:
-            retrim(self._fdm, p.properties)
-        except jsbsim.TrimFailureError as err:
-            raise AILCError(f"{p.label()}: JSBSim could not trim the {p.model} at {p.flight.text()} "
-                            f"({err})") from None
+            retrim(self._fdm, p.properties, p.elevator)
+        except TrimFailure as err:
+            raise TrimFailure(f"{p.label()}: JSBSim could not trim the {p.model} at {p.flight.text()} "
+                              f"({err.reason}); `ailc trim {p.source}` maps where it trims",
+                              err.reason) from None
         return read_trim(self._fdm)
 
     def _check_trim(self, t: TrimPoint) -> None:
         p, env, el = self.profile, self.profile.envelope, self.profile.elevator
         where = f"{p.label()}: the {p.model} trimmed at {p.flight.text()}"
         values = (t.VT_mps, t.gamma_rad, t.alpha_rad, t.elevator_pos_rad, *t.throttles)
+        def refuse(reason: str) -> TrimFailure:
+            return TrimFailure(f"{where} {reason}", reason, t)
+
         if not all(math.isfinite(v) for v in values):
-            raise AILCError(f"{where} has a non-finite trim state")
+            raise refuse("has a non-finite trim state")
         if max(t.throttles) != min(t.throttles):
-            raise AILCError(f"{where} has different trimmed throttles {t.throttles}; "
-                            "the autothrottle drives all alike")
+            raise refuse(f"has different trimmed throttles {t.throttles}; the autothrottle drives all alike")
         code, value = classify_exit(env, t.gamma_rad, t.alpha_rad, t.q_radps, t.VT_mps, t.agl_m)
         if code:
-            raise AILCError(f"{where} starts outside its envelope: {exit_message(code, value, env)}")
+            raise refuse(f"starts outside its envelope: {exit_message(code, value, env)}")
         up0 = el.sign * t.elevator_pos_rad
         if not -el.nose_down_limit_rad < up0 < el.nose_up_limit_rad:
-            raise AILCError(f"{where} needs a nose-up elevator of {up0:.4f} rad, outside the limits "
-                            f"[-{el.nose_down_limit_rad:g}, {el.nose_up_limit_rad:g}] rad")
+            raise refuse(f"needs a nose-up elevator of {up0:.4f} rad, outside the limits "
+                         f"[-{el.nose_down_limit_rad:g}, {el.nose_up_limit_rad:g}] rad")
 
     # ------------------------------------------------------------------ Plant contract
 
@@ -444,7 +506,8 @@ class JSBSimPlant(Plant):
         model = self.linearise() if linearise else None
         return PlantFacts(kind=self.kind, label=f"JSBSim {p.model}", dt=self.dt,
                           x0=(t.gamma_rad, 0.0, t.q_radps), u_range=(u_min, u_max),
-                          bounds=Assumption3.from_mapping(dataclasses.asdict(p.bounds)), model=model,
+                          bounds=Assumption3.from_mapping(dataclasses.asdict(p.bounds) if p.bounds else None),
+                          model=model,
                           trim=trim, rows=self._rows(model), details=details, source=p.source)
 
     def _rows(self, model: ModelParams | None) -> tuple[tuple[str, str], ...]:

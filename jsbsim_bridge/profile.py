@@ -14,6 +14,8 @@ came from and its key path (``aircraft/737.yaml: autothrottle.kp: must be >= 0, 
 
 from __future__ import annotations
 
+import dataclasses
+import os
 import pathlib
 from dataclasses import dataclass, field
 from typing import Callable
@@ -62,6 +64,12 @@ class ElevatorMap:
     down, so sign = -1). ``nose_up_limit_rad`` and ``nose_down_limit_rad`` are absolute
     deflections from neutral (rad, both > 0), not deviations from the trimmed elevator;
     ``rate_limit_radps`` (rad/s) is None for no rate limit.
+
+    An actuator between the mapping and the surface (the c172x's) is described by
+    ``bias_rad`` (rad added to the mapped position), ``clip_rad`` ((min, max) of
+    ``fcs/elevator-pos-rad``, rad, or None), ``lag_per_s`` (its first-order lag, 1/s, or
+    None) and ``hysteresis_rad`` (its hysteresis width, rad): the steady position is
+    clip(mapped(s) + bias) to within half the hysteresis width.
     """
 
     sign: int
@@ -72,16 +80,21 @@ class ElevatorMap:
     nose_up_limit_rad: float
     nose_down_limit_rad: float
     rate_limit_radps: float | None
+    bias_rad: float = 0.0
+    clip_rad: tuple[float, float] | None = None
+    lag_per_s: float | None = None
+    hysteresis_rad: float = 0.0
 
     def position_rad(self, norm_sum: float) -> float:
-        """``fcs/elevator-pos-rad`` the model produces for s = cmd + trim (rad)."""
+        """Steady ``fcs/elevator-pos-rad`` the model produces for s = cmd + trim (rad)."""
         s = min(max(norm_sum, self.norm_sum_min), self.norm_sum_max)
-        return s * (self.rad_per_norm_neg if s < 0.0 else self.rad_per_norm_pos)
+        pos = s * (self.rad_per_norm_neg if s < 0.0 else self.rad_per_norm_pos) + self.bias_rad
+        return pos if self.clip_rad is None else min(max(pos, self.clip_rad[0]), self.clip_rad[1])
 
     def reach_rad(self) -> tuple[float, float]:
         """(nose-up, nose-down) deflection the model can reach, rad from neutral."""
-        neg = self.rad_per_norm_neg * -self.norm_sum_min    # reached with s < 0
-        pos = self.rad_per_norm_pos * self.norm_sum_max     # reached with s > 0
+        neg = -self.position_rad(self.norm_sum_min)    # reached with s < 0
+        pos = self.position_rad(self.norm_sum_max)     # reached with s > 0
         return (neg, pos) if self.sign < 0 else (pos, neg)
 
 
@@ -101,13 +114,26 @@ class AutothrottleGains:
 
 @dataclass(frozen=True)
 class Envelope:
-    """A trial is stopped when it leaves this envelope (alpha absolute, rad; m; m/s)."""
+    """A trial is stopped when it leaves this envelope (alpha absolute, rad; m; m/s).
+
+    ``speed_band_mps`` (lo, hi), when given, is the speed band relative to the trimmed
+    airspeed: speed_min_mps = VT + lo and speed_max_mps = VT + hi follow the condition
+    (:meth:`at`)."""
 
     alpha_min_rad: float
     alpha_max_rad: float
     min_agl_m: float
     speed_min_mps: float
     speed_max_mps: float
+    speed_band_mps: tuple[float, float] | None = None
+
+    def at(self, VT_mps: float) -> "Envelope":
+        """This envelope at trimmed airspeed ``VT_mps`` (m/s): a relative band moves, an absolute
+        one stays."""
+        if self.speed_band_mps is None:
+            return self
+        lo, hi = self.speed_band_mps
+        return dataclasses.replace(self, speed_min_mps=max(0.0, VT_mps + lo), speed_max_mps=VT_mps + hi)
 
 
 @dataclass(frozen=True)
@@ -150,12 +176,25 @@ class AircraftProfile:
     elevator: ElevatorMap
     autothrottle: AutothrottleGains
     envelope: Envelope
-    bounds: Bounds
+    #: Assumption 3's bounds, or None (needed only by a controller that uses them)
+    bounds: Bounds | None
     #: JSBSim properties set after every reset, before the trim (e.g. fcs/fbw-override)
     properties: dict[str, float] = field(default_factory=dict)
     #: factors on named aerodynamic functions of the model (``CLalpha``: 1.1), for dispersion
     aero_scale: dict[str, float] = field(default_factory=dict)
     origin: KeyOrigin | None = None
+    #: the user's own JSBSim aircraft folder (absolute), or None for the wheel's aircraft/<model>
+    model_dir: str | None = None
+
+    def model_file(self) -> pathlib.Path:
+        """The JSBSim model file this profile flies."""
+        return jsbsim_model_file(self.model, self.model_dir)
+
+    def at_condition(self, VT_mps: float, altitude_ft: float) -> "AircraftProfile":
+        """This profile trimmed at another airspeed (m/s) and altitude (ft), same gamma; a
+        relative speed band follows (:meth:`Envelope.at`)."""
+        flight = FlightCondition(float(VT_mps), float(altitude_ft), self.flight.gamma_deg)
+        return dataclasses.replace(self, flight=flight, envelope=self.envelope.at(flight.VT_mps))
 
     def error(self, keys: str | list[str], message: str, fallback: str | None = None) -> ScenarioError:
         """A ScenarioError about profile key(s) ``keys``, blamed on the file they came from."""
@@ -174,8 +213,7 @@ class AircraftProfile:
 
 def _number(lo: float | None = None, hi: float | None = None, *, lo_open: bool = False) -> schema.Validator:
     """A finite real number in [lo, hi] (or (lo, hi] when lo_open)."""
-    return lambda path, v: schema.number(path, v, gt=lo if lo_open else None, ge=None if lo_open else lo,
-                                         le=hi)
+    return schema.bounded(gt=lo if lo_open else None, ge=None if lo_open else lo, le=hi)
 
 
 def _sign(path, v) -> int:
@@ -208,6 +246,24 @@ _POSITIVE = _number(0.0, lo_open=True)
 _NON_NEGATIVE = _number(0.0)
 
 
+@schema.with_json({"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2,
+                   "description": "[low, high] with low <= 0 <= high"})
+def _around_zero(path, v) -> tuple[float, float]:
+    """[lo, hi] with lo <= 0 <= hi (a band about a value, or a clip about neutral)."""
+    lo, hi = schema.interval(path, v)
+    if not lo <= 0.0 <= hi:
+        schema.fail(path, f"must be [low, high] with low <= 0 <= high, got {schema.show(v)}")
+    return lo, hi
+
+
+@schema.with_json({"type": "string", "minLength": 1,
+                   "description": "a JSBSim aircraft folder holding <model>.xml, relative to the profile "
+                                  "file"})
+def _folder(path, v) -> str:
+    """A folder's path (relative to the profile file), checked when the profile is loaded."""
+    return schema.line(path, v)
+
+
 def _aero_scale(path, v) -> dict[str, float]:
     """Function name (``CLalpha`` or ``aero/coefficient/CLalpha``) -> factor in (0, 100]."""
     if not isinstance(v, dict):
@@ -217,6 +273,7 @@ def _aero_scale(path, v) -> dict[str, float]:
 #: the profile's schema (the scenario schema's toolkit, :mod:`ailc.schema`)
 SCHEMA = schema.Section({
     "model": _model_name,
+    "model_dir": schema.optional(_folder),
     "description": schema.text,
     "flight_condition": schema.Section({
         "VT_mps": _POSITIVE,
@@ -234,7 +291,11 @@ SCHEMA = schema.Section({
         "nose_up_limit_rad": _number(0.0, 1.5, lo_open=True),
         "nose_down_limit_rad": _number(0.0, 1.5, lo_open=True),
         "rate_limit_radps": schema.optional(_POSITIVE),
-    }),
+        "bias_rad": _number(-0.5, 0.5),
+        "clip_rad": schema.optional(_around_zero),
+        "lag_per_s": schema.optional(_POSITIVE),
+        "hysteresis_rad": _number(0.0, 0.5),
+    }, defaults={"bias_rad": 0.0, "clip_rad": None, "lag_per_s": None, "hysteresis_rad": 0.0}),
     "autothrottle": schema.Section({
         "kp": _NON_NEGATIVE,
         "ki": _NON_NEGATIVE,
@@ -244,16 +305,17 @@ SCHEMA = schema.Section({
         "alpha_min_rad": _number(-1.5, 1.5),
         "alpha_max_rad": _number(-1.5, 1.5),
         "min_agl_m": _NON_NEGATIVE,
-        "speed_min_mps": _NON_NEGATIVE,
-        "speed_max_mps": _POSITIVE,
-    }),
-    "bounds": schema.Section({
+        "speed_min_mps": schema.optional(_NON_NEGATIVE),
+        "speed_max_mps": schema.optional(_POSITIVE),
+        "speed_band_mps": schema.optional(_around_zero),
+    }, defaults={"speed_min_mps": None, "speed_max_mps": None, "speed_band_mps": None}),
+    "bounds": schema.Section({          # optional (default None): only a controller that uses them needs them
         "a1_min": _POSITIVE,
         "a1_max": _POSITIVE,
         "a3_min": _POSITIVE,
         "a3_max": _POSITIVE,
     }),
-}, defaults={"description": "", "properties": {}, "aero_scale": {}})
+}, defaults={"description": "", "properties": {}, "aero_scale": {}, "bounds": None, "model_dir": None})
 
 
 def _merge(base: dict, overrides: dict) -> dict:
@@ -267,26 +329,52 @@ def _merge(base: dict, overrides: dict) -> dict:
     return out
 
 
+def _speed_band(fc: dict, env: dict, fail: Callable[[list[str], str], None]) -> None:
+    """The speed band: absolute (speed_min_mps and speed_max_mps) or relative
+    (speed_band_mps, which then sets both); the condition inside it."""
+    absolute = [k for k in ("speed_min_mps", "speed_max_mps") if env[k] is not None]
+    if env["speed_band_mps"] is not None:
+        if absolute:
+            fail([f"envelope.{absolute[0]}", "envelope.speed_band_mps"],
+                 "give either envelope.speed_band_mps (relative to flight_condition.VT_mps) or "
+                 "envelope.speed_min_mps and speed_max_mps (absolute), not both")
+        lo, hi = env["speed_band_mps"]
+        if not lo < 0.0 < hi:
+            fail(["envelope.speed_band_mps"], f"must be [low, high] with low < 0 < high (m/s about "
+                 f"flight_condition.VT_mps), got [{lo:g}, {hi:g}]")
+        env["speed_min_mps"], env["speed_max_mps"] = max(0.0, fc["VT_mps"] + lo), fc["VT_mps"] + hi
+        return
+    if len(absolute) < 2:
+        missing = "envelope.speed_max_mps" if absolute == ["speed_min_mps"] else "envelope.speed_min_mps"
+        fail([missing], "missing: give envelope.speed_min_mps and speed_max_mps (m/s, absolute), or "
+             "envelope.speed_band_mps: [low, high] (m/s about flight_condition.VT_mps, e.g. [-50, 50])")
+    if not env["speed_min_mps"] < fc["VT_mps"] < env["speed_max_mps"]:
+        fail(["flight_condition.VT_mps", "envelope.speed_min_mps", "envelope.speed_max_mps"],
+             f"{fc['VT_mps']:g} m/s is outside the envelope's speed band [envelope.speed_min_mps, "
+             f"envelope.speed_max_mps] = [{env['speed_min_mps']:g}, {env['speed_max_mps']:g}] m/s; an "
+             "absolute band does not follow the condition: move it with flight_condition.VT_mps, or "
+             "give envelope.speed_band_mps: [low, high] (m/s about VT_mps) instead")
+
+
 def _cross_check(d: dict, fail: Callable[[list[str], str], None]) -> None:
-    """Checks that involve several keys; ``fail(keys, message)`` blames the first key given."""
+    """Checks that involve several keys; ``fail(keys, message)`` blames the first key given.
+    Fills in the absolute speed band from a relative one."""
     fc, el, env, b = d["flight_condition"], d["elevator"], d["envelope"], d["bounds"]
     if env["alpha_min_rad"] >= env["alpha_max_rad"]:
         fail(["envelope.alpha_max_rad", "envelope.alpha_min_rad"],
              f"must be > envelope.alpha_min_rad ({env['alpha_min_rad']:g}), got {env['alpha_max_rad']:g}")
-    if not env["speed_min_mps"] < fc["VT_mps"] < env["speed_max_mps"]:
-        fail(["flight_condition.VT_mps", "envelope.speed_min_mps", "envelope.speed_max_mps"],
-             f"{fc['VT_mps']:g} m/s is outside the envelope's speed band "
-             f"[{env['speed_min_mps']:g}, {env['speed_max_mps']:g}] m/s")
+    _speed_band(fc, env, fail)
     if fc["altitude_ft"] * FT <= env["min_agl_m"]:
         fail(["flight_condition.altitude_ft", "envelope.min_agl_m"],
              f"{fc['altitude_ft']:g} ft is below the envelope's minimum height {env['min_agl_m']:g} m")
     for lo, hi in (("a1_min", "a1_max"), ("a3_min", "a3_max")):
-        if b[lo] > b[hi]:
+        if b is not None and b[lo] > b[hi]:
             fail([f"bounds.{hi}", f"bounds.{lo}"], f"must be >= bounds.{lo} ({b[lo]:g}), got {b[hi]:g}")
     emap = ElevatorMap(**el)
     for limit, reach in zip(("nose_up_limit_rad", "nose_down_limit_rad"), emap.reach_rad()):
         if el[limit] > reach + 1e-12:
-            fail([f"elevator.{limit}", "elevator.rad_per_norm_neg", "elevator.rad_per_norm_pos"],
+            fail([f"elevator.{limit}", "elevator.rad_per_norm_neg", "elevator.rad_per_norm_pos",
+                  "elevator.clip_rad", "elevator.bias_rad"],
                  f"{el[limit]:g} rad is beyond what the elevator mapping reaches ({reach:g} rad)")
 
 
@@ -303,8 +391,11 @@ def _paths(tree: dict, prefix: str = "") -> set[str]:
 # --------------------------------------------------------------------------- files
 
 
-def jsbsim_model_file(model: str) -> pathlib.Path:
-    """The model file of JSBSim aircraft ``model`` in the data the jsbsim wheel ships."""
+def jsbsim_model_file(model: str, model_dir: str | os.PathLike | None = None) -> pathlib.Path:
+    """The model file of JSBSim aircraft ``model``: in ``model_dir`` (a user's aircraft folder),
+    else in the data the jsbsim wheel ships."""
+    if model_dir is not None:
+        return pathlib.Path(model_dir) / f"{model}.xml"
     import jsbsim
 
     return pathlib.Path(jsbsim.get_default_root_dir()) / "aircraft" / model / f"{model}.xml"
@@ -348,9 +439,20 @@ def load_profile(name: str, overrides: dict | None = None, *, source: str | None
         raise origin.error(keys, msg)
 
     _cross_check(merged, fail_cross)
-    model = merged["model"]
-    if not jsbsim_model_file(model).is_file():
-        raise origin.error("model", f"JSBSim has no aircraft {model!r} (no {jsbsim_model_file(model)})")
+    model, model_dir = merged["model"], merged["model_dir"]
+    if model_dir is not None:       # relative to the file that gave it
+        given = "model_dir" in origin.overridden
+        folder = (pathlib.Path(base_dir or ".") if given else path.parent) / model_dir
+        model_dir = os.path.abspath(folder)
+        if not pathlib.Path(model_dir).is_dir():
+            raise origin.error("model_dir", f"no folder {display(pathlib.Path(model_dir))} (a JSBSim "
+                               "aircraft "
+                               f"folder holding {model}.xml; relative paths are read from the "
+                               f"{'scenario' if given else 'profile'}'s folder)")
+    file = jsbsim_model_file(model, model_dir)
+    if not file.is_file():
+        raise origin.error(["model", "model_dir"] if model_dir else "model",
+                           f"JSBSim has no aircraft {model!r} (no {display(file) if model_dir else file})")
     return AircraftProfile(
         source=prof_src,
         model=model,
@@ -359,8 +461,9 @@ def load_profile(name: str, overrides: dict | None = None, *, source: str | None
         elevator=ElevatorMap(**merged["elevator"]),
         autothrottle=AutothrottleGains(**merged["autothrottle"]),
         envelope=Envelope(**merged["envelope"]),
-        bounds=Bounds(**merged["bounds"]),
+        bounds=None if merged["bounds"] is None else Bounds(**merged["bounds"]),
         properties=merged["properties"],
         aero_scale=merged["aero_scale"],
         origin=origin,
+        model_dir=model_dir,
     )
