@@ -43,7 +43,6 @@ from dataclasses import dataclass
 
 import numba as nb
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from . import laws, schema
 from .control.ailc import AILC
@@ -283,6 +282,8 @@ class ContinuousTrial:
         y0 = np.concatenate([x0, controller.estimates(), [0.0, 0.0]])
         y0[3 + n_est] = signals(0.0, y0)[9]           # a_f(0) = alpha(0): the estimates are 0 at t = 0
         y0[4 + n_est] = signals(0.0, y0)[10]          # (alpha2 needs alpha1_dot(0) = 0 first)
+        from scipy.integrate import solve_ivp    # here: reading a scenario needs no scipy
+
         st, grid = self.settings, np.arange(N + 1) * dt
         sol, code, t_stop, y_stop = None, CODE_BOUND, 0.0, y0
         if margin(0.0, y0) > 0.0:

@@ -31,8 +31,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
-import scipy.signal
 
 from . import schema
 
@@ -375,6 +373,9 @@ def dryden_filter(sigma: float, length: float, V: float, dt: float):
     exactly sigma^2 (from the discrete Lyapunov equation), and the stationary covariance P
     of its state. ``sigma`` m/s, ``length`` m, ``V`` m/s, ``dt`` s.
     """
+    import scipy.linalg          # here, not at the top: a scenario without a gust is read without scipy
+    import scipy.signal
+
     tau = length / V
     num, den = [math.sqrt(3.0) * tau, 1.0], [tau * tau, 2.0 * tau, 1.0]
     A, B, C, D = scipy.signal.tf2ss(num, den)
@@ -389,6 +390,8 @@ def vertical_gust(dist: Disturbances, V: float, dt: float, n: int, k: int) -> np
     when neither gust is on. The Dryden part starts from its stationary distribution."""
     if dist.gust is None and dist.cosine_gust is None:
         return None
+    import scipy.signal
+
     w = np.zeros(n)
     if dist.gust is not None and dist.gust.sigma_mps > 0:
         g = dist.gust

@@ -210,9 +210,10 @@ class ReducedPlant(Plant):
             raise ValueError(f"dt must be > 0 and substeps >= 1, got dt={self.dt}, substeps={self.substeps}")
         self._state = np.array(self.x0, dtype=float)
         unc = uncertainty_table(self.uncertainty)
-        n_samples = 0 if self.horizon is None else int(np.ceil(self.horizon / self.dt - 1e-9))
-        dtab = uncertainty_samples(unc, self.dt, self.substeps, n_samples)
-        self._kernel_params = (self.params.packed(), unc, dtab, float(self.dt), int(self.substeps),
+        self._n_samples = 0 if self.horizon is None else int(np.ceil(self.horizon / self.dt - 1e-9))
+        # the Delta_i table (index 2) is sampled at the first kernel(): building a plant calls no
+        # compiled code (which costs numba's start-up, ~0.8 s), so that ailc validate stays cheap
+        self._kernel_params = (self.params.packed(), unc, None, float(self.dt), int(self.substeps),
                                np.zeros(0))
         self._offset = np.zeros(3)
 
@@ -265,7 +266,11 @@ class ReducedPlant(Plant):
         self._offset = np.zeros(3) if dx is None else np.array(dx[:3], dtype=float)
 
     def kernel(self) -> Kernel:
-        return Kernel(_reduced_step, self._state, self._kernel_params)
+        p = self._kernel_params
+        if p[2] is None:
+            self._kernel_params = p = (*p[:2], uncertainty_samples(p[1], self.dt, self.substeps,
+                                                                   self._n_samples), *p[3:])
+        return Kernel(_reduced_step, self._state, p)
 
     def status_message(self, code: int) -> str:
         return ("the reduced model's state became NaN or infinite" if code == 1
