@@ -137,8 +137,8 @@ def test_model_dir_relative_to_the_profile(tmp_path):
 
 def test_model_dir_errors(tmp_path):
     path = _profile(tmp_path, lambda d: d.update(model_dir="nowhere"))
-    with pytest.raises(ScenarioError, match=r"no folder .*nowhere \(a JSBSim aircraft folder holding 737.xml") \
-            as info:
+    match = r"no folder .*nowhere \(a JSBSim aircraft folder holding 737.xml"
+    with pytest.raises(ScenarioError, match=match) as info:
         load_profile(str(path))
     assert info.value.key == "model_dir"
     (tmp_path / "empty").mkdir()
@@ -154,7 +154,8 @@ def test_c172x_profile_builds_trims_and_holds_level(tmp_path):
     plant = JSBSimPlant.from_config({"aircraft": "c172x"}, dt=DT, run_dir=None, source="s")
     try:
         el = plant.profile.elevator
-        assert (el.bias_rad, el.clip_rad, el.lag_per_s, el.hysteresis_rad) == (0.002, (-0.34, 0.34), 60.0, 0.05)
+        actuator = (el.bias_rad, el.clip_rad, el.lag_per_s, el.hysteresis_rad)
+        assert actuator == (0.002, (-0.34, 0.34), 60.0, 0.05)
         assert plant.trim.VT_mps == pytest.approx(50.0)
         u_min, u_max = plant.u_range()
         assert u_max == pytest.approx(0.34 - el.sign * plant.trim.elevator_pos_rad)
@@ -172,9 +173,10 @@ def test_c172x_profile_builds_trims_and_holds_level(tmp_path):
 
 
 @pytest.mark.parametrize("change, match", [
-    ({"bias_rad": 0.0}, r"at elevator-cmd-norm \+ pitch-trim-cmd-norm = -0.5 the model gives elevator-pos-rad "
-                        r"-0.2423, the profile -0.2443"),
-    ({"hysteresis_rad": 0.0}, r"= 0 held for 1 s the model gives elevator-pos-rad 0.027, .*tolerance 1e-06 rad"),
+    ({"bias_rad": 0.0}, r"at elevator-cmd-norm \+ pitch-trim-cmd-norm = -0.5 the model gives "
+                        r"elevator-pos-rad -0.2423, the profile -0.2443"),
+    ({"hysteresis_rad": 0.0}, r"= 0 held for 1 s the model gives elevator-pos-rad 0.027, "
+                              r".*tolerance 1e-06 rad"),
     ({"clip_rad": None, "nose_up_limit_rad": 0.3, "nose_down_limit_rad": 0.3}, r"= -1.5 the model gives "
                                                                                 r"elevator-pos-rad -0.34,"),
 ])
