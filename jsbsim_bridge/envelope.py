@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import numba as nb
+
 from .profile import Envelope
 
 __all__ = [
@@ -17,6 +19,7 @@ __all__ = [
     "STATUS_BAD_INPUT",
     "STATUS_FDM_STOPPED",
     "classify_exit",
+    "classify_scalars",
     "exit_message",
 ]
 
@@ -34,17 +37,27 @@ STATUS_FDM_STOPPED = 8     # fdm.run() returned False (the simulation terminated
 def classify_exit(env: Envelope, gamma: float, alpha: float, q: float, vt: float,
                   agl: float) -> tuple[int, float]:
     """Return (status, offending value) for a sample (rad, rad, rad/s, m/s, m); (0, nan) if inside."""
-    if not all(math.isfinite(v) for v in (gamma, alpha, q, vt, agl)):
+    code, value = classify_scalars(gamma, alpha, q, vt, agl, env.alpha_max_rad, env.alpha_min_rad,
+                                   env.min_agl_m, env.speed_min_mps, env.speed_max_mps)
+    return int(code), float(value)
+
+
+@nb.njit(cache=True)
+def classify_scalars(gamma, alpha, q, vt, agl, alpha_max, alpha_min, min_agl, speed_min, speed_max):
+    """:func:`classify_exit` with the envelope's bounds (rad, rad, m, m/s, m/s) as numbers (compiled,
+    for the compiled step)."""
+    if not (math.isfinite(gamma) and math.isfinite(alpha) and math.isfinite(q) and math.isfinite(vt)
+            and math.isfinite(agl)):
         return STATUS_NOT_FINITE, math.nan
-    if alpha > env.alpha_max_rad:
+    if alpha > alpha_max:
         return STATUS_ALPHA_HIGH, alpha
-    if alpha < env.alpha_min_rad:
+    if alpha < alpha_min:
         return STATUS_ALPHA_LOW, alpha
-    if agl < env.min_agl_m:
+    if agl < min_agl:
         return STATUS_TOO_LOW, agl
-    if vt < env.speed_min_mps:
+    if vt < speed_min:
         return STATUS_SLOW, vt
-    if vt > env.speed_max_mps:
+    if vt > speed_max:
         return STATUS_FAST, vt
     return STATUS_OK, math.nan
 

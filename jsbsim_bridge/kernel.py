@@ -1,39 +1,40 @@
 """The per-sample step of the JSBSim plant: elevator limiting, PI autothrottle, one fdm.run().
 
-:func:`make_step` returns ``step(state, params, u, n, x, telem) -> int`` (the
-:mod:`ailc.plant` kernel contract) as a closure over cached property nodes and
-precomputed constants, because its Python overhead beyond ``fdm.run()`` is what a JSBSim
-trial costs on top of JSBSim itself. Per sample it
+:func:`make_kernel` returns the plant's :class:`~ailc.plants.base.Kernel`, whose step is a
+:class:`~ailc.plants.base.SplitStep`: the arithmetic compiled (:func:`step_pre`,
+:func:`step_post`), only the property I/O and ``fdm.run()`` in Python (a closure over the
+cached property nodes), so that the trial loop makes one compiled call per sample for the
+controller and this arithmetic together (the Python overhead beyond ``fdm.run()`` is what a
+JSBSim trial costs on top of JSBSim itself). Per sample it
 
-1. limits the nose-up deviation ``u`` (rad) from the trimmed elevator to the profile's
-   position limits, then to its rate limit, and writes ``fcs/elevator-cmd-norm`` through
+1. (pre) limits the nose-up deviation ``u`` (rad) from the trimmed elevator to the profile's
+   position limits, then to its rate limit, and computes ``fcs/elevator-cmd-norm`` through
    the inverse of the model's elevator mapping (the trim stays in
-   ``fcs/pitch-trim-cmd-norm``);
-2. runs the PI autothrottle (Assumption 1) on every engine's ``fcs/throttle-cmd-norm[i]``
-   from the airspeed measured after the previous sample, with conditional-integration
-   anti-windup;
-3. calls ``fdm.run()`` once (one JSBSim time step = one sample);
-4. writes the measured state ``x = (gamma, alpha - alpha_trim, q)`` (rad, rad, rad/s) and
-   telemetry row ``n`` (:data:`TELEMETRY_LABELS`, :data:`TELEMETRY_UNITS`), and returns 0
-   or an envelope status from :mod:`jsbsim_bridge.envelope`.
-
-``x`` and ``telem`` must be C-contiguous float64 arrays; they are written through flat
-memoryviews (cheaper than numpy indexing), made once per array.
+   ``fcs/pitch-trim-cmd-norm``); runs the PI autothrottle (Assumption 1) from the airspeed
+   measured after the previous sample, with conditional-integration anti-windup;
+2. (io) writes the elevator command and every engine's ``fcs/throttle-cmd-norm[i]`` (and the
+   gust), calls ``fdm.run()`` once (one JSBSim time step = one sample) and reads what the
+   next stage needs: gamma, alpha, q, V_T, altitude, theta, the elevator position;
+3. (post) writes the measured state ``x = (gamma, alpha - alpha_trim, q)`` (rad, rad,
+   rad/s) and telemetry row ``n`` (:data:`TELEMETRY_LABELS`, :data:`TELEMETRY_UNITS`), and
+   returns 0 or an envelope status from :mod:`jsbsim_bridge.envelope`.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Callable
 
 import jsbsim
+import numba as nb
 import numpy as np
 
-from .envelope import STATUS_BAD_INPUT, STATUS_FDM_STOPPED, classify_exit
+from ailc.plants.base import Kernel, SplitStep
+
+from .envelope import STATUS_BAD_INPUT, STATUS_FDM_STOPPED, classify_scalars
 from .fdm import TrimPoint
 from .profile import AircraftProfile
 
-__all__ = ["TELEMETRY_LABELS", "TELEMETRY_UNITS", "TrialState", "make_step"]
+__all__ = ["TELEMETRY_LABELS", "TELEMETRY_UNITS", "TrialState", "make_kernel", "step_pre", "step_post"]
 
 #: telemetry columns: true airspeed, altitude above sea level, pitch attitude, throttle
 #: command (all engines), applied nose-up elevator deviation from trim (read back from
@@ -43,40 +44,117 @@ TELEMETRY_UNITS = ("m/s", "m", "rad", "1", "rad", "1")
 
 FT = 0.3048  # m per ft
 
-
-def _flat(a: np.ndarray, width: int | None = None) -> memoryview:
-    """A flat float64 memoryview of ``a`` (C-contiguous float64, at least ``width`` columns if
-    given: a wrapper may add its own after the plant's)."""
-    if a.dtype != np.float64 or not a.flags.c_contiguous or (width is not None and a.shape[-1] < width):
-        raise TypeError("expected a C-contiguous float64 array"
-                        f"{'' if width is None else f' with at least {width} columns'}, "
-                        f"got dtype {a.dtype}, shape {a.shape}")
-    return memoryview(a).cast("B").cast("d")
+# Slots of the per-trial state (the kernel's handle, a float array): the integral of
+# (V0 - V) dt (m), the last applied nose-up deviation (rad), the airspeed after the previous
+# sample (m/s), sin gamma after it, the value behind the last non-zero status, and what pre
+# hands the I/O: the elevator command (norm), the throttle, 1.0 when u was limited.
+H_INTEGRAL, H_DEFLECTION, H_VT, H_SIN_GAMMA, H_OFFENDING, H_ELEVATOR, H_THROTTLE, H_SATURATED = range(8)
+N_H = 8
+# Slots of the constants (the kernel's params, a float array).
+(P_U_MIN, P_U_MAX, P_MAX_CHANGE, P_SIGN, P_POS_TRIM, P_CMD_TRIM, P_NORM_TRIM, P_INV_NEG, P_INV_POS,
+ P_V0, P_THR0, P_KP, P_KI, P_KFF, P_SIN_GAMMA0, P_DT, P_ALPHA_TRIM, P_A_LO, P_A_HI, P_V_LO, P_V_HI,
+ P_H_MIN_FT, P_TERRAIN_FT, P_MIN_AGL) = range(24)
+N_P = 24
+#: what io returns (readings0 has the type): 1.0 when fdm.run() went on, gamma (rad), alpha
+#: (rad), q (rad/s), V_T (ft/s), h-sl (ft), theta (rad), elevator position (rad)
+READINGS0 = (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
 class TrialState:
-    """Per-trial state of the step (the kernel's ``handle``); :meth:`start` resets it."""
+    """Per-trial state of the step (the kernel's handle is its array ``h``); :meth:`start` resets it."""
 
-    __slots__ = ("integral", "deflection", "vt", "sin_gamma", "offending", "x", "x_flat", "telem",
-                 "telem_flat", "telem_width")
+    __slots__ = ("h",)
+
+    def __init__(self):
+        self.h = np.zeros(N_H)
 
     def start(self, trim: TrimPoint) -> None:
-        """Start a trial at ``trim``: integrator 0 (m), deflection 0 (rad), no arrays bound."""
-        self.integral = 0.0                      # integral of (V0 - V) dt, m
-        self.deflection = 0.0                    # last applied nose-up deviation, rad
-        self.vt = trim.VT_mps                    # airspeed after the previous sample, m/s
-        self.sin_gamma = math.sin(trim.gamma_rad)
-        self.offending = math.nan                # the value behind the last non-zero status
-        self.x = self.x_flat = self.telem = self.telem_flat = None
+        """Start a trial at ``trim``: integrator 0 (m), deflection 0 (rad), V_T and gamma of the trim."""
+        self.h[:] = 0.0
+        self.h[H_VT] = trim.VT_mps
+        self.h[H_SIN_GAMMA] = math.sin(trim.gamma_rad)
+        self.h[H_OFFENDING] = math.nan
+
+    @property
+    def offending(self) -> float:
+        """The value behind the last non-zero status."""
+        return float(self.h[H_OFFENDING])
 
 
-def make_step(fdm: jsbsim.FGFDMExec, profile: AircraftProfile, trim: TrimPoint,
-              dt: float, gust_down_fps: list[float] | None = None) -> Callable[..., int]:
-    """Build the step closure for ``fdm`` trimmed at ``trim`` (sample period ``dt``, s);
+@nb.njit(cache=True)
+def step_pre(h, p, u, n, x, telem):
+    """Stage 1 of the module docstring: the elevator command and the throttle into h."""
+    saturated = 0.0
+    if not p[P_U_MIN] <= u <= p[P_U_MAX]:
+        if u > p[P_U_MAX]:
+            u = p[P_U_MAX]
+        elif u < p[P_U_MIN]:
+            u = p[P_U_MIN]
+        else:
+            return STATUS_BAD_INPUT
+        saturated = 1.0
+    change = u - h[H_DEFLECTION]
+    if change > p[P_MAX_CHANGE]:
+        u = h[H_DEFLECTION] + p[P_MAX_CHANGE]
+        saturated = 1.0
+    elif change < -p[P_MAX_CHANGE]:
+        u = h[H_DEFLECTION] - p[P_MAX_CHANGE]
+        saturated = 1.0
+    h[H_DEFLECTION] = u
+    pos = p[P_CMD_TRIM] + p[P_SIGN] * u
+    h[H_ELEVATOR] = (pos * p[P_INV_NEG] if pos < 0.0 else pos * p[P_INV_POS]) - p[P_NORM_TRIM]
+    h[H_SATURATED] = saturated
+    # PI autothrottle with conditional integration (no windup while clipped)
+    error = p[P_V0] - h[H_VT]
+    thr = (p[P_THR0] + p[P_KP] * error + p[P_KI] * h[H_INTEGRAL]
+           + p[P_KFF] * (h[H_SIN_GAMMA] - p[P_SIN_GAMMA0]))
+    dt = p[P_DT]
+    if thr > 1.0:
+        thr = 1.0
+        if error < 0.0:
+            h[H_INTEGRAL] += error * dt
+    elif thr < 0.0:
+        thr = 0.0
+        if error > 0.0:
+            h[H_INTEGRAL] += error * dt
+    else:
+        h[H_INTEGRAL] += error * dt
+    h[H_THROTTLE] = thr
+    return 0
+
+
+@nb.njit(cache=True)
+def step_post(h, p, r, n, x, telem):
+    """Stage 3 of the module docstring from the readings ``r`` (:data:`READINGS0`)."""
+    ran, g, a, q, vt_fps, h_ft, theta, pos = r
+    if ran == 0.0:
+        return STATUS_FDM_STOPPED
+    v = vt_fps * FT
+    x[0] = g
+    x[1] = a - p[P_ALPHA_TRIM]
+    x[2] = q
+    telem[n, 0] = v
+    telem[n, 1] = h_ft * FT
+    telem[n, 2] = theta
+    telem[n, 3] = h[H_THROTTLE]
+    telem[n, 4] = p[P_SIGN] * (pos - p[P_POS_TRIM])
+    telem[n, 5] = h[H_SATURATED]
+    h[H_VT] = v
+    if p[P_KFF] != 0.0:
+        h[H_SIN_GAMMA] = math.sin(g)
+    if (p[P_A_LO] <= a <= p[P_A_HI] and p[P_V_LO] <= v <= p[P_V_HI] and h_ft >= p[P_H_MIN_FT] and g == g
+            and q == q):
+        return 0
+    code, h[H_OFFENDING] = classify_scalars(g, a, q, v, (h_ft - p[P_TERRAIN_FT]) * FT, p[P_A_HI], p[P_A_LO],
+                                            p[P_MIN_AGL], p[P_V_LO], p[P_V_HI])
+    return code
+
+
+def make_kernel(fdm: jsbsim.FGFDMExec, profile: AircraftProfile, trim: TrimPoint, dt: float,
+                state: TrialState, gust_down_fps: list[float] | None = None) -> Kernel:
+    """The kernel for ``fdm`` trimmed at ``trim`` (sample period ``dt``, s), advancing ``state``;
     ``gust_down_fps`` (per sample, ft/s, + down) is written to ``atmosphere/gust-down-fps``
     before each ``fdm.run()``."""
-    # Long: one closure over locals, because every attribute or global lookup in the step
-    # costs on each of the ~10^5 samples of a campaign (measured: ~1.3 us per step today).
     pm = fdm.get_property_manager()
 
     def getter(path: str):
@@ -84,6 +162,26 @@ def make_step(fdm: jsbsim.FGFDMExec, profile: AircraftProfile, trim: TrimPoint,
 
     def setter(path: str):
         return pm.get_node(path).set_double_value
+
+    el, at, env = profile.elevator, profile.autothrottle, profile.envelope
+    sign = float(el.sign)
+    pos_trim = trim.elevator_pos_rad
+    up0 = sign * pos_trim
+    # JSBSim's default ground is flat (a constant terrain elevation), so the height above
+    # ground is h-sl minus the terrain elevation found at trim: one property read fewer.
+    terrain_ft = (trim.altitude_m - trim.agl_m) / FT
+    p = np.empty(N_P)
+    p[P_U_MIN], p[P_U_MAX] = -el.nose_down_limit_rad - up0, el.nose_up_limit_rad - up0
+    p[P_MAX_CHANGE] = math.inf if el.rate_limit_radps is None else el.rate_limit_radps * dt
+    p[P_SIGN], p[P_POS_TRIM], p[P_NORM_TRIM] = sign, pos_trim, trim.pitch_trim_norm
+    p[P_CMD_TRIM] = pos_trim - el.bias_rad          # the mapped position (an actuator adds its bias)
+    p[P_INV_NEG], p[P_INV_POS] = 1.0 / el.rad_per_norm_neg, 1.0 / el.rad_per_norm_pos
+    p[P_V0], p[P_THR0] = trim.VT_mps, trim.throttles[0]
+    p[P_KP], p[P_KI], p[P_KFF] = at.kp, at.ki, at.k_sin_gamma
+    p[P_SIN_GAMMA0], p[P_DT], p[P_ALPHA_TRIM] = math.sin(trim.gamma_rad), dt, trim.alpha_rad
+    p[P_A_LO], p[P_A_HI], p[P_V_LO], p[P_V_HI] = (env.alpha_min_rad, env.alpha_max_rad, env.speed_min_mps,
+                                                  env.speed_max_mps)
+    p[P_H_MIN_FT], p[P_TERRAIN_FT], p[P_MIN_AGL] = terrain_ft + env.min_agl_m / FT, terrain_ft, env.min_agl_m
 
     run = fdm.run
     gamma_of, alpha_of, q_of = (getter("flight-path/gamma-rad"), getter("aero/alpha-rad"),
@@ -94,102 +192,18 @@ def make_step(fdm: jsbsim.FGFDMExec, profile: AircraftProfile, trim: TrimPoint,
     set_gust = setter("atmosphere/gust-down-fps") if gust_down_fps is not None else None
     n_gust = 0 if gust_down_fps is None else len(gust_down_fps)
     set_throttles = tuple(setter(f"fcs/throttle-cmd-norm[{i}]") for i in range(len(trim.throttles)))
+    hv = memoryview(state.h)             # Python reads a memoryview's floats faster than numpy's
+    stopped = (0.0,) * len(READINGS0)
 
-    # Elevator: u is the nose-up deviation from the trimmed deflection up0 (rad).
-    el = profile.elevator
-    sign = float(el.sign)
-    pos_trim, norm_trim = trim.elevator_pos_rad, trim.pitch_trim_norm
-    up0 = sign * pos_trim
-    u_max = el.nose_up_limit_rad - up0
-    u_min = -el.nose_down_limit_rad - up0
-    max_change = math.inf if el.rate_limit_radps is None else el.rate_limit_radps * dt
-    inv_neg, inv_pos = 1.0 / el.rad_per_norm_neg, 1.0 / el.rad_per_norm_pos
-
-    # Autothrottle.
-    at = profile.autothrottle
-    v0, thr0, kp, ki, kff = trim.VT_mps, trim.throttles[0], at.kp, at.ki, at.k_sin_gamma
-    sin_gamma0 = math.sin(trim.gamma_rad)
-
-    # Envelope and measurement.
-    env = profile.envelope
-    a_lo, a_hi, v_lo, v_hi = env.alpha_min_rad, env.alpha_max_rad, env.speed_min_mps, env.speed_max_mps
-    # JSBSim's default ground is flat (a constant terrain elevation), so the height above
-    # ground is h-sl minus the terrain elevation found at trim: one property read fewer.
-    terrain_ft = (trim.altitude_m - trim.agl_m) / FT
-    h_min_ft = terrain_ft + env.min_agl_m / FT
-    alpha_trim = trim.alpha_rad
-    width = len(TELEMETRY_LABELS)
-
-    def step(st: TrialState, params, u: float, n: int, x: np.ndarray, telem: np.ndarray) -> int:
-        # Long: the four stages of the module docstring inline, for the reason above.
-        if x is not st.x:
-            st.x, st.x_flat = x, _flat(x)
-        if telem is not st.telem:
-            st.telem, st.telem_flat, st.telem_width = telem, _flat(telem, width), telem.shape[1]
-
-        # 1. elevator: position limits, then rate limit, then the inverse mapping
-        saturated = 0.0
-        if not u_min <= u <= u_max:
-            if u > u_max:
-                u = u_max
-            elif u < u_min:
-                u = u_min
-            else:
-                return STATUS_BAD_INPUT
-            saturated = 1.0
-        change = u - st.deflection
-        if change > max_change:
-            u = st.deflection + max_change
-            saturated = 1.0
-        elif change < -max_change:
-            u = st.deflection - max_change
-            saturated = 1.0
-        st.deflection = u
-        pos = pos_trim + sign * u
-        set_elevator((pos * inv_neg if pos < 0.0 else pos * inv_pos) - norm_trim)
-
-        # 2. PI autothrottle with conditional integration (no windup while clipped)
-        error = v0 - st.vt
-        thr = thr0 + kp * error + ki * st.integral + kff * (st.sin_gamma - sin_gamma0)
-        if thr > 1.0:
-            thr = 1.0
-            if error < 0.0:
-                st.integral += error * dt
-        elif thr < 0.0:
-            thr = 0.0
-            if error > 0.0:
-                st.integral += error * dt
-        else:
-            st.integral += error * dt
+    def io(n: int) -> tuple:
+        set_elevator(hv[H_ELEVATOR])
+        thr = hv[H_THROTTLE]
         for set_throttle in set_throttles:
             set_throttle(thr)
-
-        # 3. one JSBSim step (in the trial's gust, if any)
         if set_gust is not None:
             set_gust(gust_down_fps[n] if n < n_gust else 0.0)
         if not run():
-            return STATUS_FDM_STOPPED
+            return stopped
+        return (1.0, gamma_of(), alpha_of(), q_of(), vt_fps_of(), h_ft_of(), theta_of(), pos_of())
 
-        # 4. measurement, telemetry, envelope
-        g, a, q, v = gamma_of(), alpha_of(), q_of(), vt_fps_of() * FT
-        xf = st.x_flat
-        xf[0] = g
-        xf[1] = a - alpha_trim
-        xf[2] = q
-        tf, k = st.telem_flat, st.telem_width * n
-        tf[k] = v
-        h_ft = h_ft_of()
-        tf[k + 1] = h_ft * FT
-        tf[k + 2] = theta_of()
-        tf[k + 3] = thr
-        tf[k + 4] = sign * (pos_of() - pos_trim)
-        tf[k + 5] = saturated
-        st.vt = v
-        if kff:
-            st.sin_gamma = math.sin(g)
-        if a_lo <= a <= a_hi and v_lo <= v <= v_hi and h_ft >= h_min_ft and g == g and q == q:
-            return 0
-        code, st.offending = classify_exit(env, g, a, q, v, (h_ft - terrain_ft) * FT)
-        return code
-
-    return step
+    return Kernel(SplitStep(step_pre, io, step_post, READINGS0), state.h, p)

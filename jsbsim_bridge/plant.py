@@ -40,7 +40,7 @@ from . import findings as jsbsim_findings
 from .envelope import classify_exit, exit_message
 from .fdm import (TrimFailure, TrimPoint, open_fdm, probe_elevator, probe_elevator_steady, read_trim, retrim,
                   set_flight_condition, write_reset_file)
-from .kernel import TELEMETRY_LABELS, TELEMETRY_UNITS, TrialState, make_step
+from .kernel import TELEMETRY_LABELS, TELEMETRY_UNITS, TrialState, make_kernel
 from .linearise import reduced_model
 from .profile import SCHEMA as PROFILE_SCHEMA
 from .profile import AircraftProfile, load_profile
@@ -134,7 +134,7 @@ class JSBSimPlant(Plant):
         self.profile = profile
         self.dt = float(dt)
         self._state = TrialState()
-        self._fdm = self._step = None
+        self._fdm = self._kernel = None
         self._gust = self._offset = self._turbulence = self._wind = None
         self._k = 1
         self._reset_file: pathlib.Path | None = None    # the canonical IC, once a start is perturbed
@@ -366,8 +366,8 @@ class JSBSimPlant(Plant):
             fdm["atmosphere/turbulence/milspec/severity"] = t.severity
             fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = t.windspeed_20ft_mps / FT
             fdm["simulation/randomseed"] = t.seed(self._k)     # seeded after the trim: repeats exactly
-        self._step = make_step(self._fdm, self.profile, self.trim, self.dt, self._gust)
         self._state.start(self.trim)
+        self._kernel = make_kernel(self._fdm, self.profile, self.trim, self.dt, self._state, self._gust)
         s = self.start
         return np.array([s.gamma_rad, s.alpha_rad - self.trim.alpha_rad, s.q_radps])
 
@@ -406,10 +406,10 @@ class JSBSimPlant(Plant):
         self._turbulence, self._wind = turbulence, wind
 
     def kernel(self) -> Kernel:
-        """``(step, handle, params)``: handle is the TrialState, params None (constants live in the
-        closure)."""
+        """``(step, handle, params)``: a :class:`~ailc.plants.base.SplitStep` (compiled arithmetic,
+        the property I/O in Python), the trial state's array, the constants (jsbsim_bridge.kernel)."""
         self._require_open()
-        return Kernel(self._step, self._state, None)
+        return self._kernel
 
     @property
     def fdm(self) -> jsbsim.FGFDMExec:
@@ -530,7 +530,7 @@ class JSBSimPlant(Plant):
 
     def close(self) -> None:
         """Release the FDM and the private model folder. Idempotent."""
-        self._fdm = self._step = None
+        self._fdm = self._kernel = None
         self._remove_work()
 
     def _require_open(self) -> None:

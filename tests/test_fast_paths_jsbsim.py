@@ -1,0 +1,100 @@
+"""The compiled JSBSim step gives the plain path's result bit for bit: a closed-loop trial flown as
+campaigns fly it (one compiled call per sample through its entry point: the plant's post and pre
+and the controller together, then the property I/O) against the same loop run as plain Python
+on the step's Python source (pre and post as py_func, the controller through its dispatcher),
+on the 737 and on the 737 behind a sensor and actuator model (the Disturbed wrapper).
+
+Run with ``python -m pytest -m jsbsim tests/test_fast_paths_jsbsim.py``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.jsbsim
+pytest.importorskip("jsbsim")
+
+from ailc import disturbances as dist  # noqa: E402
+from ailc import trial  # noqa: E402
+from ailc.campaign import build_controller  # noqa: E402
+from ailc.plants.base import SplitStep  # noqa: E402
+from ailc.plants.disturbed import Disturbed  # noqa: E402
+from ailc.scenario import load_scenario  # noqa: E402
+from jsbsim_bridge import JSBSimPlant  # noqa: E402
+from jsbsim_bridge.profile import load_profile  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+N = 600                                  # 5 s at 120 Hz
+
+
+def _plain(step: SplitStep) -> SplitStep:
+    """The same step on its Python source (numba's py_func of each compiled half)."""
+    pre = getattr(step.pre, "py_func", step.pre)
+    post = getattr(step.post, "py_func", step.post)
+    return SplitStep(pre, step.io, post, step.readings0)
+
+
+def _fly(plant, ctl, ref, s, plain: bool):
+    trace, telem = np.zeros((N, len(ctl.trace_labels))), np.zeros((N, len(plant.telemetry_labels)))
+    ctl.begin_trial(1)
+    x = np.asarray(plant.reset(), dtype=float).copy()
+    (ps, ph, pp), (cs, ch, cp) = plant.kernel(), ctl.kernel()
+    assert isinstance(ps, SplitStep)
+    if not plain:
+        done, code = trial.fly((ps, ph, pp), (cs, ch, cp), x, ref, s.dt, s.max_abs_u, trace, telem)
+    else:
+        split = _plain(ps)
+        sample = trial._python_sample(split.pre, split.post, cs)
+        done, code = trial.fly_trial.py_func(sample, split.io, ph, pp, ch, cp, split.readings0, x,
+                                             ref[:, 0].tolist(), ref[:, 1].tolist(), s.dt, float(s.max_abs_u),
+                                             trace, telem)
+    return done, code, trace, telem, ctl.state()
+
+
+@pytest.mark.parametrize("wrapped", [False, True])
+def test_compiled_jsbsim_step_is_the_python_step_bit_for_bit(wrapped):
+    s = load_scenario(REPO / "scenarios" / "jsbsim_737.yaml")
+    plant = JSBSimPlant(load_profile("737"), s.dt)
+    try:
+        if wrapped:
+            block = {"sensor": {"noise": [0.0002, 0.001, 0.0005], "quantum": [1e-4, 1e-4, 1e-4],
+                                "delay_samples": 1, "seed": 3},
+                     "actuator": {"delay_samples": 1, "lag_s": 0.05, "gain": 0.9},
+                     "gust": {"sigma_mps": 1.0, "seed": 4}}
+            plant = Disturbed(plant, dist.from_config(dist.validate("d", block, "jsbsim",
+                                                                    plant.disturbance_inputs)), N)
+            plant.begin_trial(1)
+        ctl = build_controller(s, plant.facts())
+        ctl.set_state_bounds(s.max_abs_x)
+        ref = s.reference.with_offset(float(plant.reset()[0])).sample(np.arange(N) * s.dt)[:, :2]
+        start = ctl.state()
+        fast = _fly(plant, ctl, ref, s, plain=False)
+        ctl.load_state(start)
+        slow = _fly(plant, ctl, ref, s, plain=True)
+        assert fast[:2] == slow[:2] == (N, 0)
+        for a, b in zip(fast[2:], slow[2:]):
+            assert np.array_equal(a, b)
+        assert np.count_nonzero(fast[3][:, 3]) == N             # the throttle was written every sample
+    finally:
+        plant.close()
+
+
+def test_an_envelope_exit_stops_the_fused_loop_at_the_same_sample():
+    s = load_scenario(REPO / "scenarios" / "jsbsim_737.yaml")
+    plant = JSBSimPlant(load_profile("737", {"envelope": {"alpha_max_rad": 0.06}}), s.dt)
+    try:
+        ctl = build_controller(s, plant.facts())
+        ctl.set_state_bounds(s.max_abs_x)
+        ref = 3.0 * s.reference.with_offset(float(plant.reset()[0])).sample(np.arange(N) * s.dt)[:, :2]
+        start = ctl.state()
+        fast = _fly(plant, ctl, ref, s, plain=False)
+        ctl.load_state(start)
+        slow = _fly(plant, ctl, ref, s, plain=True)
+        assert fast[1] > 0 and fast[:2] == slow[:2], (fast[:2], slow[:2])
+        assert np.array_equal(fast[2], slow[2]) and np.array_equal(fast[3], slow[3])
+        assert plant.status_message(fast[1])
+    finally:
+        plant.close()
