@@ -1,25 +1,109 @@
 """Warnings before a campaign flies (``ailc validate`` prints them on stderr, exit 0): what is
 valid but will likely not work, each from the part that knows (the controller's
-:meth:`~ailc.control.base.Controller.advice`, the plant's :meth:`~ailc.plants.base.Plant.advice`)."""
+:meth:`~ailc.control.base.Controller.advice`, the plant's :meth:`~ailc.plants.base.Plant.advice`),
+and the one rule on what a reference asks of the plant (:func:`reference_limits`), which the
+diagnosis of a stopped trial reuses (:func:`ailc.verdicts.check_reference`).
+
+The rule: through the plant's reduced model (its linearisation at trim), a reference y_r(t) is
+flown with alpha_r = y_r_dot / Lbar_a (the alpha a steady climb rate needs), q_r = y_r_dot +
+y_r_ddot / Lbar_a and u_r = (q_r_dot - M_alpha alpha_r - M_q q_r) / M_delta (the short period
+inverted), all deviations from trim (the gravity term's change with gamma left out). The
+reference is beyond the plant when alpha_r leaves the alpha the plant's envelope leaves (or
+the scenario's divergence bound on alpha) or u_r leaves the elevator's range (or the
+divergence bound on u).
+"""
 
 from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .registry import controller_class
-from .scenario import Scenario
 
-__all__ = ["advice"]
+if TYPE_CHECKING:
+    from .plants.facts import ModelParams, PlantFacts
+    from .scenario import Scenario
+
+__all__ = ["advice", "Demand", "demand", "reference_limits", "reference_samples", "short_period"]
 
 
-def advice(scenario: Scenario, plant) -> list[str]:
+@dataclass(frozen=True)
+class Demand:
+    """What a reference asks of the plant through its reduced model (deviations from trim):
+    peak |y_r_dot| (rad/s) and |y_r_ddot| (rad/s^2), the range of alpha_r (rad), of u_r (rad),
+    and the model's short period (rad/s) and damping."""
+
+    rate: float
+    accel: float
+    alpha: tuple[float, float]
+    u: tuple[float, float]
+    omega_sp: float
+    zeta_sp: float
+
+
+def short_period(m: "ModelParams") -> tuple[float, float]:
+    """(omega_sp rad/s, zeta) of the reduced model's alpha-q pair: s^2 + (Lbar_a - M_q) s +
+    (-M_alpha - Lbar_a M_q) (alpha_dot = q - Lbar_a alpha at constant gamma)."""
+    a, b = m.Lbar_a - m.M_q, -m.M_alpha - m.Lbar_a * m.M_q
+    w = math.sqrt(b) if b > 0 else max(a, 1.0)
+    return w, a / (2.0 * w)
+
+
+def demand(samples: np.ndarray, dt: float, model: "ModelParams") -> Demand:
+    """The :class:`Demand` of ``samples`` ((N, 3): y_r, y_r_dot, y_r_ddot at dt s) on ``model``."""
+    yd, ydd = samples[:, 1], samples[:, 2]
+    alpha_r = yd / model.Lbar_a
+    q_r = yd + ydd / model.Lbar_a
+    q_r_dot = np.gradient(q_r, dt) if len(q_r) > 1 else np.zeros_like(q_r)
+    u_r = (q_r_dot - model.M_alpha * alpha_r - model.M_q * q_r) / model.M_delta
+    w, z = short_period(model)
+    return Demand(float(np.max(np.abs(yd))), float(np.max(np.abs(ydd))),
+                  (float(alpha_r.min()), float(alpha_r.max())), (float(u_r.min()), float(u_r.max())), w, z)
+
+
+def reference_samples(scenario: "Scenario", offset: float = 0.0) -> np.ndarray:
+    """The scenario's reference over its trial ((N, 3), its offset replaced by ``offset`` rad)."""
+    t = np.arange(scenario.n_samples) * scenario.dt
+    return scenario.reference.with_offset(offset).sample(t)
+
+
+def reference_limits(scenario: "Scenario", facts: "PlantFacts", model: "ModelParams | None") -> list[str]:
+    """Why the scenario's reference is beyond the plant (:func:`demand` against the plant's
+    envelope alpha and elevator range, else the scenario's divergence bounds), each reason a
+    clause ("its peak rate ... needs ..."); empty: within."""
+    if model is None or not model.Lbar_a > 0 or not model.M_delta > 0:
+        return []
+    d = demand(reference_samples(scenario), scenario.dt, model)
+    out = []
+    a_lo, a_hi = facts.alpha_range or (-scenario.max_abs_x[1], scenario.max_abs_x[1])
+    a_what = "the envelope leaves" if facts.alpha_range else "divergence.max_abs_state allows alpha"
+    if d.alpha[0] < a_lo or d.alpha[1] > a_hi:
+        out.append(f"its peak rate {d.rate:.4g} rad/s needs alpha - alpha_trim from "
+                   f"{d.alpha[0]:.4g} to {d.alpha[1]:.4g} rad (rate / Lbar_a, Lbar_a = {model.Lbar_a:.4g} "
+                   f"1/s), more than {a_what} [{a_lo:.4g}, {a_hi:.4g}] rad")
+    u_lo, u_hi = facts.u_range or (-scenario.max_abs_u, scenario.max_abs_u)
+    u_what = "the elevator's range" if facts.u_range else "divergence.max_abs_u"
+    if d.u[0] < u_lo or d.u[1] > u_hi:
+        out.append(f"flying it through the identified short period ({d.omega_sp:.3g} rad/s, "
+                   f"damping {d.zeta_sp:.2f}; M_delta {model.M_delta:.4g} 1/s^2) needs u from "
+                   f"{d.u[0]:.4g} to {d.u[1]:.4g} rad (peak rate {d.rate:.4g} rad/s, acceleration "
+                   f"{d.accel:.4g} rad/s^2), beyond {u_what} [{u_lo:.4g}, {u_hi:.4g}] rad")
+    return out
+
+
+def advice(scenario: "Scenario", plant) -> list[str]:
     """The warnings on ``scenario`` flown on ``plant`` (built, reset: its initial gamma is the
     reference's offset when ``reference.offset: initial``)."""
-    t = np.arange(scenario.n_samples) * scenario.dt
-    ref = scenario.reference
     if scenario.reference_offset_initial:
-        ref = ref.with_offset(float(plant.reset()[0]))
-    samples = ref.sample(t)
+        samples = reference_samples(scenario, float(plant.reset()[0]))
+    else:
+        samples = scenario.reference.sample(np.arange(scenario.n_samples) * scenario.dt)
     yr_range = (float(samples[:, 0].min()), float(samples[:, 0].max()))
+    facts = plant.facts(linearise=True)
     return (controller_class(scenario.controller_type).advice(scenario.controller, scenario.T, yr_range)
-            + plant.advice(samples))
+            + plant.advice(samples)
+            + [f"reference: {why}: trials will likely stop because of the reference"
+               for why in reference_limits(scenario, facts, facts.model)])

@@ -267,20 +267,9 @@ def cmd_validate(args) -> int:
 def _plant_for_identify(target: str):
     """A plant from an aircraft profile (a YAML with ``model:``, or a shipped profile's name)
     or a scenario (a file, or a shipped scenario's name)."""
-    from .catalog import find_scenario, is_name, shipped
-    from .fileio import read_yaml
-    from .registry import plant_class
-    from .scenario import build_plant, load_scenario
+    from .starter import resolve_target
 
-    if is_name(target) and target in shipped("aircraft"):
-        return plant_class("jsbsim").from_config({"aircraft": target}, dt=1 / 120, T=None, run_dir=None,
-                                                 source=target)
-    path = find_scenario(target) if is_name(target) else Path(target)
-    raw = read_yaml(path, "")
-    if isinstance(raw, dict) and "model" in raw and "plant" not in raw:
-        cls = plant_class("jsbsim")
-        return cls.from_config({"aircraft": str(path)}, dt=1 / 120, T=None, run_dir=None, source=str(path))
-    return build_plant(load_scenario(path), None)
+    return resolve_target(target).build()
 
 
 def _rounded(obj, digits: int = 6):
@@ -599,6 +588,17 @@ def cmd_margins(args) -> int:
     return 0
 
 
+def cmd_init(args) -> int:
+    from .starter import init
+
+    w = init(args.target, args.out, reference=args.reference, T=args.T, force=args.force,
+             command=f"ailc init {args.target}")
+    for warning in w.warnings:
+        sys.stderr.write(f"{w.path}: warning: {_one_line(warning)}\n")
+    print(f"{w.path}: a starting scenario (each value's rule beside it); fly it with ailc run {w.path}")
+    return 0
+
+
 def cmd_schema(args) -> int:
     from .json_schema import text
 
@@ -689,6 +689,14 @@ def build_parser() -> argparse.ArgumentParser:
                         "(for an editor; schemas/ holds them)")
     js.add_argument("kind", nargs="?", default="scenario", help="scenario (default), profile or sweep")
     js.set_defaults(func=cmd_schema)
+    ini = sub.add_parser("init", help="write a starting scenario for an aircraft from its identified model")
+    ini.add_argument("target", help="aircraft profile (a shipped name or a file) or a scenario (its plant)")
+    ini.add_argument("--out", help="the scenario file to write (default: init_<name>.yaml here)")
+    ini.add_argument("--reference", help="the reference's keys as YAML, e.g. '{amplitude: 0.03, period: 30}' "
+                     "(default: 3 deg over a 20 s period)")
+    ini.add_argument("--T", type=float, help="trial length, s (default: the reference's period)")
+    ini.add_argument("--force", action="store_true", help="replace an existing file")
+    ini.set_defaults(func=cmd_init)
     return p
 
 

@@ -27,7 +27,7 @@ __all__ = ["Finding", "LearningBar", "Diagnosis", "THRESHOLDS", "REDUCED_BAR", "
            "complete_rows", "first_diverged", "growth", "tail",
            "check_stability", "check_learning", "check_error_to_zero", "check_u_settles",
            "check_u_physical", "check_assumption3", "check_u_in_range", "check_assumption5",
-           "check_repetition", "twin_quality"]
+           "check_reference", "check_repetition", "twin_quality"]
 
 #: every threshold a verdict uses, in one place
 THRESHOLDS = {
@@ -303,6 +303,8 @@ def diagnose(result: "CampaignResult", scenario: "Scenario") -> Diagnosis:
     if rows:
         findings += [check_stability(rows), check_learning(rows), check_error_to_zero(rows),
                      check_u_settles(rows), check_u_physical(rows)]
+        if first_diverged(rows):
+            findings.append(check_reference(first_diverged(rows), scenario, facts))
         findings += controller_class(scenario.controller_type).findings(rows, scenario.controller,
                                                                         facts.model, bounds)
         if facts.model is not None and bounds:
@@ -316,6 +318,27 @@ def diagnose(result: "CampaignResult", scenario: "Scenario") -> Diagnosis:
         numbers.update(f.numbers)
     bar = plant_class(facts.kind).learning_bar
     return Diagnosis(findings, numbers, bar.met(numbers, len(rows), result.trials_planned), bar.text)
+
+
+def check_reference(stopped: dict, scenario: "Scenario", facts) -> Finding:
+    """When a trial stopped (left the envelope or diverged): is the reference the cause? It is
+    when it asks more than the plant's identified short period and elevator range (or
+    envelope alpha) can deliver, by the rule ``ailc validate`` warns with
+    (:func:`ailc.advice.reference_limits`)."""
+    from .advice import reference_limits
+
+    why = reference_limits(scenario, facts, facts.model)
+    num = {"reference_beyond_plant": bool(why) if facts.model is not None else None}
+    where = f"Trial {stopped['trial']} stopped at t = {stopped['stop_time']:.4f} s ({stopped['reason']})"
+    if facts.model is None:
+        return Finding("reference", "n/a", f"{where}; the plant has no reduced model to judge the reference "
+                       "against.", num)
+    if why:
+        return Finding("reference", "no", f"{where} because of the reference, not the design: "
+                       + "; ".join(why)
+                       + ". Ask less of it (a smaller amplitude or a longer period).", num)
+    return Finding("reference", "yes", f"{where}; the reference is within what the plant can deliver (its "
+                   "alpha and elevator through the identified model): the reference is not the cause.", num)
 
 
 def check_assumption5(rows: list[dict], disturbances=()) -> Finding:

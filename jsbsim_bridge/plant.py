@@ -443,25 +443,6 @@ class JSBSimPlant(Plant):
         finally:
             fresh.close()
 
-    def advice(self, reference: np.ndarray) -> list[str]:
-        """The reference's peak rate against the envelope (rule: a steady gamma_dot needs
-        alpha - alpha_trim = gamma_dot / Lbar_a, Lbar_a from JSBSim's linearisation here; warn
-        when the reference's peak |y_r_dot| needs more than the envelope's alpha headroom)."""
-        model = self.linearise()
-        if model is None or not model.Lbar_a > 0:
-            return []
-        rate = float(np.max(np.abs(reference[:, 1])))
-        need = rate / model.Lbar_a
-        env, a0 = self.profile.envelope, self.trim.alpha_rad
-        room = min(env.alpha_max_rad - a0, a0 - env.alpha_min_rad)
-        if need <= room:
-            return []
-        return [f"reference: its peak rate {rate:.4g} rad/s needs alpha - alpha_trim = {need:.4g} rad "
-                f"(rate / Lbar_a, Lbar_a = {model.Lbar_a:.4g} 1/s at trim), more than the "
-                f"envelope leaves ({room:.4g} rad from alpha_trim {a0:.4g} to [{env.alpha_min_rad:g}, "
-                f"{env.alpha_max_rad:g}]): the trials will likely leave the envelope because of the "
-                "reference"]
-
     def status_message(self, code: int) -> str:
         return exit_message(code, self._state.offending, self.profile.envelope)
 
@@ -508,7 +489,9 @@ class JSBSimPlant(Plant):
                           x0=(t.gamma_rad, 0.0, t.q_radps), u_range=(u_min, u_max),
                           bounds=Assumption3.from_mapping(dataclasses.asdict(p.bounds) if p.bounds else None),
                           model=model,
-                          trim=trim, rows=self._rows(model), details=details, source=p.source)
+                          trim=trim, rows=self._rows(model), details=details, source=p.source,
+                          alpha_range=(p.envelope.alpha_min_rad - t.alpha_rad,
+                                       p.envelope.alpha_max_rad - t.alpha_rad))
 
     def _rows(self, model: ModelParams | None) -> tuple[tuple[str, str], ...]:
         """Rows about the plant for the report: trim point, elevator range, autothrottle, model."""

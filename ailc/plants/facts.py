@@ -145,6 +145,9 @@ class PlantFacts:
     source: str = ""
     disturbances: tuple[tuple[str, str], ...] = ()
     varied: bool = False
+    #: (low, high) of x2 = alpha (rad; a deviation from trim on JSBSim) the plant's envelope
+    #: allows (None: no envelope); what a reference's alpha is checked against (ailc.advice)
+    alpha_range: tuple[float, float] | None = None
 
     def with_model(self, model: ModelParams | None) -> "PlantFacts":
         return dataclasses.replace(self, model=model)

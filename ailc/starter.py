@@ -1,0 +1,317 @@
+"""``ailc init``: a starting scenario for a new aircraft, from its identified reduced model.
+
+Every value the scenario gets is written with its rule beside it (a YAML comment). The rules
+are those that reproduce ``scenarios/jsbsim_737.yaml`` (docs/DESIGN.md, "What made it learn")
+from the 737's linearisation (Lbar_a = 0.641 1/s, M_alpha = -2.635 1/s^2, M_q = -1.03 1/s,
+M_delta = 2.436 1/s^2: short period 1.82 rad/s) and a 3 deg, 20 s sine:
+
+- c1 = 3 Lbar_a (the rate at which alpha turns into gamma, three times over), to one significant
+  figure; c2 = 2 c1 (the alpha loop twice as fast), c3 = c1 / 2 (the q loop leans on the
+  airframe's own pitch damping);
+- the command filters' tau = 1 / (10 omega_sp), rounded down to one significant figure, >= 4 dt;
+- trial T = the reference's period (one cycle); the time network has 21 centres over [0, T]
+  (T/20 apart, that wide): learning holds a feed-forward in time (DESIGN.md);
+- network ranges: gamma = the reference's offset +- 1.1 x its peak deviation (rounded up to
+  0.01 rad); alpha = +- 2 x the peak rate / Lbar_a (the alpha a steady climb rate needs);
+  q = +- 2.5 x the peak of q_r = y_r_dot + y_r_ddot / Lbar_a, the pitch rate the reference asks
+  for (both to the nearest 0.01, >= 0.01); the
+  state widths 1 rad (>= 10 x every range: nearly functions of time along the trajectory);
+- Assumption 3: a1 = Lbar_a and a3 = M_delta within -40% / +40% of the identified values;
+- the adaptation gains, initial estimates, Delta_k and its floor, S_max: the 737's, which are
+  per unit of the normalised networks, not of the airframe.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from .advice import short_period
+from .errors import AILCError
+from .plants.facts import ModelParams
+
+__all__ = ["Target", "resolve_target", "Design", "design", "scenario_text", "init", "Written", "MARGIN",
+           "DEFAULT_REFERENCE"]
+
+#: Assumption 3's margin around the identified Lbar_a and M_delta (a fraction: -40% .. +40%)
+MARGIN = 0.4
+#: the reference when none is given: the 737's (3 deg over a 20 s period, offset to the trim)
+DEFAULT_REFERENCE = {"amplitude": 0.05236, "period": 20.0, "offset": "initial"}
+#: JSBSim's own rate (its models are tuned at 120 Hz)
+JSBSIM_DT = 1.0 / 120.0
+#: the adaptation gains: the 737's (per unit of the normalised networks, not of the airframe)
+GAINS = {"G1": 0.5, "G2": 1.0, "G3": 5.0, "G4": 0.5, "G5": 1.0, "G6": 0.5, "G7": 1.0, "G8": 0.5}
+
+
+@dataclass
+class Target:
+    """What ``ailc init`` (and ``ailc identify``) was given: the scenario's ``plant`` section
+    (with ``type``; paths absolute), the sample period, and the scenario it came from (None for
+    an aircraft profile)."""
+
+    plant: dict
+    dt: float
+    source: str
+    scenario: object | None = None
+
+    def build(self):
+        """The plant (trimmed, for JSBSim)."""
+        from .registry import plant_class
+        from .scenario import build_plant
+
+        if self.scenario is not None:
+            return build_plant(self.scenario, None)
+        cfg = {k: v for k, v in self.plant.items() if k != "type"}
+        return plant_class(self.plant["type"]).from_config(cfg, dt=self.dt, T=None, run_dir=None,
+                                                           source=self.source)
+
+
+def resolve_target(target: str) -> Target:
+    """An aircraft profile (a shipped profile's name, or a YAML file with ``model:``) or a
+    scenario (a file, or a shipped scenario's name)."""
+    from .catalog import find_scenario, is_name, shipped
+    from .fileio import read_yaml
+    from .scenario import load_scenario
+
+    if is_name(target) and target in shipped("aircraft"):
+        return Target({"type": "jsbsim", "aircraft": target}, JSBSIM_DT, target)
+    path = find_scenario(target) if is_name(target) else Path(target)
+    raw = read_yaml(path, "")
+    if isinstance(raw, dict) and "model" in raw and "plant" not in raw:
+        return Target({"type": "jsbsim", "aircraft": os.path.abspath(path)}, JSBSIM_DT, str(path))
+    s = load_scenario(path)
+    return Target(dict(s.plant), s.dt, str(path), s)
+
+
+def _sig(x: float, how=round) -> float:
+    """``x`` to one significant figure (``how``: round, math.floor or math.ceil)."""
+    if x == 0 or not math.isfinite(x):
+        return x
+    e = 10.0 ** math.floor(math.log10(abs(x)))
+    return float(f"{how(x / e) * e:.6g}")
+
+
+def _step(x: float, step: float, how=round) -> float:
+    return float(f"{max(how(x / step), 1) * step:.6g}")
+
+
+@dataclass
+class Design:
+    """The values ``ailc init`` writes, each with its rule (``rules[key]``)."""
+
+    values: dict
+    rules: dict
+
+
+def design(model: ModelParams, reference: dict, T: float | None, dt: float, offset: float) -> Design:
+    """The starting design for ``model`` flying ``reference`` (a validated ``reference`` mapping)
+    from gamma = ``offset`` (rad) at sample period ``dt`` (s); ``T`` None: from the reference."""
+    # Long: one rule per value, each written beside it; split, the rules would be read in pieces
+    from . import reference as ref_mod
+
+    v, r = {}, {}
+    ref, _ = ref_mod.from_config(reference)
+    if T is None:
+        periods = [t.get("period", 2 * math.pi / t.get("omega", 1.0))
+                   for t in reference.get("terms", [reference])]
+        T = float(max(periods)) if reference.get("shape", "sine") in ("sine", "sines") else 20.0
+        r["T"] = "the reference's period (one cycle)" if reference.get("shape", "sine") in ("sine", "sines") \
+            else "20 s (the 737's; give --T for the shape's own length)"
+    else:
+        r["T"] = "as given (--T)"
+    v["T"] = T
+    if reference.get("shape", "sine") in ("sine", "sines") and "ramp_tau" not in reference:
+        reference = {**reference, "ramp_tau": float(f"{T / 10:.4g}")}
+        ref, _ = ref_mod.from_config(reference)
+        r["ramp_tau"] = "T / 10: the sine faded in, so the trimmed aircraft starts at rest"
+    v["reference"] = reference
+    t = np.arange(int(round(T / dt))) * dt
+    y = ref.with_offset(offset).sample(t)
+    dev = float(np.max(np.abs(y[:, 0] - offset)))
+    rate = float(np.max(np.abs(y[:, 1])))
+    w, z = short_period(model)
+    v["omega_sp"], v["zeta_sp"] = w, z
+    v["c1"] = _sig(3 * model.Lbar_a)
+    r["c1"] = f"3 Lbar_a = {3 * model.Lbar_a:.3g}, to one significant figure"
+    v["c2"], r["c2"] = v["c1"] * 2, "2 c1: the alpha loop twice as fast as the gamma loop"
+    v["c3"], r["c3"] = v["c1"] / 2, "c1 / 2: the q loop leans on the airframe's own pitch damping"
+    v["tau"] = max(_sig(1.0 / (10 * w), math.floor), float(f"{4 * dt:.3g}"))
+    r["tau"] = f"1 / (10 omega_sp) (omega_sp = {w:.3g} rad/s), rounded down, >= 4 dt"
+    v["spacing"] = T / 20
+    r["time"] = f"21 centres over [0, T], T/20 = {T / 20:.3g} s apart and as wide"
+    half = math.ceil(1.1 * dev / 0.01 - 1e-9) * 0.01 if dev > 0 else 0.01
+    v["gamma"] = (float(f"{offset - half:.4g}"), float(f"{offset + half:.4g}"))
+    r["gamma"] = f"offset +- 1.1 x the peak deviation {dev:.4g} rad, up to 0.01"
+    v["alpha"] = _step(2 * rate / model.Lbar_a, 0.01)
+    r["alpha"] = f"+- 2 x peak rate / Lbar_a = 2 x {rate / model.Lbar_a:.3g} rad, to 0.01"
+    q_r = float(np.max(np.abs(y[:, 1] + y[:, 2] / model.Lbar_a)))
+    v["q"] = _step(2.5 * q_r, 0.01)
+    r["q"] = f"+- 2.5 x the peak q_r = y_r_dot + y_r_ddot / Lbar_a ({q_r:.3g} rad/s), to 0.01"
+    v["width"] = max(1.0, _sig(10 * max(half, v["alpha"], v["q"]), math.ceil))
+    r["width"] = "1 rad, >= 10 x every state range: the networks nearly functions of time"
+    lo, hi = 1 - MARGIN, 1 + MARGIN
+    v["bounds"] = {"a1_min": _3(lo * model.Lbar_a), "a1_max": _3(hi * model.Lbar_a),
+                   "a3_min": _3(lo * model.M_delta), "a3_max": _3(hi * model.M_delta)}
+    r["bounds"] = (f"identified Lbar_a = {model.Lbar_a:.4g}, M_delta = {model.M_delta:.4g}, "
+                   f"-{MARGIN:.0%} / +{MARGIN:.0%}")
+    v["max_abs_state"] = [max(0.5, _sig(5 * (abs(offset) + half), math.ceil)),
+                          max(0.3, _sig(5 * v["alpha"], math.ceil)), max(1.0, _sig(5 * v["q"], math.ceil))]
+    r["max_abs_state"] = "the 737's [0.5, 0.3, 1.0], or 5 x the network ranges where larger"
+    return Design(v, r)
+
+
+def _3(x: float) -> float:
+    return float(f"{x:.3g}")
+
+
+def _flow(d) -> str:
+    return yaml.safe_dump(d, default_flow_style=True, sort_keys=False, width=1000).strip()
+
+
+def scenario_text(name: str, target: Target, plant_cfg: dict, model: ModelParams, source: str,
+                  d: Design, dt: float, command: str) -> str:
+    """The starting scenario's YAML, every value with its rule beside it."""
+    v, r = d.values, d.rules
+    ref = dict(v["reference"])
+    t_w = float(f"{v['spacing']:.4g}")
+    lines = [
+        "# yaml-language-server: $schema={schema}",
+        f"# Written by `{command}`: a starting scenario from the identified reduced model",
+        f"# ({source}: Lbar_a {model.Lbar_a:.4g}, M_alpha {model.M_alpha:.4g}, M_q {model.M_q:.4g}, "
+        f"M_delta {model.M_delta:.4g};",
+        f"# short period {v['omega_sp']:.3g} rad/s, damping {v['zeta_sp']:.2f}). Each value's rule is "
+        "beside it (ailc/starter.py).",
+        f"name: {name}",
+        f"description: Starting scenario for {target.source} from `ailc init` (edit freely).",
+        "plant: " + _flow(plant_cfg),
+        f"reference: {_flow(ref)}   # " + r.get("ramp_tau", "as given"),
+        f"time: {{T: {v['T']:.6g}, dt: {dt!r}}}   # T: {r['T']}; dt: the plant's",
+        "controller:",
+        f"  c1: {v['c1']:g}   # {r['c1']}",
+        f"  c2: {v['c2']:g}   # {r['c2']}",
+        f"  c3: {v['c3']:g}   # {r['c3']}",
+        "  # adaptation gains: the 737's (per unit of the normalised networks, not of the airframe)",
+        *(f"  {k}: {g}" for k, g in GAINS.items()),
+        "  rbf:",
+        "    nodes: 21   # the time network's centres (below)",
+        f"    gamma: {{range: [{v['gamma'][0]:g}, {v['gamma'][1]:g}], width: {v['width']:g}}}"
+        f"   # {r['gamma']}",
+        f"    alpha: {{range: [{-v['alpha']:g}, {v['alpha']:g}], width: {v['width']:g}}}   # {r['alpha']}",
+        f"    q: {{range: [{-v['q']:g}, {v['q']:g}], width: {v['width']:g}}}   # {r['q']}; "
+        f"width: {r['width']}",
+        f"    time: {{range: [0.0, {v['T']:.6g}], width: {t_w:g}}}   # {r['time']}",
+        "  initial: {w1: 0.0, w2: 0.0, w3: 0.0, S1: 0.01, S2: 0.01, S3: 0.01, P1: 0.01, P2: 0.01}"
+        "   # zero weights; P lifted into Assumption 3's box by the projection",
+        "  delta_k: {a: 1.0, l: 2, floor: 0.2}   # the floor keeps 1/Delta_k <= 5 "
+        "(without it the 737 is unstable by trial 15)",
+        "  p_law_sign: lyapunov",
+        f"  derivative: {{method: filter, tau: {v['tau']:g}}}   # {r['tau']}",
+        "  bounds: " + _flow(v["bounds"]) + f"   # {r['bounds']}",
+        "  projection: {P_from_assumption3: true, S_max: [1.0, 1.0, 1.0]}   # P1, P2 in [1/a_iM, 1/a_im]",
+        "trials: 50",
+        "traces: {keep: [5, 10]}",
+        f"divergence: {{max_abs_u: 1.0, max_abs_state: {_flow(v['max_abs_state'])}}}"
+        f"   # u: beyond any elevator's travel; state: {r['max_abs_state']}",
+        f"output: runs/{name}",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def plant_for(target: Target, out: Path) -> dict:
+    """The starting scenario's ``plant`` section: the target's (a profile's path relative to
+    ``out``'s folder)."""
+    cfg = dict(target.scenario.raw["plant"]) if target.scenario is not None else dict(target.plant)
+    if target.scenario is not None and cfg.get("type") == "jsbsim":
+        cfg["aircraft"] = target.scenario.plant["aircraft"]
+    from .catalog import is_name
+    if cfg.get("type") == "jsbsim" and not is_name(str(cfg["aircraft"])):
+        cfg["aircraft"] = Path(os.path.relpath(cfg["aircraft"], os.path.abspath(out.parent))).as_posix()
+    return cfg
+
+
+def identified_model(plant) -> tuple[ModelParams, str]:
+    """The plant's own small-perturbation model, else the least-squares fit (ailc.identify)."""
+    lin = plant.linearise()
+    if lin is not None:
+        return lin, "the plant's linearisation at trim"
+    from .identify import identify_plant
+    return identify_plant(plant).least_squares.params, "a least-squares fit of a flown multistep"
+
+
+def reference_arg(text: str | None, base_dir: Path) -> dict:
+    """``--reference``: a YAML mapping of reference keys (e.g. ``{amplitude: 0.03, period: 30}``)."""
+    from . import reference as ref_mod
+    from .errors import ScenarioError
+
+    if text is None:
+        return dict(DEFAULT_REFERENCE)
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        raise AILCError(f"--reference: not YAML ({type(err).__name__}): {text[:60]!r}") from None
+    if not isinstance(raw, dict):
+        raise AILCError("--reference: must be a mapping like {amplitude: 0.03, period: 30}, got "
+                        f"{text[:60]!r}")
+    raw.setdefault("offset", "initial")
+    try:
+        ref_mod.validate("reference", raw, base_dir)
+    except ScenarioError as err:
+        raise ScenarioError(err.key, err.message, "--reference") from None
+    return raw
+
+
+@dataclass
+class Written:
+    """What ``ailc init`` wrote: the file, its text, and the warnings ``ailc validate`` gives on it."""
+
+    path: Path
+    text: str
+    warnings: list[str]
+
+
+def _name(target: Target) -> str:
+    stem = Path(target.source).stem if not target.source.isidentifier() else target.source
+    return "init_" + "".join(c if c.isalnum() or c in "_-" else "_" for c in stem)
+
+
+def init(target_arg: str, out: str | None = None, *, reference: str | None = None, T: float | None = None,
+         force: bool = False, command: str = "ailc init") -> Written:
+    """Write the starting scenario for ``target_arg`` (a profile or a scenario) to ``out``
+    (default ``init_<name>.yaml`` here); refuse an existing file unless ``force``. Nothing is
+    written unless the scenario validates (its advice warnings are returned, not refused)."""
+    from .advice import advice
+    from .fileio import check_can_write, write_text
+    from .json_schema import editor_line
+    from .scenario import parse_scenario
+
+    if T is not None and not (math.isfinite(T) and T > 0):
+        raise AILCError(f"--T: must be a number of seconds > 0, got {T:g}")
+    target = resolve_target(target_arg)
+    name = _name(target)
+    path = Path(out if out is not None else f"{name}.yaml")
+    if not str(path).strip():
+        raise AILCError("--out: must not be empty")
+    if path.exists() and not force:
+        raise AILCError(f"{path}: exists; give --force to replace it")
+    check_can_write(path)
+    ref = reference_arg(reference, Path(os.path.abspath(path.parent)))
+    plant = target.build()
+    try:
+        model, how = identified_model(plant)
+        offset = float(plant.reset()[0]) if ref.get("offset", 0.0) == "initial" else float(ref["offset"])
+        d = design(model, ref, T, target.dt, offset)
+        schemas = Path(__file__).resolve().parents[1] / "schemas"
+        text = scenario_text(name, target, plant_for(target, path), model, how, d, target.dt, command)
+        first = editor_line(Path(os.path.abspath(path)), schemas, "scenario") if schemas.is_dir() else ""
+        text = text.replace("# yaml-language-server: $schema={schema}", first, 1).lstrip("\n")
+        s = parse_scenario(yaml.safe_load(text), str(path), Path(os.path.abspath(path.parent)))
+        warnings = advice(s, plant)
+    finally:
+        plant.close()
+    write_text(path, text)
+    return Written(path, text, warnings)

@@ -1,0 +1,144 @@
+"""ailc init: the starting scenario's rules reproduce jsbsim_737.yaml from the 737's model; what it
+writes validates without warnings and learns (reduced model in CI, the 737 behind the marker);
+it refuses to overwrite. And the diagnosis of a stopped trial names the reference when the
+reference asks more than the plant can deliver (the rule ailc validate warns with)."""
+
+from __future__ import annotations
+
+import pytest
+import yaml
+
+from ailc.advice import advice, reference_limits
+from ailc.campaign import run_campaign
+from ailc.cli import main
+from ailc.scenario import build_plant, load_scenario
+from ailc.verdicts import diagnose
+from conftest import REPO, write_yaml
+
+# the 737's linearisation at 200 m/s, 20,000 ft (ailc identify 737), as a reduced plant
+P737 = {"Lbar_a": 0.641063, "Lbar_0": 0.0490332, "M_alpha": -2.63519, "M_q": -1.03031, "M_delta": 2.43632,
+        "VT": 200.0, "g": 9.80665}
+TARGET = {"name": "reduced_737", "plant": {"type": "reduced", "params": P737},
+          "reference": {"amplitude": 0.01, "period": 10.0}, "time": {"T": 20.0, "dt": 1 / 120},
+          "controller": {"c1": 1, "c2": 1, "c3": 1, "G1": 1, "G2": 1, "G3": 1, "G4": 1, "G5": 1, "G6": 1,
+                         "G7": 1, "G8": 1, "delta_k": {"a": 1, "l": 2}},
+          "trials": 1}
+
+
+def _init(tmp_path, capsys, *extra) -> tuple:
+    target = write_yaml(tmp_path / "target.yaml", TARGET)
+    out = tmp_path / "start.yaml"
+    assert main(["init", str(target), "--out", str(out), *extra]) == 0
+    _, err = capsys.readouterr()
+    return out, err
+
+
+def _warnings(s):
+    plant = build_plant(s, None)
+    try:
+        return advice(s, plant)
+    finally:
+        plant.close()
+
+
+def test_the_rules_reproduce_jsbsim_737_from_the_737s_model(tmp_path, capsys):
+    out, err = _init(tmp_path, capsys)
+    assert err == ""
+    mine, shipped = load_scenario(out), load_scenario(REPO / "scenarios" / "jsbsim_737.yaml")
+    assert mine.data["reference"] == shipped.data["reference"]
+    assert (mine.T, mine.dt) == (shipped.T, shipped.dt)
+    a, b = dict(mine.data["controller"]), dict(shipped.data["controller"])
+    assert a.pop("bounds") == {"a1_min": 0.385, "a1_max": 0.897, "a3_min": 1.46, "a3_max": 3.41}
+    assert a == b                                  # gains, networks, filter, Delta_k, projection
+    assert (mine.max_abs_u, mine.max_abs_x) == (shipped.max_abs_u, shipped.max_abs_x)
+
+
+def test_every_value_carries_its_rule_and_the_file_validates_silently(tmp_path, capsys):
+    out, _ = _init(tmp_path, capsys, "--reference", "{amplitude: 0.03, period: 30}")
+    text = out.read_text()
+    assert text.startswith("# yaml-language-server: $schema=")
+    for key in ("c1", "c2", "c3", "gamma", "alpha", "q", "time", "derivative", "bounds", "divergence"):
+        line = next(x for x in text.splitlines() if x.strip().startswith(f"{key}:"))
+        assert "   # " in line, line
+    s = load_scenario(out)
+    assert s.T == 30.0 and s.controller.ranges["time"] == (0.0, 30.0)       # the time network covers [0, T]
+    assert main(["validate", str(out)]) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_init_refuses_to_overwrite_without_force(tmp_path, capsys):
+    out, _ = _init(tmp_path, capsys)
+    before = out.read_text()
+    assert main(["init", str(tmp_path / "target.yaml"), "--out", str(out)]) == 2
+    assert "exists; give --force" in capsys.readouterr().err
+    assert out.read_text() == before
+    assert main(["init", str(tmp_path / "target.yaml"), "--out", str(out), "--force", "--T", "10"]) == 0
+    assert load_scenario(out).T == 10.0
+
+
+def test_a_bad_reference_argument_is_one_line_and_writes_nothing(tmp_path, capsys):
+    target = write_yaml(tmp_path / "target.yaml", TARGET)
+    out = tmp_path / "start.yaml"
+    assert main(["init", str(target), "--out", str(out), "--reference", "{amplitude: 0.03, perod: 30}"]) == 2
+    assert "--reference: reference.perod: unknown key" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_init_output_learns_on_the_reduced_model(tmp_path, capsys):
+    out, _ = _init(tmp_path, capsys)
+    s = load_scenario(out).with_overrides({"trials": 5})
+    rows = run_campaign(s).rows
+    assert len(rows) == 5 and not any(r["diverged"] for r in rows)
+    assert rows[-1]["rms_z1"] < 0.2 * rows[0]["rms_z1"]
+
+
+def test_a_reference_beyond_the_plant_is_named_in_the_diagnosis(tmp_path, capsys):
+    out, err = _init(tmp_path, capsys, "--reference", "{amplitude: 0.26, period: 2}")   # 15 deg at 2 s
+    assert "warning: reference: flying it through the identified short period" in err
+    s = load_scenario(out).with_overrides({"trials": 2})
+    result = run_campaign(s)
+    assert result.status == "diverged"
+    found = diagnose(result, s)["reference"]
+    assert found.verdict == "no" and "because of the reference, not the design" in found.text
+    assert "needs u from" in found.text and found.numbers["reference_beyond_plant"] is True
+
+
+def test_a_stop_the_reference_does_not_cause_is_not_blamed_on_it(tmp_path, capsys):
+    out, _ = _init(tmp_path, capsys)
+    s = load_scenario(out).with_overrides({"trials": 1, "controller.c3": 500.0})   # unstable at 120 Hz
+    result = run_campaign(s)
+    assert result.status == "diverged"
+    assert reference_limits(s, result.facts, result.facts.model) == []
+    found = diagnose(result, s)["reference"]
+    assert found.verdict == "yes" and "not the cause" in found.text
+
+
+def test_no_reference_finding_when_nothing_stopped(tmp_path, capsys):
+    out, _ = _init(tmp_path, capsys)
+    s = load_scenario(out).with_overrides({"trials": 2})
+    assert "reference" not in [f.key for f in diagnose(run_campaign(s), s).findings]
+
+
+@pytest.mark.jsbsim
+def test_init_on_the_737_validates_silently_and_learns(tmp_path, capsys):
+    pytest.importorskip("jsbsim")
+    out = tmp_path / "init_737.yaml"
+    assert main(["init", "737", "--out", str(out)]) == 0
+    assert capsys.readouterr().err == ""
+    raw = yaml.safe_load(out.read_text())
+    assert raw["plant"] == {"type": "jsbsim", "aircraft": "737"}
+    s = load_scenario(out)
+    assert _warnings(s) == []
+    rows = run_campaign(s.with_overrides({"trials": 4})).rows
+    assert rows[-1]["rms_z1"] < 0.5 * rows[0]["rms_z1"]
+
+
+@pytest.mark.jsbsim
+def test_jsbsim_envelope_exit_names_the_reference(tmp_path):
+    pytest.importorskip("jsbsim")
+    s = load_scenario(REPO / "scenarios" / "jsbsim_737.yaml").with_overrides(
+        {"reference.amplitude": 0.26, "reference.period": 10.0, "trials": 1})       # 15 deg at 10 s
+    result = run_campaign(s)
+    assert result.status == "diverged"
+    found = diagnose(result, s)["reference"]
+    assert found.verdict == "no" and "more than the envelope leaves" in found.text
