@@ -57,7 +57,8 @@ def test_a_missing_profile_names_the_path_it_tried_and_the_shipped_name(chdir_tm
 def test_an_unknown_shipped_name_lists_what_ships(chdir_tmp, capsys):
     f = write_yaml(chdir_tmp / "s.yaml", jsbsim_scenario("747"))
     assert main(["validate", str(f)]) == 2
-    assert "plant.aircraft: no shipped aircraft profile '747' (shipped: 737, A320, c172x, f16, global5000" in \
+    assert "plant.aircraft: no shipped aircraft profile '747' (shipped: 737, A320, c172x, f16, " \
+        "global5000" in \
         capsys.readouterr().err
 
 
