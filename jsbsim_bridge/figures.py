@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
-
-from ailc.report.figures import Figure, grid
+from ailc.report.figures import Figure, grid, panels, trace_line
 from ailc.results import CampaignResult, Trace
 
 __all__ = ["figures", "airdata"]
@@ -22,11 +20,11 @@ def figures(result: CampaignResult) -> list[Figure]:
 
 def airdata(first: Trace, last: Trace, vt_trim: float | None):
     """V_T, the applied elevator and the throttle over the first and the last trial."""
-    fig, axes = plt.subplots(3, 1, figsize=(6.4, 6.4), sharex=True, constrained_layout=True)
+    fig, axes = panels(3, 6.4, sharex=True)
     for tr, style in ((first, "--"), (last, "-")):
         t = tr["t"]
         for ax, name in zip(axes, ("VT", "elevator", "throttle")):
-            ax.plot(t, tr[name], style, lw=1.0, label=f"trial {tr.trial}")
+            trace_line(ax, t, tr[name], style, lw=1.0, label=f"trial {tr.trial}")
     if vt_trim is not None:
         axes[0].axhline(vt_trim, color="k", lw=0.8, alpha=0.6, label="V_T trim")
     axes[0].set_ylabel("V_T (m/s)")

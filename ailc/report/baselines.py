@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..results import CampaignResult
-from .figures import Figure, grid, integer_trials, legend, write_figures
+from .figures import Figure, grid, integer_trials, legend, trace_line, write_figures
 from .markdown import figure_lines, markdown_table, num, pct
 
 __all__ = ["write_baselines_figures", "render_baselines", "baselines_figures"]
@@ -45,8 +45,8 @@ def _last_trials(summary: dict, results: dict[str, CampaignResult]):
         if k is None:
             continue
         tr = r.traces[k]
-        axes[0].plot(tr["t"], tr["z1"], lw=1.0, label=f"{kind} (trial {k})")
-        axes[1].plot(tr["t"], tr["u"], lw=1.0, label=kind)
+        trace_line(axes[0], tr["t"], tr["z1"], lw=1.0, label=f"{kind} (trial {k})")
+        trace_line(axes[1], tr["t"], tr["u"], lw=1.0, label=kind)
     axes[0].set_ylabel("z1 = gamma - y_r (rad)")
     axes[1].set_ylabel("u (rad)")
     axes[1].set_xlabel("t (s)")

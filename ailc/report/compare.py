@@ -14,7 +14,7 @@ import numpy as np
 
 from ..results import CampaignResult
 from ..verdicts import twin_quality
-from .figures import Figure, grid as _grid, integer_trials, legend as _legend, write_figures
+from .figures import Figure, grid as _grid, integer_trials, legend as _legend, trace_line, write_figures
 from .markdown import figure_lines as _figure, markdown_table, num as _n, pct as _pct
 
 __all__ = ["FIGURES", "write_compare_figures", "render_compare", "open_loop_figure", "open_loop_error_figure",
@@ -54,8 +54,8 @@ def open_loop_figure(ol: dict, summary: dict):
             x = ol[f"{key}_x_{side}"]
             t = np.arange(len(x)) * dt
             for i, (_, ylabel) in enumerate(STATES):
-                axes[i + 1, j].plot(t, x[:, i] - x[0, i], style, color=COLOR[side], lw=1.1,
-                                    label=labels[side])
+                trace_line(axes[i + 1, j], t, x[:, i] - x[0, i], style, color=COLOR[side], lw=1.1,
+                           label=labels[side])
                 axes[i + 1, j].set_ylabel(ylabel if j == 0 else "")
         axes[0, j].set_ylabel("u (rad, nose-up)" if j == 0 else "")
         axes[-1, j].set_xlabel("t (s)")
@@ -81,13 +81,13 @@ def open_loop_error_figure(ol: dict, summary: dict):
             xt = ol[f"{key}_x_{twin}"]
             m = min(len(xj), len(xt))
             for i, (name, ylabel) in enumerate(STATES):
-                axes[i, j].plot(np.arange(m) * dt, xj[:m, i] - xt[:m, i], color=COLOR[twin], lw=lw,
-                                label=label)
+                trace_line(axes[i, j], np.arange(m) * dt, xj[:m, i] - xt[:m, i], color=COLOR[twin], lw=lw,
+                           label=label)
                 axes[i, j].set_ylabel(f"error in {name}" + (" (rad/s)" if name == "q" else " (rad)")
                                       if j == 0 else "")
         if has_dv and f"{key}_dV_jsbsim" in ol:
             dv = ol[f"{key}_dV_jsbsim"]
-            axes[3, j].plot((np.arange(len(dv)) + 1) * dt, dv, color=COLOR["jsbsim"], lw=1.0)
+            trace_line(axes[3, j], (np.arange(len(dv)) + 1) * dt, dv, color=COLOR["jsbsim"], lw=1.0)
             axes[3, j].set_ylabel("JSBSim V_T - V_T trim (m/s)" if j == 0 else "")
         axes[0, j].set_title(summary["open_loop"][key]["input"], fontsize=9)
         _legend(axes[0, j], fontsize=7)
@@ -146,11 +146,11 @@ def trials_figure(results: dict[str, CampaignResult], summary: dict):
             tr = res.traces[k]
             t = tr["t"]
             if not ref_drawn:
-                axes[0, j].plot(t, tr["yr"], "k:", lw=1.4, label="reference y_r")
+                trace_line(axes[0, j], t, tr["yr"], "k:", lw=1.4, label="reference y_r")
                 ref_drawn = True
-            axes[0, j].plot(t, tr["x1"], color=COLOR[side], lw=1.0, label=f"{labels[side]}, trial {k}")
-            axes[1, j].plot(t, tr["z1"], color=COLOR[side], lw=1.0, label=f"{labels[side]}, trial {k}")
-            axes[2, j].plot(t, tr["u"], color=COLOR[side], lw=1.0, label=f"{labels[side]}, trial {k}")
+            for i, name in enumerate(("x1", "z1", "u")):
+                trace_line(axes[i, j], t, tr[name], color=COLOR[side], lw=1.0,
+                           label=f"{labels[side]}, trial {k}")
         _range_lines(axes[2, j], u_range)
         axes[0, j].set_title(f"{which} {'trial' if which == 'first' else 'completed trial'}", fontsize=10)
         _legend(axes[0, j], fontsize=7)

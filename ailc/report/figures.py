@@ -3,6 +3,12 @@
 A document declares its figures as :class:`Figure` entries (file name, caption, a function
 that draws it); :func:`write_figures` draws and saves them atomically and returns
 {file name: caption} of those written. Matplotlib's Agg backend; never calls show().
+
+Cheap to draw, so that a short run's figures do not cost more than its trials: a long trace
+is thinned to the envelope of its samples per pixel-wide bucket (:func:`envelope`, used by
+:func:`trace_line` for every time trace), which a line plot of the full trace draws alike;
+the toolkit's own plots (:func:`panels`) use fixed margins and are drawn once, falling back to
+matplotlib's constrained layout only when a label would leave the figure.
 """
 
 from __future__ import annotations
@@ -15,6 +21,7 @@ from typing import Callable
 import matplotlib
 
 matplotlib.use("Agg")
+import matplotlib.image  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
@@ -23,7 +30,15 @@ from ..fileio import write_bytes  # noqa: E402
 from ..results import CampaignResult, Trace  # noqa: E402
 
 __all__ = ["Figure", "write_figures", "save_figure", "grid", "legend", "per_trial", "trajectory",
-           "integer_trials", "disturbance_figure"]
+           "integer_trials", "disturbance_figure", "envelope", "trace_line", "panels", "PLOT_BUCKETS", "DPI"]
+
+#: the resolution of every saved figure (dots per inch)
+DPI = 110
+#: the buckets a long trace is thinned to for plotting: more than a figure's width in pixels
+#: (6.4 in at :data:`DPI` is 704 px), so that each bucket is at most a pixel wide
+PLOT_BUCKETS = 1024
+#: fixed margins of :func:`panels` (inches): left, right, bottom, top, and between panels
+_MARGINS = (1.0, 0.2, 0.5, 0.35, 0.22)
 
 
 @dataclass(frozen=True)
@@ -36,9 +51,22 @@ class Figure:
 
 
 def save_figure(fig, path: Path) -> None:
-    """Save ``fig`` as PNG at ``path`` atomically, and close it."""
+    """Save ``fig`` as PNG at ``path`` atomically (at :data:`DPI`), and close it.
+
+    A figure without a layout engine (:func:`panels`) is drawn once; if a label, title, legend
+    or tick label then lies outside the figure, it is drawn again with the constrained layout.
+    """
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, metadata={"Software": None})
+    if fig.get_layout_engine() is None:
+        fig.set_dpi(DPI)
+        fig.canvas.draw()
+        if _clipped(fig):
+            fig.set_layout_engine("constrained")
+            fig.canvas.draw()
+        matplotlib.image.imsave(buf, fig.canvas.buffer_rgba(), format="png", origin="upper", dpi=DPI,
+                                metadata={"Software": None})
+    else:
+        fig.savefig(buf, format="png", dpi=DPI, metadata={"Software": None})
     plt.close(fig)
     write_bytes(path, buf.getvalue())
 
@@ -50,6 +78,65 @@ def write_figures(out_dir: Path, figures: list[Figure]) -> dict[str, str]:
         save_figure(f.draw(), Path(out_dir) / f.name)
         written[f.name] = f.caption
     return written
+
+
+def _clipped(fig) -> bool:
+    """Whether a drawn figure's text (axis labels, titles, offset texts, legends, the tick labels
+    shown) reaches beyond its edges (by more than a pixel)."""
+    renderer = fig.canvas.get_renderer()
+    W, H = fig.bbox.width, fig.bbox.height
+    texts = list(fig.legends)
+    for ax in fig.axes:
+        texts += [ax.title, ax.get_legend()]
+        for axis in (ax.xaxis, ax.yaxis):
+            lo, hi = sorted(axis.get_view_interval())
+            texts += [axis.label, axis.get_offset_text()]
+            texts += [t.label1 for t in axis.get_major_ticks() if lo <= t.get_loc() <= hi]
+    for a in texts:
+        if a is None or not a.get_visible() or (hasattr(a, "get_text") and not a.get_text()):
+            continue
+        b = a.get_window_extent(renderer)
+        if b.x0 < -1 or b.y0 < -1 or b.x1 > W + 1 or b.y1 > H + 1:
+            return True
+    return False
+
+
+def panels(rows: int, height: float, width: float = 6.4, **kw):
+    """A figure of ``rows`` panels stacked (``width`` x ``height`` in), with the toolkit's fixed
+    margins (no layout engine: :func:`save_figure` draws it once); ``kw`` go to plt.subplots."""
+    left, right, bottom, top, between = _MARGINS
+    fig, axes = plt.subplots(rows, 1, figsize=(width, height), layout="none", **kw)
+    inner = height - bottom - top
+    fig.subplots_adjust(left=left / width, right=1 - right / width, bottom=bottom / height,
+                        top=1 - top / height, hspace=between * rows / max(inner - between * (rows - 1), 1e-9))
+    return fig, axes
+
+
+def envelope(x, y, buckets: int = PLOT_BUCKETS) -> tuple[np.ndarray, np.ndarray]:
+    """The samples of ``y`` (against ``x``) a line plot needs: in each of ``buckets`` equal runs
+    of samples its smallest and largest value (and its first NaN, where the line breaks), in
+    their order, with the first and the last sample; the whole trace when it has at most
+    2 x ``buckets`` samples. Drawn at a bucket per pixel or less, it looks as the full trace."""
+    x, y = np.asarray(x), np.asarray(y)
+    n = len(y)
+    if n <= 2 * buckets:
+        return x, y
+    edges = np.linspace(0, n, buckets + 1).astype(np.int64)
+    width = int(np.max(np.diff(edges)))
+    # each bucket's samples as a row (a short bucket repeats its last sample)
+    idx = np.minimum(edges[:-1, None] + np.arange(width), edges[1:, None] - 1)
+    v, rows = y[idx], np.arange(buckets)
+    nan = np.isnan(v)
+    lo = idx[rows, np.argmin(np.where(nan, np.inf, v), axis=1)]
+    hi = idx[rows, np.argmax(np.where(nan, -np.inf, v), axis=1)]
+    gap = idx[rows, np.argmax(nan, axis=1)][nan.any(axis=1)]
+    keep = np.unique(np.concatenate(([0, n - 1], lo, hi, gap)))
+    return x[keep], y[keep]
+
+
+def trace_line(ax, t, y, *fmt, **kw):
+    """``ax.plot(t, y, *fmt, **kw)`` of a time trace, thinned to its :func:`envelope`."""
+    return ax.plot(*envelope(t, y), *fmt, **kw)
 
 
 def grid(axes) -> None:
@@ -69,7 +156,7 @@ def integer_trials(ax) -> None:
 
 def per_trial(result: CampaignResult, series: list[tuple[str, str]], ylabel: str, title: str, log=False):
     """Columns of trials.csv (absolute values) against trial k."""
-    fig, ax = plt.subplots(figsize=(6.4, 3.6), constrained_layout=True)
+    fig, ax = panels(1, 3.6)
     k = result.column("trial")
     for col, label in series:
         ax.plot(k, np.abs(result.column(col)), marker="." if len(k) < 60 else None, label=label)
@@ -86,15 +173,15 @@ def per_trial(result: CampaignResult, series: list[tuple[str, str]], ylabel: str
 
 def trajectory(tr: Trace, title: str):
     """gamma and reference (same axes), z1, and u over the trial."""
-    fig, axes = plt.subplots(3, 1, figsize=(6.4, 6.4), sharex=True, constrained_layout=True)
+    fig, axes = panels(3, 6.4, sharex=True)
     t = tr["t"]
-    axes[0].plot(t, tr["yr"], "k--", lw=1.2, label="reference y_r")
-    axes[0].plot(t, tr["x1"], lw=1.0, label="output x1 = gamma")
+    trace_line(axes[0], t, tr["yr"], "k--", lw=1.2, label="reference y_r")
+    trace_line(axes[0], t, tr["x1"], lw=1.0, label="output x1 = gamma")
     axes[0].set_ylabel("rad")
     axes[0].legend(fontsize=8)
-    axes[1].plot(t, tr["z1"], lw=1.0)
+    trace_line(axes[1], t, tr["z1"], lw=1.0)
     axes[1].set_ylabel("z1 (rad)")
-    axes[2].plot(t, tr["u"], lw=1.0)
+    trace_line(axes[2], t, tr["u"], lw=1.0)
     axes[2].set_ylabel("u (rad)")
     axes[2].set_xlabel("t (s)")
     grid(axes)
@@ -106,24 +193,23 @@ def disturbance_figure(result: CampaignResult, trials: list[int]):
     """Per kept trial: the vertical gust (m/s), the applied against the commanded u (rad) and
     the true against the sensed gamma (rad), for those of them the run has."""
     tr0 = result.traces[trials[0]]
-    panels = [p for p, need in (("gust", "gust"), ("u", "u_applied"), ("gamma", "gamma_true"))
-              if need in tr0.telemetry_labels]
-    fig, axes = plt.subplots(max(1, len(panels)), 1, figsize=(6.4, 2.2 * max(1, len(panels)) + 0.6),
-                             sharex=True, constrained_layout=True, squeeze=False)
-    for ax, panel in zip(axes[:, 0], panels):
+    shown = [p for p, need in (("gust", "gust"), ("u", "u_applied"), ("gamma", "gamma_true"))
+             if need in tr0.telemetry_labels]
+    fig, axes = panels(max(1, len(shown)), 2.2 * max(1, len(shown)) + 0.6, sharex=True, squeeze=False)
+    for ax, panel in zip(axes[:, 0], shown):
         for k in trials:
             tr = result.traces[k]
             t = tr["t"]
             if panel == "gust":
-                ax.plot(t, tr["gust"], lw=0.9, label=f"trial {k}")
+                trace_line(ax, t, tr["gust"], lw=0.9, label=f"trial {k}")
                 ax.set_ylabel("gust w_g (m/s, + up)")
             elif panel == "u":
-                ax.plot(t, tr["u"], lw=0.9, label=f"trial {k}: commanded")
-                ax.plot(t, tr["u_applied"], lw=0.9, ls="--", label=f"trial {k}: applied")
+                trace_line(ax, t, tr["u"], lw=0.9, label=f"trial {k}: commanded")
+                trace_line(ax, t, tr["u_applied"], lw=0.9, ls="--", label=f"trial {k}: applied")
                 ax.set_ylabel("u (rad)")
             else:
-                ax.plot(t, tr["x1"], lw=0.7, label=f"trial {k}: sensed")
-                ax.plot(t, tr["gamma_true"], lw=0.9, label=f"trial {k}: true")
+                trace_line(ax, t, tr["x1"], lw=0.7, label=f"trial {k}: sensed")
+                trace_line(ax, t, tr["gamma_true"], lw=0.9, label=f"trial {k}: true")
                 ax.set_ylabel("gamma (rad)")
         legend(ax, fontsize=7)
     axes[-1, 0].set_xlabel("t (s)")
