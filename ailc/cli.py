@@ -364,7 +364,6 @@ def _cmd_map(args, kind: str) -> int:
     from .registry import plant_class
     from .report.trimmap import trim_table_text, write_envelope_map, write_trim_map
     from .runner import make_runner
-    from .store import OutputFolder, write_marker
     from .trimmap import grid_from_options, grid_options, run_grid
 
     _check_workers(args.workers)
@@ -374,29 +373,21 @@ def _cmd_map(args, kind: str) -> int:
     grid = grid_from_options(options, target)
     name = Path(str(cfg["aircraft"])).stem
     out = _out_arg(args.out, f"runs/{kind}_{name}")
-    folder = OutputFolder(out, kind)
-    try:
+
+    def work(staging: Path) -> tuple[str, str]:
         with make_runner(args.workers, useful=len(grid.points)) as runner:
             results = run_grid("jsbsim", cfg, None, grid, runner, linearise=kind == "envelope",
                                progress=_map_progress(kind, args.quiet))
             engine = runner.engine
-        write_marker(folder.staging, kind, profile=target.label)
         if kind == "trim":
-            headline = write_trim_map(folder.staging, target, grid, results, engine)
-            table = trim_table_text(grid, results)
-        else:
-            headline, _ = write_envelope_map(folder.staging, target, grid, results, engine)
-            table = trim_table_text(grid, results, "omega_n_radps", "short-period omega_n, rad/s")
-        folder.install()
-    except KeyboardInterrupt as err:
-        folder.discard()
-        _say(f"interrupted; nothing in {out} was changed. Run again: ailc {kind} {args.profile}")
-        return getattr(err, "exit_code", 130)
-    except BaseException:
-        folder.discard()
-        raise
-    finally:
-        folder.release()
+            return (write_trim_map(staging, target, grid, results, engine), trim_table_text(grid, results))
+        return (write_envelope_map(staging, target, grid, results, engine)[0],
+                trim_table_text(grid, results, "omega_n_radps", "short-period omega_n, rad/s"))
+
+    done = _into_folder(out, kind, None, work, f"ailc {kind} {args.profile}", {"profile": target.label})
+    if isinstance(done, int):
+        return done
+    headline, table = done
     print(table)
     print(f"{out}/report.md: {headline}")
     return 0
@@ -425,17 +416,20 @@ def cmd_list(args) -> int:
     return 0
 
 
-def _into_folder(out: Path, kind: str, scenario, work, again: str):
+def _into_folder(out: Path, kind: str, scenario, work, again: str, marker: dict | None = None):
     """Run ``work(folder)`` into a fresh staging folder of ``out`` (kind ``kind``) after the
-    checks ``run`` makes, then put it in place of ``out`` as a whole; on Ctrl-C or a failure,
-    ``out`` stays as it was. Returns work's result, or the exit status when interrupted."""
+    checks ``run`` makes (with a ``scenario``; None: none, and the marker holds ``marker``),
+    then put it in place of ``out`` as a whole; on Ctrl-C or a failure, ``out`` stays as it
+    was. Returns work's result, or the exit status when interrupted."""
     from .store import OutputFolder, write_marker
 
     folder = OutputFolder(out, kind)
     try:
-        plant, _ = _preflight(scenario)
-        plant.close()
-        write_marker(folder.staging, kind, scenario_source=os.path.abspath(scenario.source or "."))
+        if scenario is not None:
+            plant, _ = _preflight(scenario)
+            plant.close()
+            marker = {"scenario_source": os.path.abspath(scenario.source or ".")}
+        write_marker(folder.staging, kind, **(marker or {}))
         result = work(folder.staging)
         folder.install()
         return result
