@@ -8,12 +8,13 @@ from __future__ import annotations
 import pytest
 import yaml
 
-from ailc.advice import advice, reference_limits
+from ailc.advice import reference_limits
 from ailc.campaign import run_campaign
 from ailc.cli import main
-from ailc.scenario import build_plant, load_scenario
+from ailc.scenario import load_scenario
 from ailc.verdicts import diagnose
 from conftest import REPO, write_yaml
+from test_advice import _advice as _warnings
 
 # the 737's linearisation at 200 m/s, 20,000 ft (ailc identify 737), as a reduced plant
 P737 = {"Lbar_a": 0.641063, "Lbar_0": 0.0490332, "M_alpha": -2.63519, "M_q": -1.03031, "M_delta": 2.43632,
@@ -31,14 +32,6 @@ def _init(tmp_path, capsys, *extra) -> tuple:
     assert main(["init", str(target), "--out", str(out), *extra]) == 0
     _, err = capsys.readouterr()
     return out, err
-
-
-def _warnings(s):
-    plant = build_plant(s, None)
-    try:
-        return advice(s, plant)
-    finally:
-        plant.close()
 
 
 def test_the_rules_reproduce_jsbsim_737_from_the_737s_model(tmp_path, capsys):
