@@ -56,8 +56,13 @@ def fly_open_loop(plant, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
     samples flown).
 
     x[0] is the measured initial state, x[i+1] the state after sample i. Stops early on a
-    non-zero plant status.
+    non-zero plant status (:func:`_fly` also returns it).
     """
+    return _fly(plant, u)[:3]
+
+
+def _fly(plant, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """:func:`fly_open_loop` and the plant status that stopped it (0: flown to the end)."""
     n = len(u)
     x = np.empty((n + 1, 3))
     x[0] = plant.reset()
@@ -65,10 +70,11 @@ def fly_open_loop(plant, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
     telem = np.zeros((n, len(plant.telemetry_labels)))
     xi = x[0].copy()
     for i in range(n):
-        if step(handle, params, float(u[i]), i, xi, telem) != 0:
-            return x[:i + 1], telem[:i], i
+        code = step(handle, params, float(u[i]), i, xi, telem)
+        if code != 0:
+            return x[:i + 1], telem[:i], i, int(code)
         x[i + 1] = xi
-    return x, telem, n
+    return x, telem, n, 0
 
 
 @dataclass
@@ -247,10 +253,10 @@ def identify_plant(plant, *, T: float = 40.0, amplitude: float = 0.01, seed: int
                       if k in facts.trim})
     linearisation = plant.linearise()
     u = multistep(plant.dt, T, amplitude, seed=seed)
-    x, telem, n = fly_open_loop(plant, u)
+    x, telem, n, code = _fly(plant, u)
     if n < len(u):
         raise RuntimeError(f"the excitation left the plant's envelope after {n * plant.dt:.1f} s: "
-                           f"{plant.status_message(1)}")
+                           f"{plant.status_message(code)}")
     fit = fit_reduced(x, u, plant.dt, VT=VT, g=g)
     u2 = multistep(plant.dt, T, amplitude, seed=seed + 1)
     x2, _, n2 = fly_open_loop(plant, u2)
