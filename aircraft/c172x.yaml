@@ -7,6 +7,16 @@
 # (the plant checks the mapping statically and, because a lag and a hysteresis are declared,
 # also the steady state after holding commands in flight), and the speed band is relative
 # to the condition (speed_band_mps), so that it follows flight_condition.VT_mps.
+#
+# Flying it (measured, jsbsim_737.yaml's scenario on this profile): the hysteresis (0.05 rad
+# wide: the surface moves only once the command is 0.025 rad past it, twice the whole
+# control this reference needs) and the 737's settings give a limit cycle at ~5 Hz in trial
+# 1-2. With derivative tau 0.2 s and the adaptation gains halved (G1 0.25, G3 2.5, G5 0.5,
+# G7 0.5) the learning bar is met at 50 trials (rms z1 10.0%, max|z1| 12.1% of trial 1's),
+# but the limit cycle still sets in between trials 61 and 71 (max|u| 0.69 rad). The
+# least-squares fit of `ailc identify` needs --amplitude above the hysteresis (0.01 rad
+# never moves the surface: M_delta ~ 0) and is poor even then (the hysteresis is not in the
+# reduced model); JSBSim's linearisation (the twin's source) is unaffected.
 
 model: c172x
 description: Cessna 172, one Lycoming IO-320 and a fixed-pitch propeller, JSBSim's c172x
