@@ -135,3 +135,11 @@ def test_jsbsim_envelope_exit_names_the_reference(tmp_path):
     assert result.status == "diverged"
     found = diagnose(result, s)["reference"]
     assert found.verdict == "no" and "more than the envelope leaves" in found.text
+
+
+def test_the_envelope_alpha_survives_a_saved_result():
+    from ailc.plants.facts import PlantFacts
+
+    facts = PlantFacts(kind="jsbsim", label="JSBSim 737", dt=1 / 120, u_range=(-0.3, 0.3),
+                       alpha_range=(-0.18, 0.17))
+    assert PlantFacts.from_json(facts.to_json()) == facts

@@ -170,4 +170,5 @@ class PlantFacts:
                    trim=dict(d.get("trim") or {}), rows=tuple(tuple(r) for r in d.get("rows", ())),
                    details=dict(d.get("details") or {}), source=d.get("source", ""),
                    disturbances=tuple(tuple(r) for r in d.get("disturbances", ())),
-                   varied=bool(d.get("varied", False)))
+                   varied=bool(d.get("varied", False)),
+                   alpha_range=tuple(d["alpha_range"]) if d.get("alpha_range") else None)
