@@ -18,11 +18,16 @@ the plant's simulator I/O, if it has any (:class:`ailc.plants.base.SplitStep`).
 from __future__ import annotations
 
 import functools
+import os
 
 import numba as nb
 import numpy as np
 
+from . import laws, rbf
+from .control import ailc_kernel
+from .control import base as control_base
 from .control.ailc_kernel import controller_step
+from .plants import reduced
 from .plants.base import SplitStep
 from .plants.reduced import _reduced_step
 
@@ -111,12 +116,21 @@ def _python_sample(pre, post, ctl_step):
 
 # Cached specialisations for the kernels the project ships: numba cannot cache a function that
 # takes compiled functions as arguments, so these name them as globals (one line each, the loop
-# and the sample function are the ones above). Numba does not see edits of the functions they
-# call in other files: clear __pycache__ after editing a kernel (as for every cached kernel).
-@nb.njit(cache=True)
+# and the sample function are the ones above). Numba checks only a cached function's own file:
+# :func:`_drop_stale` below recompiles them when a file they compile in is newer.
+# The kernels are inlined into them (numba IR inlining): the calls between compiled functions cost
+# ~20% of a reduced-model sample (benchmarks/bench.py: 1.25x its floor inlined, ~1.5x not), but
+# compiling the inlined loop costs ~40 s of CPU once per change of a kernel file (then cached)
+# instead of ~4 s. INLINE = False trades the speed for the compile time.
+INLINE = True
+_controller_inline = nb.njit(inline="always")(controller_step.py_func) if INLINE else controller_step
+_reduced_inline = nb.njit(inline="always")(_reduced_step.py_func) if INLINE else _reduced_step
+
+
+@nb.njit(cache=True, inline="always")
 def _sample_reduced_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
-    return sample_step(_reduced_step, no_post, controller_step, ph, pp, ch, cp, readings, x, t, yr, yr_dot,
-                       max_abs_u, trace, telem, n, last)
+    return sample_step(_reduced_inline, no_post, _controller_inline, ph, pp, ch, cp, readings, x, t, yr,
+                       yr_dot, max_abs_u, trace, telem, n, last)
 
 
 @nb.njit(cache=True)
@@ -126,6 +140,24 @@ def _fly_reduced_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, tr
 
 
 _CACHED = {(_reduced_step, controller_step): _fly_reduced_ailc}
+
+
+def _drop_stale(dispatcher, *modules) -> None:
+    """Drop ``dispatcher``'s numba cache when one of ``modules`` (whose code it compiles in) is newer
+    than the cache's index: numba itself checks only the file that defines the function."""
+    try:
+        index = dispatcher._cache._cache_file._index_path
+        if os.path.exists(index) and os.path.getmtime(index) < max(os.path.getmtime(m.__file__)
+                                                                    for m in modules):
+            dispatcher._cache.flush()
+    except (AttributeError, OSError):       # (numba's internals moved: then its own check only)
+        pass
+
+
+_KERNEL_SOURCES = (laws, rbf, control_base, ailc_kernel, reduced)
+_drop_stale(controller_step, laws, rbf, control_base)
+for _d in (_sample_reduced_ailc, _fly_reduced_ailc):
+    _drop_stale(_d, *_KERNEL_SOURCES)
 
 
 def _compiled(f) -> bool:

@@ -3,14 +3,23 @@
     python benchmarks/bench.py [--quick]
 
 Prints:
-1. the reduced model's closed-loop cost per sample (controller + RK4 plant, compiled loop),
-   against a bare JSBSim ``fdm.run()`` step on the 737 measured in the same run;
+1. the reduced model's closed-loop cost per sample (controller + RK4 plant, the cached compiled
+   trial loop) against its floor: a scalar, allocation-free loop of the same arithmetic fused
+   by hand (:func:`_floor`, checked to end in the same state bit for bit), in the same run;
+   the cost per RBF node per sample for 9 to 250 nodes; and a bare JSBSim ``fdm.run()``
+   step on the 737 for scale;
 2. the wall time and peak memory (max RSS) of whole campaigns, each in a fresh process,
    including numba's start-up: the paper preset (it stops in trial 2), paper_tuned at 100 and
    400 trials (peak memory must not grow with the number of trials), and the paper's 10 kHz
    sample rate over 400 trials (25 million closed-loop samples);
-3. a closed-loop JSBSim trial (bridge + controller, Python loop) against a bare ``fdm.run()``
-   loop of the same number of steps on the same aircraft.
+3. a closed-loop JSBSim trial (bridge + controller, the trial loop as campaigns fly it) against
+   a bare ``fdm.run()`` loop of the same number of steps on the same trimmed FDM, the re-trim
+   excluded from both and reported apart.
+
+Every per-step figure is printed with its floor and the ratio; each side is measured several
+times, interleaved, as the CPU time of this thread (a shared machine's other processes preempt
+it without counting, though they still share caches and clocks), and the minimum and the
+median are given, of each side and of the ratios of the interleaved pairs.
 """
 
 from __future__ import annotations
@@ -24,43 +33,225 @@ import tempfile
 import time
 from pathlib import Path
 
+import numba as nb
 import numpy as np
 import yaml
 
+from ailc.control import ailc_kernel as K
+from ailc.plants.reduced import rk4_sample
+from ailc.rbf import rbf_layer
+
 REPO = Path(__file__).resolve().parents[1]
-TARGETS = {"campaign_s": 20.0, "reduced_vs_jsbsim_step": 4.0, "jsbsim_closed_loop_ratio": 1.3}
+TARGETS = {"campaign_s": 20.0, "reduced_vs_floor": 1.3, "jsbsim_closed_loop_ratio": 1.2}
+NODES = (9, 27, 63, 125, 250)
 
 
 def best_of(fn, repeat: int) -> float:
     best = float("inf")
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         fn()
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, time.thread_time() - t0)
     return best
 
 
-def reduced_step_seconds(repeat: int) -> tuple[float, int]:
+def _paper_tuned(nodes: int | None = None):
+    """paper_tuned's scenario, plant, controller and reference; ``nodes``: networks of that many
+    nodes (gains 0.1 and initial weights 0 beyond the scenario's nine)."""
     from ailc.campaign import build_controller
     from ailc.scenario import build_plant, load_scenario
-    from ailc.trial import run_trial
 
     s = load_scenario(REPO / "scenarios" / "paper_tuned.yaml")
+    if nodes is not None:
+        raw = yaml.safe_load((REPO / "scenarios" / "paper_tuned.yaml").read_text())["controller"]
+        edit = {"controller.rbf.nodes": nodes}
+        for g in ("G1", "G4", "G6"):
+            edit[f"controller.{g}"] = (raw[g] + [0.1] * nodes)[:nodes]
+        for w in ("w1", "w2", "w3"):
+            edit[f"controller.initial.{w}"] = (raw["initial"][w] + [0.0] * nodes)[:nodes]
+        s = s.with_overrides(edit)
     plant = build_plant(s, None)
     ctl = build_controller(s, plant.facts())
     N = s.n_samples
     ref = np.ascontiguousarray(s.reference.sample(np.arange(N) * s.dt)[:, :2])
+    return s, plant, ctl, ref
+
+
+def reduced_trial(s, plant, ctl, ref):
+    """A function flying one paper_tuned trial as the campaign does (reset, the cached compiled loop)
+    from the same start each time; returns (final x, final estimates)."""
+    from ailc.trial import run_trial
+
+    N = len(ref)
     trace, telem = np.zeros((N, len(ctl.trace_labels))), np.zeros((N, 0))
+    start = ctl.state()
 
     def trial():
         ctl.load_state(start)
         ctl.begin_trial(1)
         done, code, _ = run_trial(plant, ctl, ref, s.max_abs_u, s.max_abs_x, trace, telem)
         assert done == N and code == 0, (done, code)
+        return plant.kernel().handle.copy(), ctl.state()
 
+    return trial
+
+
+@nb.njit(cache=True, inline="always")
+def _net(mem, lay, net, nodes, a, b):
+    """Network ``net``'s output w' xi on the input (a) or (a, b), by :func:`ailc.rbf.rbf_layer`."""
+    z_off, xi_off = lay[K.L_Z1 + net], lay[K.L_XI1 + net]
+    mem[z_off] = a
+    if lay[K.L_D1 + net] > 1:
+        mem[z_off + 1] = b
+    rbf_layer(mem, z_off, lay[K.L_D1 + net], lay[K.L_C1 + net], lay[K.L_IW1 + net], xi_off, nodes,
+              lay[K.L_EV1 + net])
+    w_off = lay[K.L_EST] + net * nodes
+    out = 0.0
+    for j in range(nodes):
+        out += mem[w_off + j] * mem[xi_off + j]
+    return out
+
+
+@nb.njit(cache=True, inline="always")
+def _learn(mem, lay, net, nodes, dt, z):
+    """Network ``net``'s weights one Euler step along eq. 24-26."""
+    e0, g0, xi_off = lay[K.L_EST] + net * nodes, lay[K.L_GAIN] + net * nodes, lay[K.L_XI1 + net]
+    for j in range(nodes):
+        mem[e0 + j] += dt * (mem[g0 + j] * mem[xi_off + j] * z)
+
+
+@nb.njit(cache=True)
+def _floor(mem, lay, dt, yr, yr_dot, state, p, unc, dtab, max_x, max_abs_u):
+    """The floor: paper_tuned's closed loop (the AILC with the command filter, the Lyapunov P sign,
+    the S bound, no P box; the reduced model by RK4 with tabulated Delta_i) as one scalar loop over
+    local variables: no trace, no kernel calls, no allocation; the Gaussians by the same
+    :func:`ailc.rbf.rbf_layer`. ``mem``/``lay``: the AILC's arrays after begin_trial (its centres,
+    gains, estimates). Advances ``state`` and mem's estimates; returns the samples flown."""
+    nodes = lay[K.L_NODES]
+    iS = lay[K.L_EST] + 3 * nodes
+    iP, gs = iS + 3, lay[K.L_GAIN] + 3 * nodes
+    c1, c2, c3, tau, fgain = mem[K.S_C1], mem[K.S_C2], mem[K.S_C3], mem[K.S_TAU], mem[K.S_FILTER_GAIN]
+    inv_d, sign = mem[K.S_INV_DELTA], mem[K.S_P_SIGN]
+    S1, S2, S3, P1, P2 = mem[iS], mem[iS + 1], mem[iS + 2], mem[iP], mem[iP + 1]
+    G2, G5, G7, G3, G8 = mem[gs], mem[gs + 1], mem[gs + 2], mem[gs + 3], mem[gs + 4]
+    s1_hi, s2_hi, s3_hi = mem[K.S_S1_HI], mem[K.S_S2_HI], mem[K.S_S3_HI]
+    a1f = a2f = 0.0
+    x1, x2, x3 = state[0], state[1], state[2]
+    for n in range(len(yr)):
+        if not (abs(x1) <= max_x[0] and abs(x2) <= max_x[1] and abs(x3) <= max_x[2]):
+            return n
+        z1 = x1 - yr[n]
+        alpha1 = -_net(mem, lay, 0, nodes, x1, 0.0) - inv_d * z1 * S1 - c1 * z1 + P1 * yr_dot[n]
+        a1d = 0.0 if n == 0 else (alpha1 - a1f) / tau
+        a1f = alpha1 if n == 0 else a1f + fgain * (alpha1 - a1f)
+        z2 = x2 - alpha1
+        alpha2 = -_net(mem, lay, 1, nodes, x1, x2) - inv_d * z2 * S2 - c2 * z2 + a1d - z1
+        a2d = 0.0 if n == 0 else (alpha2 - a2f) / tau
+        a2f = alpha2 if n == 0 else a2f + fgain * (alpha2 - a2f)
+        z3 = x3 - alpha2
+        u = -_net(mem, lay, 2, nodes, x2, x3) - inv_d * z3 * S3 - c3 * z3 + P2 * a2d - z2
+        _learn(mem, lay, 0, nodes, dt, z1)
+        _learn(mem, lay, 1, nodes, dt, z2)
+        _learn(mem, lay, 2, nodes, dt, z3)
+        S1 = min(S1 + dt * (G2 * z1 * z1 * inv_d), s1_hi)
+        S2 = min(S2 + dt * (G5 * z2 * z2 * inv_d), s2_hi)
+        S3 = min(S3 + dt * (G7 * z3 * z3 * inv_d), s3_hi)
+        P1 += dt * (sign * G3 * yr_dot[n] * z1)
+        P2 += dt * (sign * G8 * a2d * z3)
+        if not abs(u) <= max_abs_u:
+            return n + 1
+        state[0], state[1], state[2] = x1, x2, x3
+        rk4_sample(n, state, u, dt, 1, p, unc, dtab, 0.0)
+        x1, x2, x3 = state[0], state[1], state[2]
+    mem[iS], mem[iS + 1], mem[iS + 2], mem[iP], mem[iP + 1] = S1, S2, S3, P1, P2
+    return len(yr)
+
+
+def floor_trial(s, plant, ctl, ref):
+    """A function flying the floor from the campaign's start; returns (final x, final estimates)."""
+    p, unc, dtab, dt, substeps, _ = plant.kernel().params
+    assert substeps == 1 and ctl.config.derivative == "filter" and ctl.config.P1_bounds is None
+    yr, yrd = np.ascontiguousarray(ref[:, 0]), np.ascontiguousarray(ref[:, 1])
+    max_x = np.asarray(s.max_abs_x, dtype=float)
     start = ctl.state()
-    trial()  # compile / load the cache
-    return best_of(trial, repeat) / N, N
+    ctl.begin_trial(1)
+    mem0, lay, e0, n_est = ctl.mem.copy(), ctl.lay.copy(), int(ctl.lay[K.L_EST]), ctl.n_estimates
+
+    def trial():
+        mem = mem0.copy()
+        mem[e0:e0 + n_est] = start
+        state = np.asarray(plant.reset(), dtype=float).copy()
+        done = _floor(mem, lay, dt, yr, yrd, state, p, unc, dtab, max_x, float(s.max_abs_u))
+        assert done == len(yr), done
+        return state, mem[e0:e0 + n_est].copy()
+
+    return trial
+
+
+def timed(fn) -> float:
+    """The CPU time (s) of this thread in fn(): a neighbour's load on the shared machine preempts
+    the process without counting (it still slows the caches and clocks both sides share)."""
+    t0 = time.thread_time()
+    fn()
+    return time.thread_time() - t0
+
+
+def interleaved(fns: dict, repeat: int) -> dict:
+    """Each function's times over ``repeat`` rounds, one call of each per round (the first round
+    warms the caches and is not counted)."""
+    out = {k: [] for k in fns}
+    for r in range(repeat + 1):
+        for k, fn in fns.items():
+            t = timed(fn)
+            if r:
+                out[k].append(t)
+    return out
+
+
+def stats(times: list[float], per: float) -> tuple[float, float]:
+    return min(times) / per, statistics.median(times) / per
+
+
+def ratios(a: list[float], b: list[float]) -> str:
+    """The ratio a/b: of the minima, of the medians, and the min and median of the ratios of each
+    interleaved pair."""
+    pairs = [x / y for x, y in zip(a, b)]
+    med = statistics.median(a) / statistics.median(b)
+    return (f"ratio of minima {min(a) / min(b):.3f}, of medians {med:.3f}, "
+            f"pairwise min {min(pairs):.3f} median {statistics.median(pairs):.3f}")
+
+
+def reduced_section(repeat: int) -> None:
+    s, plant, ctl, ref = _paper_tuned()
+    N = len(ref)
+    trial, floor = reduced_trial(s, plant, ctl, ref), floor_trial(s, plant, ctl, ref)
+    x_a, est_a = trial()
+    x_b, est_b = floor()
+    same = np.array_equal(x_a, x_b) and np.array_equal(est_a, est_b)
+    t = interleaved({"loop": trial, "floor": floor}, repeat)
+    (lo, med), (flo, fmed) = stats(t["loop"], N), stats(t["floor"], N)
+    print(f"   closed loop (paper_tuned, 9 nodes, {N} samples): {lo * 1e9:7.1f} ns/sample (median "
+          f"{med * 1e9:.1f})")
+    print(f"   floor, the same arithmetic fused by hand:       {flo * 1e9:7.1f} ns/sample (median "
+          f"{fmed * 1e9:.1f}); ends in the same state bit for bit: {'yes' if same else 'NO'}")
+    print(f"   {ratios(t['loop'], t['floor'])} (target <= {TARGETS['reduced_vs_floor']:g})")
+    red = lo
+    print(f"   cost per RBF node ({repeat} runs each; the slope between node counts, 3 networks):")
+    per = {}
+    for nodes in NODES:
+        s, plant, ctl, ref = _paper_tuned(nodes)
+        trial, floor = reduced_trial(s, plant, ctl, ref), floor_trial(s, plant, ctl, ref)
+        t = interleaved({"loop": trial, "floor": floor}, repeat)
+        per[nodes] = (stats(t["loop"], N)[0], stats(t["floor"], N)[0])
+    for nodes in NODES:
+        lo, flo = per[nodes]
+        slope = "" if nodes == NODES[0] else (
+            f"; per node {(lo - per[NODES[0]][0]) / (3 * (nodes - NODES[0])) * 1e9:5.2f} ns "
+            f"(floor {(flo - per[NODES[0]][1]) / (3 * (nodes - NODES[0])) * 1e9:5.2f})")
+        print(f"     {nodes:4d} nodes: {lo * 1e9:8.1f} ns/sample, floor {flo * 1e9:8.1f}, "
+              f"ratio {lo / flo:.3f}"
+              f"{slope}")
+    return red
 
 
 def jsbsim_plant(profile: str, dt: float = 1 / 120):
@@ -78,36 +269,36 @@ def bare_run_seconds(plant, n: int, repeat: int) -> list[float]:
     for _ in range(repeat):
         plant.reset()
         run = fdm.run
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         for _ in range(n):
             run()
-        times.append((time.perf_counter() - t0) / n)
+        times.append((time.thread_time() - t0) / n)
     return times
 
 
 def closed_loop_seconds(plant, scenario_file: Path, n: int, repeat: int) -> tuple[list[float], float]:
-    """Per-step cost (s) of a closed-loop trial on ``plant`` (the trial loop, as run_trial flies
-    it, without the re-trim), one entry per repeat, and the re-trim's own cost (s)."""
+    """Per-step cost (s) of a closed-loop trial on ``plant`` (the trial loop as run_trial flies it,
+    :func:`ailc.trial.fly`, after an untimed reset), one entry per repeat, and the re-trim's own
+    cost (s, best of ``repeat``)."""
     from ailc.campaign import build_controller
     from ailc.scenario import load_scenario
-    from ailc.trial import fly_trial
+    from ailc.trial import fly
 
     s = load_scenario(scenario_file)
     ctl = build_controller(s, plant.facts())
     ctl.set_state_bounds(s.max_abs_x)
-    ref = s.reference.with_offset(float(plant.reset()[0])).sample(np.arange(n) * s.dt)
-    yr, yrd = ref[:, 0].tolist(), ref[:, 1].tolist()
+    ref = s.reference.with_offset(float(plant.reset()[0])).sample(np.arange(n) * s.dt)[:, :2]
     trace, telem = np.zeros((n, len(ctl.trace_labels))), np.zeros((n, len(plant.telemetry_labels)))
     start = ctl.state()
     times = []
     for _ in range(repeat + 1):       # the first flight warms the caches and is not counted
         ctl.load_state(start)
         ctl.begin_trial(1)
-        x = plant.reset()
+        x = np.asarray(plant.reset(), dtype=float).copy()
         p, c = plant.kernel(), ctl.kernel()
-        t0 = time.perf_counter()
-        done, code = fly_trial.py_func(*p, *c, x, yr, yrd, s.dt, s.max_abs_u, trace, telem)
-        times.append((time.perf_counter() - t0) / n)
+        t0 = time.thread_time()
+        done, code = fly(p, c, x, ref, s.dt, s.max_abs_u, trace, telem)
+        times.append((time.thread_time() - t0) / n)
         assert done == n and code == 0, (done, code)
     return times[1:], best_of(plant.reset, repeat)
 
@@ -139,17 +330,27 @@ def campaign(scenario: Path, trials: int | None = None, edit: dict | None = None
 def main() -> int:
     ap = argparse.ArgumentParser(description="AILC speed and memory benchmark")
     ap.add_argument("--quick", action="store_true", help="skip the 25-million-sample campaign")
+    ap.add_argument("--repeat", type=int, default=7, help="runs of each side of a ratio (default 7)")
+    ap.add_argument("--steps-only", action="store_true", help="only the per-step sections (1 and 3)")
     args = ap.parse_args()
 
-    print("1. cost per closed-loop sample (best of 5)")
-    red, n_red = reduced_step_seconds(5)
+    print(f"1. reduced model: cost per closed-loop sample against its floor ({args.repeat} runs each, "
+          "interleaved)")
+    red = reduced_section(args.repeat)
     p737 = jsbsim_plant("737.yaml")
-    bare = min(bare_run_seconds(p737, 2400, 5))
-    print(f"   reduced model, controller + RK4 (paper_tuned, {n_red} samples): {red * 1e6:8.3f} us")
-    print(f"   bare JSBSim fdm.run(), 737 at 120 Hz:                           {bare * 1e6:8.3f} us")
-    print(f"   ratio JSBSim / reduced closed loop: {bare / red:.1f}x "
-          f"(target >= {TARGETS['reduced_vs_jsbsim_step']:g}x)")
+    bare = min(bare_run_seconds(p737, 2400, args.repeat))
+    print(f"   for scale: a bare JSBSim fdm.run() on the 737 at 120 Hz costs {bare * 1e6:.3f} us, "
+          f"{bare / red:.0f}x a reduced-model closed-loop sample (9 nodes)")
 
+    if args.steps_only:
+        pass
+    else:
+        campaigns_section(args)
+    jsbsim_section(args, p737)
+    return 0
+
+
+def campaigns_section(args) -> None:
     print("2. campaigns (fresh process each: wall time includes start-up and file output)")
     runs = [
         ("paper.yaml (as printed; stops in trial 2)", REPO / "scenarios" / "paper.yaml", None, None),
@@ -168,34 +369,37 @@ def main() -> int:
     print(f"   peak memory 400 vs 100 trials: {b / a:.3f}x (must not grow with K); "
           f"target campaign < {TARGETS['campaign_s']:g} s")
 
-    print("3. JSBSim closed-loop trial vs bare fdm.run() loop, same aircraft, same steps, re-trim excluded "
-          "from both (7 runs each, interleaved)")
+
+
+def jsbsim_section(args, p737) -> None:
+    from ailc.scenario import load_scenario
+
+    print("3. JSBSim closed-loop trial vs bare fdm.run() loop, same trimmed FDM, same steps, re-trim "
+          f"excluded from both and reported apart ({args.repeat} runs each, interleaved)")
     for profile, scen in (("737.yaml", "jsbsim_737.yaml"), ("A320.yaml", "jsbsim_A320.yaml")):
         f = REPO / "scenarios" / scen
         if not f.exists():
             print(f"   {scen}: not present, skipped")
             continue
         plant = p737 if profile == "737.yaml" else jsbsim_plant(profile)
-        from ailc.scenario import load_scenario
-        s = load_scenario(f)
-        n = s.n_samples
+        n = load_scenario(f).n_samples
         closed, bare_n, retrim = [], [], []
-        for _ in range(7):             # interleaved, so that a load on the machine hits both sides alike
+        for _ in range(args.repeat):     # interleaved, so that a load on the machine hits both sides alike
             c, r = closed_loop_seconds(plant, f, n, 1)
             closed += c
             retrim.append(r)
             bare_n += bare_run_seconds(plant, n, 1)
-        lo, med = min(closed) / min(bare_n), statistics.median(closed) / statistics.median(bare_n)
         print(f"   {profile:10s} {n} steps: closed loop {min(closed) * 1e6:.2f} us/step (median "
-              f"{statistics.median(closed) * 1e6:.2f}), bare {min(bare_n) * 1e6:.2f} us/step (median "
-              f"{statistics.median(bare_n) * 1e6:.2f})")
-        print(f"   {'':10s} ratio of minima {lo:.3f}, of medians {med:.3f} (target <= "
-              f"{TARGETS['jsbsim_closed_loop_ratio']:g}); the re-trim before each trial costs "
+              f"{statistics.median(closed) * 1e6:.2f}), floor: bare fdm.run() {min(bare_n) * 1e6:.2f} "
+              "us/step "
+              f"(median {statistics.median(bare_n) * 1e6:.2f})")
+        print(f"   {'':10s} {ratios(closed, bare_n)} (target <= "
+              f"{TARGETS['jsbsim_closed_loop_ratio']:g})")
+        print(f"   {'':10s} apart: the re-trim before each trial costs "
               f"{min(retrim) * 1e3:.2f} ms more ({min(retrim) / (n * min(bare_n)):.3f} of the bare loop)")
         if plant is not p737:
             plant.close()
     p737.close()
-    return 0
 
 
 if __name__ == "__main__":
