@@ -1,9 +1,12 @@
 """The result of a campaign: per-trial summaries, kept traces, the final learned state; save and load.
 
-A run folder holds ``trials.csv`` (one row per trial), ``traces.npz`` (the kept traces,
-``trial_0001`` etc., columns named in ``trace_labels``/``telemetry_labels``) and
-``summary.json`` (status, plant facts, diagnosis, timings). Equal campaigns give
-byte-identical CSV and NPZ.
+A run folder holds ``trials.csv`` (one row per trial), ``traces/trial_NNNN.npz`` (each kept
+trace once, written when its trial ends: ``data`` with columns ``trace_labels``,
+``telemetry`` with columns ``telemetry_labels``; what a resume and a reader both read),
+``summary.json`` (status, plant facts, diagnosis, timings, the kept trials and the labels)
+and ``checkpoint.npz`` (its ``estimates``: the learned state after the last trial). Equal
+campaigns give byte-identical CSV and NPZ files. A folder of an older version, with the kept
+traces gathered in one ``traces.npz``, is read as well.
 
 A trial row's columns are :data:`TRIAL_HEAD`, the controller's ``trial_columns``,
 :data:`TRIAL_TAIL`, then the plant's ``trial_columns`` (:func:`trial_columns`).
@@ -25,7 +28,7 @@ from .plants.facts import PlantFacts
 from .verdicts import complete_rows
 
 __all__ = ["TRIAL_HEAD", "TRIAL_TAIL", "trial_columns", "Trace", "CampaignResult", "trace_key", "read_rows",
-           "finite_json"]
+           "finite_json", "trace_path", "write_trace", "read_trace", "TRACES"]
 
 #: the first columns of trials.csv, every campaign's: trial k, max and rms of z1 (rad), max|u|
 #: (rad) and the L2 norm of u over the trial (rad s^0.5)
@@ -42,8 +45,34 @@ def trial_columns(controller, plant) -> list[str]:
     return TRIAL_HEAD + list(controller.trial_columns) + TRIAL_TAIL + list(plant.trial_columns)
 
 
+#: the folder of a run folder's kept traces, one file per trial
+TRACES = "traces"
+#: what a run folder of an older version held the kept traces in, all in one (read, not written)
+_OLD_TRACES = "traces.npz"
+
+
 def trace_key(k: int) -> str:
     return f"trial_{k:04d}"
+
+
+def trace_path(run_dir: Path, k: int) -> Path:
+    """Where run folder ``run_dir`` keeps trial k's trace."""
+    return Path(run_dir) / TRACES / f"{trace_key(k)}.npz"
+
+
+def write_trace(run_dir: Path, tr: "Trace") -> None:
+    """Save a kept trace into its file (:func:`trace_path`), atomically."""
+    write_npz(trace_path(run_dir, tr.trial), {
+        "data": tr.data, "telemetry": tr.telemetry, "trace_labels": np.array(tr.labels, dtype="U32"),
+        "telemetry_labels": np.array(tr.telemetry_labels, dtype="U32")})
+
+
+def read_trace(run_dir: Path, k: int, labels: tuple[str, ...] | None = None) -> "Trace":
+    """Trial k's kept trace from its file; ``labels`` name the data's columns when the file does not
+    (a file of an older version). Raises what reading a damaged file raises."""
+    a = read_npz(trace_path(run_dir, k))
+    names = tuple(str(x) for x in a["trace_labels"]) if "trace_labels" in a else tuple(labels or ())
+    return Trace(k, a["data"], names, a["telemetry"], tuple(str(x) for x in a["telemetry_labels"]))
 
 
 @dataclass
@@ -66,10 +95,6 @@ class Trace:
         if name in self.labels:
             return self.data[:, self.labels.index(name)]
         return self.telemetry[:, self.telemetry_labels.index(name)]
-
-    def arrays(self) -> dict[str, np.ndarray]:
-        key = trace_key(self.trial)
-        return {key: self.data, f"{key}_telemetry": self.telemetry}
 
 
 @dataclass
@@ -117,18 +142,20 @@ class CampaignResult:
         write_csv(run_dir / "trials.csv", self.columns, [[r[c] for c in self.columns] for r in self.rows])
 
     def save(self, run_dir: Path, extra_summary: dict | None = None) -> None:
-        """Write trials.csv, traces.npz and summary.json into ``run_dir``."""
+        """Write trials.csv and summary.json into ``run_dir``, and each kept trace its store has
+        not written there (a campaign flown in memory); the learned state is the checkpoint's."""
+        run_dir = Path(run_dir)
         self.save_rows(run_dir)
-        arrays = {"trace_labels": np.array(self.trace_labels),
-                  "telemetry_labels": np.array(self.telemetry_labels, dtype="U32"), "estimates": self.state}
         for tr in self.traces.values():
-            arrays.update(tr.arrays())
-        write_npz(run_dir / "traces.npz", arrays)
+            if not trace_path(run_dir, tr.trial).is_file():
+                write_trace(run_dir, tr)
+        (run_dir / _OLD_TRACES).unlink(missing_ok=True)      # the older layout's copy: stale now
         summary = {
             "scenario": self.scenario_name, "plant": self.facts.to_json(), "controller": self.controller_kind,
             "status": self.status, "message": self.message,
             "trials_planned": self.trials_planned, "trials_run": self.trials_run,
-            "kept_traces": sorted(self.traces), "telemetry_labels": list(self.telemetry_labels),
+            "kept_traces": sorted(self.traces), "trace_labels": list(self.trace_labels),
+            "telemetry_labels": list(self.telemetry_labels),
             "telemetry_units": list(self.telemetry_units), "timing": self.timing,
         }
         summary.update(extra_summary or {})
@@ -136,18 +163,25 @@ class CampaignResult:
 
     @classmethod
     def load(cls, run_dir: str | Path) -> "CampaignResult":
+        """The result saved in run folder ``run_dir`` (also one of an older version)."""
         run_dir = Path(run_dir)
         columns, rows = read_rows(run_dir / "trials.csv")
         summary = json.loads((run_dir / "summary.json").read_text())
-        arrays = read_npz(run_dir / "traces.npz")
-        labels = tuple(str(s) for s in arrays["trace_labels"])
-        tel_labels = tuple(str(s) for s in arrays["telemetry_labels"])
-        traces = {}
-        for k in summary["kept_traces"]:
-            key = trace_key(k)
-            traces[k] = Trace(k, arrays[key], labels, arrays[f"{key}_telemetry"], tel_labels)
+        tel_labels = tuple(summary.get("telemetry_labels", ()))
+        if (run_dir / _OLD_TRACES).is_file():
+            arrays = read_npz(run_dir / _OLD_TRACES)
+            labels = tuple(str(s) for s in arrays["trace_labels"])
+            tel_labels = tuple(str(s) for s in arrays["telemetry_labels"])
+            traces = {k: Trace(k, arrays[trace_key(k)], labels, arrays[f"{trace_key(k)}_telemetry"],
+                               tel_labels) for k in summary["kept_traces"]}
+            state = arrays["estimates"]
+        else:
+            labels = tuple(summary.get("trace_labels", ()))
+            traces = {k: read_trace(run_dir, k, labels) for k in summary["kept_traces"]}
+            ck = run_dir / "checkpoint.npz"
+            state = read_npz(ck)["estimates"] if ck.is_file() else np.zeros(0)
         return cls(summary["scenario"], PlantFacts.from_json(summary["plant"]), columns, rows, traces,
-                   arrays["estimates"], summary["trials_planned"], summary["status"], summary["message"],
+                   state, summary["trials_planned"], summary["status"], summary["message"],
                    labels, tel_labels, tuple(summary.get("telemetry_units", ())),
                    summary.get("controller", "ailc"), summary.get("timing", {}))
 

@@ -6,8 +6,9 @@ trials.csv they account for, the kept traces, trial 1's initial state, whether t
 stopped, the digest of what determines the result) is replaced atomically after trial 1, after
 a diverged trial, when :data:`CHECKPOINT_EVERY_S` have passed since the last one (or 20 times
 what the last one cost, whichever is longer: a checkpoint takes at most 5% of the time), and
-when the campaign ends or is interrupted (:meth:`RunStore.flush`); kept traces go to
-``traces/``. A campaign killed at any moment (SIGKILL: no flush) resumes from its last
+when the campaign ends or is interrupted (:meth:`RunStore.flush`); a kept trace goes to
+``traces/`` when its trial ends (the folder's one copy of it, which the result's readers read
+too). A campaign killed at any moment (SIGKILL: no flush) resumes from its last
 checkpoint (rows and traces past it are cut off and flown again) and ends identical to an
 uninterrupted run; a checkpoint costs the same at trial 400 as at trial 1.
 :meth:`RunStore.inspect` checks a folder completely before :meth:`RunStore.resume` changes
@@ -37,7 +38,7 @@ import numpy as np
 from .errors import AILCError
 from .fileio import LOCK, FolderLock, csv_lines, exchange_folders, os_message, read_npz, write_json, \
     write_npz, write_text
-from .results import Trace, read_rows, trace_key
+from .results import Trace, read_rows, read_trace, trace_path, write_trace
 
 __all__ = ["Resumed", "RunStore", "MemoryStore", "CHECKPOINT", "CHECKPOINT_EVERY_S", "RUN_MARKER",
            "write_run_marker", "read_marker", "write_marker", "load_run_scenario", "check_output",
@@ -362,14 +363,13 @@ class RunStore:
         return sorted(found)
 
     def _read_trace(self, k: int, labels) -> Trace:
-        f = self.run_dir / "traces" / f"{trace_key(k)}.npz"
+        f = trace_path(self.run_dir, k)
         if not f.is_file():
             raise AILCError(f"{f}: missing ({CHECKPOINT} lists trial {k}'s trace); without it the results "
                             f"would lack that trial: {self._redo()}")
         try:
-            a = read_npz(f)
-            return Trace(k, a["data"], tuple(labels), a["telemetry"],
-                         tuple(str(s) for s in a["telemetry_labels"]))
+            tr = read_trace(self.run_dir, k, tuple(labels))
+            return Trace(k, tr.data, tuple(labels), tr.telemetry, tr.telemetry_labels)
         except Exception as err:
             raise AILCError(f"{f}: damaged ({type(err).__name__}); {self._redo()}") from None
 
@@ -401,10 +401,8 @@ class RunStore:
                 del self._saved.traces[k]
 
     def keep(self, tr: Trace) -> None:
-        """Save a kept trace (traces/trial_NNNN.npz)."""
-        write_npz(self.run_dir / "traces" / f"{trace_key(tr.trial)}.npz",
-                  {"data": tr.data, "telemetry": tr.telemetry,
-                   "telemetry_labels": np.array(tr.telemetry_labels, dtype="U32")})
+        """Save a kept trace (traces/trial_NNNN.npz: the run folder's one copy of it)."""
+        write_trace(self.run_dir, tr)
         self._kept.add(tr.trial)
 
     def checkpoint(self, columns: list[str], row: dict, state: np.ndarray, k: int, x0_first,

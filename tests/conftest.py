@@ -72,3 +72,19 @@ def write_yaml(path: Path, data) -> Path:
 def chdir_tmp(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     return tmp_path
+
+
+def result_files(folder: Path, checkpoint: bool = True) -> list[str]:
+    """The files of a run folder that hold its results, relative: trials.csv, the kept traces
+    (traces/trial_NNNN.npz) and (``checkpoint``) checkpoint.npz."""
+    folder = Path(folder)
+    traces = sorted(str(p.relative_to(folder)) for p in (folder / "traces").glob("trial_*.npz"))
+    return ["trials.csv", *traces] + (["checkpoint.npz"] if checkpoint else [])
+
+
+def same_result_files(a: Path, b: Path, checkpoint: bool = True) -> None:
+    """Assert that run folders ``a`` and ``b`` hold byte-identical results (:func:`result_files`)."""
+    names = result_files(a, checkpoint)
+    assert names == result_files(b, checkpoint) and len(names) > 1 + checkpoint, (names, result_files(b))
+    for name in names:
+        assert (Path(a) / name).read_bytes() == (Path(b) / name).read_bytes(), name

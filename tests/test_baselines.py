@@ -15,10 +15,9 @@ from ailc.errors import ScenarioError
 from ailc.plants.facts import Assumption3, ModelParams
 from ailc.registry import controller_class
 from ailc.scenario import parse_scenario
-from conftest import write_yaml
+from conftest import same_result_files, write_yaml
 
 BASELINES = ("ailc_no_learning", "pd_ilc", "lqr")
-FILES = ("trials.csv", "traces.npz", "checkpoint.npz")
 
 
 def baseline(small: dict, kind: str, **keys) -> dict:
@@ -152,8 +151,7 @@ def test_same_scenario_twice_is_bit_identical(small, chdir_tmp, kind):
     f = write_yaml(chdir_tmp / "s.yaml", {**baseline(small, kind), "trials": 3})
     assert main(["run", str(f), "--out", "a", "--quiet"]) == 0
     assert main(["run", str(f), "--out", "b", "--quiet"]) == 0
-    for name in FILES:
-        assert (chdir_tmp / "a" / name).read_bytes() == (chdir_tmp / "b" / name).read_bytes(), name
+    same_result_files(chdir_tmp / "a", chdir_tmp / "b")
 
 
 @pytest.mark.parametrize("kind", BASELINES)
@@ -170,6 +168,5 @@ def test_resume_after_interrupt_is_identical(small, tmp_path, kind):
         run_campaign(s, tmp_path / "cut", progress=boom)
     resumed = run_campaign(s, tmp_path / "cut", resume=True)
     resumed.save(tmp_path / "cut")
-    for name in FILES:
-        assert (tmp_path / "ref" / name).read_bytes() == (tmp_path / "cut" / name).read_bytes(), name
+    same_result_files(tmp_path / "ref", tmp_path / "cut")
     np.testing.assert_array_equal(resumed.state, ref.state)

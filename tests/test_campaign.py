@@ -13,9 +13,8 @@ from ailc.campaign import run_campaign
 from ailc.cli import main
 from ailc.results import CampaignResult
 from ailc.scenario import parse_scenario
-from conftest import REPO, write_yaml
+from conftest import REPO, same_result_files, write_yaml
 
-FILES = ("trials.csv", "traces.npz", "checkpoint.npz")
 
 
 def test_tracking_error_falls(small, tmp_path):
@@ -42,8 +41,7 @@ def test_same_scenario_twice_is_bit_identical(small, chdir_tmp):
     f = write_yaml(chdir_tmp / "s.yaml", small)
     assert main(["run", str(f), "--out", "a", "--quiet"]) == 0
     assert main(["run", str(f), "--out", "b", "--quiet"]) == 0
-    for name in FILES:
-        assert (chdir_tmp / "a" / name).read_bytes() == (chdir_tmp / "b" / name).read_bytes(), name
+    same_result_files(chdir_tmp / "a", chdir_tmp / "b")
 
 
 @pytest.mark.parametrize("half_row", [False, True], ids=["clean-stop", "row-past-checkpoint"])
@@ -65,8 +63,7 @@ def test_resume_after_interrupt_in_process(small, tmp_path, half_row):
             f.write("5,0.123,half a row")
     resumed = run_campaign(s, tmp_path / "cut", resume=True)
     resumed.save(tmp_path / "cut")
-    for name in FILES:
-        assert (tmp_path / "ref" / name).read_bytes() == (tmp_path / "cut" / name).read_bytes(), name
+    same_result_files(tmp_path / "ref", tmp_path / "cut")
 
 
 def test_resume_after_sigkill(small, chdir_tmp):
@@ -84,8 +81,7 @@ def test_resume_after_sigkill(small, chdir_tmp):
     assert not (chdir_tmp / "cut" / "summary.json").exists(), "finished before it could be killed"
     assert subprocess.run(cmd[:3] + ["run", "--resume", "cut", "--quiet"], env=env).returncode == 0
     assert subprocess.run(cmd + ["--out", "ref"], env=env).returncode == 0
-    for name in FILES:
-        assert (chdir_tmp / "ref" / name).read_bytes() == (chdir_tmp / "cut" / name).read_bytes(), name
+    same_result_files(chdir_tmp / "ref", chdir_tmp / "cut")
 
 
 def test_resume_can_extend_a_finished_campaign(small, tmp_path):

@@ -82,7 +82,7 @@ def compared(tmp_path_factory):
 def test_compare_writes_two_run_folders_a_report_and_figures(compared):
     out, summary = compared
     for side in SIDES:
-        for name in ("trials.csv", "traces.npz", "summary.json", "report.md", "scenario.yaml"):
+        for name in ("trials.csv", "traces/trial_0001.npz", "summary.json", "report.md", "scenario.yaml"):
             assert (out / side / name).is_file(), f"{side}/{name}"
         assert CampaignResult.load(out / side).trials_run == 4
     for name in ("compare.md", "compare.json", "open_loop.npz", "identification.json", *FIGURES):
@@ -154,7 +154,7 @@ def test_serial_run_equals_the_parallel_one(compared, tmp_path):
     out, _ = compared
     run_compare(standin(), tmp_path / "serial", workers=0, quiet=True)
     for name in ("compare.json", "compare.md", "open_loop.npz", "reduced/trials.csv", "jsbsim/trials.csv",
-                 "reduced/traces.npz"):
+                 "reduced/traces/trial_0001.npz", "reduced/traces/trial_0004.npz"):
         assert (tmp_path / "serial" / name).read_bytes() == (out / name).read_bytes(), name
 
 

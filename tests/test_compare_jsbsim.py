@@ -70,7 +70,7 @@ def test_compare_json_numbers_are_finite(compared):
 def test_both_run_folders_are_complete(compared):
     out, _, _ = compared
     for side in SIDES:
-        for name in ("report.md", "summary.json", "trials.csv", "traces.npz", "scenario.yaml",
+        for name in ("report.md", "summary.json", "trials.csv", "traces/trial_0001.npz", "scenario.yaml",
                      "fig02_max_abs_z1.png"):
             assert (out / side / name).is_file(), (side, name)
         result = CampaignResult.load(out / side)

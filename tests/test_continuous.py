@@ -25,9 +25,8 @@ from ailc.campaign import build_controller, run_campaign
 from ailc.cli import main
 from ailc.errors import ScenarioError
 from ailc.scenario import build_plant, load_scenario, parse_scenario
-from conftest import REPO, SMALL, write_yaml
+from conftest import REPO, SMALL, same_result_files, write_yaml
 
-FILES = ("trials.csv", "traces.npz", "checkpoint.npz")
 
 
 @pytest.fixture
@@ -112,8 +111,7 @@ def test_same_scenario_twice_is_bit_identical_and_resumes_identically(short, chd
     f = write_yaml(chdir_tmp / "s.yaml", short)
     assert main(["run", str(f), "--out", "a", "--quiet"]) == 0
     assert main(["run", str(f), "--out", "b", "--quiet"]) == 0
-    for name in FILES:
-        assert (chdir_tmp / "a" / name).read_bytes() == (chdir_tmp / "b" / name).read_bytes(), name
+    same_result_files(chdir_tmp / "a", chdir_tmp / "b")
     s = load_scenario(f)
 
     def boom(k, K, row):
@@ -124,8 +122,7 @@ def test_same_scenario_twice_is_bit_identical_and_resumes_identically(short, chd
         run_campaign(s, chdir_tmp / "cut", progress=boom)
     run_campaign(s, chdir_tmp / "cut", resume=True).save(chdir_tmp / "cut")
     run_campaign(s, chdir_tmp / "ref").save(chdir_tmp / "ref")
-    for name in FILES:
-        assert (chdir_tmp / "ref" / name).read_bytes() == (chdir_tmp / "cut" / name).read_bytes(), name
+    same_result_files(chdir_tmp / "ref", chdir_tmp / "cut")
 
 
 def test_a_crossed_bound_stops_the_trial_at_the_crossing(short):

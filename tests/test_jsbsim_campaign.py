@@ -5,7 +5,7 @@ import pytest
 
 from ailc.cli import main
 from ailc.results import CampaignResult
-from conftest import REPO
+from conftest import REPO, same_result_files
 
 pytestmark = pytest.mark.jsbsim
 
@@ -40,5 +40,4 @@ def test_jsbsim_campaign_is_bit_identical(run_737, tmp_path):
     out = tmp_path / "again"
     assert main(["run", str(REPO / "scenarios" / "jsbsim_737.yaml"), "--trials", "6", "--out", str(out),
                  "--quiet"]) == 0
-    for name in ("trials.csv", "traces.npz"):
-        assert (out / name).read_bytes() == (run_737 / name).read_bytes(), name
+    same_result_files(out, run_737, checkpoint=False)

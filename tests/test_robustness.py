@@ -16,7 +16,7 @@ import pytest
 import ailc
 from ailc.cli import main
 from ailc.fileio import FolderLock, read_npz
-from conftest import SMALL, write_yaml
+from conftest import SMALL, same_result_files, write_yaml
 
 
 @pytest.fixture
@@ -61,12 +61,9 @@ def interrupt_at(monkeypatch, trial):
     monkeypatch.setattr(Progress, "__call__", call)
 
 
-RESULTS = ("trials.csv", "traces.npz", "checkpoint.npz")
-
-
 def same_results(a, b):
-    for name in ("trials.csv", "traces.npz"):
-        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    """trials.csv and the kept traces byte-identical (the checkpoint's timing may differ)."""
+    same_result_files(a, b, checkpoint=False)
 
 
 # --- 1 ------------------------------------------------------------------------------------------
@@ -78,7 +75,7 @@ def test_1_a_run_folders_own_scenario_into_its_own_folder(tiny, chdir_tmp, capsy
     assert main(["run", "D/scenario.yaml", "--out", "D", "--quiet"]) == 0
     again = snapshot(chdir_tmp / "D")
     assert again["scenario.yaml"] == f.read_bytes()
-    for name in ("trials.csv", "traces.npz", "traces/trial_0006.npz"):
+    for name in ("trials.csv", "traces/trial_0001.npz", "traces/trial_0006.npz"):
         assert again[name] == first[name], name
     assert main(["run", "--resume", "D", "--quiet"]) == 0         # and it is still a run folder
 
@@ -137,7 +134,7 @@ def test_3_trials_are_recorded_resume_continues_to_them_extends_and_never_shrink
             assert snapshot(chdir_tmp / "D") == before
     assert main(["run", "--resume", "D", "--trials", "7", "--quiet"]) == 0     # explicit extension
     same_results(chdir_tmp / "D", chdir_tmp / "ref7")
-    assert "trial_0004" not in read_npz(chdir_tmp / "D" / "traces.npz")       # no stale last trace
+    assert not (chdir_tmp / "D" / "traces" / "trial_0004.npz").exists()        # no stale last trace
     assert sorted(p.name for p in (chdir_tmp / "D" / "traces").iterdir()) == \
         sorted(p.name for p in (chdir_tmp / "ref7" / "traces").iterdir())
     assert main(["run", "--resume", "D", "--quiet"]) == 0                      # the plan is now 7
@@ -224,10 +221,9 @@ def test_7_a_missing_piece_of_a_run_folder_is_an_error_naming_it(tiny, chdir_tmp
     one_line_error(capsys, "D/traces/trial_0001.npz: missing", "ailc run D/scenario.yaml --out D")
     assert snapshot(chdir_tmp / "D") == before
     assert main(["run", "D/scenario.yaml", "--out", "D", "--quiet"]) == 0     # what the message says
-    assert sorted(read_npz(chdir_tmp / "D" / "traces.npz")) == \
-        ["estimates", "telemetry_labels", "trace_labels", "trial_0001", "trial_0001_telemetry",
-         "trial_0002", "trial_0002_telemetry", "trial_0006", "trial_0006_telemetry"]
-    assert np.isfinite(read_npz(chdir_tmp / "D" / "traces.npz")["trial_0001"]).any()
+    assert sorted(p.name for p in (chdir_tmp / "D" / "traces").iterdir()) == \
+        ["trial_0001.npz", "trial_0002.npz", "trial_0006.npz"]
+    assert np.isfinite(read_npz(chdir_tmp / "D" / "traces" / "trial_0001.npz")["data"]).any()
 
 
 # --- checkpoints by time (issue 12) ---------------------------------------------------------------

@@ -172,7 +172,8 @@ def headline(result: CampaignResult, diag: Diagnosis) -> str:
 
 
 def finish_run(result: CampaignResult, scenario: Scenario, run_dir: Path) -> Diagnosis:
-    """Write traces.npz, trials.csv, summary.json (with the diagnosis), figures and report.md."""
+    """Write trials.csv, summary.json (with the diagnosis), figures and report.md (the kept traces
+    are in ``traces/`` already)."""
     run_dir = Path(run_dir)
     diag = diagnose(result, scenario)
     diag.headline = headline(result, diag)
