@@ -267,8 +267,9 @@ class RunStore:
         self._kept: set[int] = set()
         self._saved: Resumed | None = None
         #: the checkpoint of the last trial when it is not written yet (what :meth:`flush` writes)
-        self._pending: dict | None = None
+        self._pending: tuple | None = None
         self._last_write, self._write_cost = -float("inf"), 0.0
+        self._rows = None               # trials.csv, open for appending
 
     def _redo(self) -> str:
         d = self.run_dir
@@ -408,22 +409,19 @@ class RunStore:
     def checkpoint(self, columns: list[str], row: dict, state: np.ndarray, k: int, x0_first,
                    stopped: bool) -> None:
         """Append trial k's row to trials.csv; record the checkpoint (atomically) when it is due
-        (module docstring), else keep it for :meth:`flush`.
+        (module docstring), else keep it for :meth:`flush`. ``state`` is the controller's copy.
 
         The row goes first: if the process dies before the checkpoint, resume trusts the last
         checkpoint and cuts trials.csv back to the length it records.
         """
-        path = self.run_dir / "trials.csv"
         if k == 1:
-            write_text(path, csv_lines([columns]))
-        with open(path, "ab") as f:
-            f.write(csv_lines([[row[c] for c in columns]]).encode())
-            size = f.tell()
-        self._pending = {
-            "digest": np.array(self.digest), "parts": np.array(json.dumps(self.parts, sort_keys=True)),
-            "k_done": np.array(k), "csv_bytes": np.array(size), "estimates": np.array(state, copy=True),
-            "x0_first": x0_first, "stopped": np.array(stopped),
-            "kept": np.array(sorted(t for t in self._kept if t <= k), dtype=np.int64)}
+            self._close_rows()
+            write_text(self.run_dir / "trials.csv", csv_lines([columns]))
+        if self._rows is None:          # kept open between checkpoints: a row is one write
+            self._rows = open(self.run_dir / "trials.csv", "ab")
+        self._rows.write(csv_lines([[row[c] for c in columns]]).encode())
+        self._rows.flush()              # in the file at once (a reader sees the trial; a kill keeps it)
+        self._pending = (k, self._rows.tell(), state, x0_first, stopped)
         wait = max(CHECKPOINT_EVERY_S, 20.0 * self._write_cost)
         if k == 1 or stopped or time.monotonic() - self._last_write >= wait:
             self.flush()
@@ -431,13 +429,24 @@ class RunStore:
     def flush(self) -> None:
         """Write the checkpoint of the last trial if it is not written yet (the campaign loop
         calls this when it ends, also on an interrupt or an error)."""
+        self._close_rows()
         if self._pending is None:
             return
+        k, size, state, x0_first, stopped = self._pending
         t0 = time.monotonic()
-        write_npz(self.run_dir / CHECKPOINT, self._pending)
+        write_npz(self.run_dir / CHECKPOINT, {
+            "digest": np.array(self.digest), "parts": np.array(json.dumps(self.parts, sort_keys=True)),
+            "k_done": np.array(k), "csv_bytes": np.array(size), "estimates": state, "x0_first": x0_first,
+            "stopped": np.array(stopped), "kept": np.array(sorted(t for t in self._kept if t <= k),
+                                                             dtype=np.int64)})
         self._pending = None
         self._last_write = time.monotonic()
         self._write_cost = self._last_write - t0
+
+    def _close_rows(self) -> None:
+        if self._rows is not None:
+            self._rows.close()
+            self._rows = None
 
 
 class MemoryStore:
