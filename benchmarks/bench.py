@@ -1,6 +1,6 @@
 """Speed and memory figures, measured in one run (the machine is shared: compare ratios).
 
-    python benchmarks/bench.py [--quick]
+    python benchmarks/bench.py [--repeat N]
 
 Prints:
 1. the reduced model's closed-loop cost per sample (controller + RK4 plant, the cached compiled
@@ -8,10 +8,7 @@ Prints:
    by hand (:func:`_floor`, checked to end in the same state bit for bit), in the same run;
    the cost per RBF node per sample for 9 to 250 nodes; and a bare JSBSim ``fdm.run()``
    step on the 737 for scale;
-2. the wall time and peak memory (max RSS) of whole campaigns, each in a fresh process,
-   including numba's start-up: the paper preset (it stops in trial 2), paper_tuned at 100 and
-   400 trials (peak memory must not grow with the number of trials), and the paper's 10 kHz
-   sample rate over 400 trials (25 million closed-loop samples);
+2. (whole campaigns in fresh processes, start-up, checkpoints and figures: benchmarks/campaigns.py)
 3. a closed-loop JSBSim trial (bridge + controller, the trial loop as campaigns fly it) against
    a bare ``fdm.run()`` loop of the same number of steps on the same trimmed FDM, the re-trim
    excluded from both and reported apart.
@@ -25,11 +22,8 @@ median are given, of each side and of the ratios of the interleaved pairs.
 from __future__ import annotations
 
 import argparse
-import os
 import statistics
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -42,7 +36,7 @@ from ailc.plants.reduced import rk4_sample
 from ailc.rbf import rbf_layer
 
 REPO = Path(__file__).resolve().parents[1]
-TARGETS = {"campaign_s": 20.0, "reduced_vs_floor": 1.3, "jsbsim_closed_loop_ratio": 1.2}
+TARGETS = {"reduced_vs_floor": 1.3, "jsbsim_closed_loop_ratio": 1.2}
 NODES = (9, 27, 63, 125, 250)
 
 
@@ -303,35 +297,9 @@ def closed_loop_seconds(plant, scenario_file: Path, n: int, repeat: int) -> tupl
     return times[1:], best_of(plant.reset, repeat)
 
 
-def campaign(scenario: Path, trials: int | None = None, edit: dict | None = None) -> tuple[float, float, int]:
-    """Run ``ailc run`` in a fresh process; return (wall s, peak RSS MiB, exit status)."""
-    with tempfile.TemporaryDirectory() as tmp:
-        src = scenario
-        if edit:
-            data = yaml.safe_load(scenario.read_text())
-            for path, value in edit.items():
-                d = data
-                *head, last = path.split(".")
-                for k in head:
-                    d = d[k]
-                d[last] = value
-            src = Path(tmp) / scenario.name
-            src.write_text(yaml.safe_dump(data))
-        cmd = [sys.executable, "-m", "ailc", "run", str(src), "--quiet", "--out", str(Path(tmp) / "run")]
-        if trials:
-            cmd += ["--trials", str(trials)]
-        t0 = time.perf_counter()
-        proc = subprocess.Popen(cmd, cwd=REPO)
-        _, status, usage = os.wait4(proc.pid, 0)
-        wall = time.perf_counter() - t0
-        return wall, usage.ru_maxrss / 1024, os.waitstatus_to_exitcode(status)
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description="AILC speed and memory benchmark")
-    ap.add_argument("--quick", action="store_true", help="skip the 25-million-sample campaign")
     ap.add_argument("--repeat", type=int, default=7, help="runs of each side of a ratio (default 7)")
-    ap.add_argument("--steps-only", action="store_true", help="only the per-step sections (1 and 3)")
     args = ap.parse_args()
 
     print(f"1. reduced model: cost per closed-loop sample against its floor ({args.repeat} runs each, "
@@ -342,33 +310,8 @@ def main() -> int:
     print(f"   for scale: a bare JSBSim fdm.run() on the 737 at 120 Hz costs {bare * 1e6:.3f} us, "
           f"{bare / red:.0f}x a reduced-model closed-loop sample (9 nodes)")
 
-    if args.steps_only:
-        pass
-    else:
-        campaigns_section(args)
     jsbsim_section(args, p737)
     return 0
-
-
-def campaigns_section(args) -> None:
-    print("2. campaigns (fresh process each: wall time includes start-up and file output)")
-    runs = [
-        ("paper.yaml (as printed; stops in trial 2)", REPO / "scenarios" / "paper.yaml", None, None),
-        ("paper_tuned.yaml, 100 trials", REPO / "scenarios" / "paper_tuned.yaml", 100, None),
-        ("paper_tuned.yaml, 400 trials", REPO / "scenarios" / "paper_tuned.yaml", 400, None),
-    ]
-    if not args.quick:
-        runs.append(("paper_tuned at the paper's 10 kHz, 400 trials", REPO / "scenarios" / "paper_tuned.yaml",
-                     400, {"time.dt": 0.0001}))
-    peaks = {}
-    for label, path, trials, edit in runs:
-        wall, rss, code = campaign(path, trials, edit)
-        peaks[label] = rss
-        print(f"   {label:48s} {wall:7.2f} s  peak RSS {rss:6.1f} MiB  exit {code}")
-    a, b = peaks["paper_tuned.yaml, 100 trials"], peaks["paper_tuned.yaml, 400 trials"]
-    print(f"   peak memory 400 vs 100 trials: {b / a:.3f}x (must not grow with K); "
-          f"target campaign < {TARGETS['campaign_s']:g} s")
-
 
 
 def jsbsim_section(args, p737) -> None:
