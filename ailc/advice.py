@@ -4,10 +4,10 @@ valid but will likely not work, each from the part that knows (the controller's
 and the one rule on what a reference asks of the plant (:func:`reference_limits`), which the
 diagnosis of a stopped trial reuses (:func:`ailc.verdicts.check_reference`).
 
-The rule: through the plant's reduced model (its linearisation at trim), a reference y_r(t) is
-flown with alpha_r = y_r_dot / Lbar_a (the alpha a steady climb rate needs), q_r = y_r_dot +
-y_r_ddot / Lbar_a and u_r = (q_r_dot - M_alpha alpha_r - M_q q_r) / M_delta (the short period
-inverted), all deviations from trim (the gravity term's change with gamma left out). The
+The rule: through the plant's reduced model (eq. 2; its linearisation at trim on JSBSim), a
+reference y_r(t) is flown with alpha_r = (y_r_dot - Lbar_0 + (g/VT) cos y_r) / Lbar_a (the alpha
+a climb rate needs: y_r_dot / Lbar_a from trim), q_r = y_r_dot + alpha_r_dot and u_r = (q_r_dot -
+M_alpha alpha_r - M_q q_r - M_0) / M_delta (the short period inverted). The
 reference is beyond the plant when alpha_r leaves the alpha the plant's envelope leaves (or
 the scenario's divergence bound on alpha) or u_r leaves the elevator's range (or the
 divergence bound on u).
@@ -33,12 +33,13 @@ __all__ = ["advice", "Demand", "demand", "reference_limits", "reference_samples"
 @dataclass(frozen=True)
 class Demand:
     """What a reference asks of the plant through its reduced model (deviations from trim):
-    peak |y_r_dot| (rad/s) and |y_r_ddot| (rad/s^2), the range of alpha_r (rad), of u_r (rad),
-    and the model's short period (rad/s) and damping."""
+    peak |y_r_dot| (rad/s) and |y_r_ddot| (rad/s^2), the range of alpha_r (rad), of q_r (rad/s),
+    of u_r (rad), and the model's short period (rad/s) and damping."""
 
     rate: float
     accel: float
     alpha: tuple[float, float]
+    q: tuple[float, float]
     u: tuple[float, float]
     omega_sp: float
     zeta_sp: float
@@ -53,15 +54,18 @@ def short_period(m: "ModelParams") -> tuple[float, float]:
 
 
 def demand(samples: np.ndarray, dt: float, model: "ModelParams") -> Demand:
-    """The :class:`Demand` of ``samples`` ((N, 3): y_r, y_r_dot, y_r_ddot at dt s) on ``model``."""
-    yd, ydd = samples[:, 1], samples[:, 2]
-    alpha_r = yd / model.Lbar_a
-    q_r = yd + ydd / model.Lbar_a
+    """The :class:`Demand` of ``samples`` ((N, 3): y_r, y_r_dot, y_r_ddot at dt s) on ``model``
+    (eq. 2 inverted: x2 and u as the model's, i.e. deviations from trim for a linearisation)."""
+    y, yd, ydd = samples[:, 0], samples[:, 1], samples[:, 2]
+    gv = model.g / model.VT
+    alpha_r = (yd - model.Lbar_0 + gv * np.cos(y)) / model.Lbar_a
+    q_r = yd + (ydd - gv * np.sin(y) * yd) / model.Lbar_a
     q_r_dot = np.gradient(q_r, dt) if len(q_r) > 1 else np.zeros_like(q_r)
-    u_r = (q_r_dot - model.M_alpha * alpha_r - model.M_q * q_r) / model.M_delta
+    u_r = (q_r_dot - model.M_alpha * alpha_r - model.M_q * q_r - model.M_0) / model.M_delta
     w, z = short_period(model)
     return Demand(float(np.max(np.abs(yd))), float(np.max(np.abs(ydd))),
-                  (float(alpha_r.min()), float(alpha_r.max())), (float(u_r.min()), float(u_r.max())), w, z)
+                  (float(alpha_r.min()), float(alpha_r.max())), (float(q_r.min()), float(q_r.max())),
+                  (float(u_r.min()), float(u_r.max())), w, z)
 
 
 def reference_samples(scenario: "Scenario", offset: float = 0.0) -> np.ndarray:
@@ -76,13 +80,14 @@ def reference_limits(scenario: "Scenario", facts: "PlantFacts", model: "ModelPar
     clause ("its peak rate ... needs ..."); empty: within."""
     if model is None or not model.Lbar_a > 0 or not model.M_delta > 0:
         return []
-    d = demand(reference_samples(scenario), scenario.dt, model)
+    offset = facts.x0[0] if scenario.reference_offset_initial else scenario.reference.offset
+    d = demand(reference_samples(scenario, offset), scenario.dt, model)
     out = []
     a_lo, a_hi = facts.alpha_range or (-scenario.max_abs_x[1], scenario.max_abs_x[1])
     a_what = "the envelope leaves" if facts.alpha_range else "divergence.max_abs_state allows alpha"
     if d.alpha[0] < a_lo or d.alpha[1] > a_hi:
-        out.append(f"its peak rate {d.rate:.4g} rad/s needs alpha - alpha_trim from "
-                   f"{d.alpha[0]:.4g} to {d.alpha[1]:.4g} rad (rate / Lbar_a, Lbar_a = {model.Lbar_a:.4g} "
+        out.append(f"its peak rate {d.rate:.4g} rad/s needs alpha (x2) from "
+                   f"{d.alpha[0]:.4g} to {d.alpha[1]:.4g} rad (alpha_r, Lbar_a = {model.Lbar_a:.4g} "
                    f"1/s), more than {a_what} [{a_lo:.4g}, {a_hi:.4g}] rad")
     u_lo, u_hi = facts.u_range or (-scenario.max_abs_u, scenario.max_abs_u)
     u_what = "the elevator's range" if facts.u_range else "divergence.max_abs_u"

@@ -12,9 +12,9 @@ M_delta = 2.436 1/s^2: short period 1.82 rad/s) and a 3 deg, 20 s sine:
 - trial T = the reference's period (one cycle); the time network has 21 centres over [0, T]
   (T/20 apart, that wide): learning holds a feed-forward in time (DESIGN.md);
 - network ranges: gamma = the reference's offset +- 1.1 x its peak deviation (rounded up to
-  0.01 rad); alpha = +- 2 x the peak rate / Lbar_a (the alpha a steady climb rate needs);
-  q = +- 2.5 x the peak of q_r = y_r_dot + y_r_ddot / Lbar_a, the pitch rate the reference asks
-  for (both to the nearest 0.01, >= 0.01); the
+  0.01 rad); alpha about the middle of alpha_r, the alpha the reference needs through the model
+  (:func:`ailc.advice.demand`: y_r_dot / Lbar_a from trim), +- 2 x its half-width; q likewise
+  about q_r = y_r_dot + alpha_r_dot, +- 2.5 x (both to the nearest 0.01, >= 0.01); the
   state widths 1 rad (>= 10 x every range: nearly functions of time along the trajectory);
 - Assumption 3: a1 = Lbar_a and a3 = M_delta within -40% / +40% of the identified values;
 - the adaptation gains, initial estimates, Delta_k and its floor, S_max: the 737's, which are
@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .advice import short_period
+from .advice import demand, short_period
 from .errors import AILCError
 from .plants.facts import ModelParams
 
@@ -133,7 +133,7 @@ def design(model: ModelParams, reference: dict, T: float | None, dt: float, offs
     t = np.arange(int(round(T / dt))) * dt
     y = ref.with_offset(offset).sample(t)
     dev = float(np.max(np.abs(y[:, 0] - offset)))
-    rate = float(np.max(np.abs(y[:, 1])))
+    need = demand(y, dt, model)
     w, z = short_period(model)
     v["omega_sp"], v["zeta_sp"] = w, z
     v["c1"] = _sig(3 * model.Lbar_a)
@@ -147,22 +147,33 @@ def design(model: ModelParams, reference: dict, T: float | None, dt: float, offs
     half = math.ceil(1.1 * dev / 0.01 - 1e-9) * 0.01 if dev > 0 else 0.01
     v["gamma"] = (float(f"{offset - half:.4g}"), float(f"{offset + half:.4g}"))
     r["gamma"] = f"offset +- 1.1 x the peak deviation {dev:.4g} rad, up to 0.01"
-    v["alpha"] = _step(2 * rate / model.Lbar_a, 0.01)
-    r["alpha"] = f"+- 2 x peak rate / Lbar_a = 2 x {rate / model.Lbar_a:.3g} rad, to 0.01"
-    q_r = float(np.max(np.abs(y[:, 1] + y[:, 2] / model.Lbar_a)))
-    v["q"] = _step(2.5 * q_r, 0.01)
-    r["q"] = f"+- 2.5 x the peak q_r = y_r_dot + y_r_ddot / Lbar_a ({q_r:.3g} rad/s), to 0.01"
-    v["width"] = max(1.0, _sig(10 * max(half, v["alpha"], v["q"]), math.ceil))
+    v["alpha"] = _around(need.alpha, 2.0)
+    r["alpha"] = (f"alpha_r = (y_r_dot - Lbar_0 + (g/VT) cos y_r) / Lbar_a spans [{need.alpha[0]:.3g}, "
+                  f"{need.alpha[1]:.3g}] rad: its middle +- 2 x its half-width, to 0.01")
+    v["q"] = _around(need.q, 2.5)
+    r["q"] = (f"q_r = y_r_dot + alpha_r_dot spans [{need.q[0]:.3g}, {need.q[1]:.3g}] rad/s: its middle "
+              "+- 2.5 x its half-width, to 0.01")
+    reach = max(half, (v["alpha"][1] - v["alpha"][0]) / 2, (v["q"][1] - v["q"][0]) / 2)
+    v["width"] = max(1.0, _sig(10 * reach, math.ceil))
     r["width"] = "1 rad, >= 10 x every state range: the networks nearly functions of time"
     lo, hi = 1 - MARGIN, 1 + MARGIN
     v["bounds"] = {"a1_min": _3(lo * model.Lbar_a), "a1_max": _3(hi * model.Lbar_a),
                    "a3_min": _3(lo * model.M_delta), "a3_max": _3(hi * model.M_delta)}
     r["bounds"] = (f"identified Lbar_a = {model.Lbar_a:.4g}, M_delta = {model.M_delta:.4g}, "
                    f"-{MARGIN:.0%} / +{MARGIN:.0%}")
-    v["max_abs_state"] = [max(0.5, _sig(5 * (abs(offset) + half), math.ceil)),
-                          max(0.3, _sig(5 * v["alpha"], math.ceil)), max(1.0, _sig(5 * v["q"], math.ceil))]
-    r["max_abs_state"] = "the 737's [0.5, 0.3, 1.0], or 5 x the network ranges where larger"
+    v["max_abs_state"] = [max(0.5, _sig(5 * (abs(offset) + half), math.ceil)), 0.3, 1.0]
+    r["max_abs_state"] = ("the 737's [0.5, 0.3, 1.0] (gamma: 5 x the reference's reach where larger); "
+                          "without an envelope, the alpha and u a reference may ask (ailc validate)")
+    v["max_abs_u"] = 1.0
+    r["max_abs_u"] = "1 rad: beyond any elevator's travel"
     return Design(v, r)
+
+
+def _around(span: tuple[float, float], factor: float) -> tuple[float, float]:
+    """A network range about the middle of ``span``, ``factor`` x its half-width (each to 0.01)."""
+    mid, half = (span[0] + span[1]) / 2, (span[1] - span[0]) / 2
+    c, h = round(mid / 0.01) * 0.01, _step(factor * half, 0.01)
+    return float(f"{c - h:.4g}"), float(f"{c + h:.4g}")
 
 
 def _3(x: float) -> float:
@@ -201,8 +212,9 @@ def scenario_text(name: str, target: Target, plant_cfg: dict, model: ModelParams
         "    nodes: 21   # the time network's centres (below)",
         f"    gamma: {{range: [{v['gamma'][0]:g}, {v['gamma'][1]:g}], width: {v['width']:g}}}"
         f"   # {r['gamma']}",
-        f"    alpha: {{range: [{-v['alpha']:g}, {v['alpha']:g}], width: {v['width']:g}}}   # {r['alpha']}",
-        f"    q: {{range: [{-v['q']:g}, {v['q']:g}], width: {v['width']:g}}}   # {r['q']}; "
+        f"    alpha: {{range: [{v['alpha'][0]:g}, {v['alpha'][1]:g}], width: {v['width']:g}}}"
+        f"   # {r['alpha']}",
+        f"    q: {{range: [{v['q'][0]:g}, {v['q'][1]:g}], width: {v['width']:g}}}   # {r['q']}; "
         f"width: {r['width']}",
         f"    time: {{range: [0.0, {v['T']:.6g}], width: {t_w:g}}}   # {r['time']}",
         "  initial: {w1: 0.0, w2: 0.0, w3: 0.0, S1: 0.01, S2: 0.01, S3: 0.01, P1: 0.01, P2: 0.01}"
@@ -215,8 +227,8 @@ def scenario_text(name: str, target: Target, plant_cfg: dict, model: ModelParams
         "  projection: {P_from_assumption3: true, S_max: [1.0, 1.0, 1.0]}   # P1, P2 in [1/a_iM, 1/a_im]",
         "trials: 50",
         "traces: {keep: [5, 10]}",
-        f"divergence: {{max_abs_u: 1.0, max_abs_state: {_flow(v['max_abs_state'])}}}"
-        f"   # u: beyond any elevator's travel; state: {r['max_abs_state']}",
+        f"divergence: {{max_abs_u: {v['max_abs_u']!r}, max_abs_state: {_flow(v['max_abs_state'])}}}"
+        f"   # u: {r['max_abs_u']}; state: {r['max_abs_state']}",
         f"output: runs/{name}",
     ]
     return "\n".join(lines) + "\n"
