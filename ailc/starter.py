@@ -321,7 +321,10 @@ def init(target_arg: str, out: str | None = None, *, reference: str | None = Non
         text = scenario_text(name, target, plant_for(target, path), model, how, d, target.dt, command)
         first = editor_line(Path(os.path.abspath(path)), schemas, "scenario") if schemas.is_dir() else ""
         text = text.replace("# yaml-language-server: $schema={schema}", first, 1).lstrip("\n")
-        s = parse_scenario(yaml.safe_load(text), str(path), Path(os.path.abspath(path.parent)))
+        data = yaml.safe_load(text)
+        if target.plant["type"] == "jsbsim":      # (its folder may not exist yet: the profile read as is)
+            data["plant"]["aircraft"] = target.plant["aircraft"]
+        s = parse_scenario(data, str(path), Path(os.path.abspath(path.parent)))
         warnings = advice(s, plant)
     finally:
         plant.close()

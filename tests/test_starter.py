@@ -143,3 +143,15 @@ def test_the_envelope_alpha_survives_a_saved_result():
     facts = PlantFacts(kind="jsbsim", label="JSBSim 737", dt=1 / 120, u_range=(-0.3, 0.3),
                        alpha_range=(-0.18, 0.17))
     assert PlantFacts.from_json(facts.to_json()) == facts
+
+
+@pytest.mark.jsbsim
+def test_init_names_a_profile_file_relative_to_the_scenario(tmp_path, capsys):
+    pytest.importorskip("jsbsim")
+    (tmp_path / "prof").mkdir()
+    profile = tmp_path / "prof" / "my737.yaml"
+    profile.write_text((REPO / "aircraft" / "737.yaml").read_text())
+    out = tmp_path / "s" / "start.yaml"
+    assert main(["init", str(profile), "--out", str(out)]) == 0
+    assert yaml.safe_load(out.read_text())["plant"] == {"type": "jsbsim", "aircraft": "../prof/my737.yaml"}
+    assert load_scenario(out).plant["aircraft"] == str(profile)
