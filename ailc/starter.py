@@ -298,7 +298,7 @@ def init(target_arg: str, out: str | None = None, *, reference: str | None = Non
     written unless the scenario validates (its advice warnings are returned, not refused)."""
     from .advice import advice
     from .fileio import check_can_write, write_text
-    from .json_schema import editor_line
+    from .json_schema import EDITOR_COMMENT, editor_line, file_name
     from .scenario import parse_scenario
 
     if T is not None and not (math.isfinite(T) and T > 0):
@@ -319,7 +319,11 @@ def init(target_arg: str, out: str | None = None, *, reference: str | None = Non
         d = design(model, ref, T, target.dt, offset)
         schemas = Path(__file__).resolve().parents[1] / "schemas"
         text = scenario_text(name, target, plant_for(target, path), model, how, d, target.dt, command)
-        first = editor_line(Path(os.path.abspath(path)), schemas, "scenario") if schemas.is_dir() else ""
+        first = ""
+        if schemas.is_dir():      # relative inside the repository, else the schema's absolute path
+            inside = Path(os.path.abspath(path)).is_relative_to(schemas.parent)
+            first = (editor_line(Path(os.path.abspath(path)), schemas, "scenario") if inside
+                     else EDITOR_COMMENT + (schemas / file_name("scenario")).as_posix())
         text = text.replace("# yaml-language-server: $schema={schema}", first, 1).lstrip("\n")
         data = yaml.safe_load(text)
         if target.plant["type"] == "jsbsim":      # (its folder may not exist yet: the profile read as is)
