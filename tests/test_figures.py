@@ -86,7 +86,8 @@ def test_figures_drawn_in_parallel_processes_are_the_same_files(tmp_path):
     three = write_figures(tmp_path / "three", figs, workers=3)
     assert one == three == {f"f{i}.png": f"figure {i}" for i in range(5)}
     for i in range(5):
-        assert (tmp_path / "one" / f"f{i}.png").read_bytes() == (tmp_path / "three" / f"f{i}.png").read_bytes()
+        name = f"f{i}.png"
+        assert (tmp_path / "one" / name).read_bytes() == (tmp_path / "three" / name).read_bytes(), name
     assert figure_workers(3) == 1 and figure_workers(8) >= 1
 
     def broken():
