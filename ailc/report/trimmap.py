@@ -67,19 +67,25 @@ def _value(r: TrimResult, key: str) -> float:
     return getattr(r.model, key) if r.model is not None else math.nan
 
 
+def _shown(r: TrimResult, key: str) -> bool:
+    """Whether a point's ``key`` is drawn: usable points; for the trimmed values (alpha,
+    elevator, throttle) also the points trimmed but refused by the plant."""
+    return r.usable or (r.trimmed and key in ("alpha_deg", "elevator_deg", "throttle"))
+
+
 def _panel(ax, fig, grid: Grid, results: list[TrimResult], key: str, label: str) -> None:
-    """One heat map of ``key`` over the grid (usable points only), failures marked x, refused o."""
+    """One heat map of ``key`` over the grid (:func:`_shown`), failures marked x, refused o."""
     xs, ys = grid.speeds_mps, grid.altitudes_ft
     z = np.full((len(ys), len(xs)), np.nan)
     for r in results:
-        if r.usable:
+        if _shown(r, key):
             z[ys.index(r.altitude_ft), xs.index(r.VT_mps)] = _value(r, key)
     im = ax.imshow(np.ma.masked_invalid(z), origin="lower", aspect="auto", cmap="viridis")
     for r in results:
         i, j = ys.index(r.altitude_ft), xs.index(r.VT_mps)
-        if r.usable and math.isfinite(z[i, j]):
-            ax.text(j, i, f"{z[i, j]:.3g}", ha="center", va="center", fontsize=6,
-                    color="w" if z[i, j] < np.nanmean(z) else "k")
+        if math.isfinite(z[i, j]):
+            ax.text(j, i, f"{z[i, j]:.3g}" + ("" if r.usable else " (o)"), ha="center", va="center",
+                    fontsize=6, color="tab:red" if not r.usable else "w" if z[i, j] < np.nanmean(z) else "k")
         elif not r.usable:
             ax.text(j, i, "o" if r.trimmed else "x", ha="center", va="center", fontsize=10, color="tab:red")
     ax.set_xticks(range(len(xs)), [f"{x:g}" for x in xs], fontsize=7)
