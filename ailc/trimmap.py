@@ -69,6 +69,9 @@ class MapTarget:
     gamma_deg: float
     bounds: Assumption3
     envelope: str
+    #: the lowest altitude the envelope allows (ft above sea level; its minimum height above
+    #: flat ground at sea level)
+    floor_ft: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -115,14 +118,16 @@ def parse_grid(text: str, option: str, *, lo: float, hi: float, unit: str) -> tu
     return tuple(sorted({round(v, 9) for v in values}))
 
 
-def default_grid(VT_mps: float, altitude_ft: float) -> Grid:
+def default_grid(VT_mps: float, altitude_ft: float, floor_ft: float = 0.0) -> Grid:
     """The grid around a profile's condition: 7 airspeeds from 0.5 to 1.25 x VT, 5 altitudes
-    from 0 to 2 x the altitude (at least 10,000 ft; steps rounded to 5 m/s and 1,000 ft)."""
+    from 0 to 2 x the altitude (at least 10,000 ft; steps rounded to 5 m/s and 1,000 ft), the
+    lowest raised to ``floor_ft`` (rounded up to 1,000 ft; the envelope's minimum height)."""
     dv = max(5.0, 5.0 * round(VT_mps / 8 / 5.0))
     speeds = tuple(v for v in (VT_mps + dv * k for k in range(-4, 3)) if v > 0)
     top = max(10000.0, 2.0 * altitude_ft)
     dh = max(1000.0, 1000.0 * round(top / 4 / 1000.0))
-    alts = tuple(sorted({max(0.0, altitude_ft + dh * k) for k in range(-2, 3)}))
+    floor = min(1000.0 * math.ceil(floor_ft / 1000.0 - 1e-9), altitude_ft)
+    alts = tuple(sorted({max(floor, altitude_ft + dh * k) for k in range(-2, 3)}))
     return Grid(speeds, alts)
 
 
@@ -136,7 +141,7 @@ def grid_options(speeds: str | None, altitudes: str | None) -> tuple[tuple | Non
 def grid_from_options(options: tuple[tuple | None, tuple | None], target: MapTarget) -> Grid:
     """The grid of :func:`grid_options`, each axis not given from :func:`default_grid` around
     the profile's condition."""
-    d = default_grid(target.VT_mps, target.altitude_ft)
+    d = default_grid(target.VT_mps, target.altitude_ft, target.floor_ft)
     grid = Grid(options[0] or d.speeds_mps, options[1] or d.altitudes_ft)
     check_size(grid)
     return grid

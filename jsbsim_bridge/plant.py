@@ -228,7 +228,8 @@ class JSBSimPlant(Plant):
         text = (f"alpha in [{env.alpha_min_rad:g}, {env.alpha_max_rad:g}] rad, height above ground >= "
                 f"{env.min_agl_m:g} m, true airspeed {band}")
         return MapTarget(p.label(), p.flight.VT_mps, p.flight.altitude_ft, p.flight.gamma_deg,
-                         Assumption3.from_mapping(dataclasses.asdict(p.bounds) if p.bounds else None), text)
+                         Assumption3.from_mapping(dataclasses.asdict(p.bounds) if p.bounds else None), text,
+                         floor_ft=env.min_agl_m / FT)
 
     @classmethod
     def trim_condition(cls, cfg: dict, VT_mps: float, altitude_ft: float, *,

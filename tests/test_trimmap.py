@@ -57,6 +57,8 @@ def test_default_grid_is_around_the_condition():
     assert 200.0 in g.speeds_mps and 20000.0 in g.altitudes_ft
     assert min(g.speeds_mps) < 200.0 < max(g.speeds_mps) and len(g.speeds_mps) == 7
     assert min(g.altitudes_ft) == 0.0 and max(g.altitudes_ft) == 40000.0
+    assert default_grid(200.0, 20000.0, floor_ft=3281.0).altitudes_ft == (4000.0, 10000.0, 20000.0, 30000.0,
+                                                                        40000.0)
     low = default_grid(50.0, 4000.0)
     assert all(v > 0 for v in low.speeds_mps) and 50.0 in low.speeds_mps and 4000.0 in low.altitudes_ft
     t = MapTarget("p.yaml", 200.0, 20000.0, 0.0, Assumption3(), "")
