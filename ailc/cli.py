@@ -334,6 +334,9 @@ def _map_config(target: str) -> dict:
 
     if is_name(target) and target in shipped("aircraft"):
         return {"aircraft": target}
+    if is_name(target) and target not in shipped("scenarios") and not Path(target).exists():
+        raise AILCError(f"{target}: no shipped aircraft profile of that name (shipped: "
+                        f"{', '.join(shipped('aircraft'))}), and no file or shipped scenario either")
     path = find_scenario(target) if is_name(target) else Path(target)
     raw = read_yaml(path, "")
     if isinstance(raw, dict) and "model" in raw and "plant" not in raw:

@@ -127,3 +127,9 @@ def test_trim_report_parser():
     assert "throttle at full (1): not enough thrust" in reason
     assert "the elevator at its nose-up limit" in reason
     assert jsbsim_fdm.trim_failure_reason("") == "JSBSim's trim did not complete (no trim report)"
+
+
+def test_cli_unknown_profile_name_lists_the_shipped_ones(capsys):
+    assert main(["trim", "747", "--speeds", "200"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("747: no shipped aircraft profile of that name (shipped: 737, A320, c172x, f16")
