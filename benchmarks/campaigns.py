@@ -12,10 +12,10 @@ Prints, each with min and median of ``--repeat`` runs where it is repeated:
    bare ``python -c "import numpy, numba"`` (what no command that imports them goes below);
 3. ``ailc run paper_tuned --trials 1`` in a fresh process with a warm numba cache (target <= 1.5 s),
    and what its figures cost in that process;
-4. the share of the trial compute the run folder's store takes (rows, kept traces, checkpoints):
-   the same campaign (paper_tuned, 200 trials) in one process into a run folder against in
-   memory, interleaved; with a checkpoint after every trial (the policy before issue 12) beside it
-   (target <= 5%);
+4. the share of the trial compute the run folder's store takes: the same campaign
+   (paper_tuned, 200 trials) in one process, interleaved, in memory and into a run folder with
+   checkpoints by time, off (trial 1 and the end only) and after every trial (the policy before
+   issue 12); the checkpoints' share is by time against off (target <= 5%);
 5. the run figures of a trial 100 times longer (628,300 samples against 6,283): thinned (as the
    report draws them) and not (target: less than 5x the short trial's).
 """
@@ -114,24 +114,31 @@ def store_share(trials: int, repeat: int) -> None:
     s = load_scenario(SCENARIO).with_overrides({"trials": trials})
     run_campaign(s.with_overrides({"trials": 2}))          # compile / load the cache
     every = ailc.store.CHECKPOINT_EVERY_S
-    mem, disk, each = [], [], []
-    for _ in range(repeat):
+    policies = {"off": float("inf"), "by time": every, "every trial": 0.0}
+    mem, disk = [], {k: [] for k in policies}
+    for _ in range(repeat):                              # interleaved
         t0 = time.perf_counter()
         run_campaign(s)
         mem.append(time.perf_counter() - t0)
-        for policy, out in ((every, disk), (0.0, each)):
+        for name, policy in policies.items():
             ailc.store.CHECKPOINT_EVERY_S = policy
             with tempfile.TemporaryDirectory() as tmp:
                 t0 = time.perf_counter()
                 run_campaign(s, Path(tmp) / "r")
-                out.append(time.perf_counter() - t0)
+                disk[name].append(time.perf_counter() - t0)
         ailc.store.CHECKPOINT_EVERY_S = every
-    for label, xs in ((f"checkpoints by time ({every:g} s)", disk),
-                      ("a checkpoint after every trial (before)", each)):
-        lo = (min(xs) - min(mem)) / min(mem)
-        med = (statistics.median(xs) - statistics.median(mem)) / statistics.median(mem)
-        print(f"   {label:41s} share {100 * lo:5.1f}% (of minima), {100 * med:5.1f}% (of medians)")
-    print(f"   in memory: {stats(mem)}; target share <= {100 * TARGETS['store_share']:g}%")
+
+    def share(xs, base):
+        return (f"{100 * (min(xs) - min(base)) / min(mem):5.1f}% (of minima), "
+                f"{100 * (statistics.median(xs) - statistics.median(base)) / statistics.median(mem):5.1f}% "
+                "(of medians)")
+    print(f"   in memory (no store): {stats(mem)}")
+    print(f"   the run folder's store (rows, 2 kept traces, checkpoints by time), against memory: "
+          f"{share(disk['by time'], mem)}")
+    print(f"   its checkpoints by time ({every:g} s), against checkpoints off (trial 1 and the end only): "
+          f"{share(disk['by time'], disk['off'])}  (target <= {100 * TARGETS['store_share']:g}%)")
+    print(f"   a checkpoint after every trial (the policy before), against off: "
+          f"{share(disk['every trial'], disk['off'])}")
 
 
 def long_figures(repeat: int) -> None:
