@@ -66,31 +66,3 @@ def test_a_label_beyond_the_fixed_margins_is_caught_and_laid_out(tmp_path, monke
     save_figure(fig, tmp_path / "f.png")
     assert fig.get_layout_engine() is not None and not _clipped(fig)
     assert (tmp_path / "f.png").read_bytes().startswith(b"\x89PNG")
-
-
-def test_figures_drawn_in_parallel_processes_are_the_same_files(tmp_path):
-    """A document's figures shared among forked processes give the files drawn in one, and a
-    figure that fails in another process is an error here."""
-    from ailc.report.figures import Figure, figure_workers, write_figures
-
-    def figure(i):
-        def draw():
-            fig, ax = panels(1, 2.0)
-            trace_line(ax, np.arange(5000) * 1e-3, np.sin(np.arange(5000) * 1e-3 * (i + 1)))
-            ax.set_ylabel(f"panel {i}")
-            return fig
-        return Figure(f"f{i}.png", f"figure {i}", draw)
-
-    figs = [figure(i) for i in range(5)]
-    one = write_figures(tmp_path / "one", figs, workers=1)
-    three = write_figures(tmp_path / "three", figs, workers=3)
-    assert one == three == {f"f{i}.png": f"figure {i}" for i in range(5)}
-    for i in range(5):
-        name = f"f{i}.png"
-        assert (tmp_path / "one" / name).read_bytes() == (tmp_path / "three" / name).read_bytes(), name
-    assert figure_workers(3) == 1 and figure_workers(8) >= 1
-
-    def broken():
-        raise ValueError("no data")
-    with pytest.raises(RuntimeError, match="ValueError: no data"):
-        write_figures(tmp_path / "bad", [*figs[:3], Figure("bad.png", "", broken)], workers=2)

@@ -8,17 +8,12 @@ Cheap to draw, so that a short run's figures do not cost more than its trials: a
 is thinned to the envelope of its samples per pixel-wide bucket (:func:`envelope`, used by
 :func:`trace_line` for every time trace), which a line plot of the full trace draws alike;
 the toolkit's own plots (:func:`panels`) use fixed margins and are drawn once, falling back to
-matplotlib's constrained layout only when a label would leave the figure; a document's figures
-are drawn in parallel processes where there are cores for them (:func:`figure_workers`).
+matplotlib's constrained layout only when a label would leave the figure.
 """
 
 from __future__ import annotations
 
 import io
-import os
-import signal
-import sys
-import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -35,8 +30,7 @@ from ..fileio import write_bytes  # noqa: E402
 from ..results import CampaignResult, Trace  # noqa: E402
 
 __all__ = ["Figure", "write_figures", "save_figure", "grid", "legend", "per_trial", "trajectory",
-           "integer_trials", "disturbance_figure", "envelope", "trace_line", "panels", "PLOT_BUCKETS", "DPI",
-           "figure_workers"]
+           "integer_trials", "disturbance_figure", "envelope", "trace_line", "panels", "PLOT_BUCKETS", "DPI"]
 
 #: the resolution of every saved figure (dots per inch)
 DPI = 110
@@ -77,86 +71,13 @@ def save_figure(fig, path: Path) -> None:
     write_bytes(path, buf.getvalue())
 
 
-def write_figures(out_dir: Path, figures: list[Figure], workers: int | None = None) -> dict[str, str]:
-    """Draw and save ``figures`` into ``out_dir``; return {file name: caption}.
-
-    They are shared among ``workers`` processes (default :func:`figure_workers`): forked, so
-    that nothing is pickled and each figure is the same file as drawn alone.
-    """
-    n = figure_workers(len(figures)) if workers is None else max(1, min(workers, len(figures)))
-    groups = [figures[i::n] for i in range(n)]
-    children = []
-    try:
-        for group in groups[1:]:
-            children.append(_fork(out_dir, group))
-        _draw_all(out_dir, groups[0])
-        failed = []
-        while children:
-            message = _join(*children[0])
-            children.pop(0)
-            if message is not None:
-                failed.append(message)
-    finally:
-        for pid, r in children:           # this process failed or was interrupted: stop the others
-            _stop(pid, r)
-    if failed:
-        raise RuntimeError(f"drawing the figures in {out_dir} failed: {'; '.join(failed)}")
-    return {f.name: f.caption for f in figures}
-
-
-def figure_workers(n_figures: int) -> int:
-    """Processes to draw ``n_figures`` in: up to 4 of the cores this process may use, on Linux,
-    when it runs no other thread (forking one that does is not safe) and there are at least 4
-    figures; else 1."""
-    if sys.platform != "linux" or n_figures < 4 or threading.active_count() > 1:
-        return 1
-    return max(1, min(4, len(os.sched_getaffinity(0)), n_figures // 2))
-
-
-def _draw_all(out_dir: Path, figures: list[Figure]) -> None:
+def write_figures(out_dir: Path, figures: list[Figure]) -> dict[str, str]:
+    """Draw and save ``figures`` into ``out_dir``; return {file name: caption}."""
+    written = {}
     for f in figures:
         save_figure(f.draw(), Path(out_dir) / f.name)
-
-
-def _fork(out_dir: Path, figures: list[Figure]) -> tuple[int, int]:
-    """A child process drawing ``figures``; (its pid, the pipe it reports a failure on)."""
-    r, w = os.pipe()
-    pid = os.fork()
-    if pid == 0:                          # the child: draw, say what failed, leave without cleanup
-        code = 1
-        try:
-            os.close(r)
-            _draw_all(out_dir, figures)
-            code = 0
-        except BaseException as err:
-            os.write(w, f"{type(err).__name__}: {err}".encode()[:2000])
-        finally:
-            os._exit(code)
-    os.close(w)
-    return pid, r
-
-
-def _join(pid: int, r: int) -> str | None:
-    """Wait for child ``pid`` (and close its pipe); None when it drew its figures, else what failed."""
-    chunks = []
-    while chunk := os.read(r, 4096):
-        chunks.append(chunk)
-    status = os.waitpid(pid, 0)[1]
-    os.close(r)
-    message = b"".join(chunks).decode(errors="replace")
-    return None if status == 0 else (message or f"a drawing process ended with status {status}")
-
-
-def _stop(pid: int, r: int) -> None:
-    try:
-        os.kill(pid, signal.SIGKILL)
-        os.waitpid(pid, 0)
-    except OSError:
-        pass
-    try:
-        os.close(r)
-    except OSError:
-        pass
+        written[f.name] = f.caption
+    return written
 
 
 def _clipped(fig) -> bool:
