@@ -216,12 +216,15 @@ def _number(lo: float | None = None, hi: float | None = None, *, lo_open: bool =
     return schema.bounded(gt=lo if lo_open else None, ge=None if lo_open else lo, le=hi)
 
 
+@schema.with_json({"enum": [-1, 1], "description": "nose-up deflection = sign * fcs/elevator-pos-rad"})
 def _sign(path, v) -> int:
     if v not in (-1, 1) or isinstance(v, bool):
         schema.fail(path, f"must be -1 or 1, got {v!r}")
     return int(v)
 
 
+@schema.with_json({"type": ["string", "integer"], "pattern": "^[^./\\\\][^/\\\\]*$",
+                   "description": "a JSBSim model name: a folder under the jsbsim wheel's aircraft/"})
 def _model_name(path, v) -> str:
     """A JSBSim model name: a folder name under aircraft/ (YAML reads ``737`` as a number: allowed)."""
     if isinstance(v, int) and not isinstance(v, bool):
@@ -231,6 +234,8 @@ def _model_name(path, v) -> str:
     return v
 
 
+@schema.with_json({"type": "object", "additionalProperties": {"type": "number"},
+                   "description": "JSBSim property name -> number, set after every reset, before the trim"})
 def _properties(path, v) -> dict[str, float]:
     if not isinstance(v, dict):
         schema.fail(path, f"must be a mapping of JSBSim property name to number, got {v!r}")
@@ -264,11 +269,15 @@ def _folder(path, v) -> str:
     return schema.line(path, v)
 
 
+@schema.with_json({"type": "object",
+                   "additionalProperties": {"type": "number", "exclusiveMinimum": 0, "maximum": 100},
+                   "description": "aerodynamic function name (CLalpha) -> factor in (0, 100]"})
 def _aero_scale(path, v) -> dict[str, float]:
     """Function name (``CLalpha`` or ``aero/coefficient/CLalpha``) -> factor in (0, 100]."""
     if not isinstance(v, dict):
         schema.fail(path, f"must be a mapping of aerodynamic function name to factor, got {v!r}")
     return {str(name): schema.number(f"{path}.{name}", f, gt=0.0, le=100.0) for name, f in v.items()}
+
 
 #: the profile's schema (the scenario schema's toolkit, :mod:`ailc.schema`)
 SCHEMA = schema.Section({
