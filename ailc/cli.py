@@ -328,24 +328,13 @@ def cmd_identify(args) -> int:
 def _map_config(target: str) -> dict:
     """The JSBSim ``plant`` mapping that ``ailc trim`` and ``ailc envelope`` map: of a shipped
     profile's name, a profile file, or a scenario (file or shipped name) that flies JSBSim."""
-    from .catalog import find_scenario, is_name, shipped
-    from .fileio import read_yaml
-    from .scenario import load_scenario
+    from .starter import resolve_target
 
-    if is_name(target) and target in shipped("aircraft"):
-        return {"aircraft": target}
-    if is_name(target) and target not in shipped("scenarios") and not Path(target).exists():
-        raise AILCError(f"{target}: no shipped aircraft profile of that name (shipped: "
-                        f"{', '.join(shipped('aircraft'))}), and no file or shipped scenario either")
-    path = find_scenario(target) if is_name(target) else Path(target)
-    raw = read_yaml(path, "")
-    if isinstance(raw, dict) and "model" in raw and "plant" not in raw:
-        return {"aircraft": os.path.abspath(path)}
-    s = load_scenario(path)
-    if s.plant_type != "jsbsim":
-        raise AILCError(f"{target}: a {s.plant_type} scenario; ailc trim and ailc envelope map a JSBSim "
+    t = resolve_target(target)
+    if t.plant["type"] != "jsbsim":
+        raise AILCError(f"{target}: a {t.plant['type']} scenario; ailc trim and ailc envelope map a JSBSim "
                         "aircraft profile (a shipped name, a profile file, or a JSBSim scenario)")
-    return {k: v for k, v in s.plant.items() if k != "type"}
+    return {k: v for k, v in t.plant.items() if k != "type"}
 
 
 def _map_progress(kind: str, quiet: bool):

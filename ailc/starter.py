@@ -80,6 +80,9 @@ def resolve_target(target: str) -> Target:
 
     if is_name(target) and target in shipped("aircraft"):
         return Target({"type": "jsbsim", "aircraft": target}, JSBSIM_DT, target)
+    if is_name(target) and target not in shipped("scenarios") and not Path(target).exists():
+        raise AILCError(f"{target}: no shipped aircraft profile of that name (shipped: "
+                        f"{', '.join(shipped('aircraft'))}), and no file or shipped scenario either")
     path = find_scenario(target) if is_name(target) else Path(target)
     raw = read_yaml(path, "")
     if isinstance(raw, dict) and "model" in raw and "plant" not in raw:
