@@ -30,6 +30,15 @@ def base(small, tmp_path):
     return write_yaml(tmp_path / "base.yaml", raw)
 
 
+@pytest.fixture
+def slow_base(small, tmp_path):
+    """A base whose 16 cases take long enough (about 2 s in all) for a test to stop a sweep midway:
+    the small base's run in well under the 50 ms a test polls at once the loop is cached."""
+    raw = copy.deepcopy(small)
+    raw["trials"], raw["time"], raw["traces"] = 20, {"T": 4.0, "dt": 0.001}, {"keep": []}
+    return write_yaml(tmp_path / "base.yaml", raw)
+
+
 def _sweep(tmp_path, base, **extra):
     raw = {"name": "t", "base": str(base),
            "grid": {"plant.params.M_delta": [1.0, 1.36], "controller.c1": [20, 23]},
@@ -88,8 +97,8 @@ def test_the_same_sweep_csv_bytes_on_every_engine(base, tmp_path, engine):
         "Dask" if engine[0] == "--dask" else "local process pool")
 
 
-def test_resume_after_sigkill_gives_the_identical_sweep_csv(base, tmp_path):
-    f = _sweep(tmp_path, base, monte_carlo={"samples": 4, "seed": 3,
+def test_resume_after_sigkill_gives_the_identical_sweep_csv(slow_base, tmp_path):
+    f = _sweep(tmp_path, slow_base, monte_carlo={"samples": 4, "seed": 3,
                                             "keys": {"reference.amplitude": {"uniform": [0.5, 1.0]}}})
     assert main(["sweep", str(f), "--out", str(tmp_path / "ref"), "--workers", "1", "--quiet"]) == 0
     cut = tmp_path / "cut"
@@ -106,8 +115,8 @@ def test_resume_after_sigkill_gives_the_identical_sweep_csv(base, tmp_path):
     assert (cut / "sweep.csv").read_bytes() == (tmp_path / "ref" / "sweep.csv").read_bytes()
 
 
-def test_ctrl_c_exits_130_and_resume_completes(base, tmp_path):
-    f = _sweep(tmp_path, base, monte_carlo={"samples": 4, "seed": 3,
+def test_ctrl_c_exits_130_and_resume_completes(slow_base, tmp_path):
+    f = _sweep(tmp_path, slow_base, monte_carlo={"samples": 4, "seed": 3,
                                             "keys": {"reference.amplitude": {"uniform": [0.5, 1.0]}}})
     cut = tmp_path / "cut"
     proc = subprocess.Popen([sys.executable, "-m", "ailc", "sweep", str(f), "--out", str(cut),
