@@ -27,7 +27,8 @@ if TYPE_CHECKING:
     from .plants.facts import ModelParams, PlantFacts
     from .scenario import Scenario
 
-__all__ = ["advice", "Demand", "demand", "reference_limits", "reference_samples", "short_period"]
+__all__ = ["advice", "actuator_limits", "Demand", "demand", "reference_limits", "reference_samples",
+           "short_period"]
 
 
 @dataclass(frozen=True)
@@ -74,14 +75,21 @@ def reference_samples(scenario: "Scenario", offset: float = 0.0) -> np.ndarray:
     return scenario.reference.with_offset(offset).sample(t)
 
 
+def _scenario_demand(scenario: "Scenario", facts: "PlantFacts", model: "ModelParams | None") -> Demand | None:
+    """The :class:`Demand` of the scenario's reference on ``model`` (None: no usable model)."""
+    if model is None or not model.Lbar_a > 0 or not model.M_delta > 0:
+        return None
+    offset = facts.x0[0] if scenario.reference_offset_initial else scenario.reference.offset
+    return demand(reference_samples(scenario, offset), scenario.dt, model)
+
+
 def reference_limits(scenario: "Scenario", facts: "PlantFacts", model: "ModelParams | None") -> list[str]:
     """Why the scenario's reference is beyond the plant (:func:`demand` against the plant's
     envelope alpha and elevator range, else the scenario's divergence bounds), each reason a
     clause ("its peak rate ... needs ..."); empty: within."""
-    if model is None or not model.Lbar_a > 0 or not model.M_delta > 0:
+    d = _scenario_demand(scenario, facts, model)
+    if d is None:
         return []
-    offset = facts.x0[0] if scenario.reference_offset_initial else scenario.reference.offset
-    d = demand(reference_samples(scenario, offset), scenario.dt, model)
     out = []
     a_lo, a_hi = facts.alpha_range or (-scenario.max_abs_x[1], scenario.max_abs_x[1])
     a_what = "the envelope leaves" if facts.alpha_range else "divergence.max_abs_state allows alpha"
@@ -99,6 +107,21 @@ def reference_limits(scenario: "Scenario", facts: "PlantFacts", model: "ModelPar
     return out
 
 
+def actuator_limits(scenario: "Scenario", facts: "PlantFacts", model: "ModelParams | None") -> list[str]:
+    """Why the plant's actuator may not follow what the reference asks: the rule is that the
+    span of u_r (:func:`demand`) must be at least the actuator's hysteresis width
+    (``facts.u_hysteresis``), else the surface sits inside its hysteresis while u moves and the
+    loop is likely to limit-cycle. Each reason a clause; empty: none."""
+    d = None if not facts.u_hysteresis else _scenario_demand(scenario, facts, model)
+    span = None if d is None else d.u[1] - d.u[0]
+    if span is None or span >= facts.u_hysteresis:
+        return []
+    return [f"the reference asks u to move over {span:.3g} rad (from {d.u[0]:.4g} to {d.u[1]:.4g} rad "
+            "through the identified short period), less than the elevator's hysteresis "
+            f"({facts.u_hysteresis:.3g} rad wide): the surface stays put while u moves inside it, and the "
+            "loop is likely to limit-cycle; a larger reference, or an actuator without hysteresis, avoids it"]
+
+
 def advice(scenario: "Scenario", plant) -> list[str]:
     """The warnings on ``scenario`` flown on ``plant`` (built, reset: its initial gamma is the
     reference's offset when ``reference.offset: initial``)."""
@@ -111,4 +134,5 @@ def advice(scenario: "Scenario", plant) -> list[str]:
     return (controller_class(scenario.controller_type).advice(scenario.controller, scenario.T, yr_range)
             + plant.advice(samples)
             + [f"reference: {why}: trials will likely stop because of the reference"
-               for why in reference_limits(scenario, facts, facts.model)])
+               for why in reference_limits(scenario, facts, facts.model)]
+            + [f"actuator: {why}" for why in actuator_limits(scenario, facts, facts.model)])

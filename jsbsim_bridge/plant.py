@@ -492,7 +492,8 @@ class JSBSimPlant(Plant):
                           model=model,
                           trim=trim, rows=self._rows(model), details=details, source=p.source,
                           alpha_range=(p.envelope.alpha_min_rad - t.alpha_rad,
-                                       p.envelope.alpha_max_rad - t.alpha_rad))
+                                       p.envelope.alpha_max_rad - t.alpha_rad),
+                          u_hysteresis=p.elevator.hysteresis_rad or 0.0)
 
     def _rows(self, model: ModelParams | None) -> tuple[tuple[str, str], ...]:
         """Rows about the plant for the report: trim point, elevator range, autothrottle, model."""

@@ -55,3 +55,38 @@ def test_validate_prints_the_warnings_on_stderr_and_exits_0(small, tmp_path, cap
     assert "OK" in out and f"{f}: warning: controller.rbf.gamma.range" in err
     assert main(["validate", str(REPO / "scenarios" / "paper_tuned.yaml")]) == 0
     assert capsys.readouterr().err == ""
+
+
+def test_an_actuator_hysteresis_wider_than_the_u_the_reference_asks_is_named():
+    """The rule: the span of u_r must be at least the hysteresis width; silent without one."""
+    import dataclasses
+
+    from ailc.advice import actuator_limits, demand, reference_samples
+
+    s = load_scenario(REPO / "scenarios" / "paper_tuned.yaml")
+    plant = build_plant(s, None)
+    try:
+        facts = plant.facts(linearise=True)
+    finally:
+        plant.close()
+    d = demand(reference_samples(s, s.reference.offset), s.dt, facts.model)
+    span = d.u[1] - d.u[0]
+    assert span > 0
+    assert actuator_limits(s, facts, facts.model) == []                            # no hysteresis
+    assert actuator_limits(s, dataclasses.replace(facts, u_hysteresis=0.99 * span), facts.model) == []
+    w = actuator_limits(s, dataclasses.replace(facts, u_hysteresis=1.01 * span), facts.model)
+    assert len(w) == 1 and f"over {span:.3g} rad" in w[0] and "limit-cycle" in w[0]
+    assert actuator_limits(s, dataclasses.replace(facts, u_hysteresis=1.0), None) == []   # no model
+
+
+@pytest.mark.jsbsim
+def test_the_c172x_elevator_hysteresis_is_named_by_validate(tmp_path, capsys):
+    """The shipped c172x's elevator (0.05 rad of hysteresis) against the 737's 3 deg reference."""
+    pytest.importorskip("jsbsim")
+    from ailc.cli import main
+
+    assert main(["init", "c172x", "--out", str(tmp_path / "c.yaml")]) == 0
+    capsys.readouterr()
+    assert main(["validate", str(tmp_path / "c.yaml")]) == 0
+    err = capsys.readouterr().err
+    assert "warning: actuator: the reference asks u to move over" in err and "0.05 rad wide" in err

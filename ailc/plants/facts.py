@@ -148,6 +148,9 @@ class PlantFacts:
     #: (low, high) of x2 = alpha (rad; a deviation from trim on JSBSim) the plant's envelope
     #: allows (None: no envelope); what a reference's alpha is checked against (ailc.advice)
     alpha_range: tuple[float, float] | None = None
+    #: width (rad) of the actuator's hysteresis: a change of u smaller than it may not move the
+    #: surface (0: none); what a reference's u is checked against (ailc.advice)
+    u_hysteresis: float = 0.0
 
     def with_model(self, model: ModelParams | None) -> "PlantFacts":
         return dataclasses.replace(self, model=model)
@@ -171,4 +174,5 @@ class PlantFacts:
                    details=dict(d.get("details") or {}), source=d.get("source", ""),
                    disturbances=tuple(tuple(r) for r in d.get("disturbances", ())),
                    varied=bool(d.get("varied", False)),
-                   alpha_range=tuple(d["alpha_range"]) if d.get("alpha_range") else None)
+                   alpha_range=tuple(d["alpha_range"]) if d.get("alpha_range") else None,
+                   u_hysteresis=float(d.get("u_hysteresis") or 0.0))
