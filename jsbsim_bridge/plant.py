@@ -329,6 +329,11 @@ class JSBSimPlant(Plant):
             raise refuse("has a non-finite trim state")
         if max(t.throttles) != min(t.throttles):
             raise refuse(f"has different trimmed throttles {t.throttles}; the autothrottle drives all alike")
+        # A profile's own condition is checked against the band when it is read; a map's point is not.
+        if not env.speed_min_mps < p.flight.VT_mps < env.speed_max_mps:
+            raise refuse(f"is asked for V_T = {p.flight.VT_mps:g} m/s, not inside the envelope's speed band "
+                         f"({env.speed_min_mps:g}, {env.speed_max_mps:g}) m/s: on its edge the trim's last "
+                         "digits decide, and a trial leaves the band at once")
         code, value = classify_exit(env, t.gamma_rad, t.alpha_rad, t.q_radps, t.VT_mps, t.agl_m)
         if code:
             raise refuse(f"starts outside its envelope: {exit_message(code, value, env)}")

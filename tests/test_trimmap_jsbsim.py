@@ -53,6 +53,17 @@ def test_trimmed_but_outside_the_envelope_is_refused_with_the_reason():
     assert r.reason.startswith("starts outside its envelope: alpha 0.033 rad above")
 
 
+def test_a_point_on_the_speed_bands_edge_is_refused_whatever_the_trims_last_digits():
+    """150 and 250 m/s on the 737's [150, 250] band: both refused, for the same reason (the trimmed
+    V_T falls a hair either side of the edge, which decided it before)."""
+    for vt in (150.0, 250.0):
+        for alt in (10000.0, 20000.0):
+            r = plant_class("jsbsim").trim_condition({"aircraft": "737"}, vt, alt)
+            assert r.trimmed and not r.usable, (vt, alt)
+            assert f"V_T = {vt:g} m/s, not inside the envelope's speed band (150, 250)" in r.reason
+    assert plant_class("jsbsim").trim_condition({"aircraft": "737"}, 249.0, 20000.0).usable
+
+
 def test_failed_trim_error_carries_the_reason():
     from ailc.errors import AILCError
     from jsbsim_bridge import JSBSimPlant
