@@ -61,6 +61,17 @@ def interrupt_at(monkeypatch, trial):
     monkeypatch.setattr(Progress, "__call__", call)
 
 
+def interrupted_run(cfg, folder, capsys, monkeypatch, trial):
+    """``cfg`` written to ``folder``/s.yaml and run into ``folder``/D, Ctrl-C after ``trial``
+    (exit 130, its output read away); returns the scenario file."""
+    f = write_yaml(folder / "s.yaml", cfg)
+    with monkeypatch.context() as m:
+        interrupt_at(m, trial)
+        assert main(["run", str(f), "--out", "D", "--quiet"]) == 130
+    capsys.readouterr()
+    return f
+
+
 def same_results(a, b):
     """trials.csv and the kept traces byte-identical (the checkpoint's timing may differ)."""
     same_result_files(a, b, checkpoint=False)
@@ -145,11 +156,7 @@ def test_3_trials_are_recorded_resume_continues_to_them_extends_and_never_shrink
 
 def test_4_the_digest_covers_the_package_version(tiny, chdir_tmp, capsys, monkeypatch):
     """(The aircraft profile and model files: tests/test_robustness_jsbsim.py.)"""
-    f = write_yaml(chdir_tmp / "s.yaml", tiny)
-    with monkeypatch.context() as m:
-        interrupt_at(m, 2)
-        assert main(["run", str(f), "--out", "D", "--quiet"]) == 130
-    capsys.readouterr()
+    interrupted_run(tiny, chdir_tmp, capsys, monkeypatch, 2)
     before = snapshot(chdir_tmp / "D")
     monkeypatch.setattr(ailc, "__version__", "99.0")
     assert main(["run", "--resume", "D", "--quiet"]) == 2
@@ -161,11 +168,7 @@ def test_4_the_digest_covers_the_package_version(tiny, chdir_tmp, capsys, monkey
 # --- 5 ------------------------------------------------------------------------------------------
 
 def test_5_a_folder_in_use_is_refused_naming_the_holder(tiny, chdir_tmp, capsys, monkeypatch):
-    f = write_yaml(chdir_tmp / "s.yaml", tiny)
-    with monkeypatch.context() as m:
-        interrupt_at(m, 2)
-        assert main(["run", str(f), "--out", "D", "--quiet"]) == 130
-    capsys.readouterr()
+    f = interrupted_run(tiny, chdir_tmp, capsys, monkeypatch, 2)
     before = snapshot(chdir_tmp / "D")
     holder = FolderLock(chdir_tmp / "D")            # as another ailc process holds it
     try:
@@ -210,11 +213,7 @@ def test_6_a_folder_that_is_not_a_run_folder_is_refused(tiny, chdir_tmp, capsys)
 # --- 7 ------------------------------------------------------------------------------------------
 
 def test_7_a_missing_piece_of_a_run_folder_is_an_error_naming_it(tiny, chdir_tmp, capsys, monkeypatch):
-    f = write_yaml(chdir_tmp / "s.yaml", tiny)
-    with monkeypatch.context() as m:
-        interrupt_at(m, 3)
-        assert main(["run", str(f), "--out", "D", "--quiet"]) == 130
-    capsys.readouterr()
+    f = interrupted_run(tiny, chdir_tmp, capsys, monkeypatch, 3)
     shutil.rmtree(chdir_tmp / "D" / "traces")
     before = snapshot(chdir_tmp / "D")
     assert main(["run", "--resume", "D", "--quiet"]) == 2

@@ -16,7 +16,7 @@ import yaml
 from ailc.cli import main
 from ailc.interrupt import CALLBACKS
 from conftest import REPO, write_yaml
-from test_robustness import interrupt_at, one_line_error, snapshot
+from test_robustness import interrupted_run, one_line_error, snapshot
 
 pytestmark = pytest.mark.jsbsim
 
@@ -81,11 +81,7 @@ def test_validate_says_it_trimmed(jet, chdir_tmp, capsys):
 
 
 def test_4_an_aircraft_profile_edited_before_a_resume_is_refused(jet, chdir_tmp, capsys, monkeypatch):
-    f = write_yaml(chdir_tmp / "s.yaml", jet)
-    with monkeypatch.context() as m:
-        interrupt_at(m, 1)
-        assert main(["run", str(f), "--out", "D", "--quiet"]) == 130
-    capsys.readouterr()
+    interrupted_run(jet, chdir_tmp, capsys, monkeypatch, 1)
     before = snapshot(chdir_tmp / "D")
     profile = chdir_tmp / "737.yaml"
     original = profile.read_text()
