@@ -213,7 +213,7 @@ def test_6_a_folder_that_is_not_a_run_folder_is_refused(tiny, chdir_tmp, capsys)
 # --- 7 ------------------------------------------------------------------------------------------
 
 def test_7_a_missing_piece_of_a_run_folder_is_an_error_naming_it(tiny, chdir_tmp, capsys, monkeypatch):
-    f = interrupted_run(tiny, chdir_tmp, capsys, monkeypatch, 3)
+    interrupted_run(tiny, chdir_tmp, capsys, monkeypatch, 3)
     shutil.rmtree(chdir_tmp / "D" / "traces")
     before = snapshot(chdir_tmp / "D")
     assert main(["run", "--resume", "D", "--quiet"]) == 2
