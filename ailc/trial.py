@@ -6,12 +6,13 @@ sample (the plant's ``post``), runs the controller, checks u and starts this sam
 plant's ``pre``, for a compiled plant its whole step); between two such calls the loop runs
 the plant's simulator I/O, if it has any (:class:`ailc.plants.base.SplitStep`).
 
-- A compiled plant (the reduced model): the loop runs compiled end to end; for the plant and
-  controller kernels the project ships, a cached specialisation is used (no compilation in
-  a new process).
-- A plant with a :class:`~ailc.plants.base.SplitStep` (JSBSim): the loop runs as plain
-  Python (``fly_trial.py_func``) and makes one compiled call per sample, through the compiled
-  function's entry point (the Python dispatcher costs ~0.3 us a call), then the I/O.
+- A compiled plant (the reduced model; JSBSim through its C++ entry points): the loop runs
+  compiled end to end; for the plant and controller kernels the project ships, a cached
+  specialisation is used (no compilation in a new process; :func:`register_loop`).
+- A plant with a :class:`~ailc.plants.base.SplitStep` (JSBSim where its C++ objects cannot
+  be reached): the loop runs as plain Python (``fly_trial.py_func``) and makes one compiled
+  call per sample, through the compiled function's entry point (the Python dispatcher costs
+  ~0.3 us a call), then the I/O.
 - Any other Python step: the same loop and sample function as plain Python.
 """
 
@@ -31,7 +32,8 @@ from .plants import reduced
 from .plants.base import SplitStep
 from .plants.reduced import _reduced_step
 
-__all__ = ["fly_trial", "run_trial", "fly", "sample_step", "sample_function", "STOP_NONE", "STOP_U"]
+__all__ = ["fly_trial", "run_trial", "fly", "sample_step", "sample_function", "register_loop",
+           "drop_stale", "KERNEL_SOURCES", "STOP_NONE", "STOP_U"]
 
 #: stop codes returned by fly_trial (a positive code is the plant's own status)
 STOP_NONE = 0
@@ -107,6 +109,16 @@ def _compiled_sample(pre, post, ctl_step):
 
 
 @functools.lru_cache(maxsize=None)
+def _compiled_loop(sample):
+    """:func:`fly_trial` compiled for ``sample`` (in each process: not cached), called as the cached
+    specialisations are."""
+    @nb.njit
+    def loop(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
+        return fly_trial(sample, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem)
+    return loop
+
+
+@functools.lru_cache(maxsize=None)
 def _python_sample(pre, post, ctl_step):
     def sample(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
         return sample_step.py_func(pre, post, ctl_step, ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u,
@@ -117,7 +129,8 @@ def _python_sample(pre, post, ctl_step):
 # Cached specialisations for the kernels the project ships: numba cannot cache a function that
 # takes compiled functions as arguments, so these name them as globals (one line each, the loop
 # and the sample function are the ones above). Numba checks only a cached function's own file:
-# :func:`_drop_stale` below recompiles them when a file they compile in is newer.
+# :func:`drop_stale` below recompiles them when a file they compile in is newer. Another package
+# registers its own (:func:`register_loop`; jsbsim_bridge.kernel).
 # The kernels are inlined into them (numba IR inlining): the calls between compiled functions cost
 # ~20% of a reduced-model sample (benchmarks/bench.py: 1.25x its floor inlined, ~1.5x not), but
 # compiling the inlined loop costs ~40 s of CPU once per change of a kernel file (then cached)
@@ -142,7 +155,14 @@ def _fly_reduced_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, tr
 _CACHED = {(_reduced_step, controller_step): _fly_reduced_ailc}
 
 
-def _drop_stale(dispatcher, *modules) -> None:
+def register_loop(plant_step, ctl_step, loop) -> None:
+    """Fly trials of the kernel steps ``plant_step`` and ``ctl_step`` with ``loop``, a cached
+    specialisation of :func:`fly_trial` for them (called as ``loop(ph, pp, ch, cp, readings, x, yr,
+    yr_dot, dt, max_abs_u, trace, telem)``, the arguments of :func:`fly_trial` after ``io``)."""
+    _CACHED[(plant_step, ctl_step)] = loop
+
+
+def drop_stale(dispatcher, *modules) -> None:
     """Drop ``dispatcher``'s numba cache when one of ``modules`` (whose code it compiles in) is newer
     than the cache's index: numba itself checks only the file that defines the function."""
     try:
@@ -154,10 +174,11 @@ def _drop_stale(dispatcher, *modules) -> None:
         pass
 
 
-_KERNEL_SOURCES = (laws, rbf, control_base, ailc_kernel, reduced)
-_drop_stale(controller_step, laws, rbf, control_base)
+#: the modules whose code a specialisation with the AILC controller compiles in (with the plant's)
+KERNEL_SOURCES = (laws, rbf, control_base, ailc_kernel)
+drop_stale(controller_step, laws, rbf, control_base)
 for _d in (_sample_reduced_ailc, _fly_reduced_ailc):
-    _drop_stale(_d, *_KERNEL_SOURCES)
+    drop_stale(_d, *KERNEL_SOURCES, reduced)
 
 
 def _compiled(f) -> bool:
@@ -179,8 +200,8 @@ def sample_function(plant_step, ctl_step):
         return _compiled_sample(plant_step.pre, plant_step.post, ctl_step), plant_step.io, \
             plant_step.readings0, None
     if _compiled(plant_step) and _compiled(ctl_step):
-        return _compiled_sample(plant_step, no_post, ctl_step), no_io, (0.0,), \
-            _CACHED.get((plant_step, ctl_step), fly_trial)
+        sample = _compiled_sample(plant_step, no_post, ctl_step)
+        return sample, no_io, (0.0,), _CACHED.get((plant_step, ctl_step)) or _compiled_loop(sample)
     return _python_sample(plant_step, no_post.py_func, ctl_step), no_io.py_func, (0.0,), None
 
 
@@ -207,13 +228,14 @@ def fly(plant_kernel, ctl_kernel, x: np.ndarray, ref: np.ndarray, dt: float, max
     yr, yr_dot = np.ascontiguousarray(ref[:, 0]), np.ascontiguousarray(ref[:, 1])
     sample, io, readings, loop = sample_function(pstep, cstep)
     max_abs_u = float(max_abs_u)
-    if loop is _fly_reduced_ailc:
+    if loop is not None:
         done, code = loop(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem)
         return int(done), int(code)
-    if loop is None:    # the loop as plain Python: Python floats index and dispatch faster than numpy scalars
-        loop, yr, yr_dot = fly_trial.py_func, yr.tolist(), yr_dot.tolist()
-        if _compiled(sample):
-            sample = entry_point(sample, ph, pp, ch, cp, readings, x, 0.0, 0.0, 0.0, max_abs_u, trace, telem,
-                                 0, False)
-    done, code = loop(sample, io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem)
+    # the loop as plain Python: Python floats index and dispatch faster than numpy scalars
+    yr, yr_dot = yr.tolist(), yr_dot.tolist()
+    if _compiled(sample):
+        sample = entry_point(sample, ph, pp, ch, cp, readings, x, 0.0, 0.0, 0.0, max_abs_u, trace, telem, 0,
+                             False)
+    done, code = fly_trial.py_func(sample, io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace,
+                                   telem)
     return int(done), int(code)

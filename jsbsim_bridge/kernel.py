@@ -1,11 +1,12 @@
 """The per-sample step of the JSBSim plant: elevator limiting, PI autothrottle, one fdm.run().
 
-:func:`make_kernel` returns the plant's :class:`~ailc.plants.base.Kernel`, whose step is a
-:class:`~ailc.plants.base.SplitStep`: the arithmetic compiled (:func:`step_pre`,
-:func:`step_post`), only the property I/O and ``fdm.run()`` in Python (a closure over the
-cached property nodes), so that the trial loop makes one compiled call per sample for the
-controller and this arithmetic together (the Python overhead beyond ``fdm.run()`` is what a
-JSBSim trial costs on top of JSBSim itself). Per sample it
+:func:`make_kernel` returns the plant's :class:`~ailc.plants.base.Kernel`. Its step is
+compiled whole, JSBSim included (:func:`step_native`: the property I/O and ``Run()`` through
+JSBSim's C++ entry points, :mod:`jsbsim_bridge.native`), so that the trial loop runs
+compiled end to end; where those entry points cannot be reached it is a
+:class:`~ailc.plants.base.SplitStep` instead, the same arithmetic compiled
+(:func:`step_pre`, :func:`step_post`) and the property I/O and ``fdm.run()`` in Python
+(a closure over the property nodes). Both give the same samples bit for bit (tests). Per sample it
 
 1. (pre) limits the nose-up deviation ``u`` (rad) from the trimmed elevator to the profile's
    position limits, then to its rate limit, and computes ``fcs/elevator-cmd-norm`` through
@@ -28,13 +29,17 @@ import jsbsim
 import numba as nb
 import numpy as np
 
+from ailc import trial
+from ailc.control.ailc_kernel import controller_step
 from ailc.plants.base import Kernel, SplitStep
 
+from . import envelope, native
 from .envelope import STATUS_BAD_INPUT, STATUS_FDM_STOPPED, classify_scalars
 from .fdm import TrimPoint
 from .profile import AircraftProfile
 
-__all__ = ["TELEMETRY_LABELS", "TELEMETRY_UNITS", "TrialState", "make_kernel", "step_pre", "step_post"]
+__all__ = ["TELEMETRY_LABELS", "TELEMETRY_UNITS", "TrialState", "make_kernel", "step_pre", "step_post",
+           "step_native", "NATIVE"]
 
 #: telemetry columns: true airspeed, altitude above sea level, pitch attitude, throttle
 #: command (all engines), applied nose-up elevator deviation from trim (read back from
@@ -58,15 +63,31 @@ N_P = 24
 #: what io returns (readings0 has the type): 1.0 when fdm.run() went on, gamma (rad), alpha
 #: (rad), q (rad/s), V_T (ft/s), h-sl (ft), theta (rad), elevator position (rad)
 READINGS0 = (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+#: the properties read after each fdm.run(), in the order of READINGS0 after its first entry
+READ = ("flight-path/gamma-rad", "aero/alpha-rad", "velocities/q-rad_sec", "velocities/vt-fps",
+        "position/h-sl-ft", "attitude/theta-rad", "fcs/elevator-pos-rad")
+# Slots of the C++ pointers of the native step (TrialState.io): the FGFDMExec (0 once the plant is
+# closed), the elevator command, the gust (0: no gust), the READ nodes, then one throttle per engine.
+I_FDM, I_ELEVATOR, I_GUST, I_READ = 0, 1, 2, 3
+I_THROTTLE = I_READ + len(READ)
+#: True: the native step where the C++ objects can be reached (False: always the Python I/O; for
+#: benchmarks and the tests that compare the two)
+NATIVE = True
 
 
 class TrialState:
     """Per-trial state of the step (the kernel's handle is its array ``h``); :meth:`start` resets it."""
 
-    __slots__ = ("h",)
+    __slots__ = ("h", "io")
 
     def __init__(self):
         self.h = np.zeros(N_H)
+        self.io = np.zeros(0, dtype=np.intp)    # the native step's C++ pointers (make_kernel)
+
+    def release(self) -> None:
+        """Zero the C++ pointers before their FDM goes: a kernel flown afterwards stops at once
+        (``STATUS_FDM_STOPPED``) instead of reaching freed memory."""
+        self.io[:] = 0
 
     def start(self, trim: TrimPoint) -> None:
         """Start a trial at ``trim``: integrator 0 (m), deflection 0 (rad), V_T and gamma of the trim."""
@@ -150,19 +171,36 @@ def step_post(h, p, r, n, x, telem):
     return code
 
 
+@nb.njit(cache=True)
+def step_native(handle, p, u, n, x, telem):
+    """The whole step through JSBSim's C++ entry points: ``handle`` is (h, the C++ pointers
+    ``TrialState.io``, the gust per sample in ft/s + down)."""
+    h, io, gust = handle
+    status = step_pre(h, p, u, n, x, telem)
+    if status != 0:
+        return status
+    if io[I_FDM] == 0:
+        return STATUS_FDM_STOPPED
+    native.set_double(io[I_ELEVATOR], h[H_ELEVATOR])
+    for i in range(I_THROTTLE, io.shape[0]):
+        native.set_double(io[i], h[H_THROTTLE])
+    if io[I_GUST] != 0:
+        native.set_double(io[I_GUST], gust[n] if n < gust.shape[0] else 0.0)
+    if native.run(io[I_FDM]) == 0:
+        return STATUS_FDM_STOPPED
+    r = I_READ
+    readings = (1.0, native.get_double(io[r]), native.get_double(io[r + 1]), native.get_double(io[r + 2]),
+                native.get_double(io[r + 3]), native.get_double(io[r + 4]), native.get_double(io[r + 5]),
+                native.get_double(io[r + 6]))
+    return step_post(h, p, readings, n, x, telem)
+
+
 def make_kernel(fdm: jsbsim.FGFDMExec, profile: AircraftProfile, trim: TrimPoint, dt: float,
                 state: TrialState, gust_down_fps: list[float] | None = None) -> Kernel:
     """The kernel for ``fdm`` trimmed at ``trim`` (sample period ``dt``, s), advancing ``state``;
     ``gust_down_fps`` (per sample, ft/s, + down) is written to ``atmosphere/gust-down-fps``
     before each ``fdm.run()``."""
     pm = fdm.get_property_manager()
-
-    def getter(path: str):
-        return pm.get_node(path).get_double_value
-
-    def setter(path: str):
-        return pm.get_node(path).set_double_value
-
     el, at, env = profile.elevator, profile.autothrottle, profile.envelope
     sign = float(el.sign)
     pos_trim = trim.elevator_pos_rad
@@ -183,15 +221,39 @@ def make_kernel(fdm: jsbsim.FGFDMExec, profile: AircraftProfile, trim: TrimPoint
                                                   env.speed_max_mps)
     p[P_H_MIN_FT], p[P_TERRAIN_FT], p[P_MIN_AGL] = terrain_ft + env.min_agl_m / FT, terrain_ft, env.min_agl_m
 
+    throttles = tuple(f"fcs/throttle-cmd-norm[{i}]" for i in range(len(trim.throttles)))
+    gust_path = "atmosphere/gust-down-fps"
+    if NATIVE:
+        io = _native_io(fdm, pm, throttles, gust_path if gust_down_fps is not None else None)
+        if io is not None:
+            state.io = io
+            gust = np.asarray(gust_down_fps if gust_down_fps is not None else (), dtype=float)
+            return Kernel(step_native, (state.h, io, gust), p)
+    return Kernel(SplitStep(step_pre, _python_io(fdm, pm, state, throttles, gust_path, gust_down_fps),
+                            step_post, READINGS0), state.h, p)
+
+
+def _native_io(fdm, pm, throttles: tuple[str, ...], gust_path: str | None) -> np.ndarray | None:
+    """The C++ pointers of :func:`step_native` (slots ``I_*``; no gust: 0), or None when one of
+    them cannot be reached."""
+    node = native.node_pointer
+    io = np.array([native.fdm_pointer(fdm), node(pm.get_node("fcs/elevator-cmd-norm")),
+                   node(pm.get_node(gust_path)) if gust_path else 0,
+                   *(node(pm.get_node(path)) for path in READ + throttles)], dtype=np.intp)
+    needed = io if gust_path else np.delete(io, I_GUST)
+    return io if needed.all() else None
+
+
+def _python_io(fdm, pm, state: TrialState, throttles: tuple[str, ...], gust_path: str,
+               gust_down_fps: list[float] | None):
+    """The I/O stage of the :class:`~ailc.plants.base.SplitStep` (Python calls of the jsbsim API)."""
     run = fdm.run
-    gamma_of, alpha_of, q_of = (getter("flight-path/gamma-rad"), getter("aero/alpha-rad"),
-                                getter("velocities/q-rad_sec"))
-    vt_fps_of, h_ft_of = getter("velocities/vt-fps"), getter("position/h-sl-ft")
-    theta_of, pos_of = getter("attitude/theta-rad"), getter("fcs/elevator-pos-rad")
-    set_elevator = setter("fcs/elevator-cmd-norm")
-    set_gust = setter("atmosphere/gust-down-fps") if gust_down_fps is not None else None
+    gamma_of, alpha_of, q_of, vt_fps_of, h_ft_of, theta_of, pos_of = (pm.get_node(path).get_double_value
+                                                                      for path in READ)
+    set_elevator = pm.get_node("fcs/elevator-cmd-norm").set_double_value
+    set_gust = pm.get_node(gust_path).set_double_value if gust_down_fps is not None else None
     n_gust = 0 if gust_down_fps is None else len(gust_down_fps)
-    set_throttles = tuple(setter(f"fcs/throttle-cmd-norm[{i}]") for i in range(len(trim.throttles)))
+    set_throttles = tuple(pm.get_node(path).set_double_value for path in throttles)
     hv = memoryview(state.h)             # Python reads a memoryview's floats faster than numpy's
     stopped = (0.0,) * len(READINGS0)
 
@@ -206,4 +268,23 @@ def make_kernel(fdm: jsbsim.FGFDMExec, profile: AircraftProfile, trim: TrimPoint
             return stopped
         return (1.0, gamma_of(), alpha_of(), q_of(), vt_fps_of(), h_ft_of(), theta_of(), pos_of())
 
-    return Kernel(SplitStep(step_pre, io, step_post, READINGS0), state.h, p)
+    return io
+
+
+# The trial loop of this step with the AILC controller, cached (as ailc.trial's reduced-model one;
+# not inlined: a JSBSim step costs microseconds, the calls between compiled functions nanoseconds).
+@nb.njit(cache=True)
+def _sample_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
+    return trial.sample_step(step_native, trial.no_post, controller_step, ph, pp, ch, cp, readings, x, t, yr,
+                             yr_dot, max_abs_u, trace, telem, n, last)
+
+
+@nb.njit(cache=True)
+def _fly_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
+    return trial.fly_trial(_sample_ailc, trial.no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u,
+                           trace, telem)
+
+
+for _d in (step_native, _sample_ailc, _fly_ailc):
+    trial.drop_stale(_d, *trial.KERNEL_SOURCES, trial, native, envelope)
+trial.register_loop(step_native, controller_step, _fly_ailc)

@@ -412,8 +412,9 @@ class JSBSimPlant(Plant):
         self._turbulence, self._wind = turbulence, wind
 
     def kernel(self) -> Kernel:
-        """``(step, handle, params)``: a :class:`~ailc.plants.base.SplitStep` (compiled arithmetic,
-        the property I/O in Python), the trial state's array, the constants (jsbsim_bridge.kernel)."""
+        """``(step, handle, params)``: the compiled step through JSBSim's C++ entry points (else a
+        :class:`~ailc.plants.base.SplitStep`, the property I/O in Python), the trial state, the
+        constants (jsbsim_bridge.kernel)."""
         self._require_open()
         return self._kernel
 
@@ -520,6 +521,7 @@ class JSBSimPlant(Plant):
 
     def close(self) -> None:
         """Release the FDM and the private model folder. Idempotent."""
+        self._state.release()           # (before the FDM the native step points into goes)
         self._fdm = self._kernel = None
         self._remove_work()
 

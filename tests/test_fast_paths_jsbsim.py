@@ -1,8 +1,10 @@
 """The compiled JSBSim step gives the plain path's result bit for bit: a closed-loop trial flown as
-campaigns fly it (one compiled call per sample through its entry point: the plant's post and pre
-and the controller together, then the property I/O) against the same loop run as plain Python
-on the step's Python source (pre and post as py_func, the controller through its dispatcher),
-on the 737 and on the 737 behind a sensor and actuator model (the Disturbed wrapper).
+campaigns fly it (the trial loop compiled end to end, JSBSim through its C++ entry points,
+jsbsim_bridge.native) against the same loop run as plain Python on the step's Python source
+(the property I/O through the jsbsim API, pre and post as py_func, the controller through its
+dispatcher), on the 737 and on the 737 behind a sensor and actuator model and a gust (the
+Disturbed wrapper). And the native step's C++ pointers are checked before use and let go with
+the plant.
 
 Run with ``python -m pytest -m jsbsim tests/test_fast_paths_jsbsim.py``.
 """
@@ -23,7 +25,8 @@ from ailc.campaign import build_controller  # noqa: E402
 from ailc.plants.base import SplitStep  # noqa: E402
 from ailc.plants.disturbed import Disturbed  # noqa: E402
 from ailc.scenario import load_scenario  # noqa: E402
-from jsbsim_bridge import JSBSimPlant  # noqa: E402
+from jsbsim_bridge import JSBSimPlant, kernel, native  # noqa: E402
+from jsbsim_bridge.envelope import STATUS_FDM_STOPPED  # noqa: E402
 from jsbsim_bridge.profile import load_profile  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -40,10 +43,15 @@ def _plain(step: SplitStep) -> SplitStep:
 def _fly(plant, ctl, ref, s, plain: bool):
     trace, telem = np.zeros((N, len(ctl.trace_labels))), np.zeros((N, len(plant.telemetry_labels)))
     ctl.begin_trial(1)
-    x = np.asarray(plant.reset(), dtype=float).copy()
+    kernel.NATIVE = not plain
+    try:
+        x = np.asarray(plant.reset(), dtype=float).copy()     # (the kernel is made at the reset)
+    finally:
+        kernel.NATIVE = True
     (ps, ph, pp), (cs, ch, cp) = plant.kernel(), ctl.kernel()
-    assert isinstance(ps, SplitStep)
+    assert isinstance(ps, SplitStep) == plain
     if not plain:
+        assert trial.sample_function(ps, cs)[3] is not None              # the loop is compiled
         done, code = trial.fly((ps, ph, pp), (cs, ch, cp), x, ref, s.dt, s.max_abs_u, trace, telem)
     else:
         split = _plain(ps)
@@ -98,3 +106,38 @@ def test_an_envelope_exit_stops_the_fused_loop_at_the_same_sample():
         assert plant.status_message(fast[1])
     finally:
         plant.close()
+
+
+def test_the_737_flies_native_and_its_pointers_are_checked():
+    plant = JSBSimPlant(load_profile("737"), 1 / 120)
+    try:
+        k = plant.kernel()
+        assert k.step is kernel.step_native
+        assert trial.sample_function(k.step, build_controller(load_scenario(
+            REPO / "scenarios" / "jsbsim_737.yaml"), plant.facts()).kernel().step)[3] is kernel._fly_ailc
+        h, io, gust = k.handle
+        assert io[kernel.I_FDM] == native.fdm_pointer(plant.fdm) != 0 and io[kernel.I_GUST] == 0
+        assert len(io) == kernel.I_THROTTLE + 2                             # one throttle per engine
+        # a pointer of the wrong class, or none, is refused rather than used
+        node = plant.fdm.get_property_manager().get_node("velocities/vt-fps")
+        assert native.node_pointer(node) != 0
+        assert native.node_pointer(plant.fdm) == native.fdm_pointer(node) == 0
+        assert native.fdm_pointer(object()) == 0
+        # the node pointer is the node: its value read natively equals the jsbsim API's
+        assert _read(native.node_pointer(node)) == node.get_double_value()
+    finally:
+        plant.close()
+    # a kernel flown after its plant is closed stops at once (its pointers are zeroed)
+    assert not io.any()
+    telem = np.zeros((1, len(plant.telemetry_labels)))
+    assert k.step(k.handle, k.params, 0.0, 0, np.zeros(3), telem) == STATUS_FDM_STOPPED
+
+
+def _read(pointer: int) -> float:
+    import numba as nb
+
+    @nb.njit
+    def read(p):
+        return native.get_double(p)
+
+    return read(pointer)
