@@ -9,9 +9,12 @@ Prints:
    the cost per RBF node per sample for 9 to 250 nodes; and a bare JSBSim ``fdm.run()``
    step on the 737 for scale;
 2. (whole campaigns in fresh processes, start-up, checkpoints and figures: benchmarks/campaigns.py)
-3. a closed-loop JSBSim trial (bridge + controller, the trial loop as campaigns fly it) against
-   a bare ``fdm.run()`` loop of the same number of steps on the same trimmed FDM, the re-trim
-   excluded from both and reported apart.
+3. a closed-loop JSBSim trial (bridge + controller, the trial loop as campaigns fly it: compiled
+   end to end, JSBSim through its C++ entry points) against a bare ``fdm.run()`` loop of the
+   same number of steps on the same trimmed FDM (the issue's floor), and against the real
+   floor, JSBSim alone: a compiled loop of the same bare ``FGFDMExec::Run()`` calls; the
+   re-trim excluded from all and reported apart; and the Python I/O path the bridge falls back
+   to (``jsbsim_bridge.kernel.NATIVE = False``) against the same floors.
 
 Every per-step figure is printed with its floor and the ratio; each side is measured several
 times, interleaved, as the CPU time of this thread (a shared machine's other processes preempt
@@ -22,6 +25,7 @@ median are given, of each side and of the ratios of the interleaved pairs.
 from __future__ import annotations
 
 import argparse
+import functools
 import statistics
 import sys
 import time
@@ -254,14 +258,21 @@ def jsbsim_plant(profile: str, dt: float = 1 / 120):
                                    source="bench")
 
 
-def bare_run_seconds(plant, n: int, repeat: int) -> list[float]:
-    """Per-step cost (s) of a bare ``fdm.run()`` loop of ``n`` steps from the trimmed state, one
-    entry per repeat. The re-trim before each loop is not timed, as in :func:`closed_loop_seconds`
-    (timing it on one side only flattered the closed-loop ratio)."""
+def bare_run_seconds(plant, n: int, repeat: int, compiled: bool = False) -> list[float]:
+    """Per-step cost (s) of a bare ``fdm.run()`` loop of ``n`` steps from the trimmed state (or,
+    ``compiled``, of ``FGFDMExec::Run()`` called from compiled code), one entry per repeat. The
+    re-trim before each loop is not timed, as in :func:`closed_loop_seconds` (timing it on one
+    side only flattered the closed-loop ratio)."""
+    from jsbsim_bridge import native
+
     fdm = plant.fdm
     times = []
     for _ in range(repeat):
         plant.reset()
+        if compiled:
+            run_n, pointer = _native_run_loop(), native.fdm_pointer(fdm)
+            times.append(timed(lambda: run_n(pointer, n)) / n)
+            continue
         run = fdm.run
         t0 = time.thread_time()
         for _ in range(n):
@@ -270,13 +281,29 @@ def bare_run_seconds(plant, n: int, repeat: int) -> list[float]:
     return times
 
 
-def closed_loop_seconds(plant, scenario_file: Path, n: int, repeat: int) -> tuple[list[float], float]:
+@functools.lru_cache(maxsize=None)
+def _native_run_loop():
+    """A compiled loop of ``n`` bare ``FGFDMExec::Run()`` calls (compiled here, not timed)."""
+    from jsbsim_bridge import native
+
+    @nb.njit
+    def run_n(fdm, n):
+        for _ in range(n):
+            native.run(fdm)
+
+    run_n(0, 0)
+    return run_n
+
+
+def closed_loop_seconds(plant, scenario_file: Path, n: int, repeat: int,
+                        native: bool = True) -> tuple[list[float], float]:
     """Per-step cost (s) of a closed-loop trial on ``plant`` (the trial loop as run_trial flies it,
-    :func:`ailc.trial.fly`, after an untimed reset), one entry per repeat, and the re-trim's own
-    cost (s, best of ``repeat``)."""
+    :func:`ailc.trial.fly`, after an untimed reset; ``native`` False: the Python I/O path), one
+    entry per repeat, and the re-trim's own cost (s, best of ``repeat``)."""
     from ailc.campaign import build_controller
     from ailc.scenario import load_scenario
     from ailc.trial import fly
+    from jsbsim_bridge import kernel
 
     s = load_scenario(scenario_file)
     ctl = build_controller(s, plant.facts())
@@ -285,22 +312,31 @@ def closed_loop_seconds(plant, scenario_file: Path, n: int, repeat: int) -> tupl
     trace, telem = np.zeros((n, len(ctl.trace_labels))), np.zeros((n, len(plant.telemetry_labels)))
     start = ctl.state()
     times = []
-    for _ in range(repeat + 1):       # the first flight warms the caches and is not counted
-        ctl.load_state(start)
-        ctl.begin_trial(1)
-        x = np.asarray(plant.reset(), dtype=float).copy()
-        p, c = plant.kernel(), ctl.kernel()
-        t0 = time.thread_time()
-        done, code = fly(p, c, x, ref, s.dt, s.max_abs_u, trace, telem)
-        times.append((time.thread_time() - t0) / n)
-        assert done == n and code == 0, (done, code)
+    kernel.NATIVE = native
+    try:
+        for _ in range(repeat + 1):       # the first flight warms the caches and is not counted
+            ctl.load_state(start)
+            ctl.begin_trial(1)
+            x = np.asarray(plant.reset(), dtype=float).copy()
+            p, c = plant.kernel(), ctl.kernel()
+            assert (p.step is kernel.step_native) == native
+            t0 = time.thread_time()
+            done, code = fly(p, c, x, ref, s.dt, s.max_abs_u, trace, telem)
+            times.append((time.thread_time() - t0) / n)
+            assert done == n and code == 0, (done, code)
+    finally:
+        kernel.NATIVE = True
     return times[1:], best_of(plant.reset, repeat)
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description="AILC speed and memory benchmark")
     ap.add_argument("--repeat", type=int, default=7, help="runs of each side of a ratio (default 7)")
+    ap.add_argument("--jsbsim", action="store_true", help="section 3 only")
     args = ap.parse_args()
+    if args.jsbsim:
+        jsbsim_section(args, jsbsim_plant("737.yaml"))
+        return 0
 
     print(f"1. reduced model: cost per closed-loop sample against its floor ({args.repeat} runs each, "
           "interleaved)")
@@ -317,8 +353,8 @@ def main() -> int:
 def jsbsim_section(args, p737) -> None:
     from ailc.scenario import load_scenario
 
-    print("3. JSBSim closed-loop trial vs bare fdm.run() loop, same trimmed FDM, same steps, re-trim "
-          f"excluded from both and reported apart ({args.repeat} runs each, interleaved)")
+    print("3. JSBSim closed-loop trial vs bare loops of the same steps on the same trimmed FDM, re-trim "
+          f"excluded from all and reported apart ({args.repeat} runs each, interleaved)")
     for profile, scen in (("737.yaml", "jsbsim_737.yaml"), ("A320.yaml", "jsbsim_A320.yaml")):
         f = REPO / "scenarios" / scen
         if not f.exists():
@@ -326,20 +362,29 @@ def jsbsim_section(args, p737) -> None:
             continue
         plant = p737 if profile == "737.yaml" else jsbsim_plant(profile)
         n = load_scenario(f).n_samples
-        closed, bare_n, retrim = [], [], []
+        t = {"closed": [], "python_io": [], "bare": [], "bare_native": []}
+        retrim = []
         for _ in range(args.repeat):     # interleaved, so that a load on the machine hits both sides alike
             c, r = closed_loop_seconds(plant, f, n, 1)
-            closed += c
+            t["closed"] += c
             retrim.append(r)
-            bare_n += bare_run_seconds(plant, n, 1)
-        print(f"   {profile:10s} {n} steps: closed loop {min(closed) * 1e6:.2f} us/step (median "
-              f"{statistics.median(closed) * 1e6:.2f}), floor: bare fdm.run() {min(bare_n) * 1e6:.2f} "
-              "us/step "
-              f"(median {statistics.median(bare_n) * 1e6:.2f})")
-        print(f"   {'':10s} {ratios(closed, bare_n)} (target <= "
+            t["python_io"] += closed_loop_seconds(plant, f, n, 1, native=False)[0]
+            t["bare"] += bare_run_seconds(plant, n, 1)
+            t["bare_native"] += bare_run_seconds(plant, n, 1, compiled=True)
+
+        def us(k):
+            return f"{min(t[k]) * 1e6:.2f} us/step (median {statistics.median(t[k]) * 1e6:.2f})"
+
+        print(f"   {profile:10s} {n} steps: closed loop {us('closed')}; floors: bare fdm.run() loop in "
+              f"Python {us('bare')}, bare Run() loop compiled {us('bare_native')}")
+        print(f"   {'':10s} closed / bare fdm.run(): {ratios(t['closed'], t['bare'])} (target <= "
               f"{TARGETS['jsbsim_closed_loop_ratio']:g})")
+        print(f"   {'':10s} closed / bare Run() compiled (JSBSim alone): "
+              f"{ratios(t['closed'], t['bare_native'])}")
+        print(f"   {'':10s} the Python I/O path (the fallback) {us('python_io')}: / bare fdm.run() "
+              f"{ratios(t['python_io'], t['bare'])}")
         print(f"   {'':10s} apart: the re-trim before each trial costs "
-              f"{min(retrim) * 1e3:.2f} ms more ({min(retrim) / (n * min(bare_n)):.3f} of the bare loop)")
+              f"{min(retrim) * 1e3:.2f} ms more ({min(retrim) / (n * min(t['bare'])):.3f} of the bare loop)")
         if plant is not p737:
             plant.close()
     p737.close()
