@@ -37,7 +37,11 @@ from jsbsim import _jsbsim
 __all__ = ["run", "get_double", "set_double", "fdm_pointer", "node_pointer"]
 
 _LIBRARY = _jsbsim.__file__
-llvm.load_library_permanently(_LIBRARY)     # the external functions below resolve in it
+try:
+    llvm.load_library_permanently(_LIBRARY)     # the external functions below resolve in it
+    _LOADED = True
+except RuntimeError:                            # (then no pointer is handed out: the Python I/O path)
+    _LOADED = False
 
 #: ``bool JSBSim::FGFDMExec::Run()``: one time step; 0 when the simulation has terminated
 run = types.ExternalFunction("_ZN6JSBSim9FGFDMExec3RunEv", types.uint8(types.intp))
@@ -65,7 +69,9 @@ def _vtable(symbol: str) -> int:
 def _field(obj, offset: int, vtable: int) -> int:
     """The pointer ``offset`` bytes into the Python object ``obj`` when it points to a C++ object
     whose vtable is ``vtable``, else 0."""
-    if vtable == 0 or ctypes.sizeof(ctypes.c_void_p) != 8 or type(obj).__basicsize__ < offset + 8:
+    if not _LOADED or vtable == 0 or ctypes.sizeof(ctypes.c_void_p) != 8:
+        return 0
+    if type(obj).__basicsize__ < offset + 8:
         return 0
     pointer = ctypes.c_void_p.from_address(id(obj) + offset).value
     if not pointer or pointer % 8:

@@ -141,3 +141,18 @@ def _read(pointer: int) -> float:
         return native.get_double(p)
 
     return read(pointer)
+
+
+def test_a_pointer_that_fails_its_check_gives_the_python_io_path(monkeypatch):
+    plant = JSBSimPlant(load_profile("737"), 1 / 120)
+    try:
+        real = native.node_pointer
+        monkeypatch.setattr(native, "node_pointer",
+                            lambda node: 0 if node.get_name() == "alpha-rad" else real(node))
+        plant.reset()
+        assert isinstance(plant.kernel().step, SplitStep)
+        monkeypatch.setattr(native, "node_pointer", real)
+        plant.reset()
+        assert plant.kernel().step is kernel.step_native
+    finally:
+        plant.close()
