@@ -22,9 +22,8 @@ import numpy as np
 
 from .continuous import ContinuousTrial
 from .plants.base import STATE_LABELS
-from .registry import controller_class
 from .results import CampaignResult, Trace, trial_columns
-from .scenario import Scenario, build_plant
+from .scenario import Scenario, build_controller, build_plant   # (build_controller: also from here)
 from .store import MemoryStore, RunStore
 from .trial import STOP_U, run_trial
 
@@ -79,13 +78,6 @@ def _stop_reason(plant, code: int, last: np.ndarray, labels, max_abs_u: float, m
         return (f"|u| = {abs(last[labels.index('u')]):.4g} rad exceeds the divergence bound "
                 f"{max_abs_u:g} rad (or is not finite)")
     return plant.status_message(code)
-
-
-def build_controller(scenario: Scenario, facts):
-    """The scenario's controller for its plant (``facts``: the Assumption-3 bounds in force)."""
-    cls = controller_class(scenario.controller_type)
-    return cls.build(scenario.controller, scenario.dt, scenario.assumption3(facts),
-                     scenario.source or "<scenario>")
 
 
 def run_campaign(scenario: Scenario, run_dir: str | Path | None = None, *, resume: bool = False,

@@ -75,8 +75,7 @@ def _preflight(scenario):
     """Every check ``ailc run`` makes before its first trial: the plant built (a JSBSim plant
     loaded, its properties set and trimmed), the controller resolved on it (e.g. P boxes from
     Assumption 3's bounds). Returns (plant, controller); the caller closes the plant."""
-    from .campaign import build_controller
-    from .scenario import build_plant
+    from .scenario import build_controller, build_plant    # (not ailc.campaign: it imports the trial loop)
 
     plant = build_plant(scenario, None)
     try:

@@ -3,12 +3,14 @@
 Notation (EQUATIONS.md): z1 = x1 - yr, z2 = x2 - alpha1, z3 = x3 - alpha2; ``inv_delta`` is
 1/Delta_k. Each function is numba-compiled and callable from Python, so tests check them
 against hand-computed values and the controller (:mod:`ailc.controller`) calls the very same
-code in its per-sample kernel.
+code in its per-sample kernel. Imported when a trial flies (numba), not when a controller is built.
 """
 
 from __future__ import annotations
 
 import numba as nb
+
+from .control.ailc_layout import P_SIGN_AS_PRINTED, P_SIGN_LYAPUNOV   # p_rate's two signs (plain constants)
 
 __all__ = [
     "delta_k",
@@ -22,10 +24,6 @@ __all__ = [
     "P_SIGN_LYAPUNOV",
 ]
 
-#: sign of the P laws as printed in eq. 24 and 26 (P_hat_dot = +G yr_dot z1, +G alpha2_dot z3)
-P_SIGN_AS_PRINTED = 1.0
-#: sign that makes V_dot's P-terms cancel (derived in the docs): P_hat_dot = -G (.) z
-P_SIGN_LYAPUNOV = -1.0
 
 
 @nb.njit(cache=True, inline="always")

@@ -8,8 +8,9 @@ with centres C (nodes x d) and a width b_m per input dimension. The paper's choi
 same scalar centre c_j in every input dimension (centres evenly spaced in [-1, 1]) and one
 width (5.3): :func:`diagonal_centres` builds that. The network output is w' xi(z).
 
-:func:`rbf_layer` is the one implementation; it works on offsets into a flat array so that
-the controller's per-sample kernel makes no array views (each costs ~10 ns in numba).
+:func:`ailc.rbf_kernel.rbf_layer` is the one implementation (compiled; imported when a network is
+evaluated, not when a controller is built); it works on offsets into a flat array so that the
+controller's per-sample kernel makes no array views (each costs ~10 ns in numba).
 :func:`gaussian_basis` is its convenient array-in, array-out form.
 
 Evenly spaced centres (C[j] = C[0] + j h, as :func:`diagonal_centres` gives) need three
@@ -26,10 +27,9 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 
-__all__ = ["rbf_layer", "gaussian_basis", "diagonal_centres", "even_spacing", "RECURRENCE_TOL",
+__all__ = ["gaussian_basis", "diagonal_centres", "even_spacing", "RECURRENCE_TOL",
            "ev_size"]
 
 #: bound on |xi_recurrence - xi_direct| per node (xi <= 1; tests check it up to 250 nodes)
@@ -41,56 +41,9 @@ def ev_size(dims: int) -> int:
     return 2 + dims
 
 
-@nb.njit(cache=True, inline="always")
-def rbf_layer(mem, z_off, dims, c_off, iw_off, xi_off, nodes, ev_off):
-    """Write xi(z) into mem[xi_off : xi_off+nodes].
-
-    z = mem[z_off : z_off+dims]; centres C (nodes, dims) row-major at c_off; 1/b per
-    dimension at iw_off. ``ev_off`` < 0: each node directly; else the offset of the block
-    (q, D, d_0 .. d_{dims-1}) of :func:`even_spacing`: the recurrence of the module docstring.
-    """
-    if ev_off < 0:
-        for j in range(nodes):
-            s = 0.0
-            for m in range(dims):
-                e = (mem[z_off + m] - mem[c_off + j * dims + m]) * mem[iw_off + m]
-                s += e * e
-            mem[xi_off + j] = math.exp(-0.5 * s)
-        return
-    q, big_d = mem[ev_off], mem[ev_off + 1]
-    num = 0.0                                   # (z - C[0]) . d / D: the nearest node, fractional
-    for m in range(dims):
-        num += (mem[z_off + m] - mem[c_off + m]) * mem[iw_off + m] * mem[ev_off + 2 + m]
-    jf = num / big_d
-    if not jf > 0.5:                            # (also a NaN input: then every node is NaN)
-        top = 0
-    elif jf >= nodes - 0.5:
-        top = nodes - 1
-    else:
-        top = int(jf + 0.5)
-    s = 0.0
-    ed = 0.0
-    for m in range(dims):
-        e = (mem[z_off + m] - mem[c_off + top * dims + m]) * mem[iw_off + m]
-        s += e * e
-        ed += e * mem[ev_off + 2 + m]
-    peak = math.exp(-0.5 * s)
-    mem[xi_off + top] = peak
-    v, r = peak, math.exp(ed - 0.5 * big_d)
-    for j in range(top + 1, nodes):
-        v *= r
-        mem[xi_off + j] = v
-        r *= q
-    v, r = peak, math.exp(-ed - 0.5 * big_d)
-    for j in range(top - 1, -1, -1):
-        v *= r
-        mem[xi_off + j] = v
-        r *= q
-
-
 def even_spacing(centres, inv_w) -> np.ndarray | None:
-    """The block (q, D, d_0 .. d_{dims-1}) that :func:`rbf_layer` needs for its recurrence, or None
-    when the centres (nodes, dims) are not evenly spaced (to 1e-12 of their span in every
+    """The block (q, D, d_0 .. d_{dims-1}) that :func:`~ailc.rbf_kernel.rbf_layer` needs for its
+    recurrence, or None when the centres (nodes, dims) are not evenly spaced (to 1e-12 of their span in every
     dimension), are fewer than 3, or all coincide. ``inv_w``: 1/b per dimension."""
     c = np.atleast_2d(np.asarray(centres, dtype=float))
     nodes, dims = c.shape
@@ -117,6 +70,8 @@ def gaussian_basis(z, centres, widths, *, recurrence: bool = True) -> np.ndarray
     ev = even_spacing(centres, inv_w) if recurrence else None
     parts = [np.asarray(z, dtype=float).reshape(dims), centres.ravel(), inv_w, np.zeros(nodes)]
     ev_off = -1 if ev is None else sum(p.size for p in parts)
+    from .rbf_kernel import rbf_layer          # here: building a controller compiles nothing
+
     mem = np.concatenate(parts + ([] if ev is None else [ev]))
     xi_off = dims + centres.size + dims
     rbf_layer(mem, 0, dims, dims, dims + centres.size, xi_off, nodes, ev_off)

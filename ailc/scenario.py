@@ -29,7 +29,8 @@ from .plants.facts import Assumption3, PlantFacts
 from . import reference as ref_mod
 from .registry import CONTROLLER_GROUP, PLANT_GROUP, controller_class, names, plant_class
 
-__all__ = ["Scenario", "load_scenario", "parse_scenario", "build_plant", "DEFAULT_CONTROLLER"]
+__all__ = ["Scenario", "load_scenario", "parse_scenario", "build_plant", "build_controller",
+           "DEFAULT_CONTROLLER"]
 
 DEFAULT_CONTROLLER = "ailc"
 
@@ -270,3 +271,10 @@ def build_plant(scenario: Scenario, run_dir: Path | None, *, disturbed: bool = T
     plant = cls.from_config(cfg, dt=scenario.dt, T=scenario.T, run_dir=run_dir,
                             source=scenario.source or "<scenario>")
     return wrap(plant, scenario.disturbances, scenario.n_samples) if disturbed else plant
+
+
+def build_controller(scenario: Scenario, facts):
+    """The scenario's controller for its plant (``facts``: the Assumption-3 bounds in force)."""
+    cls = controller_class(scenario.controller_type)
+    return cls.build(scenario.controller, scenario.dt, scenario.assumption3(facts),
+                     scenario.source or "<scenario>")

@@ -14,6 +14,9 @@ the plant's simulator I/O, if it has any (:class:`ailc.plants.base.SplitStep`).
   call per sample, through the compiled function's entry point (the Python dispatcher costs
   ~0.3 us a call), then the I/O.
 - Any other Python step: the same loop and sample function as plain Python.
+
+This module and the kernels it names import numba; they are imported when a trial flies (the
+campaign loop), never by building a plant or a controller (``ailc validate``).
 """
 
 from __future__ import annotations
@@ -24,13 +27,12 @@ import os
 import numba as nb
 import numpy as np
 
-from . import laws, rbf
-from .control import ailc_kernel
-from .control import base as control_base
+from . import laws, rbf_kernel
+from .control import ailc_kernel, ailc_layout, base_kernel
 from .control.ailc_kernel import controller_step
-from .plants import reduced
+from .plants import reduced_kernel
 from .plants.base import SplitStep
-from .plants.reduced import _reduced_step
+from .plants.reduced_kernel import _reduced_step
 
 __all__ = ["fly_trial", "run_trial", "fly", "sample_step", "sample_function", "register_loop",
            "drop_stale", "KERNEL_SOURCES", "STOP_NONE", "STOP_U"]
@@ -174,11 +176,12 @@ def drop_stale(dispatcher, *modules) -> None:
         pass
 
 
-#: the modules whose code a specialisation with the AILC controller compiles in (with the plant's)
-KERNEL_SOURCES = (laws, rbf, control_base, ailc_kernel)
-drop_stale(controller_step, laws, rbf, control_base)
+#: the modules whose code a specialisation with the AILC controller compiles in (with the plant's):
+#: the laws, the networks, sample_head, the slots of mem and lay, the controller's kernel
+KERNEL_SOURCES = (laws, rbf_kernel, base_kernel, ailc_layout, ailc_kernel)
+drop_stale(controller_step, laws, rbf_kernel, base_kernel, ailc_layout)
 for _d in (_sample_reduced_ailc, _fly_reduced_ailc):
-    drop_stale(_d, *KERNEL_SOURCES, reduced)
+    drop_stale(_d, *KERNEL_SOURCES, reduced_kernel)
 
 
 def _compiled(f) -> bool:

@@ -100,6 +100,8 @@ def test_lqr_gains_are_scipys_and_the_closed_loop_is_stable(small):
     B = np.array([[0], [0], [m.M_delta]])
     np.testing.assert_array_equal(state_space(m)[0], A)
     Ad, Bd, *_ = scipy.signal.cont2discrete((A, B, np.eye(3), np.zeros((3, 1))), dt)
+    np.testing.assert_array_equal(ctl.design.Ad, Ad)      # linear_design.zoh: scipy's operations exactly
+    np.testing.assert_array_equal(ctl.design.Bd, Bd)
     Aa = np.vstack([np.hstack([Ad, np.zeros((3, 1))]), [[dt, 0, 0, 1]]])
     Ba = np.vstack([Bd, [[0]]])
     Q, R = np.diag([1e4, 1.0, 0.5, 1e3]), np.array([[2.0]])

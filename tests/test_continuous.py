@@ -20,7 +20,7 @@ import copy
 import numpy as np
 import pytest
 
-from ailc import continuous
+from ailc import continuous, continuous_kernel
 from ailc.campaign import build_controller, run_campaign
 from ailc.cli import main
 from ailc.errors import ScenarioError
@@ -70,8 +70,8 @@ def test_first_derivatives_at_t0_are_the_sampled_kernels(short):
     u = ctl.step(x0, 0.0, ref[0], ref[1], row)
     y = np.concatenate([x0, est0, [row[9], row[10]]]).reshape(-1, 1)
     dy, sig = np.empty_like(y), np.empty((1, 13))
-    continuous.closed_loop(0.0, y, ref[0], ref[1], work, lay, plant.params.packed(),
-                           continuous.uncertainty_table(plant.uncertainty), dy, sig)
+    continuous_kernel.closed_loop(0.0, y, ref[0], ref[1], work, lay, plant.params.packed(),
+                                  continuous.uncertainty_table(plant.uncertainty), dy, sig)
     assert sig[0, 8] == pytest.approx(u, rel=1e-14)
     np.testing.assert_allclose(sig[0, 5:13], row[5:13], rtol=1e-13, atol=1e-13)
     rate, increment = dy[3:3 + est0.size, 0], (ctl.estimates() - est0) / s.dt

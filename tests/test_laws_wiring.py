@@ -16,7 +16,7 @@ import pytest
 
 from ailc.control.ailc import AILC, TRACE_LABELS, AILCConfig
 from ailc.plants.facts import ModelParams
-from ailc.plants.reduced import derivatives
+from ailc.plants.reduced_kernel import derivatives
 from hand_ailc import HandAILC
 
 COL = {name: i for i, name in enumerate(TRACE_LABELS)}

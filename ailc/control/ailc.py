@@ -26,18 +26,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import laws, schema
+from .. import schema
 from ..errors import AILCError
 from ..plants.base import Kernel
 from ..plants.facts import Assumption3, ModelParams
 from ..rbf import diagonal_centres, even_spacing, ev_size
 from . import ailc_findings
-from .ailc_kernel import (DERIV_DIFFERENCE, DERIV_FILTER, L_C1, L_EST, L_GAIN, L_IW1, L_NEST, L_NODES, L_TIME,
-                          N_LAY, N_SCALARS, S_C1, S_C2, S_C3, S_DERIV, S_DT, S_FILTER_GAIN, S_FIRST,
-                          S_INV_DELTA, S_P1_LO, S_P2_LO, S_P_SIGN, S_S1_HI, S_S3_HI, S_TAU, S_X1_MAX,
-                          S_X3_MAX, TRACE_LABELS,
+from .ailc_layout import (DERIV_DIFFERENCE, DERIV_FILTER, L_C1, L_EST, L_GAIN, L_IW1, L_NEST, L_NODES, L_TIME,
+                          N_LAY, N_SCALARS, P_SIGN_AS_PRINTED, P_SIGN_LYAPUNOV, S_C1, S_C2, S_C3, S_DERIV,
+                          S_DT, S_FILTER_GAIN, S_FIRST, S_INV_DELTA, S_P1_LO, S_P2_LO, S_P_SIGN, S_S1_HI,
+                          S_S3_HI, S_TAU, S_X1_MAX, S_X3_MAX, TRACE_LABELS,
                           L_C2, L_C3, L_D1, L_D2, L_D3, L_EV1, L_EV2, L_EV3, L_IW2, L_IW3, L_XI1, L_XI2,
-                          L_XI3, L_Z1, L_Z2, L_Z3, controller_step)
+                          L_XI3, L_Z1, L_Z2, L_Z3)
 from .base import Controller
 
 __all__ = ["AILCConfig", "AILC", "TRACE_LABELS", "ESTIMATE_COLUMNS"]
@@ -135,7 +135,7 @@ class AILC(Controller):
         mem[S_C1], mem[S_C2], mem[S_C3] = cfg.c1, cfg.c2, cfg.c3
         mem[S_DT], mem[S_TAU] = self.dt, cfg.tau
         mem[S_FILTER_GAIN] = -np.expm1(-self.dt / cfg.tau)   # 1 - exp(-dt/tau), exact ZOH discretisation
-        mem[S_P_SIGN] = laws.P_SIGN_LYAPUNOV if cfg.p_sign == "lyapunov" else laws.P_SIGN_AS_PRINTED
+        mem[S_P_SIGN] = P_SIGN_LYAPUNOV if cfg.p_sign == "lyapunov" else P_SIGN_AS_PRINTED
         mem[S_DERIV] = DERIV_FILTER if cfg.derivative == "filter" else DERIV_DIFFERENCE
         for lo_slot, bounds in ((S_P1_LO, cfg.P1_bounds), (S_P2_LO, cfg.P2_bounds)):
             lo, hi = bounds if bounds is not None else (-np.inf, np.inf)
@@ -227,6 +227,8 @@ class AILC(Controller):
     # --- trials -----------------------------------------------------------------------
     def delta(self, k: int) -> float:
         """Delta_k of eq. 4 for trial k (with the configured floor)."""
+        from .. import laws                 # compiled: imported when a trial flies, not at build
+
         c = self.config
         return float(laws.delta_k(k, c.delta_a, c.delta_l, c.delta_floor))
 
@@ -246,10 +248,14 @@ class AILC(Controller):
 
     def kernel(self) -> Kernel:
         """(controller_step, mem, lay) for the trial loop."""
+        from .ailc_kernel import controller_step      # compiled: imported when a trial flies
+
         return Kernel(controller_step, self.mem, self.lay)
 
     def step(self, x, t: float, yr: float, yr_dot: float, trace_row: np.ndarray | None = None) -> float:
         """One sample: return u (rad) for measured x at time t (s) and update the estimates."""
+        from .ailc_kernel import controller_step
+
         trace = np.zeros((1, len(TRACE_LABELS))) if trace_row is None else trace_row.reshape(1, -1)
         return controller_step(self.mem, self.lay, np.asarray(x, dtype=float), t, yr, yr_dot, trace, 0)
 

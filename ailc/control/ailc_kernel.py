@@ -1,9 +1,9 @@
 """The AILC's per-sample kernel: laws (21)-(23), adaptive laws (24)-(26), compiled.
 
 Everything the kernel needs sits in one float array ``mem`` plus an int array ``lay`` of
-offsets (:mod:`ailc.control.ailc` builds both), so that one compiled call per sample is cheap
-also from a Python loop (JSBSim). The scalar slots ``S_*`` sit at the head of ``mem``; the
-``L_*`` entries of ``lay`` are offsets into ``mem``, then sizes.
+offsets (:mod:`ailc.control.ailc` builds both; their layout, the ``S_*`` slots and ``L_*``
+entries, is :mod:`ailc.control.ailc_layout`, re-exported here). Imported when a trial flies
+(numba), not when a controller is built.
 """
 
 from __future__ import annotations
@@ -12,28 +12,15 @@ import numba as nb
 import numpy as np
 
 from .. import laws
-from ..rbf import rbf_layer
-from .base import sample_head
+from ..rbf_kernel import rbf_layer
+from .ailc_layout import *  # noqa: F403  (the layout's names, also as ailc_kernel.S_C1 etc.)
+from .ailc_layout import (DERIV_FILTER, L_C1, L_D1, L_EST, L_EV1, L_GAIN, L_IW1, L_NODES, L_TIME, L_XI1, L_Z1,
+                          S_A1_PREV, S_A2_PREV, S_C1, S_C2, S_C3, S_DERIV, S_DT, S_FILTER_GAIN, S_FIRST,
+                          S_INV_DELTA, S_P1_HI, S_P1_LO, S_P2_HI, S_P2_LO, S_P_SIGN, S_S1_HI, S_TAU, S_X1_MAX,
+                          S_X2_MAX, S_X3_MAX, TRACE_LABELS)
+from .base_kernel import sample_head
 
 __all__ = ["controller_step", "TRACE_LABELS"]
-
-#: columns of the per-sample trace the kernel writes (rad, rad/s, s); COMMON_TRACE first
-TRACE_LABELS = ("t", "x1", "x2", "x3", "yr", "z1", "z2", "z3", "u", "alpha1", "alpha2", "alpha1_dot",
-                "alpha2_dot")
-
-# Scalar slots at the head of mem.
-(S_C1, S_C2, S_C3, S_INV_DELTA, S_DT, S_TAU, S_P_SIGN, S_DERIV,
- S_P1_LO, S_P1_HI, S_P2_LO, S_P2_HI, S_A1_PREV, S_A2_PREV, S_FIRST, S_FILTER_GAIN,
- S_S1_HI, S_S2_HI, S_S3_HI, S_X1_MAX, S_X2_MAX, S_X3_MAX) = range(22)
-N_SCALARS = 22
-DERIV_FILTER, DERIV_DIFFERENCE = 0.0, 1.0
-
-# Entries of lay: offsets into mem, then sizes.
-# Per-network entries are consecutive (L_C1 + i is network i's centres, i = 0, 1, 2). L_EV1 + i is
-# network i's spacing block for the Gaussian recurrence (ailc.rbf.even_spacing), -1: direct form.
-(L_EST, L_GAIN, L_C1, L_C2, L_C3, L_IW1, L_IW2, L_IW3, L_Z1, L_Z2, L_Z3, L_XI1, L_XI2, L_XI3,
- L_NODES, L_D1, L_D2, L_D3, L_TIME, L_NEST, L_EV1, L_EV2, L_EV3) = range(23)
-N_LAY = 23
 
 
 @nb.njit(cache=True, inline="always")
@@ -89,7 +76,7 @@ def controller_step(mem, lay, x, t, yr, yr_dot, trace, n):
     """One controller sample. Returns u (rad); writes trace row n (TRACE_LABELS).
 
     A measured state beyond the bounds in S_X1_MAX..S_X3_MAX (or NaN) is not acted on
-    (:func:`ailc.control.base.sample_head`): u = NaN is returned, estimates untouched.
+    (:func:`ailc.control.base_kernel.sample_head`): u = NaN is returned, estimates untouched.
     """
     if not sample_head(trace, n, t, x, yr, mem[S_X1_MAX], mem[S_X2_MAX], mem[S_X3_MAX]):
         return np.nan

@@ -9,11 +9,11 @@ campaign loop (:func:`ailc.campaign.run_campaign`). Rules for an implementation 
    from the measured state ``x`` (3,) (rad, rad, rad/s) at time ``t`` (s) and the reference
    ``yr``, ``yr_dot`` (rad, rad/s) return the input ``u`` (rad) for the next sample, and
    write trace row ``n``: the columns :data:`COMMON_TRACE` first (by calling
-   :func:`sample_head`), then the controller's own (:attr:`Controller.trace_labels`, which
-   include ``z1`` = x1 - yr and ``u``).
+   :func:`~ailc.control.base_kernel.sample_head`), then the controller's own
+   (:attr:`Controller.trace_labels`, which include ``z1`` = x1 - yr and ``u``).
 2. A measured state beyond the bounds of :meth:`Controller.set_state_bounds` (or NaN) is
-   not acted on: :func:`sample_head` fills the row with NaN but for the common columns and
-   the step returns NaN, its learned state untouched (the loop then stops the trial).
+   not acted on: :func:`~ailc.control.base_kernel.sample_head` fills the row with NaN but for
+   the common columns and the step returns NaN, its learned state untouched (the loop then stops the trial).
 3. :meth:`Controller.begin_trial` prepares trial k (1-based); :meth:`Controller.end_trial`
    sees the trial's trace (where a trial-to-trial update, such as an ILC's, happens).
 4. :meth:`Controller.state` / :meth:`Controller.load_state` save and restore everything
@@ -33,32 +33,18 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from typing import Any
 
-import numba as nb
 import numpy as np
 
 from .. import schema
 from ..plants.base import Kernel
 from ..plants.facts import Assumption3, ModelParams
 
-__all__ = ["Controller", "COMMON_TRACE", "sample_head", "check_controller"]
+__all__ = ["Controller", "COMMON_TRACE", "check_controller"]
 
 #: the first trace columns of every controller: time (s), measured state (rad, rad, rad/s), y_r (rad)
 COMMON_TRACE = ("t", "x1", "x2", "x3", "yr")
 #: trace columns every controller must have among its own
 REQUIRED_TRACE = ("z1", "u")
-
-
-@nb.njit(cache=True, inline="always")
-def sample_head(trace, n, t, x, yr, max_x1, max_x2, max_x3):
-    """Rules 1 and 2: write (t, x, yr) into trace row n; return False (the row NaN
-    elsewhere) when |x_i| exceeds its bound or is NaN, True when the controller may act."""
-    if not (abs(x[0]) <= max_x1 and abs(x[1]) <= max_x2 and abs(x[2]) <= max_x3):
-        trace[n, :] = np.nan
-        ok = False
-    else:
-        ok = True
-    trace[n, 0], trace[n, 1], trace[n, 2], trace[n, 3], trace[n, 4] = t, x[0], x[1], x[2], yr
-    return ok
 
 
 class Controller(ABC):

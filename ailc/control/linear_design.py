@@ -9,12 +9,13 @@ x = (gamma, alpha, q) (rad, rad, rad/s) and input u (rad, nose-up)::
     q_dot     = M_alpha alpha + M_q q + M_delta u
 
 (the g/VT sin(gamma) term vanishes at gamma = 0). It is discretised for the held sample
-(zero-order hold, ``scipy.signal.cont2discrete``) and the LQR gain is the stabilising
+(zero-order hold: :func:`zoh`, as ``scipy.signal.cont2discrete`` computes it) and the LQR gain is the stabilising
 solution of the discrete Riccati equation (``scipy.linalg.solve_discrete_are``), optionally
 with the integral of the tracking error gamma - y_r (rad s) as a fourth state, advanced by
 forward Euler, xi[n+1] = xi[n] + dt (gamma[n] - y_r[n]).
 
-The reference feed-forward (``feedforward: model``) regulates x - x_r with the model's
+The reference feed-forward (``feedforward: model``; compiled in
+:func:`ailc.control.lqr_kernel.reference_states`) regulates x - x_r with the model's
 quasi-steady reference states alpha_r = y_r_dot / Lbar_a (from gamma_dot = Lbar_a alpha) and
 q_r = y_r_dot + alpha_r_dot (from gamma_dot + alpha_dot = q), alpha_r_dot by the backward
 difference over one sample (0 at a trial's first sample).
@@ -27,16 +28,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba as nb
 import numpy as np
-import scipy.linalg
-import scipy.signal
 
 from .. import schema
 from ..errors import ScenarioError
 from ..plants.facts import PARAM_NAMES, ModelParams
 
-__all__ = ["Weights", "Design", "design_lqr", "state_space", "model_spec", "weights_spec", "reference_states",
+__all__ = ["Weights", "Design", "design_lqr", "state_space", "zoh", "model_spec", "weights_spec",
            "DESIGN_PARAMS"]
 
 #: the model parameters the linear design uses (the others are accepted and ignored)
@@ -92,12 +90,25 @@ def state_space(model: ModelParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     return A, B, C
 
 
+def zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """(Ad, Bd) of x_dot = A x + B u with u held over ``dt`` (s): the exponential of the block
+    matrix [[A, B], [0, 0]] dt, the very operations of ``scipy.signal.cont2discrete(method="zoh")``
+    (bit for bit, tests/test_baselines.py) without importing scipy.signal (~1 s here)."""
+    import scipy.linalg
+
+    n, m = A.shape[0], B.shape[1]
+    ms = scipy.linalg.expm(dt * np.vstack((np.hstack((A, B)), np.zeros((m, n + m)))))[:n, :]
+    return ms[:, :n], ms[:, n:]
+
+
 def design_lqr(model: ModelParams, dt: float, weights: Weights, integral: bool, path: str = "controller"
                ) -> Design:
     """The discrete LQR design on ``model`` sampled at ``dt`` (s); ScenarioError naming
     ``path.weights`` when the Riccati equation has no stabilising solution."""
+    import scipy.linalg                  # here: reading a scenario, ailc schema and list need no scipy
+
     A, B, C = state_space(model)
-    Ad, Bd, _, _, _ = scipy.signal.cont2discrete((A, B, C, np.zeros((1, 1))), dt, method="zoh")
+    Ad, Bd = zoh(A, B, dt)
     if integral:
         Aa = np.block([[Ad, np.zeros((3, 1))], [dt * C, np.ones((1, 1))]])
         Ba = np.vstack([Bd, np.zeros((1, 1))])
@@ -115,15 +126,6 @@ def design_lqr(model: ModelParams, dt: float, weights: Weights, integral: bool, 
     A_cl = Aa - Ba @ K
     return Design(K=K, Ad=Ad, Bd=Bd, C=C, A_cl=A_cl, eigenvalues=np.linalg.eigvals(A_cl), X=X,
                   integral=integral, dt=float(dt))
-
-
-@nb.njit(cache=True, inline="always")
-def reference_states(yr_dot, inv_la, prev_alpha_r, first, dt):
-    """(alpha_r, q_r) of the model's feed-forward (module docstring); inv_la = 0 turns it off."""
-    alpha_r = yr_dot * inv_la
-    alpha_r_dot = 0.0 if first else (alpha_r - prev_alpha_r) / dt
-    q_r = (yr_dot + alpha_r_dot) if inv_la != 0.0 else 0.0
-    return alpha_r, q_r
 
 
 # --- the scenario's keys ---------------------------------------------------------------------------

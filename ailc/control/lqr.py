@@ -18,49 +18,24 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numba as nb
 import numpy as np
 
 from .. import schema
 from ..plants.base import Kernel
 from ..plants.facts import Assumption3, ModelParams
-from .base import COMMON_TRACE, Controller, sample_head
-from .linear_design import Design, Weights, design_lqr, model_spec, reference_states, weights_spec
+from .base import COMMON_TRACE, Controller
+from .linear_design import Design, Weights, design_lqr, model_spec, weights_spec
 
-__all__ = ["LQRConfig", "LQR", "lqr_step", "lqr_feedback", "TRACE_LABELS", "feedback_gains"]
+__all__ = ["LQRConfig", "LQR", "TRACE_LABELS", "feedback_gains"]
 
 #: the trace columns: COMMON_TRACE, z1 (rad), u (rad), alpha_r (rad), q_r (rad/s), xi (rad s)
 TRACE_LABELS = (*COMMON_TRACE, "z1", "u", "alpha_r", "q_r", "xi")
 
+# The layout of the kernel's arrays (:mod:`ailc.control.lqr_kernel`, which imports it):
 # gains (constant per controller): K_gamma, K_alpha, K_q, K_int, 1/Lbar_a (0: no feed-forward), dt
 G_KG, G_KA, G_KQ, G_KI, G_INV_LA, G_DT = range(6)
 # mem (the per-trial state): xi, previous alpha_r, first-sample flag, state bounds
 M_XI, M_AR_PREV, M_FIRST, M_X1, M_X2, M_X3 = range(6)
-
-
-@nb.njit(cache=True, inline="always")
-def lqr_feedback(mem, gains, x, yr, yr_dot):
-    """The LQR law for one sample: returns (u, z1, alpha_r, q_r, xi) and advances the
-    integrator and the feed-forward's difference (rad, rad, rad, rad/s, rad s)."""
-    dt = gains[G_DT]
-    alpha_r, q_r = reference_states(yr_dot, gains[G_INV_LA], mem[M_AR_PREV], mem[M_FIRST] != 0.0, dt)
-    z1 = x[0] - yr
-    xi = mem[M_XI]
-    u = -(gains[G_KG] * z1 + gains[G_KA] * (x[1] - alpha_r) + gains[G_KQ] * (x[2] - q_r) + gains[G_KI] * xi)
-    mem[M_XI] = xi + dt * z1
-    mem[M_AR_PREV] = alpha_r
-    mem[M_FIRST] = 0.0
-    return u, z1, alpha_r, q_r, xi
-
-
-@nb.njit(cache=True)
-def lqr_step(mem, gains, x, t, yr, yr_dot, trace, n):
-    """One sample of the LQR controller (the contract's step); returns u (rad)."""
-    if not sample_head(trace, n, t, x, yr, mem[M_X1], mem[M_X2], mem[M_X3]):
-        return np.nan
-    u, z1, alpha_r, q_r, xi = lqr_feedback(mem, gains, x, yr, yr_dot)
-    trace[n, 5], trace[n, 6], trace[n, 7], trace[n, 8], trace[n, 9] = z1, u, alpha_r, q_r, xi
-    return u
 
 
 @dataclass(frozen=True)
@@ -139,6 +114,8 @@ class LQR(Controller):
         return design_choices(config.model, config.weights, config.feedforward, True)
 
     def kernel(self) -> Kernel:
+        from .lqr_kernel import lqr_step         # compiled: imported when a trial flies
+
         return Kernel(lqr_step, self.mem, self.gains)
 
     def set_state_bounds(self, max_abs_x) -> None:

@@ -38,21 +38,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numba as nb
 import numpy as np
-import scipy.linalg
-import scipy.signal
 
 from .. import schema
 from ..errors import ScenarioError
 from ..plants.base import Kernel
 from ..plants.facts import Assumption3, ModelParams
 from ..verdicts import Finding, yes_no
-from .base import COMMON_TRACE, Controller, sample_head
+from .base import COMMON_TRACE, Controller
 from .linear_design import Design, Weights, design_lqr
-from .lqr import M_FIRST, M_X1, M_X2, M_X3, common_spec, design_choices, feedback_gains, lqr_feedback
+from .lqr import M_FIRST, M_X1, M_X3, common_spec, design_choices, feedback_gains
 
-__all__ = ["PDILCConfig", "PDILC", "ILCDesign", "design_ilc", "pd_ilc_step", "TRACE_LABELS", "RHO_TARGET"]
+__all__ = ["PDILCConfig", "PDILC", "ILCDesign", "design_ilc", "TRACE_LABELS", "RHO_TARGET"]
 
 #: the trace columns: COMMON_TRACE, z1, u, u_fb, u_ff (rad), alpha_r (rad), q_r (rad/s)
 TRACE_LABELS = (*COMMON_TRACE, "z1", "u", "u_fb", "u_ff", "alpha_r", "q_r")
@@ -60,19 +57,6 @@ TRACE_LABELS = (*COMMON_TRACE, "z1", "u", "u_fb", "u_ff", "alpha_r", "q_r")
 RHO_TARGET = 0.9
 #: the Q filter's Butterworth order (filtfilt doubles it)
 Q_ORDER = 2
-
-
-@nb.njit(cache=True)
-def pd_ilc_step(mem, params, x, t, yr, yr_dot, trace, n):
-    """One sample: u = u_fb + u_ff[n] (rad); params = (feedback gains, u_ff)."""
-    if not sample_head(trace, n, t, x, yr, mem[M_X1], mem[M_X2], mem[M_X3]):
-        return np.nan
-    gains, u_ff = params
-    u_fb, z1, alpha_r, q_r, _ = lqr_feedback(mem, gains, x, yr, yr_dot)
-    u = u_fb + u_ff[n]
-    trace[n, 5], trace[n, 6], trace[n, 7], trace[n, 8], trace[n, 9], trace[n, 10] = (
-        z1, u, u_fb, u_ff[n], alpha_r, q_r)
-    return u
 
 
 @dataclass(frozen=True)
@@ -122,12 +106,16 @@ class ILCDesign:
 
 def closed_loop_response(fb: Design, theta: np.ndarray) -> np.ndarray:
     """P(e^{j theta}) (theta: rad per sample) of the closed loop u_ff -> gamma."""
+    import scipy.linalg                  # (scipy here and below: ailc schema and list need none)
+
     eye = np.eye(fb.A_cl.shape[0])
     return np.array([(fb.C @ scipy.linalg.solve(np.exp(1j * th) * eye - fb.A_cl, fb.Bd))[0, 0]
                      for th in theta])
 
 
 def _rho(theta, one_minus_lp, cutoff, dt):
+    import scipy.signal
+
     b, a = scipy.signal.butter(Q_ORDER, cutoff, fs=1.0 / dt)
     _, h = scipy.signal.freqz(b, a, worN=theta)
     r = np.abs(h) ** 2 * np.abs(one_minus_lp)
@@ -137,6 +125,8 @@ def _rho(theta, one_minus_lp, cutoff, dt):
 
 def design_ilc(cfg: PDILCConfig, dt: float, path: str = "controller") -> ILCDesign:
     """The feedback, the learning gains (given or by the rule) and the convergence check."""
+    import scipy.linalg
+
     fb = design_lqr(cfg.model, dt, cfg.weights, integral=False, path=path)
     n_samples = int(round(cfg.T / dt))
     theta = np.logspace(np.log10(1e-3 * dt), np.log10(np.pi), 4000)
@@ -240,6 +230,8 @@ class PDILC(Controller):
                         f"{rho:.3g} ({'< 1, holds' if rho < 1 else '>= 1, violated'}).", {"ilc_rho": rho})]
 
     def kernel(self) -> Kernel:
+        from .pd_ilc_kernel import pd_ilc_step   # compiled: imported when a trial flies
+
         return Kernel(pd_ilc_step, self.mem, (self.gains, self.u_ff))
 
     def set_state_bounds(self, max_abs_x) -> None:
@@ -253,6 +245,8 @@ class PDILC(Controller):
 
     def end_trial(self, k: int, trace: np.ndarray) -> None:
         """The learning update from trial k's error (only after a complete, finite trial)."""
+        import scipy.signal
+
         z1 = trace[:, self.trace_labels.index("z1")]
         if len(z1) != self.n_samples or not np.all(np.isfinite(z1)):
             self._change = 0.0

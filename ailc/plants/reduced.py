@@ -15,26 +15,22 @@ Each Delta_i(t) is a sum of terms ``amp * sin(ws t) * cos(wc t)`` where either f
 absent; the paper's are Delta1 = 0.01 sin 2t, Delta2 = 0.1 cos 2t, Delta3 = 0.05 sin t cos 2t.
 
 Within a sample the input is held and the model is integrated with classical RK4 on
-``substeps`` equal sub-steps (tests bound the error against scipy's solve_ivp).
+``substeps`` equal sub-steps (tests bound the error against scipy's solve_ivp). The compiled
+functions (eq. 2, the Delta_i, RK4, the plant's kernel step) are :mod:`ailc.plants.reduced_kernel`,
+imported by :meth:`ReducedPlant.kernel`: building the plant (``ailc validate``) imports no numba.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
-import numba as nb
 import numpy as np
 
 from .. import schema
 from .base import Kernel, Plant
 from .facts import PARAM_NAMES, ModelParams, PlantFacts
 
-__all__ = ["ModelParams", "derivatives", "uncertainty", "rk4_sample", "ReducedPlant", "uncertainty_table"]
-
-# Index of each parameter in the packed parameter vector (ModelParams.packed, PARAM_NAMES order).
-LA, L0, MALPHA, MQ, MDELTA, M0, VT, G = range(8)
-
+__all__ = ["ModelParams", "ReducedPlant", "uncertainty_table"]
 
 def uncertainty_table(terms: list[list[dict]]) -> np.ndarray:
     """Pack the three Delta_i term lists into an array (3, n_terms, 3) of (amp, ws, wc).
@@ -51,100 +47,6 @@ def uncertainty_table(terms: list[list[dict]]) -> np.ndarray:
             table[i, j, 1] = term.get("sin", np.nan)
             table[i, j, 2] = term.get("cos", np.nan)
     return table
-
-
-@nb.njit(cache=True, inline="always")
-def _delta(table_i, t):
-    """Delta_i(t) = sum amp * sin(ws t) * cos(wc t) (absent factors are 1)."""
-    s = 0.0
-    for j in range(table_i.shape[0]):
-        term = table_i[j, 0]
-        if not math.isnan(table_i[j, 1]):
-            term *= math.sin(table_i[j, 1] * t)
-        if not math.isnan(table_i[j, 2]):
-            term *= math.cos(table_i[j, 2] * t)
-        s += term
-    return s
-
-
-@nb.njit(cache=True, inline="always")
-def uncertainty(unc, t):
-    """(Delta1, Delta2, Delta3) at time t (s)."""
-    return _delta(unc[0], t), _delta(unc[1], t), _delta(unc[2], t)
-
-
-@nb.njit(cache=True, inline="always")
-def derivatives(x1, x2, x3, u, p, d1, d2, d3):
-    """Right-hand side of eq. 2 (f_i of eq. 39) given Delta_i = (d1, d2, d3). Returns x_dot."""
-    gv = p[G] / p[VT]
-    c = math.cos(x1)
-    f1 = -gv * c + p[L0]                                # eq. 39, f1
-    f2 = gv * c - p[L0] - p[LA] * x2                    # eq. 39, f2
-    f3 = p[MALPHA] * x2 + p[MQ] * x3 + p[M0]            # eq. 39, f3 (M_q multiplies x3 = q)
-    return (p[LA] * x2 + f1 + d1,                       # eq. 2: a1 x2 + W1
-            x3 + f2 + d2,                               # eq. 2: x3 + W2
-            p[MDELTA] * u + f3 + d3)                    # eq. 2: a3 u + W3
-
-
-@nb.njit(cache=True)
-def uncertainty_samples(unc: np.ndarray, dt: float, substeps: int, n_samples: int) -> np.ndarray:
-    """Delta_i at every RK4 stage time of n_samples samples: (2*n_samples*substeps + 1, 3).
-
-    Row r holds Delta at t = r * h / 2 with h = dt/substeps. The Delta_i depend on t only,
-    and every trial samples the same times, so the table is computed once per plant.
-    """
-    table = np.empty((2 * n_samples * substeps + 1, 3))
-    h = dt / substeps
-    for r in range(table.shape[0]):
-        table[r, 0], table[r, 1], table[r, 2] = uncertainty(unc, r * 0.5 * h)
-    return table
-
-
-@nb.njit(cache=True, inline="always")
-def _stage_delta(dtab, unc, r, t):
-    if r < dtab.shape[0]:
-        return dtab[r, 0], dtab[r, 1], dtab[r, 2]
-    return uncertainty(unc, t)
-
-
-@nb.njit(cache=True, inline="always")
-def rk4_sample(n, x, u, dt, substeps, p, unc, dtab, da):
-    """Integrate eq. 2 over sample n, t in [n dt, (n+1) dt], with u held; classical RK4 on
-    ``substeps`` sub-steps, in place on x. ``dtab`` (see :func:`uncertainty_samples`) holds
-    precomputed Delta_i (it may be empty: then they are evaluated here). ``da`` (rad) is an
-    angle-of-attack perturbation held over the sample (a vertical gust w_g/V_T): the forces
-    and moments of eq. 2 see alpha + da wherever alpha enters them (0.0: none, exactly)."""
-    h = dt / substeps
-    x1, x2, x3 = x[0], x[1], x[2]
-    for j in range(substeps):
-        r = 2 * (n * substeps + j)
-        t = r * 0.5 * h
-        da1, da2, da3 = _stage_delta(dtab, unc, r, t)
-        db1, db2, db3 = _stage_delta(dtab, unc, r + 1, t + 0.5 * h)
-        dc1, dc2, dc3 = _stage_delta(dtab, unc, r + 2, t + h)
-        # x2 enters eq. 2 only through the aerodynamic terms (Lbar_a, M_alpha): alpha + da there.
-        k11, k12, k13 = derivatives(x1, x2 + da, x3, u, p, da1, da2, da3)
-        k21, k22, k23 = derivatives(x1 + 0.5 * h * k11, x2 + 0.5 * h * k12 + da, x3 + 0.5 * h * k13,
-                                    u, p, db1, db2, db3)
-        k31, k32, k33 = derivatives(x1 + 0.5 * h * k21, x2 + 0.5 * h * k22 + da, x3 + 0.5 * h * k23,
-                                    u, p, db1, db2, db3)
-        k41, k42, k43 = derivatives(x1 + h * k31, x2 + h * k32 + da, x3 + h * k33, u, p, dc1, dc2, dc3)
-        x1 += h / 6.0 * (k11 + 2.0 * k21 + 2.0 * k31 + k41)
-        x2 += h / 6.0 * (k12 + 2.0 * k22 + 2.0 * k32 + k42)
-        x3 += h / 6.0 * (k13 + 2.0 * k23 + 2.0 * k33 + k43)
-    x[0], x[1], x[2] = x1, x2, x3
-
-
-@nb.njit(cache=True)
-def _reduced_step(handle, params, u, n, x, telem):
-    """Plant kernel (see ailc.plants.base): handle = state (3,), params = (p, unc, dtab, dt,
-    substeps, gust): ``gust`` holds w_g/V_T (rad) per sample (empty: no gust)."""
-    p, unc, dtab, dt, substeps, gust = params
-    rk4_sample(n, handle, u, dt, substeps, p, unc, dtab, gust[n] if n < gust.shape[0] else 0.0)
-    x[0], x[1], x[2] = handle[0], handle[1], handle[2]
-    if not (math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2])):
-        return 1
-    return 0
 
 
 @schema.with_json({"type": "array", "items": {"type": "object", "required": ["amp"],
@@ -212,7 +114,7 @@ class ReducedPlant(Plant):
         unc = uncertainty_table(self.uncertainty)
         self._n_samples = 0 if self.horizon is None else int(np.ceil(self.horizon / self.dt - 1e-9))
         # the Delta_i table (index 2) is sampled at the first kernel(): building a plant calls no
-        # compiled code (which costs numba's start-up, ~0.8 s), so that ailc validate stays cheap
+        # compiled code and imports no numba (its import alone is ~0.3 s), so ailc validate stays cheap
         self._kernel_params = (self.params.packed(), unc, None, float(self.dt), int(self.substeps),
                                np.zeros(0))
         self._offset = np.zeros(3)
@@ -266,6 +168,8 @@ class ReducedPlant(Plant):
         self._offset = np.zeros(3) if dx is None else np.array(dx[:3], dtype=float)
 
     def kernel(self) -> Kernel:
+        from .reduced_kernel import _reduced_step, uncertainty_samples   # compiled: when a trial flies
+
         p = self._kernel_params
         if p[2] is None:
             self._kernel_params = p = (*p[:2], uncertainty_samples(p[1], self.dt, self.substeps,

@@ -13,9 +13,7 @@ otherwise, so the same wrapper works on the reduced model and on JSBSim.
 from __future__ import annotations
 
 import dataclasses
-import functools
 
-import numba as nb
 import numpy as np
 
 from .base import Kernel, Plant
@@ -89,19 +87,6 @@ class PlantWrapper(Plant):
         self.inner.close()
 
 
-@functools.lru_cache(maxsize=None)
-def _meter_step(inner_step):
-    """The metered step around ``inner_step``: compiled if ``inner_step`` is a numba function."""
-
-    def step(handle, params, u, n, x, telem):
-        inner_params, lo, hi, col = params
-        status = inner_step(handle, inner_params, u, n, x, telem)
-        telem[n, col] = 1.0 if (u < lo or u > hi) else 0.0
-        return status
-
-    return nb.njit(step) if isinstance(inner_step, nb.core.dispatcher.Dispatcher) else step
-
-
 class InputMeter(PlantWrapper):
     """Counts the samples whose u lies outside ``u_range`` = (lo, hi) rad; u is applied unchanged.
 
@@ -118,9 +103,11 @@ class InputMeter(PlantWrapper):
         self.trial_columns = (*inner.trial_columns, "sat_steps")
 
     def kernel(self) -> Kernel:
+        from .wrappers_kernel import meter_step            # numba: imported when a trial flies
+
         step, handle, params = self.inner.kernel()
         col = len(self.inner.telemetry_labels)
-        return Kernel(_meter_step(step), handle, (params, *self.u_range, col))
+        return Kernel(meter_step(step), handle, (params, *self.u_range, col))
 
     def trial_metrics(self, telem: np.ndarray) -> dict:
         return {**super().trial_metrics(telem), "sat_steps": int(np.count_nonzero(telem[:, -1]))}

@@ -1,0 +1,34 @@
+"""The compiled step of the PD-type ILC (:mod:`ailc.control.pd_ilc`): the LQR feedback of
+:mod:`ailc.control.lqr_kernel` plus the learned feed-forward. Imported when a trial flies
+(numba), not when a controller is built.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from ..trial import drop_stale
+from . import base_kernel, lqr, lqr_kernel
+from .base_kernel import sample_head
+from .lqr import M_X1, M_X2, M_X3
+from .lqr_kernel import lqr_feedback
+
+__all__ = ["pd_ilc_step"]
+
+
+@nb.njit(cache=True)
+def pd_ilc_step(mem, params, x, t, yr, yr_dot, trace, n):
+    """One sample: u = u_fb + u_ff[n] (rad); params = (feedback gains, u_ff)."""
+    if not sample_head(trace, n, t, x, yr, mem[M_X1], mem[M_X2], mem[M_X3]):
+        return np.nan
+    gains, u_ff = params
+    u_fb, z1, alpha_r, q_r, _ = lqr_feedback(mem, gains, x, yr, yr_dot)
+    u = u_fb + u_ff[n]
+    trace[n, 5], trace[n, 6], trace[n, 7], trace[n, 8], trace[n, 9], trace[n, 10] = (
+        z1, u, u_fb, u_ff[n], alpha_r, q_r)
+    return u
+
+
+# numba checks only this file: the LQR law, its slots and sample_head are compiled in too
+drop_stale(pd_ilc_step, lqr_kernel, lqr, base_kernel)

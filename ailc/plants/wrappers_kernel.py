@@ -1,0 +1,25 @@
+"""The kernel of :class:`ailc.plants.wrappers.InputMeter`: the inner plant's step with the count of
+samples whose u lies outside the range, compiled around a compiled step. Imported when a trial
+flies (numba), not when the plant is built.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numba as nb
+
+__all__ = ["meter_step"]
+
+
+@functools.lru_cache(maxsize=None)
+def meter_step(inner_step):
+    """The metered step around ``inner_step``: compiled if ``inner_step`` is a numba function."""
+
+    def step(handle, params, u, n, x, telem):
+        inner_params, lo, hi, col = params
+        status = inner_step(handle, inner_params, u, n, x, telem)
+        telem[n, col] = 1.0 if (u < lo or u > hi) else 0.0
+        return status
+
+    return nb.njit(step) if isinstance(inner_step, nb.core.dispatcher.Dispatcher) else step
