@@ -9,7 +9,9 @@ Prints, each with min and median of ``--repeat`` runs where it is repeated:
    (25 million samples; target <= 10 s; skipped with --quick); first, while this process is
    small (a child's peak RSS counts what it shares with its parent before exec);
 2. ``ailc validate scenarios/paper_tuned.yaml`` in a fresh process (target <= 0.3 s), beside a
-   bare ``python -c "import numpy, numba"`` (what no command that imports them goes below);
+   bare ``python -c "import numpy, yaml"`` (what no command goes below; validate imports no
+   numba, whose import alone is ~0.3 s: checked here) and ``import numpy, numba`` (the floor of
+   a command that flies a trial);
 3. ``ailc run paper_tuned --trials 1`` in a fresh process with a warm numba cache (target <= 1.5 s),
    and what its figures cost in that process;
 4. the share of the trial compute the run folder's store takes: the same campaign
@@ -82,14 +84,20 @@ def edited(scenario: Path, tmp: Path, edit: dict | None) -> Path:
 
 def startup(repeat: int) -> None:
     print("2. ailc validate in a fresh process")
-    bare, val = [], []
-    for _ in range(repeat):                  # interleaved: a load on the machine hits both alike
-        bare.append(fresh(["-c", "import numpy, numba"])[0])
+    bare, jit, val = [], [], []
+    for _ in range(repeat):                  # interleaved: a load on the machine hits them alike
+        bare.append(fresh(["-c", "import numpy, yaml"])[0])
+        jit.append(fresh(["-c", "import numpy, numba"])[0])
         wall, _, code = fresh(["-m", "ailc", "validate", str(SCENARIO)])
         assert code == 0, code
         val.append(wall)
-    print(f"   import numpy, numba (the floor):  {stats(bare)}")
-    print(f"   ailc validate paper_tuned:        {stats(val)}   (target <= {TARGETS['validate_s']:g} s)")
+    lean = subprocess.run([sys.executable, "-c", "import sys\nfrom ailc.cli import main\n"
+                           f"main(['validate', {str(SCENARIO)!r}])\nprint('numba' in sys.modules)"],
+                          cwd=REPO, capture_output=True, text=True, check=True).stdout.split()[-1]
+    print(f"   import numpy, yaml (the floor):   {stats(bare)}")
+    print(f"   import numpy, numba:              {stats(jit)}")
+    print(f"   ailc validate paper_tuned:        {stats(val)}   (target <= {TARGETS['validate_s']:g} s; "
+          f"imports numba: {lean})")
 
     print("3. ailc run paper_tuned --trials 1, fresh process, warm numba cache")
     with tempfile.TemporaryDirectory() as tmp:
