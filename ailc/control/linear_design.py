@@ -9,10 +9,11 @@ x = (gamma, alpha, q) (rad, rad, rad/s) and input u (rad, nose-up)::
     q_dot     = M_alpha alpha + M_q q + M_delta u
 
 (the g/VT sin(gamma) term vanishes at gamma = 0). It is discretised for the held sample
-(zero-order hold: :func:`zoh`, as ``scipy.signal.cont2discrete`` computes it) and the LQR gain is the stabilising
-solution of the discrete Riccati equation (``scipy.linalg.solve_discrete_are``), optionally
-with the integral of the tracking error gamma - y_r (rad s) as a fourth state, advanced by
-forward Euler, xi[n+1] = xi[n] + dt (gamma[n] - y_r[n]).
+(zero-order hold: :func:`zoh`, as ``scipy.signal.cont2discrete`` computes it) and the LQR
+gain is the stabilising solution of the discrete Riccati equation
+(``scipy.linalg.solve_discrete_are``), optionally with the integral of the tracking error
+gamma - y_r (rad s) as a fourth state, advanced by forward Euler, xi[n+1] = xi[n] + dt
+(gamma[n] - y_r[n]).
 
 The reference feed-forward (``feedforward: model``; compiled in
 :func:`ailc.control.lqr_kernel.reference_states`) regulates x - x_r with the model's
