@@ -36,8 +36,8 @@ import numpy as np
 import yaml
 
 from ailc.control import ailc_kernel as K
-from ailc.plants.reduced import rk4_sample
-from ailc.rbf import rbf_layer
+from ailc.plants.reduced_kernel import rk4_sample
+from ailc.rbf_kernel import rbf_layer
 
 REPO = Path(__file__).resolve().parents[1]
 TARGETS = {"reduced_vs_floor": 1.3, "jsbsim_closed_loop_ratio": 1.2}
