@@ -1,11 +1,20 @@
-"""The report toolkit's figures (issue 12): long traces thinned to their envelope, drawn once."""
+"""The report toolkit's figures (issue 12): long traces thinned to their envelope, drawn once,
+without pyplot, titles at a fixed height unless something is drawn there."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
+import matplotlib.image
 import numpy as np
 import pytest
+import yaml
 
+import ailc.report.figures as F
 from ailc.report.figures import PLOT_BUCKETS, _clipped, envelope, panels, save_figure, trace_line
+
+from conftest import REPO, SMALL
 
 
 def bucket_edges(n: int, buckets: int) -> np.ndarray:
@@ -47,8 +56,6 @@ def test_a_short_trace_is_drawn_whole_and_a_long_one_thinned():
     line, = trace_line(axes[0, 0], long_t, np.sin(long_t), lw=1.0)
     assert len(line.get_xdata()) <= 2 * PLOT_BUCKETS + 2
     assert np.max(line.get_ydata()) == np.max(np.sin(long_t))
-    import matplotlib.pyplot as plt
-    plt.close(fig)
 
 
 def test_a_label_beyond_the_fixed_margins_is_caught_and_laid_out(tmp_path, monkeypatch):
@@ -62,7 +69,85 @@ def test_a_label_beyond_the_fixed_margins_is_caught_and_laid_out(tmp_path, monke
     ax.set_yticks([0.0, 1.0], ["a tick label far too long for the margin", "1"])
     fig.canvas.draw()
     assert _clipped(fig)
-    monkeypatch.setattr("ailc.report.figures.plt.close", lambda fig: None)     # to look at it after
     save_figure(fig, tmp_path / "f.png")
     assert fig.get_layout_engine() is not None and not _clipped(fig)
     assert (tmp_path / "f.png").read_bytes().startswith(b"\x89PNG")
+
+
+#: a fresh process: a run's report (its figures) and every report module, then which modules it has
+NO_PYPLOT = """import sys
+from ailc.cli import main
+assert main(["run", sys.argv[1], "--trials", "1", "--out", sys.argv[2], "--quiet"]) == 0
+import ailc.report.baselines, ailc.report.compare, ailc.report.margins, ailc.report.sweep, ailc.report.trimmap
+import jsbsim_bridge.figures
+print(sorted(m for m in sys.modules if m.startswith("matplotlib.")))
+"""
+
+
+def test_a_runs_figures_are_drawn_without_pyplot(tmp_path):
+    """No report module imports pyplot (its import, figure manager and registry of open figures
+    cost a run's start-up), and a run still writes its figures."""
+    f = tmp_path / "small.yaml"
+    f.write_text(yaml.safe_dump(SMALL))
+    out = subprocess.run([sys.executable, "-c", NO_PYPLOT, str(f), str(tmp_path / "run")], cwd=REPO,
+                         capture_output=True, text=True, check=True).stdout
+    modules = eval(out.strip().splitlines()[-1])
+    assert "matplotlib.figure" in modules and "matplotlib.pyplot" not in modules
+    assert (tmp_path / "run" / "fig08_first_trial.png").read_bytes().startswith(b"\x89PNG")
+
+
+def _pixels(path):
+    return matplotlib.image.imread(path)
+
+
+def _titled(title: str, y):
+    fig, ax = panels(1, 3.0)
+    ax.plot([0, 1], y)
+    ax.set_title(title, fontsize=10)
+    return fig, ax
+
+
+def test_the_styles_fixed_title_is_where_matplotlib_places_it(tmp_path, monkeypatch):
+    """The style's fixed title height skips matplotlib's automatic placement (which measures the
+    tick labels on every draw) and draws the same picture, for the toolkit's own and the
+    constrained layout."""
+    assert F.STYLE["axes.titley"] == 1.0
+    for layout in (None, "constrained"):
+        fig, ax = _titled("trial 1 (before any learning)", [0.0, 1.0])
+        assert fig.axes[0]._autotitlepos is False
+        fig.set_layout_engine(layout)
+        save_figure(fig, tmp_path / "fixed.png")
+        monkeypatch.setattr(F, "STYLE", {})
+        fig, ax = _titled("trial 1 (before any learning)", [0.0, 1.0])
+        fig.set_layout_engine(layout)
+        save_figure(fig, tmp_path / "auto.png")
+        monkeypatch.undo()
+        assert np.array_equal(_pixels(tmp_path / "fixed.png"), _pixels(tmp_path / "auto.png")), layout
+
+
+@pytest.mark.parametrize("layout", [None, "constrained"])
+@pytest.mark.parametrize("under", ["offset text", "x tick labels on top"])
+def test_a_title_that_would_be_drawn_over_is_placed_by_matplotlib(tmp_path, monkeypatch, layout, under):
+    """Where the y axis' offset text (1e-5, +1e6) or x tick labels on top reach under the title
+    at its fixed height, the title is handed back to matplotlib, which lifts it above them: it
+    ends where matplotlib's own placement puts it."""
+    wide = "a title as wide as the axes, far wider than any the reports draw, reaching far left"
+
+    def saved(check):
+        fig, ax = _titled(wide, [1e6, 1e6 + 1])
+        if under != "offset text":
+            ax.xaxis.tick_top()
+        fig.set_layout_engine(layout)
+        fig.set_dpi(F.DPI)
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        if check:                                   # the fixed height would draw the title over them
+            below = (ax.yaxis.offsetText.get_window_extent(renderer) if under == "offset text"
+                     else ax.xaxis.get_tightbbox(renderer))
+            assert below.overlaps(ax.title.get_window_extent(renderer))
+        save_figure(fig, tmp_path / "f.png")
+        return ax.title.get_window_extent(fig.canvas.get_renderer())
+    mine = saved(check=True)
+    monkeypatch.setattr(F, "STYLE", {})             # matplotlib's automatic placement throughout
+    auto = saved(check=False)
+    assert np.allclose(mine.bounds, auto.bounds, atol=1.0), (mine, auto)

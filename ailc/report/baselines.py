@@ -5,11 +5,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from ..results import CampaignResult
-from .figures import Figure, grid, integer_trials, legend, trace_line, write_figures
+from .figures import Figure, grid, integer_trials, legend, subplots, trace_line, write_figures
 from .markdown import figure_lines, markdown_table, num, pct
 
 __all__ = ["write_baselines_figures", "render_baselines", "baselines_figures"]
@@ -17,8 +16,7 @@ __all__ = ["write_baselines_figures", "render_baselines", "baselines_figures"]
 
 def _curves(summary: dict, panels: list[tuple[str, str]], title: str):
     """Per-trial columns (one panel each) of every controller, overlaid, log y."""
-    fig, axes = plt.subplots(len(panels), 1, figsize=(6.4, 2.9 * len(panels)), sharex=True,
-                             constrained_layout=True, squeeze=False)
+    fig, axes = subplots(len(panels), 1, figsize=(6.4, 2.9 * len(panels)), sharex=True, squeeze=False)
     for ax, (col, ylabel) in zip(axes[:, 0], panels):
         for kind in summary["controllers"]:
             per = summary["numbers"][kind]["per_trial"]
@@ -38,7 +36,7 @@ def _curves(summary: dict, panels: list[tuple[str, str]], title: str):
 
 def _last_trials(summary: dict, results: dict[str, CampaignResult]):
     """z1(t) and u(t) of every controller's last complete trial, on the same axes."""
-    fig, axes = plt.subplots(2, 1, figsize=(6.4, 5.6), sharex=True, constrained_layout=True)
+    fig, axes = subplots(2, 1, figsize=(6.4, 5.6), sharex=True)
     for kind in summary["controllers"]:
         r = results[kind]
         k = r.last_complete_trace()

@@ -9,12 +9,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from ..results import CampaignResult
 from ..verdicts import twin_quality
-from .figures import Figure, grid as _grid, integer_trials, legend as _legend, trace_line, write_figures
+from .figures import (Figure, grid as _grid, integer_trials, legend as _legend, subplots, trace_line,
+                      write_figures)
 from .markdown import figure_lines as _figure, markdown_table, num as _n, pct as _pct
 
 __all__ = ["FIGURES", "write_compare_figures", "render_compare", "open_loop_figure", "open_loop_error_figure",
@@ -44,8 +44,7 @@ def open_loop_figure(ol: dict, summary: dict):
     keys = [k for k in OL_INPUTS if f"{k}_u" in ol]
     dt = float(ol["dt"])
     labels = _labels(summary)
-    fig, axes = plt.subplots(4, len(keys), figsize=(5.2 * len(keys), 7.6), sharex="col", squeeze=False,
-                             constrained_layout=True)
+    fig, axes = subplots(4, len(keys), figsize=(5.2 * len(keys), 7.6), sharex="col", squeeze=False)
     for j, key in enumerate(keys):
         u = ol[f"{key}_u"]
         axes[0, j].step(np.arange(len(u)) * dt, u, where="post", color="k", lw=1.0)
@@ -70,8 +69,8 @@ def open_loop_error_figure(ol: dict, summary: dict):
     dt = float(ol["dt"])
     has_dv = any(f"{k}_dV_jsbsim" in ol for k in keys)
     rows = 3 + int(has_dv)
-    fig, axes = plt.subplots(rows, len(keys), figsize=(5.2 * len(keys), 1.9 * rows + 0.6), sharex="col",
-                             squeeze=False, constrained_layout=True)
+    fig, axes = subplots(rows, len(keys), figsize=(5.2 * len(keys), 1.9 * rows + 0.6), sharex="col",
+                         squeeze=False)
     for j, key in enumerate(keys):
         xj = ol[f"{key}_x_jsbsim"]
         for twin, label, lw in (("reduced", "JSBSim - reduced twin (linearisation)", 1.1),
@@ -98,7 +97,7 @@ def open_loop_error_figure(ol: dict, summary: dict):
 
 def learning_figure(results: dict[str, CampaignResult], summary: dict):
     """max|z1,k| (solid) and rms z1,k (dashed) against k, both plants, log scale."""
-    fig, ax = plt.subplots(figsize=(6.6, 3.8), constrained_layout=True)
+    fig, ax = subplots(figsize=(6.6, 3.8))
     labels = _labels(summary)
     for side, res in results.items():
         k = res.column("trial")
@@ -136,7 +135,7 @@ def trials_figure(results: dict[str, CampaignResult], summary: dict):
     """Columns: first trial, last completed trial; rows: gamma with y_r, z1, u; both plants."""
     labels = _labels(summary)
     u_range = summary["plants"]["jsbsim"].get("u_range")
-    fig, axes = plt.subplots(3, 2, figsize=(10.4, 7.2), sharex=True, constrained_layout=True)
+    fig, axes = subplots(3, 2, figsize=(10.4, 7.2), sharex=True)
     for j, which in enumerate(("first", "last")):
         ref_drawn = False
         for side, res in results.items():
@@ -167,7 +166,7 @@ def effort_figure(results: dict[str, CampaignResult], summary: dict):
     """max|u_k| per trial (with the elevator range) beside the saturated share of each trial."""
     labels = _labels(summary)
     u_range = summary["plants"]["jsbsim"].get("u_range")
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10.4, 3.8), constrained_layout=True)
+    fig, (a, b) = subplots(1, 2, figsize=(10.4, 3.8))
     for side, res in results.items():
         k = res.column("trial")
         marker = "." if len(k) < 60 else None

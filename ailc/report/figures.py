@@ -8,7 +8,10 @@ Cheap to draw, so that a short run's figures do not cost more than its trials: a
 is thinned to the envelope of its samples per pixel-wide bucket (:func:`envelope`, used by
 :func:`trace_line` for every time trace), which a line plot of the full trace draws alike;
 the toolkit's own plots (:func:`panels`) use fixed margins and are drawn once, falling back to
-matplotlib's constrained layout only when a label would leave the figure.
+matplotlib's constrained layout only when a label would leave the figure. No pyplot: a figure is
+a :class:`matplotlib.figure.Figure` on its own Agg canvas (:func:`subplots`), made in the one
+:data:`STYLE`, whose titles sit at a fixed height (matplotlib's automatic title placement measures
+every tick label on every draw) unless something would be drawn there (:func:`_place_titles`).
 """
 
 from __future__ import annotations
@@ -19,18 +22,18 @@ from pathlib import Path
 from typing import Callable
 
 import matplotlib
+import matplotlib.image
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure as MplFigure
+from matplotlib.ticker import MaxNLocator
 
-matplotlib.use("Agg")
-import matplotlib.image  # noqa: E402
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.ticker import MaxNLocator  # noqa: E402
-
-from ..fileio import write_bytes  # noqa: E402
-from ..results import CampaignResult, Trace  # noqa: E402
+from ..fileio import write_bytes
+from ..results import CampaignResult, Trace
 
 __all__ = ["Figure", "write_figures", "save_figure", "grid", "legend", "per_trial", "trajectory",
-           "integer_trials", "disturbance_figure", "envelope", "trace_line", "panels", "PLOT_BUCKETS", "DPI"]
+           "integer_trials", "disturbance_figure", "envelope", "trace_line", "panels", "subplots", "STYLE",
+           "PLOT_BUCKETS", "DPI", "PNG_COMPRESSION"]
 
 #: the resolution of every saved figure (dots per inch)
 DPI = 110
@@ -39,6 +42,11 @@ DPI = 110
 PLOT_BUCKETS = 1024
 #: fixed margins of :func:`panels` (inches): left, right, bottom, top, and between panels
 _MARGINS = (1.0, 0.2, 0.5, 0.35, 0.22)
+#: the toolkit's one style (rcParams in force where :func:`subplots` makes a figure): a title at
+#: the top of its axes, where matplotlib's automatic placement puts it unless something is there
+STYLE = {"axes.titley": 1.0}
+#: zlib level of the saved PNGs: 1 encodes in 0.6x the time of the default 6, files 1.2x larger
+PNG_COMPRESSION = 1
 
 
 @dataclass(frozen=True)
@@ -51,23 +59,30 @@ class Figure:
 
 
 def save_figure(fig, path: Path) -> None:
-    """Save ``fig`` as PNG at ``path`` atomically (at :data:`DPI`), and close it.
+    """Save ``fig`` as PNG at ``path`` atomically (at :data:`DPI`).
 
     A figure without a layout engine (:func:`panels`) is drawn once; if a label, title, legend
     or tick label then lies outside the figure, it is drawn again with the constrained layout.
+    A figure with one is saved as matplotlib saves it (a layout pass, then the drawing). Either
+    is drawn again if a title must be placed by matplotlib after all (:func:`_place_titles`).
     """
+    png = {"format": "png", "dpi": DPI, "metadata": {"Software": None},
+           "pil_kwargs": {"compress_level": PNG_COMPRESSION}}
     buf = io.BytesIO()
+    fig.set_dpi(DPI)                # as drawn, so that what a draw placed in pixels can be measured
     if fig.get_layout_engine() is None:
-        fig.set_dpi(DPI)
         fig.canvas.draw()
         if _clipped(fig):
             fig.set_layout_engine("constrained")
             fig.canvas.draw()
-        matplotlib.image.imsave(buf, fig.canvas.buffer_rgba(), format="png", origin="upper", dpi=DPI,
-                                metadata={"Software": None})
+        if _place_titles(fig):
+            fig.canvas.draw()
+        matplotlib.image.imsave(buf, fig.canvas.buffer_rgba(), origin="upper", **png)
     else:
-        fig.savefig(buf, format="png", dpi=DPI, metadata={"Software": None})
-    plt.close(fig)
+        fig.savefig(buf, **png)
+        if _place_titles(fig):
+            buf = io.BytesIO()
+            fig.savefig(buf, **png)
     write_bytes(path, buf.getvalue())
 
 
@@ -101,11 +116,42 @@ def _clipped(fig) -> bool:
     return False
 
 
+def _place_titles(fig) -> bool:
+    """Hand the titles of a drawn figure that :data:`STYLE`'s fixed height would put onto something
+    (x tick labels or label on top, the y axis' offset text such as ``1e-5``) back to matplotlib's
+    own placement, which lifts them above it; whether any was."""
+    renderer = fig.canvas.get_renderer()
+    moved = False
+    for ax in fig.axes:
+        if not ax.get_title() or getattr(ax, "_autotitlepos", True):
+            continue
+        top = ((ax.xaxis.get_label_position() == "top" and ax.xaxis.label.get_text())
+               or any(t.label2.get_visible() for t in ax.xaxis.majorTicks))
+        offset = ax.yaxis.offsetText
+        if top or (offset.get_visible() and offset.get_text() and offset.get_window_extent(renderer).overlaps(
+                ax.title.get_window_extent(renderer))):
+            ax._autotitlepos = True                 # matplotlib's own switch (tests/test_figures.py)
+            moved = True
+    return moved
+
+
+def subplots(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float],
+             layout: str | None = "constrained", **kw):
+    """``(figure, axes)`` as ``pyplot.subplots(nrows, ncols, figsize=..., layout=..., **kw)``
+    gives them, without pyplot (its import, figure manager and registry of open figures): a
+    :class:`matplotlib.figure.Figure` on its own Agg canvas, made in :data:`STYLE`; ``figsize``
+    in inches; ``layout`` None for fixed margins (:func:`panels`). Freed when unreferenced."""
+    with matplotlib.rc_context(STYLE):
+        fig = MplFigure(figsize=figsize, layout=layout)
+        FigureCanvasAgg(fig)
+        return fig, fig.subplots(nrows, ncols, **kw)
+
+
 def panels(rows: int, height: float, width: float = 6.4, **kw):
     """A figure of ``rows`` panels stacked (``width`` x ``height`` in), with the toolkit's fixed
-    margins (no layout engine: :func:`save_figure` draws it once); ``kw`` go to plt.subplots."""
+    margins (no layout engine: :func:`save_figure` draws it once); ``kw`` go to :func:`subplots`."""
     left, right, bottom, top, between = _MARGINS
-    fig, axes = plt.subplots(rows, 1, figsize=(width, height), layout="none", **kw)
+    fig, axes = subplots(rows, 1, figsize=(width, height), layout=None, **kw)
     inner = height - bottom - top
     fig.subplots_adjust(left=left / width, right=1 - right / width, bottom=bottom / height,
                         top=1 - top / height, hspace=between * rows / max(inner - between * (rows - 1), 1e-9))

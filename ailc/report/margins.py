@@ -7,12 +7,11 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 
 from ..fileio import write_json, write_text
 from ..margins import MarginsResult, to_db
 from ..results import finite_json
-from .figures import Figure, grid, legend, write_figures
+from .figures import Figure, grid, legend, subplots, write_figures
 from .markdown import figure_lines, markdown_table
 
 __all__ = ["write_margins_report", "verdict", "GAIN_YARDSTICK_DB"]
@@ -88,7 +87,7 @@ def verdict(m: MarginsResult) -> list[str]:
 
 
 def _figure(results: list[MarginsResult]):
-    fig, axes = plt.subplots(2, 1, figsize=(6.4, 6.0), sharex=True, constrained_layout=True)
+    fig, axes = subplots(2, 1, figsize=(6.4, 6.0), sharex=True)
     for m in results:
         ks = [t.trial for t in m.trials]
         axes[0].plot(ks, [1e3 * (t.delay_margin_s(m.dt) or math.nan) for t in m.trials], marker="o",

@@ -6,13 +6,12 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from ..catalog import display
 from ..fileio import write_text
 from ..sweep.run import SweepResult, summary
-from .figures import Figure, grid, write_figures
+from .figures import Figure, grid, subplots, write_figures
 from .markdown import figure_lines, markdown_table
 
 __all__ = ["write_sweep_report", "worst_cases", "ratio_of"]
@@ -37,7 +36,7 @@ def _numeric(values) -> bool:
 
 
 def _scatter(result: SweepResult, key: str):
-    fig, ax = plt.subplots(figsize=(6.4, 3.6), constrained_layout=True)
+    fig, ax = subplots(figsize=(6.4, 3.6))
     ok = [r for r in result.rows if r["pass"]]
     bad = [r for r in result.rows if not r["pass"] and math.isfinite(ratio_of(r))]
     lost = [r for r in result.rows if not math.isfinite(ratio_of(r))]
@@ -62,7 +61,7 @@ def _heatmap(result: SweepResult, kx: str, ky: str):
     for r in result.rows:
         ratio = ratio_of(r)
         z[ys.index(r[ky]), xs.index(r[kx])] = math.log10(ratio) if math.isfinite(ratio) else np.nan
-    fig, ax = plt.subplots(figsize=(6.4, 4.2), constrained_layout=True)
+    fig, ax = subplots(figsize=(6.4, 4.2))
     im = ax.imshow(z, origin="lower", aspect="auto", cmap="viridis")
     ax.set_xticks(range(len(xs)), [f"{x:g}" if _numeric([x]) else str(x) for x in xs])
     ax.set_yticks(range(len(ys)), [f"{y:g}" if _numeric([y]) else str(y) for y in ys])
@@ -83,7 +82,7 @@ def _heatmap(result: SweepResult, kx: str, ky: str):
 def _histogram(result: SweepResult):
     vals = np.array([ratio_of(r) for r in result.rows])
     finite = vals[np.isfinite(vals) & (vals > 0)]
-    fig, ax = plt.subplots(figsize=(6.4, 3.4), constrained_layout=True)
+    fig, ax = subplots(figsize=(6.4, 3.4))
     if len(finite):
         lo, hi = np.log10(finite.min()), np.log10(finite.max())
         bins = np.logspace(lo - 0.05, hi + 0.05, min(30, max(5, len(finite) // 3)))

@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from ..fileio import write_csv, write_json, write_text
@@ -19,7 +18,7 @@ from ..plants.facts import Assumption3
 from ..results import finite_json
 from ..trimmap import BOX_MARGIN, Grid, MapTarget, TrimResult, covering_box
 from ..twin import model_properties
-from .figures import Figure, write_figures
+from .figures import Figure, subplots, write_figures
 from .markdown import figure_lines, markdown_table
 
 __all__ = ["TRIM_COLUMNS", "ENVELOPE_COLUMNS", "short_period", "write_trim_map", "write_envelope_map",
@@ -100,8 +99,7 @@ def _panel(ax, fig, grid: Grid, results: list[TrimResult], key: str, label: str)
 def _maps(grid: Grid, results: list[TrimResult], panels, title: str):
     ncols = 2
     nrows = math.ceil(len(panels) / ncols)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(10.5, 3.6 * nrows), constrained_layout=True,
-                             squeeze=False)
+    fig, axes = subplots(nrows, ncols, figsize=(10.5, 3.6 * nrows), squeeze=False)
     for ax, (key, label) in zip(axes.ravel(), panels):
         _panel(ax, fig, grid, results, key, label)
     for ax in axes.ravel()[len(panels):]:
