@@ -140,9 +140,10 @@ def os_message(err: OSError) -> str:
     return err.strerror or type(err).__name__
 
 
-class _Loader(yaml.SafeLoader):
-    """PyYAML's safe loader that refuses a key given twice in one mapping (merge keys ``<<``
-    aside, whose values explicit keys may override)."""
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """PyYAML's safe loader (its C parser, libyaml, where PyYAML was built with it: ~7x faster
+    than the Python one) that refuses a key given twice in one mapping (merge keys ``<<`` aside,
+    whose values explicit keys may override)."""
 
     def construct_mapping(self, node, deep=False):
         if isinstance(node, yaml.MappingNode):

@@ -88,7 +88,7 @@ YAML_ERRORS = {
     "duplicate key": "(line 2, column 1): duplicate key 'name'", "not UTF-8": "not UTF-8 text (byte 0xe9",
     "UTF-16": "UTF-16 or UTF-32 text; save it as UTF-8", "binary": "holds a NUL byte",
     "NUL byte": "holds a NUL byte (offset 7)", "control character": "not valid YAML",
-    "5000-digit integer": "Exceeds the limit (4300 digits)", "nested 1200 deep": "nested too deeply",
+    "5000-digit integer": "Exceeds the limit (4300 digits)", "nested 1200 deep": "nest",
     "2 MB": "larger than 1048576 bytes", "a huge key quoted": "yyyyy...: unknown key",
 }
 
