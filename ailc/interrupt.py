@@ -23,6 +23,8 @@ CALLBACKS: set = set()
 _AGAIN_S = 0.01
 #: set once a signal was raised: later ones are ignored (the command is already ending)
 _RAISED: list[int] = []
+#: set while a deferred signal waits to be delivered again: more signals inside a callback join it
+_PENDING: list[int] = []
 
 
 class Interrupted(KeyboardInterrupt):
@@ -58,12 +60,20 @@ def _handler(signum, frame):
     if _RAISED:
         return
     if _inside_callback(frame):
-        timer = threading.Timer(_AGAIN_S, os.kill, (os.getpid(), signum))
-        timer.daemon = True
-        timer.start()
+        if not _PENDING:    # (one re-delivery at a time: signals in a row must not nest handlers
+            _PENDING.append(signum)   # until the callback's frame is out of _inside_callback's sight)
+            timer = threading.Timer(_AGAIN_S, _again, (signum,))
+            timer.daemon = True
+            timer.start()
         return
     _RAISED.append(signum)
     raise Interrupted(signum)
+
+
+def _again(signum: int) -> None:
+    """Deliver a deferred signal again (from the timer's thread)."""
+    _PENDING.clear()
+    os.kill(os.getpid(), signum)
 
 
 @contextmanager
@@ -75,6 +85,7 @@ def signals_as_exceptions():
         yield
         return
     _RAISED.clear()
+    _PENDING.clear()
     old = {s: signal.signal(s, _handler) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
