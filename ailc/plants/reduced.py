@@ -32,6 +32,7 @@ from .facts import PARAM_NAMES, ModelParams, PlantFacts
 
 __all__ = ["ModelParams", "ReducedPlant", "uncertainty_table"]
 
+
 def uncertainty_table(terms: list[list[dict]]) -> np.ndarray:
     """Pack the three Delta_i term lists into an array (3, n_terms, 3) of (amp, ws, wc).
 
