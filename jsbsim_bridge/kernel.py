@@ -31,6 +31,7 @@ import numpy as np
 
 from ailc import trial
 from ailc.control.ailc_kernel import controller_step
+from ailc.plants import disturbed_kernel
 from ailc.plants.base import Kernel, SplitStep
 
 from . import envelope, native
@@ -288,3 +289,30 @@ def _fly_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, tel
 for _d in (step_native, _sample_ailc, _fly_ailc):
     trial.drop_stale(_d, *trial.KERNEL_SOURCES, trial, native, envelope)
 trial.register_loop(step_native, controller_step, _fly_ailc)
+
+
+# The same behind the scenario's sensor and actuator models (ailc.plants.disturbed): the disturbed step
+# around this one and its trial loop, cached, registered with disturbed_kernel and trial.
+@nb.njit(cache=True)
+def _disturbed_native(handle, params, u, n, x, telem):
+    return disturbed_kernel.compose(disturbed_kernel.actuate, step_native, disturbed_kernel.observe, handle,
+                                    params, u, n, x, telem)
+
+
+@nb.njit(cache=True)
+def _sample_disturbed_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
+    return trial.sample_step(_disturbed_native, trial.no_post, controller_step, ph, pp, ch, cp, readings, x,
+                             t, yr, yr_dot, max_abs_u, trace, telem, n, last)
+
+
+@nb.njit(cache=True)
+def _fly_disturbed_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
+    return trial.fly_trial(_sample_disturbed_ailc, trial.no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt,
+                           max_abs_u, trace, telem)
+
+
+for _d in (_disturbed_native, _sample_disturbed_ailc, _fly_disturbed_ailc):
+    trial.drop_stale(_d, *trial.KERNEL_SOURCES, trial, native, envelope, disturbed_kernel,
+                     *disturbed_kernel.SOURCES)
+disturbed_kernel.register_step(step_native, _disturbed_native)
+trial.register_loop(_disturbed_native, controller_step, _fly_disturbed_ailc)

@@ -1,6 +1,8 @@
 """Each fast path gives the plain path's result: the Gaussian recurrence against the direct
 Gaussians (to ailc.rbf.RECURRENCE_TOL), the cached compiled trial loop against the same loop
-compiled afresh and run as plain Python (bit for bit)."""
+compiled afresh and run as plain Python (bit for bit), and so for the reduced model behind a
+sensor and actuator model (the Disturbed wrapper's cached step and loop against its generic
+closure compiled afresh and its plain Python composition)."""
 
 import math
 from pathlib import Path
@@ -12,7 +14,10 @@ from ailc.campaign import build_controller
 from ailc import trial
 from ailc.control.ailc_kernel import L_EV1
 from ailc.rbf import RECURRENCE_TOL, diagonal_centres, even_spacing, gaussian_basis
-from ailc.scenario import build_plant, load_scenario
+from ailc.plants import disturbed_kernel
+from ailc.plants.reduced_kernel import _reduced_step
+from ailc.scenario import build_plant, load_scenario, parse_scenario
+from ailc.fileio import read_yaml
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -65,8 +70,19 @@ def test_uneven_or_few_centres_fall_back_to_the_direct_form_bit_for_bit():
         assert np.array_equal(fast, plain)
 
 
-def _paper_tuned(nodes_direct=False):
-    s = load_scenario(REPO / "scenarios" / "paper_tuned.yaml")
+#: a sensor and actuator model the sampled paper_tuned design still flies through
+DISTURBED = {"sensor": {"noise": [1e-6, 2e-6, 2e-6], "quantum": [1e-6, 1e-6, 1e-6], "delay_samples": 0,
+                        "seed": 5},
+             "actuator": {"delay_samples": 1, "lag_s": 0.0005, "gain": 0.98}}
+
+
+def _paper_tuned(nodes_direct=False, disturbances=None):
+    path = REPO / "scenarios" / "paper_tuned.yaml"
+    if disturbances is None:
+        s = load_scenario(path)
+    else:
+        raw = {**read_yaml(path, "scenario"), "disturbances": disturbances}
+        s = parse_scenario(raw, str(path), path.parent)
     plant = build_plant(s, None)
     ctl = build_controller(s, plant.facts())
     if nodes_direct:
@@ -76,8 +92,9 @@ def _paper_tuned(nodes_direct=False):
     return s, plant, ctl, ref
 
 
-def _fly(s, plant, ctl, ref, how="run_trial"):
-    """One trial: as run_trial flies it, or the same loop compiled afresh, or as plain Python."""
+def _fly(s, plant, ctl, ref, how="run_trial", step=None):
+    """One trial: as run_trial flies it, or the same loop compiled afresh, or as plain Python
+    (on the plant step ``step`` instead of the plant kernel's, if given)."""
     N = len(ref)
     trace, telem = np.zeros((N, len(ctl.trace_labels))), np.zeros((N, len(plant.telemetry_labels)))
     ctl.begin_trial(1)
@@ -86,6 +103,7 @@ def _fly(s, plant, ctl, ref, how="run_trial"):
     else:
         x = np.asarray(plant.reset(), dtype=float).copy()
         (ps, ph, pp), (cs, ch, cp) = plant.kernel(), ctl.kernel()
+        ps = ps if step is None else step
         ctl.set_state_bounds(s.max_abs_x)
         if how == "fresh":
             sample, io, loop = trial._compiled_sample(ps, trial.no_post, cs), trial.no_io, trial.fly_trial
@@ -109,6 +127,28 @@ def test_cached_loop_is_the_plain_loop_bit_for_bit():
     assert trial.sample_function(plant.kernel().step, ctl.kernel().step)[3] is trial._fly_reduced_ailc
     a = out["run_trial"]
     assert a[:2] == (1500, 0)
+    for how in ("fresh", "python"):
+        b = out[how]
+        assert a[:2] == b[:2] and np.array_equal(a[2], b[2]) and np.array_equal(a[3], b[3]), how
+
+
+def test_disturbed_reduced_model_flies_its_cached_loop_as_the_generic_and_plain_steps_bit_for_bit():
+    s, plant, ctl, ref = _paper_tuned(disturbances=DISTURBED)
+    plant.begin_trial(1)
+    step = plant.kernel().step
+    assert step is disturbed_kernel.reduced_step                     # the cached specialisation
+    assert trial.sample_function(step, ctl.kernel().step)[3] is disturbed_kernel._fly_reduced_ailc
+    generic = disturbed_kernel._generic(_reduced_step)               # the closure, compiled afresh
+    python = disturbed_kernel._generic(_reduced_step.py_func)        # the composition as plain Python
+    assert generic is not step and not hasattr(python, "py_func")
+    ref = ref[:600]
+    start = ctl.state()
+    out = {}
+    for how, st in (("run_trial", None), ("fresh", generic), ("python", python)):
+        ctl.load_state(start)
+        out[how] = _fly(s, plant, ctl, ref, "python" if st is python else how, step=st)
+    a = out["run_trial"]
+    assert a[:2] == (600, 0)
     for how in ("fresh", "python"):
         b = out[how]
         assert a[:2] == b[:2] and np.array_equal(a[2], b[2]) and np.array_equal(a[3], b[3]), how

@@ -3,8 +3,8 @@ campaigns fly it (the trial loop compiled end to end, JSBSim through its C++ ent
 jsbsim_bridge.native) against the same loop run as plain Python on the step's Python source
 (the property I/O through the jsbsim API, pre and post as py_func, the controller through its
 dispatcher), on the 737 and on the 737 behind a sensor and actuator model and a gust (the
-Disturbed wrapper). And the native step's C++ pointers are checked before use and let go with
-the plant.
+Disturbed wrapper: its cached step and loop, also against its generic closure compiled afresh).
+And the native step's C++ pointers are checked before use and let go with the plant.
 
 Run with ``python -m pytest -m jsbsim tests/test_fast_paths_jsbsim.py``.
 """
@@ -22,6 +22,7 @@ pytest.importorskip("jsbsim")
 from ailc import disturbances as dist  # noqa: E402
 from ailc import trial  # noqa: E402
 from ailc.campaign import build_controller  # noqa: E402
+from ailc.plants import disturbed_kernel  # noqa: E402
 from ailc.plants.base import SplitStep  # noqa: E402
 from ailc.plants.disturbed import Disturbed  # noqa: E402
 from ailc.scenario import load_scenario  # noqa: E402
@@ -40,7 +41,9 @@ def _plain(step: SplitStep) -> SplitStep:
     return SplitStep(pre, step.io, post, step.readings0)
 
 
-def _fly(plant, ctl, ref, s, plain: bool):
+def _fly(plant, ctl, ref, s, plain: bool, generic: bool = False):
+    """One trial: compiled (``generic``: on the Disturbed wrapper's generic closure around the native
+    step, compiled afresh, instead of its cached specialisation), or as plain Python."""
     trace, telem = np.zeros((N, len(ctl.trace_labels))), np.zeros((N, len(plant.telemetry_labels)))
     ctl.begin_trial(1)
     kernel.NATIVE = not plain
@@ -50,11 +53,17 @@ def _fly(plant, ctl, ref, s, plain: bool):
         kernel.NATIVE = True
     (ps, ph, pp), (cs, ch, cp) = plant.kernel(), ctl.kernel()
     assert isinstance(ps, SplitStep) == plain
+    wrapped = isinstance(plant, Disturbed)
     if not plain:
-        assert trial.sample_function(ps, cs)[3] is not None              # the loop is compiled
+        cached = kernel._fly_disturbed_ailc if wrapped else kernel._fly_ailc
+        assert trial.sample_function(ps, cs)[3] is cached                # the cached loop
+        if generic:
+            ps = disturbed_kernel._generic(plant.inner.kernel().step)
+            assert ps is not kernel._disturbed_native and trial.sample_function(ps, cs)[3] is not cached
         done, code = trial.fly((ps, ph, pp), (cs, ch, cp), x, ref, s.dt, s.max_abs_u, trace, telem)
     else:
-        split = _plain(ps)
+        split = _plain(plant.inner.kernel().step if wrapped else ps)
+        split = disturbed_kernel._generic(split) if wrapped else split    # the composition in Python
         sample = trial._python_sample(split.pre, split.post, cs)
         done, code = trial.fly_trial.py_func(sample, split.io, ph, pp, ch, cp, split.readings0, x,
                                              ref[:, 0].tolist(), ref[:, 1].tolist(), s.dt, float(s.max_abs_u),
@@ -82,9 +91,14 @@ def test_compiled_jsbsim_step_is_the_python_step_bit_for_bit(wrapped):
         fast = _fly(plant, ctl, ref, s, plain=False)
         ctl.load_state(start)
         slow = _fly(plant, ctl, ref, s, plain=True)
-        assert fast[:2] == slow[:2] == (N, 0)
-        for a, b in zip(fast[2:], slow[2:]):
-            assert np.array_equal(a, b)
+        others = [slow]
+        if wrapped:
+            ctl.load_state(start)
+            others.append(_fly(plant, ctl, ref, s, plain=False, generic=True))
+        for other in others:
+            assert fast[:2] == other[:2] == (N, 0)
+            for a, b in zip(fast[2:], other[2:]):
+                assert np.array_equal(a, b)
         assert np.count_nonzero(fast[3][:, 3]) == N             # the throttle was written every sample
     finally:
         plant.close()

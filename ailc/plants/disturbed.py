@@ -5,7 +5,9 @@
 initial-state offset, the seed of the simulator's own turbulence). Its kernel puts the
 actuator model on the way in and the sensor model on the way out, once for every plant:
 compiled around a compiled plant step (or around the compiled halves of a
-:class:`~ailc.plants.base.SplitStep`), plain Python around a Python one. Per sample n:
+:class:`~ailc.plants.base.SplitStep`), plain Python around a Python one; around the reduced
+model's step and JSBSim's native one a cached specialisation, with a cached trial loop for the
+AILC controller (no compilation in a new process; :mod:`ailc.plants.disturbed_kernel`). Per sample n:
 
 1. actuator: u is delayed by ``d_u`` samples (zero before the trial), passed through the
    first-order lag y <- a y + (1 - a) u (a = exp(-dt/tau), the ZOH-exact pole; the value at
