@@ -116,6 +116,15 @@ def _fly(s, plant, ctl, ref, how="run_trial", step=None):
     return int(done), int(code), trace, ctl.state()
 
 
+def _assert_same_flights(out: dict, n: int) -> None:
+    """The first flight of ``out`` ({how: _fly's result}) flew all ``n`` samples, and every other
+    gives its samples, trace and controller state bit for bit."""
+    (_, a), *others = out.items()
+    assert a[:2] == (n, 0)
+    for how, b in others:
+        assert a[:2] == b[:2] and np.array_equal(a[2], b[2]) and np.array_equal(a[3], b[3]), how
+
+
 def test_cached_loop_is_the_plain_loop_bit_for_bit():
     s, plant, ctl, ref = _paper_tuned()
     ref = ref[:1500]
@@ -125,11 +134,7 @@ def test_cached_loop_is_the_plain_loop_bit_for_bit():
         ctl.load_state(start)
         out[how] = _fly(s, plant, ctl, ref, how)
     assert trial.sample_function(plant.kernel().step, ctl.kernel().step)[3] is trial._fly_reduced_ailc
-    a = out["run_trial"]
-    assert a[:2] == (1500, 0)
-    for how in ("fresh", "python"):
-        b = out[how]
-        assert a[:2] == b[:2] and np.array_equal(a[2], b[2]) and np.array_equal(a[3], b[3]), how
+    _assert_same_flights(out, 1500)
 
 
 def test_disturbed_reduced_model_flies_its_cached_loop_as_the_generic_and_plain_steps_bit_for_bit():
@@ -147,11 +152,7 @@ def test_disturbed_reduced_model_flies_its_cached_loop_as_the_generic_and_plain_
     for how, st in (("run_trial", None), ("fresh", generic), ("python", python)):
         ctl.load_state(start)
         out[how] = _fly(s, plant, ctl, ref, "python" if st is python else how, step=st)
-    a = out["run_trial"]
-    assert a[:2] == (600, 0)
-    for how in ("fresh", "python"):
-        b = out[how]
-        assert a[:2] == b[:2] and np.array_equal(a[2], b[2]) and np.array_equal(a[3], b[3]), how
+    _assert_same_flights(out, 600)
 
 
 def test_controller_with_the_recurrence_flies_the_direct_trial_to_rounding():
