@@ -17,7 +17,7 @@ The house (docs/DESIGN.md draws it):
   :mod:`ailc.api` - the same from Python (``ailc.run("paper_tuned", trials=10)``)
 """
 
-__version__ = "0.1.0"
+from .version import __version__
 
 __all__ = ["load", "run", "diagnose", "figures", "__version__"]
 
@@ -26,6 +26,6 @@ def __getattr__(name):
     """``ailc.load``, ``ailc.run``, ``ailc.diagnose``, ``ailc.figures`` (:mod:`ailc.api`), imported
     on first use so that the command line starts without numba when it does not need it."""
     if name in ("load", "run", "diagnose", "figures"):
-        from . import api
+        from . import api     # deferred (start-up): `import ailc` loads no campaign machinery
         return getattr(api, name)
     raise AttributeError(f"module 'ailc' has no attribute {name!r}")

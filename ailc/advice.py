@@ -15,46 +15,34 @@ divergence bound on u).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .plants.facts import ModelParams, PlantFacts
 from .registry import controller_class
+from .scenario import Scenario
 
-if TYPE_CHECKING:
-    from .plants.facts import ModelParams, PlantFacts
-    from .scenario import Scenario
-
-__all__ = ["advice", "actuator_limits", "Demand", "demand", "reference_limits", "reference_samples",
-           "short_period"]
+__all__ = ["advice", "actuator_limits", "Demand", "demand", "reference_limits", "reference_samples"]
 
 
 @dataclass(frozen=True)
 class Demand:
     """What a reference asks of the plant through its reduced model (deviations from trim):
     peak |y_r_dot| (rad/s) and |y_r_ddot| (rad/s^2), the range of alpha_r (rad), of q_r (rad/s),
-    of u_r (rad), and the model's short period (rad/s) and damping."""
+    of u_r (rad), and the model's short period (rad/s) and damping (None: no short-period
+    oscillation, :meth:`ModelParams.short_period`)."""
 
     rate: float
     accel: float
     alpha: tuple[float, float]
     q: tuple[float, float]
     u: tuple[float, float]
-    omega_sp: float
-    zeta_sp: float
+    omega_sp: float | None
+    zeta_sp: float | None
 
 
-def short_period(m: "ModelParams") -> tuple[float, float]:
-    """(omega_sp rad/s, zeta) of the reduced model's alpha-q pair: s^2 + (Lbar_a - M_q) s +
-    (-M_alpha - Lbar_a M_q) (alpha_dot = q - Lbar_a alpha at constant gamma)."""
-    a, b = m.Lbar_a - m.M_q, -m.M_alpha - m.Lbar_a * m.M_q
-    w = math.sqrt(b) if b > 0 else max(a, 1.0)
-    return w, a / (2.0 * w)
-
-
-def demand(samples: np.ndarray, dt: float, model: "ModelParams") -> Demand:
+def demand(samples: np.ndarray, dt: float, model: ModelParams) -> Demand:
     """The :class:`Demand` of ``samples`` ((N, 3): y_r, y_r_dot, y_r_ddot at dt s) on ``model``
     (eq. 2 inverted: x2 and u as the model's, i.e. deviations from trim for a linearisation)."""
     y, yd, ydd = samples[:, 0], samples[:, 1], samples[:, 2]
@@ -63,19 +51,19 @@ def demand(samples: np.ndarray, dt: float, model: "ModelParams") -> Demand:
     q_r = yd + (ydd - gv * np.sin(y) * yd) / model.Lbar_a
     q_r_dot = np.gradient(q_r, dt) if len(q_r) > 1 else np.zeros_like(q_r)
     u_r = (q_r_dot - model.M_alpha * alpha_r - model.M_q * q_r - model.M_0) / model.M_delta
-    w, z = short_period(model)
+    w, z = model.short_period()
     return Demand(float(np.max(np.abs(yd))), float(np.max(np.abs(ydd))),
                   (float(alpha_r.min()), float(alpha_r.max())), (float(q_r.min()), float(q_r.max())),
                   (float(u_r.min()), float(u_r.max())), w, z)
 
 
-def reference_samples(scenario: "Scenario", offset: float = 0.0) -> np.ndarray:
+def reference_samples(scenario: Scenario, offset: float = 0.0) -> np.ndarray:
     """The scenario's reference over its trial ((N, 3), its offset replaced by ``offset`` rad)."""
     t = np.arange(scenario.n_samples) * scenario.dt
     return scenario.reference.with_offset(offset).sample(t)
 
 
-def _scenario_demand(scenario: "Scenario", facts: "PlantFacts", model: "ModelParams | None") -> Demand | None:
+def _scenario_demand(scenario: Scenario, facts: PlantFacts, model: ModelParams | None) -> Demand | None:
     """The :class:`Demand` of the scenario's reference on ``model`` (None: no usable model)."""
     if model is None or not model.Lbar_a > 0 or not model.M_delta > 0:
         return None
@@ -83,7 +71,7 @@ def _scenario_demand(scenario: "Scenario", facts: "PlantFacts", model: "ModelPar
     return demand(reference_samples(scenario, offset), scenario.dt, model)
 
 
-def reference_limits(scenario: "Scenario", facts: "PlantFacts", model: "ModelParams | None") -> list[str]:
+def reference_limits(scenario: Scenario, facts: PlantFacts, model: ModelParams | None) -> list[str]:
     """Why the scenario's reference is beyond the plant (:func:`demand` against the plant's
     envelope alpha and elevator range, else the scenario's divergence bounds), each reason a
     clause ("its peak rate ... needs ..."); empty: within."""
@@ -100,14 +88,16 @@ def reference_limits(scenario: "Scenario", facts: "PlantFacts", model: "ModelPar
     u_lo, u_hi = facts.u_range or (-scenario.max_abs_u, scenario.max_abs_u)
     u_what = "the elevator's range" if facts.u_range else "divergence.max_abs_u"
     if d.u[0] < u_lo or d.u[1] > u_hi:
-        out.append(f"flying it through the identified short period ({d.omega_sp:.3g} rad/s, "
-                   f"damping {d.zeta_sp:.2f}; M_delta {model.M_delta:.4g} 1/s^2) needs u from "
+        period = (f"short period ({d.omega_sp:.3g} rad/s, damping {d.zeta_sp:.2f}; " if d.omega_sp else
+                  "model (no short-period oscillation: statically unstable; ")
+        out.append(f"flying it through the identified {period}M_delta {model.M_delta:.4g} 1/s^2) needs u "
+                   "from "
                    f"{d.u[0]:.4g} to {d.u[1]:.4g} rad (peak rate {d.rate:.4g} rad/s, acceleration "
                    f"{d.accel:.4g} rad/s^2), beyond {u_what} [{u_lo:.4g}, {u_hi:.4g}] rad")
     return out
 
 
-def actuator_limits(scenario: "Scenario", facts: "PlantFacts", model: "ModelParams | None") -> list[str]:
+def actuator_limits(scenario: Scenario, facts: PlantFacts, model: ModelParams | None) -> list[str]:
     """Why the plant's actuator may not follow what the reference asks: the rule is that the
     span of u_r (:func:`demand`) must be at least the actuator's hysteresis width
     (``facts.u_hysteresis``), else the surface sits inside its hysteresis while u moves and the
@@ -122,7 +112,7 @@ def actuator_limits(scenario: "Scenario", facts: "PlantFacts", model: "ModelPara
             "loop is likely to limit-cycle; a larger reference, or an actuator without hysteresis, avoids it"]
 
 
-def advice(scenario: "Scenario", plant) -> list[str]:
+def advice(scenario: Scenario, plant) -> list[str]:
     """The warnings on ``scenario`` flown on ``plant`` (built, reset: its initial gamma is the
     reference's offset when ``reference.offset: initial``)."""
     if scenario.reference_offset_initial:
@@ -132,7 +122,7 @@ def advice(scenario: "Scenario", plant) -> list[str]:
     yr_range = (float(samples[:, 0].min()), float(samples[:, 0].max()))
     facts = plant.facts(linearise=True)
     return (controller_class(scenario.controller_type).advice(scenario.controller, scenario.T, yr_range)
-            + plant.advice(samples)
+            + plant.companion.advice(facts, samples)
             + [f"reference: {why}: trials will likely stop because of the reference"
                for why in reference_limits(scenario, facts, facts.model)]
             + [f"actuator: {why}" for why in actuator_limits(scenario, facts, facts.model)])

@@ -26,15 +26,19 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from .control.base import Controller
 from .errors import AILCError
 from .fileio import write_json, write_text
 from .plants.facts import Assumption3, PlantFacts
 from .progress import Progress
 from .registry import controller_class
+from .report.baselines import render_baselines, write_baselines_figures
 from .results import CampaignResult, finite_json
-from .runfolder import fly_into
+from .runfolder import fly_into, prepare
 from .runner import make_runner
-from .scenario import Scenario, build_plant, parse_scenario
+from .assembly import build_plant
+from .scenario import Scenario, parse_scenario
+from .store import load_run_scenario
 
 __all__ = ["BASELINES", "OUTPUTS", "controller_list", "plant_facts", "baseline_scenarios", "run_baselines",
            "assemble",
@@ -82,13 +86,13 @@ def baseline_scenarios(scenario: Scenario, kinds: list[str], facts: PlantFacts) 
     for kind in kinds:
         if kind == scenario.controller_type:
             s = scenario
-        elif kind == "ailc_no_learning":
-            if scenario.controller_type != "ailc":
-                raise AILCError(f"{scenario.source}: ailc_no_learning reuses the scenario's AILC section; "
-                                f"this scenario's controller is {scenario.controller_type!r}")
-            s = scenario.with_overrides({"controller.type": kind})
         else:
-            s = scenario.with_overrides({"controller": {"type": kind, "model": facts.model.as_dict()}})
+            try:
+                section = controller_class(kind).baseline_section(scenario.controller_type,
+                                                                  scenario.raw["controller"], facts.model)
+            except AILCError as err:
+                raise AILCError(f"{scenario.source}: {err}") from None
+            s = scenario.with_overrides({"controller": section})
         controller_class(s.controller_type).build(s.controller, s.dt, s.assumption3(facts),
                                                   s.source or "<scenario>")
         out[kind] = s
@@ -99,8 +103,8 @@ def _campaign_job(kind: str, raw: dict, source: str, base_dir: str | None, run_d
     """Fly one controller's campaign into ``run_dir`` and finish its run folder."""
     scenario = parse_scenario(raw, source, Path(base_dir) if base_dir else None)
     scenario.source = source
-    result, _ = fly_into(scenario, Path(run_dir), Progress(quiet, every=2.0, label=kind),
-                         yaml.safe_dump(raw, sort_keys=False))
+    prepare(Path(run_dir), scenario, yaml.safe_dump(raw, sort_keys=False))
+    result, _ = fly_into(scenario, Path(run_dir), progress=Progress(quiet, every=2.0, label=kind))
     return {"status": result.status, "message": result.message, "trials_run": result.trials_run}
 
 
@@ -177,15 +181,11 @@ def controller_numbers(result: CampaignResult) -> dict:
 
 def _design(scenario: Scenario) -> dict:
     """The design of a model-based baseline (gains, poles, the ILC condition), else {}."""
-    if scenario.controller_type not in ("pd_ilc", "lqr"):
+    cls = controller_class(scenario.controller_type)
+    if cls.design_json is Controller.design_json:            # (no design to build and show)
         return {}
-    ctl = controller_class(scenario.controller_type).build(scenario.controller, scenario.dt, Assumption3(),
-                                                           scenario.source or "<scenario>")
-    if hasattr(ctl, "ilc"):
-        return ctl.ilc.to_json()
-    if hasattr(ctl, "design"):
-        return ctl.design.to_json()
-    return {}
+    ctl = cls.build(scenario.controller, scenario.dt, Assumption3(), scenario.source or "<scenario>")
+    return ctl.design_json()
 
 
 def _compare(own: str, other: str, a: np.ndarray, b: np.ndarray, what: str) -> tuple[dict, str]:
@@ -238,7 +238,7 @@ def build_summary(scenarios: dict[str, Scenario], results: dict[str, CampaignRes
         "scenario": {"name": s.name, "source": s.source, "T": s.T, "dt": s.dt, "trials": s.trials,
                      "plant": results[own].facts.label, "description": s.description.strip()},
         "own": own, "controllers": kinds, "numbers": numbers,
-        "designs": {k: _design(scenarios[k]) for k in kinds if k in ("pd_ilc", "lqr")},
+        "designs": {k: d for k in kinds if (d := _design(scenarios[k]))},
         "design_model": (results[own].facts.model.as_dict() if results[own].facts.model else None),
         "verdicts": {k: verdict(own, k, numbers[own], numbers[k]) for k in kinds[1:]},
         "rules": {"trials_to": f"first trial with rms (max) z1 <= {FRACTION:g} x trial 1's",
@@ -255,9 +255,6 @@ def build_summary(scenarios: dict[str, Scenario], results: dict[str, CampaignRes
 
 def assemble(out_dir: str | Path) -> dict:
     """baselines.json, the figures and baselines.md from the folder's run folders alone."""
-    from .report.baselines import render_baselines, write_baselines_figures
-    from .store import load_run_scenario
-
     out = Path(out_dir)
     plan = json.loads((out / "baselines_plan.json").read_text())
     kinds = plan["controllers"]

@@ -313,9 +313,9 @@ def validate(path: str, raw, plant_kind: str, plant_inputs: frozenset) -> dict:
             hint = " (on the reduced model, disturbances.gust is a Dryden vertical gust)" \
                 if part == "turbulence" else ""
             schema.fail(f"{path}.{part}", f"the {plant_kind} plant has no {need} input{hint}")
-    if out.get("initial_error", {}).get("VT_mps") and plant_kind == "reduced":
-        schema.fail(f"{path}.initial_error.VT_mps", "the reduced model has no airspeed state (Assumption 1 "
-                                                   "holds V_T exactly)")
+    if out.get("initial_error", {}).get("VT_mps") and "airspeed" not in plant_inputs:
+        schema.fail(f"{path}.initial_error.VT_mps", f"the {plant_kind} model has no airspeed state "
+                                                   "(Assumption 1 holds V_T exactly)")
     for part in ("gust", "sensor", "initial_error", "turbulence"):
         if part in out:
             out[part].setdefault("per_trial", "repeat")
@@ -373,7 +373,7 @@ def dryden_filter(sigma: float, length: float, V: float, dt: float):
     exactly sigma^2 (from the discrete Lyapunov equation), and the stationary covariance P
     of its state. ``sigma`` m/s, ``length`` m, ``V`` m/s, ``dt`` s.
     """
-    import scipy.linalg          # here, not at the top: a scenario without a gust is read without scipy
+    import scipy.linalg          # deferred (scipy): a scenario without a gust is read without it
     import scipy.signal
 
     tau = length / V
@@ -390,7 +390,7 @@ def vertical_gust(dist: Disturbances, V: float, dt: float, n: int, k: int) -> np
     when neither gust is on. The Dryden part starts from its stationary distribution."""
     if dist.gust is None and dist.cosine_gust is None:
         return None
-    import scipy.signal
+    import scipy.signal          # deferred (scipy)
 
     w = np.zeros(n)
     if dist.gust is not None and dist.gust.sigma_mps > 0:

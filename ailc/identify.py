@@ -20,13 +20,16 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import yaml
 
 from .errors import AILCError
 from .plants.facts import Assumption3, ModelParams
 from .plants.reduced import ReducedPlant
+from .schema import LIMITS
+from .verdicts import twin_quality
 
 __all__ = ["multistep", "fly_open_loop", "fit_reduced", "replay", "Fit", "LeastSquares", "Identification",
-           "identify_plant"]
+           "identify_plant", "check_excitation", "yaml_text"]
 
 
 def multistep(dt: float, T: float, amplitude: float, *, seed: int = 0,
@@ -224,8 +227,6 @@ def check_excitation(T: float, amplitude: float, dt: float | None = None) -> Non
     """The excitation's length ``T`` (s) and ``amplitude`` (rad) as ``ailc identify`` takes them
     (``--duration``, ``--amplitude``), and, with the plant's ``dt``, its number of samples; a
     one-line AILCError otherwise."""
-    from .schema import LIMITS
-
     if not (math.isfinite(T) and T >= MIN_DURATION_S):
         raise AILCError(f"--duration: must be a number of seconds >= {MIN_DURATION_S:g} (one 3-2-1-1 "
                         f"multistep with a lead-in), got {T:g}")
@@ -276,3 +277,35 @@ def _check_text(bounds: Assumption3, p: ModelParams) -> dict[str, str]:
                            f"({p.Lbar_a:.4g})",
             "a3 = M_delta": f"{'OUTSIDE' if inside['a3'] is False else 'inside'} [{b.a3_min}, {b.a3_max}] "
                             f"({p.M_delta:.4g})"}
+
+
+def _rounded(obj, digits: int = 6):
+    """Floats to ``digits`` significant digits, for a readable YAML block."""
+    if isinstance(obj, float):
+        return float(f"{obj:.{digits}g}")
+    if isinstance(obj, dict):
+        return {k: _rounded(v, digits) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_rounded(v, digits) for v in obj]
+    return obj
+
+
+def _fit_quality(result: dict) -> str:
+    """The least-squares fit's replay on a fresh excitation, in words (a YAML comment)."""
+    rep = (result.get("least_squares") or {}).get("replay") or {}
+    rms, sig = rep.get("rms_gamma"), rep.get("rms_signal_gamma")
+    if rms is None or not sig:
+        return ""
+    return f"# The fitted model, replayed on a fresh excitation, is {twin_quality(rms / sig)}.\n"
+
+
+def yaml_text(ident: Identification, target: str) -> str:
+    """What ``ailc identify TARGET`` prints: the identification as commented YAML, its numbers to
+    6 significant digits, the fit's quality in words."""
+    result = ident.to_json()
+    header = (f"# ailc identify {target}\n"
+              "# Reduced-model parameters (paper's convention: u = nose-up elevator, rad,\n"
+              "# x2 = alpha; on JSBSim x2 and u are deviations from trim). Paste a `params` block into a\n"
+              "# scenario's plant.params.\n")
+    text = header + yaml.safe_dump(_rounded(result), sort_keys=False, default_flow_style=None, width=100)
+    return text + _fit_quality(result)

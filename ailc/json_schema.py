@@ -13,11 +13,13 @@ by a test; a YAML editor reads them through the first-line comment
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
-from . import schema
+from . import scenario, schema
 from .errors import AILCError
 from .registry import PLANT_GROUP, names, plant_class
+from .sweep import spec as sweep_spec
 
 __all__ = ["KINDS", "document", "text", "file_name", "EDITOR_COMMENT"]
 
@@ -36,11 +38,9 @@ def file_name(kind: str) -> str:
 
 def _rule(kind: str):
     if kind == "scenario":
-        from .scenario import SCHEMA
-        return SCHEMA
+        return scenario.SCHEMA
     if kind == "sweep":
-        from .sweep.spec import SCHEMA
-        return SCHEMA
+        return sweep_spec.SCHEMA
     for name in names(PLANT_GROUP):
         found = plant_class(name).file_schemas().get(kind)
         if found is not None:
@@ -64,6 +64,5 @@ def text(kind: str) -> str:
 
 def editor_line(yaml_file: Path, schemas_dir: Path, kind: str) -> str:
     """The first-line comment of ``yaml_file`` pointing at its schema (a path relative to it)."""
-    import os
     rel = os.path.relpath(schemas_dir / file_name(kind), yaml_file.parent)
     return EDITOR_COMMENT + Path(rel).as_posix()

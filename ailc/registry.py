@@ -13,7 +13,7 @@ from importlib.metadata import entry_points
 
 from .errors import ScenarioError
 
-__all__ = ["PLANT_GROUP", "CONTROLLER_GROUP", "plant_class", "controller_class", "names"]
+__all__ = ["PLANT_GROUP", "CONTROLLER_GROUP", "plant_class", "controller_class", "names", "profile_plant"]
 
 PLANT_GROUP = "ailc.plants"
 CONTROLLER_GROUP = "ailc.controllers"
@@ -47,3 +47,12 @@ def plant_class(name: str):
 def controller_class(name: str):
     """The Controller class registered under ``name`` (``controller.type``)."""
     return _load(CONTROLLER_GROUP, name, "controller.type", "controller")
+
+
+def profile_plant():
+    """The registered plant class that flies aircraft profiles (the one with a ``profile_key``)."""
+    for name in names(PLANT_GROUP):
+        cls = plant_class(name)
+        if getattr(cls, "profile_key", None):
+            return cls
+    raise ScenarioError("plant.type", "no installed plant flies aircraft profiles (install jsbsim_bridge)")

@@ -20,17 +20,15 @@ from typing import Any
 
 import numpy as np
 
-from . import continuous
+from . import schema, timemode, version
 from . import disturbances as dist_mod
-from . import schema
-from .errors import AILCError, ScenarioError
+from . import reference as ref_mod
+from .errors import ScenarioError
 from .fileio import read_yaml
 from .plants.facts import Assumption3, PlantFacts
-from . import reference as ref_mod
 from .registry import CONTROLLER_GROUP, PLANT_GROUP, controller_class, names, plant_class
 
-__all__ = ["Scenario", "load_scenario", "parse_scenario", "build_plant", "build_controller",
-           "DEFAULT_CONTROLLER"]
+__all__ = ["Scenario", "load_scenario", "parse_scenario", "DEFAULT_CONTROLLER"]
 
 DEFAULT_CONTROLLER = "ailc"
 
@@ -69,7 +67,7 @@ class Scenario:
     #: ``time.mode``: "sampled" (the controller sampled every dt) or "continuous" (ailc.continuous)
     time_mode: str = "sampled"
     #: solve_ivp's method and tolerances for the continuous mode (``time.solver``)
-    solver: continuous.SolverSettings = field(default_factory=continuous.SolverSettings)
+    solver: timemode.SolverSettings = field(default_factory=timemode.SolverSettings)
 
     @property
     def n_samples(self) -> int:
@@ -80,12 +78,10 @@ class Scenario:
         """Digests of what determines the result, but the number of trials (a campaign may be
         resumed with more): the scenario, what its plant reads besides it (a JSBSim plant: the
         resolved aircraft profile, the model files' content, JSBSim's version) and ailc's version."""
-        from . import __version__
-
         data = {k: v for k, v in self.data.items() if k not in ("trials", "output")}
         plant = plant_class(self.plant_type).provenance({k: v for k, v in self.plant.items() if k != "type"},
                                                         self.base_dir)
-        return {"scenario": _sha(data), "plant": _sha(plant), "version": __version__}
+        return {"scenario": _sha(data), "plant": _sha(plant), "version": version.__version__}
 
     def resume_digest(self) -> str:
         """One digest of :meth:`resume_parts` (what a run folder's checkpoint records)."""
@@ -175,7 +171,7 @@ _TOP = {
     "plant": schema.Rule(schema.anything, lambda: _registered(PLANT_GROUP, plant_class, None)),
     "reference": schema.Rule(schema.anything, ref_mod.validate.json_schema),     # (keys per shape)
     "time": schema.fields({"T": schema.positive, "dt": schema.positive,
-                           "mode": schema.choice(continuous.MODES), "solver": continuous.validate_solver},
+                           "mode": schema.choice(timemode.MODES), "solver": timemode.validate_solver},
                           required=("T", "dt"),
                           doc="the trial: T and dt in s"),
     # checked by the controller's class
@@ -234,7 +230,7 @@ def _parse(raw: Any, base_dir: Path | None) -> Scenario:
     config = ccls.config_from(ctrl, T)
     if "type" in s["controller"]:
         ctrl = {"type": ctype, **ctrl}
-    continuous.check_scenario(s["time"], ptype, ctype, config, dist_mod.from_config(s.get("disturbances")))
+    timemode.check_scenario(s["time"], pcls, ccls, config, dist_mod.from_config(s.get("disturbances")))
     div = s.get("divergence", {})
     data = _jsonable({**s, "plant": plant, "controller": ctrl})
     return Scenario(
@@ -246,7 +242,7 @@ def _parse(raw: Any, base_dir: Path | None) -> Scenario:
         output=s.get("output", f"runs/{s['name']}"), data=data, raw=copy.deepcopy(raw), base_dir=base_dir,
         disturbances=dist_mod.from_config(s.get("disturbances")),
         time_mode=s["time"].get("mode", "sampled"),
-        solver=continuous.SolverSettings(**s["time"].get("solver", {})),
+        solver=timemode.SolverSettings(**s["time"].get("solver", {})),
     )
 
 
@@ -259,22 +255,3 @@ def load_scenario(path: str | Path, base_dir: Path | None = None) -> Scenario:
     scenario = parse_scenario(raw, source, Path(os.path.abspath(base_dir or path.parent)))
     scenario.source = source
     return scenario
-
-
-def build_plant(scenario: Scenario, run_dir: Path | None, *, disturbed: bool = True):
-    """Instantiate the scenario's plant (may raise AILCError, e.g. a JSBSim trim failure),
-    with the scenario's disturbances around it unless ``disturbed`` is False."""
-    from .plants.disturbed import wrap
-
-    cfg = {k: v for k, v in scenario.plant.items() if k != "type"}
-    cls = plant_class(scenario.plant_type)
-    plant = cls.from_config(cfg, dt=scenario.dt, T=scenario.T, run_dir=run_dir,
-                            source=scenario.source or "<scenario>")
-    return wrap(plant, scenario.disturbances, scenario.n_samples) if disturbed else plant
-
-
-def build_controller(scenario: Scenario, facts):
-    """The scenario's controller for its plant (``facts``: the Assumption-3 bounds in force)."""
-    cls = controller_class(scenario.controller_type)
-    return cls.build(scenario.controller, scenario.dt, scenario.assumption3(facts),
-                     scenario.source or "<scenario>")

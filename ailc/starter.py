@@ -31,9 +31,17 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .advice import demand, short_period
-from .errors import AILCError
+from . import reference as ref_mod
+from .advice import advice, demand
+from .assembly import build_plant
+from .catalog import find_scenario, is_name, shipped
+from .errors import AILCError, ScenarioError
+from .fileio import check_can_write, read_yaml, write_text
+from .identify import identify_plant
+from .json_schema import EDITOR_COMMENT, editor_line, file_name
 from .plants.facts import ModelParams
+from .registry import plant_class, profile_plant
+from .scenario import load_scenario, parse_scenario
 
 __all__ = ["Target", "resolve_target", "Design", "design", "scenario_text", "init", "Written", "MARGIN",
            "DEFAULT_REFERENCE"]
@@ -42,8 +50,6 @@ __all__ = ["Target", "resolve_target", "Design", "design", "scenario_text", "ini
 MARGIN = 0.4
 #: the reference when none is given: the 737's (3 deg over a 20 s period, offset to the trim)
 DEFAULT_REFERENCE = {"amplitude": 0.05236, "period": 20.0, "offset": "initial"}
-#: JSBSim's own rate (its models are tuned at 120 Hz)
-JSBSIM_DT = 1.0 / 120.0
 #: the adaptation gains: the 737's (per unit of the normalised networks, not of the airframe)
 GAINS = {"G1": 0.5, "G2": 1.0, "G3": 5.0, "G4": 0.5, "G5": 1.0, "G6": 0.5, "G7": 1.0, "G8": 0.5}
 
@@ -61,9 +67,6 @@ class Target:
 
     def build(self):
         """The plant (trimmed, for JSBSim)."""
-        from .registry import plant_class
-        from .scenario import build_plant
-
         if self.scenario is not None:
             return build_plant(self.scenario, None)
         cfg = {k: v for k, v in self.plant.items() if k != "type"}
@@ -71,22 +74,31 @@ class Target:
                                                            source=self.source)
 
 
+def _profile_target(profile: str, source: str) -> Target:
+    """The target of an aircraft profile (a shipped name or a file's absolute path): the plant that
+    flies profiles (:func:`ailc.registry.profile_plant`), at its default sample period."""
+    cls = profile_plant()
+    return Target({"type": cls.kind, cls.profile_key: profile}, cls.default_dt, source)
+
+
+def _profile_key(plant: dict) -> str | None:
+    """The key of a ``plant`` section that names an aircraft profile (None: its plant reads none)."""
+    return plant_class(plant["type"]).profile_key
+
+
 def resolve_target(target: str) -> Target:
     """An aircraft profile (a shipped profile's name, or a YAML file with ``model:``) or a
     scenario (a file, or a shipped scenario's name)."""
-    from .catalog import find_scenario, is_name, shipped
-    from .fileio import read_yaml
-    from .scenario import load_scenario
 
     if is_name(target) and target in shipped("aircraft"):
-        return Target({"type": "jsbsim", "aircraft": target}, JSBSIM_DT, target)
+        return _profile_target(target, target)
     if is_name(target) and target not in shipped("scenarios") and not Path(target).exists():
         raise AILCError(f"{target}: no shipped aircraft profile of that name (shipped: "
                         f"{', '.join(shipped('aircraft'))}), and no file or shipped scenario either")
     path = find_scenario(target) if is_name(target) else Path(target)
     raw = read_yaml(path, "")
     if isinstance(raw, dict) and "model" in raw and "plant" not in raw:
-        return Target({"type": "jsbsim", "aircraft": os.path.abspath(path)}, JSBSIM_DT, str(path))
+        return _profile_target(os.path.abspath(path), str(path))
     s = load_scenario(path)
     return Target(dict(s.plant), s.dt, str(path), s)
 
@@ -115,7 +127,6 @@ def design(model: ModelParams, reference: dict, T: float | None, dt: float, offs
     """The starting design for ``model`` flying ``reference`` (a validated ``reference`` mapping)
     from gamma = ``offset`` (rad) at sample period ``dt`` (s); ``T`` None: from the reference."""
     # Long: one rule per value, each written beside it; split, the rules would be read in pieces
-    from . import reference as ref_mod
 
     v, r = {}, {}
     ref, _ = ref_mod.from_config(reference)
@@ -137,7 +148,9 @@ def design(model: ModelParams, reference: dict, T: float | None, dt: float, offs
     y = ref.with_offset(offset).sample(t)
     dev = float(np.max(np.abs(y[:, 0] - offset)))
     need = demand(y, dt, model)
-    w, z = short_period(model)
+    w, z = model.short_period()
+    if w is None:       # no short-period oscillation: the rate of the (alpha, q) pair's damping instead
+        w, z = max(model.Lbar_a - model.M_q, 1.0), 0.5
     v["omega_sp"], v["zeta_sp"] = w, z
     v["c1"] = _sig(3 * model.Lbar_a)
     r["c1"] = f"3 Lbar_a = {3 * model.Lbar_a:.3g}, to one significant figure"
@@ -241,11 +254,12 @@ def plant_for(target: Target, out: Path) -> dict:
     """The starting scenario's ``plant`` section: the target's (a profile's path relative to
     ``out``'s folder)."""
     cfg = dict(target.scenario.raw["plant"]) if target.scenario is not None else dict(target.plant)
-    if target.scenario is not None and cfg.get("type") == "jsbsim":
-        cfg["aircraft"] = target.scenario.plant["aircraft"]
-    from .catalog import is_name
-    if cfg.get("type") == "jsbsim" and not is_name(str(cfg["aircraft"])):
-        cfg["aircraft"] = Path(os.path.relpath(cfg["aircraft"], os.path.abspath(out.parent))).as_posix()
+    key = _profile_key(target.plant)
+    if key is not None:
+        if target.scenario is not None:
+            cfg[key] = target.scenario.plant[key]
+        if not is_name(str(cfg[key])):
+            cfg[key] = Path(os.path.relpath(cfg[key], os.path.abspath(out.parent))).as_posix()
     return cfg
 
 
@@ -254,14 +268,11 @@ def identified_model(plant) -> tuple[ModelParams, str]:
     lin = plant.linearise()
     if lin is not None:
         return lin, "the plant's linearisation at trim"
-    from .identify import identify_plant
     return identify_plant(plant).least_squares.params, "a least-squares fit of a flown multistep"
 
 
 def reference_arg(text: str | None, base_dir: Path) -> dict:
     """``--reference``: a YAML mapping of reference keys (e.g. ``{amplitude: 0.03, period: 30}``)."""
-    from . import reference as ref_mod
-    from .errors import ScenarioError
 
     if text is None:
         return dict(DEFAULT_REFERENCE)
@@ -299,10 +310,6 @@ def init(target_arg: str, out: str | None = None, *, reference: str | None = Non
     """Write the starting scenario for ``target_arg`` (a profile or a scenario) to ``out``
     (default ``init_<name>.yaml`` here); refuse an existing file unless ``force``. Nothing is
     written unless the scenario validates (its advice warnings are returned, not refused)."""
-    from .advice import advice
-    from .fileio import check_can_write, write_text
-    from .json_schema import EDITOR_COMMENT, editor_line, file_name
-    from .scenario import parse_scenario
 
     if T is not None and not (math.isfinite(T) and T > 0):
         raise AILCError(f"--T: must be a number of seconds > 0, got {T:g}")
@@ -329,8 +336,9 @@ def init(target_arg: str, out: str | None = None, *, reference: str | None = Non
                      else EDITOR_COMMENT + (schemas / file_name("scenario")).as_posix())
         text = text.replace("# yaml-language-server: $schema={schema}", first, 1).lstrip("\n")
         data = yaml.safe_load(text)
-        if target.plant["type"] == "jsbsim":      # (its folder may not exist yet: the profile read as is)
-            data["plant"]["aircraft"] = target.plant["aircraft"]
+        key = _profile_key(target.plant)
+        if key is not None:      # (its folder may not exist yet: the profile read as is)
+            data["plant"][key] = target.plant[key]
         s = parse_scenario(data, str(path), Path(os.path.abspath(path.parent)))
         warnings = advice(s, plant)
     finally:

@@ -20,9 +20,11 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from .errors import AILCError
-from .plants.facts import Assumption3, ModelParams
+from .plants.facts import Assumption3, MapTarget, TrimResult
+from .registry import plant_class
 
 __all__ = ["TrimResult", "MapTarget", "Grid", "parse_grid", "default_grid", "grid_options",
            "grid_from_options", "check_size", "GRID_MOST", "run_grid", "covering_box", "BOX_MARGIN"]
@@ -35,43 +37,6 @@ BOX_MARGIN = 0.10
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _RANGE = re.compile(rf"^\s*({_NUMBER})\s*:\s*({_NUMBER})\s*:\s*({_NUMBER})\s*$")
-
-
-@dataclass(frozen=True)
-class TrimResult:
-    """One grid point: the condition (true airspeed m/s, altitude ft), whether JSBSim trimmed
-    there, whether the plant may fly it (``usable``: trimmed inside the profile's envelope and
-    elevator limits), the trimmed values (absolute: alpha, gamma rad; elevator the nose-up
-    deflection from neutral, rad; throttle 1; NaN when not trimmed), the ``reason`` when it is
-    not usable (from JSBSim's trim report, or the check that refused it), and the reduced
-    model's parameters from the plant's linearisation when asked for (envelope)."""
-
-    VT_mps: float
-    altitude_ft: float
-    trimmed: bool
-    usable: bool
-    alpha_rad: float = math.nan
-    elevator_rad: float = math.nan
-    throttle: float = math.nan
-    gamma_rad: float = math.nan
-    reason: str = ""
-    model: ModelParams | None = None
-
-
-@dataclass(frozen=True)
-class MapTarget:
-    """What a map is of: the profile (``label``, for messages and reports), its own flight
-    condition (m/s, ft, deg), its Assumption-3 bounds (may be empty), and its envelope in words."""
-
-    label: str
-    VT_mps: float
-    altitude_ft: float
-    gamma_deg: float
-    bounds: Assumption3
-    envelope: str
-    #: the lowest altitude the envelope allows (ft above sea level; its minimum height above
-    #: flat ground at sea level)
-    floor_ft: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -156,10 +121,6 @@ def check_size(grid: Grid) -> None:
 def _point_job(plant_type: str, cfg: dict, base_dir: str | None, VT: float, alt: float,
                linearise: bool) -> TrimResult:
     """One grid point, in a worker: the plant class's ``trim_condition`` (a TrimResult)."""
-    from pathlib import Path
-
-    from .registry import plant_class
-
     cls = plant_class(plant_type)
     return cls.trim_condition(cfg, VT, alt, base_dir=Path(base_dir) if base_dir else None,
                               linearise=linearise)

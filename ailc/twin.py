@@ -77,8 +77,7 @@ def model_properties(params: ModelParams, x0=(0.0, 0.0, 0.0)) -> dict:
     A = np.array([[-p.Lbar_a, 1.0], [p.M_alpha, p.M_q]])
     eig = sorted(np.linalg.eigvals(A), key=lambda z: (z.real, z.imag))
     det, tr = float(np.linalg.det(A)), float(np.trace(A))
-    wn = math.sqrt(det) if det > 0 else None
-    zeta = -tr / (2 * wn) if wn else None
+    wn, zeta = p.short_period()
     unstable = max(z.real for z in eig)
     gx, ax, qx = x0
     return {

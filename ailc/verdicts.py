@@ -1,156 +1,35 @@
-"""The one verdict engine: small checks on a campaign, each returning a :class:`Finding`.
+"""The one verdict engine: small checks on a campaign, each returning a
+:class:`~ailc.findings.Finding`, and :func:`diagnose`, which puts them together.
 
-The run report, ``ailc compare`` (and the coming baseline and sweep reports) all read the
-same findings, judged by one table of thresholds (:data:`THRESHOLDS`). Checks that any
-campaign has (stability, learning, control effort, Assumption 3, the actuator's range) live
-here; a controller adds its own (:meth:`ailc.control.base.Controller.findings`: the AILC's
-estimates and robust gain) and so does a plant (:meth:`ailc.plants.base.Plant.findings`:
-JSBSim's Assumptions 1 and 5). A plant also names the :class:`LearningBar` a campaign on it
-must meet. :func:`diagnose` puts them together into a :class:`Diagnosis`, saved in
-``summary.json`` so that every number a report shows can be read back.
+The run report, ``ailc compare``, the baseline and sweep reports all read the same findings,
+judged by one table of thresholds (:data:`ailc.findings.THRESHOLDS`). Checks that any campaign
+has (stability, learning, control effort, Assumption 3, the actuator's range) live here; a
+controller adds its own (:meth:`ailc.control.base.Controller.findings`: the AILC's estimates
+and robust gain) and so does a plant, through its companion (:mod:`ailc.companion`: JSBSim's
+Assumption 1), which also names the :class:`~ailc.findings.LearningBar` a campaign on it must
+meet. :func:`diagnose` gives a :class:`~ailc.findings.Diagnosis`, saved in ``summary.json`` so
+that every number a report shows can be read back. This module sits above the scenario and the
+results; the vocabulary it judges in sits below everything (:mod:`ailc.findings`).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:   # typing only: the plants and results import this module
-    from .plants.facts import Assumption3, ModelParams
-    from .results import CampaignResult
-    from .scenario import Scenario
+from .advice import reference_limits
+from .findings import (THRESHOLDS, Diagnosis, Finding, complete_rows, first_diverged, growth, tail,
+                       yes_no)
+from .plants.facts import Assumption3, ModelParams
+from .registry import controller_class, plant_class
+from .results import CampaignResult
+from .scenario import Scenario
+from .units import fmt
 
-__all__ = ["Finding", "LearningBar", "Diagnosis", "THRESHOLDS", "REDUCED_BAR", "diagnose", "fmt",
-           "complete_rows", "first_diverged", "growth", "tail",
-           "check_stability", "check_learning", "check_error_to_zero", "check_u_settles",
+__all__ = ["diagnose", "check_stability", "check_learning", "check_error_to_zero", "check_u_settles",
            "check_u_physical", "check_assumption3", "check_u_in_range", "check_assumption5",
            "check_reference", "check_repetition", "twin_quality"]
-
-#: every threshold a verdict uses, in one place
-THRESHOLDS = {
-    "learns": 0.2,                 # last max|z1| <= 20% of trial 1's: the controller learns
-    "error_to_zero": 0.05,         # <= 5%: the tracking error tends to zero (the paper's claim)
-    "partly": 0.5,                 # <= 50%: learns (or tends to zero) only partly
-    "u_window": 100,               # trials in the window over which max|u| must not grow (at most)
-    "u_growth": 1.01,              # max|u| end/start of that window
-    "tail_fraction": 0.2,          # "the last 20% of the trials"
-    "estimates_growth": 1.05,      # norm of all estimates, end/start of the tail
-    "physical_elevator_rad": 0.6,  # a generous physical bound on a pitch-control deflection
-    "estimate_factor": 10.0,       # an estimate of 1/a within this factor of it is "near"
-    "floor_settled": 0.1,          # rms z1 changed by at most 10% over the last 20% of the trials
-    "twin_good": 0.10,             # open-loop rms gamma error / signal <= 10%: a good stand-in
-    "twin_poor": 0.30,             # > 30%: not a stand-in
-}
-VERDICTS = ("yes", "partly", "no", "n/a")
-
-
-@dataclass(frozen=True)
-class Finding:
-    """One verdict: ``key`` names the check, ``verdict`` is yes / partly / no / n/a, ``text``
-    says it in plain words, ``numbers`` holds what it rests on (JSON-able)."""
-
-    key: str
-    verdict: str
-    text: str
-    numbers: dict = field(default_factory=dict)
-
-    def __post_init__(self):
-        if self.verdict not in VERDICTS:
-            raise ValueError(f"verdict must be one of {VERDICTS}, got {self.verdict!r}")
-
-    @property
-    def ok(self) -> bool:
-        return self.verdict == "yes"
-
-    def to_json(self) -> dict:
-        return {"key": self.key, "ok": self.ok, "verdict": self.verdict, "text": self.text,
-                "numbers": self.numbers}
-
-
-def yes_no(ok: bool) -> str:
-    return "yes" if ok else "no"
-
-
-@dataclass(frozen=True)
-class LearningBar:
-    """What a campaign on a plant must reach to count as learning; None: not asked."""
-
-    text: str
-    z1_ratio: float                 # last max|z1| / trial 1's <=
-    rms_ratio: float | None = None  # last rms z1 / trial 1's <=
-    u_growth: float | None = None   # max|u| end/start of the u window <=
-    max_abs_dV: float | None = None  # |V_T - V_T trim| in every trial <= (m/s)
-    min_trials: int | None = None   # at least this many trials
-    all_planned: bool = False       # every planned trial run
-
-    def met(self, numbers: dict, trials_run: int, trials_planned: int) -> bool:
-        def within(key, limit):
-            return limit is None or numbers.get(key, math.inf) <= limit
-        return bool(within("z1_ratio", self.z1_ratio) and within("rms_ratio", self.rms_ratio)
-                    and within("u_growth", self.u_growth) and within("max_abs_dV", self.max_abs_dV)
-                    and numbers.get("diverged_trial") is None
-                    and (self.min_trials is None or trials_run >= self.min_trials)
-                    and (not self.all_planned or trials_run == trials_planned))
-
-
-#: the learning bar of a reduced-model scenario
-REDUCED_BAR = LearningBar(
-    "last max|z1| <= 5% of the first, max|u| not growing over the last 100 trials, nothing diverged, "
-    "every planned trial run", z1_ratio=THRESHOLDS["error_to_zero"], u_growth=THRESHOLDS["u_growth"],
-    all_planned=True)
-
-
-@dataclass
-class Diagnosis:
-    """All findings on a campaign, every number they rest on, and the learning bar."""
-
-    findings: list[Finding]
-    numbers: dict
-    bar_met: bool
-    bar: str
-    headline: str = ""
-
-    def __getitem__(self, key: str) -> Finding:
-        for f in self.findings:
-            if f.key == key:
-                return f
-        raise KeyError(key)
-
-    def to_json(self) -> dict:
-        return {"findings": [f.to_json() for f in self.findings], "numbers": self.numbers,
-                "bar_met": self.bar_met, "bar": self.bar, "headline": self.headline}
-
-
-def fmt(x: float) -> str:
-    """A number in a finding's text: 3 significant digits."""
-    return f"{x:.3g}" if math.isfinite(x) else str(x)
-
-
-def complete_rows(rows: list[dict]) -> list[dict]:
-    """The trials that ran to the end (not diverged)."""
-    return [r for r in rows if not r["diverged"]]
-
-
-def first_diverged(rows: list[dict]) -> dict | None:
-    """The row of the trial that diverged (a campaign stops there), or None."""
-    return next((r for r in rows if r["diverged"]), None)
-
-
-def tail(values: np.ndarray) -> np.ndarray:
-    """The last :data:`THRESHOLDS` ``tail_fraction`` of ``values`` (at least 2 entries if there are)."""
-    n = len(values)
-    w = min(n, max(2, math.ceil(THRESHOLDS["tail_fraction"] * n)))
-    return values[n - w:]
-
-
-def growth(values: np.ndarray) -> float | None:
-    """end/start of a series, None when undefined."""
-    if len(values) < 2 or not values[0] > 0 or not np.all(np.isfinite(values)):
-        return None
-    return float(values[-1] / values[0])
 
 
 # --- the checks every campaign has ---------------------------------------------------------
@@ -262,7 +141,7 @@ def check_u_physical(rows: list[dict]) -> Finding:
                     "max_abs_u_last": complete[-1]["max_abs_u"] if complete else math.nan})
 
 
-def check_assumption3(model: "ModelParams", bounds: "Assumption3") -> Finding:
+def check_assumption3(model: ModelParams, bounds: Assumption3) -> Finding:
     """Assumption 3 (a_im <= a_i <= a_iM) for the plant's (linearised) a1 and a3."""
     bad = bounds.check(model)
     return Finding("assumption3", yes_no(not bad),
@@ -293,11 +172,11 @@ def check_u_in_range(rows: list[dict], u_range: tuple[float, float] | None) -> F
 
 # --- putting it together -------------------------------------------------------------------
 
-def diagnose(result: "CampaignResult", scenario: "Scenario") -> Diagnosis:
-    """Every finding on ``result`` (flown from ``scenario``), its numbers and the learning bar."""
-    from .registry import controller_class, plant_class
-
+def diagnose(result: CampaignResult, scenario: Scenario) -> Diagnosis:
+    """Every finding on ``result`` (flown from ``scenario``), its numbers and the learning bar of
+    the plant's companion (none stated: not met, and the bar says so)."""
     rows, facts = result.rows, result.facts
+    companion = plant_class(facts.kind).companion
     bounds = scenario.assumption3(facts)
     findings = []
     if rows:
@@ -312,21 +191,21 @@ def diagnose(result: "CampaignResult", scenario: "Scenario") -> Diagnosis:
         findings += [check_u_in_range(rows, facts.u_range), check_assumption5(rows, facts.disturbances)]
         if facts.disturbances:
             findings.append(check_repetition(rows, facts))
-        findings += plant_class(facts.kind).findings(rows)
+        findings += companion.findings(rows)
     numbers = {"trials_run": len(rows), "trials_planned": result.trials_planned, "diverged_trial": None}
     for f in findings:
         numbers.update(f.numbers)
-    bar = plant_class(facts.kind).learning_bar
+    bar = companion.learning_bar
+    if bar is None:
+        return Diagnosis(findings, numbers, False, f"none: the {facts.kind} plant states no learning bar")
     return Diagnosis(findings, numbers, bar.met(numbers, len(rows), result.trials_planned), bar.text)
 
 
-def check_reference(stopped: dict, scenario: "Scenario", facts) -> Finding:
+def check_reference(stopped: dict, scenario: Scenario, facts) -> Finding:
     """When a trial stopped (left the envelope or diverged): is the reference the cause? It is
     when it asks more than the plant's identified short period and elevator range (or
     envelope alpha) can deliver, by the rule ``ailc validate`` warns with
     (:func:`ailc.advice.reference_limits`)."""
-    from .advice import reference_limits
-
     why = reference_limits(scenario, facts, facts.model)
     num = {"reference_beyond_plant": bool(why) if facts.model is not None else None}
     where = f"Trial {stopped['trial']} stopped at t = {stopped['stop_time']:.4f} s ({stopped['reason']})"

@@ -1,5 +1,7 @@
-"""What only a JSBSim campaign can be judged on: Assumption 1 (the autothrottle holds V_T),
-the learning bar of a JSBSim scenario, and the run report's table of Assumptions 1 and 5."""
+"""The JSBSim plant's companion (:mod:`ailc.companion`): what only a JSBSim campaign can be
+judged on (Assumption 1: the autothrottle holds V_T), the learning bar of a JSBSim scenario,
+the run report's table of Assumptions 1 and 5, and its air-data figure (as data: the report
+toolkit draws it)."""
 
 from __future__ import annotations
 
@@ -7,9 +9,10 @@ import math
 
 import numpy as np
 
-from ailc.verdicts import Finding, LearningBar, yes_no
+from ailc.companion import Panel, PlantCompanion, Section, TracePanels, sample_rows
+from ailc.findings import Finding, LearningBar, yes_no
 
-__all__ = ["JSBSIM_BAR", "MAX_ABS_DV", "findings", "report_sections"]
+__all__ = ["JSBSIM_BAR", "MAX_ABS_DV", "findings", "sections", "figures", "JSBSimCompanion", "COMPANION"]
 
 #: Assumption 1 holds in a trial when |V_T - V_T trim| stays within this (m/s)
 MAX_ABS_DV = 1.0
@@ -42,20 +45,52 @@ def findings(rows: list[dict]) -> list[Finding]:
                     f"the bar allows {MAX_ABS_DV:g} m/s." + limit_text, num)]
 
 
-def report_sections(result) -> list[str]:
+def sections(result) -> list[Section]:
     """The run report's table of Assumptions 1 and 5, trial by trial."""
-    from ailc.report.markdown import markdown_table, sample_rows
-
-    rows = [[r["trial"], r["max_abs_dV"], "yes" if r["max_abs_dV"] <= MAX_ABS_DV else "**no**",
-             r["reset_error"], "yes" if r["reset_error"] == 0 else "**no**", r["sat_steps"]]
+    rows = [(r["trial"], r["max_abs_dV"], "yes" if r["max_abs_dV"] <= MAX_ABS_DV else "**no**",
+             r["reset_error"], "yes" if r["reset_error"] == 0 else "**no**", r["sat_steps"])
             for r in result.rows]
     bad = [r for r in rows if r[2] != "yes" or r[4] != "yes"]
     shown = rows if len(rows) <= 100 else [rows[i] for i in sample_rows(len(rows))] + bad
-    return ["## Assumptions 1 and 5, trial by trial", "",
-            f"Assumption 1: V_T within {MAX_ABS_DV:g} m/s of trim (max |V_T - V_T trim| over the trial). "
+    text = (f"Assumption 1: V_T within {MAX_ABS_DV:g} m/s of trim (max |V_T - V_T trim| over the trial). "
             "Assumption 5: the trial starts from the identical trimmed state "
             "(largest difference from trial 1's initial state). "
             f"{len(bad)} of {len(rows)} trials violate either."
-            + ("" if len(rows) <= 100 else " Excerpt; all trials in trials.csv."), "",
-            markdown_table(["trial", "max_abs_dV (m/s)", "A1 held", "reset_error", "A5 held", "sat_steps"],
-                           sorted(shown, key=lambda r: r[0])), ""]
+            + ("" if len(rows) <= 100 else " Excerpt; all trials in trials.csv."))
+    return [Section("Assumptions 1 and 5, trial by trial", text,
+                    ("trial", "max_abs_dV (m/s)", "A1 held", "reset_error", "A5 held", "sat_steps"),
+                    tuple(sorted(shown, key=lambda r: r[0])))]
+
+
+def figures(result) -> list[TracePanels]:
+    """Figure 10 of a run folder: V_T, the applied elevator and the throttle over the first and
+    the last completed trial."""
+    first, last_k = result.traces.get(1), result.last_complete_trace()
+    if first is None or last_k is None:
+        return []
+    vt_trim = result.facts.trim.get("VT_trim")
+    caption = "Figure 10: V_T, elevator and throttle over time, first and last trials"
+    return [TracePanels("fig10_airdata.png", caption, (1, last_k),
+                        (Panel("VT", "V_T (m/s)", vt_trim, "V_T trim"),
+                         Panel("elevator", "elevator u (rad, nose-up)"),
+                         Panel("throttle", "throttle (0-1)")))]
+
+
+class JSBSimCompanion(PlantCompanion):
+    """The JSBSim plant's learning bar, findings, report section and figure."""
+
+    def __init__(self):
+        super().__init__(JSBSIM_BAR)
+
+    def findings(self, rows: list[dict]) -> list[Finding]:
+        return findings(rows)
+
+    def sections(self, result) -> list[Section]:
+        return sections(result)
+
+    def figures(self, result) -> list[TracePanels]:
+        return figures(result)
+
+
+#: the companion of :class:`jsbsim_bridge.plant.JSBSimPlant`
+COMPANION = JSBSimCompanion()

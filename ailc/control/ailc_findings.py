@@ -4,15 +4,13 @@ its own verdicts (the estimates, what P_hat learned, the robust gain 1/Delta_k).
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..findings import THRESHOLDS, Finding, complete_rows, first_diverged, growth, tail, yes_no
 from ..plants.facts import Assumption3, ModelParams
-from ..verdicts import THRESHOLDS, Finding, complete_rows, first_diverged, fmt, growth, tail, yes_no
-
-if TYPE_CHECKING:
-    from .ailc import AILCConfig
+from ..units import fmt
+from .ailc_config import AILCConfig
 
 __all__ = ["choices", "findings", "P_SIGN_TEXT"]
 
@@ -28,7 +26,7 @@ P_SIGN_TEXT = {
 }
 
 
-def choices(c: "AILCConfig") -> list[tuple[str, str]]:
+def choices(c: AILCConfig) -> list[tuple[str, str]]:
     """(setting, value) rows for the report; what the paper leaves open is marked."""
     ranges = ", ".join(f"{k} {tuple(round(v, 4) for v in c.ranges[k])} b = {c.widths[k]:g}" for k in c.ranges)
     projection = ", ".join(x for x in (
@@ -53,7 +51,7 @@ def choices(c: "AILCConfig") -> list[tuple[str, str]]:
     ]
 
 
-def findings(rows: list[dict], config: "AILCConfig", model: ModelParams | None,
+def findings(rows: list[dict], config: AILCConfig, model: ModelParams | None,
              bounds: Assumption3) -> list[Finding]:
     """The AILC's own verdicts on a campaign's trial rows."""
     out = [_estimates(rows[-1]), _estimates_bounded(rows, config.resolved(bounds) if bounds else config)]
@@ -75,7 +73,7 @@ def _estimates(r: dict) -> Finding:
                    num)
 
 
-def _at_bounds(last: dict, config: "AILCConfig") -> list[str]:
+def _at_bounds(last: dict, config: AILCConfig) -> list[str]:
     """Estimates that end the campaign on a projection bound (their boundedness is the
     projection's, not the adaptive law's)."""
     limits = {name: box for name, box in (("P1", config.P1_bounds), ("P2", config.P2_bounds)) if box}
@@ -85,7 +83,7 @@ def _at_bounds(last: dict, config: "AILCConfig") -> list[str]:
             if math.isclose(last[name], b, rel_tol=1e-9, abs_tol=1e-12)]
 
 
-def _estimates_bounded(rows: list[dict], config: "AILCConfig") -> Finding:
+def _estimates_bounded(rows: list[dict], config: AILCConfig) -> Finding:
     """Every estimate finite in every trial, and the norm of (|w1|, |w2|, |w3|, S1..S3, P1, P2)
     growing at most x1.05 over the last 20% of the trials: yes; finite but growing: partly."""
     complete = complete_rows(rows)
@@ -152,7 +150,7 @@ def _robust_gain(rows: list[dict]) -> Finding:
                    + f" without destabilising the sampled loop within the {len(rows)} trials run.", num)
 
 
-def advice(c: "AILCConfig", T: float, yr_range: tuple[float, float]) -> list[str]:
+def advice(c: AILCConfig, T: float, yr_range: tuple[float, float]) -> list[str]:
     """Warnings before flying: a time network that does not span the trial [0, T] (s), and a
     gamma network whose centres the reference (``yr_range``, rad) leaves (issue 11 reports a
     60 s reference with the time network left on [0, 20] s at 81% of trial 1's error after

@@ -4,7 +4,7 @@ A controller is flown by the one trial loop (:func:`ailc.trial.fly_trial`) and t
 campaign loop (:func:`ailc.campaign.run_campaign`). Rules for an implementation (checked by
 :func:`check_controller`):
 
-1. :meth:`Controller.kernel` returns a :class:`~ailc.plants.base.Kernel`
+1. :meth:`Controller.kernel` returns a :class:`~ailc.kernel_types.Kernel`
    ``(step, handle, params)`` with ``step(handle, params, x, t, yr, yr_dot, trace, n) -> u``:
    from the measured state ``x`` (3,) (rad, rad, rad/s) at time ``t`` (s) and the reference
    ``yr``, ``yr_dot`` (rad, rad/s) return the input ``u`` (rad) for the next sample, and
@@ -36,7 +36,8 @@ from typing import Any
 import numpy as np
 
 from .. import schema
-from ..plants.base import Kernel
+from ..errors import AILCError
+from ..kernel_types import Kernel
 from ..plants.facts import Assumption3, ModelParams
 
 __all__ = ["Controller", "COMMON_TRACE", "check_controller"]
@@ -58,6 +59,9 @@ class Controller(ABC):
     trial_columns: tuple[str, ...] = ()
     #: those of them the report's per-trial excerpt shows
     summary_columns: tuple[str, ...] = ()
+    #: capability: it can be flown in continuous time (``time.mode: continuous``, the AILC's laws
+    #: integrated with the plant: :mod:`ailc.continuous`)
+    continuous: bool = False
 
     # --- the scenario's controller section --------------------------------------------
     @classmethod
@@ -78,13 +82,33 @@ class Controller(ABC):
 
     @classmethod
     @abstractmethod
-    def build(cls, config: Any, dt: float, bounds: Assumption3) -> "Controller":
-        """The controller for sample period ``dt`` (s), given the Assumption-3 bounds in force."""
+    def build(cls, config: Any, dt: float, bounds: Assumption3, source: str = "<scenario>") -> "Controller":
+        """The controller for sample period ``dt`` (s), given the Assumption-3 bounds in force;
+        an error in the configuration names ``source`` (the scenario file)."""
+
+    @classmethod
+    def continuous_refusal(cls, config: Any) -> str | None:
+        """Why this configuration cannot be flown in continuous time (a clause naming the key), or
+        None when it can (only asked of a class with the :attr:`continuous` capability)."""
+        return None
 
     @classmethod
     def choices(cls, config: Any) -> list[tuple[str, str]]:
         """(setting, value) rows for the report's table of choices."""
         return []
+
+    @classmethod
+    def baseline_section(cls, own_type: str, own_section: dict, model: ModelParams) -> dict:
+        """The scenario's ``controller`` section when this controller flies as a baseline
+        (``ailc baselines``) beside a scenario whose own controller is ``own_type`` with the section
+        ``own_section`` (as given), on a plant whose reduced model is ``model``. An AILCError when
+        it cannot fly beside that scenario; by default it is no baseline."""
+        raise AILCError(f"{cls.kind} is not a baseline")
+
+    def design_json(self) -> dict:
+        """The design the baselines report shows (gains, poles, a convergence condition), JSON-able;
+        none by default."""
+        return {}
 
     @classmethod
     def findings(cls, rows: list[dict], config: Any, model: ModelParams | None, bounds: Assumption3) -> list:

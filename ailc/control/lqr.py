@@ -21,21 +21,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import schema
-from ..plants.base import Kernel
+from ..kernel_types import Kernel
 from ..plants.facts import Assumption3, ModelParams
 from .base import COMMON_TRACE, Controller
 from .linear_design import Design, Weights, design_lqr, model_spec, weights_spec
+from .lqr_layout import M_AR_PREV, M_FIRST, M_X1, M_X3, M_XI, N_MEM
 
 __all__ = ["LQRConfig", "LQR", "TRACE_LABELS", "feedback_gains"]
 
 #: the trace columns: COMMON_TRACE, z1 (rad), u (rad), alpha_r (rad), q_r (rad/s), xi (rad s)
 TRACE_LABELS = (*COMMON_TRACE, "z1", "u", "alpha_r", "q_r", "xi")
-
-# The layout of the kernel's arrays (:mod:`ailc.control.lqr_kernel`, which imports it):
-# gains (constant per controller): K_gamma, K_alpha, K_q, K_int, 1/Lbar_a (0: no feed-forward), dt
-G_KG, G_KA, G_KQ, G_KI, G_INV_LA, G_DT = range(6)
-# mem (the per-trial state): xi, previous alpha_r, first-sample flag, state bounds
-M_XI, M_AR_PREV, M_FIRST, M_X1, M_X2, M_X3 = range(6)
 
 
 @dataclass(frozen=True)
@@ -58,6 +53,11 @@ def common_spec(integral: bool) -> dict:
     """The keys every LQR-based baseline shares (model, weights, feedforward)."""
     return {"model": model_spec, "weights": weights_spec(integral),
             "feedforward": schema.choice(("model", "none"))}
+
+
+def model_baseline(kind: str, model: ModelParams) -> dict:
+    """The section of a model-based baseline: its defaults, designed on ``model``."""
+    return {"type": kind, "model": model.as_dict()}
 
 
 def design_choices(model: ModelParams, weights: Weights, feedforward: bool, integral: bool) -> list:
@@ -87,7 +87,7 @@ class LQR(Controller):
         self.config, self.dt = config, float(dt)
         self.design = design_lqr(config.model, self.dt, config.weights, integral=True, path=path)
         self.gains = feedback_gains(self.design, config.model, config.feedforward, self.dt)
-        self.mem = np.zeros(6)
+        self.mem = np.zeros(N_MEM)
         self.mem[M_X1:M_X3 + 1] = np.inf
         self.k = 0
 
@@ -113,8 +113,16 @@ class LQR(Controller):
     def choices(cls, config: LQRConfig) -> list[tuple[str, str]]:
         return design_choices(config.model, config.weights, config.feedforward, True)
 
+    @classmethod
+    def baseline_section(cls, own_type: str, own_section: dict, model: ModelParams) -> dict:
+        """Its defaults, designed on the plant's reduced model."""
+        return model_baseline(cls.kind, model)
+
+    def design_json(self) -> dict:
+        return self.design.to_json()
+
     def kernel(self) -> Kernel:
-        from .lqr_kernel import lqr_step         # compiled: imported when a trial flies
+        from .lqr_kernel import lqr_step         # deferred (numba): when a trial flies
 
         return Kernel(lqr_step, self.mem, self.gains)
 

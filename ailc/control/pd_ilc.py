@@ -42,12 +42,13 @@ import numpy as np
 
 from .. import schema
 from ..errors import ScenarioError
-from ..plants.base import Kernel
+from ..findings import Finding, yes_no
+from ..kernel_types import Kernel
 from ..plants.facts import Assumption3, ModelParams
-from ..verdicts import Finding, yes_no
 from .base import COMMON_TRACE, Controller
 from .linear_design import Design, Weights, design_lqr
-from .lqr import M_FIRST, M_X1, M_X3, common_spec, design_choices, feedback_gains
+from .lqr import common_spec, design_choices, feedback_gains, model_baseline
+from .lqr_layout import M_FIRST, M_X1, M_X3, N_MEM, PDILCParams
 
 __all__ = ["PDILCConfig", "PDILC", "ILCDesign", "design_ilc", "TRACE_LABELS", "RHO_TARGET"]
 
@@ -106,7 +107,7 @@ class ILCDesign:
 
 def closed_loop_response(fb: Design, theta: np.ndarray) -> np.ndarray:
     """P(e^{j theta}) (theta: rad per sample) of the closed loop u_ff -> gamma."""
-    import scipy.linalg                  # (scipy here and below: ailc schema and list need none)
+    import scipy.linalg          # deferred (scipy, here and below): ailc schema and list need none
 
     eye = np.eye(fb.A_cl.shape[0])
     return np.array([(fb.C @ scipy.linalg.solve(np.exp(1j * th) * eye - fb.A_cl, fb.Bd))[0, 0]
@@ -114,7 +115,7 @@ def closed_loop_response(fb: Design, theta: np.ndarray) -> np.ndarray:
 
 
 def _rho(theta, one_minus_lp, cutoff, dt):
-    import scipy.signal
+    import scipy.signal          # deferred (scipy)
 
     b, a = scipy.signal.butter(Q_ORDER, cutoff, fs=1.0 / dt)
     _, h = scipy.signal.freqz(b, a, worN=theta)
@@ -125,7 +126,7 @@ def _rho(theta, one_minus_lp, cutoff, dt):
 
 def design_ilc(cfg: PDILCConfig, dt: float, path: str = "controller") -> ILCDesign:
     """The feedback, the learning gains (given or by the rule) and the convergence check."""
-    import scipy.linalg
+    import scipy.linalg          # deferred (scipy)
 
     fb = design_lqr(cfg.model, dt, cfg.weights, integral=False, path=path)
     n_samples = int(round(cfg.T / dt))
@@ -178,7 +179,7 @@ class PDILC(Controller):
         self.gains = feedback_gains(self.ilc.feedback, config.model, config.feedforward, self.dt)
         self.n_samples = int(round(config.T / self.dt))
         self.u_ff = np.zeros(self.n_samples)
-        self.mem = np.zeros(6)
+        self.mem = np.zeros(N_MEM)
         self.mem[M_X1:M_X3 + 1] = np.inf
         self.k, self._change = 0, 0.0
 
@@ -223,6 +224,14 @@ class PDILC(Controller):
                  f"rho <= {RHO_TARGET})", given(c.q_cutoff, "Hz"))]
 
     @classmethod
+    def baseline_section(cls, own_type: str, own_section: dict, model: ModelParams) -> dict:
+        """Its defaults, designed on the plant's reduced model."""
+        return model_baseline(cls.kind, model)
+
+    def design_json(self) -> dict:
+        return self.ilc.to_json()
+
+    @classmethod
     def findings(cls, rows, config, model, bounds) -> list:
         rho = float(rows[0]["ilc_rho"])
         return [Finding("ilc_condition", yes_no(rho < 1.0),
@@ -230,9 +239,9 @@ class PDILC(Controller):
                         f"{rho:.3g} ({'< 1, holds' if rho < 1 else '>= 1, violated'}).", {"ilc_rho": rho})]
 
     def kernel(self) -> Kernel:
-        from .pd_ilc_kernel import pd_ilc_step   # compiled: imported when a trial flies
+        from .pd_ilc_kernel import pd_ilc_step   # deferred (numba): when a trial flies
 
-        return Kernel(pd_ilc_step, self.mem, (self.gains, self.u_ff))
+        return Kernel(pd_ilc_step, self.mem, PDILCParams(self.gains, self.u_ff))
 
     def set_state_bounds(self, max_abs_x) -> None:
         self.mem[M_X1:M_X3 + 1] = max_abs_x
@@ -245,7 +254,7 @@ class PDILC(Controller):
 
     def end_trial(self, k: int, trace: np.ndarray) -> None:
         """The learning update from trial k's error (only after a complete, finite trial)."""
-        import scipy.signal
+        import scipy.signal      # deferred (scipy)
 
         z1 = trace[:, self.trace_labels.index("z1")]
         if len(z1) != self.n_samples or not np.all(np.isfinite(z1)):

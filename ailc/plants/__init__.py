@@ -1,9 +1,6 @@
-"""Plants: the contract (:mod:`.base`), typed facts (:mod:`.facts`), the paper's reduced model
-(:mod:`.reduced`) and wrappers that sit between a controller and any plant (:mod:`.wrappers`).
-The JSBSim plant lives in the ``jsbsim_bridge`` package."""
-
-from .base import STATE_LABELS, Kernel, Plant, check_plant
-from .facts import PARAM_NAMES, Assumption3, ModelParams, PlantFacts
-
-__all__ = ["Plant", "Kernel", "check_plant", "STATE_LABELS", "PlantFacts", "ModelParams", "Assumption3",
-           "PARAM_NAMES"]
+"""Plants: the contract (:mod:`.base`: :class:`~ailc.plants.base.Plant`, ``check_plant``), typed
+facts (:mod:`.facts`), the paper's reduced model (:mod:`.reduced`, its compiled functions in
+:mod:`.reduced_kernel`), wrappers between a controller and any plant (:mod:`.wrappers`), the
+scenario's disturbances around any plant (:mod:`.disturbed`). The JSBSim plant lives in the
+``jsbsim_bridge`` package. Nothing is imported here: a kernel module of this package is
+imported without the contract."""

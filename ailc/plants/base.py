@@ -4,8 +4,8 @@ A plant is sampled. Rules for an implementation (checked by :func:`check_plant`)
 
 1. :meth:`Plant.reset` puts the plant in the trial's initial state (Assumption 5) and
    returns the measured state ``(gamma, alpha, q)`` (rad, rad, rad/s), shape (3,), finite.
-2. :meth:`Plant.kernel` returns a :class:`Kernel` ``(step, handle, params)`` with
-   ``step(handle, params, u, n, x, telem) -> int``: advance one sample period ``dt`` with
+2. :meth:`Plant.kernel` returns a :class:`~ailc.kernel_types.Kernel` ``(step, handle, params)``
+   with ``step(handle, params, u, n, x, telem) -> int``: advance one sample period ``dt`` with
    ``u`` (rad, nose-up pitch-control deflection) held, write the measured state into ``x``
    (3,) and the telemetry into row ``n`` of ``telem`` (N, len(telemetry_labels)), in
    :attr:`Plant.telemetry_units`; return 0, or a positive status that
@@ -13,21 +13,24 @@ A plant is sampled. Rules for an implementation (checked by :func:`check_plant`)
 3. Two roll-outs after :meth:`Plant.reset` are bit-identical.
 4. When :attr:`Plant.jit` is true, ``step`` is numba-compiled and the whole trial runs
    compiled (:mod:`ailc.trial`); otherwise the same trial loop runs as plain Python.
-   A Python plant whose arithmetic is compiled and only its simulator I/O is not (JSBSim)
-   gives a :class:`SplitStep` as ``step``: the same complete step, split into a compiled
-   ``pre`` (before the I/O), the Python ``io`` and a compiled ``post``, so that the trial
-   loop can fuse ``post``, the controller and the next ``pre`` into one compiled call.
+   A Python plant whose arithmetic is compiled and only its simulator I/O is not gives a
+   :class:`~ailc.kernel_types.SplitStep` as ``step``: the same complete step, split into a
+   compiled ``pre`` (before the I/O), the Python ``io`` and a compiled ``post``, so that the
+   trial loop can fuse ``post``, the controller and the next ``pre`` into one compiled call.
 5. :meth:`Plant.facts` describes the plant (:class:`~ailc.plants.facts.PlantFacts`).
 
 Optional abilities have defaults here: :meth:`Plant.initial_condition` (the absolute
 initial state, for the Assumption-5 check), :meth:`Plant.linearise` (the plant's reduced
 model), :meth:`Plant.trial_metrics` and :attr:`Plant.trial_columns` (extra per-trial
-numbers), :meth:`Plant.findings` (plant-specific verdicts), :meth:`Plant.report_sections`,
-:meth:`Plant.figures` and :attr:`Plant.learning_bar`. Disturbance inputs
-(:mod:`ailc.disturbances`), each declared in :attr:`Plant.disturbance_inputs`:
-:meth:`Plant.set_gust`, :meth:`Plant.set_initial_error`, :meth:`Plant.set_atmosphere`, with
-:meth:`Plant.begin_trial` (trial k's random seeds), :meth:`Plant.airspeed` and
-:meth:`Plant.true_state` (what a sensor model hid from the controller).
+numbers). Disturbance inputs (:mod:`ailc.disturbances`), each declared in
+:attr:`Plant.disturbance_inputs`: :meth:`Plant.set_gust`, :meth:`Plant.set_initial_error`,
+:meth:`Plant.set_atmosphere`, with :meth:`Plant.begin_trial` (trial k's random seeds),
+:meth:`Plant.airspeed` and :meth:`Plant.true_state` (what a sensor model hid from the
+controller). Capabilities, declared by the class: :attr:`Plant.continuous` (a continuous-time
+model for ``time.mode: continuous``), :attr:`Plant.trims` (``ailc trim`` and ``ailc envelope``
+map it), :attr:`Plant.has_twin` (``ailc compare`` identifies a reduced twin from it).
+What a plant adds to judging and reporting (its learning bar, findings, report sections,
+figures, warnings) is its :attr:`Plant.companion` (:mod:`ailc.companion`), not this contract.
 A plant class is registered under its :attr:`Plant.kind` in the entry-point group
 ``ailc.plants`` (:mod:`ailc.registry`) and built from a scenario by
 :meth:`Plant.from_config` after :meth:`Plant.validate_config`.
@@ -37,53 +40,16 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from pathlib import Path
-from typing import Any, Callable, NamedTuple
+from typing import Any
 
 import numpy as np
 
 from .. import schema
-from ..verdicts import REDUCED_BAR, Finding, LearningBar
+from ..companion import NO_COMPANION, PlantCompanion
+from ..kernel_types import Kernel
 from .facts import ModelParams, PlantFacts
 
-__all__ = ["Kernel", "SplitStep", "Plant", "STATE_LABELS", "check_plant"]
-
-#: Labels of the measured state vector, in order; units rad, rad, rad/s.
-STATE_LABELS = ("gamma", "alpha", "q")
-
-
-class Kernel(NamedTuple):
-    """A per-sample function and its arguments: ``step(handle, params, ...)``.
-
-    ``handle`` is the mutable state the step advances, ``params`` its constants. Plants and
-    controllers both hand their kernel to the one trial loop (:func:`ailc.trial.fly_trial`).
-    """
-
-    step: Callable[..., Any]
-    handle: Any
-    params: Any
-
-
-class SplitStep(NamedTuple):
-    """A plant step split around its simulator I/O (rule 4); calling it is the complete step.
-
-    ``pre(handle, params, u, n, x, telem) -> int`` (compiled) starts sample n with u held
-    (leaves what the I/O sends in ``handle``); ``io(n) -> readings`` (Python) talks to the
-    simulator and returns a tuple of floats (``readings0`` has its type);
-    ``post(handle, params, readings, n, x, telem) -> int`` (compiled) ends sample n: the
-    measured state into x, telemetry row n, the status. A non-zero status from ``pre`` skips
-    the I/O and ``post``.
-    """
-
-    pre: Callable[..., int]
-    io: Callable[[int], tuple]
-    post: Callable[..., int]
-    readings0: tuple
-
-    def __call__(self, handle, params, u, n, x, telem) -> int:
-        status = self.pre(handle, params, u, n, x, telem)
-        if status != 0:
-            return status
-        return self.post(handle, params, self.io(n), n, x, telem)
+__all__ = ["Plant", "check_plant"]
 
 
 class Plant(ABC):
@@ -100,10 +66,24 @@ class Plant(ABC):
     telemetry_units: tuple[str, ...] = ()
     #: extra per-trial columns that :meth:`trial_metrics` returns (added to trials.csv)
     trial_columns: tuple[str, ...] = ()
-    #: the bar a campaign on this plant must meet to count as learning (ailc.verdicts)
-    learning_bar: LearningBar = REDUCED_BAR
-    #: disturbance inputs the plant accepts: "gust", "initial_error", "turbulence", "wind"
+    #: disturbance inputs the plant accepts: "gust", "initial_error", "airspeed" (an initial
+    #: V_T error), "turbulence", "wind"
     disturbance_inputs: frozenset = frozenset()
+    #: what the plant adds to judging and reporting (:mod:`ailc.companion`): nothing by default
+    companion: PlantCompanion = NO_COMPANION
+    #: capability: a continuous-time model (``time.mode: continuous``); else why it flies sampled only
+    continuous: bool = False
+    sampled_only: str = "a sampled plant: fly it sampled"
+    #: capability: ``ailc trim`` and ``ailc envelope`` map it (classmethods ``map_target`` and
+    #: ``trim_condition``)
+    trims: bool = False
+    #: capability: ``ailc compare`` identifies a reduced twin from it and flies both
+    has_twin: bool = False
+    #: the key of its scenario section that names an aircraft profile (a shipped name or a file);
+    #: None: it reads none. ``ailc init``, ``identify``, ``trim`` take such a profile for this plant.
+    profile_key: str | None = None
+    #: the sample period (s) a scenario of it starts from when none is given (``ailc init``)
+    default_dt: float | None = None
 
     # --- building -------------------------------------------------------------------
     @classmethod
@@ -199,25 +179,10 @@ class Plant(ABC):
         """Per-trial figures from the trial's telemetry (N, n_tel), keyed by ``trial_columns``."""
         return {}
 
-    @classmethod
-    def findings(cls, rows: list[dict]) -> list[Finding]:
-        """Plant-specific verdicts on a campaign's trial rows (none by default)."""
-        return []
-
-    def advice(self, reference: np.ndarray) -> list[str]:
-        """Warnings before a campaign (``ailc validate``) on what the plant can follow:
-        ``reference`` is (N, 3) of y_r, y_r_dot, y_r_ddot (rad, rad/s, rad/s^2). None by default."""
-        return []
-
-    @classmethod
-    def report_sections(cls, result) -> list[str]:
-        """Markdown lines the run report adds for this plant (none by default)."""
-        return []
-
-    @classmethod
-    def figures(cls, result) -> list:
-        """Figures (:class:`ailc.report.figures.Figure`) the run report adds for this plant."""
-        return []
+    @property
+    def unwrapped(self) -> "Plant":
+        """The plant itself (a :class:`~ailc.plants.wrappers.PlantWrapper` gives the one inside)."""
+        return self
 
     def close(self) -> None:
         """Release resources (an FDM, files). Idempotent."""

@@ -9,12 +9,14 @@ controller's projection from :class:`Assumption3`, the verdict engine checks it 
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-__all__ = ["ModelParams", "PARAM_NAMES", "SUMMARY_PARAMS", "Assumption3", "PlantFacts"]
+__all__ = ["ModelParams", "PARAM_NAMES", "SUMMARY_PARAMS", "Assumption3", "PlantFacts", "TrimResult",
+           "MapTarget"]
 
 
 @dataclass(frozen=True)
@@ -49,6 +51,16 @@ class ModelParams:
     def packed(self) -> np.ndarray:
         """The parameters as the reduced model's kernel reads them (PARAM_NAMES order)."""
         return np.array([getattr(self, k) for k in PARAM_NAMES], dtype=float)
+
+    def short_period(self) -> tuple[float | None, float | None]:
+        """(omega_n rad/s, zeta) of the (alpha, q) subsystem of eq. 2 at constant gamma, x_dot =
+        [[-Lbar_a, 1], [M_alpha, M_q]] x + [0, M_delta] u: the roots of s^2 + (Lbar_a - M_q) s +
+        (-M_alpha - Lbar_a M_q). (None, None) when the constant term is not positive (real roots
+        of opposite sign: statically unstable, no short-period oscillation)."""
+        A = np.array([[-self.Lbar_a, 1.0], [self.M_alpha, self.M_q]])
+        det, tr = float(np.linalg.det(A)), float(np.trace(A))
+        wn = math.sqrt(det) if det > 0 else None
+        return wn, (-tr / (2 * wn) if wn else None)
 
 
 #: the reduced model's parameter names, in the order of :class:`ModelParams`
@@ -176,3 +188,40 @@ class PlantFacts:
                    varied=bool(d.get("varied", False)),
                    alpha_range=tuple(d["alpha_range"]) if d.get("alpha_range") else None,
                    u_hysteresis=float(d.get("u_hysteresis") or 0.0))
+
+
+@dataclass(frozen=True)
+class TrimResult:
+    """One grid point: the condition (true airspeed m/s, altitude ft), whether JSBSim trimmed
+    there, whether the plant may fly it (``usable``: trimmed inside the profile's envelope and
+    elevator limits), the trimmed values (absolute: alpha, gamma rad; elevator the nose-up
+    deflection from neutral, rad; throttle 1; NaN when not trimmed), the ``reason`` when it is
+    not usable (from JSBSim's trim report, or the check that refused it), and the reduced
+    model's parameters from the plant's linearisation when asked for (envelope)."""
+
+    VT_mps: float
+    altitude_ft: float
+    trimmed: bool
+    usable: bool
+    alpha_rad: float = math.nan
+    elevator_rad: float = math.nan
+    throttle: float = math.nan
+    gamma_rad: float = math.nan
+    reason: str = ""
+    model: ModelParams | None = None
+
+
+@dataclass(frozen=True)
+class MapTarget:
+    """What a map is of: the profile (``label``, for messages and reports), its own flight
+    condition (m/s, ft, deg), its Assumption-3 bounds (may be empty), and its envelope in words."""
+
+    label: str
+    VT_mps: float
+    altitude_ft: float
+    gamma_deg: float
+    bounds: Assumption3
+    envelope: str
+    #: the lowest altitude the envelope allows (ft above sea level; its minimum height above
+    #: flat ground at sea level)
+    floor_ft: float = 0.0

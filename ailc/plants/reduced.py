@@ -23,14 +23,40 @@ imported by :meth:`ReducedPlant.kernel`: building the plant (``ailc validate``) 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
 from .. import schema
-from .base import Kernel, Plant
+from ..companion import PlantCompanion
+from ..findings import THRESHOLDS, LearningBar
+from ..kernel_types import Kernel
+from .base import Plant
 from .facts import PARAM_NAMES, ModelParams, PlantFacts
 
-__all__ = ["ModelParams", "ReducedPlant", "uncertainty_table"]
+__all__ = ["ModelParams", "ReducedPlant", "uncertainty_table", "REDUCED_BAR", "REDUCED_COMPANION"]
+
+#: the learning bar of a campaign on the reduced model
+REDUCED_BAR = LearningBar(
+    "last max|z1| <= 5% of the first, max|u| not growing over the last 100 trials, nothing diverged, "
+    "every planned trial run", z1_ratio=THRESHOLDS["error_to_zero"], u_growth=THRESHOLDS["u_growth"],
+    all_planned=True)
+#: what the reduced model adds to judging: its learning bar
+REDUCED_COMPANION = PlantCompanion(learning_bar=REDUCED_BAR)
+
+
+class ReducedParams(NamedTuple):
+    """The constants of the reduced model's kernel step: the packed parameters p
+    (:meth:`ModelParams.packed`), the Delta_i table (:func:`uncertainty_table`), the Delta_i at
+    every RK4 stage time (:func:`~ailc.plants.reduced_kernel.uncertainty_samples`), dt (s), RK4
+    sub-steps per sample, and the gust as w_g/V_T (rad) per sample (empty: none)."""
+
+    p: np.ndarray
+    unc: np.ndarray
+    dtab: np.ndarray | None
+    dt: float
+    substeps: int
+    gust: np.ndarray
 
 
 def uncertainty_table(terms: list[list[dict]]) -> np.ndarray:
@@ -107,6 +133,8 @@ class ReducedPlant(Plant):
     kind = "reduced"
     jit = True
     disturbance_inputs = frozenset({"gust", "initial_error"})
+    companion = REDUCED_COMPANION
+    continuous = True
 
     def __post_init__(self):
         if self.dt <= 0 or self.substeps < 1:
@@ -116,8 +144,8 @@ class ReducedPlant(Plant):
         self._n_samples = 0 if self.horizon is None else int(np.ceil(self.horizon / self.dt - 1e-9))
         # the Delta_i table (index 2) is sampled at the first kernel(): building a plant calls no
         # compiled code and imports no numba (its import alone is ~0.3 s), so ailc validate stays cheap
-        self._kernel_params = (self.params.packed(), unc, None, float(self.dt), int(self.substeps),
-                               np.zeros(0))
+        self._kernel_params = ReducedParams(self.params.packed(), unc, None, float(self.dt),
+                                            int(self.substeps), np.zeros(0))
         self._offset = np.zeros(3)
 
     @classmethod
@@ -160,7 +188,7 @@ class ReducedPlant(Plant):
     def set_gust(self, w_up_mps: np.ndarray | None) -> None:
         """Vertical gust (m/s, + up) per sample of the coming trials, entering as alpha + w_g/V_T."""
         ga = np.zeros(0) if w_up_mps is None else np.ascontiguousarray(w_up_mps, dtype=float) / self.params.VT
-        self._kernel_params = (*self._kernel_params[:5], ga)
+        self._kernel_params = self._kernel_params._replace(gust=ga)
 
     def set_initial_error(self, dx: np.ndarray | None) -> None:
         """Offset (gamma, alpha, q[, V_T]) added to x0 at the next resets (V_T must be 0 here)."""
@@ -169,13 +197,15 @@ class ReducedPlant(Plant):
         self._offset = np.zeros(3) if dx is None else np.array(dx[:3], dtype=float)
 
     def kernel(self) -> Kernel:
-        from .reduced_kernel import _reduced_step, uncertainty_samples   # compiled: when a trial flies
+        # deferred (numba): building the plant (ailc validate) compiles and imports none
+        from .. import fastpaths  # noqa: F401  (declares the cached loops of this step)
+        from .reduced_kernel import reduced_step, uncertainty_samples
 
         p = self._kernel_params
-        if p[2] is None:
-            self._kernel_params = p = (*p[:2], uncertainty_samples(p[1], self.dt, self.substeps,
-                                                                   self._n_samples), *p[3:])
-        return Kernel(_reduced_step, self._state, p)
+        if p.dtab is None:
+            self._kernel_params = p = p._replace(dtab=uncertainty_samples(p.unc, self.dt, self.substeps,
+                                                                           self._n_samples))
+        return Kernel(reduced_step, self._state, p)
 
     def status_message(self, code: int) -> str:
         return ("the reduced model's state became NaN or infinite" if code == 1

@@ -12,79 +12,90 @@ otherwise, so the same wrapper works on the reduced model and on JSBSim.
 
 from __future__ import annotations
 
+import abc
 import dataclasses
+import inspect
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from .base import Kernel, Plant
-from .facts import ModelParams, PlantFacts
+from ..kernel_types import Kernel
+from .base import Plant
+from .facts import PlantFacts
 
-__all__ = ["PlantWrapper", "InputMeter"]
+__all__ = ["PlantWrapper", "InputMeter", "MeterParams"]
 
 
 class PlantWrapper(Plant):
-    """A plant that forwards everything to ``inner``; subclasses override what they change.
-
-    The class-level hooks (``findings``, ``report_sections``, ``figures``, ``learning_bar``)
-    are looked up by the facts' ``kind``, which is the inner plant's.
+    """A plant around ``inner`` (Gymnasium's ``Wrapper``): every member of the Plant contract
+    and every capability is forwarded to ``inner`` (generically: each public method and class
+    attribute :class:`Plant` defines, so a member added to the contract is forwarded too), and
+    :attr:`unwrapped` is the plant inside all wrappers. A subclass overrides what it changes;
+    its telemetry columns and trial columns start as the inner plant's (instance attributes).
+    A member only the inner plant's class has (e.g. ``JSBSimPlant.fdm``) is reached through
+    ``inner`` or :attr:`unwrapped`, not forwarded.
     """
 
     def __init__(self, inner: Plant):
         self.inner = inner
-        self.kind, self.dt, self.jit = inner.kind, inner.dt, inner.jit
         self.telemetry_labels, self.telemetry_units = inner.telemetry_labels, inner.telemetry_units
-        self.trial_columns, self.learning_bar = inner.trial_columns, inner.learning_bar
-        self.disturbance_inputs = inner.disturbance_inputs
+        self.trial_columns = inner.trial_columns
 
     @classmethod
-    def validate_config(cls, path, cfg):
+    def validate_config(cls, path, cfg, *, base_dir=None):
         raise TypeError("a wrapper is built around a plant, not from a scenario")
 
     @classmethod
     def from_config(cls, cfg, **kw):
         raise TypeError("a wrapper is built around a plant, not from a scenario")
 
-    def reset(self) -> np.ndarray:
-        return self.inner.reset()
-
-    def kernel(self) -> Kernel:
-        return self.inner.kernel()
-
-    def facts(self, *, linearise: bool = False) -> PlantFacts:
-        return self.inner.facts(linearise=linearise)
-
-    def status_message(self, code: int) -> str:
-        return self.inner.status_message(code)
-
-    def initial_condition(self):
-        return self.inner.initial_condition()
-
-    def linearise(self) -> ModelParams | None:
-        return self.inner.linearise()
+    @property
+    def unwrapped(self) -> Plant:
+        return self.inner.unwrapped
 
     def trial_metrics(self, telem: np.ndarray) -> dict:
         return self.inner.trial_metrics(telem[:, :len(self.inner.telemetry_labels)])
 
-    def begin_trial(self, k: int) -> None:
-        self.inner.begin_trial(k)
-
-    def airspeed(self) -> float:
-        return self.inner.airspeed()
-
-    def set_gust(self, w_up_mps) -> None:
-        self.inner.set_gust(w_up_mps)
-
-    def set_initial_error(self, dx) -> None:
-        self.inner.set_initial_error(dx)
-
-    def set_atmosphere(self, turbulence, wind) -> None:
-        self.inner.set_atmosphere(turbulence, wind)
-
     def true_state(self, telem: np.ndarray) -> np.ndarray | None:
         return self.inner.true_state(telem[:, :len(self.inner.telemetry_labels)])
 
-    def close(self) -> None:
-        self.inner.close()
+
+def _forward_method(name: str):
+    def method(self, *args, **kwargs):
+        return getattr(self.inner, name)(*args, **kwargs)
+    method.__name__, method.__doc__ = name, f"The inner plant's ``{name}``."
+    return method
+
+
+def _forward_attribute(name: str) -> property:
+    return property(lambda self: getattr(self.inner, name), doc=f"The inner plant's ``{name}``.")
+
+
+#: Plant's own helpers, built on the members above: a wrapper runs them itself (on its own kernel)
+_NOT_FORWARDED = {"step", "unwrapped"}
+#: the class attributes a wrapper holds as its own (what it changes)
+_OWN_ATTRIBUTES = {"telemetry_labels", "telemetry_units", "trial_columns"}
+for _name, _member in vars(Plant).items():
+    if _name.startswith("_") or _name in vars(PlantWrapper) or _name in _NOT_FORWARDED:
+        continue
+    if inspect.isfunction(_member):
+        setattr(PlantWrapper, _name, _forward_method(_name))
+    elif not isinstance(_member, (classmethod, staticmethod, property)) and _name not in _OWN_ATTRIBUTES:
+        setattr(PlantWrapper, _name, _forward_attribute(_name))
+for _name in Plant.__annotations__:          # declared without a class value (dt)
+    if _name not in vars(PlantWrapper) and _name not in _OWN_ATTRIBUTES and not _name.startswith("_"):
+        setattr(PlantWrapper, _name, _forward_attribute(_name))
+abc.update_abstractmethods(PlantWrapper)
+
+
+class MeterParams(NamedTuple):
+    """The metered step's constants: the inner plant's params, the range (lo, hi) of u (rad) and
+    the telemetry column of the count."""
+
+    inner: Any
+    lo: float
+    hi: float
+    col: int
 
 
 class InputMeter(PlantWrapper):
@@ -103,11 +114,11 @@ class InputMeter(PlantWrapper):
         self.trial_columns = (*inner.trial_columns, "sat_steps")
 
     def kernel(self) -> Kernel:
-        from .wrappers_kernel import meter_step            # numba: imported when a trial flies
+        from .wrappers_kernel import meter_step      # deferred (numba): building imports none
 
         step, handle, params = self.inner.kernel()
         col = len(self.inner.telemetry_labels)
-        return Kernel(meter_step(step), handle, (params, *self.u_range, col))
+        return Kernel(meter_step(step), handle, MeterParams(params, *self.u_range, col))
 
     def trial_metrics(self, telem: np.ndarray) -> dict:
         return {**super().trial_metrics(telem), "sat_steps": int(np.count_nonzero(telem[:, -1]))}

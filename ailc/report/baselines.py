@@ -8,10 +8,16 @@ from pathlib import Path
 import numpy as np
 
 from ..results import CampaignResult
+from ..units import fmt, pct
 from .figures import Figure, grid, integer_trials, legend, subplots, trace_line, write_figures
-from .markdown import figure_lines, markdown_table, num, pct
+from .markdown import figure_lines, markdown_table
 
 __all__ = ["write_baselines_figures", "render_baselines", "baselines_figures"]
+
+
+def _n(x, digits: int = 4) -> str:
+    """A number of the report: ``digits`` significant digits (:func:`ailc.units.fmt`)."""
+    return fmt(x, digits)
 
 
 def _curves(summary: dict, panels: list[tuple[str, str]], title: str):
@@ -88,10 +94,10 @@ def _table(summary: dict) -> list[str]:
             rows.append([k, n["status"], n["trials_run"], "-", "-", "-", "-", "-", "-", *["-"] * len(extra)])
             continue
         rows.append([f"`{k}`" + (" (own)" if k == summary["own"] else ""), n["status"], n["trials_run"],
-                     f"{num(n['first_rms_z1'])} -> {num(n['last_rms_z1'])}", pct(n["rms_ratio"]),
-                     f"{num(n['first_max_abs_z1'])} -> {num(n['last_max_abs_z1'])}",
-                     f"{num(n['trials_to_10pct_rms'])} / {num(n['trials_to_10pct_max'])}",
-                     num(n["max_abs_u"]), num(n["last_max_abs_u"]), *[num(n.get(c)) for c in extra]])
+                     f"{_n(n['first_rms_z1'])} -> {_n(n['last_rms_z1'])}", pct(n["rms_ratio"]),
+                     f"{_n(n['first_max_abs_z1'])} -> {_n(n['last_max_abs_z1'])}",
+                     f"{_n(n['trials_to_10pct_rms'])} / {_n(n['trials_to_10pct_max'])}",
+                     _n(n["max_abs_u"]), _n(n["last_max_abs_u"]), *[_n(n.get(c)) for c in extra]])
     return [markdown_table(head, rows), ""]
 
 
@@ -101,17 +107,17 @@ def _designs(summary: dict) -> list[str]:
     if lqr:
         rates = [round(v, 3) for v in lqr["closed_loop_decay_rates_1_s"]]
         lines += [f"- `lqr`: K = {[round(v, 4) for v in lqr['K'][0]]} on (gamma - y_r, alpha - alpha_r, "
-                  f"q - q_r, integral); closed-loop decay rates {rates} 1/s; stable: {num(lqr['stable'])}."]
+                  f"q - q_r, integral); closed-loop decay rates {rates} 1/s; stable: {_n(lqr['stable'])}."]
     ilc = summary["designs"].get("pd_ilc")
     if ilc:
         fb = ilc["feedback"]
         lines += [f"- `pd_ilc`: feedback K = {[round(v, 4) for v in fb['K'][0]]} (no integrator); "
                   f"closed-loop "
-                  f"DC gain {num(ilc['dc_gain'])} rad/rad, group delay {num(ilc['group_delay_s'])} s; "
-                  f"lead {ilc['lead_samples']} samples, L_p = {num(ilc['learning_gain_p'])}, "
-                  f"L_d = {num(ilc['learning_gain_d'])}, Q cutoff {num(ilc['q_cutoff_hz'])} Hz "
+                  f"DC gain {_n(ilc['dc_gain'])} rad/rad, group delay {_n(ilc['group_delay_s'])} s; "
+                  f"lead {ilc['lead_samples']} samples, L_p = {_n(ilc['learning_gain_p'])}, "
+                  f"L_d = {_n(ilc['learning_gain_d'])}, Q cutoff {_n(ilc['q_cutoff_hz'])} Hz "
                   f"(by the rule: {', '.join(ilc['from_rule']) or 'none'}); monotonic-convergence condition "
-                  f"max|Q (1 - L P)| = {num(ilc['rho'])} at {num(ilc['rho_at_rad_s'])} rad/s: "
+                  f"max|Q (1 - L P)| = {_n(ilc['rho'])} at {_n(ilc['rho_at_rad_s'])} rad/s: "
                   f"**{'holds' if ilc['condition_holds'] else 'violated'}**."]
     return lines
 
@@ -136,7 +142,7 @@ def render_baselines(summary: dict) -> str:
     model = summary.get("design_model")
     if model:
         lines += [f"Design model (the plant's reduced model): "
-                  + ", ".join(f"{k} = {num(v)}" for k, v in model.items()) + ".", ""]
+                  + ", ".join(f"{k} = {_n(v)}" for k, v in model.items()) + ".", ""]
     lines += _designs(summary)
     lines += ["- `ailc_no_learning`: the scenario's AILC, every estimate reset to its initial value and "
               "Delta_k held at Delta_1 at the start of every trial.", ""]

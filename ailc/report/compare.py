@@ -12,13 +12,20 @@ from pathlib import Path
 import numpy as np
 
 from ..results import CampaignResult
+from ..units import fmt, pct as _pct
 from ..verdicts import twin_quality
 from .figures import (Figure, grid as _grid, integer_trials, legend as _legend, subplots, trace_line,
                       write_figures)
-from .markdown import figure_lines as _figure, markdown_table, num as _n, pct as _pct
+from .markdown import figure_lines as _figure, markdown_table
 
 __all__ = ["FIGURES", "write_compare_figures", "render_compare", "open_loop_figure", "open_loop_error_figure",
            "learning_figure", "trials_figure", "effort_figure"]
+
+
+def _n(x, digits: int = 4) -> str:
+    """A number of the report: ``digits`` significant digits (:func:`ailc.units.fmt`)."""
+    return fmt(x, digits)
+
 
 #: file name -> caption
 FIGURES = {

@@ -32,7 +32,8 @@ from ..fileio import write_bytes
 from ..results import CampaignResult, Trace
 
 __all__ = ["Figure", "write_figures", "save_figure", "grid", "legend", "per_trial", "trajectory",
-           "integer_trials", "disturbance_figure", "envelope", "trace_line", "panels", "subplots", "STYLE",
+           "integer_trials", "disturbance_figure", "trace_panels", "envelope", "trace_line", "panels",
+           "subplots", "STYLE",
            "PLOT_BUCKETS", "DPI", "PNG_COMPRESSION"]
 
 #: the resolution of every saved figure (dots per inch)
@@ -261,4 +262,25 @@ def disturbance_figure(result: CampaignResult, trials: list[int]):
     axes[-1, 0].set_xlabel("t (s)")
     grid(axes)
     axes[0, 0].set_title(f"{result.scenario_name}: disturbances", fontsize=10)
+    return fig
+
+
+def trace_panels(result: CampaignResult, spec):
+    """A :class:`ailc.companion.TracePanels` figure: each panel's column over the spec's kept
+    trials (the first dashed, the others solid), its horizontal line, the y labels."""
+    fig, axes = panels(len(spec.panels), 6.4, sharex=True, squeeze=False)
+    axes = axes[:, 0]
+    for k, style in zip(spec.trials, ("--",) + ("-",) * (len(spec.trials) - 1)):
+        tr = result.traces[k]
+        t = tr["t"]
+        for ax, panel in zip(axes, spec.panels):
+            trace_line(ax, t, tr[panel.column], style, lw=1.0, label=f"trial {tr.trial}")
+    for ax, panel in zip(axes, spec.panels):
+        if panel.hline is not None:
+            ax.axhline(panel.hline, color="k", lw=0.8, alpha=0.6, label=panel.hline_label)
+        ax.set_ylabel(panel.ylabel)
+    axes[-1].set_xlabel("t (s)")
+    grid(axes)
+    for ax in axes:
+        ax.legend(fontsize=8)
     return fig

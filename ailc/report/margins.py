@@ -9,6 +9,7 @@ from pathlib import Path
 
 
 from ..fileio import write_json, write_text
+from ..units import fmt
 from ..margins import MarginsResult, to_db
 from ..results import finite_json
 from .figures import Figure, grid, legend, subplots, write_figures
@@ -18,10 +19,6 @@ __all__ = ["write_margins_report", "verdict", "GAIN_YARDSTICK_DB"]
 
 #: the classical gain-margin yardstick of linear flight control, dB (each side)
 GAIN_YARDSTICK_DB = 6.0
-
-
-def _fmt(v, spec=".3g", none="none found") -> str:
-    return none if v is None else format(v, spec)
 
 
 def _cause(b) -> str:
@@ -55,14 +52,14 @@ def verdict(m: MarginsResult) -> list[str]:
     if len(m.trials) > 1:
         d0, d1 = delay(first), delay(last)
         if d1 < d0:
-            out.append(f"The time-delay margin erodes as it learns: from {_fmt(d0, 'g')} samples in trial "
-                       f"{first.trial} to {_fmt(d1, 'g')} in trial {last.trial}.")
+            out.append(f"The time-delay margin erodes as it learns: from {fmt(d0, 6)} samples in trial "
+                       f"{first.trial} to {fmt(d1, 6)} in trial {last.trial}.")
         elif d1 > d0:
-            out.append(f"The time-delay margin grows as it learns: from {_fmt(d0, 'g')} samples in trial "
-                       f"{first.trial} to {_fmt(d1, 'g')} in trial {last.trial} (trial {first.trial}'s "
+            out.append(f"The time-delay margin grows as it learns: from {fmt(d0, 6)} samples in trial "
+                       f"{first.trial} to {fmt(d1, 6)} in trial {last.trial} (trial {first.trial}'s "
                        "start-up transient is the most fragile).")
         else:
-            out.append(f"The time-delay margin stays at {_fmt(d1, 'g')} samples from trial {first.trial} to "
+            out.append(f"The time-delay margin stays at {fmt(d1, 6)} samples from trial {first.trial} to "
                        f"{last.trial}.")
         u0, u1 = first.gain_up.fail_at, last.gain_up.fail_at
         if u0 is not None and u1 is not None:
@@ -137,7 +134,7 @@ def write_margins_report(results: list[MarginsResult], out: Path, source: str,
     rows = []
     for r in results:
         for t in r.trials:
-            rows.append([r.controller_kind, t.trial, _fmt(t.inv_delta, ".3g", "-"),
+            rows.append([r.controller_kind, t.trial, fmt(t.inv_delta),
                          f"{t.nominal_max_abs_z1:.4g}", _delay_text(r, t), _gain_text(t.gain_down),
                          _gain_text(t.gain_up),
                          t.delay.evaluations + t.gain_up.evaluations + t.gain_down.evaluations])

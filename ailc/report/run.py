@@ -7,13 +7,15 @@ from pathlib import Path
 
 import numpy as np
 
+from ..companion import Section, sample_rows
 from ..fileio import write_text
+from ..findings import Diagnosis
 from ..registry import controller_class, plant_class
 from ..results import TRIAL_HEAD, TRIAL_TAIL, CampaignResult
 from ..scenario import Scenario
-from ..verdicts import Diagnosis, diagnose
-from .figures import Figure, disturbance_figure, per_trial, trajectory, write_figures
-from .markdown import figure_lines, markdown_table, sample_rows
+from ..verdicts import diagnose
+from .figures import Figure, disturbance_figure, per_trial, trace_panels, trajectory, write_figures
+from .markdown import figure_lines, markdown_table
 
 __all__ = ["finish_run", "render_report", "choices_table", "run_figures"]
 
@@ -77,7 +79,8 @@ def run_figures(result: CampaignResult) -> list[Figure]:
         figs.append(Figure("fig11_disturbances.png", "The disturbances' realisation in the first and last "
                            "completed trials (gust; applied against commanded u; true against sensed gamma)",
                            lambda: disturbance_figure(r, sorted(set(kept)))))
-    return figs + plant_class(r.facts.kind).figures(r)
+    return figs + [Figure(spec.name, spec.caption, lambda spec=spec: trace_panels(r, spec))
+                   for spec in plant_class(r.facts.kind).companion.figures(r)]
 
 
 #: figures 3-6 of the paper: the estimates at the end of each trial (drawn when the columns exist)
@@ -150,7 +153,8 @@ def render_report(result: CampaignResult, scenario: Scenario, diagnosis: Diagnos
     lines += ["## Choices made (what the paper leaves open)", "",
               markdown_table(["setting", "value"], [list(r) for r in choices_table(scenario, result)]), ""]
     lines += _disturbance_lines(result)
-    lines += plant_class(result.facts.kind).report_sections(result)
+    for section in plant_class(result.facts.kind).companion.sections(result):
+        lines += section_lines(section)
     lines += _trial_table(result, scenario)
     if result.message:
         lines += ["## Stop", "", result.message, ""]
@@ -159,6 +163,14 @@ def render_report(result: CampaignResult, scenario: Scenario, diagnosis: Diagnos
         lines += [f"Wall time {t.get('wall_s', float('nan')):.3g} s for {t.get('trials_this_run', 0)} trials "
                   "in this run.", ""]
     return "\n".join(lines)
+
+
+def section_lines(section: Section) -> list[str]:
+    """A plant's report section (:class:`ailc.companion.Section`) in Markdown."""
+    lines = [f"## {section.title}", "", section.text, ""]
+    if section.header:
+        lines += [markdown_table(list(section.header), [list(r) for r in section.rows]), ""]
+    return lines
 
 
 def headline(result: CampaignResult, diag: Diagnosis) -> str:
