@@ -40,90 +40,34 @@ collapse) stops the trial with the solver's own message. Cost: a reference, not 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 
 import numpy as np
 
-from . import schema
 from .control.ailc import AILC
 from .control.ailc_layout import S_P1_HI, S_P1_LO, S_P2_HI, S_P2_LO, S_S1_HI
-from .plants.base import STATE_LABELS
+from .kernel_types import STATE_LABELS, STOP_BOUND, STOP_SOLVER, Flight
 from .plants.reduced import ReducedPlant, uncertainty_table
-from .plants.wrappers import PlantWrapper
 from .reference import SineReference
+from .timemode import SolverSettings
 
-__all__ = ["MODES", "METHODS", "SolverSettings", "ContinuousTrial", "check_scenario", "CODE_BOUND",
-           "CODE_SOLVER"]
-
-#: values of ``time.mode``
-MODES = ("sampled", "continuous")
-#: stiff-capable solve_ivp methods ``time.solver.method`` may name
-METHODS = ("Radau", "BDF", "LSODA")
-#: stop codes of a continuous trial (positive: explained by :meth:`ContinuousTrial.status_message`)
-CODE_BOUND = 101       # a divergence bound crossed (u, a state, or not finite)
-CODE_SOLVER = 102      # solve_ivp failed (step size collapse)
+__all__ = ["ContinuousTrial", "MAX_EVALS_PER_SAMPLE"]
 
 #: right-hand-side evaluations per grid sample after which a trial counts as an integrator failure
 #: (a trial of the shipped scenarios takes < 5 per sample; a collapsed step size takes millions)
 MAX_EVALS_PER_SAMPLE = 200
 
 
-@dataclass(frozen=True)
-class SolverSettings:
-    """solve_ivp's method and tolerances for ``time.mode: continuous`` (``time.solver``).
-
-    rtol is relative; atol absolute, in each state's unit (rad, rad/s, the estimates' units).
-    """
-
-    method: str = "LSODA"
-    rtol: float = 1e-8
-    atol: float = 1e-10
-
-    def text(self) -> str:
-        return f"solve_ivp {self.method}, rtol {self.rtol:g}, atol {self.atol:g}"
-
-
-def validate_solver(path: str, v) -> dict:
-    """The scenario's ``time.solver`` mapping: method (Radau | BDF | LSODA), rtol, atol (> 0)."""
-    return _SOLVER(path, v)
-
-
-_SOLVER = schema.fields({"method": schema.choice(METHODS), "rtol": schema.positive, "atol": schema.positive})
-validate_solver.json_schema = _SOLVER.json
-
-
-def check_scenario(time_section: dict, plant_type: str, controller_type: str, controller, dist) -> None:
-    """One-line errors (ScenarioError naming the key) for what the continuous mode cannot fly."""
-    if time_section.get("mode", "sampled") != "continuous":
-        if "solver" in time_section:
-            schema.fail("time.solver", "is read only with time.mode: continuous")
-        return
-    if plant_type != "reduced":
-        schema.fail("time.mode", f"continuous needs plant.type reduced, got {plant_type} "
-                    "(JSBSim is a discrete-time simulator: fly it sampled)")
-    if controller_type not in ("ailc", "ailc_no_learning"):
-        schema.fail("time.mode", f"continuous flies the AILC (controller.type ailc or ailc_no_learning), "
-                    f"got {controller_type}")
-    if getattr(controller, "derivative", "filter") != "filter":
-        schema.fail("time.mode", "continuous needs controller.derivative.method: filter (the backward "
-                    "difference has no continuous-time form here)")
-    sampled_parts = [p for p in ("gust", "cosine_gust", "sensor", "actuator") if getattr(dist, p) is not None]
-    if sampled_parts:
-        schema.fail("time.mode", f"continuous flies no {', '.join(sampled_parts)} disturbance "
-                    "(they are defined per sample); only initial_error")
-
-
-def _bare(plant) -> ReducedPlant:
+def _reduced(plant) -> ReducedPlant:
     """The reduced model inside ``plant`` (a wrapper only passes the initial error on, by reset)."""
-    while isinstance(plant, PlantWrapper):
-        plant = plant.inner
-    if not isinstance(plant, ReducedPlant):
-        raise TypeError(f"time.mode: continuous flies the reduced model, got a {plant.kind} plant")
-    return plant
+    inner = plant.unwrapped
+    if not isinstance(inner, ReducedPlant):
+        raise TypeError(f"time.mode: continuous flies the reduced model, got a {inner.kind} plant")
+    return inner
 
 
 class ContinuousTrial:
-    """One trial of the continuous closed loop, called as :func:`ailc.trial.run_trial` is.
+    """One trial of the continuous closed loop: the trial flier of ``time.mode: continuous``
+    (:class:`ailc.kernel_types.TrialFlier`, as :class:`ailc.trial.SampledTrial` is).
 
     Parameters
     ----------
@@ -139,105 +83,66 @@ class ContinuousTrial:
     def __init__(self, reference: SineReference, offset_initial: bool, settings: SolverSettings):
         self.reference, self.offset_initial, self.settings = reference, offset_initial, settings
         self.stats: list[dict] = []
-        self._message = ""
-
-    def status_message(self, code: int) -> str:
-        """Why the last trial stopped (its code: CODE_BOUND or CODE_SOLVER)."""
-        return self._message if code in (CODE_BOUND, CODE_SOLVER) else f"continuous trial status {code}"
 
     def __call__(self, plant, controller: AILC, ref: np.ndarray, max_abs_u: float, max_abs_x,
-                 trace: np.ndarray, telem: np.ndarray) -> tuple[int, int, np.ndarray]:
+                 trace: np.ndarray, telem: np.ndarray) -> Flight:
         """Reset ``plant`` and fly one trial (``controller`` prepared by begin_trial). ``ref`` (N, 2):
-        y_r, y_r_dot on the grid (the trace's yr column). Returns (rows written, stop code,
-        measured initial state); the controller ends with the estimates at the trial's end."""
-        # Long: one trial's set-up, the solver call and the three ways it can end share their state.
-        from .continuous_kernel import N_SIG, _rows, closed_loop   # compiled: when a trial flies
-
+        y_r, y_r_dot on the grid (the trace's yr column). Returns the :class:`Flight` (rows written,
+        stop code STOP_BOUND or STOP_SOLVER, measured initial state, why it stopped); the
+        controller ends with the estimates at the trial's end."""
         t_wall = time.perf_counter()
-        reduced = _bare(plant)
+        reduced = _reduced(plant)
         x0 = np.asarray(plant.reset(), dtype=float)
         if not isinstance(controller, AILC):
             raise TypeError(f"time.mode: continuous flies the AILC, got {controller.kind}")
         reference = self.reference.with_offset(float(x0[0])) if self.offset_initial else self.reference
-        work, lay = controller.mem.copy(), controller.lay
-        p, unc = reduced.params.packed(), uncertainty_table(reduced.uncertainty)
-        max_x = np.asarray(max_abs_x, dtype=float)
-        N, dt = ref.shape[0], float(reduced.dt)
-        n_est = controller.n_estimates
-        cache: dict[float, tuple[float, float]] = {}
-
-        def yref(t: float) -> tuple[float, float]:
-            if t not in cache:
-                if len(cache) > 64:
-                    cache.clear()
-                r = reference.sample(np.array([t]))[0]
-                cache[t] = (float(r[0]), float(r[1]))
-            return cache[t]
-
-        no_sig = np.empty((0, N_SIG))
-        sig1 = np.empty((1, N_SIG))
-
-        # evaluations, the latest time asked for, the time the budget ran out at
-        calls, budget = [0, 0.0, np.inf], MAX_EVALS_PER_SAMPLE * N
-
-        def fun(t, y):
-            calls[0], calls[1] = calls[0] + 1, max(calls[1], t)
-            if calls[0] > budget and calls[2] == np.inf:
-                calls[2] = t
-            y2 = y.reshape(y.shape[0], -1)
-            dy = np.empty_like(y2)
-            closed_loop(t, y2, *yref(t), work, lay, p, unc, dy, no_sig)
-            return dy.reshape(y.shape)
-
-        def signals(t, y) -> np.ndarray:
-            closed_loop(t, y.reshape(-1, 1), *yref(t), work, lay, p, unc, np.empty((y.shape[0], 1)), sig1)
-            return sig1[0].copy()
-
-        def margin(t, y) -> float:
-            if t >= calls[2]:                          # a solver stuck at tiny steps: stop it there
-                return -1.0
-            s = signals(t, y)
-            m = min(max_abs_u - abs(s[8]), *(max_x - np.abs(s[1:4])))
-            return m if np.isfinite(m) else -1.0
-
-        margin.terminal, margin.direction = True, -1
+        N, dt, n_est = ref.shape[0], float(reduced.dt), controller.n_estimates
+        loop = _ClosedLoop(reference, controller.mem.copy(), controller.lay, reduced.params.packed(),
+                           uncertainty_table(reduced.uncertainty), max_abs_u,
+                           np.asarray(max_abs_x, dtype=float), MAX_EVALS_PER_SAMPLE * N)
         y0 = np.concatenate([x0, controller.estimates(), [0.0, 0.0]])
-        y0[3 + n_est] = signals(0.0, y0)[9]           # a_f(0) = alpha(0): the estimates are 0 at t = 0
-        y0[4 + n_est] = signals(0.0, y0)[10]          # (alpha2 needs alpha1_dot(0) = 0 first)
-        from scipy.integrate import solve_ivp    # here: reading a scenario needs no scipy
-
-        st, grid = self.settings, np.arange(N + 1) * dt
-        sol, code, t_stop, y_stop = None, CODE_BOUND, 0.0, y0
-        if margin(0.0, y0) > 0.0:
-            sol = solve_ivp(fun, (0.0, N * dt), y0, method=st.method, rtol=st.rtol, atol=st.atol, t_eval=grid,
-                            events=margin, vectorized=st.method != "LSODA")
-            if sol.status == 0:
-                code, t_stop, y_stop = 0, N * dt, sol.y[:, -1]
-            elif sol.status == 1:
-                code = CODE_SOLVER if calls[0] > budget else CODE_BOUND
-                t_stop, y_stop = float(sol.t_events[0][0]), sol.y_events[0][0]
-            else:
-                code, t_stop, y_stop = CODE_SOLVER, calls[1], sol.y[:, -1]
+        y0[3 + n_est] = loop.signals(0.0, y0)[9]      # a_f(0) = alpha(0): the estimates are 0 at t = 0
+        y0[4 + n_est] = loop.signals(0.0, y0)[10]     # (alpha2 needs alpha1_dot(0) = 0 first)
+        sol, code, t_stop, y_stop = self._solve(loop, y0, N, dt)
         n_ok = N if code == 0 else min(int(np.count_nonzero(sol.t < t_stop)) if sol else 0, N)
         if n_ok:
-            _rows(sol.t[:n_ok], sol.y[:, :n_ok], np.ascontiguousarray(ref[:n_ok, 0]),
-                  np.ascontiguousarray(ref[:n_ok, 1]), work, lay, p, unc, trace)
+            loop.rows(sol.t[:n_ok], sol.y[:, :n_ok], ref[:n_ok], trace)
         # The sampled rules on the grid too (a crossing and its return inside one solver step).
         tr = trace[:n_ok]
-        bad = ~((np.abs(tr[:, 8]) <= max_abs_u) & np.all(np.abs(tr[:, 1:4]) <= max_x, axis=1))
+        bad = ~((np.abs(tr[:, 8]) <= max_abs_u) & np.all(np.abs(tr[:, 1:4]) <= loop.max_x, axis=1))
         if bad.any():
-            n_ok, code = int(np.argmax(bad)), CODE_BOUND
+            n_ok, code = int(np.argmax(bad)), STOP_BOUND
             t_stop, y_stop = float(sol.t[n_ok]), sol.y[:, n_ok]
+        reason = ""
         if code:
-            trace[n_ok] = signals(t_stop, y_stop)
-            self._message = (self._bound_text(trace[n_ok], max_abs_u, max_x) if code == CODE_BOUND else
-                             f"the integrator failed near t = {t_stop:.6g} s ({st.text()}): "
-                             + (f"more than {budget} right-hand-side evaluations (the step size collapsed)"
-                                if calls[0] > budget else sol.message))
+            trace[n_ok] = loop.signals(t_stop, y_stop)
+            reason = (self._bound_text(trace[n_ok], max_abs_u, loop.max_x) if code == STOP_BOUND else
+                      f"the integrator failed near t = {t_stop:.6g} s ({self.settings.text()}): "
+                      + (f"more than {loop.budget} right-hand-side evaluations (the step size collapsed)"
+                         if loop.calls[0] > loop.budget else sol.message))
         controller.set_estimates(self._projected(controller, y_stop[3:3 + n_est]))
         self.stats.append({"steps": int(sol.t.size) if sol else 0, "nfev": int(sol.nfev) if sol else 0,
                            "njev": int(sol.njev) if sol else 0, "wall_s": time.perf_counter() - t_wall})
-        return (n_ok + 1 if code else N), code, x0
+        return Flight(n_ok + 1 if code else N, code, x0, reason)
+
+    def _solve(self, loop: "_ClosedLoop", y0: np.ndarray, N: int, dt: float):
+        """solve_ivp over [0, N dt] from y0, outputs on the grid, stopped by the margin event:
+        (solution or None, code, t_stop, y_stop)."""
+        from scipy.integrate import solve_ivp    # deferred (scipy): reading a scenario needs none
+
+        st, grid = self.settings, np.arange(N + 1) * dt
+        sol, code, t_stop, y_stop = None, STOP_BOUND, 0.0, y0
+        if loop.margin(0.0, y0) > 0.0:
+            sol = solve_ivp(loop.fun, (0.0, N * dt), y0, method=st.method, rtol=st.rtol, atol=st.atol,
+                            t_eval=grid, events=loop.margin, vectorized=st.method != "LSODA")
+            if sol.status == 0:
+                code, t_stop, y_stop = 0, N * dt, sol.y[:, -1]
+            elif sol.status == 1:
+                code = STOP_SOLVER if loop.calls[0] > loop.budget else STOP_BOUND
+                t_stop, y_stop = float(sol.t_events[0][0]), sol.y_events[0][0]
+            else:
+                code, t_stop, y_stop = STOP_SOLVER, loop.calls[1], sol.y[:, -1]
+        return sol, code, t_stop, y_stop
 
     @staticmethod
     def _bound_text(row: np.ndarray, max_abs_u: float, max_x: np.ndarray) -> str:
@@ -261,3 +166,61 @@ class ContinuousTrial:
         est[e0 + 3] = min(max(est[e0 + 3], mem[S_P1_LO]), mem[S_P1_HI])
         est[e0 + 4] = min(max(est[e0 + 4], mem[S_P2_LO]), mem[S_P2_HI])
         return est
+
+
+class _ClosedLoop:
+    """One trial's closed loop as solve_ivp sees it (:mod:`ailc.continuous_kernel`): the right-hand
+    side (:meth:`fun`), the trace row at a time (:meth:`signals`), the terminal event that watches
+    the divergence bounds and the budget of evaluations (:attr:`margin`), and the grid's trace
+    rows (:meth:`rows`). ``work`` is a copy of the controller's ``mem``; ``p``, ``unc`` the reduced
+    model's packed parameters and Delta table; ``budget`` the evaluations allowed."""
+
+    def __init__(self, reference, work, lay, p, unc, max_abs_u: float, max_x: np.ndarray, budget: int):
+        from . import continuous_kernel   # deferred (numba): when a trial flies
+
+        self.kernel, self.reference = continuous_kernel, reference
+        self.work, self.lay, self.p, self.unc = work, lay, p, unc
+        self.max_abs_u, self.max_x, self.budget = max_abs_u, max_x, budget
+        self.cache: dict[float, tuple[float, float]] = {}
+        self.no_sig = np.empty((0, continuous_kernel.N_SIG))
+        self.sig1 = np.empty((1, continuous_kernel.N_SIG))
+        # evaluations, the latest time asked for, the time the budget ran out at
+        self.calls = [0, 0.0, np.inf]
+
+        def margin(t, y) -> float:
+            if t >= self.calls[2]:                     # a solver stuck at tiny steps: stop it there
+                return -1.0
+            s = self.signals(t, y)
+            m = min(self.max_abs_u - abs(s[8]), *(self.max_x - np.abs(s[1:4])))
+            return m if np.isfinite(m) else -1.0
+
+        margin.terminal, margin.direction = True, -1
+        self.margin = margin
+
+    def yref(self, t: float) -> tuple[float, float]:
+        if t not in self.cache:
+            if len(self.cache) > 64:
+                self.cache.clear()
+            r = self.reference.sample(np.array([t]))[0]
+            self.cache[t] = (float(r[0]), float(r[1]))
+        return self.cache[t]
+
+    def fun(self, t, y):
+        calls = self.calls
+        calls[0], calls[1] = calls[0] + 1, max(calls[1], t)
+        if calls[0] > self.budget and calls[2] == np.inf:
+            calls[2] = t
+        y2 = y.reshape(y.shape[0], -1)
+        dy = np.empty_like(y2)
+        self.kernel.closed_loop(t, y2, *self.yref(t), self.work, self.lay, self.p, self.unc, dy, self.no_sig)
+        return dy.reshape(y.shape)
+
+    def signals(self, t, y) -> np.ndarray:
+        self.kernel.closed_loop(t, y.reshape(-1, 1), *self.yref(t), self.work, self.lay, self.p, self.unc,
+                                np.empty((y.shape[0], 1)), self.sig1)
+        return self.sig1[0].copy()
+
+    def rows(self, ts: np.ndarray, Y: np.ndarray, ref: np.ndarray, trace: np.ndarray) -> None:
+        """Trace rows 0..len(ts)-1 from the solution Y at the grid times ts (``ref``: y_r, y_r_dot there)."""
+        self.kernel._rows(ts, Y, np.ascontiguousarray(ref[:, 0]), np.ascontiguousarray(ref[:, 1]), self.work,
+                          self.lay, self.p, self.unc, trace)

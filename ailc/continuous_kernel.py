@@ -8,14 +8,11 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from . import laws, rbf_kernel
-from .control import ailc_kernel, ailc_layout
-from .control.ailc_kernel import _network
+from . import jit, laws
+from .control.ailc_kernel import network
 from .control.ailc_layout import (L_EST, L_GAIN, L_NEST, L_NODES, L_XI1, S_C1, S_C2, S_C3, S_INV_DELTA,
                                   S_P1_HI, S_P1_LO, S_P2_HI, S_P2_LO, S_P_SIGN, S_S1_HI, S_TAU, TRACE_LABELS)
-from .plants import reduced_kernel
 from .plants.reduced_kernel import derivatives, uncertainty
-from .trial import drop_stale
 
 __all__ = ["closed_loop", "N_SIG"]
 
@@ -56,15 +53,15 @@ def closed_loop(t, y, yr, yr_dot, work, lay, p, unc, dy, sig):
         work[iP + 1] = min(max(work[iP + 1], work[S_P2_LO]), work[S_P2_HI])
 
         z1 = x[0] - yr                                                                  # eq. 6
-        alpha1 = laws.virtual_law_21(_network(work, lay, 0, x, t), z1, work[iS], inv_d, work[S_C1], work[iP],
+        alpha1 = laws.virtual_law_21(network(work, lay, 0, x, t), z1, work[iS], inv_d, work[S_C1], work[iP],
                                      yr_dot)
         alpha1_dot = (alpha1 - y[ia, j]) / tau                                          # command filter
         z2 = x[1] - alpha1                                                              # eq. 7
-        alpha2 = laws.virtual_law_22(_network(work, lay, 1, x, t), z1, z2, work[iS + 1], inv_d, work[S_C2],
+        alpha2 = laws.virtual_law_22(network(work, lay, 1, x, t), z1, z2, work[iS + 1], inv_d, work[S_C2],
                                      alpha1_dot)
         alpha2_dot = (alpha2 - y[ia + 1, j]) / tau
         z3 = x[2] - alpha2                                                              # eq. 8
-        u = laws.control_law_23(_network(work, lay, 2, x, t), z2, z3, work[iS + 2], inv_d, work[S_C3],
+        u = laws.control_law_23(network(work, lay, 2, x, t), z2, z3, work[iS + 2], inv_d, work[S_C3],
                                 work[iP + 1], alpha2_dot)
 
         dy[0, j], dy[1, j], dy[2, j] = derivatives(x[0], x[1], x[2], u, p, d1, d2, d3)  # eq. 2 / 39
@@ -100,6 +97,4 @@ def _rows(ts, Y, yr, yr_dot, work, lay, p, unc, trace):
         trace[n, :] = sig[0, :]
 
 
-# numba checks only this file: the laws, the networks, the model and the layout are compiled in too
-for _d in (closed_loop, _rows):
-    drop_stale(_d, laws, rbf_kernel, ailc_layout, ailc_kernel, reduced_kernel)
+jit.guard(_projected_rate, closed_loop, _rows)

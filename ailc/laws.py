@@ -2,7 +2,7 @@
 
 Notation (EQUATIONS.md): z1 = x1 - yr, z2 = x2 - alpha1, z3 = x3 - alpha2; ``inv_delta`` is
 1/Delta_k. Each function is numba-compiled and callable from Python, so tests check them
-against hand-computed values and the controller (:mod:`ailc.controller`) calls the very same
+against hand-computed values and the controller's kernel (:mod:`ailc.control.ailc_kernel`) calls the very same
 code in its per-sample kernel. Imported when a trial flies (numba), not when a controller is built.
 """
 
@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numba as nb
 
+from . import jit
 from .control.ailc_layout import P_SIGN_AS_PRINTED, P_SIGN_LYAPUNOV   # p_rate's two signs (plain constants)
 
 __all__ = [
@@ -23,7 +24,6 @@ __all__ = [
     "P_SIGN_AS_PRINTED",
     "P_SIGN_LYAPUNOV",
 ]
-
 
 
 @nb.njit(cache=True, inline="always")
@@ -70,3 +70,6 @@ def p_rate(gain, signal, z, sign):
     ``sign`` is +1 as printed (P_SIGN_AS_PRINTED) or -1 (P_SIGN_LYAPUNOV).
     """
     return sign * gain * signal * z
+
+
+jit.guard(delta_k, virtual_law_21, virtual_law_22, control_law_23, weight_rate, s_rate, p_rate)

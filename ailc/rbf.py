@@ -70,7 +70,7 @@ def gaussian_basis(z, centres, widths, *, recurrence: bool = True) -> np.ndarray
     ev = even_spacing(centres, inv_w) if recurrence else None
     parts = [np.asarray(z, dtype=float).reshape(dims), centres.ravel(), inv_w, np.zeros(nodes)]
     ev_off = -1 if ev is None else sum(p.size for p in parts)
-    from .rbf_kernel import rbf_layer          # here: building a controller compiles nothing
+    from .rbf_kernel import rbf_layer          # deferred (numba): building a controller compiles nothing
 
     mem = np.concatenate(parts + ([] if ev is None else [ev]))
     xi_off = dims + centres.size + dims

@@ -10,6 +10,8 @@ import math
 
 import numba as nb
 
+from . import jit
+
 __all__ = ["rbf_layer"]
 
 
@@ -58,3 +60,6 @@ def rbf_layer(mem, z_off, dims, c_off, iw_off, xi_off, nodes, ev_off):
         v *= r
         mem[xi_off + j] = v
         r *= q
+
+
+jit.guard(rbf_layer)

@@ -217,7 +217,7 @@ class TableReference(Reference):
 
     @functools.cached_property
     def _spline(self):
-        import scipy.interpolate
+        import scipy.interpolate     # deferred (scipy): a table reference only
 
         return scipy.interpolate.CubicSpline(self.t, self.y, bc_type="clamped")
 

@@ -114,7 +114,7 @@ class DaskRunner:
 
     def __init__(self, address: str):
         try:
-            import distributed
+            import distributed       # deferred (Dask): an optional dependency, asked for
         except ImportError:
             raise AILCError("--dask needs Dask, an optional dependency: pip install -e '.[dask]'") from None
         self._distributed = distributed

@@ -35,7 +35,7 @@ import numba as nb
 import numpy as np
 import yaml
 
-from ailc.control import ailc_kernel as K
+from ailc.control import ailc_layout as K
 from ailc.plants.reduced_kernel import rk4_sample
 from ailc.rbf_kernel import rbf_layer
 
@@ -56,8 +56,8 @@ def best_of(fn, repeat: int) -> float:
 def _paper_tuned(nodes: int | None = None):
     """paper_tuned's scenario, plant, controller and reference; ``nodes``: networks of that many
     nodes (gains 0.1 and initial weights 0 beyond the scenario's nine)."""
-    from ailc.campaign import build_controller
-    from ailc.scenario import build_plant, load_scenario
+    from ailc.assembly import build_controller, build_plant
+    from ailc.scenario import load_scenario
 
     s = load_scenario(REPO / "scenarios" / "paper_tuned.yaml")
     if nodes is not None:
@@ -78,7 +78,7 @@ def _paper_tuned(nodes: int | None = None):
 def reduced_trial(s, plant, ctl, ref):
     """A function flying one paper_tuned trial as the campaign does (reset, the cached compiled loop)
     from the same start each time; returns (final x, final estimates)."""
-    from ailc.trial import run_trial
+    from ailc.trial import SampledTrial
 
     N = len(ref)
     trace, telem = np.zeros((N, len(ctl.trace_labels))), np.zeros((N, 0))
@@ -87,7 +87,7 @@ def reduced_trial(s, plant, ctl, ref):
     def trial():
         ctl.load_state(start)
         ctl.begin_trial(1)
-        done, code, _ = run_trial(plant, ctl, ref, s.max_abs_u, s.max_abs_x, trace, telem)
+        done, code, _, _ = SampledTrial()(plant, ctl, ref, s.max_abs_u, s.max_abs_x, trace, telem)
         assert done == N and code == 0, (done, code)
         return plant.kernel().handle.copy(), ctl.state()
 
@@ -297,10 +297,10 @@ def _native_run_loop():
 
 def closed_loop_seconds(plant, scenario_file: Path, n: int, repeat: int,
                         native: bool = True) -> tuple[list[float], float]:
-    """Per-step cost (s) of a closed-loop trial on ``plant`` (the trial loop as run_trial flies it,
+    """Per-step cost (s) of a closed-loop trial on ``plant`` (the trial loop as a campaign flies it,
     :func:`ailc.trial.fly`, after an untimed reset; ``native`` False: the Python I/O path), one
     entry per repeat, and the re-trim's own cost (s, best of ``repeat``)."""
-    from ailc.campaign import build_controller
+    from ailc.assembly import build_controller
     from ailc.scenario import load_scenario
     from ailc.trial import fly
     from jsbsim_bridge import kernel

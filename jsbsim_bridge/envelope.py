@@ -1,10 +1,12 @@
-"""Envelope exits: the status codes a JSBSim step returns, and their explanation in words."""
+"""Envelope exits: the status codes a JSBSim step returns, and their explanation in words.
+
+:func:`classify_scalars` is plain Python, read by the trim check; the compiled step compiles the
+same function (:mod:`jsbsim_bridge.kernel`), so that building a plant imports no numba.
+"""
 
 from __future__ import annotations
 
 import math
-
-import numba as nb
 
 from .profile import Envelope
 
@@ -42,10 +44,9 @@ def classify_exit(env: Envelope, gamma: float, alpha: float, q: float, vt: float
     return int(code), float(value)
 
 
-@nb.njit(cache=True)
 def classify_scalars(gamma, alpha, q, vt, agl, alpha_max, alpha_min, min_agl, speed_min, speed_max):
-    """:func:`classify_exit` with the envelope's bounds (rad, rad, m, m/s, m/s) as numbers (compiled,
-    for the compiled step)."""
+    """:func:`classify_exit` with the envelope's bounds (rad, rad, m, m/s, m/s) as numbers (compiled
+    in the step)."""
     if not (math.isfinite(gamma) and math.isfinite(alpha) and math.isfinite(q) and math.isfinite(vt)
             and math.isfinite(agl)):
         return STATUS_NOT_FINITE, math.nan

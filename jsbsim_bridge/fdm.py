@@ -31,6 +31,7 @@ import jsbsim
 
 from ailc.errors import AILCError
 from ailc.interrupt import from_c
+from ailc.units import FT
 
 from .profile import ElevatorMap, FlightCondition
 
@@ -54,8 +55,6 @@ __all__ = [
 
 #: top-level elements of a model file that are removed: all JSBSim I/O (sockets, files)
 STRIPPED_ELEMENTS = ("input", "output")
-
-FT = 0.3048  # m per ft
 
 
 class _QuietLogger(jsbsim.FGLogger):

@@ -1,10 +1,11 @@
 """The per-sample step of the JSBSim plant: elevator limiting, PI autothrottle, one fdm.run().
 
-:func:`make_kernel` returns the plant's :class:`~ailc.plants.base.Kernel`. Its step is
+:func:`make_kernel` returns the plant's :class:`~ailc.kernel_types.Kernel` (its arrays' slots are
+:mod:`jsbsim_bridge.layout`). Its step is
 compiled whole, JSBSim included (:func:`step_native`: the property I/O and ``Run()`` through
 JSBSim's C++ entry points, :mod:`jsbsim_bridge.native`), so that the trial loop runs
 compiled end to end; where those entry points cannot be reached it is a
-:class:`~ailc.plants.base.SplitStep` instead, the same arithmetic compiled
+:class:`~ailc.kernel_types.SplitStep` instead, the same arithmetic compiled
 (:func:`step_pre`, :func:`step_post`) and the property I/O and ``fdm.run()`` in Python
 (a closure over the property nodes). Both give the same samples bit for bit (tests). Per sample it
 
@@ -29,78 +30,26 @@ import jsbsim
 import numba as nb
 import numpy as np
 
-from ailc import trial
-from ailc.control.ailc_kernel import controller_step
-from ailc.plants import disturbed_kernel
-from ailc.plants.base import Kernel, SplitStep
+from ailc import jit
+from ailc.kernel_types import Kernel, SplitStep
+from ailc.units import FT
 
 from . import envelope, native
-from .envelope import STATUS_BAD_INPUT, STATUS_FDM_STOPPED, classify_scalars
-from .fdm import TrimPoint
-from .profile import AircraftProfile
+from .envelope import STATUS_BAD_INPUT, STATUS_FDM_STOPPED
+from .layout import (H_DEFLECTION, H_ELEVATOR, H_INTEGRAL, H_OFFENDING, H_SATURATED, H_SIN_GAMMA, H_THROTTLE,
+                     H_VT, I_ELEVATOR, I_FDM, I_GUST, I_READ, I_THROTTLE, P_A_HI, P_A_LO, P_ALPHA_TRIM,
+                     P_CMD_TRIM, P_DT, P_H_MIN_FT, P_INV_NEG, P_INV_POS, P_KFF, P_KI, P_KP, P_MAX_CHANGE,
+                     P_MIN_AGL, P_NORM_TRIM, P_POS_TRIM, P_SIGN, P_SIN_GAMMA0, P_TERRAIN_FT, P_THR0, P_U_MAX,
+                     P_U_MIN, P_V0, P_V_HI, P_V_LO, READ, READINGS0, NativeHandle, TrialState)
 
-__all__ = ["TELEMETRY_LABELS", "TELEMETRY_UNITS", "TrialState", "make_kernel", "step_pre", "step_post",
-           "step_native", "NATIVE"]
+__all__ = ["make_kernel", "step_pre", "step_post", "step_native", "NATIVE"]
 
-#: telemetry columns: true airspeed, altitude above sea level, pitch attitude, throttle
-#: command (all engines), applied nose-up elevator deviation from trim (read back from
-#: fcs/elevator-pos-rad), 1.0 when the elevator limiter clipped u (position or rate)
-TELEMETRY_LABELS = ("VT", "altitude", "theta", "throttle", "elevator", "saturated")
-TELEMETRY_UNITS = ("m/s", "m", "rad", "1", "rad", "1")
-
-FT = 0.3048  # m per ft
-
-# Slots of the per-trial state (the kernel's handle, a float array): the integral of
-# (V0 - V) dt (m), the last applied nose-up deviation (rad), the airspeed after the previous
-# sample (m/s), sin gamma after it, the value behind the last non-zero status, and what pre
-# hands the I/O: the elevator command (norm), the throttle, 1.0 when u was limited.
-H_INTEGRAL, H_DEFLECTION, H_VT, H_SIN_GAMMA, H_OFFENDING, H_ELEVATOR, H_THROTTLE, H_SATURATED = range(8)
-N_H = 8
-# Slots of the constants (the kernel's params, a float array).
-(P_U_MIN, P_U_MAX, P_MAX_CHANGE, P_SIGN, P_POS_TRIM, P_CMD_TRIM, P_NORM_TRIM, P_INV_NEG, P_INV_POS,
- P_V0, P_THR0, P_KP, P_KI, P_KFF, P_SIN_GAMMA0, P_DT, P_ALPHA_TRIM, P_A_LO, P_A_HI, P_V_LO, P_V_HI,
- P_H_MIN_FT, P_TERRAIN_FT, P_MIN_AGL) = range(24)
-N_P = 24
-#: what io returns (readings0 has the type): 1.0 when fdm.run() went on, gamma (rad), alpha
-#: (rad), q (rad/s), V_T (ft/s), h-sl (ft), theta (rad), elevator position (rad)
-READINGS0 = (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-#: the properties read after each fdm.run(), in the order of READINGS0 after its first entry
-READ = ("flight-path/gamma-rad", "aero/alpha-rad", "velocities/q-rad_sec", "velocities/vt-fps",
-        "position/h-sl-ft", "attitude/theta-rad", "fcs/elevator-pos-rad")
-# Slots of the C++ pointers of the native step (TrialState.io): the FGFDMExec (0 once the plant is
-# closed), the elevator command, the gust (0: no gust), the READ nodes, then one throttle per engine.
-I_FDM, I_ELEVATOR, I_GUST, I_READ = 0, 1, 2, 3
-I_THROTTLE = I_READ + len(READ)
 #: True: the native step where the C++ objects can be reached (False: always the Python I/O; for
 #: benchmarks and the tests that compare the two)
 NATIVE = True
 
-
-class TrialState:
-    """Per-trial state of the step (the kernel's handle is its array ``h``); :meth:`start` resets it."""
-
-    __slots__ = ("h", "io")
-
-    def __init__(self):
-        self.h = np.zeros(N_H)
-        self.io = np.zeros(0, dtype=np.intp)    # the native step's C++ pointers (make_kernel)
-
-    def release(self) -> None:
-        """Zero the C++ pointers before their FDM goes: a kernel flown afterwards stops at once
-        (``STATUS_FDM_STOPPED``) instead of reaching freed memory."""
-        self.io[:] = 0
-
-    def start(self, trim: TrimPoint) -> None:
-        """Start a trial at ``trim``: integrator 0 (m), deflection 0 (rad), V_T and gamma of the trim."""
-        self.h[:] = 0.0
-        self.h[H_VT] = trim.VT_mps
-        self.h[H_SIN_GAMMA] = math.sin(trim.gamma_rad)
-        self.h[H_OFFENDING] = math.nan
-
-    @property
-    def offending(self) -> float:
-        """The value behind the last non-zero status."""
-        return float(self.h[H_OFFENDING])
+#: the envelope's classification (:func:`jsbsim_bridge.envelope.classify_scalars`), compiled
+classify_scalars = nb.njit(cache=True)(envelope.classify_scalars)
 
 
 @nb.njit(cache=True)
@@ -174,9 +123,9 @@ def step_post(h, p, r, n, x, telem):
 
 @nb.njit(cache=True)
 def step_native(handle, p, u, n, x, telem):
-    """The whole step through JSBSim's C++ entry points: ``handle`` is (h, the C++ pointers
-    ``TrialState.io``, the gust per sample in ft/s + down)."""
-    h, io, gust = handle
+    """The whole step through JSBSim's C++ entry points: ``handle`` is a
+    :class:`~jsbsim_bridge.layout.NativeHandle` (h, the C++ pointers, the gust per sample)."""
+    h, io, gust = handle.h, handle.io, handle.gust
     status = step_pre(h, p, u, n, x, telem)
     if status != 0:
         return status
@@ -196,40 +145,20 @@ def step_native(handle, p, u, n, x, telem):
     return step_post(h, p, readings, n, x, telem)
 
 
-def make_kernel(fdm: jsbsim.FGFDMExec, profile: AircraftProfile, trim: TrimPoint, dt: float,
-                state: TrialState, gust_down_fps: list[float] | None = None) -> Kernel:
-    """The kernel for ``fdm`` trimmed at ``trim`` (sample period ``dt``, s), advancing ``state``;
-    ``gust_down_fps`` (per sample, ft/s, + down) is written to ``atmosphere/gust-down-fps``
-    before each ``fdm.run()``."""
+def make_kernel(fdm: jsbsim.FGFDMExec, p: np.ndarray, state: TrialState, n_engines: int,
+                gust_down_fps: list[float] | None = None) -> Kernel:
+    """The kernel of ``fdm`` with the constants ``p`` (:func:`jsbsim_bridge.layout.kernel_params`),
+    advancing ``state``, driving ``n_engines`` throttles; ``gust_down_fps`` (per sample, ft/s, +
+    down) is written to ``atmosphere/gust-down-fps`` before each ``fdm.run()``."""
     pm = fdm.get_property_manager()
-    el, at, env = profile.elevator, profile.autothrottle, profile.envelope
-    sign = float(el.sign)
-    pos_trim = trim.elevator_pos_rad
-    up0 = sign * pos_trim
-    # JSBSim's default ground is flat (a constant terrain elevation), so the height above
-    # ground is h-sl minus the terrain elevation found at trim: one property read fewer.
-    terrain_ft = (trim.altitude_m - trim.agl_m) / FT
-    p = np.empty(N_P)
-    p[P_U_MIN], p[P_U_MAX] = -el.nose_down_limit_rad - up0, el.nose_up_limit_rad - up0
-    p[P_MAX_CHANGE] = math.inf if el.rate_limit_radps is None else el.rate_limit_radps * dt
-    p[P_SIGN], p[P_POS_TRIM], p[P_NORM_TRIM] = sign, pos_trim, trim.pitch_trim_norm
-    p[P_CMD_TRIM] = pos_trim - el.bias_rad          # the mapped position (an actuator adds its bias)
-    p[P_INV_NEG], p[P_INV_POS] = 1.0 / el.rad_per_norm_neg, 1.0 / el.rad_per_norm_pos
-    p[P_V0], p[P_THR0] = trim.VT_mps, trim.throttles[0]
-    p[P_KP], p[P_KI], p[P_KFF] = at.kp, at.ki, at.k_sin_gamma
-    p[P_SIN_GAMMA0], p[P_DT], p[P_ALPHA_TRIM] = math.sin(trim.gamma_rad), dt, trim.alpha_rad
-    p[P_A_LO], p[P_A_HI], p[P_V_LO], p[P_V_HI] = (env.alpha_min_rad, env.alpha_max_rad, env.speed_min_mps,
-                                                  env.speed_max_mps)
-    p[P_H_MIN_FT], p[P_TERRAIN_FT], p[P_MIN_AGL] = terrain_ft + env.min_agl_m / FT, terrain_ft, env.min_agl_m
-
-    throttles = tuple(f"fcs/throttle-cmd-norm[{i}]" for i in range(len(trim.throttles)))
+    throttles = tuple(f"fcs/throttle-cmd-norm[{i}]" for i in range(n_engines))
     gust_path = "atmosphere/gust-down-fps"
     if NATIVE:
         io = _native_io(fdm, pm, throttles, gust_path if gust_down_fps is not None else None)
         if io is not None:
             state.io = io
             gust = np.asarray(gust_down_fps if gust_down_fps is not None else (), dtype=float)
-            return Kernel(step_native, (state.h, io, gust), p)
+            return Kernel(step_native, NativeHandle(state.h, io, gust), p)
     return Kernel(SplitStep(step_pre, _python_io(fdm, pm, state, throttles, gust_path, gust_down_fps),
                             step_post, READINGS0), state.h, p)
 
@@ -272,47 +201,4 @@ def _python_io(fdm, pm, state: TrialState, throttles: tuple[str, ...], gust_path
     return io
 
 
-# The trial loop of this step with the AILC controller, cached (as ailc.trial's reduced-model one;
-# not inlined: a JSBSim step costs microseconds, the calls between compiled functions nanoseconds).
-@nb.njit(cache=True)
-def _sample_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
-    return trial.sample_step(step_native, trial.no_post, controller_step, ph, pp, ch, cp, readings, x, t, yr,
-                             yr_dot, max_abs_u, trace, telem, n, last)
-
-
-@nb.njit(cache=True)
-def _fly_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
-    return trial.fly_trial(_sample_ailc, trial.no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u,
-                           trace, telem)
-
-
-for _d in (step_native, _sample_ailc, _fly_ailc):
-    trial.drop_stale(_d, *trial.KERNEL_SOURCES, trial, native, envelope)
-trial.register_loop(step_native, controller_step, _fly_ailc)
-
-
-# The same behind the scenario's sensor and actuator models (ailc.plants.disturbed): the disturbed step
-# around this one and its trial loop, cached, registered with disturbed_kernel and trial.
-@nb.njit(cache=True)
-def _disturbed_native(handle, params, u, n, x, telem):
-    return disturbed_kernel.compose(disturbed_kernel.actuate, step_native, disturbed_kernel.observe, handle,
-                                    params, u, n, x, telem)
-
-
-@nb.njit(cache=True)
-def _sample_disturbed_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
-    return trial.sample_step(_disturbed_native, trial.no_post, controller_step, ph, pp, ch, cp, readings, x,
-                             t, yr, yr_dot, max_abs_u, trace, telem, n, last)
-
-
-@nb.njit(cache=True)
-def _fly_disturbed_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
-    return trial.fly_trial(_sample_disturbed_ailc, trial.no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt,
-                           max_abs_u, trace, telem)
-
-
-for _d in (_disturbed_native, _sample_disturbed_ailc, _fly_disturbed_ailc):
-    trial.drop_stale(_d, *trial.KERNEL_SOURCES, trial, native, envelope, disturbed_kernel,
-                     *disturbed_kernel.SOURCES)
-disturbed_kernel.register_step(step_native, _disturbed_native)
-trial.register_loop(_disturbed_native, controller_step, _fly_disturbed_ailc)
+jit.guard(classify_scalars, step_pre, step_post, step_native)

@@ -28,19 +28,19 @@ import xml.etree.ElementTree as ET
 import jsbsim
 import numpy as np
 
-FT = 0.3048  # m per ft
-
 from ailc import schema
 from ailc.catalog import is_name, resolve
 from ailc.errors import AILCError, ScenarioError
-from ailc.plants.base import Kernel, Plant
-from ailc.plants.facts import Assumption3, ModelParams, PlantFacts
+from ailc.kernel_types import Kernel
+from ailc.plants.base import Plant
+from ailc.plants.facts import Assumption3, MapTarget, ModelParams, PlantFacts, TrimResult
+from ailc.units import FT
 
-from . import findings as jsbsim_findings
+from .findings import COMPANION
 from .envelope import classify_exit, exit_message
 from .fdm import (TrimFailure, TrimPoint, open_fdm, probe_elevator, probe_elevator_steady, read_trim, retrim,
                   set_flight_condition, write_reset_file)
-from .kernel import TELEMETRY_LABELS, TELEMETRY_UNITS, TrialState, make_kernel
+from .layout import TELEMETRY_LABELS, TELEMETRY_UNITS, TrialState, kernel_params
 from .linearise import reduced_model
 from .profile import SCHEMA as PROFILE_SCHEMA
 from .profile import AircraftProfile, load_profile
@@ -125,8 +125,13 @@ class JSBSimPlant(Plant):
     trial_columns = ("max_abs_dV", "sat_steps", "thr_limited")
     telemetry_labels = TELEMETRY_LABELS
     telemetry_units = TELEMETRY_UNITS
-    learning_bar = jsbsim_findings.JSBSIM_BAR
-    disturbance_inputs = frozenset({"gust", "initial_error", "turbulence", "wind"})
+    disturbance_inputs = frozenset({"gust", "initial_error", "airspeed", "turbulence", "wind"})
+    companion = COMPANION
+    sampled_only = "JSBSim is a discrete-time simulator: fly it sampled"
+    trims = True
+    has_twin = True
+    profile_key = "aircraft"
+    default_dt = 1.0 / 120.0            # JSBSim's own rate (its models are tuned at 120 Hz)
 
     def __init__(self, profile: AircraftProfile, dt: float, run_dir: pathlib.Path | None = None):
         if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
@@ -218,9 +223,7 @@ class JSBSimPlant(Plant):
     @classmethod
     def map_target(cls, cfg: dict, *, base_dir: pathlib.Path | None = None):
         """What ``ailc trim`` and ``ailc envelope`` map for ``cfg`` (a ``plant`` mapping): an
-        :class:`ailc.trimmap.MapTarget` (the profile's condition, bounds and envelope)."""
-        from ailc.trimmap import MapTarget
-
+        :class:`ailc.plants.facts.MapTarget` (the profile's condition, bounds and envelope)."""
         p = cls._profile_from_config(cfg, None, base_dir)
         env = p.envelope
         band = (f"V_T + [{env.speed_band_mps[0]:g}, {env.speed_band_mps[1]:g}] m/s (follows the condition)"
@@ -237,10 +240,8 @@ class JSBSimPlant(Plant):
         """Trim the profile of ``cfg`` (a ``plant`` mapping) at true airspeed ``VT_mps`` (m/s) and
         altitude ``altitude_ft`` (ft), its own gamma and a relative speed band moved along
         (:meth:`AircraftProfile.at_condition`); with ``linearise``, also JSBSim's linearisation
-        there. Returns an :class:`ailc.trimmap.TrimResult` (a failed trim is a result with its
+        there. Returns an :class:`ailc.plants.facts.TrimResult` (a failed trim is a result with its
         reason, not an error); a bad profile raises ScenarioError."""
-        from ailc.trimmap import TrimResult
-
         profile = cls._profile_from_config(cfg, None, base_dir).at_condition(VT_mps, altitude_ft)
         el = profile.elevator
         try:
@@ -373,7 +374,7 @@ class JSBSimPlant(Plant):
             fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = t.windspeed_20ft_mps / FT
             fdm["simulation/randomseed"] = t.seed(self._k)     # seeded after the trim: repeats exactly
         self._state.start(self.trim)
-        self._kernel = make_kernel(self._fdm, self.profile, self.trim, self.dt, self._state, self._gust)
+        self._kernel = None             # made at the first kernel() of this trial (numba: when it flies)
         s = self.start
         return np.array([s.gamma_rad, s.alpha_rad - self.trim.alpha_rad, s.q_radps])
 
@@ -416,6 +417,13 @@ class JSBSimPlant(Plant):
         :class:`~ailc.plants.base.SplitStep`, the property I/O in Python), the trial state, the
         constants (jsbsim_bridge.kernel)."""
         self._require_open()
+        if self._kernel is None:
+            # deferred (numba): building and resetting the plant (ailc validate) import none
+            from . import fastpaths  # noqa: F401  (declares the cached loops of the native step)
+            from .kernel import make_kernel
+
+            params = kernel_params(self.profile, self.trim, self.dt)
+            self._kernel = make_kernel(self._fdm, params, self._state, len(self.trim.throttles), self._gust)
         return self._kernel
 
     @property
@@ -453,19 +461,6 @@ class JSBSimPlant(Plant):
     def status_message(self, code: int) -> str:
         return exit_message(code, self._state.offending, self.profile.envelope)
 
-    @classmethod
-    def findings(cls, rows: list[dict]) -> list:
-        return jsbsim_findings.findings(rows)
-
-    @classmethod
-    def report_sections(cls, result) -> list[str]:
-        return jsbsim_findings.report_sections(result)
-
-    @classmethod
-    def figures(cls, result) -> list:
-        from .figures import figures     # matplotlib only when a report is drawn
-        return figures(result)
-
     def u_range(self) -> tuple[float, float]:
         """(u_min, u_max): the range of u (rad, nose-up deviation from the trimmed elevator)."""
         el, up0 = self.profile.elevator, self.profile.elevator.sign * self.trim.elevator_pos_rad
@@ -478,7 +473,7 @@ class JSBSimPlant(Plant):
         from trim, rate limit rad/s; envelope and bounds as in the profile."""
         p, t = self.profile, self.trim
         trim = {"VT_trim": t.VT_mps, "altitude_trim_m": t.altitude_m,
-                "altitude_trim_ft": t.altitude_m / 0.3048,
+                "altitude_trim_ft": t.altitude_m / FT,
                 "gamma_trim": t.gamma_rad, "alpha_trim": t.alpha_rad, "theta_trim": t.theta_rad,
                 "elevator_trim": t.elevator_pos_rad, "pitch_trim_norm": t.pitch_trim_norm,
                 "throttle_trim": t.throttles[0]}
@@ -506,7 +501,7 @@ class JSBSimPlant(Plant):
         p, t, el, at = self.profile, self.trim, self.profile.elevator, self.profile.autothrottle
         u_min, u_max = self.u_range()
         rows = [("plant", f"JSBSim {p.model} ({p.source}), trimmed at V_T = {t.VT_mps:.5g} m/s, "
-                          f"{t.altitude_m / 0.3048:.6g} ft, gamma = {t.gamma_rad:.3g} rad, "
+                          f"{t.altitude_m / FT:.6g} ft, gamma = {t.gamma_rad:.3g} rad, "
                           f"alpha = {t.alpha_rad:.4g} rad; dt = {self.dt:.5g} s "
                           "(one JSBSim step per sample); re-trimmed before every trial"),
                 ("states and input", "x = (gamma, alpha - alpha_trim, q); u = nose-up elevator deviation "

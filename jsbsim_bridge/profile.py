@@ -24,6 +24,7 @@ from ailc import schema
 from ailc.catalog import display, resolve
 from ailc.errors import AILCError, ScenarioError
 from ailc.fileio import read_yaml
+from ailc.units import FT
 
 __all__ = [
     "AircraftProfile",
@@ -36,8 +37,6 @@ __all__ = [
     "jsbsim_model_file",
     "load_profile",
 ]
-
-FT = 0.3048  # m per ft
 
 
 @dataclass(frozen=True)
@@ -405,7 +404,7 @@ def jsbsim_model_file(model: str, model_dir: str | os.PathLike | None = None) ->
     else in the data the jsbsim wheel ships."""
     if model_dir is not None:
         return pathlib.Path(model_dir) / f"{model}.xml"
-    import jsbsim
+    import jsbsim        # deferred (jsbsim): a profile with its own model folder is read without it
 
     return pathlib.Path(jsbsim.get_default_root_dir()) / "aircraft" / model / f"{model}.xml"
 

@@ -2,7 +2,7 @@
 
 Everything the kernel needs sits in one float array ``mem`` plus an int array ``lay`` of
 offsets (:mod:`ailc.control.ailc` builds both; their layout, the ``S_*`` slots and ``L_*``
-entries, is :mod:`ailc.control.ailc_layout`, re-exported here). Imported when a trial flies
+entries, is :mod:`ailc.control.ailc_layout`). Imported when a trial flies
 (numba), not when a controller is built.
 """
 
@@ -11,9 +11,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from .. import laws
+from .. import jit, laws
 from ..rbf_kernel import rbf_layer
-from .ailc_layout import *  # noqa: F403  (the layout's names, also as ailc_kernel.S_C1 etc.)
 from .ailc_layout import (DERIV_FILTER, L_C1, L_D1, L_EST, L_EV1, L_GAIN, L_IW1, L_NODES, L_TIME, L_XI1, L_Z1,
                           S_A1_PREV, S_A2_PREV, S_C1, S_C2, S_C3, S_DERIV, S_DT, S_FILTER_GAIN, S_FIRST,
                           S_INV_DELTA, S_P1_HI, S_P1_LO, S_P2_HI, S_P2_LO, S_P_SIGN, S_S1_HI, S_TAU, S_X1_MAX,
@@ -51,7 +50,7 @@ def _clip(v, lo, hi):
 
 
 @nb.njit(cache=True, inline="always")
-def _network(mem, lay, net, x, t):
+def network(mem, lay, net, x, t):
     """Fill network ``net``'s input and basis in mem; return its output w_hat' xi."""
     nodes = lay[L_NODES]
     d = lay[L_D1 + net]
@@ -88,14 +87,14 @@ def controller_step(mem, lay, x, t, yr, yr_dot, trace, n):
     inv_d = mem[S_INV_DELTA]
 
     z1 = x[0] - yr                                                                      # eq. 6
-    alpha1 = laws.virtual_law_21(_network(mem, lay, 0, x, t), z1, mem[iS], inv_d, mem[S_C1], mem[iP], yr_dot)
+    alpha1 = laws.virtual_law_21(network(mem, lay, 0, x, t), z1, mem[iS], inv_d, mem[S_C1], mem[iP], yr_dot)
     alpha1_dot = _derivative(mem, S_A1_PREV, alpha1)
     z2 = x[1] - alpha1                                                                  # eq. 7
-    alpha2 = laws.virtual_law_22(_network(mem, lay, 1, x, t), z1, z2, mem[iS + 1], inv_d, mem[S_C2],
+    alpha2 = laws.virtual_law_22(network(mem, lay, 1, x, t), z1, z2, mem[iS + 1], inv_d, mem[S_C2],
                                  alpha1_dot)
     alpha2_dot = _derivative(mem, S_A2_PREV, alpha2)
     z3 = x[2] - alpha2                                                                  # eq. 8
-    u = laws.control_law_23(_network(mem, lay, 2, x, t), z2, z3, mem[iS + 2], inv_d, mem[S_C3], mem[iP + 1],
+    u = laws.control_law_23(network(mem, lay, 2, x, t), z2, z3, mem[iS + 2], inv_d, mem[S_C3], mem[iP + 1],
                             alpha2_dot)
     mem[S_FIRST] = 0.0
 
@@ -124,3 +123,6 @@ def controller_step(mem, lay, x, t, yr, yr_dot, trace, n):
     trace[n, 5], trace[n, 6], trace[n, 7], trace[n, 8] = z1, z2, z3, u
     trace[n, 9], trace[n, 10], trace[n, 11], trace[n, 12] = alpha1, alpha2, alpha1_dot, alpha2_dot
     return u
+
+
+jit.guard(_derivative, _clip, network, controller_step)

@@ -8,6 +8,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from .. import jit
+
 __all__ = ["sample_head"]
 
 
@@ -22,3 +24,6 @@ def sample_head(trace, n, t, x, yr, max_x1, max_x2, max_x3):
         ok = True
     trace[n, 0], trace[n, 1], trace[n, 2], trace[n, 3], trace[n, 4] = t, x[0], x[1], x[2], yr
     return ok
+
+
+jit.guard(sample_head)

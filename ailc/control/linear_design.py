@@ -95,7 +95,7 @@ def zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray
     """(Ad, Bd) of x_dot = A x + B u with u held over ``dt`` (s): the exponential of the block
     matrix [[A, B], [0, 0]] dt, the very operations of ``scipy.signal.cont2discrete(method="zoh")``
     (bit for bit, tests/test_baselines.py) without importing scipy.signal (~1 s here)."""
-    import scipy.linalg
+    import scipy.linalg          # deferred (scipy)
 
     n, m = A.shape[0], B.shape[1]
     ms = scipy.linalg.expm(dt * np.vstack((np.hstack((A, B)), np.zeros((m, n + m)))))[:n, :]
@@ -106,7 +106,7 @@ def design_lqr(model: ModelParams, dt: float, weights: Weights, integral: bool, 
                ) -> Design:
     """The discrete LQR design on ``model`` sampled at ``dt`` (s); ScenarioError naming
     ``path.weights`` when the Riccati equation has no stabilising solution."""
-    import scipy.linalg                  # here: reading a scenario, ailc schema and list need no scipy
+    import scipy.linalg          # deferred (scipy): reading a scenario, ailc schema and list need none
 
     A, B, C = state_space(model)
     Ad, Bd = zoh(A, B, dt)

@@ -1,4 +1,5 @@
-"""The compiled LQR law (:mod:`ailc.control.lqr`) and its reference feed-forward
+"""The compiled LQR law (:mod:`ailc.control.lqr`; its slots :mod:`ailc.control.lqr_layout`) and its
+reference feed-forward
 (:mod:`ailc.control.linear_design`), shared by the ``lqr`` and ``pd_ilc`` kernels. Imported when a
 trial flies (numba), not when a controller is built.
 """
@@ -8,10 +9,9 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from ..trial import drop_stale
-from . import base_kernel, lqr
+from .. import jit
 from .base_kernel import sample_head
-from .lqr import G_DT, G_INV_LA, G_KA, G_KG, G_KI, G_KQ, M_AR_PREV, M_FIRST, M_X1, M_X2, M_X3, M_XI
+from .lqr_layout import G_DT, G_INV_LA, G_KA, G_KG, G_KI, G_KQ, M_AR_PREV, M_FIRST, M_X1, M_X2, M_X3, M_XI
 
 __all__ = ["reference_states", "lqr_feedback", "lqr_step"]
 
@@ -50,5 +50,4 @@ def lqr_step(mem, gains, x, t, yr, yr_dot, trace, n):
     return u
 
 
-# numba checks only this file: the slots (ailc.control.lqr) and sample_head are compiled in too
-drop_stale(lqr_step, lqr, base_kernel)
+jit.guard(reference_states, lqr_feedback, lqr_step)

@@ -8,27 +8,25 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from ..trial import drop_stale
-from . import base_kernel, lqr, lqr_kernel
+from .. import jit
 from .base_kernel import sample_head
-from .lqr import M_X1, M_X2, M_X3
 from .lqr_kernel import lqr_feedback
+from .lqr_layout import M_X1, M_X2, M_X3
 
 __all__ = ["pd_ilc_step"]
 
 
 @nb.njit(cache=True)
 def pd_ilc_step(mem, params, x, t, yr, yr_dot, trace, n):
-    """One sample: u = u_fb + u_ff[n] (rad); params = (feedback gains, u_ff)."""
+    """One sample: u = u_fb + u_ff[n] (rad); params a :class:`~ailc.control.lqr_layout.PDILCParams`."""
     if not sample_head(trace, n, t, x, yr, mem[M_X1], mem[M_X2], mem[M_X3]):
         return np.nan
-    gains, u_ff = params
-    u_fb, z1, alpha_r, q_r, _ = lqr_feedback(mem, gains, x, yr, yr_dot)
+    u_ff = params.u_ff
+    u_fb, z1, alpha_r, q_r, _ = lqr_feedback(mem, params.gains, x, yr, yr_dot)
     u = u_fb + u_ff[n]
     trace[n, 5], trace[n, 6], trace[n, 7], trace[n, 8], trace[n, 9], trace[n, 10] = (
         z1, u, u_fb, u_ff[n], alpha_r, q_r)
     return u
 
 
-# numba checks only this file: the LQR law, its slots and sample_head are compiled in too
-drop_stale(pd_ilc_step, lqr_kernel, lqr, base_kernel)
+jit.guard(pd_ilc_step)

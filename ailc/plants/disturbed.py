@@ -24,24 +24,51 @@ model, each aligned with the trace row of the same sample.
 from __future__ import annotations
 
 import dataclasses
-import math
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from ..disturbances import Disturbances, vertical_gust
-from .base import Kernel, Plant
+from ..kernel_types import Kernel
+from .base import Plant
 from .facts import PlantFacts
+from .sensing import sense
 from .wrappers import PlantWrapper
 
-__all__ = ["Disturbed", "wrap"]
+__all__ = ["Disturbed", "DisturbedHandle", "DisturbedParams", "wrap"]
 
 
-def _sense(v: float, bias: float, noise: float, quantum: float) -> float:
-    """One channel as the sensor reads it: v + bias + noise, rounded to ``quantum`` (0: none)."""
-    v = v + bias + noise
-    if quantum > 0.0:
-        v = quantum * math.floor(v / quantum + 0.5)
-    return v
+class DisturbedHandle(NamedTuple):
+    """What the disturbed step advances: the inner plant's handle, the ring of delayed u (rad),
+    the lag's output (1,) (rad), the ring of delayed true states (rows gamma, alpha, q) and the
+    true state after the last sample (3,) (rad, rad, rad/s)."""
+
+    inner: Any
+    ring_u: np.ndarray
+    lag: np.ndarray
+    ring_x: np.ndarray
+    truex: np.ndarray
+
+
+class DisturbedParams(NamedTuple):
+    """The disturbed step's constants: the inner plant's params; the gust (m/s, + up) per sample
+    and its telemetry column (-1: none); the actuator's delay (samples), lag pole, gain and
+    the telemetry column of the applied u (-1: no actuator model); the sensor's noise table
+    (N + 1, 3), bias (3,), quantum (3,), delay (samples) and the first column of the true
+    state's telemetry (-1: no sensor model)."""
+
+    inner: Any
+    gust: np.ndarray
+    c_gust: int
+    d_u: int
+    a_lag: float
+    gain: float
+    c_u: int
+    noise: np.ndarray
+    bias: np.ndarray
+    quantum: np.ndarray
+    d_x: int
+    c_x: int
 
 
 class Disturbed(PlantWrapper):
@@ -105,11 +132,13 @@ class Disturbed(PlantWrapper):
         if not self.dist.sensor:
             return x0
         s = self.dist.sensor
-        return np.array([_sense(float(x0[c]), s.bias[c], float(self._noise[0, c]), s.quantum[c])
+        return np.array([sense(float(x0[c]), s.bias[c], float(self._noise[0, c]), s.quantum[c])
                          for c in range(3)])
 
     def kernel(self) -> Kernel:
-        from .disturbed_kernel import disturbed_step       # numba: imported when a trial flies
+        # deferred (numba): building the plant (ailc validate) compiles and imports none
+        from .. import fastpaths  # noqa: F401  (declares the cached disturbed steps and loops)
+        from .disturbed_kernel import disturbed_step
 
         if self._c_gust < 0 and self._c_u < 0 and self._c_x < 0:    # all inside the plant
             return self.inner.kernel()
@@ -118,11 +147,12 @@ class Disturbed(PlantWrapper):
         s, a = d.sensor, d.actuator
         gust = self._gust if self._c_gust >= 0 else np.zeros(0)
         zero = (0.0, 0.0, 0.0)
-        par = (params, gust, self._c_gust,
-               a.delay_samples if a else 0, a.lag_pole(self.dt) if a else 0.0, a.gain if a else 1.0,
-               self._c_u, self._noise, np.asarray(s.bias if s else zero, dtype=float),
-               np.asarray(s.quantum if s else zero, dtype=float), s.delay_samples if s else 0, self._c_x)
-        state = (handle, self._ring_u, self._lag, self._ring_x, self._truex)
+        par = DisturbedParams(params, gust, self._c_gust, a.delay_samples if a else 0,
+                              a.lag_pole(self.dt) if a else 0.0, a.gain if a else 1.0, self._c_u, self._noise,
+                              np.asarray(s.bias if s else zero, dtype=float),
+                              np.asarray(s.quantum if s else zero, dtype=float), s.delay_samples if s else 0,
+                              self._c_x)
+        state = DisturbedHandle(handle, self._ring_u, self._lag, self._ring_x, self._truex)
         return Kernel(disturbed_step(step), state, par)
 
     def initial_condition(self):

@@ -11,11 +11,12 @@ import math
 import numba as nb
 import numpy as np
 
-__all__ = ["derivatives", "uncertainty", "uncertainty_samples", "rk4_sample"]
+from .. import jit
+
+__all__ = ["derivatives", "uncertainty", "uncertainty_samples", "rk4_sample", "reduced_step"]
 
 # Index of each parameter in the packed parameter vector (ModelParams.packed, PARAM_NAMES order).
 LA, L0, MALPHA, MQ, MDELTA, M0, VT, G = range(8)
-
 
 
 @nb.njit(cache=True, inline="always")
@@ -101,12 +102,17 @@ def rk4_sample(n, x, u, dt, substeps, p, unc, dtab, da):
 
 
 @nb.njit(cache=True)
-def _reduced_step(handle, params, u, n, x, telem):
-    """Plant kernel (see ailc.plants.base): handle = state (3,), params = (p, unc, dtab, dt,
-    substeps, gust): ``gust`` holds w_g/V_T (rad) per sample (empty: no gust)."""
-    p, unc, dtab, dt, substeps, gust = params
-    rk4_sample(n, handle, u, dt, substeps, p, unc, dtab, gust[n] if n < gust.shape[0] else 0.0)
+def reduced_step(handle, params, u, n, x, telem):
+    """Plant kernel (see ailc.plants.base): handle = state (3,), params a
+    :class:`ailc.plants.reduced.ReducedParams`; its ``gust`` holds w_g/V_T (rad) per sample
+    (empty: no gust)."""
+    gust = params.gust
+    rk4_sample(n, handle, u, params.dt, params.substeps, params.p, params.unc, params.dtab,
+               gust[n] if n < gust.shape[0] else 0.0)
     x[0], x[1], x[2] = handle[0], handle[1], handle[2]
     if not (math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2])):
         return 1
     return 0
+
+
+jit.guard(uncertainty_samples, reduced_step)

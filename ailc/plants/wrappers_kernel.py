@@ -9,6 +9,8 @@ import functools
 
 import numba as nb
 
+from .. import jit
+
 __all__ = ["meter_step"]
 
 
@@ -17,9 +19,8 @@ def meter_step(inner_step):
     """The metered step around ``inner_step``: compiled if ``inner_step`` is a numba function."""
 
     def step(handle, params, u, n, x, telem):
-        inner_params, lo, hi, col = params
-        status = inner_step(handle, inner_params, u, n, x, telem)
-        telem[n, col] = 1.0 if (u < lo or u > hi) else 0.0
+        status = inner_step(handle, params.inner, u, n, x, telem)
+        telem[n, params.col] = 1.0 if (u < params.lo or u > params.hi) else 0.0
         return status
 
-    return nb.njit(step) if isinstance(inner_step, nb.core.dispatcher.Dispatcher) else step
+    return nb.njit(step) if jit.is_compiled(inner_step) else step

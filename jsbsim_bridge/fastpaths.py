@@ -1,0 +1,56 @@
+"""The cached fast paths of the JSBSim step (the recipe is :mod:`ailc.jit`'s): the trial loop of the
+native step (:func:`jsbsim_bridge.kernel.step_native`) with the AILC, and the same behind the
+scenario's sensor and actuator models (the disturbed step around the native one, and its loop).
+Imported by the plant when it hands out its kernel (numba), so they are registered before a trial
+flies. Not inlined: a JSBSim step costs microseconds, the calls between compiled functions
+nanoseconds.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+
+from ailc import jit
+from ailc.control.ailc_kernel import controller_step
+from ailc.loop_kernel import fly_trial, no_io, no_post, sample_step
+from ailc.plants.disturbed_kernel import actuate, compose, observe
+
+from .kernel import step_native
+
+__all__ = ["disturbed_native_step"]
+
+
+@nb.njit(cache=True)
+def _sample_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
+    return sample_step(step_native, no_post, controller_step, ph, pp, ch, cp, readings, x, t, yr, yr_dot,
+                       max_abs_u, trace, telem, n, last)
+
+
+@nb.njit(cache=True)
+def _fly_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
+    return fly_trial(_sample_ailc, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace,
+                     telem)
+
+
+@nb.njit(cache=True)
+def disturbed_native_step(handle, params, u, n, x, telem):
+    """The disturbed step around the native one (:func:`ailc.plants.disturbed_kernel.compose`)."""
+    return compose(actuate, step_native, observe, handle, params, u, n, x, telem)
+
+
+@nb.njit(cache=True)
+def _sample_disturbed_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
+    return sample_step(disturbed_native_step, no_post, controller_step, ph, pp, ch, cp, readings, x, t, yr,
+                       yr_dot, max_abs_u, trace, telem, n, last)
+
+
+@nb.njit(cache=True)
+def _fly_disturbed_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
+    return fly_trial(_sample_disturbed_ailc, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u,
+                     trace, telem)
+
+
+jit.guard(_sample_ailc, _fly_ailc, disturbed_native_step, _sample_disturbed_ailc, _fly_disturbed_ailc)
+jit.register_loop(step_native, controller_step, _fly_ailc)
+jit.register_step("disturbed", step_native, disturbed_native_step)
+jit.register_loop(disturbed_native_step, controller_step, _fly_disturbed_ailc)
