@@ -17,9 +17,15 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from .campaign import run_campaign
+from .catalog import find_scenario
+from .findings import Diagnosis
+from .progress import Progress
+from .report.run import run_figures
 from .results import CampaignResult
-from .scenario import Scenario
-from .verdicts import Diagnosis
+from .runfolder import fly_into, prepare
+from .scenario import Scenario, load_scenario
+from .verdicts import diagnose as _diagnose
 
 __all__ = ["load", "run", "diagnose", "figures"]
 
@@ -28,9 +34,6 @@ def load(scenario: str | Path, *, trials: int | None = None, overrides: dict[str
          ) -> Scenario:
     """A scenario from a file or a shipped name, with ``trials`` and dotted-key ``overrides``
     (``{"plant.params.M_delta": 2.0}``) applied and validated."""
-    from .catalog import find_scenario
-    from .scenario import load_scenario
-
     s = load_scenario(find_scenario(str(scenario)))
     changes = dict(overrides or {})
     if trials is not None:
@@ -43,30 +46,22 @@ def run(scenario: Scenario | str | Path, *, trials: int | None = None,
         progress: bool = False) -> CampaignResult:
     """Fly the scenario's campaign (a :class:`Scenario`, a file or a shipped name); in memory,
     or into the run folder ``out`` with its report. Returns the :class:`CampaignResult`."""
-    from .campaign import run_campaign
-    from .progress import Progress
-
     s = scenario if isinstance(scenario, Scenario) else load(scenario)
     if trials is not None or overrides:
         s = s.with_overrides({**(overrides or {}), **({"trials": trials} if trials is not None else {})})
     callback = Progress() if progress else None
     if out is None:
         return run_campaign(s, progress=callback)
-    from .runfolder import fly_into
-
-    return fly_into(s, Path(out), callback)[0]
+    prepare(Path(out), s)
+    return fly_into(s, Path(out), progress=callback)[0]
 
 
 def diagnose(result: CampaignResult, scenario: Scenario) -> Diagnosis:
     """The verdicts on a campaign, as its run report states them."""
-    from .verdicts import diagnose as _diagnose
-
     return _diagnose(result, scenario)
 
 
 def figures(result: CampaignResult) -> list:
     """The run report's figures (:class:`ailc.report.figures.Figure`: ``name``, ``caption``,
     ``draw()`` -> a matplotlib figure)."""
-    from .report.run import run_figures
-
     return run_figures(result)

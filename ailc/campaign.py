@@ -1,14 +1,15 @@
 """The campaign loop: trials k = 1..K of length T, learning carried from trial to trial.
 
 Per trial: the plant is reset to the identical initial state and the controller starts
-with what the previous trial left it (Assumption 5); :func:`ailc.trial.run_trial` flies
-it; the controller's ``end_trial`` sees the trace; a one-row summary is computed; the full
-trace is kept only for the first, the last and the configured trials (memory does not grow
-with K). After every trial the store (:mod:`ailc.store`: the run folder, or memory) records the
-trial and checkpoints when one is due, and at the end (also when interrupted), so that a
-campaign killed at any moment resumes identically. A trial that
-diverges stops the campaign: everything up to it is kept and the result says which trial,
-when and why.
+with what the previous trial left it (Assumption 5); the scenario's trial flier flies it
+(:class:`ailc.trial.SampledTrial`, or :class:`ailc.continuous.ContinuousTrial` for
+``time.mode: continuous``: :class:`ailc.kernel_types.TrialFlier`); the controller's
+``end_trial`` sees the trace; a one-row summary is computed; the full trace is kept only for
+the first, the last and the configured trials (memory does not grow with K). After every
+trial the store (:class:`ailc.store.Store`: the run folder, or memory) records the trial and
+checkpoints when one is due, and at the end (also when interrupted), so that a campaign killed
+at any moment resumes identically. A trial that diverges stops the campaign: everything up to
+it is kept and the result says which trial, when and why.
 """
 
 from __future__ import annotations
@@ -20,14 +21,15 @@ from typing import Callable
 
 import numpy as np
 
+from .assembly import build_controller, build_plant
 from .continuous import ContinuousTrial
-from .plants.base import STATE_LABELS
+from .kernel_types import STOP_U, TrialFlier
 from .results import CampaignResult, Trace, trial_columns
-from .scenario import Scenario, build_controller, build_plant   # (build_controller: also from here)
-from .store import MemoryStore, RunStore
-from .trial import STOP_U, run_trial
+from .scenario import Scenario
+from .store import MemoryStore, Resumed, RunStore, Store
+from .trial import SampledTrial
 
-__all__ = ["run_campaign", "summarize_trial", "build_controller"]
+__all__ = ["run_campaign", "summarize_trial", "flier"]
 
 
 def summarize_trial(k: int, trace: np.ndarray, labels: tuple[str, ...], dt: float, done: int, reason: str,
@@ -64,31 +66,30 @@ def summarize_trial(k: int, trace: np.ndarray, labels: tuple[str, ...], dt: floa
         }
 
 
-def _stop_reason(plant, code: int, last: np.ndarray, labels, max_abs_u: float, max_abs_x) -> str:
-    """Why the trial stopped, from its ``last`` trace row (empty when it ran to the end); ``plant``
-    (or a :class:`~ailc.continuous.ContinuousTrial`) explains its own positive codes."""
-    if code == 0:
-        return ""
-    if code == STOP_U:
-        for i, name in enumerate(STATE_LABELS):
-            v = last[labels.index(f"x{i + 1}")]
-            if not abs(v) <= max_abs_x[i]:
-                return (f"|{name}| = {abs(v):.4g} left the divergence bound {max_abs_x[i]:g} "
-                        f"(or is not finite) at t = {last[0]:.4f} s")
-        return (f"|u| = {abs(last[labels.index('u')]):.4g} rad exceeds the divergence bound "
-                f"{max_abs_u:g} rad (or is not finite)")
-    return plant.status_message(code)
+def flier(scenario: Scenario) -> TrialFlier:
+    """The scenario's trial flier: sampled, or the continuous closed loop (``time.mode``)."""
+    if scenario.time_mode == "continuous":
+        return ContinuousTrial(scenario.reference, scenario.reference_offset_initial, scenario.solver)
+    return SampledTrial()
+
+
+#: ``on_trial(k, row, state)``: after trial k, its row and the learned state it ended with
+OnTrial = Callable[[int, dict, np.ndarray], None]
 
 
 def run_campaign(scenario: Scenario, run_dir: str | Path | None = None, *, resume: bool = False,
                  progress: Callable[[int, int, dict], None] | None = None, plant=None,
-                 store=None) -> CampaignResult:
+                 store: Store | None = None, start: Resumed | None = None,
+                 on_trial: OnTrial | None = None) -> CampaignResult:
     """Run (or resume) the scenario's campaign, checkpointing into ``run_dir`` (or ``store``;
     in memory when neither is given).
 
-    ``progress(k, K, row)`` is called after each trial; ``plant`` flies instead of the
-    scenario's own (the caller closes it). Returns the :class:`CampaignResult` (also when a
-    trial diverged: ``result.status == "diverged"``).
+    ``resume`` continues what the store holds; ``start`` starts from a learned state instead
+    (trials 1..start.k_done counted as flown elsewhere, their rows not kept: the margins fly one
+    trial k from trial k's learned state). ``progress(k, K, row)`` is called after each trial,
+    ``on_trial(k, row, state)`` too; ``plant`` flies instead of the scenario's own (the caller
+    closes it). Returns the :class:`CampaignResult` (also when a trial diverged:
+    ``result.status == "diverged"``).
     """
     t_start = time.perf_counter()
     if store is None:
@@ -97,76 +98,96 @@ def run_campaign(scenario: Scenario, run_dir: str | Path | None = None, *, resum
     if own_plant:
         plant = build_plant(scenario, None if run_dir is None else Path(run_dir))
     try:
-        return _fly(scenario, plant, store, resume, progress, t_start)
+        return _Loop(scenario, plant, store, resume, start, progress, on_trial).fly(t_start)
     finally:
         store.flush()           # the last trial's checkpoint, if not written yet (also on Ctrl-C)
         if own_plant:
             plant.close()
 
 
-def _fly(scenario: Scenario, plant, store, resume: bool, progress, t_start: float) -> CampaignResult:
-    # Long: one function for the loop and its bookkeeping: split, the state it shares would cross
-    # function boundaries as a bag of arguments.
-    ctl = build_controller(scenario, plant.facts())
-    K, N, labels = scenario.trials, scenario.n_samples, ctl.trace_labels
-    t = np.arange(N) * scenario.dt
-    keep = {1, K, *scenario.keep}
-    # Two buffers, used in turn: when a trial diverges, the one before it is still there.
-    buffers = [(np.zeros((N, len(labels))), np.zeros((N, len(plant.telemetry_labels)))) for _ in range(2)]
-    columns = trial_columns(ctl, plant)
-    # time.mode: continuous flies each trial as one ODE (ailc.continuous); it explains its own stops
-    fly = (ContinuousTrial(scenario.reference, scenario.reference_offset_initial, scenario.solver)
-           if scenario.time_mode == "continuous" else None)
+class _Loop:
+    """One campaign's loop and its bookkeeping (:func:`run_campaign`)."""
 
-    saved = store.resume(labels) if resume else None
-    k_done = saved.k_done if saved else 0
-    rows, traces = (list(saved.rows), dict(saved.traces)) if saved else ([], {})
-    x0_first, stopped = (saved.x0_first, saved.stopped) if saved else (None, False)
-    if saved and saved.state is not None:        # (an empty store has nothing to restore)
-        ctl.load_state(saved.state)
-    ref, prev = None, None           # prev: (trial, samples) of the previous trial, in the other buffer
-    status, message = ("diverged", _diverged_message(rows[-1])) if stopped else ("completed", "")
-    for k in range(k_done + 1, K + 1) if not stopped else ():
-        trace, telem = buffers[k % 2]
-        ctl.begin_trial(k)
-        plant.begin_trial(k)
-        if ref is None:      # the same every trial: the plant restarts at the same state (Assumption 5)
-            ref = _reference(scenario, plant, t)
-        done, code, x0 = (fly or run_trial)(plant, ctl, ref, scenario.max_abs_u, scenario.max_abs_x, trace,
-                                            telem)
-        ic = _initial_condition(plant, x0)
-        if x0_first is None:
-            x0_first = ic
-        reason = _stop_reason(fly or plant, code, trace[done - 1], labels, scenario.max_abs_u,
-                              scenario.max_abs_x)
+    def __init__(self, scenario: Scenario, plant, store: Store, resume: bool, start: Resumed | None, progress,
+                 on_trial: OnTrial | None):
+        self.s, self.plant, self.store = scenario, plant, store
+        self.progress, self.on_trial = progress, on_trial
+        self.ctl = build_controller(scenario, plant.facts())
+        self.labels = self.ctl.trace_labels
+        self.columns = trial_columns(self.ctl, plant)
+        self.fly_trial = flier(scenario)
+        N = scenario.n_samples
+        # Two (trace, telemetry) buffers used in turn: when a trial diverges, the one before it is there.
+        self.buffers = [(np.zeros((N, len(self.labels))), np.zeros((N, len(plant.telemetry_labels))))
+                        for _ in range(2)]
+        saved = store.resume(self.labels) if resume else start
+        self.k_done = saved.k_done if saved else 0
+        self.rows = list(saved.rows) if saved else []
+        self.traces = dict(saved.traces) if saved else {}
+        self.x0_first = saved.x0_first if saved else None
+        self.stopped = saved.stopped if saved else False
+        if saved and saved.state is not None:        # (an empty store has nothing to restore)
+            self.ctl.load_state(saved.state)
+
+    def fly(self, t_start: float) -> CampaignResult:
+        s, K = self.s, self.s.trials
+        keep = {1, K, *s.keep}
+        t = np.arange(s.n_samples) * s.dt
+        ref, prev = None, None           # prev: (trial, samples) of the previous trial, in the other buffer
+        status, message = ("diverged", _diverged_message(self.rows[-1])) if self.stopped else \
+            ("completed", "")
+        for k in range(self.k_done + 1, K + 1) if not self.stopped else ():
+            self.ctl.begin_trial(k)
+            self.plant.begin_trial(k)
+            if ref is None:      # the same every trial: the plant restarts at the same state (Assumption 5)
+                ref = _reference(s, self.plant, t)
+            row, done = self._trial(k, ref, keep, prev)
+            if self.progress:
+                self.progress(k, K, row)
+            if row["reason"]:
+                status, message = "diverged", _diverged_message(row)
+                break
+            prev = (k, done)
+        return CampaignResult(
+            s.name, self.plant.facts(linearise=True), self.columns, self.rows, self.traces, self.ctl.state(),
+            K, status, message, tuple(self.labels), tuple(self.plant.telemetry_labels),
+            tuple(self.plant.telemetry_units), self.ctl.kind,
+            {"wall_s": time.perf_counter() - t_start, "trials_this_run": len(self.rows) - self.k_done},
+            self.store.folder)
+
+    def _trial(self, k: int, ref: np.ndarray, keep: set[int], prev) -> tuple[dict, int]:
+        """Fly trial k; record its row (and traces) with the store; return (row, samples flown)."""
+        s, plant, ctl = self.s, self.plant, self.ctl
+        trace, telem = self.buffers[k % 2]
+        flight = self.fly_trial(plant, ctl, ref, s.max_abs_u, s.max_abs_x, trace, telem)
+        done = flight.samples
+        ic = _initial_condition(plant, flight.x0)
+        if self.x0_first is None:
+            self.x0_first = ic
         ctl.end_trial(k, trace[:done])
-        if code == STOP_U:          # the last sample's u was refused: the plant did not step
+        if flight.code == STOP_U:          # the last sample's u was refused: the plant did not step
             telem[done - 1] = np.nan
-        row = summarize_trial(k, trace, labels, scenario.dt, done, reason,
-                              float(np.max(np.abs(ic - x0_first))), plant.true_state(telem[:done]))
+        row = summarize_trial(k, trace, self.labels, s.dt, done, flight.reason,
+                              float(np.max(np.abs(ic - self.x0_first))), plant.true_state(telem[:done]))
         row.update(ctl.trial_metrics())
-        row.update(plant.trial_metrics(telem[:done - 1] if code == STOP_U else telem[:done]))
-        rows.append(row)
-        if k in keep or reason:
-            traces[k] = Trace(k, trace[:done].copy(), labels, telem[:done].copy(), plant.telemetry_labels)
-            store.keep(traces[k])
-        if reason and prev is not None and prev[0] not in traces:
-            p_trace, p_telem = buffers[prev[0] % 2]
-            traces[prev[0]] = Trace(prev[0], p_trace[:prev[1]].copy(), labels, p_telem[:prev[1]].copy(),
-                                    plant.telemetry_labels)
-            store.keep(traces[prev[0]])
-        store.checkpoint(columns, row, ctl.state(), k, x0_first, bool(reason))
-        if progress:
-            progress(k, K, row)
-        if reason:
-            status, message = "diverged", _diverged_message(row)
-            break
-        prev = (k, done)
-    return CampaignResult(
-        scenario.name, plant.facts(linearise=True), columns, rows, traces, ctl.state(), K, status, message,
-        tuple(labels), tuple(plant.telemetry_labels), tuple(plant.telemetry_units), ctl.kind,
-        {"wall_s": time.perf_counter() - t_start, "trials_this_run": len(rows) - k_done},
-    )
+        row.update(plant.trial_metrics(telem[:done - 1] if flight.code == STOP_U else telem[:done]))
+        self.rows.append(row)
+        if k in keep or flight.reason:
+            self._keep(Trace(k, trace[:done].copy(), self.labels, telem[:done].copy(),
+                             plant.telemetry_labels))
+        if flight.reason and prev is not None and prev[0] not in self.traces:
+            p_trace, p_telem = self.buffers[prev[0] % 2]
+            self._keep(Trace(prev[0], p_trace[:prev[1]].copy(), self.labels, p_telem[:prev[1]].copy(),
+                             plant.telemetry_labels))
+        state = ctl.state()
+        self.store.checkpoint(self.columns, row, state, k, self.x0_first, bool(flight.reason))
+        if self.on_trial:
+            self.on_trial(k, row, state)
+        return row, done
+
+    def _keep(self, tr: Trace) -> None:
+        self.traces[tr.trial] = tr
+        self.store.keep(tr)
 
 
 def _diverged_message(row: dict) -> str:

@@ -30,21 +30,23 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .campaign import run_campaign
 from .errors import AILCError, ScenarioError
 from .fileio import read_npz, write_json, write_npz, write_text
 from .identify import Identification, fly_open_loop, identify_plant, multistep
 from .plants.facts import PARAM_NAMES, PlantFacts
 from .plants.wrappers import InputMeter
 from .progress import Progress
-from .report.run import finish_run
+from .registry import plant_class
+from .report.compare import render_compare, write_compare_figures
 from .results import CampaignResult, finite_json
+from .runfolder import fly_into, prepare
 from .runner import make_runner
-from .scenario import Scenario, build_plant, parse_scenario
-from .store import write_run_marker
+from .assembly import build_plant
+from .scenario import Scenario, parse_scenario
 from .twin import (PAPER_BOUNDS, PAPER_PARAMS, PAPER_X0, TWIN_SUBSTEPS, model_properties, open_loop_errors,
                    twin_scenario)
-from .verdicts import THRESHOLDS, diagnose
+from .findings import THRESHOLDS
+from .verdicts import diagnose
 
 __all__ = ["SIDES", "CLAIMS", "OPEN_LOOP", "COMPARE_OUTPUTS", "check_compare_scenario",
            "run_compare", "assemble", "build_summary", "applied_input"]
@@ -68,7 +70,7 @@ CLAIMS = {
 
 def check_compare_scenario(scenario: Scenario) -> None:
     """Refuse a scenario ``ailc compare`` cannot use (ScenarioError naming file and key)."""
-    if scenario.plant_type != "jsbsim":
+    if not plant_class(scenario.plant_type).has_twin:
         raise ScenarioError("plant.type", "ailc compare needs a jsbsim scenario (it flies the JSBSim plant "
                             f"against a reduced twin identified from it), got {scenario.plant_type!r}",
                             scenario.source or "<scenario>")
@@ -101,17 +103,15 @@ def _campaign_job(side: str, data: dict, source: str, run_dir: str, u_range, qui
 
     ``u_range``: the elevator range the reduced twin's input is metered against (None: none)."""
     scenario, run_dir = _scenario(data, source), Path(run_dir)
-    write_text(run_dir / "scenario.yaml", yaml.safe_dump(data, sort_keys=False))
-    write_run_marker(run_dir, scenario)
+    prepare(run_dir, scenario, yaml.safe_dump(data, sort_keys=False))
     plant = None
     if u_range is not None:
         plant = InputMeter(build_plant(scenario, None), u_range)
     try:
-        result = run_campaign(scenario, run_dir, progress=Progress(quiet, every=2.0, label=side), plant=plant)
+        result, _ = fly_into(scenario, run_dir, progress=Progress(quiet, every=2.0, label=side), plant=plant)
     finally:
         if plant is not None:
             plant.close()
-    finish_run(result, scenario, run_dir)
     return {"status": result.status, "message": result.message, "trials_run": result.trials_run}
 
 
@@ -157,7 +157,7 @@ def run_compare(scenario: Scenario, out_dir: str | Path, *, workers: int | None 
     """Run the whole comparison of ``scenario`` into ``out_dir`` (see the module docstring).
 
     ``out_dir`` should be a fresh folder (:class:`ailc.store.OutputFolder`). Returns the
-    summary written to ``compare.json``; its ``status.exit_code`` is 0 when both campaigns
+    summary written to ``compare.json``; its ``exit_code`` is 0 when both campaigns
     completed, 1 when either diverged. Raises AILCError on bad input (e.g. a trim failure).
     """
     out = Path(out_dir)
@@ -220,7 +220,7 @@ def _plant_summary(facts: PlantFacts, x0) -> dict:
     keys = ("aircraft", "model", "description", "jsbsim_version")
     return {**{k: facts.details[k] for k in keys if k in facts.details}, **facts.trim,
             "x0": [float(v) for v in x0], "u_range": list(facts.u_range) if facts.u_range else None,
-            "label": facts.label if facts.kind == "jsbsim" else f"{facts.kind} (stand-in)"}
+            "label": facts.label if plant_class(facts.kind).has_twin else f"{facts.kind} (stand-in)"}
 
 
 def build_summary(scenarios: dict[str, Scenario], identification: Identification, x0,
@@ -245,7 +245,7 @@ def build_summary(scenarios: dict[str, Scenario], identification: Identification
                                                 "params": params.as_dict(),
                                                 "initial_state": list(x0), "substeps": TWIN_SUBSTEPS,
                                                 "uncertainty": "none"}},
-        "status": {side: results[side].status for side in SIDES} | {"exit_code": exit_code},
+        "status": {side: results[side].status for side in SIDES}, "exit_code": exit_code,
         "identification": identification.to_json(),
         "parameters": _parameters(identification, x0, bounds, own_bounds),
         "open_loop": _open_loop_summary(open_loop, facts["label"]),
@@ -326,7 +326,7 @@ def _headline(summary: dict) -> str:
     claims = "; ".join(f"{name} {' | '.join(v[s][k]['verdict'] for s in SIDES)}" for k, name in
                        (("error_to_zero", "error -> 0"), ("estimates_bounded", "estimates bounded"),
                         ("u_settles", "u settles")))
-    status = ("both campaigns completed" if summary["status"]["exit_code"] == 0 else
+    status = ("both campaigns completed" if summary["exit_code"] == 0 else
               ", ".join(f"{s} {summary['status'][s]}" for s in SIDES))
     return f"{status}; verdicts (reduced twin | {summary['plants']['jsbsim']['label']}): {claims}"
 
@@ -344,8 +344,6 @@ def assemble(out_dir: str | Path) -> dict:
     Reads ``reduced/`` and ``jsbsim/`` (run folders, each with its scenario.yaml),
     ``identification.json`` and ``open_loop.npz``. Returns the summary.
     """
-    from .report.compare import render_compare, write_compare_figures
-
     out = Path(out_dir)
     saved = json.loads((out / "identification.json").read_text())
     src = saved.get("scenario_source")

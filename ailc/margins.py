@@ -28,12 +28,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .campaign import build_controller, run_campaign
+from .assembly import build_controller, build_plant
+from .control.linear_design import state_space
+from .campaign import run_campaign
 from .errors import AILCError
 from .plants.disturbed import wrap
 from .results import CampaignResult
-from .scenario import Scenario, build_plant, parse_scenario
-from .store import MemoryStore, Resumed
+from .scenario import Scenario, parse_scenario
+from .store import Resumed
 
 __all__ = ["NoMargins", "MarginSettings", "Bracket", "TrialMargins", "MarginsResult", "default_trials",
            "nominal_states", "fly_perturbed", "search_job", "run_margins", "to_db", "fastest_mode_s"]
@@ -121,8 +123,6 @@ def fastest_mode_s(model) -> float | None:
     of the reduced model's A at gamma = 0); None without a model."""
     if model is None:
         return None
-    from .control.linear_design import state_space
-
     re = np.abs(np.linalg.eigvals(state_space(model)[0]).real)
     re = re[re > 1e-12]
     return float(1.0 / re.max()) if len(re) else None
@@ -133,34 +133,23 @@ def default_trials(K: int) -> list[int]:
     return sorted({1, *(max(1, round(K * f)) for f in (0.25, 0.5, 0.75, 1.0))})
 
 
-class _Recorder(MemoryStore):
-    """A memory store that keeps the learned state at the start of the wanted trials."""
-
-    def __init__(self, wanted: set[int], initial: np.ndarray):
-        super().__init__()
-        self.wanted, self.states = wanted, {}
-        if 1 in wanted:
-            self.states[1] = initial.copy()
-
-    def checkpoint(self, columns, row, state, k, x0_first, stopped) -> None:
-        super().checkpoint(columns, row, state, k, x0_first, stopped)
-        if k + 1 in self.wanted:
-            self.states[k + 1] = state.copy()
-
-
 def nominal_states(scenario: Scenario, trials: list[int]) -> tuple[CampaignResult, dict[int, np.ndarray]]:
     """Fly the nominal campaign up to max(trials); return its result (rows, and the plant's
     facts with its linearised model) and the learned state at the start of each selected
     trial (trial 1: the initial estimates)."""
     s = scenario.with_overrides({"trials": max(trials)})
+    wanted = set(trials)
     plant = build_plant(s, None)
     try:
-        initial = build_controller(s, plant.facts()).state()
-        rec = _Recorder(set(trials), initial)
-        result = run_campaign(s, plant=plant, store=rec)
+        states = {1: build_controller(s, plant.facts()).state()} if 1 in wanted else {}
+
+        def record(k: int, row: dict, state: np.ndarray) -> None:
+            if k + 1 in wanted:
+                states[k + 1] = state.copy()
+        result = run_campaign(s, plant=plant, on_trial=record)
     finally:
         plant.close()
-    return result, rec.states
+    return result, states
 
 
 def _perturbed(scenario: Scenario, delay: int, gain: float) -> Scenario:
@@ -175,10 +164,8 @@ def fly_perturbed(scenario: Scenario, inner, k: int, state: np.ndarray, delay: i
     """Trial k from learned ``state`` with ``delay`` samples added and ``gain`` on the applied u,
     on the undisturbed plant ``inner`` (reused); returns its row."""
     s = _perturbed(scenario, delay, gain).with_overrides({"trials": k})
-    store = MemoryStore()
-    store.saved = Resumed(k_done=k - 1, state=state.copy())
     plant = wrap(inner, s.disturbances, s.n_samples)
-    return run_campaign(s, plant=plant, store=store, resume=True).rows[-1]
+    return run_campaign(s, plant=plant, start=Resumed(k_done=k - 1, state=state.copy())).rows[-1]
 
 
 def search_job(raw: dict, source: str, base_dir: str | None, k: int, state: np.ndarray, kind: str,

@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from .fileio import read_npz, write_csv, write_json, write_npz
+from .findings import complete_rows
 from .plants.facts import PlantFacts
-from .verdicts import complete_rows
 
 __all__ = ["TRIAL_HEAD", "TRIAL_TAIL", "trial_columns", "Trace", "CampaignResult", "trace_key", "read_rows",
            "finite_json", "trace_path", "write_trace", "read_trace", "TRACES"]
@@ -116,6 +116,9 @@ class CampaignResult:
     telemetry_units: tuple[str, ...] = ()
     controller_kind: str = "ailc"
     timing: dict = field(default_factory=dict)
+    #: the run folder whose store holds the rows (trials.csv) and kept traces (traces/) already:
+    #: the campaign was flown into it, or it was loaded from it; None for a campaign in memory
+    folder: Path | None = None
 
     @property
     def success(self) -> bool:
@@ -138,16 +141,16 @@ class CampaignResult:
         return max((k for k in self.traces if k in done), default=None)
 
     # --- persistence --------------------------------------------------------------------
-    def save_rows(self, run_dir: Path) -> None:
-        write_csv(run_dir / "trials.csv", self.columns, [[r[c] for c in self.columns] for r in self.rows])
-
     def save(self, run_dir: Path, extra_summary: dict | None = None) -> None:
-        """Write trials.csv and summary.json into ``run_dir``, and each kept trace its store has
-        not written there (a campaign flown in memory); the learned state is the checkpoint's."""
+        """Write summary.json into ``run_dir`` and, for a campaign its store did not keep there (one
+        flown in memory, or in another folder), trials.csv and the kept traces too; the learned state
+        is the checkpoint's (written by the store)."""
         run_dir = Path(run_dir)
-        self.save_rows(run_dir)
-        for tr in self.traces.values():
-            if not trace_path(run_dir, tr.trial).is_file():
+        kept_there = self.folder is not None and Path(self.folder).resolve() == run_dir.resolve()
+        if not kept_there:
+            write_csv(run_dir / "trials.csv", self.columns, [[r[c] for c in self.columns] for r in self.rows])
+        for tr in self.traces.values():      # (a folder of the older layout: its traces move to traces/)
+            if not kept_there or not trace_path(run_dir, tr.trial).is_file():
                 write_trace(run_dir, tr)
         (run_dir / _OLD_TRACES).unlink(missing_ok=True)      # the older layout's copy: stale now
         summary = {
@@ -183,7 +186,7 @@ class CampaignResult:
         return cls(summary["scenario"], PlantFacts.from_json(summary["plant"]), columns, rows, traces,
                    state, summary["trials_planned"], summary["status"], summary["message"],
                    labels, tel_labels, tuple(summary.get("telemetry_units", ())),
-                   summary.get("controller", "ailc"), summary.get("timing", {}))
+                   summary.get("controller", "ailc"), summary.get("timing", {}), run_dir)
 
 
 def read_rows(path: Path, size: int | None = None) -> tuple[list[str], list[dict]]:

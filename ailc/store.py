@@ -14,6 +14,8 @@ uninterrupted run; a checkpoint costs the same at trial 400 as at trial 1.
 :meth:`RunStore.inspect` checks a folder completely before :meth:`RunStore.resume` changes
 anything in it.
 :class:`MemoryStore` keeps the same in memory (for sweeps of many campaigns in one process).
+Both implement :class:`Store`, the contract the campaign loop (:func:`ailc.campaign.run_campaign`)
+writes through.
 
 ``run.json`` (:data:`RUN_MARKER`) says a folder is a folder of this tool and of which kind
 (``run``, ``compare``, ``baselines``); a run folder's also records the number of trials
@@ -32,6 +34,7 @@ import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 
@@ -39,8 +42,9 @@ from .errors import AILCError
 from .fileio import LOCK, FolderLock, csv_lines, exchange_folders, os_message, read_npz, write_json, \
     write_npz, write_text
 from .results import Trace, read_rows, read_trace, trace_path, write_trace
+from .scenario import load_scenario
 
-__all__ = ["Resumed", "RunStore", "MemoryStore", "CHECKPOINT", "CHECKPOINT_EVERY_S", "RUN_MARKER",
+__all__ = ["Store", "Resumed", "RunStore", "MemoryStore", "CHECKPOINT", "CHECKPOINT_EVERY_S", "RUN_MARKER",
            "write_run_marker", "read_marker", "write_marker", "load_run_scenario", "check_output",
            "OutputFolder", "hold_folder", "remove_leftovers"]
 
@@ -85,8 +89,6 @@ def read_marker(folder: Path) -> dict | None:
 
 def load_run_scenario(run_dir: Path):
     """The scenario of run folder ``run_dir`` (its ``scenario.yaml``, with the original's folder)."""
-    from .scenario import load_scenario
-
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise AILCError(f"{run_dir}: not a run folder (no such folder)")
@@ -258,12 +260,33 @@ class Resumed:
     csv_bytes: int = 0
 
 
+class Store(Protocol):
+    """Where a campaign keeps its rows, kept traces and checkpoint (:class:`RunStore`,
+    :class:`MemoryStore`). ``folder`` is the run folder that holds them (None: memory)."""
+
+    folder: Path | None
+
+    def resume(self, labels: tuple[str, ...]) -> Resumed:
+        """What the store holds of the campaign (an empty :class:`Resumed`: nothing)."""
+
+    def keep(self, tr: Trace) -> None:
+        """Keep a trace (the first, the last, the scenario's kept trials, a diverged one)."""
+
+    def checkpoint(self, columns: list[str], row: dict, state: np.ndarray, k: int, x0_first,
+                   stopped: bool) -> None:
+        """Record trial k's row and the learned state after it (``state``: the controller's copy)."""
+
+    def flush(self) -> None:
+        """Write what is pending (the campaign loop calls this when it ends, also on an interrupt)."""
+
+
 class RunStore:
     """The run folder ``run_dir`` as a campaign's store; ``digest`` identifies what determines
     the result (:meth:`ailc.scenario.Scenario.resume_digest`), ``parts`` its parts by name."""
 
     def __init__(self, run_dir: str | Path, digest: str, parts: dict[str, str] | None = None):
         self.run_dir, self.digest, self.parts = Path(run_dir), digest, dict(parts or {})
+        self.folder = self.run_dir
         self._kept: set[int] = set()
         self._saved: Resumed | None = None
         #: the checkpoint of the last trial when it is not written yet (what :meth:`flush` writes)
@@ -451,6 +474,8 @@ class RunStore:
 
 class MemoryStore:
     """A campaign's store in memory: the same contract as :class:`RunStore`, no files."""
+
+    folder = None
 
     def __init__(self):
         self.saved = Resumed()

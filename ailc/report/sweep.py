@@ -10,25 +10,11 @@ import numpy as np
 
 from ..catalog import display
 from ..fileio import write_text
-from ..sweep.run import SweepResult, summary
+from ..sweep.run import SweepResult, ratio_of, summary, worst_cases
 from .figures import Figure, grid, subplots, write_figures
 from .markdown import figure_lines, markdown_table
 
-__all__ = ["write_sweep_report", "worst_cases", "ratio_of"]
-
-
-def ratio_of(row: dict) -> float:
-    """The learning ratio of a case: last rms z1 / trial 1's (inf for a case that diverged or
-    failed, so that it sorts worst)."""
-    r = row["rms_ratio"]
-    if row["error"] or row["diverged"] or not isinstance(r, (int, float)) or not math.isfinite(r):
-        return math.inf
-    return float(r)
-
-
-def worst_cases(result: SweepResult, n: int) -> list[dict]:
-    """The ``n`` worst cases: failed and diverged first, then by learning ratio (then case id)."""
-    return sorted(result.rows, key=lambda r: (not r["error"], not r["diverged"], -ratio_of(r), r["case"]))[:n]
+__all__ = ["write_sweep_report"]
 
 
 def _numeric(values) -> bool:

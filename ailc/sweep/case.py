@@ -22,8 +22,11 @@ import numpy as np
 
 from ..campaign import run_campaign
 from ..results import CampaignResult
-from ..scenario import Scenario, build_plant, parse_scenario
-from ..verdicts import Diagnosis, complete_rows, diagnose
+from ..runfolder import fly_into, prepare
+from ..assembly import build_plant
+from ..findings import Diagnosis, complete_rows
+from ..scenario import Scenario, parse_scenario
+from ..verdicts import diagnose
 from .spec import PassCriteria
 
 __all__ = ["ROW_COLUMNS", "run_case", "case_row", "scenario_of"]
@@ -64,7 +67,7 @@ def run_case(raw: dict, source: str, base_dir: str | None, criteria: PassCriteri
     folder there (figures, report), as ``ailc run`` would."""
     scenario = scenario_of(raw, source, base_dir)
     if run_dir is not None:
-        from ..runfolder import fly_into
+        prepare(Path(run_dir), scenario)
         result, diag = fly_into(scenario, Path(run_dir))
     else:
         result = run_campaign(scenario, plant=_plant_for(scenario))

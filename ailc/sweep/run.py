@@ -30,7 +30,8 @@ from ..store import write_marker
 from .case import ROW_COLUMNS, run_case
 from .spec import Case, SweepSpec, parse_sweep
 
-__all__ = ["PLAN", "SweepResult", "check_free", "start_sweep", "load_plan", "run_sweep", "SweepProgress"]
+__all__ = ["PLAN", "SweepResult", "check_free", "start_sweep", "load_plan", "run_sweep", "SweepProgress",
+           "ratio_of", "worst_cases"]
 
 PLAN = "sweep_plan.json"
 CASES = "cases"
@@ -196,7 +197,7 @@ def _cell(v):
 
 def summary(result: SweepResult) -> dict:
     """Counts and the pass rate with its exact one-sided 95% lower bound (Clopper-Pearson)."""
-    import scipy.stats
+    import scipy.stats           # deferred (scipy): read a sweep folder without it
 
     n = len(result.rows)
     k = sum(int(r["pass"] or 0) for r in result.rows)
@@ -207,12 +208,24 @@ def summary(result: SweepResult) -> dict:
             "pass_rate": k / n if n else math.nan, "pass_rate_lower_95": float(low)}
 
 
+def ratio_of(row: dict) -> float:
+    """The learning ratio of a case: last rms z1 / trial 1's (inf for a case that diverged or
+    failed, so that it sorts worst)."""
+    r = row["rms_ratio"]
+    if row["error"] or row["diverged"] or not isinstance(r, (int, float)) or not math.isfinite(r):
+        return math.inf
+    return float(r)
+
+
+def worst_cases(result: SweepResult, n: int) -> list[dict]:
+    """The ``n`` worst cases: failed and diverged first, then by learning ratio (then case id)."""
+    return sorted(result.rows, key=lambda r: (not r["error"], not r["diverged"], -ratio_of(r), r["case"]))[:n]
+
+
 def keep_runs(result: SweepResult, cases: list[Case], out: Path, runner) -> list[str]:
     """Write full run folders ``out/runs/<case>`` for the cases the sweep keeps (``keep:
     {worst: N}``; ``all`` wrote them while running): each flown again, which gives the same
     numbers, since a case depends on its scenario alone."""
-    from ..report.sweep import worst_cases
-
     spec = result.spec
     if not isinstance(spec.keep, int):
         return [c.id for c in cases] if spec.keep == "all" else []

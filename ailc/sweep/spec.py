@@ -40,7 +40,7 @@ import scipy.stats
 
 from .. import schema
 from ..catalog import resolve
-from ..errors import AILCError, ScenarioError
+from ..errors import ScenarioError
 from ..fileio import read_yaml
 from ..scenario import Scenario, load_scenario
 

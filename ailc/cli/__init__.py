@@ -1,0 +1,95 @@
+"""The ``ailc`` command (and ``python -m ailc``): one module per command in this package.
+
+Exit status: 0 every trial ran; 1 the campaign stopped on a diverged trial (results up to
+it saved and reported), and nothing else; 2 bad input or a usage error (one line on stderr,
+nothing changed); 3 the system refused a file operation (disk full, permissions: one line);
+130 interrupted by Ctrl-C, 143 by SIGTERM (a run folder is then resumable with
+``ailc run --resume DIR``).
+
+A command that writes a folder (``run``, ``compare``, ``baselines``, ...) checks everything that
+can fail before its first trial (the scenario, the output folder, the plant built and
+trimmed, the controller resolved: what ``validate`` checks) before it changes anything, holds
+the folder's lock for its whole life and replaces a previous result as a whole
+(:class:`ailc.store.OutputFolder`, :func:`ailc.cli.common.into_folder`).
+
+Each command is a module ``ailc.cli.<module>`` with ``add_arguments(parser)`` and
+``main(args) -> int``; :data:`COMMANDS` names them. Only the module of the command asked for is
+imported (the one deferred import here: ``ailc validate`` starts without what ``ailc run`` needs).
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import sys
+
+from ..errors import AILCError
+from ..fileio import os_message
+from ..interrupt import signals_as_exceptions
+from .common import Parser, one_line, say
+
+__all__ = ["main", "build_parser", "COMMANDS"]
+
+#: command -> (its module in this package, its one-line help)
+COMMANDS = {
+    "run": ("run", "run a scenario's campaign and write a run folder"),
+    "validate": ("validate", "check a scenario without running it"),
+    "list": ("listing", "the shipped aircraft profiles and scenarios"),
+    "identify": ("identify", "estimate the reduced model's parameters of an aircraft profile or scenario"),
+    "compare": ("compare", "fly a JSBSim scenario and its identified reduced-model twin; one report"),
+    "baselines": ("baselines", "fly a scenario with its own controller and the baselines (ailc_no_learning, "
+                               "pd_ilc, lqr); one report"),
+    "sweep": ("sweep", "a grid and/or Monte Carlo of whole campaigns; one report"),
+    "margins": ("margins", "time-delay and gain margins of the learning loop, trial by trial"),
+    "trim": ("maps", "trim an aircraft profile over a grid of true airspeed x altitude: where it trims, "
+                     "alpha, elevator, throttle, and why a point fails"),
+    "envelope": ("maps", "the reduced model's parameters (JSBSim's linearisation) over a grid of true "
+                         "airspeed x altitude, and the Assumption-3 box that covers it"),
+    "schema": ("schema", "print the JSON Schema of a scenario, profile or sweep file (for an editor; "
+                         "schemas/ holds them)"),
+    "init": ("init", "write a starting scenario for an aircraft from its identified model"),
+}
+
+
+def _module(command: str):
+    return importlib.import_module(f"{__name__}.{COMMANDS[command][0]}")
+
+
+def build_parser(command: str | None = None) -> Parser:
+    """The parser of ``ailc``: every command listed, the arguments of ``command`` (every command's
+    when None)."""
+    p = Parser(prog="ailc", description="Adaptive iterative learning control (Zhang, Tian, Yan 2022): "
+               "run learning campaigns on the paper's reduced model or on JSBSim.")
+    sub = p.add_subparsers(dest="command", parser_class=Parser, required=True)
+    for name, (_, text) in COMMANDS.items():
+        sp = sub.add_parser(name, help=text)
+        if command is None or name == command:
+            _module(name).add_arguments(sp, name)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``ailc`` with ``argv`` (default: the command line); return the exit status."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    asked = next((a for a in argv if not a.startswith("-")), "")
+    args = build_parser(asked if asked in COMMANDS else "").parse_args(argv)
+    try:
+        with signals_as_exceptions():
+            return _module(args.command).main(args)
+    except AILCError as err:
+        sys.stderr.write(f"{one_line(err)}\n")
+        return 2
+    except KeyboardInterrupt as err:
+        say("interrupted")
+        return getattr(err, "exit_code", 130)
+    except BrokenPipeError:          # e.g. `ailc list | head`: the reader left; say nothing more
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
+    except OSError as err:           # disk full, permissions: not a diverged trial (1), not bad input (2)
+        where = f"{err.filename}: " if err.filename else ""
+        sys.stderr.write(f"{one_line(where + os_message(err))} (a run folder stays resumable with "
+                         "ailc run --resume DIR)\n")
+        return 3
+    except MemoryError:
+        sys.stderr.write("out of memory (see the size limits in scenarios/README.md)\n")
+        return 3

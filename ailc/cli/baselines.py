@@ -1,0 +1,35 @@
+"""``ailc baselines SCENARIO``: the scenario's own controller against the baselines, one report."""
+
+from __future__ import annotations
+
+from ..baselines import baseline_scenarios, controller_list, plant_facts, run_baselines
+from ..catalog import find_scenario
+from .common import check_workers, into_folder, load, out_arg, with_trials
+
+__all__ = ["add_arguments", "main"]
+
+
+def add_arguments(p, name: str) -> None:
+    p.add_argument("scenario", help="scenario YAML file, or the name of a shipped one")
+    p.add_argument("--out", help="output folder (default: runs/baselines_<scenario name>)")
+    p.add_argument("--trials", type=int, help="number of trials (overrides the scenario)")
+    p.add_argument("--controllers", help="comma-separated baselines to fly beside the scenario's own "
+                   "(default: all)")
+    p.add_argument("--workers", type=int, help="parallel processes (default: the cores)")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+
+
+def main(args) -> int:
+    scenario = with_trials(load(find_scenario(args.scenario)), args.trials)
+    check_workers(args.workers)
+    kinds = controller_list(args.controllers, scenario.controller_type)
+    scenarios = baseline_scenarios(scenario, kinds, plant_facts(scenario))
+    out = out_arg(args.out, f"runs/baselines_{scenario.name}")
+    summary = into_folder(out, "baselines",
+                          lambda d: run_baselines(scenarios, d, workers=args.workers, quiet=args.quiet),
+                          f"ailc baselines {args.scenario}", scenario=scenario)
+    if isinstance(summary, int):
+        return summary
+    if not args.quiet:
+        print(f"{out}/baselines.md: {summary['headline']}")
+    return summary["exit_code"]

@@ -1,0 +1,118 @@
+"""What every command of ``ailc`` shares: one-line messages, the common options' checks, the
+scenario a command reads, and the one interrupt and output-folder helper (:func:`into_folder`,
+:func:`interrupted`: exit 130 on Ctrl-C, 143 on SIGTERM, nothing of a new folder left behind)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+from typing import Callable
+
+from ..assembly import preflight
+from ..errors import AILCError
+from ..schema import LIMITS
+from ..scenario import Scenario, load_scenario
+from ..store import OutputFolder, read_marker, write_marker
+
+__all__ = ["Parser", "one_line", "say", "interrupted", "check_trials", "check_workers", "with_trials",
+           "out_arg", "load", "into_folder"]
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with its usage errors as one line and exit 2."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {one_line(message)}\n")
+
+
+def one_line(text: str, most: int = 600) -> str:
+    """``text`` on one line, at most ``most`` characters."""
+    text = " ".join(str(text).split())
+    return text if len(text) <= most else text[:most] + "..."
+
+
+def say(text: str) -> None:
+    """A message on stderr, on a line of its own."""
+    sys.stderr.write(f"\n{one_line(text)}\n")
+
+
+def interrupted(err: KeyboardInterrupt, message: str) -> int:
+    """Say ``message`` for an interrupt and return its exit status: 130 (Ctrl-C) or 143 (SIGTERM)."""
+    say(message)
+    return getattr(err, "exit_code", 130)
+
+
+def check_trials(trials: int) -> None:
+    """``--trials``: a count of trials within the limit."""
+    lim = LIMITS["trials"]
+    if trials < 1:
+        raise AILCError(f"--trials: must be >= 1, got {trials}")
+    if trials > lim.most:
+        raise AILCError(f"--trials: must be <= {lim.most:g}, got {trials} ({lim.why})")
+
+
+def check_workers(workers: int | None) -> None:
+    """``--workers``: at least one."""
+    if workers is not None and workers < 1:
+        raise AILCError(f"--workers: must be >= 1, got {workers}")
+
+
+def with_trials(scenario: Scenario, trials: int | None) -> Scenario:
+    """The scenario with ``--trials`` applied (if given)."""
+    if trials is None:
+        return scenario
+    check_trials(trials)
+    return scenario.with_overrides({"trials": trials})
+
+
+def out_arg(value: str | None, default: str) -> Path:
+    """The output folder: ``--out`` if given (not empty), else ``default``."""
+    if value is not None and not value.strip():
+        raise AILCError("--out: must not be empty")
+    return Path(value if value is not None else default)
+
+
+def load(path: Path) -> Scenario:
+    """The scenario file ``path``; a run folder's own ``scenario.yaml`` is read with the
+    original's folder, as ``--resume`` reads it."""
+    base = None
+    if path.name == "scenario.yaml":
+        try:
+            marker = read_marker(path.parent) or {}
+        except AILCError:
+            marker = {}
+        if marker.get("kind") == "run" and isinstance(marker.get("base_dir"), str):
+            base = Path(marker["base_dir"])
+    return load_scenario(path, base)
+
+
+def into_folder(out: Path, kind: str, work: Callable[[Path], object], again: str, *,
+                scenario: Scenario | None = None, marker: dict | None = None,
+                then: Callable[[object], object] | None = None):
+    """Run ``work(staging)`` into a fresh staging folder of ``out`` (kind ``kind``; with a
+    ``scenario``, after the checks ``ailc run`` makes before its first trial, and the marker naming
+    it; else the marker holds ``marker``), then put it in place of ``out`` as a whole and, holding
+    its lock, run ``then(work's result)`` there (``ailc run`` flies its campaign into the folder).
+    On an interrupt or a failure before the folder is in place, ``out`` stays as it was. Returns
+    then's result (else work's), or the exit status when interrupted before (an int)."""
+    folder = OutputFolder(out, kind)
+    try:
+        try:
+            if scenario is not None:
+                plant, _ = preflight(scenario)
+                plant.close()
+                marker = {"scenario_source": os.path.abspath(scenario.source or ".")}
+            write_marker(folder.staging, kind, **(marker or {}))
+            result = work(folder.staging)
+            folder.install()
+        except KeyboardInterrupt as err:
+            folder.discard()
+            return interrupted(err, f"interrupted; nothing in {out} was changed. Run again: {again}")
+        except BaseException:
+            folder.discard()
+            raise
+        return result if then is None else then(result)
+    finally:
+        folder.release()
