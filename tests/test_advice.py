@@ -6,7 +6,8 @@ import copy
 import pytest
 
 from ailc.advice import advice
-from ailc.scenario import build_plant, load_scenario, parse_scenario
+from ailc.assembly import build_plant
+from ailc.scenario import load_scenario, parse_scenario
 from conftest import REPO
 
 

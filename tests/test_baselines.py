@@ -9,7 +9,7 @@ import scipy.signal
 
 from ailc.campaign import run_campaign
 from ailc.cli import main
-from ailc.control import check_controller
+from ailc.control.base import check_controller
 from ailc.control.linear_design import state_space
 from ailc.errors import ScenarioError
 from ailc.plants.facts import Assumption3, ModelParams

@@ -92,7 +92,7 @@ def test_compare_writes_two_run_folders_a_report_and_figures(compared):
         assert heading in text, heading
     for name in FIGURES:
         assert f"]({name})" in text, name
-    assert summary["status"] == {"reduced": "completed", "jsbsim": "completed", "exit_code": 0}
+    assert summary["status"] == {"reduced": "completed", "jsbsim": "completed"} and summary["exit_code"] == 0
 
 
 def test_compare_json_is_the_summary_and_strict_json(compared):
@@ -161,7 +161,7 @@ def test_serial_run_equals_the_parallel_one(compared, tmp_path):
 def test_a_diverged_campaign_is_reported_with_exit_code_1(tmp_path):
     s = standin(divergence={"max_abs_u": 0.005})
     summary = run_compare(s, tmp_path / "div", workers=0, quiet=True)
-    assert summary["status"]["exit_code"] == 1
+    assert summary["exit_code"] == 1
     v = summary["closed_loop"]["jsbsim"]["verdicts"]
     assert v["stability"]["verdict"] == "no" and v["stability"]["numbers"]["diverged_trial"] == 1
     assert "**does not hold**: The campaign stopped: trial 1 diverged" in \

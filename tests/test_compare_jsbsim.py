@@ -38,7 +38,7 @@ def compared(tmp_path_factory):
 
 def test_short_compare_report_has_all_four_sections_and_its_figures(compared):
     out, rc, summary = compared
-    assert rc == summary["status"]["exit_code"] == (0 if summary["status"]["jsbsim"]
+    assert rc == summary["exit_code"] == (0 if summary["status"]["jsbsim"]
                                                     == summary["status"]["reduced"] == "completed" else 1)
     text = (out / "compare.md").read_text()
     for heading in SECTIONS:

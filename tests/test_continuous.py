@@ -21,10 +21,11 @@ import numpy as np
 import pytest
 
 from ailc import continuous, continuous_kernel
-from ailc.campaign import build_controller, run_campaign
+from ailc.assembly import build_controller, build_plant
+from ailc.campaign import run_campaign
 from ailc.cli import main
 from ailc.errors import ScenarioError
-from ailc.scenario import build_plant, load_scenario, parse_scenario
+from ailc.scenario import load_scenario, parse_scenario
 from conftest import REPO, SMALL, same_result_files, write_yaml
 
 

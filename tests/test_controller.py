@@ -11,7 +11,7 @@ from ailc.control.ailc import AILC, TRACE_LABELS, AILCConfig
 from ailc.rbf import diagonal_centres, gaussian_basis
 from ailc.plants.facts import ModelParams
 from ailc.plants.reduced import ReducedPlant
-from ailc.trial import run_trial
+from ailc.trial import SampledTrial
 
 
 def small_config(**kw):
@@ -157,7 +157,7 @@ def test_assumption_5_estimates_carry_over_and_plant_resets():
         start = ctl.estimates()
         if ends:
             np.testing.assert_array_equal(start, ends[-1])
-        done, code, x0 = run_trial(plant, ctl, ref, 1e6, [10, 10, 100], trace, telem)
+        done, code, x0, _ = SampledTrial()(plant, ctl, ref, 1e6, [10, 10, 100], trace, telem)
         assert code == 0 and done == n
         np.testing.assert_array_equal(x0, [0.0, 0.0, 0.0])
         np.testing.assert_array_equal(trace[0, 1:4], [0.0, 0.0, 0.0])

@@ -11,11 +11,12 @@ import scipy.signal
 from ailc import disturbances as dist
 from ailc.campaign import run_campaign
 from ailc.errors import ScenarioError
-from ailc.plants import check_plant
+from ailc.plants.base import check_plant
 from ailc.plants.disturbed import Disturbed
 from ailc.plants.facts import PlantFacts
 from ailc.plants.reduced import ReducedPlant
-from ailc.scenario import build_plant, parse_scenario
+from ailc.assembly import build_plant
+from ailc.scenario import parse_scenario
 from ailc.verdicts import check_repetition
 
 

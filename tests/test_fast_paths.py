@@ -10,14 +10,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ailc.campaign import build_controller
-from ailc import trial
-from ailc.control.ailc_kernel import L_EV1
-from ailc.rbf import RECURRENCE_TOL, diagonal_centres, even_spacing, gaussian_basis
-from ailc.plants import disturbed_kernel
-from ailc.plants.reduced_kernel import _reduced_step
-from ailc.scenario import build_plant, load_scenario, parse_scenario
+from ailc import fastpaths, jit, loop_kernel, trial
+from ailc.assembly import build_controller, build_plant
+from ailc.control.ailc_layout import L_EV1
 from ailc.fileio import read_yaml
+from ailc.plants import disturbed_kernel
+from ailc.plants.reduced_kernel import reduced_step
+from ailc.rbf import RECURRENCE_TOL, diagonal_centres, even_spacing, gaussian_basis
+from ailc.scenario import load_scenario, parse_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -92,25 +92,27 @@ def _paper_tuned(nodes_direct=False, disturbances=None):
     return s, plant, ctl, ref
 
 
-def _fly(s, plant, ctl, ref, how="run_trial", step=None):
-    """One trial: as run_trial flies it, or the same loop compiled afresh, or as plain Python
-    (on the plant step ``step`` instead of the plant kernel's, if given)."""
+def _fly(s, plant, ctl, ref, how="campaign", step=None):
+    """One trial: as a campaign flies it (:class:`ailc.trial.SampledTrial`), or the same loop
+    compiled afresh, or as plain Python (on the plant step ``step`` instead of the plant
+    kernel's, if given)."""
     N = len(ref)
     trace, telem = np.zeros((N, len(ctl.trace_labels))), np.zeros((N, len(plant.telemetry_labels)))
     ctl.begin_trial(1)
-    if how == "run_trial":
-        done, code, _ = trial.run_trial(plant, ctl, ref, s.max_abs_u, s.max_abs_x, trace, telem)
+    if how == "campaign":
+        done, code, _, _ = trial.SampledTrial()(plant, ctl, ref, s.max_abs_u, s.max_abs_x, trace, telem)
     else:
         x = np.asarray(plant.reset(), dtype=float).copy()
         (ps, ph, pp), (cs, ch, cp) = plant.kernel(), ctl.kernel()
         ps = ps if step is None else step
         ctl.set_state_bounds(s.max_abs_x)
         if how == "fresh":
-            sample, io, loop = trial._compiled_sample(ps, trial.no_post, cs), trial.no_io, trial.fly_trial
+            sample, io, loop = trial._compiled_sample(ps, loop_kernel.no_post, cs), loop_kernel.no_io, \
+                loop_kernel.fly_trial
             yr, yrd = ref[:, 0].copy(), ref[:, 1].copy()
         else:
-            sample, io = trial._python_sample(ps, trial.no_post.py_func, cs), trial.no_io.py_func
-            loop, yr, yrd = trial.fly_trial.py_func, ref[:, 0].tolist(), ref[:, 1].tolist()
+            sample, io = trial._python_sample(ps, loop_kernel.no_post.py_func, cs), loop_kernel.no_io.py_func
+            loop, yr, yrd = loop_kernel.fly_trial.py_func, ref[:, 0].tolist(), ref[:, 1].tolist()
         done, code = loop(sample, io, ph, pp, ch, cp, (0.0,), x, yr, yrd, s.dt, float(s.max_abs_u), trace,
                           telem)
     return int(done), int(code), trace, ctl.state()
@@ -130,10 +132,10 @@ def test_cached_loop_is_the_plain_loop_bit_for_bit():
     ref = ref[:1500]
     start = ctl.state()
     out = {}
-    for how in ("run_trial", "fresh", "python"):
+    for how in ("campaign", "fresh", "python"):
         ctl.load_state(start)
         out[how] = _fly(s, plant, ctl, ref, how)
-    assert trial.sample_function(plant.kernel().step, ctl.kernel().step)[3] is trial._fly_reduced_ailc
+    assert trial.sample_function(plant.kernel().step, ctl.kernel().step)[3] is fastpaths._fly_reduced_ailc
     _assert_same_flights(out, 1500)
 
 
@@ -141,15 +143,15 @@ def test_disturbed_reduced_model_flies_its_cached_loop_as_the_generic_and_plain_
     s, plant, ctl, ref = _paper_tuned(disturbances=DISTURBED)
     plant.begin_trial(1)
     step = plant.kernel().step
-    assert step is disturbed_kernel.reduced_step                     # the cached specialisation
-    assert trial.sample_function(step, ctl.kernel().step)[3] is disturbed_kernel._fly_reduced_ailc
-    generic = disturbed_kernel._generic(_reduced_step)               # the closure, compiled afresh
-    python = disturbed_kernel._generic(_reduced_step.py_func)        # the composition as plain Python
+    assert step is fastpaths.disturbed_reduced_step                  # the cached specialisation
+    assert trial.sample_function(step, ctl.kernel().step)[3] is fastpaths._fly_disturbed_reduced_ailc
+    generic = disturbed_kernel._generic(reduced_step)                # the closure, compiled afresh
+    python = disturbed_kernel._generic(reduced_step.py_func)         # the composition as plain Python
     assert generic is not step and not hasattr(python, "py_func")
     ref = ref[:600]
     start = ctl.state()
     out = {}
-    for how, st in (("run_trial", None), ("fresh", generic), ("python", python)):
+    for how, st in (("campaign", None), ("fresh", generic), ("python", python)):
         ctl.load_state(start)
         out[how] = _fly(s, plant, ctl, ref, "python" if st is python else how, step=st)
     _assert_same_flights(out, 600)
@@ -165,3 +167,14 @@ def test_controller_with_the_recurrence_flies_the_direct_trial_to_rounding():
     scale = np.maximum(1.0, np.abs(plain[2]))
     assert np.max(np.abs(fast[2] - plain[2]) / scale) <= 1e-9
     assert np.max(np.abs(fast[3] - plain[3]) / np.maximum(1.0, np.abs(plain[3]))) <= 1e-12
+
+
+def test_the_cache_guard_finds_every_file_a_kernel_compiles_in():
+    """The guard's sources of the cached reduced-model loop: the loop's own file, the template, the
+    kernels it inlines, the modules whose functions they call and those whose constants they read."""
+    names = {Path(f).name for f in jit.sources(fastpaths._fly_reduced_ailc)}
+    assert {"fastpaths.py", "loop_kernel.py", "ailc_kernel.py", "laws.py", "rbf_kernel.py", "ailc_layout.py",
+            "base_kernel.py", "reduced_kernel.py", "kernel_types.py"} <= names, names
+    assert "disturbed_kernel.py" not in {Path(f).name for f in jit.sources(reduced_step)}
+    # numba keeps its cache index where the guard looks (else the guard switches caching off)
+    assert jit._index_path(reduced_step) is not None

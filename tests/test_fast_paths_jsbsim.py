@@ -20,13 +20,13 @@ pytestmark = pytest.mark.jsbsim
 pytest.importorskip("jsbsim")
 
 from ailc import disturbances as dist  # noqa: E402
-from ailc import trial  # noqa: E402
-from ailc.campaign import build_controller  # noqa: E402
+from ailc import loop_kernel, trial  # noqa: E402
+from ailc.assembly import build_controller  # noqa: E402
 from ailc.plants import disturbed_kernel  # noqa: E402
-from ailc.plants.base import SplitStep  # noqa: E402
+from ailc.kernel_types import SplitStep  # noqa: E402
 from ailc.plants.disturbed import Disturbed  # noqa: E402
 from ailc.scenario import load_scenario  # noqa: E402
-from jsbsim_bridge import JSBSimPlant, kernel, native  # noqa: E402
+from jsbsim_bridge import JSBSimPlant, fastpaths, kernel, layout, native  # noqa: E402
 from jsbsim_bridge.envelope import STATUS_FDM_STOPPED  # noqa: E402
 from jsbsim_bridge.profile import load_profile  # noqa: E402
 
@@ -48,24 +48,25 @@ def _fly(plant, ctl, ref, s, plain: bool, generic: bool = False):
     ctl.begin_trial(1)
     kernel.NATIVE = not plain
     try:
-        x = np.asarray(plant.reset(), dtype=float).copy()     # (the kernel is made at the reset)
+        x = np.asarray(plant.reset(), dtype=float).copy()
+        (ps, ph, pp), (cs, ch, cp) = plant.kernel(), ctl.kernel()    # (made at the first kernel() of a trial)
     finally:
         kernel.NATIVE = True
-    (ps, ph, pp), (cs, ch, cp) = plant.kernel(), ctl.kernel()
     assert isinstance(ps, SplitStep) == plain
     wrapped = isinstance(plant, Disturbed)
     if not plain:
-        cached = kernel._fly_disturbed_ailc if wrapped else kernel._fly_ailc
+        cached = fastpaths._fly_disturbed_ailc if wrapped else fastpaths._fly_ailc
         assert trial.sample_function(ps, cs)[3] is cached                # the cached loop
         if generic:
             ps = disturbed_kernel._generic(plant.inner.kernel().step)
-            assert ps is not kernel._disturbed_native and trial.sample_function(ps, cs)[3] is not cached
+            assert ps is not fastpaths.disturbed_native_step
+            assert trial.sample_function(ps, cs)[3] is not cached
         done, code = trial.fly((ps, ph, pp), (cs, ch, cp), x, ref, s.dt, s.max_abs_u, trace, telem)
     else:
         split = _plain(plant.inner.kernel().step if wrapped else ps)
         split = disturbed_kernel._generic(split) if wrapped else split    # the composition in Python
         sample = trial._python_sample(split.pre, split.post, cs)
-        done, code = trial.fly_trial.py_func(sample, split.io, ph, pp, ch, cp, split.readings0, x,
+        done, code = loop_kernel.fly_trial.py_func(sample, split.io, ph, pp, ch, cp, split.readings0, x,
                                              ref[:, 0].tolist(), ref[:, 1].tolist(), s.dt, float(s.max_abs_u),
                                              trace, telem)
     return done, code, trace, telem, ctl.state()
@@ -128,10 +129,10 @@ def test_the_737_flies_native_and_its_pointers_are_checked():
         k = plant.kernel()
         assert k.step is kernel.step_native
         assert trial.sample_function(k.step, build_controller(load_scenario(
-            REPO / "scenarios" / "jsbsim_737.yaml"), plant.facts()).kernel().step)[3] is kernel._fly_ailc
+            REPO / "scenarios" / "jsbsim_737.yaml"), plant.facts()).kernel().step)[3] is fastpaths._fly_ailc
         h, io, gust = k.handle
-        assert io[kernel.I_FDM] == native.fdm_pointer(plant.fdm) != 0 and io[kernel.I_GUST] == 0
-        assert len(io) == kernel.I_THROTTLE + 2                             # one throttle per engine
+        assert io[layout.I_FDM] == native.fdm_pointer(plant.fdm) != 0 and io[layout.I_GUST] == 0
+        assert len(io) == layout.I_THROTTLE + 2                             # one throttle per engine
         # a pointer of the wrong class, or none, is refused rather than used
         node = plant.fdm.get_property_manager().get_node("velocities/vt-fps")
         assert native.node_pointer(node) != 0

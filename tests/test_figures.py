@@ -79,7 +79,7 @@ NO_PYPLOT = """import sys
 from ailc.cli import main
 assert main(["run", sys.argv[1], "--trials", "1", "--out", sys.argv[2], "--quiet"]) == 0
 import ailc.report.baselines, ailc.report.compare, ailc.report.margins, ailc.report.sweep, ailc.report.trimmap
-import jsbsim_bridge.figures
+import jsbsim_bridge.findings
 print(sorted(m for m in sys.modules if m.startswith("matplotlib.")))
 """
 

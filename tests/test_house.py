@@ -6,22 +6,25 @@ from __future__ import annotations
 
 import ast
 import pathlib
+import re
 
 import numpy as np
 import pytest
 
-from ailc.campaign import build_controller, run_campaign
+from ailc.assembly import build_controller, build_plant
+from ailc.campaign import run_campaign
 from ailc.cli import main
-from ailc.control import check_controller
 from ailc.control.ailc import AILC
+from ailc.control.base import check_controller
 from ailc.errors import ScenarioError
-from ailc.plants import Assumption3, ModelParams, PlantFacts, check_plant
-from ailc.plants.reduced import ReducedPlant
-from ailc.plants.wrappers import InputMeter
+from ailc.findings import Finding, LearningBar
+from ailc.plants.base import Plant, check_plant
+from ailc.plants.facts import Assumption3, ModelParams, PlantFacts
+from ailc.plants.reduced import REDUCED_BAR, ReducedPlant
+from ailc.plants.wrappers import InputMeter, PlantWrapper
 from ailc.registry import CONTROLLER_GROUP, PLANT_GROUP, controller_class, names, plant_class
-from ailc.scenario import build_plant, load_scenario, parse_scenario
+from ailc.scenario import load_scenario, parse_scenario
 from ailc.store import MemoryStore
-from ailc.verdicts import REDUCED_BAR, Finding, LearningBar
 from conftest import REPO, write_yaml
 
 P737 = ModelParams(Lbar_a=0.641, Lbar_0=9.80665 / 200.0, M_alpha=-2.635, M_q=-1.03, M_delta=2.436, g=9.80665)
@@ -100,6 +103,26 @@ def test_input_meter_is_compiled_on_a_compiled_plant_and_python_on_a_python_one(
     assert telem[:, 0].tolist() == [0.0, 1.0]
 
 
+def test_a_wrapper_forwards_the_whole_contract_and_exposes_unwrapped():
+    """Every public method and class attribute of the Plant contract is forwarded (generically, so
+    a member added to the contract is too), the capabilities and the companion among them."""
+    plant = ReducedPlant(P737, dt=0.02)
+    inner = InputMeter(plant, (-0.01, 0.01))
+    outer = InputMeter(inner, (-1.0, 1.0))
+    assert outer.unwrapped is inner.unwrapped is plant.unwrapped is plant
+    own = ("step", "unwrapped", "telemetry_labels", "telemetry_units", "trial_columns")   # (the wrapper's)
+    for name, member in vars(Plant).items():
+        if name.startswith("_") or name in own or isinstance(member, (classmethod, staticmethod)):
+            continue
+        assert name in vars(PlantWrapper), f"{name} is not forwarded"
+    for attr in ("kind", "dt", "jit", "disturbance_inputs", "companion", "continuous", "sampled_only",
+                 "trims", "has_twin", "profile_key", "default_dt"):
+        assert getattr(outer, attr) == getattr(plant, attr), attr
+    assert outer.linearise() is plant.params and outer.airspeed() == plant.params.VT
+    assert outer.telemetry_labels == ("saturated", "saturated") and outer.trial_columns == ("sat_steps",) * 2
+    assert ReducedPlant.companion.learning_bar is REDUCED_BAR and Plant.companion.learning_bar is None
+
+
 def test_plant_facts_round_trip_and_assumption3():
     f = PlantFacts("jsbsim", "JSBSim 737", 1 / 120, (0.0, 0.0, 0.0), (-0.2, 0.3),
                    Assumption3(a1_min=0.4, a1_max=0.9), P737, {"VT_trim": 200.0}, (("plant", "x"),),
@@ -174,47 +197,119 @@ def _module(path: pathlib.Path) -> str:
     return name[:-9] if name.endswith(".__init__") else name
 
 
-def _imports(path: pathlib.Path, top_level_only: bool) -> set[str]:
-    """Modules ``path`` imports (resolved; at module level only, TYPE_CHECKING blocks excluded)."""
+PACKAGES = ("ailc", "jsbsim_bridge")
+MODULES = {_module(p): p for p in SOURCES if p.parts[len(REPO.parts)] in PACKAGES}
+
+
+def _resolve(path: pathlib.Path, node) -> list[str]:
+    """The dotted names an import statement ``node`` of file ``path`` takes something from (``from
+    X import name``: X.name where that is a module of the project, else X)."""
+    if isinstance(node, ast.Import):
+        return [a.name for a in node.names]
+    pkg = _module(path) if path.name == "__init__.py" else _module(path).rpartition(".")[0]
+    base = pkg.split(".")[:len(pkg.split(".")) - node.level + 1] if node.level else []
+    mod = ".".join(base + ([node.module] if node.module else []))
+    return [f"{mod}.{a.name}" if f"{mod}.{a.name}" in MODULES else mod for a in node.names]
+
+
+def _imports(path: pathlib.Path, top_level_only: bool = False) -> list[tuple[str, ast.stmt]]:
+    """Every import of ``path``: (dotted name, statement), at module level, inside functions and
+    under TYPE_CHECKING alike (``top_level_only``: the module-level statements alone)."""
     tree = ast.parse(path.read_text())
     nodes = tree.body if top_level_only else list(ast.walk(tree))
-    out, pkg = set(), _module(path) if path.name == "__init__.py" else _module(path).rpartition(".")[0]
-    for node in nodes:
-        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.dump(node.test):
-            continue
-        if isinstance(node, ast.Import):
-            out |= {a.name for a in node.names}
-        elif isinstance(node, ast.ImportFrom):
-            base = pkg.split(".")[:len(pkg.split(".")) - node.level + 1] if node.level else []
-            mod = ".".join(base + ([node.module] if node.module else []))
-            out |= {mod} | {f"{mod}.{a.name}" for a in node.names}
+    return [(name, node) for node in nodes if isinstance(node, (ast.Import, ast.ImportFrom))
+            for name in _resolve(path, node)]
+
+
+def _edges(m: str) -> set[str]:
+    """The project modules module ``m`` imports, counting every import: the module it takes from,
+    and the packages whose ``__init__`` that runs (not a root package's unless it is the one taken
+    from: a root's ``__init__`` is the facade, which defers what it offers)."""
+    out = set()
+    for name, _ in _imports(MODULES[m]):
+        parts = name.split(".")
+        for i in range(1, len(parts) + 1):
+            q = ".".join(parts[:i])
+            if q in MODULES and q != m and not m.startswith(q + ".") and (q not in PACKAGES or q == name):
+                out.add(q)
     return out
 
 
-def test_no_import_cycle_between_modules():
-    mods = {_module(p): p for p in SOURCES if p.parts[len(REPO.parts)] in ("ailc", "jsbsim_bridge")}
-    graph = {}
-    for m, p in mods.items():
-        deps = set()
-        for d in _imports(p, top_level_only=True):
-            parts = d.split(".")
-            deps |= {q for q in (".".join(parts[:i]) for i in range(1, len(parts) + 1))
-                     if q in mods and q != m and not m.startswith(q + ".")}
-        graph[m] = deps
+GRAPH = {m: _edges(m) for m in MODULES}
 
-    def reach(start, seen):
-        for d in graph[start]:
+
+def _reach(start: str) -> set[str]:
+    seen, todo = set(), [start]
+    while todo:
+        for d in GRAPH[todo.pop()]:
             if d not in seen:
                 seen.add(d)
-                reach(d, seen)
-        return seen
-    cycles = sorted(m for m in graph if m in reach(m, set()))
+                todo.append(d)
+    return seen
+
+
+def test_no_import_cycle_counting_every_import():
+    cycles = sorted(m for m in GRAPH if m in _reach(m))
     assert not cycles, f"modules on an import cycle: {cycles}"
+
+
+def _layers() -> dict[str, int]:
+    """docs/DESIGN.md's table of layers: module -> layer number."""
+    out = {}
+    for line in (REPO / "docs" / "DESIGN.md").read_text().splitlines():
+        m = re.match(r"^\| (\d+) [^|]*\| (.*) \|$", line)
+        if m:
+            for mod in re.findall(r"`([a-z_][a-z_.]*)`", m.group(2)):
+                assert mod not in out, f"DESIGN.md lists {mod} in two layers"
+                out[mod] = int(m.group(1))
+    return out
+
+
+def test_design_doc_layers_are_the_import_graph():
+    """Every module sits in one layer of DESIGN.md's table, and every import of it (module level,
+    in a function, under TYPE_CHECKING) goes to its own layer or a lower one."""
+    layers = _layers()
+    missing, unknown = sorted(set(MODULES) - set(layers)), sorted(set(layers) - set(MODULES))
+    assert not missing and not unknown, (missing, unknown)
+    up = sorted(f"{m} ({layers[m]}) -> {d} ({layers[d]})" for m in GRAPH for d in GRAPH[m]
+                if layers[d] > layers[m])
+    assert not up, up
+
+
+def test_the_contracts_reach_nothing_that_judges_reports_or_reads_a_scenario():
+    for contract in ("ailc.plants.base", "ailc.control.base", "ailc.kernel_types", "ailc.findings",
+                     "ailc.companion"):
+        bad = sorted(d for d in _reach(contract) | {contract} if d in {"ailc.verdicts", "ailc.advice",
+                     "ailc.results", "ailc.scenario", "ailc.campaign", "ailc.store"}
+                     or d.startswith(("ailc.report", "ailc.cli")))
+        assert not bad, (contract, bad)
+
+
+def test_an_import_inside_a_function_says_what_it_defers():
+    """An import inside a function is a deferral (of numba, scipy, Dask, jsbsim, or of what a
+    command does not need to start) and says so: "deferred (WHAT)" in a comment on its line or in
+    the comment and import lines just above it."""
+    unmarked = []
+    for m, path in MODULES.items():
+        lines = path.read_text().splitlines()
+        for fn in ast.walk(ast.parse(path.read_text())):
+            if not isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            for node in ast.walk(fn):
+                if isinstance(node, (ast.Import, ast.ImportFrom)):
+                    i = node.lineno - 1
+                    block = [lines[i]]
+                    while i > 0 and re.match(r"^\s*(#|from |import )", lines[i - 1]):
+                        i -= 1
+                        block.append(lines[i])
+                    if not any("deferred (" in line for line in block):
+                        unmarked.append(f"{path.relative_to(REPO)}:{node.lineno}")
+    assert not unmarked, unmarked
 
 
 def test_ailc_never_imports_jsbsim_bridge_or_jsbsim():
     bad = [str(p.relative_to(REPO)) for p in SOURCES if p.parts[len(REPO.parts)] == "ailc"
-           if any(m.split(".")[0] in ("jsbsim_bridge", "jsbsim") for m in _imports(p, top_level_only=False))]
+           if any(name.split(".")[0] in ("jsbsim_bridge", "jsbsim") for name, _ in _imports(p))]
     assert not bad, bad
 
 
@@ -225,16 +320,19 @@ def test_no_line_longer_than_110_characters():
     assert not long, long
 
 
-def test_no_function_over_60_lines_without_its_reason():
-    """A longer function says why in a comment starting "# Long:" right after its docstring."""
+def test_no_function_over_80_lines_nor_over_60_without_its_reason():
+    """No function is over 80 lines; one over 60 says why in a comment starting "# Long:" right
+    after its docstring."""
     long = []
     for p in SOURCES:
         if p.parts[len(REPO.parts)] == "tests":
             continue
         lines = p.read_text().splitlines()
         for node in ast.walk(ast.parse("\n".join(lines))):
-            if isinstance(node, ast.FunctionDef) and node.end_lineno - node.lineno >= 60:
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and \
+                    node.end_lineno - node.lineno >= 60:
                 head = lines[node.lineno:node.lineno + 12]
-                if not any(line.strip().startswith("# Long:") for line in head):
+                if node.end_lineno - node.lineno >= 80 or not any(line.strip().startswith("# Long:")
+                                                                    for line in head):
                     long.append(f"{p.relative_to(REPO)}:{node.lineno} {node.name}")
     assert not long, long

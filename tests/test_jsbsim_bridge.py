@@ -23,7 +23,7 @@ pytestmark = pytest.mark.jsbsim
 jsbsim = pytest.importorskip("jsbsim")
 
 from ailc.errors import AILCError, ScenarioError  # noqa: E402
-from ailc.plants import check_plant  # noqa: E402
+from ailc.plants.base import check_plant  # noqa: E402
 from jsbsim_bridge import JSBSimPlant  # noqa: E402
 from jsbsim_bridge.envelope import STATUS_ALPHA_LOW  # noqa: E402
 from jsbsim_bridge.fdm import STRIPPED_ELEMENTS  # noqa: E402

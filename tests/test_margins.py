@@ -14,7 +14,8 @@ from ailc.margins import MarginSettings, default_trials, fly_perturbed, run_marg
 from ailc.plants.facts import ModelParams
 from ailc.report.margins import write_margins_report
 from ailc.runner import InlineRunner
-from ailc.scenario import build_plant, parse_scenario
+from ailc.assembly import build_plant
+from ailc.scenario import parse_scenario
 
 # The reduced model made linear: no constant terms, g/V_T negligible, no uncertainty.
 PARAMS = {"Lbar_a": 0.74, "Lbar_0": 0.0, "M_alpha": -2.0, "M_q": -0.5, "M_delta": 1.36, "VT": 1e7, "g": 9.8}

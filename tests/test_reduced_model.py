@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from ailc.plants import check_plant
+from ailc.plants.base import check_plant
 from ailc.plants.reduced import ModelParams, ReducedPlant, uncertainty_table
 from ailc.plants.reduced_kernel import derivatives, uncertainty
 

@@ -158,7 +158,7 @@ def test_4_the_digest_covers_the_package_version(tiny, chdir_tmp, capsys, monkey
     """(The aircraft profile and model files: tests/test_robustness_jsbsim.py.)"""
     interrupted_run(tiny, chdir_tmp, capsys, monkeypatch, 2)
     before = snapshot(chdir_tmp / "D")
-    monkeypatch.setattr(ailc, "__version__", "99.0")
+    monkeypatch.setattr(ailc.version, "__version__", "99.0")
     assert main(["run", "--resume", "D", "--quiet"]) == 2
     one_line_error(capsys, "D: the ailc version changed since checkpoint.npz was written",
                    "cannot be resumed")

@@ -367,7 +367,7 @@ def test_interrupted_before_the_first_checkpoint_says_so_and_resume_starts_it(ti
 
     f = write_yaml(chdir_tmp / "s.yaml", tiny)
     with monkeypatch.context() as m:
-        m.setattr(ailc.campaign, "run_trial", lambda *a: (_ for _ in ()).throw(KeyboardInterrupt))
+        m.setattr(ailc.campaign.SampledTrial, "__call__", lambda *a: (_ for _ in ()).throw(KeyboardInterrupt))
         assert main(["run", str(f), "--out", "D", "--quiet"]) == 130
     err = capsys.readouterr().err
     assert "interrupted before trial 1 ended; no trial is saved. Start it again with: ailc run --resume D" \
