@@ -41,10 +41,9 @@ WRITTEN = {
 }
 
 
-# (``ailc schema`` is not among them: it loads every plant class, and jsbsim_bridge.plant imports
-# its compiled kernel at the top)
+# (``ailc schema`` loads every plant class, the JSBSim plant's among them: none imports its kernel)
 @pytest.mark.parametrize("args", [["validate", "paper"], ["validate", "paper_tuned"],
-                                  ["validate", "paper_tuned_initial_error"], ["list"]],
+                                  ["validate", "paper_tuned_initial_error"], ["list"], ["schema", "sweep"]],
                          ids=lambda a: "_".join(a))
 def test_validate_and_list_import_neither_numba_nor_scipy(args, tmp_path):
     got = _imported(args, tmp_path)
@@ -65,3 +64,11 @@ def test_validate_of_a_baseline_imports_no_numba(kind, tmp_path):
     path = write_yaml(tmp_path / f"{kind}.yaml", s)
     got = _imported(["validate", str(path)], tmp_path)
     assert got["rc"] == 0 and not got["numba"], got
+
+
+@pytest.mark.jsbsim
+@pytest.mark.parametrize("name", ["jsbsim_737", "jsbsim_737_sensor_noise"])
+def test_validate_of_a_jsbsim_scenario_imports_neither(name, tmp_path):
+    """The JSBSim plant is built, trimmed and reset by validate; its kernel is made only when a
+    trial asks for it."""
+    assert _imported(["validate", name], tmp_path) == {"rc": 0, "numba": False, "scipy": False}

@@ -17,7 +17,9 @@ from ailc.cli import main
 from ailc.results import CampaignResult
 from ailc.runner import InlineRunner
 from ailc.scenario import load_scenario
-from ailc.sweep import case_row, load_sweep, run_sweep, start_sweep
+from ailc.sweep.case import case_row
+from ailc.sweep.run import run_sweep, start_sweep
+from ailc.sweep.spec import load_sweep
 from ailc.sweep import case as case_mod
 from ailc.verdicts import diagnose
 from conftest import REPO, write_yaml

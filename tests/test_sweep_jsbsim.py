@@ -11,7 +11,7 @@ pytest.importorskip("jsbsim")
 
 from ailc.cli import main  # noqa: E402
 from ailc.sweep import case as case_mod  # noqa: E402
-from ailc.sweep import load_sweep  # noqa: E402
+from ailc.sweep.spec import load_sweep  # noqa: E402
 from conftest import REPO  # noqa: E402
 
 

@@ -11,8 +11,9 @@ from ..errors import AILCError
 from ..report.sweep import write_sweep_report
 from ..runner import make_runner
 from ..store import hold_folder
-from ..sweep import SweepProgress, keep_runs, load_plan, load_sweep, run_sweep, start_sweep, write_results
-from ..sweep.run import PLAN, check_free
+from ..sweep.run import (PLAN, SweepProgress, check_free, keep_runs, load_plan, run_sweep, start_sweep,
+                         write_results)
+from ..sweep.spec import load_sweep
 from .common import check_trials, check_workers, interrupted
 
 __all__ = ["add_arguments", "main"]

@@ -36,7 +36,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import scipy.stats
 
 from .. import schema
 from ..catalog import resolve
@@ -66,6 +65,8 @@ class Distribution:
             return float(rng.normal(a[0], a[1]))
         if self.kind == "truncated_normal":
             mean, std, lo, hi = a
+            import scipy.stats       # deferred (scipy): a sweep file is read without it
+
             return float(scipy.stats.truncnorm.ppf(rng.uniform(), (lo - mean) / std, (hi - mean) / std,
                                                    loc=mean, scale=std))
         return copy.deepcopy(a[int(rng.integers(len(a)))])
