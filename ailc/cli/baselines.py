@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..baselines import baseline_scenarios, controller_list, plant_facts, run_baselines
 from ..catalog import find_scenario
-from .common import check_workers, into_folder, load, out_arg, with_trials
+from .common import check_workers, into_folder, load, out_arg, summary_status, with_trials
 
 __all__ = ["add_arguments", "main"]
 
@@ -28,8 +28,4 @@ def main(args) -> int:
     summary = into_folder(out, "baselines",
                           lambda d: run_baselines(scenarios, d, workers=args.workers, quiet=args.quiet),
                           f"ailc baselines {args.scenario}", scenario=scenario)
-    if isinstance(summary, int):
-        return summary
-    if not args.quiet:
-        print(f"{out}/baselines.md: {summary['headline']}")
-    return summary["exit_code"]
+    return summary_status(summary, out / "baselines.md", args.quiet)

@@ -17,7 +17,7 @@ from ..scenario import Scenario, load_scenario
 from ..store import OutputFolder, read_marker, write_marker
 
 __all__ = ["Parser", "one_line", "say", "interrupted", "check_trials", "check_workers", "with_trials",
-           "out_arg", "load", "into_folder"]
+           "out_arg", "load", "into_folder", "summary_status"]
 
 
 class Parser(argparse.ArgumentParser):
@@ -116,3 +116,14 @@ def into_folder(out: Path, kind: str, work: Callable[[Path], object], again: str
         return result if then is None else then(result)
     finally:
         folder.release()
+
+
+def summary_status(summary, document: Path, quiet: bool) -> int:
+    """The exit status of a command that wrote ``document`` from ``summary`` (a dict with
+    ``headline`` and ``exit_code``, as compare.json and baselines.json hold; an int: the status of
+    an interrupt, passed on), its headline said unless ``quiet``."""
+    if isinstance(summary, int):
+        return summary
+    if not quiet:
+        print(f"{document}: {summary['headline']}")
+    return summary["exit_code"]

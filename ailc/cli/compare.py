@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..catalog import find_scenario
 from ..compare import check_compare_scenario, run_compare
-from .common import into_folder, load, out_arg, with_trials
+from .common import into_folder, load, out_arg, summary_status, with_trials
 
 __all__ = ["add_arguments", "main"]
 
@@ -23,8 +23,4 @@ def main(args) -> int:
     out = out_arg(args.out, f"runs/compare_{scenario.name}")
     summary = into_folder(out, "compare", lambda d: run_compare(scenario, d, quiet=args.quiet),
                           f"ailc compare {args.scenario}", scenario=scenario)
-    if isinstance(summary, int):
-        return summary
-    if not args.quiet:
-        print(f"{out}/compare.md: {summary['headline']}")
-    return summary["exit_code"]
+    return summary_status(summary, out / "compare.md", args.quiet)
