@@ -19,11 +19,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .control.base import FlightContext
 from .plants.facts import ModelParams, PlantFacts
 from .registry import controller_class
 from .scenario import Scenario
 
-__all__ = ["advice", "actuator_limits", "Demand", "demand", "reference_limits", "reference_samples"]
+__all__ = ["advice", "actuator_limits", "assumption3_at_condition", "Demand", "demand", "reference_limits",
+           "reference_samples"]
 
 
 @dataclass(frozen=True)
@@ -112,6 +114,22 @@ def actuator_limits(scenario: Scenario, facts: PlantFacts, model: ModelParams | 
             "loop is likely to limit-cycle; a larger reference, or an actuator without hysteresis, avoids it"]
 
 
+def assumption3_at_condition(scenario: Scenario, facts: PlantFacts) -> list[str]:
+    """Assumption 3 at the scenario's own condition: the plant's reduced model (its linearisation at
+    this trim, on JSBSim) against the bounds in force (the controller's, else the plant's)."""
+    bounds = scenario.assumption3(facts)
+    if facts.model is None or not bounds:
+        return []
+    bad = bounds.check(facts.model)
+    if not bad:
+        return []
+    where = ("controller.bounds" if getattr(scenario.controller, "bounds", None) else
+             "the aircraft profile's bounds")
+    return [f"assumption 3: at this condition the plant's reduced model has {'; '.join(bad)} ({where}): the "
+            "bounds the controller's projection is built on do not hold here (widen them, e.g. from ailc "
+            "envelope)"]
+
+
 def advice(scenario: Scenario, plant) -> list[str]:
     """The warnings on ``scenario`` flown on ``plant`` (built, reset: its initial gamma is the
     reference's offset when ``reference.offset: initial``)."""
@@ -121,8 +139,13 @@ def advice(scenario: Scenario, plant) -> list[str]:
         samples = scenario.reference.sample(np.arange(scenario.n_samples) * scenario.dt)
     yr_range = (float(samples[:, 0].min()), float(samples[:, 0].max()))
     facts = plant.facts(linearise=True)
-    return (controller_class(scenario.controller_type).advice(scenario.controller, scenario.T, yr_range)
+    sensor = scenario.disturbances.sensor
+    context = FlightContext(scenario.T, scenario.dt, yr_range, facts.u_range,
+                            tuple(float(v) for v in sensor.noise) if sensor else (0.0, 0.0, 0.0),
+                            scenario.assumption3(facts))
+    return (controller_class(scenario.controller_type).advice(scenario.controller, context)
             + plant.companion.advice(facts, samples)
+            + assumption3_at_condition(scenario, facts)
             + [f"reference: {why}: trials will likely stop because of the reference"
                for why in reference_limits(scenario, facts, facts.model)]
             + [f"actuator: {why}" for why in actuator_limits(scenario, facts, facts.model)])

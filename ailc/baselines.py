@@ -39,6 +39,7 @@ from .runner import make_runner
 from .assembly import build_plant
 from .scenario import Scenario, parse_scenario
 from .store import load_run_scenario
+from .verdicts import diagnose
 
 __all__ = ["BASELINES", "OUTPUTS", "controller_list", "plant_facts", "baseline_scenarios", "run_baselines",
            "assemble",
@@ -246,6 +247,7 @@ def build_summary(scenarios: dict[str, Scenario], results: dict[str, CampaignRes
                            "first trial from which own stays below the baseline's at the same trial"},
     }
     summary["exit_code"] = 0 if all(results[k].success for k in kinds) else 1
+    summary["missed_bar"] = not diagnose(results[own], s).bar_met         # (the scenario's own controller's)
     summary["headline"] = "; ".join(
         f"{k}: {_outcome(v)}"
         + (f" (x{v['last_rms_ratio_other_over_own']:.3g})" if v.get("last_rms_ratio_other_over_own") else "")

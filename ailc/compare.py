@@ -46,7 +46,7 @@ from .scenario import Scenario, parse_scenario
 from .twin import (PAPER_BOUNDS, PAPER_PARAMS, PAPER_X0, TWIN_SUBSTEPS, model_properties, open_loop_errors,
                    twin_scenario)
 from .findings import THRESHOLDS
-from .verdicts import diagnose
+from .verdicts import diagnose, twin_quality, twin_verdict
 
 __all__ = ["SIDES", "CLAIMS", "OPEN_LOOP", "COMPARE_OUTPUTS", "check_compare_scenario",
            "run_compare", "assemble", "build_summary", "applied_input"]
@@ -209,7 +209,7 @@ def _side_numbers(result: CampaignResult, scenario: Scenario) -> dict:
         "status": result.status, "message": result.message,
         "trials_run": result.trials_run, "trials_planned": result.trials_planned,
         "diagnosis": diag.numbers, "findings": [f.to_json() for f in diag.findings],
-        "learning_bar": {"met": diag.bar_met, "bar": diag.bar},
+        "learning_bar": {"met": diag.bar_met, "bar": diag.bar, "unmet": diag.bar_unmet},
         "per_trial": per_trial,
         "verdicts": {k: diag[k].to_json() for k in CLAIMS},
     }
@@ -254,6 +254,12 @@ def build_summary(scenarios: dict[str, Scenario], identification: Identification
         "rules": dict(THRESHOLDS),
     }
     summary["agreement"] = _agreement(summary["closed_loop"])
+    summary["missed_bar"] = any(not summary["closed_loop"][side]["learning_bar"]["met"] for side in SIDES)
+    ol = summary["open_loop"]
+    worst = max((e["errors"]["reduced"]["gamma"]["relative"] or 0.0) for e in ol.values()) if ol else None
+    summary["twin"] = {"open_loop": {"worst_relative_gamma_error": worst, "words": twin_quality(worst),
+                                     "rule": "<= 10% a good stand-in, > 30% not one, between a rough one"},
+                       "learning": twin_verdict(summary["agreement"]).to_json()}
     summary["headline"] = _headline(summary)
     return summary
 

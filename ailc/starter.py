@@ -34,14 +34,17 @@ import yaml
 from . import reference as ref_mod
 from .advice import advice, demand
 from .assembly import build_plant
+from .campaign import run_campaign
 from .catalog import find_scenario, is_name, shipped
 from .errors import AILCError, ScenarioError
 from .fileio import check_can_write, read_yaml, write_text
 from .identify import identify_plant
 from .json_schema import EDITOR_COMMENT, editor_line, file_name
+from .findings import THRESHOLDS
 from .plants.facts import ModelParams
 from .registry import plant_class, profile_plant
 from .scenario import load_scenario, parse_scenario
+from .verdicts import check_u_smooth
 
 __all__ = ["Target", "resolve_target", "Design", "design", "scenario_text", "init", "Written", "MARGIN",
            "DEFAULT_REFERENCE"]
@@ -305,6 +308,54 @@ def _name(target: Target) -> str:
     return "init_" + "".join(c if c.isalnum() or c in "_-" else "_" for c in stem)
 
 
+#: how many times ``ailc init`` halves c1-c3 when the starter's trial 1 fails (the rule of the back-off)
+BACK_OFFS = 3
+
+
+def first_trial_trouble(s, plant) -> str | None:
+    """Why the scenario's first trial is no starting point, flown on ``plant`` (None: it is one): it
+    diverged, saturated the actuator on more than :data:`ailc.findings.THRESHOLDS` ``saturated`` of
+    its samples, or u chatters (:func:`ailc.verdicts.check_u_smooth`)."""
+    result = run_campaign(s.with_overrides({"trials": 1}), plant=plant)
+    row = result.rows[0]
+    if row["diverged"]:
+        return f"diverged at t = {row['stop_time']:.3g} s ({row['reason']})"
+    sat, n = int(row.get("sat_steps", 0)), int(row["samples"])
+    if sat > THRESHOLDS["saturated"] * n:
+        return f"saturated the elevator on {sat} of {n} samples"
+    smooth = check_u_smooth(result)
+    return None if smooth.verdict != "no" else smooth.text
+
+
+def _backed_off(d: Design, halvings: int, tried: list) -> Design:
+    """``d`` with c1-c3 halved ``halvings`` times, the rule saying why (``tried``: each attempt's trouble)."""
+    if not halvings:
+        return d
+    v, r = dict(d.values), dict(d.rules)
+    for key in ("c1", "c2", "c3"):
+        v[key] = d.values[key] / 2 ** halvings
+    r["c1"] = (d.rules["c1"] + f"; halved {halvings} time(s): trial 1 with the first design "
+               f"{tried[0]}")
+    return Design(v, r)
+
+
+def _written(name, target, path: Path, model, how, d: Design, command: str):
+    """(the file's text, its scenario) for design ``d``."""
+    schemas = Path(__file__).resolve().parents[1] / "schemas"
+    text = scenario_text(name, target, plant_for(target, path), model, how, d, target.dt, command)
+    first = ""
+    if schemas.is_dir():      # relative inside the repository, else the schema's absolute path
+        inside = Path(os.path.abspath(path)).is_relative_to(schemas.parent)
+        first = (editor_line(Path(os.path.abspath(path)), schemas, "scenario") if inside
+                 else EDITOR_COMMENT + (schemas / file_name("scenario")).as_posix())
+    text = text.replace("# yaml-language-server: $schema={schema}", first, 1).lstrip("\n")
+    data = yaml.safe_load(text)
+    key = _profile_key(target.plant)
+    if key is not None:      # (its folder may not exist yet: the profile read as is)
+        data["plant"][key] = target.plant[key]
+    return text, parse_scenario(data, str(path), Path(os.path.abspath(path.parent)))
+
+
 def init(target_arg: str, out: str | None = None, *, reference: str | None = None, T: float | None = None,
          force: bool = False, command: str = "ailc init") -> Written:
     """Write the starting scenario for ``target_arg`` (a profile or a scenario) to ``out``
@@ -327,20 +378,20 @@ def init(target_arg: str, out: str | None = None, *, reference: str | None = Non
         model, how = identified_model(plant)
         offset = float(plant.reset()[0]) if ref.get("offset", 0.0) == "initial" else float(ref["offset"])
         d = design(model, ref, T, target.dt, offset)
-        schemas = Path(__file__).resolve().parents[1] / "schemas"
-        text = scenario_text(name, target, plant_for(target, path), model, how, d, target.dt, command)
-        first = ""
-        if schemas.is_dir():      # relative inside the repository, else the schema's absolute path
-            inside = Path(os.path.abspath(path)).is_relative_to(schemas.parent)
-            first = (editor_line(Path(os.path.abspath(path)), schemas, "scenario") if inside
-                     else EDITOR_COMMENT + (schemas / file_name("scenario")).as_posix())
-        text = text.replace("# yaml-language-server: $schema={schema}", first, 1).lstrip("\n")
-        data = yaml.safe_load(text)
-        key = _profile_key(target.plant)
-        if key is not None:      # (its folder may not exist yet: the profile read as is)
-            data["plant"][key] = target.plant[key]
-        s = parse_scenario(data, str(path), Path(os.path.abspath(path.parent)))
+        tried = []
+        for halvings in range(BACK_OFFS + 1):
+            text, s = _written(name, target, path, model, how, _backed_off(d, halvings, tried), command)
+            why = first_trial_trouble(s, plant)
+            tried.append(why)
+            if why is None:
+                break
         warnings = advice(s, plant)
+        if why is not None:
+            warnings.append(f"the starter's trial 1 still fails after halving c1-c3 {BACK_OFFS} times "
+                            f"({why}): written as it is; fly it with care, or give a gentler reference")
+        elif len(tried) > 1:
+            warnings.append(f"c1-c3 halved {len(tried) - 1} time(s): trial 1 of the starter's first design "
+                            f"{tried[0]}; with them halved it flies (the file says so beside c1)")
     finally:
         plant.close()
     write_text(path, text)

@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from ailc.companion import Panel, PlantCompanion, Section, TracePanels, sample_rows
-from ailc.findings import Finding, LearningBar, yes_no
+from ailc.findings import Finding, LearningBar, rule
 
 __all__ = ["JSBSIM_BAR", "MAX_ABS_DV", "findings", "sections", "figures", "JSBSimCompanion", "COMPANION"]
 
@@ -25,24 +25,34 @@ JSBSIM_BAR = LearningBar(
     z1_ratio=0.20, rms_ratio=0.10, max_abs_dV=MAX_ABS_DV, min_trials=50)
 
 
+@rule("assumption1", "n/a when no sample was flown; yes when |V_T - V_T trim| stayed within 1 m/s in every "
+      "trial, else no")
+def _assumption1(n: dict) -> str:
+    dv = n["max_abs_dV"]
+    return "n/a" if dv is None or not math.isfinite(dv) else "yes" if dv <= MAX_ABS_DV else "no"
+
+
 def findings(rows: list[dict]) -> list[Finding]:
     """Assumption 1: the largest |V_T - V_T trim| of any trial (column ``max_abs_dV``, m/s)."""
     dv = np.array([r["max_abs_dV"] for r in rows])
     flown = np.isfinite(dv)
-    if not flown.any():
-        return [Finding("assumption1", "n/a", "Assumption 1 (V_T held): no sample was flown, nothing to say.",
-                        {"max_abs_dV": math.nan, "worst_dV_trial": None})]
-    worst = int(np.argmax(np.where(flown, dv, -np.inf)))
-    limited = [int(r.get("thr_limited", 0) or 0) for r in rows]
-    num = {"max_abs_dV": float(dv[worst]), "worst_dV_trial": int(rows[worst]["trial"]),
-           "thr_limited_total": sum(limited), "thr_limited_trials": sum(1 for x in limited if x)}
-    limit_text = ("" if not num["thr_limited_total"] else
-                  f" The throttle sat at its limit (0 or 1) on {num['thr_limited_total']} samples in "
-                  f"{num['thr_limited_trials']} trials: there the autothrottle could not hold V_T.")
-    return [Finding("assumption1", yes_no(num["max_abs_dV"] <= MAX_ABS_DV),
-                    "Assumption 1 (V_T held): the largest |V_T - V_T trim| in any trial is "
-                    f"{num['max_abs_dV']:.3g} m/s (trial {num['worst_dV_trial']}); "
-                    f"the bar allows {MAX_ABS_DV:g} m/s." + limit_text, num)]
+    num = {"max_abs_dV": math.nan, "worst_dV_trial": None}
+    if flown.any():
+        worst = int(np.argmax(np.where(flown, dv, -np.inf)))
+        limited = [int(r.get("thr_limited", 0) or 0) for r in rows]
+        num = {"max_abs_dV": float(dv[worst]), "worst_dV_trial": int(rows[worst]["trial"]),
+               "thr_limited_total": sum(limited), "thr_limited_trials": sum(1 for x in limited if x)}
+
+    def words(v: str) -> str:
+        if v == "n/a":
+            return "Assumption 1 (V_T held): no sample was flown, nothing to say."
+        limit_text = ("" if not num["thr_limited_total"] else
+                      f" The throttle sat at its limit (0 or 1) on {num['thr_limited_total']} samples in "
+                      f"{num['thr_limited_trials']} trials: there the autothrottle could not hold V_T.")
+        return ("Assumption 1 (V_T held): the largest |V_T - V_T trim| in any trial is "
+                f"{num['max_abs_dV']:.3g} m/s (trial {num['worst_dV_trial']}); "
+                f"the bar allows {MAX_ABS_DV:g} m/s." + limit_text)
+    return [_assumption1.judge(num, words)]
 
 
 def sections(result) -> list[Section]:

@@ -242,8 +242,21 @@ def _properties(path, v) -> dict[str, float]:
     for name, value in v.items():
         if not isinstance(name, str) or not name:
             schema.fail(path, f"property names must be strings, got {name!r}")
+        world = next((part for prefix, part in ATMOSPHERE_PROPERTIES if name.lower().startswith(prefix)), None)
+        if world is not None:
+            schema.fail(f"{path}.{name}", f"switches on JSBSim's {world} behind the tool's back (it would "
+                        "not be reported as a disturbance, nor seeded per trial, nor repeated): give it in "
+                        f"the scenario's disturbances block (disturbances.{world})")
         out[name] = schema.number(f"{path}.{name}", value)
     return out
+
+
+#: property prefixes (lower case) of JSBSim's own departures from a repeated world, and the
+#: scenario's ``disturbances`` part that flies them: a profile may not set them raw
+ATMOSPHERE_PROPERTIES = (("atmosphere/turb", "turbulence"), ("atmosphere/turbulence/", "turbulence"),
+                         ("atmosphere/wind", "wind"), ("atmosphere/psiw", "wind"),
+                         ("atmosphere/gust", "gust"), ("atmosphere/randomseed", "turbulence"),
+                         ("simulation/randomseed", "turbulence"))
 
 
 _POSITIVE = _number(0.0, lo_open=True)

@@ -1,5 +1,7 @@
-"""ailc validate's warnings: silent on the shipped reduced scenarios, and firing on a time
-network that misses [0, T] and a gamma network the reference leaves."""
+"""ailc validate's warnings: on the shipped reduced scenarios only the paper's own inconsistency
+(Assumption 3's printed a3M = 0.36 against M_delta = 1.36), and firing on a time network that misses
+[0, T], a gamma network the reference leaves, Assumption 3 at the scenario's condition, a sensor
+noise the laws amplify beyond the elevator's travel."""
 
 import copy
 
@@ -19,9 +21,17 @@ def _advice(s):
         plant.close()
 
 
-def test_silent_on_the_shipped_reduced_scenarios():
+PAPER_A3 = ("assumption 3: at this condition the plant's reduced model has a3 = 1.36 > a3_max = 0.36 "
+            "(controller.bounds)")
+
+
+def test_on_the_shipped_reduced_scenarios_only_the_papers_assumption3():
     for name in ("paper", "paper_tuned", "paper_tuned_initial_error"):
-        assert _advice(load_scenario(REPO / "scenarios" / f"{name}.yaml")) == [], name
+        warnings = _advice(load_scenario(REPO / "scenarios" / f"{name}.yaml"))
+        assert len(warnings) == 1 and warnings[0].startswith(PAPER_A3), (name, warnings)
+    s = load_scenario(REPO / "scenarios" / "paper_tuned.yaml")
+    s = s.with_overrides({"controller.bounds.a3_max": 2.0})
+    assert _advice(s) == []
 
 
 def test_a_time_network_short_of_the_trial_and_a_reference_beyond_the_gamma_network(small):
@@ -55,7 +65,8 @@ def test_validate_prints_the_warnings_on_stderr_and_exits_0(small, tmp_path, cap
     out, err = capsys.readouterr()
     assert "OK" in out and f"{f}: warning: controller.rbf.gamma.range" in err
     assert main(["validate", str(REPO / "scenarios" / "paper_tuned.yaml")]) == 0
-    assert capsys.readouterr().err == ""
+    err = capsys.readouterr().err
+    assert err.startswith(f"{REPO / 'scenarios' / 'paper_tuned.yaml'}: warning: {PAPER_A3}")
 
 
 def test_an_actuator_hysteresis_wider_than_the_u_the_reference_asks_is_named():
@@ -91,3 +102,24 @@ def test_the_c172x_elevator_hysteresis_is_named_by_validate(tmp_path, capsys):
     assert main(["validate", str(tmp_path / "c.yaml")]) == 0
     err = capsys.readouterr().err
     assert "warning: actuator: the reference asks u to move over" in err and "0.05 rad wide" in err
+
+
+@pytest.mark.jsbsim
+def test_jsbsim_warnings_from_the_numbers_validate_has():
+    """Assumption 3 at another condition (the linearisation validate computes leaves the profile's
+    box), a sensor noise the laws amplify beyond the elevator's travel, a raw turbulence property."""
+    pytest.importorskip("jsbsim")
+    from ailc.errors import ScenarioError
+
+    s = load_scenario(REPO / "scenarios" / "jsbsim_737.yaml")
+    high = s.with_overrides({"plant.overrides.flight_condition.altitude_ft": 40000.0})
+    assert any(w.startswith("assumption 3: at this condition the plant's reduced model has a1 = 0.299232 < "
+                            "a1_min = 0.385") for w in _advice(high)), _advice(high)
+    noisy = s.with_overrides({"disturbances": {"sensor": {"noise": [0.001, 0.0, 0.0], "seed": 1}}})
+    assert any(w.startswith("disturbances.sensor.noise: a noise of 0.001 on the measured gamma moves u by "
+                            "about") for w in _advice(noisy))
+    quiet = s.with_overrides({"disturbances": {"sensor": {"noise": [0.00001, 0.0, 0.0], "seed": 1}}})
+    assert not any("sensor" in w for w in _advice(quiet))
+    with pytest.raises(ScenarioError, match=r"plant.overrides.properties.atmosphere/turb-type: switches on "
+                       r"JSBSim's turbulence .* \(disturbances.turbulence\)$"):
+        s.with_overrides({"plant.overrides.properties": {"atmosphere/turb-type": 3}})

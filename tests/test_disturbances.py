@@ -252,5 +252,7 @@ def test_floor_is_told_from_a_failure_to_learn():
     diverged[-1]["diverged"] = 1
     assert check_repetition(diverged, facts).verdict == "no"
     same = PlantFacts("reduced", "reduced model", 0.01, disturbances=(("sensor", "bias"),), varied=False)
-    assert check_repetition(_rows(rising), same).verdict == "yes"
+    assert check_repetition(_rows(falling), same).verdict == "yes"          # repeated, and learned
+    assert check_repetition(_rows(rising), same).verdict == "partly"        # repeated, not learned
+    assert check_repetition(diverged, same).verdict == "no"                 # repeated, yet diverged
     assert math.isfinite(check_repetition(_rows(floor), facts).numbers["floor_ratio"])

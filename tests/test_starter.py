@@ -92,8 +92,9 @@ def test_a_reference_beyond_the_plant_is_named_in_the_diagnosis(tmp_path, capsys
     result = run_campaign(s)
     assert result.status == "diverged"
     found = diagnose(result, s)["reference"]
-    assert found.verdict == "no" and "because of the reference, not the design" in found.text
+    assert found.verdict == "no" and "the reference asks more than the plant can deliver" in found.text
     assert "needs u from" in found.text and found.numbers["reference_beyond_plant"] is True
+    assert "not the design" not in found.text and "cause" not in found.text      # (a cause needs a re-flight)
 
 
 def test_a_stop_the_reference_does_not_cause_is_not_blamed_on_it(tmp_path, capsys):
@@ -103,7 +104,8 @@ def test_a_stop_the_reference_does_not_cause_is_not_blamed_on_it(tmp_path, capsy
     assert result.status == "diverged"
     assert reference_limits(s, result.facts, result.facts.model) == []
     found = diagnose(result, s)["reference"]
-    assert found.verdict == "yes" and "not the cause" in found.text
+    assert found.verdict == "yes" and "within what the plant can deliver" in found.text
+    assert "cause" not in found.text                                           # (a cause needs a re-flight)
 
 
 def test_no_reference_finding_when_nothing_stopped(tmp_path, capsys):

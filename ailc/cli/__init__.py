@@ -3,8 +3,9 @@
 Exit status: 0 every trial ran; 1 the campaign stopped on a diverged trial (results up to
 it saved and reported), and nothing else; 2 bad input or a usage error (one line on stderr,
 nothing changed); 3 the system refused a file operation (disk full, permissions: one line);
-130 interrupted by Ctrl-C, 143 by SIGTERM (a run folder is then resumable with
-``ailc run --resume DIR``).
+4 with ``--strict`` only: every campaign completed but one missed its learning bar (a sweep: a
+case missed its pass criteria); 130 interrupted by Ctrl-C, 143 by SIGTERM (a run folder is then
+resumable with ``ailc run --resume DIR``).
 
 A command that writes a folder (``run``, ``compare``, ``baselines``, ...) checks everything that
 can fail before its first trial (the scenario, the output folder, the plant built and

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..baselines import baseline_scenarios, controller_list, plant_facts, run_baselines
 from ..catalog import find_scenario
-from .common import check_workers, into_folder, load, out_arg, summary_status, with_trials
+from .common import add_strict, check_workers, into_folder, load, out_arg, summary_status, with_trials
 
 __all__ = ["add_arguments", "main"]
 
@@ -17,6 +17,7 @@ def add_arguments(p, name: str) -> None:
                    "(default: all)")
     p.add_argument("--workers", type=int, help="parallel processes (default: the cores)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+    add_strict(p)
 
 
 def main(args) -> int:
@@ -28,4 +29,4 @@ def main(args) -> int:
     summary = into_folder(out, "baselines",
                           lambda d: run_baselines(scenarios, d, workers=args.workers, quiet=args.quiet),
                           f"ailc baselines {args.scenario}", scenario=scenario)
-    return summary_status(summary, out / "baselines.md", args.quiet)
+    return summary_status(summary, out / "baselines.md", args)

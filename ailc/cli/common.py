@@ -17,7 +17,22 @@ from ..scenario import Scenario, load_scenario
 from ..store import OutputFolder, read_marker, write_marker
 
 __all__ = ["Parser", "one_line", "say", "interrupted", "check_trials", "check_workers", "with_trials",
-           "out_arg", "load", "into_folder", "summary_status"]
+           "out_arg", "load", "into_folder", "summary_status", "add_strict", "strict", "MISSED_BAR"]
+
+#: the exit status of ``--strict`` when every campaign completed but one missed its learning bar (or a
+#: sweep case its pass criteria); without ``--strict`` such a command exits 0
+MISSED_BAR = 4
+
+
+def add_strict(p) -> None:
+    """The ``--strict`` option of a command that flies campaigns."""
+    p.add_argument("--strict", action="store_true", help=f"exit {MISSED_BAR} when every campaign completed "
+                   "but one missed its learning bar (for CI; without it such a run exits 0)")
+
+
+def strict(args, status: int, missed: bool) -> int:
+    """``status``, or :data:`MISSED_BAR` under ``--strict`` when it is 0 and a bar was ``missed``."""
+    return MISSED_BAR if status == 0 and missed and getattr(args, "strict", False) else status
 
 
 class Parser(argparse.ArgumentParser):
@@ -118,12 +133,12 @@ def into_folder(out: Path, kind: str, work: Callable[[Path], object], again: str
         folder.release()
 
 
-def summary_status(summary, document: Path, quiet: bool) -> int:
+def summary_status(summary, document: Path, args) -> int:
     """The exit status of a command that wrote ``document`` from ``summary`` (a dict with
-    ``headline`` and ``exit_code``, as compare.json and baselines.json hold; an int: the status of
-    an interrupt, passed on), its headline said unless ``quiet``."""
+    ``headline``, ``exit_code`` and ``missed_bar``, as compare.json and baselines.json hold; an int:
+    the status of an interrupt, passed on), its headline said unless ``--quiet``."""
     if isinstance(summary, int):
         return summary
-    if not quiet:
+    if not args.quiet:
         print(f"{document}: {summary['headline']}")
-    return summary["exit_code"]
+    return strict(args, summary["exit_code"], summary["missed_bar"])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..catalog import find_scenario
 from ..compare import check_compare_scenario, run_compare
-from .common import into_folder, load, out_arg, summary_status, with_trials
+from .common import add_strict, into_folder, load, out_arg, summary_status, with_trials
 
 __all__ = ["add_arguments", "main"]
 
@@ -14,6 +14,7 @@ def add_arguments(p, name: str) -> None:
     p.add_argument("--out", help="output folder (default: runs/compare_<scenario name>)")
     p.add_argument("--trials", type=int, help="number of trials on both plants (overrides the scenario)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+    add_strict(p)
 
 
 def main(args) -> int:
@@ -23,4 +24,4 @@ def main(args) -> int:
     out = out_arg(args.out, f"runs/compare_{scenario.name}")
     summary = into_folder(out, "compare", lambda d: run_compare(scenario, d, quiet=args.quiet),
                           f"ailc compare {args.scenario}", scenario=scenario)
-    return summary_status(summary, out / "compare.md", args.quiet)
+    return summary_status(summary, out / "compare.md", args)

@@ -13,7 +13,7 @@ from ..results import trial_columns
 from ..report.run import finish_run
 from ..runfolder import fly, prepare, store_of
 from ..store import CHECKPOINT, hold_folder, load_run_scenario, read_marker, remove_leftovers
-from .common import check_trials, interrupted, into_folder, load, out_arg, with_trials
+from .common import add_strict, check_trials, interrupted, into_folder, load, out_arg, strict, with_trials
 
 __all__ = ["add_arguments", "main"]
 
@@ -25,6 +25,7 @@ def add_arguments(p, name: str) -> None:
     p.add_argument("--trials", type=int, help="number of trials (overrides the scenario)")
     p.add_argument("--resume", metavar="DIR", help="continue an interrupted campaign in run folder DIR")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+    add_strict(p)
 
 
 def main(args) -> int:
@@ -43,7 +44,7 @@ def main(args) -> int:
         prepare(staging, scenario, text)
 
     def campaign(_) -> int:
-        return _fly(scenario, run_dir, plants[0], store_of(scenario, run_dir), False, args.quiet)
+        return _fly(scenario, run_dir, plants[0], store_of(scenario, run_dir), False, args)
 
     try:
         return into_folder(run_dir, "run", stage, f"ailc run {args.scenario}", then=campaign)
@@ -60,12 +61,13 @@ def _saved_trials(run_dir: Path) -> int:
         return 0
 
 
-def _fly(scenario, run_dir: Path, plant, store, resume: bool, quiet: bool) -> int:
+def _fly(scenario, run_dir: Path, plant, store, resume: bool, args) -> int:
     """The campaign into ``run_dir`` and its report; the exit status (130/143 when interrupted)."""
     again = f"ailc run --resume {run_dir}"
     try:
         try:
-            result = fly(scenario, run_dir, plant=plant, progress=Progress(quiet), store=store, resume=resume)
+            result = fly(scenario, run_dir, plant=plant, progress=Progress(args.quiet), store=store,
+                         resume=resume)
         except KeyboardInterrupt as err:
             k = _saved_trials(run_dir)
             return interrupted(err, f"interrupted after trial {k} of {scenario.trials}; trials 1-{k} are "
@@ -79,9 +81,9 @@ def _fly(scenario, run_dir: Path, plant, store, resume: bool, quiet: bool) -> in
                                f"are saved. Write it with: {again}")
     finally:
         remove_leftovers(run_dir)        # what a write cut short by a signal may leave
-    if not quiet:
+    if not args.quiet:
         print(f"{run_dir}/report.md: {diagnosis.headline}")
-    return 0 if result.success else 1
+    return strict(args, 0 if result.success else 1, not diagnosis.bar_met)
 
 
 def _resume_trials(asked: int | None, planned: int, k: int, stopped: bool) -> int:
@@ -124,7 +126,7 @@ def _resume(args) -> int:
             scenario = with_trials(scenario, K)
             if K != planned:
                 store.replan(K, {1, K, *scenario.keep})
-            return _fly(scenario, run_dir, plant, store, True, args.quiet)
+            return _fly(scenario, run_dir, plant, store, True, args)
         finally:
             plant.close()
     except KeyboardInterrupt as err:

@@ -14,7 +14,7 @@ from ..store import hold_folder
 from ..sweep.run import (PLAN, SweepProgress, check_free, keep_runs, load_plan, run_sweep, start_sweep,
                          write_results)
 from ..sweep.spec import load_sweep
-from .common import check_trials, check_workers, interrupted
+from .common import add_strict, check_trials, check_workers, interrupted, strict
 
 __all__ = ["add_arguments", "main"]
 
@@ -28,6 +28,7 @@ def add_arguments(p, name: str) -> None:
     p.add_argument("--trials", type=int, help="trials per case (overrides the sweep and its base scenario)")
     p.add_argument("--resume", metavar="DIR", help="continue an interrupted sweep in DIR")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+    add_strict(p)
 
 
 def _plan(args):
@@ -76,4 +77,4 @@ def main(args) -> int:
         print(f"{out}/sweep.md: {s['passed']} of {s['cases']} cases pass ({s['errors']} errors, "
               f"{s['diverged']} diverged); pass rate >= {100 * s['pass_rate_lower_95']:.3g}% "
               "at 95% confidence")
-    return 0
+    return strict(args, 0, s["passed"] < s["cases"])

@@ -34,7 +34,7 @@ from .ailc_layout import (DERIV_DIFFERENCE, DERIV_FILTER, L_C1, L_EST, L_GAIN, L
                           S_S3_HI, S_TAU, S_X1_MAX, S_X3_MAX, TRACE_LABELS,
                           L_C2, L_C3, L_D1, L_D2, L_D3, L_EV1, L_EV2, L_EV3, L_IW2, L_IW3, L_XI1, L_XI2,
                           L_XI3, L_Z1, L_Z2, L_Z3)
-from .base import Controller
+from .base import Controller, FlightContext
 
 __all__ = ["AILCConfig", "AILC", "TRACE_LABELS", "ESTIMATE_COLUMNS"]
 
@@ -128,8 +128,8 @@ class AILC(Controller):
         return ailc_findings.findings(rows, config, model, bounds)
 
     @classmethod
-    def advice(cls, config: AILCConfig, T: float, yr_range: tuple[float, float]) -> list[str]:
-        return ailc_findings.advice(config, T, yr_range)
+    def advice(cls, config: AILCConfig, context: FlightContext) -> list[str]:
+        return ailc_findings.advice(config, context)
 
     def _view(self, key: int, size: int) -> np.ndarray:
         return self.mem[self.lay[key]:self.lay[key] + size]

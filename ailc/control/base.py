@@ -31,6 +31,7 @@ that config (:meth:`Controller.build`), describes it for the report
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -40,12 +41,28 @@ from ..errors import AILCError
 from ..kernel_types import Kernel
 from ..plants.facts import Assumption3, ModelParams
 
-__all__ = ["Controller", "COMMON_TRACE", "check_controller"]
+__all__ = ["Controller", "COMMON_TRACE", "check_controller", "FlightContext"]
 
 #: the first trace columns of every controller: time (s), measured state (rad, rad, rad/s), y_r (rad)
 COMMON_TRACE = ("t", "x1", "x2", "x3", "yr")
 #: trace columns every controller must have among its own
 REQUIRED_TRACE = ("z1", "u")
+
+
+@dataclass(frozen=True)
+class FlightContext:
+    """What a controller's warnings before a flight (:meth:`Controller.advice`) read of its scenario
+    and plant: the trial length ``T`` and sample period ``dt`` (s), the reference's range
+    ``yr_range`` (rad), the actuator's range of u (rad; None: none known), the sensor noise's
+    standard deviation per channel (gamma rad, alpha rad, q rad/s; zeros: none) and the
+    Assumption-3 bounds in force."""
+
+    T: float
+    dt: float
+    yr_range: tuple[float, float]
+    u_range: tuple[float, float] | None = None
+    sensor_noise: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    bounds: Assumption3 = Assumption3()
 
 
 class Controller(ABC):
@@ -116,9 +133,10 @@ class Controller(ABC):
         return []
 
     @classmethod
-    def advice(cls, config: Any, T: float, yr_range: tuple[float, float]) -> list[str]:
-        """Warnings on a configuration before it flies (``ailc validate``): e.g. networks whose
-        ranges miss the trial [0, T] (s) or the reference's range ``yr_range`` (rad). None by default."""
+    def advice(cls, config: Any, context: FlightContext) -> list[str]:
+        """Warnings on a configuration before it flies (``ailc validate``, ``ailc init``): e.g.
+        networks whose ranges miss the trial or the reference's range, a sensor noise the laws
+        amplify beyond the actuator's travel. None by default."""
         return []
 
     # --- the contract -----------------------------------------------------------------

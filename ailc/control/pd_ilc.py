@@ -42,7 +42,7 @@ import numpy as np
 
 from .. import schema
 from ..errors import ScenarioError
-from ..findings import Finding, yes_no
+from ..findings import rule
 from ..kernel_types import Kernel
 from ..plants.facts import Assumption3, ModelParams
 from .base import COMMON_TRACE, Controller
@@ -165,6 +165,13 @@ def design_ilc(cfg: PDILCConfig, dt: float, path: str = "controller") -> ILCDesi
                      float(theta[i] / dt), band, tuple(defaults))
 
 
+@rule("ilc_condition", "yes when the ILC's monotonic-convergence condition max |Q (1 - L P)| < 1 holds on "
+                       "the "
+      "design model, else no")
+def _ilc_condition(n: dict) -> str:
+    return "yes" if n["ilc_rho"] < 1.0 else "no"
+
+
 class PDILC(Controller):
     """The PD-type ILC (module docstring); ``ilc`` holds its design, ``u_ff`` the feed-forward."""
 
@@ -234,9 +241,9 @@ class PDILC(Controller):
     @classmethod
     def findings(cls, rows, config, model, bounds) -> list:
         rho = float(rows[0]["ilc_rho"])
-        return [Finding("ilc_condition", yes_no(rho < 1.0),
-                        f"PD-ILC monotonic-convergence condition on the design model: max |Q (1 - L P)| = "
-                        f"{rho:.3g} ({'< 1, holds' if rho < 1 else '>= 1, violated'}).", {"ilc_rho": rho})]
+        return [_ilc_condition.judge({"ilc_rho": rho}, lambda v: (
+            f"PD-ILC monotonic-convergence condition on the design model: max |Q (1 - L P)| = "
+            f"{rho:.3g} ({'< 1, holds' if v == 'yes' else '>= 1, violated'})."))]
 
     def kernel(self) -> Kernel:
         from .pd_ilc_kernel import pd_ilc_step   # deferred (numba): when a trial flies

@@ -13,7 +13,6 @@ import numpy as np
 
 from ..results import CampaignResult
 from ..units import fmt, pct as _pct
-from ..verdicts import twin_quality
 from .figures import (Figure, grid as _grid, integer_trials, legend as _legend, subplots, trace_line,
                       write_figures)
 from .markdown import figure_lines as _figure, markdown_table
@@ -296,10 +295,14 @@ def _summary_section(s: dict) -> list[str]:
     if ratios:
         agree += (f" Against the twin, {label} has "
                   + ", ".join(f"x{_n(a[f'{k}_jsbsim_over_twin'], 3)} the {t}" for k, t in ratios) + ".")
+    learning = s["twin"]["learning"]
     return ["## Summary", "",
             markdown_table(["plant", "campaign", "max\\|z1\\| trial 1 -> last (rad)", "largest \\|u\\| (rad)",
                     "error -> 0?", "estimates bounded?", "u settles?"], rows), "",
-            agree + " The verdicts are argued in section 4, with their rules.", ""]
+            agree + " The verdicts are argued in section 4, with their rules.", "",
+            f"**As a stand-in for learning the twin is {learning['text']}** (the rule: {learning['rule']}). "
+            f"As a stand-in for the open-loop response it is {s['twin']['open_loop']['words']} "
+            "(section 1).", ""]
 
 
 def _open_loop_section(s: dict, figures: dict) -> list[str]:
@@ -345,11 +348,11 @@ def _open_loop_section(s: dict, figures: dict) -> list[str]:
         notes.append((f"the {better} predicts gamma better on every input" if better else
                       "neither identification predicts gamma better on every input")
                      + " (" + ", ".join(f"{name}: {_pct(a)} against {_pct(b)}" for name, a, b in ls) + ")")
-    worst = max((e["errors"]["reduced"]["gamma"]["relative"] or 0.0) for e in ol.values()) if ol else None
-    quality = twin_quality(worst)
-    lines += [f"**The twin is {quality}** (the worst of the inputs above; the rule: <= 10% a good stand-in, "
-              "> 30% not one)" + ("; what it says about learning does not carry over to the aircraft"
-                                  if quality.startswith("not") else "") + ".", ""]
+    quality = s["twin"]["open_loop"]
+    lines += [f"**As a stand-in for the open-loop response the twin is {quality['words']}** (the worst of "
+              "the "
+              f"inputs above; the rule: {quality['rule']}). Whether it stands in for learning is a separate "
+              "question, answered by the closed loops (the summary and section 4).", ""]
     lines += ["Reading: " + "; ".join(notes) + ". The reduced model has no speed state (Assumption 1 holds "
               "V_T constant), no phugoid, no engine or pitch-attitude coupling and no nonlinearity in alpha; "
               "what remains in the error figure is what those leave out at this amplitude.", ""]
@@ -388,7 +391,8 @@ def _closed_loop_section(s: dict, figures: dict) -> list[str]:
         row(f"P2_hat at the end (1/M_delta = {_n(tw['P2_true'])})", lambda x: _n(d[x].get("final_P2"))),
         row("robust gain 1/Delta_k at the end", lambda x: _n(d[x].get("final_inv_delta"))),
         row("the plant's own learning bar (its run folder's report)",
-            lambda x: "met" if cl[x]["learning_bar"]["met"] else "not met"),
+            lambda x: "met" if cl[x]["learning_bar"]["met"] else
+            "not met (" + "; ".join(cl[x]["learning_bar"].get("unmet") or ["-"]) + ")"),
     ]
     lines = ["## 2. Closed loop: the same controller on both plants", "",
              *_figure("cmp_learning.png", figures),
@@ -540,7 +544,8 @@ def _meaning(s: dict) -> list[str]:
     return out
 
 
-VERDICT_WORD = {"yes": "**holds**", "partly": "**partly**", "no": "**does not hold**", "n/a": "n/a"}
+VERDICT_WORD = {"yes": "**holds**", "partly": "**partly**", "no": "**does not hold**", "n/a": "n/a",
+                "undetermined": "**undetermined**"}
 
 
 def _verdict_cell(v: dict) -> str:
@@ -556,7 +561,9 @@ def _verdict_section(s: dict) -> list[str]:
     return ["## 4. Verdicts: the paper's claims on each plant", "",
             markdown_table(["claim", labels["reduced"], labels["jsbsim"]], rows), "",
             "Rules. *Error tends to zero*: holds when the last max|z1| is at most "
-            f"{_pct(r['error_to_zero'])} of trial 1's (the tool's learning bar), "
+            f"{_pct(r['error_to_zero'])} of trial 1's (the paper's claim; the learning bars are the plants' "
+            "own, "
+            "section 2), "
             f"partly up to {_pct(r['partly'])}, and not when a trial diverged. "
             "*Estimates bounded*: every estimate finite in every trial and the "
             "Euclidean norm of (|w1|, |w2|, |w3|, S1, S2, S3, P1, P2) grows at most "

@@ -19,7 +19,8 @@ from .markdown import figure_lines, markdown_table
 
 __all__ = ["finish_run", "render_report", "choices_table", "run_figures"]
 
-_MARK = {"yes": "OK", "no": "**NO**", "partly": "**PARTLY**", "n/a": "n/a"}
+_MARK = {"yes": "OK", "no": "**NO**", "partly": "**PARTLY**", "n/a": "n/a",
+         "undetermined": "**UNDETERMINED**"}
 
 
 def choices_table(s: Scenario, result: CampaignResult) -> list[tuple[str, str]]:
@@ -144,7 +145,7 @@ def render_report(result: CampaignResult, scenario: Scenario, diagnosis: Diagnos
         f"- controller: **{result.controller_kind}**",
         f"- trials: {result.trials_run} of {result.trials_planned} planned, status: **{status}**",
         f"- scenario file: `{scenario.source}`", "", "## Verdict", "",
-        f"**Learning bar** ({diagnosis.bar}): **{'met' if diagnosis.bar_met else 'not met'}**.", "",
+        f"**Learning bar** ({diagnosis.bar}): **{diagnosis.bar_words()}**.", "",
     ]
     lines += [f"- {_MARK[f.verdict]} ({f.key}): {f.text}" for f in diagnosis.findings]
     lines += ["", "## Figures", ""]
@@ -179,8 +180,7 @@ def headline(result: CampaignResult, diag: Diagnosis) -> str:
         return f"stopped: {result.message}"
     n = diag.numbers
     return (f"{result.trials_run} trials, max|z1| {n.get('first_max_abs_z1', float('nan')):.3g} -> "
-            f"{n.get('last_max_abs_z1', float('nan')):.3g} rad; "
-            f"learning bar {'met' if diag.bar_met else 'not met'}")
+            f"{n.get('last_max_abs_z1', float('nan')):.3g} rad; learning bar {diag.bar_words()}")
 
 
 def finish_run(result: CampaignResult, scenario: Scenario, run_dir: Path) -> Diagnosis:
