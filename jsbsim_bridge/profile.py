@@ -242,7 +242,8 @@ def _properties(path, v) -> dict[str, float]:
     for name, value in v.items():
         if not isinstance(name, str) or not name:
             schema.fail(path, f"property names must be strings, got {name!r}")
-        world = next((part for prefix, part in ATMOSPHERE_PROPERTIES if name.lower().startswith(prefix)), None)
+        world = next((part for prefix, part in ATMOSPHERE_PROPERTIES if name.lower().startswith(prefix)),
+                     None)
         if world is not None:
             schema.fail(f"{path}.{name}", f"switches on JSBSim's {world} behind the tool's back (it would "
                         "not be reported as a disturbance, nor seeded per trial, nor repeated): give it in "

@@ -47,6 +47,7 @@ def rows(z1, u=None, *, diverged_at=None, P=(1.5625, 0.41667), est_growth=1.0, s
 
 
 LEARN = [1.0, 0.5, 0.2, 0.1, 0.05]          # last / first = 5%
+EARLY_GROWTH = [0.1, 0.1] + [0.1 * 1.5 ** i for i in range(5)] + [0.1 * 1.5 ** 4] * 5     # then flat
 STALL = [1.0, 0.8, 0.7, 0.6, 0.6]            # 60%
 HALF = [1.0, 0.6, 0.4, 0.35, 0.3]            # 30%
 
@@ -65,7 +66,8 @@ CASES = [
     ("learning no", lambda: check_learning(rows(STALL)), "no", ["does not learn"], []),
     ("learning diverged after learning", lambda: check_learning(rows(LEARN + [1.0], diverged_at=6)), "partly",
      ["then trial 6 diverged"], ["the controller learns."]),
-    ("learning n/a", lambda: check_learning(rows([1.0, 2.0], diverged_at=2)), "n/a", ["Only one complete"], []),
+    ("learning n/a", lambda: check_learning(rows([1.0, 2.0], diverged_at=2)), "n/a", ["Only one complete"],
+     []),
     ("error_to_zero yes", lambda: check_error_to_zero(rows(LEARN)), "yes", ["5% of trial 1"], ["diverged"]),
     ("error_to_zero partly", lambda: check_error_to_zero(rows(HALF)), "partly", [], []),
     ("error_to_zero no", lambda: check_error_to_zero(rows(STALL)), "no", [], []),
@@ -73,8 +75,7 @@ CASES = [
      ["trial 6 diverged"], []),
     ("error_to_zero n/a", lambda: check_error_to_zero(rows([1.0])), "n/a", ["Too few"], []),
     ("u_settles yes", lambda: check_u_settles(rows(LEARN)), "yes", ["does not grow"], ["keeps growing"]),
-    ("u_settles partly", lambda: check_u_settles(rows([1.0] * 12, [0.1, 0.1] + [0.1 * 1.5 ** i for i in range(5)]
-                                                      + [0.1 * 1.5 ** 4] * 5)), "partly",
+    ("u_settles partly", lambda: check_u_settles(rows([1.0] * 12, EARLY_GROWTH)), "partly",
      ["settled late"], ["keeps growing"]),
     ("u_settles no", lambda: check_u_settles(rows(LEARN, [0.1, 0.2, 0.4, 0.8, 1.6])), "no", ["keeps growing"],
      ["settled late"]),
@@ -90,10 +91,12 @@ CASES = [
     ("u_in_range no", lambda: check_u_in_range(rows(LEARN, sat=[5, 2, 0, 0, 1]), (-0.3, 0.3)), "no", [], []),
     ("assumption5 yes", lambda: check_assumption5(rows(LEARN)), "yes", ["bit-identical"], []),
     ("assumption5 no", lambda: check_assumption5(rows(LEARN, reset=1e-3)), "no", [], ["bit-identical"]),
-    ("assumption3 yes", lambda: check_assumption3(MODEL, Assumption3(0.5, 0.9, 2.0, 3.0)), "yes", ["holds"], []),
+    ("assumption3 yes", lambda: check_assumption3(MODEL, Assumption3(0.5, 0.9, 2.0, 3.0)), "yes", ["holds"],
+     []),
     ("assumption3 no", lambda: check_assumption3(MODEL, Assumption3(0.7, 0.9, 2.0, 3.0)), "no",
      ["a1 = 0.64 < a1_min = 0.7"], []),
     ("assumption1 yes", lambda: jsbsim_findings.findings(rows(LEARN, dv=[0.3] * 5))[0], "yes", [], []),
+    ("assumption1 n/a", lambda: jsbsim_findings.findings(rows(LEARN, dv=[math.nan] * 5))[0], "n/a", [], []),
     ("assumption1 no", lambda: jsbsim_findings.findings(rows(LEARN, dv=[0.3, 2.5, 0.3, 0.3, 0.3]))[0], "no",
      ["2.5 m/s (trial 2)"], []),
 ]
@@ -107,11 +110,14 @@ CASES += [
      ["learned it (last max|z1| 5%"], ["only partly"]),
     ("repetition repeated, not learned", lambda: check_repetition(rows(STALL), REPEATED), "partly",
      ["only partly"], []),
-    ("repetition repeated, diverged", lambda: check_repetition(rows(LEARN + [9.0], diverged_at=6), REPEATED), "no",
+    ("repetition repeated, diverged", lambda: check_repetition(rows(LEARN + [9.0], diverged_at=6), REPEATED),
+     "no",
      ["yet trial 6 diverged"], ["may learn", "learned it (last"]),
-    ("repetition varied, floor", lambda: check_repetition(rows(FLOOR), VARIED), "partly", ["settled on a floor"], []),
+    ("repetition varied, floor", lambda: check_repetition(rows(FLOOR), VARIED), "partly", ["settled on a "
+                                                                                           "floor"], []),
     ("repetition varied, rising", lambda: check_repetition(rows(RISING), VARIED), "no", ["not falling"], []),
-    ("repetition varied, diverged", lambda: check_repetition(rows(FLOOR[:-1] + [9.0], diverged_at=50), VARIED),
+    ("repetition varied, diverged", lambda: check_repetition(rows(FLOOR[:-1] + [9.0], diverged_at=50),
+                                                             VARIED),
      "no", ["diverged: no floor"], []),
     ("repetition varied, too few", lambda: check_repetition(rows(LEARN[:4]), VARIED), "n/a", ["too few"], []),
 ]
@@ -132,15 +138,16 @@ CASES += [
      "partly", ["held at its projection bound"], ["both estimate"]),
     ("p_estimates no: wrong sign", lambda: ailc("p_estimates", rows(LEARN, P=(-0.5, 0.41667))), "no",
      ["wrong sign"], []),
-    ("p_estimates no: a factor 20", lambda: ailc("p_estimates", rows(LEARN, P=(1.5625 * 20, 0.41667))), "no", [],
-     []),
+    ("p_estimates no: a factor 20", lambda: ailc("p_estimates", rows(LEARN, P=(1.5625 * 20, 0.41667))), "no",
+     [], []),
     ("p_estimates: the last complete trial's", lambda: ailc("p_estimates", rows(LEARN + [1.0], diverged_at=6,
                                                                               P=(1.5, 0.4))), "yes",
      ["end of trial 5"], []),
     ("estimates_bounded yes", lambda: ailc("estimates_bounded", rows([1.0] * 10)), "yes", [], ["held by"]),
     ("estimates_bounded partly: growing", lambda: ailc("estimates_bounded", rows([1.0] * 10, est_growth=3.0)),
      "partly", ["still growing"], []),
-    ("estimates_bounded partly: pinned", lambda: ailc("estimates_bounded", rows([1.0] * 10, P=(1.13, 0.4)), BOXED),
+    ("estimates_bounded partly: pinned", lambda: ailc("estimates_bounded", rows([1.0] * 10, P=(1.13, 0.4)),
+                                                      BOXED),
      "partly", ["held by the projection: P1 = 1.13"], []),
     ("estimates_bounded no", lambda: ailc("estimates_bounded", rows(LEARN, P=(math.nan, 0.4))), "no", [], []),
     ("estimates_bounded n/a", lambda: ailc("estimates_bounded", rows([1.0])), "n/a", [], []),
@@ -160,6 +167,12 @@ def _result(u: np.ndarray, dt: float = 0.01, u_range=(-0.3, 0.3)) -> CampaignRes
     return CampaignResult("x", facts, [], [], {1: tr}, np.zeros(0), 1)
 
 
+def _agreement(different: list, rms: float, mx: float) -> dict:
+    """compare's agreement of the two campaigns: the claims they differ on, last-trial ratios."""
+    return {"same_verdict": ["a"], "different_verdict": different, "last_rms_z1_jsbsim_over_twin": rms,
+            "last_max_abs_z1_jsbsim_over_twin": mx}
+
+
 T = np.arange(2000) * 0.01
 CASES += [
     ("u_smooth yes", lambda: check_u_smooth(_result(0.1 * np.sin(0.5 * T))), "yes", ["smooth"], ["chatters"]),
@@ -170,15 +183,10 @@ CASES += [
      "yes", [], ["chatters"]),
     ("u_smooth n/a", lambda: check_u_smooth(CampaignResult("x", PlantFacts("reduced", "x", 0.01), [], [], {},
                                                            np.zeros(0), 1)), "n/a", [], []),
-    ("twin yes", lambda: twin_verdict({"same_verdict": ["a"], "different_verdict": [],
-                                       "last_rms_z1_jsbsim_over_twin": 0.86, "last_max_abs_z1_jsbsim_over_twin": 0.84}),
-     "yes", ["a stand-in for learning"], ["not a stand-in"]),
-    ("twin partly", lambda: twin_verdict({"same_verdict": ["a"], "different_verdict": [],
-                                          "last_rms_z1_jsbsim_over_twin": 3.0, "last_max_abs_z1_jsbsim_over_twin": 1.0}),
-     "partly", [], []),
-    ("twin no", lambda: twin_verdict({"same_verdict": [], "different_verdict": ["u_settles"],
-                                      "last_rms_z1_jsbsim_over_twin": 1.0, "last_max_abs_z1_jsbsim_over_twin": 1.0}),
-     "no", ["differ on u_settles"], []),
+    ("twin yes", lambda: twin_verdict(_agreement([], 0.86, 0.84)), "yes", ["a stand-in for learning"],
+     ["not a stand-in"]),
+    ("twin partly", lambda: twin_verdict(_agreement([], 3.0, 1.0)), "partly", [], []),
+    ("twin no", lambda: twin_verdict(_agreement(["u_settles"], 1.0, 1.0)), "no", ["differ on u_settles"], []),
 ]
 
 
@@ -199,8 +207,9 @@ def test_every_rule_is_tried_for_each_of_its_verdicts():
     seen = {}
     for _, make, expected, *_ in CASES:
         seen.setdefault(make().key, set()).add(expected)
-    never = {"stability": {"partly", "n/a"}, "u_physical": {"partly", "n/a"}, "assumption5": {"partly", "n/a"},
-             "assumption3": {"partly", "n/a"}, "assumption1": {"partly", "n/a"}, "robust_gain": {"no", "partly", "n/a"},
+    binary = {"partly", "n/a"}
+    never = {"stability": binary, "u_physical": binary, "assumption5": binary, "assumption3": binary,
+             "assumption1": {"partly"}, "robust_gain": {"no", "partly", "n/a"},
              "u_smooth": {"partly"}, "twin_learning": {"n/a"}, "p_estimates": {"n/a"}, "repetition": set(),
              "estimates_bounded": set(), "learning": set(), "error_to_zero": set(), "u_settles": set(),
              "u_in_range": set()}
