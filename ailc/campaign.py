@@ -203,5 +203,5 @@ def _initial_condition(plant, x0: np.ndarray) -> np.ndarray:
 def _reference(scenario: Scenario, plant, t: np.ndarray) -> np.ndarray:
     ref = scenario.reference
     if scenario.reference_offset_initial:
-        ref = ref.with_offset(float(plant.reset()[0]))
+        ref = ref.with_offset(plant.nominal_gamma())
     return np.ascontiguousarray(ref.sample(t)[:, :2])

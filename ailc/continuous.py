@@ -92,10 +92,10 @@ class ContinuousTrial:
         controller ends with the estimates at the trial's end."""
         t_wall = time.perf_counter()
         reduced = _reduced(plant)
-        x0 = np.asarray(plant.reset(), dtype=float)
         if not isinstance(controller, AILC):
             raise TypeError(f"time.mode: continuous flies the AILC, got {controller.kind}")
-        reference = self.reference.with_offset(float(x0[0])) if self.offset_initial else self.reference
+        reference = self.reference.with_offset(plant.nominal_gamma()) if self.offset_initial else self.reference
+        x0 = np.asarray(plant.reset(), dtype=float)
         N, dt, n_est = ref.shape[0], float(reduced.dt), controller.n_estimates
         loop = _ClosedLoop(reference, controller.mem.copy(), controller.lay, reduced.params.packed(),
                            uncertainty_table(reduced.uncertainty), max_abs_u,

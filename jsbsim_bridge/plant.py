@@ -397,6 +397,12 @@ class JSBSimPlant(Plant):
     def begin_trial(self, k: int) -> None:
         self._k = int(k)
 
+    def nominal_gamma(self) -> float:
+        """The trimmed gamma (rad; the trim is bit-identical every time), without the initial-state
+        error."""
+        self.reset()
+        return float(self.trim.gamma_rad)
+
     def airspeed(self) -> float:
         return self.trim.VT_mps
 

@@ -99,6 +99,7 @@ def test_resume_gives_the_uninterrupted_result(small, tmp_path):
     block = {"gust": {"sigma_mps": 1.0, "seed": 4, "per_trial": "vary"},
              "sensor": {"noise": [1e-4, 1e-4, 1e-4], "seed": 4, "per_trial": "vary"},
              "actuator": {"lag_s": 0.001}, "initial_error": {"q_radps": 0.01, "seed": 1, "per_trial": "vary"}}
+    small["reference"]["offset"] = "initial"   # (from the undisturbed initial gamma: not trial 3's noisy one)
     s = _short(small, trials=4, **block)
     ref = run_campaign(s, tmp_path / "ref")
     assert ref.success and ref.trials_run == 4

@@ -147,6 +147,13 @@ class Plant(ABC):
         """
         return None
 
+    def nominal_gamma(self) -> float:
+        """The flight-path angle (rad) of the plant's undisturbed initial state, the same every
+        trial whatever initial-state error or sensor model a trial has: where a reference with
+        ``offset: initial`` starts. By default a reset's measured gamma (a plant with an
+        initial-error input overrides it)."""
+        return float(self.reset()[0])
+
     def linearise(self) -> ModelParams | None:
         """The plant's small-perturbation model in reduced-model terms, or None if it has none."""
         return None

@@ -182,6 +182,10 @@ class ReducedPlant(Plant):
         self._state += self._offset
         return self._state.copy()
 
+    def nominal_gamma(self) -> float:
+        """x0's gamma (rad), without the initial-state error."""
+        return float(self.x0[0])
+
     def airspeed(self) -> float:
         return self.params.VT
 

@@ -35,7 +35,7 @@ def choices_table(s: Scenario, result: CampaignResult) -> list[tuple[str, str]]:
          ("sample period dt (paper: continuous time)", f"{s.dt:g} s ({1 / s.dt:g} Hz); the controller is "
           "sampled, u held over dt")),
         *controller_class(s.controller_type).choices(s.controller),
-        ("reference", ref.text() + (" (offset = the trial's initial gamma)" if s.reference_offset_initial
+        ("reference", ref.text() + (" (offset = the plant's undisturbed initial gamma)" if s.reference_offset_initial
                                     else "")),
         ("divergence bounds", f"|u| <= {s.max_abs_u:g} rad, |gamma|, |alpha|, |q| <= {s.max_abs_x}"),
     ]
