@@ -94,7 +94,8 @@ class ContinuousTrial:
         reduced = _reduced(plant)
         if not isinstance(controller, AILC):
             raise TypeError(f"time.mode: continuous flies the AILC, got {controller.kind}")
-        reference = self.reference.with_offset(plant.nominal_gamma()) if self.offset_initial else self.reference
+        reference = (self.reference.with_offset(plant.nominal_gamma()) if self.offset_initial else
+                     self.reference)
         x0 = np.asarray(plant.reset(), dtype=float)
         N, dt, n_est = ref.shape[0], float(reduced.dt), controller.n_estimates
         loop = _ClosedLoop(reference, controller.mem.copy(), controller.lay, reduced.params.packed(),

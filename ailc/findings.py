@@ -14,7 +14,7 @@ from typing import Callable
 import numpy as np
 
 __all__ = ["Finding", "VERDICTS", "yes_no", "Rule", "RULES", "rule", "le", "LearningBar", "Diagnosis",
-           "THRESHOLDS", "complete_rows", "first_diverged", "tail", "growth"]
+           "Experiment", "THRESHOLDS", "complete_rows", "first_diverged", "tail", "growth"]
 
 #: every threshold a verdict uses, in one place
 THRESHOLDS = {
@@ -167,6 +167,28 @@ class Diagnosis:
         if self.bar_met:
             return "met"
         return "not met (" + "; ".join(self.bar_unmet) + ")" if self.bar_unmet else "not met"
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """One suspected cause of a failing trial removed, for a re-flight (:mod:`ailc.explain`): its
+    name, what it removes, the scenario's dotted keys to set and to drop, or the reduced twin in
+    place of the plant (``clipped``: within its elevator limits); ``why_not`` says why it cannot
+    be flown (then it is listed, not flown)."""
+
+    name: str
+    removes: str
+    overrides: dict = field(default_factory=dict)
+    drop: tuple[str, ...] = ()
+    twin: bool = False
+    why_not: str = ""
+    #: the twin within the aircraft's elevator limits (u clipped to its range from trim)
+    clipped: bool = False
+    #: a broad change (it lowers the demand, or swaps a whole part of the loop), not one cause:
+    #: counted only when no narrow removal saves the trial (:data:`ailc.explain.CAUSE`)
+    broad: bool = False
+    #: flown from trial 1 to trial k with the change (a learned state does not carry over to it)
+    from_start: bool = False
 
 
 def le(a, b: float) -> bool:

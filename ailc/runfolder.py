@@ -46,12 +46,14 @@ def store_of(scenario: Scenario, run_dir: Path) -> RunStore:
 
 
 def fly(scenario: Scenario, run_dir: Path, *, plant=None, progress: Callable | None = None,
-        store: RunStore | None = None, resume: bool = False) -> CampaignResult:
+        store: RunStore | None = None, resume: bool = False,
+        on_trial: Callable | None = None) -> CampaignResult:
     """Fly ``scenario``'s campaign into the run folder ``run_dir`` (:func:`prepare` first), through
     its store. ``plant`` flies instead of the scenario's own (the caller closes it); ``store`` is
-    the folder's (default :func:`store_of`), ``resume`` continues what it holds."""
+    the folder's (default :func:`store_of`), ``resume`` continues what it holds; ``on_trial`` as
+    :func:`ailc.campaign.run_campaign`'s."""
     run_dir = Path(run_dir)
-    return run_campaign(scenario, run_dir, resume=resume, progress=progress, plant=plant,
+    return run_campaign(scenario, run_dir, resume=resume, progress=progress, plant=plant, on_trial=on_trial,
                         store=store if store is not None else store_of(scenario, run_dir))
 
 

@@ -46,7 +46,8 @@ from .registry import plant_class, profile_plant
 from .scenario import load_scenario, parse_scenario
 from .verdicts import check_u_smooth
 
-__all__ = ["Target", "resolve_target", "Design", "design", "scenario_text", "init", "Written", "MARGIN",
+__all__ = ["controller_block",
+           "Target", "resolve_target", "Design", "design", "scenario_text", "init", "Written", "MARGIN",
            "DEFAULT_REFERENCE"]
 
 #: Assumption 3's margin around the identified Lbar_a and M_delta (a fraction: -40% .. +40%)
@@ -186,6 +187,22 @@ def design(model: ModelParams, reference: dict, T: float | None, dt: float, offs
     v["max_abs_u"] = 1.0
     r["max_abs_u"] = "1 rad: beyond any elevator's travel"
     return Design(v, r)
+
+
+def controller_block(d: Design) -> dict:
+    """The ``controller`` mapping of the starting scenario of design ``d``: what
+    :func:`scenario_text` writes, without its comments (:mod:`ailc.explain` flies it in place of
+    a failing scenario's controller)."""
+    v = d.values
+    return {"c1": v["c1"], "c2": v["c2"], "c3": v["c3"], **GAINS,
+            "rbf": {"nodes": 21,
+                    **{x: {"range": list(v[x]), "width": v["width"]} for x in ("gamma", "alpha", "q")},
+                    "time": {"range": [0.0, float(f"{v['T']:.6g}")], "width": float(f"{v['spacing']:.4g}")}},
+            "initial": {"w1": 0.0, "w2": 0.0, "w3": 0.0, "S1": 0.01, "S2": 0.01, "S3": 0.01, "P1": 0.01,
+                        "P2": 0.01},
+            "delta_k": {"a": 1.0, "l": 2, "floor": 0.2}, "p_law_sign": "lyapunov",
+            "derivative": {"method": "filter", "tau": v["tau"]}, "bounds": dict(v["bounds"]),
+            "projection": {"P_from_assumption3": True, "S_max": [1.0, 1.0, 1.0]}}
 
 
 def _around(span: tuple[float, float], factor: float) -> tuple[float, float]:
@@ -376,7 +393,7 @@ def init(target_arg: str, out: str | None = None, *, reference: str | None = Non
     plant = target.build()
     try:
         model, how = identified_model(plant)
-        offset = float(plant.reset()[0]) if ref.get("offset", 0.0) == "initial" else float(ref["offset"])
+        offset = plant.nominal_gamma() if ref.get("offset", 0.0) == "initial" else float(ref["offset"])
         d = design(model, ref, T, target.dt, offset)
         tried = []
         for halvings in range(BACK_OFFS + 1):

@@ -240,9 +240,11 @@ def check_u_in_range(rows: list[dict], u_range: tuple[float, float] | None) -> F
 
 # --- putting it together -------------------------------------------------------------------
 
-def diagnose(result: CampaignResult, scenario: Scenario) -> Diagnosis:
-    """Every finding on ``result`` (flown from ``scenario``), its numbers and the learning bar of
-    the plant's companion (none stated: not met, and the bar says so), with the parts it misses."""
+def diagnose(result: CampaignResult, scenario: Scenario, extra: tuple[Finding, ...] = ()) -> Diagnosis:
+    """Every finding on ``result`` (flown from ``scenario``), then ``extra`` (found by a caller that
+    flew more: the cause of a failing trial, :mod:`ailc.explain`), their numbers and the learning
+    bar of the plant's companion (none stated: not met, and the bar says so), with the parts it
+    misses."""
     rows, facts = result.rows, result.facts
     companion = plant_class(facts.kind).companion
     bounds = scenario.assumption3(facts)
@@ -261,6 +263,7 @@ def diagnose(result: CampaignResult, scenario: Scenario) -> Diagnosis:
         if facts.disturbances:
             findings.append(check_repetition(rows, facts))
         findings += companion.findings(rows)
+    findings += list(extra)
     numbers = {"trials_run": len(rows), "trials_planned": result.trials_planned, "diverged_trial": None}
     for f in findings:
         numbers.update(f.numbers)

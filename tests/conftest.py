@@ -88,3 +88,32 @@ def same_result_files(a: Path, b: Path, checkpoint: bool = True) -> None:
     assert names == result_files(b, checkpoint) and len(names) > 1 + checkpoint, (names, result_files(b))
     for name in names:
         assert (Path(a) / name).read_bytes() == (Path(b) / name).read_bytes(), name
+
+
+def findings_in(obj):
+    """Every finding (a mapping with key, verdict, numbers and rule) in a JSON tree."""
+    if isinstance(obj, dict):
+        if {"key", "verdict", "numbers", "rule"} <= obj.keys():
+            yield obj
+        for v in obj.values():
+            yield from findings_in(v)
+    elif isinstance(obj, list):
+        for v in obj:
+            yield from findings_in(v)
+
+
+def assert_findings_follow_their_rules(folder: Path) -> int:
+    """Every finding in every JSON file under ``folder`` has the verdict its rule gives on its own
+    numbers, as the file holds them, and states that rule; returns how many were checked."""
+    import json
+
+    from ailc import explain  # noqa: F401  (registers the cause rule)
+    from ailc.findings import RULES
+    n = 0
+    for path in sorted(Path(folder).rglob("*.json")):
+        for f in findings_in(json.loads(path.read_text())):
+            rule = RULES[f["key"]]
+            assert rule.verdict(f["numbers"]) == f["verdict"], (path, f["key"], f["verdict"], f["text"])
+            assert f["rule"] == rule.statement, (path, f["key"])
+            n += 1
+    return n

@@ -10,7 +10,9 @@ import math
 import numpy as np
 import pytest
 
+from ailc import explain as explain_mod
 from ailc.control import ailc_findings
+from ailc.explain import Outcome
 from ailc.control.ailc_config import AILCConfig
 from ailc.findings import RULES, THRESHOLDS, LearningBar
 from ailc.plants.facts import Assumption3, ModelParams, PlantFacts
@@ -190,6 +192,54 @@ CASES += [
 ]
 
 
+def _o(name, saves, broad=False):
+    return Outcome(name, f"what {name} removes", saves, broad, "runs to its end" if saves else "diverges")
+
+
+AS_WAS = Outcome("as it was", "", None, False, "diverges (as recorded)")
+
+
+def _cause(outcomes, **kw):
+    return explain_mod._finding(3, "diverged", [AS_WAS, *outcomes], **kw)
+
+
+CASES += [
+    ("cause yes: the one narrow removal that saves it", lambda: _cause([_o("a", True), _o("b", False),
+                                                                        _o("c", True, broad=True)]),
+     "yes", ["its cause is what a removes (removed by: a)", "c save it too"], ["undetermined"]),
+    ("cause undetermined: two narrow removals save it", lambda: _cause([_o("a", True), _o("b", True)]),
+     "undetermined", ["2 narrow removals save it (a, b)"], ["its cause is what"]),
+    ("cause yes: no narrow one, one broad change", lambda: _cause([_o("a", False), _o("c", True, broad=True),
+                                                                   _o("d", False, broad=True)]),
+     "yes", ["its cause is what c removes", "no narrow suspect's removal saves it"], []),
+    ("cause undetermined: two broad changes", lambda: _cause([_o("a", False), _o("c", True, broad=True),
+                                                              _o("d", True, broad=True)]),
+     "undetermined", ["2 broad changes save it"], []),
+    ("cause undetermined: nothing saves it", lambda: _cause([_o("a", False), _o("c", False, broad=True)]),
+     "undetermined", ["no removal saves it"], ["its cause is what"]),
+    ("cause undetermined: not reproduced", lambda: _cause([_o("a", True)], reproduced=False),
+     "undetermined", ["did not come out the same"], ["its cause is what"]),
+    ("cause undetermined: a narrow suspect beyond the budget",
+     lambda: _cause([_o("c", True, broad=True)], unflown=(["a"], [])), "undetermined",
+     ["the narrow suspects a were beyond the budget"], []),
+    ("cause undetermined: a broad one beyond the budget",
+     lambda: _cause([_o("a", False), _o("c", True, broad=True)], unflown=([], ["d"])), "undetermined",
+     ["the broad changes d were beyond the budget"], []),
+    ("cause undetermined: not flown", lambda: explain_mod._finding(12, "diverged", [], flown=False,
+                                                                   not_flown="it needs 13 trials"),
+     "undetermined", ["it needs 13 trials"], []),
+    ("cause yes: the twin flies unclipped, not within the limits",
+     lambda: _cause([_o(explain_mod.TWIN, True, broad=True),
+                     _o(explain_mod.TWIN_CLIPPED, False, broad=True)]),
+     "yes", ["its cause is the elevator's limits"], []),
+    ("cause yes: the twin within the limits flies too: the aircraft",
+     lambda: _cause([_o(explain_mod.TWIN, True, broad=True), _o(explain_mod.TWIN_CLIPPED, True, broad=True)]),
+     "yes", [f"its cause is what {explain_mod.TWIN} removes"], ["limits ("]),
+    ("cause n/a", lambda: explain_mod._finding(None, "no trial diverged and the learning bar is met", []),
+     "n/a", ["Nothing to explain"], []),
+]
+
+
 @pytest.mark.parametrize("make, expected, say, never", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
 def test_a_finding_follows_its_rule_and_its_words_agree(make, expected, say, never):
     f = make()
@@ -212,7 +262,7 @@ def test_every_rule_is_tried_for_each_of_its_verdicts():
              "assumption1": {"partly"}, "robust_gain": {"no", "partly", "n/a"},
              "u_smooth": {"partly"}, "twin_learning": {"n/a"}, "p_estimates": {"n/a"}, "repetition": set(),
              "estimates_bounded": set(), "learning": set(), "error_to_zero": set(), "u_settles": set(),
-             "u_in_range": set()}
+             "u_in_range": set(), "cause": {"partly", "no"}}
     for key, verdicts in seen.items():
         assert verdicts | never[key] >= {"yes", "partly", "no", "n/a"} - {"undetermined"}, (key, verdicts)
 

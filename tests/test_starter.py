@@ -11,7 +11,9 @@ import yaml
 from ailc.advice import reference_limits
 from ailc.campaign import run_campaign
 from ailc.cli import main
+from ailc.plants.facts import ModelParams
 from ailc.scenario import load_scenario
+from ailc.starter import controller_block, design, reference_arg
 from ailc.verdicts import diagnose
 from conftest import REPO, write_yaml
 from test_advice import _advice as _warnings
@@ -44,6 +46,9 @@ def test_the_rules_reproduce_jsbsim_737_from_the_737s_model(tmp_path, capsys):
     assert a.pop("bounds") == {"a1_min": 0.385, "a1_max": 0.897, "a3_min": 1.46, "a3_max": 3.41}
     assert a == b                                  # gains, networks, filter, Delta_k, projection
     assert (mine.max_abs_u, mine.max_abs_x) == (shipped.max_abs_u, shipped.max_abs_x)
+    # the controller block ailc explain flies in place of a failing design is the one written
+    d = design(ModelParams(**P737), reference_arg(None, tmp_path), None, 1 / 120, 0.0)
+    assert yaml.safe_load(out.read_text())["controller"] == controller_block(d)
 
 
 def test_every_value_carries_its_rule_and_the_file_validates_silently(tmp_path, capsys):

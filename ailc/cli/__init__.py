@@ -42,6 +42,8 @@ COMMANDS = {
                                "pd_ilc, lqr); one report"),
     "sweep": ("sweep", "a grid and/or Monte Carlo of whole campaigns; one report"),
     "margins": ("margins", "time-delay and gain margins of the learning loop, trial by trial"),
+    "explain": ("explain", "the cause of a run's failing trial, by flying it again with one suspect removed "
+                           "at a time"),
     "trim": ("maps", "trim an aircraft profile over a grid of true airspeed x altitude: where it trims, "
                      "alpha, elevator, throttle, and why a point fails"),
     "envelope": ("maps", "the reduced model's parameters (JSBSim's linearisation) over a grid of true "

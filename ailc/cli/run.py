@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from ..assembly import preflight
 from ..catalog import find_scenario
 from ..errors import AILCError
+from ..explain import StartStates, explain_run
 from ..fileio import read_npz
 from ..progress import Progress
 from ..results import trial_columns
@@ -15,7 +17,10 @@ from ..runfolder import fly, prepare, store_of
 from ..store import CHECKPOINT, hold_folder, load_run_scenario, read_marker, remove_leftovers
 from .common import add_strict, check_trials, interrupted, into_folder, load, out_arg, strict, with_trials
 
-__all__ = ["add_arguments", "main"]
+__all__ = ["add_arguments", "main", "EXPLAIN_BUDGET"]
+
+#: the trials ``ailc run`` flies again, at most, to find the cause of a failing trial
+EXPLAIN_BUDGET = 12
 
 
 def add_arguments(p, name: str) -> None:
@@ -25,10 +30,15 @@ def add_arguments(p, name: str) -> None:
     p.add_argument("--trials", type=int, help="number of trials (overrides the scenario)")
     p.add_argument("--resume", metavar="DIR", help="continue an interrupted campaign in run folder DIR")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.add_argument("--explain-budget", type=int, default=EXPLAIN_BUDGET, metavar="TRIALS",
+                   help="on a failing trial, search for its cause flying at most this many trials again "
+                   f"(default {EXPLAIN_BUDGET}; 0: no search; ailc explain DIR has no budget)")
     add_strict(p)
 
 
 def main(args) -> int:
+    if args.explain_budget < 0:
+        raise AILCError(f"--explain-budget: a number of trials >= 0, got {args.explain_budget}")
     if args.resume is not None:
         return _resume(args)
     if not args.scenario:
@@ -64,10 +74,11 @@ def _saved_trials(run_dir: Path) -> int:
 def _fly(scenario, run_dir: Path, plant, store, resume: bool, args) -> int:
     """The campaign into ``run_dir`` and its report; the exit status (130/143 when interrupted)."""
     again = f"ailc run --resume {run_dir}"
+    states = StartStates()
     try:
         try:
             result = fly(scenario, run_dir, plant=plant, progress=Progress(args.quiet), store=store,
-                         resume=resume)
+                         resume=resume, on_trial=states)
         except KeyboardInterrupt as err:
             k = _saved_trials(run_dir)
             return interrupted(err, f"interrupted after trial {k} of {scenario.trials}; trials 1-{k} are "
@@ -75,7 +86,8 @@ def _fly(scenario, run_dir: Path, plant, store, resume: bool, args) -> int:
                                f"interrupted before trial 1 ended; no trial is saved. Start it again with: "
                                f"{again}")
         try:
-            diagnosis = finish_run(result, scenario, run_dir)
+            cause = explain_run(scenario, result, states, args.explain_budget, None if args.quiet else _said)
+            diagnosis = finish_run(result, scenario, run_dir, cause)
         except KeyboardInterrupt as err:
             return interrupted(err, f"interrupted while writing the report; all {result.trials_run} trials "
                                f"are saved. Write it with: {again}")
@@ -84,6 +96,10 @@ def _fly(scenario, run_dir: Path, plant, store, resume: bool, args) -> int:
     if not args.quiet:
         print(f"{run_dir}/report.md: {diagnosis.headline}")
     return strict(args, 0 if result.success else 1, not diagnosis.bar_met)
+
+
+def _said(done: int, total: int) -> None:
+    sys.stderr.write(f"cause of the failing trial: re-flight {done}/{total}\n")
 
 
 def _resume_trials(asked: int | None, planned: int, k: int, stopped: bool) -> int:

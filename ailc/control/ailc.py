@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..findings import Experiment
 from ..kernel_types import Kernel
 from ..plants.facts import Assumption3, ModelParams
 from ..rbf import diagonal_centres, even_spacing, ev_size
@@ -36,7 +37,11 @@ from .ailc_layout import (DERIV_DIFFERENCE, DERIV_FILTER, L_C1, L_EST, L_GAIN, L
                           L_XI3, L_Z1, L_Z2, L_Z3)
 from .base import Controller, FlightContext
 
-__all__ = ["AILCConfig", "AILC", "TRACE_LABELS", "ESTIMATE_COLUMNS"]
+__all__ = ["AILCConfig", "AILC", "TRACE_LABELS", "ESTIMATE_COLUMNS", "FROZEN"]
+
+#: the factor on every adaptation gain that freezes the estimates over a trial, for an experiment
+#: (:meth:`AILC.experiments`; the schema wants the gains > 0)
+FROZEN = 1e-9
 
 #: the estimate columns of trials.csv: weight-vector norms and the S, P estimates at a trial's end
 ESTIMATE_COLUMNS = ("w1_norm", "w2_norm", "w3_norm", "S1", "S2", "S3", "P1", "P2")
@@ -122,6 +127,40 @@ class AILC(Controller):
     @classmethod
     def choices(cls, config: AILCConfig) -> list[tuple[str, str]]:
         return ailc_findings.choices(config)
+
+    @classmethod
+    def experiments(cls, config: AILCConfig, k: int) -> list[Experiment]:
+        """The robust gain 1/Delta_k held at trial k-1's (the floor of Delta_k raised to Delta_{k-1},
+        eq. 4, so that trial k flies with the gain trial k-1 had); the adaptation frozen within the
+        trial (every adaptation gain scaled by :data:`FROZEN`: the estimates stay as the trial starts
+        them; a broad change: it removes the learning law); the error gains c1-c3 halved (the
+        back-off of ``ailc init``; broad too)."""
+        name, removes = "1/Delta_k held at trial k-1's", f"the robust gain 1/Delta_k's growth into trial {k}"
+        before = max(config.delta_a / (k - 1) ** config.delta_l, config.delta_floor) if k > 1 else None
+        now = max(config.delta_a / k ** config.delta_l, config.delta_floor)
+        held = (Experiment(name, removes, why_not="trial 1 has no trial before it") if before is None else
+                Experiment(name, removes, why_not=f"1/Delta_k was already {1 / now:.4g} in trial {k - 1}")
+                if before == now else Experiment(name, removes, {"controller.delta_k.floor": before}))
+        gains = ("G1", "G2", "G3", "G4", "G5", "G6", "G7", "G8")
+        frozen = {f"controller.{g}": (np.asarray(getattr(config, g)) * FROZEN).tolist() for g in gains}
+        halved = {f"controller.{c}": getattr(config, c) / 2.0 for c in ("c1", "c2", "c3")}
+        return [held,
+                Experiment("adaptation frozen within the trial", "the estimates' adaptation over the trial "
+                           f"(eq. 24-26: every gain G_i x {FROZEN:g}, so the estimates stay as the trial "
+                           "starts them)", frozen, broad=True),
+                Experiment("c1-c3 halved", "half of the error feedback of laws 21-23 (c1, c2, c3)", halved,
+                           broad=True)]
+
+    @classmethod
+    def longer_trial(cls, section: dict, T: float) -> dict:
+        """The time network's range and width, when derived from T, written out (T's values)."""
+        rbf = section.get("rbf", {})
+        if not isinstance(rbf, dict) or not isinstance(rbf.get("time"), dict):
+            return section
+        nodes, time = rbf.get("nodes", 9), dict(rbf["time"])
+        time.setdefault("range", [0.0, float(T)])
+        time.setdefault("width", float(T) / max(nodes - 1, 1))
+        return {**section, "rbf": {**rbf, "time": time}}
 
     @classmethod
     def findings(cls, rows, config: AILCConfig, model: ModelParams | None, bounds: Assumption3) -> list:

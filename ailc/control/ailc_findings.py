@@ -206,13 +206,14 @@ def _robust_gain(rows: list[dict]) -> Finding:
         text = f"Trial {k} diverged with 1/Delta_k = {num['inv_delta_failed']:.4g}"
         before = num["inv_delta_before"]
         if before is None:
-            return text + (" (the first trial: the gain had not grown); whether it is the cause is "
-                           "undetermined "
-                           "without a re-flight.")
+            return text + (" (the first trial: the gain had not grown); from these numbers alone whether "
+                           "it is the cause is undetermined (the re-flights of the cause finding, or ailc "
+                           "explain, say).")
         change = ("unchanged from" if before == num["inv_delta_failed"] else
                   f"against {before:.4g} in")
-        return (text + f", {change} trial {k - 1}, which ran to its end; whether its growth is the cause is "
-                "undetermined without a re-flight with it held (ailc explain).")
+        return (text + f", {change} trial {k - 1}, which ran to its end; from these numbers alone whether "
+                "its growth is the cause is undetermined (a re-flight with it held says: the cause finding, "
+                "or ailc explain).")
     return _robust_gain_rule.judge(num, words)
 
 

@@ -32,16 +32,17 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from .. import schema
 from ..errors import AILCError
+from ..findings import Experiment
 from ..kernel_types import Kernel
 from ..plants.facts import Assumption3, ModelParams
 
-__all__ = ["Controller", "COMMON_TRACE", "check_controller", "FlightContext"]
+__all__ = ["Controller", "COMMON_TRACE", "check_controller", "FlightContext", "LinearFeedback"]
 
 #: the first trace columns of every controller: time (s), measured state (rad, rad, rad/s), y_r (rad)
 COMMON_TRACE = ("t", "x1", "x2", "x3", "yr")
@@ -63,6 +64,15 @@ class FlightContext:
     u_range: tuple[float, float] | None = None
     sensor_noise: tuple[float, float, float] = (0.0, 0.0, 0.0)
     bounds: Assumption3 = Assumption3()
+
+
+class LinearFeedback(NamedTuple):
+    """A linear law's state feedback: the gain row K (rad of u per rad, rad, rad/s[, rad s]) on
+    (gamma - y_r, alpha - alpha_r, q - q_r[, xi]), ``integral``: xi, the integral of gamma - y_r
+    advanced by forward Euler, is its fourth state."""
+
+    K: np.ndarray
+    integral: bool
 
 
 class Controller(ABC):
@@ -121,6 +131,25 @@ class Controller(ABC):
         ``own_section`` (as given), on a plant whose reduced model is ``model``. An AILCError when
         it cannot fly beside that scenario; by default it is no baseline."""
         raise AILCError(f"{cls.kind} is not a baseline")
+
+    @classmethod
+    def experiments(cls, config: Any, k: int) -> list[Experiment]:
+        """The suspects of a failing trial k that this controller can remove by experiment
+        (:mod:`ailc.explain`: each an :class:`ailc.findings.Experiment`). None by default."""
+        return []
+
+    def linear_feedback(self) -> "LinearFeedback | None":
+        """The law's state feedback when it is linear, u = -K (x - x_r[, xi]) (the margins check it
+        on the plant's linearised closed loop, :mod:`ailc.margins`); None (the default): not a
+        linear law."""
+        return None
+
+    @classmethod
+    def longer_trial(cls, section: dict, T: float) -> dict:
+        """The scenario's ``controller`` section for a flight longer than the trial length ``T``
+        (s) with the same law: whatever it derives from T pinned to T's values (the margins'
+        longer flight). Unchanged by default."""
+        return section
 
     def design_json(self) -> dict:
         """The design the baselines report shows (gains, poles, a convergence condition), JSON-able;

@@ -89,26 +89,29 @@ abc.update_abstractmethods(PlantWrapper)
 
 
 class MeterParams(NamedTuple):
-    """The metered step's constants: the inner plant's params, the range (lo, hi) of u (rad) and
-    the telemetry column of the count."""
+    """The metered step's constants: the inner plant's params, the range (lo, hi) of u (rad), the
+    telemetry column of the count, and whether u is clipped to the range (else applied as it is)."""
 
     inner: Any
     lo: float
     hi: float
     col: int
+    clip: bool
 
 
 class InputMeter(PlantWrapper):
-    """Counts the samples whose u lies outside ``u_range`` = (lo, hi) rad; u is applied unchanged.
+    """Counts the samples whose u lies outside ``u_range`` = (lo, hi) rad; u is applied unchanged,
+    or clipped to the range with ``clip`` (a limiter: the reduced twin with the elevator limits of
+    the aircraft it stands beside, :mod:`ailc.explain`).
 
     Adds the telemetry column ``saturated`` (1.0 beyond the range) and the per-trial column
     ``sat_steps``, named as the JSBSim plant's, so that a reduced twin's trials.csv carries
     the same saturation column as the JSBSim plant it stands beside.
     """
 
-    def __init__(self, inner: Plant, u_range: tuple[float, float]):
+    def __init__(self, inner: Plant, u_range: tuple[float, float], clip: bool = False):
         super().__init__(inner)
-        self.u_range = (float(u_range[0]), float(u_range[1]))
+        self.u_range, self.clip = (float(u_range[0]), float(u_range[1])), bool(clip)
         self.telemetry_labels = (*inner.telemetry_labels, "saturated")
         self.telemetry_units = (*inner.telemetry_units, "1")
         self.trial_columns = (*inner.trial_columns, "sat_steps")
@@ -118,7 +121,7 @@ class InputMeter(PlantWrapper):
 
         step, handle, params = self.inner.kernel()
         col = len(self.inner.telemetry_labels)
-        return Kernel(meter_step(step), handle, MeterParams(params, *self.u_range, col))
+        return Kernel(meter_step(step), handle, MeterParams(params, *self.u_range, col, self.clip))
 
     def trial_metrics(self, telem: np.ndarray) -> dict:
         return {**super().trial_metrics(telem), "sat_steps": int(np.count_nonzero(telem[:, -1]))}
@@ -127,5 +130,5 @@ class InputMeter(PlantWrapper):
         f = self.inner.facts(linearise=linearise)
         lo, hi = self.u_range
         note = (f"samples with u outside [{lo:.4g}, {hi:.4g}] rad (the JSBSim elevator's range from trim); "
-                f"the {f.label} applies u unclipped")
+                f"the {f.label} applies u " + ("clipped to it" if self.clip else "unclipped"))
         return dataclasses.replace(f, details={**f.details, "sat_steps_counts": note})

@@ -19,8 +19,11 @@ def meter_step(inner_step):
     """The metered step around ``inner_step``: compiled if ``inner_step`` is a numba function."""
 
     def step(handle, params, u, n, x, telem):
+        beyond = u < params.lo or u > params.hi
+        if beyond and params.clip:
+            u = params.lo if u < params.lo else params.hi
         status = inner_step(handle, params.inner, u, n, x, telem)
-        telem[n, params.col] = 1.0 if (u < params.lo or u > params.hi) else 0.0
+        telem[n, params.col] = 1.0 if beyond else 0.0
         return status
 
     return nb.njit(step) if jit.is_compiled(inner_step) else step

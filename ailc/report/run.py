@@ -35,7 +35,8 @@ def choices_table(s: Scenario, result: CampaignResult) -> list[tuple[str, str]]:
          ("sample period dt (paper: continuous time)", f"{s.dt:g} s ({1 / s.dt:g} Hz); the controller is "
           "sampled, u held over dt")),
         *controller_class(s.controller_type).choices(s.controller),
-        ("reference", ref.text() + (" (offset = the plant's undisturbed initial gamma)" if s.reference_offset_initial
+        ("reference", ref.text() + (" (offset = the plant's undisturbed initial gamma)"
+                                    if s.reference_offset_initial
                                     else "")),
         ("divergence bounds", f"|u| <= {s.max_abs_u:g} rad, |gamma|, |alpha|, |q| <= {s.max_abs_x}"),
     ]
@@ -183,11 +184,11 @@ def headline(result: CampaignResult, diag: Diagnosis) -> str:
             f"{n.get('last_max_abs_z1', float('nan')):.3g} rad; learning bar {diag.bar_words()}")
 
 
-def finish_run(result: CampaignResult, scenario: Scenario, run_dir: Path) -> Diagnosis:
-    """Write trials.csv, summary.json (with the diagnosis), figures and report.md (the kept traces
-    are in ``traces/`` already)."""
+def finish_run(result: CampaignResult, scenario: Scenario, run_dir: Path, extra: tuple = ()) -> Diagnosis:
+    """Write trials.csv, summary.json (with the diagnosis and the ``extra`` findings), figures and
+    report.md (the kept traces are in ``traces/`` already)."""
     run_dir = Path(run_dir)
-    diag = diagnose(result, scenario)
+    diag = diagnose(result, scenario, extra)
     diag.headline = headline(result, diag)
     result.save(run_dir, {"diagnosis": diag.to_json()})
     figures = write_figures(run_dir, run_figures(result))

@@ -1,0 +1,83 @@
+"""Causes found by flying again (ailc.explain): ailc run names the cause of the printed design's
+trial-2 divergence (the growth of 1/Delta_k) from a re-flight, within its budget or not at all;
+ailc explain RUN agrees, writes its own folder and leaves the run folder as it was; a run that did
+not fail has nothing to explain; the budget chooses the narrow suspects first."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from ailc.cli import main
+from ailc.explain import cost, within
+from ailc.findings import Experiment
+from conftest import assert_findings_follow_their_rules
+
+HELD = "1/Delta_k held at trial k-1's"
+
+
+def _cause(run_dir):
+    summary = json.loads((run_dir / "summary.json").read_text())
+    return next((f for f in summary["diagnosis"]["findings"] if f["key"] == "cause"), None)
+
+
+@pytest.fixture(scope="module")
+def paper_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("explain") / "paper"
+    assert main(["run", "paper", "--out", str(out), "--quiet"]) == 1       # trial 2 diverges, by design
+    return out
+
+
+def test_run_names_the_growth_of_the_robust_gain_from_a_re_flight(paper_run):
+    f = _cause(paper_run)
+    assert f["verdict"] == "yes" and f["numbers"]["saved_by"] == [HELD], f["text"]
+    assert f["numbers"]["trial"] == 2 and f["numbers"]["reproduced"]
+    assert "its cause is the robust gain 1/Delta_k's growth into trial 2" in f["text"]
+    assert "(cause)" in (paper_run / "report.md").read_text()
+    assert assert_findings_follow_their_rules(paper_run) > 10
+
+
+def test_explain_agrees_and_leaves_the_run_folder_as_it_was(paper_run, tmp_path, capsys):
+    before = {p: p.read_bytes() for p in paper_run.rglob("*") if p.is_file()}
+    out = tmp_path / "why"
+    assert main(["explain", str(paper_run), "--out", str(out), "--workers", "1", "--quiet"]) == 0
+    assert {p: p.read_bytes() for p in paper_run.rglob("*") if p.is_file()} == before
+    found = json.loads((out / "explain.json").read_text())
+    assert found["finding"]["numbers"]["saved_by"] == _cause(paper_run)["numbers"]["saved_by"]
+    assert found["flights"] >= 2 and (out / "explain.md").read_text().startswith("# Why trial 2 failed")
+    assert assert_findings_follow_their_rules(out) == 1
+    # another trial asked for: trial 1 ran to its end, so there is nothing to explain
+    assert main(["explain", str(paper_run), "--trial", "1", "--out", str(tmp_path / "t1"), "--quiet"]) == 0
+    assert json.loads((tmp_path / "t1" / "explain.json").read_text())["finding"]["verdict"] == "n/a"
+    capsys.readouterr()
+    assert main(["explain", str(paper_run), "--trial", "9", "--out", str(tmp_path / "t9")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "--trial 9" in err and not (tmp_path / "t9").exists()
+
+
+def test_the_budget_is_stated_and_never_guessed_past(tmp_path):
+    assert main(["run", "paper", "--out", str(tmp_path / "b1"), "--quiet", "--explain-budget", "1"]) == 1
+    f = _cause(tmp_path / "b1")
+    assert f["verdict"] == "undetermined" and HELD in f["numbers"]["unflown_narrow"]
+    assert "beyond the budget" in f["text"]
+    assert main(["run", "paper", "--out", str(tmp_path / "b0"), "--quiet", "--explain-budget", "0"]) == 1
+    assert _cause(tmp_path / "b0") is None
+
+
+def test_within_flies_the_narrow_suspects_first_then_the_cheapest_broad():
+    narrow, cheap, dear = Experiment("n", ""), Experiment("b", "", broad=True), \
+        Experiment("d", "", broad=True, from_start=True)
+    assert cost(dear, 12, "diverged") == 12 and cost(cheap, 12, "missed the learning bar") == 2
+    assert within([dear, cheap, narrow], 12, "diverged", 3) == ([None, narrow, cheap], [dear])
+    assert within([dear, narrow], 12, "diverged", None) == ([None, narrow, dear], [])
+
+
+def test_a_run_that_did_not_fail_has_nothing_to_explain(small, tmp_path):
+    from conftest import write_yaml
+    small["trials"], small["time"] = 2, {"T": 1.0, "dt": 0.001}
+    path = write_yaml(tmp_path / "small.yaml", small)
+    assert main(["run", str(path), "--out", str(tmp_path / "ok"), "--quiet"]) == 0
+    assert _cause(tmp_path / "ok") is None            # nothing failed: no search, no finding
+    assert main(["explain", str(tmp_path / "ok"), "--out", str(tmp_path / "why"), "--quiet"]) == 0
+    assert json.loads((tmp_path / "why" / "explain.json").read_text())["finding"]["verdict"] == "n/a"
