@@ -16,6 +16,15 @@ bracket are flown (``pass_at``, ``fail_at``), so a reported margin is honest: th
 fails there and passes just inside. The perturbation is the scenario's own actuator model
 (:mod:`ailc.disturbances`) with its delay added to and its gain multiplied by these.
 
+A trial can pass while its loop is unstable (it grows, but not past the bounds within T), so
+each stated margin is checked at its ``pass_at`` (:class:`Check`): for a linear law
+(:meth:`ailc.control.base.Controller.linear_feedback`) on the plant's linearised closed loop
+(the spectral radius of the sampled loop with the delay, lag and gain, :func:`linear_radius`;
+< 1 stable), and where that loop is unstable the margin is the loop's own (bisected on the
+radius); for any other law by a flight :data:`LONGER` times as long (the perturbed trial
+flown LONGER x T must stay within the bounds and ``error_ratio`` x the nominal trial flown as
+long; when that nominal flight fails itself, the check cannot tell).
+
 Each search is one job on the one runner (:mod:`ailc.runner`): plain data in, a dict out.
 Units: samples and s for delays, a factor and dB for gains, rad for z1.
 """
@@ -29,15 +38,18 @@ from pathlib import Path
 import numpy as np
 
 from .assembly import build_controller, build_plant
-from .control.linear_design import state_space
+from .control.base import LinearFeedback
+from .control.linear_design import state_space, zoh
 from .campaign import run_campaign
 from .errors import AILCError
 from .plants.disturbed import wrap
+from .registry import controller_class
 from .results import CampaignResult
 from .scenario import Scenario, parse_scenario
 from .store import Resumed
 
-__all__ = ["NoMargins", "MarginSettings", "Bracket", "TrialMargins", "MarginsResult", "default_trials",
+__all__ = ["NoMargins", "MarginSettings", "Check", "LONGER", "linear_radius", "check_job", "Bracket",
+           "TrialMargins", "MarginsResult", "default_trials",
            "nominal_states", "fly_perturbed", "search_job", "run_margins", "to_db", "fastest_mode_s"]
 
 
@@ -60,6 +72,22 @@ class MarginSettings:
         return (f"a trial fails when it diverges or its max|z1| exceeds {self.error_ratio:g} x the nominal "
                 f"trial's; delays searched up to {self.max_delay_s:g} s, gains within "
                 f"[1/{self.max_gain:g}, {self.max_gain:g}] to {100 * self.gain_tol:g}%")
+
+
+#: the longer flight's length, in trials (the check of a nonlinear law's stated margin)
+LONGER = 3
+
+
+@dataclass(frozen=True)
+class Check:
+    """Whether the loop at a stated margin (a bracket's ``pass_at``) is stable, and how that was
+    checked (``method``): True, False, None (cannot tell), in words (``detail``); ``margin``: the
+    margin the check finds inside the stated one (the linearised loop's; None: none found)."""
+
+    method: str
+    stable: bool | None
+    detail: str
+    margin: float | None = None
 
 
 @dataclass(frozen=True)
@@ -85,10 +113,21 @@ class TrialMargins:
     delay: Bracket
     gain_up: Bracket
     gain_down: Bracket
+    #: the check of each stated margin, by the bracket's kind
+    checks: dict[str, Check] = field(default_factory=dict)
+
+    def margin(self, kind: str) -> float | None:
+        """The margin of ``kind`` as stated: the bracket's ``fail_at``, or, where its check found the
+        loop unstable at ``pass_at``, the check's margin (else ``pass_at``: it is no larger)."""
+        b, c = getattr(self, kind), self.checks.get(kind)
+        if c is None or c.stable is not False:
+            return b.fail_at
+        return c.margin if c.margin is not None else b.pass_at
 
     def delay_margin_s(self, dt: float) -> float | None:
         """The smallest added delay at which the trial fails, s (None: none found)."""
-        return None if self.delay.fail_at is None else self.delay.fail_at * dt
+        d = self.margin("delay")
+        return None if d is None else d * dt
 
 
 @dataclass
@@ -108,8 +147,8 @@ class MarginsResult:
         return {"scenario": self.scenario_name, "controller": self.controller_kind, "plant": self.plant_label,
                 "dt": self.dt, "settings": asdict(self.settings), "fastest_mode_s": self.fastest_mode_s,
                 "trials": [{**asdict(t), "delay_margin_s": t.delay_margin_s(self.dt),
-                            "gain_up_db": to_db(t.gain_up.fail_at),
-                            "gain_down_db": to_db(t.gain_down.fail_at)}
+                            "gain_up_db": to_db(t.margin("gain_up")),
+                            "gain_down_db": to_db(t.margin("gain_down"))}
                            for t in self.trials]}
 
 
@@ -248,6 +287,104 @@ def _search_log(fails, g_end: float, tol: float, kind: str, flown: list) -> Brac
     return Bracket(kind, lo, hi, len(flown), why)
 
 
+# --- the checks of the stated margins -------------------------------------------------------
+
+def linear_radius(model, fb: LinearFeedback, dt: float, delay: int, gain: float, lag: float = 0.0) -> float:
+    """The spectral radius of the sampled closed loop of the linear law ``fb`` on ``model``'s
+    linearisation (:func:`ailc.control.linear_design.state_space`, held over ``dt`` s) with the
+    actuator of :mod:`ailc.plants.disturbed_kernel`: the command delayed ``delay`` samples, a
+    first-order lag of discrete pole ``lag`` (0: none), then the ``gain``. State (x, xi, the lag's
+    output, the d past commands); < 1: stable."""
+    Ad, Bd = zoh(*state_space(model)[:2], dt)
+    C = state_space(model)[2]
+    ni = 1 if fb.integral else 0
+    n_z, i_l = 3 + ni, 3 + ni                           # (x, xi) and the lag's index
+    N = n_z + 1 + delay
+    u = np.zeros(N)
+    u[:n_z] = -np.asarray(fb.K, dtype=float)[:n_z]      # u[n] = -K (x, xi)
+    src = u if delay == 0 else np.eye(N)[N - 1]         # the command the actuator takes: u[n - d]
+    l_now = lag * np.eye(N)[i_l] + (1.0 - lag) * src    # l[n] = a l[n-1] + (1 - a) u[n - d]
+    M = np.zeros((N, N))
+    M[:3, :3] = Ad
+    M[:3] += gain * np.outer(Bd[:, 0], l_now)           # x[n+1] = Ad x + Bd g l[n]
+    if ni:
+        M[3, :3] += dt * C[0]                           # xi[n+1] = xi + dt (gamma - y_r)
+        M[3, 3] = 1.0
+    M[i_l] = l_now
+    if delay:
+        M[i_l + 1] = u                                  # the newest command into the register
+        for j in range(2, delay + 1):
+            M[i_l + j, i_l + j - 1] = 1.0
+    return float(np.max(np.abs(np.linalg.eigvals(M))))
+
+
+def _linear_checks(scenario: Scenario, model, fb: LinearFeedback, t: "TrialMargins",
+                   settings: MarginSettings) -> dict[str, Check]:
+    """Each stated margin of ``t`` on the linearised closed loop (module docstring)."""
+    a = scenario.disturbances.actuator
+    d0, g0, lag = (a.delay_samples, a.gain, a.lag_pole(scenario.dt)) if a else (0, 1.0, 0.0)
+
+    def rho(delay: int, gain: float) -> float:
+        return linear_radius(model, fb, scenario.dt, d0 + delay, g0 * gain, lag)
+
+    method = "linearised closed loop"
+    nominal = rho(0, 1.0)
+    if nominal >= 1.0:
+        why = (f"the linearised nominal loop is itself unstable (spectral radius {nominal:.4g}): the "
+               "linearisation cannot check the margins")
+        return {k: Check(method, None, why) for k in ("delay", "gain_up", "gain_down")}
+    out = {}
+    for kind in ("delay", "gain_up", "gain_down"):
+        b = getattr(t, kind)
+        at = rho(int(b.pass_at), 1.0) if kind == "delay" else rho(0, b.pass_at)
+        if at < 1.0:
+            out[kind] = Check(method, True, f"stable at the stated margin (spectral radius {at:.4g})")
+            continue
+        margin = (_search_int(lambda d: (rho(d, 1.0) >= 1.0, ""), int(b.pass_at), []).fail_at
+                  if kind == "delay" else
+                  _search_log(lambda g: (rho(0, g) >= 1.0, ""), b.pass_at, settings.gain_tol, kind,
+                              []).fail_at)
+        out[kind] = Check(method, False, f"unstable at the stated margin's passing value {b.pass_at:.4g} "
+                          f"(spectral radius {at:.4g}): the loop grows, but not past the bounds within the "
+                          "trial", margin)
+    return out
+
+
+def check_job(raw: dict, source: str, base_dir: str | None, k: int, state: np.ndarray,
+              brackets: dict[str, Bracket], settings: MarginSettings) -> dict[str, Check]:
+    """The longer flight's check of trial k's stated margins (module docstring): a job."""
+    scenario = parse_scenario(raw, source, Path(base_dir) if base_dir else None)
+    scenario.source = source
+    T = scenario.T
+    section = controller_class(scenario.controller_type).longer_trial(dict(raw["controller"]), T)
+    long = scenario.with_overrides({"time.T": LONGER * T, "controller": section})
+    method = f"a flight {LONGER} x T long"
+    inner = build_plant(long, None, disturbed=False)
+    try:
+        nominal = fly_perturbed(long, inner, k, state, 0, 1.0)
+        if nominal["diverged"]:
+            why = (f"the nominal trial flown {LONGER} x T fails itself ({nominal['reason']}): the longer "
+                   "flight cannot tell")
+            return {kind: Check(method, None, why) for kind in brackets}
+        limit = settings.error_ratio * nominal["max_abs_z1"]
+        out = {}
+        for kind, b in brackets.items():
+            row = fly_perturbed(long, inner, k, state, int(b.pass_at) if kind == "delay" else 0,
+                                1.0 if kind == "delay" else b.pass_at)
+            if row["diverged"] or not row["max_abs_z1"] <= limit:
+                why = (row["reason"] or
+                       f"max|z1| {row['max_abs_z1']:.4g} rad > {settings.error_ratio:g} x nominal")
+                out[kind] = Check(method, False, f"fails at the stated margin's passing value "
+                                  f"{b.pass_at:.4g} "
+                                  f"({why}): the margin is no larger than that")
+            else:
+                out[kind] = Check(method, True, f"stays within the bounds and {settings.error_ratio:g} x the "
+                                  f"nominal's max|z1| at the stated margin")
+        return out
+    finally:
+        inner.close()
+
+
 def run_margins(scenario: Scenario, trials: list[int], runner, settings: MarginSettings = MarginSettings(),
                 progress=None) -> MarginsResult:
     """Margins of ``scenario`` at ``trials``: the nominal campaign here, then the 3 searches of
@@ -281,5 +418,25 @@ def run_margins(scenario: Scenario, trials: list[int], runner, settings: MarginS
         inv = 1.0 / r["delta_k"] if "delta_k" in r and r["delta_k"] else None
         out.append(TrialMargins(k, float(r["max_abs_z1"]), inv, found[(k, "delay")], found[(k, "gain_up")],
                                 found[(k, "gain_down")]))
+    _check(scenario, facts, out, states, runner, settings, progress)
     return MarginsResult(scenario.name, scenario.controller_type, facts.label, scenario.dt, settings, out,
                          fastest_mode_s(facts.model), rows)
+
+
+def _check(scenario: Scenario, facts, trials: list[TrialMargins], states: dict[int, np.ndarray], runner,
+           settings: MarginSettings, progress=None) -> None:
+    """Check every stated margin of ``trials`` (module docstring), filling their ``checks``."""
+    fb = build_controller(scenario, facts).linear_feedback()
+    if fb is not None and facts.model is not None:
+        for t in trials:
+            t.checks.update(_linear_checks(scenario, facts.model, fb, t, settings))
+        return
+    base_dir = str(scenario.base_dir) if scenario.base_dir else None
+    jobs = {runner.submit(check_job, scenario.raw, scenario.source or "<scenario>", base_dir, t.trial,
+                          states[t.trial],
+                          {kind: getattr(t, kind) for kind in ("delay", "gain_up", "gain_down")},
+                          settings): t for t in trials}
+    for i, f in enumerate(runner.as_completed(list(jobs)), 1):
+        jobs[f].checks.update(f.result())
+        if progress:
+            progress(i, len(jobs))

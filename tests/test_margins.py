@@ -10,7 +10,8 @@ import pytest
 import scipy.optimize
 
 from ailc.control.linear_design import Weights, design_lqr
-from ailc.margins import MarginSettings, default_trials, fly_perturbed, run_margins
+from ailc.control.base import LinearFeedback
+from ailc.margins import MarginSettings, default_trials, fly_perturbed, linear_radius, run_margins
 from ailc.plants.facts import ModelParams
 from ailc.report.margins import write_margins_report
 from ailc.runner import InlineRunner
@@ -74,6 +75,33 @@ def test_measured_margins_agree_with_the_sampled_loops_analytic_ones():
         assert m.gain_down.fail_at is None or m.gain_down.fail_at < 0.02
 
 
+def test_the_linearised_loop_is_the_tests_own_and_a_stated_margin_is_checked_on_it(tmp_path):
+    """An unstable airframe (M_alpha > 0) under the LQR: below g = 0.197 the loop is unstable, but
+    so slowly that a 4 s trial stays inside its bounds down to g = 0.01; the check at the stated
+    margin finds it and the margin stated is the linearised loop's."""
+    params = {**PARAMS, "M_alpha": 1.0}
+    model = ModelParams(**{**params, "M_0": 0.0})
+    design = design_lqr(model, DT, Weights(gamma=1e4, integral=1e3), True)
+    fb = LinearFeedback(design.K[0], True)
+    for g, d in ((1.0, 0), (0.3, 0), (2.0, 3), (1.0, 7)):
+        assert linear_radius(model, fb, DT, d, g) == pytest.approx(_rho(design, g, d), rel=1e-12)
+    g_down = scipy.optimize.brentq(lambda g: _rho(design, g, 0) - 1.0, 0.1, 0.999, xtol=1e-10)
+    s = parse_scenario({
+        "name": "unstable_airframe", "plant": {"type": "reduced", "params": params},
+        "reference": {"amplitude": 0.01, "omega": 1.0, "ramp_tau": 0.5}, "time": {"T": 4.0, "dt": DT},
+        "controller": {"type": "lqr", "model": params, "weights": {"gamma": 1e4, "integral": 1e3}},
+        "trials": 1, "divergence": {"max_abs_u": 5.0, "max_abs_state": [0.5, 0.5, 5.0]}})
+    m = run_margins(s, [1], InlineRunner(), MarginSettings(error_ratio=1e6, gain_tol=0.002))
+    t = m.trials[0]
+    assert t.gain_down.fail_at is None and t.gain_down.pass_at < 0.02          # flown: no failure
+    c = t.checks["gain_down"]
+    assert c.method == "linearised closed loop" and c.stable is False
+    assert g_down / 1.003 <= t.margin("gain_down") <= g_down
+    words = " ".join(write_margins_report([m], tmp_path, "s.yaml"))
+    assert f"({20 * np.log10(t.margin('gain_down')):+.3g} dB) (the linearised closed loop" in words
+    assert "passes 1e+06 x the nominal" in words and "the margins above are the check's" in words
+
+
 def _small_tuned(small):
     raw = copy.deepcopy(small)
     raw.update(trials=4, time={"T": 1.0, "dt": 0.001}, traces={"keep": []})
@@ -106,6 +134,8 @@ def test_brackets_are_honest_and_reruns_identical(small, tmp_path):
                 assert fails(gain=b_.fail_at) and not fails(gain=b_.pass_at)
                 assert abs(np.log(b_.fail_at / b_.pass_at)) <= np.log1p(0.05) + 1e-12
     inner.close()
+    for t in a.trials:           # the AILC is not linear: each stated margin checked by a longer flight
+        assert {c.method for c in t.checks.values()} == {"a flight 3 x T long"}, t.checks
     verdict = write_margins_report([a], tmp_path, "s.yaml")
     assert (tmp_path / "margins.md").is_file() and (tmp_path / "margins.png").is_file() and verdict
     assert json.loads((tmp_path / "margins.json").read_text())["kind"] == "margins"

@@ -23,7 +23,7 @@ import numpy as np
 from .. import schema
 from ..kernel_types import Kernel
 from ..plants.facts import Assumption3, ModelParams
-from .base import COMMON_TRACE, Controller
+from .base import COMMON_TRACE, Controller, LinearFeedback
 from .linear_design import Design, Weights, design_lqr, model_spec, weights_spec
 from .lqr_layout import M_AR_PREV, M_FIRST, M_X1, M_X3, M_XI, N_MEM
 
@@ -120,6 +120,9 @@ class LQR(Controller):
 
     def design_json(self) -> dict:
         return self.design.to_json()
+
+    def linear_feedback(self) -> LinearFeedback:
+        return LinearFeedback(self.design.K[0].copy(), True)
 
     def kernel(self) -> Kernel:
         from .lqr_kernel import lqr_step         # deferred (numba): when a trial flies

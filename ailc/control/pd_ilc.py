@@ -45,7 +45,7 @@ from ..errors import ScenarioError
 from ..findings import rule
 from ..kernel_types import Kernel
 from ..plants.facts import Assumption3, ModelParams
-from .base import COMMON_TRACE, Controller
+from .base import COMMON_TRACE, Controller, LinearFeedback
 from .linear_design import Design, Weights, design_lqr
 from .lqr import common_spec, design_choices, feedback_gains, model_baseline
 from .lqr_layout import M_FIRST, M_X1, M_X3, N_MEM, PDILCParams
@@ -237,6 +237,10 @@ class PDILC(Controller):
 
     def design_json(self) -> dict:
         return self.ilc.to_json()
+
+    def linear_feedback(self) -> LinearFeedback:
+        """The feedback part (the ILC's feed-forward enters as an input, not a loop gain)."""
+        return LinearFeedback(self.ilc.feedback.K[0].copy(), self.ilc.feedback.integral)
 
     @classmethod
     def findings(cls, rows, config, model, bounds) -> list:

@@ -26,28 +26,58 @@ def _cause(b) -> str:
     return "tracking" if b.why.startswith("max|z1|") else "diverges"
 
 
+def _checked(t, kind: str, text: str, unit) -> str:
+    """A bracket's words with its check's verdict where the loop was not stable at pass_at."""
+    c = t.checks.get(kind)
+    if c is None or c.stable is not False:
+        return text
+    m = t.margin(kind)
+    return f"{unit(m)} (the {c.method}; flown: {text})"
+
+
 def _delay_text(m: MarginsResult, t) -> str:
     b = t.delay
     if b.fail_at is None:
-        return f">= {b.pass_at:g} samples ({1e3 * b.pass_at * m.dt:.4g} ms): no failure in the range"
-    return (f"fails at {b.fail_at:g} samples ({1e3 * b.fail_at * m.dt:.4g} ms; {_cause(b)}), passes at "
-            f"{b.pass_at:g}")
+        text = f">= {b.pass_at:g} samples ({1e3 * b.pass_at * m.dt:.4g} ms): no failure in the range"
+    else:
+        text = (f"fails at {b.fail_at:g} samples ({1e3 * b.fail_at * m.dt:.4g} ms; {_cause(b)}), passes at "
+                f"{b.pass_at:g}")
+    return _checked(t, "delay", text, lambda d: f"{d:g} samples ({1e3 * d * m.dt:.4g} ms)")
 
 
-def _gain_text(b) -> str:
-    if b.fail_at is None:
-        return f"beyond {b.pass_at:.4g} ({to_db(b.pass_at):+.3g} dB)"
-    return f"{b.fail_at:.4g} ({to_db(b.fail_at):+.3g} dB; {_cause(b)})"
+def _gain_text(t, kind: str) -> str:
+    b = getattr(t, kind)
+    text = (f"beyond {b.pass_at:.4g} ({to_db(b.pass_at):+.3g} dB)" if b.fail_at is None else
+            f"{b.fail_at:.4g} ({to_db(b.fail_at):+.3g} dB; {_cause(b)})")
+    return _checked(t, kind, text, lambda g: f"{g:.4g} ({to_db(g):+.3g} dB)")
+
+
+def _checks_text(t) -> str:
+    """What the checks of trial t's stated margins found, in one sentence."""
+    methods = sorted({c.method for c in t.checks.values()})
+    if not methods:
+        return ""
+    bad = {k: c for k, c in t.checks.items() if c.stable is False}
+    unknown = {k: c for k, c in t.checks.items() if c.stable is None}
+    names = {"delay": "time-delay", "gain_up": "upper gain", "gain_down": "lower gain"}
+    head = (f"Each stated margin of trial {t.trial} was checked at its passing value on the "
+            f"{' and '.join(methods)}")
+    if not bad and not unknown:
+        return head + ": the loop is stable there on every side."
+    parts = [f"the {names[k]} margin: {c.detail}" for k, c in bad.items()]
+    parts += [f"the {names[k]} margin cannot be checked: {c.detail}" for k, c in unknown.items()]
+    return head + "; " + "; ".join(parts) + (" (the margins above are the check's)" if bad else "") + "."
 
 
 def verdict(m: MarginsResult) -> list[str]:
     """Do the margins erode as the controller learns, and is the learned loop inside the
-    yardsticks? One sentence each."""
+    yardsticks? One sentence each, then what the checks at the stated margins found."""
     first, last = m.trials[0], m.trials[-1]
     out = []
 
     def delay(t):
-        return t.delay.fail_at if t.delay.fail_at is not None else math.inf
+        d = t.margin("delay")
+        return d if d is not None else math.inf
 
     if len(m.trials) > 1:
         d0, d1 = delay(first), delay(last)
@@ -61,17 +91,17 @@ def verdict(m: MarginsResult) -> list[str]:
         else:
             out.append(f"The time-delay margin stays at {fmt(d1, 6)} samples from trial {first.trial} to "
                        f"{last.trial}.")
-        u0, u1 = first.gain_up.fail_at, last.gain_up.fail_at
+        u0, u1 = first.margin("gain_up"), last.margin("gain_up")
         if u0 is not None and u1 is not None:
             out.append(f"The upper gain margin goes from {to_db(u0):+.3g} dB to {to_db(u1):+.3g} dB.")
-    up, down = last.gain_up.fail_at, last.gain_down.fail_at
+    up, down = last.margin("gain_up"), last.margin("gain_down")
     inside_gain = (up is None or to_db(up) >= GAIN_YARDSTICK_DB) and \
         (down is None or -to_db(down) >= GAIN_YARDSTICK_DB)
     d_s = last.delay_margin_s(m.dt)
-    words = (f"In trial {last.trial} the gain margins are {_gain_text(last.gain_down)} and "
-             f"{_gain_text(last.gain_up)} ('tracking': the trial stays bounded, its error doubles; "
-             f"'diverges': it loses stability): {'inside' if inside_gain else 'outside'} the "
-             f"{GAIN_YARDSTICK_DB:g} dB yardstick on "
+    words = (f"In trial {last.trial} the gain margins are {_gain_text(last, 'gain_down')} and "
+             f"{_gain_text(last, 'gain_up')} ('tracking': the trial stays bounded, but its max|z1| passes "
+             f"{m.settings.error_ratio:g} x the nominal trial's; 'diverges': it loses stability): "
+             f"{'inside' if inside_gain else 'outside'} the {GAIN_YARDSTICK_DB:g} dB yardstick on "
              f"{'both sides' if inside_gain else 'at least one side'}. ")
     if d_s is None:
         words += "No added delay up to the search limit made it fail."
@@ -80,6 +110,8 @@ def verdict(m: MarginsResult) -> list[str]:
                   + (f" and {d_s / m.fastest_mode_s:.3g} x the plant's fastest time constant "
                      f"({m.fastest_mode_s:.3g} s)" if m.fastest_mode_s else "") + ".")
     out.append(words)
+    checks = [_checks_text(t) for t in m.trials]
+    out += [c for c in checks if c]
     return out
 
 
@@ -90,10 +122,10 @@ def _figure(results: list[MarginsResult]):
         axes[0].plot(ks, [1e3 * (t.delay_margin_s(m.dt) or math.nan) for t in m.trials], marker="o",
                      label=f"{m.controller_kind}: delay that fails")
         for side, marker in (("gain_up", "^"), ("gain_down", "v")):
-            brackets = [getattr(t, side) for t in m.trials]
-            db = [to_db(b.fail_at if b.fail_at is not None else b.pass_at) for b in brackets]
+            stated = [(t.margin(side), getattr(t, side).pass_at) for t in m.trials]
+            db = [to_db(g if g is not None else p) for g, p in stated]
             line, = axes[1].plot(ks, db, marker=marker, label=f"{m.controller_kind}: {side.split('_')[1]}")
-            beyond = [(k, to_db(b.pass_at)) for k, b in zip(ks, brackets) if b.fail_at is None]
+            beyond = [(k, to_db(p)) for k, (g, p) in zip(ks, stated) if g is None]
             if beyond:     # no failure up to the search limit: the margin is at least this
                 axes[1].scatter(*zip(*beyond), s=80, facecolors="none", edgecolors=line.get_color(),
                                 label=f"{m.controller_kind}: no failure up to the search limit")
@@ -135,8 +167,8 @@ def write_margins_report(results: list[MarginsResult], out: Path, source: str,
     for r in results:
         for t in r.trials:
             rows.append([r.controller_kind, t.trial, fmt(t.inv_delta),
-                         f"{t.nominal_max_abs_z1:.4g}", _delay_text(r, t), _gain_text(t.gain_down),
-                         _gain_text(t.gain_up),
+                         f"{t.nominal_max_abs_z1:.4g}", _delay_text(r, t), _gain_text(t, "gain_down"),
+                         _gain_text(t, "gain_up"),
                          t.delay.evaluations + t.gain_up.evaluations + t.gain_down.evaluations])
     lines += [markdown_table(["controller", "trial", "1/Delta_k", "nominal max|z1| (rad)",
                               "time-delay margin", "lower gain margin", "upper gain margin", "trials flown"],
