@@ -155,7 +155,11 @@ CASES += [
     ("estimates_bounded n/a", lambda: ailc("estimates_bounded", rows([1.0])), "n/a", [], []),
     ("robust_gain yes", lambda: ailc("robust_gain", rows(LEARN)), "yes", ["without destabilising"], []),
     ("robust_gain undetermined", lambda: ailc("robust_gain", rows([1.0] * 12 + [9.0], diverged_at=13)),
-     "undetermined", ["unchanged from trial 12", "undetermined"], ["design itself", "lost stability"]),
+     "undetermined", ["unchanged from trial 12", "is not the cause (it did not grow)", "undetermined"],
+     ["design itself", "lost stability"]),
+    ("robust_gain undetermined: it grew", lambda: ailc("robust_gain", rows([1.0, 9.0], diverged_at=2)),
+     "undetermined", ["against 1 in trial 1", "whether its growth is the cause is undetermined"],
+     ["not the cause"]),
     ("robust_gain undetermined: trial 1", lambda: ailc("robust_gain", rows([9.0], diverged_at=1)),
      "undetermined", ["the first trial"], ["design itself"]),
 ]

@@ -209,11 +209,13 @@ def _robust_gain(rows: list[dict]) -> Finding:
             return text + (" (the first trial: the gain had not grown); from these numbers alone whether "
                            "it is the cause is undetermined (the re-flights of the cause finding, or ailc "
                            "explain, say).")
-        change = ("unchanged from" if before == num["inv_delta_failed"] else
-                  f"against {before:.4g} in")
-        return (text + f", {change} trial {k - 1}, which ran to its end; from these numbers alone whether "
-                "its growth is the cause is undetermined (a re-flight with it held says: the cause finding, "
-                "or ailc explain).")
+        if before == num["inv_delta_failed"]:
+            return (text + f", unchanged from trial {k - 1}, which ran to its end: its growth into trial {k} "
+                    "is not the cause (it did not grow); whether its level is, from these numbers alone, is "
+                    "undetermined (the re-flights of the cause finding, or ailc explain, say).")
+        return (text + f", against {before:.4g} in trial {k - 1}, which ran to its end; from these numbers "
+                "alone whether its growth is the cause is undetermined (a re-flight with it held says: the "
+                "cause finding, or ailc explain).")
     return _robust_gain_rule.judge(num, words)
 
 

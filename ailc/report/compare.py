@@ -300,9 +300,9 @@ def _summary_section(s: dict) -> list[str]:
             markdown_table(["plant", "campaign", "max\\|z1\\| trial 1 -> last (rad)", "largest \\|u\\| (rad)",
                     "error -> 0?", "estimates bounded?", "u settles?"], rows), "",
             agree + " The verdicts are argued in section 4, with their rules.", "",
-            f"**As a stand-in for learning the twin is {learning['text']}** (the rule: {learning['rule']}). "
-            f"As a stand-in for the open-loop response it is {s['twin']['open_loop']['words']} "
-            "(section 1).", ""]
+            f"**The twin for learning ({learning['verdict']}): {learning['text']}** (the rule: "
+            f"{learning['rule']}). For the open-loop response it is {s['twin']['open_loop']['words']} "
+            "(section 1): two separate statements.", ""]
 
 
 def _open_loop_section(s: dict, figures: dict) -> list[str]:
