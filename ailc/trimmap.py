@@ -18,10 +18,10 @@ point (:func:`covering_box`).
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import cmdargs
 from .errors import AILCError
 from .plants.facts import Assumption3, MapTarget, TrimResult
 from .registry import plant_class
@@ -34,10 +34,6 @@ __all__ = ["TrimResult", "MapTarget", "Grid", "parse_grid", "default_grid", "gri
 GRID_MOST = 2000
 #: the margin the covering Assumption-3 box leaves around the trimmed points' a1 and a3 (fraction)
 BOX_MARGIN = 0.10
-
-_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
-_RANGE = re.compile(rf"^\s*({_NUMBER})\s*:\s*({_NUMBER})\s*:\s*({_NUMBER})\s*$")
-
 
 @dataclass(frozen=True)
 class Grid:
@@ -54,33 +50,10 @@ class Grid:
 def parse_grid(text: str, option: str, *, lo: float, hi: float, unit: str) -> tuple[float, ...]:
     """The values of ``option`` (``--speeds``): a LIST ``150,200,250``, a RANGE
     ``start:stop:step`` (stop included when the steps reach it), or a list of both
-    (``80,150:250:50``), each in [lo, hi] ``unit``; sorted, distinct. A one-line AILCError
+    (``80,150:250:50``), each in [lo, hi] ``unit``, at most :data:`GRID_MOST`; sorted, distinct
+    (the one parser of command-line lists, :func:`ailc.cmdargs.values`). A one-line AILCError
     otherwise."""
-    how = f"a list such as 150,200,250 or a range start:stop:step such as 60:120:10 ({unit})"
-    text = (text or "").strip()
-    if not text:
-        raise AILCError(f"{option}: must not be empty; give {how}")
-    values: list[float] = []
-    for item in text.split(","):
-        m = _RANGE.match(item)
-        if m:
-            start, stop, step = (float(g) for g in m.groups())
-            if not step > 0 or not stop >= start:
-                raise AILCError(f"{option}: {item.strip()!r}: a range needs step > 0 and stop >= start; "
-                                f"give {how}")
-            n = math.floor((stop - start) / step + 1e-9) + 1
-            if len(values) + n > GRID_MOST:
-                raise AILCError(f"{option}: {text!r} gives more than {GRID_MOST} values")
-            values += [start + i * step for i in range(n)]
-            continue
-        try:
-            values.append(float(item))
-        except ValueError:
-            raise AILCError(f"{option}: {item.strip()!r} is not a number or a range; give {how}") from None
-    for v in values:
-        if not (math.isfinite(v) and lo <= v <= hi):
-            raise AILCError(f"{option}: {v:g} {unit} is outside [{lo:g}, {hi:g}] {unit}")
-    return tuple(sorted({round(v, 9) for v in values}))
+    return cmdargs.values(text, option, lo=lo, hi=hi, most=GRID_MOST, unit=unit)
 
 
 def default_grid(VT_mps: float, altitude_ft: float, floor_ft: float = 0.0) -> Grid:

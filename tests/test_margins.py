@@ -131,10 +131,10 @@ def test_ailc_margins_writes_its_folder_whole(small, tmp_path, chdir_tmp, capsys
     raw = copy.deepcopy(small)
     raw.update(trials=2, time={"T": 0.5, "dt": 0.001}, traces={"keep": []})
     f = write_yaml(tmp_path / "s.yaml", raw)
-    assert main(["margins", str(f), "--out", "m", "--trials", "1,2", "--workers", "1", "--quiet"]) == 0
+    assert main(["margins", str(f), "--out", "m", "--at", "1,2", "--workers", "1", "--quiet"]) == 0
     first = json.loads((tmp_path / "m" / "margins.json").read_text())
     assert [t["trial"] for t in first["results"][0]["trials"]] == [1, 2]
-    assert main(["margins", str(f), "--out", "m", "--trials", "2", "--workers", "1", "--quiet"]) == 0
+    assert main(["margins", str(f), "--out", "m", "--at", "2", "--workers", "1", "--quiet"]) == 0
     again = json.loads((tmp_path / "m" / "margins.json").read_text())
     assert [t["trial"] for t in again["results"][0]["trials"]] == [2]        # replaced whole
     assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".m")) == []   # no leftovers
@@ -142,4 +142,4 @@ def test_ailc_margins_writes_its_folder_whole(small, tmp_path, chdir_tmp, capsys
     (tmp_path / "mine" / "notes.txt").write_text("keep me")
     assert main(["margins", str(f), "--out", "mine", "--quiet"]) == 2
     assert "not an ailc folder" in capsys.readouterr().err
-    assert main(["margins", str(f), "--trials", "1,x", "--quiet"]) == 2
+    assert main(["margins", str(f), "--at", "1,x", "--quiet"]) == 2
