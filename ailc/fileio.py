@@ -12,15 +12,24 @@ from __future__ import annotations
 import csv
 import ctypes
 import errno
-import fcntl
 import io
 import json
 import os
 import stat
 import tempfile
+import time
 import zipfile
 from pathlib import Path
 from typing import Any
+
+try:                                # POSIX: flock, released by the system however the process ends
+    import fcntl
+except ImportError:                 # (Windows: msvcrt's byte-range lock instead)
+    fcntl = None
+try:
+    import msvcrt
+except ImportError:
+    msvcrt = None
 
 import numpy as np
 import yaml
@@ -28,11 +37,14 @@ import yaml
 from .errors import AILCError
 
 __all__ = ["write_bytes", "write_text", "write_json", "write_npz", "read_npz", "write_csv", "csv_lines",
-           "check_can_write", "read_yaml", "os_message", "FolderLock", "LOCK", "exchange_folders",
-           "MAX_YAML_BYTES", "MAX_YAML_VALUES"]
+           "check_can_write", "read_capped", "read_user_text", "parse_yaml", "read_yaml", "read_record",
+           "Damaged", "os_message", "FolderLock", "LOCK", "exchange_folders", "MAX_YAML_BYTES",
+           "MAX_YAML_VALUES", "MAX_RECORD_BYTES"]
 
 #: the largest YAML file read (a scenario is a few kB)
 MAX_YAML_BYTES = 1 << 20
+#: the largest JSON record of a folder read back (a sweep plan holds its sweep file: <= 1 MiB)
+MAX_RECORD_BYTES = 4 << 20
 #: the most values (scalars, lists, mappings; an alias counts as what it stands for) a YAML file
 #: may hold: what keeps an alias bomb (a few kB that expand to gigabytes) out
 MAX_YAML_VALUES = 100_000
@@ -205,29 +217,48 @@ def _decode(data: bytes) -> str:
         raise ValueError(f"not UTF-8 text (byte 0x{data[err.start]:02x} at offset {err.start})") from None
 
 
-def read_yaml(path: str | Path, what: str = "YAML") -> Any:
-    """The content of the YAML file ``path`` (a ``what`` file), read safely: at most
-    :data:`MAX_YAML_BYTES` of UTF-8 text, at most :data:`MAX_YAML_VALUES` values, no key twice
-    in a mapping. Every failure is a one-line AILCError naming the file."""
+def read_capped(path: str | Path, what: str, most: int) -> bytes:
+    """The bytes of the user's file ``path`` (a ``what`` file), at most ``most`` of them: a
+    regular file (not a folder, a device such as /dev/zero, a FIFO), read no further than the
+    cap. Every failure is a one-line AILCError naming the file."""
     path = Path(path)
-    try:
-        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)      # (a FIFO would block a plain open)
+    a = f"{what} " if what else ""
+    try:        # (non-blocking: a FIFO would block a plain open; O_NONBLOCK is POSIX's)
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
         with open(fd, "rb") as f:
-            if not stat.S_ISREG(os.fstat(fd).st_mode):
-                raise AILCError(f"{path}: not a regular file")
-            os.set_blocking(fd, True)
-            data = f.read(MAX_YAML_BYTES + 1)
+            mode = os.fstat(fd).st_mode
+            if stat.S_ISDIR(mode):
+                raise IsADirectoryError(errno.EISDIR, "is a folder", str(path))
+            if not stat.S_ISREG(mode):
+                raise AILCError(f"{path}: not a regular file (a device, FIFO or socket); give a {a}file")
+            if hasattr(os, "set_blocking"):
+                os.set_blocking(fd, True)
+            data = f.read(most + 1)
     except FileNotFoundError:
-        raise AILCError(f"{path}: no such {what + ' ' if what else ''}file") from None
+        raise AILCError(f"{path}: no such {a}file") from None
     except IsADirectoryError:
-        raise AILCError(f"{path}: is a folder, not a {what + ' ' if what else ''}file") from None
+        raise AILCError(f"{path}: is a folder, not a {a}file") from None
     except OSError as err:
         raise AILCError(f"{path}: cannot read it: {os_message(err)}") from None
-    if len(data) > MAX_YAML_BYTES:
-        raise AILCError(f"{path}: larger than {MAX_YAML_BYTES} bytes, the most a {what} file may be "
-                        "(a scenario is a few kB)")
+    if len(data) > most:
+        raise AILCError(f"{path}: larger than {most} bytes, the most a {a}file may be")
+    return data
+
+
+def read_user_text(path: str | Path, what: str = "YAML", most: int = MAX_YAML_BYTES) -> str:
+    """The UTF-8 text of the user's file ``path`` (:func:`read_capped`: at most ``most`` bytes of
+    a regular file); a one-line AILCError naming the file otherwise."""
+    data = read_capped(path, what, most)
     try:
-        text = _decode(data)
+        return _decode(data)
+    except ValueError as err:
+        raise AILCError(f"{path}: cannot be read as text: {err}") from None
+
+
+def parse_yaml(text: str, source: str | Path) -> Any:
+    """The content of YAML ``text`` (from ``source``, which errors name), read safely: at most
+    :data:`MAX_YAML_VALUES` values, no key twice in a mapping."""
+    try:
         loader = _Loader(text)
         try:
             node = loader.get_single_node()
@@ -241,19 +272,137 @@ def read_yaml(path: str | Path, what: str = "YAML") -> Any:
         mark = getattr(err, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
         problem = getattr(err, "problem", None) or getattr(err, "reason", None) or str(err)
-        raise AILCError(f"{path}: not valid YAML{where}: {' '.join(str(problem).split())[:200]}") from None
+        raise AILCError(f"{source}: not valid YAML{where}: {' '.join(str(problem).split())[:200]}") from None
     except RecursionError:
-        raise AILCError(f"{path}: not valid YAML: nested too deeply") from None
-    except ValueError as err:          # from _decode / _count_values, or a number of > 4300 digits
-        raise AILCError(f"{path}: cannot be read as YAML: {' '.join(str(err).split())[:200]}") from None
+        raise AILCError(f"{source}: not valid YAML: nested too deeply") from None
+    except ValueError as err:          # from _count_values, or a number of > 4300 digits
+        raise AILCError(f"{source}: cannot be read as YAML: {' '.join(str(err).split())[:200]}") from None
+
+
+def read_yaml(path: str | Path, what: str = "YAML") -> Any:
+    """The content of the YAML file ``path`` (a ``what`` file), read safely: at most
+    :data:`MAX_YAML_BYTES` of UTF-8 text of a regular file (:func:`read_user_text`), at most
+    :data:`MAX_YAML_VALUES` values, no key twice in a mapping (:func:`parse_yaml`). Every failure
+    is a one-line AILCError naming the file."""
+    return parse_yaml(read_user_text(path, what), Path(path))
+
+
+# --- reading back what a command wrote -------------------------------------------------------------
+
+class Damaged(AILCError):
+    """A file of a folder the tool reads back is missing, not a file, or not what the tool wrote."""
+
+
+def _kinds(kinds) -> tuple:
+    return kinds if isinstance(kinds, tuple) else (kinds,)
+
+
+def _is(v, kinds: tuple) -> bool:
+    """``v`` of one of ``kinds`` (int never matching a bool, float matching an int)."""
+    for k in kinds:
+        if k is None and v is None:
+            return True
+        if k is int and isinstance(v, int) and not isinstance(v, bool):
+            return True
+        if k is float and isinstance(v, (int, float)) and not isinstance(v, bool):
+            return True
+        if k not in (None, int, float) and isinstance(v, k):
+            return True
+    return False
+
+
+def _kind_names(kinds: tuple) -> str:
+    names = {None: "null", int: "an integer", float: "a number", str: "a string", bool: "true or false",
+             dict: "a mapping", list: "a list"}
+    return " or ".join(names.get(k, getattr(k, "__name__", str(k))) for k in kinds)
+
+
+def read_record(path: str | Path, what: str, fields: dict[str, Any], redo: str, *,
+                optional: dict[str, Any] | None = None, most: int = MAX_RECORD_BYTES) -> dict:
+    """The JSON mapping a command wrote to ``path`` (its ``what``: "sweep plan", "case row",
+    ...), read back and checked before any use: a regular file of at most ``most`` bytes, UTF-8
+    JSON, a mapping that holds every key of ``fields`` (key -> a type or a tuple of types; None
+    for null; int never a bool) and, where present, of ``optional``. The one loader of every
+    record a folder holds. :class:`Damaged` otherwise (one line naming the file, what is wrong
+    and ``redo``: what to do)."""
+    path = Path(path)
+    try:
+        data = read_capped(path, what, most)
+    except AILCError as err:
+        raise Damaged(f"{err}; {redo}") from None
+    try:
+        obj = json.loads(data.decode("utf-8"))
+    except (ValueError, RecursionError) as err:
+        raise Damaged(f"{path}: damaged (not JSON: {type(err).__name__}); {redo}") from None
+    if not isinstance(obj, dict):
+        raise Damaged(f"{path}: damaged (a {type(obj).__name__ if obj is not None else 'null'}, not the "
+                      f"mapping a {what} is); {redo}")
+    for key, kinds in {**fields, **(optional or {})}.items():
+        if key not in obj:
+            if key in fields:
+                raise Damaged(f"{path}: damaged ({key} missing); {redo}")
+            continue
+        if not _is(obj[key], _kinds(kinds)):
+            raise Damaged(f"{path}: damaged ({key} is {_shown(obj[key])}, not {_kind_names(_kinds(kinds))}); "
+                          f"{redo}")
+    return obj
+
+
+def _shown(v) -> str:
+    text = json.dumps(v)
+    return text if len(text) <= 40 else text[:40] + "..."
 
 
 # --- a folder held by one command ------------------------------------------------------------------
 
+#: where the Windows lock sits in the lock file (a byte beyond the pid, which others then still read)
+_MSVCRT_AT = 1 << 20
+#: how long a second taker waits for the holder's pid to appear in the lock file (s)
+_PID_WAIT_S = 1.0
+
+
+def _try_lock(fd: int) -> bool:
+    """Take the exclusive lock of open file ``fd`` without waiting: False if another holds it.
+    POSIX: ``fcntl.flock``; Windows: ``msvcrt.locking`` of one byte; elsewhere, a lock by pid
+    only (held while the process named in the file lives; two commands started at the same
+    instant are not told apart there)."""
+    if fcntl is not None:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return True
+        except OSError:
+            return False
+    if msvcrt is not None:
+        os.lseek(fd, _MSVCRT_AT, os.SEEK_SET)
+        try:
+            msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
+            return True
+        except OSError:
+            return False
+    text = _read_pid(fd)
+    return not (text.isdigit() and int(text) != os.getpid() and _alive(int(text)))
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True
+    return True
+
+
+def _read_pid(fd: int) -> str:
+    os.lseek(fd, 0, os.SEEK_SET)
+    return os.read(fd, 32).decode(errors="replace").strip()
+
+
 class FolderLock:
     """An exclusive lock on ``folder`` for a command's life: ``folder/.ailc.lock`` holds the pid
-    and an ``fcntl.flock`` (released by the system however the process ends). A second taker
-    gets a one-line AILCError naming the holder's pid. :meth:`release` removes the file."""
+    and the system's lock on it (:func:`_try_lock`: released by the system however the process
+    ends). A second taker gets a one-line AILCError naming the holder's pid. :meth:`release`
+    removes the file."""
 
     def __init__(self, folder: str | Path):
         self.folder = Path(folder)
@@ -261,13 +410,12 @@ class FolderLock:
         path = self.folder / LOCK
         while True:
             try:
-                fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+                fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0) |
+                             getattr(os, "O_BINARY", 0), 0o644)
             except OSError as err:
                 raise AILCError(f"{self.folder}: cannot write in it: {os_message(err)}") from None
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except OSError:
-                pid = os.pread(fd, 32, 0).decode(errors="replace").strip()
+            if not _try_lock(fd):
+                pid = self._holder(fd)
                 os.close(fd)
                 raise AILCError(f"{self.folder}: in use by another ailc command (pid {pid or 'unknown'}); "
                                 "wait for it to end, or choose another folder") from None
@@ -280,8 +428,19 @@ class FolderLock:
                 break
             os.close(fd)            # the holder removed the file as we opened it: take the new one
         os.ftruncate(fd, 0)
-        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        os.lseek(fd, 0, os.SEEK_SET)
+        os.write(fd, f"{os.getpid()}\n".encode())
         self.fd = fd
+
+    @staticmethod
+    def _holder(fd: int) -> str:
+        """The holder's pid, waiting a moment for it (it writes it just after taking the lock)."""
+        deadline = time.monotonic() + _PID_WAIT_S
+        while True:
+            pid = _read_pid(fd)
+            if pid or time.monotonic() > deadline:
+                return pid
+            time.sleep(0.01)
 
     def release(self, remove: bool = True) -> None:
         """Remove the lock file (if ``remove``) and release the lock. Idempotent."""

@@ -34,9 +34,16 @@ from pathlib import Path
 import numpy as np
 
 from . import schema
+from .errors import AILCError
+from .fileio import read_user_text
 
 __all__ = ["Reference", "SineReference", "StepReference", "DoubletReference", "RampHoldReference",
-           "SinesReference", "TableReference", "SHAPES", "validate", "from_config", "smoothstep"]
+           "SinesReference", "TableReference", "SHAPES", "validate", "from_config", "smoothstep",
+           "MAX_TABLE_BYTES", "MAX_TABLE_ROWS"]
+
+#: the largest reference table read (bytes) and its most lines (the most samples a trial has)
+MAX_TABLE_BYTES = 16 << 20
+MAX_TABLE_ROWS = 1_000_000
 
 
 def smoothstep(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -315,9 +322,11 @@ def validate(path: str, raw, base_dir: Path | None = None) -> dict:
 
 def _read_table(path: str, file: Path) -> tuple[list[float], list[float]]:
     try:
-        text = file.read_text()
-    except (OSError, UnicodeDecodeError) as err:
-        schema.fail(path, f"cannot read {file}: {type(err).__name__}")
+        text = read_user_text(file, "reference table", MAX_TABLE_BYTES)
+    except AILCError as err:
+        schema.fail(path, str(err))
+    if text.count("\n") > MAX_TABLE_ROWS:          # (before the rows are parsed)
+        schema.fail(path, f"{file}: more than {MAX_TABLE_ROWS} lines, the most a reference table may have")
     rows = []
     for i, line in enumerate(text.splitlines()):
         parts = [p.strip() for p in line.split(",")]

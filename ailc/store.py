@@ -39,8 +39,8 @@ from typing import Protocol
 import numpy as np
 
 from .errors import AILCError
-from .fileio import LOCK, FolderLock, csv_lines, exchange_folders, os_message, read_npz, write_json, \
-    write_npz, write_text
+from .fileio import LOCK, FolderLock, csv_lines, exchange_folders, os_message, read_npz, read_record, \
+    write_json, write_npz, write_text
 from .results import Trace, read_rows, read_trace, trace_path, write_trace
 from .scenario import load_scenario
 
@@ -73,16 +73,14 @@ def write_run_marker(run_dir: Path, scenario, trials: int | None = None) -> None
 
 
 def read_marker(folder: Path) -> dict | None:
-    """The marker of ``folder`` (None when it has none); a one-line AILCError when it is damaged."""
+    """The marker of ``folder`` (None when it has none), checked (:func:`~ailc.fileio.read_record`:
+    a mapping naming the tool and the folder's kind); a one-line AILCError when it is damaged."""
     path = Path(folder) / RUN_MARKER
-    if not path.is_file():
+    if not os.path.lexists(path):
         return None
-    try:
-        marker = json.loads(path.read_bytes().decode())
-    except (OSError, ValueError) as err:
-        raise AILCError(f"{path}: damaged ({type(err).__name__}); it says what the folder is, and without "
-                        "it ailc leaves the folder alone") from None
-    if not isinstance(marker, dict) or marker.get("tool") != "ailc":
+    marker = read_record(path, "folder marker", {"tool": str, "kind": str},
+                         "it says what the folder is, and without it ailc leaves the folder alone")
+    if marker["tool"] != "ailc":
         raise AILCError(f"{path}: not written by ailc; ailc leaves the folder alone")
     return marker
 
@@ -156,30 +154,55 @@ class OutputFolder:
     (:attr:`staging`) and then put in place as a whole (:meth:`install`).
 
     Construction refuses (one-line AILCError, nothing changed) a path under a file, an
-    existing non-folder, and a non-empty folder that is not an ailc folder of ``kind``; it
-    locks an existing ``out`` and the staging folder, and removes stale siblings of killed
-    commands. :meth:`install` swaps the staging folder with ``out`` (the old content is
-    then removed); :meth:`discard` removes the staging folder and leaves ``out`` as it was.
+    existing non-folder, and a non-empty folder that is not an ailc folder of ``kind``. It
+    takes ``out``'s lock at once, creating ``out`` first when it does not exist (``mkdir``
+    either creates it or finds it made by another command, whose lock then refuses this one:
+    of two commands started together into a new folder exactly one proceeds), checks ``out``
+    again under the lock, locks the staging folder and removes stale siblings of killed
+    commands. :meth:`install` swaps the staging folder with ``out`` (the old content is then
+    removed); :meth:`discard` removes the staging folder and leaves ``out`` as it was (a folder
+    this command created is removed again). A command killed before :meth:`install` may leave
+    the new ``out`` empty but for its lock file, which the next command takes.
     """
 
     def __init__(self, out: str | Path, kind: str):
         self.out, self.kind = Path(out), kind
         self.lock: FolderLock | None = None
         self._made: list[Path] = []
-        real = check_output(self.out, kind)
-        if real.exists():
-            self.lock = FolderLock(real)
-        else:
+        #: whether this command created ``out`` (and removes it again on :meth:`discard`)
+        self._created = False
+        self.real = real = check_output(self.out, kind)
+        if not real.exists():
             self._make_parents(real.parent)
-        self.real = real
+            self._create(real)
+        try:
+            self.lock = FolderLock(real)
+        except AILCError:
+            self._created = False           # (held by another command: it is that command's now)
+            raise
+        try:
+            check_output(self.out, kind)    # again, under the lock: what is there now counts
+        except AILCError:
+            self.discard_out()
+            raise
         self._remove_stale_siblings()
         try:
             self.staging = Path(tempfile.mkdtemp(dir=real.parent, prefix=f".{real.name}.new-"))
         except OSError as err:
-            self.release()
-            self._remove_parents()
+            self.discard_out()
             raise AILCError(f"{self.out}: cannot write in {real.parent}: {os_message(err)}") from None
         self.staging_lock = FolderLock(self.staging)
+
+    def _create(self, real: Path) -> None:
+        """Make ``out`` (another command may have just made it: then it is that command's)."""
+        try:
+            real.mkdir()
+            self._created = True
+        except FileExistsError:
+            pass
+        except OSError as err:
+            self._remove_parents()
+            raise AILCError(f"{self.out}: cannot write in {real.parent}: {os_message(err)}") from None
 
     def _make_parents(self, parent: Path) -> None:
         missing = []
@@ -227,15 +250,26 @@ class OutputFolder:
                 raise AILCError(f"{self.out}: appeared while this command prepared it (another ailc "
                                 "command?); nothing in it was changed") from None
         self.staging_lock.folder = self.real
-        self.lock, self.staging_lock, self._made = self.staging_lock, None, []
+        self.lock, self.staging_lock, self._made, self._created = self.staging_lock, None, [], False
 
     def discard(self) -> None:
-        """Remove the staging folder (and the parents this command made); ``out`` stays as it was."""
+        """Remove the staging folder (and ``out`` and the parents, if this command made them);
+        ``out`` stays as it was."""
         if self.staging_lock is not None:
             self.staging_lock.release()
             shutil.rmtree(self.staging, ignore_errors=True)
             self.staging_lock = None
+        self.discard_out()
+
+    def discard_out(self) -> None:
+        """Release ``out`` and, if this command created it, remove it (empty) and the parents made."""
         self.release()
+        if self._created:
+            try:
+                self.real.rmdir()           # (never more: only an empty folder of this command's goes)
+            except OSError:
+                pass
+            self._created = False
         self._remove_parents()
 
     def release(self) -> None:
