@@ -4,8 +4,12 @@ local pool of processes, or on a Dask cluster, behind one small interface.
 ``runner.submit(fn, *args)`` returns a future (``.result()``), ``runner.as_completed(fs)``
 yields them as they finish; a runner is a context manager that waits for its jobs on exit.
 The pool uses ``spawn`` (a JSBSim FDM is never shared with a forked child) and one job per
-process at a time. A job's :class:`~ailc.errors.AILCError` reaches the caller as an
-AILCError with the same text (subclasses with extra constructor arguments do not cross a
+process at a time. Its workers die with the command: each asks the system for a signal when its
+parent dies (Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)``; elsewhere a thread that watches the
+parent's pid, twice a second), so that even a SIGKILL of the command leaves no worker behind;
+they ignore Ctrl-C (the command takes it) and are ended by the command when it is interrupted or
+fails, instead of finishing the jobs in flight. A job's :class:`~ailc.errors.AILCError` reaches
+the caller as an AILCError with the same text (subclasses with extra constructor arguments do not cross a
 process boundary). Results do not depend on the runner: every job gets all it needs in its
 arguments.
 
@@ -20,9 +24,14 @@ workers need this package installed.
 from __future__ import annotations
 
 import concurrent.futures
+import ctypes
 import logging
 import multiprocessing
 import os
+import signal
+import sys
+import threading
+import time
 from concurrent.futures import Future, ProcessPoolExecutor
 from typing import Any, Callable, Iterable
 
@@ -83,12 +92,43 @@ class InlineRunner:
         return False
 
 
+#: Linux's prctl option: the signal a process gets when its parent (the thread that made it) ends
+_PR_SET_PDEATHSIG = 1
+#: how often a worker without prctl looks at its parent's pid (s)
+_WATCH_S = 0.5
+
+
+def _die_with(parent: int) -> None:
+    """A pool worker's initializer: ignore Ctrl-C (the parent takes it and ends the workers) and
+    die when process ``parent`` does, however it ends (module docstring)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    armed = False
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            armed = libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0
+        except (OSError, AttributeError):
+            armed = False
+    if os.getppid() != parent:                  # the parent died before the signal was asked for
+        os._exit(1)
+    if not armed:
+        threading.Thread(target=_watch, args=(parent,), daemon=True, name="ailc-parent-watch").start()
+
+
+def _watch(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(_WATCH_S)
+    os._exit(1)
+
+
 class PoolRunner:
-    """Runs jobs on ``workers`` spawned processes of this machine."""
+    """Runs jobs on ``workers`` spawned processes of this machine. Jobs are submitted from the
+    thread that made the runner (with prctl, a worker dies when the thread that spawned it ends)."""
 
     def __init__(self, workers: int):
         self.workers = workers
-        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                                         initializer=_die_with, initargs=(os.getpid(),))
 
     def submit(self, fn: Callable, *args) -> Future:
         return self._pool.submit(_call, fn, *args)
@@ -104,8 +144,19 @@ class PoolRunner:
         return self
 
     def __exit__(self, *exc):
+        if exc[0] is not None:          # interrupted or failed: the jobs in flight are not waited for
+            self.terminate()
         self._pool.shutdown(wait=True, cancel_futures=exc[0] is not None)
         return False
+
+    def terminate(self) -> None:
+        """End the workers now (SIGTERM); their jobs in flight are lost (a sweep flies them again
+        on resume)."""
+        for p in list((getattr(self._pool, "_processes", None) or {}).values()):
+            try:
+                p.terminate()
+            except (OSError, AttributeError, ValueError):
+                pass
 
 
 class DaskRunner:

@@ -42,6 +42,7 @@ from .json_schema import EDITOR_COMMENT, editor_line, file_name
 from .plants.facts import ModelParams
 from .registry import plant_class, profile_plant
 from .scenario import load_scenario, parse_scenario
+from .schema import LIMITS
 
 __all__ = ["Target", "resolve_target", "Design", "design", "scenario_text", "init", "Written", "MARGIN",
            "DEFAULT_REFERENCE"]
@@ -130,14 +131,7 @@ def design(model: ModelParams, reference: dict, T: float | None, dt: float, offs
 
     v, r = {}, {}
     ref, _ = ref_mod.from_config(reference)
-    if T is None:
-        periods = [t.get("period", 2 * math.pi / t.get("omega", 1.0))
-                   for t in reference.get("terms", [reference])]
-        T = float(max(periods)) if reference.get("shape", "sine") in ("sine", "sines") else 20.0
-        r["T"] = "the reference's period (one cycle)" if reference.get("shape", "sine") in ("sine", "sines") \
-            else "20 s (the 737's; give --T for the shape's own length)"
-    else:
-        r["T"] = "as given (--T)"
+    T, r["T"] = trial_length(reference, T, dt)
     v["T"] = T
     if reference.get("shape", "sine") in ("sine", "sines") and "ramp_tau" not in reference:
         reference = {**reference, "ramp_tau": float(f"{T / 10:.4g}")}
@@ -183,6 +177,26 @@ def design(model: ModelParams, reference: dict, T: float | None, dt: float, offs
     v["max_abs_u"] = 1.0
     r["max_abs_u"] = "1 rad: beyond any elevator's travel"
     return Design(v, r)
+
+
+def trial_length(reference: dict, T: float | None, dt: float) -> tuple[float, str]:
+    """The trial length T (s) and its rule: ``T`` (``--T``) if given, else the reference's period
+    (a sine's; 20 s for the other shapes); its samples at ``dt`` (s) within
+    :data:`ailc.schema.LIMITS`, checked before any is allocated (AILCError naming the option)."""
+    periodic = reference.get("shape", "sine") in ("sine", "sines")
+    if T is not None:
+        rule, where = "as given (--T)", "--T"
+    elif periodic:
+        T = float(max(t.get("period", 2 * math.pi / t.get("omega", 1.0))
+                      for t in reference.get("terms", [reference])))
+        rule, where = "the reference's period (one cycle)", "--reference (its period sets T)"
+    else:
+        T, rule, where = 20.0, "20 s (the 737's; give --T for the shape's own length)", "--T"
+    lim = LIMITS["samples"]
+    if not T / dt <= lim.most:
+        raise AILCError(f"{where}: T = {T:.4g} s at dt = {dt:.4g} s gives {T / dt:.4g} {lim.what}; at most "
+                        f"{lim.most:g} ({lim.why})")
+    return T, rule
 
 
 def _around(span: tuple[float, float], factor: float) -> tuple[float, float]:
@@ -322,6 +336,7 @@ def init(target_arg: str, out: str | None = None, *, reference: str | None = Non
         raise AILCError(f"{path}: exists; give --force to replace it")
     check_can_write(path)
     ref = reference_arg(reference, Path(os.path.abspath(path.parent)))
+    trial_length(ref, T, target.dt)          # (the sample limit before the plant is built)
     plant = target.build()
     try:
         model, how = identified_model(plant)

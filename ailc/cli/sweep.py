@@ -3,7 +3,6 @@ campaigns on the one job runner, one report."""
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 from ..catalog import find_sweep
@@ -11,8 +10,8 @@ from ..errors import AILCError
 from ..report.sweep import write_sweep_report
 from ..runner import make_runner
 from ..store import hold_folder
-from ..sweep.run import (PLAN, SweepProgress, check_free, keep_runs, load_plan, run_sweep, start_sweep,
-                         write_results)
+from ..sweep.run import (PLAN, SweepProgress, check_free, clean_sweep, keep_runs, load_plan, new_sweep_folder,
+                         run_sweep, write_results)
 from ..sweep.spec import load_sweep
 from .common import check_trials, check_workers, interrupted
 
@@ -31,42 +30,48 @@ def add_arguments(p, name: str) -> None:
 
 
 def _plan(args):
-    """(spec, cases, out, the sweep file's text or None on resume), every case validated first."""
-    if args.resume:
+    """(spec, cases, out, the lock of ``out`` or None) of a new sweep (every case validated, the
+    folder checked, not yet made) or of ``--resume DIR`` (the folder locked first, then its plan
+    checked and its leftovers removed)."""
+    if args.resume is not None:
         if args.sweep or args.out or args.trials is not None:
             raise AILCError("ailc sweep --resume DIR takes no sweep file, --out or --trials: "
                             "the folder holds them")
+        if not args.resume.strip():
+            raise AILCError("--resume: must not be empty")
         out = Path(args.resume)
-        spec, cases = load_plan(out)
-        return spec, cases, out, None
+        lock = hold_folder(out, "sweep")            # one command per sweep folder at a time
+        try:
+            spec, cases = load_plan(out)
+            clean_sweep(out)
+        except BaseException:
+            lock.release()
+            raise
+        return spec, cases, out, lock
     if not args.sweep:
         raise AILCError("ailc sweep: give a SWEEP file (or --resume DIR)")
     if args.trials is not None:
         check_trials(args.trials)
-    path = find_sweep(args.sweep)
-    spec = load_sweep(path, args.trials)
+    spec = load_sweep(find_sweep(args.sweep), args.trials)
     out = Path(args.out or f"runs/sweep_{spec.name}")
     check_free(out)
-    return spec, spec.cases(), out, path.read_text()
+    return spec, spec.cases(), out, None
 
 
 def main(args) -> int:
     check_workers(args.workers)
-    spec, cases, out, text = _plan(args)
-    lock = None
+    spec, cases, out, lock = _plan(args)
     try:        # outside the runner, so that leaving it on an interrupt cancels the cases not started
         with make_runner(args.workers, useful=len(cases), dask=args.dask) as runner:
-            if text is not None:
-                start_sweep(spec, out, text, args.trials, cases)
-            lock = hold_folder(out, "sweep")        # one command per sweep folder at a time
+            if lock is None:                        # the folder made as a whole, its lock kept
+                lock = new_sweep_folder(spec, out, spec.text, args.trials, cases)
             result = run_sweep(spec, cases, out, runner, SweepProgress(args.quiet))
             write_results(result, out)
             keep_runs(result, cases, out, runner)
         s = write_sweep_report(result, out, str(out))
     except KeyboardInterrupt as err:
-        if not (out / PLAN).is_file():      # stopped while the folder was being made
-            shutil.rmtree(out, ignore_errors=True)
-            return interrupted(err, "interrupted before the sweep started; nothing written")
+        if lock is None and not (out / PLAN).is_file():     # before the folder was in place: none of it left
+            return interrupted(err, f"interrupted before the sweep started; nothing in {out} was changed")
         return interrupted(err, "interrupted; finished cases are saved. Continue with: "
                            f"ailc sweep --resume {out}")
     finally:

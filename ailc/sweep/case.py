@@ -29,12 +29,18 @@ from ..scenario import Scenario, parse_scenario
 from ..verdicts import diagnose
 from .spec import PassCriteria
 
-__all__ = ["ROW_COLUMNS", "run_case", "case_row", "scenario_of"]
+__all__ = ["ROW_COLUMNS", "ROW_KINDS", "run_case", "case_row", "scenario_of"]
 
 #: the measured columns of sweep.csv, after the case id and its values
 ROW_COLUMNS = ["trials_run", "rms_first", "rms_last", "rms_ratio", "max_first", "max_last", "max_ratio",
                "max_abs_u", "sat_steps_last", "sat_steps_total", "max_abs_dV", "reset_error",
                "inv_delta_last", "diverged", "reason", "bar_met", "pass", "error"]
+
+#: the types of a row's columns as its case file holds them (JSON: NaN is null; a failed case's
+#: measured columns are "")
+_NUM = (float, str, None)
+ROW_KINDS = {c: int if c in ("trials_run", "diverged", "bar_met", "pass") else str if c in ("reason", "error")
+             else _NUM for c in ROW_COLUMNS}
 
 _LOCAL = threading.local()
 

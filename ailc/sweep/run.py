@@ -1,11 +1,15 @@
 """Running a sweep: every case one campaign, as a job on the one runner; a folder that a
 killed sweep resumes from; the results assembled in case order whatever the engine.
 
-A sweep folder holds ``sweep_plan.json`` (what says it is a sweep folder, and the sweep file
-as given), ``cases/cNNNN.yaml`` (each case's resolved scenario: ``ailc run`` on it
-reproduces the case's row), ``cases/cNNNN.json`` (each finished case's row, written
-atomically when it finishes: what a resume keeps), and at the end ``sweep.csv``,
-``sweep.json``, ``sweep.md`` with its figures, and ``runs/`` for the kept cases' run folders.
+A sweep folder holds ``sweep_plan.json`` (what says it is a sweep folder, the sweep file as
+given and the digest of what determines its rows: :func:`plan_digest`), ``cases/cNNNN.yaml``
+(each case's resolved scenario: ``ailc run`` on it reproduces the case's row),
+``cases/cNNNN.json`` (each finished case's row, written atomically when it finishes: what a
+resume keeps), and at the end ``sweep.csv``, ``sweep.json``, ``sweep.md`` with its figures,
+and ``runs/`` for the kept cases' run folders.
+The folder is created as a whole (:func:`new_sweep_folder`); a resume (:func:`load_plan`) checks
+every file it reads back before using it (:func:`~ailc.fileio.read_record`) and refuses a folder
+whose cases would now differ from those planned (an edited base scenario, profile or model file).
 
 A case that diverges is a result (a row with its reason). A case that raises is retried
 once, then recorded as failed with its message, and the sweep goes on.
@@ -13,25 +17,28 @@ once, then recorded as failed with its message, and the sweep goes on.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
+import os
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Callable
 
 import yaml
 
+from .. import version
 from ..errors import AILCError
-from ..fileio import write_csv, write_json, write_text
+from ..fileio import LOCK, Damaged, parse_yaml, read_record, write_csv, write_json, write_text
 from ..results import finite_json
-from ..store import write_marker
-from .case import ROW_COLUMNS, run_case
+from ..store import OutputFolder, remove_leftovers, write_marker
+from .case import ROW_COLUMNS, ROW_KINDS, run_case
 from .spec import Case, SweepSpec, parse_sweep
 
-__all__ = ["PLAN", "SweepResult", "check_free", "start_sweep", "load_plan", "run_sweep", "SweepProgress",
-           "ratio_of", "worst_cases"]
+__all__ = ["PLAN", "SweepResult", "check_free", "plan_digest", "write_plan", "new_sweep_folder",
+           "start_sweep", "load_plan", "clean_sweep", "run_sweep", "SweepProgress", "ratio_of", "worst_cases"]
 
 PLAN = "sweep_plan.json"
 CASES = "cases"
@@ -53,57 +60,125 @@ class SweepResult:
 
 
 def check_free(out: Path) -> None:
-    """A new sweep goes into a folder that does not exist or is empty: a previous result is
-    never overwritten or mixed with another."""
-    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+    """A new sweep goes into a folder that does not exist or is empty (a lock file aside): a
+    previous result is never overwritten or mixed with another."""
+    if out.exists() and (not out.is_dir() or any(p.name != LOCK for p in out.iterdir())):
         what = "a sweep folder: continue it with ailc sweep --resume " + str(out) \
             if (out / PLAN).is_file() else "not empty"
         raise AILCError(f"{out}: exists and is {what} (or choose another --out)")
 
 
+def plan_digest(spec: SweepSpec, cases: list[Case]) -> dict[str, str]:
+    """What determines a sweep's rows, as digests: every case's scenario and its trials, what its
+    plant reads besides it (the aircraft profile, the model files: each case's
+    :meth:`~ailc.scenario.Scenario.resume_parts`), the ailc version, the pass criteria and what
+    is kept; ``digest`` is one digest of them all."""
+    parts = [c.scenario.resume_parts() for c in cases]
+    out = {"scenarios": _sha([[c.id, p["scenario"], c.scenario.trials] for c, p in zip(cases, parts)]),
+           "plant": _sha([p["plant"] for p in parts]), "version": version.__version__,
+           "criteria": _sha([asdict(spec.criteria), spec.keep])}
+    return {**out, "digest": _sha(out)}
+
+
+def _sha(obj) -> str:
+    return hashlib.sha256(json.dumps(obj, sort_keys=True).encode()).hexdigest()
+
+
+def write_plan(folder: Path, spec: SweepSpec, text: str, trials: int | None, cases: list[Case]) -> None:
+    """The plan (with its digest: :func:`plan_digest`), the marker and every case's scenario file."""
+    for c in cases:
+        write_text(folder / CASES / f"{c.id}.yaml", yaml.safe_dump(c.scenario.data, sort_keys=False))
+    write_marker(folder, "sweep", source=spec.source)
+    write_json(folder / PLAN, {"tool": "ailc", "kind": "sweep", "source": spec.source, "text": text,
+                               "base_dir": str(Path(spec.source).resolve().parent), "trials": trials,
+                               "cases": len(cases), **plan_digest(spec, cases)})
+
+
+def new_sweep_folder(spec: SweepSpec, out: Path, text: str, trials: int | None,
+                     cases: list[Case]) -> OutputFolder:
+    """Create the sweep folder ``out`` (:func:`check_free`) as a whole: the plan and the case files
+    written beside it and put in place at once (:class:`~ailc.store.OutputFolder`: a folder that
+    existed is never removed, a new one not left behind when this is interrupted). Returns the
+    folder, its lock held (release it)."""
+    check_free(out)
+    folder = OutputFolder(out, "sweep")
+    try:
+        check_free(out)                 # again, under the lock
+        write_plan(folder.staging, spec, text, trials, cases)
+        folder.install()
+    except BaseException:
+        folder.discard()
+        raise
+    return folder
+
+
 def start_sweep(spec: SweepSpec, out: Path, text: str, trials: int | None,
                 cases: list[Case] | None = None) -> list[Case]:
-    """Create the sweep folder ``out`` (:func:`check_free`): the plan and every case's
-    scenario file. Returns the cases."""
-    check_free(out)
+    """Create the sweep folder ``out`` (:func:`new_sweep_folder`) and release it. Returns the cases."""
     cases = spec.cases() if cases is None else cases
-    out.mkdir(parents=True, exist_ok=True)
-    for c in cases:
-        write_text(out / CASES / f"{c.id}.yaml", yaml.safe_dump(c.scenario.data, sort_keys=False))
-    write_marker(out, "sweep", source=spec.source)
-    write_json(out / PLAN, {"tool": "ailc", "kind": "sweep", "source": spec.source, "text": text,
-                            "base_dir": str(Path(spec.source).resolve().parent), "trials": trials,
-                            "cases": len(cases)})
+    new_sweep_folder(spec, out, text, trials, cases).release()
     return cases
 
 
+#: the keys of a sweep plan and their types (:func:`~ailc.fileio.read_record`)
+_PLAN = {"tool": str, "kind": str, "source": str, "text": str, "base_dir": str, "trials": (int, None),
+         "cases": int, "digest": str, "scenarios": str, "plant": str, "version": str, "criteria": str}
+_AGAIN = "start the sweep again in a new folder"
+_CHANGED = {"scenarios": "the base scenario (or a case's values)", "plant": "the files the plant reads "
+            "(aircraft profile, model)", "version": "the ailc version", "criteria": "the pass criteria"}
+
+
 def load_plan(out: Path) -> tuple[SweepSpec, list[Case]]:
-    """The spec and cases of sweep folder ``out`` (for ``--resume``)."""
+    """The spec and cases of sweep folder ``out`` (for ``--resume``), every piece checked before
+    use: the plan's keys and types, its sweep file, and that the cases it gives now are those
+    that were planned (the digest: :func:`plan_digest`); a one-line AILCError naming the file
+    otherwise."""
     plan_path = out / PLAN
-    if not plan_path.is_file():
+    if not os.path.lexists(plan_path):
         raise AILCError(f"{out}: not a sweep folder (no {PLAN})")
-    try:
-        plan = json.loads(plan_path.read_text())
-        raw = yaml.safe_load(plan["text"])
-    except (ValueError, KeyError, yaml.YAMLError) as err:
-        raise AILCError(f"{plan_path}: damaged ({err}); start the sweep again in a new folder") from None
-    spec = parse_sweep(raw, plan["source"], Path(plan["base_dir"]), plan.get("trials"))
+    plan = read_record(plan_path, "sweep plan", _PLAN, _AGAIN)
+    if plan["kind"] != "sweep" or plan["cases"] < 1 or not (plan["trials"] is None or 1 <= plan["trials"]):
+        raise Damaged(f"{plan_path}: damaged (kind, cases or trials out of range); {_AGAIN}")
+    raw = parse_yaml(plan["text"], plan_path)
+    spec = parse_sweep(raw, plan["source"], Path(plan["base_dir"]), plan["trials"])
+    spec.text = plan["text"]
     cases = spec.cases()
-    if len(cases) != plan.get("cases"):
-        raise AILCError(f"{out}: the plan holds {plan.get('cases')} cases, the sweep file now gives "
-                        f"{len(cases)}; start it again in a new folder")
+    if len(cases) != plan["cases"]:
+        raise AILCError(f"{out}: the plan holds {plan['cases']} cases, the sweep file now gives "
+                        f"{len(cases)}; {_AGAIN}")
+    now = plan_digest(spec, cases)
+    if now["digest"] != plan["digest"]:
+        changed = [_CHANGED[k] for k in _CHANGED if now[k] != plan[k]] or ["what the cases are"]
+        raise AILCError(f"{out}: {' and '.join(changed)} changed since the sweep started; the cases done "
+                        f"would not match the rest, so it cannot be resumed; {_AGAIN}")
     return spec, cases
 
 
-def _done_rows(out: Path, cases: list[Case]) -> dict[str, dict]:
+def clean_sweep(out: Path) -> None:
+    """Remove what a killed sweep leaves: temporary files of cut-short atomic writes in the folder,
+    ``cases/`` and the kept run folders (``runs/*``). Call it holding the folder's lock."""
+    remove_leftovers(out)
+    remove_leftovers(out / CASES)
+    for run_dir in (out / "runs").iterdir() if (out / "runs").is_dir() else ():
+        if run_dir.is_dir() and not run_dir.is_symlink():
+            remove_leftovers(run_dir)
+
+
+def _done_rows(out: Path, cases: list[Case], keys: list[str]) -> dict[str, dict]:
+    """The rows of the cases done (``cases/cNNNN.json``), each checked before use: a case file
+    that is not a row of this case is a one-line error naming it."""
     rows = {}
     for c in cases:
         p = out / CASES / f"{c.id}.json"
-        if p.is_file():
-            try:
-                rows[c.id] = json.loads(p.read_text())
-            except ValueError:
-                p.unlink()          # written atomically, so only a foreign edit gets here: run it again
+        if not os.path.lexists(p):
+            continue
+        redo = f"remove it to fly case {c.id} again (rm {p}), then resume"
+        row = read_record(p, "case row", {"case": str, **ROW_KINDS}, redo)
+        missing = [k for k in keys if k not in row]
+        if row["case"] != c.id or missing:
+            raise Damaged(f"{p}: damaged (not the row of case {c.id}"
+                          f"{': ' + missing[0] + ' missing' if missing else ''}); {redo}")
+        rows[c.id] = row
     return rows
 
 
@@ -131,7 +206,7 @@ def run_sweep(spec: SweepSpec, cases: list[Case], out: Path, runner,
     # Long: the submit / collect / retry loop shares its bookkeeping; split, it would cross
     # functions as a bag of arguments.
     t0 = time.perf_counter()
-    rows = _done_rows(out, cases)
+    rows = _done_rows(out, cases, spec.keys)
     todo = [c for c in cases if c.id not in rows]
     keep_all = spec.keep == "all"
     base_dir = str(spec.base.base_dir) if spec.base.base_dir else None

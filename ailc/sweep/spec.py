@@ -40,7 +40,7 @@ import numpy as np
 from .. import schema
 from ..catalog import resolve
 from ..errors import ScenarioError
-from ..fileio import read_yaml
+from ..fileio import parse_yaml, read_user_text
 from ..scenario import Scenario, load_scenario
 
 __all__ = ["Distribution", "PassCriteria", "SweepSpec", "Case", "load_sweep", "parse_sweep", "MAX_CASES"]
@@ -125,6 +125,8 @@ class SweepSpec:
     criteria: PassCriteria
     keep: str | int                       # "none", "all" or N (the N worst)
     raw: dict = field(default_factory=dict, repr=False)
+    #: the sweep file's text as read (what a sweep folder's plan keeps)
+    text: str = field(default="", repr=False)
 
     @property
     def keys(self) -> list[str]:
@@ -249,7 +251,7 @@ def _keep(path, v):
 
 _SPEC = {
     "name": schema.text, "description": schema.text, "base": schema.text,
-    "trials": schema.whole(ge=1),
+    "trials": schema.whole(ge=1, limit="trials"),
     "grid": _grid, "monte_carlo": _monte_carlo,
     "pass": schema.fields({"rms_ratio": schema.positive, "max_ratio": schema.positive,
                            "max_sat_steps": schema.whole(ge=0), "max_abs_dV": schema.positive},
@@ -286,11 +288,24 @@ def parse_sweep(raw: Any, source: str, base_dir: Path, trials: int | None = None
                      grid=s.get("grid", {}), samples=mc.get("samples", 0), seed=mc.get("seed", 0),
                      draws=mc.get("keys", {}), criteria=criteria, keep=s.get("keep", "none"),
                      raw=copy.deepcopy(raw))
-    n_cases = math.prod(len(v) for v in spec.grid.values()) * max(1, spec.samples)
-    if n_cases > MAX_CASES:
-        raise ScenarioError("grid", f"{n_cases} cases is more than the {MAX_CASES} one sweep may hold "
-                            "(each is a whole campaign); split the sweep", source)
+    _check_cases(spec)
     return spec
+
+
+def _check_cases(spec: SweepSpec) -> None:
+    """At most :data:`MAX_CASES` cases, the error naming the key that makes them too many."""
+    points = math.prod(len(v) for v in spec.grid.values())
+    n = points * max(1, spec.samples)
+    if n <= MAX_CASES:
+        return
+    why = f"more than the {MAX_CASES} cases one sweep may hold (each is a whole campaign); split the sweep"
+    if spec.samples > MAX_CASES:
+        key, what = "monte_carlo.samples", f"{spec.samples} samples"
+    elif points > MAX_CASES or not spec.samples:
+        key, what = "grid", f"{points} grid points"
+    else:
+        key, what = "monte_carlo.samples", f"{points} grid points x {spec.samples} samples = {n} cases"
+    raise ScenarioError(key, f"{what} is {why}", spec.source)
 
 
 def _base_path(name: str, base_dir: Path, source: str) -> Path:
@@ -298,7 +313,10 @@ def _base_path(name: str, base_dir: Path, source: str) -> Path:
 
 
 def load_sweep(path: str | Path, trials: int | None = None) -> SweepSpec:
-    """Read and validate a sweep file (errors name it and the key)."""
+    """Read and validate a sweep file (errors name it and the key); its text is read once
+    (:func:`~ailc.fileio.read_user_text`: size-capped) and kept in :attr:`SweepSpec.text`."""
     path = Path(path)
-    raw = read_yaml(path, "sweep")
-    return parse_sweep(raw, str(path), path.parent.resolve(), trials)
+    text = read_user_text(path, "sweep")
+    spec = parse_sweep(parse_yaml(text, path), str(path), path.parent.resolve(), trials)
+    spec.text = text
+    return spec
