@@ -59,6 +59,11 @@ def resolve(kind: str, value, base_dir: Path | None, key: str, source: str | Non
     tried = path if path.is_absolute() else (base_dir or Path.cwd()) / path
     if tried.is_file():
         return tried
+    if tried.is_dir():
+        raise ScenarioError(key, f"{tried}: is a folder, not a file (the {what} must be one)", source)
+    if tried.exists():
+        raise ScenarioError(key, f"{tried}: not a regular file (a device, FIFO or socket; the {what} must "
+                            "be a file)", source)
     hint = ""
     if not path.is_absolute() and (Path.cwd() / path).is_file() and base_dir is not None:
         hint = (f"; {value} exists in the current folder, but paths in a file are read from that file's "

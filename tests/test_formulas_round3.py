@@ -219,3 +219,21 @@ def test_monte_carlo_draws_follow_the_seed_rule_whatever_the_key_order(base_file
     first = _mc_cases(base_file, ORDERS["as_written"])
     assert [{k: c.values[k] for k in DRAWS} for c in cases] == [{k: c.values[k] for k in DRAWS} for c in first]
     assert all(math.isfinite(c.values["controller.c1"]) for c in cases)
+
+
+@pytest.mark.jsbsim
+def test_the_initial_offset_on_jsbsim_is_the_trace_s_first_sample_minus_the_trim():
+    from ailc.catalog import find_scenario
+    from ailc.scenario import load_scenario
+
+    s = load_scenario(find_scenario("jsbsim_737")).with_overrides({
+        "trials": 2, "time.T": 1.0, "traces.keep": [1, 2],
+        "disturbances": {"initial_error": {"gamma_rad": 0.01, "alpha_rad": 0.005, "q_radps": 0.005,
+                                           "seed": 4, "per_trial": "vary"}}})
+    r = run_campaign(s)
+    for k in (1, 2):
+        tr = r.traces[k]
+        for i, (column, x) in enumerate((("init_dgamma", "x1"), ("init_dalpha", "x2"), ("init_dq", "x3"))):
+            d = r.rows[k - 1][column]
+            assert abs(d) > 1e-4
+            assert tr.data[0, tr.labels.index(x)] - r.facts.x0[i] == pytest.approx(d, abs=1e-9), (k, column)

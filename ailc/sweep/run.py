@@ -139,10 +139,13 @@ def load_plan(out: Path) -> tuple[SweepSpec, list[Case]]:
     plan = read_record(plan_path, "sweep plan", _PLAN, _AGAIN)
     if plan["kind"] != "sweep" or plan["cases"] < 1 or not (plan["trials"] is None or 1 <= plan["trials"]):
         raise Damaged(f"{plan_path}: damaged (kind, cases or trials out of range); {_AGAIN}")
-    raw = parse_yaml(plan["text"], plan_path)
-    spec = parse_sweep(raw, plan["source"], Path(plan["base_dir"]), plan["trials"])
+    try:
+        raw = parse_yaml(plan["text"], "the sweep file it holds")
+        spec = parse_sweep(raw, plan["source"], Path(plan["base_dir"]), plan["trials"])
+        cases = spec.cases()
+    except AILCError as err:
+        raise AILCError(f"{plan_path}: its sweep no longer reads ({err}); {_AGAIN}") from None
     spec.text = plan["text"]
-    cases = spec.cases()
     if len(cases) != plan["cases"]:
         raise AILCError(f"{out}: the plan holds {plan['cases']} cases, the sweep file now gives "
                         f"{len(cases)}; {_AGAIN}")
