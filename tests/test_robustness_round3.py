@@ -328,7 +328,7 @@ def test_every_user_file_is_read_size_capped_and_only_if_regular(tmp_path, capsy
 @pytest.mark.parametrize("sig,code", [(signal.SIGKILL, -signal.SIGKILL), (signal.SIGTERM, 143)],
                          ids=["SIGKILL", "SIGTERM"])
 def test_a_signal_to_a_sweep_with_two_workers_leaves_no_process(tmp_path, sig, code):
-    s = _tiny(trials=2000, T=2.0)                         # cases long enough to be in flight
+    s = _tiny(trials=20000, T=2.0)                        # cases of a minute and more: in flight
     base = write_yaml(tmp_path / "base.yaml", s)
     f = _sweep_file(tmp_path, base)
     proc = subprocess.Popen([sys.executable, "-m", "ailc", "sweep", str(f), "--out", str(tmp_path / "S"),
@@ -341,8 +341,10 @@ def test_a_signal_to_a_sweep_with_two_workers_leaves_no_process(tmp_path, sig, c
         time.sleep(1.0)
         assert proc.poll() is None and len(_group(proc.pid)) >= 3
         os.kill(proc.pid, sig)
-        _, err = proc.communicate(timeout=60)
+        t0 = time.monotonic()
+        _, err = proc.communicate(timeout=120)
         assert proc.returncode == code, err
+        assert time.monotonic() - t0 < 20            # the cases in flight are ended, not waited for
         deadline = time.monotonic() + 5
         while _group(proc.pid) and time.monotonic() < deadline:
             time.sleep(0.05)
@@ -357,32 +359,59 @@ def test_a_signal_to_a_sweep_with_two_workers_leaves_no_process(tmp_path, sig, c
 # --- 5. the lock taken with the folder's creation ----------------------------------------------------
 
 RACE = {
-    "run": (["run", "s.yaml", "--out", "NEW", "--quiet"], "in use by another ailc command (pid {winner})"),
-    "sweep": (["sweep", "sweep.yaml", "--out", "NEW", "--workers", "1", "--quiet"], "NEW"),
+    "run": (["run", "s{i}.yaml", "--out", "NEW", "--quiet"], "in use by another ailc command (pid {winner})"),
+    "sweep": (["sweep", "sweep{i}.yaml", "--out", "NEW", "--workers", "1", "--quiet"], "NEW"),
 }
+#: a command that waits, once it has checked the output folder, until the other has checked it too:
+#: the window between checking a new folder and locking it, held open
+_RACER = """
+import glob, os, sys, time
+import ailc.store, ailc.sweep.run
+from ailc.cli import main
+import ailc.cli.{command}
+
+
+def barrier(check):
+    def checked(*a, **k):
+        out = check(*a, **k)
+        open(f"checked{{os.getpid()}}", "w").close()
+        t0 = time.monotonic()
+        while len(glob.glob("checked*")) < 2 and time.monotonic() - t0 < 10:
+            time.sleep(0.001)
+        return out
+    return checked
+
+
+ailc.store.check_output = barrier(ailc.store.check_output)
+ailc.sweep.run.check_free = barrier(ailc.sweep.run.check_free)
+sys.exit(main({argv!r}))
+"""
 
 
 @pytest.mark.parametrize("command", list(RACE))
 def test_two_commands_started_together_into_a_new_folder_one_proceeds(chdir_tmp, command):
+    """Two commands into one new folder, each with its own scenario (or sweep), both inside the
+    window between checking the folder and locking it: one proceeds, the other is refused naming
+    it, and the folder holds the winner's files only (nothing of the other's is mixed in)."""
     argv, expect = RACE[command]
-    write_yaml(chdir_tmp / "s.yaml", _tiny(trials=40, T=0.5))
-    _sweep_file(chdir_tmp, chdir_tmp / "s.yaml")
-    code = ("import os, sys, time\nfrom ailc.cli import main\nimport ailc.cli." + command + "\n"
-            "open(f'ready{os.getpid()}', 'w').close()\n"
-            "while not os.path.exists('go'): time.sleep(0.001)\n"
-            f"sys.exit(main({argv!r}))\n")
-    procs = [subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True, cwd=chdir_tmp)
-             for _ in range(2)]
-    deadline = time.monotonic() + 60
-    while not all((chdir_tmp / f"ready{p.pid}").exists() for p in procs) and time.monotonic() < deadline:
-        time.sleep(0.01)
-    (chdir_tmp / "go").touch()
-    results = {p.pid: (p.wait(timeout=120), p.stderr.read()) for p in procs}
-    codes = sorted(c for c, _ in results.values())
-    assert codes == [0, 2], results
-    winner = next(pid for pid, (c, _) in results.items() if c == 0)
-    loser_err = next(e for c, e in results.values() if c == 2)
-    assert loser_err.count("\n") == 1 and expect.format(winner=winner) in loser_err, loser_err
+    for i in range(2):
+        write_yaml(chdir_tmp / f"s{i}.yaml", _tiny(trials=20 + i, T=0.5))
+        _sweep_file(chdir_tmp, chdir_tmp / f"s{i}.yaml").rename(chdir_tmp / f"sweep{i}.yaml")
+    procs = [subprocess.Popen([sys.executable, "-c", _RACER.format(command=command, argv=[
+        a.format(i=i) for a in argv])], stderr=subprocess.PIPE, text=True, cwd=chdir_tmp) for i in range(2)]
+    results = [(p.pid, p.wait(timeout=120), p.stderr.read()) for p in procs]
+    assert len(list(chdir_tmp.glob("checked*"))) == 2                 # both were inside the window
+    assert sorted(c for _, c, _ in results) == [0, 2], results
+    i = next(i for i, (_, c, _) in enumerate(results) if c == 0)
+    loser_err = results[1 - i][2]
+    assert loser_err.count("\n") == 1 and expect.format(winner=results[i][0]) in loser_err, loser_err
+    if command == "run":
+        assert (chdir_tmp / "NEW" / "scenario.yaml").read_bytes() == (chdir_tmp / f"s{i}.yaml").read_bytes()
+    else:
+        plan = json.loads((chdir_tmp / "NEW" / PLAN).read_text())
+        assert plan["text"] == (chdir_tmp / f"sweep{i}.yaml").read_text()
+        case = yaml.safe_load((chdir_tmp / "NEW" / "cases" / "c0001.yaml").read_text())
+        assert case["trials"] == 20 + i
     assert not list(chdir_tmp.glob(".NEW.*"))
 
 
