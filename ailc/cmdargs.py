@@ -80,6 +80,16 @@ def _within(v: float, option: str, *, lo: float, hi: float, unit: str, integer: 
         raise AILCError(f"{option}: {shown}{' ' + unit if unit else ''} is outside {_span(lo, hi, unit)}")
 
 
+def _text(text: str | None, option: str, how: str) -> str:
+    """The argument's text, stripped: not empty, at most :data:`MAX_TEXT` characters."""
+    text = (text or "").strip()
+    if not text:
+        raise AILCError(f"{option}: must not be empty; give {how}")
+    if len(text) > MAX_TEXT:
+        raise AILCError(f"{option}: longer than {MAX_TEXT} characters; give {how}")
+    return text
+
+
 def number(text: str | None, option: str, *, lo: float = -math.inf, hi: float = math.inf,
            gt: float | None = None, unit: str = "", integer: bool = False, how: str = "") -> float:
     """One finite NUMBER (module docstring) within [lo, hi] (and > ``gt`` if given); ``how``
@@ -87,11 +97,7 @@ def number(text: str | None, option: str, *, lo: float = -math.inf, hi: float = 
     how = how or ("a whole number" if integer else "a number") + (f" in {_span(lo, hi, unit)}"
                                                                    if math.isfinite(lo) or math.isfinite(hi)
                                                                    else "")
-    item = (text or "").strip()
-    if not item:
-        raise AILCError(f"{option}: must not be empty; give {how}")
-    if len(item) > MAX_TEXT:
-        raise AILCError(f"{option}: longer than {MAX_TEXT} characters; give {how}")
+    item = _text(text, option, how)
     v = _scalar(item, option, integer=integer, lo=lo, hi=hi, unit=unit, how=how, ranges=False)
     if gt is not None and not v > gt:
         raise AILCError(f"{option}: must be > {gt:g}, got {item}")
@@ -105,11 +111,7 @@ def values(text: str | None, option: str, *, lo: float, hi: float, most: int, un
     rounded to 1e-9, so that 0.1 + 0.2 and 0.3 are one value). ``how`` says what to give."""
     how = how or ("a list such as 1,10,50 or a range start:stop:step such as 1:100:10" if integer else
                   f"a list such as 150,200,250 or a range start:stop:step such as 60:120:10 ({unit})")
-    text = (text or "").strip()
-    if not text:
-        raise AILCError(f"{option}: must not be empty; give {how}")
-    if len(text) > MAX_TEXT:
-        raise AILCError(f"{option}: longer than {MAX_TEXT} characters; give {how}")
+    text = _text(text, option, how)
     items = text.split(",")
     if len(items) > most:
         raise AILCError(f"{option}: {len(items)} values; at most {most}")
@@ -119,9 +121,7 @@ def values(text: str | None, option: str, *, lo: float, hi: float, most: int, un
         if item.count(":") == 2:
             out += _range(item, option, lo=lo, hi=hi, left=most - len(out), most=most, unit=unit,
                           integer=integer, how=how, whole=text)
-        elif ":" in item:
-            raise AILCError(f"{option}: {item!r} is not a number or a range; give {how}")
-        elif not item:
+        elif ":" in item or not item:
             raise AILCError(f"{option}: {item!r} is not a number or a range; give {how}")
         else:
             out.append(_scalar(item, option, integer=integer, lo=lo, hi=hi, unit=unit, how=how))

@@ -146,7 +146,8 @@ LEADS = [0, 1, 2, 7, 40]
 def test_the_pd_ilc_update_reads_the_error_lead_samples_ahead(lead):
     """An error impulse at sample n0 moves the (zero-phase filtered) feed-forward's peak to
     n0 - lead exactly: u_ff,k+1[n] uses e_k[n + lead]."""
-    ctl = _pd_ilc(SMALL["plant"]["params"], lead=lead, learning_gain_p=1.0, learning_gain_d=0.0, q_cutoff=50.0)
+    ctl = _pd_ilc(SMALL["plant"]["params"], lead=lead, learning_gain_p=1.0, learning_gain_d=0.0,
+                  q_cutoff=50.0)
     n0 = 500
     trace = np.zeros((ctl.n_samples, len(ctl.trace_labels)))
     trace[n0, ctl.trace_labels.index("z1")] = -1.0          # e = -z1: +1 at n0
@@ -217,7 +218,8 @@ def test_monte_carlo_draws_follow_the_seed_rule_whatever_the_key_order(base_file
             rng = np.random.default_rng(np.random.SeedSequence(9, spawn_key=(s, zlib.crc32(key.encode()))))
             assert c.values[key] == spec_draws[key].draw(rng), (order, c.id, key)
     first = _mc_cases(base_file, ORDERS["as_written"])
-    assert [{k: c.values[k] for k in DRAWS} for c in cases] == [{k: c.values[k] for k in DRAWS} for c in first]
+    values = [{k: c.values[k] for k in DRAWS} for c in cases]
+    assert values == [{k: c.values[k] for k in DRAWS} for c in first]
     assert all(math.isfinite(c.values["controller.c1"]) for c in cases)
 
 

@@ -45,7 +45,8 @@ def _tiny(trials=2, T=0.5) -> dict:
 
 
 def _sweep_file(folder: Path, base: Path, **extra) -> Path:
-    raw = {"name": "t", "base": str(base), "grid": {"controller.c1": [20, 23, 26]}, "pass": {"rms_ratio": 0.5}}
+    raw = {"name": "t", "base": str(base), "grid": {"controller.c1": [20, 23, 26]},
+           "pass": {"rms_ratio": 0.5}}
     raw.update(extra)
     return write_yaml(folder / "sweep.yaml", raw)
 
@@ -87,8 +88,8 @@ ARGS = [
     (["margins", "paper_tuned", "--at", "1:400:0"], "a range needs step > 0"),
     (["margins", "paper_tuned", "--at", "1:1e400:1"], "--at: '1e400' is not a finite number"),
     (["margins", "paper_tuned", "--at", "9" * 400], "is outside [1, 400]"),
-    (["margins", "paper_tuned", "--trials", "1,10,50"], "--trials: a count of trials, got '1,10,50'; the trials "
-     "to measure are given with --at, e.g. --at 1,10,50"),
+    (["margins", "paper_tuned", "--trials", "1,10,50"],
+     "--trials: a count of trials, got '1,10,50'; the trials to measure are given with --at, e.g. --at 1,10"),
     (["margins", "paper_tuned", "--trials", "1:5:1"], "--at 1:5:1"),
     (["margins", "paper_tuned", "--trials", "0"], "--trials: 0 is outside [1, 100000]"),
     (["margins", "paper_tuned", "--error-ratio", "inf"], "--error-ratio: 'inf' is not a finite number"),
@@ -155,6 +156,16 @@ def _put(path: Path, text: str) -> None:
     path.write_text(text)
 
 
+def _set(**keys):
+    """A damage: these keys of the JSON file set."""
+    return lambda p: _edit(p, lambda d: d.update(keys))
+
+
+def _drop(key: str):
+    """A damage: this key of the JSON file removed."""
+    return lambda p: _edit(p, lambda d: d.pop(key))
+
+
 def _folder(path: Path) -> None:
     path.unlink()
     path.mkdir()
@@ -166,32 +177,28 @@ DAMAGED = {
     "plan null": (PL, lambda p: _put(p, "null"), "damaged (a null, not the mapping"),
     "plan not JSON": (PL, lambda p: _put(p, "{"), "damaged (not JSON"),
     "plan a folder": (PL, _folder, "is a folder, not a sweep plan file"),
-    "plan without source": (PL, lambda p: _edit(p, lambda d: d.pop("source")), "damaged (source missing)"),
-    "plan without base_dir": (PL, lambda p: _edit(p, lambda d: d.pop("base_dir")), "(base_dir missing)"),
-    "plan base_dir a number": (PL, lambda p: _edit(p, lambda d: d.update(base_dir=3)),
-                               "(base_dir is 3, not a string)"),
-    "plan source a list": (PL, lambda p: _edit(p, lambda d: d.update(source=["x"])), "(source is [\"x\"]"),
-    "plan trials a string": (PL, lambda p: _edit(p, lambda d: d.update(trials="5")),
-                             "(trials is \"5\", not an integer or null)"),
-    "plan trials zero": (PL, lambda p: _edit(p, lambda d: d.update(trials=0)), "trials out of range"),
-    "plan cases a float": (PL, lambda p: _edit(p, lambda d: d.update(cases=3.5)), "(cases is 3.5, not an int"),
-    "plan cases true": (PL, lambda p: _edit(p, lambda d: d.update(cases=True)), "(cases is true, not an int"),
-    "plan text not YAML": (PL, lambda p: _edit(p, lambda d: d.update(text="[1, 2")), "its sweep no longer reads"),
-    "plan text a list": (PL, lambda p: _edit(p, lambda d: d.update(text="[1, 2]")), "a sweep must be a mapping"),
-    "plan without digest": (PL, lambda p: _edit(p, lambda d: d.pop("digest")), "(digest missing)"),
-    "plan of a run": (PL, lambda p: _edit(p, lambda d: d.update(kind="run")), "out of range"),
+    "plan without source": (PL, _drop("source"), "damaged (source missing)"),
+    "plan without base_dir": (PL, _drop("base_dir"), "(base_dir missing)"),
+    "plan base_dir a number": (PL, _set(base_dir=3), "(base_dir is 3, not a string)"),
+    "plan source a list": (PL, _set(source=["x"]), "(source is [\"x\"]"),
+    "plan trials a string": (PL, _set(trials="5"), "(trials is \"5\", not an integer or null)"),
+    "plan trials zero": (PL, _set(trials=0), "trials out of range"),
+    "plan cases a float": (PL, _set(cases=3.5), "(cases is 3.5, not an int"),
+    "plan cases true": (PL, _set(cases=True), "(cases is true, not an int"),
+    "plan text not YAML": (PL, _set(text="[1, 2"), "its sweep no longer reads"),
+    "plan text a list": (PL, _set(text="[1, 2]"), "a sweep must be a mapping"),
+    "plan without digest": (PL, _drop("digest"), "(digest missing)"),
+    "plan of a run": (PL, _set(kind="run"), "out of range"),
     "row {}": (ROW, lambda p: _put(p, "{}"), "c0001.json: damaged (case missing)"),
     "row [1]": (ROW, lambda p: _put(p, "[1]"), "c0001.json: damaged (a list, not the mapping a case row is)"),
     "row null": (ROW, lambda p: _put(p, "null"), "c0001.json: damaged (a null"),
     "row a string": (ROW, lambda p: _put(p, '"x"'), "c0001.json: damaged (a str"),
     "row not JSON": (ROW, lambda p: _put(p, '{"case": "c0001", '), "c0001.json: damaged (not JSON"),
-    "row of another case": (ROW, lambda p: _edit(p, lambda d: d.update(case="c0003")),
-                            "not the row of case c0001"),
-    "row without a column": (ROW, lambda p: _edit(p, lambda d: d.pop("rms_first")), "(rms_first missing)"),
-    "row without its value": (ROW, lambda p: _edit(p, lambda d: d.pop("controller.c1")),
-                              "controller.c1 missing"),
-    "row a list in a column": (ROW, lambda p: _edit(p, lambda d: d.update(rms_first=[1])), "(rms_first is [1]"),
-    "row error a number": (ROW, lambda p: _edit(p, lambda d: d.update(error=3)), "(error is 3, not a string)"),
+    "row of another case": (ROW, _set(case="c0003"), "not the row of case c0001"),
+    "row without a column": (ROW, _drop("rms_first"), "(rms_first missing)"),
+    "row without its value": (ROW, _drop("controller.c1"), "controller.c1 missing"),
+    "row a list in a column": (ROW, _set(rms_first=[1]), "(rms_first is [1]"),
+    "row error a number": (ROW, _set(error=3), "(error is 3, not a string)"),
     "row file a folder": (ROW, _folder, "c0001.json: is a folder, not a case row file"),
     "row a symlink loop": (ROW, lambda p: (p.unlink(), os.symlink(p.name, p)), "too many levels of symbolic"),
     "run.json a list": ("run.json", lambda p: _put(p, "[1]"), "run.json: damaged (a list"),
@@ -218,7 +225,8 @@ def _with_table(d: Path) -> dict:
 
 
 CHANGED = {
-    "a gain": (lambda d: _tiny(), lambda d, s: s["controller"].update(c3=41), "the base scenario (or a case's values)"),
+    "a gain": (lambda d: _tiny(), lambda d, s: s["controller"].update(c3=41),
+               "the base scenario (or a case's values)"),
     "the trials": (lambda d: _tiny(), lambda d, s: s.update(trials=3), "the base scenario"),
     "the sample period": (lambda d: _tiny(), lambda d, s: s["time"].update(dt=0.002), "the base scenario"),
     "its reference table": (_with_table, lambda d, s: (d / "ref.csv").write_text("t, y_r\n0, 0\n0.2, 0.02\n"),
@@ -475,9 +483,9 @@ def test_without_fcntl_a_run_works_and_the_lock_holds_by_pid(chdir_tmp, monkeypa
     monkeypatch.setattr("ailc.fileio.msvcrt", None)
     f = write_yaml(chdir_tmp / "s.yaml", _tiny())
     assert main(["run", str(f), "--out", "D", "--quiet"]) == 0
-    holder = subprocess.Popen([sys.executable, "-c", "import sys, time; sys.modules['fcntl'] = None\n"
-                               "from ailc.fileio import FolderLock\nFolderLock('D')\nprint('held', flush=True)\n"
-                               "time.sleep(60)"], cwd=chdir_tmp, stdout=subprocess.PIPE, text=True)
+    code = ("import sys, time; sys.modules['fcntl'] = None\nfrom ailc.fileio import FolderLock\n"
+            "FolderLock('D')\nprint('held', flush=True)\ntime.sleep(60)")
+    holder = subprocess.Popen([sys.executable, "-c", code], cwd=chdir_tmp, stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == "held"
         with pytest.raises(AILCError, match=rf"in use by another ailc command \(pid {holder.pid}\)"):
