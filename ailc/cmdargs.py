@@ -9,7 +9,8 @@ everywhere:
   the option): ``nan``, ``inf`` and anything that is not finite (``1e400``), digit separators
   (``1_000``: Python's ``float`` reads it, but a list is separated by commas, and ``10,000``
   would silently be the two values 10 and 0, so a number with a leading zero such as ``000`` or
-  ``05`` is refused too), hexadecimal, fractions;
+  ``05`` is refused too), hexadecimal, fractions, digits other than ASCII's (``float`` reads
+  ``١٢٣`` as 123);
 - a RANGE is ``start:stop:step``, step > 0 and stop >= start, stop included when the steps reach
   it (to a relative 1e-9 of a step);
 - a LIST is items separated by commas, each a NUMBER or a RANGE; the result is sorted and
@@ -33,9 +34,9 @@ __all__ = ["number", "values", "MAX_TEXT"]
 #: the longest argument text read (characters): far more than any grid or list of trials needs
 MAX_TEXT = 10_000
 
-_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
-_WHOLE = re.compile(r"\+?\d+")
-_LEADING_ZERO = re.compile(r"[-+]?0\d")
+_NUMBER = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?")
+_WHOLE = re.compile(r"\+?[0-9]+")
+_LEADING_ZERO = re.compile(r"[-+]?0[0-9]")
 #: a whole number of more digits than this is out of any range here (and int() of it is costly)
 _MOST_DIGITS = 30
 

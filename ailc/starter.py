@@ -181,7 +181,7 @@ def design(model: ModelParams, reference: dict, T: float | None, dt: float, offs
 
 def trial_length(reference: dict, T: float | None, dt: float) -> tuple[float, str]:
     """The trial length T (s) and its rule: ``T`` (``--T``) if given, else the reference's period
-    (a sine's; 20 s for the other shapes); its samples at ``dt`` (s) within
+    (a sine's; 20 s for the other shapes); its samples at ``dt`` (s) at least one and within
     :data:`ailc.schema.LIMITS`, checked before any is allocated (AILCError naming the option)."""
     periodic = reference.get("shape", "sine") in ("sine", "sines")
     if T is not None:
@@ -193,6 +193,9 @@ def trial_length(reference: dict, T: float | None, dt: float) -> tuple[float, st
     else:
         T, rule, where = 20.0, "20 s (the 737's; give --T for the shape's own length)", "--T"
     lim = LIMITS["samples"]
+    if not T >= dt:
+        raise AILCError(f"{where}: T = {T:.4g} s is shorter than the sample period dt = {dt:.4g} s: a trial "
+                        "needs at least one sample")
     if not T / dt <= lim.most:
         raise AILCError(f"{where}: T = {T:.4g} s at dt = {dt:.4g} s gives {T / dt:.4g} {lim.what}; at most "
                         f"{lim.most:g} ({lim.why})")

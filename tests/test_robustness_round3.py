@@ -79,6 +79,7 @@ ARGS = [
     (["trim", "737", "--speeds", "1_000"], "--speeds: '1_000' is not a number or a range"),
     (["trim", "737", "--altitudes", "10,000"], "--altitudes: '000' has a leading zero"),
     (["trim", "737", "--speeds", "0x10"], "--speeds: '0x10' is not a number or a range"),
+    (["trim", "737", "--speeds", "\u0661\u0662\u0663"], "is not a number or a range"),     # (float reads 123)
     (["trim", "737", "--speeds", ",".join(["100"] * 2500)], "--speeds: 2500 values; at most 2000"),
     (["margins", "paper_tuned", "--at", ","], "--at: '' is not a number or a range"),
     (["margins", "paper_tuned", "--at", " "], "--at: must not be empty"),
@@ -432,13 +433,15 @@ SAMPLES = [
     (["--reference", "{period: 1000000000}"], "--reference (its period sets T): T = 1e+09 s"),
     (["--reference", "{period: 1.0e+9, amplitude: 0.01}"], "gives 1e+12 samples per trial"),
     (["--reference", "{shape: sines, terms: [{amplitude: 0.01, omega: 1.0e-9}]}"], "samples per trial"),
+    (["--T", "0.0001"], "--T: T = 0.0001 s is shorter than the sample period dt = 0.001 s"),
+    (["--reference", "{period: 0.0005}"], "--reference (its period sets T): T = 0.0005 s is shorter than"),
 ]
 
 
 @pytest.mark.parametrize("args,expect", SAMPLES, ids=[" ".join(a)[:40] for a, _ in SAMPLES])
 def test_init_names_the_sample_limit_before_allocating(chdir_tmp, capsys, args, expect):
     assert main(["init", "paper_tuned", "--out", "x.yaml", *args]) == 2
-    one_line_error(capsys, expect, "at most 1e+06")
+    one_line_error(capsys, expect, "needs at least one sample" if "shorter" in expect else "at most 1e+06")
     assert os.listdir(chdir_tmp) == []
 
 
