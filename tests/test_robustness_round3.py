@@ -202,6 +202,7 @@ DAMAGED = {
     "row error a number": (ROW, _set(error=3), "(error is 3, not a string)"),
     "row file a folder": (ROW, _folder, "c0001.json: is a folder, not a case row file"),
     "row a symlink loop": (ROW, lambda p: (p.unlink(), os.symlink(p.name, p)), "too many levels of symbolic"),
+    "cases a file": ("cases", lambda p: (shutil.rmtree(p), _put(p, "x")), "cases: damaged (not a folder"),
     "run.json a list": ("run.json", lambda p: _put(p, "[1]"), "run.json: damaged (a list"),
     "run.json missing": ("run.json", lambda p: p.unlink(), "not a sweep folder of ailc"),
 }

@@ -137,6 +137,10 @@ def load_plan(out: Path) -> tuple[SweepSpec, list[Case]]:
     if not os.path.lexists(plan_path):
         raise AILCError(f"{out}: not a sweep folder (no {PLAN})")
     plan = read_record(plan_path, "sweep plan", _PLAN, _AGAIN)
+    for sub in (CASES, "runs"):
+        p = out / sub
+        if os.path.lexists(p) and not p.is_dir():
+            raise Damaged(f"{p}: damaged (not a folder: the sweep keeps its cases' files in it); {_AGAIN}")
     if plan["kind"] != "sweep" or plan["cases"] < 1 or not (plan["trials"] is None or 1 <= plan["trials"]):
         raise Damaged(f"{plan_path}: damaged (kind, cases or trials out of range); {_AGAIN}")
     try:
