@@ -95,7 +95,8 @@ def load_run_scenario(run_dir: Path):
         what = f"an ailc {marker.get('kind')} folder" if marker else f"no {RUN_MARKER}"
         raise AILCError(f"{run_dir}: not a run folder ({what})")
     if not (run_dir / "scenario.yaml").is_file():
-        raise AILCError(f"{run_dir / 'scenario.yaml'}: missing; the run folder cannot be resumed without "
+        what = "not a regular file" if os.path.lexists(run_dir / "scenario.yaml") else "missing"
+        raise AILCError(f"{run_dir / 'scenario.yaml'}: {what}; the run folder cannot be resumed without "
                         "its scenario (run the scenario again into a new folder)")
     base = marker.get("base_dir")
     return load_scenario(run_dir / "scenario.yaml", Path(base) if isinstance(base, str) else None)
