@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -30,8 +29,8 @@ from .control.base import Controller
 from .errors import AILCError
 from .fileio import write_json, write_text
 from .plants.facts import Assumption3, PlantFacts
-from .progress import Progress
-from .registry import controller_class
+from .progress import Progress, phase
+from .registry import controller_class, plant_simulators
 from .report.baselines import render_baselines, write_baselines_figures
 from .results import CampaignResult, finite_json
 from .runfolder import fly_into, prepare
@@ -39,6 +38,7 @@ from .runner import make_runner
 from .assembly import build_plant
 from .scenario import Scenario, parse_scenario
 from .store import load_run_scenario
+from .version import provenance
 
 __all__ = ["BASELINES", "OUTPUTS", "controller_list", "plant_facts", "baseline_scenarios", "run_baselines",
            "assemble",
@@ -121,8 +121,7 @@ def run_baselines(scenarios: dict[str, Scenario], out_dir: str | Path, *, worker
                    for k, s in scenarios.items()}
         for f in futures.values():
             f.result()
-    if not quiet:
-        sys.stderr.write("baselines: writing the report\n")
+    phase("baselines: writing the report")
     return assemble(out)
 
 
@@ -263,6 +262,7 @@ def assemble(out_dir: str | Path) -> dict:
         s.source = plan.get("scenario_source") or s.source
     results = {k: CampaignResult.load(out / k) for k in kinds}
     summary = build_summary(scenarios, results)
+    summary["provenance"] = provenance(plant_simulators([results[kinds[0]].facts.kind]))
     summary["figures"] = write_baselines_figures(out, summary, results)
     summary = finite_json(summary)
     write_json(out / "baselines.json", summary)

@@ -16,12 +16,14 @@ Output folders are the exception: they are relative to the current folder, like 
 
 from __future__ import annotations
 
+import difflib
 import os
 from pathlib import Path
 
 from .errors import AILCError, ScenarioError
 
-__all__ = ["SHIPPED", "shipped", "is_name", "resolve", "find_scenario", "find_sweep", "display"]
+__all__ = ["SHIPPED", "shipped", "is_name", "resolve", "find_scenario", "find_sweep", "suggest",
+           "name_or_path_json", "display"]
 
 #: the folder holding the shipped ``aircraft/`` and ``scenarios/`` (with ``scenarios/sweeps/``)
 SHIPPED = Path(__file__).resolve().parent / "shipped"
@@ -68,6 +70,15 @@ def resolve(kind: str, value, base_dir: Path | None, key: str, source: str | Non
     raise ScenarioError(key, f"no such {what}: {tried}{hint}", source)
 
 
+def name_or_path_json(kind: str) -> dict:
+    """The JSON Schema of a value that names a ``kind`` file by :func:`resolve`'s rule: a shipped
+    name (a string, or the integer YAML reads for a name of digits: ``aircraft: 737``) or a path (a
+    folder part or a .yaml/.yml ending; whether its file exists only ``ailc validate`` can tell)."""
+    names = list(shipped(kind))
+    return {"anyOf": [{"enum": names + [int(n) for n in names if n.isdigit()]},
+                      {"type": "string", "pattern": r"[/\\]|\.ya?ml$"}]}
+
+
 def find_scenario(arg: str) -> Path:
     """The scenario file the command line names: a path, or the name of a shipped scenario.
 
@@ -88,6 +99,8 @@ def _find(kind: str, arg: str) -> Path:
         if path.is_file() and is_name(arg) and arg in shipped(kind):
             raise AILCError(f"{arg}: both a file here and a shipped {what}; say ./{arg} for yours, or run "
                             "from another folder for the shipped one")
+        if not path.exists() and (near := suggest(kind, path.stem)):
+            raise AILCError(f"{arg}: no such {what} file; {near}")
         return path
     names = shipped(kind)
     if arg in names:
@@ -95,8 +108,21 @@ def _find(kind: str, arg: str) -> Path:
             raise AILCError(f"{arg}: both the shipped {what} and ./{arg}.yaml here; say ./{arg}.yaml for "
                             f"yours or {names[arg]} for the shipped one")
         return names[arg]
+    near = suggest(kind, arg)
     raise AILCError(f"{arg}: no such {what} file, and no shipped {what} of that name (shipped: "
-                    f"{', '.join(names)}; `ailc list` shows them)")
+                    f"{', '.join(names)}; `ailc list` shows them)" + (f"; {near}" if near else ""))
+
+
+def suggest(kinds: str | tuple[str, ...], name: str) -> str:
+    """What to say for a file of ``kinds`` ("aircraft", "scenarios", "sweeps", or a tuple of them)
+    named ``name`` that is not there: the shipped one of that name ("paper_tuned" for
+    ``paper_tuned.yaml``), else the closest shipped names (difflib's ratio >= 0.6); "" if none."""
+    kinds = (kinds,) if isinstance(kinds, str) else kinds
+    names = {n: kind for kind in kinds for n in shipped(kind)}
+    if name in names:
+        return f"did you mean the shipped {_WHAT[names[name]]} {name!r} (named without a folder or .yaml)?"
+    near = difflib.get_close_matches(name, list(names), n=3)
+    return f"did you mean {' or '.join(repr(n) for n in near)}?" if near else ""
 
 
 def display(path: Path) -> str:

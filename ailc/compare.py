@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -35,8 +34,8 @@ from .fileio import read_npz, write_json, write_npz, write_text
 from .identify import Identification, fly_open_loop, identify_plant, multistep
 from .plants.facts import PARAM_NAMES, PlantFacts
 from .plants.wrappers import InputMeter
-from .progress import Progress
-from .registry import plant_class
+from .progress import Progress, phase
+from .registry import plant_class, plant_simulators
 from .report.compare import render_compare, write_compare_figures
 from .results import CampaignResult, finite_json
 from .runfolder import fly_into, prepare
@@ -47,6 +46,7 @@ from .twin import (PAPER_BOUNDS, PAPER_PARAMS, PAPER_X0, TWIN_SUBSTEPS, model_pr
                    twin_scenario)
 from .findings import THRESHOLDS
 from .verdicts import diagnose
+from .version import provenance
 
 __all__ = ["SIDES", "CLAIMS", "OPEN_LOOP", "COMPARE_OUTPUTS", "check_compare_scenario",
            "run_compare", "assemble", "build_summary", "applied_input"]
@@ -148,8 +148,7 @@ def applied_input(result: CampaignResult, trial: int = 1) -> np.ndarray:
 
 def _say(quiet: bool, msg: str) -> None:
     if not quiet:
-        sys.stderr.write(f"compare: {msg}\n")
-        sys.stderr.flush()
+        phase(f"compare: {msg}")
 
 
 def run_compare(scenario: Scenario, out_dir: str | Path, *, workers: int | None = None,
@@ -352,6 +351,7 @@ def assemble(out_dir: str | Path) -> dict:
     open_loop = read_npz(out / "open_loop.npz")
     summary = build_summary(scenarios, Identification.from_json(saved["identification"]), saved["x0"],
                             results, open_loop)
+    summary["provenance"] = provenance(plant_simulators(results[side].facts.kind for side in SIDES))
     summary["figures"] = write_compare_figures(out, summary, results, open_loop)
     summary = finite_json(summary)
     write_json(out / "compare.json", summary)

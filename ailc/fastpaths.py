@@ -61,6 +61,6 @@ def _fly_disturbed_reduced_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max
 
 jit.guard(_sample_reduced_ailc, _fly_reduced_ailc, disturbed_reduced_step, _sample_disturbed_reduced_ailc,
           _fly_disturbed_reduced_ailc)
-jit.register_loop(reduced_step, controller_step, _fly_reduced_ailc)
+jit.register_loop(reduced_step, controller_step, _fly_reduced_ailc, compile_s=40.0 if INLINE else 5.0)
 jit.register_step("disturbed", reduced_step, disturbed_reduced_step)
-jit.register_loop(disturbed_reduced_step, controller_step, _fly_disturbed_reduced_ailc)
+jit.register_loop(disturbed_reduced_step, controller_step, _fly_disturbed_reduced_ailc, compile_s=16.0)

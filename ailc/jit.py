@@ -17,6 +17,12 @@ module-level functions that name those kernels as globals. Each package declares
 one module (``ailc.fastpaths``, ``jsbsim_bridge.fastpaths``), imported by the plant whose step
 they specialise when it hands out its kernel, and registers them here: :func:`register_loop`
 (found by :func:`cached_loop`), :func:`register_step` (found by :func:`cached_step`).
+
+**Saying when numba compiles.** numba raises its ``numba:compile`` event only when it compiles a
+function, never when it loads one from its cache; a listener on it (:class:`_Compiling`) says so
+(:func:`ailc.progress.phase`) before the wait, and how long the wait took after it. A trial loop
+is said with its usual cost (:func:`describe`; :func:`register_loop` describes the loops it
+registers), any other kernel once per process.
 """
 
 from __future__ import annotations
@@ -26,14 +32,18 @@ import functools
 import inspect
 import os
 import sys
+import time
 import warnings
 from pathlib import Path
 from types import CodeType, ModuleType
 
 import numba as nb
+import numba.core.event
+
+from .progress import phase
 
 __all__ = ["is_compiled", "entry_point", "sources", "guard", "register_loop", "cached_loop", "register_step",
-           "cached_step"]
+           "cached_step", "describe", "LOOP_COMPILE_S"]
 
 #: the folders whose files count as the project's (a kernel's sources are looked for there)
 _ROOTS = {str(Path(__file__).resolve().parent.parent)}
@@ -149,12 +159,13 @@ _LOOPS: dict = {}
 _STEPS: dict = {}
 
 
-def register_loop(plant_step, ctl_step, loop) -> None:
+def register_loop(plant_step, ctl_step, loop, *, compile_s: float | None = None) -> None:
     """Fly trials of the kernel steps ``plant_step`` and ``ctl_step`` with ``loop``, a cached
     specialisation of :func:`ailc.loop_kernel.fly_trial` for them (called as ``loop(ph, pp, ch,
     cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem)``, the arguments of fly_trial
-    after ``io``)."""
+    after ``io``); compiling it usually takes ``compile_s`` (default :data:`LOOP_COMPILE_S`)."""
     _LOOPS[(plant_step, ctl_step)] = loop
+    describe(loop, loop_name(plant_step, ctl_step), LOOP_COMPILE_S if compile_s is None else compile_s)
 
 
 def cached_loop(plant_step, ctl_step):
@@ -171,3 +182,70 @@ def register_step(wrapper: str, inner_step, step) -> None:
 def cached_step(wrapper: str, inner_step):
     """The registered step of ``wrapper`` around ``inner_step``, or None."""
     return _STEPS.get((wrapper, inner_step))
+
+
+# --- saying when numba compiles -------------------------------------------------------------------
+
+#: seconds compiling a trial loop (its kernels called, not inlined) usually takes on 2 cores, once
+#: (measured: the JSBSim and the disturbed loops, 2026-12)
+LOOP_COMPILE_S = 10.0
+_DESCRIBED: dict = {}
+
+
+def loop_name(plant_step, ctl_step) -> str:
+    """How a trial loop of these kernel steps is named in a phase line."""
+    return f"the trial loop of {_name(plant_step)} with {_name(ctl_step)}"
+
+
+def _name(f) -> str:
+    return getattr(f, "__name__", type(f).__name__)
+
+
+def describe(dispatcher, what: str, seconds: float) -> None:
+    """Name ``dispatcher`` ``what`` in the line said when numba compiles it, which usually takes
+    ``seconds``; said with "once, then cached" for a dispatcher numba caches, "in every process"
+    otherwise."""
+    _DESCRIBED[dispatcher] = (what, seconds)
+
+
+class _Compiling(numba.core.event.Listener):
+    """Says when numba compiles a project kernel (module docstring): the outermost compilation
+    only (a kernel compiles the ones it calls within its own); a described one with its usual
+    cost, the others once per process; after a compilation of 2 s or more, how long it took."""
+
+    def __init__(self):
+        self.depth, self.t0, self.what, self.said = 0, 0.0, None, False
+
+    def on_start(self, event):
+        self.depth += 1
+        d = event.data.get("dispatcher") if isinstance(event.data, dict) else None
+        code = getattr(getattr(d, "py_func", None), "__code__", None)
+        if self.depth != 1 or code is None or not _project_file(code.co_filename):
+            return
+        self.t0 = time.perf_counter()
+        found = _DESCRIBED.get(d)
+        cached = not isinstance(getattr(d, "_cache", None), nb.core.caching.NullCache)
+        once = "once after an install or an update of ailc"
+        if found is not None:
+            self.what = found[0]
+            how = f"{once}, usually about {found[1]:.0f} s" if cached else \
+                f"in every process (not cached), usually about {found[1]:.0f} s"
+            phase(f"compiling {self.what} (numba; {how}"
+                  + ("; later runs load it from numba's cache)" if cached else ")"), workers=True)
+        else:
+            self.what = "the kernels"
+            if not self.said:
+                phase(f"compiling the kernels (numba; {once}; later runs load them from numba's cache)",
+                      workers=True)
+        self.said = True
+
+    def on_end(self, event):
+        self.depth -= 1
+        if self.depth == 0 and self.what is not None:
+            took = time.perf_counter() - self.t0
+            if took >= 2.0:
+                phase(f"compiled {self.what} in {took:.0f} s", workers=True)
+            self.what = None
+
+
+numba.core.event.register("numba:compile", _Compiling())

@@ -13,7 +13,8 @@ from importlib.metadata import entry_points
 
 from .errors import ScenarioError
 
-__all__ = ["PLANT_GROUP", "CONTROLLER_GROUP", "plant_class", "controller_class", "names", "profile_plant"]
+__all__ = ["PLANT_GROUP", "CONTROLLER_GROUP", "plant_class", "controller_class", "names", "profile_plant",
+           "plant_simulators"]
 
 PLANT_GROUP = "ailc.plants"
 CONTROLLER_GROUP = "ailc.controllers"
@@ -56,3 +57,13 @@ def profile_plant():
         if getattr(cls, "profile_key", None):
             return cls
     raise ScenarioError("plant.type", "no installed plant flies aircraft profiles (install jsbsim_bridge)")
+
+
+def plant_simulators(kinds) -> tuple[str, ...]:
+    """The simulators (:attr:`ailc.plants.base.Plant.simulators`) of the registered plant classes
+    ``kinds`` (``plant.type`` names), each once, in order: the distributions whose versions a
+    result of those plants records."""
+    out: list[str] = []
+    for kind in kinds:
+        out += [s for s in plant_class(kind).simulators if s not in out]
+    return tuple(out)

@@ -38,7 +38,7 @@ from .catalog import find_scenario, is_name, shipped
 from .errors import AILCError, ScenarioError
 from .fileio import check_can_write, read_yaml, write_text
 from .identify import identify_plant
-from .json_schema import EDITOR_COMMENT, editor_line, file_name
+from .json_schema import editor_comment
 from .plants.facts import ModelParams
 from .registry import plant_class, profile_plant
 from .scenario import load_scenario, parse_scenario
@@ -327,13 +327,8 @@ def init(target_arg: str, out: str | None = None, *, reference: str | None = Non
         model, how = identified_model(plant)
         offset = float(plant.reset()[0]) if ref.get("offset", 0.0) == "initial" else float(ref["offset"])
         d = design(model, ref, T, target.dt, offset)
-        schemas = Path(__file__).resolve().parents[1] / "schemas"
         text = scenario_text(name, target, plant_for(target, path), model, how, d, target.dt, command)
-        first = ""
-        if schemas.is_dir():      # relative inside the repository, else the schema's absolute path
-            inside = Path(os.path.abspath(path)).is_relative_to(schemas.parent)
-            first = (editor_line(Path(os.path.abspath(path)), schemas, "scenario") if inside
-                     else EDITOR_COMMENT + (schemas / file_name("scenario")).as_posix())
+        first = editor_comment(Path(os.path.abspath(path)), "scenario")     # the installed schema
         text = text.replace("# yaml-language-server: $schema={schema}", first, 1).lstrip("\n")
         data = yaml.safe_load(text)
         key = _profile_key(target.plant)

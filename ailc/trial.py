@@ -43,13 +43,18 @@ def _compiled_sample(pre, post, ctl_step):
     return sample
 
 
+#: seconds compiling a trial loop that is not cached usually takes (in every process)
+UNCACHED_COMPILE_S = 5.0
+
+
 @functools.lru_cache(maxsize=None)
-def _compiled_loop(sample):
+def _compiled_loop(sample, name: str):
     """:func:`~ailc.loop_kernel.fly_trial` compiled for ``sample`` (in each process: not cached),
-    called as the cached specialisations are."""
+    called as the cached specialisations are; ``name`` says which when it compiles."""
     @nb.njit
     def loop(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
         return fly_trial(sample, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem)
+    jit.describe(loop, name, UNCACHED_COMPILE_S)
     return loop
 
 
@@ -70,7 +75,8 @@ def sample_function(plant_step, ctl_step):
             plant_step.readings0, None
     if jit.is_compiled(plant_step) and jit.is_compiled(ctl_step):
         sample = _compiled_sample(plant_step, no_post, ctl_step)
-        return sample, no_io, (0.0,), jit.cached_loop(plant_step, ctl_step) or _compiled_loop(sample)
+        return sample, no_io, (0.0,), (jit.cached_loop(plant_step, ctl_step)
+                                       or _compiled_loop(sample, jit.loop_name(plant_step, ctl_step)))
     return _python_sample(plant_step, no_post.py_func, ctl_step), no_io.py_func, (0.0,), None
 
 

@@ -29,11 +29,12 @@ import jsbsim
 import numpy as np
 
 from ailc import schema
-from ailc.catalog import is_name, resolve
+from ailc.catalog import is_name, name_or_path_json, resolve
 from ailc.errors import AILCError, ScenarioError
 from ailc.kernel_types import Kernel
 from ailc.plants.base import Plant
 from ailc.plants.facts import Assumption3, MapTarget, ModelParams, PlantFacts, TrimResult
+from ailc.progress import phase
 from ailc.units import FT
 
 from .findings import COMPANION
@@ -132,6 +133,7 @@ class JSBSimPlant(Plant):
     has_twin = True
     profile_key = "aircraft"
     default_dt = 1.0 / 120.0            # JSBSim's own rate (its models are tuned at 120 Hz)
+    simulators = ("jsbsim",)
 
     def __init__(self, profile: AircraftProfile, dt: float, run_dir: pathlib.Path | None = None):
         if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
@@ -177,7 +179,9 @@ class JSBSimPlant(Plant):
         Profile errors name the profile file; scenario errors name ``source`` (None: the
         caller attributes them). A relative profile path is read from ``base_dir``.
         """
-        return cls(cls._profile_from_config(cfg, source, base_dir), dt, run_dir)
+        profile = cls._profile_from_config(cfg, source, base_dir)
+        phase(f"loading the {profile.model} (JSBSim) and trimming it at {profile.flight.text()}")
+        return cls(profile, dt, run_dir)
 
     @classmethod
     def provenance(cls, cfg: dict, base_dir: pathlib.Path | None = None) -> dict:
@@ -195,7 +199,8 @@ class JSBSimPlant(Plant):
         """The ``plant`` section: ``aircraft`` (a shipped name or a profile's path), ``overrides``
         (profile keys), as JSON Schema (checked by :meth:`validate_config`)."""
         js = {"type": "object", "required": ["aircraft"], "additionalProperties": False, "properties": {
-            "aircraft": {"type": "string", "description": "a shipped aircraft (\"737\") or a profile's path"},
+            "aircraft": {**name_or_path_json("aircraft"),
+                         "description": "a shipped aircraft (737) or a profile's path"},
             "overrides": {**schema.partial_json(PROFILE_SCHEMA), "description": "profile keys replaced"}}}
         return schema.Rule(schema.anything, js)
 
@@ -486,6 +491,8 @@ class JSBSimPlant(Plant):
             "autothrottle": dataclasses.asdict(p.autothrottle), "envelope": dataclasses.asdict(p.envelope),
             "properties": dict(p.properties),
         }
+        if linearise:
+            phase(f"linearising the {p.model} at its trim (JSBSim)")
         model = self.linearise() if linearise else None
         return PlantFacts(kind=self.kind, label=f"JSBSim {p.model}", dt=self.dt,
                           x0=(t.gamma_rad, 0.0, t.q_radps), u_range=(u_min, u_max),

@@ -12,6 +12,9 @@ trimmed, the controller resolved: what ``validate`` checks) before it changes an
 the folder's lock for its whole life and replaces a previous result as a whole
 (:class:`ailc.store.OutputFolder`, :func:`ailc.cli.common.into_folder`).
 
+Every command says what it is doing on stderr (:mod:`ailc.progress`: a line before each wait,
+progress with the time left), unless it has ``--quiet`` and is given it.
+
 Each command is a module ``ailc.cli.<module>`` with ``add_arguments(parser)`` and
 ``main(args) -> int``; :data:`COMMANDS` names them. Only the module of the command asked for is
 imported (the one deferred import here: ``ailc validate`` starts without what ``ailc run`` needs).
@@ -19,6 +22,7 @@ imported (the one deferred import here: ``ailc validate`` starts without what ``
 
 from __future__ import annotations
 
+import argparse
 import importlib
 import os
 import sys
@@ -26,6 +30,9 @@ import sys
 from ..errors import AILCError
 from ..fileio import os_message
 from ..interrupt import signals_as_exceptions
+from ..progress import showing
+from ..registry import PLANT_GROUP, names, plant_class
+from ..version import versions
 from .common import Parser, one_line, say
 
 __all__ = ["main", "build_parser", "COMMANDS"]
@@ -51,6 +58,25 @@ COMMANDS = {
 }
 
 
+class _Version(argparse.Action):
+    """``ailc --version``: ailc's version and those of what it flies with (numpy, numba, each
+    installed plant's simulators), worked out only when asked for."""
+
+    def __init__(self, option_strings, dest, **kw):
+        super().__init__(option_strings, dest, nargs=0, help="the versions of ailc and of what it flies "
+                         "with, and exit")
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        simulators = []
+        for name in names(PLANT_GROUP):
+            try:
+                simulators += [s for s in plant_class(name).simulators if s not in simulators]
+            except AILCError:            # a plug-in that cannot be loaded has no version to say
+                pass
+        print(" ".join(f"{k} {v}" for k, v in versions(simulators).items()))
+        parser.exit()
+
+
 def _module(command: str):
     return importlib.import_module(f"{__name__}.{COMMANDS[command][0]}")
 
@@ -60,6 +86,7 @@ def build_parser(command: str | None = None) -> Parser:
     when None)."""
     p = Parser(prog="ailc", description="Adaptive iterative learning control (Zhang, Tian, Yan 2022): "
                "run learning campaigns on the paper's reduced model or on JSBSim.")
+    p.add_argument("--version", action=_Version)
     sub = p.add_subparsers(dest="command", parser_class=Parser, required=True)
     for name, (_, text) in COMMANDS.items():
         sp = sub.add_parser(name, help=text)
@@ -74,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
     asked = next((a for a in argv if not a.startswith("-")), "")
     args = build_parser(asked if asked in COMMANDS else "").parse_args(argv)
     try:
-        with signals_as_exceptions():
+        with signals_as_exceptions(), showing(not getattr(args, "quiet", False)):
             return _module(args.command).main(args)
     except AILCError as err:
         sys.stderr.write(f"{one_line(err)}\n")

@@ -45,6 +45,7 @@ from ..errors import ScenarioError
 from ..findings import Finding, yes_no
 from ..kernel_types import Kernel
 from ..plants.facts import Assumption3, ModelParams
+from ..progress import phase
 from .base import COMMON_TRACE, Controller
 from .linear_design import Design, Weights, design_lqr
 from .lqr import common_spec, design_choices, feedback_gains, model_baseline
@@ -128,6 +129,7 @@ def design_ilc(cfg: PDILCConfig, dt: float, path: str = "controller") -> ILCDesi
     """The feedback, the learning gains (given or by the rule) and the convergence check."""
     import scipy.linalg          # deferred (scipy)
 
+    phase("designing the PD-type ILC on the reduced model (its Q filter by the convergence rule)")
     fb = design_lqr(cfg.model, dt, cfg.weights, integral=False, path=path)
     n_samples = int(round(cfg.T / dt))
     theta = np.logspace(np.log10(1e-3 * dt), np.log10(np.pi), 4000)

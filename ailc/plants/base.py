@@ -84,6 +84,9 @@ class Plant(ABC):
     profile_key: str | None = None
     #: the sample period (s) a scenario of it starts from when none is given (``ailc init``)
     default_dt: float | None = None
+    #: the installed distributions it simulates with, whose versions every result of it records
+    #: (``summary.json``'s ``provenance``: :func:`ailc.version.provenance`), e.g. ``("jsbsim",)``
+    simulators: tuple[str, ...] = ()
 
     # --- building -------------------------------------------------------------------
     @classmethod

@@ -10,7 +10,7 @@ import numpy as np
 from ..results import CampaignResult
 from ..units import fmt, pct
 from .figures import Figure, grid, integer_trials, legend, subplots, trace_line, write_figures
-from .markdown import figure_lines, markdown_table
+from .markdown import figure_lines, made_with, markdown_table
 
 __all__ = ["write_baselines_figures", "render_baselines", "baselines_figures"]
 
@@ -146,4 +146,4 @@ def render_baselines(summary: dict) -> str:
     lines += _designs(summary)
     lines += ["- `ailc_no_learning`: the scenario's AILC, every estimate reset to its initial value and "
               "Delta_k held at Delta_1 at the start of every trial.", ""]
-    return "\n".join(lines)
+    return "\n".join(lines + made_with(summary.get("provenance")))

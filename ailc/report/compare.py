@@ -16,7 +16,7 @@ from ..units import fmt, pct as _pct
 from ..verdicts import twin_quality
 from .figures import (Figure, grid as _grid, integer_trials, legend as _legend, subplots, trace_line,
                       write_figures)
-from .markdown import figure_lines as _figure, markdown_table
+from .markdown import figure_lines as _figure, made_with, markdown_table
 
 __all__ = ["FIGURES", "write_compare_figures", "render_compare", "open_loop_figure", "open_loop_error_figure",
            "learning_figure", "trials_figure", "effort_figure"]
@@ -297,7 +297,7 @@ def _summary_section(s: dict) -> list[str]:
         agree += (f" Against the twin, {label} has "
                   + ", ".join(f"x{_n(a[f'{k}_jsbsim_over_twin'], 3)} the {t}" for k, t in ratios) + ".")
     return ["## Summary", "",
-            markdown_table(["plant", "campaign", "max\\|z1\\| trial 1 -> last (rad)", "largest \\|u\\| (rad)",
+            markdown_table(["plant", "campaign", "max|z1| trial 1 -> last (rad)", "largest |u| (rad)",
                     "error -> 0?", "estimates bounded?", "u settles?"], rows), "",
             agree + " The verdicts are argued in section 4, with their rules.", ""]
 
@@ -325,7 +325,7 @@ def _open_loop_section(s: dict, figures: dict) -> list[str]:
                          _n(ls["rms"]) if ls else "-", _pct(ls["relative"]) if ls else "-"])
     lines += [f"Error = {label} minus twin, over the samples both flew (rad; q in rad/s). *Signal* is "
               f"the rms of {label}'s own deviation from its initial value.", "",
-              markdown_table(["input", "state", "rms signal", "rms error", "max \\|error\\|", "error/signal",
+              markdown_table(["input", "state", "rms signal", "rms error", "max |error|", "error/signal",
                       "least-squares twin: rms error", "error/signal"], rows), ""]
     lines += _figure("cmp_open_loop_error.png", figures)
     notes = []
@@ -578,4 +578,4 @@ def render_compare(s: dict) -> str:
               "(`{input}_u`, `{input}_x_{plant}` with columns gamma, alpha - alpha_trim, q); "
               "`identification.json` both identifications; `reduced/` and `jsbsim/` are complete run folders "
               "(`ailc run --resume` works on them).", ""]
-    return "\n".join(lines)
+    return "\n".join(lines + made_with(s.get("provenance")))

@@ -29,6 +29,7 @@ from matplotlib.figure import Figure as MplFigure
 from matplotlib.ticker import MaxNLocator
 
 from ..fileio import write_bytes
+from ..progress import phase
 from ..results import CampaignResult, Trace
 
 __all__ = ["Figure", "write_figures", "save_figure", "grid", "legend", "per_trial", "trajectory",
@@ -89,6 +90,8 @@ def save_figure(fig, path: Path) -> None:
 
 def write_figures(out_dir: Path, figures: list[Figure]) -> dict[str, str]:
     """Draw and save ``figures`` into ``out_dir``; return {file name: caption}."""
+    if figures:
+        phase(f"drawing {len(figures)} figure{'s' if len(figures) > 1 else ''} for the report")
     written = {}
     for f in figures:
         save_figure(f.draw(), Path(out_dir) / f.name)

@@ -8,12 +8,16 @@ import math
 from pathlib import Path
 
 
+from ..errors import AILCError
 from ..fileio import write_json, write_text
 from ..units import fmt
 from ..margins import MarginsResult, to_db
+from ..registry import plant_simulators
 from ..results import finite_json
-from .figures import Figure, grid, legend, subplots, write_figures
-from .markdown import figure_lines, markdown_table
+from ..scenario import load_scenario
+from ..version import provenance
+from .figures import Figure, grid, integer_trials, legend, subplots, write_figures
+from .markdown import figure_lines, made_with, markdown_table
 
 __all__ = ["write_margins_report", "verdict", "GAIN_YARDSTICK_DB"]
 
@@ -115,6 +119,14 @@ def _figure(results: list[MarginsResult]):
     return fig
 
 
+def _simulators(source: str) -> tuple[str, ...]:
+    """The simulators of the plant of the scenario file ``source`` (none when it cannot be read)."""
+    try:
+        return plant_simulators([load_scenario(Path(source)).plant_type])
+    except (AILCError, OSError):
+        return ()
+
+
 def write_margins_report(results: list[MarginsResult], out: Path, source: str,
                          skipped: list[tuple[str, str]] = ()) -> list[str]:
     """Write margins.md, margins.json and the figure into ``out``; return the verdict of the
@@ -149,9 +161,11 @@ def write_margins_report(results: list[MarginsResult], out: Path, source: str,
               ""]
     for name in figures:
         lines += figure_lines(name, figures)
-    write_text(out / "margins.md", "\n".join(lines))
+    made = provenance(_simulators(source))
+    write_text(out / "margins.md", "\n".join(lines + made_with(made)))
     write_json(out / "margins.json", finite_json({"tool": "ailc", "kind": "margins", "source": source,
                                                   "results": [r.to_json() for r in results],
                                                   "no_margins": [{"controller": k, "why": w}
-                                                                 for k, w in skipped]}))
+                                                                 for k, w in skipped],
+                                                  "provenance": made}))
     return verdict(m)

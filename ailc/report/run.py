@@ -10,12 +10,13 @@ import numpy as np
 from ..companion import Section, sample_rows
 from ..fileio import write_text
 from ..findings import Diagnosis
-from ..registry import controller_class, plant_class
+from ..registry import controller_class, plant_class, plant_simulators
 from ..results import TRIAL_HEAD, TRIAL_TAIL, CampaignResult
 from ..scenario import Scenario
 from ..verdicts import diagnose
 from .figures import Figure, disturbance_figure, per_trial, trace_panels, trajectory, write_figures
-from .markdown import figure_lines, markdown_table
+from ..version import provenance
+from .markdown import figure_lines, made_with, markdown_table
 
 __all__ = ["finish_run", "render_report", "choices_table", "run_figures"]
 
@@ -134,8 +135,8 @@ def _disturbance_lines(result: CampaignResult) -> list[str]:
 
 
 def render_report(result: CampaignResult, scenario: Scenario, diagnosis: Diagnosis,
-                  figures: dict[str, str]) -> str:
-    """The report's Markdown text."""
+                  figures: dict[str, str], made: dict | None = None) -> str:
+    """The report's Markdown text; ``made``: its provenance (:func:`ailc.version.provenance`)."""
     status = ("completed" if result.success else "STOPPED (diverged)")
     lines = [
         f"# AILC campaign: {scenario.name}", "", scenario.description.strip(), "",
@@ -162,7 +163,7 @@ def render_report(result: CampaignResult, scenario: Scenario, diagnosis: Diagnos
     if t:
         lines += [f"Wall time {t.get('wall_s', float('nan')):.3g} s for {t.get('trials_this_run', 0)} trials "
                   "in this run.", ""]
-    return "\n".join(lines)
+    return "\n".join(lines + made_with(made))
 
 
 def section_lines(section: Section) -> list[str]:
@@ -184,12 +185,13 @@ def headline(result: CampaignResult, diag: Diagnosis) -> str:
 
 
 def finish_run(result: CampaignResult, scenario: Scenario, run_dir: Path) -> Diagnosis:
-    """Write trials.csv, summary.json (with the diagnosis), figures and report.md (the kept traces
-    are in ``traces/`` already)."""
+    """Write trials.csv, summary.json (with the diagnosis and the provenance: the versions and the
+    date), figures and report.md (the kept traces are in ``traces/`` already)."""
     run_dir = Path(run_dir)
     diag = diagnose(result, scenario)
     diag.headline = headline(result, diag)
-    result.save(run_dir, {"diagnosis": diag.to_json()})
+    made = provenance(plant_simulators([result.facts.kind]))
+    result.save(run_dir, {"diagnosis": diag.to_json(), "provenance": made})
     figures = write_figures(run_dir, run_figures(result))
-    write_text(run_dir / "report.md", render_report(result, scenario, diag, figures))
+    write_text(run_dir / "report.md", render_report(result, scenario, diag, figures, made))
     return diag

@@ -10,9 +10,11 @@ import numpy as np
 
 from ..catalog import display
 from ..fileio import write_text
+from ..registry import plant_simulators
 from ..sweep.run import SweepResult, ratio_of, summary, worst_cases
 from .figures import Figure, grid, subplots, write_figures
-from .markdown import figure_lines, markdown_table
+from ..version import provenance
+from .markdown import figure_lines, made_with, markdown_table
 
 __all__ = ["write_sweep_report"]
 
@@ -148,5 +150,6 @@ def write_sweep_report(result: SweepResult, out: Path, folder_name: str) -> dict
     lines += ["Every case in `sweep.csv`; every number, the settings and the timings in `sweep.json` "
               f"(wall {t.get('wall_s', math.nan):.3g} s for {t.get('cases_this_run', 0)} cases in this "
               "run).", ""]
+    lines += made_with(provenance(plant_simulators([spec.base.plant_type])))
     write_text(out / "sweep.md", "\n".join(lines))
     return s

@@ -15,11 +15,13 @@ import numpy as np
 
 from ..fileio import write_csv, write_json, write_text
 from ..plants.facts import Assumption3
+from ..registry import profile_plant
 from ..results import finite_json
 from ..trimmap import BOX_MARGIN, Grid, MapTarget, TrimResult, covering_box
 from ..twin import model_properties
 from .figures import Figure, subplots, write_figures
-from .markdown import figure_lines, markdown_table
+from ..version import provenance
+from .markdown import figure_lines, made_with, markdown_table
 
 __all__ = ["TRIM_COLUMNS", "ENVELOPE_COLUMNS", "short_period", "write_trim_map", "write_envelope_map",
            "trim_table_text", "box_verdict"]
@@ -151,6 +153,11 @@ def _intro(kind: str, target: MapTarget, grid: Grid, results: list[TrimResult], 
             "values; a control at the end of its range is named).", ""]
 
 
+def _made() -> dict:
+    """The provenance of a map (:func:`ailc.version.provenance`): the profiles' plant's simulators."""
+    return provenance(profile_plant().simulators)
+
+
 def write_trim_map(out: Path, target: MapTarget, grid: Grid, results: list[TrimResult], engine: str) -> str:
     """Write trim_map.csv, trim_map.png and report.md into ``out``; return the headline."""
     write_csv(out / "trim_map.csv", TRIM_COLUMNS, [_row(r, False) for r in results])
@@ -168,7 +175,7 @@ def write_trim_map(out: Path, target: MapTarget, grid: Grid, results: list[TrimR
         lines += figure_lines(name, figures)
     lines += ["All points: `trim_map.csv` (alpha and gamma rad, elevator the nose-up deflection from neutral "
               "in rad, throttle 0-1, the reason of a failure).", ""]
-    write_text(out / "report.md", "\n".join(lines))
+    write_text(out / "report.md", "\n".join(lines + made_with(_made())))
     return headline
 
 
@@ -232,10 +239,11 @@ def write_envelope_map(out: Path, target: MapTarget, grid: Grid, results: list[T
     for name in figures:
         lines += figure_lines(name, figures)
     lines += ["All points: `envelope_map.csv`; the box: `envelope.json`.", ""]
-    write_text(out / "report.md", "\n".join(lines))
+    made = _made()
+    write_text(out / "report.md", "\n".join(lines + made_with(made)))
     write_json(out / "envelope.json", finite_json({
         "tool": "ailc", "kind": "envelope", "profile": target.label,
         "box": box.as_dict() if box else None, "box_margin": BOX_MARGIN,
         "profile_bounds": target.bounds.as_dict(), "verdict": words,
-        "points": [dict(zip(ENVELOPE_COLUMNS, _row(r, True))) for r in results]}))
+        "points": [dict(zip(ENVELOPE_COLUMNS, _row(r, True))) for r in results], "provenance": made}))
     return headline, box
