@@ -15,17 +15,29 @@ The house (docs/DESIGN.md draws it):
 - :mod:`ailc.identify`, :mod:`ailc.twin`, :mod:`ailc.compare` - identification and the
   reduced-vs-JSBSim comparison; :mod:`ailc.cli` - the ``ailc`` command;
   :mod:`ailc.api` - the same from Python (``ailc.run("paper_tuned", trials=10)``)
+
+From Python: ``ailc.load``, ``ailc.run``, ``ailc.open_run``, ``ailc.diagnose``, ``ailc.figures``,
+``ailc.compare``, ``ailc.baselines``, ``ailc.sweep``, ``ailc.margins`` (:mod:`ailc.api`;
+README.md, "From Python").
 """
 
 from .version import __version__
 
-__all__ = ["load", "run", "diagnose", "figures", "__version__"]
+#: what ``ailc.NAME`` gives from :mod:`ailc.api`, imported on first use
+API = ("load", "run", "open_run", "diagnose", "figures", "compare", "baselines", "sweep", "margins", "Report")
+
+__all__ = [*API, "__version__"]
 
 
 def __getattr__(name):
-    """``ailc.load``, ``ailc.run``, ``ailc.diagnose``, ``ailc.figures`` (:mod:`ailc.api`), imported
-    on first use so that the command line starts without numba when it does not need it."""
-    if name in ("load", "run", "diagnose", "figures"):
+    """``ailc.load``, ``ailc.run``, ... (:data:`API`, from :mod:`ailc.api`), imported on first use so
+    that the command line starts without numba when it does not need it."""
+    if name in API:
         from . import api     # deferred (start-up): `import ailc` loads no campaign machinery
         return getattr(api, name)
     raise AttributeError(f"module 'ailc' has no attribute {name!r}")
+
+
+def __dir__():
+    """What ``dir(ailc)`` shows: the API (not yet imported) beside what the package holds."""
+    return sorted(set(globals()) | set(API))

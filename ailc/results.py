@@ -10,25 +10,35 @@ traces gathered in one ``traces.npz``, is read as well.
 
 A trial row's columns are :data:`TRIAL_HEAD`, the controller's ``trial_columns``,
 :data:`TRIAL_TAIL`, then the plant's ``trial_columns`` (:func:`trial_columns`).
+
+Reading: ``r.trace(k)`` is trial k's kept :class:`Trace`, whose columns are read by the names of
+what they hold (:data:`NAMES`: ``tr["gamma"]`` is the stored ``x1``; the files keep their labels)
+with their units (``tr.unit("q")`` is "rad/s"), and ``tr.time``; ``r.to_pandas()`` and
+``tr.to_pandas()`` give DataFrames (pandas is optional); ``r.plot()`` the run report's figures
+(drawn by the report toolkit, which registers its drawing here: :func:`register_figures`).
 """
 
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
+from .errors import AILCError
 from .fileio import read_npz, write_csv, write_json, write_npz
 from .findings import complete_rows
 from .plants.facts import PlantFacts
 
 __all__ = ["TRIAL_HEAD", "TRIAL_TAIL", "trial_columns", "Trace", "CampaignResult", "trace_key", "read_rows",
-           "finite_json", "trace_path", "write_trace", "read_trace", "TRACES"]
+           "finite_json", "trace_path", "write_trace", "read_trace", "TRACES", "NAMES", "TRACE_UNITS",
+           "register_figures"]
 
 #: the first columns of trials.csv, every campaign's: trial k, max and rms of z1 (rad), max|u|
 #: (rad) and the L2 norm of u over the trial (rad s^0.5)
@@ -38,6 +48,17 @@ TRIAL_HEAD = ["trial", "max_abs_z1", "rms_z1", "max_abs_u", "norm_u"]
 TRIAL_TAIL = ["samples", "diverged", "stop_time", "reason", "reset_error"]
 _INT_COLUMNS = {"trial", "samples", "diverged", "sat_steps", "thr_limited"}
 _TEXT_COLUMNS = {"reason"}
+
+
+#: the names a trace column is read by (:meth:`Trace.__getitem__`) -> the label the files keep
+NAMES = {"time": "t", "gamma": "x1", "alpha": "x2", "q": "x3"}
+#: the units of the trace columns the shipped controllers write (rad, rad/s, s); on JSBSim x2
+#: (alpha) is the deviation from the trimmed alpha, u from the trimmed elevator
+TRACE_UNITS = {"t": "s", "x1": "rad", "x2": "rad", "x3": "rad/s", "yr": "rad", "z1": "rad", "z2": "rad",
+               "z3": "rad/s", "u": "rad", "alpha1": "rad", "alpha2": "rad/s", "alpha1_dot": "rad/s",
+               "alpha2_dot": "rad/s^2", "alpha_r": "rad", "q_r": "rad/s", "xi": "rad s", "u_fb": "rad",
+               "u_ff": "rad"}
+_LABEL_NAMES = {label: name for name, label in NAMES.items() if name != "time"}
 
 
 def trial_columns(controller, plant) -> list[str]:
@@ -75,15 +96,18 @@ def read_trace(run_dir: Path, k: int, labels: tuple[str, ...] | None = None) -> 
     return Trace(k, a["data"], names, a["telemetry"], tuple(str(x) for x in a["telemetry_labels"]))
 
 
-@dataclass
+@dataclass(repr=False)
 class Trace:
-    """Time traces of one trial: ``data`` (N, len(labels)), ``telemetry`` (N, n_tel)."""
+    """Time traces of one trial: ``data`` (N, len(labels)), ``telemetry`` (N, n_tel), the
+    telemetry's units ``telemetry_units`` (when known). A column is read by its label or by the
+    name of what it holds (:data:`NAMES`: ``tr["gamma"]``, ``tr["alpha"]``, ``tr["q"]``)."""
 
     trial: int
     data: np.ndarray
     labels: tuple[str, ...]
     telemetry: np.ndarray
     telemetry_labels: tuple[str, ...] = ()
+    telemetry_units: tuple[str, ...] = ()
 
     def __post_init__(self):
         if self.data.ndim != 2 or self.data.shape[1] != len(self.labels):
@@ -91,13 +115,70 @@ class Trace:
         if self.telemetry.shape[0] != self.data.shape[0]:
             raise ValueError("telemetry and trace data differ in length")
 
+    def _label(self, name: str) -> str:
+        label = NAMES.get(name, name)
+        if label not in self.labels and label not in self.telemetry_labels:
+            raise KeyError(f"trial {self.trial}'s trace has no column {name!r} (it has: "
+                           f"{', '.join(self.names)})")
+        return label
+
     def __getitem__(self, name: str) -> np.ndarray:
-        if name in self.labels:
-            return self.data[:, self.labels.index(name)]
-        return self.telemetry[:, self.telemetry_labels.index(name)]
+        """The column ``name`` (a label, or a name of :data:`NAMES`), in its :meth:`unit`."""
+        label = self._label(name)
+        if label in self.labels:
+            return self.data[:, self.labels.index(label)]
+        return self.telemetry[:, self.telemetry_labels.index(label)]
+
+    @property
+    def time(self) -> np.ndarray:
+        """t (s) of each sample."""
+        return self["t"]
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The columns by name: the state's as :data:`NAMES` calls them, the others by label."""
+        return tuple(_LABEL_NAMES.get(c, c) for c in (*self.labels, *self.telemetry_labels))
+
+    def unit(self, name: str) -> str:
+        """The unit of column ``name`` ("" when not known)."""
+        label = self._label(name)
+        if label in self.labels:
+            return TRACE_UNITS.get(label, "")
+        i = self.telemetry_labels.index(label)
+        return self.telemetry_units[i] if i < len(self.telemetry_units) else ""
+
+    def to_pandas(self):
+        """A DataFrame of every column by :attr:`names`, indexed by time (s); needs pandas."""
+        pd = _pandas()
+        frame = pd.DataFrame(np.hstack([self.data, self.telemetry]), columns=list(self.names))
+        return frame.set_index("t")
+
+    def __repr__(self) -> str:
+        n = len(self.data)
+        t = self.data[:, self.labels.index("t")] if n and "t" in self.labels else None
+        span = f", t = {t[0]:g}..{t[-1]:g} s" if t is not None else ""
+        return f"Trace(trial {self.trial}: {n} samples{span}; {', '.join(self.names)})"
 
 
-@dataclass
+def _pandas():
+    try:
+        import pandas          # deferred (pandas): an optional dependency, only for a DataFrame
+    except ImportError:
+        raise AILCError("to_pandas needs pandas, an optional dependency: pip install pandas") from None
+    return pandas
+
+
+#: the function that draws a result's figures (the run report's), registered by the report toolkit
+_FIGURES: list[Callable] = []
+
+
+def register_figures(draw: Callable) -> None:
+    """Draw :meth:`CampaignResult.plot`'s figures with ``draw(result)`` (a list of
+    :class:`ailc.report.figures.Figure`): :mod:`ailc.report.run` registers its ``run_figures``."""
+    _FIGURES[:] = [draw]
+
+
+@dataclass(repr=False)
 class CampaignResult:
     """Everything a campaign produced. ``rows`` holds one dict per trial (``columns`` order);
     ``state`` is the controller's learned state at the end (:meth:`Controller.state`)."""
@@ -139,6 +220,39 @@ class CampaignResult:
         """The last complete trial whose trace is kept."""
         done = set(self.complete_trials())
         return max((k for k in self.traces if k in done), default=None)
+
+    # --- reading ------------------------------------------------------------------------
+    def trace(self, k: int) -> Trace:
+        """Trial k's kept trace, with the telemetry's units (KeyError naming the kept ones)."""
+        if k not in self.traces:
+            kept = ", ".join(map(str, sorted(self.traces)))
+            raise KeyError(f"trial {k}'s trace is not kept (kept: {kept}; the scenario's traces.keep keeps "
+                           "more)")
+        return dataclasses.replace(self.traces[k], telemetry_units=tuple(self.telemetry_units))
+
+    def to_pandas(self):
+        """The per-trial rows (trials.csv) as a DataFrame indexed by trial; needs pandas."""
+        return _pandas().DataFrame(self.rows, columns=self.columns).set_index("trial")
+
+    def plot(self, *, pyplot: bool = False) -> list:
+        """The run report's figures as matplotlib figures (they show in a notebook as they are);
+        ``pyplot``: also handed to pyplot (``plt.show()`` then shows them)."""
+        if not _FIGURES:
+            raise AILCError("CampaignResult.plot draws with the report toolkit: import ailc.api first "
+                            "(ailc.run and ailc.open_run do)")
+        figures = [f.draw() for f in _FIGURES[0](self)]
+        if pyplot:
+            import matplotlib.pyplot as plt     # deferred (matplotlib): pyplot only when asked for
+            figures = [plt.figure(f) for f in figures]
+        return figures
+
+    def __repr__(self) -> str:
+        last = self.rows[-1] if self.rows else None
+        err = f"; max|z1| {self.rows[0]['max_abs_z1']:.4g} -> {last['max_abs_z1']:.4g} rad" if last else ""
+        where = f"; folder {self.folder}" if self.folder is not None else ""
+        kept = ", ".join(map(str, sorted(self.traces))) or "none"
+        return (f"CampaignResult({self.scenario_name!r}: {self.trials_run} of {self.trials_planned} trials, "
+                f"{self.status}{err}; traces kept: {kept}{where})")
 
     # --- persistence --------------------------------------------------------------------
     def save(self, run_dir: Path, extra_summary: dict | None = None) -> None:

@@ -5,16 +5,15 @@ scenario a command reads, and the one interrupt and output-folder helper (:func:
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 from typing import Callable
 
-from ..assembly import preflight
 from ..errors import AILCError
+from ..runfolder import into_new_folder
 from ..schema import LIMITS
 from ..scenario import Scenario, load_scenario
-from ..store import OutputFolder, read_marker, write_marker
+from ..store import read_marker
 
 __all__ = ["Parser", "one_line", "say", "interrupted", "check_trials", "check_workers", "with_trials",
            "out_arg", "load", "into_folder", "summary_status"]
@@ -91,31 +90,13 @@ def load(path: Path) -> Scenario:
 def into_folder(out: Path, kind: str, work: Callable[[Path], object], again: str, *,
                 scenario: Scenario | None = None, marker: dict | None = None,
                 then: Callable[[object], object] | None = None):
-    """Run ``work(staging)`` into a fresh staging folder of ``out`` (kind ``kind``; with a
-    ``scenario``, after the checks ``ailc run`` makes before its first trial, and the marker naming
-    it; else the marker holds ``marker``), then put it in place of ``out`` as a whole and, holding
-    its lock, run ``then(work's result)`` there (``ailc run`` flies its campaign into the folder).
-    On an interrupt or a failure before the folder is in place, ``out`` stays as it was. Returns
-    then's result (else work's), or the exit status when interrupted before (an int)."""
-    folder = OutputFolder(out, kind)
-    try:
-        try:
-            if scenario is not None:
-                plant, _ = preflight(scenario)
-                plant.close()
-                marker = {"scenario_source": os.path.abspath(scenario.source or ".")}
-            write_marker(folder.staging, kind, **(marker or {}))
-            result = work(folder.staging)
-            folder.install()
-        except KeyboardInterrupt as err:
-            folder.discard()
-            return interrupted(err, f"interrupted; nothing in {out} was changed. Run again: {again}")
-        except BaseException:
-            folder.discard()
-            raise
-        return result if then is None else then(result)
-    finally:
-        folder.release()
+    """:func:`ailc.runfolder.into_new_folder` for a command: ``work(staging)`` into a fresh
+    staging folder of ``out``, put in place as a whole, then ``then(work's result)`` there. On an
+    interrupt before the folder is in place, ``out`` stays as it was and the exit status is
+    returned (an int), the command to run ``again`` said. Returns then's result (else work's)."""
+    return into_new_folder(out, kind, work, scenario=scenario, marker=marker, then=then,
+                           on_interrupt=lambda err: interrupted(
+                               err, f"interrupted; nothing in {out} was changed. Run again: {again}"))
 
 
 def summary_status(summary, document: Path, quiet: bool) -> int:

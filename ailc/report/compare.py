@@ -18,7 +18,7 @@ from .figures import (Figure, grid as _grid, integer_trials, legend as _legend, 
                       write_figures)
 from .markdown import figure_lines as _figure, made_with, markdown_table
 
-__all__ = ["FIGURES", "write_compare_figures", "render_compare", "open_loop_figure", "open_loop_error_figure",
+__all__ = ["FIGURES", "compare_figures", "write_compare_figures", "render_compare", "open_loop_figure", "open_loop_error_figure",
            "learning_figure", "trials_figure", "effort_figure"]
 
 
@@ -202,9 +202,8 @@ def effort_figure(results: dict[str, CampaignResult], summary: dict):
     return fig
 
 
-def write_compare_figures(out_dir: Path, summary: dict, results: dict[str, CampaignResult],
-                          open_loop: dict) -> dict[str, str]:
-    """Write the cmp_*.png figures into ``out_dir``; return {file name: caption}."""
+def compare_figures(summary: dict, results: dict[str, CampaignResult], open_loop: dict) -> list[Figure]:
+    """The document's figures (the open-loop ones when the folder has the open-loop series)."""
     draw = {
         "cmp_open_loop.png": lambda: open_loop_figure(open_loop, summary),
         "cmp_open_loop_error.png": lambda: open_loop_error_figure(open_loop, summary),
@@ -215,7 +214,13 @@ def write_compare_figures(out_dir: Path, summary: dict, results: dict[str, Campa
     if not any(f"{k}_u" in open_loop for k in OL_INPUTS):
         draw.pop("cmp_open_loop.png")
         draw.pop("cmp_open_loop_error.png")
-    return write_figures(out_dir, [Figure(name, FIGURES[name], f) for name, f in draw.items()])
+    return [Figure(name, FIGURES[name], f) for name, f in draw.items()]
+
+
+def write_compare_figures(out_dir: Path, summary: dict, results: dict[str, CampaignResult],
+                          open_loop: dict) -> dict[str, str]:
+    """Write the cmp_*.png figures into ``out_dir``; return {file name: caption}."""
+    return write_figures(out_dir, compare_figures(summary, results, open_loop))
 
 
 # --- the report ----------------------------------------------------------------------------------

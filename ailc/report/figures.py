@@ -32,7 +32,7 @@ from ..fileio import write_bytes
 from ..progress import phase
 from ..results import CampaignResult, Trace
 
-__all__ = ["Figure", "write_figures", "save_figure", "grid", "legend", "per_trial", "trajectory",
+__all__ = ["Figure", "NotebookFigure", "write_figures", "save_figure", "grid", "legend", "per_trial", "trajectory",
            "integer_trials", "disturbance_figure", "trace_panels", "envelope", "trace_line", "panels",
            "subplots", "STYLE",
            "PLOT_BUCKETS", "DPI", "PNG_COMPRESSION"]
@@ -139,14 +139,25 @@ def _place_titles(fig) -> bool:
     return moved
 
 
+class NotebookFigure(MplFigure):
+    """A matplotlib figure on its own Agg canvas (no pyplot) that a notebook shows as it is: its
+    PNG is its rich display (``_repr_png_``, which IPython asks for), whether or not pyplot and
+    its inline backend were ever imported."""
+
+    def _repr_png_(self) -> bytes:
+        buf = io.BytesIO()
+        self.savefig(buf, format="png", dpi=DPI)
+        return buf.getvalue()
+
+
 def subplots(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float],
              layout: str | None = "constrained", **kw):
     """``(figure, axes)`` as ``pyplot.subplots(nrows, ncols, figsize=..., layout=..., **kw)``
     gives them, without pyplot (its import, figure manager and registry of open figures): a
-    :class:`matplotlib.figure.Figure` on its own Agg canvas, made in :data:`STYLE`; ``figsize``
+    :class:`NotebookFigure` on its own Agg canvas, made in :data:`STYLE`; ``figsize``
     in inches; ``layout`` None for fixed margins (:func:`panels`). Freed when unreferenced."""
     with matplotlib.rc_context(STYLE):
-        fig = MplFigure(figsize=figsize, layout=layout)
+        fig = NotebookFigure(figsize=figsize, layout=layout)
         FigureCanvasAgg(fig)
         return fig, fig.subplots(nrows, ncols, **kw)
 

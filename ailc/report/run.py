@@ -11,7 +11,7 @@ from ..companion import Section, sample_rows
 from ..fileio import write_text
 from ..findings import Diagnosis
 from ..registry import controller_class, plant_class, plant_simulators
-from ..results import TRIAL_HEAD, TRIAL_TAIL, CampaignResult
+from ..results import TRIAL_HEAD, TRIAL_TAIL, CampaignResult, register_figures
 from ..scenario import Scenario
 from ..verdicts import diagnose
 from .figures import Figure, disturbance_figure, per_trial, trace_panels, trajectory, write_figures
@@ -83,6 +83,8 @@ def run_figures(result: CampaignResult) -> list[Figure]:
     return figs + [Figure(spec.name, spec.caption, lambda spec=spec: trace_panels(r, spec))
                    for spec in plant_class(r.facts.kind).companion.figures(r)]
 
+
+register_figures(run_figures)
 
 #: figures 3-6 of the paper: the estimates at the end of each trial (drawn when the columns exist)
 _ESTIMATE_FIGURES = (
