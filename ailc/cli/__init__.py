@@ -55,6 +55,8 @@ COMMANDS = {
     "schema": ("schema", "print the JSON Schema of a scenario, profile or sweep file (for an editor; "
                          "schemas/ holds them)"),
     "init": ("init", "write a starting scenario for an aircraft from its identified model"),
+    "diff": ("diff", "two run folders (or sweep folders) side by side: learning curves, numbers, the "
+                     "verdicts that changed, the versions"),
 }
 
 
