@@ -33,6 +33,7 @@ from .control.linear_design import state_space
 from .campaign import run_campaign
 from .errors import AILCError
 from .plants.disturbed import wrap
+from .progress import phase
 from .results import CampaignResult
 from .scenario import Scenario, parse_scenario
 from .store import Resumed
@@ -255,6 +256,7 @@ def run_margins(scenario: Scenario, trials: list[int], runner, settings: MarginS
     bad = [k for k in trials if not 1 <= k <= scenario.trials]
     if bad:
         raise AILCError(f"--trials: {bad} outside the scenario's trials 1..{scenario.trials}")
+    phase(f"flying the nominal campaign ({scenario.controller_type}) to trial {max(trials)}, then searching")
     nominal, states = nominal_states(scenario, trials)
     rows, facts = nominal.rows, nominal.facts
     flown = {r["trial"]: r for r in rows}

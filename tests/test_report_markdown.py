@@ -90,15 +90,16 @@ def test_run_and_diff_reports_are_gfm(tmp_path, chdir_tmp):
 
 def test_baselines_report_is_gfm(tmp_path, chdir_tmp):
     f = _small(tmp_path)
-    assert main(["baselines", str(f), "--out", "bl", "--workers", "1", "--controllers", "lqr", "--quiet"]) == 0
+    assert main(["baselines", str(f), "--out", "bl", "--workers", "1", "--controllers", "lqr",
+                 "--quiet"]) == 0
     text = (tmp_path / "bl" / "baselines.md").read_text()
     assert check_gfm(text) >= 1 and "max\\|z1\\|" in text
 
 
 def test_sweep_and_its_diff_are_gfm(tmp_path, chdir_tmp):
     base = _small(tmp_path, "base")
-    sweep = write_yaml(tmp_path / "sw.yaml", {"name": "t", "base": str(base),
-                                              "grid": {"controller.c1": [20, 23]}, "pass": {"rms_ratio": 0.9}})
+    sweep = write_yaml(tmp_path / "sw.yaml", {"name": "t", "base": str(base), "grid": {"controller.c1": [20, 23]},
+                                              "pass": {"rms_ratio": 0.9}})
     assert main(["sweep", str(sweep), "--out", "sa", "--workers", "1", "--quiet"]) == 0
     assert check_gfm((tmp_path / "sa" / "sweep.md").read_text()) >= 1
     assert main(["sweep", str(sweep), "--out", "sb", "--workers", "1", "--quiet"]) == 0
@@ -120,6 +121,6 @@ def test_compare_trim_and_envelope_reports_are_gfm(tmp_path, chdir_tmp):
     assert main(["compare", "jsbsim_737", "--out", "c", "--trials", "2", "--quiet"]) == 0
     assert check_gfm((tmp_path / "c" / "compare.md").read_text()) >= 4
     for kind in ("trim", "envelope"):
-        assert main([kind, "737", "--speeds", "190,210", "--altitudes", "20000", "--out", kind, "--workers", "1",
-                     "--quiet"]) == 0
+        assert main([kind, "737", "--speeds", "190,210", "--altitudes", "20000", "--out", kind,
+                     "--workers", "1", "--quiet"]) == 0
         check_gfm((tmp_path / kind / "report.md").read_text())

@@ -8,10 +8,11 @@ from pathlib import Path
 
 from ..catalog import find_sweep
 from ..errors import AILCError
+from ..progress import Count
 from ..report.sweep import write_sweep_report
 from ..runner import make_runner
 from ..store import hold_folder
-from ..sweep.run import (PLAN, SweepProgress, check_free, keep_runs, load_plan, run_sweep, start_sweep,
+from ..sweep.run import (PLAN, check_free, keep_runs, load_plan, run_sweep, start_sweep,
                          write_results)
 from ..sweep.spec import load_sweep
 from .common import check_trials, check_workers, interrupted
@@ -59,7 +60,8 @@ def main(args) -> int:
             if text is not None:
                 start_sweep(spec, out, text, args.trials, cases)
             lock = hold_folder(out, "sweep")        # one command per sweep folder at a time
-            result = run_sweep(spec, cases, out, runner, SweepProgress(args.quiet))
+            result = run_sweep(spec, cases, out, runner, Count("sweep", "cases", workers=runner.workers,
+                                                               quiet=args.quiet))
             write_results(result, out)
             keep_runs(result, cases, out, runner)
         s = write_sweep_report(result, out, str(out))

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..results import CampaignResult
 from ..units import fmt, pct
-from .figures import Figure, grid, integer_trials, legend, subplots, trace_line, write_figures
+from .figures import DEG, Figure, grid, integer_trials, legend, subplots, trace_line, write_figures
 from .markdown import figure_lines, made_with, markdown_table
 
 __all__ = ["write_baselines_figures", "render_baselines", "baselines_figures"]
@@ -20,6 +20,10 @@ def _n(x, digits: int = 4) -> str:
     return fmt(x, digits)
 
 
+#: the per-trial columns that are angles (rad in the files, deg in the figures)
+_ANGLES = ("rms_z1", "max_abs_z1", "max_abs_u", "norm_u")
+
+
 def _curves(summary: dict, panels: list[tuple[str, str]], title: str):
     """Per-trial columns (one panel each) of every controller, overlaid, log y."""
     fig, axes = subplots(len(panels), 1, figsize=(6.4, 2.9 * len(panels)), sharex=True, squeeze=False)
@@ -27,7 +31,7 @@ def _curves(summary: dict, panels: list[tuple[str, str]], title: str):
         for kind in summary["controllers"]:
             per = summary["numbers"][kind]["per_trial"]
             if col in per:
-                v = np.abs(np.array(per[col], dtype=float))
+                v = np.abs(np.array(per[col], dtype=float)) * (DEG if col in _ANGLES else 1.0)
                 ax.plot(per["trial"], v, marker="." if len(v) < 60 else None, label=kind)
                 if np.all(np.isfinite(v)) and np.all(v > 0):
                     ax.set_yscale("log")
@@ -49,10 +53,10 @@ def _last_trials(summary: dict, results: dict[str, CampaignResult]):
         if k is None:
             continue
         tr = r.traces[k]
-        trace_line(axes[0], tr["t"], tr["z1"], lw=1.0, label=f"{kind} (trial {k})")
-        trace_line(axes[1], tr["t"], tr["u"], lw=1.0, label=kind)
-    axes[0].set_ylabel("z1 = gamma - y_r (rad)")
-    axes[1].set_ylabel("u (rad)")
+        trace_line(axes[0], tr["t"], DEG * tr["z1"], lw=1.0, label=f"{kind} (trial {k})")
+        trace_line(axes[1], tr["t"], DEG * tr["u"], lw=1.0, label=kind)
+    axes[0].set_ylabel("z1 = gamma - y_r (deg)")
+    axes[1].set_ylabel("u (deg)")
     axes[1].set_xlabel("t (s)")
     legend(axes[0], fontsize=8)
     axes[0].set_title("the last completed trial of each controller", fontsize=10)
@@ -62,12 +66,12 @@ def _last_trials(summary: dict, results: dict[str, CampaignResult]):
 
 def baselines_figures(summary: dict, results: dict[str, CampaignResult]) -> list[Figure]:
     """The document's figures."""
-    effort = [("max_abs_u", "max|u_k| (rad)"), ("norm_u", "||u_k|| L2 (rad s^0.5)")]
+    effort = [("max_abs_u", "max|u_k| (deg)"), ("norm_u", "||u_k|| L2 (deg s^0.5)")]
     if any("sat_steps" in summary["numbers"][k]["per_trial"] for k in summary["controllers"]):
         effort.append(("sat_steps", "saturated samples"))
     return [
         Figure("bl_learning_curves.png", "Learning curves: rms z1 and max|z1| per trial, every controller",
-               lambda: _curves(summary, [("rms_z1", "rms z1,k (rad)"), ("max_abs_z1", "max|z1,k| (rad)")],
+               lambda: _curves(summary, [("rms_z1", "rms z1,k (deg)"), ("max_abs_z1", "max|z1,k| (deg)")],
                                f"{summary['scenario']['name']}: tracking error per trial")),
         Figure("bl_last_trial.png", "The last completed trial of each controller: z1(t) and u(t)",
                lambda: _last_trials(summary, results)),

@@ -14,11 +14,12 @@ import numpy as np
 from ..results import CampaignResult
 from ..units import fmt, pct as _pct
 from ..verdicts import twin_quality
-from .figures import (Figure, grid as _grid, integer_trials, legend as _legend, subplots, trace_line,
+from .figures import (DEG, Figure, grid as _grid, integer_trials, legend as _legend, subplots, trace_line,
                       write_figures)
 from .markdown import figure_lines as _figure, made_with, markdown_table
 
-__all__ = ["FIGURES", "compare_figures", "write_compare_figures", "render_compare", "open_loop_figure", "open_loop_error_figure",
+__all__ = ["FIGURES", "compare_figures", "write_compare_figures", "render_compare", "open_loop_figure",
+           "open_loop_error_figure",
            "learning_figure", "trials_figure", "effort_figure"]
 
 
@@ -38,7 +39,7 @@ FIGURES = {
     "cmp_effort.png": "Control effort (max|u_k|) and elevator saturation per trial on both plants",
 }
 COLOR = {"reduced": "C0", "jsbsim": "C1", "least_squares": "C2"}
-STATES = (("gamma", "gamma - gamma_trim (rad)"), ("alpha", "alpha - alpha_trim (rad)"), ("q", "q (rad/s)"))
+STATES = (("gamma", "gamma - gamma_trim (deg)"), ("alpha", "alpha - alpha_trim (deg)"), ("q", "q (deg/s)"))
 OL_INPUTS = ("multistep", "trial1")
 #: how the report names the open-loop inputs
 OL_NAMES = {"multistep": "multistep", "trial1": "trial-1 elevator"}
@@ -54,16 +55,16 @@ def open_loop_figure(ol: dict, summary: dict):
     fig, axes = subplots(4, len(keys), figsize=(5.2 * len(keys), 7.6), sharex="col", squeeze=False)
     for j, key in enumerate(keys):
         u = ol[f"{key}_u"]
-        axes[0, j].step(np.arange(len(u)) * dt, u, where="post", color="k", lw=1.0)
+        axes[0, j].step(np.arange(len(u)) * dt, DEG * u, where="post", color="k", lw=1.0)
         axes[0, j].set_title(summary["open_loop"][key]["input"], fontsize=9)
         for side, style in (("jsbsim", "-"), ("reduced", "--")):
             x = ol[f"{key}_x_{side}"]
             t = np.arange(len(x)) * dt
             for i, (_, ylabel) in enumerate(STATES):
-                trace_line(axes[i + 1, j], t, x[:, i] - x[0, i], style, color=COLOR[side], lw=1.1,
+                trace_line(axes[i + 1, j], t, DEG * (x[:, i] - x[0, i]), style, color=COLOR[side], lw=1.1,
                            label=labels[side])
                 axes[i + 1, j].set_ylabel(ylabel if j == 0 else "")
-        axes[0, j].set_ylabel("u (rad, nose-up)" if j == 0 else "")
+        axes[0, j].set_ylabel("u (deg, nose-up)" if j == 0 else "")
         axes[-1, j].set_xlabel("t (s)")
         _legend(axes[1, j], fontsize=8)
     _grid(axes)
@@ -87,9 +88,9 @@ def open_loop_error_figure(ol: dict, summary: dict):
             xt = ol[f"{key}_x_{twin}"]
             m = min(len(xj), len(xt))
             for i, (name, ylabel) in enumerate(STATES):
-                trace_line(axes[i, j], np.arange(m) * dt, xj[:m, i] - xt[:m, i], color=COLOR[twin], lw=lw,
-                           label=label)
-                axes[i, j].set_ylabel(f"error in {name}" + (" (rad/s)" if name == "q" else " (rad)")
+                trace_line(axes[i, j], np.arange(m) * dt, DEG * (xj[:m, i] - xt[:m, i]), color=COLOR[twin],
+                           lw=lw, label=label)
+                axes[i, j].set_ylabel(f"error in {name}" + (" (deg/s)" if name == "q" else " (deg)")
                                       if j == 0 else "")
         if has_dv and f"{key}_dV_jsbsim" in ol:
             dv = ol[f"{key}_dV_jsbsim"]
@@ -109,14 +110,14 @@ def learning_figure(results: dict[str, CampaignResult], summary: dict):
     for side, res in results.items():
         k = res.column("trial")
         marker = "." if len(k) < 60 else None
-        ax.plot(k, res.column("max_abs_z1"), "-", marker=marker, color=COLOR[side],
+        ax.plot(k, DEG * res.column("max_abs_z1"), "-", marker=marker, color=COLOR[side],
                 label=f"{labels[side]}: max|z1,k|")
-        ax.plot(k, res.column("rms_z1"), "--", marker=marker, color=COLOR[side],
+        ax.plot(k, DEG * res.column("rms_z1"), "--", marker=marker, color=COLOR[side],
                 label=f"{labels[side]}: rms z1,k")
     if all(np.all(res.column(c) > 0) for res in results.values() for c in ("max_abs_z1", "rms_z1")):
         ax.set_yscale("log")
     ax.set_xlabel("trial k")
-    ax.set_ylabel("tracking error z1 = gamma - y_r (rad)")
+    ax.set_ylabel("tracking error z1 = gamma - y_r (deg)")
     ax.set_title(f"{summary['scenario']['name']}: learning curves", fontsize=10)
     _legend(ax, fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
@@ -129,12 +130,12 @@ def _range_lines(ax, u_range) -> None:
     if not u_range:
         return
     peak = max((np.max(np.abs(line.get_ydata())) for line in ax.get_lines()), default=0.0)
-    if peak >= 0.5 * min(abs(u_range[0]), abs(u_range[1])):
+    if peak >= 0.5 * DEG * min(abs(u_range[0]), abs(u_range[1])):
         for b in u_range:
-            ax.axhline(b, color="k", lw=0.8, ls="--", alpha=0.6)
+            ax.axhline(DEG * b, color="k", lw=0.8, ls="--", alpha=0.6)
         ax.text(0.01, 0.02, "-- elevator range", transform=ax.transAxes, fontsize=7)
     else:
-        ax.text(0.01, 0.03, f"elevator range [{u_range[0]:.3g}, {u_range[1]:.3g}] rad, off scale",
+        ax.text(0.01, 0.03, f"elevator range [{DEG * u_range[0]:.3g}, {DEG * u_range[1]:.3g}] deg, off scale",
                 transform=ax.transAxes, fontsize=7)
 
 
@@ -152,19 +153,19 @@ def trials_figure(results: dict[str, CampaignResult], summary: dict):
             tr = res.traces[k]
             t = tr["t"]
             if not ref_drawn:
-                trace_line(axes[0, j], t, tr["yr"], "k:", lw=1.4, label="reference y_r")
+                trace_line(axes[0, j], t, DEG * tr["yr"], "k:", lw=1.4, label="reference y_r")
                 ref_drawn = True
             for i, name in enumerate(("x1", "z1", "u")):
-                trace_line(axes[i, j], t, tr[name], color=COLOR[side], lw=1.0,
+                trace_line(axes[i, j], t, DEG * tr[name], color=COLOR[side], lw=1.0,
                            label=f"{labels[side]}, trial {k}")
         _range_lines(axes[2, j], u_range)
         axes[0, j].set_title(f"{which} {'trial' if which == 'first' else 'completed trial'}", fontsize=10)
         _legend(axes[0, j], fontsize=7)
         _legend(axes[1, j], fontsize=7)
         axes[2, j].set_xlabel("t (s)")
-    axes[0, 0].set_ylabel("gamma (rad)")
-    axes[1, 0].set_ylabel("z1 (rad)")
-    axes[2, 0].set_ylabel("u demanded (rad)")
+    axes[0, 0].set_ylabel("gamma (deg)")
+    axes[1, 0].set_ylabel("z1 (deg)")
+    axes[2, 0].set_ylabel("u demanded (deg)")
     _grid(axes)
     return fig
 
@@ -177,20 +178,20 @@ def effort_figure(results: dict[str, CampaignResult], summary: dict):
     for side, res in results.items():
         k = res.column("trial")
         marker = "." if len(k) < 60 else None
-        a.plot(k, res.column("max_abs_u"), marker=marker, color=COLOR[side], label=labels[side])
+        a.plot(k, DEG * res.column("max_abs_u"), marker=marker, color=COLOR[side], label=labels[side])
         if "sat_steps" in res.columns:
             share = 100 * res.column("sat_steps") / np.maximum(res.column("samples"), 1)
             b.plot(k, share, marker=marker, color=COLOR[side], label=labels[side])
     if u_range:
-        a.axhline(u_range[1], color="k", ls="--", lw=0.8, label="nose-up range u_max")
-        a.axhline(-u_range[0], color="k", ls=":", lw=0.8, label="nose-down range |u_min|")
+        a.axhline(DEG * u_range[1], color="k", ls="--", lw=0.8, label="nose-up range u_max")
+        a.axhline(-DEG * u_range[0], color="k", ls=":", lw=0.8, label="nose-down range |u_min|")
     a.set_ylim(bottom=0)
     b.set_ylim(bottom=0, top=max(1.0, 1.1 * b.get_ylim()[1]))
     if not b.get_lines():
         b.text(0.5, 0.5, "no elevator range known for this plant", transform=b.transAxes, ha="center",
                fontsize=9)
     a.set_xlabel("trial k")
-    a.set_ylabel("max|u_k| demanded (rad)")
+    a.set_ylabel("max|u_k| demanded (deg)")
     a.set_title("control effort", fontsize=10)
     b.set_xlabel("trial k")
     b.set_ylabel("samples beyond the elevator range (%)")

@@ -12,7 +12,7 @@ import numpy as np
 from ..fileio import write_json, write_text
 from ..results import CampaignResult
 from ..version import provenance
-from .figures import Figure, grid, integer_trials, legend, subplots, write_figures
+from .figures import DEG, Figure, grid, integer_trials, legend, subplots, write_figures
 from .markdown import figure_lines, made_with, markdown_table
 
 __all__ = ["write_diff", "render_diff", "diff_figures"]
@@ -25,8 +25,8 @@ def _learning(summary: dict, results: dict[str, CampaignResult]):
     for side, style in (("a", "-"), ("b", "--")):
         r = results[side]
         k = r.column("trial")
-        for ax, col, label in zip(axes, ("max_abs_z1", "rms_z1"), ("max|z1,k| (rad)", "rms z1,k (rad)")):
-            ax.plot(k, np.abs(r.column(col)), style, marker="." if len(k) < 60 else None,
+        for ax, col, label in zip(axes, ("max_abs_z1", "rms_z1"), ("max|z1,k| (deg)", "rms z1,k (deg)")):
+            ax.plot(k, DEG * np.abs(r.column(col)), style, marker="." if len(k) < 60 else None,
                     label=f"{side.upper()}: {summary['names'][side]}")
             ax.set_ylabel(label)
     for ax in axes:

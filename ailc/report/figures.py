@@ -17,6 +17,7 @@ every tick label on every draw) unless something would be drawn there (:func:`_p
 from __future__ import annotations
 
 import io
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -32,8 +33,10 @@ from ..fileio import write_bytes
 from ..progress import phase
 from ..results import CampaignResult, Trace
 
-__all__ = ["Figure", "NotebookFigure", "write_figures", "save_figure", "grid", "legend", "per_trial", "trajectory",
+__all__ = ["Figure", "NotebookFigure", "write_figures", "save_figure", "grid", "legend", "per_trial",
+           "trajectory",
            "integer_trials", "disturbance_figure", "trace_panels", "envelope", "trace_line", "panels",
+           "DEG", "in_degrees", "deg_label",
            "subplots", "STYLE",
            "PLOT_BUCKETS", "DPI", "PNG_COMPRESSION"]
 
@@ -49,6 +52,23 @@ _MARGINS = (1.0, 0.2, 0.5, 0.35, 0.22)
 STYLE = {"axes.titley": 1.0}
 #: zlib level of the saved PNGs: 1 encodes in 0.6x the time of the default 6, files 1.2x larger
 PNG_COMPRESSION = 1
+#: degrees per radian: a figure shows an angle (gamma, alpha, z1, u, q) in deg, deg/s; the data
+#: files keep rad
+DEG = 180.0 / np.pi
+_DEG_UNITS = {"rad": "deg", "rad/s": "deg/s", "rad/s^2": "deg/s^2", "rad s^0.5": "deg s^0.5"}
+
+
+def in_degrees(values, unit: str):
+    """``values`` in ``unit`` as a figure shows them: (values, unit) in deg (deg/s, ...) for an
+    angle in rad (rad/s, ...), else unchanged."""
+    if unit in _DEG_UNITS:
+        return np.asarray(values, dtype=float) * DEG, _DEG_UNITS[unit]
+    return values, unit
+
+
+def deg_label(label: str) -> str:
+    """A label that says rad (rad/s, ...) saying deg (deg/s, ...) instead."""
+    return re.sub(r"\brad\b", "deg", label)
 
 
 @dataclass(frozen=True)
@@ -215,12 +235,13 @@ def integer_trials(ax) -> None:
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
 
 
-def per_trial(result: CampaignResult, series: list[tuple[str, str]], ylabel: str, title: str, log=False):
-    """Columns of trials.csv (absolute values) against trial k."""
+def per_trial(result: CampaignResult, series: list[tuple[str, str]], ylabel: str, title: str, log=False,
+              scale: float = 1.0):
+    """Columns of trials.csv (absolute values, times ``scale``: :data:`DEG` for angles) against k."""
     fig, ax = panels(1, 3.6)
     k = result.column("trial")
     for col, label in series:
-        ax.plot(k, np.abs(result.column(col)), marker="." if len(k) < 60 else None, label=label)
+        ax.plot(k, scale * np.abs(result.column(col)), marker="." if len(k) < 60 else None, label=label)
     values = np.abs([result.column(c) for c, _ in series])
     if log and np.all(np.isfinite(values)) and np.all(values > 0):
         ax.set_yscale("log")
@@ -236,14 +257,14 @@ def trajectory(tr: Trace, title: str):
     """gamma and reference (same axes), z1, and u over the trial."""
     fig, axes = panels(3, 6.4, sharex=True)
     t = tr["t"]
-    trace_line(axes[0], t, tr["yr"], "k--", lw=1.2, label="reference y_r")
-    trace_line(axes[0], t, tr["x1"], lw=1.0, label="output x1 = gamma")
-    axes[0].set_ylabel("rad")
+    trace_line(axes[0], t, DEG * tr["yr"], "k--", lw=1.2, label="reference y_r")
+    trace_line(axes[0], t, DEG * tr["x1"], lw=1.0, label="output x1 = gamma")
+    axes[0].set_ylabel("deg")
     axes[0].legend(fontsize=8)
-    trace_line(axes[1], t, tr["z1"], lw=1.0)
-    axes[1].set_ylabel("z1 (rad)")
-    trace_line(axes[2], t, tr["u"], lw=1.0)
-    axes[2].set_ylabel("u (rad)")
+    trace_line(axes[1], t, DEG * tr["z1"], lw=1.0)
+    axes[1].set_ylabel("z1 (deg)")
+    trace_line(axes[2], t, DEG * tr["u"], lw=1.0)
+    axes[2].set_ylabel("u (deg)")
     axes[2].set_xlabel("t (s)")
     grid(axes)
     axes[0].set_title(title, fontsize=10)
@@ -251,8 +272,8 @@ def trajectory(tr: Trace, title: str):
 
 
 def disturbance_figure(result: CampaignResult, trials: list[int]):
-    """Per kept trial: the vertical gust (m/s), the applied against the commanded u (rad) and
-    the true against the sensed gamma (rad), for those of them the run has."""
+    """Per kept trial: the vertical gust (m/s), the applied against the commanded u (deg) and
+    the true against the sensed gamma (deg), for those of them the run has."""
     tr0 = result.traces[trials[0]]
     shown = [p for p, need in (("gust", "gust"), ("u", "u_applied"), ("gamma", "gamma_true"))
              if need in tr0.telemetry_labels]
@@ -265,13 +286,13 @@ def disturbance_figure(result: CampaignResult, trials: list[int]):
                 trace_line(ax, t, tr["gust"], lw=0.9, label=f"trial {k}")
                 ax.set_ylabel("gust w_g (m/s, + up)")
             elif panel == "u":
-                trace_line(ax, t, tr["u"], lw=0.9, label=f"trial {k}: commanded")
-                trace_line(ax, t, tr["u_applied"], lw=0.9, ls="--", label=f"trial {k}: applied")
-                ax.set_ylabel("u (rad)")
+                trace_line(ax, t, DEG * tr["u"], lw=0.9, label=f"trial {k}: commanded")
+                trace_line(ax, t, DEG * tr["u_applied"], lw=0.9, ls="--", label=f"trial {k}: applied")
+                ax.set_ylabel("u (deg)")
             else:
-                trace_line(ax, t, tr["x1"], lw=0.7, label=f"trial {k}: sensed")
-                trace_line(ax, t, tr["gamma_true"], lw=0.9, label=f"trial {k}: true")
-                ax.set_ylabel("gamma (rad)")
+                trace_line(ax, t, DEG * tr["x1"], lw=0.7, label=f"trial {k}: sensed")
+                trace_line(ax, t, DEG * tr["gamma_true"], lw=0.9, label=f"trial {k}: true")
+                ax.set_ylabel("gamma (deg)")
         legend(ax, fontsize=7)
     axes[-1, 0].set_xlabel("t (s)")
     grid(axes)
@@ -281,18 +302,23 @@ def disturbance_figure(result: CampaignResult, trials: list[int]):
 
 def trace_panels(result: CampaignResult, spec):
     """A :class:`ailc.companion.TracePanels` figure: each panel's column over the spec's kept
-    trials (the first dashed, the others solid), its horizontal line, the y labels."""
+    trials (the first dashed, the others solid), its horizontal line, the y labels; a column in
+    rad (rad/s) drawn in deg (deg/s), its label saying so (:func:`in_degrees`)."""
     fig, axes = panels(len(spec.panels), 6.4, sharex=True, squeeze=False)
     axes = axes[:, 0]
+    units = {}
     for k, style in zip(spec.trials, ("--",) + ("-",) * (len(spec.trials) - 1)):
-        tr = result.traces[k]
+        tr = result.trace(k)
         t = tr["t"]
         for ax, panel in zip(axes, spec.panels):
-            trace_line(ax, t, tr[panel.column], style, lw=1.0, label=f"trial {tr.trial}")
+            y, units[panel.column] = in_degrees(tr[panel.column], tr.unit(panel.column))
+            trace_line(ax, t, y, style, lw=1.0, label=f"trial {tr.trial}")
     for ax, panel in zip(axes, spec.panels):
+        deg = units.get(panel.column, "").startswith("deg")
         if panel.hline is not None:
-            ax.axhline(panel.hline, color="k", lw=0.8, alpha=0.6, label=panel.hline_label)
-        ax.set_ylabel(panel.ylabel)
+            ax.axhline(panel.hline * (DEG if deg else 1.0), color="k", lw=0.8, alpha=0.6,
+                       label=panel.hline_label)
+        ax.set_ylabel(deg_label(panel.ylabel) if deg else panel.ylabel)
     axes[-1].set_xlabel("t (s)")
     grid(axes)
     for ax in axes:

@@ -112,6 +112,7 @@ def _figure(results: list[MarginsResult]):
         axes[1].axhline(y, color="k", ls=":", lw=1)
     axes[1].set_ylabel("gain margin (dB); dotted: +-6 dB")
     axes[1].set_xlabel("trial k")
+    integer_trials(axes[1])
     for ax in axes:
         legend(ax, fontsize=7)
     grid(axes)

@@ -14,7 +14,7 @@ from ..registry import controller_class, plant_class, plant_simulators
 from ..results import TRIAL_HEAD, TRIAL_TAIL, CampaignResult, register_figures
 from ..scenario import Scenario
 from ..verdicts import diagnose
-from .figures import Figure, disturbance_figure, per_trial, trace_panels, trajectory, write_figures
+from .figures import DEG, Figure, disturbance_figure, per_trial, trace_panels, trajectory, write_figures
 from ..version import provenance
 from .markdown import figure_lines, made_with, markdown_table
 
@@ -47,21 +47,21 @@ def run_figures(result: CampaignResult) -> list[Figure]:
         return []
     r = result
 
-    def series(cols, ylabel, title, log=False):
-        return lambda: per_trial(r, cols, ylabel, title, log)
+    def series(cols, ylabel, title, log=False, scale=1.0):
+        return lambda: per_trial(r, cols, ylabel, title, log, scale)
 
     figs = [
-        Figure("fig02_max_abs_z1.png", "Figure 2: max|z1,k| (and rms z1,k) against trial k",
-               series([("max_abs_z1", "max|z1,k|"), ("rms_z1", "rms z1,k")], "rad",
-                      f"{r.scenario_name}: tracking error per trial", log=True)),
+        Figure("fig02_max_abs_z1.png", "Figure 2: max|z1,k| (and rms z1,k) against trial k, in deg",
+               series([("max_abs_z1", "max|z1,k|"), ("rms_z1", "rms z1,k")], "deg",
+                      f"{r.scenario_name}: tracking error per trial", log=True, scale=DEG)),
     ]
     ctl_cols = set(r.columns)
     for name, caption, cols, ylabel, title, log in _ESTIMATE_FIGURES:
         if all(c in ctl_cols for c, _ in cols):
             figs.append(Figure(name, caption, series(cols, ylabel, title, log)))
-    figs.append(Figure("fig07_u_norm.png", "Figure 7: ||u_k|| (L2 norm over [0, T]) and max|u_k|",
+    figs.append(Figure("fig07_u_norm.png", "Figure 7: ||u_k|| (L2 norm over [0, T]) and max|u_k|, in deg",
                        series([("norm_u", "||u_k|| (L2)"), ("max_abs_u", "max|u_k|")],
-                              "rad (L2: rad s^0.5)", "control effort", log=True)))
+                              "deg (L2: deg s^0.5)", "control effort", log=True, scale=DEG)))
     first, last_k = r.traces.get(1), r.last_complete_trace()
     if first is not None:
         figs.append(Figure("fig08_first_trial.png", "Figure 8: the first trial (no learning yet): reference "

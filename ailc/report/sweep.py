@@ -10,7 +10,7 @@ import numpy as np
 
 from ..catalog import display
 from ..fileio import write_text
-from ..registry import plant_simulators
+from ..registry import plant_class, plant_simulators
 from ..sweep.run import SweepResult, ratio_of, summary, worst_cases
 from .figures import Figure, grid, subplots, write_figures
 from ..version import provenance
@@ -23,6 +23,27 @@ def _numeric(values) -> bool:
     return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
 
 
+def _stacked(values: list, top: float) -> list[float]:
+    """Heights for markers at the top of a log axis: cases at the same x stacked upwards
+    (each x 15% above the one before), so that overlapping diverged cases all show."""
+    seen: dict = {}
+    out = []
+    for v in values:
+        seen[v] = seen.get(v, -1) + 1
+        out.append(top * 1.15 ** seen[v])
+    return out
+
+
+def _pass_line(result: SweepResult) -> float | None:
+    """The rms ratio a case must not pass (the sweep's ``pass``, else the plant's learning bar's);
+    None when neither asks one (a case then passes on other numbers)."""
+    c = result.spec.criteria
+    if not c.bar:
+        return c.rms_ratio
+    bar = plant_class(result.spec.base.plant_type).companion.learning_bar
+    return None if bar is None else bar.rms_ratio
+
+
 def _scatter(result: SweepResult, key: str):
     fig, ax = subplots(figsize=(6.4, 3.6))
     ok = [r for r in result.rows if r["pass"]]
@@ -32,8 +53,11 @@ def _scatter(result: SweepResult, key: str):
     ax.scatter([r[key] for r in ok], [ratio_of(r) for r in ok], s=14, label="pass")
     ax.scatter([r[key] for r in bad], [ratio_of(r) for r in bad], s=22, marker="x", c="C3", label="fail")
     if lost:
-        ax.scatter([r[key] for r in lost], [top] * len(lost), s=30, marker="^", c="k",
-                   label="diverged / error (drawn at the top)")
+        ax.scatter([r[key] for r in lost], _stacked([r[key] for r in lost], top), s=30, marker="^", c="k",
+                   label=f"diverged / error ({len(lost)}, stacked at the top)")
+    line = _pass_line(result)
+    if line is not None:
+        ax.axhline(line, color="k", ls="--", lw=0.9, label=f"pass line: rms ratio <= {line:g}")
     ax.set_yscale("log")
     ax.set_xlabel(key)
     ax.set_ylabel("last rms z1 / trial 1's")
