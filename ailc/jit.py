@@ -248,4 +248,5 @@ class _Compiling(numba.core.event.Listener):
             self.what = None
 
 
-numba.core.event.register("numba:compile", _Compiling())
+_LISTENER = _Compiling()
+numba.core.event.register("numba:compile", _LISTENER)

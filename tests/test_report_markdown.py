@@ -98,8 +98,8 @@ def test_baselines_report_is_gfm(tmp_path, chdir_tmp):
 
 def test_sweep_and_its_diff_are_gfm(tmp_path, chdir_tmp):
     base = _small(tmp_path, "base")
-    sweep = write_yaml(tmp_path / "sw.yaml", {"name": "t", "base": str(base), "grid": {"controller.c1": [20, 23]},
-                                              "pass": {"rms_ratio": 0.9}})
+    raw = {"name": "t", "base": str(base), "grid": {"controller.c1": [20, 23]}, "pass": {"rms_ratio": 0.9}}
+    sweep = write_yaml(tmp_path / "sw.yaml", raw)
     assert main(["sweep", str(sweep), "--out", "sa", "--workers", "1", "--quiet"]) == 0
     assert check_gfm((tmp_path / "sa" / "sweep.md").read_text()) >= 1
     assert main(["sweep", str(sweep), "--out", "sb", "--workers", "1", "--quiet"]) == 0
