@@ -34,12 +34,13 @@ from . import cli
 from .campaign import run_campaign
 from .catalog import find_scenario, find_sweep
 from .errors import AILCError
+from .fileio import read_npz
 from .findings import Diagnosis
 from .progress import Progress, showing
 from .report.baselines import baselines_figures
 from .report.compare import compare_figures
 from .report.run import run_figures
-from .results import CampaignResult, _pandas
+from .results import CampaignResult, require_pandas
 from .runfolder import fly_into, prepare
 from .scenario import Scenario, load_scenario
 from .sweep.spec import load_sweep
@@ -131,7 +132,7 @@ class Report:
     def to_pandas(self):
         """The per-case rows of a sweep, the per-trial margins, or the per-controller numbers of
         baselines as a DataFrame; needs pandas."""
-        pd = _pandas()
+        pd = require_pandas()
         if self.kind == "sweep":
             return pd.DataFrame(self.summary["rows"]).set_index("case")
         if self.kind == "margins":
@@ -148,7 +149,6 @@ class Report:
         the PNGs in :attr:`folder`."""
         runs = {Path(k).name: v for k, v in self.runs().items()}
         if self.kind == "compare":
-            from .fileio import read_npz      # deferred (start-up): only a comparison reads it
             found = compare_figures(self.summary, runs, read_npz(self.folder / "open_loop.npz"))
         elif self.kind == "baselines":
             found = baselines_figures(self.summary, runs)

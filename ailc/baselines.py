@@ -262,7 +262,7 @@ def assemble(out_dir: str | Path) -> dict:
         s.source = plan.get("scenario_source") or s.source
     results = {k: CampaignResult.load(out / k) for k in kinds}
     summary = build_summary(scenarios, results)
-    summary["provenance"] = provenance(plant_simulators([results[kinds[0]].facts.kind]))
+    summary["provenance"] = provenance(plant_simulators([results[kinds[0]].facts.kind]), dated=False)
     summary["figures"] = write_baselines_figures(out, summary, results)
     summary = finite_json(summary)
     write_json(out / "baselines.json", summary)

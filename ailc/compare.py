@@ -351,7 +351,7 @@ def assemble(out_dir: str | Path) -> dict:
     open_loop = read_npz(out / "open_loop.npz")
     summary = build_summary(scenarios, Identification.from_json(saved["identification"]), saved["x0"],
                             results, open_loop)
-    summary["provenance"] = provenance(plant_simulators(results[side].facts.kind for side in SIDES))
+    summary["provenance"] = provenance(plant_simulators(results[s].facts.kind for s in SIDES), dated=False)
     summary["figures"] = write_compare_figures(out, summary, results, open_loop)
     summary = finite_json(summary)
     write_json(out / "compare.json", summary)

@@ -38,7 +38,7 @@ from .plants.facts import PlantFacts
 
 __all__ = ["TRIAL_HEAD", "TRIAL_TAIL", "trial_columns", "Trace", "CampaignResult", "trace_key", "read_rows",
            "finite_json", "trace_path", "write_trace", "read_trace", "TRACES", "NAMES", "TRACE_UNITS",
-           "register_figures"]
+           "register_figures", "require_pandas"]
 
 #: the first columns of trials.csv, every campaign's: trial k, max and rms of z1 (rad), max|u|
 #: (rad) and the L2 norm of u over the trial (rad s^0.5)
@@ -149,7 +149,7 @@ class Trace:
 
     def to_pandas(self):
         """A DataFrame of every column by :attr:`names`, indexed by time (s); needs pandas."""
-        pd = _pandas()
+        pd = require_pandas()
         frame = pd.DataFrame(np.hstack([self.data, self.telemetry]), columns=list(self.names))
         return frame.set_index("t")
 
@@ -160,7 +160,8 @@ class Trace:
         return f"Trace(trial {self.trial}: {n} samples{span}; {', '.join(self.names)})"
 
 
-def _pandas():
+def require_pandas():
+    """The pandas module; an AILCError saying how to install it when it is not (it is optional)."""
     try:
         import pandas          # deferred (pandas): an optional dependency, only for a DataFrame
     except ImportError:
@@ -232,7 +233,7 @@ class CampaignResult:
 
     def to_pandas(self):
         """The per-trial rows (trials.csv) as a DataFrame indexed by trial; needs pandas."""
-        return _pandas().DataFrame(self.rows, columns=self.columns).set_index("trial")
+        return require_pandas().DataFrame(self.rows, columns=self.columns).set_index("trial")
 
     def plot(self, *, pyplot: bool = False) -> list:
         """The run report's figures as matplotlib figures (they show in a notebook as they are);

@@ -31,9 +31,13 @@ def versions(simulators: tuple[str, ...] | list[str] = ()) -> dict[str, str]:
     return out
 
 
-def provenance(simulators: tuple[str, ...] | list[str] = ()) -> dict[str, str]:
-    """What a summary records under ``provenance``: :func:`versions` and ``date``, the time it
-    was written (UTC, ISO 8601, to the second). Kept out of the data files (trials.csv, traces,
-    sweep.csv), which stay byte-identical for equal campaigns."""
+def provenance(simulators: tuple[str, ...] | list[str] = (), *, dated: bool = True) -> dict[str, str]:
+    """What a summary records under ``provenance``: :func:`versions` and (``dated``) ``date``, the
+    time it was written (UTC, ISO 8601, to the second). Kept out of the data files (trials.csv,
+    traces, sweep.csv), which stay byte-identical for equal campaigns; a document promised
+    byte-identical whatever the runner (compare's, baselines') records the versions alone, the
+    dates being in its run folders' summaries."""
+    if not dated:
+        return versions(simulators)
     now = datetime.datetime.now(datetime.timezone.utc).replace(microsecond=0)
     return {**versions(simulators), "date": now.isoformat()}

@@ -138,3 +138,13 @@ def test_list_aligns_every_description(capsys):
             not line.startswith("  (")]
     starts = {len(line) - len(line[2:].split(" ", 1)[1].lstrip()) for line in rows if " " in line[2:]}
     assert len(rows) > 15 and len(starts) == 1 and all(len(line) <= 110 for line in rows)
+
+
+def test_to_pandas_says_how_to_install_pandas_when_it_is_missing(monkeypatch):
+    from ailc.errors import AILCError
+    from ailc.results import require_pandas
+
+    assert require_pandas().__name__ == "pandas"
+    monkeypatch.setitem(sys.modules, "pandas", None)          # as if it were not installed
+    with pytest.raises(AILCError, match="to_pandas needs pandas, an optional dependency: pip install pandas"):
+        require_pandas()
