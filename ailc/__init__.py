@@ -18,8 +18,13 @@ The house (docs/DESIGN.md draws it):
 
 From Python: ``ailc.load``, ``ailc.run``, ``ailc.open_run``, ``ailc.diagnose``, ``ailc.figures``,
 ``ailc.compare``, ``ailc.baselines``, ``ailc.sweep``, ``ailc.margins`` (:mod:`ailc.api`;
-README.md, "From Python").
+README.md, "From Python"). Four of these share their names with modules (``ailc/compare.py``,
+...): ``ailc.compare`` is always the API's function (the package keeps it when the module is
+imported: :class:`_Facade`); the module is imported by name (``from ailc.compare import ...``).
 """
+
+import sys
+import types
 
 from .version import __version__
 
@@ -36,6 +41,19 @@ def __getattr__(name):
         from . import api     # deferred (start-up): `import ailc` loads no campaign machinery
         return getattr(api, name)
     raise AttributeError(f"module 'ailc' has no attribute {name!r}")
+
+
+class _Facade(types.ModuleType):
+    """The package ``ailc`` itself: importing its module ``ailc.compare`` (``ailc.sweep``, ...) does
+    not bind that module in place of the API's function of the same name (:data:`API`)."""
+
+    def __setattr__(self, name, value):
+        if name in API and isinstance(value, types.ModuleType):
+            return                   # the module stays in sys.modules; ailc.NAME stays the API's
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Facade
 
 
 def __dir__():

@@ -5,28 +5,25 @@ sweep case and the API write a whole run folder, resumable with ``ailc run --res
 ``run.json``); :func:`fly_into` flies the campaign into it through its store (rows to
 ``trials.csv``, kept traces to ``traces/``, the checkpoint: :class:`ailc.store.RunStore`, the
 only writer of those) and finishes it (``summary.json`` with the diagnosis, the figures,
-``report.md``: :func:`ailc.report.run.finish_run`, which renders only). :func:`into_new_folder`
-is how a command (and the API) writes any folder of its own: staged, then put in place whole.
+``report.md``: :func:`ailc.report.run.finish_run`, which renders only).
 """
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Callable
 
 import yaml
 
-from .assembly import preflight
 from .campaign import run_campaign
 from .fileio import write_bytes, write_text
 from .findings import Diagnosis
 from .report.run import finish_run
 from .results import CampaignResult
 from .scenario import Scenario
-from .store import OutputFolder, RunStore, write_marker, write_run_marker
+from .store import RunStore, write_run_marker
 
-__all__ = ["prepare", "fly", "fly_into", "store_of", "into_new_folder"]
+__all__ = ["prepare", "fly", "fly_into", "store_of"]
 
 
 def prepare(run_dir: Path, scenario: Scenario, text: str | bytes | None = None) -> None:
@@ -62,36 +59,3 @@ def fly_into(scenario: Scenario, run_dir: Path, **kw) -> tuple[CampaignResult, D
     """:func:`fly` (its keywords), then finish the folder (:func:`ailc.report.run.finish_run`)."""
     result = fly(scenario, run_dir, **kw)
     return result, finish_run(result, scenario, run_dir)
-
-
-def into_new_folder(out: Path, kind: str, work: Callable[[Path], object], *, scenario: Scenario | None = None,
-                    marker: dict | None = None, then: Callable[[object], object] | None = None,
-                    on_interrupt: Callable[[KeyboardInterrupt], object] | None = None):
-    """Run ``work(staging)`` into a fresh staging folder of ``out`` (kind ``kind``; with a
-    ``scenario``, after the checks ``ailc run`` makes before its first trial, and the marker naming
-    it; else the marker holds ``marker``), then put it in place of ``out`` as a whole and, holding
-    its lock, run ``then(work's result)`` there (``ailc run`` flies its campaign into the folder).
-    On an interrupt or a failure before the folder is in place, ``out`` stays as it was: the
-    interrupt goes to ``on_interrupt`` (its result returned), or on. Returns then's result (else
-    work's)."""
-    folder = OutputFolder(out, kind)
-    try:
-        try:
-            if scenario is not None:
-                plant, _ = preflight(scenario)
-                plant.close()
-                marker = {"scenario_source": os.path.abspath(scenario.source or ".")}
-            write_marker(folder.staging, kind, **(marker or {}))
-            result = work(folder.staging)
-            folder.install()
-        except KeyboardInterrupt as err:
-            folder.discard()
-            if on_interrupt is None:
-                raise
-            return on_interrupt(err)
-        except BaseException:
-            folder.discard()
-            raise
-        return result if then is None else then(result)
-    finally:
-        folder.release()

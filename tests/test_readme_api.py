@@ -26,3 +26,14 @@ def test_the_readmes_api_example_runs(chdir_tmp):
     assert "('t', 'gamma', 'alpha', 'q') rad/s" in printed and " rad over 0.999 s" in printed
     assert re.search(r"^\d+ figures;", printed, re.M)
     assert list(chdir_tmp.iterdir()) == []           # in memory: nothing written
+
+
+def test_the_api_names_stay_functions_when_the_modules_of_those_names_are_imported():
+    import importlib
+
+    import ailc
+
+    for name in ("compare", "baselines", "sweep", "margins"):
+        importlib.import_module(f"ailc.{name}")              # the command's module, as ailc NAME imports it
+        assert callable(getattr(ailc, name)) and getattr(ailc, name).__module__ == "ailc.api", name
+    assert {"run", "compare", "open_run", "Report", "__version__"} <= set(dir(ailc))

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import AILCError
-from ..runfolder import into_new_folder
+from ..staging import into_new_folder
 from ..schema import LIMITS
 from ..scenario import Scenario, load_scenario
 from ..store import read_marker
@@ -90,7 +90,7 @@ def load(path: Path) -> Scenario:
 def into_folder(out: Path, kind: str, work: Callable[[Path], object], again: str, *,
                 scenario: Scenario | None = None, marker: dict | None = None,
                 then: Callable[[object], object] | None = None):
-    """:func:`ailc.runfolder.into_new_folder` for a command: ``work(staging)`` into a fresh
+    """:func:`ailc.staging.into_new_folder` for a command: ``work(staging)`` into a fresh
     staging folder of ``out``, put in place as a whole, then ``then(work's result)`` there. On an
     interrupt before the folder is in place, ``out`` stays as it was and the exit status is
     returned (an int), the command to run ``again`` said. Returns then's result (else work's)."""

@@ -23,7 +23,6 @@ import numpy as np
 from .. import schema
 from ..kernel_types import Kernel
 from ..plants.facts import Assumption3, ModelParams
-from ..progress import phase
 from .base import COMMON_TRACE, Controller
 from .linear_design import Design, Weights, design_lqr, model_spec, weights_spec
 from .lqr_layout import M_AR_PREV, M_FIRST, M_X1, M_X3, M_XI, N_MEM
@@ -86,7 +85,6 @@ class LQR(Controller):
 
     def __init__(self, config: LQRConfig, dt: float, path: str = "controller"):
         self.config, self.dt = config, float(dt)
-        phase("designing the LQR on the reduced model (the discrete Riccati equation)")
         self.design = design_lqr(config.model, self.dt, config.weights, integral=True, path=path)
         self.gains = feedback_gains(self.design, config.model, config.feedforward, self.dt)
         self.mem = np.zeros(N_MEM)
