@@ -25,7 +25,6 @@ import yaml
 from .errors import AILCError
 from .plants.facts import Assumption3, ModelParams
 from .plants.reduced import ReducedPlant
-from .progress import phase
 from .schema import LIMITS
 from .verdicts import twin_quality
 
@@ -253,10 +252,8 @@ def identify_plant(plant, *, T: float = 40.0, amplitude: float = 0.01, seed: int
     condition = {"aircraft": facts.details["aircraft"]} if "aircraft" in facts.details else {}
     condition.update({k: facts.trim[k] for k in ("VT_trim", "altitude_trim_ft", "gamma_trim", "alpha_trim")
                       if k in facts.trim})
-    phase(f"linearising {facts.label} at its trim")
     linearisation = plant.linearise()
     u = multistep(plant.dt, T, amplitude, seed=seed)
-    phase(f"flying two {T:g} s multisteps for the least-squares fit")
     x, telem, n, code = _fly(plant, u)
     if n < len(u):
         raise RuntimeError(f"the excitation left the plant's envelope after {n * plant.dt:.1f} s: "

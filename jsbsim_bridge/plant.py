@@ -34,7 +34,6 @@ from ailc.errors import AILCError, ScenarioError
 from ailc.kernel_types import Kernel
 from ailc.plants.base import Plant
 from ailc.plants.facts import Assumption3, MapTarget, ModelParams, PlantFacts, TrimResult
-from ailc.progress import phase
 from ailc.units import FT
 
 from .findings import COMPANION
@@ -179,9 +178,7 @@ class JSBSimPlant(Plant):
         Profile errors name the profile file; scenario errors name ``source`` (None: the
         caller attributes them). A relative profile path is read from ``base_dir``.
         """
-        profile = cls._profile_from_config(cfg, source, base_dir)
-        phase(f"loading the {profile.model} (JSBSim) and trimming it at {profile.flight.text()}")
-        return cls(profile, dt, run_dir)
+        return cls(cls._profile_from_config(cfg, source, base_dir), dt, run_dir)
 
     @classmethod
     def provenance(cls, cfg: dict, base_dir: pathlib.Path | None = None) -> dict:
@@ -491,8 +488,6 @@ class JSBSimPlant(Plant):
             "autothrottle": dataclasses.asdict(p.autothrottle), "envelope": dataclasses.asdict(p.envelope),
             "properties": dict(p.properties),
         }
-        if linearise:
-            phase(f"linearising the {p.model} at its trim (JSBSim)")
         model = self.linearise() if linearise else None
         return PlantFacts(kind=self.kind, label=f"JSBSim {p.model}", dt=self.dt,
                           x0=(t.gamma_rad, 0.0, t.q_radps), u_range=(u_min, u_max),
