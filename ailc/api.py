@@ -209,12 +209,20 @@ def _out(out, kind: str, name: str) -> Path:
     return Path(out) if out is not None else Path(f"runs/{kind}_{name}")
 
 
+def _target(scenario, trials, overrides) -> tuple:
+    """(what the command is given, the scenario's name): a file or shipped name as given, when
+    nothing is changed (its reports then name it); else the changed :class:`Scenario`."""
+    s = _scenario(scenario, trials, overrides)
+    unchanged = not isinstance(scenario, Scenario) and trials is None and not overrides
+    return (str(scenario) if unchanged else s), s.name
+
+
 def compare(scenario: Scenario | str | Path, *, trials: int | None = None, overrides: dict | None = None,
             out: str | Path | None = None, progress: bool = False) -> Report:
     """``ailc compare``: a JSBSim scenario on JSBSim and on its reduced twin, into ``out``
     (default ``runs/compare_<name>``, as the command)."""
-    s = _scenario(scenario, trials, overrides)
-    return _command("compare", s, _out(out, "compare", s.name), {}, progress)
+    target, name = _target(scenario, trials, overrides)
+    return _command("compare", target, _out(out, "compare", name), {}, progress)
 
 
 def baselines(scenario: Scenario | str | Path, *, trials: int | None = None, overrides: dict | None = None,
@@ -222,8 +230,8 @@ def baselines(scenario: Scenario | str | Path, *, trials: int | None = None, ove
               progress: bool = False) -> Report:
     """``ailc baselines``: the scenario's own controller against the baselines (``controllers``:
     which; default all), into ``out`` (default ``runs/baselines_<name>``)."""
-    s = _scenario(scenario, trials, overrides)
-    return _command("baselines", s, _out(out, "baselines", s.name),
+    target, name = _target(scenario, trials, overrides)
+    return _command("baselines", target, _out(out, "baselines", name),
                     {"controllers": controllers, "workers": workers}, progress)
 
 
@@ -242,6 +250,6 @@ def margins(scenario: Scenario | str | Path, *, at: list[int] | None = None, tri
     """``ailc margins``: the time-delay and gain margins at trials ``at`` (default: the command's
     spread), also the baselines' (``with_baselines``), into ``out`` (default
     ``runs/margins_<name>``)."""
-    s = _scenario(scenario, trials, overrides)
-    return _command("margins", s, _out(out, "margins", s.name),
+    target, name = _target(scenario, trials, overrides)
+    return _command("margins", target, _out(out, "margins", name),
                     {"trials": at, "baselines": with_baselines, "workers": workers}, progress)
