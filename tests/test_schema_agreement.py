@@ -145,3 +145,24 @@ def test_every_documented_exception_is_in_the_table():
 def test_the_shipped_schemas_are_valid_json_schemas():
     for kind in js.KINDS:
         jsonschema.Draft202012Validator.check_schema(js.document(kind))
+
+
+def test_the_shipped_files_name_their_schema_where_an_install_puts_it():
+    """The package data mirrors the repository (shipped/aircraft, shipped/scenarios, shipped/schemas),
+    so the first line of every shipped file, read from inside the package, names the packaged schema;
+    pyproject.toml ships the schemas (a wheel install was checked by hand: README, issue 29)."""
+    import tomllib
+
+    from ailc.catalog import SHIPPED
+
+    data = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["ailc"]
+    assert "shipped/schemas/*.json" in data
+    files = [p for folder in ("aircraft", "scenarios", "scenarios/sweeps")
+             for p in (SHIPPED / folder).glob("*.yaml")]
+    assert len(files) >= 15
+    for path in files:
+        first = path.read_text().splitlines()[0]
+        assert first.startswith(js.EDITOR_COMMENT), path
+        named = path.parent / first[len(js.EDITOR_COMMENT):]
+        kind = named.name.split(".")[0]
+        assert named.resolve() == js.installed(kind).resolve() and named.is_file(), path
