@@ -31,9 +31,7 @@ from .fileio import write_json, write_text
 from .plants.facts import Assumption3, PlantFacts
 from .progress import Progress, phase
 from .registry import controller_class, plant_simulators
-from .report.baselines import render_baselines, write_baselines_figures
 from .results import CampaignResult, finite_json
-from .runfolder import fly_into, prepare
 from .runner import make_runner
 from .assembly import build_plant
 from .scenario import Scenario, parse_scenario
@@ -103,6 +101,8 @@ def _campaign_job(kind: str, raw: dict, source: str, base_dir: str | None, run_d
     """Fly one controller's campaign into ``run_dir`` and finish its run folder."""
     scenario = parse_scenario(raw, source, Path(base_dir) if base_dir else None)
     scenario.source = source
+    from .runfolder import fly_into, prepare     # deferred (start-up): numba, when a campaign flies
+
     prepare(Path(run_dir), scenario, yaml.safe_dump(raw, sort_keys=False))
     result, _ = fly_into(scenario, Path(run_dir), progress=Progress(quiet, every=2.0, label=kind))
     return {"status": result.status, "message": result.message, "trials_run": result.trials_run}
@@ -263,6 +263,9 @@ def assemble(out_dir: str | Path) -> dict:
     results = {k: CampaignResult.load(out / k) for k in kinds}
     summary = build_summary(scenarios, results)
     summary["provenance"] = provenance(plant_simulators([results[kinds[0]].facts.kind]), dated=False)
+    # deferred (start-up): matplotlib, when the report is written
+    from .report.baselines import render_baselines, write_baselines_figures
+
     summary["figures"] = write_baselines_figures(out, summary, results)
     summary = finite_json(summary)
     write_json(out / "baselines.json", summary)

@@ -13,6 +13,7 @@ from ..report.trimmap import trim_table_text, write_envelope_map, write_trim_map
 from ..runner import make_runner
 from ..starter import resolve_target
 from ..trimmap import grid_from_options, grid_options, run_grid
+from ..progress import phase
 from .common import check_workers, into_folder, out_arg
 
 __all__ = ["add_arguments", "main"]
@@ -66,6 +67,7 @@ def main(args) -> int:
 
     def work(staging: Path) -> tuple[str, str]:
         with make_runner(args.workers, useful=len(grid.points)) as runner:
+            phase(f"{kind}: {len(grid.points)} points on {runner.engine} (JSBSim trims each)")
             results = run_grid(plant_type, cfg, None, grid, runner, linearise=kind == "envelope",
                                progress=_progress(kind, args.quiet))
             engine = runner.engine

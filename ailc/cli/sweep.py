@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..catalog import find_sweep
 from ..errors import AILCError
-from ..progress import Count
+from ..progress import Count, phase
 from ..report.sweep import write_sweep_report
 from ..runner import make_runner
 from ..store import hold_folder
@@ -60,6 +60,7 @@ def main(args) -> int:
             if text is not None:
                 start_sweep(spec, out, text, args.trials, cases)
             lock = hold_folder(out, "sweep")        # one command per sweep folder at a time
+            phase(f"sweep: {len(cases)} cases of {spec.base.trials} trials on {runner.engine}")
             result = run_sweep(spec, cases, out, runner, Count("sweep", "cases", workers=runner.workers,
                                                                quiet=args.quiet))
             write_results(result, out)
