@@ -15,17 +15,47 @@ The house (docs/DESIGN.md draws it):
 - :mod:`ailc.identify`, :mod:`ailc.twin`, :mod:`ailc.compare` - identification and the
   reduced-vs-JSBSim comparison; :mod:`ailc.cli` - the ``ailc`` command;
   :mod:`ailc.api` - the same from Python (``ailc.run("paper_tuned", trials=10)``)
+
+From Python: ``ailc.load``, ``ailc.run``, ``ailc.open_run``, ``ailc.diagnose``, ``ailc.figures``,
+``ailc.compare``, ``ailc.baselines``, ``ailc.sweep``, ``ailc.margins`` (:mod:`ailc.api`;
+README.md, "From Python"). Four of these share their names with modules (``ailc/compare.py``,
+...): ``ailc.compare`` is always the API's function (the package keeps it when the module is
+imported: :class:`_Facade`); the module is imported by name (``from ailc.compare import ...``).
 """
+
+import sys
+import types
 
 from .version import __version__
 
-__all__ = ["load", "run", "diagnose", "figures", "__version__"]
+#: what ``ailc.NAME`` gives from :mod:`ailc.api`, imported on first use
+API = ("load", "run", "open_run", "diagnose", "figures", "compare", "baselines", "sweep", "margins", "Report")
+
+__all__ = [*API, "__version__"]
 
 
 def __getattr__(name):
-    """``ailc.load``, ``ailc.run``, ``ailc.diagnose``, ``ailc.figures`` (:mod:`ailc.api`), imported
-    on first use so that the command line starts without numba when it does not need it."""
-    if name in ("load", "run", "diagnose", "figures"):
+    """``ailc.load``, ``ailc.run``, ... (:data:`API`, from :mod:`ailc.api`), imported on first use so
+    that the command line starts without numba when it does not need it."""
+    if name in API:
         from . import api     # deferred (start-up): `import ailc` loads no campaign machinery
         return getattr(api, name)
     raise AttributeError(f"module 'ailc' has no attribute {name!r}")
+
+
+class _Facade(types.ModuleType):
+    """The package ``ailc`` itself: importing its module ``ailc.compare`` (``ailc.sweep``, ...) does
+    not bind that module in place of the API's function of the same name (:data:`API`)."""
+
+    def __setattr__(self, name, value):
+        if name in API and isinstance(value, types.ModuleType):
+            return                   # the module stays in sys.modules; ailc.NAME stays the API's
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Facade
+
+
+def __dir__():
+    """What ``dir(ailc)`` shows: the API (not yet imported) beside what the package holds."""
+    return sorted(set(globals()) | set(API))

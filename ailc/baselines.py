@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -30,16 +29,15 @@ from .control.base import Controller
 from .errors import AILCError
 from .fileio import write_json, write_text
 from .plants.facts import Assumption3, PlantFacts
-from .progress import Progress
-from .registry import controller_class
-from .report.baselines import render_baselines, write_baselines_figures
+from .progress import Progress, phase
+from .registry import controller_class, plant_simulators
 from .results import CampaignResult, finite_json
-from .runfolder import fly_into, prepare
 from .runner import make_runner
 from .assembly import build_plant
 from .scenario import Scenario, parse_scenario
 from .store import load_run_scenario
 from .verdicts import diagnose
+from .version import provenance
 
 __all__ = ["BASELINES", "OUTPUTS", "controller_list", "plant_facts", "baseline_scenarios", "run_baselines",
            "assemble",
@@ -104,6 +102,8 @@ def _campaign_job(kind: str, raw: dict, source: str, base_dir: str | None, run_d
     """Fly one controller's campaign into ``run_dir`` and finish its run folder."""
     scenario = parse_scenario(raw, source, Path(base_dir) if base_dir else None)
     scenario.source = source
+    from .runfolder import fly_into, prepare     # deferred (start-up): numba, when a campaign flies
+
     prepare(Path(run_dir), scenario, yaml.safe_dump(raw, sort_keys=False))
     result, _ = fly_into(scenario, Path(run_dir), progress=Progress(quiet, every=2.0, label=kind))
     return {"status": result.status, "message": result.message, "trials_run": result.trials_run}
@@ -122,8 +122,7 @@ def run_baselines(scenarios: dict[str, Scenario], out_dir: str | Path, *, worker
                    for k, s in scenarios.items()}
         for f in futures.values():
             f.result()
-    if not quiet:
-        sys.stderr.write("baselines: writing the report\n")
+    phase("baselines: writing the report")
     return assemble(out)
 
 
@@ -265,6 +264,10 @@ def assemble(out_dir: str | Path) -> dict:
         s.source = plan.get("scenario_source") or s.source
     results = {k: CampaignResult.load(out / k) for k in kinds}
     summary = build_summary(scenarios, results)
+    summary["provenance"] = provenance(plant_simulators([results[kinds[0]].facts.kind]), dated=False)
+    # deferred (start-up): matplotlib, when the report is written
+    from .report.baselines import render_baselines, write_baselines_figures
+
     summary["figures"] = write_baselines_figures(out, summary, results)
     summary = finite_json(summary)
     write_json(out / "baselines.json", summary)

@@ -29,7 +29,7 @@ import jsbsim
 import numpy as np
 
 from ailc import schema
-from ailc.catalog import is_name, resolve
+from ailc.catalog import is_name, name_or_path_json, resolve
 from ailc.errors import AILCError, ScenarioError
 from ailc.kernel_types import Kernel
 from ailc.plants.base import Plant
@@ -132,6 +132,7 @@ class JSBSimPlant(Plant):
     has_twin = True
     profile_key = "aircraft"
     default_dt = 1.0 / 120.0            # JSBSim's own rate (its models are tuned at 120 Hz)
+    simulators = ("jsbsim",)
 
     def __init__(self, profile: AircraftProfile, dt: float, run_dir: pathlib.Path | None = None):
         if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
@@ -195,7 +196,8 @@ class JSBSimPlant(Plant):
         """The ``plant`` section: ``aircraft`` (a shipped name or a profile's path), ``overrides``
         (profile keys), as JSON Schema (checked by :meth:`validate_config`)."""
         js = {"type": "object", "required": ["aircraft"], "additionalProperties": False, "properties": {
-            "aircraft": {"type": "string", "description": "a shipped aircraft (\"737\") or a profile's path"},
+            "aircraft": {**name_or_path_json("aircraft"),
+                         "description": "a shipped aircraft (737) or a profile's path"},
             "overrides": {**schema.partial_json(PROFILE_SCHEMA), "description": "profile keys replaced"}}}
         return schema.Rule(schema.anything, js)
 

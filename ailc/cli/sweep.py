@@ -7,11 +7,12 @@ from pathlib import Path
 
 from ..catalog import find_sweep
 from ..errors import AILCError
+from ..progress import Count, phase
 from ..report.sweep import write_sweep_report
 from ..runner import make_runner
 from ..store import hold_folder
-from ..sweep.run import (PLAN, SweepProgress, check_free, clean_sweep, keep_runs, load_plan, new_sweep_folder,
-                         run_sweep, write_results)
+from ..sweep.run import (PLAN, check_free, clean_sweep, keep_runs, load_plan, new_sweep_folder, run_sweep,
+                         write_results)
 from ..sweep.spec import load_sweep
 from .common import add_strict, check_trials, check_workers, interrupted, strict
 
@@ -66,7 +67,9 @@ def main(args) -> int:
         with make_runner(args.workers, useful=len(cases), dask=args.dask) as runner:
             if lock is None:                        # the folder made as a whole, its lock kept
                 lock = new_sweep_folder(spec, out, spec.text, args.trials, cases)
-            result = run_sweep(spec, cases, out, runner, SweepProgress(args.quiet))
+            phase(f"sweep: {len(cases)} cases of {spec.base.trials} trials on {runner.engine}")
+            result = run_sweep(spec, cases, out, runner, Count("sweep", "cases", workers=runner.workers,
+                                                               quiet=args.quiet))
             write_results(result, out)
             keep_runs(result, cases, out, runner)
         s = write_sweep_report(result, out, str(out))

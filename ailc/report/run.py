@@ -10,12 +10,13 @@ import numpy as np
 from ..companion import Section, sample_rows
 from ..fileio import write_text
 from ..findings import Diagnosis
-from ..registry import controller_class, plant_class
-from ..results import TRIAL_HEAD, TRIAL_TAIL, CampaignResult
+from ..registry import controller_class, plant_class, plant_simulators
+from ..results import TRIAL_HEAD, TRIAL_TAIL, CampaignResult, register_figures
 from ..scenario import Scenario
 from ..verdicts import diagnose
-from .figures import Figure, disturbance_figure, per_trial, trace_panels, trajectory, write_figures
-from .markdown import figure_lines, markdown_table
+from .figures import DEG, Figure, disturbance_figure, per_trial, trace_panels, trajectory, write_figures
+from ..version import provenance
+from .markdown import figure_lines, made_with, markdown_table
 
 __all__ = ["finish_run", "render_report", "choices_table", "run_figures"]
 
@@ -48,21 +49,21 @@ def run_figures(result: CampaignResult) -> list[Figure]:
         return []
     r = result
 
-    def series(cols, ylabel, title, log=False):
-        return lambda: per_trial(r, cols, ylabel, title, log)
+    def series(cols, ylabel, title, log=False, scale=1.0):
+        return lambda: per_trial(r, cols, ylabel, title, log, scale)
 
     figs = [
-        Figure("fig02_max_abs_z1.png", "Figure 2: max|z1,k| (and rms z1,k) against trial k",
-               series([("max_abs_z1", "max|z1,k|"), ("rms_z1", "rms z1,k")], "rad",
-                      f"{r.scenario_name}: tracking error per trial", log=True)),
+        Figure("fig02_max_abs_z1.png", "Figure 2: max|z1,k| (and rms z1,k) against trial k, in deg",
+               series([("max_abs_z1", "max|z1,k|"), ("rms_z1", "rms z1,k")], "deg",
+                      f"{r.scenario_name}: tracking error per trial", log=True, scale=DEG)),
     ]
     ctl_cols = set(r.columns)
     for name, caption, cols, ylabel, title, log in _ESTIMATE_FIGURES:
         if all(c in ctl_cols for c, _ in cols):
             figs.append(Figure(name, caption, series(cols, ylabel, title, log)))
-    figs.append(Figure("fig07_u_norm.png", "Figure 7: ||u_k|| (L2 norm over [0, T]) and max|u_k|",
+    figs.append(Figure("fig07_u_norm.png", "Figure 7: ||u_k|| (L2 norm over [0, T]) and max|u_k|, in deg",
                        series([("norm_u", "||u_k|| (L2)"), ("max_abs_u", "max|u_k|")],
-                              "rad (L2: rad s^0.5)", "control effort", log=True)))
+                              "deg (L2: deg s^0.5)", "control effort", log=True, scale=DEG)))
     first, last_k = r.traces.get(1), r.last_complete_trace()
     if first is not None:
         figs.append(Figure("fig08_first_trial.png", "Figure 8: the first trial (no learning yet): reference "
@@ -84,6 +85,8 @@ def run_figures(result: CampaignResult) -> list[Figure]:
     return figs + [Figure(spec.name, spec.caption, lambda spec=spec: trace_panels(r, spec))
                    for spec in plant_class(r.facts.kind).companion.figures(r)]
 
+
+register_figures(run_figures)
 
 #: figures 3-6 of the paper: the estimates at the end of each trial (drawn when the columns exist)
 _ESTIMATE_FIGURES = (
@@ -136,8 +139,8 @@ def _disturbance_lines(result: CampaignResult) -> list[str]:
 
 
 def render_report(result: CampaignResult, scenario: Scenario, diagnosis: Diagnosis,
-                  figures: dict[str, str]) -> str:
-    """The report's Markdown text."""
+                  figures: dict[str, str], made: dict | None = None) -> str:
+    """The report's Markdown text; ``made``: its provenance (:func:`ailc.version.provenance`)."""
     status = ("completed" if result.success else "STOPPED (diverged)")
     lines = [
         f"# AILC campaign: {scenario.name}", "", scenario.description.strip(), "",
@@ -164,7 +167,7 @@ def render_report(result: CampaignResult, scenario: Scenario, diagnosis: Diagnos
     if t:
         lines += [f"Wall time {t.get('wall_s', float('nan')):.3g} s for {t.get('trials_this_run', 0)} trials "
                   "in this run.", ""]
-    return "\n".join(lines)
+    return "\n".join(lines + made_with(made))
 
 
 def section_lines(section: Section) -> list[str]:
@@ -185,12 +188,14 @@ def headline(result: CampaignResult, diag: Diagnosis) -> str:
 
 
 def finish_run(result: CampaignResult, scenario: Scenario, run_dir: Path, extra: tuple = ()) -> Diagnosis:
-    """Write trials.csv, summary.json (with the diagnosis and the ``extra`` findings), figures and
-    report.md (the kept traces are in ``traces/`` already)."""
+    """Write trials.csv, summary.json (with the diagnosis and the ``extra`` findings, and the
+    provenance: the versions and the date), figures and report.md (the kept traces are in
+    ``traces/`` already)."""
     run_dir = Path(run_dir)
     diag = diagnose(result, scenario, extra)
     diag.headline = headline(result, diag)
-    result.save(run_dir, {"diagnosis": diag.to_json()})
+    made = provenance(plant_simulators([result.facts.kind]))
+    result.save(run_dir, {"diagnosis": diag.to_json(), "provenance": made})
     figures = write_figures(run_dir, run_figures(result))
-    write_text(run_dir / "report.md", render_report(result, scenario, diag, figures))
+    write_text(run_dir / "report.md", render_report(result, scenario, diag, figures, made))
     return diag

@@ -21,7 +21,6 @@ import hashlib
 import json
 import math
 import os
-import sys
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -38,7 +37,7 @@ from .case import ROW_COLUMNS, ROW_KINDS, run_case
 from .spec import Case, SweepSpec, parse_sweep
 
 __all__ = ["PLAN", "SweepResult", "check_free", "plan_digest", "write_plan", "new_sweep_folder",
-           "start_sweep", "load_plan", "clean_sweep", "run_sweep", "SweepProgress", "ratio_of", "worst_cases"]
+           "start_sweep", "load_plan", "clean_sweep", "run_sweep", "ratio_of", "worst_cases"]
 
 PLAN = "sweep_plan.json"
 CASES = "cases"
@@ -187,24 +186,6 @@ def _done_rows(out: Path, cases: list[Case], keys: list[str]) -> dict[str, dict]
                           f"{': ' + missing[0] + ' missing' if missing else ''}); {redo}")
         rows[c.id] = row
     return rows
-
-
-class SweepProgress:
-    """One line per finished case at most every ``every`` s: done of N, failures, elapsed, left."""
-
-    def __init__(self, quiet: bool = False, every: float = 2.0):
-        self.quiet, self.every, self.t0, self.last = quiet, every, time.perf_counter(), -math.inf
-
-    def __call__(self, done: int, total: int, failed: int, new: int) -> None:
-        now = time.perf_counter()
-        if self.quiet or (done < total and now - self.last < self.every):
-            return
-        self.last = now
-        el = now - self.t0
-        left = el / new * (total - done) if new else math.nan
-        eta = f", about {left:.0f} s left" if done < total and math.isfinite(left) else ""
-        sys.stderr.write(f"sweep: {done}/{total} cases, {failed} failed, {el:.0f} s elapsed{eta}\n")
-        sys.stderr.flush()
 
 
 def run_sweep(spec: SweepSpec, cases: list[Case], out: Path, runner,
