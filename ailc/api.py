@@ -252,4 +252,4 @@ def margins(scenario: Scenario | str | Path, *, at: list[int] | None = None, tri
     ``runs/margins_<name>``)."""
     target, name = _target(scenario, trials, overrides)
     return _command("margins", target, _out(out, "margins", name),
-                    {"trials": at, "baselines": with_baselines, "workers": workers}, progress)
+                    {"at": at, "baselines": with_baselines, "workers": workers}, progress)
