@@ -34,6 +34,7 @@ from ailc.errors import AILCError
 from ailc.fileio import MAX_YAML_BYTES, FolderLock
 from ailc.reference import MAX_TABLE_BYTES
 from ailc.sweep.run import PLAN
+from ailc.sweep import run as sweep_run
 from conftest import REPO, SMALL, write_yaml
 from test_robustness import no_figures, one_line_error, snapshot  # noqa: F401
 
@@ -284,7 +285,7 @@ def test_an_interrupt_before_the_plan_exists_leaves_the_out_folder_as_it_was(tmp
 
     def stop(*a, **k):
         raise KeyboardInterrupt
-    monkeypatch.setattr("ailc.sweep.run.write_marker", stop)
+    monkeypatch.setattr(sweep_run, "write_marker", stop)
     assert main(["sweep", str(f), "--out", str(tmp_path / out), "--workers", "1", "--quiet"]) == 130
     assert "nothing in" in capsys.readouterr().err
     assert sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*")) == before
@@ -376,7 +377,8 @@ RACE = {
 #: the window between checking a new folder and locking it, held open
 _RACER = """
 import glob, os, sys, time
-import ailc.store, ailc.sweep.run
+import ailc.store
+from ailc.sweep import run as sweep_run     # ailc.sweep is the API's function
 from ailc.cli import main
 import ailc.cli.{command}
 
@@ -393,7 +395,7 @@ def barrier(check):
 
 
 ailc.store.check_output = barrier(ailc.store.check_output)
-ailc.sweep.run.check_free = barrier(ailc.sweep.run.check_free)
+sweep_run.check_free = barrier(sweep_run.check_free)
 sys.exit(main({argv!r}))
 """
 
