@@ -24,6 +24,7 @@ import numpy as np
 from .assembly import build_controller, build_plant
 from .continuous import ContinuousTrial
 from .kernel_types import STOP_U, TrialFlier
+from .requirements import TraceMonitor
 from .results import CampaignResult, Trace, trial_columns
 from .scenario import Scenario
 from .store import MemoryStore, Resumed, RunStore, Store
@@ -114,9 +115,11 @@ class _Loop:
         self.progress, self.on_trial = progress, on_trial
         self.ctl = build_controller(scenario, plant.facts())
         self.labels = self.ctl.trace_labels
-        self.columns = trial_columns(self.ctl, plant)
-        self.fly_trial = flier(scenario)
         N = scenario.n_samples
+        # the trace requirements' robustness, a column each (none without requirements)
+        self.monitor = TraceMonitor(scenario.requirements, self.labels, plant.telemetry_labels, scenario.dt, N)
+        self.columns = trial_columns(self.ctl, plant) + self.monitor.columns
+        self.fly_trial = flier(scenario)
         # Two (trace, telemetry) buffers used in turn: when a trial diverges, the one before it is there.
         self.buffers = [(np.zeros((N, len(self.labels))), np.zeros((N, len(plant.telemetry_labels))))
                         for _ in range(2)]
@@ -167,10 +170,12 @@ class _Loop:
         ctl.end_trial(k, trace[:done])
         if flight.code == STOP_U:          # the last sample's u was refused: the plant did not step
             telem[done - 1] = np.nan
+        truth = plant.true_state(telem[:done])
         row = summarize_trial(k, trace, self.labels, s.dt, done, flight.reason,
-                              float(np.max(np.abs(ic - self.x0_first))), plant.true_state(telem[:done]))
+                              float(np.max(np.abs(ic - self.x0_first))), truth)
         row.update(ctl.trial_metrics())
         row.update(plant.trial_metrics(telem[:done - 1] if flight.code == STOP_U else telem[:done]))
+        row.update(self.monitor(trace[:done], telem[:done], truth))
         self.rows.append(row)
         if k in keep or flight.reason:
             self._keep(Trace(k, trace[:done].copy(), self.labels, telem[:done].copy(),

@@ -23,6 +23,7 @@ import numpy as np
 from . import schema, timemode, version
 from . import disturbances as dist_mod
 from . import reference as ref_mod
+from . import requirements as req_mod
 from .errors import ScenarioError
 from .fileio import read_yaml
 from .plants.facts import Assumption3, PlantFacts
@@ -68,6 +69,8 @@ class Scenario:
     time_mode: str = "sampled"
     #: solve_ivp's method and tolerances for the continuous mode (``time.solver``)
     solver: timemode.SolverSettings = field(default_factory=timemode.SolverSettings)
+    #: the ``requirements`` block: named STL formulas (:mod:`ailc.requirements`); () when none
+    requirements: tuple = ()
 
     @property
     def n_samples(self) -> int:
@@ -183,6 +186,8 @@ _TOP = {
     "output": schema.line,
     # checked against the plant's inputs (ailc.disturbances)
     "disturbances": schema.Rule(schema.anything, dist_mod.validate.json_schema),
+    # checked against the signals the campaign has (ailc.requirements)
+    "requirements": schema.Rule(schema.anything, req_mod.validate.json_schema),
 }
 #: the scenario file's top level (its sections checked further by their owners in _parse)
 SCHEMA = schema.fields(_TOP, required=("name", "plant", "reference", "time", "controller", "trials"))
@@ -243,6 +248,7 @@ def _parse(raw: Any, base_dir: Path | None) -> Scenario:
         disturbances=dist_mod.from_config(s.get("disturbances")),
         time_mode=s["time"].get("mode", "sampled"),
         solver=timemode.SolverSettings(**s["time"].get("solver", {})),
+        requirements=req_mod.from_scenario(s, pcls, ccls, dist_mod.from_config(s.get("disturbances"))),
     )
 
 

@@ -11,6 +11,7 @@ from ..errors import AILCError
 from ..explain import StartStates, explain_run
 from ..fileio import read_npz
 from ..progress import Progress
+from ..requirements import columns as requirement_columns
 from ..results import trial_columns
 from ..report.run import finish_run
 from ..runfolder import fly, prepare, store_of
@@ -137,7 +138,8 @@ def _resume(args) -> int:
         plant, ctl = preflight(scenario)
         try:
             store = store_of(scenario, run_dir)
-            saved = store.inspect(ctl.trace_labels, trial_columns(ctl, plant), ctl.state().size)
+            columns = trial_columns(ctl, plant) + requirement_columns(scenario.requirements)
+            saved = store.inspect(ctl.trace_labels, columns, ctl.state().size)
             K = _resume_trials(args.trials, planned, saved.k_done, saved.stopped)
             scenario = with_trials(scenario, K)
             if K != planned:

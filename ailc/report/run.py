@@ -16,6 +16,7 @@ from ..scenario import Scenario
 from ..verdicts import diagnose
 from .figures import Figure, disturbance_figure, per_trial, trace_panels, trajectory, write_figures
 from .markdown import figure_lines, markdown_table
+from .requirements import run_requirements
 
 __all__ = ["finish_run", "render_report", "choices_table", "run_figures"]
 
@@ -190,7 +191,8 @@ def finish_run(result: CampaignResult, scenario: Scenario, run_dir: Path, extra:
     run_dir = Path(run_dir)
     diag = diagnose(result, scenario, extra)
     diag.headline = headline(result, diag)
-    result.save(run_dir, {"diagnosis": diag.to_json()})
+    req_json, req_text = run_requirements(result, scenario)        # (none without requirements)
+    result.save(run_dir, {"diagnosis": diag.to_json(), **req_json})
     figures = write_figures(run_dir, run_figures(result))
-    write_text(run_dir / "report.md", render_report(result, scenario, diag, figures))
+    write_text(run_dir / "report.md", render_report(result, scenario, diag, figures) + req_text)
     return diag
