@@ -21,16 +21,18 @@ from pathlib import Path
 
 from .errors import AILCError, ScenarioError
 
-__all__ = ["SHIPPED", "shipped", "is_name", "resolve", "find_scenario", "find_sweep", "display"]
+__all__ = ["SHIPPED", "shipped", "is_name", "resolve", "find_scenario", "find_sweep", "find_falsification",
+           "display"]
 
 #: the folder holding the shipped ``aircraft/`` and ``scenarios/`` (with ``scenarios/sweeps/``)
 SHIPPED = Path(__file__).resolve().parent / "shipped"
-_WHAT = {"aircraft": "aircraft profile", "scenarios": "scenario", "sweeps": "sweep"}
-_FOLDER = {"aircraft": "aircraft", "scenarios": "scenarios", "sweeps": "scenarios/sweeps"}
+_WHAT = {"aircraft": "aircraft profile", "scenarios": "scenario", "sweeps": "sweep", "falsify": "falsification"}
+_FOLDER = {"aircraft": "aircraft", "scenarios": "scenarios", "sweeps": "scenarios/sweeps",
+           "falsify": "scenarios/falsify"}
 
 
 def shipped(kind: str) -> dict[str, Path]:
-    """The shipped files of ``kind`` ("aircraft", "scenarios" or "sweeps"): {name: path},
+    """The shipped files of ``kind`` ("aircraft", "scenarios", "sweeps" or "falsify"): {name: path},
     sorted by name."""
     folder = SHIPPED / _FOLDER[kind]
     return {p.stem: p.resolve() for p in sorted(folder.glob("*.yaml"))} if folder.is_dir() else {}
@@ -79,6 +81,11 @@ def find_scenario(arg: str) -> Path:
 def find_sweep(arg: str) -> Path:
     """The sweep file the command line names: a path, or the name of a shipped sweep."""
     return _find("sweeps", arg)
+
+
+def find_falsification(arg: str) -> Path:
+    """The falsification file the command line names: a path, or the name of a shipped one."""
+    return _find("falsify", arg)
 
 
 def _find(kind: str, arg: str) -> Path:

@@ -61,7 +61,7 @@ from . import schema, stl
 from .errors import AILCError
 
 __all__ = ["Requirement", "Outcome", "Verdict", "TRACE_SIGNALS", "SERIES_SIGNALS", "validate", "from_scenario",
-           "TraceMonitor", "evaluate", "columns"]
+           "TraceMonitor", "evaluate", "columns", "row_columns", "requirement_row"]
 
 #: the signals of a trace requirement (V_T only where the plant has it)
 TRACE_SIGNALS = ("t", "gamma", "alpha", "q", "yr", "z1", "u", "V_T")
@@ -172,6 +172,12 @@ class Verdict:
 def columns(reqs: tuple[Requirement, ...]) -> list[str]:
     """The columns trace requirements add to trials.csv: ``req_<name>``, ``req_<name>_t``."""
     return [c for r in reqs if r.over == "trace" for c in (r.column, r.column + "_t")]
+
+
+def requirement_row(reqs: tuple[Requirement, ...], result) -> dict:
+    """The requirements' columns of a sweep's or falsification's row for a campaign result
+    (:meth:`Verdict.row`; none without requirements)."""
+    return evaluate(reqs, result.rows, result.trials_planned).row() if reqs else {}
 
 
 def row_columns(reqs: tuple[Requirement, ...]) -> list[str]:

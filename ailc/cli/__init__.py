@@ -41,6 +41,7 @@ COMMANDS = {
     "baselines": ("baselines", "fly a scenario with its own controller and the baselines (ailc_no_learning, "
                                "pd_ilc, lqr); one report"),
     "sweep": ("sweep", "a grid and/or Monte Carlo of whole campaigns; one report"),
+    "falsify": ("falsify", "search an uncertainty box for a case that violates the requirements; one report"),
     "margins": ("margins", "time-delay and gain margins of the learning loop, trial by trial"),
     "explain": ("explain", "the cause of a run's failing trial, by flying it again with one suspect removed "
                            "at a time"),

@@ -25,6 +25,7 @@ from ..results import CampaignResult
 from ..runfolder import fly_into, prepare
 from ..assembly import build_plant
 from ..findings import Diagnosis, complete_rows
+from ..requirements import requirement_row
 from ..scenario import Scenario, parse_scenario
 from ..verdicts import diagnose
 from .spec import PassCriteria
@@ -72,20 +73,21 @@ def run_case(raw: dict, source: str, base_dir: str | None, criteria: PassCriteri
     else:
         result = run_campaign(scenario, plant=_plant_for(scenario))
         diag = diagnose(result, scenario)
-    return case_row(result, diag, criteria)
+    return case_row(result, diag, criteria, requirement_row(scenario.requirements, result))
 
 
 def _f(v) -> float:
     return float(v) if v is not None and v == v else math.nan
 
 
-def case_row(result: CampaignResult, diag: Diagnosis, criteria: PassCriteria) -> dict:
+def case_row(result: CampaignResult, diag: Diagnosis, criteria: PassCriteria, extra: dict | None = None) -> dict:
     """The row of :data:`ROW_COLUMNS` for a campaign and its diagnosis.
 
     first/last: trial 1 and the last complete trial (rms and max |z1|, rad); max_abs_u over
     the campaign (rad); saturated samples in the last trial and in all; max |V_T - trim|
     (m/s) and the largest reset error over the campaign; 1/Delta_k of the last trial (the
-    AILC's robust gain); pass: the criteria (module :mod:`ailc.sweep.spec`).
+    AILC's robust gain); pass: the criteria (module :mod:`ailc.sweep.spec`); ``extra``: the
+    requirements' columns (:func:`ailc.requirements.requirement_row`), after these.
     """
     rows = result.rows
     done = complete_rows(rows)
@@ -112,12 +114,15 @@ def case_row(result: CampaignResult, diag: Diagnosis, criteria: PassCriteria) ->
     }
     row["rms_ratio"] = row["rms_last"] / row["rms_first"] if row["rms_first"] > 0 else math.nan
     row["max_ratio"] = row["max_last"] / row["max_first"] if row["max_first"] > 0 else math.nan
+    row.update(extra or {})
     row["pass"] = int(_passes(row, criteria))
-    return {c: row[c] for c in ROW_COLUMNS}
+    return {c: row[c] for c in [*ROW_COLUMNS, *(extra or {})]}
 
 
 def _passes(row: dict, c: PassCriteria) -> bool:
     if row["diverged"] or not row["trials_run"]:
+        return False
+    if c.requirements and not row.get("robustness", math.nan) >= 0:     # (ailc.requirements)
         return False
     if c.bar:
         return bool(row["bar_met"])

@@ -25,6 +25,7 @@ import yaml
 
 from ..errors import AILCError
 from ..fileio import write_csv, write_json, write_text
+from ..requirements import row_columns
 from ..results import finite_json
 from ..store import write_marker
 from .case import ROW_COLUMNS, run_case
@@ -166,7 +167,7 @@ def run_sweep(spec: SweepSpec, cases: list[Case], out: Path, runner,
             if progress:
                 progress(len(rows), len(cases), failed, new)
             break           # as_completed was built on the old set: rebuild it with the retries
-    columns = ["case", *spec.keys, *ROW_COLUMNS]
+    columns = ["case", *spec.keys, *ROW_COLUMNS, *row_columns(spec.base.requirements)]
     ordered = [_restore(rows[c.id], columns) for c in cases]
     wall = time.perf_counter() - t0
     timing = {"wall_s": wall, "cases_this_run": new,

@@ -84,6 +84,7 @@ class PassCriteria:
     max_ratio: float | None = None       # last max|z1| / trial 1's <=
     max_sat_steps: int | None = None     # saturated samples in the last trial <=
     max_abs_dV: float | None = None      # largest |V_T - trim| over the campaign <= (m/s)
+    requirements: bool = False           # the base scenario's requirements hold (robustness >= 0)
     bar: bool = True
 
     def text(self) -> str:
@@ -98,6 +99,8 @@ class PassCriteria:
             parts.append(f"at most {self.max_sat_steps} saturated samples in the last trial")
         if self.max_abs_dV is not None:
             parts.append(f"|V_T - trim| <= {self.max_abs_dV:g} m/s in every trial")
+        if self.requirements:
+            parts.append("every requirement of the base scenario holds (its robustness >= 0)")
         return ", ".join(parts)
 
 
@@ -252,7 +255,8 @@ _SPEC = {
     "trials": schema.whole(ge=1),
     "grid": _grid, "monte_carlo": _monte_carlo,
     "pass": schema.fields({"rms_ratio": schema.positive, "max_ratio": schema.positive,
-                           "max_sat_steps": schema.whole(ge=0), "max_abs_dV": schema.positive},
+                           "max_sat_steps": schema.whole(ge=0), "max_abs_dV": schema.positive,
+                           "requirements": schema.boolean},
                           doc="what a case must meet (default: the plant's learning bar)"),
     "keep": _keep,
 }
@@ -282,6 +286,8 @@ def parse_sweep(raw: Any, source: str, base_dir: Path, trials: int | None = None
         base = base.with_overrides({"trials": n})
     crit = s.get("pass")
     criteria = PassCriteria(**crit, bar=False) if crit else PassCriteria()
+    if criteria.requirements and not base.requirements:
+        raise ScenarioError("pass.requirements", "the base scenario has no requirements block", source)
     spec = SweepSpec(name=s["name"], description=s.get("description", ""), source=source, base=base,
                      grid=s.get("grid", {}), samples=mc.get("samples", 0), seed=mc.get("seed", 0),
                      draws=mc.get("keys", {}), criteria=criteria, keep=s.get("keep", "none"),
