@@ -117,7 +117,8 @@ class _Loop:
         self.labels = self.ctl.trace_labels
         N = scenario.n_samples
         # the trace requirements' robustness, a column each (none without requirements)
-        self.monitor = TraceMonitor(scenario.requirements, self.labels, plant.telemetry_labels, scenario.dt, N)
+        self.monitor = TraceMonitor(scenario.requirements, self.labels, plant.telemetry_labels, scenario.dt,
+                                    N)
         self.columns = trial_columns(self.ctl, plant) + self.monitor.columns
         self.fly_trial = flier(scenario)
         # Two (trace, telemetry) buffers used in turn: when a trial diverges, the one before it is there.

@@ -26,7 +26,8 @@ __all__ = ["SHIPPED", "shipped", "is_name", "resolve", "find_scenario", "find_sw
 
 #: the folder holding the shipped ``aircraft/`` and ``scenarios/`` (with ``scenarios/sweeps/``)
 SHIPPED = Path(__file__).resolve().parent / "shipped"
-_WHAT = {"aircraft": "aircraft profile", "scenarios": "scenario", "sweeps": "sweep", "falsify": "falsification"}
+_WHAT = {"aircraft": "aircraft profile", "scenarios": "scenario", "sweeps": "sweep",
+         "falsify": "falsification"}
 _FOLDER = {"aircraft": "aircraft", "scenarios": "scenarios", "sweeps": "scenarios/sweeps",
            "falsify": "scenarios/falsify"}
 

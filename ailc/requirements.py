@@ -8,7 +8,8 @@ that does not parse, a bad bound is one line naming the file and the key)::
       learned:                        # a name (letters, digits, _)
         over: trials                  # the per-trial series; its time is the trial number k
         formula: always(max_abs_z1 <= 0.1)
-        at: 20                        # evaluated at trial 20, i.e. from trial 20 on (default 1)
+        at: 20                        # evaluated at trial 20, i.e. from trial 20 on (default 1; last:
+                                      # the last trial)
         normalise: [max_abs_z1]       # these signals divided by trial 1's (default: none)
       elevator:
         over: trace                   # each trial's trace; its time is t (s)
@@ -60,7 +61,8 @@ import numpy as np
 from . import schema, stl
 from .errors import AILCError
 
-__all__ = ["Requirement", "Outcome", "Verdict", "TRACE_SIGNALS", "SERIES_SIGNALS", "validate", "from_scenario",
+__all__ = ["Requirement", "Outcome", "Verdict", "TRACE_SIGNALS", "SERIES_SIGNALS", "validate",
+           "from_scenario",
            "TraceMonitor", "evaluate", "columns", "row_columns", "requirement_row"]
 
 #: the signals of a trace requirement (V_T only where the plant has it)
@@ -68,6 +70,8 @@ TRACE_SIGNALS = ("t", "gamma", "alpha", "q", "yr", "z1", "u", "V_T")
 #: the signals of a series requirement every campaign has (besides the controller's and plant's columns)
 SERIES_SIGNALS = ("trial", "rms_z1", "max_abs_z1", "max_abs_u", "norm_u", "stop_time", "diverged")
 _NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*$")
+#: ``at: last`` of a series requirement: the campaign's last trial
+LAST = -1.0
 
 
 @dataclass(frozen=True)
@@ -108,13 +112,15 @@ class Requirement:
         """In words: what it reads, where it is evaluated, the formula."""
         if self.over == "trace":
             sel = self.trials
-            which = {"all": "in every trial", "first": "in trial 1", "last": "in the last trial"}.get(sel) if \
-                isinstance(sel, str) else (f"in every trial from {sel[1]} on" if sel[0] == "from" else
-                                           "in trials " + ", ".join(map(str, sel)))
+            names = {"all": "in every trial", "first": "in trial 1", "last": "in the last trial"}
+            which = names.get(sel) if isinstance(sel, str) else (
+                f"in every trial from {sel[1]} on" if sel[0] == "from" else
+                "in trials " + ", ".join(map(str, sel)))
             when = f", from t = {self.at:g} s" if self.at else ""
             return f"{which}{when}: `{self.formula.text}`"
         norm = f" ({', '.join(self.normalise)} divided by trial 1's)" if self.normalise else ""
-        start = f"from trial {int(self.at)}" if self.at > 1 else "over the trials"
+        start = ("in the last trial" if self.at == LAST else f"from trial {int(self.at)}" if self.at > 1
+                 else "over the trials")
         return f"{start}{norm}: `{self.formula.text}`"
 
 
@@ -194,19 +200,20 @@ def _selection(path, v):
         return tuple(sorted({schema.integer(f"{path}[{i}]", k, ge=1) for i, k in enumerate(v)}))
     if isinstance(v, dict) and set(v) == {"from"}:
         return ("from", schema.integer(f"{path}.from", v["from"], ge=1))
-    schema.fail(path, f"must be all, first, last, a list of trial numbers or {{from: K}}, got {schema.show(v)}")
+    schema.fail(path, "must be all, first, last, a list of trial numbers or {from: K}, got "
+                f"{schema.show(v)}")
 
 
 _ONE = {"over": schema.choice(("trace", "trials")), "formula": schema.text, "trials": _selection,
-        "at": schema.non_negative, "normalise": schema.anything, "scale": schema.positive,
+        "at": schema.anything, "normalise": schema.anything, "scale": schema.positive,
         "description": schema.text}
 _ONE_JSON = {"type": "object", "required": ["over", "formula"], "additionalProperties": False, "properties": {
     "over": {"enum": ["trace", "trials"], "description": "a trial's trace (time t in s) or the per-trial "
              "series (time = trial number)"},
     "formula": {"type": "string", "description": "signal temporal logic (rtamt), e.g. always(abs(u) <= 0.3)"},
     "trials": {"description": "the trials a trace requirement reads: all, first, last, [k, ...], {from: k}"},
-    "at": {"type": "number", "minimum": 0, "description": "evaluated at this time (s) or trial (default 0 s, "
-           "trial 1)"},
+    "at": {"anyOf": [{"type": "number", "minimum": 0}, {"const": "last"}],
+           "description": "evaluated at this time (s) or trial, or the last trial (default 0 s, trial 1)"},
     "normalise": {"type": "array", "items": {"type": "string"}, "description": "series signals divided by "
                   "trial 1's"},
     "scale": {"type": "number", "exclusiveMinimum": 0, "description": "the robustness is divided by this"},
@@ -242,11 +249,16 @@ def _one(p: str, name: str, m: dict, T: float, dt: float, trace, series) -> Requ
         schema.fail(f"{p}.trials", "selects the trials of a trace requirement; a series requirement reads "
                     "every trial (use at: K to start at trial K)")
     at = m.get("at", 0.0 if over == "trace" else 1.0)
+    if at == "last" and over == "trials":
+        at = LAST
+    elif not isinstance(at, (int, float)) or isinstance(at, bool) or at < 0:
+        schema.fail(f"{p}.at", f"must be a time >= 0 (s) or, over trials, a trial number or last; got "
+                    f"{schema.show(at)}")
     if over == "trace" and not at <= T - dt * 0.5:
         schema.fail(f"{p}.at", f"must be within the trial (< time.T = {T:g} s), got {at:g}")
     if over == "trace" and abs(at / dt - round(at / dt)) > 1e-6 * max(1.0, at / dt):
         schema.fail(f"{p}.at", f"must be a whole number of samples (time.dt = {dt:g} s), got {at:g}")
-    if over == "trials" and (at < 1 or at != int(at)):
+    if over == "trials" and at != LAST and (at < 1 or at != int(at)):
         schema.fail(f"{p}.at", f"a series requirement starts at a trial number >= 1, got {at:g}")
     norm = m.get("normalise", [])
     if over == "trace" and norm:
@@ -257,7 +269,8 @@ def _one(p: str, name: str, m: dict, T: float, dt: float, trace, series) -> Requ
         if s not in series or s in ("trial", "diverged"):
             schema.fail(f"{p}.normalise", f"{s!r} is not a series signal to normalise (signals: "
                         f"{', '.join(x for x in series if x not in ('trial', 'diverged'))})")
-    return Requirement(name, over, formula, m.get("trials", "all"), float(at), tuple(norm), m.get("scale", 1.0))
+    return Requirement(name, over, formula, m.get("trials", "all"), float(at), tuple(norm),
+                       m.get("scale", 1.0))
 
 
 def from_scenario(s: dict, pcls, ccls, disturbances) -> tuple[Requirement, ...]:
@@ -372,7 +385,7 @@ def _series_outcome(r: Requirement, rows: list[dict], planned: int) -> Outcome:
         sig[s] = a
     if not sig:
         sig["trial"] = np.arange(1, K + 1, dtype=float)
-    at = int(r.at) - 1
+    at = K - 1 if r.at == LAST else int(r.at) - 1
     if at >= K:
         return Outcome(r.name, math.nan, None)
     rob, k = r.formula.robustness(sig, at)

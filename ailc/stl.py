@@ -120,7 +120,8 @@ def _check(node, period: float, unit_free: bool) -> set[str]:
     if hasattr(node, "begin"):
         b, e = _bounds(node, period, unit_free)
         if b > e:
-            raise FormulaError(f"the interval [{float(node.begin):g}:{float(node.end):g}] is empty (its start is past its end)")
+            raise FormulaError(f"the interval [{float(node.begin):g}:{float(node.end):g}] is empty "
+                               "(its start is past its end)")
     out: set[str] = set()
     for child in node.children:
         out |= _check(child, period, unit_free)
@@ -130,15 +131,16 @@ def _check(node, period: float, unit_free: bool) -> set[str]:
 def _bounds(node, period: float, unit_free: bool) -> tuple[int, int]:
     """A time bound's two ends in samples of ``period``."""
     out = []
-    for value, unit in ((node.begin, node.begin_unit or node.end_unit), (node.end, node.end_unit or node.begin_unit)):
+    for value, unit in ((node.begin, node.begin_unit or node.end_unit),
+                        (node.end, node.end_unit or node.begin_unit)):
         if unit and unit_free:
-            raise FormulaError(f"a series of trials has no time unit: write [{float(node.begin):g}:{float(node.end):g}] in "
-                               "trials, without s/ms/us/ns")
+            raise FormulaError("a series of trials has no time unit: write "
+                               f"[{float(node.begin):g}:{float(node.end):g}] in trials, without s/ms/us/ns")
         seconds = float(value) * (_NS[unit] / 1e9 if unit else 1.0)
         n = seconds / period
         if abs(n - round(n)) > 1e-6 * max(1.0, abs(n)):
-            raise FormulaError(f"the time bound {float(value):g}{unit} is not a whole number of sample periods "
-                               f"({period:g})")
+            raise FormulaError(f"the time bound {float(value):g}{unit} is not a whole number of sample "
+                               f"periods ({period:g})")
         out.append(int(round(n)))
     return out[0], out[1]
 

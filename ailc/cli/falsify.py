@@ -24,14 +24,17 @@ __all__ = ["add_arguments", "main"]
 
 
 def add_arguments(p, name: str) -> None:
-    p.add_argument("file", nargs="?", help="falsification YAML file, or the name of a shipped one (ailc list)")
-    p.add_argument("--budget", type=int, help="campaigns the optimiser may fly (default: the file's, else 60)")
+    p.add_argument("file", nargs="?",
+                   help="falsification YAML file, or the name of a shipped one (ailc list)")
+    p.add_argument("--budget", type=int,
+                   help="campaigns the optimiser may fly (default: the file's, else 60)")
     p.add_argument("--compare", choices=("random", "none"),
                    help="random: spend the same budget on uniform random samples too (default: the file's)")
     p.add_argument("--out", help="falsification folder (default: runs/falsify_<name>)")
     p.add_argument("--workers", type=int, help="local worker processes (default: the cores)")
     p.add_argument("--dask", metavar="ADDRESS", help="run on Dask: local[:N] or a scheduler's address")
-    p.add_argument("--trials", type=int, help="trials per campaign (overrides the file and its base scenario)")
+    p.add_argument("--trials", type=int,
+                   help="trials per campaign (overrides the file and its base scenario)")
     p.add_argument("--resume", metavar="DIR", help="continue an interrupted falsification in DIR")
     p.add_argument("--quiet", action="store_true", help="no progress output")
 
@@ -48,8 +51,8 @@ def main(args) -> int:
     check_workers(args.workers)
     if args.resume:
         if args.file or args.out or args.trials is not None or args.budget is not None or args.compare:
-            raise AILCError("ailc falsify --resume DIR takes no file, --out, --trials, --budget or --compare: "
-                            "the folder holds them")
+            raise AILCError("ailc falsify --resume DIR takes no file, --out, --trials, --budget or "
+                            "--compare: the folder holds them")
         out = Path(args.resume)
         lock = hold_folder(out, "falsify")
         try:

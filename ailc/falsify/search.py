@@ -135,8 +135,8 @@ class _Evaluator:
                     if attempt == 1:
                         pending[self._submit(eid, x)] = (eid, x, 2)
                         break
-                    case = {c: "" for c in ROW_COLUMNS} | {"error": (f"{type(err).__name__}: {err}".splitlines()
-                                                                   or [""])[0][:300], "pass": 0}
+                    msg = (f"{type(err).__name__}: {err}".splitlines() or [""])[0][:300]
+                    case = {c: "" for c in ROW_COLUMNS} | {"error": msg, "pass": 0}
                 rows[eid] = self._record(eid, x, method, batch, case)
                 self.flown += 1
                 break       # as_completed was built on the old set: rebuild it with the retries
@@ -211,7 +211,8 @@ def _optimise(spec: FalsifySpec, ev: _Evaluator) -> str:
 
     init = _initial(spec, d, size, np.random.default_rng([spec.optimizer.seed, 2]))
     try:
-        res = opt.differential_evolution(energies, [(0.0, 1.0)] * d, popsize=spec.optimizer.popsize, init=init,
+        res = opt.differential_evolution(energies, [(0.0, 1.0)] * d, popsize=spec.optimizer.popsize,
+                                         init=init,
                                          rng=spec.optimizer.seed, maxiter=1_000_000, tol=0.0, atol=0.0,
                                          polish=False, vectorized=True, updating="deferred")
     except _Spent:

@@ -137,13 +137,15 @@ def _keys(path, v) -> list[Box]:
 
 
 _OPT = schema.fields({"method": schema.choice(METHODS), "seed": schema.whole(ge=0),
-                      "popsize": schema.whole(ge=1), "init": schema.choice(("corners", "latinhypercube", "sobol"))},
+                      "popsize": schema.whole(ge=1),
+                      "init": schema.choice(("corners", "latinhypercube", "sobol"))},
                      doc="the optimiser (scipy.optimize.differential_evolution) and its seed")
 _SPEC = {
     "name": schema.line, "description": schema.text, "base": schema.text, "trials": schema.whole(ge=1),
     "requirements": schema.Rule(schema.anything, {"type": "object", "description": "replaces the base "
                                                   "scenario's requirements block (same keys)"}),
-    "keys": _keys, "optimizer": _OPT, "budget": schema.whole(ge=1), "compare": schema.choice(("random", "none")),
+    "keys": _keys, "optimizer": _OPT, "budget": schema.whole(ge=1),
+    "compare": schema.choice(("random", "none")),
 }
 #: the falsification file's keys
 SCHEMA = schema.fields(_SPEC, required=("name", "base", "keys"))
@@ -172,11 +174,12 @@ def parse_falsification(raw: Any, source: str, base_dir: Path, *, trials: int | 
         except ScenarioError as err:
             raise (err.with_source(source) if err.key.startswith("requirements") else err) from None
     if not base.requirements:
-        raise ScenarioError("requirements", "neither this file nor its base scenario has a requirements block: "
-                            "a falsification searches for a case that violates one", source)
+        raise ScenarioError("requirements", "neither this file nor its base scenario has a requirements "
+                            "block: a falsification searches for a case that violates one", source)
     b = budget if budget is not None else s.get("budget", 60)
     if b > MAX_BUDGET:
-        raise ScenarioError("budget", f"{b} campaigns is more than the {MAX_BUDGET} one search may fly", source)
+        raise ScenarioError("budget", f"{b} campaigns is more than the {MAX_BUDGET} one search may fly",
+                            source)
     spec = FalsifySpec(name=s["name"], description=s.get("description", ""), source=source, base=base,
                        boxes=s["keys"], optimizer=Optimizer(**s.get("optimizer", {})), budget=b,
                        compare=compare or s.get("compare", "none"), raw=copy.deepcopy(raw))

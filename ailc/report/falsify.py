@@ -118,7 +118,8 @@ def _figures(result: FalsifyResult, top: list[str]) -> list[Figure]:
 def _worst_lines(result: FalsifyResult, folder: str, worst_run: dict | None) -> list[str]:
     w = result.worst
     if w is None:
-        return ["No evaluation has a robustness (every case failed to run or no requirement had a value).", ""]
+        return ["No evaluation has a robustness (every case failed to run or no requirement had a value).",
+                ""]
     rob = _rob(w)
     found = rob < 0
     req = next((o for o in (worst_run or {}).get("requirements", []) if o["name"] == w["violated"]), None)
@@ -138,7 +139,8 @@ def _worst_lines(result: FalsifyResult, folder: str, worst_run: dict | None) -> 
         again = worst_run.get("robustness")
         same = again is not None and abs(again - rob) <= 1e-12
         lines += [f"Flown again into `{folder}/worst/` (a full run folder): robustness {fmt(again, 6)}, "
-                  + ("the same to 1e-12." if same else "**not the same** (the case is not reproducible)."), ""]
+                  + ("the same to 1e-12." if same else "**not the same** (the case is not reproducible)."),
+                  ""]
         if worst_run.get("requirements"):
             lines += [markdown_table(["requirement", "robustness", "holds", "trial", "t (s)"], [
                 [o["name"], o["robustness"], fmt(o["holds"]), fmt(o["trial"]), fmt(o["time_s"], 4)]
@@ -155,8 +157,8 @@ def _comparison_lines(result: FalsifyResult) -> list[str]:
             rows.append([m, v["evaluations"], fmt(v["first_violation"]), v["violations"],
                          fmt(v["lowest_robustness"], 6)])
     lines = ["## Optimiser against random sampling", "",
-             markdown_table(["method", "evaluations", "first violation at", "violations", "lowest robustness"],
-                            rows), ""]
+             markdown_table(["method", "evaluations", "first violation at", "violations",
+                             "lowest robustness"], rows), ""]
     if "random" in s:
         a, b = s["optimizer"]["first_violation"], s["random"]["first_violation"]
         if a is not None and b is not None:
@@ -166,7 +168,8 @@ def _comparison_lines(result: FalsifyResult) -> list[str]:
             lines += [f"The optimiser reached a violation in {a} evaluations; random sampling found none in "
                       f"{s['random']['evaluations']}.", ""]
         elif b is not None:
-            lines += [f"Random sampling reached a violation in {b} evaluations; the optimiser found none.", ""]
+            lines += [f"Random sampling reached a violation in {b} evaluations; the optimiser found none.",
+                      ""]
     else:
         lines += ["(No random-sampling comparison: run with `--compare random` to spend the same budget on "
                   "uniform random samples too.)", ""]
@@ -182,9 +185,11 @@ def write_falsify_report(result: FalsifyResult, out: Path, folder: str, worst_ru
     figures = write_figures(out, _figures(result, top))
     lines = [f"# Falsification: {spec.name}", "", spec.description.strip(), "",
              f"- base scenario: `{display(Path(spec.base.source).resolve())}` ({spec.base.plant_type} plant, "
-             f"{spec.base.trials} trials of {spec.base.T:g} s each)", f"- falsification file: `{spec.source}`",
+             f"{spec.base.trials} trials of {spec.base.T:g} s each)",
+             f"- falsification file: `{spec.source}`",
              f"- optimiser: {spec.optimizer.text()}; budget {spec.budget} campaigns; stopped: {result.stop}",
-             f"- comparison: {'uniform random sampling, the same budget' if spec.compare == 'random' else 'none'}",
+             "- comparison: " + ('uniform random sampling, the same budget' if spec.compare == 'random'
+                                 else 'none'),
              "", "## The uncertainty box", "",
              markdown_table(["key", "range"], [[b.key, b.text()] for b in spec.boxes]), "",
              "## Requirements", "", "A case violates them when its robustness (the smallest of the "
@@ -195,14 +200,16 @@ def write_falsify_report(result: FalsifyResult, out: Path, folder: str, worst_ru
     lines += _comparison_lines(result)
     lines += ["## Which key matters", "", "|Spearman's rank correlation| between each key and the robustness "
               f"({'random sampling' if len(result.of('random')) >= 5 else 'every evaluation'}):", "",
-              markdown_table(["key", "influence"], [[k, v] for k, v in infl]) if infl else "(none numeric)", "",
+              markdown_table(["key", "influence"], [[k, v] for k, v in infl]) if infl else "(none numeric)",
+              "",
               "## Figures", ""]
     for name in figures:
         lines += figure_lines(name, figures)
     low = sorted(result.rows, key=lambda r: (_rob(r) if math.isfinite(_rob(r)) else math.inf, r["eval"]))[:10]
     cols = ["eval", "method", *spec.keys, "robustness", "violated", "diverged"]
-    lines += ["## The lowest robustness found", "", markdown_table(cols, [[r[c] for c in cols] for r in low]), "",
-              f"Every evaluation in `falsify.csv` and `falsify.json`; each one's scenario in `{folder}/cases/`.",
+    lines += ["## The lowest robustness found", "", markdown_table(cols, [[r[c] for c in cols] for r in low]),
+              "", "Every evaluation in `falsify.csv` and `falsify.json`; each one's scenario in "
+              f"`{folder}/cases/`.",
               ""]
     write_text(out / "falsify.md", "\n".join(lines))
     return summary(result)

@@ -39,6 +39,7 @@ def requirement_lines(scenario: Scenario, verdict: Verdict) -> list[str]:
         r = by_name[o.name]
         state = {True: "holds", False: "**FAILS**", None: "undetermined"}[o.holds]
         rows.append([o.name, r.text(), fmt(o.robustness, 6), f"{r.scale:g}", state, where(o)])
-    return ["## Requirements", "", f"The campaign's robustness (the smallest of the requirements' below, each "
+    return ["## Requirements", "", "The campaign's robustness (the smallest of the requirements' below, "
+            "each "
             f"divided by its scale; >= 0: every requirement holds): {head}.", "",
             markdown_table(["requirement", "what", "robustness", "scale", "verdict", "decided at"], rows), ""]

@@ -80,7 +80,8 @@ def _f(v) -> float:
     return float(v) if v is not None and v == v else math.nan
 
 
-def case_row(result: CampaignResult, diag: Diagnosis, criteria: PassCriteria, extra: dict | None = None) -> dict:
+def case_row(result: CampaignResult, diag: Diagnosis, criteria: PassCriteria,
+             extra: dict | None = None) -> dict:
     """The row of :data:`ROW_COLUMNS` for a campaign and its diagnosis.
 
     first/last: trial 1 and the last complete trial (rms and max |z1|, rad); max_abs_u over
