@@ -13,6 +13,7 @@ from ..fileio import write_text
 from ..sweep.run import SweepResult, ratio_of, summary, worst_cases
 from .figures import Figure, grid, subplots, write_figures
 from .markdown import figure_lines, markdown_table
+from .sensitivity import sensitivity_lines
 
 __all__ = ["write_sweep_report"]
 
@@ -139,6 +140,7 @@ def write_sweep_report(result: SweepResult, out: Path, folder_name: str) -> dict
               "## Figures", ""]
     for name in figures:
         lines += figure_lines(name, figures)
+    lines += sensitivity_lines(result, out)             # (sensitivity: sobol only)
     worst = worst_cases(result, min(10, len(result.rows)))
     lines += ["## Worst cases", "", "Each re-runs alone: `ailc run " + folder_name + "/cases/<case>.yaml` "
               "reproduces its row.", ""]

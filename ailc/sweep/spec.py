@@ -19,6 +19,7 @@ out-of-range value is one line naming the file and the key path)::
         disturbances.gust.seed: {choice: [1, 2, 3]}
     pass: {rms_ratio: 0.1, max_ratio: 0.2, max_sat_steps: 0, max_abs_dV: 1.0}   # default: the learning bar
     keep: {worst: 3}                   # run folders kept: none (default), {worst: N} or all
+    sensitivity: sobol                 # optional: the Monte Carlo by Saltelli's design, Sobol' indices
 
 Monte Carlo draws of case sample i and key K come from ``SeedSequence(seed, spawn_key=(i,
 crc32(K)))`` alone: adding samples or keys never changes the earlier draws. Every case's
@@ -42,6 +43,7 @@ from ..catalog import resolve
 from ..errors import ScenarioError
 from ..fileio import read_yaml
 from ..scenario import Scenario, load_scenario
+from ..sensitivity import is_power_of_two, saltelli_values
 
 __all__ = ["Distribution", "PassCriteria", "SweepSpec", "Case", "load_sweep", "parse_sweep", "MAX_CASES"]
 
@@ -128,6 +130,7 @@ class SweepSpec:
     criteria: PassCriteria
     keep: str | int                       # "none", "all" or N (the N worst)
     raw: dict = field(default_factory=dict, repr=False)
+    sensitivity: str = ""                 # "sobol": the Monte Carlo drawn by Saltelli's design
 
     @property
     def keys(self) -> list[str]:
@@ -135,7 +138,12 @@ class SweepSpec:
         return list(self.grid) + [k for k in self.draws if k not in self.grid]
 
     def cases(self) -> list[Case]:
-        """Every case, in a fixed order: grid points (last axis fastest) x Monte Carlo samples."""
+        """Every case, in a fixed order: grid points (last axis fastest) x Monte Carlo samples; with
+        ``sensitivity: sobol``, Saltelli's design instead (:mod:`ailc.sensitivity`)."""
+        if self.sensitivity:
+            draws = {k: (d.kind, d.args) for k, d in self.draws.items()}
+            return [Case(f"c{i + 1:04d}", v, _case_scenario(self, f"c{i + 1:04d}", v))
+                    for i, v in enumerate(saltelli_values(draws, self.samples, self.seed))]
         points = list(itertools.product(*self.grid.values())) if self.grid else [()]
         out = []
         for gi, point in enumerate(points):
@@ -259,6 +267,7 @@ _SPEC = {
                            "requirements": schema.boolean},
                           doc="what a case must meet (default: the plant's learning bar)"),
     "keep": _keep,
+    "sensitivity": schema.choice(("sobol",)),
 }
 #: the sweep file's keys (grid or monte_carlo, or both, checked in parse_sweep)
 SCHEMA = schema.fields(_SPEC, required=("name", "base"))
@@ -277,6 +286,7 @@ def parse_sweep(raw: Any, source: str, base_dir: Path, trials: int | None = None
         both = set(s.get("grid", {})) & set(mc.get("keys", {}))
         if both:
             schema.fail(f"monte_carlo.keys.{sorted(both)[0]}", "is also a grid axis")
+        _check_sensitivity(s)
     except ScenarioError as err:
         raise err.with_source(source) from None
     base_path = _base_path(s["base"], base_dir, source)
@@ -291,12 +301,24 @@ def parse_sweep(raw: Any, source: str, base_dir: Path, trials: int | None = None
     spec = SweepSpec(name=s["name"], description=s.get("description", ""), source=source, base=base,
                      grid=s.get("grid", {}), samples=mc.get("samples", 0), seed=mc.get("seed", 0),
                      draws=mc.get("keys", {}), criteria=criteria, keep=s.get("keep", "none"),
-                     raw=copy.deepcopy(raw))
-    n_cases = math.prod(len(v) for v in spec.grid.values()) * max(1, spec.samples)
+                     raw=copy.deepcopy(raw), sensitivity=s.get("sensitivity", ""))
+    n_cases = math.prod(len(v) for v in spec.grid.values()) * max(1, spec.samples) * \
+        (len(spec.draws) + 2 if spec.sensitivity else 1)
     if n_cases > MAX_CASES:
         raise ScenarioError("grid", f"{n_cases} cases is more than the {MAX_CASES} one sweep may hold "
                             "(each is a whole campaign); split the sweep", source)
     return spec
+
+
+def _check_sensitivity(s: dict) -> None:
+    """``sensitivity: sobol`` needs a Monte Carlo of N = 2^m samples and no grid."""
+    if "sensitivity" not in s:
+        return
+    if "grid" in s or "monte_carlo" not in s:
+        schema.fail("sensitivity", "sobol needs a monte_carlo (its keys and distributions) and no grid")
+    if not is_power_of_two(s["monte_carlo"]["samples"]):
+        schema.fail("monte_carlo.samples", "with sensitivity: sobol, a power of two >= 2 (Saltelli's design "
+                    f"flies samples x (keys + 2) cases), got {s['monte_carlo']['samples']}")
 
 
 def _base_path(name: str, base_dir: Path, source: str) -> Path:
