@@ -61,6 +61,7 @@ def test_a_sobol_sweep_reports_the_indices(base, tmp_path):
     assert [{k: r[k] for k in keys} for r in rows] == design       # the cases flown are Saltelli's
     md = (tmp_path / "o" / "sweep.md").read_text()
     assert "## Which uncertainty matters (Sobol' indices)" in md and "N = 4 samples x (2 keys + 2) = 16" in md
+    assert "which Saltelli's are not" in md                      # the pass-rate bound is caveated
     got = json.loads((tmp_path / "o" / "sobol.json").read_text())
     assert [o["outcome"] for o in got["outcomes"]] == ["learning ratio", "robustness", "pass"]
     rob = got["outcomes"][1]

@@ -108,13 +108,16 @@ def _why(row: dict) -> str:
     return ""
 
 
-def _confidence_words(s: dict, has_grid: bool) -> str:
+def _confidence_words(s: dict, has_grid: bool, saltelli: bool = False) -> str:
     n, k = s["cases"], s["passed"]
     if not n:
         return "No case ran."
     low = s["pass_rate_lower_95"]
     caveat = ("; it treats the cases as independent draws, which a grid's are not: read it as a statement "
               "about these cases" if has_grid else
+              "; it treats the cases as independent draws, which Saltelli's are not (each of the N samples "
+              "gives keys + 2 cases sharing coordinates): read it as a statement about these cases"
+              if saltelli else
               "; the cases are independent draws from the distributions above, and the bound is about them")
     return (f"{n - k} of {n} cases failed to pass: success rate {100 * s['pass_rate']:.3g}%, and "
             f">= {100 * low:.3g}% at 95% confidence (exact one-sided Clopper-Pearson bound{caveat}).")
@@ -136,7 +139,8 @@ def write_sweep_report(result: SweepResult, out: Path, folder_name: str) -> dict
                      + (" at every grid point" if spec.grid else "") + ":")
         lines += [f"  - `{k}`: {d.text()}" for k, d in spec.draws.items()]
     lines += ["", "## Pass rate", "", f"A case passes when: {spec.criteria.text()}.", "",
-              f"**{s['passed']} of {s['cases']} cases pass.** {_confidence_words(s, bool(spec.grid))}", "",
+              f"**{s['passed']} of {s['cases']} cases pass.** "
+              + _confidence_words(s, bool(spec.grid), bool(spec.sensitivity)), "",
               "## Figures", ""]
     for name in figures:
         lines += figure_lines(name, figures)
