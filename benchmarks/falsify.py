@@ -12,9 +12,10 @@ reduced model). A method that found no violation in some seed counts as budget +
 lower bound), and the median says so with '>'.
 
 Also the cost of a falsification against a sweep (--cost, the issue's target: <= 1.1x): the
-wall time of the first seed's search (optimiser and random, in this process's runner on
---workers) against ``ailc sweep`` of a Monte Carlo of as many campaigns drawn uniformly over
-the same box (the same kind of campaigns, not the same points), one run each.
+wall time of ``ailc falsify --compare random`` (the file's seed; optimiser and random, on
+--workers, and the worst case flown again) against ``ailc sweep`` of a Monte Carlo of as many
+campaigns drawn uniformly over the same box (the same kind of campaigns, not the same points),
+each a process with its start-up and report, one run each.
 """
 
 from __future__ import annotations
@@ -82,6 +83,18 @@ def sweep_cost(path: Path, raw: dict, campaigns: int, workers: int, trials) -> f
         return time.perf_counter() - t0
 
 
+def falsify_cost(path: Path, workers: int, budget, trials) -> float:
+    """Wall time of ``ailc falsify`` (the file's seed, --compare random) as a process, as the sweep's."""
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [sys.executable, "-m", "ailc", "falsify", str(path), "--out", str(Path(tmp) / "f"),
+               "--workers", str(workers), "--compare", "random", "--quiet"]
+        cmd += ["--budget", str(budget)] if budget else []
+        cmd += ["--trials", str(trials)] if trials else []
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, cwd=REPO)
+        return time.perf_counter() - t0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("file", nargs="?", default="paper_tuned_assumption3")
@@ -116,10 +129,12 @@ def main() -> int:
     if a.cost:
         n = runs[0]["optimizer"]["evaluations"] + runs[0]["random"]["evaluations"]
         sw = sweep_cost(path, raw, n, a.workers, a.trials)
-        summary["cost"] = {"campaigns": n, "falsify_s": runs[0]["wall_s"], "sweep_s": sw,
-                           "ratio": runs[0]["wall_s"] / sw}
-        print(f"cost: falsification {runs[0]['wall_s']:.1f} s, a sweep of the same {n} campaigns {sw:.1f} s "
-              f"(ratio {runs[0]['wall_s'] / sw:.2f}; the sweep's includes its process start and report)")
+        fa = falsify_cost(path, a.workers, a.budget, a.trials)
+        summary["cost"] = {"campaigns": n, "falsify_s": fa, "search_in_process_s": runs[0]["wall_s"],
+                           "sweep_s": sw, "ratio": fa / sw}
+        print(f"cost: ailc falsify {fa:.1f} s (its search alone, in this process: {runs[0]['wall_s']:.1f} s; "
+              f"plus the worst case flown again), ailc sweep of as many campaigns ({n}) {sw:.1f} s: "
+              f"ratio {fa / sw:.2f} (both processes with start-up and report)")
     if a.json:
         Path(a.json).write_text(json.dumps(summary, indent=1))
     return 0
