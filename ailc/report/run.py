@@ -17,6 +17,7 @@ from ..verdicts import diagnose
 from .figures import DEG, Figure, disturbance_figure, per_trial, trace_panels, trajectory, write_figures
 from ..version import provenance
 from .markdown import figure_lines, made_with, markdown_table
+from .requirements import run_requirements
 
 __all__ = ["finish_run", "render_report", "choices_table", "run_figures"]
 
@@ -139,8 +140,9 @@ def _disturbance_lines(result: CampaignResult) -> list[str]:
 
 
 def render_report(result: CampaignResult, scenario: Scenario, diagnosis: Diagnosis,
-                  figures: dict[str, str], made: dict | None = None) -> str:
-    """The report's Markdown text; ``made``: its provenance (:func:`ailc.version.provenance`)."""
+                  figures: dict[str, str], made: dict | None = None, requirements: str = "") -> str:
+    """The report's Markdown text; ``made``: its provenance (:func:`ailc.version.provenance`);
+    ``requirements``: the requirements' section (:func:`.requirements.run_requirements`), before it."""
     status = ("completed" if result.success else "STOPPED (diverged)")
     lines = [
         f"# AILC campaign: {scenario.name}", "", scenario.description.strip(), "",
@@ -167,7 +169,7 @@ def render_report(result: CampaignResult, scenario: Scenario, diagnosis: Diagnos
     if t:
         lines += [f"Wall time {t.get('wall_s', float('nan')):.3g} s for {t.get('trials_this_run', 0)} trials "
                   "in this run.", ""]
-    return "\n".join(lines + made_with(made))
+    return "\n".join(lines + ([requirements] if requirements else []) + made_with(made))
 
 
 def section_lines(section: Section) -> list[str]:
@@ -195,7 +197,8 @@ def finish_run(result: CampaignResult, scenario: Scenario, run_dir: Path, extra:
     diag = diagnose(result, scenario, extra)
     diag.headline = headline(result, diag)
     made = provenance(plant_simulators([result.facts.kind]))
-    result.save(run_dir, {"diagnosis": diag.to_json(), "provenance": made})
+    req_json, req_text = run_requirements(result, scenario)        # (none without requirements)
+    result.save(run_dir, {"diagnosis": diag.to_json(), **req_json, "provenance": made})
     figures = write_figures(run_dir, run_figures(result))
-    write_text(run_dir / "report.md", render_report(result, scenario, diag, figures, made))
+    write_text(run_dir / "report.md", render_report(result, scenario, diag, figures, made, req_text))
     return diag

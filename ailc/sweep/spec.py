@@ -19,6 +19,7 @@ out-of-range value is one line naming the file and the key path)::
         disturbances.gust.seed: {choice: [1, 2, 3]}
     pass: {rms_ratio: 0.1, max_ratio: 0.2, max_sat_steps: 0, max_abs_dV: 1.0}   # default: the learning bar
     keep: {worst: 3}                   # run folders kept: none (default), {worst: N} or all
+    sensitivity: sobol                 # optional: the Monte Carlo by Saltelli's design, Sobol' indices
 
 Monte Carlo draws of case sample i and key K come from ``SeedSequence(seed, spawn_key=(i,
 crc32(K)))`` alone: adding samples or keys never changes the earlier draws. Every case's
@@ -42,6 +43,7 @@ from ..catalog import resolve
 from ..errors import ScenarioError
 from ..fileio import parse_yaml, read_user_text
 from ..scenario import Scenario, load_scenario
+from ..sensitivity import is_power_of_two, saltelli_values
 
 __all__ = ["Distribution", "PassCriteria", "SweepSpec", "Case", "load_sweep", "parse_sweep", "MAX_CASES"]
 
@@ -84,6 +86,7 @@ class PassCriteria:
     max_ratio: float | None = None       # last max|z1| / trial 1's <=
     max_sat_steps: int | None = None     # saturated samples in the last trial <=
     max_abs_dV: float | None = None      # largest |V_T - trim| over the campaign <= (m/s)
+    requirements: bool = False           # the base scenario's requirements hold (robustness >= 0)
     bar: bool = True
 
     def text(self) -> str:
@@ -98,6 +101,8 @@ class PassCriteria:
             parts.append(f"at most {self.max_sat_steps} saturated samples in the last trial")
         if self.max_abs_dV is not None:
             parts.append(f"|V_T - trim| <= {self.max_abs_dV:g} m/s in every trial")
+        if self.requirements:
+            parts.append("every requirement of the base scenario holds (its robustness >= 0)")
         return ", ".join(parts)
 
 
@@ -127,6 +132,7 @@ class SweepSpec:
     raw: dict = field(default_factory=dict, repr=False)
     #: the sweep file's text as read (what a sweep folder's plan keeps)
     text: str = field(default="", repr=False)
+    sensitivity: str = ""                 # "sobol": the Monte Carlo drawn by Saltelli's design
 
     @property
     def keys(self) -> list[str]:
@@ -134,7 +140,12 @@ class SweepSpec:
         return list(self.grid) + [k for k in self.draws if k not in self.grid]
 
     def cases(self) -> list[Case]:
-        """Every case, in a fixed order: grid points (last axis fastest) x Monte Carlo samples."""
+        """Every case, in a fixed order: grid points (last axis fastest) x Monte Carlo samples; with
+        ``sensitivity: sobol``, Saltelli's design instead (:mod:`ailc.sensitivity`)."""
+        if self.sensitivity:
+            draws = {k: (d.kind, d.args) for k, d in self.draws.items()}
+            return [Case(f"c{i + 1:04d}", v, _case_scenario(self, f"c{i + 1:04d}", v))
+                    for i, v in enumerate(saltelli_values(draws, self.samples, self.seed))]
         points = list(itertools.product(*self.grid.values())) if self.grid else [()]
         out = []
         for gi, point in enumerate(points):
@@ -254,9 +265,11 @@ _SPEC = {
     "trials": schema.whole(ge=1, limit="trials"),
     "grid": _grid, "monte_carlo": _monte_carlo,
     "pass": schema.fields({"rms_ratio": schema.positive, "max_ratio": schema.positive,
-                           "max_sat_steps": schema.whole(ge=0), "max_abs_dV": schema.positive},
+                           "max_sat_steps": schema.whole(ge=0), "max_abs_dV": schema.positive,
+                           "requirements": schema.boolean},
                           doc="what a case must meet (default: the plant's learning bar)"),
     "keep": _keep,
+    "sensitivity": schema.choice(("sobol",)),
 }
 #: the sweep file's keys (grid or monte_carlo, or both, checked in parse_sweep)
 SCHEMA = schema.fields(_SPEC, required=("name", "base"))
@@ -275,6 +288,7 @@ def parse_sweep(raw: Any, source: str, base_dir: Path, trials: int | None = None
         both = set(s.get("grid", {})) & set(mc.get("keys", {}))
         if both:
             schema.fail(f"monte_carlo.keys.{sorted(both)[0]}", "is also a grid axis")
+        _check_sensitivity(s)
     except ScenarioError as err:
         raise err.with_source(source) from None
     base_path = _base_path(s["base"], base_dir, source)
@@ -284,28 +298,44 @@ def parse_sweep(raw: Any, source: str, base_dir: Path, trials: int | None = None
         base = base.with_overrides({"trials": n})
     crit = s.get("pass")
     criteria = PassCriteria(**crit, bar=False) if crit else PassCriteria()
+    if criteria.requirements and not base.requirements:
+        raise ScenarioError("pass.requirements", "the base scenario has no requirements block", source)
     spec = SweepSpec(name=s["name"], description=s.get("description", ""), source=source, base=base,
                      grid=s.get("grid", {}), samples=mc.get("samples", 0), seed=mc.get("seed", 0),
                      draws=mc.get("keys", {}), criteria=criteria, keep=s.get("keep", "none"),
-                     raw=copy.deepcopy(raw))
+                     raw=copy.deepcopy(raw), sensitivity=s.get("sensitivity", ""))
     _check_cases(spec)
     return spec
 
 
 def _check_cases(spec: SweepSpec) -> None:
-    """At most :data:`MAX_CASES` cases, the error naming the key that makes them too many."""
+    """At most :data:`MAX_CASES` cases, the error naming the key that makes them too many (Saltelli's
+    design flies samples x (keys + 2) cases)."""
     points = math.prod(len(v) for v in spec.grid.values())
-    n = points * max(1, spec.samples)
+    per = len(spec.draws) + 2 if spec.sensitivity else 1
+    n = points * max(1, spec.samples) * per
     if n <= MAX_CASES:
         return
     why = f"more than the {MAX_CASES} cases one sweep may hold (each is a whole campaign); split the sweep"
-    if spec.samples > MAX_CASES:
-        key, what = "monte_carlo.samples", f"{spec.samples} samples"
+    if spec.samples * per > MAX_CASES:
+        key = "monte_carlo.samples"
+        what = f"{spec.samples} samples" + (f" x ({len(spec.draws)} keys + 2)" if per > 1 else "")
     elif points > MAX_CASES or not spec.samples:
         key, what = "grid", f"{points} grid points"
     else:
-        key, what = "monte_carlo.samples", f"{points} grid points x {spec.samples} samples = {n} cases"
+        key, what = "monte_carlo.samples", f"{points} grid points x {spec.samples * per} samples = {n} cases"
     raise ScenarioError(key, f"{what} is {why}", spec.source)
+
+
+def _check_sensitivity(s: dict) -> None:
+    """``sensitivity: sobol`` needs a Monte Carlo of N = 2^m samples and no grid."""
+    if "sensitivity" not in s:
+        return
+    if "grid" in s or "monte_carlo" not in s:
+        schema.fail("sensitivity", "sobol needs a monte_carlo (its keys and distributions) and no grid")
+    if not is_power_of_two(s["monte_carlo"]["samples"]):
+        schema.fail("monte_carlo.samples", "with sensitivity: sobol, a power of two >= 2 (Saltelli's design "
+                    f"flies samples x (keys + 2) cases), got {s['monte_carlo']['samples']}")
 
 
 def _base_path(name: str, base_dir: Path, source: str) -> Path:
