@@ -44,6 +44,8 @@ __all__ = [
     "probe_elevator",
     "probe_elevator_steady",
     "retrim",
+    "hold_trimmed_ic",
+    "restore_trim",
     "write_reset_file",
     "TrimPoint",
     "read_trim",
@@ -93,14 +95,17 @@ def silence_jsbsim() -> None:
 
 
 @contextlib.contextmanager
-def _recording():
-    """Collect JSBSim's console messages meanwhile (a list, filled in as they come)."""
+def _recording(fdm: jsbsim.FGFDMExec):
+    """Collect JSBSim's console messages meanwhile (a list, filled in as they come), at debug level
+    1 (the trim's report is written only above 0)."""
     silence_jsbsim()
     messages: list[str] = []
     _LOGGER.record = messages
+    fdm.debug_lvl = 1
     try:
         yield messages
     finally:
+        fdm.debug_lvl = 0
         _LOGGER.record = None
 
 
@@ -177,6 +182,9 @@ def open_fdm(model: str, *, dt: float, work_dir: pathlib.Path, output_dir: pathl
     root = pathlib.Path(jsbsim.get_default_root_dir())
     aircraft_dir = socket_free_model(model, work_dir, aero_scale, model_dir)
     fdm = jsbsim.FGFDMExec(None)
+    # JSBSim's debug level (one for the process) 0: above it every step and initial-condition run
+    # reports to the logger, a call into Python each (nothing is computed differently)
+    fdm.debug_lvl = 0
     fdm.set_output_path(str(output_dir))
     if not fdm.load_model_with_paths(model, str(aircraft_dir), str(root / "engine"), str(root / "systems")):
         raise AILCError(f"JSBSim could not load aircraft model {model!r}")
@@ -285,7 +293,7 @@ def retrim(fdm: jsbsim.FGFDMExec, properties: dict[str, float], elevator: Elevat
     fdm["fcs/elevator-cmd-norm"] = 0.0
     for name, value in properties.items():
         fdm[name] = value
-    with _recording() as log:
+    with _recording(fdm) as log:
         try:
             fdm["simulation/do_simple_trim"] = 0
             failed = fdm["simulation/trim-completed"] != 1.0
@@ -294,6 +302,45 @@ def retrim(fdm: jsbsim.FGFDMExec, properties: dict[str, float], elevator: Elevat
     if failed:
         reason = trim_failure_reason("".join(log), elevator)
         raise TrimFailure(f"trim failed: {reason}", reason)
+
+
+def hold_trimmed_ic(fdm: jsbsim.FGFDMExec, alpha_rad: float) -> None:
+    """Make the FDM's initial condition the trimmed one, as JSBSim's trim holds it in its own copy
+    at the end (FGTrim: body rates 0, then the angle of attack ``alpha_rad`` set, the flight-path
+    angle, speed and position kept): what :func:`restore_trim` starts from. The setters derive
+    from the current condition, so call it once on the condition the trim started from (the
+    flight condition, or its reset file loaded)."""
+    for name in ("ic/p-rad_sec", "ic/q-rad_sec", "ic/r-rad_sec"):
+        fdm[name] = 0.0
+    fdm["ic/alpha-rad"] = alpha_rad
+
+
+def restore_trim(fdm: jsbsim.FGFDMExec, properties: dict[str, float], pitch_trim_norm: float,
+                 throttles: tuple[float, ...]) -> None:
+    """Start from the trimmed state without trimming, through JSBSim's own machinery: every model
+    back to its initial state and the trimmed initial condition (:func:`hold_trimmed_ic`), engines
+    running, gear up, ``properties`` set, the trimmed pitch trim and ``throttles``, then, in trim
+    mode (actuators at their command, as during a trim), the initial condition run, the engines
+    brought to their steady state at the throttles (as the trim's throttle axis does) and the
+    condition run again with their thrust. Identical every time (the order of :func:`retrim`,
+    without the trim's iterations); :class:`~jsbsim_bridge.plant.JSBSimPlant` checks once per
+    plant that it flies as the trim does."""
+    fdm.reset_to_initial_conditions(0)
+    fdm["propulsion/set-running"] = -1
+    fdm["gear/gear-cmd-norm"] = 0.0
+    fdm["fcs/elevator-cmd-norm"] = 0.0
+    for name, value in properties.items():
+        fdm[name] = value
+    fdm["fcs/pitch-trim-cmd-norm"] = pitch_trim_norm
+    for i, throttle in enumerate(throttles):
+        fdm[f"fcs/throttle-cmd-norm[{i}]"] = throttle
+    fdm.set_trim_status(True)
+    try:
+        fdm.run_ic()
+        fdm.get_propulsion().get_steady_state()
+        fdm.run_ic()
+    finally:
+        fdm.set_trim_status(False)
 
 
 @dataclass(frozen=True)

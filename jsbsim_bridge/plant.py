@@ -8,8 +8,11 @@ The scenario's ``plant:`` mapping (without ``type``) is::
 
 Input ``u`` (rad) is the nose-up elevator deflection as a deviation from the trimmed
 elevator; the measured state is ``(gamma, alpha - alpha_trim, q)`` (rad, rad, rad/s).
-Every :meth:`JSBSimPlant.reset` re-trims from the same initial condition, which gives
-bit-identical trials (Assumption 5); a PI autothrottle holds the airspeed (Assumption 1).
+The plant trims once (JSBSim's trim); every :meth:`JSBSimPlant.reset` then starts from that
+trimmed state restored through JSBSim's initial condition (:func:`~jsbsim_bridge.fdm.restore_trim`),
+which gives bit-identical trials (Assumption 5), where it flies as the trim does (checked when the
+plant is built, :data:`START_TOL`), else it re-trims before every trial; a PI autothrottle holds
+the airspeed (Assumption 1).
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import hashlib
+import json
 import math
 import os
 import pathlib
@@ -38,10 +42,10 @@ from ailc.units import FT
 
 from .findings import COMPANION
 from .envelope import classify_exit, exit_message
-from .fdm import (TrimFailure, TrimPoint, open_fdm, probe_elevator, probe_elevator_steady, read_trim, retrim,
-                  set_flight_condition, write_reset_file)
-from .layout import TELEMETRY_LABELS, TELEMETRY_UNITS, TrialState, kernel_params
-from .linearise import reduced_model
+from .fdm import (TrimFailure, TrimPoint, hold_trimmed_ic, open_fdm, probe_elevator, probe_elevator_steady,
+                  read_trim, restore_trim, retrim, set_flight_condition, write_reset_file)
+from .layout import READ, TELEMETRY_LABELS, TELEMETRY_UNITS, TrialState, kernel_params
+from .linearise import cached, reduced_model
 from .profile import SCHEMA as PROFILE_SCHEMA
 from .profile import AircraftProfile, load_profile
 
@@ -57,6 +61,15 @@ _MAP_KEYS = ("rad_per_norm_neg", "rad_per_norm_pos", "norm_sum_min", "norm_sum_m
              "hysteresis_rad")
 #: the private model folders in the system's temporary folder: ailc-jsbsim-<pid>-<random>
 _WORK_PREFIX = "ailc-jsbsim-"
+#: a trial starts from the restored trim (no re-trim) when, flown open loop for START_CHECK_S seconds
+#: with the trimmed controls held, it stays within START_TOL of the trim's own flight at every step
+#: (gamma, alpha, q, theta and the elevator in rad and rad/s; V_T and altitude relative to them).
+#: Measured over 20 s: the 737, A320 and global5000 within 2e-15, the f16 within 1.3e-13 (its
+#: fly-by-wire's scheduler filter is left 5e-9 apart); the c172x's propeller is 1e-8 off (re-trimmed).
+START_CHECK_S, START_TOL = 1.0, 1e-12
+#: how a trial starts (in the resume digest: a campaign begun with another start never resumes with
+#: this one; the re-trim before every trial, the start before this one, differs from it by ~1e-13)
+START_METHOD = "trimmed once, restored (re-trimmed where the restore does not fly as the trim)"
 
 
 def _pid_alive(pid: int) -> bool:
@@ -108,6 +121,14 @@ def _model_files_digest(model: str, model_dir: str | None = None) -> str:
     return h.hexdigest()
 
 
+@functools.cache
+def _code_digest() -> str:
+    """sha256 of the bridge modules that make the trimmed start and the linearisation."""
+    here = pathlib.Path(__file__).resolve().parent
+    return hashlib.sha256(b"".join((here / f).read_bytes() for f in ("fdm.py", "linearise.py", "plant.py",
+                                                                     "layout.py"))).hexdigest()
+
+
 class JSBSimPlant(Plant):
     """A JSBSim jet trimmed at its profile's flight condition (see the module docstring).
 
@@ -142,7 +163,10 @@ class JSBSimPlant(Plant):
         self._fdm = self._kernel = None
         self._gust = self._offset = self._turbulence = self._wind = None
         self._k = 1
-        self._reset_file: pathlib.Path | None = None    # the canonical IC, once a start is perturbed
+        self._reset_file: pathlib.Path | None = None    # the flight condition, bit for bit (_first_trim)
+        self._moved = False             # the last start was perturbed: the initial condition moved
+        self._restores = False          # a trial starts from the restored trim (else a re-trim)
+        self.start_rule = ""
         _first_plant_in_process()
         self._work = pathlib.Path(tempfile.mkdtemp(prefix=f"{_WORK_PREFIX}{os.getpid()}-"))   # model copy
         self._remove_work = weakref.finalize(self, shutil.rmtree, self._work, True)
@@ -161,6 +185,7 @@ class JSBSimPlant(Plant):
             for name, value in profile.properties.items():
                 self._fdm[name] = value
             self._check_elevator_map()
+            self._trimmed = self._first_trim()
             self.reset()
         except BaseException:
             self.close()
@@ -181,14 +206,15 @@ class JSBSimPlant(Plant):
 
     @classmethod
     def provenance(cls, cfg: dict, base_dir: pathlib.Path | None = None) -> dict:
-        """The resolved aircraft profile (overrides applied), the model files' digest and JSBSim's
-        version: what, besides the scenario, determines the flight (for the resume digest)."""
+        """The resolved aircraft profile (overrides applied), the model files' digest, JSBSim's
+        version and how a trial starts: what, besides the scenario, determines the flight (for the
+        resume digest)."""
         p = cls._profile_from_config(cfg, None, base_dir)
         profile = dataclasses.asdict(p)
         for key in ("source", "origin"):
             profile.pop(key)
         return {"profile": profile, "model_files": _model_files_digest(p.model, p.model_dir),
-                "jsbsim": jsbsim.__version__}
+                "jsbsim": jsbsim.__version__, "start": START_METHOD}
 
     @classmethod
     def config_schema(cls):
@@ -319,6 +345,30 @@ class JSBSimPlant(Plant):
                               err.reason) from None
         return read_trim(self._fdm)
 
+    def _first_trim(self) -> TrimPoint:
+        """Trim once at the profile's flight condition (JSBSim's trim) and decide how a trial starts:
+        from that trim restored (:func:`restore_trim`) when it flies as the trim does
+        (:data:`START_TOL`), else by a re-trim before every trial (:attr:`start_rule` says which).
+        Returns the trim."""
+        fdm = self._fdm
+        self._reset_file = write_reset_file(fdm, self.profile.flight, self._work / "ailc_reset.xml")
+        trimmed = self._trim()
+        self._check_trim(trimmed)
+        steps = max(1, round(START_CHECK_S / self.dt))
+        flown = _fly_held(fdm, steps)
+        hold_trimmed_ic(fdm, trimmed.alpha_rad)
+        restore_trim(fdm, self.profile.properties, trimmed.pitch_trim_norm, trimmed.throttles)
+        off = float(np.max(np.abs(_fly_held(fdm, steps) - flown) / np.maximum(1.0, np.abs(flown))))
+        self._restores = off <= START_TOL
+        if self._restores:
+            self.start_rule = ("trimmed once; every trial starts from that trim restored (initial condition, "
+                               "controls, engines at their steady state)")
+        else:
+            fdm.get_ic().load(str(self._reset_file), False)     # back to the flight condition, bit for bit
+            self.start_rule = (f"re-trimmed before every trial (the trim restored flies {off:.2g} apart from "
+                               f"it within {START_CHECK_S:g} s, more than {START_TOL:g})")
+        return trimmed
+
     def _check_trim(self, t: TrimPoint) -> None:
         p, env, el = self.profile, self.profile.envelope, self.profile.elevator
         where = f"{p.label()}: the {p.model} trimmed at {p.flight.text()}"
@@ -346,21 +396,14 @@ class JSBSimPlant(Plant):
     # ------------------------------------------------------------------ Plant contract
 
     def reset(self) -> np.ndarray:
-        """Re-trim (bit-identical every time), restart the autothrottle and limiter; return x0.
+        """Back to the trimmed state (restored, or re-trimmed: :attr:`start_rule`; bit-identical every
+        time), restart the autothrottle and limiter; return x0.
 
         The trim is in still air; then the initial-state error (if any) is applied, the steady
         wind switched on and JSBSim's turbulence seeded for the trial (:meth:`begin_trial`)."""
         self._require_open()
         fdm = self._fdm
-        if self._turbulence is not None:
-            fdm["atmosphere/turb-type"] = 0          # JSBSim's trim fails in Tustin turbulence
-        if self._reset_file is not None:    # an earlier trial moved the IC: back to it, bit for bit
-            fdm.get_ic().load(str(self._reset_file), False)
-        if self._gust is not None or self._wind is not None:     # trim in still air
-            for name in ("gust-down-fps", "wind-north-fps", "wind-east-fps", "wind-down-fps"):
-                fdm[f"atmosphere/{name}"] = 0.0
-        self.trim = self._trim()
-        self._check_trim(self.trim)
+        self._start_trimmed()
         self.start = self.trim if self._offset is None else self._perturb(self._offset)
         if self._wind is not None:
             w = self._wind
@@ -378,6 +421,27 @@ class JSBSimPlant(Plant):
         s = self.start
         return np.array([s.gamma_rad, s.alpha_rad - self.trim.alpha_rad, s.q_radps])
 
+    def _start_trimmed(self) -> None:
+        """The trimmed start in still air, unperturbed (:attr:`start_rule`); sets :attr:`trim`."""
+        fdm = self._fdm
+        if self._turbulence is not None:
+            fdm["atmosphere/turb-type"] = 0          # JSBSim's trim fails in Tustin turbulence
+        if self._moved:                 # an earlier trial (or a linearisation) moved the IC: back to it
+            fdm.get_ic().load(str(self._reset_file), False)
+            if self._restores:
+                hold_trimmed_ic(fdm, self._trimmed.alpha_rad)
+            self._moved = False
+        if self._gust is not None or self._wind is not None:     # trim in still air
+            for name in ("gust-down-fps", "wind-north-fps", "wind-east-fps", "wind-down-fps"):
+                fdm[f"atmosphere/{name}"] = 0.0
+        if self._restores:
+            t = self._trimmed
+            restore_trim(fdm, self.profile.properties, t.pitch_trim_norm, t.throttles)
+            self.trim = read_trim(fdm)
+        else:
+            self.trim = self._trim()
+        self._check_trim(self.trim)
+
     def _perturb(self, dx: np.ndarray) -> TrimPoint:
         """Move the trimmed state by dx = (gamma, alpha, q, V_T) through JSBSim's initial
         condition (engines and controls stay as trimmed); the next trim starts from the
@@ -389,6 +453,7 @@ class JSBSimPlant(Plant):
                                        (t.VT_mps + dx[3]) / FT)):
             fdm[name] = value
         fdm.run_ic()
+        self._moved = True
         start = read_trim(fdm)
         for name, value in zip(names, saved):
             fdm[name] = value
@@ -398,7 +463,7 @@ class JSBSimPlant(Plant):
         self._k = int(k)
 
     def nominal_gamma(self) -> float:
-        """The trimmed gamma (rad; the trim is bit-identical every time), without the initial-state
+        """The trimmed gamma (rad; the start is bit-identical every time), without the initial-state
         error."""
         self.reset()
         return float(self.trim.gamma_rad)
@@ -412,8 +477,6 @@ class JSBSimPlant(Plant):
 
     def set_initial_error(self, dx) -> None:
         self._offset = None if dx is None or not np.any(dx) else np.asarray(dx, dtype=float)
-        if self._offset is not None and self._reset_file is None:
-            self._reset_file = write_reset_file(self._fdm, self.profile.flight, self._work / "ailc_reset.xml")
 
     def set_atmosphere(self, turbulence, wind) -> None:
         self._turbulence, self._wind = turbulence, wind
@@ -456,13 +519,36 @@ class JSBSimPlant(Plant):
                 "thr_limited": int(np.count_nonzero((thr <= 0.0) | (thr >= 1.0)))}
 
     def linearise(self) -> ModelParams:
-        """JSBSim's linearisation at this plant's trim, in reduced-model terms (on a fresh FDM:
-        the linearisation perturbs the FDM it runs on)."""
-        fresh = JSBSimPlant(self.profile, self.dt)
+        """JSBSim's linearisation at this plant's trimmed start, in reduced-model terms: computed on
+        this plant's FDM (then restarted as :meth:`reset` leaves it), once per plant configuration
+        and start, and kept by their digest (:func:`jsbsim_bridge.linearise.cached`)."""
+        self._require_open()
+        return cached(self._linearisation_key(), self._linearise_here)
+
+    def _linearise_here(self) -> ModelParams:
+        """FGLinearization at the trimmed start in still air, from the flight condition's own initial
+        condition (as on a freshly trimmed FDM), on this FDM, which then restarts."""
+        fdm = self._fdm
+        self._start_trimmed()
+        fdm.get_ic().load(str(self._reset_file), False)
+        self._moved = True              # (the linearisation sets the initial condition's states)
         try:
-            return reduced_model(fresh.fdm, fresh.trim, self.profile.elevator)
+            return reduced_model(fdm, self.trim, self.profile.elevator)
         finally:
-            fresh.close()
+            fdm.set_dt(self.dt)
+            self.reset()
+
+    def _linearisation_key(self) -> str:
+        """sha256 of what determines the linearisation: JSBSim's version, the model files, the
+        resolved profile, dt, how a trial starts, the trimmed start and the bridge's own code."""
+        profile = dataclasses.asdict(self.profile)
+        for key in ("source", "origin"):
+            profile.pop(key)
+        parts = {"jsbsim": jsbsim.__version__, "model_files": _model_files_digest(self.profile.model,
+                                                                                 self.profile.model_dir),
+                 "profile": profile, "dt": repr(self.dt), "restores": self._restores,
+                 "start": dataclasses.asdict(self._trimmed), "code": _code_digest()}
+        return hashlib.sha256(json.dumps(parts, sort_keys=True, default=repr).encode()).hexdigest()
 
     def status_message(self, code: int) -> str:
         return exit_message(code, self._state.offending, self.profile.envelope)
@@ -509,7 +595,7 @@ class JSBSimPlant(Plant):
         rows = [("plant", f"JSBSim {p.model} ({p.source}), trimmed at V_T = {t.VT_mps:.5g} m/s, "
                           f"{t.altitude_m / FT:.6g} ft, gamma = {t.gamma_rad:.3g} rad, "
                           f"alpha = {t.alpha_rad:.4g} rad; dt = {self.dt:.5g} s "
-                          "(one JSBSim step per sample); re-trimmed before every trial"),
+                          f"(one JSBSim step per sample); {self.start_rule}"),
                 ("states and input", "x = (gamma, alpha - alpha_trim, q); u = nose-up elevator deviation "
                                      f"from trim, limited to [{u_min:.4g}, {u_max:.4g}] rad"
                                      + (f", rate <= {el.rate_limit_radps:g} rad/s"
@@ -529,3 +615,15 @@ class JSBSimPlant(Plant):
     def _require_open(self) -> None:
         if self._fdm is None:
             raise AILCError("the JSBSim plant is closed")
+
+
+def _fly_held(fdm: jsbsim.FGFDMExec, steps: int) -> np.ndarray:
+    """(steps, len(READ)): what the step reads after each of ``steps`` fdm.run() calls with the
+    controls as they are (:data:`jsbsim_bridge.layout.READ`: gamma, alpha, q, V_T, altitude, theta,
+    the elevator)."""
+    nodes = [fdm.get_property_manager().get_node(path).get_double_value for path in READ]
+    out = np.empty((steps, len(nodes)))
+    for n in range(steps):
+        fdm.run()
+        out[n] = [get() for get in nodes]
+    return out

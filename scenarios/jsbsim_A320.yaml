@@ -3,8 +3,8 @@
 name: jsbsim_A320
 description: >
   The paper's AILC flown on JSBSim's A320 (6-DOF), trimmed at 200 m/s and 20,000 ft, with a PI
-  autothrottle holding V_T (Assumption 1) and a bit-identical re-trim before every trial
-  (Assumption 5). Reference gamma_trim + 3 deg sin(2 pi t / 20 s), faded in.
+  autothrottle holding V_T (Assumption 1) and every trial started from that trim restored, bit
+  for bit (Assumption 5). Reference gamma_trim + 3 deg sin(2 pi t / 20 s), faded in.
 plant:
   type: jsbsim
   aircraft: A320         # the shipped aircraft/A320.yaml (a path of your own is read from this file's folder)
