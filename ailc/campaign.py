@@ -48,22 +48,45 @@ def summarize_trial(k: int, trace: np.ndarray, labels: tuple[str, ...], dt: floa
     sensed = None
     if truth is not None:
         sensed, z1 = z1, truth[:done, 0] - tr[:, labels.index("yr")]
-    # A sample the controller refused (state beyond its bounds) has NaN z and u: skip it.
-    with np.errstate(all="ignore"), warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
+    # A sample the controller refused (state beyond its bounds) has NaN z and u: skipped (the nan- forms).
+    with np.errstate(all="ignore"):
         return {
             "trial": k,
-            "max_abs_z1": float(np.nanmax(np.abs(z1))),
-            "rms_z1": float(np.sqrt(np.nanmean(z1 * z1))),
-            "max_abs_u": float(np.nanmax(np.abs(u))),
-            "norm_u": float(np.sqrt(dt * np.nansum(u * u))),
+            "max_abs_z1": _nan_max_abs(z1),
+            "rms_z1": float(np.sqrt(_nan_mean_square(z1))),
+            "max_abs_u": _nan_max_abs(u),
+            "norm_u": float(np.sqrt(dt * _nan_mean_square(u, total=True))),
             "samples": int(done),
             "diverged": int(bool(reason)),
             "stop_time": float(tr[-1, labels.index("t")]),
             "reason": reason,
             "reset_error": float(reset_error),
-            **({} if sensed is None else {"rms_z1_sensed": float(np.sqrt(np.nanmean(sensed * sensed)))}),
+            **({} if sensed is None else {"rms_z1_sensed": float(np.sqrt(_nan_mean_square(sensed)))}),
         }
+
+
+def _nan_max_abs(v: np.ndarray) -> float:
+    """np.nanmax(np.abs(v)), bit for bit (a maximum is exact): the plain maximum where v has no NaN
+    (np.nanmax and its warning context cost ~10x more; a NaN shows in the plain maximum)."""
+    m = np.abs(v).max()
+    if m == m:
+        return float(m)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return float(np.nanmax(np.abs(v)))
+
+
+def _nan_mean_square(v: np.ndarray, total: bool = False) -> float:
+    """np.nanmean(v * v) (``total``: np.nansum(v * v)), bit for bit: where v * v has no NaN they sum the
+    same array by the same pairwise sum and divide by the same count, so the plain sum is used (a NaN
+    shows in it: the squares have no -inf to cancel an inf)."""
+    sq = v * v
+    s = sq.sum()
+    if s == s and len(sq):
+        return float(s) if total else float(s / len(sq))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return float(np.nansum(sq)) if total else float(np.nanmean(sq))
 
 
 def flier(scenario: Scenario) -> TrialFlier:

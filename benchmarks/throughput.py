@@ -190,7 +190,7 @@ def bare_trial(s, plant, ctl, ref):
     start = ctl.state()
     ctl.begin_trial(1)
     mem, lay = ctl.mem, ctl.lay
-    nodes, e0, g0 = int(lay[K.L_NODES]), int(lay[K.L_EST]), int(lay[K.L_GAIN])
+    nodes, g0 = int(lay[K.L_NODES]), int(lay[K.L_GAIN])
     assert lay[K.L_TIME] == 0 and mem[K.S_DT] == dt and len(ctl.trace_labels) == 13
     nets = []
     for i, dims in enumerate((1, 2, 2)):
