@@ -106,6 +106,7 @@ def bare_floor(x, w, g, cn0, cn1, cn2, iw0, iw1, iw2, sp0, sp1, sp2, xi, scal, p
     filter gain, 1/Delta, P sign, S1..S3 bounds, dt, S1, S2, S3, P1, P2, G2, G5, G7, G3, G8); p the
     packed model parameters. Writes the trace's 13 columns; advances x, w and scal's estimates;
     returns the samples flown."""
+    # Long: the floor is the whole trial written as one loop on purpose (no calls, no data layout)
     c1, c2, c3, tau, fgain, inv_d, sign = scal[0], scal[1], scal[2], scal[3], scal[4], scal[5], scal[6]
     s1_hi, s2_hi, s3_hi, dt = scal[7], scal[8], scal[9], scal[10]
     S1, S2, S3, P1, P2 = scal[11], scal[12], scal[13], scal[14], scal[15]
@@ -308,7 +309,8 @@ def jsbsim_section(repeat: int) -> None:
                           for k, v in t.items()))
         print(f"   {'':10s} campaign, linearisation kept / bare run(): {bench.ratios(t['warm'], t['bare'])} "
               f"(target <= {TARGETS['jsbsim_campaign_vs_bare_run']:g})")
-        print(f"   {'':10s} campaign, linearisation computed / bare run(): {bench.ratios(t['cold'], t['bare'])}")
+        print(f"   {'':10s} campaign, linearisation computed / bare run(): "
+              f"{bench.ratios(t['cold'], t['bare'])}")
         print(f"   {'':10s} start: {plant.start_rule}")
         plant.close()
 
