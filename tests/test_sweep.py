@@ -225,6 +225,23 @@ def test_a_worker_reuses_its_plant_with_the_same_result(base, tmp_path):
     assert json.dumps(warm[1]) == json.dumps(cold[0])
 
 
+def test_cases_that_build_the_same_plant_run_together_with_the_same_bytes(base, tmp_path, monkeypatch):
+    # the plant's key varies fastest in the grid: in case order, every case would build its plant
+    f = _sweep(tmp_path, base, grid={"controller.c1": [20, 23], "plant.params.M_delta": [1.0, 1.36]},
+               monte_carlo={"samples": 1, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}})
+    builds = []
+    real = case_mod.build_plant
+    monkeypatch.setattr(case_mod, "build_plant", lambda *a: builds.append(1) or real(*a))
+    import ailc.sweep.run as run_mod
+    for name, key in (("grouped", run_mod.plant_key), ("in_order", lambda s: str(id(s)))):
+        monkeypatch.setattr(run_mod, "plant_key", key)
+        case_mod._LOCAL.plant, builds[:] = None, []
+        assert main(["sweep", str(f), "--out", str(tmp_path / name), "--workers", "1", "--quiet"]) == 0
+        assert len(builds) == (2 if name == "grouped" else 4), name
+    grouped, in_order = ((tmp_path / name / "sweep.csv").read_bytes() for name in ("grouped", "in_order"))
+    assert grouped == in_order
+
+
 def test_without_dask_the_error_names_the_extra(base, tmp_path, capsys, monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)          # import distributed -> ImportError
     f = _sweep(tmp_path, base)

@@ -2,10 +2,11 @@
 
 :func:`run_case` is what a worker (a local process or a Dask worker) runs: plain data in
 (the case's scenario mapping), a plain dict out. A worker keeps its last plant (one per
-thread, never shared) and reuses it when the next case builds the same plant: a JSBSim FDM
-re-trims before every trial anyway, so the result is the same as with a fresh plant (tested)
-and the FDM's load and first trim are saved. No figures are drawn unless the case keeps a
-run folder.
+thread, never shared) and reuses it when the next case builds the same plant (the same
+:func:`plant_key`): a JSBSim trial starts from the plant's one trim restored (or re-trimmed),
+so the result is the same as with a fresh plant (tested) and the FDM's load and trim are
+saved; the driver submits the cases grouped by that key. No figures are drawn unless the case
+keeps a run folder.
 
 :func:`case_row` turns a campaign into the sweep's row (units: rad, rad/s, m/s); the same
 function reads a run folder, so that ``ailc run`` on a case's scenario file reproduces it.
@@ -29,7 +30,7 @@ from ..scenario import Scenario, parse_scenario
 from ..verdicts import diagnose
 from .spec import PassCriteria
 
-__all__ = ["ROW_COLUMNS", "run_case", "case_row", "scenario_of"]
+__all__ = ["ROW_COLUMNS", "run_case", "case_row", "scenario_of", "plant_key"]
 
 #: the measured columns of sweep.csv, after the case id and its values
 ROW_COLUMNS = ["trials_run", "rms_first", "rms_last", "rms_ratio", "max_first", "max_last", "max_ratio",
@@ -46,10 +47,15 @@ def scenario_of(raw: dict, source: str, base_dir: str | None) -> Scenario:
     return s
 
 
+def plant_key(scenario: Scenario) -> str:
+    """What the plant a case builds depends on: its plant and disturbances blocks, dt and T."""
+    return json.dumps([scenario.data["plant"], scenario.data.get("disturbances"), scenario.dt, scenario.T],
+                      sort_keys=True)
+
+
 def _plant_for(scenario: Scenario):
     """This thread's plant for ``scenario``: the last one if it is built the same, else a new one."""
-    key = json.dumps([scenario.data["plant"], scenario.data.get("disturbances"), scenario.dt, scenario.T],
-                     sort_keys=True)
+    key = plant_key(scenario)
     cached = getattr(_LOCAL, "plant", None)
     if cached is not None and cached[0] == key:
         return cached[1]

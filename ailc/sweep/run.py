@@ -27,7 +27,7 @@ from ..errors import AILCError
 from ..fileio import write_csv, write_json, write_text
 from ..results import finite_json
 from ..store import write_marker
-from .case import ROW_COLUMNS, run_case
+from .case import ROW_COLUMNS, plant_key, run_case
 from .spec import Case, SweepSpec, parse_sweep
 
 __all__ = ["PLAN", "SweepResult", "check_free", "start_sweep", "load_plan", "run_sweep", "SweepProgress",
@@ -133,6 +133,10 @@ def run_sweep(spec: SweepSpec, cases: list[Case], out: Path, runner,
     t0 = time.perf_counter()
     rows = _done_rows(out, cases)
     todo = [c for c in cases if c.id not in rows]
+    # the cases that build the same plant one after another, so that a worker reuses its plant
+    # (each row is the same whatever the order: a reused plant flies as a fresh one; rows stay in case order)
+    group: dict[str, int] = {}
+    todo.sort(key=lambda c: group.setdefault(plant_key(c.scenario), len(group)))
     keep_all = spec.keep == "all"
     base_dir = str(spec.base.base_dir) if spec.base.base_dir else None
 
