@@ -34,7 +34,7 @@ from ..fileio import LOCK, Damaged, parse_yaml, read_record, write_csv, write_js
 from ..requirements import row_columns
 from ..results import finite_json
 from ..store import OutputFolder, remove_leftovers, write_marker
-from .case import ROW_COLUMNS, ROW_KINDS, run_case
+from .case import ROW_COLUMNS, ROW_KINDS, plant_key, run_case
 from .spec import Case, SweepSpec, parse_sweep
 
 __all__ = ["PLAN", "SweepResult", "check_free", "plan_digest", "write_plan", "new_sweep_folder",
@@ -197,6 +197,10 @@ def run_sweep(spec: SweepSpec, cases: list[Case], out: Path, runner,
     t0 = time.perf_counter()
     rows = _done_rows(out, cases, spec.keys)
     todo = [c for c in cases if c.id not in rows]
+    # the cases that build the same plant one after another, so that a worker reuses its plant
+    # (each row is the same whatever the order: a reused plant flies as a fresh one; rows stay in case order)
+    group: dict[str, int] = {}
+    todo.sort(key=lambda c: group.setdefault(plant_key(c.scenario), len(group)))
     keep_all = spec.keep == "all"
     base_dir = str(spec.base.base_dir) if spec.base.base_dir else None
 
