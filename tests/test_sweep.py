@@ -232,7 +232,7 @@ def test_cases_that_build_the_same_plant_run_together_with_the_same_bytes(base, 
     builds = []
     real = case_mod.build_plant
     monkeypatch.setattr(case_mod, "build_plant", lambda *a: builds.append(1) or real(*a))
-    import ailc.sweep.run as run_mod
+    from ailc.sweep import run as run_mod      # (ailc.sweep is the API's function)
     for name, key in (("grouped", run_mod.plant_key), ("in_order", lambda s: str(id(s)))):
         monkeypatch.setattr(run_mod, "plant_key", key)
         case_mod._LOCAL.plant, builds[:] = None, []
