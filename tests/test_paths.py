@@ -103,15 +103,16 @@ def test_a_plain_install_runs_a_shipped_scenario_by_name(tmp_path):
     env_dir = tmp_path / "venv"
     venv.create(env_dir, with_pip=True)
     py = env_dir / "bin" / "python"
+    # (without PYTHONPATH: a checkout on it, with its egg-info, would make pip skip the wheel as installed)
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
     subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps", *map(str, wheels.glob("*.whl"))],
-                   check=True, capture_output=True)
+                   check=True, capture_output=True, env=env)
     site = subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
                           capture_output=True, text=True, check=True).stdout.strip()
     deps = os.path.dirname(os.path.dirname(yaml.__file__))       # where this environment's packages are
     pathlib.Path(site, "borrowed_dependencies.pth").write_text(deps + "\n")
     work = tmp_path / "work"
     work.mkdir()
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
     where = subprocess.run([str(py), "-c", "import ailc; print(ailc.__file__)"], cwd=work, env=env,
                            capture_output=True, text=True, check=True).stdout
     assert str(env_dir) in where                                   # the installed copy, not the checkout
