@@ -7,9 +7,10 @@ The baselines' scenarios are the scenario with its controller section *replaced*
 
 - ``ailc_no_learning``: the AILC's own section with ``type: ailc_no_learning`` (the same
   keys; needs an AILC scenario);
-- ``pd_ilc``, ``lqr``: ``{type, model}`` with their defaults, ``model`` the plant's reduced
-  model (a reduced plant's own parameters; JSBSim's linearisation at its trim), from
-  ``plant.facts(linearise=True)``.
+- ``pd_ilc``, ``lqr``: ``{type, model, basis}`` with their defaults, ``model`` the
+  plant's reduced model (a reduced plant's own parameters; JSBSim's linearisation at its
+  trim), from ``plant.facts(linearise=True)``, ``basis`` the facts their default designs are
+  drawn from (:mod:`ailc.baseline_design`).
 
 :func:`assemble` then reads the run folders alone and writes ``baselines.json`` (every
 number) and ``baselines.md`` with its figures (:mod:`ailc.report.baselines`). Units: rad,
@@ -36,7 +37,7 @@ from .report.baselines import render_baselines, write_baselines_figures
 from .results import CampaignResult, finite_json
 from .runfolder import fly_into, prepare
 from .runner import make_runner
-from .assembly import build_plant
+from .baseline_design import baseline_section, plant_facts
 from .scenario import Scenario, parse_scenario
 from .store import load_run_scenario
 from .verdicts import diagnose
@@ -67,19 +68,6 @@ def controller_list(text: str | None, own: str) -> list[str]:
     return [own] + [n for n in allowed[1:] if n in names]
 
 
-def plant_facts(scenario: Scenario) -> PlantFacts:
-    """The plant's facts with its reduced model (its own parameters, or its linearisation):
-    the model the model-based baselines are designed on, the bounds the AILC's are built with."""
-    plant = build_plant(scenario, None)
-    try:
-        facts = plant.facts(linearise=True)
-    finally:
-        plant.close()
-    if facts.model is None:
-        raise AILCError(f"{scenario.source}: the plant gives no reduced model to design the baselines on")
-    return facts
-
-
 def baseline_scenarios(scenario: Scenario, kinds: list[str], facts: PlantFacts) -> dict[str, Scenario]:
     """Each controller's scenario (module docstring), validated (errors name the file), each
     controller built once so that a bad design fails before anything is written."""
@@ -88,12 +76,7 @@ def baseline_scenarios(scenario: Scenario, kinds: list[str], facts: PlantFacts) 
         if kind == scenario.controller_type:
             s = scenario
         else:
-            try:
-                section = controller_class(kind).baseline_section(scenario.controller_type,
-                                                                  scenario.raw["controller"], facts.model)
-            except AILCError as err:
-                raise AILCError(f"{scenario.source}: {err}") from None
-            s = scenario.with_overrides({"controller": section})
+            s = scenario.with_overrides({"controller": baseline_section(scenario, kind, facts)})
         controller_class(s.controller_type).build(s.controller, s.dt, s.assumption3(facts),
                                                   s.source or "<scenario>")
         out[kind] = s

@@ -39,7 +39,7 @@ import numpy as np
 
 from .assembly import build_controller, build_plant
 from .control.base import LinearFeedback
-from .control.linear_design import state_space, zoh
+from .control.linear_design import linear_radius, state_space
 from .campaign import run_campaign
 from .errors import AILCError
 from .plants.disturbed import wrap
@@ -288,35 +288,6 @@ def _search_log(fails, g_end: float, tol: float, kind: str, flown: list) -> Brac
 
 
 # --- the checks of the stated margins -------------------------------------------------------
-
-def linear_radius(model, fb: LinearFeedback, dt: float, delay: int, gain: float, lag: float = 0.0) -> float:
-    """The spectral radius of the sampled closed loop of the linear law ``fb`` on ``model``'s
-    linearisation (:func:`ailc.control.linear_design.state_space`, held over ``dt`` s) with the
-    actuator of :mod:`ailc.plants.disturbed_kernel`: the command delayed ``delay`` samples, a
-    first-order lag of discrete pole ``lag`` (0: none), then the ``gain``. State (x, xi, the lag's
-    output, the d past commands); < 1: stable."""
-    Ad, Bd = zoh(*state_space(model)[:2], dt)
-    C = state_space(model)[2]
-    ni = 1 if fb.integral else 0
-    n_z, i_l = 3 + ni, 3 + ni                           # (x, xi) and the lag's index
-    N = n_z + 1 + delay
-    u = np.zeros(N)
-    u[:n_z] = -np.asarray(fb.K, dtype=float)[:n_z]      # u[n] = -K (x, xi)
-    src = u if delay == 0 else np.eye(N)[N - 1]         # the command the actuator takes: u[n - d]
-    l_now = lag * np.eye(N)[i_l] + (1.0 - lag) * src    # l[n] = a l[n-1] + (1 - a) u[n - d]
-    M = np.zeros((N, N))
-    M[:3, :3] = Ad
-    M[:3] += gain * np.outer(Bd[:, 0], l_now)           # x[n+1] = Ad x + Bd g l[n]
-    if ni:
-        M[3, :3] += dt * C[0]                           # xi[n+1] = xi + dt (gamma - y_r)
-        M[3, 3] = 1.0
-    M[i_l] = l_now
-    if delay:
-        M[i_l + 1] = u                                  # the newest command into the register
-        for j in range(2, delay + 1):
-            M[i_l + j, i_l + j - 1] = 1.0
-    return float(np.max(np.abs(np.linalg.eigvals(M))))
-
 
 def _linear_checks(scenario: Scenario, model, fb: LinearFeedback, t: "TrialMargins",
                    settings: MarginSettings) -> dict[str, Check]:

@@ -7,10 +7,12 @@ import pytest
 import scipy.linalg
 import scipy.signal
 
+from ailc.baseline_design import baseline_section, design_basis, plant_facts
 from ailc.campaign import run_campaign
 from ailc.cli import main
 from ailc.control.base import check_controller
-from ailc.control.linear_design import state_space
+from ailc.control.linear_design import (GAMMA_TOLERANCE, U_ASK_FACTOR, Basis, Weights, design_weights,
+                                        state_space)
 from ailc.errors import ScenarioError
 from ailc.plants.facts import Assumption3, ModelParams
 from ailc.registry import controller_class
@@ -172,3 +174,48 @@ def test_resume_after_interrupt_is_identical(small, tmp_path, kind):
     resumed.save(tmp_path / "cut")
     same_result_files(tmp_path / "ref", tmp_path / "cut")
     np.testing.assert_array_equal(resumed.state, ref.state)
+
+
+# --- the default designs from the plant's facts ------------------------------------------------
+
+BASIS = {"gamma": 0.05, "time": 3.0, "alpha": 0.02, "q": 0.03, "u_ask": 0.01, "u_range": [-0.35, 0.25]}
+
+
+def test_bryson_weights_come_from_the_basis_by_the_stated_rule():
+    b = Basis.from_mapping(BASIS)
+    w, rules = design_weights({}, b, integral=True)
+    tol = GAMMA_TOLERANCE * 0.05
+    assert w.gamma == pytest.approx(1 / tol ** 2) and w.integral == pytest.approx(1 / (tol * 3.0) ** 2)
+    assert w.alpha == pytest.approx(1 / 0.02 ** 2) and w.q == pytest.approx(1 / 0.03 ** 2)
+    assert w.u == pytest.approx(1 / 0.25 ** 2)                     # the shorter side of the travel
+    assert "shorter side" in rules["u"] and "peak deviation" in rules["gamma"]
+    # a weight given replaces its rule; no travel: U_ASK_FACTOR x the u the reference asks
+    w2, rules2 = design_weights({"q": 7.0}, Basis.from_mapping({**BASIS, "u_range": None}), integral=False)
+    assert w2.q == 7.0 and rules2["q"] == "given" and "integral" not in rules2
+    assert w2.u == pytest.approx(1 / (U_ASK_FACTOR * 0.01) ** 2)
+    # without a basis: the old fixed rule (1 mrad, 1 rad)
+    assert design_weights({}, None, True)[0] == Weights()
+
+
+def test_design_basis_of_a_sine_is_the_references_own_scales(small):
+    """A pure sine A sin(w t) on a model without gravity: peak deviation A, time scale 1/w,
+    alpha_r = A w cos(w t)/Lbar_a, q_r = y_r_dot + alpha_r_dot (half-spans A w/Lbar_a and
+    A w sqrt(1 + (w/Lbar_a)^2)); the plant's u range is the travel (none on the reduced model)."""
+    A, w = 0.05, 0.5
+    s = copy.deepcopy(small)
+    s["plant"]["params"].update(VT=1e9, Lbar_0=0.0)
+    s["reference"] = {"amplitude": A, "omega": w}
+    s["time"] = {"T": 4 * np.pi / w, "dt": 0.001}
+    scen = parse_scenario(s)
+    facts = plant_facts(scen)
+    b = design_basis(scen, facts)
+    la = facts.model.Lbar_a
+    assert b.gamma == pytest.approx(A, rel=1e-6) and b.time == pytest.approx(1 / w, rel=1e-6)
+    assert b.alpha == pytest.approx(A * w / la, rel=1e-5)
+    assert b.q == pytest.approx(A * w * np.hypot(1, w / la), rel=1e-3)
+    assert b.u_range is None and b.u_ask > 0
+    section = baseline_section(scen, "lqr", facts)
+    assert section["basis"] == b.as_dict() and section["model"] == facts.model.as_dict()
+    assert controller_class("lqr").build(parse_scenario({**s, "controller": section}).controller,
+                                         0.001, Assumption3()).design.stable
+

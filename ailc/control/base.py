@@ -125,11 +125,13 @@ class Controller(ABC):
         return []
 
     @classmethod
-    def baseline_section(cls, own_type: str, own_section: dict, model: ModelParams) -> dict:
+    def baseline_section(cls, own_type: str, own_section: dict, model: ModelParams, basis) -> dict:
         """The scenario's ``controller`` section when this controller flies as a baseline
         (``ailc baselines``) beside a scenario whose own controller is ``own_type`` with the section
-        ``own_section`` (as given), on a plant whose reduced model is ``model``. An AILCError when
-        it cannot fly beside that scenario; by default it is no baseline."""
+        ``own_section`` (as given), on a plant whose reduced model is ``model``, its default design
+        drawn from ``basis`` (:class:`ailc.control.linear_design.Basis`: the plant's and the
+        reference's facts). An AILCError when it cannot fly beside that scenario; by default it is
+        no baseline."""
         raise AILCError(f"{cls.kind} is not a baseline")
 
     @classmethod

@@ -9,9 +9,10 @@ the default) or zero (``none``). The integrator restarts at 0 with every trial; 
 carried from trial to trial, so every trial is flown by the same law.
 
 Scenario keys (``controller.*``): ``model`` (required: the design model's parameters,
-e.g. a reduced scenario's ``plant.params`` or ``ailc identify``'s for JSBSim),
-``weights`` {gamma, alpha, q, integral, u} (defaults: Bryson's rule, see
-:mod:`ailc.control.linear_design`), ``feedforward`` (model | none).
+e.g. a reduced scenario's ``plant.params`` or ``ailc identify``'s for JSBSim), ``basis`` (the
+facts the default weights are drawn from: :class:`~ailc.control.linear_design.Basis`, written by
+``ailc baselines``), ``weights`` {gamma, alpha, q, integral, u} (each not given: Bryson's rule on
+the basis, see :mod:`ailc.control.linear_design`), ``feedforward`` (model | none).
 """
 
 from __future__ import annotations
@@ -24,10 +25,12 @@ from .. import schema
 from ..kernel_types import Kernel
 from ..plants.facts import Assumption3, ModelParams
 from .base import COMMON_TRACE, Controller, LinearFeedback
-from .linear_design import Design, Weights, design_lqr, model_spec, weights_spec
+from .linear_design import (Basis, Design, Weights, basis_spec, design_lqr, design_weights, model_spec,
+                            weights_spec)
 from .lqr_layout import M_AR_PREV, M_FIRST, M_X1, M_X3, M_XI, N_MEM
 
-__all__ = ["LQRConfig", "LQR", "TRACE_LABELS", "feedback_gains"]
+__all__ = ["LQRConfig", "LQR", "TRACE_LABELS", "feedback_gains", "common_spec", "common_config",
+           "model_baseline", "design_choices"]
 
 #: the trace columns: COMMON_TRACE, z1 (rad), u (rad), alpha_r (rad), q_r (rad/s), xi (rad s)
 TRACE_LABELS = (*COMMON_TRACE, "z1", "u", "alpha_r", "q_r", "xi")
@@ -35,11 +38,14 @@ TRACE_LABELS = (*COMMON_TRACE, "z1", "u", "alpha_r", "q_r", "xi")
 
 @dataclass(frozen=True)
 class LQRConfig:
-    """``lqr`` settings: the design model, the weights, the reference feed-forward."""
+    """``lqr`` settings: the design model, the weights in force (and how each was set:
+    ``weight_rules``), the reference feed-forward, the basis of the default design (None: none)."""
 
     model: ModelParams
     weights: Weights = field(default_factory=Weights)
     feedforward: bool = True
+    basis: Basis | None = None
+    weight_rules: dict = field(default_factory=dict, compare=False)
 
 
 def feedback_gains(design: Design, model: ModelParams, feedforward: bool, dt: float) -> np.ndarray:
@@ -50,24 +56,35 @@ def feedback_gains(design: Design, model: ModelParams, feedforward: bool, dt: fl
 
 
 def common_spec(integral: bool) -> dict:
-    """The keys every LQR-based baseline shares (model, weights, feedforward)."""
-    return {"model": model_spec, "weights": weights_spec(integral),
+    """The keys every model-based baseline shares (model, basis, weights, feedforward)."""
+    return {"model": model_spec, "basis": basis_spec, "weights": weights_spec(integral),
             "feedforward": schema.choice(("model", "none"))}
 
 
-def model_baseline(kind: str, model: ModelParams) -> dict:
-    """The section of a model-based baseline: its defaults, designed on ``model``."""
-    return {"type": kind, "model": model.as_dict()}
+def common_config(v: dict, integral: bool) -> dict:
+    """The typed values of :func:`common_spec`'s keys (``LQRConfig``'s fields but the weights'
+    rules are those of :func:`~ailc.control.linear_design.design_weights`)."""
+    basis = Basis.from_mapping(v["basis"]) if v.get("basis") else None
+    weights, rules = design_weights(v.get("weights") or {}, basis, integral)
+    return {"model": ModelParams.from_mapping(v["model"]), "weights": weights, "weight_rules": rules,
+            "feedforward": v.get("feedforward", "model") == "model", "basis": basis}
 
 
-def design_choices(model: ModelParams, weights: Weights, feedforward: bool, integral: bool) -> list:
-    """The report's rows for an LQR design."""
-    w = f"gamma {weights.gamma:g}, alpha {weights.alpha:g}, q {weights.q:g}, u {weights.u:g}"
-    if integral:
-        w += f", integral {weights.integral:g}"
+def model_baseline(kind: str, model: ModelParams, basis: Basis) -> dict:
+    """The section of a model-based baseline: its defaults, designed on ``model`` from ``basis``."""
+    return {"type": kind, "model": model.as_dict(), "basis": basis.as_dict()}
+
+
+def design_choices(model: ModelParams, weights: Weights, rules: dict, feedforward: bool, integral: bool
+                   ) -> list:
+    """The report's rows for an LQR design: every weight with the rule that set it."""
+    names = ("gamma", "alpha", "q", *(("integral",) if integral else ()), "u")
+    units = {"gamma": "1/rad^2", "alpha": "1/rad^2", "q": "s^2/rad^2", "integral": "1/(rad s)^2",
+             "u": "1/rad^2"}
     return [
         ("design model (linearised reduced model at gamma = 0)", model.summary()),
-        ("LQR weights (default: Bryson's rule, 1 mrad, 1 mrad s, 1 rad)", w),
+        *((f"LQR weight on {k}", f"{getattr(weights, k):.4g} {units[k]} ({rules.get(k, 'given')})")
+          for k in names),
         ("LQR design", "discrete (ZOH at dt, scipy.linalg.solve_discrete_are)"
          + (", integral of gamma - y_r as a fourth state" if integral else ", no integrator")),
         ("reference feed-forward", "alpha_r = y_r_dot/Lbar_a, q_r = y_r_dot + alpha_r_dot" if feedforward
@@ -101,9 +118,7 @@ class LQR(Controller):
 
     @classmethod
     def config_from(cls, validated: dict, T: float) -> LQRConfig:
-        return LQRConfig(model=ModelParams.from_mapping(validated["model"]),
-                         weights=Weights(**validated.get("weights", {})),
-                         feedforward=validated.get("feedforward", "model") == "model")
+        return LQRConfig(**common_config(validated, True))
 
     @classmethod
     def build(cls, config: LQRConfig, dt: float, bounds: Assumption3, source: str = "<scenario>") -> "LQR":
@@ -111,12 +126,12 @@ class LQR(Controller):
 
     @classmethod
     def choices(cls, config: LQRConfig) -> list[tuple[str, str]]:
-        return design_choices(config.model, config.weights, config.feedforward, True)
+        return design_choices(config.model, config.weights, config.weight_rules, config.feedforward, True)
 
     @classmethod
-    def baseline_section(cls, own_type: str, own_section: dict, model: ModelParams) -> dict:
-        """Its defaults, designed on the plant's reduced model."""
-        return model_baseline(cls.kind, model)
+    def baseline_section(cls, own_type: str, own_section: dict, model: ModelParams, basis: Basis) -> dict:
+        """Its defaults, designed on the plant's reduced model from the basis."""
+        return model_baseline(cls.kind, model, basis)
 
     def design_json(self) -> dict:
         return self.design.to_json()

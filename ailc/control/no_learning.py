@@ -45,7 +45,7 @@ class AILCNoLearning(AILC):
                  "(ailc_no_learning)"), *super().choices(config)]
 
     @classmethod
-    def baseline_section(cls, own_type: str, own_section: dict, model: ModelParams) -> dict:
+    def baseline_section(cls, own_type: str, own_section: dict, model: ModelParams, basis) -> dict:
         """The scenario's own AILC section with this type: the same keys, learning off."""
         if controller_class(own_type) is not AILC:
             raise AILCError("ailc_no_learning reuses the scenario's AILC section; this scenario's "

@@ -29,8 +29,9 @@ Default gains from the model (the rule, applied to every key not given):
 - L_p = 0.5 / P(1) (half the inverse DC gain: |1 - L P| = 0.5 at DC), L_d = 0;
 - q_cutoff = the highest cutoff of a log grid (0.01 Hz to 0.45/dt) for which rho <= 0.9.
 
-Scenario keys (``controller.*``): ``model`` (required), ``weights`` {gamma, alpha, q, u},
-``feedforward`` (model | none) of the feedback (as ``lqr``), ``learning_gain_p`` (rad/rad),
+Scenario keys (``controller.*``): ``model`` (required), ``basis``, ``weights`` {gamma, alpha,
+q, u}, ``feedforward`` (model | none) of the feedback (as ``lqr``: each weight not given by
+Bryson's rule on the basis), ``learning_gain_p`` (rad/rad),
 ``learning_gain_d`` (rad s/rad), ``lead`` (samples), ``q_cutoff`` (Hz).
 """
 
@@ -46,8 +47,8 @@ from ..findings import rule
 from ..kernel_types import Kernel
 from ..plants.facts import Assumption3, ModelParams
 from .base import COMMON_TRACE, Controller, LinearFeedback
-from .linear_design import Design, Weights, design_lqr
-from .lqr import common_spec, design_choices, feedback_gains, model_baseline
+from .linear_design import Basis, Design, Weights, design_lqr
+from .lqr import common_config, common_spec, design_choices, feedback_gains, model_baseline
 from .lqr_layout import M_FIRST, M_X1, M_X3, N_MEM, PDILCParams
 
 __all__ = ["PDILCConfig", "PDILC", "ILCDesign", "design_ilc", "TRACE_LABELS", "RHO_TARGET"]
@@ -68,6 +69,8 @@ class PDILCConfig:
     T: float
     weights: Weights = field(default_factory=Weights)
     feedforward: bool = True
+    basis: Basis | None = None
+    weight_rules: dict = field(default_factory=dict, compare=False)
     learning_gain_p: float | None = None
     learning_gain_d: float | None = None
     lead: int | None = None
@@ -203,9 +206,7 @@ class PDILC(Controller):
     @classmethod
     def config_from(cls, validated: dict, T: float) -> PDILCConfig:
         v = validated
-        return PDILCConfig(model=ModelParams.from_mapping(v["model"]), T=float(T),
-                           weights=Weights(**v.get("weights", {})),
-                           feedforward=v.get("feedforward", "model") == "model",
+        return PDILCConfig(**common_config(v, False), T=float(T),
                            learning_gain_p=v.get("learning_gain_p"), learning_gain_d=v.get("learning_gain_d"),
                            lead=v.get("lead"), q_cutoff=v.get("q_cutoff"))
 
@@ -221,7 +222,7 @@ class PDILC(Controller):
     def choices(cls, config: PDILCConfig) -> list[tuple[str, str]]:
         c = config
         given = lambda v, unit: "by the rule" if v is None else f"{v:g} {unit}"  # noqa: E731
-        return [*design_choices(c.model, c.weights, c.feedforward, False),
+        return [*design_choices(c.model, c.weights, c.weight_rules, c.feedforward, False),
                 ("ILC law", "u_ff,k+1 = Q(u_ff,k + L_p e_k(t + lead) + L_d e_k_dot(t + lead)), "
                  "e = y_r - gamma"),
                 ("L_p (rule: 0.5 / closed-loop DC gain)", given(c.learning_gain_p, "rad/rad")),
@@ -231,9 +232,9 @@ class PDILC(Controller):
                  f"rho <= {RHO_TARGET})", given(c.q_cutoff, "Hz"))]
 
     @classmethod
-    def baseline_section(cls, own_type: str, own_section: dict, model: ModelParams) -> dict:
-        """Its defaults, designed on the plant's reduced model."""
-        return model_baseline(cls.kind, model)
+    def baseline_section(cls, own_type: str, own_section: dict, model: ModelParams, basis: Basis) -> dict:
+        """Its defaults, designed on the plant's reduced model from the basis."""
+        return model_baseline(cls.kind, model, basis)
 
     def design_json(self) -> dict:
         return self.ilc.to_json()
