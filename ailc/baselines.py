@@ -7,7 +7,7 @@ The baselines' scenarios are the scenario with its controller section *replaced*
 
 - ``ailc_no_learning``: the AILC's own section with ``type: ailc_no_learning`` (the same
   keys; needs an AILC scenario);
-- ``pd_ilc``, ``lqr``: ``{type, model, basis}`` with their defaults, ``model`` the
+- ``pd_ilc``, ``lqr``, ``pid``: ``{type, model, basis}`` with their defaults, ``model`` the
   plant's reduced model (a reduced plant's own parameters; JSBSim's linearisation at its
   trim), from ``plant.facts(linearise=True)``, ``basis`` the facts their default designs are
   drawn from (:mod:`ailc.baseline_design`).
@@ -47,7 +47,7 @@ __all__ = ["BASELINES", "OUTPUTS", "controller_list", "plant_facts", "baseline_s
            "build_summary", "trials_to_fraction", "beats_from"]
 
 #: the baselines, in the report's order
-BASELINES = ("ailc_no_learning", "pd_ilc", "lqr")
+BASELINES = ("ailc_no_learning", "pd_ilc", "lqr", "pid")
 #: what the folder holds besides the run folders (cleared before a new comparison)
 OUTPUTS = ("baselines.md", "baselines.json", "baselines_plan.json")
 #: "trials to reach": this fraction of trial 1's rms z1

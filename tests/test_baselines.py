@@ -1,4 +1,4 @@
-"""The baseline controllers: ailc_no_learning, pd_ilc, lqr (contract, design, learning, resume)."""
+"""The baseline controllers: ailc_no_learning, pd_ilc, lqr, pid (contract, design, learning, resume)."""
 
 import copy
 
@@ -10,16 +10,17 @@ import scipy.signal
 from ailc.baseline_design import baseline_section, design_basis, plant_facts
 from ailc.campaign import run_campaign
 from ailc.cli import main
-from ailc.control.base import check_controller
+from ailc.control.base import LinearFeedback, check_controller
 from ailc.control.linear_design import (GAMMA_TOLERANCE, U_ASK_FACTOR, Basis, Weights, design_weights,
-                                        state_space)
+                                        linear_radius, state_space)
+from ailc.control.pid import DAMPING, PHASE_MARGIN, ZERO_RATIO, PIDConfig, damper_gain, design_pid
 from ailc.errors import ScenarioError
 from ailc.plants.facts import Assumption3, ModelParams
 from ailc.registry import controller_class
 from ailc.scenario import parse_scenario
 from conftest import same_result_files, write_yaml
 
-BASELINES = ("ailc_no_learning", "pd_ilc", "lqr")
+BASELINES = ("ailc_no_learning", "pd_ilc", "lqr", "pid")
 
 
 def baseline(small: dict, kind: str, **keys) -> dict:
@@ -219,3 +220,80 @@ def test_design_basis_of_a_sine_is_the_references_own_scales(small):
     assert controller_class("lqr").build(parse_scenario({**s, "controller": section}).controller,
                                          0.001, Assumption3()).design.stable
 
+
+# --- pid: the classical autopilot ---------------------------------------------------------------
+
+JET = ModelParams(Lbar_a=0.641, Lbar_0=0.0, M_alpha=-2.635, M_q=-1.03, M_delta=2.436, VT=1e9)
+
+
+def _zeta(m: ModelParams, k: float) -> float:
+    return ModelParams(**{**m.as_dict(), "M_q": m.M_q - m.M_delta * k}).short_period()[1]
+
+
+@pytest.mark.parametrize("model, case", [
+    (JET, "brought to"),                                                # 737-like: zeta 0.46 -> 0.7
+    (ModelParams(), "least damping"),                                   # the paper's unstable airframe
+    (ModelParams(Lbar_a=1.0, M_alpha=-1.0, M_q=-3.0, M_delta=2.0), "without it"),   # damped enough
+], ids=["jet", "paper", "damped"])
+def test_pitch_damper_rule(model, case):
+    k, why = damper_gain(model, DAMPING)
+    assert case in why
+    if case == "brought to":
+        assert _zeta(model, k) == pytest.approx(DAMPING, abs=1e-9) and _zeta(model, 0) < DAMPING
+    elif case == "least damping":
+        z = _zeta(model, k)
+        assert z > DAMPING and z < _zeta(model, 0.9 * k) and z < _zeta(model, 1.1 * k)
+    else:
+        assert k == 0.0 and _zeta(model, 0) >= DAMPING
+
+
+def test_pid_crossover_meets_its_phase_margin_and_the_margins_agree_with_the_closed_loop():
+    """Rule 3: at the crossover |L| = 1 and the phase is -180 + 60 deg, evaluated directly on the
+    sampled gamma loop (the damped airframe's frequency response, the PI with its forward-Euler
+    integrator); the PI's zero 5 x below it; the loop broken at the elevator loses stability at
+    its gain margin, as the closed loop's spectral radius with that gain says."""
+    dt = 1 / 120
+    d = design_pid(PIDConfig(model=JET), dt)
+    A, B, C = state_space(JET)
+    Ad, Bd, *_ = scipy.signal.cont2discrete((A, B, C, np.zeros((1, 1))), dt)
+    Ad = Ad - Bd @ np.array([[0.0, 0.0, d.K_q]])
+    z = np.exp(1j * d.crossover * dt)
+    L = (d.K_p + d.K_i * dt / (z - 1)) * (C @ np.linalg.solve(z * np.eye(3) - Ad, Bd))[0, 0]
+    assert abs(L) == pytest.approx(1.0, abs=1e-9)
+    assert np.degrees(np.angle(L)) == pytest.approx(-180 + PHASE_MARGIN, abs=1e-6)
+    assert d.phase_margin == pytest.approx(PHASE_MARGIN, abs=1e-6)
+    assert d.K_i == pytest.approx(d.K_p * d.crossover / ZERO_RATIO)
+    assert d.damped_zeta == pytest.approx(DAMPING, abs=1e-9)
+    fb = LinearFeedback(np.array([d.K_p, 0.0, d.K_q, d.K_i]), True)
+    gm = d.gain_margin_up
+    assert linear_radius(JET, fb, dt, 0, 1.0) < 1 and d.gain_margin_down is None
+    assert linear_radius(JET, fb, dt, 0, 0.999 * gm) < 1 < linear_radius(JET, fb, dt, 0, 1.001 * gm)
+    # a given crossover: |L| = 1 there, its phase margin what it is
+    d2 = design_pid(PIDConfig(model=JET, crossover=1.0), dt)
+    assert d2.crossover == 1.0 and d2.phase_margin < PHASE_MARGIN
+    with pytest.raises(ScenarioError, match="crossover: must be below the Nyquist"):
+        design_pid(PIDConfig(model=JET, crossover=400.0), dt)
+
+
+def test_pid_law_sample_by_sample_and_its_anti_windup(small):
+    """u_lin = u_ff - (K_p z1 + K_i xi + K_q (q - q_r)) at every sample, u = u_lin clipped to the
+    travel, and xi integrates z1 except while u_lin is beyond the travel and z1 pushes it further."""
+    s = copy.deepcopy(small)
+    s["controller"] = {"type": "pid", "model": dict(s["plant"]["params"]),
+                       "basis": {**BASIS, "u_range": [-2.0, 1.5]}}
+    s["trials"] = 1
+    r = run_campaign(parse_scenario(s))
+    tr = r.traces[1]
+    col = {c: tr.data[:, i] for i, c in enumerate(tr.labels)}
+    ctl = controller_class("pid").build(parse_scenario(s).controller, 0.001, Assumption3())
+    d = ctl.design
+    want = col["u_ff"] - (d.K_p * col["z1"] + d.K_i * col["xi"] + d.K_q * (col["x3"] - col["q_r"]))
+    np.testing.assert_allclose(col["u_lin"], want, rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(col["u"], np.clip(col["u_lin"], -2.0, 1.5))
+    sat = (col["u_lin"] > 1.5) | (col["u_lin"] < -2.0)
+    assert sat.sum() > 10 and not sat.all()                  # the travel is reached, and left again
+    push = -d.K_i * col["z1"]
+    held = ((col["u_lin"] > 1.5) & (push > 0)) | ((col["u_lin"] < -2.0) & (push < 0))
+    step = np.diff(col["xi"])
+    np.testing.assert_array_equal(step[held[:-1]], 0.0)
+    np.testing.assert_allclose(step[~held[:-1]], 0.001 * col["z1"][:-1][~held[:-1]], rtol=1e-9, atol=1e-15)

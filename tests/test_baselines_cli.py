@@ -13,7 +13,7 @@ from ailc.errors import AILCError
 from ailc.results import CampaignResult
 from conftest import write_yaml
 
-ALL = ["ailc", "ailc_no_learning", "pd_ilc", "lqr"]
+ALL = ["ailc", "ailc_no_learning", "pd_ilc", "lqr", "pid"]
 
 
 def test_baselines_writes_one_folder_with_every_number(small, chdir_tmp, capsys):
@@ -55,8 +55,8 @@ def test_baselines_a_subset_and_resumable_run_folders(small, chdir_tmp):
 
 
 @pytest.mark.parametrize("args, expect", [
-    (["--controllers", "pid"],
-     "--controllers: unknown controller 'pid' (choose from: ailc, ailc_no_learning"),
+    (["--controllers", "mpc"],
+     "--controllers: unknown controller 'mpc' (choose from: ailc, ailc_no_learning"),
     (["--trials", "0"], "--trials: must be >= 1, got 0"),
     (["--workers", "0"], "--workers: must be >= 1, got 0"),
 ])
@@ -88,6 +88,7 @@ def test_bad_scenarios_are_one_line_exit_2(small, chdir_tmp, capsys):
 def test_controller_list_and_the_numbers_rules():
     assert controller_list(None, "ailc") == ALL
     assert controller_list("lqr, pd_ilc", "ailc") == ["ailc", "pd_ilc", "lqr"]
+    assert controller_list("pid", "ailc") == ["ailc", "pid"]
     with pytest.raises(AILCError, match="unknown controller"):
         controller_list(",", "ailc")
     assert trials_to_fraction(np.array([1.0, 0.5, 0.1, 0.05])) == 3

@@ -64,12 +64,12 @@ def test_check_plant_passes_for_the_reduced_model_and_its_wrapper():
 def test_registry_names_and_one_line_errors(small, chdir_tmp, capsys):
     assert {"reduced", "jsbsim"} <= set(names(PLANT_GROUP)) and "ailc" in names(CONTROLLER_GROUP)
     assert plant_class("reduced") is ReducedPlant and controller_class("ailc") is AILC
-    small["controller"]["type"] = "pid"
+    small["controller"]["type"] = "mpc"
     f = write_yaml(chdir_tmp / "s.yaml", small)
     assert main(["validate", str(f)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == [f"{f}: controller.type: unknown controller 'pid' "
-                   "(installed: ailc, ailc_no_learning, lqr, pd_ilc)"]
+    assert err == [f"{f}: controller.type: unknown controller 'mpc' "
+                   "(installed: ailc, ailc_no_learning, lqr, pd_ilc, pid)"]
 
 
 def test_controller_type_ailc_is_the_default(small):
