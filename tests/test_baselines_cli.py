@@ -39,6 +39,11 @@ def test_baselines_writes_one_folder_with_every_number(small, chdir_tmp, capsys)
     assert "## Verdict" in md and "trials to 10%" in md and "bl_learning_curves.png" in md
     for v in s["verdicts"].values():
         assert v["text"] in md
+    # every default-design value with its rule beside it (the basis, the weights, the pid's gains)
+    assert s["designs"]["lqr"]["basis"] == s["designs"]["pid"]["basis"] and "Design basis" in md
+    for k, w in s["designs"]["lqr"]["weights"].items():
+        assert w["rule"].startswith("Bryson: 1/x^2") and f"weight on {k}: " in md
+    assert "crossover w_c = " in md and s["designs"]["pid"]["rules"]["crossover"] in md
     # results do not depend on the runner: inline gives the same numbers
     assert main(["baselines", str(f), "--out", "b", "--trials", "3", "--workers", "1", "--quiet"]) == 0
     assert (out / "baselines.json").read_bytes() == (chdir_tmp / "b" / "baselines.json").read_bytes()

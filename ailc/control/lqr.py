@@ -30,7 +30,7 @@ from .linear_design import (Basis, Design, Weights, basis_spec, design_lqr, desi
 from .lqr_layout import M_AR_PREV, M_FIRST, M_X1, M_X3, M_XI, N_MEM
 
 __all__ = ["LQRConfig", "LQR", "TRACE_LABELS", "feedback_gains", "common_spec", "common_config",
-           "model_baseline", "design_choices"]
+           "model_baseline", "design_choices", "design_weights_json"]
 
 #: the trace columns: COMMON_TRACE, z1 (rad), u (rad), alpha_r (rad), q_r (rad/s), xi (rad s)
 TRACE_LABELS = (*COMMON_TRACE, "z1", "u", "alpha_r", "q_r", "xi")
@@ -73,6 +73,14 @@ def common_config(v: dict, integral: bool) -> dict:
 def model_baseline(kind: str, model: ModelParams, basis: Basis) -> dict:
     """The section of a model-based baseline: its defaults, designed on ``model`` from ``basis``."""
     return {"type": kind, "model": model.as_dict(), "basis": basis.as_dict()}
+
+
+def design_weights_json(weights: Weights, rules: dict, basis: Basis | None, integral: bool) -> dict:
+    """The weights in force with the rule that set each, and the basis (the baselines report's)."""
+    names = ("gamma", "alpha", "q", *(("integral",) if integral else ()), "u")
+    table = {k: {"value": float(getattr(weights, k)), "rule": rules.get(k, "given")} for k in names}
+    return {"weights": table,
+            "basis": basis.as_dict() if basis is not None else None}
 
 
 def design_choices(model: ModelParams, weights: Weights, rules: dict, feedforward: bool, integral: bool
@@ -134,7 +142,8 @@ class LQR(Controller):
         return model_baseline(cls.kind, model, basis)
 
     def design_json(self) -> dict:
-        return self.design.to_json()
+        c = self.config
+        return {**self.design.to_json(), **design_weights_json(c.weights, c.weight_rules, c.basis, True)}
 
     def linear_feedback(self) -> LinearFeedback:
         return LinearFeedback(self.design.K[0].copy(), True)

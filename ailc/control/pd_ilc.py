@@ -48,7 +48,8 @@ from ..kernel_types import Kernel
 from ..plants.facts import Assumption3, ModelParams
 from .base import COMMON_TRACE, Controller, LinearFeedback
 from .linear_design import Basis, Design, Weights, design_lqr
-from .lqr import common_config, common_spec, design_choices, feedback_gains, model_baseline
+from .lqr import (common_config, common_spec, design_choices, design_weights_json, feedback_gains,
+                  model_baseline)
 from .lqr_layout import M_FIRST, M_X1, M_X3, N_MEM, PDILCParams
 
 __all__ = ["PDILCConfig", "PDILC", "ILCDesign", "design_ilc", "TRACE_LABELS", "RHO_TARGET"]
@@ -237,7 +238,8 @@ class PDILC(Controller):
         return model_baseline(cls.kind, model, basis)
 
     def design_json(self) -> dict:
-        return self.ilc.to_json()
+        c = self.config
+        return {**self.ilc.to_json(), **design_weights_json(c.weights, c.weight_rules, c.basis, False)}
 
     def linear_feedback(self) -> LinearFeedback:
         """The feedback part (the ILC's feed-forward enters as an input, not a loop gain)."""

@@ -309,7 +309,8 @@ class PID(Controller):
         return model_baseline(cls.kind, model, basis)
 
     def design_json(self) -> dict:
-        return self.design.to_json()
+        b = self.config.basis
+        return {**self.design.to_json(), "basis": b.as_dict() if b is not None else None}
 
     def linear_feedback(self) -> LinearFeedback:
         """The unsaturated law: K = (K_p, 0, K_q, K_i) on (gamma - y_r, alpha - alpha_r, q - q_r, xi)."""

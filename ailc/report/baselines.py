@@ -3,6 +3,7 @@ axes, control effort, the table and the verdict, from ``baselines.json``'s summa
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -101,13 +102,53 @@ def _table(summary: dict) -> list[str]:
     return [markdown_table(head, rows), ""]
 
 
+def _basis(summary: dict) -> list[str]:
+    """The facts the default designs were drawn from (any model-based baseline's ``basis``)."""
+    b = next((d["basis"] for d in summary["designs"].values() if d.get("basis")), None)
+    if not b:
+        return []
+    r = b.get("u_range")
+    travel = f"[{_n(r[0])}, {_n(r[1])}] rad" if r else "none (the plant has no elevator limit)"
+    return [f"Design basis (the plant's and the reference's facts, `ailc.baseline_design`): the reference's "
+            f"peak deviation from its offset {_n(b['gamma'])} rad, its time scale {_n(b['time'])} s (peak "
+            f"deviation / peak rate), the half-spans it asks through the model of alpha_r "
+            f"{_n(b['alpha'])} rad, q_r {_n(b['q'])} rad/s and u_r {_n(b['u_ask'])} rad; "
+            f"the elevator's travel from trim {travel}.",
+            ""]
+
+
+def _weights(d: dict) -> list[str]:
+    """One sub-item per LQR weight: its value and the rule that set it."""
+    return [f"  - weight on {k}: {_n(w['value'])} ({w['rule']})" for k, w in d.get("weights", {}).items()]
+
+
+def _gm(g: float | None) -> str:
+    """A gain margin as a factor and in dB ("none": no gain reaches the stability boundary)."""
+    return "none" if g is None else f"{_n(g)} ({_n(20 * math.log10(g))} dB)"
+
+
+def _pid(d: dict) -> list[str]:
+    """The pid's law and every gain with the rule that set it."""
+    r = d["rules"]
+    return [f"- `pid`: u = u_ff - (K_p (gamma - y_r) + K_i xi + K_q (q - q_r)) clipped to the travel "
+            f"[{_n(d['u_range'][0])}, {_n(d['u_range'][1])}] rad, xi held while clipped and pushing further:",
+            f"  - K_q = {_n(d['K_q'])} rad s/rad ({r['K_q']}; short-period damping with it "
+            f"{_n(d['damped_zeta'])})",
+            f"  - crossover w_c = {_n(d['crossover_rad_s'])} rad/s ({r['crossover']}); measured phase margin "
+            f"{_n(d['phase_margin_deg'])} deg",
+            f"  - K_p = {_n(d['K_p'])} rad/rad ({r['K_p']}); K_i = {_n(d['K_i'])} 1/s ({r['K_i']})",
+            f"  - gain margins of the loop broken at the elevator (sampled closed loop's spectral radius "
+            f"= 1): up {_gm(d['gain_margin_up'])}, down {_gm(d['gain_margin_down'])}"]
+
+
 def _designs(summary: dict) -> list[str]:
     lines = []
     lqr = summary["designs"].get("lqr")
     if lqr:
         rates = [round(v, 3) for v in lqr["closed_loop_decay_rates_1_s"]]
         lines += [f"- `lqr`: K = {[round(v, 4) for v in lqr['K'][0]]} on (gamma - y_r, alpha - alpha_r, "
-                  f"q - q_r, integral); closed-loop decay rates {rates} 1/s; stable: {_n(lqr['stable'])}."]
+                  f"q - q_r, integral); closed-loop decay rates {rates} 1/s; stable: {_n(lqr['stable'])}.",
+                  *_weights(lqr)]
     ilc = summary["designs"].get("pd_ilc")
     if ilc:
         fb = ilc["feedback"]
@@ -118,7 +159,11 @@ def _designs(summary: dict) -> list[str]:
                   f"L_d = {_n(ilc['learning_gain_d'])}, Q cutoff {_n(ilc['q_cutoff_hz'])} Hz "
                   f"(by the rule: {', '.join(ilc['from_rule']) or 'none'}); monotonic-convergence condition "
                   f"max|Q (1 - L P)| = {_n(ilc['rho'])} at {_n(ilc['rho_at_rad_s'])} rad/s: "
-                  f"**{'holds' if ilc['condition_holds'] else 'violated'}**."]
+                  f"**{'holds' if ilc['condition_holds'] else 'violated'}**.",
+                  *_weights(ilc)]
+    pid = summary["designs"].get("pid")
+    if pid:
+        lines += _pid(pid)
     return lines
 
 
@@ -141,9 +186,9 @@ def render_baselines(summary: dict) -> str:
     lines += ["## The baselines' designs", ""]
     model = summary.get("design_model")
     if model:
-        lines += [f"Design model (the plant's reduced model): "
+        lines += ["Design model (the plant's reduced model): "
                   + ", ".join(f"{k} = {_n(v)}" for k, v in model.items()) + ".", ""]
-    lines += _designs(summary)
+    lines += [*_basis(summary), *_designs(summary)]
     lines += ["- `ailc_no_learning`: the scenario's AILC, every estimate reset to its initial value and "
               "Delta_k held at Delta_1 at the start of every trial.", ""]
     return "\n".join(lines)
