@@ -173,3 +173,20 @@ def test_ailc_margins_writes_its_folder_whole(small, tmp_path, chdir_tmp, capsys
     assert main(["margins", str(f), "--out", "mine", "--quiet"]) == 2
     assert "not an ailc folder" in capsys.readouterr().err
     assert main(["margins", str(f), "--trials", "1,x", "--quiet"]) == 2
+
+
+def test_pid_flown_upper_gain_margin_is_its_designs_stated_one():
+    """The pid baseline on the linear plant: the gain on u at which the flown loop diverges is the
+    design's own gain_margin_up (the sampled loop's spectral radius crosses 1), within the search's
+    tolerance: its linear_feedback is the law it flies and its stated margin is not assumed."""
+    from ailc.control.pid import PIDConfig, design_pid
+    s = parse_scenario({
+        "name": "linear_pid", "plant": {"type": "reduced", "params": PARAMS},
+        "reference": {"amplitude": 0.01, "omega": 1.0, "ramp_tau": 0.5}, "time": {"T": 10.0, "dt": DT},
+        "controller": {"type": "pid", "model": PARAMS},
+        "trials": 1, "divergence": {"max_abs_u": 5.0, "max_abs_state": [0.5, 0.5, 5.0]}})
+    g_up = design_pid(PIDConfig(model=ModelParams(**{**PARAMS, "M_0": 0.0})), DT).gain_margin_up
+    assert g_up is not None and 1.5 < g_up < 300.0
+    settings = MarginSettings(error_ratio=1e6, max_delay_s=0.05, max_gain=300.0, gain_tol=0.002)
+    m = run_margins(s, [1], InlineRunner(), settings).trials[0]
+    assert g_up <= m.gain_up.fail_at <= 1.03 * g_up, (m.gain_up, g_up)
