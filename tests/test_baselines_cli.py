@@ -44,6 +44,7 @@ def test_baselines_writes_one_folder_with_every_number(small, chdir_tmp, capsys)
     for k, w in s["designs"]["lqr"]["weights"].items():
         assert w["rule"].startswith("Bryson: 1/x^2") and f"weight on {k}: " in md
     assert "crossover w_c = " in md and s["designs"]["pid"]["rules"]["crossover"] in md
+    assert "unclipped (the plant has no elevator limit)" in md and "[-, -]" not in md   # a reduced plant
     # results do not depend on the runner: inline gives the same numbers
     assert main(["baselines", str(f), "--out", "b", "--trials", "3", "--workers", "1", "--quiet"]) == 0
     assert (out / "baselines.json").read_bytes() == (chdir_tmp / "b" / "baselines.json").read_bytes()

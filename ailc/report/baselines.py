@@ -130,8 +130,10 @@ def _gm(g: float | None) -> str:
 def _pid(d: dict) -> list[str]:
     """The pid's law and every gain with the rule that set it."""
     r = d["rules"]
-    return [f"- `pid`: u = u_ff - (K_p (gamma - y_r) + K_i xi + K_q (q - q_r)) clipped to the travel "
-            f"[{_n(d['u_range'][0])}, {_n(d['u_range'][1])}] rad, xi held while clipped and pushing further:",
+    lo, hi = d["u_range"]
+    clip = (f"clipped to the travel [{_n(lo)}, {_n(hi)}] rad, xi held while clipped and pushing further"
+            if lo is not None and hi is not None else "unclipped (the plant has no elevator limit)")
+    return [f"- `pid`: u = u_ff - (K_p (gamma - y_r) + K_i xi + K_q (q - q_r)) {clip}:",
             f"  - K_q = {_n(d['K_q'])} rad s/rad ({r['K_q']}; short-period damping with it "
             f"{_n(d['damped_zeta'])})",
             f"  - crossover w_c = {_n(d['crossover_rad_s'])} rad/s ({r['crossover']}); measured phase margin "
