@@ -39,7 +39,7 @@ COMMANDS = {
     "identify": ("identify", "estimate the reduced model's parameters of an aircraft profile or scenario"),
     "compare": ("compare", "fly a JSBSim scenario and its identified reduced-model twin; one report"),
     "baselines": ("baselines", "fly a scenario with its own controller and the baselines (ailc_no_learning, "
-                               "pd_ilc, lqr); one report"),
+                               "pd_ilc, lqr, pid); one report"),
     "sweep": ("sweep", "a grid and/or Monte Carlo of whole campaigns; one report"),
     "margins": ("margins", "time-delay and gain margins of the learning loop, trial by trial"),
     "explain": ("explain", "the cause of a run's failing trial, by flying it again with one suspect removed "
