@@ -13,7 +13,7 @@ from ailc.errors import AILCError
 from ailc.results import CampaignResult
 from conftest import write_yaml
 
-ALL = ["ailc", "ailc_no_learning", "pd_ilc", "lqr"]
+ALL = ["ailc", "ailc_no_learning", "pd_ilc", "lqr", "pid"]
 
 
 def test_baselines_writes_one_folder_with_every_number(small, chdir_tmp, capsys):
@@ -39,6 +39,12 @@ def test_baselines_writes_one_folder_with_every_number(small, chdir_tmp, capsys)
     assert "## Verdict" in md and "trials to 10%" in md and "bl_learning_curves.png" in md
     for v in s["verdicts"].values():
         assert v["text"] in md
+    # every default-design value with its rule beside it (the basis, the weights, the pid's gains)
+    assert s["designs"]["lqr"]["basis"] == s["designs"]["pid"]["basis"] and "Design basis" in md
+    for k, w in s["designs"]["lqr"]["weights"].items():
+        assert w["rule"].startswith("Bryson: 1/x^2") and f"weight on {k}: " in md
+    assert "crossover w_c = " in md and s["designs"]["pid"]["rules"]["crossover"] in md
+    assert "unclipped (the plant has no elevator limit)" in md and "[-, -]" not in md   # a reduced plant
     # results do not depend on the runner: inline gives the same numbers
     assert main(["baselines", str(f), "--out", "b", "--trials", "3", "--workers", "1", "--quiet"]) == 0
     assert (out / "baselines.json").read_bytes() == (chdir_tmp / "b" / "baselines.json").read_bytes()
@@ -55,8 +61,8 @@ def test_baselines_a_subset_and_resumable_run_folders(small, chdir_tmp):
 
 
 @pytest.mark.parametrize("args, expect", [
-    (["--controllers", "pid"],
-     "--controllers: unknown controller 'pid' (choose from: ailc, ailc_no_learning"),
+    (["--controllers", "mpc"],
+     "--controllers: unknown controller 'mpc' (choose from: ailc, ailc_no_learning"),
     (["--trials", "0"], "--trials: must be >= 1, got 0"),
     (["--workers", "0"], "--workers: must be >= 1, got 0"),
 ])
@@ -88,6 +94,7 @@ def test_bad_scenarios_are_one_line_exit_2(small, chdir_tmp, capsys):
 def test_controller_list_and_the_numbers_rules():
     assert controller_list(None, "ailc") == ALL
     assert controller_list("lqr, pd_ilc", "ailc") == ["ailc", "pd_ilc", "lqr"]
+    assert controller_list("pid", "ailc") == ["ailc", "pid"]
     with pytest.raises(AILCError, match="unknown controller"):
         controller_list(",", "ailc")
     assert trials_to_fraction(np.array([1.0, 0.5, 0.1, 0.05])) == 3
