@@ -330,7 +330,7 @@ def check_job(raw: dict, source: str, base_dir: str | None, k: int, state: np.nd
     T = scenario.T
     section = controller_class(scenario.controller_type).longer_trial(dict(raw["controller"]), T)
     long = scenario.with_overrides({"time.T": LONGER * T, "controller": section})
-    method = f"a flight {LONGER} x T long"
+    method = f"flight {LONGER} x T long"
     inner = build_plant(long, None, disturbed=False)
     try:
         nominal = fly_perturbed(long, inner, k, state, 0, 1.0)

@@ -277,6 +277,18 @@ def probe_elevator_steady(fdm: jsbsim.FGFDMExec, sums: list[float], seconds: flo
     return out
 
 
+def _reset_flying(fdm: jsbsim.FGFDMExec, properties: dict[str, float]) -> None:
+    """Every model back to its initial state, engines running, gear up, elevator command 0,
+    ``properties`` set: where a trim (:func:`retrim`) and a restored start (:func:`restore_trim`)
+    both begin."""
+    fdm.reset_to_initial_conditions(0)
+    fdm["propulsion/set-running"] = -1
+    fdm["gear/gear-cmd-norm"] = 0.0
+    fdm["fcs/elevator-cmd-norm"] = 0.0
+    for name, value in properties.items():
+        fdm[name] = value
+
+
 def retrim(fdm: jsbsim.FGFDMExec, properties: dict[str, float], elevator: ElevatorMap | None = None) -> None:
     """Return to the initial condition and trim there, identically every time (Assumption 5).
 
@@ -287,12 +299,7 @@ def retrim(fdm: jsbsim.FGFDMExec, properties: dict[str, float], elevator: Elevat
     reason read from JSBSim's trim report (:func:`trim_failure_reason`, with ``elevator``,
     the profile's elevator channel).
     """
-    fdm.reset_to_initial_conditions(0)
-    fdm["propulsion/set-running"] = -1
-    fdm["gear/gear-cmd-norm"] = 0.0
-    fdm["fcs/elevator-cmd-norm"] = 0.0
-    for name, value in properties.items():
-        fdm[name] = value
+    _reset_flying(fdm, properties)
     with _recording(fdm) as log:
         try:
             fdm["simulation/do_simple_trim"] = 0
@@ -325,12 +332,7 @@ def restore_trim(fdm: jsbsim.FGFDMExec, properties: dict[str, float], pitch_trim
     condition run again with their thrust. Identical every time (the order of :func:`retrim`,
     without the trim's iterations); :class:`~jsbsim_bridge.plant.JSBSimPlant` checks once per
     plant that it flies as the trim does."""
-    fdm.reset_to_initial_conditions(0)
-    fdm["propulsion/set-running"] = -1
-    fdm["gear/gear-cmd-norm"] = 0.0
-    fdm["fcs/elevator-cmd-norm"] = 0.0
-    for name, value in properties.items():
-        fdm[name] = value
+    _reset_flying(fdm, properties)
     fdm["fcs/pitch-trim-cmd-norm"] = pitch_trim_norm
     for i, throttle in enumerate(throttles):
         fdm[f"fcs/throttle-cmd-norm[{i}]"] = throttle

@@ -135,7 +135,7 @@ def test_brackets_are_honest_and_reruns_identical(small, tmp_path):
                 assert abs(np.log(b_.fail_at / b_.pass_at)) <= np.log1p(0.05) + 1e-12
     inner.close()
     for t in a.trials:           # the AILC is not linear: each stated margin checked by a longer flight
-        assert {c.method for c in t.checks.values()} == {"a flight 3 x T long"}, t.checks
+        assert {c.method for c in t.checks.values()} == {"flight 3 x T long"}, t.checks
     verdict = write_margins_report([a], tmp_path, "s.yaml")
     assert (tmp_path / "margins.md").is_file() and (tmp_path / "margins.png").is_file() and verdict
     assert json.loads((tmp_path / "margins.json").read_text())["kind"] == "margins"
