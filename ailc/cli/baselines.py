@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ..baselines import baseline_scenarios, controller_list, plant_facts, run_baselines
 from ..catalog import find_scenario
+from ..tuning import tune_budget, with_tuning
 from .common import add_strict, check_workers, into_folder, load, out_arg, summary_status, with_trials
 
 __all__ = ["add_arguments", "main"]
@@ -17,16 +18,22 @@ def add_arguments(p, name: str) -> None:
                    "(default: all)")
     p.add_argument("--workers", type=int, help="parallel processes (default: the cores)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.add_argument("--tune", metavar="BUDGET", help="also tune each controller's design knobs with the same "
+                   "optimiser and BUDGET campaigns per controller on the nominal case (tuning.md)")
     add_strict(p)
 
 
 def main(args) -> int:
     scenario = with_trials(load(find_scenario(args.scenario)), args.trials)
     check_workers(args.workers)
+    budget = tune_budget(args.tune)
     kinds = controller_list(args.controllers, scenario.controller_type)
-    scenarios = baseline_scenarios(scenario, kinds, plant_facts(scenario))
+    facts = plant_facts(scenario)
+    scenarios = baseline_scenarios(scenario, kinds, facts)
     out = out_arg(args.out, f"runs/baselines_{scenario.name}")
     summary = into_folder(out, "baselines",
-                          lambda d: run_baselines(scenarios, d, workers=args.workers, quiet=args.quiet),
+                          lambda d: with_tuning(
+                              run_baselines(scenarios, d, workers=args.workers, quiet=args.quiet),
+                              scenarios, facts, d, budget, workers=args.workers),
                           f"ailc baselines {args.scenario}", scenario=scenario)
     return summary_status(summary, out / "baselines.md", args)
