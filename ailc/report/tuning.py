@@ -19,6 +19,16 @@ def _ratio(a, b) -> str:
     return f"{a / b:.3g}x" if ok else "-"
 
 
+def _edge(value, default, box: float) -> str:
+    """The tuned/default factor, marked when it lies at the box's edge (within 10% of it, on
+    the log scale's ends): the optimum may lie beyond the box."""
+    ok = isinstance(value, (int, float)) and isinstance(default, (int, float)) and default != 0
+    if not ok:
+        return "-"
+    r = value / default
+    return f"{r:.3g}x" + (" (at the box's edge)" if r >= box / 1.1 or r <= 1.1 / box else "")
+
+
 def _flown(e: dict) -> str:
     return "yes" if e["feasible"] else f"no: {e['why']}"
 
@@ -53,7 +63,7 @@ def render_tuning(s: dict) -> str:
                               "tuned max|u| (rad)", "default feasible", "tuned is"], rows), ""]
     lines += _tuned_against_tuned(s)
     for k in s["controllers"]:
-        lines += _controller(k, s["tuning"][k])
+        lines += _controller(k, s["tuning"][k], s["box"])
     lines += ["Each evaluation's scenario is `tuning/<controller>/eNNNN.yaml` and the tuned one "
               "`tuning/<controller>/tuned.yaml`: `ailc run` on it flies that campaign again.", ""]
     return "\n".join(lines)
@@ -79,7 +89,7 @@ def _tuned_against_tuned(s: dict) -> list[str]:
     return lines
 
 
-def _controller(k: str, t: dict) -> list[str]:
+def _controller(k: str, t: dict, box: float) -> list[str]:
     """One controller's section: its knobs default against tuned, and every evaluation."""
     d, b = t["default"], t["tuned"]
     lines = [f"## {k}", "",
@@ -87,7 +97,7 @@ def _controller(k: str, t: dict) -> list[str]:
     lines += [markdown_table(["knob", "unit", "sets", "default", "tuned", "tuned / default"],
                              [[kn["name"], kn["unit"] or "-", kn["sets"], _num(d["values"][kn["name"]]),
                                _num(b["values"][kn["name"]]),
-                               _ratio(b["values"][kn["name"]], d["values"][kn["name"]])]
+                               _edge(b["values"][kn["name"]], d["values"][kn["name"]], box)]
                               for kn in t["knobs"]]), ""]
     lines += ["<details><summary>every evaluation</summary>", "",
               markdown_table(["eval", "generation", *(kn["name"] for kn in t["knobs"]), "rms z1 (rad)",
