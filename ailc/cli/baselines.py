@@ -20,6 +20,8 @@ def add_arguments(p, name: str) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.add_argument("--tune", metavar="BUDGET", help="also tune each controller's design knobs with the same "
                    "optimiser and BUDGET campaigns per controller on the nominal case (tuning.md)")
+    p.add_argument("--dask", metavar="ADDRESS", help="with --tune: run the tuning's campaigns on Dask "
+                   "(as ailc sweep --dask)")
     add_strict(p)
 
 
@@ -34,6 +36,6 @@ def main(args) -> int:
     summary = into_folder(out, "baselines",
                           lambda d: with_tuning(
                               run_baselines(scenarios, d, workers=args.workers, quiet=args.quiet),
-                              scenarios, facts, d, budget, workers=args.workers),
+                              scenarios, facts, d, budget, workers=args.workers, dask=args.dask),
                           f"ailc baselines {args.scenario}", scenario=scenario)
     return summary_status(summary, out / "baselines.md", args)
