@@ -96,3 +96,17 @@ def test_a_bad_budget_is_one_line_exit_2(small, chdir_tmp, capsys, value, expect
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and expect in err, err
     assert not (chdir_tmp / "a").exists()
+
+
+def test_an_interrupt_in_the_tuning_leaves_nothing(small, chdir_tmp, capsys, monkeypatch):
+    import ailc.tuning
+
+    def stop(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(ailc.tuning, "tune", stop)
+    f = write_yaml(chdir_tmp / "s.yaml", _tiny(small))
+    assert main(["baselines", str(f), "--out", "a", "--controllers", "pid", "--tune", "3", "--workers", "1",
+                 "--quiet"]) == 130
+    assert "nothing in a was changed" in capsys.readouterr().err
+    assert not (chdir_tmp / "a").exists() and not list(chdir_tmp.glob("a*"))
