@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from ..baselines import baseline_scenarios, controller_list, plant_facts, run_baselines
 from ..catalog import find_scenario
+from ..errors import AILCError
+from .baselines_sweep import main_sweep
 from .common import add_strict, check_workers, into_folder, load, out_arg, summary_status, with_trials
 
 __all__ = ["add_arguments", "main"]
@@ -16,6 +18,10 @@ def add_arguments(p, name: str) -> None:
     p.add_argument("--controllers", help="comma-separated baselines to fly beside the scenario's own "
                    "(default: all)")
     p.add_argument("--workers", type=int, help="parallel processes (default: the cores)")
+    p.add_argument("--sweep", metavar="SWEEP", help="fly every controller over the same cases of this sweep "
+                   "file (or shipped sweep's name) around the scenario: pass rates, wins and losses "
+                   "(default --out: runs/baselines_sweep_<sweep name>)")
+    p.add_argument("--dask", metavar="ADDRESS", help="with --sweep: run on Dask, as ailc sweep --dask does")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     add_strict(p)
 
@@ -24,6 +30,10 @@ def main(args) -> int:
     scenario = with_trials(load(find_scenario(args.scenario)), args.trials)
     check_workers(args.workers)
     kinds = controller_list(args.controllers, scenario.controller_type)
+    if args.sweep is not None:
+        return main_sweep(args, scenario, kinds)
+    if args.dask is not None:
+        raise AILCError("--dask: only with --sweep (the plain comparison flies one campaign per controller)")
     scenarios = baseline_scenarios(scenario, kinds, plant_facts(scenario))
     out = out_arg(args.out, f"runs/baselines_{scenario.name}")
     summary = into_folder(out, "baselines",

@@ -44,6 +44,7 @@ from ..errors import ScenarioError
 from ..fileio import parse_yaml, read_user_text
 from ..scenario import Scenario, load_scenario
 from ..sensitivity import is_power_of_two, saltelli_values
+from .controllers import TYPE_KEY, CaseControllers, case_controllers
 
 __all__ = ["Distribution", "PassCriteria", "SweepSpec", "Case", "load_sweep", "parse_sweep", "MAX_CASES"]
 
@@ -141,10 +142,12 @@ class SweepSpec:
 
     def cases(self) -> list[Case]:
         """Every case, in a fixed order: grid points (last axis fastest) x Monte Carlo samples; with
-        ``sensitivity: sobol``, Saltelli's design instead (:mod:`ailc.sensitivity`)."""
+        ``sensitivity: sobol``, Saltelli's design instead (:mod:`ailc.sensitivity`). A case whose
+        ``controller.type`` is varied flies that type's default design (:mod:`.controllers`)."""
+        ctl = self._controllers()
         if self.sensitivity:
             draws = {k: (d.kind, d.args) for k, d in self.draws.items()}
-            return [Case(f"c{i + 1:04d}", v, _case_scenario(self, f"c{i + 1:04d}", v))
+            return [Case(f"c{i + 1:04d}", v, _case_scenario(self, f"c{i + 1:04d}", v, ctl))
                     for i, v in enumerate(saltelli_values(draws, self.samples, self.seed))]
         points = list(itertools.product(*self.grid.values())) if self.grid else [()]
         out = []
@@ -156,13 +159,25 @@ class SweepSpec:
                         self.seed, spawn_key=(s, zlib.crc32(key.encode()))))
                     values[key] = dist.draw(rng)
                 cid = f"c{len(out) + 1:04d}"
-                out.append(Case(cid, values, _case_scenario(self, cid, values)))
+                out.append(Case(cid, values, _case_scenario(self, cid, values, ctl)))
         return out
 
+    def _controllers(self) -> CaseControllers | None:
+        """Each type's section when ``controller.type`` is a grid axis or a Monte Carlo choice."""
+        if TYPE_KEY in self.grid:
+            return case_controllers(self.base, self.grid[TYPE_KEY], f"grid.{TYPE_KEY}", self.source)
+        if TYPE_KEY in self.draws:
+            d = self.draws[TYPE_KEY]
+            key = f"monte_carlo.keys.{TYPE_KEY}"
+            if d.kind != "choice":
+                raise ScenarioError(key, f"must be a choice of controller types, got {d.text()}", self.source)
+            return case_controllers(self.base, list(d.args), key, self.source)
+        return None
 
-def _case_scenario(spec: SweepSpec, cid: str, values: dict) -> Scenario:
+
+def _case_scenario(spec: SweepSpec, cid: str, values: dict, ctl: CaseControllers | None = None) -> Scenario:
     try:
-        return spec.base.with_overrides(values)
+        return spec.base.with_overrides(values if ctl is None else ctl.overrides(values))
     except ScenarioError as err:
         raise ScenarioError(err.key, f"{err.message} (in case {cid}: " + ", ".join(
             f"{k} = {schema.show(v)}" for k, v in values.items()) + ")", spec.source) from None

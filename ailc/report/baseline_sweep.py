@@ -1,0 +1,96 @@
+"""The ``ailc baselines --sweep`` document: per controller the pass rate over the same cases
+with its confidence bound, per baseline the cases the scenario's own controller wins and loses,
+from ``baselines_sweep.json``'s summary and each controller's rows."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..units import fmt
+from .markdown import made_with, markdown_table
+
+__all__ = ["render_baseline_sweep"]
+
+#: at most this many lost cases listed per baseline
+MOST = 20
+
+
+def _pct(x) -> str:
+    return "-" if x is None or not math.isfinite(x) else f"{100 * x:.3g}%"
+
+
+def _median_last(rows: list[dict]) -> str:
+    v = [r["rms_last"] for r in rows if not r["diverged"] and not r["error"]
+         and isinstance(r["rms_last"], (int, float)) and math.isfinite(r["rms_last"])]
+    return fmt(float(np.median(v)), 3) if v else "-"
+
+
+def _value(v) -> str:
+    return fmt(v, 4) if isinstance(v, float) else str(v)
+
+
+def _why(row: dict) -> str:
+    if row["error"]:
+        return "raised: " + str(row["error"])[:80]
+    if row["diverged"]:
+        return f"diverged in trial {row['trials_run']}"
+    return fmt(row["rms_last"], 3)
+
+
+def render_baseline_sweep(s: dict, rows: dict[str, list[dict]], folder: str) -> str:
+    """baselines_sweep.md from the summary ``s`` and each controller's rows (``rows``, keyed by
+    controller, in case order); ``folder`` names the folder in the re-run commands."""
+    own, kinds, sw, sc = s["own"], s["controllers"], s["sweep"], s["scenario"]
+    n = sw["cases"]
+    lines = [f"# Baselines over a sweep: {sw['name']}", "", sw["description"], "",
+             f"- scenario: `{sc['source']}` ({sc['plant']} plant, {sc['trials']} trials of {sc['T']:g} s "
+             "each), "
+             f"its controller `{own}` against {', '.join(f'`{k}`' for k in kinds[1:]) or 'no baseline'}",
+             f"- sweep file: `{sw['source']}`" + ("" if sw["base"] == sc["source"] else
+                                                   f" (its base `{sw['base']}` replaced by the scenario)"),
+             f"- cases: {n} per controller, the same for each (common random numbers: every case's values "
+             f"and seeds are the same for every controller), {n * len(kinds)} campaigns in all",
+             f"- engine: {s['engine']}", "", "## What was varied", ""]
+    lines += [f"- grid `{k}`: {', '.join(map(str, v))}" for k, v in sw["grid"].items()]
+    mc = sw["monte_carlo"]
+    if mc["keys"]:
+        lines.append(f"- Monte Carlo, {mc['samples']} samples, seed {mc['seed']}"
+                     + (" at every grid point" if sw["grid"] else "") + ":")
+        lines += [f"  - `{k}`: {d}" for k, d in mc["keys"].items()]
+    r = s["rules"]
+    lines += ["", "## How each controller flies", "",
+              f"- designs: {r['design']}; each controller's section is in `baselines_sweep.json` (designs).",
+              f"- sweep keys under `controller.`: {r['controller_keys']}.", ""]
+    per = s["controllers_summary"]
+    lines += ["## Pass rate", "", f"A case passes when: {sw['pass']}.", "",
+              markdown_table(["controller", "passed", "pass rate", ">= at 95% confidence", "diverged",
+                              "errors", "median last rms z1 (rad)"],
+                             [[k, f"{per[k]['passed']} of {per[k]['cases']}", _pct(per[k]["pass_rate"]),
+                               _pct(per[k]["pass_rate_lower_95"]), per[k]["diverged"], per[k]["errors"],
+                               _median_last(rows[k])] for k in kinds]), "",
+              "The bound is the exact one-sided Clopper-Pearson lower bound of each controller's pass rate"
+              + ("; it treats the cases as independent draws, which a grid's are not: read it as a "
+                 "statement about these cases." if sw["grid"] else
+                 "; the cases are independent draws from the distributions above."), ""]
+    comp = s["comparisons"]
+    if comp:
+        lines += ["## Wins and losses", "", f"Case by case: {r['win']}.", "",
+                  markdown_table(["baseline", f"{own} wins", f"{own} loses", "ties", "cases lost"],
+                                 [[k, len(c["wins"]), len(c["losses"]), len(c["ties"]),
+                                   ", ".join(c["losses"][:MOST]) + (" ..." if len(c["losses"]) > MOST else "")
+                                   or "none"] for k, c in comp.items()]), ""]
+        lost = [(k, cid) for k, c in comp.items() for cid in c["losses"][:MOST]]
+        if lost:
+            index = {k: {row["case"]: row for row in rows[k]} for k in kinds}
+            keys = s["keys"]
+            lines += ["### The cases lost", "", "Each re-runs alone: `ailc run " + folder + "/cases/<flown "
+                      "case>.yaml` (the flown case of each controller is in `baselines_sweep.csv`).", "",
+                      markdown_table(["baseline", "case", *keys, f"{own} last rms z1 (rad)",
+                                      "baseline's (rad)"],
+                                     [[k, cid, *(_value(index[own][cid][key]) for key in keys),
+                                       _why(index[own][cid]), _why(index[k][cid])] for k, cid in lost]), ""]
+    lines += ["Every case of every controller in `baselines_sweep.csv`; every number in "
+              "`baselines_sweep.json`.", ""]
+    return "\n".join(lines + made_with(s.get("provenance")))
