@@ -85,6 +85,7 @@ def test_every_controller_flies_the_same_cases(base, tmp_path, capsys):
     md = (out / "baselines_sweep.md").read_text()
     assert check_gfm(md) >= 3 and "## Pass rate" in md and "## Wins and losses" in md
     assert f"| ailc | {s['controllers_summary']['ailc']['passed']} of 2 |" in md
+    assert "for `ailc_no_learning`, `lqr`, `pid` the error fell below" in md      # (pd_ilc learns)
     # the rows do not depend on the runner
     assert main(["baselines", str(base), "--sweep", str(f), "--out", str(tmp_path / "b1"), "--workers", "1",
                  "--controllers", "lqr", "--quiet"]) == 0

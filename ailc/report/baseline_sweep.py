@@ -27,6 +27,11 @@ def _median_last(rows: list[dict]) -> str:
     return fmt(float(np.median(v)), 3) if v else "-"
 
 
+def _learns(rows: list[dict]) -> bool:
+    """Whether a controller lowered its rms z1 below trial 1's by more than 1e-9 in some case."""
+    return any(isinstance(r["rms_ratio"], (int, float)) and r["rms_ratio"] < 1.0 - 1e-9 for r in rows)
+
+
 def _value(v) -> str:
     return fmt(v, 4) if isinstance(v, float) else str(v)
 
@@ -74,6 +79,12 @@ def render_baseline_sweep(s: dict, rows: dict[str, list[dict]], folder: str) -> 
               + ("; it treats the cases as independent draws, which a grid's are not: read it as a "
                  "statement about these cases." if sw["grid"] else
                  "; the cases are independent draws from the distributions above."), ""]
+    flat = [k for k in kinds if not _learns(rows[k])]
+    if flat:
+        lines += [f"A pass asked as a ratio to trial 1 (the learning bar, `rms_ratio`, `max_ratio`) judges "
+                  f"learning: for {', '.join(f'`{k}`' for k in flat)} the error fell below trial 1's in no case "
+                  "(a fixed-gain law flies every trial alike), so it cannot pass however small that error; "
+                  "the wins and losses below compare the error itself.", ""]
     comp = s["comparisons"]
     if comp:
         lines += ["## Wins and losses", "", f"Case by case: {r['win']}.", "",
