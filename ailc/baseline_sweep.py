@@ -124,7 +124,7 @@ def build_summary(bs: BaselineSweep, cases: list[Case], result: SweepResult) -> 
         for a, b in zip(rows[own], rows[k]):
             sides[outcome(a, b)].append(a["case"])
         compare[k] = {"wins": sides["win"], "losses": sides["loss"], "ties": sides["tie"]}
-    base = bs.spec.base
+    base, crit = bs.spec.base, bs.spec.criteria
     s = {
         "tool": "ailc", "kind": "baselines_sweep",
         "scenario": {"name": base.name, "source": base.source, "T": base.T, "dt": base.dt,
@@ -133,7 +133,8 @@ def build_summary(bs: BaselineSweep, cases: list[Case], result: SweepResult) -> 
                   "description": bs.sweep.description.strip(), "grid": bs.sweep.grid,
                   "monte_carlo": {"samples": bs.sweep.samples, "seed": bs.sweep.seed,
                                   "keys": {k: d.text() for k, d in bs.sweep.draws.items()}},
-                  "cases": len(rows[own]), "pass": bs.spec.criteria.text()},
+                  "cases": len(rows[own]), "pass": bs.spec.criteria.text(),
+                  "pass_is_ratio": crit.bar or crit.rms_ratio is not None or crit.max_ratio is not None},
         "own": own, "controllers": bs.kinds, "keys": bs.keys,
         "designs": {k: next(c.scenario.raw["controller"] for c in cases if c.values[TYPE_KEY] == k)
                     for k in bs.kinds},

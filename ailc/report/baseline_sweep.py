@@ -79,10 +79,10 @@ def render_baseline_sweep(s: dict, rows: dict[str, list[dict]], folder: str) -> 
               + ("; it treats the cases as independent draws, which a grid's are not: read it as a "
                  "statement about these cases." if sw["grid"] else
                  "; the cases are independent draws from the distributions above."), ""]
-    flat = [k for k in kinds if not _learns(rows[k])]
-    if flat:
-        lines += [f"A pass asked as a ratio to trial 1 (the learning bar, `rms_ratio`, `max_ratio`) judges "
-                  f"learning: for {', '.join(f'`{k}`' for k in flat)} the error fell below trial 1's in no case "
+    flat = ", ".join(f"`{k}`" for k in kinds if not _learns(rows[k]))
+    if flat and sw["pass_is_ratio"]:
+        lines += ["A pass asked as a ratio to trial 1 (the learning bar, `rms_ratio`, `max_ratio`) judges "
+                  f"learning: for {flat} the error fell below trial 1's in no case "
                   "(a fixed-gain law flies every trial alike), so it cannot pass however small that error; "
                   "the wins and losses below compare the error itself.", ""]
     comp = s["comparisons"]
