@@ -154,3 +154,27 @@ def test_bad_input_is_one_line_exit_2_nothing_written(base, tmp_path, capsys, ex
     assert len(err.splitlines()) == 1 and expect in err, err
     assert not (tmp_path / "b").exists()
     assert main(["baselines", str(base), "--dask", "local:1", "--out", str(tmp_path / "b")]) == 2
+
+
+def test_an_interrupt_or_a_failing_report_leaves_nothing(base, tmp_path, capsys, monkeypatch):
+    import ailc.baseline_sweep as bsw
+
+    f = _sweep(tmp_path, base)
+    calls = []
+
+    def cut(*args, **kw):                      # interrupted once the cases have flown, before the report
+        real(*args, **kw)
+        calls.append(1)
+        raise KeyboardInterrupt
+
+    real = bsw.run_sweep
+    monkeypatch.setattr(bsw, "run_sweep", cut)
+    argv = ["baselines", str(base), "--sweep", str(f), "--out", str(tmp_path / "b"), "--workers", "1",
+            "--controllers", "lqr", "--quiet"]
+    assert main(argv) == 130 and calls
+    assert "nothing in" in capsys.readouterr().err and not (tmp_path / "b").exists()
+    monkeypatch.setattr(bsw, "run_sweep", real)
+    monkeypatch.setattr(bsw, "render_baseline_sweep", lambda *a: 1 / 0)
+    with pytest.raises(ZeroDivisionError):
+        main(argv)
+    assert not (tmp_path / "b").exists()
