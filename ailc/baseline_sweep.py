@@ -32,7 +32,6 @@ from .sweep.controllers import TYPE_KEY
 from .sweep.run import CASES, SweepResult, run_sweep, summary
 from .sweep.spec import Case, SweepSpec, parse_sweep
 from .version import provenance
-from .report.baseline_sweep import render_baseline_sweep
 
 __all__ = ["OUTPUTS", "BaselineSweep", "baseline_sweep_spec", "outcome", "run_baseline_sweep",
            "build_summary"]
@@ -170,6 +169,10 @@ def run_baseline_sweep(bs: BaselineSweep, cases: list[Case], out: Path, runner, 
     result = run_sweep(bs.spec, cases, out, runner, progress)
     s, rows = build_summary(bs, cases, result)
     s["provenance"] = provenance(plant_simulators([bs.spec.base.plant_type]), dated=False)
+    # deferred (start-up): matplotlib, when the report is written
+    from .report.baseline_sweep import render_baseline_sweep, write_baseline_sweep_figures
+
+    s["figures"] = write_baseline_sweep_figures(out, s, rows)
     extra = [c for c in result.columns if c not in ("case", TYPE_KEY, *bs.keys, *ROW_COLUMNS)]
     cols = ["case", "controller", *bs.keys, *ROW_COLUMNS, *extra, "flown_case"]
     table = [[r["case"], k, *(_cell(r[c]) for c in cols[2:])] for k in bs.kinds for r in rows[k]]

@@ -84,6 +84,7 @@ def test_every_controller_flies_the_same_cases(base, tmp_path, capsys):
     assert s["comparisons"]["pd_ilc"]["losses"]                # in 2 trials of 0.5 s, the PD-ILC is ahead
     md = (out / "baselines_sweep.md").read_text()
     assert check_gfm(md) >= 3 and "## Pass rate" in md and "## Wins and losses" in md
+    assert "(bls_last_rms.png)" in md and (out / "bls_last_rms.png").stat().st_size > 1000
     assert f"| ailc | {s['controllers_summary']['ailc']['passed']} of 2 |" in md
     assert "for `ailc_no_learning`, `lqr`, `pid` the error fell below" in md      # (pd_ilc learns)
     # the rows do not depend on the runner
@@ -174,7 +175,9 @@ def test_an_interrupt_or_a_failing_report_leaves_nothing(base, tmp_path, capsys,
     assert main(argv) == 130 and calls
     assert "nothing in" in capsys.readouterr().err and not (tmp_path / "b").exists()
     monkeypatch.setattr(bsw, "run_sweep", real)
-    monkeypatch.setattr(bsw, "render_baseline_sweep", lambda *a: 1 / 0)
+    import ailc.report.baseline_sweep as report
+
+    monkeypatch.setattr(report, "render_baseline_sweep", lambda *a: 1 / 0)
     with pytest.raises(ZeroDivisionError):
         main(argv)
     assert not (tmp_path / "b").exists()
