@@ -87,9 +87,13 @@ def test_every_controller_flies_the_same_cases(base, tmp_path, capsys):
     assert "(bls_last_rms.png)" in md and (out / "bls_last_rms.png").stat().st_size > 1000
     assert f"| ailc | {s['controllers_summary']['ailc']['passed']} of 2 |" in md
     assert "for `ailc_no_learning`, `lqr`, `pid` the error fell below" in md      # (pd_ilc learns)
-    # the rows do not depend on the runner
-    assert main(["baselines", str(base), "--sweep", str(f), "--out", str(tmp_path / "b1"), "--workers", "1",
+    # the rows do not depend on the runner; the sweep's base is replaced by the scenario (and said so)
+    other = yaml.safe_load(base.read_text())
+    other["plant"]["params"]["M_alpha"] = 0.3
+    g = _sweep(tmp_path, write_yaml(tmp_path / "other.yaml", other))
+    assert main(["baselines", str(base), "--sweep", str(g), "--out", str(tmp_path / "b1"), "--workers", "1",
                  "--controllers", "lqr", "--quiet"]) == 0
+    assert "other.yaml` replaced by the scenario" in (tmp_path / "b1" / "baselines_sweep.md").read_text()
     one = _csv(tmp_path / "b1" / "baselines_sweep.csv")
     assert [r["controller"] for r in one] == ["ailc", "ailc", "lqr", "lqr"]
     drop = lambda r: {k: v for k, v in r.items() if k != "flown_case"}  # noqa: E731
