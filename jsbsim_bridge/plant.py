@@ -522,14 +522,28 @@ class JSBSimPlant(Plant):
 
     def linearise(self) -> ModelParams:
         """JSBSim's linearisation at this plant's trimmed start, in reduced-model terms: computed on
-        this plant's FDM (then restarted as :meth:`reset` leaves it), once per plant configuration
-        and start, and kept by their digest (:func:`jsbsim_bridge.linearise.cached`)."""
+        a fresh plant of this configuration, once per configuration and start, and kept by their
+        digest (:func:`jsbsim_bridge.linearise.cached`).
+
+        Never on this plant's own FDM: FGLinearization leaves state behind that a restart does not
+        clear, so a plant that had flown, then linearised with the cache empty, flew its next trials
+        differently (in the 12th digit) from one that found the linearisation cached, and a sweep's
+        reused plant gave other bytes on a cold cache than on a warm one."""
         self._require_open()
-        return cached(self._linearisation_key(), self._linearise_here)
+        return cached(self._linearisation_key(), self._linearise_fresh)
+
+    def _linearise_fresh(self) -> ModelParams:
+        """:meth:`_linearise_here` on a fresh plant of this profile and dt, closed after."""
+        fresh = JSBSimPlant(self.profile, self.dt)
+        try:
+            return fresh._linearise_here()
+        finally:
+            fresh.close()
 
     def _linearise_here(self) -> ModelParams:
         """FGLinearization at the trimmed start in still air, from the flight condition's own initial
-        condition (as on a freshly trimmed FDM), on this FDM, which then restarts."""
+        condition (as on a freshly trimmed FDM), on this FDM, which then restarts (only for a plant
+        made for it: :meth:`linearise`)."""
         fdm = self._fdm
         self._start_trimmed()
         fdm.get_ic().load(str(self._reset_file), False)

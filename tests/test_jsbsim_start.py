@@ -1,14 +1,17 @@
 """The JSBSim plant's trial start and linearisation: trimmed once, every trial started from that
-trim restored, bit for bit, flying as the re-trim it replaces does; the linearisation on the
-plant's own FDM, kept by its digest.
+trim restored, bit for bit, flying as the re-trim it replaces does; the linearisation on a fresh
+plant of the same configuration (never the plant's own FDM), kept by its digest.
 
 Run with ``python -m pytest -m jsbsim tests/test_jsbsim_start.py`` (deselected by default).
 """
 
 from __future__ import annotations
 
+import pathlib
+
 import numpy as np
 import pytest
+import yaml
 
 pytestmark = pytest.mark.jsbsim
 
@@ -88,7 +91,7 @@ def _counting(monkeypatch) -> list:
     return calls
 
 
-def test_linearisation_on_the_plants_own_fdm_is_kept_by_its_digest(cache, monkeypatch):
+def test_linearisation_is_kept_by_its_digest(cache, monkeypatch):
     calls = _counting(monkeypatch)
     u = doublet(600, 0.03)
     with make_plant("737") as plant:
@@ -127,3 +130,27 @@ def test_a_damaged_cache_entry_is_computed_again(cache, monkeypatch):
         entry.write_text('{"Lbar_a": "nan"')
         monkeypatch.setattr(linearise, "_MEMORY", {})
         assert plant.linearise() == model and len(calls) == 2
+
+
+def test_a_sweep_gives_the_same_bytes_on_a_cold_and_a_warm_cache(cache, tmp_path, chdir_tmp):
+    """A sweep case's plant flies the AILC, then the PD-ILC's design linearises it (the cache empty
+    the first time): the PD-ILC's row is the same on a cold cache as on a warm one. (With the
+    linearisation on the plant's own FDM this dispersed 737 differed in the 12th digit.)"""
+    from ailc.cli import main
+    values = {"plant.overrides.flight_condition.VT_mps": 197.72259775345907,
+              "plant.overrides.flight_condition.altitude_ft": 18884.39311630114,
+              "plant.overrides.aero_scale.CLalpha": 1.0888069853276545,
+              "plant.overrides.aero_scale.Cmalpha": 1.0186666242897897,
+              "plant.overrides.aero_scale.Cmde": 1.038639065148966,
+              "disturbances.gust.sigma_mps": 0.37785428502277596, "disturbances.gust.seed": 5,
+              "reference.amplitude": 0.06128038432642048, "controller.c1": 1.595356455036997}
+    sweep = tmp_path / "one.yaml"
+    base = pathlib.Path(__file__).resolve().parents[1] / "scenarios" / "jsbsim_737.yaml"
+    sweep.write_text(yaml.safe_dump({"name": "one", "base": str(base),
+                                     "grid": {k: [v] for k, v in values.items()}}))
+    rows = []
+    for out in ("cold", "warm"):
+        assert main(["baselines", "jsbsim_737", "--sweep", str(sweep), "--controllers", "pd_ilc",
+                     "--trials", "2", "--workers", "1", "--out", out, "--quiet"]) == 0
+        rows.append((chdir_tmp / out / "baselines_sweep.csv").read_bytes())
+    assert len(list(cache.glob("*.json"))) >= 1 and rows[0] == rows[1]
