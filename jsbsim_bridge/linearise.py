@@ -2,8 +2,8 @@
 
 ``jsbsim.FGLinearization`` perturbs the FDM it runs on (its state and its initial condition) and
 leaves dt = 0, and a restart does not clear all it leaves: the plant runs it on a fresh plant of
-its configuration at the trimmed start (:meth:`jsbsim_bridge.plant.JSBSimPlant.linearise`). From A and B (states Vt, Alpha, Theta, Q,
-...; inputs ThtlCmd, DaCmd, DeCmd, DrCmd, looked up by name)::
+its configuration at the trimmed start (:meth:`jsbsim_bridge.plant.JSBSimPlant.linearise`).
+From A and B (states Vt, Alpha, Theta, Q, ...; inputs ThtlCmd, DaCmd, DeCmd, DrCmd, looked up by name)::
 
     Lbar_a = -A[Alpha, Alpha]      M_alpha = A[Q, Alpha]      M_q = A[Q, Q]
     M_delta = B[Q, DeCmd] / (d elevator-cmd-norm -> nose-up rad at trim)

@@ -92,9 +92,11 @@ class Controller(ABC):
 
     # --- the scenario's controller section --------------------------------------------
     @classmethod
-    @abstractmethod
     def validate_config(cls, path: str, raw: Any) -> dict:
-        """Check the scenario's ``controller`` mapping (without ``type``); return it normalised."""
+        """Check the scenario's ``controller`` mapping (without ``type``); return it normalised.
+        Default: by :meth:`config_schema`, so that ``ailc validate`` and the editor's schema read
+        the same keys; a controller with checks a schema cannot state overrides it."""
+        return cls.config_schema()(path, raw)
 
     @classmethod
     def config_schema(cls):

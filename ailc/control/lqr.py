@@ -121,10 +121,6 @@ class LQR(Controller):
         return schema.fields(common_spec(True), required=("model",))
 
     @classmethod
-    def validate_config(cls, path: str, raw) -> dict:
-        return cls.config_schema()(path, raw)
-
-    @classmethod
     def config_from(cls, validated: dict, T: float) -> LQRConfig:
         return LQRConfig(**common_config(validated, True))
 

@@ -203,10 +203,6 @@ class PDILC(Controller):
         return schema.fields(spec, required=("model",))
 
     @classmethod
-    def validate_config(cls, path: str, raw) -> dict:
-        return cls.config_schema()(path, raw)
-
-    @classmethod
     def config_from(cls, validated: dict, T: float) -> PDILCConfig:
         v = validated
         return PDILCConfig(**common_config(v, False), T=float(T),

@@ -264,10 +264,6 @@ class PID(Controller):
         return schema.fields(spec, required=("model",))
 
     @classmethod
-    def validate_config(cls, path: str, raw) -> dict:
-        return cls.config_schema()(path, raw)
-
-    @classmethod
     def config_from(cls, validated: dict, T: float) -> PIDConfig:
         v = validated
         return PIDConfig(model=ModelParams.from_mapping(v["model"]),
