@@ -19,6 +19,12 @@ thread, min and median of each side and of the ratios of the interleaved pairs:
    earlier campaign (the cache of :mod:`jsbsim_bridge.linearise`), once computed in the campaign
    (the cache emptied: a sweep worker's first campaign of a configuration); target <= 1.15, stretch
    1.10.
+3. (``--sweep N``) a sweep of N cases of jsbsim_737 (one plant configuration, controller.c1 over a
+   grid, the scenario's 50 trials) as ``ailc sweep`` processes on 1 and on 2 workers, wall time,
+   against the same campaigns flown warm in this process and against bare ``fdm.run()`` of their
+   steps; and the 1000 x 50 extrapolation on 2 workers from the measured sweep, against the bare
+   floor on 2 cores (targets: a worker >= 0.85 x warm; 1000 campaigns <= 1.25 x the bare floor).
+   Run it on an idle machine: wall times count every process's start-up.
 """
 
 from __future__ import annotations
@@ -40,7 +46,8 @@ from ailc.control import ailc_layout as K  # noqa: E402
 from ailc.rbf import even_spacing  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-TARGETS = {"reduced_vs_bare_floor": 1.3, "jsbsim_campaign_vs_bare_run": 1.15}
+TARGETS = {"reduced_vs_bare_floor": 1.3, "jsbsim_campaign_vs_bare_run": 1.15, "sweep_worker_vs_warm": 0.85,
+           "thousand_vs_bare_floor": 1.25}
 
 
 # ---------------------------------------------------------------------------------------- 1. reduced
@@ -315,12 +322,76 @@ def jsbsim_section(repeat: int) -> None:
         plant.close()
 
 
+# ---------------------------------------------------------------------------------------- 3. sweep
+
+
+def sweep_section(n_cases: int) -> None:
+    import subprocess
+    import tempfile
+    import time
+
+    import yaml
+
+    from ailc.campaign import run_campaign
+    from ailc.sweep.spec import load_sweep
+
+    base = REPO / "scenarios" / "jsbsim_737.yaml"
+    c1 = [round(1.6 + 0.8 * i / max(1, n_cases - 1), 6) for i in range(n_cases)]
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        path = tmp / "sweep.yaml"
+        path.write_text(yaml.safe_dump({"name": "throughput", "base": str(base),
+                                        "grid": {"controller.c1": c1}}))
+        cases = load_sweep(path).cases()
+        s0 = cases[0].scenario
+        plant = bench.jsbsim_plant("737.yaml", s0.dt)
+        run_campaign(s0.with_overrides({"trials": 1}), plant=plant)      # compiled, linearised
+        t0 = time.perf_counter()
+        for c in cases:
+            r = run_campaign(c.scenario, plant=plant)
+            assert r.status == "completed", r.message
+        warm = time.perf_counter() - t0
+        run = plant.fdm.run
+        t_bare = 0.0
+        for _ in range(s0.trials):                                       # one campaign's steps, bare
+            plant.reset()
+            t1 = time.perf_counter()
+            for _ in range(s0.n_samples):
+                run()
+            t_bare += time.perf_counter() - t1
+        plant.close()
+        walls = {}
+        for w in (1, 2):
+            t1 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "ailc", "sweep", str(path), "--out", str(tmp / f"w{w}"),
+                            "--workers", str(w), "--quiet"], check=True, cwd=tmp)
+            walls[w] = time.perf_counter() - t1
+    n, per_bare = len(cases), t_bare
+    print(f"3. a sweep of {n} jsbsim_737 cases x {s0.trials} trials (wall time)")
+    print(f"   the same campaigns warm in one process: {warm:.1f} s ({warm / n:.2f} s per campaign); bare "
+          f"fdm.run() of one campaign's steps {per_bare:.2f} s")
+    for w, t in walls.items():
+        print(f"   ailc sweep --workers {w}: {t:.1f} s; per worker against warm: {warm / (t * w):.3f}"
+              + (f" (target >= {TARGETS['sweep_worker_vs_warm']:g})" if w == 1 else ""))
+    thousand = 1000 * walls[2] / n
+    floor2 = 1000 * per_bare / 2
+    print(f"   1000 x {s0.trials}-trial campaigns on 2 workers, from the measured sweep: "
+          f"{thousand / 60:.1f} min; "
+          f"bare run() of their steps on 2 cores {floor2 / 60:.1f} min: x{thousand / floor2:.2f} "
+          f"(target <= {TARGETS['thousand_vs_bare_floor']:g})")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description="AILC clearance-scale throughput against the floors")
     ap.add_argument("--repeat", type=int, default=7, help="runs of each side of a ratio (default 7)")
     ap.add_argument("--reduced", action="store_true", help="section 1 only")
     ap.add_argument("--jsbsim", action="store_true", help="section 2 only")
+    ap.add_argument("--sweep", type=int, metavar="N",
+                    help="section 3 only: a sweep of N cases (>= 40 for the issue's extrapolation)")
     args = ap.parse_args()
+    if args.sweep:
+        sweep_section(args.sweep)
+        return 0
     if not args.jsbsim:
         reduced_section(args.repeat)
     if not args.reduced:
