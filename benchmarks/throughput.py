@@ -22,7 +22,8 @@ thread, min and median of each side and of the ratios of the interleaved pairs:
 3. (``--sweep N``) a sweep of N cases of jsbsim_737 (one plant configuration, controller.c1 over a
    grid, the scenario's 50 trials) as ``ailc sweep`` processes on 1 and on 2 workers, wall time,
    against the same campaigns flown warm in this process and against bare ``fdm.run()`` of their
-   steps; and the 1000 x 50 extrapolation on 2 workers from the measured sweep, against the bare
+   steps; and the 1000 x 50 extrapolation on 2 workers from the measured sweep (and one of N / 2
+   cases: the start-up once, each further case at the marginal cost between them), against the bare
    floor on 2 cores (targets: a worker >= 0.85 x warm; 1000 campaigns <= 1.25 x the bare floor).
    Run it on an idle machine: wall times count every process's start-up.
 """
@@ -352,28 +353,41 @@ def sweep_section(n_cases: int) -> None:
             assert r.status == "completed", r.message
         warm = time.perf_counter() - t0
         run = plant.fdm.run
-        t_bare = 0.0
-        for _ in range(s0.trials):                                       # one campaign's steps, bare
-            plant.reset()
-            t1 = time.perf_counter()
-            for _ in range(s0.n_samples):
-                run()
-            t_bare += time.perf_counter() - t1
+        bares = []
+        for _ in range(5):                                               # a campaign's steps, bare: 5 x
+            t_bare = 0.0
+            for _ in range(s0.trials):
+                plant.reset()
+                t1 = time.perf_counter()
+                for _ in range(s0.n_samples):
+                    run()
+                t_bare += time.perf_counter() - t1
+            bares.append(t_bare)
+        t_bare = statistics.median(bares)
         plant.close()
+        half = tmp / "half.yaml"
+        half.write_text(yaml.safe_dump({"name": "throughput_half", "base": str(base),
+                                        "grid": {"controller.c1": c1[: n_cases // 2]}}))
         walls = {}
-        for w in (1, 2):
+        for key, (w, f) in {1: (1, path), 2: (2, path), "half": (2, half)}.items():
             t1 = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "ailc", "sweep", str(path), "--out", str(tmp / f"w{w}"),
+            subprocess.run([sys.executable, "-m", "ailc", "sweep", str(f), "--out", str(tmp / f"w{key}"),
                             "--workers", str(w), "--quiet"], check=True, cwd=tmp)
-            walls[w] = time.perf_counter() - t1
+            walls[key] = time.perf_counter() - t1
     n, per_bare = len(cases), t_bare
     print(f"3. a sweep of {n} jsbsim_737 cases x {s0.trials} trials (wall time)")
     print(f"   the same campaigns warm in one process: {warm:.1f} s ({warm / n:.2f} s per campaign); bare "
-          f"fdm.run() of one campaign's steps {per_bare:.2f} s")
-    for w, t in walls.items():
+          f"fdm.run() of one campaign's steps {per_bare:.2f} s (median of 5)")
+    for w in (1, 2):
+        t = walls[w]
         print(f"   ailc sweep --workers {w}: {t:.1f} s; per worker against warm: {warm / (t * w):.3f}"
               + (f" (target >= {TARGETS['sweep_worker_vs_warm']:g})" if w == 1 else ""))
-    thousand = 1000 * walls[2] / n
+    # 1000 campaigns: the measured sweep plus the marginal cost of a case on 2 workers (the slope
+    # between the sweep of n // 2 cases and of n: the start-up is paid once, not per 40 cases)
+    slope = (walls[2] - walls["half"]) / (n - n // 2)
+    thousand = walls[2] + (1000 - n) * slope
+    print(f"   ailc sweep --workers 2 of {n // 2} cases: {walls['half']:.1f} s; a case's marginal cost on 2 "
+          f"workers {slope:.3f} s ({slope / per_bare * 2:.2f} x half a bare campaign)")
     floor2 = 1000 * per_bare / 2
     print(f"   1000 x {s0.trials}-trial campaigns on 2 workers, from the measured sweep: "
           f"{thousand / 60:.1f} min; "
