@@ -127,13 +127,15 @@ def main() -> int:
     print(f"median evaluations to the first violation: optimiser {med['optimizer']}, random {med['random']} "
           f"(ratio {summary['ratio_of_medians']:.3g}; '>' : a lower bound, no violation within the budget)")
     if a.cost:
-        n = runs[0]["optimizer"]["evaluations"] + runs[0]["random"]["evaluations"]
+        # the campaigns ailc falsify flies: every evaluation, and the worst case flown again
+        n = runs[0]["optimizer"]["evaluations"] + runs[0]["random"]["evaluations"] + 1
         sw = sweep_cost(path, raw, n, a.workers, a.trials)
         fa = falsify_cost(path, a.workers, a.budget, a.trials)
         summary["cost"] = {"campaigns": n, "falsify_s": fa, "search_in_process_s": runs[0]["wall_s"],
                            "sweep_s": sw, "ratio": fa / sw}
         print(f"cost: ailc falsify {fa:.1f} s (its search alone, in this process: {runs[0]['wall_s']:.1f} s; "
-              f"plus the worst case flown again), ailc sweep of as many campaigns ({n}) {sw:.1f} s: "
+              f"plus the worst case flown again), ailc sweep of as many campaigns ({n}, the worst's "
+              f"re-flight counted) {sw:.1f} s: "
               f"ratio {fa / sw:.2f} (both processes with start-up and report)")
     if a.json:
         Path(a.json).write_text(json.dumps(summary, indent=1))
