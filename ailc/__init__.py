@@ -20,9 +20,12 @@ From Python: ``ailc.load``, ``ailc.run``, ``ailc.open_run``, ``ailc.diagnose``, 
 ``ailc.compare``, ``ailc.baselines``, ``ailc.sweep``, ``ailc.margins`` (:mod:`ailc.api`;
 README.md, "From Python"). Four of these share their names with modules (``ailc/compare.py``,
 ...): ``ailc.compare`` is always the API's function (the package keeps it when the module is
-imported: :class:`_Facade`); the module is imported by name (``from ailc.compare import ...``).
+imported: :class:`_Facade`), and it also reads as the module (:class:`_Command`: ``ailc.sweep.run``,
+``import ailc.sweep.run as m`` and ``from ailc.compare import ...`` reach the modules).
 """
 
+import functools
+import importlib
 import sys
 import types
 
@@ -34,12 +37,41 @@ API = ("load", "run", "open_run", "diagnose", "figures", "compare", "baselines",
 __all__ = [*API, "__version__"]
 
 
+#: the API's functions that share their names with modules of the package
+MODULE_NAMES = ("compare", "baselines", "sweep", "margins")
+
+
+class _Command:
+    """An API function (``ailc.api.NAME``) that also reads as the module ``ailc.NAME``: called, it
+    runs the command; an attribute is the module's, so ``ailc.sweep.run`` and ``import
+    ailc.sweep.run as m`` give the module (Python's import walks ``ailc.sweep`` then ``.run``)."""
+
+    def __init__(self, fn, module: str):
+        functools.update_wrapper(self, fn)
+        self._module = module
+
+    def __call__(self, *args, **kwargs):
+        return self.__wrapped__(*args, **kwargs)
+
+    def __getattr__(self, name):
+        if name.startswith("__"):
+            raise AttributeError(name)
+        return getattr(importlib.import_module(self._module), name)
+
+    def __repr__(self):
+        return f"<ailc.{self.__name__}: the API's function; also the module {self._module}>"
+
+
 def __getattr__(name):
     """``ailc.load``, ``ailc.run``, ... (:data:`API`, from :mod:`ailc.api`), imported on first use so
     that the command line starts without numba when it does not need it."""
     if name in API:
         from . import api     # deferred (start-up): `import ailc` loads no campaign machinery
-        return getattr(api, name)
+        fn = getattr(api, name)
+        if name in MODULE_NAMES:
+            fn = _Command(fn, f"{__name__}.{name}")
+            globals()[name] = fn
+        return fn
     raise AttributeError(f"module 'ailc' has no attribute {name!r}")
 
 

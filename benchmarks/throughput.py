@@ -326,6 +326,35 @@ def jsbsim_section(repeat: int) -> None:
 # ---------------------------------------------------------------------------------------- 3. sweep
 
 
+def _warm_and_bare(cases) -> tuple[float, float]:
+    """(s) the campaigns flown warm in this process, one after another; the median of 5 bare
+    ``fdm.run()`` loops of one campaign's steps."""
+    import time
+
+    from ailc.campaign import run_campaign
+
+    s0 = cases[0].scenario
+    plant = bench.jsbsim_plant("737.yaml", s0.dt)
+    run_campaign(s0.with_overrides({"trials": 1}), plant=plant)      # compiled, linearised
+    t0 = time.perf_counter()
+    for c in cases:
+        r = run_campaign(c.scenario, plant=plant)
+        assert r.status == "completed", r.message
+    warm = time.perf_counter() - t0
+    run, bares = plant.fdm.run, []
+    for _ in range(5):
+        t_bare = 0.0
+        for _ in range(s0.trials):
+            plant.reset()
+            t1 = time.perf_counter()
+            for _ in range(s0.n_samples):
+                run()
+            t_bare += time.perf_counter() - t1
+        bares.append(t_bare)
+    plant.close()
+    return warm, statistics.median(bares)
+
+
 def sweep_section(n_cases: int) -> None:
     import subprocess
     import tempfile
@@ -333,49 +362,27 @@ def sweep_section(n_cases: int) -> None:
 
     import yaml
 
-    from ailc.campaign import run_campaign
     from ailc.sweep.spec import load_sweep
 
     base = REPO / "scenarios" / "jsbsim_737.yaml"
     c1 = [round(1.6 + 0.8 * i / max(1, n_cases - 1), 6) for i in range(n_cases)]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        path = tmp / "sweep.yaml"
-        path.write_text(yaml.safe_dump({"name": "throughput", "base": str(base),
-                                        "grid": {"controller.c1": c1}}))
-        cases = load_sweep(path).cases()
-        s0 = cases[0].scenario
-        plant = bench.jsbsim_plant("737.yaml", s0.dt)
-        run_campaign(s0.with_overrides({"trials": 1}), plant=plant)      # compiled, linearised
-        t0 = time.perf_counter()
-        for c in cases:
-            r = run_campaign(c.scenario, plant=plant)
-            assert r.status == "completed", r.message
-        warm = time.perf_counter() - t0
-        run = plant.fdm.run
-        bares = []
-        for _ in range(5):                                               # a campaign's steps, bare: 5 x
-            t_bare = 0.0
-            for _ in range(s0.trials):
-                plant.reset()
-                t1 = time.perf_counter()
-                for _ in range(s0.n_samples):
-                    run()
-                t_bare += time.perf_counter() - t1
-            bares.append(t_bare)
-        t_bare = statistics.median(bares)
-        plant.close()
-        half = tmp / "half.yaml"
-        half.write_text(yaml.safe_dump({"name": "throughput_half", "base": str(base),
-                                        "grid": {"controller.c1": c1[: n_cases // 2]}}))
+        files = {}
+        for name, values in (("all", c1), ("half", c1[: n_cases // 2])):
+            files[name] = tmp / f"{name}.yaml"
+            files[name].write_text(yaml.safe_dump({"name": f"throughput_{name}", "base": str(base),
+                                                   "grid": {"controller.c1": values}}))
+        cases = load_sweep(files["all"]).cases()
+        warm, per_bare = _warm_and_bare(cases)
         walls = {}
-        for key, (w, f) in {1: (1, path), 2: (2, path), "half": (2, half)}.items():
+        for key, (w, f) in {1: (1, files["all"]), 2: (2, files["all"]), "half": (2, files["half"])}.items():
             t1 = time.perf_counter()
             subprocess.run([sys.executable, "-m", "ailc", "sweep", str(f), "--out", str(tmp / f"w{key}"),
                             "--workers", str(w), "--quiet"], check=True, cwd=tmp)
             walls[key] = time.perf_counter() - t1
-    n, per_bare = len(cases), t_bare
-    print(f"3. a sweep of {n} jsbsim_737 cases x {s0.trials} trials (wall time)")
+    n, trials = len(cases), cases[0].scenario.trials
+    print(f"3. a sweep of {n} jsbsim_737 cases x {trials} trials (wall time)")
     print(f"   the same campaigns warm in one process: {warm:.1f} s ({warm / n:.2f} s per campaign); bare "
           f"fdm.run() of one campaign's steps {per_bare:.2f} s (median of 5)")
     for w in (1, 2):
@@ -389,11 +396,9 @@ def sweep_section(n_cases: int) -> None:
     print(f"   ailc sweep --workers 2 of {n // 2} cases: {walls['half']:.1f} s; a case's marginal cost on 2 "
           f"workers {slope:.3f} s ({slope / per_bare * 2:.2f} x half a bare campaign)")
     floor2 = 1000 * per_bare / 2
-    print(f"   1000 x {s0.trials}-trial campaigns on 2 workers, from the measured sweep: "
-          f"{thousand / 60:.1f} min; "
-          f"bare run() of their steps on 2 cores {floor2 / 60:.1f} min: x{thousand / floor2:.2f} "
-          f"(target <= {TARGETS['thousand_vs_bare_floor']:g})")
-
+    print(f"   1000 x {trials}-trial campaigns on 2 workers, from the measured sweep: "
+          f"{thousand / 60:.1f} min; bare run() of their steps on 2 cores {floor2 / 60:.1f} min: "
+          f"x{thousand / floor2:.2f} (target <= {TARGETS['thousand_vs_bare_floor']:g})")
 
 def main() -> int:
     ap = argparse.ArgumentParser(description="AILC clearance-scale throughput against the floors")
