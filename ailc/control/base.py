@@ -37,7 +37,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .. import schema
-from ..errors import AILCError
+from ..errors import AILCError, ScenarioError
 from ..findings import Experiment
 from ..kernel_types import Kernel
 from ..plants.facts import Assumption3, ModelParams
@@ -110,10 +110,14 @@ class Controller(ABC):
         """The typed configuration from a validated section (``T``: trial length, s)."""
 
     @classmethod
-    @abstractmethod
     def build(cls, config: Any, dt: float, bounds: Assumption3, source: str = "<scenario>") -> "Controller":
         """The controller for sample period ``dt`` (s), given the Assumption-3 bounds in force;
-        an error in the configuration names ``source`` (the scenario file)."""
+        an error in the configuration names ``source`` (the scenario file). Default: ``cls(config,
+        dt)``, for a design that does not read the bounds."""
+        try:
+            return cls(config, dt)
+        except ScenarioError as err:
+            raise err.with_source(source) from None
 
     @classmethod
     def continuous_refusal(cls, config: Any) -> str | None:

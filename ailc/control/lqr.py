@@ -23,7 +23,7 @@ import numpy as np
 
 from .. import schema
 from ..kernel_types import Kernel
-from ..plants.facts import Assumption3, ModelParams
+from ..plants.facts import ModelParams
 from .base import COMMON_TRACE, Controller, LinearFeedback
 from .linear_design import (Basis, Design, Weights, basis_spec, design_lqr, design_weights, model_spec,
                             weights_spec)
@@ -123,10 +123,6 @@ class LQR(Controller):
     @classmethod
     def config_from(cls, validated: dict, T: float) -> LQRConfig:
         return LQRConfig(**common_config(validated, True))
-
-    @classmethod
-    def build(cls, config: LQRConfig, dt: float, bounds: Assumption3, source: str = "<scenario>") -> "LQR":
-        return cls(config, dt)
 
     @classmethod
     def choices(cls, config: LQRConfig) -> list[tuple[str, str]]:

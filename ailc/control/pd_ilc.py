@@ -45,7 +45,7 @@ from .. import schema
 from ..errors import ScenarioError
 from ..findings import rule
 from ..kernel_types import Kernel
-from ..plants.facts import Assumption3, ModelParams
+from ..plants.facts import ModelParams
 from ..progress import phase
 from .base import COMMON_TRACE, Controller, LinearFeedback
 from .linear_design import Basis, Design, Weights, design_lqr
@@ -208,14 +208,6 @@ class PDILC(Controller):
         return PDILCConfig(**common_config(v, False), T=float(T),
                            learning_gain_p=v.get("learning_gain_p"), learning_gain_d=v.get("learning_gain_d"),
                            lead=v.get("lead"), q_cutoff=v.get("q_cutoff"))
-
-    @classmethod
-    def build(cls, config: PDILCConfig, dt: float, bounds: Assumption3,
-              source: str = "<scenario>") -> "PDILC":
-        try:
-            return cls(config, dt)
-        except ScenarioError as err:
-            raise err.with_source(source) from None
 
     @classmethod
     def choices(cls, config: PDILCConfig) -> list[tuple[str, str]]:

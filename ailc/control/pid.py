@@ -59,7 +59,7 @@ import numpy as np
 from .. import schema
 from ..errors import ScenarioError
 from ..kernel_types import Kernel
-from ..plants.facts import Assumption3, ModelParams
+from ..plants.facts import ModelParams
 from .base import COMMON_TRACE, Controller, LinearFeedback
 from .linear_design import Basis, basis_spec, linear_radius, model_spec, state_space, zoh
 from .lqr import model_baseline
@@ -271,13 +271,6 @@ class PID(Controller):
                          feedforward=v.get("feedforward", "model") == "model", crossover=v.get("crossover"),
                          phase_margin=v.get("phase_margin", PHASE_MARGIN), damping=v.get("damping", DAMPING),
                          K_q=v.get("K_q"))
-
-    @classmethod
-    def build(cls, config: PIDConfig, dt: float, bounds: Assumption3, source: str = "<scenario>") -> "PID":
-        try:
-            return cls(config, dt)
-        except ScenarioError as err:
-            raise err.with_source(source) from None
 
     @classmethod
     def choices(cls, config: PIDConfig) -> list[tuple[str, str]]:
