@@ -51,6 +51,7 @@ import yaml
 from .cmdargs import number
 from .errors import AILCError
 from .fileio import write_json, write_text
+from .optimise import minimise_within
 from .plants.facts import PlantFacts
 from .progress import phase
 from .registry import controller_class
@@ -214,10 +215,6 @@ def _judge(ev: Evaluation, row: dict, trials: int, travel: tuple | None) -> None
     ev.energy = energy(ev, trials)
 
 
-class _Spent(Exception):
-    """The budget is spent."""
-
-
 class _Tuner:
     """One controller's evaluations as campaigns on the runner."""
 
@@ -272,31 +269,13 @@ def _population(d: int, rng: np.random.Generator) -> np.ndarray:
 def tune(scenario: Scenario, facts: PlantFacts, budget: int, out: Path, runner,
          seed: int = SEED) -> ControllerTuning:
     """Tune one controller's knobs within ``budget`` campaigns (module docstring)."""
-    import scipy.optimize as opt           # deferred (scipy): the tuning only
-
     tuner = _Tuner(scenario, facts, budget, out, runner)
     d = len(tuner.result.knobs)
-    gen = [0]
-
-    def energies(X: np.ndarray) -> np.ndarray:
-        pts = np.atleast_2d(X.T)
-        left = budget - len(tuner.result.evaluations)
-        if left <= 0:
-            raise _Spent
-        vals = tuner.batch(pts[:left], gen[0])
-        gen[0] += 1
-        if len(pts) > left:
-            raise _Spent
-        return np.array(vals)
-
     init = _population(d, np.random.default_rng([seed, 2]))
-    try:
-        res = opt.differential_evolution(energies, [(0.0, 1.0)] * d, init=init, rng=seed, maxiter=1_000_000,
-                                         tol=0.0, atol=0.0, polish=False, vectorized=True,
-                                         updating="deferred", popsize=len(init))
-        tuner.result.stop = f"the population converged ({res.message})"
-    except _Spent:
-        tuner.result.stop = f"the budget of {budget} campaigns is spent"
+    res = minimise_within(tuner.batch, d, budget, lambda: len(tuner.result.evaluations), init=init,
+                          seed=seed, popsize=len(init))
+    tuner.result.stop = (f"the budget of {budget} campaigns is spent" if res is None else
+                         f"the population converged ({res.message})")
     best = tuner.result.best
     if best.eval and (out / scenario.controller_type / f"{best.eval}.yaml").is_file():
         write_text(out / scenario.controller_type / "tuned.yaml",

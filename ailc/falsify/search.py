@@ -31,6 +31,7 @@ import yaml
 
 from ..errors import AILCError
 from ..fileio import write_csv, write_json, write_text
+from ..optimise import minimise_within
 from ..requirements import row_columns
 from ..results import finite_json
 from ..sweep.case import ROW_COLUMNS, run_case
@@ -97,10 +98,6 @@ def load_plan(out: Path) -> tuple[FalsifySpec, dict]:
     except (ValueError, KeyError, TypeError, yaml.YAMLError) as err:
         raise AILCError(f"{path}: damaged ({err}); start the falsification again in a new folder") from None
     return parse_falsification(raw, plan["source"], Path(plan["base_dir"]), **options), options
-
-
-class _Spent(Exception):
-    """The optimiser's budget is spent."""
 
 
 class _Evaluator:
@@ -192,33 +189,14 @@ def _initial(spec: FalsifySpec, d: int, size: int, rng: np.random.Generator):
 
 def _optimise(spec: FalsifySpec, ev: _Evaluator) -> str:
     """Differential evolution over the unit cube within the budget; why it stopped."""
-    import scipy.optimize as opt           # deferred (scipy): the search only
-
     d = len(spec.boxes)
-    size = spec.optimizer.popsize * d
-    gen = [0]
-
-    def energies(X: np.ndarray) -> np.ndarray:
-        pts = np.atleast_2d(X.T)
-        left = spec.budget - len(ev.rows)
-        if left <= 0:
-            raise _Spent
-        vals = ev.batch("optimizer", "e", pts[:left], gen[0])
-        gen[0] += 1
-        if len(pts) > left:
-            raise _Spent
-        return np.array(vals)
-
-    init = _initial(spec, d, size, np.random.default_rng([spec.optimizer.seed, 2]))
-    try:
-        res = opt.differential_evolution(energies, [(0.0, 1.0)] * d, popsize=spec.optimizer.popsize,
-                                         init=init,
-                                         rng=spec.optimizer.seed, maxiter=1_000_000, tol=0.0, atol=0.0,
-                                         polish=False, vectorized=True, updating="deferred")
-    except _Spent:
+    init = _initial(spec, d, spec.optimizer.popsize * d, np.random.default_rng([spec.optimizer.seed, 2]))
+    res = minimise_within(lambda pts, gen: ev.batch("optimizer", "e", pts, gen), d, spec.budget,
+                          lambda: len(ev.rows), init=init, seed=spec.optimizer.seed,
+                          popsize=spec.optimizer.popsize)
+    if res is None:
         return f"the budget of {spec.budget} campaigns is spent"
     return f"the population converged ({res.message}) after {len(ev.rows)} campaigns"
-
 
 def run_search(spec: FalsifySpec, out: Path, runner, progress=None) -> FalsifyResult:
     """The optimiser, then (``spec.compare == "random"``) random sampling; every evaluation's row."""
