@@ -75,9 +75,10 @@ def _paper_tuned(nodes: int | None = None):
     return s, plant, ctl, ref
 
 
-def reduced_trial(s, plant, ctl, ref):
+def reduced_trial(s, plant, ctl, ref, with_trace: bool = False):
     """A function flying one paper_tuned trial as the campaign does (reset, the cached compiled loop)
-    from the same start each time; returns (final x, final estimates)."""
+    from the same start each time; returns (final x, final estimates), and the trace after them
+    when ``with_trace``."""
     from ailc.trial import SampledTrial
 
     N = len(ref)
@@ -89,7 +90,8 @@ def reduced_trial(s, plant, ctl, ref):
         ctl.begin_trial(1)
         done, code, _, _ = SampledTrial()(plant, ctl, ref, s.max_abs_u, s.max_abs_x, trace, telem)
         assert done == N and code == 0, (done, code)
-        return plant.kernel().handle.copy(), ctl.state()
+        out = plant.kernel().handle.copy(), ctl.state()
+        return (*out, trace) if with_trace else out
 
     return trial
 

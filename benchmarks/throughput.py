@@ -236,19 +236,9 @@ def bare_trial(s, plant, ctl, ref):
 
 
 def reduced_section(repeat: int) -> None:
-    from ailc.trial import SampledTrial
-
     s, plant, ctl, ref = bench._paper_tuned()
     N = len(ref)
-    trace, telem = np.zeros((N, len(ctl.trace_labels))), np.zeros((N, 0))
-    start = ctl.state()
-
-    def loop():
-        ctl.load_state(start)
-        ctl.begin_trial(1)
-        done, code, _, _ = SampledTrial()(plant, ctl, ref, s.max_abs_u, s.max_abs_x, trace, telem)
-        assert done == N and code == 0, (done, code)
-        return plant.kernel().handle.copy(), ctl.state(), trace
+    loop = bench.reduced_trial(s, plant, ctl, ref, with_trace=True)
 
     bare, layout = bare_trial(s, plant, ctl, ref), bench.floor_trial(s, plant, ctl, ref)
     x_a, est_a, tr_a = (v.copy() for v in loop())
