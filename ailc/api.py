@@ -13,9 +13,9 @@ The commands that write a folder of their own are here too, each returning the f
 back (:class:`Report`): :func:`compare`, :func:`baselines`, :func:`sweep`, :func:`margins`; they
 run the command itself (its module in :mod:`ailc.cli`, with the arguments given here), so the
 folder is the one ``ailc compare ...`` writes, and :func:`open_run` reads a run folder back.
-Errors are :class:`ailc.errors.AILCError` with the one-line text the command line prints; a
+Errors are :class:`ailc.core.errors.AILCError` with the one-line text the command line prints; a
 campaign that diverged is a result (``exit_code`` 1), not an error. ``progress=True`` says what is
-being done and how long is left, as the command line does (:mod:`ailc.progress`); by default
+being done and how long is left, as the command line does (:mod:`ailc.core.progress`); by default
 nothing is said.
 """
 
@@ -30,21 +30,21 @@ from typing import Any
 
 import yaml
 
-from . import cli
-from .campaign import run_campaign
-from .catalog import find_scenario, find_sweep
-from .errors import AILCError
-from .fileio import read_npz
-from .findings import Diagnosis
-from .progress import Progress, showing
-from .report.baselines import baselines_figures
-from .report.compare import compare_figures
-from .report.run import run_figures
-from .results import CampaignResult, require_pandas
-from .runfolder import fly_into, prepare
-from .scenario import Scenario, load_scenario
-from .sweep.spec import load_sweep
-from .verdicts import diagnose as _diagnose
+from ailc import cli
+from ailc.batch.cases import load_sweep
+from ailc.commands.baselines.report import baselines_figures
+from ailc.commands.compare.report import compare_figures
+from ailc.core.catalog import find_scenario, find_sweep
+from ailc.core.errors import AILCError
+from ailc.core.fileio import read_npz
+from ailc.core.findings import Diagnosis
+from ailc.core.progress import Progress, showing
+from ailc.flying.campaign import run_campaign
+from ailc.flying.results import CampaignResult, require_pandas
+from ailc.judging.verdicts import diagnose as _diagnose
+from ailc.reports.run import run_figures
+from ailc.reports.runfolder import fly_into, prepare
+from ailc.scenario.file import Scenario, load_scenario
 
 __all__ = ["load", "run", "open_run", "diagnose", "figures", "compare", "baselines", "sweep", "margins",
            "Report"]
@@ -95,7 +95,7 @@ def diagnose(result: CampaignResult, scenario: Scenario) -> Diagnosis:
 
 
 def figures(result: CampaignResult) -> list:
-    """The run report's figures (:class:`ailc.report.figures.Figure`: ``name``, ``caption``,
+    """The run report's figures (:class:`ailc.reports.figures.Figure`: ``name``, ``caption``,
     ``draw()`` -> a matplotlib figure); :meth:`CampaignResult.plot` draws them."""
     return run_figures(result)
 
@@ -156,7 +156,7 @@ class Report:
             raise AILCError(f"a {self.kind} folder's figures are its PNG files: {self.folder}")
         drawn = [f.draw() for f in found]
         if pyplot:
-            import matplotlib.pyplot as plt     # deferred (matplotlib): pyplot only when asked for
+            import matplotlib.pyplot as plt  # deferred (matplotlib): pyplot only when asked for
             drawn = [plt.figure(f) for f in drawn]
         return drawn
 

@@ -14,9 +14,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from ailc.campaign import run_campaign
-from ailc.scenario import Scenario, load_scenario
-from ailc.verdicts import diagnose
+from ailc.flying.campaign import run_campaign
+from ailc.judging.verdicts import diagnose
+from ailc.scenario.file import Scenario, load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 C = "controller"

@@ -35,9 +35,9 @@ import numba as nb
 import numpy as np
 import yaml
 
-from ailc.control import ailc_layout as K
-from ailc.plants.reduced_kernel import rk4_sample
-from ailc.rbf_kernel import rbf_layer
+from ailc.kernels import ailc_layout as K
+from ailc.kernels.rbf import rbf_layer
+from ailc.kernels.reduced import rk4_sample
 
 REPO = Path(__file__).resolve().parents[1]
 TARGETS = {"reduced_vs_floor": 1.3, "jsbsim_closed_loop_ratio": 1.2}
@@ -56,8 +56,8 @@ def best_of(fn, repeat: int) -> float:
 def _paper_tuned(nodes: int | None = None):
     """paper_tuned's scenario, plant, controller and reference; ``nodes``: networks of that many
     nodes (gains 0.1 and initial weights 0 beyond the scenario's nine)."""
-    from ailc.assembly import build_controller, build_plant
-    from ailc.scenario import load_scenario
+    from ailc.flying.assembly import build_controller, build_plant
+    from ailc.scenario.file import load_scenario
 
     s = load_scenario(REPO / "scenarios" / "paper_tuned.yaml")
     if nodes is not None:
@@ -79,7 +79,7 @@ def reduced_trial(s, plant, ctl, ref, with_trace: bool = False):
     """A function flying one paper_tuned trial as the campaign does (reset, the cached compiled loop)
     from the same start each time; returns (final x, final estimates), and the trace after them
     when ``with_trace``."""
-    from ailc.trial import SampledTrial
+    from ailc.flying.trial import SampledTrial
 
     N = len(ref)
     trace, telem = np.zeros((N, len(ctl.trace_labels))), np.zeros((N, 0))
@@ -98,7 +98,8 @@ def reduced_trial(s, plant, ctl, ref, with_trace: bool = False):
 
 @nb.njit(cache=True, inline="always")
 def _net(mem, lay, net, nodes, a, b):
-    """Network ``net``'s output w' xi on the input (a) or (a, b), by :func:`ailc.rbf.rbf_layer`."""
+    """Network ``net``'s output w' xi on the input (a) or (a, b), by
+    :func:`ailc.kernels.rbf.rbf_layer`."""
     z_off, xi_off = lay[K.L_Z1 + net], lay[K.L_XI1 + net]
     mem[z_off] = a
     if lay[K.L_D1 + net] > 1:
@@ -125,7 +126,7 @@ def _floor(mem, lay, dt, yr, yr_dot, state, p, unc, dtab, max_x, max_abs_u):
     """The floor: paper_tuned's closed loop (the AILC with the command filter, the Lyapunov P sign,
     the S bound, no P box; the reduced model by RK4 with tabulated Delta_i) as one scalar loop over
     local variables: no trace, no kernel calls, no allocation; the Gaussians by the same
-    :func:`ailc.rbf.rbf_layer`. ``mem``/``lay``: the AILC's arrays after begin_trial (its centres,
+    :func:`ailc.controllers.rbf.rbf_layer`. ``mem``/``lay``: the AILC's arrays after begin_trial (its centres,
     gains, estimates). Advances ``state`` and mem's estimates; returns the samples flown."""
     nodes = lay[K.L_NODES]
     iS = lay[K.L_EST] + 3 * nodes
@@ -300,11 +301,11 @@ def _native_run_loop():
 def closed_loop_seconds(plant, scenario_file: Path, n: int, repeat: int,
                         native: bool = True) -> tuple[list[float], float]:
     """Per-step cost (s) of a closed-loop trial on ``plant`` (the trial loop as a campaign flies it,
-    :func:`ailc.trial.fly`, after an untimed reset; ``native`` False: the Python I/O path), one
+    :func:`ailc.flying.trial.fly`, after an untimed reset; ``native`` False: the Python I/O path), one
     entry per repeat, and the re-trim's own cost (s, best of ``repeat``)."""
-    from ailc.assembly import build_controller
-    from ailc.scenario import load_scenario
-    from ailc.trial import fly
+    from ailc.flying.assembly import build_controller
+    from ailc.flying.trial import fly
+    from ailc.scenario.file import load_scenario
     from jsbsim_bridge import kernel
 
     s = load_scenario(scenario_file)
@@ -353,7 +354,7 @@ def main() -> int:
 
 
 def jsbsim_section(args, p737) -> None:
-    from ailc.scenario import load_scenario
+    from ailc.scenario.file import load_scenario
 
     print("3. JSBSim closed-loop trial vs bare loops of the same steps on the same trimmed FDM, re-trim "
           f"excluded from all and reported apart ({args.repeat} runs each, interleaved)")

@@ -41,7 +41,7 @@ SCENARIO = REPO / "scenarios" / "paper_tuned.yaml"
 #: a fresh ``ailc`` process that reports on stderr what its figures took (s)
 PROBE = """import sys, time
 from ailc.cli import main
-import ailc.report.run as R
+import ailc.reports.run as R
 write = R.write_figures
 def timed(d, f):
     t0 = time.perf_counter()
@@ -114,14 +114,14 @@ def startup(repeat: int) -> None:
 
 
 def store_share(trials: int, repeat: int) -> None:
-    import ailc.store
-    from ailc.campaign import run_campaign
-    from ailc.scenario import load_scenario
+    import ailc.flying.store
+    from ailc.flying.campaign import run_campaign
+    from ailc.scenario.file import load_scenario
 
     print(f"4. the store's share of the trial compute (paper_tuned, {trials} trials, in one process)")
     s = load_scenario(SCENARIO).with_overrides({"trials": trials})
     run_campaign(s.with_overrides({"trials": 2}))          # compile / load the cache
-    every = ailc.store.CHECKPOINT_EVERY_S
+    every = ailc.flying.store.CHECKPOINT_EVERY_S
     policies = {"off": float("inf"), "by time": every, "every trial": 0.0}
     mem, disk = [], {k: [] for k in policies}
     for _ in range(repeat):                              # interleaved
@@ -129,12 +129,12 @@ def store_share(trials: int, repeat: int) -> None:
         run_campaign(s)
         mem.append(time.perf_counter() - t0)
         for name, policy in policies.items():
-            ailc.store.CHECKPOINT_EVERY_S = policy
+            ailc.flying.store.CHECKPOINT_EVERY_S = policy
             with tempfile.TemporaryDirectory() as tmp:
                 t0 = time.perf_counter()
                 run_campaign(s, Path(tmp) / "r")
                 disk[name].append(time.perf_counter() - t0)
-        ailc.store.CHECKPOINT_EVERY_S = every
+        ailc.flying.store.CHECKPOINT_EVERY_S = every
 
     def share(xs, base):
         return (f"{100 * (min(xs) - min(base)) / min(mem):5.1f}% (of minima), "
@@ -150,10 +150,10 @@ def store_share(trials: int, repeat: int) -> None:
 
 
 def long_figures(repeat: int) -> None:
-    import ailc.report.figures as F
-    from ailc.campaign import run_campaign
-    from ailc.report.run import run_figures
-    from ailc.scenario import load_scenario
+    import ailc.reports.figures as F
+    from ailc.flying.campaign import run_campaign
+    from ailc.reports.run import run_figures
+    from ailc.scenario.file import load_scenario
 
     print("5. run figures of a trial 100x longer (fig08/fig09: reference, output, z1, u over the trial)")
     s = load_scenario(SCENARIO).with_overrides({"trials": 1})

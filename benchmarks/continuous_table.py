@@ -1,5 +1,5 @@
 """Is it the paper or the sampling? Fly each configuration sampled at 1 kHz, at 10 kHz and in
-continuous time (``time.mode: continuous``, :mod:`ailc.continuous`), and attribute each verdict.
+continuous time (``time.mode: continuous``, :mod:`ailc.flying.continuous`), and attribute each verdict.
 
     python benchmarks/continuous_table.py [--trials N] [--continuous-trials N] [--dt DT ...] [--json F]
 
@@ -31,7 +31,8 @@ C = "controller"
 def configurations() -> dict:
     """name -> (scenario file stem, overrides, drops) of every row."""
     from ablation import paper_variants
-    from ailc.scenario import load_scenario
+
+    from ailc.scenario.file import load_scenario
 
     base = load_scenario(REPO / "scenarios" / "paper_tuned.yaml")
     rows = {"paper (as printed)": ("paper", {}, ()),
@@ -66,9 +67,9 @@ def _dropped(a: dict, b: dict, prefix: str = "") -> tuple:
 def fly(job: tuple) -> dict:
     """One campaign: (row, column, stem, overrides, drops) -> its numbers."""
     row, column, stem, overrides, drops = job
-    from ailc.campaign import run_campaign
-    from ailc.scenario import load_scenario
-    from ailc.verdicts import diagnose
+    from ailc.flying.campaign import run_campaign
+    from ailc.judging.verdicts import diagnose
+    from ailc.scenario.file import load_scenario
 
     s = load_scenario(REPO / "scenarios" / f"{stem}.yaml").with_overrides(overrides, drop=drops)
     t0 = time.perf_counter()

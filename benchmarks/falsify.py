@@ -37,9 +37,9 @@ sys.path.insert(0, str(REPO))
 
 
 def one_seed(path: Path, raw: dict, seed: int, workers: int, budget, trials) -> dict:
-    from ailc.falsify.search import first_violation, run_search
-    from ailc.falsify.spec import parse_falsification
-    from ailc.runner import make_runner
+    from ailc.batch.runner import make_runner
+    from ailc.commands.falsify.search import first_violation, run_search
+    from ailc.commands.falsify.spec import parse_falsification
 
     r = copy.deepcopy(raw)
     r.setdefault("optimizer", {})["seed"] = seed
@@ -68,7 +68,7 @@ def _median(vals: list, budget: int) -> str:
 
 def sweep_cost(path: Path, raw: dict, campaigns: int, workers: int, trials) -> float:
     """Wall time of ``ailc sweep`` over ``campaigns`` uniform draws from the file's box."""
-    from ailc.falsify.spec import parse_falsification
+    from ailc.commands.falsify.spec import parse_falsification
 
     spec = parse_falsification(raw, str(path), path.parent, trials=trials)
     keys = {b.key: {b.kind: list(b.args)} for b in spec.boxes}
@@ -105,7 +105,7 @@ def main() -> int:
     ap.add_argument("--cost", action="store_true", help="also time a sweep of as many campaigns")
     ap.add_argument("--json", help="write the numbers here too")
     a = ap.parse_args()
-    from ailc.catalog import find_falsification
+    from ailc.core.catalog import find_falsification
 
     path = find_falsification(a.file)
     raw = yaml.safe_load(path.read_text())

@@ -53,8 +53,8 @@ def timed(cmd: list[str]) -> float:
 
 
 def floor(path: Path) -> tuple[float, int]:
-    from ailc.campaign import run_campaign
-    from ailc.sweep.spec import load_sweep
+    from ailc.batch.cases import load_sweep
+    from ailc.flying.campaign import run_campaign
 
     cases = load_sweep(path).cases()
     run_campaign(cases[0].scenario.with_overrides({"trials": 1}))       # compile outside the timing

@@ -12,7 +12,7 @@ thread, min and median of each side and of the ratios of the interleaved pairs:
    once and the Delta table read without a bounds check, the same 13 trace columns written),
    checked to end in the same state, estimates and trace bit for bit; and bench.py's floor (the
    project's ``mem``/``lay`` layout, :func:`bench._floor`) beside it (target <= 1.3 of the bare);
-2. a JSBSim campaign all in, as a sweep case flies it warm (:func:`ailc.campaign.run_campaign` on a
+2. a JSBSim campaign all in, as a sweep case flies it warm (:func:`ailc.flying.campaign.run_campaign` on a
    built plant, in memory: the trials' resets, the controller, the summaries, the store, the
    linearisation for the facts): per trial against a bare ``fdm.run()`` loop in Python of the same
    steps on the same trimmed FDM (its resets not timed); once with the linearisation kept from an
@@ -43,8 +43,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import bench  # noqa: E402  (the benchmarks' own helpers: timing, ratios, paper_tuned's set-up)
-from ailc.control import ailc_layout as K  # noqa: E402
-from ailc.rbf import even_spacing  # noqa: E402
+
+from ailc.controllers.rbf import even_spacing  # noqa: E402
+from ailc.kernels import ailc_layout as K  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 TARGETS = {"reduced_vs_bare_floor": 1.3, "jsbsim_campaign_vs_bare_run": 1.15, "sweep_worker_vs_warm": 0.85,
@@ -56,9 +57,9 @@ TARGETS = {"reduced_vs_bare_floor": 1.3, "jsbsim_campaign_vs_bare_run": 1.15, "s
 
 @nb.njit(cache=True, inline="always")
 def _basis(z0, z1, dims, c, iw, q, big_d, d, xi):
-    """xi(z) into ``xi`` by the nearest-node recurrence of :func:`ailc.rbf_kernel.rbf_layer`, the
+    """xi(z) into ``xi`` by the nearest-node recurrence of :func:`ailc.kernels.rbf.rbf_layer`, the
     same operations in the same order, on arrays of its own: centres c (nodes, dims), 1/b ``iw``,
-    the spacing (q, D, d) of :func:`ailc.rbf.even_spacing`."""
+    the spacing (q, D, d) of :func:`ailc.controllers.rbf.even_spacing`."""
     nodes = xi.shape[0]
     num = 0.0
     num += (z0 - c[0, 0]) * iw[0] * d[0]
@@ -96,7 +97,7 @@ def _basis(z0, z1, dims, c, iw, q, big_d, d, xi):
 
 @nb.njit(cache=True, inline="always")
 def _f(x1, x2, x3, u, gv, la, l0, ma, mq, md, m0, d1, d2, d3):
-    """eq. 2 with f_i of eq. 39, as :func:`ailc.plants.reduced_kernel.derivatives` (g/V_T given)."""
+    """eq. 2 with f_i of eq. 39, as :func:`ailc.kernels.reduced.derivatives` (g/V_T given)."""
     c = math.cos(x1)
     f1 = -gv * c + l0
     f2 = gv * c - l0 - la * x2
@@ -267,8 +268,8 @@ def reduced_section(repeat: int) -> None:
 
 
 def jsbsim_section(repeat: int) -> None:
-    from ailc.campaign import run_campaign
-    from ailc.scenario import load_scenario
+    from ailc.flying.campaign import run_campaign
+    from ailc.scenario.file import load_scenario
     from jsbsim_bridge import linearise
 
     os.environ[linearise.CACHE_ENV] = ""           # the linearisation kept in this process only
@@ -321,7 +322,7 @@ def _warm_and_bare(cases) -> tuple[float, float]:
     ``fdm.run()`` loops of one campaign's steps."""
     import time
 
-    from ailc.campaign import run_campaign
+    from ailc.flying.campaign import run_campaign
 
     s0 = cases[0].scenario
     plant = bench.jsbsim_plant("737.yaml", s0.dt)
@@ -352,7 +353,7 @@ def sweep_section(n_cases: int) -> None:
 
     import yaml
 
-    from ailc.sweep.spec import load_sweep
+    from ailc.batch.cases import load_sweep
 
     base = REPO / "scenarios" / "jsbsim_737.yaml"
     c1 = [round(1.6 + 0.8 * i / max(1, n_cases - 1), 6) for i in range(n_cases)]

@@ -8,7 +8,7 @@
 - :mod:`jsbsim_bridge.plant` - :class:`JSBSimPlant`, the ``jsbsim`` plant
 """
 
-from .plant import JSBSimPlant
-from .profile import AircraftProfile, load_profile
+from jsbsim_bridge.plant import JSBSimPlant
+from jsbsim_bridge.profile import AircraftProfile, load_profile
 
 __all__ = ["JSBSimPlant", "AircraftProfile", "load_profile"]

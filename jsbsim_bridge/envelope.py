@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from .profile import Envelope
+from jsbsim_bridge.profile import Envelope
 
 __all__ = [
     "STATUS_OK",

@@ -1,4 +1,4 @@
-"""The cached fast paths of the JSBSim step (the recipe is :mod:`ailc.jit`'s): the trial loop of the
+"""The cached fast paths of the JSBSim step (the recipe is :mod:`ailc.kernels.jit`'s): the trial loop of the
 native step (:func:`jsbsim_bridge.kernel.step_native`) with the AILC, and the same behind the
 scenario's sensor and actuator models (the disturbed step around the native one, and its loop).
 Imported by the plant when it hands out its kernel (numba), so they are registered before a trial
@@ -10,12 +10,11 @@ from __future__ import annotations
 
 import numba as nb
 
-from ailc import jit
-from ailc.control.ailc_kernel import controller_step
-from ailc.loop_kernel import fly_trial, no_io, no_post, sample_step
-from ailc.plants.disturbed_kernel import actuate, compose, observe
-
-from .kernel import step_native
+from ailc.kernels import jit
+from ailc.kernels.ailc import controller_step
+from ailc.kernels.disturbed import actuate, compose, observe
+from ailc.kernels.loop import fly_trial, no_io, no_post, sample_step
+from jsbsim_bridge.kernel import step_native
 
 __all__ = ["disturbed_native_step"]
 
@@ -34,7 +33,7 @@ def _fly_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, tel
 
 @nb.njit(cache=True)
 def disturbed_native_step(handle, params, u, n, x, telem):
-    """The disturbed step around the native one (:func:`ailc.plants.disturbed_kernel.compose`)."""
+    """The disturbed step around the native one (:func:`ailc.kernels.disturbed.compose`)."""
     return compose(actuate, step_native, observe, handle, params, u, n, x, telem)
 
 

@@ -29,11 +29,10 @@ from dataclasses import dataclass
 
 import jsbsim
 
-from ailc.errors import AILCError
-from ailc.interrupt import from_c
-from ailc.units import FT
-
-from .profile import ElevatorMap, FlightCondition
+from ailc.core.errors import AILCError
+from ailc.core.interrupt import from_c
+from ailc.core.units import FT
+from jsbsim_bridge.profile import ElevatorMap, FlightCondition
 
 __all__ = [
     "STRIPPED_ELEMENTS",

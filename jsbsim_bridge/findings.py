@@ -1,4 +1,4 @@
-"""The JSBSim plant's companion (:mod:`ailc.companion`): what only a JSBSim campaign can be
+"""The JSBSim plant's companion (:mod:`ailc.plants.companion`): what only a JSBSim campaign can be
 judged on (Assumption 1: the autothrottle holds V_T), the learning bar of a JSBSim scenario,
 the run report's table of Assumptions 1 and 5, and its air-data figure (as data: the report
 toolkit draws it)."""
@@ -9,8 +9,8 @@ import math
 
 import numpy as np
 
-from ailc.companion import Panel, PlantCompanion, Section, TracePanels, sample_rows
-from ailc.findings import Finding, LearningBar, rule
+from ailc.core.findings import Finding, LearningBar, rule
+from ailc.plants.companion import Panel, PlantCompanion, Section, TracePanels, sample_rows
 
 __all__ = ["JSBSIM_BAR", "MAX_ABS_DV", "findings", "sections", "figures", "JSBSimCompanion", "COMPANION"]
 

@@ -1,11 +1,11 @@
 """The per-sample step of the JSBSim plant: elevator limiting, PI autothrottle, one fdm.run().
 
-:func:`make_kernel` returns the plant's :class:`~ailc.kernel_types.Kernel` (its arrays' slots are
+:func:`make_kernel` returns the plant's :class:`~ailc.kernels.types.Kernel` (its arrays' slots are
 :mod:`jsbsim_bridge.layout`). Its step is
 compiled whole, JSBSim included (:func:`step_native`: the property I/O and ``Run()`` through
 JSBSim's C++ entry points, :mod:`jsbsim_bridge.native`), so that the trial loop runs
 compiled end to end; where those entry points cannot be reached it is a
-:class:`~ailc.kernel_types.SplitStep` instead, the same arithmetic compiled
+:class:`~ailc.kernels.types.SplitStep` instead, the same arithmetic compiled
 (:func:`step_pre`, :func:`step_post`) and the property I/O and ``fdm.run()`` in Python
 (a closure over the property nodes). Both give the same samples bit for bit (tests). Per sample it
 
@@ -30,17 +30,54 @@ import jsbsim
 import numba as nb
 import numpy as np
 
-from ailc import jit
-from ailc.kernel_types import Kernel, SplitStep
-from ailc.units import FT
-
-from . import envelope, native
-from .envelope import STATUS_BAD_INPUT, STATUS_FDM_STOPPED
-from .layout import (H_DEFLECTION, H_ELEVATOR, H_INTEGRAL, H_OFFENDING, H_SATURATED, H_SIN_GAMMA, H_THROTTLE,
-                     H_VT, I_ELEVATOR, I_FDM, I_GUST, I_READ, I_THROTTLE, P_A_HI, P_A_LO, P_ALPHA_TRIM,
-                     P_CMD_TRIM, P_DT, P_H_MIN_FT, P_INV_NEG, P_INV_POS, P_KFF, P_KI, P_KP, P_MAX_CHANGE,
-                     P_MIN_AGL, P_NORM_TRIM, P_POS_TRIM, P_SIGN, P_SIN_GAMMA0, P_TERRAIN_FT, P_THR0, P_U_MAX,
-                     P_U_MIN, P_V0, P_V_HI, P_V_LO, READ, READINGS0, NativeHandle, TrialState)
+from ailc.core.units import FT
+from ailc.kernels import jit
+from ailc.kernels.types import Kernel, SplitStep
+from jsbsim_bridge import envelope, native
+from jsbsim_bridge.envelope import STATUS_BAD_INPUT, STATUS_FDM_STOPPED
+from jsbsim_bridge.layout import (
+    H_DEFLECTION,
+    H_ELEVATOR,
+    H_INTEGRAL,
+    H_OFFENDING,
+    H_SATURATED,
+    H_SIN_GAMMA,
+    H_THROTTLE,
+    H_VT,
+    I_ELEVATOR,
+    I_FDM,
+    I_GUST,
+    I_READ,
+    I_THROTTLE,
+    P_A_HI,
+    P_A_LO,
+    P_ALPHA_TRIM,
+    P_CMD_TRIM,
+    P_DT,
+    P_H_MIN_FT,
+    P_INV_NEG,
+    P_INV_POS,
+    P_KFF,
+    P_KI,
+    P_KP,
+    P_MAX_CHANGE,
+    P_MIN_AGL,
+    P_NORM_TRIM,
+    P_POS_TRIM,
+    P_SIGN,
+    P_SIN_GAMMA0,
+    P_TERRAIN_FT,
+    P_THR0,
+    P_U_MAX,
+    P_U_MIN,
+    P_V0,
+    P_V_HI,
+    P_V_LO,
+    READ,
+    READINGS0,
+    NativeHandle,
+    TrialState,
+)
 
 __all__ = ["make_kernel", "step_pre", "step_post", "step_native", "NATIVE"]
 

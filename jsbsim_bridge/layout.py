@@ -12,10 +12,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ailc.units import FT
-
-from .fdm import TrimPoint
-from .profile import AircraftProfile
+from ailc.core.units import FT
+from jsbsim_bridge.fdm import TrimPoint
+from jsbsim_bridge.profile import AircraftProfile
 
 __all__ = ["TELEMETRY_LABELS", "TELEMETRY_UNITS", "TrialState", "NativeHandle", "kernel_params", "READ",
            "READINGS0"]

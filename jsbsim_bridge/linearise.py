@@ -29,11 +29,10 @@ from typing import Callable
 import jsbsim
 import numpy as np
 
-from ailc.fileio import write_json
+from ailc.core.fileio import write_json
 from ailc.plants.facts import PARAM_NAMES, ModelParams
-
-from .fdm import TrimPoint
-from .profile import ElevatorMap
+from jsbsim_bridge.fdm import TrimPoint
+from jsbsim_bridge.profile import ElevatorMap
 
 __all__ = ["reduced_model", "G", "cached", "cache_folder", "CACHE_ENV"]
 

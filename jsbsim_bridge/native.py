@@ -30,9 +30,8 @@ import functools
 
 import jsbsim
 import llvmlite.binding as llvm
-from numba import types
-
 from jsbsim import _jsbsim
+from numba import types
 
 __all__ = ["run", "get_double", "set_double", "fdm_pointer", "node_pointer"]
 

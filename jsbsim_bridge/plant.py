@@ -32,22 +32,32 @@ import xml.etree.ElementTree as ET
 import jsbsim
 import numpy as np
 
-from ailc import schema
-from ailc.catalog import is_name, name_or_path_json, resolve
-from ailc.errors import AILCError, ScenarioError
-from ailc.kernel_types import Kernel
+from ailc.core import schema
+from ailc.core.catalog import is_name, name_or_path_json, resolve
+from ailc.core.errors import AILCError, ScenarioError
+from ailc.core.units import FT
+from ailc.kernels.types import Kernel
 from ailc.plants.base import Plant
 from ailc.plants.facts import Assumption3, MapTarget, ModelParams, PlantFacts, TrimResult
-from ailc.units import FT
-
-from .findings import COMPANION
-from .envelope import classify_exit, exit_message
-from .fdm import (TrimFailure, TrimPoint, hold_trimmed_ic, open_fdm, probe_elevator, probe_elevator_steady,
-                  read_trim, restore_trim, retrim, set_flight_condition, write_reset_file)
-from .layout import READ, TELEMETRY_LABELS, TELEMETRY_UNITS, TrialState, kernel_params
-from .linearise import cached, reduced_model
-from .profile import SCHEMA as PROFILE_SCHEMA
-from .profile import AircraftProfile, load_profile
+from jsbsim_bridge.envelope import classify_exit, exit_message
+from jsbsim_bridge.fdm import (
+    TrimFailure,
+    TrimPoint,
+    hold_trimmed_ic,
+    open_fdm,
+    probe_elevator,
+    probe_elevator_steady,
+    read_trim,
+    restore_trim,
+    retrim,
+    set_flight_condition,
+    write_reset_file,
+)
+from jsbsim_bridge.findings import COMPANION
+from jsbsim_bridge.layout import READ, TELEMETRY_LABELS, TELEMETRY_UNITS, TrialState, kernel_params
+from jsbsim_bridge.linearise import cached, reduced_model
+from jsbsim_bridge.profile import SCHEMA as PROFILE_SCHEMA
+from jsbsim_bridge.profile import AircraftProfile, load_profile
 
 __all__ = ["JSBSimPlant"]
 
@@ -490,8 +500,8 @@ class JSBSimPlant(Plant):
         self._require_open()
         if self._kernel is None:
             # deferred (numba): building and resetting the plant (ailc validate) import none
-            from . import fastpaths  # noqa: F401  (declares the cached loops of the native step)
-            from .kernel import make_kernel
+            from jsbsim_bridge import fastpaths  # noqa: F401  (declares the cached loops of the native step)
+            from jsbsim_bridge.kernel import make_kernel
 
             params = kernel_params(self.profile, self.trim, self.dt)
             self._kernel = make_kernel(self._fdm, params, self._state, len(self.trim.throttles), self._gust)

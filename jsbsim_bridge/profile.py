@@ -7,7 +7,7 @@ applies, the autothrottle gains (Assumption 1), the flight envelope (a trial tha
 is stopped) and the bounds of Assumption 3 the controller may use.
 
 :func:`load_profile` reads a profile, applies a scenario's ``overrides`` and validates
-every key; a bad value raises :class:`ailc.errors.ScenarioError` naming the file the value
+every key; a bad value raises :class:`ailc.core.errors.ScenarioError` naming the file the value
 came from and its key path (``aircraft/737.yaml: autothrottle.kp: must be >= 0, got -1``;
 ``scenarios/x.yaml: plant.overrides.envelope.min_agl_m: ...``).
 """
@@ -20,11 +20,11 @@ import pathlib
 from dataclasses import dataclass, field
 from typing import Callable
 
-from ailc import schema
-from ailc.catalog import display, resolve
-from ailc.errors import AILCError, ScenarioError
-from ailc.fileio import read_yaml
-from ailc.units import FT
+from ailc.core import schema
+from ailc.core.catalog import display, resolve
+from ailc.core.errors import AILCError, ScenarioError
+from ailc.core.fileio import read_yaml
+from ailc.core.units import FT
 
 __all__ = [
     "AircraftProfile",
@@ -292,7 +292,7 @@ def _aero_scale(path, v) -> dict[str, float]:
     return {str(name): schema.number(f"{path}.{name}", f, gt=0.0, le=100.0) for name, f in v.items()}
 
 
-#: the profile's schema (the scenario schema's toolkit, :mod:`ailc.schema`)
+#: the profile's schema (the scenario schema's toolkit, :mod:`ailc.core.schema`)
 SCHEMA = schema.Section({
     "model": _model_name,
     "model_dir": schema.optional(_folder),
@@ -418,7 +418,7 @@ def jsbsim_model_file(model: str, model_dir: str | os.PathLike | None = None) ->
     else in the data the jsbsim wheel ships."""
     if model_dir is not None:
         return pathlib.Path(model_dir) / f"{model}.xml"
-    import jsbsim        # deferred (jsbsim): a profile with its own model folder is read without it
+    import jsbsim  # deferred (jsbsim): a profile with its own model folder is read without it
 
     return pathlib.Path(jsbsim.get_default_root_dir()) / "aircraft" / model / f"{model}.xml"
 
@@ -436,7 +436,7 @@ def _read_yaml(path: pathlib.Path, source: str) -> dict:
 def load_profile(name: str, overrides: dict | None = None, *, source: str | None = "<scenario>",
                  key: str = "plant.aircraft", base_dir: pathlib.Path | None = None) -> AircraftProfile:
     """Load and validate the profile ``name`` (a shipped name or a path, read from ``base_dir``:
-    :func:`ailc.catalog.resolve`) with a scenario's ``overrides`` applied.
+    :func:`ailc.core.catalog.resolve`) with a scenario's ``overrides`` applied.
 
     ``source`` and ``key`` locate ``name`` in the scenario (for a missing file); errors in
     the profile are reported against the profile file, errors in ``overrides`` against

@@ -107,8 +107,8 @@ def assert_findings_follow_their_rules(folder: Path) -> int:
     numbers, as the file holds them, and states that rule; returns how many were checked."""
     import json
 
-    from ailc import explain  # noqa: F401  (registers the cause rule)
-    from ailc.findings import RULES
+    from ailc.commands.explain import explain  # noqa: F401  (registers the cause rule)
+    from ailc.core.findings import RULES
     n = 0
     for path in sorted(Path(folder).rglob("*.json")):
         for f in findings_in(json.loads(path.read_text())):

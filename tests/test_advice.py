@@ -6,11 +6,11 @@ noise the laws amplify beyond the elevator's travel."""
 import copy
 
 import pytest
-
-from ailc.advice import advice
-from ailc.assembly import build_plant
-from ailc.scenario import load_scenario, parse_scenario
 from conftest import REPO
+
+from ailc.flying.assembly import build_plant
+from ailc.judging.advice import advice
+from ailc.scenario.file import load_scenario, parse_scenario
 
 
 def _advice(s):
@@ -55,8 +55,9 @@ def test_jsbsim_reference_beyond_the_envelope_is_named():
 
 
 def test_validate_prints_the_warnings_on_stderr_and_exits_0(small, tmp_path, capsys):
-    from ailc.cli import main
     from conftest import write_yaml
+
+    from ailc.cli import main
 
     raw = copy.deepcopy(small)
     raw["controller"]["rbf"] = {"nodes": 9, "range": [-0.5, 0.5], "width": 1.0}
@@ -73,7 +74,7 @@ def test_an_actuator_hysteresis_wider_than_the_u_the_reference_asks_is_named():
     """The rule: the span of u_r must be at least the hysteresis width; silent without one."""
     import dataclasses
 
-    from ailc.advice import actuator_limits, demand, reference_samples
+    from ailc.judging.advice import actuator_limits, demand, reference_samples
 
     s = load_scenario(REPO / "scenarios" / "paper_tuned.yaml")
     plant = build_plant(s, None)
@@ -109,7 +110,7 @@ def test_jsbsim_warnings_from_the_numbers_validate_has():
     """Assumption 3 at another condition (the linearisation validate computes leaves the profile's
     box), a sensor noise the laws amplify beyond the elevator's travel, a raw turbulence property."""
     pytest.importorskip("jsbsim")
-    from ailc.errors import ScenarioError
+    from ailc.core.errors import ScenarioError
 
     s = load_scenario(REPO / "scenarios" / "jsbsim_737.yaml")
     high = s.with_overrides({"plant.overrides.flight_condition.altitude_ft": 40000.0})

@@ -6,8 +6,8 @@ import sys
 import numpy as np
 
 import ailc
-from ailc.campaign import run_campaign
-from ailc.errors import AILCError
+from ailc.core.errors import AILCError
+from ailc.flying.campaign import run_campaign
 
 
 def test_run_in_memory_equals_the_campaign_loop_and_writes_nothing(tmp_path, monkeypatch):
@@ -41,8 +41,8 @@ def test_a_run_folder_keeps_each_trace_once_and_reads_back_as_the_result(tmp_pat
     import json
     import shutil
 
-    from ailc.fileio import read_npz, write_json, write_npz
-    from ailc.results import CampaignResult, trace_key
+    from ailc.core.fileio import read_npz, write_json, write_npz
+    from ailc.flying.results import CampaignResult, trace_key
 
     r = ailc.run("paper_tuned", trials=3, overrides={"time.T": 0.5, "traces.keep": [2]}, out=tmp_path / "x")
     d = tmp_path / "x"
@@ -69,14 +69,3 @@ def test_a_run_folder_keeps_each_trace_once_and_reads_back_as_the_result(tmp_pat
     was = CampaignResult.load(old)
     assert was.rows == r.rows and np.array_equal(was.state, r.state) and sorted(was.traces) == [1, 2, 3]
     assert all(np.array_equal(was.traces[k].data, r.traces[k].data) for k in r.traces)
-
-
-def test_an_api_function_that_shares_a_modules_name_also_reads_as_the_module():
-    """ailc.sweep is the API's function, and ailc.sweep.run (and `import ailc.sweep.run as m`) the
-    module: before, the function hid the package and that import raised ImportError."""
-    code = ("import ailc.sweep.run as m\nimport ailc, ailc.api\nfrom ailc.compare import run_compare\n"
-            "assert m.__name__ == 'ailc.sweep.run' and ailc.sweep.run is m\n"
-            "assert ailc.sweep.__wrapped__ is ailc.api.sweep and ailc.compare.run_compare is run_compare\n"
-            "assert ailc.margins.__doc__ == ailc.api.margins.__doc__\nprint('ok')\n")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr

@@ -9,15 +9,15 @@ import json
 import pytest
 import scipy.stats
 import yaml
-
-from ailc.baseline_design import plant_facts
-from ailc.baseline_sweep import outcome
-from ailc.baselines import baseline_scenarios
-from ailc.cli import main
-from ailc.scenario import load_scenario
-from ailc.sweep.spec import load_sweep
 from conftest import write_yaml
 from test_report_markdown import check_gfm
+
+from ailc.batch.cases import load_sweep
+from ailc.batch.designs import plant_facts
+from ailc.cli import main
+from ailc.commands.baselines.baselines import baseline_scenarios
+from ailc.commands.baselines.sweep import outcome
+from ailc.scenario.file import load_scenario
 
 ALL = ["ailc", "ailc_no_learning", "pd_ilc", "lqr", "pid"]
 
@@ -162,7 +162,7 @@ def test_bad_input_is_one_line_exit_2_nothing_written(base, tmp_path, capsys, ex
 
 
 def test_an_interrupt_or_a_failing_report_leaves_nothing(base, tmp_path, capsys, monkeypatch):
-    import ailc.baseline_sweep as bsw
+    import ailc.commands.baselines.sweep as bsw
 
     f = _sweep(tmp_path, base)
     calls = []
@@ -179,7 +179,7 @@ def test_an_interrupt_or_a_failing_report_leaves_nothing(base, tmp_path, capsys,
     assert main(argv) == 130 and calls
     assert "nothing in" in capsys.readouterr().err and not (tmp_path / "b").exists()
     monkeypatch.setattr(bsw, "run_sweep", real)
-    import ailc.report.baseline_sweep as report
+    import ailc.commands.baselines.sweep_report as report
 
     monkeypatch.setattr(report, "render_baseline_sweep", lambda *a: 1 / 0)
     with pytest.raises(ZeroDivisionError):

@@ -11,8 +11,9 @@ import yaml
 pytestmark = pytest.mark.jsbsim
 pytest.importorskip("jsbsim")
 
-from ailc.cli import main  # noqa: E402
 from conftest import REPO  # noqa: E402
+
+from ailc.cli import main  # noqa: E402
 
 
 def test_every_baseline_flies_the_dispersed_737(tmp_path):

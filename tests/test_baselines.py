@@ -6,19 +6,26 @@ import numpy as np
 import pytest
 import scipy.linalg
 import scipy.signal
-
-from ailc.baseline_design import baseline_section, design_basis, plant_facts
-from ailc.campaign import run_campaign
-from ailc.cli import main
-from ailc.control.base import LinearFeedback, check_controller
-from ailc.control.linear_design import (GAMMA_TOLERANCE, U_ASK_FACTOR, Basis, Weights, design_weights,
-                                        linear_radius, state_space)
-from ailc.control.pid import DAMPING, PHASE_MARGIN, ZERO_RATIO, PIDConfig, damper_gain, design_pid
-from ailc.errors import ScenarioError
-from ailc.plants.facts import Assumption3, ModelParams
-from ailc.registry import controller_class
-from ailc.scenario import parse_scenario
 from conftest import same_result_files, write_yaml
+
+from ailc.batch.designs import baseline_section, design_basis, plant_facts
+from ailc.cli import main
+from ailc.controllers.base import LinearFeedback, check_controller
+from ailc.controllers.linear_design import (
+    GAMMA_TOLERANCE,
+    U_ASK_FACTOR,
+    Basis,
+    Weights,
+    design_weights,
+    linear_radius,
+    state_space,
+)
+from ailc.controllers.pid import DAMPING, PHASE_MARGIN, ZERO_RATIO, PIDConfig, damper_gain, design_pid
+from ailc.core.errors import ScenarioError
+from ailc.core.registry import controller_class
+from ailc.flying.campaign import run_campaign
+from ailc.plants.facts import Assumption3, ModelParams
+from ailc.scenario.file import parse_scenario
 
 BASELINES = ("ailc_no_learning", "pd_ilc", "lqr", "pid")
 

@@ -6,12 +6,12 @@ import json
 
 import numpy as np
 import pytest
-
-from ailc.baselines import beats_from, controller_list, trials_to_fraction
-from ailc.cli import main
-from ailc.errors import AILCError
-from ailc.results import CampaignResult
 from conftest import write_yaml
+
+from ailc.cli import main
+from ailc.commands.baselines.baselines import beats_from, controller_list, trials_to_fraction
+from ailc.core.errors import AILCError
+from ailc.flying.results import CampaignResult
 
 ALL = ["ailc", "ailc_no_learning", "pd_ilc", "lqr", "pid"]
 

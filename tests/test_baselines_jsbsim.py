@@ -10,8 +10,9 @@ import pytest
 pytestmark = pytest.mark.jsbsim
 pytest.importorskip("jsbsim")
 
-from ailc.cli import main  # noqa: E402
 from conftest import REPO  # noqa: E402
+
+from ailc.cli import main  # noqa: E402
 
 BASELINES = ("ailc_no_learning", "pd_ilc", "lqr", "pid")
 

@@ -8,13 +8,12 @@ import time
 
 import numpy as np
 import pytest
-
-from ailc.campaign import run_campaign
-from ailc.cli import main
-from ailc.results import CampaignResult
-from ailc.scenario import parse_scenario
 from conftest import REPO, same_result_files, write_yaml
 
+from ailc.cli import main
+from ailc.flying.campaign import run_campaign
+from ailc.flying.results import CampaignResult
+from ailc.scenario.file import parse_scenario
 
 
 def test_tracking_error_falls(small, tmp_path):

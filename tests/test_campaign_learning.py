@@ -9,10 +9,10 @@ details), while each wrong law tried moved these results by more (see the test n
 import numpy as np
 import pytest
 import yaml
-
-from ailc.campaign import run_campaign
-from ailc.scenario import parse_scenario
 from conftest import REPO
+
+from ailc.flying.campaign import run_campaign
+from ailc.scenario.file import parse_scenario
 
 A1, A3 = 0.74, 1.36                      # section 4: a1 = Lbar_a, a3 = M_delta; P1 = 1/a1, P2 = 1/a3
 

@@ -15,19 +15,19 @@ import shutil
 
 import numpy as np
 import pytest
+from conftest import numbers, write_yaml
 
 from ailc.cli import main
-from ailc.compare import CLAIMS, SIDES, assemble, run_compare
-from ailc.errors import AILCError
-from ailc.identify import fly_open_loop, multistep
+from ailc.commands.compare.compare import CLAIMS, SIDES, assemble, run_compare
+from ailc.commands.identify.identify import fly_open_loop, multistep
+from ailc.core.errors import AILCError
+from ailc.flying.results import CampaignResult
+from ailc.judging.verdicts import diagnose
 from ailc.plants.facts import Assumption3, ModelParams, PlantFacts
 from ailc.plants.reduced import ReducedPlant
 from ailc.plants.wrappers import InputMeter
-from ailc.results import CampaignResult
-from ailc.scenario import parse_scenario
-from ailc.twin import PAPER_PARAMS, model_properties, open_loop_errors, twin_scenario
-from ailc.verdicts import diagnose
-from conftest import numbers, write_yaml
+from ailc.scenario.file import parse_scenario
+from ailc.scenario.twin import PAPER_PARAMS, model_properties, open_loop_errors, twin_scenario
 
 G = 9.80665
 P737 = {"Lbar_a": 0.641, "Lbar_0": G / 200.0, "M_alpha": -2.635, "M_q": -1.03, "M_delta": 2.436, "VT": 200.0,

@@ -16,11 +16,12 @@ pytestmark = pytest.mark.jsbsim
 
 jsbsim = pytest.importorskip("jsbsim")
 
-from ailc.cli import main  # noqa: E402
-from ailc.compare import CLAIMS, SIDES  # noqa: E402
-from ailc.fileio import read_npz  # noqa: E402
-from ailc.results import CampaignResult  # noqa: E402
 from conftest import REPO, numbers, write_yaml  # noqa: E402
+
+from ailc.cli import main  # noqa: E402
+from ailc.commands.compare.compare import CLAIMS, SIDES  # noqa: E402
+from ailc.core.fileio import read_npz  # noqa: E402
+from ailc.flying.results import CampaignResult  # noqa: E402
 
 SCENARIO = REPO / "scenarios" / "jsbsim_737.yaml"
 TRIALS = 3

@@ -1,4 +1,4 @@
-"""time.mode: continuous (ailc.continuous): the closed loop as one ODE on the reduced model.
+"""time.mode: continuous (ailc.flying.continuous): the closed loop as one ODE on the reduced model.
 
 The fixed short configuration: the small scenario (tuned design) with T = 0.5 s and 2 trials, so
 trial 2 also checks the carry-over of the estimates (Assumption 5). Measured on it (trial 2's
@@ -19,15 +19,15 @@ import copy
 
 import numpy as np
 import pytest
-
-from ailc import continuous, continuous_kernel
-from ailc.assembly import build_controller, build_plant
-from ailc.campaign import run_campaign
-from ailc.cli import main
-from ailc.errors import ScenarioError
-from ailc.scenario import load_scenario, parse_scenario
 from conftest import REPO, SMALL, same_result_files, write_yaml
 
+from ailc.cli import main
+from ailc.core.errors import ScenarioError
+from ailc.flying import continuous
+from ailc.flying.assembly import build_controller, build_plant
+from ailc.flying.campaign import run_campaign
+from ailc.kernels import continuous as continuous_kernel
+from ailc.scenario.file import load_scenario, parse_scenario
 
 
 @pytest.fixture

@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from ailc.control.ailc import AILC, TRACE_LABELS, AILCConfig
-from ailc.rbf import diagonal_centres, gaussian_basis
+from ailc.controllers.ailc import AILC, TRACE_LABELS, AILCConfig
+from ailc.controllers.rbf import diagonal_centres, gaussian_basis
+from ailc.flying.trial import SampledTrial
 from ailc.plants.facts import ModelParams
 from ailc.plants.reduced import ReducedPlant
-from ailc.trial import SampledTrial
 
 
 def small_config(**kw):

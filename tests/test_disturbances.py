@@ -8,16 +8,16 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from ailc import disturbances as dist
-from ailc.campaign import run_campaign
-from ailc.errors import ScenarioError
+from ailc.core.errors import ScenarioError
+from ailc.flying.assembly import build_plant
+from ailc.flying.campaign import run_campaign
+from ailc.judging.verdicts import check_repetition
+from ailc.plants import disturbances as dist
 from ailc.plants.base import check_plant
 from ailc.plants.disturbed import Disturbed
 from ailc.plants.facts import PlantFacts
 from ailc.plants.reduced import ReducedPlant
-from ailc.assembly import build_plant
-from ailc.scenario import parse_scenario
-from ailc.verdicts import check_repetition
+from ailc.scenario.file import parse_scenario
 
 
 def _short(small, trials=3, **block):

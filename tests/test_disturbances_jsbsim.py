@@ -13,7 +13,7 @@ import pytest
 pytestmark = pytest.mark.jsbsim
 pytest.importorskip("jsbsim")
 
-from ailc import disturbances as dist  # noqa: E402
+from ailc.plants import disturbances as dist  # noqa: E402
 from ailc.plants.disturbed import Disturbed  # noqa: E402
 from jsbsim_bridge import JSBSimPlant  # noqa: E402
 from jsbsim_bridge.profile import load_profile  # noqa: E402

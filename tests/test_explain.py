@@ -8,11 +8,11 @@ from __future__ import annotations
 import json
 
 import pytest
+from conftest import assert_findings_follow_their_rules
 
 from ailc.cli import main
-from ailc.explain import cost, within
-from ailc.findings import Experiment
-from conftest import assert_findings_follow_their_rules
+from ailc.commands.explain.explain import cost, within
+from ailc.core.findings import Experiment
 
 HELD = "1/Delta_k held at trial k-1's"
 

@@ -8,9 +8,9 @@ from __future__ import annotations
 import json
 
 import pytest
+from conftest import assert_findings_follow_their_rules
 
 from ailc.cli import main
-from conftest import assert_findings_follow_their_rules
 
 pytestmark = pytest.mark.jsbsim
 

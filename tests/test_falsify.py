@@ -8,10 +8,10 @@ import json
 
 import pytest
 import yaml
+from conftest import write_yaml
 
 from ailc.cli import main
-from ailc.falsify import search
-from conftest import write_yaml
+from ailc.commands.falsify import search
 
 
 @pytest.fixture
@@ -111,8 +111,8 @@ def test_bad_falsification_files_give_one_line_and_write_nothing(fals, tmp_path,
 
 
 def test_the_shipped_falsification_files_validate():
-    from ailc.catalog import find_falsification, shipped
-    from ailc.falsify.spec import load_falsification
+    from ailc.commands.falsify.spec import load_falsification
+    from ailc.core.catalog import find_falsification, shipped
 
     assert set(shipped("falsify")) == {"paper_tuned_assumption3", "jsbsim_737_dispersion"}
     for name in shipped("falsify"):

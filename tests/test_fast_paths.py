@@ -1,5 +1,5 @@
 """Each fast path gives the plain path's result: the Gaussian recurrence against the direct
-Gaussians (to ailc.rbf.RECURRENCE_TOL), the cached compiled trial loop against the same loop
+Gaussians (to ailc.controllers.rbf.RECURRENCE_TOL), the cached compiled trial loop against the same loop
 compiled afresh and run as plain Python (bit for bit), and so for the reduced model behind a
 sensor and actuator model (the Disturbed wrapper's cached step and loop against its generic
 closure compiled afresh and its plain Python composition)."""
@@ -10,14 +10,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ailc import fastpaths, jit, loop_kernel, trial
-from ailc.assembly import build_controller, build_plant
-from ailc.control.ailc_layout import L_EV1
-from ailc.fileio import read_yaml
-from ailc.plants import disturbed_kernel
-from ailc.plants.reduced_kernel import reduced_step
-from ailc.rbf import RECURRENCE_TOL, diagonal_centres, even_spacing, gaussian_basis
-from ailc.scenario import load_scenario, parse_scenario
+from ailc.controllers.rbf import RECURRENCE_TOL, diagonal_centres, even_spacing, gaussian_basis
+from ailc.core.fileio import read_yaml
+from ailc.flying import trial
+from ailc.flying.assembly import build_controller, build_plant
+from ailc.kernels import disturbed as disturbed_kernel
+from ailc.kernels import fastpaths, jit
+from ailc.kernels import loop as loop_kernel
+from ailc.kernels.ailc_layout import L_EV1
+from ailc.kernels.reduced import reduced_step
+from ailc.scenario.file import load_scenario, parse_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -93,7 +95,7 @@ def _paper_tuned(nodes_direct=False, disturbances=None):
 
 
 def _fly(s, plant, ctl, ref, how="campaign", step=None):
-    """One trial: as a campaign flies it (:class:`ailc.trial.SampledTrial`), or the same loop
+    """One trial: as a campaign flies it (:class:`ailc.flying.trial.SampledTrial`), or the same loop
     compiled afresh, or as plain Python (on the plant step ``step`` instead of the plant
     kernel's, if given)."""
     N = len(ref)
@@ -173,8 +175,8 @@ def test_the_cache_guard_finds_every_file_a_kernel_compiles_in():
     """The guard's sources of the cached reduced-model loop: the loop's own file, the template, the
     kernels it inlines, the modules whose functions they call and those whose constants they read."""
     names = {Path(f).name for f in jit.sources(fastpaths._fly_reduced_ailc)}
-    assert {"fastpaths.py", "loop_kernel.py", "ailc_kernel.py", "laws.py", "rbf_kernel.py", "ailc_layout.py",
-            "base_kernel.py", "reduced_kernel.py", "kernel_types.py"} <= names, names
-    assert "disturbed_kernel.py" not in {Path(f).name for f in jit.sources(reduced_step)}
+    assert {"fastpaths.py", "loop.py", "ailc.py", "laws.py", "rbf.py", "ailc_layout.py", "controller.py",
+            "reduced.py", "types.py"} <= names, names
+    assert "disturbed.py" not in {Path(f).name for f in jit.sources(reduced_step)}
     # numba keeps its cache index where the guard looks (else the guard switches caching off)
     assert jit._index_path(reduced_step) is not None

@@ -19,13 +19,14 @@ import pytest
 pytestmark = pytest.mark.jsbsim
 pytest.importorskip("jsbsim")
 
-from ailc import disturbances as dist  # noqa: E402
-from ailc import loop_kernel, trial  # noqa: E402
-from ailc.assembly import build_controller  # noqa: E402
-from ailc.plants import disturbed_kernel  # noqa: E402
-from ailc.kernel_types import SplitStep  # noqa: E402
+from ailc.flying import trial  # noqa: E402
+from ailc.flying.assembly import build_controller  # noqa: E402
+from ailc.kernels import disturbed as disturbed_kernel  # noqa: E402
+from ailc.kernels import loop as loop_kernel
+from ailc.kernels.types import SplitStep  # noqa: E402
+from ailc.plants import disturbances as dist  # noqa: E402
 from ailc.plants.disturbed import Disturbed  # noqa: E402
-from ailc.scenario import load_scenario  # noqa: E402
+from ailc.scenario.file import load_scenario  # noqa: E402
 from jsbsim_bridge import JSBSimPlant, fastpaths, kernel, layout, native  # noqa: E402
 from jsbsim_bridge.envelope import STATUS_FDM_STOPPED  # noqa: E402
 from jsbsim_bridge.profile import load_profile  # noqa: E402

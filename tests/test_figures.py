@@ -10,11 +10,10 @@ import matplotlib.image
 import numpy as np
 import pytest
 import yaml
-
-import ailc.report.figures as F
-from ailc.report.figures import PLOT_BUCKETS, _clipped, envelope, panels, save_figure, trace_line
-
 from conftest import REPO, SMALL
+
+import ailc.reports.figures as F
+from ailc.reports.figures import PLOT_BUCKETS, _clipped, envelope, panels, save_figure, trace_line
 
 
 def bucket_edges(n: int, buckets: int) -> np.ndarray:
@@ -78,7 +77,8 @@ def test_a_label_beyond_the_fixed_margins_is_caught_and_laid_out(tmp_path, monke
 NO_PYPLOT = """import sys
 from ailc.cli import main
 assert main(["run", sys.argv[1], "--trials", "1", "--out", sys.argv[2], "--quiet"]) == 0
-import ailc.report.baselines, ailc.report.compare, ailc.report.margins, ailc.report.sweep, ailc.report.trimmap
+import ailc.commands.baselines.report, ailc.commands.compare.report, ailc.commands.margins.report
+import ailc.commands.sweep.report, ailc.commands.trim.report
 import jsbsim_bridge.findings
 print(sorted(m for m in sys.modules if m.startswith("matplotlib.")))
 """

@@ -10,16 +10,26 @@ import math
 import numpy as np
 import pytest
 
-from ailc import explain as explain_mod
-from ailc.control import ailc_findings
-from ailc.explain import Outcome
-from ailc.control.ailc_config import AILCConfig
-from ailc.findings import RULES, THRESHOLDS, LearningBar
+from ailc.commands.explain import explain as explain_mod
+from ailc.commands.explain.explain import Outcome
+from ailc.controllers import ailc_findings
+from ailc.controllers.ailc_config import AILCConfig
+from ailc.core.findings import RULES, THRESHOLDS, LearningBar
+from ailc.flying.results import CampaignResult, Trace, finite_json
+from ailc.judging.verdicts import (
+    check_assumption3,
+    check_assumption5,
+    check_error_to_zero,
+    check_learning,
+    check_repetition,
+    check_stability,
+    check_u_in_range,
+    check_u_physical,
+    check_u_settles,
+    check_u_smooth,
+    twin_verdict,
+)
 from ailc.plants.facts import Assumption3, ModelParams, PlantFacts
-from ailc.results import CampaignResult, Trace, finite_json
-from ailc.verdicts import (check_assumption3, check_assumption5, check_error_to_zero, check_learning,
-                           check_repetition, check_stability, check_u_in_range, check_u_physical,
-                           check_u_settles, check_u_smooth, twin_verdict)
 from jsbsim_bridge import findings as jsbsim_findings
 
 MODEL = ModelParams(Lbar_a=0.64, M_delta=2.4)            # P1 = 1/0.64 = 1.5625, P2 = 1/2.4 = 0.41667

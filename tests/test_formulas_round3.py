@@ -18,16 +18,15 @@ import numpy as np
 import pytest
 import scipy.signal
 import scipy.stats
-
-from ailc import disturbances as dist
-from ailc.campaign import run_campaign
-from ailc.plants.facts import Assumption3
-from ailc.registry import controller_class
-from ailc.scenario import parse_scenario
-from ailc.sweep.run import SweepResult, summary
-from ailc.sweep.spec import parse_sweep
 from conftest import SMALL, write_yaml
 
+from ailc.batch.cases import parse_sweep
+from ailc.batch.sweep import SweepResult, summary
+from ailc.core.registry import controller_class
+from ailc.flying.campaign import run_campaign
+from ailc.plants import disturbances as dist
+from ailc.plants.facts import Assumption3
+from ailc.scenario.file import parse_scenario
 
 # --- the one-sided 95% lower bound of a sweep's pass rate ---------------------------------------------
 
@@ -225,8 +224,8 @@ def test_monte_carlo_draws_follow_the_seed_rule_whatever_the_key_order(base_file
 
 @pytest.mark.jsbsim
 def test_the_initial_offset_on_jsbsim_is_the_trace_s_first_sample_minus_the_trim():
-    from ailc.catalog import find_scenario
-    from ailc.scenario import load_scenario
+    from ailc.core.catalog import find_scenario
+    from ailc.scenario.file import load_scenario
 
     s = load_scenario(find_scenario("jsbsim_737")).with_overrides({
         "trials": 2, "time.T": 1.0, "traces.keep": [1, 2],

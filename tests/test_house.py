@@ -10,22 +10,22 @@ import re
 
 import numpy as np
 import pytest
+from conftest import REPO, write_yaml
 
-from ailc.assembly import build_controller, build_plant
-from ailc.campaign import run_campaign
 from ailc.cli import main
-from ailc.control.ailc import AILC
-from ailc.control.base import check_controller
-from ailc.errors import ScenarioError
-from ailc.findings import Finding, LearningBar
+from ailc.controllers.ailc import AILC
+from ailc.controllers.base import check_controller
+from ailc.core.errors import ScenarioError
+from ailc.core.findings import Finding, LearningBar
+from ailc.core.registry import CONTROLLER_GROUP, PLANT_GROUP, controller_class, names, plant_class
+from ailc.flying.assembly import build_controller, build_plant
+from ailc.flying.campaign import run_campaign
+from ailc.flying.store import MemoryStore
 from ailc.plants.base import Plant, check_plant
 from ailc.plants.facts import Assumption3, ModelParams, PlantFacts
 from ailc.plants.reduced import REDUCED_BAR, ReducedPlant
 from ailc.plants.wrappers import InputMeter, PlantWrapper
-from ailc.registry import CONTROLLER_GROUP, PLANT_GROUP, controller_class, names, plant_class
-from ailc.scenario import load_scenario, parse_scenario
-from ailc.store import MemoryStore
-from conftest import REPO, write_yaml
+from ailc.scenario.file import load_scenario, parse_scenario
 
 P737 = ModelParams(Lbar_a=0.641, Lbar_0=9.80665 / 200.0, M_alpha=-2.635, M_q=-1.03, M_delta=2.436, g=9.80665)
 
@@ -253,35 +253,51 @@ def test_no_import_cycle_counting_every_import():
     assert not cycles, f"modules on an import cycle: {cycles}"
 
 
-def _layers() -> dict[str, int]:
-    """docs/DESIGN.md's table of layers: module -> layer number."""
-    out = {}
-    for line in (REPO / "docs" / "DESIGN.md").read_text().splitlines():
-        m = re.match(r"^\| (\d+) [^|]*\| (.*) \|$", line)
-        if m:
-            for mod in re.findall(r"`([a-z_][a-z_.]*)`", m.group(2)):
-                assert mod not in out, f"DESIGN.md lists {mod} in two layers"
-                out[mod] = int(m.group(1))
-    return out
+#: the layers of ``ailc``, bottom up: each a folder of the package (``ls ailc/`` shows the house);
+#: a module's layer is its folder's, the package's own modules (its front) stand above them all,
+#: and the JSBSim plug-in stands with the plants
+LAYERS = ("core", "kernels", "plants", "controllers", "scenario", "flying", "judging", "reports", "batch",
+          "commands", "cli")
+#: the modules allowed at the top of ``ailc/``: the front of the package and ``python -m ailc``
+TOP = {"ailc", "ailc.__main__"}
 
 
-def test_design_doc_layers_are_the_import_graph():
-    """Every module sits in one layer of DESIGN.md's table, and every import of it (module level,
-    in a function, under TYPE_CHECKING) goes to its own layer or a lower one."""
-    layers = _layers()
-    missing, unknown = sorted(set(MODULES) - set(layers)), sorted(set(layers) - set(MODULES))
-    assert not missing and not unknown, (missing, unknown)
-    up = sorted(f"{m} ({layers[m]}) -> {d} ({layers[d]})" for m in GRAPH for d in GRAPH[m]
-                if layers[d] > layers[m])
+def _layer(m: str) -> int:
+    """The layer of module ``m``: its folder's place in :data:`LAYERS`."""
+    parts = m.split(".")
+    if parts[0] == "jsbsim_bridge":
+        return LAYERS.index("plants")
+    if m in TOP:
+        return len(LAYERS)
+    assert parts[1] in LAYERS, f"{m} sits in no layer folder (ailc/{parts[1]})"
+    return LAYERS.index(parts[1])
+
+
+def test_every_module_sits_in_a_layer_folder_and_few_at_the_top():
+    top = sorted(m for m in MODULES if m.startswith("ailc") and m.count(".") <= 1
+                 and m not in TOP and m.rpartition(".")[2] not in LAYERS)
+    assert not top, f"modules at the top of ailc/ besides its front: {top}"
+    folders = sorted(p.name for p in (REPO / "ailc").iterdir() if p.is_dir() and p.name != "__pycache__")
+    assert set(folders) == {*LAYERS, "shipped"}, folders
+    for m in MODULES:
+        _layer(m)
+
+
+def test_no_folder_imports_a_folder_above_it():
+    """Every import (module level, in a function, under TYPE_CHECKING) goes to the module's own
+    folder or a lower one (:data:`LAYERS`), read from the code."""
+    up = sorted(f"{m} ({_layer(m)}) -> {d} ({_layer(d)})" for m in GRAPH for d in GRAPH[m]
+                if _layer(d) > _layer(m))
     assert not up, up
 
 
 def test_the_contracts_reach_nothing_that_judges_reports_or_reads_a_scenario():
-    for contract in ("ailc.plants.base", "ailc.control.base", "ailc.kernel_types", "ailc.findings",
-                     "ailc.companion"):
-        bad = sorted(d for d in _reach(contract) | {contract} if d in {"ailc.verdicts", "ailc.advice",
-                     "ailc.results", "ailc.scenario", "ailc.campaign", "ailc.store"}
-                     or d.startswith(("ailc.report", "ailc.cli")))
+    for contract in ("ailc.plants.base", "ailc.controllers.base", "ailc.kernels.types", "ailc.core.findings",
+                     "ailc.plants.companion"):
+        bad = sorted(d for d in _reach(contract) | {contract}
+                     if d in {"ailc.judging.verdicts", "ailc.judging.advice", "ailc.flying.results",
+                              "ailc.scenario.file", "ailc.flying.campaign", "ailc.flying.store"}
+                     or d.startswith(("ailc.reports", "ailc.cli")))
         assert not bad, (contract, bad)
 
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from ailc.identify import fit_reduced, fly_open_loop, multistep, replay
+from ailc.commands.identify.identify import fit_reduced, fly_open_loop, multistep, replay
 from ailc.plants.reduced import ModelParams, ReducedPlant
 
 # A stable airframe like the linearised 737 (deviation coordinates, no uncertainty).

@@ -5,10 +5,10 @@ import copy
 
 import pytest
 import yaml
+from conftest import REPO, SMALL
 
 from ailc.cli import main
-from ailc.scenario import parse_scenario
-from conftest import REPO, SMALL
+from ailc.scenario.file import parse_scenario
 
 pytestmark = pytest.mark.jsbsim
 

@@ -1,4 +1,4 @@
-"""Signals that arrive while C code calls back into Python (ailc.interrupt.from_c) are delivered
+"""Signals that arrive while C code calls back into Python (ailc.core.interrupt.from_c) are delivered
 again once the callback returned, as one re-delivery however many arrive in a row."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import time
 
 import pytest
 
-from ailc import interrupt
+from ailc.core import interrupt
 
 
 def _callback(n_signals: int) -> None:

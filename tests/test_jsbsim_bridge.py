@@ -15,14 +15,13 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 import yaml
-
 from conftest import REPO
 
 pytestmark = pytest.mark.jsbsim
 
 jsbsim = pytest.importorskip("jsbsim")
 
-from ailc.errors import AILCError, ScenarioError  # noqa: E402
+from ailc.core.errors import AILCError, ScenarioError  # noqa: E402
 from ailc.plants.base import check_plant  # noqa: E402
 from jsbsim_bridge import JSBSimPlant  # noqa: E402
 from jsbsim_bridge.envelope import STATUS_ALPHA_LOW  # noqa: E402

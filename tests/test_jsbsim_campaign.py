@@ -2,10 +2,10 @@
 complete."""
 
 import pytest
+from conftest import REPO, same_result_files
 
 from ailc.cli import main
-from ailc.results import CampaignResult
-from conftest import REPO, same_result_files
+from ailc.flying.results import CampaignResult
 
 pytestmark = pytest.mark.jsbsim
 

@@ -17,9 +17,10 @@ pytestmark = pytest.mark.jsbsim
 
 jsbsim = pytest.importorskip("jsbsim")
 
+from test_jsbsim_bridge import doublet, fly, make_plant  # noqa: E402
+
 import jsbsim_bridge.plant as plant_module  # noqa: E402
 from jsbsim_bridge import linearise  # noqa: E402
-from test_jsbsim_bridge import doublet, fly, make_plant  # noqa: E402
 
 #: 20 s at 120 Hz, a 0.01 rad doublet of 1 s half-periods: the autothrottle and the phugoid act
 U = doublet(2400, 0.01, half_period_s=1.0)

@@ -11,13 +11,13 @@ import math
 import re
 
 import pytest
-
-from ailc import json_schema as js
-from ailc import schema
-from ailc.cli import main
-from ailc.fileio import read_yaml
-from ailc.scenario import parse_scenario
 from conftest import REPO, SMALL
+
+from ailc.cli import main
+from ailc.commands.schema import json_schema as js
+from ailc.core import schema
+from ailc.core.fileio import read_yaml
+from ailc.scenario.file import parse_scenario
 
 SCHEMAS = REPO / "schemas"
 #: regenerate the shipped files with this (the test that compares them says so)
@@ -49,7 +49,7 @@ def _types(v) -> set[str]:
 
 
 def errors(s: dict, v, path: str = "") -> list[str]:
-    """Where ``v`` breaks schema ``s`` (the keywords ailc.schema emits; others fail the test)."""
+    """Where ``v`` breaks schema ``s`` (the keywords ailc.core.schema emits; others fail the test)."""
     # Long: one branch per JSON Schema keyword the toolkit emits, kept together so that the list is seen whole
     out = []
     for kw, arg in s.items():
@@ -149,7 +149,7 @@ def test_the_schema_rejects_what_the_validator_rejects():
 def test_required_keys_and_documented_keys_follow_the_toolkit():
     doc = js.document("scenario")
     assert set(doc["required"]) == {"name", "plant", "reference", "time", "controller", "trials"}
-    from ailc.scenario import SCHEMA
+    from ailc.scenario.file import SCHEMA
     assert set(doc["properties"]) == set(schema.json_schema(SCHEMA)["properties"])
     ctl = next(b["then"] for b in doc["properties"]["controller"]["allOf"]
                if b["if"]["properties"]["type"]["const"] == "ailc")

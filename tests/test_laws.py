@@ -4,7 +4,7 @@ P-law sign judged by the Lyapunov derivative it is chosen for."""
 import numpy as np
 import pytest
 
-from ailc import laws
+from ailc.kernels import laws
 
 
 @pytest.mark.parametrize("k,a,l,floor,expect", [

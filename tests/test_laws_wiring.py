@@ -13,11 +13,11 @@ Two independent checks of the wiring (issue 14):
 
 import numpy as np
 import pytest
-
-from ailc.control.ailc import AILC, TRACE_LABELS, AILCConfig
-from ailc.plants.facts import ModelParams
-from ailc.plants.reduced_kernel import derivatives
 from hand_ailc import HandAILC
+
+from ailc.controllers.ailc import AILC, TRACE_LABELS, AILCConfig
+from ailc.kernels.reduced import derivatives
+from ailc.plants.facts import ModelParams
 
 COL = {name: i for i, name in enumerate(TRACE_LABELS)}
 SIGNS = {"lyapunov": -1.0, "as_printed": 1.0}

@@ -9,7 +9,6 @@ import subprocess
 import sys
 
 import pytest
-
 from conftest import SMALL, write_yaml
 
 # main() of the command line, then the heavy modules found in sys.modules (JSON on the last line)

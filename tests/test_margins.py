@@ -9,14 +9,20 @@ import numpy as np
 import pytest
 import scipy.optimize
 
-from ailc.control.linear_design import Weights, design_lqr
-from ailc.control.base import LinearFeedback
-from ailc.margins import MarginSettings, default_trials, fly_perturbed, linear_radius, run_margins
+from ailc.batch.runner import InlineRunner
+from ailc.commands.margins.margins import (
+    MarginSettings,
+    default_trials,
+    fly_perturbed,
+    linear_radius,
+    run_margins,
+)
+from ailc.commands.margins.report import write_margins_report
+from ailc.controllers.base import LinearFeedback
+from ailc.controllers.linear_design import Weights, design_lqr
+from ailc.flying.assembly import build_plant
 from ailc.plants.facts import ModelParams
-from ailc.report.margins import write_margins_report
-from ailc.runner import InlineRunner
-from ailc.assembly import build_plant
-from ailc.scenario import parse_scenario
+from ailc.scenario.file import parse_scenario
 
 # The reduced model made linear: no constant terms, g/V_T negligible, no uncertainty.
 PARAMS = {"Lbar_a": 0.74, "Lbar_0": 0.0, "M_alpha": -2.0, "M_q": -0.5, "M_delta": 1.36, "VT": 1e7, "g": 9.8}
@@ -116,7 +122,7 @@ def test_brackets_are_honest_and_reruns_identical(small, tmp_path):
     assert json.dumps(a.to_json()) == json.dumps(b.to_json())
     rows = {r["trial"]: r for r in a.nominal_rows}
     inner = build_plant(s, None, disturbed=False)
-    from ailc.margins import nominal_states
+    from ailc.commands.margins.margins import nominal_states
     _, states = nominal_states(s, [1, 4])
     for t in a.trials:
         limit = 2.0 * rows[t.trial]["max_abs_z1"]
@@ -148,15 +154,16 @@ def test_default_trials_are_spread_over_the_campaign():
 
 
 def test_a_trial_outside_the_campaign_is_a_one_line_error(small):
-    from ailc.errors import AILCError
+    from ailc.core.errors import AILCError
 
     with pytest.raises(AILCError, match=r"--trials: \[9\] outside"):
         run_margins(_small_tuned(small), [1, 9], InlineRunner())
 
 
 def test_ailc_margins_writes_its_folder_whole(small, tmp_path, chdir_tmp, capsys):
-    from ailc.cli import main
     from conftest import write_yaml
+
+    from ailc.cli import main
 
     raw = copy.deepcopy(small)
     raw.update(trials=2, time={"T": 0.5, "dt": 0.001}, traces={"keep": []})
@@ -179,7 +186,7 @@ def test_pid_flown_upper_gain_margin_is_its_designs_stated_one():
     """The pid baseline on the linear plant: the gain on u at which the flown loop diverges is the
     design's own gain_margin_up (the sampled loop's spectral radius crosses 1), within the search's
     tolerance: its linear_feedback is the law it flies and its stated margin is not assumed."""
-    from ailc.control.pid import PIDConfig, design_pid
+    from ailc.controllers.pid import PIDConfig, design_pid
     s = parse_scenario({
         "name": "linear_pid", "plant": {"type": "reduced", "params": PARAMS},
         "reference": {"amplitude": 0.01, "omega": 1.0, "ramp_tau": 0.5}, "time": {"T": 10.0, "dt": DT},

@@ -9,10 +9,11 @@ import yaml
 pytestmark = pytest.mark.jsbsim
 pytest.importorskip("jsbsim")
 
-from ailc.margins import MarginSettings, run_margins  # noqa: E402
-from ailc.runner import InlineRunner  # noqa: E402
-from ailc.scenario import parse_scenario  # noqa: E402
 from conftest import REPO  # noqa: E402
+
+from ailc.batch.runner import InlineRunner  # noqa: E402
+from ailc.commands.margins.margins import MarginSettings, run_margins  # noqa: E402
+from ailc.scenario.file import parse_scenario  # noqa: E402
 
 
 def test_jsbsim_margins_are_deterministic_and_bracketed():

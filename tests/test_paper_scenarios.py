@@ -12,11 +12,11 @@ import math
 import numpy as np
 import pytest
 import yaml
-
-from ailc.control.ailc import AILC, TRACE_LABELS
-from ailc.scenario import load_scenario
 from conftest import REPO
 from hand_ailc import HandAILC
+
+from ailc.controllers.ailc import AILC, TRACE_LABELS
+from ailc.scenario.file import load_scenario
 
 # Section 4 of Zhang, Tian, Yan (2022), as printed.
 MODEL = {"Lbar_0": -0.1, "Lbar_a": 0.74, "M_alpha": 0.1, "M_q": -0.02, "M_delta": 1.36, "VT": 200.0, "g": 9.8}

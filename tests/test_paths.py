@@ -12,12 +12,12 @@ import venv
 
 import pytest
 import yaml
-
-from ailc.catalog import find_scenario, shipped
-from ailc.cli import main
-from ailc.errors import AILCError
-from ailc.scenario import load_scenario
 from conftest import REPO, write_yaml
+
+from ailc.cli import main
+from ailc.core.catalog import find_scenario, shipped
+from ailc.core.errors import AILCError
+from ailc.scenario.file import load_scenario
 
 
 def jsbsim_scenario(aircraft) -> dict:

@@ -12,7 +12,6 @@ import shutil
 
 import pytest
 import yaml
-
 from conftest import REPO
 
 pytestmark = pytest.mark.jsbsim
@@ -20,7 +19,7 @@ pytestmark = pytest.mark.jsbsim
 jsbsim = pytest.importorskip("jsbsim")
 
 from ailc.cli import main  # noqa: E402
-from ailc.errors import AILCError, ScenarioError  # noqa: E402
+from ailc.core.errors import AILCError, ScenarioError  # noqa: E402
 from jsbsim_bridge import JSBSimPlant  # noqa: E402
 from jsbsim_bridge.profile import load_profile  # noqa: E402
 
@@ -161,8 +160,9 @@ def test_c172x_profile_builds_trims_and_holds_level(tmp_path):
         assert u_max == pytest.approx(0.34 - el.sign * plant.trim.elevator_pos_rad)
         # u = 0 keeps the trimmed elevator (the bias is not added twice), and the wing leveler
         # keeps the aircraft from rolling off: gamma stays within 0.01 rad for 10 s
-        from ailc.identify import fly_open_loop
         import numpy as np
+
+        from ailc.commands.identify.identify import fly_open_loop
 
         x, telem, n = fly_open_loop(plant, np.zeros(1200))
         assert n == 1200

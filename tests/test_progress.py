@@ -1,4 +1,4 @@
-"""Issue 29: the tool says what it is doing (ailc.progress): phase lines, numba's compiling said
+"""Issue 29: the tool says what it is doing (ailc.core.progress): phase lines, numba's compiling said
 when (and only when) numba compiles, an estimate of the time left that leaves the start-up out,
 --quiet silent, the API silent unless progress=True; and the smaller command-line items:
 --version, validate telling files apart by content, suggestions, ailc list's columns."""
@@ -11,12 +11,13 @@ import re
 import sys
 
 import pytest
+from conftest import REPO, SMALL, write_yaml
 
 import ailc
-from ailc import jit, progress
 from ailc.cli import main
 from ailc.cli.validate import KINDS, kind_of
-from conftest import REPO, SMALL, write_yaml
+from ailc.core import progress
+from ailc.kernels import jit
 
 
 def test_the_pace_leaves_out_each_workers_first_item():
@@ -141,8 +142,8 @@ def test_list_aligns_every_description(capsys):
 
 
 def test_to_pandas_says_how_to_install_pandas_when_it_is_missing(monkeypatch):
-    from ailc.errors import AILCError
-    from ailc.results import require_pandas
+    from ailc.core.errors import AILCError
+    from ailc.flying.results import require_pandas
 
     assert require_pandas().__name__ == "pandas"
     monkeypatch.setitem(sys.modules, "pandas", None)          # as if it were not installed

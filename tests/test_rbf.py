@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from ailc.rbf import diagonal_centres, gaussian_basis
+from ailc.controllers.rbf import diagonal_centres, gaussian_basis
 
 
 def test_basis_by_hand_two_inputs():

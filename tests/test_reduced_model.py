@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from ailc.kernels.reduced import derivatives, uncertainty
 from ailc.plants.base import check_plant
 from ailc.plants.reduced import ModelParams, ReducedPlant, uncertainty_table
-from ailc.plants.reduced_kernel import derivatives, uncertainty
 
 PAPER = ModelParams()  # the paper's section-4 parameters are the defaults
 PAPER_UNC = [[{"amp": 0.01, "sin": 2.0}], [{"amp": 0.1, "cos": 2.0}], [{"amp": 0.05, "sin": 1.0, "cos": 2.0}]]

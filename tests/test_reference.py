@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from ailc import reference as R
-from ailc.errors import ScenarioError
+from ailc.core.errors import ScenarioError
+from ailc.scenario import reference as R
 
 SHAPES = {
     "sine": {"amplitude": 0.05, "period": 10.0, "ramp_tau": 1.0},
@@ -78,8 +78,8 @@ def test_bad_references_name_the_key(raw, key, tmp_path):
 def test_a_scenario_flies_a_step(small):
     import copy
 
-    from ailc.campaign import run_campaign
-    from ailc.scenario import parse_scenario
+    from ailc.flying.campaign import run_campaign
+    from ailc.scenario.file import parse_scenario
 
     raw = copy.deepcopy(small)
     raw.update(trials=2, time={"T": 2.0, "dt": 0.001}, traces={"keep": []},

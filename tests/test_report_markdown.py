@@ -14,11 +14,11 @@ import json
 import re
 
 import pytest
+from conftest import SMALL, write_yaml
 from markdown_it import MarkdownIt
 
 from ailc.cli import main
-from ailc.report.markdown import markdown_table
-from conftest import SMALL, write_yaml
+from ailc.reports.markdown import markdown_table
 
 GFM = MarkdownIt("commonmark").enable("table")
 DELIMITER = re.compile(r"^\|(\s*:?-+:?\s*\|)+\s*$")

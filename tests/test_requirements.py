@@ -1,4 +1,4 @@
-"""ailc.requirements: the issue's example requirements on a campaign (their robustness against
+"""ailc.scenario.requirements: the issue's example requirements on a campaign (their robustness against
 the numbers they read, computed here by hand), the campaign's robustness in summary.json, and a
 bad block is one line naming the file and the key."""
 
@@ -9,10 +9,10 @@ import math
 
 import numpy as np
 import pytest
-
-from ailc import requirements as req
-from ailc.cli import main
 from conftest import write_yaml
+
+from ailc.cli import main
+from ailc.scenario import requirements as req
 
 SERIES = ("trial", "rms_z1", "max_abs_z1", "max_abs_u", "norm_u", "stop_time", "diverged", "sat_steps")
 

@@ -12,11 +12,11 @@ import shutil
 
 import numpy as np
 import pytest
+from conftest import SMALL, same_result_files, write_yaml
 
 import ailc
 from ailc.cli import main
-from ailc.fileio import FolderLock, read_npz
-from conftest import SMALL, same_result_files, write_yaml
+from ailc.core.fileio import FolderLock, read_npz
 
 
 @pytest.fixture
@@ -32,7 +32,7 @@ def tiny():
 @pytest.fixture(autouse=True)
 def no_figures(monkeypatch):
     """Figures cost a second a run and are not what these tests are about."""
-    monkeypatch.setattr("ailc.report.run.write_figures", lambda run_dir, figures: {})
+    monkeypatch.setattr("ailc.reports.run.write_figures", lambda run_dir, figures: {})
 
 
 def snapshot(folder):
@@ -51,7 +51,7 @@ def one_line_error(capsys, *expect):
 
 def interrupt_at(monkeypatch, trial):
     """Ctrl-C right after trial ``trial``'s checkpoint (as a signal there would land)."""
-    from ailc.progress import Progress
+    from ailc.core.progress import Progress
     original = Progress.__call__
 
     def call(self, k, K, row):
@@ -158,7 +158,7 @@ def test_4_the_digest_covers_the_package_version(tiny, chdir_tmp, capsys, monkey
     """(The aircraft profile and model files: tests/test_robustness_jsbsim.py.)"""
     interrupted_run(tiny, chdir_tmp, capsys, monkeypatch, 2)
     before = snapshot(chdir_tmp / "D")
-    monkeypatch.setattr(ailc.version, "__version__", "99.0")
+    monkeypatch.setattr(ailc.core.version, "__version__", "99.0")
     assert main(["run", "--resume", "D", "--quiet"]) == 2
     one_line_error(capsys, "D: the ailc version changed since checkpoint.npz was written",
                    "cannot be resumed")
@@ -231,13 +231,13 @@ def test_a_resume_after_skipped_checkpoints_gives_the_uninterrupted_result(tiny,
     """Checkpoints are written by time, not after every trial: a SIGKILL after trial 5, when only
     trial 1's checkpoint is written (the folder copied as the kill leaves it: no flush, rows 2-5
     and the kept trace of trial 3 past the checkpoint), resumes from trial 2 and ends identical."""
-    import ailc.store
-    from ailc.progress import Progress
+    import ailc.flying.store
+    from ailc.core.progress import Progress
 
     tiny["traces"] = {"keep": [3]}
     f = write_yaml(chdir_tmp / "s.yaml", tiny)
     assert main(["run", str(f), "--out", "ref", "--quiet"]) == 0
-    monkeypatch.setattr(ailc.store, "CHECKPOINT_EVERY_S", float("inf"))
+    monkeypatch.setattr(ailc.flying.store, "CHECKPOINT_EVERY_S", float("inf"))
     original = Progress.__call__
 
     def call(self, k, K, row):
@@ -261,9 +261,9 @@ def test_a_resume_after_skipped_checkpoints_gives_the_uninterrupted_result(tiny,
 def test_an_interrupt_writes_the_last_trials_checkpoint(tiny, chdir_tmp, monkeypatch, capsys):
     """Ctrl-C between two timed checkpoints: the last completed trial's checkpoint is written
     on the way out, so all trials done are saved."""
-    import ailc.store
+    import ailc.flying.store
 
-    monkeypatch.setattr(ailc.store, "CHECKPOINT_EVERY_S", float("inf"))
+    monkeypatch.setattr(ailc.flying.store, "CHECKPOINT_EVERY_S", float("inf"))
     f = write_yaml(chdir_tmp / "s.yaml", tiny)
     interrupt_at(monkeypatch, 4)
     assert main(["run", str(f), "--out", "D", "--quiet"]) == 130

@@ -15,12 +15,18 @@ import tempfile
 import time
 
 import pytest
+from conftest import REPO, write_yaml
+from test_robustness import (  # noqa: F401
+    interrupt_at,
+    no_figures,
+    one_line_error,
+    same_results,
+    snapshot,
+    tiny,
+)
 
 from ailc.cli import main
-from ailc.interrupt import Interrupted, from_c, signals_as_exceptions
-from conftest import REPO, write_yaml
-from test_robustness import (interrupt_at, no_figures, one_line_error, same_results, snapshot,  # noqa: F401
-                             tiny)
+from ailc.core.interrupt import Interrupted, from_c, signals_as_exceptions
 
 BIG = 10 ** 400
 ROOT = os.geteuid() == 0
@@ -185,7 +191,8 @@ def test_validate_runs_the_checks_run_makes_before_its_first_trial(tiny, chdir_t
 def test_identify_checks_its_arguments_before_the_work(tiny, chdir_tmp, capsys, monkeypatch, args, expect):
     f = write_yaml(chdir_tmp / "s.yaml", tiny)
     if "--out" in args:          # checked before the identification runs: it must never start
-        monkeypatch.setattr("ailc.identify.identify_plant", lambda *a, **k: pytest.fail("ran first"))
+        monkeypatch.setattr("ailc.commands.identify.identify.identify_plant",
+                            lambda *a, **k: pytest.fail("ran first"))
     assert main(["identify", str(f), *args]) == 2
     one_line_error(capsys, expect)
 
@@ -231,7 +238,8 @@ def _corrupt(d, how):
         ck.write_bytes(os.urandom(len(data)))
     elif how == "checkpoint missing a key":
         import numpy as np
-        from ailc.fileio import read_npz, write_npz
+
+        from ailc.core.fileio import read_npz, write_npz
         arrays = read_npz(ck)
         del arrays["k_done"]
         write_npz(ck, arrays)
@@ -272,15 +280,15 @@ CORRUPT = {
 @pytest.fixture(scope="module")
 def interrupted_folder(tmp_path_factory):
     """A run folder Ctrl-C'd after trial 3 of 6 (built once for the table below)."""
-    from _pytest.monkeypatch import MonkeyPatch
     import conftest
+    from _pytest.monkeypatch import MonkeyPatch
     base = tmp_path_factory.mktemp("base")
     s = copy.deepcopy(conftest.SMALL)
     s["time"]["T"], s["trials"], s["traces"] = 0.5, 6, {"keep": [2]}
     f = write_yaml(base / "s.yaml", s)
     mp = MonkeyPatch()
     try:
-        mp.setattr("ailc.report.run.write_figures", lambda run_dir, figures: {})
+        mp.setattr("ailc.reports.run.write_figures", lambda run_dir, figures: {})
         interrupt_at(mp, 3)
         cwd = os.getcwd()
         os.chdir(base)
@@ -341,7 +349,7 @@ def test_a_signal_ends_with_its_status_and_a_resumable_folder(tiny, chdir_tmp, c
     assert "Traceback" not in err and "are saved. Continue with: ailc run --resume D" in err
     assert not any(p.name.endswith(".tmp") for p in (chdir_tmp / "D").rglob("*"))
     assert not (chdir_tmp / "D" / ".ailc.lock").exists()
-    from ailc.fileio import read_npz
+    from ailc.core.fileio import read_npz
     k = int(read_npz(chdir_tmp / "D" / "checkpoint.npz")["k_done"])
     assert main(["run", "--resume", "D", "--trials", str(k + 2), "--quiet"]) == 0
     assert main(["run", str(f), "--out", "R", "--trials", str(k + 2), "--quiet"]) == 0
@@ -363,11 +371,12 @@ def test_a_signal_inside_a_callback_from_c_is_delivered_once_it_returned():
 
 def test_interrupted_before_the_first_checkpoint_says_so_and_resume_starts_it(tiny, chdir_tmp, capsys,
                                                                               monkeypatch):
-    import ailc.campaign
+    import ailc.flying.campaign
 
     f = write_yaml(chdir_tmp / "s.yaml", tiny)
     with monkeypatch.context() as m:
-        m.setattr(ailc.campaign.SampledTrial, "__call__", lambda *a: (_ for _ in ()).throw(KeyboardInterrupt))
+        m.setattr(ailc.flying.campaign.SampledTrial, "__call__",
+                  lambda *a: (_ for _ in ()).throw(KeyboardInterrupt))
         assert main(["run", str(f), "--out", "D", "--quiet"]) == 130
     err = capsys.readouterr().err
     assert "interrupted before trial 1 ended; no trial is saved. Start it again with: ailc run --resume D" \
@@ -381,7 +390,7 @@ def test_interrupted_before_the_first_checkpoint_says_so_and_resume_starts_it(ti
 def test_interrupted_while_writing_the_report_resume_writes_it(tiny, chdir_tmp, capsys, monkeypatch):
     f = write_yaml(chdir_tmp / "s.yaml", tiny)
     with monkeypatch.context() as m:
-        m.setattr("ailc.report.run.write_figures", lambda *a: (_ for _ in ()).throw(Interrupted(15)))
+        m.setattr("ailc.reports.run.write_figures", lambda *a: (_ for _ in ()).throw(Interrupted(15)))
         assert main(["run", str(f), "--out", "D", "--quiet"]) == 143
     assert "interrupted while writing the report; all 6 trials are saved. Write it with: " \
         "ailc run --resume D" in capsys.readouterr().err
@@ -391,7 +400,7 @@ def test_interrupted_while_writing_the_report_resume_writes_it(tiny, chdir_tmp, 
 
 
 def test_disk_full_is_one_line_exit_3_and_the_folder_stays_resumable(tiny, chdir_tmp, capsys, monkeypatch):
-    from ailc.store import RunStore
+    from ailc.flying.store import RunStore
     f = write_yaml(chdir_tmp / "s.yaml", tiny)
     original = RunStore.checkpoint
 

@@ -12,18 +12,18 @@ import time
 
 import pytest
 import yaml
-
-from ailc.cli import main
-from ailc.interrupt import CALLBACKS
 from conftest import REPO, write_yaml
 from test_robustness import interrupted_run, one_line_error, snapshot
+
+from ailc.cli import main
+from ailc.core.interrupt import CALLBACKS
 
 pytestmark = pytest.mark.jsbsim
 
 
 @pytest.fixture(autouse=True)
 def no_figures(monkeypatch):
-    monkeypatch.setattr("ailc.report.run.write_figures", lambda run_dir, figures: {})
+    monkeypatch.setattr("ailc.reports.run.write_figures", lambda run_dir, figures: {})
 
 
 @pytest.fixture

@@ -27,16 +27,16 @@ from pathlib import Path
 
 import pytest
 import yaml
-
-from ailc import cmdargs
-from ailc.cli import main
-from ailc.errors import AILCError
-from ailc.fileio import MAX_YAML_BYTES, FolderLock
-from ailc.reference import MAX_TABLE_BYTES
-from ailc.sweep.run import PLAN
-from ailc.sweep import run as sweep_run
 from conftest import REPO, SMALL, write_yaml
 from test_robustness import no_figures, one_line_error, snapshot  # noqa: F401
+
+from ailc.batch import sweep as sweep_run
+from ailc.batch.sweep import PLAN
+from ailc.cli import main
+from ailc.core import cmdargs
+from ailc.core.errors import AILCError
+from ailc.core.fileio import MAX_YAML_BYTES, FolderLock
+from ailc.scenario.reference import MAX_TABLE_BYTES
 
 
 def _tiny(trials=2, T=0.5) -> dict:
@@ -140,7 +140,7 @@ def finished_sweep(tmp_path_factory):
 @pytest.fixture
 def cut_sweep(finished_sweep, tmp_path, monkeypatch):
     """A copy of the finished sweep with cases 2 and 3 to fly again (as a killed sweep leaves it)."""
-    monkeypatch.setattr("ailc.report.sweep.write_sweep_figures", lambda *a, **k: {}, raising=False)
+    monkeypatch.setattr("ailc.commands.sweep.report.write_sweep_figures", lambda *a, **k: {}, raising=False)
     d = tmp_path / "S"
     shutil.copytree(finished_sweep, d)
     for name in ("c0002.json", "c0003.json", "../sweep.csv", "../sweep.json", "../sweep.md"):
@@ -377,8 +377,8 @@ RACE = {
 #: the window between checking a new folder and locking it, held open
 _RACER = """
 import glob, os, sys, time
-import ailc.store
-from ailc.sweep import run as sweep_run     # ailc.sweep is the API's function
+import ailc.flying.store
+from ailc.batch import sweep as sweep_run
 from ailc.cli import main
 import ailc.cli.{command}
 
@@ -394,7 +394,7 @@ def barrier(check):
     return checked
 
 
-ailc.store.check_output = barrier(ailc.store.check_output)
+ailc.flying.store.check_output = barrier(ailc.flying.store.check_output)
 sweep_run.check_free = barrier(sweep_run.check_free)
 sys.exit(main({argv!r}))
 """
@@ -478,18 +478,19 @@ def test_a_sweeps_limits_are_blamed_on_the_sweep_file_and_its_key(tmp_path, caps
 
 def test_the_package_imports_without_fcntl():
     code = ("import sys; sys.modules['fcntl'] = None\n"
-            "import ailc, ailc.cli, ailc.fileio, ailc.store, ailc.runner, ailc.sweep.run, ailc.cli.sweep\n"
-            "assert ailc.fileio.fcntl is None\nprint('ok')\n")
+            "import ailc, ailc.cli, ailc.core.fileio, ailc.flying.store, ailc.batch.runner\n"
+            "import ailc.batch.sweep, ailc.cli.sweep\n"
+            "assert ailc.core.fileio.fcntl is None\nprint('ok')\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr
 
 
 def test_without_fcntl_a_run_works_and_the_lock_holds_by_pid(chdir_tmp, monkeypatch, capsys):
-    monkeypatch.setattr("ailc.fileio.fcntl", None)
-    monkeypatch.setattr("ailc.fileio.msvcrt", None)
+    monkeypatch.setattr("ailc.core.fileio.fcntl", None)
+    monkeypatch.setattr("ailc.core.fileio.msvcrt", None)
     f = write_yaml(chdir_tmp / "s.yaml", _tiny())
     assert main(["run", str(f), "--out", "D", "--quiet"]) == 0
-    code = ("import sys, time; sys.modules['fcntl'] = None\nfrom ailc.fileio import FolderLock\n"
+    code = ("import sys, time; sys.modules['fcntl'] = None\nfrom ailc.core.fileio import FolderLock\n"
             "FolderLock('D')\nprint('held', flush=True)\ntime.sleep(60)")
     holder = subprocess.Popen([sys.executable, "-c", code], cwd=chdir_tmp, stdout=subprocess.PIPE, text=True)
     try:

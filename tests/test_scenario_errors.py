@@ -1,9 +1,9 @@
 """Bad scenarios: a one-line error naming the file and the key, exit status 2, nothing written."""
 
 import pytest
+from conftest import write_yaml
 
 from ailc.cli import main
-from conftest import write_yaml
 
 
 def _set(d, path, value):
@@ -76,6 +76,6 @@ def test_usage_error_is_one_line(capsys):
 def test_shipped_scenarios_validate(capsys):
     from conftest import REPO
     for f in sorted((REPO / "scenarios").glob("*.yaml")):
-        from ailc.scenario import load_scenario
+        from ailc.scenario.file import load_scenario
         s = load_scenario(f)
         assert s.trials >= 1, f

@@ -1,7 +1,7 @@
 """Issue 29: the JSON Schemas an editor reads and ``ailc validate`` agree on a table of variants of
 the shipped files, checked by a real JSON Schema validator (jsonschema, draft 2020-12); where they
 cannot (a rule JSON Schema cannot say), the variant names the documented exception
-(:data:`ailc.json_schema.VALIDATE_ONLY`): the schema accepts it and validate refuses it.
+(:data:`ailc.commands.schema.json_schema.VALIDATE_ONLY`): the schema accepts it and validate refuses it.
 
 "validate" here is what validate checks of the file itself (reading and validating it, its
 profile, a sweep's base and cases), not the plant built from it (the FDM, the trim), which no
@@ -14,13 +14,13 @@ import copy
 import jsonschema
 import pytest
 import yaml
-
-from ailc import json_schema as js
-from ailc.errors import AILCError
-from ailc.registry import profile_plant
-from ailc.scenario import load_scenario
-from ailc.sweep.spec import load_sweep
 from conftest import REPO
+
+from ailc.batch.cases import load_sweep
+from ailc.commands.schema import json_schema as js
+from ailc.core.errors import AILCError
+from ailc.core.registry import profile_plant
+from ailc.scenario.file import load_scenario
 
 _FOLDER = {"scenario": REPO / "scenarios", "profile": REPO / "aircraft",
            "sweep": REPO / "scenarios" / "sweeps"}
@@ -153,7 +153,7 @@ def test_the_shipped_files_name_their_schema_where_an_install_puts_it():
     pyproject.toml ships the schemas (a wheel install was checked by hand: README, issue 29)."""
     import tomllib
 
-    from ailc.catalog import SHIPPED
+    from ailc.core.catalog import SHIPPED
 
     data = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["ailc"]
     assert "shipped/schemas/*.json" in data

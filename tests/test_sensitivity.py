@@ -7,10 +7,10 @@ import json
 
 import numpy as np
 import pytest
-
-from ailc import sensitivity
-from ailc.cli import main
 from conftest import write_yaml
+
+from ailc.batch import sensitivity
+from ailc.cli import main
 
 
 def test_the_design_is_saltellis_in_salibs_order():

@@ -5,11 +5,11 @@ comparison and the baselines behind the jsbsim marker)."""
 from __future__ import annotations
 
 import pytest
-
-from ailc.catalog import shipped
-from ailc.cli import main
-from ailc.scenario import load_scenario
 from conftest import REPO, assert_findings_follow_their_rules
+
+from ailc.cli import main
+from ailc.core.catalog import shipped
+from ailc.scenario.file import load_scenario
 
 
 def _kind(name: str) -> str:

@@ -7,16 +7,16 @@ from __future__ import annotations
 
 import pytest
 import yaml
-
-from ailc.advice import reference_limits
-from ailc.campaign import run_campaign
-from ailc.cli import main
-from ailc.plants.facts import ModelParams
-from ailc.scenario import load_scenario
-from ailc.starter import controller_block, design, reference_arg
-from ailc.verdicts import diagnose
 from conftest import REPO, write_yaml
 from test_advice import _advice as _warnings
+
+from ailc.cli import main
+from ailc.commands.init.starter import controller_block, design, reference_arg
+from ailc.flying.campaign import run_campaign
+from ailc.judging.advice import reference_limits
+from ailc.judging.verdicts import diagnose
+from ailc.plants.facts import ModelParams
+from ailc.scenario.file import load_scenario
 
 # the 737's linearisation at 200 m/s, 20,000 ft (ailc identify 737), as a reduced plant
 P737 = {"Lbar_a": 0.641063, "Lbar_0": 0.0490332, "M_alpha": -2.63519, "M_q": -1.03031, "M_delta": 2.43632,

@@ -1,10 +1,10 @@
-"""ailc.stl: rtamt's formulas, evaluated with numpy by rtamt's own discrete-time offline semantics
+"""ailc.scenario.stl: rtamt's formulas, evaluated with numpy by rtamt's own discrete-time offline semantics
 (checked against rtamt's evaluator, sample by sample), and the errors a formula can give."""
 
 import numpy as np
 import pytest
 
-from ailc import stl
+from ailc.scenario import stl
 
 FORMULAS = [
     "always(abs(u) <= 0.3)",

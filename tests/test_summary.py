@@ -8,8 +8,8 @@ import warnings
 import numpy as np
 import pytest
 
-from ailc.campaign import summarize_trial
-from ailc.control.ailc_layout import TRACE_LABELS
+from ailc.flying.campaign import summarize_trial
+from ailc.kernels.ailc_layout import TRACE_LABELS
 
 L = TRACE_LABELS
 

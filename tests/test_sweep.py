@@ -12,17 +12,17 @@ import time
 import numpy as np
 import pytest
 import yaml
-
-from ailc.cli import main
-from ailc.results import CampaignResult
-from ailc.runner import InlineRunner
-from ailc.scenario import load_scenario
-from ailc.sweep.case import case_row
-from ailc.sweep.run import run_sweep, start_sweep
-from ailc.sweep.spec import load_sweep
-from ailc.sweep import case as case_mod
-from ailc.verdicts import diagnose
 from conftest import REPO, write_yaml
+
+from ailc.batch import case as case_mod
+from ailc.batch.case import case_row
+from ailc.batch.cases import load_sweep
+from ailc.batch.runner import InlineRunner
+from ailc.batch.sweep import run_sweep, start_sweep
+from ailc.cli import main
+from ailc.flying.results import CampaignResult
+from ailc.judging.verdicts import diagnose
+from ailc.scenario.file import load_scenario
 
 
 @pytest.fixture
@@ -232,7 +232,7 @@ def test_cases_that_build_the_same_plant_run_together_with_the_same_bytes(base, 
     builds = []
     real = case_mod.build_plant
     monkeypatch.setattr(case_mod, "build_plant", lambda *a: builds.append(1) or real(*a))
-    from ailc.sweep import run as run_mod      # (ailc.sweep is the API's function)
+    from ailc.batch import sweep as run_mod  # (ailc.sweep is the API's function)
     for name, key in (("grouped", run_mod.plant_key), ("in_order", lambda s: str(id(s)))):
         monkeypatch.setattr(run_mod, "plant_key", key)
         case_mod._LOCAL.plant, builds[:] = None, []
@@ -252,7 +252,7 @@ def test_without_dask_the_error_names_the_extra(base, tmp_path, capsys, monkeypa
 
 
 def test_a_shipped_sweep_is_named_by_name():
-    from ailc.catalog import find_sweep, shipped
+    from ailc.core.catalog import find_sweep, shipped
 
     assert set(shipped("sweeps")) == {p.stem for p in (REPO / "scenarios" / "sweeps").glob("*.yaml")}
     for name in shipped("sweeps"):
@@ -272,7 +272,7 @@ def test_controller_type_is_a_sweep_axis_like_any_key(base, tmp_path):
 
 
 def test_a_sweep_folder_in_use_is_refused(base, tmp_path, capsys):
-    from ailc.store import hold_folder
+    from ailc.flying.store import hold_folder
 
     f = _sweep(tmp_path, base, grid={"controller.c1": [20]}, monte_carlo={
         "samples": 1, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}})

@@ -9,10 +9,11 @@ import yaml
 pytestmark = pytest.mark.jsbsim
 pytest.importorskip("jsbsim")
 
-from ailc.cli import main  # noqa: E402
-from ailc.sweep import case as case_mod  # noqa: E402
-from ailc.sweep.spec import load_sweep  # noqa: E402
 from conftest import REPO  # noqa: E402
+
+from ailc.batch import case as case_mod  # noqa: E402
+from ailc.batch.cases import load_sweep  # noqa: E402
+from ailc.cli import main  # noqa: E402
 
 
 @pytest.fixture

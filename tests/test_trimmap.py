@@ -8,10 +8,20 @@ import math
 import pytest
 
 from ailc.cli import main
-from ailc.errors import AILCError
+from ailc.commands.trim.maps import (
+    GRID_MOST,
+    Grid,
+    MapTarget,
+    TrimResult,
+    check_size,
+    covering_box,
+    default_grid,
+    grid_from_options,
+    grid_options,
+    parse_grid,
+)
+from ailc.core.errors import AILCError
 from ailc.plants.facts import Assumption3, ModelParams
-from ailc.trimmap import GRID_MOST, Grid, MapTarget, TrimResult, check_size, covering_box, default_grid, \
-    grid_from_options, grid_options, parse_grid
 
 
 def _speeds(text):
@@ -81,7 +91,7 @@ def test_covering_box_has_the_margin_and_skips_unusable_points():
 
 
 def test_box_verdict_says_whether_the_profile_box_covers():
-    from ailc.report.trimmap import box_verdict
+    from ailc.commands.trim.report import box_verdict
 
     pts = [_point(150, 0, 0.5, 2.0), _point(200, 0, 1.0, 4.0)]
     _, words = box_verdict(pts, Assumption3(0.4, 1.2, 1.5, 5.0))
@@ -93,7 +103,7 @@ def test_box_verdict_says_whether_the_profile_box_covers():
 
 
 def test_short_period_of_a_point():
-    from ailc.report.trimmap import short_period
+    from ailc.commands.trim.report import short_period
 
     p = ModelParams(Lbar_a=0.641, M_alpha=-2.635, M_q=-1.030, M_delta=2.44)
     wn, zeta = short_period(TrimResult(200, 20000, True, True, model=p))

@@ -17,7 +17,7 @@ pytestmark = pytest.mark.jsbsim
 jsbsim = pytest.importorskip("jsbsim")
 
 from ailc.cli import main  # noqa: E402
-from ailc.registry import plant_class  # noqa: E402
+from ailc.core.registry import plant_class  # noqa: E402
 
 
 def _rows(path):
@@ -65,7 +65,7 @@ def test_a_point_on_the_speed_bands_edge_is_refused_whatever_the_trims_last_digi
 
 
 def test_failed_trim_error_carries_the_reason():
-    from ailc.errors import AILCError
+    from ailc.core.errors import AILCError
     from jsbsim_bridge import JSBSimPlant
 
     over = {"flight_condition": {"VT_mps": 300.0}, "envelope": {"speed_max_mps": 350.0}}

@@ -7,14 +7,14 @@ import dataclasses
 import json
 
 import pytest
-
-from ailc.baselines import baseline_scenarios, plant_facts
-from ailc.cli import main
-from ailc.runner import make_runner
-from ailc.scenario import parse_scenario
-from ailc.tuning import PENALTY, knobs_of, run_tuning, tune
 from conftest import write_yaml
 from test_report_markdown import check_gfm
+
+from ailc.batch.runner import make_runner
+from ailc.cli import main
+from ailc.commands.baselines.baselines import baseline_scenarios, plant_facts
+from ailc.commands.baselines.tuning import PENALTY, knobs_of, run_tuning, tune
+from ailc.scenario.file import parse_scenario
 
 
 def _tiny(small):
@@ -99,12 +99,12 @@ def test_a_bad_budget_is_one_line_exit_2(small, chdir_tmp, capsys, value, expect
 
 
 def test_an_interrupt_in_the_tuning_leaves_nothing(small, chdir_tmp, capsys, monkeypatch):
-    import ailc.tuning
+    import ailc.commands.baselines.tuning
 
     def stop(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(ailc.tuning, "tune", stop)
+    monkeypatch.setattr(ailc.commands.baselines.tuning, "tune", stop)
     f = write_yaml(chdir_tmp / "s.yaml", _tiny(small))
     assert main(["baselines", str(f), "--out", "a", "--controllers", "pid", "--tune", "3", "--workers", "1",
                  "--quiet"]) == 130

@@ -1,7 +1,7 @@
 """Verdicts that depend on the campaign's length: u_settles does not judge a short campaign
 against trial 1, whose u flies the initial estimates."""
 
-from ailc.verdicts import check_u_settles
+from ailc.judging.verdicts import check_u_settles
 
 
 def _rows(umax):
@@ -25,7 +25,7 @@ def test_two_trials_compare_the_two():
 
 
 def test_twin_quality_words_follow_the_stated_rule():
-    from ailc.verdicts import twin_quality
+    from ailc.judging.verdicts import twin_quality
 
     assert twin_quality(0.06).startswith("a good stand-in: its gamma is off by 6%")
     assert twin_quality(0.2).startswith("a rough stand-in")

@@ -11,9 +11,9 @@ A command that writes a folder (``run``, ``compare``, ``baselines``, ...) checks
 can fail before its first trial (the scenario, the output folder, the plant built and
 trimmed, the controller resolved: what ``validate`` checks) before it changes anything, holds
 the folder's lock for its whole life and replaces a previous result as a whole
-(:class:`ailc.store.OutputFolder`, :func:`ailc.cli.common.into_folder`).
+(:class:`ailc.flying.store.OutputFolder`, :func:`ailc.cli.common.into_folder`).
 
-Every command says what it is doing on stderr (:mod:`ailc.progress`: a line before each wait,
+Every command says what it is doing on stderr (:mod:`ailc.core.progress`: a line before each wait,
 progress with the time left), unless it has ``--quiet`` and is given it.
 
 Each command is a module ``ailc.cli.<module>`` with ``add_arguments(parser)`` and
@@ -28,13 +28,13 @@ import importlib
 import os
 import sys
 
-from ..errors import AILCError
-from ..fileio import os_message
-from ..interrupt import signals_as_exceptions
-from ..progress import showing
-from ..registry import PLANT_GROUP, names, plant_class
-from ..version import versions
-from .common import Parser, one_line, say
+from ailc.cli.common import Parser, one_line, say
+from ailc.core.errors import AILCError
+from ailc.core.fileio import os_message
+from ailc.core.interrupt import signals_as_exceptions
+from ailc.core.progress import showing
+from ailc.core.registry import PLANT_GROUP, names, plant_class
+from ailc.core.version import versions
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 

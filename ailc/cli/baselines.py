@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from ..baselines import baseline_scenarios, controller_list, plant_facts, run_baselines
-from ..catalog import find_scenario
-from ..errors import AILCError
-from ..tuning import tune_budget, with_tuning
-from .baselines_sweep import main_sweep
-from .common import add_strict, check_workers, into_folder, load, out_arg, summary_status, with_trials
+from ailc.cli.baselines_sweep import main_sweep
+from ailc.cli.common import add_strict, check_workers, into_folder, load, out_arg, summary_status, with_trials
+from ailc.commands.baselines.baselines import baseline_scenarios, controller_list, plant_facts, run_baselines
+from ailc.commands.baselines.tuning import tune_budget, with_tuning
+from ailc.core.catalog import find_scenario
+from ailc.core.errors import AILCError
 
 __all__ = ["add_arguments", "main"]
 

@@ -1,16 +1,16 @@
 """``ailc baselines SCENARIO --sweep SWEEP``: every controller over the same cases of a sweep
-(:mod:`ailc.baseline_sweep`), on the one runner, into one folder put in place as a whole."""
+(:mod:`ailc.commands.baselines.sweep`), on the one runner, into one folder put in place as a whole."""
 
 from __future__ import annotations
 
-from ..baseline_sweep import baseline_sweep_spec, run_baseline_sweep
-from ..catalog import find_sweep
-from ..errors import AILCError
-from ..progress import Count, phase
-from ..runner import make_runner
-from ..scenario import Scenario
-from ..sweep.spec import load_sweep
-from .common import into_folder, out_arg, summary_status
+from ailc.batch.cases import load_sweep
+from ailc.batch.runner import make_runner
+from ailc.cli.common import into_folder, out_arg, summary_status
+from ailc.commands.baselines.sweep import baseline_sweep_spec, run_baseline_sweep
+from ailc.core.catalog import find_sweep
+from ailc.core.errors import AILCError
+from ailc.core.progress import Count, phase
+from ailc.scenario.file import Scenario
 
 __all__ = ["main_sweep"]
 

@@ -9,11 +9,11 @@ import sys
 from pathlib import Path
 from typing import Callable
 
-from ..errors import AILCError
-from ..staging import into_new_folder
-from ..schema import LIMITS
-from ..scenario import Scenario, load_scenario
-from ..store import read_marker
+from ailc.core.errors import AILCError
+from ailc.core.schema import LIMITS
+from ailc.flying.staging import into_new_folder
+from ailc.flying.store import read_marker
+from ailc.scenario.file import Scenario, load_scenario
 
 __all__ = ["Parser", "one_line", "say", "interrupted", "check_trials", "check_workers", "with_trials",
            "out_arg", "load", "into_folder", "summary_status", "add_strict", "strict", "MISSED_BAR"]
@@ -105,7 +105,7 @@ def load(path: Path) -> Scenario:
 def into_folder(out: Path, kind: str, work: Callable[[Path], object], again: str, *,
                 scenario: Scenario | None = None, marker: dict | None = None,
                 then: Callable[[object], object] | None = None):
-    """:func:`ailc.staging.into_new_folder` for a command: ``work(staging)`` into a fresh
+    """:func:`ailc.flying.staging.into_new_folder` for a command: ``work(staging)`` into a fresh
     staging folder of ``out``, put in place as a whole, then ``then(work's result)`` there. On an
     interrupt before the folder is in place, ``out`` stays as it was and the exit status is
     returned (an int), the command to run ``again`` said. Returns then's result (else work's)."""

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from ..catalog import find_scenario
-from ..compare import check_compare_scenario, run_compare
-from .common import add_strict, into_folder, load, out_arg, summary_status, with_trials
+from ailc.cli.common import add_strict, into_folder, load, out_arg, summary_status, with_trials
+from ailc.commands.compare.compare import check_compare_scenario, run_compare
+from ailc.core.catalog import find_scenario
 
 __all__ = ["add_arguments", "main"]
 

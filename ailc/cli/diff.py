@@ -1,13 +1,13 @@
 """``ailc diff A B``: two run folders (or two sweep folders) side by side, one report
-(:mod:`ailc.diff`, :mod:`ailc.report.diff`)."""
+(:mod:`ailc.diff`, :mod:`ailc.commands.diff.report`)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from ..diff import diff_folders
-from ..report.diff import write_diff
-from .common import into_folder, out_arg
+from ailc.cli.common import into_folder, out_arg
+from ailc.commands.diff.diff import diff_folders
+from ailc.commands.diff.report import write_diff
 
 __all__ = ["add_arguments", "main"]
 

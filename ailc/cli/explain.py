@@ -6,14 +6,14 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..errors import AILCError
-from ..explain import explain
-from ..report.explain import write_explain_report
-from ..results import CampaignResult
-from ..runner import make_runner
-from ..store import hold_folder, load_run_scenario
-from ..verdicts import diagnose
-from .common import check_workers, into_folder, out_arg
+from ailc.batch.runner import make_runner
+from ailc.cli.common import check_workers, into_folder, out_arg
+from ailc.commands.explain.explain import explain
+from ailc.commands.explain.report import write_explain_report
+from ailc.core.errors import AILCError
+from ailc.flying.results import CampaignResult
+from ailc.flying.store import hold_folder, load_run_scenario
+from ailc.judging.verdicts import diagnose
 
 __all__ = ["add_arguments", "main"]
 

@@ -9,16 +9,23 @@ from pathlib import Path
 
 import yaml
 
-from ..catalog import find_falsification
-from ..errors import AILCError
-from ..falsify.search import CASES, CRITERIA, SearchProgress, load_plan, run_search, start_falsification, \
-    write_results
-from ..falsify.spec import load_falsification
-from ..report.falsify import write_falsify_report
-from ..runner import make_runner
-from ..store import hold_folder
-from ..sweep.case import run_case
-from .common import check_trials, check_workers, interrupted, into_folder, out_arg
+from ailc.batch.case import run_case
+from ailc.batch.runner import make_runner
+from ailc.cli.common import check_trials, check_workers, interrupted, into_folder, out_arg
+from ailc.commands.falsify.report import write_falsify_report
+from ailc.commands.falsify.search import (
+    CASES,
+    CRITERIA,
+    SearchProgress,
+    load_plan,
+    run_search,
+    start_falsification,
+    write_results,
+)
+from ailc.commands.falsify.spec import load_falsification
+from ailc.core.catalog import find_falsification
+from ailc.core.errors import AILCError
+from ailc.flying.store import hold_folder
 
 __all__ = ["add_arguments", "main"]
 
@@ -96,7 +103,7 @@ def _search(spec, out: Path, args) -> int:
 
 
 def _fly_worst(result, out: Path, runner) -> dict | None:
-    """Fly the worst case again into ``out/worst`` (a full run folder, :mod:`ailc.runfolder`); its
+    """Fly the worst case again into ``out/worst`` (a full run folder, :mod:`ailc.reports.runfolder`); its
     summary.json's requirements."""
     w = result.worst
     if w is None:

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import AILCError
-from ..fileio import check_can_write, write_text
-from ..identify import check_excitation, identify_plant, yaml_text
-from ..starter import resolve_target
+from ailc.commands.identify.identify import check_excitation, identify_plant, yaml_text
+from ailc.commands.init.starter import resolve_target
+from ailc.core.errors import AILCError
+from ailc.core.fileio import check_can_write, write_text
 
 __all__ = ["add_arguments", "main"]
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import sys
 
-from ..starter import init
-from .common import one_line
+from ailc.cli.common import one_line
+from ailc.commands.init.starter import init
 
 __all__ = ["add_arguments", "main"]
 

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from ..catalog import display, shipped
-from ..fileio import read_yaml
+from ailc.core.catalog import display, shipped
+from ailc.core.fileio import read_yaml
 
 __all__ = ["add_arguments", "main"]
 

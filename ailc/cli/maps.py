@@ -7,14 +7,14 @@ import sys
 import time
 from pathlib import Path
 
-from ..errors import AILCError
-from ..registry import plant_class
-from ..report.trimmap import trim_table_text, write_envelope_map, write_trim_map
-from ..runner import make_runner
-from ..starter import resolve_target
-from ..trimmap import grid_from_options, grid_options, run_grid
-from ..progress import phase
-from .common import check_workers, into_folder, out_arg
+from ailc.batch.runner import make_runner
+from ailc.cli.common import check_workers, into_folder, out_arg
+from ailc.commands.init.starter import resolve_target
+from ailc.commands.trim.maps import grid_from_options, grid_options, run_grid
+from ailc.commands.trim.report import trim_table_text, write_envelope_map, write_trim_map
+from ailc.core.errors import AILCError
+from ailc.core.progress import phase
+from ailc.core.registry import plant_class
 
 __all__ = ["add_arguments", "main"]
 

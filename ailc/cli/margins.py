@@ -5,15 +5,15 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .. import cmdargs
-from ..baselines import baseline_scenarios, controller_list, plant_facts
-from ..catalog import find_scenario
-from ..errors import AILCError
-from ..margins import MarginSettings, NoMargins, default_trials, run_margins
-from ..report.margins import write_margins_report
-from ..runner import make_runner
-from ..schema import LIMITS
-from .common import check_workers, into_folder, load, out_arg, with_trials
+from ailc.batch.runner import make_runner
+from ailc.cli.common import check_workers, into_folder, load, out_arg, with_trials
+from ailc.commands.baselines.baselines import baseline_scenarios, controller_list, plant_facts
+from ailc.commands.margins.margins import MarginSettings, NoMargins, default_trials, run_margins
+from ailc.commands.margins.report import write_margins_report
+from ailc.core import cmdargs
+from ailc.core.catalog import find_scenario
+from ailc.core.errors import AILCError
+from ailc.core.schema import LIMITS
 
 __all__ = ["add_arguments", "main"]
 

@@ -5,18 +5,27 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..assembly import preflight
-from ..catalog import find_scenario
-from ..errors import AILCError
-from ..explain import StartStates, explain_run
-from ..fileio import read_npz
-from ..progress import Progress
-from ..requirements import columns as requirement_columns
-from ..results import trial_columns
-from ..report.run import finish_run
-from ..runfolder import fly, prepare, store_of
-from ..store import CHECKPOINT, hold_folder, load_run_scenario, read_marker, remove_leftovers
-from .common import add_strict, check_trials, interrupted, into_folder, load, out_arg, strict, with_trials
+from ailc.cli.common import (
+    add_strict,
+    check_trials,
+    interrupted,
+    into_folder,
+    load,
+    out_arg,
+    strict,
+    with_trials,
+)
+from ailc.commands.explain.explain import StartStates, explain_run
+from ailc.core.catalog import find_scenario
+from ailc.core.errors import AILCError
+from ailc.core.fileio import read_npz
+from ailc.core.progress import Progress
+from ailc.flying.assembly import preflight
+from ailc.flying.results import trial_columns
+from ailc.flying.store import CHECKPOINT, hold_folder, load_run_scenario, read_marker, remove_leftovers
+from ailc.reports.run import finish_run
+from ailc.reports.runfolder import fly, prepare, store_of
+from ailc.scenario.requirements import columns as requirement_columns
 
 __all__ = ["add_arguments", "main", "EXPLAIN_BUDGET"]
 

@@ -1,14 +1,14 @@
 """``ailc schema [KIND]``: the JSON Schema of a scenario, profile or sweep file, for an editor;
 ``ailc schema [KIND] --write DIR`` writes it (every kind without KIND) into DIR and says the line
-that names it at the top of a YAML file (:mod:`ailc.json_schema`)."""
+that names it at the top of a YAML file (:mod:`ailc.commands.schema.json_schema`)."""
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
 
-from ..errors import AILCError
-from ..json_schema import EDITOR_COMMENT, KINDS, document, text, write
+from ailc.commands.schema.json_schema import EDITOR_COMMENT, KINDS, document, text, write
+from ailc.core.errors import AILCError
 
 __all__ = ["add_arguments", "main"]
 

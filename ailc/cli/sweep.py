@@ -5,16 +5,24 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..catalog import find_sweep
-from ..errors import AILCError
-from ..progress import Count, phase
-from ..report.sweep import write_sweep_report
-from ..runner import make_runner
-from ..store import hold_folder
-from ..sweep.run import (PLAN, check_free, clean_sweep, keep_runs, load_plan, new_sweep_folder, run_sweep,
-                         write_results)
-from ..sweep.spec import load_sweep
-from .common import add_strict, check_trials, check_workers, interrupted, strict
+from ailc.batch.cases import load_sweep
+from ailc.batch.runner import make_runner
+from ailc.batch.sweep import (
+    PLAN,
+    check_free,
+    clean_sweep,
+    keep_runs,
+    load_plan,
+    new_sweep_folder,
+    run_sweep,
+    write_results,
+)
+from ailc.cli.common import add_strict, check_trials, check_workers, interrupted, strict
+from ailc.commands.sweep.report import write_sweep_report
+from ailc.core.catalog import find_sweep
+from ailc.core.errors import AILCError
+from ailc.core.progress import Count, phase
+from ailc.flying.store import hold_folder
 
 __all__ = ["add_arguments", "main"]
 

@@ -5,7 +5,7 @@ the top level; a scenario otherwise), so that one more kind of file is one more 
 kind's check is what the command that reads it checks before its first trial:
 
 - a scenario (:func:`check_scenario`): everything ``ailc run`` checks before its first trial,
-  and the warnings on what is valid but will likely not work (:mod:`ailc.advice`);
+  and the warnings on what is valid but will likely not work (:mod:`ailc.judging.advice`);
 - an aircraft profile (:func:`check_profile`): its keys, then the plant built from it as a
   scenario builds it (the model, its properties, the elevator mapping against the model, the
   trim at the profile's flight condition);
@@ -20,15 +20,15 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..advice import advice
-from ..assembly import preflight
-from ..catalog import display, find_scenario, is_name, shipped, suggest
-from ..errors import AILCError
-from ..fileio import read_yaml
-from ..registry import profile_plant
-from ..store import check_output
-from ..sweep.spec import load_sweep
-from .common import load, one_line
+from ailc.batch.cases import load_sweep
+from ailc.cli.common import load, one_line
+from ailc.core.catalog import display, find_scenario, is_name, shipped, suggest
+from ailc.core.errors import AILCError
+from ailc.core.fileio import read_yaml
+from ailc.core.registry import profile_plant
+from ailc.flying.assembly import preflight
+from ailc.flying.store import check_output
+from ailc.judging.advice import advice
 
 __all__ = ["add_arguments", "main", "KINDS", "kind_of", "check_scenario", "check_profile", "check_sweep"]
 

@@ -4,7 +4,7 @@ A plant is sampled. Rules for an implementation (checked by :func:`check_plant`)
 
 1. :meth:`Plant.reset` puts the plant in the trial's initial state (Assumption 5) and
    returns the measured state ``(gamma, alpha, q)`` (rad, rad, rad/s), shape (3,), finite.
-2. :meth:`Plant.kernel` returns a :class:`~ailc.kernel_types.Kernel` ``(step, handle, params)``
+2. :meth:`Plant.kernel` returns a :class:`~ailc.kernels.types.Kernel` ``(step, handle, params)``
    with ``step(handle, params, u, n, x, telem) -> int``: advance one sample period ``dt`` with
    ``u`` (rad, nose-up pitch-control deflection) held, write the measured state into ``x``
    (3,) and the telemetry into row ``n`` of ``telem`` (N, len(telemetry_labels)), in
@@ -12,9 +12,9 @@ A plant is sampled. Rules for an implementation (checked by :func:`check_plant`)
    :meth:`Plant.status_message` explains (the trial is then stopped as diverged).
 3. Two roll-outs after :meth:`Plant.reset` are bit-identical.
 4. When :attr:`Plant.jit` is true, ``step`` is numba-compiled and the whole trial runs
-   compiled (:mod:`ailc.trial`); otherwise the same trial loop runs as plain Python.
+   compiled (:mod:`ailc.flying.trial`); otherwise the same trial loop runs as plain Python.
    A Python plant whose arithmetic is compiled and only its simulator I/O is not gives a
-   :class:`~ailc.kernel_types.SplitStep` as ``step``: the same complete step, split into a
+   :class:`~ailc.kernels.types.SplitStep` as ``step``: the same complete step, split into a
    compiled ``pre`` (before the I/O), the Python ``io`` and a compiled ``post``, so that the
    trial loop can fuse ``post``, the controller and the next ``pre`` into one compiled call.
 5. :meth:`Plant.facts` describes the plant (:class:`~ailc.plants.facts.PlantFacts`).
@@ -22,7 +22,7 @@ A plant is sampled. Rules for an implementation (checked by :func:`check_plant`)
 Optional abilities have defaults here: :meth:`Plant.initial_condition` (the absolute
 initial state, for the Assumption-5 check), :meth:`Plant.linearise` (the plant's reduced
 model), :meth:`Plant.trial_metrics` and :attr:`Plant.trial_columns` (extra per-trial
-numbers). Disturbance inputs (:mod:`ailc.disturbances`), each declared in
+numbers). Disturbance inputs (:mod:`ailc.plants.disturbances`), each declared in
 :attr:`Plant.disturbance_inputs`: :meth:`Plant.set_gust`, :meth:`Plant.set_initial_error`,
 :meth:`Plant.set_atmosphere`, with :meth:`Plant.begin_trial` (trial k's random seeds),
 :meth:`Plant.airspeed` and :meth:`Plant.true_state` (what a sensor model hid from the
@@ -30,9 +30,9 @@ controller). Capabilities, declared by the class: :attr:`Plant.continuous` (a co
 model for ``time.mode: continuous``), :attr:`Plant.trims` (``ailc trim`` and ``ailc envelope``
 map it), :attr:`Plant.has_twin` (``ailc compare`` identifies a reduced twin from it).
 What a plant adds to judging and reporting (its learning bar, findings, report sections,
-figures, warnings) is its :attr:`Plant.companion` (:mod:`ailc.companion`), not this contract.
+figures, warnings) is its :attr:`Plant.companion` (:mod:`ailc.plants.companion`), not this contract.
 A plant class is registered under its :attr:`Plant.kind` in the entry-point group
-``ailc.plants`` (:mod:`ailc.registry`) and built from a scenario by
+``ailc.plants`` (:mod:`ailc.core.registry`) and built from a scenario by
 :meth:`Plant.from_config` after :meth:`Plant.validate_config`.
 """
 
@@ -44,10 +44,10 @@ from typing import Any
 
 import numpy as np
 
-from .. import schema
-from ..companion import NO_COMPANION, PlantCompanion
-from ..kernel_types import Kernel
-from .facts import ModelParams, PlantFacts
+from ailc.core import schema
+from ailc.kernels.types import Kernel
+from ailc.plants.companion import NO_COMPANION, PlantCompanion
+from ailc.plants.facts import ModelParams, PlantFacts
 
 __all__ = ["Plant", "check_plant"]
 
@@ -69,7 +69,7 @@ class Plant(ABC):
     #: disturbance inputs the plant accepts: "gust", "initial_error", "airspeed" (an initial
     #: V_T error), "turbulence", "wind"
     disturbance_inputs: frozenset = frozenset()
-    #: what the plant adds to judging and reporting (:mod:`ailc.companion`): nothing by default
+    #: what the plant adds to judging and reporting (:mod:`ailc.plants.companion`): nothing by default
     companion: PlantCompanion = NO_COMPANION
     #: capability: a continuous-time model (``time.mode: continuous``); else why it flies sampled only
     continuous: bool = False
@@ -85,7 +85,7 @@ class Plant(ABC):
     #: the sample period (s) a scenario of it starts from when none is given (``ailc init``)
     default_dt: float | None = None
     #: the installed distributions it simulates with, whose versions every result of it records
-    #: (``summary.json``'s ``provenance``: :func:`ailc.version.provenance`), e.g. ``("jsbsim",)``
+    #: (``summary.json``'s ``provenance``: :func:`ailc.core.version.provenance`), e.g. ``("jsbsim",)``
     simulators: tuple[str, ...] = ()
 
     # --- building -------------------------------------------------------------------
@@ -94,15 +94,15 @@ class Plant(ABC):
     def validate_config(cls, path: str, cfg: Any, *, base_dir: Path | None = None) -> dict:
         """Check a scenario's ``plant`` mapping (without ``type``); return it normalised.
 
-        Raise :class:`~ailc.errors.ScenarioError` naming the key under ``path``. Relative paths
-        in it are read from ``base_dir`` (:mod:`ailc.catalog`); the normalised mapping names
+        Raise :class:`~ailc.core.errors.ScenarioError` naming the key under ``path``. Relative paths
+        in it are read from ``base_dir`` (:mod:`ailc.core.catalog`); the normalised mapping names
         files so that it reads the same from any folder.
         """
 
     @classmethod
     def config_schema(cls):
         """The validator of the ``plant`` section (without ``type``) that carries its JSON Schema
-        (:func:`ailc.schema.json_schema`, read by ``ailc schema``); default: anything."""
+        (:func:`ailc.core.schema.json_schema`, read by ``ailc schema``); default: anything."""
         return schema.anything
 
     @classmethod
@@ -177,7 +177,7 @@ class Plant(ABC):
         raise NotImplementedError(f"the {self.kind} plant has no initial-error input")
 
     def set_atmosphere(self, turbulence, wind) -> None:
-        """The simulator's own turbulence and a steady wind (:mod:`ailc.disturbances` types)."""
+        """The simulator's own turbulence and a steady wind (:mod:`ailc.plants.disturbances` types)."""
         raise NotImplementedError(f"the {self.kind} plant has no atmosphere of its own")
 
     def true_state(self, telem: np.ndarray) -> np.ndarray | None:

@@ -1,4 +1,4 @@
-"""The scenario's disturbances (:mod:`ailc.disturbances`) between the controller and any plant.
+"""The scenario's disturbances (:mod:`ailc.plants.disturbances`) between the controller and any plant.
 
 :class:`Disturbed` wraps a plant. Before each trial it draws the trial's realisations (from
 (seed, trial) alone) and hands the plant what enters inside it (the vertical gust, the
@@ -7,7 +7,7 @@ actuator model on the way in and the sensor model on the way out, once for every
 compiled around a compiled plant step (or around the compiled halves of a
 :class:`~ailc.plants.base.SplitStep`), plain Python around a Python one; around the reduced
 model's step and JSBSim's native one a cached specialisation, with a cached trial loop for the
-AILC controller (no compilation in a new process; :mod:`ailc.plants.disturbed_kernel`). Per sample n:
+AILC controller (no compilation in a new process; :mod:`ailc.kernels.disturbed`). Per sample n:
 
 1. actuator: u is delayed by ``d_u`` samples (zero before the trial), passed through the
    first-order lag y <- a y + (1 - a) u (a = exp(-dt/tau), the ZOH-exact pole; the value at
@@ -28,12 +28,12 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..disturbances import Disturbances, vertical_gust
-from ..kernel_types import Kernel
-from .base import Plant
-from .facts import PlantFacts
-from .sensing import sense
-from .wrappers import PlantWrapper
+from ailc.kernels.sensing import sense
+from ailc.kernels.types import Kernel
+from ailc.plants.base import Plant
+from ailc.plants.disturbances import Disturbances, vertical_gust
+from ailc.plants.facts import PlantFacts
+from ailc.plants.wrappers import PlantWrapper
 
 __all__ = ["Disturbed", "DisturbedHandle", "DisturbedParams", "wrap"]
 
@@ -137,8 +137,8 @@ class Disturbed(PlantWrapper):
 
     def kernel(self) -> Kernel:
         # deferred (numba): building the plant (ailc validate) compiles and imports none
-        from .. import fastpaths  # noqa: F401  (declares the cached disturbed steps and loops)
-        from .disturbed_kernel import disturbed_step
+        from ailc.kernels import fastpaths  # noqa: F401  (declares the cached disturbed steps and loops)
+        from ailc.kernels.disturbed import disturbed_step
 
         if self._c_gust < 0 and self._c_u < 0 and self._c_x < 0:    # all inside the plant
             return self.inner.kernel()

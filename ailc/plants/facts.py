@@ -140,7 +140,7 @@ class PlantFacts:
     (setting, value) rows for the report's table of choices; details : anything else,
     JSON-able, kept in summary.json; source : the file the plant was built from (an aircraft
     profile; "" when none); disturbances : (part, what it does) rows of the departures from a
-    perfectly repeated world that are on (:mod:`ailc.disturbances`); varied : True when one
+    perfectly repeated world that are on (:mod:`ailc.plants.disturbances`); varied : True when one
     of them draws a new realisation every trial.
     """
 
@@ -158,10 +158,10 @@ class PlantFacts:
     disturbances: tuple[tuple[str, str], ...] = ()
     varied: bool = False
     #: (low, high) of x2 = alpha (rad; a deviation from trim on JSBSim) the plant's envelope
-    #: allows (None: no envelope); what a reference's alpha is checked against (ailc.advice)
+    #: allows (None: no envelope); what a reference's alpha is checked against (ailc.judging.advice)
     alpha_range: tuple[float, float] | None = None
     #: width (rad) of the actuator's hysteresis: a change of u smaller than it may not move the
-    #: surface (0: none); what a reference's u is checked against (ailc.advice)
+    #: surface (0: none); what a reference's u is checked against (ailc.judging.advice)
     u_hysteresis: float = 0.0
 
     def with_model(self, model: ModelParams | None) -> "PlantFacts":

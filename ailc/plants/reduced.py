@@ -16,7 +16,7 @@ absent; the paper's are Delta1 = 0.01 sin 2t, Delta2 = 0.1 cos 2t, Delta3 = 0.05
 
 Within a sample the input is held and the model is integrated with classical RK4 on
 ``substeps`` equal sub-steps (tests bound the error against scipy's solve_ivp). The compiled
-functions (eq. 2, the Delta_i, RK4, the plant's kernel step) are :mod:`ailc.plants.reduced_kernel`,
+functions (eq. 2, the Delta_i, RK4, the plant's kernel step) are :mod:`ailc.kernels.reduced`,
 imported by :meth:`ReducedPlant.kernel`: building the plant (``ailc validate``) imports no numba.
 """
 
@@ -27,12 +27,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .. import schema
-from ..companion import PlantCompanion
-from ..findings import THRESHOLDS, LearningBar
-from ..kernel_types import Kernel
-from .base import Plant
-from .facts import PARAM_NAMES, ModelParams, PlantFacts
+from ailc.core import schema
+from ailc.core.findings import THRESHOLDS, LearningBar
+from ailc.kernels.types import Kernel
+from ailc.plants.base import Plant
+from ailc.plants.companion import PlantCompanion
+from ailc.plants.facts import PARAM_NAMES, ModelParams, PlantFacts
 
 __all__ = ["ModelParams", "ReducedPlant", "uncertainty_table", "REDUCED_BAR", "REDUCED_COMPANION"]
 
@@ -48,7 +48,7 @@ REDUCED_COMPANION = PlantCompanion(learning_bar=REDUCED_BAR)
 class ReducedParams(NamedTuple):
     """The constants of the reduced model's kernel step: the packed parameters p
     (:meth:`ModelParams.packed`), the Delta_i table (:func:`uncertainty_table`), the Delta_i at
-    every RK4 stage time (:func:`~ailc.plants.reduced_kernel.uncertainty_samples`), dt (s), RK4
+    every RK4 stage time (:func:`~ailc.kernels.reduced.uncertainty_samples`), dt (s), RK4
     sub-steps per sample, and the gust as w_g/V_T (rad) per sample (empty: none)."""
 
     p: np.ndarray
@@ -202,8 +202,8 @@ class ReducedPlant(Plant):
 
     def kernel(self) -> Kernel:
         # deferred (numba): building the plant (ailc validate) compiles and imports none
-        from .. import fastpaths  # noqa: F401  (declares the cached loops of this step)
-        from .reduced_kernel import reduced_step, uncertainty_samples
+        from ailc.kernels import fastpaths  # noqa: F401  (declares the cached loops of this step)
+        from ailc.kernels.reduced import reduced_step, uncertainty_samples
 
         p = self._kernel_params
         if p.dtab is None:

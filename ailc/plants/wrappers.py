@@ -19,9 +19,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..kernel_types import Kernel
-from .base import Plant
-from .facts import PlantFacts
+from ailc.kernels.types import Kernel
+from ailc.plants.base import Plant
+from ailc.plants.facts import PlantFacts
 
 __all__ = ["PlantWrapper", "InputMeter", "MeterParams"]
 
@@ -117,7 +117,7 @@ class InputMeter(PlantWrapper):
         self.trial_columns = (*inner.trial_columns, "sat_steps")
 
     def kernel(self) -> Kernel:
-        from .wrappers_kernel import meter_step      # deferred (numba): building imports none
+        from ailc.kernels.wrappers import meter_step  # deferred (numba): building imports none
 
         step, handle, params = self.inner.kernel()
         col = len(self.inner.telemetry_labels)

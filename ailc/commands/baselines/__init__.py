@@ -1,0 +1,1 @@
+"""``ailc baselines``."""

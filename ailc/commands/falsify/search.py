@@ -1,0 +1,267 @@
+"""Running a falsification: the optimiser asks for batches of points of the unit cube, each
+point a case (a whole campaign: :func:`ailc.batch.case.run_case`, the sweep's) on the one
+runner, its robustness the campaign's (:mod:`ailc.scenario.requirements`); then, if asked, the same
+budget on uniform random points.
+
+A falsification folder holds ``falsify_plan.json`` (what says it is one: the file as given
+and the options), ``cases/eNNNN.yaml`` / ``rNNNN.yaml`` (each evaluation's scenario: ``ailc
+run`` on it reproduces its row; e: the optimiser's, r: random sampling's) and
+``cases/eNNNN.json`` (each finished evaluation's row and unit-cube point, written atomically
+as it finishes). ``--resume`` runs the search again from the start with the same seed and
+takes every evaluation already recorded instead of flying it (the optimiser is
+deterministic given its seed and the values it was told, so it asks for the same points;
+a recorded point that differs is refused): a killed search ends with the same bytes.
+
+The budget counts the optimiser's campaigns; differential evolution is stopped within the
+generation that reaches it. A case that raises is retried once, then recorded with its
+message (robustness NaN, which the optimiser reads as +inf: no violation shown).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from ailc.batch.case import ROW_COLUMNS, run_case
+from ailc.batch.cases import PassCriteria
+from ailc.batch.optimise import minimise_within
+from ailc.commands.falsify.spec import FalsifySpec, parse_falsification
+from ailc.core.errors import AILCError
+from ailc.core.fileio import write_csv, write_json, write_text
+from ailc.flying.results import finite_json
+from ailc.scenario.requirements import row_columns
+
+__all__ = ["PLAN", "CASES", "FalsifyResult", "start_falsification", "load_plan", "run_search", "columns",
+           "WORST"]
+
+PLAN = "falsify_plan.json"
+CASES = "cases"
+#: the worst case's scenario file, in the folder
+WORST = "cases/worst.yaml"
+#: a case passes when nothing diverged and every requirement holds
+CRITERIA = PassCriteria(requirements=True, bar=False)
+_KEPT = ["trials_run", "rms_ratio", "max_ratio", "max_abs_u", "diverged", "reason", "error"]
+
+
+@dataclass
+class FalsifyResult:
+    """Every evaluation's row (the optimiser's, then random sampling's, each in the order asked)."""
+
+    spec: FalsifySpec
+    rows: list[dict]
+    engine: str
+    stop: str = ""                         # why the optimiser stopped
+    timing: dict = field(default_factory=dict)
+
+    def of(self, method: str) -> list[dict]:
+        return [r for r in self.rows if r["method"] == method]
+
+    @property
+    def worst(self) -> dict | None:
+        """The evaluation with the lowest robustness (the first such in order)."""
+        done = [r for r in self.rows if _rob(r) < math.inf]
+        return min(done, key=_rob) if done else None
+
+
+def _rob(row: dict) -> float:
+    r = row.get("robustness")
+    return float(r) if isinstance(r, (int, float)) and math.isfinite(r) else math.inf
+
+
+def columns(spec: FalsifySpec) -> list[str]:
+    """The columns of falsify.csv."""
+    return ["eval", "method", "batch", *spec.keys, *row_columns(spec.base.requirements), "pass", *_KEPT]
+
+
+def start_falsification(spec: FalsifySpec, out: Path, text: str, options: dict) -> None:
+    """Write the plan into the (new, staging) folder ``out``."""
+    write_json(out / PLAN, {"tool": "ailc", "kind": "falsify", "source": spec.source, "text": text,
+                            "base_dir": str(Path(spec.source).resolve().parent), "options": options})
+
+
+def load_plan(out: Path) -> tuple[FalsifySpec, dict]:
+    """The spec and options of falsification folder ``out`` (for ``--resume``)."""
+    path = out / PLAN
+    if not path.is_file():
+        raise AILCError(f"{out}: not a falsification folder (no {PLAN})")
+    try:
+        plan = json.loads(path.read_text())
+        raw = yaml.safe_load(plan["text"])
+        options = dict(plan["options"])
+    except (ValueError, KeyError, TypeError, yaml.YAMLError) as err:
+        raise AILCError(f"{path}: damaged ({err}); start the falsification again in a new folder") from None
+    return parse_falsification(raw, plan["source"], Path(plan["base_dir"]), **options), options
+
+
+class _Evaluator:
+    """Evaluations as cases on the runner; recorded ones taken from the folder."""
+
+    def __init__(self, spec: FalsifySpec, out: Path, runner, progress):
+        self.spec, self.out, self.runner, self.progress = spec, out, runner, progress
+        self.rows: list[dict] = []
+        self.base_dir = str(spec.base.base_dir) if spec.base.base_dir else None
+        self.flown = 0
+
+    def batch(self, method: str, prefix: str, points: np.ndarray, batch: int) -> list[float]:
+        """The robustness at each point (rows of ``points``, unit cube), in order."""
+        start = sum(1 for r in self.rows if r["method"] == method)
+        ids = [f"{prefix}{start + i + 1:04d}" for i in range(len(points))]
+        rows: dict[str, dict] = {}
+        pending = {}
+        for eid, x in zip(ids, points):
+            got = self._recorded(eid, x)
+            if got is not None:
+                rows[eid] = got
+            else:
+                pending[self._submit(eid, x)] = (eid, x, 1)
+        while pending:
+            for fut in self.runner.as_completed(list(pending)):
+                eid, x, attempt = pending.pop(fut)
+                try:
+                    case = fut.result()
+                except KeyboardInterrupt:
+                    raise
+                except Exception as err:            # the case raised (or its worker was lost)
+                    if attempt == 1:
+                        pending[self._submit(eid, x)] = (eid, x, 2)
+                        break
+                    msg = (f"{type(err).__name__}: {err}".splitlines() or [""])[0][:300]
+                    case = {c: "" for c in ROW_COLUMNS} | {"error": msg, "pass": 0}
+                rows[eid] = self._record(eid, x, method, batch, case)
+                self.flown += 1
+                break       # as_completed was built on the old set: rebuild it with the retries
+        for eid in ids:
+            self.rows.append(rows[eid])
+            if self.progress:
+                self.progress(self)
+        return [_rob(rows[eid]) for eid in ids]
+
+    def _submit(self, eid: str, x):
+        scenario = self.spec.base.with_overrides(self.spec.values(x))
+        path = self.out / CASES / f"{eid}.yaml"
+        write_text(path, yaml.safe_dump(scenario.data, sort_keys=False))
+        return self.runner.submit(run_case, scenario.data, str(path), self.base_dir, CRITERIA, None)
+
+    def _record(self, eid: str, x, method: str, batch: int, case: dict) -> dict:
+        row = {"eval": eid, "method": method, "batch": batch, **self.spec.values(x),
+               **{c: case.get(c, "") for c in [*row_columns(self.spec.base.requirements), "pass", *_KEPT]},
+               "x": [float(v) for v in x]}
+        write_json(self.out / CASES / f"{eid}.json", finite_json(row))
+        return _restore(row)
+
+    def _recorded(self, eid: str, x) -> dict | None:
+        p = self.out / CASES / f"{eid}.json"
+        if not p.is_file():
+            return None
+        try:
+            row = json.loads(p.read_text())
+        except ValueError:
+            p.unlink()          # written atomically, so only a foreign edit gets here: fly it again
+            return None
+        if row.get("x") != [float(v) for v in x]:
+            raise AILCError(f"{p}: recorded at another point than the search asks for now (another version "
+                            "of scipy or of the file?); start the falsification again in a new folder")
+        return _restore(row)
+
+
+def _restore(row: dict) -> dict:
+    """A row as JSON gives it back: None (JSON's NaN) to NaN."""
+    return {k: (math.nan if v is None else v) for k, v in row.items()}
+
+
+def _initial(spec: FalsifySpec, d: int, size: int, rng: np.random.Generator):
+    """The initial population: scipy's name, or the corners first then a Latin hypercube."""
+    import scipy.stats.qmc as qmc  # deferred (scipy): the search only
+
+    if spec.optimizer.init != "corners":
+        return spec.optimizer.init
+    corners = [[(i >> j) & 1 for j in range(d)] for i in range(2 ** d)] if 2 ** d <= size - 1 else []
+    rest = qmc.LatinHypercube(d, rng=rng).random(max(5, size) - len(corners))
+    return np.vstack([np.array(corners, dtype=float).reshape(-1, d), rest])
+
+
+def _optimise(spec: FalsifySpec, ev: _Evaluator) -> str:
+    """Differential evolution over the unit cube within the budget; why it stopped."""
+    d = len(spec.boxes)
+    init = _initial(spec, d, spec.optimizer.popsize * d, np.random.default_rng([spec.optimizer.seed, 2]))
+    res = minimise_within(lambda pts, gen: ev.batch("optimizer", "e", pts, gen), d, spec.budget,
+                          lambda: len(ev.rows), init=init, seed=spec.optimizer.seed,
+                          popsize=spec.optimizer.popsize)
+    if res is None:
+        return f"the budget of {spec.budget} campaigns is spent"
+    return f"the population converged ({res.message}) after {len(ev.rows)} campaigns"
+
+def run_search(spec: FalsifySpec, out: Path, runner, progress=None) -> FalsifyResult:
+    """The optimiser, then (``spec.compare == "random"``) random sampling; every evaluation's row."""
+    t0 = time.perf_counter()
+    ev = _Evaluator(spec, out, runner, progress)
+    stop = _optimise(spec, ev)
+    if spec.compare == "random":
+        rng = np.random.default_rng([spec.optimizer.seed, 1])
+        ev.batch("random", "r", rng.random((spec.budget, len(spec.boxes))), 0)
+    wall = time.perf_counter() - t0
+    return FalsifyResult(spec, ev.rows, runner.engine, stop, {
+        "wall_s": wall, "campaigns_this_run": ev.flown,
+        "campaigns_per_minute": 60.0 * ev.flown / wall if ev.flown and wall > 0 else None})
+
+
+class SearchProgress:
+    """One line at most every ``every`` s: evaluations done, the lowest robustness so far."""
+
+    def __init__(self, quiet: bool = False, every: float = 2.0):
+        self.quiet, self.every, self.t0, self.last = quiet, every, time.perf_counter(), -math.inf
+
+    def __call__(self, ev: _Evaluator) -> None:
+        now = time.perf_counter()
+        if self.quiet or now - self.last < self.every:
+            return
+        self.last = now
+        low = min((_rob(r) for r in ev.rows), default=math.inf)
+        n_opt = sum(1 for r in ev.rows if r["method"] == "optimizer")
+        sys.stderr.write(f"falsify: optimiser {n_opt}/{ev.spec.budget}, random "
+                         f"{len(ev.rows) - n_opt}/{ev.spec.budget if ev.spec.compare == 'random' else 0}, "
+                         f"lowest robustness {low:.4g}, {now - self.t0:.0f} s\n")
+        sys.stderr.flush()
+
+
+def write_results(result: FalsifyResult, out: Path) -> None:
+    """falsify.csv and falsify.json (byte-identical for equal searches: no timings; those go to
+    timing.json), cases/worst.yaml."""
+    cols = columns(result.spec)
+    write_csv(out / "falsify.csv", cols, [[r.get(c, "") for c in cols] for r in result.rows])
+    write_json(out / "falsify.json", finite_json({
+        "tool": "ailc", "kind": "falsify", "name": result.spec.name, "source": result.spec.source,
+        "base": result.spec.base.source, "trials": result.spec.base.trials, "budget": result.spec.budget,
+        "optimizer": result.spec.optimizer.text(), "compare": result.spec.compare, "stop": result.stop,
+        "keys": {b.key: b.text() for b in result.spec.boxes}, "columns": cols, "rows": result.rows,
+        "summary": summary(result)}))
+    write_json(out / "timing.json", finite_json({"engine": result.engine, **result.timing}))
+    w = result.worst
+    if w is not None:
+        (out / WORST).write_bytes((out / CASES / f"{w['eval']}.yaml").read_bytes())
+
+
+def first_violation(rows: list[dict]) -> int | None:
+    """The number of evaluations up to and including the first with robustness < 0 (None: none)."""
+    return next((i + 1 for i, r in enumerate(rows) if _rob(r) < 0), None)
+
+
+def summary(result: FalsifyResult) -> dict:
+    """The worst case, and per method: evaluations, the first violation, the lowest robustness."""
+    w = result.worst
+    out = {"worst": None if w is None else {k: w[k] for k in ["eval", *result.spec.keys, "robustness",
+                                                               "violated"]}}
+    for m in ("optimizer", "random"):
+        rows = result.of(m)
+        if rows:
+            out[m] = {"evaluations": len(rows), "first_violation": first_violation(rows),
+                      "lowest_robustness": min((_rob(r) for r in rows), default=math.inf),
+                      "violations": sum(1 for r in rows if _rob(r) < 0)}
+    return out

@@ -1,0 +1,205 @@
+"""Falsification files: a base scenario, the uncertain keys and their box, the requirements,
+the optimiser and the budget; validated like a scenario (one line naming the file and key)::
+
+    name: paper_tuned_assumption3
+    base: ../paper_tuned.yaml          # a scenario file (read from this file's folder) or a shipped name
+    trials: 60                         # optional: the base scenario's trials replaced
+    requirements: {...}                # optional: the base scenario's requirements block replaced
+    keys:                              # the uncertainty box: the same key paths as a sweep's
+      plant.params.M_delta: {uniform: [0.27, 2.72]}
+      disturbances.gust.seed: {choice: [1, 2, 3]}
+    optimizer: {method: differential_evolution, seed: 1, popsize: 8, init: corners}
+    budget: 60                         # campaigns the optimiser may fly (--budget replaces it)
+    compare: random                    # the same budget on uniform random samples too (or none)
+
+The search runs in the unit cube, one coordinate per key: ``uniform: [low, high]`` maps x in
+[0, 1] to low + x (high - low), ``choice: [v1, ..., vn]`` to v_i with i = floor(x n) (the last
+for x = 1). Random sampling draws x uniformly, so it is uniform over the box and the choices.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ailc.core import schema
+from ailc.core.catalog import resolve
+from ailc.core.errors import ScenarioError
+from ailc.core.fileio import read_yaml
+from ailc.scenario.file import Scenario, load_scenario
+
+__all__ = ["Box", "Optimizer", "FalsifySpec", "load_falsification", "parse_falsification", "MAX_BUDGET",
+           "METHODS"]
+
+#: at most this many campaigns in one search
+MAX_BUDGET = 100_000
+#: the optimisers: scipy's differential evolution
+METHODS = ("differential_evolution",)
+
+
+@dataclass(frozen=True)
+class Box:
+    """One uncertain key: ``uniform`` (low, high) or ``choice`` (values)."""
+
+    key: str
+    kind: str
+    args: tuple
+
+    def value(self, x: float):
+        """The key's value at unit coordinate ``x`` in [0, 1]."""
+        if self.kind == "uniform":
+            lo, hi = self.args
+            return float(lo + x * (hi - lo))
+        n = len(self.args)
+        return copy.deepcopy(self.args[min(int(math.floor(x * n)), n - 1)])
+
+    def text(self) -> str:
+        return f"{self.kind}({', '.join(map(str, self.args))})"
+
+
+@dataclass(frozen=True)
+class Optimizer:
+    """The search: ``method``, its ``seed``, the population per key (``popsize``: scipy's
+    differential_evolution holds popsize x d members) and the initial population (``init``:
+    latinhypercube, sobol, or corners: the 2^d corners of the box first, then a Latin hypercube,
+    as Breach starts its falsification)."""
+
+    method: str = "differential_evolution"
+    seed: int = 0
+    popsize: int = 8
+    init: str = "corners"
+
+    def text(self) -> str:
+        return f"{self.method} (seed {self.seed}, population {self.popsize} per key, initial: {self.init})"
+
+
+@dataclass
+class FalsifySpec:
+    """A validated falsification file."""
+
+    name: str
+    description: str
+    source: str
+    base: Scenario
+    boxes: list[Box]
+    optimizer: Optimizer
+    budget: int
+    compare: str                          # "random" or "none"
+    raw: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def keys(self) -> list[str]:
+        return [b.key for b in self.boxes]
+
+    def values(self, x) -> dict[str, Any]:
+        """The key values at unit-cube point ``x`` (one coordinate per key)."""
+        return {b.key: b.value(float(xi)) for b, xi in zip(self.boxes, x)}
+
+
+def _key_path(path, key) -> str:
+    if not isinstance(key, str) or not key or any(not p for p in key.split(".")):
+        schema.fail(path, f"must be a scenario key path like plant.params.M_delta, got {schema.show(key)}")
+    if key.split(".")[0] in ("name", "output", "trials", "description", "requirements"):
+        schema.fail(f"{path}.{key}", "is not a key a falsification varies")
+    return key
+
+
+def _box(path, key, v) -> Box:
+    p = f"{path}.{key}"
+    if not isinstance(v, dict) or len(v) != 1 or next(iter(v)) not in ("uniform", "choice"):
+        schema.fail(p, "must be {uniform: [low, high]} or {choice: [values]} (a search needs a bounded box), "
+                    f"got {schema.show(v)}")
+    (kind, args), = v.items()
+    if kind == "uniform":
+        return Box(key, kind, schema.interval(f"{p}.uniform", args))
+    if not isinstance(args, list) or not args:
+        schema.fail(f"{p}.choice", f"must be a non-empty list of values, got {schema.show(args)}")
+    return Box(key, kind, tuple(args))
+
+
+_BOX_JSON = {"oneOf": [
+    {"type": "object", "required": ["uniform"], "additionalProperties": False,
+     "properties": {"uniform": {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2}}},
+    {"type": "object", "required": ["choice"], "additionalProperties": False,
+     "properties": {"choice": {"type": "array", "minItems": 1}}}]}
+
+
+@schema.with_json({"type": "object", "minProperties": 1, "additionalProperties": _BOX_JSON,
+                   "description": "the uncertainty box: scenario key paths and their ranges"})
+def _keys(path, v) -> list[Box]:
+    if not isinstance(v, dict) or not v:
+        schema.fail(path, f"must be a mapping of key path to {{uniform: [low, high]}} or {{choice: [...]}}, "
+                    f"got {schema.show(v)}")
+    return [_box(path, _key_path(path, k), x) for k, x in v.items()]
+
+
+_OPT = schema.fields({"method": schema.choice(METHODS), "seed": schema.whole(ge=0),
+                      "popsize": schema.whole(ge=1),
+                      "init": schema.choice(("corners", "latinhypercube", "sobol"))},
+                     doc="the optimiser (scipy.optimize.differential_evolution) and its seed")
+_SPEC = {
+    "name": schema.line, "description": schema.text, "base": schema.text, "trials": schema.whole(ge=1),
+    "requirements": schema.Rule(schema.anything, {"type": "object", "description": "replaces the base "
+                                                  "scenario's requirements block (same keys)"}),
+    "keys": _keys, "optimizer": _OPT, "budget": schema.whole(ge=1),
+    "compare": schema.choice(("random", "none")),
+}
+#: the falsification file's keys
+SCHEMA = schema.fields(_SPEC, required=("name", "base", "keys"))
+
+
+def parse_falsification(raw: Any, source: str, base_dir: Path, *, trials: int | None = None,
+                        budget: int | None = None, compare: str | None = None) -> FalsifySpec:
+    """Validate a falsification mapping (``source`` names it in errors; ``base`` is read from
+    ``base_dir``); ``trials``, ``budget`` and ``compare`` (the command's options) replace the file's."""
+    try:
+        if not isinstance(raw, dict):
+            schema.fail("", f"a falsification file must be a mapping of keys, got {schema.show(raw)}")
+        s = SCHEMA("", raw)
+    except ScenarioError as err:
+        raise err.with_source(source) from None
+    base = load_scenario(Path(resolve("scenarios", s["base"], base_dir, "base", source)))
+    overrides = {}
+    n = trials if trials is not None else s.get("trials")
+    if n is not None:
+        overrides["trials"] = n
+    if "requirements" in s:
+        overrides["requirements"] = s["requirements"]
+    if overrides:
+        try:
+            base = base.with_overrides(overrides)
+        except ScenarioError as err:
+            raise (err.with_source(source) if err.key.startswith("requirements") else err) from None
+    if not base.requirements:
+        raise ScenarioError("requirements", "neither this file nor its base scenario has a requirements "
+                            "block: a falsification searches for a case that violates one", source)
+    b = budget if budget is not None else s.get("budget", 60)
+    if b > MAX_BUDGET:
+        raise ScenarioError("budget", f"{b} campaigns is more than the {MAX_BUDGET} one search may fly",
+                            source)
+    spec = FalsifySpec(name=s["name"], description=s.get("description", ""), source=source, base=base,
+                       boxes=s["keys"], optimizer=Optimizer(**s.get("optimizer", {})), budget=b,
+                       compare=compare or s.get("compare", "none"), raw=copy.deepcopy(raw))
+    for i in range(min(3, spec.budget)):        # every corner and the centre are valid scenarios
+        _check_case(spec, [float(i % 2), float((i // 2) % 2)] * len(spec.boxes) if i < 2 else
+                    [0.5] * len(spec.boxes))
+    return spec
+
+
+def _check_case(spec: FalsifySpec, x) -> None:
+    values = spec.values(x[:len(spec.boxes)])
+    try:
+        spec.base.with_overrides(values)
+    except ScenarioError as err:
+        raise ScenarioError(err.key, f"{err.message} (at " + ", ".join(
+            f"{k} = {schema.show(v)}" for k, v in values.items()) + ")", spec.source) from None
+
+
+def load_falsification(path: str | Path, **kw) -> FalsifySpec:
+    """Read and validate a falsification file (errors name it and the key)."""
+    path = Path(path)
+    raw = read_yaml(path, "falsification")
+    return parse_falsification(raw, str(path), path.parent.resolve(), **kw)
