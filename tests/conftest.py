@@ -117,3 +117,20 @@ def assert_findings_follow_their_rules(folder: Path) -> int:
             assert f["rule"] == rule.statement, (path, f["key"])
             n += 1
     return n
+
+
+@pytest.fixture
+def tiny():
+    """The small scenario with 0.5 s trials: 500 samples, a few ms per trial."""
+    s = copy.deepcopy(SMALL)
+    s["time"]["T"] = 0.5
+    s["trials"] = 6
+    s["traces"] = {"keep": [2]}
+    return s
+
+
+@pytest.fixture
+def no_figures(monkeypatch):
+    """Figures cost a second a run and are not what these tests are about (a test file that flies
+    many tiny campaigns uses it: ``pytestmark = pytest.mark.usefixtures("no_figures")``)."""
+    monkeypatch.setattr("ailc.reports.run.write_figures", lambda run_dir, figures: {})

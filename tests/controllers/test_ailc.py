@@ -1,6 +1,6 @@
 """The sampled controller: one sample by hand, Assumption 5, the derivative estimators, projection.
 
-Consecutive samples within a trial, by hand, are in tests/test_laws_wiring.py."""
+Consecutive samples within a trial, by hand, are in tests/kernels/test_laws_wiring.py."""
 
 import math
 

@@ -1,6 +1,6 @@
 """The JSBSim plant: trim, Assumption 5 resets, autothrottle, elevator mapping, sockets, profiles.
 
-Run with ``python -m pytest -m jsbsim tests/test_jsbsim_bridge.py`` (deselected by default).
+Run with ``python -m pytest -m jsbsim tests/jsbsim_bridge/test_plant.py`` (deselected by default).
 """
 
 from __future__ import annotations
@@ -30,34 +30,7 @@ from jsbsim_bridge.fdm import STRIPPED_ELEMENTS  # noqa: E402
 AIRCRAFT = ("737", "A320", "f16", "global5000")
 #: trimmed alpha (deg) at 200 m/s, 20,000 ft, level (shared notes; measured 1.867, 1.640, 2.316, 3.867)
 ALPHA_TRIM_DEG = {"737": 1.88, "A320": 1.65, "f16": 2.33, "global5000": 3.88}
-DT = 1 / 120
-
-
-def make_plant(aircraft: str, overrides: dict | None = None, dt: float = DT) -> JSBSimPlant:
-    cfg = {"aircraft": aircraft}
-    if overrides is not None:
-        cfg["overrides"] = overrides
-    return JSBSimPlant.from_config(cfg, dt=dt, run_dir=None, source="scenarios/test.yaml")
-
-
-def fly(plant: JSBSimPlant, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Reset and fly the input sequence u; return (x0, states (N, 3), telemetry (N, 6))."""
-    x0 = plant.reset()
-    step, handle, params = plant.kernel()
-    x = np.empty(3)
-    xs = np.empty((len(u), 3))
-    telem = np.zeros((len(u), len(plant.telemetry_labels)))
-    for n, un in enumerate(u):
-        status = step(handle, params, float(un), n, x, telem)
-        assert status == 0, plant.status_message(status)
-        xs[n] = x
-    return x0, xs, telem
-
-
-def doublet(n: int, amp: float, half_period_s: float = 1.0, dt: float = DT) -> np.ndarray:
-    """+amp for half_period_s, -amp for half_period_s, then 0 (rad)."""
-    t = np.arange(n) * dt
-    return np.where(t < half_period_s, amp, np.where(t < 2 * half_period_s, -amp, 0.0))
+from support_jsbsim import DT, doublet, fly, make_plant  # noqa: E402
 
 
 @pytest.fixture(scope="module")

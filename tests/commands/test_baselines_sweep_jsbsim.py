@@ -1,6 +1,6 @@
 """``ailc baselines --sweep`` on JSBSim: every controller with its default design (drawn once from
 the nominal 737) completes every trial of the first two cases of the shipped dispersion, the same
-cases for each. Run with ``python -m pytest -m jsbsim tests/test_baseline_sweep_jsbsim.py``."""
+cases for each. Run with ``python -m pytest -m jsbsim tests/commands/test_baselines_sweep_jsbsim.py``."""
 
 import csv
 import json

@@ -2,7 +2,7 @@
 the initial-state error moves the start and nothing after it, a gust and a wind reach the
 airframe, a heavier airframe trims at a higher alpha.
 
-Run with ``python -m pytest -m jsbsim tests/test_disturbances_jsbsim.py``.
+Run with ``python -m pytest -m jsbsim tests/jsbsim_bridge/test_disturbances_jsbsim.py``.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ dispatcher), on the 737 and on the 737 behind a sensor and actuator model and a 
 Disturbed wrapper: its cached step and loop, also against its generic closure compiled afresh).
 And the native step's C++ pointers are checked before use and let go with the plant.
 
-Run with ``python -m pytest -m jsbsim tests/test_fast_paths_jsbsim.py``.
+Run with ``python -m pytest -m jsbsim tests/jsbsim_bridge/test_fastpaths_jsbsim.py``.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from jsbsim_bridge import JSBSimPlant, fastpaths, kernel, layout, native  # noqa
 from jsbsim_bridge.envelope import STATUS_FDM_STOPPED  # noqa: E402
 from jsbsim_bridge.profile import load_profile  # noqa: E402
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 N = 600                                  # 5 s at 120 Hz
 
 

@@ -1,7 +1,7 @@
 """Baselines on JSBSim: every baseline, with the default design ``ailc baselines`` draws from the
 plant's facts, completes every trial of the shipped jets and of one nobody tuned for (a 787-8
 profile written here), inside the elevator's travel. Run with
-``python -m pytest -m jsbsim tests/test_baselines_jsbsim.py``."""
+``python -m pytest -m jsbsim tests/commands/test_baselines_jsbsim.py``."""
 
 import json
 

@@ -16,17 +16,12 @@ import time
 
 import pytest
 from conftest import REPO, write_yaml
-from test_robustness import (  # noqa: F401
-    interrupt_at,
-    no_figures,
-    one_line_error,
-    same_results,
-    snapshot,
-    tiny,
-)
+from support import interrupt_at, one_line_error, same_results, snapshot
 
 from ailc.cli import main
 from ailc.core.interrupt import Interrupted, from_c, signals_as_exceptions
+
+pytestmark = pytest.mark.usefixtures("no_figures")
 
 BIG = 10 ** 400
 ROOT = os.geteuid() == 0
@@ -237,7 +232,6 @@ def _corrupt(d, how):
     elif how == "checkpoint garbage":
         ck.write_bytes(os.urandom(len(data)))
     elif how == "checkpoint missing a key":
-        import numpy as np
 
         from ailc.core.fileio import read_npz, write_npz
         arrays = read_npz(ck)

@@ -1,5 +1,5 @@
 """ailc sweep on JSBSim: a worker's reused FDM gives a fresh one's result; the same sweep.csv
-bytes with 1 and 2 workers. Run with ``python -m pytest -m jsbsim tests/test_sweep_jsbsim.py``."""
+bytes with 1 and 2 workers. Run with ``python -m pytest -m jsbsim tests/commands/test_sweep_jsbsim.py``."""
 
 import json
 

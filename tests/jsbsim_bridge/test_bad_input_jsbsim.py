@@ -13,12 +13,12 @@ import time
 import pytest
 import yaml
 from conftest import REPO, write_yaml
-from test_robustness import interrupted_run, one_line_error, snapshot
+from support import interrupted_run, one_line_error, snapshot
 
 from ailc.cli import main
 from ailc.core.interrupt import CALLBACKS
 
-pytestmark = pytest.mark.jsbsim
+pytestmark = [pytest.mark.jsbsim, pytest.mark.usefixtures("no_figures")]
 
 
 @pytest.fixture(autouse=True)

@@ -28,7 +28,7 @@ from pathlib import Path
 import pytest
 import yaml
 from conftest import REPO, SMALL, write_yaml
-from test_robustness import no_figures, one_line_error, snapshot  # noqa: F401
+from support import one_line_error, snapshot
 
 from ailc.batch import sweep as sweep_run
 from ailc.batch.sweep import PLAN
@@ -37,6 +37,8 @@ from ailc.core import cmdargs
 from ailc.core.errors import AILCError
 from ailc.core.fileio import MAX_YAML_BYTES, FolderLock
 from ailc.scenario.reference import MAX_TABLE_BYTES
+
+pytestmark = pytest.mark.usefixtures("no_figures")
 
 
 def _tiny(trials=2, T=0.5) -> dict:

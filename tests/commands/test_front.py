@@ -1,7 +1,5 @@
 """The Python API: load, change a key, run, read the result and its figures, without the CLI."""
 
-import subprocess
-import sys
 
 import numpy as np
 

@@ -1,7 +1,7 @@
 """``ailc trim`` and ``ailc envelope`` on JSBSim's 737: where it trims and why not, the reduced
 model over a grid, the folder contract.
 
-Run with ``python -m pytest -m jsbsim tests/test_trimmap_jsbsim.py`` (deselected by default).
+Run with ``python -m pytest -m jsbsim tests/commands/test_trim_jsbsim.py`` (deselected by default).
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ import pytest
 import scipy.stats
 import yaml
 from conftest import write_yaml
-from test_report_markdown import check_gfm
+from support import check_gfm
 
 from ailc.batch.cases import load_sweep
 from ailc.batch.designs import plant_facts

@@ -8,7 +8,7 @@ import json
 
 import pytest
 from conftest import write_yaml
-from test_report_markdown import check_gfm
+from support import check_gfm
 
 from ailc.batch.runner import make_runner
 from ailc.cli import main

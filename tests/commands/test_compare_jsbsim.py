@@ -1,6 +1,6 @@
 """``ailc compare`` on JSBSim: a short comparison of scenarios/jsbsim_737.yaml end to end.
 
-Run with ``python -m pytest -m jsbsim tests/test_compare_jsbsim.py`` (deselected by default).
+Run with ``python -m pytest -m jsbsim tests/commands/test_compare_jsbsim.py`` (deselected by default).
 """
 
 from __future__ import annotations

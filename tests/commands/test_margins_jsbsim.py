@@ -1,5 +1,5 @@
 """Margins on JSBSim: a delay search on a short 737 trial is deterministic and honest.
-Run with ``python -m pytest -m jsbsim tests/test_margins_jsbsim.py``."""
+Run with ``python -m pytest -m jsbsim tests/commands/test_margins_jsbsim.py``."""
 
 import json
 

@@ -7,19 +7,10 @@ import copy
 
 import pytest
 from conftest import REPO
+from support import warnings_of
 
 from ailc.flying.assembly import build_plant
-from ailc.judging.advice import advice
 from ailc.scenario.file import load_scenario, parse_scenario
-
-
-def _advice(s):
-    plant = build_plant(s, None)
-    try:
-        return advice(s, plant)
-    finally:
-        plant.close()
-
 
 PAPER_A3 = ("assumption 3: at this condition the plant's reduced model has a3 = 1.36 > a3_max = 0.36 "
             "(controller.bounds)")
@@ -27,17 +18,17 @@ PAPER_A3 = ("assumption 3: at this condition the plant's reduced model has a3 = 
 
 def test_on_the_shipped_reduced_scenarios_only_the_papers_assumption3():
     for name in ("paper", "paper_tuned", "paper_tuned_initial_error"):
-        warnings = _advice(load_scenario(REPO / "scenarios" / f"{name}.yaml"))
+        warnings = warnings_of(load_scenario(REPO / "scenarios" / f"{name}.yaml"))
         assert len(warnings) == 1 and warnings[0].startswith(PAPER_A3), (name, warnings)
     s = load_scenario(REPO / "scenarios" / "paper_tuned.yaml")
     s = s.with_overrides({"controller.bounds.a3_max": 2.0})
-    assert _advice(s) == []
+    assert warnings_of(s) == []
 
 
 def test_a_time_network_short_of_the_trial_and_a_reference_beyond_the_gamma_network(small):
     raw = copy.deepcopy(small)
     raw["controller"]["rbf"] = {"nodes": 9, "range": [-0.5, 0.5], "width": 1.0, "time": {"range": [0.0, 1.0]}}
-    warnings = _advice(parse_scenario(raw))
+    warnings = warnings_of(parse_scenario(raw))
     assert any(w.startswith("controller.rbf.time.range [0, 1] s does not span the trial [0, 3] s")
                for w in warnings)
     assert any(w.startswith("controller.rbf.gamma.range [-0.5, 0.5] rad does not contain") for w in warnings)
@@ -47,9 +38,9 @@ def test_a_time_network_short_of_the_trial_and_a_reference_beyond_the_gamma_netw
 def test_jsbsim_reference_beyond_the_envelope_is_named():
     pytest.importorskip("jsbsim")
     s = load_scenario(REPO / "scenarios" / "jsbsim_737.yaml")
-    assert _advice(s) == []
+    assert warnings_of(s) == []
     steep = s.with_overrides({"reference.amplitude": 0.26, "reference.period": 10.0})   # 15 deg at 10 s
-    w = _advice(steep)
+    w = warnings_of(steep)
     assert any(x.startswith("reference: its peak rate") and "more than the envelope leaves" in x
                for x in w), w
 
@@ -115,12 +106,12 @@ def test_jsbsim_warnings_from_the_numbers_validate_has():
     s = load_scenario(REPO / "scenarios" / "jsbsim_737.yaml")
     high = s.with_overrides({"plant.overrides.flight_condition.altitude_ft": 40000.0})
     assert any(w.startswith("assumption 3: at this condition the plant's reduced model has a1 = 0.299232 < "
-                            "a1_min = 0.385") for w in _advice(high)), _advice(high)
+                            "a1_min = 0.385") for w in warnings_of(high)), warnings_of(high)
     noisy = s.with_overrides({"disturbances": {"sensor": {"noise": [0.001, 0.0, 0.0], "seed": 1}}})
     assert any(w.startswith("disturbances.sensor.noise: a noise of 0.001 on the measured gamma moves u by "
-                            "about") for w in _advice(noisy))
+                            "about") for w in warnings_of(noisy))
     quiet = s.with_overrides({"disturbances": {"sensor": {"noise": [0.00001, 0.0, 0.0], "seed": 1}}})
-    assert not any("sensor" in w for w in _advice(quiet))
+    assert not any("sensor" in w for w in warnings_of(quiet))
     with pytest.raises(ScenarioError, match=r"plant.overrides.properties.atmosphere/turb-type: switches on "
                        r"JSBSim's turbulence .* \(disturbances.turbulence\)$"):
         s.with_overrides({"plant.overrides.properties": {"atmosphere/turb-type": 3}})

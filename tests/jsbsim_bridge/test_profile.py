@@ -2,7 +2,7 @@
 user's own model folder (model_dir), an elevator actuator (bias, clip, lag, hysteresis)
 checked in its steady state, and the shipped c172x.
 
-Run with ``python -m pytest -m jsbsim tests/test_profile_keys_jsbsim.py`` (deselected by default).
+Run with ``python -m pytest -m jsbsim tests/jsbsim_bridge/test_profile.py`` (deselected by default).
 """
 
 from __future__ import annotations

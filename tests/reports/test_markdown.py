@@ -11,42 +11,13 @@ from __future__ import annotations
 
 import copy
 import json
-import re
 
 import pytest
 from conftest import SMALL, write_yaml
-from markdown_it import MarkdownIt
+from support import check_gfm
 
 from ailc.cli import main
 from ailc.reports.markdown import markdown_table
-
-GFM = MarkdownIt("commonmark").enable("table")
-DELIMITER = re.compile(r"^\|(\s*:?-+:?\s*\|)+\s*$")
-
-
-def _cells(row: str, n: int) -> bool:
-    """Whether ``row`` is a table row of exactly ``n`` cells (GFM: a header row needs as many
-    cells as its delimiter row)."""
-    return any(t.type == "table_open" for t in GFM.parse(row + "\n|" + "---|" * n + "\n"))
-
-
-def check_gfm(text: str) -> int:
-    """Assert that every table of ``text`` parses as a GFM table with rows of equal width; return
-    how many tables it has."""
-    tokens = GFM.parse(text)
-    lines = text.splitlines()
-    delimiters = [i for i, line in enumerate(lines) if DELIMITER.match(line)]
-    tables = [i for i, t in enumerate(tokens) if t.type == "table_open"]
-    found = sorted(tokens[i].map[0] + 1 for i in tables)
-    assert found == delimiters, f"tables at lines {found}, delimiter rows at {delimiters}"
-    for i in tables:
-        start, end = tokens[i].map
-        head = next(j for j in range(i, len(tokens)) if tokens[j].type == "thead_close")
-        n = sum(1 for t in tokens[i:head] if t.type == "th_open")
-        assert n == lines[start + 1].count("---"), lines[start]
-        for row in lines[start + 2:end]:
-            assert _cells(row, n), f"a row of other than {n} cells: {row}"
-    return len(tables)
 
 
 @pytest.mark.parametrize("header,rows", [

@@ -2,7 +2,7 @@
 trim restored, bit for bit, flying as the re-trim it replaces does; the linearisation on a fresh
 plant of the same configuration (never the plant's own FDM), kept by its digest.
 
-Run with ``python -m pytest -m jsbsim tests/test_jsbsim_start.py`` (deselected by default).
+Run with ``python -m pytest -m jsbsim tests/jsbsim_bridge/test_start.py`` (deselected by default).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ pytestmark = pytest.mark.jsbsim
 
 jsbsim = pytest.importorskip("jsbsim")
 
-from test_jsbsim_bridge import doublet, fly, make_plant  # noqa: E402
+from support_jsbsim import doublet, fly, make_plant  # noqa: E402
 
 import jsbsim_bridge.plant as plant_module  # noqa: E402
 from jsbsim_bridge import linearise  # noqa: E402
@@ -146,7 +146,7 @@ def test_a_sweep_gives_the_same_bytes_on_a_cold_and_a_warm_cache(cache, tmp_path
               "disturbances.gust.sigma_mps": 0.37785428502277596, "disturbances.gust.seed": 5,
               "reference.amplitude": 0.06128038432642048, "controller.c1": 1.595356455036997}
     sweep = tmp_path / "one.yaml"
-    base = pathlib.Path(__file__).resolve().parents[1] / "scenarios" / "jsbsim_737.yaml"
+    base = pathlib.Path(__file__).resolve().parents[2] / "scenarios" / "jsbsim_737.yaml"
     sweep.write_text(yaml.safe_dump({"name": "one", "base": str(base),
                                      "grid": {k: [v] for k, v in values.items()}}))
     rows = []

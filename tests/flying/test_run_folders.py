@@ -12,70 +12,14 @@ import shutil
 
 import numpy as np
 import pytest
-from conftest import SMALL, same_result_files, write_yaml
+from conftest import write_yaml
+from support import interrupt_at, interrupted_run, one_line_error, same_results, snapshot
 
 import ailc
 from ailc.cli import main
 from ailc.core.fileio import FolderLock, read_npz
 
-
-@pytest.fixture
-def tiny():
-    """The small scenario with 0.5 s trials: 500 samples, a few ms per trial."""
-    s = copy.deepcopy(SMALL)
-    s["time"]["T"] = 0.5
-    s["trials"] = 6
-    s["traces"] = {"keep": [2]}
-    return s
-
-
-@pytest.fixture(autouse=True)
-def no_figures(monkeypatch):
-    """Figures cost a second a run and are not what these tests are about."""
-    monkeypatch.setattr("ailc.reports.run.write_figures", lambda run_dir, figures: {})
-
-
-def snapshot(folder):
-    """Every file under ``folder`` with its bytes (and every folder), to tell "unchanged"."""
-    return {str(p.relative_to(folder)): (p.read_bytes() if p.is_file() else None)
-            for p in sorted(folder.rglob("*"))}
-
-
-def one_line_error(capsys, *expect):
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "Traceback" not in err, err
-    for e in expect:
-        assert e in err, err
-    return err
-
-
-def interrupt_at(monkeypatch, trial):
-    """Ctrl-C right after trial ``trial``'s checkpoint (as a signal there would land)."""
-    from ailc.core.progress import Progress
-    original = Progress.__call__
-
-    def call(self, k, K, row):
-        if k == trial:
-            raise KeyboardInterrupt
-        return original(self, k, K, row)
-    monkeypatch.setattr(Progress, "__call__", call)
-
-
-def interrupted_run(cfg, folder, capsys, monkeypatch, trial):
-    """``cfg`` written to ``folder``/s.yaml and run into ``folder``/D, Ctrl-C after ``trial``
-    (exit 130, its output read away); returns the scenario file."""
-    f = write_yaml(folder / "s.yaml", cfg)
-    with monkeypatch.context() as m:
-        interrupt_at(m, trial)
-        assert main(["run", str(f), "--out", "D", "--quiet"]) == 130
-    capsys.readouterr()
-    return f
-
-
-def same_results(a, b):
-    """trials.csv and the kept traces byte-identical (the checkpoint's timing may differ)."""
-    same_result_files(a, b, checkpoint=False)
-
+pytestmark = pytest.mark.usefixtures("no_figures")
 
 # --- 1 ------------------------------------------------------------------------------------------
 
@@ -155,7 +99,7 @@ def test_3_trials_are_recorded_resume_continues_to_them_extends_and_never_shrink
 # --- 4 ------------------------------------------------------------------------------------------
 
 def test_4_the_digest_covers_the_package_version(tiny, chdir_tmp, capsys, monkeypatch):
-    """(The aircraft profile and model files: tests/test_robustness_jsbsim.py.)"""
+    """(The aircraft profile and model files: tests/jsbsim_bridge/test_bad_input_jsbsim.py.)"""
     interrupted_run(tiny, chdir_tmp, capsys, monkeypatch, 2)
     before = snapshot(chdir_tmp / "D")
     monkeypatch.setattr(ailc.core.version, "__version__", "99.0")

@@ -21,7 +21,7 @@ from ailc.kernels.ailc_layout import L_EV1
 from ailc.kernels.reduced import reduced_step
 from ailc.scenario.file import load_scenario, parse_scenario
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _both(z, centres, widths):

@@ -8,7 +8,7 @@ from __future__ import annotations
 import pytest
 import yaml
 from conftest import REPO, write_yaml
-from test_advice import _advice as _warnings
+from support import warnings_of as _warnings
 
 from ailc.cli import main
 from ailc.commands.init.starter import controller_block, design, reference_arg
