@@ -182,7 +182,7 @@ def state_space(model: ModelParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]
 def zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """(Ad, Bd) of x_dot = A x + B u with u held over ``dt`` (s): the exponential of the block
     matrix [[A, B], [0, 0]] dt, the very operations of ``scipy.signal.cont2discrete(method="zoh")``
-    (bit for bit, tests/test_baselines.py) without importing scipy.signal (~1 s here)."""
+    (bit for bit, tests/controllers/test_baseline_controllers.py) without importing scipy.signal (~1 s here)."""
     import scipy.linalg  # deferred (scipy)
 
     n, m = A.shape[0], B.shape[1]

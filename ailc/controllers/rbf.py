@@ -20,7 +20,7 @@ xi_{j+1} / xi_j = exp(e.d - (j - j* + 1/2) D) going up and xi_{j-1} / xi_j = exp
 (j* - j + 1/2) D) going down: a product recurrence from xi_{j*} (the largest node, so nothing
 underflows before its time) with the ratio itself multiplied by q = exp(-D) at each node.
 Its result differs from the direct form by rounding only (bounded by :data:`RECURRENCE_TOL`,
-checked by tests/test_fast_paths.py); :func:`even_spacing` says when centres allow it.
+checked by tests/kernels/test_fastpaths.py); :func:`even_spacing` says when centres allow it.
 """
 
 from __future__ import annotations

@@ -140,7 +140,7 @@ def guard(*dispatchers) -> None:
     """Drop each dispatcher's numba cache when one of its :func:`sources` is newer than the cache's
     index. Where numba keeps its index elsewhere than this guard knows (a numba version with
     other internals), the dispatcher's cache is switched off instead, with a warning: it is then
-    compiled in every process, never loaded stale (tests/test_fast_paths.py checks that this
+    compiled in every process, never loaded stale (tests/kernels/test_fastpaths.py checks that this
     numba has the index where the guard looks)."""
     for d in dispatchers:
         index = _index_path(d)

@@ -154,7 +154,7 @@ def _place_titles(fig) -> bool:
         offset = ax.yaxis.offsetText
         if top or (offset.get_visible() and offset.get_text() and offset.get_window_extent(renderer).overlaps(
                 ax.title.get_window_extent(renderer))):
-            ax._autotitlepos = True                 # matplotlib's own switch (tests/test_figures.py)
+            ax._autotitlepos = True                 # matplotlib's own switch (tests/reports/test_figures.py)
             moved = True
     return moved
 

@@ -1,7 +1,7 @@
 """Markdown helpers shared by every report: tables, figures and the provenance line (numbers:
 :func:`ailc.core.units.fmt`). What they write is GitHub-flavoured Markdown (GFM): every table has a
 header row, a delimiter row of as many cells, and rows of plain text with ``|`` escaped
-(tests/test_report_markdown.py parses every report kind with markdown-it-py's GFM tables)."""
+(tests/reports/test_markdown.py parses every report kind with markdown-it-py's GFM tables)."""
 
 from __future__ import annotations
 

@@ -8,7 +8,7 @@ suffix ``s``/``ms``/``us``/``ns``): :func:`parse` hands the text to rtamt's pars
 semantics are rtamt's discrete-time offline ones; rtamt's own evaluator walks the samples in
 Python (about 15 us per sample and operator: 0.1 s for one predicate over a 6283-sample
 trial, 1 s with a time bound), so :class:`_Robustness` evaluates the same tree with numpy,
-one array operation per node (``tests/test_stl.py`` checks it against rtamt's evaluator on
+one array operation per node (``tests/scenario/test_stl.py`` checks it against rtamt's evaluator on
 random signals and formulas to 1e-12):
 
 - ``a <= b``, ``a < b``: b - a; ``a >= b``, ``a > b``: a - b; ``a == b``: -|a - b|;

@@ -47,7 +47,7 @@ EDITOR_COMMENT = "# yaml-language-server: $schema="
 SCHEMAS = (SHIPPED / "schemas").resolve()
 #: what ``ailc validate`` refuses and a JSON Schema cannot say (a relation between two values, a
 #: property of the YAML text, what a file names), so that an editor accepts it: {id: (where, the
-#: rule)}. Everything else the two agree on (tests/test_schema_agreement.py, a table of variants).
+#: rule)}. Everything else the two agree on (tests/commands/test_schema_agreement.py, a table of variants).
 VALIDATE_ONLY = {
     "dt_within_T": ("time.dt", "at most time.T"),
     "samples": ("time", "time.T / time.dt gives at most 1e6 samples per trial"),
