@@ -42,8 +42,9 @@ def jsbsim_variants(base: Scenario) -> dict[str, Scenario]:
         "as shipped": base,
         "networks of the state only": base.with_overrides(state_only, drop=(f"{C}.rbf.time",)),
         "reference not faded in": base.with_overrides({}, drop=("reference.ramp_tau",)),
-        "both (the notes' naive set-up)": base.with_overrides(state_only,
-                                                              drop=(f"{C}.rbf.time", "reference.ramp_tau")),
+        "both (the notes' naive set-up)": base.with_overrides(
+            state_only, drop=(f"{C}.rbf.time", "reference.ramp_tau")
+        ),
         "no P projection": base.with_overrides({}, drop=(f"{C}.projection.P_from_assumption3",)),
         "no floor on Delta_k, 120 Hz": base.with_overrides(no_floor),
         "no floor on Delta_k, 480 Hz": base.with_overrides({**no_floor, "time.dt": 1 / 480}),
@@ -52,16 +53,19 @@ def jsbsim_variants(base: Scenario) -> dict[str, Scenario]:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("scenario", nargs="?", default="paper_tuned",
-                    choices=("paper_tuned", "jsbsim_737", "jsbsim_A320"))
+    ap.add_argument(
+        "scenario", nargs="?", default="paper_tuned", choices=("paper_tuned", "jsbsim_737", "jsbsim_A320")
+    )
     ap.add_argument("--trials", type=int, help="trials per variant (default: the scenario's)")
     args = ap.parse_args()
     base = load_scenario(REPO / "scenarios" / f"{args.scenario}.yaml")
     if args.trials:
         base = base.with_overrides({"trials": args.trials})
     variants = paper_variants if args.scenario == "paper_tuned" else jsbsim_variants
-    print(f"{args.scenario}: {'variant':32s} {'trials':>6s} {'stopped':>8s} {'max|z1| first':>13s} "
-          f"{'last':>9s} {'ratio':>7s} {'rms ratio':>9s} {'u growth':>8s}  bar")
+    print(
+        f"{args.scenario}: {'variant':32s} {'trials':>6s} {'stopped':>8s} {'max|z1| first':>13s} "
+        f"{'last':>9s} {'ratio':>7s} {'rms ratio':>9s} {'u growth':>8s}  bar"
+    )
     for name, s in variants(base).items():
         res = run_campaign(s)
         diag = diagnose(res, s)
@@ -69,10 +73,13 @@ def main() -> int:
         last = res.rows[-1]
         stop = f"k={last['trial']}" if last["diverged"] else "-"
         nan = float("nan")
-        print(f"{' ' * len(args.scenario)}  {name:32s} {res.trials_run:6d} {stop:>8s} "
-              f"{d.get('first_max_abs_z1', nan):13.4g} {d.get('last_max_abs_z1', nan):9.4g} "
-              f"{100 * d.get('z1_ratio', nan):6.2f}% {100 * d.get('rms_ratio', nan):8.2f}% "
-              f"{d.get('u_growth', nan):8.3f}  {'met' if diag.bar_met else 'not met'}", flush=True)
+        print(
+            f"{' ' * len(args.scenario)}  {name:32s} {res.trials_run:6d} {stop:>8s} "
+            f"{d.get('first_max_abs_z1', nan):13.4g} {d.get('last_max_abs_z1', nan):9.4g} "
+            f"{100 * d.get('z1_ratio', nan):6.2f}% {100 * d.get('rms_ratio', nan):8.2f}% "
+            f"{d.get('u_growth', nan):8.3f}  {'met' if diag.bar_met else 'not met'}",
+            flush=True,
+        )
     return 0
 
 

@@ -104,8 +104,16 @@ def _net(mem, lay, net, nodes, a, b):
     mem[z_off] = a
     if lay[K.L_D1 + net] > 1:
         mem[z_off + 1] = b
-    rbf_layer(mem, z_off, lay[K.L_D1 + net], lay[K.L_C1 + net], lay[K.L_IW1 + net], xi_off, nodes,
-              lay[K.L_EV1 + net])
+    rbf_layer(
+        mem,
+        z_off,
+        lay[K.L_D1 + net],
+        lay[K.L_C1 + net],
+        lay[K.L_IW1 + net],
+        xi_off,
+        nodes,
+        lay[K.L_EV1 + net],
+    )
     w_off = lay[K.L_EST] + net * nodes
     out = 0.0
     for j in range(nodes):
@@ -180,11 +188,11 @@ def floor_trial(s, plant, ctl, ref):
 
     def trial():
         mem = mem0.copy()
-        mem[e0:e0 + n_est] = start
+        mem[e0 : e0 + n_est] = start
         state = np.asarray(plant.reset(), dtype=float).copy()
         done = _floor(mem, lay, dt, yr, yrd, state, p, unc, dtab, max_x, float(s.max_abs_u))
         assert done == len(yr), done
-        return state, mem[e0:e0 + n_est].copy()
+        return state, mem[e0 : e0 + n_est].copy()
 
     return trial
 
@@ -218,8 +226,10 @@ def ratios(a: list[float], b: list[float]) -> str:
     interleaved pair."""
     pairs = [x / y for x, y in zip(a, b)]
     med = statistics.median(a) / statistics.median(b)
-    return (f"ratio of minima {min(a) / min(b):.3f}, of medians {med:.3f}, "
-            f"pairwise min {min(pairs):.3f} median {statistics.median(pairs):.3f}")
+    return (
+        f"ratio of minima {min(a) / min(b):.3f}, of medians {med:.3f}, "
+        f"pairwise min {min(pairs):.3f} median {statistics.median(pairs):.3f}"
+    )
 
 
 def reduced_section(repeat: int) -> None:
@@ -231,10 +241,14 @@ def reduced_section(repeat: int) -> None:
     same = np.array_equal(x_a, x_b) and np.array_equal(est_a, est_b)
     t = interleaved({"loop": trial, "floor": floor}, repeat)
     (lo, med), (flo, fmed) = stats(t["loop"], N), stats(t["floor"], N)
-    print(f"   closed loop (paper_tuned, 9 nodes, {N} samples): {lo * 1e9:7.1f} ns/sample (median "
-          f"{med * 1e9:.1f})")
-    print(f"   floor, the same arithmetic fused by hand:       {flo * 1e9:7.1f} ns/sample (median "
-          f"{fmed * 1e9:.1f}); ends in the same state bit for bit: {'yes' if same else 'NO'}")
+    print(
+        f"   closed loop (paper_tuned, 9 nodes, {N} samples): {lo * 1e9:7.1f} ns/sample (median "
+        f"{med * 1e9:.1f})"
+    )
+    print(
+        f"   floor, the same arithmetic fused by hand:       {flo * 1e9:7.1f} ns/sample (median "
+        f"{fmed * 1e9:.1f}); ends in the same state bit for bit: {'yes' if same else 'NO'}"
+    )
     print(f"   {ratios(t['loop'], t['floor'])} (target <= {TARGETS['reduced_vs_floor']:g})")
     red = lo
     print(f"   cost per RBF node ({repeat} runs each; the slope between node counts, 3 networks):")
@@ -246,19 +260,28 @@ def reduced_section(repeat: int) -> None:
         per[nodes] = (stats(t["loop"], N)[0], stats(t["floor"], N)[0])
     for nodes in NODES:
         lo, flo = per[nodes]
-        slope = "" if nodes == NODES[0] else (
-            f"; per node {(lo - per[NODES[0]][0]) / (3 * (nodes - NODES[0])) * 1e9:5.2f} ns "
-            f"(floor {(flo - per[NODES[0]][1]) / (3 * (nodes - NODES[0])) * 1e9:5.2f})")
-        print(f"     {nodes:4d} nodes: {lo * 1e9:8.1f} ns/sample, floor {flo * 1e9:8.1f}, "
-              f"ratio {lo / flo:.3f}"
-              f"{slope}")
+        slope = (
+            ""
+            if nodes == NODES[0]
+            else (
+                f"; per node {(lo - per[NODES[0]][0]) / (3 * (nodes - NODES[0])) * 1e9:5.2f} ns "
+                f"(floor {(flo - per[NODES[0]][1]) / (3 * (nodes - NODES[0])) * 1e9:5.2f})"
+            )
+        )
+        print(
+            f"     {nodes:4d} nodes: {lo * 1e9:8.1f} ns/sample, floor {flo * 1e9:8.1f}, "
+            f"ratio {lo / flo:.3f}"
+            f"{slope}"
+        )
     return red
 
 
 def jsbsim_plant(profile: str, dt: float = 1 / 120):
     from jsbsim_bridge.plant import JSBSimPlant
-    return JSBSimPlant.from_config({"aircraft": str(REPO / "aircraft" / profile)}, dt=dt, run_dir=None,
-                                   source="bench")
+
+    return JSBSimPlant.from_config(
+        {"aircraft": str(REPO / "aircraft" / profile)}, dt=dt, run_dir=None, source="bench"
+    )
 
 
 def bare_run_seconds(plant, n: int, repeat: int, compiled: bool = False) -> list[float]:
@@ -298,8 +321,9 @@ def _native_run_loop():
     return run_n
 
 
-def closed_loop_seconds(plant, scenario_file: Path, n: int, repeat: int,
-                        native: bool = True) -> tuple[list[float], float]:
+def closed_loop_seconds(
+    plant, scenario_file: Path, n: int, repeat: int, native: bool = True
+) -> tuple[list[float], float]:
     """Per-step cost (s) of a closed-loop trial on ``plant`` (the trial loop as a campaign flies it,
     :func:`ailc.flying.trial.fly`, after an untimed reset; ``native`` False: the Python I/O path), one
     entry per repeat, and the re-trim's own cost (s, best of ``repeat``)."""
@@ -317,7 +341,7 @@ def closed_loop_seconds(plant, scenario_file: Path, n: int, repeat: int,
     times = []
     kernel.NATIVE = native
     try:
-        for _ in range(repeat + 1):       # the first flight warms the caches and is not counted
+        for _ in range(repeat + 1):  # the first flight warms the caches and is not counted
             ctl.load_state(start)
             ctl.begin_trial(1)
             x = np.asarray(plant.reset(), dtype=float).copy()
@@ -341,13 +365,17 @@ def main() -> int:
         jsbsim_section(args, jsbsim_plant("737.yaml"))
         return 0
 
-    print(f"1. reduced model: cost per closed-loop sample against its floor ({args.repeat} runs each, "
-          "interleaved)")
+    print(
+        f"1. reduced model: cost per closed-loop sample against its floor ({args.repeat} runs each, "
+        "interleaved)"
+    )
     red = reduced_section(args.repeat)
     p737 = jsbsim_plant("737.yaml")
     bare = min(bare_run_seconds(p737, 2400, args.repeat))
-    print(f"   for scale: a bare JSBSim fdm.run() on the 737 at 120 Hz costs {bare * 1e6:.3f} us, "
-          f"{bare / red:.0f}x a reduced-model closed-loop sample (9 nodes)")
+    print(
+        f"   for scale: a bare JSBSim fdm.run() on the 737 at 120 Hz costs {bare * 1e6:.3f} us, "
+        f"{bare / red:.0f}x a reduced-model closed-loop sample (9 nodes)"
+    )
 
     jsbsim_section(args, p737)
     return 0
@@ -356,8 +384,10 @@ def main() -> int:
 def jsbsim_section(args, p737) -> None:
     from ailc.scenario.file import load_scenario
 
-    print("3. JSBSim closed-loop trial vs bare loops of the same steps on the same trimmed FDM, re-trim "
-          f"excluded from all and reported apart ({args.repeat} runs each, interleaved)")
+    print(
+        "3. JSBSim closed-loop trial vs bare loops of the same steps on the same trimmed FDM, re-trim "
+        f"excluded from all and reported apart ({args.repeat} runs each, interleaved)"
+    )
     for profile, scen in (("737.yaml", "jsbsim_737.yaml"), ("A320.yaml", "jsbsim_A320.yaml")):
         f = REPO / "scenarios" / scen
         if not f.exists():
@@ -367,7 +397,7 @@ def jsbsim_section(args, p737) -> None:
         n = load_scenario(f).n_samples
         t = {"closed": [], "python_io": [], "bare": [], "bare_native": []}
         retrim = []
-        for _ in range(args.repeat):     # interleaved, so that a load on the machine hits both sides alike
+        for _ in range(args.repeat):  # interleaved, so that a load on the machine hits both sides alike
             c, r = closed_loop_seconds(plant, f, n, 1)
             t["closed"] += c
             retrim.append(r)
@@ -378,16 +408,26 @@ def jsbsim_section(args, p737) -> None:
         def us(k):
             return f"{min(t[k]) * 1e6:.2f} us/step (median {statistics.median(t[k]) * 1e6:.2f})"
 
-        print(f"   {profile:10s} {n} steps: closed loop {us('closed')}; floors: bare fdm.run() loop in "
-              f"Python {us('bare')}, bare Run() loop compiled {us('bare_native')}")
-        print(f"   {'':10s} closed / bare fdm.run(): {ratios(t['closed'], t['bare'])} (target <= "
-              f"{TARGETS['jsbsim_closed_loop_ratio']:g})")
-        print(f"   {'':10s} closed / bare Run() compiled (JSBSim alone): "
-              f"{ratios(t['closed'], t['bare_native'])}")
-        print(f"   {'':10s} the Python I/O path (the fallback) {us('python_io')}: / bare fdm.run() "
-              f"{ratios(t['python_io'], t['bare'])}")
-        print(f"   {'':10s} apart: the re-trim before each trial costs "
-              f"{min(retrim) * 1e3:.2f} ms more ({min(retrim) / (n * min(t['bare'])):.3f} of the bare loop)")
+        print(
+            f"   {profile:10s} {n} steps: closed loop {us('closed')}; floors: bare fdm.run() loop in "
+            f"Python {us('bare')}, bare Run() loop compiled {us('bare_native')}"
+        )
+        print(
+            f"   {'':10s} closed / bare fdm.run(): {ratios(t['closed'], t['bare'])} (target <= "
+            f"{TARGETS['jsbsim_closed_loop_ratio']:g})"
+        )
+        print(
+            f"   {'':10s} closed / bare Run() compiled (JSBSim alone): "
+            f"{ratios(t['closed'], t['bare_native'])}"
+        )
+        print(
+            f"   {'':10s} the Python I/O path (the fallback) {us('python_io')}: / bare fdm.run() "
+            f"{ratios(t['python_io'], t['bare'])}"
+        )
+        print(
+            f"   {'':10s} apart: the re-trim before each trial costs "
+            f"{min(retrim) * 1e3:.2f} ms more ({min(retrim) / (n * min(t['bare'])):.3f} of the bare loop)"
+        )
         if plant is not p737:
             plant.close()
     p737.close()

@@ -50,8 +50,14 @@ def timed(d, f):
     return out
 R.write_figures = timed
 """
-TARGETS = {"validate_s": 0.3, "run1_s": 1.5, "store_share": 0.05, "long_figures": 5.0, "campaign_s": 3.0,
-           "campaign_10khz_s": 10.0}
+TARGETS = {
+    "validate_s": 0.3,
+    "run1_s": 1.5,
+    "store_share": 0.05,
+    "long_figures": 5.0,
+    "campaign_s": 3.0,
+    "campaign_10khz_s": 10.0,
+}
 
 
 def fresh(args: list[str], cwd: Path = REPO) -> tuple[float, float, int]:
@@ -85,24 +91,35 @@ def edited(scenario: Path, tmp: Path, edit: dict | None) -> Path:
 def startup(repeat: int) -> None:
     print("2. ailc validate in a fresh process")
     bare, jit, val = [], [], []
-    for _ in range(repeat):                  # interleaved: a load on the machine hits them alike
+    for _ in range(repeat):  # interleaved: a load on the machine hits them alike
         bare.append(fresh(["-c", "import numpy, yaml"])[0])
         jit.append(fresh(["-c", "import numpy, numba"])[0])
         wall, _, code = fresh(["-m", "ailc", "validate", str(SCENARIO)])
         assert code == 0, code
         val.append(wall)
-    lean = subprocess.run([sys.executable, "-c", "import sys\nfrom ailc.cli import main\n"
-                           f"main(['validate', {str(SCENARIO)!r}])\nprint('numba' in sys.modules)"],
-                          cwd=REPO, capture_output=True, text=True, check=True).stdout.split()[-1]
+    lean = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "import sys\nfrom ailc.cli import main\n"
+            f"main(['validate', {str(SCENARIO)!r}])\nprint('numba' in sys.modules)",
+        ],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split()[-1]
     print(f"   import numpy, yaml (the floor):   {stats(bare)}")
     print(f"   import numpy, numba:              {stats(jit)}")
-    print(f"   ailc validate paper_tuned:        {stats(val)}   (target <= {TARGETS['validate_s']:g} s; "
-          f"imports numba: {lean})")
+    print(
+        f"   ailc validate paper_tuned:        {stats(val)}   (target <= {TARGETS['validate_s']:g} s; "
+        f"imports numba: {lean})"
+    )
 
     print("3. ailc run paper_tuned --trials 1, fresh process, warm numba cache")
     with tempfile.TemporaryDirectory() as tmp:
         cmd = ["-m", "ailc", "run", str(SCENARIO), "--trials", "1", "--quiet", "--out", str(Path(tmp) / "r")]
-        assert fresh(cmd)[2] == 0                 # warms the cache
+        assert fresh(cmd)[2] == 0  # warms the cache
         runs = [fresh(cmd)[0] for _ in range(repeat)]
         probe = PROBE + f"sys.exit(main({cmd[2:]!r}))\n"
         figs = []
@@ -120,11 +137,11 @@ def store_share(trials: int, repeat: int) -> None:
 
     print(f"4. the store's share of the trial compute (paper_tuned, {trials} trials, in one process)")
     s = load_scenario(SCENARIO).with_overrides({"trials": trials})
-    run_campaign(s.with_overrides({"trials": 2}))          # compile / load the cache
+    run_campaign(s.with_overrides({"trials": 2}))  # compile / load the cache
     every = ailc.flying.store.CHECKPOINT_EVERY_S
     policies = {"off": float("inf"), "by time": every, "every trial": 0.0}
     mem, disk = [], {k: [] for k in policies}
-    for _ in range(repeat):                              # interleaved
+    for _ in range(repeat):  # interleaved
         t0 = time.perf_counter()
         run_campaign(s)
         mem.append(time.perf_counter() - t0)
@@ -137,16 +154,25 @@ def store_share(trials: int, repeat: int) -> None:
         ailc.flying.store.CHECKPOINT_EVERY_S = every
 
     def share(xs, base):
-        return (f"{100 * (min(xs) - min(base)) / min(mem):5.1f}% (of minima), "
-                f"{100 * (statistics.median(xs) - statistics.median(base)) / statistics.median(mem):5.1f}% "
-                "(of medians)")
+        return (
+            f"{100 * (min(xs) - min(base)) / min(mem):5.1f}% (of minima), "
+            f"{100 * (statistics.median(xs) - statistics.median(base)) / statistics.median(mem):5.1f}% "
+            "(of medians)"
+        )
+
     print(f"   in memory (no store): {stats(mem)}")
-    print(f"   the run folder's store (rows, 2 kept traces, checkpoints by time), against memory: "
-          f"{share(disk['by time'], mem)}")
-    print(f"   its checkpoints by time ({every:g} s), against checkpoints off (trial 1 and the end only): "
-          f"{share(disk['by time'], disk['off'])}  (target <= {100 * TARGETS['store_share']:g}%)")
-    print(f"   a checkpoint after every trial (the policy before), against off: "
-          f"{share(disk['every trial'], disk['off'])}")
+    print(
+        f"   the run folder's store (rows, 2 kept traces, checkpoints by time), against memory: "
+        f"{share(disk['by time'], mem)}"
+    )
+    print(
+        f"   its checkpoints by time ({every:g} s), against checkpoints off (trial 1 and the end only): "
+        f"{share(disk['by time'], disk['off'])}  (target <= {100 * TARGETS['store_share']:g}%)"
+    )
+    print(
+        f"   a checkpoint after every trial (the policy before), against off: "
+        f"{share(disk['every trial'], disk['off'])}"
+    )
 
 
 def long_figures(repeat: int) -> None:
@@ -160,7 +186,7 @@ def long_figures(repeat: int) -> None:
     r = run_campaign(s)
     short, thinned = r.traces[1], F.envelope
     n = short.data.shape[0]
-    long_data = np.tile(short.data, (100, 1))          # the trial flown 100 times over, one after another
+    long_data = np.tile(short.data, (100, 1))  # the trial flown 100 times over, one after another
     long_data[:, 0] = np.arange(len(long_data)) * s.dt
     cases = {}
     for label, data in (("short", short.data), ("long", long_data)):
@@ -179,8 +205,10 @@ def long_figures(repeat: int) -> None:
     for thin in (True, False):
         a, b = cases["short", thin], cases["long", thin]
         lo, med = min(b) / min(a), statistics.median(b) / statistics.median(a)
-        print(f"   {'thinned' if thin else 'full data':9s}: {n} samples {stats(a)}; {100 * n} samples "
-              f"{stats(b)}; long/short x{lo:.2f} (of minima), x{med:.2f} (of medians)")
+        print(
+            f"   {'thinned' if thin else 'full data':9s}: {n} samples {stats(a)}; {100 * n} samples "
+            f"{stats(b)}; long/short x{lo:.2f} (of minima), x{med:.2f} (of medians)"
+        )
     print(f"   target: long/short < {TARGETS['long_figures']:g} (thinned)")
 
 
@@ -205,8 +233,10 @@ def campaigns(quick: bool, repeat: int) -> None:
                 peaks[label] = rss
         print(f"   {label:48s} {stats(walls)}  peak RSS {rss:6.1f} MiB  exit {code}")
     a, b = peaks["paper_tuned.yaml, 100 trials"], peaks["paper_tuned.yaml, 400 trials"]
-    print(f"   peak memory 400 vs 100 trials: {b / a:.3f}x (must not grow with K); targets: paper_tuned 400 "
-          f"<= {TARGETS['campaign_s']:g} s, 10 kHz <= {TARGETS['campaign_10khz_s']:g} s")
+    print(
+        f"   peak memory 400 vs 100 trials: {b / a:.3f}x (must not grow with K); targets: paper_tuned 400 "
+        f"<= {TARGETS['campaign_s']:g} s, 10 kHz <= {TARGETS['campaign_10khz_s']:g} s"
+    )
 
 
 def main() -> int:

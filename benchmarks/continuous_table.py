@@ -35,8 +35,10 @@ def configurations() -> dict:
     from ailc.scenario.file import load_scenario
 
     base = load_scenario(REPO / "scenarios" / "paper_tuned.yaml")
-    rows = {"paper (as printed)": ("paper", {}, ()),
-            "paper, Lyapunov P sign": ("paper", {f"{C}.p_law_sign": "lyapunov"}, ())}
+    rows = {
+        "paper (as printed)": ("paper", {}, ()),
+        "paper, Lyapunov P sign": ("paper", {f"{C}.p_law_sign": "lyapunov"}, ()),
+    }
     for name, s in paper_variants(base).items():
         if name == "sampled at 10 kHz":
             continue
@@ -77,13 +79,21 @@ def fly(job: tuple) -> dict:
     d = diagnose(res, s)
     ok = [r for r in res.rows if not r["diverged"]]
     last = res.rows[-1]
-    return {"row": row, "column": column, "survived": len(ok), "planned": s.trials,
-            "last_max_abs_z1": ok[-1]["max_abs_z1"] if ok else math.nan,
-            "largest_u": max(r["max_abs_u"] for r in ok) if ok else math.nan,
-            "stopped": f"trial {last['trial']} at t = {last['stop_time']:.4g} s: {last['reason']}"
-            if last["diverged"] else "", "wall_s": time.perf_counter() - t0,
-            "u_growth": d.numbers.get("u_growth", math.nan), "z1_ratio": d.numbers.get("z1_ratio", math.nan),
-            "bar_met": bool(d.bar_met)}
+    return {
+        "row": row,
+        "column": column,
+        "survived": len(ok),
+        "planned": s.trials,
+        "last_max_abs_z1": ok[-1]["max_abs_z1"] if ok else math.nan,
+        "largest_u": max(r["max_abs_u"] for r in ok) if ok else math.nan,
+        "stopped": f"trial {last['trial']} at t = {last['stop_time']:.4g} s: {last['reason']}"
+        if last["diverged"]
+        else "",
+        "wall_s": time.perf_counter() - t0,
+        "u_growth": d.numbers.get("u_growth", math.nan),
+        "z1_ratio": d.numbers.get("z1_ratio", math.nan),
+        "bar_met": bool(d.bar_met),
+    }
 
 
 def main() -> int:
@@ -94,9 +104,12 @@ def main() -> int:
     ap.add_argument("--rows", nargs="*", help="only these rows (names as printed)")
     ap.add_argument("--json", type=Path, help="write every number here")
     args = ap.parse_args()
-    columns = {"1 kHz": {"time.dt": 1e-3}, "10 kHz": {"time.dt": 1e-4},
-               **{f"{1 / dt:g} Hz": {"time.dt": dt} for dt in args.dt},
-               "continuous": {"time.dt": 1e-3, "time.mode": "continuous"}}
+    columns = {
+        "1 kHz": {"time.dt": 1e-3},
+        "10 kHz": {"time.dt": 1e-4},
+        **{f"{1 / dt:g} Hz": {"time.dt": dt} for dt in args.dt},
+        "continuous": {"time.dt": 1e-3, "time.mode": "continuous"},
+    }
     if args.dt:
         columns = {k: v for k, v in columns.items() if k not in ("1 kHz", "10 kHz", "continuous")}
     jobs = []
@@ -106,15 +119,17 @@ def main() -> int:
         for col, extra in columns.items():
             trials = args.continuous_trials if col == "continuous" else args.trials
             jobs.append((row, col, stem, {**ov, **extra, "trials": trials}, drops))
-    jobs.sort(key=lambda j: j[1] != "continuous")          # the long ones first
+    jobs.sort(key=lambda j: j[1] != "continuous")  # the long ones first
     with ProcessPoolExecutor(2) as pool:
         out = list(pool.map(fly, jobs))
     for r in out:
-        print(f"{r['row']:34s} {r['column']:>10s} {r['survived']:4d}/{r['planned']:<4d} "
-              f"{r['last_max_abs_z1']:10.4g} {r['largest_u']:10.4g} {r['wall_s']:8.1f} s "
-              f"u growth {r['u_growth']:6.3f} bar {'met' if r['bar_met'] else 'not met':7s} "
-              f"{r['stopped'][:90]}",
-              flush=True)
+        print(
+            f"{r['row']:34s} {r['column']:>10s} {r['survived']:4d}/{r['planned']:<4d} "
+            f"{r['last_max_abs_z1']:10.4g} {r['largest_u']:10.4g} {r['wall_s']:8.1f} s "
+            f"u growth {r['u_growth']:6.3f} bar {'met' if r['bar_met'] else 'not met':7s} "
+            f"{r['stopped'][:90]}",
+            flush=True,
+        )
     if args.json:
         args.json.write_text(json.dumps(out, indent=1))
     return 0

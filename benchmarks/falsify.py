@@ -53,10 +53,17 @@ def one_seed(path: Path, raw: dict, seed: int, workers: int, budget, trials) -> 
     out = {"seed": seed, "budget": spec.budget, "wall_s": wall}
     for m in ("optimizer", "random"):
         rows = res.of(m)
-        rob = [r["robustness"] for r in rows
-               if isinstance(r["robustness"], float) and r["robustness"] == r["robustness"]]
-        out[m] = {"first_violation": first_violation(rows), "lowest": min(rob) if rob else None,
-                  "violations": sum(1 for v in rob if v < 0), "evaluations": len(rows)}
+        rob = [
+            r["robustness"]
+            for r in rows
+            if isinstance(r["robustness"], float) and r["robustness"] == r["robustness"]
+        ]
+        out[m] = {
+            "first_violation": first_violation(rows),
+            "lowest": min(rob) if rob else None,
+            "violations": sum(1 for v in rob if v < 0),
+            "evaluations": len(rows),
+        }
     return out
 
 
@@ -73,21 +80,51 @@ def sweep_cost(path: Path, raw: dict, campaigns: int, workers: int, trials) -> f
     spec = parse_falsification(raw, str(path), path.parent, trials=trials)
     keys = {b.key: {b.kind: list(b.args)} for b in spec.boxes}
     with tempfile.TemporaryDirectory() as tmp:
-        sw = {"name": "cost", "base": str(Path(spec.base.source).resolve()), "trials": spec.base.trials,
-              "monte_carlo": {"samples": campaigns, "seed": 1, "keys": keys}}
+        sw = {
+            "name": "cost",
+            "base": str(Path(spec.base.source).resolve()),
+            "trials": spec.base.trials,
+            "monte_carlo": {"samples": campaigns, "seed": 1, "keys": keys},
+        }
         f = Path(tmp) / "sweep.yaml"
         f.write_text(yaml.safe_dump(sw))
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "ailc", "sweep", str(f), "--out", str(Path(tmp) / "s"),
-                        "--workers", str(workers), "--quiet"], check=True, cwd=REPO)
+        subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "ailc",
+                "sweep",
+                str(f),
+                "--out",
+                str(Path(tmp) / "s"),
+                "--workers",
+                str(workers),
+                "--quiet",
+            ],
+            check=True,
+            cwd=REPO,
+        )
         return time.perf_counter() - t0
 
 
 def falsify_cost(path: Path, workers: int, budget, trials) -> float:
     """Wall time of ``ailc falsify`` (the file's seed, --compare random) as a process, as the sweep's."""
     with tempfile.TemporaryDirectory() as tmp:
-        cmd = [sys.executable, "-m", "ailc", "falsify", str(path), "--out", str(Path(tmp) / "f"),
-               "--workers", str(workers), "--compare", "random", "--quiet"]
+        cmd = [
+            sys.executable,
+            "-m",
+            "ailc",
+            "falsify",
+            str(path),
+            "--out",
+            str(Path(tmp) / "f"),
+            "--workers",
+            str(workers),
+            "--compare",
+            "random",
+            "--quiet",
+        ]
         cmd += ["--budget", str(budget)] if budget else []
         cmd += ["--trials", str(trials)] if trials else []
         t0 = time.perf_counter()
@@ -113,30 +150,47 @@ def main() -> int:
     for s in range(1, a.seeds + 1):
         r = one_seed(path, raw, s, a.workers, a.budget, a.trials)
         runs.append(r)
-        print(f"seed {s}: optimiser first violation at {r['optimizer']['first_violation']} "
-              f"(lowest {r['optimizer']['lowest']:.4g}), random at {r['random']['first_violation']} "
-              f"(lowest {r['random']['lowest']:.4g}); {r['wall_s']:.0f} s", flush=True)
+        print(
+            f"seed {s}: optimiser first violation at {r['optimizer']['first_violation']} "
+            f"(lowest {r['optimizer']['lowest']:.4g}), random at {r['random']['first_violation']} "
+            f"(lowest {r['random']['lowest']:.4g}); {r['wall_s']:.0f} s",
+            flush=True,
+        )
     budget = runs[0]["budget"]
     med = {m: _median([r[m]["first_violation"] for r in runs], budget) for m in ("optimizer", "random")}
-    summary = {"file": str(path), "seeds": a.seeds, "budget": budget, "median_first_violation": med,
-               "runs": runs}
+    summary = {
+        "file": str(path),
+        "seeds": a.seeds,
+        "budget": budget,
+        "median_first_violation": med,
+        "runs": runs,
+    }
     try:
         summary["ratio_of_medians"] = float(med["optimizer"].lstrip(">")) / float(med["random"].lstrip(">"))
     except ZeroDivisionError:
         summary["ratio_of_medians"] = None
-    print(f"median evaluations to the first violation: optimiser {med['optimizer']}, random {med['random']} "
-          f"(ratio {summary['ratio_of_medians']:.3g}; '>' : a lower bound, no violation within the budget)")
+    print(
+        f"median evaluations to the first violation: optimiser {med['optimizer']}, random {med['random']} "
+        f"(ratio {summary['ratio_of_medians']:.3g}; '>' : a lower bound, no violation within the budget)"
+    )
     if a.cost:
         # the campaigns ailc falsify flies: every evaluation, and the worst case flown again
         n = runs[0]["optimizer"]["evaluations"] + runs[0]["random"]["evaluations"] + 1
         sw = sweep_cost(path, raw, n, a.workers, a.trials)
         fa = falsify_cost(path, a.workers, a.budget, a.trials)
-        summary["cost"] = {"campaigns": n, "falsify_s": fa, "search_in_process_s": runs[0]["wall_s"],
-                           "sweep_s": sw, "ratio": fa / sw}
-        print(f"cost: ailc falsify {fa:.1f} s (its search alone, in this process: {runs[0]['wall_s']:.1f} s; "
-              f"plus the worst case flown again), ailc sweep of as many campaigns ({n}, the worst's "
-              f"re-flight counted) {sw:.1f} s: "
-              f"ratio {fa / sw:.2f} (both processes with start-up and report)")
+        summary["cost"] = {
+            "campaigns": n,
+            "falsify_s": fa,
+            "search_in_process_s": runs[0]["wall_s"],
+            "sweep_s": sw,
+            "ratio": fa / sw,
+        }
+        print(
+            f"cost: ailc falsify {fa:.1f} s (its search alone, in this process: {runs[0]['wall_s']:.1f} s; "
+            f"plus the worst case flown again), ailc sweep of as many campaigns ({n}, the worst's "
+            f"re-flight counted) {sw:.1f} s: "
+            f"ratio {fa / sw:.2f} (both processes with start-up and report)"
+        )
     if a.json:
         Path(a.json).write_text(json.dumps(summary, indent=1))
     return 0

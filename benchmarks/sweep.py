@@ -35,12 +35,19 @@ AILC = [sys.executable, "-m", "ailc"]
 
 def sweep_file(folder: Path, jsbsim: bool) -> Path:
     if jsbsim:
-        raw = {"name": "bench", "base": str(REPO / "scenarios" / "jsbsim_737.yaml"), "trials": 25,
-               "grid": {"controller.c1": [1.8, 2.2], "reference.amplitude": [0.04, 0.05]}}
+        raw = {
+            "name": "bench",
+            "base": str(REPO / "scenarios" / "jsbsim_737.yaml"),
+            "trials": 25,
+            "grid": {"controller.c1": [1.8, 2.2], "reference.amplitude": [0.04, 0.05]},
+        }
     else:
-        raw = {"name": "bench", "base": str(REPO / "scenarios" / "paper_tuned.yaml"), "trials": 100,
-               "grid": {"plant.params.M_delta": [1.2, 1.36, 1.5],
-                        "controller.c1": [20.0, 22.0, 24.0, 26.0]}}
+        raw = {
+            "name": "bench",
+            "base": str(REPO / "scenarios" / "paper_tuned.yaml"),
+            "trials": 100,
+            "grid": {"plant.params.M_delta": [1.2, 1.36, 1.5], "controller.c1": [20.0, 22.0, 24.0, 26.0]},
+        }
     path = folder / "bench_sweep.yaml"
     path.write_text(yaml.safe_dump(raw))
     return path
@@ -57,7 +64,7 @@ def floor(path: Path) -> tuple[float, int]:
     from ailc.flying.campaign import run_campaign
 
     cases = load_sweep(path).cases()
-    run_campaign(cases[0].scenario.with_overrides({"trials": 1}))       # compile outside the timing
+    run_campaign(cases[0].scenario.with_overrides({"trials": 1}))  # compile outside the timing
     t0 = time.perf_counter()
     for c in cases:
         run_campaign(c.scenario)
@@ -76,14 +83,17 @@ def main() -> None:
         t1 = timed([*AILC, "sweep", str(path), "--out", str(tmp / "w1"), "--workers", "1", "--quiet"])
         t2 = timed([*AILC, "sweep", str(path), "--out", str(tmp / "w2"), "--workers", "2", "--quiet"])
         cases = sorted((tmp / "w1" / "cases").glob("*.yaml"))
-        t_runs = sum(timed([*AILC, "run", str(c), "--out", str(tmp / "runs" / c.stem), "--quiet"])
-                     for c in cases)
+        t_runs = sum(
+            timed([*AILC, "run", str(c), "--out", str(tmp / "runs" / c.stem), "--quiet"]) for c in cases
+        )
         td = None
         if not args.no_dask:
             try:
                 import distributed  # noqa: F401
-                td = timed([*AILC, "sweep", str(path), "--out", str(tmp / "dask"), "--dask", "local:2",
-                            "--quiet"])
+
+                td = timed(
+                    [*AILC, "sweep", str(path), "--out", str(tmp / "dask"), "--dask", "local:2", "--quiet"]
+                )
             except ImportError:
                 print("(Dask not installed: pip install -e '.[dask]')")
 
@@ -95,17 +105,22 @@ def main() -> None:
     line("ailc sweep --workers 1", t1, f"x{t1 / t_floor:.2f} of the floor")
     line("ailc sweep --workers 2", t2, f"x{t2 / t_floor:.2f} of the floor")
     line(f"{n} separate ailc run processes", t_runs, f"x{t_runs / t_floor:.2f} of the floor")
-    print(f"  sweep with 1 worker against separate runs: x{t_runs / t1:.2f} faster; "
-          f"2 workers: x{t_runs / t2:.2f}")
+    print(
+        f"  sweep with 1 worker against separate runs: x{t_runs / t1:.2f} faster; "
+        f"2 workers: x{t_runs / t2:.2f}"
+    )
     if td is not None:
-        line("ailc sweep --dask local:2", td,
-             f"Dask overhead against --workers 2: {100 * (td / t2 - 1):+.0f}%")
+        line(
+            "ailc sweep --dask local:2", td, f"Dask overhead against --workers 2: {100 * (td / t2 - 1):+.0f}%"
+        )
     per_case, start = t_floor / n, t1 - t_floor
-    print(f"  per case {per_case:.2f} s of compute; start-up and writes of a sweep {start:.1f} s "
-          "(1 worker). "
-          f"1000 such campaigns: about {1000 * per_case / 60:.1f} min on one worker, "
-          f"{1000 * per_case / 60 / 2:.1f} min on 2, {1000 * per_case / 60 / 32:.2f} min on 32 workers "
-          "(a Dask cluster), plus start-up")
+    print(
+        f"  per case {per_case:.2f} s of compute; start-up and writes of a sweep {start:.1f} s "
+        "(1 worker). "
+        f"1000 such campaigns: about {1000 * per_case / 60:.1f} min on one worker, "
+        f"{1000 * per_case / 60 / 2:.1f} min on 2, {1000 * per_case / 60 / 32:.2f} min on 32 workers "
+        "(a Dask cluster), plus start-up"
+    )
 
 
 if __name__ == "__main__":

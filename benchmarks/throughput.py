@@ -48,8 +48,12 @@ from ailc.controllers.rbf import even_spacing  # noqa: E402
 from ailc.kernels import ailc_layout as K  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-TARGETS = {"reduced_vs_bare_floor": 1.3, "jsbsim_campaign_vs_bare_run": 1.15, "sweep_worker_vs_warm": 0.85,
-           "thousand_vs_bare_floor": 1.25}
+TARGETS = {
+    "reduced_vs_bare_floor": 1.3,
+    "jsbsim_campaign_vs_bare_run": 1.15,
+    "sweep_worker_vs_warm": 0.85,
+    "thousand_vs_bare_floor": 1.25,
+}
 
 
 # ---------------------------------------------------------------------------------------- 1. reduced
@@ -106,8 +110,29 @@ def _f(x1, x2, x3, u, gv, la, l0, ma, mq, md, m0, d1, d2, d3):
 
 
 @nb.njit(cache=True)
-def bare_floor(x, w, g, cn0, cn1, cn2, iw0, iw1, iw2, sp0, sp1, sp2, xi, scal, p, dtab, yr, yr_dot, max_x,
-               max_abs_u, trace):
+def bare_floor(
+    x,
+    w,
+    g,
+    cn0,
+    cn1,
+    cn2,
+    iw0,
+    iw1,
+    iw2,
+    sp0,
+    sp1,
+    sp2,
+    xi,
+    scal,
+    p,
+    dtab,
+    yr,
+    yr_dot,
+    max_x,
+    max_abs_u,
+    trace,
+):
     """paper_tuned's trial (the AILC with the command filter, the Lyapunov P sign, the S bound, no P
     box; the reduced model by RK4, one sub-step, tabulated Delta_i, no gust) as one loop on local
     scalars: x (3,) the state, w (3, nodes) the weights, g (3, nodes) their gains, centres cn_i, 1/b
@@ -174,12 +199,41 @@ def bare_floor(x, w, g, cn0, cn1, cn2, iw0, iw1, iw2, sp0, sp1, sp2, xi, scal, p
         tb0, tb1, tb2 = dtab[r + 1, 0], dtab[r + 1, 1], dtab[r + 1, 2]
         tc0, tc1, tc2 = dtab[r + 2, 0], dtab[r + 2, 1], dtab[r + 2, 2]
         k11, k12, k13 = _f(x1, x2, x3, u, gv, la, l0, ma, mq, md, m0, ta0, ta1, ta2)
-        k21, k22, k23 = _f(x1 + 0.5 * h * k11, x2 + 0.5 * h * k12, x3 + 0.5 * h * k13, u, gv, la, l0, ma, mq,
-                           md, m0, tb0, tb1, tb2)
-        k31, k32, k33 = _f(x1 + 0.5 * h * k21, x2 + 0.5 * h * k22, x3 + 0.5 * h * k23, u, gv, la, l0, ma, mq,
-                           md, m0, tb0, tb1, tb2)
-        k41, k42, k43 = _f(x1 + h * k31, x2 + h * k32, x3 + h * k33, u, gv, la, l0, ma, mq, md, m0, tc0, tc1,
-                           tc2)
+        k21, k22, k23 = _f(
+            x1 + 0.5 * h * k11,
+            x2 + 0.5 * h * k12,
+            x3 + 0.5 * h * k13,
+            u,
+            gv,
+            la,
+            l0,
+            ma,
+            mq,
+            md,
+            m0,
+            tb0,
+            tb1,
+            tb2,
+        )
+        k31, k32, k33 = _f(
+            x1 + 0.5 * h * k21,
+            x2 + 0.5 * h * k22,
+            x3 + 0.5 * h * k23,
+            u,
+            gv,
+            la,
+            l0,
+            ma,
+            mq,
+            md,
+            m0,
+            tb0,
+            tb1,
+            tb2,
+        )
+        k41, k42, k43 = _f(
+            x1 + h * k31, x2 + h * k32, x3 + h * k33, u, gv, la, l0, ma, mq, md, m0, tc0, tc1, tc2
+        )
         x1 += h / 6.0 * (k11 + 2.0 * k21 + 2.0 * k31 + k41)
         x2 += h / 6.0 * (k12 + 2.0 * k22 + 2.0 * k32 + k42)
         x3 += h / 6.0 * (k13 + 2.0 * k23 + 2.0 * k33 + k43)
@@ -194,8 +248,12 @@ def bare_trial(s, plant, ctl, ref):
     trace)."""
     p, unc, dtab, dt, substeps, _ = plant.kernel().params
     cfg = ctl.config
-    assert substeps == 1 and cfg.derivative == "filter" and cfg.P1_bounds is None and not len(
-        plant.kernel().params.gust)
+    assert (
+        substeps == 1
+        and cfg.derivative == "filter"
+        and cfg.P1_bounds is None
+        and not len(plant.kernel().params.gust)
+    )
     assert len(dtab) >= 2 * len(ref) + 1
     start = ctl.state()
     ctl.begin_trial(1)
@@ -205,17 +263,29 @@ def bare_trial(s, plant, ctl, ref):
     nets = []
     for i, dims in enumerate((1, 2, 2)):
         assert lay[K.L_D1 + i] == dims and lay[K.L_EV1 + i] >= 0
-        c = mem[lay[K.L_C1 + i]:lay[K.L_C1 + i] + nodes * dims].reshape(nodes, dims).copy()
-        iw = mem[lay[K.L_IW1 + i]:lay[K.L_IW1 + i] + dims].copy()
-        sp = mem[lay[K.L_EV1 + i]:lay[K.L_EV1 + i] + 2 + dims].copy()
+        c = mem[lay[K.L_C1 + i] : lay[K.L_C1 + i] + nodes * dims].reshape(nodes, dims).copy()
+        iw = mem[lay[K.L_IW1 + i] : lay[K.L_IW1 + i] + dims].copy()
+        sp = mem[lay[K.L_EV1 + i] : lay[K.L_EV1 + i] + 2 + dims].copy()
         assert np.array_equal(sp, even_spacing(c, iw))
         nets.append((c, iw, sp))
-    gains = mem[g0:g0 + 3 * nodes].reshape(3, nodes).copy()
+    gains = mem[g0 : g0 + 3 * nodes].reshape(3, nodes).copy()
     iS, gs = 3 * nodes, g0 + 3 * nodes
-    head = np.array([mem[K.S_C1], mem[K.S_C2], mem[K.S_C3], mem[K.S_TAU], mem[K.S_FILTER_GAIN],
-                     mem[K.S_INV_DELTA], mem[K.S_P_SIGN], mem[K.S_S1_HI], mem[K.S_S2_HI], mem[K.S_S3_HI],
-                     mem[K.S_DT]])
-    tail = mem[gs:gs + 5].copy()
+    head = np.array(
+        [
+            mem[K.S_C1],
+            mem[K.S_C2],
+            mem[K.S_C3],
+            mem[K.S_TAU],
+            mem[K.S_FILTER_GAIN],
+            mem[K.S_INV_DELTA],
+            mem[K.S_P_SIGN],
+            mem[K.S_S1_HI],
+            mem[K.S_S2_HI],
+            mem[K.S_S3_HI],
+            mem[K.S_DT],
+        ]
+    )
+    tail = mem[gs : gs + 5].copy()
     yr, yrd = np.ascontiguousarray(ref[:, 0]), np.ascontiguousarray(ref[:, 1])
     max_x = np.asarray(s.max_abs_x, dtype=float)
     trace = np.zeros((len(ref), len(ctl.trace_labels)))
@@ -223,14 +293,35 @@ def bare_trial(s, plant, ctl, ref):
     (c0, iw0, sp0), (c1, iw1, sp1), (c2, iw2, sp2) = nets
 
     def trial():
-        w = start[:3 * nodes].reshape(3, nodes).copy()
-        scal = np.concatenate([head, start[iS:iS + 5], tail])
+        w = start[: 3 * nodes].reshape(3, nodes).copy()
+        scal = np.concatenate([head, start[iS : iS + 5], tail])
         x = np.asarray(plant.reset(), dtype=float).copy()
-        done = bare_floor(x, w, gains, c0, c1, c2, iw0, iw1, iw2, sp0, sp1, sp2, xi, scal, p, dtab, yr, yrd,
-                          max_x, float(s.max_abs_u), trace)
+        done = bare_floor(
+            x,
+            w,
+            gains,
+            c0,
+            c1,
+            c2,
+            iw0,
+            iw1,
+            iw2,
+            sp0,
+            sp1,
+            sp2,
+            xi,
+            scal,
+            p,
+            dtab,
+            yr,
+            yrd,
+            max_x,
+            float(s.max_abs_u),
+            trace,
+        )
         assert done == len(yr), done
         est = start.copy()
-        est[:3 * nodes], est[iS:iS + 5] = w.ravel(), scal[11:16]
+        est[: 3 * nodes], est[iS : iS + 5] = w.ravel(), scal[11:16]
         return x, est, trace
 
     return trial
@@ -255,12 +346,18 @@ def reduced_section(repeat: int) -> None:
         return f"{lo * 1e9:7.1f} ns/sample (median {med * 1e9:.1f})"
 
     print(f"   the campaign's trial (reset, compiled loop, trace): {ns('loop')}")
-    print(f"   bare floor, no project layout (trace written):      {ns('bare')}; ends in the same state, "
-          f"estimates and trace bit for bit: {'yes' if same else 'NO'}")
-    print(f"   bench.py's floor (the project's mem/lay, no trace):  {ns('layout')}; same state: "
-          f"{'yes' if same_layout else 'NO'}")
-    print(f"   trial / bare floor: {bench.ratios(t['loop'], t['bare'])} (target <= "
-          f"{TARGETS['reduced_vs_bare_floor']:g})")
+    print(
+        f"   bare floor, no project layout (trace written):      {ns('bare')}; ends in the same state, "
+        f"estimates and trace bit for bit: {'yes' if same else 'NO'}"
+    )
+    print(
+        f"   bench.py's floor (the project's mem/lay, no trace):  {ns('layout')}; same state: "
+        f"{'yes' if same_layout else 'NO'}"
+    )
+    print(
+        f"   trial / bare floor: {bench.ratios(t['loop'], t['bare'])} (target <= "
+        f"{TARGETS['reduced_vs_bare_floor']:g})"
+    )
     print(f"   bench.py's floor / bare floor: {bench.ratios(t['layout'], t['bare'])}")
 
 
@@ -272,9 +369,11 @@ def jsbsim_section(repeat: int) -> None:
     from ailc.scenario.file import load_scenario
     from jsbsim_bridge import linearise
 
-    os.environ[linearise.CACHE_ENV] = ""           # the linearisation kept in this process only
-    print(f"2. JSBSim campaign all in (warm plant, in memory) vs bare fdm.run() of the same steps, per trial "
-          f"({repeat} runs each, interleaved)")
+    os.environ[linearise.CACHE_ENV] = ""  # the linearisation kept in this process only
+    print(
+        f"2. JSBSim campaign all in (warm plant, in memory) vs bare fdm.run() of the same steps, per trial "
+        f"({repeat} runs each, interleaved)"
+    )
     for profile, scen in (("737.yaml", "jsbsim_737.yaml"), ("A320.yaml", "jsbsim_A320.yaml")):
         s = load_scenario(REPO / "scenarios" / scen)
         plant = bench.jsbsim_plant(profile, s.dt)
@@ -298,18 +397,25 @@ def jsbsim_section(repeat: int) -> None:
             return total
 
         t = {"warm": [], "cold": [], "bare": []}
-        campaign()                                          # warms caches, compiles, keeps the linearisation
+        campaign()  # warms caches, compiles, keeps the linearisation
         for r in range(repeat):
             t["warm"].append(bench.timed(campaign))
             t["cold"].append(bench.timed(cold))
             t["bare"].append(bare())
-        print(f"   {profile:10s} {K_} trials x {N} steps; per trial: "
-              + ", ".join(f"{k} {min(v) / K_ * 1e3:.2f} ms (median {statistics.median(v) / K_ * 1e3:.2f})"
-                          for k, v in t.items()))
-        print(f"   {'':10s} campaign, linearisation kept / bare run(): {bench.ratios(t['warm'], t['bare'])} "
-              f"(target <= {TARGETS['jsbsim_campaign_vs_bare_run']:g})")
-        print(f"   {'':10s} campaign, linearisation computed / bare run(): "
-              f"{bench.ratios(t['cold'], t['bare'])}")
+        print(
+            f"   {profile:10s} {K_} trials x {N} steps; per trial: "
+            + ", ".join(
+                f"{k} {min(v) / K_ * 1e3:.2f} ms (median {statistics.median(v) / K_ * 1e3:.2f})"
+                for k, v in t.items()
+            )
+        )
+        print(
+            f"   {'':10s} campaign, linearisation kept / bare run(): {bench.ratios(t['warm'], t['bare'])} "
+            f"(target <= {TARGETS['jsbsim_campaign_vs_bare_run']:g})"
+        )
+        print(
+            f"   {'':10s} campaign, linearisation computed / bare run(): {bench.ratios(t['cold'], t['bare'])}"
+        )
         print(f"   {'':10s} start: {plant.start_rule}")
         plant.close()
 
@@ -326,7 +432,7 @@ def _warm_and_bare(cases) -> tuple[float, float]:
 
     s0 = cases[0].scenario
     plant = bench.jsbsim_plant("737.yaml", s0.dt)
-    run_campaign(s0.with_overrides({"trials": 1}), plant=plant)      # compiled, linearised
+    run_campaign(s0.with_overrides({"trials": 1}), plant=plant)  # compiled, linearised
     t0 = time.perf_counter()
     for c in cases:
         r = run_campaign(c.scenario, plant=plant)
@@ -362,42 +468,72 @@ def sweep_section(n_cases: int) -> None:
         files = {}
         for name, values in (("all", c1), ("half", c1[: n_cases // 2])):
             files[name] = tmp / f"{name}.yaml"
-            files[name].write_text(yaml.safe_dump({"name": f"throughput_{name}", "base": str(base),
-                                                   "grid": {"controller.c1": values}}))
+            files[name].write_text(
+                yaml.safe_dump(
+                    {"name": f"throughput_{name}", "base": str(base), "grid": {"controller.c1": values}}
+                )
+            )
         cases = load_sweep(files["all"]).cases()
         warm, per_bare = _warm_and_bare(cases)
         walls = {}
         for key, (w, f) in {1: (1, files["all"]), 2: (2, files["all"]), "half": (2, files["half"])}.items():
             t1 = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "ailc", "sweep", str(f), "--out", str(tmp / f"w{key}"),
-                            "--workers", str(w), "--quiet"], check=True, cwd=tmp)
+            subprocess.run(
+                [
+                    sys.executable,
+                    "-m",
+                    "ailc",
+                    "sweep",
+                    str(f),
+                    "--out",
+                    str(tmp / f"w{key}"),
+                    "--workers",
+                    str(w),
+                    "--quiet",
+                ],
+                check=True,
+                cwd=tmp,
+            )
             walls[key] = time.perf_counter() - t1
     n, trials = len(cases), cases[0].scenario.trials
     print(f"3. a sweep of {n} jsbsim_737 cases x {trials} trials (wall time)")
-    print(f"   the same campaigns warm in one process: {warm:.1f} s ({warm / n:.2f} s per campaign); bare "
-          f"fdm.run() of one campaign's steps {per_bare:.2f} s (median of 5)")
+    print(
+        f"   the same campaigns warm in one process: {warm:.1f} s ({warm / n:.2f} s per campaign); bare "
+        f"fdm.run() of one campaign's steps {per_bare:.2f} s (median of 5)"
+    )
     for w in (1, 2):
         t = walls[w]
-        print(f"   ailc sweep --workers {w}: {t:.1f} s; per worker against warm: {warm / (t * w):.3f}"
-              + (f" (target >= {TARGETS['sweep_worker_vs_warm']:g})" if w == 1 else ""))
+        print(
+            f"   ailc sweep --workers {w}: {t:.1f} s; per worker against warm: {warm / (t * w):.3f}"
+            + (f" (target >= {TARGETS['sweep_worker_vs_warm']:g})" if w == 1 else "")
+        )
     # 1000 campaigns: the measured sweep plus the marginal cost of a case on 2 workers (the slope
     # between the sweep of n // 2 cases and of n: the start-up is paid once, not per 40 cases)
     slope = (walls[2] - walls["half"]) / (n - n // 2)
     thousand = walls[2] + (1000 - n) * slope
-    print(f"   ailc sweep --workers 2 of {n // 2} cases: {walls['half']:.1f} s; a case's marginal cost on 2 "
-          f"workers {slope:.3f} s ({slope / per_bare * 2:.2f} x half a bare campaign)")
+    print(
+        f"   ailc sweep --workers 2 of {n // 2} cases: {walls['half']:.1f} s; a case's marginal cost on 2 "
+        f"workers {slope:.3f} s ({slope / per_bare * 2:.2f} x half a bare campaign)"
+    )
     floor2 = 1000 * per_bare / 2
-    print(f"   1000 x {trials}-trial campaigns on 2 workers, from the measured sweep: "
-          f"{thousand / 60:.1f} min; bare run() of their steps on 2 cores {floor2 / 60:.1f} min: "
-          f"x{thousand / floor2:.2f} (target <= {TARGETS['thousand_vs_bare_floor']:g})")
+    print(
+        f"   1000 x {trials}-trial campaigns on 2 workers, from the measured sweep: "
+        f"{thousand / 60:.1f} min; bare run() of their steps on 2 cores {floor2 / 60:.1f} min: "
+        f"x{thousand / floor2:.2f} (target <= {TARGETS['thousand_vs_bare_floor']:g})"
+    )
+
 
 def main() -> int:
     ap = argparse.ArgumentParser(description="AILC clearance-scale throughput against the floors")
     ap.add_argument("--repeat", type=int, default=7, help="runs of each side of a ratio (default 7)")
     ap.add_argument("--reduced", action="store_true", help="section 1 only")
     ap.add_argument("--jsbsim", action="store_true", help="section 2 only")
-    ap.add_argument("--sweep", type=int, metavar="N",
-                    help="section 3 only: a sweep of N cases (>= 40 for the issue's extrapolation)")
+    ap.add_argument(
+        "--sweep",
+        type=int,
+        metavar="N",
+        help="section 3 only: a sweep of N cases (>= 40 for the issue's extrapolation)",
+    )
     args = ap.parse_args()
     if args.sweep:
         sweep_section(args.sweep)

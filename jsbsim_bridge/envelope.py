@@ -26,29 +26,45 @@ __all__ = [
 ]
 
 STATUS_OK = 0
-STATUS_NOT_FINITE = 1      # gamma, alpha, q or VT is NaN or infinite
-STATUS_ALPHA_HIGH = 2      # alpha above envelope.alpha_max_rad
-STATUS_ALPHA_LOW = 3       # alpha below envelope.alpha_min_rad
-STATUS_TOO_LOW = 4         # height above ground below envelope.min_agl_m
-STATUS_SLOW = 5            # true airspeed below envelope.speed_min_mps
-STATUS_FAST = 6            # true airspeed above envelope.speed_max_mps
-STATUS_BAD_INPUT = 7       # u is NaN (the step was not flown)
-STATUS_FDM_STOPPED = 8     # fdm.run() returned False (the simulation terminated)
+STATUS_NOT_FINITE = 1  # gamma, alpha, q or VT is NaN or infinite
+STATUS_ALPHA_HIGH = 2  # alpha above envelope.alpha_max_rad
+STATUS_ALPHA_LOW = 3  # alpha below envelope.alpha_min_rad
+STATUS_TOO_LOW = 4  # height above ground below envelope.min_agl_m
+STATUS_SLOW = 5  # true airspeed below envelope.speed_min_mps
+STATUS_FAST = 6  # true airspeed above envelope.speed_max_mps
+STATUS_BAD_INPUT = 7  # u is NaN (the step was not flown)
+STATUS_FDM_STOPPED = 8  # fdm.run() returned False (the simulation terminated)
 
 
-def classify_exit(env: Envelope, gamma: float, alpha: float, q: float, vt: float,
-                  agl: float) -> tuple[int, float]:
+def classify_exit(
+    env: Envelope, gamma: float, alpha: float, q: float, vt: float, agl: float
+) -> tuple[int, float]:
     """Return (status, offending value) for a sample (rad, rad, rad/s, m/s, m); (0, nan) if inside."""
-    code, value = classify_scalars(gamma, alpha, q, vt, agl, env.alpha_max_rad, env.alpha_min_rad,
-                                   env.min_agl_m, env.speed_min_mps, env.speed_max_mps)
+    code, value = classify_scalars(
+        gamma,
+        alpha,
+        q,
+        vt,
+        agl,
+        env.alpha_max_rad,
+        env.alpha_min_rad,
+        env.min_agl_m,
+        env.speed_min_mps,
+        env.speed_max_mps,
+    )
     return int(code), float(value)
 
 
 def classify_scalars(gamma, alpha, q, vt, agl, alpha_max, alpha_min, min_agl, speed_min, speed_max):
     """:func:`classify_exit` with the envelope's bounds (rad, rad, m, m/s, m/s) as numbers (compiled
     in the step)."""
-    if not (math.isfinite(gamma) and math.isfinite(alpha) and math.isfinite(q) and math.isfinite(vt)
-            and math.isfinite(agl)):
+    if not (
+        math.isfinite(gamma)
+        and math.isfinite(alpha)
+        and math.isfinite(q)
+        and math.isfinite(vt)
+        and math.isfinite(agl)
+    ):
         return STATUS_NOT_FINITE, math.nan
     if alpha > alpha_max:
         return STATUS_ALPHA_HIGH, alpha

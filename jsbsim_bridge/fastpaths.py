@@ -21,14 +21,32 @@ __all__ = ["disturbed_native_step"]
 
 @nb.njit(cache=True)
 def _sample_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
-    return sample_step(step_native, no_post, controller_step, ph, pp, ch, cp, readings, x, t, yr, yr_dot,
-                       max_abs_u, trace, telem, n, last)
+    return sample_step(
+        step_native,
+        no_post,
+        controller_step,
+        ph,
+        pp,
+        ch,
+        cp,
+        readings,
+        x,
+        t,
+        yr,
+        yr_dot,
+        max_abs_u,
+        trace,
+        telem,
+        n,
+        last,
+    )
 
 
 @nb.njit(cache=True)
 def _fly_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
-    return fly_trial(_sample_ailc, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace,
-                     telem)
+    return fly_trial(
+        _sample_ailc, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem
+    )
 
 
 @nb.njit(cache=True)
@@ -39,14 +57,32 @@ def disturbed_native_step(handle, params, u, n, x, telem):
 
 @nb.njit(cache=True)
 def _sample_disturbed_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
-    return sample_step(disturbed_native_step, no_post, controller_step, ph, pp, ch, cp, readings, x, t, yr,
-                       yr_dot, max_abs_u, trace, telem, n, last)
+    return sample_step(
+        disturbed_native_step,
+        no_post,
+        controller_step,
+        ph,
+        pp,
+        ch,
+        cp,
+        readings,
+        x,
+        t,
+        yr,
+        yr_dot,
+        max_abs_u,
+        trace,
+        telem,
+        n,
+        last,
+    )
 
 
 @nb.njit(cache=True)
 def _fly_disturbed_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
-    return fly_trial(_sample_disturbed_ailc, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u,
-                     trace, telem)
+    return fly_trial(
+        _sample_disturbed_ailc, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem
+    )
 
 
 jit.guard(_sample_ailc, _fly_ailc, disturbed_native_step, _sample_disturbed_ailc, _fly_disturbed_ailc)

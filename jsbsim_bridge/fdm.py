@@ -80,7 +80,7 @@ class _QuietLogger(jsbsim.FGLogger):
         pass
 
 
-from_c(_QuietLogger)        # JSBSim calls it from C++: a Ctrl-C must not be raised inside it
+from_c(_QuietLogger)  # JSBSim calls it from C++: a Ctrl-C must not be raised inside it
 
 _LOGGER: _QuietLogger | None = None
 
@@ -118,9 +118,12 @@ def _link_or_copy(src: pathlib.Path, dst: pathlib.Path) -> None:
             shutil.copy2(src, dst)
 
 
-def socket_free_model(model: str, dest: pathlib.Path,
-                      aero_scale: dict[str, float] | None = None,
-                      model_dir: pathlib.Path | None = None) -> pathlib.Path:
+def socket_free_model(
+    model: str,
+    dest: pathlib.Path,
+    aero_scale: dict[str, float] | None = None,
+    model_dir: pathlib.Path | None = None,
+) -> pathlib.Path:
     """Write ``dest/aircraft/<model>/`` with the model file stripped of I/O; return ``dest/aircraft``.
 
     The model is the jsbsim wheel's ``aircraft/<model>/``, or the user's folder ``model_dir``
@@ -133,8 +136,11 @@ def socket_free_model(model: str, dest: pathlib.Path,
     expression becomes ``<product><value>factor</value>expression</product>``. A name the
     model lacks raises KeyError(name).
     """
-    src_dir = (pathlib.Path(model_dir) if model_dir is not None
-               else pathlib.Path(jsbsim.get_default_root_dir()) / "aircraft" / model)
+    src_dir = (
+        pathlib.Path(model_dir)
+        if model_dir is not None
+        else pathlib.Path(jsbsim.get_default_root_dir()) / "aircraft" / model
+    )
     dst_dir = dest / "aircraft" / model
     dst_dir.mkdir(parents=True, exist_ok=True)
     for entry in src_dir.iterdir():
@@ -168,9 +174,15 @@ def _scale_functions(root: ET.Element, scales: dict[str, float]) -> None:
             product.append(c)
 
 
-def open_fdm(model: str, *, dt: float, work_dir: pathlib.Path, output_dir: pathlib.Path,
-             aero_scale: dict[str, float] | None = None,
-             model_dir: pathlib.Path | None = None) -> jsbsim.FGFDMExec:
+def open_fdm(
+    model: str,
+    *,
+    dt: float,
+    work_dir: pathlib.Path,
+    output_dir: pathlib.Path,
+    aero_scale: dict[str, float] | None = None,
+    model_dir: pathlib.Path | None = None,
+) -> jsbsim.FGFDMExec:
     """Load JSBSim model ``model`` (from the wheel, or from the user's folder ``model_dir``)
     socket-free (private copy in ``work_dir``), time step ``dt`` (s), with ``aero_scale``
     applied (:func:`socket_free_model`).
@@ -217,11 +229,12 @@ def write_reset_file(fdm: jsbsim.FGFDMExec, flight: FlightCondition, path: pathl
         f'<latitude unit="RAD" type="geodetic">{lat!r}</latitude>'
         f'<altitudeMSL unit="FT">{float(flight.altitude_ft)!r}</altitudeMSL></position>\n'
         f'  <orientation unit="RAD" frame="LOCAL"><roll>0.0</roll><pitch>{g!r}</pitch><yaw>0.0</yaw>'
-        '</orientation>\n'
+        "</orientation>\n"
         f'  <velocity unit="FT/SEC" frame="LOCAL"><x>{v * math.cos(g)!r}</x><y>0.0</y>'
-        f'<z>{-v * math.sin(g)!r}</z></velocity>\n'
+        f"<z>{-v * math.sin(g)!r}</z></velocity>\n"
         '  <attitude_rate unit="RAD/SEC" frame="BODY"><roll>0.0</roll><pitch>0.0</pitch><yaw>0.0</yaw>'
-        '</attitude_rate>\n</initialize>\n')
+        "</attitude_rate>\n</initialize>\n"
+    )
     return path
 
 
@@ -321,8 +334,9 @@ def hold_trimmed_ic(fdm: jsbsim.FGFDMExec, alpha_rad: float) -> None:
     fdm["ic/alpha-rad"] = alpha_rad
 
 
-def restore_trim(fdm: jsbsim.FGFDMExec, properties: dict[str, float], pitch_trim_norm: float,
-                 throttles: tuple[float, ...]) -> None:
+def restore_trim(
+    fdm: jsbsim.FGFDMExec, properties: dict[str, float], pitch_trim_norm: float, throttles: tuple[float, ...]
+) -> None:
     """Start from the trimmed state without trimming, through JSBSim's own machinery: every model
     back to its initial state and the trimmed initial condition (:func:`hold_trimmed_ic`), engines
     running, gear up, ``properties`` set, the trimmed pitch trim and ``throttles``, then, in trim
@@ -358,8 +372,11 @@ class TrimAxis:
     passed: bool
 
 
-_AXIS_LINE = re.compile(r"^\s*(?P<control>[A-Za-z][A-Za-z ]*?)\s*:\s*(?P<value>\S+)\s+(?P<state>\w+)\s*:\s*"
-                        r"(?P<residual>\S+)\s+Tolerance:\s*(?P<tol>\S+)\s+(?P<ok>Passed|Failed)", re.M)
+_AXIS_LINE = re.compile(
+    r"^\s*(?P<control>[A-Za-z][A-Za-z ]*?)\s*:\s*(?P<value>\S+)\s+(?P<state>\w+)\s*:\s*"
+    r"(?P<residual>\S+)\s+Tolerance:\s*(?P<tol>\S+)\s+(?P<ok>Passed|Failed)",
+    re.M,
+)
 _UNTRIMMABLE = re.compile(r"Sorry, (\w+) doesn't appear to be trimmable")
 
 
@@ -369,16 +386,27 @@ def parse_trim_report(text: str) -> tuple[list[str], list[TrimAxis]]:
     axes = []
     for m in _AXIS_LINE.finditer(text):
         try:
-            axes.append(TrimAxis(m["control"], float(m["value"]), m["state"], float(m["residual"]),
-                                 float(m["tol"]), m["ok"] == "Passed"))
+            axes.append(
+                TrimAxis(
+                    m["control"],
+                    float(m["value"]),
+                    m["state"],
+                    float(m["residual"]),
+                    float(m["tol"]),
+                    m["ok"] == "Passed",
+                )
+            )
         except ValueError:
             continue
     return _UNTRIMMABLE.findall(text), axes
 
 
 #: what each trimmed acceleration balances, and its unit in JSBSim's report
-_MEANING = {"wdot": "lift cannot balance the weight", "udot": "thrust cannot balance the drag",
-            "qdot": "the pitching moment cannot be balanced"}
+_MEANING = {
+    "wdot": "lift cannot balance the weight",
+    "udot": "thrust cannot balance the drag",
+    "qdot": "the pitching moment cannot be balanced",
+}
 _UNIT = {"wdot": "ft/s^2", "udot": "ft/s^2", "qdot": "rad/s^2"}
 
 
@@ -387,8 +415,10 @@ def _value(a: TrimAxis) -> str:
 
 
 #: the trim's controls at the end of their range: (control, value at the limit, words)
-_LIMIT_WORDS = (("Throttle", 1.0, "throttle at full (1): not enough thrust"),
-                ("Throttle", 0.0, "throttle at idle (0): too much thrust, or too little drag"))
+_LIMIT_WORDS = (
+    ("Throttle", 1.0, "throttle at full (1): not enough thrust"),
+    ("Throttle", 0.0, "throttle at idle (0): too much thrust, or too little drag"),
+)
 
 
 def trim_failure_reason(text: str, elevator: ElevatorMap | None = None) -> str:
@@ -402,10 +432,17 @@ def trim_failure_reason(text: str, elevator: ElevatorMap | None = None) -> str:
     if not axes:
         return "JSBSim's trim did not complete (no trim report)"
     failed = [a for a in axes if not a.passed]
-    words = [f"{_MEANING.get(a.state, a.state)} ({a.state} not trimmable; {a.control.lower()} ended at "
-             f"{_value(a)})" for a in failed if a.state in untrimmable]
-    rest = [f"{a.state} {a.residual:.3g} {_UNIT.get(a.state, '')} ({a.control.lower()} {_value(a)})"
-            for a in failed if a.state not in untrimmable]
+    words = [
+        f"{_MEANING.get(a.state, a.state)} ({a.state} not trimmable; {a.control.lower()} ended at "
+        f"{_value(a)})"
+        for a in failed
+        if a.state in untrimmable
+    ]
+    rest = [
+        f"{a.state} {a.residual:.3g} {_UNIT.get(a.state, '')} ({a.control.lower()} {_value(a)})"
+        for a in failed
+        if a.state not in untrimmable
+    ]
     if rest:
         words.append("not converged: " + ", ".join(rest))
     for a in axes:

@@ -22,11 +22,17 @@ MAX_ABS_DV = 1.0
 JSBSIM_BAR = LearningBar(
     "rms z1 of the last trial <= 10% of the first's, max|z1| <= 20%, V_T within 1 m/s of trim in every "
     "trial, at least 50 trials, nothing diverged",
-    z1_ratio=0.20, rms_ratio=0.10, max_abs_dV=MAX_ABS_DV, min_trials=50)
+    z1_ratio=0.20,
+    rms_ratio=0.10,
+    max_abs_dV=MAX_ABS_DV,
+    min_trials=50,
+)
 
 
-@rule("assumption1", "n/a when no sample was flown; yes when |V_T - V_T trim| stayed within 1 m/s in every "
-      "trial, else no")
+@rule(
+    "assumption1",
+    "n/a when no sample was flown; yes when |V_T - V_T trim| stayed within 1 m/s in every trial, else no",
+)
 def _assumption1(n: dict) -> str:
     dv = n["max_abs_dV"]
     return "n/a" if dv is None or not math.isfinite(dv) else "yes" if dv <= MAX_ABS_DV else "no"
@@ -40,36 +46,61 @@ def findings(rows: list[dict]) -> list[Finding]:
     if flown.any():
         worst = int(np.argmax(np.where(flown, dv, -np.inf)))
         limited = [int(r.get("thr_limited", 0) or 0) for r in rows]
-        num = {"max_abs_dV": float(dv[worst]), "worst_dV_trial": int(rows[worst]["trial"]),
-               "thr_limited_total": sum(limited), "thr_limited_trials": sum(1 for x in limited if x)}
+        num = {
+            "max_abs_dV": float(dv[worst]),
+            "worst_dV_trial": int(rows[worst]["trial"]),
+            "thr_limited_total": sum(limited),
+            "thr_limited_trials": sum(1 for x in limited if x),
+        }
 
     def words(v: str) -> str:
         if v == "n/a":
             return "Assumption 1 (V_T held): no sample was flown, nothing to say."
-        limit_text = ("" if not num["thr_limited_total"] else
-                      f" The throttle sat at its limit (0 or 1) on {num['thr_limited_total']} samples in "
-                      f"{num['thr_limited_trials']} trials: there the autothrottle could not hold V_T.")
-        return ("Assumption 1 (V_T held): the largest |V_T - V_T trim| in any trial is "
-                f"{num['max_abs_dV']:.3g} m/s (trial {num['worst_dV_trial']}); "
-                f"the bar allows {MAX_ABS_DV:g} m/s." + limit_text)
+        limit_text = (
+            ""
+            if not num["thr_limited_total"]
+            else f" The throttle sat at its limit (0 or 1) on {num['thr_limited_total']} samples in "
+            f"{num['thr_limited_trials']} trials: there the autothrottle could not hold V_T."
+        )
+        return (
+            "Assumption 1 (V_T held): the largest |V_T - V_T trim| in any trial is "
+            f"{num['max_abs_dV']:.3g} m/s (trial {num['worst_dV_trial']}); "
+            f"the bar allows {MAX_ABS_DV:g} m/s." + limit_text
+        )
+
     return [_assumption1.judge(num, words)]
 
 
 def sections(result) -> list[Section]:
     """The run report's table of Assumptions 1 and 5, trial by trial."""
-    rows = [(r["trial"], r["max_abs_dV"], "yes" if r["max_abs_dV"] <= MAX_ABS_DV else "**no**",
-             r["reset_error"], "yes" if r["reset_error"] == 0 else "**no**", r["sat_steps"])
-            for r in result.rows]
+    rows = [
+        (
+            r["trial"],
+            r["max_abs_dV"],
+            "yes" if r["max_abs_dV"] <= MAX_ABS_DV else "**no**",
+            r["reset_error"],
+            "yes" if r["reset_error"] == 0 else "**no**",
+            r["sat_steps"],
+        )
+        for r in result.rows
+    ]
     bad = [r for r in rows if r[2] != "yes" or r[4] != "yes"]
     shown = rows if len(rows) <= 100 else [rows[i] for i in sample_rows(len(rows))] + bad
-    text = (f"Assumption 1: V_T within {MAX_ABS_DV:g} m/s of trim (max |V_T - V_T trim| over the trial). "
-            "Assumption 5: the trial starts from the identical trimmed state "
-            "(largest difference from trial 1's initial state). "
-            f"{len(bad)} of {len(rows)} trials violate either."
-            + ("" if len(rows) <= 100 else " Excerpt; all trials in trials.csv."))
-    return [Section("Assumptions 1 and 5, trial by trial", text,
-                    ("trial", "max_abs_dV (m/s)", "A1 held", "reset_error", "A5 held", "sat_steps"),
-                    tuple(sorted(shown, key=lambda r: r[0])))]
+    text = (
+        f"Assumption 1: V_T within {MAX_ABS_DV:g} m/s of trim (max |V_T - V_T trim| over the trial). "
+        "Assumption 5: the trial starts from the identical trimmed state "
+        "(largest difference from trial 1's initial state). "
+        f"{len(bad)} of {len(rows)} trials violate either."
+        + ("" if len(rows) <= 100 else " Excerpt; all trials in trials.csv.")
+    )
+    return [
+        Section(
+            "Assumptions 1 and 5, trial by trial",
+            text,
+            ("trial", "max_abs_dV (m/s)", "A1 held", "reset_error", "A5 held", "sat_steps"),
+            tuple(sorted(shown, key=lambda r: r[0])),
+        )
+    ]
 
 
 def figures(result) -> list[TracePanels]:
@@ -80,10 +111,18 @@ def figures(result) -> list[TracePanels]:
         return []
     vt_trim = result.facts.trim.get("VT_trim")
     caption = "Figure 10: V_T, elevator and throttle over time, first and last trials"
-    return [TracePanels("fig10_airdata.png", caption, (1, last_k),
-                        (Panel("VT", "V_T (m/s)", vt_trim, "V_T trim"),
-                         Panel("elevator", "elevator u (rad, nose-up)"),
-                         Panel("throttle", "throttle (0-1)")))]
+    return [
+        TracePanels(
+            "fig10_airdata.png",
+            caption,
+            (1, last_k),
+            (
+                Panel("VT", "V_T (m/s)", vt_trim, "V_T trim"),
+                Panel("elevator", "elevator u (rad, nose-up)"),
+                Panel("throttle", "throttle (0-1)"),
+            ),
+        )
+    ]
 
 
 class JSBSimCompanion(PlantCompanion):

@@ -114,8 +114,9 @@ def step_pre(h, p, u, n, x, telem):
     h[H_SATURATED] = saturated
     # PI autothrottle with conditional integration (no windup while clipped)
     error = p[P_V0] - h[H_VT]
-    thr = (p[P_THR0] + p[P_KP] * error + p[P_KI] * h[H_INTEGRAL]
-           + p[P_KFF] * (h[H_SIN_GAMMA] - p[P_SIN_GAMMA0]))
+    thr = (
+        p[P_THR0] + p[P_KP] * error + p[P_KI] * h[H_INTEGRAL] + p[P_KFF] * (h[H_SIN_GAMMA] - p[P_SIN_GAMMA0])
+    )
     dt = p[P_DT]
     if thr > 1.0:
         thr = 1.0
@@ -150,11 +151,17 @@ def step_post(h, p, r, n, x, telem):
     h[H_VT] = v
     if p[P_KFF] != 0.0:
         h[H_SIN_GAMMA] = math.sin(g)
-    if (p[P_A_LO] <= a <= p[P_A_HI] and p[P_V_LO] <= v <= p[P_V_HI] and h_ft >= p[P_H_MIN_FT] and g == g
-            and q == q):
+    if (
+        p[P_A_LO] <= a <= p[P_A_HI]
+        and p[P_V_LO] <= v <= p[P_V_HI]
+        and h_ft >= p[P_H_MIN_FT]
+        and g == g
+        and q == q
+    ):
         return 0
-    code, h[H_OFFENDING] = classify_scalars(g, a, q, v, (h_ft - p[P_TERRAIN_FT]) * FT, p[P_A_HI], p[P_A_LO],
-                                            p[P_MIN_AGL], p[P_V_LO], p[P_V_HI])
+    code, h[H_OFFENDING] = classify_scalars(
+        g, a, q, v, (h_ft - p[P_TERRAIN_FT]) * FT, p[P_A_HI], p[P_A_LO], p[P_MIN_AGL], p[P_V_LO], p[P_V_HI]
+    )
     return code
 
 
@@ -176,14 +183,26 @@ def step_native(handle, p, u, n, x, telem):
     if native.run(io[I_FDM]) == 0:
         return STATUS_FDM_STOPPED
     r = I_READ
-    readings = (1.0, native.get_double(io[r]), native.get_double(io[r + 1]), native.get_double(io[r + 2]),
-                native.get_double(io[r + 3]), native.get_double(io[r + 4]), native.get_double(io[r + 5]),
-                native.get_double(io[r + 6]))
+    readings = (
+        1.0,
+        native.get_double(io[r]),
+        native.get_double(io[r + 1]),
+        native.get_double(io[r + 2]),
+        native.get_double(io[r + 3]),
+        native.get_double(io[r + 4]),
+        native.get_double(io[r + 5]),
+        native.get_double(io[r + 6]),
+    )
     return step_post(h, p, readings, n, x, telem)
 
 
-def make_kernel(fdm: jsbsim.FGFDMExec, p: np.ndarray, state: TrialState, n_engines: int,
-                gust_down_fps: list[float] | None = None) -> Kernel:
+def make_kernel(
+    fdm: jsbsim.FGFDMExec,
+    p: np.ndarray,
+    state: TrialState,
+    n_engines: int,
+    gust_down_fps: list[float] | None = None,
+) -> Kernel:
     """The kernel of ``fdm`` with the constants ``p`` (:func:`jsbsim_bridge.layout.kernel_params`),
     advancing ``state``, driving ``n_engines`` throttles; ``gust_down_fps`` (per sample, ft/s, +
     down) is written to ``atmosphere/gust-down-fps`` before each ``fdm.run()``."""
@@ -196,32 +215,45 @@ def make_kernel(fdm: jsbsim.FGFDMExec, p: np.ndarray, state: TrialState, n_engin
             state.io = io
             gust = np.asarray(gust_down_fps if gust_down_fps is not None else (), dtype=float)
             return Kernel(step_native, NativeHandle(state.h, io, gust), p)
-    return Kernel(SplitStep(step_pre, _python_io(fdm, pm, state, throttles, gust_path, gust_down_fps),
-                            step_post, READINGS0), state.h, p)
+    return Kernel(
+        SplitStep(
+            step_pre, _python_io(fdm, pm, state, throttles, gust_path, gust_down_fps), step_post, READINGS0
+        ),
+        state.h,
+        p,
+    )
 
 
 def _native_io(fdm, pm, throttles: tuple[str, ...], gust_path: str | None) -> np.ndarray | None:
     """The C++ pointers of :func:`step_native` (slots ``I_*``; no gust: 0), or None when one of
     them cannot be reached."""
     node = native.node_pointer
-    io = np.array([native.fdm_pointer(fdm), node(pm.get_node("fcs/elevator-cmd-norm")),
-                   node(pm.get_node(gust_path)) if gust_path else 0,
-                   *(node(pm.get_node(path)) for path in READ + throttles)], dtype=np.intp)
+    io = np.array(
+        [
+            native.fdm_pointer(fdm),
+            node(pm.get_node("fcs/elevator-cmd-norm")),
+            node(pm.get_node(gust_path)) if gust_path else 0,
+            *(node(pm.get_node(path)) for path in READ + throttles),
+        ],
+        dtype=np.intp,
+    )
     needed = io if gust_path else np.delete(io, I_GUST)
     return io if needed.all() else None
 
 
-def _python_io(fdm, pm, state: TrialState, throttles: tuple[str, ...], gust_path: str,
-               gust_down_fps: list[float] | None):
+def _python_io(
+    fdm, pm, state: TrialState, throttles: tuple[str, ...], gust_path: str, gust_down_fps: list[float] | None
+):
     """The I/O stage of the :class:`~ailc.plants.base.SplitStep` (Python calls of the jsbsim API)."""
     run = fdm.run
-    gamma_of, alpha_of, q_of, vt_fps_of, h_ft_of, theta_of, pos_of = (pm.get_node(path).get_double_value
-                                                                      for path in READ)
+    gamma_of, alpha_of, q_of, vt_fps_of, h_ft_of, theta_of, pos_of = (
+        pm.get_node(path).get_double_value for path in READ
+    )
     set_elevator = pm.get_node("fcs/elevator-cmd-norm").set_double_value
     set_gust = pm.get_node(gust_path).set_double_value if gust_down_fps is not None else None
     n_gust = 0 if gust_down_fps is None else len(gust_down_fps)
     set_throttles = tuple(pm.get_node(path).set_double_value for path in throttles)
-    hv = memoryview(state.h)             # Python reads a memoryview's floats faster than numpy's
+    hv = memoryview(state.h)  # Python reads a memoryview's floats faster than numpy's
     stopped = (0.0,) * len(READINGS0)
 
     def io(n: int) -> tuple:

@@ -49,12 +49,19 @@ def reduced_model(fdm: jsbsim.FGFDMExec, trim: TrimPoint, elevator: ElevatorMap)
     A, B, _, _ = (np.asarray(m) for m in lin.state_space)
     xs, us = list(lin.x_names), list(lin.u_names)
     ia, iq, ie = xs.index("Alpha"), xs.index("Q"), us.index("DeCmd")
-    s_trim = trim.pitch_trim_norm       # the mapping's slope on the trimmed side
+    s_trim = trim.pitch_trim_norm  # the mapping's slope on the trimmed side
     rad_per_norm = elevator.rad_per_norm_neg if s_trim < 0 else elevator.rad_per_norm_pos
     up_per_norm = elevator.sign * rad_per_norm
-    return ModelParams(Lbar_a=float(-A[ia, ia]), Lbar_0=float(G / trim.VT_mps * math.cos(trim.gamma_rad)),
-                       M_alpha=float(A[iq, ia]), M_q=float(A[iq, iq]), M_delta=float(B[iq, ie] / up_per_norm),
-                       M_0=0.0, VT=float(trim.VT_mps), g=G)
+    return ModelParams(
+        Lbar_a=float(-A[ia, ia]),
+        Lbar_0=float(G / trim.VT_mps * math.cos(trim.gamma_rad)),
+        M_alpha=float(A[iq, ia]),
+        M_q=float(A[iq, iq]),
+        M_delta=float(B[iq, ie] / up_per_norm),
+        M_0=0.0,
+        VT=float(trim.VT_mps),
+        g=G,
+    )
 
 
 def cache_folder() -> Path | None:
@@ -72,7 +79,7 @@ def _read(path: Path) -> ModelParams | None:
         d = json.loads(path.read_text())
         values = {k: float(d[k]) for k in PARAM_NAMES}
     except (OSError, ValueError, KeyError, TypeError):
-        return None                 # absent, or not one of ours: computed again
+        return None  # absent, or not one of ours: computed again
     return ModelParams(**values) if all(math.isfinite(v) for v in values.values()) else None
 
 

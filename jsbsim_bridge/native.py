@@ -37,9 +37,9 @@ __all__ = ["run", "get_double", "set_double", "fdm_pointer", "node_pointer"]
 
 _LIBRARY = _jsbsim.__file__
 try:
-    llvm.load_library_permanently(_LIBRARY)     # the external functions below resolve in it
+    llvm.load_library_permanently(_LIBRARY)  # the external functions below resolve in it
     _LOADED = True
-except RuntimeError:                            # (then no pointer is handed out: the Python I/O path)
+except RuntimeError:  # (then no pointer is handed out: the Python I/O path)
     _LOADED = False
 
 #: ``bool JSBSim::FGFDMExec::Run()``: one time step; 0 when the simulation has terminated
@@ -47,12 +47,13 @@ run = types.ExternalFunction("_ZN6JSBSim9FGFDMExec3RunEv", types.uint8(types.int
 #: ``double SGPropertyNode::getDoubleValue() const``
 get_double = types.ExternalFunction("_ZNK14SGPropertyNode14getDoubleValueEv", types.float64(types.intp))
 #: ``bool SGPropertyNode::setDoubleValue(double)``
-set_double = types.ExternalFunction("_ZN14SGPropertyNode14setDoubleValueEd",
-                                    types.uint8(types.intp, types.float64))
+set_double = types.ExternalFunction(
+    "_ZN14SGPropertyNode14setDoubleValueEd", types.uint8(types.intp, types.float64)
+)
 
-_HEADER = 16                   # bytes of a PyObject header (reference count, type) on 64-bit CPython
-_FDM_OFFSET = _HEADER          # FGJSBBase.baseptr
-_NODE_OFFSET = _HEADER + 8     # FGPropertyNode.thisptr (after Cython's vtab pointer)
+_HEADER = 16  # bytes of a PyObject header (reference count, type) on 64-bit CPython
+_FDM_OFFSET = _HEADER  # FGJSBBase.baseptr
+_NODE_OFFSET = _HEADER + 8  # FGPropertyNode.thisptr (after Cython's vtab pointer)
 
 
 @functools.lru_cache(maxsize=None)
@@ -87,4 +88,3 @@ def node_pointer(node: jsbsim.FGPropertyNode) -> int:
     """The ``SGPropertyNode*`` behind ``node``, or 0 when it cannot be found safely. The node stays
     alive as long as its FDM does (the property tree owns it)."""
     return _field(node, _NODE_OFFSET, _vtable("_ZTV14SGPropertyNode"))
-

@@ -67,8 +67,15 @@ _PROBE_SUMS = (-1.5, -1.0, -0.75, -0.5, -0.25, -0.1, 0.0, 0.1, 0.25, 0.4, 0.5, 0
 #: the sums held in flight when the profile declares an actuator lag or hysteresis (in this order)
 _STEADY_SUMS = (0.0, 0.25, 0.5, -0.25, -0.5, 0.0)
 _PLANT_KEYS = ("aircraft", "overrides")
-_MAP_KEYS = ("rad_per_norm_neg", "rad_per_norm_pos", "norm_sum_min", "norm_sum_max", "bias_rad", "clip_rad",
-             "hysteresis_rad")
+_MAP_KEYS = (
+    "rad_per_norm_neg",
+    "rad_per_norm_pos",
+    "norm_sum_min",
+    "norm_sum_max",
+    "bias_rad",
+    "clip_rad",
+    "hysteresis_rad",
+)
 #: the private model folders in the system's temporary folder: ailc-jsbsim-<pid>-<random>
 _WORK_PREFIX = "ailc-jsbsim-"
 #: a trial starts from the restored trim (no re-trim) when, flown open loop for START_CHECK_S seconds
@@ -87,7 +94,7 @@ def _pid_alive(pid: int) -> bool:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
-    except PermissionError:         # another user's live process
+    except PermissionError:  # another user's live process
         return True
     return True
 
@@ -97,7 +104,7 @@ def remove_stale_work_folders(tmp: pathlib.Path | None = None) -> list[pathlib.P
     (named with their pid; those of live processes and of other users stay). Returns them."""
     removed = []
     for p in pathlib.Path(tmp or tempfile.gettempdir()).glob(f"{_WORK_PREFIX}*"):
-        pid = p.name[len(_WORK_PREFIX):].split("-", 1)[0]
+        pid = p.name[len(_WORK_PREFIX) :].split("-", 1)[0]
         if pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid)) and p.is_dir():
             shutil.rmtree(p, ignore_errors=True)
             if not p.exists():
@@ -120,8 +127,11 @@ def _model_files_digest(model: str, model_dir: str | None = None) -> str:
     h = hashlib.sha256()
     files = sorted(p for p in folder.rglob("*") if p.is_file())
     try:
-        names = {e.get("file") for e in ET.parse(folder / f"{model}.xml").getroot().iter()
-                 if e.tag in ("engine", "thruster") and e.get("file")}
+        names = {
+            e.get("file")
+            for e in ET.parse(folder / f"{model}.xml").getroot().iter()
+            if e.tag in ("engine", "thruster") and e.get("file")
+        }
     except (OSError, ET.ParseError):
         names = set()
     files += sorted(root / "engine" / f"{n}.xml" for n in names if (root / "engine" / f"{n}.xml").is_file())
@@ -135,8 +145,9 @@ def _model_files_digest(model: str, model_dir: str | None = None) -> str:
 def _code_digest() -> str:
     """sha256 of the bridge modules that make the trimmed start and the linearisation."""
     here = pathlib.Path(__file__).resolve().parent
-    return hashlib.sha256(b"".join((here / f).read_bytes() for f in ("fdm.py", "linearise.py", "plant.py",
-                                                                     "layout.py"))).hexdigest()
+    return hashlib.sha256(
+        b"".join((here / f).read_bytes() for f in ("fdm.py", "linearise.py", "plant.py", "layout.py"))
+    ).hexdigest()
 
 
 class JSBSimPlant(Plant):
@@ -162,7 +173,7 @@ class JSBSimPlant(Plant):
     trims = True
     has_twin = True
     profile_key = "aircraft"
-    default_dt = 1.0 / 120.0            # JSBSim's own rate (its models are tuned at 120 Hz)
+    default_dt = 1.0 / 120.0  # JSBSim's own rate (its models are tuned at 120 Hz)
     simulators = ("jsbsim",)
 
     def __init__(self, profile: AircraftProfile, dt: float, run_dir: pathlib.Path | None = None):
@@ -174,23 +185,30 @@ class JSBSimPlant(Plant):
         self._fdm = self._kernel = None
         self._gust = self._offset = self._turbulence = self._wind = None
         self._k = 1
-        self._reset_file: pathlib.Path | None = None    # the flight condition, bit for bit (_first_trim)
-        self._moved = False             # the last start was perturbed: the initial condition moved
-        self._restores = False          # a trial starts from the restored trim (else a re-trim)
+        self._reset_file: pathlib.Path | None = None  # the flight condition, bit for bit (_first_trim)
+        self._moved = False  # the last start was perturbed: the initial condition moved
+        self._restores = False  # a trial starts from the restored trim (else a re-trim)
         self.start_rule = ""
         _first_plant_in_process()
-        self._work = pathlib.Path(tempfile.mkdtemp(prefix=f"{_WORK_PREFIX}{os.getpid()}-"))   # model copy
+        self._work = pathlib.Path(tempfile.mkdtemp(prefix=f"{_WORK_PREFIX}{os.getpid()}-"))  # model copy
         self._remove_work = weakref.finalize(self, shutil.rmtree, self._work, True)
         try:
             output_dir = self._work if run_dir is None else pathlib.Path(run_dir)
             output_dir.mkdir(parents=True, exist_ok=True)
             try:
-                self._fdm = open_fdm(profile.model, dt=self.dt, work_dir=self._work, output_dir=output_dir,
-                                     aero_scale=profile.aero_scale,
-                                     model_dir=profile.model_dir and pathlib.Path(profile.model_dir))
+                self._fdm = open_fdm(
+                    profile.model,
+                    dt=self.dt,
+                    work_dir=self._work,
+                    output_dir=output_dir,
+                    aero_scale=profile.aero_scale,
+                    model_dir=profile.model_dir and pathlib.Path(profile.model_dir),
+                )
             except KeyError as err:
-                raise profile.error(f"aero_scale.{err.args[0]}", f"JSBSim model {profile.model!r} has no "
-                                    "aerodynamic function of that name") from None
+                raise profile.error(
+                    f"aero_scale.{err.args[0]}",
+                    f"JSBSim model {profile.model!r} has no aerodynamic function of that name",
+                ) from None
             self._check_properties()
             set_flight_condition(self._fdm, profile.flight)
             for name, value in profile.properties.items():
@@ -205,8 +223,16 @@ class JSBSimPlant(Plant):
     # ------------------------------------------------------------------ construction
 
     @classmethod
-    def from_config(cls, cfg: dict, *, dt: float, run_dir: pathlib.Path | None, source: str | None,
-                    T: float | None = None, base_dir: pathlib.Path | None = None) -> "JSBSimPlant":
+    def from_config(
+        cls,
+        cfg: dict,
+        *,
+        dt: float,
+        run_dir: pathlib.Path | None,
+        source: str | None,
+        T: float | None = None,
+        base_dir: pathlib.Path | None = None,
+    ) -> "JSBSimPlant":
         """Build from a scenario's ``plant`` mapping (without ``type``); see the module docstring.
 
         ``T`` (trial duration, s) is accepted for the common plant factory and not needed here.
@@ -224,17 +250,29 @@ class JSBSimPlant(Plant):
         profile = dataclasses.asdict(p)
         for key in ("source", "origin"):
             profile.pop(key)
-        return {"profile": profile, "model_files": _model_files_digest(p.model, p.model_dir),
-                "jsbsim": jsbsim.__version__, "start": START_METHOD}
+        return {
+            "profile": profile,
+            "model_files": _model_files_digest(p.model, p.model_dir),
+            "jsbsim": jsbsim.__version__,
+            "start": START_METHOD,
+        }
 
     @classmethod
     def config_schema(cls):
         """The ``plant`` section: ``aircraft`` (a shipped name or a profile's path), ``overrides``
         (profile keys), as JSON Schema (checked by :meth:`validate_config`)."""
-        js = {"type": "object", "required": ["aircraft"], "additionalProperties": False, "properties": {
-            "aircraft": {**name_or_path_json("aircraft"),
-                         "description": "a shipped aircraft (737) or a profile's path"},
-            "overrides": {**schema.partial_json(PROFILE_SCHEMA), "description": "profile keys replaced"}}}
+        js = {
+            "type": "object",
+            "required": ["aircraft"],
+            "additionalProperties": False,
+            "properties": {
+                "aircraft": {
+                    **name_or_path_json("aircraft"),
+                    "description": "a shipped aircraft (737) or a profile's path",
+                },
+                "overrides": {**schema.partial_json(PROFILE_SCHEMA), "description": "profile keys replaced"},
+            },
+        }
         return schema.Rule(schema.anything, js)
 
     @classmethod
@@ -264,17 +302,35 @@ class JSBSimPlant(Plant):
         :class:`ailc.plants.facts.MapTarget` (the profile's condition, bounds and envelope)."""
         p = cls._profile_from_config(cfg, None, base_dir)
         env = p.envelope
-        band = (f"V_T + [{env.speed_band_mps[0]:g}, {env.speed_band_mps[1]:g}] m/s (follows the condition)"
-                if env.speed_band_mps else f"[{env.speed_min_mps:g}, {env.speed_max_mps:g}] m/s (absolute)")
-        text = (f"alpha in [{env.alpha_min_rad:g}, {env.alpha_max_rad:g}] rad, height above ground >= "
-                f"{env.min_agl_m:g} m, true airspeed {band}")
-        return MapTarget(p.label(), p.flight.VT_mps, p.flight.altitude_ft, p.flight.gamma_deg,
-                         Assumption3.from_mapping(dataclasses.asdict(p.bounds) if p.bounds else None), text,
-                         floor_ft=env.min_agl_m / FT)
+        band = (
+            f"V_T + [{env.speed_band_mps[0]:g}, {env.speed_band_mps[1]:g}] m/s (follows the condition)"
+            if env.speed_band_mps
+            else f"[{env.speed_min_mps:g}, {env.speed_max_mps:g}] m/s (absolute)"
+        )
+        text = (
+            f"alpha in [{env.alpha_min_rad:g}, {env.alpha_max_rad:g}] rad, height above ground >= "
+            f"{env.min_agl_m:g} m, true airspeed {band}"
+        )
+        return MapTarget(
+            p.label(),
+            p.flight.VT_mps,
+            p.flight.altitude_ft,
+            p.flight.gamma_deg,
+            Assumption3.from_mapping(dataclasses.asdict(p.bounds) if p.bounds else None),
+            text,
+            floor_ft=env.min_agl_m / FT,
+        )
 
     @classmethod
-    def trim_condition(cls, cfg: dict, VT_mps: float, altitude_ft: float, *,
-                       base_dir: pathlib.Path | None = None, linearise: bool = False):
+    def trim_condition(
+        cls,
+        cfg: dict,
+        VT_mps: float,
+        altitude_ft: float,
+        *,
+        base_dir: pathlib.Path | None = None,
+        linearise: bool = False,
+    ):
         """Trim the profile of ``cfg`` (a ``plant`` mapping) at true airspeed ``VT_mps`` (m/s) and
         altitude ``altitude_ft`` (ft), its own gamma and a relative speed band moved along
         (:meth:`AircraftProfile.at_condition`); with ``linearise``, also JSBSim's linearisation
@@ -288,15 +344,34 @@ class JSBSimPlant(Plant):
             t = err.trim
             if t is None:
                 return TrimResult(VT_mps, altitude_ft, False, False, reason=err.reason)
-            return TrimResult(VT_mps, altitude_ft, True, False, t.alpha_rad, el.sign * t.elevator_pos_rad,
-                              t.throttles[0], t.gamma_rad, err.reason)
+            return TrimResult(
+                VT_mps,
+                altitude_ft,
+                True,
+                False,
+                t.alpha_rad,
+                el.sign * t.elevator_pos_rad,
+                t.throttles[0],
+                t.gamma_rad,
+                err.reason,
+            )
         try:
             t = plant.trim
             model = plant.linearise() if linearise else None
         finally:
             plant.close()
-        return TrimResult(VT_mps, altitude_ft, True, True, t.alpha_rad, el.sign * t.elevator_pos_rad,
-                          t.throttles[0], t.gamma_rad, "", model)
+        return TrimResult(
+            VT_mps,
+            altitude_ft,
+            True,
+            True,
+            t.alpha_rad,
+            el.sign * t.elevator_pos_rad,
+            t.throttles[0],
+            t.gamma_rad,
+            "",
+            model,
+        )
 
     @staticmethod
     def _profile_from_config(cfg: dict, source: str | None, base_dir: pathlib.Path | None) -> AircraftProfile:
@@ -304,25 +379,31 @@ class JSBSimPlant(Plant):
             raise ScenarioError("plant", f"must be a mapping, got {cfg!r}", source)
         for key in cfg:
             if key not in _PLANT_KEYS:
-                raise ScenarioError(f"plant.{key}",
-                                    f"unknown key (expected one of: {', '.join(_PLANT_KEYS)})", source)
+                raise ScenarioError(
+                    f"plant.{key}", f"unknown key (expected one of: {', '.join(_PLANT_KEYS)})", source
+                )
         if "aircraft" not in cfg:
-            raise ScenarioError("plant.aircraft",
-                                "missing (a shipped aircraft such as \"737\", or the path of a profile)",
-                                source)
+            raise ScenarioError(
+                "plant.aircraft",
+                'missing (a shipped aircraft such as "737", or the path of a profile)',
+                source,
+            )
         overrides = cfg.get("overrides")
         if overrides is not None and not isinstance(overrides, dict):
-            raise ScenarioError("plant.overrides", f"must be a mapping of profile keys, got {overrides!r}",
-                                source)
-        return load_profile(cfg["aircraft"], overrides, source=source, key="plant.aircraft",
-                            base_dir=base_dir)
+            raise ScenarioError(
+                "plant.overrides", f"must be a mapping of profile keys, got {overrides!r}", source
+            )
+        return load_profile(
+            cfg["aircraft"], overrides, source=source, key="plant.aircraft", base_dir=base_dir
+        )
 
     def _check_properties(self) -> None:
         pm = self._fdm.get_property_manager()
         for name in self.profile.properties:
             if not pm.hasNode(name):
-                raise self.profile.error(f"properties.{name}",
-                                         f"JSBSim model {self.profile.model!r} has no such property")
+                raise self.profile.error(
+                    f"properties.{name}", f"JSBSim model {self.profile.model!r} has no such property"
+                )
 
     def _check_elevator_map(self) -> None:
         """Compare the profile's elevator mapping with the model's pitch channel: statically (as
@@ -332,8 +413,13 @@ class JSBSimPlant(Plant):
         el = self.profile.elevator
         checks = [("", probe_elevator(self._fdm, list(_PROBE_SUMS)), 1e-9)]
         if el.lag_per_s is not None or el.hysteresis_rad:
-            checks.append((" held for 1 s", probe_elevator_steady(self._fdm, list(_STEADY_SUMS)),
-                           0.5 * el.hysteresis_rad + 1e-6))
+            checks.append(
+                (
+                    " held for 1 s",
+                    probe_elevator_steady(self._fdm, list(_STEADY_SUMS)),
+                    0.5 * el.hysteresis_rad + 1e-6,
+                )
+            )
         for how, measured_all, tol in checks:
             for s, measured in zip(_PROBE_SUMS if not how else _STEADY_SUMS, measured_all):
                 expected = el.position_rad(s)
@@ -344,7 +430,8 @@ class JSBSimPlant(Plant):
                         f"at elevator-cmd-norm + pitch-trim-cmd-norm = {s:g}{how} the model gives "
                         f"elevator-pos-rad {measured:.6g}, the profile {expected:.6g} "
                         f"(tolerance {tol:.3g} rad)",
-                        fallback="elevator")
+                        fallback="elevator",
+                    )
 
     def _trim(self) -> TrimPoint:
         """Re-trim at the profile's flight condition; a failure is an AILCError, never a flown trial."""
@@ -352,9 +439,11 @@ class JSBSimPlant(Plant):
         try:
             retrim(self._fdm, p.properties, p.elevator)
         except TrimFailure as err:
-            raise TrimFailure(f"{p.label()}: JSBSim could not trim the {p.model} at {p.flight.text()} "
-                              f"({err.reason}); `ailc trim {p.source}` maps where it trims",
-                              err.reason) from None
+            raise TrimFailure(
+                f"{p.label()}: JSBSim could not trim the {p.model} at {p.flight.text()} "
+                f"({err.reason}); `ailc trim {p.source}` maps where it trims",
+                err.reason,
+            ) from None
         return read_trim(self._fdm)
 
     def _first_trim(self) -> TrimPoint:
@@ -373,18 +462,23 @@ class JSBSimPlant(Plant):
         off = float(np.max(np.abs(_fly_held(fdm, steps) - flown) / np.maximum(1.0, np.abs(flown))))
         self._restores = off <= START_TOL
         if self._restores:
-            self.start_rule = ("trimmed once; every trial starts from that trim restored (initial condition, "
-                               "controls, engines at their steady state)")
+            self.start_rule = (
+                "trimmed once; every trial starts from that trim restored (initial condition, "
+                "controls, engines at their steady state)"
+            )
         else:
-            fdm.get_ic().load(str(self._reset_file), False)     # back to the flight condition, bit for bit
-            self.start_rule = (f"re-trimmed before every trial (the trim restored flies {off:.2g} apart from "
-                               f"it within {START_CHECK_S:g} s, more than {START_TOL:g})")
+            fdm.get_ic().load(str(self._reset_file), False)  # back to the flight condition, bit for bit
+            self.start_rule = (
+                f"re-trimmed before every trial (the trim restored flies {off:.2g} apart from "
+                f"it within {START_CHECK_S:g} s, more than {START_TOL:g})"
+            )
         return trimmed
 
     def _check_trim(self, t: TrimPoint) -> None:
         p, env, el = self.profile, self.profile.envelope, self.profile.elevator
         where = f"{p.label()}: the {p.model} trimmed at {p.flight.text()}"
         values = (t.VT_mps, t.gamma_rad, t.alpha_rad, t.elevator_pos_rad, *t.throttles)
+
         def refuse(reason: str) -> TrimFailure:
             return TrimFailure(f"{where} {reason}", reason, t)
 
@@ -394,16 +488,20 @@ class JSBSimPlant(Plant):
             raise refuse(f"has different trimmed throttles {t.throttles}; the autothrottle drives all alike")
         # A profile's own condition is checked against the band when it is read; a map's point is not.
         if not env.speed_min_mps < p.flight.VT_mps < env.speed_max_mps:
-            raise refuse(f"is asked for V_T = {p.flight.VT_mps:g} m/s, not inside the envelope's speed band "
-                         f"({env.speed_min_mps:g}, {env.speed_max_mps:g}) m/s: on its edge the trim's last "
-                         "digits decide, and a trial leaves the band at once")
+            raise refuse(
+                f"is asked for V_T = {p.flight.VT_mps:g} m/s, not inside the envelope's speed band "
+                f"({env.speed_min_mps:g}, {env.speed_max_mps:g}) m/s: on its edge the trim's last "
+                "digits decide, and a trial leaves the band at once"
+            )
         code, value = classify_exit(env, t.gamma_rad, t.alpha_rad, t.q_radps, t.VT_mps, t.agl_m)
         if code:
             raise refuse(f"starts outside its envelope: {exit_message(code, value, env)}")
         up0 = el.sign * t.elevator_pos_rad
         if not -el.nose_down_limit_rad < up0 < el.nose_up_limit_rad:
-            raise refuse(f"needs a nose-up elevator of {up0:.4f} rad, outside the limits "
-                         f"[-{el.nose_down_limit_rad:g}, {el.nose_up_limit_rad:g}] rad")
+            raise refuse(
+                f"needs a nose-up elevator of {up0:.4f} rad, outside the limits "
+                f"[-{el.nose_down_limit_rad:g}, {el.nose_up_limit_rad:g}] rad"
+            )
 
     # ------------------------------------------------------------------ Plant contract
 
@@ -427,9 +525,9 @@ class JSBSimPlant(Plant):
             fdm["atmosphere/turb-type"] = 4 if t.model == "tustin" else 3
             fdm["atmosphere/turbulence/milspec/severity"] = t.severity
             fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = t.windspeed_20ft_mps / FT
-            fdm["simulation/randomseed"] = t.seed(self._k)     # seeded after the trim: repeats exactly
+            fdm["simulation/randomseed"] = t.seed(self._k)  # seeded after the trim: repeats exactly
         self._state.start(self.trim)
-        self._kernel = None             # made at the first kernel() of this trial (numba: when it flies)
+        self._kernel = None  # made at the first kernel() of this trial (numba: when it flies)
         s = self.start
         return np.array([s.gamma_rad, s.alpha_rad - self.trim.alpha_rad, s.q_radps])
 
@@ -437,13 +535,13 @@ class JSBSimPlant(Plant):
         """The trimmed start in still air, unperturbed (:attr:`start_rule`); sets :attr:`trim`."""
         fdm = self._fdm
         if self._turbulence is not None:
-            fdm["atmosphere/turb-type"] = 0          # JSBSim's trim fails in Tustin turbulence
-        if self._moved:                 # an earlier trial (or a linearisation) moved the IC: back to it
+            fdm["atmosphere/turb-type"] = 0  # JSBSim's trim fails in Tustin turbulence
+        if self._moved:  # an earlier trial (or a linearisation) moved the IC: back to it
             fdm.get_ic().load(str(self._reset_file), False)
             if self._restores:
                 hold_trimmed_ic(fdm, self._trimmed.alpha_rad)
             self._moved = False
-        if self._gust is not None or self._wind is not None:     # trim in still air
+        if self._gust is not None or self._wind is not None:  # trim in still air
             for name in ("gust-down-fps", "wind-north-fps", "wind-east-fps", "wind-down-fps"):
                 fdm[f"atmosphere/{name}"] = 0.0
         if self._restores:
@@ -461,8 +559,9 @@ class JSBSimPlant(Plant):
         fdm, names = self._fdm, ("ic/gamma-rad", "ic/alpha-rad", "ic/q-rad_sec", "ic/vt-fps")
         saved = [fdm[n] for n in names]
         t = self.trim
-        for name, value in zip(names, (t.gamma_rad + dx[0], t.alpha_rad + dx[1], t.q_radps + dx[2],
-                                       (t.VT_mps + dx[3]) / FT)):
+        for name, value in zip(
+            names, (t.gamma_rad + dx[0], t.alpha_rad + dx[1], t.q_radps + dx[2], (t.VT_mps + dx[3]) / FT)
+        ):
             fdm[name] = value
         fdm.run_ic()
         self._moved = True
@@ -517,8 +616,19 @@ class JSBSimPlant(Plant):
         """The state the last reset started the trial in, absolute: VT (m/s), altitude (m), gamma,
         alpha, theta (rad), q (rad/s), elevator position (rad), pitch trim and throttles (1)."""
         t = self.start
-        return np.array([t.VT_mps, t.altitude_m, t.gamma_rad, t.alpha_rad, t.theta_rad, t.q_radps,
-                         t.elevator_pos_rad, t.pitch_trim_norm, *t.throttles])
+        return np.array(
+            [
+                t.VT_mps,
+                t.altitude_m,
+                t.gamma_rad,
+                t.alpha_rad,
+                t.theta_rad,
+                t.q_radps,
+                t.elevator_pos_rad,
+                t.pitch_trim_norm,
+                *t.throttles,
+            ]
+        )
 
     def trial_metrics(self, telem: np.ndarray) -> dict:
         """max_abs_dV: largest |V_T - V_T trim| (m/s, Assumption 1); sat_steps: samples with the elevator
@@ -526,9 +636,11 @@ class JSBSimPlant(Plant):
         if len(telem) == 0:
             return {"max_abs_dV": float("nan"), "sat_steps": 0, "thr_limited": 0}
         thr = telem[:, 3]
-        return {"max_abs_dV": float(np.max(np.abs(telem[:, 0] - self.trim.VT_mps))),
-                "sat_steps": int(np.count_nonzero(telem[:, 5])),
-                "thr_limited": int(np.count_nonzero((thr <= 0.0) | (thr >= 1.0)))}
+        return {
+            "max_abs_dV": float(np.max(np.abs(telem[:, 0] - self.trim.VT_mps))),
+            "sat_steps": int(np.count_nonzero(telem[:, 5])),
+            "thr_limited": int(np.count_nonzero((thr <= 0.0) | (thr >= 1.0))),
+        }
 
     def linearise(self) -> ModelParams:
         """JSBSim's linearisation at this plant's trimmed start, in reduced-model terms: computed on
@@ -557,7 +669,7 @@ class JSBSimPlant(Plant):
         fdm = self._fdm
         self._start_trimmed()
         fdm.get_ic().load(str(self._reset_file), False)
-        self._moved = True              # (the linearisation sets the initial condition's states)
+        self._moved = True  # (the linearisation sets the initial condition's states)
         try:
             return reduced_model(fdm, self.trim, self.profile.elevator)
         finally:
@@ -570,10 +682,15 @@ class JSBSimPlant(Plant):
         profile = dataclasses.asdict(self.profile)
         for key in ("source", "origin"):
             profile.pop(key)
-        parts = {"jsbsim": jsbsim.__version__, "model_files": _model_files_digest(self.profile.model,
-                                                                                 self.profile.model_dir),
-                 "profile": profile, "dt": repr(self.dt), "restores": self._restores,
-                 "start": dataclasses.asdict(self._trimmed), "code": _code_digest()}
+        parts = {
+            "jsbsim": jsbsim.__version__,
+            "model_files": _model_files_digest(self.profile.model, self.profile.model_dir),
+            "profile": profile,
+            "dt": repr(self.dt),
+            "restores": self._restores,
+            "start": dataclasses.asdict(self._trimmed),
+            "code": _code_digest(),
+        }
         return hashlib.sha256(json.dumps(parts, sort_keys=True, default=repr).encode()).hexdigest()
 
     def status_message(self, code: int) -> str:
@@ -590,51 +707,81 @@ class JSBSimPlant(Plant):
         JSBSim sign: + is nose down); throttle_trim 1; limits rad from neutral, u range rad
         from trim, rate limit rad/s; envelope and bounds as in the profile."""
         p, t = self.profile, self.trim
-        trim = {"VT_trim": t.VT_mps, "altitude_trim_m": t.altitude_m,
-                "altitude_trim_ft": t.altitude_m / FT,
-                "gamma_trim": t.gamma_rad, "alpha_trim": t.alpha_rad, "theta_trim": t.theta_rad,
-                "elevator_trim": t.elevator_pos_rad, "pitch_trim_norm": t.pitch_trim_norm,
-                "throttle_trim": t.throttles[0]}
+        trim = {
+            "VT_trim": t.VT_mps,
+            "altitude_trim_m": t.altitude_m,
+            "altitude_trim_ft": t.altitude_m / FT,
+            "gamma_trim": t.gamma_rad,
+            "alpha_trim": t.alpha_rad,
+            "theta_trim": t.theta_rad,
+            "elevator_trim": t.elevator_pos_rad,
+            "pitch_trim_norm": t.pitch_trim_norm,
+            "throttle_trim": t.throttles[0],
+        }
         u_min, u_max = self.u_range()
         details = {
-            "aircraft": p.source, "model": p.model, "description": p.description,
-            "jsbsim_version": jsbsim.__version__, "engines": len(t.throttles),
-            "elevator": {**dataclasses.asdict(p.elevator), "u_max_rad": u_max, "u_min_rad": u_min,
-                         "telemetry": "applied deflection read back from fcs/elevator-pos-rad"},
-            "autothrottle": dataclasses.asdict(p.autothrottle), "envelope": dataclasses.asdict(p.envelope),
+            "aircraft": p.source,
+            "model": p.model,
+            "description": p.description,
+            "jsbsim_version": jsbsim.__version__,
+            "engines": len(t.throttles),
+            "elevator": {
+                **dataclasses.asdict(p.elevator),
+                "u_max_rad": u_max,
+                "u_min_rad": u_min,
+                "telemetry": "applied deflection read back from fcs/elevator-pos-rad",
+            },
+            "autothrottle": dataclasses.asdict(p.autothrottle),
+            "envelope": dataclasses.asdict(p.envelope),
             "properties": dict(p.properties),
         }
         model = self.linearise() if linearise else None
-        return PlantFacts(kind=self.kind, label=f"JSBSim {p.model}", dt=self.dt,
-                          x0=(t.gamma_rad, 0.0, t.q_radps), u_range=(u_min, u_max),
-                          bounds=Assumption3.from_mapping(dataclasses.asdict(p.bounds) if p.bounds else None),
-                          model=model,
-                          trim=trim, rows=self._rows(model), details=details, source=p.source,
-                          alpha_range=(p.envelope.alpha_min_rad - t.alpha_rad,
-                                       p.envelope.alpha_max_rad - t.alpha_rad),
-                          u_hysteresis=p.elevator.hysteresis_rad or 0.0)
+        return PlantFacts(
+            kind=self.kind,
+            label=f"JSBSim {p.model}",
+            dt=self.dt,
+            x0=(t.gamma_rad, 0.0, t.q_radps),
+            u_range=(u_min, u_max),
+            bounds=Assumption3.from_mapping(dataclasses.asdict(p.bounds) if p.bounds else None),
+            model=model,
+            trim=trim,
+            rows=self._rows(model),
+            details=details,
+            source=p.source,
+            alpha_range=(p.envelope.alpha_min_rad - t.alpha_rad, p.envelope.alpha_max_rad - t.alpha_rad),
+            u_hysteresis=p.elevator.hysteresis_rad or 0.0,
+        )
 
     def _rows(self, model: ModelParams | None) -> tuple[tuple[str, str], ...]:
         """Rows about the plant for the report: trim point, elevator range, autothrottle, model."""
         p, t, el, at = self.profile, self.trim, self.profile.elevator, self.profile.autothrottle
         u_min, u_max = self.u_range()
-        rows = [("plant", f"JSBSim {p.model} ({p.source}), trimmed at V_T = {t.VT_mps:.5g} m/s, "
-                          f"{t.altitude_m / FT:.6g} ft, gamma = {t.gamma_rad:.3g} rad, "
-                          f"alpha = {t.alpha_rad:.4g} rad; dt = {self.dt:.5g} s "
-                          f"(one JSBSim step per sample); {self.start_rule}"),
-                ("states and input", "x = (gamma, alpha - alpha_trim, q); u = nose-up elevator deviation "
-                                     f"from trim, limited to [{u_min:.4g}, {u_max:.4g}] rad"
-                                     + (f", rate <= {el.rate_limit_radps:g} rad/s"
-                                        if el.rate_limit_radps else "")),
-                ("autothrottle (Assumption 1)", f"PI on all engines, kp = {at.kp}, ki = {at.ki} "
-                                                "(throttle per m/s, per m)")]
+        rows = [
+            (
+                "plant",
+                f"JSBSim {p.model} ({p.source}), trimmed at V_T = {t.VT_mps:.5g} m/s, "
+                f"{t.altitude_m / FT:.6g} ft, gamma = {t.gamma_rad:.3g} rad, "
+                f"alpha = {t.alpha_rad:.4g} rad; dt = {self.dt:.5g} s "
+                f"(one JSBSim step per sample); {self.start_rule}",
+            ),
+            (
+                "states and input",
+                "x = (gamma, alpha - alpha_trim, q); u = nose-up elevator deviation "
+                f"from trim, limited to [{u_min:.4g}, {u_max:.4g}] rad"
+                + (f", rate <= {el.rate_limit_radps:g} rad/s" if el.rate_limit_radps else ""),
+            ),
+            (
+                "autothrottle (Assumption 1)",
+                f"PI on all engines, kp = {at.kp}, ki = {at.ki} (throttle per m/s, per m)",
+            ),
+        ]
         if model is not None:
             rows.append(("linearised reduced model", model.summary()))
         return tuple(rows)
 
     def close(self) -> None:
         """Release the FDM and the private model folder. Idempotent."""
-        self._state.release()           # (before the FDM the native step points into goes)
+        self._state.release()  # (before the FDM the native step points into goes)
         self._fdm = self._kernel = None
         self._remove_work()
 

@@ -92,8 +92,8 @@ class ElevatorMap:
 
     def reach_rad(self) -> tuple[float, float]:
         """(nose-up, nose-down) deflection the model can reach, rad from neutral."""
-        neg = -self.position_rad(self.norm_sum_min)    # reached with s < 0
-        pos = self.position_rad(self.norm_sum_max)     # reached with s > 0
+        neg = -self.position_rad(self.norm_sum_min)  # reached with s < 0
+        pos = self.position_rad(self.norm_sum_max)  # reached with s > 0
         return (neg, pos) if self.sign < 0 else (pos, neg)
 
 
@@ -222,19 +222,29 @@ def _sign(path, v) -> int:
     return int(v)
 
 
-@schema.with_json({"type": ["string", "integer"], "pattern": "^[^./\\\\][^/\\\\]*$",
-                   "description": "a JSBSim model name: a folder under the jsbsim wheel's aircraft/"})
+@schema.with_json(
+    {
+        "type": ["string", "integer"],
+        "pattern": "^[^./\\\\][^/\\\\]*$",
+        "description": "a JSBSim model name: a folder under the jsbsim wheel's aircraft/",
+    }
+)
 def _model_name(path, v) -> str:
     """A JSBSim model name: a folder name under aircraft/ (YAML reads ``737`` as a number: allowed)."""
     if isinstance(v, int) and not isinstance(v, bool):
         v = str(v)
     if not isinstance(v, str) or not v or any(c in v for c in "/\\") or v.startswith("."):
-        schema.fail(path, f"must be the name of a JSBSim aircraft (e.g. \"737\"), got {v!r}")
+        schema.fail(path, f'must be the name of a JSBSim aircraft (e.g. "737"), got {v!r}')
     return v
 
 
-@schema.with_json({"type": "object", "additionalProperties": {"type": "number"},
-                   "description": "JSBSim property name -> number, set after every reset, before the trim"})
+@schema.with_json(
+    {
+        "type": "object",
+        "additionalProperties": {"type": "number"},
+        "description": "JSBSim property name -> number, set after every reset, before the trim",
+    }
+)
 def _properties(path, v) -> dict[str, float]:
     if not isinstance(v, dict):
         schema.fail(path, f"must be a mapping of JSBSim property name to number, got {v!r}")
@@ -242,30 +252,46 @@ def _properties(path, v) -> dict[str, float]:
     for name, value in v.items():
         if not isinstance(name, str) or not name:
             schema.fail(path, f"property names must be strings, got {name!r}")
-        world = next((part for prefix, part in ATMOSPHERE_PROPERTIES if name.lower().startswith(prefix)),
-                     None)
+        world = next(
+            (part for prefix, part in ATMOSPHERE_PROPERTIES if name.lower().startswith(prefix)), None
+        )
         if world is not None:
-            schema.fail(f"{path}.{name}", f"switches on JSBSim's {world} behind the tool's back (it would "
-                        "not be reported as a disturbance, nor seeded per trial, nor repeated): give it in "
-                        f"the scenario's disturbances block (disturbances.{world})")
+            schema.fail(
+                f"{path}.{name}",
+                f"switches on JSBSim's {world} behind the tool's back (it would "
+                "not be reported as a disturbance, nor seeded per trial, nor repeated): give it in "
+                f"the scenario's disturbances block (disturbances.{world})",
+            )
         out[name] = schema.number(f"{path}.{name}", value)
     return out
 
 
 #: property prefixes (lower case) of JSBSim's own departures from a repeated world, and the
 #: scenario's ``disturbances`` part that flies them: a profile may not set them raw
-ATMOSPHERE_PROPERTIES = (("atmosphere/turb", "turbulence"), ("atmosphere/turbulence/", "turbulence"),
-                         ("atmosphere/wind", "wind"), ("atmosphere/psiw", "wind"),
-                         ("atmosphere/gust", "gust"), ("atmosphere/randomseed", "turbulence"),
-                         ("simulation/randomseed", "turbulence"))
+ATMOSPHERE_PROPERTIES = (
+    ("atmosphere/turb", "turbulence"),
+    ("atmosphere/turbulence/", "turbulence"),
+    ("atmosphere/wind", "wind"),
+    ("atmosphere/psiw", "wind"),
+    ("atmosphere/gust", "gust"),
+    ("atmosphere/randomseed", "turbulence"),
+    ("simulation/randomseed", "turbulence"),
+)
 
 
 _POSITIVE = _number(0.0, lo_open=True)
 _NON_NEGATIVE = _number(0.0)
 
 
-@schema.with_json({"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2,
-                   "description": "[low, high] with low <= 0 <= high"})
+@schema.with_json(
+    {
+        "type": "array",
+        "items": {"type": "number"},
+        "minItems": 2,
+        "maxItems": 2,
+        "description": "[low, high] with low <= 0 <= high",
+    }
+)
 def _around_zero(path, v) -> tuple[float, float]:
     """[lo, hi] with lo <= 0 <= hi (a band about a value, or a clip about neutral)."""
     lo, hi = schema.interval(path, v)
@@ -274,17 +300,25 @@ def _around_zero(path, v) -> tuple[float, float]:
     return lo, hi
 
 
-@schema.with_json({"type": "string", "minLength": 1,
-                   "description": "a JSBSim aircraft folder holding <model>.xml, relative to the profile "
-                                  "file"})
+@schema.with_json(
+    {
+        "type": "string",
+        "minLength": 1,
+        "description": "a JSBSim aircraft folder holding <model>.xml, relative to the profile file",
+    }
+)
 def _folder(path, v) -> str:
     """A folder's path (relative to the profile file), checked when the profile is loaded."""
     return schema.line(path, v)
 
 
-@schema.with_json({"type": "object",
-                   "additionalProperties": {"type": "number", "exclusiveMinimum": 0, "maximum": 100},
-                   "description": "aerodynamic function name (CLalpha) -> factor in (0, 100]"})
+@schema.with_json(
+    {
+        "type": "object",
+        "additionalProperties": {"type": "number", "exclusiveMinimum": 0, "maximum": 100},
+        "description": "aerodynamic function name (CLalpha) -> factor in (0, 100]",
+    }
+)
 def _aero_scale(path, v) -> dict[str, float]:
     """Function name (``CLalpha`` or ``aero/coefficient/CLalpha``) -> factor in (0, 100]."""
     if not isinstance(v, dict):
@@ -293,51 +327,67 @@ def _aero_scale(path, v) -> dict[str, float]:
 
 
 #: the profile's schema (the scenario schema's toolkit, :mod:`ailc.core.schema`)
-SCHEMA = schema.Section({
-    "model": _model_name,
-    "model_dir": schema.optional(_folder),
-    "description": schema.text,
-    "flight_condition": schema.Section({
-        "VT_mps": _POSITIVE,
-        "altitude_ft": _number(-1000.0, 100000.0),
-        "gamma_deg": _number(-30.0, 30.0),
-    }),
-    "properties": _properties,
-    "aero_scale": _aero_scale,
-    "elevator": schema.Section({
-        "sign": _sign,
-        "rad_per_norm_neg": _POSITIVE,
-        "rad_per_norm_pos": _POSITIVE,
-        "norm_sum_min": _number(-10.0, 0.0),
-        "norm_sum_max": _number(0.0, 10.0),
-        "nose_up_limit_rad": _number(0.0, 1.5, lo_open=True),
-        "nose_down_limit_rad": _number(0.0, 1.5, lo_open=True),
-        "rate_limit_radps": schema.optional(_POSITIVE),
-        "bias_rad": _number(-0.5, 0.5),
-        "clip_rad": schema.optional(_around_zero),
-        "lag_per_s": schema.optional(_POSITIVE),
-        "hysteresis_rad": _number(0.0, 0.5),
-    }, defaults={"bias_rad": 0.0, "clip_rad": None, "lag_per_s": None, "hysteresis_rad": 0.0}),
-    "autothrottle": schema.Section({
-        "kp": _NON_NEGATIVE,
-        "ki": _NON_NEGATIVE,
-        "k_sin_gamma": _number(),
-    }, defaults={"k_sin_gamma": 0.0}),
-    "envelope": schema.Section({
-        "alpha_min_rad": _number(-1.5, 1.5),
-        "alpha_max_rad": _number(-1.5, 1.5),
-        "min_agl_m": _NON_NEGATIVE,
-        "speed_min_mps": schema.optional(_NON_NEGATIVE),
-        "speed_max_mps": schema.optional(_POSITIVE),
-        "speed_band_mps": schema.optional(_around_zero),
-    }, defaults={"speed_min_mps": None, "speed_max_mps": None, "speed_band_mps": None}),
-    "bounds": schema.Section({          # optional (default None): only a controller that uses them needs them
-        "a1_min": _POSITIVE,
-        "a1_max": _POSITIVE,
-        "a3_min": _POSITIVE,
-        "a3_max": _POSITIVE,
-    }),
-}, defaults={"description": "", "properties": {}, "aero_scale": {}, "bounds": None, "model_dir": None})
+SCHEMA = schema.Section(
+    {
+        "model": _model_name,
+        "model_dir": schema.optional(_folder),
+        "description": schema.text,
+        "flight_condition": schema.Section(
+            {
+                "VT_mps": _POSITIVE,
+                "altitude_ft": _number(-1000.0, 100000.0),
+                "gamma_deg": _number(-30.0, 30.0),
+            }
+        ),
+        "properties": _properties,
+        "aero_scale": _aero_scale,
+        "elevator": schema.Section(
+            {
+                "sign": _sign,
+                "rad_per_norm_neg": _POSITIVE,
+                "rad_per_norm_pos": _POSITIVE,
+                "norm_sum_min": _number(-10.0, 0.0),
+                "norm_sum_max": _number(0.0, 10.0),
+                "nose_up_limit_rad": _number(0.0, 1.5, lo_open=True),
+                "nose_down_limit_rad": _number(0.0, 1.5, lo_open=True),
+                "rate_limit_radps": schema.optional(_POSITIVE),
+                "bias_rad": _number(-0.5, 0.5),
+                "clip_rad": schema.optional(_around_zero),
+                "lag_per_s": schema.optional(_POSITIVE),
+                "hysteresis_rad": _number(0.0, 0.5),
+            },
+            defaults={"bias_rad": 0.0, "clip_rad": None, "lag_per_s": None, "hysteresis_rad": 0.0},
+        ),
+        "autothrottle": schema.Section(
+            {
+                "kp": _NON_NEGATIVE,
+                "ki": _NON_NEGATIVE,
+                "k_sin_gamma": _number(),
+            },
+            defaults={"k_sin_gamma": 0.0},
+        ),
+        "envelope": schema.Section(
+            {
+                "alpha_min_rad": _number(-1.5, 1.5),
+                "alpha_max_rad": _number(-1.5, 1.5),
+                "min_agl_m": _NON_NEGATIVE,
+                "speed_min_mps": schema.optional(_NON_NEGATIVE),
+                "speed_max_mps": schema.optional(_POSITIVE),
+                "speed_band_mps": schema.optional(_around_zero),
+            },
+            defaults={"speed_min_mps": None, "speed_max_mps": None, "speed_band_mps": None},
+        ),
+        "bounds": schema.Section(
+            {  # optional (default None): only a controller that uses them needs them
+                "a1_min": _POSITIVE,
+                "a1_max": _POSITIVE,
+                "a3_min": _POSITIVE,
+                "a3_max": _POSITIVE,
+            }
+        ),
+    },
+    defaults={"description": "", "properties": {}, "aero_scale": {}, "bounds": None, "model_dir": None},
+)
 
 
 def _merge(base: dict, overrides: dict) -> dict:
@@ -357,25 +407,35 @@ def _speed_band(fc: dict, env: dict, fail: Callable[[list[str], str], None]) -> 
     absolute = [k for k in ("speed_min_mps", "speed_max_mps") if env[k] is not None]
     if env["speed_band_mps"] is not None:
         if absolute:
-            fail([f"envelope.{absolute[0]}", "envelope.speed_band_mps"],
-                 "give either envelope.speed_band_mps (relative to flight_condition.VT_mps) or "
-                 "envelope.speed_min_mps and speed_max_mps (absolute), not both")
+            fail(
+                [f"envelope.{absolute[0]}", "envelope.speed_band_mps"],
+                "give either envelope.speed_band_mps (relative to flight_condition.VT_mps) or "
+                "envelope.speed_min_mps and speed_max_mps (absolute), not both",
+            )
         lo, hi = env["speed_band_mps"]
         if not lo < 0.0 < hi:
-            fail(["envelope.speed_band_mps"], f"must be [low, high] with low < 0 < high (m/s about "
-                 f"flight_condition.VT_mps), got [{lo:g}, {hi:g}]")
+            fail(
+                ["envelope.speed_band_mps"],
+                f"must be [low, high] with low < 0 < high (m/s about "
+                f"flight_condition.VT_mps), got [{lo:g}, {hi:g}]",
+            )
         env["speed_min_mps"], env["speed_max_mps"] = max(0.0, fc["VT_mps"] + lo), fc["VT_mps"] + hi
         return
     if len(absolute) < 2:
         missing = "envelope.speed_max_mps" if absolute == ["speed_min_mps"] else "envelope.speed_min_mps"
-        fail([missing], "missing: give envelope.speed_min_mps and speed_max_mps (m/s, absolute), or "
-             "envelope.speed_band_mps: [low, high] (m/s about flight_condition.VT_mps, e.g. [-50, 50])")
+        fail(
+            [missing],
+            "missing: give envelope.speed_min_mps and speed_max_mps (m/s, absolute), or "
+            "envelope.speed_band_mps: [low, high] (m/s about flight_condition.VT_mps, e.g. [-50, 50])",
+        )
     if not env["speed_min_mps"] < fc["VT_mps"] < env["speed_max_mps"]:
-        fail(["flight_condition.VT_mps", "envelope.speed_min_mps", "envelope.speed_max_mps"],
-             f"{fc['VT_mps']:g} m/s is outside the envelope's speed band [envelope.speed_min_mps, "
-             f"envelope.speed_max_mps] = [{env['speed_min_mps']:g}, {env['speed_max_mps']:g}] m/s; an "
-             "absolute band does not follow the condition: move it with flight_condition.VT_mps, or "
-             "give envelope.speed_band_mps: [low, high] (m/s about VT_mps) instead")
+        fail(
+            ["flight_condition.VT_mps", "envelope.speed_min_mps", "envelope.speed_max_mps"],
+            f"{fc['VT_mps']:g} m/s is outside the envelope's speed band [envelope.speed_min_mps, "
+            f"envelope.speed_max_mps] = [{env['speed_min_mps']:g}, {env['speed_max_mps']:g}] m/s; an "
+            "absolute band does not follow the condition: move it with flight_condition.VT_mps, or "
+            "give envelope.speed_band_mps: [low, high] (m/s about VT_mps) instead",
+        )
 
 
 def _cross_check(d: dict, fail: Callable[[list[str], str], None]) -> None:
@@ -383,21 +443,32 @@ def _cross_check(d: dict, fail: Callable[[list[str], str], None]) -> None:
     Fills in the absolute speed band from a relative one."""
     fc, el, env, b = d["flight_condition"], d["elevator"], d["envelope"], d["bounds"]
     if env["alpha_min_rad"] >= env["alpha_max_rad"]:
-        fail(["envelope.alpha_max_rad", "envelope.alpha_min_rad"],
-             f"must be > envelope.alpha_min_rad ({env['alpha_min_rad']:g}), got {env['alpha_max_rad']:g}")
+        fail(
+            ["envelope.alpha_max_rad", "envelope.alpha_min_rad"],
+            f"must be > envelope.alpha_min_rad ({env['alpha_min_rad']:g}), got {env['alpha_max_rad']:g}",
+        )
     _speed_band(fc, env, fail)
     if fc["altitude_ft"] * FT <= env["min_agl_m"]:
-        fail(["flight_condition.altitude_ft", "envelope.min_agl_m"],
-             f"{fc['altitude_ft']:g} ft is below the envelope's minimum height {env['min_agl_m']:g} m")
+        fail(
+            ["flight_condition.altitude_ft", "envelope.min_agl_m"],
+            f"{fc['altitude_ft']:g} ft is below the envelope's minimum height {env['min_agl_m']:g} m",
+        )
     for lo, hi in (("a1_min", "a1_max"), ("a3_min", "a3_max")):
         if b is not None and b[lo] > b[hi]:
             fail([f"bounds.{hi}", f"bounds.{lo}"], f"must be >= bounds.{lo} ({b[lo]:g}), got {b[hi]:g}")
     emap = ElevatorMap(**el)
     for limit, reach in zip(("nose_up_limit_rad", "nose_down_limit_rad"), emap.reach_rad()):
         if el[limit] > reach + 1e-12:
-            fail([f"elevator.{limit}", "elevator.rad_per_norm_neg", "elevator.rad_per_norm_pos",
-                  "elevator.clip_rad", "elevator.bias_rad"],
-                 f"{el[limit]:g} rad is beyond what the elevator mapping reaches ({reach:g} rad)")
+            fail(
+                [
+                    f"elevator.{limit}",
+                    "elevator.rad_per_norm_neg",
+                    "elevator.rad_per_norm_pos",
+                    "elevator.clip_rad",
+                    "elevator.bias_rad",
+                ],
+                f"{el[limit]:g} rad is beyond what the elevator mapping reaches ({reach:g} rad)",
+            )
 
 
 def _paths(tree: dict, prefix: str = "") -> set[str]:
@@ -426,15 +497,21 @@ def jsbsim_model_file(model: str, model_dir: str | os.PathLike | None = None) ->
 def _read_yaml(path: pathlib.Path, source: str) -> dict:
     try:
         data = read_yaml(path, "aircraft profile")
-    except AILCError as err:          # it names the file already
+    except AILCError as err:  # it names the file already
         raise ScenarioError("", str(err).split(": ", 1)[-1], source) from None
     if not isinstance(data, dict):
         raise ScenarioError("", f"an aircraft profile must be a mapping, got {type(data).__name__}", source)
     return data
 
 
-def load_profile(name: str, overrides: dict | None = None, *, source: str | None = "<scenario>",
-                 key: str = "plant.aircraft", base_dir: pathlib.Path | None = None) -> AircraftProfile:
+def load_profile(
+    name: str,
+    overrides: dict | None = None,
+    *,
+    source: str | None = "<scenario>",
+    key: str = "plant.aircraft",
+    base_dir: pathlib.Path | None = None,
+) -> AircraftProfile:
     """Load and validate the profile ``name`` (a shipped name or a path, read from ``base_dir``:
     :func:`ailc.core.catalog.resolve`) with a scenario's ``overrides`` applied.
 
@@ -462,19 +539,24 @@ def load_profile(name: str, overrides: dict | None = None, *, source: str | None
 
     _cross_check(merged, fail_cross)
     model, model_dir = merged["model"], merged["model_dir"]
-    if model_dir is not None:       # relative to the file that gave it
+    if model_dir is not None:  # relative to the file that gave it
         given = "model_dir" in origin.overridden
         folder = (pathlib.Path(base_dir or ".") if given else path.parent) / model_dir
         model_dir = os.path.abspath(folder)
         if not pathlib.Path(model_dir).is_dir():
-            raise origin.error("model_dir", f"no folder {display(pathlib.Path(model_dir))} (a JSBSim "
-                               "aircraft "
-                               f"folder holding {model}.xml; relative paths are read from the "
-                               f"{'scenario' if given else 'profile'}'s folder)")
+            raise origin.error(
+                "model_dir",
+                f"no folder {display(pathlib.Path(model_dir))} (a JSBSim "
+                "aircraft "
+                f"folder holding {model}.xml; relative paths are read from the "
+                f"{'scenario' if given else 'profile'}'s folder)",
+            )
     file = jsbsim_model_file(model, model_dir)
     if not file.is_file():
-        raise origin.error(["model", "model_dir"] if model_dir else "model",
-                           f"JSBSim has no aircraft {model!r} (no {display(file) if model_dir else file})")
+        raise origin.error(
+            ["model", "model_dir"] if model_dir else "model",
+            f"JSBSim has no aircraft {model!r} (no {display(file) if model_dir else file})",
+        )
     return AircraftProfile(
         source=prof_src,
         model=model,

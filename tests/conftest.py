@@ -13,21 +13,40 @@ SMALL = {
     "name": "small",
     "plant": {
         "type": "reduced",
-        "params": {"Lbar_0": -0.1, "Lbar_a": 0.74, "M_alpha": 0.1, "M_q": -0.02, "M_delta": 1.36, "VT": 200.0,
-                   "g": 9.8},
-        "uncertainty": {"Delta1": [{"amp": 0.01, "sin": 2.0}], "Delta2": [{"amp": 0.1, "cos": 2.0}],
-                        "Delta3": [{"amp": 0.05, "sin": 1.0, "cos": 2.0}]},
+        "params": {
+            "Lbar_0": -0.1,
+            "Lbar_a": 0.74,
+            "M_alpha": 0.1,
+            "M_q": -0.02,
+            "M_delta": 1.36,
+            "VT": 200.0,
+            "g": 9.8,
+        },
+        "uncertainty": {
+            "Delta1": [{"amp": 0.01, "sin": 2.0}],
+            "Delta2": [{"amp": 0.1, "cos": 2.0}],
+            "Delta3": [{"amp": 0.05, "sin": 1.0, "cos": 2.0}],
+        },
     },
     "reference": {"amplitude": 1.0, "omega": 1.0, "ramp_tau": 0.3},
     "time": {"T": 3.0, "dt": 0.001},
     "controller": {
-        "c1": 23, "c2": 3, "c3": 40,
-        "G1": [42, 0.1, 0.1, 2, 2, 0.1, 0.1, 0.1, 0.1], "G2": 70, "G3": 0.1,
-        "G4": [37, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1], "G5": 1,
-        "G6": [40, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1], "G7": 1000, "G8": 0.1,
-        "initial": {"w1": [11.6, 0.1, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01, 0.01],
-                    "w2": [1, 0.001, 0.01, 0.01, 0.001, 0.01, 0.01, 0.01, 0.001],
-                    "w3": [30, 0.01, 0.1, 0.01, 0.01, 0.01, 0.0, 0.01, 0.009]},
+        "c1": 23,
+        "c2": 3,
+        "c3": 40,
+        "G1": [42, 0.1, 0.1, 2, 2, 0.1, 0.1, 0.1, 0.1],
+        "G2": 70,
+        "G3": 0.1,
+        "G4": [37, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1],
+        "G5": 1,
+        "G6": [40, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1],
+        "G7": 1000,
+        "G8": 0.1,
+        "initial": {
+            "w1": [11.6, 0.1, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01, 0.01],
+            "w2": [1, 0.001, 0.01, 0.01, 0.001, 0.01, 0.01, 0.01, 0.001],
+            "w3": [30, 0.01, 0.1, 0.01, 0.01, 0.01, 0.0, 0.01, 0.009],
+        },
         "delta_k": {"a": 1.0, "l": 2, "floor": 0.1},
         "derivative": {"method": "filter", "tau": 0.05},
         "projection": {"S_max": [1.0, 1.0, 1.0]},
@@ -47,6 +66,7 @@ def small():
 def _close_figures():
     yield
     import matplotlib.pyplot as plt
+
     plt.close("all")
 
 
@@ -64,6 +84,7 @@ def numbers(obj):
 
 def write_yaml(path: Path, data) -> Path:
     import yaml
+
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
 
@@ -109,6 +130,7 @@ def assert_findings_follow_their_rules(folder: Path) -> int:
 
     from ailc.commands.explain import explain  # noqa: F401  (registers the cause rule)
     from ailc.core.findings import RULES
+
     n = 0
     for path in sorted(Path(folder).rglob("*.json")):
         for f in findings_in(json.loads(path.read_text())):

@@ -45,9 +45,36 @@ class HandAILC:
     or -1 (Lyapunov); derivative "filter" (tau) or "difference".
     """
 
-    def __init__(self, *, c, G1, G2, G3, G4, G5, G6, G7, G8, nodes, ranges, widths, w0, S0, P0,
-                 delta_a, delta_l, delta_floor, p_sign, derivative, tau, dt, time_input=False,
-                 P1_bounds=None, P2_bounds=None, S_max=None):
+    def __init__(
+        self,
+        *,
+        c,
+        G1,
+        G2,
+        G3,
+        G4,
+        G5,
+        G6,
+        G7,
+        G8,
+        nodes,
+        ranges,
+        widths,
+        w0,
+        S0,
+        P0,
+        delta_a,
+        delta_l,
+        delta_floor,
+        p_sign,
+        derivative,
+        tau,
+        dt,
+        time_input=False,
+        P1_bounds=None,
+        P2_bounds=None,
+        S_max=None,
+    ):
         self.c = [float(v) for v in c]
         self.G_w = [np.asarray(G1, float), np.asarray(G4, float), np.asarray(G6, float)]
         self.G_S = [float(G2), float(G5), float(G7)]
@@ -67,7 +94,7 @@ class HandAILC:
             self.widths.append([widths[m] for m in names])
         self.inv_delta = None
         self.first = True
-        self.memory = [0.0, 0.0]        # filter states alpha_f (or previous alpha), for alpha1, alpha2
+        self.memory = [0.0, 0.0]  # filter states alpha_f (or previous alpha), for alpha1, alpha2
 
     def begin_trial(self, k):
         self.inv_delta = 1.0 / max(self.delta_a / k**self.delta_l, self.delta_floor)
@@ -82,7 +109,7 @@ class HandAILC:
             self.memory[i] = alpha
             return 0.0
         if self.derivative == "filter":
-            rate = (alpha - self.memory[i]) / self.tau                       # before the filter moves
+            rate = (alpha - self.memory[i]) / self.tau  # before the filter moves
             self.memory[i] += (1.0 - math.exp(-self.dt / self.tau)) * (alpha - self.memory[i])
             return rate
         rate = (alpha - self.memory[i]) / self.dt
@@ -102,31 +129,47 @@ class HandAILC:
         (c1, c2, c3), inv_d = self.c, self.inv_delta
         (w1, w2, w3), (S1, S2, S3), (P1, P2) = self.w, self.S, self.P
         xi1, xi2, xi3 = self.xi(x, t)
-        z1 = x[0] - yr                                                        # eq. 6
+        z1 = x[0] - yr  # eq. 6
         terms21 = (-w1 @ xi1, -inv_d * z1 * S1, -c1 * z1, P1 * yr_dot)
-        alpha1 = sum(terms21)                                                 # eq. 21
+        alpha1 = sum(terms21)  # eq. 21
         alpha1_dot = self._alpha_dot(0, alpha1)
-        z2 = x[1] - alpha1                                                    # eq. 7
+        z2 = x[1] - alpha1  # eq. 7
         terms22 = (-w2 @ xi2, -inv_d * z2 * S2, -c2 * z2, alpha1_dot, -z1)
-        alpha2 = sum(terms22)                                                 # eq. 22
+        alpha2 = sum(terms22)  # eq. 22
         alpha2_dot = self._alpha_dot(1, alpha2)
-        z3 = x[2] - alpha2                                                    # eq. 8
+        z3 = x[2] - alpha2  # eq. 8
         terms23 = (-w3 @ xi3, -inv_d * z3 * S3, -c3 * z3, P2 * alpha2_dot, -z2)
-        u = sum(terms23)                                                      # eq. 23
+        u = sum(terms23)  # eq. 23
         self.first = False
 
         # eq. 24-26, each law with its own gain and its own error signal
         rates = {
-            "w1": self.G_w[0] * xi1 * z1, "w2": self.G_w[1] * xi2 * z2, "w3": self.G_w[2] * xi3 * z3,
+            "w1": self.G_w[0] * xi1 * z1,
+            "w2": self.G_w[1] * xi2 * z2,
+            "w3": self.G_w[2] * xi3 * z3,
             "S1": self.G_S[0] * z1**2 * inv_d,
             "S2": self.G_S[1] * z2**2 * inv_d,
             "S3": self.G_S[2] * z3**2 * inv_d,
-            "P1": self.p_sign * self.G_P[0] * yr_dot * z1, "P2": self.p_sign * self.G_P[1] * alpha2_dot * z3,
+            "P1": self.p_sign * self.G_P[0] * yr_dot * z1,
+            "P2": self.p_sign * self.G_P[1] * alpha2_dot * z3,
         }
         self.w = [w + self.dt * rates[f"w{i + 1}"] for i, w in enumerate(self.w)]
         self.S = [min(S + self.dt * rates[f"S{i + 1}"], self.S_max[i]) for i, S in enumerate(self.S)]
-        self.P = [min(max(P + self.dt * rates[f"P{i + 1}"], lo), hi)
-                  for i, (P, (lo, hi)) in enumerate(zip(self.P, self.P_bounds))]
-        return {"z1": z1, "z2": z2, "z3": z3, "alpha1": alpha1, "alpha2": alpha2, "alpha1_dot": alpha1_dot,
-                "alpha2_dot": alpha2_dot, "u": u, "terms21": terms21, "terms22": terms22, "terms23": terms23,
-                "rates": rates}
+        self.P = [
+            min(max(P + self.dt * rates[f"P{i + 1}"], lo), hi)
+            for i, (P, (lo, hi)) in enumerate(zip(self.P, self.P_bounds))
+        ]
+        return {
+            "z1": z1,
+            "z2": z2,
+            "z3": z3,
+            "alpha1": alpha1,
+            "alpha2": alpha2,
+            "alpha1_dot": alpha1_dot,
+            "alpha2_dot": alpha2_dot,
+            "u": u,
+            "terms21": terms21,
+            "terms22": terms22,
+            "terms23": terms23,
+            "rates": rates,
+        }

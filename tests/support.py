@@ -16,14 +16,12 @@ GFM = MarkdownIt("commonmark").enable("table")
 DELIMITER = re.compile(r"^\|(\s*:?-+:?\s*\|)+\s*$")
 
 
-
-
-
-
 def snapshot(folder):
     """Every file under ``folder`` with its bytes (and every folder), to tell "unchanged"."""
-    return {str(p.relative_to(folder)): (p.read_bytes() if p.is_file() else None)
-            for p in sorted(folder.rglob("*"))}
+    return {
+        str(p.relative_to(folder)): (p.read_bytes() if p.is_file() else None)
+        for p in sorted(folder.rglob("*"))
+    }
 
 
 def one_line_error(capsys, *expect):
@@ -37,12 +35,14 @@ def one_line_error(capsys, *expect):
 def interrupt_at(monkeypatch, trial):
     """Ctrl-C right after trial ``trial``'s checkpoint (as a signal there would land)."""
     from ailc.core.progress import Progress
+
     original = Progress.__call__
 
     def call(self, k, K, row):
         if k == trial:
             raise KeyboardInterrupt
         return original(self, k, K, row)
+
     monkeypatch.setattr(Progress, "__call__", call)
 
 
@@ -82,7 +82,7 @@ def check_gfm(text: str) -> int:
         head = next(j for j in range(i, len(tokens)) if tokens[j].type == "thead_close")
         n = sum(1 for t in tokens[i:head] if t.type == "th_open")
         assert n == lines[start + 1].count("---"), lines[start]
-        for row in lines[start + 2:end]:
+        for row in lines[start + 2 : end]:
             assert _cells(row, n), f"a row of other than {n} cells: {row}"
     return len(tables)
 

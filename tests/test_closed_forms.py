@@ -44,18 +44,19 @@ def test_the_pass_rate_bound_is_the_one_sided_95_percent_clopper_pearson_bound(n
     if k == n:
         assert got == pytest.approx(0.05 ** (1.0 / n), rel=1e-9)
     if 0 < k:
-        for wrong in (0.025, 0.10):           # a two-sided 95% bound, a one-sided 90% bound
+        for wrong in (0.025, 0.10):  # a two-sided 95% bound, a one-sided 90% bound
             assert abs(got - scipy.stats.beta.ppf(wrong, k, n - k + 1)) > 1e-4
 
 
 # --- the Dryden vertical gust -------------------------------------------------------------------------
+
 
 def _dryden_psd(f_hz, sigma, L, V):
     """MIL-F-8785C's vertical spectrum as a one-sided PSD in (m/s)^2/Hz: 2 pi Phi_w(2 pi f) with
     Phi_w(omega) = sigma^2 L/(pi V) (1 + 3 (L omega/V)^2) / (1 + (L omega/V)^2)^2, whose
     integral over omega in [0, inf) is sigma^2."""
     x = L * 2 * np.pi * f_hz / V
-    return 2 * np.pi * sigma ** 2 * L / (np.pi * V) * (1 + 3 * x * x) / (1 + x * x) ** 2
+    return 2 * np.pi * sigma**2 * L / (np.pi * V) * (1 + 3 * x * x) / (1 + x * x) ** 2
 
 
 def _gust(sigma, L, seed):
@@ -89,46 +90,57 @@ def test_the_dryden_gust_has_mil_f_8785c_s_spectrum(gust_spectrum, band):
     assert np.mean(p[inside]) == pytest.approx(np.mean(_dryden_psd(f[inside], 2.0, 50.0, 100.0)), rel=0.12)
 
 
-@pytest.mark.parametrize("sigma,L,V,dt", [(1.5, 533.4, 200.0, 0.01), (3.0, 50.0, 100.0, 0.001)],
-                         ids=["737-like", "short-scale"])
+@pytest.mark.parametrize(
+    "sigma,L,V,dt", [(1.5, 533.4, 200.0, 0.01), (3.0, 50.0, 100.0, 0.001)], ids=["737-like", "short-scale"]
+)
 def test_the_dryden_gust_starts_from_its_stationary_distribution(sigma, L, V, dt):
     """w(0) over 400 realisations has variance sigma^2 (within 30%: 4 standard errors), not 0
     (a start at rest), and the same as later samples (stationary from the first sample)."""
     d = _gust(sigma, L, 5)
     w = np.array([dist.vertical_gust(d, V, dt, 3, k) for k in range(1, 401)])
-    assert np.var(w[:, 0]) == pytest.approx(sigma ** 2, rel=0.3)
-    assert np.var(w[:, 2]) == pytest.approx(sigma ** 2, rel=0.3)
+    assert np.var(w[:, 0]) == pytest.approx(sigma**2, rel=0.3)
+    assert np.var(w[:, 2]) == pytest.approx(sigma**2, rel=0.3)
     assert abs(np.mean(w[:, 0])) < 4 * sigma / np.sqrt(400)
 
 
 # --- the initial-state error: its sign against the trace ----------------------------------------------
+
 
 @pytest.fixture(scope="module")
 def offset_campaign():
     raw = copy.deepcopy(SMALL)
     raw["time"]["T"], raw["trials"], raw["traces"] = 0.05, 3, {"keep": [1, 2, 3]}
     raw["plant"]["initial_state"] = [0.05, 0.02, -0.01]
-    raw["divergence"] = {"max_abs_u": 1e12, "max_abs_state": 1e6}     # (only t = 0 matters here)
+    raw["divergence"] = {"max_abs_u": 1e12, "max_abs_state": 1e6}  # (only t = 0 matters here)
     raw["reference"]["offset"] = "initial"
-    raw["disturbances"] = {"initial_error": {"gamma_rad": 0.02, "alpha_rad": 0.01, "q_radps": 0.005,
-                                             "seed": 4, "per_trial": "vary"}}
+    raw["disturbances"] = {
+        "initial_error": {
+            "gamma_rad": 0.02,
+            "alpha_rad": 0.01,
+            "q_radps": 0.005,
+            "seed": 4,
+            "per_trial": "vary",
+        }
+    }
     return run_campaign(parse_scenario(raw))
 
 
 @pytest.mark.parametrize("k", [1, 2, 3])
 @pytest.mark.parametrize("column,x", [("init_dgamma", "x1"), ("init_dalpha", "x2"), ("init_dq", "x3")])
-def test_the_initial_offset_in_trials_csv_is_the_trace_s_first_sample_minus_the_nominal(offset_campaign,
-                                                                                       k, column, x):
+def test_the_initial_offset_in_trials_csv_is_the_trace_s_first_sample_minus_the_nominal(
+    offset_campaign, k, column, x
+):
     r = offset_campaign
     nominal = dict(zip(("x1", "x2", "x3"), (0.05, 0.02, -0.01)))
     tr = r.traces[k]
     first = tr.data[0, tr.labels.index(x)]
     d = r.rows[k - 1][column]
-    assert abs(d) > 1e-4                               # (drawn non-zero here, so that a sign shows)
+    assert abs(d) > 1e-4  # (drawn non-zero here, so that a sign shows)
     assert first - nominal[x] == pytest.approx(d, abs=1e-15)
 
 
 # --- the PD-ILC's lead --------------------------------------------------------------------------------
+
 
 def _pd_ilc(params: dict, **keys):
     raw = copy.deepcopy(SMALL)
@@ -145,11 +157,12 @@ LEADS = [0, 1, 2, 7, 40]
 def test_the_pd_ilc_update_reads_the_error_lead_samples_ahead(lead):
     """An error impulse at sample n0 moves the (zero-phase filtered) feed-forward's peak to
     n0 - lead exactly: u_ff,k+1[n] uses e_k[n + lead]."""
-    ctl = _pd_ilc(SMALL["plant"]["params"], lead=lead, learning_gain_p=1.0, learning_gain_d=0.0,
-                  q_cutoff=50.0)
+    ctl = _pd_ilc(
+        SMALL["plant"]["params"], lead=lead, learning_gain_p=1.0, learning_gain_d=0.0, q_cutoff=50.0
+    )
     n0 = 500
     trace = np.zeros((ctl.n_samples, len(ctl.trace_labels)))
-    trace[n0, ctl.trace_labels.index("z1")] = -1.0          # e = -z1: +1 at n0
+    trace[n0, ctl.trace_labels.index("z1")] = -1.0  # e = -z1: +1 at n0
     ctl.begin_trial(1)
     ctl.end_trial(1, trace)
     assert int(np.argmax(ctl.state())) == n0 - lead
@@ -158,10 +171,24 @@ def test_the_pd_ilc_update_reads_the_error_lead_samples_ahead(lead):
 
 MODELS = {
     "paper": SMALL["plant"]["params"],
-    "weak_elevator": {"Lbar_0": 0.0, "Lbar_a": 1.2, "M_alpha": -1.0, "M_q": -0.5, "M_delta": 0.5, "VT": 150.0,
-                      "g": 9.8},
-    "737_linearised": {"Lbar_0": 0.049, "Lbar_a": 0.641, "M_alpha": -2.635, "M_q": -1.03, "M_delta": 2.436,
-                       "VT": 230.0, "g": 9.81},
+    "weak_elevator": {
+        "Lbar_0": 0.0,
+        "Lbar_a": 1.2,
+        "M_alpha": -1.0,
+        "M_q": -0.5,
+        "M_delta": 0.5,
+        "VT": 150.0,
+        "g": 9.8,
+    },
+    "737_linearised": {
+        "Lbar_0": 0.049,
+        "Lbar_a": 0.641,
+        "M_alpha": -2.635,
+        "M_q": -1.03,
+        "M_delta": 2.436,
+        "VT": 230.0,
+        "g": 9.81,
+    },
 }
 
 
@@ -184,11 +211,17 @@ def test_the_default_lead_is_the_closed_loop_s_group_delay_in_samples(model):
 
 # --- Monte Carlo draws: the seed rule, whatever the order of the keys -----------------------------------
 
-DRAWS = {"controller.c1": {"uniform": [15, 30]}, "plant.params.M_q": {"normal": [-0.02, 0.005]},
-         "reference.amplitude": {"truncated_normal": [1.0, 0.2, 0.5, 1.5]},
-         "controller.c2": {"choice": [2, 3, 4]}}
-ORDERS = {"as_written": list(DRAWS), "reversed": list(reversed(DRAWS)),
-          "shuffled": ["reference.amplitude", "controller.c1", "controller.c2", "plant.params.M_q"]}
+DRAWS = {
+    "controller.c1": {"uniform": [15, 30]},
+    "plant.params.M_q": {"normal": [-0.02, 0.005]},
+    "reference.amplitude": {"truncated_normal": [1.0, 0.2, 0.5, 1.5]},
+    "controller.c2": {"choice": [2, 3, 4]},
+}
+ORDERS = {
+    "as_written": list(DRAWS),
+    "reversed": list(reversed(DRAWS)),
+    "shuffled": ["reference.amplitude", "controller.c1", "controller.c2", "plant.params.M_q"],
+}
 
 
 @pytest.fixture(scope="module")
@@ -199,8 +232,12 @@ def base_file(tmp_path_factory):
 
 
 def _mc_cases(base_file, order):
-    raw = {"name": "mc", "base": str(base_file), "grid": {"controller.c3": [40, 41]},
-           "monte_carlo": {"samples": 3, "seed": 9, "keys": {k: DRAWS[k] for k in order}}}
+    raw = {
+        "name": "mc",
+        "base": str(base_file),
+        "grid": {"controller.c3": [40, 41]},
+        "monte_carlo": {"samples": 3, "seed": 9, "keys": {k: DRAWS[k] for k in order}},
+    }
     return parse_sweep(raw, "mc.yaml", base_file.parent).cases()
 
 
@@ -209,8 +246,11 @@ def test_monte_carlo_draws_follow_the_seed_rule_whatever_the_key_order(base_file
     """Sample s's draw of key K comes from SeedSequence(seed, spawn_key=(s, crc32(K))) alone: the
     same values for every order of the keys in the file (and at every grid point)."""
     cases = _mc_cases(base_file, ORDERS[order])
-    spec_draws = parse_sweep({"name": "mc", "base": str(base_file), "monte_carlo": {
-        "samples": 1, "seed": 9, "keys": DRAWS}}, "mc.yaml", base_file.parent).draws
+    spec_draws = parse_sweep(
+        {"name": "mc", "base": str(base_file), "monte_carlo": {"samples": 1, "seed": 9, "keys": DRAWS}},
+        "mc.yaml",
+        base_file.parent,
+    ).draws
     for i, c in enumerate(cases):
         s = i % 3
         for key in DRAWS:
@@ -227,10 +267,22 @@ def test_the_initial_offset_on_jsbsim_is_the_trace_s_first_sample_minus_the_trim
     from ailc.core.catalog import find_scenario
     from ailc.scenario.file import load_scenario
 
-    s = load_scenario(find_scenario("jsbsim_737")).with_overrides({
-        "trials": 2, "time.T": 1.0, "traces.keep": [1, 2],
-        "disturbances": {"initial_error": {"gamma_rad": 0.01, "alpha_rad": 0.005, "q_radps": 0.005,
-                                           "seed": 4, "per_trial": "vary"}}})
+    s = load_scenario(find_scenario("jsbsim_737")).with_overrides(
+        {
+            "trials": 2,
+            "time.T": 1.0,
+            "traces.keep": [1, 2],
+            "disturbances": {
+                "initial_error": {
+                    "gamma_rad": 0.01,
+                    "alpha_rad": 0.005,
+                    "q_radps": 0.005,
+                    "seed": 4,
+                    "per_trial": "vary",
+                }
+            },
+        }
+    )
     r = run_campaign(s)
     for k in (1, 2):
         tr = r.traces[k]

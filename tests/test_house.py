@@ -32,8 +32,10 @@ P737 = ModelParams(Lbar_a=0.641, Lbar_0=9.80665 / 200.0, M_alpha=-2.635, M_q=-1.
 
 # --- contracts and registry ---------------------------------------------------------------------
 
-@pytest.mark.parametrize("name", ["paper", "paper_tuned", "jsbsim_737", "jsbsim_A320",
-                                  "jsbsim_737_paper_gains"])
+
+@pytest.mark.parametrize(
+    "name", ["paper", "paper_tuned", "jsbsim_737", "jsbsim_A320", "jsbsim_737_paper_gains"]
+)
 def test_check_controller_passes_for_every_shipped_controller(name):
     s = load_scenario(REPO / "scenarios" / f"{name}.yaml")
     bounds = Assumption3(a1_min=0.4, a1_max=0.9, a3_min=1.5, a3_max=3.4)
@@ -45,7 +47,7 @@ def test_check_controller_catches_a_controller_that_breaks_a_rule(small):
     s = parse_scenario(small)
     ctl = AILC(s.controller, s.dt)
 
-    class Forgetful(AILC):          # rule 4 broken: load_state does nothing
+    class Forgetful(AILC):  # rule 4 broken: load_state does nothing
         def load_state(self, state):
             pass
 
@@ -68,8 +70,10 @@ def test_registry_names_and_one_line_errors(small, chdir_tmp, capsys):
     f = write_yaml(chdir_tmp / "s.yaml", small)
     assert main(["validate", str(f)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == [f"{f}: controller.type: unknown controller 'mpc' "
-                   "(installed: ailc, ailc_no_learning, lqr, pd_ilc, pid)"]
+    assert err == [
+        f"{f}: controller.type: unknown controller 'mpc' "
+        "(installed: ailc, ailc_no_learning, lqr, pd_ilc, pid)"
+    ]
 
 
 def test_controller_type_ailc_is_the_default(small):
@@ -82,10 +86,11 @@ def test_controller_type_ailc_is_the_default(small):
 
 # --- wrappers and facts ----------------------------------------------------------------------------
 
+
 def test_input_meter_is_compiled_on_a_compiled_plant_and_python_on_a_python_one():
     plant = ReducedPlant(P737, dt=0.02)
     step = InputMeter(plant, (-0.01, 0.01)).kernel().step
-    assert hasattr(step, "py_func")          # a numba dispatcher: the trial runs compiled end to end
+    assert hasattr(step, "py_func")  # a numba dispatcher: the trial runs compiled end to end
 
     class PythonPlant(ReducedPlant):
         jit = False
@@ -110,13 +115,24 @@ def test_a_wrapper_forwards_the_whole_contract_and_exposes_unwrapped():
     inner = InputMeter(plant, (-0.01, 0.01))
     outer = InputMeter(inner, (-1.0, 1.0))
     assert outer.unwrapped is inner.unwrapped is plant.unwrapped is plant
-    own = ("step", "unwrapped", "telemetry_labels", "telemetry_units", "trial_columns")   # (the wrapper's)
+    own = ("step", "unwrapped", "telemetry_labels", "telemetry_units", "trial_columns")  # (the wrapper's)
     for name, member in vars(Plant).items():
         if name.startswith("_") or name in own or isinstance(member, (classmethod, staticmethod)):
             continue
         assert name in vars(PlantWrapper), f"{name} is not forwarded"
-    for attr in ("kind", "dt", "jit", "disturbance_inputs", "companion", "continuous", "sampled_only",
-                 "trims", "has_twin", "profile_key", "default_dt"):
+    for attr in (
+        "kind",
+        "dt",
+        "jit",
+        "disturbance_inputs",
+        "companion",
+        "continuous",
+        "sampled_only",
+        "trims",
+        "has_twin",
+        "profile_key",
+        "default_dt",
+    ):
         assert getattr(outer, attr) == getattr(plant, attr), attr
     assert outer.linearise() is plant.params and outer.airspeed() == plant.params.VT
     assert outer.telemetry_labels == ("saturated", "saturated") and outer.trial_columns == ("sat_steps",) * 2
@@ -124,9 +140,18 @@ def test_a_wrapper_forwards_the_whole_contract_and_exposes_unwrapped():
 
 
 def test_plant_facts_round_trip_and_assumption3():
-    f = PlantFacts("jsbsim", "JSBSim 737", 1 / 120, (0.0, 0.0, 0.0), (-0.2, 0.3),
-                   Assumption3(a1_min=0.4, a1_max=0.9), P737, {"VT_trim": 200.0}, (("plant", "x"),),
-                   {"a": [1, 2]})
+    f = PlantFacts(
+        "jsbsim",
+        "JSBSim 737",
+        1 / 120,
+        (0.0, 0.0, 0.0),
+        (-0.2, 0.3),
+        Assumption3(a1_min=0.4, a1_max=0.9),
+        P737,
+        {"VT_trim": 200.0},
+        (("plant", "x"),),
+        {"a": [1, 2]},
+    )
     assert PlantFacts.from_json(f.to_json()) == f
     b = Assumption3(a1_min=0.4, a1_max=0.6, a3_min=1.0)
     assert b.check(P737) == ["a1 = 0.641 > a1_max = 0.6"]
@@ -140,23 +165,25 @@ def test_learning_bar_and_finding():
     assert Finding("x", "yes", "t").ok and not Finding("x", "partly", "t").ok
     good = {"z1_ratio": 0.01, "u_growth": 1.0, "diverged_trial": None}
     assert REDUCED_BAR.met(good, 10, 10)
-    assert not REDUCED_BAR.met(good, 9, 10)                         # not every planned trial
+    assert not REDUCED_BAR.met(good, 9, 10)  # not every planned trial
     assert not REDUCED_BAR.met({**good, "diverged_trial": 3}, 10, 10)
     bar = LearningBar("t", z1_ratio=0.2, max_abs_dV=1.0, min_trials=50)
-    assert not bar.met({"z1_ratio": 0.1, "diverged_trial": None}, 60, 60)   # max_abs_dV missing: not met
+    assert not bar.met({"z1_ratio": 0.1, "diverged_trial": None}, 60, 60)  # max_abs_dV missing: not met
     assert bar.met({"z1_ratio": 0.1, "max_abs_dV": 0.5, "diverged_trial": None}, 60, 60)
 
 
 # --- scenario overrides and stores -------------------------------------------------------------------
 
+
 def test_with_overrides_sets_drops_and_revalidates(small):
-    small["controller"].update(G1=0.5, G4=0.5, G6=0.5, initial={})     # scalars: they follow the node count
+    small["controller"].update(G1=0.5, G4=0.5, G6=0.5, initial={})  # scalars: they follow the node count
     s = parse_scenario(small, "small.yaml")
     s.source = "small.yaml"
-    t = s.with_overrides({"plant.params.M_delta": 2.0, "controller.rbf.nodes": 5},
-                         drop=("reference.ramp_tau",))
+    t = s.with_overrides(
+        {"plant.params.M_delta": 2.0, "controller.rbf.nodes": 5}, drop=("reference.ramp_tau",)
+    )
     assert t.plant["params"]["M_delta"] == 2.0 and t.controller.nodes == 5 and t.reference.ramp_tau == 0.0
-    assert len(t.controller.G1) == 5 and s.plant["params"]["M_delta"] == 1.36     # the original is unchanged
+    assert len(t.controller.G1) == 5 and s.plant["params"]["M_delta"] == 1.36  # the original is unchanged
     with pytest.raises(ScenarioError, match=r"^small.yaml: controller.rbf.nodes: must be >= 1, got 0$"):
         s.with_overrides({"controller.rbf.nodes": 0})
     assert s.with_overrides({"trials": 3}).resume_digest() == s.resume_digest()
@@ -172,7 +199,7 @@ def test_memory_store_gives_the_run_folders_result(small, tmp_path):
     more = run_campaign(s.with_overrides({"trials": 5}), store=store, resume=True)
     assert [r["trial"] for r in more.rows] == [1, 2, 3, 4, 5]
     assert more.rows == run_campaign(s.with_overrides({"trials": 5})).rows
-    assert run_campaign(s, store=MemoryStore(), resume=True).rows == on_disk.rows     # nothing to resume
+    assert run_campaign(s, store=MemoryStore(), resume=True).rows == on_disk.rows  # nothing to resume
 
 
 def test_build_controller_uses_the_bounds_in_force(small):
@@ -188,8 +215,9 @@ def test_build_controller_uses_the_bounds_in_force(small):
 
 # --- the rules the code keeps ---------------------------------------------------------------------
 
-SOURCES = sorted(p for d in ("ailc", "jsbsim_bridge", "benchmarks", "tests")
-                 for p in (REPO / d).rglob("*.py"))
+SOURCES = sorted(
+    p for d in ("ailc", "jsbsim_bridge", "benchmarks", "tests") for p in (REPO / d).rglob("*.py")
+)
 
 
 def _module(path: pathlib.Path) -> str:
@@ -207,7 +235,7 @@ def _resolve(path: pathlib.Path, node) -> list[str]:
     if isinstance(node, ast.Import):
         return [a.name for a in node.names]
     pkg = _module(path) if path.name == "__init__.py" else _module(path).rpartition(".")[0]
-    base = pkg.split(".")[:len(pkg.split(".")) - node.level + 1] if node.level else []
+    base = pkg.split(".")[: len(pkg.split(".")) - node.level + 1] if node.level else []
     mod = ".".join(base + ([node.module] if node.module else []))
     return [f"{mod}.{a.name}" if f"{mod}.{a.name}" in MODULES else mod for a in node.names]
 
@@ -217,8 +245,12 @@ def _imports(path: pathlib.Path, top_level_only: bool = False) -> list[tuple[str
     under TYPE_CHECKING alike (``top_level_only``: the module-level statements alone)."""
     tree = ast.parse(path.read_text())
     nodes = tree.body if top_level_only else list(ast.walk(tree))
-    return [(name, node) for node in nodes if isinstance(node, (ast.Import, ast.ImportFrom))
-            for name in _resolve(path, node)]
+    return [
+        (name, node)
+        for node in nodes
+        if isinstance(node, (ast.Import, ast.ImportFrom))
+        for name in _resolve(path, node)
+    ]
 
 
 def _edges(m: str) -> set[str]:
@@ -256,8 +288,19 @@ def test_no_import_cycle_counting_every_import():
 #: the layers of ``ailc``, bottom up: each a folder of the package (``ls ailc/`` shows the house);
 #: a module's layer is its folder's, the package's own modules (its front) stand above them all,
 #: and the JSBSim plug-in stands with the plants
-LAYERS = ("core", "kernels", "plants", "controllers", "scenario", "flying", "judging", "reports", "batch",
-          "commands", "cli")
+LAYERS = (
+    "core",
+    "kernels",
+    "plants",
+    "controllers",
+    "scenario",
+    "flying",
+    "judging",
+    "reports",
+    "batch",
+    "commands",
+    "cli",
+)
 #: the modules allowed at the top of ``ailc/``: the front of the package and ``python -m ailc``
 TOP = {"ailc", "ailc.__main__"}
 
@@ -274,8 +317,11 @@ def _layer(m: str) -> int:
 
 
 def test_every_module_sits_in_a_layer_folder_and_few_at_the_top():
-    top = sorted(m for m in MODULES if m.startswith("ailc") and m.count(".") <= 1
-                 and m not in TOP and m.rpartition(".")[2] not in LAYERS)
+    top = sorted(
+        m
+        for m in MODULES
+        if m.startswith("ailc") and m.count(".") <= 1 and m not in TOP and m.rpartition(".")[2] not in LAYERS
+    )
     assert not top, f"modules at the top of ailc/ besides its front: {top}"
     folders = sorted(p.name for p in (REPO / "ailc").iterdir() if p.is_dir() and p.name != "__pycache__")
     assert set(folders) == {*LAYERS, "shipped"}, folders
@@ -286,18 +332,34 @@ def test_every_module_sits_in_a_layer_folder_and_few_at_the_top():
 def test_no_folder_imports_a_folder_above_it():
     """Every import (module level, in a function, under TYPE_CHECKING) goes to the module's own
     folder or a lower one (:data:`LAYERS`), read from the code."""
-    up = sorted(f"{m} ({_layer(m)}) -> {d} ({_layer(d)})" for m in GRAPH for d in GRAPH[m]
-                if _layer(d) > _layer(m))
+    up = sorted(
+        f"{m} ({_layer(m)}) -> {d} ({_layer(d)})" for m in GRAPH for d in GRAPH[m] if _layer(d) > _layer(m)
+    )
     assert not up, up
 
 
 def test_the_contracts_reach_nothing_that_judges_reports_or_reads_a_scenario():
-    for contract in ("ailc.plants.base", "ailc.controllers.base", "ailc.kernels.types", "ailc.core.findings",
-                     "ailc.plants.companion"):
-        bad = sorted(d for d in _reach(contract) | {contract}
-                     if d in {"ailc.judging.verdicts", "ailc.judging.advice", "ailc.flying.results",
-                              "ailc.scenario.file", "ailc.flying.campaign", "ailc.flying.store"}
-                     or d.startswith(("ailc.reports", "ailc.cli")))
+    for contract in (
+        "ailc.plants.base",
+        "ailc.controllers.base",
+        "ailc.kernels.types",
+        "ailc.core.findings",
+        "ailc.plants.companion",
+    ):
+        bad = sorted(
+            d
+            for d in _reach(contract) | {contract}
+            if d
+            in {
+                "ailc.judging.verdicts",
+                "ailc.judging.advice",
+                "ailc.flying.results",
+                "ailc.scenario.file",
+                "ailc.flying.campaign",
+                "ailc.flying.store",
+            }
+            or d.startswith(("ailc.reports", "ailc.cli"))
+        )
         assert not bad, (contract, bad)
 
 
@@ -324,31 +386,41 @@ def test_an_import_inside_a_function_says_what_it_defers():
 
 
 def test_ailc_never_imports_jsbsim_bridge_or_jsbsim():
-    bad = [str(p.relative_to(REPO)) for p in SOURCES if p.parts[len(REPO.parts)] == "ailc"
-           if any(name.split(".")[0] in ("jsbsim_bridge", "jsbsim") for name, _ in _imports(p))]
+    bad = [
+        str(p.relative_to(REPO))
+        for p in SOURCES
+        if p.parts[len(REPO.parts)] == "ailc"
+        if any(name.split(".")[0] in ("jsbsim_bridge", "jsbsim") for name, _ in _imports(p))
+    ]
     assert not bad, bad
 
 
 def test_no_line_longer_than_110_characters():
-    long = [f"{p.relative_to(REPO)}:{i}" for p in SOURCES
-            for i, line in enumerate(p.read_text().splitlines(), 1)
-            if len(line) > 110]
+    long = [
+        f"{p.relative_to(REPO)}:{i}"
+        for p in SOURCES
+        for i, line in enumerate(p.read_text().splitlines(), 1)
+        if len(line) > 110
+    ]
     assert not long, long
 
 
-def test_no_function_over_80_lines_nor_over_60_without_its_reason():
-    """No function is over 80 lines; one over 60 says why in a comment starting "# Long:" right
-    after its docstring."""
+def test_no_function_over_70_statements_nor_over_40_without_its_reason():
+    """A function is short: at most 40 statements (counted in the code's syntax tree, so that the
+    formatter's line wrapping does not count); one over 40 says why in a comment starting
+    "# Long:" right after its docstring, and none is over 70."""
     long = []
     for p in SOURCES:
         if p.parts[len(REPO.parts)] == "tests":
             continue
         lines = p.read_text().splitlines()
         for node in ast.walk(ast.parse("\n".join(lines))):
-            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and \
-                    node.end_lineno - node.lineno >= 60:
-                head = lines[node.lineno:node.lineno + 12]
-                if node.end_lineno - node.lineno >= 80 or not any(line.strip().startswith("# Long:")
-                                                                    for line in head):
-                    long.append(f"{p.relative_to(REPO)}:{node.lineno} {node.name}")
+            if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            n = sum(isinstance(x, ast.stmt) for x in ast.walk(node)) - 1
+            if n <= 40:
+                continue
+            head = lines[node.lineno - 1 : node.body[min(1, len(node.body) - 1)].end_lineno + 1]
+            if n > 70 or not any(line.strip().startswith("# Long:") for line in head):
+                long.append(f"{p.relative_to(REPO)}:{node.lineno} {node.name} ({n} statements)")
     assert not long, long

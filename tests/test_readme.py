@@ -12,7 +12,7 @@ from conftest import REPO
 
 def _example() -> str:
     text = (REPO / "README.md").read_text()
-    section = text[text.index("\n## From Python\n"):]
+    section = text[text.index("\n## From Python\n") :]
     return re.search(r"```python\n(.*?)```", section, re.S).group(1)
 
 
@@ -22,18 +22,14 @@ def test_the_readmes_api_example_runs(chdir_tmp):
     with contextlib.redirect_stdout(out):
         exec(compile(code, "README.md (From Python)", "exec"), {})
     printed = out.getvalue()
-    assert printed.startswith("CampaignResult('paper_tuned': 5 of 5 trials, completed; max|z1| 0.4712 ->")
+    assert printed.startswith("RunResult('paper_tuned': 5 of 5 trials, completed; learning bar ")
     assert "('t', 'gamma', 'alpha', 'q') rad/s" in printed and " rad over 0.999 s" in printed
     assert re.search(r"^\d+ figures;", printed, re.M)
-    assert list(chdir_tmp.iterdir()) == []           # in memory: nothing written
+    assert list(chdir_tmp.iterdir()) == []  # in memory: nothing written
 
 
-def test_the_api_names_stay_functions_when_the_modules_of_those_names_are_imported():
-    import importlib
-
+def test_the_package_front_offers_every_command_as_a_function():
     import ailc
 
-    for name in ("compare", "baselines", "sweep", "margins"):
-        importlib.import_module(f"ailc.{name}")              # the command's module, as ailc NAME imports it
-        assert callable(getattr(ailc, name)) and getattr(ailc, name).__module__ == "ailc.api", name
-    assert {"run", "compare", "open_run", "Report", "__version__"} <= set(dir(ailc))
+    assert {"run", "open_run", "load", "RunResult", "AUTO", "__version__"} <= set(dir(ailc))
+    assert ailc.run.__module__ == "ailc.commands.run" and ailc.RunResult.__module__ == "ailc.commands.run"

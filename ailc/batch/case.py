@@ -34,15 +34,38 @@ from ailc.scenario.requirements import requirement_row
 __all__ = ["ROW_COLUMNS", "ROW_KINDS", "run_case", "case_row", "scenario_of", "plant_key"]
 
 #: the measured columns of sweep.csv, after the case id and its values
-ROW_COLUMNS = ["trials_run", "rms_first", "rms_last", "rms_ratio", "max_first", "max_last", "max_ratio",
-               "max_abs_u", "sat_steps_last", "sat_steps_total", "max_abs_dV", "reset_error",
-               "inv_delta_last", "diverged", "reason", "bar_met", "pass", "error"]
+ROW_COLUMNS = [
+    "trials_run",
+    "rms_first",
+    "rms_last",
+    "rms_ratio",
+    "max_first",
+    "max_last",
+    "max_ratio",
+    "max_abs_u",
+    "sat_steps_last",
+    "sat_steps_total",
+    "max_abs_dV",
+    "reset_error",
+    "inv_delta_last",
+    "diverged",
+    "reason",
+    "bar_met",
+    "pass",
+    "error",
+]
 
 #: the types of a row's columns as its case file holds them (JSON: NaN is null; a failed case's
 #: measured columns are "")
 _NUM = (float, str, None)
-ROW_KINDS = {c: int if c in ("trials_run", "diverged", "bar_met", "pass") else str if c in ("reason", "error")
-             else _NUM for c in ROW_COLUMNS}
+ROW_KINDS = {
+    c: int
+    if c in ("trials_run", "diverged", "bar_met", "pass")
+    else str
+    if c in ("reason", "error")
+    else _NUM
+    for c in ROW_COLUMNS
+}
 
 _LOCAL = threading.local()
 
@@ -56,8 +79,9 @@ def scenario_of(raw: dict, source: str, base_dir: str | None) -> Scenario:
 
 def plant_key(scenario: Scenario) -> str:
     """What the plant a case builds depends on: its plant and disturbances blocks, dt and T."""
-    return json.dumps([scenario.data["plant"], scenario.data.get("disturbances"), scenario.dt, scenario.T],
-                      sort_keys=True)
+    return json.dumps(
+        [scenario.data["plant"], scenario.data.get("disturbances"), scenario.dt, scenario.T], sort_keys=True
+    )
 
 
 def _plant_for(scenario: Scenario):
@@ -74,8 +98,9 @@ def _plant_for(scenario: Scenario):
     return plant
 
 
-def run_case(raw: dict, source: str, base_dir: str | None, criteria: PassCriteria,
-             run_dir: str | None = None) -> dict:
+def run_case(
+    raw: dict, source: str, base_dir: str | None, criteria: PassCriteria, run_dir: str | None = None
+) -> dict:
     """Fly one case's campaign and return its row; with ``run_dir``, also write a full run
     folder there (figures, report), as ``ailc run`` would."""
     scenario = scenario_of(raw, source, base_dir)
@@ -92,8 +117,9 @@ def _f(v) -> float:
     return float(v) if v is not None and v == v else math.nan
 
 
-def case_row(result: CampaignResult, diag: Diagnosis, criteria: PassCriteria,
-             extra: dict | None = None) -> dict:
+def case_row(
+    result: CampaignResult, diag: Diagnosis, criteria: PassCriteria, extra: dict | None = None
+) -> dict:
     """The row of :data:`ROW_COLUMNS` for a campaign and its diagnosis.
 
     first/last: trial 1 and the last complete trial (rms and max |z1|, rad); max_abs_u over
@@ -114,16 +140,22 @@ def case_row(result: CampaignResult, diag: Diagnosis, criteria: PassCriteria,
 
     row = {
         "trials_run": len(rows),
-        "rms_first": _f(first and first["rms_z1"]), "rms_last": _f(last and last["rms_z1"]),
-        "max_first": _f(first and first["max_abs_z1"]), "max_last": _f(last and last["max_abs_z1"]),
+        "rms_first": _f(first and first["rms_z1"]),
+        "rms_last": _f(last and last["rms_z1"]),
+        "max_first": _f(first and first["max_abs_z1"]),
+        "max_last": _f(last and last["max_abs_z1"]),
         "max_abs_u": col("max_abs_u"),
         "sat_steps_last": int(last["sat_steps"]) if last and "sat_steps" in last else "",
-        "sat_steps_total": (int(sum(int(r["sat_steps"]) for r in rows))
-                            if rows and "sat_steps" in rows[0] else ""),
-        "max_abs_dV": col("max_abs_dV"), "reset_error": col("reset_error", default=0.0),
+        "sat_steps_total": (
+            int(sum(int(r["sat_steps"]) for r in rows)) if rows and "sat_steps" in rows[0] else ""
+        ),
+        "max_abs_dV": col("max_abs_dV"),
+        "reset_error": col("reset_error", default=0.0),
         "inv_delta_last": 1.0 / _f(last["delta_k"]) if last and "delta_k" in last else math.nan,
-        "diverged": int(div is not None), "reason": div["reason"] if div else "",
-        "bar_met": int(diag.bar_met), "error": "",
+        "diverged": int(div is not None),
+        "reason": div["reason"] if div else "",
+        "bar_met": int(diag.bar_met),
+        "error": "",
     }
     row["rms_ratio"] = row["rms_last"] / row["rms_first"] if row["rms_first"] > 0 else math.nan
     row["max_ratio"] = row["max_last"] / row["max_first"] if row["max_first"] > 0 else math.nan
@@ -135,7 +167,7 @@ def case_row(result: CampaignResult, diag: Diagnosis, criteria: PassCriteria,
 def _passes(row: dict, c: PassCriteria) -> bool:
     if row["diverged"] or not row["trials_run"]:
         return False
-    if c.requirements and not row.get("robustness", math.nan) >= 0:     # (ailc.scenario.requirements)
+    if c.requirements and not row.get("robustness", math.nan) >= 0:  # (ailc.scenario.requirements)
         return False
     if c.bar:
         return bool(row["bar_met"])
@@ -143,5 +175,9 @@ def _passes(row: dict, c: PassCriteria) -> bool:
     def within(value, limit):
         return limit is None or (value != "" and np.isfinite(value) and value <= limit)
 
-    return (within(row["rms_ratio"], c.rms_ratio) and within(row["max_ratio"], c.max_ratio)
-            and within(row["sat_steps_last"], c.max_sat_steps) and within(row["max_abs_dV"], c.max_abs_dV))
+    return (
+        within(row["rms_ratio"], c.rms_ratio)
+        and within(row["max_ratio"], c.max_ratio)
+        and within(row["sat_steps_last"], c.max_sat_steps)
+        and within(row["max_abs_dV"], c.max_abs_dV)
+    )

@@ -70,8 +70,11 @@ class Distribution:
             mean, std, lo, hi = a
             import scipy.stats  # deferred (scipy): a sweep file is read without it
 
-            return float(scipy.stats.truncnorm.ppf(rng.uniform(), (lo - mean) / std, (hi - mean) / std,
-                                                   loc=mean, scale=std))
+            return float(
+                scipy.stats.truncnorm.ppf(
+                    rng.uniform(), (lo - mean) / std, (hi - mean) / std, loc=mean, scale=std
+                )
+            )
         return copy.deepcopy(a[int(rng.integers(len(a)))])
 
     def text(self) -> str:
@@ -83,11 +86,11 @@ class PassCriteria:
     """What a case must meet; None fields are not asked. With no criteria given, the plant's
     learning bar (``bar``) decides."""
 
-    rms_ratio: float | None = None       # last rms z1 / trial 1's <=
-    max_ratio: float | None = None       # last max|z1| / trial 1's <=
-    max_sat_steps: int | None = None     # saturated samples in the last trial <=
-    max_abs_dV: float | None = None      # largest |V_T - trim| over the campaign <= (m/s)
-    requirements: bool = False           # the base scenario's requirements hold (robustness >= 0)
+    rms_ratio: float | None = None  # last rms z1 / trial 1's <=
+    max_ratio: float | None = None  # last max|z1| / trial 1's <=
+    max_sat_steps: int | None = None  # saturated samples in the last trial <=
+    max_abs_dV: float | None = None  # largest |V_T - trim| over the campaign <= (m/s)
+    requirements: bool = False  # the base scenario's requirements hold (robustness >= 0)
     bar: bool = True
 
     def text(self) -> str:
@@ -129,11 +132,11 @@ class SweepSpec:
     seed: int
     draws: dict[str, Distribution]
     criteria: PassCriteria
-    keep: str | int                       # "none", "all" or N (the N worst)
+    keep: str | int  # "none", "all" or N (the N worst)
     raw: dict = field(default_factory=dict, repr=False)
     #: the sweep file's text as read (what a sweep folder's plan keeps)
     text: str = field(default="", repr=False)
-    sensitivity: str = ""                 # "sobol": the Monte Carlo drawn by Saltelli's design
+    sensitivity: str = ""  # "sobol": the Monte Carlo drawn by Saltelli's design
 
     @property
     def keys(self) -> list[str]:
@@ -147,16 +150,19 @@ class SweepSpec:
         ctl = self._controllers()
         if self.sensitivity:
             draws = {k: (d.kind, d.args) for k, d in self.draws.items()}
-            return [Case(f"c{i + 1:04d}", v, _case_scenario(self, f"c{i + 1:04d}", v, ctl))
-                    for i, v in enumerate(saltelli_values(draws, self.samples, self.seed))]
+            return [
+                Case(f"c{i + 1:04d}", v, _case_scenario(self, f"c{i + 1:04d}", v, ctl))
+                for i, v in enumerate(saltelli_values(draws, self.samples, self.seed))
+            ]
         points = list(itertools.product(*self.grid.values())) if self.grid else [()]
         out = []
         for gi, point in enumerate(points):
             for s in range(max(1, self.samples)):
                 values = dict(zip(self.grid, point))
                 for key, dist in self.draws.items():
-                    rng = np.random.default_rng(np.random.SeedSequence(
-                        self.seed, spawn_key=(s, zlib.crc32(key.encode()))))
+                    rng = np.random.default_rng(
+                        np.random.SeedSequence(self.seed, spawn_key=(s, zlib.crc32(key.encode())))
+                    )
                     values[key] = dist.draw(rng)
                 cid = f"c{len(out) + 1:04d}"
                 out.append(Case(cid, values, _case_scenario(self, cid, values, ctl)))
@@ -179,8 +185,13 @@ def _case_scenario(spec: SweepSpec, cid: str, values: dict, ctl: CaseControllers
     try:
         return spec.base.with_overrides(values if ctl is None else ctl.overrides(values))
     except ScenarioError as err:
-        raise ScenarioError(err.key, f"{err.message} (in case {cid}: " + ", ".join(
-            f"{k} = {schema.show(v)}" for k, v in values.items()) + ")", spec.source) from None
+        raise ScenarioError(
+            err.key,
+            f"{err.message} (in case {cid}: "
+            + ", ".join(f"{k} = {schema.show(v)}" for k, v in values.items())
+            + ")",
+            spec.source,
+        ) from None
 
 
 def _values(path, v) -> list:
@@ -201,8 +212,14 @@ _KEY_PATH = {"pattern": "^[^.]+(\\.[^.]+)*$", "description": "a scenario key pat
 _VALUES = {"type": "array", "minItems": 1}
 
 
-@schema.with_json({"type": "object", "propertyNames": _KEY_PATH, "additionalProperties": _VALUES,
-                   "description": "axes: scenario key paths and their values; cases = their product"})
+@schema.with_json(
+    {
+        "type": "object",
+        "propertyNames": _KEY_PATH,
+        "additionalProperties": _VALUES,
+        "description": "axes: scenario key paths and their values; cases = their product",
+    }
+)
 def _grid(path, v) -> dict:
     if not isinstance(v, dict):
         schema.fail(path, f"must be a mapping of key path to a list of values, got {schema.show(v)}")
@@ -214,20 +231,37 @@ _DIST_ARGS = {"uniform": 2, "normal": 2, "truncated_normal": 4}
 
 def _distribution_json() -> dict:
     """One of {uniform: [low, high]}, {normal: [mean, std]}, {truncated_normal: [...]}, {choice: [...]}."""
+
     def one(kind, n):
         args = {"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n}
-        return {"type": "object", "required": [kind], "additionalProperties": False,
-                "properties": {kind: args}}
-    return {"oneOf": [*(one(k, n) for k, n in _DIST_ARGS.items()),
-                      {"type": "object", "required": ["choice"], "additionalProperties": False,
-                       "properties": {"choice": _VALUES}}]}
+        return {
+            "type": "object",
+            "required": [kind],
+            "additionalProperties": False,
+            "properties": {kind: args},
+        }
+
+    return {
+        "oneOf": [
+            *(one(k, n) for k, n in _DIST_ARGS.items()),
+            {
+                "type": "object",
+                "required": ["choice"],
+                "additionalProperties": False,
+                "properties": {"choice": _VALUES},
+            },
+        ]
+    }
 
 
 def _distribution(path, v) -> Distribution:
     if not isinstance(v, dict) or len(v) != 1:
-        schema.fail(path, "must be one of {uniform: [low, high]}, {normal: [mean, std]}, "
-                    "{truncated_normal: [mean, std, low, high]}, {choice: [values]}; got " + schema.show(v))
-    (kind, args), = v.items()
+        schema.fail(
+            path,
+            "must be one of {uniform: [low, high]}, {normal: [mean, std]}, "
+            "{truncated_normal: [mean, std, low, high]}, {choice: [values]}; got " + schema.show(v),
+        )
+    ((kind, args),) = v.items()
     p = f"{path}.{kind}"
     if kind == "choice":
         return Distribution("choice", tuple(_values(p, args)))
@@ -243,11 +277,19 @@ def _distribution(path, v) -> Distribution:
     return Distribution(kind, tuple(a))
 
 
-_MC_KEYS = schema.Rule(schema.anything, lambda: {"type": "object", "minProperties": 1,
-                                                  "propertyNames": _KEY_PATH,
-                                                  "additionalProperties": _distribution_json()})
-_MC = schema.fields({"samples": schema.whole(ge=1), "seed": schema.whole(ge=0), "keys": _MC_KEYS},
-                    required=("samples", "seed", "keys"))
+_MC_KEYS = schema.Rule(
+    schema.anything,
+    lambda: {
+        "type": "object",
+        "minProperties": 1,
+        "propertyNames": _KEY_PATH,
+        "additionalProperties": _distribution_json(),
+    },
+)
+_MC = schema.fields(
+    {"samples": schema.whole(ge=1), "seed": schema.whole(ge=0), "keys": _MC_KEYS},
+    required=("samples", "seed", "keys"),
+)
 
 
 @schema.with_json(_MC.json)
@@ -255,18 +297,24 @@ def _monte_carlo(path, v) -> dict:
     out = _MC(path, v)
     keys = out["keys"]
     if not isinstance(keys, dict) or not keys:
-        schema.fail(f"{path}.keys",
-                    "must be a mapping of key path to a distribution, got " + schema.show(keys))
-    out["keys"] = {_key_path(f"{path}.keys", k): _distribution(f"{path}.keys.{k}", d)
-                   for k, d in keys.items()}
+        schema.fail(
+            f"{path}.keys", "must be a mapping of key path to a distribution, got " + schema.show(keys)
+        )
+    out["keys"] = {
+        _key_path(f"{path}.keys", k): _distribution(f"{path}.keys.{k}", d) for k, d in keys.items()
+    }
     return out
 
 
 _WORST = schema.fields({"worst": schema.whole(ge=1)}, required=("worst",))
 
 
-@schema.with_json(lambda: {"anyOf": [{"enum": ["none", "all"]}, schema.json_schema(_WORST)],
-                           "description": "run folders kept: none (default), {worst: N} or all"})
+@schema.with_json(
+    lambda: {
+        "anyOf": [{"enum": ["none", "all"]}, schema.json_schema(_WORST)],
+        "description": "run folders kept: none (default), {worst: N} or all",
+    }
+)
 def _keep(path, v):
     if v in ("none", "all"):
         return v
@@ -276,13 +324,22 @@ def _keep(path, v):
 
 
 _SPEC = {
-    "name": schema.text, "description": schema.text, "base": schema.text,
+    "name": schema.text,
+    "description": schema.text,
+    "base": schema.text,
     "trials": schema.whole(ge=1, limit="trials"),
-    "grid": _grid, "monte_carlo": _monte_carlo,
-    "pass": schema.fields({"rms_ratio": schema.positive, "max_ratio": schema.positive,
-                           "max_sat_steps": schema.whole(ge=0), "max_abs_dV": schema.positive,
-                           "requirements": schema.boolean},
-                          doc="what a case must meet (default: the plant's learning bar)"),
+    "grid": _grid,
+    "monte_carlo": _monte_carlo,
+    "pass": schema.fields(
+        {
+            "rms_ratio": schema.positive,
+            "max_ratio": schema.positive,
+            "max_sat_steps": schema.whole(ge=0),
+            "max_abs_dV": schema.positive,
+            "requirements": schema.boolean,
+        },
+        doc="what a case must meet (default: the plant's learning bar)",
+    ),
     "keep": _keep,
     "sensitivity": schema.choice(("sobol",)),
 }
@@ -315,10 +372,20 @@ def parse_sweep(raw: Any, source: str, base_dir: Path, trials: int | None = None
     criteria = PassCriteria(**crit, bar=False) if crit else PassCriteria()
     if criteria.requirements and not base.requirements:
         raise ScenarioError("pass.requirements", "the base scenario has no requirements block", source)
-    spec = SweepSpec(name=s["name"], description=s.get("description", ""), source=source, base=base,
-                     grid=s.get("grid", {}), samples=mc.get("samples", 0), seed=mc.get("seed", 0),
-                     draws=mc.get("keys", {}), criteria=criteria, keep=s.get("keep", "none"),
-                     raw=copy.deepcopy(raw), sensitivity=s.get("sensitivity", ""))
+    spec = SweepSpec(
+        name=s["name"],
+        description=s.get("description", ""),
+        source=source,
+        base=base,
+        grid=s.get("grid", {}),
+        samples=mc.get("samples", 0),
+        seed=mc.get("seed", 0),
+        draws=mc.get("keys", {}),
+        criteria=criteria,
+        keep=s.get("keep", "none"),
+        raw=copy.deepcopy(raw),
+        sensitivity=s.get("sensitivity", ""),
+    )
     _check_cases(spec)
     return spec
 
@@ -349,8 +416,11 @@ def _check_sensitivity(s: dict) -> None:
     if "grid" in s or "monte_carlo" not in s:
         schema.fail("sensitivity", "sobol needs a monte_carlo (its keys and distributions) and no grid")
     if not is_power_of_two(s["monte_carlo"]["samples"]):
-        schema.fail("monte_carlo.samples", "with sensitivity: sobol, a power of two >= 2 (Saltelli's design "
-                    f"flies samples x (keys + 2) cases), got {s['monte_carlo']['samples']}")
+        schema.fail(
+            "monte_carlo.samples",
+            "with sensitivity: sobol, a power of two >= 2 (Saltelli's design "
+            f"flies samples x (keys + 2) cases), got {s['monte_carlo']['samples']}",
+        )
 
 
 def _base_path(name: str, base_dir: Path, source: str) -> Path:

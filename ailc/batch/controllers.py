@@ -65,10 +65,12 @@ def case_controllers(base: Scenario, kinds: list, key: str, source: str) -> Case
         facts = plant_facts(base) if others else None
         flown = baseline_scenarios(base, others, facts) if others else {}
     except AILCError as err:
-        raise ScenarioError(key, f"cannot fly every type beside the base scenario with its default "
-                            f"design: {err}", source) from None
+        raise ScenarioError(
+            key, f"cannot fly every type beside the base scenario with its default design: {err}", source
+        ) from None
     own = base.raw["controller"]
-    sections = {k: copy.deepcopy(own if k == base.controller_type else flown[k].raw["controller"])
-                for k in names}
+    sections = {
+        k: copy.deepcopy(own if k == base.controller_type else flown[k].raw["controller"]) for k in names
+    }
     bare = lambda s: {k: v for k, v in s.items() if k != "type"}  # noqa: E731
     return CaseControllers(sections, frozenset(k for k, s in sections.items() if bare(s) == bare(own)))

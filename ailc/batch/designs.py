@@ -24,8 +24,15 @@ from ailc.judging.advice import demand, reference_samples
 from ailc.plants.facts import PlantFacts
 from ailc.scenario.file import Scenario
 
-__all__ = ["BASELINES", "plant_facts", "design_basis", "baseline_section", "baseline_scenarios",
-           "controller_list", "FLOOR"]
+__all__ = [
+    "BASELINES",
+    "plant_facts",
+    "design_basis",
+    "baseline_section",
+    "baseline_scenarios",
+    "controller_list",
+    "FLOOR",
+]
 
 #: the baselines, in the report's order
 BASELINES = ("ailc_no_learning", "pd_ilc", "lqr", "pid")
@@ -56,17 +63,23 @@ def design_basis(scenario: Scenario, facts: PlantFacts) -> Basis:
     peak = float(np.max(np.abs(samples[:, 0] - offset)))
     rate = float(np.max(np.abs(samples[:, 1])))
     half = lambda span: max((span[1] - span[0]) / 2.0, FLOOR)  # noqa: E731
-    return Basis(gamma=max(peak, FLOOR), time=max(peak / rate if rate > 0 else scenario.T, FLOOR),
-                 alpha=half(need.alpha), q=half(need.q), u_ask=half(need.u),
-                 u_range=tuple(float(v) for v in facts.u_range) if facts.u_range else None)
+    return Basis(
+        gamma=max(peak, FLOOR),
+        time=max(peak / rate if rate > 0 else scenario.T, FLOOR),
+        alpha=half(need.alpha),
+        q=half(need.q),
+        u_ask=half(need.u),
+        u_range=tuple(float(v) for v in facts.u_range) if facts.u_range else None,
+    )
 
 
 def baseline_section(scenario: Scenario, kind: str, facts: PlantFacts) -> dict:
     """The ``controller`` section of baseline ``kind`` beside ``scenario`` on the plant of
     ``facts``; AILCError (naming the scenario) when it cannot fly there."""
     try:
-        return controller_class(kind).baseline_section(scenario.controller_type, scenario.raw["controller"],
-                                                       facts.model, design_basis(scenario, facts))
+        return controller_class(kind).baseline_section(
+            scenario.controller_type, scenario.raw["controller"], facts.model, design_basis(scenario, facts)
+        )
     except AILCError as err:
         raise AILCError(f"{scenario.source}: {err}") from None
 
@@ -80,8 +93,10 @@ def controller_list(text: str | None, own: str) -> list[str]:
     names = [n.strip() for n in text.split(",") if n.strip()]
     bad = [n for n in names if n not in allowed]
     if bad or not names:
-        raise AILCError(f"--controllers: unknown controller {', '.join(map(repr, bad)) or '(none given)'} "
-                        f"(choose from: {', '.join(allowed)})")
+        raise AILCError(
+            f"--controllers: unknown controller {', '.join(map(repr, bad)) or '(none given)'} "
+            f"(choose from: {', '.join(allowed)})"
+        )
     return [own] + [n for n in allowed[1:] if n in names]
 
 
@@ -94,7 +109,8 @@ def baseline_scenarios(scenario: Scenario, kinds: list[str], facts: PlantFacts) 
             s = scenario
         else:
             s = scenario.with_overrides({"controller": baseline_section(scenario, kind, facts)})
-        controller_class(s.controller_type).build(s.controller, s.dt, s.assumption3(facts),
-                                                  s.source or "<scenario>")
+        controller_class(s.controller_type).build(
+            s.controller, s.dt, s.assumption3(facts), s.source or "<scenario>"
+        )
         out[kind] = s
     return out

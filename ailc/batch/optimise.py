@@ -17,8 +17,16 @@ class _Spent(Exception):
     """The budget of evaluations is spent."""
 
 
-def minimise_within(batch: Callable[[np.ndarray, int], list[float]], d: int, budget: int,
-                    used: Callable[[], int], *, init, seed: int, popsize: int):
+def minimise_within(
+    batch: Callable[[np.ndarray, int], list[float]],
+    d: int,
+    budget: int,
+    used: Callable[[], int],
+    *,
+    init,
+    seed: int,
+    popsize: int,
+):
     """Minimise over the unit cube [0, 1]^d with ``scipy.optimize.differential_evolution``
     (vectorised, deferred updating, no polish, no convergence tolerance, seeded ``seed``, initial
     population ``init``, ``popsize``) where ``batch(points, generation)`` returns the energies of
@@ -41,8 +49,18 @@ def minimise_within(batch: Callable[[np.ndarray, int], list[float]], d: int, bud
         return np.array(vals)
 
     try:
-        return opt.differential_evolution(energies, [(0.0, 1.0)] * d, popsize=popsize, init=init, rng=seed,
-                                          maxiter=1_000_000, tol=0.0, atol=0.0, polish=False,
-                                          vectorized=True, updating="deferred")
+        return opt.differential_evolution(
+            energies,
+            [(0.0, 1.0)] * d,
+            popsize=popsize,
+            init=init,
+            rng=seed,
+            maxiter=1_000_000,
+            tol=0.0,
+            atol=0.0,
+            polish=False,
+            vectorized=True,
+            updating="deferred",
+        )
     except _Spent:
         return None

@@ -109,7 +109,7 @@ def _die_with(parent: int) -> None:
             armed = libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0
         except (OSError, AttributeError):
             armed = False
-    if os.getppid() != parent:                  # the parent died before the signal was asked for
+    if os.getppid() != parent:  # the parent died before the signal was asked for
         os._exit(1)
     if not armed:
         threading.Thread(target=_watch, args=(parent,), daemon=True, name="ailc-parent-watch").start()
@@ -127,8 +127,12 @@ class PoolRunner:
 
     def __init__(self, workers: int):
         self.workers = workers
-        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                                         initializer=_die_with, initargs=(os.getpid(),))
+        self._pool = ProcessPoolExecutor(
+            max_workers=workers,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_die_with,
+            initargs=(os.getpid(),),
+        )
 
     def submit(self, fn: Callable, *args) -> Future:
         return self._pool.submit(_call, fn, *args)
@@ -144,7 +148,7 @@ class PoolRunner:
         return self
 
     def __exit__(self, *exc):
-        if exc[0] is not None:          # interrupted or failed: the jobs in flight are not waited for
+        if exc[0] is not None:  # interrupted or failed: the jobs in flight are not waited for
             self.terminate()
         self._pool.shutdown(wait=True, cancel_futures=exc[0] is not None)
         return False
@@ -177,8 +181,13 @@ class DaskRunner:
                 raise AILCError(f"--dask {address}: N must be a positive integer (local:N)")
             n_workers = int(n) if n else default_workers()
             self._cluster = distributed.LocalCluster(
-                n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                dashboard_address=None, silence_logs=logging.ERROR)
+                n_workers=n_workers,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+            )
             self._client = distributed.Client(self._cluster)
         else:
             try:

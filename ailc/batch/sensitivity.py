@@ -60,7 +60,7 @@ def saltelli_values(draws: dict[str, tuple[str, tuple]], n: int, seed: int) -> l
 
     keys = list(draws)
     unit = saltelli.sample(_problem(keys), n, calc_second_order=False, scramble=True, seed=seed)
-    unit = np.clip(unit, 1e-12, 1.0 - 1e-12)        # (an inverse CDF at 0 or 1 is infinite)
+    unit = np.clip(unit, 1e-12, 1.0 - 1e-12)  # (an inverse CDF at 0 or 1 is infinite)
     return [{k: _value(*draws[k], float(u)) for k, u in zip(keys, row)} for row in unit]
 
 
@@ -80,9 +80,15 @@ class Indices:
     def to_json(self) -> dict:
         if self.undetermined:
             return {"outcome": self.outcome, "undetermined": self.undetermined}
-        return {"outcome": self.outcome, "keys": {
-            k: {"first": f, "first_conf95": fc, "total": t, "total_conf95": tc}
-            for k, f, fc, t, tc in zip(self.keys, self.first, self.first_conf, self.total, self.total_conf)}}
+        return {
+            "outcome": self.outcome,
+            "keys": {
+                k: {"first": f, "first_conf95": fc, "total": t, "total_conf95": tc}
+                for k, f, fc, t, tc in zip(
+                    self.keys, self.first, self.first_conf, self.total, self.total_conf
+                )
+            },
+        }
 
 
 def sobol(outcome: str, values: list[float], keys: list[str], n: int, seed: int) -> Indices:
@@ -95,14 +101,16 @@ def sobol(outcome: str, values: list[float], keys: list[str], n: int, seed: int)
         return Indices(outcome, tuple(keys), undetermined=f"{y.size} cases, not N (d + 2) = {n * (d + 2)}")
     bad = int((~np.isfinite(y)).sum())
     if bad:
-        return Indices(outcome, tuple(keys), undetermined=f"{bad} of {y.size} cases have no value (diverged "
-                       "or failed)")
+        return Indices(
+            outcome, tuple(keys), undetermined=f"{bad} of {y.size} cases have no value (diverged or failed)"
+        )
     if np.ptp(y) == 0:
         return Indices(outcome, tuple(keys), undetermined=f"the same value ({y[0]:g}) in every case")
-    with warnings.catch_warnings():     # a key without effect: a degenerate bootstrap
+    with warnings.catch_warnings():  # a key without effect: a degenerate bootstrap
         warnings.simplefilter("ignore")
-        res = analyze.analyze(_problem(keys), y, calc_second_order=False, num_resamples=RESAMPLES,
-                              conf_level=0.95, seed=seed)
+        res = analyze.analyze(
+            _problem(keys), y, calc_second_order=False, num_resamples=RESAMPLES, conf_level=0.95, seed=seed
+        )
 
     def flat(name: str) -> tuple[float, ...]:
         return tuple(float(v) for v in res[name])

@@ -37,8 +37,20 @@ from ailc.flying.results import finite_json
 from ailc.flying.store import OutputFolder, remove_leftovers, write_marker
 from ailc.scenario.requirements import row_columns
 
-__all__ = ["PLAN", "SweepResult", "check_free", "plan_digest", "write_plan", "new_sweep_folder",
-           "start_sweep", "load_plan", "clean_sweep", "run_sweep", "ratio_of", "worst_cases"]
+__all__ = [
+    "PLAN",
+    "SweepResult",
+    "check_free",
+    "plan_digest",
+    "write_plan",
+    "new_sweep_folder",
+    "start_sweep",
+    "load_plan",
+    "clean_sweep",
+    "run_sweep",
+    "ratio_of",
+    "worst_cases",
+]
 
 PLAN = "sweep_plan.json"
 CASES = "cases"
@@ -63,8 +75,11 @@ def check_free(out: Path) -> None:
     """A new sweep goes into a folder that does not exist or is empty (a lock file aside): a
     previous result is never overwritten or mixed with another."""
     if out.exists() and (not out.is_dir() or any(p.name != LOCK for p in out.iterdir())):
-        what = "a sweep folder: continue it with ailc sweep --resume " + str(out) \
-            if (out / PLAN).is_file() else "not empty"
+        what = (
+            "a sweep folder: continue it with ailc sweep --resume " + str(out)
+            if (out / PLAN).is_file()
+            else "not empty"
+        )
         raise AILCError(f"{out}: exists and is {what} (or choose another --out)")
 
 
@@ -74,9 +89,12 @@ def plan_digest(spec: SweepSpec, cases: list[Case]) -> dict[str, str]:
     :meth:`~ailc.scenario.file.Scenario.resume_parts`), the ailc version, the pass criteria and what
     is kept; ``digest`` is one digest of them all."""
     parts = [c.scenario.resume_parts() for c in cases]
-    out = {"scenarios": _sha([[c.id, p["scenario"], c.scenario.trials] for c, p in zip(cases, parts)]),
-           "plant": _sha([p["plant"] for p in parts]), "version": version.__version__,
-           "criteria": _sha([asdict(spec.criteria), spec.keep])}
+    out = {
+        "scenarios": _sha([[c.id, p["scenario"], c.scenario.trials] for c, p in zip(cases, parts)]),
+        "plant": _sha([p["plant"] for p in parts]),
+        "version": version.__version__,
+        "criteria": _sha([asdict(spec.criteria), spec.keep]),
+    }
     return {**out, "digest": _sha(out)}
 
 
@@ -89,13 +107,24 @@ def write_plan(folder: Path, spec: SweepSpec, text: str, trials: int | None, cas
     for c in cases:
         write_text(folder / CASES / f"{c.id}.yaml", yaml.safe_dump(c.scenario.data, sort_keys=False))
     write_marker(folder, "sweep", source=spec.source)
-    write_json(folder / PLAN, {"tool": "ailc", "kind": "sweep", "source": spec.source, "text": text,
-                               "base_dir": str(Path(spec.source).resolve().parent), "trials": trials,
-                               "cases": len(cases), **plan_digest(spec, cases)})
+    write_json(
+        folder / PLAN,
+        {
+            "tool": "ailc",
+            "kind": "sweep",
+            "source": spec.source,
+            "text": text,
+            "base_dir": str(Path(spec.source).resolve().parent),
+            "trials": trials,
+            "cases": len(cases),
+            **plan_digest(spec, cases),
+        },
+    )
 
 
-def new_sweep_folder(spec: SweepSpec, out: Path, text: str, trials: int | None,
-                     cases: list[Case]) -> OutputFolder:
+def new_sweep_folder(
+    spec: SweepSpec, out: Path, text: str, trials: int | None, cases: list[Case]
+) -> OutputFolder:
     """Create the sweep folder ``out`` (:func:`check_free`) as a whole: the plan and the case files
     written beside it and put in place at once (:class:`~ailc.flying.store.OutputFolder`: a folder that
     existed is never removed, a new one not left behind when this is interrupted). Returns the
@@ -103,7 +132,7 @@ def new_sweep_folder(spec: SweepSpec, out: Path, text: str, trials: int | None,
     check_free(out)
     folder = OutputFolder(out, "sweep")
     try:
-        check_free(out)                 # again, under the lock
+        check_free(out)  # again, under the lock
         write_plan(folder.staging, spec, text, trials, cases)
         folder.install()
     except BaseException:
@@ -112,8 +141,9 @@ def new_sweep_folder(spec: SweepSpec, out: Path, text: str, trials: int | None,
     return folder
 
 
-def start_sweep(spec: SweepSpec, out: Path, text: str, trials: int | None,
-                cases: list[Case] | None = None) -> list[Case]:
+def start_sweep(
+    spec: SweepSpec, out: Path, text: str, trials: int | None, cases: list[Case] | None = None
+) -> list[Case]:
     """Create the sweep folder ``out`` (:func:`new_sweep_folder`) and release it. Returns the cases."""
     cases = spec.cases() if cases is None else cases
     new_sweep_folder(spec, out, text, trials, cases).release()
@@ -121,11 +151,27 @@ def start_sweep(spec: SweepSpec, out: Path, text: str, trials: int | None,
 
 
 #: the keys of a sweep plan and their types (:func:`~ailc.core.fileio.read_record`)
-_PLAN = {"tool": str, "kind": str, "source": str, "text": str, "base_dir": str, "trials": (int, None),
-         "cases": int, "digest": str, "scenarios": str, "plant": str, "version": str, "criteria": str}
+_PLAN = {
+    "tool": str,
+    "kind": str,
+    "source": str,
+    "text": str,
+    "base_dir": str,
+    "trials": (int, None),
+    "cases": int,
+    "digest": str,
+    "scenarios": str,
+    "plant": str,
+    "version": str,
+    "criteria": str,
+}
 _AGAIN = "start the sweep again in a new folder"
-_CHANGED = {"scenarios": "the base scenario (or a case's values)", "plant": "the files the plant reads "
-            "(aircraft profile, model)", "version": "the ailc version", "criteria": "the pass criteria"}
+_CHANGED = {
+    "scenarios": "the base scenario (or a case's values)",
+    "plant": "the files the plant reads (aircraft profile, model)",
+    "version": "the ailc version",
+    "criteria": "the pass criteria",
+}
 
 
 def load_plan(out: Path) -> tuple[SweepSpec, list[Case]]:
@@ -151,13 +197,16 @@ def load_plan(out: Path) -> tuple[SweepSpec, list[Case]]:
         raise AILCError(f"{plan_path}: its sweep no longer reads ({err}); {_AGAIN}") from None
     spec.text = plan["text"]
     if len(cases) != plan["cases"]:
-        raise AILCError(f"{out}: the plan holds {plan['cases']} cases, the sweep file now gives "
-                        f"{len(cases)}; {_AGAIN}")
+        raise AILCError(
+            f"{out}: the plan holds {plan['cases']} cases, the sweep file now gives {len(cases)}; {_AGAIN}"
+        )
     now = plan_digest(spec, cases)
     if now["digest"] != plan["digest"]:
         changed = [_CHANGED[k] for k in _CHANGED if now[k] != plan[k]] or ["what the cases are"]
-        raise AILCError(f"{out}: {' and '.join(changed)} changed since the sweep started; the cases done "
-                        f"would not match the rest, so it cannot be resumed; {_AGAIN}")
+        raise AILCError(
+            f"{out}: {' and '.join(changed)} changed since the sweep started; the cases done "
+            f"would not match the rest, so it cannot be resumed; {_AGAIN}"
+        )
     return spec, cases
 
 
@@ -183,14 +232,21 @@ def _done_rows(out: Path, cases: list[Case], keys: list[str]) -> dict[str, dict]
         row = read_record(p, "case row", {"case": str, **ROW_KINDS}, redo)
         missing = [k for k in keys if k not in row]
         if row["case"] != c.id or missing:
-            raise Damaged(f"{p}: damaged (not the row of case {c.id}"
-                          f"{': ' + missing[0] + ' missing' if missing else ''}); {redo}")
+            raise Damaged(
+                f"{p}: damaged (not the row of case {c.id}"
+                f"{': ' + missing[0] + ' missing' if missing else ''}); {redo}"
+            )
         rows[c.id] = row
     return rows
 
 
-def run_sweep(spec: SweepSpec, cases: list[Case], out: Path, runner,
-              progress: Callable[[int, int, int, int], None] | None = None) -> SweepResult:
+def run_sweep(
+    spec: SweepSpec,
+    cases: list[Case],
+    out: Path,
+    runner,
+    progress: Callable[[int, int, int, int], None] | None = None,
+) -> SweepResult:
     """Run the cases not yet done in ``out`` on ``runner``; return every case's row."""
     # Long: the submit / collect / retry loop shares its bookkeeping; split, it would cross
     # functions as a bag of arguments.
@@ -206,8 +262,9 @@ def run_sweep(spec: SweepSpec, cases: list[Case], out: Path, runner,
 
     def submit(c: Case):
         run_dir = str(out / "runs" / c.id) if keep_all else None
-        return runner.submit(run_case, c.scenario.data, str(out / CASES / f"{c.id}.yaml"), base_dir,
-                             spec.criteria, run_dir)
+        return runner.submit(
+            run_case, c.scenario.data, str(out / CASES / f"{c.id}.yaml"), base_dir, spec.criteria, run_dir
+        )
 
     pending = {submit(c): (c, 1) for c in todo}
     failed = sum(1 for r in rows.values() if r["error"])
@@ -219,7 +276,7 @@ def run_sweep(spec: SweepSpec, cases: list[Case], out: Path, runner,
                 row = fut.result()
             except KeyboardInterrupt:
                 raise
-            except Exception as err:            # the case raised (or its worker was lost)
+            except Exception as err:  # the case raised (or its worker was lost)
                 if attempt == 1:
                     pending[submit(case)] = (case, 2)
                     continue
@@ -233,12 +290,15 @@ def run_sweep(spec: SweepSpec, cases: list[Case], out: Path, runner,
             new += 1
             if progress:
                 progress(len(rows), len(cases), failed, new)
-            break           # as_completed was built on the old set: rebuild it with the retries
+            break  # as_completed was built on the old set: rebuild it with the retries
     columns = ["case", *spec.keys, *ROW_COLUMNS, *row_columns(spec.base.requirements)]
     ordered = [_restore(rows[c.id], columns) for c in cases]
     wall = time.perf_counter() - t0
-    timing = {"wall_s": wall, "cases_this_run": new,
-              "cases_per_minute": 60.0 * new / wall if new and wall > 0 else None}
+    timing = {
+        "wall_s": wall,
+        "cases_this_run": new,
+        "cases_per_minute": 60.0 * new / wall if new and wall > 0 else None,
+    }
     return SweepResult(spec, columns, ordered, runner.engine, timing)
 
 
@@ -251,12 +311,31 @@ def write_results(result: SweepResult, out: Path) -> None:
     """sweep.csv (byte-identical for equal sweeps, whatever the engine) and sweep.json."""
     write_csv(out / "sweep.csv", result.columns, [[_cell(r[c]) for c in result.columns] for r in result.rows])
     s = result.spec
-    write_json(out / "sweep.json", finite_json({
-        "tool": "ailc", "kind": "sweep", "name": s.name, "source": s.source, "base": s.base.source,
-        "trials": s.base.trials, "grid": s.grid, "monte_carlo": {
-            "samples": s.samples, "seed": s.seed, "keys": {k: d.text() for k, d in s.draws.items()}},
-        "pass": s.criteria.text(), "columns": result.columns, "rows": result.rows,
-        "summary": summary(result), "engine": result.engine, "timing": result.timing}))
+    write_json(
+        out / "sweep.json",
+        finite_json(
+            {
+                "tool": "ailc",
+                "kind": "sweep",
+                "name": s.name,
+                "source": s.source,
+                "base": s.base.source,
+                "trials": s.base.trials,
+                "grid": s.grid,
+                "monte_carlo": {
+                    "samples": s.samples,
+                    "seed": s.seed,
+                    "keys": {k: d.text() for k, d in s.draws.items()},
+                },
+                "pass": s.criteria.text(),
+                "columns": result.columns,
+                "rows": result.rows,
+                "summary": summary(result),
+                "engine": result.engine,
+                "timing": result.timing,
+            }
+        ),
+    )
 
 
 def _cell(v):
@@ -269,11 +348,20 @@ def summary(result: SweepResult) -> dict:
 
     n = len(result.rows)
     k = sum(int(r["pass"] or 0) for r in result.rows)
-    low = scipy.stats.binomtest(k, n, alternative="greater").proportion_ci(0.95, method="exact").low \
-        if n else math.nan
-    return {"cases": n, "passed": k, "failed_to_pass": n - k, "errors": len(result.failed),
-            "diverged": sum(int(r["diverged"] or 0) for r in result.rows),
-            "pass_rate": k / n if n else math.nan, "pass_rate_lower_95": float(low)}
+    low = (
+        scipy.stats.binomtest(k, n, alternative="greater").proportion_ci(0.95, method="exact").low
+        if n
+        else math.nan
+    )
+    return {
+        "cases": n,
+        "passed": k,
+        "failed_to_pass": n - k,
+        "errors": len(result.failed),
+        "diverged": sum(int(r["diverged"] or 0) for r in result.rows),
+        "pass_rate": k / n if n else math.nan,
+        "pass_rate_lower_95": float(low),
+    }
 
 
 def ratio_of(row: dict) -> float:
@@ -300,8 +388,17 @@ def keep_runs(result: SweepResult, cases: list[Case], out: Path, runner) -> list
     by_id = {c.id: c for c in cases}
     chosen = [r["case"] for r in worst_cases(result, spec.keep) if not r["error"]]
     base_dir = str(spec.base.base_dir) if spec.base.base_dir else None
-    futures = [runner.submit(run_case, by_id[cid].scenario.data, str(out / CASES / f"{cid}.yaml"), base_dir,
-                             spec.criteria, str(out / "runs" / cid)) for cid in chosen]
+    futures = [
+        runner.submit(
+            run_case,
+            by_id[cid].scenario.data,
+            str(out / CASES / f"{cid}.yaml"),
+            base_dir,
+            spec.criteria,
+            str(out / "runs" / cid),
+        )
+        for cid in chosen
+    ]
     for f in runner.as_completed(futures):
         f.result()
     return chosen

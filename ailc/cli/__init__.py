@@ -45,22 +45,38 @@ COMMANDS = {
     "list": ("listing", "the shipped aircraft profiles and scenarios"),
     "identify": ("identify", "estimate the reduced model's parameters of an aircraft profile or scenario"),
     "compare": ("compare", "fly a JSBSim scenario and its identified reduced-model twin; one report"),
-    "baselines": ("baselines", "fly a scenario with its own controller and the baselines (ailc_no_learning, "
-                               "pd_ilc, lqr, pid); one report"),
+    "baselines": (
+        "baselines",
+        "fly a scenario with its own controller and the baselines (ailc_no_learning, "
+        "pd_ilc, lqr, pid); one report",
+    ),
     "sweep": ("sweep", "a grid and/or Monte Carlo of whole campaigns; one report"),
     "falsify": ("falsify", "search an uncertainty box for a case that violates the requirements; one report"),
     "margins": ("margins", "time-delay and gain margins of the learning loop, trial by trial"),
-    "explain": ("explain", "the cause of a run's failing trial, by flying it again with one suspect removed "
-                           "at a time"),
-    "trim": ("maps", "trim an aircraft profile over a grid of true airspeed x altitude: where it trims, "
-                     "alpha, elevator, throttle, and why a point fails"),
-    "envelope": ("maps", "the reduced model's parameters (JSBSim's linearisation) over a grid of true "
-                         "airspeed x altitude, and the Assumption-3 box that covers it"),
-    "schema": ("schema", "print the JSON Schema of a scenario, profile or sweep file (for an editor; "
-                         "schemas/ holds them)"),
+    "explain": (
+        "explain",
+        "the cause of a run's failing trial, by flying it again with one suspect removed at a time",
+    ),
+    "trim": (
+        "maps",
+        "trim an aircraft profile over a grid of true airspeed x altitude: where it trims, "
+        "alpha, elevator, throttle, and why a point fails",
+    ),
+    "envelope": (
+        "maps",
+        "the reduced model's parameters (JSBSim's linearisation) over a grid of true "
+        "airspeed x altitude, and the Assumption-3 box that covers it",
+    ),
+    "schema": (
+        "schema",
+        "print the JSON Schema of a scenario, profile or sweep file (for an editor; schemas/ holds them)",
+    ),
     "init": ("init", "write a starting scenario for an aircraft from its identified model"),
-    "diff": ("diff", "two run folders (or sweep folders) side by side: learning curves, numbers, the "
-                     "verdicts that changed, the versions"),
+    "diff": (
+        "diff",
+        "two run folders (or sweep folders) side by side: learning curves, numbers, the "
+        "verdicts that changed, the versions",
+    ),
 }
 
 
@@ -69,15 +85,16 @@ class _Version(argparse.Action):
     installed plant's simulators), worked out only when asked for."""
 
     def __init__(self, option_strings, dest, **kw):
-        super().__init__(option_strings, dest, nargs=0, help="the versions of ailc and of what it flies "
-                         "with, and exit")
+        super().__init__(
+            option_strings, dest, nargs=0, help="the versions of ailc and of what it flies with, and exit"
+        )
 
     def __call__(self, parser, namespace, values, option_string=None):
         simulators = []
         for name in names(PLANT_GROUP):
             try:
                 simulators += [s for s in plant_class(name).simulators if s not in simulators]
-            except AILCError:            # a plug-in that cannot be loaded has no version to say
+            except AILCError:  # a plug-in that cannot be loaded has no version to say
                 pass
         print(" ".join(f"{k} {v}" for k, v in versions(simulators).items()))
         parser.exit()
@@ -90,8 +107,11 @@ def _module(command: str):
 def build_parser(command: str | None = None) -> Parser:
     """The parser of ``ailc``: every command listed, the arguments of ``command`` (every command's
     when None)."""
-    p = Parser(prog="ailc", description="Adaptive iterative learning control (Zhang, Tian, Yan 2022): "
-               "run learning campaigns on the paper's reduced model or on JSBSim.")
+    p = Parser(
+        prog="ailc",
+        description="Adaptive iterative learning control (Zhang, Tian, Yan 2022): "
+        "run learning campaigns on the paper's reduced model or on JSBSim.",
+    )
     p.add_argument("--version", action=_Version)
     sub = p.add_subparsers(dest="command", parser_class=Parser, required=True)
     for name, (_, text) in COMMANDS.items():
@@ -112,16 +132,17 @@ def main(argv: list[str] | None = None) -> int:
     except AILCError as err:
         sys.stderr.write(f"{one_line(err)}\n")
         return 2
-    except KeyboardInterrupt as err:
-        say("interrupted")
+    except KeyboardInterrupt as err:  # its message says what was kept and how to go on
+        say(getattr(err, "message", "interrupted"))
         return getattr(err, "exit_code", 130)
-    except BrokenPipeError:          # e.g. `ailc list | head`: the reader left; say nothing more
+    except BrokenPipeError:  # e.g. `ailc list | head`: the reader left; say nothing more
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
-    except OSError as err:           # disk full, permissions: not a diverged trial (1), not bad input (2)
+    except OSError as err:  # disk full, permissions: not a diverged trial (1), not bad input (2)
         where = f"{err.filename}: " if err.filename else ""
-        sys.stderr.write(f"{one_line(where + os_message(err))} (a run folder stays resumable with "
-                         "ailc run --resume DIR)\n")
+        sys.stderr.write(
+            f"{one_line(where + os_message(err))} (a run folder stays resumable with ailc run --resume DIR)\n"
+        )
         return 3
     except MemoryError:
         sys.stderr.write("out of memory (see the size limits in scenarios/README.md)\n")

@@ -21,16 +21,23 @@ def main_sweep(args, scenario: Scenario, kinds: list[str]) -> int:
         raise AILCError("--sweep: must not be empty")
     bs = baseline_sweep_spec(load_sweep(find_sweep(args.sweep), args.trials), scenario, kinds, args.trials)
     phase(f"baselines: {len(kinds)} controllers' default designs beside {scenario.name}")
-    cases = bs.spec.cases()                      # every case validated before anything is written
+    cases = bs.spec.cases()  # every case validated before anything is written
     out = out_arg(args.out, f"runs/baselines_sweep_{bs.sweep.name}")
 
     def work(folder):
         with make_runner(args.workers, useful=len(cases), dask=args.dask) as runner:
-            phase(f"baselines: {len(cases) // len(kinds)} cases x {len(kinds)} controllers of "
-                  f"{bs.spec.base.trials} trials on {runner.engine}")
-            return run_baseline_sweep(bs, cases, folder, runner,
-                                      Count("baselines", "cases", workers=runner.workers, quiet=args.quiet),
-                                      folder_name=str(out))
+            phase(
+                f"baselines: {len(cases) // len(kinds)} cases x {len(kinds)} controllers of "
+                f"{bs.spec.base.trials} trials on {runner.engine}"
+            )
+            return run_baseline_sweep(
+                bs,
+                cases,
+                folder,
+                runner,
+                Count("baselines", "cases", workers=runner.workers, quiet=args.quiet),
+                folder_name=str(out),
+            )
 
     again = f"ailc baselines {args.scenario} --sweep {args.sweep}"
     summary = into_folder(out, "baselines_sweep", work, again, scenario=scenario)

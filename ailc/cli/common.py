@@ -9,24 +9,39 @@ import sys
 from pathlib import Path
 from typing import Callable
 
+from ailc.commands.inputs import check_trials, check_workers, with_trials
+from ailc.commands.inputs import load_file as load
+from ailc.commands.result import MISSED_BAR
 from ailc.core.errors import AILCError
-from ailc.core.schema import LIMITS
 from ailc.flying.staging import into_new_folder
-from ailc.flying.store import read_marker
-from ailc.scenario.file import Scenario, load_scenario
+from ailc.scenario.file import Scenario
 
-__all__ = ["Parser", "one_line", "say", "interrupted", "check_trials", "check_workers", "with_trials",
-           "out_arg", "load", "into_folder", "summary_status", "add_strict", "strict", "MISSED_BAR"]
-
-#: the exit status of ``--strict`` when every campaign completed but one missed its learning bar (or a
-#: sweep case its pass criteria); without ``--strict`` such a command exits 0
-MISSED_BAR = 4
+__all__ = [
+    "Parser",
+    "one_line",
+    "say",
+    "interrupted",
+    "check_trials",
+    "check_workers",
+    "with_trials",
+    "out_arg",
+    "load",
+    "into_folder",
+    "summary_status",
+    "add_strict",
+    "strict",
+    "MISSED_BAR",
+]
 
 
 def add_strict(p) -> None:
     """The ``--strict`` option of a command that flies campaigns."""
-    p.add_argument("--strict", action="store_true", help=f"exit {MISSED_BAR} when every campaign completed "
-                   "but one missed its learning bar (for CI; without it such a run exits 0)")
+    p.add_argument(
+        "--strict",
+        action="store_true",
+        help=f"exit {MISSED_BAR} when every campaign completed "
+        "but one missed its learning bar (for CI; without it such a run exits 0)",
+    )
 
 
 def strict(args, status: int, missed: bool) -> int:
@@ -58,29 +73,6 @@ def interrupted(err: KeyboardInterrupt, message: str) -> int:
     return getattr(err, "exit_code", 130)
 
 
-def check_trials(trials: int) -> None:
-    """``--trials``: a count of trials within the limit."""
-    lim = LIMITS["trials"]
-    if trials < 1:
-        raise AILCError(f"--trials: must be >= 1, got {trials}")
-    if trials > lim.most:
-        raise AILCError(f"--trials: must be <= {lim.most:g}, got {trials} ({lim.why})")
-
-
-def check_workers(workers: int | None) -> None:
-    """``--workers``: at least one."""
-    if workers is not None and workers < 1:
-        raise AILCError(f"--workers: must be >= 1, got {workers}")
-
-
-def with_trials(scenario: Scenario, trials: int | None) -> Scenario:
-    """The scenario with ``--trials`` applied (if given)."""
-    if trials is None:
-        return scenario
-    check_trials(trials)
-    return scenario.with_overrides({"trials": trials})
-
-
 def out_arg(value: str | None, default: str) -> Path:
     """The output folder: ``--out`` if given (not empty), else ``default``."""
     if value is not None and not value.strip():
@@ -88,30 +80,31 @@ def out_arg(value: str | None, default: str) -> Path:
     return Path(value if value is not None else default)
 
 
-def load(path: Path) -> Scenario:
-    """The scenario file ``path``; a run folder's own ``scenario.yaml`` is read with the
-    original's folder, as ``--resume`` reads it."""
-    base = None
-    if path.name == "scenario.yaml":
-        try:
-            marker = read_marker(path.parent) or {}
-        except AILCError:
-            marker = {}
-        if marker.get("kind") == "run" and isinstance(marker.get("base_dir"), str):
-            base = Path(marker["base_dir"])
-    return load_scenario(path, base)
-
-
-def into_folder(out: Path, kind: str, work: Callable[[Path], object], again: str, *,
-                scenario: Scenario | None = None, marker: dict | None = None,
-                then: Callable[[object], object] | None = None):
+def into_folder(
+    out: Path,
+    kind: str,
+    work: Callable[[Path], object],
+    again: str,
+    *,
+    scenario: Scenario | None = None,
+    marker: dict | None = None,
+    then: Callable[[object], object] | None = None,
+):
     """:func:`ailc.flying.staging.into_new_folder` for a command: ``work(staging)`` into a fresh
     staging folder of ``out``, put in place as a whole, then ``then(work's result)`` there. On an
     interrupt before the folder is in place, ``out`` stays as it was and the exit status is
     returned (an int), the command to run ``again`` said. Returns then's result (else work's)."""
-    return into_new_folder(out, kind, work, scenario=scenario, marker=marker, then=then,
-                           on_interrupt=lambda err: interrupted(
-                               err, f"interrupted; nothing in {out} was changed. Run again: {again}"))
+    return into_new_folder(
+        out,
+        kind,
+        work,
+        scenario=scenario,
+        marker=marker,
+        then=then,
+        on_interrupt=lambda err: interrupted(
+            err, f"interrupted; nothing in {out} was changed. Run again: {again}"
+        ),
+    )
 
 
 def summary_status(summary, document: Path, args) -> int:

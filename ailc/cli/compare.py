@@ -22,6 +22,11 @@ def main(args) -> int:
     check_compare_scenario(scenario)
     scenario = with_trials(scenario, args.trials)
     out = out_arg(args.out, f"runs/compare_{scenario.name}")
-    summary = into_folder(out, "compare", lambda d: run_compare(scenario, d, quiet=args.quiet),
-                          f"ailc compare {args.scenario}", scenario=scenario)
+    summary = into_folder(
+        out,
+        "compare",
+        lambda d: run_compare(scenario, d, quiet=args.quiet),
+        f"ailc compare {args.scenario}",
+        scenario=scenario,
+    )
     return summary_status(summary, out / "compare.md", args)

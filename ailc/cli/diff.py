@@ -20,14 +20,21 @@ def add_arguments(p, name: str) -> None:
 
 def main(args) -> int:
     a, b = Path(args.a), Path(args.b)
-    summary, results = diff_folders(a, b)          # read and checked before anything is written
+    summary, results = diff_folders(a, b)  # read and checked before anything is written
     out = out_arg(args.out, f"runs/diff_{a.resolve().name}_{b.resolve().name}")
-    done = into_folder(out, "diff", lambda d: write_diff(d, summary, results), f"ailc diff {a} {b}",
-                       marker={"a": str(a), "b": str(b)})
+    done = into_folder(
+        out,
+        "diff",
+        lambda d: write_diff(d, summary, results),
+        f"ailc diff {a} {b}",
+        marker={"a": str(a), "b": str(b)},
+    )
     if isinstance(done, int):
         return done
     changed = len(done["verdicts_changed"])
-    print(f"{out}/diff.md: {done['identical_rows']} of {done.get('common_trials', done.get('common_cases'))} "
-          f"{'trials' if done['kind'] == 'run' else 'cases'} identical; "
-          f"{changed} verdict{'s' if changed != 1 else ''} changed")
+    print(
+        f"{out}/diff.md: {done['identical_rows']} of {done.get('common_trials', done.get('common_cases'))} "
+        f"{'trials' if done['kind'] == 'run' else 'cases'} identical; "
+        f"{changed} verdict{'s' if changed != 1 else ''} changed"
+    )
     return 0

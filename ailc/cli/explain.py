@@ -20,8 +20,12 @@ __all__ = ["add_arguments", "main"]
 
 def add_arguments(p, name: str) -> None:
     p.add_argument("run", help="a run folder (written by ailc run)")
-    p.add_argument("--trial", type=int, help="the trial to explain (default: the failing one: the diverged "
-                   "trial, else the last when the run missed its learning bar)")
+    p.add_argument(
+        "--trial",
+        type=int,
+        help="the trial to explain (default: the failing one: the diverged "
+        "trial, else the last when the run missed its learning bar)",
+    )
     p.add_argument("--out", help="output folder (default: runs/explain_<run folder name>)")
     p.add_argument("--workers", type=int, help="parallel processes (default: the cores)")
     p.add_argument("--dask", metavar="ADDRESS", help="fly the re-flights on Dask (as ailc sweep --dask)")
@@ -32,8 +36,10 @@ def _read(run_dir: Path):
     """The scenario and the result of the finished run folder ``run_dir``."""
     scenario = load_run_scenario(run_dir)
     if not (run_dir / "summary.json").is_file():
-        raise AILCError(f"{run_dir}: the campaign has not finished (no summary.json); finish it first: "
-                        f"ailc run --resume {run_dir}")
+        raise AILCError(
+            f"{run_dir}: the campaign has not finished (no summary.json); finish it first: "
+            f"ailc run --resume {run_dir}"
+        )
     try:
         return scenario, CampaignResult.load(run_dir)
     except (OSError, ValueError, KeyError) as err:
@@ -62,8 +68,9 @@ def main(args) -> int:
             found = explain(scenario, result, diagnosis, runner, k=args.trial, progress=said)
         return write_explain_report(found, staging, str(run_dir), scenario.name)
 
-    line = into_folder(out, "explain", work, f"ailc explain {args.run}",
-                       marker={"run": str(run_dir.resolve())})
+    line = into_folder(
+        out, "explain", work, f"ailc explain {args.run}", marker={"run": str(run_dir.resolve())}
+    )
     if isinstance(line, int):
         return line
     if not args.quiet:

@@ -31,17 +31,23 @@ __all__ = ["add_arguments", "main"]
 
 
 def add_arguments(p, name: str) -> None:
-    p.add_argument("file", nargs="?",
-                   help="falsification YAML file, or the name of a shipped one (ailc list)")
-    p.add_argument("--budget", type=int,
-                   help="campaigns the optimiser may fly (default: the file's, else 60)")
-    p.add_argument("--compare", choices=("random", "none"),
-                   help="random: spend the same budget on uniform random samples too (default: the file's)")
+    p.add_argument(
+        "file", nargs="?", help="falsification YAML file, or the name of a shipped one (ailc list)"
+    )
+    p.add_argument(
+        "--budget", type=int, help="campaigns the optimiser may fly (default: the file's, else 60)"
+    )
+    p.add_argument(
+        "--compare",
+        choices=("random", "none"),
+        help="random: spend the same budget on uniform random samples too (default: the file's)",
+    )
     p.add_argument("--out", help="falsification folder (default: runs/falsify_<name>)")
     p.add_argument("--workers", type=int, help="local worker processes (default: the cores)")
     p.add_argument("--dask", metavar="ADDRESS", help="run on Dask: local[:N] or a scheduler's address")
-    p.add_argument("--trials", type=int,
-                   help="trials per campaign (overrides the file and its base scenario)")
+    p.add_argument(
+        "--trials", type=int, help="trials per campaign (overrides the file and its base scenario)"
+    )
     p.add_argument("--resume", metavar="DIR", help="continue an interrupted falsification in DIR")
     p.add_argument("--quiet", action="store_true", help="no progress output")
 
@@ -58,8 +64,10 @@ def main(args) -> int:
     check_workers(args.workers)
     if args.resume:
         if args.file or args.out or args.trials is not None or args.budget is not None or args.compare:
-            raise AILCError("ailc falsify --resume DIR takes no file, --out, --trials, --budget or "
-                            "--compare: the folder holds them")
+            raise AILCError(
+                "ailc falsify --resume DIR takes no file, --out, --trials, --budget or "
+                "--compare: the folder holds them"
+            )
         out = Path(args.resume)
         lock = hold_folder(out, "falsify")
         try:
@@ -78,8 +86,14 @@ def main(args) -> int:
     def stage(staging: Path) -> None:
         start_falsification(spec, staging, text, options)
 
-    return into_folder(out, "falsify", stage, f"ailc falsify {args.file}", marker={"source": spec.source},
-                       then=lambda _: _search(spec, out, args))
+    return into_folder(
+        out,
+        "falsify",
+        stage,
+        f"ailc falsify {args.file}",
+        marker={"source": spec.source},
+        then=lambda _: _search(spec, out, args),
+    )
 
 
 def _search(spec, out: Path, args) -> int:
@@ -91,13 +105,17 @@ def _search(spec, out: Path, args) -> int:
             worst = _fly_worst(result, out, runner)
         s = write_falsify_report(result, out, str(out), worst)
     except KeyboardInterrupt as err:
-        return interrupted(err, f"interrupted; finished evaluations are saved. Continue with: ailc falsify "
-                           f"--resume {out}")
+        return interrupted(
+            err, f"interrupted; finished evaluations are saved. Continue with: ailc falsify --resume {out}"
+        )
     if not args.quiet:
         w = s["worst"]
-        what = ("no evaluation has a robustness" if w is None else
-                f"worst robustness {w['robustness']:.6g} at {w['eval']}" +
-                (f" (violates {w['violated']})" if w["violated"] else " (no violation found)"))
+        what = (
+            "no evaluation has a robustness"
+            if w is None
+            else f"worst robustness {w['robustness']:.6g} at {w['eval']}"
+            + (f" (violates {w['violated']})" if w["violated"] else " (no violation found)")
+        )
         print(f"{out}/falsify.md: {what}")
     return 0
 
@@ -109,7 +127,7 @@ def _fly_worst(result, out: Path, runner) -> dict | None:
     if w is None:
         return None
     run_dir = out / "worst"
-    shutil.rmtree(run_dir, ignore_errors=True)        # (a resumed search's earlier attempt)
+    shutil.rmtree(run_dir, ignore_errors=True)  # (a resumed search's earlier attempt)
     base_dir = str(result.spec.base.base_dir) if result.spec.base.base_dir else None
     scenario_file = out / CASES / f"{w['eval']}.yaml"
     data = yaml.safe_load(scenario_file.read_text())

@@ -21,7 +21,7 @@ def add_arguments(p, name: str) -> None:
 
 
 def main(args) -> int:
-    check_excitation(args.duration, args.amplitude)      # every argument before the work
+    check_excitation(args.duration, args.amplitude)  # every argument before the work
     if args.out is not None:
         if not args.out.strip():
             raise AILCError("--out: must not be empty")

@@ -13,15 +13,24 @@ __all__ = ["add_arguments", "main"]
 def add_arguments(p, name: str) -> None:
     p.add_argument("target", help="aircraft profile (a shipped name or a file) or a scenario (its plant)")
     p.add_argument("--out", help="the scenario file to write (default: init_<name>.yaml here)")
-    p.add_argument("--reference", help="the reference's keys as YAML, e.g. '{amplitude: 0.03, period: 30}' "
-                   "(default: 3 deg over a 20 s period)")
+    p.add_argument(
+        "--reference",
+        help="the reference's keys as YAML, e.g. '{amplitude: 0.03, period: 30}' "
+        "(default: 3 deg over a 20 s period)",
+    )
     p.add_argument("--T", type=float, help="trial length, s (default: the reference's period)")
     p.add_argument("--force", action="store_true", help="replace an existing file")
 
 
 def main(args) -> int:
-    w = init(args.target, args.out, reference=args.reference, T=args.T, force=args.force,
-             command=f"ailc init {args.target}")
+    w = init(
+        args.target,
+        args.out,
+        reference=args.reference,
+        T=args.T,
+        force=args.force,
+        command=f"ailc init {args.target}",
+    )
     for warning in w.warnings:
         sys.stderr.write(f"{w.path}: warning: {one_line(warning)}\n")
     print(f"{w.path}: a starting scenario (each value's rule beside it); fly it with ailc run {w.path}")

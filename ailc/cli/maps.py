@@ -20,12 +20,18 @@ __all__ = ["add_arguments", "main"]
 
 
 def add_arguments(p, name: str) -> None:
-    p.add_argument("profile", help="aircraft profile: a shipped name (ailc list), a profile file, or a "
-                   "JSBSim scenario")
-    p.add_argument("--speeds", help="true airspeeds, m/s: a list 150,200,250 or a range start:stop:step "
-                   "(stop included; default: 7 around the profile's)")
-    p.add_argument("--altitudes", help="altitudes, ft: a list or a range as --speeds (default: 5 from 0 "
-                   "to twice the profile's)")
+    p.add_argument(
+        "profile", help="aircraft profile: a shipped name (ailc list), a profile file, or a JSBSim scenario"
+    )
+    p.add_argument(
+        "--speeds",
+        help="true airspeeds, m/s: a list 150,200,250 or a range start:stop:step "
+        "(stop included; default: 7 around the profile's)",
+    )
+    p.add_argument(
+        "--altitudes",
+        help="altitudes, ft: a list or a range as --speeds (default: 5 from 0 to twice the profile's)",
+    )
     p.add_argument("--out", help=f"output folder (default: runs/{name}_<profile name>)")
     p.add_argument("--workers", type=int, help="parallel processes (default: the cores)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
@@ -38,8 +44,10 @@ def _map_target(target: str) -> tuple[str, dict]:
     t = resolve_target(target)
     kind = t.plant["type"]
     if not plant_class(kind).trims:
-        raise AILCError(f"{target}: a {kind} scenario; ailc trim and ailc envelope map a JSBSim "
-                        "aircraft profile (a shipped name, a profile file, or a JSBSim scenario)")
+        raise AILCError(
+            f"{target}: a {kind} scenario; ailc trim and ailc envelope map a JSBSim "
+            "aircraft profile (a shipped name, a profile file, or a JSBSim scenario)"
+        )
     return kind, {k: v for k, v in t.plant.items() if k != "type"}
 
 
@@ -52,13 +60,14 @@ def _progress(kind: str, quiet: bool):
         if not quiet and (done == total or now - last[0] >= 1.0):
             last[0] = now
             sys.stderr.write(f"{kind}: {done}/{total} points ({now - t0:.1f} s)\n")
+
     return progress
 
 
 def main(args) -> int:
     kind = args.command
     check_workers(args.workers)
-    options = grid_options(args.speeds, args.altitudes)       # every argument before the work
+    options = grid_options(args.speeds, args.altitudes)  # every argument before the work
     plant_type, cfg = _map_target(args.profile)
     target = plant_class(plant_type).map_target(cfg)
     grid = grid_from_options(options, target)
@@ -68,13 +77,22 @@ def main(args) -> int:
     def work(staging: Path) -> tuple[str, str]:
         with make_runner(args.workers, useful=len(grid.points)) as runner:
             phase(f"{kind}: {len(grid.points)} points on {runner.engine} (JSBSim trims each)")
-            results = run_grid(plant_type, cfg, None, grid, runner, linearise=kind == "envelope",
-                               progress=_progress(kind, args.quiet))
+            results = run_grid(
+                plant_type,
+                cfg,
+                None,
+                grid,
+                runner,
+                linearise=kind == "envelope",
+                progress=_progress(kind, args.quiet),
+            )
             engine = runner.engine
         if kind == "trim":
             return (write_trim_map(staging, target, grid, results, engine), trim_table_text(grid, results))
-        return (write_envelope_map(staging, target, grid, results, engine)[0],
-                trim_table_text(grid, results, "omega_n_radps", "short-period omega_n, rad/s"))
+        return (
+            write_envelope_map(staging, target, grid, results, engine)[0],
+            trim_table_text(grid, results, "omega_n_radps", "short-period omega_n, rad/s"),
+        )
 
     done = into_folder(out, kind, work, f"ailc {kind} {args.profile}", marker={"profile": target.label})
     if isinstance(done, int):

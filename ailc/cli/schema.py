@@ -15,8 +15,12 @@ __all__ = ["add_arguments", "main"]
 
 def add_arguments(p, name: str) -> None:
     p.add_argument("kind", nargs="?", help="scenario (default), profile or sweep")
-    p.add_argument("--write", metavar="DIR", help="write the schema (of every kind, without KIND) into DIR "
-                   "as KIND.schema.json, instead of printing it")
+    p.add_argument(
+        "--write",
+        metavar="DIR",
+        help="write the schema (of every kind, without KIND) into DIR "
+        "as KIND.schema.json, instead of printing it",
+    )
 
 
 def main(args) -> int:
@@ -27,8 +31,10 @@ def main(args) -> int:
         raise AILCError("--write: must not be empty")
     kinds = (args.kind,) if args.kind else KINDS
     for kind in kinds:
-        document(kind)              # an unknown kind is refused before anything is written
+        document(kind)  # an unknown kind is refused before anything is written
     for kind, path in zip(kinds, write(Path(args.write), kinds)):
-        print(f"{path}: the {kind} file's schema; a YAML file names it in its first line as "
-              f"{EDITOR_COMMENT}{Path(path).resolve().as_posix()}")
+        print(
+            f"{path}: the {kind} file's schema; a YAML file names it in its first line as "
+            f"{EDITOR_COMMENT}{Path(path).resolve().as_posix()}"
+        )
     return 0

@@ -34,11 +34,15 @@ __all__ = ["add_arguments", "main", "KINDS", "kind_of", "check_scenario", "check
 
 
 def add_arguments(p, name: str) -> None:
-    p.add_argument("scenario", metavar="FILE",
-                   help="a scenario, aircraft profile or sweep YAML file, or the name of a shipped one")
+    p.add_argument(
+        "scenario",
+        metavar="FILE",
+        help="a scenario, aircraft profile or sweep YAML file, or the name of a shipped one",
+    )
 
 
 # --- a scenario (issue 24 adds its warnings here) -------------------------------------------------
+
 
 def check_scenario(path: Path) -> int:
     """Every check ``ailc run`` makes before its first trial, and the warnings (exit 0)."""
@@ -50,16 +54,19 @@ def check_scenario(path: Path) -> int:
         warnings = advice(s, plant)
     finally:
         plant.close()
-    built = (f"{facts.label} built and trimmed" if facts.trim else f"{facts.label} built")
-    print(f"{s.source}: OK ({s.plant_type} plant, {s.trials} trials of {s.T:g} s at dt = {s.dt:g} s, "
-          f"{s.n_samples} samples each; output {s.output}; checked as run checks before its first trial: "
-          f"{built}, controller {s.controller_type} resolved)")
-    for w in warnings:          # valid, but likely not to work: said, not refused (exit 0)
+    built = f"{facts.label} built and trimmed" if facts.trim else f"{facts.label} built"
+    print(
+        f"{s.source}: OK ({s.plant_type} plant, {s.trials} trials of {s.T:g} s at dt = {s.dt:g} s, "
+        f"{s.n_samples} samples each; output {s.output}; checked as run checks before its first trial: "
+        f"{built}, controller {s.controller_type} resolved)"
+    )
+    for w in warnings:  # valid, but likely not to work: said, not refused (exit 0)
         sys.stderr.write(f"{s.source}: warning: {one_line(w)}\n")
     return 0
 
 
 # --- the other kinds ------------------------------------------------------------------------------
+
 
 def check_profile(path: Path) -> int:
     """The profile's keys, then the plant built from it as a scenario naming it builds it."""
@@ -71,9 +78,11 @@ def check_profile(path: Path) -> int:
         facts = plant.facts()
     finally:
         plant.close()
-    print(f"{path}: OK (aircraft profile: {facts.label} built and trimmed at its flight condition, the "
-          "elevator mapping checked against the model; a scenario names it as "
-          f"plant: {{type: {cls.kind}, {cls.profile_key}: {path}}})")
+    print(
+        f"{path}: OK (aircraft profile: {facts.label} built and trimmed at its flight condition, the "
+        "elevator mapping checked against the model; a scenario names it as "
+        f"plant: {{type: {cls.kind}, {cls.profile_key}: {path}}})"
+    )
     return 0
 
 
@@ -81,9 +90,11 @@ def check_sweep(path: Path) -> int:
     """The sweep's keys, its base scenario and every case's scenario (as ``ailc sweep`` checks)."""
     spec = load_sweep(path)
     cases = spec.cases()
-    print(f"{path}: OK (sweep {spec.name}: {len(cases)} cases of {spec.base.trials} trials over "
-          f"{', '.join(spec.keys)}; base scenario {display(spec.base.source)}; every case's scenario "
-          "checked)")
+    print(
+        f"{path}: OK (sweep {spec.name}: {len(cases)} cases of {spec.base.trials} trials over "
+        f"{', '.join(spec.keys)}; base scenario {display(spec.base.source)}; every case's scenario "
+        "checked)"
+    )
     return 0
 
 
@@ -113,11 +124,15 @@ def _find(arg: str) -> Path:
     if len(found) == 1:
         return found[0]
     if len(found) > 1:
-        raise AILCError(f"{arg}: the name of more than one shipped file ({', '.join(map(str, found))}); "
-                        "give the path of the one you mean")
+        raise AILCError(
+            f"{arg}: the name of more than one shipped file ({', '.join(map(str, found))}); "
+            "give the path of the one you mean"
+        )
     near = suggest(_FOLDERS, arg)
-    raise AILCError(f"{arg}: no such file, and no shipped scenario, sweep or aircraft profile of that name "
-                    f"(`ailc list` shows them)" + (f"; {near}" if near else ""))
+    raise AILCError(
+        f"{arg}: no such file, and no shipped scenario, sweep or aircraft profile of that name "
+        f"(`ailc list` shows them)" + (f"; {near}" if near else "")
+    )
 
 
 def _path(arg: str) -> Path:
@@ -129,7 +144,7 @@ def _path(arg: str) -> Path:
 
 def main(args) -> int:
     path = _find(args.scenario)
-    if not path.is_file():              # no content to tell the kind by: the last kind says what is wrong
+    if not path.is_file():  # no content to tell the kind by: the last kind says what is wrong
         return KINDS[-1][2](path)
     _, _, check, _ = kind_of(read_yaml(path, ""))
     return check(path)

@@ -126,9 +126,16 @@ class CommandResult:
         return f"{type(self).__name__}({self.headline}{where})"
 
 
-def write_folder(out: Path, kind: str, work: Callable[[Path], object], *, scenario: Scenario | None = None,
-                 marker: dict | None = None, then: Callable[[object], object] | None = None,
-                 again: str = ""):
+def write_folder(
+    out: Path,
+    kind: str,
+    work: Callable[[Path], object],
+    *,
+    scenario: Scenario | None = None,
+    marker: dict | None = None,
+    then: Callable[[object], object] | None = None,
+    again: str = "",
+):
     """The one way a command writes a folder of its own: ``work(staging)`` into a fresh staging
     folder of ``out`` (refused, nothing changed, when ``out`` is a file or a non-empty folder of
     anything else), put in place as a whole, then ``then(work's result)`` there holding its lock
@@ -138,15 +145,16 @@ def write_folder(out: Path, kind: str, work: Callable[[Path], object], *, scenar
         return into_new_folder(Path(out), kind, work, scenario=scenario, marker=marker, then=then)
     except KeyboardInterrupt as err:
         if not hasattr(err, "message"):
-            interrupt_message(err, f"interrupted; nothing in {out} was changed" +
-                              (f". Run again: {again}" if again else ""))
+            interrupt_message(
+                err, f"interrupted; nothing in {out} was changed" + (f". Run again: {again}" if again else "")
+            )
         raise
 
 
 def interrupt_message(err: KeyboardInterrupt, message: str) -> KeyboardInterrupt:
     """Attach ``message`` (what was kept, how to go on) to the interrupt ``err`` for whoever
     reports it (the command line says it and exits 130 or 143); returns ``err``."""
-    err.message = message      # type: ignore[attr-defined]
+    err.message = message  # type: ignore[attr-defined]
     return err
 
 

@@ -116,25 +116,25 @@ class AILC(Controller):
         self.mem = mem = np.zeros(size)
         mem[S_C1], mem[S_C2], mem[S_C3] = cfg.c1, cfg.c2, cfg.c3
         mem[S_DT], mem[S_TAU] = self.dt, cfg.tau
-        mem[S_FILTER_GAIN] = -np.expm1(-self.dt / cfg.tau)   # 1 - exp(-dt/tau), exact ZOH discretisation
+        mem[S_FILTER_GAIN] = -np.expm1(-self.dt / cfg.tau)  # 1 - exp(-dt/tau), exact ZOH discretisation
         mem[S_P_SIGN] = P_SIGN_LYAPUNOV if cfg.p_sign == "lyapunov" else P_SIGN_AS_PRINTED
         mem[S_DERIV] = DERIV_FILTER if cfg.derivative == "filter" else DERIV_DIFFERENCE
         for lo_slot, bounds in ((S_P1_LO, cfg.P1_bounds), (S_P2_LO, cfg.P2_bounds)):
             lo, hi = bounds if bounds is not None else (-np.inf, np.inf)
             mem[lo_slot], mem[lo_slot + 1] = lo, hi
-        mem[S_S1_HI:S_S3_HI + 1] = cfg.S_max if cfg.S_max is not None else np.inf
-        mem[S_X1_MAX:S_X3_MAX + 1] = np.inf
+        mem[S_S1_HI : S_S3_HI + 1] = cfg.S_max if cfg.S_max is not None else np.inf
+        mem[S_X1_MAX : S_X3_MAX + 1] = np.inf
         n, n_est = cfg.nodes, self.n_estimates
         gain = self._view(L_GAIN, n_est)
-        gain[:n], gain[n:2 * n], gain[2 * n:3 * n] = cfg.G1, cfg.G4, cfg.G6
-        gain[3 * n:3 * n + 5] = cfg.G2, cfg.G5, cfg.G7, cfg.G3, cfg.G8
+        gain[:n], gain[n : 2 * n], gain[2 * n : 3 * n] = cfg.G1, cfg.G4, cfg.G6
+        gain[3 * n : 3 * n + 5] = cfg.G2, cfg.G5, cfg.G7, cfg.G3, cfg.G8
         for i in range(3):
             names = list(cfg.NETWORK_INPUTS[i]) + (["time"] if cfg.time_input else [])
             centres = diagonal_centres(n, [tuple(cfg.ranges[m]) for m in names])
             self._view(L_C1 + i, centres.size)[:] = centres.ravel()
             inv_w = [1.0 / cfg.widths[m] for m in names]
             self._view(L_IW1 + i, len(names))[:] = inv_w
-            ev = even_spacing(centres, inv_w)        # Gaussians by recurrence where the centres allow
+            ev = even_spacing(centres, inv_w)  # Gaussians by recurrence where the centres allow
             if ev is None:
                 self.lay[L_EV1 + i] = -1
             else:
@@ -162,8 +162,10 @@ class AILC(Controller):
     @classmethod
     def continuous_refusal(cls, config: AILCConfig) -> str | None:
         if config.derivative != "filter":
-            return ("controller.derivative.method: filter (the backward difference has no continuous-time "
-                    "form here)")
+            return (
+                "controller.derivative.method: filter (the backward difference has no continuous-time "
+                "form here)"
+            )
         return None
 
     @classmethod
@@ -179,19 +181,31 @@ class AILC(Controller):
         back-off of ``ailc init``; broad too)."""
         name, removes = "1/Delta_k held at trial k-1's", f"the robust gain 1/Delta_k's growth into trial {k}"
         before = max(config.delta_a / (k - 1) ** config.delta_l, config.delta_floor) if k > 1 else None
-        now = max(config.delta_a / k ** config.delta_l, config.delta_floor)
-        held = (Experiment(name, removes, why_not="trial 1 has no trial before it") if before is None else
-                Experiment(name, removes, why_not=f"1/Delta_k was already {1 / now:.4g} in trial {k - 1}")
-                if before == now else Experiment(name, removes, {"controller.delta_k.floor": before}))
+        now = max(config.delta_a / k**config.delta_l, config.delta_floor)
+        held = (
+            Experiment(name, removes, why_not="trial 1 has no trial before it")
+            if before is None
+            else Experiment(name, removes, why_not=f"1/Delta_k was already {1 / now:.4g} in trial {k - 1}")
+            if before == now
+            else Experiment(name, removes, {"controller.delta_k.floor": before})
+        )
         gains = ("G1", "G2", "G3", "G4", "G5", "G6", "G7", "G8")
         frozen = {f"controller.{g}": (np.asarray(getattr(config, g)) * FROZEN).tolist() for g in gains}
         halved = {f"controller.{c}": getattr(config, c) / 2.0 for c in ("c1", "c2", "c3")}
-        return [held,
-                Experiment("adaptation frozen within the trial", "the estimates' adaptation over the trial "
-                           f"(eq. 24-26: every gain G_i x {FROZEN:g}, so the estimates stay as the trial "
-                           "starts them)", frozen, broad=True),
-                Experiment("c1-c3 halved", "half of the error feedback of laws 21-23 (c1, c2, c3)", halved,
-                           broad=True)]
+        return [
+            held,
+            Experiment(
+                "adaptation frozen within the trial",
+                "the estimates' adaptation over the trial "
+                f"(eq. 24-26: every gain G_i x {FROZEN:g}, so the estimates stay as the trial "
+                "starts them)",
+                frozen,
+                broad=True,
+            ),
+            Experiment(
+                "c1-c3 halved", "half of the error feedback of laws 21-23 (c1, c2, c3)", halved, broad=True
+            ),
+        ]
 
     @classmethod
     def longer_trial(cls, section: dict, T: float) -> dict:
@@ -213,7 +227,7 @@ class AILC(Controller):
         return ailc_findings.advice(config, context)
 
     def _view(self, key: int, size: int) -> np.ndarray:
-        return self.mem[self.lay[key]:self.lay[key] + size]
+        return self.mem[self.lay[key] : self.lay[key] + size]
 
     # --- learned estimates -------------------------------------------------------------
     @property
@@ -236,16 +250,28 @@ class AILC(Controller):
         """Name the parts of an estimate vector: w1, w2, w3 (n,), S (3,), P (2,)."""
         e = self.estimates() if est is None else est
         n = self.config.nodes
-        return {"w1": e[:n], "w2": e[n:2 * n], "w3": e[2 * n:3 * n], "S": e[3 * n:3 * n + 3],
-                "P": e[3 * n + 3:3 * n + 5]}
+        return {
+            "w1": e[:n],
+            "w2": e[n : 2 * n],
+            "w3": e[2 * n : 3 * n],
+            "S": e[3 * n : 3 * n + 3],
+            "P": e[3 * n + 3 : 3 * n + 5],
+        }
 
     def trial_metrics(self) -> dict:
         """w*_norm: Euclidean norms of the weight vectors; S1..P2: the estimates; delta_k of the trial."""
         est = self.split()
-        return {"w1_norm": float(np.linalg.norm(est["w1"])), "w2_norm": float(np.linalg.norm(est["w2"])),
-                "w3_norm": float(np.linalg.norm(est["w3"])),
-                "S1": float(est["S"][0]), "S2": float(est["S"][1]), "S3": float(est["S"][2]),
-                "P1": float(est["P"][0]), "P2": float(est["P"][1]), "delta_k": float(self.delta(self.k))}
+        return {
+            "w1_norm": float(np.linalg.norm(est["w1"])),
+            "w2_norm": float(np.linalg.norm(est["w2"])),
+            "w3_norm": float(np.linalg.norm(est["w3"])),
+            "S1": float(est["S"][0]),
+            "S2": float(est["S"][1]),
+            "S3": float(est["S"][2]),
+            "P1": float(est["P"][0]),
+            "P2": float(est["P"][1]),
+            "delta_k": float(self.delta(self.k)),
+        }
 
     # --- trials -----------------------------------------------------------------------
     def delta(self, k: int) -> float:
@@ -267,7 +293,7 @@ class AILC(Controller):
         self.mem[S_FIRST] = 1.0
 
     def set_state_bounds(self, max_abs_x) -> None:
-        self.mem[S_X1_MAX:S_X3_MAX + 1] = max_abs_x
+        self.mem[S_X1_MAX : S_X3_MAX + 1] = max_abs_x
 
     def kernel(self) -> Kernel:
         """(controller_step, mem, lay) for the trial loop."""
@@ -289,11 +315,23 @@ def _layout(cfg: AILCConfig) -> tuple[np.ndarray, int]:
     dims = [len(names) + (1 if cfg.time_input else 0) for names in cfg.NETWORK_INPUTS]
     n_est = 3 * n + 5
     sizes = {
-        L_EST: n_est, L_GAIN: n_est,
-        L_C1: n * dims[0], L_IW1: dims[0], L_C2: n * dims[1], L_IW2: dims[1],
-        L_C3: n * dims[2], L_IW3: dims[2],
-        L_XI1: n, L_XI2: n, L_XI3: n, L_Z1: dims[0], L_Z2: dims[1], L_Z3: dims[2],
-        L_EV1: ev_size(dims[0]), L_EV2: ev_size(dims[1]), L_EV3: ev_size(dims[2]),
+        L_EST: n_est,
+        L_GAIN: n_est,
+        L_C1: n * dims[0],
+        L_IW1: dims[0],
+        L_C2: n * dims[1],
+        L_IW2: dims[1],
+        L_C3: n * dims[2],
+        L_IW3: dims[2],
+        L_XI1: n,
+        L_XI2: n,
+        L_XI3: n,
+        L_Z1: dims[0],
+        L_Z2: dims[1],
+        L_Z3: dims[2],
+        L_EV1: ev_size(dims[0]),
+        L_EV2: ev_size(dims[1]),
+        L_EV3: ev_size(dims[2]),
     }
     lay = np.zeros(N_LAY, dtype=np.int64)
     off = N_SCALARS

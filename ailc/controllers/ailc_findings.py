@@ -19,41 +19,61 @@ _ESTIMATES = ("w1_norm", "w2_norm", "w3_norm", "S1", "S2", "S3", "P1", "P2")
 
 P_SIGN_TEXT = {
     "lyapunov": "Lyapunov-consistent: P1_hat_dot = -G3 yr_dot z1, P2_hat_dot = -G8 alpha2_dot z3. With "
-                "alpha1 = ... + P1_hat yr_dot the z1 equation leaves a1 z1 yr_dot (P1_hat - P1); only the "
-                "minus sign cancels it against a1 G3^-1 P1~ P1_hat_dot in V_dot (likewise for P2 with a3 "
-                "and alpha2_dot).",
+    "alpha1 = ... + P1_hat yr_dot the z1 equation leaves a1 z1 yr_dot (P1_hat - P1); only the "
+    "minus sign cancels it against a1 G3^-1 P1~ P1_hat_dot in V_dot (likewise for P2 with a3 "
+    "and alpha2_dot).",
     "as_printed": "as printed in eq. 24 and 26 (P_hat_dot = +G ... z); this sign does not cancel the "
-                  "P-terms in V_dot (see docs/DESIGN.md), so the paper's stability proof does not cover it.",
+    "P-terms in V_dot (see docs/DESIGN.md), so the paper's stability proof does not cover it.",
 }
 
 
 def choices(c: AILCConfig) -> list[tuple[str, str]]:
     """(setting, value) rows for the report; what the paper leaves open is marked."""
     ranges = ", ".join(f"{k} {tuple(round(v, 4) for v in c.ranges[k])} b = {c.widths[k]:g}" for k in c.ranges)
-    projection = ", ".join(x for x in (
-        f"P1 in {c.P1_bounds}" if c.P1_bounds else "", f"P2 in {c.P2_bounds}" if c.P2_bounds else "",
-        f"S_hat <= {c.S_max}" if c.S_max else "") if x)
+    projection = ", ".join(
+        x
+        for x in (
+            f"P1 in {c.P1_bounds}" if c.P1_bounds else "",
+            f"P2 in {c.P2_bounds}" if c.P2_bounds else "",
+            f"S_hat <= {c.S_max}" if c.S_max else "",
+        )
+        if x
+    )
     return [
-        ("Delta_k = a/k^l (paper: a, l not given)",
-         f"a = {c.delta_a:g}, l = {c.delta_l}, floor = {c.delta_floor:g}"
-         + (" (no floor: the robust gain 1/Delta_k grows like k^l)" if c.delta_floor == 0 else
-            f" (1/Delta_k never exceeds {1 / c.delta_floor:g})")),
+        (
+            "Delta_k = a/k^l (paper: a, l not given)",
+            f"a = {c.delta_a:g}, l = {c.delta_l}, floor = {c.delta_floor:g}"
+            + (
+                " (no floor: the robust gain 1/Delta_k grows like k^l)"
+                if c.delta_floor == 0
+                else f" (1/Delta_k never exceeds {1 / c.delta_floor:g})"
+            ),
+        ),
         ("P-law sign (paper: eq. 24/26 print +)", P_SIGN_TEXT[c.p_sign]),
-        ("alpha1_dot, alpha2_dot (paper: not said)",
-         f"first-order command filter, tau = {c.tau:g} s" if c.derivative == "filter"
-         else "backward difference over dt"),
-        ("RBF basis (paper: not spelled out)",
-         f"{c.nodes} Gaussian nodes, xi_j = exp(-sum (z_m - c_jm)^2 / (2 b_m^2)), "
-         "centres evenly spaced per input: " + ranges + ("; time t is an extra input of every network"
-                                                         if c.time_input else "")),
-        ("projection",
-         ("P1, P2 on [1/a_iM, 1/a_im] from the bounds of Assumption 3; " if c.P_from_assumption3 else "")
-         + (projection or "none (as in the paper)")),
+        (
+            "alpha1_dot, alpha2_dot (paper: not said)",
+            f"first-order command filter, tau = {c.tau:g} s"
+            if c.derivative == "filter"
+            else "backward difference over dt",
+        ),
+        (
+            "RBF basis (paper: not spelled out)",
+            f"{c.nodes} Gaussian nodes, xi_j = exp(-sum (z_m - c_jm)^2 / (2 b_m^2)), "
+            "centres evenly spaced per input: "
+            + ranges
+            + ("; time t is an extra input of every network" if c.time_input else ""),
+        ),
+        (
+            "projection",
+            ("P1, P2 on [1/a_iM, 1/a_im] from the bounds of Assumption 3; " if c.P_from_assumption3 else "")
+            + (projection or "none (as in the paper)"),
+        ),
     ]
 
 
-def findings(rows: list[dict], config: AILCConfig, model: ModelParams | None,
-             bounds: Assumption3) -> list[Finding]:
+def findings(
+    rows: list[dict], config: AILCConfig, model: ModelParams | None, bounds: Assumption3
+) -> list[Finding]:
     """The AILC's own verdicts on a campaign's trial rows."""
     resolved = config.resolved(bounds) if bounds else config
     out = [_estimates(rows[-1]), _estimates_bounded(rows, resolved)]
@@ -73,10 +93,14 @@ def _estimates(r: dict) -> Finding:
     num = {f"final_{k}": r[k] for k in _ESTIMATES}
     num["final_inv_delta"] = 1.0 / r["delta_k"]
     num["finite_at_end"] = all(math.isfinite(r[k]) for k in _ESTIMATES)
-    return _estimates_rule.judge(num, lambda v: (
-        f"At the end of trial {r['trial']}: |w1| {fmt(r['w1_norm'])}, |w2| {fmt(r['w2_norm'])}, "
-        f"|w3| {fmt(r['w3_norm'])}, S = ({fmt(r['S1'])}, {fmt(r['S2'])}, {fmt(r['S3'])}), "
-        f"P = ({fmt(r['P1'])}, {fmt(r['P2'])}); robust gain 1/Delta_k = {1 / r['delta_k']:.4g}."))
+    return _estimates_rule.judge(
+        num,
+        lambda v: (
+            f"At the end of trial {r['trial']}: |w1| {fmt(r['w1_norm'])}, |w2| {fmt(r['w2_norm'])}, "
+            f"|w3| {fmt(r['w3_norm'])}, S = ({fmt(r['S1'])}, {fmt(r['S2'])}, {fmt(r['S3'])}), "
+            f"P = ({fmt(r['P1'])}, {fmt(r['P2'])}); robust gain 1/Delta_k = {1 / r['delta_k']:.4g}."
+        ),
+    )
 
 
 def _at_bounds(last: dict, config: AILCConfig) -> list[str]:
@@ -85,13 +109,20 @@ def _at_bounds(last: dict, config: AILCConfig) -> list[str]:
     limits = {name: box for name, box in (("P1", config.P1_bounds), ("P2", config.P2_bounds)) if box}
     if config.S_max:
         limits.update({f"S{i + 1}": (b,) for i, b in enumerate(config.S_max)})
-    return [f"{name} = {b:.4g}" for name, box in limits.items() for b in box
-            if math.isclose(last[name], b, rel_tol=1e-9, abs_tol=1e-12)]
+    return [
+        f"{name} = {b:.4g}"
+        for name, box in limits.items()
+        for b in box
+        if math.isclose(last[name], b, rel_tol=1e-9, abs_tol=1e-12)
+    ]
 
 
-@rule("estimates_bounded", "no when an estimate became non-finite; n/a with fewer than 2 complete trials; "
-      "partly when an estimate ends held at its projection bound (bounded by the projection, not by its law) "
-      "or the norm of all estimates grows more than x1.05 over the last 20% of the trials; else yes")
+@rule(
+    "estimates_bounded",
+    "no when an estimate became non-finite; n/a with fewer than 2 complete trials; "
+    "partly when an estimate ends held at its projection bound (bounded by the projection, not by its law) "
+    "or the norm of all estimates grows more than x1.05 over the last 20% of the trials; else yes",
+)
 def _estimates_bounded_rule(n: dict) -> str:
     if not n["finite"]:
         return "no"
@@ -108,8 +139,13 @@ def _estimates_bounded(rows: list[dict], config: AILCConfig) -> Finding:
     complete = complete_rows(rows)
     est = np.array([[r[k] for k in _ESTIMATES] for r in rows], dtype=float)
     finite = bool(np.all(np.isfinite(est)))
-    num = {"finite": finite, "norm_growth": None, "growth": {}, "at_projection_bound": [],
-           "final": {k: float(rows[-1][k]) for k in _ESTIMATES}}
+    num = {
+        "finite": finite,
+        "norm_growth": None,
+        "growth": {},
+        "at_projection_bound": [],
+        "final": {k: float(rows[-1][k]) for k in _ESTIMATES},
+    }
     if len(complete) >= 2 and finite:
         t = tail(np.array([[r[k] for k in _ESTIMATES] for r in complete], dtype=float))
         num["tail_trials"] = [int(complete[-len(t)]["trial"]), int(complete[-1]["trial"])]
@@ -124,21 +160,29 @@ def _estimates_bounded(rows: list[dict], config: AILCConfig) -> Finding:
             return "Too few complete trials to say."
         g = {k: x for k, x in num["growth"].items() if x is not None}
         fastest = max(g, key=g.get) if g else None
-        text = (f"All finite; the norm of all estimates changed x{num['norm_growth']:.3g} over trials "
-                f"{num['tail_trials'][0]}-{num['tail_trials'][1]}"
-                + (f" (fastest: {fastest} x{g[fastest]:.3g})" if fastest else ""))
+        text = (
+            f"All finite; the norm of all estimates changed x{num['norm_growth']:.3g} over trials "
+            f"{num['tail_trials'][0]}-{num['tail_trials'][1]}"
+            + (f" (fastest: {fastest} x{g[fastest]:.3g})" if fastest else "")
+        )
         if num["at_projection_bound"]:
-            text += (f"; held by the projection: {', '.join(num['at_projection_bound'])} (bounded by the "
-                     "projection, not by its adaptive law)")
+            text += (
+                f"; held by the projection: {', '.join(num['at_projection_bound'])} (bounded by the "
+                "projection, not by its adaptive law)"
+            )
         elif v == "partly":
             text += f"; still growing (more than x{THRESHOLDS['estimates_growth']:g})"
         return text + "."
+
     return _estimates_bounded_rule.judge(num, words)
 
 
-@rule("p_estimates", "n/a without a complete trial; no when an estimate has the wrong sign or ends more than "
-      "a factor 10 from the value it estimates (P1 = 1/Lbar_a, P2 = 1/M_delta); partly when it ends held at "
-      "its projection bound or more than 50% from it; else yes")
+@rule(
+    "p_estimates",
+    "n/a without a complete trial; no when an estimate has the wrong sign or ends more than "
+    "a factor 10 from the value it estimates (P1 = 1/Lbar_a, P2 = 1/M_delta); partly when it ends held at "
+    "its projection bound or more than 50% from it; else yes",
+)
 def _p_estimates_rule(n: dict) -> str:
     if n["trial"] is None:
         return "n/a"
@@ -146,7 +190,7 @@ def _p_estimates_rule(n: dict) -> str:
     for name in ("P1", "P2"):
         est, true = n[f"final_{name}"], n[f"true_{name}"]
         factor = THRESHOLDS["estimate_factor"]
-        if est is None or est * true <= 0 or not 1 / factor <= est / true <= factor:      # (None: NaN)
+        if est is None or est * true <= 0 or not 1 / factor <= est / true <= factor:  # (None: NaN)
             return "no"
         if name in n["pinned"] or abs(est / true - 1.0) > THRESHOLDS["estimate_near"]:
             worst = "partly"
@@ -158,9 +202,14 @@ def _p_estimates(rows: list[dict], model: ModelParams, config: AILCConfig) -> Fi
     P2 = 1/a3), and whether a projection held it (:func:`_p_estimates_rule`)."""
     complete = complete_rows(rows)
     r = complete[-1] if complete else None
-    num = {"trial": r["trial"] if r else None, "true_P1": 1.0 / model.Lbar_a, "true_P2": 1.0 / model.M_delta,
-           "final_P1": r["P1"] if r else None, "final_P2": r["P2"] if r else None,
-           "pinned": [b.split(" ")[0] for b in _at_bounds(r, config) if b.startswith("P")] if r else []}
+    num = {
+        "trial": r["trial"] if r else None,
+        "true_P1": 1.0 / model.Lbar_a,
+        "true_P2": 1.0 / model.M_delta,
+        "final_P1": r["P1"] if r else None,
+        "final_P2": r["P2"] if r else None,
+        "pinned": [b.split(" ")[0] for b in _at_bounds(r, config) if b.startswith("P")] if r else [],
+    }
 
     def words(v: str) -> str:
         if v == "n/a":
@@ -170,18 +219,23 @@ def _p_estimates(rows: list[dict], model: ModelParams, config: AILCConfig) -> Fi
             est, true = num[f"final_{name}"], num[f"true_{name}"]
             held = " (held at its projection bound)" if name in num["pinned"] else ""
             parts.append(f"{name}_hat = {fmt(est)} against {what} = {true:.3g}, x{est / true:.3g}{held}")
-        tail_words = {"yes": "both estimate their values (within 50%)",
-                      "partly": ("at least one is held by its projection or ends more than 50% from its "
-                                   "value"),
-                      "no": "one went to the wrong sign or ended more than a factor 10 from its value"}[v]
+        tail_words = {
+            "yes": "both estimate their values (within 50%)",
+            "partly": ("at least one is held by its projection or ends more than 50% from its value"),
+            "no": "one went to the wrong sign or ended more than a factor 10 from its value",
+        }[v]
         return f"At the end of trial {num['trial']}: " + "; ".join(parts) + f": {tail_words}."
+
     return _p_estimates_rule.judge(num, words)
 
 
-@rule("robust_gain", "yes when no trial diverged (the growing robust gain 1/Delta_k did not destabilise the "
-                     "loop "
-      "within the trials run); undetermined when one diverged: only a re-flight with 1/Delta_k held at the "
-      "previous trial's value (ailc explain) can tell whether its growth is the cause")
+@rule(
+    "robust_gain",
+    "yes when no trial diverged (the growing robust gain 1/Delta_k did not destabilise the "
+    "loop "
+    "within the trials run); undetermined when one diverged: only a re-flight with 1/Delta_k held at the "
+    "previous trial's value (ailc explain) can tell whether its growth is the cause",
+)
 def _robust_gain_rule(n: dict) -> str:
     return "yes" if n["diverged_trial"] is None else "undetermined"
 
@@ -192,30 +246,42 @@ def _robust_gain(rows: list[dict]) -> Finding:
     inv = np.array([1.0 / r["delta_k"] for r in rows])
     div = first_diverged(rows)
     k = div["trial"] if div else None
-    num = {"inv_delta_last": float(inv[-1]), "diverged_trial": k,
-           "inv_delta_failed": float(inv[k - 1]) if k else None,
-           "inv_delta_before": float(inv[k - 2]) if k and k >= 2 else None}
+    num = {
+        "inv_delta_last": float(inv[-1]),
+        "diverged_trial": k,
+        "inv_delta_failed": float(inv[k - 1]) if k else None,
+        "inv_delta_before": float(inv[k - 2]) if k and k >= 2 else None,
+    }
 
     def words(v: str) -> str:
         if v == "yes":
             capped = len(inv) > 1 and inv[-1] == inv[-2]
             cap = int(np.argmax(inv == inv[-1])) + 1
-            return (f"1/Delta_k grew to {inv[-1]:.4g}" + (f" (held there by the floor from trial {cap} on)"
-                                                          if capped else "")
-                    + f" without destabilising the loop within the {len(rows)} trials run.")
+            return (
+                f"1/Delta_k grew to {inv[-1]:.4g}"
+                + (f" (held there by the floor from trial {cap} on)" if capped else "")
+                + f" without destabilising the loop within the {len(rows)} trials run."
+            )
         text = f"Trial {k} diverged with 1/Delta_k = {num['inv_delta_failed']:.4g}"
         before = num["inv_delta_before"]
         if before is None:
-            return text + (" (the first trial: the gain had not grown); from these numbers alone whether "
-                           "it is the cause is undetermined (the re-flights of the cause finding, or ailc "
-                           "explain, say).")
+            return text + (
+                " (the first trial: the gain had not grown); from these numbers alone whether "
+                "it is the cause is undetermined (the re-flights of the cause finding, or ailc "
+                "explain, say)."
+            )
         if before == num["inv_delta_failed"]:
-            return (text + f", unchanged from trial {k - 1}, which ran to its end: its growth into trial {k} "
-                    "is not the cause (it did not grow); whether its level is, from these numbers alone, is "
-                    "undetermined (the re-flights of the cause finding, or ailc explain, say).")
-        return (text + f", against {before:.4g} in trial {k - 1}, which ran to its end; from these numbers "
-                "alone whether its growth is the cause is undetermined (a re-flight with it held says: the "
-                "cause finding, or ailc explain).")
+            return (
+                text + f", unchanged from trial {k - 1}, which ran to its end: its growth into trial {k} "
+                "is not the cause (it did not grow); whether its level is, from these numbers alone, is "
+                "undetermined (the re-flights of the cause finding, or ailc explain, say)."
+            )
+        return (
+            text + f", against {before:.4g} in trial {k - 1}, which ran to its end; from these numbers "
+            "alone whether its growth is the cause is undetermined (a re-flight with it held says: the "
+            "cause finding, or ailc explain)."
+        )
+
     return _robust_gain_rule.judge(num, words)
 
 
@@ -230,14 +296,18 @@ def advice(c: AILCConfig, context) -> list[str]:
     if c.time_input:
         lo, hi = c.ranges["time"]
         if lo > 0.0 or hi < T:
-            out.append(f"controller.rbf.time.range [{lo:g}, {hi:g}] s does not span the trial [0, {T:g}] s: "
-                       "the time network cannot tell the instants outside it apart (learning stalls there)")
+            out.append(
+                f"controller.rbf.time.range [{lo:g}, {hi:g}] s does not span the trial [0, {T:g}] s: "
+                "the time network cannot tell the instants outside it apart (learning stalls there)"
+            )
     glo, ghi = c.ranges["gamma"]
     ylo, yhi = context.yr_range
     if ylo < glo or yhi > ghi:
-        out.append(f"controller.rbf.gamma.range [{glo:g}, {ghi:g}] rad does not contain the reference's "
-                   f"[{ylo:.4g}, {yhi:.4g}] rad: gamma near the reference lies beyond the network's last "
-                   "centre")
+        out.append(
+            f"controller.rbf.gamma.range [{glo:g}, {ghi:g}] rad does not contain the reference's "
+            f"[{ylo:.4g}, {yhi:.4g}] rad: gamma near the reference lies beyond the network's last "
+            "centre"
+        )
     return out + _noise_advice(c, context)
 
 
@@ -266,9 +336,9 @@ def _noise_advice(c: AILCConfig, context) -> list[str]:
     if not any(context.sensor_noise) or context.u_range is None:
         return []
     try:
-        c = c.resolved(context.bounds)      # (the P boxes from Assumption 3, as the controller flies them)
+        c = c.resolved(context.bounds)  # (the P boxes from Assumption 3, as the controller flies them)
     except AILCError:
-        pass                                # (reported by the checks that build the controller)
+        pass  # (reported by the checks that build the controller)
     travel = context.u_range[1] - context.u_range[0]
     gains = noise_gains(c, context.dt)
     effect = [g * s for g, s in zip(gains, context.sensor_noise)]
@@ -276,10 +346,12 @@ def _noise_advice(c: AILCConfig, context) -> list[str]:
     if effect[worst] <= NOISE_SHARE * travel:
         return []
     names = ("gamma", "alpha", "q")
-    return [f"disturbances.sensor.noise: a noise of {context.sensor_noise[worst]:g} on the measured "
-            f"{names[worst]} moves u by about {effect[worst]:.3g} rad in one sample (x{gains[worst]:.3g}: "
-            "the "
-            "laws 21-23 differentiate the measured state through the command filters), more than "
-            f"{100 * NOISE_SHARE:g}% of the elevator's travel ({travel:.3g} rad): the loop is likely to "
-            "saturate or diverge at once; a smaller noise, slower command filters (a larger "
-            "controller.derivative.tau) or smaller gains c1-c3 lower it"]
+    return [
+        f"disturbances.sensor.noise: a noise of {context.sensor_noise[worst]:g} on the measured "
+        f"{names[worst]} moves u by about {effect[worst]:.3g} rad in one sample (x{gains[worst]:.3g}: "
+        "the "
+        "laws 21-23 differentiate the measured state through the command filters), more than "
+        f"{100 * NOISE_SHARE:g}% of the elevator's travel ({travel:.3g} rad): the loop is likely to "
+        "saturate or diverge at once; a smaller noise, slower command filters (a larger "
+        "controller.derivative.tau) or smaller gains c1-c3 lower it"
+    ]

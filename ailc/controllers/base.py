@@ -214,8 +214,9 @@ def check_controller(ctl: Controller, dt: float, n_steps: int = 20) -> None:
     columns.
     """
     labels = ctl.trace_labels
-    assert labels[:len(COMMON_TRACE)] == COMMON_TRACE, \
+    assert labels[: len(COMMON_TRACE)] == COMMON_TRACE, (
         f"trace_labels must start with {COMMON_TRACE}, got {labels}"
+    )
     missing = [c for c in REQUIRED_TRACE if c not in labels]
     assert not missing, f"trace_labels lack {missing}"
     start = ctl.state()

@@ -50,9 +50,22 @@ from ailc.core import schema
 from ailc.core.errors import ScenarioError
 from ailc.plants.facts import PARAM_NAMES, ModelParams
 
-__all__ = ["Weights", "Design", "design_lqr", "state_space", "zoh", "model_spec", "weights_spec",
-           "DESIGN_PARAMS", "linear_radius", "Basis", "basis_spec", "design_weights", "GAMMA_TOLERANCE",
-           "U_ASK_FACTOR"]
+__all__ = [
+    "Weights",
+    "Design",
+    "design_lqr",
+    "state_space",
+    "zoh",
+    "model_spec",
+    "weights_spec",
+    "DESIGN_PARAMS",
+    "linear_radius",
+    "Basis",
+    "basis_spec",
+    "design_weights",
+    "GAMMA_TOLERANCE",
+    "U_ASK_FACTOR",
+]
 
 #: the model parameters the linear design uses (the others are accepted and ignored)
 DESIGN_PARAMS = ("Lbar_a", "M_alpha", "M_q", "M_delta")
@@ -93,8 +106,10 @@ class Basis:
     @classmethod
     def from_mapping(cls, d: dict) -> "Basis":
         r = d.get("u_range")
-        return cls(*(float(d[k]) for k in ("gamma", "time", "alpha", "q", "u_ask")),
-                   (float(r[0]), float(r[1])) if r is not None else None)
+        return cls(
+            *(float(d[k]) for k in ("gamma", "time", "alpha", "q", "u_ask")),
+            (float(r[0]), float(r[1])) if r is not None else None,
+        )
 
     def as_dict(self) -> dict:
         out = {k: float(getattr(self, k)) for k in ("gamma", "time", "alpha", "q", "u_ask")}
@@ -107,26 +122,37 @@ class Basis:
         if self.u_range is not None:
             return min(-self.u_range[0], self.u_range[1]), (
                 f"the elevator's travel from trim on its shorter side, min({-self.u_range[0]:.4g}, "
-                f"{self.u_range[1]:.4g}) rad")
-        return U_ASK_FACTOR * self.u_ask, (f"no elevator travel: {U_ASK_FACTOR:g} x the half-span of the u_r "
-                                           f"the reference asks ({self.u_ask:.4g} rad)")
+                f"{self.u_range[1]:.4g}) rad"
+            )
+        return U_ASK_FACTOR * self.u_ask, (
+            f"no elevator travel: {U_ASK_FACTOR:g} x the half-span of the u_r "
+            f"the reference asks ({self.u_ask:.4g} rad)"
+        )
 
 
 def design_weights(given: dict, basis: Basis | None, integral: bool) -> tuple[Weights, dict[str, str]]:
     """The LQR weights in force (module docstring): those ``given`` (``controller.weights``), the
     others by Bryson's rule on ``basis``; and for each weight, how it was set, in words."""
     if basis is None:
-        rules = {k: "given" if k in given else "no basis: Bryson's rule at 1 mrad, 1 mrad s, 1 rad; alpha, "
-                 "q unweighted" for k in _WEIGHT_NAMES}
+        rules = {
+            k: "given"
+            if k in given
+            else "no basis: Bryson's rule at 1 mrad, 1 mrad s, 1 rad; alpha, q unweighted"
+            for k in _WEIGHT_NAMES
+        }
         return Weights(**given), rules
     tol = GAMMA_TOLERANCE * basis.gamma
     u_max, u_rule = basis.u_max()
-    scale = {"gamma": (tol, f"{GAMMA_TOLERANCE:g} x the reference's peak deviation {basis.gamma:.4g} rad"),
-             "integral": (tol * basis.time, f"the gamma tolerance {tol:.4g} rad x the reference's time scale "
-                                            f"{basis.time:.4g} s"),
-             "alpha": (basis.alpha, "the half-span of the alpha_r the reference asks"),
-             "q": (basis.q, "the half-span of the q_r the reference asks"),
-             "u": (u_max, u_rule)}
+    scale = {
+        "gamma": (tol, f"{GAMMA_TOLERANCE:g} x the reference's peak deviation {basis.gamma:.4g} rad"),
+        "integral": (
+            tol * basis.time,
+            f"the gamma tolerance {tol:.4g} rad x the reference's time scale {basis.time:.4g} s",
+        ),
+        "alpha": (basis.alpha, "the half-span of the alpha_r the reference asks"),
+        "q": (basis.q, "the half-span of the q_r the reference asks"),
+        "u": (u_max, u_rule),
+    }
     values, rules = {}, {}
     for k in _WEIGHT_NAMES:
         if k == "integral" and not integral:
@@ -135,7 +161,7 @@ def design_weights(given: dict, basis: Basis | None, integral: bool) -> tuple[We
             values[k], rules[k] = given[k], "given"
         else:
             x, why = scale[k]
-            values[k], rules[k] = 1.0 / x ** 2, f"Bryson: 1/x^2, x = {x:.4g} = {why}"
+            values[k], rules[k] = 1.0 / x**2, f"Bryson: 1/x^2, x = {x:.4g} = {why}"
     return Weights(**values), rules
 
 
@@ -163,11 +189,15 @@ class Design:
         return bool(np.max(np.abs(self.eigenvalues)) < 1.0)
 
     def to_json(self) -> dict:
-        return {"K": self.K.tolist(), "integral": self.integral,
-                "closed_loop_max_abs_eigenvalue": float(np.max(np.abs(self.eigenvalues))),
-                "closed_loop_decay_rates_1_s": sorted(float(v) for v in
-                                                      -np.log(np.abs(self.eigenvalues)) / self.dt),
-                "stable": self.stable}
+        return {
+            "K": self.K.tolist(),
+            "integral": self.integral,
+            "closed_loop_max_abs_eigenvalue": float(np.max(np.abs(self.eigenvalues))),
+            "closed_loop_decay_rates_1_s": sorted(
+                float(v) for v in -np.log(np.abs(self.eigenvalues)) / self.dt
+            ),
+            "stable": self.stable,
+        }
 
 
 def state_space(model: ModelParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -182,7 +212,8 @@ def state_space(model: ModelParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]
 def zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """(Ad, Bd) of x_dot = A x + B u with u held over ``dt`` (s): the exponential of the block
     matrix [[A, B], [0, 0]] dt, the very operations of ``scipy.signal.cont2discrete(method="zoh")``
-    (bit for bit, tests/controllers/test_baseline_controllers.py) without importing scipy.signal (~1 s here)."""
+    (bit for bit, tests/controllers/test_baseline_controllers.py) without importing scipy.signal
+    (~1 s here)."""
     import scipy.linalg  # deferred (scipy)
 
     n, m = A.shape[0], B.shape[1]
@@ -190,8 +221,9 @@ def zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray
     return ms[:, :n], ms[:, n:]
 
 
-def design_lqr(model: ModelParams, dt: float, weights: Weights, integral: bool, path: str = "controller"
-               ) -> Design:
+def design_lqr(
+    model: ModelParams, dt: float, weights: Weights, integral: bool, path: str = "controller"
+) -> Design:
     """The discrete LQR design on ``model`` sampled at ``dt`` (s); ScenarioError naming
     ``path.weights`` when the Riccati equation has no stabilising solution."""
     import scipy.linalg  # deferred (scipy): reading a scenario, ailc schema and list need none
@@ -209,12 +241,24 @@ def design_lqr(model: ModelParams, dt: float, weights: Weights, integral: bool, 
     try:
         X = scipy.linalg.solve_discrete_are(Aa, Ba, Q, R)
     except (np.linalg.LinAlgError, ValueError) as err:
-        raise ScenarioError(f"{path}.weights", f"the Riccati equation has no stabilising solution for the "
-                            f"model {model.summary()} at dt = {dt:g} s ({err})") from None
+        raise ScenarioError(
+            f"{path}.weights",
+            f"the Riccati equation has no stabilising solution for the "
+            f"model {model.summary()} at dt = {dt:g} s ({err})",
+        ) from None
     K = np.linalg.solve(R + Ba.T @ X @ Ba, Ba.T @ X @ Aa)
     A_cl = Aa - Ba @ K
-    return Design(K=K, Ad=Ad, Bd=Bd, C=C, A_cl=A_cl, eigenvalues=np.linalg.eigvals(A_cl), X=X,
-                  integral=integral, dt=float(dt))
+    return Design(
+        K=K,
+        Ad=Ad,
+        Bd=Bd,
+        C=C,
+        A_cl=A_cl,
+        eigenvalues=np.linalg.eigvals(A_cl),
+        X=X,
+        integral=integral,
+        dt=float(dt),
+    )
 
 
 def linear_radius(model, fb: LinearFeedback, dt: float, delay: int, gain: float, lag: float = 0.0) -> float:
@@ -226,27 +270,28 @@ def linear_radius(model, fb: LinearFeedback, dt: float, delay: int, gain: float,
     Ad, Bd = zoh(*state_space(model)[:2], dt)
     C = state_space(model)[2]
     ni = 1 if fb.integral else 0
-    n_z, i_l = 3 + ni, 3 + ni                           # (x, xi) and the lag's index
+    n_z, i_l = 3 + ni, 3 + ni  # (x, xi) and the lag's index
     N = n_z + 1 + delay
     u = np.zeros(N)
-    u[:n_z] = -np.asarray(fb.K, dtype=float)[:n_z]      # u[n] = -K (x, xi)
-    src = u if delay == 0 else np.eye(N)[N - 1]         # the command the actuator takes: u[n - d]
-    l_now = lag * np.eye(N)[i_l] + (1.0 - lag) * src    # l[n] = a l[n-1] + (1 - a) u[n - d]
+    u[:n_z] = -np.asarray(fb.K, dtype=float)[:n_z]  # u[n] = -K (x, xi)
+    src = u if delay == 0 else np.eye(N)[N - 1]  # the command the actuator takes: u[n - d]
+    l_now = lag * np.eye(N)[i_l] + (1.0 - lag) * src  # l[n] = a l[n-1] + (1 - a) u[n - d]
     M = np.zeros((N, N))
     M[:3, :3] = Ad
-    M[:3] += gain * np.outer(Bd[:, 0], l_now)           # x[n+1] = Ad x + Bd g l[n]
+    M[:3] += gain * np.outer(Bd[:, 0], l_now)  # x[n+1] = Ad x + Bd g l[n]
     if ni:
-        M[3, :3] += dt * C[0]                           # xi[n+1] = xi + dt (gamma - y_r)
+        M[3, :3] += dt * C[0]  # xi[n+1] = xi + dt (gamma - y_r)
         M[3, 3] = 1.0
     M[i_l] = l_now
     if delay:
-        M[i_l + 1] = u                                  # the newest command into the register
+        M[i_l + 1] = u  # the newest command into the register
         for j in range(2, delay + 1):
             M[i_l + j, i_l + j - 1] = 1.0
     return float(np.max(np.abs(np.linalg.eigvals(M))))
 
 
 # --- the scenario's keys ---------------------------------------------------------------------------
+
 
 def model_spec(path, v) -> dict:
     """``controller.model``: the design model's parameters (names of :class:`ModelParams`;
@@ -255,13 +300,22 @@ def model_spec(path, v) -> dict:
     return _MODEL(path, v)
 
 
-_MODEL = schema.fields({k: (schema.positive if k in ("Lbar_a", "M_delta", "VT", "g") else schema.number)
-                        for k in PARAM_NAMES}, required=DESIGN_PARAMS)
+_MODEL = schema.fields(
+    {k: (schema.positive if k in ("Lbar_a", "M_delta", "VT", "g") else schema.number) for k in PARAM_NAMES},
+    required=DESIGN_PARAMS,
+)
 model_spec.json_schema = _MODEL.json
 
 
-@schema.with_json({"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2,
-                   "description": "[nose-down < 0, nose-up > 0] rad from trim"})
+@schema.with_json(
+    {
+        "type": "array",
+        "items": {"type": "number"},
+        "minItems": 2,
+        "maxItems": 2,
+        "description": "[nose-down < 0, nose-up > 0] rad from trim",
+    }
+)
 def _basis_range(path, v) -> tuple[float, float]:
     lo, hi = schema.interval(path, v)
     if not lo < 0.0 < hi:
@@ -270,15 +324,24 @@ def _basis_range(path, v) -> tuple[float, float]:
 
 
 #: validator of ``controller.basis`` (:class:`Basis`; ``Basis.from_mapping`` makes it typed)
-basis_spec = schema.fields({"gamma": schema.positive, "time": schema.positive, "alpha": schema.positive,
-                            "q": schema.positive, "u_ask": schema.positive, "u_range": _basis_range},
-                           required=("gamma", "time", "alpha", "q", "u_ask"),
-                           doc="the facts the default design is drawn from (ailc baselines writes it)")
+basis_spec = schema.fields(
+    {
+        "gamma": schema.positive,
+        "time": schema.positive,
+        "alpha": schema.positive,
+        "q": schema.positive,
+        "u_ask": schema.positive,
+        "u_range": _basis_range,
+    },
+    required=("gamma", "time", "alpha", "q", "u_ask"),
+    doc="the facts the default design is drawn from (ailc baselines writes it)",
+)
 
 
 def weights_spec(integral: bool):
     """Validator of ``controller.weights`` (``integral`` only with integral action); the
     validated mapping, ``Weights(**mapping)`` makes it typed."""
     names = ("gamma", "alpha", "q", "integral", "u") if integral else ("gamma", "alpha", "q", "u")
-    return schema.fields({k: (schema.positive if k in ("gamma", "integral", "u") else schema.non_negative)
-                          for k in names})
+    return schema.fields(
+        {k: (schema.positive if k in ("gamma", "integral", "u") else schema.non_negative) for k in names}
+    )

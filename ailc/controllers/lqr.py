@@ -37,8 +37,17 @@ from ailc.kernels.lqr_layout import M_AR_PREV, M_FIRST, M_X1, M_X3, M_XI, N_MEM
 from ailc.kernels.types import Kernel
 from ailc.plants.facts import ModelParams
 
-__all__ = ["LQRConfig", "LQR", "TRACE_LABELS", "feedback_gains", "common_spec", "common_config",
-           "model_baseline", "design_choices", "design_weights_json"]
+__all__ = [
+    "LQRConfig",
+    "LQR",
+    "TRACE_LABELS",
+    "feedback_gains",
+    "common_spec",
+    "common_config",
+    "model_baseline",
+    "design_choices",
+    "design_weights_json",
+]
 
 #: the trace columns: COMMON_TRACE, z1 (rad), u (rad), alpha_r (rad), q_r (rad/s), xi (rad s)
 TRACE_LABELS = (*COMMON_TRACE, "z1", "u", "alpha_r", "q_r", "xi")
@@ -59,14 +68,19 @@ class LQRConfig:
 def feedback_gains(design: Design, model: ModelParams, feedforward: bool, dt: float) -> np.ndarray:
     """The kernel's gain array (G_* slots) of a design (K_int = 0 without integral action)."""
     k = design.K[0]
-    return np.array([k[0], k[1], k[2], k[3] if design.integral else 0.0,
-                     1.0 / model.Lbar_a if feedforward else 0.0, dt])
+    return np.array(
+        [k[0], k[1], k[2], k[3] if design.integral else 0.0, 1.0 / model.Lbar_a if feedforward else 0.0, dt]
+    )
 
 
 def common_spec(integral: bool) -> dict:
     """The keys every model-based baseline shares (model, basis, weights, feedforward)."""
-    return {"model": model_spec, "basis": basis_spec, "weights": weights_spec(integral),
-            "feedforward": schema.choice(("model", "none"))}
+    return {
+        "model": model_spec,
+        "basis": basis_spec,
+        "weights": weights_spec(integral),
+        "feedforward": schema.choice(("model", "none")),
+    }
 
 
 def common_config(v: dict, integral: bool) -> dict:
@@ -74,8 +88,13 @@ def common_config(v: dict, integral: bool) -> dict:
     rules are those of :func:`~ailc.controllers.linear_design.design_weights`)."""
     basis = Basis.from_mapping(v["basis"]) if v.get("basis") else None
     weights, rules = design_weights(v.get("weights") or {}, basis, integral)
-    return {"model": ModelParams.from_mapping(v["model"]), "weights": weights, "weight_rules": rules,
-            "feedforward": v.get("feedforward", "model") == "model", "basis": basis}
+    return {
+        "model": ModelParams.from_mapping(v["model"]),
+        "weights": weights,
+        "weight_rules": rules,
+        "feedforward": v.get("feedforward", "model") == "model",
+        "basis": basis,
+    }
 
 
 def model_baseline(kind: str, model: ModelParams, basis: Basis) -> dict:
@@ -87,24 +106,38 @@ def design_weights_json(weights: Weights, rules: dict, basis: Basis | None, inte
     """The weights in force with the rule that set each, and the basis (the baselines report's)."""
     names = ("gamma", "alpha", "q", *(("integral",) if integral else ()), "u")
     table = {k: {"value": float(getattr(weights, k)), "rule": rules.get(k, "given")} for k in names}
-    return {"weights": table,
-            "basis": basis.as_dict() if basis is not None else None}
+    return {"weights": table, "basis": basis.as_dict() if basis is not None else None}
 
 
-def design_choices(model: ModelParams, weights: Weights, rules: dict, feedforward: bool, integral: bool
-                   ) -> list:
+def design_choices(
+    model: ModelParams, weights: Weights, rules: dict, feedforward: bool, integral: bool
+) -> list:
     """The report's rows for an LQR design: every weight with the rule that set it."""
     names = ("gamma", "alpha", "q", *(("integral",) if integral else ()), "u")
-    units = {"gamma": "1/rad^2", "alpha": "1/rad^2", "q": "s^2/rad^2", "integral": "1/(rad s)^2",
-             "u": "1/rad^2"}
+    units = {
+        "gamma": "1/rad^2",
+        "alpha": "1/rad^2",
+        "q": "s^2/rad^2",
+        "integral": "1/(rad s)^2",
+        "u": "1/rad^2",
+    }
     return [
         ("design model (linearised reduced model at gamma = 0)", model.summary()),
-        *((f"LQR weight on {k}", f"{getattr(weights, k):.4g} {units[k]} ({rules.get(k, 'given')})")
-          for k in names),
-        ("LQR design", "discrete (ZOH at dt, scipy.linalg.solve_discrete_are)"
-         + (", integral of gamma - y_r as a fourth state" if integral else ", no integrator")),
-        ("reference feed-forward", "alpha_r = y_r_dot/Lbar_a, q_r = y_r_dot + alpha_r_dot" if feedforward
-         else "none (alpha and q regulated to 0)"),
+        *(
+            (f"LQR weight on {k}", f"{getattr(weights, k):.4g} {units[k]} ({rules.get(k, 'given')})")
+            for k in names
+        ),
+        (
+            "LQR design",
+            "discrete (ZOH at dt, scipy.linalg.solve_discrete_are)"
+            + (", integral of gamma - y_r as a fourth state" if integral else ", no integrator"),
+        ),
+        (
+            "reference feed-forward",
+            "alpha_r = y_r_dot/Lbar_a, q_r = y_r_dot + alpha_r_dot"
+            if feedforward
+            else "none (alpha and q regulated to 0)",
+        ),
     ]
 
 
@@ -121,7 +154,7 @@ class LQR(Controller):
         self.design = design_lqr(config.model, self.dt, config.weights, integral=True, path=path)
         self.gains = feedback_gains(self.design, config.model, config.feedforward, self.dt)
         self.mem = np.zeros(N_MEM)
-        self.mem[M_X1:M_X3 + 1] = np.inf
+        self.mem[M_X1 : M_X3 + 1] = np.inf
         self.k = 0
 
     @classmethod
@@ -154,7 +187,7 @@ class LQR(Controller):
         return Kernel(lqr_step, self.mem, self.gains)
 
     def set_state_bounds(self, max_abs_x) -> None:
-        self.mem[M_X1:M_X3 + 1] = max_abs_x
+        self.mem[M_X1 : M_X3 + 1] = max_abs_x
 
     def begin_trial(self, k: int) -> None:
         """Trial k: the integrator and the feed-forward's difference restart."""

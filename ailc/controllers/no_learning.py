@@ -41,15 +41,22 @@ class AILCNoLearning(AILC):
 
     @classmethod
     def choices(cls, config: AILCConfig) -> list[tuple[str, str]]:
-        return [("learning", "off: every trial starts from the initial estimates, Delta_k = Delta_1 "
-                 "(ailc_no_learning)"), *super().choices(config)]
+        return [
+            (
+                "learning",
+                "off: every trial starts from the initial estimates, Delta_k = Delta_1 (ailc_no_learning)",
+            ),
+            *super().choices(config),
+        ]
 
     @classmethod
     def baseline_section(cls, own_type: str, own_section: dict, model: ModelParams, basis) -> dict:
         """The scenario's own AILC section with this type: the same keys, learning off."""
         if controller_class(own_type) is not AILC:
-            raise AILCError("ailc_no_learning reuses the scenario's AILC section; this scenario's "
-                            f"controller is {own_type!r}")
+            raise AILCError(
+                "ailc_no_learning reuses the scenario's AILC section; this scenario's "
+                f"controller is {own_type!r}"
+            )
         return {**own_section, "type": cls.kind}
 
     def initial_estimates(self) -> np.ndarray:

@@ -90,30 +90,38 @@ class ILCDesign:
     """The learning law in force and its convergence check (units as the keys')."""
 
     feedback: Design
-    dc_gain: float            # P(1), rad of gamma per rad of u_ff
-    group_delay: float        # s, at 1e-3 rad/s
+    dc_gain: float  # P(1), rad of gamma per rad of u_ff
+    group_delay: float  # s, at 1e-3 rad/s
     lead: int
     learning_gain_p: float
     learning_gain_d: float
-    q_cutoff: float           # Hz
+    q_cutoff: float  # Hz
     b: np.ndarray
     a: np.ndarray
-    rho: float                # max |Q (1 - L P)| over the grid
-    rho_frequency: float      # rad/s where it is reached
-    band: float               # rad/s: the lowest frequency with |1 - L P| >= 1 (Nyquist if none)
-    defaults: tuple           # the keys set by the rule
+    rho: float  # max |Q (1 - L P)| over the grid
+    rho_frequency: float  # rad/s where it is reached
+    band: float  # rad/s: the lowest frequency with |1 - L P| >= 1 (Nyquist if none)
+    defaults: tuple  # the keys set by the rule
 
     @property
     def holds(self) -> bool:
         return self.rho < 1.0
 
     def to_json(self) -> dict:
-        return {"feedback": self.feedback.to_json(), "dc_gain": self.dc_gain,
-                "group_delay_s": self.group_delay,
-                "lead_samples": self.lead, "learning_gain_p": self.learning_gain_p,
-                "learning_gain_d": self.learning_gain_d, "q_cutoff_hz": self.q_cutoff, "rho": self.rho,
-                "rho_at_rad_s": self.rho_frequency, "band_rad_s": self.band, "condition_holds": self.holds,
-                "from_rule": list(self.defaults)}
+        return {
+            "feedback": self.feedback.to_json(),
+            "dc_gain": self.dc_gain,
+            "group_delay_s": self.group_delay,
+            "lead_samples": self.lead,
+            "learning_gain_p": self.learning_gain_p,
+            "learning_gain_d": self.learning_gain_d,
+            "q_cutoff_hz": self.q_cutoff,
+            "rho": self.rho,
+            "rho_at_rad_s": self.rho_frequency,
+            "band_rad_s": self.band,
+            "condition_holds": self.holds,
+            "from_rule": list(self.defaults),
+        }
 
 
 def closed_loop_response(fb: Design, theta: np.ndarray) -> np.ndarray:
@@ -121,8 +129,9 @@ def closed_loop_response(fb: Design, theta: np.ndarray) -> np.ndarray:
     import scipy.linalg  # deferred (scipy, here and below): ailc schema and list need none
 
     eye = np.eye(fb.A_cl.shape[0])
-    return np.array([(fb.C @ scipy.linalg.solve(np.exp(1j * th) * eye - fb.A_cl, fb.Bd))[0, 0]
-                     for th in theta])
+    return np.array(
+        [(fb.C @ scipy.linalg.solve(np.exp(1j * th) * eye - fb.A_cl, fb.Bd))[0, 0] for th in theta]
+    )
 
 
 def _rho(theta, one_minus_lp, cutoff, dt):
@@ -168,18 +177,36 @@ def design_ilc(cfg: PDILCConfig, dt: float, path: str = "controller") -> ILCDesi
         fits = [fc for fc in grid if _rho(theta, one, fc, dt)[0] <= RHO_TARGET]
         cutoff, defaults = (fits[-1] if fits else grid[0]), defaults + ["q_cutoff"]
     elif cfg.q_cutoff >= nyquist:
-        raise ScenarioError(f"{path}.q_cutoff", f"must be below the Nyquist frequency {nyquist:g} Hz "
-                            f"(dt = {dt:g} s), got {cfg.q_cutoff:g}")
+        raise ScenarioError(
+            f"{path}.q_cutoff",
+            f"must be below the Nyquist frequency {nyquist:g} Hz (dt = {dt:g} s), got {cfg.q_cutoff:g}",
+        )
     else:
         cutoff = cfg.q_cutoff
     rho, i, b, a = _rho(theta, one, cutoff, dt)
-    return ILCDesign(fb, dc, tau, int(lead), float(lp), float(ld), float(cutoff), b, a, rho,
-                     float(theta[i] / dt), band, tuple(defaults))
+    return ILCDesign(
+        fb,
+        dc,
+        tau,
+        int(lead),
+        float(lp),
+        float(ld),
+        float(cutoff),
+        b,
+        a,
+        rho,
+        float(theta[i] / dt),
+        band,
+        tuple(defaults),
+    )
 
 
-@rule("ilc_condition", "yes when the ILC's monotonic-convergence condition max |Q (1 - L P)| < 1 holds on "
-                       "the "
-      "design model, else no")
+@rule(
+    "ilc_condition",
+    "yes when the ILC's monotonic-convergence condition max |Q (1 - L P)| < 1 holds on "
+    "the "
+    "design model, else no",
+)
 def _ilc_condition(n: dict) -> str:
     return "yes" if n["ilc_rho"] < 1.0 else "no"
 
@@ -199,34 +226,48 @@ class PDILC(Controller):
         self.n_samples = int(round(config.T / self.dt))
         self.u_ff = np.zeros(self.n_samples)
         self.mem = np.zeros(N_MEM)
-        self.mem[M_X1:M_X3 + 1] = np.inf
+        self.mem[M_X1 : M_X3 + 1] = np.inf
         self.k, self._change = 0, 0.0
 
     @classmethod
     def config_schema(cls):
-        spec = {**common_spec(False), "learning_gain_p": schema.number, "learning_gain_d": schema.number,
-                "lead": schema.whole(ge=0), "q_cutoff": schema.positive}
+        spec = {
+            **common_spec(False),
+            "learning_gain_p": schema.number,
+            "learning_gain_d": schema.number,
+            "lead": schema.whole(ge=0),
+            "q_cutoff": schema.positive,
+        }
         return schema.fields(spec, required=("model",))
 
     @classmethod
     def config_from(cls, validated: dict, T: float) -> PDILCConfig:
         v = validated
-        return PDILCConfig(**common_config(v, False), T=float(T),
-                           learning_gain_p=v.get("learning_gain_p"), learning_gain_d=v.get("learning_gain_d"),
-                           lead=v.get("lead"), q_cutoff=v.get("q_cutoff"))
+        return PDILCConfig(
+            **common_config(v, False),
+            T=float(T),
+            learning_gain_p=v.get("learning_gain_p"),
+            learning_gain_d=v.get("learning_gain_d"),
+            lead=v.get("lead"),
+            q_cutoff=v.get("q_cutoff"),
+        )
 
     @classmethod
     def choices(cls, config: PDILCConfig) -> list[tuple[str, str]]:
         c = config
         given = lambda v, unit: "by the rule" if v is None else f"{v:g} {unit}"  # noqa: E731
-        return [*design_choices(c.model, c.weights, c.weight_rules, c.feedforward, False),
-                ("ILC law", "u_ff,k+1 = Q(u_ff,k + L_p e_k(t + lead) + L_d e_k_dot(t + lead)), "
-                 "e = y_r - gamma"),
-                ("L_p (rule: 0.5 / closed-loop DC gain)", given(c.learning_gain_p, "rad/rad")),
-                ("L_d (rule: 0)", given(c.learning_gain_d, "rad s/rad")),
-                ("lead (rule: the closed loop's group delay)", given(c.lead, "samples")),
-                (f"Q filter (filtfilt of a Butterworth of order {Q_ORDER}; rule: highest cutoff with "
-                 f"rho <= {RHO_TARGET})", given(c.q_cutoff, "Hz"))]
+        return [
+            *design_choices(c.model, c.weights, c.weight_rules, c.feedforward, False),
+            ("ILC law", "u_ff,k+1 = Q(u_ff,k + L_p e_k(t + lead) + L_d e_k_dot(t + lead)), e = y_r - gamma"),
+            ("L_p (rule: 0.5 / closed-loop DC gain)", given(c.learning_gain_p, "rad/rad")),
+            ("L_d (rule: 0)", given(c.learning_gain_d, "rad s/rad")),
+            ("lead (rule: the closed loop's group delay)", given(c.lead, "samples")),
+            (
+                f"Q filter (filtfilt of a Butterworth of order {Q_ORDER}; rule: highest cutoff with "
+                f"rho <= {RHO_TARGET})",
+                given(c.q_cutoff, "Hz"),
+            ),
+        ]
 
     @classmethod
     def baseline_section(cls, own_type: str, own_section: dict, model: ModelParams, basis: Basis) -> dict:
@@ -244,9 +285,15 @@ class PDILC(Controller):
     @classmethod
     def findings(cls, rows, config, model, bounds) -> list:
         rho = float(rows[0]["ilc_rho"])
-        return [_ilc_condition.judge({"ilc_rho": rho}, lambda v: (
-            f"PD-ILC monotonic-convergence condition on the design model: max |Q (1 - L P)| = "
-            f"{rho:.3g} ({'< 1, holds' if v == 'yes' else '>= 1, violated'})."))]
+        return [
+            _ilc_condition.judge(
+                {"ilc_rho": rho},
+                lambda v: (
+                    f"PD-ILC monotonic-convergence condition on the design model: max |Q (1 - L P)| = "
+                    f"{rho:.3g} ({'< 1, holds' if v == 'yes' else '>= 1, violated'})."
+                ),
+            )
+        ]
 
     def kernel(self) -> Kernel:
         from ailc.kernels.pd_ilc import pd_ilc_step  # deferred (numba): when a trial flies
@@ -254,7 +301,7 @@ class PDILC(Controller):
         return Kernel(pd_ilc_step, self.mem, PDILCParams(self.gains, self.u_ff))
 
     def set_state_bounds(self, max_abs_x) -> None:
-        self.mem[M_X1:M_X3 + 1] = max_abs_x
+        self.mem[M_X1 : M_X3 + 1] = max_abs_x
 
     def begin_trial(self, k: int) -> None:
         """Trial k: flies u_ff,k (learned after trial k - 1); the feedback's memory restarts."""
@@ -273,9 +320,10 @@ class PDILC(Controller):
         d = self.ilc
         e = -z1
         de = np.gradient(e, self.dt)
-        ahead = lambda s: np.concatenate([s[d.lead:], np.full(d.lead, s[-1])])  # noqa: E731
-        new = scipy.signal.filtfilt(d.b, d.a, self.u_ff + d.learning_gain_p * ahead(e)
-                                    + d.learning_gain_d * ahead(de))
+        ahead = lambda s: np.concatenate([s[d.lead :], np.full(d.lead, s[-1])])  # noqa: E731
+        new = scipy.signal.filtfilt(
+            d.b, d.a, self.u_ff + d.learning_gain_p * ahead(e) + d.learning_gain_d * ahead(de)
+        )
         self._change = float(np.sqrt(np.mean((new - self.u_ff) ** 2)))
         self.u_ff[:] = new
 
@@ -292,5 +340,8 @@ class PDILC(Controller):
     def trial_metrics(self) -> dict:
         """uff_rms: rms of the next trial's u_ff (rad); uff_change: rms of the last update (rad);
         ilc_rho: the convergence condition's max |Q (1 - L P)|."""
-        return {"uff_rms": float(np.sqrt(np.mean(self.u_ff ** 2))), "uff_change": self._change,
-                "ilc_rho": self.ilc.rho}
+        return {
+            "uff_rms": float(np.sqrt(np.mean(self.u_ff**2))),
+            "uff_change": self._change,
+            "ilc_rho": self.ilc.rho,
+        }

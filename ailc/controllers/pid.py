@@ -84,8 +84,17 @@ from ailc.kernels.lqr_layout import (
 from ailc.kernels.types import Kernel
 from ailc.plants.facts import ModelParams
 
-__all__ = ["PIDConfig", "PIDDesign", "PID", "design_pid", "damper_gain", "TRACE_LABELS", "DAMPING",
-           "PHASE_MARGIN", "ZERO_RATIO"]
+__all__ = [
+    "PIDConfig",
+    "PIDDesign",
+    "PID",
+    "design_pid",
+    "damper_gain",
+    "TRACE_LABELS",
+    "DAMPING",
+    "PHASE_MARGIN",
+    "ZERO_RATIO",
+]
 
 #: the trace columns: COMMON_TRACE, z1, u, u_lin, u_ff (rad), q_r (rad/s), xi (rad s)
 TRACE_LABELS = (*COMMON_TRACE, "z1", "u", "u_lin", "u_ff", "q_r", "xi")
@@ -104,10 +113,10 @@ class PIDConfig:
     model: ModelParams
     basis: Basis | None = None
     feedforward: bool = True
-    crossover: float | None = None        # rad/s
-    phase_margin: float = PHASE_MARGIN    # deg
+    crossover: float | None = None  # rad/s
+    phase_margin: float = PHASE_MARGIN  # deg
     damping: float = DAMPING
-    K_q: float | None = None              # rad s/rad
+    K_q: float | None = None  # rad s/rad
 
 
 @dataclass(frozen=True)
@@ -129,28 +138,37 @@ class PIDDesign:
     u_range: tuple[float, float]
 
     def to_json(self) -> dict:
-        return {"K_p": self.K_p, "K_i": self.K_i, "K_q": self.K_q, "crossover_rad_s": self.crossover,
-                "rules": dict(self.rules), "phase_margin_deg": self.phase_margin,
-                "gain_margin_down": self.gain_margin_down, "gain_margin_up": self.gain_margin_up,
-                "damped_zeta": self.damped_zeta, "u_range": list(self.u_range)}
+        return {
+            "K_p": self.K_p,
+            "K_i": self.K_i,
+            "K_q": self.K_q,
+            "crossover_rad_s": self.crossover,
+            "rules": dict(self.rules),
+            "phase_margin_deg": self.phase_margin,
+            "gain_margin_down": self.gain_margin_down,
+            "gain_margin_up": self.gain_margin_up,
+            "damped_zeta": self.damped_zeta,
+            "u_range": list(self.u_range),
+        }
 
 
 def damper_gain(model: ModelParams, zeta: float) -> tuple[float, str]:
     """K_q (rad s/rad) of rule 1 (module docstring) and the case that set it."""
     a, mq, ma, md = model.Lbar_a, model.M_q, model.M_alpha, model.M_delta
-    b = -ma - a * mq                                     # the pair's stiffness without the damper, 1/s^2
+    b = -ma - a * mq  # the pair's stiffness without the damper, 1/s^2
     if b > 0 and (a - mq) >= 2 * zeta * math.sqrt(b):
         return 0.0, f"0: the short period is damped at least {zeta:g} without it"
     # (a - mq + md K)^2 - 4 zeta^2 (b + a md K) = 0, a quadratic in K
-    qa, qb, qc = md * md, 2 * (a - mq) * md - 4 * zeta ** 2 * a * md, (a - mq) ** 2 - 4 * zeta ** 2 * b
+    qa, qb, qc = md * md, 2 * (a - mq) * md - 4 * zeta**2 * a * md, (a - mq) ** 2 - 4 * zeta**2 * b
     disc = qb * qb - 4 * qa * qc
     if disc >= 0:
         k = (-qb + math.sqrt(disc)) / (2 * qa)
         if k > 0 and b + a * md * k > 0:
             return k, f"the short period's damping brought to {zeta:g}"
     k = (a - mq) / md - 2 * b / (a * md)
-    return max(k, 0.0), (f"the least damping the pair reaches (it stays above {zeta:g} at every stabilising "
-                         "gain)")
+    return max(k, 0.0), (
+        f"the least damping the pair reaches (it stays above {zeta:g} at every stabilising gain)"
+    )
 
 
 def _damped(model: ModelParams, dt: float, k_q: float):
@@ -185,17 +203,21 @@ def _crossover(plant, dt: float, target: float, path: str) -> float:
     pm = 180.0 + np.degrees(np.unwrap(np.radians(raw)))
     ok = np.nonzero(pm >= target)[0]
     if not ok.size:
-        raise ScenarioError(f"{path}.phase_margin", f"no crossover up to the Nyquist frequency keeps "
-                            f"{target:g} deg (at most {pm.max():.3g} deg, at "
-                            f"{grid[int(np.argmax(pm))]:.3g} rad/s)")
+        raise ScenarioError(
+            f"{path}.phase_margin",
+            f"no crossover up to the Nyquist frequency keeps "
+            f"{target:g} deg (at most {pm.max():.3g} deg, at "
+            f"{grid[int(np.argmax(pm))]:.3g} rad/s)",
+        )
     i = int(ok[-1])
     if i == len(grid) - 1:
         return float(grid[i])
-    shift = pm[i] - 180.0 - raw[i]              # the whole turns the unwrapping added at grid[i]
+    shift = pm[i] - 180.0 - raw[i]  # the whole turns the unwrapping added at grid[i]
 
-    def margin(w):                              # continuous within the cell [grid[i], grid[i + 1]]
+    def margin(w):  # continuous within the cell [grid[i], grid[i + 1]]
         d = (_phase(w, plant, dt) - raw[i] + 180.0) % 360.0 - 180.0
         return 180.0 + raw[i] + d + shift - target
+
     return float(scipy.optimize.brentq(margin, grid[i], grid[i + 1], xtol=1e-12))
 
 
@@ -214,7 +236,7 @@ def gain_margins(model: ModelParams, fb: LinearFeedback, dt: float) -> tuple[flo
 
     if not linear_radius(model, fb, dt, 0, 1.0) < 1.0:
         return None, None
-    f = lambda lg: linear_radius(model, fb, dt, 0, 10.0 ** lg) - 1.0  # noqa: E731
+    f = lambda lg: linear_radius(model, fb, dt, 0, 10.0**lg) - 1.0  # noqa: E731
     grid = np.linspace(-3.0, 3.0, 121)
     vals = np.array([f(x) for x in grid])
     i1 = int(np.searchsorted(grid, 0.0))
@@ -238,8 +260,10 @@ def design_pid(cfg: PIDConfig, dt: float, path: str = "controller") -> PIDDesign
         wc = _crossover(plant, dt, cfg.phase_margin, path)
         rules["crossover"] = f"the highest with a phase margin of {cfg.phase_margin:g} deg"
     elif cfg.crossover >= nyquist:
-        raise ScenarioError(f"{path}.crossover", f"must be below the Nyquist frequency {nyquist:.4g} rad/s "
-                            f"(dt = {dt:g} s), got {cfg.crossover:g}")
+        raise ScenarioError(
+            f"{path}.crossover",
+            f"must be below the Nyquist frequency {nyquist:.4g} rad/s (dt = {dt:g} s), got {cfg.crossover:g}",
+        )
     else:
         wc, rules["crossover"] = cfg.crossover, "given"
     k_p = 1.0 / abs(_pi_shape(wc, wc, dt) * _response(*plant, wc, dt))
@@ -247,11 +271,22 @@ def design_pid(cfg: PIDConfig, dt: float, path: str = "controller") -> PIDDesign
     rules["K_p"] = "|L| = 1 at the crossover"
     rules["K_i"] = f"K_p w_c / {ZERO_RATIO:g}: the PI's zero a factor {ZERO_RATIO:g} below the crossover"
     down, up = gain_margins(cfg.model, LinearFeedback(np.array([k_p, 0.0, k_q, k_i]), True), dt)
-    wn, zeta = ModelParams(**{**cfg.model.as_dict(), "M_q": cfg.model.M_q - cfg.model.M_delta * k_q}
-                           ).short_period()
+    wn, zeta = ModelParams(
+        **{**cfg.model.as_dict(), "M_q": cfg.model.M_q - cfg.model.M_delta * k_q}
+    ).short_period()
     lo, hi = cfg.basis.u_range if cfg.basis is not None and cfg.basis.u_range else (-math.inf, math.inf)
-    return PIDDesign(float(k_p), float(k_i), float(k_q), float(wc), rules, phase_margin(wc, plant, dt),
-                     down, up, zeta, (float(lo), float(hi)))
+    return PIDDesign(
+        float(k_p),
+        float(k_i),
+        float(k_q),
+        float(wc),
+        rules,
+        phase_margin(wc, plant, dt),
+        down,
+        up,
+        zeta,
+        (float(lo), float(hi)),
+    )
 
 
 class PID(Controller):
@@ -269,46 +304,73 @@ class PID(Controller):
         self.gains[[P_KP, P_KQ, P_KI, P_DT, P_LO, P_HI]] = d.K_p, d.K_q, d.K_i, self.dt, *d.u_range
         m = config.model
         if config.feedforward:
-            self.gains[[P_INV_LA, P_FF_QD, P_FF_A, P_FF_Q]] = (1.0 / m.Lbar_a, 1.0 / m.M_delta,
-                                                               -m.M_alpha / m.M_delta, -m.M_q / m.M_delta)
+            self.gains[[P_INV_LA, P_FF_QD, P_FF_A, P_FF_Q]] = (
+                1.0 / m.Lbar_a,
+                1.0 / m.M_delta,
+                -m.M_alpha / m.M_delta,
+                -m.M_q / m.M_delta,
+            )
         self.mem = np.zeros(N_MEM_PID)
-        self.mem[M_X1:M_X3 + 1] = np.inf
+        self.mem[M_X1 : M_X3 + 1] = np.inf
 
     @classmethod
     def config_schema(cls):
-        spec = {"model": model_spec, "basis": basis_spec, "feedforward": schema.choice(("model", "none")),
-                "crossover": schema.positive, "phase_margin": schema.bounded(gt=0, le=90),
-                "damping": schema.positive, "K_q": schema.non_negative}
+        spec = {
+            "model": model_spec,
+            "basis": basis_spec,
+            "feedforward": schema.choice(("model", "none")),
+            "crossover": schema.positive,
+            "phase_margin": schema.bounded(gt=0, le=90),
+            "damping": schema.positive,
+            "K_q": schema.non_negative,
+        }
         return schema.fields(spec, required=("model",))
 
     @classmethod
     def config_from(cls, validated: dict, T: float) -> PIDConfig:
         v = validated
-        return PIDConfig(model=ModelParams.from_mapping(v["model"]),
-                         basis=Basis.from_mapping(v["basis"]) if v.get("basis") else None,
-                         feedforward=v.get("feedforward", "model") == "model", crossover=v.get("crossover"),
-                         phase_margin=v.get("phase_margin", PHASE_MARGIN), damping=v.get("damping", DAMPING),
-                         K_q=v.get("K_q"))
+        return PIDConfig(
+            model=ModelParams.from_mapping(v["model"]),
+            basis=Basis.from_mapping(v["basis"]) if v.get("basis") else None,
+            feedforward=v.get("feedforward", "model") == "model",
+            crossover=v.get("crossover"),
+            phase_margin=v.get("phase_margin", PHASE_MARGIN),
+            damping=v.get("damping", DAMPING),
+            K_q=v.get("K_q"),
+        )
 
     @classmethod
     def choices(cls, config: PIDConfig) -> list[tuple[str, str]]:
         c = config
         given = lambda v, unit: "by the rule" if v is None else f"{v:g} {unit}"  # noqa: E731
-        travel = (f"[{c.basis.u_range[0]:.4g}, {c.basis.u_range[1]:.4g}] rad from trim (the basis)"
-                  if c.basis is not None and c.basis.u_range else "none (unlimited)")
-        return [("design model (linearised reduced model at gamma = 0)", c.model.summary()),
-                ("law", "u = u_ff - (K_p (gamma - y_r) + K_i xi + K_q (q - q_r)), clipped to the travel; "
-                 "xi held "
-                 "while clipped and the error would drive it further"),
-                (f"pitch-rate damper K_q (rule: short-period damping {c.damping:g})",
-                 given(c.K_q, "rad s/rad")),
-                (f"crossover (rule: the highest with a {c.phase_margin:g} deg phase margin)",
-                 given(c.crossover, "rad/s")),
-                (f"K_i (rule: the PI's zero {ZERO_RATIO:g} x below the crossover)", "by the rule"),
-                ("elevator travel", travel),
-                ("reference feed-forward", "u_ff = (q_r_dot - M_alpha alpha_r - M_q q_r)/M_delta, q_r = "
-                 "y_r_dot + alpha_r_dot, alpha_r = y_r_dot/Lbar_a" if c.feedforward else
-                 "none (q damped to 0)")]
+        travel = (
+            f"[{c.basis.u_range[0]:.4g}, {c.basis.u_range[1]:.4g}] rad from trim (the basis)"
+            if c.basis is not None and c.basis.u_range
+            else "none (unlimited)"
+        )
+        return [
+            ("design model (linearised reduced model at gamma = 0)", c.model.summary()),
+            (
+                "law",
+                "u = u_ff - (K_p (gamma - y_r) + K_i xi + K_q (q - q_r)), clipped to the travel; "
+                "xi held "
+                "while clipped and the error would drive it further",
+            ),
+            (f"pitch-rate damper K_q (rule: short-period damping {c.damping:g})", given(c.K_q, "rad s/rad")),
+            (
+                f"crossover (rule: the highest with a {c.phase_margin:g} deg phase margin)",
+                given(c.crossover, "rad/s"),
+            ),
+            (f"K_i (rule: the PI's zero {ZERO_RATIO:g} x below the crossover)", "by the rule"),
+            ("elevator travel", travel),
+            (
+                "reference feed-forward",
+                "u_ff = (q_r_dot - M_alpha alpha_r - M_q q_r)/M_delta, q_r = "
+                "y_r_dot + alpha_r_dot, alpha_r = y_r_dot/Lbar_a"
+                if c.feedforward
+                else "none (q damped to 0)",
+            ),
+        ]
 
     @classmethod
     def baseline_section(cls, own_type: str, own_section: dict, model: ModelParams, basis: Basis) -> dict:
@@ -330,7 +392,7 @@ class PID(Controller):
         return Kernel(pid_step, self.mem, self.gains)
 
     def set_state_bounds(self, max_abs_x) -> None:
-        self.mem[M_X1:M_X3 + 1] = max_abs_x
+        self.mem[M_X1 : M_X3 + 1] = max_abs_x
 
     def begin_trial(self, k: int) -> None:
         """Trial k: the integrator and the feed-forward's difference restart."""

@@ -29,8 +29,7 @@ import math
 
 import numpy as np
 
-__all__ = ["gaussian_basis", "diagonal_centres", "even_spacing", "RECURRENCE_TOL",
-           "ev_size"]
+__all__ = ["gaussian_basis", "diagonal_centres", "even_spacing", "RECURRENCE_TOL", "ev_size"]
 
 #: bound on |xi_recurrence - xi_direct| per node (xi <= 1; tests check it up to 250 nodes)
 RECURRENCE_TOL = 1e-12
@@ -75,7 +74,7 @@ def gaussian_basis(z, centres, widths, *, recurrence: bool = True) -> np.ndarray
     mem = np.concatenate(parts + ([] if ev is None else [ev]))
     xi_off = dims + centres.size + dims
     rbf_layer(mem, 0, dims, dims, dims + centres.size, xi_off, nodes, ev_off)
-    return mem[xi_off:xi_off + nodes].copy()
+    return mem[xi_off : xi_off + nodes].copy()
 
 
 def diagonal_centres(nodes: int, ranges: list[tuple[float, float]]) -> np.ndarray:

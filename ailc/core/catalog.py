@@ -22,15 +22,33 @@ from pathlib import Path
 
 from ailc.core.errors import AILCError, ScenarioError
 
-__all__ = ["SHIPPED", "shipped", "is_name", "resolve", "find_scenario", "find_sweep", "find_falsification",
-           "suggest", "name_or_path_json", "display"]
+__all__ = [
+    "SHIPPED",
+    "shipped",
+    "is_name",
+    "resolve",
+    "find_scenario",
+    "find_sweep",
+    "find_falsification",
+    "suggest",
+    "name_or_path_json",
+    "display",
+]
 
 #: the folder holding the shipped ``aircraft/`` and ``scenarios/`` (with ``scenarios/sweeps/``)
 SHIPPED = Path(__file__).resolve().parents[1] / "shipped"
-_WHAT = {"aircraft": "aircraft profile", "scenarios": "scenario", "sweeps": "sweep",
-         "falsify": "falsification"}
-_FOLDER = {"aircraft": "aircraft", "scenarios": "scenarios", "sweeps": "scenarios/sweeps",
-           "falsify": "scenarios/falsify"}
+_WHAT = {
+    "aircraft": "aircraft profile",
+    "scenarios": "scenario",
+    "sweeps": "sweep",
+    "falsify": "falsification",
+}
+_FOLDER = {
+    "aircraft": "aircraft",
+    "scenarios": "scenarios",
+    "sweeps": "scenarios/sweeps",
+    "falsify": "scenarios/falsify",
+}
 
 
 def shipped(kind: str) -> dict[str, Path]:
@@ -49,7 +67,7 @@ def resolve(kind: str, value, base_dir: Path | None, key: str, source: str | Non
     """The file that ``value`` (found at ``key`` of file ``source``, whose folder is
     ``base_dir``) names, by the module's rule; a ScenarioError naming the path tried if none."""
     if isinstance(value, int) and not isinstance(value, bool):
-        value = str(value)              # YAML reads 737 as a number
+        value = str(value)  # YAML reads 737 as a number
     what = _WHAT[kind]
     if not isinstance(value, str) or not value:
         raise ScenarioError(key, f"must be the name or path of an {what}, got {value!r}", source)
@@ -57,8 +75,12 @@ def resolve(kind: str, value, base_dir: Path | None, key: str, source: str | Non
         names = shipped(kind)
         if value in names:
             return names[value]
-        raise ScenarioError(key, f"no shipped {what} {value!r} (shipped: {', '.join(names) or 'none'}; "
-                            "a file of your own is named by its path, e.g. ./mine.yaml)", source)
+        raise ScenarioError(
+            key,
+            f"no shipped {what} {value!r} (shipped: {', '.join(names) or 'none'}; "
+            "a file of your own is named by its path, e.g. ./mine.yaml)",
+            source,
+        )
     path = Path(value)
     tried = path if path.is_absolute() else (base_dir or Path.cwd()) / path
     if tried.is_file():
@@ -66,12 +88,15 @@ def resolve(kind: str, value, base_dir: Path | None, key: str, source: str | Non
     if tried.is_dir():
         raise ScenarioError(key, f"{tried}: is a folder, not a file (the {what} must be one)", source)
     if tried.exists():
-        raise ScenarioError(key, f"{tried}: not a regular file (a device, FIFO or socket; the {what} must "
-                            "be a file)", source)
+        raise ScenarioError(
+            key, f"{tried}: not a regular file (a device, FIFO or socket; the {what} must be a file)", source
+        )
     hint = ""
     if not path.is_absolute() and (Path.cwd() / path).is_file() and base_dir is not None:
-        hint = (f"; {value} exists in the current folder, but paths in a file are read from that file's "
-                f"folder ({base_dir})")
+        hint = (
+            f"; {value} exists in the current folder, but paths in a file are read from that file's "
+            f"folder ({base_dir})"
+        )
     if Path(value).stem in shipped(kind):
         hint += f"; the shipped {what} is named {Path(value).stem!r}"
     raise ScenarioError(key, f"no such {what}: {tried}{hint}", source)
@@ -82,8 +107,12 @@ def name_or_path_json(kind: str) -> dict:
     name (a string, or the integer YAML reads for a name of digits: ``aircraft: 737``) or a path (a
     folder part or a .yaml/.yml ending; whether its file exists only ``ailc validate`` can tell)."""
     names = list(shipped(kind))
-    return {"anyOf": [{"enum": names + [int(n) for n in names if n.isdigit()]},
-                      {"type": "string", "pattern": r"[/\\]|\.ya?ml$"}]}
+    return {
+        "anyOf": [
+            {"enum": names + [int(n) for n in names if n.isdigit()]},
+            {"type": "string", "pattern": r"[/\\]|\.ya?ml$"},
+        ]
+    }
 
 
 def find_scenario(arg: str) -> Path:
@@ -109,20 +138,26 @@ def _find(kind: str, arg: str) -> Path:
     path = Path(arg)
     if not is_name(arg) or path.is_file() or path.is_dir():
         if path.is_file() and is_name(arg) and arg in shipped(kind):
-            raise AILCError(f"{arg}: both a file here and a shipped {what}; say ./{arg} for yours, or run "
-                            "from another folder for the shipped one")
+            raise AILCError(
+                f"{arg}: both a file here and a shipped {what}; say ./{arg} for yours, or run "
+                "from another folder for the shipped one"
+            )
         if not path.exists() and (near := suggest(kind, path.stem)):
             raise AILCError(f"{arg}: no such {what} file; {near}")
         return path
     names = shipped(kind)
     if arg in names:
         if Path(f"{arg}.yaml").is_file():
-            raise AILCError(f"{arg}: both the shipped {what} and ./{arg}.yaml here; say ./{arg}.yaml for "
-                            f"yours or {names[arg]} for the shipped one")
+            raise AILCError(
+                f"{arg}: both the shipped {what} and ./{arg}.yaml here; say ./{arg}.yaml for "
+                f"yours or {names[arg]} for the shipped one"
+            )
         return names[arg]
     near = suggest(kind, arg)
-    raise AILCError(f"{arg}: no such {what} file, and no shipped {what} of that name (shipped: "
-                    f"{', '.join(names)}; `ailc list` shows them)" + (f"; {near}" if near else ""))
+    raise AILCError(
+        f"{arg}: no such {what} file, and no shipped {what} of that name (shipped: "
+        f"{', '.join(names)}; `ailc list` shows them)" + (f"; {near}" if near else "")
+    )
 
 
 def suggest(kinds: str | tuple[str, ...], name: str) -> str:

@@ -50,12 +50,15 @@ def _outside(lo: float, hi: float, unit: str) -> str:
     return f": it is outside {_span(lo, hi, unit)}" if math.isfinite(lo) or math.isfinite(hi) else ""
 
 
-def _scalar(item: str, option: str, *, integer: bool, lo: float, hi: float, unit: str, how: str,
-            ranges: bool = True) -> float:
+def _scalar(
+    item: str, option: str, *, integer: bool, lo: float, hi: float, unit: str, how: str, ranges: bool = True
+) -> float:
     """One NUMBER of the grammar, finite and within [lo, hi]."""
     if _LEADING_ZERO.match(item):
-        raise AILCError(f"{option}: {item!r} has a leading zero; write numbers without digit separators "
-                        f"(10000, not 10,000 or 10_000); give {how}")
+        raise AILCError(
+            f"{option}: {item!r} has a leading zero; write numbers without digit separators "
+            f"(10000, not 10,000 or 10_000); give {how}"
+        )
     grammar = _WHOLE if integer else _NUMBER
     if not grammar.fullmatch(item):
         try:
@@ -69,7 +72,7 @@ def _scalar(item: str, option: str, *, integer: bool, lo: float, hi: float, unit
     if integer and len(item.lstrip("+")) > _MOST_DIGITS:
         raise AILCError(f"{option}: {item[:20]!r}... is outside {_span(lo, hi, unit)}")
     v = int(item) if integer else float(item)
-    if not math.isfinite(v):                   # (1e400: the grammar's digits, beyond a float)
+    if not math.isfinite(v):  # (1e400: the grammar's digits, beyond a float)
         raise AILCError(f"{option}: {item!r} is not a finite number{_outside(lo, hi, unit)}")
     _within(v, option, lo=lo, hi=hi, unit=unit, integer=integer)
     return v
@@ -91,13 +94,22 @@ def _text(text: str | None, option: str, how: str) -> str:
     return text
 
 
-def number(text: str | None, option: str, *, lo: float = -math.inf, hi: float = math.inf,
-           gt: float | None = None, unit: str = "", integer: bool = False, how: str = "") -> float:
+def number(
+    text: str | None,
+    option: str,
+    *,
+    lo: float = -math.inf,
+    hi: float = math.inf,
+    gt: float | None = None,
+    unit: str = "",
+    integer: bool = False,
+    how: str = "",
+) -> float:
     """One finite NUMBER (module docstring) within [lo, hi] (and > ``gt`` if given); ``how``
     says what to give instead (the default: a number, or a whole number)."""
-    how = how or ("a whole number" if integer else "a number") + (f" in {_span(lo, hi, unit)}"
-                                                                   if math.isfinite(lo) or math.isfinite(hi)
-                                                                   else "")
+    how = how or ("a whole number" if integer else "a number") + (
+        f" in {_span(lo, hi, unit)}" if math.isfinite(lo) or math.isfinite(hi) else ""
+    )
     item = _text(text, option, how)
     v = _scalar(item, option, integer=integer, lo=lo, hi=hi, unit=unit, how=how, ranges=False)
     if gt is not None and not v > gt:
@@ -105,13 +117,25 @@ def number(text: str | None, option: str, *, lo: float = -math.inf, hi: float = 
     return v
 
 
-def values(text: str | None, option: str, *, lo: float, hi: float, most: int, unit: str = "",
-           integer: bool = False, how: str = "") -> tuple:
+def values(
+    text: str | None,
+    option: str,
+    *,
+    lo: float,
+    hi: float,
+    most: int,
+    unit: str = "",
+    integer: bool = False,
+    how: str = "",
+) -> tuple:
     """The values of a LIST of NUMBERs and RANGEs (module docstring), each within [lo, hi],
     at most ``most`` of them (counted before a range is expanded); sorted and distinct (floats
     rounded to 1e-9, so that 0.1 + 0.2 and 0.3 are one value). ``how`` says what to give."""
-    how = how or ("a list such as 1,10,50 or a range start:stop:step such as 1:100:10" if integer else
-                  f"a list such as 150,200,250 or a range start:stop:step such as 60:120:10 ({unit})")
+    how = how or (
+        "a list such as 1,10,50 or a range start:stop:step such as 1:100:10"
+        if integer
+        else f"a list such as 150,200,250 or a range start:stop:step such as 60:120:10 ({unit})"
+    )
     text = _text(text, option, how)
     items = text.split(",")
     if len(items) > most:
@@ -120,8 +144,18 @@ def values(text: str | None, option: str, *, lo: float, hi: float, most: int, un
     for raw in items:
         item = raw.strip()
         if item.count(":") == 2:
-            out += _range(item, option, lo=lo, hi=hi, left=most - len(out), most=most, unit=unit,
-                          integer=integer, how=how, whole=text)
+            out += _range(
+                item,
+                option,
+                lo=lo,
+                hi=hi,
+                left=most - len(out),
+                most=most,
+                unit=unit,
+                integer=integer,
+                how=how,
+                whole=text,
+            )
         elif ":" in item or not item:
             raise AILCError(f"{option}: {item!r} is not a number or a range; give {how}")
         else:
@@ -131,18 +165,20 @@ def values(text: str | None, option: str, *, lo: float, hi: float, most: int, un
     return tuple(sorted({round(v, 9) for v in out}))
 
 
-def _range(item: str, option: str, *, lo, hi, left: int, most: int, unit: str, integer: bool, how: str,
-           whole: str) -> list:
+def _range(
+    item: str, option: str, *, lo, hi, left: int, most: int, unit: str, integer: bool, how: str, whole: str
+) -> list:
     """The values of RANGE ``item`` (start:stop:step), each part checked before arithmetic; at
     most ``left`` of them (of ``most`` in all)."""
     parts = [p.strip() for p in item.split(":")]
     if not all(parts):
         raise AILCError(f"{option}: {item!r} is not a number or a range; give {how}")
-    start, stop, step = (_scalar(p, option, integer=integer, lo=-math.inf, hi=math.inf, unit=unit, how=how)
-                         for p in parts)
+    start, stop, step = (
+        _scalar(p, option, integer=integer, lo=-math.inf, hi=math.inf, unit=unit, how=how) for p in parts
+    )
     if not step > 0 or not stop >= start:
         raise AILCError(f"{option}: {item!r}: a range needs step > 0 and stop >= start; give {how}")
-    count = (stop - start) / step          # finite operands; the quotient may still overflow
+    count = (stop - start) / step  # finite operands; the quotient may still overflow
     if not (math.isfinite(count) and count + 1 <= left):
         raise AILCError(f"{option}: {whole!r} gives more than {most} values")
     for v in (start, stop):

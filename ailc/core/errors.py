@@ -21,7 +21,7 @@ class ScenarioError(AILCError):
         super().__init__(self._text())
 
     def _text(self) -> str:
-        key = self.key if len(self.key) <= 80 else self.key[:80] + "..."     # (a key may be any string)
+        key = self.key if len(self.key) <= 80 else self.key[:80] + "..."  # (a key may be any string)
         where = f"{self.source}: {key}: " if self.key else f"{self.source}: "
         return where + self.message
 

@@ -22,9 +22,9 @@ import zipfile
 from pathlib import Path
 from typing import Any
 
-try:                                # POSIX: flock, released by the system however the process ends
+try:  # POSIX: flock, released by the system however the process ends
     import fcntl
-except ImportError:                 # (Windows: msvcrt's byte-range lock instead)
+except ImportError:  # (Windows: msvcrt's byte-range lock instead)
     fcntl = None
 try:
     import msvcrt
@@ -36,10 +36,29 @@ import yaml
 
 from ailc.core.errors import AILCError
 
-__all__ = ["write_bytes", "write_text", "write_json", "write_npz", "read_npz", "write_csv", "csv_lines",
-           "check_can_write", "read_capped", "read_user_text", "parse_yaml", "read_yaml", "read_record",
-           "Damaged", "os_message", "FolderLock", "LOCK", "exchange_folders", "MAX_YAML_BYTES",
-           "MAX_YAML_VALUES", "MAX_RECORD_BYTES"]
+__all__ = [
+    "write_bytes",
+    "write_text",
+    "write_json",
+    "write_npz",
+    "read_npz",
+    "write_csv",
+    "csv_lines",
+    "check_can_write",
+    "read_capped",
+    "read_user_text",
+    "parse_yaml",
+    "read_yaml",
+    "read_record",
+    "Damaged",
+    "os_message",
+    "FolderLock",
+    "LOCK",
+    "exchange_folders",
+    "MAX_YAML_BYTES",
+    "MAX_YAML_VALUES",
+    "MAX_RECORD_BYTES",
+]
 
 #: the largest YAML file read (a scenario is a few kB)
 MAX_YAML_BYTES = 1 << 20
@@ -143,6 +162,7 @@ def write_csv(path: str | Path, columns: list[str], rows: list[list]) -> None:
 
 # --- reading YAML safely ---------------------------------------------------------------------------
 
+
 def os_message(err: OSError) -> str:
     """An OSError in a few words (no file name: the caller names it)."""
     if err.errno == errno.ELOOP:
@@ -166,8 +186,11 @@ class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
                 key = self.construct_object(key_node)
                 if key in seen:
                     raise yaml.constructor.ConstructorError(
-                        None, None, f"duplicate key {_excerpt(key)} (each key may appear once)",
-                        key_node.start_mark)
+                        None,
+                        None,
+                        f"duplicate key {_excerpt(key)} (each key may appear once)",
+                        key_node.start_mark,
+                    )
                 seen.add(key)
         return super().construct_mapping(node, deep=deep)
 
@@ -198,8 +221,10 @@ def _count_values(node, limit: int) -> None:
         busy.discard(key)
         sizes[key] = min(total, limit + 1)
         if total > limit:
-            raise ValueError(f"it expands to more than {limit} values (aliases count as what they "
-                             "stand for; an alias bomb?)")
+            raise ValueError(
+                f"it expands to more than {limit} values (aliases count as what they "
+                "stand for; an alias bomb?)"
+            )
         return sizes[key]
 
     size(node)
@@ -223,7 +248,7 @@ def read_capped(path: str | Path, what: str, most: int) -> bytes:
     cap. Every failure is a one-line AILCError naming the file."""
     path = Path(path)
     a = f"{what} " if what else ""
-    try:        # (non-blocking: a FIFO would block a plain open; O_NONBLOCK is POSIX's)
+    try:  # (non-blocking: a FIFO would block a plain open; O_NONBLOCK is POSIX's)
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
         with open(fd, "rb") as f:
             mode = os.fstat(fd).st_mode
@@ -275,7 +300,7 @@ def parse_yaml(text: str, source: str | Path) -> Any:
         raise AILCError(f"{source}: not valid YAML{where}: {' '.join(str(problem).split())[:200]}") from None
     except RecursionError:
         raise AILCError(f"{source}: not valid YAML: nested too deeply") from None
-    except ValueError as err:          # from _count_values, or a number of > 4300 digits
+    except ValueError as err:  # from _count_values, or a number of > 4300 digits
         raise AILCError(f"{source}: cannot be read as YAML: {' '.join(str(err).split())[:200]}") from None
 
 
@@ -288,6 +313,7 @@ def read_yaml(path: str | Path, what: str = "YAML") -> Any:
 
 
 # --- reading back what a command wrote -------------------------------------------------------------
+
 
 class Damaged(AILCError):
     """A file of a folder the tool reads back is missing, not a file, or not what the tool wrote."""
@@ -312,13 +338,27 @@ def _is(v, kinds: tuple) -> bool:
 
 
 def _kind_names(kinds: tuple) -> str:
-    names = {None: "null", int: "an integer", float: "a number", str: "a string", bool: "true or false",
-             dict: "a mapping", list: "a list"}
+    names = {
+        None: "null",
+        int: "an integer",
+        float: "a number",
+        str: "a string",
+        bool: "true or false",
+        dict: "a mapping",
+        list: "a list",
+    }
     return " or ".join(names.get(k, getattr(k, "__name__", str(k))) for k in kinds)
 
 
-def read_record(path: str | Path, what: str, fields: dict[str, Any], redo: str, *,
-                optional: dict[str, Any] | None = None, most: int = MAX_RECORD_BYTES) -> dict:
+def read_record(
+    path: str | Path,
+    what: str,
+    fields: dict[str, Any],
+    redo: str,
+    *,
+    optional: dict[str, Any] | None = None,
+    most: int = MAX_RECORD_BYTES,
+) -> dict:
     """The JSON mapping a command wrote to ``path`` (its ``what``: "sweep plan", "case row",
     ...), read back and checked before any use: a regular file of at most ``most`` bytes, UTF-8
     JSON, a mapping that holds every key of ``fields`` (key -> a type or a tuple of types; None
@@ -335,16 +375,19 @@ def read_record(path: str | Path, what: str, fields: dict[str, Any], redo: str, 
     except (ValueError, RecursionError) as err:
         raise Damaged(f"{path}: damaged (not JSON: {type(err).__name__}); {redo}") from None
     if not isinstance(obj, dict):
-        raise Damaged(f"{path}: damaged (a {type(obj).__name__ if obj is not None else 'null'}, not the "
-                      f"mapping a {what} is); {redo}")
+        raise Damaged(
+            f"{path}: damaged (a {type(obj).__name__ if obj is not None else 'null'}, not the "
+            f"mapping a {what} is); {redo}"
+        )
     for key, kinds in {**fields, **(optional or {})}.items():
         if key not in obj:
             if key in fields:
                 raise Damaged(f"{path}: damaged ({key} missing); {redo}")
             continue
         if not _is(obj[key], _kinds(kinds)):
-            raise Damaged(f"{path}: damaged ({key} is {_shown(obj[key])}, not {_kind_names(_kinds(kinds))}); "
-                          f"{redo}")
+            raise Damaged(
+                f"{path}: damaged ({key} is {_shown(obj[key])}, not {_kind_names(_kinds(kinds))}); {redo}"
+            )
     return obj
 
 
@@ -410,15 +453,20 @@ class FolderLock:
         path = self.folder / LOCK
         while True:
             try:
-                fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0) |
-                             getattr(os, "O_BINARY", 0), 0o644)
+                fd = os.open(
+                    path,
+                    os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_BINARY", 0),
+                    0o644,
+                )
             except OSError as err:
                 raise AILCError(f"{self.folder}: cannot write in it: {os_message(err)}") from None
             if not _try_lock(fd):
                 pid = self._holder(fd)
                 os.close(fd)
-                raise AILCError(f"{self.folder}: in use by another ailc command (pid {pid or 'unknown'}); "
-                                "wait for it to end, or choose another folder") from None
+                raise AILCError(
+                    f"{self.folder}: in use by another ailc command (pid {pid or 'unknown'}); "
+                    "wait for it to end, or choose another folder"
+                ) from None
             st = os.fstat(fd)
             try:
                 now = os.stat(path)
@@ -426,7 +474,7 @@ class FolderLock:
                 now = None
             if now is not None and (now.st_ino, now.st_dev) == (st.st_ino, st.st_dev):
                 break
-            os.close(fd)            # the holder removed the file as we opened it: take the new one
+            os.close(fd)  # the holder removed the file as we opened it: take the new one
         os.ftruncate(fd, 0)
         os.lseek(fd, 0, os.SEEK_SET)
         os.write(fd, f"{os.getpid()}\n".encode())

@@ -13,29 +13,44 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["Finding", "VERDICTS", "yes_no", "Rule", "RULES", "rule", "le", "LearningBar", "Diagnosis",
-           "Experiment", "THRESHOLDS", "complete_rows", "first_diverged", "tail", "growth"]
+__all__ = [
+    "Finding",
+    "VERDICTS",
+    "yes_no",
+    "Rule",
+    "RULES",
+    "rule",
+    "le",
+    "LearningBar",
+    "Diagnosis",
+    "Experiment",
+    "THRESHOLDS",
+    "complete_rows",
+    "first_diverged",
+    "tail",
+    "growth",
+]
 
 #: every threshold a verdict uses, in one place
 THRESHOLDS = {
-    "learns": 0.2,                 # last max|z1| <= 20% of trial 1's: the controller learns
-    "error_to_zero": 0.05,         # <= 5%: the tracking error tends to zero (the paper's claim)
-    "partly": 0.5,                 # <= 50%: learns (or tends to zero) only partly
-    "u_window": 100,               # trials in the window over which max|u| must not grow (at most)
-    "u_growth": 1.01,              # max|u| end/start of that window
-    "tail_fraction": 0.2,          # "the last 20% of the trials"
-    "estimates_growth": 1.05,      # norm of all estimates, end/start of the tail
+    "learns": 0.2,  # last max|z1| <= 20% of trial 1's: the controller learns
+    "error_to_zero": 0.05,  # <= 5%: the tracking error tends to zero (the paper's claim)
+    "partly": 0.5,  # <= 50%: learns (or tends to zero) only partly
+    "u_window": 100,  # trials in the window over which max|u| must not grow (at most)
+    "u_growth": 1.01,  # max|u| end/start of that window
+    "tail_fraction": 0.2,  # "the last 20% of the trials"
+    "estimates_growth": 1.05,  # norm of all estimates, end/start of the tail
     "physical_elevator_rad": 0.6,  # a generous physical bound on a pitch-control deflection
-    "estimate_factor": 10.0,       # an estimate of 1/a within this factor of it is "near"
-    "floor_settled": 0.1,          # rms z1 changed by at most 10% over the last 20% of the trials
-    "twin_good": 0.10,             # open-loop rms gamma error / signal <= 10%: a good stand-in
-    "twin_poor": 0.30,             # > 30%: not a stand-in
-    "twin_ratio": 2.0,             # last-trial rms and max|z1|, aircraft / twin, within [1/2, 2]: alike
-    "estimate_near": 0.5,          # an estimate of 1/a within 50% of it: an estimate
-    "chatter_band": 0.1,           # u's power above this fraction of the sample rate is chatter
-    "chatter_power": 0.25,         # more than 25% of u's power (about its mean) in that band: it chatters
-    "chatter_size": 0.01,          # ... and the band's rms is at least 1% of the actuator's travel
-    "saturated": 0.05,             # more than 5% of a trial's samples at the actuator's limit: saturates
+    "estimate_factor": 10.0,  # an estimate of 1/a within this factor of it is "near"
+    "floor_settled": 0.1,  # rms z1 changed by at most 10% over the last 20% of the trials
+    "twin_good": 0.10,  # open-loop rms gamma error / signal <= 10%: a good stand-in
+    "twin_poor": 0.30,  # > 30%: not a stand-in
+    "twin_ratio": 2.0,  # last-trial rms and max|z1|, aircraft / twin, within [1/2, 2]: alike
+    "estimate_near": 0.5,  # an estimate of 1/a within 50% of it: an estimate
+    "chatter_band": 0.1,  # u's power above this fraction of the sample rate is chatter
+    "chatter_power": 0.25,  # more than 25% of u's power (about its mean) in that band: it chatters
+    "chatter_size": 0.01,  # ... and the band's rms is at least 1% of the actuator's travel
+    "saturated": 0.05,  # more than 5% of a trial's samples at the actuator's limit: saturates
 }
 #: the verdict words, in every finding, report and summary; "undetermined": the tool cannot tell
 #: from what it has (a cause that no experiment, or more than one, confirmed)
@@ -63,8 +78,19 @@ class Finding:
         return self.verdict == "yes"
 
     def to_json(self) -> dict:
-        return {"key": self.key, "ok": self.ok, "verdict": self.verdict, "text": self.text,
-                "numbers": self.numbers, "rule": self.rule}
+        return {
+            "key": self.key,
+            "ok": self.ok,
+            "verdict": self.verdict,
+            "text": self.text,
+            "numbers": self.numbers,
+            "rule": self.rule,
+        }
+
+    @classmethod
+    def from_json(cls, d: dict) -> "Finding":
+        """The finding :meth:`to_json` wrote (a summary.json's)."""
+        return cls(d["key"], d["verdict"], d["text"], dict(d.get("numbers") or {}), d.get("rule", ""))
 
 
 @dataclass(frozen=True)
@@ -92,10 +118,12 @@ RULES: dict[str, Rule] = {}
 def rule(key: str, statement: str):
     """Decorator: ``verdict(numbers) -> word`` is the rule of finding ``key``; returns the
     :class:`Rule` (registered in :data:`RULES`)."""
+
     def register(verdict: Callable[[dict], str]) -> Rule:
         r = Rule(key, statement, verdict)
         RULES[key] = r
         return r
+
     return register
 
 
@@ -109,21 +137,23 @@ class LearningBar:
     """What a campaign on a plant must reach to count as learning; None: not asked."""
 
     text: str
-    z1_ratio: float                 # last max|z1| / trial 1's <=
+    z1_ratio: float  # last max|z1| / trial 1's <=
     rms_ratio: float | None = None  # last rms z1 / trial 1's <=
-    u_growth: float | None = None   # max|u| end/start of the u window <=
+    u_growth: float | None = None  # max|u| end/start of the u window <=
     max_abs_dV: float | None = None  # |V_T - V_T trim| in every trial <= (m/s)
-    min_trials: int | None = None   # at least this many trials
-    all_planned: bool = False       # every planned trial run
+    min_trials: int | None = None  # at least this many trials
+    all_planned: bool = False  # every planned trial run
 
     def unmet(self, numbers: dict, trials_run: int, trials_planned: int) -> list[str]:
         """The parts of the bar a campaign with these numbers misses, each with what it measured
         (empty: the bar is met). A number the campaign lacks misses its part."""
         out = []
-        for key, limit, what in (("z1_ratio", self.z1_ratio, "last max|z1| / trial 1's"),
-                                 ("rms_ratio", self.rms_ratio, "last rms z1 / trial 1's"),
-                                 ("u_growth", self.u_growth, "max|u| growth over the u window"),
-                                 ("max_abs_dV", self.max_abs_dV, "largest |V_T - V_T trim| (m/s)")):
+        for key, limit, what in (
+            ("z1_ratio", self.z1_ratio, "last max|z1| / trial 1's"),
+            ("rms_ratio", self.rms_ratio, "last rms z1 / trial 1's"),
+            ("u_growth", self.u_growth, "max|u| growth over the u window"),
+            ("max_abs_dV", self.max_abs_dV, "largest |V_T - V_T trim| (m/s)"),
+        ):
             value = numbers.get(key)
             if limit is not None and not (value is not None and value <= limit):
                 out.append(f"{what} <= {limit:g} (got {'none' if value is None else f'{value:.3g}'})")
@@ -158,12 +188,29 @@ class Diagnosis:
         raise KeyError(key)
 
     def to_json(self) -> dict:
-        return {"findings": [f.to_json() for f in self.findings], "numbers": self.numbers,
-                "bar_met": self.bar_met, "bar": self.bar, "bar_unmet": self.bar_unmet,
-                "headline": self.headline}
+        return {
+            "findings": [f.to_json() for f in self.findings],
+            "numbers": self.numbers,
+            "bar_met": self.bar_met,
+            "bar": self.bar,
+            "bar_unmet": self.bar_unmet,
+            "headline": self.headline,
+        }
+
+    @classmethod
+    def from_json(cls, d: dict) -> "Diagnosis":
+        """The diagnosis :meth:`to_json` wrote (a summary.json's ``diagnosis``)."""
+        return cls(
+            [Finding.from_json(f) for f in d["findings"]],
+            dict(d.get("numbers") or {}),
+            bool(d["bar_met"]),
+            d.get("bar", ""),
+            d.get("headline", ""),
+            list(d.get("bar_unmet") or []),
+        )
 
     def bar_words(self) -> str:
-        """"met", or "not met" with the parts it misses, each with what it measured."""
+        """ "met", or "not met" with the parts it misses, each with what it measured."""
         if self.bar_met:
             return "met"
         return "not met (" + "; ".join(self.bar_unmet) + ")" if self.bar_unmet else "not met"
@@ -211,7 +258,7 @@ def tail(values: np.ndarray) -> np.ndarray:
     """The last :data:`THRESHOLDS` ``tail_fraction`` of ``values`` (at least 2 entries if there are)."""
     n = len(values)
     w = min(n, max(2, math.ceil(THRESHOLDS["tail_fraction"] * n)))
-    return values[n - w:]
+    return values[n - w :]
 
 
 def growth(values: np.ndarray) -> float | None:

@@ -60,8 +60,8 @@ def _handler(signum, frame):
     if _RAISED:
         return
     if _inside_callback(frame):
-        if not _PENDING:    # (one re-delivery at a time: signals in a row must not nest handlers
-            _PENDING.append(signum)   # until the callback's frame is out of _inside_callback's sight)
+        if not _PENDING:  # (one re-delivery at a time: signals in a row must not nest handlers
+            _PENDING.append(signum)  # until the callback's frame is out of _inside_callback's sight)
             timer = threading.Timer(_AGAIN_S, _again, (signum,))
             timer.daemon = True
             timer.start()

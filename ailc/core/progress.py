@@ -39,7 +39,7 @@ LOG_EVERY = 5.0
 #: seconds between two rewrites of an in-place line on a terminal
 _TTY_EVERY = 0.1
 
-_state = {"open": False}          # an in-place line is on the terminal, not yet ended
+_state = {"open": False}  # an in-place line is on the terminal, not yet ended
 
 
 def _owner() -> str | None:
@@ -172,10 +172,12 @@ class Progress:
             return
         self.last = now
         left = None if final else self.pace.left(K - k)
-        msg = (f"{self.label + ': ' if self.label else ''}trial {k}/{K}  "
-               f"max|z1| = {row['max_abs_z1']:.4g} rad  rms z1 = {row['rms_z1']:.3g} rad  "
-               f"max|u| = {row['max_abs_u']:.3g} rad  ({now - self.t0:.1f} s{_left_text(left)})"
-               + ("  DIVERGED" if row["diverged"] else ""))
+        msg = (
+            f"{self.label + ': ' if self.label else ''}trial {k}/{K}  "
+            f"max|z1| = {row['max_abs_z1']:.4g} rad  rms z1 = {row['rms_z1']:.3g} rad  "
+            f"max|u| = {row['max_abs_u']:.3g} rad  ({now - self.t0:.1f} s{_left_text(left)})"
+            + ("  DIVERGED" if row["diverged"] else "")
+        )
         write_line(msg, in_place=self.in_place, ends=final)
 
 
@@ -186,8 +188,9 @@ class Count:
     (:class:`Pace`). At most one line every ``every`` s (default :data:`LOG_EVERY`; on a terminal
     1 s), and the last."""
 
-    def __init__(self, label: str, what: str, *, workers: int = 1, quiet: bool = False,
-                 every: float | None = None):
+    def __init__(
+        self, label: str, what: str, *, workers: int = 1, quiet: bool = False, every: float | None = None
+    ):
         self.label, self.what, self.quiet = label, what, quiet
         self.every = (1.0 if _tty() else LOG_EVERY) if every is None else every
         self.t0, self.last = time.perf_counter(), -math.inf
@@ -202,5 +205,6 @@ class Count:
         self.last = now
         left = None if done >= total else self.pace.left(total - done)
         failures = f", {failed} failed" if failed else ""
-        write_line(f"{self.label}: {done}/{total} {self.what}{failures} ({now - self.t0:.0f} s"
-                   f"{_left_text(left)})")
+        write_line(
+            f"{self.label}: {done}/{total} {self.what}{failures} ({now - self.t0:.0f} s{_left_text(left)})"
+        )

@@ -13,8 +13,15 @@ from importlib.metadata import entry_points
 
 from ailc.core.errors import ScenarioError
 
-__all__ = ["PLANT_GROUP", "CONTROLLER_GROUP", "plant_class", "controller_class", "names", "profile_plant",
-           "plant_simulators"]
+__all__ = [
+    "PLANT_GROUP",
+    "CONTROLLER_GROUP",
+    "plant_class",
+    "controller_class",
+    "names",
+    "profile_plant",
+    "plant_simulators",
+]
 
 PLANT_GROUP = "ailc.plants"
 CONTROLLER_GROUP = "ailc.controllers"
@@ -36,7 +43,7 @@ def _load(group: str, name: str, key: str, what: str):
         raise ScenarioError(key, f"unknown {what} {name!r} (installed: {', '.join(sorted(eps)) or 'none'})")
     try:
         return eps[name].load()
-    except ImportError as err:   # e.g. jsbsim missing
+    except ImportError as err:  # e.g. jsbsim missing
         raise ScenarioError(key, f"{what} {name!r} cannot be loaded: {err}") from None
 
 

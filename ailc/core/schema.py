@@ -29,10 +29,37 @@ import numpy as np
 from ailc.core.errors import ScenarioError
 
 __all__ = [
-    "Validator", "fail", "show", "number", "positive", "non_negative", "integer", "text", "boolean", "choice",
-    "optional", "number_list", "interval", "mapping", "vector", "gamma_diag", "Section", "LIMITS", "Limit",
-    "at_most", "line", "Rule", "with_json", "bounded", "whole", "numbers", "fields", "json_schema", "by_kind",
-    "anything", "partial_json",
+    "Validator",
+    "fail",
+    "show",
+    "number",
+    "positive",
+    "non_negative",
+    "integer",
+    "text",
+    "boolean",
+    "choice",
+    "optional",
+    "number_list",
+    "interval",
+    "mapping",
+    "vector",
+    "gamma_diag",
+    "Section",
+    "LIMITS",
+    "Limit",
+    "at_most",
+    "line",
+    "Rule",
+    "with_json",
+    "bounded",
+    "whole",
+    "numbers",
+    "fields",
+    "json_schema",
+    "by_kind",
+    "anything",
+    "partial_json",
 ]
 
 Validator = Callable[[str, Any], Any]
@@ -57,9 +84,11 @@ class Rule:
 
 def with_json(js: dict | Callable[[], dict]):
     """Decorator: the custom validator below carries ``js`` as its JSON Schema fragment."""
+
     def attach(check):
         check.json_schema = js
         return check
+
     return attach
 
 
@@ -85,17 +114,32 @@ class Limit:
 
 #: upper bounds on every size a scenario sets, from memory and time (errors state them)
 LIMITS = {
-    "samples": Limit(1_000_000, "samples per trial (time.T / time.dt)",
-                     "a trial's trace buffers take about 0.5 kB per sample: 0.5 GB at the limit"),
-    "rk4_steps": Limit(4_000_000, "RK4 sub-steps per trial (samples x plant.substeps)",
-                       "the model's uncertainty table takes 48 bytes per sub-step: 0.2 GB at the limit"),
+    "samples": Limit(
+        1_000_000,
+        "samples per trial (time.T / time.dt)",
+        "a trial's trace buffers take about 0.5 kB per sample: 0.5 GB at the limit",
+    ),
+    "rk4_steps": Limit(
+        4_000_000,
+        "RK4 sub-steps per trial (samples x plant.substeps)",
+        "the model's uncertainty table takes 48 bytes per sub-step: 0.2 GB at the limit",
+    ),
     "trials": Limit(100_000, "trials", "every trial's row is kept in memory and in trials.csv"),
-    "kept_samples": Limit(5_000_000, "kept trace samples (kept trials x samples per trial)",
-                          "kept traces are held in memory, about 0.2 kB per sample: 1 GB at the limit"),
-    "nodes": Limit(1000, "RBF nodes per network",
-                   "each sample evaluates 3 networks of this many Gaussians: 1000 nodes cost about 50 us"),
-    "delta_l": Limit(20, "as the exponent l of Delta_k = a/k^l",
-                     "k^l must stay a finite number for every trial k up to the trials limit"),
+    "kept_samples": Limit(
+        5_000_000,
+        "kept trace samples (kept trials x samples per trial)",
+        "kept traces are held in memory, about 0.2 kB per sample: 1 GB at the limit",
+    ),
+    "nodes": Limit(
+        1000,
+        "RBF nodes per network",
+        "each sample evaluates 3 networks of this many Gaussians: 1000 nodes cost about 50 us",
+    ),
+    "delta_l": Limit(
+        20,
+        "as the exponent l of Delta_k = a/k^l",
+        "k^l must stay a finite number for every trial k up to the trials limit",
+    ),
 }
 
 #: the longest excerpt of a value an error message quotes
@@ -198,13 +242,16 @@ def choice(options) -> Validator:
         if v not in options:
             fail(path, f"must be one of {', '.join(map(str, options))}; got {show(v)}")
         return v
+
     return Rule(check, {"enum": list(options)})
 
 
 def optional(check: Validator) -> Validator:
     """``check``, or null (None)."""
-    return Rule(lambda path, v: None if v is None else check(path, v),
-                lambda: {"anyOf": [json_schema(check), {"type": "null"}]})
+    return Rule(
+        lambda path, v: None if v is None else check(path, v),
+        lambda: {"anyOf": [json_schema(check), {"type": "null"}]},
+    )
 
 
 def anything(path, v):
@@ -214,8 +261,9 @@ def anything(path, v):
 
 def bounded(*, gt=None, ge=None, le=None) -> Rule:
     """:func:`number` within the given bounds, as a validator."""
-    return Rule(lambda path, v: number(path, v, gt=gt, ge=ge, le=le),
-                {"type": "number", **_bounds_json(gt, ge, le)})
+    return Rule(
+        lambda path, v: number(path, v, gt=gt, ge=ge, le=le), {"type": "number", **_bounds_json(gt, ge, le)}
+    )
 
 
 def whole(*, ge=None, limit: str | None = None) -> Rule:
@@ -234,14 +282,19 @@ def numbers(*, length=None, **bounds) -> Rule:
 
 def fields(spec: dict[str, Validator], required=(), doc: str = "") -> Rule:
     """:func:`mapping` of ``spec`` with ``required`` keys, as a validator (``doc``: its description)."""
+
     def js():
-        out = {"type": "object" if required else ["object", "null"],
-               "properties": {k: json_schema(r) for k, r in spec.items()}, "additionalProperties": False}
+        out = {
+            "type": "object" if required else ["object", "null"],
+            "properties": {k: json_schema(r) for k, r in spec.items()},
+            "additionalProperties": False,
+        }
         if required:
             out["required"] = list(required)
         if doc:
             out["description"] = doc
         return out
+
     return Rule(lambda path, v: mapping(path, v, spec, required), js)
 
 
@@ -281,16 +334,24 @@ def mapping(path, v, spec: dict[str, Validator], required=()) -> dict:
 
 def vector(nodes) -> Validator:
     """A scalar (every node) or a list of ``nodes`` numbers."""
+
     def check(path, v):
         if isinstance(v, list):
             return np.array(number_list(path, v, length=nodes))
         return np.full(nodes, number(path, v))
-    return Rule(check, {"anyOf": [{"type": "number"}, {"type": "array", "items": {"type": "number"}}],
-                        "description": "a number (every node) or a list of one number per node"})
+
+    return Rule(
+        check,
+        {
+            "anyOf": [{"type": "number"}, {"type": "array", "items": {"type": "number"}}],
+            "description": "a number (every node) or a list of one number per node",
+        },
+    )
 
 
 def gamma_diag(nodes) -> Validator:
     """A positive-definite diagonal Gamma: a scalar, a diagonal (list) or a diagonal matrix."""
+
     def check(path, v):
         if isinstance(v, list) and v and all(isinstance(r, list) for r in v):
             m = np.array([number_list(f"{path}[{i}]", r, length=len(v)) for i, r in enumerate(v)])
@@ -306,10 +367,19 @@ def gamma_diag(nodes) -> Validator:
         if np.any(d <= 0):
             fail(path, f"must be positive definite (every diagonal entry > 0), got {show(d.tolist())}")
         return d
+
     pos = {"type": "number", "exclusiveMinimum": 0}
-    return Rule(check, {"anyOf": [pos, {"type": "array", "items": pos},
-                                  {"type": "array", "items": {"type": "array", "items": {"type": "number"}}}],
-                        "description": "a positive diagonal Gamma: a number, its diagonal, a matrix"})
+    return Rule(
+        check,
+        {
+            "anyOf": [
+                pos,
+                {"type": "array", "items": pos},
+                {"type": "array", "items": {"type": "array", "items": {"type": "number"}}},
+            ],
+            "description": "a positive diagonal Gamma: a number, its diagonal, a matrix",
+        },
+    )
 
 
 @dataclass(frozen=True)
@@ -414,10 +484,19 @@ positive.json_schema = {"type": "number", "exclusiveMinimum": 0}
 non_negative.json_schema = {"type": "number", "minimum": 0}
 integer.json_schema = {"type": "integer"}
 text.json_schema = {"type": "string"}
-line.json_schema = {"type": "string", "minLength": 1, "pattern": "^[^\\x00-\\x1f\\x7f]*$",
-                    "description": "one line, not empty"}
+line.json_schema = {
+    "type": "string",
+    "minLength": 1,
+    "pattern": "^[^\\x00-\\x1f\\x7f]*$",
+    "description": "one line, not empty",
+}
 boolean.json_schema = {"type": "boolean"}
 number_list.json_schema = {"type": "array", "items": {"type": "number"}}
-interval.json_schema = {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2,
-                        "description": "[low, high] with low < high"}
+interval.json_schema = {
+    "type": "array",
+    "items": {"type": "number"},
+    "minItems": 2,
+    "maxItems": 2,
+    "description": "[low, high] with low < high",
+}
 anything.json_schema = {}

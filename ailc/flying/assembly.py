@@ -18,16 +18,18 @@ def build_plant(scenario: Scenario, run_dir: Path | None, *, disturbed: bool = T
     with the scenario's disturbances around it unless ``disturbed`` is False."""
     cfg = {k: v for k, v in scenario.plant.items() if k != "type"}
     cls = plant_class(scenario.plant_type)
-    plant = cls.from_config(cfg, dt=scenario.dt, T=scenario.T, run_dir=run_dir,
-                            source=scenario.source or "<scenario>")
+    plant = cls.from_config(
+        cfg, dt=scenario.dt, T=scenario.T, run_dir=run_dir, source=scenario.source or "<scenario>"
+    )
     return wrap(plant, scenario.disturbances, scenario.n_samples) if disturbed else plant
 
 
 def build_controller(scenario: Scenario, facts):
     """The scenario's controller for its plant (``facts``: the Assumption-3 bounds in force)."""
     cls = controller_class(scenario.controller_type)
-    return cls.build(scenario.controller, scenario.dt, scenario.assumption3(facts),
-                     scenario.source or "<scenario>")
+    return cls.build(
+        scenario.controller, scenario.dt, scenario.assumption3(facts), scenario.source or "<scenario>"
+    )
 
 
 def preflight(scenario: Scenario):

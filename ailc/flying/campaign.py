@@ -33,8 +33,16 @@ from ailc.scenario.requirements import TraceMonitor
 __all__ = ["run_campaign", "summarize_trial", "flier"]
 
 
-def summarize_trial(k: int, trace: np.ndarray, labels: tuple[str, ...], dt: float, done: int, reason: str,
-                    reset_error: float, truth: np.ndarray | None = None) -> dict:
+def summarize_trial(
+    k: int,
+    trace: np.ndarray,
+    labels: tuple[str, ...],
+    dt: float,
+    done: int,
+    reason: str,
+    reset_error: float,
+    truth: np.ndarray | None = None,
+) -> dict:
     """The common part of trial k's row (:data:`ailc.flying.results.TRIAL_HEAD` and ``TRIAL_TAIL``)
     from its trace (first ``done`` samples, columns ``labels``).
 
@@ -101,10 +109,17 @@ def flier(scenario: Scenario) -> TrialFlier:
 OnTrial = Callable[[int, dict, np.ndarray], None]
 
 
-def run_campaign(scenario: Scenario, run_dir: str | Path | None = None, *, resume: bool = False,
-                 progress: Callable[[int, int, dict], None] | None = None, plant=None,
-                 store: Store | None = None, start: Resumed | None = None,
-                 on_trial: OnTrial | None = None) -> CampaignResult:
+def run_campaign(
+    scenario: Scenario,
+    run_dir: str | Path | None = None,
+    *,
+    resume: bool = False,
+    progress: Callable[[int, int, dict], None] | None = None,
+    plant=None,
+    store: Store | None = None,
+    start: Resumed | None = None,
+    on_trial: OnTrial | None = None,
+) -> CampaignResult:
     """Run (or resume) the scenario's campaign, checkpointing into ``run_dir`` (or ``store``;
     in memory when neither is given).
 
@@ -124,7 +139,7 @@ def run_campaign(scenario: Scenario, run_dir: str | Path | None = None, *, resum
     try:
         return _Loop(scenario, plant, store, resume, start, progress, on_trial).fly(t_start)
     finally:
-        store.flush()           # the last trial's checkpoint, if not written yet (also on Ctrl-C)
+        store.flush()  # the last trial's checkpoint, if not written yet (also on Ctrl-C)
         if own_plant:
             plant.close()
 
@@ -132,41 +147,52 @@ def run_campaign(scenario: Scenario, run_dir: str | Path | None = None, *, resum
 class _Loop:
     """One campaign's loop and its bookkeeping (:func:`run_campaign`)."""
 
-    def __init__(self, scenario: Scenario, plant, store: Store, resume: bool, start: Resumed | None, progress,
-                 on_trial: OnTrial | None):
+    def __init__(
+        self,
+        scenario: Scenario,
+        plant,
+        store: Store,
+        resume: bool,
+        start: Resumed | None,
+        progress,
+        on_trial: OnTrial | None,
+    ):
         self.s, self.plant, self.store = scenario, plant, store
         self.progress, self.on_trial = progress, on_trial
         self.ctl = build_controller(scenario, plant.facts())
         self.labels = self.ctl.trace_labels
         N = scenario.n_samples
         # the trace requirements' robustness, a column each (none without requirements)
-        self.monitor = TraceMonitor(scenario.requirements, self.labels, plant.telemetry_labels, scenario.dt,
-                                    N)
+        self.monitor = TraceMonitor(
+            scenario.requirements, self.labels, plant.telemetry_labels, scenario.dt, N
+        )
         self.columns = trial_columns(self.ctl, plant) + self.monitor.columns
         self.fly_trial = flier(scenario)
         # Two (trace, telemetry) buffers used in turn: when a trial diverges, the one before it is there.
-        self.buffers = [(np.zeros((N, len(self.labels))), np.zeros((N, len(plant.telemetry_labels))))
-                        for _ in range(2)]
+        self.buffers = [
+            (np.zeros((N, len(self.labels))), np.zeros((N, len(plant.telemetry_labels)))) for _ in range(2)
+        ]
         saved = store.resume(self.labels) if resume else start
         self.k_done = saved.k_done if saved else 0
         self.rows = list(saved.rows) if saved else []
         self.traces = dict(saved.traces) if saved else {}
         self.x0_first = saved.x0_first if saved else None
         self.stopped = saved.stopped if saved else False
-        if saved and saved.state is not None:        # (an empty store has nothing to restore)
+        if saved and saved.state is not None:  # (an empty store has nothing to restore)
             self.ctl.load_state(saved.state)
 
     def fly(self, t_start: float) -> CampaignResult:
         s, K = self.s, self.s.trials
         keep = {1, K, *s.keep}
         t = np.arange(s.n_samples) * s.dt
-        ref, prev = None, None           # prev: (trial, samples) of the previous trial, in the other buffer
-        status, message = ("diverged", _diverged_message(self.rows[-1])) if self.stopped else \
-            ("completed", "")
+        ref, prev = None, None  # prev: (trial, samples) of the previous trial, in the other buffer
+        status, message = (
+            ("diverged", _diverged_message(self.rows[-1])) if self.stopped else ("completed", "")
+        )
         for k in range(self.k_done + 1, K + 1) if not self.stopped else ():
             self.ctl.begin_trial(k)
             self.plant.begin_trial(k)
-            if ref is None:      # the same every trial: the plant restarts at the same state (Assumption 5)
+            if ref is None:  # the same every trial: the plant restarts at the same state (Assumption 5)
                 ref = _reference(s, self.plant, t)
             row, done = self._trial(k, ref, keep, prev)
             if self.progress:
@@ -176,11 +202,23 @@ class _Loop:
                 break
             prev = (k, done)
         return CampaignResult(
-            s.name, self.plant.facts(linearise=True), self.columns, self.rows, self.traces, self.ctl.state(),
-            K, status, message, tuple(self.labels), tuple(self.plant.telemetry_labels),
-            tuple(self.plant.telemetry_units), self.ctl.kind,
+            s.name,
+            self.plant.facts(linearise=True),
+            self.columns,
+            self.rows,
+            self.traces,
+            self.ctl.state(),
+            K,
+            status,
+            message,
+            tuple(self.labels),
+            tuple(self.plant.telemetry_labels),
+            tuple(self.plant.telemetry_units),
+            self.ctl.kind,
             {"wall_s": time.perf_counter() - t_start, "trials_this_run": len(self.rows) - self.k_done},
-            self.store.folder)
+            self.store.folder,
+            self.x0_first,
+        )
 
     def _trial(self, k: int, ref: np.ndarray, keep: set[int], prev) -> tuple[dict, int]:
         """Fly trial k; record its row (and traces) with the store; return (row, samples flown)."""
@@ -192,22 +230,31 @@ class _Loop:
         if self.x0_first is None:
             self.x0_first = ic
         ctl.end_trial(k, trace[:done])
-        if flight.code == STOP_U:          # the last sample's u was refused: the plant did not step
+        if flight.code == STOP_U:  # the last sample's u was refused: the plant did not step
             telem[done - 1] = np.nan
         truth = plant.true_state(telem[:done])
-        row = summarize_trial(k, trace, self.labels, s.dt, done, flight.reason,
-                              float(np.max(np.abs(ic - self.x0_first))), truth)
+        row = summarize_trial(
+            k, trace, self.labels, s.dt, done, flight.reason, float(np.max(np.abs(ic - self.x0_first))), truth
+        )
         row.update(ctl.trial_metrics())
-        row.update(plant.trial_metrics(telem[:done - 1] if flight.code == STOP_U else telem[:done]))
+        row.update(plant.trial_metrics(telem[: done - 1] if flight.code == STOP_U else telem[:done]))
         row.update(self.monitor(trace[:done], telem[:done], truth))
         self.rows.append(row)
         if k in keep or flight.reason:
-            self._keep(Trace(k, trace[:done].copy(), self.labels, telem[:done].copy(),
-                             plant.telemetry_labels))
+            self._keep(
+                Trace(k, trace[:done].copy(), self.labels, telem[:done].copy(), plant.telemetry_labels)
+            )
         if flight.reason and prev is not None and prev[0] not in self.traces:
             p_trace, p_telem = self.buffers[prev[0] % 2]
-            self._keep(Trace(prev[0], p_trace[:prev[1]].copy(), self.labels, p_telem[:prev[1]].copy(),
-                             plant.telemetry_labels))
+            self._keep(
+                Trace(
+                    prev[0],
+                    p_trace[: prev[1]].copy(),
+                    self.labels,
+                    p_telem[: prev[1]].copy(),
+                    plant.telemetry_labels,
+                )
+            )
         state = ctl.state()
         self.store.checkpoint(self.columns, row, state, k, self.x0_first, bool(flight.reason))
         if self.on_trial:

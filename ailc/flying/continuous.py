@@ -84,8 +84,16 @@ class ContinuousTrial:
         self.reference, self.offset_initial, self.settings = reference, offset_initial, settings
         self.stats: list[dict] = []
 
-    def __call__(self, plant, controller: AILC, ref: np.ndarray, max_abs_u: float, max_abs_x,
-                 trace: np.ndarray, telem: np.ndarray) -> Flight:
+    def __call__(
+        self,
+        plant,
+        controller: AILC,
+        ref: np.ndarray,
+        max_abs_u: float,
+        max_abs_x,
+        trace: np.ndarray,
+        telem: np.ndarray,
+    ) -> Flight:
         """Reset ``plant`` and fly one trial (``controller`` prepared by begin_trial). ``ref`` (N, 2):
         y_r, y_r_dot on the grid (the trace's yr column). Returns the :class:`Flight` (rows written,
         stop code STOP_BOUND or STOP_SOLVER, measured initial state, why it stopped); the
@@ -94,16 +102,24 @@ class ContinuousTrial:
         reduced = _reduced(plant)
         if not isinstance(controller, AILC):
             raise TypeError(f"time.mode: continuous flies the AILC, got {controller.kind}")
-        reference = (self.reference.with_offset(plant.nominal_gamma()) if self.offset_initial else
-                     self.reference)
+        reference = (
+            self.reference.with_offset(plant.nominal_gamma()) if self.offset_initial else self.reference
+        )
         x0 = np.asarray(plant.reset(), dtype=float)
         N, dt, n_est = ref.shape[0], float(reduced.dt), controller.n_estimates
-        loop = _ClosedLoop(reference, controller.mem.copy(), controller.lay, reduced.params.packed(),
-                           uncertainty_table(reduced.uncertainty), max_abs_u,
-                           np.asarray(max_abs_x, dtype=float), MAX_EVALS_PER_SAMPLE * N)
+        loop = _ClosedLoop(
+            reference,
+            controller.mem.copy(),
+            controller.lay,
+            reduced.params.packed(),
+            uncertainty_table(reduced.uncertainty),
+            max_abs_u,
+            np.asarray(max_abs_x, dtype=float),
+            MAX_EVALS_PER_SAMPLE * N,
+        )
         y0 = np.concatenate([x0, controller.estimates(), [0.0, 0.0]])
-        y0[3 + n_est] = loop.signals(0.0, y0)[9]      # a_f(0) = alpha(0): the estimates are 0 at t = 0
-        y0[4 + n_est] = loop.signals(0.0, y0)[10]     # (alpha2 needs alpha1_dot(0) = 0 first)
+        y0[3 + n_est] = loop.signals(0.0, y0)[9]  # a_f(0) = alpha(0): the estimates are 0 at t = 0
+        y0[4 + n_est] = loop.signals(0.0, y0)[10]  # (alpha2 needs alpha1_dot(0) = 0 first)
         sol, code, t_stop, y_stop = self._solve(loop, y0, N, dt)
         n_ok = N if code == 0 else min(int(np.count_nonzero(sol.t < t_stop)) if sol else 0, N)
         if n_ok:
@@ -117,13 +133,25 @@ class ContinuousTrial:
         reason = ""
         if code:
             trace[n_ok] = loop.signals(t_stop, y_stop)
-            reason = (self._bound_text(trace[n_ok], max_abs_u, loop.max_x) if code == STOP_BOUND else
-                      f"the integrator failed near t = {t_stop:.6g} s ({self.settings.text()}): "
-                      + (f"more than {loop.budget} right-hand-side evaluations (the step size collapsed)"
-                         if loop.calls[0] > loop.budget else sol.message))
-        controller.set_estimates(self._projected(controller, y_stop[3:3 + n_est]))
-        self.stats.append({"steps": int(sol.t.size) if sol else 0, "nfev": int(sol.nfev) if sol else 0,
-                           "njev": int(sol.njev) if sol else 0, "wall_s": time.perf_counter() - t_wall})
+            reason = (
+                self._bound_text(trace[n_ok], max_abs_u, loop.max_x)
+                if code == STOP_BOUND
+                else f"the integrator failed near t = {t_stop:.6g} s ({self.settings.text()}): "
+                + (
+                    f"more than {loop.budget} right-hand-side evaluations (the step size collapsed)"
+                    if loop.calls[0] > loop.budget
+                    else sol.message
+                )
+            )
+        controller.set_estimates(self._projected(controller, y_stop[3 : 3 + n_est]))
+        self.stats.append(
+            {
+                "steps": int(sol.t.size) if sol else 0,
+                "nfev": int(sol.nfev) if sol else 0,
+                "njev": int(sol.njev) if sol else 0,
+                "wall_s": time.perf_counter() - t_wall,
+            }
+        )
         return Flight(n_ok + 1 if code else N, code, x0, reason)
 
     def _solve(self, loop: "_ClosedLoop", y0: np.ndarray, N: int, dt: float):
@@ -134,8 +162,17 @@ class ContinuousTrial:
         st, grid = self.settings, np.arange(N + 1) * dt
         sol, code, t_stop, y_stop = None, STOP_BOUND, 0.0, y0
         if loop.margin(0.0, y0) > 0.0:
-            sol = solve_ivp(loop.fun, (0.0, N * dt), y0, method=st.method, rtol=st.rtol, atol=st.atol,
-                            t_eval=grid, events=loop.margin, vectorized=st.method != "LSODA")
+            sol = solve_ivp(
+                loop.fun,
+                (0.0, N * dt),
+                y0,
+                method=st.method,
+                rtol=st.rtol,
+                atol=st.atol,
+                t_eval=grid,
+                events=loop.margin,
+                vectorized=st.method != "LSODA",
+            )
             if sol.status == 0:
                 code, t_stop, y_stop = 0, N * dt, sol.y[:, -1]
             elif sol.status == 1:
@@ -153,17 +190,21 @@ class ContinuousTrial:
         finite = [m if np.isfinite(m) else -np.inf for m in margins]
         i = int(np.argmin(finite))
         if i == 0:
-            return (f"|u| = {abs(row[8]):.4g} rad reached the divergence bound {max_abs_u:g} rad "
-                    f"(or is not finite; {how})")
-        return (f"|{STATE_LABELS[i - 1]}| = {abs(row[i]):.4g} reached the divergence bound {max_x[i - 1]:g} "
-                f"(or is not finite) at t = {row[0]:.4f} s ({how})")
+            return (
+                f"|u| = {abs(row[8]):.4g} rad reached the divergence bound {max_abs_u:g} rad "
+                f"(or is not finite; {how})"
+            )
+        return (
+            f"|{STATE_LABELS[i - 1]}| = {abs(row[i]):.4g} reached the divergence bound {max_x[i - 1]:g} "
+            f"(or is not finite) at t = {row[0]:.4f} s ({how})"
+        )
 
     @staticmethod
     def _projected(controller: AILC, est: np.ndarray) -> np.ndarray:
         """The estimates clipped to the controller's boxes (the solver may overshoot a bound)."""
         est = np.array(est, dtype=float)
         mem, e0 = controller.mem, 3 * controller.config.nodes
-        est[e0:e0 + 3] = np.minimum(est[e0:e0 + 3], mem[S_S1_HI:S_S1_HI + 3])
+        est[e0 : e0 + 3] = np.minimum(est[e0 : e0 + 3], mem[S_S1_HI : S_S1_HI + 3])
         est[e0 + 3] = min(max(est[e0 + 3], mem[S_P1_LO]), mem[S_P1_HI])
         est[e0 + 4] = min(max(est[e0 + 4], mem[S_P2_LO]), mem[S_P2_HI])
         return est
@@ -189,7 +230,7 @@ class _ClosedLoop:
         self.calls = [0, 0.0, np.inf]
 
         def margin(t, y) -> float:
-            if t >= self.calls[2]:                     # a solver stuck at tiny steps: stop it there
+            if t >= self.calls[2]:  # a solver stuck at tiny steps: stop it there
                 return -1.0
             s = self.signals(t, y)
             m = min(self.max_abs_u - abs(s[8]), *(self.max_x - np.abs(s[1:4])))
@@ -217,11 +258,29 @@ class _ClosedLoop:
         return dy.reshape(y.shape)
 
     def signals(self, t, y) -> np.ndarray:
-        self.kernel.closed_loop(t, y.reshape(-1, 1), *self.yref(t), self.work, self.lay, self.p, self.unc,
-                                np.empty((y.shape[0], 1)), self.sig1)
+        self.kernel.closed_loop(
+            t,
+            y.reshape(-1, 1),
+            *self.yref(t),
+            self.work,
+            self.lay,
+            self.p,
+            self.unc,
+            np.empty((y.shape[0], 1)),
+            self.sig1,
+        )
         return self.sig1[0].copy()
 
     def rows(self, ts: np.ndarray, Y: np.ndarray, ref: np.ndarray, trace: np.ndarray) -> None:
         """Trace rows 0..len(ts)-1 from the solution Y at the grid times ts (``ref``: y_r, y_r_dot there)."""
-        self.kernel._rows(ts, Y, np.ascontiguousarray(ref[:, 0]), np.ascontiguousarray(ref[:, 1]), self.work,
-                          self.lay, self.p, self.unc, trace)
+        self.kernel._rows(
+            ts,
+            Y,
+            np.ascontiguousarray(ref[:, 0]),
+            np.ascontiguousarray(ref[:, 1]),
+            self.work,
+            self.lay,
+            self.p,
+            self.unc,
+            trace,
+        )

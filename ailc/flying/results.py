@@ -36,9 +36,24 @@ from ailc.core.fileio import read_npz, write_csv, write_json, write_npz
 from ailc.core.findings import complete_rows
 from ailc.plants.facts import PlantFacts
 
-__all__ = ["TRIAL_HEAD", "TRIAL_TAIL", "trial_columns", "Trace", "CampaignResult", "trace_key", "read_rows",
-           "finite_json", "trace_path", "write_trace", "read_trace", "TRACES", "NAMES", "TRACE_UNITS",
-           "register_figures", "require_pandas"]
+__all__ = [
+    "TRIAL_HEAD",
+    "TRIAL_TAIL",
+    "trial_columns",
+    "Trace",
+    "CampaignResult",
+    "trace_key",
+    "read_rows",
+    "finite_json",
+    "trace_path",
+    "write_trace",
+    "read_trace",
+    "TRACES",
+    "NAMES",
+    "TRACE_UNITS",
+    "register_figures",
+    "require_pandas",
+]
 
 #: the first columns of trials.csv, every campaign's: trial k, max and rms of z1 (rad), max|u|
 #: (rad) and the L2 norm of u over the trial (rad s^0.5)
@@ -54,10 +69,26 @@ _TEXT_COLUMNS = {"reason"}
 NAMES = {"time": "t", "gamma": "x1", "alpha": "x2", "q": "x3"}
 #: the units of the trace columns the shipped controllers write (rad, rad/s, s); on JSBSim x2
 #: (alpha) is the deviation from the trimmed alpha, u from the trimmed elevator
-TRACE_UNITS = {"t": "s", "x1": "rad", "x2": "rad", "x3": "rad/s", "yr": "rad", "z1": "rad", "z2": "rad",
-               "z3": "rad/s", "u": "rad", "alpha1": "rad", "alpha2": "rad/s", "alpha1_dot": "rad/s",
-               "alpha2_dot": "rad/s^2", "alpha_r": "rad", "q_r": "rad/s", "xi": "rad s", "u_fb": "rad",
-               "u_ff": "rad"}
+TRACE_UNITS = {
+    "t": "s",
+    "x1": "rad",
+    "x2": "rad",
+    "x3": "rad/s",
+    "yr": "rad",
+    "z1": "rad",
+    "z2": "rad",
+    "z3": "rad/s",
+    "u": "rad",
+    "alpha1": "rad",
+    "alpha2": "rad/s",
+    "alpha1_dot": "rad/s",
+    "alpha2_dot": "rad/s^2",
+    "alpha_r": "rad",
+    "q_r": "rad/s",
+    "xi": "rad s",
+    "u_fb": "rad",
+    "u_ff": "rad",
+}
 _LABEL_NAMES = {label: name for name, label in NAMES.items() if name != "time"}
 
 
@@ -83,9 +114,15 @@ def trace_path(run_dir: Path, k: int) -> Path:
 
 def write_trace(run_dir: Path, tr: "Trace") -> None:
     """Save a kept trace into its file (:func:`trace_path`), atomically."""
-    write_npz(trace_path(run_dir, tr.trial), {
-        "data": tr.data, "telemetry": tr.telemetry, "trace_labels": np.array(tr.labels, dtype="U32"),
-        "telemetry_labels": np.array(tr.telemetry_labels, dtype="U32")})
+    write_npz(
+        trace_path(run_dir, tr.trial),
+        {
+            "data": tr.data,
+            "telemetry": tr.telemetry,
+            "trace_labels": np.array(tr.labels, dtype="U32"),
+            "telemetry_labels": np.array(tr.telemetry_labels, dtype="U32"),
+        },
+    )
 
 
 def read_trace(run_dir: Path, k: int, labels: tuple[str, ...] | None = None) -> "Trace":
@@ -118,8 +155,9 @@ class Trace:
     def _label(self, name: str) -> str:
         label = NAMES.get(name, name)
         if label not in self.labels and label not in self.telemetry_labels:
-            raise KeyError(f"trial {self.trial}'s trace has no column {name!r} (it has: "
-                           f"{', '.join(self.names)})")
+            raise KeyError(
+                f"trial {self.trial}'s trace has no column {name!r} (it has: {', '.join(self.names)})"
+            )
         return label
 
     def __getitem__(self, name: str) -> np.ndarray:
@@ -191,7 +229,7 @@ class CampaignResult:
     traces: dict[int, Trace]
     state: np.ndarray
     trials_planned: int
-    status: str = "completed"          # "completed" or "diverged"
+    status: str = "completed"  # "completed" or "diverged"
     message: str = ""
     trace_labels: tuple[str, ...] = ()
     telemetry_labels: tuple[str, ...] = ()
@@ -201,6 +239,9 @@ class CampaignResult:
     #: the run folder whose store holds the rows (trials.csv) and kept traces (traces/) already:
     #: the campaign was flown into it, or it was loaded from it; None for a campaign in memory
     folder: Path | None = None
+    #: trial 1's initial state (Assumption 5's reference: every trial's reset error is measured from
+    #: it); what a run folder's checkpoint records beside the learned state
+    x0_first: np.ndarray | None = None
 
     @property
     def success(self) -> bool:
@@ -227,8 +268,9 @@ class CampaignResult:
         """Trial k's kept trace, with the telemetry's units (KeyError naming the kept ones)."""
         if k not in self.traces:
             kept = ", ".join(map(str, sorted(self.traces)))
-            raise KeyError(f"trial {k}'s trace is not kept (kept: {kept}; the scenario's traces.keep keeps "
-                           "more)")
+            raise KeyError(
+                f"trial {k}'s trace is not kept (kept: {kept}; the scenario's traces.keep keeps more)"
+            )
         return dataclasses.replace(self.traces[k], telemetry_units=tuple(self.telemetry_units))
 
     def to_pandas(self):
@@ -239,11 +281,14 @@ class CampaignResult:
         """The run report's figures as matplotlib figures (they show in a notebook as they are);
         ``pyplot``: also handed to pyplot (``plt.show()`` then shows them)."""
         if not _FIGURES:
-            raise AILCError("CampaignResult.plot draws with the report toolkit: import ailc.api first "
-                            "(ailc.run and ailc.open_run do)")
+            raise AILCError(
+                "CampaignResult.plot draws with the report toolkit: import ailc.reports.run first "
+                "(ailc.run and ailc.open_run do)"
+            )
         figures = [f.draw() for f in _FIGURES[0](self)]
         if pyplot:
             import matplotlib.pyplot as plt  # deferred (matplotlib): pyplot only when asked for
+
             figures = [plt.figure(f) for f in figures]
         return figures
 
@@ -252,8 +297,10 @@ class CampaignResult:
         err = f"; max|z1| {self.rows[0]['max_abs_z1']:.4g} -> {last['max_abs_z1']:.4g} rad" if last else ""
         where = f"; folder {self.folder}" if self.folder is not None else ""
         kept = ", ".join(map(str, sorted(self.traces))) or "none"
-        return (f"CampaignResult({self.scenario_name!r}: {self.trials_run} of {self.trials_planned} trials, "
-                f"{self.status}{err}; traces kept: {kept}{where})")
+        return (
+            f"CampaignResult({self.scenario_name!r}: {self.trials_run} of {self.trials_planned} trials, "
+            f"{self.status}{err}; traces kept: {kept}{where})"
+        )
 
     # --- persistence --------------------------------------------------------------------
     def save(self, run_dir: Path, extra_summary: dict | None = None) -> None:
@@ -264,20 +311,31 @@ class CampaignResult:
         kept_there = self.folder is not None and Path(self.folder).resolve() == run_dir.resolve()
         if not kept_there:
             write_csv(run_dir / "trials.csv", self.columns, [[r[c] for c in self.columns] for r in self.rows])
-        for tr in self.traces.values():      # (a folder of the older layout: its traces move to traces/)
+        for tr in self.traces.values():  # (a folder of the older layout: its traces move to traces/)
             if not kept_there or not trace_path(run_dir, tr.trial).is_file():
                 write_trace(run_dir, tr)
-        (run_dir / _OLD_TRACES).unlink(missing_ok=True)      # the older layout's copy: stale now
+        (run_dir / _OLD_TRACES).unlink(missing_ok=True)  # the older layout's copy: stale now
+        write_json(run_dir / "summary.json", self.summary(extra_summary))
+
+    def summary(self, extra: dict | None = None) -> dict:
+        """What summary.json holds of the campaign (strict JSON: NaN and inf as None), with the
+        ``extra`` entries (the diagnosis, the requirements, the provenance) after it."""
         summary = {
-            "scenario": self.scenario_name, "plant": self.facts.to_json(), "controller": self.controller_kind,
-            "status": self.status, "message": self.message,
-            "trials_planned": self.trials_planned, "trials_run": self.trials_run,
-            "kept_traces": sorted(self.traces), "trace_labels": list(self.trace_labels),
+            "scenario": self.scenario_name,
+            "plant": self.facts.to_json(),
+            "controller": self.controller_kind,
+            "status": self.status,
+            "message": self.message,
+            "trials_planned": self.trials_planned,
+            "trials_run": self.trials_run,
+            "kept_traces": sorted(self.traces),
+            "trace_labels": list(self.trace_labels),
             "telemetry_labels": list(self.telemetry_labels),
-            "telemetry_units": list(self.telemetry_units), "timing": self.timing,
+            "telemetry_units": list(self.telemetry_units),
+            "timing": self.timing,
         }
-        summary.update(extra_summary or {})
-        write_json(run_dir / "summary.json", finite_json(summary))
+        summary.update(extra or {})
+        return finite_json(summary)
 
     @classmethod
     def load(cls, run_dir: str | Path) -> "CampaignResult":
@@ -290,18 +348,36 @@ class CampaignResult:
             arrays = read_npz(run_dir / _OLD_TRACES)
             labels = tuple(str(s) for s in arrays["trace_labels"])
             tel_labels = tuple(str(s) for s in arrays["telemetry_labels"])
-            traces = {k: Trace(k, arrays[trace_key(k)], labels, arrays[f"{trace_key(k)}_telemetry"],
-                               tel_labels) for k in summary["kept_traces"]}
-            state = arrays["estimates"]
+            traces = {
+                k: Trace(k, arrays[trace_key(k)], labels, arrays[f"{trace_key(k)}_telemetry"], tel_labels)
+                for k in summary["kept_traces"]
+            }
+            state, x0_first = arrays["estimates"], None
         else:
             labels = tuple(summary.get("trace_labels", ()))
             traces = {k: read_trace(run_dir, k, labels) for k in summary["kept_traces"]}
             ck = run_dir / "checkpoint.npz"
-            state = read_npz(ck)["estimates"] if ck.is_file() else np.zeros(0)
-        return cls(summary["scenario"], PlantFacts.from_json(summary["plant"]), columns, rows, traces,
-                   state, summary["trials_planned"], summary["status"], summary["message"],
-                   labels, tel_labels, tuple(summary.get("telemetry_units", ())),
-                   summary.get("controller", "ailc"), summary.get("timing", {}), run_dir)
+            saved = read_npz(ck) if ck.is_file() else {}
+            state = saved.get("estimates", np.zeros(0))
+            x0_first = saved.get("x0_first")
+        return cls(
+            summary["scenario"],
+            PlantFacts.from_json(summary["plant"]),
+            columns,
+            rows,
+            traces,
+            state,
+            summary["trials_planned"],
+            summary["status"],
+            summary["message"],
+            labels,
+            tel_labels,
+            tuple(summary.get("telemetry_units", ())),
+            summary.get("controller", "ailc"),
+            summary.get("timing", {}),
+            run_dir,
+            x0_first,
+        )
 
 
 def read_rows(path: Path, size: int | None = None) -> tuple[list[str], list[dict]]:

@@ -18,9 +18,16 @@ from ailc.scenario.file import Scenario
 __all__ = ["into_new_folder"]
 
 
-def into_new_folder(out: Path, kind: str, work: Callable[[Path], object], *, scenario: Scenario | None = None,
-                    marker: dict | None = None, then: Callable[[object], object] | None = None,
-                    on_interrupt: Callable[[KeyboardInterrupt], object] | None = None):
+def into_new_folder(
+    out: Path,
+    kind: str,
+    work: Callable[[Path], object],
+    *,
+    scenario: Scenario | None = None,
+    marker: dict | None = None,
+    then: Callable[[object], object] | None = None,
+    on_interrupt: Callable[[KeyboardInterrupt], object] | None = None,
+):
     """Run ``work(staging)`` into a fresh staging folder of ``out`` (kind ``kind``; with a
     ``scenario``, after the checks ``ailc run`` makes before its first trial, and the marker naming
     it; else the marker holds ``marker``), then put it in place of ``out`` as a whole and, holding

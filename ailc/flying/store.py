@@ -54,9 +54,23 @@ from ailc.core.fileio import (
 from ailc.flying.results import Trace, read_rows, read_trace, trace_path, write_trace
 from ailc.scenario.file import load_scenario
 
-__all__ = ["Store", "Resumed", "RunStore", "MemoryStore", "CHECKPOINT", "CHECKPOINT_EVERY_S", "RUN_MARKER",
-           "write_run_marker", "read_marker", "write_marker", "load_run_scenario", "check_output",
-           "OutputFolder", "hold_folder", "remove_leftovers"]
+__all__ = [
+    "Store",
+    "Resumed",
+    "RunStore",
+    "MemoryStore",
+    "CHECKPOINT",
+    "CHECKPOINT_EVERY_S",
+    "RUN_MARKER",
+    "write_run_marker",
+    "read_marker",
+    "write_marker",
+    "load_run_scenario",
+    "check_output",
+    "OutputFolder",
+    "hold_folder",
+    "remove_leftovers",
+]
 
 CHECKPOINT = "checkpoint.npz"
 #: the least time between two checkpoints (s): what a SIGKILL can cost, besides the trial in flight
@@ -77,9 +91,13 @@ def write_run_marker(run_dir: Path, scenario, trials: int | None = None) -> None
     paths are read from (its copy ``scenario.yaml`` is read with that folder) and the number
     of trials planned (``trials``, else the scenario's)."""
     source = os.path.abspath(scenario.source) if scenario.source else None
-    write_marker(run_dir, "run", scenario_source=source,
-                 base_dir=str(scenario.base_dir) if scenario.base_dir else None,
-                 trials=int(scenario.trials if trials is None else trials))
+    write_marker(
+        run_dir,
+        "run",
+        scenario_source=source,
+        base_dir=str(scenario.base_dir) if scenario.base_dir else None,
+        trials=int(scenario.trials if trials is None else trials),
+    )
 
 
 def read_marker(folder: Path) -> dict | None:
@@ -88,8 +106,12 @@ def read_marker(folder: Path) -> dict | None:
     path = Path(folder) / RUN_MARKER
     if not os.path.lexists(path):
         return None
-    marker = read_record(path, "folder marker", {"tool": str, "kind": str},
-                         "it says what the folder is, and without it ailc leaves the folder alone")
+    marker = read_record(
+        path,
+        "folder marker",
+        {"tool": str, "kind": str},
+        "it says what the folder is, and without it ailc leaves the folder alone",
+    )
     if marker["tool"] != "ailc":
         raise AILCError(f"{path}: not written by ailc; ailc leaves the folder alone")
     return marker
@@ -106,8 +128,10 @@ def load_run_scenario(run_dir: Path):
         raise AILCError(f"{run_dir}: not a run folder ({what})")
     if not (run_dir / "scenario.yaml").is_file():
         what = "not a regular file" if os.path.lexists(run_dir / "scenario.yaml") else "missing"
-        raise AILCError(f"{run_dir / 'scenario.yaml'}: {what}; the run folder cannot be resumed without "
-                        "its scenario (run the scenario again into a new folder)")
+        raise AILCError(
+            f"{run_dir / 'scenario.yaml'}: {what}; the run folder cannot be resumed without "
+            "its scenario (run the scenario again into a new folder)"
+        )
     base = marker.get("base_dir")
     return load_scenario(run_dir / "scenario.yaml", Path(base) if isinstance(base, str) else None)
 
@@ -152,11 +176,15 @@ def check_output(out: str | Path, kind: str) -> Path:
     if entries:
         marker = read_marker(real)
         if marker is None:
-            raise AILCError(f"{out}: not empty and not an ailc folder (no {RUN_MARKER}); nothing in it was "
-                            "changed: choose another output folder, or empty it")
+            raise AILCError(
+                f"{out}: not empty and not an ailc folder (no {RUN_MARKER}); nothing in it was "
+                "changed: choose another output folder, or empty it"
+            )
         if marker.get("kind") != kind:
-            raise AILCError(f"{out}: an ailc {marker.get('kind')} folder, not a {kind} folder; choose "
-                            "another output folder")
+            raise AILCError(
+                f"{out}: an ailc {marker.get('kind')} folder, not a {kind} folder; choose "
+                "another output folder"
+            )
     return real
 
 
@@ -189,10 +217,10 @@ class OutputFolder:
         try:
             self.lock = FolderLock(real)
         except AILCError:
-            self._created = False           # (held by another command: it is that command's now)
+            self._created = False  # (held by another command: it is that command's now)
             raise
         try:
-            check_output(self.out, kind)    # again, under the lock: what is there now counts
+            check_output(self.out, kind)  # again, under the lock: what is there now counts
         except AILCError:
             self.discard_out()
             raise
@@ -243,7 +271,7 @@ class OutputFolder:
             try:
                 lock = FolderLock(p)
             except AILCError:
-                continue            # in use, or not ours to remove
+                continue  # in use, or not ours to remove
             lock.release()
             shutil.rmtree(p, ignore_errors=True)
 
@@ -258,8 +286,10 @@ class OutputFolder:
             try:
                 os.rename(self.staging, self.real)
             except OSError:
-                raise AILCError(f"{self.out}: appeared while this command prepared it (another ailc "
-                                "command?); nothing in it was changed") from None
+                raise AILCError(
+                    f"{self.out}: appeared while this command prepared it (another ailc "
+                    "command?); nothing in it was changed"
+                ) from None
         self.staging_lock.folder = self.real
         self.lock, self.staging_lock, self._made, self._created = self.staging_lock, None, [], False
 
@@ -277,7 +307,7 @@ class OutputFolder:
         self.release()
         if self._created:
             try:
-                self.real.rmdir()           # (never more: only an empty folder of this command's goes)
+                self.real.rmdir()  # (never more: only an empty folder of this command's goes)
             except OSError:
                 pass
             self._created = False
@@ -317,8 +347,9 @@ class Store(Protocol):
     def keep(self, tr: Trace) -> None:
         """Keep a trace (the first, the last, the scenario's kept trials, a diverged one)."""
 
-    def checkpoint(self, columns: list[str], row: dict, state: np.ndarray, k: int, x0_first,
-                   stopped: bool) -> None:
+    def checkpoint(
+        self, columns: list[str], row: dict, state: np.ndarray, k: int, x0_first, stopped: bool
+    ) -> None:
         """Record trial k's row and the learned state after it (``state``: the controller's copy)."""
 
     def flush(self) -> None:
@@ -337,14 +368,15 @@ class RunStore:
         #: the checkpoint of the last trial when it is not written yet (what :meth:`flush` writes)
         self._pending: tuple | None = None
         self._last_write, self._write_cost = -float("inf"), 0.0
-        self._rows = None               # trials.csv, open for appending
+        self._rows = None  # trials.csv, open for appending
 
     def _redo(self) -> str:
         d = self.run_dir
         return f"run the scenario again into the folder: ailc run {d / 'scenario.yaml'} --out {d}"
 
-    def inspect(self, labels: tuple[str, ...], columns: list[str] | None = None,
-                state_size: int | None = None) -> Resumed:
+    def inspect(
+        self, labels: tuple[str, ...], columns: list[str] | None = None, state_size: int | None = None
+    ) -> Resumed:
         """Read and check everything a resume needs, changing nothing (AILCError naming the file
         at fault and what to do). ``columns`` and ``state_size``, when given, are checked too."""
         d = self.run_dir
@@ -354,17 +386,22 @@ class RunStore:
             return self._saved
         ck = self._read_checkpoint(path)
         if str(ck["digest"]) != self.digest:
-            raise AILCError(f"{d}: {self._what_changed(ck)} changed since {CHECKPOINT} was written; the "
-                            f"trials done would not match the rest, so it cannot be resumed; {self._redo()}")
+            raise AILCError(
+                f"{d}: {self._what_changed(ck)} changed since {CHECKPOINT} was written; the "
+                f"trials done would not match the rest, so it cannot be resumed; {self._redo()}"
+            )
         k_done, size = int(ck["k_done"]), int(ck["csv_bytes"])
         rows = self._read_rows(csv_path, size, k_done, columns)
         if state_size is not None and ck["estimates"].shape != (state_size,):
-            raise AILCError(f"{path}: holds {ck['estimates'].size} learned values, the controller has "
-                            f"{state_size}; {self._redo()}")
+            raise AILCError(
+                f"{path}: holds {ck['estimates'].size} learned values, the controller has "
+                f"{state_size}; {self._redo()}"
+            )
         kept = [int(k) for k in ck["kept"]] if "kept" in ck else self._kept_on_disk(k_done)
         traces = {k: self._read_trace(k, labels) for k in kept}
-        self._saved = Resumed(k_done, rows, traces, ck["estimates"], ck["x0_first"], bool(ck["stopped"]),
-                              size)
+        self._saved = Resumed(
+            k_done, rows, traces, ck["estimates"], ck["x0_first"], bool(ck["stopped"]), size
+        )
         return self._saved
 
     def _nothing_saved(self, csv_path: Path) -> Resumed:
@@ -372,18 +409,27 @@ class RunStore:
         d = self.run_dir
         lines = csv_path.read_bytes().count(b"\n") if csv_path.is_file() else 0
         if lines > 2 or (d / "summary.json").exists():
-            raise AILCError(f"{d / CHECKPOINT}: missing, yet the folder holds finished trials; it cannot be "
-                            f"resumed; {self._redo()}")
+            raise AILCError(
+                f"{d / CHECKPOINT}: missing, yet the folder holds finished trials; it cannot be "
+                f"resumed; {self._redo()}"
+            )
         return Resumed()
 
     def _read_checkpoint(self, path: Path) -> dict:
         try:
             ck = read_npz(path)
-        except Exception as err:          # a truncated, bit-flipped, garbage or empty file, a folder
-            raise AILCError(f"{path}: damaged ({type(err).__name__}: {' '.join(str(err).split())[:80]}); "
-                            f"{self._redo()}") from None
-        need = {"digest": "U", "k_done": "iu", "csv_bytes": "iu", "estimates": "f", "x0_first": "f",
-                "stopped": "b"}
+        except Exception as err:  # a truncated, bit-flipped, garbage or empty file, a folder
+            raise AILCError(
+                f"{path}: damaged ({type(err).__name__}: {' '.join(str(err).split())[:80]}); {self._redo()}"
+            ) from None
+        need = {
+            "digest": "U",
+            "k_done": "iu",
+            "csv_bytes": "iu",
+            "estimates": "f",
+            "x0_first": "f",
+            "stopped": "b",
+        }
         for key, kinds in need.items():
             a = ck.get(key)
             if a is None or a.dtype.kind not in kinds or (key not in ("estimates", "x0_first") and a.ndim):
@@ -398,28 +444,41 @@ class RunStore:
         except ValueError:
             old = {}
         changed = [k for k in self.parts if k in old and old[k] != self.parts[k]]
-        names = {"scenario": "the scenario", "plant": "the files the plant reads (aircraft profile, model)",
-                 "version": "the ailc version"}
-        return " and ".join(names.get(k, k) for k in changed) if changed else \
-            "the scenario, the files its plant reads or the ailc version"
+        names = {
+            "scenario": "the scenario",
+            "plant": "the files the plant reads (aircraft profile, model)",
+            "version": "the ailc version",
+        }
+        return (
+            " and ".join(names.get(k, k) for k in changed)
+            if changed
+            else "the scenario, the files its plant reads or the ailc version"
+        )
 
     def _read_rows(self, csv_path: Path, size: int, k_done: int, columns) -> list[dict]:
         if not csv_path.is_file():
-            raise AILCError(f"{csv_path}: {'missing' if not csv_path.exists() else 'not a file'}, but "
-                            f"{CHECKPOINT} says {k_done} trials are done; {self._redo()}")
+            raise AILCError(
+                f"{csv_path}: {'missing' if not csv_path.exists() else 'not a file'}, but "
+                f"{CHECKPOINT} says {k_done} trials are done; {self._redo()}"
+            )
         if csv_path.stat().st_size < size:
-            raise AILCError(f"{csv_path}: shorter ({csv_path.stat().st_size} bytes) than {CHECKPOINT} says "
-                            f"({size} bytes for {k_done} trials); {self._redo()}")
+            raise AILCError(
+                f"{csv_path}: shorter ({csv_path.stat().st_size} bytes) than {CHECKPOINT} says "
+                f"({size} bytes for {k_done} trials); {self._redo()}"
+            )
         try:
             cols, rows = read_rows(csv_path, size)
         except (ValueError, UnicodeDecodeError, StopIteration, KeyError) as err:
             raise AILCError(f"{csv_path}: damaged ({type(err).__name__}); {self._redo()}") from None
         if columns is not None and cols != list(columns):
             raise AILCError(f"{csv_path}: its columns are not this scenario's; {self._redo()}")
-        if [r.get("trial") for r in rows] != list(range(1, k_done + 1)) or \
-                any(len(r) != len(cols) for r in rows):
-            raise AILCError(f"{csv_path}: holds {len(rows)} rows that are not trials 1..{k_done} as "
-                            f"{CHECKPOINT} says; {self._redo()}")
+        if [r.get("trial") for r in rows] != list(range(1, k_done + 1)) or any(
+            len(r) != len(cols) for r in rows
+        ):
+            raise AILCError(
+                f"{csv_path}: holds {len(rows)} rows that are not trials 1..{k_done} as "
+                f"{CHECKPOINT} says; {self._redo()}"
+            )
         return rows
 
     def _kept_on_disk(self, k_done: int) -> list[int]:
@@ -434,8 +493,10 @@ class RunStore:
     def _read_trace(self, k: int, labels) -> Trace:
         f = trace_path(self.run_dir, k)
         if not f.is_file():
-            raise AILCError(f"{f}: missing ({CHECKPOINT} lists trial {k}'s trace); without it the results "
-                            f"would lack that trial: {self._redo()}")
+            raise AILCError(
+                f"{f}: missing ({CHECKPOINT} lists trial {k}'s trace); without it the results "
+                f"would lack that trial: {self._redo()}"
+            )
         try:
             tr = read_trace(self.run_dir, k, tuple(labels))
             return Trace(k, tr.data, tuple(labels), tr.telemetry, tr.telemetry_labels)
@@ -448,7 +509,7 @@ class RunStore:
         saved = self._saved if self._saved is not None else self.inspect(labels)
         d = self.run_dir
         if saved.k_done:
-            with open(d / "trials.csv", "r+b") as f:       # drop what was appended after the checkpoint
+            with open(d / "trials.csv", "r+b") as f:  # drop what was appended after the checkpoint
                 f.truncate(saved.csv_bytes)
         else:
             (d / "trials.csv").unlink(missing_ok=True)
@@ -474,8 +535,9 @@ class RunStore:
         write_trace(self.run_dir, tr)
         self._kept.add(tr.trial)
 
-    def checkpoint(self, columns: list[str], row: dict, state: np.ndarray, k: int, x0_first,
-                   stopped: bool) -> None:
+    def checkpoint(
+        self, columns: list[str], row: dict, state: np.ndarray, k: int, x0_first, stopped: bool
+    ) -> None:
         """Append trial k's row to trials.csv; record the checkpoint (atomically) when it is due
         (module docstring), else keep it for :meth:`flush`. ``state`` is the controller's copy.
 
@@ -485,10 +547,10 @@ class RunStore:
         if k == 1:
             self._close_rows()
             write_text(self.run_dir / "trials.csv", csv_lines([columns]))
-        if self._rows is None:          # kept open between checkpoints: a row is one write
+        if self._rows is None:  # kept open between checkpoints: a row is one write
             self._rows = open(self.run_dir / "trials.csv", "ab")
         self._rows.write(csv_lines([[row[c] for c in columns]]).encode())
-        self._rows.flush()              # in the file at once (a reader sees the trial; a kill keeps it)
+        self._rows.flush()  # in the file at once (a reader sees the trial; a kill keeps it)
         self._pending = (k, self._rows.tell(), state, x0_first, stopped)
         wait = max(CHECKPOINT_EVERY_S, 20.0 * self._write_cost)
         if k == 1 or stopped or time.monotonic() - self._last_write >= wait:
@@ -502,11 +564,19 @@ class RunStore:
             return
         k, size, state, x0_first, stopped = self._pending
         t0 = time.monotonic()
-        write_npz(self.run_dir / CHECKPOINT, {
-            "digest": np.array(self.digest), "parts": np.array(json.dumps(self.parts, sort_keys=True)),
-            "k_done": np.array(k), "csv_bytes": np.array(size), "estimates": state, "x0_first": x0_first,
-            "stopped": np.array(stopped), "kept": np.array(sorted(t for t in self._kept if t <= k),
-                                                             dtype=np.int64)})
+        write_npz(
+            self.run_dir / CHECKPOINT,
+            {
+                "digest": np.array(self.digest),
+                "parts": np.array(json.dumps(self.parts, sort_keys=True)),
+                "k_done": np.array(k),
+                "csv_bytes": np.array(size),
+                "estimates": state,
+                "x0_first": x0_first,
+                "stopped": np.array(stopped),
+                "kept": np.array(sorted(t for t in self._kept if t <= k), dtype=np.int64),
+            },
+        )
         self._pending = None
         self._last_write = time.monotonic()
         self._write_cost = self._last_write - t0

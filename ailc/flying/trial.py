@@ -39,8 +39,10 @@ __all__ = ["SampledTrial", "fly", "sample_function", "stop_reason"]
 def _compiled_sample(pre, post, ctl_step):
     @nb.njit
     def sample(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
-        return sample_step(pre, post, ctl_step, ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace,
-                           telem, n, last)
+        return sample_step(
+            pre, post, ctl_step, ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last
+        )
+
     return sample
 
 
@@ -52,9 +54,11 @@ UNCACHED_COMPILE_S = 5.0
 def _compiled_loop(sample, name: str):
     """:func:`~ailc.kernels.loop.fly_trial` compiled for ``sample`` (in each process: not cached),
     called as the cached specialisations are; ``name`` says which when it compiles."""
+
     @nb.njit
     def loop(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
         return fly_trial(sample, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem)
+
     jit.describe(loop, name, UNCACHED_COMPILE_S)
     return loop
 
@@ -62,8 +66,10 @@ def _compiled_loop(sample, name: str):
 @functools.lru_cache(maxsize=None)
 def _python_sample(pre, post, ctl_step):
     def sample(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
-        return sample_step.py_func(pre, post, ctl_step, ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u,
-                                   trace, telem, n, last)
+        return sample_step.py_func(
+            pre, post, ctl_step, ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last
+        )
+
     return sample
 
 
@@ -72,17 +78,36 @@ def sample_function(plant_step, ctl_step):
     module docstring); compiled_loop is a compiled :func:`~ailc.kernels.loop.fly_trial` or None
     (use its py_func)."""
     if isinstance(plant_step, SplitStep) and jit.is_compiled(plant_step.pre) and jit.is_compiled(ctl_step):
-        return _compiled_sample(plant_step.pre, plant_step.post, ctl_step), plant_step.io, \
-            plant_step.readings0, None
+        return (
+            _compiled_sample(plant_step.pre, plant_step.post, ctl_step),
+            plant_step.io,
+            plant_step.readings0,
+            None,
+        )
     if jit.is_compiled(plant_step) and jit.is_compiled(ctl_step):
         sample = _compiled_sample(plant_step, no_post, ctl_step)
-        return sample, no_io, (0.0,), (jit.cached_loop(plant_step, ctl_step)
-                                       or _compiled_loop(sample, jit.loop_name(plant_step, ctl_step)))
+        return (
+            sample,
+            no_io,
+            (0.0,),
+            (
+                jit.cached_loop(plant_step, ctl_step)
+                or _compiled_loop(sample, jit.loop_name(plant_step, ctl_step))
+            ),
+        )
     return _python_sample(plant_step, no_post.py_func, ctl_step), no_io.py_func, (0.0,), None
 
 
-def fly(plant_kernel, ctl_kernel, x: np.ndarray, ref: np.ndarray, dt: float, max_abs_u: float,
-        trace: np.ndarray, telem: np.ndarray) -> tuple[int, int]:
+def fly(
+    plant_kernel,
+    ctl_kernel,
+    x: np.ndarray,
+    ref: np.ndarray,
+    dt: float,
+    max_abs_u: float,
+    trace: np.ndarray,
+    telem: np.ndarray,
+) -> tuple[int, int]:
     """Fly one trial from the measured state ``x`` (3,) of a plant just reset, on the plant's and
     the controller's kernels; ``ref`` (N, 2) holds y_r, y_r_dot at t = n dt; ``dt`` (s) the
     sample period. Returns (samples completed, stop code)."""
@@ -96,10 +121,12 @@ def fly(plant_kernel, ctl_kernel, x: np.ndarray, ref: np.ndarray, dt: float, max
     # the loop as plain Python: Python floats index and dispatch faster than numpy scalars
     yr, yr_dot = yr.tolist(), yr_dot.tolist()
     if jit.is_compiled(sample):
-        sample = jit.entry_point(sample, ph, pp, ch, cp, readings, x, 0.0, 0.0, 0.0, max_abs_u, trace, telem,
-                                 0, False)
-    done, code = fly_trial.py_func(sample, io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace,
-                                   telem)
+        sample = jit.entry_point(
+            sample, ph, pp, ch, cp, readings, x, 0.0, 0.0, 0.0, max_abs_u, trace, telem, 0, False
+        )
+    done, code = fly_trial.py_func(
+        sample, io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem
+    )
     return int(done), int(code)
 
 
@@ -112,10 +139,14 @@ def stop_reason(plant, code: int, last: np.ndarray, labels, max_abs_u: float, ma
         for i, name in enumerate(STATE_LABELS):
             v = last[labels.index(f"x{i + 1}")]
             if not abs(v) <= max_abs_x[i]:
-                return (f"|{name}| = {abs(v):.4g} left the divergence bound {max_abs_x[i]:g} "
-                        f"(or is not finite) at t = {last[0]:.4f} s")
-        return (f"|u| = {abs(last[labels.index('u')]):.4g} rad exceeds the divergence bound "
-                f"{max_abs_u:g} rad (or is not finite)")
+                return (
+                    f"|{name}| = {abs(v):.4g} left the divergence bound {max_abs_x[i]:g} "
+                    f"(or is not finite) at t = {last[0]:.4f} s"
+                )
+        return (
+            f"|u| = {abs(last[labels.index('u')]):.4g} rad exceeds the divergence bound "
+            f"{max_abs_u:g} rad (or is not finite)"
+        )
     return plant.status_message(code)
 
 
@@ -123,11 +154,24 @@ class SampledTrial:
     """The trial flier of ``time.mode: sampled`` (:class:`ailc.kernels.types.TrialFlier`): reset
     the plant, fly the controller on both kernels (:func:`fly`), say why it stopped."""
 
-    def __call__(self, plant, controller, ref: np.ndarray, max_abs_u: float, max_abs_x,
-                 trace: np.ndarray, telem: np.ndarray) -> Flight:
+    def __call__(
+        self,
+        plant,
+        controller,
+        ref: np.ndarray,
+        max_abs_u: float,
+        max_abs_x,
+        trace: np.ndarray,
+        telem: np.ndarray,
+    ) -> Flight:
         x0 = np.asarray(plant.reset(), dtype=float)
         controller.set_state_bounds(max_abs_x)
-        done, code = fly(plant.kernel(), controller.kernel(), x0.copy(), ref, plant.dt, max_abs_u, trace,
-                         telem)
-        return Flight(done, code, x0, stop_reason(plant, code, trace[done - 1], controller.trace_labels,
-                                                  max_abs_u, max_abs_x))
+        done, code = fly(
+            plant.kernel(), controller.kernel(), x0.copy(), ref, plant.dt, max_abs_u, trace, telem
+        )
+        return Flight(
+            done,
+            code,
+            x0,
+            stop_reason(plant, code, trace[done - 1], controller.trace_labels, max_abs_u, max_abs_x),
+        )

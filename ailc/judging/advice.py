@@ -24,8 +24,15 @@ from ailc.core.registry import controller_class
 from ailc.plants.facts import ModelParams, PlantFacts
 from ailc.scenario.file import Scenario
 
-__all__ = ["advice", "actuator_limits", "assumption3_at_condition", "Demand", "demand", "reference_limits",
-           "reference_samples"]
+__all__ = [
+    "advice",
+    "actuator_limits",
+    "assumption3_at_condition",
+    "Demand",
+    "demand",
+    "reference_limits",
+    "reference_samples",
+]
 
 
 @dataclass(frozen=True)
@@ -54,9 +61,15 @@ def demand(samples: np.ndarray, dt: float, model: ModelParams) -> Demand:
     q_r_dot = np.gradient(q_r, dt) if len(q_r) > 1 else np.zeros_like(q_r)
     u_r = (q_r_dot - model.M_alpha * alpha_r - model.M_q * q_r - model.M_0) / model.M_delta
     w, z = model.short_period()
-    return Demand(float(np.max(np.abs(yd))), float(np.max(np.abs(ydd))),
-                  (float(alpha_r.min()), float(alpha_r.max())), (float(q_r.min()), float(q_r.max())),
-                  (float(u_r.min()), float(u_r.max())), w, z)
+    return Demand(
+        float(np.max(np.abs(yd))),
+        float(np.max(np.abs(ydd))),
+        (float(alpha_r.min()), float(alpha_r.max())),
+        (float(q_r.min()), float(q_r.max())),
+        (float(u_r.min()), float(u_r.max())),
+        w,
+        z,
+    )
 
 
 def reference_samples(scenario: Scenario, offset: float = 0.0) -> np.ndarray:
@@ -84,18 +97,25 @@ def reference_limits(scenario: Scenario, facts: PlantFacts, model: ModelParams |
     a_lo, a_hi = facts.alpha_range or (-scenario.max_abs_x[1], scenario.max_abs_x[1])
     a_what = "the envelope leaves" if facts.alpha_range else "divergence.max_abs_state allows alpha"
     if d.alpha[0] < a_lo or d.alpha[1] > a_hi:
-        out.append(f"its peak rate {d.rate:.4g} rad/s needs alpha (x2) from "
-                   f"{d.alpha[0]:.4g} to {d.alpha[1]:.4g} rad (alpha_r, Lbar_a = {model.Lbar_a:.4g} "
-                   f"1/s), more than {a_what} [{a_lo:.4g}, {a_hi:.4g}] rad")
+        out.append(
+            f"its peak rate {d.rate:.4g} rad/s needs alpha (x2) from "
+            f"{d.alpha[0]:.4g} to {d.alpha[1]:.4g} rad (alpha_r, Lbar_a = {model.Lbar_a:.4g} "
+            f"1/s), more than {a_what} [{a_lo:.4g}, {a_hi:.4g}] rad"
+        )
     u_lo, u_hi = facts.u_range or (-scenario.max_abs_u, scenario.max_abs_u)
     u_what = "the elevator's range" if facts.u_range else "divergence.max_abs_u"
     if d.u[0] < u_lo or d.u[1] > u_hi:
-        period = (f"short period ({d.omega_sp:.3g} rad/s, damping {d.zeta_sp:.2f}; " if d.omega_sp else
-                  "model (no short-period oscillation: statically unstable; ")
-        out.append(f"flying it through the identified {period}M_delta {model.M_delta:.4g} 1/s^2) needs u "
-                   "from "
-                   f"{d.u[0]:.4g} to {d.u[1]:.4g} rad (peak rate {d.rate:.4g} rad/s, acceleration "
-                   f"{d.accel:.4g} rad/s^2), beyond {u_what} [{u_lo:.4g}, {u_hi:.4g}] rad")
+        period = (
+            f"short period ({d.omega_sp:.3g} rad/s, damping {d.zeta_sp:.2f}; "
+            if d.omega_sp
+            else "model (no short-period oscillation: statically unstable; "
+        )
+        out.append(
+            f"flying it through the identified {period}M_delta {model.M_delta:.4g} 1/s^2) needs u "
+            "from "
+            f"{d.u[0]:.4g} to {d.u[1]:.4g} rad (peak rate {d.rate:.4g} rad/s, acceleration "
+            f"{d.accel:.4g} rad/s^2), beyond {u_what} [{u_lo:.4g}, {u_hi:.4g}] rad"
+        )
     return out
 
 
@@ -108,10 +128,12 @@ def actuator_limits(scenario: Scenario, facts: PlantFacts, model: ModelParams | 
     span = None if d is None else d.u[1] - d.u[0]
     if span is None or span >= facts.u_hysteresis:
         return []
-    return [f"the reference asks u to move over {span:.3g} rad (from {d.u[0]:.4g} to {d.u[1]:.4g} rad "
-            "through the identified short period), less than the elevator's hysteresis "
-            f"({facts.u_hysteresis:.3g} rad wide): the surface stays put while u moves inside it, and the "
-            "loop is likely to limit-cycle; a larger reference, or an actuator without hysteresis, avoids it"]
+    return [
+        f"the reference asks u to move over {span:.3g} rad (from {d.u[0]:.4g} to {d.u[1]:.4g} rad "
+        "through the identified short period), less than the elevator's hysteresis "
+        f"({facts.u_hysteresis:.3g} rad wide): the surface stays put while u moves inside it, and the "
+        "loop is likely to limit-cycle; a larger reference, or an actuator without hysteresis, avoids it"
+    ]
 
 
 def assumption3_at_condition(scenario: Scenario, facts: PlantFacts) -> list[str]:
@@ -123,11 +145,16 @@ def assumption3_at_condition(scenario: Scenario, facts: PlantFacts) -> list[str]
     bad = bounds.check(facts.model)
     if not bad:
         return []
-    where = ("controller.bounds" if getattr(scenario.controller, "bounds", None) else
-             "the aircraft profile's bounds")
-    return [f"assumption 3: at this condition the plant's reduced model has {'; '.join(bad)} ({where}): the "
-            "bounds the controller's projection is built on do not hold here (widen them, e.g. from ailc "
-            "envelope)"]
+    where = (
+        "controller.bounds"
+        if getattr(scenario.controller, "bounds", None)
+        else "the aircraft profile's bounds"
+    )
+    return [
+        f"assumption 3: at this condition the plant's reduced model has {'; '.join(bad)} ({where}): the "
+        "bounds the controller's projection is built on do not hold here (widen them, e.g. from ailc "
+        "envelope)"
+    ]
 
 
 def advice(scenario: Scenario, plant) -> list[str]:
@@ -140,12 +167,21 @@ def advice(scenario: Scenario, plant) -> list[str]:
     yr_range = (float(samples[:, 0].min()), float(samples[:, 0].max()))
     facts = plant.facts(linearise=True)
     sensor = scenario.disturbances.sensor
-    context = FlightContext(scenario.T, scenario.dt, yr_range, facts.u_range,
-                            tuple(float(v) for v in sensor.noise) if sensor else (0.0, 0.0, 0.0),
-                            scenario.assumption3(facts))
-    return (controller_class(scenario.controller_type).advice(scenario.controller, context)
-            + plant.companion.advice(facts, samples)
-            + assumption3_at_condition(scenario, facts)
-            + [f"reference: {why}: trials will likely stop because of the reference"
-               for why in reference_limits(scenario, facts, facts.model)]
-            + [f"actuator: {why}" for why in actuator_limits(scenario, facts, facts.model)])
+    context = FlightContext(
+        scenario.T,
+        scenario.dt,
+        yr_range,
+        facts.u_range,
+        tuple(float(v) for v in sensor.noise) if sensor else (0.0, 0.0, 0.0),
+        scenario.assumption3(facts),
+    )
+    return (
+        controller_class(scenario.controller_type).advice(scenario.controller, context)
+        + plant.companion.advice(facts, samples)
+        + assumption3_at_condition(scenario, facts)
+        + [
+            f"reference: {why}: trials will likely stop because of the reference"
+            for why in reference_limits(scenario, facts, facts.model)
+        ]
+        + [f"actuator: {why}" for why in actuator_limits(scenario, facts, facts.model)]
+    )

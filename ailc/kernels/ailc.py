@@ -110,40 +110,42 @@ def controller_step(mem, lay, x, t, yr, yr_dot, trace, n):
     if not sample_head(trace, n, t, x, yr, mem[S_X1_MAX], mem[S_X2_MAX], mem[S_X3_MAX]):
         return np.nan
     nodes = lay[L_NODES]
-    e0 = lay[L_EST]                 # estimates: w1, w2, w3 (nodes each), S1, S2, S3, P1, P2
-    g0 = lay[L_GAIN]                # gains, same layout: G1, G4, G6 diagonals, G2, G5, G7, G3, G8
+    e0 = lay[L_EST]  # estimates: w1, w2, w3 (nodes each), S1, S2, S3, P1, P2
+    g0 = lay[L_GAIN]  # gains, same layout: G1, G4, G6 diagonals, G2, G5, G7, G3, G8
     iS = e0 + 3 * nodes
     iP = iS + 3
     inv_d = mem[S_INV_DELTA]
 
-    z1 = x[0] - yr                                                                      # eq. 6
+    z1 = x[0] - yr  # eq. 6
     alpha1 = laws.virtual_law_21(network(mem, lay, 0, x, t), z1, mem[iS], inv_d, mem[S_C1], mem[iP], yr_dot)
     alpha1_dot = _derivative(mem, S_A1_PREV, alpha1)
-    z2 = x[1] - alpha1                                                                  # eq. 7
-    alpha2 = laws.virtual_law_22(network(mem, lay, 1, x, t), z1, z2, mem[iS + 1], inv_d, mem[S_C2],
-                                 alpha1_dot)
+    z2 = x[1] - alpha1  # eq. 7
+    alpha2 = laws.virtual_law_22(
+        network(mem, lay, 1, x, t), z1, z2, mem[iS + 1], inv_d, mem[S_C2], alpha1_dot
+    )
     alpha2_dot = _derivative(mem, S_A2_PREV, alpha2)
-    z3 = x[2] - alpha2                                                                  # eq. 8
-    u = laws.control_law_23(network(mem, lay, 2, x, t), z2, z3, mem[iS + 2], inv_d, mem[S_C3], mem[iP + 1],
-                            alpha2_dot)
+    z3 = x[2] - alpha2  # eq. 8
+    u = laws.control_law_23(
+        network(mem, lay, 2, x, t), z2, z3, mem[iS + 2], inv_d, mem[S_C3], mem[iP + 1], alpha2_dot
+    )
     mem[S_FIRST] = 0.0
 
     # Adaptive laws (24)-(26), one forward-Euler step over the sample. No rate depends on
     # the estimate it moves, so each estimate is advanced in place.
     dt = mem[S_DT]
-    for net in range(3):                                                                # eq. 24, 25, 26: w_i
+    for net in range(3):  # eq. 24, 25, 26: w_i
         z = z1 if net == 0 else (z2 if net == 1 else z3)
         xi_off = lay[L_XI1 + net]
         for j in range(nodes):
             i = net * nodes + j
             mem[e0 + i] += dt * laws.weight_rate(mem[g0 + i], mem[xi_off + j], z)
     s_off = 3 * nodes
-    mem[iS] += dt * laws.s_rate(mem[g0 + s_off], z1, inv_d)                             # eq. 24, S1
-    mem[iS + 1] += dt * laws.s_rate(mem[g0 + s_off + 1], z2, inv_d)                     # eq. 25, S2
-    mem[iS + 2] += dt * laws.s_rate(mem[g0 + s_off + 2], z3, inv_d)                     # eq. 26, S3
+    mem[iS] += dt * laws.s_rate(mem[g0 + s_off], z1, inv_d)  # eq. 24, S1
+    mem[iS + 1] += dt * laws.s_rate(mem[g0 + s_off + 1], z2, inv_d)  # eq. 25, S2
+    mem[iS + 2] += dt * laws.s_rate(mem[g0 + s_off + 2], z3, inv_d)  # eq. 26, S3
     sign = mem[S_P_SIGN]
-    mem[iP] += dt * laws.p_rate(mem[g0 + s_off + 3], yr_dot, z1, sign)                  # eq. 24, P1
-    mem[iP + 1] += dt * laws.p_rate(mem[g0 + s_off + 4], alpha2_dot, z3, sign)          # eq. 26, P2
+    mem[iP] += dt * laws.p_rate(mem[g0 + s_off + 3], yr_dot, z1, sign)  # eq. 24, P1
+    mem[iP + 1] += dt * laws.p_rate(mem[g0 + s_off + 4], alpha2_dot, z3, sign)  # eq. 26, P2
     # optional box projection
     mem[iP] = _clip(mem[iP], mem[S_P1_LO], mem[S_P1_HI])
     mem[iP + 1] = _clip(mem[iP + 1], mem[S_P2_LO], mem[S_P2_HI])

@@ -58,46 +58,55 @@ def closed_loop(t, y, yr, yr_dot, work, lay, p, unc, dy, sig):
     iS, iP = e0 + 3 * nodes, e0 + 3 * nodes + 3
     inv_d, tau, sign = work[S_INV_DELTA], work[S_TAU], work[S_P_SIGN]
     d1, d2, d3 = uncertainty(unc, t)
-    ia = 3 + ne                                   # the two filter states
+    ia = 3 + ne  # the two filter states
     x = np.empty(3)
     for j in range(y.shape[1]):
         x[0], x[1], x[2] = y[0, j], y[1, j], y[2, j]
         for i in range(ne):
             work[e0 + i] = y[3 + i, j]
-        for i in range(3):                        # the laws see the projected estimates
+        for i in range(3):  # the laws see the projected estimates
             work[iS + i] = min(work[iS + i], work[S_S1_HI + i])
         work[iP] = min(max(work[iP], work[S_P1_LO]), work[S_P1_HI])
         work[iP + 1] = min(max(work[iP + 1], work[S_P2_LO]), work[S_P2_HI])
 
-        z1 = x[0] - yr                                                                  # eq. 6
-        alpha1 = laws.virtual_law_21(network(work, lay, 0, x, t), z1, work[iS], inv_d, work[S_C1], work[iP],
-                                     yr_dot)
-        alpha1_dot = (alpha1 - y[ia, j]) / tau                                          # command filter
-        z2 = x[1] - alpha1                                                              # eq. 7
-        alpha2 = laws.virtual_law_22(network(work, lay, 1, x, t), z1, z2, work[iS + 1], inv_d, work[S_C2],
-                                     alpha1_dot)
+        z1 = x[0] - yr  # eq. 6
+        alpha1 = laws.virtual_law_21(
+            network(work, lay, 0, x, t), z1, work[iS], inv_d, work[S_C1], work[iP], yr_dot
+        )
+        alpha1_dot = (alpha1 - y[ia, j]) / tau  # command filter
+        z2 = x[1] - alpha1  # eq. 7
+        alpha2 = laws.virtual_law_22(
+            network(work, lay, 1, x, t), z1, z2, work[iS + 1], inv_d, work[S_C2], alpha1_dot
+        )
         alpha2_dot = (alpha2 - y[ia + 1, j]) / tau
-        z3 = x[2] - alpha2                                                              # eq. 8
-        u = laws.control_law_23(network(work, lay, 2, x, t), z2, z3, work[iS + 2], inv_d, work[S_C3],
-                                work[iP + 1], alpha2_dot)
+        z3 = x[2] - alpha2  # eq. 8
+        u = laws.control_law_23(
+            network(work, lay, 2, x, t), z2, z3, work[iS + 2], inv_d, work[S_C3], work[iP + 1], alpha2_dot
+        )
 
         dy[0, j], dy[1, j], dy[2, j] = derivatives(x[0], x[1], x[2], u, p, d1, d2, d3)  # eq. 2 / 39
-        for net in range(3):                                                            # eq. 24-26: w_i
+        for net in range(3):  # eq. 24-26: w_i
             z = z1 if net == 0 else (z2 if net == 1 else z3)
             xi_off = lay[L_XI1 + net]
             for k in range(nodes):
                 i = net * nodes + k
                 dy[3 + i, j] = laws.weight_rate(work[g0 + i], work[xi_off + k], z)
         s_off = 3 * nodes
-        for i, z in enumerate((z1, z2, z3)):                                            # eq. 24-26: S_i
+        for i, z in enumerate((z1, z2, z3)):  # eq. 24-26: S_i
             dy[3 + s_off + i, j] = laws.s_rate(work[g0 + s_off + i], z, inv_d)
-        dy[3 + s_off + 3, j] = _projected_rate(y[3 + s_off + 3, j],                     # eq. 24: P1
-                                               laws.p_rate(work[g0 + s_off + 3], yr_dot, z1, sign),
-                                               work[S_P1_LO], work[S_P1_HI])
-        dy[3 + s_off + 4, j] = _projected_rate(y[3 + s_off + 4, j],                     # eq. 26: P2
-                                               laws.p_rate(work[g0 + s_off + 4], alpha2_dot, z3, sign),
-                                               work[S_P2_LO], work[S_P2_HI])
-        dy[ia, j], dy[ia + 1, j] = alpha1_dot, alpha2_dot                               # tau a_f_dot
+        dy[3 + s_off + 3, j] = _projected_rate(
+            y[3 + s_off + 3, j],  # eq. 24: P1
+            laws.p_rate(work[g0 + s_off + 3], yr_dot, z1, sign),
+            work[S_P1_LO],
+            work[S_P1_HI],
+        )
+        dy[3 + s_off + 4, j] = _projected_rate(
+            y[3 + s_off + 4, j],  # eq. 26: P2
+            laws.p_rate(work[g0 + s_off + 4], alpha2_dot, z3, sign),
+            work[S_P2_LO],
+            work[S_P2_HI],
+        )
+        dy[ia, j], dy[ia + 1, j] = alpha1_dot, alpha2_dot  # tau a_f_dot
         if sig.shape[0] > 0:
             sig[j, 0], sig[j, 1], sig[j, 2], sig[j, 3], sig[j, 4] = t, x[0], x[1], x[2], yr
             sig[j, 5], sig[j, 6], sig[j, 7], sig[j, 8] = z1, z2, z3, u
@@ -110,7 +119,7 @@ def _rows(ts, Y, yr, yr_dot, work, lay, p, unc, trace):
     dy = np.empty((Y.shape[0], 1))
     sig = np.empty((1, N_SIG))
     for n in range(ts.shape[0]):
-        closed_loop(ts[n], Y[:, n:n + 1], yr[n], yr_dot[n], work, lay, p, unc, dy, sig)
+        closed_loop(ts[n], Y[:, n : n + 1], yr[n], yr_dot[n], work, lay, p, unc, dy, sig)
         trace[n, :] = sig[0, :]
 
 

@@ -30,7 +30,7 @@ sense = nb.njit(cache=True, inline="always")(sensing.sense)
 @nb.njit(cache=True, inline="always")
 def actuate(handle, params, u, n, telem):
     """Stage 1 (and the telemetry of the true state before the sample); returns the applied u."""
-    if params.c_gust >= 0:                  # (numba does not check bounds: guard every index)
+    if params.c_gust >= 0:  # (numba does not check bounds: guard every index)
         telem[n, params.c_gust] = params.gust[n] if n < params.gust.shape[0] else 0.0
     if params.c_u >= 0:
         m = params.d_u + 1
@@ -54,7 +54,7 @@ def observe(handle, params, n, x):
     m = params.d_x + 1
     j = (n + 1) % m
     ring_x[j, 0], ring_x[j, 1], ring_x[j, 2] = truex[0], truex[1], truex[2]
-    i = (n + 1 - params.d_x) % m            # a slot not yet written holds the reset state
+    i = (n + 1 - params.d_x) % m  # a slot not yet written holds the reset state
     drawn = n + 1 < noise.shape[0]
     for c in range(3):
         x[c] = sense(ring_x[i, c], params.bias[c], noise[n + 1, c] if drawn else 0.0, params.quantum[c])
@@ -85,8 +85,10 @@ def compose(first, inner, last, handle, params, u, n, x, telem):
 
 def _bound(join, first, inner, last):
     """The step (handle, params, u, n, x, telem) of ``join`` (:func:`compose`) with its stages."""
+
     def step(handle, params, u, n, x, telem):
         return join(first, inner, last, handle, params, u, n, x, telem)
+
     return step
 
 
@@ -102,14 +104,18 @@ def _generic(inner_step):
     """The step around ``inner_step`` without a specialisation (:func:`disturbed_step`)."""
     split = isinstance(inner_step, SplitStep)
     compiled = jit.is_compiled(inner_step.pre if split else inner_step)
-    stages = (compose, actuate, observe, no_actuate, no_observe)     # (in Python, observe calls the
-                                                                      # compiled sense: cached)
+    stages = (compose, actuate, observe, no_actuate, no_observe)  # (in Python, observe calls the
+    # compiled sense: cached)
     join, first, last, none_first, none_last = stages if compiled else (f.py_func for f in stages)
     wrap = nb.njit if compiled else (lambda f: f)
     if not split:
         return wrap(_bound(join, first, inner_step, last))
-    return SplitStep(wrap(_bound(join, first, inner_step.pre, none_last)), inner_step.io,
-                     wrap(_bound(join, none_first, inner_step.post, last)), inner_step.readings0)
+    return SplitStep(
+        wrap(_bound(join, first, inner_step.pre, none_last)),
+        inner_step.io,
+        wrap(_bound(join, none_first, inner_step.post, last)),
+        inner_step.readings0,
+    )
 
 
 jit.guard(sense, actuate, observe, no_actuate, no_observe)

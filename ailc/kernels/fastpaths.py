@@ -30,14 +30,32 @@ _reduced_inline = nb.njit(inline="always")(reduced_step.py_func) if INLINE else 
 
 @nb.njit(cache=True, inline="always")
 def _sample_reduced_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
-    return sample_step(_reduced_inline, no_post, _controller_inline, ph, pp, ch, cp, readings, x, t, yr,
-                       yr_dot, max_abs_u, trace, telem, n, last)
+    return sample_step(
+        _reduced_inline,
+        no_post,
+        _controller_inline,
+        ph,
+        pp,
+        ch,
+        cp,
+        readings,
+        x,
+        t,
+        yr,
+        yr_dot,
+        max_abs_u,
+        trace,
+        telem,
+        n,
+        last,
+    )
 
 
 @nb.njit(cache=True)
 def _fly_reduced_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
-    return fly_trial(_sample_reduced_ailc, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u,
-                     trace, telem)
+    return fly_trial(
+        _sample_reduced_ailc, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem
+    )
 
 
 @nb.njit(cache=True)
@@ -47,20 +65,57 @@ def disturbed_reduced_step(handle, params, u, n, x, telem):
 
 
 @nb.njit(cache=True)
-def _sample_disturbed_reduced_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n,
-                                   last):
-    return sample_step(disturbed_reduced_step, no_post, controller_step, ph, pp, ch, cp, readings, x, t, yr,
-                       yr_dot, max_abs_u, trace, telem, n, last)
+def _sample_disturbed_reduced_ailc(
+    ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last
+):
+    return sample_step(
+        disturbed_reduced_step,
+        no_post,
+        controller_step,
+        ph,
+        pp,
+        ch,
+        cp,
+        readings,
+        x,
+        t,
+        yr,
+        yr_dot,
+        max_abs_u,
+        trace,
+        telem,
+        n,
+        last,
+    )
 
 
 @nb.njit(cache=True)
 def _fly_disturbed_reduced_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
-    return fly_trial(_sample_disturbed_reduced_ailc, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt,
-                     max_abs_u, trace, telem)
+    return fly_trial(
+        _sample_disturbed_reduced_ailc,
+        no_io,
+        ph,
+        pp,
+        ch,
+        cp,
+        readings,
+        x,
+        yr,
+        yr_dot,
+        dt,
+        max_abs_u,
+        trace,
+        telem,
+    )
 
 
-jit.guard(_sample_reduced_ailc, _fly_reduced_ailc, disturbed_reduced_step, _sample_disturbed_reduced_ailc,
-          _fly_disturbed_reduced_ailc)
+jit.guard(
+    _sample_reduced_ailc,
+    _fly_reduced_ailc,
+    disturbed_reduced_step,
+    _sample_disturbed_reduced_ailc,
+    _fly_disturbed_reduced_ailc,
+)
 jit.register_loop(reduced_step, controller_step, _fly_reduced_ailc, compile_s=40.0 if INLINE else 5.0)
 jit.register_step("disturbed", reduced_step, disturbed_reduced_step)
 jit.register_loop(disturbed_reduced_step, controller_step, _fly_disturbed_reduced_ailc, compile_s=16.0)

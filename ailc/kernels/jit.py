@@ -42,8 +42,18 @@ import numba.core.event
 
 from ailc.core.progress import phase
 
-__all__ = ["is_compiled", "entry_point", "sources", "guard", "register_loop", "cached_loop", "register_step",
-           "cached_step", "describe", "LOOP_COMPILE_S"]
+__all__ = [
+    "is_compiled",
+    "entry_point",
+    "sources",
+    "guard",
+    "register_loop",
+    "cached_loop",
+    "register_step",
+    "cached_step",
+    "describe",
+    "LOOP_COMPILE_S",
+]
 
 #: the folders whose files count as the project's (a kernel's sources are looked for there)
 _ROOTS = {str(Path(__file__).resolve().parents[2])}
@@ -63,6 +73,7 @@ def entry_point(dispatcher, *args):
 
 
 # --- the cache guard ------------------------------------------------------------------------------
+
 
 def _project_file(path: str | None) -> bool:
     return bool(path) and any(os.path.abspath(path).startswith(root + os.sep) for root in _ROOTS)
@@ -84,7 +95,7 @@ def _imported_from(path: str, module: str) -> dict[str, str]:
     out = {}
     for node in ast.walk(ast.parse(Path(path).read_text())):
         if isinstance(node, ast.ImportFrom):
-            base = package.split(".")[:len(package.split(".")) - node.level + 1] if node.level else []
+            base = package.split(".")[: len(package.split(".")) - node.level + 1] if node.level else []
             source = ".".join(base + ([node.module] if node.module else []))
             out.update({a.asname or a.name: source for a in node.names})
     return out
@@ -118,7 +129,7 @@ def _collect(func, files: set[str], seen: set[int]) -> None:
                     if is_compiled(w) or inspect.isfunction(w):
                         _collect(w.py_func if is_compiled(w) else w, files, seen)
         elif name in imported and _project_file(_module_file(imported[name])):
-            files.add(os.path.abspath(_module_file(imported[name])))     # a constant compiled in
+            files.add(os.path.abspath(_module_file(imported[name])))  # a constant compiled in
 
 
 def sources(dispatcher) -> list[str]:
@@ -145,9 +156,12 @@ def guard(*dispatchers) -> None:
     for d in dispatchers:
         index = _index_path(d)
         if index is None:
-            warnings.warn(f"ailc: numba's cache index is not where ailc.kernels.jit looks for it; "
-                          f"{d.__name__} is "
-                          "compiled in every process instead of loaded from numba's cache", stacklevel=2)
+            warnings.warn(
+                f"ailc: numba's cache index is not where ailc.kernels.jit looks for it; "
+                f"{d.__name__} is "
+                "compiled in every process instead of loaded from numba's cache",
+                stacklevel=2,
+            )
             d._cache = nb.core.caching.NullCache()
             continue
         if os.path.exists(index) and os.path.getmtime(index) < max(os.path.getmtime(f) for f in sources(d)):
@@ -229,15 +243,23 @@ class _Compiling(numba.core.event.Listener):
         once = "once after an install or an update of ailc"
         if found is not None:
             self.what = found[0]
-            how = f"{once}, usually about {found[1]:.0f} s" if cached else \
-                f"in every process (not cached), usually about {found[1]:.0f} s"
-            phase(f"compiling {self.what} (numba; {how}"
-                  + ("; later runs load it from numba's cache)" if cached else ")"), workers=True)
+            how = (
+                f"{once}, usually about {found[1]:.0f} s"
+                if cached
+                else f"in every process (not cached), usually about {found[1]:.0f} s"
+            )
+            phase(
+                f"compiling {self.what} (numba; {how}"
+                + ("; later runs load it from numba's cache)" if cached else ")"),
+                workers=True,
+            )
         else:
             self.what = "the kernels"
             if not self.said:
-                phase(f"compiling the kernels (numba; {once}; later runs load them from numba's cache)",
-                      workers=True)
+                phase(
+                    f"compiling the kernels (numba; {once}; later runs load them from numba's cache)",
+                    workers=True,
+                )
         self.said = True
 
     def on_end(self, event):

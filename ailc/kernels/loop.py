@@ -28,8 +28,9 @@ def no_io(n):
 
 
 @nb.njit(inline="always")
-def sample_step(pre, post, ctl_step, ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem,
-                n, last):
+def sample_step(
+    pre, post, ctl_step, ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last
+):
     """End sample n-1 (``post`` on its ``readings``; not for n = 0), then, unless ``last``, the
     controller at sample n, the u check and ``pre`` of sample n. Returns (stop code, samples
     completed): code 0 to go on; samples completed counts the sample whose trace row shows the stop.
@@ -41,7 +42,7 @@ def sample_step(pre, post, ctl_step, ph, pp, ch, cp, readings, x, t, yr, yr_dot,
     if last:
         return 0, n
     u = ctl_step(ch, cp, x, t, yr, yr_dot, trace, n)
-    if not abs(u) <= max_abs_u:            # also catches NaN
+    if not abs(u) <= max_abs_u:  # also catches NaN
         return STOP_U, n + 1
     status = pre(ph, pp, u, n, x, telem)
     if status != 0:
@@ -63,11 +64,13 @@ def fly_trial(sample, io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u
     """
     n_samples = len(yr)
     for n in range(n_samples):
-        code, done = sample(ph, pp, ch, cp, readings, x, n * dt, yr[n], yr_dot[n], max_abs_u, trace, telem,
-                            n, False)
+        code, done = sample(
+            ph, pp, ch, cp, readings, x, n * dt, yr[n], yr_dot[n], max_abs_u, trace, telem, n, False
+        )
         if code != 0:
             return done, code
         readings = io(n)
-    code, done = sample(ph, pp, ch, cp, readings, x, n_samples * dt, 0.0, 0.0, max_abs_u, trace, telem,
-                        n_samples, True)
+    code, done = sample(
+        ph, pp, ch, cp, readings, x, n_samples * dt, 0.0, 0.0, max_abs_u, trace, telem, n_samples, True
+    )
     return n_samples, code

@@ -11,9 +11,36 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["G_KG", "G_KA", "G_KQ", "G_KI", "G_INV_LA", "G_DT", "N_GAINS", "M_XI", "M_AR_PREV", "M_FIRST",
-           "M_X1", "M_X2", "M_X3", "N_MEM", "PDILCParams", "P_KP", "P_KQ", "P_KI", "P_INV_LA", "P_DT", "P_LO",
-           "P_HI", "P_FF_QD", "P_FF_A", "P_FF_Q", "N_PID", "M_QR_PREV", "N_MEM_PID"]
+__all__ = [
+    "G_KG",
+    "G_KA",
+    "G_KQ",
+    "G_KI",
+    "G_INV_LA",
+    "G_DT",
+    "N_GAINS",
+    "M_XI",
+    "M_AR_PREV",
+    "M_FIRST",
+    "M_X1",
+    "M_X2",
+    "M_X3",
+    "N_MEM",
+    "PDILCParams",
+    "P_KP",
+    "P_KQ",
+    "P_KI",
+    "P_INV_LA",
+    "P_DT",
+    "P_LO",
+    "P_HI",
+    "P_FF_QD",
+    "P_FF_A",
+    "P_FF_Q",
+    "N_PID",
+    "M_QR_PREV",
+    "N_MEM_PID",
+]
 
 # gains (constant per controller): K_gamma, K_alpha, K_q, K_int, 1/Lbar_a (0: no feed-forward), dt
 G_KG, G_KA, G_KQ, G_KI, G_INV_LA, G_DT = range(6)

@@ -25,7 +25,13 @@ def pd_ilc_step(mem, params, x, t, yr, yr_dot, trace, n):
     u_fb, z1, alpha_r, q_r, _ = lqr_feedback(mem, params.gains, x, yr, yr_dot)
     u = u_fb + u_ff[n]
     trace[n, 5], trace[n, 6], trace[n, 7], trace[n, 8], trace[n, 9], trace[n, 10] = (
-        z1, u, u_fb, u_ff[n], alpha_r, q_r)
+        z1,
+        u,
+        u_fb,
+        u_ff[n],
+        alpha_r,
+        q_r,
+    )
     return u
 
 

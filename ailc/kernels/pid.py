@@ -50,7 +50,7 @@ def pid_law(mem, gains, x, yr, yr_dot):
     u_lin = u_ff - (gains[P_KP] * z1 + gains[P_KI] * xi + gains[P_KQ] * (x[2] - q_r))
     lo, hi = gains[P_LO], gains[P_HI]
     u = min(max(u_lin, lo), hi)
-    push = -gains[P_KI] * z1            # the direction in which integrating moves u
+    push = -gains[P_KI] * z1  # the direction in which integrating moves u
     if not ((u_lin > hi and push > 0.0) or (u_lin < lo and push < 0.0)):
         mem[M_XI] = xi + dt * z1
     mem[M_AR_PREV] = alpha_r
@@ -66,7 +66,13 @@ def pid_step(mem, gains, x, t, yr, yr_dot, trace, n):
         return np.nan
     u, u_lin, u_ff, z1, q_r, xi = pid_law(mem, gains, x, yr, yr_dot)
     trace[n, 5], trace[n, 6], trace[n, 7], trace[n, 8], trace[n, 9], trace[n, 10] = (
-        z1, u, u_lin, u_ff, q_r, xi)
+        z1,
+        u,
+        u_lin,
+        u_ff,
+        q_r,
+        xi,
+    )
     return u
 
 

@@ -33,11 +33,11 @@ def rbf_layer(mem, z_off, dims, c_off, iw_off, xi_off, nodes, ev_off):
             mem[xi_off + j] = math.exp(-0.5 * s)
         return
     q, big_d = mem[ev_off], mem[ev_off + 1]
-    num = 0.0                                   # (z - C[0]) . d / D: the nearest node, fractional
+    num = 0.0  # (z - C[0]) . d / D: the nearest node, fractional
     for m in range(dims):
         num += (mem[z_off + m] - mem[c_off + m]) * mem[iw_off + m] * mem[ev_off + 2 + m]
     jf = num / big_d
-    if not jf > 0.5:                            # (also a NaN input: then every node is NaN)
+    if not jf > 0.5:  # (also a NaN input: then every node is NaN)
         top = 0
     elif jf >= nodes - 0.5:
         top = nodes - 1

@@ -49,12 +49,14 @@ def derivatives(x1, x2, x3, u, p, d1, d2, d3):
 def _rhs(x1, x2, x3, u, gv, la, l0, m_alpha, m_q, m_delta, m0, d1, d2, d3):
     """:func:`derivatives` on the parameters unpacked, gv = g/V_T (1/s)."""
     c = math.cos(x1)
-    f1 = -gv * c + l0                                   # eq. 39, f1
-    f2 = gv * c - l0 - la * x2                          # eq. 39, f2
-    f3 = m_alpha * x2 + m_q * x3 + m0                   # eq. 39, f3 (M_q multiplies x3 = q)
-    return (la * x2 + f1 + d1,                          # eq. 2: a1 x2 + W1
-            x3 + f2 + d2,                               # eq. 2: x3 + W2
-            m_delta * u + f3 + d3)                      # eq. 2: a3 u + W3
+    f1 = -gv * c + l0  # eq. 39, f1
+    f2 = gv * c - l0 - la * x2  # eq. 39, f2
+    f3 = m_alpha * x2 + m_q * x3 + m0  # eq. 39, f3 (M_q multiplies x3 = q)
+    return (
+        la * x2 + f1 + d1,  # eq. 2: a1 x2 + W1
+        x3 + f2 + d2,  # eq. 2: x3 + W2
+        m_delta * u + f3 + d3,
+    )  # eq. 2: a3 u + W3
 
 
 @nb.njit(cache=True)
@@ -89,7 +91,7 @@ def rk4_sample(n, x, u, dt, substeps, p, unc, dtab, da):
     x1, x2, x3 = x[0], x[1], x[2]
     # the parameters unpacked once (the same values: g/V_T divided once, as every stage divided it)
     gv, la, l0, ma, mq, md, m0 = p[G] / p[VT], p[LA], p[L0], p[MALPHA], p[MQ], p[MDELTA], p[M0]
-    tabulated = 2 * (n + 1) * substeps < dtab.shape[0]         # every stage of the sample in the table
+    tabulated = 2 * (n + 1) * substeps < dtab.shape[0]  # every stage of the sample in the table
     for j in range(substeps):
         r = 2 * (n * substeps + j)
         t = r * 0.5 * h
@@ -103,12 +105,41 @@ def rk4_sample(n, x, u, dt, substeps, p, unc, dtab, da):
             dc1, dc2, dc3 = _stage_delta(dtab, unc, r + 2, t + h)
         # x2 enters eq. 2 only through the aerodynamic terms (Lbar_a, M_alpha): alpha + da there.
         k11, k12, k13 = _rhs(x1, x2 + da, x3, u, gv, la, l0, ma, mq, md, m0, da1, da2, da3)
-        k21, k22, k23 = _rhs(x1 + 0.5 * h * k11, x2 + 0.5 * h * k12 + da, x3 + 0.5 * h * k13,
-                             u, gv, la, l0, ma, mq, md, m0, db1, db2, db3)
-        k31, k32, k33 = _rhs(x1 + 0.5 * h * k21, x2 + 0.5 * h * k22 + da, x3 + 0.5 * h * k23,
-                             u, gv, la, l0, ma, mq, md, m0, db1, db2, db3)
-        k41, k42, k43 = _rhs(x1 + h * k31, x2 + h * k32 + da, x3 + h * k33, u, gv, la, l0, ma, mq, md, m0,
-                             dc1, dc2, dc3)
+        k21, k22, k23 = _rhs(
+            x1 + 0.5 * h * k11,
+            x2 + 0.5 * h * k12 + da,
+            x3 + 0.5 * h * k13,
+            u,
+            gv,
+            la,
+            l0,
+            ma,
+            mq,
+            md,
+            m0,
+            db1,
+            db2,
+            db3,
+        )
+        k31, k32, k33 = _rhs(
+            x1 + 0.5 * h * k21,
+            x2 + 0.5 * h * k22 + da,
+            x3 + 0.5 * h * k23,
+            u,
+            gv,
+            la,
+            l0,
+            ma,
+            mq,
+            md,
+            m0,
+            db1,
+            db2,
+            db3,
+        )
+        k41, k42, k43 = _rhs(
+            x1 + h * k31, x2 + h * k32 + da, x3 + h * k33, u, gv, la, l0, ma, mq, md, m0, dc1, dc2, dc3
+        )
         x1 += h / 6.0 * (k11 + 2.0 * k21 + 2.0 * k31 + k41)
         x2 += h / 6.0 * (k12 + 2.0 * k22 + 2.0 * k32 + k42)
         x3 += h / 6.0 * (k13 + 2.0 * k23 + 2.0 * k33 + k43)
@@ -121,8 +152,17 @@ def reduced_step(handle, params, u, n, x, telem):
     :class:`ailc.plants.reduced.ReducedParams`; its ``gust`` holds w_g/V_T (rad) per sample
     (empty: no gust)."""
     gust = params.gust
-    rk4_sample(n, handle, u, params.dt, params.substeps, params.p, params.unc, params.dtab,
-               gust[n] if n < gust.shape[0] else 0.0)
+    rk4_sample(
+        n,
+        handle,
+        u,
+        params.dt,
+        params.substeps,
+        params.p,
+        params.unc,
+        params.dtab,
+        gust[n] if n < gust.shape[0] else 0.0,
+    )
     x[0], x[1], x[2] = handle[0], handle[1], handle[2]
     if not (math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2])):
         return 1

@@ -10,8 +10,17 @@ from typing import Any, Callable, NamedTuple, Protocol
 
 import numpy as np
 
-__all__ = ["Kernel", "SplitStep", "STATE_LABELS", "Flight", "TrialFlier", "STATUS_OK", "STOP_U", "STOP_BOUND",
-           "STOP_SOLVER"]
+__all__ = [
+    "Kernel",
+    "SplitStep",
+    "STATE_LABELS",
+    "Flight",
+    "TrialFlier",
+    "STATUS_OK",
+    "STOP_U",
+    "STOP_BOUND",
+    "STOP_SOLVER",
+]
 
 #: Labels of the measured state vector, in order; units rad, rad, rad/s.
 STATE_LABELS = ("gamma", "alpha", "q")
@@ -80,5 +89,13 @@ class TrialFlier(Protocol):
     write ``trace`` and ``telem``; a |u| over ``max_abs_u`` (rad) or a measured state over
     ``max_abs_x`` stops it."""
 
-    def __call__(self, plant, controller, ref: np.ndarray, max_abs_u: float, max_abs_x,
-                 trace: np.ndarray, telem: np.ndarray) -> Flight: ...
+    def __call__(
+        self,
+        plant,
+        controller,
+        ref: np.ndarray,
+        max_abs_u: float,
+        max_abs_x,
+        trace: np.ndarray,
+        telem: np.ndarray,
+    ) -> Flight: ...

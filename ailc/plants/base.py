@@ -113,8 +113,16 @@ class Plant(ABC):
 
     @classmethod
     @abstractmethod
-    def from_config(cls, cfg: dict, *, dt: float, T: float | None, run_dir: Path | None,
-                    source: str, base_dir: Path | None = None) -> "Plant":
+    def from_config(
+        cls,
+        cfg: dict,
+        *,
+        dt: float,
+        T: float | None,
+        run_dir: Path | None,
+        source: str,
+        base_dir: Path | None = None,
+    ) -> "Plant":
         """Build from a validated ``plant`` mapping; ``T`` is the trial length (s)."""
 
     @classmethod
@@ -224,8 +232,9 @@ def check_plant(plant: Plant, n_steps: int = 50, u: float = 0.01) -> None:
     telemetry labels and units agree; the facts name the plant and its dt.
     """
     assert plant.dt > 0, f"dt must be > 0, got {plant.dt}"
-    assert len(plant.telemetry_labels) == len(plant.telemetry_units), \
+    assert len(plant.telemetry_labels) == len(plant.telemetry_units), (
         "telemetry labels/units differ in length"
+    )
 
     def rollout():
         x0 = np.asarray(plant.reset(), dtype=float)
@@ -245,8 +254,9 @@ def check_plant(plant: Plant, n_steps: int = 50, u: float = 0.01) -> None:
     a = rollout()
     b = rollout()
     for name, p, q in zip(("initial state", "states", "telemetry"), a, b):
-        assert np.array_equal(p, q), \
+        assert np.array_equal(p, q), (
             f"two roll-outs after reset differ in {name}: max diff {np.max(np.abs(p - q))}"
+        )
     facts = plant.facts()
     assert isinstance(facts, PlantFacts), f"facts() must return PlantFacts, got {type(facts).__name__}"
     assert facts.kind == plant.kind and facts.dt == plant.dt, "facts() must name the plant's kind and dt"

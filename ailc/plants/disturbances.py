@@ -34,9 +34,21 @@ import numpy as np
 
 from ailc.core import schema
 
-__all__ = ["Randomness", "DrydenGust", "CosineGust", "SensorSpec", "ActuatorSpec", "InitialError",
-           "Turbulence", "Wind", "Disturbances", "validate", "from_config", "dryden_filter",
-           "vertical_gust"]
+__all__ = [
+    "Randomness",
+    "DrydenGust",
+    "CosineGust",
+    "SensorSpec",
+    "ActuatorSpec",
+    "InitialError",
+    "Turbulence",
+    "Wind",
+    "Disturbances",
+    "validate",
+    "from_config",
+    "dryden_filter",
+    "vertical_gust",
+]
 
 # Stream numbers of the spawn key: one per random part.
 _GUST, _SENSOR, _INITIAL, _TURBULENCE = 1, 2, 3, 4
@@ -66,8 +78,11 @@ class Randomness:
         return int(self.sequence(stream, k).generate_state(1)[0] >> 1)
 
     def text(self) -> str:
-        return f"seed {self.seed}, " + ("the same realisation every trial" if self.per_trial == "repeat"
-                                        else "a new realisation every trial")
+        return f"seed {self.seed}, " + (
+            "the same realisation every trial"
+            if self.per_trial == "repeat"
+            else "a new realisation every trial"
+        )
 
 
 @dataclass(frozen=True)
@@ -180,42 +195,73 @@ class Disturbances:
 
     def varies(self) -> bool:
         """True when some random part draws a new realisation every trial."""
-        return any(p is not None and p.random.per_trial == "vary"
-                   for p in (self.gust, self.sensor, self.initial_error, self.turbulence))
+        return any(
+            p is not None and p.random.per_trial == "vary"
+            for p in (self.gust, self.sensor, self.initial_error, self.turbulence)
+        )
 
     def rows(self) -> list[tuple[str, str]]:
         """(part, what it does) for the report."""
         out = []
         if self.gust:
             g = self.gust
-            out.append(("Dryden vertical gust", f"sigma {g.sigma_mps:g} m/s, scale length {g.length_m:g} m; "
-                                                f"{g.random.text()}"))
+            out.append(
+                (
+                    "Dryden vertical gust",
+                    f"sigma {g.sigma_mps:g} m/s, scale length {g.length_m:g} m; {g.random.text()}",
+                )
+            )
         if self.cosine_gust:
             c = self.cosine_gust
-            out.append(("1-cosine gust", f"{c.amplitude_mps:g} m/s (+ up) from t = {c.start_s:g} s for "
-                                         f"{c.length_s:g} s, every trial"))
+            out.append(
+                (
+                    "1-cosine gust",
+                    f"{c.amplitude_mps:g} m/s (+ up) from t = {c.start_s:g} s for "
+                    f"{c.length_s:g} s, every trial",
+                )
+            )
         if self.turbulence:
             t = self.turbulence
-            out.append(("JSBSim turbulence", f"{t.model} (milspec), severity {t.severity}, wind at 20 ft "
-                                             f"{t.windspeed_20ft_mps:g} m/s; {t.random.text()}"))
+            out.append(
+                (
+                    "JSBSim turbulence",
+                    f"{t.model} (milspec), severity {t.severity}, wind at 20 ft "
+                    f"{t.windspeed_20ft_mps:g} m/s; {t.random.text()}",
+                )
+            )
         if self.wind:
             w = self.wind
-            out.append(("steady wind",
-                        f"north {w.north_mps:g}, east {w.east_mps:g}, down {w.down_mps:g} m/s"))
+            out.append(
+                ("steady wind", f"north {w.north_mps:g}, east {w.east_mps:g}, down {w.down_mps:g} m/s")
+            )
         if self.sensor:
             s = self.sensor
-            out.append(("sensor", f"noise sigma {_triple(s.noise)}, bias {_triple(s.bias)}, quantum "
-                                  f"{_triple(s.quantum)} (gamma rad, alpha rad, q rad/s), delay "
-                                  f"{s.delay_samples} sample(s); {s.random.text()}"))
+            out.append(
+                (
+                    "sensor",
+                    f"noise sigma {_triple(s.noise)}, bias {_triple(s.bias)}, quantum "
+                    f"{_triple(s.quantum)} (gamma rad, alpha rad, q rad/s), delay "
+                    f"{s.delay_samples} sample(s); {s.random.text()}",
+                )
+            )
         if self.actuator:
             a = self.actuator
-            out.append(("actuator", f"delay {a.delay_samples} sample(s), first-order lag {a.lag_s:g} s, "
-                                    f"gain {a.gain:g}"))
+            out.append(
+                (
+                    "actuator",
+                    f"delay {a.delay_samples} sample(s), first-order lag {a.lag_s:g} s, gain {a.gain:g}",
+                )
+            )
         if self.initial_error:
             e = self.initial_error
-            out.append(("initial-state error", f"uniform within +-{_triple(e.max_abs[:3])} (gamma rad, "
-                                               f"alpha rad, q rad/s), V_T +-{e.max_abs[3]:g} m/s; "
-                                               f"{e.random.text()}"))
+            out.append(
+                (
+                    "initial-state error",
+                    f"uniform within +-{_triple(e.max_abs[:3])} (gamma rad, "
+                    f"alpha rad, q rad/s), V_T +-{e.max_abs[3]:g} m/s; "
+                    f"{e.random.text()}",
+                )
+            )
         return out
 
 
@@ -235,8 +281,9 @@ MAX_DELAY_SAMPLES = 100_000
 _THREE = {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3}
 
 
-@schema.with_json({"anyOf": [{"type": "number", "minimum": 0}, {**_THREE, "items": {"type": "number",
-                                                                                   "minimum": 0}}]})
+@schema.with_json(
+    {"anyOf": [{"type": "number", "minimum": 0}, {**_THREE, "items": {"type": "number", "minimum": 0}}]}
+)
 def _channels(path, v) -> list[float]:
     """A non-negative number for all three channels, or a list of three."""
     if isinstance(v, list):
@@ -251,10 +298,10 @@ def _signed_channels(path, v) -> list[float]:
     return [schema.number(path, v)] * 3
 
 
-@schema.with_json({"type": "integer", "minimum": 0, "exclusiveMaximum": 2 ** 63})
+@schema.with_json({"type": "integer", "minimum": 0, "exclusiveMaximum": 2**63})
 def _seed(path, v) -> int:
     v = schema.integer(path, v, ge=0)
-    if v >= 2 ** 63:
+    if v >= 2**63:
         schema.fail(path, f"must be < 2**63, got {v}")
     return v
 
@@ -267,8 +314,7 @@ def _delay(path, v) -> int:
     return v
 
 
-@schema.with_json({"anyOf": [{"type": "integer", "minimum": 1, "maximum": 7},
-                             {"enum": list(SEVERITY)}]})
+@schema.with_json({"anyOf": [{"type": "integer", "minimum": 1, "maximum": 7}, {"enum": list(SEVERITY)}]})
 def _severity(path, v) -> int:
     if isinstance(v, str):
         if v not in SEVERITY:
@@ -282,26 +328,55 @@ def _severity(path, v) -> int:
 
 _RANDOM = {"seed": _seed, "per_trial": schema.choice(("repeat", "vary"))}
 _SPEC = {
-    "gust": schema.fields({"sigma_mps": schema.non_negative, "length_m": schema.positive, **_RANDOM},
-                          required=("sigma_mps", "seed")),
-    "cosine_gust": schema.fields({"amplitude_mps": schema.number, "start_s": schema.non_negative,
-                                  "length_s": schema.positive},
-                                 required=("amplitude_mps", "start_s", "length_s")),
-    "sensor": schema.fields({"noise": _channels, "bias": _signed_channels, "quantum": _channels,
-                             "delay_samples": _delay, **_RANDOM}),
-    "actuator": schema.fields({"delay_samples": _delay, "lag_s": schema.non_negative,
-                               "gain": schema.positive}),
-    "initial_error": schema.fields({"gamma_rad": schema.non_negative, "alpha_rad": schema.non_negative,
-                                    "q_radps": schema.non_negative, "VT_mps": schema.non_negative, **_RANDOM},
-                                   required=("seed",)),
-    "turbulence": schema.fields({"model": schema.choice(("tustin", "dryden")), "severity": _severity,
-                                 "windspeed_20ft_mps": schema.non_negative, **_RANDOM},
-                                required=("severity", "seed")),
+    "gust": schema.fields(
+        {"sigma_mps": schema.non_negative, "length_m": schema.positive, **_RANDOM},
+        required=("sigma_mps", "seed"),
+    ),
+    "cosine_gust": schema.fields(
+        {"amplitude_mps": schema.number, "start_s": schema.non_negative, "length_s": schema.positive},
+        required=("amplitude_mps", "start_s", "length_s"),
+    ),
+    "sensor": schema.fields(
+        {
+            "noise": _channels,
+            "bias": _signed_channels,
+            "quantum": _channels,
+            "delay_samples": _delay,
+            **_RANDOM,
+        }
+    ),
+    "actuator": schema.fields(
+        {"delay_samples": _delay, "lag_s": schema.non_negative, "gain": schema.positive}
+    ),
+    "initial_error": schema.fields(
+        {
+            "gamma_rad": schema.non_negative,
+            "alpha_rad": schema.non_negative,
+            "q_radps": schema.non_negative,
+            "VT_mps": schema.non_negative,
+            **_RANDOM,
+        },
+        required=("seed",),
+    ),
+    "turbulence": schema.fields(
+        {
+            "model": schema.choice(("tustin", "dryden")),
+            "severity": _severity,
+            "windspeed_20ft_mps": schema.non_negative,
+            **_RANDOM,
+        },
+        required=("severity", "seed"),
+    ),
     "wind": schema.fields({"north_mps": schema.number, "east_mps": schema.number, "down_mps": schema.number}),
 }
 #: which parts need which plant input (Plant.disturbance_inputs); the others are wrappers
-NEEDS = {"gust": "gust", "cosine_gust": "gust", "initial_error": "initial_error",
-         "turbulence": "turbulence", "wind": "wind"}
+NEEDS = {
+    "gust": "gust",
+    "cosine_gust": "gust",
+    "initial_error": "initial_error",
+    "turbulence": "turbulence",
+    "wind": "wind",
+}
 
 
 def validate(path: str, raw, plant_kind: str, plant_inputs: frozenset) -> dict:
@@ -310,12 +385,17 @@ def validate(path: str, raw, plant_kind: str, plant_inputs: frozenset) -> dict:
     out = schema.mapping(path, raw, _SPEC)
     for part, need in NEEDS.items():
         if part in out and need not in plant_inputs:
-            hint = " (on the reduced model, disturbances.gust is a Dryden vertical gust)" \
-                if part == "turbulence" else ""
+            hint = (
+                " (on the reduced model, disturbances.gust is a Dryden vertical gust)"
+                if part == "turbulence"
+                else ""
+            )
             schema.fail(f"{path}.{part}", f"the {plant_kind} plant has no {need} input{hint}")
     if out.get("initial_error", {}).get("VT_mps") and "airspeed" not in plant_inputs:
-        schema.fail(f"{path}.initial_error.VT_mps", f"the {plant_kind} model has no airspeed state "
-                                                   "(Assumption 1 holds V_T exactly)")
+        schema.fail(
+            f"{path}.initial_error.VT_mps",
+            f"the {plant_kind} model has no airspeed state (Assumption 1 holds V_T exactly)",
+        )
     for part in ("gust", "sensor", "initial_error", "turbulence"):
         if part in out:
             out[part].setdefault("per_trial", "repeat")
@@ -332,8 +412,13 @@ def validate(path: str, raw, plant_kind: str, plant_inputs: frozenset) -> dict:
     if "actuator" in out:
         out["actuator"] = {"delay_samples": 0, "lag_s": 0.0, "gain": 1.0, **out["actuator"]}
     if "initial_error" in out:
-        out["initial_error"] = {"gamma_rad": 0.0, "alpha_rad": 0.0, "q_radps": 0.0, "VT_mps": 0.0,
-                                **out["initial_error"]}
+        out["initial_error"] = {
+            "gamma_rad": 0.0,
+            "alpha_rad": 0.0,
+            "q_radps": 0.0,
+            "VT_mps": 0.0,
+            **out["initial_error"],
+        }
     if "turbulence" in out:
         out["turbulence"].setdefault("model", "tustin")
         out["turbulence"].setdefault("windspeed_20ft_mps", 0.0)
@@ -350,19 +435,27 @@ def from_config(cfg: dict | None) -> Disturbances:
         return Randomness(int(c.get("seed", 0)), c.get("per_trial", "repeat"))
 
     g, c, s, a, e, t, w = (cfg.get(p) for p in PARTS)
-    return Disturbances(
-        gust=g and DrydenGust(g["sigma_mps"], g["length_m"], rnd(g)),
-        cosine_gust=c and CosineGust(c["amplitude_mps"], c["start_s"], c["length_s"]),
-        sensor=s and SensorSpec(tuple(s["noise"]), tuple(s["bias"]), tuple(s["quantum"]), s["delay_samples"],
-                                rnd(s)),
-        actuator=a and ActuatorSpec(a["delay_samples"], a["lag_s"], a["gain"]),
-        initial_error=e and InitialError((e["gamma_rad"], e["alpha_rad"], e["q_radps"], e["VT_mps"]), rnd(e)),
-        turbulence=t and Turbulence(t["model"], t["severity"], t["windspeed_20ft_mps"], rnd(t)),
-        wind=w and Wind(w["north_mps"], w["east_mps"], w["down_mps"]),
-    ) if cfg else Disturbances()
+    return (
+        Disturbances(
+            gust=g and DrydenGust(g["sigma_mps"], g["length_m"], rnd(g)),
+            cosine_gust=c and CosineGust(c["amplitude_mps"], c["start_s"], c["length_s"]),
+            sensor=s
+            and SensorSpec(
+                tuple(s["noise"]), tuple(s["bias"]), tuple(s["quantum"]), s["delay_samples"], rnd(s)
+            ),
+            actuator=a and ActuatorSpec(a["delay_samples"], a["lag_s"], a["gain"]),
+            initial_error=e
+            and InitialError((e["gamma_rad"], e["alpha_rad"], e["q_radps"], e["VT_mps"]), rnd(e)),
+            turbulence=t and Turbulence(t["model"], t["severity"], t["windspeed_20ft_mps"], rnd(t)),
+            wind=w and Wind(w["north_mps"], w["east_mps"], w["down_mps"]),
+        )
+        if cfg
+        else Disturbances()
+    )
 
 
 # ------------------------------------------------------------------ realisations
+
 
 def dryden_filter(sigma: float, length: float, V: float, dt: float):
     """The Dryden vertical-gust filter, sampled: (Ad, Bd, C, D) of the ZOH discretisation of

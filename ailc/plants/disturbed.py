@@ -90,7 +90,7 @@ class Disturbed(PlantWrapper):
             self._c_x = len(labels)
             labels += ["gamma_true", "alpha_true", "q_true"]
             units += ["rad", "rad", "rad/s"]
-            cols.append("rms_z1_sensed")    # filled by the campaign loop, which knows y_r
+            cols.append("rms_z1_sensed")  # filled by the campaign loop, which knows y_r
         if dist.initial_error:
             cols += ["init_dgamma", "init_dalpha", "init_dq"]
             if dist.initial_error.max_abs[3]:
@@ -132,26 +132,36 @@ class Disturbed(PlantWrapper):
         if not self.dist.sensor:
             return x0
         s = self.dist.sensor
-        return np.array([sense(float(x0[c]), s.bias[c], float(self._noise[0, c]), s.quantum[c])
-                         for c in range(3)])
+        return np.array(
+            [sense(float(x0[c]), s.bias[c], float(self._noise[0, c]), s.quantum[c]) for c in range(3)]
+        )
 
     def kernel(self) -> Kernel:
         # deferred (numba): building the plant (ailc validate) compiles and imports none
         from ailc.kernels import fastpaths  # noqa: F401  (declares the cached disturbed steps and loops)
         from ailc.kernels.disturbed import disturbed_step
 
-        if self._c_gust < 0 and self._c_u < 0 and self._c_x < 0:    # all inside the plant
+        if self._c_gust < 0 and self._c_u < 0 and self._c_x < 0:  # all inside the plant
             return self.inner.kernel()
         step, handle, params = self.inner.kernel()
         d = self.dist
         s, a = d.sensor, d.actuator
         gust = self._gust if self._c_gust >= 0 else np.zeros(0)
         zero = (0.0, 0.0, 0.0)
-        par = DisturbedParams(params, gust, self._c_gust, a.delay_samples if a else 0,
-                              a.lag_pole(self.dt) if a else 0.0, a.gain if a else 1.0, self._c_u, self._noise,
-                              np.asarray(s.bias if s else zero, dtype=float),
-                              np.asarray(s.quantum if s else zero, dtype=float), s.delay_samples if s else 0,
-                              self._c_x)
+        par = DisturbedParams(
+            params,
+            gust,
+            self._c_gust,
+            a.delay_samples if a else 0,
+            a.lag_pole(self.dt) if a else 0.0,
+            a.gain if a else 1.0,
+            self._c_u,
+            self._noise,
+            np.asarray(s.bias if s else zero, dtype=float),
+            np.asarray(s.quantum if s else zero, dtype=float),
+            s.delay_samples if s else 0,
+            self._c_x,
+        )
         state = DisturbedHandle(handle, self._ring_u, self._lag, self._ring_x, self._truex)
         return Kernel(disturbed_step(step), state, par)
 
@@ -162,7 +172,7 @@ class Disturbed(PlantWrapper):
     def true_state(self, telem: np.ndarray) -> np.ndarray | None:
         if self._c_x < 0:
             return super().true_state(telem)
-        return telem[:, self._c_x:self._c_x + 3]
+        return telem[:, self._c_x : self._c_x + 3]
 
     def trial_metrics(self, telem: np.ndarray) -> dict:
         out = super().trial_metrics(telem)
@@ -176,8 +186,9 @@ class Disturbed(PlantWrapper):
 
     def facts(self, *, linearise: bool = False) -> PlantFacts:
         f = self.inner.facts(linearise=linearise)
-        return dataclasses.replace(f, disturbances=tuple(self.dist.rows()),
-                                   varied=self.dist.varies() or f.varied)
+        return dataclasses.replace(
+            f, disturbances=tuple(self.dist.rows()), varied=self.dist.varies() or f.varied
+        )
 
 
 def wrap(plant: Plant, dist: Disturbances, n_samples: int) -> Plant:

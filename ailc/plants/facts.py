@@ -15,8 +15,15 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ModelParams", "PARAM_NAMES", "SUMMARY_PARAMS", "Assumption3", "PlantFacts", "TrimResult",
-           "MapTarget"]
+__all__ = [
+    "ModelParams",
+    "PARAM_NAMES",
+    "SUMMARY_PARAMS",
+    "Assumption3",
+    "PlantFacts",
+    "TrimResult",
+    "MapTarget",
+]
 
 
 @dataclass(frozen=True)
@@ -122,8 +129,11 @@ class Assumption3:
         out = {}
         for name, key in (("a1", "Lbar_a"), ("a3", "M_delta")):
             lo, hi = getattr(self, f"{name}_min"), getattr(self, f"{name}_max")
-            out[name] = None if lo is None and hi is None else bool(
-                (lo is None or p[key] >= lo) and (hi is None or p[key] <= hi))
+            out[name] = (
+                None
+                if lo is None and hi is None
+                else bool((lo is None or p[key] >= lo) and (hi is None or p[key] <= hi))
+            )
         return out
 
 
@@ -177,17 +187,23 @@ class PlantFacts:
 
     @classmethod
     def from_json(cls, d: dict) -> "PlantFacts":
-        return cls(kind=d["kind"], label=d["label"], dt=float(d["dt"]),
-                   x0=tuple(d.get("x0", (0.0, 0.0, 0.0))),
-                   u_range=tuple(d["u_range"]) if d.get("u_range") else None,
-                   bounds=Assumption3.from_mapping(d.get("bounds")),
-                   model=ModelParams.from_mapping(d["model"]) if d.get("model") else None,
-                   trim=dict(d.get("trim") or {}), rows=tuple(tuple(r) for r in d.get("rows", ())),
-                   details=dict(d.get("details") or {}), source=d.get("source", ""),
-                   disturbances=tuple(tuple(r) for r in d.get("disturbances", ())),
-                   varied=bool(d.get("varied", False)),
-                   alpha_range=tuple(d["alpha_range"]) if d.get("alpha_range") else None,
-                   u_hysteresis=float(d.get("u_hysteresis") or 0.0))
+        return cls(
+            kind=d["kind"],
+            label=d["label"],
+            dt=float(d["dt"]),
+            x0=tuple(d.get("x0", (0.0, 0.0, 0.0))),
+            u_range=tuple(d["u_range"]) if d.get("u_range") else None,
+            bounds=Assumption3.from_mapping(d.get("bounds")),
+            model=ModelParams.from_mapping(d["model"]) if d.get("model") else None,
+            trim=dict(d.get("trim") or {}),
+            rows=tuple(tuple(r) for r in d.get("rows", ())),
+            details=dict(d.get("details") or {}),
+            source=d.get("source", ""),
+            disturbances=tuple(tuple(r) for r in d.get("disturbances", ())),
+            varied=bool(d.get("varied", False)),
+            alpha_range=tuple(d["alpha_range"]) if d.get("alpha_range") else None,
+            u_hysteresis=float(d.get("u_hysteresis") or 0.0),
+        )
 
 
 @dataclass(frozen=True)

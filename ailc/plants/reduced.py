@@ -39,8 +39,11 @@ __all__ = ["ModelParams", "ReducedPlant", "uncertainty_table", "REDUCED_BAR", "R
 #: the learning bar of a campaign on the reduced model
 REDUCED_BAR = LearningBar(
     "last max|z1| <= 5% of the first, max|u| not growing over the last 100 trials, nothing diverged, "
-    "every planned trial run", z1_ratio=THRESHOLDS["error_to_zero"], u_growth=THRESHOLDS["u_growth"],
-    all_planned=True)
+    "every planned trial run",
+    z1_ratio=THRESHOLDS["error_to_zero"],
+    u_growth=THRESHOLDS["u_growth"],
+    all_planned=True,
+)
 #: what the reduced model adds to judging: its learning bar
 REDUCED_COMPANION = PlantCompanion(learning_bar=REDUCED_BAR)
 
@@ -76,27 +79,47 @@ def uncertainty_table(terms: list[list[dict]]) -> np.ndarray:
     return table
 
 
-@schema.with_json({"type": "array", "items": {"type": "object", "required": ["amp"],
-                                               "properties": {"amp": {"type": "number"},
-                                                              "sin": {"type": "number"},
-                                                              "cos": {"type": "number"}},
-                                               "additionalProperties": False}})
+@schema.with_json(
+    {
+        "type": "array",
+        "items": {
+            "type": "object",
+            "required": ["amp"],
+            "properties": {"amp": {"type": "number"}, "sin": {"type": "number"}, "cos": {"type": "number"}},
+            "additionalProperties": False,
+        },
+    }
+)
 def _uncertainty_terms(path, v):
     if not isinstance(v, list):
         schema.fail(path, f"must be a list of terms like {{amp: 0.01, sin: 2.0}}, got {schema.show(v)}")
-    return [schema.mapping(f"{path}[{i}]", t,
-                           {"amp": schema.number, "sin": schema.number, "cos": schema.number},
-                           required=("amp",))
-            for i, t in enumerate(v)]
+    return [
+        schema.mapping(
+            f"{path}[{i}]",
+            t,
+            {"amp": schema.number, "sin": schema.number, "cos": schema.number},
+            required=("amp",),
+        )
+        for i, t in enumerate(v)
+    ]
 
 
 _PARAMS_SPEC = {
-    "Lbar_a": schema.positive, "Lbar_0": schema.number, "M_alpha": schema.number, "M_q": schema.number,
-    "M_delta": schema.positive, "M_0": schema.number, "VT": schema.positive, "g": schema.positive,
+    "Lbar_a": schema.positive,
+    "Lbar_0": schema.number,
+    "M_alpha": schema.number,
+    "M_q": schema.number,
+    "M_delta": schema.positive,
+    "M_0": schema.number,
+    "VT": schema.positive,
+    "g": schema.positive,
 }
 _CONFIG_SPEC = {
-    "params": schema.fields(_PARAMS_SPEC, required=tuple(k for k in PARAM_NAMES if k != "M_0"),
-                            doc="the reduced model's parameters (eq. 2), 1/s, 1/s^2, m/s, m/s^2"),
+    "params": schema.fields(
+        _PARAMS_SPEC,
+        required=tuple(k for k in PARAM_NAMES if k != "M_0"),
+        doc="the reduced model's parameters (eq. 2), 1/s, 1/s^2, m/s, m/s^2",
+    ),
     "uncertainty": schema.fields({k: _uncertainty_terms for k in ("Delta1", "Delta2", "Delta3")}),
     "substeps": schema.whole(ge=1),
     "initial_state": schema.numbers(length=3),
@@ -144,8 +167,9 @@ class ReducedPlant(Plant):
         self._n_samples = 0 if self.horizon is None else int(np.ceil(self.horizon / self.dt - 1e-9))
         # the Delta_i table (index 2) is sampled at the first kernel(): building a plant calls no
         # compiled code and imports no numba (its import alone is ~0.3 s), so ailc validate stays cheap
-        self._kernel_params = ReducedParams(self.params.packed(), unc, None, float(self.dt),
-                                            int(self.substeps), np.zeros(0))
+        self._kernel_params = ReducedParams(
+            self.params.packed(), unc, None, float(self.dt), int(self.substeps), np.zeros(0)
+        )
         self._offset = np.zeros(3)
 
     @classmethod
@@ -165,8 +189,16 @@ class ReducedPlant(Plant):
         return out
 
     @classmethod
-    def from_config(cls, cfg: dict, *, dt: float, T: float | None = None, run_dir=None,
-                    source: str = "<scenario>", base_dir=None) -> "ReducedPlant":
+    def from_config(
+        cls,
+        cfg: dict,
+        *,
+        dt: float,
+        T: float | None = None,
+        run_dir=None,
+        source: str = "<scenario>",
+        base_dir=None,
+    ) -> "ReducedPlant":
         """Build from a validated scenario ``plant`` mapping (:meth:`validate_config`)."""
         return cls(
             params=ModelParams(**cfg["params"]),
@@ -207,13 +239,15 @@ class ReducedPlant(Plant):
 
         p = self._kernel_params
         if p.dtab is None:
-            self._kernel_params = p = p._replace(dtab=uncertainty_samples(p.unc, self.dt, self.substeps,
-                                                                           self._n_samples))
+            self._kernel_params = p = p._replace(
+                dtab=uncertainty_samples(p.unc, self.dt, self.substeps, self._n_samples)
+            )
         return Kernel(reduced_step, self._state, p)
 
     def status_message(self, code: int) -> str:
-        return ("the reduced model's state became NaN or infinite" if code == 1
-                else super().status_message(code))
+        return (
+            "the reduced model's state became NaN or infinite" if code == 1 else super().status_message(code)
+        )
 
     def linearise(self) -> ModelParams:
         """The model's own parameters (it is its own small-perturbation model in these terms)."""
@@ -221,8 +255,17 @@ class ReducedPlant(Plant):
 
     def facts(self, *, linearise: bool = False) -> PlantFacts:
         p = self.params
-        row = ("plant", f"reduced model (eq. 2, f_i of eq. 39), RK4 with {self.substeps} sub-step(s) "
-               "per sample; " + ", ".join(f"{k} = {v:g}" for k, v in p.as_dict().items()))
-        return PlantFacts(kind=self.kind, label="reduced model", dt=self.dt,
-                          x0=tuple(float(v) for v in self.x0),
-                          model=p, rows=(row,), details={"substeps": self.substeps})
+        row = (
+            "plant",
+            f"reduced model (eq. 2, f_i of eq. 39), RK4 with {self.substeps} sub-step(s) "
+            "per sample; " + ", ".join(f"{k} = {v:g}" for k, v in p.as_dict().items()),
+        )
+        return PlantFacts(
+            kind=self.kind,
+            label="reduced model",
+            dt=self.dt,
+            x0=tuple(float(v) for v in self.x0),
+            model=p,
+            rows=(row,),
+            details={"substeps": self.substeps},
+        )

@@ -54,15 +54,16 @@ class PlantWrapper(Plant):
         return self.inner.unwrapped
 
     def trial_metrics(self, telem: np.ndarray) -> dict:
-        return self.inner.trial_metrics(telem[:, :len(self.inner.telemetry_labels)])
+        return self.inner.trial_metrics(telem[:, : len(self.inner.telemetry_labels)])
 
     def true_state(self, telem: np.ndarray) -> np.ndarray | None:
-        return self.inner.true_state(telem[:, :len(self.inner.telemetry_labels)])
+        return self.inner.true_state(telem[:, : len(self.inner.telemetry_labels)])
 
 
 def _forward_method(name: str):
     def method(self, *args, **kwargs):
         return getattr(self.inner, name)(*args, **kwargs)
+
     method.__name__, method.__doc__ = name, f"The inner plant's ``{name}``."
     return method
 
@@ -82,7 +83,7 @@ for _name, _member in vars(Plant).items():
         setattr(PlantWrapper, _name, _forward_method(_name))
     elif not isinstance(_member, (classmethod, staticmethod, property)) and _name not in _OWN_ATTRIBUTES:
         setattr(PlantWrapper, _name, _forward_attribute(_name))
-for _name in Plant.__annotations__:          # declared without a class value (dt)
+for _name in Plant.__annotations__:  # declared without a class value (dt)
     if _name not in vars(PlantWrapper) and _name not in _OWN_ATTRIBUTES and not _name.startswith("_"):
         setattr(PlantWrapper, _name, _forward_attribute(_name))
 abc.update_abstractmethods(PlantWrapper)
@@ -129,6 +130,8 @@ class InputMeter(PlantWrapper):
     def facts(self, *, linearise: bool = False) -> PlantFacts:
         f = self.inner.facts(linearise=linearise)
         lo, hi = self.u_range
-        note = (f"samples with u outside [{lo:.4g}, {hi:.4g}] rad (the JSBSim elevator's range from trim); "
-                f"the {f.label} applies u " + ("clipped to it" if self.clip else "unclipped"))
+        note = (
+            f"samples with u outside [{lo:.4g}, {hi:.4g}] rad (the JSBSim elevator's range from trim); "
+            f"the {f.label} applies u " + ("clipped to it" if self.clip else "unclipped")
+        )
         return dataclasses.replace(f, details={**f.details, "sat_steps_counts": note})

@@ -33,12 +33,30 @@ from ailc.core.fileio import write_bytes
 from ailc.core.progress import phase
 from ailc.flying.results import CampaignResult, Trace
 
-__all__ = ["Figure", "NotebookFigure", "write_figures", "save_figure", "grid", "legend", "per_trial",
-           "trajectory",
-           "integer_trials", "disturbance_figure", "trace_panels", "envelope", "trace_line", "panels",
-           "DEG", "in_degrees", "deg_label",
-           "subplots", "STYLE",
-           "PLOT_BUCKETS", "DPI", "PNG_COMPRESSION"]
+__all__ = [
+    "Figure",
+    "NotebookFigure",
+    "write_figures",
+    "save_figure",
+    "grid",
+    "legend",
+    "per_trial",
+    "trajectory",
+    "integer_trials",
+    "disturbance_figure",
+    "trace_panels",
+    "envelope",
+    "trace_line",
+    "panels",
+    "DEG",
+    "in_degrees",
+    "deg_label",
+    "subplots",
+    "STYLE",
+    "PLOT_BUCKETS",
+    "DPI",
+    "PNG_COMPRESSION",
+]
 
 #: the resolution of every saved figure (dots per inch)
 DPI = 110
@@ -88,10 +106,14 @@ def save_figure(fig, path: Path) -> None:
     A figure with one is saved as matplotlib saves it (a layout pass, then the drawing). Either
     is drawn again if a title must be placed by matplotlib after all (:func:`_place_titles`).
     """
-    png = {"format": "png", "dpi": DPI, "metadata": {"Software": None},
-           "pil_kwargs": {"compress_level": PNG_COMPRESSION}}
+    png = {
+        "format": "png",
+        "dpi": DPI,
+        "metadata": {"Software": None},
+        "pil_kwargs": {"compress_level": PNG_COMPRESSION},
+    }
     buf = io.BytesIO()
-    fig.set_dpi(DPI)                # as drawn, so that what a draw placed in pixels can be measured
+    fig.set_dpi(DPI)  # as drawn, so that what a draw placed in pixels can be measured
     if fig.get_layout_engine() is None:
         fig.canvas.draw()
         if _clipped(fig):
@@ -149,12 +171,16 @@ def _place_titles(fig) -> bool:
     for ax in fig.axes:
         if not ax.get_title() or getattr(ax, "_autotitlepos", True):
             continue
-        top = ((ax.xaxis.get_label_position() == "top" and ax.xaxis.label.get_text())
-               or any(t.label2.get_visible() for t in ax.xaxis.majorTicks))
+        top = (ax.xaxis.get_label_position() == "top" and ax.xaxis.label.get_text()) or any(
+            t.label2.get_visible() for t in ax.xaxis.majorTicks
+        )
         offset = ax.yaxis.offsetText
-        if top or (offset.get_visible() and offset.get_text() and offset.get_window_extent(renderer).overlaps(
-                ax.title.get_window_extent(renderer))):
-            ax._autotitlepos = True                 # matplotlib's own switch (tests/reports/test_figures.py)
+        if top or (
+            offset.get_visible()
+            and offset.get_text()
+            and offset.get_window_extent(renderer).overlaps(ax.title.get_window_extent(renderer))
+        ):
+            ax._autotitlepos = True  # matplotlib's own switch (tests/reports/test_figures.py)
             moved = True
     return moved
 
@@ -170,8 +196,9 @@ class NotebookFigure(MplFigure):
         return buf.getvalue()
 
 
-def subplots(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float],
-             layout: str | None = "constrained", **kw):
+def subplots(
+    nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float], layout: str | None = "constrained", **kw
+):
     """``(figure, axes)`` as ``pyplot.subplots(nrows, ncols, figsize=..., layout=..., **kw)``
     gives them, without pyplot (its import, figure manager and registry of open figures): a
     :class:`NotebookFigure` on its own Agg canvas, made in :data:`STYLE`; ``figsize``
@@ -188,8 +215,13 @@ def panels(rows: int, height: float, width: float = 6.4, **kw):
     left, right, bottom, top, between = _MARGINS
     fig, axes = subplots(rows, 1, figsize=(width, height), layout=None, **kw)
     inner = height - bottom - top
-    fig.subplots_adjust(left=left / width, right=1 - right / width, bottom=bottom / height,
-                        top=1 - top / height, hspace=between * rows / max(inner - between * (rows - 1), 1e-9))
+    fig.subplots_adjust(
+        left=left / width,
+        right=1 - right / width,
+        bottom=bottom / height,
+        top=1 - top / height,
+        hspace=between * rows / max(inner - between * (rows - 1), 1e-9),
+    )
     return fig, axes
 
 
@@ -235,8 +267,14 @@ def integer_trials(ax) -> None:
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
 
 
-def per_trial(result: CampaignResult, series: list[tuple[str, str]], ylabel: str, title: str, log=False,
-              scale: float = 1.0):
+def per_trial(
+    result: CampaignResult,
+    series: list[tuple[str, str]],
+    ylabel: str,
+    title: str,
+    log=False,
+    scale: float = 1.0,
+):
     """Columns of trials.csv (absolute values, times ``scale``: :data:`DEG` for angles) against k."""
     fig, ax = panels(1, 3.6)
     k = result.column("trial")
@@ -275,8 +313,11 @@ def disturbance_figure(result: CampaignResult, trials: list[int]):
     """Per kept trial: the vertical gust (m/s), the applied against the commanded u (deg) and
     the true against the sensed gamma (deg), for those of them the run has."""
     tr0 = result.traces[trials[0]]
-    shown = [p for p, need in (("gust", "gust"), ("u", "u_applied"), ("gamma", "gamma_true"))
-             if need in tr0.telemetry_labels]
+    shown = [
+        p
+        for p, need in (("gust", "gust"), ("u", "u_applied"), ("gamma", "gamma_true"))
+        if need in tr0.telemetry_labels
+    ]
     fig, axes = panels(max(1, len(shown)), 2.2 * max(1, len(shown)) + 0.6, sharex=True, squeeze=False)
     for ax, panel in zip(axes[:, 0], shown):
         for k in trials:
@@ -316,8 +357,9 @@ def trace_panels(result: CampaignResult, spec):
     for ax, panel in zip(axes, spec.panels):
         deg = units.get(panel.column, "").startswith("deg")
         if panel.hline is not None:
-            ax.axhline(panel.hline * (DEG if deg else 1.0), color="k", lw=0.8, alpha=0.6,
-                       label=panel.hline_label)
+            ax.axhline(
+                panel.hline * (DEG if deg else 1.0), color="k", lw=0.8, alpha=0.6, label=panel.hline_label
+            )
         ax.set_ylabel(deg_label(panel.ylabel) if deg else panel.ylabel)
     axes[-1].set_xlabel("t (s)")
     grid(axes)

@@ -46,5 +46,7 @@ def made_with(provenance: dict | None) -> list[str]:
         return []
     names = {"ailc": "ailc", "jsbsim": "JSBSim", "numpy": "numpy", "numba": "numba", "python": "Python"}
     parts = [f"{names.get(k, k)} {v}" for k, v in provenance.items() if k != "date"]
-    return [f"Made with {', '.join(parts)}" + (f" on {provenance['date']}" if "date" in provenance else "")
-            + ".", ""]
+    return [
+        f"Made with {', '.join(parts)}" + (f" on {provenance['date']}" if "date" in provenance else "") + ".",
+        "",
+    ]

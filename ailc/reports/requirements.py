@@ -31,15 +31,24 @@ def requirement_lines(scenario: Scenario, verdict: Verdict) -> list[str]:
     """The Markdown lines of the requirements' section."""
     by_name = {r.name: r for r in scenario.requirements}
     rob = verdict.robustness
-    head = ("**undetermined** (no requirement has a value)" if rob != rob else
-            f"**{fmt(rob, 6)}**: " + ("every requirement holds" if rob >= 0 else
-                                      f"`{verdict.violated}` fails"))
+    head = (
+        "**undetermined** (no requirement has a value)"
+        if rob != rob
+        else f"**{fmt(rob, 6)}**: "
+        + ("every requirement holds" if rob >= 0 else f"`{verdict.violated}` fails")
+    )
     rows = []
     for o in verdict.outcomes:
         r = by_name[o.name]
         state = {True: "holds", False: "**FAILS**", None: "undetermined"}[o.holds]
         rows.append([o.name, r.text(), fmt(o.robustness, 6), f"{r.scale:g}", state, where(o)])
-    return ["## Requirements", "", "The campaign's robustness (the smallest of the requirements' below, "
-            "each "
-            f"divided by its scale; >= 0: every requirement holds): {head}.", "",
-            markdown_table(["requirement", "what", "robustness", "scale", "verdict", "decided at"], rows), ""]
+    return [
+        "## Requirements",
+        "",
+        "The campaign's robustness (the smallest of the requirements' below, "
+        "each "
+        f"divided by its scale; >= 0: every requirement holds): {head}.",
+        "",
+        markdown_table(["requirement", "what", "robustness", "scale", "verdict", "decided at"], rows),
+        "",
+    ]

@@ -83,8 +83,9 @@ class Scenario:
         resumed with more): the scenario, what its plant reads besides it (a JSBSim plant: the
         resolved aircraft profile, the model files' content, JSBSim's version) and ailc's version."""
         data = {k: v for k, v in self.data.items() if k not in ("trials", "output")}
-        plant = plant_class(self.plant_type).provenance({k: v for k, v in self.plant.items() if k != "type"},
-                                                        self.base_dir)
+        plant = plant_class(self.plant_type).provenance(
+            {k: v for k, v in self.plant.items() if k != "type"}, self.base_dir
+        )
         return {"scenario": _sha(data), "plant": _sha(plant), "version": version.__version__}
 
     def resume_digest(self) -> str:
@@ -102,8 +103,11 @@ class Scenario:
             for i, p in enumerate(parents):
                 node = node.setdefault(p, {})
                 if not isinstance(node, dict):
-                    raise ScenarioError(".".join(parents[:i + 1]), "is not a mapping: cannot set "
-                                        f"{key}", self.source or "<scenario>")
+                    raise ScenarioError(
+                        ".".join(parents[: i + 1]),
+                        f"is not a mapping: cannot set {key}",
+                        self.source or "<scenario>",
+                    )
             node[leaf] = copy.deepcopy(value)
         for key in drop:
             *parents, leaf = key.split(".")
@@ -161,26 +165,38 @@ def _max_abs_state(path, v):
 
 def _registered(group: str, load, default: str | None) -> dict:
     """The JSON Schema of the plant or controller section: each registered class's own."""
-    return schema.by_kind("type", {n: schema.json_schema(load(n).config_schema()) for n in names(group)},
-                          default)
+    return schema.by_kind(
+        "type", {n: schema.json_schema(load(n).config_schema()) for n in names(group)}, default
+    )
 
 
 _keep.json_schema = {"type": "array", "items": {"type": "integer", "minimum": 1}}
-_max_abs_state.json_schema = {"anyOf": [{"type": "number", "exclusiveMinimum": 0},
-                                        {"type": "array", "items": {"type": "number", "exclusiveMinimum": 0},
-                                         "minItems": 3, "maxItems": 3}]}
+_max_abs_state.json_schema = {
+    "anyOf": [
+        {"type": "number", "exclusiveMinimum": 0},
+        {"type": "array", "items": {"type": "number", "exclusiveMinimum": 0}, "minItems": 3, "maxItems": 3},
+    ]
+}
 _TOP = {
-    "name": schema.line, "description": schema.text,
+    "name": schema.line,
+    "description": schema.text,
     # checked by the plant's class
     "plant": schema.Rule(schema.anything, lambda: _registered(PLANT_GROUP, plant_class, None)),
-    "reference": schema.Rule(schema.anything, ref_mod.validate.json_schema),     # (keys per shape)
-    "time": schema.fields({"T": schema.positive, "dt": schema.positive,
-                           "mode": schema.choice(timemode.MODES), "solver": timemode.validate_solver},
-                          required=("T", "dt"),
-                          doc="the trial: T and dt in s"),
+    "reference": schema.Rule(schema.anything, ref_mod.validate.json_schema),  # (keys per shape)
+    "time": schema.fields(
+        {
+            "T": schema.positive,
+            "dt": schema.positive,
+            "mode": schema.choice(timemode.MODES),
+            "solver": timemode.validate_solver,
+        },
+        required=("T", "dt"),
+        doc="the trial: T and dt in s",
+    ),
     # checked by the controller's class
-    "controller": schema.Rule(schema.anything, lambda: _registered(CONTROLLER_GROUP, controller_class,
-                                                                   DEFAULT_CONTROLLER)),
+    "controller": schema.Rule(
+        schema.anything, lambda: _registered(CONTROLLER_GROUP, controller_class, DEFAULT_CONTROLLER)
+    ),
     "trials": schema.whole(ge=1, limit="trials"),
     "traces": schema.fields({"keep": _keep}),
     "divergence": schema.fields({"max_abs_u": schema.positive, "max_abs_state": _max_abs_state}),
@@ -228,8 +244,9 @@ def _parse(raw: Any, base_dir: Path | None) -> Scenario:
     plant = {"type": ptype, **pcls.validate_config("plant", plant_raw, base_dir=base_dir)}
     _check_sizes(s, plant, int(round(T / dt)))
     if "disturbances" in s:
-        s["disturbances"] = dist_mod.validate("disturbances", s["disturbances"], ptype,
-                                              pcls.disturbance_inputs)
+        s["disturbances"] = dist_mod.validate(
+            "disturbances", s["disturbances"], ptype, pcls.disturbance_inputs
+        )
     ctype, ctrl_raw = _section(s["controller"], "controller", DEFAULT_CONTROLLER)
     ccls = controller_class(ctype)
     ctrl = ccls.validate_config("controller", ctrl_raw)
@@ -240,12 +257,25 @@ def _parse(raw: Any, base_dir: Path | None) -> Scenario:
     div = s.get("divergence", {})
     data = _jsonable({**s, "plant": plant, "controller": ctrl})
     return Scenario(
-        name=s["name"], description=s.get("description", ""), source="", plant_type=ptype, plant=plant,
-        controller_type=ctype, controller=config, reference=reference,
-        reference_offset_initial=offset_initial, T=T, dt=dt,
-        trials=s["trials"], keep=sorted(set(s.get("traces", {}).get("keep", []))),
-        max_abs_u=div.get("max_abs_u", 1e6), max_abs_x=tuple(div.get("max_abs_state", [10.0, 10.0, 100.0])),
-        output=s.get("output", f"runs/{s['name']}"), data=data, raw=copy.deepcopy(raw), base_dir=base_dir,
+        name=s["name"],
+        description=s.get("description", ""),
+        source="",
+        plant_type=ptype,
+        plant=plant,
+        controller_type=ctype,
+        controller=config,
+        reference=reference,
+        reference_offset_initial=offset_initial,
+        T=T,
+        dt=dt,
+        trials=s["trials"],
+        keep=sorted(set(s.get("traces", {}).get("keep", []))),
+        max_abs_u=div.get("max_abs_u", 1e6),
+        max_abs_x=tuple(div.get("max_abs_state", [10.0, 10.0, 100.0])),
+        output=s.get("output", f"runs/{s['name']}"),
+        data=data,
+        raw=copy.deepcopy(raw),
+        base_dir=base_dir,
         disturbances=dist_mod.from_config(s.get("disturbances")),
         time_mode=s["time"].get("mode", "sampled"),
         solver=timemode.SolverSettings(**s["time"].get("solver", {})),

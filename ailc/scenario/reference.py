@@ -37,9 +37,21 @@ from ailc.core import schema
 from ailc.core.errors import AILCError
 from ailc.core.fileio import read_user_text
 
-__all__ = ["Reference", "SineReference", "StepReference", "DoubletReference", "RampHoldReference",
-           "SinesReference", "TableReference", "SHAPES", "validate", "from_config", "smoothstep",
-           "MAX_TABLE_BYTES", "MAX_TABLE_ROWS"]
+__all__ = [
+    "Reference",
+    "SineReference",
+    "StepReference",
+    "DoubletReference",
+    "RampHoldReference",
+    "SinesReference",
+    "TableReference",
+    "SHAPES",
+    "validate",
+    "from_config",
+    "smoothstep",
+    "MAX_TABLE_BYTES",
+    "MAX_TABLE_ROWS",
+]
 
 #: the largest reference table read (bytes) and its most lines (the most samples a trial has)
 MAX_TABLE_BYTES = 16 << 20
@@ -49,14 +61,17 @@ MAX_TABLE_ROWS = 1_000_000
 def smoothstep(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The quintic smoothstep S(s) on [0, 1] (0 before, 1 after) and its first two derivatives."""
     s = np.clip(s, 0.0, 1.0)
-    return (s ** 3 * (10.0 - 15.0 * s + 6.0 * s * s), 30.0 * s * s * (1.0 - s) ** 2,
-            60.0 * s * (1.0 - s) * (1.0 - 2.0 * s))
+    return (
+        s**3 * (10.0 - 15.0 * s + 6.0 * s * s),
+        30.0 * s * s * (1.0 - s) ** 2,
+        60.0 * s * (1.0 - s) * (1.0 - 2.0 * s),
+    )
 
 
 def _edge(t, start, rise):
     """A smoothed unit step at ``start`` rising over ``rise`` s: (y, y_dot, y_ddot)."""
     S, S1, S2 = smoothstep((t - start) / rise)
-    return S, S1 / rise, S2 / rise ** 2
+    return S, S1 / rise, S2 / rise**2
 
 
 @dataclass(frozen=True)
@@ -109,9 +124,11 @@ class SineReference(Reference):
         return y, yd, ydd
 
     def text(self) -> str:
-        return (f"y_r = {self.offset:g} + {self.amplitude:g} sin({self.omega:g} t + {self.phase:g})"
-                + (f" faded in by (1 - exp(-t/{self.ramp_tau:g}))^2 so that y_r_dot(0) = 0"
-                   if self.ramp_tau > 0 else ""))
+        return f"y_r = {self.offset:g} + {self.amplitude:g} sin({self.omega:g} t + {self.phase:g})" + (
+            f" faded in by (1 - exp(-t/{self.ramp_tau:g}))^2 so that y_r_dot(0) = 0"
+            if self.ramp_tau > 0
+            else ""
+        )
 
     @property
     def peak(self) -> float:
@@ -131,8 +148,10 @@ class StepReference(Reference):
         return self.amplitude * y, self.amplitude * yd, self.amplitude * ydd
 
     def text(self) -> str:
-        return (f"y_r = {self.offset:g} + a smoothed step of {self.amplitude:g} rad from "
-                f"t = {self.start_s:g} s, rising over {self.rise_s:g} s (quintic smoothstep)")
+        return (
+            f"y_r = {self.offset:g} + a smoothed step of {self.amplitude:g} rad from "
+            f"t = {self.start_s:g} s, rising over {self.rise_s:g} s (quintic smoothstep)"
+        )
 
     @property
     def peak(self) -> float:
@@ -153,8 +172,10 @@ class DoubletReference(Reference):
         return tuple(self.amplitude * (a[i] - 2.0 * b[i] + c[i]) for i in range(3))
 
     def text(self) -> str:
-        return (f"y_r = {self.offset:g} + a doublet of +-{self.amplitude:g} rad from t = {self.start_s:g} s, "
-                f"{self.width_s:g} s each way, edges over {self.rise_s:g} s")
+        return (
+            f"y_r = {self.offset:g} + a doublet of +-{self.amplitude:g} rad from t = {self.start_s:g} s, "
+            f"{self.width_s:g} s each way, edges over {self.rise_s:g} s"
+        )
 
     @property
     def peak(self) -> float:
@@ -176,8 +197,8 @@ class RampHoldReference(Reference):
 
         def integral(start):
             s = np.clip((t - start) / b, 0.0, 1.0)
-            inside = b * (2.5 * s ** 4 - 3.0 * s ** 5 + s ** 6)       # b * (integral of S from 0 to s)
-            return inside + np.maximum(t - start - b, 0.0)            # after the corner: slope 1
+            inside = b * (2.5 * s**4 - 3.0 * s**5 + s**6)  # b * (integral of S from 0 to s)
+            return inside + np.maximum(t - start - b, 0.0)  # after the corner: slope 1
 
         up = _edge(t, self.start_s, b)
         down = _edge(t, self.start_s + self.ramp_s, b)
@@ -185,8 +206,10 @@ class RampHoldReference(Reference):
         return y, k * (up[0] - down[0]), k * (up[1] - down[1])
 
     def text(self) -> str:
-        return (f"y_r = {self.offset:g} + a ramp to {self.amplitude:g} rad over {self.ramp_s:g} s from "
-                f"t = {self.start_s:g} s, then held; corners rounded over {self.blend_s:g} s")
+        return (
+            f"y_r = {self.offset:g} + a ramp to {self.amplitude:g} rad over {self.ramp_s:g} s from "
+            f"t = {self.start_s:g} s, then held; corners rounded over {self.blend_s:g} s"
+        )
 
     @property
     def peak(self) -> float:
@@ -206,8 +229,9 @@ class SinesReference(Reference):
 
     def text(self) -> str:
         sines = " + ".join(f"{a:g} sin({w:g} t + {p:g})" for a, w, p in self.terms)
-        return (f"y_r = {self.offset:g} + {sines}"
-                + (f", faded in by (1 - exp(-t/{self.ramp_tau:g}))^2" if self.ramp_tau > 0 else ""))
+        return f"y_r = {self.offset:g} + {sines}" + (
+            f", faded in by (1 - exp(-t/{self.ramp_tau:g}))^2" if self.ramp_tau > 0 else ""
+        )
 
     @property
     def peak(self) -> float:
@@ -236,8 +260,10 @@ class TableReference(Reference):
         return y, np.where(after, 0.0, yd), np.where(after, 0.0, ydd)
 
     def text(self) -> str:
-        return (f"y_r = {self.offset:g} + the table {self.source} ({len(self.t)} points, "
-                f"{self.t[0]:g} to {self.t[-1]:g} s), a cubic spline clamped to zero slope at both ends")
+        return (
+            f"y_r = {self.offset:g} + the table {self.source} ({len(self.t)} points, "
+            f"{self.t[0]:g} to {self.t[-1]:g} s), a cubic spline clamped to zero slope at both ends"
+        )
 
     @property
     def peak(self) -> float:
@@ -246,25 +272,32 @@ class TableReference(Reference):
 
 # ------------------------------------------------------------------ the scenario's keys
 
+
 def _offset(path, v):
     return v if v == "initial" else schema.number(path, v)
 
 
-_offset.json_schema = {"anyOf": [{"type": "number"}, {"const": "initial"}],
-                       "description": "rad, or initial: the plant's gamma at t = 0"}
+_offset.json_schema = {
+    "anyOf": [{"type": "number"}, {"const": "initial"}],
+    "description": "rad, or initial: the plant's gamma at t = 0",
+}
 _COMMON = {"shape": schema.anything, "offset": _offset}
-_TAU = schema.bounded(ge=0, le=1e6)   # (its square must stay finite)
+_TAU = schema.bounded(ge=0, le=1e6)  # (its square must stay finite)
 
 
 def _non_empty(path, v) -> list:
     if not isinstance(v, list) or not v:
-        schema.fail(path, f"must be a non-empty list of terms like {{amplitude: 0.02, period: 10}}, got "
-                    f"{schema.show(v)}")
+        schema.fail(
+            path,
+            f"must be a non-empty list of terms like {{amplitude: 0.02, period: 10}}, got {schema.show(v)}",
+        )
     return v
 
 
-_TERM = schema.fields({"amplitude": schema.number, "omega": schema.positive, "period": schema.positive,
-                       "phase": schema.number}, required=("amplitude",))
+_TERM = schema.fields(
+    {"amplitude": schema.number, "omega": schema.positive, "period": schema.positive, "phase": schema.number},
+    required=("amplitude",),
+)
 
 
 @schema.with_json(lambda: {"type": "array", "minItems": 1, "items": schema.json_schema(_TERM)})
@@ -274,13 +307,26 @@ def _terms(path, v) -> list:
 
 
 SHAPES = {
-    "sine": {"amplitude": schema.number, "omega": schema.positive, "period": schema.positive,
-             "phase": schema.number, "ramp_tau": _TAU},
+    "sine": {
+        "amplitude": schema.number,
+        "omega": schema.positive,
+        "period": schema.positive,
+        "phase": schema.number,
+        "ramp_tau": _TAU,
+    },
     "step": {"amplitude": schema.number, "start_s": schema.non_negative, "rise_s": schema.positive},
-    "doublet": {"amplitude": schema.number, "start_s": schema.non_negative, "width_s": schema.positive,
-                "rise_s": schema.positive},
-    "ramp_hold": {"amplitude": schema.number, "start_s": schema.non_negative, "ramp_s": schema.positive,
-                  "blend_s": schema.positive},
+    "doublet": {
+        "amplitude": schema.number,
+        "start_s": schema.non_negative,
+        "width_s": schema.positive,
+        "rise_s": schema.positive,
+    },
+    "ramp_hold": {
+        "amplitude": schema.number,
+        "start_s": schema.non_negative,
+        "ramp_s": schema.positive,
+        "blend_s": schema.positive,
+    },
     "sines": {"terms": _terms, "ramp_tau": _TAU},
     "table": {"file": schema.text},
 }
@@ -300,7 +346,7 @@ def validate(path: str, raw, base_dir: Path | None = None) -> dict:
     shape = raw.get("shape", "sine")
     if shape not in SHAPES:
         schema.fail(f"{path}.shape", f"must be one of {', '.join(SHAPES)}; got {schema.show(shape)}")
-    out = schema.mapping(path, raw, {**_COMMON, **SHAPES[shape]})     # ("shape" stays as given)
+    out = schema.mapping(path, raw, {**_COMMON, **SHAPES[shape]})  # ("shape" stays as given)
     if shape == "sine":
         _omega(path, out)
     if shape == "sines":
@@ -325,7 +371,7 @@ def _read_table(path: str, file: Path) -> tuple[list[float], list[float]]:
         text = read_user_text(file, "reference table", MAX_TABLE_BYTES)
     except AILCError as err:
         schema.fail(path, str(err))
-    if text.count("\n") > MAX_TABLE_ROWS:          # (before the rows are parsed)
+    if text.count("\n") > MAX_TABLE_ROWS:  # (before the rows are parsed)
         schema.fail(path, f"{file}: more than {MAX_TABLE_ROWS} lines, the most a reference table may have")
     rows = []
     for i, line in enumerate(text.splitlines()):
@@ -335,7 +381,7 @@ def _read_table(path: str, file: Path) -> tuple[list[float], list[float]]:
         try:
             rows.append((float(parts[0]), float(parts[1])))
         except (ValueError, IndexError):
-            if rows:                                   # a header line is allowed only first
+            if rows:  # a header line is allowed only first
                 schema.fail(path, f"{file}, line {i + 1}: expected 't, y_r' numbers, got {line[:40]!r}")
     if len(rows) < 2:
         schema.fail(path, f"{file}: needs at least two rows of t (s), y_r (rad)")
@@ -355,17 +401,33 @@ def from_config(ref: dict) -> tuple[Reference, bool]:
     shape = ref.get("shape", "sine")
     a = ref.get("amplitude")
     if shape == "sine":
-        return SineReference(offset, 1.0 if a is None else a, _omega("reference", ref), ref.get("phase", 0.0),
-                             ref.get("ramp_tau", 0.0)), initial
+        return SineReference(
+            offset,
+            1.0 if a is None else a,
+            _omega("reference", ref),
+            ref.get("phase", 0.0),
+            ref.get("ramp_tau", 0.0),
+        ), initial
     if shape == "step":
-        return StepReference(offset, 0.05 if a is None else a, ref.get("start_s", 0.0),
-                             ref.get("rise_s", 1.0)), initial
+        return StepReference(
+            offset, 0.05 if a is None else a, ref.get("start_s", 0.0), ref.get("rise_s", 1.0)
+        ), initial
     if shape == "doublet":
-        return DoubletReference(offset, 0.05 if a is None else a, ref.get("start_s", 0.0),
-                                ref.get("width_s", 2.0), ref.get("rise_s", 0.5)), initial
+        return DoubletReference(
+            offset,
+            0.05 if a is None else a,
+            ref.get("start_s", 0.0),
+            ref.get("width_s", 2.0),
+            ref.get("rise_s", 0.5),
+        ), initial
     if shape == "ramp_hold":
-        return RampHoldReference(offset, 0.05 if a is None else a, ref.get("start_s", 0.0),
-                                 ref.get("ramp_s", 5.0), ref.get("blend_s", 1.0)), initial
+        return RampHoldReference(
+            offset,
+            0.05 if a is None else a,
+            ref.get("start_s", 0.0),
+            ref.get("ramp_s", 5.0),
+            ref.get("blend_s", 1.0),
+        ), initial
     if shape == "sines":
         terms = tuple((t["amplitude"], _omega("reference", t), t.get("phase", 0.0)) for t in ref["terms"])
         return SinesReference(offset, terms, ref.get("ramp_tau", 0.0)), initial

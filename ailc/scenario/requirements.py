@@ -62,9 +62,20 @@ from ailc.core import schema
 from ailc.core.errors import AILCError
 from ailc.scenario import stl
 
-__all__ = ["Requirement", "Outcome", "Verdict", "TRACE_SIGNALS", "SERIES_SIGNALS", "validate",
-           "from_scenario",
-           "TraceMonitor", "evaluate", "columns", "row_columns", "requirement_row"]
+__all__ = [
+    "Requirement",
+    "Outcome",
+    "Verdict",
+    "TRACE_SIGNALS",
+    "SERIES_SIGNALS",
+    "validate",
+    "from_scenario",
+    "TraceMonitor",
+    "evaluate",
+    "columns",
+    "row_columns",
+    "requirement_row",
+]
 
 #: the signals of a trace requirement (V_T only where the plant has it)
 TRACE_SIGNALS = ("t", "gamma", "alpha", "q", "yr", "z1", "u", "V_T")
@@ -114,14 +125,25 @@ class Requirement:
         if self.over == "trace":
             sel = self.trials
             names = {"all": "in every trial", "first": "in trial 1", "last": "in the last trial"}
-            which = names.get(sel) if isinstance(sel, str) else (
-                f"in every trial from {sel[1]} on" if sel[0] == "from" else
-                "in trials " + ", ".join(map(str, sel)))
+            which = (
+                names.get(sel)
+                if isinstance(sel, str)
+                else (
+                    f"in every trial from {sel[1]} on"
+                    if sel[0] == "from"
+                    else "in trials " + ", ".join(map(str, sel))
+                )
+            )
             when = f", from t = {self.at:g} s" if self.at else ""
             return f"{which}{when}: `{self.formula.text}`"
         norm = f" ({', '.join(self.normalise)} divided by trial 1's)" if self.normalise else ""
-        start = ("in the last trial" if self.at == LAST else f"from trial {int(self.at)}" if self.at > 1
-                 else "over the trials")
+        start = (
+            "in the last trial"
+            if self.at == LAST
+            else f"from trial {int(self.at)}"
+            if self.at > 1
+            else "over the trials"
+        )
         return f"{start}{norm}: `{self.formula.text}`"
 
 
@@ -165,15 +187,29 @@ class Verdict:
 
     def row(self) -> dict:
         """The columns a sweep or falsification row holds: robustness, violated, each ``req_<name>``."""
-        return {"robustness": self.robustness, "violated": self.violated,
-                **{f"req_{o.name}": o.robustness for o in self.outcomes}}
+        return {
+            "robustness": self.robustness,
+            "violated": self.violated,
+            **{f"req_{o.name}": o.robustness for o in self.outcomes},
+        }
 
     def to_json(self) -> dict:
         w = self.worst
-        return {"robustness": self.robustness, "violated": self.violated,
-                "decided_by": None if w is None else w.name,
-                "requirements": [{"name": o.name, "robustness": o.robustness, "holds": o.holds,
-                                  "trial": o.trial, "time_s": o.time} for o in self.outcomes]}
+        return {
+            "robustness": self.robustness,
+            "violated": self.violated,
+            "decided_by": None if w is None else w.name,
+            "requirements": [
+                {
+                    "name": o.name,
+                    "robustness": o.robustness,
+                    "holds": o.holds,
+                    "trial": o.trial,
+                    "time_s": o.time,
+                }
+                for o in self.outcomes
+            ],
+        }
 
 
 def columns(reqs: tuple[Requirement, ...]) -> list[str]:
@@ -194,6 +230,7 @@ def row_columns(reqs: tuple[Requirement, ...]) -> list[str]:
 
 # --- the block, validated ------------------------------------------------------------------------
 
+
 def _selection(path, v):
     if v in ("all", "first", "last"):
         return v
@@ -201,30 +238,64 @@ def _selection(path, v):
         return tuple(sorted({schema.integer(f"{path}[{i}]", k, ge=1) for i, k in enumerate(v)}))
     if isinstance(v, dict) and set(v) == {"from"}:
         return ("from", schema.integer(f"{path}.from", v["from"], ge=1))
-    schema.fail(path, "must be all, first, last, a list of trial numbers or {from: K}, got "
-                f"{schema.show(v)}")
+    schema.fail(
+        path, f"must be all, first, last, a list of trial numbers or {{from: K}}, got {schema.show(v)}"
+    )
 
 
-_ONE = {"over": schema.choice(("trace", "trials")), "formula": schema.text, "trials": _selection,
-        "at": schema.anything, "normalise": schema.anything, "scale": schema.positive,
-        "description": schema.text}
-_ONE_JSON = {"type": "object", "required": ["over", "formula"], "additionalProperties": False, "properties": {
-    "over": {"enum": ["trace", "trials"], "description": "a trial's trace (time t in s) or the per-trial "
-             "series (time = trial number)"},
-    "formula": {"type": "string", "description": "signal temporal logic (rtamt), e.g. always(abs(u) <= 0.3)"},
-    "trials": {"description": "the trials a trace requirement reads: all, first, last, [k, ...], {from: k}"},
-    "at": {"anyOf": [{"type": "number", "minimum": 0}, {"const": "last"}],
-           "description": "evaluated at this time (s) or trial, or the last trial (default 0 s, trial 1)"},
-    "normalise": {"type": "array", "items": {"type": "string"}, "description": "series signals divided by "
-                  "trial 1's"},
-    "scale": {"type": "number", "exclusiveMinimum": 0, "description": "the robustness is divided by this"},
-    "description": {"type": "string"}}}
+_ONE = {
+    "over": schema.choice(("trace", "trials")),
+    "formula": schema.text,
+    "trials": _selection,
+    "at": schema.anything,
+    "normalise": schema.anything,
+    "scale": schema.positive,
+    "description": schema.text,
+}
+_ONE_JSON = {
+    "type": "object",
+    "required": ["over", "formula"],
+    "additionalProperties": False,
+    "properties": {
+        "over": {
+            "enum": ["trace", "trials"],
+            "description": "a trial's trace (time t in s) or the per-trial series (time = trial number)",
+        },
+        "formula": {
+            "type": "string",
+            "description": "signal temporal logic (rtamt), e.g. always(abs(u) <= 0.3)",
+        },
+        "trials": {
+            "description": "the trials a trace requirement reads: all, first, last, [k, ...], {from: k}"
+        },
+        "at": {
+            "anyOf": [{"type": "number", "minimum": 0}, {"const": "last"}],
+            "description": "evaluated at this time (s) or trial, or the last trial (default 0 s, trial 1)",
+        },
+        "normalise": {
+            "type": "array",
+            "items": {"type": "string"},
+            "description": "series signals divided by trial 1's",
+        },
+        "scale": {
+            "type": "number",
+            "exclusiveMinimum": 0,
+            "description": "the robustness is divided by this",
+        },
+        "description": {"type": "string"},
+    },
+}
 
 
-@schema.with_json({"type": "object", "minProperties": 1, "propertyNames": {"pattern": _NAME.pattern},
-                   "additionalProperties": _ONE_JSON,
-                   "description": "named signal-temporal-logic requirements "
-                                  "(docs: ailc.scenario.requirements)"})
+@schema.with_json(
+    {
+        "type": "object",
+        "minProperties": 1,
+        "propertyNames": {"pattern": _NAME.pattern},
+        "additionalProperties": _ONE_JSON,
+        "description": "named signal-temporal-logic requirements (docs: ailc.scenario.requirements)",
+    }
+)
 def validate(path: str, v, *, T: float, dt: float, trace: tuple[str, ...], series: tuple[str, ...]) -> tuple:
     """The ``requirements`` block at ``path``: a tuple of :class:`Requirement` (trials of T s,
     sampled every dt s; ``trace`` and ``series`` the signal names this scenario's campaign has)."""
@@ -235,8 +306,9 @@ def validate(path: str, v, *, T: float, dt: float, trace: tuple[str, ...], serie
         p = f"{path}.{name}"
         if not isinstance(name, str) or not _NAME.match(name):
             schema.fail(p, "a requirement's name is letters, digits and _, starting with a letter")
-        out.append(_one(p, name, schema.mapping(p, body, _ONE, required=("over", "formula")), T, dt,
-                        trace, series))
+        out.append(
+            _one(p, name, schema.mapping(p, body, _ONE, required=("over", "formula")), T, dt, trace, series)
+        )
     return tuple(out)
 
 
@@ -248,14 +320,19 @@ def _one(p: str, name: str, m: dict, T: float, dt: float, trace, series) -> Requ
     except stl.FormulaError as err:
         schema.fail(f"{p}.formula", str(err))
     if over == "trials" and "trials" in m:
-        schema.fail(f"{p}.trials", "selects the trials of a trace requirement; a series requirement reads "
-                    "every trial (use at: K to start at trial K)")
+        schema.fail(
+            f"{p}.trials",
+            "selects the trials of a trace requirement; a series requirement reads "
+            "every trial (use at: K to start at trial K)",
+        )
     at = m.get("at", 0.0 if over == "trace" else 1.0)
     if at == "last" and over == "trials":
         at = LAST
     elif not isinstance(at, (int, float)) or isinstance(at, bool) or at < 0:
-        schema.fail(f"{p}.at", f"must be a time >= 0 (s) or, over trials, a trial number or last; got "
-                    f"{schema.show(at)}")
+        schema.fail(
+            f"{p}.at",
+            f"must be a time >= 0 (s) or, over trials, a trial number or last; got {schema.show(at)}",
+        )
     if over == "trace" and not at <= T - dt * 0.5:
         schema.fail(f"{p}.at", f"must be within the trial (< time.T = {T:g} s), got {at:g}")
     if over == "trace" and abs(at / dt - round(at / dt)) > 1e-6 * max(1.0, at / dt):
@@ -269,10 +346,14 @@ def _one(p: str, name: str, m: dict, T: float, dt: float, trace, series) -> Requ
         schema.fail(f"{p}.normalise", f"must be a list of series signals, got {schema.show(norm)}")
     for s in norm:
         if s not in series or s in ("trial", "diverged"):
-            schema.fail(f"{p}.normalise", f"{s!r} is not a series signal to normalise (signals: "
-                        f"{', '.join(x for x in series if x not in ('trial', 'diverged'))})")
-    return Requirement(name, over, formula, m.get("trials", "all"), float(at), tuple(norm),
-                       m.get("scale", 1.0))
+            schema.fail(
+                f"{p}.normalise",
+                f"{s!r} is not a series signal to normalise (signals: "
+                f"{', '.join(x for x in series if x not in ('trial', 'diverged'))})",
+            )
+    return Requirement(
+        name, over, formula, m.get("trials", "all"), float(at), tuple(norm), m.get("scale", 1.0)
+    )
 
 
 def from_scenario(s: dict, pcls, ccls, disturbances) -> tuple[Requirement, ...]:
@@ -284,11 +365,13 @@ def from_scenario(s: dict, pcls, ccls, disturbances) -> tuple[Requirement, ...]:
     trace = tuple(x for x in TRACE_SIGNALS if x != "V_T" or "VT" in pcls.telemetry_labels)
     extra = (*ccls.trial_columns, *pcls.trial_columns, *(("sat_steps",) if disturbances.actuator else ()))
     series = tuple(dict.fromkeys((*SERIES_SIGNALS, *extra)))
-    return validate("requirements", s["requirements"], T=s["time"]["T"], dt=s["time"]["dt"], trace=trace,
-                    series=series)
+    return validate(
+        "requirements", s["requirements"], T=s["time"]["T"], dt=s["time"]["dt"], trace=trace, series=series
+    )
 
 
 # --- per trial: a trace requirement's robustness, as the trial ends ------------------------------
+
 
 class TraceMonitor:
     """Each trace requirement's robustness on a trial (the trial's columns :func:`columns`).
@@ -317,8 +400,14 @@ class TraceMonitor:
         col = self.labels.index
         x = trace[:, [col("x1"), col("x2"), col("x3")]] if truth is None else truth
         yr = trace[:, col("yr")]
-        sig = {"gamma": x[:, 0], "alpha": x[:, 1], "q": x[:, 2], "yr": yr, "u": trace[:, col("u")],
-               "z1": trace[:, col("z1")] if truth is None else x[:, 0] - yr}
+        sig = {
+            "gamma": x[:, 0],
+            "alpha": x[:, 1],
+            "q": x[:, 2],
+            "yr": yr,
+            "u": trace[:, col("u")],
+            "z1": trace[:, col("z1")] if truth is None else x[:, 0] - yr,
+        }
         if "VT" in self.tel:
             sig["V_T"] = telem[:, self.tel.index("VT")]
         return sig
@@ -342,6 +431,7 @@ def _held(r: Requirement, sig: dict, n: int, dt: float) -> tuple[float, float]:
 
 
 # --- per campaign ----------------------------------------------------------------------------
+
 
 def evaluate(reqs: tuple[Requirement, ...], rows: list[dict], planned: int) -> Verdict:
     """The requirements' :class:`Verdict` on a campaign of ``planned`` trials from its rows

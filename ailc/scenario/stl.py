@@ -34,12 +34,47 @@ import numpy as np
 __all__ = ["Formula", "parse", "OPERATORS", "FormulaError"]
 
 #: the operators a formula may use
-OPERATORS = ("always", "eventually", "historically", "once", "and", "or", "not", "implies", "iff", "xor",
-             "abs", "sqrt", "exp", "pow", "+", "-", "*", "/", "<", "<=", ">", ">=", "==", "!==")
+OPERATORS = (
+    "always",
+    "eventually",
+    "historically",
+    "once",
+    "and",
+    "or",
+    "not",
+    "implies",
+    "iff",
+    "xor",
+    "abs",
+    "sqrt",
+    "exp",
+    "pow",
+    "+",
+    "-",
+    "*",
+    "/",
+    "<",
+    "<=",
+    ">",
+    ">=",
+    "==",
+    "!==",
+)
 
-_REFUSED = {"Until": "until", "TimedUntil": "until", "Since": "since", "TimedSince": "since",
-            "Rise": "rise", "Fall": "fall", "Next": "next", "StrongNext": "next", "Previous": "prev",
-            "StrongPrevious": "prev", "TimedPrecedes": "precedes", "Unless": "unless"}
+_REFUSED = {
+    "Until": "until",
+    "TimedUntil": "until",
+    "Since": "since",
+    "TimedSince": "since",
+    "Rise": "rise",
+    "Fall": "fall",
+    "Next": "next",
+    "StrongNext": "next",
+    "Previous": "prev",
+    "StrongPrevious": "prev",
+    "TimedPrecedes": "precedes",
+    "Unless": "unless",
+}
 #: nanoseconds per time unit, as rtamt's
 _NS = {"s": 1e9, "ms": 1e6, "us": 1e3, "ns": 1.0, "": None}
 
@@ -79,14 +114,15 @@ def parse(text: str, signals: tuple[str, ...], period: float, unit_free: bool = 
         spec.declare_var(name, "float")
     spec.spec = text
     previous = logging.root.manager.disable
-    logging.disable(logging.WARNING)          # rtamt logs a warning for a name it declares itself
+    logging.disable(logging.WARNING)  # rtamt logs a warning for a name it declares itself
     try:
         spec.parse()
-    except KeyError as err:         # a name not declared
+    except KeyError as err:  # a name not declared
         raise FormulaError(_unknown(err.args[0], signals)) from None
-    except Exception as err:        # rtamt's own exception, or what its parser raises on odd input
-        raise FormulaError(" ".join(str(err).replace("RTAMT Exception:", "").split()) or
-                           type(err).__name__) from None
+    except Exception as err:  # rtamt's own exception, or what its parser raises on odd input
+        raise FormulaError(
+            " ".join(str(err).replace("RTAMT Exception:", "").split()) or type(err).__name__
+        ) from None
     finally:
         logging.disable(previous)
     if len(spec.ast.specs) != 1:
@@ -111,8 +147,9 @@ def _check(node, period: float, unit_free: bool) -> set[str]:
     """The signal names under ``node``; FormulaError for what is refused or a bad bound."""
     kind = _kind(node)
     if kind in _REFUSED:
-        raise FormulaError(f"the operator {_REFUSED[kind]!r} is not supported (supported: "
-                           f"{', '.join(OPERATORS)})")
+        raise FormulaError(
+            f"the operator {_REFUSED[kind]!r} is not supported (supported: {', '.join(OPERATORS)})"
+        )
     if kind == "Variable":
         if node.field:
             raise FormulaError(f"{node.var}.{node.field}: a signal has no fields")
@@ -120,8 +157,10 @@ def _check(node, period: float, unit_free: bool) -> set[str]:
     if hasattr(node, "begin"):
         b, e = _bounds(node, period, unit_free)
         if b > e:
-            raise FormulaError(f"the interval [{float(node.begin):g}:{float(node.end):g}] is empty "
-                               "(its start is past its end)")
+            raise FormulaError(
+                f"the interval [{float(node.begin):g}:{float(node.end):g}] is empty "
+                "(its start is past its end)"
+            )
     out: set[str] = set()
     for child in node.children:
         out |= _check(child, period, unit_free)
@@ -131,16 +170,21 @@ def _check(node, period: float, unit_free: bool) -> set[str]:
 def _bounds(node, period: float, unit_free: bool) -> tuple[int, int]:
     """A time bound's two ends in samples of ``period``."""
     out = []
-    for value, unit in ((node.begin, node.begin_unit or node.end_unit),
-                        (node.end, node.end_unit or node.begin_unit)):
+    for value, unit in (
+        (node.begin, node.begin_unit or node.end_unit),
+        (node.end, node.end_unit or node.begin_unit),
+    ):
         if unit and unit_free:
-            raise FormulaError("a series of trials has no time unit: write "
-                               f"[{float(node.begin):g}:{float(node.end):g}] in trials, without s/ms/us/ns")
+            raise FormulaError(
+                "a series of trials has no time unit: write "
+                f"[{float(node.begin):g}:{float(node.end):g}] in trials, without s/ms/us/ns"
+            )
         seconds = float(value) * (_NS[unit] / 1e9 if unit else 1.0)
         n = seconds / period
         if abs(n - round(n)) > 1e-6 * max(1.0, abs(n)):
-            raise FormulaError(f"the time bound {float(value):g}{unit} is not a whole number of sample "
-                               f"periods ({period:g})")
+            raise FormulaError(
+                f"the time bound {float(value):g}{unit} is not a whole number of sample periods ({period:g})"
+            )
         out.append(int(round(n)))
     return out[0], out[1]
 
@@ -154,17 +198,29 @@ def _sliding(x: np.ndarray, lo: int, hi: int, reduce: str, future: bool) -> np.n
     fill = np.inf if reduce == "min" else -np.inf
     pad = np.full(hi + 1, fill)
     filt = ndi.minimum_filter1d if reduce == "min" else ndi.maximum_filter1d
-    if future:      # window [i+lo, i+hi]: a filter whose window starts at j, read at j = i + lo
+    if future:  # window [i+lo, i+hi]: a filter whose window starts at j, read at j = i + lo
         y = np.concatenate([x, pad])
         w = filt(y, width, mode="constant", cval=fill, origin=-(width // 2))
-        return w[lo:lo + n]
-    y = np.concatenate([pad, x])     # window [i-hi, i-lo]: ends at i - lo; index shifted by hi + 1
+        return w[lo : lo + n]
+    y = np.concatenate([pad, x])  # window [i-hi, i-lo]: ends at i - lo; index shifted by hi + 1
     w = filt(y, width, mode="constant", cval=fill, origin=(width - 1) // 2)
-    return w[hi + 1 - lo:hi + 1 - lo + n]
+    return w[hi + 1 - lo : hi + 1 - lo + n]
 
 
-_UNARY = {"Abs", "Sqrt", "Exp", "Neg", "Always", "Eventually", "Historically", "Once", "TimedAlways",
-          "TimedEventually", "TimedHistorically", "TimedOnce"}
+_UNARY = {
+    "Abs",
+    "Sqrt",
+    "Exp",
+    "Neg",
+    "Always",
+    "Eventually",
+    "Historically",
+    "Once",
+    "TimedAlways",
+    "TimedEventually",
+    "TimedHistorically",
+    "TimedOnce",
+}
 
 
 class _Robustness:
@@ -192,7 +248,7 @@ class _Robustness:
 
     def _Predicate(self, node):
         a, b = self._kids(node)
-        op = node.operator.value        # rtamt's StlComparisonOperator: < 0, <= 1, == 2, !== 3, > 4, >= 5
+        op = node.operator.value  # rtamt's StlComparisonOperator: < 0, <= 1, == 2, !== 3, > 4, >= 5
         if op in (0, 1):
             return b - a
         if op in (4, 5):
@@ -280,9 +336,16 @@ class _Robustness:
         return self._timed(node, "max", False)
 
 
-_TEMPORAL = {"Always": ("min", True), "Eventually": ("max", True), "Historically": ("min", False),
-             "Once": ("max", False), "TimedAlways": ("min", True), "TimedEventually": ("max", True),
-             "TimedHistorically": ("min", False), "TimedOnce": ("max", False)}
+_TEMPORAL = {
+    "Always": ("min", True),
+    "Eventually": ("max", True),
+    "Historically": ("min", False),
+    "Once": ("max", False),
+    "TimedAlways": ("min", True),
+    "TimedEventually": ("max", True),
+    "TimedHistorically": ("min", False),
+    "TimedOnce": ("max", False),
+}
 
 
 def _critical(node, period: float, signals: dict, at: int) -> int:
@@ -303,5 +366,5 @@ def _critical(node, period: float, signals: dict, at: int) -> int:
     first, last = (at + lo, min(n - 1, at + hi)) if future else (max(0, at - hi), at - lo)
     if first > last or first >= n or last < 0:
         return at
-    window = inner[first:last + 1]
+    window = inner[first : last + 1]
     return first + int(np.argmin(window) if reduce == "min" else np.argmax(window))

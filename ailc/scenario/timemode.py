@@ -57,15 +57,24 @@ def check_scenario(time_section: dict, plant_cls, controller_cls, controller, di
             schema.fail("time.solver", "is read only with time.mode: continuous")
         return
     if not plant_cls.continuous:
-        schema.fail("time.mode", f"continuous needs plant.type {_able(PLANT_GROUP, plant_class)}, got "
-                    f"{plant_cls.kind} ({plant_cls.sampled_only})")
+        schema.fail(
+            "time.mode",
+            f"continuous needs plant.type {_able(PLANT_GROUP, plant_class)}, got "
+            f"{plant_cls.kind} ({plant_cls.sampled_only})",
+        )
     if not controller_cls.continuous:
-        schema.fail("time.mode", f"continuous flies the AILC (controller.type "
-                    f"{_able(CONTROLLER_GROUP, controller_class)}), got {controller_cls.kind}")
+        schema.fail(
+            "time.mode",
+            f"continuous flies the AILC (controller.type "
+            f"{_able(CONTROLLER_GROUP, controller_class)}), got {controller_cls.kind}",
+        )
     why = controller_cls.continuous_refusal(controller)
     if why:
         schema.fail("time.mode", f"continuous needs {why}")
     sampled_parts = [p for p in ("gust", "cosine_gust", "sensor", "actuator") if getattr(dist, p) is not None]
     if sampled_parts:
-        schema.fail("time.mode", f"continuous flies no {', '.join(sampled_parts)} disturbance "
-                    "(they are defined per sample); only initial_error")
+        schema.fail(
+            "time.mode",
+            f"continuous flies no {', '.join(sampled_parts)} disturbance "
+            "(they are defined per sample); only initial_error",
+        )

@@ -18,8 +18,15 @@ from ailc.core.errors import AILCError, ScenarioError
 from ailc.plants.facts import Assumption3, ModelParams
 from ailc.scenario.file import Scenario
 
-__all__ = ["PAPER_PARAMS", "PAPER_X0", "PAPER_BOUNDS", "TWIN_SUBSTEPS", "twin_scenario", "model_properties",
-           "open_loop_errors"]
+__all__ = [
+    "PAPER_PARAMS",
+    "PAPER_X0",
+    "PAPER_BOUNDS",
+    "TWIN_SUBSTEPS",
+    "twin_scenario",
+    "model_properties",
+    "open_loop_errors",
+]
 
 #: the paper's section-4 airframe (ModelParams' defaults are exactly these)
 PAPER_PARAMS = ModelParams()
@@ -31,8 +38,13 @@ PAPER_BOUNDS = Assumption3(a1_max=0.74, a3_max=0.36)
 TWIN_SUBSTEPS = 2
 
 
-def twin_scenario(scenario: Scenario, params: ModelParams, x0, name_suffix: str = "reduced_twin",
-                  plant_bounds: Assumption3 | None = None) -> Scenario:
+def twin_scenario(
+    scenario: Scenario,
+    params: ModelParams,
+    x0,
+    name_suffix: str = "reduced_twin",
+    plant_bounds: Assumption3 | None = None,
+) -> Scenario:
     """The scenario with its plant replaced by the reduced model ``params`` started at ``x0``.
 
     No uncertainty terms; RK4 with :data:`TWIN_SUBSTEPS` sub-steps per sample at the
@@ -44,11 +56,17 @@ def twin_scenario(scenario: Scenario, params: ModelParams, x0, name_suffix: str 
     """
     changes = {
         "name": f"{scenario.name}_{name_suffix}",
-        "description": (f"Reduced-model twin of {scenario.name}: the paper's model (eq. 2) with the "
-                        f"parameters identified from its plant, no uncertainty terms, started at the "
-                        f"plant's trim state."),
-        "plant": {"type": "reduced", "params": params.as_dict(), "substeps": TWIN_SUBSTEPS,
-                  "initial_state": [float(v) for v in x0]},
+        "description": (
+            f"Reduced-model twin of {scenario.name}: the paper's model (eq. 2) with the "
+            f"parameters identified from its plant, no uncertainty terms, started at the "
+            f"plant's trim state."
+        ),
+        "plant": {
+            "type": "reduced",
+            "params": params.as_dict(),
+            "substeps": TWIN_SUBSTEPS,
+            "initial_state": [float(v) for v in x0],
+        },
     }
     own = getattr(scenario.controller, "bounds", None)
     if own is not None and not own and plant_bounds:
@@ -56,8 +74,9 @@ def twin_scenario(scenario: Scenario, params: ModelParams, x0, name_suffix: str 
     try:
         return scenario.with_overrides(changes, drop=("output",))
     except ScenarioError as err:
-        raise AILCError(f"{scenario.source}: the identified reduced twin is not a valid model "
-                        f"({err.key}: {err.message})") from None
+        raise AILCError(
+            f"{scenario.source}: the identified reduced twin is not a valid model ({err.key}: {err.message})"
+        ) from None
 
 
 def model_properties(params: ModelParams, x0=(0.0, 0.0, 0.0)) -> dict:
@@ -87,8 +106,9 @@ def model_properties(params: ModelParams, x0=(0.0, 0.0, 0.0)) -> dict:
         "stable": det > 0 and tr < 0,
         "omega_n_radps": wn,
         "zeta": zeta,
-        "damped_period_s": (2 * math.pi / (wn * math.sqrt(1 - zeta**2)) if zeta is not None and zeta < 1
-                            else None),
+        "damped_period_s": (
+            2 * math.pi / (wn * math.sqrt(1 - zeta**2)) if zeta is not None and zeta < 1 else None
+        ),
         "unstable_root_per_s": float(unstable) if unstable > 0 else None,
         "time_to_double_s": math.log(2) / unstable if unstable > 0 else None,
         "path_lag_s": 1.0 / p.Lbar_a,
@@ -110,6 +130,10 @@ def open_loop_errors(x_full: np.ndarray, x_twin: np.ndarray) -> dict:
     for i, name in enumerate(("gamma", "alpha", "q")):
         rms = float(np.sqrt(np.mean(err[:, i] ** 2)))
         sig = float(np.sqrt(np.mean((x_full[:m, i] - x_full[0, i]) ** 2)))
-        out[name] = {"rms": rms, "max": float(np.max(np.abs(err[:, i]))), "rms_signal": sig,
-                     "relative": rms / sig if sig > 0 else None}
+        out[name] = {
+            "rms": rms,
+            "max": float(np.max(np.abs(err[:, i]))),
+            "rms_signal": sig,
+            "relative": rms / sig if sig > 0 else None,
+        }
     return out

@@ -48,8 +48,12 @@ def _tiny(trials=2, T=0.5) -> dict:
 
 
 def _sweep_file(folder: Path, base: Path, **extra) -> Path:
-    raw = {"name": "t", "base": str(base), "grid": {"controller.c1": [20, 23, 26]},
-           "pass": {"rms_ratio": 0.5}}
+    raw = {
+        "name": "t",
+        "base": str(base),
+        "grid": {"controller.c1": [20, 23, 26]},
+        "pass": {"rms_ratio": 0.5},
+    }
     raw.update(extra)
     return write_yaml(folder / "sweep.yaml", raw)
 
@@ -82,7 +86,7 @@ ARGS = [
     (["trim", "737", "--speeds", "1_000"], "--speeds: '1_000' is not a number or a range"),
     (["trim", "737", "--altitudes", "10,000"], "--altitudes: '000' has a leading zero"),
     (["trim", "737", "--speeds", "0x10"], "--speeds: '0x10' is not a number or a range"),
-    (["trim", "737", "--speeds", "\u0661\u0662\u0663"], "is not a number or a range"),     # (float reads 123)
+    (["trim", "737", "--speeds", "\u0661\u0662\u0663"], "is not a number or a range"),  # (float reads 123)
     (["trim", "737", "--speeds", ",".join(["100"] * 2500)], "--speeds: 2500 values; at most 2000"),
     (["margins", "paper_tuned", "--at", ","], "--at: '' is not a number or a range"),
     (["margins", "paper_tuned", "--at", " "], "--at: must not be empty"),
@@ -92,8 +96,11 @@ ARGS = [
     (["margins", "paper_tuned", "--at", "1:400:0"], "a range needs step > 0"),
     (["margins", "paper_tuned", "--at", "1:1e400:1"], "--at: '1e400' is not a finite number"),
     (["margins", "paper_tuned", "--at", "9" * 400], "is outside [1, 400]"),
-    (["margins", "paper_tuned", "--trials", "1,10,50"],
-     "--trials: a count of trials, got '1,10,50'; the trials to measure are given with --at, e.g. --at 1,10"),
+    (
+        ["margins", "paper_tuned", "--trials", "1,10,50"],
+        "--trials: a count of trials, got '1,10,50'; the trials to measure are given with --at, "
+        "e.g. --at 1,10",
+    ),
     (["margins", "paper_tuned", "--trials", "1:5:1"], "--at 1:5:1"),
     (["margins", "paper_tuned", "--trials", "0"], "--trials: 0 is outside [1, 100000]"),
     (["margins", "paper_tuned", "--error-ratio", "inf"], "--error-ratio: 'inf' is not a finite number"),
@@ -114,7 +121,7 @@ ACCEPTED = [
     ("80, 150:250:50 ,200", {}, (80.0, 150.0, 200.0, 250.0)),
     ("1.5:2.0:0.25", {}, (1.5, 1.75, 2.0)),
     ("60:125:10", {}, (60.0, 70.0, 80.0, 90.0, 100.0, 110.0, 120.0)),
-    ("0.1:0.3:0.1", {}, (0.1, 0.2, 0.3)),                 # (the stop reached within 1e-9 of a step)
+    ("0.1:0.3:0.1", {}, (0.1, 0.2, 0.3)),  # (the stop reached within 1e-9 of a step)
     ("1e3,.5e3", {}, (500.0, 1000.0)),
     ("1:10:3,10", {"integer": True}, (1, 4, 7, 10)),
     ("+5,0", {"integer": True, "lo": 0}, (0, 5)),
@@ -128,6 +135,7 @@ def test_what_the_one_parser_accepts(text, kw, values):
 
 
 # --- 2. a sweep folder read back ---------------------------------------------------------------------
+
 
 @pytest.fixture(scope="module")
 def finished_sweep(tmp_path_factory):
@@ -184,8 +192,8 @@ DAMAGED = {
     "plan without source": (PL, _drop("source"), "damaged (source missing)"),
     "plan without base_dir": (PL, _drop("base_dir"), "(base_dir missing)"),
     "plan base_dir a number": (PL, _set(base_dir=3), "(base_dir is 3, not a string)"),
-    "plan source a list": (PL, _set(source=["x"]), "(source is [\"x\"]"),
-    "plan trials a string": (PL, _set(trials="5"), "(trials is \"5\", not an integer or null)"),
+    "plan source a list": (PL, _set(source=["x"]), '(source is ["x"]'),
+    "plan trials a string": (PL, _set(trials="5"), '(trials is "5", not an integer or null)'),
     "plan trials zero": (PL, _set(trials=0), "trials out of range"),
     "plan cases a float": (PL, _set(cases=3.5), "(cases is 3.5, not an int"),
     "plan cases true": (PL, _set(cases=True), "(cases is true, not an int"),
@@ -230,12 +238,18 @@ def _with_table(d: Path) -> dict:
 
 
 CHANGED = {
-    "a gain": (lambda d: _tiny(), lambda d, s: s["controller"].update(c3=41),
-               "the base scenario (or a case's values)"),
+    "a gain": (
+        lambda d: _tiny(),
+        lambda d, s: s["controller"].update(c3=41),
+        "the base scenario (or a case's values)",
+    ),
     "the trials": (lambda d: _tiny(), lambda d, s: s.update(trials=3), "the base scenario"),
     "the sample period": (lambda d: _tiny(), lambda d, s: s["time"].update(dt=0.002), "the base scenario"),
-    "its reference table": (_with_table, lambda d, s: (d / "ref.csv").write_text("t, y_r\n0, 0\n0.2, 0.02\n"),
-                            "the base scenario"),
+    "its reference table": (
+        _with_table,
+        lambda d, s: (d / "ref.csv").write_text("t, y_r\n0, 0\n0.2, 0.02\n"),
+        "the base scenario",
+    ),
 }
 
 
@@ -264,11 +278,14 @@ def test_a_changed_pass_criterion_in_the_plan_is_refused(cut_sweep, capsys):
 
 
 def test_resume_removes_the_sweeps_temporary_files_and_gives_the_same_csv(finished_sweep, cut_sweep):
-    leftovers = [cut_sweep / "cases" / ".c0002.json.k3j2.tmp", cut_sweep / ".sweep.csv.x1.tmp",
-                 cut_sweep / ".run.json.zz.tmp"]
+    leftovers = [
+        cut_sweep / "cases" / ".c0002.json.k3j2.tmp",
+        cut_sweep / ".sweep.csv.x1.tmp",
+        cut_sweep / ".run.json.zz.tmp",
+    ]
     for p in leftovers:
         p.write_text("half")
-    (cut_sweep / "cases" / "notes.txt").write_text("mine")            # (not a leftover: kept)
+    (cut_sweep / "cases" / "notes.txt").write_text("mine")  # (not a leftover: kept)
     assert main(["sweep", "--resume", str(cut_sweep), "--workers", "1", "--quiet"]) == 0
     assert not any(p.exists() for p in leftovers)
     assert (cut_sweep / "cases" / "notes.txt").read_text() == "mine"
@@ -276,10 +293,12 @@ def test_resume_removes_the_sweeps_temporary_files_and_gives_the_same_csv(finish
     assert not list(cut_sweep.parent.glob(".S.*"))
 
 
-@pytest.mark.parametrize("out", ["mine", "new", "a/b/new"], ids=["a folder the user made", "a new folder",
-                                                                   "new parents"])
-def test_an_interrupt_before_the_plan_exists_leaves_the_out_folder_as_it_was(tmp_path, monkeypatch, capsys,
-                                                                              out):
+@pytest.mark.parametrize(
+    "out", ["mine", "new", "a/b/new"], ids=["a folder the user made", "a new folder", "new parents"]
+)
+def test_an_interrupt_before_the_plan_exists_leaves_the_out_folder_as_it_was(
+    tmp_path, monkeypatch, capsys, out
+):
     base = write_yaml(tmp_path / "base.yaml", _tiny())
     f = _sweep_file(tmp_path, base)
     (tmp_path / "mine").mkdir()
@@ -287,6 +306,7 @@ def test_an_interrupt_before_the_plan_exists_leaves_the_out_folder_as_it_was(tmp
 
     def stop(*a, **k):
         raise KeyboardInterrupt
+
     monkeypatch.setattr(sweep_run, "write_marker", stop)
     assert main(["sweep", str(f), "--out", str(tmp_path / out), "--workers", "1", "--quiet"]) == 130
     assert "nothing in" in capsys.readouterr().err
@@ -295,6 +315,7 @@ def test_an_interrupt_before_the_plan_exists_leaves_the_out_folder_as_it_was(tmp
 
 
 # --- 3. user files: size-capped, regular files only --------------------------------------------------
+
 
 def _user_file(kind: str, d: Path, most: int) -> str:
     if kind == "/dev/zero":
@@ -310,17 +331,38 @@ def _user_file(kind: str, d: Path, most: int) -> str:
     return str(p)
 
 
-KINDS = {"/dev/zero": "not a regular file", "a FIFO": "not a regular file", "a folder": "is a folder",
-         "too large": "larger than"}
+KINDS = {
+    "/dev/zero": "not a regular file",
+    "a FIFO": "not a regular file",
+    "a folder": "is a folder",
+    "too large": "larger than",
+}
 READERS = {
     "scenario": (MAX_YAML_BYTES, lambda d, p: ["validate", p]),
     "sweep file": (MAX_YAML_BYTES, lambda d, p: ["sweep", p, "--out", str(d / "S")]),
-    "sweep base": (MAX_YAML_BYTES, lambda d, p: ["sweep", str(write_yaml(d / "sw.yaml", {
-        "name": "x", "base": p, "grid": {"controller.c1": [20]}})), "--out", str(d / "S")]),
-    "aircraft profile": (MAX_YAML_BYTES, lambda d, p: ["validate", str(write_yaml(d / "j.yaml", {
-        **_tiny(), "plant": {"type": "jsbsim", "aircraft": p}}))]),
-    "reference table": (MAX_TABLE_BYTES, lambda d, p: ["validate", str(write_yaml(d / "r.yaml", {
-        **_tiny(), "reference": {"shape": "table", "file": p}}))]),
+    "sweep base": (
+        MAX_YAML_BYTES,
+        lambda d, p: [
+            "sweep",
+            str(write_yaml(d / "sw.yaml", {"name": "x", "base": p, "grid": {"controller.c1": [20]}})),
+            "--out",
+            str(d / "S"),
+        ],
+    ),
+    "aircraft profile": (
+        MAX_YAML_BYTES,
+        lambda d, p: [
+            "validate",
+            str(write_yaml(d / "j.yaml", {**_tiny(), "plant": {"type": "jsbsim", "aircraft": p}})),
+        ],
+    ),
+    "reference table": (
+        MAX_TABLE_BYTES,
+        lambda d, p: [
+            "validate",
+            str(write_yaml(d / "r.yaml", {**_tiny(), "reference": {"shape": "table", "file": p}})),
+        ],
+    ),
 }
 
 
@@ -338,26 +380,43 @@ def test_every_user_file_is_read_size_capped_and_only_if_regular(tmp_path, capsy
 
 # --- 4. signals: workers die with their parent; SIGTERM is 143 ---------------------------------------
 
-@pytest.mark.parametrize("sig,code", [(signal.SIGKILL, -signal.SIGKILL), (signal.SIGTERM, 143)],
-                         ids=["SIGKILL", "SIGTERM"])
+
+@pytest.mark.parametrize(
+    "sig,code", [(signal.SIGKILL, -signal.SIGKILL), (signal.SIGTERM, 143)], ids=["SIGKILL", "SIGTERM"]
+)
 def test_a_signal_to_a_sweep_with_two_workers_leaves_no_process(tmp_path, sig, code):
-    s = _tiny(trials=20000, T=2.0)                        # cases of a minute and more: in flight
+    s = _tiny(trials=20000, T=2.0)  # cases of a minute and more: in flight
     base = write_yaml(tmp_path / "base.yaml", s)
     f = _sweep_file(tmp_path, base)
-    proc = subprocess.Popen([sys.executable, "-m", "ailc", "sweep", str(f), "--out", str(tmp_path / "S"),
-                             "--workers", "2", "--quiet"], cwd=REPO, start_new_session=True,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "ailc",
+            "sweep",
+            str(f),
+            "--out",
+            str(tmp_path / "S"),
+            "--workers",
+            "2",
+            "--quiet",
+        ],
+        cwd=REPO,
+        start_new_session=True,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         deadline = time.monotonic() + 120
         while len(_group(proc.pid)) < 4 and time.monotonic() < deadline and proc.poll() is None:
-            time.sleep(0.05)                              # the command, 2 workers and the tracker
+            time.sleep(0.05)  # the command, 2 workers and the tracker
         time.sleep(1.0)
         assert proc.poll() is None and len(_group(proc.pid)) >= 3
         os.kill(proc.pid, sig)
         t0 = time.monotonic()
         _, err = proc.communicate(timeout=120)
         assert proc.returncode == code, err
-        assert time.monotonic() - t0 < 20            # the cases in flight are ended, not waited for
+        assert time.monotonic() - t0 < 20  # the cases in flight are ended, not waited for
         deadline = time.monotonic() + 5
         while _group(proc.pid) and time.monotonic() < deadline:
             time.sleep(0.05)
@@ -411,10 +470,17 @@ def test_two_commands_started_together_into_a_new_folder_one_proceeds(chdir_tmp,
     for i in range(2):
         write_yaml(chdir_tmp / f"s{i}.yaml", _tiny(trials=20 + i, T=0.5))
         _sweep_file(chdir_tmp, chdir_tmp / f"s{i}.yaml").rename(chdir_tmp / f"sweep{i}.yaml")
-    procs = [subprocess.Popen([sys.executable, "-c", _RACER.format(command=command, argv=[
-        a.format(i=i) for a in argv])], stderr=subprocess.PIPE, text=True, cwd=chdir_tmp) for i in range(2)]
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", _RACER.format(command=command, argv=[a.format(i=i) for a in argv])],
+            stderr=subprocess.PIPE,
+            text=True,
+            cwd=chdir_tmp,
+        )
+        for i in range(2)
+    ]
     results = [(p.pid, p.wait(timeout=120), p.stderr.read()) for p in procs]
-    assert len(list(chdir_tmp.glob("checked*"))) == 2                 # both were inside the window
+    assert len(list(chdir_tmp.glob("checked*"))) == 2  # both were inside the window
     assert sorted(c for _, c, _ in results) == [0, 2], results
     i = next(i for i, (_, c, _) in enumerate(results) if c == 0)
     loser_err = results[1 - i][2]
@@ -454,13 +520,21 @@ def test_init_names_the_sample_limit_before_allocating(chdir_tmp, capsys, args, 
 
 PLACES = [
     ({"trials": 100001}, "{f}: trials: must be <= 100000 trials, got 100001"),
-    ({"monte_carlo": {"samples": 1000000000, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}}},
-     "{f}: monte_carlo.samples: 1000000000 samples is more than the 100000 cases"),
-    ({"grid": {"controller.c1": list(range(1, 401)), "controller.c2": list(range(1, 401))}},
-     "{f}: grid: 160000 grid points is more than the 100000 cases"),
-    ({"monte_carlo": {"samples": 2000, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}},
-      "grid": {"controller.c1": list(range(1, 101))}},
-     "{f}: monte_carlo.samples: 100 grid points x 2000 samples = 200000 cases is more than"),
+    (
+        {"monte_carlo": {"samples": 1000000000, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}}},
+        "{f}: monte_carlo.samples: 1000000000 samples is more than the 100000 cases",
+    ),
+    (
+        {"grid": {"controller.c1": list(range(1, 401)), "controller.c2": list(range(1, 401))}},
+        "{f}: grid: 160000 grid points is more than the 100000 cases",
+    ),
+    (
+        {
+            "monte_carlo": {"samples": 2000, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}},
+            "grid": {"controller.c1": list(range(1, 101))},
+        },
+        "{f}: monte_carlo.samples: 100 grid points x 2000 samples = 200000 cases is more than",
+    ),
     ({"grid": {"controller.c1": [20, -1]}}, "{f}: controller.c1: must be > 0, got -1 (in case c0002"),
     ({"grid": {"time.T": [1e9]}}, "{f}: time: gives 1e+12 samples per trial"),
 ]
@@ -478,11 +552,14 @@ def test_a_sweeps_limits_are_blamed_on_the_sweep_file_and_its_key(tmp_path, caps
 
 # --- 8. the platform ---------------------------------------------------------------------------------
 
+
 def test_the_package_imports_without_fcntl():
-    code = ("import sys; sys.modules['fcntl'] = None\n"
-            "import ailc, ailc.cli, ailc.core.fileio, ailc.flying.store, ailc.batch.runner\n"
-            "import ailc.batch.sweep, ailc.cli.sweep\n"
-            "assert ailc.core.fileio.fcntl is None\nprint('ok')\n")
+    code = (
+        "import sys; sys.modules['fcntl'] = None\n"
+        "import ailc, ailc.cli, ailc.core.fileio, ailc.flying.store, ailc.batch.runner\n"
+        "import ailc.batch.sweep, ailc.cli.sweep\n"
+        "assert ailc.core.fileio.fcntl is None\nprint('ok')\n"
+    )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr
 
@@ -492,8 +569,10 @@ def test_without_fcntl_a_run_works_and_the_lock_holds_by_pid(chdir_tmp, monkeypa
     monkeypatch.setattr("ailc.core.fileio.msvcrt", None)
     f = write_yaml(chdir_tmp / "s.yaml", _tiny())
     assert main(["run", str(f), "--out", "D", "--quiet"]) == 0
-    code = ("import sys, time; sys.modules['fcntl'] = None\nfrom ailc.core.fileio import FolderLock\n"
-            "FolderLock('D')\nprint('held', flush=True)\ntime.sleep(60)")
+    code = (
+        "import sys, time; sys.modules['fcntl'] = None\nfrom ailc.core.fileio import FolderLock\n"
+        "FolderLock('D')\nprint('held', flush=True)\ntime.sleep(60)"
+    )
     holder = subprocess.Popen([sys.executable, "-c", code], cwd=chdir_tmp, stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == "held"
@@ -502,7 +581,7 @@ def test_without_fcntl_a_run_works_and_the_lock_holds_by_pid(chdir_tmp, monkeypa
     finally:
         holder.kill()
         holder.wait()
-    FolderLock(chdir_tmp / "D").release()                 # (its holder is gone: the pid is stale)
+    FolderLock(chdir_tmp / "D").release()  # (its holder is gone: the pid is stale)
 
 
 def test_the_licence_file_is_the_declared_one():

@@ -12,15 +12,18 @@ import pytest
 from conftest import SMALL, write_yaml
 
 # main() of the command line, then the heavy modules found in sys.modules (JSON on the last line)
-PROBE = ("import json, sys\n"
-         "from ailc.cli import main\n"
-         "rc = main(sys.argv[1:])\n"
-         "print(json.dumps({'rc': rc, 'numba': 'numba' in sys.modules, 'scipy': 'scipy' in sys.modules}))\n")
+PROBE = (
+    "import json, sys\n"
+    "from ailc.cli import main\n"
+    "rc = main(sys.argv[1:])\n"
+    "print(json.dumps({'rc': rc, 'numba': 'numba' in sys.modules, 'scipy': 'scipy' in sys.modules}))\n"
+)
 
 
 def _imported(args, cwd) -> dict:
-    out = subprocess.run([sys.executable, "-c", PROBE, *args], cwd=cwd, capture_output=True, text=True,
-                         timeout=120)
+    out = subprocess.run(
+        [sys.executable, "-c", PROBE, *args], cwd=cwd, capture_output=True, text=True, timeout=120
+    )
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout.splitlines()[-1])
 
@@ -33,17 +36,29 @@ def _small(**changes) -> dict:
 
 #: scenarios written beside the shipped ones: every kind of sampled disturbance, the continuous mode
 WRITTEN = {
-    "disturbed": _small(disturbances={"gust": {"sigma_mps": 2.0, "seed": 1},
-                                      "sensor": {"noise": [1e-4, 1e-4, 1e-4], "seed": 2, "delay_samples": 1},
-                                      "actuator": {"delay_samples": 1, "lag_s": 0.002, "gain": 0.9}}),
+    "disturbed": _small(
+        disturbances={
+            "gust": {"sigma_mps": 2.0, "seed": 1},
+            "sensor": {"noise": [1e-4, 1e-4, 1e-4], "seed": 2, "delay_samples": 1},
+            "actuator": {"delay_samples": 1, "lag_s": 0.002, "gain": 0.9},
+        }
+    ),
     "continuous": _small(time={**SMALL["time"], "mode": "continuous"}),
 }
 
 
 # (``ailc schema`` loads every plant class, the JSBSim plant's among them: none imports its kernel)
-@pytest.mark.parametrize("args", [["validate", "paper"], ["validate", "paper_tuned"],
-                                  ["validate", "paper_tuned_initial_error"], ["list"], ["schema", "sweep"]],
-                         ids=lambda a: "_".join(a))
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["validate", "paper"],
+        ["validate", "paper_tuned"],
+        ["validate", "paper_tuned_initial_error"],
+        ["list"],
+        ["schema", "sweep"],
+    ],
+    ids=lambda a: "_".join(a),
+)
 def test_validate_and_list_import_neither_numba_nor_scipy(args, tmp_path):
     got = _imported(args, tmp_path)
     assert got == {"rc": 0, "numba": False, "scipy": False}

@@ -24,14 +24,19 @@ def test_baselines_writes_one_folder_with_every_number(small, chdir_tmp, capsys)
         for name in ("report.md", "trials.csv", "summary.json", "scenario.yaml", "checkpoint.npz"):
             assert (out / kind / name).is_file(), (kind, name)
         assert CampaignResult.load(out / kind).controller_kind == kind
-    for name in ("baselines.md", "baselines.json", "bl_learning_curves.png", "bl_last_trial.png",
-                 "bl_effort.png"):
+    for name in (
+        "baselines.md",
+        "baselines.json",
+        "bl_learning_curves.png",
+        "bl_last_trial.png",
+        "bl_effort.png",
+    ):
         assert (out / name).is_file(), name
     s = json.loads((out / "baselines.json").read_text())
     assert s["controllers"] == ALL and s["own"] == "ailc" and set(s["verdicts"]) == set(ALL[1:])
     nl = s["numbers"]["ailc_no_learning"]
     assert nl["first_rms_z1"] == nl["last_rms_z1"] and nl["trials_to_10pct_rms"] is None
-    assert s["numbers"]["ailc"]["first_rms_z1"] == nl["first_rms_z1"]       # the same trial 1
+    assert s["numbers"]["ailc"]["first_rms_z1"] == nl["first_rms_z1"]  # the same trial 1
     assert s["numbers"]["pd_ilc"]["last_rms_z1"] < s["numbers"]["pd_ilc"]["first_rms_z1"]
     assert s["designs"]["pd_ilc"]["condition_holds"] and s["designs"]["lqr"]["stable"]
     assert s["verdicts"]["ailc_no_learning"]["beats"] is True
@@ -44,7 +49,7 @@ def test_baselines_writes_one_folder_with_every_number(small, chdir_tmp, capsys)
     for k, w in s["designs"]["lqr"]["weights"].items():
         assert w["rule"].startswith("Bryson: 1/x^2") and f"weight on {k}: " in md
     assert "crossover w_c = " in md and s["designs"]["pid"]["rules"]["crossover"] in md
-    assert "unclipped (the plant has no elevator limit)" in md and "[-, -]" not in md   # a reduced plant
+    assert "unclipped (the plant has no elevator limit)" in md and "[-, -]" not in md  # a reduced plant
     # results do not depend on the runner: inline gives the same numbers
     assert main(["baselines", str(f), "--out", "b", "--trials", "3", "--workers", "1", "--quiet"]) == 0
     assert (out / "baselines.json").read_bytes() == (chdir_tmp / "b" / "baselines.json").read_bytes()
@@ -52,20 +57,41 @@ def test_baselines_writes_one_folder_with_every_number(small, chdir_tmp, capsys)
 
 def test_baselines_a_subset_and_resumable_run_folders(small, chdir_tmp):
     f = write_yaml(chdir_tmp / "s.yaml", small)
-    assert main(["baselines", str(f), "--out", "a", "--trials", "2", "--controllers", "lqr",
-                 "--workers", "1", "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "baselines",
+                str(f),
+                "--out",
+                "a",
+                "--trials",
+                "2",
+                "--controllers",
+                "lqr",
+                "--workers",
+                "1",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     s = json.loads((chdir_tmp / "a" / "baselines.json").read_text())
     assert s["controllers"] == ["ailc", "lqr"] and not (chdir_tmp / "a" / "pd_ilc").exists()
     # each run folder is a run folder: it can be extended with ailc run --resume
     assert main(["run", "--resume", str(chdir_tmp / "a" / "lqr"), "--quiet"]) == 0
 
 
-@pytest.mark.parametrize("args, expect", [
-    (["--controllers", "mpc"],
-     "--controllers: unknown controller 'mpc' (choose from: ailc, ailc_no_learning"),
-    (["--trials", "0"], "--trials: must be >= 1, got 0"),
-    (["--workers", "0"], "--workers: must be >= 1, got 0"),
-])
+@pytest.mark.parametrize(
+    "args, expect",
+    [
+        (
+            ["--controllers", "mpc"],
+            "--controllers: unknown controller 'mpc' (choose from: ailc, ailc_no_learning",
+        ),
+        (["--trials", "0"], "--trials: must be >= 1, got 0"),
+        (["--workers", "0"], "--workers: must be >= 1, got 0"),
+    ],
+)
 def test_bad_input_is_one_line_exit_2_nothing_written(small, chdir_tmp, capsys, args, expect):
     f = write_yaml(chdir_tmp / "s.yaml", small)
     assert main(["baselines", str(f), "--out", "a", "--quiet", *args]) == 2

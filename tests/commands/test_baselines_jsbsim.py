@@ -21,7 +21,7 @@ def _profile_787(path):
     """The 737's profile made a 787-8's: its model and its pitch channel's +-0.35 rad (787-8.xml)."""
     text = (REPO / "aircraft" / "737.yaml").read_text()
     text = text.replace('model: "737"', 'model: "787-8"').replace("0.30", "0.35")
-    text = text[:text.index("\nbounds:")] + "\n"        # its Assumption-3 bounds are the 737's
+    text = text[: text.index("\nbounds:")] + "\n"  # its Assumption-3 bounds are the 737's
     path.write_text(text)
     return path
 

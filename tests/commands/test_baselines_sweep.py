@@ -30,10 +30,17 @@ def base(small, tmp_path):
 
 
 def _sweep(tmp_path, base, **extra):
-    raw = {"name": "t", "base": str(base), "grid": {"plant.params.M_delta": [1.0, 1.36]},
-           "monte_carlo": {"samples": 1, "seed": 3, "keys": {"reference.amplitude": {"uniform": [0.5, 1.0]},
-                                                             "controller.c1": {"uniform": [20, 25]}}},
-           "pass": {"rms_ratio": 0.5}}
+    raw = {
+        "name": "t",
+        "base": str(base),
+        "grid": {"plant.params.M_delta": [1.0, 1.36]},
+        "monte_carlo": {
+            "samples": 1,
+            "seed": 3,
+            "keys": {"reference.amplitude": {"uniform": [0.5, 1.0]}, "controller.c1": {"uniform": [20, 25]}},
+        },
+        "pass": {"rms_ratio": 0.5},
+    }
     raw.update(extra)
     return write_yaml(tmp_path / "sweep.yaml", raw)
 
@@ -46,22 +53,28 @@ def _csv(path):
 def test_every_controller_flies_the_same_cases(base, tmp_path, capsys):
     f = _sweep(tmp_path, base)
     out = tmp_path / "b"
-    assert main(["baselines", str(base), "--sweep", str(f), "--out", str(out), "--workers", "2",
-                 "--quiet"]) == 0
+    assert (
+        main(["baselines", str(base), "--sweep", str(f), "--out", str(out), "--workers", "2", "--quiet"]) == 0
+    )
     rows = _csv(out / "baselines_sweep.csv")
     assert [r["controller"] for r in rows] == [k for k in ALL for _ in range(2)]
     keys = ["plant.params.M_delta", "reference.amplitude", "controller.c1"]
     for cid in ("c0001", "c0002"):
         mine = [r for r in rows if r["case"] == cid]
-        assert len({tuple(r[k] for k in keys) for r in mine}) == 1          # the same values for all
-        flown = {r["controller"]: yaml.safe_load((out / "cases" / f"{r['flown_case']}.yaml").read_text())
-                 for r in mine}
-        for kind, s in flown.items():                  # what each flew: the values, and its own section
+        assert len({tuple(r[k] for k in keys) for r in mine}) == 1  # the same values for all
+        flown = {
+            r["controller"]: yaml.safe_load((out / "cases" / f"{r['flown_case']}.yaml").read_text())
+            for r in mine
+        }
+        for kind, s in flown.items():  # what each flew: the values, and its own section
             assert s["controller"].get("type", "ailc") == kind
             assert s["reference"]["amplitude"] == flown["ailc"]["reference"]["amplitude"]
             assert s["plant"] == flown["ailc"]["plant"]
-        assert flown["ailc_no_learning"]["controller"]["c1"] == flown["ailc"]["controller"]["c1"] \
+        assert (
+            flown["ailc_no_learning"]["controller"]["c1"]
+            == flown["ailc"]["controller"]["c1"]
             == pytest.approx(float(mine[0]["controller.c1"]))
+        )
         assert "c1" not in flown["lqr"]["controller"]
     assert len({r["plant.params.M_delta"] for r in rows}) == 2
     s = json.loads((out / "baselines_sweep.json").read_text())
@@ -80,19 +93,35 @@ def test_every_controller_flies_the_same_cases(base, tmp_path, capsys):
         comp = s["comparisons"][kind]
         assert comp["wins"] == [c for c in own if own[c] < theirs[c]]
         assert comp["losses"] == [c for c in own if own[c] > theirs[c]]
-    assert s["comparisons"]["ailc_no_learning"]["wins"] == ["c0001", "c0002"]     # learning helps
-    assert s["comparisons"]["pd_ilc"]["losses"]                # in 2 trials of 0.5 s, the PD-ILC is ahead
+    assert s["comparisons"]["ailc_no_learning"]["wins"] == ["c0001", "c0002"]  # learning helps
+    assert s["comparisons"]["pd_ilc"]["losses"]  # in 2 trials of 0.5 s, the PD-ILC is ahead
     md = (out / "baselines_sweep.md").read_text()
     assert check_gfm(md) >= 3 and "## Pass rate" in md and "## Wins and losses" in md
     assert "(bls_last_rms.png)" in md and (out / "bls_last_rms.png").stat().st_size > 1000
     assert f"| ailc | {s['controllers_summary']['ailc']['passed']} of 2 |" in md
-    assert "for `ailc_no_learning`, `lqr`, `pid` the error fell below" in md      # (pd_ilc learns)
+    assert "for `ailc_no_learning`, `lqr`, `pid` the error fell below" in md  # (pd_ilc learns)
     # the rows do not depend on the runner; the sweep's base is replaced by the scenario (and said so)
     other = yaml.safe_load(base.read_text())
     other["plant"]["params"]["M_alpha"] = 0.3
     g = _sweep(tmp_path, write_yaml(tmp_path / "other.yaml", other))
-    assert main(["baselines", str(base), "--sweep", str(g), "--out", str(tmp_path / "b1"), "--workers", "1",
-                 "--controllers", "lqr", "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "baselines",
+                str(base),
+                "--sweep",
+                str(g),
+                "--out",
+                str(tmp_path / "b1"),
+                "--workers",
+                "1",
+                "--controllers",
+                "lqr",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     assert "other.yaml` replaced by the scenario" in (tmp_path / "b1" / "baselines_sweep.md").read_text()
     one = _csv(tmp_path / "b1" / "baselines_sweep.csv")
     assert [r["controller"] for r in one] == ["ailc", "ailc", "lqr", "lqr"]
@@ -103,7 +132,7 @@ def test_every_controller_flies_the_same_cases(base, tmp_path, capsys):
 def test_a_diverged_campaign_loses():
     ok = {"error": "", "diverged": 0, "rms_last": 0.2}
     better = {**ok, "rms_last": 0.1}
-    gone = {"error": "", "diverged": 1, "rms_last": 0.01}      # (its last complete trial was small)
+    gone = {"error": "", "diverged": 1, "rms_last": 0.01}  # (its last complete trial was small)
     failed = {"error": "RuntimeError: x", "diverged": 0, "rms_last": float("nan")}
     assert outcome(better, ok) == "win" and outcome(ok, better) == "loss" and outcome(ok, ok) == "tie"
     assert outcome(ok, gone) == "win" and outcome(gone, ok) == "loss" and outcome(gone, failed) == "tie"
@@ -117,25 +146,34 @@ def test_controller_type_as_a_sweep_axis(base, tmp_path):
     assert [c.scenario.controller_type for c in cases] == ["ailc", "lqr"]
     nominal = load_scenario(base)
     lqr = baseline_scenarios(nominal, ["lqr"], plant_facts(nominal))["lqr"].raw["controller"]
-    assert cases[1].scenario.raw["controller"] == lqr                   # the default design, as baselines'
+    assert cases[1].scenario.raw["controller"] == lqr  # the default design, as baselines'
     assert cases[0].scenario.raw["controller"]["c1"] == cases[0].values["controller.c1"]
     assert main(["sweep", str(f), "--out", str(tmp_path / "s"), "--workers", "1", "--quiet"]) == 0
     rows = _csv(tmp_path / "s" / "sweep.csv")
     assert [r["controller.type"] for r in rows] == ["ailc", "lqr"]
     assert all(r["trials_run"] == "2" for r in rows)
     # a Monte Carlo choice of types: each case's type drawn, its default design flown
-    g = _sweep(tmp_path, base, grid={"plant.params.M_delta": [1.0]}, monte_carlo={
-        "samples": 6, "seed": 1, "keys": {"controller.type": {"choice": ["pid", "ailc"]}}})
+    g = _sweep(
+        tmp_path,
+        base,
+        grid={"plant.params.M_delta": [1.0]},
+        monte_carlo={"samples": 6, "seed": 1, "keys": {"controller.type": {"choice": ["pid", "ailc"]}}},
+    )
     drawn = load_sweep(g).cases()
     assert {c.scenario.controller_type for c in drawn} == {"pid", "ailc"}
     assert all(c.scenario.controller_type == c.values["controller.type"] for c in drawn)
 
 
-@pytest.mark.parametrize("extra, key", [
-    ({"grid": {"controller.type": ["ailc", "nope"]}}, "grid.controller.type"),
-    ({"monte_carlo": {"samples": 2, "seed": 1, "keys": {"controller.type": {"uniform": [0, 1]}}}},
-     "monte_carlo.keys.controller.type"),
-])
+@pytest.mark.parametrize(
+    "extra, key",
+    [
+        ({"grid": {"controller.type": ["ailc", "nope"]}}, "grid.controller.type"),
+        (
+            {"monte_carlo": {"samples": 2, "seed": 1, "keys": {"controller.type": {"uniform": [0, 1]}}}},
+            "monte_carlo.keys.controller.type",
+        ),
+    ],
+)
 def test_a_bad_type_axis_is_one_line_naming_the_key(base, tmp_path, capsys, extra, key):
     f = _sweep(tmp_path, base, **extra)
     assert main(["sweep", str(f), "--out", str(tmp_path / "s"), "--quiet"]) == 2
@@ -143,13 +181,19 @@ def test_a_bad_type_axis_is_one_line_naming_the_key(base, tmp_path, capsys, extr
     assert len(err.splitlines()) == 1 and f"{f}: {key}:" in err and not (tmp_path / "s").exists()
 
 
-@pytest.mark.parametrize("extra, args, expect", [
-    ({}, ["--sweep", "no_such_sweep"], "no_such_sweep"),
-    ({"grid": {"controller.type": ["ailc", "lqr"]}}, [], "sweep.yaml: grid.controller.type: ailc baselines "
-     "--sweep varies the controller itself"),
-    ({"grid": {"plant.params.M_delta": [-1.0]}}, [], "sweep.yaml: plant.params.M_delta"),
-    ({}, ["--dask", "local:1", "--sweep", ""], "--sweep: must not be empty"),
-])
+@pytest.mark.parametrize(
+    "extra, args, expect",
+    [
+        ({}, ["--sweep", "no_such_sweep"], "no_such_sweep"),
+        (
+            {"grid": {"controller.type": ["ailc", "lqr"]}},
+            [],
+            "sweep.yaml: grid.controller.type: ailc baselines --sweep varies the controller itself",
+        ),
+        ({"grid": {"plant.params.M_delta": [-1.0]}}, [], "sweep.yaml: plant.params.M_delta"),
+        ({}, ["--dask", "local:1", "--sweep", ""], "--sweep: must not be empty"),
+    ],
+)
 def test_bad_input_is_one_line_exit_2_nothing_written(base, tmp_path, capsys, extra, args, expect):
     f = _sweep(tmp_path, base, **extra)
     argv = ["baselines", str(base), "--out", str(tmp_path / "b"), "--quiet"]
@@ -167,15 +211,26 @@ def test_an_interrupt_or_a_failing_report_leaves_nothing(base, tmp_path, capsys,
     f = _sweep(tmp_path, base)
     calls = []
 
-    def cut(*args, **kw):                      # interrupted once the cases have flown, before the report
+    def cut(*args, **kw):  # interrupted once the cases have flown, before the report
         real(*args, **kw)
         calls.append(1)
         raise KeyboardInterrupt
 
     real = bsw.run_sweep
     monkeypatch.setattr(bsw, "run_sweep", cut)
-    argv = ["baselines", str(base), "--sweep", str(f), "--out", str(tmp_path / "b"), "--workers", "1",
-            "--controllers", "lqr", "--quiet"]
+    argv = [
+        "baselines",
+        str(base),
+        "--sweep",
+        str(f),
+        "--out",
+        str(tmp_path / "b"),
+        "--workers",
+        "1",
+        "--controllers",
+        "lqr",
+        "--quiet",
+    ]
     assert main(argv) == 130 and calls
     assert "nothing in" in capsys.readouterr().err and not (tmp_path / "b").exists()
     monkeypatch.setattr(bsw, "run_sweep", real)

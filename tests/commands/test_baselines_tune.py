@@ -37,13 +37,14 @@ def test_the_default_first_tuned_never_worse_and_the_travel_kept(lqr_case, tmp_p
     with make_runner(1) as runner:
         free = tune(s, facts, 5, tmp_path / "a", runner)
         again = tune(s, facts, 5, tmp_path / "b", runner)
-        assert [dataclasses.asdict(e) for e in free.evaluations] == [dataclasses.asdict(e) for e in
-                                                                   again.evaluations]     # the seed's
+        assert [dataclasses.asdict(e) for e in free.evaluations] == [
+            dataclasses.asdict(e) for e in again.evaluations
+        ]  # the seed's
         assert len(free.evaluations) == 5
         d = free.default
         assert d.eval == "e0001" and d.values == {k.name: k.default for k in knobs_of(s, facts)}
         assert d.feasible and free.best.energy <= d.energy and free.best.rms_last <= d.rms_last
-        assert free.best is not d                   # (5 candidates on the LQR: one beats Bryson's)
+        assert free.best is not d  # (5 candidates on the LQR: one beats Bryson's)
         # a travel just below the free optimum's max|u| makes it infeasible: never chosen
         limit = 0.999 * free.best.max_abs_u
         assert any(e.max_abs_u < limit for e in free.evaluations)
@@ -54,7 +55,8 @@ def test_the_default_first_tuned_never_worse_and_the_travel_kept(lqr_case, tmp_p
     assert kept.best.feasible and kept.best.max_abs_u <= limit and kept.best.eval != free.best.eval
     assert all(e.feasible == (e.max_abs_u <= limit) for e in kept.evaluations)
     assert (tmp_path / "c" / "lqr" / "tuned.yaml").read_text() == (
-        tmp_path / "c" / "lqr" / f"{kept.best.eval}.yaml").read_text()
+        tmp_path / "c" / "lqr" / f"{kept.best.eval}.yaml"
+    ).read_text()
 
 
 def test_same_seed_same_bytes_and_the_report(lqr_case, tmp_path):
@@ -76,8 +78,21 @@ def test_same_seed_same_bytes_and_the_report(lqr_case, tmp_path):
 
 def test_tune_through_the_command(small, chdir_tmp, capsys):
     f = write_yaml(chdir_tmp / "s.yaml", _tiny(small))
-    assert main(["baselines", str(f), "--out", "a", "--controllers", "pid", "--tune", "5", "--workers", "1",
-                 "--quiet"]) in (0, 1)
+    assert main(
+        [
+            "baselines",
+            str(f),
+            "--out",
+            "a",
+            "--controllers",
+            "pid",
+            "--tune",
+            "5",
+            "--workers",
+            "1",
+            "--quiet",
+        ]
+    ) in (0, 1)
     s = json.loads((chdir_tmp / "a" / "tuning.json").read_text())
     assert s["controllers"] == ["ailc", "pid"] and s["budget"] == 5
     assert [k["name"] for k in s["tuning"]["ailc"]["knobs"]] == ["c1", "c2", "c3", "adaptation"]
@@ -86,10 +101,15 @@ def test_tune_through_the_command(small, chdir_tmp, capsys):
     assert (chdir_tmp / "a" / "baselines.md").is_file() and (chdir_tmp / "a" / "tuning.md").is_file()
 
 
-@pytest.mark.parametrize("value, expect", [
-    ("0", "--tune: 0 is outside [1, 10000]"), ("-3", "--tune: '-3' is not a whole number"),
-    ("2.5", "--tune: '2.5' is not a whole number"), ("ten", "--tune: 'ten' is not a whole number"),
-])
+@pytest.mark.parametrize(
+    "value, expect",
+    [
+        ("0", "--tune: 0 is outside [1, 10000]"),
+        ("-3", "--tune: '-3' is not a whole number"),
+        ("2.5", "--tune: '2.5' is not a whole number"),
+        ("ten", "--tune: 'ten' is not a whole number"),
+    ],
+)
 def test_a_bad_budget_is_one_line_exit_2(small, chdir_tmp, capsys, value, expect):
     f = write_yaml(chdir_tmp / "s.yaml", small)
     assert main(["baselines", str(f), "--out", "a", "--quiet", "--tune", value]) == 2
@@ -106,7 +126,23 @@ def test_an_interrupt_in_the_tuning_leaves_nothing(small, chdir_tmp, capsys, mon
 
     monkeypatch.setattr(ailc.commands.baselines.tuning, "tune", stop)
     f = write_yaml(chdir_tmp / "s.yaml", _tiny(small))
-    assert main(["baselines", str(f), "--out", "a", "--controllers", "pid", "--tune", "3", "--workers", "1",
-                 "--quiet"]) == 130
+    assert (
+        main(
+            [
+                "baselines",
+                str(f),
+                "--out",
+                "a",
+                "--controllers",
+                "pid",
+                "--tune",
+                "3",
+                "--workers",
+                "1",
+                "--quiet",
+            ]
+        )
+        == 130
+    )
     assert "nothing in a was changed" in capsys.readouterr().err
     assert not (chdir_tmp / "a").exists() and not list(chdir_tmp.glob("a*"))

@@ -30,25 +30,56 @@ from ailc.scenario.file import parse_scenario
 from ailc.scenario.twin import PAPER_PARAMS, model_properties, open_loop_errors, twin_scenario
 
 G = 9.80665
-P737 = {"Lbar_a": 0.641, "Lbar_0": G / 200.0, "M_alpha": -2.635, "M_q": -1.03, "M_delta": 2.436, "VT": 200.0,
-        "g": G}
+P737 = {
+    "Lbar_a": 0.641,
+    "Lbar_0": G / 200.0,
+    "M_alpha": -2.635,
+    "M_q": -1.03,
+    "M_delta": 2.436,
+    "VT": 200.0,
+    "g": G,
+}
 
 #: a tiny stand-in for a JSBSim scenario: 4 trials of 4 s at 50 Hz
 STANDIN = {
     "name": "standin",
     "description": "Reduced-model stand-in for a JSBSim scenario (CI).",
-    "plant": {"type": "reduced", "params": P737, "substeps": 2,
-              "uncertainty": {"Delta1": [{"amp": 0.0005, "sin": 0.5}],
-                              "Delta3": [{"amp": 0.005, "sin": 1.0}]}},
+    "plant": {
+        "type": "reduced",
+        "params": P737,
+        "substeps": 2,
+        "uncertainty": {"Delta1": [{"amp": 0.0005, "sin": 0.5}], "Delta3": [{"amp": 0.005, "sin": 1.0}]},
+    },
     "reference": {"amplitude": 0.05, "period": 8.0, "offset": "initial", "ramp_tau": 0.5},
     "time": {"T": 4.0, "dt": 0.02},
     "controller": {
-        "c1": 2.0, "c2": 4.0, "c3": 1.0, "G1": 0.5, "G2": 1.0, "G3": 5.0, "G4": 0.5, "G5": 1.0, "G6": 0.5,
-        "G7": 1.0, "G8": 0.5,
-        "rbf": {"nodes": 9, "gamma": {"range": [-0.06, 0.06], "width": 1.0},
-                "alpha": {"range": [-0.05, 0.05], "width": 1.0}, "q": {"range": [-0.05, 0.05], "width": 1.0}},
-        "initial": {"w1": 0.0, "w2": 0.0, "w3": 0.0, "S1": 0.01, "S2": 0.01, "S3": 0.01,
-                    "P1": 0.01, "P2": 0.01},
+        "c1": 2.0,
+        "c2": 4.0,
+        "c3": 1.0,
+        "G1": 0.5,
+        "G2": 1.0,
+        "G3": 5.0,
+        "G4": 0.5,
+        "G5": 1.0,
+        "G6": 0.5,
+        "G7": 1.0,
+        "G8": 0.5,
+        "rbf": {
+            "nodes": 9,
+            "gamma": {"range": [-0.06, 0.06], "width": 1.0},
+            "alpha": {"range": [-0.05, 0.05], "width": 1.0},
+            "q": {"range": [-0.05, 0.05], "width": 1.0},
+        },
+        "initial": {
+            "w1": 0.0,
+            "w2": 0.0,
+            "w3": 0.0,
+            "S1": 0.01,
+            "S2": 0.01,
+            "S3": 0.01,
+            "P1": 0.01,
+            "P2": 0.01,
+        },
         "delta_k": {"a": 1.0, "l": 2, "floor": 0.2},
         "derivative": {"method": "filter", "tau": 0.05},
         "projection": {"P1": [0.5, 3.0], "P2": [0.1, 1.0], "S_max": [1.0, 1.0, 1.0]},
@@ -57,8 +88,13 @@ STANDIN = {
     "trials": 4,
 }
 SECTIONS = ("## 1. Open loop", "## 2. Closed loop", "## 3. The paper's airframe", "## 4. Verdicts")
-FIGURES = ("cmp_open_loop.png", "cmp_open_loop_error.png", "cmp_learning.png", "cmp_trials.png",
-           "cmp_effort.png")
+FIGURES = (
+    "cmp_open_loop.png",
+    "cmp_open_loop_error.png",
+    "cmp_learning.png",
+    "cmp_trials.png",
+    "cmp_effort.png",
+)
 
 
 def standin(**changes):
@@ -78,6 +114,7 @@ def compared(tmp_path_factory):
 
 
 # --- the whole comparison, assembled from saved results ------------------------------------------
+
 
 def test_compare_writes_two_run_folders_a_report_and_figures(compared):
     out, summary = compared
@@ -153,8 +190,15 @@ def test_assembly_from_the_saved_folder_is_deterministic(compared, tmp_path):
 def test_serial_run_equals_the_parallel_one(compared, tmp_path):
     out, _ = compared
     run_compare(standin(), tmp_path / "serial", workers=0, quiet=True)
-    for name in ("compare.json", "compare.md", "open_loop.npz", "reduced/trials.csv", "jsbsim/trials.csv",
-                 "reduced/traces/trial_0001.npz", "reduced/traces/trial_0004.npz"):
+    for name in (
+        "compare.json",
+        "compare.md",
+        "open_loop.npz",
+        "reduced/trials.csv",
+        "jsbsim/trials.csv",
+        "reduced/traces/trial_0001.npz",
+        "reduced/traces/trial_0004.npz",
+    ):
         assert (tmp_path / "serial" / name).read_bytes() == (out / name).read_bytes(), name
 
 
@@ -164,23 +208,32 @@ def test_a_diverged_campaign_is_reported_with_exit_code_1(tmp_path):
     assert summary["exit_code"] == 1
     v = summary["closed_loop"]["jsbsim"]["verdicts"]
     assert v["stability"]["verdict"] == "no" and v["stability"]["numbers"]["diverged_trial"] == 1
-    assert "**does not hold**: The campaign stopped: trial 1 diverged" in \
-        (tmp_path / "div" / "compare.md").read_text()
+    assert (
+        "**does not hold**: The campaign stopped: trial 1 diverged"
+        in (tmp_path / "div" / "compare.md").read_text()
+    )
 
 
 # --- the parameter table -------------------------------------------------------------------------
 
+
 def test_paper_parameters_are_section_4():
-    assert {k: getattr(PAPER_PARAMS, k) for k in ("Lbar_0", "Lbar_a", "M_alpha", "M_q", "M_delta")} == \
-        {"Lbar_0": -0.1, "Lbar_a": 0.74, "M_alpha": 0.1, "M_q": -0.02, "M_delta": 1.36}
+    assert {k: getattr(PAPER_PARAMS, k) for k in ("Lbar_0", "Lbar_a", "M_alpha", "M_q", "M_delta")} == {
+        "Lbar_0": -0.1,
+        "Lbar_a": 0.74,
+        "M_alpha": 0.1,
+        "M_q": -0.02,
+        "M_delta": 1.36,
+    }
 
 
 def test_paper_airframe_is_statically_unstable_with_a_real_unstable_root():
     p = model_properties(PAPER_PARAMS, (0.0, 0.0, 0.0))
     # s^2 + (La - Mq) s + (-Ma - La Mq) = s^2 + 0.76 s - 0.0852
     disc = math.sqrt(0.76**2 + 4 * 0.0852)
-    assert [e[0] for e in p["eigenvalues"]] == pytest.approx([(-0.76 - disc) / 2, (-0.76 + disc) / 2],
-                                                             rel=1e-12)
+    assert [e[0] for e in p["eigenvalues"]] == pytest.approx(
+        [(-0.76 - disc) / 2, (-0.76 + disc) / 2], rel=1e-12
+    )
     assert all(e[1] == 0 for e in p["eigenvalues"])
     assert not p["statically_stable"] and not p["stable"]
     assert p["sqrt_minus_M_alpha_radps"] is None and p["omega_n_radps"] is None and p["zeta"] is None
@@ -215,12 +268,14 @@ def test_open_loop_errors_by_hand():
     e = open_loop_errors(xf, xt)
     assert e["samples"] == 2
     assert e["alpha"]["rms"] == pytest.approx(math.sqrt(0.5)) and e["alpha"]["max"] == 1.0
-    assert e["alpha"]["rms_signal"] == pytest.approx(math.sqrt(2.0)) and \
-        e["alpha"]["relative"] == pytest.approx(0.5)
+    assert e["alpha"]["rms_signal"] == pytest.approx(math.sqrt(2.0)) and e["alpha"][
+        "relative"
+    ] == pytest.approx(0.5)
     assert e["q"]["relative"] is None
 
 
 # --- the verdict logic ---------------------------------------------------------------------------
+
 
 def fake_result(z1, umax, *, est_growth=1.0, sat=None, diverged_at=None):
     """A CampaignResult with the given per-trial max|z1| and max|u| (and estimates scaled)."""
@@ -228,19 +283,35 @@ def fake_result(z1, umax, *, est_growth=1.0, sat=None, diverged_at=None):
     for i, (z, u) in enumerate(zip(z1, umax)):
         k = i + 1
         scale = est_growth ** (i / max(len(z1) - 1, 1))
-        row = {"trial": k, "max_abs_z1": z, "rms_z1": z / 2, "max_abs_u": u, "norm_u": u,
-               "w1_norm": 0.1 * scale, "w2_norm": 0.1 * scale, "w3_norm": 0.1 * scale,
-               "S1": 0.01 * scale, "S2": 0.01 * scale, "S3": 0.01 * scale,
-               "P1": 1.0 * scale, "P2": 0.5 * scale,
-               "delta_k": 0.2, "samples": 100, "diverged": int(k == diverged_at),
-               "stop_time": 1.0, "reason": "boom" if k == diverged_at else "", "reset_error": 0.0}
+        row = {
+            "trial": k,
+            "max_abs_z1": z,
+            "rms_z1": z / 2,
+            "max_abs_u": u,
+            "norm_u": u,
+            "w1_norm": 0.1 * scale,
+            "w2_norm": 0.1 * scale,
+            "w3_norm": 0.1 * scale,
+            "S1": 0.01 * scale,
+            "S2": 0.01 * scale,
+            "S3": 0.01 * scale,
+            "P1": 1.0 * scale,
+            "P2": 0.5 * scale,
+            "delta_k": 0.2,
+            "samples": 100,
+            "diverged": int(k == diverged_at),
+            "stop_time": 1.0,
+            "reason": "boom" if k == diverged_at else "",
+            "reset_error": 0.0,
+        }
         if sat is not None:
             row["sat_steps"] = sat[i]
         rows.append(row)
     cols = list(rows[0])
     facts = PlantFacts("reduced", "stand-in", 0.02, u_range=(-0.3, 0.25))
-    return CampaignResult("fake", facts, cols, rows, {}, np.zeros(1), len(rows),
-                          "diverged" if diverged_at else "completed")
+    return CampaignResult(
+        "fake", facts, cols, rows, {}, np.zeros(1), len(rows), "diverged" if diverged_at else "completed"
+    )
 
 
 def verdicts(result):
@@ -251,25 +322,35 @@ def verdicts(result):
 FLAT_U = [0.1] * 10
 
 
-@pytest.mark.parametrize("z1, expected", [
-    ([1.0] + [0.04] * 9, "yes"),
-    ([1.0] + [0.3] * 9, "partly"),
-    ([1.0] + [0.9] * 9, "no"),
-    ([1.0], "n/a"),
-], ids=["to-5pct", "to-30pct", "to-90pct", "one-trial"])
+@pytest.mark.parametrize(
+    "z1, expected",
+    [
+        ([1.0] + [0.04] * 9, "yes"),
+        ([1.0] + [0.3] * 9, "partly"),
+        ([1.0] + [0.9] * 9, "no"),
+        ([1.0], "n/a"),
+    ],
+    ids=["to-5pct", "to-30pct", "to-90pct", "one-trial"],
+)
 def test_error_verdict(z1, expected):
-    assert verdicts(fake_result(z1, FLAT_U[:len(z1)]))["error_to_zero"]["verdict"] == expected
+    assert verdicts(fake_result(z1, FLAT_U[: len(z1)]))["error_to_zero"]["verdict"] == expected
 
 
 def test_error_verdict_is_no_when_a_trial_diverged():
     v = verdicts(fake_result([1.0, 0.01, 0.01, 0.01], [0.1] * 4, diverged_at=4))
     assert v["error_to_zero"]["verdict"] == "no"
-    assert v["stability"] == {"verdict": "no", "diverged_trial": 4, "stop_time_s": 1.0, "reason": "boom",
-                              "trials_run": 4}
+    assert v["stability"] == {
+        "verdict": "no",
+        "diverged_trial": 4,
+        "stop_time_s": 1.0,
+        "reason": "boom",
+        "trials_run": 4,
+    }
 
 
-@pytest.mark.parametrize("growth, expected", [(1.0, "yes"), (1.2, "yes"), (3.0, "partly")],
-                         ids=["flat", "slow", "growing"])
+@pytest.mark.parametrize(
+    "growth, expected", [(1.0, "yes"), (1.2, "yes"), (3.0, "partly")], ids=["flat", "slow", "growing"]
+)
 def test_estimates_verdict(growth, expected):
     # the tail (last 2 of 10 trials) of a geometric growth g over the campaign grows g^(1/9)
     v = verdicts(fake_result([1.0] * 10, FLAT_U, est_growth=growth))["estimates_bounded"]
@@ -285,21 +366,28 @@ def test_estimates_verdict_no_when_not_finite():
 
 def test_estimate_on_its_projection_bound_is_named():
     r = fake_result([1.0] * 3, [0.1] * 3)
-    r.rows[-1]["P1"] = 0.5                  # the stand-in's P1 box is [0.5, 3.0]
+    r.rows[-1]["P1"] = 0.5  # the stand-in's P1 box is [0.5, 3.0]
     assert verdicts(r)["estimates_bounded"]["at_projection_bound"] == ["P1 = 0.5"]
 
 
-@pytest.mark.parametrize("umax, expected", [
-    (FLAT_U, "yes"),
-    ([0.1] * 5 + [0.2] * 5, "partly"),
-    ([0.1 * 1.1**i for i in range(10)], "no"),
-], ids=["flat", "settled-late", "growing"])
+@pytest.mark.parametrize(
+    "umax, expected",
+    [
+        (FLAT_U, "yes"),
+        ([0.1] * 5 + [0.2] * 5, "partly"),
+        ([0.1 * 1.1**i for i in range(10)], "no"),
+    ],
+    ids=["flat", "settled-late", "growing"],
+)
 def test_u_settles_verdict(umax, expected):
     assert verdicts(fake_result([1.0] * 10, umax))["u_settles"]["verdict"] == expected
 
 
-@pytest.mark.parametrize("sat, expected", [([0, 0, 0], "yes"), ([5, 0, 0], "partly"), ([0, 0, 2], "no"),
-                                           (None, "n/a")], ids=["never", "early", "last", "unknown"])
+@pytest.mark.parametrize(
+    "sat, expected",
+    [([0, 0, 0], "yes"), ([5, 0, 0], "partly"), ([0, 0, 2], "no"), (None, "n/a")],
+    ids=["never", "early", "last", "unknown"],
+)
 def test_u_in_range_verdict(sat, expected):
     v = verdicts(fake_result([1.0] * 3, [0.1] * 3, sat=sat))["u_in_range"]
     assert v["verdict"] == expected
@@ -309,6 +397,7 @@ def test_u_in_range_verdict(sat, expected):
 
 # --- the saturation meter and the twin -----------------------------------------------------------
 
+
 def test_metered_plant_flies_the_same_and_counts_samples_beyond_the_range():
     dt, params = 0.02, ModelParams(**P737)
     u = multistep(dt, 10.0, 0.02, seed=5)
@@ -316,7 +405,7 @@ def test_metered_plant_flies_the_same_and_counts_samples_beyond_the_range():
     metered = InputMeter(ReducedPlant(params, dt=dt, horizon=10.0, substeps=2), (-0.01, 0.015))
     x_plain, _, _ = fly_open_loop(plain, u)
     x_meter, telem, n = fly_open_loop(metered, u)
-    np.testing.assert_array_equal(x_plain, x_meter)        # u applied unclipped
+    np.testing.assert_array_equal(x_plain, x_meter)  # u applied unclipped
     beyond = (u < -0.01) | (u > 0.015)
     np.testing.assert_array_equal(telem[:, 0], beyond.astype(float))
     assert metered.trial_metrics(telem) == {"sat_steps": int(beyond.sum())} and beyond.sum() > 0
@@ -329,18 +418,22 @@ def test_twin_copies_the_plants_assumption3_bounds_when_the_scenario_has_none():
     bounds = Assumption3(a1_min=0.4, a1_max=0.9, a3_min=1.5, a3_max=3.5)
     twin = twin_scenario(s, ModelParams(**P737), (0.0, 0.0, 0.0), plant_bounds=bounds)
     assert twin.controller.bounds == bounds
-    assert twin_scenario(standin(), ModelParams(**P737), (0.0, 0.0, 0.0),
-                         plant_bounds=bounds).controller.bounds == \
-        Assumption3.from_mapping(STANDIN["controller"]["bounds"])
+    assert twin_scenario(
+        standin(), ModelParams(**P737), (0.0, 0.0, 0.0), plant_bounds=bounds
+    ).controller.bounds == Assumption3.from_mapping(STANDIN["controller"]["bounds"])
 
 
 def test_an_invalid_identified_twin_is_a_clear_error():
-    with pytest.raises(AILCError, match=r"standin.yaml: the identified reduced twin is not a valid model "
-                                        r"\(plant.params.M_delta: must be > 0"):
+    with pytest.raises(
+        AILCError,
+        match=r"standin.yaml: the identified reduced twin is not a valid model "
+        r"\(plant.params.M_delta: must be > 0",
+    ):
         twin_scenario(standin(), ModelParams(**(P737 | {"M_delta": -1.0})), (0.0, 0.0, 0.0))
 
 
 # --- the command line ----------------------------------------------------------------------------
+
 
 def test_compare_refuses_a_reduced_scenario_and_writes_nothing(chdir_tmp, capsys):
     f = write_yaml(chdir_tmp / "standin.yaml", STANDIN)
@@ -350,11 +443,15 @@ def test_compare_refuses_a_reduced_scenario_and_writes_nothing(chdir_tmp, capsys
     assert not (chdir_tmp / "out").exists() and not (chdir_tmp / "runs").exists()
 
 
-@pytest.mark.parametrize("change, args, message", [
-    (lambda d: d["controller"].update(c1=-3), [], "controller.c1: must be > 0, got -3"),
-    (lambda d: d.update(colour="red"), [], "colour: unknown key"),
-    (None, ["--trials", "0"], "--trials: must be >= 1, got 0"),
-], ids=["bad-value", "unknown-key", "trials"])
+@pytest.mark.parametrize(
+    "change, args, message",
+    [
+        (lambda d: d["controller"].update(c1=-3), [], "controller.c1: must be > 0, got -3"),
+        (lambda d: d.update(colour="red"), [], "colour: unknown key"),
+        (None, ["--trials", "0"], "--trials: must be >= 1, got 0"),
+    ],
+    ids=["bad-value", "unknown-key", "trials"],
+)
 def test_compare_bad_input_is_one_line_and_exit_2(chdir_tmp, capsys, change, args, message):
     data = copy.deepcopy(STANDIN)
     data["plant"] = {"type": "jsbsim", "aircraft": "737"}

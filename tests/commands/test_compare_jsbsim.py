@@ -26,8 +26,13 @@ from ailc.flying.results import CampaignResult  # noqa: E402
 SCENARIO = REPO / "scenarios" / "jsbsim_737.yaml"
 TRIALS = 3
 SECTIONS = ("## 1. Open loop", "## 2. Closed loop", "## 3. The paper's airframe", "## 4. Verdicts")
-FIGURES = ("cmp_open_loop.png", "cmp_open_loop_error.png", "cmp_learning.png", "cmp_trials.png",
-           "cmp_effort.png")
+FIGURES = (
+    "cmp_open_loop.png",
+    "cmp_open_loop_error.png",
+    "cmp_learning.png",
+    "cmp_trials.png",
+    "cmp_effort.png",
+)
 
 
 @pytest.fixture(scope="module")
@@ -39,8 +44,11 @@ def compared(tmp_path_factory):
 
 def test_short_compare_report_has_all_four_sections_and_its_figures(compared):
     out, rc, summary = compared
-    assert rc == summary["exit_code"] == (0 if summary["status"]["jsbsim"]
-                                                    == summary["status"]["reduced"] == "completed" else 1)
+    assert (
+        rc
+        == summary["exit_code"]
+        == (0 if summary["status"]["jsbsim"] == summary["status"]["reduced"] == "completed" else 1)
+    )
     text = (out / "compare.md").read_text()
     for heading in SECTIONS:
         assert heading in text, heading
@@ -54,15 +62,21 @@ def test_compare_json_numbers_are_finite(compared):
     assert all(math.isfinite(x) for x in numbers(s))
     for side in SIDES:
         d = s["closed_loop"][side]["diagnosis"]
-        for key in ("first_max_abs_z1", "last_max_abs_z1", "z1_ratio", "max_abs_u_overall", "final_P1",
-                    "final_P2"):
+        for key in (
+            "first_max_abs_z1",
+            "last_max_abs_z1",
+            "z1_ratio",
+            "max_abs_u_overall",
+            "final_P1",
+            "final_P2",
+        ):
             assert isinstance(d[key], float) and math.isfinite(d[key]), (side, key)
         assert set(s["closed_loop"][side]["verdicts"]) == set(CLAIMS)
         assert len(s["closed_loop"][side]["per_trial"]["sat_steps"]) == TRIALS
     for key in ("multistep", "trial1"):
         for state in ("gamma", "alpha", "q"):
             e = s["open_loop"][key]["errors"]["reduced"][state]
-            assert e["rms"] > 0 and e["rms"] < e["rms_signal"], (key, state)   # close, but not the same plant
+            assert e["rms"] > 0 and e["rms"] < e["rms_signal"], (key, state)  # close, but not the same plant
     tw = s["parameters"]["twin"]["properties"]
     assert tw["stable"] and 0.5 < tw["omega_n_radps"] < 5 and 0.1 < tw["zeta"] < 1
     assert s["plants"]["jsbsim"]["u_range"][0] < 0 < s["plants"]["jsbsim"]["u_range"][1]
@@ -71,8 +85,14 @@ def test_compare_json_numbers_are_finite(compared):
 def test_both_run_folders_are_complete(compared):
     out, _, _ = compared
     for side in SIDES:
-        for name in ("report.md", "summary.json", "trials.csv", "traces/trial_0001.npz", "scenario.yaml",
-                     "fig02_max_abs_z1.png"):
+        for name in (
+            "report.md",
+            "summary.json",
+            "trials.csv",
+            "traces/trial_0001.npz",
+            "scenario.yaml",
+            "fig02_max_abs_z1.png",
+        ):
             assert (out / side / name).is_file(), (side, name)
         result = CampaignResult.load(out / side)
         assert result.trials_run == TRIALS and "sat_steps" in result.columns
@@ -90,8 +110,9 @@ def test_twin_is_the_linearisation_at_the_jsbsim_trim(compared):
     full = yaml.safe_load((out / "jsbsim" / "scenario.yaml").read_text())
     for key in ("reference", "time", "trials", "divergence"):
         assert twin[key] == full[key], key
-    assert {k: v for k, v in twin["controller"].items() if k != "bounds"} == \
-        {k: v for k, v in full["controller"].items() if k != "bounds"}
+    assert {k: v for k, v in twin["controller"].items() if k != "bounds"} == {
+        k: v for k, v in full["controller"].items() if k != "bounds"
+    }
 
 
 def test_open_loop_replay_of_trial_1_is_the_closed_loop_trial(compared):
@@ -101,7 +122,7 @@ def test_open_loop_replay_of_trial_1_is_the_closed_loop_trial(compared):
     tr = CampaignResult.load(out / "jsbsim").traces[1]
     x_ol = ol["trial1_x_jsbsim"]
     x_cl = np.column_stack([tr["x1"], tr["x2"], tr["x3"]])
-    assert np.max(np.abs(x_ol[:len(x_cl)] - x_cl)) < 1e-9
+    assert np.max(np.abs(x_ol[: len(x_cl)] - x_cl)) < 1e-9
 
 
 def test_a_trim_failure_is_exit_2_and_writes_nothing(tmp_path, capsys):

@@ -25,7 +25,7 @@ def _cause(run_dir):
 @pytest.fixture(scope="module")
 def paper_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("explain") / "paper"
-    assert main(["run", "paper", "--out", str(out), "--quiet"]) == 1       # trial 2 diverges, by design
+    assert main(["run", "paper", "--out", str(out), "--quiet"]) == 1  # trial 2 diverges, by design
     return out
 
 
@@ -66,8 +66,11 @@ def test_the_budget_is_stated_and_never_guessed_past(tmp_path):
 
 
 def test_within_flies_the_narrow_suspects_first_then_the_cheapest_broad():
-    narrow, cheap, dear = Experiment("n", ""), Experiment("b", "", broad=True), \
-        Experiment("d", "", broad=True, from_start=True)
+    narrow, cheap, dear = (
+        Experiment("n", ""),
+        Experiment("b", "", broad=True),
+        Experiment("d", "", broad=True, from_start=True),
+    )
     assert cost(dear, 12, "diverged") == 12 and cost(cheap, 12, "missed the learning bar") == 2
     assert within([dear, cheap, narrow], 12, "diverged", 3) == ([None, narrow, cheap], [dear])
     assert within([dear, narrow], 12, "diverged", None) == ([None, narrow, dear], [])
@@ -75,9 +78,10 @@ def test_within_flies_the_narrow_suspects_first_then_the_cheapest_broad():
 
 def test_a_run_that_did_not_fail_has_nothing_to_explain(small, tmp_path):
     from conftest import write_yaml
+
     small["trials"], small["time"] = 2, {"T": 1.0, "dt": 0.001}
     path = write_yaml(tmp_path / "small.yaml", small)
     assert main(["run", str(path), "--out", str(tmp_path / "ok"), "--quiet"]) == 0
-    assert _cause(tmp_path / "ok") is None            # nothing failed: no search, no finding
+    assert _cause(tmp_path / "ok") is None  # nothing failed: no search, no finding
     assert main(["explain", str(tmp_path / "ok"), "--out", str(tmp_path / "why"), "--quiet"]) == 0
     assert json.loads((tmp_path / "why" / "explain.json").read_text())["finding"]["verdict"] == "n/a"

@@ -15,11 +15,14 @@ from ailc.cli import main
 pytestmark = pytest.mark.jsbsim
 
 
-@pytest.mark.parametrize("scenario, trials, trial, cause", [
-    ("jsbsim_737_no_floor", 13, 12, ["1/Delta_k held at trial k-1's"]),
-    ("jsbsim_737_sensor_noise", 27, 26, ["ideal sensor and actuator"]),
-    ("jsbsim_737_paper_gains", 1, 1, ["the design's numbers replaced by ailc init's"]),
-])
+@pytest.mark.parametrize(
+    "scenario, trials, trial, cause",
+    [
+        ("jsbsim_737_no_floor", 13, 12, ["1/Delta_k held at trial k-1's"]),
+        ("jsbsim_737_sensor_noise", 27, 26, ["ideal sensor and actuator"]),
+        ("jsbsim_737_paper_gains", 1, 1, ["the design's numbers replaced by ailc init's"]),
+    ],
+)
 def test_each_shipped_failure_has_a_cause_from_a_re_flight(scenario, trials, trial, cause, tmp_path):
     out = tmp_path / scenario
     assert main(["run", scenario, "--trials", str(trials), "--out", str(out), "--quiet"]) == 1

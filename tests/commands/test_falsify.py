@@ -19,22 +19,32 @@ def fals(small, tmp_path):
     raw = copy.deepcopy(small)
     raw["trials"], raw["time"], raw["traces"] = 2, {"T": 0.5, "dt": 0.001}, {"keep": []}
     base = write_yaml(tmp_path / "base.yaml", raw)
-    spec = {"name": "t", "base": str(base),
-            "keys": {"plant.params.M_delta": {"uniform": [0.5, 2.5]},
-                     "reference.amplitude": {"uniform": [0.2, 2.0]},
-                     "controller.c2": {"choice": [2, 3]}},
-            "requirements": {
-                "learned": {"over": "trials", "at": "last", "formula": "always(max_abs_z1 <= 0.2)"},
-                "elevator": {"over": "trace", "formula": "always(abs(u) <= 3000)", "scale": 1000}},
-            "optimizer": {"method": "differential_evolution", "seed": 4, "popsize": 2,
-                          "init": "latinhypercube"},
-            "budget": 8, "compare": "random"}
+    spec = {
+        "name": "t",
+        "base": str(base),
+        "keys": {
+            "plant.params.M_delta": {"uniform": [0.5, 2.5]},
+            "reference.amplitude": {"uniform": [0.2, 2.0]},
+            "controller.c2": {"choice": [2, 3]},
+        },
+        "requirements": {
+            "learned": {"over": "trials", "at": "last", "formula": "always(max_abs_z1 <= 0.2)"},
+            "elevator": {"over": "trace", "formula": "always(abs(u) <= 3000)", "scale": 1000},
+        },
+        "optimizer": {"method": "differential_evolution", "seed": 4, "popsize": 2, "init": "latinhypercube"},
+        "budget": 8,
+        "compare": "random",
+    }
     return write_yaml(tmp_path / "f.yaml", spec)
 
 
 def _bytes(folder):
-    names = ["falsify.csv", "falsify.json", "cases/worst.yaml",
-             *sorted(p.relative_to(folder).as_posix() for p in (folder / "cases").glob("*.json"))]
+    names = [
+        "falsify.csv",
+        "falsify.json",
+        "cases/worst.yaml",
+        *sorted(p.relative_to(folder).as_posix() for p in (folder / "cases").glob("*.json")),
+    ]
     return {n: (folder / n).read_bytes() for n in names}
 
 
@@ -49,7 +59,7 @@ def test_search_records_every_evaluation_and_worst_yaml_reproduces_it(fals, tmp_
     assert res["summary"]["worst"]["eval"] == worst["eval"]
     assert worst["robustness"] == min(worst["req_learned"], worst["req_elevator"])
     assert (worst["robustness"] < 0) == bool(worst["violated"])
-    for r in rows:                      # each value within its box, the choice one of its values
+    for r in rows:  # each value within its box, the choice one of its values
         assert 0.5 <= r["plant.params.M_delta"] <= 2.5 and r["controller.c2"] in (2, 3)
     md = (out / "falsify.md").read_text()
     assert "## Optimiser against random sampling" in md and "the same to 1e-12" in md
@@ -78,18 +88,26 @@ def test_search_records_every_evaluation_and_worst_yaml_reproduces_it(fals, tmp_
 
 BAD = [
     ("name: x\nbase: BASE\n", "keys: "),
-    ("name: x\nbase: BASE\nkeys: {plant.params.M_delta: {normal: [1, 2]}}\n",
-     "keys.plant.params.M_delta: must be"),
-    ("name: x\nbase: BASE\nkeys: {plant.params.M_delta: {uniform: [2, 1]}}\n",
-     "keys.plant.params.M_delta.uniform"),
+    (
+        "name: x\nbase: BASE\nkeys: {plant.params.M_delta: {normal: [1, 2]}}\n",
+        "keys.plant.params.M_delta: must be",
+    ),
+    (
+        "name: x\nbase: BASE\nkeys: {plant.params.M_delta: {uniform: [2, 1]}}\n",
+        "keys.plant.params.M_delta.uniform",
+    ),
     ("name: x\nbase: BASE\nkeys: {trials: {uniform: [1, 2]}}\n", "keys.trials: is not a key"),
-    ("name: x\nbase: BASE\nkeys: {plant.params.M_delta: {uniform: [1, 2]}}\noptimizer: {method: nelder}\n",
-     "optimizer.method: "),
+    (
+        "name: x\nbase: BASE\nkeys: {plant.params.M_delta: {uniform: [1, 2]}}\noptimizer: {method: nelder}\n",
+        "optimizer.method: ",
+    ),
     ("name: x\nbase: BASE\nkeys: {plant.params.M_delta: {uniform: [1, 2]}}\nbudget: 0\n", "budget: must be"),
     ("name: x\nbase: BASE\nkeys: {plant.params.M_delta: {uniform: [1, 2]}}\nfoo: 1\n", "foo: unknown key"),
-    ("name: x\nbase: BASE\nkeys: {plant.params.M_delta: {uniform: [1, 2]}}\n"
-     "requirements: {r: {over: trace, formula: 'always(w < 1)'}}\n",
-     "requirements.r.formula: unknown signal"),
+    (
+        "name: x\nbase: BASE\nkeys: {plant.params.M_delta: {uniform: [1, 2]}}\n"
+        "requirements: {r: {over: trace, formula: 'always(w < 1)'}}\n",
+        "requirements.r.formula: unknown signal",
+    ),
     ("name: x\nbase: NOREQ\nkeys: {plant.params.M_delta: {uniform: [1, 2]}}\n", "requirements: neither"),
     ("name: x\nbase: BASE\nkeys: {plant.params.nope: {uniform: [1, 2]}}\n", "nope"),
 ]

@@ -7,8 +7,9 @@ from ailc.commands.identify.identify import fit_reduced, fly_open_loop, multiste
 from ailc.plants.reduced import ModelParams, ReducedPlant
 
 # A stable airframe like the linearised 737 (deviation coordinates, no uncertainty).
-TRUE = ModelParams(Lbar_a=0.641, Lbar_0=0.049, M_alpha=-2.64, M_q=-1.03, M_delta=2.44, M_0=0.003, VT=200.0,
-                   g=9.8)
+TRUE = ModelParams(
+    Lbar_a=0.641, Lbar_0=0.049, M_alpha=-2.64, M_q=-1.03, M_delta=2.44, M_0=0.003, VT=200.0, g=9.8
+)
 
 
 def test_multistep_is_deterministic_and_bounded():

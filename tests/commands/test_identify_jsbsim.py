@@ -46,7 +46,7 @@ def test_least_squares_agrees_with_the_linearisation(identified):
         assert ls["params"][k] == pytest.approx(lin[k], rel=tol), k
     assert ls["r2"]["gamma_eq"] > 0.99 and ls["r2"]["q_eq"] > 0.95
     assert ls["replay"]["rms_gamma"] < 0.25 * ls["replay"]["rms_signal_gamma"]
-    assert ls["max_abs_dV_mps"] < 1.0               # the autothrottle held V_T during the excitation
+    assert ls["max_abs_dV_mps"] < 1.0  # the autothrottle held V_T during the excitation
 
 
 def test_assumption3_is_checked_against_the_profile(identified):

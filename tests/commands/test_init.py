@@ -19,13 +19,36 @@ from ailc.plants.facts import ModelParams
 from ailc.scenario.file import load_scenario
 
 # the 737's linearisation at 200 m/s, 20,000 ft (ailc identify 737), as a reduced plant
-P737 = {"Lbar_a": 0.641063, "Lbar_0": 0.0490332, "M_alpha": -2.63519, "M_q": -1.03031, "M_delta": 2.43632,
-        "VT": 200.0, "g": 9.80665}
-TARGET = {"name": "reduced_737", "plant": {"type": "reduced", "params": P737},
-          "reference": {"amplitude": 0.01, "period": 10.0}, "time": {"T": 20.0, "dt": 1 / 120},
-          "controller": {"c1": 1, "c2": 1, "c3": 1, "G1": 1, "G2": 1, "G3": 1, "G4": 1, "G5": 1, "G6": 1,
-                         "G7": 1, "G8": 1, "delta_k": {"a": 1, "l": 2}},
-          "trials": 1}
+P737 = {
+    "Lbar_a": 0.641063,
+    "Lbar_0": 0.0490332,
+    "M_alpha": -2.63519,
+    "M_q": -1.03031,
+    "M_delta": 2.43632,
+    "VT": 200.0,
+    "g": 9.80665,
+}
+TARGET = {
+    "name": "reduced_737",
+    "plant": {"type": "reduced", "params": P737},
+    "reference": {"amplitude": 0.01, "period": 10.0},
+    "time": {"T": 20.0, "dt": 1 / 120},
+    "controller": {
+        "c1": 1,
+        "c2": 1,
+        "c3": 1,
+        "G1": 1,
+        "G2": 1,
+        "G3": 1,
+        "G4": 1,
+        "G5": 1,
+        "G6": 1,
+        "G7": 1,
+        "G8": 1,
+        "delta_k": {"a": 1, "l": 2},
+    },
+    "trials": 1,
+}
 
 
 def _init(tmp_path, capsys, *extra) -> tuple:
@@ -44,7 +67,7 @@ def test_the_rules_reproduce_jsbsim_737_from_the_737s_model(tmp_path, capsys):
     assert (mine.T, mine.dt) == (shipped.T, shipped.dt)
     a, b = dict(mine.data["controller"]), dict(shipped.data["controller"])
     assert a.pop("bounds") == {"a1_min": 0.385, "a1_max": 0.897, "a3_min": 1.46, "a3_max": 3.41}
-    assert a == b                                  # gains, networks, filter, Delta_k, projection
+    assert a == b  # gains, networks, filter, Delta_k, projection
     assert (mine.max_abs_u, mine.max_abs_x) == (shipped.max_abs_u, shipped.max_abs_x)
     # the controller block ailc explain flies in place of a failing design is the one written
     d = design(ModelParams(**P737), reference_arg(None, tmp_path), None, 1 / 120, 0.0)
@@ -59,7 +82,7 @@ def test_every_value_carries_its_rule_and_the_file_validates_silently(tmp_path, 
         line = next(x for x in text.splitlines() if x.strip().startswith(f"{key}:"))
         assert "   # " in line, line
     s = load_scenario(out)
-    assert s.T == 30.0 and s.controller.ranges["time"] == (0.0, 30.0)       # the time network covers [0, T]
+    assert s.T == 30.0 and s.controller.ranges["time"] == (0.0, 30.0)  # the time network covers [0, T]
     assert main(["validate", str(out)]) == 0
     assert capsys.readouterr().err == ""
 
@@ -91,7 +114,7 @@ def test_init_output_learns_on_the_reduced_model(tmp_path, capsys):
 
 
 def test_a_reference_beyond_the_plant_is_named_in_the_diagnosis(tmp_path, capsys):
-    out, err = _init(tmp_path, capsys, "--reference", "{amplitude: 0.26, period: 2}")   # 15 deg at 2 s
+    out, err = _init(tmp_path, capsys, "--reference", "{amplitude: 0.26, period: 2}")  # 15 deg at 2 s
     assert "warning: reference: flying it through the identified short period" in err
     s = load_scenario(out).with_overrides({"trials": 2})
     result = run_campaign(s)
@@ -99,18 +122,18 @@ def test_a_reference_beyond_the_plant_is_named_in_the_diagnosis(tmp_path, capsys
     found = diagnose(result, s)["reference"]
     assert found.verdict == "no" and "the reference asks more than the plant can deliver" in found.text
     assert "needs u from" in found.text and found.numbers["reference_beyond_plant"] is True
-    assert "not the design" not in found.text and "cause" not in found.text      # (a cause needs a re-flight)
+    assert "not the design" not in found.text and "cause" not in found.text  # (a cause needs a re-flight)
 
 
 def test_a_stop_the_reference_does_not_cause_is_not_blamed_on_it(tmp_path, capsys):
     out, _ = _init(tmp_path, capsys)
-    s = load_scenario(out).with_overrides({"trials": 1, "controller.c3": 500.0})   # unstable at 120 Hz
+    s = load_scenario(out).with_overrides({"trials": 1, "controller.c3": 500.0})  # unstable at 120 Hz
     result = run_campaign(s)
     assert result.status == "diverged"
     assert reference_limits(s, result.facts, result.facts.model) == []
     found = diagnose(result, s)["reference"]
     assert found.verdict == "yes" and "within what the plant can deliver" in found.text
-    assert "cause" not in found.text                                           # (a cause needs a re-flight)
+    assert "cause" not in found.text  # (a cause needs a re-flight)
 
 
 def test_no_reference_finding_when_nothing_stopped(tmp_path, capsys):
@@ -137,7 +160,8 @@ def test_init_on_the_737_validates_silently_and_learns(tmp_path, capsys):
 def test_jsbsim_envelope_exit_names_the_reference(tmp_path):
     pytest.importorskip("jsbsim")
     s = load_scenario(REPO / "scenarios" / "jsbsim_737.yaml").with_overrides(
-        {"reference.amplitude": 0.26, "reference.period": 10.0, "trials": 1})       # 15 deg at 10 s
+        {"reference.amplitude": 0.26, "reference.period": 10.0, "trials": 1}
+    )  # 15 deg at 10 s
     result = run_campaign(s)
     assert result.status == "diverged"
     found = diagnose(result, s)["reference"]
@@ -147,8 +171,9 @@ def test_jsbsim_envelope_exit_names_the_reference(tmp_path):
 def test_the_envelope_alpha_survives_a_saved_result():
     from ailc.plants.facts import PlantFacts
 
-    facts = PlantFacts(kind="jsbsim", label="JSBSim 737", dt=1 / 120, u_range=(-0.3, 0.3),
-                       alpha_range=(-0.18, 0.17))
+    facts = PlantFacts(
+        kind="jsbsim", label="JSBSim 737", dt=1 / 120, u_range=(-0.3, 0.3), alpha_range=(-0.18, 0.17)
+    )
     assert PlantFacts.from_json(facts.to_json()) == facts
 
 

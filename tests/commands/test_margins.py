@@ -30,13 +30,17 @@ DT = 0.01
 
 
 def _linear_scenario():
-    return parse_scenario({
-        "name": "linear", "plant": {"type": "reduced", "params": PARAMS},
-        "reference": {"amplitude": 0.01, "omega": 1.0, "ramp_tau": 0.5},
-        "time": {"T": 20.0, "dt": DT},
-        "controller": {"type": "lqr", "model": PARAMS, "weights": {"gamma": 1e4, "integral": 1e3}},
-        "trials": 1, "divergence": {"max_abs_u": 5.0, "max_abs_state": [0.5, 0.5, 5.0]},
-    })
+    return parse_scenario(
+        {
+            "name": "linear",
+            "plant": {"type": "reduced", "params": PARAMS},
+            "reference": {"amplitude": 0.01, "omega": 1.0, "ramp_tau": 0.5},
+            "time": {"T": 20.0, "dt": DT},
+            "controller": {"type": "lqr", "model": PARAMS, "weights": {"gamma": 1e4, "integral": 1e3}},
+            "trials": 1,
+            "divergence": {"max_abs_u": 5.0, "max_abs_state": [0.5, 0.5, 5.0]},
+        }
+    )
 
 
 def _closed_loop(design, g: float, d: int) -> np.ndarray:
@@ -50,8 +54,8 @@ def _closed_loop(design, g: float, d: int) -> np.ndarray:
     n = 4 + d
     M = np.zeros((n, n))
     M[:4, :4] = Aa
-    M[:4, n - 1] = g * Ba[:, 0]             # the plant gets the oldest command
-    M[4, :4] = -K[0]                        # the newest command
+    M[:4, n - 1] = g * Ba[:, 0]  # the plant gets the oldest command
+    M[4, :4] = -K[0]  # the newest command
     for i in range(1, d):
         M[4 + i, 4 + i - 1] = 1.0
     return M
@@ -92,14 +96,20 @@ def test_the_linearised_loop_is_the_tests_own_and_a_stated_margin_is_checked_on_
     for g, d in ((1.0, 0), (0.3, 0), (2.0, 3), (1.0, 7)):
         assert linear_radius(model, fb, DT, d, g) == pytest.approx(_rho(design, g, d), rel=1e-12)
     g_down = scipy.optimize.brentq(lambda g: _rho(design, g, 0) - 1.0, 0.1, 0.999, xtol=1e-10)
-    s = parse_scenario({
-        "name": "unstable_airframe", "plant": {"type": "reduced", "params": params},
-        "reference": {"amplitude": 0.01, "omega": 1.0, "ramp_tau": 0.5}, "time": {"T": 4.0, "dt": DT},
-        "controller": {"type": "lqr", "model": params, "weights": {"gamma": 1e4, "integral": 1e3}},
-        "trials": 1, "divergence": {"max_abs_u": 5.0, "max_abs_state": [0.5, 0.5, 5.0]}})
+    s = parse_scenario(
+        {
+            "name": "unstable_airframe",
+            "plant": {"type": "reduced", "params": params},
+            "reference": {"amplitude": 0.01, "omega": 1.0, "ramp_tau": 0.5},
+            "time": {"T": 4.0, "dt": DT},
+            "controller": {"type": "lqr", "model": params, "weights": {"gamma": 1e4, "integral": 1e3}},
+            "trials": 1,
+            "divergence": {"max_abs_u": 5.0, "max_abs_state": [0.5, 0.5, 5.0]},
+        }
+    )
     m = run_margins(s, [1], InlineRunner(), MarginSettings(error_ratio=1e6, gain_tol=0.002))
     t = m.trials[0]
-    assert t.gain_down.fail_at is None and t.gain_down.pass_at < 0.02          # flown: no failure
+    assert t.gain_down.fail_at is None and t.gain_down.pass_at < 0.02  # flown: no failure
     c = t.checks["gain_down"]
     assert c.method == "linearised closed loop" and c.stable is False
     assert g_down / 1.003 <= t.margin("gain_down") <= g_down
@@ -123,6 +133,7 @@ def test_brackets_are_honest_and_reruns_identical(small, tmp_path):
     rows = {r["trial"]: r for r in a.nominal_rows}
     inner = build_plant(s, None, disturbed=False)
     from ailc.commands.margins.margins import nominal_states
+
     _, states = nominal_states(s, [1, 4])
     for t in a.trials:
         limit = 2.0 * rows[t.trial]["max_abs_z1"]
@@ -131,7 +142,7 @@ def test_brackets_are_honest_and_reruns_identical(small, tmp_path):
             r = fly_perturbed(s, inner, t.trial, states[t.trial], delay, gain)
             return bool(r["diverged"]) or not r["max_abs_z1"] <= limit
 
-        assert not fails()                                     # the nominal trial passes
+        assert not fails()  # the nominal trial passes
         if t.delay.fail_at is not None:
             assert fails(delay=int(t.delay.fail_at)) and not fails(delay=int(t.delay.pass_at))
             assert t.delay.fail_at - t.delay.pass_at == 1
@@ -140,7 +151,7 @@ def test_brackets_are_honest_and_reruns_identical(small, tmp_path):
                 assert fails(gain=b_.fail_at) and not fails(gain=b_.pass_at)
                 assert abs(np.log(b_.fail_at / b_.pass_at)) <= np.log1p(0.05) + 1e-12
     inner.close()
-    for t in a.trials:           # the AILC is not linear: each stated margin checked by a longer flight
+    for t in a.trials:  # the AILC is not linear: each stated margin checked by a longer flight
         assert {c.method for c in t.checks.values()} == {"flight 3 x T long"}, t.checks
     verdict = write_margins_report([a], tmp_path, "s.yaml")
     assert (tmp_path / "margins.md").is_file() and (tmp_path / "margins.png").is_file() and verdict
@@ -173,8 +184,8 @@ def test_ailc_margins_writes_its_folder_whole(small, tmp_path, chdir_tmp, capsys
     assert [t["trial"] for t in first["results"][0]["trials"]] == [1, 2]
     assert main(["margins", str(f), "--out", "m", "--at", "2", "--workers", "1", "--quiet"]) == 0
     again = json.loads((tmp_path / "m" / "margins.json").read_text())
-    assert [t["trial"] for t in again["results"][0]["trials"]] == [2]        # replaced whole
-    assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".m")) == []   # no leftovers
+    assert [t["trial"] for t in again["results"][0]["trials"]] == [2]  # replaced whole
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".m")) == []  # no leftovers
     (tmp_path / "mine").mkdir()
     (tmp_path / "mine" / "notes.txt").write_text("keep me")
     assert main(["margins", str(f), "--out", "mine", "--quiet"]) == 2
@@ -187,11 +198,18 @@ def test_pid_flown_upper_gain_margin_is_its_designs_stated_one():
     design's own gain_margin_up (the sampled loop's spectral radius crosses 1), within the search's
     tolerance: its linear_feedback is the law it flies and its stated margin is not assumed."""
     from ailc.controllers.pid import PIDConfig, design_pid
-    s = parse_scenario({
-        "name": "linear_pid", "plant": {"type": "reduced", "params": PARAMS},
-        "reference": {"amplitude": 0.01, "omega": 1.0, "ramp_tau": 0.5}, "time": {"T": 10.0, "dt": DT},
-        "controller": {"type": "pid", "model": PARAMS},
-        "trials": 1, "divergence": {"max_abs_u": 5.0, "max_abs_state": [0.5, 0.5, 5.0]}})
+
+    s = parse_scenario(
+        {
+            "name": "linear_pid",
+            "plant": {"type": "reduced", "params": PARAMS},
+            "reference": {"amplitude": 0.01, "omega": 1.0, "ramp_tau": 0.5},
+            "time": {"T": 10.0, "dt": DT},
+            "controller": {"type": "pid", "model": PARAMS},
+            "trials": 1,
+            "divergence": {"max_abs_u": 5.0, "max_abs_state": [0.5, 0.5, 5.0]},
+        }
+    )
     g_up = design_pid(PIDConfig(model=ModelParams(**{**PARAMS, "M_0": 0.0})), DT).gain_margin_up
     assert g_up is not None and 1.5 < g_up < 300.0
     settings = MarginSettings(error_ratio=1e6, max_delay_s=0.05, max_gain=300.0, gain_tol=0.002)

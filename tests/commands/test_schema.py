@@ -79,8 +79,12 @@ def errors(s: dict, v, path: str = "") -> list[str]:
                 out += errors(s["then"], v, path)
         elif kw in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
             if "number" in _types(v):
-                ok = {"minimum": v >= arg, "maximum": v <= arg, "exclusiveMinimum": v > arg,
-                      "exclusiveMaximum": v < arg}[kw]
+                ok = {
+                    "minimum": v >= arg,
+                    "maximum": v <= arg,
+                    "exclusiveMinimum": v > arg,
+                    "exclusiveMaximum": v < arg,
+                }[kw]
                 if not ok:
                     out.append(f"{path}: {v!r} breaks {kw} {arg}")
         elif kw in ("minItems", "maxItems", "items"):
@@ -125,8 +129,9 @@ def test_the_shipped_schema_is_the_commands_output(kind, capsys):
     assert shipped == printed, f"schemas/{js.file_name(kind)} is stale; regenerate: {REGENERATE}"
 
 
-@pytest.mark.parametrize("kind, path", [(k, p) for k, ps in SHIPPED.items() for p in ps],
-                         ids=lambda x: getattr(x, "name", x))
+@pytest.mark.parametrize(
+    "kind, path", [(k, p) for k, ps in SHIPPED.items() for p in ps], ids=lambda x: getattr(x, "name", x)
+)
 def test_every_shipped_file_points_at_its_schema_and_meets_it(kind, path):
     first = path.read_text().splitlines()[0]
     assert first == js.editor_line(path, SCHEMAS, kind)
@@ -150,13 +155,20 @@ def test_required_keys_and_documented_keys_follow_the_toolkit():
     doc = js.document("scenario")
     assert set(doc["required"]) == {"name", "plant", "reference", "time", "controller", "trials"}
     from ailc.scenario.file import SCHEMA
+
     assert set(doc["properties"]) == set(schema.json_schema(SCHEMA)["properties"])
-    ctl = next(b["then"] for b in doc["properties"]["controller"]["allOf"]
-               if b["if"]["properties"]["type"]["const"] == "ailc")
+    ctl = next(
+        b["then"]
+        for b in doc["properties"]["controller"]["allOf"]
+        if b["if"]["properties"]["type"]["const"] == "ailc"
+    )
     assert {"c1", "G1", "delta_k", "rbf", "projection"} <= set(ctl["properties"])
     assert "delta_k" in ctl["required"] and "rbf" not in ctl["required"]
-    assert ctl["properties"]["rbf"]["properties"]["nodes"] == {"type": "integer", "minimum": 1,
-                                                               "maximum": schema.LIMITS["nodes"].most}
+    assert ctl["properties"]["rbf"]["properties"]["nodes"] == {
+        "type": "integer",
+        "minimum": 1,
+        "maximum": schema.LIMITS["nodes"].most,
+    }
 
 
 def test_a_key_added_to_a_section_appears_in_the_schema():
@@ -174,6 +186,7 @@ def test_a_custom_validator_without_metadata_is_permissive_and_described():
     def odd(path, v):
         """An odd integer (checked by hand)."""
         return v
+
     assert schema.json_schema(odd) == {"description": "An odd integer (checked by hand)."}
     assert schema.json_schema(lambda p, v: v) == {}
 

@@ -22,8 +22,11 @@ from ailc.core.errors import AILCError
 from ailc.core.registry import profile_plant
 from ailc.scenario.file import load_scenario
 
-_FOLDER = {"scenario": REPO / "scenarios", "profile": REPO / "aircraft",
-           "sweep": REPO / "scenarios" / "sweeps"}
+_FOLDER = {
+    "scenario": REPO / "scenarios",
+    "profile": REPO / "aircraft",
+    "sweep": REPO / "scenarios" / "sweeps",
+}
 
 
 def _set(data: dict, key: str, value) -> None:
@@ -44,34 +47,84 @@ VARIANTS = [
     ("jsbsim_737 as shipped", "scenario", "jsbsim_737", {}, None),
     ("aircraft: 737 unquoted", "scenario", "jsbsim_737", {"plant.aircraft": 737}, None),
     ("an unknown aircraft name", "scenario", "jsbsim_737", {"plant.aircraft": "747"}, None),
-    ("an aircraft path that does not exist", "scenario", "jsbsim_737", {"plant.aircraft": "./747.yaml"},
-     "files"),
+    (
+        "an aircraft path that does not exist",
+        "scenario",
+        "jsbsim_737",
+        {"plant.aircraft": "./747.yaml"},
+        "files",
+    ),
     ("continuous mode on JSBSim", "scenario", "jsbsim_737", {"time.mode": "continuous"}, None),
     ("continuous mode on the reduced model", "scenario", "paper_tuned", {"time.mode": "continuous"}, None),
-    ("continuous mode with the LQR", "scenario", "paper_tuned",
-     {"time.mode": "continuous", "controller": {"type": "lqr", "model": {
-         "Lbar_0": -0.1, "Lbar_a": 0.74, "M_alpha": 0.1, "M_q": -0.02, "M_delta": 1.36, "VT": 200.0,
-         "g": 9.8}}},
-     None),
-    ("continuous mode with a sensor model", "scenario", "paper_tuned",
-     {"time.mode": "continuous", "disturbances": {"sensor": {"noise": [1e-4, 1e-4, 1e-4], "seed": 1}}},
-     "continuous_details"),
+    (
+        "continuous mode with the LQR",
+        "scenario",
+        "paper_tuned",
+        {
+            "time.mode": "continuous",
+            "controller": {
+                "type": "lqr",
+                "model": {
+                    "Lbar_0": -0.1,
+                    "Lbar_a": 0.74,
+                    "M_alpha": 0.1,
+                    "M_q": -0.02,
+                    "M_delta": 1.36,
+                    "VT": 200.0,
+                    "g": 9.8,
+                },
+            },
+        },
+        None,
+    ),
+    (
+        "continuous mode with a sensor model",
+        "scenario",
+        "paper_tuned",
+        {"time.mode": "continuous", "disturbances": {"sensor": {"noise": [1e-4, 1e-4, 1e-4], "seed": 1}}},
+        "continuous_details",
+    ),
     ("dt > T", "scenario", "paper_tuned", {"time.dt": 10.0}, "dt_within_T"),
     ("2e6 samples a trial", "scenario", "paper_tuned", {"time.dt": 3e-6}, "samples"),
     ("trials 0", "scenario", "paper_tuned", {"trials": 0}, None),
     ("an unknown key", "scenario", "paper_tuned", {"controller.c4": 1.0}, None),
     ("a negative gain", "scenario", "paper_tuned", {"controller.c1": -3}, None),
-    ("G1 of 3 entries for 9 nodes", "scenario", "paper_tuned", {"controller.G1": [1.0, 2.0, 3.0]},
-     "node_lengths"),
-    ("w1 of 2 entries for 9 nodes", "scenario", "paper_tuned", {"controller.initial.w1": [1.0, 2.0]},
-     "node_lengths"),
+    (
+        "G1 of 3 entries for 9 nodes",
+        "scenario",
+        "paper_tuned",
+        {"controller.G1": [1.0, 2.0, 3.0]},
+        "node_lengths",
+    ),
+    (
+        "w1 of 2 entries for 9 nodes",
+        "scenario",
+        "paper_tuned",
+        {"controller.initial.w1": [1.0, 2.0]},
+        "node_lengths",
+    ),
     ("S_max of 2 entries", "scenario", "paper_tuned", {"controller.projection.S_max": [1.0, 1.0]}, None),
-    ("sensor noise of 2 entries", "scenario", "paper_tuned",
-     {"disturbances": {"sensor": {"noise": [1e-4, 1e-4], "seed": 1}}}, None),
-    ("a reversed network range", "scenario", "jsbsim_737", {"controller.rbf.gamma.range": [0.06, -0.06]},
-     "ranges"),
-    ("a1_min > a1_max", "scenario", "jsbsim_737",
-     {"controller.bounds": {"a1_min": 0.9, "a1_max": 0.4, "a3_min": 1.5, "a3_max": 3.4}}, "bound_pairs"),
+    (
+        "sensor noise of 2 entries",
+        "scenario",
+        "paper_tuned",
+        {"disturbances": {"sensor": {"noise": [1e-4, 1e-4], "seed": 1}}},
+        None,
+    ),
+    (
+        "a reversed network range",
+        "scenario",
+        "jsbsim_737",
+        {"controller.rbf.gamma.range": [0.06, -0.06]},
+        "ranges",
+    ),
+    (
+        "a1_min > a1_max",
+        "scenario",
+        "jsbsim_737",
+        {"controller.bounds": {"a1_min": 0.9, "a1_max": 0.4, "a3_min": 1.5, "a3_max": 3.4}},
+        "bound_pairs",
+    ),
     ("a duplicate key", "scenario", "paper_tuned", {"(duplicate)": "trials"}, "duplicate_keys"),
     ("737 as shipped", "profile", "737", {}, None),
     ("a profile without model", "profile", "737", {"model": _DROP}, None),
@@ -84,10 +137,20 @@ VARIANTS = [
     ("a sweep without base", "sweep", "paper_tuned_assumption3", {"base": _DROP}, None),
     ("a sweep's unknown key", "sweep", "paper_tuned_assumption3", {"cases": 3}, None),
     ("a sweep's base that does not exist", "sweep", "paper_tuned_assumption3", {"base": "nope"}, "files"),
-    ("a reversed uniform draw", "sweep", "jsbsim_737_dispersion",
-     {"monte_carlo.keys": {"controller.c1": {"uniform": [2.5, 1.5]}}}, "ranges"),
-    ("a grid value the scenario refuses", "sweep", "paper_tuned_assumption3",
-     {"grid": {"controller.c1": [-1.0, 2.0]}}, "case_values"),
+    (
+        "a reversed uniform draw",
+        "sweep",
+        "jsbsim_737_dispersion",
+        {"monte_carlo.keys": {"controller.c1": {"uniform": [2.5, 1.5]}}},
+        "ranges",
+    ),
+    (
+        "a grid value the scenario refuses",
+        "sweep",
+        "paper_tuned_assumption3",
+        {"grid": {"controller.c1": [-1.0, 2.0]}},
+        "case_values",
+    ),
 ]
 
 
@@ -99,7 +162,7 @@ def _text(kind: str, name: str, changes: dict) -> str:
         if key != "(duplicate)":
             _set(data, key, value)
     text = yaml.safe_dump(data, sort_keys=False)
-    if dup:                     # the key once more, at the end (YAML keeps the last; validate refuses it)
+    if dup:  # the key once more, at the end (YAML keeps the last; validate refuses it)
         text += yaml.safe_dump({dup: data[dup]}, sort_keys=False)
     return text
 
@@ -122,9 +185,10 @@ def _validate_accepts(kind: str, path) -> bool:
 def test_the_schema_and_validate_agree_but_where_documented(vid, kind, name, changes, only, tmp_path):
     text = _text(kind, name, changes)
     (tmp_path / "scenarios").mkdir()
-    for base in ("paper_tuned", "jsbsim_737"):          # what the shipped sweeps name as their base
-        (tmp_path / "scenarios" / f"{base}.yaml").write_bytes((REPO / "scenarios" / f"{base}.yaml")
-                                                             .read_bytes())
+    for base in ("paper_tuned", "jsbsim_737"):  # what the shipped sweeps name as their base
+        (tmp_path / "scenarios" / f"{base}.yaml").write_bytes(
+            (REPO / "scenarios" / f"{base}.yaml").read_bytes()
+        )
     path = tmp_path / _FOLDER[kind].relative_to(REPO) / f"{name}.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(text)
@@ -157,12 +221,15 @@ def test_the_shipped_files_name_their_schema_where_an_install_puts_it():
 
     data = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["ailc"]
     assert "shipped/schemas/*.json" in data
-    files = [p for folder in ("aircraft", "scenarios", "scenarios/sweeps")
-             for p in (SHIPPED / folder).glob("*.yaml")]
+    files = [
+        p
+        for folder in ("aircraft", "scenarios", "scenarios/sweeps")
+        for p in (SHIPPED / folder).glob("*.yaml")
+    ]
     assert len(files) >= 15
     for path in files:
         first = path.read_text().splitlines()[0]
         assert first.startswith(js.EDITOR_COMMENT), path
-        named = path.parent / first[len(js.EDITOR_COMMENT):]
+        named = path.parent / first[len(js.EDITOR_COMMENT) :]
         kind = named.name.split(".")[0]
         assert named.resolve() == js.installed(kind).resolve() and named.is_file(), path

@@ -42,11 +42,17 @@ def slow_base(small, tmp_path):
 
 
 def _sweep(tmp_path, base, **extra):
-    raw = {"name": "t", "base": str(base),
-           "grid": {"plant.params.M_delta": [1.0, 1.36], "controller.c1": [20, 23]},
-           "monte_carlo": {"samples": 2, "seed": 3, "keys": {"reference.amplitude": {"uniform": [0.5, 1.0]},
-                                                             "controller.c2": {"choice": [2, 3]}}},
-           "pass": {"rms_ratio": 0.5}}
+    raw = {
+        "name": "t",
+        "base": str(base),
+        "grid": {"plant.params.M_delta": [1.0, 1.36], "controller.c1": [20, 23]},
+        "monte_carlo": {
+            "samples": 2,
+            "seed": 3,
+            "keys": {"reference.amplitude": {"uniform": [0.5, 1.0]}, "controller.c2": {"choice": [2, 3]}},
+        },
+        "pass": {"rms_ratio": 0.5},
+    }
     raw.update(extra)
     return write_yaml(tmp_path / "sweep.yaml", raw)
 
@@ -60,12 +66,21 @@ def test_grid_times_monte_carlo_rows_columns_and_pass(base, tmp_path):
     assert main(["sweep", str(f), "--out", str(tmp_path / "s"), "--workers", "1", "--quiet"]) == 0
     out = tmp_path / "s"
     header = (out / "sweep.csv").read_text().splitlines()[0].split(",")
-    assert header[:5] == ["case", "plant.params.M_delta", "controller.c1", "reference.amplitude",
-                          "controller.c2"]
+    assert header[:5] == [
+        "case",
+        "plant.params.M_delta",
+        "controller.c1",
+        "reference.amplitude",
+        "controller.c2",
+    ]
     rows = _rows(out)
     assert [r["case"] for r in rows] == [f"c{i:04d}" for i in range(1, 9)]
-    assert {(r["plant.params.M_delta"], r["controller.c1"]) for r in rows} == {(1.0, 20), (1.0, 23),
-                                                                               (1.36, 20), (1.36, 23)}
+    assert {(r["plant.params.M_delta"], r["controller.c1"]) for r in rows} == {
+        (1.0, 20),
+        (1.0, 23),
+        (1.36, 20),
+        (1.36, 23),
+    }
     for r in rows:
         assert r["trials_run"] == 2 and 0.5 <= r["reference.amplitude"] <= 1.0
         assert r["controller.c2"] in (2, 3)
@@ -79,10 +94,22 @@ def test_grid_times_monte_carlo_rows_columns_and_pass(base, tmp_path):
 
 def test_draws_depend_only_on_seed_and_sample(base, tmp_path):
     a = load_sweep(_sweep(tmp_path, base, grid={"controller.c1": [20]})).cases()
-    more = load_sweep(_sweep(tmp_path, base, grid={"controller.c1": [20]}, monte_carlo={
-        "samples": 5, "seed": 3, "keys": {"reference.amplitude": {"uniform": [0.5, 1.0]},
-                                          "controller.c2": {"choice": [2, 3]},
-                                          "controller.c3": {"normal": [40, 1]}}})).cases()
+    more = load_sweep(
+        _sweep(
+            tmp_path,
+            base,
+            grid={"controller.c1": [20]},
+            monte_carlo={
+                "samples": 5,
+                "seed": 3,
+                "keys": {
+                    "reference.amplitude": {"uniform": [0.5, 1.0]},
+                    "controller.c2": {"choice": [2, 3]},
+                    "controller.c3": {"normal": [40, 1]},
+                },
+            },
+        )
+    ).cases()
     for x, y in zip(a, more):
         assert x.values["reference.amplitude"] == y.values["reference.amplitude"]
         assert x.values["controller.c2"] == y.values["controller.c2"]
@@ -96,16 +123,23 @@ def test_the_same_sweep_csv_bytes_on_every_engine(base, tmp_path, engine):
     assert main(["sweep", str(f), "--out", str(tmp_path / "other"), *engine, "--quiet"]) == 0
     assert (tmp_path / "one" / "sweep.csv").read_bytes() == (tmp_path / "other" / "sweep.csv").read_bytes()
     assert json.loads((tmp_path / "other" / "sweep.json").read_text())["engine"].startswith(
-        "Dask" if engine[0] == "--dask" else "local process pool")
+        "Dask" if engine[0] == "--dask" else "local process pool"
+    )
 
 
 def test_resume_after_sigkill_gives_the_identical_sweep_csv(slow_base, tmp_path):
-    f = _sweep(tmp_path, slow_base, monte_carlo={"samples": 4, "seed": 3,
-                                            "keys": {"reference.amplitude": {"uniform": [0.5, 1.0]}}})
+    f = _sweep(
+        tmp_path,
+        slow_base,
+        monte_carlo={"samples": 4, "seed": 3, "keys": {"reference.amplitude": {"uniform": [0.5, 1.0]}}},
+    )
     assert main(["sweep", str(f), "--out", str(tmp_path / "ref"), "--workers", "1", "--quiet"]) == 0
     cut = tmp_path / "cut"
-    proc = subprocess.Popen([sys.executable, "-m", "ailc", "sweep", str(f), "--out", str(cut),
-                             "--workers", "1", "--quiet"], cwd=REPO, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "ailc", "sweep", str(f), "--out", str(cut), "--workers", "1", "--quiet"],
+        cwd=REPO,
+        stderr=subprocess.DEVNULL,
+    )
     deadline = time.time() + 120
     while len(list((cut / "cases").glob("*.json"))) < 3 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.05)
@@ -118,11 +152,18 @@ def test_resume_after_sigkill_gives_the_identical_sweep_csv(slow_base, tmp_path)
 
 
 def test_ctrl_c_exits_130_and_resume_completes(slow_base, tmp_path):
-    f = _sweep(tmp_path, slow_base, monte_carlo={"samples": 4, "seed": 3,
-                                            "keys": {"reference.amplitude": {"uniform": [0.5, 1.0]}}})
+    f = _sweep(
+        tmp_path,
+        slow_base,
+        monte_carlo={"samples": 4, "seed": 3, "keys": {"reference.amplitude": {"uniform": [0.5, 1.0]}}},
+    )
     cut = tmp_path / "cut"
-    proc = subprocess.Popen([sys.executable, "-m", "ailc", "sweep", str(f), "--out", str(cut),
-                             "--workers", "2"], cwd=REPO, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "ailc", "sweep", str(f), "--out", str(cut), "--workers", "2"],
+        cwd=REPO,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.time() + 120
     while len(list((cut / "cases").glob("*.json"))) < 2 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.05)
@@ -163,7 +204,7 @@ def test_a_case_that_raises_is_recorded_and_the_sweep_completes(base, tmp_path, 
     monkeypatch.setattr(case_mod, "run_campaign", flaky)
     result = run_sweep(spec, cases, out, InlineRunner())
     bad = [r for r in result.rows if r["error"]]
-    assert len(result.rows) == 8 and len(bad) == 2 and len(calls) == 8 + 2       # each retried once
+    assert len(result.rows) == 8 and len(bad) == 2 and len(calls) == 8 + 2  # each retried once
     assert all(r["error"] == "RuntimeError: the plant caught fire" and r["pass"] == 0 for r in bad)
     assert all(not r["error"] and np.isfinite(r["rms_ratio"]) for r in result.rows if r not in bad)
 
@@ -173,18 +214,28 @@ BAD = [
     ("name: x\nbase: nowhere.yaml\ngrid: {controller.c1: [1]}\n", "base: no such scenario"),
     ("name: x\nbase: BASE\n", "grid: a sweep needs a grid, a monte_carlo, or both"),
     ("name: x\nbase: BASE\ngrid: {controller.c1: 3}\n", "grid.controller.c1: must be a non-empty list"),
-    ("name: x\nbase: BASE\ngrid: {controller.c1: [-3]}\n",
-     "controller.c1: must be > 0, got -3 (in case c0001"),
+    (
+        "name: x\nbase: BASE\ngrid: {controller.c1: [-3]}\n",
+        "controller.c1: must be > 0, got -3 (in case c0001",
+    ),
     ("name: x\nbase: BASE\ngrid: {plant.params.nonsense: [1]}\n", "plant.params.nonsense: unknown key"),
     ("name: x\nbase: BASE\ngrid: {trials: [1, 2]}\n", "grid.trials: is not a key a sweep varies"),
-    ("name: x\nbase: BASE\nmonte_carlo: {samples: 2, seed: 1, keys: {controller.c1: {gauss: [1, 2]}}}\n",
-     "monte_carlo.keys.controller.c1.gauss: unknown distribution"),
-    ("name: x\nbase: BASE\nmonte_carlo: {samples: 2, seed: 1, keys: {controller.c1: {normal: [1, -2]}}}\n",
-     "standard deviation must be > 0"),
-    ("name: x\nbase: BASE\nmonte_carlo: {samples: 0, seed: 1, keys: {controller.c1: {choice: [1]}}}\n",
-     "monte_carlo.samples: must be >= 1"),
-    ("name: x\nbase: BASE\ngrid: {controller.c1: [20]}\npass: {rms_ratio: -1}\n",
-     "pass.rms_ratio: must be > 0"),
+    (
+        "name: x\nbase: BASE\nmonte_carlo: {samples: 2, seed: 1, keys: {controller.c1: {gauss: [1, 2]}}}\n",
+        "monte_carlo.keys.controller.c1.gauss: unknown distribution",
+    ),
+    (
+        "name: x\nbase: BASE\nmonte_carlo: {samples: 2, seed: 1, keys: {controller.c1: {normal: [1, -2]}}}\n",
+        "standard deviation must be > 0",
+    ),
+    (
+        "name: x\nbase: BASE\nmonte_carlo: {samples: 0, seed: 1, keys: {controller.c1: {choice: [1]}}}\n",
+        "monte_carlo.samples: must be >= 1",
+    ),
+    (
+        "name: x\nbase: BASE\ngrid: {controller.c1: [20]}\npass: {rms_ratio: -1}\n",
+        "pass.rms_ratio: must be > 0",
+    ),
     ("name: x\nbase: BASE\ngrid: {controller.c1: [20]}\nkeep: some\n", "keep: must be none, all or"),
     ("name: x\nbase: BASE\ngrid: {controller.c1: [20]}\nfoo: 1\n", "foo: unknown key"),
     ("name: x\nbase: BASE\ngrid: {a.b: [1, 2, 3], c.d: [1, 2, 3]}\n" + "", "a: unknown key"),
@@ -203,8 +254,12 @@ def test_bad_sweep_files_give_one_line_and_write_nothing(base, tmp_path, capsys,
 
 
 def test_an_existing_folder_is_never_overwritten(base, tmp_path, capsys):
-    f = _sweep(tmp_path, base, grid={"controller.c1": [20]}, monte_carlo={
-        "samples": 1, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}})
+    f = _sweep(
+        tmp_path,
+        base,
+        grid={"controller.c1": [20]},
+        monte_carlo={"samples": 1, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}},
+    )
     (tmp_path / "busy").mkdir()
     (tmp_path / "busy" / "precious.txt").write_text("mine")
     assert main(["sweep", str(f), "--out", str(tmp_path / "busy"), "--quiet"]) == 2
@@ -216,8 +271,14 @@ def test_an_existing_folder_is_never_overwritten(base, tmp_path, capsys):
 
 
 def test_a_worker_reuses_its_plant_with_the_same_result(base, tmp_path):
-    spec = load_sweep(_sweep(tmp_path, base, grid={"controller.c1": [20, 23]}, monte_carlo={
-        "samples": 1, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}}))
+    spec = load_sweep(
+        _sweep(
+            tmp_path,
+            base,
+            grid={"controller.c1": [20, 23]},
+            monte_carlo={"samples": 1, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}},
+        )
+    )
     cases = spec.cases()
     warm = [case_mod.run_case(c.scenario.data, "x", None, spec.criteria) for c in cases]
     case_mod._LOCAL.plant = None
@@ -227,12 +288,17 @@ def test_a_worker_reuses_its_plant_with_the_same_result(base, tmp_path):
 
 def test_cases_that_build_the_same_plant_run_together_with_the_same_bytes(base, tmp_path, monkeypatch):
     # the plant's key varies fastest in the grid: in case order, every case would build its plant
-    f = _sweep(tmp_path, base, grid={"controller.c1": [20, 23], "plant.params.M_delta": [1.0, 1.36]},
-               monte_carlo={"samples": 1, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}})
+    f = _sweep(
+        tmp_path,
+        base,
+        grid={"controller.c1": [20, 23], "plant.params.M_delta": [1.0, 1.36]},
+        monte_carlo={"samples": 1, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}},
+    )
     builds = []
     real = case_mod.build_plant
     monkeypatch.setattr(case_mod, "build_plant", lambda *a: builds.append(1) or real(*a))
     from ailc.batch import sweep as run_mod  # (ailc.sweep is the API's function)
+
     for name, key in (("grouped", run_mod.plant_key), ("in_order", lambda s: str(id(s)))):
         monkeypatch.setattr(run_mod, "plant_key", key)
         case_mod._LOCAL.plant, builds[:] = None, []
@@ -243,7 +309,7 @@ def test_cases_that_build_the_same_plant_run_together_with_the_same_bytes(base, 
 
 
 def test_without_dask_the_error_names_the_extra(base, tmp_path, capsys, monkeypatch):
-    monkeypatch.setitem(sys.modules, "distributed", None)          # import distributed -> ImportError
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed -> ImportError
     f = _sweep(tmp_path, base)
     assert main(["sweep", str(f), "--out", str(tmp_path / "s"), "--dask", "local:2", "--quiet"]) == 2
     err = capsys.readouterr().err
@@ -274,8 +340,12 @@ def test_controller_type_is_a_sweep_axis_like_any_key(base, tmp_path):
 def test_a_sweep_folder_in_use_is_refused(base, tmp_path, capsys):
     from ailc.flying.store import hold_folder
 
-    f = _sweep(tmp_path, base, grid={"controller.c1": [20]}, monte_carlo={
-        "samples": 1, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}})
+    f = _sweep(
+        tmp_path,
+        base,
+        grid={"controller.c1": [20]},
+        monte_carlo={"samples": 1, "seed": 1, "keys": {"controller.c2": {"choice": [3]}}},
+    )
     assert main(["sweep", str(f), "--out", str(tmp_path / "s"), "--workers", "1", "--quiet"]) == 0
     lock = hold_folder(tmp_path / "s", "sweep")
     try:

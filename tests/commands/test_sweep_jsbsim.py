@@ -23,9 +23,16 @@ def sweep(tmp_path):
     base["controller"]["rbf"]["time"]["range"] = [0.0, 2.0]
     (tmp_path / "base.yaml").write_text(yaml.safe_dump(base))
     f = tmp_path / "sweep.yaml"
-    f.write_text(yaml.safe_dump({"name": "j", "base": "base.yaml",
-                                 "grid": {"controller.c1": [1.8, 2.2], "reference.amplitude": [0.04, 0.05]},
-                                 "pass": {"rms_ratio": 2.0}}))
+    f.write_text(
+        yaml.safe_dump(
+            {
+                "name": "j",
+                "base": "base.yaml",
+                "grid": {"controller.c1": [1.8, 2.2], "reference.amplitude": [0.04, 0.05]},
+                "pass": {"rms_ratio": 2.0},
+            }
+        )
+    )
     return f
 
 

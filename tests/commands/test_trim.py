@@ -31,23 +31,26 @@ def _speeds(text):
 def test_list_range_and_both():
     assert _speeds("150,200,250") == (150.0, 200.0, 250.0)
     assert _speeds("60:120:10") == (60.0, 70.0, 80.0, 90.0, 100.0, 110.0, 120.0)
-    assert _speeds("60:125:10")[-1] == 120.0                 # stop included only when reached
-    assert _speeds(" 80, 150:250:50 ,200") == (80.0, 150.0, 200.0, 250.0)   # sorted, distinct
+    assert _speeds("60:125:10")[-1] == 120.0  # stop included only when reached
+    assert _speeds(" 80, 150:250:50 ,200") == (80.0, 150.0, 200.0, 250.0)  # sorted, distinct
     assert _speeds("1.5:2.0:0.25") == (1.5, 1.75, 2.0)
     assert _speeds("200") == (200.0,)
 
 
-@pytest.mark.parametrize("text, match", [
-    ("", r"--speeds: must not be empty"),
-    ("fast", r"--speeds: 'fast' is not a number or a range"),
-    ("150,,200", r"--speeds: '' is not a number or a range"),
-    ("120:60:10", r"a range needs step > 0 and stop >= start"),
-    ("60:120:0", r"a range needs step > 0"),
-    ("60:120", r"'60:120' is not a number or a range"),
-    ("0,100", r"--speeds: 0 m/s is outside \[1, 1000\] m/s"),
-    ("nan", r"outside \[1, 1000\]"),
-    (f"1:{GRID_MOST + 5}:1", rf"more than {GRID_MOST} values"),
-])
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("", r"--speeds: must not be empty"),
+        ("fast", r"--speeds: 'fast' is not a number or a range"),
+        ("150,,200", r"--speeds: '' is not a number or a range"),
+        ("120:60:10", r"a range needs step > 0 and stop >= start"),
+        ("60:120:0", r"a range needs step > 0"),
+        ("60:120", r"'60:120' is not a number or a range"),
+        ("0,100", r"--speeds: 0 m/s is outside \[1, 1000\] m/s"),
+        ("nan", r"outside \[1, 1000\]"),
+        (f"1:{GRID_MOST + 5}:1", rf"more than {GRID_MOST} values"),
+    ],
+)
 def test_bad_grid_is_a_one_line_error(text, match):
     with pytest.raises(AILCError, match=match) as info:
         _speeds(text)
@@ -67,8 +70,13 @@ def test_default_grid_is_around_the_condition():
     assert 200.0 in g.speeds_mps and 20000.0 in g.altitudes_ft
     assert min(g.speeds_mps) < 200.0 < max(g.speeds_mps) and len(g.speeds_mps) == 7
     assert min(g.altitudes_ft) == 0.0 and max(g.altitudes_ft) == 40000.0
-    assert default_grid(200.0, 20000.0, floor_ft=3281.0).altitudes_ft == (4000.0, 10000.0, 20000.0, 30000.0,
-                                                                        40000.0)
+    assert default_grid(200.0, 20000.0, floor_ft=3281.0).altitudes_ft == (
+        4000.0,
+        10000.0,
+        20000.0,
+        30000.0,
+        40000.0,
+    )
     low = default_grid(50.0, 4000.0)
     assert all(v > 0 for v in low.speeds_mps) and 50.0 in low.speeds_mps and 4000.0 in low.altitudes_ft
     t = MapTarget("p.yaml", 200.0, 20000.0, 0.0, Assumption3(), "")
@@ -78,8 +86,18 @@ def test_default_grid_is_around_the_condition():
 
 
 def _point(v, h, la, md, usable=True):
-    return TrimResult(v, h, True, usable, 0.02, 0.01, 0.6, 0.0, "" if usable else "refused",
-                      ModelParams(Lbar_a=la, M_delta=md))
+    return TrimResult(
+        v,
+        h,
+        True,
+        usable,
+        0.02,
+        0.01,
+        0.6,
+        0.0,
+        "" if usable else "refused",
+        ModelParams(Lbar_a=la, M_delta=md),
+    )
 
 
 def test_covering_box_has_the_margin_and_skips_unusable_points():
@@ -122,16 +140,20 @@ def test_cli_grid_errors_come_before_any_work(capsys):
 
 
 def test_trim_report_parser():
-    jsbsim_fdm = pytest.importorskip("jsbsim_bridge.fdm")     # the parser lives beside the FDM
-    text = ("  Longitudinal Trim\n  Sorry, udot doesn't appear to be trimmable\n\n  Trim failed\n"
-            "  Angle of Attack     : 1.1    wdot : 6.39e+00  Tolerance: 1e-03  Failed\n"
-            "  Throttle            : 1      udot : -3.03e+00 Tolerance: 1e-03  Failed\n"
-            "  Pitch Trim          : -1     qdot : 1.83e+00  Tolerance: 1e-04  Failed\n")
+    jsbsim_fdm = pytest.importorskip("jsbsim_bridge.fdm")  # the parser lives beside the FDM
+    text = (
+        "  Longitudinal Trim\n  Sorry, udot doesn't appear to be trimmable\n\n  Trim failed\n"
+        "  Angle of Attack     : 1.1    wdot : 6.39e+00  Tolerance: 1e-03  Failed\n"
+        "  Throttle            : 1      udot : -3.03e+00 Tolerance: 1e-03  Failed\n"
+        "  Pitch Trim          : -1     qdot : 1.83e+00  Tolerance: 1e-04  Failed\n"
+    )
     untrimmable, axes = jsbsim_fdm.parse_trim_report(text)
     assert untrimmable == ["udot"]
     assert [(a.control, a.value, a.state, a.passed) for a in axes] == [
-        ("Angle of Attack", 1.1, "wdot", False), ("Throttle", 1.0, "udot", False),
-        ("Pitch Trim", -1.0, "qdot", False)]
+        ("Angle of Attack", 1.1, "wdot", False),
+        ("Throttle", 1.0, "udot", False),
+        ("Pitch Trim", -1.0, "qdot", False),
+    ]
     reason = jsbsim_fdm.trim_failure_reason(text)
     assert reason.startswith("thrust cannot balance the drag (udot not trimmable; throttle ended at 1)")
     assert "throttle at full (1): not enough thrust" in reason

@@ -27,8 +27,24 @@ def _rows(path):
 
 def test_trim_map_737_trims_and_says_why_not(tmp_path, capsys):
     out = tmp_path / "tm"
-    assert main(["trim", "737", "--speeds", "80,200", "--altitudes", "20000", "--out", str(out),
-                 "--workers", "1", "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "trim",
+                "737",
+                "--speeds",
+                "80,200",
+                "--altitudes",
+                "20000",
+                "--out",
+                str(out),
+                "--workers",
+                "1",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     printed = capsys.readouterr().out
     assert "alpha, deg at trim" in printed and f"{out}/report.md: 1 of 2 grid points trim" in printed
     assert json.loads((out / "run.json").read_text())["kind"] == "trim"
@@ -39,15 +55,16 @@ def test_trim_map_737_trims_and_says_why_not(tmp_path, capsys):
     assert slow["reason"].startswith("lift cannot balance the weight (wdot not trimmable")
     assert math.isnan(float(slow["alpha_rad"]))
     assert (ok["trimmed"], ok["usable"], ok["reason"]) == ("yes", "yes", "")
-    assert math.degrees(float(ok["alpha_rad"])) == pytest.approx(1.867, abs=0.01)      # shared notes
+    assert math.degrees(float(ok["alpha_rad"])) == pytest.approx(1.867, abs=0.01)  # shared notes
     assert 0.0 < float(ok["throttle"]) < 1.0
     report = (out / "report.md").read_text()
     assert "1 of 2 points cannot be flown" in report and "lift cannot balance the weight" in report
 
 
 def test_trimmed_but_outside_the_envelope_is_refused_with_the_reason():
-    r = plant_class("jsbsim").trim_condition({"aircraft": "737", "overrides": {
-        "envelope": {"alpha_max_rad": 0.03}}}, 200.0, 20000.0)     # trims at alpha 0.0326 rad
+    r = plant_class("jsbsim").trim_condition(
+        {"aircraft": "737", "overrides": {"envelope": {"alpha_max_rad": 0.03}}}, 200.0, 20000.0
+    )  # trims at alpha 0.0326 rad
     assert (r.trimmed, r.usable) == (True, False)
     assert r.alpha_rad == pytest.approx(0.0326, abs=1e-3)
     assert r.reason.startswith("starts outside its envelope: alpha 0.033 rad above")
@@ -69,15 +86,34 @@ def test_failed_trim_error_carries_the_reason():
     from jsbsim_bridge import JSBSimPlant
 
     over = {"flight_condition": {"VT_mps": 300.0}, "envelope": {"speed_max_mps": 350.0}}
-    with pytest.raises(AILCError, match=r"could not trim the 737 at VT 300 m/s, 20000 ft, gamma 0 deg "
-                                        r"\(thrust cannot balance the drag \(udot not trimmable.*`ailc trim"):
+    with pytest.raises(
+        AILCError,
+        match=r"could not trim the 737 at VT 300 m/s, 20000 ft, gamma 0 deg "
+        r"\(thrust cannot balance the drag \(udot not trimmable.*`ailc trim",
+    ):
         JSBSimPlant.from_config({"aircraft": "737", "overrides": over}, dt=1 / 120, run_dir=None, source="s")
 
 
 def test_envelope_map_2x2(tmp_path, capsys):
     out = tmp_path / "env"
-    assert main(["envelope", "737", "--speeds", "180,220", "--altitudes", "15000,25000", "--out", str(out),
-                 "--workers", "1", "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "envelope",
+                "737",
+                "--speeds",
+                "180,220",
+                "--altitudes",
+                "15000,25000",
+                "--out",
+                str(out),
+                "--workers",
+                "1",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     assert "short-period omega_n" in capsys.readouterr().out
     rows = _rows(out / "envelope_map.csv")
     assert len(rows) == 4 and all(r["usable"] == "yes" for r in rows)
@@ -93,7 +129,8 @@ def test_envelope_map_2x2(tmp_path, capsys):
     env = json.loads((out / "envelope.json").read_text())
     a1 = [float(r["Lbar_a"]) for r in rows]
     assert env["box"]["a1_min"] == pytest.approx(0.9 * min(a1)) and env["box"]["a1_max"] == pytest.approx(
-        1.1 * max(a1))
+        1.1 * max(a1)
+    )
     assert env["profile_bounds"] == {"a1_min": 0.385, "a1_max": 0.897, "a3_min": 1.46, "a3_max": 3.42}
     assert any("profile's box" in w for w in env["verdict"])
     assert (out / "envelope_map.png").is_file()
@@ -104,7 +141,7 @@ def test_map_folder_contract(tmp_path, capsys):
     args = ["trim", "737", "--speeds", "200", "--altitudes", "20000", "--out", str(out), "--quiet"]
     assert main(args) == 0
     (out / "mine.txt").write_text("stale")
-    assert main(args) == 0                               # a trim folder is replaced as a whole
+    assert main(args) == 0  # a trim folder is replaced as a whole
     assert not (out / "mine.txt").exists()
     assert main(["envelope", "737", "--speeds", "200", "--altitudes", "20000", "--out", str(out)]) == 2
     assert "an ailc trim folder, not a envelope folder" in capsys.readouterr().err
@@ -117,9 +154,13 @@ def test_map_folder_contract(tmp_path, capsys):
 
 def test_map_of_a_scenario_and_of_a_non_jsbsim_one(tmp_path, capsys):
     out = tmp_path / "tm"
-    assert main(["trim", "jsbsim_737", "--speeds", "200", "--altitudes", "20000", "--out", str(out),
-                 "--quiet"]) == 0
+    assert (
+        main(["trim", "jsbsim_737", "--speeds", "200", "--altitudes", "20000", "--out", str(out), "--quiet"])
+        == 0
+    )
     assert _rows(out / "trim_map.csv")[0]["usable"] == "yes"
     assert main(["trim", "paper", "--speeds", "200", "--out", str(tmp_path / "p")]) == 2
-    assert "a reduced scenario; ailc trim and ailc envelope map a JSBSim aircraft profile" in \
-        capsys.readouterr().err
+    assert (
+        "a reduced scenario; ailc trim and ailc envelope map a JSBSim aircraft profile"
+        in capsys.readouterr().err
+    )

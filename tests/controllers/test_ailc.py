@@ -16,13 +16,30 @@ from ailc.plants.reduced import ReducedPlant
 
 def small_config(**kw):
     n = 3
-    base = dict(c1=2.0, c2=3.0, c3=4.0, G1=np.array([1.0, 2.0, 3.0]), G2=5.0, G3=0.7,
-                G4=np.array([0.5, 0.5, 0.5]), G5=6.0, G6=np.array([4.0, 1.0, 2.0]), G7=7.0, G8=0.9, nodes=n,
-                ranges={"gamma": (-1, 1), "alpha": (-0.5, 0.5), "q": (-2, 2)},
-                widths={"gamma": 0.8, "alpha": 0.4, "q": 1.5},
-                w1_0=np.array([0.1, -0.2, 0.3]), w2_0=np.array([0.05, 0.0, -0.05]),
-                w3_0=np.array([1.0, 0.5, -0.5]),
-                S_0=(0.2, 0.3, 0.4), P_0=(0.6, 0.8), delta_a=2.0, delta_l=2, derivative="difference")
+    base = dict(
+        c1=2.0,
+        c2=3.0,
+        c3=4.0,
+        G1=np.array([1.0, 2.0, 3.0]),
+        G2=5.0,
+        G3=0.7,
+        G4=np.array([0.5, 0.5, 0.5]),
+        G5=6.0,
+        G6=np.array([4.0, 1.0, 2.0]),
+        G7=7.0,
+        G8=0.9,
+        nodes=n,
+        ranges={"gamma": (-1, 1), "alpha": (-0.5, 0.5), "q": (-2, 2)},
+        widths={"gamma": 0.8, "alpha": 0.4, "q": 1.5},
+        w1_0=np.array([0.1, -0.2, 0.3]),
+        w2_0=np.array([0.05, 0.0, -0.05]),
+        w3_0=np.array([1.0, 0.5, -0.5]),
+        S_0=(0.2, 0.3, 0.4),
+        P_0=(0.6, 0.8),
+        delta_a=2.0,
+        delta_l=2,
+        derivative="difference",
+    )
     base.update(kw)
     return AILCConfig(**base)
 
@@ -31,7 +48,7 @@ def test_one_sample_by_hand():
     cfg = small_config()
     dt = 0.01
     ctl = AILC(cfg, dt)
-    ctl.begin_trial(2)                      # Delta_2 = 2 / 4 = 0.5
+    ctl.begin_trial(2)  # Delta_2 = 2 / 4 = 0.5
     inv_d = 2.0
     x, t, yr, yrd = np.array([0.1, 0.05, -0.3]), 0.0, 0.08, 0.9
     w1, w2, w3 = cfg.w1_0, cfg.w2_0, cfg.w3_0
@@ -40,13 +57,13 @@ def test_one_sample_by_hand():
     xi2 = gaussian_basis(x[:2], diagonal_centres(3, [(-1, 1), (-0.5, 0.5)]), [0.8, 0.4])
     xi3 = gaussian_basis(x[1:], diagonal_centres(3, [(-0.5, 0.5), (-2, 2)]), [0.4, 1.5])
     z1 = x[0] - yr
-    a1 = -w1 @ xi1 - inv_d * z1 * S1 - 2.0 * z1 + P1 * yrd          # (21)
+    a1 = -w1 @ xi1 - inv_d * z1 * S1 - 2.0 * z1 + P1 * yrd  # (21)
     z2 = x[1] - a1
-    a1d = 0.0                                                        # first sample of a trial
-    a2 = -w2 @ xi2 - inv_d * z2 * S2 - 3.0 * z2 + a1d - z1           # (22)
+    a1d = 0.0  # first sample of a trial
+    a2 = -w2 @ xi2 - inv_d * z2 * S2 - 3.0 * z2 + a1d - z1  # (22)
     z3 = x[2] - a2
     a2d = 0.0
-    u = -w3 @ xi3 - inv_d * z3 * S3 - 4.0 * z3 + P2 * a2d - z2       # (23)
+    u = -w3 @ xi3 - inv_d * z3 * S3 - 4.0 * z3 + P2 * a2d - z2  # (23)
     row = np.zeros(len(TRACE_LABELS))
     assert ctl.step(x, t, yr, yrd, row) == pytest.approx(u, rel=1e-13)
     assert row[TRACE_LABELS.index("alpha1")] == pytest.approx(a1, rel=1e-13)
@@ -77,12 +94,27 @@ def test_command_filter_tracks_a_ramp_derivative():
     That is s (1 + dt/(2 tau) + ...): the sampled filter's known half-sample lag.
     """
     tau, dt = 0.02, 1e-3
-    ctl = AILC(small_config(derivative="filter", tau=tau, G1=np.full(3, 1e-30), G2=1e-30, G3=1e-30,
-                            G4=np.full(3, 1e-30), G5=1e-30, G6=np.full(3, 1e-30), G7=1e-30, G8=1e-30,
-                            w1_0=np.zeros(3), S_0=(0.0, 0.0, 0.0), P_0=(0.0, 0.0)), dt)
+    ctl = AILC(
+        small_config(
+            derivative="filter",
+            tau=tau,
+            G1=np.full(3, 1e-30),
+            G2=1e-30,
+            G3=1e-30,
+            G4=np.full(3, 1e-30),
+            G5=1e-30,
+            G6=np.full(3, 1e-30),
+            G7=1e-30,
+            G8=1e-30,
+            w1_0=np.zeros(3),
+            S_0=(0.0, 0.0, 0.0),
+            P_0=(0.0, 0.0),
+        ),
+        dt,
+    )
     ctl.begin_trial(1)
     row = np.zeros(len(TRACE_LABELS))
-    for n in range(400):   # alpha1 = -c1 z1 = -2 (0 - yr) = 2 yr, yr = 0.5 t: slope 1.0
+    for n in range(400):  # alpha1 = -c1 z1 = -2 (0 - yr) = 2 yr, yr = 0.5 t: slope 1.0
         t = n * dt
         ctl.step([0.0, 0.0, 0.0], t, 0.5 * t, 0.0, row)
     r = dt / tau
@@ -98,7 +130,7 @@ def test_p_sign_as_printed_flips_the_p_update():
         ctl.begin_trial(1)
         ctl.step([0.1, 0.0, 0.0], 0.0, 0.0, 1.0, rows)
         out[sign] = ctl.split()["P"][0] - 0.6
-    assert out["lyapunov"] == pytest.approx(-out["as_printed"]) and out["lyapunov"] < 0   # z1 > 0, yr_dot > 0
+    assert out["lyapunov"] == pytest.approx(-out["as_printed"]) and out["lyapunov"] < 0  # z1 > 0, yr_dot > 0
 
 
 def test_projection_holds_p_and_s_in_their_boxes():
@@ -116,7 +148,7 @@ def test_time_input_is_appended_to_every_networks_input():
     ranges = {"gamma": (-1, 1), "alpha": (-0.5, 0.5), "q": (-2, 2), "time": (0, 2)}
     widths = {"gamma": 0.8, "alpha": 0.4, "q": 1.5, "time": 0.5}
     cfg = small_config(time_input=True, ranges=ranges, widths=widths)
-    x, yr, yrd, inv_d = np.array([0.1, 0.05, -0.3]), 0.08, 0.9, 0.5      # trial 1: Delta_1 = 2
+    x, yr, yrd, inv_d = np.array([0.1, 0.05, -0.3]), 0.08, 0.9, 0.5  # trial 1: Delta_1 = 2
     (S1, S2, S3), (P1, _) = cfg.S_0, cfg.P_0
 
     def xi(z, names):
@@ -162,4 +194,4 @@ def test_assumption_5_estimates_carry_over_and_plant_resets():
         np.testing.assert_array_equal(x0, [0.0, 0.0, 0.0])
         np.testing.assert_array_equal(trace[0, 1:4], [0.0, 0.0, 0.0])
         ends.append(ctl.estimates())
-        assert not np.array_equal(ends[-1], start)   # it learned something within the trial
+        assert not np.array_equal(ends[-1], start)  # it learned something within the trial

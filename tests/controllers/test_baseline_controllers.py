@@ -45,8 +45,18 @@ def linear(small: dict, kind: str, trials: int, **keys) -> dict:
     """A reduced plant that is its own linear design model: no gravity term (VT huge), no
     constant, no uncertainty; a small faded-in reference."""
     s = copy.deepcopy(small)
-    s["plant"] = {"type": "reduced", "params": {"Lbar_0": 0.0, "Lbar_a": 0.74, "M_alpha": 0.1, "M_q": -0.02,
-                                                "M_delta": 1.36, "VT": 1e9, "g": 9.8}}
+    s["plant"] = {
+        "type": "reduced",
+        "params": {
+            "Lbar_0": 0.0,
+            "Lbar_a": 0.74,
+            "M_alpha": 0.1,
+            "M_q": -0.02,
+            "M_delta": 1.36,
+            "VT": 1e9,
+            "g": 9.8,
+        },
+    }
     s["reference"] = {"amplitude": 0.05, "omega": 1.0, "ramp_tau": 0.3}
     s["trials"] = trials
     return baseline(s, kind, **keys)
@@ -60,16 +70,19 @@ def test_check_controller_passes_for_every_baseline(small, kind):
     check_controller(ctl, s.dt)
 
 
-@pytest.mark.parametrize("kind, key, value, expect", [
-    ("pd_ilc", "learning_gain_p", "big", "controller.learning_gain_p: must be a number"),
-    ("pd_ilc", "lead", -1, "controller.lead: must be >= 0"),
-    ("pd_ilc", "q_cutoff", 0.0, "controller.q_cutoff: must be > 0"),
-    ("pd_ilc", "learning_gain_i", 1.0, "controller.learning_gain_i: unknown key"),
-    ("lqr", "weights", {"gamma": -1.0}, "controller.weights.gamma: must be > 0"),
-    ("lqr", "weights", {"integral": 0}, "controller.weights.integral: must be > 0"),
-    ("lqr", "feedforward", "yes", "controller.feedforward: must be one of model, none"),
-    ("lqr", "model", {"Lbar_a": 0.7}, "controller.model.M_alpha: is required"),
-])
+@pytest.mark.parametrize(
+    "kind, key, value, expect",
+    [
+        ("pd_ilc", "learning_gain_p", "big", "controller.learning_gain_p: must be a number"),
+        ("pd_ilc", "lead", -1, "controller.lead: must be >= 0"),
+        ("pd_ilc", "q_cutoff", 0.0, "controller.q_cutoff: must be > 0"),
+        ("pd_ilc", "learning_gain_i", 1.0, "controller.learning_gain_i: unknown key"),
+        ("lqr", "weights", {"gamma": -1.0}, "controller.weights.gamma: must be > 0"),
+        ("lqr", "weights", {"integral": 0}, "controller.weights.integral: must be > 0"),
+        ("lqr", "feedforward", "yes", "controller.feedforward: must be one of model, none"),
+        ("lqr", "model", {"Lbar_a": 0.7}, "controller.model.M_alpha: is required"),
+    ],
+)
 def test_bad_controller_keys_give_the_one_line_error(small, chdir_tmp, capsys, kind, key, value, expect):
     data = baseline(small, kind, **{key: value})
     with pytest.raises(ScenarioError, match=expect.replace(".", r"\.")):
@@ -102,15 +115,16 @@ def test_no_learning_trials_are_identical(small):
 
 
 def test_lqr_gains_are_scipys_and_the_closed_loop_is_stable(small):
-    s = parse_scenario(baseline(small, "lqr", weights={"gamma": 1e4, "alpha": 1.0, "q": 0.5, "integral": 1e3,
-                                                       "u": 2.0}))
+    s = parse_scenario(
+        baseline(small, "lqr", weights={"gamma": 1e4, "alpha": 1.0, "q": 0.5, "integral": 1e3, "u": 2.0})
+    )
     ctl = controller_class("lqr").build(s.controller, s.dt, Assumption3())
     m, dt = ModelParams(**small["plant"]["params"]), s.dt
     A = np.array([[0, m.Lbar_a, 0], [0, -m.Lbar_a, 1], [0, m.M_alpha, m.M_q]])
     B = np.array([[0], [0], [m.M_delta]])
     np.testing.assert_array_equal(state_space(m)[0], A)
     Ad, Bd, *_ = scipy.signal.cont2discrete((A, B, np.eye(3), np.zeros((3, 1))), dt)
-    np.testing.assert_array_equal(ctl.design.Ad, Ad)      # linear_design.zoh: scipy's operations exactly
+    np.testing.assert_array_equal(ctl.design.Ad, Ad)  # linear_design.zoh: scipy's operations exactly
     np.testing.assert_array_equal(ctl.design.Bd, Bd)
     Aa = np.vstack([np.hstack([Ad, np.zeros((3, 1))]), [[dt, 0, 0, 1]]])
     Ba = np.vstack([Bd, [[0]]])
@@ -139,7 +153,7 @@ def test_pd_ilc_converges_monotonically_when_the_condition_holds(small):
     assert r.success and np.all(r.column("ilc_rho") < 1)
     assert np.all(np.diff(rms) < 0), rms
     assert rms[-1] < 0.2 * rms[0]
-    assert np.all(np.diff(r.column("uff_change")[1:]) < 0)    # the updates shrink: a contraction
+    assert np.all(np.diff(r.column("uff_change")[1:]) < 0)  # the updates shrink: a contraction
     assert mx[-1] < mx[0]
 
 
@@ -193,9 +207,9 @@ def test_bryson_weights_come_from_the_basis_by_the_stated_rule():
     b = Basis.from_mapping(BASIS)
     w, rules = design_weights({}, b, integral=True)
     tol = GAMMA_TOLERANCE * 0.05
-    assert w.gamma == pytest.approx(1 / tol ** 2) and w.integral == pytest.approx(1 / (tol * 3.0) ** 2)
-    assert w.alpha == pytest.approx(1 / 0.02 ** 2) and w.q == pytest.approx(1 / 0.03 ** 2)
-    assert w.u == pytest.approx(1 / 0.25 ** 2)                     # the shorter side of the travel
+    assert w.gamma == pytest.approx(1 / tol**2) and w.integral == pytest.approx(1 / (tol * 3.0) ** 2)
+    assert w.alpha == pytest.approx(1 / 0.02**2) and w.q == pytest.approx(1 / 0.03**2)
+    assert w.u == pytest.approx(1 / 0.25**2)  # the shorter side of the travel
     assert "shorter side" in rules["u"] and "peak deviation" in rules["gamma"]
     # a weight given replaces its rule; no travel: U_ASK_FACTOR x the u the reference asks
     w2, rules2 = design_weights({"q": 7.0}, Basis.from_mapping({**BASIS, "u_range": None}), integral=False)
@@ -224,8 +238,11 @@ def test_design_basis_of_a_sine_is_the_references_own_scales(small):
     assert b.u_range is None and b.u_ask > 0
     section = baseline_section(scen, "lqr", facts)
     assert section["basis"] == b.as_dict() and section["model"] == facts.model.as_dict()
-    assert controller_class("lqr").build(parse_scenario({**s, "controller": section}).controller,
-                                         0.001, Assumption3()).design.stable
+    assert (
+        controller_class("lqr")
+        .build(parse_scenario({**s, "controller": section}).controller, 0.001, Assumption3())
+        .design.stable
+    )
 
 
 # --- pid: the classical autopilot ---------------------------------------------------------------
@@ -237,11 +254,15 @@ def _zeta(m: ModelParams, k: float) -> float:
     return ModelParams(**{**m.as_dict(), "M_q": m.M_q - m.M_delta * k}).short_period()[1]
 
 
-@pytest.mark.parametrize("model, case", [
-    (JET, "brought to"),                                                # 737-like: zeta 0.46 -> 0.7
-    (ModelParams(), "least damping"),                                   # the paper's unstable airframe
-    (ModelParams(Lbar_a=1.0, M_alpha=-1.0, M_q=-3.0, M_delta=2.0), "without it"),   # damped enough
-], ids=["jet", "paper", "damped"])
+@pytest.mark.parametrize(
+    "model, case",
+    [
+        (JET, "brought to"),  # 737-like: zeta 0.46 -> 0.7
+        (ModelParams(), "least damping"),  # the paper's unstable airframe
+        (ModelParams(Lbar_a=1.0, M_alpha=-1.0, M_q=-3.0, M_delta=2.0), "without it"),  # damped enough
+    ],
+    ids=["jet", "paper", "damped"],
+)
 def test_pitch_damper_rule(model, case):
     k, why = damper_gain(model, DAMPING)
     assert case in why
@@ -286,8 +307,11 @@ def test_pid_law_sample_by_sample_and_its_anti_windup(small):
     """u_lin = u_ff - (K_p z1 + K_i xi + K_q (q - q_r)) at every sample, u = u_lin clipped to the
     travel, and xi integrates z1 except while u_lin is beyond the travel and z1 pushes it further."""
     s = copy.deepcopy(small)
-    s["controller"] = {"type": "pid", "model": dict(s["plant"]["params"]),
-                       "basis": {**BASIS, "u_range": [-2.0, 1.5]}}
+    s["controller"] = {
+        "type": "pid",
+        "model": dict(s["plant"]["params"]),
+        "basis": {**BASIS, "u_range": [-2.0, 1.5]},
+    }
     s["trials"] = 1
     r = run_campaign(parse_scenario(s))
     tr = r.traces[1]
@@ -298,7 +322,7 @@ def test_pid_law_sample_by_sample_and_its_anti_windup(small):
     np.testing.assert_allclose(col["u_lin"], want, rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(col["u"], np.clip(col["u_lin"], -2.0, 1.5))
     sat = (col["u_lin"] > 1.5) | (col["u_lin"] < -2.0)
-    assert sat.sum() > 10 and not sat.all()                  # the travel is reached, and left again
+    assert sat.sum() > 10 and not sat.all()  # the travel is reached, and left again
     push = -d.K_i * col["z1"]
     held = ((col["u_lin"] > 1.5) & (push > 0)) | ((col["u_lin"] < -2.0) & (push < 0))
     step = np.diff(col["xi"])

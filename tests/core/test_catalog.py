@@ -35,9 +35,9 @@ def test_a_profile_path_is_read_from_the_scenarios_folder(chdir_tmp):
     (chdir_tmp / "deep" / "planes").mkdir(parents=True)
     (chdir_tmp / "deep" / "planes" / "mine.yaml").write_text((REPO / "aircraft" / "A320.yaml").read_text())
     f = write_yaml(chdir_tmp / "deep" / "s.yaml", jsbsim_scenario("planes/mine.yaml"))
-    os.chdir(chdir_tmp / "deep" / "planes")          # the current folder plays no part
+    os.chdir(chdir_tmp / "deep" / "planes")  # the current folder plays no part
     s = load_scenario(f)
-    assert s.plant["aircraft"] == str(chdir_tmp / "deep" / "planes" / "mine.yaml")    # absolute from here on
+    assert s.plant["aircraft"] == str(chdir_tmp / "deep" / "planes" / "mine.yaml")  # absolute from here on
     assert load_scenario(f).resume_digest() == s.resume_digest()
 
 
@@ -57,9 +57,10 @@ def test_a_missing_profile_names_the_path_it_tried_and_the_shipped_name(chdir_tm
 def test_an_unknown_shipped_name_lists_what_ships(chdir_tmp, capsys):
     f = write_yaml(chdir_tmp / "s.yaml", jsbsim_scenario("747"))
     assert main(["validate", str(f)]) == 2
-    assert "plant.aircraft: no shipped aircraft profile '747' (shipped: 737, A320, c172x, f16, " \
-        "global5000" in \
-        capsys.readouterr().err
+    assert (
+        "plant.aircraft: no shipped aircraft profile '747' (shipped: 737, A320, c172x, f16, "
+        "global5000" in capsys.readouterr().err
+    )
 
 
 def test_a_shipped_scenario_runs_by_name_from_an_empty_folder(chdir_tmp, capsys):
@@ -68,7 +69,7 @@ def test_a_shipped_scenario_runs_by_name_from_an_empty_folder(chdir_tmp, capsys)
     assert (run / "trials.csv").is_file() and (run / "run.json").is_file()
     report = (run / "report.md").read_text()
     assert f"scenario file: `{REPO / 'scenarios' / 'paper_tuned.yaml'}`" in report
-    os.chdir(run)                                     # resume reads the copy with the original's folder
+    os.chdir(run)  # resume reads the copy with the original's folder
     assert main(["run", "--resume", ".", "--trials", "2", "--quiet"]) == 0
 
 
@@ -98,26 +99,48 @@ def test_a_plain_install_runs_a_shipped_scenario_by_name(tmp_path):
     checkout's editable hook is not active there, and the test checks where ailc comes from).
     """
     wheels = tmp_path / "wheels"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(REPO)],
-                   check=True, capture_output=True)
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(REPO)],
+        check=True,
+        capture_output=True,
+    )
     env_dir = tmp_path / "venv"
     venv.create(env_dir, with_pip=True)
     py = env_dir / "bin" / "python"
     # (without PYTHONPATH: a checkout on it, with its egg-info, would make pip skip the wheel as installed)
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
-    subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps", *map(str, wheels.glob("*.whl"))],
-                   check=True, capture_output=True, env=env)
-    site = subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
-                          capture_output=True, text=True, check=True).stdout.strip()
-    deps = os.path.dirname(os.path.dirname(yaml.__file__))       # where this environment's packages are
+    subprocess.run(
+        [str(py), "-m", "pip", "install", "-q", "--no-deps", *map(str, wheels.glob("*.whl"))],
+        check=True,
+        capture_output=True,
+        env=env,
+    )
+    site = subprocess.run(
+        [str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.strip()
+    deps = os.path.dirname(os.path.dirname(yaml.__file__))  # where this environment's packages are
     pathlib.Path(site, "borrowed_dependencies.pth").write_text(deps + "\n")
     work = tmp_path / "work"
     work.mkdir()
-    where = subprocess.run([str(py), "-c", "import ailc; print(ailc.__file__)"], cwd=work, env=env,
-                           capture_output=True, text=True, check=True).stdout
-    assert str(env_dir) in where                                   # the installed copy, not the checkout
-    r = subprocess.run([str(py), "-m", "ailc", "run", "paper_tuned", "--trials", "1", "--quiet"], cwd=work,
-                       env=env, capture_output=True, text=True)
+    where = subprocess.run(
+        [str(py), "-c", "import ailc; print(ailc.__file__)"],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    assert str(env_dir) in where  # the installed copy, not the checkout
+    r = subprocess.run(
+        [str(py), "-m", "ailc", "run", "paper_tuned", "--trials", "1", "--quiet"],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0, r.stderr
     assert (work / "runs" / "paper_tuned" / "report.md").is_file()
     # (JSBSim itself finds its data only in an environment of its own, not borrowed: the

@@ -15,7 +15,7 @@ from ailc.core import interrupt
 
 def _callback(n_signals: int) -> None:
     for _ in range(n_signals):
-        os.kill(os.getpid(), signal.SIGINT)     # handled at the next bytecode: inside this callback
+        os.kill(os.getpid(), signal.SIGINT)  # handled at the next bytecode: inside this callback
         time.sleep(0.001)
 
 
@@ -33,8 +33,8 @@ def test_signals_in_a_callback_are_delivered_once_after_it(monkeypatch):
     monkeypatch.setattr(interrupt.threading, "Timer", CountingTimer)
     with pytest.raises(interrupt.Interrupted) as err:
         with interrupt.signals_as_exceptions():
-            _callback(5)                          # nothing is raised in here
+            _callback(5)  # nothing is raised in here
             returned = True
-            time.sleep(2.0)                       # the re-delivered signal lands here
+            time.sleep(2.0)  # the re-delivered signal lands here
     assert returned and err.value.exit_code == 130
-    assert len(started) == 1                      # five signals, one re-delivery
+    assert len(started) == 1  # five signals, one re-delivery

@@ -26,13 +26,13 @@ def test_the_pace_leaves_out_each_workers_first_item():
     pace = progress.Pace(workers=2)
     for t in (15.0, 15.1):
         pace.done(t)
-        assert pace.left(6) is None                 # only the start-up known yet
+        assert pace.left(6) is None  # only the start-up known yet
     pace.done(25.0)
     assert pace.left(5) == pytest.approx(25.0)
     pace.done(25.1)
     assert pace.left(4) == pytest.approx(20.0)
     one = progress.Pace(workers=1)
-    for t in (40.0, 41.0, 42.0):                    # a 39 s compile in the first trial, then 1 s each
+    for t in (40.0, 41.0, 42.0):  # a 39 s compile in the first trial, then 1 s each
         one.done(t)
     assert one.left(10) == pytest.approx(10.0)
 
@@ -55,7 +55,7 @@ def test_phases_are_said_when_shown_and_only_the_workers_own_in_a_worker(capsys,
         assert os.environ[progress.ENV] == str(os.getpid())
         with progress.showing(False):
             progress.phase("quiet inside")
-    monkeypatch.setenv(progress.ENV, "1")             # a worker: another process switched it on
+    monkeypatch.setenv(progress.ENV, "1")  # a worker: another process switched it on
     progress.phase("the parent's phase")
     progress.phase("compiling", workers=True)
     assert capsys.readouterr().err.splitlines() == ["loading", f"worker {os.getpid()}: compiling"]
@@ -80,7 +80,7 @@ def test_compiling_is_said_when_numba_compiles_and_not_when_it_loads_its_cache(t
         first = capsys.readouterr().err
         sys.modules.pop("k1", None)
         monkeypatch.setattr(jit._LISTENER, "said", False)
-        assert _kernel_module(tmp_path, "k1").twice(3.0) == 6.0       # the cache written by the first
+        assert _kernel_module(tmp_path, "k1").twice(3.0) == 6.0  # the cache written by the first
         second = capsys.readouterr().err
     assert first.startswith("compiling the kernels (numba; once after an install") and second == ""
 
@@ -93,7 +93,7 @@ def test_quiet_says_nothing_and_a_run_says_its_trials(tmp_path, chdir_tmp, capsy
     assert main(["run", str(f), "--out", "v"]) == 0
     err = capsys.readouterr().err
     assert "trial 1/2" in err and "trial 2/2" in err and "drawing 8 figures for the report" in err
-    ailc.run(f, out="api")                           # the API: silent by default
+    ailc.run(f, out="api")  # the API: silent by default
     assert capsys.readouterr().err == ""
     ailc.run(f, progress=True)
     assert "trial 2/2" in capsys.readouterr().err
@@ -108,9 +108,10 @@ def test_version_names_ailc_numpy_numba_and_jsbsim(capsys):
 
 
 def test_validate_tells_the_kinds_apart_by_content(capsys):
-    assert [kind_of(c)[0] for c in ({"base": "x"}, {"model": "737"}, {"model_dir": "m"}, {"plant": {}}, [])] \
-        == ["sweep", "aircraft profile", "aircraft profile", "scenario", "scenario"]
-    assert KINDS[-1][1] == ()                          # the last row takes every other file
+    assert [
+        kind_of(c)[0] for c in ({"base": "x"}, {"model": "737"}, {"model_dir": "m"}, {"plant": {}}, [])
+    ] == ["sweep", "aircraft profile", "aircraft profile", "scenario", "scenario"]
+    assert KINDS[-1][1] == ()  # the last row takes every other file
     assert main(["validate", "paper_tuned_assumption3"]) == 0
     assert "OK (sweep paper_tuned_assumption3: 12 cases of 150 trials" in capsys.readouterr().out
     assert main(["validate", str(REPO / "scenarios" / "paper_tuned.yaml")]) == 0
@@ -123,10 +124,13 @@ def test_validate_builds_and_trims_an_aircraft_profile(capsys):
     assert "OK (aircraft profile: JSBSim 737 built and trimmed" in out.out
 
 
-@pytest.mark.parametrize("arg,said", [
-    ("paper_tuned.yaml", "no such scenario file; did you mean the shipped scenario 'paper_tuned'"),
-    ("paper_tund", "did you mean 'paper_tuned' or 'paper'"),
-])
+@pytest.mark.parametrize(
+    "arg,said",
+    [
+        ("paper_tuned.yaml", "no such scenario file; did you mean the shipped scenario 'paper_tuned'"),
+        ("paper_tund", "did you mean 'paper_tuned' or 'paper'"),
+    ],
+)
 def test_a_missing_scenario_suggests_the_shipped_one(arg, said, chdir_tmp, capsys):
     assert main(["run", arg]) == 2
     err = capsys.readouterr().err
@@ -135,8 +139,11 @@ def test_a_missing_scenario_suggests_the_shipped_one(arg, said, chdir_tmp, capsy
 
 def test_list_aligns_every_description(capsys):
     assert main(["list"]) == 0
-    rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("  ") and
-            not line.startswith("  (")]
+    rows = [
+        line
+        for line in capsys.readouterr().out.splitlines()
+        if line.startswith("  ") and not line.startswith("  (")
+    ]
     starts = {len(line) - len(line[2:].split(" ", 1)[1].lstrip()) for line in rows if " " in line[2:]}
     assert len(rows) > 15 and len(starts) == 1 and all(len(line) <= 110 for line in rows)
 
@@ -146,6 +153,6 @@ def test_to_pandas_says_how_to_install_pandas_when_it_is_missing(monkeypatch):
     from ailc.flying.results import require_pandas
 
     assert require_pandas().__name__ == "pandas"
-    monkeypatch.setitem(sys.modules, "pandas", None)          # as if it were not installed
+    monkeypatch.setitem(sys.modules, "pandas", None)  # as if it were not installed
     with pytest.raises(AILCError, match="to_pandas needs pandas, an optional dependency: pip install pandas"):
         require_pandas()

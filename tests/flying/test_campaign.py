@@ -116,7 +116,7 @@ def test_bad_resume_folder(chdir_tmp, capsys):
 
 
 def test_a_state_beyond_its_bound_stops_the_trial_and_names_it(small, tmp_path):
-    small["divergence"] = {"max_abs_state": [10.0, 0.05, 100.0]}     # alpha may not pass 0.05 rad
+    small["divergence"] = {"max_abs_state": [10.0, 0.05, 100.0]}  # alpha may not pass 0.05 rad
     res = run_campaign(parse_scenario(small), tmp_path)
     row = res.rows[-1]
     assert res.status == "diverged" and res.trials_run == 1

@@ -14,7 +14,7 @@ from conftest import REPO
 from ailc.flying.campaign import run_campaign
 from ailc.scenario.file import parse_scenario
 
-A1, A3 = 0.74, 1.36                      # section 4: a1 = Lbar_a, a3 = M_delta; P1 = 1/a1, P2 = 1/a3
+A1, A3 = 0.74, 1.36  # section 4: a1 = Lbar_a, a3 = M_delta; P1 = 1/a1, P2 = 1/a3
 
 
 def sign_scenario(small, p_sign):

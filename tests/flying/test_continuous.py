@@ -71,16 +71,26 @@ def test_first_derivatives_at_t0_are_the_sampled_kernels(short):
     u = ctl.step(x0, 0.0, ref[0], ref[1], row)
     y = np.concatenate([x0, est0, [row[9], row[10]]]).reshape(-1, 1)
     dy, sig = np.empty_like(y), np.empty((1, 13))
-    continuous_kernel.closed_loop(0.0, y, ref[0], ref[1], work, lay, plant.params.packed(),
-                                  continuous.uncertainty_table(plant.uncertainty), dy, sig)
+    continuous_kernel.closed_loop(
+        0.0,
+        y,
+        ref[0],
+        ref[1],
+        work,
+        lay,
+        plant.params.packed(),
+        continuous.uncertainty_table(plant.uncertainty),
+        dy,
+        sig,
+    )
     assert sig[0, 8] == pytest.approx(u, rel=1e-14)
     np.testing.assert_allclose(sig[0, 5:13], row[5:13], rtol=1e-13, atol=1e-13)
-    rate, increment = dy[3:3 + est0.size, 0], (ctl.estimates() - est0) / s.dt
-    s3 = 3 * 9 + 2                  # S3_hat: the sampled step hits S_max = 1 in one step (rate 1.4e6)
+    rate, increment = dy[3 : 3 + est0.size, 0], (ctl.estimates() - est0) / s.dt
+    s3 = 3 * 9 + 2  # S3_hat: the sampled step hits S_max = 1 in one step (rate 1.4e6)
     assert ctl.estimates()[s3] == 1.0 and rate[s3] * s.dt > 1.0
     keep = np.arange(est0.size) != s3
     np.testing.assert_allclose(rate[keep], increment[keep], rtol=1e-9, atol=1e-9)
-    assert dy[-2, 0] == dy[-1, 0] == 0.0          # the filters start at alpha(0)
+    assert dy[-2, 0] == dy[-1, 0] == 0.0  # the filters start at alpha(0)
 
 
 def test_sampled_mode_converges_to_the_continuous_one_at_first_order(short, reference_run):
@@ -91,16 +101,18 @@ def test_sampled_mode_converges_to_the_continuous_one_at_first_order(short, refe
         errs.append((np.max(np.abs(sx - cx)), np.max(np.abs(ss - cs))))
     errs = np.array(errs)
     assert np.all(np.diff(errs, axis=0) < 0)
-    order = np.log10(errs[1] / errs[2])                 # over the last decade, 0.1 ms -> 0.01 ms
+    order = np.log10(errs[1] / errs[2])  # over the last decade, 0.1 ms -> 0.01 ms
     assert np.all((0.9 < order) & (order < 1.1)), (errs, order)
     assert errs[2, 0] < 0.035 and errs[2, 1] < 0.03
 
 
 def test_continuous_result_does_not_depend_on_tolerance_method_or_grid(short, reference_run):
     cx, cs = _trial2(reference_run)
-    for keys, bound in (({"solver": {"rtol": 1e-10, "atol": 1e-12}}, 1e-5),
-                        ({"solver": {"method": "BDF"}}, 2e-5),
-                        ({"dt": 1e-4}, 1e-10)):
+    for keys, bound in (
+        ({"solver": {"rtol": 1e-10, "atol": 1e-12}}, 1e-5),
+        ({"solver": {"method": "BDF"}}, 2e-5),
+        ({"dt": 1e-4}, 1e-10),
+    ):
         r = _fly(short, mode="continuous", **{"dt": 1e-3, **keys})
         x, e = _trial2(r, 10 if keys.get("dt") == 1e-4 else 1)
         assert np.max(np.abs(x - cx)) < bound and np.max(np.abs(e - cs)) < bound, keys
@@ -136,8 +148,8 @@ def test_a_crossed_bound_stops_the_trial_at_the_crossing(short):
     assert row["reason"].startswith("|u| = 2000 rad reached the divergence bound 2000 rad")
     assert "continuous time" in row["reason"]
     assert abs(last[8]) == pytest.approx(2000.0, rel=1e-6)
-    assert abs(row["stop_time"] - samp.rows[-1]["stop_time"]) < 0.002       # the sampled loop's sample
-    short["divergence"] = {"max_abs_u": 100.0}                                # |u(0)| = 1553: at once
+    assert abs(row["stop_time"] - samp.rows[-1]["stop_time"]) < 0.002  # the sampled loop's sample
+    short["divergence"] = {"max_abs_u": 100.0}  # |u(0)| = 1553: at once
     at_once = _fly(short, mode="continuous")
     assert at_once.rows[-1]["samples"] == 1 and at_once.rows[-1]["stop_time"] == 0.0
 
@@ -171,10 +183,16 @@ def test_bad_time_mode_is_a_one_line_error(small, chdir_tmp, capsys, key, value,
     assert err.count("\n") == 1 and err.startswith(f"{f}: {message}"), err
 
 
-@pytest.mark.parametrize("change,message", [
-    ({"controller.derivative.method": "difference"}, "continuous needs controller.derivative.method: filter"),
-    ({"disturbances": {"sensor": {"noise": 0.001, "seed": 1}}}, "continuous flies no sensor disturbance"),
-])
+@pytest.mark.parametrize(
+    "change,message",
+    [
+        (
+            {"controller.derivative.method": "difference"},
+            "continuous needs controller.derivative.method: filter",
+        ),
+        ({"disturbances": {"sensor": {"noise": 0.001, "seed": 1}}}, "continuous flies no sensor disturbance"),
+    ],
+)
 def test_what_the_continuous_mode_cannot_fly_is_a_one_line_error(small, change, message):
     s = parse_scenario(small)
     with pytest.raises(ScenarioError, match=f"time.mode: {message}"):
@@ -187,5 +205,7 @@ def test_jsbsim_with_the_continuous_mode_is_a_one_line_error():
         s.with_overrides({"time.mode": "continuous"})
     text = str(err.value)
     assert "\n" not in text
-    assert text.endswith("time.mode: continuous needs plant.type reduced, got jsbsim (JSBSim is a "
-                         "discrete-time simulator: fly it sampled)"), text
+    assert text.endswith(
+        "time.mode: continuous needs plant.type reduced, got jsbsim (JSBSim is a "
+        "discrete-time simulator: fly it sampled)"
+    ), text

@@ -23,6 +23,7 @@ pytestmark = pytest.mark.usefixtures("no_figures")
 
 # --- 1 ------------------------------------------------------------------------------------------
 
+
 def test_1_a_run_folders_own_scenario_into_its_own_folder(tiny, chdir_tmp, capsys):
     f = write_yaml(chdir_tmp / "s.yaml", tiny)
     assert main(["run", str(f), "--out", "D", "--quiet"]) == 0
@@ -32,22 +33,23 @@ def test_1_a_run_folders_own_scenario_into_its_own_folder(tiny, chdir_tmp, capsy
     assert again["scenario.yaml"] == f.read_bytes()
     for name in ("trials.csv", "traces/trial_0001.npz", "traces/trial_0006.npz"):
         assert again[name] == first[name], name
-    assert main(["run", "--resume", "D", "--quiet"]) == 0         # and it is still a run folder
+    assert main(["run", "--resume", "D", "--quiet"]) == 0  # and it is still a run folder
 
 
 # --- 2 ------------------------------------------------------------------------------------------
+
 
 def test_2_a_run_that_fails_before_its_first_trial_leaves_the_old_results(tiny, chdir_tmp, capsys):
     f = write_yaml(chdir_tmp / "s.yaml", tiny)
     assert main(["run", str(f), "--out", "D", "--quiet"]) == 0
     before = snapshot(chdir_tmp / "D")
     bad = copy.deepcopy(tiny)
-    bad["controller"]["projection"] = {"P_from_assumption3": True}       # no bounds: only run found it
+    bad["controller"]["projection"] = {"P_from_assumption3": True}  # no bounds: only run found it
     g = write_yaml(chdir_tmp / "bad.yaml", bad)
     assert main(["run", str(g), "--out", "D", "--quiet"]) == 2
     one_line_error(capsys, "controller.projection.P_from_assumption3")
     assert snapshot(chdir_tmp / "D") == before
-    assert not [p for p in chdir_tmp.iterdir() if p.name.startswith(".D.")]     # no staging folder left
+    assert not [p for p in chdir_tmp.iterdir() if p.name.startswith(".D.")]  # no staging folder left
 
 
 def test_2_old_results_are_replaced_as_a_whole(tiny, chdir_tmp):
@@ -66,9 +68,11 @@ def test_2_old_results_are_replaced_as_a_whole(tiny, chdir_tmp):
 
 # --- 3 ------------------------------------------------------------------------------------------
 
-def test_3_trials_are_recorded_resume_continues_to_them_extends_and_never_shrinks(tiny, chdir_tmp, capsys,
-                                                                                monkeypatch):
-    f = write_yaml(chdir_tmp / "s.yaml", tiny)              # the scenario says 6 trials
+
+def test_3_trials_are_recorded_resume_continues_to_them_extends_and_never_shrinks(
+    tiny, chdir_tmp, capsys, monkeypatch
+):
+    f = write_yaml(chdir_tmp / "s.yaml", tiny)  # the scenario says 6 trials
     for n in (4, 7):
         assert main(["run", str(f), "--out", f"ref{n}", "--trials", str(n), "--quiet"]) == 0
     with monkeypatch.context() as m:
@@ -76,9 +80,9 @@ def test_3_trials_are_recorded_resume_continues_to_them_extends_and_never_shrink
         assert main(["run", str(f), "--out", "D", "--trials", "4", "--quiet"]) == 130
     err = capsys.readouterr().err
     assert "interrupted after trial 2 of 4; trials 1-2 are saved. Continue with: ailc run --resume D" in err
-    assert main(["run", "--resume", "D", "--quiet"]) == 0              # to the 4 planned, not 6
+    assert main(["run", "--resume", "D", "--quiet"]) == 0  # to the 4 planned, not 6
     same_results(chdir_tmp / "D", chdir_tmp / "ref4")
-    assert main(["run", "--resume", "D", "--quiet"]) == 0              # a finished run stays finished
+    assert main(["run", "--resume", "D", "--quiet"]) == 0  # a finished run stays finished
     same_results(chdir_tmp / "D", chdir_tmp / "ref4")
     before = snapshot(chdir_tmp / "D")
     for n, expect in ((3, "4 trials are done already"), (4, None)):
@@ -87,16 +91,18 @@ def test_3_trials_are_recorded_resume_continues_to_them_extends_and_never_shrink
         if expect:
             one_line_error(capsys, f"--trials {n}: ", expect, "never cut shorter")
             assert snapshot(chdir_tmp / "D") == before
-    assert main(["run", "--resume", "D", "--trials", "7", "--quiet"]) == 0     # explicit extension
+    assert main(["run", "--resume", "D", "--trials", "7", "--quiet"]) == 0  # explicit extension
     same_results(chdir_tmp / "D", chdir_tmp / "ref7")
-    assert not (chdir_tmp / "D" / "traces" / "trial_0004.npz").exists()        # no stale last trace
-    assert sorted(p.name for p in (chdir_tmp / "D" / "traces").iterdir()) == \
-        sorted(p.name for p in (chdir_tmp / "ref7" / "traces").iterdir())
-    assert main(["run", "--resume", "D", "--quiet"]) == 0                      # the plan is now 7
+    assert not (chdir_tmp / "D" / "traces" / "trial_0004.npz").exists()  # no stale last trace
+    assert sorted(p.name for p in (chdir_tmp / "D" / "traces").iterdir()) == sorted(
+        p.name for p in (chdir_tmp / "ref7" / "traces").iterdir()
+    )
+    assert main(["run", "--resume", "D", "--quiet"]) == 0  # the plan is now 7
     same_results(chdir_tmp / "D", chdir_tmp / "ref7")
 
 
 # --- 4 ------------------------------------------------------------------------------------------
+
 
 def test_4_the_digest_covers_the_package_version(tiny, chdir_tmp, capsys, monkeypatch):
     """(The aircraft profile and model files: tests/jsbsim_bridge/test_bad_input_jsbsim.py.)"""
@@ -104,17 +110,19 @@ def test_4_the_digest_covers_the_package_version(tiny, chdir_tmp, capsys, monkey
     before = snapshot(chdir_tmp / "D")
     monkeypatch.setattr(ailc.core.version, "__version__", "99.0")
     assert main(["run", "--resume", "D", "--quiet"]) == 2
-    one_line_error(capsys, "D: the ailc version changed since checkpoint.npz was written",
-                   "cannot be resumed")
+    one_line_error(
+        capsys, "D: the ailc version changed since checkpoint.npz was written", "cannot be resumed"
+    )
     assert snapshot(chdir_tmp / "D") == before
 
 
 # --- 5 ------------------------------------------------------------------------------------------
 
+
 def test_5_a_folder_in_use_is_refused_naming_the_holder(tiny, chdir_tmp, capsys, monkeypatch):
     f = interrupted_run(tiny, chdir_tmp, capsys, monkeypatch, 2)
     before = snapshot(chdir_tmp / "D")
-    holder = FolderLock(chdir_tmp / "D")            # as another ailc process holds it
+    holder = FolderLock(chdir_tmp / "D")  # as another ailc process holds it
     try:
         for argv in (["run", str(f), "--out", "D"], ["run", "--resume", "D"]):
             assert main(argv + ["--quiet"]) == 2
@@ -124,10 +132,11 @@ def test_5_a_folder_in_use_is_refused_naming_the_holder(tiny, chdir_tmp, capsys,
         holder.release()
     assert not (chdir_tmp / "D" / ".ailc.lock").exists()
     assert main(["run", "--resume", "D", "--quiet"]) == 0
-    assert not (chdir_tmp / "D" / ".ailc.lock").exists()             # removed at the end
+    assert not (chdir_tmp / "D" / ".ailc.lock").exists()  # removed at the end
 
 
 # --- 6 ------------------------------------------------------------------------------------------
+
 
 def test_6_a_folder_that_is_not_a_run_folder_is_refused(tiny, chdir_tmp, capsys):
     d = chdir_tmp / "mine"
@@ -156,6 +165,7 @@ def test_6_a_folder_that_is_not_a_run_folder_is_refused(tiny, chdir_tmp, capsys)
 
 # --- 7 ------------------------------------------------------------------------------------------
 
+
 def test_7_a_missing_piece_of_a_run_folder_is_an_error_naming_it(tiny, chdir_tmp, capsys, monkeypatch):
     interrupted_run(tiny, chdir_tmp, capsys, monkeypatch, 3)
     shutil.rmtree(chdir_tmp / "D" / "traces")
@@ -163,13 +173,17 @@ def test_7_a_missing_piece_of_a_run_folder_is_an_error_naming_it(tiny, chdir_tmp
     assert main(["run", "--resume", "D", "--quiet"]) == 2
     one_line_error(capsys, "D/traces/trial_0001.npz: missing", "ailc run D/scenario.yaml --out D")
     assert snapshot(chdir_tmp / "D") == before
-    assert main(["run", "D/scenario.yaml", "--out", "D", "--quiet"]) == 0     # what the message says
-    assert sorted(p.name for p in (chdir_tmp / "D" / "traces").iterdir()) == \
-        ["trial_0001.npz", "trial_0002.npz", "trial_0006.npz"]
+    assert main(["run", "D/scenario.yaml", "--out", "D", "--quiet"]) == 0  # what the message says
+    assert sorted(p.name for p in (chdir_tmp / "D" / "traces").iterdir()) == [
+        "trial_0001.npz",
+        "trial_0002.npz",
+        "trial_0006.npz",
+    ]
     assert np.isfinite(read_npz(chdir_tmp / "D" / "traces" / "trial_0001.npz")["data"]).any()
 
 
 # --- checkpoints by time (issue 12) ---------------------------------------------------------------
+
 
 def test_a_resume_after_skipped_checkpoints_gives_the_uninterrupted_result(tiny, chdir_tmp, monkeypatch):
     """Checkpoints are written by time, not after every trial: a SIGKILL after trial 5, when only
@@ -186,20 +200,23 @@ def test_a_resume_after_skipped_checkpoints_gives_the_uninterrupted_result(tiny,
 
     def call(self, k, K, row):
         if k == 5 and not (chdir_tmp / "killed").exists():
-            shutil.copytree(chdir_tmp / "D", chdir_tmp / "killed",
-                            ignore=shutil.ignore_patterns(".ailc.lock"))
+            shutil.copytree(
+                chdir_tmp / "D", chdir_tmp / "killed", ignore=shutil.ignore_patterns(".ailc.lock")
+            )
         return original(self, k, K, row)
+
     monkeypatch.setattr(Progress, "__call__", call)
     assert main(["run", str(f), "--out", "D", "--quiet"]) == 0
     killed = chdir_tmp / "killed"
     assert int(read_npz(killed / "checkpoint.npz")["k_done"]) == 1
     assert len((killed / "trials.csv").read_text().splitlines()) == 1 + 5
     assert (killed / "traces" / "trial_0003.npz").is_file()
-    same_results(chdir_tmp / "D", chdir_tmp / "ref")              # the end was flushed
+    same_results(chdir_tmp / "D", chdir_tmp / "ref")  # the end was flushed
     assert main(["run", "--resume", "killed", "--quiet"]) == 0
     same_results(killed, chdir_tmp / "ref")
-    assert sorted(p.name for p in (killed / "traces").iterdir()) == \
-        sorted(p.name for p in (chdir_tmp / "ref" / "traces").iterdir())
+    assert sorted(p.name for p in (killed / "traces").iterdir()) == sorted(
+        p.name for p in (chdir_tmp / "ref" / "traces").iterdir()
+    )
 
 
 def test_an_interrupt_writes_the_last_trials_checkpoint(tiny, chdir_tmp, monkeypatch, capsys):

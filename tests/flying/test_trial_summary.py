@@ -23,8 +23,12 @@ def _reference(trace, done, dt, truth=None):
         sensed, z1 = z1, truth[:done, 0] - tr[:, L.index("yr")]
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        out = {"max_abs_z1": float(np.nanmax(np.abs(z1))), "rms_z1": float(np.sqrt(np.nanmean(z1 * z1))),
-               "max_abs_u": float(np.nanmax(np.abs(u))), "norm_u": float(np.sqrt(dt * np.nansum(u * u)))}
+        out = {
+            "max_abs_z1": float(np.nanmax(np.abs(z1))),
+            "rms_z1": float(np.sqrt(np.nanmean(z1 * z1))),
+            "max_abs_u": float(np.nanmax(np.abs(u))),
+            "norm_u": float(np.sqrt(dt * np.nansum(u * u))),
+        }
         if sensed is not None:
             out["rms_z1_sensed"] = float(np.sqrt(np.nanmean(sensed * sensed)))
     return out
@@ -47,8 +51,10 @@ def test_the_quick_sums_are_the_nan_functions_bit_for_bit(nan_rows, sensor):
         row = summarize_trial(3, tr, L, 1e-3, done, "", 0.0, truth)
         ref = _reference(tr, done, 1e-3, truth)
         got = {k: row[k] for k in ref}
-        assert np.array_equal(np.array(list(got.values())), np.array(list(ref.values())), equal_nan=True), \
-            (got, ref)
+        assert np.array_equal(np.array(list(got.values())), np.array(list(ref.values())), equal_nan=True), (
+            got,
+            ref,
+        )
         assert np.array_equal(got["rms_z1"], ref["rms_z1"], equal_nan=True)
 
 

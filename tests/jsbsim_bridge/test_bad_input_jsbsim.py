@@ -41,13 +41,24 @@ UNTRIMMABLE = {"flight_condition": {"altitude_ft": 99000}}
 NO_PROPERTY = {"properties": {"fcs/no-such-property": 1.0}}
 
 
-@pytest.mark.parametrize("overrides, expect", [
-    (UNTRIMMABLE, "JSBSim could not trim the 737"),
-    (NO_PROPERTY, "plant.overrides.properties.fcs/no-such-property: JSBSim model '737' has no such property"),
-    ({"model": "c172x"}, "plant.overrides.model: the profile's elevator mapping does not match JSBSim model"),
-], ids=["untrimmable", "unknown-property", "overrides.model"])
-def test_2_validate_and_run_refuse_what_only_the_fdm_shows_and_the_old_run_stays(jet, chdir_tmp, capsys,
-                                                                                  overrides, expect):
+@pytest.mark.parametrize(
+    "overrides, expect",
+    [
+        (UNTRIMMABLE, "JSBSim could not trim the 737"),
+        (
+            NO_PROPERTY,
+            "plant.overrides.properties.fcs/no-such-property: JSBSim model '737' has no such property",
+        ),
+        (
+            {"model": "c172x"},
+            "plant.overrides.model: the profile's elevator mapping does not match JSBSim model",
+        ),
+    ],
+    ids=["untrimmable", "unknown-property", "overrides.model"],
+)
+def test_2_validate_and_run_refuse_what_only_the_fdm_shows_and_the_old_run_stays(
+    jet, chdir_tmp, capsys, overrides, expect
+):
     f = write_yaml(chdir_tmp / "s.yaml", {**jet, "trials": 1})
     assert main(["run", str(f), "--out", "D", "--quiet"]) == 0
     before = snapshot(chdir_tmp / "D")
@@ -97,16 +108,21 @@ def test_4_an_aircraft_profile_edited_before_a_resume_is_refused(jet, chdir_tmp,
 def test_sigint_in_jsbsim_ends_130_and_the_logger_is_a_registered_callback(jet, chdir_tmp):
     """JSBSim calls its logger from C++: a Ctrl-C there is delivered again once it returned."""
     from jsbsim_bridge.fdm import _QuietLogger
+
     assert _QuietLogger.message.__code__ in CALLBACKS and _QuietLogger.flush.__code__ in CALLBACKS
     jet["trials"] = 200
     f = write_yaml(chdir_tmp / "s.yaml", jet)
     env = dict(os.environ, PYTHONPATH=str(REPO))
-    proc = subprocess.Popen([sys.executable, "-m", "ailc", "run", str(f), "--out", "D", "--quiet"], env=env,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "ailc", "run", str(f), "--out", "D", "--quiet"],
+        env=env,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.time() + 60
     while time.time() < deadline and not (chdir_tmp / "D" / "checkpoint.npz").exists():
         time.sleep(0.05)
-    for _ in range(5):                          # several, to land in trims and steps alike
+    for _ in range(5):  # several, to land in trims and steps alike
         proc.send_signal(signal.SIGINT)
         time.sleep(0.002)
     err = proc.communicate(timeout=60)[1]

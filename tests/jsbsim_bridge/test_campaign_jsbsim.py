@@ -13,8 +13,20 @@ pytestmark = pytest.mark.jsbsim
 @pytest.fixture(scope="module")
 def run_737(tmp_path_factory):
     out = tmp_path_factory.mktemp("jsbsim") / "run"
-    assert main(["run", str(REPO / "scenarios" / "jsbsim_737.yaml"), "--trials", "6", "--out", str(out),
-                 "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "run",
+                str(REPO / "scenarios" / "jsbsim_737.yaml"),
+                "--trials",
+                "6",
+                "--out",
+                str(out),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     return out
 
 
@@ -29,8 +41,8 @@ def test_737_error_falls(run_737):
 def test_737_assumptions_1_and_5_are_recorded(run_737):
     r = CampaignResult.load(run_737)
     assert {"max_abs_dV", "sat_steps", "reset_error"} <= set(r.columns)
-    assert all(row["reset_error"] == 0.0 for row in r.rows)           # bit-identical re-trim
-    assert all(0.0 < row["max_abs_dV"] < 1.0 for row in r.rows)        # autothrottle holds V_T
+    assert all(row["reset_error"] == 0.0 for row in r.rows)  # bit-identical re-trim
+    assert all(0.0 < row["max_abs_dV"] < 1.0 for row in r.rows)  # autothrottle holds V_T
     report = (run_737 / "report.md").read_text()
     assert "Assumptions 1 and 5, trial by trial" in report and "fig10_airdata.png" in report
     assert (run_737 / "fig10_airdata.png").stat().st_size > 0
@@ -38,6 +50,18 @@ def test_737_assumptions_1_and_5_are_recorded(run_737):
 
 def test_jsbsim_campaign_is_bit_identical(run_737, tmp_path):
     out = tmp_path / "again"
-    assert main(["run", str(REPO / "scenarios" / "jsbsim_737.yaml"), "--trials", "6", "--out", str(out),
-                 "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "run",
+                str(REPO / "scenarios" / "jsbsim_737.yaml"),
+                "--trials",
+                "6",
+                "--out",
+                str(out),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     same_result_files(out, run_737, checkpoint=False)

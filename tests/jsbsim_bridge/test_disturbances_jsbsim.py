@@ -50,7 +50,7 @@ def test_turbulence_repeat_is_bit_identical_and_vary_is_not():
     rep = _disturbed({"turbulence": {**TURB, "per_trial": "repeat"}})
     a, b = _fly(rep, 1)[1], _fly(rep, 2)[1]
     assert np.array_equal(a, b)
-    assert np.max(np.abs(a - calm)) > 1e-4              # the turbulence is really there
+    assert np.max(np.abs(a - calm)) > 1e-4  # the turbulence is really there
     rep.close()
     var = _disturbed({"turbulence": {**TURB, "per_trial": "vary"}})
     c, d, c_again = _fly(var, 1)[1], _fly(var, 2)[1], _fly(var, 1)[1]
@@ -63,18 +63,28 @@ def test_initial_error_moves_the_start_only_and_the_next_trim_is_untouched():
     ref = _fly(plain, 1)
     trim = plain.trim
     plain.close()
-    p = _disturbed({"initial_error": {"gamma_rad": 0.005, "alpha_rad": 0.01, "q_radps": 0.002, "VT_mps": 3.0,
-                                      "seed": 2, "per_trial": "vary"}})
+    p = _disturbed(
+        {
+            "initial_error": {
+                "gamma_rad": 0.005,
+                "alpha_rad": 0.01,
+                "q_radps": 0.002,
+                "VT_mps": 3.0,
+                "seed": 2,
+                "per_trial": "vary",
+            }
+        }
+    )
     x0, _, _ = _fly(p, 1)
     offset = p._offset
     ic = p.initial_condition()
     assert ic[0] == pytest.approx(trim.VT_mps + offset[3], abs=1e-6)
-    assert x0 == pytest.approx(offset[:3], abs=1e-9)     # measured: (gamma, alpha - alpha_trim, q)
-    assert p.inner.trim == trim                         # the trim itself is the same every trial
+    assert x0 == pytest.approx(offset[:3], abs=1e-9)  # measured: (gamma, alpha - alpha_trim, q)
+    assert p.inner.trim == trim  # the trim itself is the same every trial
     p.set_initial_error(None)
     p.dist = dist.Disturbances()
     again = _fly(p.inner, 1)
-    assert np.array_equal(again[1], ref[1])             # a later plain trial: bit-identical
+    assert np.array_equal(again[1], ref[1])  # a later plain trial: bit-identical
     p.close()
 
 
@@ -89,7 +99,7 @@ def test_gust_and_wind_reach_the_airframe():
     d_alpha = xs[:, 1] - calm[1][:, 1]
     assert d_alpha.max() > 0.5 * 5.0 / 200.0 and d_alpha.max() > -d_alpha.min()
     g.close()
-    w = _disturbed({"wind": {"north_mps": 0.0, "down_mps": -2.0}})   # a steady updraft of 2 m/s
+    w = _disturbed({"wind": {"north_mps": 0.0, "down_mps": -2.0}})  # a steady updraft of 2 m/s
     _, xs, _ = _fly(w, 1)
     assert (xs[:, 1] - calm[1][:, 1]).max() > 0.5 * 2.0 / 200.0
     w.close()

@@ -22,7 +22,7 @@ pytest.importorskip("jsbsim")
 from ailc.flying import trial  # noqa: E402
 from ailc.flying.assembly import build_controller  # noqa: E402
 from ailc.kernels import disturbed as disturbed_kernel  # noqa: E402
-from ailc.kernels import loop as loop_kernel
+from ailc.kernels import loop as loop_kernel  # noqa: E402
 from ailc.kernels.types import SplitStep  # noqa: E402
 from ailc.plants import disturbances as dist  # noqa: E402
 from ailc.plants.disturbed import Disturbed  # noqa: E402
@@ -32,7 +32,7 @@ from jsbsim_bridge.envelope import STATUS_FDM_STOPPED  # noqa: E402
 from jsbsim_bridge.profile import load_profile  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
-N = 600                                  # 5 s at 120 Hz
+N = 600  # 5 s at 120 Hz
 
 
 def _plain(step: SplitStep) -> SplitStep:
@@ -50,14 +50,14 @@ def _fly(plant, ctl, ref, s, plain: bool, generic: bool = False):
     kernel.NATIVE = not plain
     try:
         x = np.asarray(plant.reset(), dtype=float).copy()
-        (ps, ph, pp), (cs, ch, cp) = plant.kernel(), ctl.kernel()    # (made at the first kernel() of a trial)
+        (ps, ph, pp), (cs, ch, cp) = plant.kernel(), ctl.kernel()  # (made at the first kernel() of a trial)
     finally:
         kernel.NATIVE = True
     assert isinstance(ps, SplitStep) == plain
     wrapped = isinstance(plant, Disturbed)
     if not plain:
         cached = fastpaths._fly_disturbed_ailc if wrapped else fastpaths._fly_ailc
-        assert trial.sample_function(ps, cs)[3] is cached                # the cached loop
+        assert trial.sample_function(ps, cs)[3] is cached  # the cached loop
         if generic:
             ps = disturbed_kernel._generic(plant.inner.kernel().step)
             assert ps is not fastpaths.disturbed_native_step
@@ -65,11 +65,24 @@ def _fly(plant, ctl, ref, s, plain: bool, generic: bool = False):
         done, code = trial.fly((ps, ph, pp), (cs, ch, cp), x, ref, s.dt, s.max_abs_u, trace, telem)
     else:
         split = _plain(plant.inner.kernel().step if wrapped else ps)
-        split = disturbed_kernel._generic(split) if wrapped else split    # the composition in Python
+        split = disturbed_kernel._generic(split) if wrapped else split  # the composition in Python
         sample = trial._python_sample(split.pre, split.post, cs)
-        done, code = loop_kernel.fly_trial.py_func(sample, split.io, ph, pp, ch, cp, split.readings0, x,
-                                             ref[:, 0].tolist(), ref[:, 1].tolist(), s.dt, float(s.max_abs_u),
-                                             trace, telem)
+        done, code = loop_kernel.fly_trial.py_func(
+            sample,
+            split.io,
+            ph,
+            pp,
+            ch,
+            cp,
+            split.readings0,
+            x,
+            ref[:, 0].tolist(),
+            ref[:, 1].tolist(),
+            s.dt,
+            float(s.max_abs_u),
+            trace,
+            telem,
+        )
     return done, code, trace, telem, ctl.state()
 
 
@@ -79,12 +92,19 @@ def test_compiled_jsbsim_step_is_the_python_step_bit_for_bit(wrapped):
     plant = JSBSimPlant(load_profile("737"), s.dt)
     try:
         if wrapped:
-            block = {"sensor": {"noise": [0.0002, 0.001, 0.0005], "quantum": [1e-4, 1e-4, 1e-4],
-                                "delay_samples": 1, "seed": 3},
-                     "actuator": {"delay_samples": 1, "lag_s": 0.05, "gain": 0.9},
-                     "gust": {"sigma_mps": 1.0, "seed": 4}}
-            plant = Disturbed(plant, dist.from_config(dist.validate("d", block, "jsbsim",
-                                                                    plant.disturbance_inputs)), N)
+            block = {
+                "sensor": {
+                    "noise": [0.0002, 0.001, 0.0005],
+                    "quantum": [1e-4, 1e-4, 1e-4],
+                    "delay_samples": 1,
+                    "seed": 3,
+                },
+                "actuator": {"delay_samples": 1, "lag_s": 0.05, "gain": 0.9},
+                "gust": {"sigma_mps": 1.0, "seed": 4},
+            }
+            plant = Disturbed(
+                plant, dist.from_config(dist.validate("d", block, "jsbsim", plant.disturbance_inputs)), N
+            )
             plant.begin_trial(1)
         ctl = build_controller(s, plant.facts())
         ctl.set_state_bounds(s.max_abs_x)
@@ -101,7 +121,7 @@ def test_compiled_jsbsim_step_is_the_python_step_bit_for_bit(wrapped):
             assert fast[:2] == other[:2] == (N, 0)
             for a, b in zip(fast[2:], other[2:]):
                 assert np.array_equal(a, b)
-        assert np.count_nonzero(fast[3][:, 3]) == N             # the throttle was written every sample
+        assert np.count_nonzero(fast[3][:, 3]) == N  # the throttle was written every sample
     finally:
         plant.close()
 
@@ -129,11 +149,18 @@ def test_the_737_flies_native_and_its_pointers_are_checked():
     try:
         k = plant.kernel()
         assert k.step is kernel.step_native
-        assert trial.sample_function(k.step, build_controller(load_scenario(
-            REPO / "scenarios" / "jsbsim_737.yaml"), plant.facts()).kernel().step)[3] is fastpaths._fly_ailc
+        assert (
+            trial.sample_function(
+                k.step,
+                build_controller(load_scenario(REPO / "scenarios" / "jsbsim_737.yaml"), plant.facts())
+                .kernel()
+                .step,
+            )[3]
+            is fastpaths._fly_ailc
+        )
         h, io, gust = k.handle
         assert io[layout.I_FDM] == native.fdm_pointer(plant.fdm) != 0 and io[layout.I_GUST] == 0
-        assert len(io) == layout.I_THROTTLE + 2                             # one throttle per engine
+        assert len(io) == layout.I_THROTTLE + 2  # one throttle per engine
         # a pointer of the wrong class, or none, is refused rather than used
         node = plant.fdm.get_property_manager().get_node("velocities/vt-fps")
         assert native.node_pointer(node) != 0
@@ -163,8 +190,9 @@ def test_a_pointer_that_fails_its_check_gives_the_python_io_path(monkeypatch):
     plant = JSBSimPlant(load_profile("737"), 1 / 120)
     try:
         real = native.node_pointer
-        monkeypatch.setattr(native, "node_pointer",
-                            lambda node: 0 if node.get_name() == "alpha-rad" else real(node))
+        monkeypatch.setattr(
+            native, "node_pointer", lambda node: 0 if node.get_name() == "alpha-rad" else real(node)
+        )
         plant.reset()
         assert isinstance(plant.kernel().step, SplitStep)
         monkeypatch.setattr(native, "node_pointer", real)

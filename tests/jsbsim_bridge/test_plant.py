@@ -51,8 +51,16 @@ def test_trim_each_profile_and_contract(aircraft):
         assert pathlib.Path(f.source).resolve() == shipped_file and f.details["aircraft"] == f.source
         assert f.kind == "jsbsim" and f.label == f"JSBSim {aircraft}" and f.dt == DT
         d = f.trim
-        for key in ("VT_trim", "altitude_trim_m", "altitude_trim_ft", "gamma_trim", "alpha_trim",
-                    "theta_trim", "elevator_trim", "throttle_trim"):
+        for key in (
+            "VT_trim",
+            "altitude_trim_m",
+            "altitude_trim_ft",
+            "gamma_trim",
+            "alpha_trim",
+            "theta_trim",
+            "elevator_trim",
+            "throttle_trim",
+        ):
             assert math.isfinite(d[key]), key
         assert d["VT_trim"] == pytest.approx(200.0, abs=1e-6)
         assert d["altitude_trim_ft"] == pytest.approx(20000.0, abs=1e-3)
@@ -77,7 +85,7 @@ def test_failed_trim_is_an_error_naming_aircraft_and_condition():
 def test_reset_gives_bit_identical_trials(b737):
     u = doublet(600, 0.03)
     a = fly(b737, u)
-    fly(b737, -2 * u)                       # a different trial in between must leave no trace
+    fly(b737, -2 * u)  # a different trial in between must leave no trace
     b = fly(b737, u)
     for p, q in zip(a, b):
         assert np.array_equal(p, q)
@@ -101,8 +109,8 @@ def test_autothrottle_holds_airspeed_under_doublet(aircraft):
         _, xs, telem = fly(plant, doublet(1200, 0.03))
         vt = telem[:, 0]
         assert np.max(np.abs(vt - plant.trim.VT_mps)) < 1.0
-        assert np.ptp(telem[:, 3]) > 0.01                      # the throttle did work
-        assert np.max(np.abs(xs[:, 0])) > math.radians(0.3)    # the doublet moved gamma
+        assert np.ptp(telem[:, 3]) > 0.01  # the throttle did work
+        assert np.max(np.abs(xs[:, 0])) > math.radians(0.3)  # the doublet moved gamma
 
 
 def test_autothrottle_is_what_holds_the_speed(b737):
@@ -122,10 +130,10 @@ def test_autothrottle_is_what_holds_the_speed(b737):
 @pytest.mark.parametrize("aircraft", AIRCRAFT)
 def test_positive_u_pitches_nose_up(aircraft):
     with make_plant(aircraft) as plant:
-        _, xs, telem = fly(plant, np.full(60, 0.02))           # 0.5 s of +0.02 rad
-        assert xs[-1, 2] > 0.005                               # q rises
-        assert telem[-1, 2] > plant.trim.theta_rad + 0.001     # theta rises
-        assert xs[-1, 1] > 0.0                                 # alpha rises
+        _, xs, telem = fly(plant, np.full(60, 0.02))  # 0.5 s of +0.02 rad
+        assert xs[-1, 2] > 0.005  # q rises
+        assert telem[-1, 2] > plant.trim.theta_rad + 0.001  # theta rises
+        assert xs[-1, 1] > 0.0  # alpha rises
 
 
 @pytest.mark.parametrize("aircraft", AIRCRAFT)
@@ -146,10 +154,10 @@ def test_large_u_is_clipped_at_the_profile_limit_and_flagged(aircraft, u):
         el = plant.facts().details["elevator"]
         _, _, telem = fly(plant, np.r_[np.full(30, u), np.zeros(30)])
         limit = el["u_max_rad"] if u > 0 else el["u_min_rad"]
-        held = telem[20:30]                                    # after any rate limit has settled
+        held = telem[20:30]  # after any rate limit has settled
         assert np.allclose(held[:, 4], limit, atol=1e-12)
         assert np.all(telem[:30, 5] == 1.0)
-        surface_up = -(plant.facts().trim["elevator_trim"]) + held[0, 4]   # absolute nose-up deflection
+        surface_up = -(plant.facts().trim["elevator_trim"]) + held[0, 4]  # absolute nose-up deflection
         absolute = el["nose_up_limit_rad"] if u > 0 else -el["nose_down_limit_rad"]
         assert surface_up == pytest.approx(absolute, abs=1e-12)
 
@@ -173,8 +181,9 @@ def test_envelope_exit_status_and_message():
             if status:
                 break
         assert status == STATUS_ALPHA_LOW
-        assert re.fullmatch(r"alpha -0\.2\d\d rad below the envelope's -0\.200 rad",
-                            plant.status_message(status))
+        assert re.fullmatch(
+            r"alpha -0\.2\d\d rad below the envelope's -0\.200 rad", plant.status_message(status)
+        )
 
 
 # ----------------------------------------------------------------------------- sockets and files
@@ -203,16 +212,15 @@ def _inet_socket_inodes() -> set[int]:
 @pytest.mark.skipif(not pathlib.Path("/proc/self/fd").is_dir(), reason="needs Linux /proc")
 def test_737_opens_no_network_socket(tmp_path):
     stock = pathlib.Path(jsbsim.get_default_root_dir()) / "aircraft" / "737" / "737.xml"
-    assert '<input port="5137"' in stock.read_text()          # the hazard exists in the stock model
+    assert '<input port="5137"' in stock.read_text()  # the hazard exists in the stock model
     before = _inet_socket_inodes()
-    with JSBSimPlant.from_config({"aircraft": "737"}, dt=DT, run_dir=tmp_path,
-                                 source="s.yaml") as plant:
+    with JSBSimPlant.from_config({"aircraft": "737"}, dt=DT, run_dir=tmp_path, source="s.yaml") as plant:
         fly(plant, doublet(240, 0.02))
         fly(plant, doublet(240, 0.02))
         assert _inet_socket_inodes() - before == set()
         private = ET.parse(plant._work / "aircraft" / "737" / "737.xml").getroot()
         assert not [child.tag for child in private if child.tag in STRIPPED_ELEMENTS]
-    assert list(tmp_path.iterdir()) == []                      # nothing written to the run folder
+    assert list(tmp_path.iterdir()) == []  # nothing written to the run folder
 
 
 def test_global5000_writes_no_csv(tmp_path, monkeypatch):
@@ -243,7 +251,7 @@ def _expect(cfg: dict, source: str, key: str, match: str, build: bool = False):
         else:
             JSBSimPlant.validate_config("plant", cfg)
     err = info.value
-    if err.source is None:          # a scenario error: parse_scenario names the scenario's file
+    if err.source is None:  # a scenario error: parse_scenario names the scenario's file
         err = err.with_source("scenarios/s.yaml")
     assert (err.source, err.key) == (source, key), str(err)
     assert re.search(match, err.message), str(err)
@@ -272,33 +280,57 @@ def test_profile_missing_key(tmp_path):
 
 
 def test_missing_profile_and_bad_plant_keys():
-    _expect({"aircraft": "aircraft/x.yaml"}, "scenarios/s.yaml", "plant.aircraft",
-            r"no such aircraft profile: .*aircraft/x.yaml")
-    _expect({"aircraft": "x"}, "scenarios/s.yaml", "plant.aircraft",
-            r"no shipped aircraft profile 'x' \(shipped: 737")
+    _expect(
+        {"aircraft": "aircraft/x.yaml"},
+        "scenarios/s.yaml",
+        "plant.aircraft",
+        r"no such aircraft profile: .*aircraft/x.yaml",
+    )
+    _expect(
+        {"aircraft": "x"},
+        "scenarios/s.yaml",
+        "plant.aircraft",
+        r"no shipped aircraft profile 'x' \(shipped: 737",
+    )
     _expect({"aircraft": "737", "seed": 1}, "scenarios/s.yaml", "plant.seed", r"unknown key")
     _expect({}, "scenarios/s.yaml", "plant.aircraft", r"missing")
 
 
 def test_override_errors_name_the_scenario():
     base = {"aircraft": "737"}
-    _expect({**base, "overrides": {"envelope": {"alpha_max": 0.3}}}, "scenarios/s.yaml",
-            "plant.overrides.envelope.alpha_max", r"unknown key")
-    _expect({**base, "overrides": {"model": "nope"}}, "scenarios/s.yaml", "plant.overrides.model",
-            r"no aircraft 'nope'")
-    _expect({**base, "overrides": {"envelope": {"alpha_max_rad": -0.2}}}, "scenarios/s.yaml",
-            "plant.overrides.envelope.alpha_max_rad", r"must be > envelope.alpha_min_rad")
+    _expect(
+        {**base, "overrides": {"envelope": {"alpha_max": 0.3}}},
+        "scenarios/s.yaml",
+        "plant.overrides.envelope.alpha_max",
+        r"unknown key",
+    )
+    _expect(
+        {**base, "overrides": {"model": "nope"}},
+        "scenarios/s.yaml",
+        "plant.overrides.model",
+        r"no aircraft 'nope'",
+    )
+    _expect(
+        {**base, "overrides": {"envelope": {"alpha_max_rad": -0.2}}},
+        "scenarios/s.yaml",
+        "plant.overrides.envelope.alpha_max_rad",
+        r"must be > envelope.alpha_min_rad",
+    )
 
 
 def test_elevator_limit_beyond_the_mapping_is_rejected():
-    _expect({"aircraft": "737", "overrides": {"elevator": {"nose_up_limit_rad": 0.4}}},
-            "scenarios/s.yaml", "plant.overrides.elevator.nose_up_limit_rad",
-            r"beyond what the elevator mapping reaches")
+    _expect(
+        {"aircraft": "737", "overrides": {"elevator": {"nose_up_limit_rad": 0.4}}},
+        "scenarios/s.yaml",
+        "plant.overrides.elevator.nose_up_limit_rad",
+        r"beyond what the elevator mapping reaches",
+    )
 
 
 def test_wrong_elevator_mapping_is_caught_against_the_model(tmp_path):
     def edit(d):
-        d["model"] = "A320"                                    # 737 mapping on the A320
+        d["model"] = "A320"  # 737 mapping on the A320
+
     path = _profile_copy(tmp_path, edit)
     _expect({"aircraft": path}, path, "elevator", r"does not match JSBSim model 'A320'", build=True)
 

@@ -54,10 +54,24 @@ def test_bounds_are_optional_until_a_controller_needs_them(tmp_path, capsys):
         plant.close()
     assert main(["identify", str(path), "--duration", "10"]) == 0
     assert "assumption3" not in capsys.readouterr().out
-    assert main(["trim", str(path), "--speeds", "200", "--altitudes", "20000", "--out",
-                 str(tmp_path / "tm"), "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "trim",
+                str(path),
+                "--speeds",
+                "200",
+                "--altitudes",
+                "20000",
+                "--out",
+                str(tmp_path / "tm"),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     scenario = yaml.safe_load((REPO / "scenarios" / "jsbsim_737.yaml").read_text())
-    scenario["plant"]["aircraft"] = str(path)            # P_from_assumption3: true needs them
+    scenario["plant"]["aircraft"] = str(path)  # P_from_assumption3: true needs them
     scenario["output"] = str(tmp_path / "run")
     (tmp_path / "s.yaml").write_text(yaml.safe_dump(scenario))
     assert main(["validate", str(tmp_path / "s.yaml")]) == 2
@@ -73,6 +87,7 @@ def test_relative_speed_band_follows_the_condition(tmp_path):
         for k in ("speed_min_mps", "speed_max_mps"):
             d["envelope"].pop(k)
         d["envelope"]["speed_band_mps"] = [-40.0, 40.0]
+
     path = _profile(tmp_path, edit)
     p = load_profile(str(path), {"flight_condition": {"VT_mps": 150.0}})
     assert (p.envelope.speed_min_mps, p.envelope.speed_max_mps) == (110.0, 190.0)
@@ -93,12 +108,22 @@ def test_absolute_band_outside_the_condition_names_both_keys():
     assert "envelope.speed_band_mps" in err.message
 
 
-@pytest.mark.parametrize("envelope, key, match", [
-    ({"speed_band_mps": [-40, 40]}, "envelope.speed_min_mps", r"either envelope.speed_band_mps .* not both"),
-    ({"speed_band_mps": [10, 40], "speed_min_mps": None, "speed_max_mps": None}, "envelope.speed_band_mps",
-     r"with low <= 0 <= high, got \[10, 40\]"),
-    ({"speed_min_mps": None}, "envelope.speed_min_mps", r"missing: give envelope.speed_min_mps"),
-])
+@pytest.mark.parametrize(
+    "envelope, key, match",
+    [
+        (
+            {"speed_band_mps": [-40, 40]},
+            "envelope.speed_min_mps",
+            r"either envelope.speed_band_mps .* not both",
+        ),
+        (
+            {"speed_band_mps": [10, 40], "speed_min_mps": None, "speed_max_mps": None},
+            "envelope.speed_band_mps",
+            r"with low <= 0 <= high, got \[10, 40\]",
+        ),
+        ({"speed_min_mps": None}, "envelope.speed_min_mps", r"missing: give envelope.speed_min_mps"),
+    ],
+)
 def test_speed_band_errors(tmp_path, envelope, key, match):
     path = _profile(tmp_path, lambda d: d["envelope"].update(envelope))
     with pytest.raises(ScenarioError, match=match) as info:
@@ -119,7 +144,7 @@ def test_model_dir_relative_to_the_profile(tmp_path):
     plant = _plant(path)
     bundled = _plant(REPO / "aircraft" / "737.yaml")
     try:
-        assert plant.trim.alpha_rad == bundled.trim.alpha_rad       # the same model, bit for bit
+        assert plant.trim.alpha_rad == bundled.trim.alpha_rad  # the same model, bit for bit
         private = plant._work / "aircraft" / "737" / "737.xml"
         assert 'port="5137"' not in private.read_text() and 'port="5137"' in (src / "737.xml").read_text()
     finally:
@@ -130,8 +155,10 @@ def test_model_dir_relative_to_the_profile(tmp_path):
     with open(tmp_path / "edited" / "737" / "737.xml", "a") as f:
         f.write("<!-- edited -->\n")
     edited = _profile(tmp_path, lambda d: d.update(model_dir="edited/737"), file="edited.yaml")
-    assert (JSBSimPlant.provenance({"aircraft": str(path)})["model_files"]
-            != JSBSimPlant.provenance({"aircraft": str(edited)})["model_files"])
+    assert (
+        JSBSimPlant.provenance({"aircraft": str(path)})["model_files"]
+        != JSBSimPlant.provenance({"aircraft": str(edited)})["model_files"]
+    )
 
 
 def test_model_dir_errors(tmp_path):
@@ -172,14 +199,26 @@ def test_c172x_profile_builds_trims_and_holds_level(tmp_path):
         plant.close()
 
 
-@pytest.mark.parametrize("change, match", [
-    ({"bias_rad": 0.0}, r"at elevator-cmd-norm \+ pitch-trim-cmd-norm = -0.5 the model gives "
-                        r"elevator-pos-rad -0.2423, the profile -0.2443"),
-    ({"hysteresis_rad": 0.0}, r"= 0 held for 1 s the model gives elevator-pos-rad 0.027, "
-                              r".*tolerance 1e-06 rad"),
-    ({"clip_rad": None, "nose_up_limit_rad": 0.3, "nose_down_limit_rad": 0.3}, r"= -1.5 the model gives "
-                                                                                r"elevator-pos-rad -0.34,"),
-])
+@pytest.mark.parametrize(
+    "change, match",
+    [
+        (
+            {"bias_rad": 0.0},
+            r"at elevator-cmd-norm \+ pitch-trim-cmd-norm = -0.5 the model gives "
+            r"elevator-pos-rad -0.2423, the profile -0.2443",
+        ),
+        (
+            {"hysteresis_rad": 0.0},
+            r"= 0 held for 1 s the model gives elevator-pos-rad 0.027, "
+            r".*tolerance 1e-06 rad",
+        ),
+        (
+            {"clip_rad": None, "nose_up_limit_rad": 0.3, "nose_down_limit_rad": 0.3},
+            r"= -1.5 the model gives "
+            r"elevator-pos-rad -0.34,",
+        ),
+    ],
+)
 def test_actuator_keys_are_checked_against_the_model(tmp_path, change, match):
     path = _profile(tmp_path, lambda d: d["elevator"].update(change), name="c172x")
     with pytest.raises(ScenarioError, match=match) as info:
@@ -191,5 +230,9 @@ def test_c172x_trim_failure_says_why():
     r = JSBSimPlant.trim_condition({"aircraft": "c172x"}, 20.0, 4000.0)
     assert not r.trimmed and "not trimmable" in r.reason
     with pytest.raises(AILCError):
-        JSBSimPlant.from_config({"aircraft": "c172x", "overrides": {"flight_condition": {"VT_mps": 20.0}}},
-                                dt=DT, run_dir=None, source="s")
+        JSBSimPlant.from_config(
+            {"aircraft": "c172x", "overrides": {"flight_condition": {"VT_mps": 20.0}}},
+            dt=DT,
+            run_dir=None,
+            source="s",
+        )

@@ -35,18 +35,18 @@ def test_restored_start_repeats_bit_for_bit_and_flies_as_the_retrim(aircraft, mo
     with make_plant(aircraft) as plant:
         assert plant.start_rule.startswith("trimmed once")
         a = fly(plant, U)
-        fly(plant, -U)                      # a different trial in between leaves no trace
+        fly(plant, -U)  # a different trial in between leaves no trace
         assert _same(a, fly(plant, U))
         assert np.array_equal(a[0], [plant.trim.gamma_rad, 0.0, plant.trim.q_radps])
-    monkeypatch.setattr(plant_module, "START_TOL", -1.0)        # the re-trim before every trial
+    monkeypatch.setattr(plant_module, "START_TOL", -1.0)  # the re-trim before every trial
     with make_plant(aircraft) as old:
         assert old.start_rule.startswith("re-trimmed before every trial")
         b = fly(old, U)
         assert _same(b, fly(old, U))
     # what differs is the initial condition's last bits: measured <= 1.3e-13 over 20 s
-    assert np.max(np.abs(a[1] - b[1])) < 1e-12                  # gamma, alpha - alpha_trim, q
-    assert np.max(np.abs(a[2] - b[2]) / np.maximum(1.0, np.abs(b[2]))) < 1e-12      # telemetry
-    assert not _same(a, b)                                      # (a test that can fail)
+    assert np.max(np.abs(a[1] - b[1])) < 1e-12  # gamma, alpha - alpha_trim, q
+    assert np.max(np.abs(a[2] - b[2]) / np.maximum(1.0, np.abs(b[2]))) < 1e-12  # telemetry
+    assert not _same(a, b)  # (a test that can fail)
 
 
 def test_a_start_the_restore_cannot_reproduce_keeps_the_retrim():
@@ -88,6 +88,7 @@ def _counting(monkeypatch) -> list:
     def counted(*args):
         calls.append(args)
         return real(*args)
+
     monkeypatch.setattr(plant_module, "reduced_model", counted)
     return calls
 
@@ -99,24 +100,28 @@ def test_linearisation_is_kept_by_its_digest(cache, monkeypatch):
         a = fly(plant, u)
         model = plant.linearise()
         assert len(calls) == 1 and len(list(cache.glob("*.json"))) == 1
-        assert _same(a, fly(plant, u))          # the FDM restarts as it was
+        assert _same(a, fly(plant, u))  # the FDM restarts as it was
         assert plant.linearise() is model and len(calls) == 1
         # JSBSim's linearisation of the 737 at 200 m/s, 20,000 ft (the shared notes' table)
         assert (model.Lbar_a, model.M_alpha, model.M_q, model.M_delta) == pytest.approx(
-            (0.641, -2.64, -1.03, 2.44), abs=0.01)
+            (0.641, -2.64, -1.03, 2.44), abs=0.01
+        )
     monkeypatch.setattr(linearise, "_MEMORY", {})
-    with make_plant("737") as other:            # another process: from the folder
+    with make_plant("737") as other:  # another process: from the folder
         assert other.linearise() == model and len(calls) == 1
     monkeypatch.setattr(linearise, "_MEMORY", {})
-    monkeypatch.setenv(linearise.CACHE_ENV, "")         # in memory only: computed again, the same floats
+    monkeypatch.setenv(linearise.CACHE_ENV, "")  # in memory only: computed again, the same floats
     with make_plant("737") as again:
         assert again.linearise() == model and len(calls) == 2
         assert _same(a, fly(again, u))
 
 
 def test_linearisation_key_follows_what_determines_it(cache, monkeypatch):
-    with make_plant("737") as a, make_plant("737", {"aero_scale": {"CLalpha": 1.1}}) as b, \
-            make_plant("737", dt=1 / 240) as c:
+    with (
+        make_plant("737") as a,
+        make_plant("737", {"aero_scale": {"CLalpha": 1.1}}) as b,
+        make_plant("737", dt=1 / 240) as c,
+    ):
         keys = {a._linearisation_key(), b._linearisation_key(), c._linearisation_key()}
         assert len(keys) == 3
     with make_plant("737") as again:
@@ -138,20 +143,44 @@ def test_a_sweep_gives_the_same_bytes_on_a_cold_and_a_warm_cache(cache, tmp_path
     the first time): the PD-ILC's row is the same on a cold cache as on a warm one. (With the
     linearisation on the plant's own FDM this dispersed 737 differed in the 12th digit.)"""
     from ailc.cli import main
-    values = {"plant.overrides.flight_condition.VT_mps": 197.72259775345907,
-              "plant.overrides.flight_condition.altitude_ft": 18884.39311630114,
-              "plant.overrides.aero_scale.CLalpha": 1.0888069853276545,
-              "plant.overrides.aero_scale.Cmalpha": 1.0186666242897897,
-              "plant.overrides.aero_scale.Cmde": 1.038639065148966,
-              "disturbances.gust.sigma_mps": 0.37785428502277596, "disturbances.gust.seed": 5,
-              "reference.amplitude": 0.06128038432642048, "controller.c1": 1.595356455036997}
+
+    values = {
+        "plant.overrides.flight_condition.VT_mps": 197.72259775345907,
+        "plant.overrides.flight_condition.altitude_ft": 18884.39311630114,
+        "plant.overrides.aero_scale.CLalpha": 1.0888069853276545,
+        "plant.overrides.aero_scale.Cmalpha": 1.0186666242897897,
+        "plant.overrides.aero_scale.Cmde": 1.038639065148966,
+        "disturbances.gust.sigma_mps": 0.37785428502277596,
+        "disturbances.gust.seed": 5,
+        "reference.amplitude": 0.06128038432642048,
+        "controller.c1": 1.595356455036997,
+    }
     sweep = tmp_path / "one.yaml"
     base = pathlib.Path(__file__).resolve().parents[2] / "scenarios" / "jsbsim_737.yaml"
-    sweep.write_text(yaml.safe_dump({"name": "one", "base": str(base),
-                                     "grid": {k: [v] for k, v in values.items()}}))
+    sweep.write_text(
+        yaml.safe_dump({"name": "one", "base": str(base), "grid": {k: [v] for k, v in values.items()}})
+    )
     rows = []
     for out in ("cold", "warm"):
-        assert main(["baselines", "jsbsim_737", "--sweep", str(sweep), "--controllers", "pd_ilc",
-                     "--trials", "2", "--workers", "1", "--out", out, "--quiet"]) == 0
+        assert (
+            main(
+                [
+                    "baselines",
+                    "jsbsim_737",
+                    "--sweep",
+                    str(sweep),
+                    "--controllers",
+                    "pd_ilc",
+                    "--trials",
+                    "2",
+                    "--workers",
+                    "1",
+                    "--out",
+                    out,
+                    "--quiet",
+                ]
+            )
+            == 0
+        )
         rows.append((chdir_tmp / out / "baselines_sweep.csv").read_bytes())
     assert len(list(cache.glob("*.json"))) >= 1 and rows[0] == rows[1]

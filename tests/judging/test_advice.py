@@ -12,8 +12,10 @@ from support import warnings_of
 from ailc.flying.assembly import build_plant
 from ailc.scenario.file import load_scenario, parse_scenario
 
-PAPER_A3 = ("assumption 3: at this condition the plant's reduced model has a3 = 1.36 > a3_max = 0.36 "
-            "(controller.bounds)")
+PAPER_A3 = (
+    "assumption 3: at this condition the plant's reduced model has a3 = 1.36 > a3_max = 0.36 "
+    "(controller.bounds)"
+)
 
 
 def test_on_the_shipped_reduced_scenarios_only_the_papers_assumption3():
@@ -29,8 +31,9 @@ def test_a_time_network_short_of_the_trial_and_a_reference_beyond_the_gamma_netw
     raw = copy.deepcopy(small)
     raw["controller"]["rbf"] = {"nodes": 9, "range": [-0.5, 0.5], "width": 1.0, "time": {"range": [0.0, 1.0]}}
     warnings = warnings_of(parse_scenario(raw))
-    assert any(w.startswith("controller.rbf.time.range [0, 1] s does not span the trial [0, 3] s")
-               for w in warnings)
+    assert any(
+        w.startswith("controller.rbf.time.range [0, 1] s does not span the trial [0, 3] s") for w in warnings
+    )
     assert any(w.startswith("controller.rbf.gamma.range [-0.5, 0.5] rad does not contain") for w in warnings)
 
 
@@ -39,10 +42,11 @@ def test_jsbsim_reference_beyond_the_envelope_is_named():
     pytest.importorskip("jsbsim")
     s = load_scenario(REPO / "scenarios" / "jsbsim_737.yaml")
     assert warnings_of(s) == []
-    steep = s.with_overrides({"reference.amplitude": 0.26, "reference.period": 10.0})   # 15 deg at 10 s
+    steep = s.with_overrides({"reference.amplitude": 0.26, "reference.period": 10.0})  # 15 deg at 10 s
     w = warnings_of(steep)
-    assert any(x.startswith("reference: its peak rate") and "more than the envelope leaves" in x
-               for x in w), w
+    assert any(
+        x.startswith("reference: its peak rate") and "more than the envelope leaves" in x for x in w
+    ), w
 
 
 def test_validate_prints_the_warnings_on_stderr_and_exits_0(small, tmp_path, capsys):
@@ -76,11 +80,11 @@ def test_an_actuator_hysteresis_wider_than_the_u_the_reference_asks_is_named():
     d = demand(reference_samples(s, s.reference.offset), s.dt, facts.model)
     span = d.u[1] - d.u[0]
     assert span > 0
-    assert actuator_limits(s, facts, facts.model) == []                            # no hysteresis
+    assert actuator_limits(s, facts, facts.model) == []  # no hysteresis
     assert actuator_limits(s, dataclasses.replace(facts, u_hysteresis=0.99 * span), facts.model) == []
     w = actuator_limits(s, dataclasses.replace(facts, u_hysteresis=1.01 * span), facts.model)
     assert len(w) == 1 and f"over {span:.3g} rad" in w[0] and "limit-cycle" in w[0]
-    assert actuator_limits(s, dataclasses.replace(facts, u_hysteresis=1.0), None) == []   # no model
+    assert actuator_limits(s, dataclasses.replace(facts, u_hysteresis=1.0), None) == []  # no model
 
 
 @pytest.mark.jsbsim
@@ -105,13 +109,22 @@ def test_jsbsim_warnings_from_the_numbers_validate_has():
 
     s = load_scenario(REPO / "scenarios" / "jsbsim_737.yaml")
     high = s.with_overrides({"plant.overrides.flight_condition.altitude_ft": 40000.0})
-    assert any(w.startswith("assumption 3: at this condition the plant's reduced model has a1 = 0.299232 < "
-                            "a1_min = 0.385") for w in warnings_of(high)), warnings_of(high)
+    assert any(
+        w.startswith(
+            "assumption 3: at this condition the plant's reduced model has a1 = 0.299232 < a1_min = 0.385"
+        )
+        for w in warnings_of(high)
+    ), warnings_of(high)
     noisy = s.with_overrides({"disturbances": {"sensor": {"noise": [0.001, 0.0, 0.0], "seed": 1}}})
-    assert any(w.startswith("disturbances.sensor.noise: a noise of 0.001 on the measured gamma moves u by "
-                            "about") for w in warnings_of(noisy))
+    assert any(
+        w.startswith("disturbances.sensor.noise: a noise of 0.001 on the measured gamma moves u by about")
+        for w in warnings_of(noisy)
+    )
     quiet = s.with_overrides({"disturbances": {"sensor": {"noise": [0.00001, 0.0, 0.0], "seed": 1}}})
     assert not any("sensor" in w for w in warnings_of(quiet))
-    with pytest.raises(ScenarioError, match=r"plant.overrides.properties.atmosphere/turb-type: switches on "
-                       r"JSBSim's turbulence .* \(disturbances.turbulence\)$"):
+    with pytest.raises(
+        ScenarioError,
+        match=r"plant.overrides.properties.atmosphere/turb-type: switches on "
+        r"JSBSim's turbulence .* \(disturbances.turbulence\)$",
+    ):
         s.with_overrides({"plant.overrides.properties": {"atmosphere/turb-type": 3}})

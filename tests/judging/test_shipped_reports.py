@@ -36,7 +36,9 @@ def test_a_shipped_jsbsim_scenario(name, tmp_path):
 @pytest.mark.jsbsim
 def test_the_shipped_comparison_and_baselines(tmp_path):
     assert main(["compare", "jsbsim_737", "--trials", "2", "--out", str(tmp_path / "c"), "--quiet"]) in (0, 1)
-    assert main(["baselines", "jsbsim_737", "--trials", "2", "--out", str(tmp_path / "b"),
-                 "--quiet"]) in (0, 1)
+    assert main(["baselines", "jsbsim_737", "--trials", "2", "--out", str(tmp_path / "b"), "--quiet"]) in (
+        0,
+        1,
+    )
     assert assert_findings_follow_their_rules(tmp_path / "c") > 20
     assert assert_findings_follow_their_rules(tmp_path / "b") > 40

@@ -5,8 +5,18 @@ from ailc.judging.verdicts import check_u_settles
 
 
 def _rows(umax):
-    return [{"trial": k + 1, "max_abs_u": u, "max_abs_z1": 0.1, "rms_z1": 0.05, "diverged": 0, "samples": 10,
-             "reason": ""} for k, u in enumerate(umax)]
+    return [
+        {
+            "trial": k + 1,
+            "max_abs_u": u,
+            "max_abs_z1": 0.1,
+            "rms_z1": 0.05,
+            "diverged": 0,
+            "samples": 10,
+            "reason": "",
+        }
+        for k, u in enumerate(umax)
+    ]
 
 
 def test_a_short_campaign_is_not_judged_against_trial_1():
@@ -16,7 +26,7 @@ def test_a_short_campaign_is_not_judged_against_trial_1():
 
 
 def test_growth_after_trial_1_is_still_caught():
-    f = check_u_settles(_rows([0.089] + [0.1 * 1.05 ** k for k in range(14)]))
+    f = check_u_settles(_rows([0.089] + [0.1 * 1.05**k for k in range(14)]))
     assert f.verdict == "no"
 
 

@@ -47,7 +47,7 @@ def test_recurrence_underflows_gracefully_far_from_every_centre():
     fast, plain = _both([249.0], c, [1.0])
     assert fast[-1] == 1.0 and plain[-1] == 1.0
     assert np.max(np.abs(fast - plain)) <= RECURRENCE_TOL
-    fast, plain = _both([1e6], c, [1.0])                 # beyond every centre: all underflow
+    fast, plain = _both([1e6], c, [1.0])  # beyond every centre: all underflow
     assert np.all(fast == 0.0) and np.all(plain == 0.0)
 
 
@@ -63,7 +63,7 @@ def test_uneven_or_few_centres_fall_back_to_the_direct_form_bit_for_bit():
     uneven = np.array([[-1.0], [-0.2], [0.1], [1.0]])
     assert even_spacing(uneven, [1.0]) is None
     assert even_spacing(diagonal_centres(2, [(-1.0, 1.0)]), [1.0]) is None
-    assert even_spacing(np.zeros((5, 1)), [1.0]) is None             # all coincide
+    assert even_spacing(np.zeros((5, 1)), [1.0]) is None  # all coincide
     skew = diagonal_centres(5, [(-1.0, 1.0)]).copy()
     skew[2, 0] += 1e-9
     assert even_spacing(skew, [1.0]) is None
@@ -73,9 +73,10 @@ def test_uneven_or_few_centres_fall_back_to_the_direct_form_bit_for_bit():
 
 
 #: a sensor and actuator model the sampled paper_tuned design still flies through
-DISTURBED = {"sensor": {"noise": [1e-6, 2e-6, 2e-6], "quantum": [1e-6, 1e-6, 1e-6], "delay_samples": 0,
-                        "seed": 5},
-             "actuator": {"delay_samples": 1, "lag_s": 0.0005, "gain": 0.98}}
+DISTURBED = {
+    "sensor": {"noise": [1e-6, 2e-6, 2e-6], "quantum": [1e-6, 1e-6, 1e-6], "delay_samples": 0, "seed": 5},
+    "actuator": {"delay_samples": 1, "lag_s": 0.0005, "gain": 0.98},
+}
 
 
 def _paper_tuned(nodes_direct=False, disturbances=None):
@@ -88,7 +89,7 @@ def _paper_tuned(nodes_direct=False, disturbances=None):
     plant = build_plant(s, None)
     ctl = build_controller(s, plant.facts())
     if nodes_direct:
-        ctl.lay[L_EV1:L_EV1 + 3] = -1
+        ctl.lay[L_EV1 : L_EV1 + 3] = -1
     N = s.n_samples
     ref = np.ascontiguousarray(s.reference.sample(np.arange(N) * s.dt)[:, :2])
     return s, plant, ctl, ref
@@ -109,14 +110,18 @@ def _fly(s, plant, ctl, ref, how="campaign", step=None):
         ps = ps if step is None else step
         ctl.set_state_bounds(s.max_abs_x)
         if how == "fresh":
-            sample, io, loop = trial._compiled_sample(ps, loop_kernel.no_post, cs), loop_kernel.no_io, \
-                loop_kernel.fly_trial
+            sample, io, loop = (
+                trial._compiled_sample(ps, loop_kernel.no_post, cs),
+                loop_kernel.no_io,
+                loop_kernel.fly_trial,
+            )
             yr, yrd = ref[:, 0].copy(), ref[:, 1].copy()
         else:
             sample, io = trial._python_sample(ps, loop_kernel.no_post.py_func, cs), loop_kernel.no_io.py_func
             loop, yr, yrd = loop_kernel.fly_trial.py_func, ref[:, 0].tolist(), ref[:, 1].tolist()
-        done, code = loop(sample, io, ph, pp, ch, cp, (0.0,), x, yr, yrd, s.dt, float(s.max_abs_u), trace,
-                          telem)
+        done, code = loop(
+            sample, io, ph, pp, ch, cp, (0.0,), x, yr, yrd, s.dt, float(s.max_abs_u), trace, telem
+        )
     return int(done), int(code), trace, ctl.state()
 
 
@@ -145,10 +150,10 @@ def test_disturbed_reduced_model_flies_its_cached_loop_as_the_generic_and_plain_
     s, plant, ctl, ref = _paper_tuned(disturbances=DISTURBED)
     plant.begin_trial(1)
     step = plant.kernel().step
-    assert step is fastpaths.disturbed_reduced_step                  # the cached specialisation
+    assert step is fastpaths.disturbed_reduced_step  # the cached specialisation
     assert trial.sample_function(step, ctl.kernel().step)[3] is fastpaths._fly_disturbed_reduced_ailc
-    generic = disturbed_kernel._generic(reduced_step)                # the closure, compiled afresh
-    python = disturbed_kernel._generic(reduced_step.py_func)         # the composition as plain Python
+    generic = disturbed_kernel._generic(reduced_step)  # the closure, compiled afresh
+    python = disturbed_kernel._generic(reduced_step.py_func)  # the composition as plain Python
     assert generic is not step and not hasattr(python, "py_func")
     ref = ref[:600]
     start = ctl.state()
@@ -165,7 +170,7 @@ def test_controller_with_the_recurrence_flies_the_direct_trial_to_rounding():
     s, plant, ctl, ref = _paper_tuned(nodes_direct=True)
     plain = _fly(s, plant, ctl, ref)
     assert fast[:2] == plain[:2] == (len(ref), 0)
-    assert not np.array_equal(fast[2], plain[2])          # the two paths did differ
+    assert not np.array_equal(fast[2], plain[2])  # the two paths did differ
     scale = np.maximum(1.0, np.abs(plain[2]))
     assert np.max(np.abs(fast[2] - plain[2]) / scale) <= 1e-9
     assert np.max(np.abs(fast[3] - plain[3]) / np.maximum(1.0, np.abs(plain[3]))) <= 1e-12
@@ -175,8 +180,17 @@ def test_the_cache_guard_finds_every_file_a_kernel_compiles_in():
     """The guard's sources of the cached reduced-model loop: the loop's own file, the template, the
     kernels it inlines, the modules whose functions they call and those whose constants they read."""
     names = {Path(f).name for f in jit.sources(fastpaths._fly_reduced_ailc)}
-    assert {"fastpaths.py", "loop.py", "ailc.py", "laws.py", "rbf.py", "ailc_layout.py", "controller.py",
-            "reduced.py", "types.py"} <= names, names
+    assert {
+        "fastpaths.py",
+        "loop.py",
+        "ailc.py",
+        "laws.py",
+        "rbf.py",
+        "ailc_layout.py",
+        "controller.py",
+        "reduced.py",
+        "types.py",
+    } <= names, names
     assert "disturbed.py" not in {Path(f).name for f in jit.sources(reduced_step)}
     # numba keeps its cache index where the guard looks (else the guard switches caching off)
     assert jit._index_path(reduced_step) is not None

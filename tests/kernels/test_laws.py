@@ -7,10 +7,17 @@ import pytest
 from ailc.kernels import laws
 
 
-@pytest.mark.parametrize("k,a,l,floor,expect", [
-    (1, 1.0, 2, 0.0, 1.0), (3, 1.0, 2, 0.0, 1 / 9), (2, 5.0, 3, 0.0, 5 / 8), (10, 1.0, 2, 0.1, 0.1),
-    (2, 1.0, 2, 0.1, 0.25),
-], ids=["k1", "k3", "a5-l3", "floored", "above-floor"])
+@pytest.mark.parametrize(
+    "k,a,l,floor,expect",
+    [
+        (1, 1.0, 2, 0.0, 1.0),
+        (3, 1.0, 2, 0.0, 1 / 9),
+        (2, 5.0, 3, 0.0, 5 / 8),
+        (10, 1.0, 2, 0.1, 0.1),
+        (2, 1.0, 2, 0.1, 0.25),
+    ],
+    ids=["k1", "k3", "a5-l3", "floored", "above-floor"],
+)
 def test_delta_k_eq4(k, a, l, floor, expect):
     assert laws.delta_k(k, a, l, floor) == pytest.approx(expect, rel=1e-15)
 
@@ -92,9 +99,17 @@ def v3_dot(sign, z2, z3, alpha2_dot, xi3, w3_hat, w3_star, S3_hat, P2_hat, inv_d
 def random_points(n=50, seed=3):
     rng = np.random.default_rng(seed)
     for _ in range(n):
-        z, ff = rng.uniform(-0.5, 0.5, 2), rng.uniform(-2, 2)     # errors; yr_dot or alpha2_dot
-        yield (z, ff, rng.uniform(0, 1, 3), rng.uniform(-1, 1, 3), rng.uniform(-1, 1, 3), rng.uniform(0, 1),
-               rng.uniform(-3, 3), rng.uniform(1, 10))
+        z, ff = rng.uniform(-0.5, 0.5, 2), rng.uniform(-2, 2)  # errors; yr_dot or alpha2_dot
+        yield (
+            z,
+            ff,
+            rng.uniform(0, 1, 3),
+            rng.uniform(-1, 1, 3),
+            rng.uniform(-1, 1, 3),
+            rng.uniform(0, 1),
+            rng.uniform(-3, 3),
+            rng.uniform(1, 10),
+        )
 
 
 def test_lyapunov_p_signs_leave_only_the_negative_definite_part_of_v_dot():

@@ -24,13 +24,29 @@ SIGNS = {"lyapunov": -1.0, "as_printed": 1.0}
 
 # Every gain distinct (within and across Gamma_1..Gamma_8), so a swapped index changes the numbers.
 SETTINGS = dict(
-    c1=2.5, c2=3.5, c3=4.5,
-    G1=[1.3, 2.9, 4.7], G2=5.5, G3=0.7, G4=[0.6, 1.9, 3.1], G5=6.5, G6=[5.3, 0.8, 2.4], G7=7.5, G8=0.9,
+    c1=2.5,
+    c2=3.5,
+    c3=4.5,
+    G1=[1.3, 2.9, 4.7],
+    G2=5.5,
+    G3=0.7,
+    G4=[0.6, 1.9, 3.1],
+    G5=6.5,
+    G6=[5.3, 0.8, 2.4],
+    G7=7.5,
+    G8=0.9,
     nodes=3,
     ranges={"gamma": (-1.0, 1.0), "alpha": (-0.5, 0.5), "q": (-2.0, 2.0), "time": (0.0, 0.3)},
     widths={"gamma": 0.8, "alpha": 0.4, "q": 1.5, "time": 0.15},
-    w1_0=[0.1, -0.2, 0.3], w2_0=[0.05, 0.15, -0.05], w3_0=[1.0, 0.5, -0.5],
-    S_0=(0.2, 0.3, 0.4), P_0=(0.6, 0.8), delta_a=2.0, delta_l=2, delta_floor=0.0, tau=0.03,
+    w1_0=[0.1, -0.2, 0.3],
+    w2_0=[0.05, 0.15, -0.05],
+    w3_0=[1.0, 0.5, -0.5],
+    S_0=(0.2, 0.3, 0.4),
+    P_0=(0.6, 0.8),
+    delta_a=2.0,
+    delta_l=2,
+    delta_floor=0.0,
+    tau=0.03,
 )
 DT = 0.01
 
@@ -41,10 +57,24 @@ def configs(derivative="filter", p_sign="lyapunov", time_input=False):
     arrays = {k: np.array(v) for k, v in s.items() if isinstance(v, list)}
     cfg = AILCConfig(**{**s, **arrays}, p_sign=p_sign, derivative=derivative, time_input=time_input)
     gains = {k: s[k] for k in ("G1", "G2", "G3", "G4", "G5", "G6", "G7", "G8")}
-    hand = HandAILC(c=(s["c1"], s["c2"], s["c3"]), **gains, nodes=s["nodes"], ranges=s["ranges"],
-                    widths=s["widths"], w0=(s["w1_0"], s["w2_0"], s["w3_0"]), S0=s["S_0"], P0=s["P_0"],
-                    delta_a=s["delta_a"], delta_l=s["delta_l"], delta_floor=s["delta_floor"],
-                    p_sign=SIGNS[p_sign], derivative=derivative, tau=s["tau"], dt=DT, time_input=time_input)
+    hand = HandAILC(
+        c=(s["c1"], s["c2"], s["c3"]),
+        **gains,
+        nodes=s["nodes"],
+        ranges=s["ranges"],
+        widths=s["widths"],
+        w0=(s["w1_0"], s["w2_0"], s["w3_0"]),
+        S0=s["S_0"],
+        P0=s["P_0"],
+        delta_a=s["delta_a"],
+        delta_l=s["delta_l"],
+        delta_floor=s["delta_floor"],
+        p_sign=SIGNS[p_sign],
+        derivative=derivative,
+        tau=s["tau"],
+        dt=DT,
+        time_input=time_input,
+    )
     return cfg, hand
 
 
@@ -54,9 +84,15 @@ def measured(t):
     return x, 0.25 * np.sin(1.3 * t), 0.325 * np.cos(1.3 * t)
 
 
-@pytest.mark.parametrize("derivative,p_sign,time_input", [
-    ("filter", "lyapunov", False), ("filter", "as_printed", True), ("difference", "lyapunov", False),
-], ids=["filter-lyapunov", "filter-time-input-as-printed", "difference-lyapunov"])
+@pytest.mark.parametrize(
+    "derivative,p_sign,time_input",
+    [
+        ("filter", "lyapunov", False),
+        ("filter", "as_printed", True),
+        ("difference", "lyapunov", False),
+    ],
+    ids=["filter-lyapunov", "filter-time-input-as-printed", "difference-lyapunov"],
+)
 def test_consecutive_samples_match_the_hand_written_laws(derivative, p_sign, time_input):
     """6 samples of trial 1, then 25 of trial 3 (1/Delta_3 = 4.5): every output, every trace
     column and every estimate increment agree with tests/hand_ailc.py.
@@ -88,8 +124,13 @@ def test_consecutive_samples_match_the_hand_written_laws(derivative, p_sign, tim
             got["u"] = u
             for name in names:
                 assert got[name] == pytest.approx(h[name], rel=1e-11, abs=1e-14), (k, n, name)
-            np.testing.assert_allclose(ctl.estimates() - before, hand.estimates() - h_before, rtol=1e-9,
-                                       atol=0, err_msg=f"estimate increments, trial {k}, sample {n}")
+            np.testing.assert_allclose(
+                ctl.estimates() - before,
+                hand.estimates() - h_before,
+                rtol=1e-9,
+                atol=0,
+                err_msg=f"estimate increments, trial {k}, sample {n}",
+            )
             if n >= 1:
                 assert h["alpha1_dot"] != 0.0 and h["alpha2_dot"] != 0.0
                 for law in smallest:
@@ -120,7 +161,7 @@ def test_each_trial_restarts_the_derivative_estimate_but_not_the_estimates():
 
 # --- the Lyapunov derivative ---------------------------------------------------------------
 
-A1, A3 = 0.74, 1.36          # a1 = Lbar_a, a3 = M_delta of section 4
+A1, A3 = 0.74, 1.36  # a1 = Lbar_a, a3 = M_delta of section 4
 
 
 def lyapunov_derivative(hand, x, yr, yrd, ctl_row, u, e_before, e_after, x_dot, w_star, dt):
@@ -134,26 +175,30 @@ def lyapunov_derivative(hand, x, yr, yrd, ctl_row, u, e_before, e_after, x_dot, 
     n = len(w_star[0])
     z1, z2, z3 = x[0] - yr, x[1] - ctl_row[COL["alpha1"]], x[2] - ctl_row[COL["alpha2"]]
     rate = (e_after - e_before) / dt
-    w_hat = [e_before[i * n:(i + 1) * n] for i in range(3)]
-    w_rate = [rate[i * n:(i + 1) * n] for i in range(3)]
-    S_hat, S_rate = e_before[3 * n:3 * n + 3], rate[3 * n:3 * n + 3]
-    P_hat, P_rate = e_before[3 * n + 3:], rate[3 * n + 3:]
-    errors = (A3 / A1 * z1 * (x_dot[0] - yrd) + A3 * z2 * (x_dot[1] - ctl_row[COL["alpha1_dot"]])
-              + z3 * (x_dot[2] - ctl_row[COL["alpha2_dot"]]))
+    w_hat = [e_before[i * n : (i + 1) * n] for i in range(3)]
+    w_rate = [rate[i * n : (i + 1) * n] for i in range(3)]
+    S_hat, S_rate = e_before[3 * n : 3 * n + 3], rate[3 * n : 3 * n + 3]
+    P_hat, P_rate = e_before[3 * n + 3 :], rate[3 * n + 3 :]
+    errors = (
+        A3 / A1 * z1 * (x_dot[0] - yrd)
+        + A3 * z2 * (x_dot[1] - ctl_row[COL["alpha1_dot"]])
+        + z3 * (x_dot[2] - ctl_row[COL["alpha2_dot"]])
+    )
     weights = sum((w_hat[i] - w_star[i]) @ (w_rate[i] / hand.G_w[i]) for i in range(3))
     robust = sum(S_hat[i] * S_rate[i] / hand.G_S[i] for i in range(3))
-    p_terms = ((P_hat[0] - 1 / A1) * P_rate[0] / hand.G_P[0]
-               + (P_hat[1] - 1 / A3) * P_rate[1] / hand.G_P[1])
+    p_terms = (P_hat[0] - 1 / A1) * P_rate[0] / hand.G_P[0] + (P_hat[1] - 1 / A3) * P_rate[1] / hand.G_P[1]
     return errors + A3 * (weights + robust + p_terms), (z1, z2, z3)
 
 
 def ideal_plant(hand, w_star):
     """x_dot of eq. 2 with W1 = a1 w1*' xi1, W2 = w2*' xi2, W3 = a3 w3*' xi3 exactly (sigma_i = 0)."""
+
     def x_dot(x, t, u):
         xi1, xi2, xi3 = hand.xi(x, t)
-        return np.array([A1 * x[1] + A1 * w_star[0] @ xi1,
-                         x[2] + w_star[1] @ xi2,
-                         A3 * u + A3 * w_star[2] @ xi3])
+        return np.array(
+            [A1 * x[1] + A1 * w_star[0] @ xi1, x[2] + w_star[1] @ xi2, A3 * u + A3 * w_star[2] @ xi3]
+        )
+
     return x_dot
 
 
@@ -182,7 +227,7 @@ def lyapunov_points(p_sign, plant, n_points=40, seed=7):
         row = np.zeros(len(TRACE_LABELS))
         x, t, (yr, yrd) = rng.uniform(-0.4, 0.4, 3), 0.1, rng.uniform(-0.3, 0.3, 2)
         x_prev = x - DT * rng.uniform(-2, 2, 3)
-        ctl.step(x_prev, t - DT, yr - DT * yrd, yrd, row)       # primes the command filters
+        ctl.step(x_prev, t - DT, yr - DT * yrd, yrd, row)  # primes the command filters
         before = ctl.estimates()
         u = ctl.step(x, t, yr, yrd, row)
         xd = x_dot(x, t, u)
@@ -207,7 +252,7 @@ def test_lyapunov_sign_makes_v_dot_the_negative_definite_part_only(plant):
     """
     c1, c2, c3 = SETTINGS["c1"], SETTINGS["c2"], SETTINGS["c3"]
     for v_dot, z, residual, a2d in lyapunov_points("lyapunov", plant):
-        definite = -A3 * (c1 * z[0]**2 + c2 * z[1]**2 + c3 * z[2]**2)
+        definite = -A3 * (c1 * z[0] ** 2 + c2 * z[1] ** 2 + c3 * z[2] ** 2)
         assert a2d != 0.0
         assert v_dot == pytest.approx(definite + residual, abs=1e-9 * max(abs(v_dot), abs(definite)))
         if plant == "ideal":
@@ -220,6 +265,6 @@ def test_printed_p_sign_lets_v_grow_on_the_ideal_plant():
     (on the plant that meets every assumption of the proof)."""
     c1, c2, c3 = SETTINGS["c1"], SETTINGS["c2"], SETTINGS["c3"]
     points = lyapunov_points("as_printed", "ideal")
-    excess = [v_dot + A3 * (c1 * z[0]**2 + c2 * z[1]**2 + c3 * z[2]**2) for v_dot, z, _, _ in points]
-    assert max(excess) > 0.01 and min(excess) < -0.01      # the P~ terms take both signs
+    excess = [v_dot + A3 * (c1 * z[0] ** 2 + c2 * z[1] ** 2 + c3 * z[2] ** 2) for v_dot, z, _, _ in points]
+    assert max(excess) > 0.01 and min(excess) < -0.01  # the P~ terms take both signs
     assert any(v_dot > 0 for v_dot, *_ in points)

@@ -18,7 +18,7 @@ def test_basis_by_hand_two_inputs():
 def test_basis_peaks_at_its_centre_and_uses_each_width():
     xi = gaussian_basis([0.3], [[0.3], [0.8]], 0.5)
     assert xi[0] == 1.0
-    assert xi[1] == pytest.approx(math.exp(-0.5), rel=1e-14)   # one width away
+    assert xi[1] == pytest.approx(math.exp(-0.5), rel=1e-14)  # one width away
 
 
 def test_paper_centres_are_evenly_spaced_and_shared_by_every_input():

@@ -27,12 +27,12 @@ def test_thinned_data_is_the_full_datas_envelope(n, buckets):
     rng = np.random.default_rng(7)
     t = np.arange(n) * 1e-3
     y = np.cumsum(rng.standard_normal(n))
-    y[n // 3: n // 3 + 5] = np.nan                  # a gap: the line must break there too
-    y[-40:] = np.nan                                 # a refused tail
+    y[n // 3 : n // 3 + 5] = np.nan  # a gap: the line must break there too
+    y[-40:] = np.nan  # a refused tail
     tx, ty = envelope(t, y, buckets)
     assert len(tx) <= 3 * buckets + 2 < n
     i = np.searchsorted(t, tx)
-    assert np.array_equal(t[i], tx) and np.array_equal(y[i], ty, equal_nan=True)   # samples, in order
+    assert np.array_equal(t[i], tx) and np.array_equal(y[i], ty, equal_nan=True)  # samples, in order
     assert np.all(np.diff(i) > 0) and i[0] == 0 and i[-1] == n - 1
     edges = bucket_edges(n, buckets)
     for b in range(buckets):
@@ -52,7 +52,7 @@ def test_a_short_trace_is_drawn_whole_and_a_long_one_thinned():
     assert x is not None and np.array_equal(x, t)
     fig, axes = panels(1, 3.0, squeeze=False)
     long_t = np.linspace(0.0, 100.0, 300_000)
-    line, = trace_line(axes[0, 0], long_t, np.sin(long_t), lw=1.0)
+    (line,) = trace_line(axes[0, 0], long_t, np.sin(long_t), lw=1.0)
     assert len(line.get_xdata()) <= 2 * PLOT_BUCKETS + 2
     assert np.max(line.get_ydata()) == np.max(np.sin(long_t))
 
@@ -89,8 +89,13 @@ def test_a_runs_figures_are_drawn_without_pyplot(tmp_path):
     cost a run's start-up), and a run still writes its figures."""
     f = tmp_path / "small.yaml"
     f.write_text(yaml.safe_dump(SMALL))
-    out = subprocess.run([sys.executable, "-c", NO_PYPLOT, str(f), str(tmp_path / "run")], cwd=REPO,
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-c", NO_PYPLOT, str(f), str(tmp_path / "run")],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
     modules = eval(out.strip().splitlines()[-1])
     assert "matplotlib.figure" in modules and "matplotlib.pyplot" not in modules
     assert (tmp_path / "run" / "fig08_first_trial.png").read_bytes().startswith(b"\x89PNG")
@@ -141,13 +146,17 @@ def test_a_title_that_would_be_drawn_over_is_placed_by_matplotlib(tmp_path, monk
         fig.set_dpi(F.DPI)
         fig.canvas.draw()
         renderer = fig.canvas.get_renderer()
-        if check:                                   # the fixed height would draw the title over them
-            below = (ax.yaxis.offsetText.get_window_extent(renderer) if under == "offset text"
-                     else ax.xaxis.get_tightbbox(renderer))
+        if check:  # the fixed height would draw the title over them
+            below = (
+                ax.yaxis.offsetText.get_window_extent(renderer)
+                if under == "offset text"
+                else ax.xaxis.get_tightbbox(renderer)
+            )
             assert below.overlaps(ax.title.get_window_extent(renderer))
         save_figure(fig, tmp_path / "f.png")
         return ax.title.get_window_extent(fig.canvas.get_renderer())
+
     mine = saved(check=True)
-    monkeypatch.setattr(F, "STYLE", {})             # matplotlib's automatic placement throughout
+    monkeypatch.setattr(F, "STYLE", {})  # matplotlib's automatic placement throughout
     auto = saved(check=False)
     assert np.allclose(mine.bounds, auto.bounds, atol=1.0), (mine, auto)

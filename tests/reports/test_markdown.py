@@ -20,11 +20,14 @@ from ailc.cli import main
 from ailc.reports.markdown import markdown_table
 
 
-@pytest.mark.parametrize("header,rows", [
-    (["max|z1| (rad)", "a\\b", "`x|y`"], [["1|2", "line\nbreak", 0.5]]),
-    (["a", "b", "c"], [["only one"]]),
-    (["|", "||"], [["|", "|||"]]),
-])
+@pytest.mark.parametrize(
+    "header,rows",
+    [
+        (["max|z1| (rad)", "a\\b", "`x|y`"], [["1|2", "line\nbreak", 0.5]]),
+        (["a", "b", "c"], [["only one"]]),
+        (["|", "||"], [["|", "|||"]]),
+    ],
+)
 def test_the_table_writer_writes_gfm_tables_whatever_the_text(header, rows):
     assert check_gfm(markdown_table(header, rows)) == 1
 
@@ -54,15 +57,16 @@ def test_run_and_diff_reports_are_gfm(tmp_path, chdir_tmp):
     assert main(["diff", "a", "b", "--out", "d"]) == 0
     assert check_gfm((tmp_path / "d" / "diff.md").read_text()) == 3
     summary = json.loads((tmp_path / "d" / "diff.json").read_text())
-    assert summary["identical_rows"] == summary["common_trials"] == 2        # the same two trials
+    assert summary["identical_rows"] == summary["common_trials"] == 2  # the same two trials
     changed = {v["key"]: (v["a"], v["b"]) for v in summary["verdicts_changed"]}
-    assert changed["learning"] == ("partly", "yes")           # a third trial learns further
+    assert changed["learning"] == ("partly", "yes")  # a third trial learns further
 
 
 def test_baselines_report_is_gfm(tmp_path, chdir_tmp):
     f = _small(tmp_path)
-    assert main(["baselines", str(f), "--out", "bl", "--workers", "1", "--controllers", "lqr",
-                 "--quiet"]) == 0
+    assert (
+        main(["baselines", str(f), "--out", "bl", "--workers", "1", "--controllers", "lqr", "--quiet"]) == 0
+    )
     text = (tmp_path / "bl" / "baselines.md").read_text()
     assert check_gfm(text) >= 1 and "max\\|z1\\|" in text
 
@@ -92,6 +96,22 @@ def test_compare_trim_and_envelope_reports_are_gfm(tmp_path, chdir_tmp):
     assert main(["compare", "jsbsim_737", "--out", "c", "--trials", "2", "--quiet"]) == 0
     assert check_gfm((tmp_path / "c" / "compare.md").read_text()) >= 4
     for kind in ("trim", "envelope"):
-        assert main([kind, "737", "--speeds", "190,210", "--altitudes", "20000", "--out", kind,
-                     "--workers", "1", "--quiet"]) == 0
+        assert (
+            main(
+                [
+                    kind,
+                    "737",
+                    "--speeds",
+                    "190,210",
+                    "--altitudes",
+                    "20000",
+                    "--out",
+                    kind,
+                    "--workers",
+                    "1",
+                    "--quiet",
+                ]
+            )
+            == 0
+        )
         check_gfm((tmp_path / kind / "report.md").read_text())

@@ -20,20 +20,37 @@ from ailc.scenario.file import load_scenario
 
 # Section 4 of Zhang, Tian, Yan (2022), as printed.
 MODEL = {"Lbar_0": -0.1, "Lbar_a": 0.74, "M_alpha": 0.1, "M_q": -0.02, "M_delta": 1.36, "VT": 200.0, "g": 9.8}
-DELTA = {   # Delta_i(t) of section 4
+DELTA = {  # Delta_i(t) of section 4
     "Delta1": lambda t: 0.01 * np.sin(2 * t),
     "Delta2": lambda t: 0.1 * np.cos(2 * t),
     "Delta3": lambda t: 0.05 * np.sin(t) * np.cos(2 * t),
 }
-GAINS = dict(c=(23.0, 3.0, 40.0), G1=[42, 0.1, 0.1, 2, 2, 0.1, 0.1, 0.1, 0.1], G2=70.0, G3=0.1,
-             G4=[37] + [0.1] * 8, G5=1.0, G6=[40] + [0.1] * 8, G7=1000.0, G8=0.1)
-RBF = dict(nodes=9, ranges={"gamma": (-1.0, 1.0), "alpha": (-1.0, 1.0), "q": (-1.0, 1.0)},
-           widths={"gamma": 5.3, "alpha": 5.3, "q": 5.3})
-INITIAL = dict(w0=([11.6, 0.1, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01, 0.01],
-                   [1, 0.001, 0.01, 0.01, 0.001, 0.01, 0.01, 0.01, 0.001],
-                   [30, 0.01, 0.1, 0.01, 0.01, 0.01, 0.00, 0.01, 0.009]),
-               S0=(0.1, 0.1, 0.1), P0=(0.01, 0.01))
-BOUNDS = {"a1_max": 0.74, "a3_max": 0.36}        # Assumption 3 as printed
+GAINS = dict(
+    c=(23.0, 3.0, 40.0),
+    G1=[42, 0.1, 0.1, 2, 2, 0.1, 0.1, 0.1, 0.1],
+    G2=70.0,
+    G3=0.1,
+    G4=[37] + [0.1] * 8,
+    G5=1.0,
+    G6=[40] + [0.1] * 8,
+    G7=1000.0,
+    G8=0.1,
+)
+RBF = dict(
+    nodes=9,
+    ranges={"gamma": (-1.0, 1.0), "alpha": (-1.0, 1.0), "q": (-1.0, 1.0)},
+    widths={"gamma": 5.3, "alpha": 5.3, "q": 5.3},
+)
+INITIAL = dict(
+    w0=(
+        [11.6, 0.1, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01, 0.01],
+        [1, 0.001, 0.01, 0.01, 0.001, 0.01, 0.01, 0.01, 0.001],
+        [30, 0.01, 0.1, 0.01, 0.01, 0.01, 0.00, 0.01, 0.009],
+    ),
+    S0=(0.1, 0.1, 0.1),
+    P0=(0.01, 0.01),
+)
+BOUNDS = {"a1_max": 0.74, "a3_max": 0.36}  # Assumption 3 as printed
 ITERATIONS = 400
 
 # What each file chooses where the paper is silent, or (paper_tuned) changes on purpose;
@@ -96,23 +113,44 @@ def test_paper_tuned_differs_from_paper_only_where_it_says_so():
     (plus name, description, output) and nothing else. This also covers what flying
     paper_tuned cannot show: with its S_hat <= 1 the S laws' gains G2, G5, G7 are masked by the
     projection within the first samples, whereas paper.yaml's flight sees them."""
+
     def leaves(d, prefix=""):
         out = {}
         for k, v in d.items():
             out.update(leaves(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v})
         return out
+
     a, b = leaves(raw("paper")), leaves(raw("paper_tuned"))
     differ = {k for k in a.keys() | b.keys() if a.get(k) != b.get(k)}
-    assert differ == {"name", "description", "output", "reference.ramp_tau", "time.dt",
-                      "controller.delta_k.floor", "controller.p_law_sign", "controller.derivative.tau",
-                      "controller.projection.S_max"}
+    assert differ == {
+        "name",
+        "description",
+        "output",
+        "reference.ramp_tau",
+        "time.dt",
+        "controller.delta_k.floor",
+        "controller.p_law_sign",
+        "controller.derivative.tau",
+        "controller.projection.S_max",
+    }
 
 
 def hand_controller(name):
     """The paper's laws with section 4's numbers and the file's documented choices."""
     c = CHOICES[name]
-    return HandAILC(**GAINS, **RBF, **INITIAL, delta_a=1.0, delta_l=2, delta_floor=c["delta_floor"],
-                    p_sign=c["p_sign"], derivative="filter", tau=c["tau"], dt=c["dt"], S_max=c["S_max"])
+    return HandAILC(
+        **GAINS,
+        **RBF,
+        **INITIAL,
+        delta_a=1.0,
+        delta_l=2,
+        delta_floor=c["delta_floor"],
+        p_sign=c["p_sign"],
+        derivative="filter",
+        tau=c["tau"],
+        dt=c["dt"],
+        S_max=c["S_max"],
+    )
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
@@ -142,5 +180,10 @@ def test_parsed_controller_flies_the_section_4_gains_networks_and_initial_estima
             assert u == pytest.approx(h["u"], rel=1e-10), (k, n)
             rates = [h["alpha1_dot"], h["alpha2_dot"]]
             assert row[cols] == pytest.approx(rates, rel=1e-10, abs=1e-12), (k, n)
-            np.testing.assert_allclose(ctl.estimates() - before, hand.estimates() - h_before,
-                                       rtol=1e-8, atol=1e-15, err_msg=f"trial {k}, sample {n}")
+            np.testing.assert_allclose(
+                ctl.estimates() - before,
+                hand.estimates() - h_before,
+                rtol=1e-8,
+                atol=1e-15,
+                err_msg=f"trial {k}, sample {n}",
+            )

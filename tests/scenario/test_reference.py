@@ -14,8 +14,10 @@ SHAPES = {
     "step": {"amplitude": 0.05, "start_s": 0.0, "rise_s": 2.0},
     "doublet": {"amplitude": 0.03, "start_s": 1.0, "width_s": 3.0, "rise_s": 1.0},
     "ramp_hold": {"amplitude": 0.05, "start_s": 0.0, "ramp_s": 6.0, "blend_s": 1.0},
-    "sines": {"terms": [{"amplitude": 0.02, "period": 10.0}, {"amplitude": 0.01, "omega": 2.0}],
-              "ramp_tau": 1.0},
+    "sines": {
+        "terms": [{"amplitude": 0.02, "period": 10.0}, {"amplitude": 0.01, "omega": 2.0}],
+        "ramp_tau": 1.0,
+    },
 }
 
 
@@ -43,7 +45,7 @@ def test_shapes_reach_their_values():
     assert d[0] == 0.0 and d[1] == pytest.approx(0.03) and d[2] == pytest.approx(-0.03) and d[3] == 0.0
     r = _ref("ramp_hold").sample(np.array([3.0, 6.0 + 1.0, 30.0]))
     assert r[0, 1] == pytest.approx(0.05 / 6.0) and r[1, 0] == pytest.approx(0.05) and r[2, 1] == 0.0
-    assert r[0, 0] == pytest.approx(0.05 / 6.0 * (3.0 - 0.5))          # the ramp, delayed half a blend
+    assert r[0, 0] == pytest.approx(0.05 / 6.0 * (3.0 - 0.5))  # the ramp, delayed half a blend
     s = R.SineReference(0.0, 0.05, 1.0, 0.0, 0.0).sample(np.array([math.pi / 2]))[0]
     assert s[0] == pytest.approx(0.05) and s[1] == pytest.approx(0.0, abs=1e-15)
 
@@ -54,21 +56,24 @@ def test_table_is_a_clamped_spline(tmp_path):
     ref, initial = R.from_config(R.validate("reference", {"shape": "table", "file": "yr.csv"}, tmp_path))
     y = ref.sample(np.array([0.0, 2.0, 4.0, 6.0, 9.0]))
     assert not initial and np.allclose(y[:, 0], [0, 0.02, 0.05, 0.05, 0.05]) and abs(y[0, 1]) < 1e-15
-    assert y[4, 1] == 0.0 and y[4, 2] == 0.0                                # held after the table
+    assert y[4, 1] == 0.0 and y[4, 2] == 0.0  # held after the table
 
 
-@pytest.mark.parametrize("raw, key", [
-    ({"shape": "square"}, "reference.shape"),
-    ({"shape": "step", "rise_s": 0}, "reference.rise_s"),
-    ({"shape": "step", "omega": 1}, "reference.omega"),
-    ({"shape": "ramp_hold", "ramp_s": 2, "blend_s": 1.5}, "reference.blend_s"),
-    ({"shape": "doublet", "width_s": 1, "rise_s": 2}, "reference.rise_s"),
-    ({"shape": "sines", "terms": []}, "reference.terms"),
-    ({"shape": "sines", "terms": [{"omega": 1}]}, "reference.terms[0].amplitude"),
-    ({"shape": "table"}, "reference.file"),
-    ({"shape": "table", "file": "nope.csv"}, "reference.file"),
-    ({"omega": 1, "period": 2}, "reference.period"),
-])
+@pytest.mark.parametrize(
+    "raw, key",
+    [
+        ({"shape": "square"}, "reference.shape"),
+        ({"shape": "step", "rise_s": 0}, "reference.rise_s"),
+        ({"shape": "step", "omega": 1}, "reference.omega"),
+        ({"shape": "ramp_hold", "ramp_s": 2, "blend_s": 1.5}, "reference.blend_s"),
+        ({"shape": "doublet", "width_s": 1, "rise_s": 2}, "reference.rise_s"),
+        ({"shape": "sines", "terms": []}, "reference.terms"),
+        ({"shape": "sines", "terms": [{"omega": 1}]}, "reference.terms[0].amplitude"),
+        ({"shape": "table"}, "reference.file"),
+        ({"shape": "table", "file": "nope.csv"}, "reference.file"),
+        ({"omega": 1, "period": 2}, "reference.period"),
+    ],
+)
 def test_bad_references_name_the_key(raw, key, tmp_path):
     with pytest.raises(ScenarioError) as err:
         R.validate("reference", raw, tmp_path)
@@ -82,8 +87,12 @@ def test_a_scenario_flies_a_step(small):
     from ailc.scenario.file import parse_scenario
 
     raw = copy.deepcopy(small)
-    raw.update(trials=2, time={"T": 2.0, "dt": 0.001}, traces={"keep": []},
-               reference={"shape": "step", "amplitude": 0.2, "rise_s": 1.0})
+    raw.update(
+        trials=2,
+        time={"T": 2.0, "dt": 0.001},
+        traces={"keep": []},
+        reference={"shape": "step", "amplitude": 0.2, "rise_s": 1.0},
+    )
     s = parse_scenario(raw)
     r = run_campaign(s)
     yr = r.traces[2]["yr"]

@@ -22,16 +22,34 @@ def _reqs(block, T=3.0, dt=0.001):
 
 
 def _rows(max_z1, diverged=None):
-    return [{"trial": k + 1, "rms_z1": 0.5 * m, "max_abs_z1": m, "max_abs_u": 0.1, "norm_u": 1.0,
-             "stop_time": 3.0, "diverged": (diverged or [0] * len(max_z1))[k], "sat_steps": 0}
-            for k, m in enumerate(max_z1)]
+    return [
+        {
+            "trial": k + 1,
+            "rms_z1": 0.5 * m,
+            "max_abs_z1": m,
+            "max_abs_u": 0.1,
+            "norm_u": 1.0,
+            "stop_time": 3.0,
+            "diverged": (diverged or [0] * len(max_z1))[k],
+            "sat_steps": 0,
+        }
+        for k, m in enumerate(max_z1)
+    ]
 
 
 def test_from_trial_k_on_normalised_by_trial_one():
     """'from trial 3 on, max|z1| <= 10% of trial 1's': 0.1 - the largest ratio from trial 3 (holds
     when >= 0), decided where that ratio is largest; a sign error or a missed normalisation fails."""
-    rs = _reqs({"learned": {"over": "trials", "at": 3, "normalise": ["max_abs_z1"],
-                            "formula": "always(max_abs_z1 <= 0.1)"}})
+    rs = _reqs(
+        {
+            "learned": {
+                "over": "trials",
+                "at": 3,
+                "normalise": ["max_abs_z1"],
+                "formula": "always(max_abs_z1 <= 0.1)",
+            }
+        }
+    )
     v = req.evaluate(rs, _rows([2.0, 0.5, 0.15, 0.12, 0.1]), 5)
     (o,) = v.outcomes
     assert o.robustness == pytest.approx(0.1 - 0.15 / 2.0) and o.trial == 3 and o.holds
@@ -40,9 +58,18 @@ def test_from_trial_k_on_normalised_by_trial_one():
 
 
 def test_last_trial_scale_and_no_divergence():
-    rs = _reqs({"last": {"over": "trials", "at": "last", "normalise": ["rms_z1"], "scale": 0.1,
-                         "formula": "always(rms_z1 <= 0.1)"},
-                "no_divergence": {"over": "trials", "formula": "always(diverged < 0.5)", "scale": 0.5}})
+    rs = _reqs(
+        {
+            "last": {
+                "over": "trials",
+                "at": "last",
+                "normalise": ["rms_z1"],
+                "scale": 0.1,
+                "formula": "always(rms_z1 <= 0.1)",
+            },
+            "no_divergence": {"over": "trials", "formula": "always(diverged < 0.5)", "scale": 0.5},
+        }
+    )
     v = req.evaluate(rs, _rows([1.0, 0.5, 0.3, 0.05]), 4)
     assert [o.robustness for o in v.outcomes] == pytest.approx([(0.1 - 0.05) / 0.1, 1.0])
     assert v.robustness == pytest.approx(0.5) and v.violated == ""
@@ -59,7 +86,8 @@ def test_trace_requirements_on_a_flown_campaign(small, tmp_path):
     raw["trials"], raw["time"], raw["traces"] = 3, {"T": 2.0, "dt": 0.001}, {"keep": [1, 2, 3]}
     raw["requirements"] = {
         "elevator": {"over": "trace", "formula": "always(abs(u) <= 40)"},
-        "settled": {"over": "trace", "trials": "last", "at": 1.0, "formula": "always(abs(z1) <= 0.0087)"}}
+        "settled": {"over": "trace", "trials": "last", "at": 1.0, "formula": "always(abs(z1) <= 0.0087)"},
+    }
     f = write_yaml(tmp_path / "s.yaml", raw)
     assert main(["run", str(f), "--out", str(tmp_path / "r"), "--quiet"]) == 0
     summary = json.loads((tmp_path / "r" / "summary.json").read_text())["requirements"]
@@ -75,8 +103,9 @@ def test_trace_requirements_on_a_flown_campaign(small, tmp_path):
     late = last["t"] >= 1.0 - 1e-9
     got = {o["name"]: o for o in summary["requirements"]}
     assert got["elevator"]["robustness"] == pytest.approx(40 - max_u, abs=1e-9)
-    assert got["settled"]["robustness"] == pytest.approx(0.0087 - float(np.max(np.abs(last["z1"][late]))),
-                                                         abs=1e-9)
+    assert got["settled"]["robustness"] == pytest.approx(
+        0.0087 - float(np.max(np.abs(last["z1"][late]))), abs=1e-9
+    )
     assert got["settled"]["trial"] == 3 and got["settled"]["time_s"] >= 1.0
     assert summary["robustness"] == pytest.approx(min(o["robustness"] for o in got.values()))
     rows = list(csv.DictReader(open(tmp_path / "r" / "trials.csv")))
@@ -84,17 +113,23 @@ def test_trace_requirements_on_a_flown_campaign(small, tmp_path):
 
 
 BAD = [
-    ({"x": {"over": "trace", "formula": "always(abs(w) <= 1)"}},
-     "requirements.x.formula: unknown signal 'w'"),
+    (
+        {"x": {"over": "trace", "formula": "always(abs(w) <= 1)"}},
+        "requirements.x.formula: unknown signal 'w'",
+    ),
     ({"x": {"over": "trace", "formula": "always(abs(u) <= 1"}}, "requirements.x.formula: "),
     ({"x": {"over": "trials", "formula": "always(max_abs_u <= 1)", "at": 0}}, "requirements.x.at: "),
     ({"x": {"over": "trials", "formula": "always(max_abs_u <= 1)", "at": "first"}}, "requirements.x.at: "),
     ({"x": {"over": "trace", "formula": "always(u <= 1)", "at": 9.0}}, "requirements.x.at: must be within"),
     ({"x": {"over": "trace", "formula": "always(u <= 1)", "normalise": ["u"]}}, "requirements.x.normalise: "),
-    ({"x": {"over": "trials", "formula": "always(rms_z1 <= 1)", "trials": "last"}},
-     "requirements.x.trials: "),
-    ({"x": {"over": "trials", "formula": "always(rms_z1 <= 1)", "normalise": ["zz"]}},
-     "requirements.x.normalise: 'zz' is not"),
+    (
+        {"x": {"over": "trials", "formula": "always(rms_z1 <= 1)", "trials": "last"}},
+        "requirements.x.trials: ",
+    ),
+    (
+        {"x": {"over": "trials", "formula": "always(rms_z1 <= 1)", "normalise": ["zz"]}},
+        "requirements.x.normalise: 'zz' is not",
+    ),
     ({"x": {"over": "space", "formula": "always(u <= 1)"}}, "requirements.x.over: "),
     ({"x": {"formula": "always(u <= 1)"}}, "requirements.x"),
     ({"x": {"over": "trace", "formula": "always(u <= 1)", "scale": 0}}, "requirements.x.scale: must be > 0"),

@@ -75,7 +75,9 @@ def test_usage_error_is_one_line(capsys):
 
 def test_shipped_scenarios_validate(capsys):
     from conftest import REPO
+
     for f in sorted((REPO / "scenarios").glob("*.yaml")):
         from ailc.scenario.file import load_scenario
+
         s = load_scenario(f)
         assert s.trials >= 1, f

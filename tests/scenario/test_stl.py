@@ -13,7 +13,7 @@ FORMULAS = [
     "eventually[0:0.3](u < -0.5) and historically(z1 >= -2)",
     "once[0.1:0.4](u*2 - z1 > 0.1) or not(always(u !== 0.3))",
     "historically[0:0.05](z1 == u) implies eventually[0.02:2.99](abs(u+z1) < 1)",
-    "always[1.5:3.5](u <= 1)",                     # the window runs past the end
+    "always[1.5:3.5](u <= 1)",  # the window runs past the end
     "(u >= z1) iff (z1 <= 0.1)",
     "(u >= z1) xor always(z1 <= 0.1)",
     "always[0s:500ms](sqrt(abs(u)) < exp(z1))",
@@ -23,6 +23,7 @@ FORMULAS = [
 
 def _rtamt(text: str, signals: dict, dt: float) -> np.ndarray:
     import rtamt
+
     spec = rtamt.StlDiscreteTimeOfflineSpecification()
     for name in signals:
         spec.declare_var(name, "float")
@@ -51,7 +52,7 @@ def test_the_deciding_sample_is_the_extremum_of_the_outermost_operator():
     u = np.array([0.0, 0.1, 0.5, 0.2, 0.4, 0.0])
     f = stl.parse("always(abs(u) <= 0.3)", ("u",), 1.0)
     assert f.robustness({"u": u}) == (pytest.approx(-0.2), 2)
-    g = stl.parse("always[3:5](u <= 0.3)", ("u",), 1.0)           # samples 3..5 from 0
+    g = stl.parse("always[3:5](u <= 0.3)", ("u",), 1.0)  # samples 3..5 from 0
     assert g.robustness({"u": u}) == (pytest.approx(-0.1), 4)
     assert g.robustness({"u": u}, at=1) == (pytest.approx(-0.1), 4)
     h = stl.parse("eventually(u >= 0.45)", ("u",), 1.0)
@@ -59,16 +60,19 @@ def test_the_deciding_sample_is_the_extremum_of_the_outermost_operator():
     assert f.signals == ("u",) and stl.parse("always(u < z1)", ("z1", "u"), 1.0).signals == ("z1", "u")
 
 
-@pytest.mark.parametrize("text, period, words", [
-    ("always(w <= 1)", 0.01, "unknown signal 'w' (signals: u, z1)"),
-    ("always(u <= 1", 0.01, "Syntax ERROR"),
-    ("u until z1 > 0", 0.01, "the operator 'until' is not supported"),
-    ("rise(u > 1)", 0.01, "the operator 'rise' is not supported"),
-    ("always[0.005:1](u < 1)", 0.01, "not a whole number of sample periods"),
-    ("always[2:1](u < 1)", 0.01, "is empty"),
-    ("always[1s:2s](u < 1)", 1.0, "no time unit"),
-    ("   ", 0.01, "must be a formula"),
-])
+@pytest.mark.parametrize(
+    "text, period, words",
+    [
+        ("always(w <= 1)", 0.01, "unknown signal 'w' (signals: u, z1)"),
+        ("always(u <= 1", 0.01, "Syntax ERROR"),
+        ("u until z1 > 0", 0.01, "the operator 'until' is not supported"),
+        ("rise(u > 1)", 0.01, "the operator 'rise' is not supported"),
+        ("always[0.005:1](u < 1)", 0.01, "not a whole number of sample periods"),
+        ("always[2:1](u < 1)", 0.01, "is empty"),
+        ("always[1s:2s](u < 1)", 1.0, "no time unit"),
+        ("   ", 0.01, "must be a formula"),
+    ],
+)
 def test_a_bad_formula_says_why_in_one_line(text, period, words):
     with pytest.raises(stl.FormulaError) as e:
         stl.parse(text, ("u", "z1"), period, unit_free=period == 1.0)

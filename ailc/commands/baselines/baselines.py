@@ -29,7 +29,6 @@ import yaml
 from ailc.batch.designs import BASELINES, baseline_scenarios, controller_list, plant_facts
 from ailc.batch.runner import make_runner
 from ailc.controllers.base import Controller
-from ailc.core.errors import AILCError
 from ailc.core.fileio import write_json, write_text
 from ailc.core.progress import Progress, phase
 from ailc.core.registry import controller_class, plant_simulators
@@ -37,12 +36,21 @@ from ailc.core.version import provenance
 from ailc.flying.results import CampaignResult, finite_json
 from ailc.flying.store import load_run_scenario
 from ailc.judging.verdicts import diagnose
-from ailc.plants.facts import Assumption3, PlantFacts
+from ailc.plants.facts import Assumption3
 from ailc.scenario.file import Scenario, parse_scenario
 
-__all__ = ["BASELINES", "OUTPUTS", "controller_list", "plant_facts", "baseline_scenarios", "run_baselines",
-           "assemble",
-           "build_summary", "trials_to_fraction", "beats_from"]
+__all__ = [
+    "BASELINES",
+    "OUTPUTS",
+    "controller_list",
+    "plant_facts",
+    "baseline_scenarios",
+    "run_baselines",
+    "assemble",
+    "build_summary",
+    "trials_to_fraction",
+    "beats_from",
+]
 
 #: what the folder holds besides the run folders (cleared before a new comparison)
 OUTPUTS = ("baselines.md", "baselines.json", "baselines_plan.json")
@@ -61,17 +69,27 @@ def _campaign_job(kind: str, raw: dict, source: str, base_dir: str | None, run_d
     return {"status": result.status, "message": result.message, "trials_run": result.trials_run}
 
 
-def run_baselines(scenarios: dict[str, Scenario], out_dir: str | Path, *, workers: int | None = None,
-                  quiet: bool = False) -> dict:
+def run_baselines(
+    scenarios: dict[str, Scenario], out_dir: str | Path, *, workers: int | None = None, quiet: bool = False
+) -> dict:
     """Fly every controller's campaign (one job each) into ``out_dir``; return the summary."""
     out = Path(out_dir)
     kinds = list(scenarios)
     own = scenarios[kinds[0]]
     write_json(out / "baselines_plan.json", {"controllers": kinds, "scenario_source": own.source})
     with make_runner(workers, useful=len(kinds)) as pool:
-        futures = {k: pool.submit(_campaign_job, k, s.raw, s.source or "<scenario>",
-                                  str(s.base_dir) if s.base_dir else None, str(out / k), quiet)
-                   for k, s in scenarios.items()}
+        futures = {
+            k: pool.submit(
+                _campaign_job,
+                k,
+                s.raw,
+                s.source or "<scenario>",
+                str(s.base_dir) if s.base_dir else None,
+                str(out / k),
+                quiet,
+            )
+            for k, s in scenarios.items()
+        }
         for f in futures.values():
             f.result()
     phase("baselines: writing the report")
@@ -79,6 +97,7 @@ def run_baselines(scenarios: dict[str, Scenario], out_dir: str | Path, *, worker
 
 
 # --- numbers -------------------------------------------------------------------------------------
+
 
 def trials_to_fraction(values: np.ndarray, fraction: float = FRACTION) -> int | None:
     """The first trial (1-based) whose value is <= ``fraction`` of trial 1's, or None."""
@@ -105,25 +124,39 @@ def _finite(x) -> float | None:
 
 def controller_numbers(result: CampaignResult) -> dict:
     """One controller's numbers: status, per-trial series, the table's entries."""
-    cols = [c for c in ("trial", "rms_z1", "max_abs_z1", "max_abs_u", "norm_u", "sat_steps", "max_abs_dV")
-            if c in result.columns]
+    cols = [
+        c
+        for c in ("trial", "rms_z1", "max_abs_z1", "max_abs_u", "norm_u", "sat_steps", "max_abs_dV")
+        if c in result.columns
+    ]
     per = {c: result.column(c).tolist() for c in cols}
     done = [r for r in result.rows if not r["diverged"]]
     rms = np.array([r["rms_z1"] for r in done])
     mx = np.array([r["max_abs_z1"] for r in done])
-    out = {"status": result.status, "message": result.message, "trials_run": result.trials_run,
-           "trials_planned": result.trials_planned, "complete_trials": len(done), "per_trial": per}
+    out = {
+        "status": result.status,
+        "message": result.message,
+        "trials_run": result.trials_run,
+        "trials_planned": result.trials_planned,
+        "complete_trials": len(done),
+        "per_trial": per,
+    }
     if len(done):
-        out.update({
-            "first_rms_z1": float(rms[0]), "last_rms_z1": float(rms[-1]),
-            "rms_ratio": float(rms[-1] / rms[0]),
-            "first_max_abs_z1": float(mx[0]), "last_max_abs_z1": float(mx[-1]),
-            "max_ratio": float(mx[-1] / mx[0]),
-            "trials_to_10pct_rms": trials_to_fraction(rms), "trials_to_10pct_max": trials_to_fraction(mx),
-            "max_abs_u": float(max(r["max_abs_u"] for r in done)),
-            "last_max_abs_u": float(done[-1]["max_abs_u"]),
-            "last_norm_u": float(done[-1]["norm_u"]),
-        })
+        out.update(
+            {
+                "first_rms_z1": float(rms[0]),
+                "last_rms_z1": float(rms[-1]),
+                "rms_ratio": float(rms[-1] / rms[0]),
+                "first_max_abs_z1": float(mx[0]),
+                "last_max_abs_z1": float(mx[-1]),
+                "max_ratio": float(mx[-1] / mx[0]),
+                "trials_to_10pct_rms": trials_to_fraction(rms),
+                "trials_to_10pct_max": trials_to_fraction(mx),
+                "max_abs_u": float(max(r["max_abs_u"] for r in done)),
+                "last_max_abs_u": float(done[-1]["max_abs_u"]),
+                "last_norm_u": float(done[-1]["norm_u"]),
+            }
+        )
     if "sat_steps" in result.columns:
         out["sat_steps_total"] = int(sum(int(r["sat_steps"]) for r in result.rows))
     if "max_abs_dV" in result.columns:
@@ -134,7 +167,7 @@ def controller_numbers(result: CampaignResult) -> dict:
 def _design(scenario: Scenario) -> dict:
     """The design of a model-based baseline (gains, poles, the ILC condition), else {}."""
     cls = controller_class(scenario.controller_type)
-    if cls.design_json is Controller.design_json:            # (no design to build and show)
+    if cls.design_json is Controller.design_json:  # (no design to build and show)
         return {}
     ctl = cls.build(scenario.controller, scenario.dt, Assumption3(), scenario.source or "<scenario>")
     return ctl.design_json()
@@ -160,19 +193,32 @@ def verdict(own: str, other: str, a: dict, b: dict) -> dict:
     max|z1|: from which trial, by how much; in a sentence."""
     if "last_rms_z1" not in a or "last_rms_z1" not in b:
         return {"beats": None, "text": f"{own} vs {other}: no complete trial to compare."}
-    series = lambda n, c: np.array(n["per_trial"][c][:n["complete_trials"]], dtype=float)  # noqa: E731
+    series = lambda n, c: np.array(n["per_trial"][c][: n["complete_trials"]], dtype=float)  # noqa: E731
     rms, rms_text = _compare(own, other, series(a, "rms_z1"), series(b, "rms_z1"), "rms z1")
     mx, mx_text = _compare(own, other, series(a, "max_abs_z1"), series(b, "max_abs_z1"), "max|z1|")
     both = rms["beats"] and mx["beats"]
     neither = not rms["beats"] and not mx["beats"]
-    head = (f"{own} beats {other}" if both else f"{other} matches or beats {own}" if neither
-            else f"{own} and {other} split")
-    text = (f"{head}: at the last trial {rms_text}; {mx_text}; max|u| over the trials {own} "
-            f"{a['max_abs_u']:.3g} rad, {other} {b['max_abs_u']:.3g} rad.")
-    return {"beats": bool(both), "beats_rms": bool(rms["beats"]), "beats_max": bool(mx["beats"]),
-            "from_trial": rms["from_trial"], "from_trial_max": mx["from_trial"],
-            "last_rms_ratio_other_over_own": rms["ratio_other_over_own"],
-            "last_max_ratio_other_over_own": mx["ratio_other_over_own"], "text": text}
+    head = (
+        f"{own} beats {other}"
+        if both
+        else f"{other} matches or beats {own}"
+        if neither
+        else f"{own} and {other} split"
+    )
+    text = (
+        f"{head}: at the last trial {rms_text}; {mx_text}; max|u| over the trials {own} "
+        f"{a['max_abs_u']:.3g} rad, {other} {b['max_abs_u']:.3g} rad."
+    )
+    return {
+        "beats": bool(both),
+        "beats_rms": bool(rms["beats"]),
+        "beats_max": bool(mx["beats"]),
+        "from_trial": rms["from_trial"],
+        "from_trial_max": mx["from_trial"],
+        "last_rms_ratio_other_over_own": rms["ratio_other_over_own"],
+        "last_max_ratio_other_over_own": mx["ratio_other_over_own"],
+        "text": text,
+    }
 
 
 def _outcome(v: dict) -> str:
@@ -187,22 +233,34 @@ def build_summary(scenarios: dict[str, Scenario], results: dict[str, CampaignRes
     own, s = kinds[0], scenarios[kinds[0]]
     numbers = {k: controller_numbers(results[k]) for k in kinds}
     summary = {
-        "scenario": {"name": s.name, "source": s.source, "T": s.T, "dt": s.dt, "trials": s.trials,
-                     "plant": results[own].facts.label, "description": s.description.strip()},
-        "own": own, "controllers": kinds, "numbers": numbers,
+        "scenario": {
+            "name": s.name,
+            "source": s.source,
+            "T": s.T,
+            "dt": s.dt,
+            "trials": s.trials,
+            "plant": results[own].facts.label,
+            "description": s.description.strip(),
+        },
+        "own": own,
+        "controllers": kinds,
+        "numbers": numbers,
         "designs": {k: d for k in kinds if (d := _design(scenarios[k]))},
         "design_model": (results[own].facts.model.as_dict() if results[own].facts.model else None),
         "verdicts": {k: verdict(own, k, numbers[own], numbers[k]) for k in kinds[1:]},
-        "rules": {"trials_to": f"first trial with rms (max) z1 <= {FRACTION:g} x trial 1's",
-                  "beats": "own last-trial rms z1 and max|z1| both below the baseline's; 'from trial' = "
-                           "first trial from which own stays below the baseline's at the same trial"},
+        "rules": {
+            "trials_to": f"first trial with rms (max) z1 <= {FRACTION:g} x trial 1's",
+            "beats": "own last-trial rms z1 and max|z1| both below the baseline's; 'from trial' = "
+            "first trial from which own stays below the baseline's at the same trial",
+        },
     }
     summary["exit_code"] = 0 if all(results[k].success for k in kinds) else 1
-    summary["missed_bar"] = not diagnose(results[own], s).bar_met         # (the scenario's own controller's)
+    summary["missed_bar"] = not diagnose(results[own], s).bar_met  # (the scenario's own controller's)
     summary["headline"] = "; ".join(
         f"{k}: {_outcome(v)}"
         + (f" (x{v['last_rms_ratio_other_over_own']:.3g})" if v.get("last_rms_ratio_other_over_own") else "")
-        for k, v in summary["verdicts"].items())
+        for k, v in summary["verdicts"].items()
+    )
     return summary
 
 

@@ -33,8 +33,14 @@ from ailc.core.version import provenance
 from ailc.flying.results import finite_json
 from ailc.scenario.file import Scenario
 
-__all__ = ["OUTPUTS", "BaselineSweep", "baseline_sweep_spec", "outcome", "run_baseline_sweep",
-           "build_summary"]
+__all__ = [
+    "OUTPUTS",
+    "BaselineSweep",
+    "baseline_sweep_spec",
+    "outcome",
+    "run_baseline_sweep",
+    "build_summary",
+]
 
 #: what the folder holds besides ``cases/``
 OUTPUTS = ("baselines_sweep.md", "baselines_sweep.json", "baselines_sweep.csv")
@@ -55,19 +61,26 @@ class BaselineSweep:
         return self.sweep.keys
 
 
-def baseline_sweep_spec(sweep: SweepSpec, scenario: Scenario, kinds: list[str],
-                        trials: int | None) -> BaselineSweep:
+def baseline_sweep_spec(
+    sweep: SweepSpec, scenario: Scenario, kinds: list[str], trials: int | None
+) -> BaselineSweep:
     """The sweep ``sweep`` flown by every controller of ``kinds`` around ``scenario`` (module
     docstring); a ScenarioError naming the sweep file and key when it cannot be (it varies
     ``controller.type`` already, or is a Saltelli design, whose cases hold no grid)."""
     if TYPE_KEY in sweep.keys:
         where = f"grid.{TYPE_KEY}" if TYPE_KEY in sweep.grid else f"monte_carlo.keys.{TYPE_KEY}"
-        raise ScenarioError(where, "ailc baselines --sweep varies the controller itself (--controllers "
-                            "picks them); remove this key", sweep.source)
+        raise ScenarioError(
+            where,
+            "ailc baselines --sweep varies the controller itself (--controllers picks them); remove this key",
+            sweep.source,
+        )
     if sweep.sensitivity:
-        raise ScenarioError("sensitivity", "a Saltelli design is not flown by ailc baselines --sweep (its "
-                            "cases are for Sobol' indices); remove the key to fly its Monte Carlo",
-                            sweep.source)
+        raise ScenarioError(
+            "sensitivity",
+            "a Saltelli design is not flown by ailc baselines --sweep (its "
+            "cases are for Sobol' indices); remove the key to fly its Monte Carlo",
+            sweep.source,
+        )
     raw = copy.deepcopy(sweep.raw)
     raw["base"] = os.path.abspath(scenario.source or ".")
     raw["grid"] = {TYPE_KEY: list(kinds), **raw.get("grid", {})}
@@ -86,7 +99,7 @@ def _finite(v) -> bool:
 
 
 def outcome(own: dict, other: dict) -> str:
-    """"win", "loss" or "tie" of the own controller's row ``own`` against a baseline's ``other``
+    """ "win", "loss" or "tie" of the own controller's row ``own`` against a baseline's ``other``
     on one case: a campaign that diverged (or raised) loses to one that did not; two that did
     tie; else the smaller last-trial rms z1 wins (equal: a tie)."""
     a, b = _lost(own), _lost(other)
@@ -103,8 +116,8 @@ def _by_controller(bs: BaselineSweep, result: SweepResult) -> dict[str, list[dic
     out = {}
     for j, kind in enumerate(bs.kinds):
         rows = []
-        for i, r in enumerate(result.rows[j * n:(j + 1) * n]):
-            assert r[TYPE_KEY] == kind, (r["case"], kind)      # (the type is the first, slowest axis)
+        for i, r in enumerate(result.rows[j * n : (j + 1) * n]):
+            assert r[TYPE_KEY] == kind, (r["case"], kind)  # (the type is the first, slowest axis)
             rows.append({**r, "case": f"c{i + 1:04d}", "flown_case": r["case"]})
         out[kind] = rows
     return out
@@ -125,31 +138,58 @@ def build_summary(bs: BaselineSweep, cases: list[Case], result: SweepResult) -> 
         compare[k] = {"wins": sides["win"], "losses": sides["loss"], "ties": sides["tie"]}
     base, crit = bs.spec.base, bs.spec.criteria
     s = {
-        "tool": "ailc", "kind": "baselines_sweep",
-        "scenario": {"name": base.name, "source": base.source, "T": base.T, "dt": base.dt,
-                     "trials": base.trials, "plant": base.plant_type},
-        "sweep": {"name": bs.sweep.name, "source": bs.sweep.source, "base": bs.sweep.base.source,
-                  "description": bs.sweep.description.strip(), "grid": bs.sweep.grid,
-                  "monte_carlo": {"samples": bs.sweep.samples, "seed": bs.sweep.seed,
-                                  "keys": {k: d.text() for k, d in bs.sweep.draws.items()}},
-                  "cases": len(rows[own]), "pass": bs.spec.criteria.text(),
-                  "pass_is_ratio": crit.bar or crit.rms_ratio is not None or crit.max_ratio is not None},
-        "own": own, "controllers": bs.kinds, "keys": bs.keys,
-        "designs": {k: next(c.scenario.raw["controller"] for c in cases if c.values[TYPE_KEY] == k)
-                    for k in bs.kinds},
-        "controllers_summary": per, "comparisons": compare,
-        "rules": {"design": "each baseline's default design drawn once from the base scenario's plant "
-                  "(ailc baselines' rule), flown unchanged over every case",
-                  "controller_keys": "apply only to the controllers that take the scenario's own section "
-                  "(its own type, ailc_no_learning); the model-based baselines fly their default design "
-                  "(the value stays in their rows)",
-                  "win": f"{own}'s last-trial rms z1 below the baseline's; a campaign that diverged or "
-                  "raised loses to one that did not, two such tie"},
-        "engine": result.engine, "timing": result.timing,
+        "tool": "ailc",
+        "kind": "baselines_sweep",
+        "scenario": {
+            "name": base.name,
+            "source": base.source,
+            "T": base.T,
+            "dt": base.dt,
+            "trials": base.trials,
+            "plant": base.plant_type,
+        },
+        "sweep": {
+            "name": bs.sweep.name,
+            "source": bs.sweep.source,
+            "base": bs.sweep.base.source,
+            "description": bs.sweep.description.strip(),
+            "grid": bs.sweep.grid,
+            "monte_carlo": {
+                "samples": bs.sweep.samples,
+                "seed": bs.sweep.seed,
+                "keys": {k: d.text() for k, d in bs.sweep.draws.items()},
+            },
+            "cases": len(rows[own]),
+            "pass": bs.spec.criteria.text(),
+            "pass_is_ratio": crit.bar or crit.rms_ratio is not None or crit.max_ratio is not None,
+        },
+        "own": own,
+        "controllers": bs.kinds,
+        "keys": bs.keys,
+        "designs": {
+            k: next(c.scenario.raw["controller"] for c in cases if c.values[TYPE_KEY] == k) for k in bs.kinds
+        },
+        "controllers_summary": per,
+        "comparisons": compare,
+        "rules": {
+            "design": "each baseline's default design drawn once from the base scenario's plant "
+            "(ailc baselines' rule), flown unchanged over every case",
+            "controller_keys": "apply only to the controllers that take the scenario's own section "
+            "(its own type, ailc_no_learning); the model-based baselines fly their default design "
+            "(the value stays in their rows)",
+            "win": f"{own}'s last-trial rms z1 below the baseline's; a campaign that diverged or "
+            "raised loses to one that did not, two such tie",
+        },
+        "engine": result.engine,
+        "timing": result.timing,
     }
-    s["headline"] = "; ".join(f"{k}: {per[k]['passed']}/{per[k]['cases']} pass" for k in bs.kinds) + \
-        "; " + "; ".join(f"{own} vs {k}: {len(c['wins'])} wins, {len(c['losses'])} losses"
-                         for k, c in compare.items())
+    s["headline"] = (
+        "; ".join(f"{k}: {per[k]['passed']}/{per[k]['cases']} pass" for k in bs.kinds)
+        + "; "
+        + "; ".join(
+            f"{own} vs {k}: {len(c['wins'])} wins, {len(c['losses'])} losses" for k, c in compare.items()
+        )
+    )
     s["exit_code"] = 0
     s["missed_bar"] = per[own]["passed"] < per[own]["cases"]
     return s, rows
@@ -159,8 +199,9 @@ def _cell(v):
     return "" if v is None else v
 
 
-def run_baseline_sweep(bs: BaselineSweep, cases: list[Case], out: Path, runner, progress=None,
-                       folder_name: str | None = None) -> dict:
+def run_baseline_sweep(
+    bs: BaselineSweep, cases: list[Case], out: Path, runner, progress=None, folder_name: str | None = None
+) -> dict:
     """Fly every case of every controller (:func:`~ailc.batch.sweep.run_sweep`) into ``out`` (each
     case's scenario in ``cases/``, its row there when it finishes), then write
     baselines_sweep.csv, .json and .md; return the summary."""

@@ -61,8 +61,22 @@ from ailc.flying.results import finite_json
 from ailc.plants.facts import PlantFacts
 from ailc.scenario.file import Scenario
 
-__all__ = ["Knob", "Evaluation", "ControllerTuning", "knobs_of", "section_with", "energy", "tune",
-           "run_tuning", "tune_budget", "with_tuning", "SEED", "BOX", "PENALTY", "OUTPUTS"]
+__all__ = [
+    "Knob",
+    "Evaluation",
+    "ControllerTuning",
+    "knobs_of",
+    "section_with",
+    "energy",
+    "tune",
+    "run_tuning",
+    "tune_budget",
+    "with_tuning",
+    "SEED",
+    "BOX",
+    "PENALTY",
+    "OUTPUTS",
+]
 
 #: the optimiser's seed
 SEED = 0
@@ -86,7 +100,7 @@ class Knob:
     unit: str
     default: float
     sets: str
-    most: float = math.inf          # a cap on the value (the design's own limit)
+    most: float = math.inf  # a cap on the value (the design's own limit)
 
     def value(self, x: float) -> float:
         """The value at unit-cube coordinate x (module docstring; capped at ``most``)."""
@@ -107,7 +121,7 @@ class Evaluation:
     trials_run: int = 0
     sat_steps_total: int | None = None
     feasible: bool = False
-    why: str = ""                   # why it is infeasible ("" when feasible)
+    why: str = ""  # why it is infeasible ("" when feasible)
     energy: float = math.inf
 
 
@@ -138,8 +152,9 @@ def _factor_knobs(section: dict, names: tuple, unit: str, sets: str) -> list[Kno
 def knobs_of(scenario: Scenario, facts: PlantFacts) -> list[Knob]:
     """The knobs of the scenario's controller with its default values (module docstring)."""
     kind, raw = scenario.controller_type, scenario.raw["controller"]
-    ctl = controller_class(kind).build(scenario.controller, scenario.dt, scenario.assumption3(facts),
-                                       scenario.source or "<scenario>")
+    ctl = controller_class(kind).build(
+        scenario.controller, scenario.dt, scenario.assumption3(facts), scenario.source or "<scenario>"
+    )
     if kind in ("ailc", "ailc_no_learning"):
         out = _factor_knobs(raw, ("c1", "c2", "c3"), "1/s", "the error feedback gain")
         if kind == "ailc":
@@ -147,12 +162,17 @@ def knobs_of(scenario: Scenario, facts: PlantFacts) -> list[Knob]:
         return out
     if kind == "lqr":
         w = ctl.config.weights
-        return [Knob(f"{k}_tolerance", unit, 1.0 / math.sqrt(getattr(w, k)), f"LQR weight on {k} = 1/x^2")
-                for k, unit in (("gamma", "rad"), ("alpha", "rad"), ("q", "rad/s")) if getattr(w, k) > 0]
+        return [
+            Knob(f"{k}_tolerance", unit, 1.0 / math.sqrt(getattr(w, k)), f"LQR weight on {k} = 1/x^2")
+            for k, unit in (("gamma", "rad"), ("alpha", "rad"), ("q", "rad/s"))
+            if getattr(w, k) > 0
+        ]
     if kind == "pd_ilc":
         d = ctl.ilc
-        return [Knob("learning_gain_p", "rad/rad", float(d.learning_gain_p), "the ILC's P learning gain L_p"),
-                Knob("q_cutoff", "Hz", float(d.q_cutoff), "the Q filter's cutoff", most=0.45 / scenario.dt)]
+        return [
+            Knob("learning_gain_p", "rad/rad", float(d.learning_gain_p), "the ILC's P learning gain L_p"),
+            Knob("q_cutoff", "Hz", float(d.q_cutoff), "the Q filter's cutoff", most=0.45 / scenario.dt),
+        ]
     if kind == "pid":
         return [Knob("crossover", "rad/s", float(ctl.design.crossover), "the gamma loop's crossover w_c")]
     raise AILCError(f"--tune: no knobs known for controller {kind!r}")
@@ -170,14 +190,15 @@ def section_with(scenario: Scenario, facts: PlantFacts, knobs: list[Knob], value
             sec[g] = [float(e) * s for e in v] if isinstance(v, list) else float(v) * s
         return sec
     if kind == "lqr":
-        ctl = controller_class(kind).build(scenario.controller, scenario.dt, scenario.assumption3(facts),
-                                           scenario.source or "<scenario>")
+        ctl = controller_class(kind).build(
+            scenario.controller, scenario.dt, scenario.assumption3(facts), scenario.source or "<scenario>"
+        )
         w = ctl.config.weights
         given = {k: float(getattr(w, k)) for k in ("gamma", "alpha", "q", "integral", "u")}
         by = {k.name.removesuffix("_tolerance"): (k.default, values[k.name]) for k in knobs}
         for k, (x0, x) in by.items():
-            given[k] = 1.0 / x ** 2
-            if k == "gamma":                    # the integral's tolerance is gamma's x the time scale
+            given[k] = 1.0 / x**2
+            if k == "gamma":  # the integral's tolerance is gamma's x the time scale
                 given["integral"] *= (x0 / x) ** 2
         sec["weights"] = given
         return sec
@@ -235,9 +256,11 @@ class _Tuner:
             evs.append(ev)
             try:
                 s = self.scenario.with_overrides(
-                    {"controller": section_with(self.scenario, self.facts, knobs, values)})
-                controller_class(s.controller_type).build(s.controller, s.dt, s.assumption3(self.facts),
-                                                          s.source or "<scenario>")
+                    {"controller": section_with(self.scenario, self.facts, knobs, values)}
+                )
+                controller_class(s.controller_type).build(
+                    s.controller, s.dt, s.assumption3(self.facts), s.source or "<scenario>"
+                )
             except AILCError as err:
                 ev.why = f"the design fails: {' '.join(str(err).split())[:300]}"
                 ev.energy = energy(ev, self.scenario.trials)
@@ -251,7 +274,7 @@ class _Tuner:
                     row = pending[ev.eval].result()
                 except KeyboardInterrupt:
                     raise
-                except Exception as err:            # the campaign raised (or its worker was lost)
+                except Exception as err:  # the campaign raised (or its worker was lost)
                     row = {"error": (f"{type(err).__name__}: {err}".splitlines() or [""])[0][:300]}
                 _judge(ev, row, self.scenario.trials, self.travel)
         self.result.evaluations.extend(evs)
@@ -266,34 +289,54 @@ def _population(d: int, rng: np.random.Generator) -> np.ndarray:
     return np.vstack([np.full((1, d), 0.5), qmc.LatinHypercube(d, rng=rng).random(size - 1)])
 
 
-def tune(scenario: Scenario, facts: PlantFacts, budget: int, out: Path, runner,
-         seed: int = SEED) -> ControllerTuning:
+def tune(
+    scenario: Scenario, facts: PlantFacts, budget: int, out: Path, runner, seed: int = SEED
+) -> ControllerTuning:
     """Tune one controller's knobs within ``budget`` campaigns (module docstring)."""
     tuner = _Tuner(scenario, facts, budget, out, runner)
     d = len(tuner.result.knobs)
     init = _population(d, np.random.default_rng([seed, 2]))
-    res = minimise_within(tuner.batch, d, budget, lambda: len(tuner.result.evaluations), init=init,
-                          seed=seed, popsize=len(init))
-    tuner.result.stop = (f"the budget of {budget} campaigns is spent" if res is None else
-                         f"the population converged ({res.message})")
+    res = minimise_within(
+        tuner.batch, d, budget, lambda: len(tuner.result.evaluations), init=init, seed=seed, popsize=len(init)
+    )
+    tuner.result.stop = (
+        f"the budget of {budget} campaigns is spent"
+        if res is None
+        else f"the population converged ({res.message})"
+    )
     best = tuner.result.best
     if best.eval and (out / scenario.controller_type / f"{best.eval}.yaml").is_file():
-        write_text(out / scenario.controller_type / "tuned.yaml",
-                   (out / scenario.controller_type / f"{best.eval}.yaml").read_text())
+        write_text(
+            out / scenario.controller_type / "tuned.yaml",
+            (out / scenario.controller_type / f"{best.eval}.yaml").read_text(),
+        )
     return tuner.result
 
 
 def _json(t: ControllerTuning) -> dict:
     best, default = t.best, t.default
-    return {"kind": t.kind, "knobs": [asdict(k) for k in t.knobs], "stop": t.stop,
-            "evaluations": [asdict(e) for e in t.evaluations],
-            "feasible": sum(1 for e in t.evaluations if e.feasible),
-            "default": asdict(default), "tuned": asdict(best),
-            "improved": best is not default}
+    return {
+        "kind": t.kind,
+        "knobs": [asdict(k) for k in t.knobs],
+        "stop": t.stop,
+        "evaluations": [asdict(e) for e in t.evaluations],
+        "feasible": sum(1 for e in t.evaluations if e.feasible),
+        "default": asdict(default),
+        "tuned": asdict(best),
+        "improved": best is not default,
+    }
 
 
-def run_tuning(scenarios: dict[str, Scenario], facts: PlantFacts, out_dir: str | Path, budget: int, *,
-               workers: int | None = None, dask: str | None = None, seed: int = SEED) -> dict:
+def run_tuning(
+    scenarios: dict[str, Scenario],
+    facts: PlantFacts,
+    out_dir: str | Path,
+    budget: int,
+    *,
+    workers: int | None = None,
+    dask: str | None = None,
+    seed: int = SEED,
+) -> dict:
     """Tune every controller (one after another; each generation's campaigns in parallel) into
     ``out_dir/tuning/``; write tuning.json and tuning.md; return the summary."""
     out = Path(out_dir)
@@ -304,19 +347,35 @@ def run_tuning(scenarios: dict[str, Scenario], facts: PlantFacts, out_dir: str |
         for k, s in scenarios.items():
             phase(f"tuning {k}: {budget} campaigns")
             results[k] = tune(s, facts, budget, out / "tuning", runner, seed)
-    summary = finite_json({
-        "scenario": {"name": own.name, "source": own.source, "T": own.T, "dt": own.dt, "trials": own.trials,
-                     "plant": facts.label},
-        "own": kinds[0], "controllers": kinds, "budget": budget, "seed": seed, "box": BOX,
-        "population": {k: max(5, POP_PER_KNOB * len(r.knobs)) for k, r in results.items()},
-        "travel": list(facts.u_range) if facts.u_range else None,
-        "optimizer": ("scipy.optimize.differential_evolution (vectorised, deferred updating, no polish), "
-                      f"seed {seed}, population max(5, {POP_PER_KNOB} x knobs), the default first"),
-        "objective": ("the last trial's rms z1 (rad) of the nominal campaign; infeasible (energy >= "
-                      f"{PENALTY:g}): the design fails, the campaign raises, diverges or stops early, or the "
-                      "elevator leaves its travel"),
-        "tuning": {k: _json(r) for k, r in results.items()},
-    })
+    summary = finite_json(
+        {
+            "scenario": {
+                "name": own.name,
+                "source": own.source,
+                "T": own.T,
+                "dt": own.dt,
+                "trials": own.trials,
+                "plant": facts.label,
+            },
+            "own": kinds[0],
+            "controllers": kinds,
+            "budget": budget,
+            "seed": seed,
+            "box": BOX,
+            "population": {k: max(5, POP_PER_KNOB * len(r.knobs)) for k, r in results.items()},
+            "travel": list(facts.u_range) if facts.u_range else None,
+            "optimizer": (
+                "scipy.optimize.differential_evolution (vectorised, deferred updating, no polish), "
+                f"seed {seed}, population max(5, {POP_PER_KNOB} x knobs), the default first"
+            ),
+            "objective": (
+                "the last trial's rms z1 (rad) of the nominal campaign; infeasible (energy >= "
+                f"{PENALTY:g}): the design fails, the campaign raises, diverges or stops early, or the "
+                "elevator leaves its travel"
+            ),
+            "tuning": {k: _json(r) for k, r in results.items()},
+        }
+    )
     # deferred (start-up): the report when it is written
     from ailc.commands.baselines.tuning_report import render_tuning
 
@@ -333,13 +392,29 @@ def tune_budget(text: str | None) -> int | None:
     """``--tune BUDGET``: a whole number of campaigns in [1, MOST_BUDGET] (None: no tuning)."""
     if text is None:
         return None
-    return int(number(text, "--tune", lo=1, hi=MOST_BUDGET, integer=True,
-                      how=f"a whole number of campaigns per controller in [1, {MOST_BUDGET}]"))
+    return int(
+        number(
+            text,
+            "--tune",
+            lo=1,
+            hi=MOST_BUDGET,
+            integer=True,
+            how=f"a whole number of campaigns per controller in [1, {MOST_BUDGET}]",
+        )
+    )
 
 
-def with_tuning(summary: dict, scenarios: dict[str, Scenario], facts: PlantFacts,
-                out_dir: str | Path, budget: int | None, *, workers: int | None = None,
-                dask: str | None = None, seed: int = SEED) -> dict:
+def with_tuning(
+    summary: dict,
+    scenarios: dict[str, Scenario],
+    facts: PlantFacts,
+    out_dir: str | Path,
+    budget: int | None,
+    *,
+    workers: int | None = None,
+    dask: str | None = None,
+    seed: int = SEED,
+) -> dict:
     """The baselines' ``summary`` after the tuning (none when ``budget`` is None), its headline
     extended by default -> tuned last-trial rms z1 per controller."""
     if budget is None:

@@ -55,8 +55,17 @@ from ailc.scenario.twin import (
     twin_scenario,
 )
 
-__all__ = ["SIDES", "CLAIMS", "OPEN_LOOP", "COMPARE_OUTPUTS", "check_compare_scenario",
-           "run_compare", "assemble", "build_summary", "applied_input"]
+__all__ = [
+    "SIDES",
+    "CLAIMS",
+    "OPEN_LOOP",
+    "COMPARE_OUTPUTS",
+    "check_compare_scenario",
+    "run_compare",
+    "assemble",
+    "build_summary",
+    "applied_input",
+]
 
 #: the two sides, in the order the report shows them; also the run-folder names
 SIDES = ("reduced", "jsbsim")
@@ -78,9 +87,12 @@ CLAIMS = {
 def check_compare_scenario(scenario: Scenario) -> None:
     """Refuse a scenario ``ailc compare`` cannot use (ScenarioError naming file and key)."""
     if not plant_class(scenario.plant_type).has_twin:
-        raise ScenarioError("plant.type", "ailc compare needs a jsbsim scenario (it flies the JSBSim plant "
-                            f"against a reduced twin identified from it), got {scenario.plant_type!r}",
-                            scenario.source or "<scenario>")
+        raise ScenarioError(
+            "plant.type",
+            "ailc compare needs a jsbsim scenario (it flies the JSBSim plant "
+            f"against a reduced twin identified from it), got {scenario.plant_type!r}",
+            scenario.source or "<scenario>",
+        )
 
 
 def _scenario(data: dict, source: str) -> Scenario:
@@ -90,6 +102,7 @@ def _scenario(data: dict, source: str) -> Scenario:
 
 
 # --- jobs (run on the job runner; arguments and results are plain data) ----------------------
+
 
 def _identify_job(data: dict, source: str) -> tuple[Identification, list[float], PlantFacts]:
     """Both identifications of the scenario's plant, its initial state and facts."""
@@ -146,6 +159,7 @@ def _open_loop_job(full: dict, twins: dict[str, dict], source: str, inputs: dict
 
 # --- the comparison ----------------------------------------------------------------------------
 
+
 def applied_input(result: CampaignResult, trial: int = 1) -> np.ndarray:
     """The input (rad) the plant applied in ``trial``: the JSBSim telemetry ``elevator`` (after
     its limiter), or the controller's u for a plant without one."""
@@ -158,8 +172,9 @@ def _say(quiet: bool, msg: str) -> None:
         phase(f"compare: {msg}")
 
 
-def run_compare(scenario: Scenario, out_dir: str | Path, *, workers: int | None = None,
-                quiet: bool = False) -> dict:
+def run_compare(
+    scenario: Scenario, out_dir: str | Path, *, workers: int | None = None, quiet: bool = False
+) -> dict:
     """Run the whole comparison of ``scenario`` into ``out_dir`` (see the module docstring).
 
     ``out_dir`` should be a fresh folder (:class:`ailc.flying.store.OutputFolder`). Returns the
@@ -173,19 +188,31 @@ def run_compare(scenario: Scenario, out_dir: str | Path, *, workers: int | None 
         f_ident = pool.submit(_identify_job, scenario.data, src)
         f_full = pool.submit(_campaign_job, "jsbsim", scenario.data, src, str(out / "jsbsim"), None, quiet)
         ident, x0, facts = f_ident.result()
-        write_json(out / "identification.json", finite_json(
-            {"scenario_source": src, "identification": ident.to_json(), "x0": x0, "facts": facts.to_json()}))
+        write_json(
+            out / "identification.json",
+            finite_json(
+                {
+                    "scenario_source": src,
+                    "identification": ident.to_json(),
+                    "x0": x0,
+                    "facts": facts.to_json(),
+                }
+            ),
+        )
         twins = _twins(scenario, ident, x0, facts)
         source, p = ident.twin()
         _say(quiet, f"reduced twin from the {source}: {p.summary()}")
-        f_twin = pool.submit(_campaign_job, "reduced", twins["reduced"].data, src, str(out / "reduced"),
-                             facts.u_range, quiet)
+        f_twin = pool.submit(
+            _campaign_job, "reduced", twins["reduced"].data, src, str(out / "reduced"), facts.u_range, quiet
+        )
         f_full.result()
-        inputs = {"multistep": multistep(scenario.dt, scenario.T, OPEN_LOOP["amplitude"],
-                                         seed=OPEN_LOOP["seed"]),
-                  "trial1": applied_input(CampaignResult.load(out / "jsbsim"))}
-        f_open = pool.submit(_open_loop_job, scenario.data, {k: t.data for k, t in twins.items()}, src,
-                             inputs)
+        inputs = {
+            "multistep": multistep(scenario.dt, scenario.T, OPEN_LOOP["amplitude"], seed=OPEN_LOOP["seed"]),
+            "trial1": applied_input(CampaignResult.load(out / "jsbsim")),
+        }
+        f_open = pool.submit(
+            _open_loop_job, scenario.data, {k: t.data for k, t in twins.items()}, src, inputs
+        )
         write_npz(out / "open_loop.npz", {**f_open.result(), "dt": np.array(scenario.dt)})
         f_twin.result()
     _say(quiet, "writing the report")
@@ -197,24 +224,41 @@ def _twins(scenario: Scenario, ident: Identification, x0, facts: PlantFacts) -> 
     source, params = ident.twin()
     twins = {"reduced": twin_scenario(scenario, params, x0, plant_bounds=facts.bounds)}
     if source != "least_squares":
-        twins["least_squares"] = twin_scenario(scenario, ident.least_squares.params, x0, "ls_twin",
-                                               plant_bounds=facts.bounds)
+        twins["least_squares"] = twin_scenario(
+            scenario, ident.least_squares.params, x0, "ls_twin", plant_bounds=facts.bounds
+        )
     return twins
 
 
 # --- numbers ------------------------------------------------------------------------------------
 
+
 def _side_numbers(result: CampaignResult, scenario: Scenario) -> dict:
     """Closed-loop numbers of one campaign: its diagnosis (the run folder's), per-trial series,
     the findings on the paper's claims."""
     diag = diagnose(result, scenario)
-    per_trial = {c: result.column(c).tolist()
-                 for c in ("trial", "max_abs_z1", "rms_z1", "max_abs_u", "norm_u", "P1", "P2", "sat_steps",
-                           "max_abs_dV") if c in result.columns}
+    per_trial = {
+        c: result.column(c).tolist()
+        for c in (
+            "trial",
+            "max_abs_z1",
+            "rms_z1",
+            "max_abs_u",
+            "norm_u",
+            "P1",
+            "P2",
+            "sat_steps",
+            "max_abs_dV",
+        )
+        if c in result.columns
+    }
     return {
-        "status": result.status, "message": result.message,
-        "trials_run": result.trials_run, "trials_planned": result.trials_planned,
-        "diagnosis": diag.numbers, "findings": [f.to_json() for f in diag.findings],
+        "status": result.status,
+        "message": result.message,
+        "trials_run": result.trials_run,
+        "trials_planned": result.trials_planned,
+        "diagnosis": diag.numbers,
+        "findings": [f.to_json() for f in diag.findings],
         "learning_bar": {"met": diag.bar_met, "bar": diag.bar, "unmet": diag.bar_unmet},
         "per_trial": per_trial,
         "verdicts": {k: diag[k].to_json() for k in CLAIMS},
@@ -224,13 +268,22 @@ def _side_numbers(result: CampaignResult, scenario: Scenario) -> dict:
 def _plant_summary(facts: PlantFacts, x0) -> dict:
     """The JSBSim side's facts as the report shows them."""
     keys = ("aircraft", "model", "description", "jsbsim_version")
-    return {**{k: facts.details[k] for k in keys if k in facts.details}, **facts.trim,
-            "x0": [float(v) for v in x0], "u_range": list(facts.u_range) if facts.u_range else None,
-            "label": facts.label if plant_class(facts.kind).has_twin else f"{facts.kind} (stand-in)"}
+    return {
+        **{k: facts.details[k] for k in keys if k in facts.details},
+        **facts.trim,
+        "x0": [float(v) for v in x0],
+        "u_range": list(facts.u_range) if facts.u_range else None,
+        "label": facts.label if plant_class(facts.kind).has_twin else f"{facts.kind} (stand-in)",
+    }
 
 
-def build_summary(scenarios: dict[str, Scenario], identification: Identification, x0,
-                  results: dict[str, CampaignResult], open_loop: dict[str, np.ndarray]) -> dict:
+def build_summary(
+    scenarios: dict[str, Scenario],
+    identification: Identification,
+    x0,
+    results: dict[str, CampaignResult],
+    open_loop: dict[str, np.ndarray],
+) -> dict:
     """Every number of the comparison (what compare.json holds and compare.md shows).
 
     ``scenarios`` and ``results``: the two sides' (by side); ``identification``: the full
@@ -243,15 +296,29 @@ def build_summary(scenarios: dict[str, Scenario], identification: Identification
     exit_code = 0 if all(results[s].success for s in SIDES) else 1
     facts = _plant_summary(full.facts, x0)
     summary = {
-        "scenario": {"name": scenario.name, "source": scenario.source, "T": scenario.T, "dt": scenario.dt,
-                     "trials": scenario.trials, "samples_per_trial": scenario.n_samples,
-                     "description": scenario.description.strip(),
-                     "gains": {k: getattr(scenario.controller, k, None) for k in ("c1", "c2", "c3")}},
-        "plants": {"jsbsim": facts, "reduced": {"label": "reduced twin", "source": source,
-                                                "params": params.as_dict(),
-                                                "initial_state": list(x0), "substeps": TWIN_SUBSTEPS,
-                                                "uncertainty": "none"}},
-        "status": {side: results[side].status for side in SIDES}, "exit_code": exit_code,
+        "scenario": {
+            "name": scenario.name,
+            "source": scenario.source,
+            "T": scenario.T,
+            "dt": scenario.dt,
+            "trials": scenario.trials,
+            "samples_per_trial": scenario.n_samples,
+            "description": scenario.description.strip(),
+            "gains": {k: getattr(scenario.controller, k, None) for k in ("c1", "c2", "c3")},
+        },
+        "plants": {
+            "jsbsim": facts,
+            "reduced": {
+                "label": "reduced twin",
+                "source": source,
+                "params": params.as_dict(),
+                "initial_state": list(x0),
+                "substeps": TWIN_SUBSTEPS,
+                "uncertainty": "none",
+            },
+        },
+        "status": {side: results[side].status for side in SIDES},
+        "exit_code": exit_code,
         "identification": identification.to_json(),
         "parameters": _parameters(identification, x0, bounds, own_bounds),
         "open_loop": _open_loop_summary(open_loop, facts["label"]),
@@ -263,9 +330,14 @@ def build_summary(scenarios: dict[str, Scenario], identification: Identification
     summary["missed_bar"] = any(not summary["closed_loop"][side]["learning_bar"]["met"] for side in SIDES)
     ol = summary["open_loop"]
     worst = max((e["errors"]["reduced"]["gamma"]["relative"] or 0.0) for e in ol.values()) if ol else None
-    summary["twin"] = {"open_loop": {"worst_relative_gamma_error": worst, "words": twin_quality(worst),
-                                     "rule": "<= 10% a good stand-in, > 30% not one, between a rough one"},
-                       "learning": twin_verdict(summary["agreement"]).to_json()}
+    summary["twin"] = {
+        "open_loop": {
+            "worst_relative_gamma_error": worst,
+            "words": twin_quality(worst),
+            "rule": "<= 10% a good stand-in, > 30% not one, between a rough one",
+        },
+        "learning": twin_verdict(summary["agreement"]).to_json(),
+    }
     summary["headline"] = _headline(summary)
     return summary
 
@@ -275,21 +347,37 @@ def _parameters(ident: Identification, x0, bounds, bounds_from_scenario: bool) -
     source, params = ident.twin()
     ls = ident.least_squares
     out = {
-        "paper": {"params": PAPER_PARAMS.as_dict(), "initial_state": list(PAPER_X0),
-                  "properties": model_properties(PAPER_PARAMS, PAPER_X0)},
-        "twin": {"source": source, "params": params.as_dict(), "initial_state": list(x0),
-                 "properties": model_properties(params, x0)},
-        "least_squares": {"params": ls.params.as_dict(), "properties": model_properties(ls.params, x0),
-                          "r2": ls.r2, "replay": ls.replay, "excitation": ls.excitation},
+        "paper": {
+            "params": PAPER_PARAMS.as_dict(),
+            "initial_state": list(PAPER_X0),
+            "properties": model_properties(PAPER_PARAMS, PAPER_X0),
+        },
+        "twin": {
+            "source": source,
+            "params": params.as_dict(),
+            "initial_state": list(x0),
+            "properties": model_properties(params, x0),
+        },
+        "least_squares": {
+            "params": ls.params.as_dict(),
+            "properties": model_properties(ls.params, x0),
+            "r2": ls.r2,
+            "replay": ls.replay,
+            "excitation": ls.excitation,
+        },
     }
     if ident.linearisation is not None:
-        out["linearisation"] = {"params": ident.linearisation.as_dict(),
-                                "Lbar_0_absolute_alpha": ident.lbar0_absolute_alpha()}
+        out["linearisation"] = {
+            "params": ident.linearisation.as_dict(),
+            "Lbar_0_absolute_alpha": ident.lbar0_absolute_alpha(),
+        }
     out["assumption3"] = {
         "bounds": bounds.as_dict(),
-        "bounds_source": ("scenario (controller.bounds)" if bounds_from_scenario
-                          else "plant (aircraft profile)"),
-        "checks": {m: bounds.inside(out[m]["params"]) for m in ("paper", "twin", "least_squares")}}
+        "bounds_source": (
+            "scenario (controller.bounds)" if bounds_from_scenario else "plant (aircraft profile)"
+        ),
+        "checks": {m: bounds.inside(out[m]["params"]) for m in ("paper", "twin", "least_squares")},
+    }
     out["paper_bounds"] = PAPER_BOUNDS.as_dict()
     paper = PAPER_PARAMS.as_dict()
     out["ratio_twin_to_paper"] = {k: getattr(params, k) / paper[k] if paper[k] else None for k in PARAM_NAMES}
@@ -299,17 +387,24 @@ def _parameters(ident: Identification, x0, bounds, bounds_from_scenario: bool) -
 def _open_loop_summary(open_loop: dict[str, np.ndarray], label: str) -> dict:
     """Section 1: per input, what was flown and the errors of each twin against the full plant."""
     out = {}
-    for key, text in (("multistep",
-                       f"3-2-1-1 multistep, {OPEN_LOOP['amplitude']:g} rad, seed {OPEN_LOOP['seed']}"),
-                      ("trial1", f"the elevator {label} applied in closed-loop trial 1")):
+    for key, text in (
+        ("multistep", f"3-2-1-1 multistep, {OPEN_LOOP['amplitude']:g} rad, seed {OPEN_LOOP['seed']}"),
+        ("trial1", f"the elevator {label} applied in closed-loop trial 1"),
+    ):
         if f"{key}_u" not in open_loop:
             continue
         u, x_full = open_loop[f"{key}_u"], open_loop[f"{key}_x_jsbsim"]
-        entry = {"input": text, "samples": int(len(u)),
-                 "max_abs_u": float(np.max(np.abs(u))) if len(u) else 0.0,
-                 "flown_jsbsim": int(len(x_full) - 1),
-                 "errors": {name: open_loop_errors(x_full, open_loop[f"{key}_x_{name}"])
-                            for name in ("reduced", "least_squares") if f"{key}_x_{name}" in open_loop}}
+        entry = {
+            "input": text,
+            "samples": int(len(u)),
+            "max_abs_u": float(np.max(np.abs(u))) if len(u) else 0.0,
+            "flown_jsbsim": int(len(x_full) - 1),
+            "errors": {
+                name: open_loop_errors(x_full, open_loop[f"{key}_x_{name}"])
+                for name in ("reduced", "least_squares")
+                if f"{key}_x_{name}" in open_loop
+            },
+        }
         dv = open_loop.get(f"{key}_dV_jsbsim")
         if dv is not None and len(dv):
             entry["max_abs_dV_jsbsim"] = float(np.max(np.abs(dv)))
@@ -327,19 +422,33 @@ def _agreement(closed: dict) -> dict:
     def ratio(key):
         a, b = d["jsbsim"].get(key), d["reduced"].get(key)
         return a / b if a is not None and b and math.isfinite(a) and math.isfinite(b) else None
-    return {"same_verdict": same, "different_verdict": [k for k in CLAIMS if k not in same],
-            **{f"{key}_jsbsim_over_twin": ratio(key) for key in ("first_max_abs_z1", "last_max_abs_z1",
-                                                                 "last_rms_z1", "max_abs_u_overall")}}
+
+    return {
+        "same_verdict": same,
+        "different_verdict": [k for k in CLAIMS if k not in same],
+        **{
+            f"{key}_jsbsim_over_twin": ratio(key)
+            for key in ("first_max_abs_z1", "last_max_abs_z1", "last_rms_z1", "max_abs_u_overall")
+        },
+    }
 
 
 def _headline(summary: dict) -> str:
     """One line: both campaigns' status and the three claims' verdicts (twin | full plant)."""
     v = {s: summary["closed_loop"][s]["verdicts"] for s in SIDES}
-    claims = "; ".join(f"{name} {' | '.join(v[s][k]['verdict'] for s in SIDES)}" for k, name in
-                       (("error_to_zero", "error -> 0"), ("estimates_bounded", "estimates bounded"),
-                        ("u_settles", "u settles")))
-    status = ("both campaigns completed" if summary["exit_code"] == 0 else
-              ", ".join(f"{s} {summary['status'][s]}" for s in SIDES))
+    claims = "; ".join(
+        f"{name} {' | '.join(v[s][k]['verdict'] for s in SIDES)}"
+        for k, name in (
+            ("error_to_zero", "error -> 0"),
+            ("estimates_bounded", "estimates bounded"),
+            ("u_settles", "u settles"),
+        )
+    )
+    status = (
+        "both campaigns completed"
+        if summary["exit_code"] == 0
+        else ", ".join(f"{s} {summary['status'][s]}" for s in SIDES)
+    )
     return f"{status}; verdicts (reduced twin | {summary['plants']['jsbsim']['label']}): {claims}"
 
 
@@ -362,8 +471,9 @@ def assemble(out_dir: str | Path) -> dict:
     scenarios = {side: _load_scenario(out / side / "scenario.yaml", src) for side in SIDES}
     results = {side: CampaignResult.load(out / side) for side in SIDES}
     open_loop = read_npz(out / "open_loop.npz")
-    summary = build_summary(scenarios, Identification.from_json(saved["identification"]), saved["x0"],
-                            results, open_loop)
+    summary = build_summary(
+        scenarios, Identification.from_json(saved["identification"]), saved["x0"], results, open_loop
+    )
     summary["provenance"] = provenance(plant_simulators(results[s].facts.kind for s in SIDES), dated=False)
     summary["figures"] = write_compare_figures(out, summary, results, open_loop)
     summary = finite_json(summary)

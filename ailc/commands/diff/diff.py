@@ -34,8 +34,10 @@ def folder_kind(folder: Path) -> str:
     if not Path(folder).is_dir():
         raise AILCError(f"{folder}: no such folder")
     if marker is None or marker.get("kind") not in KINDS:
-        raise AILCError(f"{folder}: not a run or sweep folder of ailc (its run.json says "
-                        f"{(marker or {}).get('kind', 'nothing')})")
+        raise AILCError(
+            f"{folder}: not a run or sweep folder of ailc (its run.json says "
+            f"{(marker or {}).get('kind', 'nothing')})"
+        )
     return marker["kind"]
 
 
@@ -43,8 +45,9 @@ def _json(path: Path) -> dict:
     try:
         return json.loads(path.read_text())
     except FileNotFoundError:
-        raise AILCError(f"{path}: missing (the folder is not finished: run it to the end, or resume it)") \
-            from None
+        raise AILCError(
+            f"{path}: missing (the folder is not finished: run it to the end, or resume it)"
+        ) from None
     except ValueError as err:
         raise AILCError(f"{path}: damaged ({err})") from None
 
@@ -62,16 +65,31 @@ def _verdicts(da: dict, db: dict) -> list[dict]:
     """The findings (by key) whose verdict differs, and the learning bar if it does."""
     fa = {f["key"]: f for f in da.get("findings", [])}
     fb = {f["key"]: f for f in db.get("findings", [])}
+
     def verdict(f, k):
         return f[k]["verdict"] if k in f else "absent"
 
-    out = [{"key": k, "a": verdict(fa, k), "b": verdict(fb, k), "text_a": fa.get(k, {}).get("text", ""),
-            "text_b": fb.get(k, {}).get("text", "")}
-           for k in sorted(set(fa) | set(fb)) if verdict(fa, k) != verdict(fb, k)]
+    out = [
+        {
+            "key": k,
+            "a": verdict(fa, k),
+            "b": verdict(fb, k),
+            "text_a": fa.get(k, {}).get("text", ""),
+            "text_b": fb.get(k, {}).get("text", ""),
+        }
+        for k in sorted(set(fa) | set(fb))
+        if verdict(fa, k) != verdict(fb, k)
+    ]
     if da.get("bar_met") != db.get("bar_met"):
-        out.append({"key": "learning bar", "a": "met" if da.get("bar_met") else "not met",
-                    "b": "met" if db.get("bar_met") else "not met", "text_a": da.get("bar", ""),
-                    "text_b": db.get("bar", "")})
+        out.append(
+            {
+                "key": "learning bar",
+                "a": "met" if da.get("bar_met") else "not met",
+                "b": "met" if db.get("bar_met") else "not met",
+                "text_a": da.get("bar", ""),
+                "text_b": db.get("bar", ""),
+            }
+        )
     return out
 
 
@@ -88,19 +106,33 @@ def _run_diff(a: Path, b: Path) -> tuple[dict, dict[str, CampaignResult]]:
         worst = max(range(n), key=lambda i: -1.0 if math.isnan(rel[i]) else rel[i], default=None)
         first = (ra.rows[0], rb.rows[0]) if n else ({}, {})
         last = (ra.rows[n - 1], rb.rows[n - 1]) if n else ({}, {})
-        per_column.append({"column": c, "first_a": first[0].get(c), "first_b": first[1].get(c),
-                           "last_a": last[0].get(c), "last_b": last[1].get(c),
-                           "largest_relative": rel[worst] if worst is not None else None,
-                           "at_trial": worst + 1 if worst is not None and rel[worst] != 0 else None})
+        per_column.append(
+            {
+                "column": c,
+                "first_a": first[0].get(c),
+                "first_b": first[1].get(c),
+                "last_a": last[0].get(c),
+                "last_b": last[1].get(c),
+                "largest_relative": rel[worst] if worst is not None else None,
+                "at_trial": worst + 1 if worst is not None and rel[worst] != 0 else None,
+            }
+        )
     summary = {
-        "kind": "run", "a": str(a), "b": str(b),
+        "kind": "run",
+        "a": str(a),
+        "b": str(b),
         "names": {"a": ra.scenario_name, "b": rb.scenario_name},
         "provenance": {"a": sa.get("provenance"), "b": sb.get("provenance")},
-        "status": {"a": ra.status, "b": rb.status}, "trials": {"a": ra.trials_run, "b": rb.trials_run},
-        "common_trials": n, "identical_rows": identical, "columns": per_column,
+        "status": {"a": ra.status, "b": rb.status},
+        "trials": {"a": ra.trials_run, "b": rb.trials_run},
+        "common_trials": n,
+        "identical_rows": identical,
+        "columns": per_column,
         "verdicts_changed": _verdicts(sa.get("diagnosis", {}), sb.get("diagnosis", {})),
-        "headlines": {"a": sa.get("diagnosis", {}).get("headline", ""),
-                      "b": sb.get("diagnosis", {}).get("headline", "")},
+        "headlines": {
+            "a": sa.get("diagnosis", {}).get("headline", ""),
+            "b": sb.get("diagnosis", {}).get("headline", ""),
+        },
     }
     return summary, {"a": ra, "b": rb}
 
@@ -113,19 +145,34 @@ def _sweep_diff(a: Path, b: Path) -> tuple[dict, dict]:
     sa, sb = _json(a / "sweep.json"), _json(b / "sweep.json")
     rows_a, rows_b = {r["case"]: r for r in sa["rows"]}, {r["case"]: r for r in sb["rows"]}
     common = [c for c in rows_a if c in rows_b]
-    cases = [{"case": c, "ratio_a": rows_a[c].get("rms_ratio"), "ratio_b": rows_b[c].get("rms_ratio"),
-              "pass_a": rows_a[c].get("pass"), "pass_b": rows_b[c].get("pass"),
-              "diverged_a": rows_a[c].get("diverged"), "diverged_b": rows_b[c].get("diverged")}
-             for c in common]
+    cases = [
+        {
+            "case": c,
+            "ratio_a": rows_a[c].get("rms_ratio"),
+            "ratio_b": rows_b[c].get("rms_ratio"),
+            "pass_a": rows_a[c].get("pass"),
+            "pass_b": rows_b[c].get("pass"),
+            "diverged_a": rows_a[c].get("diverged"),
+            "diverged_b": rows_b[c].get("diverged"),
+        }
+        for c in common
+    ]
     changed = [r for r in cases if r["pass_a"] != r["pass_b"] or r["diverged_a"] != r["diverged_b"]]
     summary = {
-        "kind": "sweep", "a": str(a), "b": str(b), "names": {"a": sa.get("name"), "b": sb.get("name")},
-        "provenance": {"a": sa.get("provenance") or _kept_provenance(a),
-                       "b": sb.get("provenance") or _kept_provenance(b)},
-        "cases": {"a": len(rows_a), "b": len(rows_b)}, "common_cases": len(common),
+        "kind": "sweep",
+        "a": str(a),
+        "b": str(b),
+        "names": {"a": sa.get("name"), "b": sb.get("name")},
+        "provenance": {
+            "a": sa.get("provenance") or _kept_provenance(a),
+            "b": sb.get("provenance") or _kept_provenance(b),
+        },
+        "cases": {"a": len(rows_a), "b": len(rows_b)},
+        "common_cases": len(common),
         "identical_rows": sum(1 for c in common if rows_a[c] == rows_b[c]),
         "passed": {"a": sa.get("summary", {}).get("passed"), "b": sb.get("summary", {}).get("passed")},
-        "verdicts_changed": changed, "per_case": cases,
+        "verdicts_changed": changed,
+        "per_case": cases,
     }
     return summary, {}
 

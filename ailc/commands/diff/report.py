@@ -26,12 +26,18 @@ def _learning(summary: dict, results: dict[str, CampaignResult]):
         r = results[side]
         k = r.column("trial")
         for ax, col, label in zip(axes, ("max_abs_z1", "rms_z1"), ("max|z1,k| (deg)", "rms z1,k (deg)")):
-            ax.plot(k, DEG * np.abs(r.column(col)), style, marker="." if len(k) < 60 else None,
-                    label=f"{side.upper()}: {summary['names'][side]}")
+            ax.plot(
+                k,
+                DEG * np.abs(r.column(col)),
+                style,
+                marker="." if len(k) < 60 else None,
+                label=f"{side.upper()}: {summary['names'][side]}",
+            )
             ax.set_ylabel(label)
     for ax in axes:
-        values = np.concatenate([np.abs(results[s].column(c)) for s in "ab"
-                                 for c in ("max_abs_z1", "rms_z1")])
+        values = np.concatenate(
+            [np.abs(results[s].column(c)) for s in "ab" for c in ("max_abs_z1", "rms_z1")]
+        )
         if np.all(np.isfinite(values)) and np.all(values > 0):
             ax.set_yscale("log")
         legend(ax, fontsize=7)
@@ -48,8 +54,11 @@ def _finite(v) -> bool:
 
 def _ratios(summary: dict):
     fig, ax = subplots(figsize=(6.4, 4.4))
-    pts = [(r["ratio_a"], r["ratio_b"]) for r in summary["per_case"]
-           if _finite(r["ratio_a"]) and _finite(r["ratio_b"])]
+    pts = [
+        (r["ratio_a"], r["ratio_b"])
+        for r in summary["per_case"]
+        if _finite(r["ratio_a"]) and _finite(r["ratio_b"])
+    ]
     if pts:
         x, y = np.array(pts).T
         ax.scatter(x, y, s=16, label="a case flown to the end in both")
@@ -68,11 +77,21 @@ def _ratios(summary: dict):
 def diff_figures(summary: dict, results: dict[str, CampaignResult]) -> list[Figure]:
     """The document's figures."""
     if summary["kind"] == "run":
-        return [Figure("diff_learning.png", "Learning curves of A (solid) and B (dashed): max|z1,k| and rms "
-                       "z1,k against trial k", lambda: _learning(summary, results))]
-    return [Figure("diff_ratios.png", "The learning ratio (last rms z1 / trial 1's) of every case both "
-                   "sweeps flew to the end, A against B; on the dotted line they agree",
-                   lambda: _ratios(summary))]
+        return [
+            Figure(
+                "diff_learning.png",
+                "Learning curves of A (solid) and B (dashed): max|z1,k| and rms z1,k against trial k",
+                lambda: _learning(summary, results),
+            )
+        ]
+    return [
+        Figure(
+            "diff_ratios.png",
+            "The learning ratio (last rms z1 / trial 1's) of every case both "
+            "sweeps flew to the end, A against B; on the dotted line they agree",
+            lambda: _ratios(summary),
+        )
+    ]
 
 
 def _versions(summary: dict) -> list[str]:
@@ -81,21 +100,55 @@ def _versions(summary: dict) -> list[str]:
     keys += sorted((set(pa) | set(pb)) - set(_PROVENANCE_KEYS))
     if not keys:
         return ["Neither folder records its versions (written before ailc recorded them).", ""]
-    rows = [[k, pa.get(k, "not recorded"), pb.get(k, "not recorded"), "same" if pa.get(k) == pb.get(k) else
-             "**differs**"] for k in keys]
+    rows = [
+        [
+            k,
+            pa.get(k, "not recorded"),
+            pb.get(k, "not recorded"),
+            "same" if pa.get(k) == pb.get(k) else "**differs**",
+        ]
+        for k in keys
+    ]
     return [markdown_table(["", "A", "B", ""], rows), ""]
 
 
 def _run_lines(s: dict) -> list[str]:
     n = s["common_trials"]
-    lines = ["## The numbers", "",
-             f"Trials flown: A {s['trials']['a']} ({s['status']['a']}), B {s['trials']['b']} "
-             f"({s['status']['b']}); of the {n} both flew, **{s['identical_rows']} rows of trials.csv are "
-             "identical** in every column.", ""]
-    rows = [[c["column"], c["first_a"], c["first_b"], c["last_a"], c["last_b"], c["largest_relative"],
-             c["at_trial"]] for c in s["columns"]]
-    lines += [markdown_table(["column", "A trial 1", "B trial 1", f"A trial {n}", f"B trial {n}",
-                              "largest |B - A| / max(|A|, |B|)", "at trial"], rows), ""]
+    lines = [
+        "## The numbers",
+        "",
+        f"Trials flown: A {s['trials']['a']} ({s['status']['a']}), B {s['trials']['b']} "
+        f"({s['status']['b']}); of the {n} both flew, **{s['identical_rows']} rows of trials.csv are "
+        "identical** in every column.",
+        "",
+    ]
+    rows = [
+        [
+            c["column"],
+            c["first_a"],
+            c["first_b"],
+            c["last_a"],
+            c["last_b"],
+            c["largest_relative"],
+            c["at_trial"],
+        ]
+        for c in s["columns"]
+    ]
+    lines += [
+        markdown_table(
+            [
+                "column",
+                "A trial 1",
+                "B trial 1",
+                f"A trial {n}",
+                f"B trial {n}",
+                "largest |B - A| / max(|A|, |B|)",
+                "at trial",
+            ],
+            rows,
+        ),
+        "",
+    ]
     return lines
 
 
@@ -108,15 +161,21 @@ def _sweep_lines(s: dict) -> list[str]:
         a, b = r["ratio_a"], r["ratio_b"]
         return abs(math.log(b / a)) if _finite(a) and _finite(b) else math.inf if a != b else 0.0
 
-    shown = sorted(sorted(s["per_case"], key=lambda r: (-apart(r), r["case"]))[:SHOWN_CASES],
-                   key=lambda r: r["case"])
+    shown = sorted(
+        sorted(s["per_case"], key=lambda r: (-apart(r), r["case"]))[:SHOWN_CASES], key=lambda r: r["case"]
+    )
     rows = [[r["case"], r["ratio_a"], r["ratio_b"], r["pass_a"], r["pass_b"]] for r in shown]
-    return ["## The numbers", "",
-            f"Cases: A {s['cases']['a']}, B {s['cases']['b']}; of the {s['common_cases']} both hold, "
-            f"**{s['identical_rows']} rows are identical**; passed: A {s['passed']['a']}, "
-            f"B {s['passed']['b']}. The learning ratio (last rms z1 / trial 1's) of the "
-            f"{len(shown)} cases that differ most:", "",
-            markdown_table(["case", "A ratio", "B ratio", "A pass", "B pass"], rows), ""]
+    return [
+        "## The numbers",
+        "",
+        f"Cases: A {s['cases']['a']}, B {s['cases']['b']}; of the {s['common_cases']} both hold, "
+        f"**{s['identical_rows']} rows are identical**; passed: A {s['passed']['a']}, "
+        f"B {s['passed']['b']}. The learning ratio (last rms z1 / trial 1's) of the "
+        f"{len(shown)} cases that differ most:",
+        "",
+        markdown_table(["case", "A ratio", "B ratio", "A pass", "B pass"], rows),
+        "",
+    ]
 
 
 def _changed(s: dict) -> list[str]:
@@ -127,17 +186,28 @@ def _changed(s: dict) -> list[str]:
     if s["kind"] == "run":
         rows = [[v["key"], v["a"], v["b"], v["text_b"]] for v in changed]
         return lines + [markdown_table(["verdict", "A", "B", "B says"], rows), ""]
-    rows = [[v[k] for k in ("case", "pass_a", "pass_b", "diverged_a", "diverged_b", "ratio_a", "ratio_b")]
-            for v in changed]
-    return lines + [markdown_table(["case", "A pass", "B pass", "A diverged", "B diverged", "A ratio",
-                                    "B ratio"], rows), ""]
+    rows = [
+        [v[k] for k in ("case", "pass_a", "pass_b", "diverged_a", "diverged_b", "ratio_a", "ratio_b")]
+        for v in changed
+    ]
+    return lines + [
+        markdown_table(["case", "A pass", "B pass", "A diverged", "B diverged", "A ratio", "B ratio"], rows),
+        "",
+    ]
 
 
 def render_diff(s: dict, figures: dict[str, str]) -> str:
     """The Markdown text of diff.md from the summary (diff.json's content)."""
-    lines = [f"# Diff: {s['names']['a']} and {s['names']['b']}", "", f"- A: `{s['a']}`", f"- B: `{s['b']}`",
-             "",
-             "## Made with", "", *_versions(s)]
+    lines = [
+        f"# Diff: {s['names']['a']} and {s['names']['b']}",
+        "",
+        f"- A: `{s['a']}`",
+        f"- B: `{s['b']}`",
+        "",
+        "## Made with",
+        "",
+        *_versions(s),
+    ]
     lines += _run_lines(s) if s["kind"] == "run" else _sweep_lines(s)
     lines += _changed(s) + ["## Figures", ""]
     for name in figures:

@@ -79,13 +79,19 @@ def _reference_halved(s: Scenario) -> Experiment:
     ref = s.raw.get("reference", {})
     name, removes = "reference amplitude halved", "half of what the reference asks"
     if hasattr(s.reference, "amplitude"):
-        return Experiment(name, removes, {"reference.amplitude": float(s.reference.amplitude) / 2.0},
-                          broad=True)
+        return Experiment(
+            name, removes, {"reference.amplitude": float(s.reference.amplitude) / 2.0}, broad=True
+        )
     if "terms" in ref:
-        return Experiment(name, removes, {"reference.terms": [{**t, "amplitude": t["amplitude"] / 2.0}
-                                                              for t in ref["terms"]]}, broad=True)
-    return Experiment(name, removes, broad=True,
-                      why_not=f"a {ref.get('shape')} reference has no amplitude to halve")
+        return Experiment(
+            name,
+            removes,
+            {"reference.terms": [{**t, "amplitude": t["amplitude"] / 2.0} for t in ref["terms"]]},
+            broad=True,
+        )
+    return Experiment(
+        name, removes, broad=True, why_not=f"a {ref.get('shape')} reference has no amplitude to halve"
+    )
 
 
 def _disturbances(s: Scenario) -> list[Experiment]:
@@ -93,14 +99,28 @@ def _disturbances(s: Scenario) -> list[Experiment]:
     world = [p for p in ("gust", "cosine_gust", "turbulence", "wind", "initial_error") if getattr(d, p)]
     parts = [p for p in ("sensor", "actuator") if getattr(d, p) is not None]
     off, ideal = "disturbances off", "ideal sensor and actuator"
-    return [Experiment(off, "the scenario's " + ", ".join(p.replace("_", " ") for p in world),
-                       drop=tuple(f"disturbances.{p}" for p in world)) if world else
-            Experiment(off, "the scenario's gusts, turbulence, wind and initial-state error",
-                       why_not="none is on"),
-            Experiment(ideal, "the scenario's " + " and ".join(parts) + " model",
-                       drop=tuple(f"disturbances.{p}" for p in parts)) if parts else
-            Experiment(ideal, "the scenario's sensor and actuator models",
-                       why_not="none is on (a plant's own actuator, e.g. a JSBSim model's, stays)")]
+    return [
+        Experiment(
+            off,
+            "the scenario's " + ", ".join(p.replace("_", " ") for p in world),
+            drop=tuple(f"disturbances.{p}" for p in world),
+        )
+        if world
+        else Experiment(
+            off, "the scenario's gusts, turbulence, wind and initial-state error", why_not="none is on"
+        ),
+        Experiment(
+            ideal,
+            "the scenario's " + " and ".join(parts) + " model",
+            drop=tuple(f"disturbances.{p}" for p in parts),
+        )
+        if parts
+        else Experiment(
+            ideal,
+            "the scenario's sensor and actuator models",
+            why_not="none is on (a plant's own actuator, e.g. a JSBSim model's, stays)",
+        ),
+    ]
 
 
 def experiments(s: Scenario, k: int) -> list[Experiment]:
@@ -108,22 +128,48 @@ def experiments(s: Scenario, k: int) -> list[Experiment]:
     their reason."""
     out = [*_disturbances(s), *controller_class(s.controller_type).experiments(s.controller, k)]
     twin_pair = plant_class(s.plant_type).has_twin
-    out.append(Experiment(LIMITS, "the elevator's limits", why_not=(
-        "the limits are the JSBSim model's own (its flight control system clips the command): the reduced "
-        "twin answers it, flown unclipped and within the limits" if twin_pair else
-        "the reduced model applies u unclipped")))
+    out.append(
+        Experiment(
+            LIMITS,
+            "the elevator's limits",
+            why_not=(
+                "the limits are the JSBSim model's own (its flight control system clips the command): the "
+                "reduced twin answers it, flown unclipped and within the limits"
+                if twin_pair
+                else "the reduced model applies u unclipped"
+            ),
+        )
+    )
     out.append(_reference_halved(s))
     design_name = "the design's numbers replaced by ailc init's"
-    out.append(Experiment(design_name, "the design's gains, networks and initial estimates (ailc init's "
-                          "rules for this plant instead)", {"controller": "starter"}, broad=True,
-                          from_start=True)
-               if s.controller_type == STARTER_KIND else
-               Experiment(design_name, "", broad=True, why_not=f"ailc init designs the {STARTER_KIND}"))
+    out.append(
+        Experiment(
+            design_name,
+            "the design's gains, networks and initial estimates (ailc init's rules for this plant instead)",
+            {"controller": "starter"},
+            broad=True,
+            from_start=True,
+        )
+        if s.controller_type == STARTER_KIND
+        else Experiment(design_name, "", broad=True, why_not=f"ailc init designs the {STARTER_KIND}")
+    )
     if twin_pair:
-        out += [Experiment(TWIN, "what the aircraft has beyond its linearised reduced model (speed, phugoid, "
-                           "nonlinearity, its actuator, its elevator limits)", twin=True, broad=True),
-                Experiment(TWIN_CLIPPED, "what the aircraft has beyond its linearised reduced model but its "
-                           "elevator limits", twin=True, clipped=True, broad=True)]
+        out += [
+            Experiment(
+                TWIN,
+                "what the aircraft has beyond its linearised reduced model (speed, phugoid, "
+                "nonlinearity, its actuator, its elevator limits)",
+                twin=True,
+                broad=True,
+            ),
+            Experiment(
+                TWIN_CLIPPED,
+                "what the aircraft has beyond its linearised reduced model but its elevator limits",
+                twin=True,
+                clipped=True,
+                broad=True,
+            ),
+        ]
     else:
         out.append(Experiment(TWIN, "", broad=True, why_not="the plant is a reduced model"))
     return out
@@ -162,8 +208,11 @@ def failing_trial(rows: list[dict], diagnosis: Diagnosis, bar: LearningBar | Non
     if bar is None or diagnosis.bar_met:
         return None, "no trial diverged and the learning bar is met"
     if not any(u.startswith(("last max|z1|", "last rms z1")) for u in diagnosis.bar_unmet):
-        return None, ("no trial diverged and the bar is missed only by " + "; ".join(diagnosis.bar_unmet)
-                      + ": no trial fails")
+        return None, (
+            "no trial diverged and the bar is missed only by "
+            + "; ".join(diagnosis.bar_unmet)
+            + ": no trial fails"
+        )
     return int(rows[-1]["trial"]), "missed the learning bar"
 
 
@@ -172,8 +221,10 @@ def _ratios(row: dict, first: dict) -> dict:
 
 
 def _meets(bar: LearningBar, numbers: dict) -> bool:
-    return all(limit is None or numbers[key] <= limit
-               for key, limit in (("z1_ratio", bar.z1_ratio), ("rms_ratio", bar.rms_ratio)))
+    return all(
+        limit is None or numbers[key] <= limit
+        for key, limit in (("z1_ratio", bar.z1_ratio), ("rms_ratio", bar.rms_ratio))
+    )
 
 
 def _asked(rows: list[dict], k: int, bar: LearningBar | None) -> tuple[int | None, str]:
@@ -183,8 +234,12 @@ def _asked(rows: list[dict], k: int, bar: LearningBar | None) -> tuple[int | Non
         return k, "diverged"
     if k == 1:
         return None, "trial 1 ran to its end (the learning bar compares the later trials with it)"
-    if (bar is not None and first["max_abs_z1"] > 0 and first["rms_z1"] > 0
-            and not _meets(bar, _ratios(row, first))):
+    if (
+        bar is not None
+        and first["max_abs_z1"] > 0
+        and first["rms_z1"] > 0
+        and not _meets(bar, _ratios(row, first))
+    ):
         return k, "missed the learning bar"
     return None, f"trial {k} ran to its end and meets the ratios of the learning bar"
 
@@ -197,8 +252,11 @@ def start_state(s: Scenario, k: int) -> np.ndarray:
     try:
         out[0] = build_controller(s, plant.facts()).state()
         if k > 1:
-            run_campaign(s.with_overrides({"trials": k - 1}), plant=plant,
-                         on_trial=lambda j, row, state: out.__setitem__(j, state.copy()))
+            run_campaign(
+                s.with_overrides({"trials": k - 1}),
+                plant=plant,
+                on_trial=lambda j, row, state: out.__setitem__(j, state.copy()),
+            )
     finally:
         plant.close()
     return out[k - 1]
@@ -217,8 +275,10 @@ def _experiment_scenario(s: Scenario, e: Experiment) -> tuple[Scenario, tuple[fl
         x0, facts, model = plant.reset(), plant.facts(), plant.linearise()
     finally:
         plant.close()
-    return (twin_scenario(t, model, [float(v) for v in x0], plant_bounds=facts.bounds),
-            facts.u_range if e.clipped else None)
+    return (
+        twin_scenario(t, model, [float(v) for v in x0], plant_bounds=facts.bounds),
+        facts.u_range if e.clipped else None,
+    )
 
 
 def _starter_controller(s: Scenario) -> dict:
@@ -229,8 +289,9 @@ def _starter_controller(s: Scenario) -> dict:
         if model is None:
             raise AILCError(f"the {s.plant_type} plant has no reduced model for ailc init's rules")
         ref = s.raw.get("reference", {})
-        offset = (plant.nominal_gamma() if ref.get("offset", 0.0) == "initial" else
-                  float(ref.get("offset", 0.0)))
+        offset = (
+            plant.nominal_gamma() if ref.get("offset", 0.0) == "initial" else float(ref.get("offset", 0.0))
+        )
     finally:
         plant.close()
     return controller_block(design(model, ref, s.T, s.dt, offset))
@@ -266,8 +327,9 @@ class StartStates:
         return self._after.get(k - 1)
 
 
-def explain_run(s: Scenario, result: CampaignResult, states: StartStates | None, budget: int,
-                progress=None) -> tuple[Finding, ...]:
+def explain_run(
+    s: Scenario, result: CampaignResult, states: StartStates | None, budget: int, progress=None
+) -> tuple[Finding, ...]:
     """``ailc run``'s search for the cause of its failing trial, if any, within ``budget`` trials
     flown again, inline: the cause finding, or none when no trial failed (``budget`` 0: none)."""
     if budget <= 0 or not result.rows:
@@ -276,8 +338,15 @@ def explain_run(s: Scenario, result: CampaignResult, states: StartStates | None,
     k, _ = failing_trial(result.rows, diagnosis, plant_class(result.facts.kind).companion.learning_bar)
     if k is None:
         return ()
-    found = explain(s, result, diagnosis, InlineRunner(), state=states.of(k) if states else None,
-                    budget=budget, progress=progress)
+    found = explain(
+        s,
+        result,
+        diagnosis,
+        InlineRunner(),
+        state=states.of(k) if states else None,
+        budget=budget,
+        progress=progress,
+    )
     return (found.finding,)
 
 
@@ -291,8 +360,16 @@ class Reflight:
     error: str = ""
 
 
-def flight_job(raw: dict, source: str, base_dir: str | None, k: int, state: np.ndarray, initial: np.ndarray,
-               experiment: Experiment | None, with_first: bool) -> Reflight:
+def flight_job(
+    raw: dict,
+    source: str,
+    base_dir: str | None,
+    k: int,
+    state: np.ndarray,
+    initial: np.ndarray,
+    experiment: Experiment | None,
+    with_first: bool,
+) -> Reflight:
     """One re-flight, a job on the runner: trial k from ``state`` with ``experiment`` (None: as it
     was), and, with ``with_first``, trial 1 from ``initial`` too."""
     s = parse_scenario(raw, source, Path(base_dir) if base_dir else None)
@@ -304,8 +381,9 @@ def flight_job(raw: dict, source: str, base_dir: str | None, k: int, state: np.n
                 return Reflight(error="the scenario is unchanged by it")
             rows = run_campaign(t.with_overrides({"trials": k})).rows
             return Reflight(rows[-1], rows[0])
-        return Reflight(_fly_trial(t, k, state, clip),
-                        _fly_trial(t, 1, initial, clip) if with_first else None)
+        return Reflight(
+            _fly_trial(t, k, state, clip), _fly_trial(t, 1, initial, clip) if with_first else None
+        )
     except AILCError as err:
         return Reflight(error=str(err))
 
@@ -314,17 +392,24 @@ def _saves(out: Reflight, failed: str, bar: LearningBar | None) -> bool:
     """Whether a re-flight's outcome saves the trial (module docstring)."""
     row, first = out.trial, out.first
     if failed == "diverged":
-        return not row["diverged"]        # (flown from the start: it may have diverged before trial k)
-    if (row["diverged"] or first is None or first["diverged"] or first["max_abs_z1"] <= 0
-            or first["rms_z1"] <= 0):
+        return not row["diverged"]  # (flown from the start: it may have diverged before trial k)
+    if (
+        row["diverged"]
+        or first is None
+        or first["diverged"]
+        or first["max_abs_z1"] <= 0
+        or first["rms_z1"] <= 0
+    ):
         return False
     return _meets(bar, _ratios(row, first))
 
 
 def _same(a: dict, b: dict) -> bool:
     """The re-flight reproduces the recorded trial (NaN equal to NaN)."""
-    return all(a[c] == b[c] or (isinstance(a[c], float) and math.isnan(a[c]) and math.isnan(b[c]))
-               for c in SAME_COLUMNS)
+    return all(
+        a[c] == b[c] or (isinstance(a[c], float) and math.isnan(a[c]) and math.isnan(b[c]))
+        for c in SAME_COLUMNS
+    )
 
 
 @dataclass(frozen=True)
@@ -340,15 +425,24 @@ class Outcome:
     row: dict | None = None
 
     def to_json(self) -> dict:
-        return {"name": self.name, "removes": self.removes, "saves": self.saves, "broad": self.broad,
-                "words": self.words, "row": self.row}
+        return {
+            "name": self.name,
+            "removes": self.removes,
+            "saves": self.saves,
+            "broad": self.broad,
+            "words": self.words,
+            "row": self.row,
+        }
 
 
-@rule("cause", "n/a when no trial failed; undetermined when the trial was not flown again, or its re-flight "
-      "as it was does not reproduce it; yes when every narrow suspect was flown and exactly one saves the "
-      "trial (saved_by: its cause), or when none does, every broad change was flown and exactly one saves it "
-      "(saved_by_broad); else undetermined (none, or several of the same rank, save it, or a suspect it "
-      "needs was beyond the budget: unflown)")
+@rule(
+    "cause",
+    "n/a when no trial failed; undetermined when the trial was not flown again, or its re-flight "
+    "as it was does not reproduce it; yes when every narrow suspect was flown and exactly one saves the "
+    "trial (saved_by: its cause), or when none does, every broad change was flown and exactly one saves it "
+    "(saved_by_broad); else undetermined (none, or several of the same rank, save it, or a suspect it "
+    "needs was beyond the budget: unflown)",
+)
 def CAUSE(n: dict) -> str:
     if n["trial"] is None:
         return "n/a"
@@ -372,8 +466,13 @@ class Explanation:
     flights: int = 0
 
     def to_json(self) -> dict:
-        return {"trial": self.k, "failed": self.failed, "outcomes": [o.to_json() for o in self.outcomes],
-                "finding": self.finding.to_json(), "flights": self.flights}
+        return {
+            "trial": self.k,
+            "failed": self.failed,
+            "outcomes": [o.to_json() for o in self.outcomes],
+            "finding": self.finding.to_json(),
+            "flights": self.flights,
+        }
 
 
 def _row_words(row: dict | None) -> str:
@@ -399,18 +498,34 @@ def _saved(outcomes: list[Outcome]) -> tuple[list[str], list[str]]:
     return narrow, broad
 
 
-def _finding(k: int | None, failed: str, outcomes: list[Outcome], *, flown: bool = True,
-             reproduced: bool = True, not_flown: str = "", unflown: tuple[list, list] = ([], [])) -> Finding:
+def _finding(
+    k: int | None,
+    failed: str,
+    outcomes: list[Outcome],
+    *,
+    flown: bool = True,
+    reproduced: bool = True,
+    not_flown: str = "",
+    unflown: tuple[list, list] = ([], []),
+) -> Finding:
     narrow, broad = _saved(outcomes) if flown and reproduced else ([], [])
-    num = {"trial": k, "failed": failed, "flown": flown, "reproduced": reproduced, "saved_by": narrow,
-           "saved_by_broad": broad, "unflown_narrow": list(unflown[0]), "unflown_broad": list(unflown[1]),
-           "evidence": [o.to_json() | {"row": None} for o in outcomes]}
+    num = {
+        "trial": k,
+        "failed": failed,
+        "flown": flown,
+        "reproduced": reproduced,
+        "saved_by": narrow,
+        "saved_by_broad": broad,
+        "unflown_narrow": list(unflown[0]),
+        "unflown_broad": list(unflown[1]),
+        "evidence": [o.to_json() | {"row": None} for o in outcomes],
+    }
 
     removes = {o.name: o.removes for o in outcomes}
 
     def what(name: str) -> str:
         if name.startswith(LIMITS):
-            return "the elevator's limits (" + name[len(LIMITS) + 2:-1] + ")"
+            return "the elevator's limits (" + name[len(LIMITS) + 2 : -1] + ")"
         return f"{removes.get(name) or name} (removed by: {name})"
 
     def words(v: str) -> str:
@@ -420,22 +535,37 @@ def _finding(k: int | None, failed: str, outcomes: list[Outcome], *, flown: bool
         if not flown:
             return f"{head}; its cause is undetermined: {not_flown}."
         if not reproduced:
-            return (f"{head}; flown again from its learned start state it did not come out the same "
-                    f"({outcomes[0].words}), so its cause is undetermined.")
-        evidence = ("Flown again from its learned start state, with one suspect removed at a time: "
-                    + "; ".join(f"{o.name}: {o.words}" for o in outcomes[1:]) + ".")
+            return (
+                f"{head}; flown again from its learned start state it did not come out the same "
+                f"({outcomes[0].words}), so its cause is undetermined."
+            )
+        evidence = (
+            "Flown again from its learned start state, with one suspect removed at a time: "
+            + "; ".join(f"{o.name}: {o.words}" for o in outcomes[1:])
+            + "."
+        )
         if v == "yes":
-            cause, rank = ((narrow[0], "the only narrow suspect") if narrow else
-                           (broad[0], "no narrow suspect's removal saves it, and this is the only broad "
-                                      "change"))
+            cause, rank = (
+                (narrow[0], "the only narrow suspect")
+                if narrow
+                else (broad[0], "no narrow suspect's removal saves it, and this is the only broad change")
+            )
             also = f" Of the broad changes, {', '.join(broad)} save it too." if narrow and broad else ""
             return f"{head}; its cause is {what(cause)}: {rank} whose removal saves it.{also} {evidence}"
-        which = (f"{len(narrow)} narrow removals save it ({', '.join(narrow)})" if len(narrow) > 1 else
-                 f"the narrow suspects {', '.join(unflown[0])} were beyond the budget" if unflown[0] else
-                 f"{len(broad)} broad changes save it ({', '.join(broad)})" if len(broad) > 1 else
-                 f"no narrow removal saves it and the broad changes {', '.join(unflown[1])} were beyond the "
-                 "budget" if unflown[1] else "no removal saves it")
+        which = (
+            f"{len(narrow)} narrow removals save it ({', '.join(narrow)})"
+            if len(narrow) > 1
+            else f"the narrow suspects {', '.join(unflown[0])} were beyond the budget"
+            if unflown[0]
+            else f"{len(broad)} broad changes save it ({', '.join(broad)})"
+            if len(broad) > 1
+            else f"no narrow removal saves it and the broad changes {', '.join(unflown[1])} were beyond the "
+            "budget"
+            if unflown[1]
+            else "no removal saves it"
+        )
         return f"{head}; its cause is undetermined: {which}. {evidence}"
+
     return CAUSE.judge(num, words)
 
 
@@ -448,8 +578,17 @@ def _pick(result: CampaignResult, diagnosis: Diagnosis, k: int | None) -> tuple[
     return _asked(result.rows, k, bar)
 
 
-def explain(s: Scenario, result: CampaignResult, diagnosis: Diagnosis, runner, *, k: int | None = None,
-            state: np.ndarray | None = None, budget: int | None = None, progress=None) -> Explanation:
+def explain(
+    s: Scenario,
+    result: CampaignResult,
+    diagnosis: Diagnosis,
+    runner,
+    *,
+    k: int | None = None,
+    state: np.ndarray | None = None,
+    budget: int | None = None,
+    progress=None,
+) -> Explanation:
     """The experiments on the failing trial of ``result`` (flown from ``s``; ``k`` to choose another
     trial), each a job on ``runner``. ``state``: the learned state trial k started with, when the
     caller has it (else trials 1..k-1 are flown again, and counted); ``budget``: at most this many
@@ -459,11 +598,13 @@ def explain(s: Scenario, result: CampaignResult, diagnosis: Diagnosis, runner, *
     if k is None:
         return Explanation(None, failed, finding=_finding(None, failed, []))
     suspects = experiments(s, k)
-    reach = 0 if state is not None or k == 1 else k - 1      # trials 1..k-1 flown again to reach k's start
+    reach = 0 if state is not None or k == 1 else k - 1  # trials 1..k-1 flown again to reach k's start
     left = None if budget is None else budget - reach
     if left is not None and left < cost(None, k, failed):
-        why = (f"flying it again needs {reach + cost(None, k, failed)} trials, more than the budget of "
-               f"{budget} (ailc run --explain-budget; ailc explain RUN has none)")
+        why = (
+            f"flying it again needs {reach + cost(None, k, failed)} trials, more than the budget of "
+            f"{budget} (ailc run --explain-budget; ailc explain RUN has none)"
+        )
         return Explanation(k, failed, finding=_finding(k, failed, [], flown=False, not_flown=why))
     todo, beyond = within(suspects, k, failed, left)
     initial = start_state(s, 1)
@@ -476,30 +617,74 @@ def explain(s: Scenario, result: CampaignResult, diagnosis: Diagnosis, runner, *
         if progress:
             progress(len(done), len(jobs))
     flights = reach + sum(cost(e, k, failed) for e in todo)
-    return _explanation(k, failed, result.rows[k - 1], suspects, todo, beyond, done, flights,
-                        plant_class(result.facts.kind).companion.learning_bar, budget)
+    return _explanation(
+        k,
+        failed,
+        result.rows[k - 1],
+        suspects,
+        todo,
+        beyond,
+        done,
+        flights,
+        plant_class(result.facts.kind).companion.learning_bar,
+        budget,
+    )
 
 
-def _explanation(k: int, failed: str, recorded: dict, suspects: list[Experiment], todo: list, beyond: list,
-                 done: dict, flights: int, bar: LearningBar | None, budget: int | None) -> Explanation:
+def _explanation(
+    k: int,
+    failed: str,
+    recorded: dict,
+    suspects: list[Experiment],
+    todo: list,
+    beyond: list,
+    done: dict,
+    flights: int,
+    bar: LearningBar | None,
+    budget: int | None,
+) -> Explanation:
     """The outcomes of the re-flights ``done`` (by index into ``todo``) and the cause finding."""
     again = done[0].trial
     reproduced = again is not None and _same(again, recorded)
-    outcomes = [Outcome("as it was", "", None, False,
-                        _row_words(again) + (" (as recorded)" if reproduced else " (not as recorded)"),
-                        again)]
+    outcomes = [
+        Outcome(
+            "as it was",
+            "",
+            None,
+            False,
+            _row_words(again) + (" (as recorded)" if reproduced else " (not as recorded)"),
+            again,
+        )
+    ]
     by_name = {e.name: done[i] for i, e in enumerate(todo) if e is not None}
     for e in suspects:
         out = by_name.get(e.name)
         if e in beyond:
-            outcomes.append(Outcome(e.name, e.removes, None, e.broad, f"not flown: beyond the budget of "
-                                    f"{budget} trials flown again (it needs {cost(e, k, failed)})"))
+            outcomes.append(
+                Outcome(
+                    e.name,
+                    e.removes,
+                    None,
+                    e.broad,
+                    f"not flown: beyond the budget of "
+                    f"{budget} trials flown again (it needs {cost(e, k, failed)})",
+                )
+            )
         elif e.why_not or out.error:
             outcomes.append(Outcome(e.name, e.removes, None, e.broad, f"not flown: {e.why_not or out.error}"))
         else:
             saves = _saves(out, failed, bar)
-            outcomes.append(Outcome(e.name, e.removes, saves, e.broad,
-                                    _row_words(out.trial) + (" - saves it" if saves else ""), out.trial))
+            outcomes.append(
+                Outcome(
+                    e.name,
+                    e.removes,
+                    saves,
+                    e.broad,
+                    _row_words(out.trial) + (" - saves it" if saves else ""),
+                    out.trial,
+                )
+            )
     unflown = ([e.name for e in beyond if not e.broad], [e.name for e in beyond if e.broad])
-    return Explanation(k, failed, outcomes,
-                       _finding(k, failed, outcomes, reproduced=reproduced, unflown=unflown), flights)
+    return Explanation(
+        k, failed, outcomes, _finding(k, failed, outcomes, reproduced=reproduced, unflown=unflown), flights
+    )

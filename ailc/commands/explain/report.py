@@ -22,15 +22,33 @@ def write_explain_report(e: Explanation, out: Path, run_dir: str, scenario: str)
     """Write ``explain.md`` and ``explain.json`` into ``out``; returns the finding's first sentence
     (the command's one line)."""
     f = e.finding
-    lines = [f"# Why trial {e.k} failed" if e.k else "# Nothing to explain", "",
-             f"Run folder `{run_dir}` (scenario `{scenario}`).", "",
-             f"**{f.verdict.upper()}**: {f.text}", ""]
+    lines = [
+        f"# Why trial {e.k} failed" if e.k else "# Nothing to explain",
+        "",
+        f"Run folder `{run_dir}` (scenario `{scenario}`).",
+        "",
+        f"**{f.verdict.upper()}**: {f.text}",
+        "",
+    ]
     if e.outcomes:
-        rows = [[o.name, o.removes or "-", "broad" if o.broad else "narrow" if o.name != "as it was" else "-",
-                 o.words, _saves(o.saves)] for o in e.outcomes]
-        lines += ["## The re-flights", "", f"{e.flights} trials flown again.", "",
-                  markdown_table(["experiment", "removes", "rank", "trial flown again", "saves it"], rows),
-                  ""]
+        rows = [
+            [
+                o.name,
+                o.removes or "-",
+                "broad" if o.broad else "narrow" if o.name != "as it was" else "-",
+                o.words,
+                _saves(o.saves),
+            ]
+            for o in e.outcomes
+        ]
+        lines += [
+            "## The re-flights",
+            "",
+            f"{e.flights} trials flown again.",
+            "",
+            markdown_table(["experiment", "removes", "rank", "trial flown again", "saves it"], rows),
+            "",
+        ]
     lines += ["## The rule", "", CAUSE.statement + ".", ""]
     write_text(Path(out) / "explain.md", "\n".join(lines))
     write_json(Path(out) / "explain.json", finite_json({"run": run_dir, "scenario": scenario, **e.to_json()}))

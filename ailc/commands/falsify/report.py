@@ -94,57 +94,90 @@ def _boundary_figure(result: FalsifyResult, keys: list[str]):
         if (y < 0).any() and (y >= 0).any() and len(set(zip(x1, x2))) >= 4:
             try:
                 ax.tricontour(x1, x2, y, levels=[0.0], colors="k", linewidths=1.2)
-            except (ValueError, RuntimeError):      # collinear points: no triangulation
+            except (ValueError, RuntimeError):  # collinear points: no triangulation
                 pass
         ax.set_xlabel(keys[0])
         ax.set_ylabel(keys[1])
-    ax.set_title(f"{result.spec.name}: the failure boundary (robustness 0) over the most influential keys",
-                 fontsize=9)
+    ax.set_title(
+        f"{result.spec.name}: the failure boundary (robustness 0) over the most influential keys", fontsize=9
+    )
     grid(ax)
     return fig
 
 
 def _figures(result: FalsifyResult, top: list[str]) -> list[Figure]:
-    figs = [Figure("falsify_progress.png", "Robustness against evaluations, for the optimiser and for random "
-                   "sampling (dots: each campaign; line: the lowest so far; below 0: a violation)",
-                   lambda: _progress_figure(result))]
+    figs = [
+        Figure(
+            "falsify_progress.png",
+            "Robustness against evaluations, for the optimiser and for random "
+            "sampling (dots: each campaign; line: the lowest so far; below 0: a violation)",
+            lambda: _progress_figure(result),
+        )
+    ]
     if top:
-        figs.append(Figure("falsify_boundary.png", "The evaluations over the most influential key(s) "
-                           f"({', '.join(top)}): robustness, and its 0 contour (the failure boundary)",
-                           lambda: _boundary_figure(result, top)))
+        figs.append(
+            Figure(
+                "falsify_boundary.png",
+                "The evaluations over the most influential key(s) "
+                f"({', '.join(top)}): robustness, and its 0 contour (the failure boundary)",
+                lambda: _boundary_figure(result, top),
+            )
+        )
     return figs
 
 
 def _worst_lines(result: FalsifyResult, folder: str, worst_run: dict | None) -> list[str]:
     w = result.worst
     if w is None:
-        return ["No evaluation has a robustness (every case failed to run or no requirement had a value).",
-                ""]
+        return [
+            "No evaluation has a robustness (every case failed to run or no requirement had a value).",
+            "",
+        ]
     rob = _rob(w)
     found = rob < 0
     req = next((o for o in (worst_run or {}).get("requirements", []) if o["name"] == w["violated"]), None)
     where = ""
     if req is not None and req.get("trial") is not None:
-        where = f", decided in trial {req['trial']}" + (f" at t = {fmt(req['time_s'], 4)} s"
-                                                         if req.get("time_s") is not None else "")
-    lines = [("**A violation was found.**" if found else
-              f"**No violation was found in {len(result.rows)} campaigns** (the tool cannot tell whether one "
-              "exists: undetermined); the lowest robustness is reported below with the search's evidence."),
-             "", f"The worst case is evaluation `{w['eval']}` ({w['method']}): robustness **{fmt(rob, 6)}**"
-             + (f", requirement `{w['violated']}` fails{where}" if found else f"{where}") + ".", "",
-             markdown_table(["key", "value"], [[k, w[k]] for k in result.spec.keys]), "",
-             f"Reproduce it: `ailc run {folder}/{WORST}` (its summary.json and report.md state the same "
-             "robustness).", ""]
+        where = f", decided in trial {req['trial']}" + (
+            f" at t = {fmt(req['time_s'], 4)} s" if req.get("time_s") is not None else ""
+        )
+    lines = [
+        (
+            "**A violation was found.**"
+            if found
+            else f"**No violation was found in {len(result.rows)} campaigns** (the tool cannot tell whether "
+            "one exists: undetermined); the lowest robustness is reported below with the search's evidence."
+        ),
+        "",
+        f"The worst case is evaluation `{w['eval']}` ({w['method']}): robustness **{fmt(rob, 6)}**"
+        + (f", requirement `{w['violated']}` fails{where}" if found else f"{where}")
+        + ".",
+        "",
+        markdown_table(["key", "value"], [[k, w[k]] for k in result.spec.keys]),
+        "",
+        f"Reproduce it: `ailc run {folder}/{WORST}` (its summary.json and report.md state the same "
+        "robustness).",
+        "",
+    ]
     if worst_run is not None:
         again = worst_run.get("robustness")
         same = again is not None and abs(again - rob) <= 1e-12
-        lines += [f"Flown again into `{folder}/worst/` (a full run folder): robustness {fmt(again, 6)}, "
-                  + ("the same to 1e-12." if same else "**not the same** (the case is not reproducible)."),
-                  ""]
+        lines += [
+            f"Flown again into `{folder}/worst/` (a full run folder): robustness {fmt(again, 6)}, "
+            + ("the same to 1e-12." if same else "**not the same** (the case is not reproducible)."),
+            "",
+        ]
         if worst_run.get("requirements"):
-            lines += [markdown_table(["requirement", "robustness", "holds", "trial", "t (s)"], [
-                [o["name"], o["robustness"], fmt(o["holds"]), fmt(o["trial"]), fmt(o["time_s"], 4)]
-                for o in worst_run["requirements"]]), ""]
+            lines += [
+                markdown_table(
+                    ["requirement", "robustness", "holds", "trial", "t (s)"],
+                    [
+                        [o["name"], o["robustness"], fmt(o["holds"]), fmt(o["trial"]), fmt(o["time_s"], 4)]
+                        for o in worst_run["requirements"]
+                    ],
+                ),
+                "",
+            ]
     return lines
 
 
@@ -154,25 +187,48 @@ def _comparison_lines(result: FalsifyResult) -> list[str]:
     for m in ("optimizer", "random"):
         if m in s:
             v = s[m]
-            rows.append([m, v["evaluations"], fmt(v["first_violation"]), v["violations"],
-                         fmt(v["lowest_robustness"], 6)])
-    lines = ["## Optimiser against random sampling", "",
-             markdown_table(["method", "evaluations", "first violation at", "violations",
-                             "lowest robustness"], rows), ""]
+            rows.append(
+                [
+                    m,
+                    v["evaluations"],
+                    fmt(v["first_violation"]),
+                    v["violations"],
+                    fmt(v["lowest_robustness"], 6),
+                ]
+            )
+    lines = [
+        "## Optimiser against random sampling",
+        "",
+        markdown_table(
+            ["method", "evaluations", "first violation at", "violations", "lowest robustness"], rows
+        ),
+        "",
+    ]
     if "random" in s:
         a, b = s["optimizer"]["first_violation"], s["random"]["first_violation"]
         if a is not None and b is not None:
-            lines += [f"The optimiser reached a violation in {a} evaluations, random sampling in {b} "
-                      f"({fmt(a / b, 3)} of random's).", ""]
+            lines += [
+                f"The optimiser reached a violation in {a} evaluations, random sampling in {b} "
+                f"({fmt(a / b, 3)} of random's).",
+                "",
+            ]
         elif a is not None:
-            lines += [f"The optimiser reached a violation in {a} evaluations; random sampling found none in "
-                      f"{s['random']['evaluations']}.", ""]
+            lines += [
+                f"The optimiser reached a violation in {a} evaluations; random sampling found none in "
+                f"{s['random']['evaluations']}.",
+                "",
+            ]
         elif b is not None:
-            lines += [f"Random sampling reached a violation in {b} evaluations; the optimiser found none.",
-                      ""]
+            lines += [
+                f"Random sampling reached a violation in {b} evaluations; the optimiser found none.",
+                "",
+            ]
     else:
-        lines += ["(No random-sampling comparison: run with `--compare random` to spend the same budget on "
-                  "uniform random samples too.)", ""]
+        lines += [
+            "(No random-sampling comparison: run with `--compare random` to spend the same budget on "
+            "uniform random samples too.)",
+            "",
+        ]
     return lines
 
 
@@ -183,34 +239,56 @@ def write_falsify_report(result: FalsifyResult, out: Path, folder: str, worst_ru
     infl = influence(result)
     top = [k for k, _ in infl[:2]]
     figures = write_figures(out, _figures(result, top))
-    lines = [f"# Falsification: {spec.name}", "", spec.description.strip(), "",
-             f"- base scenario: `{display(Path(spec.base.source).resolve())}` ({spec.base.plant_type} plant, "
-             f"{spec.base.trials} trials of {spec.base.T:g} s each)",
-             f"- falsification file: `{spec.source}`",
-             f"- optimiser: {spec.optimizer.text()}; budget {spec.budget} campaigns; stopped: {result.stop}",
-             "- comparison: " + ('uniform random sampling, the same budget' if spec.compare == 'random'
-                                 else 'none'),
-             "", "## The uncertainty box", "",
-             markdown_table(["key", "range"], [[b.key, b.text()] for b in spec.boxes]), "",
-             "## Requirements", "", "A case violates them when its robustness (the smallest of the "
-             "requirements', each divided by its scale) is below 0.", ""]
-    lines += [f"- `{r.name}`: {r.text()}" + (f" (scale {r.scale:g})" if r.scale != 1 else "")
-              for r in spec.base.requirements]
+    lines = [
+        f"# Falsification: {spec.name}",
+        "",
+        spec.description.strip(),
+        "",
+        f"- base scenario: `{display(Path(spec.base.source).resolve())}` ({spec.base.plant_type} plant, "
+        f"{spec.base.trials} trials of {spec.base.T:g} s each)",
+        f"- falsification file: `{spec.source}`",
+        f"- optimiser: {spec.optimizer.text()}; budget {spec.budget} campaigns; stopped: {result.stop}",
+        "- comparison: "
+        + ("uniform random sampling, the same budget" if spec.compare == "random" else "none"),
+        "",
+        "## The uncertainty box",
+        "",
+        markdown_table(["key", "range"], [[b.key, b.text()] for b in spec.boxes]),
+        "",
+        "## Requirements",
+        "",
+        "A case violates them when its robustness (the smallest of the "
+        "requirements', each divided by its scale) is below 0.",
+        "",
+    ]
+    lines += [
+        f"- `{r.name}`: {r.text()}" + (f" (scale {r.scale:g})" if r.scale != 1 else "")
+        for r in spec.base.requirements
+    ]
     lines += ["", "## The worst case", ""] + _worst_lines(result, folder, worst_run)
     lines += _comparison_lines(result)
-    lines += ["## Which key matters", "", "|Spearman's rank correlation| between each key and the robustness "
-              f"({'random sampling' if len(result.of('random')) >= 5 else 'every evaluation'}):", "",
-              markdown_table(["key", "influence"], [[k, v] for k, v in infl]) if infl else "(none numeric)",
-              "",
-              "## Figures", ""]
+    lines += [
+        "## Which key matters",
+        "",
+        "|Spearman's rank correlation| between each key and the robustness "
+        f"({'random sampling' if len(result.of('random')) >= 5 else 'every evaluation'}):",
+        "",
+        markdown_table(["key", "influence"], [[k, v] for k, v in infl]) if infl else "(none numeric)",
+        "",
+        "## Figures",
+        "",
+    ]
     for name in figures:
         lines += figure_lines(name, figures)
     low = sorted(result.rows, key=lambda r: (_rob(r) if math.isfinite(_rob(r)) else math.inf, r["eval"]))[:10]
     cols = ["eval", "method", *spec.keys, "robustness", "violated", "diverged"]
-    lines += ["## The lowest robustness found", "", markdown_table(cols, [[r[c] for c in cols] for r in low]),
-              "", "Every evaluation in `falsify.csv` and `falsify.json`; each one's scenario in "
-              f"`{folder}/cases/`.",
-              ""]
+    lines += [
+        "## The lowest robustness found",
+        "",
+        markdown_table(cols, [[r[c] for c in cols] for r in low]),
+        "",
+        f"Every evaluation in `falsify.csv` and `falsify.json`; each one's scenario in `{folder}/cases/`.",
+        "",
+    ]
     write_text(out / "falsify.md", "\n".join(lines))
     return summary(result)
-

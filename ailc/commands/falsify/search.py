@@ -38,8 +38,16 @@ from ailc.core.fileio import write_csv, write_json, write_text
 from ailc.flying.results import finite_json
 from ailc.scenario.requirements import row_columns
 
-__all__ = ["PLAN", "CASES", "FalsifyResult", "start_falsification", "load_plan", "run_search", "columns",
-           "WORST"]
+__all__ = [
+    "PLAN",
+    "CASES",
+    "FalsifyResult",
+    "start_falsification",
+    "load_plan",
+    "run_search",
+    "columns",
+    "WORST",
+]
 
 PLAN = "falsify_plan.json"
 CASES = "cases"
@@ -57,7 +65,7 @@ class FalsifyResult:
     spec: FalsifySpec
     rows: list[dict]
     engine: str
-    stop: str = ""                         # why the optimiser stopped
+    stop: str = ""  # why the optimiser stopped
     timing: dict = field(default_factory=dict)
 
     def of(self, method: str) -> list[dict]:
@@ -82,8 +90,17 @@ def columns(spec: FalsifySpec) -> list[str]:
 
 def start_falsification(spec: FalsifySpec, out: Path, text: str, options: dict) -> None:
     """Write the plan into the (new, staging) folder ``out``."""
-    write_json(out / PLAN, {"tool": "ailc", "kind": "falsify", "source": spec.source, "text": text,
-                            "base_dir": str(Path(spec.source).resolve().parent), "options": options})
+    write_json(
+        out / PLAN,
+        {
+            "tool": "ailc",
+            "kind": "falsify",
+            "source": spec.source,
+            "text": text,
+            "base_dir": str(Path(spec.source).resolve().parent),
+            "options": options,
+        },
+    )
 
 
 def load_plan(out: Path) -> tuple[FalsifySpec, dict]:
@@ -128,7 +145,7 @@ class _Evaluator:
                     case = fut.result()
                 except KeyboardInterrupt:
                     raise
-                except Exception as err:            # the case raised (or its worker was lost)
+                except Exception as err:  # the case raised (or its worker was lost)
                     if attempt == 1:
                         pending[self._submit(eid, x)] = (eid, x, 2)
                         break
@@ -136,7 +153,7 @@ class _Evaluator:
                     case = {c: "" for c in ROW_COLUMNS} | {"error": msg, "pass": 0}
                 rows[eid] = self._record(eid, x, method, batch, case)
                 self.flown += 1
-                break       # as_completed was built on the old set: rebuild it with the retries
+                break  # as_completed was built on the old set: rebuild it with the retries
         for eid in ids:
             self.rows.append(rows[eid])
             if self.progress:
@@ -150,9 +167,14 @@ class _Evaluator:
         return self.runner.submit(run_case, scenario.data, str(path), self.base_dir, CRITERIA, None)
 
     def _record(self, eid: str, x, method: str, batch: int, case: dict) -> dict:
-        row = {"eval": eid, "method": method, "batch": batch, **self.spec.values(x),
-               **{c: case.get(c, "") for c in [*row_columns(self.spec.base.requirements), "pass", *_KEPT]},
-               "x": [float(v) for v in x]}
+        row = {
+            "eval": eid,
+            "method": method,
+            "batch": batch,
+            **self.spec.values(x),
+            **{c: case.get(c, "") for c in [*row_columns(self.spec.base.requirements), "pass", *_KEPT]},
+            "x": [float(v) for v in x],
+        }
         write_json(self.out / CASES / f"{eid}.json", finite_json(row))
         return _restore(row)
 
@@ -163,11 +185,13 @@ class _Evaluator:
         try:
             row = json.loads(p.read_text())
         except ValueError:
-            p.unlink()          # written atomically, so only a foreign edit gets here: fly it again
+            p.unlink()  # written atomically, so only a foreign edit gets here: fly it again
             return None
         if row.get("x") != [float(v) for v in x]:
-            raise AILCError(f"{p}: recorded at another point than the search asks for now (another version "
-                            "of scipy or of the file?); start the falsification again in a new folder")
+            raise AILCError(
+                f"{p}: recorded at another point than the search asks for now (another version "
+                "of scipy or of the file?); start the falsification again in a new folder"
+            )
         return _restore(row)
 
 
@@ -182,7 +206,7 @@ def _initial(spec: FalsifySpec, d: int, size: int, rng: np.random.Generator):
 
     if spec.optimizer.init != "corners":
         return spec.optimizer.init
-    corners = [[(i >> j) & 1 for j in range(d)] for i in range(2 ** d)] if 2 ** d <= size - 1 else []
+    corners = [[(i >> j) & 1 for j in range(d)] for i in range(2**d)] if 2**d <= size - 1 else []
     rest = qmc.LatinHypercube(d, rng=rng).random(max(5, size) - len(corners))
     return np.vstack([np.array(corners, dtype=float).reshape(-1, d), rest])
 
@@ -191,12 +215,19 @@ def _optimise(spec: FalsifySpec, ev: _Evaluator) -> str:
     """Differential evolution over the unit cube within the budget; why it stopped."""
     d = len(spec.boxes)
     init = _initial(spec, d, spec.optimizer.popsize * d, np.random.default_rng([spec.optimizer.seed, 2]))
-    res = minimise_within(lambda pts, gen: ev.batch("optimizer", "e", pts, gen), d, spec.budget,
-                          lambda: len(ev.rows), init=init, seed=spec.optimizer.seed,
-                          popsize=spec.optimizer.popsize)
+    res = minimise_within(
+        lambda pts, gen: ev.batch("optimizer", "e", pts, gen),
+        d,
+        spec.budget,
+        lambda: len(ev.rows),
+        init=init,
+        seed=spec.optimizer.seed,
+        popsize=spec.optimizer.popsize,
+    )
     if res is None:
         return f"the budget of {spec.budget} campaigns is spent"
     return f"the population converged ({res.message}) after {len(ev.rows)} campaigns"
+
 
 def run_search(spec: FalsifySpec, out: Path, runner, progress=None) -> FalsifyResult:
     """The optimiser, then (``spec.compare == "random"``) random sampling; every evaluation's row."""
@@ -207,9 +238,17 @@ def run_search(spec: FalsifySpec, out: Path, runner, progress=None) -> FalsifyRe
         rng = np.random.default_rng([spec.optimizer.seed, 1])
         ev.batch("random", "r", rng.random((spec.budget, len(spec.boxes))), 0)
     wall = time.perf_counter() - t0
-    return FalsifyResult(spec, ev.rows, runner.engine, stop, {
-        "wall_s": wall, "campaigns_this_run": ev.flown,
-        "campaigns_per_minute": 60.0 * ev.flown / wall if ev.flown and wall > 0 else None})
+    return FalsifyResult(
+        spec,
+        ev.rows,
+        runner.engine,
+        stop,
+        {
+            "wall_s": wall,
+            "campaigns_this_run": ev.flown,
+            "campaigns_per_minute": 60.0 * ev.flown / wall if ev.flown and wall > 0 else None,
+        },
+    )
 
 
 class SearchProgress:
@@ -225,9 +264,11 @@ class SearchProgress:
         self.last = now
         low = min((_rob(r) for r in ev.rows), default=math.inf)
         n_opt = sum(1 for r in ev.rows if r["method"] == "optimizer")
-        sys.stderr.write(f"falsify: optimiser {n_opt}/{ev.spec.budget}, random "
-                         f"{len(ev.rows) - n_opt}/{ev.spec.budget if ev.spec.compare == 'random' else 0}, "
-                         f"lowest robustness {low:.4g}, {now - self.t0:.0f} s\n")
+        sys.stderr.write(
+            f"falsify: optimiser {n_opt}/{ev.spec.budget}, random "
+            f"{len(ev.rows) - n_opt}/{ev.spec.budget if ev.spec.compare == 'random' else 0}, "
+            f"lowest robustness {low:.4g}, {now - self.t0:.0f} s\n"
+        )
         sys.stderr.flush()
 
 
@@ -236,12 +277,27 @@ def write_results(result: FalsifyResult, out: Path) -> None:
     timing.json), cases/worst.yaml."""
     cols = columns(result.spec)
     write_csv(out / "falsify.csv", cols, [[r.get(c, "") for c in cols] for r in result.rows])
-    write_json(out / "falsify.json", finite_json({
-        "tool": "ailc", "kind": "falsify", "name": result.spec.name, "source": result.spec.source,
-        "base": result.spec.base.source, "trials": result.spec.base.trials, "budget": result.spec.budget,
-        "optimizer": result.spec.optimizer.text(), "compare": result.spec.compare, "stop": result.stop,
-        "keys": {b.key: b.text() for b in result.spec.boxes}, "columns": cols, "rows": result.rows,
-        "summary": summary(result)}))
+    write_json(
+        out / "falsify.json",
+        finite_json(
+            {
+                "tool": "ailc",
+                "kind": "falsify",
+                "name": result.spec.name,
+                "source": result.spec.source,
+                "base": result.spec.base.source,
+                "trials": result.spec.base.trials,
+                "budget": result.spec.budget,
+                "optimizer": result.spec.optimizer.text(),
+                "compare": result.spec.compare,
+                "stop": result.stop,
+                "keys": {b.key: b.text() for b in result.spec.boxes},
+                "columns": cols,
+                "rows": result.rows,
+                "summary": summary(result),
+            }
+        ),
+    )
     write_json(out / "timing.json", finite_json({"engine": result.engine, **result.timing}))
     w = result.worst
     if w is not None:
@@ -256,12 +312,18 @@ def first_violation(rows: list[dict]) -> int | None:
 def summary(result: FalsifyResult) -> dict:
     """The worst case, and per method: evaluations, the first violation, the lowest robustness."""
     w = result.worst
-    out = {"worst": None if w is None else {k: w[k] for k in ["eval", *result.spec.keys, "robustness",
-                                                               "violated"]}}
+    out = {
+        "worst": None
+        if w is None
+        else {k: w[k] for k in ["eval", *result.spec.keys, "robustness", "violated"]}
+    }
     for m in ("optimizer", "random"):
         rows = result.of(m)
         if rows:
-            out[m] = {"evaluations": len(rows), "first_violation": first_violation(rows),
-                      "lowest_robustness": min((_rob(r) for r in rows), default=math.inf),
-                      "violations": sum(1 for r in rows if _rob(r) < 0)}
+            out[m] = {
+                "evaluations": len(rows),
+                "first_violation": first_violation(rows),
+                "lowest_robustness": min((_rob(r) for r in rows), default=math.inf),
+                "violations": sum(1 for r in rows if _rob(r) < 0),
+            }
     return out

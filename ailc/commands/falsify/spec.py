@@ -31,8 +31,15 @@ from ailc.core.errors import ScenarioError
 from ailc.core.fileio import read_yaml
 from ailc.scenario.file import Scenario, load_scenario
 
-__all__ = ["Box", "Optimizer", "FalsifySpec", "load_falsification", "parse_falsification", "MAX_BUDGET",
-           "METHODS"]
+__all__ = [
+    "Box",
+    "Optimizer",
+    "FalsifySpec",
+    "load_falsification",
+    "parse_falsification",
+    "MAX_BUDGET",
+    "METHODS",
+]
 
 #: at most this many campaigns in one search
 MAX_BUDGET = 100_000
@@ -87,7 +94,7 @@ class FalsifySpec:
     boxes: list[Box]
     optimizer: Optimizer
     budget: int
-    compare: str                          # "random" or "none"
+    compare: str  # "random" or "none"
     raw: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -110,9 +117,12 @@ def _key_path(path, key) -> str:
 def _box(path, key, v) -> Box:
     p = f"{path}.{key}"
     if not isinstance(v, dict) or len(v) != 1 or next(iter(v)) not in ("uniform", "choice"):
-        schema.fail(p, "must be {uniform: [low, high]} or {choice: [values]} (a search needs a bounded box), "
-                    f"got {schema.show(v)}")
-    (kind, args), = v.items()
+        schema.fail(
+            p,
+            "must be {uniform: [low, high]} or {choice: [values]} (a search needs a bounded box), "
+            f"got {schema.show(v)}",
+        )
+    ((kind, args),) = v.items()
     if kind == "uniform":
         return Box(key, kind, schema.interval(f"{p}.uniform", args))
     if not isinstance(args, list) or not args:
@@ -120,39 +130,80 @@ def _box(path, key, v) -> Box:
     return Box(key, kind, tuple(args))
 
 
-_BOX_JSON = {"oneOf": [
-    {"type": "object", "required": ["uniform"], "additionalProperties": False,
-     "properties": {"uniform": {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2}}},
-    {"type": "object", "required": ["choice"], "additionalProperties": False,
-     "properties": {"choice": {"type": "array", "minItems": 1}}}]}
+_BOX_JSON = {
+    "oneOf": [
+        {
+            "type": "object",
+            "required": ["uniform"],
+            "additionalProperties": False,
+            "properties": {
+                "uniform": {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2}
+            },
+        },
+        {
+            "type": "object",
+            "required": ["choice"],
+            "additionalProperties": False,
+            "properties": {"choice": {"type": "array", "minItems": 1}},
+        },
+    ]
+}
 
 
-@schema.with_json({"type": "object", "minProperties": 1, "additionalProperties": _BOX_JSON,
-                   "description": "the uncertainty box: scenario key paths and their ranges"})
+@schema.with_json(
+    {
+        "type": "object",
+        "minProperties": 1,
+        "additionalProperties": _BOX_JSON,
+        "description": "the uncertainty box: scenario key paths and their ranges",
+    }
+)
 def _keys(path, v) -> list[Box]:
     if not isinstance(v, dict) or not v:
-        schema.fail(path, f"must be a mapping of key path to {{uniform: [low, high]}} or {{choice: [...]}}, "
-                    f"got {schema.show(v)}")
+        schema.fail(
+            path,
+            f"must be a mapping of key path to {{uniform: [low, high]}} or {{choice: [...]}}, "
+            f"got {schema.show(v)}",
+        )
     return [_box(path, _key_path(path, k), x) for k, x in v.items()]
 
 
-_OPT = schema.fields({"method": schema.choice(METHODS), "seed": schema.whole(ge=0),
-                      "popsize": schema.whole(ge=1),
-                      "init": schema.choice(("corners", "latinhypercube", "sobol"))},
-                     doc="the optimiser (scipy.optimize.differential_evolution) and its seed")
+_OPT = schema.fields(
+    {
+        "method": schema.choice(METHODS),
+        "seed": schema.whole(ge=0),
+        "popsize": schema.whole(ge=1),
+        "init": schema.choice(("corners", "latinhypercube", "sobol")),
+    },
+    doc="the optimiser (scipy.optimize.differential_evolution) and its seed",
+)
 _SPEC = {
-    "name": schema.line, "description": schema.text, "base": schema.text, "trials": schema.whole(ge=1),
-    "requirements": schema.Rule(schema.anything, {"type": "object", "description": "replaces the base "
-                                                  "scenario's requirements block (same keys)"}),
-    "keys": _keys, "optimizer": _OPT, "budget": schema.whole(ge=1),
+    "name": schema.line,
+    "description": schema.text,
+    "base": schema.text,
+    "trials": schema.whole(ge=1),
+    "requirements": schema.Rule(
+        schema.anything,
+        {"type": "object", "description": "replaces the base scenario's requirements block (same keys)"},
+    ),
+    "keys": _keys,
+    "optimizer": _OPT,
+    "budget": schema.whole(ge=1),
     "compare": schema.choice(("random", "none")),
 }
 #: the falsification file's keys
 SCHEMA = schema.fields(_SPEC, required=("name", "base", "keys"))
 
 
-def parse_falsification(raw: Any, source: str, base_dir: Path, *, trials: int | None = None,
-                        budget: int | None = None, compare: str | None = None) -> FalsifySpec:
+def parse_falsification(
+    raw: Any,
+    source: str,
+    base_dir: Path,
+    *,
+    trials: int | None = None,
+    budget: int | None = None,
+    compare: str | None = None,
+) -> FalsifySpec:
     """Validate a falsification mapping (``source`` names it in errors; ``base`` is read from
     ``base_dir``); ``trials``, ``budget`` and ``compare`` (the command's options) replace the file's."""
     try:
@@ -174,28 +225,45 @@ def parse_falsification(raw: Any, source: str, base_dir: Path, *, trials: int | 
         except ScenarioError as err:
             raise (err.with_source(source) if err.key.startswith("requirements") else err) from None
     if not base.requirements:
-        raise ScenarioError("requirements", "neither this file nor its base scenario has a requirements "
-                            "block: a falsification searches for a case that violates one", source)
+        raise ScenarioError(
+            "requirements",
+            "neither this file nor its base scenario has a requirements "
+            "block: a falsification searches for a case that violates one",
+            source,
+        )
     b = budget if budget is not None else s.get("budget", 60)
     if b > MAX_BUDGET:
-        raise ScenarioError("budget", f"{b} campaigns is more than the {MAX_BUDGET} one search may fly",
-                            source)
-    spec = FalsifySpec(name=s["name"], description=s.get("description", ""), source=source, base=base,
-                       boxes=s["keys"], optimizer=Optimizer(**s.get("optimizer", {})), budget=b,
-                       compare=compare or s.get("compare", "none"), raw=copy.deepcopy(raw))
-    for i in range(min(3, spec.budget)):        # every corner and the centre are valid scenarios
-        _check_case(spec, [float(i % 2), float((i // 2) % 2)] * len(spec.boxes) if i < 2 else
-                    [0.5] * len(spec.boxes))
+        raise ScenarioError(
+            "budget", f"{b} campaigns is more than the {MAX_BUDGET} one search may fly", source
+        )
+    spec = FalsifySpec(
+        name=s["name"],
+        description=s.get("description", ""),
+        source=source,
+        base=base,
+        boxes=s["keys"],
+        optimizer=Optimizer(**s.get("optimizer", {})),
+        budget=b,
+        compare=compare or s.get("compare", "none"),
+        raw=copy.deepcopy(raw),
+    )
+    for i in range(min(3, spec.budget)):  # every corner and the centre are valid scenarios
+        _check_case(
+            spec, [float(i % 2), float((i // 2) % 2)] * len(spec.boxes) if i < 2 else [0.5] * len(spec.boxes)
+        )
     return spec
 
 
 def _check_case(spec: FalsifySpec, x) -> None:
-    values = spec.values(x[:len(spec.boxes)])
+    values = spec.values(x[: len(spec.boxes)])
     try:
         spec.base.with_overrides(values)
     except ScenarioError as err:
-        raise ScenarioError(err.key, f"{err.message} (at " + ", ".join(
-            f"{k} = {schema.show(v)}" for k, v in values.items()) + ")", spec.source) from None
+        raise ScenarioError(
+            err.key,
+            f"{err.message} (at " + ", ".join(f"{k} = {schema.show(v)}" for k, v in values.items()) + ")",
+            spec.source,
+        ) from None
 
 
 def load_falsification(path: str | Path, **kw) -> FalsifySpec:

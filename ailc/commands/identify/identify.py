@@ -28,13 +28,29 @@ from ailc.judging.verdicts import twin_quality
 from ailc.plants.facts import Assumption3, ModelParams
 from ailc.plants.reduced import ReducedPlant
 
-__all__ = ["multistep", "fly_open_loop", "fit_reduced", "replay", "Fit", "LeastSquares", "Identification",
-           "identify_plant", "check_excitation", "yaml_text"]
+__all__ = [
+    "multistep",
+    "fly_open_loop",
+    "fit_reduced",
+    "replay",
+    "Fit",
+    "LeastSquares",
+    "Identification",
+    "identify_plant",
+    "check_excitation",
+    "yaml_text",
+]
 
 
-def multistep(dt: float, T: float, amplitude: float, *, seed: int = 0,
-              hold: tuple[float, ...] = (3.0, 2.0, 1.0, 1.0),
-              unit: float = 1.0) -> np.ndarray:
+def multistep(
+    dt: float,
+    T: float,
+    amplitude: float,
+    *,
+    seed: int = 0,
+    hold: tuple[float, ...] = (3.0, 2.0, 1.0, 1.0),
+    unit: float = 1.0,
+) -> np.ndarray:
     """A repeated 3-2-1-1 multistep input (rad), with signs and spacing drawn from ``seed``.
 
     Each block holds +-amplitude for hold[i]*unit seconds; blocks are separated by rests of
@@ -48,7 +64,7 @@ def multistep(dt: float, T: float, amplitude: float, *, seed: int = 0,
         sign = rng.choice((-1.0, 1.0))
         for i, h in enumerate(hold):
             a, b = int(round(t / dt)), int(round((t + h * unit) / dt))
-            u[a:min(b, n)] = sign * amplitude * (1 if i % 2 == 0 else -1)
+            u[a : min(b, n)] = sign * amplitude * (1 if i % 2 == 0 else -1)
             t += h * unit
         t += rng.uniform(1.0, 3.0)
     return u
@@ -75,7 +91,7 @@ def _fly(plant, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, int, int]:
     for i in range(n):
         code = step(handle, params, float(u[i]), i, xi, telem)
         if code != 0:
-            return x[:i + 1], telem[:i], i, int(code)
+            return x[: i + 1], telem[:i], i, int(code)
         x[i + 1] = xi
     return x, telem, n, 0
 
@@ -96,11 +112,12 @@ def _lstsq(A: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, float]:
     coef, *_ = np.linalg.lstsq(A, y, rcond=None)
     res = y - A @ coef
     ss = np.sum((y - y.mean()) ** 2)
-    return coef, float(1.0 - np.sum(res ** 2) / ss) if ss > 0 else float("nan")
+    return coef, float(1.0 - np.sum(res**2) / ss) if ss > 0 else float("nan")
 
 
-def fit_reduced(x: np.ndarray, u: np.ndarray, dt: float, VT: float, g: float = 9.80665, *,
-                moment_bias: bool = True) -> Fit:
+def fit_reduced(
+    x: np.ndarray, u: np.ndarray, dt: float, VT: float, g: float = 9.80665, *, moment_bias: bool = True
+) -> Fit:
     """Fit Lbar_a, Lbar_0, M_alpha, M_q, M_delta (and M_0 unless ``moment_bias`` is False).
 
     x : (n+1, 3) states at the sample instants; u : (n,) inputs held over each sample (rad);
@@ -108,8 +125,8 @@ def fit_reduced(x: np.ndarray, u: np.ndarray, dt: float, VT: float, g: float = 9
     """
     n = len(u)
     x = np.asarray(x, dtype=float)[: n + 1]
-    xd = np.diff(x, axis=0) / dt                      # derivative over each sample
-    xm = 0.5 * (x[1:] + x[:-1])                       # regressors at the sample's middle
+    xd = np.diff(x, axis=0) / dt  # derivative over each sample
+    xm = 0.5 * (x[1:] + x[:-1])  # regressors at the sample's middle
     gm = 0.5 * (np.cos(x[1:, 0]) + np.cos(x[:-1, 0]))
     y1 = xd[:, 0] + (g / VT) * gm
     (la, l0), r2_gamma = _lstsq(np.column_stack([xm[:, 1], np.ones(n)]), y1)
@@ -117,8 +134,16 @@ def fit_reduced(x: np.ndarray, u: np.ndarray, dt: float, VT: float, g: float = 9
     coef, r2_q = _lstsq(np.column_stack(cols), xd[:, 2])
     ma, mq, md = coef[:3]
     m0 = coef[3] if moment_bias else 0.0
-    params = {"Lbar_a": float(la), "Lbar_0": float(l0), "M_alpha": float(ma), "M_q": float(mq),
-              "M_delta": float(md), "M_0": float(m0), "VT": float(VT), "g": float(g)}
+    params = {
+        "Lbar_a": float(la),
+        "Lbar_0": float(l0),
+        "M_alpha": float(ma),
+        "M_q": float(mq),
+        "M_delta": float(md),
+        "M_0": float(m0),
+        "VT": float(VT),
+        "g": float(g),
+    }
     return Fit(params, {"gamma_eq": r2_gamma, "q_eq": r2_q}, n)
 
 
@@ -150,12 +175,23 @@ class LeastSquares:
 
     @classmethod
     def from_json(cls, d: dict) -> "LeastSquares":
-        return cls(ModelParams.from_mapping(d["params"]), d["r2"], d["samples"], d["excitation"], d["replay"],
-                   d.get("max_abs_dV_mps"))
+        return cls(
+            ModelParams.from_mapping(d["params"]),
+            d["r2"],
+            d["samples"],
+            d["excitation"],
+            d["replay"],
+            d.get("max_abs_dV_mps"),
+        )
 
     def to_json(self) -> dict:
-        d = {"params": self.params.as_dict(), "r2": self.r2, "samples": self.samples,
-             "excitation": self.excitation, "replay": self.replay}
+        d = {
+            "params": self.params.as_dict(),
+            "r2": self.r2,
+            "samples": self.samples,
+            "excitation": self.excitation,
+            "replay": self.replay,
+        }
         if self.max_abs_dV_mps is not None:
             d["max_abs_dV_mps"] = self.max_abs_dV_mps
         return d
@@ -196,9 +232,12 @@ class Identification:
     @classmethod
     def from_json(cls, d: dict) -> "Identification":
         lin = d.get("linearisation")
-        return cls(LeastSquares.from_json(d["least_squares"]),
-                   ModelParams.from_mapping(lin["params"]) if lin else None, dict(d.get("condition") or {}),
-                   Assumption3.from_mapping((d.get("assumption3") or {}).get("bounds")))
+        return cls(
+            LeastSquares.from_json(d["least_squares"]),
+            ModelParams.from_mapping(lin["params"]) if lin else None,
+            dict(d.get("condition") or {}),
+            Assumption3.from_mapping((d.get("assumption3") or {}).get("bounds")),
+        )
 
     def to_json(self) -> dict:
         """As ``ailc identify`` prints it and identification.json holds it."""
@@ -210,9 +249,14 @@ class Identification:
             out["linearisation"] = {"params": lin}
         out["least_squares"] = self.least_squares.to_json()
         if self.bounds:
-            checks = {name: _check_text(self.bounds, p) for name, p in
-                      (("linearisation", self.linearisation), ("least_squares", self.least_squares.params))
-                      if p is not None}
+            checks = {
+                name: _check_text(self.bounds, p)
+                for name, p in (
+                    ("linearisation", self.linearisation),
+                    ("least_squares", self.least_squares.params),
+                )
+                if p is not None
+            }
             out["assumption3"] = {"bounds": self.bounds.as_dict(), "checks": checks}
         return out
 
@@ -228,15 +272,20 @@ def check_excitation(T: float, amplitude: float, dt: float | None = None) -> Non
     (``--duration``, ``--amplitude``), and, with the plant's ``dt``, its number of samples; a
     one-line AILCError otherwise."""
     if not (math.isfinite(T) and T >= MIN_DURATION_S):
-        raise AILCError(f"--duration: must be a number of seconds >= {MIN_DURATION_S:g} (one 3-2-1-1 "
-                        f"multistep with a lead-in), got {T:g}")
+        raise AILCError(
+            f"--duration: must be a number of seconds >= {MIN_DURATION_S:g} (one 3-2-1-1 "
+            f"multistep with a lead-in), got {T:g}"
+        )
     if not (math.isfinite(amplitude) and 0 < amplitude <= MAX_AMPLITUDE_RAD):
-        raise AILCError(f"--amplitude: must be > 0 and <= {MAX_AMPLITUDE_RAD:g} rad (a small perturbation), "
-                        f"got {amplitude:g}")
+        raise AILCError(
+            f"--amplitude: must be > 0 and <= {MAX_AMPLITUDE_RAD:g} rad (a small perturbation), "
+            f"got {amplitude:g}"
+        )
     lim = LIMITS["samples"]
     if dt is not None and not T / dt <= lim.most:
-        raise AILCError(f"--duration: {T:g} s at dt = {dt:g} s is {T / dt:.4g} samples; at most {lim.most:g} "
-                        f"({lim.why})")
+        raise AILCError(
+            f"--duration: {T:g} s at dt = {dt:g} s is {T / dt:.4g} samples; at most {lim.most:g} ({lim.why})"
+        )
 
 
 def identify_plant(plant, *, T: float = 40.0, amplitude: float = 0.01, seed: int = 1) -> Identification:
@@ -250,22 +299,37 @@ def identify_plant(plant, *, T: float = 40.0, amplitude: float = 0.01, seed: int
     VT = facts.trim.get("VT_trim") or (facts.model.VT if facts.model else None)
     g = facts.model.g if facts.model is not None else 9.80665
     condition = {"aircraft": facts.details["aircraft"]} if "aircraft" in facts.details else {}
-    condition.update({k: facts.trim[k] for k in ("VT_trim", "altitude_trim_ft", "gamma_trim", "alpha_trim")
-                      if k in facts.trim})
+    condition.update(
+        {
+            k: facts.trim[k]
+            for k in ("VT_trim", "altitude_trim_ft", "gamma_trim", "alpha_trim")
+            if k in facts.trim
+        }
+    )
     linearisation = plant.linearise()
     u = multistep(plant.dt, T, amplitude, seed=seed)
     x, telem, n, code = _fly(plant, u)
     if n < len(u):
-        raise RuntimeError(f"the excitation left the plant's envelope after {n * plant.dt:.1f} s: "
-                           f"{plant.status_message(code)}")
+        raise RuntimeError(
+            f"the excitation left the plant's envelope after {n * plant.dt:.1f} s: "
+            f"{plant.status_message(code)}"
+        )
     fit = fit_reduced(x, u, plant.dt, VT=VT, g=g)
     u2 = multistep(plant.dt, T, amplitude, seed=seed + 1)
     x2, _, n2 = fly_open_loop(plant, u2)
-    dv = (float(np.max(np.abs(telem[:, plant.telemetry_labels.index("VT")] - VT)))
-          if "VT" in plant.telemetry_labels else None)
-    ls = LeastSquares(fit.model_params(), fit.r2, fit.samples,
-                      {"kind": "3-2-1-1 multistep", "amplitude_rad": amplitude, "T_s": T, "seed": seed},
-                      replay(fit.params, x2, u2[:n2], plant.dt), dv)
+    dv = (
+        float(np.max(np.abs(telem[:, plant.telemetry_labels.index("VT")] - VT)))
+        if "VT" in plant.telemetry_labels
+        else None
+    )
+    ls = LeastSquares(
+        fit.model_params(),
+        fit.r2,
+        fit.samples,
+        {"kind": "3-2-1-1 multistep", "amplitude_rad": amplitude, "T_s": T, "seed": seed},
+        replay(fit.params, x2, u2[:n2], plant.dt),
+        dv,
+    )
     return Identification(ls, linearisation, condition, facts.bounds)
 
 
@@ -273,10 +337,12 @@ def _check_text(bounds: Assumption3, p: ModelParams) -> dict[str, str]:
     """Assumption 3 for ``p`` in words: "inside [lo, hi] (value)" or "OUTSIDE ..." per parameter."""
     inside = bounds.inside(p)
     b = bounds
-    return {"a1 = Lbar_a": f"{'OUTSIDE' if inside['a1'] is False else 'inside'} [{b.a1_min}, {b.a1_max}] "
-                           f"({p.Lbar_a:.4g})",
-            "a3 = M_delta": f"{'OUTSIDE' if inside['a3'] is False else 'inside'} [{b.a3_min}, {b.a3_max}] "
-                            f"({p.M_delta:.4g})"}
+    return {
+        "a1 = Lbar_a": f"{'OUTSIDE' if inside['a1'] is False else 'inside'} [{b.a1_min}, {b.a1_max}] "
+        f"({p.Lbar_a:.4g})",
+        "a3 = M_delta": f"{'OUTSIDE' if inside['a3'] is False else 'inside'} [{b.a3_min}, {b.a3_max}] "
+        f"({p.M_delta:.4g})",
+    }
 
 
 def _rounded(obj, digits: int = 6):
@@ -303,9 +369,11 @@ def yaml_text(ident: Identification, target: str) -> str:
     """What ``ailc identify TARGET`` prints: the identification as commented YAML, its numbers to
     6 significant digits, the fit's quality in words."""
     result = ident.to_json()
-    header = (f"# ailc identify {target}\n"
-              "# Reduced-model parameters (paper's convention: u = nose-up elevator, rad,\n"
-              "# x2 = alpha; on JSBSim x2 and u are deviations from trim). Paste a `params` block into a\n"
-              "# scenario's plant.params.\n")
+    header = (
+        f"# ailc identify {target}\n"
+        "# Reduced-model parameters (paper's convention: u = nose-up elevator, rad,\n"
+        "# x2 = alpha; on JSBSim x2 and u are deviations from trim). Paste a `params` block into a\n"
+        "# scenario's plant.params.\n"
+    )
     text = header + yaml.safe_dump(_rounded(result), sort_keys=False, default_flow_style=None, width=100)
     return text + _fit_quality(result)

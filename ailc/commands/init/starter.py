@@ -47,9 +47,18 @@ from ailc.plants.facts import ModelParams
 from ailc.scenario import reference as ref_mod
 from ailc.scenario.file import load_scenario, parse_scenario
 
-__all__ = ["controller_block",
-           "Target", "resolve_target", "Design", "design", "scenario_text", "init", "Written", "MARGIN",
-           "DEFAULT_REFERENCE"]
+__all__ = [
+    "controller_block",
+    "Target",
+    "resolve_target",
+    "Design",
+    "design",
+    "scenario_text",
+    "init",
+    "Written",
+    "MARGIN",
+    "DEFAULT_REFERENCE",
+]
 
 #: Assumption 3's margin around the identified Lbar_a and M_delta (a fraction: -40% .. +40%)
 MARGIN = 0.4
@@ -75,8 +84,9 @@ class Target:
         if self.scenario is not None:
             return build_plant(self.scenario, None)
         cfg = {k: v for k, v in self.plant.items() if k != "type"}
-        return plant_class(self.plant["type"]).from_config(cfg, dt=self.dt, T=None, run_dir=None,
-                                                           source=self.source)
+        return plant_class(self.plant["type"]).from_config(
+            cfg, dt=self.dt, T=None, run_dir=None, source=self.source
+        )
 
 
 def _profile_target(profile: str, source: str) -> Target:
@@ -98,8 +108,10 @@ def resolve_target(target: str) -> Target:
     if is_name(target) and target in shipped("aircraft"):
         return _profile_target(target, target)
     if is_name(target) and target not in shipped("scenarios") and not Path(target).exists():
-        raise AILCError(f"{target}: no shipped aircraft profile of that name (shipped: "
-                        f"{', '.join(shipped('aircraft'))}), and no file or shipped scenario either")
+        raise AILCError(
+            f"{target}: no shipped aircraft profile of that name (shipped: "
+            f"{', '.join(shipped('aircraft'))}), and no file or shipped scenario either"
+        )
     path = find_scenario(target) if is_name(target) else Path(target)
     raw = read_yaml(path, "")
     if isinstance(raw, dict) and "model" in raw and "plant" not in raw:
@@ -147,7 +159,7 @@ def design(model: ModelParams, reference: dict, T: float | None, dt: float, offs
     dev = float(np.max(np.abs(y[:, 0] - offset)))
     need = demand(y, dt, model)
     w, z = model.short_period()
-    if w is None:       # no short-period oscillation: the rate of the (alpha, q) pair's damping instead
+    if w is None:  # no short-period oscillation: the rate of the (alpha, q) pair's damping instead
         w, z = max(model.Lbar_a - model.M_q, 1.0), 0.5
     v["omega_sp"], v["zeta_sp"] = w, z
     v["c1"] = _sig(3 * model.Lbar_a)
@@ -162,22 +174,34 @@ def design(model: ModelParams, reference: dict, T: float | None, dt: float, offs
     v["gamma"] = (float(f"{offset - half:.4g}"), float(f"{offset + half:.4g}"))
     r["gamma"] = f"offset +- 1.1 x the peak deviation {dev:.4g} rad, up to 0.01"
     v["alpha"] = _around(need.alpha, 2.0)
-    r["alpha"] = (f"alpha_r = (y_r_dot - Lbar_0 + (g/VT) cos y_r) / Lbar_a spans [{need.alpha[0]:.3g}, "
-                  f"{need.alpha[1]:.3g}] rad: its middle +- 2 x its half-width, to 0.01")
+    r["alpha"] = (
+        f"alpha_r = (y_r_dot - Lbar_0 + (g/VT) cos y_r) / Lbar_a spans [{need.alpha[0]:.3g}, "
+        f"{need.alpha[1]:.3g}] rad: its middle +- 2 x its half-width, to 0.01"
+    )
     v["q"] = _around(need.q, 2.5)
-    r["q"] = (f"q_r = y_r_dot + alpha_r_dot spans [{need.q[0]:.3g}, {need.q[1]:.3g}] rad/s: its middle "
-              "+- 2.5 x its half-width, to 0.01")
+    r["q"] = (
+        f"q_r = y_r_dot + alpha_r_dot spans [{need.q[0]:.3g}, {need.q[1]:.3g}] rad/s: its middle "
+        "+- 2.5 x its half-width, to 0.01"
+    )
     reach = max(half, (v["alpha"][1] - v["alpha"][0]) / 2, (v["q"][1] - v["q"][0]) / 2)
     v["width"] = max(1.0, _sig(10 * reach, math.ceil))
     r["width"] = "1 rad, >= 10 x every state range: the networks nearly functions of time"
     lo, hi = 1 - MARGIN, 1 + MARGIN
-    v["bounds"] = {"a1_min": _3(lo * model.Lbar_a), "a1_max": _3(hi * model.Lbar_a),
-                   "a3_min": _3(lo * model.M_delta), "a3_max": _3(hi * model.M_delta)}
-    r["bounds"] = (f"identified Lbar_a = {model.Lbar_a:.4g}, M_delta = {model.M_delta:.4g}, "
-                   f"-{MARGIN:.0%} / +{MARGIN:.0%}")
+    v["bounds"] = {
+        "a1_min": _3(lo * model.Lbar_a),
+        "a1_max": _3(hi * model.Lbar_a),
+        "a3_min": _3(lo * model.M_delta),
+        "a3_max": _3(hi * model.M_delta),
+    }
+    r["bounds"] = (
+        f"identified Lbar_a = {model.Lbar_a:.4g}, M_delta = {model.M_delta:.4g}, "
+        f"-{MARGIN:.0%} / +{MARGIN:.0%}"
+    )
     v["max_abs_state"] = [max(0.5, _sig(5 * (abs(offset) + half), math.ceil)), 0.3, 1.0]
-    r["max_abs_state"] = ("the 737's [0.5, 0.3, 1.0] (gamma: 5 x the reference's reach where larger); "
-                          "without an envelope, the alpha and u a reference may ask (ailc validate)")
+    r["max_abs_state"] = (
+        "the 737's [0.5, 0.3, 1.0] (gamma: 5 x the reference's reach where larger); "
+        "without an envelope, the alpha and u a reference may ask (ailc validate)"
+    )
     v["max_abs_u"] = 1.0
     r["max_abs_u"] = "1 rad: beyond any elevator's travel"
     return Design(v, r)
@@ -188,15 +212,32 @@ def controller_block(d: Design) -> dict:
     :func:`scenario_text` writes, without its comments (:mod:`ailc.explain` flies it in place of
     a failing scenario's controller)."""
     v = d.values
-    return {"c1": v["c1"], "c2": v["c2"], "c3": v["c3"], **GAINS,
-            "rbf": {"nodes": 21,
-                    **{x: {"range": list(v[x]), "width": v["width"]} for x in ("gamma", "alpha", "q")},
-                    "time": {"range": [0.0, float(f"{v['T']:.6g}")], "width": float(f"{v['spacing']:.4g}")}},
-            "initial": {"w1": 0.0, "w2": 0.0, "w3": 0.0, "S1": 0.01, "S2": 0.01, "S3": 0.01, "P1": 0.01,
-                        "P2": 0.01},
-            "delta_k": {"a": 1.0, "l": 2, "floor": 0.2}, "p_law_sign": "lyapunov",
-            "derivative": {"method": "filter", "tau": v["tau"]}, "bounds": dict(v["bounds"]),
-            "projection": {"P_from_assumption3": True, "S_max": [1.0, 1.0, 1.0]}}
+    return {
+        "c1": v["c1"],
+        "c2": v["c2"],
+        "c3": v["c3"],
+        **GAINS,
+        "rbf": {
+            "nodes": 21,
+            **{x: {"range": list(v[x]), "width": v["width"]} for x in ("gamma", "alpha", "q")},
+            "time": {"range": [0.0, float(f"{v['T']:.6g}")], "width": float(f"{v['spacing']:.4g}")},
+        },
+        "initial": {
+            "w1": 0.0,
+            "w2": 0.0,
+            "w3": 0.0,
+            "S1": 0.01,
+            "S2": 0.01,
+            "S3": 0.01,
+            "P1": 0.01,
+            "P2": 0.01,
+        },
+        "delta_k": {"a": 1.0, "l": 2, "floor": 0.2},
+        "p_law_sign": "lyapunov",
+        "derivative": {"method": "filter", "tau": v["tau"]},
+        "bounds": dict(v["bounds"]),
+        "projection": {"P_from_assumption3": True, "S_max": [1.0, 1.0, 1.0]},
+    }
 
 
 def trial_length(reference: dict, T: float | None, dt: float) -> tuple[float, str]:
@@ -207,18 +248,26 @@ def trial_length(reference: dict, T: float | None, dt: float) -> tuple[float, st
     if T is not None:
         rule, where = "as given (--T)", "--T"
     elif periodic:
-        T = float(max(t.get("period", 2 * math.pi / t.get("omega", 1.0))
-                      for t in reference.get("terms", [reference])))
+        T = float(
+            max(
+                t.get("period", 2 * math.pi / t.get("omega", 1.0))
+                for t in reference.get("terms", [reference])
+            )
+        )
         rule, where = "the reference's period (one cycle)", "--reference (its period sets T)"
     else:
         T, rule, where = 20.0, "20 s (the 737's; give --T for the shape's own length)", "--T"
     lim = LIMITS["samples"]
     if not T >= dt:
-        raise AILCError(f"{where}: T = {T:.4g} s is shorter than the sample period dt = {dt:.4g} s: a trial "
-                        "needs at least one sample")
+        raise AILCError(
+            f"{where}: T = {T:.4g} s is shorter than the sample period dt = {dt:.4g} s: a trial "
+            "needs at least one sample"
+        )
     if not T / dt <= lim.most:
-        raise AILCError(f"{where}: T = {T:.4g} s at dt = {dt:.4g} s gives {T / dt:.4g} {lim.what}; at most "
-                        f"{lim.most:g} ({lim.why})")
+        raise AILCError(
+            f"{where}: T = {T:.4g} s at dt = {dt:.4g} s gives {T / dt:.4g} {lim.what}; at most "
+            f"{lim.most:g} ({lim.why})"
+        )
     return T, rule
 
 
@@ -237,8 +286,16 @@ def _flow(d) -> str:
     return yaml.safe_dump(d, default_flow_style=True, sort_keys=False, width=1000).strip()
 
 
-def scenario_text(name: str, target: Target, plant_cfg: dict, model: ModelParams, source: str,
-                  d: Design, dt: float, command: str) -> str:
+def scenario_text(
+    name: str,
+    target: Target,
+    plant_cfg: dict,
+    model: ModelParams,
+    source: str,
+    d: Design,
+    dt: float,
+    command: str,
+) -> str:
     """The starting scenario's YAML, every value with its rule beside it."""
     v, r = d.values, d.rules
     ref = dict(v["reference"])
@@ -318,8 +375,9 @@ def reference_arg(text: str | None, base_dir: Path) -> dict:
     except yaml.YAMLError as err:
         raise AILCError(f"--reference: not YAML ({type(err).__name__}): {text[:60]!r}") from None
     if not isinstance(raw, dict):
-        raise AILCError("--reference: must be a mapping like {amplitude: 0.03, period: 30}, got "
-                        f"{text[:60]!r}")
+        raise AILCError(
+            f"--reference: must be a mapping like {{amplitude: 0.03, period: 30}}, got {text[:60]!r}"
+        )
     raw.setdefault("offset", "initial")
     try:
         ref_mod.validate("reference", raw, base_dir)
@@ -367,26 +425,32 @@ def _backed_off(d: Design, halvings: int, tried: list) -> Design:
         return d
     v, r = dict(d.values), dict(d.rules)
     for key in ("c1", "c2", "c3"):
-        v[key] = d.values[key] / 2 ** halvings
-    r["c1"] = (d.rules["c1"] + f"; halved {halvings} time(s): trial 1 with the first design "
-               f"{tried[0]}")
+        v[key] = d.values[key] / 2**halvings
+    r["c1"] = d.rules["c1"] + f"; halved {halvings} time(s): trial 1 with the first design {tried[0]}"
     return Design(v, r)
 
 
 def _written(name, target, path: Path, model, how, d: Design, command: str):
     """(the file's text, its scenario) for design ``d``."""
     text = scenario_text(name, target, plant_for(target, path), model, how, d, target.dt, command)
-    first = editor_comment(Path(os.path.abspath(path)), "scenario")     # the installed schema
+    first = editor_comment(Path(os.path.abspath(path)), "scenario")  # the installed schema
     text = text.replace("# yaml-language-server: $schema={schema}", first, 1).lstrip("\n")
     data = yaml.safe_load(text)
     key = _profile_key(target.plant)
-    if key is not None:      # (its folder may not exist yet: the profile read as is)
+    if key is not None:  # (its folder may not exist yet: the profile read as is)
         data["plant"][key] = target.plant[key]
     return text, parse_scenario(data, str(path), Path(os.path.abspath(path.parent)))
 
 
-def init(target_arg: str, out: str | None = None, *, reference: str | None = None, T: float | None = None,
-         force: bool = False, command: str = "ailc init") -> Written:
+def init(
+    target_arg: str,
+    out: str | None = None,
+    *,
+    reference: str | None = None,
+    T: float | None = None,
+    force: bool = False,
+    command: str = "ailc init",
+) -> Written:
     """Write the starting scenario for ``target_arg`` (a profile or a scenario) to ``out``
     (default ``init_<name>.yaml`` here); refuse an existing file unless ``force``. Nothing is
     written unless the scenario validates (its advice warnings are returned, not refused)."""
@@ -402,7 +466,7 @@ def init(target_arg: str, out: str | None = None, *, reference: str | None = Non
         raise AILCError(f"{path}: exists; give --force to replace it")
     check_can_write(path)
     ref = reference_arg(reference, Path(os.path.abspath(path.parent)))
-    trial_length(ref, T, target.dt)          # (the sample limit before the plant is built)
+    trial_length(ref, T, target.dt)  # (the sample limit before the plant is built)
     plant = target.build()
     try:
         model, how = identified_model(plant)
@@ -417,11 +481,15 @@ def init(target_arg: str, out: str | None = None, *, reference: str | None = Non
                 break
         warnings = advice(s, plant)
         if why is not None:
-            warnings.append(f"the starter's trial 1 still fails after halving c1-c3 {BACK_OFFS} times "
-                            f"({why}): written as it is; fly it with care, or give a gentler reference")
+            warnings.append(
+                f"the starter's trial 1 still fails after halving c1-c3 {BACK_OFFS} times "
+                f"({why}): written as it is; fly it with care, or give a gentler reference"
+            )
         elif len(tried) > 1:
-            warnings.append(f"c1-c3 halved {len(tried) - 1} time(s): trial 1 of the starter's first design "
-                            f"{tried[0]}; with them halved it flies (the file says so beside c1)")
+            warnings.append(
+                f"c1-c3 halved {len(tried) - 1} time(s): trial 1 of the starter's first design "
+                f"{tried[0]}; with them halved it flies (the file says so beside c1)"
+            )
     finally:
         plant.close()
     write_text(path, text)

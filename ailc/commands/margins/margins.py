@@ -49,9 +49,24 @@ from ailc.flying.store import Resumed
 from ailc.plants.disturbed import wrap
 from ailc.scenario.file import Scenario, parse_scenario
 
-__all__ = ["NoMargins", "MarginSettings", "Check", "LONGER", "linear_radius", "check_job", "Bracket",
-           "TrialMargins", "MarginsResult", "default_trials",
-           "nominal_states", "fly_perturbed", "search_job", "run_margins", "to_db", "fastest_mode_s"]
+__all__ = [
+    "NoMargins",
+    "MarginSettings",
+    "Check",
+    "LONGER",
+    "linear_radius",
+    "check_job",
+    "Bracket",
+    "TrialMargins",
+    "MarginsResult",
+    "default_trials",
+    "nominal_states",
+    "fly_perturbed",
+    "search_job",
+    "run_margins",
+    "to_db",
+    "fastest_mode_s",
+]
 
 
 class NoMargins(AILCError):
@@ -70,9 +85,11 @@ class MarginSettings:
     gain_tol: float = 0.01
 
     def text(self) -> str:
-        return (f"a trial fails when it diverges or its max|z1| exceeds {self.error_ratio:g} x the nominal "
-                f"trial's; delays searched up to {self.max_delay_s:g} s, gains within "
-                f"[1/{self.max_gain:g}, {self.max_gain:g}] to {100 * self.gain_tol:g}%")
+        return (
+            f"a trial fails when it diverges or its max|z1| exceeds {self.error_ratio:g} x the nominal "
+            f"trial's; delays searched up to {self.max_delay_s:g} s, gains within "
+            f"[1/{self.max_gain:g}, {self.max_gain:g}] to {100 * self.gain_tol:g}%"
+        )
 
 
 #: the longer flight's length, in trials (the check of a nonlinear law's stated margin)
@@ -96,7 +113,7 @@ class Bracket:
     """One search: the largest value flown that passes and the smallest that fails (None: no
     failure within the search range), how many trials it flew, and why the failing one failed."""
 
-    kind: str                      # "delay" (samples), "gain_up", "gain_down" (factors)
+    kind: str  # "delay" (samples), "gain_up", "gain_down" (factors)
     pass_at: float
     fail_at: float | None
     evaluations: int
@@ -145,12 +162,23 @@ class MarginsResult:
     nominal_rows: list[dict] = field(default_factory=list)
 
     def to_json(self) -> dict:
-        return {"scenario": self.scenario_name, "controller": self.controller_kind, "plant": self.plant_label,
-                "dt": self.dt, "settings": asdict(self.settings), "fastest_mode_s": self.fastest_mode_s,
-                "trials": [{**asdict(t), "delay_margin_s": t.delay_margin_s(self.dt),
-                            "gain_up_db": to_db(t.margin("gain_up")),
-                            "gain_down_db": to_db(t.margin("gain_down"))}
-                           for t in self.trials]}
+        return {
+            "scenario": self.scenario_name,
+            "controller": self.controller_kind,
+            "plant": self.plant_label,
+            "dt": self.dt,
+            "settings": asdict(self.settings),
+            "fastest_mode_s": self.fastest_mode_s,
+            "trials": [
+                {
+                    **asdict(t),
+                    "delay_margin_s": t.delay_margin_s(self.dt),
+                    "gain_up_db": to_db(t.margin("gain_up")),
+                    "gain_down_db": to_db(t.margin("gain_down")),
+                }
+                for t in self.trials
+            ],
+        }
 
 
 def to_db(g: float | None) -> float | None:
@@ -186,6 +214,7 @@ def nominal_states(scenario: Scenario, trials: list[int]) -> tuple[CampaignResul
         def record(k: int, row: dict, state: np.ndarray) -> None:
             if k + 1 in wanted:
                 states[k + 1] = state.copy()
+
         result = run_campaign(s, plant=plant, on_trial=record)
     finally:
         plant.close()
@@ -195,12 +224,12 @@ def nominal_states(scenario: Scenario, trials: list[int]) -> tuple[CampaignResul
 def _perturbed(scenario: Scenario, delay: int, gain: float) -> Scenario:
     a = scenario.disturbances.actuator
     d0, g0, lag = (a.delay_samples, a.gain, a.lag_s) if a else (0, 1.0, 0.0)
-    return scenario.with_overrides({"disturbances.actuator": {"delay_samples": d0 + int(delay),
-                                                              "gain": g0 * float(gain), "lag_s": lag}})
+    return scenario.with_overrides(
+        {"disturbances.actuator": {"delay_samples": d0 + int(delay), "gain": g0 * float(gain), "lag_s": lag}}
+    )
 
 
-def fly_perturbed(scenario: Scenario, inner, k: int, state: np.ndarray, delay: int, gain: float
-                  ) -> dict:
+def fly_perturbed(scenario: Scenario, inner, k: int, state: np.ndarray, delay: int, gain: float) -> dict:
     """Trial k from learned ``state`` with ``delay`` samples added and ``gain`` on the applied u,
     on the undisturbed plant ``inner`` (reused); returns its row."""
     s = _perturbed(scenario, delay, gain).with_overrides({"trials": k})
@@ -208,8 +237,16 @@ def fly_perturbed(scenario: Scenario, inner, k: int, state: np.ndarray, delay: i
     return run_campaign(s, plant=plant, start=Resumed(k_done=k - 1, state=state.copy())).rows[-1]
 
 
-def search_job(raw: dict, source: str, base_dir: str | None, k: int, state: np.ndarray, kind: str,
-               nominal_max_z1: float, settings: MarginSettings) -> Bracket:
+def search_job(
+    raw: dict,
+    source: str,
+    base_dir: str | None,
+    k: int,
+    state: np.ndarray,
+    kind: str,
+    nominal_max_z1: float,
+    settings: MarginSettings,
+) -> Bracket:
     """One margin search (``kind`` delay, gain_up or gain_down) of trial k: a job."""
     scenario = parse_scenario(raw, source, Path(base_dir) if base_dir else None)
     scenario.source = source
@@ -218,8 +255,9 @@ def search_job(raw: dict, source: str, base_dir: str | None, k: int, state: np.n
     flown = []
 
     def fails(v) -> tuple[bool, str]:
-        row = fly_perturbed(scenario, inner, k, state, v if kind == "delay" else 0,
-                            1.0 if kind == "delay" else v)
+        row = fly_perturbed(
+            scenario, inner, k, state, v if kind == "delay" else 0, 1.0 if kind == "delay" else v
+        )
         flown.append(v)
         if row["diverged"]:
             return True, row["reason"]
@@ -231,8 +269,9 @@ def search_job(raw: dict, source: str, base_dir: str | None, k: int, state: np.n
         if kind == "delay":
             return _search_int(fails, int(round(settings.max_delay_s / scenario.dt)), flown)
         up = kind == "gain_up"
-        return _search_log(fails, settings.max_gain if up else 1.0 / settings.max_gain, settings.gain_tol,
-                           kind, flown)
+        return _search_log(
+            fails, settings.max_gain if up else 1.0 / settings.max_gain, settings.gain_tol, kind, flown
+        )
     finally:
         inner.close()
 
@@ -271,7 +310,7 @@ def _search_log(fails, g_end: float, tol: float, kind: str, flown: list) -> Brac
             hi, why = g, why_g
             break
         lo, g = g, g * step
-    if hi is None and lo != g_end:          # the doubling stepped over the end: try the end itself
+    if hi is None and lo != g_end:  # the doubling stepped over the end: try the end itself
         bad, why_g = fails(g_end)
         if not bad:
             return Bracket(kind, g_end, None, len(flown))
@@ -290,8 +329,10 @@ def _search_log(fails, g_end: float, tol: float, kind: str, flown: list) -> Brac
 
 # --- the checks of the stated margins -------------------------------------------------------
 
-def _linear_checks(scenario: Scenario, model, fb: LinearFeedback, t: "TrialMargins",
-                   settings: MarginSettings) -> dict[str, Check]:
+
+def _linear_checks(
+    scenario: Scenario, model, fb: LinearFeedback, t: "TrialMargins", settings: MarginSettings
+) -> dict[str, Check]:
     """Each stated margin of ``t`` on the linearised closed loop (module docstring)."""
     a = scenario.disturbances.actuator
     d0, g0, lag = (a.delay_samples, a.gain, a.lag_pole(scenario.dt)) if a else (0, 1.0, 0.0)
@@ -302,8 +343,10 @@ def _linear_checks(scenario: Scenario, model, fb: LinearFeedback, t: "TrialMargi
     method = "linearised closed loop"
     nominal = rho(0, 1.0)
     if nominal >= 1.0:
-        why = (f"the linearised nominal loop is itself unstable (spectral radius {nominal:.4g}): the "
-               "linearisation cannot check the margins")
+        why = (
+            f"the linearised nominal loop is itself unstable (spectral radius {nominal:.4g}): the "
+            "linearisation cannot check the margins"
+        )
         return {k: Check(method, None, why) for k in ("delay", "gain_up", "gain_down")}
     out = {}
     for kind in ("delay", "gain_up", "gain_down"):
@@ -312,18 +355,31 @@ def _linear_checks(scenario: Scenario, model, fb: LinearFeedback, t: "TrialMargi
         if at < 1.0:
             out[kind] = Check(method, True, f"stable at the stated margin (spectral radius {at:.4g})")
             continue
-        margin = (_search_int(lambda d: (rho(d, 1.0) >= 1.0, ""), int(b.pass_at), []).fail_at
-                  if kind == "delay" else
-                  _search_log(lambda g: (rho(0, g) >= 1.0, ""), b.pass_at, settings.gain_tol, kind,
-                              []).fail_at)
-        out[kind] = Check(method, False, f"unstable at the stated margin's passing value {b.pass_at:.4g} "
-                          f"(spectral radius {at:.4g}): the loop grows, but not past the bounds within the "
-                          "trial", margin)
+        margin = (
+            _search_int(lambda d: (rho(d, 1.0) >= 1.0, ""), int(b.pass_at), []).fail_at
+            if kind == "delay"
+            else _search_log(lambda g: (rho(0, g) >= 1.0, ""), b.pass_at, settings.gain_tol, kind, []).fail_at
+        )
+        out[kind] = Check(
+            method,
+            False,
+            f"unstable at the stated margin's passing value {b.pass_at:.4g} "
+            f"(spectral radius {at:.4g}): the loop grows, but not past the bounds within the "
+            "trial",
+            margin,
+        )
     return out
 
 
-def check_job(raw: dict, source: str, base_dir: str | None, k: int, state: np.ndarray,
-              brackets: dict[str, Bracket], settings: MarginSettings) -> dict[str, Check]:
+def check_job(
+    raw: dict,
+    source: str,
+    base_dir: str | None,
+    k: int,
+    state: np.ndarray,
+    brackets: dict[str, Bracket],
+    settings: MarginSettings,
+) -> dict[str, Check]:
     """The longer flight's check of trial k's stated margins (module docstring): a job."""
     scenario = parse_scenario(raw, source, Path(base_dir) if base_dir else None)
     scenario.source = source
@@ -335,30 +391,49 @@ def check_job(raw: dict, source: str, base_dir: str | None, k: int, state: np.nd
     try:
         nominal = fly_perturbed(long, inner, k, state, 0, 1.0)
         if nominal["diverged"]:
-            why = (f"the nominal trial flown {LONGER} x T fails itself ({nominal['reason']}): the longer "
-                   "flight cannot tell")
+            why = (
+                f"the nominal trial flown {LONGER} x T fails itself ({nominal['reason']}): the longer "
+                "flight cannot tell"
+            )
             return {kind: Check(method, None, why) for kind in brackets}
         limit = settings.error_ratio * nominal["max_abs_z1"]
         out = {}
         for kind, b in brackets.items():
-            row = fly_perturbed(long, inner, k, state, int(b.pass_at) if kind == "delay" else 0,
-                                1.0 if kind == "delay" else b.pass_at)
+            row = fly_perturbed(
+                long,
+                inner,
+                k,
+                state,
+                int(b.pass_at) if kind == "delay" else 0,
+                1.0 if kind == "delay" else b.pass_at,
+            )
             if row["diverged"] or not row["max_abs_z1"] <= limit:
-                why = (row["reason"] or
-                       f"max|z1| {row['max_abs_z1']:.4g} rad > {settings.error_ratio:g} x nominal")
-                out[kind] = Check(method, False, f"fails at the stated margin's passing value "
-                                  f"{b.pass_at:.4g} "
-                                  f"({why}): the margin is no larger than that")
+                why = (
+                    row["reason"]
+                    or f"max|z1| {row['max_abs_z1']:.4g} rad > {settings.error_ratio:g} x nominal"
+                )
+                out[kind] = Check(
+                    method,
+                    False,
+                    f"fails at the stated margin's passing value "
+                    f"{b.pass_at:.4g} "
+                    f"({why}): the margin is no larger than that",
+                )
             else:
-                out[kind] = Check(method, True, f"stays within the bounds and {settings.error_ratio:g} x the "
-                                  f"nominal's max|z1| at the stated margin")
+                out[kind] = Check(
+                    method,
+                    True,
+                    f"stays within the bounds and {settings.error_ratio:g} x the "
+                    f"nominal's max|z1| at the stated margin",
+                )
         return out
     finally:
         inner.close()
 
 
-def run_margins(scenario: Scenario, trials: list[int], runner, settings: MarginSettings = MarginSettings(),
-                progress=None) -> MarginsResult:
+def run_margins(
+    scenario: Scenario, trials: list[int], runner, settings: MarginSettings = MarginSettings(), progress=None
+) -> MarginsResult:
     """Margins of ``scenario`` at ``trials``: the nominal campaign here, then the 3 searches of
     every trial as jobs on ``runner``."""
     bad = [k for k in trials if not 1 <= k <= scenario.trials]
@@ -370,15 +445,26 @@ def run_margins(scenario: Scenario, trials: list[int], runner, settings: MarginS
     flown = {r["trial"]: r for r in rows}
     done = [k for k in trials if k in flown and not flown[k]["diverged"] and k in states]
     if not done:
-        raise NoMargins(f"{scenario.source}: the nominal campaign ({scenario.controller_type}) diverged in "
-                        f"trial {rows[-1]['trial'] if rows else 1}, before the first selected trial "
-                        f"({rows[-1]['reason'] if rows else 'no trial flown'}): it has no margins")
+        raise NoMargins(
+            f"{scenario.source}: the nominal campaign ({scenario.controller_type}) diverged in "
+            f"trial {rows[-1]['trial'] if rows else 1}, before the first selected trial "
+            f"({rows[-1]['reason'] if rows else 'no trial flown'}): it has no margins"
+        )
     base_dir = str(scenario.base_dir) if scenario.base_dir else None
     jobs = {}
     for k in done:
         for kind in ("delay", "gain_up", "gain_down"):
-            job = runner.submit(search_job, scenario.raw, scenario.source or "<scenario>", base_dir, k,
-                                states[k], kind, float(flown[k]["max_abs_z1"]), settings)
+            job = runner.submit(
+                search_job,
+                scenario.raw,
+                scenario.source or "<scenario>",
+                base_dir,
+                k,
+                states[k],
+                kind,
+                float(flown[k]["max_abs_z1"]),
+                settings,
+            )
             jobs[job] = (k, kind)
     found: dict[tuple[int, str], Bracket] = {}
     for f in runner.as_completed(list(jobs)):
@@ -389,15 +475,38 @@ def run_margins(scenario: Scenario, trials: list[int], runner, settings: MarginS
     for k in done:
         r = flown[k]
         inv = 1.0 / r["delta_k"] if "delta_k" in r and r["delta_k"] else None
-        out.append(TrialMargins(k, float(r["max_abs_z1"]), inv, found[(k, "delay")], found[(k, "gain_up")],
-                                found[(k, "gain_down")]))
+        out.append(
+            TrialMargins(
+                k,
+                float(r["max_abs_z1"]),
+                inv,
+                found[(k, "delay")],
+                found[(k, "gain_up")],
+                found[(k, "gain_down")],
+            )
+        )
     _check(scenario, facts, out, states, runner, settings, progress)
-    return MarginsResult(scenario.name, scenario.controller_type, facts.label, scenario.dt, settings, out,
-                         fastest_mode_s(facts.model), rows)
+    return MarginsResult(
+        scenario.name,
+        scenario.controller_type,
+        facts.label,
+        scenario.dt,
+        settings,
+        out,
+        fastest_mode_s(facts.model),
+        rows,
+    )
 
 
-def _check(scenario: Scenario, facts, trials: list[TrialMargins], states: dict[int, np.ndarray], runner,
-           settings: MarginSettings, progress=None) -> None:
+def _check(
+    scenario: Scenario,
+    facts,
+    trials: list[TrialMargins],
+    states: dict[int, np.ndarray],
+    runner,
+    settings: MarginSettings,
+    progress=None,
+) -> None:
     """Check every stated margin of ``trials`` (module docstring), filling their ``checks``."""
     fb = build_controller(scenario, facts).linear_feedback()
     if fb is not None and facts.model is not None:
@@ -405,10 +514,19 @@ def _check(scenario: Scenario, facts, trials: list[TrialMargins], states: dict[i
             t.checks.update(_linear_checks(scenario, facts.model, fb, t, settings))
         return
     base_dir = str(scenario.base_dir) if scenario.base_dir else None
-    jobs = {runner.submit(check_job, scenario.raw, scenario.source or "<scenario>", base_dir, t.trial,
-                          states[t.trial],
-                          {kind: getattr(t, kind) for kind in ("delay", "gain_up", "gain_down")},
-                          settings): t for t in trials}
+    jobs = {
+        runner.submit(
+            check_job,
+            scenario.raw,
+            scenario.source or "<scenario>",
+            base_dir,
+            t.trial,
+            states[t.trial],
+            {kind: getattr(t, kind) for kind in ("delay", "gain_up", "gain_down")},
+            settings,
+        ): t
+        for t in trials
+    }
     for i, f in enumerate(runner.as_completed(list(jobs)), 1):
         jobs[f].checks.update(f.result())
         if progress:

@@ -43,15 +43,20 @@ def _delay_text(m: MarginsResult, t) -> str:
     if b.fail_at is None:
         text = f">= {b.pass_at:g} samples ({1e3 * b.pass_at * m.dt:.4g} ms): no failure in the range"
     else:
-        text = (f"fails at {b.fail_at:g} samples ({1e3 * b.fail_at * m.dt:.4g} ms; {_cause(b)}), passes at "
-                f"{b.pass_at:g}")
+        text = (
+            f"fails at {b.fail_at:g} samples ({1e3 * b.fail_at * m.dt:.4g} ms; {_cause(b)}), passes at "
+            f"{b.pass_at:g}"
+        )
     return _checked(t, "delay", text, lambda d: f"{d:g} samples ({1e3 * d * m.dt:.4g} ms)")
 
 
 def _gain_text(t, kind: str) -> str:
     b = getattr(t, kind)
-    text = (f"beyond {b.pass_at:.4g} ({to_db(b.pass_at):+.3g} dB)" if b.fail_at is None else
-            f"{b.fail_at:.4g} ({to_db(b.fail_at):+.3g} dB; {_cause(b)})")
+    text = (
+        f"beyond {b.pass_at:.4g} ({to_db(b.pass_at):+.3g} dB)"
+        if b.fail_at is None
+        else f"{b.fail_at:.4g} ({to_db(b.fail_at):+.3g} dB; {_cause(b)})"
+    )
     return _checked(t, kind, text, lambda g: f"{g:.4g} ({to_db(g):+.3g} dB)")
 
 
@@ -63,8 +68,10 @@ def _checks_text(t) -> str:
     bad = {k: c for k, c in t.checks.items() if c.stable is False}
     unknown = {k: c for k, c in t.checks.items() if c.stable is None}
     names = {"delay": "time-delay", "gain_up": "upper gain", "gain_down": "lower gain"}
-    head = (f"Each stated margin of trial {t.trial} was checked at its passing value on the "
-            f"{' and '.join(methods)}")
+    head = (
+        f"Each stated margin of trial {t.trial} was checked at its passing value on the "
+        f"{' and '.join(methods)}"
+    )
     if not bad and not unknown:
         return head + ": the loop is stable there on every side."
     parts = [f"the {names[k]} margin: {c.detail}" for k, c in bad.items()]
@@ -85,33 +92,49 @@ def verdict(m: MarginsResult) -> list[str]:
     if len(m.trials) > 1:
         d0, d1 = delay(first), delay(last)
         if d1 < d0:
-            out.append(f"The time-delay margin erodes as it learns: from {fmt(d0, 6)} samples in trial "
-                       f"{first.trial} to {fmt(d1, 6)} in trial {last.trial}.")
+            out.append(
+                f"The time-delay margin erodes as it learns: from {fmt(d0, 6)} samples in trial "
+                f"{first.trial} to {fmt(d1, 6)} in trial {last.trial}."
+            )
         elif d1 > d0:
-            out.append(f"The time-delay margin grows as it learns: from {fmt(d0, 6)} samples in trial "
-                       f"{first.trial} to {fmt(d1, 6)} in trial {last.trial} (trial {first.trial}'s "
-                       "start-up transient is the most fragile).")
+            out.append(
+                f"The time-delay margin grows as it learns: from {fmt(d0, 6)} samples in trial "
+                f"{first.trial} to {fmt(d1, 6)} in trial {last.trial} (trial {first.trial}'s "
+                "start-up transient is the most fragile)."
+            )
         else:
-            out.append(f"The time-delay margin stays at {fmt(d1, 6)} samples from trial {first.trial} to "
-                       f"{last.trial}.")
+            out.append(
+                f"The time-delay margin stays at {fmt(d1, 6)} samples from trial {first.trial} to "
+                f"{last.trial}."
+            )
         u0, u1 = first.margin("gain_up"), last.margin("gain_up")
         if u0 is not None and u1 is not None:
             out.append(f"The upper gain margin goes from {to_db(u0):+.3g} dB to {to_db(u1):+.3g} dB.")
     up, down = last.margin("gain_up"), last.margin("gain_down")
-    inside_gain = (up is None or to_db(up) >= GAIN_YARDSTICK_DB) and \
-        (down is None or -to_db(down) >= GAIN_YARDSTICK_DB)
+    inside_gain = (up is None or to_db(up) >= GAIN_YARDSTICK_DB) and (
+        down is None or -to_db(down) >= GAIN_YARDSTICK_DB
+    )
     d_s = last.delay_margin_s(m.dt)
-    words = (f"In trial {last.trial} the gain margins are {_gain_text(last, 'gain_down')} and "
-             f"{_gain_text(last, 'gain_up')} ('tracking': the trial stays bounded, but its max|z1| passes "
-             f"{m.settings.error_ratio:g} x the nominal trial's; 'diverges': it loses stability): "
-             f"{'inside' if inside_gain else 'outside'} the {GAIN_YARDSTICK_DB:g} dB yardstick on "
-             f"{'both sides' if inside_gain else 'at least one side'}. ")
+    words = (
+        f"In trial {last.trial} the gain margins are {_gain_text(last, 'gain_down')} and "
+        f"{_gain_text(last, 'gain_up')} ('tracking': the trial stays bounded, but its max|z1| passes "
+        f"{m.settings.error_ratio:g} x the nominal trial's; 'diverges': it loses stability): "
+        f"{'inside' if inside_gain else 'outside'} the {GAIN_YARDSTICK_DB:g} dB yardstick on "
+        f"{'both sides' if inside_gain else 'at least one side'}. "
+    )
     if d_s is None:
         words += "No added delay up to the search limit made it fail."
     else:
-        words += (f"It fails with {1e3 * d_s:.4g} ms of added delay, {d_s / m.dt:.3g} sample periods"
-                  + (f" and {d_s / m.fastest_mode_s:.3g} x the plant's fastest time constant "
-                     f"({m.fastest_mode_s:.3g} s)" if m.fastest_mode_s else "") + ".")
+        words += (
+            f"It fails with {1e3 * d_s:.4g} ms of added delay, {d_s / m.dt:.3g} sample periods"
+            + (
+                f" and {d_s / m.fastest_mode_s:.3g} x the plant's fastest time constant "
+                f"({m.fastest_mode_s:.3g} s)"
+                if m.fastest_mode_s
+                else ""
+            )
+            + "."
+        )
     out.append(words)
     checks = [_checks_text(t) for t in m.trials]
     out += [c for c in checks if c]
@@ -122,21 +145,35 @@ def _figure(results: list[MarginsResult]):
     fig, axes = subplots(2, 1, figsize=(6.4, 6.0), sharex=True)
     for m in results:
         ks = [t.trial for t in m.trials]
-        axes[0].plot(ks, [1e3 * (t.delay_margin_s(m.dt) or math.nan) for t in m.trials], marker="o",
-                     label=f"{m.controller_kind}: delay that fails")
+        axes[0].plot(
+            ks,
+            [1e3 * (t.delay_margin_s(m.dt) or math.nan) for t in m.trials],
+            marker="o",
+            label=f"{m.controller_kind}: delay that fails",
+        )
         for side, marker in (("gain_up", "^"), ("gain_down", "v")):
             stated = [(t.margin(side), getattr(t, side).pass_at) for t in m.trials]
             db = [to_db(g if g is not None else p) for g, p in stated]
-            line, = axes[1].plot(ks, db, marker=marker, label=f"{m.controller_kind}: {side.split('_')[1]}")
+            (line,) = axes[1].plot(ks, db, marker=marker, label=f"{m.controller_kind}: {side.split('_')[1]}")
             beyond = [(k, to_db(p)) for k, (g, p) in zip(ks, stated) if g is None]
-            if beyond:     # no failure up to the search limit: the margin is at least this
-                axes[1].scatter(*zip(*beyond), s=80, facecolors="none", edgecolors=line.get_color(),
-                                label=f"{m.controller_kind}: no failure up to the search limit")
+            if beyond:  # no failure up to the search limit: the margin is at least this
+                axes[1].scatter(
+                    *zip(*beyond),
+                    s=80,
+                    facecolors="none",
+                    edgecolors=line.get_color(),
+                    label=f"{m.controller_kind}: no failure up to the search limit",
+                )
     m = results[0]
     axes[0].axhline(1e3 * m.dt, color="k", ls=":", lw=1, label=f"one sample ({1e3 * m.dt:.3g} ms)")
     if m.fastest_mode_s:
-        axes[0].axhline(1e3 * m.fastest_mode_s, color="C3", ls="--", lw=1,
-                        label=f"fastest plant mode ({m.fastest_mode_s:.3g} s)")
+        axes[0].axhline(
+            1e3 * m.fastest_mode_s,
+            color="C3",
+            ls="--",
+            lw=1,
+            label=f"fastest plant mode ({m.fastest_mode_s:.3g} s)",
+        )
     axes[0].set_yscale("log")
     axes[0].set_ylabel("time-delay margin (ms)")
     for y in (GAIN_YARDSTICK_DB, -GAIN_YARDSTICK_DB):
@@ -159,17 +196,33 @@ def _simulators(source: str) -> tuple[str, ...]:
         return ()
 
 
-def write_margins_report(results: list[MarginsResult], out: Path, source: str,
-                         skipped: list[tuple[str, str]] = ()) -> list[str]:
+def write_margins_report(
+    results: list[MarginsResult], out: Path, source: str, skipped: list[tuple[str, str]] = ()
+) -> list[str]:
     """Write margins.md, margins.json and the figure into ``out``; return the verdict of the
     scenario's own controller (the first result). ``skipped``: (controller, why) of those
     whose nominal campaign diverged (no margins)."""
-    figures = write_figures(out, [Figure("margins.png", "The margins against trial k (time-delay margin "
-                                         "on top, gain margins below, the yardsticks dotted)",
-                                         lambda: _figure(results))])
+    figures = write_figures(
+        out,
+        [
+            Figure(
+                "margins.png",
+                "The margins against trial k (time-delay margin "
+                "on top, gain margins below, the yardsticks dotted)",
+                lambda: _figure(results),
+            )
+        ],
+    )
     m = results[0]
-    lines = [f"# Margins: {m.scenario_name}", "", f"- scenario: `{source}`; plant: **{m.plant_label}**; "
-             f"dt = {m.dt:g} s", f"- how: {m.settings.text()}", "", "## Verdict", ""]
+    lines = [
+        f"# Margins: {m.scenario_name}",
+        "",
+        f"- scenario: `{source}`; plant: **{m.plant_label}**; dt = {m.dt:g} s",
+        f"- how: {m.settings.text()}",
+        "",
+        "## Verdict",
+        "",
+    ]
     lines += [f"- {v}" for v in verdict(m)]
     for other in results[1:]:
         lines += [f"- {other.controller_kind}: " + " ".join(verdict(other))]
@@ -178,26 +231,57 @@ def write_margins_report(results: list[MarginsResult], out: Path, source: str,
     rows = []
     for r in results:
         for t in r.trials:
-            rows.append([r.controller_kind, t.trial, fmt(t.inv_delta),
-                         f"{t.nominal_max_abs_z1:.4g}", _delay_text(r, t), _gain_text(t, "gain_down"),
-                         _gain_text(t, "gain_up"),
-                         t.delay.evaluations + t.gain_up.evaluations + t.gain_down.evaluations])
-    lines += [markdown_table(["controller", "trial", "1/Delta_k", "nominal max|z1| (rad)",
-                              "time-delay margin", "lower gain margin", "upper gain margin", "trials flown"],
-                             rows), ""]
-    lines += ["Each margin is bracketed by two trials actually flown: the trial fails at the value shown "
-              "and passes at the one just inside it (margins.json: pass_at, fail_at, and why it failed). "
-              "*diverges*: the failing trial left the divergence bounds or the envelope (a loss of "
-              "stability); *tracking*: it stayed bounded but its max|z1| passed "
-              f"{m.settings.error_ratio:g} x the nominal trial's (a loss of performance, a stricter test).",
-              ""]
+            rows.append(
+                [
+                    r.controller_kind,
+                    t.trial,
+                    fmt(t.inv_delta),
+                    f"{t.nominal_max_abs_z1:.4g}",
+                    _delay_text(r, t),
+                    _gain_text(t, "gain_down"),
+                    _gain_text(t, "gain_up"),
+                    t.delay.evaluations + t.gain_up.evaluations + t.gain_down.evaluations,
+                ]
+            )
+    lines += [
+        markdown_table(
+            [
+                "controller",
+                "trial",
+                "1/Delta_k",
+                "nominal max|z1| (rad)",
+                "time-delay margin",
+                "lower gain margin",
+                "upper gain margin",
+                "trials flown",
+            ],
+            rows,
+        ),
+        "",
+    ]
+    lines += [
+        "Each margin is bracketed by two trials actually flown: the trial fails at the value shown "
+        "and passes at the one just inside it (margins.json: pass_at, fail_at, and why it failed). "
+        "*diverges*: the failing trial left the divergence bounds or the envelope (a loss of "
+        "stability); *tracking*: it stayed bounded but its max|z1| passed "
+        f"{m.settings.error_ratio:g} x the nominal trial's (a loss of performance, a stricter test).",
+        "",
+    ]
     for name in figures:
         lines += figure_lines(name, figures)
     made = provenance(_simulators(source))
     write_text(out / "margins.md", "\n".join(lines + made_with(made)))
-    write_json(out / "margins.json", finite_json({"tool": "ailc", "kind": "margins", "source": source,
-                                                  "results": [r.to_json() for r in results],
-                                                  "no_margins": [{"controller": k, "why": w}
-                                                                 for k, w in skipped],
-                                                  "provenance": made}))
+    write_json(
+        out / "margins.json",
+        finite_json(
+            {
+                "tool": "ailc",
+                "kind": "margins",
+                "source": source,
+                "results": [r.to_json() for r in results],
+                "no_margins": [{"controller": k, "why": w} for k, w in skipped],
+                "provenance": made,
+            }
+        ),
+    )
     return verdict(m)

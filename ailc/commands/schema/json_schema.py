@@ -36,8 +36,19 @@ from ailc.core.fileio import write_text
 from ailc.core.registry import CONTROLLER_GROUP, PLANT_GROUP, controller_class, names, plant_class
 from ailc.scenario import file as scenario
 
-__all__ = ["KINDS", "SCHEMAS", "VALIDATE_ONLY", "document", "text", "file_name", "installed", "write",
-           "editor_line", "editor_comment", "EDITOR_COMMENT"]
+__all__ = [
+    "KINDS",
+    "SCHEMAS",
+    "VALIDATE_ONLY",
+    "document",
+    "text",
+    "file_name",
+    "installed",
+    "write",
+    "editor_line",
+    "editor_comment",
+    "EDITOR_COMMENT",
+]
 
 #: the file kinds ``ailc schema`` describes
 KINDS = ("scenario", "profile", "sweep")
@@ -51,24 +62,43 @@ SCHEMAS = (SHIPPED / "schemas").resolve()
 VALIDATE_ONLY = {
     "dt_within_T": ("time.dt", "at most time.T"),
     "samples": ("time", "time.T / time.dt gives at most 1e6 samples per trial"),
-    "duplicate_keys": ("every mapping", "no key twice (in the YAML text; JSON Schema sees the mapping YAML "
-                       "made of it, the last value kept)"),
-    "node_lengths": ("controller.G1, G4, G6, initial.w1, w2, w3", "a list has one entry per node of its "
-                     "network (controller.rbf.nodes)"),
-    "ranges": ("a range [lo, hi] (controller.rbf.*.range, projection.P1, P2, a sweep's uniform draw)",
-               "lo < hi"),
-    "bound_pairs": ("controller.bounds; a profile's bounds and envelope", "each minimum at most its maximum "
-                    "(a1_min <= a1_max, alpha_min_rad < alpha_max_rad, ...)"),
-    "files": ("plant.aircraft, a sweep's base", "a path names a file that exists and reads as its kind (a "
-              "shipped aircraft's name the schema checks; a sweep's base it does not)"),
-    "continuous_details": ("time.mode: continuous", "the controller's configuration allows it (the AILC's "
-                           "derivative.method: filter) and no per-sample disturbance (gust, sensor, "
-                           "actuator) is on"),
-    "case_values": ("a sweep's grid and Monte Carlo values", "every case's scenario is valid (the values "
-                    "are checked against the keys they set)"),
+    "duplicate_keys": (
+        "every mapping",
+        "no key twice (in the YAML text; JSON Schema sees the mapping YAML made of it, the last value kept)",
+    ),
+    "node_lengths": (
+        "controller.G1, G4, G6, initial.w1, w2, w3",
+        "a list has one entry per node of its network (controller.rbf.nodes)",
+    ),
+    "ranges": (
+        "a range [lo, hi] (controller.rbf.*.range, projection.P1, P2, a sweep's uniform draw)",
+        "lo < hi",
+    ),
+    "bound_pairs": (
+        "controller.bounds; a profile's bounds and envelope",
+        "each minimum at most its maximum (a1_min <= a1_max, alpha_min_rad < alpha_max_rad, ...)",
+    ),
+    "files": (
+        "plant.aircraft, a sweep's base",
+        "a path names a file that exists and reads as its kind (a "
+        "shipped aircraft's name the schema checks; a sweep's base it does not)",
+    ),
+    "continuous_details": (
+        "time.mode: continuous",
+        "the controller's configuration allows it (the AILC's "
+        "derivative.method: filter) and no per-sample disturbance (gust, sensor, "
+        "actuator) is on",
+    ),
+    "case_values": (
+        "a sweep's grid and Monte Carlo values",
+        "every case's scenario is valid (the values are checked against the keys they set)",
+    ),
 }
-_TITLES = {"scenario": "AILC scenario file", "profile": "AILC aircraft profile (JSBSim plant)",
-           "sweep": "AILC sweep file"}
+_TITLES = {
+    "scenario": "AILC scenario file",
+    "profile": "AILC aircraft profile (JSBSim plant)",
+    "sweep": "AILC sweep file",
+}
 
 
 def file_name(kind: str) -> str:
@@ -95,8 +125,12 @@ def document(kind: str) -> dict:
     body = schema.json_schema(_rule(kind))
     if kind == "scenario":
         body = {**body, "allOf": [*body.get("allOf", []), *_sampled_only()]}
-    return {"$schema": "https://json-schema.org/draft/2020-12/schema", "$id": file_name(kind),
-            "title": _TITLES[kind], **body}
+    return {
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "$id": file_name(kind),
+        "title": _TITLES[kind],
+        **body,
+    }
 
 
 def _sampled_only() -> list[dict]:
@@ -108,9 +142,17 @@ def _sampled_only() -> list[dict]:
         for name in names(group):
             if not getattr(load(name), "continuous", False):
                 sampled = {"properties": {"mode": {"not": {"const": "continuous"}}}}
-                out.append({"if": {"required": [section], "properties": {section: {
-                    "required": ["type"], "properties": {"type": {"const": name}}}}},
-                    "then": {"properties": {"time": sampled}}})
+                out.append(
+                    {
+                        "if": {
+                            "required": [section],
+                            "properties": {
+                                section: {"required": ["type"], "properties": {"type": {"const": name}}}
+                            },
+                        },
+                        "then": {"properties": {"time": sampled}},
+                    }
+                )
     return out
 
 

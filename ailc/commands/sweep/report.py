@@ -54,8 +54,14 @@ def _scatter(result: SweepResult, key: str):
     ax.scatter([r[key] for r in ok], [ratio_of(r) for r in ok], s=14, label="pass")
     ax.scatter([r[key] for r in bad], [ratio_of(r) for r in bad], s=22, marker="x", c="C3", label="fail")
     if lost:
-        ax.scatter([r[key] for r in lost], _stacked([r[key] for r in lost], top), s=30, marker="^", c="k",
-                   label=f"diverged / error ({len(lost)}, stacked at the top)")
+        ax.scatter(
+            [r[key] for r in lost],
+            _stacked([r[key] for r in lost], top),
+            s=30,
+            marker="^",
+            c="k",
+            label=f"diverged / error ({len(lost)}, stacked at the top)",
+        )
     line = _pass_line(result)
     if line is not None:
         ax.axhline(line, color="k", ls="--", lw=0.9, label=f"pass line: rms ratio <= {line:g}")
@@ -81,10 +87,18 @@ def _heatmap(result: SweepResult, kx: str, ky: str):
     for r in result.rows:
         i, j = ys.index(r[ky]), xs.index(r[kx])
         ratio = ratio_of(r)
-        text = ("error" if r["error"] else "diverged" if r["diverged"] else f"{ratio:.2g}") + \
-            ("" if r["pass"] else "\nfails")
-        ax.text(j, i, text, ha="center", va="center", fontsize=8,
-                color="k" if not math.isfinite(ratio) or z[i, j] > np.nanmean(z) else "w")
+        text = ("error" if r["error"] else "diverged" if r["diverged"] else f"{ratio:.2g}") + (
+            "" if r["pass"] else "\nfails"
+        )
+        ax.text(
+            j,
+            i,
+            text,
+            ha="center",
+            va="center",
+            fontsize=8,
+            color="k" if not math.isfinite(ratio) or z[i, j] > np.nanmean(z) else "w",
+        )
     ax.set_xlabel(kx)
     ax.set_ylabel(ky)
     fig.colorbar(im, ax=ax, label="log10(last rms z1 / trial 1's)")
@@ -103,8 +117,11 @@ def _histogram(result: SweepResult):
         ax.set_xscale("log")
     ax.set_xlabel("last rms z1 / trial 1's")
     ax.set_ylabel("cases")
-    ax.set_title(f"{result.spec.name}: {len(finite)} cases flown to the end, "
-                 f"{int((~np.isfinite(vals)).sum())} diverged or failed", fontsize=10)
+    ax.set_title(
+        f"{result.spec.name}: {len(finite)} cases flown to the end, "
+        f"{int((~np.isfinite(vals)).sum())} diverged or failed",
+        fontsize=10,
+    )
     grid(ax)
     return fig
 
@@ -114,14 +131,23 @@ def _figures(result: SweepResult) -> list[Figure]:
     figs = []
     for i, key in enumerate(r.spec.keys):
         if _numeric([row[key] for row in r.rows]):
-            figs.append(Figure(f"sweep_{i + 1:02d}_ratio_vs_{key.replace('.', '_')}.png",
-                               f"The learning ratio against {key} (failures marked)",
-                               lambda key=key: _scatter(r, key)))
+            figs.append(
+                Figure(
+                    f"sweep_{i + 1:02d}_ratio_vs_{key.replace('.', '_')}.png",
+                    f"The learning ratio against {key} (failures marked)",
+                    lambda key=key: _scatter(r, key),
+                )
+            )
     if len(r.spec.grid) == 2 and not r.spec.draws:
         kx, ky = list(r.spec.grid)
-        figs.append(Figure("sweep_heatmap.png", "The learning ratio (last rms z1 / trial 1's) over the "
-                           f"{kx} x {ky} grid; blank cells diverged or failed",
-                           lambda: _heatmap(r, kx, ky)))
+        figs.append(
+            Figure(
+                "sweep_heatmap.png",
+                "The learning ratio (last rms z1 / trial 1's) over the "
+                f"{kx} x {ky} grid; blank cells diverged or failed",
+                lambda: _heatmap(r, kx, ky),
+            )
+        )
     figs.append(Figure("sweep_histogram.png", "Histogram of the learning ratio", lambda: _histogram(r)))
     return figs
 
@@ -139,47 +165,79 @@ def _confidence_words(s: dict, has_grid: bool, saltelli: bool = False) -> str:
     if not n:
         return "No case ran."
     low = s["pass_rate_lower_95"]
-    caveat = ("; it treats the cases as independent draws, which a grid's are not: read it as a statement "
-              "about these cases" if has_grid else
-              "; it treats the cases as independent draws, which Saltelli's are not (each of the N samples "
-              "gives keys + 2 cases sharing coordinates): read it as a statement about these cases"
-              if saltelli else
-              "; the cases are independent draws from the distributions above, and the bound is about them")
-    return (f"{n - k} of {n} cases failed to pass: success rate {100 * s['pass_rate']:.3g}%, and "
-            f">= {100 * low:.3g}% at 95% confidence (exact one-sided Clopper-Pearson bound{caveat}).")
+    caveat = (
+        "; it treats the cases as independent draws, which a grid's are not: read it as a statement "
+        "about these cases"
+        if has_grid
+        else "; it treats the cases as independent draws, which Saltelli's are not (each of the N samples "
+        "gives keys + 2 cases sharing coordinates): read it as a statement about these cases"
+        if saltelli
+        else "; the cases are independent draws from the distributions above, and the bound is about them"
+    )
+    return (
+        f"{n - k} of {n} cases failed to pass: success rate {100 * s['pass_rate']:.3g}%, and "
+        f">= {100 * low:.3g}% at 95% confidence (exact one-sided Clopper-Pearson bound{caveat})."
+    )
 
 
 def write_sweep_report(result: SweepResult, out: Path, folder_name: str) -> dict:
     """Write sweep.md and its figures into ``out``; return the summary."""
     s, spec = summary(result), result.spec
     figures = write_figures(out, _figures(result))
-    lines = [f"# Sweep: {spec.name}", "", spec.description.strip(), "",
-             f"- base scenario: `{display(Path(spec.base.source).resolve())}` ({spec.base.plant_type} plant, "
-             f"{spec.base.trials} trials of {spec.base.T:g} s each)", f"- sweep file: `{spec.source}`",
-             f"- cases: {s['cases']} ({s['errors']} raised an error, {s['diverged']} diverged)",
-             f"- engine: {result.engine}", "", "## What was varied", ""]
+    lines = [
+        f"# Sweep: {spec.name}",
+        "",
+        spec.description.strip(),
+        "",
+        f"- base scenario: `{display(Path(spec.base.source).resolve())}` ({spec.base.plant_type} plant, "
+        f"{spec.base.trials} trials of {spec.base.T:g} s each)",
+        f"- sweep file: `{spec.source}`",
+        f"- cases: {s['cases']} ({s['errors']} raised an error, {s['diverged']} diverged)",
+        f"- engine: {result.engine}",
+        "",
+        "## What was varied",
+        "",
+    ]
     for key, values in spec.grid.items():
         lines.append(f"- grid `{key}`: {', '.join(map(str, values))}")
     if spec.draws:
-        lines.append(f"- Monte Carlo, {spec.samples} samples, seed {spec.seed}"
-                     + (" at every grid point" if spec.grid else "") + ":")
+        lines.append(
+            f"- Monte Carlo, {spec.samples} samples, seed {spec.seed}"
+            + (" at every grid point" if spec.grid else "")
+            + ":"
+        )
         lines += [f"  - `{k}`: {d.text()}" for k, d in spec.draws.items()]
-    lines += ["", "## Pass rate", "", f"A case passes when: {spec.criteria.text()}.", "",
-              f"**{s['passed']} of {s['cases']} cases pass.** "
-              + _confidence_words(s, bool(spec.grid), bool(spec.sensitivity)), "",
-              "## Figures", ""]
+    lines += [
+        "",
+        "## Pass rate",
+        "",
+        f"A case passes when: {spec.criteria.text()}.",
+        "",
+        f"**{s['passed']} of {s['cases']} cases pass.** "
+        + _confidence_words(s, bool(spec.grid), bool(spec.sensitivity)),
+        "",
+        "## Figures",
+        "",
+    ]
     for name in figures:
         lines += figure_lines(name, figures)
-    lines += sensitivity_lines(result, out)             # (sensitivity: sobol only)
+    lines += sensitivity_lines(result, out)  # (sensitivity: sobol only)
     worst = worst_cases(result, min(10, len(result.rows)))
-    lines += ["## Worst cases", "", "Each re-runs alone: `ailc run " + folder_name + "/cases/<case>.yaml` "
-              "reproduces its row.", ""]
+    lines += [
+        "## Worst cases",
+        "",
+        "Each re-runs alone: `ailc run " + folder_name + "/cases/<case>.yaml` reproduces its row.",
+        "",
+    ]
     cols = ["case", *spec.keys, "rms_ratio", "max_ratio", "max_abs_u", "diverged", "pass"]
     lines += [markdown_table(cols + ["why"], [[r[c] for c in cols] + [_why(r)] for r in worst]), ""]
     t = result.timing
-    lines += ["Every case in `sweep.csv`; every number, the settings and the timings in `sweep.json` "
-              f"(wall {t.get('wall_s', math.nan):.3g} s for {t.get('cases_this_run', 0)} cases in this "
-              "run).", ""]
+    lines += [
+        "Every case in `sweep.csv`; every number, the settings and the timings in `sweep.json` "
+        f"(wall {t.get('wall_s', math.nan):.3g} s for {t.get('cases_this_run', 0)} cases in this "
+        "run).",
+        "",
+    ]
     lines += made_with(provenance(plant_simulators([spec.base.plant_type])))
     write_text(out / "sweep.md", "\n".join(lines))
     return s

@@ -27,8 +27,9 @@ def outcomes(result: SweepResult) -> dict[str, list[float]]:
     rows = result.rows
     out = {"learning ratio": [ratio_of(r) if math.isfinite(ratio_of(r)) else math.nan for r in rows]}
     if rows and "robustness" in rows[0]:
-        out["robustness"] = [float(r["robustness"]) if isinstance(r["robustness"], (int, float)) else math.nan
-                             for r in rows]
+        out["robustness"] = [
+            float(r["robustness"]) if isinstance(r["robustness"], (int, float)) else math.nan for r in rows
+        ]
     out["pass"] = [float(r["pass"] or 0) for r in rows]
     return out
 
@@ -38,8 +39,10 @@ def _figure(found: list[Indices]):
     fig, axes = subplots(len(ok), 1, figsize=(6.4, 2.4 * len(ok)))
     for ax, ind in zip(np.atleast_1d(axes), ok):
         x = np.arange(len(ind.keys))
-        for off, vals, conf, label in ((-0.18, ind.first, ind.first_conf, "first order"),
-                                       (0.18, ind.total, ind.total_conf, "total")):
+        for off, vals, conf, label in (
+            (-0.18, ind.first, ind.first_conf, "first order"),
+            (0.18, ind.total, ind.total_conf, "total"),
+        ):
             err = [c if math.isfinite(c) else 0.0 for c in conf]
             ax.bar(x + off, vals, 0.36, yerr=err, capsize=2, label=label)
         ax.set_xticks(x, [k.split(".")[-1] for k in ind.keys], fontsize=7)
@@ -57,23 +60,40 @@ def sensitivity_lines(result: SweepResult, out: Path) -> list[str]:
         return []
     keys = list(spec.draws)
     found = [sobol(name, vals, keys, spec.samples, spec.seed) for name, vals in outcomes(result).items()]
-    write_json(out / "sobol.json", finite_json({"samples": spec.samples, "seed": spec.seed, "keys": keys,
-                                                "outcomes": [i.to_json() for i in found]}))
-    lines = ["## Which uncertainty matters (Sobol' indices)", "",
-             f"Saltelli's design: N = {spec.samples} samples x ({len(keys)} keys + 2) = {len(result.rows)} "
-             "cases; first-order index: the share of the outcome's variance a key explains alone; total: "
-             "with all its interactions (+- the half-width of the 95% bootstrap interval; SALib). Numbers in "
-             "`sobol.json`.", ""]
+    write_json(
+        out / "sobol.json",
+        finite_json(
+            {
+                "samples": spec.samples,
+                "seed": spec.seed,
+                "keys": keys,
+                "outcomes": [i.to_json() for i in found],
+            }
+        ),
+    )
+    lines = [
+        "## Which uncertainty matters (Sobol' indices)",
+        "",
+        f"Saltelli's design: N = {spec.samples} samples x ({len(keys)} keys + 2) = {len(result.rows)} "
+        "cases; first-order index: the share of the outcome's variance a key explains alone; total: "
+        "with all its interactions (+- the half-width of the 95% bootstrap interval; SALib). Numbers in "
+        "`sobol.json`.",
+        "",
+    ]
     for ind in found:
         if ind.undetermined:
             lines += [f"- {ind.outcome}: undetermined ({ind.undetermined}).", ""]
             continue
-        rows = [[k, f"{fmt(f, 3)} +- {fmt(fc, 2)}", f"{fmt(t, 3)} +- {fmt(tc, 2)}"]
-                for k, f, fc, t, tc in sorted(zip(ind.keys, ind.first, ind.first_conf, ind.total,
-                                                  ind.total_conf), key=lambda z: -z[3])]
+        rows = [
+            [k, f"{fmt(f, 3)} +- {fmt(fc, 2)}", f"{fmt(t, 3)} +- {fmt(tc, 2)}"]
+            for k, f, fc, t, tc in sorted(
+                zip(ind.keys, ind.first, ind.first_conf, ind.total, ind.total_conf), key=lambda z: -z[3]
+            )
+        ]
         lines += [f"**{ind.outcome}**:", "", markdown_table(["key", "first order", "total"], rows), ""]
     if any(not i.undetermined for i in found):
-        figs = write_figures(out, [Figure("sweep_sobol.png", "Sobol' indices of each outcome",
-                                          lambda: _figure(found))])
+        figs = write_figures(
+            out, [Figure("sweep_sobol.png", "Sobol' indices of each outcome", lambda: _figure(found))]
+        )
         lines += figure_lines("sweep_sobol.png", figs)
     return lines

@@ -26,14 +26,27 @@ from ailc.core.errors import AILCError
 from ailc.core.registry import plant_class
 from ailc.plants.facts import Assumption3, MapTarget, TrimResult
 
-__all__ = ["TrimResult", "MapTarget", "Grid", "parse_grid", "default_grid", "grid_options",
-           "grid_from_options", "check_size", "GRID_MOST", "run_grid", "covering_box", "BOX_MARGIN"]
+__all__ = [
+    "TrimResult",
+    "MapTarget",
+    "Grid",
+    "parse_grid",
+    "default_grid",
+    "grid_options",
+    "grid_from_options",
+    "check_size",
+    "GRID_MOST",
+    "run_grid",
+    "covering_box",
+    "BOX_MARGIN",
+]
 
 #: the most grid points a map takes (each is one JSBSim load and trim, a few tens of ms; an
 #: envelope point also linearises)
 GRID_MOST = 2000
 #: the margin the covering Assumption-3 box leaves around the trimmed points' a1 and a3 (fraction)
 BOX_MARGIN = 0.10
+
 
 @dataclass(frozen=True)
 class Grid:
@@ -71,9 +84,12 @@ def default_grid(VT_mps: float, altitude_ft: float, floor_ft: float = 0.0) -> Gr
 
 def grid_options(speeds: str | None, altitudes: str | None) -> tuple[tuple | None, tuple | None]:
     """``--speeds`` (m/s) and ``--altitudes`` (ft) parsed (:func:`parse_grid`); None where not given."""
-    return (None if speeds is None else parse_grid(speeds, "--speeds", lo=1.0, hi=1000.0, unit="m/s"),
-            None if altitudes is None else parse_grid(altitudes, "--altitudes", lo=-1000.0, hi=100000.0,
-                                                      unit="ft"))
+    return (
+        None if speeds is None else parse_grid(speeds, "--speeds", lo=1.0, hi=1000.0, unit="m/s"),
+        None
+        if altitudes is None
+        else parse_grid(altitudes, "--altitudes", lo=-1000.0, hi=100000.0, unit="ft"),
+    )
 
 
 def grid_from_options(options: tuple[tuple | None, tuple | None], target: MapTarget) -> Grid:
@@ -91,21 +107,33 @@ def check_size(grid: Grid) -> None:
         raise AILCError(f"--speeds x --altitudes: {len(grid.points)} grid points; at most {GRID_MOST}")
 
 
-def _point_job(plant_type: str, cfg: dict, base_dir: str | None, VT: float, alt: float,
-               linearise: bool) -> TrimResult:
+def _point_job(
+    plant_type: str, cfg: dict, base_dir: str | None, VT: float, alt: float, linearise: bool
+) -> TrimResult:
     """One grid point, in a worker: the plant class's ``trim_condition`` (a TrimResult)."""
     cls = plant_class(plant_type)
-    return cls.trim_condition(cfg, VT, alt, base_dir=Path(base_dir) if base_dir else None,
-                              linearise=linearise)
+    return cls.trim_condition(
+        cfg, VT, alt, base_dir=Path(base_dir) if base_dir else None, linearise=linearise
+    )
 
 
-def run_grid(plant_type: str, cfg: dict, base_dir: str | None, grid: Grid, runner, *, linearise: bool = False,
-             progress=None) -> list[TrimResult]:
+def run_grid(
+    plant_type: str,
+    cfg: dict,
+    base_dir: str | None,
+    grid: Grid,
+    runner,
+    *,
+    linearise: bool = False,
+    progress=None,
+) -> list[TrimResult]:
     """Every grid point's :class:`TrimResult` (altitude-major, speed-minor order), one job per
     point on ``runner``; ``progress(done, total)`` after each finished point."""
     check_size(grid)
-    futures = {runner.submit(_point_job, plant_type, cfg, base_dir, v, h, linearise): i
-               for i, (v, h) in enumerate(grid.points)}
+    futures = {
+        runner.submit(_point_job, plant_type, cfg, base_dir, v, h, linearise): i
+        for i, (v, h) in enumerate(grid.points)
+    }
     out: list[TrimResult | None] = [None] * len(futures)
     for done, f in enumerate(runner.as_completed(futures), 1):
         out[futures[f]] = f.result()
@@ -124,6 +152,7 @@ def covering_box(results: list[TrimResult], margin: float = BOX_MARGIN) -> Assum
     a1 = [m.Lbar_a for m in models]
     a3 = [m.M_delta for m in models]
     if min(a1) <= 0 or min(a3) <= 0:
-        return Assumption3(min(a1), max(a1), min(a3), max(a3))      # Assumption 3 fails: say it as is
-    return Assumption3(min(a1) * (1 - margin), max(a1) * (1 + margin), min(a3) * (1 - margin),
-                       max(a3) * (1 + margin))
+        return Assumption3(min(a1), max(a1), min(a3), max(a3))  # Assumption 3 fails: say it as is
+    return Assumption3(
+        min(a1) * (1 - margin), max(a1) * (1 + margin), min(a3) * (1 - margin), max(a3) * (1 + margin)
+    )

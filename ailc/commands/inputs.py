@@ -1,0 +1,129 @@
+"""What the commands take, checked once for the command line and for Python alike: a scenario (a
+:class:`~ailc.scenario.file.Scenario`, a file, or a shipped scenario's name) with ``trials`` and
+dotted-key ``overrides``, the counts every command checks the same way (trials, workers), and
+where a command writes (:data:`AUTO`: the folder the command line writes by default).
+
+The messages are the command line's (``--trials: must be >= 1, got 0``): a keyword of a command's
+function is its option.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from ailc.core.catalog import find_scenario
+from ailc.core.errors import AILCError
+from ailc.core.schema import LIMITS
+from ailc.flying.store import read_marker
+from ailc.scenario.file import Scenario, load_scenario
+
+__all__ = [
+    "AUTO",
+    "load",
+    "load_file",
+    "scenario_of",
+    "check_trials",
+    "check_workers",
+    "with_trials",
+    "output_folder",
+]
+
+
+class _Auto:
+    """The type of :data:`AUTO`."""
+
+    _instance = None
+
+    def __new__(cls):
+        if cls._instance is None:
+            cls._instance = super().__new__(cls)
+        return cls._instance
+
+    def __repr__(self) -> str:
+        return "ailc.AUTO"
+
+
+#: ``out=AUTO``: the folder the command line writes by default (a scenario's ``output`` key for
+#: ``run``, ``runs/<command>_<name>`` for the others)
+AUTO = _Auto()
+
+
+def check_trials(trials: int) -> None:
+    """``--trials``: a count of trials within the limit."""
+    lim = LIMITS["trials"]
+    if isinstance(trials, bool) or not isinstance(trials, int):
+        raise AILCError(f"--trials: a whole number of trials, got {trials!r}")
+    if trials < 1:
+        raise AILCError(f"--trials: must be >= 1, got {trials}")
+    if trials > lim.most:
+        raise AILCError(f"--trials: must be <= {lim.most:g}, got {trials} ({lim.why})")
+
+
+def check_workers(workers: int | None) -> None:
+    """``--workers``: at least one."""
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)):
+        raise AILCError(f"--workers: a whole number of processes, got {workers!r}")
+    if workers is not None and workers < 1:
+        raise AILCError(f"--workers: must be >= 1, got {workers}")
+
+
+def with_trials(scenario: Scenario, trials: int | None) -> Scenario:
+    """The scenario with ``--trials`` applied (if given)."""
+    if trials is None:
+        return scenario
+    check_trials(trials)
+    return scenario.with_overrides({"trials": trials})
+
+
+def load_file(path: Path) -> Scenario:
+    """The scenario file ``path``; a run folder's own ``scenario.yaml`` is read with the
+    original's folder, as ``--resume`` reads it."""
+    base = None
+    if path.name == "scenario.yaml":
+        try:
+            marker = read_marker(path.parent) or {}
+        except AILCError:
+            marker = {}
+        if marker.get("kind") == "run" and isinstance(marker.get("base_dir"), str):
+            base = Path(marker["base_dir"])
+    return load_scenario(path, base)
+
+
+def load(
+    scenario: Scenario | str | Path, *, trials: int | None = None, overrides: dict[str, Any] | None = None
+) -> Scenario:
+    """A scenario: a :class:`Scenario` as it is, a file, or the name of a shipped scenario
+    (``ailc list``), with ``overrides`` (dotted keys: ``{"plant.params.M_delta": 2.0}``) and then
+    ``trials`` applied and validated."""
+    if overrides is not None and not isinstance(overrides, dict):
+        raise AILCError(f"overrides: a mapping of dotted keys to values, got {type(overrides).__name__}")
+    s = scenario if isinstance(scenario, Scenario) else load_file(find_scenario(str(scenario)))
+    if overrides:
+        s = s.with_overrides(dict(overrides))
+    return with_trials(s, trials)
+
+
+def scenario_of(
+    scenario: Scenario | str | Path, trials: int | None = None, overrides: dict[str, Any] | None = None
+) -> tuple[Scenario, bytes | None]:
+    """(:func:`load`'s scenario, the bytes of the file it was read from) for a command that copies
+    its scenario file into its folder: the file's own bytes when it is read from a file without
+    overrides (``trials`` go to the folder's marker), else None (the folder then holds the
+    normalised mapping, which reads the same from any folder)."""
+    s = load(scenario, trials=trials, overrides=overrides)
+    if isinstance(scenario, Scenario) or overrides:
+        return s, None
+    return s, Path(s.source).read_bytes()
+
+
+def output_folder(out: str | Path | None, default: str | Path) -> Path | None:
+    """Where a command writes: ``out`` as given, ``default`` for :data:`AUTO`, None (in memory) for
+    None; an empty path is refused."""
+    if out is None:
+        return None
+    if out is AUTO:
+        return Path(default)
+    if not str(out).strip():
+        raise AILCError("--out: must not be empty")
+    return Path(out)
