@@ -10,8 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from ailc.commands.explain import explain as explain_mod
-from ailc.commands.explain.explain import Outcome
+from ailc.commands.explain.explain import TWIN, TWIN_CLIPPED, Outcome, _finding
 from ailc.controllers import ailc_findings
 from ailc.controllers.ailc_config import AILCConfig
 from ailc.core.findings import RULES, THRESHOLDS, LearningBar
@@ -374,7 +373,7 @@ AS_WAS = Outcome("as it was", "", None, False, "diverges (as recorded)")
 
 
 def _cause(outcomes, **kw):
-    return explain_mod._finding(3, "diverged", [AS_WAS, *outcomes], **kw)
+    return _finding(3, "diverged", [AS_WAS, *outcomes], **kw)
 
 
 CASES += [
@@ -436,32 +435,28 @@ CASES += [
     ),
     (
         "cause undetermined: not flown",
-        lambda: explain_mod._finding(12, "diverged", [], flown=False, not_flown="it needs 13 trials"),
+        lambda: _finding(12, "diverged", [], flown=False, not_flown="it needs 13 trials"),
         "undetermined",
         ["it needs 13 trials"],
         [],
     ),
     (
         "cause yes: the twin flies unclipped, not within the limits",
-        lambda: _cause(
-            [_o(explain_mod.TWIN, True, broad=True), _o(explain_mod.TWIN_CLIPPED, False, broad=True)]
-        ),
+        lambda: _cause([_o(TWIN, True, broad=True), _o(TWIN_CLIPPED, False, broad=True)]),
         "yes",
         ["its cause is the elevator's limits"],
         [],
     ),
     (
         "cause yes: the twin within the limits flies too: the aircraft",
-        lambda: _cause(
-            [_o(explain_mod.TWIN, True, broad=True), _o(explain_mod.TWIN_CLIPPED, True, broad=True)]
-        ),
+        lambda: _cause([_o(TWIN, True, broad=True), _o(TWIN_CLIPPED, True, broad=True)]),
         "yes",
-        [f"its cause is what {explain_mod.TWIN} removes"],
+        [f"its cause is what {TWIN} removes"],
         ["limits ("],
     ),
     (
         "cause n/a",
-        lambda: explain_mod._finding(None, "no trial diverged and the learning bar is met", []),
+        lambda: _finding(None, "no trial diverged and the learning bar is met", []),
         "n/a",
         ["Nothing to explain"],
         [],

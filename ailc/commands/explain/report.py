@@ -11,21 +11,29 @@ from ailc.core.fileio import write_json, write_text
 from ailc.flying.results import finite_json
 from ailc.reports.markdown import markdown_table
 
-__all__ = ["write_explain_report", "headline"]
+__all__ = ["write_explain_report", "explain_json", "headline"]
 
 
 def _saves(v: bool | None) -> str:
     return "-" if v is None else "yes" if v else "no"
 
 
-def write_explain_report(e: Explanation, out: Path, run_dir: str, scenario: str) -> str:
-    """Write ``explain.md`` and ``explain.json`` into ``out``; returns the finding's first sentence
-    (the command's one line)."""
+def explain_json(e: Explanation, run_dir: str | None, scenario: str) -> dict:
+    """explain.json's content: the run folder (None: a campaign in memory), the scenario's name and
+    the explanation (strict JSON: NaN as None)."""
+    return finite_json({"run": run_dir, "scenario": scenario, **e.to_json()})
+
+
+def write_explain_report(e: Explanation, out: Path, run_dir: str | None, scenario: str) -> str:
+    """Write ``explain.md`` and ``explain.json`` into ``out`` (``run_dir``: the run folder explained,
+    None for a campaign in memory); returns the finding's first sentence (the command's one line)."""
     f = e.finding
     lines = [
         f"# Why trial {e.k} failed" if e.k else "# Nothing to explain",
         "",
-        f"Run folder `{run_dir}` (scenario `{scenario}`).",
+        f"Run folder `{run_dir}` (scenario `{scenario}`)."
+        if run_dir is not None
+        else f"A campaign in memory (scenario `{scenario}`).",
         "",
         f"**{f.verdict.upper()}**: {f.text}",
         "",
@@ -51,7 +59,7 @@ def write_explain_report(e: Explanation, out: Path, run_dir: str, scenario: str)
         ]
     lines += ["## The rule", "", CAUSE.statement + ".", ""]
     write_text(Path(out) / "explain.md", "\n".join(lines))
-    write_json(Path(out) / "explain.json", finite_json({"run": run_dir, "scenario": scenario, **e.to_json()}))
+    write_json(Path(out) / "explain.json", explain_json(e, run_dir, scenario))
     return headline(e)
 
 

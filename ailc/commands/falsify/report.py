@@ -17,14 +17,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ailc.commands.falsify.search import WORST, FalsifyResult, summary
+from ailc.commands.falsify.search import WORST, Search, summary
 from ailc.core.catalog import display
 from ailc.core.fileio import write_text
 from ailc.core.units import fmt
 from ailc.reports.figures import Figure, grid, subplots, write_figures
 from ailc.reports.markdown import figure_lines, markdown_table
 
-__all__ = ["write_falsify_report", "influence"]
+__all__ = ["write_falsify_report", "falsify_figures", "influence"]
 
 
 def _rob(r) -> float:
@@ -36,7 +36,7 @@ def _numeric(values) -> bool:
     return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
 
 
-def influence(result: FalsifyResult) -> list[tuple[str, float]]:
+def influence(result: Search) -> list[tuple[str, float]]:
     """(key, |Spearman rho| of key and robustness), most influential first (module docstring)."""
     import scipy.stats  # deferred (scipy): a report only
 
@@ -54,7 +54,7 @@ def influence(result: FalsifyResult) -> list[tuple[str, float]]:
     return sorted(out, key=lambda kv: -kv[1])
 
 
-def _progress_figure(result: FalsifyResult):
+def _progress_figure(result: Search):
     fig, ax = subplots(figsize=(6.4, 3.6))
     for method, colour in (("optimizer", "C0"), ("random", "C1")):
         rows = result.of(method)
@@ -74,7 +74,7 @@ def _progress_figure(result: FalsifyResult):
     return fig
 
 
-def _boundary_figure(result: FalsifyResult, keys: list[str]):
+def _boundary_figure(result: Search, keys: list[str]):
     rows = [r for r in result.rows if math.isfinite(_rob(r))]
     y = np.array([_rob(r) for r in rows])
     fig, ax = subplots(figsize=(6.4, 4.2))
@@ -105,7 +105,7 @@ def _boundary_figure(result: FalsifyResult, keys: list[str]):
     return fig
 
 
-def _figures(result: FalsifyResult, top: list[str]) -> list[Figure]:
+def _figures(result: Search, top: list[str]) -> list[Figure]:
     figs = [
         Figure(
             "falsify_progress.png",
@@ -126,7 +126,13 @@ def _figures(result: FalsifyResult, top: list[str]) -> list[Figure]:
     return figs
 
 
-def _worst_lines(result: FalsifyResult, folder: str, worst_run: dict | None) -> list[str]:
+def falsify_figures(result: Search) -> list[Figure]:
+    """The report's figures: robustness against evaluations, and the failure boundary over the
+    most influential keys (when one has an influence)."""
+    return _figures(result, [k for k, _ in influence(result)[:2]])
+
+
+def _worst_lines(result: Search, folder: str, worst_run: dict | None) -> list[str]:
     w = result.worst
     if w is None:
         return [
@@ -181,7 +187,7 @@ def _worst_lines(result: FalsifyResult, folder: str, worst_run: dict | None) -> 
     return lines
 
 
-def _comparison_lines(result: FalsifyResult) -> list[str]:
+def _comparison_lines(result: Search) -> list[str]:
     s = summary(result)
     rows = []
     for m in ("optimizer", "random"):
@@ -232,7 +238,7 @@ def _comparison_lines(result: FalsifyResult) -> list[str]:
     return lines
 
 
-def write_falsify_report(result: FalsifyResult, out: Path, folder: str, worst_run: dict | None) -> dict:
+def write_falsify_report(result: Search, out: Path, folder: str, worst_run: dict | None) -> dict:
     """Write falsify.md and its figures into ``out``; ``worst_run``: the worst case's run folder's
     requirements (its summary.json's), when it was flown again. Returns the summary."""
     spec = result.spec

@@ -10,7 +10,10 @@ run`` on it reproduces its row; e: the optimiser's, r: random sampling's) and
 as it finishes). ``--resume`` runs the search again from the start with the same seed and
 takes every evaluation already recorded instead of flying it (the optimiser is
 deterministic given its seed and the values it was told, so it asks for the same points;
-a recorded point that differs is refused): a killed search ends with the same bytes.
+a recorded point that differs is refused): a killed search ends with the same bytes. A
+search without a folder (``out`` None) keeps its evaluations in memory only (no case file is
+written; a case's campaign is told its file as ``cases/eNNNN.yaml``); :func:`write_cases`
+writes the same case files afterwards.
 
 The budget counts the optimiser's campaigns; differential evolution is stopped within the
 generation that reaches it. A case that raises is retried once, then recorded with its
@@ -29,23 +32,31 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ailc.batch.case import ROW_COLUMNS, run_case
+from ailc.batch.case import ROW_COLUMNS, run_case, scenario_of
 from ailc.batch.cases import PassCriteria
 from ailc.batch.optimise import minimise_within
 from ailc.commands.falsify.spec import FalsifySpec, parse_falsification
 from ailc.core.errors import AILCError
 from ailc.core.fileio import write_csv, write_json, write_text
-from ailc.flying.results import finite_json
+from ailc.flying.campaign import run_campaign
+from ailc.flying.results import CampaignResult, finite_json
 from ailc.scenario.requirements import row_columns
 
 __all__ = [
     "PLAN",
     "CASES",
-    "FalsifyResult",
+    "Search",
+    "Plan",
     "start_falsification",
     "load_plan",
     "run_search",
     "columns",
+    "case_path",
+    "case_text",
+    "write_cases",
+    "write_results",
+    "falsify_json",
+    "fly_campaign",
     "WORST",
 ]
 
@@ -59,8 +70,10 @@ _KEPT = ["trials_run", "rms_ratio", "max_ratio", "max_abs_u", "diverged", "reaso
 
 
 @dataclass
-class FalsifyResult:
-    """Every evaluation's row (the optimiser's, then random sampling's, each in the order asked)."""
+class Search:
+    """Every evaluation's row (the optimiser's, then random sampling's, each in the order asked;
+    the columns of :func:`columns` and ``x``, its unit-cube point), the runner's ``engine``, why the
+    optimiser stopped and the search's ``timing`` (wall s, campaigns flown, per minute)."""
 
     spec: FalsifySpec
     rows: list[dict]
@@ -103,8 +116,18 @@ def start_falsification(spec: FalsifySpec, out: Path, text: str, options: dict) 
     )
 
 
-def load_plan(out: Path) -> tuple[FalsifySpec, dict]:
-    """The spec and options of falsification folder ``out`` (for ``--resume``)."""
+@dataclass(frozen=True)
+class Plan:
+    """What a falsification folder's plan holds: the spec, the file's text and the options given
+    (``trials``, ``budget``, ``compare``: None when not given)."""
+
+    spec: FalsifySpec
+    text: str
+    options: dict
+
+
+def load_plan(out: Path) -> Plan:
+    """The plan of falsification folder ``out`` (for ``--resume``)."""
     path = out / PLAN
     if not path.is_file():
         raise AILCError(f"{out}: not a falsification folder (no {PLAN})")
@@ -114,13 +137,15 @@ def load_plan(out: Path) -> tuple[FalsifySpec, dict]:
         options = dict(plan["options"])
     except (ValueError, KeyError, TypeError, yaml.YAMLError) as err:
         raise AILCError(f"{path}: damaged ({err}); start the falsification again in a new folder") from None
-    return parse_falsification(raw, plan["source"], Path(plan["base_dir"]), **options), options
+    spec = parse_falsification(raw, plan["source"], Path(plan["base_dir"]), **options)
+    return Plan(spec, plan["text"], options)
 
 
 class _Evaluator:
-    """Evaluations as cases on the runner; recorded ones taken from the folder."""
+    """Evaluations as cases on the runner; recorded ones taken from the folder ``out`` (None: in
+    memory, nothing recorded)."""
 
-    def __init__(self, spec: FalsifySpec, out: Path, runner, progress):
+    def __init__(self, spec: FalsifySpec, out: Path | None, runner, progress):
         self.spec, self.out, self.runner, self.progress = spec, out, runner, progress
         self.rows: list[dict] = []
         self.base_dir = str(spec.base.base_dir) if spec.base.base_dir else None
@@ -162,8 +187,9 @@ class _Evaluator:
 
     def _submit(self, eid: str, x):
         scenario = self.spec.base.with_overrides(self.spec.values(x))
-        path = self.out / CASES / f"{eid}.yaml"
-        write_text(path, yaml.safe_dump(scenario.data, sort_keys=False))
+        path = case_path(self.out, eid)
+        if self.out is not None:
+            write_text(path, yaml.safe_dump(scenario.data, sort_keys=False))
         return self.runner.submit(run_case, scenario.data, str(path), self.base_dir, CRITERIA, None)
 
     def _record(self, eid: str, x, method: str, batch: int, case: dict) -> dict:
@@ -175,10 +201,13 @@ class _Evaluator:
             **{c: case.get(c, "") for c in [*row_columns(self.spec.base.requirements), "pass", *_KEPT]},
             "x": [float(v) for v in x],
         }
-        write_json(self.out / CASES / f"{eid}.json", finite_json(row))
+        if self.out is not None:
+            write_json(self.out / CASES / f"{eid}.json", finite_json(row))
         return _restore(row)
 
     def _recorded(self, eid: str, x) -> dict | None:
+        if self.out is None:
+            return None
         p = self.out / CASES / f"{eid}.json"
         if not p.is_file():
             return None
@@ -193,6 +222,32 @@ class _Evaluator:
                 "of scipy or of the file?); start the falsification again in a new folder"
             )
         return _restore(row)
+
+
+def case_path(out: Path | None, eid: str) -> Path:
+    """Evaluation ``eid``'s scenario file in folder ``out`` (None, in memory: relative to the
+    folder it would be saved into; its campaign reads it only as its name)."""
+    return (out if out is not None else Path()) / CASES / f"{eid}.yaml"
+
+
+def case_text(spec: FalsifySpec, x) -> str:
+    """The scenario file of the evaluation at unit-cube point ``x``, as ``cases/`` holds it."""
+    return yaml.safe_dump(spec.base.with_overrides(spec.values(x)).data, sort_keys=False)
+
+
+def write_cases(search: Search, out: Path) -> None:
+    """Write every evaluation's ``cases/`` files (its scenario and its record) into ``out``, as a
+    search into that folder records them."""
+    for row in search.rows:
+        eid = row["eval"]
+        write_text(out / CASES / f"{eid}.yaml", case_text(search.spec, row["x"]))
+        write_json(out / CASES / f"{eid}.json", finite_json(row))
+
+
+def fly_campaign(raw: dict, source: str, base_dir: str | None) -> CampaignResult:
+    """A job on the runner: the campaign of a case's scenario mapping (``source`` its file's name,
+    relative paths read from ``base_dir``), in memory, as a run folder of it would hold it."""
+    return run_campaign(scenario_of(raw, source, base_dir))
 
 
 def _restore(row: dict) -> dict:
@@ -229,8 +284,9 @@ def _optimise(spec: FalsifySpec, ev: _Evaluator) -> str:
     return f"the population converged ({res.message}) after {len(ev.rows)} campaigns"
 
 
-def run_search(spec: FalsifySpec, out: Path, runner, progress=None) -> FalsifyResult:
-    """The optimiser, then (``spec.compare == "random"``) random sampling; every evaluation's row."""
+def run_search(spec: FalsifySpec, out: Path | None, runner, progress=None) -> Search:
+    """The optimiser, then (``spec.compare == "random"``) random sampling; every evaluation's row,
+    each recorded into the folder ``out`` as it finishes (None: kept in memory only)."""
     t0 = time.perf_counter()
     ev = _Evaluator(spec, out, runner, progress)
     stop = _optimise(spec, ev)
@@ -238,7 +294,7 @@ def run_search(spec: FalsifySpec, out: Path, runner, progress=None) -> FalsifyRe
         rng = np.random.default_rng([spec.optimizer.seed, 1])
         ev.batch("random", "r", rng.random((spec.budget, len(spec.boxes))), 0)
     wall = time.perf_counter() - t0
-    return FalsifyResult(
+    return Search(
         spec,
         ev.rows,
         runner.engine,
@@ -272,32 +328,32 @@ class SearchProgress:
         sys.stderr.flush()
 
 
-def write_results(result: FalsifyResult, out: Path) -> None:
+def falsify_json(result: Search) -> dict:
+    """falsify.json's content (before NaN becomes null): the search, every row and the summary."""
+    return {
+        "tool": "ailc",
+        "kind": "falsify",
+        "name": result.spec.name,
+        "source": result.spec.source,
+        "base": result.spec.base.source,
+        "trials": result.spec.base.trials,
+        "budget": result.spec.budget,
+        "optimizer": result.spec.optimizer.text(),
+        "compare": result.spec.compare,
+        "stop": result.stop,
+        "keys": {b.key: b.text() for b in result.spec.boxes},
+        "columns": columns(result.spec),
+        "rows": result.rows,
+        "summary": summary(result),
+    }
+
+
+def write_results(result: Search, out: Path) -> None:
     """falsify.csv and falsify.json (byte-identical for equal searches: no timings; those go to
-    timing.json), cases/worst.yaml."""
+    timing.json), cases/worst.yaml (a copy of the worst evaluation's, in ``out`` already)."""
     cols = columns(result.spec)
     write_csv(out / "falsify.csv", cols, [[r.get(c, "") for c in cols] for r in result.rows])
-    write_json(
-        out / "falsify.json",
-        finite_json(
-            {
-                "tool": "ailc",
-                "kind": "falsify",
-                "name": result.spec.name,
-                "source": result.spec.source,
-                "base": result.spec.base.source,
-                "trials": result.spec.base.trials,
-                "budget": result.spec.budget,
-                "optimizer": result.spec.optimizer.text(),
-                "compare": result.spec.compare,
-                "stop": result.stop,
-                "keys": {b.key: b.text() for b in result.spec.boxes},
-                "columns": cols,
-                "rows": result.rows,
-                "summary": summary(result),
-            }
-        ),
-    )
+    write_json(out / "falsify.json", finite_json(falsify_json(result)))
     write_json(out / "timing.json", finite_json({"engine": result.engine, **result.timing}))
     w = result.worst
     if w is not None:
@@ -309,7 +365,7 @@ def first_violation(rows: list[dict]) -> int | None:
     return next((i + 1 for i, r in enumerate(rows) if _rob(r) < 0), None)
 
 
-def summary(result: FalsifyResult) -> dict:
+def summary(result: Search) -> dict:
     """The worst case, and per method: evaluations, the first violation, the lowest robustness."""
     w = result.worst
     out = {
