@@ -1,17 +1,23 @@
 """Causes found by flying again (ailc.explain): ailc run names the cause of the printed design's
 trial-2 divergence (the growth of 1/Delta_k) from a re-flight, within its budget or not at all;
 ailc explain RUN agrees, writes its own folder and leaves the run folder as it was; a run that did
-not fail has nothing to explain; the budget chooses the narrow suspects first."""
+not fail has nothing to explain; the budget chooses the narrow suspects first. ``ailc.explain`` of a
+campaign in memory is the explanation of its saved folder, and into a folder it writes the
+command's bytes."""
 
 from __future__ import annotations
 
 import json
+import shutil
+from pathlib import Path
 
 import pytest
 from conftest import assert_findings_follow_their_rules
 
+import ailc
 from ailc.cli import main
 from ailc.commands.explain.explain import cost, within
+from ailc.core.errors import AILCError
 from ailc.core.findings import Experiment
 
 HELD = "1/Delta_k held at trial k-1's"
@@ -85,3 +91,47 @@ def test_a_run_that_did_not_fail_has_nothing_to_explain(small, tmp_path):
     assert _cause(tmp_path / "ok") is None  # nothing failed: no search, no finding
     assert main(["explain", str(tmp_path / "ok"), "--out", str(tmp_path / "why"), "--quiet"]) == 0
     assert json.loads((tmp_path / "why" / "explain.json").read_text())["finding"]["verdict"] == "n/a"
+
+
+def test_explain_of_a_run_in_memory_is_explain_of_its_folder(tmp_path, monkeypatch, capsys, no_figures):
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    r = ailc.run("paper", trials=3, overrides={"time.T": 1.0})  # trial 2 diverges (cheap: 1 s trials)
+    e = ailc.explain(r, workers=1, progress=True)
+    assert "explain: re-flight 1/" in capsys.readouterr().err
+    assert list(work.iterdir()) == [] and e.folder is None and e.run is None and e.exit_code == 0
+    assert e.trial == 2 and e.finding.verdict == "yes" and e.finding.numbers["saved_by"] == [HELD]
+    assert e.headline.startswith("trial 2 diverged; its cause: the robust gain")
+    assert list(e.to_pandas().index) == [o.name for o in e.explanation.outcomes]
+    # its saved folder explained: the same explanation; a RunResult with a folder names it
+    saved = r.save(tmp_path / "run")
+    d = ailc.explain(tmp_path / "run", workers=1)
+    assert d.explanation.to_json() == e.explanation.to_json() and d.run == str(tmp_path / "run")
+    a, b = e.summary(), d.summary()
+    assert a.pop("run") is None and b.pop("run") == str(tmp_path / "run") and a == b
+    # into a folder: the function's (of the in-memory campaign) and the command's are the same bytes
+    api = ailc.explain(saved, workers=1, out=tmp_path / "api")
+    assert main(["explain", str(tmp_path / "run"), "--out", str(tmp_path / "cli"), "--workers", "1"]) == 0
+    assert capsys.readouterr().out == f"{tmp_path / 'cli'}/explain.md: {e.headline}\n"
+    for name in ("explain.json", "explain.md", "run.json"):
+        assert (tmp_path / "api" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    assert api.folder == tmp_path / "api" and api.summary() == d.summary()
+    # a campaign in memory, into the default folder: runs/explain_<scenario name>
+    auto = ailc.explain(r, workers=1, out=ailc.AUTO)
+    assert auto.folder == Path("runs/explain_paper") and auto.summary()["run"] is None
+    assert "A campaign in memory (scenario `paper`)" in (work / "runs/explain_paper/explain.md").read_text()
+
+
+def test_explain_bad_input_is_the_commands_one_line_error(paper_run, tmp_path, capsys):
+    with pytest.raises(AILCError) as err:
+        ailc.explain(paper_run, trial=0)
+    assert str(err.value) == "--trial: a trial number >= 1, got 0"
+    assert main(["explain", str(paper_run), "--trial", "0", "--out", str(tmp_path / "t0")]) == 2
+    assert capsys.readouterr().err == "--trial: a trial number >= 1, got 0\n"
+    unfinished = tmp_path / "unfinished"
+    shutil.copytree(paper_run, unfinished)
+    (unfinished / "summary.json").unlink()
+    with pytest.raises(AILCError, match="the campaign has not finished .* ailc run --resume"):
+        ailc.explain(unfinished, out=tmp_path / "u")
+    assert not (tmp_path / "t0").exists() and not (tmp_path / "u").exists()

@@ -1,7 +1,8 @@
 """ailc falsify on the reduced model (cheap: 2 trials of 0.5 s per campaign): every evaluation
 recorded, a killed search resumed ends with the same bytes, cases/worst.yaml reproduces the
 reported robustness to 1e-12 under ailc run, bad files are one line naming the file and key,
-and the shipped falsification files validate."""
+and the shipped falsification files validate. ``ailc.falsify`` in memory writes nothing, and
+saved gives the folder the function and the command fly into, byte for byte."""
 
 import copy
 import json
@@ -10,8 +11,10 @@ import pytest
 import yaml
 from conftest import write_yaml
 
+import ailc
 from ailc.cli import main
 from ailc.commands.falsify import search
+from ailc.core.errors import AILCError
 
 
 @pytest.fixture
@@ -136,3 +139,71 @@ def test_the_shipped_falsification_files_validate():
     for name in shipped("falsify"):
         spec = load_falsification(find_falsification(name))
         assert spec.base.requirements and spec.compare == "random" and spec.budget >= 30
+
+
+def _folder_bytes(folder):
+    """Every file of a falsification folder that equal searches give byte for byte: falsify.csv and
+    .json, the plan, cases/ (scenarios and records) and the worst case's run folder's results."""
+    worst = folder / "worst"
+    names = ["falsify_plan.json", "worst/trials.csv", "worst/checkpoint.npz", "worst/scenario.yaml"]
+    names += [f"worst/traces/{p.name}" for p in sorted((worst / "traces").glob("*.npz"))]
+    return (
+        _bytes(folder)
+        | {n: (folder / n).read_bytes() for n in names}
+        | {p.relative_to(folder).as_posix(): p.read_bytes() for p in (folder / "cases").glob("*.yaml")}
+    )
+
+
+def test_falsify_in_memory_writes_nothing_and_saved_is_the_folder_flown_into(
+    fals, tmp_path, monkeypatch, capsys
+):
+    monkeypatch.setattr("ailc.reports.run.write_figures", lambda run_dir, figures: {})  # (not compared)
+    monkeypatch.setattr("ailc.commands.falsify.report.write_figures", lambda out, figures: {})
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    r = ailc.falsify(fals, budget=4, workers=1)
+    assert list(work.iterdir()) == [] and r.folder is None and r.paths == {}
+    assert r.worst_run is not None and r.worst_run.folder is None and r.exit_code == 0
+    ev = r.evaluations
+    assert [e.id for e in ev] == [f"e{i:04d}" for i in range(1, 5)] + [f"r{i:04d}" for i in range(1, 5)]
+    assert r.worst == min(ev, key=lambda e: e.robustness) and r.worst.values.keys() == {*r.spec.keys}
+    assert r.optimizer.evaluations == r.random.evaluations == 4
+    assert r.worst_requirements["robustness"] == r.worst.robustness
+    assert r.headline.startswith(f"worst robustness {r.worst.robustness:.6g} at {r.worst.id}")
+    assert list(r.to_pandas().index) == [e.id for e in ev]
+    # saved from memory, and flown into the folder by the command: the same bytes
+    saved = r.save(tmp_path / "saved")
+    capsys.readouterr()
+    assert (
+        main(["falsify", str(fals), "--budget", "4", "--out", str(tmp_path / "cli"), "--workers", "1"]) == 0
+    )
+    assert capsys.readouterr().out == f"{tmp_path / 'cli'}/falsify.md: {r.headline}\n"
+    assert _folder_bytes(tmp_path / "saved") == _folder_bytes(tmp_path / "cli")
+    assert r.summary() == saved.summary() == json.loads((tmp_path / "cli" / "falsify.json").read_text())
+    # a folder saved from memory resumes as the command's does: every evaluation recorded, none flown
+    again = ailc.falsify(resume=tmp_path / "saved", workers=1)
+    assert again.search.timing["campaigns_this_run"] == 0 and again.folder == tmp_path / "saved"
+    assert again.worst_run.folder == tmp_path / "saved" / "worst"
+    assert again.worst_requirements == r.worst_requirements and again.headline == r.headline
+    assert _folder_bytes(tmp_path / "saved") == _folder_bytes(tmp_path / "cli")
+    assert list(work.iterdir()) == []
+
+
+def test_falsify_bad_options_are_the_commands_one_line_errors(fals, tmp_path, capsys):
+    for kw, words in [
+        ({"budget": 0}, "--budget: a number of campaigns >= 1, got 0"),
+        ({"trials": 0}, "--trials: must be >= 1, got 0"),
+        ({"workers": 0}, "--workers: must be >= 1, got 0"),
+    ]:
+        with pytest.raises(AILCError) as err:
+            ailc.falsify(fals, out=tmp_path / "x", **kw)
+        assert str(err.value) == words
+        option = next(iter(kw))
+        assert main(["falsify", str(fals), f"--{option}", "0", "--out", str(tmp_path / "x")]) == 2
+        assert capsys.readouterr().err == words + "\n"
+    with pytest.raises(AILCError, match="takes no file, --out, --trials, --budget or --compare"):
+        ailc.falsify(fals, resume=tmp_path)
+    with pytest.raises(AILCError, match="give a falsification FILE"):
+        ailc.falsify()
+    assert not (tmp_path / "x").exists()
