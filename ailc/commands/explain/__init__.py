@@ -69,7 +69,9 @@ class ExplainResult(CommandResult):
     @property
     def finding(self) -> Finding:
         """The cause finding (verdict yes, undetermined or n/a; :data:`~.explain.CAUSE`)."""
-        return self.explanation.finding
+        found = self.explanation.finding
+        assert found is not None  # (every explanation is judged)
+        return found
 
     @property
     def trial(self) -> int | None:
@@ -146,15 +148,16 @@ def explain(
     check_workers(workers)
     if trial is not None and (isinstance(trial, bool) or not isinstance(trial, int) or trial < 1):
         raise AILCError(f"--trial: a trial number >= 1, got {trial}")
+    where: str | None
     if isinstance(run, (str, os.PathLike)):
         run_dir = Path(run)
         scenario, campaign = _read(run_dir)
         where, again = str(run_dir), f"ailc explain {run}"
     elif hasattr(run, "campaign") and hasattr(run, "scenario"):
         scenario, campaign = run.scenario, run.campaign
-        folder = getattr(run, "folder", None)
-        where = None if folder is None else str(folder)
-        again = "" if folder is None else f"ailc explain {folder}"
+        run_folder = getattr(run, "folder", None)
+        where = None if run_folder is None else str(run_folder)
+        again = "" if run_folder is None else f"ailc explain {run_folder}"
     else:
         raise AILCError(f"ailc explain: a run folder or a RunResult, got {type(run).__name__}")
     default = f"runs/explain_{Path(where).resolve().name if where is not None else scenario.name}"

@@ -224,11 +224,11 @@ class FalsifyResult(CommandResult):
         write_cases(self.search, staging)
         write_results(self.search, staging)
         requirements = None
-        if self.worst_run is not None:
-            eid = self.search.worst["eval"]
+        w = self.search.worst
+        if self.worst_run is not None and w is not None:
             base_dir = str(self.spec.base.base_dir) if self.spec.base.base_dir else None
-            raw = yaml.safe_load(case_text(self.spec, self.search.worst["x"]))
-            scenario = scenario_of(raw, str(case_path(folder, eid)), base_dir)
+            raw = yaml.safe_load(case_text(self.spec, w["x"]))
+            scenario = scenario_of(raw, str(case_path(folder, w["eval"])), base_dir)
             dataclasses.replace(self.worst_run, scenario=scenario, text=None)._write(staging / "worst")
             requirements = self.worst_requirements
         write_falsify_report(self.search, staging, str(folder), requirements)
