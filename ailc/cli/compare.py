@@ -1,10 +1,11 @@
-"""``ailc compare SCENARIO``: a JSBSim scenario and its identified reduced-model twin, one report."""
+"""``ailc compare SCENARIO``: :func:`ailc.compare` into a compare folder (a JSBSim scenario and its
+identified reduced-model twin, one report)."""
 
 from __future__ import annotations
 
-from ailc.cli.common import add_strict, into_folder, load, out_arg, summary_status, with_trials
-from ailc.commands.compare.compare import check_compare_scenario, run_compare
-from ailc.core.catalog import find_scenario
+from ailc.cli.common import add_strict
+from ailc.commands.compare import compare
+from ailc.commands.inputs import AUTO
 
 __all__ = ["add_arguments", "main"]
 
@@ -18,15 +19,9 @@ def add_arguments(p, name: str) -> None:
 
 
 def main(args) -> int:
-    scenario = load(find_scenario(args.scenario))
-    check_compare_scenario(scenario)
-    scenario = with_trials(scenario, args.trials)
-    out = out_arg(args.out, f"runs/compare_{scenario.name}")
-    summary = into_folder(
-        out,
-        "compare",
-        lambda d: run_compare(scenario, d, quiet=args.quiet),
-        f"ailc compare {args.scenario}",
-        scenario=scenario,
-    )
-    return summary_status(summary, out / "compare.md", args)
+    # --out is checked (not empty) after the scenario, as ever: compare's function checks it
+    out = AUTO if args.out is None else args.out
+    result = compare(args.scenario, trials=args.trials, out=out, progress=not args.quiet)
+    if not args.quiet:
+        print(f"{result.paths['document']}: {result.headline}")
+    return result.strict_exit_code(args.strict)

@@ -1,5 +1,6 @@
-"""``ailc compare`` on the reduced model only (CI): report assembly from saved results, the
-parameter table, the verdict logic, the saturation meter, the command line's bad input.
+"""``ailc compare`` on the reduced model only (CI): the comparison in memory and saved, report
+assembly from saved results, the parameter table, the verdict logic, the saturation meter, the
+function's and the command line's bad input.
 
 The JSBSim plant is replaced by a *stand-in*: a reduced model with the linearised 737's
 parameters plus uncertainty terms, so that the twin identified from it (its own parameters,
@@ -11,14 +12,17 @@ from __future__ import annotations
 import copy
 import json
 import math
+import os
 import shutil
 
 import numpy as np
 import pytest
 from conftest import numbers, write_yaml
 
+import ailc
 from ailc.cli import main
-from ailc.commands.compare.compare import CLAIMS, SIDES, assemble, run_compare
+from ailc.commands.compare import CompareResult, fly_compare, into
+from ailc.commands.compare.compare import CLAIMS, SIDES, assemble
 from ailc.commands.identify.identify import fly_open_loop, multistep
 from ailc.core.errors import AILCError
 from ailc.flying.results import CampaignResult
@@ -106,11 +110,23 @@ def standin(**changes):
 
 
 @pytest.fixture(scope="module")
-def compared(tmp_path_factory):
-    """One comparison of the stand-in, through the two-process pool (as on a 2-core machine)."""
+def flown(tmp_path_factory):
+    """One comparison of the stand-in in memory, through the two-process pool (as on a 2-core
+    machine), flown from an empty working folder; (the result, that folder)."""
+    here, cwd = tmp_path_factory.mktemp("in_memory"), os.getcwd()
+    os.chdir(here)
+    try:
+        return fly_compare(standin(), workers=2, quiet=True), here
+    finally:
+        os.chdir(cwd)
+
+
+@pytest.fixture(scope="module")
+def compared(flown, tmp_path_factory):
+    """That comparison saved: (its folder, compare.json's content)."""
     out = tmp_path_factory.mktemp("compare") / "cmp"
-    summary = run_compare(standin(), out, workers=2, quiet=True)
-    return out, summary
+    saved = flown[0].save(out)
+    return out, saved.summary()
 
 
 # --- the whole comparison, assembled from saved results ------------------------------------------
@@ -187,25 +203,70 @@ def test_assembly_from_the_saved_folder_is_deterministic(compared, tmp_path):
         assert (copy_dir / name).read_bytes() == (out / name).read_bytes(), name
 
 
-def test_serial_run_equals_the_parallel_one(compared, tmp_path):
+def test_serial_run_into_the_folder_equals_the_parallel_one_saved_from_memory(compared, tmp_path):
+    """Flown into its folder in this process, and flown on the pool in memory and saved: the same
+    files, byte for byte (the documents' dates and wall times aside: the run folders' report.md
+    and summary.json)."""
     out, _ = compared
-    run_compare(standin(), tmp_path / "serial", workers=0, quiet=True)
-    for name in (
-        "compare.json",
-        "compare.md",
-        "open_loop.npz",
-        "reduced/trials.csv",
-        "jsbsim/trials.csv",
-        "reduced/traces/trial_0001.npz",
-        "reduced/traces/trial_0004.npz",
-    ):
-        assert (tmp_path / "serial" / name).read_bytes() == (out / name).read_bytes(), name
+    serial = into(standin(), tmp_path / "serial", workers=1)
+    assert serial.folder == tmp_path / "serial" and serial.jsbsim.folder == tmp_path / "serial" / "jsbsim"
+    names = sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file())
+    assert names == sorted(str(p.relative_to(serial.folder)) for p in serial.folder.rglob("*") if p.is_file())
+    varying = {f"{side}/{name}" for side in SIDES for name in ("report.md", "summary.json")}
+    assert {"run.json", "jsbsim/checkpoint.npz", "reduced/traces/trial_0004.npz", *FIGURES} <= set(names)
+    for name in sorted(set(names) - varying):
+        assert (serial.folder / name).read_bytes() == (out / name).read_bytes(), name
+    for side in SIDES:
+        a, b = (json.loads((d / side / "summary.json").read_text()) for d in (out, serial.folder))
+        for d in (a, b):
+            del d["timing"], d["provenance"]
+        assert a == b, side
+
+
+def test_in_memory_it_writes_nothing_and_summary_is_the_folders_json(flown, compared):
+    result, here = flown
+    out, on_disk = compared
+    assert list(here.iterdir()) == [] and result.folder is None and result.paths == {}
+    assert result.summary() == json.loads((out / "compare.json").read_text()) == on_disk
+    assert result.exit_code == on_disk["exit_code"] == 0 and result.headline == on_disk["headline"]
+    assert (
+        result.missed
+        == on_disk["missed_bar"]
+        == (not result.jsbsim.diagnosis.bar_met or not result.reduced.diagnosis.bar_met)
+    )
+    assert result.strict_exit_code(True) == (4 if result.missed else 0)
+    assert list(result.sides) == list(SIDES) and result.campaigns["jsbsim"] is result.jsbsim.campaign
+    assert result.reduced.scenario.plant_type == "reduced" and result.jsbsim.campaign.trials_run == 4
+    assert repr(result) == f"CompareResult({result.headline}; in memory)"
+
+
+def test_the_result_as_a_table_and_figures(flown):
+    result, _ = flown
+    table = result.to_pandas()
+    assert list(table.index) == list(SIDES)
+    for side in SIDES:
+        d = result.summary()["closed_loop"][side]
+        assert table.loc[side, "status"] == d["status"] and table.loc[side, "trials_run"] == 4
+        assert table.loc[side, "last_max_abs_z1"] == d["diagnosis"]["last_max_abs_z1"]
+    from matplotlib.figure import Figure
+
+    figures = result.plot()
+    assert len(figures) == len(FIGURES) and all(isinstance(f, Figure) for f in figures)
+
+
+def test_a_side_saves_as_the_run_folder_it_holds(flown, compared, tmp_path):
+    result, _ = flown
+    out, _ = compared
+    side = result.reduced.save(tmp_path / "reduced")
+    for name in ("trials.csv", "checkpoint.npz", "scenario.yaml", "traces/trial_0001.npz"):
+        assert (side.folder / name).read_bytes() == (out / "reduced" / name).read_bytes(), name
 
 
 def test_a_diverged_campaign_is_reported_with_exit_code_1(tmp_path):
     s = standin(divergence={"max_abs_u": 0.005})
-    summary = run_compare(s, tmp_path / "div", workers=0, quiet=True)
-    assert summary["exit_code"] == 1
+    result = into(s, tmp_path / "div", workers=1)
+    summary = result.summary()
+    assert summary["exit_code"] == result.exit_code == result.strict_exit_code(True) == 1
     v = summary["closed_loop"]["jsbsim"]["verdicts"]
     assert v["stability"]["verdict"] == "no" and v["stability"]["numbers"]["diverged_trial"] == 1
     assert (
@@ -462,6 +523,28 @@ def test_compare_bad_input_is_one_line_and_exit_2(chdir_tmp, capsys, change, arg
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0]
     assert not (chdir_tmp / "out").exists()
+
+
+@pytest.mark.parametrize(
+    "scenario, options, message",
+    [
+        ("standin.yaml", {"trials": 0}, "standin.yaml: plant.type: ailc compare needs a jsbsim scenario"),
+        ("s.yaml", {"trials": 0}, "--trials: must be >= 1, got 0"),
+        ("s.yaml", {"workers": 0}, "--workers: must be >= 1, got 0"),
+        ("s.yaml", {"out": " "}, "--out: must not be empty"),
+        ("s.yaml", {"overrides": {"controller.c1": -3}}, "controller.c1: must be > 0, got -3"),
+        ("nope.yaml", {}, "nope.yaml: no such scenario file"),
+    ],
+    ids=["reduced", "trials", "workers", "out", "override", "missing"],
+)
+def test_the_function_refuses_bad_input_with_the_commands_message(chdir_tmp, scenario, options, message):
+    write_yaml(chdir_tmp / "standin.yaml", STANDIN)
+    write_yaml(chdir_tmp / "s.yaml", {**STANDIN, "plant": {"type": "jsbsim", "aircraft": "737"}})
+    with pytest.raises(AILCError) as err:
+        ailc.compare(scenario, **options)
+    assert str(err.value).startswith(message) or message in str(err.value)
+    assert sorted(os.listdir(chdir_tmp)) == ["s.yaml", "standin.yaml"]
+    assert ailc.CompareResult is CompareResult
 
 
 def test_compare_missing_file(chdir_tmp, capsys):

@@ -1,20 +1,22 @@
-"""``ailc compare``: one scenario flown on JSBSim and on its reduced-model twin, side by side.
+"""``ailc compare``'s machinery: one scenario flown on JSBSim and on its reduced-model twin.
 
 The twin (:mod:`ailc.scenario.twin`) is the reduced model with the parameters identified from the
-scenario's JSBSim plant at its trim point. The comparison, written into one folder ``DIR``:
+scenario's JSBSim plant at its trim point. The comparison (:func:`ailc.commands.compare.compare`):
 
 1. open loop: the same elevator sequences (a fresh 3-2-1-1 multistep and the elevator
    JSBSim's first closed-loop trial applied) flown on both plants;
-2. closed loop: both campaigns (``DIR/reduced/`` and ``DIR/jsbsim/``, complete run folders,
-   each with its own diagnosis from the one verdict engine);
+2. closed loop: both campaigns (written as complete run folders ``DIR/reduced/`` and
+   ``DIR/jsbsim/``, each with its own diagnosis from the one verdict engine);
 3. the paper's own section-4 model beside the identified one;
 4. a verdict per claim of the paper, on each plant (the run folders' findings).
 
 Work runs in four jobs, two at a time on the job runner (:mod:`ailc.batch.runner`; one FDM per
 process at any time): identification | JSBSim campaign, then twin campaign | open-loop
-flights. Results do not depend on the scheduling. :func:`assemble` builds ``compare.json``
-(every number of the report) and ``compare.md`` from the saved folder alone (see
-:mod:`ailc.commands.compare.report`).
+flights. The jobs return what they computed (the identification, the campaigns, the open-loop
+arrays) and write nothing; results do not depend on the scheduling. :func:`compare_summary`
+holds every number of the report (``compare.json``), :func:`write_document` writes it with the
+figures and ``compare.md`` (:mod:`ailc.commands.compare.report`), and :func:`assemble` does so
+from a saved folder alone.
 
 Units: rad, rad/s, s, m/s unless a name says otherwise; u is the nose-up elevator
 deviation from trim (rad), x2 = alpha - alpha_trim (rad).
@@ -29,21 +31,20 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ailc.batch.runner import make_runner
 from ailc.commands.compare.report import render_compare, write_compare_figures
 from ailc.commands.identify.identify import Identification, fly_open_loop, identify_plant, multistep
 from ailc.core.errors import AILCError, ScenarioError
-from ailc.core.fileio import read_npz, write_json, write_npz, write_text
+from ailc.core.fileio import read_npz, write_json, write_text
 from ailc.core.findings import THRESHOLDS
-from ailc.core.progress import Progress, phase
+from ailc.core.progress import Progress
 from ailc.core.registry import plant_class, plant_simulators
 from ailc.core.version import provenance
 from ailc.flying.assembly import build_plant
+from ailc.flying.campaign import run_campaign
 from ailc.flying.results import CampaignResult, finite_json
 from ailc.judging.verdicts import diagnose, twin_quality, twin_verdict
 from ailc.plants.facts import PARAM_NAMES, PlantFacts
 from ailc.plants.wrappers import InputMeter
-from ailc.reports.runfolder import fly_into, prepare
 from ailc.scenario.file import Scenario, parse_scenario
 from ailc.scenario.twin import (
     PAPER_BOUNDS,
@@ -61,7 +62,16 @@ __all__ = [
     "OPEN_LOOP",
     "COMPARE_OUTPUTS",
     "check_compare_scenario",
-    "run_compare",
+    "identify_job",
+    "campaign_job",
+    "open_loop_job",
+    "side_scenario",
+    "twins",
+    "open_loop_inputs",
+    "identification_record",
+    "compare_summary",
+    "document_summary",
+    "write_document",
     "assemble",
     "build_summary",
     "applied_input",
@@ -95,18 +105,19 @@ def check_compare_scenario(scenario: Scenario) -> None:
         )
 
 
-def _scenario(data: dict, source: str) -> Scenario:
+def side_scenario(data: dict, source: str) -> Scenario:
+    """A side's scenario as its job reads it: ``data`` parsed, named after the file ``source``."""
     s = parse_scenario(data, source)
     s.source = source
     return s
 
 
-# --- jobs (run on the job runner; arguments and results are plain data) ----------------------
+# --- jobs (run on the job runner; arguments plain data, results picklable dataclasses) ---------
 
 
-def _identify_job(data: dict, source: str) -> tuple[Identification, list[float], PlantFacts]:
+def identify_job(data: dict, source: str) -> tuple[Identification, list[float], PlantFacts]:
     """Both identifications of the scenario's plant, its initial state and facts."""
-    plant = build_plant(_scenario(data, source), None)
+    plant = build_plant(side_scenario(data, source), None)
     try:
         x0 = plant.reset()
         try:
@@ -118,24 +129,22 @@ def _identify_job(data: dict, source: str) -> tuple[Identification, list[float],
         plant.close()
 
 
-def _campaign_job(side: str, data: dict, source: str, run_dir: str, u_range, quiet: bool) -> dict:
-    """Run one side's campaign into ``run_dir`` and finish the run folder; return its status.
+def campaign_job(side: str, data: dict, source: str, u_range, quiet: bool) -> CampaignResult:
+    """One side's campaign, flown in memory (its run folder is written from it afterwards).
 
     ``u_range``: the elevator range the reduced twin's input is metered against (None: none)."""
-    scenario, run_dir = _scenario(data, source), Path(run_dir)
-    prepare(run_dir, scenario, yaml.safe_dump(data, sort_keys=False))
+    scenario = side_scenario(data, source)
     plant = None
     if u_range is not None:
         plant = InputMeter(build_plant(scenario, None), u_range)
     try:
-        result, _ = fly_into(scenario, run_dir, progress=Progress(quiet, every=2.0, label=side), plant=plant)
+        return run_campaign(scenario, progress=Progress(quiet, every=2.0, label=side), plant=plant)
     finally:
         if plant is not None:
             plant.close()
-    return {"status": result.status, "message": result.message, "trials_run": result.trials_run}
 
 
-def _open_loop_job(full: dict, twins: dict[str, dict], source: str, inputs: dict[str, np.ndarray]) -> dict:
+def open_loop_job(full: dict, twins: dict[str, dict], source: str, inputs: dict[str, np.ndarray]) -> dict:
     """Fly every input sequence open loop on the full plant and on each twin, from their x0.
 
     Returns arrays ``{input}_u`` (n,), ``{input}_x_{plant}`` (m+1, 3) and, for a plant with
@@ -143,7 +152,7 @@ def _open_loop_job(full: dict, twins: dict[str, dict], source: str, inputs: dict
     """
     out: dict[str, np.ndarray] = {}
     for name, data in {"jsbsim": full, **twins}.items():
-        plant = build_plant(_scenario(data, source), None)
+        plant = build_plant(side_scenario(data, source), None)
         try:
             for key, u in inputs.items():
                 x, telem, n = fly_open_loop(plant, np.asarray(u, dtype=float))
@@ -167,59 +176,16 @@ def applied_input(result: CampaignResult, trial: int = 1) -> np.ndarray:
     return np.array(tr["elevator"] if "elevator" in tr.telemetry_labels else tr["u"], dtype=float)
 
 
-def _say(quiet: bool, msg: str) -> None:
-    if not quiet:
-        phase(f"compare: {msg}")
+def open_loop_inputs(scenario: Scenario, full: CampaignResult) -> dict[str, np.ndarray]:
+    """The open-loop input sequences (rad): the multistep of :data:`OPEN_LOOP` over one trial and
+    the elevator the full plant applied in its closed-loop trial 1 (``full``: its campaign)."""
+    return {
+        "multistep": multistep(scenario.dt, scenario.T, OPEN_LOOP["amplitude"], seed=OPEN_LOOP["seed"]),
+        "trial1": applied_input(full),
+    }
 
 
-def run_compare(
-    scenario: Scenario, out_dir: str | Path, *, workers: int | None = None, quiet: bool = False
-) -> dict:
-    """Run the whole comparison of ``scenario`` into ``out_dir`` (see the module docstring).
-
-    ``out_dir`` should be a fresh folder (:class:`ailc.flying.store.OutputFolder`). Returns the
-    summary written to ``compare.json``; its ``exit_code`` is 0 when both campaigns
-    completed, 1 when either diverged. Raises AILCError on bad input (e.g. a trim failure).
-    """
-    out = Path(out_dir)
-    src = scenario.source or "<scenario>"
-    with make_runner(workers, useful=2) as pool:
-        _say(quiet, f"identifying {src}'s plant and flying its campaign ({scenario.trials} trials)")
-        f_ident = pool.submit(_identify_job, scenario.data, src)
-        f_full = pool.submit(_campaign_job, "jsbsim", scenario.data, src, str(out / "jsbsim"), None, quiet)
-        ident, x0, facts = f_ident.result()
-        write_json(
-            out / "identification.json",
-            finite_json(
-                {
-                    "scenario_source": src,
-                    "identification": ident.to_json(),
-                    "x0": x0,
-                    "facts": facts.to_json(),
-                }
-            ),
-        )
-        twins = _twins(scenario, ident, x0, facts)
-        source, p = ident.twin()
-        _say(quiet, f"reduced twin from the {source}: {p.summary()}")
-        f_twin = pool.submit(
-            _campaign_job, "reduced", twins["reduced"].data, src, str(out / "reduced"), facts.u_range, quiet
-        )
-        f_full.result()
-        inputs = {
-            "multistep": multistep(scenario.dt, scenario.T, OPEN_LOOP["amplitude"], seed=OPEN_LOOP["seed"]),
-            "trial1": applied_input(CampaignResult.load(out / "jsbsim")),
-        }
-        f_open = pool.submit(
-            _open_loop_job, scenario.data, {k: t.data for k, t in twins.items()}, src, inputs
-        )
-        write_npz(out / "open_loop.npz", {**f_open.result(), "dt": np.array(scenario.dt)})
-        f_twin.result()
-    _say(quiet, "writing the report")
-    return assemble(out)
-
-
-def _twins(scenario: Scenario, ident: Identification, x0, facts: PlantFacts) -> dict[str, Scenario]:
+def twins(scenario: Scenario, ident: Identification, x0, facts: PlantFacts) -> dict[str, Scenario]:
     """The twin (``reduced``) and, when it is not the twin already, the least-squares one."""
     source, params = ident.twin()
     twins = {"reduced": twin_scenario(scenario, params, x0, plant_bounds=facts.bounds)}
@@ -452,8 +418,53 @@ def _headline(summary: dict) -> str:
     return f"{status}; verdicts (reduced twin | {summary['plants']['jsbsim']['label']}): {claims}"
 
 
+def identification_record(source: str, ident: Identification, x0, facts: PlantFacts) -> dict:
+    """What identification.json holds: the scenario's file, the full plant's identification, its
+    measured initial state x0 (rad, rad, rad/s) and its facts."""
+    return finite_json(
+        {
+            "scenario_source": source,
+            "identification": ident.to_json(),
+            "x0": [float(v) for v in x0],
+            "facts": facts.to_json(),
+        }
+    )
+
+
+def compare_summary(
+    scenarios: dict[str, Scenario],
+    identification: Identification,
+    x0,
+    results: dict[str, CampaignResult],
+    open_loop: dict[str, np.ndarray],
+) -> dict:
+    """:func:`build_summary` with its provenance (undated): compare.json's content but for the
+    figures' names (:func:`write_document` adds them)."""
+    summary = build_summary(scenarios, identification, x0, results, open_loop)
+    summary["provenance"] = provenance(plant_simulators(results[s].facts.kind for s in SIDES), dated=False)
+    return summary
+
+
+def document_summary(summary: dict, figures: dict[str, str]) -> dict:
+    """compare.json's content: ``summary`` (:func:`compare_summary`) with the document's figures
+    ({file name: caption}), as strict JSON (NaN and inf as None)."""
+    return finite_json({**summary, "figures": figures})
+
+
+def write_document(
+    out_dir: Path, summary: dict, results: dict[str, CampaignResult], open_loop: dict[str, np.ndarray]
+) -> dict:
+    """Write the figures, compare.json and compare.md of :func:`compare_summary`'s ``summary``
+    into ``out_dir``; return compare.json's content."""
+    out = Path(out_dir)
+    summary = document_summary(summary, write_compare_figures(out, summary, results, open_loop))
+    write_json(out / "compare.json", summary)
+    write_text(out / "compare.md", render_compare(summary))
+    return summary
+
+
 def _load_scenario(path: Path, source: str | None = None) -> Scenario:
-    s = _scenario(yaml.safe_load(path.read_text()), str(path))
+    s = side_scenario(yaml.safe_load(path.read_text()), str(path))
     if source:
         s.source = source
     return s
@@ -471,12 +482,6 @@ def assemble(out_dir: str | Path) -> dict:
     scenarios = {side: _load_scenario(out / side / "scenario.yaml", src) for side in SIDES}
     results = {side: CampaignResult.load(out / side) for side in SIDES}
     open_loop = read_npz(out / "open_loop.npz")
-    summary = build_summary(
-        scenarios, Identification.from_json(saved["identification"]), saved["x0"], results, open_loop
-    )
-    summary["provenance"] = provenance(plant_simulators(results[s].facts.kind for s in SIDES), dated=False)
-    summary["figures"] = write_compare_figures(out, summary, results, open_loop)
-    summary = finite_json(summary)
-    write_json(out / "compare.json", summary)
-    write_text(out / "compare.md", render_compare(summary))
-    return summary
+    ident = Identification.from_json(saved["identification"])
+    summary = compare_summary(scenarios, ident, saved["x0"], results, open_loop)
+    return write_document(out, summary, results, open_loop)
