@@ -1,14 +1,9 @@
-"""``ailc identify TARGET``: the reduced model's parameters of an aircraft profile or scenario
-(JSBSim's linearisation and a least-squares fit), as YAML to paste into a scenario."""
+"""``ailc identify TARGET``: :func:`ailc.identify`, its YAML printed (the reduced model's
+parameters of an aircraft profile or scenario, to paste into a scenario)."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
-from ailc.commands.identify.identify import check_excitation, identify_plant, yaml_text
-from ailc.commands.init.starter import resolve_target
-from ailc.core.errors import AILCError
-from ailc.core.fileio import check_can_write, write_text
+from ailc.commands.identify import identify
 
 __all__ = ["add_arguments", "main"]
 
@@ -21,21 +16,8 @@ def add_arguments(p, name: str) -> None:
 
 
 def main(args) -> int:
-    check_excitation(args.duration, args.amplitude)  # every argument before the work
-    if args.out is not None:
-        if not args.out.strip():
-            raise AILCError("--out: must not be empty")
-        check_can_write(Path(args.out))
-    plant = resolve_target(args.target).build()
-    try:
-        try:
-            ident = identify_plant(plant, T=args.duration, amplitude=args.amplitude)
-        except RuntimeError as err:
-            raise AILCError(f"{args.target}: {err}") from None
-    finally:
-        plant.close()
-    text = yaml_text(ident, args.target)
-    if args.out:
-        write_text(args.out, text)
-    print(text, end="")
-    return 0
+    result = identify(
+        args.target, duration=args.duration, amplitude=args.amplitude, out=args.out, progress=True
+    )
+    print(result.text, end="")
+    return result.exit_code

@@ -204,9 +204,7 @@ def test_validate_runs_the_checks_run_makes_before_its_first_trial(tiny, chdir_t
 def test_identify_checks_its_arguments_before_the_work(tiny, chdir_tmp, capsys, monkeypatch, args, expect):
     f = write_yaml(chdir_tmp / "s.yaml", tiny)
     if "--out" in args:  # checked before the identification runs: it must never start
-        monkeypatch.setattr(
-            "ailc.commands.identify.identify.identify_plant", lambda *a, **k: pytest.fail("ran first")
-        )
+        monkeypatch.setattr("ailc.commands.identify.identify_plant", lambda *a, **k: pytest.fail("ran first"))
     assert main(["identify", str(f), *args]) == 2
     one_line_error(capsys, expect)
 

@@ -1,10 +1,21 @@
-"""Least-squares identification recovers the reduced model's own parameters."""
+"""Least-squares identification recovers the reduced model's own parameters; ``ailc.identify``
+in memory writes nothing, its ``out`` and ``save`` write the file ``ailc identify --out`` writes,
+bad input is the command's one-line message (on the reduced model: cheap)."""
+
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
+from conftest import write_yaml
 
-from ailc.commands.identify.identify import fit_reduced, fly_open_loop, multistep, replay
+import ailc
+from ailc.cli import main
+from ailc.commands.identify.identify import fit_reduced, fly_open_loop, multistep, replay, yaml_text
+from ailc.core.errors import AILCError
 from ailc.plants.reduced import ModelParams, ReducedPlant
+from ailc.scenario.file import parse_scenario
 
 # A stable airframe like the linearised 737 (deviation coordinates, no uncertainty).
 TRUE = ModelParams(
@@ -41,3 +52,75 @@ def test_wrong_sign_of_the_input_is_seen():
     u = multistep(dt, 20.0, 0.01, seed=1)
     x, _, _ = fly_open_loop(plant, -u)
     assert fit_reduced(x, u, dt, VT=200.0, g=9.8).params["M_delta"] == pytest.approx(-2.44, rel=1e-2)
+
+
+# --- ailc.identify: the function and its result ---------------------------------------------------
+
+#: a short excitation (s): the reduced model at dt = 1 ms, 10 000 samples a flight
+SHORT = 10.0
+
+
+def test_identify_in_memory_writes_nothing_and_is_what_the_command_prints(tiny, chdir_tmp, capsys):
+    f = write_yaml(chdir_tmp / "s.yaml", tiny)
+    r = ailc.identify(str(f), duration=SHORT)
+    assert sorted(os.listdir(chdir_tmp)) == ["s.yaml"] and r.file is None and r.paths == {}
+    assert r.text == yaml_text(r.identification, str(f)) and r.target == str(f)
+    model = ModelParams.from_mapping(tiny["plant"]["params"])
+    assert r.identification.twin() == ("linearisation", model)  # the reduced model's own parameters
+    assert r.summary() == r.identification.to_json() == yaml.safe_load(yaml.safe_dump(r.summary()))
+    assert r.exit_code == 0 and not r.missed and r.headline == f"{f}: linearisation: {model.summary()}"
+    assert repr(r) == f"IdentifyResult({r.headline}; in memory)"
+    table = r.to_pandas()
+    assert list(table.index) == ["linearisation", "least_squares"]
+    assert table.loc["linearisation", "M_delta"] == model.M_delta
+    assert table.loc["least_squares", "Lbar_a"] == r.identification.least_squares.params.Lbar_a
+    assert main(["identify", str(f), "--duration", str(SHORT)]) == 0
+    assert capsys.readouterr().out == r.text  # the command prints the function's YAML
+
+
+def test_identify_out_and_save_write_the_file_the_command_writes(tiny, chdir_tmp, capsys):
+    f = write_yaml(chdir_tmp / "s.yaml", tiny)
+    assert main(["identify", str(f), "--duration", str(SHORT), "--out", "cli.yaml"]) == 0
+    printed = capsys.readouterr().out
+    r = ailc.identify(f, duration=SHORT, out=chdir_tmp / "api.yaml")
+    assert r.file == chdir_tmp / "api.yaml" and r.paths == {"file": r.file}
+    saved = ailc.identify(str(f), duration=SHORT).save("saved.yaml")
+    assert saved.file == Path("saved.yaml")
+    cli = (chdir_tmp / "cli.yaml").read_text()
+    assert cli == printed == r.text == (chdir_tmp / "api.yaml").read_text() == Path("saved.yaml").read_text()
+    with pytest.raises(AILCError, match=r"^\.: is a folder; give a file name$"):
+        saved.save(".")
+
+
+def test_identify_takes_a_scenario(tiny, chdir_tmp):
+    s = parse_scenario(tiny, "tiny.yaml")
+    s.source = "tiny.yaml"
+    r = ailc.identify(s, duration=SHORT)
+    assert r.target == "tiny.yaml" and r.text.startswith("# ailc identify tiny.yaml\n")
+    assert r.identification.linearisation == ModelParams.from_mapping(tiny["plant"]["params"])
+
+
+@pytest.mark.parametrize(
+    "options, message",
+    [
+        ({"duration": 5.0}, "--duration: must be a number of seconds >= 10"),
+        ({"amplitude": 0.5}, "--amplitude: must be > 0 and <= 0.2 rad"),
+        ({"duration": "long"}, "--duration: a number, got 'long'"),
+        ({"out": ""}, "--out: must not be empty"),
+        ({"out": "."}, ".: is a folder; give a file name"),
+        ({"out": ailc.AUTO}, "out: ailc identify has no default file"),
+    ],
+    ids=["duration", "amplitude", "not-a-number", "out-empty", "out-folder", "out-auto"],
+)
+def test_identify_refuses_bad_input_before_the_work(tiny, chdir_tmp, monkeypatch, options, message):
+    f = write_yaml(chdir_tmp / "s.yaml", tiny)
+    monkeypatch.setattr("ailc.commands.identify.target_of", lambda *a, **k: pytest.fail("ran first"))
+    with pytest.raises(AILCError) as err:
+        ailc.identify(str(f), **options)
+    assert str(err.value).startswith(message)
+    assert sorted(os.listdir(chdir_tmp)) == ["s.yaml"]
+
+
+def test_identify_an_unknown_target_is_the_commands_message(chdir_tmp):
+    with pytest.raises(AILCError, match="^nope: no shipped aircraft profile of that name"):
+        ailc.identify("nope")
