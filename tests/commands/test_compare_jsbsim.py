@@ -1,4 +1,5 @@
-"""``ailc compare`` on JSBSim: a short comparison of scenarios/jsbsim_737.yaml end to end.
+"""``ailc compare`` on JSBSim: a short comparison of scenarios/jsbsim_737.yaml end to end; the
+function in memory, saved, and into its folder.
 
 Run with ``python -m pytest -m jsbsim tests/commands/test_compare_jsbsim.py`` (deselected by default).
 """
@@ -7,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 
 import numpy as np
 import pytest
@@ -18,6 +20,7 @@ jsbsim = pytest.importorskip("jsbsim")
 
 from conftest import REPO, numbers, write_yaml  # noqa: E402
 
+import ailc  # noqa: E402
 from ailc.cli import main  # noqa: E402
 from ailc.commands.compare.compare import CLAIMS, SIDES  # noqa: E402
 from ailc.core.fileio import read_npz  # noqa: E402
@@ -134,3 +137,52 @@ def test_a_trim_failure_is_exit_2_and_writes_nothing(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "could not trim" in err[0]
     assert not out.exists()
+
+
+# --- ailc.compare in memory, saved, and into its folder ------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def two_ways(tmp_path_factory):
+    """A 2-trial comparison in memory (from an empty working folder) then saved, and the same flown
+    into its folder by the function (as the command does), from that working folder too (a file
+    inside it is named relative to it): (in memory, saved, flown, that folder)."""
+    here, cwd = tmp_path_factory.mktemp("in_memory"), os.getcwd()
+    base = tmp_path_factory.mktemp("two_ways")
+    os.chdir(here)
+    try:
+        in_memory = ailc.compare(SCENARIO, trials=2)
+        assert list(here.iterdir()) == []
+        flown = ailc.compare(SCENARIO, trials=2, out=base / "flown")
+    finally:
+        os.chdir(cwd)
+    saved = in_memory.save(base / "saved")
+    return in_memory, saved, flown, here
+
+
+def test_in_memory_writes_nothing_and_saves_the_folder_flown_into(two_ways):
+    in_memory, saved, flown, here = two_ways
+    assert list(here.iterdir()) == [] and in_memory.folder is None and flown.folder.name == "flown"
+    a, b = saved.folder, flown.folder
+    names = sorted(str(p.relative_to(a)) for p in a.rglob("*") if p.is_file())
+    assert names == sorted(str(p.relative_to(b)) for p in b.rglob("*") if p.is_file())
+    varying = {f"{side}/{name}" for side in SIDES for name in ("report.md", "summary.json")}
+    assert {"open_loop.npz", "jsbsim/checkpoint.npz", "jsbsim/traces/trial_0002.npz"} <= set(names)
+    for name in sorted(set(names) - varying):  # the run folders' dates and wall times aside
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    for side in SIDES:
+        x, y = (json.loads((d / side / "summary.json").read_text()) for d in (a, b))
+        for d in (x, y):
+            del d["timing"], d["provenance"]
+        assert x == y, side
+
+
+def test_the_result_is_the_folders_json(two_ways):
+    in_memory, saved, flown, _ = two_ways
+    on_disk = json.loads((flown.folder / "compare.json").read_text())
+    assert in_memory.summary() == saved.summary() == flown.summary() == on_disk
+    assert in_memory.exit_code == on_disk["exit_code"] and in_memory.missed == on_disk["missed_bar"]
+    assert in_memory.headline == on_disk["headline"] and in_memory.jsbsim.campaign.trials_run == 2
+    assert in_memory.reduced.scenario.plant_type == "reduced"
+    table = in_memory.to_pandas()
+    assert list(table.index) == list(SIDES) and list(table["trials_run"]) == [2, 2]

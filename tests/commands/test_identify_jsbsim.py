@@ -7,6 +7,7 @@ import pytest
 import yaml
 from conftest import REPO, SMALL
 
+import ailc
 from ailc.cli import main
 from ailc.scenario.file import parse_scenario
 
@@ -24,13 +25,29 @@ LS_TOLERANCE = {"Lbar_a": 0.05, "M_alpha": 0.05, "M_q": 0.10, "M_delta": 0.05}
 
 
 @pytest.fixture(scope="module")
-def identified(tmp_path_factory):
+def written(tmp_path_factory):
+    """What ``ailc identify PROFILE --out FILE`` wrote, by jet."""
     out = {}
     for jet in REFERENCE:
         f = tmp_path_factory.mktemp("id") / f"{jet}.yaml"
         assert main(["identify", str(REPO / "aircraft" / f"{jet}.yaml"), "--out", str(f)]) == 0
-        out[jet] = yaml.safe_load(f.read_text())
+        out[jet] = f.read_text()
     return out
+
+
+@pytest.fixture(scope="module")
+def identified(written):
+    return {jet: yaml.safe_load(text) for jet, text in written.items()}
+
+
+def test_the_function_in_memory_is_what_the_command_writes(tmp_path, monkeypatch):
+    """(From one working folder: a profile inside it is named relative to it.)"""
+    monkeypatch.chdir(tmp_path)
+    r = ailc.identify("737")
+    assert list(tmp_path.iterdir()) == []
+    assert main(["identify", "737", "--out", "737.yaml"]) == 0
+    assert r.text == (tmp_path / "737.yaml").read_text() and r.text.startswith("# ailc identify 737\n")
+    assert r.identification.twin()[0] == "linearisation" and r.summary()["condition"]["aircraft"]
 
 
 @pytest.mark.parametrize("jet", list(REFERENCE))
