@@ -1,11 +1,12 @@
-"""``ailc init TARGET``: a starting scenario for an aircraft, from its identified model."""
+"""``ailc init TARGET``: :func:`ailc.init` into a file (default: init_<name>.yaml here)."""
 
 from __future__ import annotations
 
 import sys
 
 from ailc.cli.common import one_line
-from ailc.commands.init.starter import init
+from ailc.commands.init import init
+from ailc.commands.inputs import AUTO
 
 __all__ = ["add_arguments", "main"]
 
@@ -23,15 +24,9 @@ def add_arguments(p, name: str) -> None:
 
 
 def main(args) -> int:
-    w = init(
-        args.target,
-        args.out,
-        reference=args.reference,
-        T=args.T,
-        force=args.force,
-        command=f"ailc init {args.target}",
-    )
-    for warning in w.warnings:
-        sys.stderr.write(f"{w.path}: warning: {one_line(warning)}\n")
-    print(f"{w.path}: a starting scenario (each value's rule beside it); fly it with ailc run {w.path}")
+    out = AUTO if args.out is None else args.out
+    result = init(args.target, out=out, reference=args.reference, T=args.T, force=args.force)
+    for warning in result.warnings:
+        sys.stderr.write(f"{result.path}: warning: {one_line(warning)}\n")
+    print(f"{result.path}: {result.headline}")
     return 0

@@ -31,21 +31,20 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ailc.commands.identify.identify import identify_plant
 from ailc.commands.schema.json_schema import editor_comment
 from ailc.core.catalog import find_scenario, is_name, shipped
 from ailc.core.errors import AILCError, ScenarioError
-from ailc.core.fileio import check_can_write, read_yaml, write_text
+from ailc.core.fileio import read_yaml
 from ailc.core.findings import THRESHOLDS
 from ailc.core.registry import plant_class, profile_plant
 from ailc.core.schema import LIMITS
 from ailc.flying.assembly import build_plant
 from ailc.flying.campaign import run_campaign
-from ailc.judging.advice import advice, demand
+from ailc.judging.advice import demand
 from ailc.judging.verdicts import check_u_smooth
 from ailc.plants.facts import ModelParams
 from ailc.scenario import reference as ref_mod
-from ailc.scenario.file import load_scenario, parse_scenario
+from ailc.scenario.file import Scenario, load_scenario, parse_scenario
 
 __all__ = [
     "controller_block",
@@ -54,8 +53,13 @@ __all__ = [
     "Design",
     "design",
     "scenario_text",
-    "init",
-    "Written",
+    "reference_arg",
+    "identified_model",
+    "starter_name",
+    "first_trial_trouble",
+    "backed_off",
+    "render",
+    "BACK_OFFS",
     "MARGIN",
     "DEFAULT_REFERENCE",
 ]
@@ -359,25 +363,35 @@ def plant_for(target: Target, out: Path) -> dict:
 
 def identified_model(plant) -> tuple[ModelParams, str]:
     """The plant's own small-perturbation model, else the least-squares fit (ailc.identify)."""
+    # deferred (identify's package reads resolve_target from here: at the top, a cycle of imports)
+    from ailc.commands.identify.identify import identify_plant
+
     lin = plant.linearise()
     if lin is not None:
         return lin, "the plant's linearisation at trim"
     return identify_plant(plant).least_squares.params, "a least-squares fit of a flown multistep"
 
 
-def reference_arg(text: str | None, base_dir: Path) -> dict:
-    """``--reference``: a YAML mapping of reference keys (e.g. ``{amplitude: 0.03, period: 30}``)."""
+def reference_arg(text: str | dict | None, base_dir: Path) -> dict:
+    """``--reference``: a mapping of reference keys, or it as YAML text (e.g. ``{amplitude: 0.03,
+    period: 30}``); None: :data:`DEFAULT_REFERENCE`. ``offset`` defaults to ``initial``; a table's
+    file is relative to ``base_dir``."""
 
     if text is None:
         return dict(DEFAULT_REFERENCE)
-    try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        raise AILCError(f"--reference: not YAML ({type(err).__name__}): {text[:60]!r}") from None
-    if not isinstance(raw, dict):
-        raise AILCError(
-            f"--reference: must be a mapping like {{amplitude: 0.03, period: 30}}, got {text[:60]!r}"
-        )
+    if isinstance(text, dict):
+        raw = dict(text)
+    else:
+        if not isinstance(text, str):
+            text = repr(text)
+        try:
+            raw = yaml.safe_load(text)
+        except yaml.YAMLError as err:
+            raise AILCError(f"--reference: not YAML ({type(err).__name__}): {text[:60]!r}") from None
+        if not isinstance(raw, dict):
+            raise AILCError(
+                f"--reference: must be a mapping like {{amplitude: 0.03, period: 30}}, got {text[:60]!r}"
+            )
     raw.setdefault("offset", "initial")
     try:
         ref_mod.validate("reference", raw, base_dir)
@@ -386,16 +400,8 @@ def reference_arg(text: str | None, base_dir: Path) -> dict:
     return raw
 
 
-@dataclass
-class Written:
-    """What ``ailc init`` wrote: the file, its text, and the warnings ``ailc validate`` gives on it."""
-
-    path: Path
-    text: str
-    warnings: list[str]
-
-
-def _name(target: Target) -> str:
+def starter_name(target: Target) -> str:
+    """The starting scenario's name (and its default file's stem): ``init_`` and the target's."""
     stem = Path(target.source).stem if not target.source.isidentifier() else target.source
     return "init_" + "".join(c if c.isalnum() or c in "_-" else "_" for c in stem)
 
@@ -419,7 +425,7 @@ def first_trial_trouble(s, plant) -> str | None:
     return None if smooth.verdict != "no" else smooth.text
 
 
-def _backed_off(d: Design, halvings: int, tried: list) -> Design:
+def backed_off(d: Design, halvings: int, tried: list) -> Design:
     """``d`` with c1-c3 halved ``halvings`` times, the rule saying why (``tried``: each attempt's trouble)."""
     if not halvings:
         return d
@@ -430,8 +436,12 @@ def _backed_off(d: Design, halvings: int, tried: list) -> Design:
     return Design(v, r)
 
 
-def _written(name, target, path: Path, model, how, d: Design, command: str):
-    """(the file's text, its scenario) for design ``d``."""
+def render(
+    name: str, target: Target, path: Path, model: ModelParams, how: str, d: Design, command: str
+) -> tuple[str, Scenario]:
+    """(the file's text, its scenario) for design ``d`` written at ``path`` (its editor line and a
+    profile's path are relative to it); ``how``: where ``model`` came from, ``command``: what the
+    text says wrote it."""
     text = scenario_text(name, target, plant_for(target, path), model, how, d, target.dt, command)
     first = editor_comment(Path(os.path.abspath(path)), "scenario")  # the installed schema
     text = text.replace("# yaml-language-server: $schema={schema}", first, 1).lstrip("\n")
@@ -440,57 +450,3 @@ def _written(name, target, path: Path, model, how, d: Design, command: str):
     if key is not None:  # (its folder may not exist yet: the profile read as is)
         data["plant"][key] = target.plant[key]
     return text, parse_scenario(data, str(path), Path(os.path.abspath(path.parent)))
-
-
-def init(
-    target_arg: str,
-    out: str | None = None,
-    *,
-    reference: str | None = None,
-    T: float | None = None,
-    force: bool = False,
-    command: str = "ailc init",
-) -> Written:
-    """Write the starting scenario for ``target_arg`` (a profile or a scenario) to ``out``
-    (default ``init_<name>.yaml`` here); refuse an existing file unless ``force``. Nothing is
-    written unless the scenario validates (its advice warnings are returned, not refused)."""
-
-    if T is not None and not (math.isfinite(T) and T > 0):
-        raise AILCError(f"--T: must be a number of seconds > 0, got {T:g}")
-    target = resolve_target(target_arg)
-    name = _name(target)
-    path = Path(out if out is not None else f"{name}.yaml")
-    if not str(path).strip():
-        raise AILCError("--out: must not be empty")
-    if path.exists() and not force:
-        raise AILCError(f"{path}: exists; give --force to replace it")
-    check_can_write(path)
-    ref = reference_arg(reference, Path(os.path.abspath(path.parent)))
-    trial_length(ref, T, target.dt)  # (the sample limit before the plant is built)
-    plant = target.build()
-    try:
-        model, how = identified_model(plant)
-        offset = plant.nominal_gamma() if ref.get("offset", 0.0) == "initial" else float(ref["offset"])
-        d = design(model, ref, T, target.dt, offset)
-        tried = []
-        for halvings in range(BACK_OFFS + 1):
-            text, s = _written(name, target, path, model, how, _backed_off(d, halvings, tried), command)
-            why = first_trial_trouble(s, plant)
-            tried.append(why)
-            if why is None:
-                break
-        warnings = advice(s, plant)
-        if why is not None:
-            warnings.append(
-                f"the starter's trial 1 still fails after halving c1-c3 {BACK_OFFS} times "
-                f"({why}): written as it is; fly it with care, or give a gentler reference"
-            )
-        elif len(tried) > 1:
-            warnings.append(
-                f"c1-c3 halved {len(tried) - 1} time(s): trial 1 of the starter's first design "
-                f"{tried[0]}; with them halved it flies (the file says so beside c1)"
-            )
-    finally:
-        plant.close()
-    write_text(path, text)
-    return Written(path, text, warnings)
