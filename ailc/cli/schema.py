@@ -1,14 +1,12 @@
 """``ailc schema [KIND]``: the JSON Schema of a scenario, profile or sweep file, for an editor;
 ``ailc schema [KIND] --write DIR`` writes it (every kind without KIND) into DIR and says the line
-that names it at the top of a YAML file (:mod:`ailc.commands.schema.json_schema`)."""
+that names it at the top of a YAML file (:func:`ailc.schema`)."""
 
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
-from ailc.commands.schema.json_schema import EDITOR_COMMENT, KINDS, document, text, write
-from ailc.core.errors import AILCError
+from ailc.commands.schema import schema
 
 __all__ = ["add_arguments", "main"]
 
@@ -24,17 +22,9 @@ def add_arguments(p, name: str) -> None:
 
 
 def main(args) -> int:
+    result = schema(args.kind, write=args.write)
     if args.write is None:
-        sys.stdout.write(text(args.kind or "scenario"))
-        return 0
-    if not args.write.strip():
-        raise AILCError("--write: must not be empty")
-    kinds = (args.kind,) if args.kind else KINDS
-    for kind in kinds:
-        document(kind)  # an unknown kind is refused before anything is written
-    for kind, path in zip(kinds, write(Path(args.write), kinds)):
-        print(
-            f"{path}: the {kind} file's schema; a YAML file names it in its first line as "
-            f"{EDITOR_COMMENT}{Path(path).resolve().as_posix()}"
-        )
+        sys.stdout.write(result.text)
+    for line in result.lines:
+        print(line)
     return 0
