@@ -15,7 +15,7 @@ from conftest import REPO, SMALL, write_yaml
 
 import ailc
 from ailc.cli import main
-from ailc.cli.validate import KINDS, kind_of
+from ailc.commands.validate import KINDS, kind_of
 from ailc.core import progress
 from ailc.kernels import jit
 

@@ -1,0 +1,224 @@
+"""``ailc validate``: check a scenario, an aircraft profile or a sweep file without flying.
+
+    import ailc
+    r = ailc.validate("paper_tuned")    # a ValidateResult; bad input raises AILCError
+    r.file_kind, r.line, r.warnings     # "scenario", the OK line ailc validate prints, the advice
+    r.scenario, r.facts                 # what was checked: the Scenario, the plant built
+    ailc.validate("sweeps/..yaml").cases  # a sweep's case count
+
+The kind of a file is told by its content (:data:`KINDS`: the first kind with one of its keys at
+the top level; a scenario otherwise), so that one more kind of file is one more row there. Each
+kind's check is what the command that reads it checks before its first trial:
+
+- a scenario (:func:`check_scenario`): everything ``ailc run`` checks before its first trial,
+  and the warnings on what is valid but will likely not work (:mod:`ailc.judging.advice`);
+- an aircraft profile (:func:`check_profile`): its keys, then the plant built from it as a
+  scenario builds it (the model, its properties, the elevator mapping against the model, the
+  trim at the profile's flight condition);
+- a sweep file (:func:`check_sweep`): its keys, its base scenario and every case's scenario, as
+  ``ailc sweep`` checks them before it starts.
+
+A bare name is a shipped scenario, sweep or aircraft profile (``ailc list``). Nothing here
+imports a compiled kernel: checking flies no trial (``ailc validate`` starts without numba).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from ailc.batch.cases import SweepSpec, load_sweep
+from ailc.commands.inputs import load_file
+from ailc.commands.result import CommandResult
+from ailc.core.catalog import display, find_scenario, is_name, shipped, suggest
+from ailc.core.errors import AILCError
+from ailc.core.fileio import read_yaml
+from ailc.core.registry import profile_plant
+from ailc.flying.assembly import preflight
+from ailc.flying.store import check_output
+from ailc.judging.advice import advice
+from ailc.plants.facts import PlantFacts
+from ailc.scenario.file import Scenario
+
+__all__ = [
+    "validate",
+    "ValidateResult",
+    "KINDS",
+    "kind_of",
+    "check_scenario",
+    "check_profile",
+    "check_sweep",
+    "find_file",
+]
+
+
+@dataclass(frozen=True, repr=False, kw_only=True)
+class ValidateResult(CommandResult):
+    """A file that passed its checks: its kind (``file_kind``: scenario, aircraft profile,
+    sweep), what ``ailc validate`` says of it (``line``: ``<source>: OK (...)``; the
+    ``warnings``: a scenario's advice, valid but likely not to work) and what was checked: the
+    :class:`Scenario` (a sweep's base), the plant's :class:`PlantFacts` (a scenario's or a
+    profile's plant, built and trimmed), the :class:`SweepSpec` and its number of ``cases``."""
+
+    kind = "validate"
+
+    file_kind: str
+    #: the file checked (None: a Scenario given in memory)
+    file: Path | None
+    #: what the lines name the file by (a scenario's source, else the path as given)
+    source: str
+    #: what follows the source in the OK line: ``OK (...)``
+    ok: str
+    warnings: tuple[str, ...] = ()
+    scenario: Scenario | None = None
+    facts: PlantFacts | None = None
+    sweep: SweepSpec | None = None
+    cases: int | None = None
+
+    @property
+    def line(self) -> str:
+        """The line ``ailc validate`` prints on stdout."""
+        return f"{self.source}: {self.ok}"
+
+    @property
+    def headline(self) -> str:
+        return self.ok
+
+    def save(self, folder: str | Path) -> ValidateResult:
+        """``ailc validate`` writes nothing: refused."""
+        raise AILCError("ailc validate writes nothing: a validate result has no folder to save")
+
+    def __repr__(self) -> str:
+        warned = f", {len(self.warnings)} warning(s)" if self.warnings else ""
+        return f"ValidateResult({self.source}: {self.file_kind} OK{warned})"
+
+
+# --- a scenario (issue 24 adds its warnings here) -------------------------------------------------
+
+
+def check_scenario(file: Path | Scenario) -> ValidateResult:
+    """Every check ``ailc run`` makes before its first trial, and the warnings (a scenario file,
+    or a :class:`Scenario` as it is)."""
+    s = file if isinstance(file, Scenario) else load_file(file)
+    check_output(Path(s.output), "run")
+    plant, _ = preflight(s)
+    try:
+        facts = plant.facts()
+        warnings = advice(s, plant)
+    finally:
+        plant.close()
+    built = f"{facts.label} built and trimmed" if facts.trim else f"{facts.label} built"
+    return ValidateResult(
+        file_kind="scenario",
+        file=None if isinstance(file, Scenario) else Path(file),
+        source=str(s.source),
+        ok=f"OK ({s.plant_type} plant, {s.trials} trials of {s.T:g} s at dt = {s.dt:g} s, "
+        f"{s.n_samples} samples each; output {s.output}; checked as run checks before its first trial: "
+        f"{built}, controller {s.controller_type} resolved)",
+        warnings=tuple(warnings),  # valid, but likely not to work: said, not refused (exit 0)
+        scenario=s,
+        facts=facts,
+    )
+
+
+# --- the other kinds ------------------------------------------------------------------------------
+
+
+def check_profile(path: Path) -> ValidateResult:
+    """The profile's keys, then the plant built from it as a scenario naming it builds it."""
+    cls = profile_plant()
+    cfg = {cls.profile_key: str(path.resolve())}
+    cls.validate_config("plant", cfg)
+    plant = cls.from_config(cfg, dt=cls.default_dt, run_dir=None, source=str(path))
+    try:
+        facts = plant.facts()
+    finally:
+        plant.close()
+    return ValidateResult(
+        file_kind="aircraft profile",
+        file=path,
+        source=str(path),
+        ok=f"OK (aircraft profile: {facts.label} built and trimmed at its flight condition, the "
+        "elevator mapping checked against the model; a scenario names it as "
+        f"plant: {{type: {cls.kind}, {cls.profile_key}: {path}}})",
+        facts=facts,
+    )
+
+
+def check_sweep(path: Path) -> ValidateResult:
+    """The sweep's keys, its base scenario and every case's scenario (as ``ailc sweep`` checks)."""
+    spec = load_sweep(path)
+    cases = spec.cases()
+    return ValidateResult(
+        file_kind="sweep",
+        file=path,
+        source=str(path),
+        ok=f"OK (sweep {spec.name}: {len(cases)} cases of {spec.base.trials} trials over "
+        f"{', '.join(spec.keys)}; base scenario {display(spec.base.source)}; every case's scenario "
+        "checked)",
+        scenario=spec.base,
+        sweep=spec,
+        cases=len(cases),
+    )
+
+
+#: (the kind, the top-level keys that say a file is of it, its check, the ``ailc list`` folder of
+#: the shipped ones), in the order they are tried; the last, with no keys, takes any other file
+KINDS: tuple[tuple[str, tuple[str, ...], Callable[[Path], ValidateResult], str], ...] = (
+    ("sweep", ("base",), check_sweep, "sweeps"),
+    ("aircraft profile", ("model", "model_dir", "flight_condition"), check_profile, "aircraft"),
+    ("scenario", (), check_scenario, "scenarios"),
+)
+
+
+_FOLDERS = tuple(folder for *_, folder in KINDS)
+
+
+def kind_of(content) -> tuple:
+    """The row of :data:`KINDS` a file's ``content`` (its YAML) is of."""
+    keys = set(content) if isinstance(content, dict) else set()
+    return next(row for row in KINDS if not row[1] or keys & set(row[1]))
+
+
+def find_file(arg: str) -> Path:
+    """The file ``arg`` names: a path, or the name of one shipped file of any kind."""
+    if not is_name(arg) or Path(arg).exists():
+        return find_scenario(arg) if is_name(arg) else _path(arg)
+    found = [shipped(folder)[arg] for folder in _FOLDERS if arg in shipped(folder)]
+    if len(found) == 1:
+        return found[0]
+    if len(found) > 1:
+        raise AILCError(
+            f"{arg}: the name of more than one shipped file ({', '.join(map(str, found))}); "
+            "give the path of the one you mean"
+        )
+    near = suggest(_FOLDERS, arg)
+    raise AILCError(
+        f"{arg}: no such file, and no shipped scenario, sweep or aircraft profile of that name "
+        f"(`ailc list` shows them)" + (f"; {near}" if near else "")
+    )
+
+
+def _path(arg: str) -> Path:
+    path = Path(arg)
+    if not path.exists() and (near := suggest(_FOLDERS, path.stem)):
+        raise AILCError(f"{arg}: no such file; {near}")
+    return path
+
+
+def validate(file: str | Path | Scenario) -> ValidateResult:
+    """Check ``file`` without flying: a scenario, aircraft profile or sweep file (its kind told by
+    its content), the name of a shipped one (``ailc list``), or a :class:`Scenario` as it is.
+    A file that fails its checks raises :class:`AILCError` with ``ailc validate``'s message."""
+    if isinstance(file, Scenario):
+        return check_scenario(file)
+    if not isinstance(file, (str, Path)):
+        raise AILCError(
+            f"ailc validate: a file, the name of a shipped one or a Scenario, got {type(file).__name__}"
+        )
+    path = find_file(str(file))
+    if not path.is_file():  # no content to tell the kind by: the last kind says what is wrong
+        return KINDS[-1][2](path)
+    _, _, check, _ = kind_of(read_yaml(path, ""))
+    return check(path)
