@@ -10,8 +10,10 @@ import yaml
 from conftest import REPO, write_yaml
 from support import warnings_of as _warnings
 
+import ailc
 from ailc.cli import main
 from ailc.commands.init.starter import controller_block, design, reference_arg
+from ailc.core.errors import AILCError
 from ailc.flying.campaign import run_campaign
 from ailc.judging.advice import reference_limits
 from ailc.judging.verdicts import diagnose
@@ -187,3 +189,61 @@ def test_init_names_a_profile_file_relative_to_the_scenario(tmp_path, capsys):
     assert main(["init", str(profile), "--out", str(out)]) == 0
     assert yaml.safe_load(out.read_text())["plant"] == {"type": "jsbsim", "aircraft": "../prof/my737.yaml"}
     assert load_scenario(out).plant["aircraft"] == str(profile)
+
+
+# --- ailc.init: the library function --------------------------------------------------------------
+
+
+def test_in_memory_writes_nothing_and_is_the_commands_default_file(tmp_path, monkeypatch, capsys):
+    target = write_yaml(tmp_path / "target.yaml", TARGET)
+    (tmp_path / "work").mkdir()
+    monkeypatch.chdir(tmp_path / "work")
+    r = ailc.init(target)
+    assert list((tmp_path / "work").iterdir()) == [] and r.path is None and r.paths == {}
+    assert main(["init", str(target)]) == 0
+    out, err = capsys.readouterr()
+    written = tmp_path / "work" / "init_target.yaml"
+    assert written.read_text() == r.text and err == "" and r.warnings == ()
+    assert out == (
+        "init_target.yaml: a starting scenario (each value's rule beside it); "
+        "fly it with ailc run init_target.yaml\n"
+    )
+    assert r.scenario.name == "init_target" and r.scenario.controller_type == "ailc" and r.exit_code == 0
+    assert r.design.values["c1"] == 2.0 and r.model.M_delta == P737["M_delta"] and "in memory" in repr(r)
+    # out=AUTO is that file; an existing one is refused unless force, and left as it was
+    with pytest.raises(AILCError, match="init_target.yaml: exists; give --force to replace it"):
+        ailc.init(target, out=ailc.AUTO)
+    assert ailc.init(target, out=ailc.AUTO, force=True).path == written.relative_to(tmp_path / "work")
+    # saved elsewhere: what the command writes there (the editor line relative to that file)
+    saved = r.save(tmp_path / "deep" / "s.yaml")
+    assert main(["init", str(target), "--out", str(tmp_path / "cli.yaml")]) == 0
+    assert saved.path.read_text() == saved.text and saved.scenario.source == str(tmp_path / "deep" / "s.yaml")
+    assert saved.text == (tmp_path / "cli.yaml").read_text()  # (the schema's path: absolute outside the repo)
+    with pytest.raises(AILCError, match="exists; give --force"):
+        r.save(saved.path)
+
+
+def test_a_reference_mapping_is_its_yaml_text_and_a_scenario_its_file(tmp_path, monkeypatch):
+    target = write_yaml(tmp_path / "target.yaml", TARGET)
+    monkeypatch.chdir(tmp_path)
+    as_text = ailc.init(str(target), reference="{amplitude: 0.03, period: 30}", T=30.0)
+    as_map = ailc.init(ailc.load(target), reference={"amplitude": 0.03, "period": 30}, T=30.0)
+    assert as_map.text == as_text.text and as_map.scenario.T == 30.0
+    with pytest.raises(AILCError, match="--T: must be a number of seconds > 0, got -1"):
+        ailc.init(target, T=-1.0)
+    with pytest.raises(AILCError, match="--reference: reference.perod: unknown key"):
+        ailc.init(target, reference={"amplitude": 0.03, "perod": 30})
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["target.yaml"]
+
+
+@pytest.mark.jsbsim
+def test_a_saved_starter_names_its_profile_relative_to_where_it_is_saved(tmp_path, capsys):
+    pytest.importorskip("jsbsim")
+    (tmp_path / "prof").mkdir()
+    profile = tmp_path / "prof" / "my737.yaml"
+    profile.write_text((REPO / "aircraft" / "737.yaml").read_text())
+    assert main(["init", str(profile), "--out", str(tmp_path / "s" / "start.yaml")]) == 0
+    saved = ailc.init(profile).save(tmp_path / "t" / "start.yaml")
+    assert saved.text == (tmp_path / "s" / "start.yaml").read_text()
+    assert yaml.safe_load(saved.text)["plant"] == {"type": "jsbsim", "aircraft": "../prof/my737.yaml"}
+    assert saved.scenario.plant["aircraft"] == str(profile)

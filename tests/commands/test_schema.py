@@ -13,9 +13,11 @@ import re
 import pytest
 from conftest import REPO, SMALL
 
+import ailc
 from ailc.cli import main
 from ailc.commands.schema import json_schema as js
 from ailc.core import schema
+from ailc.core.errors import AILCError
 from ailc.core.fileio import read_yaml
 from ailc.scenario.file import parse_scenario
 
@@ -194,3 +196,46 @@ def test_a_custom_validator_without_metadata_is_permissive_and_described():
 def test_an_unknown_kind_is_one_line(capsys):
     assert main(["schema", "plane"]) != 0
     assert "plane" in capsys.readouterr().err
+
+
+# --- ailc.schema: the library function ------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", [*js.KINDS, None])
+def test_the_function_is_what_the_command_prints_and_writes_nothing(kind, chdir_tmp, capsys):
+    r = ailc.schema(kind)
+    assert main(["schema", *([kind] if kind else [])]) == 0
+    assert capsys.readouterr().out == r.text == js.text(kind or "scenario")
+    assert r.document == js.document(kind or "scenario") and r.file_kind == (kind or "scenario")
+    assert list(chdir_tmp.iterdir()) == [] and r.files == () and r.paths == {} and r.lines == ()
+    assert r.kinds == ((kind,) if kind else js.KINDS) and set(r.documents) == set(r.kinds)
+
+
+@pytest.mark.parametrize("kind", ["sweep", None])
+def test_write_gives_the_commands_files_and_lines(kind, tmp_path, capsys):
+    picked = [kind] if kind else []
+    assert main(["schema", *picked, "--write", str(tmp_path / "cli")]) == 0
+    printed = capsys.readouterr().out
+    r = ailc.schema(kind, write=tmp_path / "api")
+    kinds = (kind,) if kind else js.KINDS
+    assert r.kinds == kinds and list(r.paths) == list(kinds) and r.folder == tmp_path / "api"
+    for k in kinds:
+        assert (tmp_path / "api" / js.file_name(k)).read_text() == (
+            tmp_path / "cli" / js.file_name(k)
+        ).read_text()
+    assert printed == "".join(line + "\n" for line in r.lines).replace(
+        str(tmp_path / "api"), str(tmp_path / "cli")
+    )
+    assert r.editor_lines[0] == js.EDITOR_COMMENT + r.files[0].resolve().as_posix()
+    again = ailc.schema(kind).save(tmp_path / "saved")
+    assert [p.read_bytes() for p in again.files] == [p.read_bytes() for p in r.files]
+
+
+def test_an_unknown_kind_is_refused_before_anything_is_written(tmp_path, capsys):
+    with pytest.raises(AILCError, match=r"no schema for 'plane' \(one of: scenario, profile, sweep\)") as err:
+        ailc.schema("plane", write=tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+    assert main(["schema", "plane", "--write", str(tmp_path / "out")]) == 2
+    assert capsys.readouterr().err == f"{err.value}\n" and not (tmp_path / "out").exists()
+    with pytest.raises(AILCError, match="--write: must not be empty"):
+        ailc.schema("plane", write=" ")
