@@ -206,9 +206,9 @@ def test_the_function_is_what_the_command_prints_and_writes_nothing(kind, chdir_
     r = ailc.schema(kind)
     assert main(["schema", *([kind] if kind else [])]) == 0
     assert capsys.readouterr().out == r.text == js.text(kind or "scenario")
-    assert r.document == js.document(kind or "scenario") and r.file_kind == (kind or "scenario")
+    assert r.schema == js.document(kind or "scenario") and r.file_kind == (kind or "scenario")
     assert list(chdir_tmp.iterdir()) == [] and r.files == () and r.paths == {} and r.lines == ()
-    assert r.kinds == ((kind,) if kind else js.KINDS) and set(r.documents) == set(r.kinds)
+    assert r.kinds == ((kind,) if kind else js.KINDS) and set(r.schemas) == set(r.kinds)
 
 
 @pytest.mark.parametrize("kind", ["sweep", None])

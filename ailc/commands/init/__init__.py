@@ -121,7 +121,9 @@ def _target(target: Scenario | str | Path) -> Target:
     return resolve_target(str(target))
 
 
-def _settle(name: str, target: Target, path: Path, model, how: str, d: Design, command: str, plant):
+def _settle(
+    name: str, target: Target, path: Path, model: ModelParams, how: str, d: Design, command: str, plant
+) -> tuple[Design, str, Scenario, list[str]]:
     """(the design kept, its text, its scenario, the warnings): ``d`` with c1-c3 halved while the
     first trial fails (at most :data:`BACK_OFFS` times), flown on ``plant``."""
     tried: list[str | None] = []

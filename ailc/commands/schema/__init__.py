@@ -3,7 +3,7 @@ editor (:mod:`ailc.commands.schema.json_schema`), in memory or written into a fo
 
     import ailc
     r = ailc.schema("sweep")          # in memory: a SchemaResult
-    r.document["properties"], r.text  # the schema (a dict), what ailc schema sweep prints
+    r.schema["properties"], r.text    # the schema (a dict), what ailc schema sweep prints
     ailc.schema(None, write="schemas")  # ailc schema --write schemas: every kind's file
     r.save("my_schemas").editor_lines  # the first line a YAML file names its schema by
 """
@@ -25,8 +25,8 @@ __all__ = ["schema", "SchemaResult"]
 
 @dataclass(frozen=True, repr=False, kw_only=True)
 class SchemaResult(CommandResult):
-    """The JSON Schema documents of ``kinds`` (``documents``: kind -> the document, a dict), the
-    one of ``file_kind`` first (``document``, ``text``: what ``ailc schema KIND`` prints), and,
+    """The JSON Schema documents of ``kinds`` (``schemas``: kind -> the document, a dict), the
+    one of ``file_kind`` first (``schema``, ``text``: what ``ailc schema KIND`` prints), and,
     once written, the ``files`` (one ``KIND.schema.json`` per kind, in ``folder``)."""
 
     kind = "schema"
@@ -35,20 +35,20 @@ class SchemaResult(CommandResult):
     file_kind: str
     #: the kinds covered: the one asked for, or every kind (:data:`KINDS`) when none was
     kinds: tuple[str, ...]
-    documents: dict[str, dict[str, Any]]
+    schemas: dict[str, dict[str, Any]]
     #: the schema files written (in the order of ``kinds``); empty in memory
     files: tuple[Path, ...] = ()
 
     @property
-    def document(self) -> dict[str, Any]:
+    def schema(self) -> dict[str, Any]:
         """The JSON Schema document of :attr:`file_kind`."""
-        return self.documents[self.file_kind]
+        return self.schemas[self.file_kind]
 
     @property
     def text(self) -> str:
-        """:attr:`document` as ``ailc schema KIND`` prints it and the shipped file holds it
+        """:attr:`schema` as ``ailc schema KIND`` prints it and the shipped file holds it
         (2-space indents, a final newline)."""
-        return json.dumps(self.document, indent=2, ensure_ascii=False) + "\n"
+        return json.dumps(self.schema, indent=2, ensure_ascii=False) + "\n"
 
     @property
     def editor_lines(self) -> tuple[str, ...]:
@@ -91,12 +91,12 @@ class SchemaResult(CommandResult):
 
 def schema(kind: str | None = "scenario", *, write: str | Path | None = None) -> SchemaResult:
     """The JSON Schema of a ``kind`` file (``scenario``, ``profile`` or ``sweep``; None: every
-    kind's, the scenario's first: :attr:`SchemaResult.document`); ``write``: a folder to write
+    kind's, the scenario's first: :attr:`SchemaResult.schema`); ``write``: a folder to write
     them into as ``KIND.schema.json`` (made if need be). An unknown kind is refused before
     anything is written."""
     if write is not None and not str(write).strip():
         raise AILCError("--write: must not be empty")
     kinds = (kind,) if kind else KINDS
-    documents = {k: document(k) for k in kinds}  # an unknown kind refused here
-    result = SchemaResult(file_kind=kind or "scenario", kinds=kinds, documents=documents)
+    schemas = {k: document(k) for k in kinds}  # an unknown kind refused here
+    result = SchemaResult(file_kind=kind or "scenario", kinds=kinds, schemas=schemas)
     return result if write is None else result.save(write)

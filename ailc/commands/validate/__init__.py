@@ -155,7 +155,7 @@ def check_sweep(path: Path) -> ValidateResult:
         file=path,
         source=str(path),
         ok=f"OK (sweep {spec.name}: {len(cases)} cases of {spec.base.trials} trials over "
-        f"{', '.join(spec.keys)}; base scenario {display(spec.base.source)}; every case's scenario "
+        f"{', '.join(spec.keys)}; base scenario {display(Path(spec.base.source))}; every case's scenario "
         "checked)",
         scenario=spec.base,
         sweep=spec,
@@ -175,7 +175,7 @@ KINDS: tuple[tuple[str, tuple[str, ...], Callable[[Path], ValidateResult], str],
 _FOLDERS = tuple(folder for *_, folder in KINDS)
 
 
-def kind_of(content) -> tuple:
+def kind_of(content: object) -> tuple:
     """The row of :data:`KINDS` a file's ``content`` (its YAML) is of."""
     keys = set(content) if isinstance(content, dict) else set()
     return next(row for row in KINDS if not row[1] or keys & set(row[1]))
