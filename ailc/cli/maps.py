@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ailc.batch.runner import make_runner
 from ailc.cli.common import check_workers, into_folder, out_arg
-from ailc.commands.init.starter import resolve_target
+from ailc.commands.inputs import resolve_target
 from ailc.commands.trim.maps import grid_from_options, grid_options, run_grid
 from ailc.commands.trim.report import trim_table_text, write_envelope_map, write_trim_map
 from ailc.core.errors import AILCError

@@ -1,7 +1,8 @@
 """What the commands take, checked once for the command line and for Python alike: a scenario (a
 :class:`~ailc.scenario.file.Scenario`, a file, or a shipped scenario's name) with ``trials`` and
 dotted-key ``overrides``, the counts every command checks the same way (trials, workers), and
-where a command writes (:data:`AUTO`: the folder the command line writes by default).
+where a command writes (:data:`AUTO`: the folder the command line writes by default), and the
+aircraft a command that builds a plant alone is given (:class:`Target`: a profile or a scenario).
 
 The messages are the command line's (``--trials: must be >= 1, got 0``): a keyword of a command's
 function is its option.
@@ -9,12 +10,17 @@ function is its option.
 
 from __future__ import annotations
 
+import os
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ailc.core.catalog import find_scenario
+from ailc.core.catalog import find_scenario, is_name, shipped
 from ailc.core.errors import AILCError
+from ailc.core.fileio import read_yaml
+from ailc.core.registry import plant_class, profile_plant
 from ailc.core.schema import LIMITS
+from ailc.flying.assembly import build_plant
 from ailc.flying.store import read_marker
 from ailc.scenario.file import Scenario, load_scenario
 
@@ -127,3 +133,63 @@ def output_folder(out: str | Path | None, default: str | Path) -> Path | None:
     if not str(out).strip():
         raise AILCError("--out: must not be empty")
     return Path(out)
+
+
+@dataclass
+class Target:
+    """What ``ailc identify``, ``ailc init``, ``ailc trim`` and ``ailc envelope`` are given: the
+    scenario's ``plant`` section (with ``type``; paths absolute), the sample period (s), and the
+    scenario it came from (None for an aircraft profile)."""
+
+    plant: dict
+    dt: float
+    source: str
+    scenario: object | None = None
+
+    def build(self):
+        """The plant (trimmed, for JSBSim)."""
+        if self.scenario is not None:
+            return build_plant(self.scenario, None)
+        cfg = {k: v for k, v in self.plant.items() if k != "type"}
+        return plant_class(self.plant["type"]).from_config(
+            cfg, dt=self.dt, T=None, run_dir=None, source=self.source
+        )
+
+
+def _profile_target(profile: str, source: str) -> Target:
+    """The target of an aircraft profile (a shipped name or a file's absolute path): the plant that
+    flies profiles (:func:`ailc.core.registry.profile_plant`), at its default sample period."""
+    cls = profile_plant()
+    return Target({"type": cls.kind, cls.profile_key: profile}, cls.default_dt, source)
+
+
+def resolve_target(target: str) -> Target:
+    """An aircraft profile (a shipped profile's name, or a YAML file with ``model:``) or a
+    scenario (a file, or a shipped scenario's name)."""
+
+    if is_name(target) and target in shipped("aircraft"):
+        return _profile_target(target, target)
+    if is_name(target) and target not in shipped("scenarios") and not Path(target).exists():
+        raise AILCError(
+            f"{target}: no shipped aircraft profile of that name (shipped: "
+            f"{', '.join(shipped('aircraft'))}), and no file or shipped scenario either"
+        )
+    path = find_scenario(target) if is_name(target) else Path(target)
+    raw = read_yaml(path, "")
+    if isinstance(raw, dict) and "model" in raw and "plant" not in raw:
+        return _profile_target(os.path.abspath(path), str(path))
+    s = load_scenario(path)
+    return Target(dict(s.plant), s.dt, str(path), s)
+
+
+def target_of(target: Scenario | str | Path, command: str = "ailc identify") -> Target:
+    """:func:`resolve_target`, or a :class:`Scenario` as it is (its plant, at its sample period);
+    anything else is refused naming ``command``."""
+    if isinstance(target, Scenario):
+        return Target(dict(target.plant), target.dt, target.source or target.name, target)
+    if not isinstance(target, (str, Path)):
+        raise AILCError(
+            f"{command}: a target is an aircraft profile or a scenario (a name, a file or a Scenario), "
+            f"got {type(target).__name__}"
+        )
+    return resolve_target(str(target))

@@ -24,8 +24,7 @@ from ailc.commands.identify.identify import (
     identify_plant,
     yaml_text,
 )
-from ailc.commands.identify.target import target_of
-from ailc.commands.inputs import AUTO
+from ailc.commands.inputs import AUTO, target_of
 from ailc.commands.result import CommandResult, speaking
 from ailc.core.errors import AILCError
 from ailc.core.fileio import check_can_write, write_text

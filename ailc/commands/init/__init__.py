@@ -25,18 +25,16 @@ from typing import Any
 from ailc.commands.init.starter import (
     BACK_OFFS,
     Design,
-    Target,
     backed_off,
     design,
     first_trial_trouble,
     identified_model,
     reference_arg,
     render,
-    resolve_target,
     starter_name,
     trial_length,
 )
-from ailc.commands.inputs import AUTO
+from ailc.commands.inputs import AUTO, Target, target_of
 from ailc.commands.result import CommandResult
 from ailc.core.errors import AILCError
 from ailc.core.fileio import check_can_write, write_text
@@ -109,16 +107,8 @@ def _check_writable(path: Path, force: bool) -> None:
 
 
 def _target(target: Scenario | str | Path) -> Target:
-    """What ``init`` was given: a :class:`Scenario` (its plant), or a profile's or a scenario's
-    file or shipped name (:func:`~ailc.commands.init.starter.resolve_target`)."""
-    if isinstance(target, Scenario):
-        return Target(dict(target.plant), target.dt, target.source or target.name, target)
-    if not isinstance(target, (str, Path)):
-        raise AILCError(
-            f"ailc init: a target is an aircraft profile or a scenario (a name, a file or a Scenario), "
-            f"got {type(target).__name__}"
-        )
-    return resolve_target(str(target))
+    """What ``init`` was given (:func:`ailc.commands.inputs.target_of`)."""
+    return target_of(target, "ailc init")
 
 
 def _settle(

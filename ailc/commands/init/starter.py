@@ -31,20 +31,20 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from ailc.commands.identify.identify import identify_plant
+from ailc.commands.inputs import Target, resolve_target
 from ailc.commands.schema.json_schema import editor_comment
-from ailc.core.catalog import find_scenario, is_name, shipped
+from ailc.core.catalog import is_name
 from ailc.core.errors import AILCError, ScenarioError
-from ailc.core.fileio import read_yaml
 from ailc.core.findings import THRESHOLDS
-from ailc.core.registry import plant_class, profile_plant
+from ailc.core.registry import plant_class
 from ailc.core.schema import LIMITS
-from ailc.flying.assembly import build_plant
 from ailc.flying.campaign import run_campaign
 from ailc.judging.advice import demand
 from ailc.judging.verdicts import check_u_smooth
 from ailc.plants.facts import ModelParams
 from ailc.scenario import reference as ref_mod
-from ailc.scenario.file import Scenario, load_scenario, parse_scenario
+from ailc.scenario.file import Scenario, parse_scenario
 
 __all__ = [
     "controller_block",
@@ -72,56 +72,9 @@ DEFAULT_REFERENCE = {"amplitude": 0.05236, "period": 20.0, "offset": "initial"}
 GAINS = {"G1": 0.5, "G2": 1.0, "G3": 5.0, "G4": 0.5, "G5": 1.0, "G6": 0.5, "G7": 1.0, "G8": 0.5}
 
 
-@dataclass
-class Target:
-    """What ``ailc init`` (and ``ailc identify``) was given: the scenario's ``plant`` section
-    (with ``type``; paths absolute), the sample period, and the scenario it came from (None for
-    an aircraft profile)."""
-
-    plant: dict
-    dt: float
-    source: str
-    scenario: object | None = None
-
-    def build(self):
-        """The plant (trimmed, for JSBSim)."""
-        if self.scenario is not None:
-            return build_plant(self.scenario, None)
-        cfg = {k: v for k, v in self.plant.items() if k != "type"}
-        return plant_class(self.plant["type"]).from_config(
-            cfg, dt=self.dt, T=None, run_dir=None, source=self.source
-        )
-
-
-def _profile_target(profile: str, source: str) -> Target:
-    """The target of an aircraft profile (a shipped name or a file's absolute path): the plant that
-    flies profiles (:func:`ailc.core.registry.profile_plant`), at its default sample period."""
-    cls = profile_plant()
-    return Target({"type": cls.kind, cls.profile_key: profile}, cls.default_dt, source)
-
-
 def _profile_key(plant: dict) -> str | None:
     """The key of a ``plant`` section that names an aircraft profile (None: its plant reads none)."""
     return plant_class(plant["type"]).profile_key
-
-
-def resolve_target(target: str) -> Target:
-    """An aircraft profile (a shipped profile's name, or a YAML file with ``model:``) or a
-    scenario (a file, or a shipped scenario's name)."""
-
-    if is_name(target) and target in shipped("aircraft"):
-        return _profile_target(target, target)
-    if is_name(target) and target not in shipped("scenarios") and not Path(target).exists():
-        raise AILCError(
-            f"{target}: no shipped aircraft profile of that name (shipped: "
-            f"{', '.join(shipped('aircraft'))}), and no file or shipped scenario either"
-        )
-    path = find_scenario(target) if is_name(target) else Path(target)
-    raw = read_yaml(path, "")
-    if isinstance(raw, dict) and "model" in raw and "plant" not in raw:
-        return _profile_target(os.path.abspath(path), str(path))
-    s = load_scenario(path)
-    return Target(dict(s.plant), s.dt, str(path), s)
 
 
 def _sig(x: float, how=round) -> float:
@@ -363,9 +316,6 @@ def plant_for(target: Target, out: Path) -> dict:
 
 def identified_model(plant) -> tuple[ModelParams, str]:
     """The plant's own small-perturbation model, else the least-squares fit (ailc.identify)."""
-    # deferred (identify's package reads resolve_target from here: at the top, a cycle of imports)
-    from ailc.commands.identify.identify import identify_plant
-
     lin = plant.linearise()
     if lin is not None:
         return lin, "the plant's linearisation at trim"
