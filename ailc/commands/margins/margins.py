@@ -58,7 +58,7 @@ __all__ = [
     "check_job",
     "Bracket",
     "TrialMargins",
-    "MarginsResult",
+    "ControllerMargins",
     "default_trials",
     "nominal_states",
     "fly_perturbed",
@@ -149,8 +149,10 @@ class TrialMargins:
 
 
 @dataclass
-class MarginsResult:
-    """Margins of a scenario's campaign at its selected trials."""
+class ControllerMargins:
+    """Margins of a scenario's campaign (one controller's) at its selected trials: the plant's
+    label, the sample period ``dt`` (s), the search's settings, each trial's margins, the time
+    constant of the plant's fastest mode (s; None without a model) and the nominal campaign's rows."""
 
     scenario_name: str
     controller_kind: str
@@ -433,7 +435,7 @@ def check_job(
 
 def run_margins(
     scenario: Scenario, trials: list[int], runner, settings: MarginSettings = MarginSettings(), progress=None
-) -> MarginsResult:
+) -> ControllerMargins:
     """Margins of ``scenario`` at ``trials``: the nominal campaign here, then the 3 searches of
     every trial as jobs on ``runner``."""
     bad = [k for k in trials if not 1 <= k <= scenario.trials]
@@ -486,7 +488,7 @@ def run_margins(
             )
         )
     _check(scenario, facts, out, states, runner, settings, progress)
-    return MarginsResult(
+    return ControllerMargins(
         scenario.name,
         scenario.controller_type,
         facts.label,

@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from ailc.commands.margins.margins import MarginsResult, to_db
+from ailc.commands.margins.margins import ControllerMargins, to_db
 from ailc.core.errors import AILCError
 from ailc.core.fileio import write_json, write_text
 from ailc.core.registry import plant_simulators
@@ -18,7 +18,7 @@ from ailc.reports.figures import Figure, grid, integer_trials, legend, subplots,
 from ailc.reports.markdown import figure_lines, made_with, markdown_table
 from ailc.scenario.file import load_scenario
 
-__all__ = ["write_margins_report", "verdict", "GAIN_YARDSTICK_DB"]
+__all__ = ["write_margins_report", "margins_summary", "margins_figures", "verdict", "GAIN_YARDSTICK_DB"]
 
 #: the classical gain-margin yardstick of linear flight control, dB (each side)
 GAIN_YARDSTICK_DB = 6.0
@@ -38,7 +38,7 @@ def _checked(t, kind: str, text: str, unit) -> str:
     return f"{unit(m)} (the {c.method}; flown: {text})"
 
 
-def _delay_text(m: MarginsResult, t) -> str:
+def _delay_text(m: ControllerMargins, t) -> str:
     b = t.delay
     if b.fail_at is None:
         text = f">= {b.pass_at:g} samples ({1e3 * b.pass_at * m.dt:.4g} ms): no failure in the range"
@@ -79,7 +79,7 @@ def _checks_text(t) -> str:
     return head + "; " + "; ".join(parts) + (" (the margins above are the check's)" if bad else "") + "."
 
 
-def verdict(m: MarginsResult) -> list[str]:
+def verdict(m: ControllerMargins) -> list[str]:
     """Do the margins erode as the controller learns, and is the learned loop inside the
     yardsticks? One sentence each, then what the checks at the stated margins found."""
     first, last = m.trials[0], m.trials[-1]
@@ -141,7 +141,7 @@ def verdict(m: MarginsResult) -> list[str]:
     return out
 
 
-def _figure(results: list[MarginsResult]):
+def _figure(results: list[ControllerMargins]):
     fig, axes = subplots(2, 1, figsize=(6.4, 6.0), sharex=True)
     for m in results:
         ks = [t.trial for t in m.trials]
@@ -196,23 +196,39 @@ def _simulators(source: str) -> tuple[str, ...]:
         return ()
 
 
-def write_margins_report(
-    results: list[MarginsResult], out: Path, source: str, skipped: list[tuple[str, str]] = ()
-) -> list[str]:
-    """Write margins.md, margins.json and the figure into ``out``; return the verdict of the
-    scenario's own controller (the first result). ``skipped``: (controller, why) of those
-    whose nominal campaign diverged (no margins)."""
-    figures = write_figures(
-        out,
-        [
-            Figure(
-                "margins.png",
-                "The margins against trial k (time-delay margin "
-                "on top, gain margins below, the yardsticks dotted)",
-                lambda: _figure(results),
-            )
-        ],
+def margins_figures(results: list[ControllerMargins]) -> list[Figure]:
+    """The report's figure: the margins against trial k of every controller in ``results``."""
+    return [
+        Figure(
+            "margins.png",
+            "The margins against trial k (time-delay margin "
+            "on top, gain margins below, the yardsticks dotted)",
+            lambda: _figure(results),
+        )
+    ]
+
+
+def margins_summary(
+    results: list[ControllerMargins], source: str, skipped: list[tuple[str, str]], made: dict
+) -> dict:
+    """margins.json's content: every controller's margins (:meth:`ControllerMargins.to_json`), those
+    without margins (``skipped``: (controller, why)) and the provenance ``made``."""
+    return finite_json(
+        {
+            "tool": "ailc",
+            "kind": "margins",
+            "source": source,
+            "results": [r.to_json() for r in results],
+            "no_margins": [{"controller": k, "why": w} for k, w in skipped],
+            "provenance": made,
+        }
     )
+
+
+def _document(
+    results: list[ControllerMargins], source: str, skipped: list[tuple[str, str]], figures: dict
+) -> list[str]:
+    """margins.md's lines, up to its provenance."""
     m = results[0]
     lines = [
         f"# Margins: {m.scenario_name}",
@@ -269,19 +285,22 @@ def write_margins_report(
     ]
     for name in figures:
         lines += figure_lines(name, figures)
-    made = provenance(_simulators(source))
-    write_text(out / "margins.md", "\n".join(lines + made_with(made)))
-    write_json(
-        out / "margins.json",
-        finite_json(
-            {
-                "tool": "ailc",
-                "kind": "margins",
-                "source": source,
-                "results": [r.to_json() for r in results],
-                "no_margins": [{"controller": k, "why": w} for k, w in skipped],
-                "provenance": made,
-            }
-        ),
-    )
-    return verdict(m)
+    return lines
+
+
+def write_margins_report(
+    results: list[ControllerMargins],
+    out: Path,
+    source: str,
+    skipped: list[tuple[str, str]] = (),
+    simulators: tuple[str, ...] | None = None,
+) -> list[str]:
+    """Write margins.md, margins.json and the figure into ``out``; return the verdict of the
+    scenario's own controller (the first result). ``skipped``: (controller, why) of those
+    whose nominal campaign diverged (no margins); ``simulators``: what the plant flies with, for
+    the provenance (None: read from the scenario file ``source``)."""
+    figures = write_figures(out, margins_figures(results))
+    made = provenance(_simulators(source) if simulators is None else simulators)
+    write_text(out / "margins.md", "\n".join(_document(results, source, skipped, figures) + made_with(made)))
+    write_json(out / "margins.json", margins_summary(results, source, list(skipped), made))
+    return verdict(results[0])
