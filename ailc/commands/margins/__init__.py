@@ -34,8 +34,6 @@ from ailc.commands.margins.margins import (
     default_trials,
     run_margins,
 )
-from ailc.commands.margins.report import margins_figures, margins_summary, write_margins_report
-from ailc.commands.margins.report import verdict as verdict_lines
 from ailc.commands.result import CommandResult, speaking, write_folder
 from ailc.core import cmdargs
 from ailc.core.errors import AILCError
@@ -90,7 +88,7 @@ class MarginsResult(CommandResult):
         """margins.json's content (read back from the folder when it was written there)."""
         if self.folder is not None and (self.folder / self.summary_file).is_file():
             return json.loads((self.folder / self.summary_file).read_text())
-        return margins_summary(
+        return _report().margins_summary(
             list(self.results), self.source, list(self.skipped), provenance(self._simulators())
         )
 
@@ -109,13 +107,13 @@ class MarginsResult(CommandResult):
 
     def plot(self) -> list:
         """The report's figure (the margins against trial k, the yardsticks drawn in)."""
-        return [f.draw() for f in margins_figures(list(self.results))]
+        return [f.draw() for f in _report().margins_figures(list(self.results))]
 
     def _simulators(self) -> tuple[str, ...]:
         return plant_simulators([self.scenario.plant_type])
 
     def _write(self, staging: Path) -> None:
-        write_margins_report(
+        _report().write_margins_report(
             list(self.results), staging, self.source, list(self.skipped), simulators=self._simulators()
         )
 
@@ -126,6 +124,13 @@ class MarginsResult(CommandResult):
         where = f"; {self.folder}" if self.folder is not None else "; in memory"
         kinds = ", ".join(r.controller_kind for r in self.results)
         return f"MarginsResult({self.scenario.name!r}: {kinds} at trials {list(self.at)}{where})"
+
+
+def _report():
+    """:mod:`ailc.commands.margins.report`, imported when a result is written, drawn or judged."""
+    from ailc.commands.margins import report  # deferred (matplotlib: a search's worker imports this package)
+
+    return report
 
 
 #: the per-trial columns of :meth:`MarginsResult.to_pandas`
@@ -260,5 +265,5 @@ def _measure(
         at=at,
         results=tuple(results),
         skipped=tuple(skipped),
-        verdict=tuple(verdict_lines(results[0])),
+        verdict=tuple(_report().verdict(results[0])),
     )

@@ -17,6 +17,7 @@ point (:func:`covering_box`).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -107,16 +108,6 @@ def check_size(grid: Grid) -> None:
         raise AILCError(f"--speeds x --altitudes: {len(grid.points)} grid points; at most {GRID_MOST}")
 
 
-def _point_job(
-    plant_type: str, cfg: dict, base_dir: str | None, VT: float, alt: float, linearise: bool
-) -> TrimResult:
-    """One grid point, in a worker: the plant class's ``trim_condition`` (a TrimResult)."""
-    cls = plant_class(plant_type)
-    return cls.trim_condition(
-        cfg, VT, alt, base_dir=Path(base_dir) if base_dir else None, linearise=linearise
-    )
-
-
 def run_grid(
     plant_type: str,
     cfg: dict,
@@ -128,12 +119,17 @@ def run_grid(
     progress=None,
 ) -> list[TrimResult]:
     """Every grid point's :class:`TrimResult` (altitude-major, speed-minor order), one job per
-    point on ``runner``; ``progress(done, total)`` after each finished point."""
+    point on ``runner`` (the plant class's ``trim_condition``); ``progress(done, total)`` after
+    each finished point."""
     check_size(grid)
-    futures = {
-        runner.submit(_point_job, plant_type, cfg, base_dir, v, h, linearise): i
-        for i, (v, h) in enumerate(grid.points)
-    }
+    # the job is the plant class's own classmethod: a worker imports the plant's module, not this
+    # package (whose result types import the report toolkit and the campaign's compiled code)
+    job = functools.partial(
+        plant_class(plant_type).trim_condition,
+        base_dir=Path(base_dir) if base_dir else None,
+        linearise=linearise,
+    )
+    futures = {runner.submit(job, cfg, v, h): i for i, (v, h) in enumerate(grid.points)}
     out: list[TrimResult | None] = [None] * len(futures)
     for done, f in enumerate(runner.as_completed(futures), 1):
         out[futures[f]] = f.result()

@@ -29,6 +29,13 @@ __all__ = [
     "short_period",
     "write_trim_map",
     "write_envelope_map",
+    "map_rows",
+    "trim_headline",
+    "envelope_headline",
+    "trim_figures",
+    "envelope_figures",
+    "envelope_summary",
+    "map_provenance",
     "trim_table_text",
     "box_verdict",
 ]
@@ -209,32 +216,43 @@ def _intro(kind: str, target: MapTarget, grid: Grid, results: list[TrimResult], 
     ]
 
 
-def _made() -> dict:
+def map_provenance() -> dict:
     """The provenance of a map (:func:`ailc.core.version.provenance`): the profiles' plant's simulators."""
     return provenance(profile_plant().simulators)
 
 
-def write_trim_map(out: Path, target: MapTarget, grid: Grid, results: list[TrimResult], engine: str) -> str:
-    """Write trim_map.csv, trim_map.png and report.md into ``out``; return the headline."""
-    write_csv(out / "trim_map.csv", TRIM_COLUMNS, [_row(r, False) for r in results])
+def map_rows(results: list[TrimResult], envelope: bool = False) -> list[list]:
+    """The rows of trim_map.csv (``envelope``: of envelope_map.csv), one per grid point, in the
+    columns :data:`TRIM_COLUMNS` (:data:`ENVELOPE_COLUMNS`)."""
+    return [_row(r, envelope) for r in results]
+
+
+def trim_headline(results: list[TrimResult]) -> str:
+    """The trim map's headline: how many points trim and can be flown."""
+    return f"{sum(r.usable for r in results)} of {len(results)} grid points trim and can be flown"
+
+
+def trim_figures(target: MapTarget, grid: Grid, results: list[TrimResult]) -> list[Figure]:
+    """The trim map's figure: alpha, elevator and throttle at trim, heat maps over the grid."""
     panels = [
         ("alpha_deg", "alpha at trim (deg)"),
         ("elevator_deg", "nose-up elevator at trim (deg)"),
         ("throttle", "throttle at trim"),
     ]
-    figures = write_figures(
-        out,
-        [
-            Figure(
-                "trim_map.png",
-                "Where the profile trims: alpha, elevator (nose-up, "
-                "from neutral) and throttle at trim over the grid",
-                lambda: _maps(grid, results, panels, target.label),
-            )
-        ],
-    )
-    usable = sum(r.usable for r in results)
-    headline = f"{usable} of {len(results)} grid points trim and can be flown"
+    return [
+        Figure(
+            "trim_map.png",
+            "Where the profile trims: alpha, elevator (nose-up, "
+            "from neutral) and throttle at trim over the grid",
+            lambda: _maps(grid, results, panels, target.label),
+        )
+    ]
+
+
+def write_trim_map(out: Path, target: MapTarget, grid: Grid, results: list[TrimResult], engine: str) -> str:
+    """Write trim_map.csv, trim_map.png and report.md into ``out``; return the headline."""
+    write_csv(out / "trim_map.csv", TRIM_COLUMNS, map_rows(results))
+    figures = write_figures(out, trim_figures(target, grid, results))
     lines = _intro("Trim map", target, grid, results, engine)
     lines += ["## Where it trims", "", "```", trim_table_text(grid, results), "```", ""]
     lines += _failures(results)
@@ -245,8 +263,8 @@ def write_trim_map(out: Path, target: MapTarget, grid: Grid, results: list[TrimR
         "in rad, throttle 0-1, the reason of a failure).",
         "",
     ]
-    write_text(out / "report.md", "\n".join(lines + made_with(_made())))
-    return headline
+    write_text(out / "report.md", "\n".join(lines + made_with(map_provenance())))
+    return trim_headline(results)
 
 
 def box_verdict(results: list[TrimResult], profile_box: Assumption3) -> tuple[Assumption3 | None, list[str]]:
@@ -290,30 +308,56 @@ def box_verdict(results: list[TrimResult], profile_box: Assumption3) -> tuple[As
     return box, words
 
 
-def write_envelope_map(
-    out: Path, target: MapTarget, grid: Grid, results: list[TrimResult], engine: str
-) -> tuple[str, Assumption3 | None]:
-    """Write envelope_map.csv, envelope_map.png, envelope.json and report.md into ``out``;
-    return (headline, the covering Assumption-3 box)."""
-    write_csv(out / "envelope_map.csv", ENVELOPE_COLUMNS, [_row(r, True) for r in results])
-    figures = write_figures(
-        out,
-        [
-            Figure(
-                "envelope_map.png",
-                "The reduced model's parameters over the grid (JSBSim's linearisation at each trimmed point)",
-                lambda: _maps(grid, results, list(_ENVELOPE_PARAMS), target.label),
-            )
-        ],
-    )
-    box, words = box_verdict(results, target.bounds)
+def envelope_headline(results: list[TrimResult], box: Assumption3 | None) -> str:
+    """The envelope map's headline: how many points trim and are linearised, and the box."""
     usable = sum(r.usable for r in results)
-    headline = f"{usable} of {len(results)} grid points trim and are linearised; " + (
+    return f"{usable} of {len(results)} grid points trim and are linearised; " + (
         "no box"
         if box is None
         else f"Assumption-3 box a1 in [{box.a1_min:.4g}, {box.a1_max:.4g}], "
         f"a3 in [{box.a3_min:.4g}, {box.a3_max:.4g}]"
     )
+
+
+def envelope_figures(target: MapTarget, grid: Grid, results: list[TrimResult]) -> list[Figure]:
+    """The envelope map's figure: the reduced model's parameters, heat maps over the grid."""
+    return [
+        Figure(
+            "envelope_map.png",
+            "The reduced model's parameters over the grid (JSBSim's linearisation at each trimmed point)",
+            lambda: _maps(grid, results, list(_ENVELOPE_PARAMS), target.label),
+        )
+    ]
+
+
+def envelope_summary(
+    target: MapTarget, results: list[TrimResult], box: Assumption3 | None, words: list[str], made: dict
+) -> dict:
+    """envelope.json's content: the covering box, its verdict ``words`` (:func:`box_verdict`), every
+    point (the columns of :data:`ENVELOPE_COLUMNS`) and the provenance ``made``."""
+    return finite_json(
+        {
+            "tool": "ailc",
+            "kind": "envelope",
+            "profile": target.label,
+            "box": box.as_dict() if box else None,
+            "box_margin": BOX_MARGIN,
+            "profile_bounds": target.bounds.as_dict(),
+            "verdict": words,
+            "points": [dict(zip(ENVELOPE_COLUMNS, row)) for row in map_rows(results, True)],
+            "provenance": made,
+        }
+    )
+
+
+def write_envelope_map(
+    out: Path, target: MapTarget, grid: Grid, results: list[TrimResult], engine: str
+) -> tuple[str, Assumption3 | None]:
+    """Write envelope_map.csv, envelope_map.png, envelope.json and report.md into ``out``;
+    return (headline, the covering Assumption-3 box)."""
+    write_csv(out / "envelope_map.csv", ENVELOPE_COLUMNS, map_rows(results, True))
+    figures = write_figures(out, envelope_figures(target, grid, results))
+    box, words = box_verdict(results, target.bounds)
     lines = _intro("Envelope map", target, grid, results, engine)
     lines += [
         "The reduced model's parameters at each point are JSBSim's linearisation there (what "
@@ -333,22 +377,7 @@ def write_envelope_map(
     for name in figures:
         lines += figure_lines(name, figures)
     lines += ["All points: `envelope_map.csv`; the box: `envelope.json`.", ""]
-    made = _made()
+    made = map_provenance()
     write_text(out / "report.md", "\n".join(lines + made_with(made)))
-    write_json(
-        out / "envelope.json",
-        finite_json(
-            {
-                "tool": "ailc",
-                "kind": "envelope",
-                "profile": target.label,
-                "box": box.as_dict() if box else None,
-                "box_margin": BOX_MARGIN,
-                "profile_bounds": target.bounds.as_dict(),
-                "verdict": words,
-                "points": [dict(zip(ENVELOPE_COLUMNS, _row(r, True))) for r in results],
-                "provenance": made,
-            }
-        ),
-    )
-    return headline, box
+    write_json(out / "envelope.json", envelope_summary(target, results, box, words, made))
+    return envelope_headline(results, box), box
