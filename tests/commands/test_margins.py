@@ -215,3 +215,98 @@ def test_pid_flown_upper_gain_margin_is_its_designs_stated_one():
     settings = MarginSettings(error_ratio=1e6, max_delay_s=0.05, max_gain=300.0, gain_tol=0.002)
     m = run_margins(s, [1], InlineRunner(), settings).trials[0]
     assert g_up <= m.gain_up.fail_at <= 1.03 * g_up, (m.gain_up, g_up)
+
+
+# --- ailc.margins: the command as a function ----------------------------------------------------
+
+
+def _tiny_lqr(folder):
+    """A tiny linear scenario under a fixed-gain LQR (its margins are checked on the linearised
+    loop, no longer flight), 2 trials of 2 s, as a file."""
+    from conftest import write_yaml
+
+    raw = _linear_scenario().raw
+    raw.update(name="tiny_lqr", trials=2, time={"T": 2.0, "dt": DT})
+    folder.mkdir()
+    return write_yaml(folder / "tiny_lqr.yaml", raw)
+
+
+def _without_provenance(path):
+    d = json.loads(path.read_text())
+    del d["provenance"]
+    return d
+
+
+def _document(path):
+    return [line for line in path.read_text().splitlines() if not line.startswith("Made with ailc")]
+
+
+def test_margins_in_memory_writes_nothing_and_saves_the_commands_folder(tmp_path, monkeypatch):
+    import ailc
+    from ailc.cli import main
+
+    f = _tiny_lqr(tmp_path / "in")
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    r = ailc.margins(f, at=[1, 2], workers=1)
+    assert list(work.iterdir()) == [] and r.folder is None and r.paths == {}
+    assert r.at == (1, 2) and [t.trial for t in r.own.trials] == [1, 2] and r.own.controller_kind == "lqr"
+    assert r.skipped == () and r.exit_code == 0 and r.headline == r.verdict[-1] and "in memory" in repr(r)
+    df = r.to_pandas()
+    assert list(df.columns) == ["controller", "trial", "delay_margin_s", "gain_down_db", "gain_up_db"]
+    assert df["trial"].tolist() == [1, 2] and df["controller"].tolist() == ["lqr", "lqr"]
+    assert df["delay_margin_s"].tolist() == [t.delay_margin_s(DT) for t in r.own.trials]
+    from matplotlib.figure import Figure
+
+    figures = r.plot()
+    assert len(figures) == 1 and isinstance(figures[0], Figure)
+    assert list(work.iterdir()) == []  # still nothing written
+
+    # the command (the function into its default folder, ailc.AUTO) and the result saved from memory
+    assert main(["margins", str(f), "--at", "1,2", "--workers", "1", "--quiet"]) == 0
+    cli = work / "runs" / "margins_tiny_lqr"
+    saved = r.save(work / "saved")
+    assert saved.folder == work / "saved" and saved.paths["document"] == work / "saved" / "margins.md"
+    assert sorted(p.name for p in saved.folder.iterdir()) == sorted(p.name for p in cli.iterdir())
+    assert _without_provenance(saved.folder / "margins.json") == _without_provenance(cli / "margins.json")
+    assert _document(saved.folder / "margins.md") == _document(cli / "margins.md")
+    for name in ("margins.png", "run.json"):
+        assert (saved.folder / name).read_bytes() == (cli / name).read_bytes(), name
+    summary = r.summary()
+    del summary["provenance"]
+    assert summary == _without_provenance(cli / "margins.json")
+    assert saved.summary() == json.loads((work / "saved" / "margins.json").read_text())
+
+
+def test_margins_bad_input_is_the_commands_one_line_message_and_nothing_is_written(
+    tmp_path, monkeypatch, capsys
+):
+    import ailc
+    from ailc.cli import main
+    from ailc.core.errors import AILCError
+
+    f = _tiny_lqr(tmp_path / "in")
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    for kw, argv in (
+        ({"at": [1, 5]}, ["--at", "1,5"]),
+        ({"at": "1:x:1"}, ["--at", "1:x:1"]),
+        ({"trials": "1,2"}, ["--trials", "1,2"]),
+        ({"error_ratio": "1"}, ["--error-ratio", "1"]),
+        ({"workers": 0}, ["--workers", "0"]),
+        ({"out": " "}, ["--out", " "]),
+    ):
+        with pytest.raises(AILCError) as info:
+            ailc.margins(f, **kw)
+        assert main(["margins", str(f), *argv, "--quiet"]) == 2
+        assert capsys.readouterr().err == f"{info.value}\n" and "\n" not in str(info.value), kw
+    assert "--at: 5 is outside [1, 2]" in str(
+        pytest.raises(AILCError, ailc.margins, f, at=[5]).value
+    )  # the function's list is read as the command's text
+    with pytest.raises(AILCError, match=r"^--trials: must be >= 1, got 0$"):
+        ailc.margins(f, trials=0)
+    with pytest.raises(AILCError, match=r"^--error-ratio: must be > 1, got 0.5$"):
+        ailc.margins(f, error_ratio=0.5)
+    assert list(work.iterdir()) == []

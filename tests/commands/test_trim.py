@@ -3,6 +3,7 @@ default grid, the covering Assumption-3 box, and the JSBSim trim report parser."
 
 from __future__ import annotations
 
+import json
 import math
 
 import pytest
@@ -165,3 +166,90 @@ def test_cli_unknown_profile_name_lists_the_shipped_ones(capsys):
     assert main(["trim", "747", "--speeds", "200"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("747: no shipped aircraft profile of that name (shipped: 737, A320, c172x, f16")
+
+
+# --- ailc.trim and ailc.envelope: the commands as functions (what needs no flight) --------------
+
+
+@pytest.mark.parametrize("kind", ["trim", "envelope"])
+def test_the_functions_bad_input_is_the_commands_message_before_any_work(kind, tmp_path, monkeypatch, capsys):
+    import ailc
+
+    monkeypatch.chdir(tmp_path)
+    for kw, argv in (
+        ({"speeds": [0, 100]}, ["--speeds", "0,100"]),
+        ({"speeds": "120:60:10"}, ["--speeds", "120:60:10"]),
+        ({"altitudes": "high"}, ["--altitudes", "high"]),
+        ({"altitudes": [float("nan")]}, ["--altitudes", "nan"]),
+        ({"workers": 0}, ["--workers", "0"]),
+    ):
+        with pytest.raises(AILCError) as info:
+            getattr(ailc, kind)("737", **kw)
+        assert main([kind, "737", *argv]) == 2
+        assert capsys.readouterr().err == f"{info.value}\n", kw
+    with pytest.raises(AILCError, match=r"^747: no shipped aircraft profile of that name"):
+        getattr(ailc, kind)("747", speeds=[200])
+    assert list(tmp_path.iterdir()) == []
+
+
+def _map(kind):
+    """A map result of two points (one that did not trim), as the grid would give it."""
+    from ailc.commands.envelope import EnvelopeResult
+    from ailc.commands.trim import TrimResult as TrimMap
+
+    target = MapTarget("737", 200.0, 20000.0, 0.0, Assumption3(0.4, 1.2, 1.5, 5.0), "V_T in (150, 250) m/s")
+    points = (
+        TrimResult(80.0, 20000.0, False, False, reason="lift cannot balance the weight"),
+        TrimResult(
+            200.0, 20000.0, True, True, 0.0326, 0.01, 0.6, 0.0, "", ModelParams(0.64, 0.05, -2.6, -1.0, 2.44)
+        ),
+    )
+    return (TrimMap if kind == "trim" else EnvelopeResult)(
+        target=target,
+        plant_type="jsbsim",
+        plant={"aircraft": "737"},
+        grid=Grid((80.0, 200.0), (20000.0,)),
+        points=points,
+        engine="this process",
+    )
+
+
+@pytest.mark.parametrize("kind", ["trim", "envelope"])
+def test_a_map_result_writes_the_commands_folder_and_reads_as_it(kind, tmp_path):
+    import csv
+
+    from matplotlib.figure import Figure
+
+    from ailc.commands.trim.report import trim_table_text
+
+    r = _map(kind)
+    assert r.folder is None and r.usable == 1 and "in memory" in repr(r)
+    assert r.headline.startswith("1 of 2 grid points trim and ")
+    key = ("alpha_deg", "alpha, deg") if kind == "trim" else ("omega_n_radps", "short-period omega_n, rad/s")
+    assert r.table == trim_table_text(r.grid, list(r.points), *key) and "x" in r.table.splitlines()[-1]
+    saved = r.save(tmp_path / kind)
+    names = {f"{kind}_map.csv", f"{kind}_map.png", "report.md", "run.json"} | (
+        {"envelope.json"} if kind == "envelope" else set()
+    )
+    assert {p.name for p in saved.folder.iterdir()} == names
+    assert json.loads((saved.folder / "run.json").read_text()) == {
+        "tool": "ailc",
+        "kind": kind,
+        "profile": "737",
+    }
+    assert (saved.folder / "report.md").read_text().startswith(f"# {kind.capitalize()} map: 737")
+    with open(saved.folder / f"{kind}_map.csv", newline="") as f:
+        table = list(csv.reader(f))
+    df = r.to_pandas()
+    assert table[0] == list(df.columns) == list(r.columns) and len(df) == len(table) - 1 == 2
+    assert df["VT_mps"].tolist() == [80.0, 200.0] and df["usable"].tolist() == ["no", "yes"]
+    assert [p["VT_mps"] for p in r.summary()["points"]] == [80.0, 200.0]
+    if kind == "envelope":
+        assert r.box == covering_box(list(r.points)) and "covers every point" in r.verdict[-1]
+        on_disk = saved.summary()
+        assert on_disk == json.loads((saved.folder / "envelope.json").read_text())
+        mine = r.summary()
+        del on_disk["provenance"], mine["provenance"]
+        assert mine == on_disk
+    figures = r.plot()
+    assert len(figures) == 1 and isinstance(figures[0], Figure)

@@ -164,3 +164,37 @@ def test_map_of_a_scenario_and_of_a_non_jsbsim_one(tmp_path, capsys):
         "a reduced scenario; ailc trim and ailc envelope map a JSBSim aircraft profile"
         in capsys.readouterr().err
     )
+
+
+def _document(path):
+    return [line for line in path.read_text().splitlines() if not line.startswith("Made with ailc")]
+
+
+@pytest.mark.parametrize("kind", ["trim", "envelope"])
+def test_in_memory_writes_nothing_and_saves_the_commands_folder(kind, tmp_path, monkeypatch, capsys):
+    """A 2 x 1 grid (80 m/s does not trim, 200 m/s does) in memory, then the command and the result
+    saved: the same files, the table and headline the command prints."""
+    import ailc
+
+    monkeypatch.chdir(tmp_path)
+    r = getattr(ailc, kind)("737", speeds=[80, 200], altitudes="20000", workers=1)
+    assert list(tmp_path.iterdir()) == [] and r.folder is None
+    assert r.grid.points == ((80.0, 20000.0), (200.0, 20000.0)) and r.plant == {"aircraft": "737"}
+    assert [(p.trimmed, p.usable) for p in r.points] == [(False, False), (True, True)]
+    assert (r.points[1].model is not None) == (kind == "envelope")
+    argv = [kind, "737", "--speeds", "80,200", "--altitudes", "20000", "--out", "cli", "--workers", "1"]
+    assert main([*argv, "--quiet"]) == 0
+    assert capsys.readouterr().out == f"{r.table}\ncli/report.md: {r.headline}\n"
+    saved = r.save("saved")
+    cli = tmp_path / "cli"
+    assert sorted(p.name for p in saved.folder.iterdir()) == sorted(p.name for p in cli.iterdir())
+    for name in (f"{kind}_map.csv", f"{kind}_map.png", "run.json"):
+        assert (saved.folder / name).read_bytes() == (cli / name).read_bytes(), name
+    assert _document(saved.folder / "report.md") == _document(cli / "report.md")
+    rows = _rows(cli / f"{kind}_map.csv")
+    df = r.to_pandas()
+    assert list(df.columns) == list(rows[0]) and df["reason"].tolist() == [row["reason"] for row in rows]
+    if kind == "envelope":
+        a, b = r.summary(), json.loads((cli / "envelope.json").read_text())
+        del a["provenance"], b["provenance"]
+        assert a == b and r.box is not None

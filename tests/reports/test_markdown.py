@@ -87,8 +87,8 @@ def test_margins_report_is_gfm(tmp_path, chdir_tmp):
     import ailc
 
     rep = ailc.margins(_small(tmp_path), at=[1, 2], workers=1, out=tmp_path / "m")
-    assert rep.exit_code == 0 and check_gfm(rep.report.read_text()) == 1
-    assert rep.summary["provenance"]["ailc"] == ailc.__version__
+    assert rep.exit_code == 0 and check_gfm(rep.paths["document"].read_text()) == 1
+    assert rep.summary()["provenance"]["ailc"] == ailc.__version__
 
 
 @pytest.mark.jsbsim
