@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Sequence
 
 from ailc.commands.margins.margins import ControllerMargins, to_db
 from ailc.core.errors import AILCError
@@ -292,7 +293,7 @@ def write_margins_report(
     results: list[ControllerMargins],
     out: Path,
     source: str,
-    skipped: list[tuple[str, str]] = (),
+    skipped: Sequence[tuple[str, str]] = (),
     simulators: tuple[str, ...] | None = None,
 ) -> list[str]:
     """Write margins.md, margins.json and the figure into ``out``; return the verdict of the
