@@ -10,7 +10,7 @@ function is its option.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 from ailc.core.catalog import find_scenario
 from ailc.core.errors import AILCError
@@ -27,6 +27,7 @@ __all__ = [
     "check_workers",
     "with_trials",
     "output_folder",
+    "list_text",
 ]
 
 
@@ -127,3 +128,15 @@ def output_folder(out: str | Path | None, default: str | Path) -> Path | None:
     if not str(out).strip():
         raise AILCError("--out: must not be empty")
     return Path(out)
+
+
+def list_text(value: str | Sequence[float] | None) -> str | None:
+    """A list option given as numbers (``[1, 10, 50]``) written as the command line's LIST text
+    (``1,10,50``), so that it is read and checked by the one parser (:mod:`ailc.core.cmdargs`),
+    with the command line's messages; text (a LIST or RANGE ``1:400:100``) and None as they are."""
+    if value is None or isinstance(value, str):
+        return value
+    try:
+        return ",".join(str(v) for v in value)
+    except TypeError:  # one number
+        return str(value)

@@ -26,7 +26,7 @@ from typing import Any, Sequence
 
 from ailc.batch.designs import baseline_scenarios, controller_list, plant_facts
 from ailc.batch.runner import make_runner
-from ailc.commands.inputs import check_trials, check_workers, load, output_folder
+from ailc.commands.inputs import check_trials, check_workers, list_text, load, output_folder
 from ailc.commands.margins.margins import (
     ControllerMargins,
     MarginSettings,
@@ -137,17 +137,6 @@ def _report():
 _COLUMNS = ("trial", "delay_margin_s", "gain_down_db", "gain_up_db")
 
 
-def _text(value: str | Sequence[float] | None) -> str | None:
-    """A LIST given as a sequence of numbers written as the command line's text (``1,2,3``), so
-    that it is read and checked by the one parser (:mod:`ailc.core.cmdargs`); text as it is."""
-    if value is None or isinstance(value, str):
-        return value
-    try:
-        return ",".join(str(v) for v in value)
-    except TypeError:
-        return str(value)
-
-
 def count_of(trials: int | str | None) -> int | None:
     """``--trials``: a count of trials (an int, or the command line's text); the list of trials to
     measure is ``at``."""
@@ -178,7 +167,7 @@ def trials_of(at: str | Sequence[int] | None, planned: int) -> tuple[int, ...]:
         return tuple(default_trials(planned))
     return tuple(
         cmdargs.values(
-            _text(at),
+            list_text(at),
             "--at",
             lo=1,
             hi=planned,

@@ -25,7 +25,7 @@ from typing import Any, Callable, ClassVar, Sequence, TypeVar
 
 from ailc.batch.runner import make_runner
 from ailc.commands.init.starter import resolve_target
-from ailc.commands.inputs import check_workers, output_folder
+from ailc.commands.inputs import check_workers, list_text, output_folder
 from ailc.commands.result import CommandResult, speaking, write_folder
 from ailc.commands.trim.maps import Grid, MapTarget, grid_from_options, grid_options, run_grid
 from ailc.commands.trim.report import (
@@ -144,17 +144,6 @@ def map_target(profile: str) -> tuple[str, dict]:
     return kind, {k: v for k, v in t.plant.items() if k != "type"}
 
 
-def _text(value: Axis) -> str | None:
-    """An axis given as numbers written as the command line's LIST text (``150,200``), so that it
-    is read and checked by the one parser (:func:`ailc.commands.trim.maps.parse_grid`)."""
-    if value is None or isinstance(value, str):
-        return value
-    try:
-        return ",".join(str(v) for v in value)
-    except TypeError:
-        return str(value)
-
-
 def _said(kind: str, progress: bool) -> Callable[[int, int], None]:
     """``said(done, total)`` on stderr, at most once a second (and the last point)."""
     t0, last = time.perf_counter(), [-1.0]
@@ -187,7 +176,7 @@ def map_profile(
     ``runs/<kind>_<profile name>``)."""
     with speaking(progress):
         check_workers(workers)
-        options = grid_options(_text(speeds), _text(altitudes))  # every argument before the work
+        options = grid_options(list_text(speeds), list_text(altitudes))  # every argument before the work
         plant_type, cfg = map_target(str(profile))
         target = plant_class(plant_type).map_target(cfg)
         grid = grid_from_options(options, target)
