@@ -13,7 +13,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 from ailc.core.catalog import find_scenario, is_name, shipped
 from ailc.core.errors import AILCError
@@ -33,6 +33,7 @@ __all__ = [
     "check_workers",
     "with_trials",
     "output_folder",
+    "list_text",
 ]
 
 
@@ -193,3 +194,15 @@ def target_of(target: Scenario | str | Path, command: str = "ailc identify") -> 
             f"got {type(target).__name__}"
         )
     return resolve_target(str(target))
+
+
+def list_text(value: str | Sequence[float] | None) -> str | None:
+    """A list option given as numbers (``[1, 10, 50]``) written as the command line's LIST text
+    (``1,10,50``), so that it is read and checked by the one parser (:mod:`ailc.core.cmdargs`),
+    with the command line's messages; text (a LIST or RANGE ``1:400:100``) and None as they are."""
+    if value is None or isinstance(value, str):
+        return value
+    try:
+        return ",".join(str(v) for v in value)
+    except TypeError:  # one number
+        return str(value)
