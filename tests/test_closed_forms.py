@@ -21,7 +21,7 @@ import scipy.stats
 from conftest import SMALL, write_yaml
 
 from ailc.batch.cases import parse_sweep
-from ailc.batch.sweep import SweepResult, summary
+from ailc.batch.sweep import SweepOutcome, summary
 from ailc.core.registry import controller_class
 from ailc.flying.campaign import run_campaign
 from ailc.plants import disturbances as dist
@@ -38,7 +38,7 @@ def test_the_pass_rate_bound_is_the_one_sided_95_percent_clopper_pearson_bound(n
     """The lower end of the exact one-sided 95% interval is Beta(k, n - k + 1)'s 5% quantile
     (0 for k = 0; 0.05^(1/n) for k = n): a two-sided bound (2.5%) or a 90% one (10%) fails."""
     rows = [{"pass": int(i < k), "error": "", "diverged": 0} for i in range(n)]
-    got = summary(SweepResult(None, [], rows, "inline"))["pass_rate_lower_95"]
+    got = summary(SweepOutcome(None, [], rows, "inline"))["pass_rate_lower_95"]
     want = 0.0 if k == 0 else scipy.stats.beta.ppf(0.05, k, n - k + 1)
     assert got == pytest.approx(want, rel=1e-9, abs=1e-12)
     if k == n:

@@ -6,7 +6,8 @@ thread, never shared) and reuses it when the next case builds the same plant (th
 :func:`plant_key`): a JSBSim trial starts from the plant's one trim restored (or re-trimmed),
 so the result is the same as with a fresh plant (tested) and the FDM's load and trim are
 saved; the driver submits the cases grouped by that key. No figures are drawn unless the case
-keeps a run folder.
+keeps a run folder. :func:`fly_case` is the same job that also returns the campaign and the run
+report's diagnosis (:class:`CaseFlight`, picklable): a kept case flown in memory.
 
 :func:`case_row` turns a campaign into the sweep's row (units: rad, rad/s, m/s); the same
 function reads a run folder, so that ``ailc run`` on a case's scenario file reproduces it.
@@ -17,6 +18,7 @@ from __future__ import annotations
 import json
 import math
 import threading
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -27,11 +29,21 @@ from ailc.flying.assembly import build_plant
 from ailc.flying.campaign import run_campaign
 from ailc.flying.results import CampaignResult
 from ailc.judging.verdicts import diagnose
+from ailc.reports.run import judge_run
 from ailc.reports.runfolder import fly_into, prepare
 from ailc.scenario.file import Scenario, parse_scenario
 from ailc.scenario.requirements import requirement_row
 
-__all__ = ["ROW_COLUMNS", "ROW_KINDS", "run_case", "case_row", "scenario_of", "plant_key"]
+__all__ = [
+    "ROW_COLUMNS",
+    "ROW_KINDS",
+    "CaseFlight",
+    "run_case",
+    "fly_case",
+    "case_row",
+    "scenario_of",
+    "plant_key",
+]
 
 #: the measured columns of sweep.csv, after the case id and its values
 ROW_COLUMNS = [
@@ -104,13 +116,39 @@ def run_case(
     """Fly one case's campaign and return its row; with ``run_dir``, also write a full run
     folder there (figures, report), as ``ailc run`` would."""
     scenario = scenario_of(raw, source, base_dir)
+    result, diag = _flown(scenario, run_dir, diagnose)
+    return case_row(result, diag, criteria, requirement_row(scenario.requirements, result))
+
+
+def _flown(scenario: Scenario, run_dir: str | None, judge) -> tuple[CampaignResult, Diagnosis]:
+    """The case's campaign and diagnosis: into the run folder ``run_dir`` (judged as ``ailc run``
+    judges), or in memory on this thread's plant, judged by ``judge(result, scenario)``."""
     if run_dir is not None:
         prepare(Path(run_dir), scenario)
-        result, diag = fly_into(scenario, Path(run_dir))
-    else:
-        result = run_campaign(scenario, plant=_plant_for(scenario))
-        diag = diagnose(result, scenario)
-    return case_row(result, diag, criteria, requirement_row(scenario.requirements, result))
+        return fly_into(scenario, Path(run_dir))
+    result = run_campaign(scenario, plant=_plant_for(scenario))
+    return result, judge(result, scenario)
+
+
+@dataclass(frozen=True)
+class CaseFlight:
+    """A case flown and kept: its row (:func:`case_row`), its campaign and the run report's
+    diagnosis (:func:`ailc.reports.run.judge_run`), what a run folder of the case holds."""
+
+    row: dict
+    campaign: CampaignResult
+    diagnosis: Diagnosis
+
+
+def fly_case(raw: dict, source: str, base_dir: str | None, criteria: PassCriteria) -> CaseFlight:
+    """:func:`run_case` in memory keeping the campaign (on this thread's plant, as
+    :func:`run_case` flies a case): the row, the campaign and its diagnosis, from which
+    :func:`ailc.reports.runfolder.write_campaign` and :func:`ailc.reports.run.write_run_report`
+    write the run folder ``run_case`` with a ``run_dir`` writes."""
+    scenario = scenario_of(raw, source, base_dir)
+    result, diag = _flown(scenario, None, judge_run)
+    row = case_row(result, diag, criteria, requirement_row(scenario.requirements, result))
+    return CaseFlight(row, result, diag)
 
 
 def _f(v) -> float:

@@ -7,6 +7,9 @@ given and the digest of what determines its rows: :func:`plan_digest`), ``cases/
 ``cases/cNNNN.json`` (each finished case's row, written atomically when it finishes: what a
 resume keeps), and at the end ``sweep.csv``, ``sweep.json``, ``sweep.md`` with its figures,
 and ``runs/`` for the kept cases' run folders.
+A sweep also runs in memory (``out`` None): the same rows, no file written, the kept cases flown
+in memory (:func:`~ailc.batch.case.fly_case`); what a folder would hold is then written from them
+(:func:`write_plan`, :func:`write_records`, :func:`write_results`), the same bytes.
 The folder is created as a whole (:func:`new_sweep_folder`); a resume (:func:`load_plan`) checks
 every file it reads back before using it (:func:`~ailc.core.fileio.read_record`) and refuses a folder
 whose cases would now differ from those planned (an edited base scenario, profile or model file).
@@ -28,7 +31,7 @@ from typing import Callable
 
 import yaml
 
-from ailc.batch.case import ROW_COLUMNS, ROW_KINDS, plant_key, run_case
+from ailc.batch.case import ROW_COLUMNS, ROW_KINDS, CaseFlight, fly_case, plant_key, run_case
 from ailc.batch.cases import Case, SweepSpec, parse_sweep
 from ailc.core import version
 from ailc.core.errors import AILCError
@@ -39,17 +42,29 @@ from ailc.scenario.requirements import row_columns
 
 __all__ = [
     "PLAN",
-    "SweepResult",
+    "CASES",
+    "SweepOutcome",
+    "PassSummary",
     "check_free",
+    "case_source",
     "plan_digest",
     "write_plan",
     "new_sweep_folder",
     "start_sweep",
     "load_plan",
+    "planned_trials",
     "clean_sweep",
     "run_sweep",
+    "write_records",
+    "write_results",
+    "sweep_json",
+    "summary",
+    "pass_summary",
     "ratio_of",
     "worst_cases",
+    "kept_cases",
+    "keep_runs",
+    "keep_flights",
 ]
 
 PLAN = "sweep_plan.json"
@@ -57,18 +72,29 @@ CASES = "cases"
 
 
 @dataclass
-class SweepResult:
-    """A finished (or partly finished) sweep: its spec, one row per case (case order)."""
+class SweepOutcome:
+    """A finished (or partly finished) sweep: its spec, one row per case (case order: the
+    columns of sweep.csv, NaN for a number a case has none of), the engine and the timing (s);
+    ``records``: each case's row as its case file ``cases/cNNNN.json`` holds it (case order);
+    ``flights``: the cases flown in memory and kept (``keep: all`` in memory), by case id."""
 
     spec: SweepSpec
     columns: list[str]
     rows: list[dict]
     engine: str
     timing: dict = field(default_factory=dict)
+    records: list[dict] = field(default_factory=list)
+    flights: dict[str, CaseFlight] = field(default_factory=dict)
 
     @property
     def failed(self) -> list[dict]:
         return [r for r in self.rows if r["error"]]
+
+
+def case_source(out: Path | None, cid: str) -> str:
+    """The file of case ``cid``'s scenario in the sweep folder ``out`` (in memory, ``out`` None:
+    relative to a sweep folder), the source its campaign names."""
+    return str((Path(CASES) if out is None else out / CASES) / f"{cid}.yaml")
 
 
 def check_free(out: Path) -> None:
@@ -210,6 +236,12 @@ def load_plan(out: Path) -> tuple[SweepSpec, list[Case]]:
     return spec, cases
 
 
+def planned_trials(out: Path) -> int | None:
+    """The trials per case the plan of sweep folder ``out`` was given (``--trials``; None: the
+    sweep's own), read after :func:`load_plan` checked the plan."""
+    return read_record(out / PLAN, "sweep plan", _PLAN, _AGAIN)["trials"]
+
+
 def clean_sweep(out: Path) -> None:
     """Remove what a killed sweep leaves: temporary files of cut-short atomic writes in the folder,
     ``cases/`` and the kept run folders (``runs/*``). Call it holding the folder's lock."""
@@ -243,15 +275,17 @@ def _done_rows(out: Path, cases: list[Case], keys: list[str]) -> dict[str, dict]
 def run_sweep(
     spec: SweepSpec,
     cases: list[Case],
-    out: Path,
+    out: Path | None,
     runner,
     progress: Callable[[int, int, int, int], None] | None = None,
-) -> SweepResult:
-    """Run the cases not yet done in ``out`` on ``runner``; return every case's row."""
+) -> SweepOutcome:
+    """Run the cases not yet done in ``out`` on ``runner``, each case's row written to its case
+    file as it finishes; return every case's row. ``out`` None: in memory (every case flown, no
+    file read or written; ``keep: all``: each case's campaign kept, :attr:`SweepOutcome.flights`)."""
     # Long: the submit / collect / retry loop shares its bookkeeping; split, it would cross
     # functions as a bag of arguments.
     t0 = time.perf_counter()
-    rows = _done_rows(out, cases, spec.keys)
+    rows = _done_rows(out, cases, spec.keys) if out is not None else {}
     todo = [c for c in cases if c.id not in rows]
     # the cases that build the same plant one after another, so that a worker reuses its plant
     # (each row is the same whatever the order: a reused plant flies as a fresh one; rows stay in case order)
@@ -259,12 +293,14 @@ def run_sweep(
     todo.sort(key=lambda c: group.setdefault(plant_key(c.scenario), len(group)))
     keep_all = spec.keep == "all"
     base_dir = str(spec.base.base_dir) if spec.base.base_dir else None
+    flights: dict[str, CaseFlight] = {}
 
     def submit(c: Case):
-        run_dir = str(out / "runs" / c.id) if keep_all else None
-        return runner.submit(
-            run_case, c.scenario.data, str(out / CASES / f"{c.id}.yaml"), base_dir, spec.criteria, run_dir
-        )
+        source = case_source(out, c.id)
+        if keep_all and out is None:
+            return runner.submit(fly_case, c.scenario.data, source, base_dir, spec.criteria)
+        run_dir = str(out / "runs" / c.id) if keep_all and out is not None else None
+        return runner.submit(run_case, c.scenario.data, source, base_dir, spec.criteria, run_dir)
 
     pending = {submit(c): (c, 1) for c in todo}
     failed = sum(1 for r in rows.values() if r["error"])
@@ -284,8 +320,11 @@ def run_sweep(
                 message = (f"{type(err).__name__}: {err}".splitlines() or [""])[0][:300]
                 row.update(diverged=0, bar_met=0, error=message, trials_run=0, **{"pass": 0})
                 failed += 1
+            if isinstance(row, CaseFlight):
+                flights[case.id], row = row, row.row
             row = {"case": case.id, **{k: case.values[k] for k in spec.keys}, **row}
-            write_json(out / CASES / f"{case.id}.json", finite_json(row))
+            if out is not None:
+                write_json(out / CASES / f"{case.id}.json", finite_json(row))
             rows[case.id] = row
             new += 1
             if progress:
@@ -299,7 +338,8 @@ def run_sweep(
         "cases_this_run": new,
         "cases_per_minute": 60.0 * new / wall if new and wall > 0 else None,
     }
-    return SweepResult(spec, columns, ordered, runner.engine, timing)
+    records = [rows[c.id] for c in cases]
+    return SweepOutcome(spec, columns, ordered, runner.engine, timing, records, flights)
 
 
 def _restore(row: dict, columns: list[str]) -> dict:
@@ -307,34 +347,44 @@ def _restore(row: dict, columns: list[str]) -> dict:
     return {c: (math.nan if row.get(c) is None else row.get(c, "")) for c in columns}
 
 
-def write_results(result: SweepResult, out: Path) -> None:
+def write_records(out: Path, result: SweepOutcome) -> None:
+    """Every case's record ``cases/cNNNN.json`` (the case's row, as a sweep flown into ``out``
+    writes it when the case finishes)."""
+    for record in result.records:
+        write_json(out / CASES / f"{record['case']}.json", finite_json(record))
+
+
+def write_results(result: SweepOutcome, out: Path) -> None:
     """sweep.csv (byte-identical for equal sweeps, whatever the engine) and sweep.json."""
     write_csv(out / "sweep.csv", result.columns, [[_cell(r[c]) for c in result.columns] for r in result.rows])
+    write_json(out / "sweep.json", sweep_json(result))
+
+
+def sweep_json(result: SweepOutcome) -> dict:
+    """What sweep.json holds: the sweep's settings, its columns and rows (NaN as None), the pass
+    summary (:func:`summary`), the engine and the timing."""
     s = result.spec
-    write_json(
-        out / "sweep.json",
-        finite_json(
-            {
-                "tool": "ailc",
-                "kind": "sweep",
-                "name": s.name,
-                "source": s.source,
-                "base": s.base.source,
-                "trials": s.base.trials,
-                "grid": s.grid,
-                "monte_carlo": {
-                    "samples": s.samples,
-                    "seed": s.seed,
-                    "keys": {k: d.text() for k, d in s.draws.items()},
-                },
-                "pass": s.criteria.text(),
-                "columns": result.columns,
-                "rows": result.rows,
-                "summary": summary(result),
-                "engine": result.engine,
-                "timing": result.timing,
-            }
-        ),
+    return finite_json(
+        {
+            "tool": "ailc",
+            "kind": "sweep",
+            "name": s.name,
+            "source": s.source,
+            "base": s.base.source,
+            "trials": s.base.trials,
+            "grid": s.grid,
+            "monte_carlo": {
+                "samples": s.samples,
+                "seed": s.seed,
+                "keys": {k: d.text() for k, d in s.draws.items()},
+            },
+            "pass": s.criteria.text(),
+            "columns": result.columns,
+            "rows": result.rows,
+            "summary": summary(result),
+            "engine": result.engine,
+            "timing": result.timing,
+        }
     )
 
 
@@ -342,7 +392,25 @@ def _cell(v):
     return json.dumps(v) if isinstance(v, (list, dict)) else v
 
 
-def summary(result: SweepResult) -> dict:
+@dataclass(frozen=True)
+class PassSummary:
+    """A sweep's counts of cases and its pass rate with the exact one-sided 95% lower bound
+    (Clopper-Pearson; NaN without cases): sweep.json's ``summary``."""
+
+    cases: int
+    passed: int
+    failed_to_pass: int
+    errors: int
+    diverged: int
+    pass_rate: float
+    pass_rate_lower_95: float
+
+    def to_json(self) -> dict:
+        """The mapping sweep.json's ``summary`` holds (NaN kept: the writer makes it None)."""
+        return asdict(self)
+
+
+def pass_summary(result: SweepOutcome) -> PassSummary:
     """Counts and the pass rate with its exact one-sided 95% lower bound (Clopper-Pearson)."""
     import scipy.stats  # deferred (scipy): read a sweep folder without it
 
@@ -353,15 +421,20 @@ def summary(result: SweepResult) -> dict:
         if n
         else math.nan
     )
-    return {
-        "cases": n,
-        "passed": k,
-        "failed_to_pass": n - k,
-        "errors": len(result.failed),
-        "diverged": sum(int(r["diverged"] or 0) for r in result.rows),
-        "pass_rate": k / n if n else math.nan,
-        "pass_rate_lower_95": float(low),
-    }
+    return PassSummary(
+        cases=n,
+        passed=k,
+        failed_to_pass=n - k,
+        errors=len(result.failed),
+        diverged=sum(int(r["diverged"] or 0) for r in result.rows),
+        pass_rate=k / n if n else math.nan,
+        pass_rate_lower_95=float(low),
+    )
+
+
+def summary(result: SweepOutcome) -> dict:
+    """:func:`pass_summary` as the mapping sweep.json holds."""
+    return pass_summary(result).to_json()
 
 
 def ratio_of(row: dict) -> float:
@@ -373,26 +446,34 @@ def ratio_of(row: dict) -> float:
     return float(r)
 
 
-def worst_cases(result: SweepResult, n: int) -> list[dict]:
+def worst_cases(result: SweepOutcome, n: int) -> list[dict]:
     """The ``n`` worst cases: failed and diverged first, then by learning ratio (then case id)."""
     return sorted(result.rows, key=lambda r: (not r["error"], not r["diverged"], -ratio_of(r), r["case"]))[:n]
 
 
-def keep_runs(result: SweepResult, cases: list[Case], out: Path, runner) -> list[str]:
+def kept_cases(result: SweepOutcome) -> list[str]:
+    """The cases whose run folders the sweep keeps, those that did not raise among: every case
+    (``keep: all``, case order), the N worst (``keep: {worst: N}``, worst first), none."""
+    keep = result.spec.keep
+    chosen = result.rows if keep == "all" else worst_cases(result, keep) if isinstance(keep, int) else []
+    return [r["case"] for r in chosen if not r["error"]]
+
+
+def keep_runs(result: SweepOutcome, cases: list[Case], out: Path, runner) -> list[str]:
     """Write full run folders ``out/runs/<case>`` for the cases the sweep keeps (``keep:
     {worst: N}``; ``all`` wrote them while running): each flown again, which gives the same
     numbers, since a case depends on its scenario alone."""
     spec = result.spec
     if not isinstance(spec.keep, int):
-        return [c.id for c in cases] if spec.keep == "all" else []
+        return kept_cases(result)
     by_id = {c.id: c for c in cases}
-    chosen = [r["case"] for r in worst_cases(result, spec.keep) if not r["error"]]
+    chosen = kept_cases(result)
     base_dir = str(spec.base.base_dir) if spec.base.base_dir else None
     futures = [
         runner.submit(
             run_case,
             by_id[cid].scenario.data,
-            str(out / CASES / f"{cid}.yaml"),
+            case_source(out, cid),
             base_dir,
             spec.criteria,
             str(out / "runs" / cid),
@@ -402,3 +483,23 @@ def keep_runs(result: SweepResult, cases: list[Case], out: Path, runner) -> list
     for f in runner.as_completed(futures):
         f.result()
     return chosen
+
+
+def keep_flights(result: SweepOutcome, cases: list[Case], runner) -> dict[str, CaseFlight]:
+    """:func:`keep_runs` in memory: the kept cases flown (``keep: all``: flown already), by case
+    id in case order."""
+    chosen = kept_cases(result)
+    if not isinstance(result.spec.keep, int):
+        return {cid: result.flights[cid] for cid in chosen if cid in result.flights}
+    spec = result.spec
+    by_id = {c.id: c for c in cases}
+    base_dir = str(spec.base.base_dir) if spec.base.base_dir else None
+    futures = {
+        cid: runner.submit(
+            fly_case, by_id[cid].scenario.data, case_source(None, cid), base_dir, spec.criteria
+        )
+        for cid in chosen
+    }
+    for f in runner.as_completed(list(futures.values())):
+        f.result()
+    return {c.id: futures[c.id].result() for c in cases if c.id in futures}

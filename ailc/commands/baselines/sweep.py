@@ -25,7 +25,7 @@ import yaml
 from ailc.batch.case import ROW_COLUMNS
 from ailc.batch.cases import Case, SweepSpec, parse_sweep
 from ailc.batch.controllers import TYPE_KEY
-from ailc.batch.sweep import CASES, SweepResult, run_sweep, summary
+from ailc.batch.sweep import CASES, SweepOutcome, run_sweep, summary
 from ailc.core.errors import ScenarioError
 from ailc.core.fileio import write_csv, write_json, write_text
 from ailc.core.registry import plant_simulators
@@ -109,7 +109,7 @@ def outcome(own: dict, other: dict) -> str:
     return "win" if x < y else "loss" if x > y else "tie"
 
 
-def _by_controller(bs: BaselineSweep, result: SweepResult) -> dict[str, list[dict]]:
+def _by_controller(bs: BaselineSweep, result: SweepOutcome) -> dict[str, list[dict]]:
     """Each controller's rows in the sweep's case order, each with its case id in the sweep as
     given (``case``) and in the flown one (``flown_case``)."""
     n = len(result.rows) // len(bs.kinds)
@@ -123,13 +123,13 @@ def _by_controller(bs: BaselineSweep, result: SweepResult) -> dict[str, list[dic
     return out
 
 
-def build_summary(bs: BaselineSweep, cases: list[Case], result: SweepResult) -> tuple[dict, dict]:
+def build_summary(bs: BaselineSweep, cases: list[Case], result: SweepOutcome) -> tuple[dict, dict]:
     """Every number of the comparison (baselines_sweep.json): per controller its sweep summary
     (pass rate and bound), the section it flew, and per baseline the own controller's wins,
     losses and ties; and each controller's rows (:func:`_by_controller`)."""
     rows = _by_controller(bs, result)
     own = bs.kinds[0]
-    per = {k: summary(SweepResult(bs.spec, result.columns, rows[k], result.engine)) for k in bs.kinds}
+    per = {k: summary(SweepOutcome(bs.spec, result.columns, rows[k], result.engine)) for k in bs.kinds}
     compare = {}
     for k in bs.kinds[1:]:
         sides: dict[str, list[str]] = {"win": [], "loss": [], "tie": []}

@@ -216,8 +216,9 @@ def render_diff(s: dict, figures: dict[str, str]) -> str:
 
 
 def write_diff(out: Path, summary: dict, results: dict[str, CampaignResult]) -> dict:
-    """Write diff.md, diff.json and the figure into ``out``; return the summary."""
-    summary = {**summary, "made": provenance()}
+    """Write diff.md, diff.json and the figure into ``out``; return the summary (with ``made``, the
+    provenance, added unless it holds one)."""
+    summary = summary if "made" in summary else {**summary, "made": provenance()}
     figures = write_figures(out, diff_figures(summary, results))
     write_json(Path(out) / "diff.json", summary)
     write_text(Path(out) / "diff.md", render_diff(summary, figures))

@@ -8,8 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ailc.batch.sweep import SweepResult, ratio_of, summary, worst_cases
-from ailc.commands.sweep.sensitivity import sensitivity_lines
+from ailc.batch.sensitivity import Indices
+from ailc.batch.sweep import SweepOutcome, ratio_of, summary, worst_cases
+from ailc.commands.sweep.sensitivity import sensitivity_lines, sobol_figures
 from ailc.core.catalog import display
 from ailc.core.fileio import write_text
 from ailc.core.registry import plant_class, plant_simulators
@@ -17,7 +18,7 @@ from ailc.core.version import provenance
 from ailc.reports.figures import Figure, grid, subplots, write_figures
 from ailc.reports.markdown import figure_lines, made_with, markdown_table
 
-__all__ = ["write_sweep_report"]
+__all__ = ["write_sweep_report", "sweep_figures"]
 
 
 def _numeric(values) -> bool:
@@ -35,7 +36,7 @@ def _stacked(values: list, top: float) -> list[float]:
     return out
 
 
-def _pass_line(result: SweepResult) -> float | None:
+def _pass_line(result: SweepOutcome) -> float | None:
     """The rms ratio a case must not pass (the sweep's ``pass``, else the plant's learning bar's);
     None when neither asks one (a case then passes on other numbers)."""
     c = result.spec.criteria
@@ -45,7 +46,7 @@ def _pass_line(result: SweepResult) -> float | None:
     return None if bar is None else bar.rms_ratio
 
 
-def _scatter(result: SweepResult, key: str):
+def _scatter(result: SweepOutcome, key: str):
     fig, ax = subplots(figsize=(6.4, 3.6))
     ok = [r for r in result.rows if r["pass"]]
     bad = [r for r in result.rows if not r["pass"] and math.isfinite(ratio_of(r))]
@@ -74,7 +75,7 @@ def _scatter(result: SweepResult, key: str):
     return fig
 
 
-def _heatmap(result: SweepResult, kx: str, ky: str):
+def _heatmap(result: SweepOutcome, kx: str, ky: str):
     xs, ys = result.spec.grid[kx], result.spec.grid[ky]
     z = np.full((len(ys), len(xs)), np.nan)
     for r in result.rows:
@@ -106,7 +107,7 @@ def _heatmap(result: SweepResult, kx: str, ky: str):
     return fig
 
 
-def _histogram(result: SweepResult):
+def _histogram(result: SweepOutcome):
     vals = np.array([ratio_of(r) for r in result.rows])
     finite = vals[np.isfinite(vals) & (vals > 0)]
     fig, ax = subplots(figsize=(6.4, 3.4))
@@ -126,7 +127,13 @@ def _histogram(result: SweepResult):
     return fig
 
 
-def _figures(result: SweepResult) -> list[Figure]:
+def sweep_figures(result: SweepOutcome, sobol: tuple[Indices, ...] = ()) -> list[Figure]:
+    """The report's figures: the learning ratio against each numeric key, over a two-key grid, its
+    histogram, and the Sobol' indices (``sobol``: :func:`~ailc.commands.sweep.sensitivity.sobol_indices`)."""
+    return _figures(result) + sobol_figures(sobol)
+
+
+def _figures(result: SweepOutcome) -> list[Figure]:
     r = result
     figs = []
     for i, key in enumerate(r.spec.keys):
@@ -180,8 +187,11 @@ def _confidence_words(s: dict, has_grid: bool, saltelli: bool = False) -> str:
     )
 
 
-def write_sweep_report(result: SweepResult, out: Path, folder_name: str) -> dict:
-    """Write sweep.md and its figures into ``out``; return the summary."""
+def write_sweep_report(
+    result: SweepOutcome, out: Path, folder_name: str, sobol: tuple[Indices, ...] | None = None
+) -> dict:
+    """Write sweep.md and its figures into ``out`` (the folder ``folder_name``, as the worst cases'
+    commands name it); return the summary. ``sobol``: the Sobol' indices, when worked out already."""
     s, spec = summary(result), result.spec
     figures = write_figures(out, _figures(result))
     lines = [
@@ -221,7 +231,7 @@ def write_sweep_report(result: SweepResult, out: Path, folder_name: str) -> dict
     ]
     for name in figures:
         lines += figure_lines(name, figures)
-    lines += sensitivity_lines(result, out)  # (sensitivity: sobol only)
+    lines += sensitivity_lines(result, out, sobol)  # (sensitivity: sobol only)
     worst = worst_cases(result, min(10, len(result.rows)))
     lines += [
         "## Worst cases",

@@ -11,17 +11,17 @@ from pathlib import Path
 import numpy as np
 
 from ailc.batch.sensitivity import Indices, sobol
-from ailc.batch.sweep import SweepResult, ratio_of
+from ailc.batch.sweep import SweepOutcome, ratio_of
 from ailc.core.fileio import write_json
 from ailc.core.units import fmt
 from ailc.flying.results import finite_json
 from ailc.reports.figures import Figure, grid, subplots, write_figures
 from ailc.reports.markdown import figure_lines, markdown_table
 
-__all__ = ["sensitivity_lines", "outcomes"]
+__all__ = ["sensitivity_lines", "outcomes", "sobol_indices", "sobol_figures"]
 
 
-def outcomes(result: SweepResult) -> dict[str, list[float]]:
+def outcomes(result: SweepOutcome) -> dict[str, list[float]]:
     """Each outcome's value per case: the learning ratio (last rms z1 / trial 1's; none for a case
     that diverged or failed), the robustness (with requirements), pass (1) or not (0)."""
     rows = result.rows
@@ -53,13 +53,31 @@ def _figure(found: list[Indices]):
     return fig
 
 
-def sensitivity_lines(result: SweepResult, out: Path) -> list[str]:
-    """The section's Markdown (none unless the sweep asks for ``sensitivity: sobol``)."""
+def sobol_indices(result: SweepOutcome) -> tuple[Indices, ...]:
+    """Each outcome's indices (:func:`outcomes`; none unless the sweep asks for ``sensitivity:
+    sobol``)."""
+    spec = result.spec
+    if not spec.sensitivity:
+        return ()
+    keys = list(spec.draws)
+    return tuple(sobol(name, vals, keys, spec.samples, spec.seed) for name, vals in outcomes(result).items())
+
+
+def sobol_figures(found: tuple[Indices, ...]) -> list[Figure]:
+    """The section's figure (none when no outcome has indices)."""
+    if not any(not i.undetermined for i in found):
+        return []
+    return [Figure("sweep_sobol.png", "Sobol' indices of each outcome", lambda: _figure(list(found)))]
+
+
+def sensitivity_lines(result: SweepOutcome, out: Path, found: tuple[Indices, ...] | None = None) -> list[str]:
+    """The section's Markdown, its sobol.json and figure written into ``out`` (none unless the
+    sweep asks for ``sensitivity: sobol``); ``found``: the indices (default :func:`sobol_indices`)."""
     spec = result.spec
     if not spec.sensitivity:
         return []
     keys = list(spec.draws)
-    found = [sobol(name, vals, keys, spec.samples, spec.seed) for name, vals in outcomes(result).items()]
+    found = sobol_indices(result) if found is None else found
     write_json(
         out / "sobol.json",
         finite_json(
@@ -91,9 +109,7 @@ def sensitivity_lines(result: SweepResult, out: Path) -> list[str]:
             )
         ]
         lines += [f"**{ind.outcome}**:", "", markdown_table(["key", "first order", "total"], rows), ""]
-    if any(not i.undetermined for i in found):
-        figs = write_figures(
-            out, [Figure("sweep_sobol.png", "Sobol' indices of each outcome", lambda: _figure(found))]
-        )
-        lines += figure_lines("sweep_sobol.png", figs)
+    figures = sobol_figures(found)
+    if figures:
+        lines += figure_lines("sweep_sobol.png", write_figures(out, figures))
     return lines
