@@ -353,3 +353,162 @@ def test_a_sweep_folder_in_use_is_refused(base, tmp_path, capsys):
         assert "in use by another ailc command" in capsys.readouterr().err
     finally:
         lock.release()
+
+
+# --- ailc.sweep, the library function --------------------------------------------------------------
+
+
+def _no_figures(monkeypatch):
+    """The reports' figures cost a second each and are not what these tests compare."""
+    for where in ("ailc.reports.run", "ailc.commands.sweep.report", "ailc.commands.sweep.sensitivity"):
+        monkeypatch.setattr(f"{where}.write_figures", lambda out, figures: {})
+
+
+def _small_sweep(tmp_path, base, **extra):
+    mc = {"samples": 2, "seed": 1, "keys": {"controller.c2": {"choice": [2, 3]}}}
+    return _sweep(tmp_path, base, grid={"controller.c1": [20, 23]}, monte_carlo=mc, **extra)
+
+
+def _folder_bytes(folder, runs=True):
+    """What equal sweeps hold byte for byte: the plan, the marker, every case's scenario and record,
+    sweep.csv, and of each kept run folder its scenario and results (trials.csv, traces, checkpoint)."""
+    names = ["sweep_plan.json", "run.json", "sweep.csv"]
+    names += sorted(str(p.relative_to(folder)) for p in (folder / "cases").iterdir())
+    for run in sorted((folder / "runs").iterdir()) if runs and (folder / "runs").is_dir() else ():
+        names += [str(p.relative_to(folder)) for p in sorted(run.rglob("*")) if p.suffix in (".csv", ".npz")]
+        names.append(str((run / "scenario.yaml").relative_to(folder)))
+    return {n: (folder / n).read_bytes() for n in names}
+
+
+def _without_timing(summary):
+    return {k: v for k, v in summary.items() if k != "timing"}
+
+
+@pytest.mark.parametrize("keep", ["all", {"worst": 1}], ids=["keep all", "keep worst 1"])
+def test_a_sweep_in_memory_writes_nothing_and_saved_is_the_folder_the_command_writes(
+    base, tmp_path, monkeypatch, keep
+):
+    import ailc
+
+    _no_figures(monkeypatch)
+    f = _small_sweep(tmp_path, base, keep=keep)
+    (tmp_path / "work").mkdir()
+    monkeypatch.chdir(tmp_path / "work")
+    r = ailc.sweep(f, workers=1)
+    assert list((tmp_path / "work").iterdir()) == [] and r.folder is None and r.paths == {}
+    assert [row["case"] for row in r.rows] == ["c0001", "c0002", "c0003", "c0004"]
+    assert r.kept == (("c0001", "c0002", "c0003", "c0004") if keep == "all" else (r.kept[0],))
+    run = r.runs[r.kept[0]]
+    assert isinstance(run, ailc.RunResult) and run.campaign.trials_run == 2 and run.folder is None
+    assert main(["sweep", str(f), "--out", str(tmp_path / "cli"), "--workers", "1", "--quiet"]) == 0
+    saved = r.save(tmp_path / "saved")
+    assert (
+        saved.folder == tmp_path / "saved"
+        and saved.runs[r.kept[0]].folder == tmp_path / "saved/runs" / r.kept[0]
+    )
+    cli, mine = _folder_bytes(tmp_path / "cli"), _folder_bytes(tmp_path / "saved")
+    assert sorted(cli) == sorted(mine) and any(n.startswith("runs/") for n in cli)
+    assert [n for n in cli if cli[n] != mine[n]] == []
+    folder = json.loads((tmp_path / "cli" / "sweep.json").read_text())
+    assert _without_timing(r.summary()) == _without_timing(folder) == _without_timing(saved.summary())
+    assert folder["summary"] == r.passes.to_json() and (tmp_path / "saved" / "sweep.md").is_file()
+
+
+def test_into_a_folder_the_function_is_the_command_and_its_result_reads_back(
+    base, tmp_path, capsys, monkeypatch
+):
+    import ailc
+
+    _no_figures(monkeypatch)
+    f = _small_sweep(tmp_path, base, keep={"worst": 1})
+    assert main(["sweep", str(f), "--out", str(tmp_path / "cli"), "--workers", "1"]) == 0
+    printed = capsys.readouterr().out.strip()
+    r = ailc.sweep(f, workers=1, out=tmp_path / "api")
+    assert _folder_bytes(tmp_path / "cli") == _folder_bytes(tmp_path / "api")
+    assert printed == f"{tmp_path / 'cli'}/sweep.md: {r.headline}" and r.folder == tmp_path / "api"
+    s = r.passes
+    assert r.exit_code == 0 and r.missed == (s.passed < s.cases) and s.cases == 4
+    assert r.strict_exit_code(True) == (4 if r.missed else 0)
+    run = r.run(r.kept[0])  # read from the folder
+    assert run.folder == tmp_path / "api" / "runs" / r.kept[0] and run.campaign.trials_run == 2
+    with pytest.raises(ailc.AILCError, match="its run is not kept by sweep t"):
+        r.run("c0009")
+    df = r.to_pandas()
+    assert list(df.index) == [row["case"] for row in r.rows] and df.loc["c0002", "controller.c1"] == 20
+    figures = r.plot()
+    from matplotlib.figure import Figure
+
+    assert figures and all(isinstance(fig, Figure) for fig in figures)
+    assert repr(r).startswith("SweepResult('t': ") and str(tmp_path / "api") in repr(r)
+
+
+def test_a_case_failing_its_criteria_is_missed_and_strict_exits_4(base, tmp_path, monkeypatch):
+    import ailc
+
+    _no_figures(monkeypatch)
+    f = _small_sweep(tmp_path, base, **{"pass": {"rms_ratio": 1e-9}})
+    r = ailc.sweep(f, workers=1)
+    assert r.passes.passed == 0 and r.missed and r.exit_code == 0 and r.strict_exit_code(True) == 4
+    assert main(["sweep", str(f), "--out", str(tmp_path / "s"), "--workers", "1", "--quiet", "--strict"]) == 4
+    assert main(["sweep", str(f), "--out", str(tmp_path / "t"), "--workers", "1", "--quiet"]) == 0
+
+
+def test_a_saved_sweep_resumed_ends_byte_identical(base, tmp_path, monkeypatch):
+    """A sweep saved from memory, two of its cases taken away as a kill leaves them, resumed by
+    the function: the same sweep.csv and case records as the command's whole sweep."""
+    import ailc
+
+    _no_figures(monkeypatch)
+    f = _small_sweep(tmp_path, base, keep={"worst": 1})
+    assert main(["sweep", str(f), "--out", str(tmp_path / "cli"), "--workers", "1", "--quiet"]) == 0
+    cut = ailc.sweep(f, workers=1).save(tmp_path / "cut").folder
+    for name in ("cases/c0002.json", "cases/c0004.json", "sweep.csv", "sweep.json", "sweep.md"):
+        (cut / name).unlink()
+    r = ailc.sweep(resume=cut, workers=1)
+    assert r.folder == cut and r.outcome.timing["cases_this_run"] == 2
+    assert _folder_bytes(tmp_path / "cli") == _folder_bytes(cut)
+    with pytest.raises(
+        ailc.AILCError, match="ailc sweep --resume DIR takes no sweep file, --out or --trials"
+    ):
+        ailc.sweep(resume=cut, trials=3)
+
+
+def test_the_sobol_indices_in_memory_are_those_the_folder_holds(base, tmp_path, monkeypatch):
+    import ailc
+
+    _no_figures(monkeypatch)
+    mc = {"samples": 2, "seed": 1, "keys": {"controller.c2": {"uniform": [2.0, 3.0]}}}
+    f = _sweep(tmp_path, base, grid=None, monte_carlo=mc, sensitivity="sobol")
+    raw = yaml.safe_load(f.read_text())
+    del raw["grid"]
+    f.write_text(yaml.safe_dump(raw))
+    r = ailc.sweep(f, workers=1)
+    assert len(r.rows) == 2 * 3 and [i.outcome for i in r.sobol] == ["learning ratio", "pass"]
+    r.save(tmp_path / "s")
+    held = json.loads((tmp_path / "s" / "sobol.json").read_text())["outcomes"]
+    assert held == json.loads(json.dumps([i.to_json() for i in r.sobol]))
+
+
+def test_bad_input_is_the_commands_one_line_error_and_an_interrupt_says_so(base, tmp_path, monkeypatch):
+    import ailc
+
+    with pytest.raises(ailc.AILCError, match=r"^ailc sweep: give a SWEEP file \(or --resume DIR\)$"):
+        ailc.sweep()
+    with pytest.raises(ailc.AILCError, match=r"^--trials: must be >= 1, got 0$"):
+        ailc.sweep(_small_sweep(tmp_path, base), trials=0)
+    with pytest.raises(ailc.AILCError, match=r"^--workers: must be >= 1, got 0$"):
+        ailc.sweep(_small_sweep(tmp_path, base), workers=0)
+
+    def stop(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("ailc.commands.sweep.run_sweep", stop)
+    with pytest.raises(KeyboardInterrupt) as err:
+        ailc.sweep(_small_sweep(tmp_path, base), workers=1)
+    assert err.value.message == "interrupted; the sweep ran in memory: nothing was written or kept"
+    with pytest.raises(KeyboardInterrupt) as err:
+        ailc.sweep(_small_sweep(tmp_path, base), workers=1, out=tmp_path / "s")
+    assert (
+        err.value.message
+        == f"interrupted; finished cases are saved. Continue with: ailc sweep --resume {tmp_path / 's'}"
+    )
