@@ -20,6 +20,7 @@ import math
 import threading
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -120,7 +121,9 @@ def run_case(
     return case_row(result, diag, criteria, requirement_row(scenario.requirements, result))
 
 
-def _flown(scenario: Scenario, run_dir: str | None, judge) -> tuple[CampaignResult, Diagnosis]:
+def _flown(
+    scenario: Scenario, run_dir: str | None, judge: Callable[[CampaignResult, Scenario], Diagnosis]
+) -> tuple[CampaignResult, Diagnosis]:
     """The case's campaign and diagnosis: into the run folder ``run_dir`` (judged as ``ailc run``
     judges), or in memory on this thread's plant, judged by ``judge(result, scenario)``."""
     if run_dir is not None:

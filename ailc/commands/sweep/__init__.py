@@ -3,12 +3,12 @@ with a confidence bound, the kept cases' runs and one report, in memory or into 
 (resumable).
 
     import ailc
-    s = ailc.sweep("paper_tuned_assumption3", trials=20)  # in memory: a SweepResult, no file written
-    s.passes.passed, s.headline, s.to_pandas()          # the pass summary, the rows by case
-    s.runs["c0003"].diagnosis                            # a kept case's run (keep: all / worst: N)
-    s.save("runs/sw")                                    # the sweep folder ailc sweep writes
-    ailc.sweep("paper_tuned_assumption3", out=ailc.AUTO)  # flown into runs/sweep_<name>, resumable
-    ailc.sweep(resume="runs/sw")                          # ailc sweep --resume runs/sw
+    s = ailc.sweep("paper_tuned_assumption3", trials=20)   # in memory: a SweepResult, nothing written
+    s.passes.passed, s.headline, s.to_pandas()             # the pass summary, the rows by case
+    s.runs                                                 # the kept cases' runs (keep: all / worst N)
+    s.save("runs/sw")                                      # the sweep folder ailc sweep writes
+    ailc.sweep("paper_tuned_assumption3", out=ailc.AUTO)   # into runs/sweep_<name>, resumable
+    ailc.sweep(resume="runs/sweep_paper_tuned_assumption3")  # ailc sweep --resume DIR
 
 A sweep folder holds the plan, each case's scenario and row (``cases/``: a case's row is written
 when it finishes, what a resume keeps), ``sweep.csv``, ``sweep.json``, ``sweep.md`` with its
