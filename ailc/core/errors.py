@@ -14,7 +14,7 @@ class ScenarioError(AILCError):
     ``scenarios/x.yaml: controller.c1: must be > 0, got -3``.
     """
 
-    def __init__(self, key: str, message: str, source: str = "<scenario>"):
+    def __init__(self, key: str, message: str, source: str | None = "<scenario>"):
         self.key = key
         self.message = message
         self.source = source
@@ -25,6 +25,6 @@ class ScenarioError(AILCError):
         where = f"{self.source}: {key}: " if self.key else f"{self.source}: "
         return where + self.message
 
-    def with_source(self, source: str) -> "ScenarioError":
+    def with_source(self, source: str | None) -> "ScenarioError":
         """Return the same error attributed to ``source`` (a file name)."""
         return ScenarioError(self.key, self.message, source)

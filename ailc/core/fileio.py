@@ -20,16 +20,16 @@ import tempfile
 import time
 import zipfile
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 try:  # POSIX: flock, released by the system however the process ends
     import fcntl
 except ImportError:  # (Windows: msvcrt's byte-range lock instead)
-    fcntl = None
+    fcntl = None  # type: ignore[assignment]  # (mypy types an import as a module, never None)
 try:
     import msvcrt
 except ImportError:
-    msvcrt = None
+    msvcrt = None  # type: ignore[assignment]  # (mypy types an import as a module, never None)
 
 import numpy as np
 import yaml
@@ -172,7 +172,13 @@ def os_message(err: OSError) -> str:
     return err.strerror or type(err).__name__
 
 
-class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+if TYPE_CHECKING:  # (mypy takes no base class chosen at run time; the C one has the same methods)
+    _SafeLoader = yaml.SafeLoader
+else:
+    _SafeLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _Loader(_SafeLoader):
     """PyYAML's safe loader (its C parser, libyaml, where PyYAML was built with it: ~7x faster
     than the Python one) that refuses a key given twice in one mapping (merge keys ``<<`` aside,
     whose values explicit keys may override)."""

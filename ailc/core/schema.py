@@ -21,8 +21,9 @@ from __future__ import annotations
 import copy
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, Generic, NoReturn, ParamSpec, Protocol, TypeVar, cast
 
 import numpy as np
 
@@ -30,6 +31,7 @@ from ailc.core.errors import ScenarioError
 
 __all__ = [
     "Validator",
+    "Described",
     "fail",
     "show",
     "number",
@@ -64,6 +66,22 @@ __all__ = [
 
 Validator = Callable[[str, Any], Any]
 
+#: a JSON Schema fragment, or a callable returning one (for a schema known only later)
+JsonFragment = dict | Callable[[], dict]
+
+_P = ParamSpec("_P")
+_R = TypeVar("_R", covariant=True)
+
+
+class Described(Protocol, Generic[_P, _R]):
+    """A validator function that carries its JSON Schema fragment as ``json_schema`` (what
+    :func:`with_json` makes of a function; the leaf validators below are such)."""
+
+    @property
+    def json_schema(self) -> JsonFragment: ...
+
+    def __call__(self, *args: _P.args, **kwargs: _P.kwargs) -> _R: ...
+
 
 class Rule:
     """A validator ``check(path, value)`` with its JSON Schema fragment ``json`` (a dict, or a
@@ -71,7 +89,7 @@ class Rule:
 
     __slots__ = ("check", "json")
 
-    def __init__(self, check: Validator, json: dict | Callable[[], dict]):
+    def __init__(self, check: Validator, json: JsonFragment):
         self.check, self.json = check, json
 
     def __call__(self, path: str, v):
@@ -82,12 +100,12 @@ class Rule:
         return self.json() if callable(self.json) else self.json
 
 
-def with_json(js: dict | Callable[[], dict]):
+def with_json(js: JsonFragment) -> Callable[[Callable[_P, _R]], Described[_P, _R]]:
     """Decorator: the custom validator below carries ``js`` as its JSON Schema fragment."""
 
-    def attach(check):
-        check.json_schema = js
-        return check
+    def attach(check: Callable[_P, _R]) -> Described[_P, _R]:
+        setattr(check, "json_schema", js)  # (a function's attribute; Described says it has one)
+        return cast("Described[_P, _R]", check)
 
     return attach
 
@@ -146,7 +164,7 @@ LIMITS = {
 EXCERPT = 60
 
 
-def fail(path: str, msg: str):
+def fail(path: str, msg: str) -> NoReturn:
     """Raise the ScenarioError for key ``path``."""
     raise ScenarioError(path, msg)
 
@@ -175,6 +193,7 @@ def at_most(path: str, value: float, limit: str) -> None:
         fail(path, f"gives {shown} {lim.what}; at most {lim.most:g} ({lim.why})")
 
 
+@with_json({"type": "number"})
 def number(path, v, *, gt=None, ge=None, le=None, finite=True) -> float:
     """A real number (not a bool), finite unless ``finite=False``, within the given bounds."""
     if isinstance(v, bool) or not isinstance(v, (int, float)):
@@ -194,14 +213,17 @@ def number(path, v, *, gt=None, ge=None, le=None, finite=True) -> float:
     return v
 
 
+@with_json({"type": "number", "exclusiveMinimum": 0})
 def positive(path, v) -> float:
     return number(path, v, gt=0)
 
 
+@with_json({"type": "number", "minimum": 0})
 def non_negative(path, v) -> float:
     return number(path, v, ge=0)
 
 
+@with_json({"type": "integer"})
 def integer(path, v, *, ge=None, limit: str | None = None) -> int:
     """An integer (an integral float too), >= ``ge``, at most ``LIMITS[limit]``."""
     if isinstance(v, bool) or not (isinstance(v, int) or (isinstance(v, float) and v.is_integer())):
@@ -215,12 +237,21 @@ def integer(path, v, *, ge=None, limit: str | None = None) -> int:
     return v
 
 
+@with_json({"type": "string"})
 def text(path, v) -> str:
     if not isinstance(v, str):
         fail(path, f"must be a string, got {show(v)}")
     return v
 
 
+@with_json(
+    {
+        "type": "string",
+        "minLength": 1,
+        "pattern": "^[^\\x00-\\x1f\\x7f]*$",
+        "description": "one line, not empty",
+    }
+)
 def line(path, v) -> str:
     """A non-empty string on one line, without control characters (a name, a folder)."""
     v = text(path, v)
@@ -231,13 +262,14 @@ def line(path, v) -> str:
     return v
 
 
+@with_json({"type": "boolean"})
 def boolean(path, v) -> bool:
     if not isinstance(v, bool):
         fail(path, f"must be true or false, got {show(v)}")
     return v
 
 
-def choice(options) -> Validator:
+def choice(options) -> Rule:
     def check(path, v):
         if v not in options:
             fail(path, f"must be one of {', '.join(map(str, options))}; got {show(v)}")
@@ -246,7 +278,7 @@ def choice(options) -> Validator:
     return Rule(check, {"enum": list(options)})
 
 
-def optional(check: Validator) -> Validator:
+def optional(check: Validator) -> Rule:
     """``check``, or null (None)."""
     return Rule(
         lambda path, v: None if v is None else check(path, v),
@@ -254,6 +286,7 @@ def optional(check: Validator) -> Validator:
     )
 
 
+@with_json({})
 def anything(path, v):
     """Any value (checked elsewhere)."""
     return v
@@ -280,7 +313,7 @@ def numbers(*, length=None, **bounds) -> Rule:
     return Rule(lambda path, v: number_list(path, v, length=length, **bounds), js)
 
 
-def fields(spec: dict[str, Validator], required=(), doc: str = "") -> Rule:
+def fields(spec: Mapping[str, Validator], required=(), doc: str = "") -> Rule:
     """:func:`mapping` of ``spec`` with ``required`` keys, as a validator (``doc``: its description)."""
 
     def js():
@@ -298,6 +331,7 @@ def fields(spec: dict[str, Validator], required=(), doc: str = "") -> Rule:
     return Rule(lambda path, v: mapping(path, v, spec, required), js)
 
 
+@with_json({"type": "array", "items": {"type": "number"}})
 def number_list(path, v, *, length=None, **bounds) -> list[float]:
     if not isinstance(v, list):
         fail(path, f"must be a list of numbers, got {show(v)}")
@@ -306,6 +340,15 @@ def number_list(path, v, *, length=None, **bounds) -> list[float]:
     return [number(f"{path}[{i}]", x, **bounds) for i, x in enumerate(v)]
 
 
+@with_json(
+    {
+        "type": "array",
+        "items": {"type": "number"},
+        "minItems": 2,
+        "maxItems": 2,
+        "description": "[low, high] with low < high",
+    }
+)
 def interval(path, v) -> tuple[float, float]:
     lo, hi = number_list(path, v, length=2)
     if not lo < hi:
@@ -317,7 +360,7 @@ def _key(path: str, key) -> str:
     return f"{path}.{key}" if path else str(key)
 
 
-def mapping(path, v, spec: dict[str, Validator], required=()) -> dict:
+def mapping(path, v, spec: Mapping[str, Validator], required=()) -> dict:
     """Check a mapping against ``spec`` (key -> validator(path, value)); unknown keys fail."""
     if v is None:
         v = {}
@@ -332,7 +375,7 @@ def mapping(path, v, spec: dict[str, Validator], required=()) -> dict:
     return {key: check(_key(path, key), v[key]) for key, check in spec.items() if key in v}
 
 
-def vector(nodes) -> Validator:
+def vector(nodes) -> Rule:
     """A scalar (every node) or a list of ``nodes`` numbers."""
 
     def check(path, v):
@@ -349,7 +392,7 @@ def vector(nodes) -> Validator:
     )
 
 
-def gamma_diag(nodes) -> Validator:
+def gamma_diag(nodes) -> Rule:
     """A positive-definite diagonal Gamma: a scalar, a diagonal (list) or a diagonal matrix."""
 
     def check(path, v):
@@ -391,7 +434,7 @@ class Section:
     only the keys present, no defaults, nothing required).
     """
 
-    fields: dict[str, Validator | Section]
+    fields: Mapping[str, Validator | Section]
     defaults: dict[str, Any] = field(default_factory=dict)
     #: the section's description in its JSON Schema
     doc: str = ""
@@ -464,7 +507,7 @@ def by_kind(key: str, kinds: dict[str, dict], default: str | None = None) -> dic
     """JSON Schema of a mapping whose ``key`` (e.g. ``type``) picks the schema of the rest:
     ``kinds`` maps each value to its object schema (without ``key``); ``default`` is the kind
     when ``key`` is absent (None: ``key`` is required)."""
-    out = {"type": "object", "properties": {key: {"enum": list(kinds)}}, "allOf": []}
+    out: dict[str, Any] = {"type": "object", "properties": {key: {"enum": list(kinds)}}, "allOf": []}
     if default is None:
         out["required"] = [key]
     else:
@@ -472,31 +515,8 @@ def by_kind(key: str, kinds: dict[str, dict], default: str | None = None) -> dic
     for name, js in kinds.items():
         then = copy.deepcopy(js)
         then.setdefault("properties", {})[key] = {"const": name}
-        cond = {"properties": {key: {"const": name}}}
+        cond: dict[str, Any] = {"properties": {key: {"const": name}}}
         if name != default:
             cond["required"] = [key]
         out["allOf"].append({"if": cond, "then": then})
     return out
-
-
-number.json_schema = {"type": "number"}
-positive.json_schema = {"type": "number", "exclusiveMinimum": 0}
-non_negative.json_schema = {"type": "number", "minimum": 0}
-integer.json_schema = {"type": "integer"}
-text.json_schema = {"type": "string"}
-line.json_schema = {
-    "type": "string",
-    "minLength": 1,
-    "pattern": "^[^\\x00-\\x1f\\x7f]*$",
-    "description": "one line, not empty",
-}
-boolean.json_schema = {"type": "boolean"}
-number_list.json_schema = {"type": "array", "items": {"type": "number"}}
-interval.json_schema = {
-    "type": "array",
-    "items": {"type": "number"},
-    "minItems": 2,
-    "maxItems": 2,
-    "description": "[low, high] with low < high",
-}
-anything.json_schema = {}
