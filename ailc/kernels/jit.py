@@ -36,6 +36,7 @@ import time
 import warnings
 from pathlib import Path
 from types import CodeType, ModuleType
+from typing import Any, TypeGuard
 
 import numba as nb
 import numba.core.event
@@ -75,8 +76,10 @@ def entry_point(dispatcher, *args):
 # --- the cache guard ------------------------------------------------------------------------------
 
 
-def _project_file(path: str | None) -> bool:
-    return bool(path) and any(os.path.abspath(path).startswith(root + os.sep) for root in _ROOTS)
+def _project_file(path: str | None) -> TypeGuard[str]:
+    if not path:
+        return False
+    return any(os.path.abspath(path).startswith(root + os.sep) for root in _ROOTS)
 
 
 def _names(code: CodeType) -> set[str]:
@@ -122,14 +125,14 @@ def _collect(func, files: set[str], seen: set[int]) -> None:
         if is_compiled(v) or inspect.isfunction(v):
             _collect(v.py_func if is_compiled(v) else v, files, seen)
         elif isinstance(v, ModuleType):
-            if _project_file(getattr(v, "__file__", None)):
-                files.add(os.path.abspath(v.__file__))
+            if _project_file(path := getattr(v, "__file__", None)):
+                files.add(os.path.abspath(path))
                 for attr in names:
-                    w = getattr(v, attr, None)
+                    w: Any = getattr(v, attr, None)  # (any attribute of the module)
                     if is_compiled(w) or inspect.isfunction(w):
                         _collect(w.py_func if is_compiled(w) else w, files, seen)
-        elif name in imported and _project_file(_module_file(imported[name])):
-            files.add(os.path.abspath(_module_file(imported[name])))  # a constant compiled in
+        elif name in imported and _project_file(path := _module_file(imported[name])):
+            files.add(os.path.abspath(path))  # a constant compiled in
 
 
 def sources(dispatcher) -> list[str]:
