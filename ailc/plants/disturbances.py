@@ -379,6 +379,7 @@ NEEDS = {
 }
 
 
+@schema.with_json(lambda: schema.json_schema(schema.fields(_SPEC)))
 def validate(path: str, raw, plant_kind: str, plant_inputs: frozenset) -> dict:
     """Check the ``disturbances`` mapping for a plant of kind ``plant_kind`` accepting
     ``plant_inputs``; return it normalised (defaults filled in)."""
@@ -496,6 +497,3 @@ def vertical_gust(dist: Disturbances, V: float, dt: float, n: int, k: int) -> np
     if dist.cosine_gust is not None:
         w += dist.cosine_gust.sample(np.arange(n) * dt)
     return w
-
-
-validate.json_schema = lambda: schema.json_schema(schema.fields(_SPEC))

@@ -82,10 +82,13 @@ class Disturbed(PlantWrapper):
         self._c_gust = self._c_u = self._c_x = -1
         if dist.gust or dist.cosine_gust:
             self._c_gust = len(labels)
-            labels.append("gust"), units.append("m/s"), cols.append("rms_gust")
+            labels.append("gust")
+            units.append("m/s")
+            cols.append("rms_gust")
         if dist.actuator:
             self._c_u = len(labels)
-            labels.append("u_applied"), units.append("rad")
+            labels.append("u_applied")
+            units.append("rad")
         if dist.sensor:
             self._c_x = len(labels)
             labels += ["gamma_true", "alpha_true", "q_true"]
@@ -114,7 +117,9 @@ class Disturbed(PlantWrapper):
         self.inner.begin_trial(k)
         d = self.dist
         if self._c_gust >= 0:
-            self._gust = vertical_gust(d, self.inner.airspeed(), self.dt, self.n_samples, k)
+            gust = vertical_gust(d, self.inner.airspeed(), self.dt, self.n_samples, k)
+            assert gust is not None  # (a gust is on: _c_gust >= 0)
+            self._gust = gust
             self.inner.set_gust(self._gust)
         if d.initial_error:
             self._offset = d.initial_error.draw(k)

@@ -86,7 +86,7 @@ for _name, _member in vars(Plant).items():
 for _name in Plant.__annotations__:  # declared without a class value (dt)
     if _name not in vars(PlantWrapper) and _name not in _OWN_ATTRIBUTES and not _name.startswith("_"):
         setattr(PlantWrapper, _name, _forward_attribute(_name))
-abc.update_abstractmethods(PlantWrapper)
+abc.update_abstractmethods(PlantWrapper)  # type: ignore[type-abstract]  # (it takes abstract classes)
 
 
 class MeterParams(NamedTuple):
