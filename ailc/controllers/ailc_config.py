@@ -79,6 +79,7 @@ class AILCConfig:
                 "profile has them)"
             )
         b = bounds
+        assert b.a1_min and b.a1_max and b.a3_min and b.a3_max  # (none missing: each a number)
         return dataclasses.replace(
             self, P1_bounds=(1 / b.a1_max, 1 / b.a1_min), P2_bounds=(1 / b.a3_max, 1 / b.a3_min)
         )
@@ -98,7 +99,7 @@ def _bounds(path, v) -> dict:
     return b
 
 
-_BOUNDS = schema.fields(
+_BOUNDS: schema.Rule = schema.fields(
     {k: schema.positive for k in ("a1_min", "a1_max", "a3_min", "a3_max")},
     doc="Assumption 3's bounds (1/s, 1/s^2), each min <= its max",
 )

@@ -4,6 +4,7 @@ its own verdicts (the estimates, what P_hat learned, the robust gain 1/Delta_k).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -139,7 +140,7 @@ def _estimates_bounded(rows: list[dict], config: AILCConfig) -> Finding:
     complete = complete_rows(rows)
     est = np.array([[r[k] for k in _ESTIMATES] for r in rows], dtype=float)
     finite = bool(np.all(np.isfinite(est)))
-    num = {
+    num: dict[str, Any] = {  # (a finding's numbers: JSON values of several kinds)
         "finite": finite,
         "norm_growth": None,
         "growth": {},
@@ -158,8 +159,8 @@ def _estimates_bounded(rows: list[dict], config: AILCConfig) -> Finding:
             return "An estimate became non-finite."
         if v == "n/a":
             return "Too few complete trials to say."
-        g = {k: x for k, x in num["growth"].items() if x is not None}
-        fastest = max(g, key=g.get) if g else None
+        g: dict[str, float] = {k: x for k, x in num["growth"].items() if x is not None}
+        fastest = max(g, key=g.__getitem__) if g else None
         text = (
             f"All finite; the norm of all estimates changed x{num['norm_growth']:.3g} over trials "
             f"{num['tail_trials'][0]}-{num['tail_trials'][1]}"
@@ -202,7 +203,7 @@ def _p_estimates(rows: list[dict], model: ModelParams, config: AILCConfig) -> Fi
     P2 = 1/a3), and whether a projection held it (:func:`_p_estimates_rule`)."""
     complete = complete_rows(rows)
     r = complete[-1] if complete else None
-    num = {
+    num: dict[str, Any] = {  # (a finding's numbers: JSON values of several kinds)
         "trial": r["trial"] if r else None,
         "true_P1": 1.0 / model.Lbar_a,
         "true_P2": 1.0 / model.M_delta,
@@ -246,7 +247,7 @@ def _robust_gain(rows: list[dict]) -> Finding:
     inv = np.array([1.0 / r["delta_k"] for r in rows])
     div = first_diverged(rows)
     k = div["trial"] if div else None
-    num = {
+    num: dict[str, Any] = {  # (a finding's numbers: JSON values of several kinds)
         "inv_delta_last": float(inv[-1]),
         "diverged_trial": k,
         "inv_delta_failed": float(inv[k - 1]) if k else None,
@@ -262,6 +263,7 @@ def _robust_gain(rows: list[dict]) -> Finding:
                 + (f" (held there by the floor from trial {cap} on)" if capped else "")
                 + f" without destabilising the loop within the {len(rows)} trials run."
             )
+        assert k is not None  # (undetermined: trial k diverged)
         text = f"Trial {k} diverged with 1/Delta_k = {num['inv_delta_failed']:.4g}"
         before = num["inv_delta_before"]
         if before is None:

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -89,6 +89,10 @@ class Controller(ABC):
     #: capability: it can be flown in continuous time (``time.mode: continuous``, the AILC's laws
     #: integrated with the plant: :mod:`ailc.flying.continuous`)
     continuous: bool = False
+
+    if TYPE_CHECKING:  # (every controller is built as cls(config, dt): :meth:`build`)
+
+        def __init__(self, config: Any, dt: float) -> None: ...
 
     # --- the scenario's controller section --------------------------------------------
     @classmethod
@@ -197,7 +201,7 @@ class Controller(ABC):
         """A copy of everything learned, as one float array (rule 4)."""
 
     @abstractmethod
-    def load_state(self, state: np.ndarray) -> None:
+    def load_state(self, state: np.ndarray, /) -> None:
         """Restore what :meth:`state` returned (rule 4)."""
 
     @abstractmethod

@@ -106,13 +106,13 @@ class Basis:
     @classmethod
     def from_mapping(cls, d: dict) -> "Basis":
         r = d.get("u_range")
-        return cls(
-            *(float(d[k]) for k in ("gamma", "time", "alpha", "q", "u_ask")),
-            (float(r[0]), float(r[1])) if r is not None else None,
-        )
+        gamma, time, alpha, q, u_ask = (float(d[k]) for k in ("gamma", "time", "alpha", "q", "u_ask"))
+        return cls(gamma, time, alpha, q, u_ask, (float(r[0]), float(r[1])) if r is not None else None)
 
     def as_dict(self) -> dict:
-        out = {k: float(getattr(self, k)) for k in ("gamma", "time", "alpha", "q", "u_ask")}
+        out: dict[str, float | list[float]] = {
+            k: float(getattr(self, k)) for k in ("gamma", "time", "alpha", "q", "u_ask")
+        }
         if self.u_range is not None:
             out["u_range"] = [float(self.u_range[0]), float(self.u_range[1])]
         return out
@@ -293,18 +293,18 @@ def linear_radius(model, fb: LinearFeedback, dt: float, delay: int, gain: float,
 # --- the scenario's keys ---------------------------------------------------------------------------
 
 
+_MODEL = schema.fields(
+    {k: (schema.positive if k in ("Lbar_a", "M_delta", "VT", "g") else schema.number) for k in PARAM_NAMES},
+    required=DESIGN_PARAMS,
+)
+
+
+@schema.with_json(_MODEL.json)
 def model_spec(path, v) -> dict:
     """``controller.model``: the design model's parameters (names of :class:`ModelParams`;
     Lbar_a and M_delta > 0 required, M_alpha and M_q required, the others accepted). The
     validated mapping (the scenario's data); :meth:`ModelParams.from_mapping` makes it typed."""
     return _MODEL(path, v)
-
-
-_MODEL = schema.fields(
-    {k: (schema.positive if k in ("Lbar_a", "M_delta", "VT", "g") else schema.number) for k in PARAM_NAMES},
-    required=DESIGN_PARAMS,
-)
-model_spec.json_schema = _MODEL.json
 
 
 @schema.with_json(

@@ -155,7 +155,7 @@ def design_ilc(cfg: PDILCConfig, dt: float, path: str = "controller") -> ILCDesi
     p = closed_loop_response(fb, theta)
     dc = float((fb.C @ scipy.linalg.solve(np.eye(3) - fb.A_cl, fb.Bd))[0, 0])
     tau = float(-np.angle(p[0] / dc) / (theta[0] / dt))
-    defaults = []
+    defaults: list[str] = []
     lead = cfg.lead
     if lead is None:
         lead, defaults = int(min(max(round(tau / dt), 0), n_samples - 1)), defaults + ["lead"]

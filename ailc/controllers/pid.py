@@ -171,7 +171,11 @@ def damper_gain(model: ModelParams, zeta: float) -> tuple[float, str]:
     )
 
 
-def _damped(model: ModelParams, dt: float, k_q: float):
+#: a sampled single-input plant (Ad, Bd, C)
+_Sampled = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def _damped(model: ModelParams, dt: float, k_q: float) -> _Sampled:
     """The sampled airframe with the damper closed: (Ad', Bd, C) from the elevator command."""
     A, B, C = state_space(model)
     Ad, Bd = zoh(A, B, dt)
@@ -188,12 +192,12 @@ def _pi_shape(w: float, wc: float, dt: float) -> complex:
     return 1.0 + (wc / ZERO_RATIO) * dt / (np.exp(1j * w * dt) - 1.0)
 
 
-def _phase(wc: float, plant, dt: float) -> float:
+def _phase(wc: float, plant: _Sampled, dt: float) -> float:
     """The gamma loop's phase (deg, wrapped to (-180, 180]) at its crossover wc (K_p chosen so)."""
     return math.degrees(np.angle(_pi_shape(wc, wc, dt) * _response(*plant, wc, dt)))
 
 
-def _crossover(plant, dt: float, target: float, path: str) -> float:
+def _crossover(plant: _Sampled, dt: float, target: float, path: str) -> float:
     """Rule 3: the highest w_c in (0, Nyquist) with a phase margin >= ``target`` deg (the phase
     unwrapped along a log grid from 1e-4 rad/s, then the crossing refined by brentq)."""
     import scipy.optimize  # deferred (scipy): reading a scenario needs none
@@ -221,7 +225,7 @@ def _crossover(plant, dt: float, target: float, path: str) -> float:
     return float(scipy.optimize.brentq(margin, grid[i], grid[i + 1], xtol=1e-12))
 
 
-def phase_margin(wc: float, plant, dt: float) -> float:
+def phase_margin(wc: float, plant: _Sampled, dt: float) -> float:
     """The gamma loop's phase margin (deg) with its crossover at wc (K_p chosen so, the PI's zero at
     wc/ZERO_RATIO): 180 deg + its phase, unwrapped along a log grid from 1e-4 rad/s."""
     grid = np.logspace(-4, math.log10(wc), 400)
