@@ -151,12 +151,26 @@ def parse_scenario(raw: Any, source: str = "<scenario>", base_dir: Path | None =
         raise (err.with_source(source) if err.source in (None, "<scenario>") else err) from None
 
 
+@schema.with_json({"type": "array", "items": {"type": "integer", "minimum": 1}})
 def _keep(path, v):
     if not isinstance(v, list):
         schema.fail(path, f"must be a list of trial numbers, got {schema.show(v)}")
     return [schema.integer(f"{path}[{i}]", k, ge=1) for i, k in enumerate(v)]
 
 
+@schema.with_json(
+    {
+        "anyOf": [
+            {"type": "number", "exclusiveMinimum": 0},
+            {
+                "type": "array",
+                "items": {"type": "number", "exclusiveMinimum": 0},
+                "minItems": 3,
+                "maxItems": 3,
+            },
+        ]
+    }
+)
 def _max_abs_state(path, v):
     if isinstance(v, list):
         return schema.number_list(path, v, length=3, gt=0)
@@ -170,13 +184,6 @@ def _registered(group: str, load, default: str | None) -> dict:
     )
 
 
-_keep.json_schema = {"type": "array", "items": {"type": "integer", "minimum": 1}}
-_max_abs_state.json_schema = {
-    "anyOf": [
-        {"type": "number", "exclusiveMinimum": 0},
-        {"type": "array", "items": {"type": "number", "exclusiveMinimum": 0}, "minItems": 3, "maxItems": 3},
-    ]
-}
 _TOP = {
     "name": schema.line,
     "description": schema.text,

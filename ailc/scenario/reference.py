@@ -273,15 +273,17 @@ class TableReference(Reference):
 # ------------------------------------------------------------------ the scenario's keys
 
 
+@schema.with_json(
+    {
+        "anyOf": [{"type": "number"}, {"const": "initial"}],
+        "description": "rad, or initial: the plant's gamma at t = 0",
+    }
+)
 def _offset(path, v):
     return v if v == "initial" else schema.number(path, v)
 
 
-_offset.json_schema = {
-    "anyOf": [{"type": "number"}, {"const": "initial"}],
-    "description": "rad, or initial: the plant's gamma at t = 0",
-}
-_COMMON = {"shape": schema.anything, "offset": _offset}
+_COMMON: dict[str, schema.Validator] = {"shape": schema.anything, "offset": _offset}
 _TAU = schema.bounded(ge=0, le=1e6)  # (its square must stay finite)
 
 
@@ -306,7 +308,7 @@ def _terms(path, v) -> list:
     return [_TERM(f"{path}[{i}]", x) for i, x in enumerate(_non_empty(path, v))]
 
 
-SHAPES = {
+SHAPES: dict[str, dict[str, schema.Validator]] = {
     "sine": {
         "amplitude": schema.number,
         "omega": schema.positive,
@@ -338,6 +340,18 @@ def _omega(path, m: dict) -> float:
     return m.get("omega", 2 * math.pi / m["period"] if "period" in m else 1.0)
 
 
+def _json() -> dict:
+    """The reference section's JSON Schema: the keys of its ``shape`` (default sine)."""
+    kinds = {}
+    for shape, spec in SHAPES.items():
+        js = schema.json_schema(schema.fields({k: v for k, v in {**_COMMON, **spec}.items() if k != "shape"}))
+        if shape == "table":
+            js["required"] = ["file"]
+        kinds[shape] = js
+    return schema.by_kind("shape", kinds, default="sine")
+
+
+@schema.with_json(_json)
 def validate(path: str, raw, base_dir: Path | None = None) -> dict:
     """Check a scenario's ``reference`` mapping (``shape`` default ``sine``); return it normalised
     (a table's file made absolute, its numbers read and checked)."""
@@ -432,17 +446,3 @@ def from_config(ref: dict) -> tuple[Reference, bool]:
         terms = tuple((t["amplitude"], _omega("reference", t), t.get("phase", 0.0)) for t in ref["terms"])
         return SinesReference(offset, terms, ref.get("ramp_tau", 0.0)), initial
     return TableReference(offset, tuple(ref["t"]), tuple(ref["y"]), ref["file"]), initial
-
-
-def _json() -> dict:
-    """The reference section's JSON Schema: the keys of its ``shape`` (default sine)."""
-    kinds = {}
-    for shape, spec in SHAPES.items():
-        js = schema.json_schema(schema.fields({k: v for k, v in {**_COMMON, **spec}.items() if k != "shape"}))
-        if shape == "table":
-            js["required"] = ["file"]
-        kinds[shape] = js
-    return schema.by_kind("shape", kinds, default="sine")
-
-
-validate.json_schema = _json

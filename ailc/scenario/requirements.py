@@ -55,6 +55,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 
@@ -84,6 +85,8 @@ SERIES_SIGNALS = ("trial", "rms_z1", "max_abs_z1", "max_abs_u", "norm_u", "stop_
 _NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*$")
 #: ``at: last`` of a series requirement: the campaign's last trial
 LAST = -1.0
+#: a trace requirement's trials: all, first, last, the trial numbers, or ("from", K)
+Selection = Literal["all", "first", "last"] | tuple[int, ...] | tuple[Literal["from"], int]
 
 
 @dataclass(frozen=True)
@@ -97,7 +100,7 @@ class Requirement:
     name: str
     over: str
     formula: stl.Formula
-    trials: object = "all"
+    trials: Selection = "all"
     at: float = 0.0
     normalise: tuple[str, ...] = ()
     scale: float = 1.0
@@ -243,7 +246,7 @@ def _selection(path, v):
     )
 
 
-_ONE = {
+_ONE: dict[str, schema.Validator] = {
     "over": schema.choice(("trace", "trials")),
     "formula": schema.text,
     "trials": _selection,

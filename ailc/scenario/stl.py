@@ -76,7 +76,7 @@ _REFUSED = {
     "Unless": "unless",
 }
 #: nanoseconds per time unit, as rtamt's
-_NS = {"s": 1e9, "ms": 1e6, "us": 1e3, "ns": 1.0, "": None}
+_NS = {"s": 1e9, "ms": 1e6, "us": 1e3, "ns": 1.0}
 
 
 class FormulaError(ValueError):

@@ -34,13 +34,13 @@ class SolverSettings:
         return f"solve_ivp {self.method}, rtol {self.rtol:g}, atol {self.atol:g}"
 
 
+_SOLVER = schema.fields({"method": schema.choice(METHODS), "rtol": schema.positive, "atol": schema.positive})
+
+
+@schema.with_json(_SOLVER.json)
 def validate_solver(path: str, v) -> dict:
     """The scenario's ``time.solver`` mapping: method (Radau | BDF | LSODA), rtol, atol (> 0)."""
     return _SOLVER(path, v)
-
-
-_SOLVER = schema.fields({"method": schema.choice(METHODS), "rtol": schema.positive, "atol": schema.positive})
-validate_solver.json_schema = _SOLVER.json
 
 
 def _able(group: str, load) -> str:

@@ -107,7 +107,9 @@ def model_properties(params: ModelParams, x0=(0.0, 0.0, 0.0)) -> dict:
         "omega_n_radps": wn,
         "zeta": zeta,
         "damped_period_s": (
-            2 * math.pi / (wn * math.sqrt(1 - zeta**2)) if zeta is not None and zeta < 1 else None
+            2 * math.pi / (wn * math.sqrt(1 - zeta**2))
+            if wn is not None and zeta is not None and zeta < 1  # (zeta is None when wn is)
+            else None
         ),
         "unstable_root_per_s": float(unstable) if unstable > 0 else None,
         "time_to_double_s": math.log(2) / unstable if unstable > 0 else None,
@@ -126,7 +128,7 @@ def open_loop_errors(x_full: np.ndarray, x_twin: np.ndarray) -> dict:
     samples both flew."""
     m = min(len(x_full), len(x_twin))
     err = x_full[:m] - x_twin[:m]
-    out = {"samples": int(m)}
+    out: dict[str, int | dict[str, float | None]] = {"samples": int(m)}
     for i, name in enumerate(("gamma", "alpha", "q")):
         rms = float(np.sqrt(np.mean(err[:, i] ** 2)))
         sig = float(np.sqrt(np.mean((x_full[:m, i] - x_full[0, i]) ** 2)))
