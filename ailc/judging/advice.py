@@ -16,6 +16,7 @@ divergence bound on u).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -93,6 +94,7 @@ def reference_limits(scenario: Scenario, facts: PlantFacts, model: ModelParams |
     d = _scenario_demand(scenario, facts, model)
     if d is None:
         return []
+    assert model is not None  # (a demand is on a model)
     out = []
     a_lo, a_hi = facts.alpha_range or (-scenario.max_abs_x[1], scenario.max_abs_x[1])
     a_what = "the envelope leaves" if facts.alpha_range else "divergence.max_abs_state allows alpha"
@@ -128,6 +130,7 @@ def actuator_limits(scenario: Scenario, facts: PlantFacts, model: ModelParams | 
     span = None if d is None else d.u[1] - d.u[0]
     if span is None or span >= facts.u_hysteresis:
         return []
+    assert d is not None  # (span is d's)
     return [
         f"the reference asks u to move over {span:.3g} rad (from {d.u[0]:.4g} to {d.u[1]:.4g} rad "
         "through the identified short period), less than the elevator's hysteresis "
@@ -172,7 +175,9 @@ def advice(scenario: Scenario, plant) -> list[str]:
         scenario.dt,
         yr_range,
         facts.u_range,
-        tuple(float(v) for v in sensor.noise) if sensor else (0.0, 0.0, 0.0),
+        cast("tuple[float, float, float]", tuple(float(v) for v in sensor.noise))
+        if sensor
+        else (0.0, 0.0, 0.0),
         scenario.assumption3(facts),
     )
     return (

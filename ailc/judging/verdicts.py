@@ -15,6 +15,7 @@ results; the vocabulary it judges in sits below everything (:mod:`ailc.core.find
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -80,15 +81,17 @@ def check_stability(rows: list[dict]) -> Finding:
     num = {"diverged_trial": div["trial"] if div else None, "trials_run": len(rows)}
     if div:
         num.update(stop_time_s=div["stop_time"], reason=div["reason"])
-    return _stability.judge(
-        num,
-        lambda v: (
-            f"All {len(rows)} trials ran without diverging."
-            if v == "yes"
-            else f"The campaign stopped: trial {div['trial']} diverged at t = {div['stop_time']:.4f} s "
+
+    def words(v: str) -> str:
+        if v == "yes":
+            return f"All {len(rows)} trials ran without diverging."
+        assert div is not None  # (no: a trial diverged)
+        return (
+            f"The campaign stopped: trial {div['trial']} diverged at t = {div['stop_time']:.4f} s "
             f"({div['reason']})."
-        ),
-    )
+        )
+
+    return _stability.judge(num, words)
 
 
 def _first_last(complete: list[dict]) -> dict:
@@ -328,7 +331,7 @@ def check_u_in_range(rows: list[dict], u_range: tuple[float, float] | None) -> F
     """Samples beyond the actuator's range (trials.csv column ``sat_steps``). Not a claim of the
     paper: is u an elevator?"""
     sat = [int(r["sat_steps"]) for r in rows] if rows and "sat_steps" in rows[0] else None
-    num = {"u_range": list(u_range) if u_range else None, "sat_steps_total": None}
+    num: dict[str, Any] = {"u_range": list(u_range) if u_range else None, "sat_steps_total": None}
     if sat:
         num.update(
             max_abs_u=max((r["max_abs_u"] for r in rows), default=math.nan),
@@ -372,8 +375,8 @@ def diagnose(result: CampaignResult, scenario: Scenario, extra: tuple[Finding, .
             check_u_settles(rows),
             check_u_physical(rows),
         ]
-        if first_diverged(rows):
-            findings.append(check_reference(first_diverged(rows), scenario, facts))
+        if div := first_diverged(rows):
+            findings.append(check_reference(div, scenario, facts))
         findings += controller_class(scenario.controller_type).findings(
             rows, scenario.controller, facts.model, bounds
         )
@@ -500,7 +503,7 @@ def twin_verdict(agreement: dict) -> Finding:
     """The reduced twin as a stand-in for learning (``ailc compare``), from the two campaigns'
     verdicts on the paper's claims and their last-trial ratios (``agreement``: the claims with the
     same and a different verdict, ratios aircraft / twin)."""
-    num = {
+    num: dict[str, Any] = {
         k: agreement.get(k)
         for k in (
             "same_verdict",
