@@ -40,6 +40,7 @@ collapse) stops the trial with the solver's own message. Cost: a reference, not 
 from __future__ import annotations
 
 import time
+from typing import Protocol, cast
 
 import numpy as np
 
@@ -47,7 +48,7 @@ from ailc.controllers.ailc import AILC
 from ailc.kernels.ailc_layout import S_P1_HI, S_P1_LO, S_P2_HI, S_P2_LO, S_S1_HI
 from ailc.kernels.types import STATE_LABELS, STOP_BOUND, STOP_SOLVER, Flight
 from ailc.plants.reduced import ReducedPlant, uncertainty_table
-from ailc.scenario.reference import SineReference
+from ailc.scenario.reference import Reference
 from ailc.scenario.timemode import SolverSettings
 
 __all__ = ["ContinuousTrial", "MAX_EVALS_PER_SAMPLE"]
@@ -55,6 +56,15 @@ __all__ = ["ContinuousTrial", "MAX_EVALS_PER_SAMPLE"]
 #: right-hand-side evaluations per grid sample after which a trial counts as an integrator failure
 #: (a trial of the shipped scenarios takes < 5 per sample; a collapsed step size takes millions)
 MAX_EVALS_PER_SAMPLE = 200
+
+
+class _Event(Protocol):
+    """A solve_ivp event: a function of (t, y) with the attributes the solver reads."""
+
+    terminal: bool
+    direction: int
+
+    def __call__(self, t: float, y: np.ndarray) -> float: ...
 
 
 def _reduced(plant) -> ReducedPlant:
@@ -80,7 +90,7 @@ class ContinuousTrial:
     wall time (s).
     """
 
-    def __init__(self, reference: SineReference, offset_initial: bool, settings: SolverSettings):
+    def __init__(self, reference: Reference, offset_initial: bool, settings: SolverSettings):
         self.reference, self.offset_initial, self.settings = reference, offset_initial, settings
         self.stats: list[dict] = []
 
@@ -236,8 +246,9 @@ class _ClosedLoop:
             m = min(self.max_abs_u - abs(s[8]), *(self.max_x - np.abs(s[1:4])))
             return m if np.isfinite(m) else -1.0
 
-        margin.terminal, margin.direction = True, -1
-        self.margin = margin
+        event = cast(_Event, margin)  # (the same function, given the attributes solve_ivp reads)
+        event.terminal, event.direction = True, -1
+        self.margin = event
 
     def yref(self, t: float) -> tuple[float, float]:
         if t not in self.cache:

@@ -34,7 +34,7 @@ import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Protocol
+from typing import BinaryIO, Protocol
 
 import numpy as np
 
@@ -230,7 +230,7 @@ class OutputFolder:
         except OSError as err:
             self.discard_out()
             raise AILCError(f"{self.out}: cannot write in {real.parent}: {os_message(err)}") from None
-        self.staging_lock = FolderLock(self.staging)
+        self.staging_lock: FolderLock | None = FolderLock(self.staging)
 
     def _create(self, real: Path) -> None:
         """Make ``out`` (another command may have just made it: then it is that command's)."""
@@ -290,6 +290,7 @@ class OutputFolder:
                     f"{self.out}: appeared while this command prepared it (another ailc "
                     "command?); nothing in it was changed"
                 ) from None
+        assert self.staging_lock is not None  # (installed once, not after a discard)
         self.staging_lock.folder = self.real
         self.lock, self.staging_lock, self._made, self._created = self.staging_lock, None, [], False
 
@@ -339,7 +340,8 @@ class Store(Protocol):
     """Where a campaign keeps its rows, kept traces and checkpoint (:class:`RunStore`,
     :class:`MemoryStore`). ``folder`` is the run folder that holds them (None: memory)."""
 
-    folder: Path | None
+    @property
+    def folder(self) -> Path | None: ...
 
     def resume(self, labels: tuple[str, ...]) -> Resumed:
         """What the store holds of the campaign (an empty :class:`Resumed`: nothing)."""
@@ -368,7 +370,7 @@ class RunStore:
         #: the checkpoint of the last trial when it is not written yet (what :meth:`flush` writes)
         self._pending: tuple | None = None
         self._last_write, self._write_cost = -float("inf"), 0.0
-        self._rows = None  # trials.csv, open for appending
+        self._rows: BinaryIO | None = None  # trials.csv, open for appending
 
     def _redo(self) -> str:
         d = self.run_dir
@@ -513,10 +515,10 @@ class RunStore:
                 f.truncate(saved.csv_bytes)
         else:
             (d / "trials.csv").unlink(missing_ok=True)
-        for f in (d / "traces").glob("*.npz") if (d / "traces").is_dir() else ():
-            m = _TRACE_FILE.fullmatch(f.name)
+        for p in (d / "traces").glob("*.npz") if (d / "traces").is_dir() else ():
+            m = _TRACE_FILE.fullmatch(p.name)
             if m and int(m.group(1)) not in saved.traces:
-                f.unlink()
+                p.unlink()
         remove_leftovers(d)
         self._kept = set(saved.traces)
         return saved
