@@ -20,7 +20,7 @@ import io
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Any, Callable, Literal
 
 import matplotlib
 import matplotlib.image
@@ -32,6 +32,9 @@ from matplotlib.ticker import MaxNLocator
 from ailc.core.fileio import write_bytes
 from ailc.core.progress import phase
 from ailc.flying.results import CampaignResult, Trace
+
+if TYPE_CHECKING:
+    from matplotlib.typing import RcKeyType
 
 __all__ = [
     "Figure",
@@ -67,7 +70,7 @@ PLOT_BUCKETS = 1024
 _MARGINS = (1.0, 0.2, 0.5, 0.35, 0.22)
 #: the toolkit's one style (rcParams in force where :func:`subplots` makes a figure): a title at
 #: the top of its axes, where matplotlib's automatic placement puts it unless something is there
-STYLE = {"axes.titley": 1.0}
+STYLE: dict[RcKeyType, Any] = {"axes.titley": 1.0}
 #: zlib level of the saved PNGs: 1 encodes in 0.6x the time of the default 6, files 1.2x larger
 PNG_COMPRESSION = 1
 #: degrees per radian: a figure shows an angle (gamma, alpha, z1, u, q) in deg, deg/s; the data
@@ -106,7 +109,7 @@ def save_figure(fig, path: Path) -> None:
     A figure with one is saved as matplotlib saves it (a layout pass, then the drawing). Either
     is drawn again if a title must be placed by matplotlib after all (:func:`_place_titles`).
     """
-    png = {
+    png: dict[str, Any] = {  # (keywords of several types)
         "format": "png",
         "dpi": DPI,
         "metadata": {"Software": None},
@@ -197,7 +200,12 @@ class NotebookFigure(MplFigure):
 
 
 def subplots(
-    nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float], layout: str | None = "constrained", **kw
+    nrows: int = 1,
+    ncols: int = 1,
+    *,
+    figsize: tuple[float, float],
+    layout: Literal["constrained", "compressed", "tight"] | None = "constrained",
+    **kw,
 ):
     """``(figure, axes)`` as ``pyplot.subplots(nrows, ncols, figsize=..., layout=..., **kw)``
     gives them, without pyplot (its import, figure manager and registry of open figures): a
