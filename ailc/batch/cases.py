@@ -155,7 +155,7 @@ class SweepSpec:
                 for i, v in enumerate(saltelli_values(draws, self.samples, self.seed))
             ]
         points = list(itertools.product(*self.grid.values())) if self.grid else [()]
-        out = []
+        out: list[Case] = []
         for gi, point in enumerate(points):
             for s in range(max(1, self.samples)):
                 values = dict(zip(self.grid, point))

@@ -62,8 +62,7 @@ def case_controllers(base: Scenario, kinds: list, key: str, source: str) -> Case
             names.append(kind)
     try:
         others = [k for k in names if k != base.controller_type]
-        facts = plant_facts(base) if others else None
-        flown = baseline_scenarios(base, others, facts) if others else {}
+        flown = baseline_scenarios(base, others, plant_facts(base)) if others else {}
     except AILCError as err:
         raise ScenarioError(
             key, f"cannot fly every type beside the base scenario with its default design: {err}", source

@@ -14,6 +14,8 @@ Units: rad, rad/s, s.
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 from ailc.controllers.linear_design import Basis
@@ -59,6 +61,7 @@ def design_basis(scenario: Scenario, facts: PlantFacts) -> Basis:
     model (``facts.model``) from its initial gamma, and the plant's u range (module docstring)."""
     offset = facts.x0[0] if scenario.reference_offset_initial else scenario.reference.offset
     samples = reference_samples(scenario, offset)
+    assert facts.model is not None  # (the facts of plant_facts, which has a model)
     need = demand(samples, scenario.dt, facts.model)
     peak = float(np.max(np.abs(samples[:, 0] - offset)))
     rate = float(np.max(np.abs(samples[:, 1])))
@@ -69,7 +72,9 @@ def design_basis(scenario: Scenario, facts: PlantFacts) -> Basis:
         alpha=half(need.alpha),
         q=half(need.q),
         u_ask=half(need.u),
-        u_range=tuple(float(v) for v in facts.u_range) if facts.u_range else None,
+        u_range=cast("tuple[float, float]", tuple(float(v) for v in facts.u_range))
+        if facts.u_range
+        else None,
     )
 
 

@@ -33,7 +33,7 @@ import sys
 import threading
 import time
 from concurrent.futures import Future, ProcessPoolExecutor
-from typing import Any, Callable, Iterable
+from typing import Any, Callable, Iterable, cast
 
 from ailc.core.errors import AILCError
 
@@ -54,7 +54,7 @@ class _Deferred(Future):
 
     def __init__(self, fn: Callable, args: tuple):
         super().__init__()
-        self._job = (fn, args)
+        self._job: tuple[Callable, tuple] | None = (fn, args)
 
     def run(self) -> None:
         if self._job is None:
@@ -82,7 +82,7 @@ class InlineRunner:
 
     def as_completed(self, futures: Iterable[Future]):
         for f in list(futures):
-            f.run()
+            cast(_Deferred, f).run()  # (the futures its submit made)
             yield f
 
     def __enter__(self):
