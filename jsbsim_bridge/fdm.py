@@ -98,6 +98,7 @@ def _recording(fdm: jsbsim.FGFDMExec):
     """Collect JSBSim's console messages meanwhile (a list, filled in as they come), at debug level
     1 (the trim's report is written only above 0)."""
     silence_jsbsim()
+    assert _LOGGER is not None  # (silence_jsbsim installed it)
     messages: list[str] = []
     _LOGGER.record = messages
     fdm.debug_lvl = 1
@@ -163,14 +164,14 @@ def _scale_functions(root: ET.Element, scales: dict[str, float]) -> None:
             name = fn.get("name", "")
             functions[name] = functions[name.rsplit("/", 1)[-1]] = fn
     for name, factor in scales.items():
-        fn = functions.get(name)
-        if fn is None:
+        scaled = functions.get(name)
+        if scaled is None:
             raise KeyError(name)
-        expression = [c for c in fn if c.tag != "description"]
-        product = ET.SubElement(fn, "product")
+        expression = [c for c in scaled if c.tag != "description"]
+        product = ET.SubElement(scaled, "product")
         ET.SubElement(product, "value").text = repr(float(factor))
         for c in expression:
-            fn.remove(c)
+            scaled.remove(c)
             product.append(c)
 
 

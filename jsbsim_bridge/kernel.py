@@ -216,7 +216,7 @@ def make_kernel(
             gust = np.asarray(gust_down_fps if gust_down_fps is not None else (), dtype=float)
             return Kernel(step_native, NativeHandle(state.h, io, gust), p)
     return Kernel(
-        SplitStep(
+        SplitStep(  # type: ignore[arg-type]  # (mypy#9858: it misses a NamedTuple's __call__)
             step_pre, _python_io(fdm, pm, state, throttles, gust_path, gust_down_fps), step_post, READINGS0
         ),
         state.h,
@@ -252,6 +252,7 @@ def _python_io(
     set_elevator = pm.get_node("fcs/elevator-cmd-norm").set_double_value
     set_gust = pm.get_node(gust_path).set_double_value if gust_down_fps is not None else None
     n_gust = 0 if gust_down_fps is None else len(gust_down_fps)
+    gusts: list[float] = [] if gust_down_fps is None else gust_down_fps  # (read only with set_gust)
     set_throttles = tuple(pm.get_node(path).set_double_value for path in throttles)
     hv = memoryview(state.h)  # Python reads a memoryview's floats faster than numpy's
     stopped = (0.0,) * len(READINGS0)
@@ -262,7 +263,7 @@ def _python_io(
         for set_throttle in set_throttles:
             set_throttle(thr)
         if set_gust is not None:
-            set_gust(gust_down_fps[n] if n < n_gust else 0.0)
+            set_gust(gusts[n] if n < n_gust else 0.0)
         if not run():
             return stopped
         return (1.0, gamma_of(), alpha_of(), q_of(), vt_fps_of(), h_ft_of(), theta_of(), pos_of())

@@ -30,7 +30,7 @@ import functools
 
 import jsbsim
 import llvmlite.binding as llvm
-from jsbsim import _jsbsim
+from jsbsim import _jsbsim  # type: ignore[attr-defined]  # (jsbsim's stubs omit its C module)
 from numba import types
 
 __all__ = ["run", "get_double", "set_double", "fdm_pointer", "node_pointer"]

@@ -28,6 +28,7 @@ import shutil
 import tempfile
 import weakref
 import xml.etree.ElementTree as ET
+from typing import TYPE_CHECKING, Any
 
 import jsbsim
 import numpy as np
@@ -58,6 +59,9 @@ from jsbsim_bridge.layout import READ, TELEMETRY_LABELS, TELEMETRY_UNITS, TrialS
 from jsbsim_bridge.linearise import cached, reduced_model
 from jsbsim_bridge.profile import SCHEMA as PROFILE_SCHEMA
 from jsbsim_bridge.profile import AircraftProfile, load_profile
+
+if TYPE_CHECKING:
+    from ailc.plants.disturbances import Turbulence, Wind
 
 __all__ = ["JSBSimPlant"]
 
@@ -182,8 +186,14 @@ class JSBSimPlant(Plant):
         self.profile = profile
         self.dt = float(dt)
         self._state = TrialState()
-        self._fdm = self._kernel = None
-        self._gust = self._offset = self._turbulence = self._wind = None
+        # the jsbsim.FGFDMExec, None once closed: typed Any, as every use runs on an open plant (after
+        # _require_open, or while constructing) and narrowing it at each use would touch every path
+        self._fdm: Any = None
+        self._kernel: Kernel | None = None
+        self._gust: list[float] | None = None  # gust-down per sample (ft/s)
+        self._offset: np.ndarray | None = None
+        self._turbulence: Turbulence | None = None
+        self._wind: Wind | None = None
         self._k = 1
         self._reset_file: pathlib.Path | None = None  # the flight condition, bit for bit (_first_trim)
         self._moved = False  # the last start was perturbed: the initial condition moved
@@ -202,7 +212,7 @@ class JSBSimPlant(Plant):
                     work_dir=self._work,
                     output_dir=output_dir,
                     aero_scale=profile.aero_scale,
-                    model_dir=profile.model_dir and pathlib.Path(profile.model_dir),
+                    model_dir=None if profile.model_dir is None else pathlib.Path(profile.model_dir),
                 )
             except KeyError as err:
                 raise profile.error(
@@ -794,7 +804,12 @@ def _fly_held(fdm: jsbsim.FGFDMExec, steps: int) -> np.ndarray:
     """(steps, len(READ)): what the step reads after each of ``steps`` fdm.run() calls with the
     controls as they are (:data:`jsbsim_bridge.layout.READ`: gamma, alpha, q, V_T, altitude, theta,
     the elevator)."""
-    nodes = [fdm.get_property_manager().get_node(path).get_double_value for path in READ]
+    pm = fdm.get_property_manager()
+    nodes = []
+    for path in READ:
+        node = pm.get_node(path)
+        assert node is not None  # (READ's properties are JSBSim's own: every model has them)
+        nodes.append(node.get_double_value)
     out = np.empty((steps, len(nodes)))
     for n in range(steps):
         fdm.run()
