@@ -424,3 +424,26 @@ def test_no_function_over_70_statements_nor_over_40_without_its_reason():
             if n > 70 or not any(line.strip().startswith("# Long:") for line in head):
                 long.append(f"{p.relative_to(REPO)}:{node.lineno} {node.name} ({n} statements)")
     assert not long, long
+
+
+def test_no_package_binds_a_name_of_one_of_its_modules():
+    """A package's own names never shadow its modules: ``ailc.commands.explain.explain`` is the
+    function, so no module of that package may be called ``explain`` (``import
+    ailc.commands.explain.explain as m`` would give the function, as the facade's swapped module
+    class once did for ``ailc.sweep``)."""
+    clashes = []
+    for m, path in MODULES.items():
+        if path.name != "__init__.py":
+            continue
+        subs = {p.stem for p in path.parent.glob("*.py") if p.stem != "__init__"}
+        subs |= {p.name for p in path.parent.iterdir() if (p / "__init__.py").is_file()}
+        bound = set()
+        for node in ast.parse(path.read_text()).body:
+            if isinstance(node, (ast.FunctionDef, ast.ClassDef, ast.AsyncFunctionDef)):
+                bound.add(node.name)
+            elif isinstance(node, ast.ImportFrom):
+                bound |= {a.asname or a.name for a in node.names if f"{m}.{a.name}" not in MODULES}
+            elif isinstance(node, ast.Assign):
+                bound |= {t.id for t in node.targets if isinstance(t, ast.Name)}
+        clashes += [f"{m}.{name}" for name in sorted(bound & subs)]
+    assert not clashes, f"a package's name shadows its module: {clashes}"

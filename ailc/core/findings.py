@@ -232,7 +232,7 @@ class Experiment:
     #: the twin within the aircraft's elevator limits (u clipped to its range from trim)
     clipped: bool = False
     #: a broad change (it lowers the demand, or swaps a whole part of the loop), not one cause:
-    #: counted only when no narrow removal saves the trial (:data:`ailc.commands.explain.explain.CAUSE`)
+    #: counted only when no narrow removal saves the trial (:data:`ailc.commands.explain.reflights.CAUSE`)
     broad: bool = False
     #: flown from trial 1 to trial k with the change (a learned state does not carry over to it)
     from_start: bool = False

@@ -1,7 +1,7 @@
 """The reduced twin of a plant, and what a reduced-model parameter set means.
 
 The *twin* is the paper's reduced model (eq. 2) with the parameters identified from a plant
-at its trim point (:class:`ailc.commands.identify.identify.Identification`), started at the plant's initial
+at its trim point (:class:`ailc.commands.identify.fit.Identification`), started at the plant's initial
 state, without uncertainty terms, sampled at the scenario's dt; reference, controller,
 trials and divergence bounds are the scenario's own (:func:`twin_scenario`).
 :func:`model_properties` says what a parameter set means for a control engineer;

@@ -22,8 +22,8 @@ from conftest import numbers, write_yaml
 import ailc
 from ailc.cli import main
 from ailc.commands.compare import CompareResult, fly_compare, into
-from ailc.commands.compare.compare import CLAIMS, SIDES, assemble
-from ailc.commands.identify.identify import fly_open_loop, multistep
+from ailc.commands.compare.sides import CLAIMS, SIDES, assemble
+from ailc.commands.identify.fit import fly_open_loop, multistep
 from ailc.core.errors import AILCError
 from ailc.flying.results import CampaignResult
 from ailc.judging.verdicts import diagnose

@@ -22,7 +22,7 @@ from conftest import REPO, numbers, write_yaml  # noqa: E402
 
 import ailc  # noqa: E402
 from ailc.cli import main  # noqa: E402
-from ailc.commands.compare.compare import CLAIMS, SIDES  # noqa: E402
+from ailc.commands.compare.sides import CLAIMS, SIDES  # noqa: E402
 from ailc.core.fileio import read_npz  # noqa: E402
 from ailc.flying.results import CampaignResult  # noqa: E402
 

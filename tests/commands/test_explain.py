@@ -16,7 +16,7 @@ from conftest import assert_findings_follow_their_rules
 
 import ailc
 from ailc.cli import main
-from ailc.commands.explain.explain import cost, within
+from ailc.commands.explain.reflights import cost, within
 from ailc.core.errors import AILCError
 from ailc.core.findings import Experiment
 

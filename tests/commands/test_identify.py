@@ -12,7 +12,7 @@ from conftest import write_yaml
 
 import ailc
 from ailc.cli import main
-from ailc.commands.identify.identify import fit_reduced, fly_open_loop, multistep, replay, yaml_text
+from ailc.commands.identify.fit import fit_reduced, fly_open_loop, multistep, replay, yaml_text
 from ailc.core.errors import AILCError
 from ailc.plants.reduced import ModelParams, ReducedPlant
 from ailc.scenario.file import parse_scenario

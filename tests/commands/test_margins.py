@@ -10,14 +10,14 @@ import pytest
 import scipy.optimize
 
 from ailc.batch.runner import InlineRunner
-from ailc.commands.margins.margins import (
+from ailc.commands.margins.report import write_margins_report
+from ailc.commands.margins.search import (
     MarginSettings,
     default_trials,
     fly_perturbed,
     linear_radius,
     run_margins,
 )
-from ailc.commands.margins.report import write_margins_report
 from ailc.controllers.base import LinearFeedback
 from ailc.controllers.linear_design import Weights, design_lqr
 from ailc.flying.assembly import build_plant
@@ -132,7 +132,7 @@ def test_brackets_are_honest_and_reruns_identical(small, tmp_path):
     assert json.dumps(a.to_json()) == json.dumps(b.to_json())
     rows = {r["trial"]: r for r in a.nominal_rows}
     inner = build_plant(s, None, disturbed=False)
-    from ailc.commands.margins.margins import nominal_states
+    from ailc.commands.margins.search import nominal_states
 
     _, states = nominal_states(s, [1, 4])
     for t in a.trials:

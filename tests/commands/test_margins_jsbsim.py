@@ -12,7 +12,7 @@ pytest.importorskip("jsbsim")
 from conftest import REPO  # noqa: E402
 
 from ailc.batch.runner import InlineRunner  # noqa: E402
-from ailc.commands.margins.margins import MarginSettings, run_margins  # noqa: E402
+from ailc.commands.margins.search import MarginSettings, run_margins  # noqa: E402
 from ailc.scenario.file import parse_scenario  # noqa: E402
 
 

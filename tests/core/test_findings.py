@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from ailc.commands.explain.explain import TWIN, TWIN_CLIPPED, Outcome, _finding
+from ailc.commands.explain.reflights import TWIN, TWIN_CLIPPED, Outcome, _finding
 from ailc.controllers import ailc_findings
 from ailc.controllers.ailc_config import AILCConfig
 from ailc.core.findings import RULES, THRESHOLDS, LearningBar

@@ -189,7 +189,7 @@ def test_c172x_profile_builds_trims_and_holds_level(tmp_path):
         # keeps the aircraft from rolling off: gamma stays within 0.01 rad for 10 s
         import numpy as np
 
-        from ailc.commands.identify.identify import fly_open_loop
+        from ailc.commands.identify.fit import fly_open_loop
 
         x, telem, n = fly_open_loop(plant, np.zeros(1200))
         assert n == 1200

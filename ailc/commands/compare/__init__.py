@@ -14,7 +14,7 @@ A compare folder holds ``run.json`` (what it is), ``identification.json``, ``ope
 the two run folders ``jsbsim/`` and ``reduced/`` (each as ``ailc run`` writes one), the
 ``cmp_*.png`` figures, ``compare.json`` (every number of the document) and ``compare.md``; a
 comparison saved from memory gives the same files as one flown into the folder (the machinery:
-:mod:`ailc.commands.compare.compare`, the document: :mod:`ailc.commands.compare.report`).
+:mod:`ailc.commands.compare.sides`, the document: :mod:`ailc.commands.compare.report`).
 """
 
 from __future__ import annotations
@@ -30,7 +30,8 @@ import numpy as np
 import yaml
 
 from ailc.batch.runner import make_runner
-from ailc.commands.compare.compare import (
+from ailc.commands.compare.report import compare_figures
+from ailc.commands.compare.sides import (
     SIDES,
     campaign_job,
     check_compare_scenario,
@@ -44,8 +45,7 @@ from ailc.commands.compare.compare import (
     twins,
     write_document,
 )
-from ailc.commands.compare.report import compare_figures
-from ailc.commands.identify.identify import Identification
+from ailc.commands.identify.fit import Identification
 from ailc.commands.inputs import check_workers, load, output_folder, with_trials
 from ailc.commands.result import CommandResult, speaking, write_folder
 from ailc.commands.run import RunResult
@@ -63,7 +63,7 @@ __all__ = ["compare", "CompareResult", "check_compare_scenario", "SIDES"]
 class CompareResult(CommandResult):
     """A comparison: the JSBSim ``scenario`` flown (trials applied), each side's campaign and
     diagnosis as a :class:`~ailc.commands.run.RunResult` (``jsbsim``, ``reduced``: the run folders
-    it writes), the full plant's :class:`~ailc.commands.identify.identify.Identification`, its
+    it writes), the full plant's :class:`~ailc.commands.identify.fit.Identification`, its
     measured initial state ``x0`` (gamma rad, alpha - alpha_trim rad, q rad/s) and
     :class:`~ailc.plants.facts.PlantFacts` (``plant_facts``, as the identification read them), and
     ``open_loop``: the open-loop arrays of open_loop.npz (inputs u in rad, states x per plant,
@@ -232,7 +232,7 @@ def into(
 def fly_compare(scenario: Scenario, *, workers: int | None = None, quiet: bool = True) -> CompareResult:
     """The comparison of ``scenario`` in memory (no check of its plant: the tests fly a reduced
     stand-in for JSBSim): four jobs, two at a time (the module docstring of
-    :mod:`ailc.commands.compare.compare`). Raises AILCError on bad input (e.g. a trim failure)."""
+    :mod:`ailc.commands.compare.sides`). Raises AILCError on bad input (e.g. a trim failure)."""
     src = scenario.source or "<scenario>"
     say = phase if not quiet else (lambda text: None)
     with make_runner(workers, useful=2) as pool:

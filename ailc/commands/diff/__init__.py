@@ -6,7 +6,7 @@
     d.to_pandas(), d.plot()               # the per-column (runs) or per-case (sweeps) numbers, the figure
     d.save("runs/diff_a_b")               # the folder ailc diff writes (diff.json, diff.md, the figure)
 
-Every number comes from the folders' own files (:mod:`ailc.commands.diff.diff`); nothing is flown.
+Every number comes from the folders' own files (:mod:`ailc.commands.diff.folders`); nothing is flown.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ailc.commands.diff.diff import diff_folders
+from ailc.commands.diff.folders import diff_folders
 from ailc.commands.diff.report import diff_figures, write_diff
 from ailc.commands.inputs import output_folder
 from ailc.commands.result import CommandResult, write_folder

@@ -1,5 +1,5 @@
 """``ailc explain``: the cause of a run's failing trial, found by flying it again with one suspect
-removed at a time (the machinery: :mod:`ailc.commands.explain.explain`; the report:
+removed at a time (the machinery: :mod:`ailc.commands.explain.reflights`; the report:
 :mod:`.report`), of a run folder or of a campaign in memory.
 
     import ailc
@@ -10,7 +10,7 @@ removed at a time (the machinery: :mod:`ailc.commands.explain.explain`; the repo
     ailc.explain("runs/paper", out=ailc.AUTO)  # ailc explain runs/paper (runs/explain_paper)
 
 (The package's ``explain`` is the function; the machinery is the module
-``ailc.commands.explain.explain``, imported by that full name.)
+``ailc.commands.explain.reflights``, imported by that full name.)
 """
 
 from __future__ import annotations
@@ -24,8 +24,8 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from ailc.batch.runner import make_runner
-from ailc.commands.explain.explain import Explanation
-from ailc.commands.explain.explain import explain as find_cause
+from ailc.commands.explain.reflights import Explanation
+from ailc.commands.explain.reflights import explain as find_cause
 from ailc.commands.explain.report import explain_json, headline, write_explain_report
 from ailc.commands.inputs import check_workers, output_folder
 from ailc.commands.result import CommandResult, speaking, write_folder
@@ -53,7 +53,7 @@ class Flown(Protocol):
 
 @dataclass(frozen=True, repr=False, kw_only=True)
 class ExplainResult(CommandResult):
-    """The cause of a run's failing trial: the :class:`~ailc.commands.explain.explain.Explanation`
+    """The cause of a run's failing trial: the :class:`~ailc.commands.explain.reflights.Explanation`
     (the trial, what failed, every experiment's outcome, the cause finding, the trials flown
     again) and the run's identity: ``run``, its folder as named (None: a campaign in memory), and
     ``scenario``, its scenario's name."""

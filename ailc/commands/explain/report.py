@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ailc.commands.explain.explain import CAUSE, Explanation
+from ailc.commands.explain.reflights import CAUSE, Explanation
 from ailc.core.fileio import write_json, write_text
 from ailc.flying.results import finite_json
 from ailc.reports.markdown import markdown_table

@@ -8,7 +8,7 @@
     i.summary()["least_squares"]["r2"], i.text    # the numbers, the YAML ailc identify prints
     i.save("737_params.yaml")                     # the file ailc identify --out writes
 
-The machinery (the excitation, the fit, the replay): :mod:`ailc.commands.identify.identify`.
+The machinery (the excitation, the fit, the replay): :mod:`ailc.commands.identify.fit`.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ailc.commands.identify.identify import (
+from ailc.commands.identify.fit import (
     Identification,
     check_excitation,
     identify_plant,
@@ -38,7 +38,7 @@ __all__ = ["identify", "IdentifyResult", "Identification"]
 @dataclass(frozen=True, repr=False, kw_only=True)
 class IdentifyResult(CommandResult):
     """An identification: the ``target`` as given (an aircraft profile or a scenario: a file or a
-    shipped name), its :class:`~ailc.commands.identify.identify.Identification` (parameters in the
+    shipped name), its :class:`~ailc.commands.identify.fit.Identification` (parameters in the
     plant's coordinates: 1/s, 1/s^2, rad/s^2, m/s, m/s^2) and ``text``, the YAML ``ailc identify``
     prints; ``file`` is where it was written (None: in memory). No folder: ``save`` writes a file."""
 

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ailc.commands.identify.identify import identify_plant
+from ailc.commands.identify.fit import identify_plant
 from ailc.commands.inputs import Target, resolve_target
 from ailc.commands.schema.json_schema import editor_comment
 from ailc.core.catalog import is_name

@@ -1,5 +1,5 @@
 """``ailc margins``: the time-delay and gain margins of a learning loop, trial by trial, measured in
-simulation (:mod:`ailc.commands.margins.margins`), in memory or into a margins folder.
+simulation (:mod:`ailc.commands.margins.search`), in memory or into a margins folder.
 
     import ailc
     m = ailc.margins("paper_tuned", trials=5, workers=2)   # in memory: a MarginsResult, no file
@@ -27,7 +27,7 @@ from typing import Any, Sequence
 from ailc.batch.designs import baseline_scenarios, controller_list, plant_facts
 from ailc.batch.runner import make_runner
 from ailc.commands.inputs import check_trials, check_workers, list_text, load, output_folder
-from ailc.commands.margins.margins import (
+from ailc.commands.margins.search import (
     ControllerMargins,
     MarginSettings,
     NoMargins,
@@ -50,7 +50,7 @@ __all__ = ["margins", "MarginsResult", "ControllerMargins", "MarginSettings"]
 class MarginsResult(CommandResult):
     """The margins of a scenario's campaign at the trials ``at``: the
     :class:`~ailc.scenario.file.Scenario` measured, each controller's
-    :class:`~ailc.commands.margins.margins.ControllerMargins` (the scenario's own first, then the
+    :class:`~ailc.commands.margins.search.ControllerMargins` (the scenario's own first, then the
     baselines' with ``with_baselines``), the baselines ``skipped`` as (controller, why: its nominal
     campaign diverged before the first trial measured), and the ``verdict`` of the scenario's own
     controller in words (the report's verdict lines)."""

@@ -8,7 +8,7 @@ import math
 from pathlib import Path
 from typing import Sequence
 
-from ailc.commands.margins.margins import ControllerMargins, to_db
+from ailc.commands.margins.search import ControllerMargins, to_db
 from ailc.core.errors import AILCError
 from ailc.core.fileio import write_json, write_text
 from ailc.core.registry import plant_simulators

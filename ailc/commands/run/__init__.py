@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ailc.commands.explain.explain import StartStates, explain_run
+from ailc.commands.explain.reflights import StartStates, explain_run
 from ailc.commands.inputs import check_trials, output_folder, scenario_of, with_trials
 from ailc.commands.result import CommandResult, interrupt_message, speaking, write_folder
 from ailc.core.errors import AILCError

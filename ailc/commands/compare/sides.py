@@ -1,7 +1,7 @@
 """``ailc compare``'s machinery: one scenario flown on JSBSim and on its reduced-model twin.
 
 The twin (:mod:`ailc.scenario.twin`) is the reduced model with the parameters identified from the
-scenario's JSBSim plant at its trim point. The comparison (:func:`ailc.commands.compare.compare`):
+scenario's JSBSim plant at its trim point. The comparison (:func:`ailc.commands.compare.sides`):
 
 1. open loop: the same elevator sequences (a fresh 3-2-1-1 multistep and the elevator
    JSBSim's first closed-loop trial applied) flown on both plants;
@@ -32,7 +32,7 @@ import numpy as np
 import yaml
 
 from ailc.commands.compare.report import render_compare, write_compare_figures
-from ailc.commands.identify.identify import Identification, fly_open_loop, identify_plant, multistep
+from ailc.commands.identify.fit import Identification, fly_open_loop, identify_plant, multistep
 from ailc.core.errors import AILCError, ScenarioError
 from ailc.core.fileio import read_npz, write_json, write_text
 from ailc.core.findings import THRESHOLDS
