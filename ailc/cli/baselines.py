@@ -1,13 +1,11 @@
-"""``ailc baselines SCENARIO``: the scenario's own controller against the baselines, one report."""
+"""``ailc baselines SCENARIO`` (``--tune BUDGET``, ``--sweep SWEEP``): :func:`ailc.baselines` into
+a folder."""
 
 from __future__ import annotations
 
-from ailc.cli.baselines_sweep import main_sweep
-from ailc.cli.common import add_strict, check_workers, into_folder, load, out_arg, summary_status, with_trials
-from ailc.commands.baselines.baselines import baseline_scenarios, controller_list, plant_facts, run_baselines
-from ailc.commands.baselines.tuning import tune_budget, with_tuning
-from ailc.core.catalog import find_scenario
-from ailc.core.errors import AILCError
+from ailc.cli.common import add_strict, out_arg
+from ailc.commands.baselines import baselines
+from ailc.commands.inputs import AUTO
 
 __all__ = ["add_arguments", "main"]
 
@@ -43,36 +41,17 @@ def add_arguments(p, name: str) -> None:
 
 
 def main(args) -> int:
-    scenario = with_trials(load(find_scenario(args.scenario)), args.trials)
-    check_workers(args.workers)
-    budget = tune_budget(args.tune)
-    kinds = controller_list(args.controllers, scenario.controller_type)
-    if args.sweep is not None:
-        if budget is not None:
-            raise AILCError(
-                "--tune and --sweep: one at a time (the sweep flies each controller's default design)"
-            )
-        return main_sweep(args, scenario, kinds)
-    if args.dask is not None and budget is None:
-        raise AILCError(
-            "--dask: only with --sweep or --tune (the plain comparison flies one campaign per controller)"
-        )
-    facts = plant_facts(scenario)
-    scenarios = baseline_scenarios(scenario, kinds, facts)
-    out = out_arg(args.out, f"runs/baselines_{scenario.name}")
-    summary = into_folder(
-        out,
-        "baselines",
-        lambda d: with_tuning(
-            run_baselines(scenarios, d, workers=args.workers, quiet=args.quiet),
-            scenarios,
-            facts,
-            d,
-            budget,
-            workers=args.workers,
-            dask=args.dask,
-        ),
-        f"ailc baselines {args.scenario}",
-        scenario=scenario,
+    result = baselines(
+        args.scenario,
+        trials=args.trials,
+        controllers=args.controllers,
+        workers=args.workers,
+        sweep=args.sweep,
+        tune=args.tune,
+        dask=args.dask,
+        out=AUTO if args.out is None else out_arg(args.out, ""),
+        progress=not args.quiet,
     )
-    return summary_status(summary, out / "baselines.md", args)
+    if not args.quiet:
+        print(f"{result.folder}/{result.document}: {result.headline}")
+    return result.strict_exit_code(args.strict)

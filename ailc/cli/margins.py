@@ -5,9 +5,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from ailc.batch.designs import baseline_scenarios, controller_list, plant_facts
 from ailc.batch.runner import make_runner
 from ailc.cli.common import check_workers, into_folder, load, out_arg, with_trials
-from ailc.commands.baselines.baselines import baseline_scenarios, controller_list, plant_facts
 from ailc.commands.margins.margins import MarginSettings, NoMargins, default_trials, run_margins
 from ailc.commands.margins.report import write_margins_report
 from ailc.core import cmdargs

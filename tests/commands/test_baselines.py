@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 from conftest import write_yaml
 
+from ailc.batch.designs import controller_list
 from ailc.cli import main
-from ailc.commands.baselines.baselines import beats_from, controller_list, trials_to_fraction
+from ailc.commands.baselines.baselines import beats_from, trials_to_fraction
 from ailc.core.errors import AILCError
 from ailc.flying.results import CampaignResult
 

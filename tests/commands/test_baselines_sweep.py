@@ -13,9 +13,8 @@ from conftest import write_yaml
 from support import check_gfm
 
 from ailc.batch.cases import load_sweep
-from ailc.batch.designs import plant_facts
+from ailc.batch.designs import baseline_scenarios, plant_facts
 from ailc.cli import main
-from ailc.commands.baselines.baselines import baseline_scenarios
 from ailc.commands.baselines.sweep import outcome
 from ailc.scenario.file import load_scenario
 

@@ -10,10 +10,10 @@ import pytest
 from conftest import write_yaml
 from support import check_gfm
 
+from ailc.batch.designs import baseline_scenarios, plant_facts
 from ailc.batch.runner import make_runner
 from ailc.cli import main
-from ailc.commands.baselines.baselines import baseline_scenarios, plant_facts
-from ailc.commands.baselines.tuning import PENALTY, knobs_of, run_tuning, tune
+from ailc.commands.baselines.tuning import PENALTY, knobs_of, run_tuning, tune, write_tuning
 from ailc.scenario.file import parse_scenario
 
 
@@ -35,8 +35,8 @@ def test_the_default_first_tuned_never_worse_and_the_travel_kept(lqr_case, tmp_p
     scenarios, facts = lqr_case
     s = scenarios["lqr"]
     with make_runner(1) as runner:
-        free = tune(s, facts, 5, tmp_path / "a", runner)
-        again = tune(s, facts, 5, tmp_path / "b", runner)
+        free = tune(s, facts, 5, runner)
+        again = tune(s, facts, 5, runner)
         assert [dataclasses.asdict(e) for e in free.evaluations] == [
             dataclasses.asdict(e) for e in again.evaluations
         ]  # the seed's
@@ -48,22 +48,21 @@ def test_the_default_first_tuned_never_worse_and_the_travel_kept(lqr_case, tmp_p
         # a travel just below the free optimum's max|u| makes it infeasible: never chosen
         limit = 0.999 * free.best.max_abs_u
         assert any(e.max_abs_u < limit for e in free.evaluations)
-        kept = tune(s, dataclasses.replace(facts, u_range=(-limit, limit)), 5, tmp_path / "c", runner)
+        kept = tune(s, dataclasses.replace(facts, u_range=(-limit, limit)), 5, runner)
     out = {e.eval: e for e in kept.evaluations}
     assert not out[free.best.eval].feasible and "beyond the travel" in out[free.best.eval].why
     assert out[free.best.eval].energy >= PENALTY
     assert kept.best.feasible and kept.best.max_abs_u <= limit and kept.best.eval != free.best.eval
     assert all(e.feasible == (e.max_abs_u <= limit) for e in kept.evaluations)
-    assert (tmp_path / "c" / "lqr" / "tuned.yaml").read_text() == (
-        tmp_path / "c" / "lqr" / f"{kept.best.eval}.yaml"
-    ).read_text()
+    assert free.scenarios.keys() == {e.eval for e in free.evaluations}  # (every design flew)
+    assert list(tmp_path.iterdir()) == []  # in memory: nothing written
 
 
 def test_same_seed_same_bytes_and_the_report(lqr_case, tmp_path):
     scenarios, facts = lqr_case
     pid = {"pid": baseline_scenarios(scenarios["ailc"], ["ailc", "pid"], facts)["pid"]}
     for d in ("a", "b"):
-        run_tuning(pid, facts, tmp_path / d, 4, workers=1)
+        write_tuning(tmp_path / d, run_tuning(pid, facts, 4, workers=1))
     a = (tmp_path / "a" / "tuning.json").read_bytes()
     assert a == (tmp_path / "b" / "tuning.json").read_bytes()
     assert (tmp_path / "a" / "tuning.md").read_bytes() == (tmp_path / "b" / "tuning.md").read_bytes()

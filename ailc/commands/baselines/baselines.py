@@ -1,9 +1,11 @@
 """``ailc baselines``: the scenario's own controller against the baselines, on the same plant.
 
 Each controller flies the scenario's campaign (the one campaign loop,
-:func:`ailc.flying.campaign.run_campaign`) as one job on the job runner (:mod:`ailc.batch.runner`), into
-its own complete run folder ``DIR/<controller>/`` (resumable with ``ailc run --resume``).
-The baselines' scenarios are the scenario with its controller section *replaced*:
+:func:`ailc.flying.campaign.run_campaign`) as one job on the job runner (:mod:`ailc.batch.runner`),
+which returns its :class:`~ailc.flying.results.CampaignResult` (:func:`fly_baselines`); written,
+each is a complete run folder ``DIR/<controller>/`` (resumable with ``ailc run --resume``).
+The baselines' scenarios (:func:`ailc.batch.designs.baseline_scenarios`) are the scenario with its
+controller section *replaced*:
 
 - ``ailc_no_learning``: the AILC's own section with ``type: ailc_no_learning`` (the same
   keys; needs an AILC scenario);
@@ -12,72 +14,66 @@ The baselines' scenarios are the scenario with its controller section *replaced*
   trim), from ``plant.facts(linearise=True)``, ``basis`` the facts their default designs are
   drawn from (:mod:`ailc.batch.designs`).
 
-:func:`assemble` then reads the run folders alone and writes ``baselines.json`` (every
-number) and ``baselines.md`` with its figures (:mod:`ailc.commands.baselines.report`). Units: rad,
-rad/s, s, m/s.
+:func:`baselines_summary` gives every number (``baselines.json``) from the campaigns, and
+:func:`write_baselines` writes the folder: the run folders, ``baselines_plan.json``,
+``baselines.json`` and ``baselines.md`` with its figures (:mod:`ailc.commands.baselines.report`).
+Units: rad, rad/s, s, m/s.
 """
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 import yaml
 
-from ailc.batch.designs import BASELINES, baseline_scenarios, controller_list, plant_facts
 from ailc.batch.runner import make_runner
 from ailc.controllers.base import Controller
 from ailc.core.fileio import write_json, write_text
-from ailc.core.progress import Progress, phase
+from ailc.core.findings import Diagnosis
+from ailc.core.progress import Progress
 from ailc.core.registry import controller_class, plant_simulators
 from ailc.core.version import provenance
+from ailc.flying.campaign import run_campaign
 from ailc.flying.results import CampaignResult, finite_json
-from ailc.flying.store import load_run_scenario
 from ailc.judging.verdicts import diagnose
 from ailc.plants.facts import Assumption3
+from ailc.reports.run import write_run_report
+from ailc.reports.runfolder import prepare, write_campaign
 from ailc.scenario.file import Scenario, parse_scenario
 
 __all__ = [
-    "BASELINES",
     "OUTPUTS",
-    "controller_list",
-    "plant_facts",
-    "baseline_scenarios",
-    "run_baselines",
-    "assemble",
+    "PLAN",
+    "fly_baselines",
+    "baselines_summary",
+    "write_baselines",
     "build_summary",
     "trials_to_fraction",
     "beats_from",
 ]
 
+#: the folder's plan: the controllers in order and the scenario's file
+PLAN = "baselines_plan.json"
 #: what the folder holds besides the run folders (cleared before a new comparison)
-OUTPUTS = ("baselines.md", "baselines.json", "baselines_plan.json")
+OUTPUTS = ("baselines.md", "baselines.json", PLAN)
 #: "trials to reach": this fraction of trial 1's rms z1
 FRACTION = 0.1
 
 
-def _campaign_job(kind: str, raw: dict, source: str, base_dir: str | None, run_dir: str, quiet: bool) -> dict:
-    """Fly one controller's campaign into ``run_dir`` and finish its run folder."""
+def _campaign_job(kind: str, raw: dict, source: str, base_dir: str | None, quiet: bool) -> CampaignResult:
+    """Fly one controller's campaign (in memory, in a worker): its result."""
     scenario = parse_scenario(raw, source, Path(base_dir) if base_dir else None)
     scenario.source = source
-    from ailc.reports.runfolder import fly_into, prepare  # deferred (start-up): numba, when a campaign flies
-
-    prepare(Path(run_dir), scenario, yaml.safe_dump(raw, sort_keys=False))
-    result, _ = fly_into(scenario, Path(run_dir), progress=Progress(quiet, every=2.0, label=kind))
-    return {"status": result.status, "message": result.message, "trials_run": result.trials_run}
+    return run_campaign(scenario, progress=Progress(quiet, every=2.0, label=kind))
 
 
-def run_baselines(
-    scenarios: dict[str, Scenario], out_dir: str | Path, *, workers: int | None = None, quiet: bool = False
-) -> dict:
-    """Fly every controller's campaign (one job each) into ``out_dir``; return the summary."""
-    out = Path(out_dir)
-    kinds = list(scenarios)
-    own = scenarios[kinds[0]]
-    write_json(out / "baselines_plan.json", {"controllers": kinds, "scenario_source": own.source})
-    with make_runner(workers, useful=len(kinds)) as pool:
+def fly_baselines(
+    scenarios: dict[str, Scenario], *, workers: int | None = None, quiet: bool = False
+) -> dict[str, CampaignResult]:
+    """Fly every controller's campaign (one job each, on ``workers`` processes), in memory."""
+    with make_runner(workers, useful=len(scenarios)) as pool:
         futures = {
             k: pool.submit(
                 _campaign_job,
@@ -85,15 +81,11 @@ def run_baselines(
                 s.raw,
                 s.source or "<scenario>",
                 str(s.base_dir) if s.base_dir else None,
-                str(out / k),
                 quiet,
             )
             for k, s in scenarios.items()
         }
-        for f in futures.values():
-            f.result()
-    phase("baselines: writing the report")
-    return assemble(out)
+        return {k: f.result() for k, f in futures.items()}
 
 
 # --- numbers -------------------------------------------------------------------------------------
@@ -264,22 +256,40 @@ def build_summary(scenarios: dict[str, Scenario], results: dict[str, CampaignRes
     return summary
 
 
-def assemble(out_dir: str | Path) -> dict:
-    """baselines.json, the figures and baselines.md from the folder's run folders alone."""
-    out = Path(out_dir)
-    plan = json.loads((out / "baselines_plan.json").read_text())
-    kinds = plan["controllers"]
-    scenarios = {k: load_run_scenario(out / k) for k in kinds}
-    for s in scenarios.values():
-        s.source = plan.get("scenario_source") or s.source
-    results = {k: CampaignResult.load(out / k) for k in kinds}
+def baselines_summary(scenarios: dict[str, Scenario], results: dict[str, CampaignResult]) -> dict:
+    """baselines.json's content: :func:`build_summary` with the provenance and the figures' names
+    and captions, every non-finite number as null."""
+    # deferred (start-up): matplotlib, when the report is written
+    from ailc.commands.baselines.report import baselines_figures
+
     summary = build_summary(scenarios, results)
-    summary["provenance"] = provenance(plant_simulators([results[kinds[0]].facts.kind]), dated=False)
+    own = results[next(iter(scenarios))]
+    summary["provenance"] = provenance(plant_simulators([own.facts.kind]), dated=False)
+    summary["figures"] = {f.name: f.caption for f in baselines_figures(summary, results)}
+    return finite_json(summary)
+
+
+def write_baselines(
+    out_dir: str | Path,
+    scenarios: dict[str, Scenario],
+    results: dict[str, CampaignResult],
+    diagnoses: dict[str, Diagnosis],
+    summary: dict,
+) -> None:
+    """Write the comparison into the folder ``out_dir``: one run folder per controller (as
+    ``ailc run`` writes it: its scenario, trials.csv, traces, checkpoint, summary.json with the
+    diagnosis ``diagnoses[kind]``, figures, report.md), the plan, baselines.json (``summary``:
+    :func:`baselines_summary`'s), the figures and baselines.md."""
     # deferred (start-up): matplotlib, when the report is written
     from ailc.commands.baselines.report import render_baselines, write_baselines_figures
 
-    summary["figures"] = write_baselines_figures(out, summary, results)
-    summary = finite_json(summary)
+    out = Path(out_dir)
+    kinds = list(scenarios)
+    write_json(out / PLAN, {"controllers": kinds, "scenario_source": scenarios[kinds[0]].source})
+    for k, s in scenarios.items():
+        prepare(out / k, s, yaml.safe_dump(s.raw, sort_keys=False))
+        write_campaign(out / k, s, results[k])
+        write_run_report(out / k, results[k], s, diagnoses[k])
+    write_baselines_figures(out, summary, results)
     write_json(out / "baselines.json", summary)
     write_text(out / "baselines.md", render_baselines(summary))
-    return summary

@@ -32,14 +32,18 @@ from ailc.core.registry import plant_simulators
 from ailc.core.version import provenance
 from ailc.flying.results import finite_json
 from ailc.scenario.file import Scenario
+from ailc.scenario.requirements import row_columns
 
 __all__ = [
     "OUTPUTS",
     "BaselineSweep",
     "baseline_sweep_spec",
     "outcome",
-    "run_baseline_sweep",
+    "fly_baseline_sweep",
     "build_summary",
+    "sweep_summary",
+    "write_cases",
+    "write_baseline_sweep",
 ]
 
 #: what the folder holds besides ``cases/``
@@ -199,26 +203,49 @@ def _cell(v):
     return "" if v is None else v
 
 
-def run_baseline_sweep(
-    bs: BaselineSweep, cases: list[Case], out: Path, runner, progress=None, folder_name: str | None = None
-) -> dict:
-    """Fly every case of every controller (:func:`~ailc.batch.sweep.run_sweep`) into ``out`` (each
-    case's scenario in ``cases/``, its row there when it finishes), then write
-    baselines_sweep.csv, .json and .md; return the summary."""
+def fly_baseline_sweep(bs: BaselineSweep, cases: list[Case], out: Path, runner, progress=None) -> SweepResult:
+    """Fly every case of every controller (:func:`~ailc.batch.sweep.run_sweep`) into ``out``: each
+    case's scenario in ``cases/``, its row there when it finishes; every case's row."""
     for c in cases:
         write_text(out / CASES / f"{c.id}.yaml", yaml.safe_dump(c.scenario.data, sort_keys=False))
-    result = run_sweep(bs.spec, cases, out, runner, progress)
+    return run_sweep(bs.spec, cases, out, runner, progress)
+
+
+def sweep_summary(bs: BaselineSweep, cases: list[Case], result: SweepResult) -> tuple[dict, dict]:
+    """baselines_sweep.json's content (:func:`build_summary` with the provenance and the figure's
+    name and caption, every non-finite number as null) and each controller's rows."""
+    # deferred (start-up): matplotlib, when the report is written
+    from ailc.commands.baselines.sweep_report import baseline_sweep_figures
+
     s, rows = build_summary(bs, cases, result)
     s["provenance"] = provenance(plant_simulators([bs.spec.base.plant_type]), dated=False)
+    s["figures"] = {f.name: f.caption for f in baseline_sweep_figures(s, rows)}
+    return finite_json(s), rows
+
+
+def write_cases(out: Path, cases: list[Case], result: SweepResult) -> None:
+    """Each case's scenario and row into ``out/cases/`` as :func:`fly_baseline_sweep` leaves them
+    (for a result written again elsewhere): a row as the sweep driver records it, the columns in
+    its order, a case that raised without the requirements' columns."""
+    extra = row_columns(result.spec.base.requirements)
+    for c, row in zip(cases, result.rows):
+        write_text(out / CASES / f"{c.id}.yaml", yaml.safe_dump(c.scenario.data, sort_keys=False))
+        record = {k: v for k, v in row.items() if not (row["error"] and k in extra)}
+        write_json(out / CASES / f"{c.id}.json", finite_json(record))
+
+
+def write_baseline_sweep(
+    out: Path, bs: BaselineSweep, result: SweepResult, s: dict, rows: dict, folder_name: str
+) -> None:
+    """Write the figure, baselines_sweep.csv, .json (``s``: :func:`sweep_summary`'s) and .md into
+    ``out`` (``folder_name``: the folder the document's re-run commands name)."""
     # deferred (start-up): matplotlib, when the report is written
     from ailc.commands.baselines.sweep_report import render_baseline_sweep, write_baseline_sweep_figures
 
-    s["figures"] = write_baseline_sweep_figures(out, s, rows)
+    write_baseline_sweep_figures(out, s, rows)
     extra = [c for c in result.columns if c not in ("case", TYPE_KEY, *bs.keys, *ROW_COLUMNS)]
     cols = ["case", "controller", *bs.keys, *ROW_COLUMNS, *extra, "flown_case"]
     table = [[r["case"], k, *(_cell(r[c]) for c in cols[2:])] for k in bs.kinds for r in rows[k]]
     write_csv(out / "baselines_sweep.csv", cols, table)
-    s = finite_json(s)
     write_json(out / "baselines_sweep.json", s)
-    write_text(out / "baselines_sweep.md", render_baseline_sweep(s, rows, folder_name or str(out)))
-    return s
+    write_text(out / "baselines_sweep.md", render_baseline_sweep(s, rows, folder_name))

@@ -12,7 +12,7 @@ from ailc.core.units import fmt
 from ailc.reports.figures import DEG, Figure, grid, legend, subplots, write_figures
 from ailc.reports.markdown import figure_lines, made_with, markdown_table
 
-__all__ = ["render_baseline_sweep", "write_baseline_sweep_figures"]
+__all__ = ["render_baseline_sweep", "baseline_sweep_figures", "write_baseline_sweep_figures"]
 
 #: the figure's file name
 FIGURE = "bls_last_rms.png"
@@ -86,21 +86,23 @@ def _versus(s: dict, rows: dict[str, list[dict]]):
     return fig
 
 
+def baseline_sweep_figures(s: dict, rows: dict[str, list[dict]]) -> list[Figure]:
+    """The document's figure (when there is a baseline)."""
+    if not s["comparisons"]:
+        return []
+    return [
+        Figure(
+            FIGURE,
+            f"Each case's last-trial rms z1: {s['own']} against each "
+            "baseline (log-log; below the diagonal it wins)",
+            lambda: _versus(s, rows),
+        )
+    ]
+
+
 def write_baseline_sweep_figures(out, s: dict, rows: dict[str, list[dict]]) -> dict[str, str]:
     """The document's figure (when there is a baseline), written into ``out``: {file: caption}."""
-    if not s["comparisons"]:
-        return {}
-    return write_figures(
-        out,
-        [
-            Figure(
-                FIGURE,
-                f"Each case's last-trial rms z1: {s['own']} against each "
-                "baseline (log-log; below the diagonal it wins)",
-                lambda: _versus(s, rows),
-            )
-        ],
-    )
+    return write_figures(out, baseline_sweep_figures(s, rows))
 
 
 def _value(v) -> str:

@@ -32,10 +32,11 @@ gives a range but counts none); an infeasible candidate's energy is PENALTY (1e6
 fraction of trials not completed), above any feasible one's. The tuned design is the feasible
 evaluation of least energy (the first such); with none feasible, the default stays.
 
-Every evaluation is a campaign (:func:`ailc.batch.case.run_case`) on the one runner; its
-scenario is kept in ``tuning/<controller>/eNNNN.yaml`` (``ailc run`` on it reproduces its row)
-and the tuned one in ``tuning/<controller>/tuned.yaml``. ``tuning.json`` holds every number
-(no timings: equal inputs give equal bytes), ``tuning.md`` the report
+Every evaluation is a campaign (:func:`ailc.batch.case.run_case`) on the one runner, in memory
+(:func:`run_tuning` returns a :class:`Tuning`); :func:`write_tuning` writes each evaluation's
+scenario into ``tuning/<controller>/eNNNN.yaml`` (``ailc run`` on it reproduces its row), the
+tuned one into ``tuning/<controller>/tuned.yaml``, ``tuning.json`` (every number; no timings:
+equal inputs give equal bytes) and ``tuning.md`` the report
 (:mod:`ailc.commands.baselines.tuning_report`). Units: rad, rad/s, s, Hz.
 """
 
@@ -44,6 +45,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
@@ -68,10 +70,13 @@ __all__ = [
     "knobs_of",
     "section_with",
     "energy",
+    "Tuning",
     "tune",
     "run_tuning",
+    "tuning_summary",
+    "write_tuning",
     "tune_budget",
-    "with_tuning",
+    "tuned_headline",
     "SEED",
     "BOX",
     "PENALTY",
@@ -86,8 +91,10 @@ BOX = 4.0
 PENALTY = 1e6
 #: the population: max(5, POP_PER_KNOB x knobs)
 POP_PER_KNOB = 3
+#: the folder of the evaluations' scenarios
+TUNING = "tuning"
 #: what the folder holds of the tuning
-OUTPUTS = ("tuning.md", "tuning.json", "tuning")
+OUTPUTS = ("tuning.md", "tuning.json", TUNING)
 _CRITERIA = PassCriteria(requirements=False, bar=False)
 _ADAPTATION = ("G1", "G2", "G3", "G4", "G5", "G6", "G7", "G8")
 
@@ -127,12 +134,14 @@ class Evaluation:
 
 @dataclass
 class ControllerTuning:
-    """One controller's tuning: its knobs, every evaluation in order, why the optimiser stopped."""
+    """One controller's tuning: its knobs, every evaluation in order, why the optimiser stopped,
+    and the scenario of each evaluation that flew (its id -> the YAML text of ``eNNNN.yaml``)."""
 
     kind: str
     knobs: list
     evaluations: list = field(default_factory=list)
     stop: str = ""
+    scenarios: dict[str, str] = field(default_factory=dict)
 
     @property
     def default(self) -> Evaluation:
@@ -239,8 +248,8 @@ def _judge(ev: Evaluation, row: dict, trials: int, travel: tuple | None) -> None
 class _Tuner:
     """One controller's evaluations as campaigns on the runner."""
 
-    def __init__(self, scenario: Scenario, facts: PlantFacts, budget: int, out: Path, runner):
-        self.scenario, self.facts, self.budget, self.out, self.runner = scenario, facts, budget, out, runner
+    def __init__(self, scenario: Scenario, facts: PlantFacts, budget: int, runner):
+        self.scenario, self.facts, self.budget, self.runner = scenario, facts, budget, runner
         self.kind = scenario.controller_type
         self.result = ControllerTuning(self.kind, knobs_of(scenario, facts))
         self.base_dir = str(scenario.base_dir) if scenario.base_dir else None
@@ -265,9 +274,9 @@ class _Tuner:
                 ev.why = f"the design fails: {' '.join(str(err).split())[:300]}"
                 ev.energy = energy(ev, self.scenario.trials)
                 continue
-            path = self.out / self.kind / f"{ev.eval}.yaml"
-            write_text(path, yaml.safe_dump(s.data, sort_keys=False))
-            pending[ev.eval] = self.runner.submit(run_case, s.data, str(path), self.base_dir, _CRITERIA, None)
+            self.result.scenarios[ev.eval] = yaml.safe_dump(s.data, sort_keys=False)
+            source = f"{TUNING}/{self.kind}/{ev.eval}.yaml"  # (the file it is kept in, in the folder)
+            pending[ev.eval] = self.runner.submit(run_case, s.data, source, self.base_dir, _CRITERIA, None)
         for ev in evs:
             if ev.eval in pending:
                 try:
@@ -289,11 +298,9 @@ def _population(d: int, rng: np.random.Generator) -> np.ndarray:
     return np.vstack([np.full((1, d), 0.5), qmc.LatinHypercube(d, rng=rng).random(size - 1)])
 
 
-def tune(
-    scenario: Scenario, facts: PlantFacts, budget: int, out: Path, runner, seed: int = SEED
-) -> ControllerTuning:
-    """Tune one controller's knobs within ``budget`` campaigns (module docstring)."""
-    tuner = _Tuner(scenario, facts, budget, out, runner)
+def tune(scenario: Scenario, facts: PlantFacts, budget: int, runner, seed: int = SEED) -> ControllerTuning:
+    """Tune one controller's knobs within ``budget`` campaigns (module docstring), in memory."""
+    tuner = _Tuner(scenario, facts, budget, runner)
     d = len(tuner.result.knobs)
     init = _population(d, np.random.default_rng([seed, 2]))
     res = minimise_within(
@@ -304,12 +311,6 @@ def tune(
         if res is None
         else f"the population converged ({res.message})"
     )
-    best = tuner.result.best
-    if best.eval and (out / scenario.controller_type / f"{best.eval}.yaml").is_file():
-        write_text(
-            out / scenario.controller_type / "tuned.yaml",
-            (out / scenario.controller_type / f"{best.eval}.yaml").read_text(),
-        )
     return tuner.result
 
 
@@ -327,27 +328,45 @@ def _json(t: ControllerTuning) -> dict:
     }
 
 
+@dataclass(frozen=True)
+class Tuning:
+    """Every controller's tuning (``results``, the scenario's own first) and ``summary``: every
+    number, what ``tuning.json`` holds."""
+
+    results: dict[str, ControllerTuning]
+    summary: dict[str, Any]
+
+
 def run_tuning(
     scenarios: dict[str, Scenario],
     facts: PlantFacts,
-    out_dir: str | Path,
     budget: int,
     *,
     workers: int | None = None,
     dask: str | None = None,
     seed: int = SEED,
-) -> dict:
-    """Tune every controller (one after another; each generation's campaigns in parallel) into
-    ``out_dir/tuning/``; write tuning.json and tuning.md; return the summary."""
-    out = Path(out_dir)
-    kinds = list(scenarios)
-    own = scenarios[kinds[0]]
+) -> Tuning:
+    """Tune every controller (one after another; each generation's campaigns in parallel on the
+    one runner), in memory."""
     results = {}
     with make_runner(workers, useful=max(5, POP_PER_KNOB * 4), dask=dask) as runner:
         for k, s in scenarios.items():
             phase(f"tuning {k}: {budget} campaigns")
-            results[k] = tune(s, facts, budget, out / "tuning", runner, seed)
-    summary = finite_json(
+            results[k] = tune(s, facts, budget, runner, seed)
+    return Tuning(results, tuning_summary(scenarios, facts, budget, seed, results))
+
+
+def tuning_summary(
+    scenarios: dict[str, Scenario],
+    facts: PlantFacts,
+    budget: int,
+    seed: int,
+    results: dict[str, ControllerTuning],
+) -> dict[str, Any]:
+    """tuning.json's content."""
+    kinds = list(scenarios)
+    own = scenarios[kinds[0]]
+    return finite_json(
         {
             "scenario": {
                 "name": own.name,
@@ -376,12 +395,24 @@ def run_tuning(
             "tuning": {k: _json(r) for k, r in results.items()},
         }
     )
+
+
+def write_tuning(out_dir: str | Path, tuning: Tuning) -> None:
+    """Write ``tuning`` into the folder ``out_dir``: each evaluation's scenario
+    (``tuning/<controller>/eNNNN.yaml``), the tuned one (``tuned.yaml``), tuning.json and
+    tuning.md."""
+    out = Path(out_dir)
+    for kind, t in tuning.results.items():
+        for name, text in t.scenarios.items():
+            write_text(out / TUNING / kind / f"{name}.yaml", text)
+        tuned = t.scenarios.get(t.best.eval)
+        if tuned is not None:
+            write_text(out / TUNING / kind / "tuned.yaml", tuned)
     # deferred (start-up): the report when it is written
     from ailc.commands.baselines.tuning_report import render_tuning
 
-    write_json(out / "tuning.json", summary)
-    write_text(out / "tuning.md", render_tuning(summary))
-    return summary
+    write_json(out / "tuning.json", tuning.summary)
+    write_text(out / "tuning.md", render_tuning(tuning.summary))
 
 
 #: the largest budget (campaigns per controller) ``--tune`` accepts
@@ -404,27 +435,14 @@ def tune_budget(text: str | None) -> int | None:
     )
 
 
-def with_tuning(
-    summary: dict,
-    scenarios: dict[str, Scenario],
-    facts: PlantFacts,
-    out_dir: str | Path,
-    budget: int | None,
-    *,
-    workers: int | None = None,
-    dask: str | None = None,
-    seed: int = SEED,
-) -> dict:
-    """The baselines' ``summary`` after the tuning (none when ``budget`` is None), its headline
-    extended by default -> tuned last-trial rms z1 per controller."""
-    if budget is None:
-        return summary
-    t = run_tuning(scenarios, facts, out_dir, budget, workers=workers, dask=dask, seed=seed)
+def tuned_headline(headline: str, summary: dict[str, Any]) -> str:
+    """The baselines' ``headline`` extended by the tuning's (``summary``: tuning.json's content):
+    default -> tuned last-trial rms z1 per controller."""
     parts = []
-    for k in t["controllers"]:
-        d, b = t["tuning"][k]["default"], t["tuning"][k]["tuned"]
+    for k in summary["controllers"]:
+        d, b = summary["tuning"][k]["default"], summary["tuning"][k]["tuned"]
         parts.append(f"{k} {_short(d)} -> {_short(b)}")
-    return {**summary, "headline": f"{summary['headline']}; tuned (rms z1, rad): {', '.join(parts)}"}
+    return f"{headline}; tuned (rms z1, rad): {', '.join(parts)}"
 
 
 def _short(e: dict) -> str:
