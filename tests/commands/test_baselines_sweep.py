@@ -12,6 +12,7 @@ import yaml
 from conftest import write_yaml
 from support import check_gfm
 
+import ailc
 from ailc.batch.cases import load_sweep
 from ailc.batch.designs import baseline_scenarios, plant_facts
 from ailc.cli import main
@@ -239,3 +240,49 @@ def test_an_interrupt_or_a_failing_report_leaves_nothing(base, tmp_path, capsys,
     with pytest.raises(ZeroDivisionError):
         main(argv)
     assert not (tmp_path / "b").exists()
+
+
+def _files(folder):
+    """Every file of a folder but its marker and figure, by relative path: its bytes (the JSON
+    summary's without its timing and provenance)."""
+    out = {}
+    for p in sorted(folder.rglob("*")):
+        rel = str(p.relative_to(folder))
+        if p.is_dir() or rel in ("run.json", "bls_last_rms.png"):
+            continue
+        out[rel] = p.read_bytes()
+        if rel == "baselines_sweep.json":
+            s = json.loads(out[rel])
+            del s["timing"], s["provenance"]
+            out[rel] = s
+    return out
+
+
+def test_the_function_into_a_folder_is_the_command_and_saves_alike(base, tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr("ailc.commands.baselines.sweep_report.write_figures", lambda out, figures: {})
+    f = _sweep(tmp_path, base)
+    argv = ["baselines", str(base), "--sweep", str(f), "--controllers", "lqr", "--workers", "1"]
+    assert main([*argv, "--out", str(tmp_path / "cli")]) == 0
+    said = capsys.readouterr().out.strip()
+    r = ailc.baselines(base, sweep=f, controllers=["lqr"], workers=1, out=tmp_path / "fn")
+    assert isinstance(r, ailc.BaselineSweepResult) and r.folder == tmp_path / "fn"
+    assert said == f"{tmp_path / 'cli'}/baselines_sweep.md: {r.headline}"
+    cli = _files(tmp_path / "cli")
+    assert "cases/c0004.json" in cli and "baselines_sweep.csv" in cli
+    mine = _files(tmp_path / "fn")
+    md = "baselines_sweep.md"  # (it names its folder in the re-run commands)
+    assert mine.pop(md).replace(b"/fn/", b"/cli/") == cli.pop(md) and mine == cli
+    saved = r.save(tmp_path / "saved")
+    again = _files(tmp_path / "saved")
+    assert (
+        again.pop(md).replace(b"/saved/", b"/cli/") == (tmp_path / "cli" / md).read_bytes() and again == cli
+    )
+    assert saved.folder == tmp_path / "saved"
+    s = r.summary()
+    del s["timing"], s["provenance"]
+    assert s == cli["baselines_sweep.json"]
+    assert r.controllers == ["ailc", "lqr"] and set(r.pass_rates) == {"ailc", "lqr"}
+    assert r.comparisons["lqr"] == s["comparisons"]["lqr"] and r.exit_code == 0
+    assert r.missed == (s["controllers_summary"]["ailc"]["passed"] < 2)
+    table = r.to_pandas()
+    assert len(table) == 4 and table.loc[("lqr", "c0002"), "flown_case"] == "c0004"

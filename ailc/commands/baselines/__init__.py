@@ -51,6 +51,7 @@ from ailc.core.errors import AILCError
 from ailc.core.findings import Diagnosis
 from ailc.core.progress import Count, phase
 from ailc.flying.results import CampaignResult, require_pandas
+from ailc.plants.facts import PlantFacts
 from ailc.reports.run import judge_run
 from ailc.scenario.file import Scenario
 
@@ -269,7 +270,7 @@ def baselines(
 def _compare(
     s: Scenario,
     scenarios: dict[str, Scenario],
-    facts,
+    facts: PlantFacts,
     budget: int | None,
     workers: int | None,
     dask: str | None,
