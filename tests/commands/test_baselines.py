@@ -13,7 +13,7 @@ from conftest import same_result_files, write_yaml
 import ailc
 from ailc.batch.designs import controller_list
 from ailc.cli import main
-from ailc.commands.baselines.baselines import beats_from, trials_to_fraction
+from ailc.commands.baselines.campaigns import beats_from, trials_to_fraction
 from ailc.core.errors import AILCError
 from ailc.flying.results import CampaignResult
 
@@ -252,10 +252,6 @@ def test_the_functions_exit_code_and_strict(tiny, chdir_tmp, no_report_figures):
         ({"sweep": "x", "tune": 2}, "--tune and --sweep: one at a time"),
         ({"sweep": " "}, "--sweep: must not be empty"),
         ({"out": " "}, "--out: must not be empty"),
-        (
-            {"sweep": "paper_tuned_assumption3"},
-            "ailc.baselines(sweep=...): give out= (a folder, or ailc.AUTO)",
-        ),
         (
             {"sweep": "paper_tuned_assumption3", "overrides": {"controller.c1": 20}},
             "the sweep flies around the scenario's file; overrides= are not applied",

@@ -278,6 +278,12 @@ def test_the_function_into_a_folder_is_the_command_and_saves_alike(base, tmp_pat
         again.pop(md).replace(b"/saved/", b"/cli/") == (tmp_path / "cli" / md).read_bytes() and again == cli
     )
     assert saved.folder == tmp_path / "saved"
+    memory = ailc.baselines(base, sweep=f, controllers=["lqr"], workers=1)  # in memory: nothing written
+    assert memory.folder is None and memory.rows == r.rows
+    memory.save(tmp_path / "from_memory")
+    kept = _files(tmp_path / "from_memory")
+    assert kept.pop(md).replace(b"/from_memory/", b"/cli/") == (tmp_path / "cli" / md).read_bytes()
+    assert kept == cli
     s = r.summary()
     del s["timing"], s["provenance"]
     assert s == cli["baselines_sweep.json"]

@@ -33,8 +33,8 @@ from typing import Any
 from ailc.batch.cases import Case, load_sweep
 from ailc.batch.designs import baseline_scenarios, controller_list, plant_facts
 from ailc.batch.runner import make_runner
-from ailc.batch.sweep import SweepResult
-from ailc.commands.baselines.baselines import baselines_summary, fly_baselines, write_baselines
+from ailc.batch.sweep import SweepOutcome
+from ailc.commands.baselines.campaigns import baselines_summary, fly_baselines, write_baselines
 from ailc.commands.baselines.sweep import (
     BaselineSweep,
     baseline_sweep_spec,
@@ -145,7 +145,7 @@ class BaselineSweepResult(CommandResult):
     scenario: Scenario
     plan: BaselineSweep
     cases: list[Case]
-    flown: SweepResult
+    flown: SweepOutcome
     rows: dict[str, list[dict[str, Any]]]
     comparison: dict[str, Any]
 
@@ -234,7 +234,7 @@ def baselines(
 
     ``sweep`` (a sweep file, or a shipped sweep's name): instead, every controller over the same
     cases of that sweep around the scenario, on ``workers`` processes or ``dask``: a
-    :class:`BaselineSweepResult`; its cases are flown into ``out`` (which it needs, for now).
+    :class:`BaselineSweepResult` (its cases flown into ``out`` as they finish, or in memory).
 
     ``out``: None (the result in memory, nothing written), a folder, or :data:`ailc.AUTO`
     (``runs/baselines_<scenario name>``, ``runs/baselines_sweep_<sweep name>``). ``progress``:
@@ -317,13 +317,8 @@ def _sweep(
     phase(f"baselines: {len(kinds)} controllers' default designs beside {s.name}")
     cases = bs.spec.cases()  # every case validated before anything is written
     folder = output_folder(out, f"runs/baselines_sweep_{bs.sweep.name}")
-    if folder is None:
-        raise AILCError(
-            "ailc.baselines(sweep=...): give out= (a folder, or ailc.AUTO): the sweep's cases are "
-            "flown into a folder (not yet in memory)"
-        )
 
-    def work(staging: Path) -> BaselineSweepResult:
+    def fly(staging: Path | None) -> BaselineSweepResult:
         with make_runner(workers, useful=len(cases), dask=dask) as runner:
             phase(
                 f"baselines: {len(cases) // len(kinds)} cases x {len(kinds)} controllers of "
@@ -332,13 +327,17 @@ def _sweep(
             count = Count("baselines", "cases", workers=runner.workers, quiet=not progress)
             flown = fly_baseline_sweep(bs, cases, staging, runner, count)
         comparison, rows = sweep_summary(bs, cases, flown)
-        write_baseline_sweep(staging, bs, flown, comparison, rows, str(folder))
+        if staging is not None:
+            write_baseline_sweep(staging, bs, flown, comparison, rows, str(folder))
         return BaselineSweepResult(
             scenario=s, plan=bs, cases=cases, flown=flown, rows=rows, comparison=comparison
         )
 
+    if folder is None:
+        return fly(None)
+
     again = f"ailc baselines {named} --sweep {sweep}"
-    result = write_folder(folder, "baselines_sweep", work, scenario=s, again=again)
+    result = write_folder(folder, "baselines_sweep", fly, scenario=s, again=again)
     return dataclasses.replace(result, folder=folder)
 
 

@@ -25,14 +25,13 @@ import yaml
 from ailc.batch.case import ROW_COLUMNS
 from ailc.batch.cases import Case, SweepSpec, parse_sweep
 from ailc.batch.controllers import TYPE_KEY
-from ailc.batch.sweep import CASES, SweepOutcome, run_sweep, summary
+from ailc.batch.sweep import CASES, SweepOutcome, run_sweep, summary, write_records
 from ailc.core.errors import ScenarioError
 from ailc.core.fileio import write_csv, write_json, write_text
 from ailc.core.registry import plant_simulators
 from ailc.core.version import provenance
 from ailc.flying.results import finite_json
 from ailc.scenario.file import Scenario
-from ailc.scenario.requirements import row_columns
 
 __all__ = [
     "OUTPUTS",
@@ -203,15 +202,19 @@ def _cell(v):
     return "" if v is None else v
 
 
-def fly_baseline_sweep(bs: BaselineSweep, cases: list[Case], out: Path, runner, progress=None) -> SweepResult:
+def fly_baseline_sweep(
+    bs: BaselineSweep, cases: list[Case], out: Path | None, runner, progress=None
+) -> SweepOutcome:
     """Fly every case of every controller (:func:`~ailc.batch.sweep.run_sweep`) into ``out``: each
-    case's scenario in ``cases/``, its row there when it finishes; every case's row."""
-    for c in cases:
-        write_text(out / CASES / f"{c.id}.yaml", yaml.safe_dump(c.scenario.data, sort_keys=False))
+    case's scenario in ``cases/``, its row there when it finishes (``out`` None: in memory); every
+    case's row."""
+    if out is not None:
+        for c in cases:
+            write_text(out / CASES / f"{c.id}.yaml", yaml.safe_dump(c.scenario.data, sort_keys=False))
     return run_sweep(bs.spec, cases, out, runner, progress)
 
 
-def sweep_summary(bs: BaselineSweep, cases: list[Case], result: SweepResult) -> tuple[dict, dict]:
+def sweep_summary(bs: BaselineSweep, cases: list[Case], result: SweepOutcome) -> tuple[dict, dict]:
     """baselines_sweep.json's content (:func:`build_summary` with the provenance and the figure's
     name and caption, every non-finite number as null) and each controller's rows."""
     # deferred (start-up): matplotlib, when the report is written
@@ -223,19 +226,17 @@ def sweep_summary(bs: BaselineSweep, cases: list[Case], result: SweepResult) -> 
     return finite_json(s), rows
 
 
-def write_cases(out: Path, cases: list[Case], result: SweepResult) -> None:
+def write_cases(out: Path, cases: list[Case], result: SweepOutcome) -> None:
     """Each case's scenario and row into ``out/cases/`` as :func:`fly_baseline_sweep` leaves them
     (for a result written again elsewhere): a row as the sweep driver records it, the columns in
     its order, a case that raised without the requirements' columns."""
-    extra = row_columns(result.spec.base.requirements)
-    for c, row in zip(cases, result.rows):
+    for c in cases:
         write_text(out / CASES / f"{c.id}.yaml", yaml.safe_dump(c.scenario.data, sort_keys=False))
-        record = {k: v for k, v in row.items() if not (row["error"] and k in extra)}
-        write_json(out / CASES / f"{c.id}.json", finite_json(record))
+    write_records(out, result)
 
 
 def write_baseline_sweep(
-    out: Path, bs: BaselineSweep, result: SweepResult, s: dict, rows: dict, folder_name: str
+    out: Path, bs: BaselineSweep, result: SweepOutcome, s: dict, rows: dict, folder_name: str
 ) -> None:
     """Write the figure, baselines_sweep.csv, .json (``s``: :func:`sweep_summary`'s) and .md into
     ``out`` (``folder_name``: the folder the document's re-run commands name)."""
