@@ -78,12 +78,9 @@ plugins:
           # is still documented.
           #
           # The commands: reference/commands.md names each command's package with a `:::` line
-          # (a module named there that does not exist fails the build, so only those that exist
-          # are named: ailc.commands.run, .result, .inputs). After merging a command (compare,
-          # identify, baselines, sweep, falsify, margins, explain, diff, trim, envelope, init,
-          # schema, validate, list), add its line there, e.g. `::: ailc.commands.compare`, and
-          # build with `mkdocs build --strict`. The layer pages (`::: ailc.core` etc.) show their
-          # folder's modules by themselves (show_submodules).
+          # (a module named there that does not exist fails the build); a new command adds its
+          # line there and builds with `mkdocs build --strict`. The layer pages (`::: ailc.core`
+          # etc.) show their folder's modules by themselves (show_submodules).
           options:
             allow_inspection: false
             extensions:
