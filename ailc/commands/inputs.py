@@ -13,7 +13,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Sequence, TypeAlias
 
 from ailc.core.catalog import find_scenario, is_name, shipped
 from ailc.core.errors import AILCError
@@ -26,6 +26,7 @@ from ailc.scenario.file import Scenario, load_scenario
 
 __all__ = [
     "AUTO",
+    "Out",
     "load",
     "load_file",
     "scenario_of",
@@ -54,6 +55,9 @@ class _Auto:
 #: ``out=AUTO``: the folder the command line writes by default (a scenario's ``output`` key for
 #: ``run``, ``runs/<command>_<name>`` for the others)
 AUTO = _Auto()
+
+#: what a command's ``out`` takes: a folder (or file), :data:`AUTO`, or None (in memory)
+Out: TypeAlias = str | Path | _Auto | None
 
 
 def check_trials(trials: int) -> None:
@@ -124,12 +128,12 @@ def scenario_of(
     return s, Path(s.source).read_bytes()
 
 
-def output_folder(out: str | Path | None, default: str | Path) -> Path | None:
+def output_folder(out: Out, default: str | Path) -> Path | None:
     """Where a command writes: ``out`` as given, ``default`` for :data:`AUTO`, None (in memory) for
     None; an empty path is refused."""
     if out is None:
         return None
-    if out is AUTO:
+    if isinstance(out, _Auto):  # AUTO, the one instance
         return Path(default)
     if not str(out).strip():
         raise AILCError("--out: must not be empty")

@@ -44,7 +44,7 @@ from ailc.commands.baselines.sweep import (
     write_cases,
 )
 from ailc.commands.baselines.tuning import Tuning, run_tuning, tune_budget, tuned_headline, write_tuning
-from ailc.commands.inputs import check_workers, load, load_file, output_folder
+from ailc.commands.inputs import Out, check_workers, load, load_file, output_folder
 from ailc.commands.result import CommandResult, speaking, write_folder
 from ailc.core.catalog import find_sweep
 from ailc.core.errors import AILCError
@@ -222,7 +222,7 @@ def baselines(
     sweep: str | Path | None = None,
     tune: int | str | None = None,
     dask: str | None = None,
-    out: str | Path | None = None,
+    out: Out = None,
     progress: bool = False,
 ) -> BaselinesResult | BaselineSweepResult:
     """Fly the scenario (a :class:`Scenario`, a file, or a shipped scenario's name, with ``trials``
@@ -306,7 +306,7 @@ def _sweep(
     trials: int | None,
     workers: int | None,
     dask: str | None,
-    out: str | Path | None,
+    out: Out,
     progress: bool,
     named: str,
 ) -> BaselineSweepResult:

@@ -46,7 +46,7 @@ from ailc.commands.compare.sides import (
     write_document,
 )
 from ailc.commands.identify.fit import Identification
-from ailc.commands.inputs import check_workers, load, output_folder, with_trials
+from ailc.commands.inputs import Out, check_workers, load, output_folder, with_trials
 from ailc.commands.result import CommandResult, speaking, write_folder
 from ailc.commands.run import RunResult
 from ailc.core.fileio import write_json, write_npz
@@ -188,7 +188,7 @@ def compare(
     *,
     trials: int | None = None,
     overrides: dict[str, Any] | None = None,
-    out: str | Path | None = None,
+    out: Out = None,
     workers: int | None = None,
     progress: bool = False,
 ) -> CompareResult:

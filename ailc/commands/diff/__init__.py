@@ -18,7 +18,7 @@ from typing import Any
 
 from ailc.commands.diff.folders import diff_folders
 from ailc.commands.diff.report import diff_figures, write_diff
-from ailc.commands.inputs import output_folder
+from ailc.commands.inputs import Out, output_folder
 from ailc.commands.result import CommandResult, write_folder
 from ailc.core.errors import AILCError
 from ailc.core.version import provenance
@@ -106,9 +106,7 @@ def _folder(x: str | Path | CommandResult, side: str) -> Path:
     return Path(x)
 
 
-def diff(
-    a: str | Path | CommandResult, b: str | Path | CommandResult, *, out: str | Path | None = None
-) -> DiffResult:
+def diff(a: str | Path | CommandResult, b: str | Path | CommandResult, *, out: Out = None) -> DiffResult:
     """Compare the run folders (or sweep folders) ``a`` and ``b`` (paths, or results that have a
     folder: :class:`~ailc.commands.run.RunResult`, :class:`~ailc.commands.sweep.SweepResult`), both
     read and checked before anything is written: in memory (``out`` None), or into the folder

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ailc.commands.inputs import Out
 from ailc.commands.trim import Axis, MapResult, map_profile
 from ailc.commands.trim.report import (
     ENVELOPE_COLUMNS,
@@ -87,7 +88,7 @@ def envelope(
     speeds: Axis = None,
     altitudes: Axis = None,
     workers: int | None = None,
-    out: str | Path | None = None,
+    out: Out = None,
     progress: bool = False,
 ) -> EnvelopeResult:
     """Trim and linearise an aircraft profile (a shipped name such as ``737``, a profile file, or

@@ -27,7 +27,7 @@ from ailc.batch.runner import make_runner
 from ailc.commands.explain.reflights import Explanation
 from ailc.commands.explain.reflights import explain as find_cause
 from ailc.commands.explain.report import explain_json, headline, write_explain_report
-from ailc.commands.inputs import check_workers, output_folder
+from ailc.commands.inputs import Out, check_workers, output_folder
 from ailc.commands.result import CommandResult, speaking, write_folder
 from ailc.core.errors import AILCError
 from ailc.core.findings import Finding
@@ -133,7 +133,7 @@ def explain(
     trial: int | None = None,
     workers: int | None = None,
     dask: str | None = None,
-    out: str | Path | None = None,
+    out: Out = None,
     progress: bool = False,
 ) -> ExplainResult:
     """The cause of the failing trial of ``run`` (a finished run folder, or a

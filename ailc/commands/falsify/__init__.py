@@ -50,7 +50,7 @@ from ailc.commands.falsify.search import (
     write_results,
 )
 from ailc.commands.falsify.spec import FalsifySpec, load_falsification
-from ailc.commands.inputs import check_trials, check_workers, output_folder
+from ailc.commands.inputs import Out, check_trials, check_workers, output_folder
 from ailc.commands.result import CommandResult, interrupt_message, speaking, write_folder
 from ailc.commands.run import RunResult, open_run
 from ailc.core.catalog import find_falsification
@@ -256,7 +256,7 @@ def falsify(
     trials: int | None = None,
     workers: int | None = None,
     dask: str | None = None,
-    out: str | Path | None = None,
+    out: Out = None,
     resume: str | Path | None = None,
     progress: bool = False,
 ) -> FalsifyResult:

@@ -24,7 +24,7 @@ from ailc.commands.identify.fit import (
     identify_plant,
     yaml_text,
 )
-from ailc.commands.inputs import AUTO, target_of
+from ailc.commands.inputs import Out, _Auto, target_of
 from ailc.commands.result import CommandResult, speaking
 from ailc.core.errors import AILCError
 from ailc.core.fileio import check_can_write, write_text
@@ -96,7 +96,7 @@ def identify(
     *,
     duration: float = 40.0,
     amplitude: float = 0.01,
-    out: str | Path | None = None,
+    out: Out = None,
     progress: bool = False,
 ) -> IdentifyResult:
     """Identify the reduced model of ``target`` (an aircraft profile or a scenario: a file, the name
@@ -124,9 +124,9 @@ def identify(
         return result if path is None else result.save(path)
 
 
-def _out_file(out: str | Path) -> Path:
+def _out_file(out: str | Path | _Auto) -> Path:
     """``--out``: a file that can be written (checked, nothing written)."""
-    if out is AUTO:
+    if isinstance(out, _Auto):  # AUTO, the one instance
         raise AILCError("out: ailc identify has no default file; give a file name")
     if not str(out).strip():
         raise AILCError("--out: must not be empty")

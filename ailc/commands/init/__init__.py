@@ -34,7 +34,7 @@ from ailc.commands.init.starter import (
     starter_name,
     trial_length,
 )
-from ailc.commands.inputs import AUTO, Target, target_of
+from ailc.commands.inputs import Out, Target, _Auto, target_of
 from ailc.commands.result import CommandResult
 from ailc.core.errors import AILCError
 from ailc.core.fileio import check_can_write, write_text
@@ -80,7 +80,7 @@ class InitResult(CommandResult):
         """``{"scenario": path}`` once written; empty in memory."""
         return {} if self.path is None else {"scenario": self.path}
 
-    def save(self, path: str | Path, force: bool = False) -> InitResult:  # type: ignore[override]
+    def save(self, path: str | Path, force: bool = False) -> InitResult:
         """Write the scenario file ``path`` (refused if it exists, unless ``force``); its editor
         line and an aircraft profile's path are relative to it. The result with ``path`` set."""
         path = Path(path)
@@ -141,7 +141,7 @@ def _settle(
 def init(
     target: Scenario | str | Path,
     *,
-    out: str | Path | None = None,
+    out: Out = None,
     reference: dict[str, Any] | str | None = None,
     T: float | None = None,
     force: bool = False,
@@ -160,7 +160,7 @@ def init(
         raise AILCError(f"--T: must be a number of seconds > 0, got {T:g}")
     found = _target(target)
     name = starter_name(found)
-    path = Path(f"{name}.yaml" if out is None or out is AUTO else out)
+    path = Path(f"{name}.yaml" if out is None or isinstance(out, _Auto) else out)  # (_Auto: AUTO)
     if out is not None:
         _check_writable(path, force)
     ref = reference_arg(reference, Path(os.path.abspath(path.parent)))

@@ -26,7 +26,7 @@ from typing import Any, Sequence
 
 from ailc.batch.designs import baseline_scenarios, controller_list, plant_facts
 from ailc.batch.runner import make_runner
-from ailc.commands.inputs import check_trials, check_workers, list_text, load, output_folder
+from ailc.commands.inputs import Out, check_trials, check_workers, list_text, load, output_folder
 from ailc.commands.margins.search import (
     ControllerMargins,
     MarginSettings,
@@ -189,7 +189,7 @@ def margins(
     with_baselines: bool = False,
     workers: int | None = None,
     dask: str | None = None,
-    out: str | Path | None = None,
+    out: Out = None,
     progress: bool = False,
 ) -> MarginsResult:
     """The time-delay (s) and gain (dB) margins of a scenario's learning loop (a

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from ailc.commands.explain.reflights import StartStates, explain_run
-from ailc.commands.inputs import check_trials, output_folder, scenario_of, with_trials
+from ailc.commands.inputs import Out, check_trials, output_folder, scenario_of, with_trials
 from ailc.commands.result import CommandResult, interrupt_message, speaking, write_folder
 from ailc.core.errors import AILCError
 from ailc.core.fileio import read_npz
@@ -114,7 +114,7 @@ def run(
     *,
     trials: int | None = None,
     overrides: dict[str, Any] | None = None,
-    out: str | Path | None = None,
+    out: Out = None,
     resume: str | Path | None = None,
     explain_budget: int = EXPLAIN_BUDGET,
     progress: bool = False,

@@ -48,7 +48,7 @@ from ailc.batch.sweep import (
     write_records,
     write_results,
 )
-from ailc.commands.inputs import check_trials, check_workers, output_folder
+from ailc.commands.inputs import Out, check_trials, check_workers, output_folder
 from ailc.commands.result import CommandResult, interrupt_message, speaking, write_folder
 from ailc.commands.run import RunResult, open_run
 from ailc.commands.sweep.report import sweep_figures, write_sweep_report
@@ -191,7 +191,7 @@ def sweep(
     trials: int | None = None,
     workers: int | None = None,
     dask: str | None = None,
-    out: str | Path | None = None,
+    out: Out = None,
     resume: str | Path | None = None,
     progress: bool = False,
 ) -> SweepResult:

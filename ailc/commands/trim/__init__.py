@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any, Callable, ClassVar, Sequence, TypeVar
 
 from ailc.batch.runner import make_runner
-from ailc.commands.inputs import check_workers, list_text, output_folder, resolve_target
+from ailc.commands.inputs import Out, check_workers, list_text, output_folder, resolve_target
 from ailc.commands.result import CommandResult, speaking, write_folder
 from ailc.commands.trim.maps import Grid, MapTarget, grid_from_options, grid_options, run_grid
 from ailc.commands.trim.report import (
@@ -166,7 +166,7 @@ def map_profile(
     speeds: Axis,
     altitudes: Axis,
     workers: int | None,
-    out: str | Path | None,
+    out: Out,
     progress: bool,
 ) -> M:
     """``ailc trim`` (``kind`` trim) or ``ailc envelope`` (envelope: each point linearised too):
@@ -223,7 +223,7 @@ def trim(
     speeds: Axis = None,
     altitudes: Axis = None,
     workers: int | None = None,
-    out: str | Path | None = None,
+    out: Out = None,
     progress: bool = False,
 ) -> TrimResult:
     """Trim an aircraft profile (a shipped name such as ``737``, a profile file, or a JSBSim
