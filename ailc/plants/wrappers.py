@@ -15,7 +15,7 @@ from __future__ import annotations
 import abc
 import dataclasses
 import inspect
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -59,6 +59,14 @@ class PlantWrapper(Plant):
     def true_state(self, telem: np.ndarray) -> np.ndarray | None:
         return self.inner.true_state(telem[:, : len(self.inner.telemetry_labels)])
 
+    if TYPE_CHECKING:  # the contract's abstract members, forwarded by the loop below (unseen by mypy)
+
+        def reset(self) -> np.ndarray: ...
+
+        def kernel(self) -> Kernel: ...
+
+        def facts(self, *, linearise: bool = False) -> PlantFacts: ...
+
 
 def _forward_method(name: str):
     def method(self, *args, **kwargs):
@@ -86,7 +94,7 @@ for _name, _member in vars(Plant).items():
 for _name in Plant.__annotations__:  # declared without a class value (dt)
     if _name not in vars(PlantWrapper) and _name not in _OWN_ATTRIBUTES and not _name.startswith("_"):
         setattr(PlantWrapper, _name, _forward_attribute(_name))
-abc.update_abstractmethods(PlantWrapper)  # type: ignore[type-abstract]  # (it takes abstract classes)
+abc.update_abstractmethods(PlantWrapper)  # (the members forwarded above are not abstract any more)
 
 
 class MeterParams(NamedTuple):
