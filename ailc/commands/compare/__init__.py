@@ -145,8 +145,8 @@ class CompareResult(CommandResult):
     def save(self, folder: str | Path) -> CompareResult:
         """Write the folder ``ailc compare`` writes into ``folder`` (new, empty, or a previous
         compare folder, replaced as a whole); the result with its folders set."""
-        saved = super().save(folder)
-        return saved._placed(saved.folder)
+        folder = Path(folder)  # (the folder super().save sets)
+        return super().save(folder)._placed(folder)
 
     def _placed(self, folder: Path) -> CompareResult:
         """This result as written in ``folder`` (its run folders ``folder/<side>``)."""

@@ -27,6 +27,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import Any, TypedDict
 
 import numpy as np
 import yaml
@@ -79,9 +80,18 @@ __all__ = [
 
 #: the two sides, in the order the report shows them; also the run-folder names
 SIDES = ("reduced", "jsbsim")
+
+
+class _OpenLoop(TypedDict):
+    """:data:`OPEN_LOOP`'s keys."""
+
+    amplitude: float
+    seed: int
+
+
 #: the open-loop multistep: amplitude (rad, as in the identification) and a seed that the
 #: identification does not use (it uses 1 and 2)
-OPEN_LOOP = {"amplitude": 0.01, "seed": 3}
+OPEN_LOOP: _OpenLoop = {"amplitude": 0.01, "seed": 3}
 #: what a compare folder holds (besides its marker run.json and the cmp_*.png figures)
 COMPARE_OUTPUTS = ("compare.md", "compare.json", "open_loop.npz", "identification.json", *SIDES)
 #: the claims, in the report's order: finding key -> what is claimed
@@ -261,7 +271,7 @@ def build_summary(
     own_bounds = bool(getattr(scenario.controller, "bounds", None))
     exit_code = 0 if all(results[s].success for s in SIDES) else 1
     facts = _plant_summary(full.facts, x0)
-    summary = {
+    summary: dict[str, Any] = {  # (compare.json: JSON values of several kinds)
         "scenario": {
             "name": scenario.name,
             "source": scenario.source,
@@ -312,7 +322,7 @@ def _parameters(ident: Identification, x0, bounds, bounds_from_scenario: bool) -
     """Section 3: the paper's, the twin's and the least-squares parameters and their meaning."""
     source, params = ident.twin()
     ls = ident.least_squares
-    out = {
+    out: dict[str, Any] = {  # (JSON values of several kinds)
         "paper": {
             "params": PAPER_PARAMS.as_dict(),
             "initial_state": list(PAPER_X0),
