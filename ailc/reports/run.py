@@ -3,6 +3,7 @@ made. :func:`finish_run` writes everything a run folder holds besides its checkp
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -151,7 +152,7 @@ def run_figures(result: CampaignResult) -> list[Figure]:
             )
         )
     return figs + [
-        Figure(spec.name, spec.caption, lambda spec=spec: trace_panels(r, spec))
+        Figure(spec.name, spec.caption, functools.partial(trace_panels, r, spec))
         for spec in plant_class(r.facts.kind).companion.figures(r)
     ]
 

@@ -3,6 +3,7 @@ figures, the worst cases with the command that re-runs each."""
 
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 
@@ -142,7 +143,7 @@ def _figures(result: SweepOutcome) -> list[Figure]:
                 Figure(
                     f"sweep_{i + 1:02d}_ratio_vs_{key.replace('.', '_')}.png",
                     f"The learning ratio against {key} (failures marked)",
-                    lambda key=key: _scatter(r, key),
+                    functools.partial(_scatter, r, key),
                 )
             )
     if len(r.spec.grid) == 2 and not r.spec.draws:
