@@ -56,8 +56,8 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {one_line(message)}\n")
 
 
-def one_line(text: str, most: int = 600) -> str:
-    """``text`` on one line, at most ``most`` characters."""
+def one_line(text: object, most: int = 600) -> str:
+    """``text`` (or an error's message: its ``str``) on one line, at most ``most`` characters."""
     text = " ".join(str(text).split())
     return text if len(text) <= most else text[:most] + "..."
 
