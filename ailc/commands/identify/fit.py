@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 import yaml
@@ -244,8 +245,9 @@ class Identification:
         out: dict = {"condition": dict(self.condition)}
         if self.linearisation is not None:
             lin = self.linearisation.as_dict()
-            if self.lbar0_absolute_alpha() is not None:
-                lin["Lbar_0_absolute_alpha"] = self.lbar0_absolute_alpha()
+            absolute = self.lbar0_absolute_alpha()
+            if absolute is not None:
+                lin["Lbar_0_absolute_alpha"] = absolute
             out["linearisation"] = {"params": lin}
         out["least_squares"] = self.least_squares.to_json()
         if self.bounds:
@@ -314,7 +316,8 @@ def identify_plant(plant, *, T: float = 40.0, amplitude: float = 0.01, seed: int
             f"the excitation left the plant's envelope after {n * plant.dt:.1f} s: "
             f"{plant.status_message(code)}"
         )
-    fit = fit_reduced(x, u, plant.dt, VT=VT, g=g)
+    # (VT: every plant here gives VT_trim or a model; a plug-in with neither fails in fit_reduced)
+    fit = fit_reduced(x, u, plant.dt, VT=cast(float, VT), g=g)
     u2 = multistep(plant.dt, T, amplitude, seed=seed + 1)
     x2, _, n2 = fly_open_loop(plant, u2)
     dv = (

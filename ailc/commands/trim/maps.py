@@ -130,12 +130,12 @@ def run_grid(
         linearise=linearise,
     )
     futures = {runner.submit(job, cfg, v, h): i for i, (v, h) in enumerate(grid.points)}
-    out: list[TrimResult | None] = [None] * len(futures)
+    out: dict[int, TrimResult] = {}  # grid index -> its result, as they finish
     for done, f in enumerate(runner.as_completed(futures), 1):
         out[futures[f]] = f.result()
         if progress is not None:
             progress(done, len(futures))
-    return out
+    return [out[i] for i in range(len(futures))]
 
 
 def covering_box(results: list[TrimResult], margin: float = BOX_MARGIN) -> Assumption3 | None:

@@ -273,9 +273,9 @@ def box_verdict(results: list[TrimResult], profile_box: Assumption3) -> tuple[As
     box = covering_box(results)
     if box is None:
         return None, ["No point trimmed with a model: no Assumption-3 box to give."]
-    models = [r for r in results if r.usable and r.model is not None]
-    a1 = [r.model.Lbar_a for r in models]
-    a3 = [r.model.M_delta for r in models]
+    models = [(r, r.model) for r in results if r.usable and r.model is not None]  # (point, its model)
+    a1 = [m.Lbar_a for _, m in models]
+    a3 = [m.M_delta for _, m in models]
     words = [
         f"Over the {len(models)} points that can be flown, a1 = Lbar_a spans [{min(a1):.4g}, "
         f"{max(a1):.4g}] 1/s and a3 = M_delta spans [{min(a3):.4g}, {max(a3):.4g}] 1/s^2; the box "
@@ -287,7 +287,7 @@ def box_verdict(results: list[TrimResult], profile_box: Assumption3) -> tuple[As
     if not profile_box:
         words.append("The profile gives no Assumption-3 bounds.")
         return box, words
-    outside = [r for r in models if profile_box.check(r.model)]
+    outside = [(r, m) for r, m in models if profile_box.check(m)]
     if not outside:
         words.append(
             f"The profile's box (a1 in [{profile_box.a1_min:g}, {profile_box.a1_max:g}], a3 in "
@@ -296,8 +296,8 @@ def box_verdict(results: list[TrimResult], profile_box: Assumption3) -> tuple[As
         )
     else:
         where = "; ".join(
-            f"{r.VT_mps:g} m/s, {r.altitude_ft:g} ft ({', '.join(profile_box.check(r.model))})"
-            for r in outside[:8]
+            f"{r.VT_mps:g} m/s, {r.altitude_ft:g} ft ({', '.join(profile_box.check(m))})"
+            for r, m in outside[:8]
         )
         words.append(
             f"The profile's box (a1 in [{profile_box.a1_min:g}, {profile_box.a1_max:g}], a3 in "
