@@ -69,9 +69,7 @@ class ExplainResult(CommandResult):
     @property
     def finding(self) -> Finding:
         """The cause finding (verdict yes, undetermined or n/a; :data:`~.explain.CAUSE`)."""
-        found = self.explanation.finding
-        assert found is not None  # (every explanation is judged)
-        return found
+        return self.explanation.finding
 
     @property
     def trial(self) -> int | None:

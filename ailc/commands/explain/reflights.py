@@ -191,7 +191,9 @@ def within(suspects: list[Experiment], k: int, failed: str, budget: int | None) 
     order = [None] + sorted(flyable, key=lambda e: (e.broad, cost(e, k, failed) if e.broad else 0))
     if budget is None:
         return order, []
-    todo, left, spent = [], [], 0
+    todo: list[Experiment | None] = []
+    left: list[Experiment | None] = []
+    spent = 0
     for e in order:
         c = cost(e, k, failed)
         (todo if spent + c <= budget else left).append(e)
@@ -315,7 +317,7 @@ class StartStates:
     """A campaign's ``on_trial``: keeps the learned state its last two trials ended with, so that
     the state a failing trial started with is at hand (:meth:`of`) without flying again."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self._after: dict[int, np.ndarray] = {}
 
     def __call__(self, k: int, row: dict, state: np.ndarray) -> None:
@@ -391,6 +393,7 @@ def flight_job(
 def _saves(out: Reflight, failed: str, bar: LearningBar | None) -> bool:
     """Whether a re-flight's outcome saves the trial (module docstring)."""
     row, first = out.trial, out.first
+    assert row is not None  # (a re-flight without an error has its row: flight_job)
     if failed == "diverged":
         return not row["diverged"]  # (flown from the start: it may have diverged before trial k)
     if (
@@ -401,6 +404,7 @@ def _saves(out: Reflight, failed: str, bar: LearningBar | None) -> bool:
         or first["rms_z1"] <= 0
     ):
         return False
+    assert bar is not None  # (a trial missed the learning bar: there is one, failing_trial and _asked)
     return _meets(bar, _ratios(row, first))
 
 
@@ -462,7 +466,7 @@ class Explanation:
     k: int | None
     failed: str
     outcomes: list[Outcome] = field(default_factory=list)
-    finding: Finding | None = None
+    finding: Finding = field(kw_only=True)  # (every explanation is judged: explain)
     flights: int = 0
 
     def to_json(self) -> dict:
@@ -638,7 +642,7 @@ def _explanation(
     suspects: list[Experiment],
     todo: list,
     beyond: list,
-    done: dict,
+    done: dict[int, Reflight],
     flights: int,
     bar: LearningBar | None,
     budget: int | None,
@@ -658,7 +662,6 @@ def _explanation(
     ]
     by_name = {e.name: done[i] for i, e in enumerate(todo) if e is not None}
     for e in suspects:
-        out = by_name.get(e.name)
         if e in beyond:
             outcomes.append(
                 Outcome(
@@ -670,8 +673,10 @@ def _explanation(
                     f"{budget} trials flown again (it needs {cost(e, k, failed)})",
                 )
             )
-        elif e.why_not or out.error:
-            outcomes.append(Outcome(e.name, e.removes, None, e.broad, f"not flown: {e.why_not or out.error}"))
+        elif e.why_not:
+            outcomes.append(Outcome(e.name, e.removes, None, e.broad, f"not flown: {e.why_not}"))
+        elif (out := by_name[e.name]).error:  # (flyable and within the budget: in todo, flown)
+            outcomes.append(Outcome(e.name, e.removes, None, e.broad, f"not flown: {out.error}"))
         else:
             saves = _saves(out, failed, bar)
             outcomes.append(
@@ -686,5 +691,9 @@ def _explanation(
             )
     unflown = ([e.name for e in beyond if not e.broad], [e.name for e in beyond if e.broad])
     return Explanation(
-        k, failed, outcomes, _finding(k, failed, outcomes, reproduced=reproduced, unflown=unflown), flights
+        k,
+        failed,
+        outcomes,
+        finding=_finding(k, failed, outcomes, reproduced=reproduced, unflown=unflown),
+        flights=flights,
     )
