@@ -227,7 +227,7 @@ def margins_summary(
 
 
 def _document(
-    results: list[ControllerMargins], source: str, skipped: list[tuple[str, str]], figures: dict
+    results: list[ControllerMargins], source: str, skipped: Sequence[tuple[str, str]], figures: dict
 ) -> list[str]:
     """margins.md's lines, up to its provenance."""
     m = results[0]

@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import overload
 
 import numpy as np
 
@@ -183,6 +184,10 @@ class ControllerMargins:
         }
 
 
+@overload
+def to_db(g: float) -> float: ...
+@overload
+def to_db(g: None) -> None: ...
 def to_db(g: float | None) -> float | None:
     """20 log10 g (None stays None)."""
     return None if g is None else 20.0 * math.log10(g)
