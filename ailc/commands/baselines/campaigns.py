@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
@@ -224,7 +225,9 @@ def build_summary(scenarios: dict[str, Scenario], results: dict[str, CampaignRes
     kinds = list(scenarios)
     own, s = kinds[0], scenarios[kinds[0]]
     numbers = {k: controller_numbers(results[k]) for k in kinds}
-    summary = {
+    model = results[own].facts.model
+    verdicts = {k: verdict(own, k, numbers[own], numbers[k]) for k in kinds[1:]}
+    summary: dict[str, Any] = {  # (baselines.json: JSON values of several kinds)
         "scenario": {
             "name": s.name,
             "source": s.source,
@@ -238,8 +241,8 @@ def build_summary(scenarios: dict[str, Scenario], results: dict[str, CampaignRes
         "controllers": kinds,
         "numbers": numbers,
         "designs": {k: d for k in kinds if (d := _design(scenarios[k]))},
-        "design_model": (results[own].facts.model.as_dict() if results[own].facts.model else None),
-        "verdicts": {k: verdict(own, k, numbers[own], numbers[k]) for k in kinds[1:]},
+        "design_model": (model.as_dict() if model else None),
+        "verdicts": verdicts,
         "rules": {
             "trials_to": f"first trial with rms (max) z1 <= {FRACTION:g} x trial 1's",
             "beats": "own last-trial rms z1 and max|z1| both below the baseline's; 'from trial' = "
@@ -251,7 +254,7 @@ def build_summary(scenarios: dict[str, Scenario], results: dict[str, CampaignRes
     summary["headline"] = "; ".join(
         f"{k}: {_outcome(v)}"
         + (f" (x{v['last_rms_ratio_other_over_own']:.3g})" if v.get("last_rms_ratio_other_over_own") else "")
-        for k, v in summary["verdicts"].items()
+        for k, v in verdicts.items()
     )
     return summary
 

@@ -19,6 +19,7 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import yaml
 
@@ -140,7 +141,7 @@ def build_summary(bs: BaselineSweep, cases: list[Case], result: SweepOutcome) ->
             sides[outcome(a, b)].append(a["case"])
         compare[k] = {"wins": sides["win"], "losses": sides["loss"], "ties": sides["tie"]}
     base, crit = bs.spec.base, bs.spec.criteria
-    s = {
+    s: dict[str, Any] = {  # (baselines_sweep.json: JSON values of several kinds)
         "tool": "ailc",
         "kind": "baselines_sweep",
         "scenario": {
