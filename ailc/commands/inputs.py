@@ -149,7 +149,7 @@ class Target:
     plant: dict
     dt: float
     source: str
-    scenario: object | None = None
+    scenario: Scenario | None = None
 
     def build(self):
         """The plant (trimmed, for JSBSim)."""

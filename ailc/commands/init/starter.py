@@ -27,6 +27,7 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
@@ -102,7 +103,8 @@ def design(model: ModelParams, reference: dict, T: float | None, dt: float, offs
     from gamma = ``offset`` (rad) at sample period ``dt`` (s); ``T`` None: from the reference."""
     # Long: one rule per value, each written beside it; split, the rules would be read in pieces
 
-    v, r = {}, {}
+    v: dict[str, Any] = {}  # (the values: numbers, pairs, lists, the reference and the bounds' mapping)
+    r: dict[str, str] = {}
     ref, _ = ref_mod.from_config(reference)
     T, r["T"] = trial_length(reference, T, dt)
     v["T"] = T
