@@ -46,7 +46,7 @@ from ailc.commands.compare.sides import (
     write_document,
 )
 from ailc.commands.identify.fit import Identification
-from ailc.commands.inputs import check_workers, load, output_folder, with_trials
+from ailc.commands.inputs import Out, check_workers, load, output_folder, with_trials
 from ailc.commands.result import CommandResult, speaking, write_folder
 from ailc.commands.run import RunResult
 from ailc.core.fileio import write_json, write_npz
@@ -145,8 +145,8 @@ class CompareResult(CommandResult):
     def save(self, folder: str | Path) -> CompareResult:
         """Write the folder ``ailc compare`` writes into ``folder`` (new, empty, or a previous
         compare folder, replaced as a whole); the result with its folders set."""
-        saved = super().save(folder)
-        return saved._placed(saved.folder)
+        folder = Path(folder)  # (the folder super().save sets)
+        return super().save(folder)._placed(folder)
 
     def _placed(self, folder: Path) -> CompareResult:
         """This result as written in ``folder`` (its run folders ``folder/<side>``)."""
@@ -188,7 +188,7 @@ def compare(
     *,
     trials: int | None = None,
     overrides: dict[str, Any] | None = None,
-    out: str | Path | None = None,
+    out: Out = None,
     workers: int | None = None,
     progress: bool = False,
 ) -> CompareResult:
