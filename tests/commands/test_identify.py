@@ -124,3 +124,19 @@ def test_identify_refuses_bad_input_before_the_work(tiny, chdir_tmp, monkeypatch
 def test_identify_an_unknown_target_is_the_commands_message(chdir_tmp):
     with pytest.raises(AILCError, match="^nope: no shipped aircraft profile of that name"):
         ailc.identify("nope")
+
+
+def test_a_plant_that_states_no_airspeed_is_refused_in_one_line():
+    """A plug-in plant with neither a trimmed V_T nor a reduced model: the fit's lift terms need
+    V_T, so identification says so instead of dividing by None (a TypeError before)."""
+    import dataclasses
+
+    from ailc.commands.identify.fit import identify_plant
+
+    class Anonymous(ReducedPlant):
+        def facts(self, **kw):
+            return dataclasses.replace(super().facts(**kw), model=None, trim={})
+
+    plant = Anonymous(TRUE, dt=1 / 120, x0=(0.0, 0.0, 0.0), horizon=12.0)
+    with pytest.raises(AILCError, match=r"states no trimmed airspeed \(VT_trim\) nor a reduced model"):
+        identify_plant(plant, T=10.0)

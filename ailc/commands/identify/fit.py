@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import cast
 
 import numpy as np
 import yaml
@@ -299,6 +298,11 @@ def identify_plant(plant, *, T: float = 40.0, amplitude: float = 0.01, seed: int
     check_excitation(T, amplitude, plant.dt)
     facts = plant.facts()
     VT = facts.trim.get("VT_trim") or (facts.model.VT if facts.model else None)
+    if VT is None:  # (a plug-in plant that states neither: the fit's lift terms need V_T)
+        raise AILCError(
+            f"{facts.label}: the plant states no trimmed airspeed (VT_trim) nor a reduced "
+            "model with VT; the fit's lift terms need V_T (m/s)"
+        )
     g = facts.model.g if facts.model is not None else 9.80665
     condition = {"aircraft": facts.details["aircraft"]} if "aircraft" in facts.details else {}
     condition.update(
@@ -316,8 +320,7 @@ def identify_plant(plant, *, T: float = 40.0, amplitude: float = 0.01, seed: int
             f"the excitation left the plant's envelope after {n * plant.dt:.1f} s: "
             f"{plant.status_message(code)}"
         )
-    # (VT: every plant here gives VT_trim or a model; a plug-in with neither fails in fit_reduced)
-    fit = fit_reduced(x, u, plant.dt, VT=cast(float, VT), g=g)
+    fit = fit_reduced(x, u, plant.dt, VT=float(VT), g=g)
     u2 = multistep(plant.dt, T, amplitude, seed=seed + 1)
     x2, _, n2 = fly_open_loop(plant, u2)
     dv = (
