@@ -11,14 +11,16 @@ A command that writes a folder (``run``, ``compare``, ``baselines``, ...) checks
 can fail before its first trial (the scenario, the output folder, the plant built and
 trimmed, the controller resolved: what ``validate`` checks) before it changes anything, holds
 the folder's lock for its whole life and replaces a previous result as a whole
-(:class:`ailc.flying.store.OutputFolder`, :func:`ailc.cli.common.into_folder`).
+(:func:`ailc.commands.result.write_folder`, on :class:`ailc.flying.store.OutputFolder`).
 
 Every command says what it is doing on stderr (:mod:`ailc.core.progress`: a line before each wait,
 progress with the time left), unless it has ``--quiet`` and is given it.
 
 Each command is a module ``ailc.cli.<module>`` with ``add_arguments(parser)`` and
-``main(args) -> int``; :data:`COMMANDS` names them. Only the module of the command asked for is
-imported (the one deferred import here: ``ailc validate`` starts without what ``ailc run`` needs).
+``main(args) -> int`` that parses, calls the command's function (:mod:`ailc.commands`), prints
+and returns the exit code its result gives; :data:`COMMANDS` names them. Only the module of the
+command asked for is imported (the one deferred import here: ``ailc validate`` starts without
+what ``ailc run`` needs).
 """
 
 from __future__ import annotations

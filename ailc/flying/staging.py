@@ -1,7 +1,7 @@
 """How a command writes a folder of its own (a run folder, a comparison, a sweep's report, a
 diff): in a fresh staging folder beside it, then put in place as a whole (:func:`into_new_folder`,
-on :class:`ailc.flying.store.OutputFolder`), so that a previous result is never destroyed or mixed. The
-command line's :func:`ailc.cli.common.into_folder` and the API use it. Light: it imports no
+on :class:`ailc.flying.store.OutputFolder`), so that a previous result is never destroyed or
+mixed; every command writes through it (:func:`ailc.commands.result.write_folder`). Light: it imports no
 kernel and no report, so that every command starts without them.
 """
 
