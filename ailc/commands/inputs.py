@@ -29,7 +29,7 @@ __all__ = [
     "Out",
     "load",
     "load_file",
-    "scenario_of",
+    "scenario_and_text",
     "check_trials",
     "check_workers",
     "with_trials",
@@ -115,7 +115,7 @@ def load(
     return with_trials(s, trials)
 
 
-def scenario_of(
+def scenario_and_text(
     scenario: Scenario | str | Path, trials: int | None = None, overrides: dict[str, Any] | None = None
 ) -> tuple[Scenario, bytes | None]:
     """(:func:`load`'s scenario, the bytes of the file it was read from) for a command that copies

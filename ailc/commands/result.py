@@ -36,7 +36,7 @@ from ailc.core.progress import showing
 from ailc.flying.staging import into_new_folder
 from ailc.scenario.file import Scenario
 
-__all__ = ["CommandResult", "write_folder", "interrupt_message", "speaking", "out_path", "MISSED_BAR"]
+__all__ = ["CommandResult", "write_folder", "interrupt_message", "speaking", "MISSED_BAR"]
 
 #: the exit status of ``--strict`` when every campaign completed but one missed its learning bar (or a
 #: sweep case its pass criteria); without ``--strict`` such a command exits 0
@@ -164,12 +164,3 @@ def speaking(progress: bool) -> Iterator[None]:
     block when ``progress``, else nothing, in this process and the workers it starts."""
     with showing(progress):
         yield
-
-
-def out_path(value: str | Path | None) -> Path | None:
-    """``out`` as a path (None stays None); an empty one is refused."""
-    if value is None:
-        return None
-    if not str(value).strip():
-        raise AILCError("out: must not be empty (give a folder, or None to keep the result in memory)")
-    return Path(value)

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from ailc.commands.explain.reflights import StartStates, explain_run
-from ailc.commands.inputs import Out, check_trials, output_folder, scenario_of, with_trials
+from ailc.commands.inputs import Out, check_trials, output_folder, scenario_and_text, with_trials
 from ailc.commands.result import CommandResult, interrupt_message, speaking, write_folder
 from ailc.core.errors import AILCError
 from ailc.core.fileio import read_npz
@@ -134,7 +134,7 @@ def run(
             return _resume(resume, trials, explain_budget, progress)
         if scenario is None:
             raise AILCError("ailc run: give a SCENARIO file or the name of a shipped one (or --resume DIR)")
-        s, text = scenario_of(scenario, trials, overrides)
+        s, text = scenario_and_text(scenario, trials, overrides)
         folder = output_folder(out, s.output)
         if folder is None:
             states = StartStates()
