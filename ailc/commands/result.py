@@ -26,17 +26,15 @@ was kept and how to go on (:func:`interrupt_message`).
 from __future__ import annotations
 
 import dataclasses
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, ClassVar, Iterator, TypeVar
+from typing import Any, Callable, ClassVar, TypeVar
 
 from ailc.core.errors import AILCError
-from ailc.core.progress import showing
 from ailc.flying.staging import into_new_folder
 from ailc.scenario.file import Scenario
 
-__all__ = ["CommandResult", "write_folder", "interrupt_message", "speaking", "MISSED_BAR"]
+__all__ = ["CommandResult", "write_folder", "into_folder", "interrupt_message", "MISSED_BAR"]
 
 #: the exit status of ``--strict`` when every campaign completed but one missed its learning bar (or a
 #: sweep case its pass criteria); without ``--strict`` such a command exits 0
@@ -110,11 +108,13 @@ class CommandResult:
         """Write the folder the command writes into ``folder`` (new, empty, or a previous folder
         of this kind, replaced as a whole); the result with :attr:`folder` set."""
         folder = Path(folder)
-        write_folder(folder, self.kind, self._write, marker=self._marker())
+        write_folder(folder, self.kind, lambda staging: self._write(staging, folder), marker=self._marker())
         return dataclasses.replace(self, folder=folder)
 
-    def _write(self, staging: Path) -> None:
-        """Write the folder's content into ``staging`` (the new folder before it is put in place)."""
+    def _write(self, staging: Path, folder: Path) -> None:
+        """Write the folder's content into ``staging``: the new folder ``folder`` before it is put in
+        place (what names the folder, a document's re-run commands or a case's file, names
+        ``folder``)."""
         raise NotImplementedError
 
     def _marker(self) -> dict:
@@ -151,16 +151,31 @@ def write_folder(
         raise
 
 
+def into_folder(
+    folder: Path,
+    kind: str,
+    compute: Callable[[], R],
+    *,
+    scenario: Scenario | None = None,
+    marker: dict | None = None,
+    again: str = "",
+) -> R:
+    """A command's work, ``compute()``, done for the new folder ``folder`` of ``kind`` and its result
+    written there (its ``_write``) through :func:`write_folder`: the folder checked (and, with a
+    ``scenario``, what ``ailc run`` checks before its first trial) before the work and locked
+    during it, put in place as a whole after it; the result, with its folder set."""
+
+    def work(staging: Path) -> R:
+        result = compute()
+        result._write(staging, folder)
+        return result
+
+    done = write_folder(folder, kind, work, scenario=scenario, marker=marker, again=again)
+    return dataclasses.replace(done, folder=folder)
+
+
 def interrupt_message(err: KeyboardInterrupt, message: str) -> KeyboardInterrupt:
     """Attach ``message`` (what was kept, how to go on) to the interrupt ``err`` for whoever
     reports it (the command line says it and exits 130 or 143); returns ``err``."""
     err.message = message  # type: ignore[attr-defined]
     return err
-
-
-@contextmanager
-def speaking(progress: bool) -> Iterator[None]:
-    """Say what is being done on stderr (phase lines, progress, numba's compiling) within the
-    block when ``progress``, else nothing, in this process and the workers it starts."""
-    with showing(progress):
-        yield

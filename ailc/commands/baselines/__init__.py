@@ -45,11 +45,11 @@ from ailc.commands.baselines.sweep import (
 )
 from ailc.commands.baselines.tuning import Tuning, run_tuning, tune_budget, tuned_headline, write_tuning
 from ailc.commands.inputs import Out, check_workers, load, load_file, output_folder
-from ailc.commands.result import CommandResult, speaking, write_folder
+from ailc.commands.result import CommandResult, write_folder
 from ailc.core.catalog import find_sweep
 from ailc.core.errors import AILCError
 from ailc.core.findings import Diagnosis
-from ailc.core.progress import Count, phase
+from ailc.core.progress import Count, phase, showing
 from ailc.flying.results import CampaignResult, require_pandas
 from ailc.plants.facts import PlantFacts
 from ailc.reports.run import judge_run
@@ -121,7 +121,7 @@ class BaselinesResult(CommandResult):
 
         return [f.draw() for f in baselines_figures(self.comparison, self.campaigns)]
 
-    def _write(self, staging: Path) -> None:
+    def _write(self, staging: Path, folder: Path) -> None:
         write_baselines(staging, self.scenarios, self.campaigns, self.diagnoses, self.comparison)
         if self.tuning is not None:
             write_tuning(staging, self.tuning)
@@ -196,17 +196,9 @@ class BaselineSweepResult(CommandResult):
 
         return [f.draw() for f in baseline_sweep_figures(self.comparison, self.rows)]
 
-    def save(self, folder: str | Path) -> BaselineSweepResult:
-        """Write the folder ``ailc baselines --sweep`` writes into ``folder`` (its document names
-        ``folder`` in its re-run commands); the result with :attr:`folder` set."""
-        folder = Path(folder)
-        write_folder(folder, self.kind, lambda staging: self._write(staging, folder), marker=self._marker())
-        return dataclasses.replace(self, folder=folder)
-
-    def _write(self, staging: Path, folder: Path | None = None) -> None:
+    def _write(self, staging: Path, folder: Path) -> None:
         write_cases(staging, self.cases, self.flown)
-        named = folder if folder is not None else self.folder if self.folder is not None else staging
-        write_baseline_sweep(staging, self.plan, self.flown, self.comparison, self.rows, str(named))
+        write_baseline_sweep(staging, self.plan, self.flown, self.comparison, self.rows, str(folder))
 
     def _marker(self) -> dict:
         return {"scenario_source": os.path.abspath(self.scenario.source or ".")}
@@ -239,7 +231,7 @@ def baselines(
     ``out``: None (the result in memory, nothing written), a folder, or :data:`ailc.AUTO`
     (``runs/baselines_<scenario name>``, ``runs/baselines_sweep_<sweep name>``). ``progress``:
     say what is being done on stderr. Bad input raises AILCError with the command line's message."""
-    with speaking(progress):
+    with showing(progress):
         s = load(scenario, trials=trials, overrides=overrides)
         check_workers(workers)
         budget = tune_budget(None if tune is None else str(tune))
@@ -258,7 +250,7 @@ def baselines(
         facts = plant_facts(s)
         scenarios = baseline_scenarios(s, kinds, facts)
         folder = output_folder(out, f"runs/baselines_{s.name}")
-        fly = functools.partial(_compare, s, scenarios, facts, budget, workers, dask, progress)
+        fly = functools.partial(_compare, s, scenarios, facts, budget, workers, dask, progress, folder)
         if folder is None:
             return fly(None)
         again = f"ailc baselines {_named(scenario)}"
@@ -275,10 +267,11 @@ def _compare(
     workers: int | None,
     dask: str | None,
     progress: bool,
+    folder: Path | None,
     staging: Path | None,
 ) -> BaselinesResult:
     """Every controller's campaign, the comparison and the tuning (``budget``), each part written
-    into ``staging`` (unless None) as soon as it is done."""
+    into ``staging`` (unless None: in memory), the new folder ``folder``, as soon as it is done."""
     campaigns = fly_baselines(scenarios, workers=workers, quiet=not progress)
     if staging is not None:
         phase("baselines: writing the report")
@@ -289,8 +282,8 @@ def _compare(
         diagnoses={k: judge_run(campaigns[k], sk) for k, sk in scenarios.items()},
         comparison=baselines_summary(scenarios, campaigns),
     )
-    if staging is not None:
-        result._write(staging)
+    if staging is not None and folder is not None:
+        result._write(staging, folder)
     if budget is None:
         return result
     tuning = run_tuning(scenarios, facts, budget, workers=workers, dask=dask)

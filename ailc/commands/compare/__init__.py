@@ -47,10 +47,10 @@ from ailc.commands.compare.sides import (
 )
 from ailc.commands.identify.fit import Identification
 from ailc.commands.inputs import Out, check_workers, load, output_folder, with_trials
-from ailc.commands.result import CommandResult, speaking, write_folder
+from ailc.commands.result import CommandResult, into_folder
 from ailc.commands.run import RunResult
 from ailc.core.fileio import write_json, write_npz
-from ailc.core.progress import phase
+from ailc.core.progress import phase, showing
 from ailc.flying.results import CampaignResult, require_pandas
 from ailc.plants.facts import PlantFacts
 from ailc.reports.run import judge_run
@@ -157,7 +157,7 @@ class CompareResult(CommandResult):
             reduced=replace(self.reduced, folder=folder / "reduced"),
         )
 
-    def _write(self, staging: Path) -> None:
+    def _write(self, staging: Path, folder: Path) -> None:
         phase("compare: writing the report")
         source = self.scenario.source or "<scenario>"
         write_json(
@@ -165,7 +165,7 @@ class CompareResult(CommandResult):
             identification_record(source, self.identification, self.x0, self.plant_facts),
         )
         for side, result in self.sides.items():
-            result._write(staging / side)
+            result._write(staging / side, folder / side)
         write_npz(staging / "open_loop.npz", self.open_loop)
         write_document(staging, self._numbers, self.campaigns, self.open_loop)
 
@@ -199,7 +199,7 @@ def compare(
     else, a previous compare folder replaced as a whole, nothing of it left on an interrupt).
     ``workers``: processes (default: the cores, at most 2; 1: all in this process).
     ``progress``: say what is being done on stderr."""
-    with speaking(progress):
+    with showing(progress):
         s = load(scenario, overrides=overrides)
         check_compare_scenario(s)
         s = with_trials(s, trials)
@@ -220,13 +220,14 @@ def into(
     whole; on an interrupt the folder stays as it was (the message names the command to run
     ``again``)."""
 
-    def work(staging: Path) -> CompareResult:
-        result = fly_compare(scenario, workers=workers, quiet=quiet)
-        result._write(staging)
-        return result
-
-    result = write_folder(folder, CompareResult.kind, work, scenario=scenario, again=again)
-    return result._placed(folder)
+    flown = into_folder(
+        folder,
+        CompareResult.kind,
+        lambda: fly_compare(scenario, workers=workers, quiet=quiet),
+        scenario=scenario,
+        again=again,
+    )
+    return flown._placed(folder)
 
 
 def fly_compare(scenario: Scenario, *, workers: int | None = None, quiet: bool = True) -> CompareResult:

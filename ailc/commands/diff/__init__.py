@@ -11,7 +11,6 @@ Every number comes from the folders' own files (:mod:`ailc.commands.diff.folders
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,7 +18,7 @@ from typing import Any
 from ailc.commands.diff.folders import diff_folders
 from ailc.commands.diff.report import diff_figures, write_diff
 from ailc.commands.inputs import Out, output_folder
-from ailc.commands.result import CommandResult, write_folder
+from ailc.commands.result import CommandResult, into_folder
 from ailc.core.errors import AILCError
 from ailc.core.version import provenance
 from ailc.flying.results import CampaignResult, require_pandas
@@ -90,7 +89,7 @@ class DiffResult(CommandResult):
         case against each (sweeps)."""
         return [f.draw() for f in diff_figures(self.data, self.campaigns)]
 
-    def _write(self, staging: Path) -> None:
+    def _write(self, staging: Path, folder: Path) -> None:
         write_diff(staging, self.data, self.campaigns)
 
     def _marker(self) -> dict:
@@ -117,5 +116,6 @@ def diff(a: str | Path | CommandResult, b: str | Path | CommandResult, *, out: O
     result = DiffResult(a=a, b=b, data={**data, "made": provenance()}, campaigns=campaigns)
     if folder is None:
         return result
-    write_folder(folder, result.kind, result._write, marker=result._marker(), again=f"ailc diff {a} {b}")
-    return dataclasses.replace(result, folder=folder)
+    return into_folder(
+        folder, result.kind, lambda: result, marker=result._marker(), again=f"ailc diff {a} {b}"
+    )

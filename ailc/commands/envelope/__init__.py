@@ -78,7 +78,7 @@ class EnvelopeResult(MapResult):
         """The heat maps of the reduced model's parameters and the short period over the grid."""
         return [f.draw() for f in envelope_figures(self.target, self.grid, list(self.points))]
 
-    def _write(self, staging: Path) -> None:
+    def _write(self, staging: Path, folder: Path) -> None:
         write_envelope_map(staging, self.target, self.grid, list(self.points), self.engine)
 
 

@@ -15,7 +15,6 @@ removed at a time (the machinery: :mod:`ailc.commands.explain.reflights`; the re
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import os
 import sys
@@ -28,9 +27,10 @@ from ailc.commands.explain.reflights import Explanation
 from ailc.commands.explain.reflights import explain as find_cause
 from ailc.commands.explain.report import explain_json, headline, write_explain_report
 from ailc.commands.inputs import Out, check_workers, output_folder
-from ailc.commands.result import CommandResult, speaking, write_folder
+from ailc.commands.result import CommandResult, into_folder
 from ailc.core.errors import AILCError
 from ailc.core.findings import Finding
+from ailc.core.progress import showing
 from ailc.flying.results import CampaignResult, require_pandas
 from ailc.flying.store import hold_folder, load_run_scenario
 from ailc.judging.verdicts import diagnose
@@ -96,7 +96,7 @@ class ExplainResult(CommandResult):
         columns = ["experiment", "removes", "broad", "words", "saves"]
         return require_pandas().DataFrame(rows, columns=columns).set_index("experiment")
 
-    def _write(self, staging: Path) -> None:
+    def _write(self, staging: Path, folder: Path) -> None:
         write_explain_report(self.explanation, staging, self.run, self.scenario)
 
     def _marker(self) -> dict:
@@ -161,7 +161,7 @@ def explain(
     default = f"runs/explain_{Path(where).resolve().name if where is not None else scenario.name}"
     folder = output_folder(out, default)
 
-    def work(staging: Path | None) -> ExplainResult:
+    def work() -> ExplainResult:
         with make_runner(workers, useful=USEFUL_WORKERS, dask=dask) as runner:
             found = find_cause(
                 scenario,
@@ -171,14 +171,10 @@ def explain(
                 k=trial,
                 progress=_said if progress else None,
             )
-        result = ExplainResult(explanation=found, run=where, scenario=scenario.name)
-        if staging is not None:
-            result._write(staging)
-        return result
+        return ExplainResult(explanation=found, run=where, scenario=scenario.name)
 
-    with speaking(progress):
+    with showing(progress):
         if folder is None:
-            return work(None)
+            return work()
         marker = {"run": str(Path(where).resolve())} if where is not None else {}
-        result = write_folder(folder, "explain", work, marker=marker, again=again)
-        return dataclasses.replace(result, folder=folder)
+        return into_folder(folder, "explain", work, marker=marker, again=again)

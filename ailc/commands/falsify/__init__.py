@@ -51,10 +51,11 @@ from ailc.commands.falsify.search import (
 )
 from ailc.commands.falsify.spec import FalsifySpec, load_falsification
 from ailc.commands.inputs import Out, check_trials, check_workers, output_folder
-from ailc.commands.result import CommandResult, interrupt_message, speaking, write_folder
+from ailc.commands.result import CommandResult, interrupt_message, write_folder
 from ailc.commands.run import RunResult, open_run
 from ailc.core.catalog import find_falsification
 from ailc.core.errors import AILCError
+from ailc.core.progress import showing
 from ailc.flying.results import finite_json, require_pandas
 from ailc.flying.store import hold_folder
 from ailc.reports.run import judge_run
@@ -206,19 +207,7 @@ class FalsifyResult(CommandResult):
         """The report's figures: robustness against evaluations, the failure boundary."""
         return [f.draw() for f in falsify_figures(self.search)]
 
-    def save(self, folder: str | Path) -> FalsifyResult:
-        """Write the folder ``ailc falsify`` writes into ``folder`` (new, empty, or a previous
-        falsification folder, replaced as a whole); the result with :attr:`folder` set."""
-        folder = Path(folder)
-        write_folder(
-            folder, self.kind, lambda staging: self._write_as(staging, folder), marker=self._marker()
-        )
-        return dataclasses.replace(self, folder=folder)
-
-    def _write(self, staging: Path) -> None:
-        self._write_as(staging, staging)
-
-    def _write_as(self, staging: Path, folder: Path) -> None:
+    def _write(self, staging: Path, folder: Path) -> None:
         """The folder's files into ``staging``, named as the folder ``folder`` they become."""
         start_falsification(self.spec, staging, self.text, self.options)
         write_cases(self.search, staging)
@@ -229,7 +218,9 @@ class FalsifyResult(CommandResult):
             base_dir = str(self.spec.base.base_dir) if self.spec.base.base_dir else None
             raw = yaml.safe_load(case_text(self.spec, w["x"]))
             scenario = scenario_of(raw, str(case_path(folder, w["eval"])), base_dir)
-            dataclasses.replace(self.worst_run, scenario=scenario, text=None)._write(staging / "worst")
+            dataclasses.replace(self.worst_run, scenario=scenario, text=None)._write(
+                staging / "worst", folder / "worst"
+            )
             requirements = self.worst_requirements
         write_falsify_report(self.search, staging, str(folder), requirements)
 
@@ -270,7 +261,7 @@ def falsify(
     ``runs/falsify_<name>``), each evaluation recorded as it finishes; ``resume``: continue the
     folder ``resume``. ``progress``: say what is being done on stderr."""
     check_workers(workers)
-    with speaking(progress):
+    with showing(progress):
         if resume is not None:
             if any(v is not None for v in (file, out, trials, budget, compare)):
                 raise AILCError(

@@ -25,9 +25,10 @@ from ailc.commands.identify.fit import (
     yaml_text,
 )
 from ailc.commands.inputs import Out, _Auto, target_of
-from ailc.commands.result import CommandResult, speaking
+from ailc.commands.result import CommandResult
 from ailc.core.errors import AILCError
 from ailc.core.fileio import check_can_write, write_text
+from ailc.core.progress import showing
 from ailc.flying.results import require_pandas
 from ailc.plants.facts import PARAM_NAMES
 from ailc.scenario.file import Scenario
@@ -107,7 +108,7 @@ def identify(
     for option, value in (("--duration", duration), ("--amplitude", amplitude)):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise AILCError(f"{option}: a number, got {value!r}")
-    with speaking(progress):
+    with showing(progress):
         check_excitation(float(duration), float(amplitude))  # every argument before the work
         path = None if out is None else _out_file(out)
         t = target_of(target)

@@ -16,7 +16,6 @@ A margins folder holds ``run.json`` (what it is), ``margins.json`` (every number
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import os
 import sys
@@ -34,9 +33,10 @@ from ailc.commands.margins.search import (
     default_trials,
     run_margins,
 )
-from ailc.commands.result import CommandResult, speaking, write_folder
+from ailc.commands.result import CommandResult, into_folder
 from ailc.core import cmdargs
 from ailc.core.errors import AILCError
+from ailc.core.progress import showing
 from ailc.core.registry import plant_simulators
 from ailc.core.schema import LIMITS
 from ailc.core.version import provenance
@@ -112,7 +112,7 @@ class MarginsResult(CommandResult):
     def _simulators(self) -> tuple[str, ...]:
         return plant_simulators([self.scenario.plant_type])
 
-    def _write(self, staging: Path) -> None:
+    def _write(self, staging: Path, folder: Path) -> None:
         _report().write_margins_report(
             list(self.results), staging, self.source, list(self.skipped), simulators=self._simulators()
         )
@@ -200,7 +200,7 @@ def margins(
     margins; the searches on ``workers`` processes (default: the cores) or on the Dask cluster
     ``dask``. In memory (``out`` None) or into the folder ``out`` (:data:`ailc.AUTO`:
     ``runs/margins_<name>``). ``progress``: say what is being done on stderr."""
-    with speaking(progress):
+    with showing(progress):
         count = count_of(trials)  # every argument before the work
         settings = settings_of(error_ratio)
         check_workers(workers)
@@ -214,14 +214,14 @@ def margins(
         if folder is None:
             return _measure(s, scenarios, ks, settings, workers, dask, progress)
 
-        def work(staging: Path) -> MarginsResult:
-            result = _measure(s, scenarios, ks, settings, workers, dask, progress)
-            result._write(staging)
-            return result
-
         again = f"ailc margins {scenario if isinstance(scenario, (str, Path)) else s.source or s.name}"
-        done = write_folder(folder, "margins", work, scenario=s, again=again)
-        return dataclasses.replace(done, folder=folder)
+        return into_folder(
+            folder,
+            "margins",
+            lambda: _measure(s, scenarios, ks, settings, workers, dask, progress),
+            scenario=s,
+            again=again,
+        )
 
 
 def _measure(

@@ -26,11 +26,11 @@ from typing import Any
 
 from ailc.commands.explain.reflights import StartStates, explain_run
 from ailc.commands.inputs import Out, check_trials, output_folder, scenario_and_text, with_trials
-from ailc.commands.result import CommandResult, interrupt_message, speaking, write_folder
+from ailc.commands.result import CommandResult, interrupt_message, write_folder
 from ailc.core.errors import AILCError
 from ailc.core.fileio import read_npz
 from ailc.core.findings import Diagnosis, Finding
-from ailc.core.progress import Progress
+from ailc.core.progress import Progress, showing
 from ailc.flying.assembly import preflight
 from ailc.flying.campaign import run_campaign
 from ailc.flying.results import CampaignResult, Trace, trial_columns
@@ -95,7 +95,7 @@ class RunResult(CommandResult):
         """The run report's figures (the paper's figures 2-9 and the plant's own)."""
         return [f.draw() for f in run_figures(self.campaign)]
 
-    def _write(self, staging: Path) -> None:
+    def _write(self, staging: Path, folder: Path) -> None:
         prepare(staging, self.scenario, self.text)
         write_campaign(staging, self.scenario, self.campaign)
         write_run_report(staging, self.campaign, self.scenario, self.diagnosis)
@@ -127,7 +127,7 @@ def run(
     search). ``progress``: say what is being done on stderr."""
     if isinstance(explain_budget, bool) or not isinstance(explain_budget, int) or explain_budget < 0:
         raise AILCError(f"--explain-budget: a number of trials >= 0, got {explain_budget}")
-    with speaking(progress):
+    with showing(progress):
         if resume is not None:
             if scenario is not None or out is not None:
                 raise AILCError("ailc run --resume DIR takes no scenario and no --out: the folder holds both")

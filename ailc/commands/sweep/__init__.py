@@ -49,13 +49,13 @@ from ailc.batch.sweep import (
     write_results,
 )
 from ailc.commands.inputs import Out, check_trials, check_workers, output_folder
-from ailc.commands.result import CommandResult, interrupt_message, speaking, write_folder
+from ailc.commands.result import CommandResult, interrupt_message, write_folder
 from ailc.commands.run import RunResult, open_run
 from ailc.commands.sweep.report import sweep_figures, write_sweep_report
 from ailc.commands.sweep.sensitivity import sobol_indices
 from ailc.core.catalog import find_sweep
 from ailc.core.errors import AILCError
-from ailc.core.progress import Count, phase
+from ailc.core.progress import Count, phase, showing
 from ailc.flying.results import require_pandas
 from ailc.flying.store import hold_folder
 from ailc.reports.run import write_run_report
@@ -147,7 +147,7 @@ class SweepResult(CommandResult):
         folder = Path(folder)
         runs = self.runs  # (read before the folder is replaced: it may be the one they are in)
         write_folder(
-            folder, self.kind, lambda staging: self._write_as(staging, folder, runs), marker=self._marker()
+            folder, self.kind, lambda staging: self._write_with(staging, folder, runs), marker=self._marker()
         )
         moved = {
             c: dataclasses.replace(r, scenario=self._scenario(c, folder), folder=folder / "runs" / c)
@@ -155,10 +155,10 @@ class SweepResult(CommandResult):
         }
         return dataclasses.replace(self, folder=folder, kept_runs=moved)
 
-    def _write(self, staging: Path) -> None:
-        self._write_as(staging, staging, self.runs)
+    def _write(self, staging: Path, folder: Path) -> None:
+        self._write_with(staging, folder, self.runs)
 
-    def _write_as(self, staging: Path, folder: Path, runs: dict[str, RunResult]) -> None:
+    def _write_with(self, staging: Path, folder: Path, runs: dict[str, RunResult]) -> None:
         """The folder's files into ``staging``, as the sweep folder ``folder`` holds them (its
         cases' scenario files named there)."""
         write_plan(staging, self.spec, self.spec.text, self.trials, list(self.cases))
@@ -203,7 +203,7 @@ def sweep(
     finishes; ``resume``: continue the sweep folder ``resume``. ``progress``: say what is being
     done on stderr."""
     check_workers(workers)
-    with speaking(progress):
+    with showing(progress):
         if resume is not None:
             if sweep_file or out is not None or trials is not None:
                 raise AILCError(

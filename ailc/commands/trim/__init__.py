@@ -16,7 +16,6 @@ class's ``trim_condition`` (:attr:`ailc.plants.base.Plant.trims`) does the work 
 
 from __future__ import annotations
 
-import dataclasses
 import sys
 import time
 from dataclasses import dataclass
@@ -25,7 +24,7 @@ from typing import Any, Callable, ClassVar, Sequence, TypeVar
 
 from ailc.batch.runner import make_runner
 from ailc.commands.inputs import Out, check_workers, list_text, output_folder, resolve_target
-from ailc.commands.result import CommandResult, speaking, write_folder
+from ailc.commands.result import CommandResult, into_folder
 from ailc.commands.trim.maps import Grid, MapTarget, grid_from_options, grid_options, run_grid
 from ailc.commands.trim.report import (
     TRIM_COLUMNS,
@@ -36,7 +35,7 @@ from ailc.commands.trim.report import (
     write_trim_map,
 )
 from ailc.core.errors import AILCError
-from ailc.core.progress import phase
+from ailc.core.progress import phase, showing
 from ailc.core.registry import plant_class
 from ailc.flying.results import require_pandas
 from ailc.plants.facts import TrimResult as TrimPoint
@@ -125,7 +124,7 @@ class TrimResult(MapResult):
         """The heat maps of alpha, elevator and throttle at trim over the grid."""
         return [f.draw() for f in trim_figures(self.target, self.grid, list(self.points))]
 
-    def _write(self, staging: Path) -> None:
+    def _write(self, staging: Path, folder: Path) -> None:
         write_trim_map(staging, self.target, self.grid, list(self.points), self.engine)
 
 
@@ -173,7 +172,7 @@ def map_profile(
     the profile over the grid, one job per point, as ``result`` (built from the fields of
     :class:`MapResult`), in memory or into the folder ``out`` (:data:`ailc.AUTO`:
     ``runs/<kind>_<profile name>``)."""
-    with speaking(progress):
+    with showing(progress):
         check_workers(workers)
         options = grid_options(list_text(speeds), list_text(altitudes))  # every argument before the work
         plant_type, cfg = map_target(str(profile))
@@ -205,16 +204,9 @@ def map_profile(
 
         if folder is None:
             return fly()
-
-        def work(staging: Path) -> M:
-            done = fly()
-            done._write(staging)
-            return done
-
-        done = write_folder(
-            folder, kind, work, marker={"profile": target.label}, again=f"ailc {kind} {profile}"
+        return into_folder(
+            folder, kind, fly, marker={"profile": target.label}, again=f"ailc {kind} {profile}"
         )
-        return dataclasses.replace(done, folder=folder)
 
 
 def trim(
