@@ -542,13 +542,16 @@ def twin_verdict(agreement: dict) -> Finding:
 
 @rule(
     "repetition",
-    "disturbances repeated every trial: no when a trial diverged, yes when the campaign "
-    "learned them (last max|z1| <= 20% of trial 1's), else partly; drawn anew every trial: n/a with fewer "
+    "disturbances repeated every trial: n/a with fewer than 2 trials run (nothing to compare "
+    "trial 1 with), no when a trial diverged, yes when the campaign learned them "
+    "(last max|z1| <= 20% of trial 1's), else partly; drawn anew every trial: n/a with fewer "
     "than 5 complete trials, no when a trial diverged, partly when the rms z1 over the last 20% of the "
     "trials is below trial 1's and settled (within 10%) or still falling, else no",
 )
 def _repetition(n: dict) -> str:
     if not n["varied_per_trial"]:
+        if n["trials_run"] < 2:
+            return "n/a"
         if n["diverged_trial"] is not None:
             return "no"
         return "yes" if le(n.get("z1_ratio"), THRESHOLDS["learns"]) else "partly"
@@ -593,6 +596,9 @@ def _repetition_words(num: dict, parts: str, v: str) -> str:
         head = (
             f"The disturbances on ({parts}) repeat identically every trial, so what they cause is repetitive"
         )
+        if v == "n/a":
+            return head + f"; with {num['trials_run']} trial run there is no later trial to tell "
+            "whether the campaign learned it."
         if v == "no":
             return head + f"; yet trial {div} diverged: the campaign did not learn it."
         r = num["z1_ratio"]

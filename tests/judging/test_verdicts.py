@@ -41,3 +41,25 @@ def test_twin_quality_words_follow_the_stated_rule():
     assert twin_quality(0.2).startswith("a rough stand-in")
     assert twin_quality(0.62).startswith("not a stand-in: its gamma is off by 62%")
     assert "unknown" in twin_quality(None)
+
+
+def test_one_trial_tells_nothing_of_repetition_as_of_learning():
+    from types import SimpleNamespace
+
+    from ailc.judging.verdicts import check_learning, check_repetition
+
+    facts = SimpleNamespace(disturbances=(("gust", ""),), varied=False)
+    one = _rows([0.1])
+    rep, learn = check_repetition(one, facts), check_learning(one)
+    assert (rep.verdict, learn.verdict) == ("n/a", "n/a"), rep.text
+    assert "partly" not in rep.text and "100%" not in rep.text
+    one[0]["diverged"] = 1  # trial 1 diverged alone: still nothing to compare it with
+    assert check_repetition(one, facts).verdict == "n/a"
+    # two trials: judged again (trial 2 at 10% of trial 1's: learned; at 60%: partly)
+    two = _rows([0.1, 0.1])
+    two[1]["max_abs_z1"] = 0.01
+    assert check_repetition(two, facts).verdict == "yes"
+    two[1]["max_abs_z1"] = 0.06
+    assert check_repetition(two, facts).verdict == "partly"
+    two[1]["diverged"] = 1
+    assert check_repetition(two, facts).verdict == "no"
