@@ -50,8 +50,10 @@ __all__ = [
     "check_reference",
     "check_repetition",
     "check_u_smooth",
+    "twin_band_words",
     "twin_quality",
     "twin_verdict",
+    "within_twin_band",
 ]
 
 
@@ -493,10 +495,29 @@ def twin_quality(relative_gamma_error: float | None) -> str:
 def _twin_learning(n: dict) -> str:
     if n["different_verdict"]:
         return "no"
-    band = THRESHOLDS["twin_ratio"]
     ratios = [n.get("last_rms_z1_jsbsim_over_twin"), n.get("last_max_abs_z1_jsbsim_over_twin")]
-    inside = all(r is not None and 1.0 / band <= r <= band for r in ratios)
-    return "yes" if inside else "partly"
+    return "yes" if all(within_twin_band(r) for r in ratios) else "partly"
+
+
+def within_twin_band(ratio: float | None) -> bool:
+    """Whether an aircraft / twin ratio is within :data:`THRESHOLDS` ``twin_ratio`` (a factor, 2) of 1
+    either way: 1/2 <= ratio <= 2 (None or NaN: not within)."""
+    band = THRESHOLDS["twin_ratio"]
+    return ratio is not None and 1.0 / band <= ratio <= band
+
+
+def twin_band_words(rms_ratio: float | None, z1_ratio: float | None) -> str:
+    """The last-trial ratios aircraft / twin in words, by :func:`within_twin_band` (the rule of
+    ``twin_learning``): "alike" only when both are within the factor; else each that is not, beyond
+    it or unknown (None, NaN), and "not alike"."""
+    band = THRESHOLDS["twin_ratio"]
+    pairs = (("rms z1", rms_ratio), ("max|z1|", z1_ratio))
+    off = [
+        f"{name} {'unknown' if r is None or math.isnan(r) else f'beyond a factor {band:g}'}"
+        for name, r in pairs
+        if not within_twin_band(r)
+    ]
+    return f"within a factor {band:g}: alike" if not off else ", ".join(off) + ": not alike"
 
 
 def twin_verdict(agreement: dict) -> Finding:
@@ -518,8 +539,9 @@ def twin_verdict(agreement: dict) -> Finding:
 
     tail = (
         f"; last-trial rms z1 aircraft / twin {ratio('last_rms_z1_jsbsim_over_twin')}, max|z1| "
-        f"{ratio('last_max_abs_z1_jsbsim_over_twin')} (within a factor {THRESHOLDS['twin_ratio']:g}: "
-        "alike)"
+        f"{ratio('last_max_abs_z1_jsbsim_over_twin')} ("
+        + twin_band_words(num["last_rms_z1_jsbsim_over_twin"], num["last_max_abs_z1_jsbsim_over_twin"])
+        + ")"
     )
     return _twin_learning.judge(
         num,

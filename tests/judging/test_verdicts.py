@@ -63,3 +63,19 @@ def test_one_trial_tells_nothing_of_repetition_as_of_learning():
     assert check_repetition(two, facts).verdict == "partly"
     two[1]["diverged"] = 1
     assert check_repetition(two, facts).verdict == "no"
+
+
+def test_the_twin_is_called_alike_only_within_the_factor():
+    from ailc.judging.verdicts import twin_band_words, twin_verdict
+
+    far = {"same_verdict": ["a"], "different_verdict": []}
+    f = twin_verdict(far | {"last_rms_z1_jsbsim_over_twin": 3.87, "last_max_abs_z1_jsbsim_over_twin": 2.39})
+    assert f.verdict == "partly" and "alike)" not in f.text.replace("not alike)", "")
+    assert "rms z1 beyond a factor 2, max|z1| beyond a factor 2: not alike" in f.text
+    near = twin_verdict(far | {"last_rms_z1_jsbsim_over_twin": 1.2, "last_max_abs_z1_jsbsim_over_twin": 1.1})
+    assert near.verdict == "yes" and "(within a factor 2: alike)" in near.text
+    # one ratio out, either way (0.4 < 1/2), or unknown: not alike, naming it
+    assert twin_band_words(1.2, 0.4) == "max|z1| beyond a factor 2: not alike"
+    assert twin_band_words(2.0, 0.5) == "within a factor 2: alike"  # (the band's ends are inside)
+    assert twin_band_words(None, 1.0) == "rms z1 unknown: not alike"
+    assert twin_band_words(float("nan"), 2.01) == "rms z1 unknown, max|z1| beyond a factor 2: not alike"
