@@ -51,6 +51,7 @@ from ailc.core.fileio import (
     write_npz,
     write_text,
 )
+from ailc.core.version import host
 from ailc.flying.results import Trace, read_rows, read_trace, trace_path, write_trace
 from ailc.scenario.file import load_scenario
 
@@ -82,8 +83,9 @@ _TRACE_FILE = re.compile(r"trial_(\d{4,})\.npz")
 
 def write_marker(folder: Path, kind: str, **fields) -> None:
     """Mark ``folder`` as a folder of this tool of ``kind`` ("run", "compare", "baselines",
-    "margins", "sweep")."""
-    write_json(Path(folder) / RUN_MARKER, {"tool": "ailc", "kind": kind, **fields})
+    "margins", "sweep"), and the host it is made on (:func:`~ailc.core.version.host`: what decides
+    its results' last bits; :mod:`ailc.flying.sameness` reads it)."""
+    write_json(Path(folder) / RUN_MARKER, {"tool": "ailc", "kind": kind, "host": host(), **fields})
 
 
 def write_run_marker(run_dir: Path, scenario, trials: int | None = None) -> None:

@@ -16,9 +16,10 @@ from conftest import assert_findings_follow_their_rules
 
 import ailc
 from ailc.cli import main
-from ailc.commands.explain.reflights import cost, within
+from ailc.commands.explain.reflights import FROM_START, FROM_STATE, cost, within
 from ailc.core.errors import AILCError
 from ailc.core.findings import Experiment
+from ailc.scenario.file import parse_scenario
 
 HELD = "1/Delta_k held at trial k-1's"
 
@@ -77,9 +78,20 @@ def test_within_flies_the_narrow_suspects_first_then_the_cheapest_broad():
         Experiment("b", "", broad=True),
         Experiment("d", "", broad=True, from_start=True),
     )
-    assert cost(dear, 12, "diverged") == 12 and cost(cheap, 12, "missed the learning bar") == 2
+    deleted = Experiment("n", "", drop=("disturbances.gust",), from_start=True)
+    # (either failure: the saves-it rule reads the recorded trial 1, so trial 1 is not flown again)
+    assert cost(dear, 12, "diverged") == 12 and cost(cheap, 12, "missed the learning bar") == 1
     assert within([dear, cheap, narrow], 12, "diverged", 3) == ([None, narrow, cheap], [dear])
     assert within([dear, narrow], 12, "diverged", None) == ([None, narrow, dear], [])
+    # a deletion flown from the start: after the narrow ones from the learned state, before the broad
+    assert within([dear, cheap, deleted, narrow], 4, "diverged", None)[0] == [
+        None,
+        narrow,
+        deleted,
+        cheap,
+        dear,
+    ]
+    assert within([cheap, deleted, narrow], 4, "diverged", 3) == ([None, narrow, cheap], [deleted])
 
 
 def test_a_run_that_did_not_fail_has_nothing_to_explain(small, tmp_path):
@@ -135,3 +147,36 @@ def test_explain_bad_input_is_the_commands_one_line_error(paper_run, tmp_path, c
     with pytest.raises(AILCError, match="the campaign has not finished .* ailc run --resume"):
         ailc.explain(unfinished, out=tmp_path / "u")
     assert not (tmp_path / "t0").exists() and not (tmp_path / "u").exists()
+
+
+# --- the one rule of a cause, on failures whose cause is known ------------------------------------
+
+OFF = "disturbances off"
+
+
+def _one_cause(tiny):
+    """tiny with a per-trial initial gamma error of up to 0.05 rad: trial 6 starts 0.0499 rad off, so
+    its max|z1| is 10% of trial 1's where the bar asks 5%; deleted, the campaign learns to 2.9%. No
+    other removal takes the offset away (the reference halved, c1-c3 halved, ailc init's design all
+    start 0.05 rad off): exactly one cause."""
+    tiny["disturbances"] = {"initial_error": {"gamma_rad": 0.05, "seed": 3, "per_trial": "vary"}}
+    return tiny
+
+
+def test_a_failure_with_exactly_one_cause_is_named_by_both_its_experiments(tiny, no_figures):
+    r = ailc.run(parse_scenario(_one_cause(tiny), "<one cause>", None))
+    e = ailc.explain(r, workers=1)
+    f = e.finding
+    assert e.trial == 6 and e.explanation.failed == "missed the learning bar"
+    assert f.verdict == "yes" and f.numbers["saved_by"] == [OFF] and f.numbers["saved_by_broad"] == [], f.text
+    assert f.numbers["reproduced"] and "bit for bit" in f.numbers["compared"]
+    off = [o for o in e.explanation.outcomes if o.name == OFF]
+    assert [o.flown for o in off] == [FROM_STATE, FROM_START] and all(o.saves for o in off)
+    first = r.campaign.rows[0]["max_abs_z1"]
+    assert off[1].row["trial"] == 6 and off[1].row["max_abs_z1"] <= 0.05 * first  # (the absolute bar)
+    assert f"the bar: <= 0.05 x trial 1's {first:.3g}" in off[1].words and "saves it" in off[1].words
+    # every other removal leaves trial 6 as far off as the offset, and says so
+    others = [o for o in e.explanation.outcomes[1:] if o.saves is not None and o.name != OFF]
+    assert others and all(not o.saves and o.words.endswith("not a cause") for o in others)
+    assert "Flown from the start (trials 1..6 with the change" in f.text
+    assert "its cause is the scenario's initial error (removed by: disturbances off)" in f.text

@@ -232,7 +232,9 @@ def test_a_map_result_writes_the_commands_folder_and_reads_as_it(kind, tmp_path)
         {"envelope.json"} if kind == "envelope" else set()
     )
     assert {p.name for p in saved.folder.iterdir()} == names
-    assert json.loads((saved.folder / "run.json").read_text()) == {
+    marker = json.loads((saved.folder / "run.json").read_text())
+    assert marker.pop("host")["machine"]  # (what decides the bits: ailc.core.version.host)
+    assert marker == {
         "tool": "ailc",
         "kind": kind,
         "profile": "737",

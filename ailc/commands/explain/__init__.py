@@ -31,8 +31,10 @@ from ailc.commands.result import CommandResult, into_folder
 from ailc.core.errors import AILCError
 from ailc.core.findings import Finding
 from ailc.core.progress import showing
+from ailc.core.version import host
 from ailc.flying.results import CampaignResult, require_pandas
-from ailc.flying.store import hold_folder, load_run_scenario
+from ailc.flying.sameness import sameness
+from ailc.flying.store import hold_folder, load_run_scenario, read_marker
 from ailc.judging.verdicts import diagnose
 from ailc.scenario.file import Scenario
 
@@ -103,6 +105,19 @@ class ExplainResult(CommandResult):
         return {"run": str(Path(self.run).resolve())} if self.run is not None else {}
 
 
+def _flown_on(folder: Path | None) -> dict | None:
+    """The host record of the run folder ``folder`` (its run.json's ``host``: what decides its last
+    bits); this host's for a campaign flown here in memory (None); None when the folder has none."""
+    if folder is None:
+        return host()
+    try:
+        marker = read_marker(folder)
+    except AILCError:
+        return None
+    found = marker.get("host") if marker else None
+    return found if isinstance(found, dict) else None
+
+
 def _read(run_dir: Path) -> tuple[Scenario, CampaignResult]:
     """The scenario and the result of the finished run folder ``run_dir``, read holding its lock."""
     lock = hold_folder(run_dir, "run")
@@ -138,8 +153,11 @@ def explain(
     :class:`~ailc.commands.run.RunResult`: its campaign, in memory, whether or not it has a
     folder): the diverged trial, else the last when the run missed its learning bar (``trial``:
     that trial instead), flown again from its learned start state once as it was and once with
-    each suspect removed, every re-flight a job on ``workers`` local processes (default: the
-    cores) or on Dask (``dask``). In memory (``out`` None), or into the folder ``out``
+    each suspect removed (a deletion from the scenario flown from the start too), every
+    re-flight a job on ``workers`` local processes (default: the cores) or on Dask (``dask``).
+    The re-flight as it was is compared with the recorded trial as
+    :func:`ailc.flying.sameness.sameness` says for the host the run folder records (bit for bit
+    on the same host and versions). In memory (``out`` None), or into the folder ``out``
     (:data:`ailc.AUTO`: ``runs/explain_<run folder name>``, ``runs/explain_<scenario name>`` for a
     campaign in memory) with explain.json and explain.md; the run folder is left as it was.
     ``progress``: say each re-flight on stderr."""
@@ -151,11 +169,13 @@ def explain(
         run_dir = Path(run)
         scenario, campaign = _read(run_dir)
         where, again = str(run_dir), f"ailc explain {run}"
+        flown_on = _flown_on(run_dir)
     elif hasattr(run, "campaign") and hasattr(run, "scenario"):
         scenario, campaign = run.scenario, run.campaign
         run_folder = getattr(run, "folder", None)
         where = None if run_folder is None else str(run_folder)
         again = "" if run_folder is None else f"ailc explain {run_folder}"
+        flown_on = _flown_on(None if run_folder is None else Path(run_folder))
     else:
         raise AILCError(f"ailc explain: a run folder or a RunResult, got {type(run).__name__}")
     default = f"runs/explain_{Path(where).resolve().name if where is not None else scenario.name}"
@@ -170,6 +190,7 @@ def explain(
                 runner,
                 k=trial,
                 progress=_said if progress else None,
+                how=sameness(flown_on),
             )
         return ExplainResult(explanation=found, run=where, scenario=scenario.name)
 

@@ -22,29 +22,43 @@ for this plant (the AILC); the reduced twin in place of the aircraft (a plant wi
 ``has_twin`` capability: the paper's model with the plant's linearisation at trim), when the
 twin within the limits saves the trial too.
 
-A removal *saves* the trial when the re-flight runs to its end (a diverged trial) or meets the
-ratio parts of the learning bar (trial k against trial 1, both flown with the removal). The cause
-named (:data:`CAUSE`) is the one narrow suspect whose removal saves the trial; when no narrow one
-does, the one broad change that does; "undetermined" when none, or several of the same rank, do.
-Every re-flight is a job on the one runner (:mod:`ailc.batch.runner`).
+Each narrow suspect that is a deletion from the scenario (the disturbances, the sensor and
+actuator models) is also flown as the user would delete it: from the start, trials 1..k with it
+deleted from the scenario (a learned state does not carry over to it). The outcomes say which
+experiment was flown ("from trial k's learned start state" or "from the start").
+
+A removal *saves* the trial (:func:`judge_removal`, the one rule) when, removed, the failing trial
+no longer fails in the quantities its verdict reads: a diverged trial runs to its end; a trial
+that missed the learning bar meets its ratio parts in absolute terms: its max|z1| and rms z1 at
+most the bar's ratios times those of the *recorded* campaign's trial 1 (not the experiment's own
+trial 1: a removal that makes trial 1 worse does not save trial k). The comparison is stated with
+each outcome. The cause named (:data:`CAUSE`) is the one narrow suspect whose removal (either
+experiment) saves the trial; when no narrow one does, the one broad change that does;
+"undetermined" when none, or several of the same rank, do. The re-flight as it was reproduces the
+recorded trial by :mod:`ailc.flying.sameness` (bit for bit on the host and versions that flew it,
+else at its stated tolerance). Every re-flight is a job on the one runner
+(:mod:`ailc.batch.runner`).
 """
 
 from __future__ import annotations
 
-import math
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ailc.batch.runner import InlineRunner
-from ailc.commands.init.starter import controller_block, design
+from ailc.commands.init.starter import controller_block, starter_design
+from ailc.commands.inputs import Target
 from ailc.core.errors import AILCError
 from ailc.core.findings import Diagnosis, Experiment, Finding, LearningBar, rule
 from ailc.core.registry import controller_class, plant_class
+from ailc.core.version import host
 from ailc.flying.assembly import build_controller, build_plant
 from ailc.flying.campaign import run_campaign
 from ailc.flying.results import CampaignResult
+from ailc.flying.sameness import REL_TOL, Sameness, compare_rows, sameness
 from ailc.flying.store import Resumed
 from ailc.judging.verdicts import diagnose
 from ailc.plants.wrappers import InputMeter
@@ -53,6 +67,8 @@ from ailc.scenario.twin import twin_scenario
 
 __all__ = [
     "CAUSE",
+    "FROM_START",
+    "FROM_STATE",
     "Explanation",
     "Outcome",
     "Reflight",
@@ -60,7 +76,10 @@ __all__ = [
     "experiments",
     "explain",
     "failing_trial",
+    "judge_removal",
+    "Judged",
     "start_state",
+    "starter_controller",
     "within",
 ]
 
@@ -71,6 +90,8 @@ TWIN_CLIPPED = "the reduced twin within the aircraft's elevator limits"
 LIMITS = "elevator limit widened"
 #: the controller ``ailc init`` designs (the starter's design is flown in place of this kind's)
 STARTER_KIND = "ailc"
+#: the words of the two kinds of experiment (an Outcome's ``flown``)
+FROM_STATE, FROM_START = "from the learned state", "from the start"
 #: the columns by which a re-flight reproduces the recorded trial
 SAME_COLUMNS = ("samples", "diverged", "stop_time", "max_abs_z1", "rms_z1", "max_abs_u")
 
@@ -126,7 +147,10 @@ def _disturbances(s: Scenario) -> list[Experiment]:
 def experiments(s: Scenario, k: int) -> list[Experiment]:
     """The suspects of trial k of scenario ``s`` (module docstring), those that cannot be flown with
     their reason."""
-    out = [*_disturbances(s), *controller_class(s.controller_type).experiments(s.controller, k)]
+    world = _disturbances(s)
+    # the deletions a user would make: the same keys dropped from the scenario, flown from trial 1
+    deleted = [dataclasses.replace(e, from_start=True) for e in world if e.drop and not e.why_not]
+    out = [*world, *deleted, *controller_class(s.controller_type).experiments(s.controller, k)]
     twin_pair = plant_class(s.plant_type).has_twin
     out.append(
         Experiment(
@@ -177,18 +201,17 @@ def experiments(s: Scenario, k: int) -> list[Experiment]:
 
 def cost(e: Experiment | None, k: int, failed: str) -> int:
     """The trials flown again for experiment ``e`` (None: trial k as it was) on trial k that
-    ``failed``: trial k, and trial 1 too for a missed learning bar; trials 1..k for one flown from
-    the start."""
-    if e is not None and e.from_start:
-        return k
-    return 1 if failed == "diverged" else 2
+    ``failed`` (either way: the saves-it rule reads the recorded trial 1, :func:`judge_removal`):
+    trial k; trials 1..k for one flown from the start."""
+    return k if e is not None and e.from_start else 1
 
 
 def within(suspects: list[Experiment], k: int, failed: str, budget: int | None) -> tuple[list, list]:
     """(the experiments to fly, those beyond ``budget`` trials flown again): trial k as it was first,
-    then the narrow suspects, then the broad ones cheapest first, while they fit (None: all)."""
+    then the narrow suspects, then the broad ones, each rank cheapest first (a deletion flown from
+    the start after those from the learned state), while they fit (None: all)."""
     flyable = [e for e in suspects if not e.why_not]
-    order = [None] + sorted(flyable, key=lambda e: (e.broad, cost(e, k, failed) if e.broad else 0))
+    order = [None] + sorted(flyable, key=lambda e: (e.broad, cost(e, k, failed)))
     if budget is None:
         return order, []
     todo: list[Experiment | None] = []
@@ -218,17 +241,6 @@ def failing_trial(rows: list[dict], diagnosis: Diagnosis, bar: LearningBar | Non
     return int(rows[-1]["trial"]), "missed the learning bar"
 
 
-def _ratios(row: dict, first: dict) -> dict:
-    return {"z1_ratio": row["max_abs_z1"] / first["max_abs_z1"], "rms_ratio": row["rms_z1"] / first["rms_z1"]}
-
-
-def _meets(bar: LearningBar, numbers: dict) -> bool:
-    return all(
-        limit is None or numbers[key] <= limit
-        for key, limit in (("z1_ratio", bar.z1_ratio), ("rms_ratio", bar.rms_ratio))
-    )
-
-
 def _asked(rows: list[dict], k: int, bar: LearningBar | None) -> tuple[int | None, str]:
     """(k, what failed) of an asked-for trial k; (None, why) when it did not fail."""
     row, first = rows[k - 1], rows[0]
@@ -236,13 +248,14 @@ def _asked(rows: list[dict], k: int, bar: LearningBar | None) -> tuple[int | Non
         return k, "diverged"
     if k == 1:
         return None, "trial 1 ran to its end (the learning bar compares the later trials with it)"
+    missed = "missed the learning bar"
     if (
         bar is not None
         and first["max_abs_z1"] > 0
         and first["rms_z1"] > 0
-        and not _meets(bar, _ratios(row, first))
+        and not judge_removal(missed, k, (row,), row, first, bar).saves
     ):
-        return k, "missed the learning bar"
+        return k, missed
     return None, f"trial {k} ran to its end and meets the ratios of the learning bar"
 
 
@@ -268,7 +281,7 @@ def _experiment_scenario(s: Scenario, e: Experiment) -> tuple[Scenario, tuple[fl
     """The scenario of experiment ``e``, and the u range to clip the twin's u to (None: none)."""
     overrides = dict(e.overrides)
     if overrides.get("controller") == "starter":
-        overrides["controller"] = _starter_controller(s)
+        overrides["controller"] = starter_controller(s)
     t = s.with_overrides(overrides, drop=e.drop) if (overrides or e.drop) else s
     if not e.twin:
         return t, None
@@ -283,20 +296,35 @@ def _experiment_scenario(s: Scenario, e: Experiment) -> tuple[Scenario, tuple[fl
     )
 
 
-def _starter_controller(s: Scenario) -> dict:
-    """``ailc init``'s controller block for the plant of ``s`` flying its reference."""
-    plant = build_plant(s, None, disturbed=False)
+def starter_controller(s: Scenario) -> dict:
+    """The ``controller`` block ``ailc init`` writes for the plant of ``s`` (as an aircraft profile
+    is: undisturbed) flying its reference in trials of its T: the one design,
+    :func:`ailc.commands.init.starter.starter_design`, c1-c3 halved as init halves them."""
+    target = Target(dict(s.plant), s.dt, s.source or s.name)
+    plant = target.build()
     try:
-        model = plant.facts(linearise=True).model
-        if model is None:
-            raise AILCError(f"the {s.plant_type} plant has no reduced model for ailc init's rules")
-        ref = s.raw.get("reference", {})
-        offset = (
-            plant.nominal_gamma() if ref.get("offset", 0.0) == "initial" else float(ref.get("offset", 0.0))
-        )
+        made = starter_design(target, s.raw.get("reference", {}), s.T, plant)
     finally:
         plant.close()
-    return controller_block(design(model, ref, s.T, s.dt, offset))
+    return controller_block(made.design)
+
+
+def _canonical(x):
+    """``x`` with every number a float (a YAML ``2`` and a design's ``2.0`` are one value)."""
+    if isinstance(x, dict):
+        return {k: _canonical(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_canonical(v) for v in x]
+    if isinstance(x, (int, float)) and not isinstance(x, bool):
+        return float(x)
+    return x
+
+
+def unchanged(s: Scenario, t: Scenario) -> bool:
+    """Whether scenario ``t`` flies as ``s`` does: the same normalised scenario (numbers compared as
+    floats; the number of trials and the output folder aside)."""
+    keep = [k for k in set(s.data) | set(t.data) if k not in ("trials", "output")]
+    return all(_canonical(s.data.get(k)) == _canonical(t.data.get(k)) for k in keep)
 
 
 def _fly_trial(s: Scenario, k: int, state: np.ndarray, clip: tuple[float, float] | None = None) -> dict:
@@ -354,12 +382,17 @@ def explain_run(
 
 @dataclass(frozen=True)
 class Reflight:
-    """What one re-flight job returns: trial k's row, trial 1's (when asked), or why the
-    experiment could not be flown (the scenario it makes refused)."""
+    """What one re-flight job returns: the rows flown (from the learned state: trial k's; from the
+    start: trials 1.. up to k, or to the one that diverged), or why the experiment could not be
+    flown (the scenario it makes refused, or unchanged by it)."""
 
-    trial: dict | None = None
-    first: dict | None = None
+    rows: tuple[dict, ...] = ()
     error: str = ""
+
+    @property
+    def trial(self) -> dict | None:
+        """The last row flown (trial k's, unless a flight from the start diverged before it)."""
+        return self.rows[-1] if self.rows else None
 
 
 def flight_job(
@@ -368,58 +401,83 @@ def flight_job(
     base_dir: str | None,
     k: int,
     state: np.ndarray,
-    initial: np.ndarray,
     experiment: Experiment | None,
-    with_first: bool,
 ) -> Reflight:
     """One re-flight, a job on the runner: trial k from ``state`` with ``experiment`` (None: as it
-    was), and, with ``with_first``, trial 1 from ``initial`` too."""
+    was), or, for an experiment flown from the start, trials 1..k with it."""
     s = parse_scenario(raw, source, Path(base_dir) if base_dir else None)
     s.source = source
     try:
         t, clip = (s, None) if experiment is None else _experiment_scenario(s, experiment)
         if experiment is not None and experiment.from_start:
-            if t.resume_digest() == s.resume_digest():
-                return Reflight(error="the scenario is unchanged by it")
-            rows = run_campaign(t.with_overrides({"trials": k})).rows
-            return Reflight(rows[-1], rows[0])
-        return Reflight(
-            _fly_trial(t, k, state, clip), _fly_trial(t, 1, initial, clip) if with_first else None
-        )
+            if unchanged(s, t):
+                return Reflight(error="unchanged by it (the scenario already flies it)")
+            return Reflight(tuple(run_campaign(t.with_overrides({"trials": k})).rows))
+        return Reflight((_fly_trial(t, k, state, clip),))
     except AILCError as err:
         return Reflight(error=str(err))
 
 
-def _saves(out: Reflight, failed: str, bar: LearningBar | None) -> bool:
-    """Whether a re-flight's outcome saves the trial (module docstring)."""
-    row, first = out.trial, out.first
-    assert row is not None  # (a re-flight without an error has its row: flight_job)
+@dataclass(frozen=True)
+class Judged:
+    """Whether a removal saves the failing trial (:func:`judge_removal`), and the comparison that
+    says so, in words."""
+
+    saves: bool
+    words: str
+
+
+def _z(row: dict) -> str:
+    return f"max|z1| {row['max_abs_z1']:.3g} rad, rms {row['rms_z1']:.3g} rad"
+
+
+def judge_removal(
+    failed: str, k: int, rows: tuple[dict, ...], recorded: dict, first: dict, bar: LearningBar | None
+) -> Judged:
+    """The one rule of a cause: whether the trial ``k`` that ``failed`` ("diverged", "missed the
+    learning bar"), flown with a removal (``rows``: the rows flown, the last trial k's unless a
+    flight from the start diverged before it), meets what its verdict reads. Diverged: trial k runs
+    to its end. Missed the bar: trial k runs to its end and its max|z1| and rms z1 are at most the
+    bar's ratios times ``first``'s, the *recorded* campaign's trial 1 (absolute: an experiment that
+    makes its own trial 1 worse does not pass by it). ``recorded``: trial k as the campaign flew it,
+    stated beside (rad)."""
+    row = rows[-1]
+    where = f"in trial {row['trial']} " if row["trial"] != k else ""
+    if row["diverged"]:
+        was = (
+            f"at t = {recorded['stop_time']:.4g} s without"
+            if recorded["diverged"]
+            else f"it ran to its end without: {_z(recorded)}"
+        )
+        why = f"diverges {where}at t = {row['stop_time']:.4g} s ({row['reason']}; {was})"
+        return Judged(False, why + ": not a cause")
     if failed == "diverged":
-        return not row["diverged"]  # (flown from the start: it may have diverged before trial k)
-    if (
-        row["diverged"]
-        or first is None
-        or first["diverged"]
-        or first["max_abs_z1"] <= 0
-        or first["rms_z1"] <= 0
-    ):
-        return False
+        return Judged(
+            True,
+            f"trial {k} runs to its end ({_z(row)}) where it diverged at t = "
+            f"{recorded['stop_time']:.4g} s without: saves it",
+        )
     assert bar is not None  # (a trial missed the learning bar: there is one, failing_trial and _asked)
-    return _meets(bar, _ratios(row, first))
-
-
-def _same(a: dict, b: dict) -> bool:
-    """The re-flight reproduces the recorded trial (NaN equal to NaN)."""
-    return all(
-        a[c] == b[c] or (isinstance(a[c], float) and math.isnan(a[c]) and math.isnan(b[c]))
-        for c in SAME_COLUMNS
+    parts = [
+        (name, key, ratio)
+        for name, key, ratio in (("max|z1|", "max_abs_z1", bar.z1_ratio), ("rms", "rms_z1", bar.rms_ratio))
+        if ratio is not None
+    ]
+    meets = all(row[key] <= ratio * first[key] for _, key, ratio in parts)
+    said = "; ".join(
+        f"{name} {row[key]:.3g} vs {recorded[key]:.3g} without (the bar: <= {ratio:g} x trial 1's "
+        f"{first[key]:.3g} = {ratio * first[key]:.3g})"
+        for name, key, ratio in parts
     )
+    return Judged(meets, f"trial {k} {said}: {'saves it' if meets else 'not a cause'}")
 
 
 @dataclass(frozen=True)
 class Outcome:
     """One line of the evidence: the experiment's name, what it removes, whether it saves the
-    trial (None: not flown), its rank, the row flown and the outcome in words."""
+    trial (None: not flown), its rank, the outcome in words, the row flown, and how it was flown
+    (``flown``: :data:`FROM_STATE`, from trial k's learned start state, or :data:`FROM_START`,
+    trials 1..k with the change)."""
 
     name: str
     removes: str
@@ -427,6 +485,7 @@ class Outcome:
     broad: bool
     words: str
     row: dict | None = None
+    flown: str = FROM_STATE
 
     def to_json(self) -> dict:
         return {
@@ -434,6 +493,7 @@ class Outcome:
             "removes": self.removes,
             "saves": self.saves,
             "broad": self.broad,
+            "flown": self.flown,
             "words": self.words,
             "row": self.row,
         }
@@ -442,7 +502,11 @@ class Outcome:
 @rule(
     "cause",
     "n/a when no trial failed; undetermined when the trial was not flown again, or its re-flight "
-    "as it was does not reproduce it; yes when every narrow suspect was flown and exactly one saves the "
+    "as it was does not reproduce it (bit for bit on the host and versions that flew it, else at rel. "
+    f"{REL_TOL:g}: compared); a removal saves the trial when, removed, the trial no longer fails in what its "
+    "verdict reads (it runs to its end; for a missed learning bar, its max|z1| and rms z1 at most the "
+    "bar's ratios times the recorded trial 1's), flown from the learned start state or, for a deletion "
+    "from the scenario, from the start; yes when every narrow suspect was flown and exactly one saves the "
     "trial (saved_by: its cause), or when none does, every broad change was flown and exactly one saves it "
     "(saved_by_broad); else undetermined (none, or several of the same rank, save it, or a suspect it "
     "needs was beyond the budget: unflown)",
@@ -479,12 +543,15 @@ class Explanation:
         }
 
 
-def _row_words(row: dict | None) -> str:
+def _row_words(row: dict | None, k: int | None = None) -> str:
+    """A row flown in words (``k``: the trial asked for; a flight from the start that diverged
+    before it says in which trial)."""
     if row is None:
         return "not flown"
+    where = f"in trial {row['trial']} " if k is not None and row["trial"] != k else ""
     if row["diverged"]:
-        return f"diverges at t = {row['stop_time']:.4g} s ({row['reason']})"
-    return f"runs to its end (max|z1| {row['max_abs_z1']:.3g} rad, rms {row['rms_z1']:.3g} rad)"
+        return f"diverges {where}at t = {row['stop_time']:.4g} s ({row['reason']})"
+    return f"runs to its end ({_z(row)})"
 
 
 def _saved(outcomes: list[Outcome]) -> tuple[list[str], list[str]]:
@@ -492,8 +559,10 @@ def _saved(outcomes: list[Outcome]) -> tuple[list[str], list[str]]:
     limits when the twin saves it unclipped but not within the limits."""
     by = {o.name: o for o in outcomes}
     twin, clipped = by.get(TWIN), by.get(TWIN_CLIPPED)
-    narrow = [o.name for o in outcomes if o.saves and not o.broad]
-    broad = [o.name for o in outcomes if o.saves and o.broad and o.name not in (TWIN, TWIN_CLIPPED)]
+    narrow = list(dict.fromkeys(o.name for o in outcomes if o.saves and not o.broad))
+    broad = list(
+        dict.fromkeys(o.name for o in outcomes if o.saves and o.broad and o.name not in (TWIN, TWIN_CLIPPED))
+    )
     if twin is not None and twin.saves:
         if clipped is not None and clipped.saves is False:
             narrow.append(f"{LIMITS} (the reduced twin flies unclipped, not within the aircraft's limits)")
@@ -511,17 +580,24 @@ def _finding(
     reproduced: bool = True,
     not_flown: str = "",
     unflown: tuple[list, list] = ([], []),
+    compared: str = "",
 ) -> Finding:
     narrow, broad = _saved(outcomes) if flown and reproduced else ([], [])
+    unflown = (
+        list(dict.fromkeys(n for n in unflown[0] if n not in narrow)),
+        list(dict.fromkeys(unflown[1])),
+    )
     num = {
         "trial": k,
         "failed": failed,
         "flown": flown,
         "reproduced": reproduced,
+        "compared": compared,
         "saved_by": narrow,
         "saved_by_broad": broad,
-        "unflown_narrow": list(unflown[0]),
-        "unflown_broad": list(unflown[1]),
+        # (a suspect saved by one of its experiments needs no other: not unflown)
+        "unflown_narrow": unflown[0],
+        "unflown_broad": unflown[1],
         "evidence": [o.to_json() | {"row": None} for o in outcomes],
     }
 
@@ -541,13 +617,9 @@ def _finding(
         if not reproduced:
             return (
                 f"{head}; flown again from its learned start state it did not come out the same "
-                f"({outcomes[0].words}), so its cause is undetermined."
+                f"({outcomes[0].words}; {compared}), so its cause is undetermined."
             )
-        evidence = (
-            "Flown again from its learned start state, with one suspect removed at a time: "
-            + "; ".join(f"{o.name}: {o.words}" for o in outcomes[1:])
-            + "."
-        )
+        evidence = _evidence(k, outcomes[1:])
         if v == "yes":
             cause, rank = (
                 (narrow[0], "the only narrow suspect")
@@ -573,6 +645,20 @@ def _finding(
     return CAUSE.judge(num, words)
 
 
+def _evidence(k: int | None, outcomes: list[Outcome]) -> str:
+    """The experiments' outcomes in words, those flown from trial k's learned start state first,
+    then those flown from the start (trials 1..k with the change)."""
+    out = []
+    for flown, head in (
+        (FROM_STATE, f"Flown again from trial {k}'s learned start state, one suspect removed at a time: "),
+        (FROM_START, f"Flown from the start (trials 1..{k} with the change, as a user would make it): "),
+    ):
+        lines = [f"{o.name}: {o.words}" for o in outcomes if o.flown == flown]
+        if lines:
+            out.append(head + "; ".join(lines) + ".")
+    return " ".join(out)
+
+
 def _pick(result: CampaignResult, diagnosis: Diagnosis, k: int | None) -> tuple[int | None, str]:
     bar = plant_class(result.facts.kind).companion.learning_bar
     if k is None:
@@ -592,12 +678,15 @@ def explain(
     state: np.ndarray | None = None,
     budget: int | None = None,
     progress=None,
+    how: Sameness | None = None,
 ) -> Explanation:
     """The experiments on the failing trial of ``result`` (flown from ``s``; ``k`` to choose another
     trial), each a job on ``runner``. ``state``: the learned state trial k started with, when the
     caller has it (else trials 1..k-1 are flown again, and counted); ``budget``: at most this many
     trials flown again (None: no limit; :func:`within` chooses); ``progress(done, total)`` after
-    each re-flight."""
+    each re-flight; ``how``: how the re-flight as it was is compared with the recorded trial
+    (:func:`ailc.flying.sameness.sameness` of the host that flew it; default: this one, bit for
+    bit)."""
     k, failed = _pick(result, diagnosis, k)
     if k is None:
         return Explanation(None, failed, finding=_finding(None, failed, []))
@@ -611,89 +700,87 @@ def explain(
         )
         return Explanation(k, failed, finding=_finding(k, failed, [], flown=False, not_flown=why))
     todo, beyond = within(suspects, k, failed, left)
-    initial = start_state(s, 1)
     state = start_state(s, k) if state is None else state
-    args = (s.raw, s.source or "<scenario>", str(s.base_dir) if s.base_dir else None, k, state, initial)
-    jobs = {runner.submit(flight_job, *args, e, failed != "diverged"): i for i, e in enumerate(todo)}
+    args = (s.raw, s.source or "<scenario>", str(s.base_dir) if s.base_dir else None, k, state)
+    jobs = {runner.submit(flight_job, *args, e): i for i, e in enumerate(todo)}
     done: dict[int, Reflight] = {}
     for f in runner.as_completed(list(jobs)):
         done[jobs[f]] = f.result()
         if progress:
             progress(len(done), len(jobs))
     flights = reach + sum(cost(e, k, failed) for e in todo)
-    return _explanation(
-        k,
-        failed,
-        result.rows[k - 1],
-        suspects,
-        todo,
-        beyond,
-        done,
-        flights,
-        plant_class(result.facts.kind).companion.learning_bar,
-        budget,
+    judged = _Judging(
+        k, failed, result.rows[k - 1], result.rows[0], plant_class(result.facts.kind).companion.learning_bar
     )
+    return _explanation(judged, suspects, todo, beyond, done, flights, budget, how or sameness(None, host()))
+
+
+@dataclass(frozen=True)
+class _Judging:
+    """What the outcomes are judged against: the trial ``k`` that ``failed``, its recorded row, the
+    recorded trial 1's and the learning bar."""
+
+    k: int
+    failed: str
+    recorded: dict
+    first: dict
+    bar: LearningBar | None
+
+
+def _outcome(j: _Judging, e: Experiment, out: Reflight | None, budget: int | None) -> Outcome:
+    """Experiment ``e``'s line: not flown (beyond the budget: ``out`` None; why not; its error), or
+    its rows judged by :func:`judge_removal`."""
+    flown = FROM_START if e.from_start else FROM_STATE
+    if e.why_not:
+        return Outcome(e.name, e.removes, None, e.broad, f"not flown: {e.why_not}", flown=flown)
+    if out is None:
+        why = (
+            f"not flown: beyond the budget of {budget} trials flown again (it needs {cost(e, j.k, j.failed)})"
+        )
+        return Outcome(e.name, e.removes, None, e.broad, why, flown=flown)
+    if out.error:
+        return Outcome(e.name, e.removes, None, e.broad, f"not flown: {out.error}", flown=flown)
+    verdict = judge_removal(j.failed, j.k, out.rows, j.recorded, j.first, j.bar)
+    return Outcome(e.name, e.removes, verdict.saves, e.broad, verdict.words, out.trial, flown)
 
 
 def _explanation(
-    k: int,
-    failed: str,
-    recorded: dict,
+    j: _Judging,
     suspects: list[Experiment],
     todo: list,
     beyond: list,
     done: dict[int, Reflight],
     flights: int,
-    bar: LearningBar | None,
     budget: int | None,
+    how: Sameness,
 ) -> Explanation:
-    """The outcomes of the re-flights ``done`` (by index into ``todo``) and the cause finding."""
+    """The outcomes of the re-flights ``done`` (by index into ``todo``) and the cause finding; the
+    re-flight as it was compared with the recorded trial by ``how``."""
     again = done[0].trial
-    reproduced = again is not None and _same(again, recorded)
+    compared = compare_rows(again, j.recorded, SAME_COLUMNS, how) if again is not None else None
+    reproduced = compared is not None and compared.same
+    said = "" if compared is None else f"; {compared.words}" if not how.exact or not reproduced else ""
     outcomes = [
         Outcome(
             "as it was",
             "",
             None,
             False,
-            _row_words(again) + (" (as recorded)" if reproduced else " (not as recorded)"),
+            _row_words(again) + (" (as recorded" if reproduced else " (not as recorded") + said + ")",
             again,
         )
     ]
-    by_name = {e.name: done[i] for i, e in enumerate(todo) if e is not None}
+    flown = {id(e): done[i] for i, e in enumerate(todo) if e is not None}
+    unflown: tuple[list, list] = ([], [])
     for e in suspects:
-        if e in beyond:
-            outcomes.append(
-                Outcome(
-                    e.name,
-                    e.removes,
-                    None,
-                    e.broad,
-                    f"not flown: beyond the budget of "
-                    f"{budget} trials flown again (it needs {cost(e, k, failed)})",
-                )
-            )
-        elif e.why_not:
-            outcomes.append(Outcome(e.name, e.removes, None, e.broad, f"not flown: {e.why_not}"))
-        elif (out := by_name[e.name]).error:  # (flyable and within the budget: in todo, flown)
-            outcomes.append(Outcome(e.name, e.removes, None, e.broad, f"not flown: {out.error}"))
-        else:
-            saves = _saves(out, failed, bar)
-            outcomes.append(
-                Outcome(
-                    e.name,
-                    e.removes,
-                    saves,
-                    e.broad,
-                    _row_words(out.trial) + (" - saves it" if saves else ""),
-                    out.trial,
-                )
-            )
-    unflown = ([e.name for e in beyond if not e.broad], [e.name for e in beyond if e.broad])
+        outcomes.append(_outcome(j, e, flown.get(id(e)), budget))
+        if any(e is b for b in beyond):
+            unflown[1 if e.broad else 0].append(e.name)
+    words = "not flown again" if compared is None else compared.words
     return Explanation(
-        k,
-        failed,
+        j.k,
+        j.failed,
         outcomes,
-        finding=_finding(k, failed, outcomes, reproduced=reproduced, unflown=unflown),
+        finding=_finding(j.k, j.failed, outcomes, reproduced=reproduced, unflown=unflown, compared=words),
         flights=flights,
     )

@@ -1,12 +1,13 @@
 """The report of ``ailc explain``: the cause finding first, then every experiment in a table (what
-it removes, its rank, how the trial came out, whether it saves it), the rule, and explain.json
+it removes, its rank, how the trial came out, whether it saves it), those flown from the learned
+start state and those flown from the start under their own headings, the rule, and explain.json
 with every number."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from ailc.commands.explain.reflights import CAUSE, Explanation
+from ailc.commands.explain.reflights import CAUSE, FROM_START, FROM_STATE, Explanation
 from ailc.core.fileio import write_json, write_text
 from ailc.flying.results import finite_json
 from ailc.reports.markdown import markdown_table
@@ -39,24 +40,25 @@ def write_explain_report(e: Explanation, out: Path, run_dir: str | None, scenari
         "",
     ]
     if e.outcomes:
-        rows = [
-            [
-                o.name,
-                o.removes or "-",
-                "broad" if o.broad else "narrow" if o.name != "as it was" else "-",
-                o.words,
-                _saves(o.saves),
+        lines += [f"{e.flights} trials flown again.", ""]
+        for flown, title in (
+            (FROM_STATE, f"## Flown again from trial {e.k}'s learned start state"),
+            (FROM_START, f"## Flown from the start (trials 1..{e.k} with the change)"),
+        ):
+            rows = [
+                [
+                    o.name,
+                    o.removes or "-",
+                    "broad" if o.broad else "narrow" if o.name != "as it was" else "-",
+                    o.words,
+                    _saves(o.saves),
+                ]
+                for o in e.outcomes
+                if o.flown == flown
             ]
-            for o in e.outcomes
-        ]
-        lines += [
-            "## The re-flights",
-            "",
-            f"{e.flights} trials flown again.",
-            "",
-            markdown_table(["experiment", "removes", "rank", "trial flown again", "saves it"], rows),
-            "",
-        ]
+            if rows:
+                head = ["experiment", "removes", "rank", f"trial {e.k} flown again", "saves it"]
+                lines += [title, "", markdown_table(head, rows), ""]
     lines += ["## The rule", "", CAUSE.statement + ".", ""]
     write_text(Path(out) / "explain.md", "\n".join(lines))
     write_json(Path(out) / "explain.json", explain_json(e, run_dir, scenario))

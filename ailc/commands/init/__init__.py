@@ -23,14 +23,10 @@ from pathlib import Path
 from typing import Any
 
 from ailc.commands.init.starter import (
-    BACK_OFFS,
     Design,
-    backed_off,
-    design,
-    first_trial_trouble,
-    identified_model,
     reference_arg,
     render,
+    starter_design,
     starter_name,
     trial_length,
 )
@@ -38,7 +34,6 @@ from ailc.commands.inputs import Out, Target, _Auto, target_of
 from ailc.commands.result import CommandResult
 from ailc.core.errors import AILCError
 from ailc.core.fileio import check_can_write, write_text
-from ailc.judging.advice import advice
 from ailc.plants.facts import ModelParams
 from ailc.scenario.file import Scenario
 
@@ -111,33 +106,6 @@ def _target(target: Scenario | str | Path) -> Target:
     return target_of(target, "ailc init")
 
 
-def _settle(
-    name: str, target: Target, path: Path, model: ModelParams, how: str, d: Design, command: str, plant
-) -> tuple[Design, str, Scenario, list[str]]:
-    """(the design kept, its text, its scenario, the warnings): ``d`` with c1-c3 halved while the
-    first trial fails (at most :data:`BACK_OFFS` times), flown on ``plant``."""
-    tried: list[str | None] = []
-    for halvings in range(BACK_OFFS + 1):
-        kept = backed_off(d, halvings, tried)
-        text, s = render(name, target, path, model, how, kept, command)
-        why = first_trial_trouble(s, plant)
-        tried.append(why)
-        if why is None:
-            break
-    warnings = advice(s, plant)
-    if why is not None:
-        warnings.append(
-            f"the starter's trial 1 still fails after halving c1-c3 {BACK_OFFS} times "
-            f"({why}): written as it is; fly it with care, or give a gentler reference"
-        )
-    elif len(tried) > 1:
-        warnings.append(
-            f"c1-c3 halved {len(tried) - 1} time(s): trial 1 of the starter's first design "
-            f"{tried[0]}; with them halved it flies (the file says so beside c1)"
-        )
-    return kept, text, s, warnings
-
-
 def init(
     target: Scenario | str | Path,
     *,
@@ -168,12 +136,10 @@ def init(
     command = f"ailc init {target if not isinstance(target, Scenario) else found.source}"
     plant = found.build()
     try:
-        model, how = identified_model(plant)
-        offset = plant.nominal_gamma() if ref.get("offset", 0.0) == "initial" else float(ref["offset"])
-        d = design(model, ref, T, found.dt, offset)
-        kept, text, scenario, warnings = _settle(name, found, path, model, how, d, command, plant)
+        made = starter_design(found, ref, T, plant, name=name, path=path, command=command)
     finally:
         plant.close()
+    text, scenario, warnings = made.text, made.scenario, list(made.warnings)
     if out is not None:
         write_text(path, text)
     scenario.source = str(path)  # (after its first trial: as the file names it)
@@ -183,8 +149,8 @@ def init(
         warnings=tuple(warnings),
         path=path if out is not None else None,
         target=found,
-        model=model,
-        model_source=how,
-        design=kept,
+        model=made.model,
+        model_source=made.model_source,
+        design=made.design,
         command=command,
     )

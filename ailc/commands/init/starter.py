@@ -41,7 +41,7 @@ from ailc.core.findings import THRESHOLDS
 from ailc.core.registry import plant_class
 from ailc.core.schema import LIMITS
 from ailc.flying.campaign import run_campaign
-from ailc.judging.advice import demand
+from ailc.judging.advice import advice, demand
 from ailc.judging.verdicts import check_u_smooth
 from ailc.plants.facts import ModelParams
 from ailc.scenario import reference as ref_mod
@@ -60,6 +60,8 @@ __all__ = [
     "first_trial_trouble",
     "backed_off",
     "render",
+    "Started",
+    "starter_design",
     "BACK_OFFS",
     "MARGIN",
     "DEFAULT_REFERENCE",
@@ -402,3 +404,62 @@ def render(
     if key is not None:  # (its folder may not exist yet: the profile read as is)
         data["plant"][key] = target.plant[key]
     return text, parse_scenario(data, str(path), Path(os.path.abspath(path.parent)))
+
+
+@dataclass(frozen=True)
+class Started:
+    """What :func:`starter_design` settles on: the design kept (c1-c3 as written: after any
+    halving), its file's text and scenario, the warnings ``ailc validate`` gives on it, and the
+    reduced model the rules read and where it came from."""
+
+    design: Design
+    text: str
+    scenario: Scenario
+    warnings: tuple[str, ...]
+    model: ModelParams
+    model_source: str
+
+
+def starter_design(
+    target: Target,
+    reference: dict,
+    T: float | None,
+    plant,
+    *,
+    name: str | None = None,
+    path: Path | None = None,
+    command: str = "",
+) -> Started:
+    """``ailc init``'s design for ``target`` flying ``reference`` (validated: :func:`reference_arg`)
+    in trials of ``T`` s (None: the reference's period), its trial 1 flown on ``plant`` (the
+    target's, built: ``target.build()``; the caller closes it): :func:`design` from the plant's
+    identified model, then c1-c3 halved while that trial fails (:func:`backed_off`, at most
+    :data:`BACK_OFFS` times). The one design ``ailc init`` writes and ``ailc explain`` flies;
+    ``name``, ``path`` and ``command`` only name the file (defaults: :func:`starter_name`'s)."""
+    name = starter_name(target) if name is None else name
+    path = Path(f"{name}.yaml") if path is None else path
+    command = command or f"ailc init {target.source}"
+    model, how = identified_model(plant)
+    initial = reference.get("offset", 0.0) == "initial"
+    offset = plant.nominal_gamma() if initial else float(reference.get("offset", 0.0))
+    first = design(model, reference, T, target.dt, offset)
+    tried: list[str | None] = []
+    for halvings in range(BACK_OFFS + 1):
+        kept = backed_off(first, halvings, tried)
+        text, s = render(name, target, path, model, how, kept, command)
+        why = first_trial_trouble(s, plant)
+        tried.append(why)
+        if why is None:
+            break
+    warnings = advice(s, plant)
+    if why is not None:
+        warnings.append(
+            f"the starter's trial 1 still fails after halving c1-c3 {BACK_OFFS} times "
+            f"({why}): written as it is; fly it with care, or give a gentler reference"
+        )
+    elif len(tried) > 1:
+        warnings.append(
+            f"c1-c3 halved {len(tried) - 1} time(s): trial 1 of the starter's first design "
+            f"{tried[0]}; with them halved it flies (the file says so beside c1)"
+        )
+    return Started(kept, text, s, tuple(warnings), model, how)
