@@ -7,18 +7,20 @@ command's bytes."""
 
 from __future__ import annotations
 
+import copy
 import json
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import assert_findings_follow_their_rules
 
 import ailc
 from ailc.cli import main
-from ailc.commands.explain.reflights import FROM_START, FROM_STATE, cost, within
+from ailc.commands.explain.reflights import FROM_START, FROM_STATE, cost, judge_removal, within
 from ailc.core.errors import AILCError
-from ailc.core.findings import Experiment
+from ailc.core.findings import Experiment, LearningBar
 from ailc.scenario.file import parse_scenario
 
 HELD = "1/Delta_k held at trial k-1's"
@@ -180,3 +182,93 @@ def test_a_failure_with_exactly_one_cause_is_named_by_both_its_experiments(tiny,
     assert others and all(not o.saves and o.words.endswith("not a cause") for o in others)
     assert "Flown from the start (trials 1..6 with the change" in f.text
     assert "its cause is the scenario's initial error (removed by: disturbances off)" in f.text
+
+
+def _row(trial, z1, rms, diverged=0, stop=10.0):
+    return {
+        "trial": trial,
+        "max_abs_z1": z1,
+        "rms_z1": rms,
+        "diverged": diverged,
+        "stop_time": stop,
+        "reason": "x",
+    }
+
+
+def test_a_removal_that_makes_trial_1_worse_does_not_save_trial_k():
+    bar = LearningBar("t", z1_ratio=0.2, rms_ratio=0.5)
+    first, recorded = _row(1, 0.004, 0.00182), _row(3, 0.0012, 0.000910)  # rms 50% of trial 1's: missed
+    missed = "missed the learning bar"
+    assert not judge_removal(missed, 3, (recorded,), recorded, first, bar).saves
+    # the adaptation frozen: its own trial 1 far worse (rms 0.01: trial 3 would be 9% of it), its
+    # trial 3 worse than without (0.000936 vs 0.000910): not a cause
+    worse = judge_removal(missed, 3, (_row(3, 0.0008, 0.000936),), recorded, first, bar)
+    assert not worse.saves and worse.words.endswith("not a cause")
+    assert "rms 0.000936 vs 0.00091 without (the bar: <= 0.5 x trial 1's 0.00182 = 0.00091)" in worse.words
+    # both parts read: rms within (0.0009 <= 0.00091) but max|z1| 0.0009 > 0.2 x 0.004 = 0.0008
+    assert not judge_removal(missed, 3, (_row(3, 0.0009, 0.0009),), recorded, first, bar).saves
+    good = judge_removal(missed, 3, (_row(3, 0.0008, 0.00091),), recorded, first, bar)  # (the ends: inside)
+    assert good.saves and good.words.endswith("saves it")
+    # flown from the start, it diverged in trial 1: said so, and not a cause
+    early = judge_removal(missed, 3, (_row(1, 0.1, 0.1, diverged=1, stop=0.46),), recorded, first, bar)
+    assert not early.saves and early.words.startswith("diverges in trial 1 at t = 0.46 s")
+    # a diverged trial is saved by running to its end, whatever its ratios
+    div = _row(3, 1.0, 1.0, diverged=1, stop=2.5)
+    ran = judge_removal("diverged", 3, (_row(3, 0.5, 0.5),), div, first, bar)
+    assert ran.saves and "where it diverged at t = 2.5 s without" in ran.words
+    assert not judge_removal("diverged", 3, (_row(3, 0.5, 0.5, diverged=1, stop=2.7),), div, first, bar).saves
+
+
+def test_the_re_flight_as_it_was_must_reproduce_the_recorded_trial(tiny, no_figures):
+    from ailc.batch.runner import InlineRunner
+    from ailc.commands.explain.reflights import explain as find_cause
+    from ailc.core.version import host
+    from ailc.flying.sameness import REL_TOL, sameness
+    from ailc.judging.verdicts import diagnose
+
+    s = parse_scenario(_one_cause(tiny), "<one cause>", None)
+    r = ailc.run(s, explain_budget=0)
+    here = host()
+    elsewhere = {**here, "cpu": here["cpu"] + " (another)"}
+
+    def explained(scale: float, how):
+        c = copy.copy(r.campaign)
+        c.rows = [dict(row) for row in c.rows]
+        c.rows[5]["rms_z1"] *= scale
+        return find_cause(s, c, diagnose(c, s), InlineRunner(), how=how).finding
+
+    assert explained(1.0, sameness(here)).verdict == "yes"
+    # the last bit changed: not the same flight on this host, the same on another (at rel. 1e-9)
+    nudged = 1.0 + 1e-13
+    same_host = explained(nudged, sameness(here))
+    assert same_host.verdict == "undetermined" and not same_host.numbers["reproduced"]
+    assert "did not come out the same" in same_host.text and "rms_z1 differ" in same_host.text
+    other = explained(nudged, sameness(elsewhere))
+    assert other.verdict == "yes" and other.numbers["reproduced"]
+    assert f"compared at rel. {REL_TOL:g}" in other.text and "cpu differ" in other.numbers["compared"]
+    # beyond the tolerance: not the same flight, wherever it was flown
+    far = explained(1.0 + 1e-6, sameness(elsewhere))
+    assert far.verdict == "undetermined" and "largest relative difference 1e-06" in far.text
+
+
+def test_explain_flies_the_design_ailc_init_writes_halvings_and_all(tiny, monkeypatch):
+    from ailc.commands.explain.reflights import experiments, flight_job, starter_controller, unchanged
+    from ailc.commands.init import starter
+
+    # trial 1 "fails" while c1 > 0.6: init halves the first design's c1 = 2 (3 Lbar_a = 2.22) twice
+    monkeypatch.setattr(
+        starter, "first_trial_trouble", lambda s, plant: "diverged (test)" if s.controller.c1 > 0.6 else None
+    )
+    made = ailc.init(parse_scenario(tiny, "<tiny>", None))
+    c = made.scenario.raw["controller"]
+    assert (c["c1"], c["c2"], c["c3"]) == (0.5, 1.0, 0.25) and made.warnings
+    assert starter_controller(made.scenario) == starter.controller_block(made.design)
+    assert starter_controller(made.scenario)["c1"] == 0.5  # (not the unhalved 2)
+    # the case already flies init's design: that experiment is not flown, and says why
+    s = made.scenario
+    design = next(e for e in experiments(s, 3) if e.name.startswith("the design's numbers"))
+    out = flight_job(s.raw, s.source, str(s.base_dir), 3, np.zeros(1), design)
+    assert out.rows == () and out.error == "unchanged by it (the scenario already flies it)"
+    # a case with other gains is changed by it (and flown)
+    other = s.with_overrides({"controller.c1": 0.6})
+    assert not unchanged(other, other.with_overrides({"controller": starter_controller(other)}))

@@ -581,6 +581,7 @@ def _finding(
     not_flown: str = "",
     unflown: tuple[list, list] = ([], []),
     compared: str = "",
+    exact: bool = True,
 ) -> Finding:
     narrow, broad = _saved(outcomes) if flown and reproduced else ([], [])
     unflown = (
@@ -620,6 +621,8 @@ def _finding(
                 f"({outcomes[0].words}; {compared}), so its cause is undetermined."
             )
         evidence = _evidence(k, outcomes[1:])
+        if not exact:  # (reproduced, but not bit for bit: say how it was compared)
+            evidence = f"Flown again as it was, trial {k} came out as recorded ({compared}). " + evidence
         if v == "yes":
             cause, rank = (
                 (narrow[0], "the only narrow suspect")
@@ -781,6 +784,8 @@ def _explanation(
         j.k,
         j.failed,
         outcomes,
-        finding=_finding(j.k, j.failed, outcomes, reproduced=reproduced, unflown=unflown, compared=words),
+        finding=_finding(
+            j.k, j.failed, outcomes, reproduced=reproduced, unflown=unflown, compared=words, exact=how.exact
+        ),
         flights=flights,
     )
