@@ -89,13 +89,22 @@ class ExplainResult(CommandResult):
         return json.loads(json.dumps(explain_json(self.explanation, self.run, self.scenario)))
 
     def to_pandas(self):
-        """Every experiment's outcome (the report's table): what it removes, its rank, how the trial
-        came out, whether it saves it (None: not flown); indexed by experiment; needs pandas."""
+        """Every experiment's outcome (the report's tables): what it removes, its rank, how it was
+        flown (from the learned state or from the start: a deletion's name appears once each), how
+        the trial came out, whether it saves it (None: not flown); indexed by experiment; needs
+        pandas."""
         rows = [
-            {"experiment": o.name, "removes": o.removes, "broad": o.broad, "words": o.words, "saves": o.saves}
+            {
+                "experiment": o.name,
+                "removes": o.removes,
+                "broad": o.broad,
+                "flown": o.flown,
+                "words": o.words,
+                "saves": o.saves,
+            }
             for o in self.explanation.outcomes
         ]
-        columns = ["experiment", "removes", "broad", "words", "saves"]
+        columns = ["experiment", "removes", "broad", "flown", "words", "saves"]
         return require_pandas().DataFrame(rows, columns=columns).set_index("experiment")
 
     def _write(self, staging: Path, folder: Path) -> None:
