@@ -618,7 +618,7 @@ def _finding(
         if not reproduced:
             return (
                 f"{head}; flown again from its learned start state it did not come out the same "
-                f"({outcomes[0].words}; {compared}), so its cause is undetermined."
+                f"({outcomes[0].words}), so its cause is undetermined."
             )
         evidence = _evidence(k, outcomes[1:])
         if not exact:  # (reproduced, but not bit for bit: say how it was compared)
