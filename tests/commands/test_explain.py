@@ -42,6 +42,8 @@ def test_run_names_the_growth_of_the_robust_gain_from_a_re_flight(paper_run):
     f = _cause(paper_run)
     assert f["verdict"] == "yes" and f["numbers"]["saved_by"] == [HELD], f["text"]
     assert f["numbers"]["trial"] == 2 and f["numbers"]["reproduced"]
+    # (flown here, now: reproduced bit for bit, not at a tolerance)
+    assert f["numbers"]["compared"] == "flown on this host with the same versions: compared bit for bit"
     assert "its cause is the robust gain 1/Delta_k's growth into trial 2" in f["text"]
     assert "(cause)" in (paper_run / "report.md").read_text()
     assert assert_findings_follow_their_rules(paper_run) > 10

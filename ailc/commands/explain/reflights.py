@@ -715,7 +715,7 @@ def explain(
     judged = _Judging(
         k, failed, result.rows[k - 1], result.rows[0], plant_class(result.facts.kind).companion.learning_bar
     )
-    return _explanation(judged, suspects, todo, beyond, done, flights, budget, how or sameness(None, host()))
+    return _explanation(judged, suspects, todo, beyond, done, flights, budget, how or sameness(host()))
 
 
 @dataclass(frozen=True)
