@@ -63,12 +63,16 @@ def _differs(a: dict, b: dict) -> list[str]:
     return out
 
 
-def sameness(recorded: dict | None, here: dict | None = None) -> Sameness:
+def sameness(recorded: dict | None, here: dict | None = None, resumed_on: list | tuple = ()) -> Sameness:
     """How a result made on host ``recorded`` (a :func:`~ailc.core.version.host` record, as a run
-    folder's run.json holds it; None: not recorded) compares with one made on ``here`` (default:
-    this host now): bit for bit when the records are equal, else at :data:`REL_TOL`, saying which
-    parts differ."""
+    folder's run.json holds it; None: not recorded), and resumed on the hosts ``resumed_on`` (its
+    ``resumed_on``), compares with one made on ``here`` (default: this host now): bit for bit when
+    every record equals ``here``, else at :data:`REL_TOL`, saying which parts differ."""
     here = host() if here is None else here
+    others = [h for h in resumed_on if h != here]
+    if others:
+        why = f"resumed on {len(others)} other host(s) or versions: compared at rel. {REL_TOL:g}"
+        return Sameness(False, REL_TOL, why)
     if not isinstance(recorded, dict):
         why = f"the host it was flown on is not recorded: compared at rel. {REL_TOL:g}"
         return Sameness(False, REL_TOL, why)

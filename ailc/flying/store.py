@@ -523,6 +523,11 @@ class RunStore:
                 p.unlink()
         remove_leftovers(d)
         self._kept = set(saved.traces)
+        marker = read_marker(d) or {}
+        here = host()
+        if marker.get("host") != here and here not in marker.get("resumed_on", []):
+            # (the trials to come are flown here: the folder's bits come from more than one host)
+            write_json(d / RUN_MARKER, {**marker, "resumed_on": [*marker.get("resumed_on", []), here]})
         return saved
 
     def replan(self, trials: int, keep: set[int]) -> None:

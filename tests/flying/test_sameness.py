@@ -79,3 +79,26 @@ def test_same_host_bit_for_bit_another_host_at_the_stated_tolerance():
     # a folder that records no host (written before it was recorded): at the tolerance, saying so
     unknown = sameness(None, here)
     assert not unknown.exact and unknown.why.startswith("the host it was flown on is not recorded")
+
+
+def test_a_folder_resumed_on_another_host_records_it_and_is_compared_at_the_tolerance(
+    tiny, tmp_path, no_figures
+):
+    from ailc.commands.explain import _flown_on
+
+    folder = tmp_path / "run"
+    ailc.run(parse_scenario(tiny, "<tiny>", None), trials=1, out=folder, explain_budget=0)
+    assert _flown_on(folder).exact and _flown_on(None).exact
+    marker = json.loads((folder / "run.json").read_text())
+    there = {**marker["host"], "cpu": "another"}
+    (folder / "run.json").write_text(json.dumps({**marker, "host": there}))
+    ailc.run(resume=folder, trials=2, explain_budget=0)
+    marker = json.loads((folder / "run.json").read_text())
+    assert marker["host"] == there and marker["resumed_on"] == [host()]  # (trial 2 was flown here)
+    how = _flown_on(folder)
+    assert (
+        not how.exact and how.why == "flown on another host or versions (cpu differ): compared at rel. 1e-09"
+    )
+    # flown here first, resumed elsewhere: the trials flown there are not bit for bit either
+    assert not sameness(host(), resumed_on=[there]).exact
+    assert sameness(host(), resumed_on=[host()]).exact

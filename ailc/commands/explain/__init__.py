@@ -33,7 +33,7 @@ from ailc.core.findings import Finding
 from ailc.core.progress import showing
 from ailc.core.version import host
 from ailc.flying.results import CampaignResult, require_pandas
-from ailc.flying.sameness import sameness
+from ailc.flying.sameness import Sameness, sameness
 from ailc.flying.store import hold_folder, load_run_scenario, read_marker
 from ailc.judging.verdicts import diagnose
 from ailc.scenario.file import Scenario
@@ -114,17 +114,20 @@ class ExplainResult(CommandResult):
         return {"run": str(Path(self.run).resolve())} if self.run is not None else {}
 
 
-def _flown_on(folder: Path | None) -> dict | None:
-    """The host record of the run folder ``folder`` (its run.json's ``host``: what decides its last
-    bits); this host's for a campaign flown here in memory (None); None when the folder has none."""
+def _flown_on(folder: Path | None) -> Sameness:
+    """How a re-flight compares with the campaign of the run folder ``folder`` (None: a campaign
+    flown here in memory, bit for bit): as :func:`~ailc.flying.sameness.sameness` says for the
+    hosts its run.json records (``host``, ``resumed_on``: what decides its last bits)."""
     if folder is None:
-        return host()
+        return sameness(host())
     try:
-        marker = read_marker(folder)
+        marker = read_marker(folder) or {}
     except AILCError:
-        return None
-    found = marker.get("host") if marker else None
-    return found if isinstance(found, dict) else None
+        marker = {}
+    found, resumed = marker.get("host"), marker.get("resumed_on")
+    return sameness(
+        found if isinstance(found, dict) else None, resumed_on=resumed if isinstance(resumed, list) else ()
+    )
 
 
 def _read(run_dir: Path) -> tuple[Scenario, CampaignResult]:
@@ -199,7 +202,7 @@ def explain(
                 runner,
                 k=trial,
                 progress=_said if progress else None,
-                how=sameness(flown_on),
+                how=flown_on,
             )
         return ExplainResult(explanation=found, run=where, scenario=scenario.name)
 
