@@ -51,6 +51,7 @@ from ailc.core.fileio import (
     write_npz,
     write_text,
 )
+from ailc.core.version import host
 from ailc.flying.results import Trace, read_rows, read_trace, trace_path, write_trace
 from ailc.scenario.file import load_scenario
 
@@ -82,8 +83,9 @@ _TRACE_FILE = re.compile(r"trial_(\d{4,})\.npz")
 
 def write_marker(folder: Path, kind: str, **fields) -> None:
     """Mark ``folder`` as a folder of this tool of ``kind`` ("run", "compare", "baselines",
-    "margins", "sweep")."""
-    write_json(Path(folder) / RUN_MARKER, {"tool": "ailc", "kind": kind, **fields})
+    "margins", "sweep"), and the host it is made on (:func:`~ailc.core.version.host`: what decides
+    its results' last bits; :mod:`ailc.flying.sameness` reads it)."""
+    write_json(Path(folder) / RUN_MARKER, {"tool": "ailc", "kind": kind, "host": host(), **fields})
 
 
 def write_run_marker(run_dir: Path, scenario, trials: int | None = None) -> None:
@@ -521,6 +523,11 @@ class RunStore:
                 p.unlink()
         remove_leftovers(d)
         self._kept = set(saved.traces)
+        marker = read_marker(d) or {}
+        here = host()
+        if marker.get("host") != here and here not in marker.get("resumed_on", []):
+            # (the trials to come are flown here: the folder's bits come from more than one host)
+            write_json(d / RUN_MARKER, {**marker, "resumed_on": [*marker.get("resumed_on", []), here]})
         return saved
 
     def replan(self, trials: int, keep: set[int]) -> None:

@@ -31,8 +31,10 @@ from ailc.commands.result import CommandResult, into_folder
 from ailc.core.errors import AILCError
 from ailc.core.findings import Finding
 from ailc.core.progress import showing
+from ailc.core.version import host
 from ailc.flying.results import CampaignResult, require_pandas
-from ailc.flying.store import hold_folder, load_run_scenario
+from ailc.flying.sameness import Sameness, sameness
+from ailc.flying.store import hold_folder, load_run_scenario, read_marker
 from ailc.judging.verdicts import diagnose
 from ailc.scenario.file import Scenario
 
@@ -87,13 +89,22 @@ class ExplainResult(CommandResult):
         return json.loads(json.dumps(explain_json(self.explanation, self.run, self.scenario)))
 
     def to_pandas(self):
-        """Every experiment's outcome (the report's table): what it removes, its rank, how the trial
-        came out, whether it saves it (None: not flown); indexed by experiment; needs pandas."""
+        """Every experiment's outcome (the report's tables): what it removes, its rank, how it was
+        flown (from the learned state or from the start: a deletion's name appears once each), how
+        the trial came out, whether it saves it (None: not flown); indexed by experiment; needs
+        pandas."""
         rows = [
-            {"experiment": o.name, "removes": o.removes, "broad": o.broad, "words": o.words, "saves": o.saves}
+            {
+                "experiment": o.name,
+                "removes": o.removes,
+                "broad": o.broad,
+                "flown": o.flown,
+                "words": o.words,
+                "saves": o.saves,
+            }
             for o in self.explanation.outcomes
         ]
-        columns = ["experiment", "removes", "broad", "words", "saves"]
+        columns = ["experiment", "removes", "broad", "flown", "words", "saves"]
         return require_pandas().DataFrame(rows, columns=columns).set_index("experiment")
 
     def _write(self, staging: Path, folder: Path) -> None:
@@ -101,6 +112,22 @@ class ExplainResult(CommandResult):
 
     def _marker(self) -> dict:
         return {"run": str(Path(self.run).resolve())} if self.run is not None else {}
+
+
+def _flown_on(folder: Path | None) -> Sameness:
+    """How a re-flight compares with the campaign of the run folder ``folder`` (None: a campaign
+    flown here in memory, bit for bit): as :func:`~ailc.flying.sameness.sameness` says for the
+    hosts its run.json records (``host``, ``resumed_on``: what decides its last bits)."""
+    if folder is None:
+        return sameness(host())
+    try:
+        marker = read_marker(folder) or {}
+    except AILCError:
+        marker = {}
+    found, resumed = marker.get("host"), marker.get("resumed_on")
+    return sameness(
+        found if isinstance(found, dict) else None, resumed_on=resumed if isinstance(resumed, list) else ()
+    )
 
 
 def _read(run_dir: Path) -> tuple[Scenario, CampaignResult]:
@@ -138,8 +165,11 @@ def explain(
     :class:`~ailc.commands.run.RunResult`: its campaign, in memory, whether or not it has a
     folder): the diverged trial, else the last when the run missed its learning bar (``trial``:
     that trial instead), flown again from its learned start state once as it was and once with
-    each suspect removed, every re-flight a job on ``workers`` local processes (default: the
-    cores) or on Dask (``dask``). In memory (``out`` None), or into the folder ``out``
+    each suspect removed (a deletion from the scenario flown from the start too), every
+    re-flight a job on ``workers`` local processes (default: the cores) or on Dask (``dask``).
+    The re-flight as it was is compared with the recorded trial as
+    :func:`ailc.flying.sameness.sameness` says for the host the run folder records (bit for bit
+    on the same host and versions). In memory (``out`` None), or into the folder ``out``
     (:data:`ailc.AUTO`: ``runs/explain_<run folder name>``, ``runs/explain_<scenario name>`` for a
     campaign in memory) with explain.json and explain.md; the run folder is left as it was.
     ``progress``: say each re-flight on stderr."""
@@ -151,11 +181,13 @@ def explain(
         run_dir = Path(run)
         scenario, campaign = _read(run_dir)
         where, again = str(run_dir), f"ailc explain {run}"
+        flown_on = _flown_on(run_dir)
     elif hasattr(run, "campaign") and hasattr(run, "scenario"):
         scenario, campaign = run.scenario, run.campaign
         run_folder = getattr(run, "folder", None)
         where = None if run_folder is None else str(run_folder)
         again = "" if run_folder is None else f"ailc explain {run_folder}"
+        flown_on = _flown_on(None if run_folder is None else Path(run_folder))
     else:
         raise AILCError(f"ailc explain: a run folder or a RunResult, got {type(run).__name__}")
     default = f"runs/explain_{Path(where).resolve().name if where is not None else scenario.name}"
@@ -170,6 +202,7 @@ def explain(
                 runner,
                 k=trial,
                 progress=_said if progress else None,
+                how=flown_on,
             )
         return ExplainResult(explanation=found, run=where, scenario=scenario.name)
 
