@@ -36,8 +36,12 @@ from concurrent.futures import Future, ProcessPoolExecutor
 from typing import Any, Callable, Iterable, cast
 
 from ailc.core.errors import AILCError
+from ailc.core.interrupt import check as check_interrupt
 
 __all__ = ["InlineRunner", "PoolRunner", "DaskRunner", "make_runner", "default_workers"]
+
+#: how often a wait for jobs looks whether a signal arrived (s): the longest a Ctrl-C waits
+_POLL_S = 0.1
 
 
 def _call(fn: Callable, *args) -> Any:
@@ -71,6 +75,34 @@ class _Deferred(Future):
         return super().result(timeout)
 
 
+class _Waited(Future):
+    """A pool job's future whose :meth:`result` takes a signal while it waits (the pool's own
+    waits only once the job ends: :mod:`ailc.core.interrupt` raises at safe points)."""
+
+    def __init__(self, inner: Future):
+        super().__init__()
+        self._inner = inner
+        inner.add_done_callback(self._copy)
+
+    def _copy(self, inner: Future) -> None:
+        if inner.cancelled():
+            self.cancel()
+            self.set_running_or_notify_cancel()
+        elif inner.exception() is not None:
+            self.set_exception(inner.exception())
+        else:
+            self.set_result(inner.result())
+
+    def cancel(self) -> bool:
+        return self._inner.cancel() and super().cancel()
+
+    def result(self, timeout=None):
+        while timeout is None and not self.done():
+            concurrent.futures.wait([self], timeout=_POLL_S)
+            check_interrupt()
+        return super().result(timeout)
+
+
 class InlineRunner:
     """Runs each job in this process, one at a time, when its result is asked for."""
 
@@ -82,6 +114,7 @@ class InlineRunner:
 
     def as_completed(self, futures: Iterable[Future]):
         for f in list(futures):
+            check_interrupt()
             cast(_Deferred, f).run()  # (the futures its submit made)
             yield f
 
@@ -135,10 +168,17 @@ class PoolRunner:
         )
 
     def submit(self, fn: Callable, *args) -> Future:
-        return self._pool.submit(_call, fn, *args)
+        return _Waited(self._pool.submit(_call, fn, *args))
 
     def as_completed(self, futures: Iterable[Future]):
-        return concurrent.futures.as_completed(list(futures))
+        """The futures as they finish; a signal is raised while waiting (:data:`_POLL_S`)."""
+        left = set(futures)
+        while left:
+            done, left = concurrent.futures.wait(
+                left, timeout=_POLL_S, return_when=concurrent.futures.FIRST_COMPLETED
+            )
+            check_interrupt()
+            yield from done
 
     @property
     def engine(self) -> str:
@@ -205,7 +245,14 @@ class DaskRunner:
         return self._client.submit(_call, fn, *args, pure=False)
 
     def as_completed(self, futures):
-        return self._distributed.as_completed(list(futures))
+        """The futures as they finish; a signal is raised while waiting (:data:`_POLL_S`)."""
+        ac = self._distributed.as_completed(list(futures))
+        while not ac.is_empty():
+            batch = ac.next_batch(block=False)
+            check_interrupt()
+            if not batch:
+                time.sleep(_POLL_S)
+            yield from batch
 
     def __enter__(self):
         return self

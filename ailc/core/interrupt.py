@@ -1,30 +1,34 @@
-"""Ctrl-C and SIGTERM as one exception, raised where Python code can take it.
+"""Ctrl-C and SIGTERM as one exception, raised where Python code can take it: at a safe point.
 
-Inside :func:`signals_as_exceptions`, SIGINT and SIGTERM raise :class:`Interrupted` (a
-KeyboardInterrupt whose ``exit_code`` is 130 or 143), so ``finally`` blocks run, atomic writes
-remove their temporary files and the command exits with the status the signal means. A
-signal that arrives while a Python function called back from C code runs (JSBSim's logger:
-:func:`from_c`) is not raised there, where the C++ caller would turn it into a SystemError,
-but delivered again a moment later, once the C code has returned.
+Inside :func:`signals_as_exceptions`, SIGINT and SIGTERM do not raise where they land (a signal
+handler runs between any two bytecodes, also inside a weakref or garbage-collection callback,
+where Python prints "Exception ignored in ..." and drops the exception, or inside a function C
+code calls back, such as JSBSim's logger, where C++ would turn it into a SystemError): the
+handler only records the signal. It is raised as :class:`Interrupted` (a KeyboardInterrupt
+whose ``exit_code`` is 130 or 143) at the next safe point, :func:`check`, which the loops that
+wait call (the campaign's trial loop, the job runner's waits); and, should none come, when the
+block ends, so that a signal is never lost, only delayed. ``finally`` blocks then run, atomic
+writes remove their temporary files and the command exits with the status the signal means.
+
+A second signal while the first waits for its safe point raises at once (where it lands,
+unless inside a registered callback: :func:`from_c`): what a user who presses Ctrl-C twice
+means. Once one was raised, later signals are ignored (the command is already ending).
 """
 
 from __future__ import annotations
 
-import os
 import signal
 import threading
 from contextlib import contextmanager
 
-__all__ = ["Interrupted", "from_c", "signals_as_exceptions", "CALLBACKS"]
+__all__ = ["Interrupted", "from_c", "signals_as_exceptions", "check", "pending", "CALLBACKS"]
 
-#: code objects of Python functions that C code calls back; a signal is not raised inside them
+#: code objects of Python functions that C code calls back; a signal is never raised inside them
 CALLBACKS: set = set()
-#: s to wait before delivering a deferred signal again
-_AGAIN_S = 0.01
-#: set once a signal was raised: later ones are ignored (the command is already ending)
+#: the signals received inside the block, in order (the first decides the exit status)
+_RECEIVED: list[int] = []
+#: set once :class:`Interrupted` was raised: later signals are ignored
 _RAISED: list[int] = []
-#: set while a deferred signal waits to be delivered again: more signals inside a callback join it
-_PENDING: list[int] = []
 
 
 class Interrupted(KeyboardInterrupt):
@@ -56,39 +60,59 @@ def _inside_callback(frame) -> bool:
     return False
 
 
+def pending() -> int | None:
+    """The signal received and not raised yet (None: none)."""
+    return _RECEIVED[0] if _RECEIVED and not _RAISED else None
+
+
+def check() -> None:
+    """A safe point: raise :class:`Interrupted` if a signal arrived and was not raised yet."""
+    signum = pending()
+    if signum is not None:
+        _RAISED.append(signum)
+        raise Interrupted(signum)
+
+
 def _handler(signum, frame):
     if _RAISED:
         return
-    if _inside_callback(frame):
-        if not _PENDING:  # (one re-delivery at a time: signals in a row must not nest handlers
-            _PENDING.append(signum)  # until the callback's frame is out of _inside_callback's sight)
-            timer = threading.Timer(_AGAIN_S, _again, (signum,))
-            timer.daemon = True
-            timer.start()
-        return
-    _RAISED.append(signum)
-    raise Interrupted(signum)
-
-
-def _again(signum: int) -> None:
-    """Deliver a deferred signal again (from the timer's thread)."""
-    _PENDING.clear()
-    os.kill(os.getpid(), signum)
+    _RECEIVED.append(signum)
+    if len(_RECEIVED) == 1 or _inside_callback(frame):
+        return  # recorded: raised at the next safe point (:func:`check`) or when the block ends
+    _RAISED.append(_RECEIVED[0])  # a second signal: at once (the first one's status)
+    raise Interrupted(_RECEIVED[0])
 
 
 @contextmanager
 def signals_as_exceptions():
-    """SIGINT and SIGTERM raise :class:`Interrupted` inside the block (main thread only); once
-    one was raised, later ones are ignored, also after the block (the process is ending: a
-    second Ctrl-C must not turn its orderly end into a traceback)."""
+    """SIGINT and SIGTERM raise :class:`Interrupted` inside the block (main thread only), at its
+    safe points (:func:`check`), at once on a second signal, and at the latest when the block
+    ends (a signal that arrived and was not raised: the block's work is done, but the command
+    was asked to end, and says so). Once one was raised, later ones are ignored, also after the
+    block (the process is ending: a second Ctrl-C must not turn its orderly end into a traceback)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    _RECEIVED.clear()
     _RAISED.clear()
-    _PENDING.clear()
     old = {s: signal.signal(s, _handler) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
+    except KeyboardInterrupt:
+        raise
+    except BaseException as err:
+        if _RECEIVED:  # the signal, not what happened after it arrived, is why the command ends
+            _RAISED.append(_RECEIVED[0])
+            raise Interrupted(_RECEIVED[0]) from err
+        raise
+    else:
+        if _RECEIVED:  # no safe point took it, or a callback swallowed its raise: not lost
+            _RAISED.append(_RECEIVED[0])
+            late = Interrupted(_RECEIVED[0])
+            late.message = (  # (what the command line prints)
+                f"interrupted ({late}) as the command ended; it had done its work first"
+            )
+            raise late
     finally:
         for s, h in old.items():
-            signal.signal(s, signal.SIG_IGN if _RAISED else h)
+            signal.signal(s, signal.SIG_IGN if _RECEIVED else h)

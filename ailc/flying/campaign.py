@@ -21,6 +21,7 @@ from typing import Callable
 
 import numpy as np
 
+from ailc.core.interrupt import check as check_interrupt
 from ailc.flying.assembly import build_controller, build_plant
 from ailc.flying.continuous import ContinuousTrial
 from ailc.flying.results import CampaignResult, Trace, trial_columns
@@ -190,6 +191,7 @@ class _Loop:
             ("diverged", _diverged_message(self.rows[-1])) if self.stopped else ("completed", "")
         )
         for k in range(self.k_done + 1, K + 1) if not self.stopped else ():
+            check_interrupt()  # a safe point: a signal is raised between trials
             self.ctl.begin_trial(k)
             self.plant.begin_trial(k)
             if ref is None:  # the same every trial: the plant restarts at the same state (Assumption 5)
