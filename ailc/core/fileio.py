@@ -58,12 +58,16 @@ __all__ = [
     "MAX_YAML_BYTES",
     "MAX_YAML_VALUES",
     "MAX_RECORD_BYTES",
+    "MAX_RESULT_BYTES",
+    "read_json",
 ]
 
 #: the largest YAML file read (a scenario is a few kB)
 MAX_YAML_BYTES = 1 << 20
 #: the largest JSON record of a folder read back (a sweep plan holds its sweep file: <= 1 MiB)
 MAX_RECORD_BYTES = 4 << 20
+#: the largest NPZ archive or table of results read back (a kept trace of a long trial is ~ 100 MB)
+MAX_RESULT_BYTES = 1 << 30
 #: the most values (scalars, lists, mappings; an alias counts as what it stands for) a YAML file
 #: may hold: what keeps an alias bomb (a few kB that expand to gigabytes) out
 MAX_YAML_VALUES = 100_000
@@ -141,9 +145,57 @@ def write_npz(path: str | Path, arrays: dict[str, np.ndarray]) -> None:
     write_bytes(path, buf.getvalue())
 
 
-def read_npz(path: str | Path) -> dict[str, np.ndarray]:
-    with np.load(path, allow_pickle=False) as z:
-        return {k: z[k] for k in z.files}
+def read_npz(
+    path: str | Path, what: str = "NPZ archive", most: int = MAX_RESULT_BYTES
+) -> dict[str, np.ndarray]:
+    """The arrays of the NPZ archive ``path`` (what :func:`write_npz` writes; a ``what``), read
+    safely: a regular file (not a FIFO, which would block, nor a device such as /dev/zero, which
+    never ends) of at most ``most`` bytes, each member's header read and its size checked
+    against the member's before its array is allocated, no pickles. :class:`Damaged` (one line
+    naming the file) otherwise; a missing file is a :class:`Damaged` too."""
+    path = Path(path)
+    with _open_regular(path, what, most) as f:
+        try:
+            arrays = _npz_arrays(f, most)
+        except Damaged as err:
+            raise Damaged(f"{path}: damaged ({err}); not the {what} ailc wrote") from None
+        except (
+            zipfile.BadZipFile,
+            ValueError,
+            OSError,
+            EOFError,
+            KeyError,
+            MemoryError,
+            RuntimeError,
+        ) as err:
+            why = " ".join(str(err).split())[:80]
+            name = type(err).__name__ + (f": {why}" if why else "")
+            raise Damaged(f"{path}: damaged ({name}); not the {what} ailc wrote") from None
+    return arrays
+
+
+def _npz_arrays(f, most: int) -> dict[str, np.ndarray]:
+    out = {}
+    with zipfile.ZipFile(f) as zf:
+        infos = zf.infolist()
+        if sum(i.file_size for i in infos) > most:
+            raise Damaged(f"its members hold more than {most} bytes")
+        for info in infos:
+            if not info.filename.endswith(".npy"):
+                raise Damaged(f"member {info.filename[:40]!r} is not an array")
+            with zf.open(info) as m:
+                version = np.lib.format.read_magic(m)
+                if version == (1, 0):
+                    shape, fortran, dtype = np.lib.format.read_array_header_1_0(m)
+                else:
+                    shape, fortran, dtype = np.lib.format.read_array_header_2_0(m)
+                if dtype.hasobject:
+                    raise Damaged(f"member {info.filename[:40]!r} holds Python objects")
+                if int(np.prod(shape, dtype=object)) * dtype.itemsize > info.file_size:
+                    raise Damaged(f"member {info.filename[:40]!r} is shorter than its header says")
+            with zf.open(info) as m:
+                out[info.filename[: -len(".npy")]] = np.lib.format.read_array(m, allow_pickle=False)
+    return out
 
 
 def csv_lines(rows: list[list]) -> str:
@@ -248,29 +300,67 @@ def _decode(data: bytes) -> str:
         raise ValueError(f"not UTF-8 text (byte 0x{data[err.start]:02x} at offset {err.start})") from None
 
 
+class _open_regular:
+    """``with _open_regular(path, what, most) as f``: the binary file ``path`` (a ``what``), open
+    only if it is a regular file of at most ``most`` bytes (:func:`read_capped`'s checks; the
+    open does not block on a FIFO); a one-line :class:`Damaged` naming it otherwise."""
+
+    def __init__(self, path: Path, what: str, most: int):
+        self.path, self.what, self.most = path, what, most
+        self.f: Any = None
+
+    def __enter__(self):
+        self.f, size = _open_checked(self.path, self.what, Damaged)
+        if size > self.most:
+            self.f.close()
+            raise Damaged(f"{self.path}: larger than {self.most} bytes, the most a {self.what} may be")
+        return self.f
+
+    def __exit__(self, *exc):
+        self.f.close()
+        return False
+
+
+def _open_checked(path: Path, what: str, error: type[AILCError]):
+    """The open binary file ``path`` and its size, if it is a regular file (a one-line ``error``
+    otherwise: missing, a folder, a device, FIFO or socket, unreadable). The one check of
+    every file the tool reads."""
+    a = f"{what} " if what else ""
+    try:  # (non-blocking: a FIFO would block a plain open; O_NONBLOCK is POSIX's)
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+    except FileNotFoundError:
+        raise error(f"{path}: no such {a}file") from None
+    except IsADirectoryError:
+        raise error(f"{path}: is a folder, not a {a}file") from None
+    except OSError as err:
+        raise error(f"{path}: cannot read it: {os_message(err)}") from None
+    f = open(fd, "rb")
+    try:
+        st = os.fstat(fd)
+        if stat.S_ISDIR(st.st_mode):
+            raise error(f"{path}: is a folder, not a {a}file")
+        if not stat.S_ISREG(st.st_mode):
+            raise error(f"{path}: not a regular file (a device, FIFO or socket); give a {a}file")
+        if hasattr(os, "set_blocking"):
+            os.set_blocking(fd, True)
+    except BaseException:
+        f.close()
+        raise
+    return f, st.st_size
+
+
 def read_capped(path: str | Path, what: str, most: int) -> bytes:
     """The bytes of the user's file ``path`` (a ``what`` file), at most ``most`` of them: a
     regular file (not a folder, a device such as /dev/zero, a FIFO), read no further than the
     cap. Every failure is a one-line AILCError naming the file."""
     path = Path(path)
     a = f"{what} " if what else ""
-    try:  # (non-blocking: a FIFO would block a plain open; O_NONBLOCK is POSIX's)
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
-        with open(fd, "rb") as f:
-            mode = os.fstat(fd).st_mode
-            if stat.S_ISDIR(mode):
-                raise IsADirectoryError(errno.EISDIR, "is a folder", str(path))
-            if not stat.S_ISREG(mode):
-                raise AILCError(f"{path}: not a regular file (a device, FIFO or socket); give a {a}file")
-            if hasattr(os, "set_blocking"):
-                os.set_blocking(fd, True)
+    f, _ = _open_checked(path, what, AILCError)
+    with f:
+        try:
             data = f.read(most + 1)
-    except FileNotFoundError:
-        raise AILCError(f"{path}: no such {a}file") from None
-    except IsADirectoryError:
-        raise AILCError(f"{path}: is a folder, not a {a}file") from None
-    except OSError as err:
-        raise AILCError(f"{path}: cannot read it: {os_message(err)}") from None
+        except OSError as err:
+            raise AILCError(f"{path}: cannot read it: {os_message(err)}") from None
     if len(data) > most:
         raise AILCError(f"{path}: larger than {most} bytes, the most a {a}file may be")
     return data
@@ -356,6 +446,22 @@ def _kind_names(kinds: tuple) -> str:
     return " or ".join(names.get(k, getattr(k, "__name__", str(k))) for k in kinds)
 
 
+def read_json(path: str | Path, what: str, redo: str = "", *, most: int = MAX_RECORD_BYTES) -> Any:
+    """The JSON value of the file ``path`` a command wrote (its ``what``), read safely: a regular
+    file of at most ``most`` bytes (:func:`read_capped`), UTF-8 JSON. :class:`Damaged` otherwise
+    (one line naming the file, what is wrong and ``redo``: what to do)."""
+    path = Path(path)
+    then = f"; {redo}" if redo else ""
+    try:
+        data = read_capped(path, what, most)
+    except AILCError as err:
+        raise Damaged(f"{err}{then}") from None
+    try:
+        return json.loads(data.decode("utf-8"))
+    except (ValueError, RecursionError) as err:
+        raise Damaged(f"{path}: damaged (not JSON: {type(err).__name__}){then}") from None
+
+
 def read_record(
     path: str | Path,
     what: str,
@@ -372,14 +478,7 @@ def read_record(
     record a folder holds. :class:`Damaged` otherwise (one line naming the file, what is wrong
     and ``redo``: what to do)."""
     path = Path(path)
-    try:
-        data = read_capped(path, what, most)
-    except AILCError as err:
-        raise Damaged(f"{err}; {redo}") from None
-    try:
-        obj = json.loads(data.decode("utf-8"))
-    except (ValueError, RecursionError) as err:
-        raise Damaged(f"{path}: damaged (not JSON: {type(err).__name__}); {redo}") from None
+    obj = read_json(path, what, redo, most=most)
     if not isinstance(obj, dict):
         raise Damaged(
             f"{path}: damaged (a {type(obj).__name__ if obj is not None else 'null'}, not the "

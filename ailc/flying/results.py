@@ -32,7 +32,15 @@ from typing import Callable
 import numpy as np
 
 from ailc.core.errors import AILCError
-from ailc.core.fileio import read_npz, write_csv, write_json, write_npz
+from ailc.core.fileio import (
+    MAX_RESULT_BYTES,
+    Damaged,
+    read_capped,
+    read_npz,
+    write_csv,
+    write_json,
+    write_npz,
+)
 from ailc.core.findings import complete_rows
 from ailc.plants.facts import PlantFacts
 
@@ -381,18 +389,26 @@ class CampaignResult:
 
 
 def read_rows(path: Path, size: int | None = None) -> tuple[list[str], list[dict]]:
-    """Read trials.csv back with exact floats (only its first ``size`` bytes, if given)."""
-    with open(path, "rb") as fb:
-        text = fb.read(-1 if size is None else size).decode()
-    with io.StringIO(text, newline="") as f:
-        reader = csv.reader(f)
-        columns = next(reader)
-        rows = []
-        for rec in reader:
-            row = {}
-            for c, v in zip(columns, rec):
-                row[c] = v if c in _TEXT_COLUMNS else int(v) if c in _INT_COLUMNS else float(v)
-            rows.append(row)
+    """Read trials.csv back with exact floats (only its first ``size`` bytes, if given): a
+    regular file (:func:`~ailc.core.fileio.read_capped`), a header, rows of its length whose
+    cells parse as their column's type; :class:`~ailc.core.fileio.Damaged` (one line) otherwise."""
+    data = read_capped(path, "trials table", MAX_RESULT_BYTES)
+    try:
+        text = (data if size is None else data[:size]).decode()
+        with io.StringIO(text, newline="") as f:
+            reader = csv.reader(f)
+            columns = next(reader)
+            rows: list[dict] = []
+            for rec in reader:
+                if len(rec) != len(columns):
+                    raise ValueError(f"row {len(rows) + 1} has {len(rec)} cells, the header {len(columns)}")
+                row = {}
+                for c, v in zip(columns, rec):
+                    row[c] = v if c in _TEXT_COLUMNS else int(v) if c in _INT_COLUMNS else float(v)
+                rows.append(row)
+    except (ValueError, StopIteration, csv.Error) as err:
+        why = " ".join(str(err).split())[:80] or "no header"
+        raise Damaged(f"{path}: damaged ({type(err).__name__}: {why})") from None
     return columns, rows
 
 

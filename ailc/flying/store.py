@@ -41,17 +41,28 @@ import numpy as np
 from ailc.core.errors import AILCError
 from ailc.core.fileio import (
     LOCK,
+    MAX_YAML_BYTES,
+    Damaged,
     FolderLock,
     csv_lines,
     exchange_folders,
     os_message,
+    read_capped,
     read_npz,
     read_record,
     write_json,
     write_npz,
     write_text,
 )
-from ailc.flying.results import Trace, read_rows, read_trace, trace_path, write_trace
+from ailc.flying.results import (
+    TRIAL_HEAD,
+    CampaignResult,
+    Trace,
+    read_rows,
+    read_trace,
+    trace_path,
+    write_trace,
+)
 from ailc.scenario.file import load_scenario
 
 __all__ = [
@@ -70,6 +81,9 @@ __all__ = [
     "OutputFolder",
     "hold_folder",
     "remove_leftovers",
+    "RunFolder",
+    "read_run_folder",
+    "refuse_symlink",
 ]
 
 CHECKPOINT = "checkpoint.npz"
@@ -134,6 +148,139 @@ def load_run_scenario(run_dir: Path):
         )
     base = marker.get("base_dir")
     return load_scenario(run_dir / "scenario.yaml", Path(base) if isinstance(base, str) else None)
+
+
+#: summary.json's keys a finished run folder's reader needs (key -> type), and those it may hold
+_SUMMARY = {
+    "scenario": str,
+    "plant": dict,
+    "status": str,
+    "message": str,
+    "trials_planned": int,
+    "trials_run": int,
+    "kept_traces": list,
+}
+_SUMMARY_OPTIONAL = {
+    "trace_labels": list,
+    "telemetry_labels": list,
+    "telemetry_units": list,
+    "controller": str,
+    "timing": dict,
+    "diagnosis": dict,
+}
+
+
+@dataclass(frozen=True)
+class RunFolder:
+    """A finished run folder read back and checked (:func:`read_run_folder`): its ``marker``
+    (run.json), ``summary`` (summary.json's mapping, its keys checked), the ``campaign`` its
+    files hold and the bytes of its ``scenario.yaml`` (``text``)."""
+
+    folder: Path
+    marker: dict
+    summary: dict
+    campaign: CampaignResult
+    text: bytes
+
+
+def read_run_folder(folder: str | Path) -> RunFolder:
+    """The finished run folder ``folder`` read back, everything checked before it is used: the
+    one reader of a run folder's results (``ailc.open_run``, explain, diff). run.json of kind
+    ``run``; summary.json a mapping with its keys and types (a status of ``completed`` or
+    ``diverged``, kept traces among the trials run); trials.csv rows 1..trials_run of one
+    length whose cells parse (:func:`~ailc.flying.results.read_rows`); every kept trace a
+    regular NPZ file of the summary's labels; each file regular (no FIFO, no device) and
+    size-capped. A one-line AILCError naming the file at fault otherwise; nothing is changed."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise AILCError(f"{folder}: not a run folder (no such folder)")
+    marker = read_marker(folder)
+    if marker is None or marker.get("kind") != "run":
+        what = f"an ailc {marker.get('kind')} folder" if marker else f"no {RUN_MARKER}"
+        raise AILCError(f"{folder}: not a run folder ({what})")
+    redo = (
+        f"not what ailc wrote: run its scenario again into a new folder (ailc run {folder / 'scenario.yaml'})"
+    )
+    for name in ("trials.csv", "summary.json"):
+        if not os.path.lexists(folder / name):
+            raise AILCError(
+                f"{folder}: the campaign has not finished (no {name}); finish it first: "
+                f"ailc run --resume {folder}"
+            )
+    summary = read_record(folder / "summary.json", "run summary", _SUMMARY, redo, optional=_SUMMARY_OPTIONAL)
+    _check_summary(folder / "summary.json", summary, redo)
+    try:
+        _, rows = read_rows(folder / "trials.csv")
+    except Damaged as err:
+        raise Damaged(f"{err}; {redo}") from None
+    n = summary["trials_run"]
+    if [r.get("trial") for r in rows] != list(range(1, n + 1)) or any(c not in rows[0] for c in TRIAL_HEAD):
+        raise Damaged(
+            f"{folder / 'trials.csv'}: damaged (not the rows of trials 1..{n} that summary.json "
+            f"says were run, with the columns {', '.join(TRIAL_HEAD)}); {redo}"
+        )
+    labels = tuple(summary.get("trace_labels", ()))
+    for k in summary["kept_traces"]:  # (read here to name the file at fault; the load reads them again)
+        try:
+            tr = read_trace(folder, k, labels)
+        except Damaged as err:
+            raise Damaged(f"{err}; {redo}") from None
+        except (KeyError, ValueError, TypeError) as err:
+            raise Damaged(f"{trace_path(folder, k)}: damaged ({type(err).__name__}); {redo}") from None
+        if labels and tr.labels != labels:
+            raise Damaged(f"{trace_path(folder, k)}: damaged (its labels are not summary.json's); {redo}")
+    if os.path.lexists(folder / CHECKPOINT):
+        try:
+            read_npz(folder / CHECKPOINT, "checkpoint")
+        except Damaged as err:
+            raise Damaged(f"{err}; {redo}") from None
+    try:
+        campaign = CampaignResult.load(folder)
+    except AILCError as err:
+        raise Damaged(f"{err}; {redo}") from None
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, IndexError) as err:
+        raise Damaged(f"{folder}: cannot be read back ({type(err).__name__}: {err}); {redo}") from None
+    text = read_capped(folder / "scenario.yaml", "scenario", MAX_YAML_BYTES)
+    return RunFolder(folder, marker, summary, campaign, text)
+
+
+def _check_summary(path: Path, summary: dict, redo: str) -> None:
+    """What read_record's types do not say: the values' ranges and the lists' items."""
+    n, kept = summary["trials_run"], summary["kept_traces"]
+    problem = None
+    if summary["status"] not in ("completed", "diverged"):
+        problem = f"status {summary['status'][:40]!r}"
+    elif not 1 <= n or summary["trials_planned"] < n:
+        problem = "trials_run not in 1..trials_planned"
+    elif any(isinstance(k, bool) or not isinstance(k, int) or not 1 <= k <= n for k in kept):
+        problem = f"kept_traces not trials 1..{n}"
+    elif any(
+        not all(isinstance(x, str) for x in summary.get(key, ()))
+        for key in ("trace_labels", "telemetry_labels", "telemetry_units")
+    ):
+        problem = "labels that are not strings"
+    elif "diagnosis" in summary and not _findings_ok(summary["diagnosis"]):
+        problem = "a diagnosis whose findings are not mappings with a key and a verdict"
+    if problem is not None:
+        raise Damaged(f"{path}: damaged ({problem}); {redo}")
+
+
+def _findings_ok(diagnosis: dict) -> bool:
+    findings = diagnosis.get("findings", [])
+    return isinstance(findings, list) and all(
+        isinstance(f, dict) and isinstance(f.get("key"), str) and isinstance(f.get("verdict"), str)
+        for f in findings
+    )
+
+
+def refuse_symlink(path: Path, what: str) -> None:
+    """A one-line AILCError when ``path``, where the tool keeps its own ``what``, is a symbolic
+    link: the tool never removes, replaces or writes through what a link points to."""
+    if os.path.islink(path):
+        raise AILCError(
+            f"{path}: a symbolic link where ailc keeps its {what}; ailc does not remove or write "
+            "through it (remove the link, or start again in a new folder)"
+        )
 
 
 def hold_folder(folder: Path, kind: str) -> FolderLock:
@@ -409,7 +556,7 @@ class RunStore:
     def _nothing_saved(self, csv_path: Path) -> Resumed:
         """No checkpoint: killed before the first one (at most trial 1's row written), or damaged."""
         d = self.run_dir
-        lines = csv_path.read_bytes().count(b"\n") if csv_path.is_file() else 0
+        lines = read_capped(csv_path, "trials table", 1 << 30).count(b"\n") if csv_path.is_file() else 0
         if lines > 2 or (d / "summary.json").exists():
             raise AILCError(
                 f"{d / CHECKPOINT}: missing, yet the folder holds finished trials; it cannot be "
@@ -419,11 +566,9 @@ class RunStore:
 
     def _read_checkpoint(self, path: Path) -> dict:
         try:
-            ck = read_npz(path)
-        except Exception as err:  # a truncated, bit-flipped, garbage or empty file, a folder
-            raise AILCError(
-                f"{path}: damaged ({type(err).__name__}: {' '.join(str(err).split())[:80]}); {self._redo()}"
-            ) from None
+            ck = read_npz(path, "checkpoint")
+        except Damaged as err:  # a truncated, bit-flipped, garbage or empty file, a folder, a FIFO
+            raise Damaged(f"{err}; {self._redo()}") from None
         need = {
             "digest": "U",
             "k_done": "iu",
@@ -470,8 +615,8 @@ class RunStore:
             )
         try:
             cols, rows = read_rows(csv_path, size)
-        except (ValueError, UnicodeDecodeError, StopIteration, KeyError) as err:
-            raise AILCError(f"{csv_path}: damaged ({type(err).__name__}); {self._redo()}") from None
+        except Damaged as err:
+            raise Damaged(f"{err}; {self._redo()}") from None
         if columns is not None and cols != list(columns):
             raise AILCError(f"{csv_path}: its columns are not this scenario's; {self._redo()}")
         if [r.get("trial") for r in rows] != list(range(1, k_done + 1)) or any(
@@ -502,8 +647,10 @@ class RunStore:
         try:
             tr = read_trace(self.run_dir, k, tuple(labels))
             return Trace(k, tr.data, tuple(labels), tr.telemetry, tr.telemetry_labels)
-        except Exception as err:
-            raise AILCError(f"{f}: damaged ({type(err).__name__}); {self._redo()}") from None
+        except Damaged as err:
+            raise Damaged(f"{err}; {self._redo()}") from None
+        except (KeyError, ValueError, TypeError) as err:
+            raise Damaged(f"{f}: damaged ({type(err).__name__}); {self._redo()}") from None
 
     def resume(self, labels: tuple[str, ...]) -> Resumed:
         """The checkpoint back (:meth:`inspect`), then the folder repaired: trials.csv cut to what

@@ -230,3 +230,100 @@ def test_an_interrupt_writes_the_last_trials_checkpoint(tiny, chdir_tmp, monkeyp
     assert main(["run", str(f), "--out", "D", "--quiet"]) == 130
     assert "trials 1-4 are saved" in capsys.readouterr().err
     assert int(read_npz(chdir_tmp / "D" / "checkpoint.npz")["k_done"]) == 4
+
+
+# --- issue 36: damaged and foreign finished run folders, read back by one checked reader ----------
+
+
+def _fifo(p):
+    p.unlink()
+    os.mkfifo(p)
+
+
+def _to_dev_zero(p):
+    p.unlink()
+    p.symlink_to("/dev/zero")
+
+
+def _huge_member(p):
+    """A trace whose array header claims 10^12 values (the member holds a few): allocating it first
+    would take the memory; the header is checked against the member's size first."""
+    import io
+    import zipfile
+
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_STORED) as zf:
+        header = {"descr": "<f8", "fortran_order": False, "shape": (10**6, 10**6)}
+        member = io.BytesIO()
+        np.lib.format.write_array_header_1_0(member, header)
+        zf.writestr("data.npy", member.getvalue() + b"\0" * 64)
+    p.write_bytes(buf.getvalue())
+
+
+def _edit_summary(change):
+    def edit(p):
+        import json
+
+        d = json.loads(p.read_text())
+        p.write_text(json.dumps(change(d)))
+
+    return edit
+
+
+DAMAGE = {  # file -> damage; the first six are the issue's, the rest new cases of the class
+    "summary []": ("summary.json", lambda p: p.write_text("[]")),
+    "summary without kept_traces": ("summary.json", _edit_summary(lambda d: d.pop("kept_traces") and d)),
+    "binary rows": ("trials.csv", lambda p: p.write_bytes(p.read_bytes() + b"\x00\xff\xfe\x01,\x02\n")),
+    "nan rows": ("trials.csv", lambda p: p.write_text(p.read_text() + ",".join(["nan"] * 30) + "\n")),
+    "garbage npz": ("traces/trial_0001.npz", lambda p: p.write_bytes(b"PK\x03\x04 not an archive")),
+    "/dev/zero npz": ("traces/trial_0001.npz", _to_dev_zero),
+    "header-only trials.csv": ("trials.csv", lambda p: p.write_text(p.read_text().splitlines()[0] + "\n")),
+    "run.json of another kind": ("run.json", lambda p: p.write_text('{"tool": "ailc", "kind": "sweep"}')),
+    # new cases
+    "trials.csv a FIFO": ("trials.csv", _fifo),
+    "summary.json a FIFO": ("summary.json", _fifo),
+    "npz header of 10^12 values": ("traces/trial_0001.npz", _huge_member),
+    "kept trace beyond the trials run": (
+        "summary.json",
+        _edit_summary(lambda d: {**d, "kept_traces": [1, 99]}),
+    ),
+    "status of no campaign": ("summary.json", _edit_summary(lambda d: {**d, "status": "exploded"})),
+    "a row of fewer cells": ("trials.csv", lambda p: p.write_text(p.read_text() + "3,0.1\n")),
+    "findings not mappings": ("summary.json", _edit_summary(lambda d: {**d, "diagnosis": {"findings": [5]}})),
+    "scenario.yaml /dev/zero": ("scenario.yaml", _to_dev_zero),
+}
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    """A finished run folder (2 trials) and a good one to diff against."""
+    from conftest import SMALL
+
+    d = tmp_path_factory.mktemp("finished")
+    s = copy.deepcopy(SMALL)
+    s["time"]["T"], s["trials"], s["traces"] = 0.5, 2, {"keep": []}
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr("ailc.reports.run.write_figures", lambda out, figures: {})
+        ailc.run(write_yaml(d / "s.yaml", s), out=d / "good")
+    return d / "good"
+
+
+@pytest.mark.parametrize("case", list(DAMAGE))
+def test_a_damaged_or_foreign_run_folder_is_refused_in_one_line_by_every_reader(
+    case, finished, tmp_path, capsys
+):
+    name, damage = DAMAGE[case]
+    d = tmp_path / "D"
+    shutil.copytree(finished, d)
+    damage(d / name)
+    before = snapshot(d)
+    with pytest.raises(ailc.AILCError) as err:
+        ailc.open_run(d)
+    assert "\n" not in str(err.value) and str(d) in str(err.value)
+    with pytest.raises(ailc.AILCError) as err:
+        ailc.explain(d)
+    assert "\n" not in str(err.value)
+    assert main(["diff", str(d), str(finished)]) == 2
+    one_line_error(capsys, str(d))
+    assert snapshot(d) == before  # nothing changed (nor removed) in the folder read
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["D"]

@@ -12,13 +12,13 @@ is flown. Units as in the folders: rad, rad/s, s.
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 from ailc.core.errors import AILCError
+from ailc.core.fileio import read_record
 from ailc.flying.results import CampaignResult, finite_json
-from ailc.flying.store import read_marker
+from ailc.flying.store import read_marker, read_run_folder
 
 __all__ = ["folder_kind", "diff_folders", "KINDS", "RUN_COLUMNS"]
 
@@ -41,15 +41,25 @@ def folder_kind(folder: Path) -> str:
     return marker["kind"]
 
 
-def _json(path: Path) -> dict:
+def _sweep_json(folder: Path) -> dict:
+    """sweep.json of sweep folder ``folder``, checked: a mapping whose ``rows`` are mappings,
+    each naming its ``case`` (a one-line AILCError naming the file otherwise)."""
+    path = folder / "sweep.json"
+    redo = "run the sweep again into a new folder"
+    if not path.exists() and not path.is_symlink():
+        raise AILCError(f"{path}: missing (the folder is not finished: run it to the end, or resume it)")
+    sweep = read_record(path, "sweep result", {"rows": list}, redo, optional={"summary": dict})
+    if not all(isinstance(r, dict) and isinstance(r.get("case"), str) for r in sweep["rows"]):
+        raise AILCError(f"{path}: damaged (a row that is not a mapping naming its case); {redo}")
+    return sweep
+
+
+def _summary_of(folder: Path) -> dict | None:
+    """The summary.json of a run folder a sweep kept, checked (None when it cannot be read)."""
     try:
-        return json.loads(path.read_text())
-    except FileNotFoundError:
-        raise AILCError(
-            f"{path}: missing (the folder is not finished: run it to the end, or resume it)"
-        ) from None
-    except ValueError as err:
-        raise AILCError(f"{path}: damaged ({err})") from None
+        return read_run_folder(folder).summary
+    except AILCError:
+        return None
 
 
 def _relative(a: float, b: float) -> float:
@@ -94,8 +104,8 @@ def _verdicts(da: dict, db: dict) -> list[dict]:
 
 
 def _run_diff(a: Path, b: Path) -> tuple[dict, dict[str, CampaignResult]]:
-    sa, sb = _json(a / "summary.json"), _json(b / "summary.json")
-    ra, rb = CampaignResult.load(a), CampaignResult.load(b)
+    fa, fb = read_run_folder(a), read_run_folder(b)  # (the one checked reader of a run folder)
+    sa, sb, ra, rb = fa.summary, fb.summary, fa.campaign, fb.campaign
     n = min(ra.trials_run, rb.trials_run)
     numeric = [c for c in ra.columns if c in rb.columns and c not in ("trial", "reason")]
     columns = [c for c in RUN_COLUMNS if c in numeric] + [c for c in numeric if c not in RUN_COLUMNS]
@@ -142,7 +152,7 @@ def _same(x, y) -> bool:
 
 
 def _sweep_diff(a: Path, b: Path) -> tuple[dict, dict]:
-    sa, sb = _json(a / "sweep.json"), _json(b / "sweep.json")
+    sa, sb = _sweep_json(a), _sweep_json(b)
     rows_a, rows_b = {r["case"]: r for r in sa["rows"]}, {r["case"]: r for r in sb["rows"]}
     common = [c for c in rows_a if c in rows_b]
     cases = [
@@ -180,8 +190,8 @@ def _sweep_diff(a: Path, b: Path) -> tuple[dict, dict]:
 def _kept_provenance(folder: Path) -> dict | None:
     """A sweep's provenance from the run folder of a case it kept (sweep.json of this version has none)."""
     for p in sorted((folder / "runs").glob("*/summary.json")):
-        found = _json(p).get("provenance")
-        if found:
+        found = (_summary_of(p.parent) or {}).get("provenance")
+        if isinstance(found, dict) and found:
             return found
     return None
 

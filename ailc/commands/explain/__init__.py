@@ -32,7 +32,7 @@ from ailc.core.errors import AILCError
 from ailc.core.findings import Finding
 from ailc.core.progress import showing
 from ailc.flying.results import CampaignResult, require_pandas
-from ailc.flying.store import hold_folder, load_run_scenario
+from ailc.flying.store import hold_folder, load_run_scenario, read_run_folder
 from ailc.judging.verdicts import diagnose
 from ailc.scenario.file import Scenario
 
@@ -107,16 +107,8 @@ def _read(run_dir: Path) -> tuple[Scenario, CampaignResult]:
     """The scenario and the result of the finished run folder ``run_dir``, read holding its lock."""
     lock = hold_folder(run_dir, "run")
     try:
-        scenario = load_run_scenario(run_dir)
-        if not (run_dir / "summary.json").is_file():
-            raise AILCError(
-                f"{run_dir}: the campaign has not finished (no summary.json); finish it first: "
-                f"ailc run --resume {run_dir}"
-            )
-        try:
-            return scenario, CampaignResult.load(run_dir)
-        except (OSError, ValueError, KeyError) as err:
-            raise AILCError(f"{run_dir}: cannot be read back ({type(err).__name__}: {err})") from None
+        read = read_run_folder(run_dir)  # (the one checked reader of a run folder)
+        return load_run_scenario(run_dir), read.campaign
     finally:
         lock.release()
 

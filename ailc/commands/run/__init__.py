@@ -18,7 +18,6 @@ into the folder.
 
 from __future__ import annotations
 
-import json
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,13 +27,20 @@ from ailc.commands.explain.reflights import StartStates, explain_run
 from ailc.commands.inputs import Out, check_trials, output_folder, scenario_and_text, with_trials
 from ailc.commands.result import CommandResult, interrupt_message, write_folder
 from ailc.core.errors import AILCError
-from ailc.core.fileio import read_npz
+from ailc.core.fileio import MAX_YAML_BYTES, read_capped, read_json, read_npz
 from ailc.core.findings import Diagnosis, Finding
 from ailc.core.progress import Progress, showing
 from ailc.flying.assembly import preflight
 from ailc.flying.campaign import run_campaign
 from ailc.flying.results import CampaignResult, Trace, trial_columns
-from ailc.flying.store import CHECKPOINT, hold_folder, load_run_scenario, read_marker, remove_leftovers
+from ailc.flying.store import (
+    CHECKPOINT,
+    hold_folder,
+    load_run_scenario,
+    read_marker,
+    read_run_folder,
+    remove_leftovers,
+)
 from ailc.reports.run import judge_run, run_figures, run_summary, write_run_report
 from ailc.reports.runfolder import fly, prepare, store_of, write_campaign
 from ailc.scenario.file import Scenario
@@ -80,7 +86,7 @@ class RunResult(CommandResult):
     def summary(self) -> dict[str, Any]:
         """summary.json's content (read back from the folder when it was written there)."""
         if self.folder is not None and (self.folder / self.summary_file).is_file():
-            return json.loads((self.folder / self.summary_file).read_text())
+            return read_json(self.folder / self.summary_file, "run summary")
         return run_summary(self.campaign, self.scenario, self.diagnosis)
 
     def to_pandas(self):
@@ -276,7 +282,7 @@ def _resume(folder: str | Path, trials: int | None, budget: int, progress: bool)
             scenario = with_trials(scenario, K)
             if K != planned:
                 store.replan(K, {1, K, *scenario.keep})
-            text = (run_dir / "scenario.yaml").read_bytes()
+            text = read_capped(run_dir / "scenario.yaml", "scenario", MAX_YAML_BYTES)
             return _fly(scenario, text, run_dir, plant, store, True, budget, progress)
         finally:
             plant.close()
@@ -292,23 +298,25 @@ def _resume(folder: str | Path, trials: int | None, budget: int, progress: bool)
 
 def open_run(folder: str | Path) -> RunResult:
     """The finished run folder ``folder`` read back (``ailc run``'s, or one that compare, baselines
-    or a sweep kept): its scenario, campaign and the diagnosis its summary.json states."""
+    or a sweep kept), checked before use (:func:`ailc.flying.store.read_run_folder`: one line,
+    an AILCError, for a damaged or foreign folder): its scenario, campaign and the diagnosis its
+    summary.json states."""
     folder = Path(folder)
-    if not (folder / "trials.csv").is_file() or not (folder / "summary.json").is_file():
-        raise AILCError(f"{folder}: not a finished run folder (no trials.csv and summary.json)")
+    read = read_run_folder(folder)
     scenario = load_run_scenario(folder)
     try:
-        campaign = CampaignResult.load(folder)
-        summary = json.loads((folder / "summary.json").read_text())
-        diagnosis = Diagnosis.from_json(summary["diagnosis"])
-    except (OSError, ValueError, KeyError, TypeError, AttributeError) as err:
-        raise AILCError(f"{folder}: cannot be read back ({type(err).__name__}: {err})") from None
+        diagnosis = Diagnosis.from_json(read.summary["diagnosis"])
+    except (ValueError, KeyError, TypeError, AttributeError) as err:
+        raise AILCError(
+            f"{folder / 'summary.json'}: damaged (its diagnosis: {type(err).__name__}); run its "
+            f"scenario again into a new folder"
+        ) from None
     cause = next((f for f in diagnosis.findings if f.key == "cause"), None)
     return RunResult(
         scenario=scenario,
-        campaign=campaign,
+        campaign=read.campaign,
         diagnosis=diagnosis,
         cause=cause,
-        text=(folder / "scenario.yaml").read_bytes(),
+        text=read.text,
         folder=folder,
     )
