@@ -35,6 +35,7 @@ from ailc.commands.falsify.report import falsify_figures, write_falsify_report
 from ailc.commands.falsify.search import (
     CASES,
     CRITERIA,
+    PLAN,
     Search,
     SearchProgress,
     case_path,
@@ -43,21 +44,21 @@ from ailc.commands.falsify.search import (
     falsify_json,
     first_violation,
     fly_campaign,
-    load_plan,
     run_search,
     start_falsification,
     write_cases,
     write_results,
 )
-from ailc.commands.falsify.spec import FalsifySpec, load_falsification
+from ailc.commands.falsify.spec import FalsifySpec, load_falsification, read_case_record, read_plan
 from ailc.commands.inputs import Out, check_trials, check_workers, output_folder
 from ailc.commands.result import CommandResult, interrupt_message, write_folder
 from ailc.commands.run import RunResult, open_run
 from ailc.core.catalog import find_falsification
 from ailc.core.errors import AILCError
+from ailc.core.fileio import read_json, read_user_text, read_yaml
 from ailc.core.progress import showing
 from ailc.flying.results import finite_json, require_pandas
-from ailc.flying.store import hold_folder
+from ailc.flying.store import hold_folder, refuse_symlink
 from ailc.reports.run import judge_run
 
 __all__ = ["falsify", "FalsifyResult", "Evaluation", "MethodSummary"]
@@ -194,7 +195,7 @@ class FalsifyResult(CommandResult):
     def summary(self) -> dict[str, Any]:
         """falsify.json's content (read back from the folder when it was written there)."""
         if self.folder is not None and (self.folder / self.summary_file).is_file():
-            return json.loads((self.folder / self.summary_file).read_text())
+            return read_json(self.folder / self.summary_file, "falsification result")
         return json.loads(json.dumps(finite_json(falsify_json(self.search)), allow_nan=True))
 
     def to_pandas(self):
@@ -274,7 +275,7 @@ def falsify(
         options = _options(budget, trials, compare)
         path = find_falsification(str(file))
         spec = load_falsification(path, **options)
-        text = path.read_text()
+        text = read_user_text(path, "falsification")
         folder = output_folder(out, f"runs/falsify_{spec.name}")
         if folder is None:
             return _in_memory(spec, text, options, workers, dask, progress)
@@ -296,10 +297,26 @@ def _resume(folder: str | Path, workers: int | None, dask: str | None, progress:
     out = Path(folder)
     lock = hold_folder(out, "falsify")
     try:
-        plan = load_plan(out)
+        plan = _check_folder(out)
         return _search(plan.spec, plan.text, plan.options, out, workers, dask, progress)
     finally:
         lock.release()
+
+
+def _check_folder(out: Path):
+    """Everything a resume reads, read and checked before anything is flown or changed: the
+    plan, every evaluation's record (:func:`~ailc.commands.falsify.spec.read_case_record`) and
+    its scenario file; the folders the search writes into its own, not symbolic links."""
+    if not (out / PLAN).exists() and not (out / PLAN).is_symlink():
+        raise AILCError(f"{out}: not a falsification folder (no {PLAN})")
+    plan = read_plan(out / PLAN)
+    for name, what in ((CASES, "evaluations' records"), ("worst", "worst case's run folder")):
+        refuse_symlink(out / name, what)
+    if (out / CASES).is_dir():
+        for p in sorted((out / CASES).glob("[er][0-9]*.json")):
+            read_case_record(p, plan.spec)
+            read_yaml(p.with_suffix(".yaml"), "evaluation's scenario")
+    return plan
 
 
 def _search(
@@ -335,10 +352,12 @@ def _fly_worst_into(search: Search, out: Path, runner) -> RunResult | None:
     if w is None:
         return None
     run_dir = out / "worst"
-    shutil.rmtree(run_dir, ignore_errors=True)  # (a resumed search's earlier attempt)
     base_dir = str(search.spec.base.base_dir) if search.spec.base.base_dir else None
     scenario_file = out / CASES / f"{w['eval']}.yaml"
-    data = yaml.safe_load(scenario_file.read_text())
+    data = read_yaml(scenario_file, "evaluation's scenario")  # read and checked before the old
+    scenario_of(data, str(scenario_file), base_dir)  # worst/ is removed: a damaged one keeps it
+    refuse_symlink(run_dir, "worst case's run folder")
+    shutil.rmtree(run_dir, ignore_errors=True)  # (a resumed search's earlier attempt)
     runner.submit(run_case, data, str(scenario_file), base_dir, CRITERIA, str(run_dir)).result()
     return open_run(run_dir)
 

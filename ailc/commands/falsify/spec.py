@@ -28,7 +28,7 @@ from typing import Any
 from ailc.core import schema
 from ailc.core.catalog import resolve
 from ailc.core.errors import ScenarioError
-from ailc.core.fileio import read_yaml
+from ailc.core.fileio import parse_yaml, read_record, read_yaml
 from ailc.scenario.file import Scenario, load_scenario
 
 __all__ = [
@@ -39,6 +39,10 @@ __all__ = [
     "parse_falsification",
     "MAX_BUDGET",
     "METHODS",
+    "FalsifyPlan",
+    "CaseRecord",
+    "read_plan",
+    "read_case_record",
 ]
 
 #: at most this many campaigns in one search
@@ -271,3 +275,102 @@ def load_falsification(path: str | Path, **kw) -> FalsifySpec:
     path = Path(path)
     raw = read_yaml(path, "falsification")
     return parse_falsification(raw, str(path), path.parent.resolve(), **kw)
+
+
+# --- a falsification folder's records, read back for --resume ---------------------------------------
+
+#: the options a plan records (what the command line's --trials, --budget, --compare gave)
+PLAN_OPTIONS = ("trials", "budget", "compare")
+#: the methods an evaluation's record may name
+RECORD_METHODS = ("optimizer", "random")
+_AGAIN = "start the falsification again in a new folder"
+
+
+@dataclass(frozen=True)
+class FalsifyPlan:
+    """What a falsification folder's plan holds, checked: the spec (the file's text parsed again
+    with the folder it was read from, ``base_dir``), the file's ``text`` and the ``options``
+    given (``trials``, ``budget``, ``compare``: None when not given)."""
+
+    spec: FalsifySpec
+    text: str
+    options: dict[str, Any]
+    base_dir: Path
+
+
+@dataclass(frozen=True)
+class CaseRecord:
+    """One evaluation's record (``cases/eNNNN.json``), checked: its ``id``, ``method``, ``batch``,
+    unit-cube point ``x`` (one coordinate per key, in [0, 1]) and the ``row`` as recorded
+    (every column of falsify.csv, NaN as JSON's null)."""
+
+    id: str
+    method: str
+    batch: int
+    x: tuple[float, ...]
+    row: dict[str, Any]
+
+
+def _whole_or_none(v) -> bool:
+    return v is None or (isinstance(v, int) and not isinstance(v, bool) and v >= 1)
+
+
+def read_plan(path: Path) -> FalsifyPlan:
+    """The plan ``path`` (``falsify_plan.json``) of a falsification folder, read and checked
+    before anything is flown or changed: a mapping of the tool's kind ``falsify`` with the
+    file's ``text`` (a string), its ``source`` and ``base_dir``, and ``options`` holding no more
+    than :data:`PLAN_OPTIONS`, each of its type; the text is then validated as a falsification
+    file is. A one-line AILCError naming the file otherwise."""
+    plan = read_record(
+        path,
+        "falsification plan",
+        {"tool": str, "kind": str, "source": str, "text": str, "base_dir": str, "options": dict},
+        _AGAIN,
+    )
+    options = plan["options"]
+    bad = sorted(set(options) - set(PLAN_OPTIONS))
+    if plan["tool"] != "ailc" or plan["kind"] != "falsify":
+        raise ScenarioError("", f"damaged (not a falsification plan of ailc); {_AGAIN}", str(path))
+    if bad:
+        raise ScenarioError(
+            "options", f"damaged (an option {bad[0][:40]!r} ailc never records); {_AGAIN}", str(path)
+        )
+    opts = {k: options.get(k) for k in PLAN_OPTIONS}
+    if not (
+        _whole_or_none(opts["trials"])
+        and _whole_or_none(opts["budget"])
+        and opts["compare"] in (None, "random", "none")
+    ):
+        raise ScenarioError(
+            "options", f"damaged (trials, budget or compare of the wrong type); {_AGAIN}", str(path)
+        )
+    raw = parse_yaml(plan["text"], f"{path} (its text)")
+    spec = parse_falsification(raw, plan["source"], Path(plan["base_dir"]), **opts)
+    return FalsifyPlan(spec, plan["text"], opts, Path(plan["base_dir"]))
+
+
+def read_case_record(path: Path, spec: FalsifySpec) -> CaseRecord:
+    """Evaluation record ``path`` (``cases/eNNNN.json``) of a search of ``spec``, read and
+    checked: a mapping whose ``eval`` is the file's name, ``method`` one of
+    :data:`RECORD_METHODS`, ``batch`` an integer >= 0, ``x`` a point of the unit cube with one
+    coordinate per key, and every key of the box present. A one-line AILCError otherwise."""
+    row = read_record(
+        path, "evaluation record", {"eval": str, "method": str, "batch": int, "x": list}, _AGAIN
+    )
+    problem = None
+    if row["eval"] != path.stem:
+        problem = f"eval {row['eval'][:20]!r} is not the file's name"
+    elif row["method"] not in RECORD_METHODS:
+        problem = f"method {row['method'][:20]!r}"
+    elif row["batch"] < 0:
+        problem = "batch < 0"
+    elif len(row["x"]) != len(spec.boxes) or not all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) and 0.0 <= v <= 1.0 for v in row["x"]
+    ):
+        problem = f"x is not a point of the unit cube with {len(spec.boxes)} coordinates"
+    else:
+        missing = [k for k in spec.keys if k not in row]
+        problem = f"{missing[0]} missing" if missing else None
+    if problem is not None:
+        raise ScenarioError("", f"damaged ({problem}); {_AGAIN}", str(path))
+    return CaseRecord(row["eval"], row["method"], row["batch"], tuple(float(v) for v in row["x"]), row)
