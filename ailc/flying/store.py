@@ -415,6 +415,8 @@ class OutputFolder:
     def _remove_stale_siblings(self) -> None:
         """Remove the staging folders of killed commands into the same ``out`` (not held by anyone)."""
         for p in self.real.parent.glob(f".{self.real.name}.new-*"):
+            if p.is_symlink():
+                continue  # (never ours: a command's staging folder is a folder)
             try:
                 lock = FolderLock(p)
             except AILCError:
@@ -530,6 +532,12 @@ class RunStore:
         at fault and what to do). ``columns`` and ``state_size``, when given, are checked too."""
         d = self.run_dir
         path, csv_path = d / CHECKPOINT, d / "trials.csv"
+        for name, what in (
+            ("trials.csv", "trials table"),
+            ("traces", "kept traces"),
+            (CHECKPOINT, "checkpoint"),
+        ):
+            refuse_symlink(d / name, what)  # (a resume cuts, appends and removes what is there)
         if not os.path.lexists(path):
             self._saved = self._nothing_saved(csv_path)
             return self._saved

@@ -327,3 +327,21 @@ def test_a_damaged_or_foreign_run_folder_is_refused_in_one_line_by_every_reader(
     one_line_error(capsys, str(d))
     assert snapshot(d) == before  # nothing changed (nor removed) in the folder read
     assert sorted(p.name for p in tmp_path.iterdir()) == ["D"]
+
+
+@pytest.mark.parametrize("name", ["trials.csv", "traces"])
+def test_resume_refuses_a_symlink_where_it_cuts_appends_or_removes(
+    name, tiny, chdir_tmp, capsys, monkeypatch
+):
+    """A resume truncates trials.csv and removes traces it does not list: through a link, in a user's
+    file or folder. Refused in one line; the link's target untouched."""
+    interrupted_run(tiny, chdir_tmp, capsys, monkeypatch, 3)
+    d, mine = chdir_tmp / "D", chdir_tmp / "mine"
+    shutil.move(d / name, mine)
+    if name == "traces":
+        (mine / "trial_0099.npz").write_bytes(b"a user's file")
+    (d / name).symlink_to(mine.resolve(), target_is_directory=name == "traces")
+    theirs = snapshot(mine) if mine.is_dir() else mine.read_bytes()
+    assert main(["run", "--resume", "D", "--quiet"]) == 2
+    one_line_error(capsys, f"D/{name}: a symbolic link")
+    assert (snapshot(mine) if mine.is_dir() else mine.read_bytes()) == theirs
