@@ -334,7 +334,6 @@ def _open_checked(path: Path, what: str, error: type[AILCError]):
         raise error(f"{path}: is a folder, not a {a}file") from None
     except OSError as err:
         raise error(f"{path}: cannot read it: {os_message(err)}") from None
-    f = open(fd, "rb")
     try:
         st = os.fstat(fd)
         if stat.S_ISDIR(st.st_mode):
@@ -344,9 +343,9 @@ def _open_checked(path: Path, what: str, error: type[AILCError]):
         if hasattr(os, "set_blocking"):
             os.set_blocking(fd, True)
     except BaseException:
-        f.close()
+        os.close(fd)
         raise
-    return f, st.st_size
+    return open(fd, "rb"), st.st_size
 
 
 def read_capped(path: str | Path, what: str, most: int) -> bytes:
