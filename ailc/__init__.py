@@ -26,7 +26,11 @@ from __future__ import annotations
 
 import importlib
 
-from ailc.core.version import __version__
+from ailc.core.interrupt import exit_at_once_while_starting
+
+exit_at_once_while_starting()  # (the command line only: a Ctrl-C in its imports is one line)
+
+from ailc.core.version import __version__  # noqa: E402
 
 #: name -> the module that defines it
 _EXPORTS = {

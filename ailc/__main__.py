@@ -1,5 +1,9 @@
 import sys
 
-from ailc.cli import main
+try:
+    from ailc.cli import main
+except KeyboardInterrupt:  # (before ailc.cli takes signals itself: nothing was done yet)
+    sys.stderr.write("interrupted while starting; nothing was done\n")
+    sys.exit(130)
 
 sys.exit(main())

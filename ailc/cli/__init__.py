@@ -5,7 +5,9 @@ it saved and reported), and nothing else; 2 bad input or a usage error (one line
 nothing changed); 3 the system refused a file operation (disk full, permissions: one line);
 4 with ``--strict`` only: every campaign completed but one missed its learning bar (a sweep: a
 case missed its pass criteria); 130 interrupted by Ctrl-C, 143 by SIGTERM (a run folder is then
-resumable with ``ailc run --resume DIR``).
+resumable with ``ailc run --resume DIR``). An output folder the system will not let the
+command write (read-only, no permission), found by the checks before any work, is bad input
+like any other: 2, nothing changed; 3 is a refusal met during the work.
 
 A command that writes a folder (``run``, ``compare``, ``baselines``, ...) checks everything that
 can fail before its first trial (the scenario, the output folder, the plant built and
@@ -30,13 +32,19 @@ import importlib
 import os
 import sys
 
-from ailc.cli.common import Parser, one_line, say
-from ailc.core.errors import AILCError
-from ailc.core.fileio import os_message
-from ailc.core.interrupt import signals_as_exceptions
-from ailc.core.progress import showing
-from ailc.core.registry import PLANT_GROUP, names, plant_class
-from ailc.core.version import versions
+from ailc.core.interrupt import exit_at_once_while_starting
+
+exit_at_once_while_starting()  # (before the imports below: a second or so)
+
+from ailc.cli.common import Parser, one_line, say  # noqa: E402  (after the handler: ~1 s of imports)
+from ailc.commands.result import interrupt_message  # noqa: E402
+from ailc.core.errors import AILCError  # noqa: E402
+from ailc.core.fileio import os_message  # noqa: E402
+from ailc.core.interrupt import check as check_interrupt  # noqa: E402
+from ailc.core.interrupt import signals_as_exceptions  # noqa: E402
+from ailc.core.progress import showing  # noqa: E402
+from ailc.core.registry import PLANT_GROUP, names, plant_class  # noqa: E402
+from ailc.core.version import versions  # noqa: E402
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
@@ -123,14 +131,28 @@ def build_parser(command: str | None = None) -> Parser:
     return p
 
 
+#: the commands whose folder stays resumable after a system error, and how to resume it
+RESUMABLE = {
+    "run": "ailc run --resume DIR",
+    "sweep": "ailc sweep --resume DIR",
+    "falsify": "ailc falsify --resume DIR",
+}
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``ailc`` with ``argv`` (default: the command line); return the exit status."""
     argv = sys.argv[1:] if argv is None else list(argv)
     asked = next((a for a in argv if not a.startswith("-")), "")
-    args = build_parser(asked if asked in COMMANDS else "").parse_args(argv)
+    command = asked if asked in COMMANDS else ""
     try:
-        with signals_as_exceptions(), showing(not getattr(args, "quiet", False)):
-            return _module(args.command).main(args)
+        with signals_as_exceptions():  # (before the command's modules are imported: seconds)
+            args = build_parser(command).parse_args(argv)
+            try:
+                check_interrupt()
+            except KeyboardInterrupt as err:
+                raise interrupt_message(err, "interrupted while starting; nothing was done") from None
+            with showing(not getattr(args, "quiet", False)):
+                return _module(args.command).main(args)
     except AILCError as err:
         sys.stderr.write(f"{one_line(err)}\n")
         return 2
@@ -142,9 +164,8 @@ def main(argv: list[str] | None = None) -> int:
         return 141
     except OSError as err:  # disk full, permissions: not a diverged trial (1), not bad input (2)
         where = f"{err.filename}: " if err.filename else ""
-        sys.stderr.write(
-            f"{one_line(where + os_message(err))} (a run folder stays resumable with ailc run --resume DIR)\n"
-        )
+        hint = f" (the folder stays resumable with {RESUMABLE[command]})" if command in RESUMABLE else ""
+        sys.stderr.write(f"{one_line(where + os_message(err))}{hint}\n")
         return 3
     except MemoryError:
         sys.stderr.write("out of memory (see the size limits in scenarios/README.md)\n")

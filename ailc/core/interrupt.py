@@ -17,11 +17,21 @@ means. Once one was raised, later signals are ignored (the command is already en
 
 from __future__ import annotations
 
+import os
 import signal
+import sys
 import threading
 from contextlib import contextmanager
 
-__all__ = ["Interrupted", "from_c", "signals_as_exceptions", "check", "pending", "CALLBACKS"]
+__all__ = [
+    "Interrupted",
+    "from_c",
+    "signals_as_exceptions",
+    "check",
+    "pending",
+    "CALLBACKS",
+    "exit_at_once_while_starting",
+]
 
 #: code objects of Python functions that C code calls back; a signal is never raised inside them
 CALLBACKS: set = set()
@@ -58,6 +68,28 @@ def _inside_callback(frame) -> bool:
             return True
         frame = frame.f_back
     return False
+
+
+def _starting(signum, frame):
+    """A signal while the command line's modules are imported (before :func:`signals_as_exceptions`
+    takes signals): nothing was done yet; end at once, in one line."""
+    os.write(2, b"interrupted while starting; nothing was done\n")
+    os._exit(128 + signum)
+
+
+def exit_at_once_while_starting() -> None:
+    """When this process is the ``ailc`` command (``ailc ...`` or ``python -m ailc ...``; never a
+    program that imports ailc as a library), make SIGINT and SIGTERM end it at once, in one line,
+    until :func:`signals_as_exceptions` takes them: the second or so of imports before it, where
+    Python's default would print a KeyboardInterrupt traceback."""
+    argv = list(getattr(sys, "orig_argv", sys.argv))  # (the interpreter's own: python -m ailc)
+    m = argv.index("-m") if "-m" in argv else -2
+    name = os.path.basename(sys.argv[0]) if sys.argv else ""
+    command_line = argv[m + 1 : m + 2] == ["ailc"] or name in ("ailc", "ailc.exe")
+    if command_line and threading.current_thread() is threading.main_thread():
+        for s in (signal.SIGINT, signal.SIGTERM):
+            if signal.getsignal(s) in (signal.default_int_handler, signal.SIG_DFL):
+                signal.signal(s, _starting)
 
 
 def pending() -> int | None:

@@ -589,3 +589,57 @@ def test_the_licence_file_is_the_declared_one():
     assert text.startswith("MIT License") and "Permission is hereby granted, free of charge" in text
     assert 'license = { text = "MIT" }' in (REPO / "pyproject.toml").read_text()
     assert "Platforms" in (REPO / "README.md").read_text()
+
+
+# --- issue 36: the command line's minors ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "command,hint",
+    [
+        ("run", " (the folder stays resumable with ailc run --resume DIR)"),
+        ("sweep", " (the folder stays resumable with ailc sweep --resume DIR)"),
+        ("falsify", " (the folder stays resumable with ailc falsify --resume DIR)"),
+        ("list", ""),  # the issue's case: a command with no folder to resume
+        ("diff", ""),
+        ("validate", ""),
+    ],
+)
+def test_an_os_error_says_how_to_resume_only_where_a_folder_can_be_resumed(
+    command, hint, monkeypatch, capsys
+):
+    import errno
+
+    import ailc.cli
+
+    def full(args):
+        raise OSError(errno.ENOSPC, "No space left on device", "D/trials.csv")
+
+    module = ailc.cli._module(command)
+    monkeypatch.setattr(module, "main", full)
+    monkeypatch.setattr(
+        ailc.cli.Parser,
+        "parse_args",
+        lambda self, argv: __import__("argparse").Namespace(command=command, quiet=True),
+    )
+    assert main([command]) == 3
+    assert capsys.readouterr().err == f"D/trials.csv: No space left on device{hint}\n"
+
+
+@pytest.mark.parametrize("delay", [0.15, 0.5, 1.2])
+def test_ctrl_c_while_the_command_starts_is_one_line_and_130(tmp_path, delay):
+    s = _tiny(trials=2, T=0.5)
+    f = write_yaml(tmp_path / "s.yaml", s)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "ailc", "run", str(f), "--out", str(tmp_path / "D"), "--quiet"],
+        cwd=REPO,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(delay)  # inside the imports (ailc.cli's ~1 s, then the command's seconds)
+    proc.send_signal(signal.SIGINT)
+    err = proc.communicate(timeout=120)[1]
+    if proc.returncode == 0:  # pragma: no cover  (a machine fast enough to finish first)
+        pytest.skip("the command ended before the signal")
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and err.strip().count("\n") == 0, err
