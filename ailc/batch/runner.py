@@ -277,4 +277,19 @@ def make_runner(workers: int | None = None, *, useful: int | None = None, dask: 
     n = default_workers() if workers is None else workers
     if useful is not None:
         n = min(n, useful)
+    if n >= 2 and not _main_importable():
+        sys.stderr.write(
+            "warning: the jobs run in this process (workers 1): spawned workers cannot import a "
+            "program read from standard input (python -); save it to a file to use more workers\n"
+        )
+        n = 1
     return InlineRunner() if n < 2 else PoolRunner(n)
+
+
+def _main_importable() -> bool:
+    """Whether a spawned worker can import this process's ``__main__`` as it must: a module
+    (``python -m``), a file, or none (the interpreter, ``python -c``, a notebook); not a program
+    read from standard input, whose ``__file__`` names no file (the pool then breaks)."""
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    return getattr(main, "__spec__", None) is not None or path is None or os.path.isfile(path)

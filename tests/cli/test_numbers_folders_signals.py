@@ -643,3 +643,27 @@ def test_ctrl_c_while_the_command_starts_is_one_line_and_130(tmp_path, delay):
         pytest.skip("the command ended before the signal")
     assert proc.returncode == 130, err
     assert "Traceback" not in err and err.strip().count("\n") == 0, err
+
+
+def test_a_sweep_from_a_program_on_standard_input_runs_in_this_process_with_one_warning(tmp_path):
+    """``python -`` < script calling ailc.sweep with workers: spawned workers cannot import a
+    ``__main__`` read from stdin (the pool broke: BrokenProcessPool); the jobs run in this process."""
+    base = write_yaml(tmp_path / "base.yaml", _tiny(trials=2, T=0.2))
+    f = _sweep_file(tmp_path, base)
+    program = f"import ailc\nr = ailc.sweep({str(f)!r}, workers=2)\nprint(len(r.rows))\n"
+    proc = subprocess.run(
+        [sys.executable, "-"],
+        input=program,
+        cwd=tmp_path,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "3"
+    warnings = [line for line in proc.stderr.splitlines() if line.startswith("warning:")]
+    assert warnings == [
+        "warning: the jobs run in this process (workers 1): spawned workers cannot import a program "
+        "read from standard input (python -); save it to a file to use more workers"
+    ]
