@@ -35,7 +35,7 @@ import yaml
 from ailc.batch.case import ROW_COLUMNS, run_case, scenario_of
 from ailc.batch.cases import PassCriteria
 from ailc.batch.optimise import minimise_within
-from ailc.commands.falsify.spec import FalsifySpec, parse_falsification
+from ailc.commands.falsify.spec import FalsifySpec
 from ailc.core.errors import AILCError
 from ailc.core.fileio import write_csv, write_json, write_text
 from ailc.flying.campaign import run_campaign
@@ -46,9 +46,7 @@ __all__ = [
     "PLAN",
     "CASES",
     "Search",
-    "Plan",
     "start_falsification",
-    "load_plan",
     "run_search",
     "columns",
     "case_path",
@@ -114,31 +112,6 @@ def start_falsification(spec: FalsifySpec, out: Path, text: str, options: dict) 
             "options": options,
         },
     )
-
-
-@dataclass(frozen=True)
-class Plan:
-    """What a falsification folder's plan holds: the spec, the file's text and the options given
-    (``trials``, ``budget``, ``compare``: None when not given)."""
-
-    spec: FalsifySpec
-    text: str
-    options: dict
-
-
-def load_plan(out: Path) -> Plan:
-    """The plan of falsification folder ``out`` (for ``--resume``)."""
-    path = out / PLAN
-    if not path.is_file():
-        raise AILCError(f"{out}: not a falsification folder (no {PLAN})")
-    try:
-        plan = json.loads(path.read_text())
-        raw = yaml.safe_load(plan["text"])
-        options = dict(plan["options"])
-    except (ValueError, KeyError, TypeError, yaml.YAMLError) as err:
-        raise AILCError(f"{path}: damaged ({err}); start the falsification again in a new folder") from None
-    spec = parse_falsification(raw, plan["source"], Path(plan["base_dir"]), **options)
-    return Plan(spec, plan["text"], options)
 
 
 class _Evaluator:
