@@ -23,7 +23,6 @@ from __future__ import annotations
 import csv
 import dataclasses
 import io
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,6 +35,7 @@ from ailc.core.fileio import (
     MAX_RESULT_BYTES,
     Damaged,
     read_capped,
+    read_json,
     read_npz,
     write_csv,
     write_json,
@@ -350,7 +350,7 @@ class CampaignResult:
         """The result saved in run folder ``run_dir`` (also one of an older version)."""
         run_dir = Path(run_dir)
         columns, rows = read_rows(run_dir / "trials.csv")
-        summary = json.loads((run_dir / "summary.json").read_text())
+        summary = read_json(run_dir / "summary.json", "run summary")
         tel_labels = tuple(summary.get("telemetry_labels", ()))
         if (run_dir / _OLD_TRACES).is_file():
             arrays = read_npz(run_dir / _OLD_TRACES)
