@@ -345,3 +345,24 @@ def test_resume_refuses_a_symlink_where_it_cuts_appends_or_removes(
     assert main(["run", "--resume", "D", "--quiet"]) == 2
     one_line_error(capsys, f"D/{name}: a symbolic link")
     assert (snapshot(mine) if mine.is_dir() else mine.read_bytes()) == theirs
+
+
+RESUME_DAMAGE = {  # new cases of the class for ailc run --resume (the checkpoint's reader)
+    "trials.csv a FIFO": ("trials.csv", _fifo),
+    "checkpoint /dev/zero": ("checkpoint.npz", _to_dev_zero),
+    "a trace's header of 10^12 values": ("traces/trial_0001.npz", _huge_member),
+    "binary rows": ("trials.csv", lambda p: p.write_bytes(b"\x00\xff" * 50 + p.read_bytes())),
+}
+
+
+@pytest.mark.parametrize("case", list(RESUME_DAMAGE))
+def test_resume_of_a_damaged_run_folder_is_one_line_and_changes_nothing(
+    case, tiny, chdir_tmp, capsys, monkeypatch
+):
+    interrupted_run(tiny, chdir_tmp, capsys, monkeypatch, 3)
+    name, damage = RESUME_DAMAGE[case]
+    damage(chdir_tmp / "D" / name)
+    before = snapshot(chdir_tmp / "D")
+    assert main(["run", "--resume", "D", "--quiet"]) == 2
+    one_line_error(capsys, f"D/{name}")
+    assert snapshot(chdir_tmp / "D") == before
