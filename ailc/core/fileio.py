@@ -154,7 +154,14 @@ def read_npz(
     against the member's before its array is allocated, no pickles. :class:`Damaged` (one line
     naming the file) otherwise; a missing file is a :class:`Damaged` too."""
     path = Path(path)
-    with _open_regular(path, what, most) as f:
+    try:
+        opened = _open_capped(path, what, most)
+    except Damaged as err:
+        if not os.path.lexists(path):
+            raise
+        why = str(err).removeprefix(f"{path}: ")
+        raise Damaged(f"{path}: damaged ({why})") from None
+    with opened as f:
         try:
             arrays = _npz_arrays(f, most)
         except Damaged as err:
@@ -300,25 +307,15 @@ def _decode(data: bytes) -> str:
         raise ValueError(f"not UTF-8 text (byte 0x{data[err.start]:02x} at offset {err.start})") from None
 
 
-class _open_regular:
-    """``with _open_regular(path, what, most) as f``: the binary file ``path`` (a ``what``), open
-    only if it is a regular file of at most ``most`` bytes (:func:`read_capped`'s checks; the
-    open does not block on a FIFO); a one-line :class:`Damaged` naming it otherwise."""
-
-    def __init__(self, path: Path, what: str, most: int):
-        self.path, self.what, self.most = path, what, most
-        self.f: Any = None
-
-    def __enter__(self):
-        self.f, size = _open_checked(self.path, self.what, Damaged)
-        if size > self.most:
-            self.f.close()
-            raise Damaged(f"{self.path}: larger than {self.most} bytes, the most a {self.what} may be")
-        return self.f
-
-    def __exit__(self, *exc):
-        self.f.close()
-        return False
+def _open_capped(path: Path, what: str, most: int):
+    """The binary file ``path`` (a ``what``), open only if it is a regular file of at most
+    ``most`` bytes (:func:`_open_checked`: the open does not block on a FIFO); a one-line
+    :class:`Damaged` naming it otherwise."""
+    f, size = _open_checked(path, what, Damaged)
+    if size > most:
+        f.close()
+        raise Damaged(f"{path}: larger than {most} bytes, the most a {what} may be")
+    return f
 
 
 def _open_checked(path: Path, what: str, error: type[AILCError]):
