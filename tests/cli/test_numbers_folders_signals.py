@@ -626,23 +626,44 @@ def test_an_os_error_says_how_to_resume_only_where_a_folder_can_be_resumed(
     assert capsys.readouterr().err == f"D/trials.csv: No space left on device{hint}\n"
 
 
-@pytest.mark.parametrize("delay", [0.15, 0.5, 1.2])
-def test_ctrl_c_while_the_command_starts_is_one_line_and_130(tmp_path, delay):
+@pytest.mark.parametrize(
+    "after",
+    [
+        "ailc.core.version",  # ailc/__init__.py's imports (python -m ailc)
+        "ailc.cli.common",  # ailc.cli's second of imports
+        "ailc.commands.run",  # the command's module, imported by main() (seconds)
+    ],
+)
+def test_ctrl_c_while_the_command_starts_is_one_line_and_130(tmp_path, after):
     s = _tiny(trials=2, T=0.5)
     f = write_yaml(tmp_path / "s.yaml", s)
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "ailc", "run", str(f), "--out", str(tmp_path / "D"), "--quiet"],
+    proc = subprocess.Popen(  # (-X importtime: a line on stderr as each module is imported)
+        [
+            sys.executable,
+            "-X",
+            "importtime",
+            "-m",
+            "ailc",
+            "run",
+            str(f),
+            "--out",
+            str(tmp_path / "D"),
+            "--quiet",
+        ],
         cwd=REPO,
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(delay)  # inside the imports (ailc.cli's ~1 s, then the command's seconds)
+    for line in proc.stderr:  # (the signal sent once ``after`` is imported)
+        if line.split("|")[-1].strip() == after:
+            break
     proc.send_signal(signal.SIGINT)
-    err = proc.communicate(timeout=120)[1]
-    if proc.returncode == 0:  # pragma: no cover  (a machine fast enough to finish first)
-        pytest.skip("the command ended before the signal")
+    err = "".join(
+        x for x in proc.communicate(timeout=120)[1].splitlines(True) if not x.startswith("import time:")
+    )
     assert proc.returncode == 130, err
     assert "Traceback" not in err and err.strip().count("\n") == 0, err
+    assert not (tmp_path / "D").exists()
 
 
 def test_a_sweep_from_a_program_on_standard_input_runs_in_this_process_with_one_warning(tmp_path):
