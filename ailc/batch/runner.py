@@ -85,6 +85,8 @@ class _Waited(Future):
         inner.add_done_callback(self._copy)
 
     def _copy(self, inner: Future) -> None:
+        if self.done():
+            return
         if inner.cancelled():
             self.cancel()
             self.set_running_or_notify_cancel()

@@ -148,3 +148,5 @@ def signals_as_exceptions():
     finally:
         for s, h in old.items():
             signal.signal(s, signal.SIG_IGN if _RECEIVED else h)
+        _RECEIVED.clear()  # (outside the block no check raises: a later block starts afresh)
+        _RAISED.clear()
