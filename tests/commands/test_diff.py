@@ -4,6 +4,8 @@ are compared by it; bad input is the command line's one-line error."""
 
 import copy
 import json
+import os
+import shutil
 from pathlib import Path
 
 import pytest
@@ -100,3 +102,27 @@ def test_bad_input_is_the_commands_one_line_error(folders, tmp_path, small):
     ):
         ailc.diff(ailc.run(write_yaml(tmp_path / "s.yaml", small)), folders / "a")
     assert not (tmp_path / "runs").exists()
+
+
+def _fifo(p):
+    p.unlink()
+    os.mkfifo(p)
+
+
+SWEEP_DAMAGE = {  # a sweep folder's sweep.json, damaged (issue 36: new cases of a damaged folder read)
+    "a list": lambda p: p.write_text("[]"),
+    "rows that are not mappings": lambda p: p.write_text(json.dumps({"rows": [1, 2]})),
+    "rows without their case": lambda p: p.write_text(json.dumps({"rows": [{"pass": 1}]})),
+    "a FIFO": _fifo,
+    "not UTF-8": lambda p: p.write_bytes(b"\xff\xfe\x00{"),
+}
+
+
+@pytest.mark.parametrize("case", list(SWEEP_DAMAGE))
+def test_a_damaged_sweep_folder_is_refused_in_one_line(case, folders, tmp_path, capsys):
+    d = tmp_path / "sa"
+    shutil.copytree(folders / "sa", d)
+    SWEEP_DAMAGE[case](d / "sweep.json")
+    assert main(["diff", str(d), str(folders / "sb")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err and f"{d / 'sweep.json'}" in err, err
