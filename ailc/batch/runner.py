@@ -36,8 +36,12 @@ from concurrent.futures import Future, ProcessPoolExecutor
 from typing import Any, Callable, Iterable, cast
 
 from ailc.core.errors import AILCError
+from ailc.core.interrupt import check as check_interrupt
 
 __all__ = ["InlineRunner", "PoolRunner", "DaskRunner", "make_runner", "default_workers"]
+
+#: how often a wait for jobs looks whether a signal arrived (s): the longest a Ctrl-C waits
+_POLL_S = 0.1
 
 
 def _call(fn: Callable, *args) -> Any:
@@ -71,6 +75,36 @@ class _Deferred(Future):
         return super().result(timeout)
 
 
+class _Waited(Future):
+    """A pool job's future whose :meth:`result` takes a signal while it waits (the pool's own
+    waits only once the job ends: :mod:`ailc.core.interrupt` raises at safe points)."""
+
+    def __init__(self, inner: Future):
+        super().__init__()
+        self._inner = inner
+        inner.add_done_callback(self._copy)
+
+    def _copy(self, inner: Future) -> None:
+        if self.done():
+            return
+        if inner.cancelled():
+            self.cancel()
+            self.set_running_or_notify_cancel()
+        elif inner.exception() is not None:
+            self.set_exception(inner.exception())
+        else:
+            self.set_result(inner.result())
+
+    def cancel(self) -> bool:
+        return self._inner.cancel() and super().cancel()
+
+    def result(self, timeout=None):
+        while timeout is None and not self.done():
+            concurrent.futures.wait([self], timeout=_POLL_S)
+            check_interrupt()
+        return super().result(timeout)
+
+
 class InlineRunner:
     """Runs each job in this process, one at a time, when its result is asked for."""
 
@@ -82,6 +116,7 @@ class InlineRunner:
 
     def as_completed(self, futures: Iterable[Future]):
         for f in list(futures):
+            check_interrupt()
             cast(_Deferred, f).run()  # (the futures its submit made)
             yield f
 
@@ -135,10 +170,17 @@ class PoolRunner:
         )
 
     def submit(self, fn: Callable, *args) -> Future:
-        return self._pool.submit(_call, fn, *args)
+        return _Waited(self._pool.submit(_call, fn, *args))
 
     def as_completed(self, futures: Iterable[Future]):
-        return concurrent.futures.as_completed(list(futures))
+        """The futures as they finish; a signal is raised while waiting (:data:`_POLL_S`)."""
+        left = set(futures)
+        while left:
+            done, left = concurrent.futures.wait(
+                left, timeout=_POLL_S, return_when=concurrent.futures.FIRST_COMPLETED
+            )
+            check_interrupt()
+            yield from done
 
     @property
     def engine(self) -> str:
@@ -205,7 +247,14 @@ class DaskRunner:
         return self._client.submit(_call, fn, *args, pure=False)
 
     def as_completed(self, futures):
-        return self._distributed.as_completed(list(futures))
+        """The futures as they finish; a signal is raised while waiting (:data:`_POLL_S`)."""
+        ac = self._distributed.as_completed(list(futures))
+        while not ac.is_empty():
+            batch = ac.next_batch(block=False)
+            check_interrupt()
+            if not batch:
+                time.sleep(_POLL_S)
+            yield from batch
 
     def __enter__(self):
         return self
@@ -230,4 +279,19 @@ def make_runner(workers: int | None = None, *, useful: int | None = None, dask: 
     n = default_workers() if workers is None else workers
     if useful is not None:
         n = min(n, useful)
+    if n >= 2 and not _main_importable():
+        sys.stderr.write(
+            "warning: the jobs run in this process (workers 1): spawned workers cannot import a "
+            "program read from standard input (python -); save it to a file to use more workers\n"
+        )
+        n = 1
     return InlineRunner() if n < 2 else PoolRunner(n)
+
+
+def _main_importable() -> bool:
+    """Whether a spawned worker can import this process's ``__main__`` as it must: a module
+    (``python -m``), a file, or none (the interpreter, ``python -c``, a notebook); not a program
+    read from standard input, whose ``__file__`` names no file (the pool then breaks)."""
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    return getattr(main, "__spec__", None) is not None or path is None or os.path.isfile(path)

@@ -589,3 +589,102 @@ def test_the_licence_file_is_the_declared_one():
     assert text.startswith("MIT License") and "Permission is hereby granted, free of charge" in text
     assert 'license = { text = "MIT" }' in (REPO / "pyproject.toml").read_text()
     assert "Platforms" in (REPO / "README.md").read_text()
+
+
+# --- issue 36: the command line's minors ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "command,hint",
+    [
+        ("run", " (the folder stays resumable with ailc run --resume DIR)"),
+        ("sweep", " (the folder stays resumable with ailc sweep --resume DIR)"),
+        ("falsify", " (the folder stays resumable with ailc falsify --resume DIR)"),
+        ("list", ""),  # the issue's case: a command with no folder to resume
+        ("diff", ""),
+        ("validate", ""),
+    ],
+)
+def test_an_os_error_says_how_to_resume_only_where_a_folder_can_be_resumed(
+    command, hint, monkeypatch, capsys
+):
+    import errno
+
+    import ailc.cli
+
+    def full(args):
+        raise OSError(errno.ENOSPC, "No space left on device", "D/trials.csv")
+
+    module = ailc.cli._module(command)
+    monkeypatch.setattr(module, "main", full)
+    monkeypatch.setattr(
+        ailc.cli.Parser,
+        "parse_args",
+        lambda self, argv: __import__("argparse").Namespace(command=command, quiet=True),
+    )
+    assert main([command]) == 3
+    assert capsys.readouterr().err == f"D/trials.csv: No space left on device{hint}\n"
+
+
+@pytest.mark.parametrize(
+    "after",
+    [
+        "ailc.core.version",  # ailc/__init__.py's imports (python -m ailc)
+        "ailc.cli.common",  # ailc.cli's second of imports
+        "ailc.commands.run",  # the command's module, imported by main() (seconds)
+    ],
+)
+def test_ctrl_c_while_the_command_starts_is_one_line_and_130(tmp_path, after):
+    s = _tiny(trials=2, T=0.5)
+    f = write_yaml(tmp_path / "s.yaml", s)
+    proc = subprocess.Popen(  # (-X importtime: a line on stderr as each module is imported)
+        [
+            sys.executable,
+            "-X",
+            "importtime",
+            "-m",
+            "ailc",
+            "run",
+            str(f),
+            "--out",
+            str(tmp_path / "D"),
+            "--quiet",
+        ],
+        cwd=REPO,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    for line in proc.stderr:  # (the signal sent once ``after`` is imported)
+        if line.split("|")[-1].strip() == after:
+            break
+    proc.send_signal(signal.SIGINT)
+    err = "".join(
+        x for x in proc.communicate(timeout=120)[1].splitlines(True) if not x.startswith("import time:")
+    )
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and err.strip().count("\n") == 0, err
+    assert not (tmp_path / "D").exists()
+
+
+def test_a_sweep_from_a_program_on_standard_input_runs_in_this_process_with_one_warning(tmp_path):
+    """``python -`` < script calling ailc.sweep with workers: spawned workers cannot import a
+    ``__main__`` read from stdin (the pool broke: BrokenProcessPool); the jobs run in this process."""
+    base = write_yaml(tmp_path / "base.yaml", _tiny(trials=2, T=0.2))
+    f = _sweep_file(tmp_path, base)
+    program = f"import ailc\nr = ailc.sweep({str(f)!r}, workers=2)\nprint(len(r.rows))\n"
+    proc = subprocess.run(
+        [sys.executable, "-"],
+        input=program,
+        cwd=tmp_path,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "3"
+    warnings = [line for line in proc.stderr.splitlines() if line.startswith("warning:")]
+    assert warnings == [
+        "warning: the jobs run in this process (workers 1): spawned workers cannot import a program "
+        "read from standard input (python -); save it to a file to use more workers"
+    ]
