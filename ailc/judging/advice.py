@@ -24,6 +24,7 @@ from ailc.controllers.base import FlightContext
 from ailc.core.registry import controller_class
 from ailc.plants.facts import ModelParams, PlantFacts
 from ailc.scenario.file import Scenario
+from ailc.scenario.requirements import unevaluated
 
 __all__ = [
     "advice",
@@ -189,4 +190,5 @@ def advice(scenario: Scenario, plant) -> list[str]:
             for why in reference_limits(scenario, facts, facts.model)
         ]
         + [f"actuator: {why}" for why in actuator_limits(scenario, facts, facts.model)]
+        + unevaluated(scenario.requirements, scenario.trials)
     )

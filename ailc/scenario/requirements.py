@@ -46,8 +46,14 @@ Trials that did not fly to the end. A trial that stopped (diverged) is read as f
 up to its last sample whose signals are finite, held there to T; the trials after a campaign
 stopped repeat the stopped trial (its row, with diverged = 1, and its trace robustness), so
 that every formula has a value. Whether a trial diverged is itself a requirement one states
-(``no_divergence`` above); a requirement with no finite value is undetermined (NaN) and left out
-of the minimum.
+(``no_divergence`` above).
+
+Values that are not finite. Within a formula a NaN sample (``sqrt`` of a negative, 0/0) is
+undetermined where it occurs and the others decide (:mod:`ailc.scenario.stl`); a requirement is
+undetermined (NaN, left out of the minimum, ``holds`` None) only when no sample decides it, e.g.
+every trial's is NaN, or its ``at`` trial is never flown. -inf fails and +inf holds (``u/0`` of a
+negative / positive u). ``ailc validate`` warns of a requirement a campaign of the scenario's
+trials never evaluates (:func:`unevaluated`).
 """
 
 from __future__ import annotations
@@ -61,6 +67,7 @@ import numpy as np
 
 from ailc.core import schema
 from ailc.core.errors import AILCError
+from ailc.core.schema import LIMITS
 from ailc.scenario import stl
 
 __all__ = [
@@ -76,6 +83,7 @@ __all__ = [
     "columns",
     "row_columns",
     "requirement_row",
+    "unevaluated",
 ]
 
 #: the signals of a trace requirement (V_T only where the plant has it)
@@ -162,7 +170,8 @@ class Outcome:
 
     @property
     def holds(self) -> bool | None:
-        return None if not math.isfinite(self.robustness) else self.robustness >= 0.0
+        """Whether it holds (robustness >= 0; -inf fails, +inf holds); None when undetermined (NaN)."""
+        return None if math.isnan(self.robustness) else self.robustness >= 0.0
 
 
 @dataclass
@@ -174,12 +183,12 @@ class Verdict:
 
     @property
     def robustness(self) -> float:
-        vals = [o.robustness for o in self.outcomes if math.isfinite(o.robustness)]
+        vals = [o.robustness for o in self.outcomes if not math.isnan(o.robustness)]
         return min(vals) if vals else math.nan
 
     @property
     def worst(self) -> Outcome | None:
-        done = [o for o in self.outcomes if math.isfinite(o.robustness)]
+        done = [o for o in self.outcomes if not math.isnan(o.robustness)]
         return min(done, key=lambda o: o.robustness) if done else None
 
     @property
@@ -229,6 +238,27 @@ def requirement_row(reqs: tuple[Requirement, ...], result) -> dict:
 def row_columns(reqs: tuple[Requirement, ...]) -> list[str]:
     """The columns of :meth:`Verdict.row` for ``reqs`` (none without requirements)."""
     return ["robustness", "violated", *(f"req_{r.name}" for r in reqs)] if reqs else []
+
+
+def unevaluated(reqs: tuple[Requirement, ...], trials: int) -> list[str]:
+    """The warnings on what a campaign of ``trials`` trials never evaluates: a series
+    requirement's ``at`` trial after the last, a trace requirement's selected trials after it."""
+    out = []
+    for r in reqs:
+        if r.over == "trials" and r.at != LAST and r.at > trials:
+            out.append(
+                f"requirements.{r.name}.at: trial {int(r.at)} is after the campaign's last "
+                f"({trials} trials): the requirement is never evaluated (undetermined)"
+            )
+        elif r.over == "trace" and isinstance(r.trials, tuple) and r.trials[0] != "from":
+            late = [k for k in r.trials if isinstance(k, int) and k > trials]
+            if late:
+                never = "never evaluated (undetermined)" if len(late) == len(r.trials) else "not read"
+                out.append(
+                    f"requirements.{r.name}.trials: trial(s) {', '.join(map(str, late))} after the "
+                    f"campaign's last ({trials} trials): {never}"
+                )
+    return out
 
 
 # --- the block, validated ------------------------------------------------------------------------
@@ -318,8 +348,14 @@ def validate(path: str, v, *, T: float, dt: float, trace: tuple[str, ...], serie
 def _one(p: str, name: str, m: dict, T: float, dt: float, trace, series) -> Requirement:
     over = m["over"]
     signals, period = (trace, dt) if over == "trace" else (series, 1.0)
+    lim = LIMITS["trials"].most
+    horizon = (
+        (int(round(T / dt)), f"the trial (time.T = {T:g} s)")
+        if over == "trace"
+        else (int(lim), f"the trials ({lim:g} at most)")
+    )
     try:
-        formula = stl.parse(m["formula"], signals, period, unit_free=over == "trials")
+        formula = stl.parse(m["formula"], signals, period, unit_free=over == "trials", horizon=horizon)
     except stl.FormulaError as err:
         schema.fail(f"{p}.formula", str(err))
     if over == "trials" and "trials" in m:
@@ -457,7 +493,7 @@ def _hold(rows: list[dict], k: int) -> dict:
 
 def _trace_outcome(r: Requirement, rows: list[dict], planned: int) -> Outcome:
     vals = [(float(_hold(rows, k).get(r.column, math.nan)), k) for k in r.selected(planned)]
-    vals = [(v, k) for v, k in vals if math.isfinite(v)]
+    vals = [(v, k) for v, k in vals if not math.isnan(v)]
     if not vals:
         return Outcome(r.name, math.nan, None)
     v, k = min(vals)
@@ -484,4 +520,4 @@ def _series_outcome(r: Requirement, rows: list[dict], planned: int) -> Outcome:
     if at >= K:
         return Outcome(r.name, math.nan, None)
     rob, k = r.formula.robustness(sig, at)
-    return Outcome(r.name, rob / r.scale if math.isfinite(rob) else math.nan, k + 1)
+    return Outcome(r.name, rob / r.scale if not math.isnan(rob) else math.nan, k + 1)
