@@ -44,7 +44,7 @@ from ailc.core import schema
 from ailc.core.catalog import resolve
 from ailc.core.errors import ScenarioError
 from ailc.core.fileio import parse_yaml, read_user_text
-from ailc.scenario.file import Scenario, load_scenario
+from ailc.scenario.file import Scenario, folder_name, load_scenario
 
 __all__ = ["Distribution", "PassCriteria", "SweepSpec", "Case", "load_sweep", "parse_sweep", "MAX_CASES"]
 
@@ -324,7 +324,7 @@ def _keep(path, v):
 
 
 _SPEC = {
-    "name": schema.text,
+    "name": folder_name,
     "description": schema.text,
     "base": schema.text,
     "trials": schema.whole(ge=1, limit="trials"),

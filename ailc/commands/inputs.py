@@ -16,13 +16,13 @@ from pathlib import Path
 from typing import Any, Sequence, TypeAlias
 
 from ailc.core.catalog import find_scenario, is_name, shipped
-from ailc.core.errors import AILCError
+from ailc.core.errors import AILCError, ScenarioError
 from ailc.core.fileio import read_yaml
 from ailc.core.registry import plant_class, profile_plant
 from ailc.core.schema import LIMITS
 from ailc.flying.assembly import build_plant
 from ailc.flying.store import read_marker
-from ailc.scenario.file import Scenario, load_scenario
+from ailc.scenario.file import Scenario, folder_name, load_scenario
 
 __all__ = [
     "AUTO",
@@ -34,6 +34,7 @@ __all__ = [
     "check_workers",
     "with_trials",
     "output_folder",
+    "named_folder",
     "list_text",
 ]
 
@@ -128,9 +129,22 @@ def scenario_and_text(
     return s, Path(s.source).read_bytes()
 
 
+def named_folder(command: str, name: str) -> str:
+    """The default output folder a command derives from a name: ``runs/<command>_<name>`` (``runs/<name>``
+    for ``command`` ""), the name refused in one line unless it is one folder name
+    (:func:`ailc.scenario.file.folder_name`: no path separator, no leading dot, no control character),
+    so that no name writes outside ``runs/``."""
+    folder = f"{command}_{name}" if command else name
+    try:
+        folder_name("name", folder)
+    except ScenarioError as err:
+        raise AILCError(f"the default output folder runs/{folder} {err.message}: give --out") from None
+    return f"runs/{folder}"
+
+
 def output_folder(out: Out, default: str | Path) -> Path | None:
-    """Where a command writes: ``out`` as given, ``default`` for :data:`AUTO`, None (in memory) for
-    None; an empty path is refused."""
+    """Where a command writes: ``out`` as given, ``default`` for :data:`AUTO` (:func:`named_folder`, or
+    a scenario's ``output`` key), None (in memory) for None; an empty path is refused."""
     if out is None:
         return None
     if isinstance(out, _Auto):  # AUTO, the one instance

@@ -30,7 +30,7 @@ from ailc.scenario import reference as ref_mod
 from ailc.scenario import requirements as req_mod
 from ailc.scenario import timemode
 
-__all__ = ["Scenario", "load_scenario", "parse_scenario", "DEFAULT_CONTROLLER"]
+__all__ = ["Scenario", "load_scenario", "parse_scenario", "DEFAULT_CONTROLLER", "folder_name"]
 
 DEFAULT_CONTROLLER = "ailc"
 
@@ -151,6 +151,41 @@ def parse_scenario(raw: Any, source: str = "<scenario>", base_dir: Path | None =
         raise (err.with_source(source) if err.source in (None, "<scenario>") else err) from None
 
 
+@schema.with_json(
+    {
+        "type": "string",
+        "minLength": 1,
+        "pattern": "^[^./\\\\\\x00-\\x1f\\x7f][^/\\\\\\x00-\\x1f\\x7f]*$",
+        "description": "a name a default output folder is made of (runs/<name>): one folder name, "
+        "without / or \\, not starting with a dot",
+    }
+)
+def folder_name(path, v) -> str:
+    """A name that a default output folder is made of (``runs/<name>``, ``runs/sweep_<name>``):
+    one folder name of at most 200 characters, without a path separator or a control character,
+    not starting with a dot (so not ``..`` either) and not blank; the one rule for a scenario's,
+    a sweep's and a falsification's ``name`` (:func:`ailc.commands.inputs.named_folder`)."""
+    v = schema.line(path, v)
+    why = (
+        "holds a path separator (/ or \\)"
+        if "/" in v or "\\" in v
+        else "starts with a dot"
+        if v.startswith(".")
+        else "is blank at an end"
+        if v != v.strip()
+        else "is longer than 200 characters"
+        if len(v) > 200
+        else ""
+    )
+    if why:
+        schema.fail(
+            path,
+            f"names a folder (runs/<name>), so it must be one folder name: it {why}; got {schema.show(v)}",
+            f"names a folder (runs/<name>), so it must be one folder name: it {why}; got {schema.show(v)}",
+        )
+    return v
+
+
 @schema.with_json({"type": "array", "items": {"type": "integer", "minimum": 1}})
 def _keep(path, v):
     if not isinstance(v, list):
@@ -185,7 +220,7 @@ def _registered(group: str, load, default: str | None) -> dict:
 
 
 _TOP = {
-    "name": schema.line,
+    "name": folder_name,
     "description": schema.text,
     # checked by the plant's class
     "plant": schema.Rule(schema.anything, lambda: _registered(PLANT_GROUP, plant_class, None)),

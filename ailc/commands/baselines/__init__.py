@@ -44,7 +44,7 @@ from ailc.commands.baselines.sweep import (
     write_cases,
 )
 from ailc.commands.baselines.tuning import Tuning, run_tuning, tune_budget, tuned_headline, write_tuning
-from ailc.commands.inputs import Out, check_workers, load, load_file, output_folder
+from ailc.commands.inputs import Out, check_workers, load, load_file, named_folder, output_folder
 from ailc.commands.result import CommandResult, write_folder
 from ailc.core.catalog import find_sweep
 from ailc.core.errors import AILCError
@@ -249,7 +249,7 @@ def baselines(
             )
         facts = plant_facts(s)
         scenarios = baseline_scenarios(s, kinds, facts)
-        folder = output_folder(out, f"runs/baselines_{s.name}")
+        folder = output_folder(out, named_folder("baselines", s.name))
         fly = functools.partial(_compare, s, scenarios, facts, budget, workers, dask, progress, folder)
         if folder is None:
             return fly(None)
@@ -309,7 +309,7 @@ def _sweep(
     bs = baseline_sweep_spec(load_sweep(find_sweep(sweep), trials), s, kinds, trials)
     phase(f"baselines: {len(kinds)} controllers' default designs beside {s.name}")
     cases = bs.spec.cases()  # every case validated before anything is written
-    folder = output_folder(out, f"runs/baselines_sweep_{bs.sweep.name}")
+    folder = output_folder(out, named_folder("baselines_sweep", bs.sweep.name))
 
     def fly(staging: Path | None) -> BaselineSweepResult:
         with make_runner(workers, useful=len(cases), dask=dask) as runner:

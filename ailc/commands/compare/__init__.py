@@ -46,7 +46,7 @@ from ailc.commands.compare.sides import (
     write_document,
 )
 from ailc.commands.identify.fit import Identification
-from ailc.commands.inputs import Out, check_workers, load, output_folder, with_trials
+from ailc.commands.inputs import Out, check_workers, load, named_folder, output_folder, with_trials
 from ailc.commands.result import CommandResult, into_folder
 from ailc.commands.run import RunResult
 from ailc.core.fileio import write_json, write_npz
@@ -204,7 +204,7 @@ def compare(
         check_compare_scenario(s)
         s = with_trials(s, trials)
         check_workers(workers)
-        folder = output_folder(out, f"runs/compare_{s.name}")
+        folder = output_folder(out, named_folder("compare", s.name))
         if folder is None:
             return fly_compare(s, workers=workers, quiet=not progress)
         again = f"ailc compare {scenario if not isinstance(scenario, Scenario) else s.source or s.name}"

@@ -17,7 +17,7 @@ from typing import Any
 
 from ailc.commands.diff.folders import diff_folders
 from ailc.commands.diff.report import diff_figures, write_diff
-from ailc.commands.inputs import Out, output_folder
+from ailc.commands.inputs import Out, named_folder, output_folder
 from ailc.commands.result import CommandResult, into_folder
 from ailc.core.errors import AILCError
 from ailc.core.version import provenance
@@ -112,7 +112,7 @@ def diff(a: str | Path | CommandResult, b: str | Path | CommandResult, *, out: O
     ``out`` (:data:`ailc.AUTO`: ``runs/diff_<A's name>_<B's name>``)."""
     a, b = _folder(a, "A"), _folder(b, "B")
     data, campaigns = diff_folders(a, b)
-    folder = output_folder(out, f"runs/diff_{a.resolve().name}_{b.resolve().name}")
+    folder = output_folder(out, named_folder("diff", f"{a.resolve().name}_{b.resolve().name}"))
     result = DiffResult(a=a, b=b, data={**data, "made": provenance()}, campaigns=campaigns)
     if folder is None:
         return result

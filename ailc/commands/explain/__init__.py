@@ -26,7 +26,7 @@ from ailc.batch.runner import make_runner
 from ailc.commands.explain.reflights import Explanation
 from ailc.commands.explain.reflights import explain as find_cause
 from ailc.commands.explain.report import explain_json, headline, write_explain_report
-from ailc.commands.inputs import Out, check_workers, output_folder
+from ailc.commands.inputs import Out, check_workers, named_folder, output_folder
 from ailc.commands.result import CommandResult, into_folder
 from ailc.core.errors import AILCError
 from ailc.core.findings import Finding
@@ -158,7 +158,7 @@ def explain(
         again = "" if run_folder is None else f"ailc explain {run_folder}"
     else:
         raise AILCError(f"ailc explain: a run folder or a RunResult, got {type(run).__name__}")
-    default = f"runs/explain_{Path(where).resolve().name if where is not None else scenario.name}"
+    default = named_folder("explain", Path(where).resolve().name if where is not None else scenario.name)
     folder = output_folder(out, default)
 
     def work() -> ExplainResult:

@@ -50,7 +50,7 @@ from ailc.commands.falsify.search import (
     write_results,
 )
 from ailc.commands.falsify.spec import FalsifySpec, load_falsification
-from ailc.commands.inputs import Out, check_trials, check_workers, output_folder
+from ailc.commands.inputs import Out, check_trials, check_workers, named_folder, output_folder
 from ailc.commands.result import CommandResult, interrupt_message, write_folder
 from ailc.commands.run import RunResult, open_run
 from ailc.core.catalog import find_falsification
@@ -275,7 +275,7 @@ def falsify(
         path = find_falsification(str(file))
         spec = load_falsification(path, **options)
         text = path.read_text()
-        folder = output_folder(out, f"runs/falsify_{spec.name}")
+        folder = output_folder(out, named_folder("falsify", spec.name))
         if folder is None:
             return _in_memory(spec, text, options, workers, dask, progress)
         return write_folder(

@@ -29,7 +29,7 @@ from ailc.core import schema
 from ailc.core.catalog import resolve
 from ailc.core.errors import ScenarioError
 from ailc.core.fileio import read_yaml
-from ailc.scenario.file import Scenario, load_scenario
+from ailc.scenario.file import Scenario, folder_name, load_scenario
 
 __all__ = [
     "Box",
@@ -178,7 +178,7 @@ _OPT = schema.fields(
     doc="the optimiser (scipy.optimize.differential_evolution) and its seed",
 )
 _SPEC = {
-    "name": schema.line,
+    "name": folder_name,
     "description": schema.text,
     "base": schema.text,
     "trials": schema.whole(ge=1),

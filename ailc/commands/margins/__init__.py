@@ -25,7 +25,15 @@ from typing import Any, Sequence
 
 from ailc.batch.designs import baseline_scenarios, controller_list, plant_facts
 from ailc.batch.runner import make_runner
-from ailc.commands.inputs import Out, check_trials, check_workers, list_text, load, output_folder
+from ailc.commands.inputs import (
+    Out,
+    check_trials,
+    check_workers,
+    list_text,
+    load,
+    named_folder,
+    output_folder,
+)
 from ailc.commands.margins.search import (
     ControllerMargins,
     MarginSettings,
@@ -206,7 +214,7 @@ def margins(
         check_workers(workers)
         s = load(scenario, trials=count, overrides=overrides)
         ks = trials_of(at, s.trials)
-        folder = output_folder(out, f"runs/margins_{s.name}")
+        folder = output_folder(out, named_folder("margins", s.name))
         scenarios = [s]
         if with_baselines:
             kinds = controller_list(None, s.controller_type)

@@ -48,7 +48,7 @@ from ailc.batch.sweep import (
     write_records,
     write_results,
 )
-from ailc.commands.inputs import Out, check_trials, check_workers, output_folder
+from ailc.commands.inputs import Out, check_trials, check_workers, named_folder, output_folder
 from ailc.commands.result import CommandResult, interrupt_message, write_folder
 from ailc.commands.run import RunResult, open_run
 from ailc.commands.sweep.report import sweep_figures, write_sweep_report
@@ -215,7 +215,7 @@ def sweep(
         if trials is not None:
             check_trials(trials)
         spec = load_sweep(find_sweep(str(sweep_file)), trials)
-        folder = output_folder(out, f"runs/sweep_{spec.name}")
+        folder = output_folder(out, named_folder("sweep", spec.name))
         if folder is None:
             return _in_memory(spec, spec.cases(), trials, workers, dask, progress)
         check_free(folder)

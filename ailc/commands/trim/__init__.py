@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any, Callable, ClassVar, Sequence, TypeVar
 
 from ailc.batch.runner import make_runner
-from ailc.commands.inputs import Out, check_workers, list_text, output_folder, resolve_target
+from ailc.commands.inputs import Out, check_workers, list_text, named_folder, output_folder, resolve_target
 from ailc.commands.result import CommandResult, into_folder
 from ailc.commands.trim.maps import Grid, MapTarget, grid_from_options, grid_options, run_grid
 from ailc.commands.trim.report import (
@@ -178,7 +178,7 @@ def map_profile(
         plant_type, cfg = map_target(str(profile))
         target = plant_class(plant_type).map_target(cfg)
         grid = grid_from_options(options, target)
-        folder = output_folder(out, f"runs/{kind}_{Path(str(cfg['aircraft'])).stem}")
+        folder = output_folder(out, named_folder(kind, Path(str(cfg["aircraft"])).stem))
 
         def fly() -> M:
             with make_runner(workers, useful=len(grid.points)) as runner:
