@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from ailc.cli.common import add_strict, out_arg
 from ailc.commands.baselines import baselines
-from ailc.commands.inputs import AUTO
+from ailc.commands.inputs import DEFAULT
 
 __all__ = ["add_arguments", "main"]
 
@@ -49,7 +49,7 @@ def main(args) -> int:
         sweep=args.sweep,
         tune=args.tune,
         dask=args.dask,
-        out=AUTO if args.out is None else out_arg(args.out, ""),
+        out=DEFAULT if args.out is None else out_arg(args.out, ""),
         progress=not args.quiet,
     )
     if not args.quiet:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from ailc.cli.common import add_strict
 from ailc.commands.compare import compare
-from ailc.commands.inputs import AUTO
+from ailc.commands.inputs import DEFAULT
 
 __all__ = ["add_arguments", "main"]
 
@@ -20,7 +20,7 @@ def add_arguments(p, name: str) -> None:
 
 def main(args) -> int:
     # --out is checked (not empty) after the scenario, as ever: compare's function checks it
-    out = AUTO if args.out is None else args.out
+    out = DEFAULT if args.out is None else args.out
     result = compare(args.scenario, trials=args.trials, out=out, progress=not args.quiet)
     if not args.quiet:
         print(f"{result.paths['document']}: {result.headline}")

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ailc.commands.diff import diff
-from ailc.commands.inputs import AUTO
+from ailc.commands.inputs import DEFAULT
 
 __all__ = ["add_arguments", "main"]
 
@@ -15,6 +15,6 @@ def add_arguments(p, name: str) -> None:
 
 
 def main(args) -> int:
-    result = diff(args.a, args.b, out=AUTO if args.out is None else args.out)
+    result = diff(args.a, args.b, out=DEFAULT if args.out is None else args.out)
     print(f"{result.folder}/diff.md: {result.headline}")
     return result.exit_code

@@ -4,7 +4,7 @@ failing trial, found by flying it again with one suspect removed at a time)."""
 from __future__ import annotations
 
 from ailc.commands.explain import explain
-from ailc.commands.inputs import AUTO
+from ailc.commands.inputs import DEFAULT
 
 __all__ = ["add_arguments", "main"]
 
@@ -29,7 +29,7 @@ def main(args) -> int:
         trial=args.trial,
         workers=args.workers,
         dask=args.dask,
-        out=AUTO if args.out is None else args.out,
+        out=DEFAULT if args.out is None else args.out,
         progress=not args.quiet,
     )
     if not args.quiet:

@@ -4,7 +4,7 @@ falsification folder (search an uncertainty box for a case that violates the req
 from __future__ import annotations
 
 from ailc.commands.falsify import falsify
-from ailc.commands.inputs import AUTO
+from ailc.commands.inputs import DEFAULT
 
 __all__ = ["add_arguments", "main"]
 
@@ -36,7 +36,7 @@ def main(args) -> int:
     if resume is not None:
         out = args.out or None
     else:
-        out = AUTO if args.out is None else args.out
+        out = DEFAULT if args.out is None else args.out
     result = falsify(
         args.file or None,
         budget=args.budget,

@@ -6,7 +6,7 @@ import sys
 
 from ailc.cli.common import one_line
 from ailc.commands.init import init
-from ailc.commands.inputs import AUTO
+from ailc.commands.inputs import DEFAULT
 
 __all__ = ["add_arguments", "main"]
 
@@ -24,7 +24,7 @@ def add_arguments(p, name: str) -> None:
 
 
 def main(args) -> int:
-    out = AUTO if args.out is None else args.out
+    out = DEFAULT if args.out is None else args.out
     result = init(args.target, out=out, reference=args.reference, T=args.T, force=args.force)
     for warning in result.warnings:
         sys.stderr.write(f"{result.path}: warning: {one_line(warning)}\n")

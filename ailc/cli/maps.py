@@ -5,7 +5,7 @@ altitude)."""
 from __future__ import annotations
 
 from ailc.commands.envelope import envelope
-from ailc.commands.inputs import AUTO
+from ailc.commands.inputs import DEFAULT
 from ailc.commands.trim import trim
 
 __all__ = ["add_arguments", "main"]
@@ -35,7 +35,7 @@ def main(args) -> int:
         speeds=args.speeds,
         altitudes=args.altitudes,
         workers=args.workers,
-        out=AUTO if args.out is None else args.out,
+        out=DEFAULT if args.out is None else args.out,
         progress=not args.quiet,
     )
     print(result.table)

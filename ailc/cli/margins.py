@@ -3,7 +3,7 @@ of the learning loop, trial by trial)."""
 
 from __future__ import annotations
 
-from ailc.commands.inputs import AUTO
+from ailc.commands.inputs import DEFAULT
 from ailc.commands.margins import margins
 
 __all__ = ["add_arguments", "main"]
@@ -44,7 +44,7 @@ def main(args) -> int:
         with_baselines=args.baselines,
         workers=args.workers,
         dask=args.dask,
-        out=AUTO if args.out is None else args.out,
+        out=DEFAULT if args.out is None else args.out,
         progress=not args.quiet,
     )
     if not args.quiet:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ailc.cli.common import add_strict, out_arg
-from ailc.commands.inputs import AUTO
+from ailc.commands.inputs import DEFAULT
 from ailc.commands.run import EXPLAIN_BUDGET, run
 
 __all__ = ["add_arguments", "main"]
@@ -32,7 +32,7 @@ def main(args) -> int:
     out = (
         None
         if args.resume is not None and args.out is None
-        else (AUTO if args.out is None else out_arg(args.out, ""))
+        else (DEFAULT if args.out is None else out_arg(args.out, ""))
     )
     result = run(
         args.scenario,

@@ -4,7 +4,7 @@ grid and/or Monte Carlo of whole campaigns on the one job runner, one report).""
 from __future__ import annotations
 
 from ailc.cli.common import add_strict
-from ailc.commands.inputs import AUTO
+from ailc.commands.inputs import DEFAULT
 from ailc.commands.sweep import sweep
 
 __all__ = ["add_arguments", "main"]
@@ -28,7 +28,7 @@ def add_arguments(p, name: str) -> None:
 
 def main(args) -> int:
     # an empty --out is the default folder (and no --out at all with --resume), as it always was
-    out = (args.out or None) if args.resume is not None else (args.out or AUTO)
+    out = (args.out or None) if args.resume is not None else (args.out or DEFAULT)
     result = sweep(
         args.sweep,
         trials=args.trials,

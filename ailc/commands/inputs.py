@@ -21,11 +21,12 @@ from ailc.core.fileio import read_yaml
 from ailc.core.registry import plant_class, profile_plant
 from ailc.core.schema import LIMITS
 from ailc.flying.assembly import build_plant
-from ailc.flying.store import read_marker
+from ailc.flying.store import LOCK, read_marker
 from ailc.scenario.file import Scenario, folder_name, load_scenario
 
 __all__ = [
     "AUTO",
+    "DEFAULT",
     "Out",
     "load",
     "load_file",
@@ -40,7 +41,7 @@ __all__ = [
 
 
 class _Auto:
-    """The type of :data:`AUTO`."""
+    """The type of :data:`AUTO` (and of :data:`DEFAULT`, a kind of it)."""
 
     _instance = None
 
@@ -53,9 +54,23 @@ class _Auto:
         return "ailc.AUTO"
 
 
-#: ``out=AUTO``: the folder the command line writes by default (a scenario's ``output`` key for
-#: ``run``, ``runs/<command>_<name>`` for the others)
+class _Default(_Auto):
+    """The type of :data:`DEFAULT`."""
+
+    _instance = None
+
+    def __repr__(self) -> str:
+        return "ailc.commands.inputs.DEFAULT"
+
+
+#: ``out=AUTO`` (Python): a fresh folder named as the command line's default (a scenario's
+#: ``output`` key for ``run``, ``runs/<command>_<name>`` for the others, relative to the working
+#: directory), numbered ``-2``, ``-3``, ... when that one is taken (exists and is not empty), so
+#: that a notebook cell run again writes a new folder and never replaces or refuses the last one
 AUTO = _Auto()
+#: the command line's default folder as it is (what ``--out`` omitted means): an empty or new
+#: folder, or a folder of the command's own kind, replaced as a whole; anything else refused
+DEFAULT = _Default()
 
 #: what a command's ``out`` takes: a folder (or file), :data:`AUTO`, or None (in memory)
 Out: TypeAlias = str | Path | _Auto | None
@@ -142,13 +157,38 @@ def named_folder(command: str, name: str) -> str:
     return f"runs/{folder}"
 
 
+def fresh_folder(default: Path) -> Path:
+    """``default`` if it is free (does not exist, or is an empty folder: a lock file aside), else
+    the first free of ``default-2``, ``default-3``, ... (what :data:`AUTO` writes)."""
+
+    def free(p: Path) -> bool:
+        if not os.path.lexists(p):
+            return True
+        try:
+            return p.is_dir() and not p.is_symlink() and all(e == LOCK for e in os.listdir(p))
+        except OSError:
+            return False
+
+    if free(default):
+        return default
+    for k in range(2, 10_000):
+        candidate = default.with_name(f"{default.name}-{k}")
+        if free(candidate):
+            return candidate
+    raise AILCError(f"{default}: it and {default.name}-2 ... {default.name}-9999 are all taken; give out=")
+
+
 def output_folder(out: Out, default: str | Path) -> Path | None:
     """Where a command writes: ``out`` as given, ``default`` for :data:`AUTO` (:func:`named_folder`, or
     a scenario's ``output`` key), None (in memory) for None; an empty path is refused."""
     if out is None:
         return None
-    if isinstance(out, _Auto):  # AUTO, the one instance
+    if isinstance(out, _Default):  # the command line's default, as it is
         return Path(default)
+    if isinstance(out, _Auto):  # AUTO: the default, or the first free one numbered after it
+        return fresh_folder(Path(default))
+    if not isinstance(out, (str, Path)):
+        raise AILCError(f"out: a folder (a path), ailc.AUTO or None, got {type(out).__name__}")
     if not str(out).strip():
         raise AILCError("--out: must not be empty")
     return Path(out)
