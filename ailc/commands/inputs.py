@@ -36,6 +36,7 @@ __all__ = [
     "with_trials",
     "output_folder",
     "named_folder",
+    "path_arg",
     "list_text",
 ]
 
@@ -125,6 +126,9 @@ def load(
     ``trials`` applied and validated."""
     if overrides is not None and not isinstance(overrides, dict):
         raise AILCError(f"overrides: a mapping of dotted keys to values, got {type(overrides).__name__}")
+    bad = next((k for k in overrides or () if not isinstance(k, str) or not all(k.split("."))), None)
+    if bad is not None:
+        raise AILCError(f"overrides: a key is a dotted name such as plant.params.M_delta, got {bad!r}")
     s = scenario if isinstance(scenario, Scenario) else load_file(find_scenario(str(scenario)))
     if overrides:
         s = s.with_overrides(dict(overrides))
@@ -142,6 +146,16 @@ def scenario_and_text(
     if isinstance(scenario, Scenario) or overrides:
         return s, None
     return s, Path(s.source).read_bytes()
+
+
+def path_arg(option: str, value: object) -> Path:
+    """A path a command is given (``--resume``, ``--out``, a folder to read): a str or a Path, not
+    blank; anything else refused in one line naming ``option``."""
+    if isinstance(value, bool) or not isinstance(value, (str, os.PathLike)):
+        raise AILCError(f"{option}: a path (a str or a Path), got {type(value).__name__}")
+    if not str(value).strip():
+        raise AILCError(f"{option}: must not be empty")
+    return Path(value)
 
 
 def named_folder(command: str, name: str) -> str:
@@ -187,11 +201,9 @@ def output_folder(out: Out, default: str | Path) -> Path | None:
         return Path(default)
     if isinstance(out, _Auto):  # AUTO: the default, or the first free one numbered after it
         return fresh_folder(Path(default))
-    if not isinstance(out, (str, Path)):
-        raise AILCError(f"out: a folder (a path), ailc.AUTO or None, got {type(out).__name__}")
-    if not str(out).strip():
-        raise AILCError("--out: must not be empty")
-    return Path(out)
+    if not isinstance(out, (str, os.PathLike)):
+        raise AILCError(f"--out: a folder (a path), ailc.AUTO or None, got {type(out).__name__}")
+    return path_arg("--out", out)
 
 
 @dataclass

@@ -30,6 +30,8 @@ import os
 import sys
 import time
 
+from ailc.core.errors import AILCError
+
 __all__ = ["ENV", "LOG_EVERY", "showing", "shown", "phase", "write_line", "Pace", "Progress", "Count"]
 
 #: the environment variable that carries the switch to worker processes (the switching pid)
@@ -59,7 +61,9 @@ def _in_worker() -> bool:
 @contextlib.contextmanager
 def showing(on: bool):
     """Say phases (``on``) or nothing, in this process and the workers it starts, for the block;
-    what was in force before is restored after it."""
+    what was in force before is restored after it. ``on`` (a command's ``progress``) is True or False."""
+    if not isinstance(on, bool):
+        raise AILCError(f"progress: True or False, got {on!r}")
     before = os.environ.get(ENV)
     if on:
         os.environ[ENV] = str(os.getpid())

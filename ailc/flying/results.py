@@ -36,12 +36,22 @@ from ailc.core.fileio import read_npz, write_csv, write_json, write_npz
 from ailc.core.findings import complete_rows
 from ailc.plants.facts import PlantFacts
 
+
+class NotKept(AILCError, KeyError):
+    """A trace or a column that a result does not hold: the project's one-line error (the message
+    names what it holds), and a KeyError for code that looks items up."""
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
+
+
 __all__ = [
     "TRIAL_HEAD",
     "TRIAL_TAIL",
     "trial_columns",
     "Trace",
     "CampaignResult",
+    "NotKept",
     "trace_key",
     "read_rows",
     "finite_json",
@@ -155,7 +165,7 @@ class Trace:
     def _label(self, name: str) -> str:
         label = NAMES.get(name, name)
         if label not in self.labels and label not in self.telemetry_labels:
-            raise KeyError(
+            raise NotKept(
                 f"trial {self.trial}'s trace has no column {name!r} (it has: {', '.join(self.names)})"
             )
         return label
@@ -265,10 +275,12 @@ class CampaignResult:
 
     # --- reading ------------------------------------------------------------------------
     def trace(self, k: int) -> Trace:
-        """Trial k's kept trace, with the telemetry's units (KeyError naming the kept ones)."""
+        """Trial k's kept trace, with the telemetry's units (:class:`NotKept` naming the kept ones)."""
+        kept = ", ".join(map(str, sorted(self.traces))) or "none"
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)):
+            raise NotKept(f"trace: a trial number (kept: {kept}), got {k!r}")
         if k not in self.traces:
-            kept = ", ".join(map(str, sorted(self.traces)))
-            raise KeyError(
+            raise NotKept(
                 f"trial {k}'s trace is not kept (kept: {kept}; the scenario's traces.keep keeps more)"
             )
         return dataclasses.replace(self.traces[k], telemetry_units=tuple(self.telemetry_units))

@@ -17,7 +17,7 @@ from typing import Any
 
 from ailc.commands.diff.folders import diff_folders
 from ailc.commands.diff.report import diff_figures, write_diff
-from ailc.commands.inputs import Out, named_folder, output_folder
+from ailc.commands.inputs import Out, named_folder, output_folder, path_arg
 from ailc.commands.result import CommandResult, into_folder
 from ailc.core.errors import AILCError
 from ailc.core.version import provenance
@@ -102,7 +102,7 @@ def _folder(x: str | Path | CommandResult, side: str) -> Path:
         if x.folder is None:
             raise AILCError(f"ailc diff: {side} is a {x.kind} result in memory: save it to a folder first")
         return Path(x.folder)
-    return Path(x)
+    return path_arg(f"ailc diff: {side}", x)
 
 
 def diff(a: str | Path | CommandResult, b: str | Path | CommandResult, *, out: Out = None) -> DiffResult:

@@ -50,7 +50,7 @@ from ailc.commands.falsify.search import (
     write_results,
 )
 from ailc.commands.falsify.spec import FalsifySpec, load_falsification
-from ailc.commands.inputs import Out, check_trials, check_workers, named_folder, output_folder
+from ailc.commands.inputs import Out, check_trials, check_workers, named_folder, output_folder, path_arg
 from ailc.commands.result import CommandResult, interrupt_message, write_folder
 from ailc.commands.run import RunResult, open_run
 from ailc.core.catalog import find_falsification
@@ -291,9 +291,7 @@ def falsify(
 def _resume(folder: str | Path, workers: int | None, dask: str | None, progress: bool) -> FalsifyResult:
     """``ailc falsify --resume DIR``: the folder locked, its plan read, the search run again taking
     every recorded evaluation."""
-    if not str(folder).strip():
-        raise AILCError("--resume: must not be empty")
-    out = Path(folder)
+    out = path_arg("--resume", folder)
     lock = hold_folder(out, "falsify")
     try:
         plan = load_plan(out)

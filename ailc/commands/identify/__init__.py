@@ -24,7 +24,7 @@ from ailc.commands.identify.fit import (
     identify_plant,
     yaml_text,
 )
-from ailc.commands.inputs import Out, _Auto, target_of
+from ailc.commands.inputs import Out, _Auto, path_arg, target_of
 from ailc.commands.result import CommandResult
 from ailc.core.errors import AILCError
 from ailc.core.fileio import check_can_write, write_text
@@ -129,8 +129,6 @@ def _out_file(out: str | Path | _Auto) -> Path:
     """``--out``: a file that can be written (checked, nothing written)."""
     if isinstance(out, _Auto):  # AUTO, the one instance
         raise AILCError("out: ailc identify has no default file; give a file name")
-    if not str(out).strip():
-        raise AILCError("--out: must not be empty")
-    path = Path(out)
+    path = path_arg("--out", out)
     check_can_write(path)
     return path

@@ -34,7 +34,7 @@ from ailc.commands.init.starter import (
     starter_name,
     trial_length,
 )
-from ailc.commands.inputs import Out, Target, _Auto, target_of
+from ailc.commands.inputs import Out, Target, _Auto, path_arg, target_of
 from ailc.commands.result import CommandResult
 from ailc.core.errors import AILCError
 from ailc.core.fileio import check_can_write, write_text
@@ -160,7 +160,7 @@ def init(
         raise AILCError(f"--T: must be a number of seconds > 0, got {T:g}")
     found = _target(target)
     name = starter_name(found)
-    path = Path(f"{name}.yaml" if out is None or isinstance(out, _Auto) else out)  # (_Auto: AUTO)
+    path = Path(f"{name}.yaml") if out is None or isinstance(out, _Auto) else path_arg("--out", out)
     if out is not None:
         _check_writable(path, force)
     ref = reference_arg(reference, Path(os.path.abspath(path.parent)))

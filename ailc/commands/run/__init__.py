@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from ailc.commands.explain.reflights import StartStates, explain_run
-from ailc.commands.inputs import Out, check_trials, output_folder, scenario_and_text, with_trials
+from ailc.commands.inputs import Out, check_trials, output_folder, path_arg, scenario_and_text, with_trials
 from ailc.commands.result import CommandResult, interrupt_message, write_folder
 from ailc.core.errors import AILCError
 from ailc.core.fileio import read_npz
@@ -257,11 +257,9 @@ def _resume_trials(asked: int | None, planned: int, k: int, stopped: bool) -> in
 
 def _resume(folder: str | Path, trials: int | None, budget: int, progress: bool) -> RunResult:
     """``ailc run --resume DIR``: the folder locked and checked completely, then flown on."""
-    if not str(folder).strip():
-        raise AILCError("--resume: must not be empty")
+    run_dir = path_arg("--resume", folder)
     if trials is not None:
         check_trials(trials)
-    run_dir = Path(folder)
     lock = hold_folder(run_dir, "run")
     try:
         scenario = load_run_scenario(run_dir)
@@ -293,7 +291,7 @@ def _resume(folder: str | Path, trials: int | None, budget: int, progress: bool)
 def open_run(folder: str | Path) -> RunResult:
     """The finished run folder ``folder`` read back (``ailc run``'s, or one that compare, baselines
     or a sweep kept): its scenario, campaign and the diagnosis its summary.json states."""
-    folder = Path(folder)
+    folder = path_arg("open_run: folder", folder)
     if not (folder / "trials.csv").is_file() or not (folder / "summary.json").is_file():
         raise AILCError(f"{folder}: not a finished run folder (no trials.csv and summary.json)")
     scenario = load_run_scenario(folder)

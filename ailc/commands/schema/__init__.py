@@ -16,9 +16,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ailc.commands.inputs import path_arg
 from ailc.commands.result import CommandResult
 from ailc.commands.schema.json_schema import EDITOR_COMMENT, KINDS, document, write
-from ailc.core.errors import AILCError
 
 __all__ = ["schema", "SchemaResult"]
 
@@ -79,9 +79,7 @@ class SchemaResult(CommandResult):
     def save(self, folder: str | Path) -> SchemaResult:
         """Write the schema of every kind of :attr:`kinds` into ``folder`` (made if need be; a file
         there of the same name replaced) as ``KIND.schema.json``: the result with the files."""
-        if not str(folder).strip():
-            raise AILCError("--write: must not be empty")
-        folder = Path(folder)
+        folder = path_arg("--write", folder)
         return dataclasses.replace(self, files=tuple(write(folder, self.kinds)), folder=folder)
 
     def __repr__(self) -> str:
@@ -94,8 +92,8 @@ def schema(kind: str | None = "scenario", *, write: str | Path | None = None) ->
     kind's, the scenario's first: :attr:`SchemaResult.schema`); ``write``: a folder to write
     them into as ``KIND.schema.json`` (made if need be). An unknown kind is refused before
     anything is written."""
-    if write is not None and not str(write).strip():
-        raise AILCError("--write: must not be empty")
+    if write is not None:
+        path_arg("--write", write)
     kinds = (kind,) if kind else KINDS
     schemas = {k: document(k) for k in kinds}  # an unknown kind refused here
     result = SchemaResult(file_kind=kind or "scenario", kinds=kinds, schemas=schemas)

@@ -48,7 +48,7 @@ from ailc.batch.sweep import (
     write_records,
     write_results,
 )
-from ailc.commands.inputs import Out, check_trials, check_workers, named_folder, output_folder
+from ailc.commands.inputs import Out, check_trials, check_workers, named_folder, output_folder, path_arg
 from ailc.commands.result import CommandResult, interrupt_message, write_folder
 from ailc.commands.run import RunResult, open_run
 from ailc.commands.sweep.report import sweep_figures, write_sweep_report
@@ -307,9 +307,7 @@ def _result(
 def _resume(folder: str | Path, workers: int | None, dask: str | None, progress: bool) -> SweepResult:
     """``ailc sweep --resume DIR``: the folder locked first, then its plan checked and its leftovers
     removed, then the cases not done flown."""
-    if not str(folder).strip():
-        raise AILCError("--resume: must not be empty")
-    out = Path(folder)
+    out = path_arg("--resume", folder)
     lock = hold_folder(out, "sweep")  # one command per sweep folder at a time
     try:
         spec, cases = load_plan(out)
