@@ -29,6 +29,7 @@ from ailc.plants.facts import Assumption3, PlantFacts
 from ailc.scenario import reference as ref_mod
 from ailc.scenario import requirements as req_mod
 from ailc.scenario import timemode
+from ailc.scenario.frozen import ReadOnly, freeze
 
 __all__ = ["Scenario", "load_scenario", "parse_scenario", "DEFAULT_CONTROLLER", "folder_name"]
 
@@ -41,6 +42,12 @@ class Scenario:
 
     ``plant`` is the validated plant section (its class validates it), ``controller`` the
     typed configuration of the controller of kind ``controller_type``.
+
+    Read-only, so that every command flies and compares the scenario that was validated:
+    ``data``, ``raw``, ``plant`` and ``keep`` are frozen (:mod:`ailc.scenario.frozen`), and setting
+    an attribute but ``source`` (what the scenario is named by) raises
+    :class:`~ailc.scenario.frozen.ReadOnly`; a changed scenario is :meth:`with_overrides`'s (validated
+    again). ``copy.deepcopy(s.data)`` is a plain, changeable copy.
     """
 
     name: str
@@ -72,6 +79,22 @@ class Scenario:
     solver: timemode.SolverSettings = field(default_factory=timemode.SolverSettings)
     #: the ``requirements`` block: named STL formulas (:mod:`ailc.scenario.requirements`); () when none
     requirements: tuple = ()
+
+    def __post_init__(self) -> None:
+        for name in ("data", "raw", "plant", "keep"):
+            object.__setattr__(self, name, freeze(getattr(self, name)))
+        object.__setattr__(self, "_sealed", True)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name != "source" and self.__dict__.get("_sealed"):
+            raise ReadOnly(
+                f"Scenario.{name} is read-only: a changed scenario is "
+                "scenario.with_overrides({'dotted.key': value}) (validated again)"
+            )
+        object.__setattr__(self, name, value)
+
+    def __deepcopy__(self, memo) -> "Scenario":
+        return self  # (read-only: a copy is the same scenario)
 
     @property
     def n_samples(self) -> int:
@@ -180,7 +203,6 @@ def folder_name(path, v) -> str:
     if why:
         schema.fail(
             path,
-            f"names a folder (runs/<name>), so it must be one folder name: it {why}; got {schema.show(v)}",
             f"names a folder (runs/<name>), so it must be one folder name: it {why}; got {schema.show(v)}",
         )
     return v

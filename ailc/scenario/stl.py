@@ -191,8 +191,7 @@ def _check_characters(text: str) -> None:
         name = unicodedata.name(ch, "a control character" if ord(ch) < 32 else "a character")
         hint = f": write {_LOOKALIKE[ch]}" if ch in _LOOKALIKE else ""
         raise FormulaError(
-            f"character {i + 1} is U+{ord(ch):04X} ({name}), not ASCII: a formula is written in "
-            f"ASCII{hint}"
+            f"character {i + 1} is U+{ord(ch):04X} ({name}), not ASCII: a formula is written in ASCII{hint}"
         )
 
 
@@ -231,8 +230,7 @@ def _check(node, period: float, unit_free: bool, horizon: tuple[int, str] | None
         b, e = _bounds(node, period, unit_free)
         if b > e:
             raise FormulaError(
-                f"the interval [{_show(node.begin)}:{_show(node.end)}] is empty "
-                "(its start is past its end)"
+                f"the interval [{_show(node.begin)}:{_show(node.end)}] is empty (its start is past its end)"
             )
         if horizon is not None and e > horizon[0]:
             raise FormulaError(

@@ -148,3 +148,94 @@ def test_a_bad_requirements_block_is_one_line_naming_the_file_and_key(small, tmp
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith(str(f)) and words in err, err
     assert not (tmp_path / "r").exists()
+
+
+# --- issue 36 ----------------------------------------------------------------------------------
+
+BOUNDS = [
+    (
+        {"x": {"over": "trace", "formula": "always[-1:2](u <= 1)"}},
+        "requirements.x.formula: the time bound -1 is negative",
+    ),
+    (
+        {"x": {"over": "trace", "formula": "once[-0.2:0](u <= 1)"}},
+        "requirements.x.formula: the time bound -0.2 is negative",
+    ),
+    (
+        {"x": {"over": "trials", "formula": "always[0:" + "9" * 400 + "](rms_z1 <= 1)"}},
+        "digits) is past the end",
+    ),
+    (
+        {"x": {"over": "trace", "formula": "always[0:1e9](u <= 1)"}},
+        "is past the end of the trial (time.T = 3 s)",
+    ),
+    ({"x": {"over": "trace", "formula": "eventually[0:3.5](u <= 1)"}}, "past the end of the trial"),
+    ({"x": {"over": "trials", "formula": "always[0:200000](rms_z1 <= 1)"}}, "past the end of the trials"),
+    (
+        {"x": {"over": "trace", "formula": "abs(u) >= \u22121"}},
+        "requirements.x.formula: character 11 is U+2212",
+    ),
+    ({"x": {"over": "trace", "formula": "always(u \u2265 0)"}}, "write >="),
+]
+
+
+@pytest.mark.parametrize("block, words", BOUNDS, ids=[w[-30:] for _, w in BOUNDS])
+def test_a_bound_or_character_that_cannot_be_is_refused_by_validate_in_one_line(
+    small, tmp_path, capfd, block, words
+):
+    raw = copy.deepcopy(small)
+    raw["requirements"] = block
+    f = write_yaml(tmp_path / "bad.yaml", raw)
+    assert main(["validate", str(f)]) == 2
+    out, err = capfd.readouterr()
+    assert err.count("\n") == 1 and err.startswith(f"{f}: requirements.x.formula: ") and words in err, err
+    assert "token recognition" not in err + out
+
+
+def test_a_trace_requirements_robustness_is_divided_by_its_scale():
+    """The trials' req_<name> columns hold the formula's robustness; the outcome is the smallest
+    over the selected trials divided by scale (0.25: x 4), at the trial and time that decide it."""
+    (r,) = _reqs({"x": {"over": "trace", "formula": "always(abs(u) <= 1)", "scale": 0.25, "trials": [2, 3]}})
+    rows = [
+        {"req_x": -0.5, "req_x_t": 0.1},  # trial 1: not selected
+        {"req_x": 0.3, "req_x_t": 0.2},
+        {"req_x": -0.1, "req_x_t": 0.7},
+    ]
+    (o,) = req.evaluate((r,), rows, 3).outcomes
+    assert (o.robustness, o.trial, o.time) == (pytest.approx(-0.4), 3, 0.7) and o.holds is False
+    (one,) = _reqs({"x": {"over": "trace", "formula": "always(abs(u) <= 1)", "scale": 2.0}})
+    assert req.evaluate((one,), rows, 3).robustness == pytest.approx(-0.25)
+
+
+def test_a_violation_without_bound_is_judged_and_nan_is_undetermined():
+    (a, b) = _reqs(
+        {
+            "a": {"over": "trace", "formula": "always(abs(u) <= 1)"},
+            "b": {"over": "trace", "formula": "always(u <= 2)"},
+        }
+    )
+    rows = [{"req_a": -math.inf, "req_a_t": 0.5, "req_b": math.nan, "req_b_t": math.nan}]
+    v = req.evaluate((a, b), rows, 1)
+    assert [o.holds for o in v.outcomes] == [False, None]
+    assert v.robustness == -math.inf and v.violated == "a"
+
+
+def test_requirements_that_a_campaign_never_evaluates_are_warned_of():
+    reqs = _reqs(
+        {
+            "late": {"over": "trials", "formula": "always(rms_z1 <= 1)", "at": 1000},
+            "third": {"over": "trials", "formula": "always(rms_z1 <= 1)", "at": 3},
+            "listed": {"over": "trace", "formula": "always(u <= 1)", "trials": [4, 7]},
+            "partly": {"over": "trace", "formula": "always(u <= 1)", "trials": [1, 9]},
+            "fine": {"over": "trials", "formula": "always(rms_z1 <= 1)", "at": "last"},
+        }
+    )
+    words = req.unevaluated(reqs, 2)
+    assert len(words) == 4 and all("\n" not in w for w in words)
+    assert words[0].startswith("requirements.late.at: trial 1000 is after the campaign's last (2 trials)")
+    assert words[1].startswith("requirements.third.at: trial 3")
+    assert words[2].startswith("requirements.listed.trials: trial(s) 4, 7") and "never evaluated" in words[2]
+    assert words[3].startswith("requirements.partly.trials: trial(s) 9") and "not read" in words[3]
+    assert req.unevaluated(reqs, 1000) == []
+    rows = _rows([0.1, 0.05])
+    assert math.isnan(req.evaluate(reqs[:1], rows, 2).outcomes[0].robustness)
