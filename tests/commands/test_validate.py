@@ -68,6 +68,31 @@ def test_a_bad_scenario_is_the_commands_message(tiny, tmp_path, capsys):
     assert _cli(capsys, f) == (2, "", f"{err.value}\n")
 
 
+def test_requirements_a_campaign_never_evaluates_are_warned_of(tiny, chdir_tmp, capsys):
+    """Valid, but never evaluated with the scenario's 6 trials: said (exit 0), not refused."""
+    tiny["requirements"] = {
+        "late": {"over": "trials", "formula": "always(rms_z1 <= 1)", "at": 1000},
+        "seventh": {"over": "trials", "formula": "always(max_abs_z1 <= 1)", "at": 7},
+        "listed": {"over": "trace", "formula": "always(abs(u) <= 10)", "trials": [8, 9]},
+        "fine": {"over": "trials", "formula": "always(rms_z1 <= 1)", "at": 6},
+    }
+    f = write_yaml(chdir_tmp / "s.yaml", tiny)
+    r = ailc.validate(f)
+    said = [w for w in r.warnings if w.startswith("requirements.")]
+    assert [w.split(":")[0] for w in said] == [
+        "requirements.late.at",
+        "requirements.seventh.at",
+        "requirements.listed.trials",
+    ]
+    assert "trial 1000 is after the campaign's last (6 trials)" in said[0] and "never evaluated" in said[2]
+    rc, out, err = _cli(capsys, f)
+    assert rc == 0 and all(f"{f}: warning: {w}" in err for w in said)
+    tiny["trials"] = 1000
+    assert not [
+        w for w in ailc.validate(write_yaml(chdir_tmp / "t.yaml", tiny)).warnings if "requirements." in w
+    ]
+
+
 @pytest.mark.jsbsim
 def test_a_profile_is_built_and_trimmed(capsys):
     pytest.importorskip("jsbsim")
