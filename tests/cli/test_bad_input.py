@@ -485,3 +485,62 @@ def test_stale_jsbsim_work_folders_and_staging_folders_are_removed(tiny, chdir_t
     assert main(["run", str(f), "--out", "D", "--quiet", "--trials", "1"]) == 0
     assert not stale.exists()
     assert tempfile.gettempdir()
+
+
+# --- issue 36: names that are not one folder name, hostile formulas, from the command line -------
+
+
+def _tree(root):
+    return sorted(str(p.relative_to(root)) for p in root.rglob("*"))
+
+
+@pytest.mark.parametrize("command", ["sweep", "falsify"])
+@pytest.mark.parametrize("name", ["../../../X", ".escape", "a\\b"])
+def test_a_sweep_or_falsification_named_out_of_runs_is_refused_by_its_key(
+    tiny, chdir_tmp, capsys, command, name
+):
+    """Not the scenario's name: the sweep file's and the falsification file's, by the same rule."""
+    work = chdir_tmp / "a" / "b"
+    work.mkdir(parents=True)
+    os.chdir(work)
+    tiny["trials"] = 1
+    base = write_yaml(work / "base.yaml", tiny)
+    spec = {"name": name, "base": str(base), "keys": {"reference.amplitude": {"uniform": [0.5, 1.0]}}}
+    if command == "sweep":
+        spec = {"name": name, "base": str(base), "grid": {"controller.c1": [20, 23]}}
+    else:
+        spec |= {"requirements": {"r": {"over": "trials", "formula": "always(max_abs_z1 <= 9)"}}, "budget": 2}
+    f = write_yaml(work / f"{command}.yaml", spec)
+    before = _tree(chdir_tmp)
+    for argv in (
+        ([command, str(f), "--quiet"], ["validate", str(f)]) if command == "sweep" else ([command, str(f)],)
+    ):
+        assert main(argv) == 2
+        one_line_error(capsys, f"{f}: name: names a folder (runs/<name>), so it must be one folder name")
+    assert _tree(chdir_tmp) == before
+
+
+@pytest.mark.parametrize(
+    "formula, words",
+    [
+        ("always(abs(u) >= \u22121)", "U+2212"),
+        ("always(u \u2264 1)", "U+2264 (LESS-THAN OR EQUAL TO)"),
+        ("eventually[-2:1](abs(u) <= 1)", "is negative"),
+        ("always[0:0.00" + "1" * 300 + "](abs(u) <= 1)", "digits) is not a whole number"),
+        ("not " * 120 + "(u <= 1)", "nested too deeply"),
+        ("always(u <= 1) or " * 200 + "always(u <= 1)", "characters long"),
+    ],
+)
+def test_a_hostile_formula_is_one_line_from_run_and_validate_with_nothing_else_on_stderr(
+    tiny, chdir_tmp, capfd, formula, words
+):
+    tiny["requirements"] = {"r": {"over": "trace", "formula": formula}}
+    f = write_yaml(chdir_tmp / "bad.yaml", tiny)
+    for argv in (["validate", str(f)], ["run", str(f), "--out", "r", "--quiet"]):
+        t0 = time.perf_counter()
+        assert main(argv) == 2
+        assert time.perf_counter() - t0 < 5
+        out, err = capfd.readouterr()
+        assert out == "" and err.count("\n") == 1 and err.startswith(f"{f}: requirements.r.formula: "), err
+        assert words in err and "token recognition" not in err
+    assert not (chdir_tmp / "r").exists()
