@@ -38,7 +38,7 @@ class FrozenDict(dict):
     __setitem__ = __delitem__ = _refuse
     clear = pop = popitem = setdefault = update = _refuse
 
-    def __ior__(self, other):
+    def __ior__(self, other):  # type: ignore[misc]
         raise ReadOnly(_WHY)
 
     def __reduce__(self):
@@ -61,10 +61,10 @@ class FrozenList(list):
     __setitem__ = __delitem__ = _refuse
     append = extend = insert = pop = remove = clear = sort = reverse = _refuse
 
-    def __iadd__(self, other):
+    def __iadd__(self, other):  # type: ignore[misc]
         raise ReadOnly(_WHY)
 
-    def __imul__(self, other):
+    def __imul__(self, other):  # type: ignore[misc]
         raise ReadOnly(_WHY)
 
     def __reduce__(self):

@@ -265,7 +265,7 @@ def _bounds(node, period: float, unit_free: bool) -> tuple[int, int]:
             raise FormulaError(f"the time bound {_show(value)}{unit} is negative: a bound is >= 0")
         # exact (rtamt's bounds are Fractions): a bound of any size gives a whole number or a reason
         n = Fraction(value) * Fraction(int(_NS[unit]) if unit else 10**9, 10**9) / Fraction(period)
-        if abs(n - round(n)) > Fraction(1, 10**6) * max(1, abs(n)):
+        if abs(n - round(n)) > Fraction(1, 10**6) * max(Fraction(1), abs(n)):
             raise FormulaError(
                 f"the time bound {_show(value)}{unit} is not a whole number of sample periods ({period:g})"
             )
