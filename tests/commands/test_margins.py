@@ -225,7 +225,7 @@ def _tiny_lqr(folder):
     loop, no longer flight), 2 trials of 2 s, as a file."""
     from conftest import write_yaml
 
-    raw = _linear_scenario().raw
+    raw = copy.deepcopy(_linear_scenario().raw)  # (a Scenario is read-only: one's own copy)
     raw.update(name="tiny_lqr", trials=2, time={"T": 2.0, "dt": DT})
     folder.mkdir()
     return write_yaml(folder / "tiny_lqr.yaml", raw)
