@@ -3,7 +3,10 @@
 Every command of the ``ailc`` command line is a function here, which takes typed inputs and
 returns a typed, immutable result (:class:`ailc.commands.result.CommandResult`: the numbers, the
 verdicts, ``summary()``, ``to_pandas()``, ``plot()``, ``save(folder)``); nothing is written unless
-it is given ``out`` (a folder, or :data:`AUTO` for the command line's default) or saved::
+it is given ``out`` (a folder: refused, as ``--out``, when it holds anything but the command's own
+kind of folder; or :data:`AUTO`: a fresh folder named as the command line's default, ``runs/<name>``,
+``runs/<name>-2``, ... relative to the working folder, so a notebook cell run again writes a new
+one) or saved; a :class:`Scenario` is read-only (``with_overrides`` makes a changed one)::
 
     import ailc
     s = ailc.load("paper_tuned", trials=20, overrides={"controller.c1": 25})
