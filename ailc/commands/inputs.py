@@ -16,16 +16,17 @@ from pathlib import Path
 from typing import Any, Sequence, TypeAlias
 
 from ailc.core.catalog import find_scenario, is_name, shipped
-from ailc.core.errors import AILCError
+from ailc.core.errors import AILCError, ScenarioError
 from ailc.core.fileio import read_yaml
 from ailc.core.registry import plant_class, profile_plant
 from ailc.core.schema import LIMITS
 from ailc.flying.assembly import build_plant
-from ailc.flying.store import read_marker
-from ailc.scenario.file import Scenario, load_scenario
+from ailc.flying.store import LOCK, read_marker
+from ailc.scenario.file import Scenario, folder_name, load_scenario
 
 __all__ = [
     "AUTO",
+    "DEFAULT",
     "Out",
     "load",
     "load_file",
@@ -34,12 +35,14 @@ __all__ = [
     "check_workers",
     "with_trials",
     "output_folder",
+    "named_folder",
+    "path_arg",
     "list_text",
 ]
 
 
 class _Auto:
-    """The type of :data:`AUTO`."""
+    """The type of :data:`AUTO` (and of :data:`DEFAULT`, a kind of it)."""
 
     _instance = None
 
@@ -52,9 +55,23 @@ class _Auto:
         return "ailc.AUTO"
 
 
-#: ``out=AUTO``: the folder the command line writes by default (a scenario's ``output`` key for
-#: ``run``, ``runs/<command>_<name>`` for the others)
+class _Default(_Auto):
+    """The type of :data:`DEFAULT`."""
+
+    _instance = None
+
+    def __repr__(self) -> str:
+        return "ailc.commands.inputs.DEFAULT"
+
+
+#: ``out=AUTO`` (Python): a fresh folder named as the command line's default (a scenario's
+#: ``output`` key for ``run``, ``runs/<command>_<name>`` for the others, relative to the working
+#: directory), numbered ``-2``, ``-3``, ... when that one is taken (exists and is not empty), so
+#: that a notebook cell run again writes a new folder and never replaces or refuses the last one
 AUTO = _Auto()
+#: the command line's default folder as it is (what ``--out`` omitted means): an empty or new
+#: folder, or a folder of the command's own kind, replaced as a whole; anything else refused
+DEFAULT = _Default()
 
 #: what a command's ``out`` takes: a folder (or file), :data:`AUTO`, or None (in memory)
 Out: TypeAlias = str | Path | _Auto | None
@@ -109,6 +126,9 @@ def load(
     ``trials`` applied and validated."""
     if overrides is not None and not isinstance(overrides, dict):
         raise AILCError(f"overrides: a mapping of dotted keys to values, got {type(overrides).__name__}")
+    bad = next((k for k in overrides or () if not isinstance(k, str) or not all(k.split("."))), None)
+    if bad is not None:
+        raise AILCError(f"overrides: a key is a dotted name such as plant.params.M_delta, got {bad!r}")
     s = scenario if isinstance(scenario, Scenario) else load_file(find_scenario(str(scenario)))
     if overrides:
         s = s.with_overrides(dict(overrides))
@@ -128,16 +148,62 @@ def scenario_and_text(
     return s, Path(s.source).read_bytes()
 
 
+def path_arg(option: str, value: object) -> Path:
+    """A path a command is given (``--resume``, ``--out``, a folder to read): a str or a Path, not
+    blank; anything else refused in one line naming ``option``."""
+    if isinstance(value, bool) or not isinstance(value, (str, os.PathLike)):
+        raise AILCError(f"{option}: a path (a str or a Path), got {type(value).__name__}")
+    if not str(value).strip():
+        raise AILCError(f"{option}: must not be empty")
+    return Path(value)
+
+
+def named_folder(command: str, name: str) -> str:
+    """The default output folder a command derives from a name: ``runs/<command>_<name>`` (``runs/<name>``
+    for ``command`` ""), the name refused in one line unless it is one folder name
+    (:func:`ailc.scenario.file.folder_name`: no path separator, no leading dot, no control character),
+    so that no name writes outside ``runs/``."""
+    folder = f"{command}_{name}" if command else name
+    try:
+        folder_name("name", folder)
+    except ScenarioError as err:
+        raise AILCError(f"the default output folder runs/{folder} {err.message}: give --out") from None
+    return f"runs/{folder}"
+
+
+def fresh_folder(default: Path) -> Path:
+    """``default`` if it is free (does not exist, or is an empty folder: a lock file aside), else
+    the first free of ``default-2``, ``default-3``, ... (what :data:`AUTO` writes)."""
+
+    def free(p: Path) -> bool:
+        if not os.path.lexists(p):
+            return True
+        try:
+            return p.is_dir() and not p.is_symlink() and all(e == LOCK for e in os.listdir(p))
+        except OSError:
+            return False
+
+    if free(default):
+        return default
+    for k in range(2, 10_000):
+        candidate = default.with_name(f"{default.name}-{k}")
+        if free(candidate):
+            return candidate
+    raise AILCError(f"{default}: it and {default.name}-2 ... {default.name}-9999 are all taken; give out=")
+
+
 def output_folder(out: Out, default: str | Path) -> Path | None:
-    """Where a command writes: ``out`` as given, ``default`` for :data:`AUTO`, None (in memory) for
-    None; an empty path is refused."""
+    """Where a command writes: ``out`` as given, ``default`` for :data:`AUTO` (:func:`named_folder`, or
+    a scenario's ``output`` key), None (in memory) for None; an empty path is refused."""
     if out is None:
         return None
-    if isinstance(out, _Auto):  # AUTO, the one instance
+    if isinstance(out, _Default):  # the command line's default, as it is
         return Path(default)
-    if not str(out).strip():
-        raise AILCError("--out: must not be empty")
-    return Path(out)
+    if isinstance(out, _Auto):  # AUTO: the default, or the first free one numbered after it
+        return fresh_folder(Path(default))
+    if not isinstance(out, (str, os.PathLike)):
+        raise AILCError(f"--out: a folder (a path), ailc.AUTO or None, got {type(out).__name__}")
+    return path_arg("--out", out)
 
 
 @dataclass

@@ -50,7 +50,7 @@ from ailc.commands.falsify.search import (
     write_results,
 )
 from ailc.commands.falsify.spec import FalsifySpec, load_falsification, read_case_record, read_plan
-from ailc.commands.inputs import Out, check_trials, check_workers, output_folder
+from ailc.commands.inputs import Out, check_trials, check_workers, named_folder, output_folder, path_arg
 from ailc.commands.result import CommandResult, interrupt_message, write_folder
 from ailc.commands.run import RunResult, open_run
 from ailc.core.catalog import find_falsification
@@ -276,7 +276,7 @@ def falsify(
         path = find_falsification(str(file))
         spec = load_falsification(path, **options)
         text = read_user_text(path, "falsification")
-        folder = output_folder(out, f"runs/falsify_{spec.name}")
+        folder = output_folder(out, named_folder("falsify", spec.name))
         if folder is None:
             return _in_memory(spec, text, options, workers, dask, progress)
         return write_folder(
@@ -292,9 +292,7 @@ def falsify(
 def _resume(folder: str | Path, workers: int | None, dask: str | None, progress: bool) -> FalsifyResult:
     """``ailc falsify --resume DIR``: the folder locked, its plan read, the search run again taking
     every recorded evaluation."""
-    if not str(folder).strip():
-        raise AILCError("--resume: must not be empty")
-    out = Path(folder)
+    out = path_arg("--resume", folder)
     lock = hold_folder(out, "falsify")
     try:
         plan = _check_folder(out)

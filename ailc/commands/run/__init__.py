@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from ailc.commands.explain.reflights import StartStates, explain_run
-from ailc.commands.inputs import Out, check_trials, output_folder, scenario_and_text, with_trials
+from ailc.commands.inputs import Out, check_trials, output_folder, path_arg, scenario_and_text, with_trials
 from ailc.commands.result import CommandResult, interrupt_message, write_folder
 from ailc.core.errors import AILCError
 from ailc.core.fileio import MAX_YAML_BYTES, read_capped, read_json, read_npz
@@ -263,11 +263,9 @@ def _resume_trials(asked: int | None, planned: int, k: int, stopped: bool) -> in
 
 def _resume(folder: str | Path, trials: int | None, budget: int, progress: bool) -> RunResult:
     """``ailc run --resume DIR``: the folder locked and checked completely, then flown on."""
-    if not str(folder).strip():
-        raise AILCError("--resume: must not be empty")
+    run_dir = path_arg("--resume", folder)
     if trials is not None:
         check_trials(trials)
-    run_dir = Path(folder)
     lock = hold_folder(run_dir, "run")
     try:
         scenario = load_run_scenario(run_dir)
@@ -301,7 +299,7 @@ def open_run(folder: str | Path) -> RunResult:
     or a sweep kept), checked before use (:func:`ailc.flying.store.read_run_folder`: one line,
     an AILCError, for a damaged or foreign folder): its scenario, campaign and the diagnosis its
     summary.json states."""
-    folder = Path(folder)
+    folder = path_arg("open_run: folder", folder)
     read = read_run_folder(folder)
     scenario = load_run_scenario(folder)
     try:
