@@ -37,7 +37,7 @@ BAD = {
     "open_run": [
         ((5,), {}, "open_run: folder: a path"),
         ((None,), {}, "open_run: folder: a path"),
-        (("nowhere",), {}, "not a finished run folder"),
+        (("nowhere",), {}, "not a run folder"),
     ],
     "validate": [
         ((5,), {}, "ailc validate: a file, the name of a shipped one or a Scenario, got int"),
