@@ -34,7 +34,7 @@ from ailc.core.errors import AILCError
 from ailc.flying.staging import into_new_folder
 from ailc.scenario.file import Scenario
 
-__all__ = ["CommandResult", "write_folder", "into_folder", "interrupt_message", "MISSED_BAR"]
+__all__ = ["CommandResult", "write_folder", "write_page", "into_folder", "interrupt_message", "MISSED_BAR"]
 
 #: the exit status of ``--strict`` when every campaign completed but one missed its learning bar (or a
 #: sweep case its pass criteria); without ``--strict`` such a command exits 0
@@ -139,16 +139,35 @@ def write_folder(
     """The one way a command writes a folder of its own: ``work(staging)`` into a fresh staging
     folder of ``out`` (refused, nothing changed, when ``out`` is a file or a non-empty folder of
     anything else), put in place as a whole, then ``then(work's result)`` there holding its lock
-    (:func:`ailc.flying.staging.into_new_folder`). On an interrupt before the folder is in place
-    ``out`` stays as it was and the ``KeyboardInterrupt`` says so (and how to run ``again``)."""
+    (:func:`ailc.flying.staging.into_new_folder`). The staging folder, once ``work`` has written its
+    document, gets its report.html there (:func:`write_page`). On an interrupt before the folder is
+    in place ``out`` stays as it was and the ``KeyboardInterrupt`` says so (and how to run ``again``)."""
+
+    def finished(staging: Path):
+        done = work(staging)
+        write_page(staging, kind)
+        return done
+
     try:
-        return into_new_folder(Path(out), kind, work, scenario=scenario, marker=marker, then=then)
+        return into_new_folder(Path(out), kind, finished, scenario=scenario, marker=marker, then=then)
     except KeyboardInterrupt as err:
         if not hasattr(err, "message"):
             interrupt_message(
                 err, f"interrupted; nothing in {out} was changed" + (f". Run again: {again}" if again else "")
             )
         raise
+
+
+def write_page(folder: Path, kind: str) -> None:
+    """Write ``folder``'s report.html (:func:`ailc.reports.html.write_html`) once its document
+    (a ``*.md``) is there: a folder whose document comes later (a sweep's, a falsification's: after
+    it is put in place) gets its page where that document is written, a run folder its own from
+    :func:`ailc.reports.run.write_run_report`."""
+    if kind == "run" or not any(Path(folder).glob("*.md")):
+        return
+    from ailc.reports.html import write_html  # deferred (start-up: the page's toolkit, when a folder is done)
+
+    write_html(folder, kind)
 
 
 def into_folder(

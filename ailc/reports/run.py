@@ -24,6 +24,7 @@ from ailc.reports.figures import (
     trajectory,
     write_figures,
 )
+from ailc.reports.html import write_html
 from ailc.reports.markdown import figure_lines, made_with, markdown_table
 from ailc.reports.requirements import run_requirements
 from ailc.scenario.file import Scenario
@@ -340,14 +341,15 @@ def run_summary(
 
 def write_run_report(run_dir: Path, result: CampaignResult, scenario: Scenario, diag: Diagnosis) -> None:
     """Write trials.csv (unless the store wrote it there), summary.json (the diagnosis ``diag``, the
-    requirements, the provenance), the figures and report.md into the run folder ``run_dir`` (the
-    kept traces are in ``traces/`` already)."""
+    requirements, the provenance), the figures, report.md and report.html into the run folder
+    ``run_dir`` (the kept traces are in ``traces/`` already)."""
     run_dir = Path(run_dir)
     made = provenance(plant_simulators([result.facts.kind]))
     req_json, req_text = run_requirements(result, scenario)  # (none without requirements)
     result.save(run_dir, {"diagnosis": diag.to_json(), **req_json, "provenance": made})
     figures = write_figures(run_dir, run_figures(result))
     write_text(run_dir / "report.md", render_report(result, scenario, diag, figures, made, req_text))
+    write_html(run_dir, "run")  # (from the files just written: ailc report FOLDER writes the same)
 
 
 def finish_run(result: CampaignResult, scenario: Scenario, run_dir: Path, extra: tuple = ()) -> Diagnosis:

@@ -51,7 +51,7 @@ from ailc.commands.falsify.search import (
 )
 from ailc.commands.falsify.spec import FalsifySpec, load_falsification
 from ailc.commands.inputs import Out, check_trials, check_workers, output_folder
-from ailc.commands.result import CommandResult, interrupt_message, write_folder
+from ailc.commands.result import CommandResult, interrupt_message, write_folder, write_page
 from ailc.commands.run import RunResult, open_run
 from ailc.core.catalog import find_falsification
 from ailc.core.errors import AILCError
@@ -321,6 +321,7 @@ def _search(
         write_falsify_report(
             search, out, str(out), None if worst is None else worst.summary().get("requirements")
         )
+        write_page(out, "falsify")
     except KeyboardInterrupt as err:
         raise interrupt_message(
             err, f"interrupted; finished evaluations are saved. Continue with: ailc falsify --resume {out}"

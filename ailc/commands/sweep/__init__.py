@@ -49,7 +49,7 @@ from ailc.batch.sweep import (
     write_results,
 )
 from ailc.commands.inputs import Out, check_trials, check_workers, output_folder
-from ailc.commands.result import CommandResult, interrupt_message, write_folder
+from ailc.commands.result import CommandResult, interrupt_message, write_folder, write_page
 from ailc.commands.run import RunResult, open_run
 from ailc.commands.sweep.report import sweep_figures, write_sweep_report
 from ailc.commands.sweep.sensitivity import sobol_indices
@@ -269,6 +269,7 @@ def _into(spec: SweepSpec, cases: list[Case], out: Path, lock, trials: int | Non
             keep_runs(outcome, cases, out, runner)
         result = _result(spec, cases, outcome, tuple(kept_cases(outcome)), trials, out)
         write_sweep_report(outcome, out, str(out), result.sobol)
+        write_page(out, "sweep")
     except KeyboardInterrupt as err:
         if lock is None and not (out / PLAN).is_file():  # before the folder was in place: none of it left
             raise interrupt_message(

@@ -1,7 +1,7 @@
 """The page of a report.html: its blocks (headings, text, tables, figures) as typed data, and the
 one renderer that writes them as one self-contained HTML file.
 
-Self-contained: plotly.js is inlined once per page (:func:`plotly.offline.get_plotlyjs`, only when
+Self-contained: plotly.js is inlined once per page (:func:`plotly_js`, only when
 the page has a figure), no font, stylesheet, script or MathJax is fetched, and every link is
 relative to the folder, so the file opens from ``file://``, a CI artefact or an e-mail.
 Deterministic: the same blocks give the same bytes (every figure's div id is given, never drawn
@@ -18,7 +18,9 @@ the folder's files.
 from __future__ import annotations
 
 import base64
+import functools
 import html
+import importlib.resources
 import json
 import math
 from dataclasses import dataclass, field
@@ -44,6 +46,7 @@ __all__ = [
     "series",
     "axis",
     "rows_of",
+    "plotly_js",
 ]
 
 #: the Okabe-Ito colours (Okabe & Ito 2008), safe for every common colour-vision deficiency
@@ -280,6 +283,15 @@ def _draw(p: Plot) -> str:
     )
 
 
+@functools.cache
+def plotly_js() -> str:
+    """plotly.js as the plotly package ships it (what :func:`plotly.offline.get_plotlyjs` returns,
+    read without importing plotly's figure machinery)."""
+    return (importlib.resources.files("plotly") / "package_data" / "plotly.min.js").read_text(
+        encoding="utf-8"
+    )
+
+
 def render(page: Page) -> str:
     """The page as one HTML document (module docstring)."""
     plots: list[Plot] = []
@@ -290,9 +302,7 @@ def render(page: Page) -> str:
     lines = "".join(f'<p class="lines">{_e(t)}</p>' for t in page.lines)
     scripts = []
     if plots:
-        from plotly.offline import get_plotlyjs  # deferred (plotly: only a page with a figure)
-
-        scripts.append(f"<script>{get_plotlyjs()}</script>")
+        scripts.append(f"<script>{plotly_js()}</script>")
     js = f"var AILC_DATA={_json(page.data)};\n" + "\n".join(_draw(p) for p in plots) + _SORT_JS
     scripts.append(f"<script>{js}</script>")
     return (

@@ -1,0 +1,107 @@
+"""The comparison folder's page (compare.json and its two run folders, ``reduced/`` and
+``jsbsim/``): the two plants side by side: their verdicts in one table, both learning curves and
+both control efforts on one figure each, how far they agree, links to each side's own page."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ailc.core.findings import Diagnosis
+from ailc.flying.results import CampaignResult
+from ailc.reports.html.folder import figures_section, links_section, made_line, pngs, read_json
+from ailc.reports.html.generic import summary_sections
+from ailc.reports.html.page import PALETTE, Page, Plot, Section, Table, Text, axis, series
+
+__all__ = ["compare_view", "SIDES"]
+
+#: the comparison's two run folders, in the order of its report
+SIDES = ("reduced", "jsbsim")
+
+
+def _side(folder: Path, side: str) -> tuple[CampaignResult, Diagnosis] | None:
+    run = folder / side
+    if not (run / "summary.json").is_file():
+        return None
+    summary = json.loads((run / "summary.json").read_text())
+    return CampaignResult.load(run), Diagnosis.from_json(summary["diagnosis"])
+
+
+def _both(sides: dict, pid: str, title: str, cols, ytitle: str) -> Plot:
+    data = []
+    for i, (side, (result, _)) in enumerate(sides.items()):
+        for j, (c, name) in enumerate(cols):
+            if c not in result.columns:
+                continue
+            data.append(
+                {
+                    "type": "scatter",
+                    "mode": "lines+markers",
+                    "name": f"{side}: {name}",
+                    "x": series(result.column("trial")),
+                    "y": series(result.column(c)),
+                    "line": {"color": PALETTE[i], "dash": "solid" if j == 0 else "dot"},
+                    "hovertemplate": f"trial %{{x}}<br>{name} %{{y:.4g}}<extra>{side}</extra>",
+                }
+            )
+    return Plot(pid, title, data, {"xaxis": axis("trial k"), "yaxis": axis(ytitle, log=True)})
+
+
+def compare_view(folder: Path) -> Page:
+    """The comparison's page (module docstring)."""
+    cj = read_json(folder / "compare.json")
+    sides = {s: v for s in SIDES if (v := _side(folder, s)) is not None}
+    labels = {s: (cj.get("plants", {}).get(s) or {}).get("label", s) for s in SIDES}
+    keys: list[str] = []
+    for _, diag in sides.values():
+        keys += [f.key for f in diag.findings if f.key not in keys]
+    verdicts = tuple(
+        (k, *(next((f.verdict for f in d.findings if f.key == k), "-") for _, d in sides.values()))
+        for k in keys
+    )
+    header = ("finding", *(f"{s} ({labels[s]})" for s in sides))
+    figs = set(pngs(folder))
+    sections = [
+        Section(
+            "Verdicts side by side",
+            (
+                Text(cj.get("headline", ""), strong=True),
+                Table(header, verdicts, caption="each side's findings (its summary.json)", id="verdicts"),
+                *(Text(f"{s}: learning bar {d.bar_words()}") for s, (_, d) in sides.items()),
+            ),
+        ),
+        Section(
+            "Learning side by side",
+            (
+                _both(
+                    sides,
+                    "compare-learning",
+                    "Tracking error per trial, both plants",
+                    [("max_abs_z1", "max|z1,k|"), ("rms_z1", "rms z1,k")],
+                    "z1 (rad)",
+                ),
+                _both(
+                    sides,
+                    "compare-effort",
+                    "Control effort per trial, both plants",
+                    [("max_abs_u", "max|u_k|")],
+                    "u (rad)",
+                ),
+            ),
+        ),
+    ]
+    agreement = {k: v for k, v in cj.get("agreement", {}).items()}
+    if agreement:
+        sections += [
+            Section("How far they agree", s.blocks) for s in summary_sections(agreement, "agreement")
+        ]
+    static = figures_section(sorted(figs))
+    if static is not None:
+        sections.append(static)
+    sections.append(links_section(folder, "compare.md"))
+    sections.append(Section("Provenance", tuple(made_line(cj.get("provenance")))))
+    lines = tuple(
+        f"{s}: {labels[s]}, {r.trials_run} of {r.trials_planned} trials, {r.status}"
+        for s, (r, _) in sides.items()
+    )
+    return Page(f"Comparison: {cj.get('scenario', '?')}", lines, tuple(sections))
