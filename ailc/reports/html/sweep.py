@@ -102,7 +102,7 @@ def _scatter(rows: list[dict], options: list[str], kept: set[str]) -> Plot:
         "div.on('plotly_click',function(e){var c=e.points[0].customdata[0];"
         "if(d.kept.indexOf(c)>=0)window.location.href='runs/'+c+'/report.html';});"
     )
-    layout = {"xaxis": axis(_title(x0)), "yaxis": axis(_title(y0)), "height": 520}
+    layout = {"xaxis": axis(_title(x0)), "yaxis": axis(_title(y0)), "height": 520, "showlegend": True}
     return Plot(
         "sweep-scatter",
         "Every case over two of its keys or outcomes, by outcome",
@@ -203,11 +203,8 @@ def sweep_view(folder: Path) -> Page:
     """The sweep folder's page (module docstring)."""
     sj = read_json(folder / "sweep.json")
     rows: list[dict] = sj.get("rows", [])
-    keys = [
-        k
-        for k in [*sj.get("grid", {}), *sj.get("monte_carlo", {}).get("keys", {})]
-        if k in sj.get("columns", [])
-    ]
+    varied = {*sj.get("grid", {}), *sj.get("monte_carlo", {}).get("keys", {})}
+    keys = [c for c in sj.get("columns", []) if c in varied]  # (in sweep.csv's order: sweep.md's)
     options = keys + [m for m in METRICS if m in sj.get("columns", [])]
     kept = {p.name for p in (folder / "runs").glob("*") if (p / "report.md").is_file()}
     s = sj.get("summary", {})
