@@ -64,6 +64,8 @@ _EXPORTS = {
     "ExplainResult": "ailc.commands.explain",
     "diff": "ailc.commands.diff",
     "DiffResult": "ailc.commands.diff",
+    "report": "ailc.commands.report",
+    "ReportResult": "ailc.commands.report",
     "trim": "ailc.commands.trim",
     "TrimResult": "ailc.commands.trim",
     "envelope": "ailc.commands.envelope",

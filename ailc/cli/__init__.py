@@ -74,6 +74,10 @@ COMMANDS = {
         "print the JSON Schema of a scenario, profile or sweep file (for an editor; schemas/ holds them)",
     ),
     "init": ("init", "write a starting scenario for an aircraft from its identified model"),
+    "report": (
+        "report",
+        "write a folder's report.html again (one self-contained, interactive page) from its files",
+    ),
     "diff": (
         "diff",
         "two run folders (or sweep folders) side by side: learning curves, numbers, the "

@@ -216,7 +216,7 @@ def sweep_view(folder: Path) -> Page:
         f"a case passes when: {sj.get('pass', '?')}",
     )
     passed = Text(
-        f"{s.get('passed', 0)} of {s.get('cases', 0)} cases pass: success rate "
+        f"{s.get('passed', 0)} of {s.get('cases', 0)} cases pass. Success rate "
         f"{100 * s.get('pass_rate', math.nan):.3g}%, >= {100 * s.get('pass_rate_lower_95', math.nan):.3g}% "
         "at 95% confidence (exact one-sided Clopper-Pearson bound).",
         strong=True,

@@ -1,0 +1,314 @@
+"""Issue 34: report.html beside every folder's document, built from the folder's files.
+
+Each kind's folder (tests/reports/conftest.py: tiny reduced-model campaigns) has its page, written
+once where the folder was finished; ``ailc report FOLDER`` writes the same bytes again; the page is
+self-contained (plotly.js inlined once, nothing fetched) and readable without JavaScript (its
+tables are HTML, its figures fall back to their PNGs); and its numbers are report.md's: both
+documents are parsed and their verdict and table values compared."""
+
+from __future__ import annotations
+
+import html
+import math
+import re
+from html.parser import HTMLParser
+from pathlib import Path
+
+import pytest
+from html_support import folders
+
+import ailc
+from ailc.cli import main
+from ailc.core.errors import AILCError
+from ailc.reports.html import HTML_NAME, VIEWS, render_folder
+from ailc.reports.html.page import Page, Plot, Section, Table, plotly_js, render
+
+KINDS = ("run", "diff", "sweep", "falsify", "compare")
+
+
+@pytest.fixture(scope="module")
+def html_folders(tmp_path_factory):
+    return folders(tmp_path_factory)
+
+
+class _Tables(HTMLParser):
+    """Every <table> of a page: id -> rows of cell texts (the header row first); and the links."""
+
+    def __init__(self):
+        super().__init__()
+        self.tables: dict[str, list[list[str]]] = {}
+        self.links: list[str] = []
+        self._rows: list[list[str]] | None = None
+        self._cell: list[str] | None = None
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "table":
+            self._rows = self.tables.setdefault(a.get("id") or f"table{len(self.tables)}", [])
+        elif tag == "tr" and self._rows is not None:
+            self._rows.append([])
+        elif tag in ("td", "th") and self._rows is not None:
+            self._cell = []
+        elif tag == "a":
+            self.links.append(a.get("href", ""))
+
+    def handle_endtag(self, tag):
+        if tag in ("td", "th") and self._cell is not None and self._rows is not None:
+            self._rows[-1].append("".join(self._cell).strip())
+            self._cell = None
+        elif tag == "table":
+            self._rows = None
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell.append(data)
+
+
+def tables(page: str) -> _Tables:
+    p = _Tables()
+    p.feed(page)
+    return p
+
+
+def md_table(text: str, header_starts: str) -> list[list[str]]:
+    """The rows (cells, ``\\|`` unescaped) of the Markdown table whose header starts so."""
+    lines = text.splitlines()
+    i = next(n for n, line in enumerate(lines) if line.startswith(header_starts))
+    rows = []
+    for line in lines[i + 2 :]:
+        if not line.startswith("|"):
+            break
+        cells = re.split(r"(?<!\\)\|", line.strip()[1:-1])
+        rows.append([c.strip().replace("\\|", "|") for c in cells])
+    return rows
+
+
+def same_number(a: str, b: str) -> bool:
+    """Two cells show the same value: equal text, or equal numbers to the fewer digits shown."""
+    if a == b:
+        return True
+    try:
+        x, y = float(a), float(b)
+    except ValueError:
+        return False
+    return math.isclose(x, y, rel_tol=5e-4, abs_tol=1e-12)
+
+
+def page_of(folder: Path) -> str:
+    return (folder / HTML_NAME).read_text()
+
+
+# --- every kind has its page, once, and ailc report writes the same bytes -----------------------------
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_every_kind_has_its_page_and_ailc_report_writes_the_same_bytes(html_folders, kind):
+    folder = html_folders[kind]
+    first = (folder / HTML_NAME).read_bytes()
+    assert first.startswith(b'<!DOCTYPE html>\n<html lang="en">')
+    others = {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file() and p.name != HTML_NAME}
+    result = ailc.report(folder)
+    assert result.path == folder / HTML_NAME and result.of == (kind if kind != "run2" else "run")
+    assert (folder / HTML_NAME).read_bytes() == first  # deterministic, and the same code
+    assert result.size == len(first)
+    assert {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file() and p.name != HTML_NAME} == others
+
+
+def test_the_run_folders_inside_have_their_pages(html_folders):
+    sweep, falsify, compare = html_folders["sweep"], html_folders["falsify"], html_folders["compare"]
+    kept = [p for p in (sweep / "runs").iterdir()]
+    assert len(kept) == 1 and (kept[0] / HTML_NAME).is_file()
+    assert (falsify / "worst" / HTML_NAME).is_file()
+    assert (compare / "reduced" / HTML_NAME).is_file() and (compare / "jsbsim" / HTML_NAME).is_file()
+    links = tables(page_of(sweep)).links
+    assert f"runs/{kept[0].name}/report.html" in links  # the worst-case table links its run
+
+
+def test_each_folder_gets_its_page_exactly_once(tmp_path, monkeypatch, small):
+    """The hooks (write_run_report, write_folder, the sweep's) each write a page where a folder is
+    finished, and no folder twice: counted by the folder kind and the files beside the page."""
+    from conftest import write_yaml
+
+    import ailc.reports.html as html
+
+    written: list[tuple[str, str]] = []
+    real = html.render_folder
+
+    def counted(folder, kind=None):
+        written.append((kind or "", Path(folder).name))
+        return real(folder, kind)
+
+    monkeypatch.setattr(html, "render_folder", counted)
+    monkeypatch.chdir(tmp_path)
+    small.update(trials=2, time={"T": 0.5, "dt": 0.001}, traces={"keep": []})
+    base = write_yaml(tmp_path / "b.yaml", small)
+    ailc.run(base, out=tmp_path / "r")
+    assert [k for k, _ in written] == ["run"]
+    written.clear()
+    sw = {"name": "t", "base": str(base), "grid": {"controller.c1": [20, 23]}, "keep": "all"}
+    ailc.sweep(write_yaml(tmp_path / "s.yaml", sw), workers=1, out=tmp_path / "s")
+    assert sorted(k for k, _ in written) == ["run", "run", "sweep"]
+    written.clear()
+    res = ailc.run(base)  # in memory: nothing written, then saved: one page
+    assert written == []
+    res.save(tmp_path / "r2")
+    assert [k for k, _ in written] == ["run"] and (tmp_path / "r2" / HTML_NAME).is_file()
+
+
+# --- self-contained, deterministic, readable without JavaScript --------------------------------------
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_the_page_fetches_nothing_and_inlines_plotly_once(html_folders, kind):
+    page = page_of(html_folders[kind])
+    js = plotly_js()
+    figures = 'class="plot"' in page
+    assert page.count(js) == (1 if figures else 0)
+    own = page.replace(js, "")  # (plotly.js names URLs it never fetches here: its logo's link)
+    assert "<script src" not in own and "<link" not in own and "@import" not in own and "url(" not in own
+    assert not re.search(r'(src|href)="(https?:)?//', own) and "MathJax" not in own
+    assert own.count("<script>") == (2 if figures else 1)
+
+
+@pytest.mark.parametrize("kind", ["run", "sweep", "falsify"])
+def test_every_figure_falls_back_to_its_png_or_says_it_needs_javascript(html_folders, kind):
+    folder = html_folders[kind]
+    page = page_of(folder)
+    divs = re.findall(
+        r'<div id="([^"]+)" class="plot" role="img" aria-label="([^"]+)"></div><noscript>(.*?)</noscript>',
+        page,
+    )
+    assert divs and len(divs) == page.count('class="plot"')
+    for _, label, fallback in divs:
+        assert label  # an accessible name
+        src = re.search(r'<img src="([^"]+)"', fallback)
+        assert (src and (folder / src.group(1)).is_file()) or "needs JavaScript" in fallback
+    assert any("<img" in f for _, _, f in divs)
+
+
+def test_a_figure_id_is_unique_on_a_page():
+    p = Plot("same", "a", [], {})
+    with pytest.raises(ValueError, match="share a div id"):
+        render(Page("t", sections=(Section("s", (p, p)),)))
+
+
+def test_a_table_cell_is_escaped_and_sorts_by_its_full_value():
+    page = render(
+        Page("t", sections=(Section("s", (Table(("a<b",), (("<x>",), (0.123456789,)), sortable=True),)),))
+    )
+    assert "&lt;x&gt;" in page and "a&lt;b" in page and 'data-v="0.123456789"' in page and ">0.1235<" in page
+
+
+# --- the same numbers as report.md ----------------------------------------------------------------
+
+_MARK = {
+    "OK": "yes",
+    "**NO**": "no",
+    "**PARTLY**": "partly",
+    "n/a": "n/a",
+    "**UNDETERMINED**": "undetermined",
+}
+
+
+def test_the_run_pages_verdicts_and_trials_are_report_mds(html_folders):
+    folder = html_folders["run"]
+    md = (folder / "report.md").read_text()
+    t = tables(page_of(folder)).tables
+    verdicts = {r[0]: (r[1], r[2]) for r in t["verdicts"][1:]}
+    listed = re.findall(
+        r"^- (OK|\*\*NO\*\*|\*\*PARTLY\*\*|n/a|\*\*UNDETERMINED\*\*) \((\w+)\): (.*)$", md, re.M
+    )
+    assert len(listed) == len(verdicts) >= 8
+    for mark, key, text in listed:
+        assert verdicts[key] == (_MARK[mark], text), key
+    bar = re.search(r"\*\*Learning bar\*\* \((.*)\): \*\*(.*)\*\*\.", md)
+    assert f"Learning bar ({bar.group(1)}): {bar.group(2)}." in html.unescape(page_of(folder))
+    md_rows = md_table(md, "| trial |")
+    md_header = next(line for line in md.splitlines() if line.startswith("| trial |"))
+    cols = [c.strip() for c in md_header.strip()[1:-1].split("|")]
+    html_rows = t["trials"]
+    html_cols = html_rows[0]
+    by_trial = {r[0]: dict(zip(html_cols, r)) for r in html_rows[1:]}
+    assert len(md_rows) == 3 and len(by_trial) == 3
+    for r in md_rows:
+        for c, v in zip(cols, r):
+            assert same_number(v, by_trial[r[0]][c]), (r[0], c, v, by_trial[r[0]][c])
+
+
+def test_the_sweep_pages_worst_cases_are_sweep_mds(html_folders):
+    folder = html_folders["sweep"]
+    md = (folder / "sweep.md").read_text()
+    md_rows = md_table(md, "| case |")
+    md_header = next(line for line in md.splitlines() if line.startswith("| case |"))
+    cols = [c.strip() for c in md_header.strip()[1:-1].split("|")][:-1]  # (not "why")
+    worst = tables(page_of(folder)).tables["worst"]
+    html_cols = worst[0]
+    assert len(md_rows) == len(worst) - 1 == 4
+    for m, h in zip(md_rows, worst[1:]):  # the same cases, in the same order
+        row = dict(zip(html_cols, h))
+        for c, v in zip(cols, m):
+            assert same_number(v, row[c]), (c, v, row[c])
+    assert re.search(r"\*\*(\d+) of (\d+) cases pass\.\*\*", md).group(0).strip("*") in html.unescape(
+        page_of(folder)
+    )
+
+
+def test_the_falsification_pages_comparison_is_falsify_mds(html_folders):
+    folder = html_folders["falsify"]
+    md = (folder / "falsify.md").read_text()
+    md_rows = {r[0]: r for r in md_table(md, "| method |")}
+    md_header = next(line for line in md.splitlines() if line.startswith("| method |"))
+    md_cols = [c.strip() for c in md_header.strip()[1:-1].split("|")]
+    methods = tables(page_of(folder)).tables["methods"]
+    assert len(methods) - 1 == len(md_rows) == 2
+    for h in methods[1:]:
+        row = dict(zip(methods[0], h))
+        m = dict(zip(md_cols, md_rows[row["method"]]))
+        assert row["evaluations"] == m["evaluations"] and row["violations"] == m["violations"]
+        assert same_number(row["lowest robustness"], m["lowest robustness"])
+
+
+def test_the_comparison_shows_both_sides_verdicts(html_folders):
+    folder = html_folders["compare"]
+    t = tables(page_of(folder)).tables["verdicts"]
+    import json
+
+    for i, side in enumerate(("reduced", "jsbsim"), 1):
+        findings = json.loads((folder / side / "summary.json").read_text())["diagnosis"]["findings"]
+        assert {r[0]: r[i] for r in t[1:]} == {f["key"]: f["verdict"] for f in findings}
+
+
+# --- a kind without a view: the generic page ---------------------------------------------------------
+
+
+def test_a_kind_without_a_view_gets_its_summary_as_tables_and_its_figures(html_folders):
+    folder = html_folders["probability"]
+    assert "probability" not in VIEWS
+    r = ailc.report(folder)
+    page = page_of(folder)
+    assert r.of == "probability" and '<img src="probability_levels.png"' in page
+    t = tables(page).tables
+    flat = {row[0]: row[1] for tab in t.values() for row in tab[1:] if len(row) == 2}
+    assert flat["probability"] == "0.0123" and flat["method"] == "subset simulation"
+    levels = next(tab for tab in t.values() if tab[0] == ["level", "threshold", "p"])
+    assert levels[1:] == [["1", "0.5", "0.1"], ["2", "0", "0.0123"]]
+    assert render_folder(folder) == page
+
+
+# --- ailc report: bad input is one line --------------------------------------------------------------
+
+
+def test_ailc_report_refuses_what_is_not_an_ailc_folder(tmp_path, capsys):
+    assert main(["report", str(tmp_path / "none")]) == 2
+    assert "no such folder" in capsys.readouterr().err
+    assert main(["report", str(tmp_path)]) == 2
+    assert "not a folder of ailc" in capsys.readouterr().err
+    with pytest.raises(AILCError, match="give a FOLDER"):
+        ailc.report(" ")
+
+
+def test_ailc_report_all_writes_the_pages_inside(html_folders, capsys):
+    folder = html_folders["falsify"]
+    assert main(["report", str(folder), "--all"]) == 0
+    out = capsys.readouterr().out
+    assert "falsify folder's page" in out and "1 run folders' pages" in out
