@@ -12,6 +12,7 @@ from ailc.flying.results import CampaignResult
 from ailc.reports.html.folder import figures_section, links_section, made_line, pngs, read_json
 from ailc.reports.html.generic import summary_sections
 from ailc.reports.html.page import PALETTE, Page, Plot, Section, Table, Text, axis, series
+from ailc.reports.html.run import trial_axis
 
 __all__ = ["compare_view", "SIDES"]
 
@@ -44,7 +45,8 @@ def _both(sides: dict, pid: str, title: str, cols, ytitle: str) -> Plot:
                     "hovertemplate": f"trial %{{x}}<br>{name} %{{y:.4g}}<extra>{side}</extra>",
                 }
             )
-    return Plot(pid, title, data, {"xaxis": axis("trial k"), "yaxis": axis(ytitle, log=True)})
+    n = max((len(r.rows) for r, _ in sides.values()), default=0)
+    return Plot(pid, title, data, {"xaxis": trial_axis(n), "yaxis": axis(ytitle, log=True)})
 
 
 def compare_view(folder: Path) -> Page:

@@ -16,7 +16,7 @@ from ailc.reports.html.folder import figures_section, links_section, made_line, 
 from ailc.reports.html.generic import summary_sections
 from ailc.reports.html.page import PALETTE, Page, Plot, Section, Table, Text, axis, series
 
-__all__ = ["run_view", "verdict_rows", "VERDICT_HEADER", "trace_panels"]
+__all__ = ["run_view", "verdict_rows", "VERDICT_HEADER", "trace_panels", "trial_axis"]
 
 #: the verdict table's columns
 VERDICT_HEADER = ("finding", "verdict", "what it found", "numbers")
@@ -35,7 +35,22 @@ _PANELS = (
 
 
 def _numbers(numbers: dict) -> str:
-    return "; ".join(f"{k} = {fmt(v, 4) if isinstance(v, float) else v}" for k, v in numbers.items())
+    """A finding's numbers on one line: each scalar (floats to 4 digits); a list or a mapping by its
+    length (summary.json holds it whole)."""
+
+    def one(v) -> str:
+        if isinstance(v, float):
+            return fmt(v, 4)
+        if isinstance(v, (list, dict)):
+            return f"({len(v)} entries in summary.json)" if len(str(v)) > 60 else str(v)
+        return str(v)
+
+    return "; ".join(f"{k} = {one(v)}" for k, v in numbers.items())
+
+
+def trial_axis(n: int) -> dict:
+    """The x axis of a per-trial figure of ``n`` trials: whole trials only."""
+    return axis("trial k", tickformat="d", **({"dtick": 1} if n <= 20 else {}))
 
 
 def verdict_rows(diag: Diagnosis) -> tuple[tuple, ...]:
@@ -59,7 +74,7 @@ def _per_trial(result: CampaignResult, pid: str, title: str, cols, ytitle: str, 
         for i, (c, name) in enumerate(cols)
         if c in result.columns
     ]
-    layout = {"xaxis": axis("trial k"), "yaxis": axis(ytitle, log=log)}
+    layout = {"xaxis": trial_axis(len(k)), "yaxis": axis(ytitle, log=log)}
     return Plot(pid, title, data, layout, png=png)
 
 
@@ -96,7 +111,7 @@ def trace_panels(result: CampaignResult) -> tuple[list[dict], dict, list[int], i
     n = len(panels)
     gap = 0.04
     h = (1 - gap * (n - 1)) / max(n, 1)
-    layout: dict = {"xaxis": axis("time t (s)", anchor=f"y{n}" if n > 1 else "y"), "height": 220 * n + 120}
+    layout: dict = {"xaxis": axis("time t (s)", anchor=f"y{n}" if n > 1 else "y"), "height": 260 * n + 140}
     for p, (title, _) in enumerate(panels):
         top = 1 - p * (h + gap)
         layout["yaxis" if p == 0 else f"yaxis{p + 1}"] = axis(title, domain=[top - h, top])
