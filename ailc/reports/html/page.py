@@ -151,7 +151,7 @@ def series(values) -> Any:
     return {"dtype": "f4", "bdata": base64.b64encode(a.tobytes()).decode("ascii")}
 
 
-def axis(title: str, log: bool = False, **kw) -> dict:
+def axis(title: str, log: bool = False, **kw: Any) -> dict:
     """An axis of a plotly layout with its title (the quantity and its unit)."""
     out: dict = {"title": {"text": title}, "automargin": True, **kw}
     if log:
@@ -279,7 +279,8 @@ def _draw(p: Plot) -> str:
     script = f"(function(div){{{p.script}}})(div);" if p.script else ""
     return (
         f'(function(){{var div=document.getElementById("{p.id}");'
-        f"Plotly.newPlot(div,{_json(p.data)},{_json(layout)},{_json(config)}).then(function(){{{script}}});}})();"
+        f"Plotly.newPlot(div,{_json(p.data)},{_json(layout)},{_json(config)})"
+        f".then(function(){{{script}}});}})();"
     )
 
 

@@ -50,7 +50,8 @@ def _numbers(numbers: dict) -> str:
 
 def trial_axis(n: int) -> dict:
     """The x axis of a per-trial figure of ``n`` trials: whole trials only."""
-    return axis("trial k", tickformat="d", **({"dtick": 1} if n <= 20 else {}))
+    extra: dict = {"dtick": 1} if n <= 20 else {}
+    return axis("trial k", tickformat="d", **extra)
 
 
 def verdict_rows(diag: Diagnosis) -> tuple[tuple, ...]:

@@ -58,7 +58,7 @@ def _scatter(rows: list[dict], options: list[str], kept: set[str]) -> Plot:
     x0 = options[0]
     y0 = options[1] if len(options) > 1 else options[0]
     data = []
-    groups = {}
+    groups: dict[str, list[int]] = {}
     for i, r in enumerate(rows):
         groups.setdefault(outcome_of(r), []).append(i)
     for outcome, (colour, symbol) in OUTCOME_COLOURS.items():
