@@ -1,11 +1,13 @@
 """Issue 34: each kind's report.html opened in a real browser: Debian's Chromium (/usr/bin/chromium)
 driven by Playwright's sync API, nothing downloaded (skipped, with the reason, where either is
 missing; .ci/run installs Chromium). One browser and one tab for the module: every page is
-opened from ``file://`` and checked for no console error, every figure drawn (its plotly div holds
-its SVG with the expected number of traces), no request but to ``file://``; on the sweep's page a
-hover over a point names its case and the axis selectors redraw; on the run's the trial selector
-switches the kept trace. ``AILC_SCREENSHOTS=DIR`` saves a screenshot of the run's and the sweep's
-pages there (``AILC_SCREENSHOTS=shots pytest tests/reports/test_html_browser.py``)."""
+opened once from ``file://`` and checked for no console error, every figure drawn (its plotly div
+holds its SVG with the expected number of traces), no request but to ``file://``; on the sweep's
+page a hover over a point names its case, the axis selectors redraw and the table sorts; on the
+run's the trial selector switches the kept trace. (Each page with figures costs the parse of
+plotly.js, 4.7 MB: about 10 s on the shared 2-core machine these were written on, at load 10.)
+``AILC_SCREENSHOTS=DIR`` saves a screenshot of the run's and the sweep's pages there
+(``AILC_SCREENSHOTS=shots pytest tests/reports/test_html_browser.py``)."""
 
 from __future__ import annotations
 
@@ -113,11 +115,14 @@ def test_the_page_draws_every_figure_without_an_error_or_a_request(tab, html_fol
     )
     if kind == "run":  # the learning curve, the effort, the kept traces: 2 trials x 6 signals
         assert expected["run-learning"] == 2 and expected["run-effort"] == 2 and expected["run-traces"] == 12
+    # the interactions, on the page just opened (each page costs the parse of plotly.js: seconds)
+    INTERACTIONS.get(kind, lambda tab: None)(tab)
+    assert tab.errors == []
 
 
-def test_hover_on_a_sweep_point_names_its_case_and_the_selectors_redraw(tab, html_folders):
-    folder = html_folders["sweep"]
-    _open(tab, folder)
+def _sweep(tab) -> None:
+    """A hover over a point names its case; the y selector redraws every trace from the page's
+    data; the worst-case table sorts."""
     tab.locator("#sweep-scatter").scroll_into_view_if_needed()
     case, x, y = tab.evaluate(
         """() => {const d = document.getElementById('sweep-scatter'), b = d.getBoundingClientRect();
@@ -140,18 +145,16 @@ def test_hover_on_a_sweep_point_names_its_case_and_the_selectors_redraw(tab, htm
     first = tab.inner_text("#worst tbody tr:first-child td:first-child")
     tab.click("#worst th:nth-child(1)")
     assert tab.inner_text("#worst tbody tr:first-child td:first-child") != first
-    assert tab.errors == []
     _screenshot(tab, "sweep_report.png")
 
 
-def test_the_run_pages_trial_selector_shows_the_chosen_trace(tab, html_folders):
-    _open(tab, html_folders["run"])
+def _run(tab) -> None:
+    """The trial selector shows the chosen kept trial's traces, hides the others."""
     visible = "() => document.getElementById('run-traces').data.map(t => t.visible)"
     before = tab.evaluate(visible)
     assert before == [False] * 6 + [True] * 6  # the last kept trial (3) first
     tab.select_option("#trace-trial", "1")
     assert tab.evaluate(visible) == [True] * 6 + [False] * 6
-    assert tab.errors == []
     tab.select_option("#trace-trial", "3")
     _screenshot(tab, "run_report.png")
 
@@ -161,3 +164,7 @@ def _screenshot(tab, name: str) -> None:
     if where:
         Path(where).mkdir(parents=True, exist_ok=True)
         tab.screenshot(path=str(Path(where) / name), full_page=True)
+
+
+#: what is tried on a kind's page once it is drawn
+INTERACTIONS = {"sweep": _sweep, "run": _run}
