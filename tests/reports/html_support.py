@@ -46,7 +46,7 @@ _MADE: dict[str, dict[str, Path]] = {}
 
 
 def folders(tmp_path_factory) -> dict[str, Path]:
-    """kind -> a folder of that kind (run, run2, diff, sweep, falsify, compare, probability), made
+    """kind -> a folder of that kind (run, run2, diff, sweep, falsify, compare, baselines, probability), made
     on the first call of the session."""
     if "made" not in _MADE:
         _MADE["made"] = _make(tmp_path_factory)
@@ -99,6 +99,7 @@ def _make(tmp_path_factory) -> dict[str, Path]:
             write_yaml(root / "f.yaml", falsify), workers=1, out=root / "falsify"
         ).folder
         out["compare"] = _standin_compare(root / "compare").folder
+        out["baselines"] = ailc.baselines(base, controllers=["lqr"], workers=1, out=root / "baselines").folder
         out["probability"] = _probability_like(root / "probability", out["run"] / "fig02_max_abs_z1.png")
     finally:
         os.chdir(cwd)

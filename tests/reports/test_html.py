@@ -23,7 +23,7 @@ from ailc.core.errors import AILCError
 from ailc.reports.html import HTML_NAME, VIEWS, render_folder
 from ailc.reports.html.page import Page, Plot, Section, Table, plotly_js, render
 
-KINDS = ("run", "diff", "sweep", "falsify", "compare")
+KINDS = ("run", "diff", "sweep", "falsify", "compare", "baselines")
 
 
 @pytest.fixture(scope="module")
@@ -112,6 +112,26 @@ def test_every_kind_has_its_page_and_ailc_report_writes_the_same_bytes(html_fold
     assert (folder / HTML_NAME).read_bytes() == first  # deterministic, and the same code
     assert result.size == len(first)
     assert {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file() and p.name != HTML_NAME} == others
+
+
+@pytest.mark.parametrize("kind", ["run", "sweep", "baselines"])
+def test_equal_results_give_equal_pages_whenever_and_however_fast_they_were_made(
+    html_folders, tmp_path, kind
+):
+    """A page leaves out the date and the wall times (report.md holds them): two equal campaigns,
+    flown at different times, give the same report.html."""
+    import json
+    import shutil
+
+    folder = tmp_path / kind
+    shutil.copytree(html_folders[kind], folder)
+    name = {"run": "summary.json", "sweep": "sweep.json", "baselines": "baselines.json"}[kind]
+    summary = json.loads((folder / name).read_text())
+    summary["timing"] = {"wall_s": 12345.0}
+    if "provenance" in summary:
+        summary["provenance"]["date"] = "1999-01-01T00:00:00+00:00"
+    (folder / name).write_text(json.dumps(summary))
+    assert render_folder(folder) == page_of(html_folders[kind])
 
 
 def test_the_run_folders_inside_have_their_pages(html_folders):

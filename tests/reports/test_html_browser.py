@@ -33,7 +33,7 @@ ARGS = [
     "--disable-component-update",
     "--disable-sync",
 ]
-KINDS = ("run", "sweep", "falsify", "compare", "diff", "probability")
+KINDS = ("run", "sweep", "falsify", "compare", "baselines", "diff", "probability")
 
 
 def _missing() -> str:

@@ -39,6 +39,7 @@ VIEWS: dict[str, str] = {
     "sweep": "sweep:sweep_view",
     "falsify": "falsify:falsify_view",
     "compare": "compare:compare_view",
+    "baselines": "compare:baselines_view",
 }
 
 

@@ -1,6 +1,8 @@
-"""The comparison folder's page (compare.json and its two run folders, ``reduced/`` and
-``jsbsim/``): the two plants side by side: their verdicts in one table, both learning curves and
-both control efforts on one figure each, how far they agree, links to each side's own page."""
+"""Run folders side by side: the comparison's page (compare.json and its two run folders,
+``reduced/`` and ``jsbsim/``: the two plants) and the baselines' (baselines.json and one run
+folder per controller): their verdicts in one table, every side's learning curve and control
+effort on one figure each, what the summary says (a comparison: how far the two agree), links to
+each side's own page."""
 
 from __future__ import annotations
 
@@ -14,7 +16,7 @@ from ailc.reports.html.generic import summary_sections
 from ailc.reports.html.page import PALETTE, Page, Plot, Section, Table, Text, axis, series
 from ailc.reports.html.run import trial_axis
 
-__all__ = ["compare_view", "SIDES"]
+__all__ = ["compare_view", "baselines_view", "SIDES"]
 
 #: the comparison's two run folders, in the order of its report
 SIDES = ("reduced", "jsbsim")
@@ -49,11 +51,8 @@ def _both(sides: dict, pid: str, title: str, cols, ytitle: str) -> Plot:
     return Plot(pid, title, data, {"xaxis": trial_axis(n), "yaxis": axis(ytitle, log=True)})
 
 
-def compare_view(folder: Path) -> Page:
-    """The comparison's page (module docstring)."""
-    cj = read_json(folder / "compare.json")
-    sides = {s: v for s in SIDES if (v := _side(folder, s)) is not None}
-    labels = {s: (cj.get("plants", {}).get(s) or {}).get("label", s) for s in SIDES}
+def _sides_sections(folder: Path, sides: dict, labels: dict[str, str], headline: str, what: str) -> list:
+    """The verdicts of every side in one table, their learning curves and efforts on one figure."""
     keys: list[str] = []
     for _, diag in sides.values():
         keys += [f.key for f in diag.findings if f.key not in keys]
@@ -61,13 +60,12 @@ def compare_view(folder: Path) -> Page:
         (k, *(next((f.verdict for f in d.findings if f.key == k), "-") for _, d in sides.values()))
         for k in keys
     )
-    header = ("finding", *(f"{s} ({labels[s]})" for s in sides))
-    figs = set(pngs(folder))
-    sections = [
+    header = ("finding", *(f"{s} ({labels[s]})" if labels.get(s, s) != s else s for s in sides))
+    return [
         Section(
             "Verdicts side by side",
             (
-                Text(cj.get("headline", ""), strong=True),
+                Text(headline, strong=True),
                 Table(header, verdicts, caption="each side's findings (its summary.json)", id="verdicts"),
                 *(Text(f"{s}: learning bar {d.bar_words()}") for s, (_, d) in sides.items()),
             ),
@@ -77,33 +75,61 @@ def compare_view(folder: Path) -> Page:
             (
                 _both(
                     sides,
-                    "compare-learning",
-                    "Tracking error per trial, both plants",
+                    f"{what}-learning",
+                    "Tracking error per trial, side by side",
                     [("max_abs_z1", "max|z1,k|"), ("rms_z1", "rms z1,k")],
                     "z1 (rad)",
                 ),
                 _both(
                     sides,
-                    "compare-effort",
-                    "Control effort per trial, both plants",
+                    f"{what}-effort",
+                    "Control effort per trial, side by side",
                     [("max_abs_u", "max|u_k|")],
                     "u (rad)",
                 ),
             ),
         ),
     ]
-    agreement = {k: v for k, v in cj.get("agreement", {}).items()}
+
+
+def _closing(folder: Path, document: str, provenance) -> list:
+    static = figures_section(pngs(folder))
+    return [
+        *([static] if static is not None else []),
+        links_section(folder, document),
+        Section("Provenance", tuple(made_line(provenance))),
+    ]
+
+
+def compare_view(folder: Path) -> Page:
+    """The comparison's page (module docstring)."""
+    cj = read_json(folder / "compare.json")
+    sides = {s: v for s in SIDES if (v := _side(folder, s)) is not None}
+    labels = {s: (cj.get("plants", {}).get(s) or {}).get("label", s) for s in SIDES}
+    sections = _sides_sections(folder, sides, labels, cj.get("headline", ""), "compare")
+    agreement = dict(cj.get("agreement", {}))
     if agreement:
         sections += [
             Section("How far they agree", s.blocks) for s in summary_sections(agreement, "agreement")
         ]
-    static = figures_section(sorted(figs))
-    if static is not None:
-        sections.append(static)
-    sections.append(links_section(folder, "compare.md"))
-    sections.append(Section("Provenance", tuple(made_line(cj.get("provenance")))))
+    sections += _closing(folder, "compare.md", cj.get("provenance"))
     lines = tuple(
         f"{s}: {labels[s]}, {r.trials_run} of {r.trials_planned} trials, {r.status}"
         for s, (r, _) in sides.items()
     )
     return Page(f"Comparison: {cj.get('scenario', '?')}", lines, tuple(sections))
+
+
+def baselines_view(folder: Path) -> Page:
+    """The baselines' page: one side per controller (module docstring)."""
+    bj = read_json(folder / "baselines.json")
+    names = [c for c in bj.get("controllers", []) if (folder / c / "summary.json").is_file()]
+    sides = {c: v for c in names if (v := _side(folder, c)) is not None}
+    sections = _sides_sections(folder, sides, {}, bj.get("headline", ""), "baselines")
+    sections += _closing(folder, "baselines.md", bj.get("provenance"))
+    lines = tuple(
+        f"{c}: {r.trials_run} of {r.trials_planned} trials, {r.status}" for c, (r, _) in sides.items()
+    )
+    scenario = bj.get("scenario")
+    name = scenario.get("name", "?") if isinstance(scenario, dict) else scenario
+    return Page(f"Baselines: {name}", lines, tuple(sections))

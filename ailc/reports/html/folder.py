@@ -64,12 +64,12 @@ def run_folders(folder: Path) -> list[str]:
 
 
 def made_line(provenance: dict | None) -> list[Text]:
-    """The versions the folder was made with and when (as its summary records them)."""
+    """The versions the folder was made with (as its summary records them; not the date, nor any
+    wall time: a page depends on a folder's results only, so equal results give equal pages)."""
     if not provenance:
         return []
     parts = [f"{k} {v}" for k, v in provenance.items() if k != "date"]
-    when = f" on {provenance['date']}" if "date" in provenance else ""
-    return [Text(f"Made with {', '.join(parts)}{when}.")]
+    return [Text(f"Made with {', '.join(parts)}; report.md says when.")]
 
 
 def figures_section(names: list[str], captions: dict[str, str] | None = None) -> Section | None:

@@ -9,8 +9,11 @@ from pathlib import Path
 from ailc.reports.html.folder import folder_kind, links_section, made_line, pngs, read_json, summary_name
 from ailc.reports.html.page import Image, Page, Section, Table
 
-__all__ = ["generic_view", "summary_sections", "MOST_ROWS"]
+__all__ = ["generic_view", "summary_sections", "MOST_ROWS", "VOLATILE"]
 
+#: what a page leaves out of a summary: when and how fast it was made (so that equal results give
+#: equal pages; the JSON file and report.md hold them)
+VOLATILE = ("provenance", "timing")
 #: the most rows of one list a page shows (the JSON file holds them all)
 MOST_ROWS = 500
 
@@ -61,9 +64,9 @@ def _records_table(name: str, records: list[dict]) -> Table:
 
 def summary_sections(summary: dict, title: str) -> list[Section]:
     """A JSON summary as tables: one of its numbers and words, one per list of records."""
-    flat = [(k, v) for k, v in _flat(summary) if not k.startswith("provenance.")]
+    flat = [(k, v) for k, v in _flat(summary) if not k.startswith(VOLATILE)]
     blocks: list = [Table(("key", "value"), tuple(flat), caption=title)] if flat else []
-    blocks += [_records_table(name, recs) for name, recs in _record_lists(summary)]
+    blocks += [_records_table(n, recs) for n, recs in _record_lists(summary) if not n.startswith(VOLATILE)]
     return [Section("Summary", tuple(blocks))] if blocks else []
 
 

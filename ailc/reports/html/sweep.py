@@ -8,7 +8,6 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from ailc.core.units import fmt
 from ailc.reports.html.folder import figures_section, links_section, pngs, read_json
 from ailc.reports.html.page import OUTCOME_COLOURS, Link, Page, Plot, Section, Table, Text, axis
 
@@ -211,8 +210,7 @@ def sweep_view(folder: Path) -> Page:
     figs = set(pngs(folder))
     lines = (
         f"{s.get('cases', len(rows))} cases ({s.get('errors', 0)} raised an error, "
-        f"{s.get('diverged', 0)} diverged); "
-        f"engine: {sj.get('engine', '?')}; sweep file: {sj.get('source', '?')}",
+        f"{s.get('diverged', 0)} diverged); sweep file: {sj.get('source', '?')}",
         f"a case passes when: {sj.get('pass', '?')}",
     )
     passed = Text(
@@ -255,11 +253,4 @@ def sweep_view(folder: Path) -> Page:
     if static is not None:
         sections.append(static)
     sections.append(links_section(folder, "sweep.md"))
-    t = sj.get("timing", {})
-    sections.append(
-        Section(
-            "Timing",
-            (Text(f"wall {fmt(t.get('wall_s'))} s for {t.get('cases_this_run', 0)} cases in this run"),),
-        )
-    )
     return Page(f"Sweep: {sj.get('name', '?')}", lines, tuple(sections), {"sweep": data})
