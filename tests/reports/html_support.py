@@ -10,6 +10,7 @@ import json
 import os
 import shutil
 from pathlib import Path
+from unittest import mock
 
 from conftest import REPO, SMALL, write_yaml
 
@@ -63,43 +64,52 @@ def _make(tmp_path_factory) -> dict[str, Path]:
         raw = copy.deepcopy(SMALL)
         raw.update(trials=3, time={"T": 0.5, "dt": 0.001}, traces={"keep": [1, 3]})
         base = write_yaml(root / "base.yaml", raw)
-        out = {"run": ailc.run(base, out=root / "run").folder}
-        out["run2"] = ailc.run(base, trials=2, out=root / "run2").folder
-        out["diff"] = ailc.diff(out["run"], out["run2"], out=root / "diff").folder
-        sweep = {
-            "name": "t",
-            "base": str(base),
-            "trials": 2,
-            "grid": {"controller.c1": [20, 23], "plant.params.M_delta": [0.5, 1.36]},
-            "pass": {"rms_ratio": 0.2},
-            "keep": {"worst": 1},
-        }
-        out["sweep"] = ailc.sweep(write_yaml(root / "sw.yaml", sweep), workers=1, out=root / "sweep").folder
-        falsify = {
-            "name": "f",
-            "base": str(base),
-            "trials": 2,
-            "keys": {
-                "plant.params.M_delta": {"uniform": [0.5, 2.5]},
-                "reference.amplitude": {"uniform": [0.2, 2.0]},
-            },
-            "requirements": {
-                "learned": {"over": "trials", "at": "last", "formula": "always(max_abs_z1 <= 0.2)"}
-            },
-            "optimizer": {
-                "method": "differential_evolution",
-                "seed": 4,
-                "popsize": 2,
-                "init": "latinhypercube",
-            },
-            "budget": 4,
-            "compare": "random",
-        }
-        out["falsify"] = ailc.falsify(
-            write_yaml(root / "f.yaml", falsify), workers=1, out=root / "falsify"
-        ).folder
-        out["compare"] = _standin_compare(root / "compare").folder
-        out["baselines"] = ailc.baselines(base, controllers=["lqr"], workers=1, out=root / "baselines").folder
+        out = {"run": ailc.run(base, out=root / "run", explain_budget=0).folder}
+        # (figures cost most of the time: the run's are kept, for the pages' fallbacks; the
+        # others' run folders', the comparison's and the baselines' are not drawn)
+        with mock.patch("ailc.reports.run.write_figures", lambda run_dir, figures: {}):
+            out["run2"] = ailc.run(base, trials=2, out=root / "run2", explain_budget=0).folder
+            out["diff"] = ailc.diff(out["run"], out["run2"], out=root / "diff").folder
+            sweep = {
+                "name": "t",
+                "base": str(base),
+                "trials": 2,
+                "grid": {"controller.c1": [20, 23], "plant.params.M_delta": [0.5, 1.36]},
+                "pass": {"rms_ratio": 0.2},
+                "keep": {"worst": 1},
+            }
+            out["sweep"] = ailc.sweep(
+                write_yaml(root / "sw.yaml", sweep), workers=1, out=root / "sweep"
+            ).folder
+            falsify = {
+                "name": "f",
+                "base": str(base),
+                "trials": 2,
+                "keys": {
+                    "plant.params.M_delta": {"uniform": [0.5, 2.5]},
+                    "reference.amplitude": {"uniform": [0.2, 2.0]},
+                },
+                "requirements": {
+                    "learned": {"over": "trials", "at": "last", "formula": "always(max_abs_z1 <= 0.2)"}
+                },
+                "optimizer": {
+                    "method": "differential_evolution",
+                    "seed": 4,
+                    "popsize": 2,
+                    "init": "latinhypercube",
+                },
+                "budget": 4,
+                "compare": "random",
+            }
+            out["falsify"] = ailc.falsify(
+                write_yaml(root / "f.yaml", falsify), workers=1, out=root / "falsify"
+            ).folder
+            with mock.patch("ailc.commands.compare.report.write_figures", lambda folder, figures: {}):
+                out["compare"] = _standin_compare(root / "compare").folder
+            with mock.patch("ailc.commands.baselines.report.write_figures", lambda folder, figures: {}):
+                out["baselines"] = ailc.baselines(
+                    base, controllers=["lqr"], workers=1, out=root / "baselines"
+                ).folder
         out["probability"] = _probability_like(root / "probability", out["run"] / "fig02_max_abs_z1.png")
     finally:
         os.chdir(cwd)

@@ -144,7 +144,7 @@ def test_the_run_folders_inside_have_their_pages(html_folders):
     assert f"runs/{kept[0].name}/report.html" in links  # the worst-case table links its run
 
 
-def test_each_folder_gets_its_page_exactly_once(tmp_path, monkeypatch, small):
+def test_each_folder_gets_its_page_exactly_once(tmp_path, monkeypatch, small, no_figures):
     """The hooks (write_run_report, write_folder, the sweep's) each write a page where a folder is
     finished, and no folder twice: counted by the folder kind and the files beside the page."""
     from conftest import write_yaml
@@ -162,14 +162,14 @@ def test_each_folder_gets_its_page_exactly_once(tmp_path, monkeypatch, small):
     monkeypatch.chdir(tmp_path)
     small.update(trials=2, time={"T": 0.5, "dt": 0.001}, traces={"keep": []})
     base = write_yaml(tmp_path / "b.yaml", small)
-    ailc.run(base, out=tmp_path / "r")
+    ailc.run(base, out=tmp_path / "r", explain_budget=0)
     assert [k for k, _ in written] == ["run"]
     written.clear()
     sw = {"name": "t", "base": str(base), "grid": {"controller.c1": [20, 23]}, "keep": "all"}
     ailc.sweep(write_yaml(tmp_path / "s.yaml", sw), workers=1, out=tmp_path / "s")
     assert sorted(k for k, _ in written) == ["run", "run", "sweep"]
     written.clear()
-    res = ailc.run(base)  # in memory: nothing written, then saved: one page
+    res = ailc.run(base, explain_budget=0)  # in memory: nothing written, then saved: one page
     assert written == []
     res.save(tmp_path / "r2")
     assert [k for k, _ in written] == ["run"] and (tmp_path / "r2" / HTML_NAME).is_file()
