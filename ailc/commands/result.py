@@ -145,7 +145,7 @@ def write_folder(
 
     def finished(staging: Path):
         done = work(staging)
-        write_page(staging, kind)
+        write_page(staging, kind, out)
         return done
 
     try:
@@ -158,16 +158,19 @@ def write_folder(
         raise
 
 
-def write_page(folder: Path, kind: str) -> None:
-    """Write ``folder``'s report.html (:func:`ailc.reports.html.write_html`) once its document
+def write_page(folder: Path, kind: str, shown: Path | None = None) -> None:
+    """Write ``folder``'s report.html (:func:`ailc.reports.html.finish_page`) once its document
     (a ``*.md``) is there: a folder whose document comes later (a sweep's, a falsification's: after
     it is put in place) gets its page where that document is written, a run folder its own from
-    :func:`ailc.reports.run.write_run_report`."""
+    :func:`ailc.reports.run.write_run_report`. ``shown``: the folder's name when ``folder`` is its
+    staging folder."""
     if kind == "run" or not any(Path(folder).glob("*.md")):
         return
-    from ailc.reports.html import write_html  # deferred (start-up: the page's toolkit, when a folder is done)
+    from ailc.reports.html import (
+        finish_page,
+    )  # deferred (start-up: the page's toolkit, when a folder is done)
 
-    write_html(folder, kind)
+    finish_page(folder, kind, shown)
 
 
 def into_folder(

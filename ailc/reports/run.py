@@ -24,7 +24,7 @@ from ailc.reports.figures import (
     trajectory,
     write_figures,
 )
-from ailc.reports.html import write_html
+from ailc.reports.html import finish_page
 from ailc.reports.markdown import figure_lines, made_with, markdown_table
 from ailc.reports.requirements import run_requirements
 from ailc.scenario.file import Scenario
@@ -349,7 +349,7 @@ def write_run_report(run_dir: Path, result: CampaignResult, scenario: Scenario, 
     result.save(run_dir, {"diagnosis": diag.to_json(), **req_json, "provenance": made})
     figures = write_figures(run_dir, run_figures(result))
     write_text(run_dir / "report.md", render_report(result, scenario, diag, figures, made, req_text))
-    write_html(run_dir, "run")  # (from the files just written: ailc report FOLDER writes the same)
+    finish_page(run_dir, "run")  # (from the files just written: ailc report FOLDER writes the same)
 
 
 def finish_run(result: CampaignResult, scenario: Scenario, run_dir: Path, extra: tuple = ()) -> Diagnosis:

@@ -175,6 +175,28 @@ def test_each_folder_gets_its_page_exactly_once(tmp_path, monkeypatch, small, no
     assert [k for k, _ in written] == ["run"] and (tmp_path / "r2" / HTML_NAME).is_file()
 
 
+def test_a_page_that_cannot_be_built_costs_the_folder_nothing(tmp_path, monkeypatch, small, capsys):
+    """A view's slip leaves the results and says, in one line, how to write the page later."""
+    from conftest import write_yaml
+
+    import ailc.reports.html as html
+
+    def broken(folder, kind=None):
+        raise KeyError("rows")
+
+    monkeypatch.setattr(html, "render_folder", broken)
+    small.update(trials=1, time={"T": 0.2, "dt": 0.001}, traces={"keep": []})
+    f = write_yaml(tmp_path / "s.yaml", small)
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", str(f), "--out", "r", "--quiet", "--explain-budget", "0"]) == 0
+    err = capsys.readouterr().err
+    assert (tmp_path / "r" / "report.md").is_file() and not (tmp_path / "r" / HTML_NAME).exists()
+    assert (
+        err.count("\n") == 1
+        and "r/report.html not written (KeyError: 'rows'); write it with: ailc report r" in err
+    )
+
+
 # --- self-contained, deterministic, readable without JavaScript --------------------------------------
 
 

@@ -21,6 +21,7 @@ where that document is written.
 from __future__ import annotations
 
 import importlib
+import sys
 from pathlib import Path
 from typing import Callable
 
@@ -28,7 +29,7 @@ from ailc.core.fileio import write_text
 from ailc.reports.html.folder import folder_kind
 from ailc.reports.html.page import Page, render
 
-__all__ = ["HTML_NAME", "VIEWS", "view_of", "render_folder", "write_html"]
+__all__ = ["HTML_NAME", "VIEWS", "view_of", "render_folder", "write_html", "finish_page"]
 
 #: the page's file name, in every folder
 HTML_NAME = "report.html"
@@ -61,3 +62,19 @@ def write_html(folder: str | Path, kind: str | None = None) -> Path:
     path = Path(folder) / HTML_NAME
     write_text(path, render_folder(folder, kind))
     return path
+
+
+def finish_page(folder: str | Path, kind: str, shown: str | Path | None = None) -> Path | None:
+    """:func:`write_html` where a command finishes a folder: a page that cannot be built (a view's
+    slip on files it did not expect) costs the folder nothing, the results stay, and one line on
+    stderr says so and how to write it later (``shown``: the folder's name for that line, when
+    ``folder`` is its staging folder); the page's path, or None."""
+    try:
+        return write_html(folder, kind)
+    except Exception as err:  # (never an interrupt)
+        where = shown if shown is not None else folder
+        sys.stderr.write(
+            f"ailc: {where}/{HTML_NAME} not written ({type(err).__name__}: {err}); "
+            f"write it with: ailc report {where}\n"
+        )
+        return None
