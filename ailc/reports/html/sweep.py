@@ -49,7 +49,11 @@ def worst_first(rows: list[dict]) -> list[dict]:
 
 
 def _num(v) -> float | None:
-    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) else None
+    """A value for a figure: 6 significant digits (the page's display only), None when not a finite
+    number."""
+    if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v):
+        return float(f"{v:.6g}")
+    return None
 
 
 def _scatter(rows: list[dict], options: list[str], kept: set[str]) -> Plot:
