@@ -69,7 +69,7 @@ def _per_trial(result: CampaignResult, pid: str, title: str, cols, ytitle: str, 
             "name": name,
             "x": series(k),
             "y": series(result.column(c)),
-            "line": {"color": PALETTE[i % len(PALETTE)]},
+            "line": {"color": PALETTE[i % len(PALETTE)], "dash": "solid" if i < len(PALETTE) else "dot"},
             "hovertemplate": f"trial %{{x}}<br>{name} %{{y:.4g}}<extra></extra>",
         }
         for i, (c, name) in enumerate(cols)
