@@ -166,9 +166,8 @@ def write_page(folder: Path, kind: str, shown: Path | None = None) -> None:
     staging folder."""
     if kind == "run" or not any(Path(folder).glob("*.md")):
         return
-    from ailc.reports.html import (
-        finish_page,
-    )  # deferred (start-up: the page's toolkit, when a folder is done)
+    # deferred (start-up: the page's toolkit, only once a folder is done)
+    from ailc.reports.html import finish_page
 
     finish_page(folder, kind, shown)
 

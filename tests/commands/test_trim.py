@@ -228,7 +228,7 @@ def test_a_map_result_writes_the_commands_folder_and_reads_as_it(kind, tmp_path)
     key = ("alpha_deg", "alpha, deg") if kind == "trim" else ("omega_n_radps", "short-period omega_n, rad/s")
     assert r.table == trim_table_text(r.grid, list(r.points), *key) and "x" in r.table.splitlines()[-1]
     saved = r.save(tmp_path / kind)
-    names = {f"{kind}_map.csv", f"{kind}_map.png", "report.md", "run.json"} | (
+    names = {f"{kind}_map.csv", f"{kind}_map.png", "report.md", "report.html", "run.json"} | (
         {"envelope.json"} if kind == "envelope" else set()
     )
     assert {p.name for p in saved.folder.iterdir()} == names
