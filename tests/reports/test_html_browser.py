@@ -51,6 +51,8 @@ def tab():
     """One headless Chromium and one tab for the module, with what each page logged: console
     errors and uncaught exceptions (``errors``) and every request's URL (``requests``)."""
     why = _missing()
+    if why and os.environ.get("CI") == "true":  # (.ci/run installs both: there a skip would hide a failure)
+        pytest.fail(f"browser tests cannot run in CI: {why}")
     if why:
         print(f"\nbrowser tests skipped: {why}")
         pytest.skip(why)
