@@ -58,6 +58,8 @@ _EXPORTS = {
     "SweepResult": "ailc.commands.sweep",
     "falsify": "ailc.commands.falsify",
     "FalsifyResult": "ailc.commands.falsify",
+    "probability": "ailc.commands.probability",
+    "ProbabilityResult": "ailc.commands.probability",
     "margins": "ailc.commands.margins",
     "MarginsResult": "ailc.commands.margins",
     "explain": "ailc.commands.explain",

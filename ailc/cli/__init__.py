@@ -54,6 +54,10 @@ COMMANDS = {
     ),
     "sweep": ("sweep", "a grid and/or Monte Carlo of whole campaigns; one report"),
     "falsify": ("falsify", "search an uncertainty box for a case that violates the requirements; one report"),
+    "probability": (
+        "probability",
+        "the probability of violating the requirements under stated distributions",
+    ),
     "margins": ("margins", "time-delay and gain margins of the learning loop, trial by trial"),
     "explain": (
         "explain",

@@ -30,6 +30,7 @@ __all__ = [
     "find_scenario",
     "find_sweep",
     "find_falsification",
+    "find_probability",
     "suggest",
     "name_or_path_json",
     "display",
@@ -42,12 +43,14 @@ _WHAT = {
     "scenarios": "scenario",
     "sweeps": "sweep",
     "falsify": "falsification",
+    "probability": "probability",
 }
 _FOLDER = {
     "aircraft": "aircraft",
     "scenarios": "scenarios",
     "sweeps": "scenarios/sweeps",
     "falsify": "scenarios/falsify",
+    "probability": "scenarios/probability",
 }
 
 
@@ -131,6 +134,11 @@ def find_sweep(arg: str) -> Path:
 def find_falsification(arg: str) -> Path:
     """The falsification file the command line names: a path, or the name of a shipped one."""
     return _find("falsify", arg)
+
+
+def find_probability(arg: str) -> Path:
+    """The probability file the command line names: a path, or the name of a shipped one."""
+    return _find("probability", arg)
 
 
 def _find(kind: str, arg: str) -> Path:
