@@ -168,8 +168,7 @@ def write_probability_report(result: ProbabilityResult, out: Path, folder: str) 
     lines = [
         f"# Probability of violation: {spec.name}",
         "",
-        spec.description.strip(),
-        "",
+        *([spec.description.strip(), ""] if spec.description.strip() else []),
         f"**{result.statement}.**",
         "",
         f"- base scenario: `{display(Path(spec.base.source).resolve())}` ({spec.base.plant_type} plant, "
