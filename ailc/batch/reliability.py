@@ -319,6 +319,7 @@ def _form_is(dist, ls: _LimitState, s: Settings) -> Estimate:
     event = _event(dist, ls)
     optimiser = ot.AbdoRackwitz()
     optimiser.setMaximumCallsNumber(s.form_calls)
+    optimiser.setCheckStatus(False)  # at its call limit FORM keeps the best point found (not an error)
     optimiser.setStartingPoint(dist.getMean())
     form = ot.FORM(optimiser, event)
     ls.run(form.run)

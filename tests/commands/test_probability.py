@@ -162,3 +162,18 @@ def test_bad_options_are_one_line_errors(prob, tmp_path):
             ailc.probability(None if "resume" in kw else prob, **kw)
     with pytest.raises(AILCError, match="not a probability folder"):
         ailc.probability(resume=tmp_path)
+
+
+def test_the_shipped_probability_files_validate_and_meet_their_schema():
+    from test_schema import SCHEMAS, errors
+
+    from ailc.commands.schema import json_schema as js
+    from ailc.core.fileio import read_yaml
+
+    files = sorted((SCHEMAS.parent / "scenarios" / "probability").glob("*.yaml"))
+    assert files
+    for path in files:
+        assert path.read_text().splitlines()[0] == js.editor_line(path, SCHEMAS, "probability")
+        assert errors(js.document("probability"), read_yaml(path)) == []
+        r = ailc.validate(path)
+        assert r.file_kind == "probability" and r.line.endswith(")") and "OK (probability " in r.line

@@ -51,7 +51,7 @@ __all__ = [
 ]
 
 #: the file kinds ``ailc schema`` describes
-KINDS = ("scenario", "profile", "sweep")
+KINDS = ("scenario", "profile", "sweep", "probability")
 #: the first line a shipped YAML file carries, with its schema file's relative path
 EDITOR_COMMENT = "# yaml-language-server: $schema="
 #: the folder of the shipped schemas (package data; in a checkout, the repository's ``schemas/``)
@@ -98,6 +98,7 @@ _TITLES = {
     "scenario": "AILC scenario file",
     "profile": "AILC aircraft profile (JSBSim plant)",
     "sweep": "AILC sweep file",
+    "probability": "AILC probability file",
 }
 
 
@@ -111,6 +112,11 @@ def _rule(kind: str):
         return scenario.SCHEMA
     if kind == "sweep":
         return sweep_spec.SCHEMA
+    if kind == "probability":
+        # deferred (an import cycle: the probability command imports falsify, run, init, which imports this)
+        from ailc.commands.probability.spec import SCHEMA
+
+        return SCHEMA
     for name in names(PLANT_GROUP):
         found = plant_class(name).file_schemas().get(kind)
         if found is not None:

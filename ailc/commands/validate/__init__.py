@@ -163,9 +163,32 @@ def check_sweep(path: Path) -> ValidateResult:
     )
 
 
+def check_probability(path: Path) -> ValidateResult:
+    """The probability file's keys, its base scenario and the scenario at the inputs' mean (as
+    ``ailc probability`` checks)."""
+    from ailc.commands.probability.spec import load_probability  # deferred (OpenTURNS): this kind only
+
+    spec = load_probability(path)
+    return ValidateResult(
+        file_kind="probability",
+        file=path,
+        source=str(path),
+        ok=f"OK (probability {spec.name}: {len(spec.inputs)} inputs ({', '.join(spec.keys)}), method "
+        f"{spec.method}, budget {spec.budget} campaigns of {spec.base.trials} trials; base scenario "
+        f"{display(Path(spec.base.source))})",
+        scenario=spec.base,
+    )
+
+
 #: (the kind, the top-level keys that say a file is of it, its check, the ``ailc list`` folder of
 #: the shipped ones), in the order they are tried; the last, with no keys, takes any other file
 KINDS: tuple[tuple[str, tuple[str, ...], Callable[[Path], ValidateResult], str], ...] = (
+    (
+        "probability",
+        ("method", "correlation", "level_samples", "target_cov", "form_calls"),
+        check_probability,
+        "probability",
+    ),
     ("sweep", ("base",), check_sweep, "sweeps"),
     ("aircraft profile", ("model", "model_dir", "flight_condition"), check_profile, "aircraft"),
     ("scenario", (), check_scenario, "scenarios"),
