@@ -141,11 +141,12 @@ def main() -> int:
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--method", choices=("subset", "form_is", "monte_carlo"))
+    ap.add_argument("--level-samples", type=int, help="subset simulation's campaigns per level")
     ap.add_argument("--no-cost", action="store_true")
     a = ap.parse_args()
 
     import ailc
-    from ailc.commands.probability.spec import load_probability
+    from ailc.batch.probability_file import load_probability
     from ailc.core.catalog import find_probability
 
     path = find_probability(a.file)
@@ -165,6 +166,8 @@ def main() -> int:
         r = copy.deepcopy(raw) | {"seed": seed, "base": str((path.parent / raw["base"]).resolve())}
         if a.method:
             r["method"] = a.method
+        if a.level_samples:
+            r["level_samples"] = a.level_samples
         with tempfile.TemporaryDirectory() as tmp:
             f = Path(tmp) / "p.yaml"
             f.write_text(yaml.safe_dump(r, sort_keys=False))

@@ -68,6 +68,8 @@ MARGINALS = {
 }
 #: the conditional probability of a subset level (Au & Beck's p0)
 P0 = 0.1
+#: FORM's finite-difference step, in standard deviations of each input
+FD_STEP = 0.01
 #: z of a two-sided 95% interval
 _Z95 = 1.959963984540054
 
@@ -234,6 +236,11 @@ def _event(dist, ls: _LimitState):
 
     d = dist.getDimension()
     f = ot.PythonFunction(d, 1, func_sample=ls)
+    # FORM's gradient: centred differences of FD_STEP input standard deviations (a campaign's
+    # robustness is smooth on that scale; at OpenTURNS' default 1e-5 absolute, a trimmed JSBSim
+    # plant's is noise)
+    steps = [FD_STEP * float(dist.getMarginal(i).getStandardDeviation()[0]) for i in range(d)]
+    f.setGradient(ot.CenteredFiniteDifferenceGradient(ot.Point(steps), f.getEvaluation()))
     return ot.ThresholdEvent(ot.CompositeRandomVector(f, ot.RandomVector(dist)), ot.Less(), 0.0)
 
 

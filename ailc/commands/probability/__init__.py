@@ -33,13 +33,13 @@ from typing import Any, cast
 import numpy as np
 import yaml
 
+from ailc.batch.probability_file import ProbabilitySpec, load_probability, parse_probability
 from ailc.batch.reliability import Estimate, density, estimate, standard_point
 from ailc.batch.runner import make_runner
 from ailc.commands.falsify.search import CASES, Search, _Evaluator, case_text, write_cases
 from ailc.commands.falsify.spec import FalsifySpec
 from ailc.commands.inputs import Out, check_trials, check_workers, output_folder
 from ailc.commands.probability.report import probability_figures, statement, write_probability_report
-from ailc.commands.probability.spec import ProbabilitySpec, load_probability, parse_probability
 from ailc.commands.result import CommandResult, interrupt_message, write_folder
 from ailc.core.catalog import find_probability
 from ailc.core.errors import AILCError
@@ -64,7 +64,7 @@ def _g(row: dict) -> float:
 
 @dataclass(frozen=True, repr=False, kw_only=True)
 class ProbabilityResult(CommandResult):
-    """A failure probability: the :class:`~ailc.commands.probability.spec.ProbabilitySpec`, the
+    """A failure probability: the :class:`~ailc.batch.probability_file.ProbabilitySpec`, the
     :class:`~ailc.batch.reliability.Estimate` (``p_f``, ``cov``, ``ci95``, ``campaigns``, the
     levels, FORM's beta and design point), every campaign's row (in the order asked), the
     runner's ``engine`` and ``timing``, and what the plan keeps (the file's ``text``, the

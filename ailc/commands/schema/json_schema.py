@@ -3,7 +3,8 @@
 Derived from the one schema definition (:mod:`ailc.core.schema`'s validators carry their JSON
 Schema fragments; :func:`ailc.core.schema.json_schema` reads them), never written by hand: the
 scenario's top level (:data:`ailc.scenario.file.SCHEMA`) with each registered plant's and
-controller's own section (``config_schema``), the sweep file (:data:`ailc.batch.cases.SCHEMA`)
+controller's own section (``config_schema``), the sweep file (:data:`ailc.batch.cases.SCHEMA`), the
+probability file (:data:`ailc.batch.probability_file.SCHEMA`)
 and the files a plant reads (``Plant.file_schemas``: the JSBSim plant's aircraft profile).
 The schemas in ``schemas/`` are this module's output (``ailc schema --write schemas``), kept
 equal by a test, and package data (``ailc/shipped/schemas/``, :data:`SCHEMAS`: a link in a
@@ -29,6 +30,7 @@ import os
 from pathlib import Path
 
 from ailc.batch import cases as sweep_spec
+from ailc.batch import probability_file
 from ailc.core import schema
 from ailc.core.catalog import SHIPPED
 from ailc.core.errors import AILCError
@@ -113,10 +115,7 @@ def _rule(kind: str):
     if kind == "sweep":
         return sweep_spec.SCHEMA
     if kind == "probability":
-        # deferred (an import cycle: the probability command imports falsify, run, init, which imports this)
-        from ailc.commands.probability.spec import SCHEMA
-
-        return SCHEMA
+        return probability_file.SCHEMA
     for name in names(PLANT_GROUP):
         found = plant_class(name).file_schemas().get(kind)
         if found is not None:

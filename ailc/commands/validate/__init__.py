@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Callable
 
 from ailc.batch.cases import SweepSpec, load_sweep
+from ailc.batch.probability_file import load_probability
 from ailc.commands.inputs import load_file
 from ailc.commands.result import CommandResult
 from ailc.core.catalog import display, find_scenario, is_name, shipped, suggest
@@ -166,8 +167,6 @@ def check_sweep(path: Path) -> ValidateResult:
 def check_probability(path: Path) -> ValidateResult:
     """The probability file's keys, its base scenario and the scenario at the inputs' mean (as
     ``ailc probability`` checks)."""
-    from ailc.commands.probability.spec import load_probability  # deferred (OpenTURNS): this kind only
-
     spec = load_probability(path)
     return ValidateResult(
         file_kind="probability",

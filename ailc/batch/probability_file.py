@@ -236,7 +236,7 @@ def _settings(s: dict, source: str, budget: int | None) -> Settings:
         batch=batch,
         level_samples=level,
         target_cov=s.get("target_cov", 0.1),
-        form_calls=s.get("form_calls", max(4, min(100, b // 4))),
+        form_calls=min(s.get("form_calls", 100), max(4, b // 4)),  # FORM: at most a quarter of the budget
     )
 
 
