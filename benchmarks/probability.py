@@ -1,7 +1,8 @@
 """Failure probability against a reference computed another way, and the cost of a probability and a
 falsification against a sweep of as many campaigns.
 
-    python benchmarks/probability.py [NAME_OR_FILE] [--seeds 5] [--workers 2] [--method M] [--no-cost]
+    python benchmarks/probability.py [NAME_OR_FILE] [--seeds 5] [--workers 2] [--method M]
+        [--level-samples N] [--no-cost] [--no-reference]
 
 The case (default: the shipped scenarios/probability/paper_tuned_learning.yaml): two normal inputs,
 P(violation) near 1e-4. For seeds s = 1..N the file runs with ``seed: s`` (its method, or
@@ -143,6 +144,11 @@ def main() -> int:
     ap.add_argument("--method", choices=("subset", "form_is", "monte_carlo"))
     ap.add_argument("--level-samples", type=int, help="subset simulation's campaigns per level")
     ap.add_argument("--no-cost", action="store_true")
+    ap.add_argument(
+        "--no-reference",
+        action="store_true",
+        help="only the estimates (a file whose boundary is not a half-line)",
+    )
     a = ap.parse_args()
 
     import ailc
@@ -152,14 +158,16 @@ def main() -> int:
     path = find_probability(a.file)
     raw = yaml.safe_load(path.read_text())
     spec = load_probability(path)
-    t0 = time.perf_counter()
-    p_ref, b, n_ref = reference(spec, a.workers)
-    p7, _, _ = reference(spec, a.workers, nodes=7)
-    print(
-        f"reference (Gauss-Hermite 9 nodes x bisection along {spec.keys[1]}): P = {p_ref:.4e} "
-        f"({n_ref} campaigns, {time.perf_counter() - t0:.0f} s); 7 nodes: {p7:.4e} "
-        f"(change {abs(p7 - p_ref) / p_ref:.1e}); boundary (sd) {min(b):.4f} .. {max(b):.4f}"
-    )
+    p_ref = math.nan
+    if not a.no_reference:
+        t0 = time.perf_counter()
+        p_ref, b, n_ref = reference(spec, a.workers)
+        p7, _, _ = reference(spec, a.workers, nodes=7)
+        print(
+            f"reference (Gauss-Hermite 9 nodes x bisection along {spec.keys[1]}): P = {p_ref:.4e} "
+            f"({n_ref} campaigns, {time.perf_counter() - t0:.0f} s); 7 nodes: {p7:.4e} "
+            f"(change {abs(p7 - p_ref) / p_ref:.1e}); boundary (sd) {min(b):.4f} .. {max(b):.4f}"
+        )
     inside = 0
     ok_cov = True
     for seed in range(1, a.seeds + 1):
@@ -177,13 +185,19 @@ def main() -> int:
         hit = p.ci95[0] <= p_ref <= p.ci95[1]
         inside += hit
         ok_cov &= p.cov <= 0.3 and p.campaigns <= 4000
-        print(
-            f"seed {seed}: {p.statement}; reference {'inside' if hit else 'OUTSIDE'}; "
-            f"p_f / P_ref = {p.p_f / p_ref:.3f}; {wall:.0f} s"
+        versus = (
+            ""
+            if a.no_reference
+            else f"; reference {'inside' if hit else 'OUTSIDE'}; p_f / P_ref = {p.p_f / p_ref:.3f}"
         )
+        print(f"seed {seed}: {p.statement}{versus}; {wall:.0f} s")
     print(
-        f"reference inside the 95% interval in {inside} of {a.seeds} seeds (target >= 4 of 5); "
-        f"c.o.v. <= 0.3 within 4,000 campaigns: {'yes' if ok_cov else 'NO'}"
+        (
+            ""
+            if a.no_reference
+            else f"reference inside the 95% interval in {inside} of {a.seeds} seeds (target >= 4 of 5); "
+        )
+        + f"c.o.v. <= 0.3 within 4,000 campaigns: {'yes' if ok_cov else 'NO'}"
     )
     if not a.no_cost:
         c = costs(path, raw, spec, a.workers)
