@@ -223,8 +223,9 @@ def _settings(s: dict, source: str, budget: int | None) -> Settings:
             "budget", f"{b} campaigns is more than the {MAX_BUDGET} one estimate may fly", source
         )
     batch = min(s.get("batch", 100), b)
-    level = s.get("level_samples", max(batch, (b // 4) // batch * batch))
-    if level % batch or level * P0 < 1:
+    least = -(-round(1 / P0) // batch) * batch  # the fewest a level may hold: 1 / P0, in whole batches
+    level = s.get("level_samples", max(least, (b // 4) // batch * batch))
+    if s.get("method", DEFAULT_METHOD) == "subset" and (level % batch or level * P0 < 1):
         raise ScenarioError(
             "level_samples",
             f"must be a multiple of batch ({batch}) and >= {round(1 / P0)}, got {level}",
