@@ -136,38 +136,10 @@ def costs(path: Path, raw: dict, spec, workers: int, n: int = 200) -> dict:
         }
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("file", nargs="?", default="paper_tuned_learning")
-    ap.add_argument("--seeds", type=int, default=5)
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--method", choices=("subset", "form_is", "monte_carlo"))
-    ap.add_argument("--level-samples", type=int, help="subset simulation's campaigns per level")
-    ap.add_argument("--no-cost", action="store_true")
-    ap.add_argument(
-        "--no-reference",
-        action="store_true",
-        help="only the estimates (a file whose boundary is not a half-line)",
-    )
-    a = ap.parse_args()
-
+def seeds(a, path: Path, raw: dict, p_ref: float) -> None:
+    """The estimate for each seed 1..a.seeds, against the reference (NaN: none)."""
     import ailc
-    from ailc.batch.probability_file import load_probability
-    from ailc.core.catalog import find_probability
 
-    path = find_probability(a.file)
-    raw = yaml.safe_load(path.read_text())
-    spec = load_probability(path)
-    p_ref = math.nan
-    if not a.no_reference:
-        t0 = time.perf_counter()
-        p_ref, b, n_ref = reference(spec, a.workers)
-        p7, _, _ = reference(spec, a.workers, nodes=7)
-        print(
-            f"reference (Gauss-Hermite 9 nodes x bisection along {spec.keys[1]}): P = {p_ref:.4e} "
-            f"({n_ref} campaigns, {time.perf_counter() - t0:.0f} s); 7 nodes: {p7:.4e} "
-            f"(change {abs(p7 - p_ref) / p_ref:.1e}); boundary (sd) {min(b):.4f} .. {max(b):.4f}"
-        )
     inside = 0
     ok_cov = True
     for seed in range(1, a.seeds + 1):
@@ -199,6 +171,40 @@ def main() -> int:
         )
         + f"c.o.v. <= 0.3 within 4,000 campaigns: {'yes' if ok_cov else 'NO'}"
     )
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("file", nargs="?", default="paper_tuned_learning")
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--method", choices=("subset", "form_is", "monte_carlo"))
+    ap.add_argument("--level-samples", type=int, help="subset simulation's campaigns per level")
+    ap.add_argument("--no-cost", action="store_true")
+    ap.add_argument(
+        "--no-reference",
+        action="store_true",
+        help="only the estimates (a file whose boundary is not a half-line)",
+    )
+    a = ap.parse_args()
+
+    from ailc.batch.probability_file import load_probability
+    from ailc.core.catalog import find_probability
+
+    path = find_probability(a.file)
+    raw = yaml.safe_load(path.read_text())
+    spec = load_probability(path)
+    p_ref = math.nan
+    if not a.no_reference:
+        t0 = time.perf_counter()
+        p_ref, b, n_ref = reference(spec, a.workers)
+        p7, _, _ = reference(spec, a.workers, nodes=7)
+        print(
+            f"reference (Gauss-Hermite 9 nodes x bisection along {spec.keys[1]}): P = {p_ref:.4e} "
+            f"({n_ref} campaigns, {time.perf_counter() - t0:.0f} s); 7 nodes: {p7:.4e} "
+            f"(change {abs(p7 - p_ref) / p_ref:.1e}); boundary (sd) {min(b):.4f} .. {max(b):.4f}"
+        )
+    seeds(a, path, raw, p_ref)
     if not a.no_cost:
         c = costs(path, raw, spec, a.workers)
         print(

@@ -23,7 +23,7 @@ from ailc.scenario.file import parse_scenario
 
 SCHEMAS = REPO / "schemas"
 #: regenerate the shipped files with this (the test that compares them says so)
-REGENERATE = "for k in scenario profile sweep; do ailc schema $k > schemas/$k.schema.json; done"
+REGENERATE = "for k in scenario profile sweep probability; do ailc schema $k > schemas/$k.schema.json; done"
 SHIPPED = {
     "scenario": sorted((REPO / "scenarios").glob("*.yaml")),
     "sweep": sorted((REPO / "scenarios" / "sweeps").glob("*.yaml")),
@@ -232,7 +232,9 @@ def test_write_gives_the_commands_files_and_lines(kind, tmp_path, capsys):
 
 
 def test_an_unknown_kind_is_refused_before_anything_is_written(tmp_path, capsys):
-    with pytest.raises(AILCError, match=r"no schema for 'plane' \(one of: scenario, profile, sweep\)") as err:
+    with pytest.raises(
+        AILCError, match=r"no schema for 'plane' \(one of: scenario, profile, sweep, probability\)"
+    ) as err:
         ailc.schema("plane", write=tmp_path / "out")
     assert not (tmp_path / "out").exists()
     assert main(["schema", "plane", "--write", str(tmp_path / "out")]) == 2
