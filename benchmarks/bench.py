@@ -4,8 +4,8 @@
 
 Prints:
 1. the reduced model's closed-loop cost per sample (controller + RK4 plant, the cached compiled
-   trial loop) against its floor: a scalar, allocation-free loop of the same arithmetic fused
-   by hand (:func:`_floor`, checked to end in the same state bit for bit), in the same run;
+   trial loop) against its floor: the best hand-written loop of the same arithmetic
+   (benchmarks/floor.py, checked to end in the same state, estimates and trace bit for bit);
    the cost per RBF node per sample for 9 to 250 nodes; and a bare JSBSim ``fdm.run()``
    step on the 737 for scale;
 2. (whole campaigns in fresh processes, start-up, checkpoints and figures: benchmarks/campaigns.py)
@@ -35,9 +35,9 @@ import numba as nb
 import numpy as np
 import yaml
 
-from ailc.kernels import ailc_layout as K
-from ailc.kernels.rbf import rbf_layer
-from ailc.kernels.reduced import rk4_sample
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import floor  # noqa: E402  (the floors: the best hand-written code of the same arithmetic)
 
 REPO = Path(__file__).resolve().parents[1]
 TARGETS = {"reduced_vs_floor": 1.3, "jsbsim_closed_loop_ratio": 1.2}
@@ -96,107 +96,6 @@ def reduced_trial(s, plant, ctl, ref, with_trace: bool = False):
     return trial
 
 
-@nb.njit(cache=True, inline="always")
-def _net(mem, lay, net, nodes, a, b):
-    """Network ``net``'s output w' xi on the input (a) or (a, b), by
-    :func:`ailc.kernels.rbf.rbf_layer`."""
-    z_off, xi_off = lay[K.L_Z1 + net], lay[K.L_XI1 + net]
-    mem[z_off] = a
-    if lay[K.L_D1 + net] > 1:
-        mem[z_off + 1] = b
-    rbf_layer(
-        mem,
-        z_off,
-        lay[K.L_D1 + net],
-        lay[K.L_C1 + net],
-        lay[K.L_IW1 + net],
-        xi_off,
-        nodes,
-        lay[K.L_EV1 + net],
-    )
-    w_off = lay[K.L_EST] + net * nodes
-    out = 0.0
-    for j in range(nodes):
-        out += mem[w_off + j] * mem[xi_off + j]
-    return out
-
-
-@nb.njit(cache=True, inline="always")
-def _learn(mem, lay, net, nodes, dt, z):
-    """Network ``net``'s weights one Euler step along eq. 24-26."""
-    e0, g0, xi_off = lay[K.L_EST] + net * nodes, lay[K.L_GAIN] + net * nodes, lay[K.L_XI1 + net]
-    for j in range(nodes):
-        mem[e0 + j] += dt * (mem[g0 + j] * mem[xi_off + j] * z)
-
-
-@nb.njit(cache=True)
-def _floor(mem, lay, dt, yr, yr_dot, state, p, unc, dtab, max_x, max_abs_u):
-    """The floor: paper_tuned's closed loop (the AILC with the command filter, the Lyapunov P sign,
-    the S bound, no P box; the reduced model by RK4 with tabulated Delta_i) as one scalar loop over
-    local variables: no trace, no kernel calls, no allocation; the Gaussians by the same
-    :func:`ailc.controllers.rbf.rbf_layer`. ``mem``/``lay``: the AILC's arrays after begin_trial (its centres,
-    gains, estimates). Advances ``state`` and mem's estimates; returns the samples flown."""
-    nodes = lay[K.L_NODES]
-    iS = lay[K.L_EST] + 3 * nodes
-    iP, gs = iS + 3, lay[K.L_GAIN] + 3 * nodes
-    c1, c2, c3, tau, fgain = mem[K.S_C1], mem[K.S_C2], mem[K.S_C3], mem[K.S_TAU], mem[K.S_FILTER_GAIN]
-    inv_d, sign = mem[K.S_INV_DELTA], mem[K.S_P_SIGN]
-    S1, S2, S3, P1, P2 = mem[iS], mem[iS + 1], mem[iS + 2], mem[iP], mem[iP + 1]
-    G2, G5, G7, G3, G8 = mem[gs], mem[gs + 1], mem[gs + 2], mem[gs + 3], mem[gs + 4]
-    s1_hi, s2_hi, s3_hi = mem[K.S_S1_HI], mem[K.S_S2_HI], mem[K.S_S3_HI]
-    a1f = a2f = 0.0
-    x1, x2, x3 = state[0], state[1], state[2]
-    for n in range(len(yr)):
-        if not (abs(x1) <= max_x[0] and abs(x2) <= max_x[1] and abs(x3) <= max_x[2]):
-            return n
-        z1 = x1 - yr[n]
-        alpha1 = -_net(mem, lay, 0, nodes, x1, 0.0) - inv_d * z1 * S1 - c1 * z1 + P1 * yr_dot[n]
-        a1d = 0.0 if n == 0 else (alpha1 - a1f) / tau
-        a1f = alpha1 if n == 0 else a1f + fgain * (alpha1 - a1f)
-        z2 = x2 - alpha1
-        alpha2 = -_net(mem, lay, 1, nodes, x1, x2) - inv_d * z2 * S2 - c2 * z2 + a1d - z1
-        a2d = 0.0 if n == 0 else (alpha2 - a2f) / tau
-        a2f = alpha2 if n == 0 else a2f + fgain * (alpha2 - a2f)
-        z3 = x3 - alpha2
-        u = -_net(mem, lay, 2, nodes, x2, x3) - inv_d * z3 * S3 - c3 * z3 + P2 * a2d - z2
-        _learn(mem, lay, 0, nodes, dt, z1)
-        _learn(mem, lay, 1, nodes, dt, z2)
-        _learn(mem, lay, 2, nodes, dt, z3)
-        S1 = min(S1 + dt * (G2 * z1 * z1 * inv_d), s1_hi)
-        S2 = min(S2 + dt * (G5 * z2 * z2 * inv_d), s2_hi)
-        S3 = min(S3 + dt * (G7 * z3 * z3 * inv_d), s3_hi)
-        P1 += dt * (sign * G3 * yr_dot[n] * z1)
-        P2 += dt * (sign * G8 * a2d * z3)
-        if not abs(u) <= max_abs_u:
-            return n + 1
-        state[0], state[1], state[2] = x1, x2, x3
-        rk4_sample(n, state, u, dt, 1, p, unc, dtab, 0.0)
-        x1, x2, x3 = state[0], state[1], state[2]
-    mem[iS], mem[iS + 1], mem[iS + 2], mem[iP], mem[iP + 1] = S1, S2, S3, P1, P2
-    return len(yr)
-
-
-def floor_trial(s, plant, ctl, ref):
-    """A function flying the floor from the campaign's start; returns (final x, final estimates)."""
-    p, unc, dtab, dt, substeps, _ = plant.kernel().params
-    assert substeps == 1 and ctl.config.derivative == "filter" and ctl.config.P1_bounds is None
-    yr, yrd = np.ascontiguousarray(ref[:, 0]), np.ascontiguousarray(ref[:, 1])
-    max_x = np.asarray(s.max_abs_x, dtype=float)
-    start = ctl.state()
-    ctl.begin_trial(1)
-    mem0, lay, e0, n_est = ctl.mem.copy(), ctl.lay.copy(), int(ctl.lay[K.L_EST]), ctl.n_estimates
-
-    def trial():
-        mem = mem0.copy()
-        mem[e0 : e0 + n_est] = start
-        state = np.asarray(plant.reset(), dtype=float).copy()
-        done = _floor(mem, lay, dt, yr, yrd, state, p, unc, dtab, max_x, float(s.max_abs_u))
-        assert done == len(yr), done
-        return state, mem[e0 : e0 + n_est].copy()
-
-    return trial
-
-
 def timed(fn) -> float:
     """The CPU time (s) of this thread in fn(): a neighbour's load on the shared machine preempts
     the process without counting (it still slows the caches and clocks both sides share)."""
@@ -235,19 +134,20 @@ def ratios(a: list[float], b: list[float]) -> str:
 def reduced_section(repeat: int) -> None:
     s, plant, ctl, ref = _paper_tuned()
     N = len(ref)
-    trial, floor = reduced_trial(s, plant, ctl, ref), floor_trial(s, plant, ctl, ref)
-    x_a, est_a = trial()
-    x_b, est_b = floor()
-    same = np.array_equal(x_a, x_b) and np.array_equal(est_a, est_b)
-    t = interleaved({"loop": trial, "floor": floor}, repeat)
+    trial, bare = reduced_trial(s, plant, ctl, ref, with_trace=True), floor.floor_trial(s, plant, ctl, ref)
+    x_a, est_a, tr_a = (v.copy() for v in trial())
+    x_b, est_b, tr_b = bare()
+    same = np.array_equal(x_a, x_b) and np.array_equal(est_a, est_b) and np.array_equal(tr_a, tr_b)
+    t = interleaved({"loop": trial, "floor": bare}, repeat)
     (lo, med), (flo, fmed) = stats(t["loop"], N), stats(t["floor"], N)
     print(
         f"   closed loop (paper_tuned, 9 nodes, {N} samples): {lo * 1e9:7.1f} ns/sample (median "
         f"{med * 1e9:.1f})"
     )
     print(
-        f"   floor, the same arithmetic fused by hand:       {flo * 1e9:7.1f} ns/sample (median "
-        f"{fmed * 1e9:.1f}); ends in the same state bit for bit: {'yes' if same else 'NO'}"
+        f"   floor (benchmarks/floor.py), trace written:     {flo * 1e9:7.1f} ns/sample (median "
+        f"{fmed * 1e9:.1f}); ends in the same state, estimates and trace bit for bit: "
+        f"{'yes' if same else 'NO'}"
     )
     print(f"   {ratios(t['loop'], t['floor'])} (target <= {TARGETS['reduced_vs_floor']:g})")
     red = lo
@@ -255,8 +155,8 @@ def reduced_section(repeat: int) -> None:
     per = {}
     for nodes in NODES:
         s, plant, ctl, ref = _paper_tuned(nodes)
-        trial, floor = reduced_trial(s, plant, ctl, ref), floor_trial(s, plant, ctl, ref)
-        t = interleaved({"loop": trial, "floor": floor}, repeat)
+        trial, bare = reduced_trial(s, plant, ctl, ref), floor.floor_trial(s, plant, ctl, ref)
+        t = interleaved({"loop": trial, "floor": bare}, repeat)
         per[nodes] = (stats(t["loop"], N)[0], stats(t["floor"], N)[0])
     for nodes in NODES:
         lo, flo = per[nodes]

@@ -1,24 +1,28 @@
-"""Clearance-scale throughput (issue 26): whole campaigns against the floors of their arithmetic,
-measured in one run (the machine is shared: compare ratios).
+"""Clearance-scale throughput (issues 26 and 33): every figure a ratio against the floor of its
+arithmetic, measured in one run, interleaved (the machine is shared: compare ratios).
 
-    python benchmarks/throughput.py [--repeat N] [--reduced | --jsbsim]
+    python benchmarks/throughput.py [--repeat N] [--reduced | --jsbsim] [--trials-10khz K]
 
-Prints, each side measured ``--repeat`` times interleaved with its floor, as the CPU time of this
-thread, min and median of each side and of the ratios of the interleaved pairs:
+The one table of issue 33: ``python benchmarks/throughput.py`` (about 10 min on 2 idle cores with
+the default 9 reps). Prints, each side measured ``--repeat`` times interleaved with its floor, as
+the CPU time of this thread, min and median of each side and of the ratios of the interleaved
+pairs, then a summary of the median ratios:
 1. the reduced model (paper_tuned, 9 nodes): one trial flown as the campaign flies it (reset, the
-   cached compiled loop, trace written) per sample, against a hand-written loop of the same
-   arithmetic without the project's data layout (:func:`bare_floor`: weights, gains, centres and
-   the networks' spacing in arrays and scalars of their own, the RK4 on scalars with g/V_T divided
-   once and the Delta table read without a bounds check, the same 13 trace columns written),
-   checked to end in the same state, estimates and trace bit for bit; and bench.py's floor (the
-   project's ``mem``/``lay`` layout, :func:`bench._floor`) beside it (target <= 1.3 of the bare);
+   cached compiled loop, trace written) per sample, against the floor of benchmarks/floor.py (the
+   best hand-written numba loop of the same arithmetic: scalars in registers, the weights in plain
+   arrays, the Gaussians and the RK4 written out, the same 13 trace columns written), checked to
+   end in the same state, estimates and trace bit for bit (target <= 1.3);
+1b. paper_tuned at the paper's 10 kHz over 400 trials (25 million samples), the campaign all in
+   (in memory: trials, summaries, kept traces) against the floor flying the same trials, checked
+   to end with the same learned state bit for bit (target <= 1.5);
 2. a JSBSim campaign all in, as a sweep case flies it warm (:func:`ailc.flying.campaign.run_campaign` on a
    built plant, in memory: the trials' resets, the controller, the summaries, the store, the
    linearisation for the facts): per trial against a bare ``fdm.run()`` loop in Python of the same
    steps on the same trimmed FDM (its resets not timed); once with the linearisation kept from an
    earlier campaign (the cache of :mod:`jsbsim_bridge.linearise`), once computed in the campaign
-   (the cache emptied: a sweep worker's first campaign of a configuration); target <= 1.15, stretch
-   1.10.
+   (the cache emptied: a sweep worker's first campaign of a configuration); target <= 1.10. The
+   gap is split into JSBSim's own reset and re-trim before each trial (timed on the floor's side,
+   outside its loop) and the rest (the project's: controller, property I/O, summaries).
 3. (``--sweep N``) a sweep of N cases of jsbsim_737 (one plant configuration, controller.c1 over a
    grid, the scenario's 50 trials) as ``ailc sweep`` processes on 1 and on 2 workers, wall time,
    against the same campaigns flown warm in this process and against bare ``fdm.run()`` of their
@@ -31,26 +35,23 @@ thread, min and median of each side and of the ratios of the interleaved pairs:
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import statistics
 import sys
 from pathlib import Path
 
-import numba as nb
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import bench  # noqa: E402  (the benchmarks' own helpers: timing, ratios, paper_tuned's set-up)
-
-from ailc.controllers.rbf import even_spacing  # noqa: E402
-from ailc.kernels import ailc_layout as K  # noqa: E402
+import floor  # noqa: E402  (the floors: the best hand-written code of the same arithmetic)
 
 REPO = Path(__file__).resolve().parents[1]
 TARGETS = {
     "reduced_vs_bare_floor": 1.3,
-    "jsbsim_campaign_vs_bare_run": 1.15,
+    "paper_10khz_vs_floor": 1.5,
+    "jsbsim_campaign_vs_bare_run": 1.10,
     "sweep_worker_vs_warm": 0.85,
     "thousand_vs_bare_floor": 1.25,
 }
@@ -59,286 +60,17 @@ TARGETS = {
 # ---------------------------------------------------------------------------------------- 1. reduced
 
 
-@nb.njit(cache=True, inline="always")
-def _basis(z0, z1, dims, c, iw, q, big_d, d, xi):
-    """xi(z) into ``xi`` by the nearest-node recurrence of :func:`ailc.kernels.rbf.rbf_layer`, the
-    same operations in the same order, on arrays of its own: centres c (nodes, dims), 1/b ``iw``,
-    the spacing (q, D, d) of :func:`ailc.controllers.rbf.even_spacing`."""
-    nodes = xi.shape[0]
-    num = 0.0
-    num += (z0 - c[0, 0]) * iw[0] * d[0]
-    if dims > 1:
-        num += (z1 - c[0, 1]) * iw[1] * d[1]
-    jf = num / big_d
-    if not jf > 0.5:
-        top = 0
-    elif jf >= nodes - 0.5:
-        top = nodes - 1
-    else:
-        top = int(jf + 0.5)
-    e = (z0 - c[top, 0]) * iw[0]
-    s = 0.0
-    ed = 0.0
-    s += e * e
-    ed += e * d[0]
-    if dims > 1:
-        e = (z1 - c[top, 1]) * iw[1]
-        s += e * e
-        ed += e * d[1]
-    peak = math.exp(-0.5 * s)
-    xi[top] = peak
-    v, r = peak, math.exp(ed - 0.5 * big_d)
-    for j in range(top + 1, nodes):
-        v *= r
-        xi[j] = v
-        r *= q
-    v, r = peak, math.exp(-ed - 0.5 * big_d)
-    for j in range(top - 1, -1, -1):
-        v *= r
-        xi[j] = v
-        r *= q
-
-
-@nb.njit(cache=True, inline="always")
-def _f(x1, x2, x3, u, gv, la, l0, ma, mq, md, m0, d1, d2, d3):
-    """eq. 2 with f_i of eq. 39, as :func:`ailc.kernels.reduced.derivatives` (g/V_T given)."""
-    c = math.cos(x1)
-    f1 = -gv * c + l0
-    f2 = gv * c - l0 - la * x2
-    f3 = ma * x2 + mq * x3 + m0
-    return la * x2 + f1 + d1, x3 + f2 + d2, md * u + f3 + d3
-
-
-@nb.njit(cache=True)
-def bare_floor(
-    x,
-    w,
-    g,
-    cn0,
-    cn1,
-    cn2,
-    iw0,
-    iw1,
-    iw2,
-    sp0,
-    sp1,
-    sp2,
-    xi,
-    scal,
-    p,
-    dtab,
-    yr,
-    yr_dot,
-    max_x,
-    max_abs_u,
-    trace,
-):
-    """paper_tuned's trial (the AILC with the command filter, the Lyapunov P sign, the S bound, no P
-    box; the reduced model by RK4, one sub-step, tabulated Delta_i, no gust) as one loop on local
-    scalars: x (3,) the state, w (3, nodes) the weights, g (3, nodes) their gains, centres cn_i, 1/b
-    iw_i, spacing blocks sp_i (q, D, d..), xi (3, nodes) scratch; ``scal`` = (c1, c2, c3, tau,
-    filter gain, 1/Delta, P sign, S1..S3 bounds, dt, S1, S2, S3, P1, P2, G2, G5, G7, G3, G8); p the
-    packed model parameters. Writes the trace's 13 columns; advances x, w and scal's estimates;
-    returns the samples flown."""
-    # Long: the floor is the whole trial written as one loop on purpose (no calls, no data layout)
-    c1, c2, c3, tau, fgain, inv_d, sign = scal[0], scal[1], scal[2], scal[3], scal[4], scal[5], scal[6]
-    s1_hi, s2_hi, s3_hi, dt = scal[7], scal[8], scal[9], scal[10]
-    S1, S2, S3, P1, P2 = scal[11], scal[12], scal[13], scal[14], scal[15]
-    G2, G5, G7, G3, G8 = scal[16], scal[17], scal[18], scal[19], scal[20]
-    la, l0, ma, mq, md, m0 = p[0], p[1], p[2], p[3], p[4], p[5]
-    gv = p[7] / p[6]
-    nodes = w.shape[1]
-    a1f = a2f = 0.0
-    x1, x2, x3 = x[0], x[1], x[2]
-    h = dt
-    n_samples = yr.shape[0]
-    for n in range(n_samples):
-        t = n * dt
-        if not (abs(x1) <= max_x[0] and abs(x2) <= max_x[1] and abs(x3) <= max_x[2]):
-            return n
-        _basis(x1, 0.0, 1, cn0, iw0, sp0[0], sp0[1], sp0[2:], xi[0])
-        _basis(x1, x2, 2, cn1, iw1, sp1[0], sp1[1], sp1[2:], xi[1])
-        _basis(x2, x3, 2, cn2, iw2, sp2[0], sp2[1], sp2[2:], xi[2])
-        o0 = o1 = o2 = 0.0
-        for j in range(nodes):
-            o0 += w[0, j] * xi[0, j]
-        for j in range(nodes):
-            o1 += w[1, j] * xi[1, j]
-        for j in range(nodes):
-            o2 += w[2, j] * xi[2, j]
-        z1 = x1 - yr[n]
-        alpha1 = -o0 - inv_d * z1 * S1 - c1 * z1 + P1 * yr_dot[n]
-        a1d = 0.0 if n == 0 else (alpha1 - a1f) / tau
-        a1f = alpha1 if n == 0 else a1f + fgain * (alpha1 - a1f)
-        z2 = x2 - alpha1
-        alpha2 = -o1 - inv_d * z2 * S2 - c2 * z2 + a1d - z1
-        a2d = 0.0 if n == 0 else (alpha2 - a2f) / tau
-        a2f = alpha2 if n == 0 else a2f + fgain * (alpha2 - a2f)
-        z3 = x3 - alpha2
-        u = -o2 - inv_d * z3 * S3 - c3 * z3 + P2 * a2d - z2
-        for j in range(nodes):
-            w[0, j] += dt * (g[0, j] * xi[0, j] * z1)
-        for j in range(nodes):
-            w[1, j] += dt * (g[1, j] * xi[1, j] * z2)
-        for j in range(nodes):
-            w[2, j] += dt * (g[2, j] * xi[2, j] * z3)
-        S1 = min(S1 + dt * (G2 * z1 * z1 * inv_d), s1_hi)
-        S2 = min(S2 + dt * (G5 * z2 * z2 * inv_d), s2_hi)
-        S3 = min(S3 + dt * (G7 * z3 * z3 * inv_d), s3_hi)
-        P1 += dt * (sign * G3 * yr_dot[n] * z1)
-        P2 += dt * (sign * G8 * a2d * z3)
-        row = trace[n]
-        row[0], row[1], row[2], row[3], row[4] = t, x1, x2, x3, yr[n]
-        row[5], row[6], row[7], row[8] = z1, z2, z3, u
-        row[9], row[10], row[11], row[12] = alpha1, alpha2, a1d, a2d
-        if not abs(u) <= max_abs_u:
-            scal[11], scal[12], scal[13], scal[14], scal[15] = S1, S2, S3, P1, P2
-            return n + 1
-        r = 2 * n
-        ta0, ta1, ta2 = dtab[r, 0], dtab[r, 1], dtab[r, 2]
-        tb0, tb1, tb2 = dtab[r + 1, 0], dtab[r + 1, 1], dtab[r + 1, 2]
-        tc0, tc1, tc2 = dtab[r + 2, 0], dtab[r + 2, 1], dtab[r + 2, 2]
-        k11, k12, k13 = _f(x1, x2, x3, u, gv, la, l0, ma, mq, md, m0, ta0, ta1, ta2)
-        k21, k22, k23 = _f(
-            x1 + 0.5 * h * k11,
-            x2 + 0.5 * h * k12,
-            x3 + 0.5 * h * k13,
-            u,
-            gv,
-            la,
-            l0,
-            ma,
-            mq,
-            md,
-            m0,
-            tb0,
-            tb1,
-            tb2,
-        )
-        k31, k32, k33 = _f(
-            x1 + 0.5 * h * k21,
-            x2 + 0.5 * h * k22,
-            x3 + 0.5 * h * k23,
-            u,
-            gv,
-            la,
-            l0,
-            ma,
-            mq,
-            md,
-            m0,
-            tb0,
-            tb1,
-            tb2,
-        )
-        k41, k42, k43 = _f(
-            x1 + h * k31, x2 + h * k32, x3 + h * k33, u, gv, la, l0, ma, mq, md, m0, tc0, tc1, tc2
-        )
-        x1 += h / 6.0 * (k11 + 2.0 * k21 + 2.0 * k31 + k41)
-        x2 += h / 6.0 * (k12 + 2.0 * k22 + 2.0 * k32 + k42)
-        x3 += h / 6.0 * (k13 + 2.0 * k23 + 2.0 * k33 + k43)
-    x[0], x[1], x[2] = x1, x2, x3
-    scal[11], scal[12], scal[13], scal[14], scal[15] = S1, S2, S3, P1, P2
-    return n_samples
-
-
-def bare_trial(s, plant, ctl, ref):
-    """A function flying :func:`bare_floor` from the campaign's start (its arrays taken apart from the
-    controller's once, not timed); returns (final x, final estimates in the controller's order,
-    trace)."""
-    p, unc, dtab, dt, substeps, _ = plant.kernel().params
-    cfg = ctl.config
-    assert (
-        substeps == 1
-        and cfg.derivative == "filter"
-        and cfg.P1_bounds is None
-        and not len(plant.kernel().params.gust)
-    )
-    assert len(dtab) >= 2 * len(ref) + 1
-    start = ctl.state()
-    ctl.begin_trial(1)
-    mem, lay = ctl.mem, ctl.lay
-    nodes, g0 = int(lay[K.L_NODES]), int(lay[K.L_GAIN])
-    assert lay[K.L_TIME] == 0 and mem[K.S_DT] == dt and len(ctl.trace_labels) == 13
-    nets = []
-    for i, dims in enumerate((1, 2, 2)):
-        assert lay[K.L_D1 + i] == dims and lay[K.L_EV1 + i] >= 0
-        c = mem[lay[K.L_C1 + i] : lay[K.L_C1 + i] + nodes * dims].reshape(nodes, dims).copy()
-        iw = mem[lay[K.L_IW1 + i] : lay[K.L_IW1 + i] + dims].copy()
-        sp = mem[lay[K.L_EV1 + i] : lay[K.L_EV1 + i] + 2 + dims].copy()
-        assert np.array_equal(sp, even_spacing(c, iw))
-        nets.append((c, iw, sp))
-    gains = mem[g0 : g0 + 3 * nodes].reshape(3, nodes).copy()
-    iS, gs = 3 * nodes, g0 + 3 * nodes
-    head = np.array(
-        [
-            mem[K.S_C1],
-            mem[K.S_C2],
-            mem[K.S_C3],
-            mem[K.S_TAU],
-            mem[K.S_FILTER_GAIN],
-            mem[K.S_INV_DELTA],
-            mem[K.S_P_SIGN],
-            mem[K.S_S1_HI],
-            mem[K.S_S2_HI],
-            mem[K.S_S3_HI],
-            mem[K.S_DT],
-        ]
-    )
-    tail = mem[gs : gs + 5].copy()
-    yr, yrd = np.ascontiguousarray(ref[:, 0]), np.ascontiguousarray(ref[:, 1])
-    max_x = np.asarray(s.max_abs_x, dtype=float)
-    trace = np.zeros((len(ref), len(ctl.trace_labels)))
-    xi = np.zeros((3, nodes))
-    (c0, iw0, sp0), (c1, iw1, sp1), (c2, iw2, sp2) = nets
-
-    def trial():
-        w = start[: 3 * nodes].reshape(3, nodes).copy()
-        scal = np.concatenate([head, start[iS : iS + 5], tail])
-        x = np.asarray(plant.reset(), dtype=float).copy()
-        done = bare_floor(
-            x,
-            w,
-            gains,
-            c0,
-            c1,
-            c2,
-            iw0,
-            iw1,
-            iw2,
-            sp0,
-            sp1,
-            sp2,
-            xi,
-            scal,
-            p,
-            dtab,
-            yr,
-            yrd,
-            max_x,
-            float(s.max_abs_u),
-            trace,
-        )
-        assert done == len(yr), done
-        est = start.copy()
-        est[: 3 * nodes], est[iS : iS + 5] = w.ravel(), scal[11:16]
-        return x, est, trace
-
-    return trial
-
-
-def reduced_section(repeat: int) -> None:
+def reduced_section(repeat: int) -> dict:
     s, plant, ctl, ref = bench._paper_tuned()
     N = len(ref)
-    loop = bench.reduced_trial(s, plant, ctl, ref, with_trace=True)
-
-    bare, layout = bare_trial(s, plant, ctl, ref), bench.floor_trial(s, plant, ctl, ref)
+    loop, bare = (
+        bench.reduced_trial(s, plant, ctl, ref, with_trace=True),
+        floor.floor_trial(s, plant, ctl, ref),
+    )
     x_a, est_a, tr_a = (v.copy() for v in loop())
     x_b, est_b, tr_b = bare()
-    x_c, est_c = layout()
     same = np.array_equal(x_a, x_b) and np.array_equal(est_a, est_b) and np.array_equal(tr_a, tr_b)
-    same_layout = np.array_equal(x_a, x_c) and np.array_equal(est_a, est_c)
-    t = bench.interleaved({"loop": loop, "bare": bare, "layout": layout}, repeat)
+    t = bench.interleaved({"loop": loop, "floor": bare}, repeat)
     print(f"1. reduced model, paper_tuned (9 nodes, {N} samples), one trial, {repeat} runs each, interleaved")
 
     def ns(k):
@@ -347,29 +79,81 @@ def reduced_section(repeat: int) -> None:
 
     print(f"   the campaign's trial (reset, compiled loop, trace): {ns('loop')}")
     print(
-        f"   bare floor, no project layout (trace written):      {ns('bare')}; ends in the same state, "
+        f"   floor (benchmarks/floor.py, trace written):         {ns('floor')}; ends in the same state, "
         f"estimates and trace bit for bit: {'yes' if same else 'NO'}"
     )
     print(
-        f"   bench.py's floor (the project's mem/lay, no trace):  {ns('layout')}; same state: "
-        f"{'yes' if same_layout else 'NO'}"
-    )
-    print(
-        f"   trial / bare floor: {bench.ratios(t['loop'], t['bare'])} (target <= "
+        f"   trial / floor: {bench.ratios(t['loop'], t['floor'])} (target <= "
         f"{TARGETS['reduced_vs_bare_floor']:g})"
     )
-    print(f"   bench.py's floor / bare floor: {bench.ratios(t['layout'], t['bare'])}")
+    return {"reduced trial / floor": _median_ratio(t["loop"], t["floor"])}
+
+
+def _median_ratio(a: list[float], b: list[float]) -> float:
+    return statistics.median(x / y for x, y in zip(a, b))
+
+
+def campaign_10khz_section(repeat: int, trials: int) -> dict:
+    """paper_tuned at the paper's 10 kHz over ``trials`` trials: the campaign all in (in memory)
+    against the floor flying the same trials (1/Delta_k per trial, the estimates carried over, the
+    plant reset), checked to end with the same learned state bit for bit."""
+    from ailc.flying.campaign import run_campaign
+
+    s, plant, ctl, _ = bench._paper_tuned()
+    s = s.with_overrides({"time.dt": 0.0001, "trials": trials})
+    from ailc.flying.assembly import build_controller, build_plant
+
+    plant = build_plant(s, None)
+    ctl = build_controller(s, plant.facts())
+    N = s.n_samples
+    ref = np.ascontiguousarray(s.reference.sample(np.arange(N) * s.dt)[:, :2])
+    inputs, start = floor.FloorInputs(ctl, plant, 1), ctl.state()
+    trace = np.zeros((N, 13))
+    out = {}
+
+    def campaign():
+        r = run_campaign(s, plant=plant)
+        assert r.status == "completed" and len(r.rows) == trials, r.message
+        out["campaign"] = r.state
+
+    def bare():
+        est = start
+        for k in range(1, trials + 1):
+            inputs.c[6] = 1.0 / ctl.delta(k)
+            x0 = np.asarray(plant.reset(), dtype=float)
+            done, _, est = floor.fly_floor(inputs, est, x0, ref, s.max_abs_x, s.max_abs_u, trace)
+            assert done == N, done
+        out["floor"] = est
+
+    t = bench.interleaved({"campaign": campaign, "floor": bare}, repeat)
+    same = np.array_equal(out["campaign"], out["floor"])
+    print(
+        f"1b. paper_tuned at the paper's 10 kHz, {trials} trials x {N} samples, all in (in memory), "
+        f"{repeat} runs each, interleaved"
+    )
+    for k, v in t.items():
+        print(
+            f"   {k:8s} {min(v):7.2f} s (median {statistics.median(v):.2f}), "
+            f"{min(v) / (trials * N) * 1e9:.1f} ns/sample"
+        )
+    print(
+        f"   campaign / floor: {bench.ratios(t['campaign'], t['floor'])} (target <= "
+        f"{TARGETS['paper_10khz_vs_floor']:g}); the same learned state at the end bit for bit: "
+        f"{'yes' if same else 'NO'}"
+    )
+    return {f"10 kHz x {trials} campaign / floor": _median_ratio(t["campaign"], t["floor"])}
 
 
 # ---------------------------------------------------------------------------------------- 2. JSBSim
 
 
-def jsbsim_section(repeat: int) -> None:
+def jsbsim_section(repeat: int) -> dict:
     from ailc.flying.campaign import run_campaign
     from ailc.scenario.file import load_scenario
     from jsbsim_bridge import linearise
 
     os.environ[linearise.CACHE_ENV] = ""  # the linearisation kept in this process only
+    ratios = {}
     print(
         f"2. JSBSim campaign all in (warm plant, in memory) vs bare fdm.run() of the same steps, per trial "
         f"({repeat} runs each, interleaved)"
@@ -389,19 +173,21 @@ def jsbsim_section(repeat: int) -> None:
             campaign()
 
         def bare():
-            total = 0.0
+            total = resets = 0.0
             run = fdm.run
             for _ in range(K_):
-                plant.reset()
+                resets += bench.timed(plant.reset)  # JSBSim's reset and re-trim (not in the floor)
                 total += bench.timed(lambda: [run() for _ in range(N)])
-            return total
+            return total, resets
 
-        t = {"warm": [], "cold": [], "bare": []}
+        t: dict[str, list[float]] = {"warm": [], "cold": [], "bare": [], "retrim": []}
         campaign()  # warms caches, compiles, keeps the linearisation
         for r in range(repeat):
             t["warm"].append(bench.timed(campaign))
             t["cold"].append(bench.timed(cold))
-            t["bare"].append(bare())
+            b, rs = bare()
+            t["bare"].append(b)
+            t["retrim"].append(rs)
         print(
             f"   {profile:10s} {K_} trials x {N} steps; per trial: "
             + ", ".join(
@@ -416,8 +202,18 @@ def jsbsim_section(repeat: int) -> None:
         print(
             f"   {'':10s} campaign, linearisation computed / bare run(): {bench.ratios(t['cold'], t['bare'])}"
         )
+        gap = statistics.median(t["warm"]) - statistics.median(t["bare"])
+        own = statistics.median(t["retrim"])
+        print(
+            f"   {'':10s} of the gap over bare run() ({gap / K_ * 1e3:.2f} ms per trial), JSBSim's own "
+            f"reset and re-trim before each trial: {own / K_ * 1e3:.2f} ms ({own / max(gap, 1e-12):.0%}); "
+            f"the rest (the controller, the I/O through properties, the summaries) "
+            f"{(gap - own) / K_ * 1e3:.2f} ms, x{1 + (gap - own) / statistics.median(t['bare']):.3f} of bare"
+        )
         print(f"   {'':10s} start: {plant.start_rule}")
+        ratios[f"JSBSim {profile[:-5]} warm campaign / bare run()"] = _median_ratio(t["warm"], t["bare"])
         plant.close()
+    return ratios
 
 
 # ---------------------------------------------------------------------------------------- 3. sweep
@@ -525,8 +321,14 @@ def sweep_section(n_cases: int) -> None:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description="AILC clearance-scale throughput against the floors")
-    ap.add_argument("--repeat", type=int, default=7, help="runs of each side of a ratio (default 7)")
-    ap.add_argument("--reduced", action="store_true", help="section 1 only")
+    ap.add_argument("--repeat", type=int, default=9, help="runs of each side of a ratio (default 9)")
+    ap.add_argument(
+        "--trials-10khz",
+        type=int,
+        default=400,
+        help="trials of the 10 kHz campaign (default 400, the paper's)",
+    )
+    ap.add_argument("--reduced", action="store_true", help="sections 1 and 1b only")
     ap.add_argument("--jsbsim", action="store_true", help="section 2 only")
     ap.add_argument(
         "--sweep",
@@ -538,10 +340,15 @@ def main() -> int:
     if args.sweep:
         sweep_section(args.sweep)
         return 0
+    ratios = {}
     if not args.jsbsim:
-        reduced_section(args.repeat)
+        ratios.update(reduced_section(args.repeat))
+        ratios.update(campaign_10khz_section(args.repeat, args.trials_10khz))
     if not args.reduced:
-        jsbsim_section(args.repeat)
+        ratios.update(jsbsim_section(args.repeat))
+    print(f"\nSummary (median of the {args.repeat} interleaved pairs' ratios; targets: issue 33):")
+    for name, r in ratios.items():
+        print(f"   {name:48s} x{r:.3f}")
     return 0
 
 

@@ -3,7 +3,8 @@ native step (:func:`jsbsim_bridge.kernel.step_native`) with the AILC, and the sa
 scenario's sensor and actuator models (the disturbed step around the native one, and its loop).
 Imported by the plant when it hands out its kernel (numba), so they are registered before a trial
 flies. Not inlined: a JSBSim step costs microseconds, the calls between compiled functions
-nanoseconds.
+nanoseconds. Compiled without numba's reference counting (``_nrt=False``, as
+:mod:`ailc.kernels.fastpaths` says why): nothing in them allocates.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from jsbsim_bridge.kernel import step_native
 __all__ = ["disturbed_native_step"]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=False)
 def _sample_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
     return sample_step(
         step_native,
@@ -42,7 +43,7 @@ def _sample_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, t
     )
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=False)
 def _fly_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
     return fly_trial(
         _sample_ailc, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem
@@ -55,7 +56,7 @@ def disturbed_native_step(handle, params, u, n, x, telem):
     return compose(actuate, step_native, observe, handle, params, u, n, x, telem)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=False)
 def _sample_disturbed_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
     return sample_step(
         disturbed_native_step,
@@ -78,7 +79,7 @@ def _sample_disturbed_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u
     )
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=False)
 def _fly_disturbed_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
     return fly_trial(
         _sample_disturbed_ailc, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem

@@ -26,55 +26,16 @@ import numpy as np
 from ailc.controllers import ailc_config, ailc_findings
 from ailc.controllers.ailc_config import AILCConfig
 from ailc.controllers.base import Controller, FlightContext
-from ailc.controllers.rbf import diagonal_centres, ev_size, even_spacing
+from ailc.controllers.rbf import diagonal_centres, even_spacing, set_geometry
 from ailc.core.findings import Experiment
 from ailc.kernels.ailc_layout import (
-    DERIV_DIFFERENCE,
-    DERIV_FILTER,
-    L_C1,
-    L_C2,
-    L_C3,
-    L_D1,
-    L_D2,
-    L_D3,
-    L_EST,
-    L_EV1,
-    L_EV2,
-    L_EV3,
-    L_GAIN,
-    L_IW1,
-    L_IW2,
-    L_IW3,
-    L_NEST,
-    L_NODES,
-    L_TIME,
-    L_XI1,
-    L_XI2,
-    L_XI3,
-    L_Z1,
-    L_Z2,
-    L_Z3,
-    N_LAY,
-    N_SCALARS,
+    MAX_DIMS,
     P_SIGN_AS_PRINTED,
     P_SIGN_LYAPUNOV,
-    S_C1,
-    S_C2,
-    S_C3,
-    S_DERIV,
-    S_DT,
-    S_FILTER_GAIN,
-    S_FIRST,
-    S_INV_DELTA,
-    S_P1_LO,
-    S_P2_LO,
-    S_P_SIGN,
-    S_S1_HI,
-    S_S3_HI,
-    S_TAU,
-    S_X1_MAX,
-    S_X3_MAX,
     TRACE_LABELS,
+    AILCParams,
+    AILCState,
+    new_records,
 )
 from ailc.kernels.types import Kernel
 from ailc.plants.facts import Assumption3, ModelParams
@@ -100,7 +61,7 @@ class AILC(Controller):
 
     Use :meth:`begin_trial` before each trial k = 1, 2, ...; then :meth:`step` per sample (or
     the compiled :func:`~ailc.kernels.ailc.controller_step` on :meth:`kernel`'s
-    arrays, as :mod:`ailc.flying.trial` does).
+    records, as :mod:`ailc.flying.trial` does).
     """
 
     kind = "ailc"
@@ -112,33 +73,31 @@ class AILC(Controller):
     def __init__(self, config: AILCConfig, dt: float):
         self.config = cfg = config
         self.dt = float(dt)
-        self.lay, size = _layout(cfg)
-        self.mem = mem = np.zeros(size)
-        mem[S_C1], mem[S_C2], mem[S_C3] = cfg.c1, cfg.c2, cfg.c3
-        mem[S_DT], mem[S_TAU] = self.dt, cfg.tau
-        mem[S_FILTER_GAIN] = -np.expm1(-self.dt / cfg.tau)  # 1 - exp(-dt/tau), exact ZOH discretisation
-        mem[S_P_SIGN] = P_SIGN_LYAPUNOV if cfg.p_sign == "lyapunov" else P_SIGN_AS_PRINTED
-        mem[S_DERIV] = DERIV_FILTER if cfg.derivative == "filter" else DERIV_DIFFERENCE
-        for lo_slot, bounds in ((S_P1_LO, cfg.P1_bounds), (S_P2_LO, cfg.P2_bounds)):
-            lo, hi = bounds if bounds is not None else (-np.inf, np.inf)
-            mem[lo_slot], mem[lo_slot + 1] = lo, hi
-        mem[S_S1_HI : S_S3_HI + 1] = cfg.S_max if cfg.S_max is not None else np.inf
-        mem[S_X1_MAX : S_X3_MAX + 1] = np.inf
-        n, n_est = cfg.nodes, self.n_estimates
-        gain = self._view(L_GAIN, n_est)
-        gain[:n], gain[n : 2 * n], gain[2 * n : 3 * n] = cfg.G1, cfg.G4, cfg.G6
-        gain[3 * n : 3 * n + 5] = cfg.G2, cfg.G5, cfg.G7, cfg.G3, cfg.G8
+        self.records: tuple[AILCState, AILCParams] = new_records(cfg.nodes)
+        p, n = self.records[1].rec[0], cfg.nodes
+        p["c1"], p["c2"], p["c3"] = cfg.c1, cfg.c2, cfg.c3
+        p["dt"], p["tau"] = self.dt, cfg.tau
+        p["filter_gain"] = -np.expm1(-self.dt / cfg.tau)  # 1 - exp(-dt/tau), exact ZOH discretisation
+        p["p_sign"] = P_SIGN_LYAPUNOV if cfg.p_sign == "lyapunov" else P_SIGN_AS_PRINTED
+        p["difference"] = int(cfg.derivative != "filter")
+        for name in ("G2", "G5", "G7", "G3", "G8"):
+            p[name] = getattr(cfg, name)
+        for i, bounds in ((1, cfg.P1_bounds), (2, cfg.P2_bounds)):
+            p[f"P{i}_lo"], p[f"P{i}_hi"] = bounds if bounds is not None else (-np.inf, np.inf)
+        for i in range(3):
+            p[f"S{i + 1}_hi"] = cfg.S_max[i] if cfg.S_max is not None else np.inf
+            p[f"x{i + 1}_max"] = np.inf
+        p["time_input"] = int(cfg.time_input)
+        pa = self.records[1]
+        pa.gain[0], pa.gain[1], pa.gain[2] = cfg.G1, cfg.G4, cfg.G6
         for i in range(3):
             names = list(cfg.NETWORK_INPUTS[i]) + (["time"] if cfg.time_input else [])
+            d = len(names)
+            assert d <= MAX_DIMS
             centres = diagonal_centres(n, [tuple(cfg.ranges[m]) for m in names])
-            self._view(L_C1 + i, centres.size)[:] = centres.ravel()
+            pa.centres[i, :, :d] = centres
             inv_w = [1.0 / cfg.widths[m] for m in names]
-            self._view(L_IW1 + i, len(names))[:] = inv_w
-            ev = even_spacing(centres, inv_w)  # Gaussians by recurrence where the centres allow
-            if ev is None:
-                self.lay[L_EV1 + i] = -1
-            else:
-                self._view(L_EV1 + i, ev.size)[:] = ev
+            set_geometry(pa.net[i], inv_w, even_spacing(centres, inv_w))
         self.set_estimates(np.concatenate([cfg.w1_0, cfg.w2_0, cfg.w3_0, cfg.S_0, cfg.P_0]))
         self.k = 0
 
@@ -226,23 +185,40 @@ class AILC(Controller):
     def advice(cls, config: AILCConfig, context: FlightContext) -> list[str]:
         return ailc_findings.advice(config, context)
 
-    def _view(self, key: int, size: int) -> np.ndarray:
-        return self.mem[self.lay[key] : self.lay[key] + size]
-
     # --- learned estimates -------------------------------------------------------------
     @property
     def n_estimates(self) -> int:
-        return int(self.lay[L_NEST])
+        return 3 * self.config.nodes + 5
 
     def estimates(self) -> np.ndarray:
         """Copy of the flat estimate vector [w1 (n), w2 (n), w3 (n), S1, S2, S3, P1, P2]."""
-        return self._view(L_EST, self.n_estimates).copy()
+        st = self.records[0]
+        s = st.rec[0]
+        return np.concatenate([st.w.ravel(), [s["S1"], s["S2"], s["S3"], s["P1"], s["P2"]]])
 
     def set_estimates(self, values: np.ndarray) -> None:
         values = np.asarray(values, dtype=float)
         if values.shape != (self.n_estimates,):
             raise ValueError(f"estimate vector must have shape ({self.n_estimates},), got {values.shape}")
-        self._view(L_EST, self.n_estimates)[:] = values
+        st, n = self.records[0], self.config.nodes
+        st.w[:] = values[: 3 * n].reshape(3, n)
+        for name, v in zip(("S1", "S2", "S3", "P1", "P2"), values[3 * n :]):
+            st.rec[0][name] = v
+
+    def projected(self, est: np.ndarray) -> np.ndarray:
+        """A copy of the estimate vector ``est`` with S and P clipped to the controller's bound and
+        boxes (a continuous-time solver may overshoot one)."""
+        est, e0, p = np.array(est, dtype=float), 3 * self.config.nodes, self.records[1].rec[0]
+        for i in range(3):
+            est[e0 + i] = min(est[e0 + i], p[f"S{i + 1}_hi"])
+        est[e0 + 3] = min(max(est[e0 + 3], p["P1_lo"]), p["P1_hi"])
+        est[e0 + 4] = min(max(est[e0 + 4], p["P2_lo"]), p["P2_hi"])
+        return est
+
+    def records_copy(self) -> tuple[AILCState, AILCParams]:
+        """A copy of the kernel's records (the continuous loop's work space)."""
+        st, pa = self.records
+        return AILCState(*(a.copy() for a in st)), AILCParams(*(a.copy() for a in pa))
 
     state, load_state = estimates, set_estimates
 
@@ -289,55 +265,22 @@ class AILC(Controller):
         if k < 1:
             raise ValueError(f"trial index k starts at 1, got {k}")
         self.k = k
-        self.mem[S_INV_DELTA] = 1.0 / self.delta(k)
-        self.mem[S_FIRST] = 1.0
+        s = self.records[0].rec[0]
+        s["inv_delta"], s["first"] = 1.0 / self.delta(k), 1
 
     def set_state_bounds(self, max_abs_x) -> None:
-        self.mem[S_X1_MAX : S_X3_MAX + 1] = max_abs_x
+        p = self.records[1].rec[0]
+        p["x1_max"], p["x2_max"], p["x3_max"] = (float(v) for v in np.broadcast_to(max_abs_x, (3,)))
 
     def kernel(self) -> Kernel:
-        """(controller_step, mem, lay) for the trial loop."""
+        """(controller_step, state record, parameter record) for the trial loop."""
         from ailc.kernels.ailc import controller_step  # deferred (numba): when a trial flies
 
-        return Kernel(controller_step, self.mem, self.lay)
+        return Kernel(controller_step, *self.records)
 
     def step(self, x, t: float, yr: float, yr_dot: float, trace_row: np.ndarray | None = None) -> float:
         """One sample: return u (rad) for measured x at time t (s) and update the estimates."""
         from ailc.kernels.ailc import controller_step  # deferred (numba)
 
         trace = np.zeros((1, len(TRACE_LABELS))) if trace_row is None else trace_row.reshape(1, -1)
-        return controller_step(self.mem, self.lay, np.asarray(x, dtype=float), t, yr, yr_dot, trace, 0)
-
-
-def _layout(cfg: AILCConfig) -> tuple[np.ndarray, int]:
-    """The offset table ``lay`` for ``cfg`` and the size of ``mem``."""
-    n = cfg.nodes
-    dims = [len(names) + (1 if cfg.time_input else 0) for names in cfg.NETWORK_INPUTS]
-    n_est = 3 * n + 5
-    sizes = {
-        L_EST: n_est,
-        L_GAIN: n_est,
-        L_C1: n * dims[0],
-        L_IW1: dims[0],
-        L_C2: n * dims[1],
-        L_IW2: dims[1],
-        L_C3: n * dims[2],
-        L_IW3: dims[2],
-        L_XI1: n,
-        L_XI2: n,
-        L_XI3: n,
-        L_Z1: dims[0],
-        L_Z2: dims[1],
-        L_Z3: dims[2],
-        L_EV1: ev_size(dims[0]),
-        L_EV2: ev_size(dims[1]),
-        L_EV3: ev_size(dims[2]),
-    }
-    lay = np.zeros(N_LAY, dtype=np.int64)
-    off = N_SCALARS
-    for key in sorted(sizes):
-        lay[key] = off
-        off += sizes[key]
-    lay[L_NODES], lay[L_D1], lay[L_D2], lay[L_D3] = n, dims[0], dims[1], dims[2]
-    lay[L_TIME], lay[L_NEST] = int(cfg.time_input), n_est
-    return lay, off
+        return controller_step(*self.records, np.asarray(x, dtype=float), t, yr, yr_dot, trace, 0)

@@ -9,8 +9,9 @@ same scalar centre c_j in every input dimension (centres evenly spaced in [-1, 1
 width (5.3): :func:`diagonal_centres` builds that. The network output is w' xi(z).
 
 :func:`ailc.kernels.rbf.rbf_layer` is the one implementation (compiled; imported when a network is
-evaluated, not when a controller is built); it works on offsets into a flat array so that the
-controller's per-sample kernel makes no array views (each costs ~10 ns in numba).
+evaluated, not when a controller is built); it indexes the rows of the AILC's per-network arrays
+(:mod:`ailc.kernels.ailc_layout`) so that the controller's per-sample kernel makes no array views
+(each costs ~10 ns in numba).
 :func:`gaussian_basis` is its convenient array-in, array-out form.
 
 Evenly spaced centres (C[j] = C[0] + j h, as :func:`diagonal_centres` gives) need three
@@ -29,7 +30,9 @@ import math
 
 import numpy as np
 
-__all__ = ["gaussian_basis", "diagonal_centres", "even_spacing", "RECURRENCE_TOL", "ev_size"]
+from ailc.kernels.ailc_layout import MAX_DIMS, NET_DTYPE
+
+__all__ = ["gaussian_basis", "diagonal_centres", "even_spacing", "set_geometry", "RECURRENCE_TOL", "ev_size"]
 
 #: bound on |xi_recurrence - xi_direct| per node (xi <= 1; tests check it up to 250 nodes)
 RECURRENCE_TOL = 1e-12
@@ -67,14 +70,30 @@ def gaussian_basis(z, centres, widths, *, recurrence: bool = True) -> np.ndarray
     nodes, dims = centres.shape
     inv_w = 1.0 / np.broadcast_to(np.asarray(widths, dtype=float), (dims,))
     ev = even_spacing(centres, inv_w) if recurrence else None
-    parts = [np.asarray(z, dtype=float).reshape(dims), centres.ravel(), inv_w, np.zeros(nodes)]
-    ev_off = -1 if ev is None else sum(p.size for p in parts)
+    if dims > MAX_DIMS:
+        raise ValueError(f"a network takes at most {MAX_DIMS} inputs, got {dims}")
     from ailc.kernels.rbf import rbf_layer  # deferred (numba): building a controller compiles nothing
 
-    mem = np.concatenate(parts + ([] if ev is None else [ev]))
-    xi_off = dims + centres.size + dims
-    rbf_layer(mem, 0, dims, dims, dims + centres.size, xi_off, nodes, ev_off)
-    return mem[xi_off : xi_off + nodes].copy()
+    geo, padded, zp = np.zeros(1, NET_DTYPE), np.zeros((1, nodes, MAX_DIMS)), np.zeros(MAX_DIMS)
+    set_geometry(geo[0], inv_w, ev)
+    padded[0, :, :dims] = centres
+    zp[:dims] = np.asarray(z, dtype=float).reshape(dims)
+    xi = np.zeros((1, nodes))
+    rbf_layer(zp[0], zp[1], zp[2], geo[0], padded, xi, 0, nodes)
+    return xi[0]
+
+
+def set_geometry(rec, inv_w, ev: np.ndarray | None) -> None:
+    """Fill a network's geometry record ``rec`` (NET_DTYPE of :mod:`ailc.kernels.ailc_layout`):
+    1/b per input ``inv_w`` and the recurrence block ``ev`` of :func:`even_spacing` (None: the
+    Gaussians directly)."""
+    rec["dims"], rec["even"] = len(inv_w), int(ev is not None)
+    for m, v in enumerate(inv_w):
+        rec[f"iw{m}"] = v
+    if ev is not None:
+        rec["q"], rec["D"] = ev[0], ev[1]
+        for m, v in enumerate(ev[2:]):
+            rec[f"d{m}"] = v
 
 
 def diagonal_centres(nodes: int, ranges: list[tuple[float, float]]) -> np.ndarray:

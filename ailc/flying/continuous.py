@@ -45,7 +45,6 @@ from typing import Protocol, cast
 import numpy as np
 
 from ailc.controllers.ailc import AILC
-from ailc.kernels.ailc_layout import S_P1_HI, S_P1_LO, S_P2_HI, S_P2_LO, S_S1_HI
 from ailc.kernels.types import STATE_LABELS, STOP_BOUND, STOP_SOLVER, Flight
 from ailc.plants.reduced import ReducedPlant, uncertainty_table
 from ailc.scenario.reference import Reference
@@ -119,8 +118,7 @@ class ContinuousTrial:
         N, dt, n_est = ref.shape[0], float(reduced.dt), controller.n_estimates
         loop = _ClosedLoop(
             reference,
-            controller.mem.copy(),
-            controller.lay,
+            *controller.records_copy(),
             reduced.params.packed(),
             uncertainty_table(reduced.uncertainty),
             max_abs_u,
@@ -153,7 +151,7 @@ class ContinuousTrial:
                     else sol.message
                 )
             )
-        controller.set_estimates(self._projected(controller, y_stop[3 : 3 + n_est]))
+        controller.set_estimates(controller.projected(y_stop[3 : 3 + n_est]))
         self.stats.append(
             {
                 "steps": int(sol.t.size) if sol else 0,
@@ -209,29 +207,19 @@ class ContinuousTrial:
             f"(or is not finite) at t = {row[0]:.4f} s ({how})"
         )
 
-    @staticmethod
-    def _projected(controller: AILC, est: np.ndarray) -> np.ndarray:
-        """The estimates clipped to the controller's boxes (the solver may overshoot a bound)."""
-        est = np.array(est, dtype=float)
-        mem, e0 = controller.mem, 3 * controller.config.nodes
-        est[e0 : e0 + 3] = np.minimum(est[e0 : e0 + 3], mem[S_S1_HI : S_S1_HI + 3])
-        est[e0 + 3] = min(max(est[e0 + 3], mem[S_P1_LO]), mem[S_P1_HI])
-        est[e0 + 4] = min(max(est[e0 + 4], mem[S_P2_LO]), mem[S_P2_HI])
-        return est
-
 
 class _ClosedLoop:
     """One trial's closed loop as solve_ivp sees it (:mod:`ailc.kernels.continuous`): the right-hand
     side (:meth:`fun`), the trace row at a time (:meth:`signals`), the terminal event that watches
     the divergence bounds and the budget of evaluations (:attr:`margin`), and the grid's trace
-    rows (:meth:`rows`). ``work`` is a copy of the controller's ``mem``; ``p``, ``unc`` the reduced
+    rows (:meth:`rows`). ``st``, ``pa`` a copy of the controller's records; ``p``, ``unc`` the reduced
     model's packed parameters and Delta table; ``budget`` the evaluations allowed."""
 
-    def __init__(self, reference, work, lay, p, unc, max_abs_u: float, max_x: np.ndarray, budget: int):
+    def __init__(self, reference, st, pa, p, unc, max_abs_u: float, max_x: np.ndarray, budget: int):
         from ailc.kernels import continuous as continuous_kernel  # deferred (numba): when a trial flies
 
         self.kernel, self.reference = continuous_kernel, reference
-        self.work, self.lay, self.p, self.unc = work, lay, p, unc
+        self.st, self.pa, self.p, self.unc = st, pa, p, unc
         self.max_abs_u, self.max_x, self.budget = max_abs_u, max_x, budget
         self.cache: dict[float, tuple[float, float]] = {}
         self.no_sig = np.empty((0, continuous_kernel.N_SIG))
@@ -265,7 +253,7 @@ class _ClosedLoop:
             calls[2] = t
         y2 = y.reshape(y.shape[0], -1)
         dy = np.empty_like(y2)
-        self.kernel.closed_loop(t, y2, *self.yref(t), self.work, self.lay, self.p, self.unc, dy, self.no_sig)
+        self.kernel.closed_loop(t, y2, *self.yref(t), self.st, self.pa, self.p, self.unc, dy, self.no_sig)
         return dy.reshape(y.shape)
 
     def signals(self, t, y) -> np.ndarray:
@@ -273,8 +261,8 @@ class _ClosedLoop:
             t,
             y.reshape(-1, 1),
             *self.yref(t),
-            self.work,
-            self.lay,
+            self.st,
+            self.pa,
             self.p,
             self.unc,
             np.empty((y.shape[0], 1)),
@@ -289,8 +277,8 @@ class _ClosedLoop:
             Y,
             np.ascontiguousarray(ref[:, 0]),
             np.ascontiguousarray(ref[:, 1]),
-            self.work,
-            self.lay,
+            self.st,
+            self.pa,
             self.p,
             self.unc,
             trace,

@@ -16,26 +16,43 @@ __all__ = ["rbf_layer"]
 
 
 @nb.njit(cache=True, inline="always")
-def rbf_layer(mem, z_off, dims, c_off, iw_off, xi_off, nodes, ev_off):
-    """Write xi(z) into mem[xi_off : xi_off+nodes].
+def _direct(z0, z1, z2, g, centres, xi, net, nodes):
+    """Each node's Gaussian directly (:func:`rbf_layer`)."""
+    dims = g.dims
+    for j in range(nodes):
+        s = 0.0
+        e = (z0 - centres[net, j, 0]) * g.iw0
+        s += e * e
+        if dims > 1:
+            e = (z1 - centres[net, j, 1]) * g.iw1
+            s += e * e
+        if dims > 2:
+            e = (z2 - centres[net, j, 2]) * g.iw2
+            s += e * e
+        xi[net, j] = math.exp(-0.5 * s)
 
-    z = mem[z_off : z_off+dims]; centres C (nodes, dims) row-major at c_off; 1/b per
-    dimension at iw_off. ``ev_off`` < 0: each node directly; else the offset of the block
-    (q, D, d_0 .. d_{dims-1}) of :func:`ailc.controllers.rbf.even_spacing`: the recurrence of
-    :mod:`ailc.controllers.rbf`.
+
+@nb.njit(cache=True, inline="always")
+def rbf_layer(z0, z1, z2, g, centres, xi, net, nodes):
+    """Write xi(z) of network ``net`` into xi[net, :nodes].
+
+    z = (z0, z1, z2)[: g.dims] the input; ``g`` the network's geometry (a NET_DTYPE record of
+    :mod:`ailc.kernels.ailc_layout`); centres[net] (nodes, >= dims) the centres C. g.even 0: each
+    node directly; 1: by the recurrence of :mod:`ailc.controllers.rbf` on (q, D, d0..) of
+    :func:`ailc.controllers.rbf.even_spacing`. The arrays are indexed, never sliced (a view costs
+    ~10 ns in numba), and the input dimensions are written out (a loop over them cost ~25%).
     """
-    if ev_off < 0:
-        for j in range(nodes):
-            s = 0.0
-            for m in range(dims):
-                e = (mem[z_off + m] - mem[c_off + j * dims + m]) * mem[iw_off + m]
-                s += e * e
-            mem[xi_off + j] = math.exp(-0.5 * s)
+    # Long: the input dimensions written out (three branches) in the hot path of every sample
+    if g.even == 0:
+        _direct(z0, z1, z2, g, centres, xi, net, nodes)
         return
-    q, big_d = mem[ev_off], mem[ev_off + 1]
+    dims, q, big_d = g.dims, g.q, g.D
     num = 0.0  # (z - C[0]) . d / D: the nearest node, fractional
-    for m in range(dims):
-        num += (mem[z_off + m] - mem[c_off + m]) * mem[iw_off + m] * mem[ev_off + 2 + m]
+    num += (z0 - centres[net, 0, 0]) * g.iw0 * g.d0
+    if dims > 1:
+        num += (z1 - centres[net, 0, 1]) * g.iw1 * g.d1
+    if dims > 2:
+        num += (z2 - centres[net, 0, 2]) * g.iw2 * g.d2
     jf = num / big_d
     if not jf > 0.5:  # (also a NaN input: then every node is NaN)
         top = 0
@@ -45,22 +62,29 @@ def rbf_layer(mem, z_off, dims, c_off, iw_off, xi_off, nodes, ev_off):
         top = int(jf + 0.5)
     s = 0.0
     ed = 0.0
-    for m in range(dims):
-        e = (mem[z_off + m] - mem[c_off + top * dims + m]) * mem[iw_off + m]
+    e = (z0 - centres[net, top, 0]) * g.iw0
+    s += e * e
+    ed += e * g.d0
+    if dims > 1:
+        e = (z1 - centres[net, top, 1]) * g.iw1
         s += e * e
-        ed += e * mem[ev_off + 2 + m]
+        ed += e * g.d1
+    if dims > 2:
+        e = (z2 - centres[net, top, 2]) * g.iw2
+        s += e * e
+        ed += e * g.d2
     peak = math.exp(-0.5 * s)
-    mem[xi_off + top] = peak
+    xi[net, top] = peak
     v, r = peak, math.exp(ed - 0.5 * big_d)
     for j in range(top + 1, nodes):
         v *= r
-        mem[xi_off + j] = v
+        xi[net, j] = v
         r *= q
     v, r = peak, math.exp(-ed - 0.5 * big_d)
     for j in range(top - 1, -1, -1):
         v *= r
-        mem[xi_off + j] = v
+        xi[net, j] = v
         r *= q
 
 
-jit.guard(rbf_layer)
+jit.guard(_direct, rbf_layer)

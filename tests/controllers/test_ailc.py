@@ -195,3 +195,27 @@ def test_assumption_5_estimates_carry_over_and_plant_resets():
         np.testing.assert_array_equal(trace[0, 1:4], [0.0, 0.0, 0.0])
         ends.append(ctl.estimates())
         assert not np.array_equal(ends[-1], start)  # it learned something within the trial
+
+
+def test_kernel_reads_and_writes_the_controllers_own_records():
+    """One copy: the kernel's handle and params are the controller's records, the estimates the
+    kernel advances are what estimates() reads, and each scalar gain sits in its named field."""
+    cfg = small_config(S_max=(0.25, 0.35, 0.45), P1_bounds=(0.1, 0.9))
+    ctl = AILC(cfg, 0.01)
+    k = ctl.kernel()
+    assert k.handle is ctl.records[0] and k.params is ctl.records[1]
+    p = ctl.records[1].rec[0]
+    named = {g: p[g] for g in ("G2", "G3", "G5", "G7", "G8")}
+    assert named == {"G2": 5.0, "G3": 0.7, "G5": 6.0, "G7": 7.0, "G8": 0.9}
+    assert (p["S1_hi"], p["S2_hi"], p["S3_hi"], p["P1_lo"], p["P1_hi"]) == (0.25, 0.35, 0.45, 0.1, 0.9)
+    assert np.array_equal(ctl.records[1].gain, [cfg.G1, cfg.G4, cfg.G6])
+    ctl.begin_trial(1)
+    before = ctl.estimates()
+    ctl.step(np.array([0.1, -0.05, 0.2]), 0.0, 0.0, 0.3)
+    after = ctl.estimates()
+    s = ctl.records[0].rec[0]
+    assert np.array_equal(after[-5:], [s["S1"], s["S2"], s["S3"], s["P1"], s["P2"]])
+    assert np.array_equal(after[:9], ctl.records[0].w.ravel())
+    assert not np.array_equal(after, before) and s["first"] == 0
+    ctl.set_estimates(before)
+    assert np.array_equal(ctl.estimates(), before) and ctl.records[0].w[2, 0] == cfg.w3_0[0]

@@ -66,7 +66,7 @@ def test_first_derivatives_at_t0_are_the_sampled_kernels(short):
     x0 = plant.reset()
     ref = s.reference.sample(np.array([0.0]))[0]
     est0 = ctl.estimates()
-    work, lay = ctl.mem.copy(), ctl.lay
+    work, lay = ctl.records_copy()
     row = np.zeros(13)
     u = ctl.step(x0, 0.0, ref[0], ref[1], row)
     y = np.concatenate([x0, est0, [row[9], row[10]]]).reshape(-1, 1)

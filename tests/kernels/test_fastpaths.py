@@ -17,7 +17,6 @@ from ailc.flying.assembly import build_controller, build_plant
 from ailc.kernels import disturbed as disturbed_kernel
 from ailc.kernels import fastpaths, jit
 from ailc.kernels import loop as loop_kernel
-from ailc.kernels.ailc_layout import L_EV1
 from ailc.kernels.reduced import reduced_step
 from ailc.scenario.file import load_scenario, parse_scenario
 
@@ -89,7 +88,7 @@ def _paper_tuned(nodes_direct=False, disturbances=None):
     plant = build_plant(s, None)
     ctl = build_controller(s, plant.facts())
     if nodes_direct:
-        ctl.lay[L_EV1 : L_EV1 + 3] = -1
+        ctl.records[1].net["even"] = 0  # every network's Gaussians directly
     N = s.n_samples
     ref = np.ascontiguousarray(s.reference.sample(np.arange(N) * s.dt)[:, :2])
     return s, plant, ctl, ref
@@ -186,7 +185,6 @@ def test_the_cache_guard_finds_every_file_a_kernel_compiles_in():
         "ailc.py",
         "laws.py",
         "rbf.py",
-        "ailc_layout.py",
         "controller.py",
         "reduced.py",
         "types.py",
