@@ -184,9 +184,11 @@ def jsbsim_plant(profile: str, dt: float = 1 / 120):
     )
 
 
-def bare_run_seconds(plant, n: int, repeat: int, compiled: bool = False) -> list[float]:
+def bare_run_seconds(plant, n: int, repeat: int, compiled: bool | str = False) -> list[float]:
     """Per-step cost (s) of a bare ``fdm.run()`` loop of ``n`` steps from the trimmed state (or,
-    ``compiled``, of ``FGFDMExec::Run()`` called from compiled code), one entry per repeat. The
+    ``compiled``, of ``FGFDMExec::Run()`` called from compiled code; "io": that with the closed
+    loop's property I/O through the same C++ entry points, :func:`_native_io_loop`), one entry per
+    repeat. The
     re-trim before each loop is not timed, as in :func:`closed_loop_seconds` (timing it on one
     side only flattered the closed-loop ratio)."""
     from jsbsim_bridge import native
@@ -195,6 +197,10 @@ def bare_run_seconds(plant, n: int, repeat: int, compiled: bool = False) -> list
     times = []
     for _ in range(repeat):
         plant.reset()
+        if compiled == "io":
+            io, loop = plant.kernel().handle.io, _native_io_loop()
+            times.append(timed(lambda: loop(io, n)) / n)
+            continue
         if compiled:
             run_n, pointer = _native_run_loop(), native.fdm_pointer(fdm)
             times.append(timed(lambda: run_n(pointer, n)) / n)
@@ -205,6 +211,35 @@ def bare_run_seconds(plant, n: int, repeat: int, compiled: bool = False) -> list
             run()
         times.append((time.thread_time() - t0) / n)
     return times
+
+
+@functools.lru_cache(maxsize=None)
+def _native_io_loop():
+    """A compiled loop of ``n`` steps of JSBSim's own work in a closed-loop step: the elevator and
+    throttle properties set (to the values they hold), ``FGFDMExec::Run()``, the seven properties
+    read, through the bridge's pointers (jsbsim_bridge.layout I_*): what is left when the
+    controller and the bridge's arithmetic are taken away."""
+    from jsbsim_bridge import native
+    from jsbsim_bridge.layout import I_ELEVATOR, I_FDM, I_READ, I_THROTTLE
+
+    @nb.njit
+    def loop(io, n):
+        acc = 0.0
+        if n == 0:
+            return acc
+        el = native.get_double(io[I_ELEVATOR])
+        thr = native.get_double(io[I_THROTTLE])
+        for _ in range(n):
+            native.set_double(io[I_ELEVATOR], el)
+            for i in range(I_THROTTLE, io.shape[0]):
+                native.set_double(io[i], thr)
+            native.run(io[I_FDM])
+            for r in range(I_READ, I_THROTTLE):
+                acc += native.get_double(io[r])
+        return acc
+
+    loop(np.zeros(1, dtype=np.intp)[:0], 0)
+    return loop
 
 
 @functools.lru_cache(maxsize=None)
@@ -295,7 +330,7 @@ def jsbsim_section(args, p737) -> None:
             continue
         plant = p737 if profile == "737.yaml" else jsbsim_plant(profile)
         n = load_scenario(f).n_samples
-        t = {"closed": [], "python_io": [], "bare": [], "bare_native": []}
+        t: dict[str, list[float]] = {"closed": [], "python_io": [], "bare": [], "bare_native": [], "io": []}
         retrim = []
         for _ in range(args.repeat):  # interleaved, so that a load on the machine hits both sides alike
             c, r = closed_loop_seconds(plant, f, n, 1)
@@ -304,6 +339,7 @@ def jsbsim_section(args, p737) -> None:
             t["python_io"] += closed_loop_seconds(plant, f, n, 1, native=False)[0]
             t["bare"] += bare_run_seconds(plant, n, 1)
             t["bare_native"] += bare_run_seconds(plant, n, 1, compiled=True)
+            t["io"] += bare_run_seconds(plant, n, 1, compiled="io")
 
         def us(k):
             return f"{min(t[k]) * 1e6:.2f} us/step (median {statistics.median(t[k]) * 1e6:.2f})"
@@ -319,6 +355,12 @@ def jsbsim_section(args, p737) -> None:
         print(
             f"   {'':10s} closed / bare Run() compiled (JSBSim alone): "
             f"{ratios(t['closed'], t['bare_native'])}"
+        )
+        print(
+            f"   {'':10s} JSBSim's own work in a closed-loop step (Run() and the same property sets and "
+            f"reads, compiled) {us('io')}: / bare Run() compiled {ratios(t['io'], t['bare_native'])}; "
+            f"closed / it (the project's own: controller, bridge arithmetic, loop) "
+            f"{ratios(t['closed'], t['io'])}"
         )
         print(
             f"   {'':10s} the Python I/O path (the fallback) {us('python_io')}: / bare fdm.run() "

@@ -176,7 +176,7 @@ def jsbsim_section(repeat: int) -> dict:
             total = resets = 0.0
             run = fdm.run
             for _ in range(K_):
-                resets += bench.timed(plant.reset)  # JSBSim's reset and re-trim (not in the floor)
+                resets += bench.timed(plant.reset)  # JSBSim's reset (not in the floor)
                 total += bench.timed(lambda: [run() for _ in range(N)])
             return total, resets
 
@@ -204,10 +204,11 @@ def jsbsim_section(repeat: int) -> dict:
         )
         gap = statistics.median(t["warm"]) - statistics.median(t["bare"])
         own = statistics.median(t["retrim"])
+        share = f" ({own / gap:.0%})" if gap > 0 else " (the medians show no gap: noise)"
         print(
             f"   {'':10s} of the gap over bare run() ({gap / K_ * 1e3:.2f} ms per trial), JSBSim's own "
-            f"reset and re-trim before each trial: {own / K_ * 1e3:.2f} ms ({own / max(gap, 1e-12):.0%}); "
-            f"the rest (the controller, the I/O through properties, the summaries) "
+            f"reset before each trial (FGFDMExec's reset and the trim restored): {own / K_ * 1e3:.2f} ms"
+            f"{share}; the rest (the controller, the I/O through properties, the summaries) "
             f"{(gap - own) / K_ * 1e3:.2f} ms, x{1 + (gap - own) / statistics.median(t['bare']):.3f} of bare"
         )
         print(f"   {'':10s} start: {plant.start_rule}")

@@ -2,8 +2,8 @@
 native step (:func:`jsbsim_bridge.kernel.step_native`) with the AILC, and the same behind the
 scenario's sensor and actuator models (the disturbed step around the native one, and its loop).
 Imported by the plant when it hands out its kernel (numba), so they are registered before a trial
-flies. Not inlined: a JSBSim step costs microseconds, the calls between compiled functions
-nanoseconds. Compiled without numba's reference counting (``_nrt=False``, as
+flies. The undisturbed loop inlines the controller and the step (below: not for the calls, for the
+reference counting a call brings); the disturbed one calls them. Compiled without numba's reference counting (``_nrt=False``, as
 :mod:`ailc.kernels.fastpaths` says why): nothing in them allocates.
 """
 
@@ -19,13 +19,19 @@ from jsbsim_bridge.kernel import step_native
 
 __all__ = ["disturbed_native_step"]
 
+#: the controller inlined into the undisturbed loop (numba IR inlining): a call to the separately
+#: compiled kernel counts the references of every array it takes out of its records (atomic
+#: operations, ~0.3 us a sample), which the loop compiled without reference counting avoids
+_controller_inline = nb.njit(inline="always")(controller_step.py_func)
+_step_inline = nb.njit(inline="always")(step_native.py_func)  # (it takes its arrays out of a tuple)
 
-@nb.njit(cache=True, _nrt=False)
+
+@nb.njit(cache=True, inline="always")
 def _sample_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
     return sample_step(
-        step_native,
+        _step_inline,
         no_post,
-        controller_step,
+        _controller_inline,
         ph,
         pp,
         ch,
@@ -87,6 +93,6 @@ def _fly_disturbed_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, 
 
 
 jit.guard(_sample_ailc, _fly_ailc, disturbed_native_step, _sample_disturbed_ailc, _fly_disturbed_ailc)
-jit.register_loop(step_native, controller_step, _fly_ailc)
+jit.register_loop(step_native, controller_step, _fly_ailc, compile_s=30.0)
 jit.register_step("disturbed", step_native, disturbed_native_step)
 jit.register_loop(disturbed_native_step, controller_step, _fly_disturbed_ailc)
