@@ -3,8 +3,8 @@ native step (:func:`jsbsim_bridge.kernel.step_native`) with the AILC, and the sa
 scenario's sensor and actuator models (the disturbed step around the native one, and its loop).
 Imported by the plant when it hands out its kernel (numba), so they are registered before a trial
 flies. The undisturbed loop inlines the controller and the step (below: not for the calls, for the
-reference counting a call brings); the disturbed one calls them. Compiled without numba's reference counting (``_nrt=False``, as
-:mod:`ailc.kernels.fastpaths` says why): nothing in them allocates.
+reference counting a call brings); the disturbed one calls them. The loops are compiled without
+numba's reference counting (:data:`ailc.kernels.jit.LOOP_OPTIONS` says why).
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ def _sample_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, t
     )
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(**jit.LOOP_OPTIONS)
 def _fly_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
     return fly_trial(
         _sample_ailc, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem
@@ -62,7 +62,7 @@ def disturbed_native_step(handle, params, u, n, x, telem):
     return compose(actuate, step_native, observe, handle, params, u, n, x, telem)
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(**jit.LOOP_OPTIONS)
 def _sample_disturbed_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last):
     return sample_step(
         disturbed_native_step,
@@ -85,7 +85,7 @@ def _sample_disturbed_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u
     )
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(**jit.LOOP_OPTIONS)
 def _fly_disturbed_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
     return fly_trial(
         _sample_disturbed_ailc, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem

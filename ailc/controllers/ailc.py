@@ -270,7 +270,8 @@ class AILC(Controller):
 
     def set_state_bounds(self, max_abs_x) -> None:
         p = self.records[1].rec[0]
-        p["x1_max"], p["x2_max"], p["x3_max"] = (float(v) for v in np.broadcast_to(max_abs_x, (3,)))
+        bounds = (max_abs_x,) * 3 if np.ndim(max_abs_x) == 0 else max_abs_x
+        p["x1_max"], p["x2_max"], p["x3_max"] = float(bounds[0]), float(bounds[1]), float(bounds[2])
 
     def kernel(self) -> Kernel:
         """(controller_step, state record, parameter record) for the trial loop."""

@@ -32,15 +32,10 @@ import numpy as np
 
 from ailc.kernels.ailc_layout import MAX_DIMS, NET_DTYPE
 
-__all__ = ["gaussian_basis", "diagonal_centres", "even_spacing", "set_geometry", "RECURRENCE_TOL", "ev_size"]
+__all__ = ["gaussian_basis", "diagonal_centres", "even_spacing", "set_geometry", "RECURRENCE_TOL"]
 
 #: bound on |xi_recurrence - xi_direct| per node (xi <= 1; tests check it up to 250 nodes)
 RECURRENCE_TOL = 1e-12
-
-
-def ev_size(dims: int) -> int:
-    """Length of the spacing block :func:`even_spacing` returns for a ``dims``-input network."""
-    return 2 + dims
 
 
 def even_spacing(centres, inv_w) -> np.ndarray | None:

@@ -10,10 +10,8 @@ inlined, ~1.5x not), but compiling the inlined loop costs ~40 s of CPU once per 
 kernel file (then cached) instead of ~4 s. :data:`INLINE` = False trades the speed for the
 compile time. The disturbed loop does not inline the controller (compile time).
 
-The loops are compiled without numba's reference counting (``_nrt=False``): they allocate nothing,
-and the counting of every array taken out of a kernel's records (an atomic increment and decrement
-each, ~40 per sample) was the largest cost of a sample (benchmarks/throughput.py: the reduced trial
-at 2.2x its floor counted, 1.2x not). A kernel that allocates cannot be compiled into them.
+The loops are compiled without numba's reference counting (:data:`ailc.kernels.jit.LOOP_OPTIONS`
+says why).
 """
 
 from __future__ import annotations
@@ -56,7 +54,7 @@ def _sample_reduced_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, 
     )
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(**jit.LOOP_OPTIONS)
 def _fly_reduced_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
     return fly_trial(
         _sample_reduced_ailc, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem
@@ -69,7 +67,7 @@ def disturbed_reduced_step(handle, params, u, n, x, telem):
     return compose(actuate, reduced_step, observe, handle, params, u, n, x, telem)
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(**jit.LOOP_OPTIONS)
 def _sample_disturbed_reduced_ailc(
     ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last
 ):
@@ -94,7 +92,7 @@ def _sample_disturbed_reduced_ailc(
     )
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(**jit.LOOP_OPTIONS)
 def _fly_disturbed_reduced_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
     return fly_trial(
         _sample_disturbed_reduced_ailc,

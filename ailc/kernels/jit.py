@@ -54,6 +54,7 @@ __all__ = [
     "cached_step",
     "describe",
     "LOOP_COMPILE_S",
+    "LOOP_OPTIONS",
 ]
 
 #: the folders whose files count as the project's (a kernel's sources are looked for there)
@@ -172,6 +173,13 @@ def guard(*dispatchers) -> None:
 
 
 # --- the registries of cached specialisations -----------------------------------------------------
+
+#: numba's options for a cached trial loop (``nb.njit(**LOOP_OPTIONS)``): cached, and compiled
+#: without numba's reference counting. A loop allocates nothing; the counting of every array a
+#: kernel takes out of its records (an atomic increment and decrement each, tens per sample) was
+#: the largest cost of a reduced-model sample (benchmarks/throughput.py: 2.2x its floor counted,
+#: 1.2x not). A kernel that allocates cannot be compiled into such a loop.
+LOOP_OPTIONS: dict[str, Any] = {"cache": True, "_nrt": False}
 
 _LOOPS: dict = {}
 _STEPS: dict = {}
