@@ -148,6 +148,8 @@ def campaign_10khz_section(repeat: int, trials: int) -> dict:
 
 
 def jsbsim_section(repeat: int) -> dict:
+    """Section 2 of the module docstring; returns the median ratios by name."""
+    # Long: one block per aircraft, its sides interleaved and the gap split, printed as measured
     from ailc.flying.campaign import run_campaign
     from ailc.scenario.file import load_scenario
     from jsbsim_bridge import linearise
