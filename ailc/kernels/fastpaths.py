@@ -9,6 +9,9 @@ compiled functions cost ~20% of a reduced-model sample (benchmarks/bench.py: 1.2
 inlined, ~1.5x not), but compiling the inlined loop costs ~40 s of CPU once per change of a
 kernel file (then cached) instead of ~4 s. :data:`INLINE` = False trades the speed for the
 compile time. The disturbed loop does not inline the controller (compile time).
+
+The loops are compiled without numba's reference counting (:data:`ailc.kernels.jit.LOOP_OPTIONS`
+says why).
 """
 
 from __future__ import annotations
@@ -51,7 +54,7 @@ def _sample_reduced_ailc(ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, 
     )
 
 
-@nb.njit(cache=True)
+@nb.njit(**jit.LOOP_OPTIONS)
 def _fly_reduced_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
     return fly_trial(
         _sample_reduced_ailc, no_io, ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem
@@ -64,7 +67,7 @@ def disturbed_reduced_step(handle, params, u, n, x, telem):
     return compose(actuate, reduced_step, observe, handle, params, u, n, x, telem)
 
 
-@nb.njit(cache=True)
+@nb.njit(**jit.LOOP_OPTIONS)
 def _sample_disturbed_reduced_ailc(
     ph, pp, ch, cp, readings, x, t, yr, yr_dot, max_abs_u, trace, telem, n, last
 ):
@@ -89,7 +92,7 @@ def _sample_disturbed_reduced_ailc(
     )
 
 
-@nb.njit(cache=True)
+@nb.njit(**jit.LOOP_OPTIONS)
 def _fly_disturbed_reduced_ailc(ph, pp, ch, cp, readings, x, yr, yr_dot, dt, max_abs_u, trace, telem):
     return fly_trial(
         _sample_disturbed_reduced_ailc,
