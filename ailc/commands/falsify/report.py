@@ -24,7 +24,7 @@ from ailc.core.units import fmt
 from ailc.reports.figures import Figure, grid, subplots, write_figures
 from ailc.reports.markdown import figure_lines, markdown_table
 
-__all__ = ["write_falsify_report", "falsify_figures", "influence"]
+__all__ = ["write_falsify_report", "falsify_figures", "influence", "corners_line"]
 
 
 def _rob(r) -> float:
@@ -56,12 +56,13 @@ def influence(result: Search) -> list[tuple[str, float]]:
 
 def _progress_figure(result: Search):
     fig, ax = subplots(figsize=(6.4, 3.6))
-    for method, colour in (("optimizer", "C0"), ("random", "C1")):
+    for method, colour in (("corners", "C2"), ("optimizer", "C0"), ("random", "C1")):
         rows = result.of(method)
         if not rows:
             continue
         y = np.array([_rob(r) for r in rows])
-        n = np.arange(1, len(y) + 1)
+        # the optimiser's evaluations counted after the corner stage's: the search as flown
+        n = np.arange(1, len(y) + 1) + (len(result.of("corners")) if method == "optimizer" else 0)
         ax.plot(n, y, ".", c=colour, ms=4, alpha=0.6)
         best = np.fmin.accumulate(np.where(np.isfinite(y), y, np.inf))
         ax.step(n, best, where="post", c=colour, label=f"{method}: lowest so far")
@@ -187,10 +188,43 @@ def _worst_lines(result: Search, folder: str, worst_run: dict | None) -> list[st
     return lines
 
 
+def corners_line(result: Search) -> str | None:
+    """The corner stage in one line ("corners: 16 flown, 1 violates"); None when it was not flown."""
+    rows = result.of("corners")
+    if not rows:
+        return None
+    bad = sum(1 for r in rows if _rob(r) < 0)
+    return f"corners: {len(rows)} flown, {bad} violate{'s' if bad == 1 else ''}"
+
+
+def _corner_lines(result: Search) -> list[str]:
+    """The corner stage apart from the search proper: what each found first."""
+    line = corners_line(result)
+    if line is None:
+        return []
+    s = summary(result)
+    n = s["corners"]["evaluations"]
+    c = s["corners"]["first_violation"]
+    o = s.get("optimizer", {}).get("first_violation")
+    return [
+        f"**{line}** (a stage of its own, flown before the optimiser and counted in the budget; "
+        "not the optimiser's success)."
+        + (f" The first violating corner is evaluation {c} of the search." if c is not None else ""),
+        "",
+        (
+            f"The search proper (the optimiser) found its first violation at its evaluation {o} "
+            f"(evaluation {o + n} of the search, counting the {n} corners)."
+            if o is not None
+            else "The search proper (the optimiser) found no violation."
+        ),
+        "",
+    ]
+
+
 def _comparison_lines(result: Search) -> list[str]:
     s = summary(result)
     rows = []
-    for m in ("optimizer", "random"):
+    for m in ("corners", "optimizer", "random"):
         if m in s:
             v = s[m]
             rows.append(
@@ -205,6 +239,7 @@ def _comparison_lines(result: Search) -> list[str]:
     lines = [
         "## Optimiser against random sampling",
         "",
+        *_corner_lines(result),
         markdown_table(
             ["method", "evaluations", "first violation at", "violations", "lowest robustness"], rows
         ),
@@ -254,6 +289,7 @@ def write_falsify_report(result: Search, out: Path, folder: str, worst_run: dict
         f"{spec.base.trials} trials of {spec.base.T:g} s each)",
         f"- falsification file: `{spec.source}`",
         f"- optimiser: {spec.optimizer.text()}; budget {spec.budget} campaigns; stopped: {result.stop}",
+        *([f"- {corners_line(result)}"] if result.of("corners") else []),
         "- comparison: "
         + ("uniform random sampling, the same budget" if spec.compare == "random" else "none"),
         "",

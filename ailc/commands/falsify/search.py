@@ -3,9 +3,17 @@ point a case (a whole campaign: :func:`ailc.batch.case.run_case`, the sweep's) o
 runner, its robustness the campaign's (:mod:`ailc.scenario.requirements`); then, if asked, the same
 budget on uniform random points.
 
+The search: the box's corners first when the file asks (``optimizer.corners``: a stage of its own,
+``cNNNN``, in the budget, reported apart from the search proper), then the optimiser
+(:mod:`ailc.batch.optimise`: differential evolution by generations, or an Optuna sampler by
+batches of a fixed size), each batch flown together on the runner (:class:`Evaluator`: a batch of
+unit-cube points to their robustness, reusable by any command that flies a falsification file's
+cases).
+
 A falsification folder holds ``falsify_plan.json`` (what says it is one: the file as given
-and the options), ``cases/eNNNN.yaml`` / ``rNNNN.yaml`` (each evaluation's scenario: ``ailc
-run`` on it reproduces its row; e: the optimiser's, r: random sampling's) and
+and the options), ``cases/eNNNN.yaml`` / ``rNNNN.yaml`` / ``cNNNN.yaml`` (each evaluation's
+scenario: ``ailc run`` on it reproduces its row; e: the optimiser's, r: random sampling's, c:
+the corner stage's) and
 ``cases/eNNNN.json`` (each finished evaluation's row and unit-cube point, written atomically
 as it finishes). ``--resume`` runs the search again from the start with the same seed and
 takes every evaluation already recorded instead of flying it (the optimiser is
@@ -15,9 +23,10 @@ search without a folder (``out`` None) keeps its evaluations in memory only (no 
 written; a case's campaign is told its file as ``cases/eNNNN.yaml``); :func:`write_cases`
 writes the same case files afterwards.
 
-The budget counts the optimiser's campaigns; differential evolution is stopped within the
-generation that reaches it. A case that raises is retried once, then recorded with its
-message (robustness NaN, which the optimiser reads as +inf: no violation shown).
+The budget counts the search's campaigns (the corner stage's and the optimiser's); the optimiser
+is stopped within the generation or batch that reaches it. A case that raises is retried once,
+then recorded with its message (robustness NaN, which the optimiser reads as +inf: no violation
+shown).
 """
 
 from __future__ import annotations
@@ -34,7 +43,7 @@ import yaml
 
 from ailc.batch.case import ROW_COLUMNS, run_case, scenario_of
 from ailc.batch.cases import PassCriteria
-from ailc.batch.optimise import minimise_within
+from ailc.batch.optimise import minimise_within, sample_within
 from ailc.commands.falsify.spec import FalsifySpec, parse_falsification
 from ailc.core.errors import AILCError
 from ailc.core.fileio import write_csv, write_json, write_text
@@ -46,6 +55,9 @@ __all__ = [
     "PLAN",
     "CASES",
     "Search",
+    "Evaluator",
+    "corner_points",
+    "first_violation",
     "Plan",
     "start_falsification",
     "load_plan",
@@ -141,9 +153,10 @@ def load_plan(out: Path) -> Plan:
     return Plan(spec, plan["text"], options)
 
 
-class _Evaluator:
+class Evaluator:
     """Evaluations as cases on the runner; recorded ones taken from the folder ``out`` (None: in
-    memory, nothing recorded)."""
+    memory, nothing recorded). :meth:`batch` flies a batch of unit-cube points together and
+    returns their robustness; ``rows`` holds every evaluation's row in order."""
 
     def __init__(self, spec: FalsifySpec, out: Path | None, runner, progress):
         self.spec, self.out, self.runner, self.progress = spec, out, runner, progress
@@ -266,9 +279,29 @@ def _initial(spec: FalsifySpec, d: int, size: int, rng: np.random.Generator):
     return np.vstack([np.array(corners, dtype=float).reshape(-1, d), rest])
 
 
-def _optimise(spec: FalsifySpec, ev: _Evaluator) -> str:
-    """Differential evolution over the unit cube within the budget; why it stopped."""
+def corner_points(d: int) -> np.ndarray:
+    """The 2^d corners of the unit cube, corner i's coordinate j bit j of i (the first key fastest)."""
+    return np.array([[(i >> j) & 1 for j in range(d)] for i in range(2**d)], dtype=float)
+
+
+def _optimise(spec: FalsifySpec, ev: Evaluator, told: tuple = ()) -> str:
+    """The optimiser over the unit cube within the budget (what the corner stage flew counted in
+    it; ``told``, its (point, robustness) pairs, given to a sampler first); why it stopped."""
     d = len(spec.boxes)
+    o = spec.optimizer
+    if o.method != "differential_evolution":
+        sample_within(
+            lambda pts, gen: ev.batch("optimizer", "e", pts, gen),
+            d,
+            spec.budget,
+            lambda: len(ev.rows),
+            method=o.method,
+            seed=o.seed,
+            batch_size=o.batch,
+            startup=o.startup,
+            told=told,
+        )
+        return f"the budget of {spec.budget} campaigns is spent"
     init = _initial(spec, d, spec.optimizer.popsize * d, np.random.default_rng([spec.optimizer.seed, 2]))
     res = minimise_within(
         lambda pts, gen: ev.batch("optimizer", "e", pts, gen),
@@ -288,8 +321,12 @@ def run_search(spec: FalsifySpec, out: Path | None, runner, progress=None) -> Se
     """The optimiser, then (``spec.compare == "random"``) random sampling; every evaluation's row,
     each recorded into the folder ``out`` as it finishes (None: kept in memory only)."""
     t0 = time.perf_counter()
-    ev = _Evaluator(spec, out, runner, progress)
-    stop = _optimise(spec, ev)
+    ev = Evaluator(spec, out, runner, progress)
+    told: tuple = ()
+    if spec.optimizer.corners:
+        pts = corner_points(len(spec.boxes))
+        told = tuple(zip(pts, ev.batch("corners", "c", pts, 0)))
+    stop = _optimise(spec, ev, told)
     if spec.compare == "random":
         rng = np.random.default_rng([spec.optimizer.seed, 1])
         ev.batch("random", "r", rng.random((spec.budget, len(spec.boxes))), 0)
@@ -313,13 +350,13 @@ class SearchProgress:
     def __init__(self, quiet: bool = False, every: float = 2.0):
         self.quiet, self.every, self.t0, self.last = quiet, every, time.perf_counter(), -math.inf
 
-    def __call__(self, ev: _Evaluator) -> None:
+    def __call__(self, ev: Evaluator) -> None:
         now = time.perf_counter()
         if self.quiet or now - self.last < self.every:
             return
         self.last = now
         low = min((_rob(r) for r in ev.rows), default=math.inf)
-        n_opt = sum(1 for r in ev.rows if r["method"] == "optimizer")
+        n_opt = sum(1 for r in ev.rows if r["method"] != "random")
         sys.stderr.write(
             f"falsify: optimiser {n_opt}/{ev.spec.budget}, random "
             f"{len(ev.rows) - n_opt}/{ev.spec.budget if ev.spec.compare == 'random' else 0}, "
@@ -373,7 +410,7 @@ def summary(result: Search) -> dict:
         if w is None
         else {k: w[k] for k in ["eval", *result.spec.keys, "robustness", "violated"]}
     }
-    for m in ("optimizer", "random"):
+    for m in ("corners", "optimizer", "random"):
         rows = result.of(m)
         if rows:
             out[m] = {
@@ -382,4 +419,8 @@ def summary(result: Search) -> dict:
                 "lowest_robustness": min((_rob(r) for r in rows), default=math.inf),
                 "violations": sum(1 for r in rows if _rob(r) < 0),
             }
+    if "corners" in out and "optimizer" in out:  # the search as flown: the corners, then the optimiser
+        out["optimizer"]["first_violation_counting_corners"] = first_violation(
+            result.of("corners") + result.of("optimizer")
+        )
     return out

@@ -9,6 +9,8 @@ the optimiser and the budget; validated like a scenario (one line naming the fil
       plant.params.M_delta: {uniform: [0.27, 2.72]}
       disturbances.gust.seed: {choice: [1, 2, 3]}
     optimizer: {method: differential_evolution, seed: 1, popsize: 8, init: corners}
+    # or a sampler that models the response, the box's corners flown first as their own stage:
+    # optimizer: {method: tpe, seed: 1, batch: 4, startup: 8, corners: true}
     budget: 60                         # campaigns the optimiser may fly (--budget replaces it)
     compare: random                    # the same budget on uniform random samples too (or none)
 
@@ -43,8 +45,10 @@ __all__ = [
 
 #: at most this many campaigns in one search
 MAX_BUDGET = 100_000
-#: the optimisers: scipy's differential evolution
-METHODS = ("differential_evolution",)
+#: the optimisers: scipy's differential evolution, Optuna's TPE and CMA-ES (:mod:`ailc.batch.optimise`)
+METHODS = ("differential_evolution", "tpe", "cmaes")
+#: the method a file that names none flies (chosen by measurement: benchmarks/falsify_search.py)
+DEFAULT_METHOD = "differential_evolution"
 
 
 @dataclass(frozen=True)
@@ -69,18 +73,32 @@ class Box:
 
 @dataclass(frozen=True)
 class Optimizer:
-    """The search: ``method``, its ``seed``, the population per key (``popsize``: scipy's
-    differential_evolution holds popsize x d members) and the initial population (``init``:
-    latinhypercube, sobol, or corners: the 2^d corners of the box first, then a Latin hypercube,
-    as Breach starts its falsification)."""
+    """The search: ``method``, its ``seed``; for differential evolution the population per key
+    (``popsize``: scipy's differential_evolution holds popsize x d members) and the initial
+    population (``init``: latinhypercube, sobol, or corners: the 2^d corners of the box first,
+    then a Latin hypercube, as Breach starts its falsification); for Optuna's samplers (tpe,
+    cmaes) the candidates asked and flown together (``batch``: CMA-ES's generation; fixed, not
+    the worker count, so the search is the same on any runner) and TPE's uniform start
+    (``startup`` points). ``corners``: the 2^d corners flown first as a stage of their own
+    (evaluations ``c0001``..., counted in the budget, told to a sampler before it starts)."""
 
-    method: str = "differential_evolution"
+    method: str = DEFAULT_METHOD
     seed: int = 0
     popsize: int = 8
     init: str = "corners"
+    corners: bool = False
+    batch: int = 4
+    startup: int = 8
 
     def text(self) -> str:
-        return f"{self.method} (seed {self.seed}, population {self.popsize} per key, initial: {self.init})"
+        first = "; the box's corners first" if self.corners else ""
+        if self.method == "differential_evolution":
+            return (
+                f"{self.method} (seed {self.seed}, population {self.popsize} per key, initial: {self.init})"
+                + first
+            )
+        start = f", {self.startup} uniform first" if self.method == "tpe" else ""
+        return f"{self.method} (seed {self.seed}, batches of {self.batch}{start}){first}"
 
 
 @dataclass
@@ -174,8 +192,11 @@ _OPT = schema.fields(
         "seed": schema.whole(ge=0),
         "popsize": schema.whole(ge=1),
         "init": schema.choice(("corners", "latinhypercube", "sobol")),
+        "corners": schema.boolean,
+        "batch": schema.whole(ge=1),
+        "startup": schema.whole(ge=0),
     },
-    doc="the optimiser (scipy.optimize.differential_evolution) and its seed",
+    doc="the optimiser (scipy's differential_evolution, Optuna's tpe or cmaes) and its seed",
 )
 _SPEC = {
     "name": schema.line,
@@ -242,7 +263,7 @@ def parse_falsification(
         source=source,
         base=base,
         boxes=s["keys"],
-        optimizer=Optimizer(**s.get("optimizer", {})),
+        optimizer=_optimizer(s.get("optimizer", {}), len(s["keys"]), b, source),
         budget=b,
         compare=compare or s.get("compare", "none"),
         raw=copy.deepcopy(raw),
@@ -252,6 +273,23 @@ def parse_falsification(
             spec, [float(i % 2), float((i // 2) % 2)] * len(spec.boxes) if i < 2 else [0.5] * len(spec.boxes)
         )
     return spec
+
+
+def _optimizer(o: dict, d: int, budget: int, source: str) -> Optimizer:
+    """The optimiser of a file's ``optimizer`` block: a corner stage makes differential evolution's
+    initial population a Latin hypercube unless ``init`` is given (else it flies the corners
+    twice); the corners must fit the budget."""
+    if o.get("corners") and o.get("method", DEFAULT_METHOD) == "differential_evolution":
+        o = {"init": "latinhypercube", **o}
+        if o["init"] == "corners":
+            raise ScenarioError(
+                "optimizer.init", "corners flies the corners the corner stage flew already", source
+            )
+    if o.get("corners") and 2**d > budget:
+        raise ScenarioError(
+            "optimizer.corners", f"the box's {2**d} corners do not fit the budget of {budget}", source
+        )
+    return Optimizer(**o)
 
 
 def _check_case(spec: FalsifySpec, x) -> None:
