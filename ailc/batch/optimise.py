@@ -120,7 +120,9 @@ def sample_within(
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     names = [f"x{j}" for j in range(d)]
-    dist = {n: optuna.distributions.FloatDistribution(0.0, 1.0) for n in names}
+    dist: dict[str, optuna.distributions.BaseDistribution] = {
+        n: optuna.distributions.FloatDistribution(0.0, 1.0) for n in names
+    }
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # optuna's ExperimentalWarning (multivariate TPE)
         study = optuna.create_study(sampler=_sampler(method, seed, d, batch_size, startup))

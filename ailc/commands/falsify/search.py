@@ -37,6 +37,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
@@ -405,7 +406,7 @@ def first_violation(rows: list[dict]) -> int | None:
 def summary(result: Search) -> dict:
     """The worst case, and per method: evaluations, the first violation, the lowest robustness."""
     w = result.worst
-    out = {
+    out: dict[str, Any] = {
         "worst": None
         if w is None
         else {k: w[k] for k in ["eval", *result.spec.keys, "robustness", "violated"]}
