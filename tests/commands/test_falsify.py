@@ -135,7 +135,12 @@ def test_the_shipped_falsification_files_validate():
     from ailc.commands.falsify.spec import load_falsification
     from ailc.core.catalog import find_falsification, shipped
 
-    assert set(shipped("falsify")) == {"paper_tuned_assumption3", "jsbsim_737_dispersion"}
+    assert set(shipped("falsify")) == {
+        "paper_tuned_assumption3",
+        "jsbsim_737_dispersion",
+        "paper_tuned_learning_box",
+        "paper_tuned_elevator_box",
+    }
     for name in shipped("falsify"):
         spec = load_falsification(find_falsification(name))
         assert spec.base.requirements and spec.compare == "random" and spec.budget >= 30

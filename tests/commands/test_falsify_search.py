@@ -12,6 +12,7 @@ A = 1.3: -0.5. No corner violates (the least corner is 1.46)."""
 import copy
 import json
 import math
+import statistics
 
 import pytest
 import yaml
@@ -84,7 +85,7 @@ def test_corners_of_the_closed_form_do_not_violate():
 
 @pytest.mark.parametrize(
     "method, budget, tol",
-    [("tpe", 40, 0.1), ("cmaes", 60, 0.1), ("differential_evolution", 60, 0.15)],
+    [("tpe", 40, 0.1), ("cmaes", 60, 0.1), ("differential_evolution", 60, 0.1)],
 )
 def test_search_finds_the_closed_form_worst_case_at_the_box_edge(
     base, tmp_path, monkeypatch, method, budget, tol
@@ -110,6 +111,9 @@ def test_search_finds_the_closed_form_worst_case_at_the_box_edge(
         )
     assert max(r["plant.params.M_delta"] for r in s.rows) > 2.3 and min(r["x"][0] for r in s.rows) < 0.5
     assert search.first_violation(s.rows) is not None
+    # it went downhill: its last 10 evaluations' median below half its first 10's (a maximiser's rises)
+    rob = [r["robustness"] for r in s.rows]
+    assert statistics.median(rob[-10:]) < statistics.median(rob[:10]) / 2
 
 
 @pytest.mark.parametrize("method", ["tpe", "cmaes", "differential_evolution"])

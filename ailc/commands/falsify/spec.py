@@ -278,7 +278,10 @@ def parse_falsification(
 def _optimizer(o: dict, d: int, budget: int, source: str) -> Optimizer:
     """The optimiser of a file's ``optimizer`` block: a corner stage makes differential evolution's
     initial population a Latin hypercube unless ``init`` is given (else it flies the corners
-    twice); the corners must fit the budget."""
+    twice); the corners must fit the budget. A block that names no method but differential
+    evolution's own settings (``init``, ``popsize``) is differential evolution's, as before."""
+    if "method" not in o and ("init" in o or "popsize" in o):
+        o = {**o, "method": "differential_evolution"}
     if o.get("corners") and o.get("method", DEFAULT_METHOD) == "differential_evolution":
         o = {"init": "latinhypercube", **o}
         if o["init"] == "corners":

@@ -1,0 +1,188 @@
+"""Which search finds a violation first: each optimiser method against uniform random sampling,
+evaluations (campaigns) to the first violation per box and seed, the medians and the ratios.
+
+    python benchmarks/falsify_search.py [FILE_OR_NAME ...] [--seeds 5] [--budget 80] [--workers 2]
+        [--methods tpe,cmaes,differential_evolution] [--mc 200] [--json OUT]
+
+Default boxes: the shipped ``paper_tuned_learning_box`` and ``paper_tuned_elevator_box``
+(scenarios/falsify/), built so that 1-5% of the box violates its requirements and no corner does.
+Per box, first the premise: the 2^d corners and ``--mc`` uniform Monte Carlo cases (seed 0) are
+flown, and the fraction that violates is printed with its Clopper-Pearson 95% interval. Then, for
+seed s = 1..N, each method searches with ``optimizer.seed: s`` (its other settings the file's,
+corners off: the search proper), and uniform random sampling draws from its own stream seeded
+by s (the stream ``ailc falsify --compare random`` draws); each stops at its first violation
+(what is measured: later evaluations would not change it). A method with no violation within
+the budget counts as budget + 1 (a lower bound: the median then says '>'). The target (issue
+35): the default method's median <= 1/3 of random's.
+
+Every evaluation is a real campaign on the local pool (``--workers``); a sampler's batch and
+differential evolution's generation fly together, so a method may fly up to a batch past its
+first violation (not counted).
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+BOXES = ("paper_tuned_learning_box", "paper_tuned_elevator_box")
+METHODS = ("tpe", "cmaes", "differential_evolution")
+
+
+class _Found(Exception):
+    """A violation was seen: the measurement of this search is done."""
+
+
+def _spec(path: Path, raw: dict, method: str | None, seed: int, budget: int):
+    from ailc.commands.falsify.spec import parse_falsification
+
+    r = copy.deepcopy(raw)
+    o = r.setdefault("optimizer", {})
+    if method is not None and method != o.get("method"):  # another method: its own defaults
+        o.clear()
+        o["method"] = method
+    if o.get("method") == "differential_evolution":
+        o.setdefault("init", "latinhypercube")
+    o["seed"], o["corners"] = seed, False
+    return parse_falsification(r, str(path), path.parent, budget=budget, compare="none")
+
+
+_found: list[int | None] = [None]
+
+
+def _recording_stop(ev) -> None:
+    """A search's progress hook: notes the evaluation of the first violation (counting a corner
+    stage) and stops the search there."""
+    from ailc.commands.falsify.search import first_violation
+
+    _found[0] = first_violation(ev.rows)
+    if _found[0] is not None:
+        raise _Found
+
+
+def search_first_violation(spec, runner) -> int | None:
+    """The evaluation at which ``spec``'s search first violates (None: not within the budget)."""
+    from ailc.commands.falsify.search import run_search
+
+    _found[0] = None
+    try:
+        run_search(spec, None, runner, _recording_stop)
+    except _Found:
+        pass
+    return _found[0]
+
+
+def random_first_violation(spec, runner, points: np.ndarray) -> int | None:
+    """The evaluation at which uniform sampling of ``points`` (in order) first violates."""
+    from ailc.commands.falsify.search import Evaluator, first_violation
+
+    ev = Evaluator(spec, None, runner, None)
+    for i in range(0, len(points), 8):  # in batches of 8, stopped at the first violation
+        ev.batch("random", "r", points[i : i + 8], 0)
+        n = first_violation(ev.rows)
+        if n is not None:
+            return n
+    return None
+
+
+def premise(path: Path, raw: dict, runner, n: int) -> dict:
+    """The box's corners and ``n`` uniform cases: how many violate (the fraction, its 95% interval)."""
+    import scipy.stats
+
+    from ailc.commands.falsify.search import Evaluator, corner_points
+
+    spec = _spec(path, raw, None, 0, max(n, 1))
+    d = len(spec.boxes)
+    ev = Evaluator(spec, None, runner, None)
+    corner = ev.batch("corners", "c", corner_points(d), 0)
+    mc = ev.batch("random", "r", np.random.default_rng([0, 1]).random((n, d)), 0)
+    bad = sum(1 for v in mc if v < 0)
+    ci = scipy.stats.binomtest(bad, n).proportion_ci(0.95, method="exact")
+    return {
+        "corners": len(corner),
+        "corners_violating": sum(1 for v in corner if v < 0),
+        "lowest_corner": min(corner),
+        "mc": n,
+        "mc_violating": bad,
+        "fraction": bad / n,
+        "ci95": [ci.low, ci.high],
+    }
+
+
+def _median(vals: list, budget: int) -> float:
+    return float(statistics.median([budget + 1 if v is None else v for v in vals]))
+
+
+def bench_box(name: str, a, runner) -> dict:
+    from ailc.commands.falsify.spec import DEFAULT_METHOD
+    from ailc.core.catalog import find_falsification
+
+    path = find_falsification(name)
+    raw = yaml.safe_load(path.read_text())
+    t0 = time.perf_counter()
+    pre = premise(path, raw, runner, a.mc)
+    print(
+        f"{name}: corners {pre['corners']} flown, {pre['corners_violating']} violate (lowest "
+        f"{pre['lowest_corner']:.4g}); uniform Monte Carlo {pre['mc_violating']}/{pre['mc']} violate = "
+        f"{100 * pre['fraction']:.1f}% (95%: {100 * pre['ci95'][0]:.1f}-{100 * pre['ci95'][1]:.1f}%); "
+        f"{time.perf_counter() - t0:.0f} s",
+        flush=True,
+    )
+    methods = [m.strip() for m in a.methods.split(",") if m.strip()]
+    first: dict[str, list] = {m: [] for m in [*methods, "random"]}
+    for s in range(1, a.seeds + 1):
+        line = []
+        for m in methods:
+            first[m].append(search_first_violation(_spec(path, raw, m, s, a.budget), runner))
+            line.append(f"{m} {first[m][-1] or '-'}")
+        spec = _spec(path, raw, None, s, a.budget)
+        pts = np.random.default_rng([s, 1]).random((a.budget, len(spec.boxes)))
+        first["random"].append(random_first_violation(spec, runner, pts))
+        line.append(f"random {first['random'][-1] or '-'}")
+        print(f"  seed {s}: first violation at " + ", ".join(line), flush=True)
+    med = {m: _median(v, a.budget) for m, v in first.items()}
+    ratio = {m: med[m] / med["random"] for m in methods}
+    for m in methods:
+        flag = " (default)" if m == DEFAULT_METHOD else ""
+        gt = ">" if med[m] > a.budget else ""
+        print(
+            f"  {m}{flag}: median {gt}{min(med[m], a.budget):g}, random's {med['random']:g}: "
+            f"ratio {ratio[m]:.2f} (target <= 0.33)"
+        )
+    return {"box": name, "premise": pre, "first_violation": first, "median": med, "ratio": ratio}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("boxes", nargs="*", default=list(BOXES))
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--budget", type=int, default=80)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--methods", default=",".join(METHODS))
+    ap.add_argument("--mc", type=int, default=200)
+    ap.add_argument("--json", help="write the numbers here too")
+    a = ap.parse_args()
+    from ailc.batch.runner import make_runner
+
+    out = []
+    with make_runner(a.workers) as runner:
+        for name in a.boxes:
+            out.append(bench_box(name, a, runner))
+    if a.json:
+        Path(a.json).write_text(json.dumps(out, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
