@@ -2,7 +2,7 @@
 evaluations (campaigns) to the first violation per box and seed, the medians and the ratios.
 
     python benchmarks/falsify_search.py [FILE_OR_NAME ...] [--seeds 5] [--budget 80] [--workers 2]
-        [--methods tpe,cmaes,differential_evolution] [--mc 200] [--json OUT]
+        [--methods tpe,cmaes,differential_evolution] [--set tpe.startup=4] [--mc 200] [--json OUT]
 
 Default boxes: the shipped ``paper_tuned_learning_box`` and ``paper_tuned_elevator_box``
 (scenarios/falsify/), built so that 1-5% of the box violates its requirements and no corner does.
@@ -44,7 +44,7 @@ class _Found(Exception):
     """A violation was seen: the measurement of this search is done."""
 
 
-def _spec(path: Path, raw: dict, method: str | None, seed: int, budget: int):
+def _spec(path: Path, raw: dict, method: str | None, seed: int, budget: int, settings: dict | None = None):
     from ailc.commands.falsify.spec import parse_falsification
 
     r = copy.deepcopy(raw)
@@ -52,6 +52,7 @@ def _spec(path: Path, raw: dict, method: str | None, seed: int, budget: int):
     if method is not None and method != o.get("method"):  # another method: its own defaults
         o.clear()
         o["method"] = method
+    o.update((settings or {}).get(method, {}))
     if o.get("method") == "differential_evolution":
         o.setdefault("init", "latinhypercube")
     o["seed"], o["corners"] = seed, False
@@ -131,26 +132,33 @@ def bench_box(name: str, a, runner) -> dict:
     path = find_falsification(name)
     raw = yaml.safe_load(path.read_text())
     t0 = time.perf_counter()
-    pre = premise(path, raw, runner, a.mc)
-    print(
-        f"{name}: corners {pre['corners']} flown, {pre['corners_violating']} violate (lowest "
-        f"{pre['lowest_corner']:.4g}); uniform Monte Carlo {pre['mc_violating']}/{pre['mc']} violate = "
-        f"{100 * pre['fraction']:.1f}% (95%: {100 * pre['ci95'][0]:.1f}-{100 * pre['ci95'][1]:.1f}%); "
-        f"{time.perf_counter() - t0:.0f} s",
-        flush=True,
-    )
+    pre = premise(path, raw, runner, a.mc) if a.mc > 0 else None
+    if pre is None:
+        print(f"{name}:", flush=True)
+    else:
+        print(
+            f"{name}: corners {pre['corners']} flown, {pre['corners_violating']} violate (lowest "
+            f"{pre['lowest_corner']:.4g}); uniform Monte Carlo {pre['mc_violating']}/{pre['mc']} violate = "
+            f"{100 * pre['fraction']:.1f}% (95%: {100 * pre['ci95'][0]:.1f}-{100 * pre['ci95'][1]:.1f}%); "
+            f"{time.perf_counter() - t0:.0f} s",
+            flush=True,
+        )
     methods = [m.strip() for m in a.methods.split(",") if m.strip()]
     first: dict[str, list] = {m: [] for m in [*methods, "random"]}
     for s in range(1, a.seeds + 1):
         line = []
         for m in methods:
-            first[m].append(search_first_violation(_spec(path, raw, m, s, a.budget), runner))
+            spec = _spec(path, raw, m, s, a.budget, a.settings)
+            first[m].append(search_first_violation(spec, runner))
             line.append(f"{m} {first[m][-1] or '-'}")
-        spec = _spec(path, raw, None, s, a.budget)
-        pts = np.random.default_rng([s, 1]).random((a.budget, len(spec.boxes)))
-        first["random"].append(random_first_violation(spec, runner, pts))
-        line.append(f"random {first['random'][-1] or '-'}")
+        if a.random:
+            spec = _spec(path, raw, None, s, a.budget)
+            pts = np.random.default_rng([s, 1]).random((a.budget, len(spec.boxes)))
+            first["random"].append(random_first_violation(spec, runner, pts))
+            line.append(f"random {first['random'][-1] or '-'}")
         print(f"  seed {s}: first violation at " + ", ".join(line), flush=True)
+    if not a.random:  # (only the methods: the ratios need random's)
+        return {"box": name, "first_violation": first}
     med = {m: _median(v, a.budget) for m, v in first.items()}
     ratio = {m: med[m] / med["random"] for m in methods}
     for m in methods:
@@ -170,9 +178,22 @@ def main() -> int:
     ap.add_argument("--budget", type=int, default=80)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--methods", default=",".join(METHODS))
-    ap.add_argument("--mc", type=int, default=200)
+    ap.add_argument("--mc", type=int, default=200, help="uniform cases of the premise (0: not flown)")
+    ap.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="METHOD.KEY=VALUE",
+        help="an optimizer setting for one method, e.g. tpe.startup=4 (repeatable)",
+    )
+    ap.add_argument("--no-random", dest="random", action="store_false", help="fly only the methods")
     ap.add_argument("--json", help="write the numbers here too")
     a = ap.parse_args()
+    a.settings = {}
+    for item in a.set:
+        key, value = item.split("=", 1)
+        method, name = key.split(".", 1)
+        a.settings.setdefault(method, {})[name] = yaml.safe_load(value)
     from ailc.batch.runner import make_runner
 
     out = []

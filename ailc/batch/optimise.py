@@ -8,6 +8,7 @@ generation)`` with a batch of points (rows, the unit cube) that fly together and
 
 from __future__ import annotations
 
+import warnings
 from typing import Callable
 
 import numpy as np
@@ -114,8 +115,6 @@ def sample_within(
     in the same order give the same points, so a search run again from its start, told the
     recorded energies, asks the same points (the resume). A non-finite energy is told as
     :data:`WORST_ENERGY`."""
-    import warnings
-
     import optuna  # deferred (optuna): a search by a sampler only
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)

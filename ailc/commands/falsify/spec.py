@@ -10,7 +10,7 @@ the optimiser and the budget; validated like a scenario (one line naming the fil
       disturbances.gust.seed: {choice: [1, 2, 3]}
     optimizer: {method: differential_evolution, seed: 1, popsize: 8, init: corners}
     # or a sampler that models the response, the box's corners flown first as their own stage:
-    # optimizer: {method: tpe, seed: 1, batch: 4, startup: 8, corners: true}
+    # optimizer: {method: tpe, seed: 1, batch: 4, startup: 4, corners: true}   (tpe: the default)
     budget: 60                         # campaigns the optimiser may fly (--budget replaces it)
     compare: random                    # the same budget on uniform random samples too (or none)
 
@@ -47,8 +47,10 @@ __all__ = [
 MAX_BUDGET = 100_000
 #: the optimisers: scipy's differential evolution, Optuna's TPE and CMA-ES (:mod:`ailc.batch.optimise`)
 METHODS = ("differential_evolution", "tpe", "cmaes")
-#: the method a file that names none flies (chosen by measurement: benchmarks/falsify_search.py)
-DEFAULT_METHOD = "differential_evolution"
+#: the method a file that names none flies, chosen by measurement (benchmarks/falsify_search.py: on
+#: two boxes where 2-4% fails and no corner does, the median first violation over 5 seeds was
+#: 10 and 13 evaluations, random sampling's 41 and 22; differential evolution's 27 and 16)
+DEFAULT_METHOD = "tpe"
 
 
 @dataclass(frozen=True)
@@ -88,7 +90,7 @@ class Optimizer:
     init: str = "corners"
     corners: bool = False
     batch: int = 4
-    startup: int = 8
+    startup: int = 4
 
     def text(self) -> str:
         first = "; the box's corners first" if self.corners else ""
