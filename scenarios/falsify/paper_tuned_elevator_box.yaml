@@ -1,13 +1,14 @@
 # Does paper_tuned's learned control stay within a limit on u in its last trial? A box where
 # the worst case is inside, not at a corner: |u| in trial 20 peaks near a reference frequency of
-# 1.1 rad/s with a large amplitude, and about 2% of the box (uniform Monte Carlo of 200 cases:
-# benchmarks/falsify_search.py) exceeds |u| <= 870; none of the 8 corners does.
+# 1.1 rad/s with a large amplitude, and 2.5% of the box (5 of 200 uniform Monte Carlo cases,
+# 95%: 0.8-5.7%: benchmarks/falsify_search.py) exceeds |u| <= 870; none of the 8 corners does
+# (the least corner's robustness is +0.45).
 # Run: ailc falsify paper_tuned_elevator_box
 name: paper_tuned_elevator_box
 description: >
   paper_tuned (20 trials) over the reference frequency and amplitude and the gain c3: the worst
   case for "in the last trial |u| <= 870 (the reduced model's control input), and no trial
-  diverges", where about 2% of the box fails and no corner does; a search compared with uniform
+  diverges", where 2-4% of the box fails and no corner does; a search compared with uniform
   random sampling of the same budget.
 base: ../paper_tuned.yaml
 trials: 20

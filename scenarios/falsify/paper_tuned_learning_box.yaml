@@ -1,13 +1,13 @@
 # Where in this box does paper_tuned learn worst? A box where the answer is inside, not at a
 # corner: the learning ratio is worst near a reference frequency of 1.8 rad/s and at the box's
-# low lift slope, and about 2% of the box (uniform Monte Carlo of 200 cases:
+# low lift slope, and 3.5% of the box (7 of 200 uniform Monte Carlo cases, 95%: 1.4-7.1%:
 # benchmarks/falsify_search.py) fails "by trial 20, rms z1 <= 24% of trial 1's"; none of the
-# 16 corners does. Run: ailc falsify paper_tuned_learning_box
+# 16 corners does (the least corner's robustness is +0.67). Run: ailc falsify paper_tuned_learning_box
 name: paper_tuned_learning_box
 description: >
   paper_tuned (20 trials) over the reference frequency, the control effectiveness M_delta, the
   lift slope Lbar_a and the gain c1: the worst case for "by the last trial rms z1 <= 24% of
-  trial 1's, and no trial diverges", where about 2% of the box fails and no corner does; a
+  trial 1's, and no trial diverges", where 2-4% of the box fails and no corner does; a
   search compared with uniform random sampling of the same budget.
 base: ../paper_tuned.yaml
 trials: 20
