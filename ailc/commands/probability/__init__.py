@@ -2,7 +2,7 @@
 follow stated distributions, by subset simulation, by importance sampling around FORM's design
 point, or by crude Monte Carlo (:mod:`ailc.batch.reliability`, OpenTURNS); every evaluation of the
 limit state g = robustness (failure: g < 0) a campaign, flown by falsify's evaluator
-(:class:`ailc.commands.falsify.search._Evaluator`: one case flyer, with its retry and records) in
+(:class:`ailc.commands.falsify.search.Evaluator`: one case flyer, with its retry and records) in
 batches on the one runner (the local pool or Dask).
 
     import ailc
@@ -36,7 +36,7 @@ import yaml
 from ailc.batch.probability_file import ProbabilitySpec, load_probability, parse_probability
 from ailc.batch.reliability import Estimate, density, estimate, standard_point
 from ailc.batch.runner import make_runner
-from ailc.commands.falsify.search import CASES, Search, _Evaluator, case_text, write_cases
+from ailc.commands.falsify.search import CASES, Search, Evaluator, case_text, write_cases
 from ailc.commands.falsify.spec import FalsifySpec
 from ailc.commands.inputs import Out, check_trials, check_workers, output_folder
 from ailc.commands.probability.report import probability_figures, statement, write_probability_report
@@ -282,7 +282,7 @@ def _fly(spec: ProbabilitySpec, out: Path | None, runner, progress: bool):
     """The estimate, every limit-state evaluation a campaign flown by falsify's evaluator (recorded
     into ``out`` as it finishes; None: in memory); (the estimate, the rows, the timing)."""
     t0 = time.perf_counter()
-    ev = _Evaluator(cast(FalsifySpec, spec), out, runner, _Progress(not progress))
+    ev = Evaluator(cast(FalsifySpec, spec), out, runner, _Progress(not progress))
     batches = [0]
 
     def g(x: np.ndarray) -> np.ndarray:
