@@ -36,7 +36,7 @@ import yaml
 from ailc.batch.probability_file import ProbabilitySpec, load_probability, parse_probability
 from ailc.batch.reliability import Estimate, density, estimate, standard_point
 from ailc.batch.runner import make_runner
-from ailc.commands.falsify.search import CASES, Search, Evaluator, case_text, write_cases
+from ailc.commands.falsify.search import CASES, Evaluator, Search, case_text, write_cases
 from ailc.commands.falsify.spec import FalsifySpec
 from ailc.commands.inputs import Out, check_trials, check_workers, output_folder
 from ailc.commands.probability.report import probability_figures, statement, write_probability_report
