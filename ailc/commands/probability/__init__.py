@@ -40,7 +40,7 @@ from ailc.commands.falsify.search import CASES, Search, _Evaluator, case_text, w
 from ailc.commands.falsify.spec import FalsifySpec
 from ailc.commands.inputs import Out, check_trials, check_workers, output_folder
 from ailc.commands.probability.report import probability_figures, statement, write_probability_report
-from ailc.commands.result import CommandResult, interrupt_message, write_folder
+from ailc.commands.result import CommandResult, interrupt_message, write_folder, write_page
 from ailc.core.catalog import find_probability
 from ailc.core.errors import AILCError
 from ailc.core.fileio import write_csv, write_json, write_text
@@ -398,6 +398,7 @@ def _into(
             folder=out,
         )
         _write_results(result, out, str(out))
+        write_page(out, "probability")  # (its document is written after the folder is in place)
     except KeyboardInterrupt as err:
         raise interrupt_message(
             err,

@@ -41,6 +41,7 @@ VIEWS: dict[str, str] = {
     "falsify": "falsify:falsify_view",
     "compare": "compare:compare_view",
     "baselines": "compare:baselines_view",
+    "probability": "probability:probability_view",
 }
 
 
