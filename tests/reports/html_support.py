@@ -23,13 +23,13 @@ def _standin_compare(out: Path):
     return module.into(module.standin(trials=2), out, workers=1)
 
 
-def _probability_like(out: Path, png: Path) -> Path:
-    """A folder of a kind without a view of its own (as ``ailc probability``'s was before its view):
-    its marker, its JSON summary, its document and a figure."""
+def _viewless(out: Path, png: Path) -> Path:
+    """A folder of a kind without a view of its own (one a newer ailc might write): its marker, its
+    JSON summary, its document and a figure."""
     from ailc.flying.store import write_marker
 
     out.mkdir()
-    write_marker(out, "probability", source="p.yaml")
+    write_marker(out, "newer", source="p.yaml")
     summary = {
         "name": "p",
         "method": "subset simulation",
@@ -37,18 +37,43 @@ def _probability_like(out: Path, png: Path) -> Path:
         "cov": 0.21,
         "levels": [{"level": 1, "threshold": 0.5, "p": 0.1}, {"level": 2, "threshold": 0.0, "p": 0.0123}],
     }
-    (out / "probability.json").write_text(json.dumps(summary))
-    (out / "probability.md").write_text("# Probability: p\n")
-    shutil.copy(png, out / "probability_levels.png")
+    (out / "newer.json").write_text(json.dumps(summary))
+    (out / "newer.md").write_text("# Newer: p\n")
+    shutil.copy(png, out / "newer_levels.png")
     return out
+
+
+def _probability(root: Path, base: Path, method: str, out: Path) -> Path:
+    """An estimate of 40 campaigns of 2 trials (tests/commands/test_probability.py's case): subset
+    simulation's two levels of 20, or FORM's 10 campaigns and importance sampling's 30."""
+    import ailc
+
+    spec = {
+        "name": f"p_{method}",
+        "base": str(base),
+        "trials": 2,
+        "keys": {
+            "plant.params.M_delta": {"normal": [1.5, 0.3]},
+            "reference.amplitude": {"normal": [1.0, 0.2]},
+        },
+        "requirements": {"elevator": {"over": "trace", "formula": "always(abs(u) <= 3000)", "scale": 1000}},
+        "method": method,
+        "budget": 40,
+        "level_samples": 20,
+        "batch": 10,
+        "seed": 3,
+        "target_cov": 0.0,
+    }
+    return ailc.probability(write_yaml(root / f"p_{method}.yaml", spec), workers=1, out=out).folder
 
 
 _MADE: dict[str, dict[str, Path]] = {}
 
 
 def folders(tmp_path_factory) -> dict[str, Path]:
-    """kind -> a folder of that kind (run, run2, diff, sweep, falsify, compare, baselines, probability), made
-    on the first call of the session."""
+    """kind -> a folder of that kind (run, run2, diff, sweep, falsify, compare, baselines, probability:
+    subset simulation, probability_form: FORM and importance sampling, newer: a kind without a view),
+    made on the first call of the session."""
     if "made" not in _MADE:
         _MADE["made"] = _make(tmp_path_factory)
     return _MADE["made"]
@@ -110,7 +135,9 @@ def _make(tmp_path_factory) -> dict[str, Path]:
                 out["baselines"] = ailc.baselines(
                     base, controllers=["lqr"], workers=1, out=root / "baselines"
                 ).folder
-        out["probability"] = _probability_like(root / "probability", out["run"] / "fig02_max_abs_z1.png")
+            out["probability"] = _probability(root, base, "subset", root / "probability")
+            out["probability_form"] = _probability(root, base, "form_is", root / "probability_form")
+        out["newer"] = _viewless(root / "newer", out["run"] / "fig02_max_abs_z1.png")
     finally:
         os.chdir(cwd)
     return out

@@ -23,7 +23,7 @@ from ailc.core.errors import AILCError
 from ailc.reports.html import HTML_NAME, VIEWS, render_folder
 from ailc.reports.html.page import Page, Plot, Section, Table, plotly_js, render
 
-KINDS = ("run", "diff", "sweep", "falsify", "compare", "baselines")
+KINDS = ("run", "diff", "sweep", "falsify", "compare", "baselines", "probability", "probability_form")
 
 
 @pytest.fixture(scope="module")
@@ -32,11 +32,14 @@ def html_folders(tmp_path_factory):
 
 
 class _Tables(HTMLParser):
-    """Every <table> of a page: id -> rows of cell texts (the header row first); and the links."""
+    """Every <table> of a page: id -> rows of cell texts (the header row first), id -> rows of the
+    cells' full values (``data-v``; None for a cell without); and the links."""
 
     def __init__(self):
         super().__init__()
         self.tables: dict[str, list[list[str]]] = {}
+        self.values: dict[str, list[list[float | None]]] = {}
+        self._values: list[list[float | None]] | None = None
         self.links: list[str] = []
         self._rows: list[list[str]] | None = None
         self._cell: list[str] | None = None
@@ -44,11 +47,15 @@ class _Tables(HTMLParser):
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
         if tag == "table":
-            self._rows = self.tables.setdefault(a.get("id") or f"table{len(self.tables)}", [])
-        elif tag == "tr" and self._rows is not None:
+            name = a.get("id") or f"table{len(self.tables)}"
+            self._rows = self.tables.setdefault(name, [])
+            self._values = self.values.setdefault(name, [])
+        elif tag == "tr" and self._rows is not None and self._values is not None:
             self._rows.append([])
-        elif tag in ("td", "th") and self._rows is not None:
+            self._values.append([])
+        elif tag in ("td", "th") and self._rows is not None and self._values is not None:
             self._cell = []
+            self._values[-1].append(float(a["data-v"]) if a.get("data-v") else None)
         elif tag == "a":
             self.links.append(a.get("href", ""))
 
@@ -57,7 +64,7 @@ class _Tables(HTMLParser):
             self._rows[-1].append("".join(self._cell).strip())
             self._cell = None
         elif tag == "table":
-            self._rows = None
+            self._rows = self._values = None
 
     def handle_data(self, data):
         if self._cell is not None:
@@ -108,7 +115,10 @@ def test_every_kind_has_its_page_and_ailc_report_writes_the_same_bytes(html_fold
     assert first.startswith(b'<!DOCTYPE html>\n<html lang="en">')
     others = {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file() and p.name != HTML_NAME}
     result = ailc.report(folder)
-    assert result.path == folder / HTML_NAME and result.of == (kind if kind != "run2" else "run")
+    assert result.path == folder / HTML_NAME and result.of == {
+        "run2": "run",
+        "probability_form": "probability",
+    }.get(kind, kind)
     assert (folder / HTML_NAME).read_bytes() == first  # deterministic, and the same code
     assert result.size == len(first)
     assert {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file() and p.name != HTML_NAME} == others
@@ -212,7 +222,7 @@ def test_the_page_fetches_nothing_and_inlines_plotly_once(html_folders, kind):
     assert own.count("<script>") == (2 if figures else 1)
 
 
-@pytest.mark.parametrize("kind", ["run", "sweep", "falsify"])
+@pytest.mark.parametrize("kind", ["run", "sweep", "falsify", "probability"])
 def test_every_figure_falls_back_to_its_png_or_says_it_needs_javascript(html_folders, kind):
     folder = html_folders[kind]
     page = page_of(folder)
@@ -320,15 +330,126 @@ def test_the_comparison_shows_both_sides_verdicts(html_folders):
         assert {r[0]: r[i] for r in t[1:]} == {f["key"]: f["verdict"] for f in findings}
 
 
+def agrees(shown: str, value: float) -> bool:
+    """``shown`` (a number as a document prints it) is ``value`` rounded to the digits it shows."""
+    m = re.fullmatch(r"-?\d+(?:\.(\d+))?(?:e([+-]?\d+))?", shown.strip())
+    assert m, shown
+    last = int(m.group(2) or 0) - len(m.group(1) or "")
+    return abs(float(shown) - value) <= 0.5 * 10.0**last * (1 + 1e-9)
+
+
+def _md_pairs(md: str, header_starts: str) -> list[list[str]]:
+    return [[c.strip("`*") for c in r] for r in md_table(md, header_starts)]
+
+
+def _same_table(md_rows: list[list[str]], text: list[list[str]], values: list[list[float | None]]):
+    """report.md's rows and the page's (its header row left out): the same rows in the same order,
+    each cell the same text or the page's full value rounded to the digits report.md shows."""
+    assert len(md_rows) == len(text) - 1 >= 1
+    for m, t, v in zip(md_rows, text[1:], values[1:]):
+        for a, b, x in zip(m, t, v, strict=True):
+            assert a == b or (x is not None and agrees(a, x)), (m, t)
+
+
+@pytest.mark.parametrize("kind", ["probability", "probability_form"])
+def test_the_probability_pages_numbers_are_probability_mds(html_folders, kind):
+    import json
+
+    folder = html_folders[kind]
+    md = (folder / "probability.md").read_text()
+    pj = json.loads((folder / "probability.json").read_text())
+    page = page_of(folder)
+    parsed = tables(page)
+    t, v = parsed.tables, parsed.values
+    text = html.unescape(page)
+    statement = re.search(r"^\*\*(P\(violation\) = .*)\*\*$", md, re.M).group(1)
+    assert f"<strong>{statement}</strong>" in text and statement == f"{pj['statement']}."
+    # the estimate's table: probability.json's numbers, and the statement's are them rounded
+    est = dict(zip(t["estimate"][0], v["estimate"][1]))
+    est_text = dict(zip(t["estimate"][0], t["estimate"][1]))
+    assert est["p_f"] == pj["p_f"] and [est["95% low"], est["95% high"]] == pj["ci95"]
+    assert est["c.o.v."] == pj["cov"] and est["c.o.v. upper"] == pj["cov_upper"]
+    assert est["campaigns"] == pj["campaigns"] and est["failures"] == pj["failures"]
+    assert est_text["method"] == pj["method"] == ("subset" if kind == "probability" else "form_is")
+    shown = re.match(r"P\(violation\) = (\S+) \(95%: (\S+) to ([^,]+), c\.o\.v\. ([^)]+)\)", statement)
+    for s, x in zip(shown.groups(), (est["p_f"], est["95% low"], est["95% high"], est["c.o.v."])):
+        assert agrees(s, x), (s, x)
+    assert f"{pj['campaigns']:,} campaigns" in statement
+    flown = re.search(r"violations among the campaigns flown: ([\d,]+)", md).group(1)
+    assert int(flown.replace(",", "")) == est["failures"] == pj["failures"] == len(pj["failing"]) > 0
+    # the inputs, the most probable failure point, the importance: report.md's tables
+    _same_table(_md_pairs(md, "| key | distribution |"), t["inputs"], v["inputs"])
+    _same_table(_md_pairs(md, "| key | value |"), t["worst"], v["worst"])
+    _same_table(_md_pairs(md, "| key | share |"), t["importance"], v["importance"])
+    worst = re.search(r"is `(p\d+)`: robustness \*\*(\S+)\*\*", md)
+    assert f"is {worst.group(1)}: robustness {worst.group(2)}, requirement elevator fails." in text
+    assert "cases/worst.yaml" in parsed.links and (folder / "cases" / "worst.yaml").is_file()
+    # the failing cases: those probability.json lists, each linking its scenario
+    failing = t["failing"]
+    assert sorted(r[0] for r in failing[1:]) == sorted(pj["failing"])
+    rob = failing[0].index("robustness")
+    assert all(r[rob] < 0 for r in v["failing"][1:])
+    assert [r[rob] for r in v["failing"][1:]] == sorted(r[rob] for r in v["failing"][1:])
+    assert all(
+        f"cases/{c}.yaml" in parsed.links and (folder / "cases" / f"{c}.yaml").is_file()
+        for c in pj["failing"]
+    )
+    if kind == "probability":  # subset simulation: its levels, as report.md's
+        assert "design" not in t and len(pj["levels"]) == 2
+        _same_table(_md_pairs(md, "| level |"), t["levels"], v["levels"])
+        assert v["levels"][-1][1] == 0.0  # the last threshold
+    else:  # FORM: the reliability index and the design point
+        assert "levels" not in t and pj["beta"] > 0
+        _same_table(_md_pairs(md, "| key | design point |"), t["design"], v["design"])
+        beta = re.search(r"beta = (\S+) \(FORM alone: P = Phi\(-beta\) = ([^)]+)\)", md).groups()
+        got = re.search(r"beta = (\S+) \(FORM alone: P = Phi\(-beta\) = ([^)]+)\)", text).groups()
+        for a, b, x in zip(beta, got, (pj["beta"], pj["form_p_f"])):
+            assert agrees(a, x) and agrees(b, x), (a, b, x)
+
+
+def test_the_probability_samples_are_every_campaign_by_stage(html_folders):
+    """One trace per stage and outcome over the two most important inputs, every campaign once,
+    the failing ones as crosses; a hover names its case."""
+    from ailc.reports.html.probability import probability_view
+
+    folder = html_folders["probability"]
+    rows = (folder / "probability.csv").read_text().splitlines()[1:]
+    plot = next(
+        b
+        for s in probability_view(folder).sections
+        for b in s.blocks
+        if getattr(b, "id", "") == "probability-samples"
+    )
+    cases = [t for t in plot.data if "customdata" in t]
+    assert [t["name"].split(" (")[0] for t in cases] == [
+        "level 1: holds",
+        "level 1: violates",
+        "level 2: holds",
+        "level 2: violates",
+    ]
+    by_id = {r.split(",")[0]: r.split(",") for r in rows}
+    seen = [c[0] for t in cases for c in t["customdata"]]
+    assert sorted(seen) == sorted(by_id) and len(seen) == len(rows) == 40
+    for t in cases:
+        fails = t["marker"]["symbol"] == "x"
+        for (case, robustness), x, y in zip(t["customdata"], t["x"], t["y"]):
+            row = by_id[case]
+            assert (float(row[4]) < 0) == fails and row[1] == t["legendgroup"]
+            # x: the most important input (M_delta: the elevator's effectiveness), y: the other
+            assert x == pytest.approx(float(row[2]), rel=1e-5) and y == pytest.approx(float(row[3]), rel=1e-5)
+    assert plot.layout["xaxis"]["title"]["text"] == "plant.params.M_delta"
+    assert "case %{customdata[0]}" in cases[0]["hovertemplate"]
+
+
 # --- a kind without a view: the generic page ---------------------------------------------------------
 
 
 def test_a_kind_without_a_view_gets_its_summary_as_tables_and_its_figures(html_folders):
-    folder = html_folders["probability"]
-    assert "probability" not in VIEWS
+    folder = html_folders["newer"]
+    assert "newer" not in VIEWS
     r = ailc.report(folder)
     page = page_of(folder)
-    assert r.of == "probability" and '<img src="probability_levels.png"' in page
+    assert r.of == "newer" and '<img src="newer_levels.png"' in page
     t = tables(page).tables
     flat = {row[0]: row[1] for tab in t.values() for row in tab[1:] if len(row) == 2}
     assert flat["probability"] == "0.0123" and flat["method"] == "subset simulation"

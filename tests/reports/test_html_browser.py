@@ -4,7 +4,8 @@ missing; .ci/run installs Chromium). One browser and one tab for the module: eve
 opened once from ``file://`` and checked for no console error, every figure drawn (its plotly div
 holds its SVG with the expected number of traces), no request but to ``file://``; on the sweep's
 page a hover over a point names its case, the axis selectors redraw and the table sorts; on the
-run's the trial selector switches the kept trace. (Each page with figures costs the parse of
+run's the trial selector switches the kept trace; on the probability's a hover over a failing
+sample names its case and the failing cases' table sorts. (Each page with figures costs the parse of
 plotly.js, 4.7 MB: about 10 s on the shared 2-core machine these were written on, at load 10.)
 ``AILC_SCREENSHOTS=DIR`` saves a screenshot of the run's and the sweep's pages there
 (``AILC_SCREENSHOTS=shots pytest tests/reports/test_html_browser.py``)."""
@@ -99,10 +100,6 @@ def _plots(folder: Path) -> dict[str, int]:
 @pytest.mark.parametrize("kind", KINDS)
 def test_the_page_draws_every_figure_without_an_error_or_a_request(tab, html_folders, kind):
     folder = html_folders[kind]
-    if kind == "probability":
-        import ailc
-
-        ailc.report(folder)
     _open(tab, folder)
     expected = _plots(folder)
     drawn = tab.evaluate(
@@ -117,6 +114,8 @@ def test_the_page_draws_every_figure_without_an_error_or_a_request(tab, html_fol
     )
     if kind == "run":  # the learning curve, the effort, the kept traces: 2 trials x 6 signals
         assert expected["run-learning"] == 2 and expected["run-effort"] == 2 and expected["run-traces"] == 12
+    if kind == "probability":  # subset simulation's 2 levels, each holding and violating cases; the worst
+        assert expected["probability-levels"] == 3 and expected["probability-samples"] == 5
     # the interactions, on the page just opened (each page costs the parse of plotly.js: seconds)
     INTERACTIONS.get(kind, lambda tab: None)(tab)
     assert tab.errors == []
@@ -150,6 +149,27 @@ def _sweep(tab) -> None:
     _screenshot(tab, "sweep_report.png")
 
 
+def _probability(tab) -> None:
+    """A hover over a failing sample names its case; the failing cases' table sorts."""
+    tab.locator("#probability-samples").scroll_into_view_if_needed()
+    case, x, y = tab.evaluate(
+        """() => {const d = document.getElementById('probability-samples'), b = d.getBoundingClientRect();
+        const X = d._fullLayout.xaxis, Y = d._fullLayout.yaxis;
+        const t = d.data.find(t => t.marker.symbol === 'x');
+        return [t.customdata[0][0], b.left + X._offset + X.l2p(t.x[0]),
+                b.top + Y._offset + Y.l2p(t.y[0])];}"""
+    )
+    assert case.startswith("p")
+    tab.mouse.move(x, y)
+    tab.wait_for_selector("#probability-samples .hovertext", timeout=10_000)
+    assert f"case {case}" in tab.text_content("#probability-samples .hovertext")
+    rob = "#failing tbody tr:first-child td:nth-child(5)"
+    lowest = float(tab.inner_text(rob))
+    tab.click("#failing th:nth-child(5)")  # robustness, highest first after lowest first
+    tab.click("#failing th:nth-child(5)")
+    assert float(tab.inner_text(rob)) > lowest
+
+
 def _run(tab) -> None:
     """The trial selector shows the chosen kept trial's traces, hides the others."""
     visible = "() => document.getElementById('run-traces').data.map(t => t.visible)"
@@ -169,4 +189,4 @@ def _screenshot(tab, name: str) -> None:
 
 
 #: what is tried on a kind's page once it is drawn
-INTERACTIONS = {"sweep": _sweep, "run": _run}
+INTERACTIONS = {"sweep": _sweep, "run": _run, "probability": _probability}
