@@ -55,7 +55,8 @@ _FOLDER = {
 
 
 def shipped(kind: str) -> dict[str, Path]:
-    """The shipped files of ``kind`` ("aircraft", "scenarios", "sweeps" or "falsify"): {name: path},
+    """The shipped files of ``kind`` ("aircraft", "scenarios", "sweeps", "falsify" or "probability"):
+    {name: path},
     sorted by name."""
     folder = SHIPPED / _FOLDER[kind]
     return {p.stem: p.resolve() for p in sorted(folder.glob("*.yaml"))} if folder.is_dir() else {}

@@ -1,4 +1,5 @@
-"""``ailc validate``: check a scenario, an aircraft profile or a sweep file without flying.
+"""``ailc validate``: check a scenario, an aircraft profile, a sweep, a falsification or a probability
+file without flying.
 
     import ailc
     r = ailc.validate("paper_tuned")    # a ValidateResult; bad input raises AILCError
@@ -6,9 +7,10 @@
     r.scenario, r.facts                 # what was checked: the Scenario, the plant built
     ailc.validate("sweeps/..yaml").cases  # a sweep's case count
 
-The kind of a file is told by its content (:data:`KINDS`: the first kind with one of its keys at
-the top level; a scenario otherwise), so that one more kind of file is one more row there. Each
-kind's check is what the command that reads it checks before its first trial:
+The kind of a file is told by where it is shipped, else by its content (:func:`kind_of`: the keys
+each kind alone has, :data:`KINDS`, then what a ``keys:`` block holds), so that one more kind of
+file is one more row there. Each kind's check is what the command that reads it checks before its
+first trial:
 
 - a scenario (:func:`check_scenario`): everything ``ailc run`` checks before its first trial,
   and the warnings on what is valid but will likely not work (:mod:`ailc.judging.advice`);
@@ -16,14 +18,19 @@ kind's check is what the command that reads it checks before its first trial:
   scenario builds it (the model, its properties, the elevator mapping against the model, the
   trim at the profile's flight condition);
 - a sweep file (:func:`check_sweep`): its keys, its base scenario and every case's scenario, as
-  ``ailc sweep`` checks them before it starts.
+  ``ailc sweep`` checks them before it starts;
+- a falsification file (:func:`check_falsification`) and a probability file
+  (:func:`check_probability`): their keys, their base scenario and the scenarios at the box's
+  corners and centre, at the inputs' mean, as ``ailc falsify`` and ``ailc probability`` check.
 
-A bare name is a shipped scenario, sweep or aircraft profile (``ailc list``). Nothing here
-imports a compiled kernel: checking flies no trial (``ailc validate`` starts without numba).
+A bare name is a shipped scenario, sweep, falsification, probability file or aircraft profile
+(``ailc list``). Nothing here imports a compiled kernel, but for a falsification file (its
+package's): checking flies no trial (``ailc validate`` starts without numba).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -50,6 +57,9 @@ __all__ = [
     "check_scenario",
     "check_profile",
     "check_sweep",
+    "check_falsification",
+    "check_probability",
+    "PROBABILITY_ONLY",
     "find_file",
 ]
 
@@ -57,9 +67,10 @@ __all__ = [
 @dataclass(frozen=True, repr=False, kw_only=True)
 class ValidateResult(CommandResult):
     """A file that passed its checks: its kind (``file_kind``: scenario, aircraft profile,
-    sweep), what ``ailc validate`` says of it (``line``: ``<source>: OK (...)``; the
-    ``warnings``: a scenario's advice, valid but likely not to work) and what was checked: the
-    :class:`Scenario` (a sweep's base), the plant's :class:`PlantFacts` (a scenario's or a
+    sweep, falsification, probability), what ``ailc validate`` says of it (``line``:
+    ``<source>: OK (...)``; the ``warnings``: a scenario's advice, valid but likely not to work)
+    and what was checked: the :class:`Scenario` (a sweep's, a falsification's or a probability
+    file's base), the plant's :class:`PlantFacts` (a scenario's or a
     profile's plant, built and trimmed), the :class:`SweepSpec` and its number of ``cases``."""
 
     kind = "validate"
@@ -179,35 +190,96 @@ def check_probability(path: Path) -> ValidateResult:
     )
 
 
-#: (the kind, the top-level keys that say a file is of it, its check, the ``ailc list`` folder of
-#: the shipped ones), in the order they are tried; the last, with no keys, takes any other file
+def check_falsification(path: Path) -> ValidateResult:
+    """The falsification file's keys, its base scenario and the scenarios at the box's first
+    corners and its centre (as ``ailc falsify`` checks before its first evaluation)."""
+    # deferred (start-up: the falsify package's __init__ imports its search and the kernels; only a
+    # falsification file pays for them)
+    from ailc.commands.falsify.spec import load_falsification
+
+    spec = load_falsification(path)
+    return ValidateResult(
+        file_kind="falsification",
+        file=path,
+        source=str(path),
+        ok=f"OK (falsification {spec.name}: a box of {len(spec.boxes)} keys ({', '.join(spec.keys)}), "
+        f"optimiser {spec.optimizer.method}, budget {spec.budget} campaigns of {spec.base.trials} trials; "
+        f"base scenario {display(Path(spec.base.source))})",
+        scenario=spec.base,
+    )
+
+
+#: (the kind, the top-level keys that kind alone has, its check, the ``ailc list`` folder of the
+#: shipped ones), in the order they are tried (:func:`kind_of`); the last takes any other file
 KINDS: tuple[tuple[str, tuple[str, ...], Callable[[Path], ValidateResult], str], ...] = (
     (
         "probability",
-        ("method", "correlation", "level_samples", "target_cov", "form_calls"),
+        ("correlation", "method", "seed", "batch", "level_samples", "target_cov", "form_calls"),
         check_probability,
         "probability",
     ),
-    ("sweep", ("base",), check_sweep, "sweeps"),
+    ("falsification", ("optimizer", "compare"), check_falsification, "falsify"),
+    ("sweep", ("grid", "monte_carlo", "pass", "keep", "sensitivity"), check_sweep, "sweeps"),
     ("aircraft profile", ("model", "model_dir", "flight_condition"), check_profile, "aircraft"),
     ("scenario", (), check_scenario, "scenarios"),
 )
-
+#: a distribution only a probability file's ``keys:`` entry takes (a falsification's box is
+#: ``uniform`` or ``choice``)
+PROBABILITY_ONLY = ("normal", "lognormal", "truncated_normal")
 
 _FOLDERS = tuple(folder for *_, folder in KINDS)
 
 
-def kind_of(content: object) -> tuple:
-    """The row of :data:`KINDS` a file's ``content`` (its YAML) is of."""
-    keys = set(content) if isinstance(content, dict) else set()
-    return next(row for row in KINDS if not row[1] or keys & set(row[1]))
+def _row(kind: str) -> tuple:
+    return next(row for row in KINDS if row[0] == kind)
+
+
+def kind_of(content: object, path: Path | None = None) -> tuple:
+    """The row of :data:`KINDS` a file is of, by the first rule that decides:
+
+    1. a shipped file (``path`` in a shipped folder: ``scenarios/falsify/``, ...) is of its folder's kind;
+    2. a key of the top level that one kind alone has (a probability's ``method``, a
+       falsification's ``optimizer``, a sweep's ``grid``, a profile's ``model``; :data:`KINDS`);
+    3. a top-level ``keys:`` (what a falsification and a probability file require, and a sweep never
+       has: its keys are under ``monte_carlo:``): a probability file when one entry is a
+       distribution only it takes (:data:`PROBABILITY_ONLY`), else a falsification (every entry
+       ``uniform`` or ``choice``: a box to search; a probability file of uniform inputs names
+       one of its own keys, e.g. ``method``);
+    4. a ``base:`` without ``keys:``: a sweep (its check says what it lacks);
+    5. anything else: a scenario."""
+    if path is not None and path.is_file():
+        where = path.resolve()
+        for row in KINDS[:-1]:
+            if where in shipped(row[3]).values():
+                return row
+    top = content if isinstance(content, dict) else {}
+    own = next((row for row in KINDS[:-1] if set(top) & set(row[1])), None)
+    if own is not None:
+        return own
+    if "keys" in top:
+        entries = top["keys"] if isinstance(top["keys"], dict) else {}
+        named = {d for v in entries.values() if isinstance(v, dict) for d in v}
+        return _row("probability" if named & set(PROBABILITY_ONLY) else "falsification")
+    return _row("sweep") if "base" in top else KINDS[-1]
+
+
+#: the folders a bare name is looked for in first (as before falsification and probability files
+#: were told apart), then :data:`_LATER`'s: a name shipped as both a sweep and a falsification
+#: (``paper_tuned_assumption3``) is the sweep, and the check says the other's path
+_FIRST = ("sweeps", "aircraft", "scenarios")
+_LATER = tuple(f for f in _FOLDERS if f not in _FIRST)
+
+
+def _shipped_as(arg: str, folders: tuple[str, ...]) -> list[Path]:
+    return [shipped(folder)[arg] for folder in folders if arg in shipped(folder)]
 
 
 def find_file(arg: str) -> Path:
-    """The file ``arg`` names: a path, or the name of one shipped file of any kind."""
+    """The file ``arg`` names: a path, or the name of one shipped file of any kind (module docstring:
+    :data:`_FIRST`)."""
     if not is_name(arg) or Path(arg).exists():
         return find_scenario(arg) if is_name(arg) else _path(arg)
-    found = [shipped(folder)[arg] for folder in _FOLDERS if arg in shipped(folder)]
+    found = _shipped_as(arg, _FIRST) or _shipped_as(arg, _LATER)
     if len(found) == 1:
         return found[0]
     if len(found) > 1:
@@ -217,8 +289,21 @@ def find_file(arg: str) -> Path:
         )
     near = suggest(_FOLDERS, arg)
     raise AILCError(
-        f"{arg}: no such file, and no shipped scenario, sweep or aircraft profile of that name "
-        f"(`ailc list` shows them)" + (f"; {near}" if near else "")
+        f"{arg}: no such file, and no shipped scenario, sweep, falsification, probability file or aircraft "
+        "profile of that name (`ailc list` shows them)" + (f"; {near}" if near else "")
+    )
+
+
+def _also(arg: str, path: Path) -> tuple[str, ...]:
+    """What a bare name shipped as more than one kind also names (a warning: its path)."""
+    if not is_name(arg) or Path(arg).exists():
+        return ()
+    return tuple(
+        f"{arg} is also the name of a shipped {KINDS[_FOLDERS.index(f)][0]} file ({display(p)}): "
+        "give its path to check it"
+        for f in _FOLDERS
+        for p in _shipped_as(arg, (f,))
+        if p != path
     )
 
 
@@ -230,8 +315,9 @@ def _path(arg: str) -> Path:
 
 
 def validate(file: str | Path | Scenario) -> ValidateResult:
-    """Check ``file`` without flying: a scenario, aircraft profile or sweep file (its kind told by
-    its content), the name of a shipped one (``ailc list``), or a :class:`Scenario` as it is.
+    """Check ``file`` without flying: a scenario, aircraft profile, sweep, falsification or probability
+    file (its kind told by :func:`kind_of`), the name of a shipped one (``ailc list``), or a
+    :class:`Scenario` as it is.
     A file that fails its checks raises :class:`AILCError` with ``ailc validate``'s message."""
     if isinstance(file, Scenario):
         return check_scenario(file)
@@ -242,5 +328,7 @@ def validate(file: str | Path | Scenario) -> ValidateResult:
     path = find_file(str(file))
     if not path.is_file():  # no content to tell the kind by: the last kind says what is wrong
         return KINDS[-1][2](path)
-    _, _, check, _ = kind_of(read_yaml(path, ""))
-    return check(path)
+    _, _, check, _ = kind_of(read_yaml(path, ""), path)
+    result = check(path)
+    also = _also(str(file), path)
+    return dataclasses.replace(result, warnings=result.warnings + also) if also else result
