@@ -1,6 +1,8 @@
 """``ailc.shipped`` (``ailc list``): the shipped files with their descriptions and paths; its text is
 what the command prints; one row per file in pandas; nothing written."""
 
+import os
+
 import pytest
 from conftest import REPO
 
@@ -16,6 +18,20 @@ def test_the_text_is_what_ailc_list_prints_and_nothing_is_written(chdir_tmp, cap
     assert capsys.readouterr().out == r.text
     assert list(chdir_tmp.iterdir()) == [] and r.exit_code == 0 and r.folder is None
     assert r.text.startswith("aircraft profiles (a scenario's plant.aircraft: NAME):\n")
+    # each kind under its title, in order, the command that takes it named; a name shipped as two
+    # kinds (paper_tuned_assumption3: a sweep and a falsification) listed under each
+    titles = [line for line in r.text.splitlines() if not line.startswith(" ")]
+    assert titles == [
+        "aircraft profiles (a scenario's plant.aircraft: NAME):",
+        "scenarios (ailc run NAME):",
+        "sweeps (ailc sweep NAME):",
+        "falsifications (ailc falsify NAME):",
+        "probability files (ailc probability NAME):",
+    ]
+    falsify = r.text.split("falsifications (ailc falsify NAME):\n")[1].split("probability files")[0]
+    assert falsify.startswith("  jsbsim_737_dispersion ") and "  paper_tuned_assumption3 " in falsify
+    assert falsify.rstrip().endswith(f"scenarios{os.sep}falsify)")
+    assert r.text.rstrip().endswith(f"scenarios{os.sep}probability)") and "  paper_tuned_learning " in r.text
     assert all(len(line) <= 110 for line in r.text.splitlines())
 
 
@@ -25,7 +41,10 @@ def test_every_shipped_file_once_with_its_description():
         "aircraft": sorted(p.stem for p in (REPO / "aircraft").glob("*.yaml")),
         "scenarios": sorted(p.stem for p in (REPO / "scenarios").glob("*.yaml")),
         "sweeps": sorted(p.stem for p in (REPO / "scenarios" / "sweeps").glob("*.yaml")),
+        "falsify": sorted(p.stem for p in (REPO / "scenarios" / "falsify").glob("*.yaml")),
+        "probability": sorted(p.stem for p in (REPO / "scenarios" / "probability").glob("*.yaml")),
     }
+    assert all(on_disk.values())  # (each kind ships at least one file)
     assert {k: sorted(r.of(k)) for k in on_disk} == on_disk
     paper = r.scenarios["paper_tuned"]
     assert paper.path.resolve() == (REPO / "scenarios" / "paper_tuned.yaml").resolve()
@@ -33,7 +52,17 @@ def test_every_shipped_file_once_with_its_description():
     assert (
         "737" in r.aircraft and r.sweeps and repr(r).startswith(f"ShippedResult({len(r.aircraft)} aircraft")
     )
-    with pytest.raises(AILCError, match="one of: aircraft, scenarios, sweeps"):
+    assert r.falsifications == r.of("falsify") and r.probabilities == r.of("probability")
+    learning = r.probabilities["paper_tuned_learning"]
+    assert (
+        learning.path.resolve()
+        == (REPO / "scenarios" / "probability" / "paper_tuned_learning.yaml").resolve()
+    )
+    assert learning.description == " ".join(read_yaml(learning.path)["description"].split())
+    assert repr(r).endswith(
+        f"{len(r.falsifications)} falsifications, {len(r.probabilities)} probability files)"
+    )
+    with pytest.raises(AILCError, match="one of: aircraft, scenarios, sweeps, falsify, probability"):
         r.of("planes")
 
 

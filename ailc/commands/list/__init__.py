@@ -1,4 +1,5 @@
-"""``ailc list``: the shipped aircraft profiles, scenarios and sweeps, each with its description.
+"""``ailc list``: the shipped aircraft profiles, scenarios, sweeps, falsifications and probability
+files, each with its description.
 
 import ailc
 r = ailc.shipped()                # a ShippedResult
@@ -27,12 +28,15 @@ KINDS = (
     ("aircraft", "aircraft profiles (a scenario's plant.aircraft: NAME)"),
     ("scenarios", "scenarios (ailc run NAME)"),
     ("sweeps", "sweeps (ailc sweep NAME)"),
+    ("falsify", "falsifications (ailc falsify NAME)"),
+    ("probability", "probability files (ailc probability NAME)"),
 )
 
 
 @dataclass(frozen=True)
 class ShippedFile:
-    """One shipped file: its kind (``aircraft``, ``scenarios``, ``sweeps``), the name a command
+    """One shipped file: its kind (``aircraft``, ``scenarios``, ``sweeps``, ``falsify``,
+    ``probability``), the name a command
     takes it by, its description (on one line) and its path."""
 
     kind: str
@@ -44,14 +48,16 @@ class ShippedFile:
 @dataclass(frozen=True, repr=False, kw_only=True)
 class ShippedResult(CommandResult):
     """The shipped files (``files``, in the order ``ailc list`` lists them: aircraft profiles,
-    scenarios, sweeps, each kind by name); ``text`` is what ``ailc list`` prints."""
+    scenarios, sweeps, falsifications, probability files, each kind by name); ``text`` is what
+    ``ailc list`` prints."""
 
     kind = "list"
 
     files: tuple[ShippedFile, ...]
 
     def of(self, kind: str) -> dict[str, ShippedFile]:
-        """The shipped files of ``kind`` (``aircraft``, ``scenarios``, ``sweeps``) by name."""
+        """The shipped files of ``kind`` (``aircraft``, ``scenarios``, ``sweeps``, ``falsify``,
+        ``probability``) by name."""
         if kind not in dict(KINDS):
             raise AILCError(f"no shipped files of kind {kind!r} (one of: {', '.join(k for k, _ in KINDS)})")
         return {f.name: f for f in self.files if f.kind == kind}
@@ -72,6 +78,16 @@ class ShippedResult(CommandResult):
         return self.of("sweeps")
 
     @property
+    def falsifications(self) -> dict[str, ShippedFile]:
+        """The shipped falsification files by name (``ailc falsify NAME``)."""
+        return self.of("falsify")
+
+    @property
+    def probabilities(self) -> dict[str, ShippedFile]:
+        """The shipped probability files by name (``ailc probability NAME``)."""
+        return self.of("probability")
+
+    @property
     def text(self) -> str:
         """What ``ailc list`` prints: each kind's title, then a line per file (its name in one
         column for all kinds, its description cut to :data:`WIDTH` characters) and its folder."""
@@ -90,7 +106,10 @@ class ShippedResult(CommandResult):
     @property
     def headline(self) -> str:
         n = {kind: len(self.of(kind)) for kind, _ in KINDS}
-        return f"{n['aircraft']} aircraft profiles, {n['scenarios']} scenarios, {n['sweeps']} sweeps"
+        return (
+            f"{n['aircraft']} aircraft profiles, {n['scenarios']} scenarios, {n['sweeps']} sweeps, "
+            f"{n['falsify']} falsifications, {n['probability']} probability files"
+        )
 
     def to_pandas(self):
         """One row per shipped file: kind, name, description, path (needs pandas)."""
@@ -115,8 +134,8 @@ def _description(path: Path) -> str:
 
 
 def shipped() -> ShippedResult:
-    """The shipped aircraft profiles, scenarios and sweeps (``ailc list``), each with its
-    description and path."""
+    """The shipped aircraft profiles, scenarios, sweeps, falsifications and probability files
+    (``ailc list``), each with its description and path."""
     return ShippedResult(
         files=tuple(
             ShippedFile(kind, name, _description(path), path)
