@@ -51,8 +51,14 @@ __all__ = ["main", "build_parser", "COMMANDS"]
 #: command -> (its module in this package, its one-line help)
 COMMANDS = {
     "run": ("run", "run a scenario's campaign and write a run folder"),
-    "validate": ("validate", "check a scenario without running it"),
-    "list": ("listing", "the shipped aircraft profiles and scenarios"),
+    "validate": (
+        "validate",
+        "check a scenario, profile, sweep, falsification or probability file without flying",
+    ),
+    "list": (
+        "listing",
+        "the shipped aircraft profiles, scenarios, sweeps, falsifications, probability files",
+    ),
     "identify": ("identify", "estimate the reduced model's parameters of an aircraft profile or scenario"),
     "compare": ("compare", "fly a JSBSim scenario and its identified reduced-model twin; one report"),
     "baselines": (

@@ -1,5 +1,5 @@
-"""``ailc list``: :func:`ailc.shipped`, the shipped aircraft profiles, scenarios and sweeps, each
-with its description."""
+"""``ailc list``: :func:`ailc.shipped`, the shipped aircraft profiles, scenarios, sweeps, falsifications
+and probability files, each with its description."""
 
 from __future__ import annotations
 

@@ -15,7 +15,8 @@ def add_arguments(p, name: str) -> None:
     p.add_argument(
         "scenario",
         metavar="FILE",
-        help="a scenario, aircraft profile or sweep YAML file, or the name of a shipped one",
+        help="a scenario, aircraft profile, sweep, falsification or probability YAML file, or the name of "
+        "a shipped one",
     )
 
 
