@@ -89,7 +89,7 @@ COMMANDS = {
     ),
     "schema": (
         "schema",
-        "print the JSON Schema of a scenario, profile or sweep file (for an editor; schemas/ holds them)",
+        "print the JSON Schema of a scenario, profile, sweep or probability file (schemas/ holds them)",
     ),
     "init": ("init", "write a starting scenario for an aircraft from its identified model"),
     "report": (

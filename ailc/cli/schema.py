@@ -1,4 +1,4 @@
-"""``ailc schema [KIND]``: the JSON Schema of a scenario, profile or sweep file, for an editor;
+"""``ailc schema [KIND]``: the JSON Schema of a scenario, profile, sweep or probability file, for an editor;
 ``ailc schema [KIND] --write DIR`` writes it (every kind without KIND) into DIR and says the line
 that names it at the top of a YAML file (:func:`ailc.schema`)."""
 
