@@ -35,7 +35,7 @@ from ailc.core import schema
 from ailc.core.catalog import resolve
 from ailc.core.errors import AILCError, ScenarioError
 from ailc.core.fileio import read_yaml
-from ailc.scenario.file import Scenario, load_scenario
+from ailc.scenario.file import Scenario, folder_name, load_scenario
 
 __all__ = ["Input", "ProbabilitySpec", "load_probability", "parse_probability", "SCHEMA", "MAX_BUDGET"]
 
@@ -170,7 +170,7 @@ def _correlation(path, v) -> tuple[tuple[float, ...], ...]:
 
 
 _SPEC = {
-    "name": schema.line,
+    "name": folder_name,
     "description": schema.text,
     "base": schema.text,
     "trials": schema.whole(ge=1),

@@ -23,7 +23,7 @@ import copy
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from ailc.core import schema
 from ailc.core.catalog import resolve
@@ -42,6 +42,7 @@ __all__ = [
     "FalsifyPlan",
     "CaseRecord",
     "read_plan",
+    "read_plan_record",
     "read_case_record",
 ]
 
@@ -315,62 +316,86 @@ def _whole_or_none(v) -> bool:
     return v is None or (isinstance(v, int) and not isinstance(v, bool) and v >= 1)
 
 
-def read_plan(path: Path) -> FalsifyPlan:
-    """The plan ``path`` (``falsify_plan.json``) of a falsification folder, read and checked
-    before anything is flown or changed: a mapping of the tool's kind ``falsify`` with the
-    file's ``text`` (a string), its ``source`` and ``base_dir``, and ``options`` holding no more
-    than :data:`PLAN_OPTIONS`, each of its type; the text is then validated as a falsification
-    file is. A one-line AILCError naming the file otherwise."""
+def read_plan_record(
+    path: Path, kind: str, what: str, options: dict[str, Callable[[Any], bool]], again: str
+) -> tuple[dict, dict[str, Any]]:
+    """The plan ``path`` of a folder of ``kind`` (a falsification's, a probability's: ``what``),
+    read and checked before anything is flown or changed: a mapping of the tool and ``kind`` with
+    the file's ``text`` (a string), its ``source`` and ``base_dir``, and ``options`` holding no
+    more than the keys of ``options``, each accepted by its check (None: not given). The plan and
+    the options (every key of ``options``); a one-line AILCError naming the file otherwise
+    (``again``: what to do)."""
     plan = read_record(
         path,
-        "falsification plan",
+        what,
         {"tool": str, "kind": str, "source": str, "text": str, "base_dir": str, "options": dict},
-        _AGAIN,
+        again,
     )
-    options = plan["options"]
-    bad = sorted(set(options) - set(PLAN_OPTIONS))
-    if plan["tool"] != "ailc" or plan["kind"] != "falsify":
-        raise ScenarioError("", f"damaged (not a falsification plan of ailc); {_AGAIN}", str(path))
+    given = plan["options"]
+    bad = sorted(set(given) - set(options))
+    if plan["tool"] != "ailc" or plan["kind"] != kind:
+        raise ScenarioError("", f"damaged (not a {what} of ailc); {again}", str(path))
     if bad:
         raise ScenarioError(
-            "options", f"damaged (an option {bad[0][:40]!r} ailc never records); {_AGAIN}", str(path)
+            "options", f"damaged (an option {bad[0][:40]!r} ailc never records); {again}", str(path)
         )
-    opts = {k: options.get(k) for k in PLAN_OPTIONS}
-    if not (
-        _whole_or_none(opts["trials"])
-        and _whole_or_none(opts["budget"])
-        and opts["compare"] in (None, "random", "none")
-    ):
-        raise ScenarioError(
-            "options", f"damaged (trials, budget or compare of the wrong type); {_AGAIN}", str(path)
-        )
+    opts = {k: given.get(k) for k in options}
+    wrong = [k for k, ok in options.items() if not ok(opts[k])]
+    if wrong:
+        raise ScenarioError("options", f"damaged ({wrong[0]} of the wrong type or value); {again}", str(path))
+    return plan, opts
+
+
+def read_plan(path: Path) -> FalsifyPlan:
+    """The plan ``path`` (``falsify_plan.json``) of a falsification folder, read and checked
+    (:func:`read_plan_record`: the options :data:`PLAN_OPTIONS`, trials and budget whole numbers
+    >= 1, compare random or none); the text is then validated as a falsification file is. A
+    one-line AILCError naming the file otherwise."""
+    checks = {
+        "trials": _whole_or_none,
+        "budget": _whole_or_none,
+        "compare": lambda v: v in (None, "random", "none"),
+    }
+    plan, opts = read_plan_record(path, "falsify", "falsification plan", checks, _AGAIN)
     raw = parse_yaml(plan["text"], f"{path} (its text)")
     spec = parse_falsification(raw, plan["source"], Path(plan["base_dir"]), **opts)
     return FalsifyPlan(spec, plan["text"], opts, Path(plan["base_dir"]))
 
 
-def read_case_record(path: Path, spec: FalsifySpec) -> CaseRecord:
-    """Evaluation record ``path`` (``cases/eNNNN.json``) of a search of ``spec``, read and
-    checked: a mapping whose ``eval`` is the file's name, ``method`` one of
-    :data:`RECORD_METHODS`, ``batch`` an integer >= 0, ``x`` a point of the unit cube with one
-    coordinate per key, and every key of the box present. A one-line AILCError otherwise."""
-    row = read_record(
-        path, "evaluation record", {"eval": str, "method": str, "batch": int, "x": list}, _AGAIN
-    )
+def read_case_record(
+    path: Path,
+    spec: FalsifySpec | Any,
+    *,
+    methods: tuple[str, ...] = RECORD_METHODS,
+    cube: bool = True,
+    again: str = _AGAIN,
+) -> CaseRecord:
+    """Evaluation record ``path`` (``cases/eNNNN.json``; a probability's ``cases/pNNNN.json``) of a
+    search of ``spec`` (anything with ``keys``), read and checked: a mapping whose ``eval`` is the
+    file's name, ``method`` one of ``methods``, ``batch`` an integer >= 0, ``x`` a point with one
+    coordinate per key (of the unit cube; ``cube`` False: finite numbers, a probability's inputs
+    in their units), and every key present. A one-line AILCError otherwise (``again``: what to do)."""
+    row = read_record(path, "evaluation record", {"eval": str, "method": str, "batch": int, "x": list}, again)
+    keys = list(spec.keys)
     problem = None
     if row["eval"] != path.stem:
         problem = f"eval {row['eval'][:20]!r} is not the file's name"
-    elif row["method"] not in RECORD_METHODS:
+    elif row["method"] not in methods:
         problem = f"method {row['method'][:20]!r}"
     elif row["batch"] < 0:
         problem = "batch < 0"
-    elif len(row["x"]) != len(spec.boxes) or not all(
-        isinstance(v, (int, float)) and not isinstance(v, bool) and 0.0 <= v <= 1.0 for v in row["x"]
+    elif len(row["x"]) != len(keys) or not all(
+        isinstance(v, (int, float))
+        and not isinstance(v, bool)
+        and math.isfinite(v)
+        and (not cube or 0.0 <= v <= 1.0)
+        for v in row["x"]
     ):
-        problem = f"x is not a point of the unit cube with {len(spec.boxes)} coordinates"
+        where = "the unit cube" if cube else "finite numbers"
+        problem = f"x is not a point of {where} with {len(keys)} coordinates"
     else:
-        missing = [k for k in spec.keys if k not in row]
+        missing = [k for k in keys if k not in row]
         problem = f"{missing[0]} missing" if missing else None
     if problem is not None:
-        raise ScenarioError("", f"damaged ({problem}); {_AGAIN}", str(path))
+        raise ScenarioError("", f"damaged ({problem}); {again}", str(path))
     return CaseRecord(row["eval"], row["method"], row["batch"], tuple(float(v) for v in row["x"]), row)

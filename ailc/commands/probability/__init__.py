@@ -25,28 +25,36 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, cast
 
 import numpy as np
-import yaml
 
 from ailc.batch.probability_file import ProbabilitySpec, load_probability, parse_probability
 from ailc.batch.reliability import Estimate, density, estimate, standard_point
 from ailc.batch.runner import make_runner
 from ailc.commands.falsify.search import CASES, Search, _Evaluator, case_text, write_cases
-from ailc.commands.falsify.spec import FalsifySpec
-from ailc.commands.inputs import Out, check_trials, check_workers, output_folder
+from ailc.commands.falsify.spec import FalsifySpec, read_case_record, read_plan_record
+from ailc.commands.inputs import Out, check_trials, check_workers, named_folder, output_folder, path_arg
 from ailc.commands.probability.report import probability_figures, statement, write_probability_report
-from ailc.commands.result import CommandResult, interrupt_message, write_folder
+from ailc.commands.result import CommandResult, interrupt_message, write_folder, write_page
 from ailc.core.catalog import find_probability
 from ailc.core.errors import AILCError
-from ailc.core.fileio import write_csv, write_json, write_text
+from ailc.core.fileio import (
+    parse_yaml,
+    read_json,
+    read_user_text,
+    read_yaml,
+    write_csv,
+    write_json,
+    write_text,
+)
 from ailc.core.progress import showing
 from ailc.flying.results import finite_json, require_pandas
-from ailc.flying.store import hold_folder
+from ailc.flying.store import hold_folder, refuse_symlink
 
 __all__ = ["probability", "ProbabilityResult", "PLAN"]
 
@@ -136,7 +144,7 @@ class ProbabilityResult(CommandResult):
     def summary(self) -> dict[str, Any]:
         """probability.json's content (read back from the folder when it was written there)."""
         if self.folder is not None and (self.folder / self.summary_file).is_file():
-            return json.loads((self.folder / self.summary_file).read_text())
+            return read_json(self.folder / self.summary_file, "probability result")
         return json.loads(json.dumps(finite_json(_summary(self)), allow_nan=True))
 
     def to_pandas(self):
@@ -215,6 +223,17 @@ def _summary(result: ProbabilityResult) -> dict:
     }
 
 
+#: the files an estimate writes into its folder besides cases/'s records (probability.md's figures aside)
+_WRITTEN = (
+    f"{CASES}/worst.yaml",
+    "probability.csv",
+    "probability.json",
+    "timing.json",
+    "probability.md",
+    "report.html",
+)
+
+
 def _write_results(result: ProbabilityResult, out: Path, folder: str) -> None:
     """probability.csv, probability.json, timing.json, cases/worst.yaml, the report (byte-identical
     for equal estimates: the timings go to timing.json only)."""
@@ -243,17 +262,35 @@ def _start(spec: ProbabilitySpec, out: Path, text: str, options: dict) -> None:
     )
 
 
-def _load_plan(out: Path) -> tuple[ProbabilitySpec, str, dict]:
+#: what a damaged probability folder's error says to do
+_AGAIN = "start the estimate again in a new folder"
+#: the options a plan records (the command line's --trials, --budget), each None or a whole number >= 1
+_PLAN_OPTIONS = {
+    k: (lambda v: v is None or (isinstance(v, int) and not isinstance(v, bool) and v >= 1))
+    for k in ("trials", "budget")
+}
+
+
+def _check_folder(out: Path) -> tuple[ProbabilitySpec, str, dict]:
+    """Everything a resume reads, read and checked before anything is flown or changed (falsify's
+    readers: :func:`~ailc.commands.falsify.spec.read_plan_record`,
+    :func:`~ailc.commands.falsify.spec.read_case_record`): the plan (the file's text validated again
+    as a probability file is), every campaign's record and scenario file; where the estimate writes
+    (``cases/``, ``cases/worst.yaml``, the results) nothing is a symbolic link. (the spec, the
+    file's text, the options)."""
     path = out / PLAN
-    if not path.is_file():
+    if not os.path.lexists(path):
         raise AILCError(f"{out}: not a probability folder (no {PLAN})")
-    try:
-        plan = json.loads(path.read_text())
-        raw = yaml.safe_load(plan["text"])
-        options = dict(plan["options"])
-    except (ValueError, KeyError, TypeError, yaml.YAMLError) as err:
-        raise AILCError(f"{path}: damaged ({err}); start the estimate again in a new folder") from None
+    plan, options = read_plan_record(path, "probability", "probability plan", _PLAN_OPTIONS, _AGAIN)
+    raw = parse_yaml(plan["text"], f"{path} (its text)")
     spec = parse_probability(raw, plan["source"], Path(plan["base_dir"]), **options)
+    refuse_symlink(out / CASES, "campaigns' records")
+    for name in _WRITTEN:
+        refuse_symlink(out / name, "results")
+    if (out / CASES).is_dir():
+        for p in sorted((out / CASES).glob(f"{_PREFIX}[0-9]*.json")):
+            read_case_record(p, spec, methods=(_METHOD,), cube=False, again=_AGAIN)
+            read_yaml(p.with_suffix(".yaml"), "campaign's scenario")
     return spec, plan["text"], options
 
 
@@ -341,8 +378,8 @@ def probability(
         options = _options(budget, trials)
         path = find_probability(str(file))
         spec = load_probability(path, **options)
-        text = path.read_text()
-        folder = output_folder(out, f"runs/probability_{spec.name}")
+        text = read_user_text(path, "probability")
+        folder = output_folder(out, named_folder("probability", spec.name))
         if folder is None:
             with make_runner(workers, useful=spec.settings.batch, dask=dask) as runner:
                 est, rows, timing = _fly(spec, None, runner, progress)
@@ -361,12 +398,10 @@ def probability(
 
 
 def _resume(folder: str | Path, workers: int | None, dask: str | None, progress: bool) -> ProbabilityResult:
-    if not str(folder).strip():
-        raise AILCError("--resume: must not be empty")
-    out = Path(folder)
+    out = path_arg("--resume", folder)
     lock = hold_folder(out, "probability")
     try:
-        spec, text, options = _load_plan(out)
+        spec, text, options = _check_folder(out)
         return _into(spec, text, options, out, workers, dask, progress)
     finally:
         lock.release()
@@ -398,6 +433,7 @@ def _into(
             folder=out,
         )
         _write_results(result, out, str(out))
+        write_page(out, "probability")
     except KeyboardInterrupt as err:
         raise interrupt_message(
             err,
