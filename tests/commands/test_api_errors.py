@@ -51,6 +51,16 @@ BAD = {
     "baselines": [((S,), {"controllers": ["nope"]}, "nope"), ((S,), {"workers": "2"}, "--workers")],
     "sweep": [((), {}, "give a SWEEP"), ((), {"resume": 5}, "--resume: a path")],
     "falsify": [((), {}, "give a falsification FILE"), ((), {"resume": 5}, "--resume: a path")],
+    "probability": [
+        ((), {}, "give a probability FILE"),
+        ((), {"resume": 5}, "--resume: a path"),
+        ((S,), {"budget": "many"}, "--budget: a number of campaigns"),
+    ],
+    "report": [
+        ((5,), {}, "ailc report: FOLDER: a path"),
+        (("nowhere",), {}, "nowhere: no such folder"),
+        ((".",), {"everything": "yes"}, "everything: True or False"),
+    ],
     "margins": [((S,), {"at": [0]}, "--at"), ((S,), {"error_ratio": -1}, "--error-ratio")],
     "explain": [(("nowhere",), {}, "nowhere"), ((S,), {"workers": 0}, "--workers")],
     "diff": [((5, 6), {}, "ailc diff: A: a path"), ((None, "x"), {}, "ailc diff: A: a path")],

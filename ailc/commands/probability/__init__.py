@@ -283,7 +283,10 @@ def _check_folder(out: Path) -> tuple[ProbabilitySpec, str, dict]:
         raise AILCError(f"{out}: not a probability folder (no {PLAN})")
     plan, options = read_plan_record(path, "probability", "probability plan", _PLAN_OPTIONS, _AGAIN)
     raw = parse_yaml(plan["text"], f"{path} (its text)")
-    spec = parse_probability(raw, plan["source"], Path(plan["base_dir"]), **options)
+    try:
+        spec = parse_probability(raw, plan["source"], Path(plan["base_dir"]), **options)
+    except AILCError as err:  # (the file it holds, or its base scenario, no longer valid)
+        raise AILCError(f"{path}: the probability file it holds is not valid now: {err}; {_AGAIN}") from None
     refuse_symlink(out / CASES, "campaigns' records")
     for name in _WRITTEN:
         refuse_symlink(out / name, "results")
