@@ -146,6 +146,7 @@ def test_an_undamaged_finished_folder_still_resumes_to_the_same_bytes(finished, 
     )
     assert (d / "cases" / "worst.yaml").read_bytes() == (finished / "cases" / "worst.yaml").read_bytes()
     assert (d / "probability.json").read_bytes() == before and p.summary()["p_f"] == p.p_f
+    assert (finished / "report.html").is_file()  # (the page, written as falsify writes its own)
 
 
 @pytest.mark.parametrize("name", ["/../../../X", "../X", "..", "a/b", ".hidden", " t"])

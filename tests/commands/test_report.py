@@ -107,3 +107,23 @@ def test_an_undamaged_folder_gets_the_same_page_again(finished, tmp_path):
     r = ailc.report(d)
     assert r.of == "run" and r.path == d / "report.html" and r.path.read_bytes() == before
     assert r.size == len(before) and not [p for p in os.listdir(d) if p.endswith(".tmp")]
+
+
+def test_all_checks_every_run_folder_inside_before_writing_any_page(finished, tmp_path, capsys):
+    d, elsewhere = tmp_path / "R", tmp_path / "elsewhere"
+    shutil.copytree(finished, d)
+    shutil.copytree(finished, elsewhere)
+    (d / "worst").symlink_to(elsewhere, target_is_directory=True)  # a run folder inside, linked
+    (d / "report.html").write_text("the page before")
+    before, theirs = snapshot(d), snapshot(elsewhere)
+    assert main(["report", str(d), "--all"]) == 2
+    one_line_error(capsys, f"{d / 'worst'}: a symbolic link")
+    assert snapshot(d) == before and snapshot(elsewhere) == theirs
+    (d / "worst").unlink()
+    shutil.copytree(finished, d / "worst")
+    (d / "worst" / "summary.json").write_text("[]")  # damaged, which only its page's rendering finds:
+    sub = (d / "worst" / "report.html").read_bytes()  # each page is whole, the old or the new one
+    assert main(["report", str(d), "--all"]) == 2
+    one_line_error(capsys, f"{d / 'worst'}: its files do not make a run report")
+    assert (d / "worst" / "report.html").read_bytes() == sub
+    assert (d / "report.html").read_text().startswith("<!DOCTYPE html>")  # (the folder's own: written)
