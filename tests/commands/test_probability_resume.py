@@ -85,6 +85,10 @@ DAMAGE = {
     "plan with an extra option": (PLAN, _options(workers=3)),
     "plan text: 5": (PLAN, _json_edit(lambda d: {**d, "text": 5})),
     "plan budget a word": (PLAN, _options(budget="many")),
+    "plan without its trials option": (
+        PLAN,
+        _json_edit(lambda d: {**d, "options": {k: v for k, v in d["options"].items() if k != "trials"}}),
+    ),
     "plan trials 0": (PLAN, _options(trials=0)),
     "plan budget true": (PLAN, _options(budget=True)),
     "plan of a falsification": (PLAN, _json_edit(lambda d: {**d, "kind": "falsify"})),

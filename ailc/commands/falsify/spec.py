@@ -321,9 +321,9 @@ def read_plan_record(
 ) -> tuple[dict, dict[str, Any]]:
     """The plan ``path`` of a folder of ``kind`` (a falsification's, a probability's: ``what``),
     read and checked before anything is flown or changed: a mapping of the tool and ``kind`` with
-    the file's ``text`` (a string), its ``source`` and ``base_dir``, and ``options`` holding no
-    more than the keys of ``options``, each accepted by its check (None: not given). The plan and
-    the options (every key of ``options``); a one-line AILCError naming the file otherwise
+    the file's ``text`` (a string), its ``source`` and ``base_dir``, and ``options`` holding every
+    key of ``options`` and no other, each accepted by its check (None: not given). The plan and
+    the options; a one-line AILCError naming the file otherwise
     (``again``: what to do)."""
     plan = read_record(
         path,
@@ -339,7 +339,10 @@ def read_plan_record(
         raise ScenarioError(
             "options", f"damaged (an option {bad[0][:40]!r} ailc never records); {again}", str(path)
         )
-    opts = {k: given.get(k) for k in options}
+    missing = [k for k in options if k not in given]
+    if missing:  # (ailc records every option, None when not given)
+        raise ScenarioError("options", f"damaged ({missing[0]} missing); {again}", str(path))
+    opts = {k: given[k] for k in options}
     wrong = [k for k, ok in options.items() if not ok(opts[k])]
     if wrong:
         raise ScenarioError("options", f"damaged ({wrong[0]} of the wrong type or value); {again}", str(path))
