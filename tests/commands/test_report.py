@@ -35,6 +35,11 @@ def _fifo(p):
     os.mkfifo(p)
 
 
+def _set(path, key, value):
+    """summary.json at ``path`` with ``key`` set to ``value``."""
+    path.write_text(json.dumps({**json.loads(path.read_text()), key: value}))
+
+
 DAMAGE = {
     "summary.json a list": ("summary.json", lambda p: p.write_text("[]")),
     "summary.json without kept_traces": (
@@ -52,6 +57,9 @@ DAMAGE = {
     "run.json a list": ("run.json", lambda p: p.write_text("[1]")),
     "run.json of another tool": ("run.json", lambda p: p.write_text('{"tool": "x", "kind": "run"}')),
     "a trace a FIFO": ("traces/trial_0002.npz", _fifo),
+    # what only the run folders' one checked reader sees (each gave a page before)
+    "summary.json trials_run a float": ("summary.json", lambda p: _set(p, "trials_run", 1e308)),
+    "summary.json findings a string": ("summary.json", lambda p: _set(p, "diagnosis", {"findings": "x"})),
 }
 
 
@@ -121,9 +129,8 @@ def test_all_checks_every_run_folder_inside_before_writing_any_page(finished, tm
     assert snapshot(d) == before and snapshot(elsewhere) == theirs
     (d / "worst").unlink()
     shutil.copytree(finished, d / "worst")
-    (d / "worst" / "summary.json").write_text("[]")  # damaged, which only its page's rendering finds:
-    sub = (d / "worst" / "report.html").read_bytes()  # each page is whole, the old or the new one
+    (d / "worst" / "summary.json").write_text("[]")  # damaged: found by the run folders' reader
+    before = snapshot(d)  # before any page is written
     assert main(["report", str(d), "--all"]) == 2
-    one_line_error(capsys, f"{d / 'worst'}: its files do not make a run report")
-    assert (d / "worst" / "report.html").read_bytes() == sub
-    assert (d / "report.html").read_text().startswith("<!DOCTYPE html>")  # (the folder's own: written)
+    one_line_error(capsys, f"{d / 'worst' / 'summary.json'}: damaged")
+    assert snapshot(d) == before and (d / "report.html").read_text() == "the page before"

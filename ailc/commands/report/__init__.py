@@ -24,7 +24,7 @@ from ailc.commands.inputs import path_arg
 from ailc.commands.result import CommandResult
 from ailc.core.errors import AILCError
 from ailc.core.fileio import os_message
-from ailc.flying.store import hold_folder, read_marker, refuse_symlink
+from ailc.flying.store import hold_folder, read_marker, read_run_folder, refuse_symlink
 from ailc.reports.html import HTML_NAME, write_html
 from ailc.reports.html.folder import run_folders
 
@@ -95,6 +95,8 @@ def _check(folder: Path) -> str:
         raise AILCError(f"{folder}: not a folder of ailc (it has no run.json)")
     refuse_symlink(folder / HTML_NAME, "page")
     _regular_files(folder)
+    if marker["kind"] == "run":  # (a run folder: its results checked by the one reader of run folders)
+        read_run_folder(folder)
     return str(marker["kind"])
 
 
