@@ -466,7 +466,7 @@ def test_ailc_report_refuses_what_is_not_an_ailc_folder(tmp_path, capsys):
     assert "no such folder" in capsys.readouterr().err
     assert main(["report", str(tmp_path)]) == 2
     assert "not a folder of ailc" in capsys.readouterr().err
-    with pytest.raises(AILCError, match="give a FOLDER"):
+    with pytest.raises(AILCError, match="FOLDER: must not be empty"):
         ailc.report(" ")
 
 

@@ -6,7 +6,6 @@ each side's own page."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from ailc.core.findings import Diagnosis
@@ -26,7 +25,7 @@ def _side(folder: Path, side: str) -> tuple[CampaignResult, Diagnosis] | None:
     run = folder / side
     if not (run / "summary.json").is_file():
         return None
-    summary = json.loads((run / "summary.json").read_text())
+    summary = read_json(run / "summary.json")
     return CampaignResult.load(run), Diagnosis.from_json(summary["diagnosis"])
 
 

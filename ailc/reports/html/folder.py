@@ -3,10 +3,9 @@ and the blocks every kind's page shares (the provenance line, the static figures
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
-from ailc.core.errors import AILCError
+from ailc.core import fileio
 from ailc.flying.store import read_marker
 from ailc.reports.html.page import Image, Link, Section, Text
 
@@ -32,10 +31,7 @@ def read_json(path: Path) -> dict:
     """A JSON file of the folder ({} when it is missing); a one-line AILCError when it is damaged."""
     if not path.is_file():
         return {}
-    try:
-        data = json.loads(path.read_text())
-    except (ValueError, UnicodeDecodeError) as err:
-        raise AILCError(f"{path}: not a JSON file the report can read ({err})") from None
+    data = fileio.read_json(path, "JSON file", "the report cannot read it", most=fileio.MAX_RESULT_BYTES)
     return data if isinstance(data, dict) else {"value": data}
 
 

@@ -19,6 +19,7 @@ import math
 from pathlib import Path
 
 from ailc.core.errors import AILCError
+from ailc.core.fileio import MAX_RESULT_BYTES, read_capped
 from ailc.core.units import fmt
 from ailc.reports.html.folder import figures_section, links_section, pngs, read_json
 from ailc.reports.html.page import PALETTE, Link, Page, Plot, Section, Table, Text, axis
@@ -71,7 +72,8 @@ def read_campaigns(folder: Path) -> tuple[list[str], list[dict]]:
     if not path.is_file():
         return [], []
     try:
-        reader = csv.DictReader(io.StringIO(path.read_text(), newline=""))
+        text = read_capped(path, "probability table", MAX_RESULT_BYTES).decode("utf-8")
+        reader = csv.DictReader(io.StringIO(text, newline=""))
         columns = list(reader.fieldnames or [])
         keys = [c for c in columns if c not in _NOT_INPUTS]
         rows = []

@@ -12,7 +12,7 @@ from ailc.core.findings import Diagnosis
 from ailc.core.units import fmt
 from ailc.flying.results import CampaignResult
 from ailc.reports.figures import envelope
-from ailc.reports.html.folder import figures_section, links_section, made_line, pngs
+from ailc.reports.html.folder import figures_section, links_section, made_line, pngs, read_json
 from ailc.reports.html.generic import summary_sections
 from ailc.reports.html.page import PALETTE, Page, Plot, Section, Table, Text, axis, series
 
@@ -162,7 +162,7 @@ def _trial_table(result: CampaignResult) -> Table:
 
 def run_view(folder: Path) -> Page:
     """The run folder's page (module docstring)."""
-    summary = json.loads((folder / "summary.json").read_text())
+    summary = read_json(folder / "summary.json")
     result = CampaignResult.load(folder)
     figures = set(pngs(folder))
     diag = Diagnosis.from_json(summary["diagnosis"])
