@@ -1,7 +1,8 @@
 """Minimising within a budget of evaluations over the unit cube: differential evolution (the one
 driver of scipy's optimiser that ``ailc falsify`` (:mod:`ailc.commands.falsify.search`) and ``ailc
 baselines --tune`` (:mod:`ailc.commands.baselines.tuning`) share) and Optuna's samplers that model the
-response (:func:`sample_within`: TPE, CMA-ES), driven by ask and tell in batches. Each evaluation is a
+response (:func:`sample_within`: TPE, CMA-ES, and a Gaussian-process Bayesian optimisation on
+scikit-learn's regressor, :class:`GPSampler`), driven by ask and tell in batches. Each evaluation is a
 whole campaign, so the budget counts evaluations, not generations; both call ``batch(points,
 generation)`` with a batch of points (rows, the unit cube) that fly together and return their energies.
 """
@@ -13,10 +14,10 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["minimise_within", "sample_within", "SAMPLERS"]
+__all__ = ["minimise_within", "sample_within", "SAMPLERS", "GPSampler"]
 
-#: Optuna's samplers :func:`sample_within` drives
-SAMPLERS = ("tpe", "cmaes")
+#: the samplers :func:`sample_within` drives (Optuna's TPE and CMA-ES, :class:`GPSampler`)
+SAMPLERS = ("tpe", "cmaes", "gp")
 #: an energy that is not finite (a case that failed to run: no violation shown) is told as this
 WORST_ENERGY = 1e12
 
@@ -91,7 +92,109 @@ def _sampler(method: str, seed: int, d: int, batch_size: int, startup: int):
             n_startup_trials=0,
             warn_independent_sampling=False,
         )
+    if method == "gp":
+        sampler = type("GPSampler", (GPSampler, optuna.samplers.BaseSampler), {})
+        return sampler(seed=seed, startup=startup)
     raise ValueError(f"unknown sampler {method!r}")
+
+
+#: candidates the acquisition is evaluated on per point asked: a scrambled Sobol set of the cube
+#: and as many Gaussian steps around the lowest points told
+_CANDIDATES = 1024
+_LOCAL_SD = 0.05
+
+
+class GPSampler:
+    """Bayesian optimisation as an Optuna sampler over the unit cube (:func:`_sampler` makes it a
+    subclass of Optuna's ``BaseSampler``, optuna imported only there): after ``startup`` points of
+    a scrambled Sobol sequence (seeded ``seed``; the corner stage's points count), each point asked
+    maximises the expected improvement (EI) below the lowest energy told or 0, whichever is lower
+    (the robustness: the expected depth of a violation while none is seen), of scikit-learn's
+    ``GaussianProcessRegressor`` (Matern 5/2, one length scale per key, a small white noise;
+    the energies normalised; a non-finite energy or :data:`WORST_ENERGY` as the largest finite
+    one) fitted to the points told, over :data:`_CANDIDATES` Sobol candidates and as many Gaussian
+    steps (sd :data:`_LOCAL_SD`) around the five lowest points. The batch's points asked but not
+    yet told count at the lowest energy told (the constant liar), so a batch spreads; the kernel's
+    hyperparameters are fitted once a batch (to the points told), the liars added without a new fit.
+    Deterministic: point n's candidates are drawn from the stream seeded (``seed``, n)."""
+
+    def __init__(self, seed: int, startup: int):
+        self.seed, self.startup = int(seed), int(startup)
+        self._fitted: tuple | None = None  # (points told, the kernel fitted to them)
+
+    def infer_relative_search_space(self, study, trial):
+        from optuna.search_space import intersection_search_space  # deferred (optuna)
+
+        return intersection_search_space(study.get_trials(deepcopy=False))
+
+    def sample_independent(self, study, trial, name, distribution):
+        return float(np.random.default_rng([self.seed, trial.number, 1]).random())  # not reached: one space
+
+    def _sobol(self, n: int, d: int) -> np.ndarray:
+        """Point ``n`` of the scrambled Sobol sequence seeded ``seed`` (the uniform start)."""
+        import scipy.stats.qmc as qmc  # deferred (scipy): a search only
+
+        return qmc.Sobol(d, scramble=True, rng=np.random.default_rng([self.seed, 0])).random(n + 1)[n]
+
+    def sample_relative(self, study, trial, space):
+        import optuna  # deferred (optuna): a search by a sampler only
+
+        names = sorted(space) if space else []
+        if not names:
+            return {}
+        state = optuna.trial.TrialState
+        told = study.get_trials(deepcopy=False, states=(state.COMPLETE,))
+        asked = [
+            t for t in study.get_trials(deepcopy=False, states=(state.RUNNING,)) if t.number != trial.number
+        ]
+        n = trial.number
+        if len(told) < max(self.startup, 2):
+            x = self._sobol(n, len(names))
+        else:
+            x = self._next(
+                np.array([[t.params[k] for k in names] for t in told]),
+                np.array([float(t.value) for t in told]),
+                np.array([[t.params[k] for k in names] for t in asked]).reshape(-1, len(names)),
+                n,
+            )
+        return {k: float(v) for k, v in zip(names, x)}
+
+    def _next(self, X: np.ndarray, y: np.ndarray, pending: np.ndarray, n: int) -> np.ndarray:
+        """The candidate of largest expected improvement below min(y, 0) given the points told ``X``
+        (energies ``y``) and the points ``pending`` (told at min(y))."""
+        import scipy.stats as st  # deferred (scipy): a search only
+        import scipy.stats.qmc as qmc  # deferred (scipy): a search only
+        from sklearn.gaussian_process import GaussianProcessRegressor  # deferred (sklearn): gp only
+        from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel  # deferred
+
+        d = X.shape[1]
+        finite = y[np.isfinite(y) & (y < WORST_ENERGY)]
+        top = float(finite.max()) if len(finite) else 1.0
+        y = np.where(np.isfinite(y) & (y < WORST_ENERGY), y, top)
+        best = float(y.min())
+        goal = min(best, 0.0)  # below 0 is a violation: the improvement that counts
+        if self._fitted is None or self._fitted[0] != len(X):  # the batch's first: fit the kernel
+            kernel = ConstantKernel(1.0, (1e-3, 1e3)) * Matern(
+                length_scale=np.full(d, 0.3), length_scale_bounds=(1e-2, 1e1), nu=2.5
+            ) + WhiteKernel(1e-6, (1e-9, 1e-2))
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # a length scale at its bound (ConvergenceWarning)
+                fit = GaussianProcessRegressor(kernel, normalize_y=True, random_state=0).fit(X, y)
+            self._fitted = (len(X), fit.kernel_)
+        # the batch's kernel kept, the points pending added at the liar's value (no new fit)
+        gp = GaussianProcessRegressor(self._fitted[1], normalize_y=True, optimizer=None).fit(
+            np.vstack([X, pending]), np.concatenate([y, np.full(len(pending), best)])
+        )
+        rng = np.random.default_rng([self.seed, n])
+        cand = qmc.Sobol(d, scramble=True, rng=rng).random(_CANDIDATES)
+        lows = X[np.argsort(y, kind="stable")[:5]]
+        steps = lows[rng.integers(0, len(lows), _CANDIDATES)] + rng.normal(0, _LOCAL_SD, (_CANDIDATES, d))
+        cand = np.vstack([cand, np.clip(steps, 0.0, 1.0)])
+        mu, sd = gp.predict(cand, return_std=True)
+        sd = np.maximum(sd, 1e-12)
+        z = (goal - mu) / sd
+        ei = (goal - mu) * st.norm.cdf(z) + sd * st.norm.pdf(z)  # expected improvement below goal
+        return cand[int(np.argmax(ei))]
 
 
 def sample_within(

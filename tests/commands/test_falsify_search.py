@@ -85,7 +85,7 @@ def test_corners_of_the_closed_form_do_not_violate():
 
 @pytest.mark.parametrize(
     "method, budget, tol",
-    [("tpe", 40, 0.1), ("cmaes", 60, 0.1), ("differential_evolution", 60, 0.1)],
+    [("tpe", 40, 0.1), ("cmaes", 60, 0.1), ("differential_evolution", 60, 0.1), ("gp", 24, 0.02)],
 )
 def test_search_finds_the_closed_form_worst_case_at_the_box_edge(
     base, tmp_path, monkeypatch, method, budget, tol
@@ -116,7 +116,7 @@ def test_search_finds_the_closed_form_worst_case_at_the_box_edge(
     assert statistics.median(rob[-10:]) < statistics.median(rob[:10]) / 2
 
 
-@pytest.mark.parametrize("method", ["tpe", "cmaes", "differential_evolution"])
+@pytest.mark.parametrize("method", ["tpe", "cmaes", "differential_evolution", "gp"])
 def test_the_seed_decides_the_search_same_seed_same_points(base, tmp_path, monkeypatch, method):
     kw = {"popsize": 2, "init": "latinhypercube"} if method == "differential_evolution" else {}
     a = _search(base, tmp_path, monkeypatch, method=method, seed=3, budget=16, **kw)
@@ -133,7 +133,7 @@ def test_a_sampler_asks_batches_of_its_size_whatever_the_workers(base, tmp_path,
     assert [r["batch"] for r in s.rows] == [0, 0, 0, 1, 1, 1, 2, 2, 2, 3]  # the last batch cut at the budget
 
 
-@pytest.mark.parametrize("method", ["tpe", "cmaes"])
+@pytest.mark.parametrize("method", ["tpe", "cmaes", "gp"])
 def test_a_killed_search_resumed_flies_only_what_is_missing_and_ends_the_same(
     base, tmp_path, monkeypatch, method
 ):

@@ -25,13 +25,13 @@ import math
 import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import yaml
 
 from ailc.batch.case import run_case, scenario_of
 from ailc.batch.runner import make_runner
-from ailc.commands.falsify.report import falsify_figures, write_falsify_report
+from ailc.commands.falsify.report import falsify_figures, write_falsify_figures, write_falsify_report
 from ailc.commands.falsify.search import (
     CASES,
     CRITERIA,
@@ -332,9 +332,11 @@ def _search(
         with make_runner(workers, useful=max(2, spec.budget), dask=dask) as runner:
             search = run_search(spec, out, runner, SearchProgress(not progress))
             write_results(search, out)
-            worst = _fly_worst_into(search, out, runner)
+            flying = _fly_worst_into(search, out, runner)
+            figures = write_falsify_figures(search, out)  # drawn while the worst case flies
+            worst = flying()
         write_falsify_report(
-            search, out, str(out), None if worst is None else worst.summary().get("requirements")
+            search, out, str(out), None if worst is None else worst.summary().get("requirements"), figures
         )
         write_page(out, "falsify")
     except KeyboardInterrupt as err:
@@ -344,12 +346,13 @@ def _search(
     return FalsifyResult(spec=spec, search=search, worst_run=worst, text=text, options=options, folder=out)
 
 
-def _fly_worst_into(search: Search, out: Path, runner) -> RunResult | None:
-    """Fly the worst case again into ``out/worst`` (a full run folder, :mod:`ailc.reports.runfolder`),
-    on the runner; that run folder read back."""
+def _fly_worst_into(search: Search, out: Path, runner) -> Callable[[], RunResult | None]:
+    """Start flying the worst case again into ``out/worst`` (a full run folder,
+    :mod:`ailc.reports.runfolder`) on the runner; returns the wait for it: that run folder read
+    back (None: no worst case)."""
     w = search.worst
     if w is None:
-        return None
+        return lambda: None
     run_dir = out / "worst"
     base_dir = str(search.spec.base.base_dir) if search.spec.base.base_dir else None
     scenario_file = out / CASES / f"{w['eval']}.yaml"
@@ -357,8 +360,8 @@ def _fly_worst_into(search: Search, out: Path, runner) -> RunResult | None:
     scenario_of(data, str(scenario_file), base_dir)  # worst/ is removed: a damaged one keeps it
     refuse_symlink(run_dir, "worst case's run folder")
     shutil.rmtree(run_dir, ignore_errors=True)  # (a resumed search's earlier attempt)
-    runner.submit(run_case, data, str(scenario_file), base_dir, CRITERIA, str(run_dir)).result()
-    return open_run(run_dir)
+    job = runner.submit(run_case, data, str(scenario_file), base_dir, CRITERIA, str(run_dir))
+    return lambda: (job.result(), open_run(run_dir))[1]
 
 
 def _in_memory(

@@ -273,13 +273,21 @@ def _comparison_lines(result: Search) -> list[str]:
     return lines
 
 
-def write_falsify_report(result: Search, out: Path, folder: str, worst_run: dict | None) -> dict:
-    """Write falsify.md and its figures into ``out``; ``worst_run``: the worst case's run folder's
-    requirements (its summary.json's), when it was flown again. Returns the summary."""
+def write_falsify_figures(result: Search, out: Path) -> dict[str, str]:
+    """Draw the report's figures (:func:`falsify_figures`) into ``out``: {file name: caption}."""
+    return write_figures(out, falsify_figures(result))
+
+
+def write_falsify_report(
+    result: Search, out: Path, folder: str, worst_run: dict | None, figures: dict[str, str] | None = None
+) -> dict:
+    """Write falsify.md and its figures into ``out`` (``figures``: drawn already, by
+    :func:`write_falsify_figures`); ``worst_run``: the worst case's run folder's requirements (its
+    summary.json's), when it was flown again. Returns the summary."""
     spec = result.spec
     infl = influence(result)
-    top = [k for k, _ in infl[:2]]
-    figures = write_figures(out, _figures(result, top))
+    if figures is None:
+        figures = write_falsify_figures(result, out)
     lines = [
         f"# Falsification: {spec.name}",
         "",

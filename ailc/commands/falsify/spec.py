@@ -50,7 +50,7 @@ __all__ = [
 #: at most this many campaigns in one search
 MAX_BUDGET = 100_000
 #: the optimisers: scipy's differential evolution, Optuna's TPE and CMA-ES (:mod:`ailc.batch.optimise`)
-METHODS = ("differential_evolution", "tpe", "cmaes")
+METHODS = ("differential_evolution", "tpe", "cmaes", "gp")
 #: the method a file that names none flies, chosen by measurement (benchmarks/falsify_search.py: on
 #: two boxes where 2-4% fails and no corner does, the median first violation over 5 seeds was
 #: 10 and 13 evaluations, random sampling's 41 and 22; differential evolution's 27 and 16)
