@@ -2,7 +2,7 @@
 evaluations (campaigns) to the first violation per box and seed, the medians and the ratios.
 
     python benchmarks/falsify_search.py [FILE_OR_NAME ...] [--seeds 5] [--budget 80] [--workers 2]
-        [--methods tpe,cmaes,differential_evolution] [--set tpe.startup=4] [--mc 200] [--json OUT]
+        [--methods gp,tpe,cmaes,differential_evolution] [--set tpe.startup=4] [--mc 200] [--json OUT]
 
 Default boxes: the shipped ``paper_tuned_learning_box`` and ``paper_tuned_elevator_box``
 (scenarios/falsify/), built so that 1-5% of the box violates its requirements and no corner does.
@@ -37,7 +37,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 BOXES = ("paper_tuned_learning_box", "paper_tuned_elevator_box")
-METHODS = ("tpe", "cmaes", "differential_evolution")
+METHODS = ("gp", "tpe", "cmaes", "differential_evolution")
 
 
 class _Found(Exception):

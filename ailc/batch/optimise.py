@@ -94,7 +94,8 @@ def _sampler(method: str, seed: int, d: int, batch_size: int, startup: int):
         )
     if method == "gp":
         sampler = type("GPSampler", (GPSampler, optuna.samplers.BaseSampler), {})
-        return sampler(seed=seed, startup=startup)
+        space = {f"x{j}": optuna.distributions.FloatDistribution(0.0, 1.0) for j in range(d)}
+        return sampler(seed=seed, startup=startup, space=space)
     raise ValueError(f"unknown sampler {method!r}")
 
 
@@ -108,8 +109,7 @@ class GPSampler:
     """Bayesian optimisation as an Optuna sampler over the unit cube (:func:`_sampler` makes it a
     subclass of Optuna's ``BaseSampler``, optuna imported only there): after ``startup`` points of
     a scrambled Sobol sequence (seeded ``seed``; the corner stage's points count), each point asked
-    maximises the expected improvement (EI) below the lowest energy told or 0, whichever is lower
-    (the robustness: the expected depth of a violation while none is seen), of scikit-learn's
+    maximises the expected improvement (EI) below the lowest energy told, of scikit-learn's
     ``GaussianProcessRegressor`` (Matern 5/2, one length scale per key, a small white noise;
     the energies normalised; a non-finite energy or :data:`WORST_ENERGY` as the largest finite
     one) fitted to the points told, over :data:`_CANDIDATES` Sobol candidates and as many Gaussian
@@ -118,17 +118,16 @@ class GPSampler:
     hyperparameters are fitted once a batch (to the points told), the liars added without a new fit.
     Deterministic: point n's candidates are drawn from the stream seeded (``seed``, n)."""
 
-    def __init__(self, seed: int, startup: int):
-        self.seed, self.startup = int(seed), int(startup)
+    def __init__(self, seed: int, startup: int, space: dict):
+        self.seed, self.startup, self.space = int(seed), int(startup), space
         self._fitted: tuple | None = None  # (points told, the kernel fitted to them)
 
     def infer_relative_search_space(self, study, trial):
-        from optuna.search_space import intersection_search_space  # deferred (optuna)
-
-        return intersection_search_space(study.get_trials(deepcopy=False))
+        return dict(self.space)  # the cube, from the first point on (not only once a point is told)
 
     def sample_independent(self, study, trial, name, distribution):
-        return float(np.random.default_rng([self.seed, trial.number, 1]).random())  # not reached: one space
+        j = sorted(self.space).index(name) if name in self.space else len(self.space)
+        return float(np.random.default_rng([self.seed, trial.number, 1, j]).random())  # not reached
 
     def _sobol(self, n: int, d: int) -> np.ndarray:
         """Point ``n`` of the scrambled Sobol sequence seeded ``seed`` (the uniform start)."""
@@ -160,7 +159,7 @@ class GPSampler:
         return {k: float(v) for k, v in zip(names, x)}
 
     def _next(self, X: np.ndarray, y: np.ndarray, pending: np.ndarray, n: int) -> np.ndarray:
-        """The candidate of largest expected improvement below min(y, 0) given the points told ``X``
+        """The candidate of largest expected improvement below min(y) given the points told ``X``
         (energies ``y``) and the points ``pending`` (told at min(y))."""
         import scipy.stats as st  # deferred (scipy): a search only
         import scipy.stats.qmc as qmc  # deferred (scipy): a search only
@@ -172,7 +171,6 @@ class GPSampler:
         top = float(finite.max()) if len(finite) else 1.0
         y = np.where(np.isfinite(y) & (y < WORST_ENERGY), y, top)
         best = float(y.min())
-        goal = min(best, 0.0)  # below 0 is a violation: the improvement that counts
         if self._fitted is None or self._fitted[0] != len(X):  # the batch's first: fit the kernel
             kernel = ConstantKernel(1.0, (1e-3, 1e3)) * Matern(
                 length_scale=np.full(d, 0.3), length_scale_bounds=(1e-2, 1e1), nu=2.5
@@ -192,8 +190,8 @@ class GPSampler:
         cand = np.vstack([cand, np.clip(steps, 0.0, 1.0)])
         mu, sd = gp.predict(cand, return_std=True)
         sd = np.maximum(sd, 1e-12)
-        z = (goal - mu) / sd
-        ei = (goal - mu) * st.norm.cdf(z) + sd * st.norm.pdf(z)  # expected improvement below goal
+        z = (best - mu) / sd
+        ei = (best - mu) * st.norm.cdf(z) + sd * st.norm.pdf(z)  # expected improvement below best
         return cand[int(np.argmax(ei))]
 
 

@@ -248,3 +248,19 @@ def test_a_file_naming_no_method_flies_the_default_and_des_own_settings_stay_des
     raw["optimizer"] = {"seed": 2, "init": "corners", "popsize": 6}  # a file from before the samplers
     o = parse_falsification(raw, "cf.yaml", tmp_path).optimizer
     assert o.text() == "differential_evolution (seed 2, population 6 per key, initial: corners)"
+
+
+def test_gp_starts_from_its_seeds_sobol_points_then_follows_the_model(base, tmp_path, monkeypatch):
+    """The Gaussian process's first ``startup`` points are the scrambled Sobol sequence of its seed,
+    each key its own coordinate (one stream for every key would put them on the diagonal); after
+    them, points of the model (not the sequence's next)."""
+    import numpy as np
+    import scipy.stats.qmc as qmc
+
+    s = _search(base, tmp_path, monkeypatch, method="gp", seed=5, budget=8, startup=4)
+    sobol = qmc.Sobol(2, scramble=True, rng=np.random.default_rng([5, 0])).random(8)
+    assert [r["x"] for r in s.rows[:4]] == [list(p) for p in sobol[:4]]
+    assert all(x[0] != x[1] for x in (r["x"] for r in s.rows))
+    assert all(r["x"] != list(p) for r, p in zip(s.rows[4:], sobol[4:]))
+    spec = parse_falsification(_raw(base, method="gp", seed=5, startup=4), "cf.yaml", tmp_path)
+    assert spec.optimizer.text() == "gp (seed 5, batches of 4, 4 Sobol first)"

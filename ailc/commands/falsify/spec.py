@@ -49,7 +49,8 @@ __all__ = [
 
 #: at most this many campaigns in one search
 MAX_BUDGET = 100_000
-#: the optimisers: scipy's differential evolution, Optuna's TPE and CMA-ES (:mod:`ailc.batch.optimise`)
+#: the optimisers: scipy's differential evolution, Optuna's TPE and CMA-ES, a Gaussian-process Bayesian
+#: optimisation on scikit-learn (gp) (:mod:`ailc.batch.optimise`)
 METHODS = ("differential_evolution", "tpe", "cmaes", "gp")
 #: the method a file that names none flies, chosen by measurement (benchmarks/falsify_search.py: on
 #: two boxes where 2-4% fails and no corner does, the median first violation over 5 seeds was
@@ -82,11 +83,12 @@ class Optimizer:
     """The search: ``method``, its ``seed``; for differential evolution the population per key
     (``popsize``: scipy's differential_evolution holds popsize x d members) and the initial
     population (``init``: latinhypercube, sobol, or corners: the 2^d corners of the box first,
-    then a Latin hypercube, as Breach starts its falsification); for Optuna's samplers (tpe,
-    cmaes) the candidates asked and flown together (``batch``: CMA-ES's generation; fixed, not
-    the worker count, so the search is the same on any runner) and TPE's uniform start
-    (``startup`` points). ``corners``: the 2^d corners flown first as a stage of their own
-    (evaluations ``c0001``..., counted in the budget, told to a sampler before it starts)."""
+    then a Latin hypercube, as Breach starts its falsification); for the samplers (tpe, cmaes,
+    gp) the candidates asked and flown together (``batch``: CMA-ES's generation; fixed, not
+    the worker count, so the search is the same on any runner) and TPE's uniform or the Gaussian
+    process's Sobol start (``startup`` points). ``corners``: the 2^d corners flown first as a
+    stage of their own (evaluations ``c0001``..., counted in the budget, told to a sampler before
+    it starts)."""
 
     method: str = DEFAULT_METHOD
     seed: int = 0
@@ -103,8 +105,9 @@ class Optimizer:
                 f"{self.method} (seed {self.seed}, population {self.popsize} per key, initial: {self.init})"
                 + first
             )
-        start = f", {self.startup} uniform first" if self.method == "tpe" else ""
-        return f"{self.method} (seed {self.seed}, batches of {self.batch}{start}){first}"
+        start = {"tpe": f", {self.startup} uniform first", "gp": f", {self.startup} Sobol first"}
+        start_text = start.get(self.method, "")
+        return f"{self.method} (seed {self.seed}, batches of {self.batch}{start_text}){first}"
 
 
 @dataclass
@@ -202,7 +205,8 @@ _OPT = schema.fields(
         "batch": schema.whole(ge=1),
         "startup": schema.whole(ge=0),
     },
-    doc="the optimiser (scipy's differential_evolution, Optuna's tpe or cmaes) and its seed",
+    doc="the optimiser (scipy's differential_evolution, Optuna's tpe or cmaes, gp: a Gaussian "
+    "process) and its seed",
 )
 _SPEC = {
     "name": folder_name,
