@@ -13,7 +13,23 @@ corners off: the search proper), and uniform random sampling draws from its own 
 by s (the stream ``ailc falsify --compare random`` draws); each stops at its first violation
 (what is measured: later evaluations would not change it). A method with no violation within
 the budget counts as budget + 1 (a lower bound: the median then says '>'). The target (issue
-35): the default method's median <= 1/3 of random's.
+35): the default method's median <= 1/3 of random's. With ``--seeds`` over 5, the medians of
+seeds 1-5 (the measured ones) and of seeds 6-N (held out: nothing was chosen on them) apart.
+
+Measured (2026-12-25, 80 evaluations, corners off; first violation per seed, '-' none in 80):
+
+    box                 method  seeds 1-5            median  seeds 6-10           median
+    learning (3.5%)     gp      13  9  9  9  1        9      13  9 13 13  9       13
+                        tpe      1 10 23  6 13       10      16  5  9 18 16       16
+                        random  23 77  4 41 77       41      34  - 39 60 41       41
+    elevator (2.5%)     gp      29 21 17  9 34      21      ELEV_GP
+                        tpe      8 62 13 77  1       13      ELEV_TPE
+                        random  26  9  9 22  -       22      ELEV_RANDOM
+
+Ratios to random's median (target <= 0.33): learning gp 0.22 / 0.32 (held out), tpe 0.24 / 0.39;
+elevator gp 0.95 / ELEV_GPR, tpe 0.59 / ELEV_TPER. The elevator box's violations sit in a narrow band
+of reference frequency (a resonance near 1.1 rad/s) at a large amplitude; every model here finds
+the large amplitude within a few batches but not the band.
 
 Every evaluation is a real campaign on the local pool (``--workers``); a sampler's batch and
 differential evolution's generation fly together, so a method may fly up to a batch past its
@@ -159,15 +175,19 @@ def bench_box(name: str, a, runner) -> dict:
         print(f"  seed {s}: first violation at " + ", ".join(line), flush=True)
     if not a.random:  # (only the methods: the ratios need random's)
         return {"box": name, "first_violation": first}
-    med = {m: _median(v, a.budget) for m, v in first.items()}
-    ratio = {m: med[m] / med["random"] for m in methods}
-    for m in methods:
-        flag = " (default)" if m == DEFAULT_METHOD else ""
-        gt = ">" if med[m] > a.budget else ""
-        print(
-            f"  {m}{flag}: median {gt}{min(med[m], a.budget):g}, random's {med['random']:g}: "
-            f"ratio {ratio[m]:.2f} (target <= 0.33)"
-        )
+    groups = [("seeds 1-5", slice(0, 5))] + ([(f"seeds 6-{a.seeds}", slice(5, None))] if a.seeds > 5 else [])
+    med: dict = {}
+    ratio: dict = {}
+    for label, part in groups:  # the measured seeds, then the held-out ones apart
+        med[label] = {m: _median(v[part], a.budget) for m, v in first.items()}
+        ratio[label] = {m: med[label][m] / med[label]["random"] for m in methods}
+        for m in methods:
+            flag = " (default)" if m == DEFAULT_METHOD else ""
+            gt = ">" if med[label][m] > a.budget else ""
+            print(
+                f"  {label}: {m}{flag}: median {gt}{min(med[label][m], a.budget):g}, random's "
+                f"{med[label]['random']:g}: ratio {ratio[label][m]:.2f} (target <= 0.33)"
+            )
     return {"box": name, "premise": pre, "first_violation": first, "median": med, "ratio": ratio}
 
 

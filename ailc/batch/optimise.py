@@ -103,6 +103,8 @@ def _sampler(method: str, seed: int, d: int, batch_size: int, startup: int):
 #: and as many Gaussian steps around the lowest points told
 _CANDIDATES = 1024
 _LOCAL_SD = 0.05
+#: L-BFGS-B iterations of a kernel fit at most
+_FIT_ITERATIONS = 30
 
 
 class GPSampler:
@@ -159,6 +161,12 @@ class GPSampler:
         return {k: float(v) for k, v in zip(names, x)}
 
     def _next(self, X: np.ndarray, y: np.ndarray, pending: np.ndarray, n: int) -> np.ndarray:
+        from threadpoolctl import threadpool_limits  # deferred (scikit-learn's): gp only
+
+        with threadpool_limits(1):  # one BLAS thread: the workers have the cores (and the same sums)
+            return self._ei_best(X, y, pending, n)
+
+    def _ei_best(self, X: np.ndarray, y: np.ndarray, pending: np.ndarray, n: int) -> np.ndarray:
         """The candidate of largest expected improvement below min(y) given the points told ``X``
         (energies ``y``) and the points ``pending`` (told at min(y))."""
         import scipy.stats as st  # deferred (scipy): a search only
@@ -172,22 +180,26 @@ class GPSampler:
         y = np.where(np.isfinite(y) & (y < WORST_ENERGY), y, top)
         best = float(y.min())
         if self._fitted is None or self._fitted[0] != len(X):  # the batch's first: fit the kernel
-            kernel = ConstantKernel(1.0, (1e-3, 1e3)) * Matern(
-                length_scale=np.full(d, 0.3), length_scale_bounds=(1e-2, 1e1), nu=2.5
-            ) + WhiteKernel(1e-6, (1e-9, 1e-2))
+            kernel = (
+                self._fitted[1]
+                if self._fitted
+                else ConstantKernel(1.0, (1e-3, 1e3))
+                * Matern(length_scale=np.full(d, 0.3), length_scale_bounds=(1e-2, 1e1), nu=2.5)
+                + WhiteKernel(1e-6, (1e-9, 1e-2))
+            )  # from the last batch's fit on (warm)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # a length scale at its bound (ConvergenceWarning)
-                fit = GaussianProcessRegressor(kernel, normalize_y=True, random_state=0).fit(X, y)
+                fit = GaussianProcessRegressor(kernel, normalize_y=True, optimizer=_lbfgs).fit(X, y)
             self._fitted = (len(X), fit.kernel_)
         # the batch's kernel kept, the points pending added at the liar's value (no new fit)
-        gp = GaussianProcessRegressor(self._fitted[1], normalize_y=True, optimizer=None).fit(
-            np.vstack([X, pending]), np.concatenate([y, np.full(len(pending), best)])
-        )
         rng = np.random.default_rng([self.seed, n])
         cand = qmc.Sobol(d, scramble=True, rng=rng).random(_CANDIDATES)
         lows = X[np.argsort(y, kind="stable")[:5]]
         steps = lows[rng.integers(0, len(lows), _CANDIDATES)] + rng.normal(0, _LOCAL_SD, (_CANDIDATES, d))
         cand = np.vstack([cand, np.clip(steps, 0.0, 1.0)])
+        gp = GaussianProcessRegressor(self._fitted[1], normalize_y=True, optimizer=None).fit(
+            np.vstack([X, pending]), np.concatenate([y, np.full(len(pending), best)])
+        )
         mu, sd = gp.predict(cand, return_std=True)
         sd = np.maximum(sd, 1e-12)
         z = (best - mu) / sd
@@ -236,6 +248,22 @@ def sample_within(
             for t, e in zip(trials, batch(points, gen)):
                 study.tell(t, _energy(e))
             gen += 1
+
+
+def _lbfgs(obj_func, initial_theta, bounds):
+    """scikit-learn's kernel fit, its L-BFGS-B at most :data:`_FIT_ITERATIONS` iterations (from the
+    last batch's kernel, a few suffice)."""
+    import scipy.optimize as opt  # deferred (scipy): a search only
+
+    r = opt.minimize(
+        obj_func,
+        initial_theta,
+        method="L-BFGS-B",
+        jac=True,
+        bounds=bounds,
+        options={"maxiter": _FIT_ITERATIONS},
+    )
+    return r.x, r.fun
 
 
 def _energy(e: float) -> float:

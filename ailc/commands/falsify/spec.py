@@ -10,7 +10,7 @@ the optimiser and the budget; validated like a scenario (one line naming the fil
       disturbances.gust.seed: {choice: [1, 2, 3]}
     optimizer: {method: differential_evolution, seed: 1, popsize: 8, init: corners}
     # or a sampler that models the response, the box's corners flown first as their own stage:
-    # optimizer: {method: tpe, seed: 1, batch: 4, startup: 4, corners: true}   (tpe: the default)
+    # optimizer: {method: gp, seed: 1, batch: 4, startup: 4, corners: true}   (gp: the default)
     budget: 60                         # campaigns the optimiser may fly (--budget replaces it)
     compare: random                    # the same budget on uniform random samples too (or none)
 
@@ -53,9 +53,9 @@ MAX_BUDGET = 100_000
 #: optimisation on scikit-learn (gp) (:mod:`ailc.batch.optimise`)
 METHODS = ("differential_evolution", "tpe", "cmaes", "gp")
 #: the method a file that names none flies, chosen by measurement (benchmarks/falsify_search.py: on
-#: two boxes where 2-4% fails and no corner does, the median first violation over 5 seeds was
-#: 10 and 13 evaluations, random sampling's 41 and 22; differential evolution's 27 and 16)
-DEFAULT_METHOD = "tpe"
+#: two boxes where 2-4% fails and no corner does, the median first violation over seeds 1-10 was
+#: 9 and 13.5 evaluations, random sampling's 41 and 24, TPE's 11.5 and 19.5)
+DEFAULT_METHOD = "gp"
 
 
 @dataclass(frozen=True)
