@@ -16,20 +16,22 @@ the budget counts as budget + 1 (a lower bound: the median then says '>'). The t
 35): the default method's median <= 1/3 of random's. With ``--seeds`` over 5, the medians of
 seeds 1-5 (the measured ones) and of seeds 6-N (held out: nothing was chosen on them) apart.
 
-Measured (2026-12-25, 80 evaluations, corners off; first violation per seed, '-' none in 80):
+Measured (2026-12-25, 80 evaluations, corners off; first violation per seed, '-' none in 80,
+counted as 81; tpe the default):
 
-    box                 method  seeds 1-5            median  seeds 6-10           median
-    learning (3.5%)     gp      13  9  9  9  1        9      13  9 13 13  9       13
-                        tpe      1 10 23  6 13       10      16  5  9 18 16       16
-                        random  23 77  4 41 77       41      34  - 39 60 41       41
-    elevator (2.5%)     gp      29 21 17  9 34      21      ELEV_GP
-                        tpe      8 62 13 77  1       13      ELEV_TPE
-                        random  26  9  9 22  -       22      ELEV_RANDOM
+    box                 method  seeds 1-5          median  seeds 6-10 (held out)  median
+    learning (3.5%)     gp       9  9  9  9  1       9      17 17 13 13 13          13
+                        tpe      1 10 23  6 13      10      16  5  9 18 16          16
+                        random  23 77  4 41 77      41      34  - 39 60 41          41
+    elevator (2.5%)     gp      29 25 25  9 34      25       4 18 27  3  5           5
+                        tpe      8 62 13 77  1      13      26  6  - 16 23          23
+                        random  26  9  9 22  -      22      48  7  - 18 66          48
 
-Ratios to random's median (target <= 0.33): learning gp 0.22 / 0.32 (held out), tpe 0.24 / 0.39;
-elevator gp 0.95 / ELEV_GPR, tpe 0.59 / ELEV_TPER. The elevator box's violations sit in a narrow band
-of reference frequency (a resonance near 1.1 rad/s) at a large amplitude; every model here finds
-the large amplitude within a few batches but not the band.
+Ratios to random's median (target <= 0.33), seeds 1-5 / 6-10: learning gp 0.22 / 0.32, tpe
+0.24 / 0.39; elevator gp 1.14 / 0.10, tpe 0.59 / 0.48. Over all ten seeds: learning gp 11, tpe
+11.5, random 41; elevator gp 21.5, tpe 19.5, random 24. The elevator box's violations sit in a
+narrow band of reference frequency (a resonance near 1.1 rad/s) at a large amplitude; both models
+find the large amplitude within a few batches, the band only by chance.
 
 Every evaluation is a real campaign on the local pool (``--workers``); a sampler's batch and
 differential evolution's generation fly together, so a method may fly up to a batch past its

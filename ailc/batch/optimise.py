@@ -14,6 +14,8 @@ from typing import Callable
 
 import numpy as np
 
+from ailc.core.errors import AILCError
+
 __all__ = ["minimise_within", "sample_within", "SAMPLERS", "GPSampler"]
 
 #: the samplers :func:`sample_within` drives (Optuna's TPE and CMA-ES, :class:`GPSampler`)
@@ -93,6 +95,12 @@ def _sampler(method: str, seed: int, d: int, batch_size: int, startup: int):
             warn_independent_sampling=False,
         )
     if method == "gp":
+        try:
+            import sklearn  # noqa: F401  # deferred (scikit-learn): gp only
+        except ImportError:
+            raise AILCError(
+                "optimizer.method gp needs scikit-learn (pip install scikit-learn), or name another method"
+            ) from None
         sampler = type("GPSampler", (GPSampler, optuna.samplers.BaseSampler), {})
         space = {f"x{j}": optuna.distributions.FloatDistribution(0.0, 1.0) for j in range(d)}
         return sampler(seed=seed, startup=startup, space=space)

@@ -2,7 +2,9 @@
 # the worst case is inside, not at a corner: |u| in trial 20 peaks near a reference frequency of
 # 1.1 rad/s with a large amplitude, and 2.5% of the box (5 of 200 uniform Monte Carlo cases,
 # 95%: 0.8-5.7%: benchmarks/falsify_search.py) exceeds |u| <= 870; none of the 8 corners does
-# (the least corner's robustness is +0.45).
+# (the least corner's robustness is +0.45). First violation, median of seeds 1-5 / 6-10 (80
+# evaluations, corners off): tpe (the default) 13 / 23, gp 25 / 5, random 22 / 48: the band is
+# narrow, and a model finds it by chance as random sampling does.
 # Run: ailc falsify paper_tuned_elevator_box
 name: paper_tuned_elevator_box
 description: >

@@ -2,7 +2,9 @@
 # corner: the learning ratio is worst near a reference frequency of 1.8 rad/s and at the box's
 # low lift slope, and 3.5% of the box (7 of 200 uniform Monte Carlo cases, 95%: 1.4-7.1%:
 # benchmarks/falsify_search.py) fails "by trial 20, rms z1 <= 24% of trial 1's"; none of the
-# 16 corners does (the least corner's robustness is +0.67). Run: ailc falsify paper_tuned_learning_box
+# 16 corners does (the least corner's robustness is +0.67). First violation, median of seeds 1-5 /
+# 6-10 (80 evaluations, corners off): tpe (the default) 10 / 16, gp 9 / 13, random 41 / 41.
+# Run: ailc falsify paper_tuned_learning_box
 name: paper_tuned_learning_box
 description: >
   paper_tuned (20 trials) over the reference frequency, the control effectiveness M_delta, the

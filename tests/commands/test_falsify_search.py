@@ -243,8 +243,8 @@ def test_a_file_naming_no_method_flies_the_default_and_des_own_settings_stay_des
     raw = _raw(base)
     del raw["optimizer"]
     spec = parse_falsification(raw, "cf.yaml", tmp_path)
-    assert spec.optimizer.method == DEFAULT_METHOD == "gp" and not spec.optimizer.corners
-    assert spec.optimizer.text() == "gp (seed 0, batches of 4, 4 Sobol first)"
+    assert spec.optimizer.method == DEFAULT_METHOD == "tpe" and not spec.optimizer.corners
+    assert spec.optimizer.text() == "tpe (seed 0, batches of 4, 4 uniform first)"
     raw["optimizer"] = {"seed": 2, "init": "corners", "popsize": 6}  # a file from before the samplers
     o = parse_falsification(raw, "cf.yaml", tmp_path).optimizer
     assert o.text() == "differential_evolution (seed 2, population 6 per key, initial: corners)"

@@ -10,7 +10,7 @@ the optimiser and the budget; validated like a scenario (one line naming the fil
       disturbances.gust.seed: {choice: [1, 2, 3]}
     optimizer: {method: differential_evolution, seed: 1, popsize: 8, init: corners}
     # or a sampler that models the response, the box's corners flown first as their own stage:
-    # optimizer: {method: gp, seed: 1, batch: 4, startup: 4, corners: true}   (gp: the default)
+    # optimizer: {method: tpe, seed: 1, batch: 4, startup: 4, corners: true}   (tpe: the default)
     budget: 60                         # campaigns the optimiser may fly (--budget replaces it)
     compare: random                    # the same budget on uniform random samples too (or none)
 
@@ -54,8 +54,8 @@ MAX_BUDGET = 100_000
 METHODS = ("differential_evolution", "tpe", "cmaes", "gp")
 #: the method a file that names none flies, chosen by measurement (benchmarks/falsify_search.py: on
 #: two boxes where 2-4% fails and no corner does, the median first violation over seeds 1-10 was
-#: 9 and 13.5 evaluations, random sampling's 41 and 24, TPE's 11.5 and 19.5)
-DEFAULT_METHOD = "gp"
+#: 11.5 and 19.5 evaluations, random sampling's 41 and 24; gp's 11 and 21.5, with a dependency more)
+DEFAULT_METHOD = "tpe"
 
 
 @dataclass(frozen=True)
