@@ -227,14 +227,16 @@ def sample_within(
     startup: int = 0,
     told: tuple[tuple[np.ndarray, float], ...] = (),
 ) -> None:
-    """Minimise over the unit cube [0, 1]^d with Optuna's sampler ``method`` (``tpe``: multivariate
+    """Minimise over the unit cube [0, 1]^d with the sampler ``method`` (``tpe``: multivariate
     TPE, its first ``startup`` points uniform; ``cmaes``: CMA-ES with a generation of
-    ``batch_size``), seeded ``seed``, in an in-memory study: ask ``batch_size`` points (fewer where
-    the budget ends), ``batch(points, generation)`` their energies, tell them in order; until
-    ``used()`` evaluations reach ``budget``. ``told``: (point, energy) pairs evaluated before (the
-    corner stage), added to the study first. Deterministic: the same seed, the same energies told
-    in the same order give the same points, so a search run again from its start, told the
-    recorded energies, asks the same points (the resume). A non-finite energy is told as
+    ``batch_size``; ``gp``: :class:`GPSampler`), seeded ``seed``, in an in-memory study: ask
+    ``batch_size`` points (fewer where the budget ends), ``batch(points, generation)`` their
+    energies, tell them in order; until ``used()`` evaluations reach ``budget`` (the batch is a
+    sequence whose points are asked as ``batch`` reads them, :class:`_Asked`: a point flies while
+    the next is asked). ``told``: (point, energy) pairs evaluated before (the corner stage),
+    added to the study first. Deterministic: the same seed, the same energies told in the same
+    order give the same points, so a search run again from its start, told the recorded
+    energies, asks the same points (the resume). A non-finite energy is told as
     :data:`WORST_ENERGY`."""
     import optuna  # deferred (optuna): a search by a sampler only
 
@@ -251,9 +253,9 @@ def sample_within(
             study.add_trial(optuna.trial.create_trial(params=params, distributions=dist, value=_energy(e)))
         gen = 0
         while used() < budget:
-            trials = [study.ask(dist) for _ in range(min(batch_size, budget - used()))]
-            points = np.array([[t.params[n] for n in names] for t in trials])
-            for t, e in zip(trials, batch(points, gen)):
+            asked = _Asked(study, dist, names, min(batch_size, budget - used()))
+            values = batch(asked, gen)  # type: ignore[arg-type]  # (a sequence of points, asked as read)
+            for t, e in zip(asked.trials, values):
                 study.tell(t, _energy(e))
             gen += 1
 
@@ -272,6 +274,26 @@ def _lbfgs(obj_func, initial_theta, bounds):
         options={"maxiter": _FIT_ITERATIONS},
     )
     return r.x, r.fun
+
+
+class _Asked:
+    """A batch of ``size`` points asked of ``study`` one by one as they are read (so the first flies
+    while the next is asked: the same points as asking all first, since no value is told between):
+    ``len`` is the batch's size, iterating asks and yields each point (an array over ``names``),
+    ``trials`` holds the trials asked, in order."""
+
+    def __init__(self, study, dist: dict, names: list[str], size: int):
+        self.study, self.dist, self.names, self.size = study, dist, names, size
+        self.trials: list = []
+
+    def __len__(self) -> int:
+        return self.size
+
+    def __iter__(self):
+        for i in range(self.size):
+            if i == len(self.trials):
+                self.trials.append(self.study.ask(self.dist))
+            yield np.array([self.trials[i].params[n] for n in self.names])
 
 
 def _energy(e: float) -> float:
