@@ -11,6 +11,12 @@ command line writes it. A warm-up of each (8 campaigns) first pays the start-up 
 cache); then ``--rounds`` rounds, each command once per round in a rotating order (interleaved, so
 a neighbour's load falls on all three alike); the median wall time of each and the ratios to the
 sweep's.
+
+Measured (2026-12-25, 2 workers on a shared 2-core machine, tpe the default, 3 rounds): sweep
+9.36 s, falsify 14.17 s (1.51 x), probability 10.72 s (1.15 x). On campaigns this short (~0.09 s
+of CPU each) the sampler's own CPU counts: Optuna's multivariate TPE spends ~3 s asking 200
+points (about 15 ms a point, the cores shared with the two workers), gp ~9 s; the worst case's
+re-flight into worst/ (a run folder with figures) and the report's figures ~1-2 s more.
 """
 
 from __future__ import annotations
