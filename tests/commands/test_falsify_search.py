@@ -85,7 +85,7 @@ def test_corners_of_the_closed_form_do_not_violate():
 
 @pytest.mark.parametrize(
     "method, budget, tol",
-    [("tpe", 40, 0.1), ("cmaes", 60, 0.1), ("differential_evolution", 60, 0.1)],
+    [("tpe", 40, 0.1), ("cmaes", 60, 0.1), ("differential_evolution", 60, 0.1), ("gp", 24, 0.02)],
 )
 def test_search_finds_the_closed_form_worst_case_at_the_box_edge(
     base, tmp_path, monkeypatch, method, budget, tol
@@ -116,7 +116,7 @@ def test_search_finds_the_closed_form_worst_case_at_the_box_edge(
     assert statistics.median(rob[-10:]) < statistics.median(rob[:10]) / 2
 
 
-@pytest.mark.parametrize("method", ["tpe", "cmaes", "differential_evolution"])
+@pytest.mark.parametrize("method", ["tpe", "cmaes", "differential_evolution", "gp"])
 def test_the_seed_decides_the_search_same_seed_same_points(base, tmp_path, monkeypatch, method):
     kw = {"popsize": 2, "init": "latinhypercube"} if method == "differential_evolution" else {}
     a = _search(base, tmp_path, monkeypatch, method=method, seed=3, budget=16, **kw)
@@ -133,7 +133,7 @@ def test_a_sampler_asks_batches_of_its_size_whatever_the_workers(base, tmp_path,
     assert [r["batch"] for r in s.rows] == [0, 0, 0, 1, 1, 1, 2, 2, 2, 3]  # the last batch cut at the budget
 
 
-@pytest.mark.parametrize("method", ["tpe", "cmaes"])
+@pytest.mark.parametrize("method", ["tpe", "cmaes", "gp"])
 def test_a_killed_search_resumed_flies_only_what_is_missing_and_ends_the_same(
     base, tmp_path, monkeypatch, method
 ):
@@ -248,3 +248,19 @@ def test_a_file_naming_no_method_flies_the_default_and_des_own_settings_stay_des
     raw["optimizer"] = {"seed": 2, "init": "corners", "popsize": 6}  # a file from before the samplers
     o = parse_falsification(raw, "cf.yaml", tmp_path).optimizer
     assert o.text() == "differential_evolution (seed 2, population 6 per key, initial: corners)"
+
+
+def test_gp_starts_from_its_seeds_sobol_points_then_follows_the_model(base, tmp_path, monkeypatch):
+    """The Gaussian process's first ``startup`` points are the scrambled Sobol sequence of its seed,
+    each key its own coordinate (one stream for every key would put them on the diagonal); after
+    them, points of the model (not the sequence's next)."""
+    import numpy as np
+    import scipy.stats.qmc as qmc
+
+    s = _search(base, tmp_path, monkeypatch, method="gp", seed=5, budget=8, startup=4)
+    sobol = qmc.Sobol(2, scramble=True, rng=np.random.default_rng([5, 0])).random(8)
+    assert [r["x"] for r in s.rows[:4]] == [list(p) for p in sobol[:4]]
+    assert all(x[0] != x[1] for x in (r["x"] for r in s.rows))
+    assert all(r["x"] != list(p) for r, p in zip(s.rows[4:], sobol[4:]))
+    spec = parse_falsification(_raw(base, method="gp", seed=5, startup=4), "cf.yaml", tmp_path)
+    assert spec.optimizer.text() == "gp (seed 5, batches of 4, 4 Sobol first)"
