@@ -4,7 +4,7 @@ follow stated distributions)."""
 
 from __future__ import annotations
 
-from ailc.commands.inputs import AUTO
+from ailc.commands.inputs import DEFAULT
 from ailc.commands.probability import probability
 
 __all__ = ["add_arguments", "main"]
@@ -28,7 +28,7 @@ def main(args) -> int:
     if resume is not None:
         out = args.out or None
     else:
-        out = AUTO if args.out is None else args.out
+        out = DEFAULT if args.out is None else args.out
     result = probability(
         args.file or None,
         budget=args.budget,
