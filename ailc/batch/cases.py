@@ -46,7 +46,16 @@ from ailc.core.errors import ScenarioError
 from ailc.core.fileio import parse_yaml, read_user_text
 from ailc.scenario.file import Scenario, folder_name, load_scenario
 
-__all__ = ["Distribution", "PassCriteria", "SweepSpec", "Case", "load_sweep", "parse_sweep", "MAX_CASES"]
+__all__ = [
+    "Distribution",
+    "PassCriteria",
+    "SweepSpec",
+    "Case",
+    "load_sweep",
+    "parse_sweep",
+    "requirement_base",
+    "MAX_CASES",
+]
 
 #: at most this many cases in one sweep (each is a whole campaign)
 MAX_CASES = 100_000
@@ -425,6 +434,31 @@ def _check_sensitivity(s: dict) -> None:
 
 def _base_path(name: str, base_dir: Path, source: str) -> Path:
     return Path(resolve("scenarios", name, base_dir, "base", source))
+
+
+def requirement_base(s: dict, source: str, base_dir: Path, trials: int | None, needs: str) -> Scenario:
+    """The base scenario of a falsification or probability file's mapping ``s`` (``base`` read
+    from ``base_dir``), with the file's (or ``trials``') trials and requirements; refused when it
+    has no requirements, saying why the file's kind ``needs`` one."""
+    base = load_scenario(_base_path(s["base"], base_dir, source))
+    overrides: dict[str, Any] = {}
+    n = trials if trials is not None else s.get("trials")
+    if n is not None:
+        overrides["trials"] = n
+    if "requirements" in s:
+        overrides["requirements"] = s["requirements"]
+    if overrides:
+        try:
+            base = base.with_overrides(overrides)
+        except ScenarioError as err:
+            raise (err.with_source(source) if err.key.startswith("requirements") else err) from None
+    if not base.requirements:
+        raise ScenarioError(
+            "requirements",
+            f"neither this file nor its base scenario has a requirements block: {needs}",
+            source,
+        )
+    return base
 
 
 def load_sweep(path: str | Path, trials: int | None = None) -> SweepSpec:

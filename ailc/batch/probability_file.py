@@ -30,12 +30,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ailc.batch.cases import requirement_base
 from ailc.batch.reliability import MARGINALS, METHODS, P0, Marginal, Settings, joint
 from ailc.core import schema
-from ailc.core.catalog import resolve
 from ailc.core.errors import AILCError, ScenarioError
 from ailc.core.fileio import read_yaml
-from ailc.scenario.file import Scenario, folder_name, load_scenario
+from ailc.scenario.file import Scenario, folder_name
 
 __all__ = ["Input", "ProbabilitySpec", "load_probability", "parse_probability", "SCHEMA", "MAX_BUDGET"]
 
@@ -194,26 +194,7 @@ SCHEMA = schema.fields(_SPEC, required=("name", "base", "keys"))
 
 def _base(s: dict, source: str, base_dir: Path, trials: int | None) -> Scenario:
     """The base scenario with the file's (or ``trials``') trials and requirements."""
-    base = load_scenario(Path(resolve("scenarios", s["base"], base_dir, "base", source)))
-    overrides: dict[str, Any] = {}
-    n = trials if trials is not None else s.get("trials")
-    if n is not None:
-        overrides["trials"] = n
-    if "requirements" in s:
-        overrides["requirements"] = s["requirements"]
-    if overrides:
-        try:
-            base = base.with_overrides(overrides)
-        except ScenarioError as err:
-            raise (err.with_source(source) if err.key.startswith("requirements") else err) from None
-    if not base.requirements:
-        raise ScenarioError(
-            "requirements",
-            "neither this file nor its base scenario has a requirements block: a probability of "
-            "violation needs one",
-            source,
-        )
-    return base
+    return requirement_base(s, source, base_dir, trials, "a probability of violation needs one")
 
 
 def _settings(s: dict, source: str, budget: int | None) -> Settings:

@@ -27,11 +27,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
+from ailc.batch.cases import requirement_base
 from ailc.core import schema
-from ailc.core.catalog import resolve
 from ailc.core.errors import ScenarioError
 from ailc.core.fileio import parse_yaml, read_record, read_yaml
-from ailc.scenario.file import Scenario, folder_name, load_scenario
+from ailc.scenario.file import Scenario, folder_name
 
 __all__ = [
     "Box",
@@ -244,25 +244,8 @@ def parse_falsification(
         s = SCHEMA("", raw)
     except ScenarioError as err:
         raise err.with_source(source) from None
-    base = load_scenario(Path(resolve("scenarios", s["base"], base_dir, "base", source)))
-    overrides = {}
-    n = trials if trials is not None else s.get("trials")
-    if n is not None:
-        overrides["trials"] = n
-    if "requirements" in s:
-        overrides["requirements"] = s["requirements"]
-    if overrides:
-        try:
-            base = base.with_overrides(overrides)
-        except ScenarioError as err:
-            raise (err.with_source(source) if err.key.startswith("requirements") else err) from None
-    if not base.requirements:
-        raise ScenarioError(
-            "requirements",
-            "neither this file nor its base scenario has a requirements "
-            "block: a falsification searches for a case that violates one",
-            source,
-        )
+    needs = "a falsification searches for a case that violates one"
+    base = requirement_base(s, source, base_dir, trials, needs)
     b = budget if budget is not None else s.get("budget", 60)
     if b > MAX_BUDGET:
         raise ScenarioError(
